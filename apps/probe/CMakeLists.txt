@@ -1,0 +1,8 @@
+add_executable(probe_cli
+  main.cpp
+  cmd_info.cpp
+)
+set_target_properties(probe_cli PROPERTIES OUTPUT_NAME probe
+  RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
+target_link_libraries(probe_cli PRIVATE probe::probe CLI11::CLI11 nlohmann_json::nlohmann_json
+  probe::build_flags)

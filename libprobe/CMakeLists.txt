@@ -1,0 +1,29 @@
+configure_file(include/probe/version.h.in "${PROJECT_BINARY_DIR}/generated/probe/version.h" @ONLY)
+
+add_library(probe
+  src/core/attributes.cpp
+  src/core/atomic_file.cpp
+  src/core/error.cpp
+  src/core/exposure.cpp
+  src/core/image.cpp
+  src/core/image_io.cpp
+  src/core/stats.cpp
+  src/layout/layout.cpp
+  src/layout/detect.cpp
+)
+add_library(probe::probe ALIAS probe)
+set_target_properties(probe PROPERTIES OUTPUT_NAME probe EXPORT_NAME probe)
+
+target_include_directories(probe
+  PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE src)
+target_compile_features(probe PUBLIC cxx_std_20)
+# Public headers use only the standard library; the image libraries stay behind the API.
+target_link_libraries(probe
+  PRIVATE
+    OpenImageIO::OpenImageIO OpenEXR::OpenEXR Imath::Imath
+    $<BUILD_INTERFACE:probe::build_flags>
+  PUBLIC Threads::Threads)

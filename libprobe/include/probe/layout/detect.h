@@ -1,0 +1,48 @@
+// Which probe layout an image most likely is, from its aspect ratio and its content.
+//
+// Aspect ratio narrows it down (2:1 lat-long, 3:4 vertical cross, 4:3 horizontal cross, 1:6 and
+// 6:1 strips, 1:1 angular map or mirror ball); content confirms or refutes it: a cross's six
+// empty cells are black, an angular map or cropped ball is a disc on black. Between an angular
+// map and a mirror ball the content decides only when the evidence is strong; otherwise the
+// guess says "ambiguous" and lists both rather than guessing.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "probe/core/image.h"
+#include "probe/layout/layout.h"
+
+namespace probe {
+
+struct LayoutGuess {
+  std::optional<Layout> layout;   // set when the evidence points to one layout
+  std::vector<Layout> candidates; // one when decided, several when ambiguous, none when unknown
+  std::string reason;             // the evidence, in one line
+
+  bool ambiguous() const noexcept { return !layout && candidates.size() > 1; }
+  bool unknown() const noexcept { return !layout && candidates.empty(); }
+};
+
+// From the aspect ratio alone (a square gives the ambiguous angular/mirrorball pair).
+LayoutGuess guessLayoutFromShape(int width, int height);
+
+// Aspect ratio, an OpenEXR "envmap" attribute if present, and content.
+LayoutGuess detectLayout(const Image& image);
+
+// "vcross", "ambiguous (angular or mirrorball)", "unknown".
+std::string describe(const LayoutGuess& guess);
+
+// One byte per pixel, 1 where the layout holds environment data (inside a cross's faces,
+// inside an angular map's or ball's disc), 0 elsewhere.
+std::vector<std::uint8_t> coverageMask(Layout layout, int width, int height);
+
+// The content measure that separates angular maps from mirror balls: the variation of log
+// luminance around rings near the disc's rim relative to rings at half radius. An angular map's
+// rim ring sees a small circle of directions around "straight back" (low ratio); a mirror ball's
+// rim ring sees a much wider one (high ratio). Exposed for tests.
+double rimVariationRatio(const Image& image);
+
+}  // namespace probe

@@ -1,0 +1,42 @@
+#include "probe/core/error.h"
+
+namespace probe {
+
+std::string singleLine(const std::string& text) {
+  std::string out;
+  std::string line;
+  auto flush = [&] {
+    const auto first = line.find_first_not_of(" \t\r");
+    if (first != std::string::npos) {
+      const auto last = line.find_last_not_of(" \t\r");
+      if (!out.empty()) out += "; ";
+      out += line.substr(first, last - first + 1);
+    }
+    line.clear();
+  };
+  for (char c : text) {
+    if (c == '\n') {
+      flush();
+    } else {
+      line += c;
+    }
+  }
+  flush();
+  return out;
+}
+
+namespace {
+std::string compose(const std::string& file, const std::string& problem) {
+  return file.empty() ? problem : file + ": " + problem;
+}
+}  // namespace
+
+Error::Error(const std::string& problem)
+    : std::runtime_error(singleLine(problem)), problem_(singleLine(problem)) {}
+
+Error::Error(const std::filesystem::path& file, const std::string& problem)
+    : std::runtime_error(compose(file.string(), singleLine(problem))),
+      file_(file.string()),
+      problem_(singleLine(problem)) {}
+
+}  // namespace probe

@@ -1,0 +1,40 @@
+#include "probe/core/image.h"
+
+#include <cassert>
+
+namespace probe {
+
+std::vector<std::string> defaultChannelNames(int channels) {
+  switch (channels) {
+    case 1: return {"Y"};
+    case 2: return {"Y", "A"};
+    case 3: return {"R", "G", "B"};
+    case 4: return {"R", "G", "B", "A"};
+    default: break;
+  }
+  std::vector<std::string> names = {"R", "G", "B", "A"};
+  for (int c = 4; c < channels; ++c) names.push_back("C" + std::to_string(c));
+  return names;
+}
+
+Image::Image(int w, int h, int c)
+    : width(w),
+      height(h),
+      channels(c),
+      pixels(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * c, 0.0f),
+      channelNames(defaultChannelNames(c)) {
+  assert(w >= 0 && h >= 0 && c >= 0);
+}
+
+CodeImage::CodeImage(int w, int h, int c, int bits)
+    : width(w),
+      height(h),
+      channels(c),
+      bitsPerSample(bits),
+      codes(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * c, 0),
+      channelNames(defaultChannelNames(c)) {
+  assert(w >= 0 && h >= 0 && c >= 0);
+  assert(bits == 8 || bits == 16);
+}
+
+}  // namespace probe

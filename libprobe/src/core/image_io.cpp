@@ -1,0 +1,426 @@
+#include "probe/core/image_io.h"
+
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <system_error>
+
+#include "probe/core/atomic_file.h"
+#include "probe/core/error.h"
+
+namespace probe {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr float kHalfMax = 65504.0f;
+
+std::string lowerExtension(const fs::path& path) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext;
+}
+
+// The problems a file can have before any decoder sees it, each with its own plain message.
+void checkReadable(const fs::path& path) {
+  std::error_code ec;
+  const fs::file_status status = fs::status(path, ec);
+  if (ec || !fs::exists(status)) {
+    if (ec && ec != std::errc::no_such_file_or_directory) throw Error(path, ec.message());
+    throw Error(path, "no such file");
+  }
+  if (fs::is_directory(status)) throw Error(path, "is a directory, not an image file");
+  if (!fs::is_regular_file(status)) throw Error(path, "is not a regular file");
+  const auto size = fs::file_size(path, ec);
+  if (ec) throw Error(path, ec.message());
+  if (size == 0) throw Error(path, "empty file (0 bytes)");
+}
+
+// The error of an ImageInput/ImageOutput, else OpenImageIO's global one, as one line. Both are
+// always fetched so that OpenImageIO does not print unretrieved errors at exit.
+template <typename IO>
+std::string oiioError(const IO* io) {
+  std::string message = io ? io->geterror() : std::string();
+  const std::string global = OIIO::geterror();
+  if (message.empty()) message = global;
+  if (message.empty()) message = "unknown error";
+  return singleLine(message);
+}
+std::string oiioGlobalError() { return oiioError<OIIO::ImageInput>(nullptr); }
+
+PixelType fromTypeDesc(OIIO::TypeDesc type) {
+  switch (type.basetype) {
+    case OIIO::TypeDesc::UINT8: return PixelType::UInt8;
+    case OIIO::TypeDesc::UINT16: return PixelType::UInt16;
+    case OIIO::TypeDesc::UINT32: return PixelType::UInt32;
+    case OIIO::TypeDesc::HALF: return PixelType::Half;
+    case OIIO::TypeDesc::FLOAT: return PixelType::Float;
+    case OIIO::TypeDesc::DOUBLE: return PixelType::Double;
+    default: return PixelType::Other;
+  }
+}
+
+Attributes attributesFromSpec(const OIIO::ImageSpec& spec) {
+  Attributes attributes;
+  for (const OIIO::ParamValue& p : spec.extra_attribs) {
+    const OIIO::TypeDesc t = p.type();
+    if (p.nvalues() != 1 || t.aggregate != OIIO::TypeDesc::SCALAR || t.arraylen != 0) continue;
+    switch (t.basetype) {
+      case OIIO::TypeDesc::INT8:
+      case OIIO::TypeDesc::UINT8:
+      case OIIO::TypeDesc::INT16:
+      case OIIO::TypeDesc::UINT16:
+      case OIIO::TypeDesc::INT32:
+        attributes.set(p.name().string(), p.get_int());
+        break;
+      case OIIO::TypeDesc::UINT32: {
+        const unsigned v = p.get<unsigned>();
+        if (v <= static_cast<unsigned>(std::numeric_limits<int>::max()))
+          attributes.set(p.name().string(), static_cast<int>(v));
+        break;
+      }
+      case OIIO::TypeDesc::HALF:
+      case OIIO::TypeDesc::FLOAT:
+      case OIIO::TypeDesc::DOUBLE:
+        attributes.set(p.name().string(), p.get_float());
+        break;
+      case OIIO::TypeDesc::STRING:
+        attributes.set(p.name().string(), p.get_string());
+        break;
+      default:
+        break;  // arrays, matrices, timecodes: not carried
+    }
+  }
+  return attributes;
+}
+
+// An open image file, header checked against the limits.
+struct OpenedInput {
+  std::unique_ptr<OIIO::ImageInput> input;
+  ImageHeader header;
+};
+
+OpenedInput openChecked(const fs::path& path, const ReadLimits& limits) {
+  checkReadable(path);
+  OIIO::ImageSpec config;
+  config.attribute("oiio:UnassociatedAlpha", 1);  // keep stored values: no premultiplication
+  auto input = OIIO::ImageInput::open(path.string(), &config);
+  if (!input) throw Error(path, "cannot read image: " + oiioGlobalError());
+
+  const OIIO::ImageSpec& spec = input->spec();
+  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) {
+    throw Error(path, "header gives an empty image (" + std::to_string(spec.width) + " x " +
+                          std::to_string(spec.height) + ", " + std::to_string(spec.nchannels) +
+                          " channels)");
+  }
+  const std::uint64_t pixels = static_cast<std::uint64_t>(spec.width) *
+                               static_cast<std::uint64_t>(spec.height) *
+                               static_cast<std::uint64_t>(std::max(spec.depth, 1));
+  if (pixels > limits.maxPixels) {
+    throw Error(path, "header claims " + std::to_string(spec.width) + " x " +
+                          std::to_string(spec.height) +
+                          (spec.depth > 1 ? " x " + std::to_string(spec.depth) : "") +
+                          " pixels, more than the limit of " + std::to_string(limits.maxPixels) +
+                          " (corrupt or hostile file?)");
+  }
+  if (spec.nchannels > limits.maxChannels) {
+    throw Error(path, "header claims " + std::to_string(spec.nchannels) +
+                          " channels, more than the limit of " +
+                          std::to_string(limits.maxChannels));
+  }
+  if (spec.depth > 1) throw Error(path, "volume images are not supported");
+  if (spec.deep) throw Error(path, "deep images are not supported");
+
+  OpenedInput opened;
+  opened.header.format = input->format_name();
+  opened.header.width = spec.width;
+  opened.header.height = spec.height;
+  opened.header.channels = spec.nchannels;
+  opened.header.channelNames = spec.channelnames;
+  if (static_cast<int>(opened.header.channelNames.size()) != spec.nchannels)
+    opened.header.channelNames = defaultChannelNames(spec.nchannels);
+  // Per-channel formats differ only in exotic EXRs; the widest decides what we report.
+  OIIO::TypeDesc type = spec.format;
+  for (const auto& f : spec.channelformats)
+    if (f.size() > type.size()) type = f;
+  opened.header.pixelType = fromTypeDesc(type);
+  opened.header.bitsPerSample = spec.get_int_attribute("oiio:BitsPerSample",
+                                                       static_cast<int>(type.size() * 8));
+  opened.header.subimages = std::max(1, spec.get_int_attribute("oiio:subimages", 1));
+  opened.header.attributes = attributesFromSpec(spec);
+  opened.header.exposure = exposureFromAttributes(opened.header.attributes);
+  opened.input = std::move(input);
+  return opened;
+}
+
+void readPixels(const fs::path& path, OIIO::ImageInput& input, OIIO::TypeDesc type, void* data) {
+  const int channels = input.spec().nchannels;
+  if (!input.read_image(0, 0, 0, channels, type, data)) {
+    throw Error(path, "cannot decode pixels (truncated or corrupt file?): " + oiioError(&input));
+  }
+  if (input.has_error()) {
+    // Some decoders report a short read as an error while still returning true.
+    throw Error(path, "cannot decode pixels (truncated or corrupt file?): " + oiioError(&input));
+  }
+}
+
+// Attributes that describe a file's encoding, not its content: never copied into another file.
+bool isEncodingAttribute(const std::string& name, const std::string& targetFormat) {
+  static const std::array<const char*, 5> kEncoding = {"compression", "planarconfig",
+                                                       "oiio:bitspersample", "oiio:subimages",
+                                                       "oiio:unassociatedalpha"};
+  std::string lower = name;
+  std::transform(lower.begin(), lower.end(), lower.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  for (const char* e : kEncoding)
+    if (lower == e) return true;
+  // Format-specific namespaces ("png:", "jpeg:", "openexr:", ...) belong to their own format.
+  static const std::array<const char*, 7> kFormats = {"png", "jpeg", "tiff", "hdr",
+                                                      "openexr", "exr", "pnm"};
+  const auto colon = lower.find(':');
+  if (colon == std::string::npos) return false;
+  const std::string prefix = lower.substr(0, colon);
+  for (const char* f : kFormats)
+    if (prefix == f) return prefix != targetFormat && !(prefix == "exr" && targetFormat == "openexr");
+  return false;
+}
+
+void addAttributes(OIIO::ImageSpec& spec, const Attributes& attributes,
+                   const std::string& targetFormat) {
+  for (const Attribute& a : attributes.items()) {
+    if (isEncodingAttribute(a.name, targetFormat)) continue;
+    std::visit([&](const auto& v) { spec.attribute(a.name, v); }, a.value);
+  }
+}
+
+enum class OutputKind { Exr, Hdr, Png, Jpeg, Tiff };
+
+OutputKind outputKind(const fs::path& path) {
+  const std::string ext = lowerExtension(path);
+  if (ext == ".exr") return OutputKind::Exr;
+  if (ext == ".hdr") return OutputKind::Hdr;
+  if (ext == ".png") return OutputKind::Png;
+  if (ext == ".jpg" || ext == ".jpeg") return OutputKind::Jpeg;
+  if (ext == ".tif" || ext == ".tiff") return OutputKind::Tiff;
+  std::string valid;
+  for (const auto& e : imageOutputExtensions()) valid += (valid.empty() ? "" : ", ") + e;
+  throw Error(path, "unsupported output format '" + ext + "' (valid: " + valid + ")");
+}
+
+const char* formatName(OutputKind kind) {
+  switch (kind) {
+    case OutputKind::Exr: return "openexr";
+    case OutputKind::Hdr: return "hdr";
+    case OutputKind::Png: return "png";
+    case OutputKind::Jpeg: return "jpeg";
+    case OutputKind::Tiff: return "tiff";
+  }
+  return "";
+}
+
+void checkCompression(const fs::path& path, const std::string& compression) {
+  static const std::array<const char*, 10> kValid = {"none", "rle",  "zips", "zip",  "piz",
+                                                     "pxr24", "b44", "b44a", "dwaa", "dwab"};
+  const std::string base = compression.substr(0, compression.find(':'));
+  for (const char* v : kValid)
+    if (base == v) return;
+  throw Error(path, "unknown OpenEXR compression '" + compression +
+                        "' (valid: none, rle, zips, zip, piz, pxr24, b44, b44a, dwaa, dwab)");
+}
+
+// Opens the temporary, writes the pixels, closes, renames. One place for every format.
+void writeThroughOiio(const fs::path& path, const OIIO::ImageSpec& spec,
+                      OIIO::TypeDesc dataType, const void* data) {
+  auto output = OIIO::ImageOutput::create(path.string());
+  if (!output) throw Error(path, "cannot write: " + oiioGlobalError());
+  AtomicFile file(path);
+  if (!output->open(file.tempPath().string(), spec)) {
+    throw Error(path, "cannot write: " + oiioError(output.get()));
+  }
+  const bool wrote = output->write_image(dataType, data);
+  const bool closed = output->close();
+  if (!wrote || !closed) throw Error(path, "cannot write: " + oiioError(output.get()));
+  file.commit();
+}
+
+}  // namespace
+
+std::string_view pixelTypeName(PixelType type) {
+  switch (type) {
+    case PixelType::UInt8: return "uint8";
+    case PixelType::UInt16: return "uint16";
+    case PixelType::UInt32: return "uint32";
+    case PixelType::Half: return "half";
+    case PixelType::Float: return "float";
+    case PixelType::Double: return "double";
+    case PixelType::Other: return "other";
+  }
+  return "other";
+}
+
+bool isFloatingPoint(PixelType type) {
+  return type == PixelType::Half || type == PixelType::Float || type == PixelType::Double;
+}
+
+const std::vector<std::string>& imageOutputExtensions() {
+  static const std::vector<std::string> kExtensions = {".exr", ".hdr", ".png", ".jpg",
+                                                       ".jpeg", ".tif", ".tiff"};
+  return kExtensions;
+}
+
+ImageHeader readImageHeader(const fs::path& path, const ReadLimits& limits) {
+  return openChecked(path, limits).header;
+}
+
+Image readImage(const fs::path& path, ImageHeader& header, const ReadLimits& limits) {
+  OpenedInput opened = openChecked(path, limits);
+  header = opened.header;
+  Image image;
+  image.width = header.width;
+  image.height = header.height;
+  image.channels = header.channels;
+  image.channelNames = header.channelNames;
+  image.attributes = header.attributes;
+  image.pixels.resize(image.pixelCount() * static_cast<std::size_t>(image.channels));
+  readPixels(path, *opened.input, OIIO::TypeDesc::FLOAT, image.pixels.data());
+  return image;
+}
+
+Image readImage(const fs::path& path, const ReadLimits& limits) {
+  ImageHeader header;
+  return readImage(path, header, limits);
+}
+
+CodeImage readCodeImage(const fs::path& path, const ReadLimits& limits) {
+  OpenedInput opened = openChecked(path, limits);
+  const ImageHeader& header = opened.header;
+  if (header.pixelType != PixelType::UInt8 && header.pixelType != PixelType::UInt16) {
+    throw Error(path, "holds " + std::string(pixelTypeName(header.pixelType)) +
+                          " pixels; code values need an 8- or 16-bit integer file");
+  }
+  const int bits = header.pixelType == PixelType::UInt8 ? 8 : 16;
+  CodeImage image(header.width, header.height, header.channels, bits);
+  image.channelNames = header.channelNames;
+  image.attributes = header.attributes;
+  if (bits == 8) {
+    std::vector<std::uint8_t> bytes(image.codes.size());
+    readPixels(path, *opened.input, OIIO::TypeDesc::UINT8, bytes.data());
+    std::copy(bytes.begin(), bytes.end(), image.codes.begin());
+  } else {
+    readPixels(path, *opened.input, OIIO::TypeDesc::UINT16, image.codes.data());
+  }
+  return image;
+}
+
+WriteReport writeImage(const fs::path& path, const Image& image, const WriteOptions& options) {
+  const OutputKind kind = outputKind(path);
+  if (image.empty() || image.width <= 0 || image.height <= 0 || image.channels <= 0)
+    throw Error(path, "cannot write an empty image");
+  if (image.pixels.size() != image.pixelCount() * static_cast<std::size_t>(image.channels))
+    throw Error(path, "image buffer does not match its size");
+
+  int outChannels = image.channels;
+  OIIO::TypeDesc fileType = OIIO::TypeDesc::FLOAT;
+  float lowest = -std::numeric_limits<float>::max();
+  float highest = std::numeric_limits<float>::max();
+  switch (kind) {
+    case OutputKind::Exr:
+      checkCompression(path, options.exrCompression);
+      if (options.exrPixelType == PixelType::Half) {
+        fileType = OIIO::TypeDesc::HALF;
+        lowest = -kHalfMax;
+        highest = kHalfMax;
+      } else if (options.exrPixelType != PixelType::Float) {
+        throw Error(path, "OpenEXR output is half or float");
+      }
+      break;
+    case OutputKind::Hdr:
+      outChannels = 3;  // RGBE holds RGB only
+      lowest = 0.0f;
+      break;
+    case OutputKind::Png:
+    case OutputKind::Jpeg:
+      fileType = OIIO::TypeDesc::UINT8;
+      lowest = 0.0f;
+      highest = 1.0f;
+      if (kind == OutputKind::Jpeg && outChannels > 3) outChannels = 3;
+      break;
+    case OutputKind::Tiff:
+      break;
+  }
+
+  // One pass that fixes what the file type cannot hold, into a buffer of the output's layout.
+  WriteReport report;
+  std::vector<float> buffer(image.pixelCount() * static_cast<std::size_t>(outChannels));
+  const std::size_t n = image.pixelCount();
+  for (std::size_t i = 0; i < n; ++i) {
+    const float* src = image.pixels.data() + i * image.channels;
+    float* dst = buffer.data() + i * outChannels;
+    for (int c = 0; c < outChannels; ++c) {
+      // Same layout: channel for channel. Fewer output channels: RGB from RGB(A), grey to RGB.
+      const int from = (outChannels == image.channels || image.channels >= 3) ? c : 0;
+      float v = src[from];
+      if (!std::isfinite(v)) {
+        v = 0.0f;
+        ++report.clampedSamples;
+      } else if (v < lowest || v > highest) {
+        v = std::clamp(v, lowest, highest);
+        ++report.clampedSamples;
+      }
+      dst[c] = v;
+    }
+  }
+
+  OIIO::ImageSpec spec(image.width, image.height, outChannels, fileType);
+  if (outChannels == image.channels && static_cast<int>(image.channelNames.size()) == outChannels)
+    spec.channelnames = image.channelNames;
+  else
+    spec.channelnames = defaultChannelNames(outChannels);
+  if (spec.channelnames.size() == 4 || spec.channelnames.size() == 2)
+    spec.alpha_channel = static_cast<int>(spec.channelnames.size()) - 1;
+  if (options.keepAttributes) addAttributes(spec, image.attributes, formatName(kind));
+  if (kind == OutputKind::Exr) spec.attribute("compression", options.exrCompression);
+  if (kind == OutputKind::Jpeg)
+    spec.attribute("compression", "jpeg:" + std::to_string(std::clamp(options.jpegQuality, 1, 100)));
+  if (kind == OutputKind::Png || kind == OutputKind::Tiff)
+    spec.attribute("oiio:UnassociatedAlpha", 1);
+  writeThroughOiio(path, spec, OIIO::TypeDesc::FLOAT, buffer.data());
+  return report;
+}
+
+void writeCodeImage(const fs::path& path, const CodeImage& image, const WriteOptions& options) {
+  const OutputKind kind = outputKind(path);
+  if (kind != OutputKind::Png && kind != OutputKind::Tiff && kind != OutputKind::Jpeg)
+    throw Error(path, "code values are written as .png, .tif or .jpg");
+  if (image.bitsPerSample != 8 && image.bitsPerSample != 16)
+    throw Error(path, "code images are 8 or 16 bit, not " + std::to_string(image.bitsPerSample));
+  if (kind == OutputKind::Jpeg && image.bitsPerSample != 8)
+    throw Error(path, "JPEG holds 8-bit codes only; write 16-bit codes as .png or .tif");
+  if (image.empty() || image.codes.size() != image.pixelCount() * static_cast<std::size_t>(image.channels))
+    throw Error(path, "cannot write an empty or inconsistent code image");
+
+  const OIIO::TypeDesc type =
+      image.bitsPerSample == 8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::UINT16;
+  OIIO::ImageSpec spec(image.width, image.height, image.channels, type);
+  if (static_cast<int>(image.channelNames.size()) == image.channels)
+    spec.channelnames = image.channelNames;
+  if (image.channels == 4 || image.channels == 2) spec.alpha_channel = image.channels - 1;
+  if (options.keepAttributes) addAttributes(spec, image.attributes, formatName(kind));
+  spec.attribute("oiio:UnassociatedAlpha", 1);
+  if (kind == OutputKind::Jpeg)
+    spec.attribute("compression", "jpeg:" + std::to_string(std::clamp(options.jpegQuality, 1, 100)));
+
+  if (image.bitsPerSample == 8) {
+    std::vector<std::uint8_t> bytes(image.codes.size());
+    for (std::size_t i = 0; i < bytes.size(); ++i)
+      bytes[i] = static_cast<std::uint8_t>(std::min<uint16_t>(image.codes[i], 255));
+    writeThroughOiio(path, spec, type, bytes.data());
+  } else {
+    writeThroughOiio(path, spec, type, image.codes.data());
+  }
+}
+
+}  // namespace probe

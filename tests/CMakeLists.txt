@@ -1,0 +1,6 @@
+add_subdirectory(unit)
+add_subdirectory(integration)
+add_subdirectory(package)
+if(PROBE_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
