@@ -1,0 +1,20 @@
+include(GoogleTest)
+
+# One program per area; each test case becomes a CTest test (label "unit").
+function(probe_unit_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE probe::probe probe::test_support GTest::gtest_main
+    probe::build_flags)
+  gtest_discover_tests(${name}
+    WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}"
+    PROPERTIES LABELS unit TIMEOUT 120
+    DISCOVERY_TIMEOUT 60)
+endfunction()
+
+probe_unit_test(core_test core_test.cpp)
+probe_unit_test(image_io_test image_io_test.cpp bad_input_test.cpp atomic_file_test.cpp)
+target_link_libraries(image_io_test PRIVATE ZLIB::ZLIB)
+probe_unit_test(stats_test stats_test.cpp)
+probe_unit_test(layout_detect_test layout_detect_test.cpp)
+probe_unit_test(shared_data_test shared_data_test.cpp)
+target_link_libraries(shared_data_test PRIVATE OpenEXR::OpenEXR)

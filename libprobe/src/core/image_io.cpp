@@ -51,6 +51,18 @@ std::string oiioError(const IO* io) {
 }
 std::string oiioGlobalError() { return oiioError<OIIO::ImageInput>(nullptr); }
 
+// OpenImageIO's messages often repeat the full path, which our Error already puts first:
+// shorten it to the file name.
+std::string withoutPath(std::string message, const fs::path& path) {
+  const std::string full = path.string(), name = path.filename().string();
+  if (full == name) return message;
+  for (auto at = message.find(full); at != std::string::npos; at = message.find(full, at)) {
+    message.replace(at, full.size(), name);
+    at += name.size();
+  }
+  return message;
+}
+
 PixelType fromTypeDesc(OIIO::TypeDesc type) {
   switch (type.basetype) {
     case OIIO::TypeDesc::UINT8: return PixelType::UInt8;
@@ -108,7 +120,7 @@ OpenedInput openChecked(const fs::path& path, const ReadLimits& limits) {
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);  // keep stored values: no premultiplication
   auto input = OIIO::ImageInput::open(path.string(), &config);
-  if (!input) throw Error(path, "cannot read image: " + oiioGlobalError());
+  if (!input) throw Error(path, "cannot read image: " + withoutPath(oiioGlobalError(), path));
 
   const OIIO::ImageSpec& spec = input->spec();
   if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) {
@@ -159,11 +171,13 @@ OpenedInput openChecked(const fs::path& path, const ReadLimits& limits) {
 void readPixels(const fs::path& path, OIIO::ImageInput& input, OIIO::TypeDesc type, void* data) {
   const int channels = input.spec().nchannels;
   if (!input.read_image(0, 0, 0, channels, type, data)) {
-    throw Error(path, "cannot decode pixels (truncated or corrupt file?): " + oiioError(&input));
+    throw Error(path, "cannot decode pixels (truncated or corrupt file?): " +
+                          withoutPath(oiioError(&input), path));
   }
   if (input.has_error()) {
     // Some decoders report a short read as an error while still returning true.
-    throw Error(path, "cannot decode pixels (truncated or corrupt file?): " + oiioError(&input));
+    throw Error(path, "cannot decode pixels (truncated or corrupt file?): " +
+                          withoutPath(oiioError(&input), path));
   }
 }
 

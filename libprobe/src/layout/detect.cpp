@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <numeric>
 #include <utility>
 
@@ -20,12 +22,13 @@ constexpr double kAspectTolerance = 0.01;
 // cells cover a few percent of one cell).
 constexpr double kBlackRelative = 1e-3;
 constexpr double kEmptyFraction = 0.8;
-// Rim-to-middle ring variation (see rimVariationRatio). An angular map's rim rings see a small
-// circle of directions round "straight back" (a ring at 0.955 R spans a cone of 8 degrees);
-// a mirror ball's see a cone of 34 degrees. Thresholds from analytic environments of random
-// lobes rendered into both layouts (tests/unit/layout_detect_test.cpp); in between: ambiguous.
-constexpr double kAngularBelow = 0.35;
-constexpr double kMirrorBallAbove = 0.7;
+// Angular map against mirror ball (see discEvidence): thresholds from analytic environments of
+// random lobes rendered into both layouts (tests/unit/layout_detect_test.cpp), set so that none
+// of them is called the wrong layout; in between the guess is "ambiguous".
+constexpr double kAngularRatioBelow = 0.25;
+constexpr double kAngularSlopeAbove = 0.8;
+constexpr double kMirrorRatioAbove = 0.85;
+constexpr double kMirrorSlopeBelow = 0.35;
 
 bool near(double ratio, double target) {
   return std::abs(ratio - target) <= kAspectTolerance * target;
@@ -123,26 +126,31 @@ LayoutGuess checkSquare(const Image& image, const std::vector<float>& lum) {
                    "square with content outside the inscribed disc: a photographed ball, "
                    "not an angular map");
   }
-  const double ratio = rimVariationRatio(image);
-  char buffer[160];
-  if (!std::isfinite(ratio)) {
+  const DiscEvidence evidence = discEvidence(image);
+  char buffer[200];
+  if (!std::isfinite(evidence.rimRatio) || !std::isfinite(evidence.rimSlope)) {
     return {std::nullopt, both.candidates,
             "disc on black; too little detail to tell an angular map from a mirror ball"};
   }
-  if (ratio < kAngularBelow) {
+  const double ratio = evidence.rimRatio, slope = evidence.rimSlope;
+  if (ratio < kAngularRatioBelow && slope > kAngularSlopeAbove) {
     std::snprintf(buffer, sizeof buffer,
-                  "disc on black; rim rings vary %.2fx as much as mid rings: angular map", ratio);
+                  "disc on black; rim rings vary %.2fx as much as mid rings, falling with slope "
+                  "%.2f towards the rim: angular map",
+                  ratio, slope);
     return decided(Layout::Angular, buffer);
   }
-  if (ratio > kMirrorBallAbove) {
+  if (ratio > kMirrorRatioAbove && slope < kMirrorSlopeBelow) {
     std::snprintf(buffer, sizeof buffer,
-                  "disc on black; rim rings vary %.2fx as much as mid rings: mirror ball", ratio);
+                  "disc on black; rim rings vary %.2fx as much as mid rings, falling with slope "
+                  "%.2f towards the rim: mirror ball",
+                  ratio, slope);
     return decided(Layout::MirrorBall, buffer);
   }
   std::snprintf(buffer, sizeof buffer,
-                "disc on black; rim-to-mid ring variation %.2f does not decide between an "
-                "angular map and a mirror ball (use --from)",
-                ratio);
+                "disc on black; rim variation %.2f (slope %.2f) does not decide between an "
+                "angular map and a mirror ball",
+                ratio, slope);
   return {std::nullopt, both.candidates, buffer};
 }
 
@@ -227,16 +235,18 @@ std::vector<std::uint8_t> coverageMask(Layout layout, int width, int height) {
   return mask;
 }
 
-double rimVariationRatio(const Image& image) {
+DiscEvidence discEvidence(const Image& image) {
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   std::vector<float> lum = luminanceImage(image);
   const std::vector<std::uint8_t> disc = coverageMask(Layout::Angular, image.width, image.height);
   const double median = medianPositive(lum, disc);
-  if (median <= 0) return std::numeric_limits<double>::quiet_NaN();
+  if (median <= 0) return {kNaN, kNaN};
   const float floor = static_cast<float>(1e-3 * median);
   for (float& v : lum) v = std::log(std::max(std::isfinite(v) ? v : 0.0f, floor));
 
   const double cx = 0.5 * image.width, cy = 0.5 * image.height;
   const double radius = 0.5 * std::min(image.width, image.height);
+  // Standard deviation of log luminance round the ring at rho * radius.
   auto ringDeviation = [&](double rho) {
     const int samples = std::max(90, static_cast<int>(2 * kPi * rho * radius));
     double sum = 0, sum2 = 0;
@@ -250,10 +260,16 @@ double rimVariationRatio(const Image& image) {
     const double mean = sum / samples;
     return std::sqrt(std::max(0.0, sum2 / samples - mean * mean));
   };
+  DiscEvidence evidence;
   const double rim = (ringDeviation(0.94) + ringDeviation(0.955) + ringDeviation(0.97)) / 3;
   const double mid = (ringDeviation(0.45) + ringDeviation(0.5) + ringDeviation(0.55)) / 3;
-  if (mid < 1e-3) return std::numeric_limits<double>::quiet_NaN();  // no detail to compare
-  return rim / mid;
+  // Rings closer to the rim than 1.5 pixels mix in the black surround.
+  const double nearGap = std::max(0.015, 1.5 / radius);
+  const double nearRim = ringDeviation(1 - nearGap), farRim = ringDeviation(1 - 4 * nearGap);
+  if (mid < 1e-3 || nearRim < 1e-6) return {kNaN, kNaN};
+  evidence.rimRatio = rim / mid;
+  evidence.rimSlope = std::log(farRim / nearRim) / std::log(4.0);
+  return evidence;
 }
 
 }  // namespace probe

@@ -39,10 +39,19 @@ std::string describe(const LayoutGuess& guess);
 // inside an angular map's or ball's disc), 0 elsewhere.
 std::vector<std::uint8_t> coverageMask(Layout layout, int width, int height);
 
-// The content measure that separates angular maps from mirror balls: the variation of log
-// luminance around rings near the disc's rim relative to rings at half radius. An angular map's
-// rim ring sees a small circle of directions around "straight back" (low ratio); a mirror ball's
-// rim ring sees a much wider one (high ratio). Exposed for tests.
-double rimVariationRatio(const Image& image);
+// The content measures that separate angular maps from mirror balls. Both layouts put "straight
+// back" on the disc's rim, but an angular map's ring at radius rho sees a cone of half-angle
+// pi (1 - rho) round it, a mirror ball's a far wider one, 2 acos(rho). So near the rim an
+// angular map varies little around each ring (low rimRatio: rim-ring variation of log luminance
+// over that of rings at half radius) and that variation shrinks linearly towards the rim
+// (rimSlope, the log-log slope of ring variation against 1 - rho, near 1); a mirror ball's
+// rings vary more and the variation barely shrinks (slope near 0.5 or below). Neither is proof:
+// a disc in one layout is a valid, distorted environment in the other, so detection only claims
+// a layout when both measures agree strongly. NaN when the disc holds too little detail.
+struct DiscEvidence {
+  double rimRatio = 0;
+  double rimSlope = 0;
+};
+DiscEvidence discEvidence(const Image& image);
 
 }  // namespace probe
