@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "quiet_stderr.h"
 #include "probe/core/error.h"
 #include "probe/core/image_io.h"
 #include "probe/core/stats.h"
@@ -160,7 +161,10 @@ int runInfo(const InfoOptions& options) {
   bool first = true;
   for (const std::string& file : options.files) {
     try {
-      const FileInfo info = inspect(file, limits);
+      const FileInfo info = [&] {
+        QuietStderr quiet;
+        return inspect(file, limits);
+      }();
       if (options.json) {
         printJson(file, info);
       } else {

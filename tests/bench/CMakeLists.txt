@@ -1,0 +1,7 @@
+# Benchmarks are programs, never part of ctest: they print tables of time and error beside a
+# peer run in the same process on the same data. See docs/benchmarks.md.
+add_executable(io_bench io_bench.cpp)
+target_link_libraries(io_bench PRIVATE probe::probe probe::test_support ${OpenCV_LIBS}
+  probe::build_flags)
+target_include_directories(io_bench SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+set_target_properties(io_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")

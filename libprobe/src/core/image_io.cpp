@@ -1,12 +1,19 @@
 #include "probe/core/image_io.h"
 
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfInputFile.h>
+#include <ImfThreading.h>
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <system_error>
+#include <thread>
 
 #include "probe/core/atomic_file.h"
 #include "probe/core/error.h"
@@ -181,6 +188,50 @@ void readPixels(const fs::path& path, OIIO::ImageInput& input, OIIO::TypeDesc ty
   }
 }
 
+// OpenEXR pixels straight through OpenEXR's own reader into float slices: three times faster
+// than going through OpenImageIO's conversion here (docs/benchmarks.md), same values. The
+// header (and so the channel order and names) still comes from OpenImageIO.
+// Returns false, having read nothing, for files that need OpenImageIO's general path
+// (subsampled luminance/chroma channels).
+bool readExrPixels(const fs::path& path, const ImageHeader& header, float* data) {
+  static std::once_flag threads;
+  std::call_once(threads, [] {
+    Imf::setGlobalThreadCount(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+  });
+  try {
+    Imf::InputFile file(path.string().c_str());
+    const Imath::Box2i window = file.header().dataWindow();
+    const long width = static_cast<long>(window.max.x) - window.min.x + 1;
+    const long height = static_cast<long>(window.max.y) - window.min.y + 1;
+    if (width != header.width || height != header.height)
+      throw Error(path, "OpenEXR data window does not match the header");
+    const std::size_t xStride = sizeof(float) * static_cast<std::size_t>(header.channels);
+    const std::size_t yStride = xStride * static_cast<std::size_t>(width);
+    // OpenEXR addresses pixel (x, y) of the data window as base + x * xStride + y * yStride.
+    char* origin = reinterpret_cast<char*>(data) -
+                   static_cast<std::ptrdiff_t>(window.min.x) * static_cast<std::ptrdiff_t>(xStride) -
+                   static_cast<std::ptrdiff_t>(window.min.y) * static_cast<std::ptrdiff_t>(yStride);
+    Imf::FrameBuffer frame;
+    for (int c = 0; c < header.channels; ++c) {
+      const Imf::Channel* channel = file.header().channels().findChannel(header.channelNames[c]);
+      if (!channel || channel->xSampling != 1 || channel->ySampling != 1) return false;
+    }
+    for (int c = 0; c < header.channels; ++c) {
+      const std::string& name = header.channelNames[c];
+      frame.insert(name, Imf::Slice(Imf::FLOAT, origin + c * sizeof(float), xStride, yStride,
+                                    1, 1, 0.0));
+    }
+    file.setFrameBuffer(frame);
+    file.readPixels(window.min.y, window.max.y);
+    return true;
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw Error(path, "cannot decode pixels (truncated or corrupt file?): " +
+                          withoutPath(singleLine(e.what()), path));
+  }
+}
+
 // Attributes that describe a file's encoding, not its content: never copied into another file.
 bool isEncodingAttribute(const std::string& name, const std::string& targetFormat) {
   static const std::array<const char*, 5> kEncoding = {"compression", "planarconfig",
@@ -289,17 +340,25 @@ ImageHeader readImageHeader(const fs::path& path, const ReadLimits& limits) {
   return openChecked(path, limits).header;
 }
 
-Image readImage(const fs::path& path, ImageHeader& header, const ReadLimits& limits) {
+void readImageInto(const fs::path& path, Image& image, ImageHeader& header,
+                   const ReadLimits& limits) {
   OpenedInput opened = openChecked(path, limits);
   header = opened.header;
-  Image image;
   image.width = header.width;
   image.height = header.height;
   image.channels = header.channels;
   image.channelNames = header.channelNames;
   image.attributes = header.attributes;
   image.pixels.resize(image.pixelCount() * static_cast<std::size_t>(image.channels));
-  readPixels(path, *opened.input, OIIO::TypeDesc::FLOAT, image.pixels.data());
+  // Multi-part and subsampled OpenEXR files take OpenImageIO's general path.
+  const bool exr = header.format == "openexr" && header.subimages == 1;
+  if (!exr || !readExrPixels(path, header, image.pixels.data()))
+    readPixels(path, *opened.input, OIIO::TypeDesc::FLOAT, image.pixels.data());
+}
+
+Image readImage(const fs::path& path, ImageHeader& header, const ReadLimits& limits) {
+  Image image;
+  readImageInto(path, image, header, limits);
   return image;
 }
 

@@ -62,6 +62,11 @@ Image readImage(const std::filesystem::path& path, const ReadLimits& limits = {}
 Image readImage(const std::filesystem::path& path, ImageHeader& header,
                 const ReadLimits& limits = {});
 
+// Same, into an existing Image whose buffer is reused when large enough: for loops that read
+// many files of one size (a bracket), where fresh memory costs page faults on every file.
+void readImageInto(const std::filesystem::path& path, Image& image, ImageHeader& header,
+                   const ReadLimits& limits = {});
+
 // An 8- or 16-bit integer file (PNG, JPEG, TIFF, PPM, ...) with its code values untouched.
 // Floating-point files and deeper integer formats are refused with a clear Error.
 CodeImage readCodeImage(const std::filesystem::path& path, const ReadLimits& limits = {});

@@ -1,5 +1,5 @@
-// The probe layouts probe knows by name. The direction convention each one maps onto is
-// documented once, in docs/conventions.md.
+// The probe layouts probe knows, by name: what `probe info` detects and, later, what the
+// converters read and write.
 #pragma once
 
 #include <optional>

@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# The README's second command (and what .ci/run calls): install what is needed, build in
+# Release, run the whole test suite; then build again under AddressSanitizer and
+# UndefinedBehaviorSanitizer and run the unit and integration tests there too.
+# The tests read ../shared/data beside the checkout.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+jobs="$(nproc)"
+
+echo "== Release build and tests"
+"$root/scripts/build.sh" "$root/build/release"
+ctest --test-dir "$root/build/release" --output-on-failure --parallel "$jobs"
+
+echo "== ASan + UBSan build and tests"
+"$root/scripts/build.sh" "$root/build/asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DPROBE_SANITIZE=ON -DPROBE_BUILD_BENCHMARKS=OFF
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=1"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+export LSAN_OPTIONS="suppressions=$root/tests/lsan.supp:print_suppressions=0"
+ctest --test-dir "$root/build/asan" --output-on-failure --parallel "$jobs" -L "unit|integration"

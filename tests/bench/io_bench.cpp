@@ -1,0 +1,132 @@
+// Image decoding and `probe info`'s statistics, beside peers run in the same process on the
+// same files: OpenCV's cv::imread for decoding, a full std::sort for the percentiles.
+//
+//   build/release/bin/io_bench [--runs N] [DATA_DIR]
+//
+// Prints a Markdown table: median wall time of N runs after one warm-up run (the first touch
+// of fresh memory is slow on these machines), the ratio to the peer, and the largest
+// difference between our result and the peer's.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <functional>
+#include <opencv2/imgcodecs.hpp>
+#include <string>
+#include <vector>
+
+#include "probe/core/image_io.h"
+#include "probe/core/stats.h"
+#include "probe/layout/detect.h"
+#include "support/paths.h"
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double medianMs(int runs, const std::function<void()>& work) {
+  work();  // warm-up
+  std::vector<double> times;
+  for (int i = 0; i < runs; ++i) {
+    const auto t0 = Clock::now();
+    work();
+    times.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+  }
+  std::sort(times.begin(), times.end());
+  return times[times.size() / 2];
+}
+
+// Largest |a - b| / max(|a|, |b|, 1e-6) between our decode and OpenCV's (BGR, 8/16/32-bit).
+double decodeDifference(const probe::Image& ours, const cv::Mat& theirs) {
+  if (theirs.empty() || theirs.cols != ours.width || theirs.rows != ours.height ||
+      theirs.channels() != ours.channels)
+    return std::nan("");
+  cv::Mat f;
+  const double scale = theirs.depth() == CV_8U ? 1.0 / 255 : theirs.depth() == CV_16U ? 1.0 / 65535 : 1.0;
+  theirs.convertTo(f, CV_32F, scale);
+  double worst = 0;
+  const int c = ours.channels;
+  for (int y = 0; y < ours.height; ++y) {
+    const float* row = f.ptr<float>(y);
+    for (int x = 0; x < ours.width; ++x) {
+      for (int k = 0; k < c; ++k) {
+        const int theirsChannel = c >= 3 && k < 3 ? 2 - k : k;  // BGR
+        const double a = ours.at(x, y, k), b = row[x * c + theirsChannel];
+        if (!std::isfinite(a) || !std::isfinite(b)) continue;
+        worst = std::max(worst, std::abs(a - b) / std::max({std::abs(a), std::abs(b), 1e-6}));
+      }
+    }
+  }
+  return worst;
+}
+
+// The plain reference for the percentiles: sort everything.
+std::array<double, 3> sortedPercentiles(const probe::Image& image) {
+  std::vector<float> lum = probe::luminanceImage(image), positive;
+  for (float v : lum)
+    if (std::isfinite(v) && v > 0) positive.push_back(v);
+  std::sort(positive.begin(), positive.end());
+  auto at = [&](double q) {
+    return positive[static_cast<std::size_t>(q * static_cast<double>(positive.size() - 1) + 0.5)];
+  };
+  return {at(0.001), at(0.999), std::log2(at(0.999) / at(0.001))};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 0);  // OpenCV 4.6 reads EXR only when asked
+  int runs = 7;
+  fs::path data = probe::test::sharedData();
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--runs" && i + 1 < argc) runs = std::max(1, std::atoi(argv[++i]));
+    else data = arg;
+  }
+  std::vector<fs::path> files;
+  for (const char* folder : {"probes/latlong", "probes/cross", "probes/angular", "memorial"})
+    for (const auto& e : fs::directory_iterator(data / folder))
+      if (e.path().extension() == ".exr" || e.path().extension() == ".hdr" ||
+          e.path().filename() == "memorial0068.png")
+        files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+
+  std::printf("Decode: probe::readImage (OpenImageIO) against cv::imread, median of %d runs\n\n", runs);
+  std::printf("| file | pixels | probe ms | OpenCV ms | ratio | max rel. diff |\n");
+  std::printf("|---|---:|---:|---:|---:|---:|\n");
+  std::vector<double> ratios;
+  for (const fs::path& file : files) {
+    probe::Image ours;
+    cv::Mat theirs;
+    const double tOurs = medianMs(runs, [&] { ours = probe::readImage(file); });
+    const double tTheirs = medianMs(runs, [&] {
+      theirs = cv::imread(file.string(), cv::IMREAD_UNCHANGED | cv::IMREAD_ANYDEPTH);
+    });
+    ratios.push_back(tOurs / tTheirs);
+    std::printf("| %s | %zu | %.2f | %.2f | %.2f | %.2g |\n", file.filename().string().c_str(),
+                ours.pixelCount(), tOurs, tTheirs, tOurs / tTheirs, decodeDifference(ours, theirs));
+  }
+  std::sort(ratios.begin(), ratios.end());
+  std::printf("\nMedian time ratio probe / OpenCV: %.2f\n\n", ratios[ratios.size() / 2]);
+
+  std::printf("Statistics of `probe info` (selection) against a full sort, median of %d runs\n\n", runs);
+  std::printf("| file | probe stats ms | sort ms | ratio | range error (stops) | layout ms |\n");
+  std::printf("|---|---:|---:|---:|---:|---:|\n");
+  for (const fs::path& file : files) {
+    const probe::Image image = probe::readImage(file);
+    if (image.channels < 3) continue;
+    probe::LuminanceStats stats;
+    std::array<double, 3> reference{};
+    const double tOurs = medianMs(runs, [&] { stats = probe::luminanceStats(image); });
+    const double tSort = medianMs(runs, [&] { reference = sortedPercentiles(image); });
+    probe::LayoutGuess guess;
+    const double tLayout = medianMs(runs, [&] { guess = probe::detectLayout(image); });
+    std::printf("| %s | %.2f | %.2f | %.2f | %.2g | %.2f |\n", file.filename().string().c_str(),
+                tOurs, tSort, tOurs / tSort, std::abs(stats.dynamicRangeStops - reference[2]),
+                tLayout);
+  }
+  return 0;
+}

@@ -1,0 +1,59 @@
+// Runs the built `probe` command and captures what it printed, for end-to-end tests.
+#pragma once
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "support/temp_dir.h"
+
+#ifndef PROBE_CLI
+#error "PROBE_CLI must be defined by the build"
+#endif
+
+namespace probe::test {
+
+struct RunResult {
+  int exitCode = -1;
+  std::string out;
+  std::string err;
+  std::vector<std::string> errLines() const {
+    std::vector<std::string> lines;
+    std::string line;
+    for (char c : err) {
+      if (c == '\n') {
+        lines.push_back(line);
+        line.clear();
+      } else {
+        line += c;
+      }
+    }
+    if (!line.empty()) lines.push_back(line);
+    return lines;
+  }
+};
+
+inline std::string shellQuote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+// `probe ARGS...`, run through the shell with stdout and stderr captured to files.
+inline RunResult runProbe(const std::vector<std::string>& args) {
+  TempDir capture;
+  std::string command = shellQuote(PROBE_CLI);
+  for (const auto& a : args) command += " " + shellQuote(a);
+  command += " </dev/null >" + shellQuote((capture / "out").string()) + " 2>" +
+             shellQuote((capture / "err").string());
+  const int status = std::system(command.c_str());
+  RunResult result;
+  result.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  result.out = readBytes(capture / "out");
+  result.err = readBytes(capture / "err");
+  return result;
+}
+
+}  // namespace probe::test
