@@ -8,6 +8,15 @@ add_library(probe
   src/core/image.cpp
   src/core/image_io.cpp
   src/core/stats.cpp
+  src/assemble/align.cpp
+  src/assemble/assemble.cpp
+  src/assemble/bracket.cpp
+  src/assemble/debevec.cpp
+  src/assemble/merge.cpp
+  src/assemble/response.cpp
+  src/assemble/robertson.cpp
+  src/assemble/sampling.cpp
+  src/assemble/simulate.cpp
   src/layout/layout.cpp
   src/layout/detect.cpp
 )
@@ -24,6 +33,7 @@ target_compile_features(probe PUBLIC cxx_std_20)
 # Public headers use only the standard library; the image libraries stay behind the API.
 target_link_libraries(probe
   PRIVATE
-    OpenImageIO::OpenImageIO OpenEXR::OpenEXR Imath::Imath
+    OpenImageIO::OpenImageIO OpenEXR::OpenEXR Imath::Imath Ceres::ceres
+    opencv_core opencv_imgproc opencv_photo
     $<BUILD_INTERFACE:probe::build_flags>
   PUBLIC Threads::Threads)

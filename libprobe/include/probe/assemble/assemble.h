@@ -1,0 +1,41 @@
+// The whole assembly of a bracket into a radiance map, as `probe assemble` runs it:
+// levels -> (alignment) -> response (recovered, linear or loaded) -> merge.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "probe/assemble/align.h"
+#include "probe/assemble/bracket.h"
+#include "probe/assemble/merge.h"
+#include "probe/assemble/response.h"
+
+namespace probe {
+
+enum class ResponseMethod { Debevec, Robertson, Linear, File };
+
+struct AssembleOptions {
+  ResponseMethod method = ResponseMethod::Debevec;
+  std::filesystem::path responseFile;  // for ResponseMethod::File
+  DebevecOptions debevec;
+  RobertsonOptions robertson;
+  bool align = false;
+  AlignOptions alignment;
+  int threads = 0;
+};
+
+struct AssembleResult {
+  Image radiance;
+  ResponseCurve curve;
+  SensorLevels levels;
+  ResponseReport response;
+  MergeReport merge;
+  std::vector<Shift> shifts;  // per image, when aligned
+};
+
+// Runs every step on the bracket (aligned in place when asked). Throws probe::Error when no
+// pixel is well exposed anywhere, or a loaded curve does not fit the images.
+AssembleResult assemble(Bracket& bracket, const AssembleOptions& options);
+
+}  // namespace probe

@@ -1,0 +1,57 @@
+// A bracket: LDR exposures of one scene, their code values untouched, and the relative exposure
+// of each. Loading checks everything a merge relies on, with one clear Error per problem.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "probe/core/image.h"
+#include "probe/core/image_io.h"
+
+namespace probe {
+
+struct ExposureListEntry {
+  std::filesystem::path file;  // resolved relative to the list's folder
+  double seconds = 0;
+};
+
+// Parses "1/250", "0.004", "2", "1/3.2": a positive, finite number of seconds, or throws.
+double parseSeconds(std::string_view text);
+
+// "1/250,1/60,1/15" -> seconds.
+std::vector<double> parseTimes(std::string_view commaSeparated);
+
+// A list file: one `file seconds` per line, '#' starts a comment, blank lines ignored; paths are
+// relative to the list's folder. Errors name the list and the line.
+std::vector<ExposureListEntry> readExposureList(const std::filesystem::path& list);
+
+struct Bracket {
+  std::vector<CodeImage> images;
+  std::vector<std::filesystem::path> files;
+  // Relative exposure of each image: seconds, or t * ISO / N^2 when the bracket varies ISO or
+  // aperture (both in the same units across the bracket).
+  std::vector<double> exposures;
+  std::string exposureSource;  // "list", "times" or "EXIF"
+
+  int width() const { return images.empty() ? 0 : images.front().width; }
+  int height() const { return images.empty() ? 0 : images.front().height; }
+  int channels() const { return images.empty() ? 0 : images.front().channels; }
+  int bits() const { return images.empty() ? 8 : images.front().bitsPerSample; }
+  int maxCode() const { return (1 << bits()) - 1; }
+  std::size_t size() const { return images.size(); }
+  // Indices of the images from the shortest exposure to the longest.
+  std::vector<std::size_t> byExposure() const;
+};
+
+// Reads the images and takes their exposures from `seconds` (one per file) or, when it is
+// empty, from EXIF. Throws probe::Error for: fewer than 2 images; an unreadable image; images of
+// different sizes, channel counts or bit depths; missing, non-positive or repeated exposures.
+Bracket loadBracket(const std::vector<std::filesystem::path>& files,
+                    const std::vector<double>& seconds, const ReadLimits& limits = {});
+
+// The same checks on a bracket built in memory (the simulator's, a test's).
+void validateBracket(const Bracket& bracket);
+
+}  // namespace probe

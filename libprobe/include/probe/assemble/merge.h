@@ -1,0 +1,35 @@
+// Merging a bracket into one scene-linear radiance map through a response curve.
+//
+// Per pixel, an exposure counts only when every channel is strictly between the black and
+// saturation levels (so a pixel clipped in one channel never turns magenta). The merge is a
+// weighted mean of ln E = g(z) - ln t over the counting exposures, with Debevec's hat weight
+// between the levels found in the data (zero at both). A pixel no exposure measures takes the shortest exposure's value when it is
+// saturated there (a lower bound), else the longest one's. Output is finite and positive, in
+// units of the curve's gauge divided by the exposures' units (seconds unless EXIF gave more).
+#pragma once
+
+#include <cstdint>
+
+#include "probe/assemble/bracket.h"
+#include "probe/assemble/response.h"
+#include "probe/core/image.h"
+
+namespace probe {
+
+struct MergeOptions {
+  int threads = 0;  // 0: one per hardware thread; the result does not depend on it
+};
+
+struct MergeReport {
+  std::uint64_t saturatedEverywhere = 0;  // pixels given the shortest exposure's lower bound
+  std::uint64_t darkEverywhere = 0;       // pixels given the longest exposure's value
+};
+
+Image mergeExposures(const Bracket& bracket, const ResponseCurve& curve,
+                     const SensorLevels& levels, const MergeOptions& options = {},
+                     MergeReport* report = nullptr);
+
+// The merge weight of code z (0 at and beyond the levels), exposed for tests.
+double mergeWeight(const ResponseCurve& curve, const SensorLevels& levels, int channel, int z);
+
+}  // namespace probe

@@ -1,0 +1,86 @@
+// Camera response curves: g(z) = ln(exposure) that produced code z, per channel, for every code
+// 0 .. 2^bits - 1. Recovered from a bracket (Debevec-Malik on Ceres, or Robertson), linear for
+// raw data, or read from a CSV file. Every curve probe returns is finite at every code and
+// strictly increasing over the codes between the black and saturation levels.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "probe/assemble/bracket.h"
+
+namespace probe {
+
+struct ResponseCurve {
+  int bits = 8;
+  // logExposure[channel][code]: natural log of exposure, up to one additive constant per
+  // channel (the gauge: g = 0 at the middle of the black..saturation range).
+  std::vector<std::vector<double>> logExposure;
+  std::string method;  // "debevec", "robertson", "linear", "file"
+
+  int channels() const { return static_cast<int>(logExposure.size()); }
+  int codes() const { return 1 << bits; }
+  double g(int channel, int code) const { return logExposure[channel][code]; }
+  // The inverse: the (fractional) code that ln exposure `value` produces, clamped to the range.
+  double code(int channel, double value) const;
+};
+
+// Black and saturation levels per channel, found in the data: codes at or below `black` or at
+// or above `saturation` carry no measurement.
+struct SensorLevels {
+  std::vector<int> black;
+  std::vector<int> saturation;
+};
+SensorLevels estimateLevels(const Bracket& bracket);
+
+// `z,r,g,b` (or z,g0,g1,...) with one row per code, natural log of exposure.
+void saveResponseCsv(const std::filesystem::path& path, const ResponseCurve& curve);
+ResponseCurve loadResponseCsv(const std::filesystem::path& path);
+// The curves as an SVG plot: code on x, ln exposure on y, labelled axes, one colour per channel.
+void plotResponseSvg(const std::filesystem::path& path, const ResponseCurve& curve);
+
+// For linear (raw) data: g(z) = ln((z - black) / (saturation - black)), continued below black.
+ResponseCurve linearResponse(const SensorLevels& levels, int bits);
+
+struct DebevecOptions {
+  // Smoothness weight, scale-free: the smoothness terms are weighted so that lambda means the
+  // same whatever the sample count and knot count (see recoverResponseDebevec).
+  double lambda = 10.0;
+  // Most knots (degrees of freedom) per channel; fewer when the data holds fewer codes.
+  int maxKnots = 256;
+  int threads = 0;  // 0: one per hardware thread; the result does not depend on it
+};
+
+struct ResponseReport {
+  int samples = 0;          // pixels used
+  int knots = 0;            // degrees of freedom per channel
+  int codesPerKnot = 1;
+  std::vector<double> finalCost;      // per channel (Ceres)
+  std::vector<int> iterations;        // per channel, summed over monotonicity passes
+  std::vector<int> monotonePasses;    // per channel: solves until monotone
+  double lambda = 0;
+  double seconds = 0;                 // wall time of the solve
+};
+
+ResponseCurve recoverResponseDebevec(const Bracket& bracket, const SensorLevels& levels,
+                                     const DebevecOptions& options = {},
+                                     ResponseReport* report = nullptr);
+
+struct RobertsonOptions {
+  int maxIterations = 30;
+  double tolerance = 1e-4;
+  int threads = 0;
+};
+ResponseCurve recoverResponseRobertson(const Bracket& bracket, const SensorLevels& levels,
+                                       const RobertsonOptions& options = {},
+                                       ResponseReport* report = nullptr);
+
+// Pixel samples for response recovery (indices into width*height), chosen deliberately:
+// flat regions first (low local gradient in every exposure), stratified so that every code the
+// bracket contains between the levels is covered by `perCode` samples where the data allows,
+// and at least enough that N (P - 1) comfortably exceeds the unknowns.
+std::vector<std::size_t> selectSamples(const Bracket& bracket, const SensorLevels& levels,
+                                       int knots, int perCode = 6);
+
+}  // namespace probe

@@ -1,0 +1,59 @@
+// A bracket simulator: photographs an HDR image with a known camera, for tests, benchmarks and
+// the demo. The camera: a response curve (a real one from the DoRF database, a gamma, or a
+// saved probe curve), shot noise and read noise in the sensor's irradiance domain, clipping at
+// full well, and quantisation to 8 or 16 bits. Deterministic for a given seed.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "probe/assemble/bracket.h"
+#include "probe/assemble/response.h"
+#include "probe/core/image.h"
+
+namespace probe {
+
+// Normalised irradiance (0..1, 1 = saturation) to normalised brightness (0..1), monotone.
+struct CameraCurve {
+  std::string name;
+  std::vector<double> irradiance;  // increasing, from 0 to 1
+  std::vector<double> brightness;  // non-decreasing, from 0 to 1
+  double operator()(double x) const;   // brightness of irradiance x (clamped to 0..1)
+  double inverse(double b) const;      // irradiance that gives brightness b
+};
+
+// The 201 curves of the Columbia DoRF database (dorf_irradiance.txt, dorf_brightness.txt in
+// `folder`).
+std::vector<CameraCurve> loadDorfCurves(const std::filesystem::path& folder);
+CameraCurve gammaCurve(double gamma);
+// A camera whose response is a saved curve's (its first channel).
+CameraCurve cameraFromResponse(const ResponseCurve& response);
+
+struct SimulateOptions {
+  std::vector<double> stops = {-2, 0, 2};  // exposure of each image, in stops
+  double noise = 1.0;  // in code levels: read noise and, at full scale, shot noise of this size
+  int bits = 8;
+  std::uint32_t seed = 1;
+  double baseSeconds = 1.0 / 100;  // exposure time at stop 0
+  // Irradiance at stop 0 of the image's median luminance (0 picks 0.18, mid grey).
+  double medianIrradiance = 0.18;
+};
+
+struct SimulatedBracket {
+  Bracket bracket;       // images and exposure times (seconds)
+  double scale = 0;      // irradiance at stop 0 = scale * radiance
+};
+
+SimulatedBracket simulateBracket(const Image& radiance, const CameraCurve& camera,
+                                 const SimulateOptions& options);
+
+// The true response of a simulated camera as a ResponseCurve: ln of the irradiance that each
+// code's centre corresponds to, per channel (same curve in each), in units of `scale`.
+ResponseCurve trueResponse(const CameraCurve& camera, int bits, int channels);
+
+// Writes images (PNG for 8 bit, TIFF for 16 bit) named 0.png, 1.png, ... and exposures.txt.
+void writeBracket(const std::filesystem::path& folder, const Bracket& bracket);
+
+}  // namespace probe

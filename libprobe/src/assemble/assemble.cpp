@@ -1,0 +1,47 @@
+#include "probe/assemble/assemble.h"
+
+#include "probe/core/error.h"
+
+namespace probe {
+
+AssembleResult assemble(Bracket& bracket, const AssembleOptions& options) {
+  validateBracket(bracket);
+  AssembleResult result;
+  if (options.align) {
+    result.shifts = findShifts(bracket, options.alignment);
+    applyShifts(bracket, result.shifts);
+  }
+  result.levels = estimateLevels(bracket);
+  switch (options.method) {
+    case ResponseMethod::Debevec: {
+      DebevecOptions debevec = options.debevec;
+      if (options.threads) debevec.threads = options.threads;
+      result.curve = recoverResponseDebevec(bracket, result.levels, debevec, &result.response);
+      break;
+    }
+    case ResponseMethod::Robertson: {
+      RobertsonOptions robertson = options.robertson;
+      if (options.threads) robertson.threads = options.threads;
+      result.curve = recoverResponseRobertson(bracket, result.levels, robertson, &result.response);
+      break;
+    }
+    case ResponseMethod::Linear:
+      result.curve = linearResponse(result.levels, bracket.bits());
+      break;
+    case ResponseMethod::File:
+      result.curve = loadResponseCsv(options.responseFile);
+      if (result.curve.bits != bracket.bits() || result.curve.channels() != bracket.channels())
+        throw Error(options.responseFile,
+                    "is a " + std::to_string(result.curve.bits) + "-bit, " +
+                        std::to_string(result.curve.channels()) + "-channel curve; the images are " +
+                        std::to_string(bracket.bits()) + "-bit with " +
+                        std::to_string(bracket.channels()) + " channels");
+      break;
+  }
+  MergeOptions merge;
+  merge.threads = options.threads;
+  result.radiance = mergeExposures(bracket, result.curve, result.levels, merge, &result.merge);
+  return result;
+}
+
+}  // namespace probe

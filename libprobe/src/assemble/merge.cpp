@@ -1,0 +1,104 @@
+#include "probe/assemble/merge.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "probe/core/error.h"
+#include "response_detail.h"
+
+namespace probe {
+
+double mergeWeight(const ResponseCurve& /*curve*/, const SensorLevels& levels, int channel,
+                   int z) {
+  // Debevec's hat between the levels found in the data. A precision weight (1 / g'(z)^2, which
+  // is optimal for noise constant in code values) predicted held-out Memorial frames worse on
+  // the darkest frames, where film grain is not constant in codes; the hat is robust to both.
+  return detail::hat(z, levels.black[channel], levels.saturation[channel]);
+}
+
+Image mergeExposures(const Bracket& bracket, const ResponseCurve& curve,
+                     const SensorLevels& levels, const MergeOptions& options,
+                     MergeReport* report) {
+  validateBracket(bracket);
+  const int channels = bracket.channels();
+  if (curve.channels() != channels)
+    throw Error("the response has " + std::to_string(curve.channels()) + " channels, the images " +
+                std::to_string(channels));
+  if (curve.bits != bracket.bits())
+    throw Error("the response is for " + std::to_string(curve.bits) + "-bit codes, the images are " +
+                std::to_string(bracket.bits()) + "-bit");
+  const int codes = bracket.maxCode() + 1;
+  const int exposures = static_cast<int>(bracket.size());
+  // Look-up tables: g and weight per channel and code, ln t per exposure.
+  std::vector<float> g(static_cast<std::size_t>(channels) * codes), w(g.size());
+  for (int c = 0; c < channels; ++c)
+    for (int z = 0; z < codes; ++z) {
+      g[c * codes + z] = static_cast<float>(curve.g(c, z));
+      w[c * codes + z] = static_cast<float>(mergeWeight(curve, levels, c, z));
+    }
+  std::vector<float> logT(exposures);
+  for (int j = 0; j < exposures; ++j) logT[j] = static_cast<float>(std::log(bracket.exposures[j]));
+  const std::vector<std::size_t> order = bracket.byExposure();
+  const std::size_t shortest = order.front(), longest = order.back();
+
+  Image out(bracket.width(), bracket.height(), channels);
+  const int height = bracket.height(), width = bracket.width();
+  std::vector<std::uint64_t> saturatedRows(height, 0), darkRows(height, 0);
+  // The largest ln E a float holds with room to spare.
+  const float maxLog = std::log(std::numeric_limits<float>::max()) - 1.0f;
+  detail::parallelFor(height, options.threads, [&](int y) {
+    std::vector<float> num(channels), den(channels);
+    for (int x = 0; x < width; ++x) {
+      const std::size_t p = static_cast<std::size_t>(y) * width + x;
+      std::fill(num.begin(), num.end(), 0.0f);
+      std::fill(den.begin(), den.end(), 0.0f);
+      bool any = false;
+      for (int j = 0; j < exposures; ++j) {
+        const uint16_t* z = bracket.images[j].codes.data() + p * channels;
+        bool valid = true;
+        for (int c = 0; c < channels; ++c)
+          valid &= z[c] > levels.black[c] && z[c] < levels.saturation[c];
+        if (!valid) continue;  // clipped in any channel: dropped for all channels
+        any = true;
+        for (int c = 0; c < channels; ++c) {
+          const float wz = w[c * codes + z[c]];
+          num[c] += wz * (g[c * codes + z[c]] - logT[j]);
+          den[c] += wz;
+        }
+      }
+      float* o = out.pixel(x, y);
+      std::size_t fallback = longest;
+      if (!any) {
+        // Not measured anywhere: saturated in the shortest exposure gives its (lower-bound)
+        // value, otherwise it is dark everywhere and the longest exposure's value stands.
+        const uint16_t* zs = bracket.images[shortest].codes.data() + p * channels;
+        bool saturated = false;
+        for (int c = 0; c < channels; ++c) saturated |= zs[c] >= levels.saturation[c];
+        fallback = saturated ? shortest : longest;
+        ++(saturated ? saturatedRows : darkRows)[y];
+      }
+      for (int c = 0; c < channels; ++c) {
+        float logE;
+        if (any && den[c] > 0) {
+          logE = num[c] / den[c];
+        } else {
+          const uint16_t zc = bracket.images[fallback].codes[p * channels + c];
+          logE = g[c * codes + zc] - logT[fallback];
+        }
+        o[c] = std::exp(std::clamp(logE, -maxLog, maxLog));
+      }
+    }
+  });
+  if (report) {
+    report->saturatedEverywhere = 0;
+    report->darkEverywhere = 0;
+    for (int y = 0; y < height; ++y) {
+      report->saturatedEverywhere += saturatedRows[y];
+      report->darkEverywhere += darkRows[y];
+    }
+  }
+  return out;
+}
+
+}  // namespace probe

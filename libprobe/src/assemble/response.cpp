@@ -1,0 +1,291 @@
+#include "probe/assemble/response.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "probe/core/atomic_file.h"
+#include "probe/core/error.h"
+#include "response_detail.h"
+
+namespace probe {
+
+double ResponseCurve::code(int channel, double value) const {
+  const std::vector<double>& g = logExposure[channel];
+  if (value <= g.front()) return 0.0;
+  if (value >= g.back()) return static_cast<double>(g.size() - 1);
+  const auto it = std::upper_bound(g.begin(), g.end(), value);
+  const auto hi = static_cast<std::size_t>(it - g.begin());
+  const std::size_t lo = hi - 1;
+  const double span = g[hi] - g[lo];
+  return static_cast<double>(lo) + (span > 0 ? (value - g[lo]) / span : 0.0);
+}
+
+namespace detail {
+
+std::vector<std::uint8_t> constantPixels(const Bracket& bracket) {
+  const std::size_t n = static_cast<std::size_t>(bracket.width()) * bracket.height();
+  const int channels = bracket.channels();
+  std::vector<std::uint8_t> constant(n, 1);
+  const CodeImage& first = bracket.images.front();
+  for (std::size_t j = 1; j < bracket.size(); ++j) {
+    const uint16_t* a = first.codes.data();
+    const uint16_t* b = bracket.images[j].codes.data();
+    for (std::size_t p = 0; p < n; ++p) {
+      if (!constant[p]) continue;
+      for (int c = 0; c < channels; ++c)
+        if (a[p * channels + c] != b[p * channels + c]) {
+          constant[p] = 0;
+          break;
+        }
+    }
+  }
+  return constant;
+}
+
+void makeStrictlyIncreasing(std::vector<double>& g) {
+  // The smallest step that keeps the curve invertible without visibly changing it.
+  constexpr double kStep = 1e-6;
+  for (std::size_t z = 1; z < g.size(); ++z) g[z] = std::max(g[z], g[z - 1] + kStep);
+}
+
+void setGauge(std::vector<double>& g, int black, int saturation) {
+  const int mid = (black + saturation) / 2;
+  const double offset = g[static_cast<std::size_t>(mid)];
+  for (double& v : g) v -= offset;
+}
+
+double hat(int z, int black, int saturation) {
+  if (z <= black || z >= saturation) return 0.0;
+  const double half = 0.5 * (saturation - black);
+  return std::min(z - black, saturation - z) / half;
+}
+
+}  // namespace detail
+
+SensorLevels estimateLevels(const Bracket& bracket) {
+  validateBracket(bracket);
+  const int channels = bracket.channels();
+  const int codes = bracket.maxCode() + 1;
+  // Pixels with the very same codes in every exposure are not measurements (borders, dead
+  // pixels, the Memorial scans' pure-blue shifted areas): they do not vote.
+  const std::vector<std::uint8_t> constant = detail::constantPixels(bracket);
+  // Separate histograms for the black and the saturation level. A code at the bottom beside a
+  // channel at the very top (or the reverse) is an impossible colour, not a measurement of
+  // either level: the Memorial scans' pure-blue (0, 0, 255) border areas move from frame to
+  // frame and would otherwise pin black at 0.
+  const int top = codes - 1;
+  std::vector<std::vector<std::uint64_t>> low(channels, std::vector<std::uint64_t>(codes, 0));
+  std::vector<std::vector<std::uint64_t>> high = low;
+  std::uint64_t total = 0;
+  const std::size_t n = constant.size();
+  for (const CodeImage& image : bracket.images) {
+    for (std::size_t p = 0; p < n; ++p) {
+      if (constant[p]) continue;
+      const uint16_t* z = image.codes.data() + p * channels;
+      bool anyTop = false, anyZero = false;
+      for (int c = 0; c < channels; ++c) {
+        anyTop |= z[c] == top;
+        anyZero |= z[c] == 0;
+      }
+      for (int c = 0; c < channels; ++c) {
+        if (!(anyTop && z[c] != top)) ++low[c][z[c]];
+        if (!(anyZero && z[c] != 0)) ++high[c][z[c]];
+      }
+      ++total;
+    }
+  }
+  const auto& histogram = low;
+  SensorLevels levels;
+  // A level is where the histogram's tail starts: the code below (above) which only a
+  // negligible fraction, 1e-4 of all samples, lies. Film scans' black floors (about 13 on
+  // Memorial) and cameras whose highlights stop short of the top code are found this way.
+  const double tail = 1e-4 * static_cast<double>(total);
+  for (int c = 0; c < channels; ++c) {
+    double below = 0;
+    int black = 0;
+    for (int z = 0; z < codes; ++z) {
+      below += static_cast<double>(histogram[c][z]);
+      if (below > tail) {
+        black = z;
+        break;
+      }
+    }
+    double above = 0;
+    int saturation = codes - 1;
+    for (int z = codes - 1; z >= 0; --z) {
+      above += static_cast<double>(high[c][z]);
+      if (above > tail) {
+        saturation = z;
+        break;
+      }
+    }
+    if (total == 0 || saturation - black < 4) {
+      // Nothing usable: the whole range, so that the caller's "no pixel well exposed" check
+      // speaks rather than a degenerate level.
+      black = 0;
+      saturation = codes - 1;
+    }
+    levels.black.push_back(black);
+    levels.saturation.push_back(saturation);
+  }
+  return levels;
+}
+
+ResponseCurve linearResponse(const SensorLevels& levels, int bits) {
+  ResponseCurve curve;
+  curve.bits = bits;
+  curve.method = "linear";
+  const int codes = 1 << bits;
+  for (std::size_t c = 0; c < levels.black.size(); ++c) {
+    const int black = levels.black[c], saturation = levels.saturation[c];
+    std::vector<double> g(codes);
+    const double range = std::max(1, saturation - black);
+    for (int z = 0; z < codes; ++z) {
+      // Half a code above black stands for "at or below black"; below it the curve keeps
+      // falling slowly so that it stays strictly increasing.
+      const double signal = z > black ? z - black : 0.5;
+      g[z] = std::log(signal / range) - (z < black ? 1e-3 * (black - z) : 0.0);
+    }
+    detail::makeStrictlyIncreasing(g);
+    detail::setGauge(g, black, saturation);
+    curve.logExposure.push_back(std::move(g));
+  }
+  return curve;
+}
+
+void saveResponseCsv(const std::filesystem::path& path, const ResponseCurve& curve) {
+  AtomicFile file(path);
+  {
+    std::ofstream out(file.tempPath());
+    if (!out) throw Error(path, "cannot write");
+    static const char* kNames[] = {"r", "g", "b", "a"};
+    out << "z";
+    for (int c = 0; c < curve.channels(); ++c)
+      out << "," << (curve.channels() <= 4 ? kNames[c] : ("c" + std::to_string(c)).c_str());
+    out << "\n";
+    char buffer[64];
+    for (int z = 0; z < curve.codes(); ++z) {
+      out << z;
+      for (int c = 0; c < curve.channels(); ++c) {
+        std::snprintf(buffer, sizeof buffer, ",%.9g", curve.g(c, z));
+        out << buffer;
+      }
+      out << "\n";
+    }
+    if (!out) throw Error(path, "cannot write");
+  }
+  file.commit();
+}
+
+ResponseCurve loadResponseCsv(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw Error(path, "cannot read response curve");
+  std::string line;
+  if (!std::getline(in, line) || line.rfind("z,", 0) != 0)
+    throw Error(path, "not a response curve (first line should be 'z,r,g,b')");
+  const int channels = static_cast<int>(std::count(line.begin(), line.end(), ','));
+  ResponseCurve curve;
+  curve.method = "file";
+  curve.logExposure.assign(channels, {});
+  int row = 0;
+  while (std::getline(in, line)) {
+    if (line.empty() || line == "\r") continue;
+    std::istringstream fields(line);
+    std::string field;
+    std::getline(fields, field, ',');
+    char* end = nullptr;
+    const long z = std::strtol(field.c_str(), &end, 10);
+    if (z != row) throw Error(path, "line " + std::to_string(row + 2) + ": codes must run 0, 1, 2, ...");
+    for (int c = 0; c < channels; ++c) {
+      if (!std::getline(fields, field, ','))
+        throw Error(path, "line " + std::to_string(row + 2) + ": missing value");
+      const double v = std::strtod(field.c_str(), &end);
+      if (!std::isfinite(v)) throw Error(path, "line " + std::to_string(row + 2) + ": not a finite number");
+      curve.logExposure[c].push_back(v);
+    }
+    ++row;
+  }
+  if (row == 256) {
+    curve.bits = 8;
+  } else if (row == 65536) {
+    curve.bits = 16;
+  } else {
+    throw Error(path, "has " + std::to_string(row) + " codes; a response has 256 (8-bit) or 65536 (16-bit)");
+  }
+  for (int c = 0; c < channels; ++c) {
+    const auto& g = curve.logExposure[c];
+    for (std::size_t z = 1; z < g.size(); ++z)
+      if (g[z] < g[z - 1])
+        throw Error(path, "channel " + std::to_string(c) + " decreases at code " + std::to_string(z) +
+                              ": a response must be monotone");
+    detail::makeStrictlyIncreasing(curve.logExposure[c]);
+  }
+  return curve;
+}
+
+void plotResponseSvg(const std::filesystem::path& path, const ResponseCurve& curve) {
+  constexpr double kW = 640, kH = 440, kLeft = 70, kRight = 20, kTop = 30, kBottom = 55;
+  double lo = 1e300, hi = -1e300;
+  for (const auto& g : curve.logExposure)
+    for (double v : g) {
+      lo = std::min(lo, v);
+      hi = std::max(hi, v);
+    }
+  lo = std::floor(lo);
+  hi = std::ceil(hi);
+  if (hi - lo < 1) hi = lo + 1;
+  const double maxCode = curve.codes() - 1;
+  auto px = [&](double z) { return kLeft + (kW - kLeft - kRight) * z / maxCode; };
+  auto py = [&](double v) { return kH - kBottom - (kH - kTop - kBottom) * (v - lo) / (hi - lo); };
+
+  std::ostringstream svg;
+  svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << kW << "\" height=\"" << kH
+      << "\" font-family=\"sans-serif\" font-size=\"12\">\n"
+      << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
+      << "<text x=\"" << kW / 2 << "\" y=\"18\" text-anchor=\"middle\" font-size=\"14\">Camera response ("
+      << curve.method << ")</text>\n";
+  // Axes, ticks and labels.
+  svg << "<line x1=\"" << kLeft << "\" y1=\"" << kH - kBottom << "\" x2=\"" << kW - kRight << "\" y2=\""
+      << kH - kBottom << "\" stroke=\"black\"/>\n"
+      << "<line x1=\"" << kLeft << "\" y1=\"" << kTop << "\" x2=\"" << kLeft << "\" y2=\"" << kH - kBottom
+      << "\" stroke=\"black\"/>\n";
+  for (int i = 0; i <= 8; ++i) {
+    const double z = maxCode * i / 8;
+    svg << "<line x1=\"" << px(z) << "\" y1=\"" << kH - kBottom << "\" x2=\"" << px(z) << "\" y2=\""
+        << kH - kBottom + 5 << "\" stroke=\"black\"/><text x=\"" << px(z) << "\" y=\"" << kH - kBottom + 18
+        << "\" text-anchor=\"middle\">" << static_cast<long>(std::lround(z)) << "</text>\n";
+  }
+  const int step = std::max(1, static_cast<int>(std::ceil((hi - lo) / 10)));
+  for (double v = lo; v <= hi + 1e-9; v += step) {
+    svg << "<line x1=\"" << kLeft - 5 << "\" y1=\"" << py(v) << "\" x2=\"" << kLeft << "\" y2=\"" << py(v)
+        << "\" stroke=\"black\"/><text x=\"" << kLeft - 8 << "\" y=\"" << py(v) + 4
+        << "\" text-anchor=\"end\">" << v << "</text>\n";
+  }
+  svg << "<text x=\"" << (kLeft + kW - kRight) / 2 << "\" y=\"" << kH - 12
+      << "\" text-anchor=\"middle\">pixel code z</text>\n"
+      << "<text transform=\"translate(18," << (kTop + kH - kBottom) / 2
+      << ") rotate(-90)\" text-anchor=\"middle\">ln exposure g(z)</text>\n";
+  static const char* kColours[] = {"#d62728", "#2ca02c", "#1f77b4", "#7f7f7f"};
+  static const char* kNames[] = {"red", "green", "blue", "alpha"};
+  for (int c = 0; c < curve.channels(); ++c) {
+    svg << "<polyline fill=\"none\" stroke-width=\"1.5\" stroke=\"" << kColours[std::min(c, 3)] << "\" points=\"";
+    const int stride = std::max(1, curve.codes() / 1024);
+    for (int z = 0; z < curve.codes(); z += stride) svg << px(z) << "," << py(curve.g(c, z)) << " ";
+    svg << "\"/>\n<text x=\"" << kLeft + 10 << "\" y=\"" << kTop + 16 * (c + 1) << "\" fill=\""
+        << kColours[std::min(c, 3)] << "\">" << (c < 4 ? kNames[c] : "channel") << "</text>\n";
+  }
+  svg << "</svg>\n";
+
+  AtomicFile file(path);
+  {
+    std::ofstream out(file.tempPath());
+    out << svg.str();
+    if (!out) throw Error(path, "cannot write");
+  }
+  file.commit();
+}
+
+}  // namespace probe

@@ -1,0 +1,29 @@
+// Helpers shared by the response solvers, the sampler and the merge (not public API).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "probe/assemble/bracket.h"
+
+namespace probe::detail {
+
+// 1 for pixels whose codes are identical in every exposure (not measurements).
+std::vector<std::uint8_t> constantPixels(const Bracket& bracket);
+
+// Nudges g so that it strictly increases (by at least 1e-6 per code).
+void makeStrictlyIncreasing(std::vector<double>& g);
+
+// Shifts g so that it is 0 at the middle of the black..saturation range.
+void setGauge(std::vector<double>& g, int black, int saturation);
+
+// Debevec's hat: 0 at and beyond the levels, 1 at their middle.
+double hat(int z, int black, int saturation);
+
+// Runs body(i) for i in [0, count) on `threads` threads (0: hardware), in contiguous chunks.
+template <typename Body>
+void parallelFor(int count, int threads, Body&& body);
+
+}  // namespace probe::detail
+
+#include "parallel_for.inl"

@@ -1,0 +1,126 @@
+// Deliberate pixel samples for response recovery (see selectSamples in response.h).
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <opencv2/imgproc.hpp>
+
+#include "probe/assemble/response.h"
+#include "response_detail.h"
+
+namespace probe {
+
+std::vector<std::size_t> selectSamples(const Bracket& bracket, const SensorLevels& levels,
+                                       int knots, int perCode) {
+  const int width = bracket.width(), height = bracket.height(), channels = bracket.channels();
+  const int exposures = static_cast<int>(bracket.size());
+  const int codes = bracket.maxCode() + 1;
+  const int codesPerBin = std::max(1, (codes + knots - 1) / knots);
+  const int bins = (codes + codesPerBin - 1) / codesPerBin;
+
+  auto valid = [&](const uint16_t* p) {
+    for (int c = 0; c < channels; ++c)
+      if (p[c] <= levels.black[c] || p[c] >= levels.saturation[c]) return false;
+    return true;
+  };
+  // Roughness of a pixel: the largest 3x3 local range (max - min, in codes) of any channel in any
+  // exposure where it is well exposed. A pixel on an edge would bias g under the slightest
+  // misregistration or blur; flat ones do not. (Dilate minus erode, OpenCV's SIMD morphology.)
+  const std::size_t n = static_cast<std::size_t>(width) * height;
+  std::vector<uint16_t> roughness(n, 0);
+  std::vector<uint8_t> usable(n, 0);
+  const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
+  cv::Mat high, low;
+  for (int j = 0; j < exposures; ++j) {
+    const CodeImage& im = bracket.images[j];
+    const cv::Mat codesMat(height, width, CV_16UC(channels), const_cast<uint16_t*>(im.codes.data()));
+    cv::dilate(codesMat, high, kernel);
+    cv::erode(codesMat, low, kernel);
+    const auto* hi = high.ptr<uint16_t>();
+    const auto* lo = low.ptr<uint16_t>();
+    for (std::size_t p = 0; p < n; ++p) {
+      if (!valid(im.codes.data() + p * channels)) continue;
+      usable[p] = static_cast<uint8_t>(std::min(usable[p] + 1, 255));
+      for (int c = 0; c < channels; ++c)
+        roughness[p] = std::max<uint16_t>(roughness[p], hi[p * channels + c] - lo[p * channels + c]);
+    }
+  }
+  // A pixel seen well in one exposure only tells nothing about g; the image border has no
+  // full neighbourhood.
+  std::vector<std::uint8_t> isCandidate(n, 0);
+  for (int y = 1; y + 1 < height; ++y)
+    for (int x = 1; x + 1 < width; ++x) {
+      const std::size_t p = static_cast<std::size_t>(y) * width + x;
+      isCandidate[p] = usable[p] >= 2;
+    }
+  auto candidate = [&](std::size_t p) { return isCandidate[p] != 0; };
+
+  // Stratified: every (channel, code bin) cell the bracket covers keeps its perCode flattest
+  // pixels (ties to the lower index, so the choice does not depend on visiting order). One
+  // sequential pass per exposure: no random access into the images.
+  struct Slot {
+    std::uint16_t roughness;
+    std::uint32_t pixel;
+    bool operator<(const Slot& o) const {
+      return roughness != o.roughness ? roughness < o.roughness : pixel < o.pixel;
+    }
+  };
+  const std::size_t cells = static_cast<std::size_t>(channels) * bins;
+  std::vector<Slot> best(cells * perCode);
+  std::vector<int> filled(cells, 0);
+  std::vector<int> worstOf(cells, 0);  // index of the worst slot of a full cell
+  for (int j = 0; j < exposures; ++j) {
+    const uint16_t* codesJ = bracket.images[j].codes.data();
+    for (std::size_t p = 0; p < n; ++p) {
+      const uint16_t* z = codesJ + p * channels;
+      if (!candidate(p) || !valid(z)) continue;
+      const Slot slot{roughness[p], static_cast<std::uint32_t>(p)};
+      for (int c = 0; c < channels; ++c) {
+        const std::size_t cell = static_cast<std::size_t>(c) * bins + z[c] / codesPerBin;
+        Slot* slots = best.data() + cell * perCode;
+        int& count = filled[cell];
+        // Most pixels of a full cell are no better than its worst: decided in one compare.
+        if (count == perCode && !(slot < slots[worstOf[cell]])) continue;
+        bool present = false;
+        for (int k = 0; k < count; ++k) present |= slots[k].pixel == slot.pixel;
+        if (present) continue;
+        if (count < perCode) {
+          slots[count++] = slot;
+        } else {
+          slots[worstOf[cell]] = slot;
+        }
+        if (count == perCode)
+          worstOf[cell] = static_cast<int>(std::max_element(slots, slots + perCode) - slots);
+      }
+    }
+  }
+  std::vector<std::uint8_t> taken(n, 0);
+  std::vector<std::size_t> samples;
+  for (std::size_t cell = 0; cell < cells; ++cell)
+    for (int k = 0; k < filled[cell]; ++k) {
+      const std::size_t p = best[cell * perCode + k].pixel;
+      if (!taken[p]) {
+        taken[p] = 1;
+        samples.push_back(p);
+      }
+    }
+
+  // Enough equations: N (P - 1) at least three times the unknowns of g. Top up with the
+  // flattest pixels not yet taken (counting sort on the roughness, stable in pixel order).
+  const std::size_t minimum =
+      static_cast<std::size_t>(std::ceil(3.0 * knots / std::max(1, exposures - 1)));
+  if (samples.size() < minimum) {
+    std::vector<std::size_t> bucket(static_cast<std::size_t>(codes) + 1, 0);
+    for (std::size_t p = 0; p < n; ++p)
+      if (candidate(p) && !taken[p]) ++bucket[roughness[p] + 1];
+    for (int r = 0; r < codes; ++r) bucket[r + 1] += bucket[r];
+    std::vector<std::size_t> order(bucket[codes]);
+    for (std::size_t p = 0; p < n; ++p)
+      if (candidate(p) && !taken[p]) order[bucket[roughness[p]]++] = p;
+    for (std::size_t k = 0; k < order.size() && samples.size() < minimum; ++k)
+      samples.push_back(order[k]);
+  }
+  std::sort(samples.begin(), samples.end());
+  return samples;
+}
+
+}  // namespace probe
