@@ -1,6 +1,8 @@
 add_executable(probe_cli
   main.cpp
+  cmd_assemble.cpp
   cmd_info.cpp
+  cmd_simulate.cpp
 )
 set_target_properties(probe_cli PROPERTIES OUTPUT_NAME probe
   RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")

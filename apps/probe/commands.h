@@ -10,5 +10,7 @@ namespace probe::cli {
 using Command = std::function<int()>;
 
 Command addInfoCommand(CLI::App& app);
+Command addAssembleCommand(CLI::App& app);
+Command addSimulateCommand(CLI::App& app);
 
 }  // namespace probe::cli

@@ -22,6 +22,8 @@ int main(int argc, char** argv) {
     commands[app.get_subcommands({}).at(before)] = std::move(run);
   };
   add(probe::cli::addInfoCommand);
+  add(probe::cli::addAssembleCommand);
+  add(probe::cli::addSimulateCommand);
 
   try {
     app.parse(argc, argv);

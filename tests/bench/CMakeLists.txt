@@ -5,3 +5,9 @@ target_link_libraries(io_bench PRIVATE probe::probe probe::test_support ${OpenCV
   probe::build_flags)
 target_include_directories(io_bench SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 set_target_properties(io_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
+
+add_executable(assemble_bench assemble_bench.cpp)
+target_link_libraries(assemble_bench PRIVATE probe::probe probe::test_support ${OpenCV_LIBS}
+  probe::build_flags)
+target_include_directories(assemble_bench SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+set_target_properties(assemble_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")

@@ -48,12 +48,24 @@ double noiseSigma(const cv::Mat& grey) {
   return 1.4826 * std::max(mad, 1);
 }
 
-// Fraction of pixels outside the exclusion band round the median: what the bitmaps can use.
-double usableFraction(cv::Ptr<cv::AlignMTB>& mtb, const cv::Mat& grey) {
+// Whether a frame's bitmaps can locate it: enough pixels outside the exclusion band round the
+// median (2 %), and among those, both sides of the median well represented (5 % each). A frame
+// whose median sits on the black floor (or on saturation) has only one side: every shift then
+// scores the same and the "best" one is arbitrary; OpenCV's defaults return about 62 px there.
+// The balance of a frame's bitmaps: the smaller share of the two sides of the median among the
+// pixels outside the band (0.5 best), or 0 when under 2 % of the pixels are outside it.
+double balance(cv::Ptr<cv::AlignMTB>& mtb, const cv::Mat& grey) {
   cv::Mat tb, eb;
   mtb->computeBitmaps(grey, tb, eb);
-  return static_cast<double>(cv::countNonZero(eb)) / static_cast<double>(grey.total());
+  const double total = static_cast<double>(grey.total());
+  const double used = cv::countNonZero(eb);
+  if (used < 0.02 * total) return 0.0;
+  cv::Mat above;
+  cv::bitwise_and(tb, eb, above);
+  const double high = cv::countNonZero(above);
+  return std::min(high, used - high) / used;
 }
+constexpr double kMinBalance = 0.05;
 
 }  // namespace
 
@@ -75,11 +87,31 @@ std::vector<Shift> findShifts(const Bracket& bracket, const AlignOptions& option
     const int exclude = std::max(4, static_cast<int>(std::ceil(3.0 * std::max(sigma[a], sigma[b]))));
     cv::Ptr<cv::AlignMTB> mtb = cv::createAlignMTB(options.maxBits, exclude, true);
     Shift s = shifts[a];
-    // Bitmaps with under 2 % of pixels outside the band hold no structure worth trusting.
-    if (usableFraction(mtb, grey[b]) < 0.02 || usableFraction(mtb, grey[a]) < 0.02 || !s.measured) {
+    // The whole frame, or else the window where both frames' bitmaps are best balanced: a dark frame's median sits on the black floor over the whole frame, but
+    // not round its highlights. A pair that no window locates keeps the neighbour's shift (the
+    // best guess for a tripod or a steady hand) and is reported as not measured.
+    cv::Rect best(0, 0, grey[a].cols, grey[a].rows);
+    double bestBalance = std::min(balance(mtb, grey[a]), balance(mtb, grey[b]));
+    // Windows of a half and a quarter of the frame, overlapping by half, no smaller than twice
+    // times the largest shift the pyramid can find.
+    const int smallest = 2 << options.maxBits;
+    for (int scale = 2; scale <= 4 && bestBalance < kMinBalance; scale *= 2) {
+      const int w = grey[a].cols / scale, h = grey[a].rows / scale;
+      if (std::min(w, h) < smallest) break;
+      for (int y0 = 0; y0 + h <= grey[a].rows; y0 += h / 2)
+        for (int x0 = 0; x0 + w <= grey[a].cols; x0 += w / 2) {
+          const cv::Rect window(x0, y0, w, h);
+          const double v = std::min(balance(mtb, grey[a](window)), balance(mtb, grey[b](window)));
+          if (v > bestBalance) {
+            bestBalance = v;
+            best = window;
+          }
+        }
+    }
+    if (!s.measured || bestBalance < kMinBalance) {
       s.measured = false;
     } else {
-      const cv::Point d = mtb->calculateShift(grey[a], grey[b]);
+      const cv::Point d = mtb->calculateShift(grey[a](best).clone(), grey[b](best).clone());
       s.dx += d.x;
       s.dy += d.y;
     }

@@ -12,6 +12,22 @@ AssembleResult assemble(Bracket& bracket, const AssembleOptions& options) {
     applyShifts(bracket, result.shifts);
   }
   result.levels = estimateLevels(bracket);
+  bool anyWellExposed = false;
+  const int channels = bracket.channels();
+  for (const CodeImage& image : bracket.images) {
+    for (std::size_t p = 0; p < image.pixelCount() && !anyWellExposed; ++p) {
+      bool ok = true;
+      for (int c = 0; c < channels; ++c) {
+        const int z = image.codes[p * channels + c];
+        ok &= z > result.levels.black[c] && z < result.levels.saturation[c];
+      }
+      anyWellExposed = ok;
+    }
+    if (anyWellExposed) break;
+  }
+  if (!anyWellExposed)
+    throw Error("no pixel is well exposed in any image of the bracket (all at or beyond the black "
+                "or saturation level)");
   switch (options.method) {
     case ResponseMethod::Debevec: {
       DebevecOptions debevec = options.debevec;

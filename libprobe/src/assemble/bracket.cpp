@@ -8,6 +8,7 @@
 
 #include "probe/core/error.h"
 #include "probe/core/exposure.h"
+#include "response_detail.h"
 
 namespace probe {
 namespace {
@@ -138,11 +139,14 @@ Bracket loadBracket(const std::vector<std::filesystem::path>& files,
                 std::to_string(files.size()) + " images");
   Bracket bracket;
   bracket.files = files;
+  // Decoding dominates loading: files are decoded in parallel (each into its own slot, so the
+  // result does not depend on the thread count); the first failure is reported.
+  bracket.images.resize(files.size());
+  detail::parallelFor(static_cast<int>(files.size()), 0, [&](int i) {
+    bracket.images[i] = readCodeImage(files[i], limits);
+  });
   std::vector<ExposureInfo> exif;
-  for (const auto& file : files) {
-    bracket.images.push_back(readCodeImage(file, limits));
-    exif.push_back(exposureFromAttributes(bracket.images.back().attributes));
-  }
+  for (const CodeImage& image : bracket.images) exif.push_back(exposureFromAttributes(image.attributes));
   if (!seconds.empty()) {
     bracket.exposures = seconds;
     bracket.exposureSource = "times";

@@ -5,8 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
+#include <limits>
 
 #include "probe/assemble/response.h"
 #include "probe/core/error.h"
@@ -51,22 +50,22 @@ class DataOneKnot final : public ceres::SizedCostFunction<1, 1, 1> {
   double w_, c_;
 };
 
-// r = s * (g[m-1] - 2 g[m] + g[m+1])
+// r = a g[m-1] + b g[m] + c g[m+1]: a second difference on a non-uniform grid.
 class Smoothness final : public ceres::SizedCostFunction<1, 1, 1, 1> {
  public:
-  explicit Smoothness(double scale) : s_(scale) {}
+  Smoothness(double a, double b, double c) : a_(a), b_(b), c_(c) {}
   bool Evaluate(double const* const* p, double* r, double** J) const override {
-    r[0] = s_ * (p[0][0] - 2 * p[1][0] + p[2][0]);
+    r[0] = a_ * p[0][0] + b_ * p[1][0] + c_ * p[2][0];
     if (J) {
-      if (J[0]) J[0][0] = s_;
-      if (J[1]) J[1][0] = -2 * s_;
-      if (J[2]) J[2][0] = s_;
+      if (J[0]) J[0][0] = a_;
+      if (J[1]) J[1][0] = b_;
+      if (J[2]) J[2][0] = c_;
     }
     return true;
   }
 
  private:
-  double s_;
+  double a_, b_, c_;
 };
 
 // r = s * (g[m+1] - g[m] - step): an active monotonicity constraint, heavily weighted.
@@ -86,6 +85,8 @@ class Increase final : public ceres::SizedCostFunction<1, 1, 1> {
   double s_, step_;
 };
 
+constexpr double kSmoothFloor = 0.05;
+
 struct ChannelResult {
   std::vector<double> g;  // per code
   double finalCost = 0;
@@ -93,10 +94,44 @@ struct ChannelResult {
   int passes = 0;
 };
 
+// hat() for fractional codes.
+double hatAt(double z, int black, int saturation) {
+  if (z <= black || z >= saturation) return 0.0;
+  return std::min(z - black, saturation - z) / (0.5 * (saturation - black));
+}
+
+// The code each sample shows in each exposure, for one channel: the mean over its patch. Samples
+// come from flat patches (small range), so the mean measures the same exposure as the centre
+// with a fifth of the noise (5x5); noise in the codes is what biases g (the
+// curve is evaluated at the noisy code). NaN where the centre is clipped.
+std::vector<double> sampleCodes(const Bracket& bracket, const std::vector<std::size_t>& samples,
+                                int channel, int black, int saturation) {
+  const int channels = bracket.channels(), width = bracket.width();
+  const std::size_t exposures = bracket.size();
+  std::vector<double> codes(samples.size() * exposures);
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const std::size_t p = samples[i];
+    for (std::size_t j = 0; j < exposures; ++j) {
+      const uint16_t* data = bracket.images[j].codes.data();
+      const int centre = data[p * channels + channel];
+      double value = std::numeric_limits<double>::quiet_NaN();
+      if (centre > black && centre < saturation) {
+        int sum = 0;
+        for (int dy = -kSampleRadius; dy <= kSampleRadius; ++dy)
+          for (int dx = -kSampleRadius; dx <= kSampleRadius; ++dx)
+            sum += data[(p + static_cast<std::ptrdiff_t>(dy) * width + dx) * channels + channel];
+        value = sum / static_cast<double>((2 * kSampleRadius + 1) * (2 * kSampleRadius + 1));
+      }
+      codes[i * exposures + j] = value;
+    }
+  }
+  return codes;
+}
+
 ChannelResult solveChannel(const Bracket& bracket, const std::vector<std::size_t>& samples,
                            int channel, int black, int saturation, int knots, int codesPerKnot,
                            double lambda) {
-  const int channels = bracket.channels();
+  const std::vector<double> observed = sampleCodes(bracket, samples, channel, black, saturation);
   const int exposures = static_cast<int>(bracket.size());
   const int codes = bracket.maxCode() + 1;
   std::vector<double> logTime(exposures);
@@ -118,11 +153,11 @@ ChannelResult solveChannel(const Bracket& bracket, const std::vector<std::size_t
   for (std::size_t i = 0; i < samples.size(); ++i) {
     double sum = 0, weights = 0;
     for (int j = 0; j < exposures; ++j) {
-      const int z = bracket.images[j].codes[samples[i] * channels + channel];
-      const double w = detail::hat(z, black, saturation);
-      if (w <= 0) continue;
-      const int m = z / codesPerKnot;
-      const double f = static_cast<double>(z - m * codesPerKnot) / codesPerKnot;
+      const double z = observed[i * exposures + j];
+      const double w = hatAt(z, black, saturation);
+      if (!(w > 0)) continue;
+      const int m = std::min(static_cast<int>(z / codesPerKnot), knots - 1);
+      const double f = z / codesPerKnot - m;
       if (f == 0.0 || m + 1 >= knots) {
         problem.AddResidualBlock(new DataOneKnot(w, logTime[j]), nullptr, &g[m], &logE[i]);
         sum += w * (g[m] - logTime[j]);
@@ -143,10 +178,25 @@ ChannelResult solveChannel(const Bracket& bracket, const std::vector<std::size_t
   // the hat but never reaches zero, so knots no data reaches are still determined (their second
   // difference vanishes: g continues linearly beyond the levels).
   const double smoothScale = std::sqrt(lambda * dataResiduals / static_cast<double>(knots));
+  // The second difference is taken in u = ln(1 + z - black), not in z: responses behave like
+  // powers of the signal near black (g ~ gamma ln(z - black)), which are straight lines in u,
+  // so the prior no longer flattens the toe, where code-space smoothness biased g by up to
+  // 0.8 ln units on simulated DoRF cameras (docs/benchmarks.md); below black, u continues
+  // linearly.
+  constexpr double offset = 1.0;
+  std::vector<double> u(knots);
+  for (int m = 0; m < knots; ++m) {
+    const double above = m * codesPerKnot - black;
+    u[m] = above >= 0 ? std::log(above + offset) : std::log(offset) + above / offset;
+  }
+  const double meanStep = (u[knots - 1] - u[0]) / (knots - 1);
   for (int m = 1; m + 1 < knots; ++m) {
     const int z = std::min(m * codesPerKnot, codes - 1);
-    const double w = std::max(detail::hat(z, black, saturation), 0.05);
-    problem.AddResidualBlock(new Smoothness(smoothScale * w), nullptr, &g[m - 1], &g[m], &g[m + 1]);
+    const double w = smoothScale * std::max(detail::hat(z, black, saturation), kSmoothFloor);
+    const double h1 = u[m] - u[m - 1], h2 = u[m + 1] - u[m];
+    const double a = meanStep / h1, c = meanStep / h2;
+    problem.AddResidualBlock(new Smoothness(w * a, -w * (a + c), w * c), nullptr, &g[m - 1], &g[m],
+                             &g[m + 1]);
   }
 
   // Gauge: g = 0 at the knot nearest the middle of the levels.
@@ -165,8 +215,11 @@ ChannelResult solveChannel(const Bracket& bracket, const std::vector<std::size_t
   options.linear_solver_ordering = ordering;
   options.minimizer_type = ceres::TRUST_REGION;
   options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  options.initial_trust_region_radius = 1e12;  // linear problem: take the Gauss-Newton step
-  options.max_num_iterations = 20;
+  // The problem is linear: with a trust region this wide, the first step is the Gauss-Newton
+  // step, which is the least-squares solution. One iteration is then enough; should the step
+  // ever be rejected, the solve is repeated with more iterations.
+  options.initial_trust_region_radius = 1e16;
+  options.max_num_iterations = 1;
   options.function_tolerance = 1e-12;
   options.gradient_tolerance = 1e-14;
   options.parameter_tolerance = 1e-12;
@@ -183,10 +236,14 @@ ChannelResult solveChannel(const Bracket& bracket, const std::vector<std::size_t
   for (int pass = 0; pass < 32; ++pass) {
     ceres::Solver::Summary summary;
     ceres::Solve(options, &problem, &summary);
+    if (summary.num_successful_steps == 0) {
+      ceres::Solver::Options patient = options;
+      patient.max_num_iterations = 50;
+      ceres::Solve(patient, &problem, &summary);
+    }
     if (!summary.IsSolutionUsable())
       throw Error("response recovery failed for channel " + std::to_string(channel) + ": " +
                   summary.message);
-    if (std::getenv("PROBE_DEBUG_CERES")) std::fprintf(stderr, "%s\n", summary.BriefReport().c_str());
     result.finalCost = summary.final_cost;
     result.iterations += static_cast<int>(summary.iterations.size());
     result.passes = pass + 1;
@@ -237,15 +294,15 @@ ResponseCurve recoverResponseDebevec(const Bracket& bracket, const SensorLevels&
     codesPerKnot = (codes + options.maxKnots - 1) / options.maxKnots;
     knots = (codes - 1 + codesPerKnot - 1) / codesPerKnot + 1;
   }
-  const std::vector<std::size_t> samples = selectSamples(bracket, levels, knots);
-  if (samples.empty()) throw Error("no pixel is well exposed in two or more images of the bracket");
-  if (std::getenv("PROBE_DEBUG_CERES"))
-    std::fprintf(stderr, "sampling %.1f ms\n", std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+  const std::vector<std::vector<std::size_t>> samples = selectSamplesPerChannel(bracket, levels, knots);
+  std::size_t sampleCount = 0;
+  for (const auto& s : samples) sampleCount = std::max(sampleCount, s.size());
+  if (sampleCount == 0) throw Error("no pixel is well exposed in two or more images of the bracket");
 
   const int channels = bracket.channels();
   std::vector<ChannelResult> results(channels);
   detail::parallelFor(channels, options.threads, [&](int c) {
-    results[c] = solveChannel(bracket, samples, c, levels.black[c], levels.saturation[c], knots,
+    results[c] = solveChannel(bracket, samples[c], c, levels.black[c], levels.saturation[c], knots,
                               codesPerKnot, options.lambda);
   });
 
@@ -254,7 +311,7 @@ ResponseCurve recoverResponseDebevec(const Bracket& bracket, const SensorLevels&
   curve.method = "debevec";
   for (auto& r : results) curve.logExposure.push_back(std::move(r.g));
   if (report) {
-    report->samples = static_cast<int>(samples.size());
+    report->samples = static_cast<int>(sampleCount);
     report->knots = knots;
     report->codesPerKnot = codesPerKnot;
     report->lambda = options.lambda;

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <exception>
-#include <mutex>
 #include <thread>
 #include <vector>
 
@@ -16,23 +15,24 @@ void parallelFor(int count, int threads, Body&& body) {
     for (int i = 0; i < count; ++i) body(i);
     return;
   }
-  std::exception_ptr failure;
-  std::mutex mutex;
+  // Each chunk stops at its first failure; the lowest chunk's is rethrown, so the error seen is
+  // that of the lowest failing index whatever the thread count.
+  std::vector<std::exception_ptr> failures(threads);
   std::vector<std::thread> pool;
   for (int t = 0; t < threads; ++t) {
     const int begin = static_cast<int>(static_cast<long>(count) * t / threads);
     const int end = static_cast<int>(static_cast<long>(count) * (t + 1) / threads);
-    pool.emplace_back([&, begin, end] {
+    pool.emplace_back([&, t, begin, end] {
       try {
         for (int i = begin; i < end; ++i) body(i);
       } catch (...) {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (!failure) failure = std::current_exception();
+        failures[t] = std::current_exception();
       }
     });
   }
   for (auto& thread : pool) thread.join();
-  if (failure) std::rethrow_exception(failure);
+  for (auto& failure : failures)
+    if (failure) std::rethrow_exception(failure);
 }
 
 }  // namespace probe::detail

@@ -77,26 +77,41 @@ SensorLevels estimateLevels(const Bracket& bracket) {
   // either level: the Memorial scans' pure-blue (0, 0, 255) border areas move from frame to
   // frame and would otherwise pin black at 0.
   const int top = codes - 1;
-  std::vector<std::vector<std::uint64_t>> low(channels, std::vector<std::uint64_t>(codes, 0));
-  std::vector<std::vector<std::uint64_t>> high = low;
-  std::uint64_t total = 0;
   const std::size_t n = constant.size();
-  for (const CodeImage& image : bracket.images) {
+  const int images = static_cast<int>(bracket.size());
+  // One pair of histograms per image, filled in parallel, then summed.
+  std::vector<std::vector<std::uint64_t>> lowPer(images), highPer(images);
+  detail::parallelFor(images, 0, [&](int j) {
+    std::vector<std::uint64_t>& lowJ = lowPer[j];
+    std::vector<std::uint64_t>& highJ = highPer[j];
+    lowJ.assign(static_cast<std::size_t>(channels) * codes, 0);
+    highJ.assign(static_cast<std::size_t>(channels) * codes, 0);
+    const uint16_t* data = bracket.images[j].codes.data();
     for (std::size_t p = 0; p < n; ++p) {
       if (constant[p]) continue;
-      const uint16_t* z = image.codes.data() + p * channels;
+      const uint16_t* z = data + p * channels;
       bool anyTop = false, anyZero = false;
       for (int c = 0; c < channels; ++c) {
         anyTop |= z[c] == top;
         anyZero |= z[c] == 0;
       }
       for (int c = 0; c < channels; ++c) {
-        if (!(anyTop && z[c] != top)) ++low[c][z[c]];
-        if (!(anyZero && z[c] != 0)) ++high[c][z[c]];
+        lowJ[c * codes + z[c]] += !(anyTop && z[c] != top);
+        highJ[c * codes + z[c]] += !(anyZero && z[c] != 0);
       }
-      ++total;
     }
-  }
+  });
+  std::vector<std::vector<std::uint64_t>> low(channels, std::vector<std::uint64_t>(codes, 0));
+  std::vector<std::vector<std::uint64_t>> high = low;
+  for (int j = 0; j < images; ++j)
+    for (int c = 0; c < channels; ++c)
+      for (int z = 0; z < codes; ++z) {
+        low[c][z] += lowPer[j][c * codes + z];
+        high[c][z] += highPer[j][c * codes + z];
+      }
+  std::uint64_t total = 0;
+  for (std::size_t p = 0; p < n; ++p) total += !constant[p];
+  total *= bracket.size();
   const auto& histogram = low;
   SensorLevels levels;
   // A level is where the histogram's tail starts: the code below (above) which only a

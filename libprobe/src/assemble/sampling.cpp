@@ -9,8 +9,9 @@
 
 namespace probe {
 
-std::vector<std::size_t> selectSamples(const Bracket& bracket, const SensorLevels& levels,
-                                       int knots, int perCode) {
+std::vector<std::vector<std::size_t>> selectSamplesPerChannel(const Bracket& bracket,
+                                                              const SensorLevels& levels,
+                                                              int knots, int perCode) {
   const int width = bracket.width(), height = bracket.height(), channels = bracket.channels();
   const int exposures = static_cast<int>(bracket.size());
   const int codes = bracket.maxCode() + 1;
@@ -22,13 +23,25 @@ std::vector<std::size_t> selectSamples(const Bracket& bracket, const SensorLevel
       if (p[c] <= levels.black[c] || p[c] >= levels.saturation[c]) return false;
     return true;
   };
-  // Roughness of a pixel: the largest 3x3 local range (max - min, in codes) of any channel in any
-  // exposure where it is well exposed. A pixel on an edge would bias g under the slightest
-  // misregistration or blur; flat ones do not. (Dilate minus erode, OpenCV's SIMD morphology.)
+  // Candidates every other pixel (neighbouring patches overlap almost entirely), more sparsely
+  // on very large images, so that the work stays near 2^18 candidates; none at the border,
+  // where the patch does not fit.
   const std::size_t n = static_cast<std::size_t>(width) * height;
+  const double pixels = static_cast<double>(n);
+  const int stride = std::max(2, static_cast<int>(std::floor(std::sqrt(pixels / 262144.0))));
+  std::vector<std::uint32_t> grid;
+  for (int y = kSampleRadius; y + kSampleRadius < height; y += stride)
+    for (int x = kSampleRadius; x + kSampleRadius < width; x += stride)
+      grid.push_back(static_cast<std::uint32_t>(static_cast<std::size_t>(y) * width + x));
+
+  // Roughness of a candidate: the largest local range over its patch (max - min, in codes) of
+  // any channel in any exposure where it is well exposed. A pixel on an edge would bias g under
+  // the slightest misregistration or blur; flat ones do not. (Dilate minus erode: OpenCV's SIMD
+  // morphology.)
   std::vector<uint16_t> roughness(n, 0);
   std::vector<uint8_t> usable(n, 0);
-  const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
+  const cv::Mat kernel =
+      cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * kSampleRadius + 1, 2 * kSampleRadius + 1));
   cv::Mat high, low;
   for (int j = 0; j < exposures; ++j) {
     const CodeImage& im = bracket.images[j];
@@ -37,22 +50,17 @@ std::vector<std::size_t> selectSamples(const Bracket& bracket, const SensorLevel
     cv::erode(codesMat, low, kernel);
     const auto* hi = high.ptr<uint16_t>();
     const auto* lo = low.ptr<uint16_t>();
-    for (std::size_t p = 0; p < n; ++p) {
-      if (!valid(im.codes.data() + p * channels)) continue;
+    for (std::uint32_t p : grid) {
+      if (!valid(im.codes.data() + static_cast<std::size_t>(p) * channels)) continue;
       usable[p] = static_cast<uint8_t>(std::min(usable[p] + 1, 255));
       for (int c = 0; c < channels; ++c)
         roughness[p] = std::max<uint16_t>(roughness[p], hi[p * channels + c] - lo[p * channels + c]);
     }
   }
-  // A pixel seen well in one exposure only tells nothing about g; the image border has no
-  // full neighbourhood.
-  std::vector<std::uint8_t> isCandidate(n, 0);
-  for (int y = 1; y + 1 < height; ++y)
-    for (int x = 1; x + 1 < width; ++x) {
-      const std::size_t p = static_cast<std::size_t>(y) * width + x;
-      isCandidate[p] = usable[p] >= 2;
-    }
-  auto candidate = [&](std::size_t p) { return isCandidate[p] != 0; };
+  // A pixel seen well in one exposure only tells nothing about g.
+  std::vector<std::uint32_t> candidates;
+  for (std::uint32_t p : grid)
+    if (usable[p] >= 2) candidates.push_back(p);
 
   // Stratified: every (channel, code bin) cell the bracket covers keeps its perCode flattest
   // pixels (ties to the lower index, so the choice does not depend on visiting order). One
@@ -70,9 +78,9 @@ std::vector<std::size_t> selectSamples(const Bracket& bracket, const SensorLevel
   std::vector<int> worstOf(cells, 0);  // index of the worst slot of a full cell
   for (int j = 0; j < exposures; ++j) {
     const uint16_t* codesJ = bracket.images[j].codes.data();
-    for (std::size_t p = 0; p < n; ++p) {
-      const uint16_t* z = codesJ + p * channels;
-      if (!candidate(p) || !valid(z)) continue;
+    for (std::uint32_t p : candidates) {
+      const uint16_t* z = codesJ + static_cast<std::size_t>(p) * channels;
+      if (!valid(z)) continue;
       const Slot slot{roughness[p], static_cast<std::uint32_t>(p)};
       for (int c = 0; c < channels; ++c) {
         const std::size_t cell = static_cast<std::size_t>(c) * bins + z[c] / codesPerBin;
@@ -93,33 +101,48 @@ std::vector<std::size_t> selectSamples(const Bracket& bracket, const SensorLevel
       }
     }
   }
-  std::vector<std::uint8_t> taken(n, 0);
-  std::vector<std::size_t> samples;
-  for (std::size_t cell = 0; cell < cells; ++cell)
-    for (int k = 0; k < filled[cell]; ++k) {
-      const std::size_t p = best[cell * perCode + k].pixel;
-      if (!taken[p]) {
-        taken[p] = 1;
-        samples.push_back(p);
-      }
-    }
-
-  // Enough equations: N (P - 1) at least three times the unknowns of g. Top up with the
-  // flattest pixels not yet taken (counting sort on the roughness, stable in pixel order).
+  // Per channel: the pixels its cells chose, then a top-up to enough equations (N (P - 1) at
+  // least three times the unknowns of g) with the flattest pixels not yet taken.
   const std::size_t minimum =
       static_cast<std::size_t>(std::ceil(3.0 * knots / std::max(1, exposures - 1)));
-  if (samples.size() < minimum) {
-    std::vector<std::size_t> bucket(static_cast<std::size_t>(codes) + 1, 0);
-    for (std::size_t p = 0; p < n; ++p)
-      if (candidate(p) && !taken[p]) ++bucket[roughness[p] + 1];
-    for (int r = 0; r < codes; ++r) bucket[r + 1] += bucket[r];
-    std::vector<std::size_t> order(bucket[codes]);
-    for (std::size_t p = 0; p < n; ++p)
-      if (candidate(p) && !taken[p]) order[bucket[roughness[p]]++] = p;
+  std::vector<std::size_t> order;  // candidates by roughness, built on first need
+  std::vector<std::vector<std::size_t>> result(channels);
+  std::vector<std::uint8_t> taken(n, 0);
+  for (int c = 0; c < channels; ++c) {
+    std::vector<std::size_t>& samples = result[c];
+    for (std::size_t cell = static_cast<std::size_t>(c) * bins; cell < static_cast<std::size_t>(c + 1) * bins; ++cell)
+      for (int k = 0; k < filled[cell]; ++k) {
+        const std::size_t p = best[cell * perCode + k].pixel;
+        if (!taken[p]) {
+          taken[p] = 1;
+          samples.push_back(p);
+        }
+      }
+    if (samples.size() < minimum && order.empty()) {
+      std::vector<std::size_t> bucket(static_cast<std::size_t>(codes) + 1, 0);
+      for (std::uint32_t p : candidates) ++bucket[roughness[p] + 1];
+      for (int r = 0; r < codes; ++r) bucket[r + 1] += bucket[r];
+      order.resize(bucket[codes]);
+      for (std::uint32_t p : candidates) order[bucket[roughness[p]]++] = p;
+    }
     for (std::size_t k = 0; k < order.size() && samples.size() < minimum; ++k)
-      samples.push_back(order[k]);
+      if (!taken[order[k]]) {
+        taken[order[k]] = 1;
+        samples.push_back(order[k]);
+      }
+    std::sort(samples.begin(), samples.end());
+    for (std::size_t p : samples) taken[p] = 0;
   }
+  return result;
+}
+
+std::vector<std::size_t> selectSamples(const Bracket& bracket, const SensorLevels& levels,
+                                       int knots, int perCode) {
+  std::vector<std::size_t> samples;
+  for (const auto& channel : selectSamplesPerChannel(bracket, levels, knots, perCode))
+    samples.insert(samples.end(), channel.begin(), channel.end());
   std::sort(samples.begin(), samples.end());
+  samples.erase(std::unique(samples.begin(), samples.end()), samples.end());
   return samples;
 }
 

@@ -44,9 +44,11 @@ void plotResponseSvg(const std::filesystem::path& path, const ResponseCurve& cur
 ResponseCurve linearResponse(const SensorLevels& levels, int bits);
 
 struct DebevecOptions {
-  // Smoothness weight, scale-free: the smoothness terms are weighted so that lambda means the
-  // same whatever the sample count and knot count (see recoverResponseDebevec).
-  double lambda = 10.0;
+  // Smoothness weight, scale-free: the smoothness terms are weighted by (data residuals / knots)
+  // so that lambda means the same whatever the sample, exposure and knot counts. The default was
+  // chosen on simulated brackets (tests/bench/assemble_bench): radiance error is flat from 300
+  // to 1000 and grows below 100.
+  double lambda = 300.0;
   // Most knots (degrees of freedom) per channel; fewer when the data holds fewer codes.
   int maxKnots = 256;
   int threads = 0;  // 0: one per hardware thread; the result does not depend on it
@@ -77,10 +79,17 @@ ResponseCurve recoverResponseRobertson(const Bracket& bracket, const SensorLevel
                                        ResponseReport* report = nullptr);
 
 // Pixel samples for response recovery (indices into width*height), chosen deliberately:
-// flat regions first (low local gradient in every exposure), stratified so that every code the
+// flat regions first (smallest local range over the patch in every exposure), stratified so that every code the
 // bracket contains between the levels is covered by `perCode` samples where the data allows,
 // and at least enough that N (P - 1) comfortably exceeds the unknowns.
+// Samples are the centres of flat (2 kSampleRadius + 1)^2 patches; solvers may average over them.
+constexpr int kSampleRadius = 2;
 std::vector<std::size_t> selectSamples(const Bracket& bracket, const SensorLevels& levels,
                                        int knots, int perCode = 6);
+// The same selection kept apart per channel: the samples that fill channel c's cells (plus
+// the top-up), for solvers that treat channels separately.
+std::vector<std::vector<std::size_t>> selectSamplesPerChannel(const Bracket& bracket,
+                                                              const SensorLevels& levels,
+                                                              int knots, int perCode = 6);
 
 }  // namespace probe

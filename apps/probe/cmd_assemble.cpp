@@ -1,0 +1,189 @@
+// `probe assemble`: bracketed LDR photos to one scene-linear HDR radiance map.
+#include <chrono>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "commands.h"
+#include "progress.h"
+#include "quiet_stderr.h"
+#include "probe/assemble/assemble.h"
+#include "probe/core/error.h"
+#include "probe/core/exposure.h"
+#include "probe/core/image_io.h"
+
+namespace probe::cli {
+namespace {
+
+struct AssembleCliOptions {
+  std::vector<std::string> images;
+  std::string list;
+  std::string times;
+  std::string output;
+  std::string response = "debevec";
+  double lambda = DebevecOptions{}.lambda;
+  std::string saveResponse;
+  std::string plotResponse;
+  bool align = false;
+  bool fullFloat = false;
+  std::string compression = "piz";
+  int threads = 0;
+  bool quiet = false;
+};
+
+std::string join(const std::vector<int>& values) {
+  std::string out;
+  for (int v : values) out += (out.empty() ? "" : ", ") + std::to_string(v);
+  return out;
+}
+
+int runAssemble(const AssembleCliOptions& o) {
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  if (!o.list.empty() && !o.images.empty())
+    throw Error("give the images either on the command line or in --list, not both");
+  if (!o.list.empty() && !o.times.empty())
+    throw Error("--times and --list both give exposure times: use one");
+
+  std::vector<std::filesystem::path> files;
+  std::vector<double> seconds;
+  if (!o.list.empty()) {
+    for (const ExposureListEntry& e : readExposureList(o.list)) {
+      files.push_back(e.file);
+      seconds.push_back(e.seconds);
+    }
+  } else {
+    for (const auto& f : o.images) files.emplace_back(f);
+    if (!o.times.empty()) seconds = parseTimes(o.times);
+  }
+  const std::filesystem::path out = o.output;
+  {
+    // Refuse an output format before the work, not after it.
+    const std::string ext = out.extension().string();
+    if (ext != ".exr" && ext != ".hdr" && ext != ".tif" && ext != ".tiff")
+      throw Error(out, "a radiance map is written as .exr, .hdr or .tif");
+  }
+
+  AssembleOptions options;
+  options.threads = o.threads;
+  options.align = o.align;
+  options.debevec.lambda = o.lambda;
+  if (o.response == "debevec") {
+    options.method = ResponseMethod::Debevec;
+  } else if (o.response == "robertson") {
+    options.method = ResponseMethod::Robertson;
+  } else if (o.response == "linear") {
+    options.method = ResponseMethod::Linear;
+  } else {
+    options.method = ResponseMethod::File;
+    options.responseFile = o.response;
+  }
+
+  Progress progress(4, o.quiet);
+  progress.step("reading " + std::to_string(files.size()) + " images");
+  Bracket bracket = [&] {
+    QuietStderr silence;
+    return loadBracket(files, seconds);
+  }();
+  progress.step(o.align ? "aligning, recovering the response" : "recovering the response");
+  const AssembleResult result = assemble(bracket, options);
+  progress.step("writing " + out.string());
+  WriteOptions write;
+  write.exrPixelType = o.fullFloat ? PixelType::Float : PixelType::Half;
+  write.exrCompression = o.compression;
+  Image radiance = result.radiance;
+  radiance.attributes.set("probe:response", result.curve.method);
+  radiance.attributes.set("probe:exposureSource", bracket.exposureSource);
+  const WriteReport report = writeImage(out, radiance, write);
+  if (!o.saveResponse.empty()) saveResponseCsv(o.saveResponse, result.curve);
+  if (!o.plotResponse.empty()) plotResponseSvg(o.plotResponse, result.curve);
+  progress.done();
+
+  if (!o.quiet) {
+    std::printf("assembled %zu images (%d x %d, %d-bit, exposures from %s) -> %s\n",
+                bracket.size(), bracket.width(), bracket.height(), bracket.bits(),
+                bracket.exposureSource.c_str(), out.string().c_str());
+    std::printf("  levels     black %s; saturation %s\n", join(result.levels.black).c_str(),
+                join(result.levels.saturation).c_str());
+    const ResponseReport& r = result.response;
+    if (options.method == ResponseMethod::Debevec) {
+      std::string costs;
+      for (double c : r.finalCost) {
+        char buffer[32];
+        std::snprintf(buffer, sizeof buffer, "%s%.4g", costs.empty() ? "" : ", ", c);
+        costs += buffer;
+      }
+      std::printf("  response   Debevec-Malik on Ceres: %d knots per channel (%d code%s each), "
+                  "%d samples, lambda %g; final cost %s; iterations %s; monotone after %s "
+                  "solve(s); %.0f ms\n",
+                  r.knots, r.codesPerKnot, r.codesPerKnot == 1 ? "" : "s", r.samples, r.lambda,
+                  costs.c_str(), join(r.iterations).c_str(), join(r.monotonePasses).c_str(),
+                  1e3 * r.seconds);
+    } else if (options.method == ResponseMethod::Robertson) {
+      std::printf("  response   Robertson: %d samples; iterations %s; %.0f ms\n", r.samples,
+                  join(r.iterations).c_str(), 1e3 * r.seconds);
+    } else {
+      std::printf("  response   %s\n", result.curve.method.c_str());
+    }
+    if (o.align) {
+      std::string shifts;
+      for (std::size_t j = 0; j < result.shifts.size(); ++j) {
+        const Shift& s = result.shifts[j];
+        shifts += (j ? ", " : "") + std::string(bracket.files[j].filename().string()) + " " +
+                  std::to_string(s.dx) + "," + std::to_string(s.dy) +
+                  (s.measured ? "" : " (kept: too little structure to measure)");
+      }
+      std::printf("  shifts     %s\n", shifts.c_str());
+    }
+    std::printf("  merge      %llu pixels saturated in every exposure (shortest exposure's lower "
+                "bound), %llu dark in every exposure\n",
+                static_cast<unsigned long long>(result.merge.saturatedEverywhere),
+                static_cast<unsigned long long>(result.merge.darkEverywhere));
+    if (report.clampedSamples)
+      std::printf("  output     %llu samples clamped to the file type's range\n",
+                  static_cast<unsigned long long>(report.clampedSamples));
+    std::printf("  scale      radiance relative to the response's gauge (g = 0 mid-range), per "
+                "second of exposure\n");
+    std::printf("  time       %.0f ms\n",
+                std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+  }
+  return 0;
+}
+
+}  // namespace
+
+Command addAssembleCommand(CLI::App& app) {
+  auto o = std::make_shared<AssembleCliOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "assemble",
+      "Merge bracketed LDR exposures (8/16-bit PNG, JPEG, TIFF) into one HDR radiance map, "
+      "recovering the camera response (Debevec-Malik on Ceres)");
+  sub->add_option("images", o->images, "The bracket's images (or use --list)");
+  sub->add_option("-o,--output", o->output, "Output radiance map (.exr, .hdr or .tif)")->required();
+  sub->add_option("--list", o->list,
+                  "Exposure list: lines 'file seconds' (1/250 or 0.004), '#' comments, paths "
+                  "relative to the list");
+  sub->add_option("--times", o->times,
+                  "Exposure times in seconds, one per image: 1/250,1/60,1/15 (default: EXIF, "
+                  "time x ISO / f-number^2)");
+  sub->add_option("--response", o->response,
+                  "debevec (default), robertson, linear (raw data) or a saved FILE.csv")
+      ->capture_default_str();
+  sub->add_option("--lambda", o->lambda, "Smoothness of the Debevec response (scale-free)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--save-response", o->saveResponse, "Write the curve as CSV: z,r,g,b (ln exposure)");
+  sub->add_option("--plot-response", o->plotResponse, "Draw the curve as an SVG plot");
+  sub->add_flag("--align", o->align, "Align the images first (median threshold bitmaps, translation)");
+  sub->add_flag("--float", o->fullFloat, "Write 32-bit float instead of half");
+  sub->add_option("--compression", o->compression,
+                  "OpenEXR compression (lossless piz is fastest on photographs; zip, none, ...)")
+      ->capture_default_str();
+  sub->add_option("--threads", o->threads, "Threads (0: one per core; results do not depend on it)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  sub->add_flag("-q,--quiet", o->quiet, "No progress bar and no report");
+  return [o] { return runAssemble(*o); };
+}
+
+}  // namespace probe::cli

@@ -1,0 +1,444 @@
+// `probe assemble` against OpenCV 4.6's photo module (CalibrateDebevec + MergeDebevec,
+// CalibrateRobertson + MergeRobertson), run in the same process on the same data:
+//
+//   1. synthetic brackets with ground truth: the lat-long probes photographed by the simulator
+//      under DoRF camera curves, 3 to 9 exposures 1 to 2 stops apart, noise 0.5 to 2 levels;
+//   2. Memorial, held-out exposure: recover and merge without one frame, predict its codes;
+//   3. Memorial against the paper authors' own radiance map;
+//   4. wall time of the whole assembly, decode to written EXR.
+//
+//   build/release/bin/assemble_bench [--cases N] [--runs N] [DATA_DIR]
+//
+// Prints Markdown (the tables in docs/benchmarks.md come from it).
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/photo.hpp>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "bench_common.h"
+#include "probe/assemble/assemble.h"
+#include "probe/assemble/simulate.h"
+#include "probe/core/image_io.h"
+#include "support/paths.h"
+#include "support/temp_dir.h"
+
+namespace fs = std::filesystem;
+using namespace probe;
+using bench::Clock;
+using bench::secondsSince;
+
+namespace {
+
+std::vector<cv::Mat> toOpenCv(const Bracket& bracket) {
+  std::vector<cv::Mat> images;
+  for (const CodeImage& im : bracket.images) {
+    cv::Mat m(im.height, im.width, CV_8UC3);
+    for (int y = 0; y < im.height; ++y) {
+      auto* row = m.ptr<cv::Vec3b>(y);
+      for (int x = 0; x < im.width; ++x) {
+        const uint16_t* p = im.pixel(x, y);
+        row[x] = cv::Vec3b(static_cast<uchar>(p[2]), static_cast<uchar>(p[1]), static_cast<uchar>(p[0]));
+      }
+    }
+    images.push_back(m);
+  }
+  return images;
+}
+
+std::vector<float> timesOf(const Bracket& bracket) {
+  std::vector<float> t;
+  for (double e : bracket.exposures) t.push_back(static_cast<float>(e));
+  return t;
+}
+
+// OpenCV's response (256 x 1, CV_32FC3, BGR, linear exposure per code) as ln per channel (RGB).
+std::vector<std::vector<double>> logOf(const cv::Mat& response) {
+  std::vector<std::vector<double>> g(3, std::vector<double>(256));
+  for (int z = 0; z < 256; ++z)
+    for (int c = 0; c < 3; ++c) g[c][z] = std::log(static_cast<double>(response.at<cv::Vec3f>(z)[2 - c]));
+  return g;
+}
+
+// RMS of g - g_true over the codes the bracket holds (0 < z < max), after removing the gauge
+// offset per channel; codes where g is not finite are left out and counted.
+double responseError(const std::vector<std::vector<double>>& g, const ResponseCurve& truth,
+                     const Bracket& bracket, int* nonFinite) {
+  const int channels = bracket.channels(), top = bracket.maxCode();
+  std::vector<std::vector<std::uint8_t>> seen(channels, std::vector<std::uint8_t>(top + 1, 0));
+  for (const CodeImage& im : bracket.images)
+    for (std::size_t i = 0; i < im.codes.size(); ++i) seen[i % channels][im.codes[i]] = 1;
+  double sum = 0;
+  long count = 0;
+  if (nonFinite) *nonFinite = 0;
+  for (int c = 0; c < channels; ++c) {
+    double offset = 0;
+    int n = 0;
+    for (int z = 1; z < top; ++z)
+      if (seen[c][z] && std::isfinite(g[c][z])) {
+        offset += g[c][z] - truth.g(c, z);
+        ++n;
+      }
+    offset /= std::max(n, 1);
+    for (int z = 1; z < top; ++z) {
+      if (!seen[c][z]) continue;
+      if (!std::isfinite(g[c][z])) {
+        if (nonFinite) ++*nonFinite;
+        continue;
+      }
+      const double d = g[c][z] - truth.g(c, z) - offset;
+      sum += d * d;
+      ++count;
+    }
+  }
+  return std::sqrt(sum / std::max(count, 1L));
+}
+
+struct RadianceError {
+  double median = 0, p90 = 0;
+};
+
+// |E - E_true| / E_true after one scale per channel (the median ratio), over pixels some
+// exposure measures (noise-free irradiance within 0.005 .. 0.95 in every channel).
+RadianceError radianceError(const std::vector<float>& e, int channels, const Image& truth,
+                            const std::vector<std::uint8_t>& measured) {
+  RadianceError out;
+  std::vector<double> errors;
+  for (int c = 0; c < channels; ++c) {
+    std::vector<double> ratios;
+    for (std::size_t p = 0; p < measured.size(); ++p) {
+      const double est = e[p * channels + c], tru = truth.pixels[p * truth.channels + c];
+      if (measured[p] && std::isfinite(est) && est > 0 && tru > 0) ratios.push_back(tru / est);
+    }
+    const double scale = bench::median(ratios);
+    for (std::size_t p = 0; p < measured.size(); ++p) {
+      if (!measured[p]) continue;
+      const double est = e[p * channels + c], tru = truth.pixels[p * truth.channels + c];
+      if (!(tru > 0)) continue;
+      errors.push_back(std::isfinite(est) ? std::abs(scale * est - tru) / tru : 1.0);
+    }
+  }
+  out.median = bench::median(errors);
+  out.p90 = bench::quantile(errors, 0.9);
+  return out;
+}
+
+std::vector<float> fromOpenCv(const cv::Mat& hdr) {
+  std::vector<float> e(hdr.total() * 3);
+  for (int y = 0; y < hdr.rows; ++y)
+    for (int x = 0; x < hdr.cols; ++x) {
+      const cv::Vec3f v = hdr.at<cv::Vec3f>(y, x);
+      for (int c = 0; c < 3; ++c) e[(static_cast<std::size_t>(y) * hdr.cols + x) * 3 + c] = v[2 - c];
+    }
+  return e;
+}
+
+struct Row {
+  double response[3];  // ours, OpenCV Debevec, OpenCV Robertson
+  RadianceError radiance[4];  // ours, true-response floor, OpenCV Debevec, OpenCV Robertson
+  double solveMs[3], mergeMs[3];
+  int robertsonNaN = 0;
+};
+
+void synthetic(const fs::path& data, int cases) {
+  const std::vector<CameraCurve> dorf = loadDorfCurves(data / "crf");
+  std::vector<fs::path> probes;
+  for (const auto& e : fs::directory_iterator(data / "probes/latlong"))
+    if (e.path().extension() == ".exr") probes.push_back(e.path());
+  std::sort(probes.begin(), probes.end());
+
+  std::printf("## 1. Synthetic brackets with ground truth\n\n");
+  std::printf("The %zu lat-long probes photographed by `probe simulate` (8-bit) under %d DoRF "
+              "curves. Response error: RMS of g - g_true (ln units) over the codes present, "
+              "gauge removed. Radiance error: |E - E_true| / E_true after one scale per channel, "
+              "over pixels some exposure measures. Floor: our merge with the true curve.\n\n",
+              probes.size(), cases);
+  std::printf("| case | probe | curve | P | stops | noise | resp. ours | resp. CV-Deb | resp. CV-Rob "
+              "| rad. ours | rad. floor | rad. CV-Deb | rad. CV-Rob | solve ms ours / CV-Deb / CV-Rob "
+              "| merge ms ours / CV-Deb / CV-Rob |\n");
+  std::printf("|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---|\n");
+  std::vector<Row> rows;
+  const double spacings[] = {1.0, 1.5, 2.0};
+  const double noises[] = {0.5, 1.0, 2.0};
+  for (int i = 0; i < cases; ++i) {
+    const fs::path& probePath = probes[i % probes.size()];
+    const int curveIndex = (i * 37 + 11) % static_cast<int>(dorf.size());
+    const int exposures = 3 + 2 * (i % 4);
+    const double spacing = spacings[i % 3];
+    const double noise = noises[(i / 4) % 3];
+    Image radiance = readImage(probePath);
+    SimulateOptions options;
+    options.noise = noise;
+    options.seed = static_cast<std::uint32_t>(i + 1);
+    options.stops.clear();
+    for (int j = 0; j < exposures; ++j) options.stops.push_back((j - (exposures - 1) / 2.0) * spacing);
+    const SimulatedBracket sim = simulateBracket(radiance, dorf[curveIndex], options);
+    const Bracket& bracket = sim.bracket;
+    const int channels = bracket.channels();
+    Image truth(radiance.width, radiance.height, channels);
+    std::vector<std::uint8_t> measured(truth.pixelCount(), 0);
+    for (std::size_t p = 0; p < truth.pixelCount(); ++p) {
+      for (int c = 0; c < channels; ++c) {
+        const float v = radiance.pixels[p * radiance.channels + c];
+        truth.pixels[p * channels + c] = std::isfinite(v) && v > 0 ? static_cast<float>(v * sim.scale) : 0.0f;
+      }
+      for (double s : options.stops) {
+        bool ok = true;
+        for (int c = 0; c < channels; ++c) {
+          const double x = truth.pixels[p * channels + c] * std::exp2(s);
+          ok &= x > 0.005 && x < 0.95;
+        }
+        if (ok) measured[p] = 1;
+      }
+    }
+    const ResponseCurve gTrue = trueResponse(dorf[curveIndex], 8, channels);
+    Row row{};
+
+    // probe
+    auto t0 = Clock::now();
+    const SensorLevels levels = estimateLevels(bracket);
+    DebevecOptions debevec;
+    if (const char* l = std::getenv("PROBE_BENCH_LAMBDA")) debevec.lambda = std::atof(l);
+    const ResponseCurve ours = recoverResponseDebevec(bracket, levels, debevec);
+    row.solveMs[0] = secondsSince(t0) * 1e3;
+    t0 = Clock::now();
+    const Image merged = mergeExposures(bracket, ours, levels);
+    row.mergeMs[0] = secondsSince(t0) * 1e3;
+    row.response[0] = responseError(ours.logExposure, gTrue, bracket, nullptr);
+    row.radiance[0] = radianceError(merged.pixels, channels, truth, measured);
+    const Image floorMerge = mergeExposures(bracket, gTrue, levels);
+    row.radiance[1] = radianceError(floorMerge.pixels, channels, truth, measured);
+
+    // OpenCV
+    const std::vector<cv::Mat> images = toOpenCv(bracket);
+    const std::vector<float> times = timesOf(bracket);
+    cv::Mat response, hdr;
+    t0 = Clock::now();
+    cv::createCalibrateDebevec()->process(images, response, times);
+    row.solveMs[1] = secondsSince(t0) * 1e3;
+    t0 = Clock::now();
+    cv::createMergeDebevec()->process(images, hdr, times, response);
+    row.mergeMs[1] = secondsSince(t0) * 1e3;
+    row.response[1] = responseError(logOf(response), gTrue, bracket, nullptr);
+    row.radiance[2] = radianceError(fromOpenCv(hdr), channels, truth, measured);
+
+    t0 = Clock::now();
+    cv::createCalibrateRobertson()->process(images, response, times);
+    row.solveMs[2] = secondsSince(t0) * 1e3;
+    t0 = Clock::now();
+    cv::createMergeRobertson()->process(images, hdr, times, response);
+    row.mergeMs[2] = secondsSince(t0) * 1e3;
+    row.response[2] = responseError(logOf(response), gTrue, bracket, &row.robertsonNaN);
+    row.radiance[3] = radianceError(fromOpenCv(hdr), channels, truth, measured);
+
+    std::printf("| %d | %s | %s | %d | %.1f | %.1f | %.4f | %.4f | %.4f%s | %.4f | %.4f | %.4f | %.4f "
+                "| %.0f / %.0f / %.0f | %.0f / %.0f / %.0f |\n",
+                i + 1, probePath.stem().string().c_str(), dorf[curveIndex].name.c_str(), exposures,
+                spacing, noise, row.response[0], row.response[1], row.response[2],
+                row.robertsonNaN ? (" (" + std::to_string(row.robertsonNaN) + " NaN)").c_str() : "",
+                row.radiance[0].median, row.radiance[1].median, row.radiance[2].median,
+                row.radiance[3].median, row.solveMs[0], row.solveMs[1], row.solveMs[2],
+                row.mergeMs[0], row.mergeMs[1], row.mergeMs[2]);
+    std::fflush(stdout);
+    rows.push_back(row);
+  }
+  auto column = [&](auto get) {
+    std::vector<double> v;
+    for (const Row& r : rows) v.push_back(get(r));
+    return bench::median(v);
+  };
+  const double respOurs = column([](const Row& r) { return r.response[0]; });
+  const double respDeb = column([](const Row& r) { return r.response[1]; });
+  const double respRob = column([](const Row& r) { return r.response[2]; });
+  const double radOurs = column([](const Row& r) { return r.radiance[0].median; });
+  const double radFloor = column([](const Row& r) { return r.radiance[1].median; });
+  const double radDeb = column([](const Row& r) { return r.radiance[2].median; });
+  const double radRob = column([](const Row& r) { return r.radiance[3].median; });
+  const double p90Ours = column([](const Row& r) { return r.radiance[0].p90; });
+  const double p90Floor = column([](const Row& r) { return r.radiance[1].p90; });
+  const double p90Deb = column([](const Row& r) { return r.radiance[2].p90; });
+  const double p90Rob = column([](const Row& r) { return r.radiance[3].p90; });
+  std::printf("\nMedians over the %d cases:\n\n", cases);
+  std::printf("| | probe (Debevec on Ceres) | true-response floor | OpenCV Debevec | OpenCV Robertson |\n");
+  std::printf("|---|---:|---:|---:|---:|\n");
+  std::printf("| response error (ln) | %.4f | 0 | %.4f | %.4f |\n", respOurs, respDeb, respRob);
+  std::printf("| radiance error, median | %.4f | %.4f | %.4f | %.4f |\n", radOurs, radFloor, radDeb, radRob);
+  std::printf("| radiance error, 90th percentile | %.4f | %.4f | %.4f | %.4f |\n", p90Ours, p90Floor, p90Deb, p90Rob);
+  std::printf("| solve ms | %.1f | | %.1f | %.1f |\n", column([](const Row& r) { return r.solveMs[0]; }),
+              column([](const Row& r) { return r.solveMs[1]; }), column([](const Row& r) { return r.solveMs[2]; }));
+  std::printf("| merge ms | %.1f | | %.1f | %.1f |\n\n", column([](const Row& r) { return r.mergeMs[0]; }),
+              column([](const Row& r) { return r.mergeMs[1]; }), column([](const Row& r) { return r.mergeMs[2]; }));
+  std::printf("Ratios: response error ours / OpenCV Debevec **%.2f** (target <= 0.5); radiance error "
+              "ours / OpenCV Debevec **%.2f** (target <= 0.75); ours / true-response floor **%.3f** "
+              "(target <= 1.15).\n\n",
+              respOurs / respDeb, radOurs / radDeb, radOurs / radFloor);
+}
+
+// The (fractional) code a curve gives ln exposure v: first crossing, for curves that may not be
+// monotone (OpenCV's).
+double invert(const std::vector<double>& g, double v) {
+  if (!(v > g[0])) return 0;
+  for (std::size_t z = 1; z < g.size(); ++z)
+    if (g[z] >= v) {
+      const double s = g[z] - g[z - 1];
+      return static_cast<double>(z - 1) + (s > 0 ? (v - g[z - 1]) / s : 0);
+    }
+  return static_cast<double>(g.size() - 1);
+}
+
+bool pureBlue(const uint16_t* p) { return p[0] == 0 && p[1] == 0 && p[2] == 255; }
+
+Bracket memorialBracket(const fs::path& data) {
+  std::vector<fs::path> files;
+  std::vector<double> seconds;
+  for (const auto& e : readExposureList(data / "memorial/exposures.txt")) {
+    files.push_back(e.file);
+    seconds.push_back(e.seconds);
+  }
+  return loadBracket(files, seconds);
+}
+
+void memorialHeldOut(const fs::path& data) {
+  const Bracket all = memorialBracket(data);
+  std::printf("## 2. Memorial, held-out exposure\n\n");
+  std::printf("Recover and merge from all frames but one, predict the held-out frame's codes "
+              "through the recovered curve; RMS in code levels over its pixels with 5 < Z < 250 "
+              "(pure-blue border pixels left out).\n\n");
+  std::printf("| held out | seconds | probe | OpenCV Debevec | ratio |\n|---|---:|---:|---:|---:|\n");
+  std::vector<double> ours, theirs;
+  int wins = 0;
+  for (std::size_t h = 2; h <= 12; ++h) {
+    Bracket b;
+    for (std::size_t j = 0; j < all.size(); ++j)
+      if (j != h) {
+        b.images.push_back(all.images[j]);
+        b.exposures.push_back(all.exposures[j]);
+        b.files.push_back(all.files[j]);
+      }
+    AssembleOptions options;
+    const AssembleResult result = assemble(b, options);
+    const std::vector<cv::Mat> images = toOpenCv(b);
+    const std::vector<float> times = timesOf(b);
+    cv::Mat response, hdr;
+    cv::createCalibrateDebevec()->process(images, response, times);
+    cv::createMergeDebevec()->process(images, hdr, times, response);
+    const auto gcv = logOf(response);
+    const CodeImage& held = all.images[h];
+    const double lt = std::log(all.exposures[h]);
+    double s1 = 0, s2 = 0;
+    long n = 0;
+    for (int y = 0; y < held.height; ++y)
+      for (int x = 0; x < held.width; ++x) {
+        const uint16_t* z = held.pixel(x, y);
+        if (pureBlue(z)) continue;
+        const float* e = result.radiance.pixel(x, y);
+        const cv::Vec3f ecv = hdr.at<cv::Vec3f>(y, x);
+        for (int c = 0; c < 3; ++c) {
+          if (z[c] <= 5 || z[c] >= 250) continue;
+          const double p1 = result.curve.code(c, std::log(e[c]) + lt);
+          const double p2 = invert(gcv[c], std::log(ecv[2 - c]) + lt);
+          s1 += (p1 - z[c]) * (p1 - z[c]);
+          s2 += (p2 - z[c]) * (p2 - z[c]);
+          ++n;
+        }
+      }
+    ours.push_back(std::sqrt(s1 / n));
+    theirs.push_back(std::sqrt(s2 / n));
+    wins += ours.back() < theirs.back();
+    std::printf("| %s | %s | %.2f | %.2f | %.2f |\n", all.files[h].filename().string().c_str(),
+                formatSeconds(all.exposures[h]).c_str(), ours.back(), theirs.back(),
+                ours.back() / theirs.back());
+  }
+  std::printf("| **mean** | | **%.2f** | **%.2f** | **%.2f** |\n\n", bench::mean(ours), bench::mean(theirs),
+              bench::mean(ours) / bench::mean(theirs));
+  std::printf("probe is lower on %d of %zu frames; mean %.0f %% lower (target: every frame, at least 25 %%).\n\n",
+              wins, ours.size(), 100 * (1 - bench::mean(ours) / bench::mean(theirs)));
+}
+
+void memorialReference(const fs::path& data) {
+  const Bracket all = memorialBracket(data);
+  Bracket b = all;
+  const AssembleResult result = assemble(b, AssembleOptions{});
+  const std::vector<cv::Mat> images = toOpenCv(all);
+  const std::vector<float> times = timesOf(all);
+  cv::Mat response, hdr, rresponse, rhdr;
+  cv::createCalibrateDebevec()->process(images, response, times);
+  cv::createMergeDebevec()->process(images, hdr, times, response);
+  cv::createCalibrateRobertson()->process(images, rresponse, times);
+  cv::createMergeRobertson()->process(images, rhdr, times, rresponse);
+  const Image reference = readImage(data / "memorial/memorial.hdr");
+  std::vector<std::uint8_t> use(reference.pixelCount(), 1);
+  for (const CodeImage& im : all.images)
+    for (std::size_t p = 0; p < use.size(); ++p)
+      if (pureBlue(im.codes.data() + p * 3)) use[p] = 0;
+  for (std::size_t p = 0; p < use.size(); ++p)
+    for (int c = 0; c < 3; ++c)
+      if (!(reference.pixels[p * 3 + c] > 0)) use[p] = 0;
+  const RadianceError ours = radianceError(result.radiance.pixels, 3, reference, use);
+  const RadianceError deb = radianceError(fromOpenCv(hdr), 3, reference, use);
+  const RadianceError rob = radianceError(fromOpenCv(rhdr), 3, reference, use);
+  std::printf("## 3. Memorial against the authors' radiance map\n\n");
+  std::printf("Median relative difference to `memorial.hdr` after one scale per channel, on the "
+              "pixels that are never pure-blue border.\n\n");
+  std::printf("| | probe | OpenCV Debevec | OpenCV Robertson |\n|---|---:|---:|---:|\n");
+  std::printf("| median | %.1f %% | %.1f %% | %.1f %% |\n", 100 * ours.median, 100 * deb.median, 100 * rob.median);
+  std::printf("| 90th percentile | %.1f %% | %.1f %% | %.1f %% |\n\n", 100 * ours.p90, 100 * deb.p90, 100 * rob.p90);
+}
+
+void wallTime(const fs::path& data, int runs) {
+  test::TempDir dir;
+  std::vector<fs::path> files;
+  std::vector<double> seconds;
+  for (const auto& e : readExposureList(data / "memorial/exposures.txt")) {
+    files.push_back(e.file);
+    seconds.push_back(e.seconds);
+  }
+  const double tOurs = bench::medianMs(runs, [&] {
+    Bracket bracket = loadBracket(files, seconds);
+    const AssembleResult result = assemble(bracket, AssembleOptions{});
+    writeImage(dir / "probe.exr", result.radiance);
+  });
+  std::vector<float> times(seconds.begin(), seconds.end());
+  const double tCv = bench::medianMs(runs, [&] {
+    std::vector<cv::Mat> images;
+    for (const auto& f : files) images.push_back(cv::imread(f.string()));
+    cv::Mat response, hdr;
+    cv::createCalibrateDebevec()->process(images, response, times);
+    cv::createMergeDebevec()->process(images, hdr, times, response);
+    cv::imwrite((dir / "opencv.exr").string(), hdr);
+  });
+  std::printf("## 4. Wall time on Memorial, decode to written EXR\n\n");
+  std::printf("Median of %d runs after a warm-up, %u hardware threads.\n\n", runs,
+              std::thread::hardware_concurrency());
+  std::printf("| probe assemble | OpenCV imread + CalibrateDebevec + MergeDebevec + imwrite | ratio |\n");
+  std::printf("|---:|---:|---:|\n| %.0f ms | %.0f ms | %.2f (%.1fx faster) |\n\n", tOurs, tCv, tOurs / tCv, tCv / tOurs);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 0);
+  int cases = 24, runs = 5;
+  fs::path data = test::sharedData();
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--cases" && i + 1 < argc) cases = std::max(1, std::atoi(argv[++i]));
+    else if (arg == "--runs" && i + 1 < argc) runs = std::max(1, std::atoi(argv[++i]));
+    else data = arg;
+  }
+  cv::setRNGSeed(1);
+  std::printf("# probe assemble against OpenCV %s\n\n", CV_VERSION);
+  if (std::getenv("PROBE_BENCH_WALL_ONLY")) {
+    wallTime(data, runs);
+    return 0;
+  }
+  synthetic(data, cases);
+  if (std::getenv("PROBE_BENCH_SYNTHETIC_ONLY")) return 0;
+  memorialHeldOut(data);
+  memorialReference(data);
+  wallTime(data, runs);
+  return 0;
+}
