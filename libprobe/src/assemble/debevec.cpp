@@ -128,19 +128,51 @@ std::vector<double> sampleCodes(const Bracket& bracket, const std::vector<std::s
   return codes;
 }
 
+// Knot positions (codes) for one channel: every code when there are as many knots as codes;
+// otherwise evenly spaced in u = ln(1 + z - black), but never closer than one code. Dense where
+// responses bend most (the toe), sparse where they are nearly straight.
+std::vector<double> knotPositions(int codes, int knots, int black) {
+  std::vector<double> pos;
+  if (knots >= codes) {
+    for (int z = 0; z < codes; ++z) pos.push_back(z);
+    return pos;
+  }
+  pos.push_back(0.0);
+  if (black > 0) pos.push_back(black);
+  const double uMax = std::log1p(static_cast<double>(codes - 1 - black));
+  const int remaining = knots - static_cast<int>(pos.size());
+  for (int m = 1; m <= remaining; ++m) {
+    const double z = std::max(black + std::expm1(uMax * m / remaining), pos.back() + 1.0);
+    if (z > codes - 1.5) break;  // the last knot is the top code itself
+    pos.push_back(z);
+  }
+  pos.push_back(codes - 1.0);
+  return pos;
+}
+
+// The knot interval holding code z, and the fraction across it.
+std::pair<int, double> locate(const std::vector<double>& pos, double z) {
+  const int knots = static_cast<int>(pos.size());
+  const auto it = std::upper_bound(pos.begin(), pos.end(), z);
+  const int m = std::clamp(static_cast<int>(it - pos.begin()) - 1, 0, knots - 2);
+  return {m, std::clamp((z - pos[m]) / (pos[m + 1] - pos[m]), 0.0, 1.0)};
+}
+
 ChannelResult solveChannel(const Bracket& bracket, const std::vector<std::size_t>& samples,
-                           int channel, int black, int saturation, int knots, int codesPerKnot,
+                           int channel, int black, int saturation, int requestedKnots,
                            double lambda) {
+  const std::vector<double> pos = knotPositions(bracket.maxCode() + 1, requestedKnots, black);
+  const int knots = static_cast<int>(pos.size());
   const std::vector<double> observed = sampleCodes(bracket, samples, channel, black, saturation);
   const int exposures = static_cast<int>(bracket.size());
   const int codes = bracket.maxCode() + 1;
   std::vector<double> logTime(exposures);
   for (int j = 0; j < exposures; ++j) logTime[j] = std::log(bracket.exposures[j]);
 
-  // Knot m sits at code m * codesPerKnot. Initial g: a linear camera.
+  // Knot m sits at code pos[m]. Initial g: a linear camera.
   std::vector<double> g(knots);
   for (int m = 0; m < knots; ++m) {
-    const double z = std::clamp(m * codesPerKnot, black + 1, saturation);
+    const double z = std::clamp(pos[m], black + 1.0, static_cast<double>(saturation));
     g[m] = std::log((z - black) / static_cast<double>(saturation - black));
   }
   std::vector<double> logE(samples.size(), 0.0);
@@ -156,9 +188,8 @@ ChannelResult solveChannel(const Bracket& bracket, const std::vector<std::size_t
       const double z = observed[i * exposures + j];
       const double w = hatAt(z, black, saturation);
       if (!(w > 0)) continue;
-      const int m = std::min(static_cast<int>(z / codesPerKnot), knots - 1);
-      const double f = z / codesPerKnot - m;
-      if (f == 0.0 || m + 1 >= knots) {
+      const auto [m, f] = locate(pos, z);
+      if (f == 0.0) {
         problem.AddResidualBlock(new DataOneKnot(w, logTime[j]), nullptr, &g[m], &logE[i]);
         sum += w * (g[m] - logTime[j]);
       } else {
@@ -186,12 +217,12 @@ ChannelResult solveChannel(const Bracket& bracket, const std::vector<std::size_t
   constexpr double offset = 1.0;
   std::vector<double> u(knots);
   for (int m = 0; m < knots; ++m) {
-    const double above = m * codesPerKnot - black;
+    const double above = pos[m] - black;
     u[m] = above >= 0 ? std::log(above + offset) : std::log(offset) + above / offset;
   }
   const double meanStep = (u[knots - 1] - u[0]) / (knots - 1);
   for (int m = 1; m + 1 < knots; ++m) {
-    const int z = std::min(m * codesPerKnot, codes - 1);
+    const int z = static_cast<int>(std::lround(pos[m]));
     const double w = smoothScale * std::max(detail::hat(z, black, saturation), kSmoothFloor);
     const double h1 = u[m] - u[m - 1], h2 = u[m + 1] - u[m];
     const double a = meanStep / h1, c = meanStep / h2;
@@ -200,7 +231,7 @@ ChannelResult solveChannel(const Bracket& bracket, const std::vector<std::size_t
   }
 
   // Gauge: g = 0 at the knot nearest the middle of the levels.
-  const int gaugeKnot = std::clamp(((black + saturation) / 2 + codesPerKnot / 2) / codesPerKnot, 0, knots - 1);
+  const int gaugeKnot = locate(pos, 0.5 * (black + saturation)).first;
   g[gaugeKnot] = 0.0;
   problem.SetParameterBlockConstant(&g[gaugeKnot]);
 
@@ -261,9 +292,8 @@ ChannelResult solveChannel(const Bracket& bracket, const std::vector<std::size_t
   // g per code from the knots.
   result.g.resize(codes);
   for (int z = 0; z < codes; ++z) {
-    const int m = std::min(z / codesPerKnot, knots - 1);
-    const double f = static_cast<double>(z - m * codesPerKnot) / codesPerKnot;
-    result.g[z] = (m + 1 < knots) ? (1 - f) * g[m] + f * g[m + 1] : g[m];
+    const auto [m, f] = locate(pos, z);
+    result.g[z] = (1 - f) * g[m] + f * g[m + 1];
   }
   detail::makeStrictlyIncreasing(result.g);
   detail::setGauge(result.g, black, saturation);
@@ -279,20 +309,14 @@ ResponseCurve recoverResponseDebevec(const Bracket& bracket, const SensorLevels&
   const int codes = bracket.maxCode() + 1;
   // Degrees of freedom: one knot per code for 8-bit data (Debevec's model); for deeper data,
   // as many knots as the observed codes support (a quarter of the distinct codes, at least 64,
-  // at most maxKnots), with g linear between knots.
-  int knots = codes;
-  int codesPerKnot = 1;
+  // at most maxKnots), spaced evenly in ln(1 + z - black), with g linear between knots.
+  int knots = std::min(codes, std::max(2, options.maxKnots));
   if (codes > 256) {
     std::vector<std::uint8_t> seen(codes, 0);
     for (const CodeImage& im : bracket.images)
       for (uint16_t z : im.codes) seen[z] = 1;
     const int distinct = static_cast<int>(std::count(seen.begin(), seen.end(), 1));
-    const int target = std::clamp(distinct / 4, 64, std::max(64, options.maxKnots));
-    codesPerKnot = (codes + target - 1) / target;
-    knots = (codes - 1 + codesPerKnot - 1) / codesPerKnot + 1;
-  } else if (options.maxKnots < codes) {
-    codesPerKnot = (codes + options.maxKnots - 1) / options.maxKnots;
-    knots = (codes - 1 + codesPerKnot - 1) / codesPerKnot + 1;
+    knots = std::clamp(distinct / 4, 64, std::max(64, options.maxKnots));
   }
   const std::vector<std::vector<std::size_t>> samples = selectSamplesPerChannel(bracket, levels, knots);
   std::size_t sampleCount = 0;
@@ -303,7 +327,7 @@ ResponseCurve recoverResponseDebevec(const Bracket& bracket, const SensorLevels&
   std::vector<ChannelResult> results(channels);
   detail::parallelFor(channels, options.threads, [&](int c) {
     results[c] = solveChannel(bracket, samples[c], c, levels.black[c], levels.saturation[c], knots,
-                              codesPerKnot, options.lambda);
+                              options.lambda);
   });
 
   ResponseCurve curve;
@@ -312,8 +336,11 @@ ResponseCurve recoverResponseDebevec(const Bracket& bracket, const SensorLevels&
   for (auto& r : results) curve.logExposure.push_back(std::move(r.g));
   if (report) {
     report->samples = static_cast<int>(sampleCount);
-    report->knots = knots;
-    report->codesPerKnot = codesPerKnot;
+    const std::vector<double> pos = knotPositions(codes, knots, levels.black[0]);
+    report->knots = static_cast<int>(pos.size());
+    double widest = 1;
+    for (std::size_t m = 1; m < pos.size(); ++m) widest = std::max(widest, pos[m] - pos[m - 1]);
+    report->codesPerKnot = static_cast<int>(std::ceil(widest));
     report->lambda = options.lambda;
     report->finalCost.clear();
     report->iterations.clear();

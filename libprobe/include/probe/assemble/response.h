@@ -57,7 +57,7 @@ struct DebevecOptions {
 struct ResponseReport {
   int samples = 0;          // pixels used
   int knots = 0;            // degrees of freedom per channel
-  int codesPerKnot = 1;
+  int codesPerKnot = 1;     // the widest knot spacing, in codes
   std::vector<double> finalCost;      // per channel (Ceres)
   std::vector<int> iterations;        // per channel, summed over monotonicity passes
   std::vector<int> monotonePasses;    // per channel: solves until monotone

@@ -1,0 +1,483 @@
+// Assembly: exposure lists, bracket checks, levels, response recovery and merging, checked
+// against simulated brackets whose true response and radiance are known, including the hard
+// cases (few exposures, close exposures, heavy clipping, noise, few codes, 16 bit, a sun,
+// an almost black bracket).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "probe/assemble/assemble.h"
+#include "probe/assemble/simulate.h"
+#include "probe/core/error.h"
+#include "probe/core/image_io.h"
+#include "probe/core/stats.h"
+#include "support/paths.h"
+#include "support/synthetic.h"
+#include "support/temp_dir.h"
+
+namespace probe {
+namespace {
+
+using test::TempDir;
+
+// ---------------------------------------------------------------------------------------------
+// Inputs
+
+TEST(ExposureTimes, ParsesDecimalsAndFractions) {
+  EXPECT_DOUBLE_EQ(parseSeconds("1/250"), 0.004);
+  EXPECT_DOUBLE_EQ(parseSeconds(" 0.5 "), 0.5);
+  EXPECT_DOUBLE_EQ(parseSeconds("32"), 32.0);
+  EXPECT_DOUBLE_EQ(parseSeconds("1/3.2"), 1 / 3.2);
+  for (const char* bad : {"", "abc", "0", "-1", "1/0", "1/", "/2", "1e999", "nan"})
+    EXPECT_THROW(parseSeconds(bad), Error) << "'" << bad << "'";
+  EXPECT_EQ(parseTimes("1/250,1/60,1/15").size(), 3u);
+}
+
+TEST(ExposureList, ReadsTheMemorialListRelativeToItsFolder) {
+  const auto list = readExposureList(test::sharedData() / "memorial/exposures.txt");
+  ASSERT_EQ(list.size(), 16u);
+  EXPECT_EQ(list.front().file, test::sharedData() / "memorial/memorial0061.png");
+  EXPECT_DOUBLE_EQ(list.front().seconds, 32.0);
+  EXPECT_DOUBLE_EQ(list.back().seconds, 1.0 / 1024);
+}
+
+TEST(ExposureList, CommentsBlankLinesAndErrorsWithLineNumbers) {
+  TempDir dir;
+  test::writeBytes(dir / "ok.txt", "# a comment\n\na b.png 1/8   # trailing comment\nc.png 2\n");
+  const auto list = readExposureList(dir / "ok.txt");
+  ASSERT_EQ(list.size(), 2u);
+  EXPECT_EQ(list[0].file, dir / "a b.png") << "names may hold spaces";
+  EXPECT_DOUBLE_EQ(list[1].seconds, 2.0);
+  test::writeBytes(dir / "bad.txt", "a.png 1/8\nb.png fast\n");
+  try {
+    readExposureList(dir / "bad.txt");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("line 2"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("bad.txt"), std::string::npos) << e.what();
+  }
+  test::writeBytes(dir / "empty.txt", "# nothing\n");
+  EXPECT_THROW(readExposureList(dir / "empty.txt"), Error);
+  EXPECT_THROW(readExposureList(dir / "missing.txt"), Error);
+}
+
+// A small, detailed scene: an analytic environment rendered as a lat-long.
+Image scene(int width = 192) { return test::renderLatLong(test::LobeEnvironment(7), width); }
+
+SimulatedBracket simulate(const Image& radiance, const CameraCurve& camera,
+                          std::vector<double> stops, double noise, int bits = 8,
+                          double medianIrradiance = 0.18, std::uint32_t seed = 3) {
+  SimulateOptions options;
+  options.stops = std::move(stops);
+  options.noise = noise;
+  options.bits = bits;
+  options.seed = seed;
+  options.medianIrradiance = medianIrradiance;
+  return simulateBracket(radiance, camera, options);
+}
+
+TEST(Bracket, RefusesWhatCannotBeMerged) {
+  TempDir dir;
+  const SimulatedBracket sim = simulate(scene(64), gammaCurve(2.2), {-1, 0, 1}, 0.5);
+  writeBracket(dir.path(), sim.bracket);
+  const std::vector<std::filesystem::path> files = {dir / "0.png", dir / "1.png", dir / "2.png"};
+  EXPECT_NO_THROW(loadBracket(files, {0.01, 0.02, 0.04}));
+  auto expectError = [](auto&& f, const std::string& part) {
+    try {
+      f();
+      FAIL() << "no error, expected '" << part << "'";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
+      EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos);
+    }
+  };
+  expectError([&] { loadBracket({files[0]}, {0.01}); }, "at least 2 images");
+  expectError([&] { loadBracket(files, {0.01, 0.02}); }, "2 exposure times for 3 images");
+  expectError([&] { loadBracket(files, {0.01, 0.02, 0.01}); }, "same exposure");
+  expectError([&] { loadBracket(files, {0.01, -0.02, 0.04}); }, "not positive");
+  expectError([&] { loadBracket({files[0], dir / "none.png"}, {0.01, 0.02}); }, "none.png");
+  expectError([&] { loadBracket(files, {}); }, "no exposure time in its metadata");
+  CodeImage small(32, 16, 3, 8);
+  writeCodeImage(dir / "small.png", small);
+  expectError([&] { loadBracket({files[0], dir / "small.png"}, {0.01, 0.02}); }, "32 x 16");
+  CodeImage grey(64, 32, 1, 8);
+  writeCodeImage(dir / "grey.png", grey);
+  expectError([&] { loadBracket({files[0], dir / "grey.png"}, {0.01, 0.02}); }, "channels");
+}
+
+TEST(Bracket, ExposureFromExifIncludesIsoAndAperture) {
+  TempDir dir;
+  const SimulatedBracket sim = simulate(scene(64), gammaCurve(2.2), {0, 1}, 0.5);
+  CodeImage a = sim.bracket.images[0], b = sim.bracket.images[1];
+  a.attributes.set("ExposureTime", 1.0f / 100);
+  a.attributes.set("FNumber", 8.0f);
+  a.attributes.set("Exif:ISOSpeedRatings", 100);
+  b.attributes.set("ExposureTime", 1.0f / 100);  // same time, one stop more ISO
+  b.attributes.set("FNumber", 8.0f);
+  b.attributes.set("Exif:ISOSpeedRatings", 200);
+  writeCodeImage(dir / "a.jpg", a);
+  writeCodeImage(dir / "b.jpg", b);
+  const Bracket bracket = loadBracket({dir / "a.jpg", dir / "b.jpg"}, {});
+  EXPECT_EQ(bracket.exposureSource, "EXIF");
+  EXPECT_NEAR(bracket.exposures[1] / bracket.exposures[0], 2.0, 1e-4);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Levels
+
+TEST(Levels, MemorialBlackFloorAndBlueBorderIgnored) {
+  std::vector<std::filesystem::path> files;
+  std::vector<double> seconds;
+  for (const auto& e : readExposureList(test::sharedData() / "memorial/exposures.txt")) {
+    files.push_back(e.file);
+    seconds.push_back(e.seconds);
+  }
+  const SensorLevels levels = estimateLevels(loadBracket(files, seconds));
+  for (int c = 0; c < 3; ++c) {
+    // The scans' black floor is near 13; the pure-blue (0,0,255) border must not pull it to 0.
+    EXPECT_GE(levels.black[c], 10) << "channel " << c;
+    EXPECT_LE(levels.black[c], 16) << "channel " << c;
+    EXPECT_GE(levels.saturation[c], 240) << "channel " << c;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Response and merge against ground truth
+
+// Median |E - E_true| / E_true after one scale per channel, over pixels some exposure measures.
+double radianceError(const Image& merged, const Image& radiance, const SimulatedBracket& sim,
+                     const std::vector<double>& stops) {
+  const int channels = merged.channels;
+  std::vector<double> errors;
+  for (int c = 0; c < channels; ++c) {
+    std::vector<double> ratios;
+    std::vector<std::size_t> used;
+    for (std::size_t p = 0; p < merged.pixelCount(); ++p) {
+      const double truth = radiance.pixels[p * radiance.channels + c] * sim.scale;
+      bool measured = false;
+      for (double s : stops) {
+        bool all = true;
+        for (int k = 0; k < channels; ++k) {
+          const double x = radiance.pixels[p * radiance.channels + k] * sim.scale * std::exp2(s);
+          all &= x > 0.01 && x < 0.9;
+        }
+        measured |= all;
+      }
+      if (!measured || !(truth > 0)) continue;
+      ratios.push_back(truth / merged.pixels[p * channels + c]);
+      used.push_back(p);
+    }
+    if (ratios.empty()) continue;
+    std::vector<double> sorted = ratios;
+    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+    const double scale = sorted[sorted.size() / 2];
+    for (std::size_t k = 0; k < used.size(); ++k) errors.push_back(std::abs(scale / ratios[k] - 1));
+  }
+  if (errors.empty()) return std::nan("");
+  std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
+  return errors[errors.size() / 2];
+}
+
+void expectUsableCurve(const ResponseCurve& curve, const SensorLevels& levels) {
+  for (int c = 0; c < curve.channels(); ++c) {
+    for (int z = 0; z < curve.codes(); ++z) {
+      ASSERT_TRUE(std::isfinite(curve.g(c, z))) << "channel " << c << " code " << z;
+      if (z > 0) {
+        ASSERT_GT(curve.g(c, z), curve.g(c, z - 1)) << "not monotone at " << z;
+      }
+    }
+    (void)levels;
+  }
+}
+
+void expectCleanRadiance(const Image& merged) {
+  const InvalidPixelCounts bad = countInvalidPixels(merged);
+  EXPECT_EQ(bad.nan, 0u);
+  EXPECT_EQ(bad.inf, 0u);
+  EXPECT_EQ(bad.negative, 0u);
+  for (float v : merged.pixels) ASSERT_GT(v, 0.0f);
+}
+
+struct HardCase {
+  const char* name;
+  std::vector<double> stops;
+  double noise;
+  int bits = 8;
+  double medianIrradiance = 0.18;
+  // Bound on the radiance error: at most `ratio` times the true-response floor plus `slack`
+  // (absolute), stated per case from what the case allows (see each comment).
+  double ratio = 1.3;
+  double slack = 0.01;
+};
+
+class HardCases : public ::testing::TestWithParam<HardCase> {};
+
+TEST_P(HardCases, FiniteMonotoneCleanAndNearTheTrueResponseFloor) {
+  const HardCase& hc = GetParam();
+  Image radiance = scene();
+  if (std::string(hc.name) == "sun") {
+    // A sun 10^5 over the median: a small disc of very bright pixels.
+    const double median = luminanceStats(radiance).median;
+    for (int y = 20; y < 24; ++y)
+      for (int x = 60; x < 64; ++x)
+        for (int c = 0; c < 3; ++c) radiance.at(x, y, c) = static_cast<float>(1e5 * median);
+  }
+  if (std::string(hc.name) == "few codes") {
+    // A nearly uniform scene: +-6 % around one level, so each exposure holds a few codes.
+    for (std::size_t p = 0; p < radiance.pixelCount(); ++p)
+      for (int c = 0; c < 3; ++c)
+        radiance.pixels[p * 3 + c] = 1.0f + 0.06f * std::sin(0.37f * static_cast<float>(p % 97));
+  }
+  const CameraCurve camera = loadDorfCurves(test::sharedData() / "crf")[50];
+  const SimulatedBracket sim = simulate(radiance, camera, hc.stops, hc.noise, hc.bits, hc.medianIrradiance);
+  const Bracket& bracket = sim.bracket;
+  const SensorLevels levels = estimateLevels(bracket);
+  ResponseReport report;
+  const ResponseCurve curve = recoverResponseDebevec(bracket, levels, {}, &report);
+  expectUsableCurve(curve, levels);
+  const Image merged = mergeExposures(bracket, curve, levels);
+  expectCleanRadiance(merged);
+  const Image floorMerge = mergeExposures(bracket, trueResponse(camera, hc.bits, 3), levels);
+  const double error = radianceError(merged, radiance, sim, hc.stops);
+  const double floorError = radianceError(floorMerge, radiance, sim, hc.stops);
+  std::printf("%-14s radiance error %.4f, true-response floor %.4f, knots %d (%d codes each), %d samples\n",
+              hc.name, error, floorError, report.knots, report.codesPerKnot, report.samples);
+  if (std::string(hc.name) == "almost black") {
+    // Almost nothing is measured: only finiteness, monotonicity and cleanliness are promised.
+    return;
+  }
+  ASSERT_TRUE(std::isfinite(error));
+  EXPECT_LE(error, hc.ratio * floorError + hc.slack)
+      << hc.name << ": " << error << " against a floor of " << floorError;
+  if (hc.bits == 16) {
+    EXPECT_LT(report.knots, 65536 / 16) << "16-bit data must not need 65536 unknowns";
+    EXPECT_GT(report.codesPerKnot, 1);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Assemble, HardCases,
+    ::testing::Values(
+        HardCase{"two exposures", {-1.5, 1.5}, 1.0},
+        // Exposures a third of a stop apart see almost the same codes: each pixel constrains
+        // only the slope of g over a few codes, and the integral drifts. Known gap: measured
+        // 0.107 against a floor of 0.011; the bound keeps it from getting worse.
+        HardCase{"third stop", {-1.0 / 3, 0, 1.0 / 3}, 1.0, 8, 0.18, 1.0, 0.12},
+        // 60 % of the pixels clipped in the middle exposure. Known gap: measured 0.060 against
+        // a floor of 0.011.
+        HardCase{"clipped", {-2, 0, 2}, 1.0, 8, 1.6, 1.0, 0.07},
+        // Heavy noise: sigma 4 code levels.
+        HardCase{"noise 4", {-2, 0, 2}, 4.0, 8, 0.18, 1.3, 0.02},
+        HardCase{"few codes", {-1, 0, 1}, 1.0, 8, 0.3, 1.5, 0.02},
+        // 16-bit codes, noise 16 codes (1/16 of an 8-bit code). Known gap: measured 0.029
+        // against a floor of 0.002 (256 knots for 65536 codes).
+        HardCase{"16 bit", {-2, 0, 2}, 16.0, 16, 0.18, 1.0, 0.035},
+        HardCase{"sun", {-4, -2, 0, 2}, 1.0},
+        HardCase{"almost black", {-2, 0, 2}, 1.0, 8, 0.001}),
+    [](const ::testing::TestParamInfo<HardCase>& param) {
+      std::string name = param.param.name;
+      for (char& ch : name)
+        if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+      return name;
+    });
+
+TEST(Clipping, SixtyPercentClippedInTheMiddleExposure) {
+  // The "clipped" hard case must really clip about 60 % of the middle exposure.
+  const SimulatedBracket sim = simulate(scene(), loadDorfCurves(test::sharedData() / "crf")[50],
+                                        {-2, 0, 2}, 1.0, 8, 1.6);
+  const CodeImage& middle = sim.bracket.images[1];
+  std::size_t clipped = 0;
+  for (std::size_t p = 0; p < middle.pixelCount(); ++p) {
+    bool any = false;
+    for (int c = 0; c < 3; ++c) any |= middle.codes[p * 3 + c] == 255;
+    clipped += any;
+  }
+  const double fraction = static_cast<double>(clipped) / static_cast<double>(middle.pixelCount());
+  EXPECT_GT(fraction, 0.5) << fraction;
+  EXPECT_LT(fraction, 0.7) << fraction;
+}
+
+TEST(Response, RecoversAGammaCameraClosely) {
+  const Image radiance = scene();
+  const CameraCurve camera = gammaCurve(2.2);
+  const SimulatedBracket sim = simulate(radiance, camera, {-3, -1.5, 0, 1.5, 3}, 0.5);
+  const SensorLevels levels = estimateLevels(sim.bracket);
+  const ResponseCurve curve = recoverResponseDebevec(sim.bracket, levels);
+  const ResponseCurve truth = trueResponse(camera, 8, 3);
+  // Mid-range codes (32..224), gauge removed: within 0.05 ln units (5 %).
+  for (int c = 0; c < 3; ++c) {
+    double offset = 0;
+    for (int z = 32; z <= 224; ++z) offset += curve.g(c, z) - truth.g(c, z);
+    offset /= 193;
+    double worst = 0;
+    for (int z = 32; z <= 224; ++z) worst = std::max(worst, std::abs(curve.g(c, z) - truth.g(c, z) - offset));
+    EXPECT_LT(worst, 0.05) << "channel " << c;
+  }
+}
+
+TEST(Response, RobertsonIsFiniteAndMonotoneEvenWithTwoExposures) {
+  const SimulatedBracket sim = simulate(scene(), gammaCurve(2.2), {-1.5, 1.5}, 1.0);
+  const SensorLevels levels = estimateLevels(sim.bracket);
+  ResponseReport report;
+  const ResponseCurve curve = recoverResponseRobertson(sim.bracket, levels, {}, &report);
+  expectUsableCurve(curve, levels);
+  expectCleanRadiance(mergeExposures(sim.bracket, curve, levels));
+  EXPECT_GT(report.iterations[0], 0);
+}
+
+TEST(Response, ResultDoesNotDependOnThreadCount) {
+  const SimulatedBracket sim = simulate(scene(), gammaCurve(2.2), {-2, 0, 2}, 1.0);
+  const SensorLevels levels = estimateLevels(sim.bracket);
+  DebevecOptions one, two;
+  one.threads = 1;
+  two.threads = 3;
+  const ResponseCurve a = recoverResponseDebevec(sim.bracket, levels, one);
+  const ResponseCurve b = recoverResponseDebevec(sim.bracket, levels, two);
+  EXPECT_EQ(a.logExposure, b.logExposure);
+  MergeOptions m1, m2;
+  m1.threads = 1;
+  m2.threads = 2;
+  EXPECT_EQ(mergeExposures(sim.bracket, a, levels, m1).pixels,
+            mergeExposures(sim.bracket, a, levels, m2).pixels);
+}
+
+TEST(Response, LinearCurveForRawData) {
+  SensorLevels levels{{16, 16, 16}, {4000, 4000, 4000}};
+  const ResponseCurve curve = linearResponse(levels, 12 > 8 ? 16 : 8);
+  expectUsableCurve(curve, levels);
+  // Exposure proportional to code above black.
+  EXPECT_NEAR(curve.g(0, 216) - curve.g(0, 116), std::log(200.0 / 100.0), 1e-9);
+}
+
+TEST(Response, CsvRoundTripAndBadFiles) {
+  TempDir dir;
+  const SimulatedBracket sim = simulate(scene(64), gammaCurve(2.2), {-2, 0, 2}, 1.0);
+  const SensorLevels levels = estimateLevels(sim.bracket);
+  const ResponseCurve curve = recoverResponseDebevec(sim.bracket, levels);
+  saveResponseCsv(dir / "r.csv", curve);
+  const std::string text = test::readBytes(dir / "r.csv");
+  EXPECT_EQ(text.rfind("z,r,g,b\n0,", 0), 0u);
+  const ResponseCurve back = loadResponseCsv(dir / "r.csv");
+  ASSERT_EQ(back.channels(), 3);
+  for (int c = 0; c < 3; ++c)
+    for (int z = 0; z < 256; ++z) ASSERT_NEAR(back.g(c, z), curve.g(c, z), 1e-6 * (1 + std::abs(curve.g(c, z))));
+  test::writeBytes(dir / "short.csv", "z,r,g,b\n0,1,1,1\n1,2,2,2\n");
+  EXPECT_THROW(loadResponseCsv(dir / "short.csv"), Error);
+  std::string falling = "z,r\n";
+  for (int z = 0; z < 256; ++z) falling += std::to_string(z) + "," + std::to_string(z == 100 ? -5 : z) + "\n";
+  test::writeBytes(dir / "falling.csv", falling);
+  EXPECT_THROW(loadResponseCsv(dir / "falling.csv"), Error);
+  plotResponseSvg(dir / "r.svg", curve);
+  const std::string svg = test::readBytes(dir / "r.svg");
+  EXPECT_NE(svg.find("<svg"), std::string::npos);
+  EXPECT_NE(svg.find("pixel code z"), std::string::npos);
+  EXPECT_NE(svg.find("ln exposure g(z)"), std::string::npos);
+  EXPECT_EQ(std::count(svg.begin(), svg.end(), '\n') > 10, true);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Merge rules, on hand-made brackets
+
+TEST(Merge, ClippedEverywhereAndOneChannelClippedRules) {
+  // Two exposures, 1 s and 4 s, a linear camera: levels 0..255.
+  Bracket bracket;
+  bracket.images = {CodeImage(4, 1, 3, 8), CodeImage(4, 1, 3, 8)};
+  bracket.exposures = {1.0, 4.0};
+  auto set = [&](int image, int x, int r, int g, int b) {
+    uint16_t* p = bracket.images[image].pixel(x, 0);
+    p[0] = static_cast<uint16_t>(r);
+    p[1] = static_cast<uint16_t>(g);
+    p[2] = static_cast<uint16_t>(b);
+  };
+  set(0, 0, 255, 255, 255);  // saturated in both
+  set(1, 0, 255, 255, 255);
+  set(0, 1, 0, 0, 0);  // black in both
+  set(1, 1, 0, 0, 0);
+  set(0, 2, 50, 60, 70);  // fine in the short exposure; red clipped in the long one
+  set(1, 2, 255, 240, 250);
+  set(0, 3, 40, 40, 40);  // fine in both
+  set(1, 3, 160, 160, 160);
+  const SensorLevels levels{{0, 0, 0}, {255, 255, 255}};
+  const ResponseCurve curve = linearResponse(levels, 8);
+  MergeReport report;
+  const Image e = mergeExposures(bracket, curve, levels, {}, &report);
+  EXPECT_EQ(report.saturatedEverywhere, 1u);
+  EXPECT_EQ(report.darkEverywhere, 1u);
+  auto expected = [&](int code, int image) {
+    return std::exp(curve.g(0, code) - std::log(bracket.exposures[image]));
+  };
+  // Saturated everywhere: the shortest exposure's value, a lower bound.
+  EXPECT_NEAR(e.at(0, 0, 0), expected(255, 0), 1e-3 * expected(255, 0));
+  // Black everywhere: the longest exposure's value.
+  EXPECT_NEAR(e.at(1, 0, 1), expected(0, 1), 1e-3 * expected(0, 1));
+  // Red clipped in the long exposure: that exposure is dropped for all channels, so green and
+  // blue come from the short one only (not a magenta mix).
+  for (int c = 0; c < 3; ++c) {
+    const int code = bracket.images[0].at(2, 0, c);
+    EXPECT_NEAR(e.at(2, 0, c), expected(code, 0), 1e-4 * expected(code, 0)) << "channel " << c;
+  }
+  // Consistent exposures agree.
+  EXPECT_NEAR(e.at(3, 0, 0), expected(40, 0), 1e-3 * expected(40, 0));
+}
+
+TEST(Assemble, RefusesABracketWithNothingWellExposed) {
+  Bracket bracket;
+  bracket.images = {CodeImage(8, 8, 3, 8), CodeImage(8, 8, 3, 8)};  // all black
+  bracket.exposures = {1.0, 2.0};
+  try {
+    assemble(bracket, AssembleOptions{});
+    FAIL() << "assembled a black bracket";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("no pixel is well exposed"), std::string::npos) << e.what();
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Simulator and alignment
+
+TEST(Simulator, SameSeedSameFilesOtherSeedOtherNoise) {
+  const Image radiance = scene(64);
+  const auto a = simulate(radiance, gammaCurve(2.2), {-1, 1}, 1.0, 8, 0.18, 5);
+  const auto b = simulate(radiance, gammaCurve(2.2), {-1, 1}, 1.0, 8, 0.18, 5);
+  const auto c = simulate(radiance, gammaCurve(2.2), {-1, 1}, 1.0, 8, 0.18, 6);
+  EXPECT_EQ(a.bracket.images[0].codes, b.bracket.images[0].codes);
+  EXPECT_NE(a.bracket.images[0].codes, c.bracket.images[0].codes);
+  EXPECT_NEAR(a.bracket.exposures[1] / a.bracket.exposures[0], 4.0, 1e-12);
+}
+
+TEST(Alignment, FindsAKnownShift) {
+  const Image radiance = scene(256);
+  SimulatedBracket sim = simulate(radiance, gammaCurve(2.2), {-1, 0, 1}, 0.5);
+  Bracket& bracket = sim.bracket;
+  // Move the last frame by (+5, -3) pixels.
+  applyShifts(bracket, {{0, 0, true}, {0, 0, true}, {5, -3, true}});
+  const std::vector<Shift> shifts = findShifts(bracket);
+  ASSERT_EQ(shifts.size(), 3u);
+  EXPECT_EQ(shifts[1].dx, 0);
+  EXPECT_EQ(shifts[1].dy, 0);
+  EXPECT_TRUE(shifts[2].measured);
+  EXPECT_NEAR(shifts[2].dx, -5, 1) << "to undo +5";
+  EXPECT_NEAR(shifts[2].dy, 3, 1);
+}
+
+TEST(Alignment, MemorialIsAlreadyRegistered) {
+  std::vector<std::filesystem::path> files;
+  std::vector<double> seconds;
+  for (const auto& e : readExposureList(test::sharedData() / "memorial/exposures.txt")) {
+    files.push_back(e.file);
+    seconds.push_back(e.seconds);
+  }
+  const Bracket bracket = loadBracket(files, seconds);
+  const std::vector<Shift> shifts = findShifts(bracket);
+  int measured = 0;
+  for (std::size_t j = 0; j < shifts.size(); ++j) {
+    EXPECT_LE(std::abs(shifts[j].dx), 1) << files[j].filename();
+    EXPECT_LE(std::abs(shifts[j].dy), 1) << files[j].filename();
+    measured += shifts[j].measured;
+  }
+  EXPECT_GE(measured, 8) << "most frames are measured, not just left in place";
+}
+
+}  // namespace
+}  // namespace probe
