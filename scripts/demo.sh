@@ -1,14 +1,28 @@
 #!/usr/bin/env bash
 # The README's first command: install what is needed, build in Release, and run the main job
-# on the data that ships in samples/.
+# on the data that ships in samples/: photograph a sample probe with a simulated camera (a real
+# DoRF-like response is not shipped, so a gamma 2.2 camera with noise), assemble the bracket back
+# into a radiance map, and describe both.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="$root/build/release"
 "$root/scripts/build.sh" "$build"
 
 probe="$build/bin/probe"
+out="$root/out/demo"
+mkdir -p "$out"
 echo
 echo "== probe info samples/probes/*.exr"
 "$probe" info "$root"/samples/probes/*.exr
 echo
-echo "The probe command is $probe (probe --help lists its subcommands)."
+echo "== probe simulate: a 5-exposure bracket of samples/probes/sunset.exr"
+"$probe" simulate "$root/samples/probes/sunset.exr" --response gamma:2.2 \
+  --stops -4,-2,0,2,4 --noise 1 --seed 1 -o "$out/bracket"
+echo
+echo "== probe assemble: the bracket back into a radiance map"
+"$probe" assemble --list "$out/bracket/exposures.txt" -o "$out/sunset-assembled.exr" \
+  --save-response "$out/response.csv" --plot-response "$out/response.svg"
+echo
+"$probe" info "$out/sunset-assembled.exr"
+echo
+echo "Outputs are in $out; the probe command is $probe (probe --help lists its subcommands)."

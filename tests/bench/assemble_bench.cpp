@@ -200,9 +200,7 @@ void synthetic(const fs::path& data, int cases) {
     // probe
     auto t0 = Clock::now();
     const SensorLevels levels = estimateLevels(bracket);
-    DebevecOptions debevec;
-    if (const char* l = std::getenv("PROBE_BENCH_LAMBDA")) debevec.lambda = std::atof(l);
-    const ResponseCurve ours = recoverResponseDebevec(bracket, levels, debevec);
+    const ResponseCurve ours = recoverResponseDebevec(bracket, levels);
     row.solveMs[0] = secondsSince(t0) * 1e3;
     t0 = Clock::now();
     const Image merged = mergeExposures(bracket, ours, levels);
@@ -399,7 +397,9 @@ void wallTime(const fs::path& data, int runs) {
   const double tOurs = bench::medianMs(runs, [&] {
     Bracket bracket = loadBracket(files, seconds);
     const AssembleResult result = assemble(bracket, AssembleOptions{});
-    writeImage(dir / "probe.exr", result.radiance);
+    WriteOptions write;
+    write.exrCompression = "piz";  // what `probe assemble` writes by default (lossless)
+    writeImage(dir / "probe.exr", result.radiance, write);
   });
   std::vector<float> times(seconds.begin(), seconds.end());
   const double tCv = bench::medianMs(runs, [&] {
@@ -413,6 +413,9 @@ void wallTime(const fs::path& data, int runs) {
   std::printf("## 4. Wall time on Memorial, decode to written EXR\n\n");
   std::printf("Median of %d runs after a warm-up, %u hardware threads.\n\n", runs,
               std::thread::hardware_concurrency());
+  std::printf("probe: read (OpenImageIO), levels, sampling, Debevec on Ceres, merge, half EXR "
+              "(PIZ, lossless). OpenCV: cv::imread, CalibrateDebevec, MergeDebevec, cv::imwrite "
+              "(float EXR).\n\n");
   std::printf("| probe assemble | OpenCV imread + CalibrateDebevec + MergeDebevec + imwrite | ratio |\n");
   std::printf("|---:|---:|---:|\n| %.0f ms | %.0f ms | %.2f (%.1fx faster) |\n\n", tOurs, tCv, tOurs / tCv, tCv / tOurs);
 }
@@ -431,12 +434,7 @@ int main(int argc, char** argv) {
   }
   cv::setRNGSeed(1);
   std::printf("# probe assemble against OpenCV %s\n\n", CV_VERSION);
-  if (std::getenv("PROBE_BENCH_WALL_ONLY")) {
-    wallTime(data, runs);
-    return 0;
-  }
   synthetic(data, cases);
-  if (std::getenv("PROBE_BENCH_SYNTHETIC_ONLY")) return 0;
   memorialHeldOut(data);
   memorialReference(data);
   wallTime(data, runs);
