@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -105,7 +106,9 @@ std::vector<CameraCurve> loadDorfCurves(const std::filesystem::path& folder) {
 
 CameraCurve gammaCurve(double gamma) {
   CameraCurve curve;
-  curve.name = "gamma:" + std::to_string(gamma);
+  char name[32];
+  std::snprintf(name, sizeof name, "gamma:%g", gamma);
+  curve.name = name;
   for (int i = 0; i <= 4096; ++i) {
     const double x = i / 4096.0;
     curve.irradiance.push_back(x);
