@@ -45,17 +45,8 @@ int runAssemble(const AssembleCliOptions& o) {
   if (!o.list.empty() && !o.times.empty())
     throw Error("--times and --list both give exposure times: use one");
 
-  std::vector<std::filesystem::path> files;
-  std::vector<double> seconds;
-  if (!o.list.empty()) {
-    for (const ExposureListEntry& e : readExposureList(o.list)) {
-      files.push_back(e.file);
-      seconds.push_back(e.seconds);
-    }
-  } else {
-    for (const auto& f : o.images) files.emplace_back(f);
-    if (!o.times.empty()) seconds = parseTimes(o.times);
-  }
+  std::vector<std::filesystem::path> files(o.images.begin(), o.images.end());
+  const std::vector<double> seconds = o.times.empty() ? std::vector<double>{} : parseTimes(o.times);
   const std::filesystem::path out = o.output;
   {
     // Refuse an output format before the work, not after it.
@@ -80,10 +71,10 @@ int runAssemble(const AssembleCliOptions& o) {
   }
 
   Progress progress(4, o.quiet);
-  progress.step("reading " + std::to_string(files.size()) + " images");
+  progress.step("reading the images");
   Bracket bracket = [&] {
     QuietStderr silence;
-    return loadBracket(files, seconds);
+    return o.list.empty() ? loadBracket(files, seconds) : loadBracketFromList(o.list);
   }();
   progress.step(o.align ? "aligning, recovering the response" : "recovering the response");
   const AssembleResult result = assemble(bracket, options);

@@ -290,13 +290,7 @@ double invert(const std::vector<double>& g, double v) {
 bool pureBlue(const uint16_t* p) { return p[0] == 0 && p[1] == 0 && p[2] == 255; }
 
 Bracket memorialBracket(const fs::path& data) {
-  std::vector<fs::path> files;
-  std::vector<double> seconds;
-  for (const auto& e : readExposureList(data / "memorial/exposures.txt")) {
-    files.push_back(e.file);
-    seconds.push_back(e.seconds);
-  }
-  return loadBracket(files, seconds);
+  return loadBracketFromList(data / "memorial/exposures.txt");
 }
 
 void memorialHeldOut(const fs::path& data) {
@@ -388,20 +382,20 @@ void memorialReference(const fs::path& data) {
 
 void wallTime(const fs::path& data, int runs) {
   test::TempDir dir;
+  const fs::path list = data / "memorial/exposures.txt";
   std::vector<fs::path> files;
-  std::vector<double> seconds;
-  for (const auto& e : readExposureList(data / "memorial/exposures.txt")) {
+  std::vector<float> times;
+  for (const auto& e : readExposureList(list)) {
     files.push_back(e.file);
-    seconds.push_back(e.seconds);
+    times.push_back(static_cast<float>(e.seconds));
   }
   const double tOurs = bench::medianMs(runs, [&] {
-    Bracket bracket = loadBracket(files, seconds);
+    Bracket bracket = loadBracketFromList(list);
     const AssembleResult result = assemble(bracket, AssembleOptions{});
     WriteOptions write;
     write.exrCompression = "piz";  // what `probe assemble` writes by default (lossless)
     writeImage(dir / "probe.exr", result.radiance, write);
   });
-  std::vector<float> times(seconds.begin(), seconds.end());
   const double tCv = bench::medianMs(runs, [&] {
     std::vector<cv::Mat> images;
     for (const auto& f : files) images.push_back(cv::imread(f.string()));

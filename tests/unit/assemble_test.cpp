@@ -127,13 +127,8 @@ TEST(Bracket, ExposureFromExifIncludesIsoAndAperture) {
 // Levels
 
 TEST(Levels, MemorialBlackFloorAndBlueBorderIgnored) {
-  std::vector<std::filesystem::path> files;
-  std::vector<double> seconds;
-  for (const auto& e : readExposureList(test::sharedData() / "memorial/exposures.txt")) {
-    files.push_back(e.file);
-    seconds.push_back(e.seconds);
-  }
-  const SensorLevels levels = estimateLevels(loadBracket(files, seconds));
+  const SensorLevels levels =
+      estimateLevels(loadBracketFromList(test::sharedData() / "memorial/exposures.txt"));
   for (int c = 0; c < 3; ++c) {
     // The scans' black floor is near 13; the pure-blue (0,0,255) border must not pull it to 0.
     EXPECT_GE(levels.black[c], 10) << "channel " << c;
@@ -462,18 +457,12 @@ TEST(Alignment, FindsAKnownShift) {
 }
 
 TEST(Alignment, MemorialIsAlreadyRegistered) {
-  std::vector<std::filesystem::path> files;
-  std::vector<double> seconds;
-  for (const auto& e : readExposureList(test::sharedData() / "memorial/exposures.txt")) {
-    files.push_back(e.file);
-    seconds.push_back(e.seconds);
-  }
-  const Bracket bracket = loadBracket(files, seconds);
+  const Bracket bracket = loadBracketFromList(test::sharedData() / "memorial/exposures.txt");
   const std::vector<Shift> shifts = findShifts(bracket);
   int measured = 0;
   for (std::size_t j = 0; j < shifts.size(); ++j) {
-    EXPECT_LE(std::abs(shifts[j].dx), 1) << files[j].filename();
-    EXPECT_LE(std::abs(shifts[j].dy), 1) << files[j].filename();
+    EXPECT_LE(std::abs(shifts[j].dx), 1) << bracket.files[j].filename();
+    EXPECT_LE(std::abs(shifts[j].dy), 1) << bracket.files[j].filename();
     measured += shifts[j].measured;
   }
   EXPECT_GE(measured, 8) << "most frames are measured, not just left in place";

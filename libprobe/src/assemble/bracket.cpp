@@ -171,4 +171,16 @@ Bracket loadBracket(const std::vector<std::filesystem::path>& files,
   return bracket;
 }
 
+Bracket loadBracketFromList(const std::filesystem::path& list, const ReadLimits& limits) {
+  std::vector<std::filesystem::path> files;
+  std::vector<double> seconds;
+  for (const ExposureListEntry& e : readExposureList(list)) {
+    files.push_back(e.file);
+    seconds.push_back(e.seconds);
+  }
+  Bracket bracket = loadBracket(files, seconds, limits);
+  bracket.exposureSource = "list";
+  return bracket;
+}
+
 }  // namespace probe

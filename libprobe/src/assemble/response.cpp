@@ -172,10 +172,8 @@ ResponseCurve linearResponse(const SensorLevels& levels, int bits) {
 }
 
 void saveResponseCsv(const std::filesystem::path& path, const ResponseCurve& curve) {
-  AtomicFile file(path);
+  std::ostringstream out;
   {
-    std::ofstream out(file.tempPath());
-    if (!out) throw Error(path, "cannot write");
     static const char* kNames[] = {"r", "g", "b", "a"};
     out << "z";
     for (int c = 0; c < curve.channels(); ++c)
@@ -190,9 +188,8 @@ void saveResponseCsv(const std::filesystem::path& path, const ResponseCurve& cur
       }
       out << "\n";
     }
-    if (!out) throw Error(path, "cannot write");
   }
-  file.commit();
+  writeTextFile(path, out.str());
 }
 
 ResponseCurve loadResponseCsv(const std::filesystem::path& path) {
@@ -294,13 +291,7 @@ void plotResponseSvg(const std::filesystem::path& path, const ResponseCurve& cur
   }
   svg << "</svg>\n";
 
-  AtomicFile file(path);
-  {
-    std::ofstream out(file.tempPath());
-    out << svg.str();
-    if (!out) throw Error(path, "cannot write");
-  }
-  file.commit();
+  writeTextFile(path, svg.str());
 }
 
 }  // namespace probe

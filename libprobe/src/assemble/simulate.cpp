@@ -204,13 +204,7 @@ void writeBracket(const std::filesystem::path& folder, const Bracket& bracket) {
     std::snprintf(seconds, sizeof seconds, "%.9g", bracket.exposures[j]);
     list << name << " " << seconds << "\n";
   }
-  AtomicFile file(folder / "exposures.txt");
-  {
-    std::ofstream out(file.tempPath());
-    out << list.str();
-    if (!out) throw Error(folder / "exposures.txt", "cannot write");
-  }
-  file.commit();
+  writeTextFile(folder / "exposures.txt", list.str());
 }
 
 }  // namespace probe

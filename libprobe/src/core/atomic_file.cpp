@@ -6,6 +6,7 @@
 #include <atomic>
 #include <csignal>
 #include <cstring>
+#include <fstream>
 #include <mutex>
 #include <string>
 #include <system_error>
@@ -106,6 +107,16 @@ void AtomicFile::commit() {
   committed_ = true;
   releaseSlot(slot_);
   slot_ = -1;
+}
+
+void writeTextFile(const std::filesystem::path& path, const std::string& text) {
+  AtomicFile file(path);
+  {
+    std::ofstream out(file.tempPath(), std::ios::binary);
+    out << text;
+    if (!out) throw Error(path, "cannot write");
+  }
+  file.commit();
 }
 
 }  // namespace probe

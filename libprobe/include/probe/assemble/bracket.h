@@ -51,6 +51,9 @@ struct Bracket {
 Bracket loadBracket(const std::vector<std::filesystem::path>& files,
                     const std::vector<double>& seconds, const ReadLimits& limits = {});
 
+// The images and times an exposure list names (see readExposureList).
+Bracket loadBracketFromList(const std::filesystem::path& list, const ReadLimits& limits = {});
+
 // The same checks on a bracket built in memory (the simulator's, a test's).
 void validateBracket(const Bracket& bracket);
 

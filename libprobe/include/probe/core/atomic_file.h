@@ -10,6 +10,7 @@
 #pragma once
 
 #include <filesystem>
+#include <string>
 
 namespace probe {
 
@@ -34,5 +35,8 @@ class AtomicFile {
   int slot_ = -1;
   bool committed_ = false;
 };
+
+// Writes a whole text file through an AtomicFile (CSV curves, SVG plots, exposure lists).
+void writeTextFile(const std::filesystem::path& path, const std::string& text);
 
 }  // namespace probe
