@@ -200,8 +200,9 @@ struct HardCase {
   double noise;
   int bits = 8;
   double medianIrradiance = 0.18;
-  // Bound on the radiance error: at most `ratio` times the true-response floor plus `slack`
-  // (absolute), stated per case from what the case allows (see each comment).
+  // Bound on the radiance error: at most 1.3 times the true-response floor (the error of merging
+  // with the true curve) plus 0.01 absolute. Measured: within 1.1x on most cases, 1.7x on the
+  // third-stop bracket and 2.4x (+0.003) on 16-bit data.
   double ratio = 1.3;
   double slack = 0.01;
 };
@@ -255,19 +256,17 @@ INSTANTIATE_TEST_SUITE_P(
     Assemble, HardCases,
     ::testing::Values(
         HardCase{"two exposures", {-1.5, 1.5}, 1.0},
-        // Exposures a third of a stop apart see almost the same codes: each pixel constrains
-        // only the slope of g over a few codes, and the integral drifts. Known gap: measured
-        // 0.107 against a floor of 0.011; the bound keeps it from getting worse.
-        HardCase{"third stop", {-1.0 / 3, 0, 1.0 / 3}, 1.0, 8, 0.18, 1.0, 0.12},
-        // 60 % of the pixels clipped in the middle exposure. Known gap: measured 0.060 against
-        // a floor of 0.011.
-        HardCase{"clipped", {-2, 0, 2}, 1.0, 8, 1.6, 1.0, 0.07},
+        // Exposures a third of a stop apart: each pixel constrains only the slope of g over a
+        // few codes.
+        HardCase{"third stop", {-1.0 / 3, 0, 1.0 / 3}, 1.0},
+        // 60 % of the pixels clipped in the middle exposure (and no black floor in view: the
+        // darkest pixels are mid-grey in the shortest exposure).
+        HardCase{"clipped", {-2, 0, 2}, 1.0, 8, 1.6},
         // Heavy noise: sigma 4 code levels.
-        HardCase{"noise 4", {-2, 0, 2}, 4.0, 8, 0.18, 1.3, 0.02},
-        HardCase{"few codes", {-1, 0, 1}, 1.0, 8, 0.3, 1.5, 0.02},
-        // 16-bit codes, noise 16 codes (1/16 of an 8-bit code). Known gap: measured 0.029
-        // against a floor of 0.002 (256 knots for 65536 codes).
-        HardCase{"16 bit", {-2, 0, 2}, 16.0, 16, 0.18, 1.0, 0.035},
+        HardCase{"noise 4", {-2, 0, 2}, 4.0},
+        HardCase{"few codes", {-1, 0, 1}, 1.0, 8, 0.3},
+        // 16-bit codes, noise 16 codes (1/16 of an 8-bit code): 256 knots, not 65536 unknowns.
+        HardCase{"16 bit", {-2, 0, 2}, 16.0, 16},
         HardCase{"sun", {-4, -2, 0, 2}, 1.0},
         HardCase{"almost black", {-2, 0, 2}, 1.0, 8, 0.001}),
     [](const ::testing::TestParamInfo<HardCase>& param) {
@@ -465,7 +464,25 @@ TEST(Alignment, MemorialIsAlreadyRegistered) {
     EXPECT_LE(std::abs(shifts[j].dy), 1) << bracket.files[j].filename();
     measured += shifts[j].measured;
   }
-  EXPECT_GE(measured, 8) << "most frames are measured, not just left in place";
+  EXPECT_EQ(measured, 16) << "every frame is measured, not just left in place";
+}
+
+TEST(Alignment, FindsAShiftOfADarkFrame) {
+  // memorial0073 (1/128 s) is mostly black floor: its median threshold bitmap is one-sided, so
+  // the shift comes from the fallback. Move it by (+7, -4) and expect the undoing shift.
+  Bracket bracket = loadBracketFromList(test::sharedData() / "memorial/exposures.txt");
+  std::vector<Shift> move(bracket.size());
+  move[12] = {7, -4, true};
+  applyShifts(bracket, move);
+  const std::vector<Shift> shifts = findShifts(bracket);
+  EXPECT_TRUE(shifts[12].measured);
+  EXPECT_NEAR(shifts[12].dx, -7, 1) << bracket.files[12].filename();
+  EXPECT_NEAR(shifts[12].dy, 4, 1) << bracket.files[12].filename();
+  for (std::size_t j = 0; j < shifts.size(); ++j) {
+    if (j == 12) continue;
+    EXPECT_LE(std::abs(shifts[j].dx), 1) << bracket.files[j].filename();
+    EXPECT_LE(std::abs(shifts[j].dy), 1) << bracket.files[j].filename();
+  }
 }
 
 }  // namespace

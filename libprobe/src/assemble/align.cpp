@@ -5,6 +5,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/photo.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "probe/core/error.h"
 
@@ -67,6 +68,28 @@ double balance(cv::Ptr<cv::AlignMTB>& mtb, const cv::Mat& grey) {
 }
 constexpr double kMinBalance = 0.05;
 
+// Fallback for pairs whose bitmaps no window balances: phase correlation (cv::phaseCorrelate)
+// of the gradient magnitude of log intensity, which both frames share wherever either has
+// structure. Returns the shift to apply to b, and the correlation peak's strength.
+cv::Point correlate(const cv::Mat& a, const cv::Mat& b, double& response) {
+  auto edges = [](const cv::Mat& grey) {
+    cv::Mat f, gx, gy, magnitude;
+    grey.convertTo(f, CV_32F);
+    f += 1.0f;
+    cv::log(f, f);
+    cv::Sobel(f, gx, CV_32F, 1, 0);
+    cv::Sobel(f, gy, CV_32F, 0, 1);
+    cv::magnitude(gx, gy, magnitude);
+    return magnitude;
+  };
+  cv::Mat window;
+  cv::createHanningWindow(window, a.size(), CV_32F);
+  const cv::Point2d d = cv::phaseCorrelate(edges(a), edges(b), window, &response);
+  return {-static_cast<int>(std::lround(d.x)), -static_cast<int>(std::lround(d.y))};
+}
+// A peak this strong stands clear of the noise floor of a frame of uncorrelated grain.
+constexpr double kMinResponse = 0.05;
+
 }  // namespace
 
 std::vector<Shift> findShifts(const Bracket& bracket, const AlignOptions& options) {
@@ -108,8 +131,18 @@ std::vector<Shift> findShifts(const Bracket& bracket, const AlignOptions& option
           }
         }
     }
-    if (!s.measured || bestBalance < kMinBalance) {
-      s.measured = false;
+    if (s.measured && bestBalance < kMinBalance) {
+      double response = 0;
+      const cv::Point d = correlate(grey[a], grey[b], response);
+      const int limit = (1 << options.maxBits) - 1;
+      if (response >= kMinResponse && std::abs(d.x) <= limit && std::abs(d.y) <= limit) {
+        s.dx += d.x;
+        s.dy += d.y;
+      } else {
+        s.measured = false;
+      }
+    } else if (!s.measured) {
+      // beyond a frame that could not be located: keep its shift
     } else {
       const cv::Point d = mtb->calculateShift(grey[a](best).clone(), grey[b](best).clone());
       s.dx += d.x;

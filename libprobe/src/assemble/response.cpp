@@ -137,6 +137,19 @@ SensorLevels estimateLevels(const Bracket& bracket) {
         break;
       }
     }
+    // A level is a pile-up, not just the end of the data: at least 1 % of the samples within
+    // 4 % of the code range from it. A bracket whose darkest pixels are mid-grey (heavily
+    // over-exposed) has no black floor in view, and its black level is the bottom code; one
+    // that never clips has its saturation at the top code.
+    const int band = std::max(1, codes / 25);
+    auto mass = [&](const std::vector<std::uint64_t>& h, int from, int to) {
+      double m = 0;
+      for (int z = std::max(0, from); z <= std::min(codes - 1, to); ++z) m += static_cast<double>(h[z]);
+      return m;
+    };
+    const double pile = 0.01 * static_cast<double>(total);
+    if (mass(histogram[c], black, black + band) < pile) black = 0;
+    if (mass(high[c], saturation - band, saturation) < pile) saturation = codes - 1;
     if (total == 0 || saturation - black < 4) {
       // Nothing usable: the whole range, so that the caller's "no pixel well exposed" check
       // speaks rather than a degenerate level.

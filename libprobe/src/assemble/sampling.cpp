@@ -3,6 +3,7 @@
 #include <cmath>
 #include <numeric>
 #include <opencv2/imgproc.hpp>
+#include <thread>
 
 #include "probe/assemble/response.h"
 #include "response_detail.h"
@@ -38,25 +39,39 @@ std::vector<std::vector<std::size_t>> selectSamplesPerChannel(const Bracket& bra
   // any channel in any exposure where it is well exposed. A pixel on an edge would bias g under
   // the slightest misregistration or blur; flat ones do not. (Dilate minus erode: OpenCV's SIMD
   // morphology.)
-  std::vector<uint16_t> roughness(n, 0);
-  std::vector<uint8_t> usable(n, 0);
+  // Exposures are scanned in parallel, each thread into its own maps, combined afterwards (max
+  // and sum do not depend on the order).
+  const int threads = std::max(1, std::min(exposures, static_cast<int>(std::thread::hardware_concurrency())));
+  std::vector<std::vector<uint16_t>> roughnessOf(threads, std::vector<uint16_t>(n, 0));
+  std::vector<std::vector<uint8_t>> usableOf(threads, std::vector<uint8_t>(n, 0));
   const cv::Mat kernel =
       cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * kSampleRadius + 1, 2 * kSampleRadius + 1));
-  cv::Mat high, low;
-  for (int j = 0; j < exposures; ++j) {
-    const CodeImage& im = bracket.images[j];
-    const cv::Mat codesMat(height, width, CV_16UC(channels), const_cast<uint16_t*>(im.codes.data()));
-    cv::dilate(codesMat, high, kernel);
-    cv::erode(codesMat, low, kernel);
-    const auto* hi = high.ptr<uint16_t>();
-    const auto* lo = low.ptr<uint16_t>();
-    for (std::uint32_t p : grid) {
-      if (!valid(im.codes.data() + static_cast<std::size_t>(p) * channels)) continue;
-      usable[p] = static_cast<uint8_t>(std::min(usable[p] + 1, 255));
-      for (int c = 0; c < channels; ++c)
-        roughness[p] = std::max<uint16_t>(roughness[p], hi[p * channels + c] - lo[p * channels + c]);
+  detail::parallelFor(threads, threads, [&](int t) {
+    cv::Mat high, low;
+    std::vector<uint16_t>& rough = roughnessOf[t];
+    std::vector<uint8_t>& use = usableOf[t];
+    for (int j = t; j < exposures; j += threads) {
+      const CodeImage& im = bracket.images[j];
+      const cv::Mat codesMat(height, width, CV_16UC(channels), const_cast<uint16_t*>(im.codes.data()));
+      cv::dilate(codesMat, high, kernel);
+      cv::erode(codesMat, low, kernel);
+      const auto* hi = high.ptr<uint16_t>();
+      const auto* lo = low.ptr<uint16_t>();
+      for (std::uint32_t p : grid) {
+        if (!valid(im.codes.data() + static_cast<std::size_t>(p) * channels)) continue;
+        use[p] = static_cast<uint8_t>(std::min(use[p] + 1, 255));
+        for (int c = 0; c < channels; ++c)
+          rough[p] = std::max<uint16_t>(rough[p], hi[p * channels + c] - lo[p * channels + c]);
+      }
     }
-  }
+  });
+  std::vector<uint16_t>& roughness = roughnessOf[0];
+  std::vector<uint8_t>& usable = usableOf[0];
+  for (int t = 1; t < threads; ++t)
+    for (std::uint32_t p : grid) {
+      roughness[p] = std::max(roughness[p], roughnessOf[t][p]);
+      usable[p] = static_cast<uint8_t>(std::min(usable[p] + usableOf[t][p], 255));
+    }
   // A pixel seen well in one exposure only tells nothing about g.
   std::vector<std::uint32_t> candidates;
   for (std::uint32_t p : grid)

@@ -1,8 +1,10 @@
 // Aligning a hand-held bracket by translation, with OpenCV's median threshold bitmaps (Ward's
 // MTB, cv::AlignMTB). OpenCV's default exclusion band (+-4 codes around the median) lets noise
 // decide the bitmaps of dark, flat frames (it shifts the darkest Memorial frames by about 62 px);
-// here the band is derived from each frame's own noise, and frames whose bitmaps carry too
-// little structure are not moved.
+// here the band is derived from each frame's own noise, and a pair whose bitmaps are one-sided
+// (the median on the black floor or on saturation) is searched in the window where both sides
+// are represented, or else by phase correlation of log-intensity gradients (cv::phaseCorrelate);
+// a frame nothing locates keeps its neighbour's shift and is reported as not measured.
 #pragma once
 
 #include <vector>
