@@ -42,8 +42,9 @@ std::vector<std::vector<std::size_t>> selectSamplesPerChannel(const Bracket& bra
   // Exposures are scanned in parallel, each thread into its own maps, combined afterwards (max
   // and sum do not depend on the order).
   const int threads = std::max(1, std::min(exposures, static_cast<int>(std::thread::hardware_concurrency())));
-  std::vector<std::vector<uint16_t>> roughnessOf(threads, std::vector<uint16_t>(n, 0));
-  std::vector<std::vector<uint8_t>> usableOf(threads, std::vector<uint8_t>(n, 0));
+  const std::size_t gridSize = grid.size();
+  std::vector<std::vector<uint16_t>> roughnessOf(threads, std::vector<uint16_t>(gridSize, 0));
+  std::vector<std::vector<uint8_t>> usableOf(threads, std::vector<uint8_t>(gridSize, 0));
   const cv::Mat kernel =
       cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * kSampleRadius + 1, 2 * kSampleRadius + 1));
   detail::parallelFor(threads, threads, [&](int t) {
@@ -57,21 +58,28 @@ std::vector<std::vector<std::size_t>> selectSamplesPerChannel(const Bracket& bra
       cv::erode(codesMat, low, kernel);
       const auto* hi = high.ptr<uint16_t>();
       const auto* lo = low.ptr<uint16_t>();
-      for (std::uint32_t p : grid) {
-        if (!valid(im.codes.data() + static_cast<std::size_t>(p) * channels)) continue;
-        use[p] = static_cast<uint8_t>(std::min(use[p] + 1, 255));
+      for (std::size_t k = 0; k < gridSize; ++k) {
+        const std::size_t p = grid[k];
+        if (!valid(im.codes.data() + p * channels)) continue;
+        use[k] = static_cast<uint8_t>(std::min(use[k] + 1, 255));
         for (int c = 0; c < channels; ++c)
-          rough[p] = std::max<uint16_t>(rough[p], hi[p * channels + c] - lo[p * channels + c]);
+          rough[k] = std::max<uint16_t>(rough[k], hi[p * channels + c] - lo[p * channels + c]);
       }
     }
   });
-  std::vector<uint16_t>& roughness = roughnessOf[0];
-  std::vector<uint8_t>& usable = usableOf[0];
-  for (int t = 1; t < threads; ++t)
-    for (std::uint32_t p : grid) {
-      roughness[p] = std::max(roughness[p], roughnessOf[t][p]);
-      usable[p] = static_cast<uint8_t>(std::min(usable[p] + usableOf[t][p], 255));
+  // Per pixel, for the candidates (indexed by pixel below).
+  std::vector<uint16_t> roughness(n);
+  std::vector<uint8_t> usable(n, 0);
+  for (std::size_t k = 0; k < gridSize; ++k) {
+    uint16_t r = 0;
+    int u = 0;
+    for (int t = 0; t < threads; ++t) {
+      r = std::max(r, roughnessOf[t][k]);
+      u += usableOf[t][k];
     }
+    roughness[grid[k]] = r;
+    usable[grid[k]] = static_cast<uint8_t>(std::min(u, 255));
+  }
   // A pixel seen well in one exposure only tells nothing about g.
   std::vector<std::uint32_t> candidates;
   for (std::uint32_t p : grid)

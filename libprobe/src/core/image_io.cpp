@@ -375,14 +375,22 @@ CodeImage readCodeImage(const fs::path& path, const ReadLimits& limits) {
                           " pixels; code values need an 8- or 16-bit integer file");
   }
   const int bits = header.pixelType == PixelType::UInt8 ? 8 : 16;
-  CodeImage image(header.width, header.height, header.channels, bits);
+  CodeImage image;
+  image.width = header.width;
+  image.height = header.height;
+  image.channels = header.channels;
+  image.bitsPerSample = bits;
   image.channelNames = header.channelNames;
   image.attributes = header.attributes;
+  const std::size_t samples = image.pixelCount() * static_cast<std::size_t>(image.channels);
   if (bits == 8) {
-    std::vector<std::uint8_t> bytes(image.codes.size());
+    // Decoded as bytes, widened once (constructing from the range writes each code once; a
+    // zero-filled buffer first would touch the memory twice).
+    std::vector<std::uint8_t> bytes(samples);
     readPixels(path, *opened.input, OIIO::TypeDesc::UINT8, bytes.data());
-    std::copy(bytes.begin(), bytes.end(), image.codes.begin());
+    image.codes.assign(bytes.begin(), bytes.end());
   } else {
+    image.codes.resize(samples);
     readPixels(path, *opened.input, OIIO::TypeDesc::UINT16, image.codes.data());
   }
   return image;
