@@ -176,16 +176,24 @@ OpenedInput openChecked(const fs::path& path, const ReadLimits& limits) {
 }
 
 void readPixels(const fs::path& path, OIIO::ImageInput& input, OIIO::TypeDesc type, void* data) {
-  const int channels = input.spec().nchannels;
-  if (!input.read_image(0, 0, 0, channels, type, data)) {
+  const OIIO::ImageSpec& spec = input.spec();
+  const int channels = spec.nchannels;
+  auto fail = [&] {
     throw Error(path, "cannot decode pixels (truncated or corrupt file?): " +
                           withoutPath(oiioError(&input), path));
+  };
+  if (spec.tile_width == 0) {
+    // Scanline files line by line, straight into place: for PNG this is 1.4x faster than
+    // read_image, which decodes into a buffer of its own first (docs/benchmarks.md).
+    const std::size_t line = static_cast<std::size_t>(spec.width) * channels * type.size();
+    auto* out = static_cast<char*>(data);
+    for (int y = 0; y < spec.height; ++y)
+      if (!input.read_scanline(spec.y + y, spec.z, type, out + static_cast<std::size_t>(y) * line)) fail();
+  } else if (!input.read_image(0, 0, 0, channels, type, data)) {
+    fail();
   }
-  if (input.has_error()) {
-    // Some decoders report a short read as an error while still returning true.
-    throw Error(path, "cannot decode pixels (truncated or corrupt file?): " +
-                          withoutPath(oiioError(&input), path));
-  }
+  // Some decoders report a short read as an error while still returning true.
+  if (input.has_error()) fail();
 }
 
 // OpenEXR pixels straight through OpenEXR's own reader into float slices: three times faster
