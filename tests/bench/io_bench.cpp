@@ -7,37 +7,24 @@
 // of fresh memory is slow on these machines), the ratio to the peer, and the largest
 // difference between our result and the peer's.
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <functional>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 #include <vector>
 
+#include "bench_common.h"
 #include "probe/core/image_io.h"
 #include "probe/core/stats.h"
 #include "probe/layout/detect.h"
 #include "support/paths.h"
 
 namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
+using probe::bench::medianMs;
 
 namespace {
-
-double medianMs(int runs, const std::function<void()>& work) {
-  work();  // warm-up
-  std::vector<double> times;
-  for (int i = 0; i < runs; ++i) {
-    const auto t0 = Clock::now();
-    work();
-    times.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
-  }
-  std::sort(times.begin(), times.end());
-  return times[times.size() / 2];
-}
 
 // Largest |a - b| / max(|a|, |b|, 1e-6) between our decode and OpenCV's (BGR, 8/16/32-bit).
 double decodeDifference(const probe::Image& ours, const cv::Mat& theirs) {

@@ -1,6 +1,7 @@
 #include "probe/assemble/assemble.h"
 
 #include "probe/core/error.h"
+#include "response_detail.h"
 
 namespace probe {
 
@@ -15,14 +16,8 @@ AssembleResult assemble(Bracket& bracket, const AssembleOptions& options) {
   bool anyWellExposed = false;
   const int channels = bracket.channels();
   for (const CodeImage& image : bracket.images) {
-    for (std::size_t p = 0; p < image.pixelCount() && !anyWellExposed; ++p) {
-      bool ok = true;
-      for (int c = 0; c < channels; ++c) {
-        const int z = image.codes[p * channels + c];
-        ok &= z > result.levels.black[c] && z < result.levels.saturation[c];
-      }
-      anyWellExposed = ok;
-    }
+    for (std::size_t p = 0; p < image.pixelCount() && !anyWellExposed; ++p)
+      anyWellExposed = detail::wellExposed(image.codes.data() + p * channels, result.levels, channels);
     if (anyWellExposed) break;
   }
   if (!anyWellExposed)

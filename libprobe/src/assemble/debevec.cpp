@@ -94,12 +94,6 @@ struct ChannelResult {
   int passes = 0;
 };
 
-// hat() for fractional codes.
-double hatAt(double z, int black, int saturation) {
-  if (z <= black || z >= saturation) return 0.0;
-  return std::min(z - black, saturation - z) / (0.5 * (saturation - black));
-}
-
 // The code each sample shows in each exposure, for one channel: the mean over its patch. Samples
 // come from flat patches (small range), so the mean measures the same exposure as the centre
 // with a fifth of the noise (5x5); noise in the codes is what biases g (the
@@ -186,7 +180,7 @@ ChannelResult solveChannel(const Bracket& bracket, const std::vector<std::size_t
     double sum = 0, weights = 0;
     for (int j = 0; j < exposures; ++j) {
       const double z = observed[i * exposures + j];
-      const double w = hatAt(z, black, saturation);
+      const double w = detail::hat(z, black, saturation);
       if (!(w > 0)) continue;
       const auto [m, f] = locate(pos, z);
       if (f == 0.0) {

@@ -56,10 +56,8 @@ Image mergeExposures(const Bracket& bracket, const ResponseCurve& curve,
       bool any = false;
       for (int j = 0; j < exposures; ++j) {
         const uint16_t* z = bracket.images[j].codes.data() + p * channels;
-        bool valid = true;
-        for (int c = 0; c < channels; ++c)
-          valid &= z[c] > levels.black[c] && z[c] < levels.saturation[c];
-        if (!valid) continue;  // clipped in any channel: dropped for all channels
+        // Clipped in any channel: dropped for all channels.
+        if (!detail::wellExposed(z, levels, channels)) continue;
         any = true;
         for (int c = 0; c < channels; ++c) {
           const float wz = w[c * codes + z[c]];

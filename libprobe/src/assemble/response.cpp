@@ -57,7 +57,7 @@ void setGauge(std::vector<double>& g, int black, int saturation) {
   for (double& v : g) v -= offset;
 }
 
-double hat(int z, int black, int saturation) {
+double hat(double z, int black, int saturation) {
   if (z <= black || z >= saturation) return 0.0;
   const double half = 0.5 * (saturation - black);
   return std::min(z - black, saturation - z) / half;
@@ -112,7 +112,6 @@ SensorLevels estimateLevels(const Bracket& bracket) {
   std::uint64_t total = 0;
   for (std::size_t p = 0; p < n; ++p) total += !constant[p];
   total *= bracket.size();
-  const auto& histogram = low;
   SensorLevels levels;
   // A level is where the histogram's tail starts: the code below (above) which only a
   // negligible fraction, 1e-4 of all samples, lies. Film scans' black floors (about 13 on
@@ -122,7 +121,7 @@ SensorLevels estimateLevels(const Bracket& bracket) {
     double below = 0;
     int black = 0;
     for (int z = 0; z < codes; ++z) {
-      below += static_cast<double>(histogram[c][z]);
+      below += static_cast<double>(low[c][z]);
       if (below > tail) {
         black = z;
         break;
@@ -148,7 +147,7 @@ SensorLevels estimateLevels(const Bracket& bracket) {
       return m;
     };
     const double pile = 0.01 * static_cast<double>(total);
-    if (mass(histogram[c], black, black + band) < pile) black = 0;
+    if (mass(low[c], black, black + band) < pile) black = 0;
     if (mass(high[c], saturation - band, saturation) < pile) saturation = codes - 1;
     if (total == 0 || saturation - black < 4) {
       // Nothing usable: the whole range, so that the caller's "no pixel well exposed" check

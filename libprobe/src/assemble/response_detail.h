@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "probe/assemble/bracket.h"
+#include "probe/assemble/response.h"
 
 namespace probe::detail {
 
@@ -17,8 +18,17 @@ void makeStrictlyIncreasing(std::vector<double>& g);
 // Shifts g so that it is 0 at the middle of the black..saturation range.
 void setGauge(std::vector<double>& g, int black, int saturation);
 
-// Debevec's hat: 0 at and beyond the levels, 1 at their middle.
-double hat(int z, int black, int saturation);
+// Debevec's hat: 0 at and beyond the levels, 1 at their middle (codes may be fractional: patch
+// means).
+double hat(double z, int black, int saturation);
+
+// Every channel of the pixel strictly between its black and saturation levels: the one test of
+// "well exposed" that sampling, the merge and the bracket check share.
+inline bool wellExposed(const uint16_t* z, const SensorLevels& levels, int channels) {
+  for (int c = 0; c < channels; ++c)
+    if (z[c] <= levels.black[c] || z[c] >= levels.saturation[c]) return false;
+  return true;
+}
 
 // Runs body(i) for i in [0, count) on `threads` threads (0: hardware), in contiguous chunks.
 template <typename Body>

@@ -19,11 +19,7 @@ std::vector<std::vector<std::size_t>> selectSamplesPerChannel(const Bracket& bra
   const int codesPerBin = std::max(1, (codes + knots - 1) / knots);
   const int bins = (codes + codesPerBin - 1) / codesPerBin;
 
-  auto valid = [&](const uint16_t* p) {
-    for (int c = 0; c < channels; ++c)
-      if (p[c] <= levels.black[c] || p[c] >= levels.saturation[c]) return false;
-    return true;
-  };
+  auto valid = [&](const uint16_t* p) { return detail::wellExposed(p, levels, channels); };
   // Candidates every other pixel (neighbouring patches overlap almost entirely), more sparsely
   // on very large images, so that the work stays near 2^18 candidates; none at the border,
   // where the patch does not fit.
