@@ -19,6 +19,11 @@ add_library(probe
   src/assemble/simulate.cpp
   src/layout/layout.cpp
   src/layout/detect.cpp
+  src/layout/directions.cpp
+  src/layout/cubemap.cpp
+  src/layout/convert.cpp
+  src/layout/cube_io.cpp
+  src/layout/probe_file.cpp
 )
 add_library(probe::probe ALIAS probe)
 set_target_properties(probe PROPERTIES OUTPUT_NAME probe EXPORT_NAME probe)

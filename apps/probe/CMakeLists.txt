@@ -1,6 +1,7 @@
 add_executable(probe_cli
   main.cpp
   cmd_assemble.cpp
+  cmd_convert.cpp
   cmd_info.cpp
   cmd_simulate.cpp
 )

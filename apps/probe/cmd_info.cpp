@@ -2,6 +2,7 @@
 // which probe layout it most likely is.
 #include <cstdio>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -10,6 +11,8 @@
 #include "probe/core/error.h"
 #include "probe/core/image_io.h"
 #include "probe/core/stats.h"
+#include "probe/layout/cube_io.h"
+#include "probe/layout/cubemap.h"
 #include "probe/layout/detect.h"
 
 namespace probe::cli {
@@ -30,6 +33,7 @@ struct FileInfo {
   InvalidPixelCounts invalid;
   CodeStats codes;
   int codeBits = 0;
+  std::optional<Ktx2Header> ktx2;
 };
 
 Image toNormalisedFloat(const CodeImage& codes) {
@@ -42,6 +46,26 @@ Image toNormalisedFloat(const CodeImage& codes) {
 
 FileInfo inspect(const std::string& file, const ReadLimits& limits) {
   FileInfo info;
+  if (isKtx2File(file)) {
+    // A KTX2 cube map: statistics over its six faces side by side.
+    info.ktx2 = readKtx2Header(file, limits);
+    const Image strip = packCubeLayout(readKtx2(file, limits), Layout::HStrip);
+    ImageHeader& h = info.header;
+    h.format = "ktx2";
+    h.width = h.height = info.ktx2->faceSize;
+    h.channels = 4;
+    h.channelNames = {"R", "G", "B", "A"};
+    h.pixelType = info.ktx2->float32 ? PixelType::Float : PixelType::Half;
+    info.hdr = true;
+    info.invalid = countInvalidPixels(strip);
+    info.luminance = luminanceStats(strip);
+    info.luminanceOver = "all six faces";
+    info.layout.layout = Layout::HStrip;
+    info.layout.candidates = {Layout::HStrip};
+    info.layout.reason = "KTX2 cube map, " + std::to_string(info.ktx2->levels) + " mip level" +
+                         (info.ktx2->levels == 1 ? "" : "s");
+    return info;
+  }
   info.header = readImageHeader(file, limits);
   const PixelType type = info.header.pixelType;
   if (type == PixelType::UInt8 || type == PixelType::UInt16) {
@@ -56,7 +80,7 @@ FileInfo inspect(const std::string& file, const ReadLimits& limits) {
   info.layout = detectLayout(image);
   info.invalid = countInvalidPixels(image);
   if (info.layout.layout && *info.layout.layout != Layout::LatLong &&
-      *info.layout.layout != Layout::VStrip && *info.layout.layout != Layout::HStrip) {
+      *info.layout.layout != Layout::Cube && *info.layout.layout != Layout::HStrip) {
     const auto mask = coverageMask(*info.layout.layout, image.width, image.height);
     info.luminance = luminanceStats(image, &mask);
     info.luminanceOver = std::string("the ") + std::string(layoutName(*info.layout.layout)) +
@@ -77,6 +101,7 @@ std::string join(const std::vector<std::string>& items, const char* separator) {
 void printText(const std::string& file, const FileInfo& info) {
   const ImageHeader& h = info.header;
   std::printf("%s\n", file.c_str());
+  if (info.ktx2) std::printf("  faces      six %d x %d faces (OpenGL order +X -X +Y -Y +Z -Z)\n", h.width, h.height);
   std::printf("  format     %s, %d x %d, %d channel%s (%s), %s\n", h.format.c_str(), h.width,
               h.height, h.channels, h.channels == 1 ? "" : "s", join(h.channelNames, ",").c_str(),
               std::string(pixelTypeName(h.pixelType)).c_str());
@@ -106,7 +131,8 @@ void printText(const std::string& file, const FileInfo& info) {
     std::printf("  clipped    %.2f%% of pixels at the top code, %.2f%% at 0\n",
                 100.0 * info.codes.fractionAtMax, 100.0 * info.codes.fractionAtZero);
   }
-  std::printf("  layout     %s (%s)\n", describe(info.layout).c_str(), info.layout.reason.c_str());
+  std::printf("  layout     %s (%s)\n", info.ktx2 ? "ktx2 cube map" : describe(info.layout).c_str(),
+              info.layout.reason.c_str());
 }
 
 nlohmann::ordered_json optionalNumber(const std::optional<double>& v) {
@@ -143,7 +169,8 @@ void printJson(const std::string& file, const FileInfo& info) {
                   {"fraction_at_max", info.codes.fractionAtMax},
                   {"fraction_at_zero", info.codes.fractionAtZero}};
   }
-  std::string layout = info.layout.layout ? std::string(layoutName(*info.layout.layout))
+  std::string layout = info.ktx2              ? std::string("ktx2")
+                       : info.layout.layout ? std::string(layoutName(*info.layout.layout))
                        : info.layout.ambiguous() ? "ambiguous"
                                                  : "unknown";
   std::vector<std::string> candidates;

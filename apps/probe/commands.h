@@ -12,5 +12,6 @@ using Command = std::function<int()>;
 Command addInfoCommand(CLI::App& app);
 Command addAssembleCommand(CLI::App& app);
 Command addSimulateCommand(CLI::App& app);
+Command addConvertCommand(CLI::App& app);
 
 }  // namespace probe::cli

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   };
   add(probe::cli::addInfoCommand);
   add(probe::cli::addAssembleCommand);
+  add(probe::cli::addConvertCommand);
   add(probe::cli::addSimulateCommand);
 
   try {

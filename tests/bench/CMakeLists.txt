@@ -11,3 +11,14 @@ target_link_libraries(assemble_bench PRIVATE probe::probe probe::test_support ${
   probe::build_flags)
 target_include_directories(assemble_bench SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 set_target_properties(assemble_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
+
+add_executable(convert_bench convert_bench.cpp)
+target_link_libraries(convert_bench PRIVATE probe::probe probe::test_support ${OpenCV_LIBS}
+  OpenImageIO::OpenImageIO probe::build_flags)
+target_include_directories(convert_bench SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+set_target_properties(convert_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
+
+# Not a benchmark: draws the layout pictures in docs/layouts.md.
+add_executable(layout_pictures ../tools/layout_pictures.cpp)
+target_link_libraries(layout_pictures PRIVATE probe::probe probe::build_flags)
+set_target_properties(layout_pictures PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")

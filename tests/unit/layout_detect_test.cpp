@@ -12,7 +12,7 @@ TEST(LayoutFromShape, EachAspectRatio) {
   EXPECT_EQ(guessLayoutFromShape(2047, 1024).layout, Layout::LatLong) << "1 % tolerance";
   EXPECT_EQ(guessLayoutFromShape(768, 1024).layout, Layout::VCross);
   EXPECT_EQ(guessLayoutFromShape(1024, 768).layout, Layout::HCross);
-  EXPECT_EQ(guessLayoutFromShape(256, 1536).layout, Layout::VStrip);
+  EXPECT_EQ(guessLayoutFromShape(256, 1536).layout, Layout::Cube);
   EXPECT_EQ(guessLayoutFromShape(1536, 256).layout, Layout::HStrip);
   const LayoutGuess square = guessLayoutFromShape(900, 900);
   EXPECT_TRUE(square.ambiguous());
@@ -71,7 +71,7 @@ TEST(LayoutFromContent, SquareWithContentOutsideTheDiscIsAPhotographedBall) {
 TEST(LayoutFromContent, ExrEnvmapAttributeDecides) {
   Image image(64, 384, 3);
   image.attributes.set("textureformat", std::string("CubeFace Environment"));
-  EXPECT_EQ(detectLayout(image).layout, Layout::VStrip);
+  EXPECT_EQ(detectLayout(image).layout, Layout::Cube);
   Image latlong(100, 100, 3);
   latlong.attributes.set("textureformat", std::string("LatLong Environment"));
   EXPECT_EQ(detectLayout(latlong).layout, Layout::LatLong);

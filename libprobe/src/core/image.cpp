@@ -2,6 +2,8 @@
 
 #include <cassert>
 
+#include "bulk_memory.h"
+
 namespace probe {
 
 std::vector<std::string> defaultChannelNames(int channels) {
@@ -21,9 +23,9 @@ Image::Image(int w, int h, int c)
     : width(w),
       height(h),
       channels(c),
-      pixels(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * c, 0.0f),
       channelNames(defaultChannelNames(c)) {
   assert(w >= 0 && h >= 0 && c >= 0);
+  detail::resizeBulk(pixels, static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * c);
 }
 
 CodeImage::CodeImage(int w, int h, int c, int bits)

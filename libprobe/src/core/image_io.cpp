@@ -15,6 +15,7 @@
 #include <system_error>
 #include <thread>
 
+#include "bulk_memory.h"
 #include "probe/core/atomic_file.h"
 #include "probe/core/error.h"
 
@@ -357,7 +358,7 @@ void readImageInto(const fs::path& path, Image& image, ImageHeader& header,
   image.channels = header.channels;
   image.channelNames = header.channelNames;
   image.attributes = header.attributes;
-  image.pixels.resize(image.pixelCount() * static_cast<std::size_t>(image.channels));
+  detail::resizeBulk(image.pixels, image.pixelCount() * static_cast<std::size_t>(image.channels));
   // Multi-part and subsampled OpenEXR files take OpenImageIO's general path.
   const bool exr = header.format == "openexr" && header.subimages == 1;
   if (!exr || !readExrPixels(path, header, image.pixels.data()))
@@ -443,7 +444,8 @@ WriteReport writeImage(const fs::path& path, const Image& image, const WriteOpti
 
   // One pass that fixes what the file type cannot hold, into a buffer of the output's layout.
   WriteReport report;
-  std::vector<float> buffer(image.pixelCount() * static_cast<std::size_t>(outChannels));
+  std::vector<float> buffer;
+  detail::resizeBulk(buffer, image.pixelCount() * static_cast<std::size_t>(outChannels));
   const std::size_t n = image.pixelCount();
   for (std::size_t i = 0; i < n; ++i) {
     const float* src = image.pixels.data() + i * image.channels;

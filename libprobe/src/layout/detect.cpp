@@ -174,7 +174,7 @@ LayoutGuess guessLayoutFromShape(int width, int height) {
   if (near(ratio, 2.0)) return decided(Layout::LatLong, shape);
   if (near(ratio, 3.0 / 4.0)) return decided(Layout::VCross, shape);
   if (near(ratio, 4.0 / 3.0)) return decided(Layout::HCross, shape);
-  if (near(ratio, 1.0 / 6.0)) return decided(Layout::VStrip, shape);
+  if (near(ratio, 1.0 / 6.0)) return decided(Layout::Cube, shape);
   if (near(ratio, 6.0)) return decided(Layout::HStrip, shape);
   if (near(ratio, 1.0))
     return {std::nullopt, {Layout::Angular, Layout::MirrorBall}, "square: angular map or mirror ball"};
@@ -185,14 +185,23 @@ LayoutGuess detectLayout(const Image& image) {
   // An OpenEXR environment map says what it is (OpenImageIO reports it as "textureformat").
   if (auto format = image.attributes.string("textureformat")) {
     if (*format == "LatLong Environment") return decided(Layout::LatLong, "OpenEXR envmap attribute: latlong");
-    if (*format == "CubeFace Environment") return decided(Layout::VStrip, "OpenEXR envmap attribute: cube");
+    if (*format == "CubeFace Environment") return decided(Layout::Cube, "OpenEXR envmap attribute: cube");
+  }
+  // A file probe wrote says which layout it holds; trusted only when the shape fits it.
+  if (auto written = image.attributes.string("probe:layout")) {
+    if (auto layout = parseLayout(*written)) {
+      const LayoutGuess shape = guessLayoutFromShape(image.width, image.height);
+      const bool fits = shape.layout == *layout ||
+                        std::find(shape.candidates.begin(), shape.candidates.end(), *layout) != shape.candidates.end();
+      if (fits) return decided(*layout, "written by probe convert (probe:layout attribute)");
+    }
   }
   LayoutGuess guess = guessLayoutFromShape(image.width, image.height);
   if (guess.unknown() || image.empty()) return guess;
-  const std::vector<float> lum = luminanceImage(image);
+  // Only crosses and squares need their content looked at.
   if (guess.layout == Layout::VCross || guess.layout == Layout::HCross)
-    return checkCross(image, lum, *guess.layout);
-  if (guess.ambiguous()) return checkSquare(image, lum);
+    return checkCross(image, luminanceImage(image), *guess.layout);
+  if (guess.ambiguous()) return checkSquare(image, luminanceImage(image));
   return guess;
 }
 
@@ -228,7 +237,7 @@ std::vector<std::uint8_t> coverageMask(Layout layout, int width, int height) {
       break;
     }
     case Layout::LatLong:
-    case Layout::VStrip:
+    case Layout::Cube:
     case Layout::HStrip:
       break;
   }

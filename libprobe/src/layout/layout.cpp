@@ -11,7 +11,7 @@ constexpr std::array<std::pair<Layout, std::string_view>, 7> kNames = {{
     {Layout::MirrorBall, "mirrorball"},
     {Layout::VCross, "vcross"},
     {Layout::HCross, "hcross"},
-    {Layout::VStrip, "vstrip"},
+    {Layout::Cube, "cube"},
     {Layout::HStrip, "hstrip"},
 }};
 }  // namespace

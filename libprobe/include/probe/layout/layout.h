@@ -14,11 +14,11 @@ enum class Layout {
   MirrorBall,  // a photographed chrome ball, orthographic approximation
   VCross,      // 3 x 4 faces, the orientation of Debevec's gallery crosses
   HCross,      // 4 x 3 faces
-  VStrip,      // six faces stacked vertically (1:6); OpenEXR's own cube map layout
-  HStrip,      // six faces side by side (6:1)
+  Cube,        // OpenEXR envmap=cube: six faces stacked vertically (1:6), as ImfEnvmap.h defines them
+  HStrip,      // six faces side by side (6:1), OpenGL/KTX order and orientation (+X -X +Y -Y +Z -Z)
 };
 
-// "latlong", "angular", "mirrorball", "vcross", "hcross", "vstrip", "hstrip".
+// "latlong", "angular", "mirrorball", "vcross", "hcross", "cube", "hstrip".
 std::string_view layoutName(Layout layout);
 std::optional<Layout> parseLayout(std::string_view name);
 const std::vector<Layout>& allLayouts();

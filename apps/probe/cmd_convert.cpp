@@ -1,0 +1,163 @@
+// `probe convert`: a probe from one layout to another (lat-long, angular map, mirror ball,
+// crosses, OpenEXR cube, strip, six faces, KTX2 cube map).
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "commands.h"
+#include "quiet_stderr.h"
+#include "probe/core/error.h"
+#include "probe/layout/probe_file.h"
+
+namespace probe::cli {
+namespace {
+
+struct ConvertCliOptions {
+  std::string input;
+  std::string output;
+  std::string from = "auto";
+  std::string to;
+  int size = 0;
+  bool float32 = false;
+  bool mips = false;
+  std::string rotate;
+  std::string ball;
+  std::string invalid = "clamp";
+  std::string compression = "zip";
+  int threads = 0;
+  bool quiet = false;
+  std::uint64_t maxPixels = ReadLimits{}.maxPixels;
+};
+
+std::vector<double> numbers(const std::string& option, const std::string& text, std::size_t count,
+                            const char* example) {
+  std::vector<double> values;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const std::size_t comma = text.find(',', start);
+    const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    char* end = nullptr;
+    const double v = std::strtod(item.c_str(), &end);
+    if (item.empty() || *end != '\0' || !std::isfinite(v))
+      throw Error(option + " " + text + ": '" + item + "' is not a number (e.g. " + example + ")");
+    values.push_back(v);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  if (values.size() != count)
+    throw Error(option + " " + text + ": expected " + std::to_string(count) + " numbers (e.g. " + example + ")");
+  return values;
+}
+
+std::optional<ProbeKind> kindOption(const std::string& option, const std::string& name) {
+  if (name.empty() || name == "auto") return std::nullopt;
+  if (auto kind = parseProbeKind(name)) return kind;
+  throw Error(option + " " + name +
+              ": use latlong, angular, mirrorball, vcross, hcross, cube, hstrip, faces or ktx2");
+}
+
+int runConvert(const ConvertCliOptions& o) {
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  ProbeLoadOptions load;
+  load.kind = kindOption("--from", o.from);
+  load.limits.maxPixels = o.maxPixels;
+  load.threads = o.threads;
+  if (o.invalid == "keep") load.invalid = InvalidPixels::Keep;
+  if (!o.ball.empty() && o.ball != "auto") {
+    const std::vector<double> b = numbers("--ball", o.ball, 3, "450,450,440");
+    load.ball = Circle{b[0], b[1], b[2]};
+  }
+  ProbeSaveOptions save;
+  save.kind = kindOption("--to", o.to);
+  // Refuse a bad output before reading anything.
+  save.kind = outputKindFor(o.output, save.kind);
+  if (o.size) save.size = o.size;
+  save.float32 = o.float32;
+  save.mipmaps = o.mips;
+  if (o.mips && save.kind->form != ProbeForm::Ktx2) throw Error("--mips is for KTX2 output");
+  save.exrCompression = o.compression;
+  save.convert.invalid = load.invalid;
+  save.convert.threads = o.threads;
+  if (!o.rotate.empty()) {
+    const std::vector<double> r = numbers("--rotate", o.rotate, 3, "90,0,0");
+    save.convert.rotation = Rotation::fromYawPitchRoll(r[0], r[1], r[2]);
+  }
+
+  LoadedProbe probe = [&] {
+    QuietStderr silence;
+    return loadProbe(o.input, load);
+  }();
+  const SavedProbe saved = saveProbe(probe, o.output, save);
+  const double ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+  if (o.quiet) return 0;
+
+  std::string what = probeKindName(saved.kind);
+  if (saved.faceSize) what += ", " + std::to_string(saved.faceSize) + " px faces";
+  if (saved.kind.form == ProbeForm::Image)
+    what += ", " + std::to_string(saved.width) + " x " + std::to_string(saved.height);
+  what += o.float32 ? ", RGBA32F" : ", RGBA16F";
+  if (saved.levels > 1) what += ", " + std::to_string(saved.levels) + " mip levels";
+  std::printf("%s (%s; %s) -> %s (%s) in %.0f ms\n", o.input.c_str(), probe.describe().c_str(),
+              probe.reason.c_str(), o.output.c_str(), what.c_str(), ms);
+  const ConvertReport& r = saved.report;
+  if (r.targetTexels && r.supersampledTexels)
+    std::printf("  filtered %.1f%% of the texels over their source area (up to %d x %d samples)\n",
+                100.0 * r.supersampledTexels / r.targetTexels, r.maxSamplesPerAxisUsed, r.maxSamplesPerAxisUsed);
+  const ConvertReport& in = probe.report;
+  if (in.negativeSamples || in.nanSamples || in.infSamples)
+    std::printf("  input had %llu negative, %llu NaN, %llu Inf samples: %s\n",
+                static_cast<unsigned long long>(in.negativeSamples), static_cast<unsigned long long>(in.nanSamples),
+                static_cast<unsigned long long>(in.infSamples),
+                load.invalid == InvalidPixels::Keep ? "negatives kept, NaN set to 0, Inf to the largest value"
+                                                    : "negatives and NaN set to 0, Inf to the largest value");
+  if (r.clampedSolidAngle > 0)
+    std::printf("  mirror ball: %.1f%% of the sphere (%.2f sr) lies within %.0f degrees of straight back, where "
+                "the ball's rim is too thin to trust; taken from the ring at %.0f degrees\n",
+                100 * r.clampedSolidAngle / (4 * std::numbers::pi), r.clampedSolidAngle,
+                180 - save.convert.mirrorBallMaxAngleDegrees, save.convert.mirrorBallMaxAngleDegrees);
+  if (saved.clampedSamples)
+    std::printf("  %llu samples beyond half's range were written as +-65504 (use --float to keep them)\n",
+                static_cast<unsigned long long>(saved.clampedSamples));
+  return 0;
+}
+
+}  // namespace
+
+Command addConvertCommand(CLI::App& app) {
+  auto o = std::make_shared<ConvertCliOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "convert",
+      "Convert a probe between layouts: latlong, angular, mirrorball, vcross, hcross, cube (OpenEXR envmap), "
+      "hstrip, faces (six files) and ktx2 (RGBA16F cube map)");
+  sub->add_option("input", o->input, "Probe image, a faces pattern (sky_{face}.exr) or a .ktx2 cube map")->required();
+  sub->add_option("-o,--output", o->output, "Output file, or a faces pattern holding {face}")->required();
+  sub->add_option("--from", o->from, "Input layout (auto: from the file name, the aspect ratio and the content)")
+      ->capture_default_str();
+  sub->add_option("--to", o->to, "Output layout (default from the output: .ktx2 -> ktx2, {face} -> faces)");
+  sub->add_option("--size", o->size,
+                  "Face edge for cube outputs, width for latlong, diameter for angular/mirrorball "
+                  "(default: what the source's resolution fills)")
+      ->check(CLI::Range(2, 16384));
+  sub->add_flag("--float", o->float32, "32-bit float output instead of half");
+  sub->add_flag("--mips", o->mips, "KTX2: write the whole mip chain, filtered over solid angle");
+  sub->add_option("--rotate", o->rotate, "Rotate the environment: yaw,pitch,roll in degrees");
+  sub->add_option("--ball", o->ball, "Mirror ball's circle in the image: cx,cy,r in pixels (default: the inscribed "
+                                     "circle of a square image, else found)");
+  sub->add_option("--invalid", o->invalid, "Negative input pixels: clamp (to 0) or keep; NaN/Inf are always replaced")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"clamp", "keep"}));
+  sub->add_option("--compression", o->compression, "OpenEXR compression")->capture_default_str();
+  sub->add_option("--threads", o->threads, "Worker threads (0: all cores; the result does not depend on it)")
+      ->capture_default_str();
+  sub->add_flag("-q,--quiet", o->quiet, "Print nothing on success");
+  sub->add_option("--max-pixels", o->maxPixels, "Refuse input headers claiming more pixels than this")
+      ->capture_default_str();
+  return [o] { return runConvert(*o); };
+}
+
+}  // namespace probe::cli

@@ -1,0 +1,125 @@
+// Converting a probe from one layout to another.
+//
+// Resampling is direct (source layout -> target layout, never through an intermediate), pixel
+// centre correct, seamless (bilinear across cube-face edges, the lat-long wrap and its poles) and
+// chosen per 8 x 8 tile of the target: where a target texel covers more than one source texel
+// along either of its axes, it is the solid-angle-weighted mean of a grid of bilinear samples at
+// most one source texel apart (up to 16 x 16), so small bright sources keep their energy; where it
+// covers less, one bilinear sample. Every texel is computed independently: the result does not
+// depend on the thread count. Cube-type layouts of the same face size with no rotation are
+// copied, not resampled.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <vector>
+#include <string>
+
+#include "probe/core/image.h"
+#include "probe/layout/cubemap.h"
+#include "probe/layout/directions.h"
+
+namespace probe {
+
+// What happens to samples no radiance can have, before any resampling.
+enum class InvalidPixels {
+  Clamp,  // negative, NaN and -Inf become 0, +Inf the largest finite value; all counted
+  Keep,   // negative values kept (ringing in filtered probes); NaN/Inf still replaced and counted
+};
+
+// A source image in a known layout.
+struct Environment {
+  const Image* image = nullptr;
+  LayoutGeometry geometry;
+  const Cubemap* cube = nullptr;  // instead of image: six faces (faces files, KTX2)
+  // The image went through prepareSource() with the same policy: read it as it is. Otherwise the
+  // converter works on its own prepared copy.
+  bool prepared = false;
+};
+
+struct ConvertOptions {
+  InvalidPixels invalid = InvalidPixels::Clamp;
+  Rotation rotation;      // applied to the environment
+  int threads = 0;        // 0: all cores
+  int maxSamplesPerAxis = 16;
+  // Where a target texel is filtered, samples per source texel along each axis.
+  double samplesPerSourceTexel = 1.0;
+  // A tile is filtered where a target texel spans more than this many source texels along
+  // either axis, or more than one where a hot texel (far above its neighbours: a sun) lies
+  // under it; elsewhere one bilinear tap (itself a 2-texel tent) is used.
+  double supersampleAbove = 1.5;
+  bool filter = true;  // false: one bilinear tap per texel everywhere (for comparisons)
+  // Mirror balls: directions closer than this to straight back come from a ring of the ball so
+  // thin that a pixel spans more than four times the angle it spans at the centre; they are taken
+  // from the ring at this angle instead (clamped) and reported.
+  double mirrorBallMaxAngleDegrees = 151.0;
+};
+
+struct ConvertReport;
+
+// Makes a source image safe to resample, in place: invalid samples replaced per the policy and
+// counted into `report`, and for disc layouts the pixels just outside the rim filled from the rim
+// inwards (so bilinear taps there see the rim, not the background). Saves the converter a copy.
+void prepareSource(Image& image, const LayoutGeometry& geometry, InvalidPixels policy,
+                   ConvertReport* report, int threads = 0);
+
+struct ConvertReport {
+  std::uint64_t negativeSamples = 0;  // found in the source (clamped unless kept)
+  std::uint64_t nanSamples = 0;
+  std::uint64_t infSamples = 0;
+  std::uint64_t supersampledTexels = 0;  // target texels filtered over their source area
+  std::uint64_t targetTexels = 0;
+  std::uint64_t samples = 0;  // bilinear source samples taken
+  double clampedSolidAngle = 0;  // steradians of the target taken from a mirror ball's safe ring
+  int maxSamplesPerAxisUsed = 1;
+};
+
+// Face edge, lat-long width or disc diameter that holds the source's detail without inventing
+// any: matches the source's angular resolution at the centre of its view (a W-wide lat-long: W/4
+// faces; a cross's own face size; an angular map of diameter D: D/pi; a ball of radius R: R),
+// rounded to a multiple of 8 (at least 8).
+int defaultFaceSize(const Environment& source);
+// The output's size for a layout given a face size: latlong 4N x 2N, angular pi N (multiple of
+// 8) square, mirrorball 2N square, vcross 3N x 4N, hcross 4N x 3N, cube N x 6N, hstrip 6N x N.
+std::array<int, 2> layoutSizeForFace(Layout layout, int faceSize);
+
+// Source -> image in `target` layout of the given size (width, height; the geometry's disc is
+// inscribed). RGBA output, alpha 1 where the layout holds environment, 0 elsewhere. The source is
+// modified only through its own copy (invalid pixels); the input is const.
+Image convertLayout(const Environment& source, const LayoutGeometry& target,
+                    const ConvertOptions& options = {}, ConvertReport* report = nullptr);
+
+// Source -> RGBA Cubemap of the given face size.
+Cubemap convertToCubemap(const Environment& source, int faceSize, const ConvertOptions& options = {},
+                         ConvertReport* report = nullptr);
+
+// A source made ready once (reduced levels, padded faces), converted face by face into a
+// buffer the caller reuses: for writers that stream faces out without holding a whole cube map.
+// Same results as convertToCubemap.
+class FaceConverter {
+ public:
+  FaceConverter(const Environment& source, int faceSize, const ConvertOptions& options = {},
+                ConvertReport* report = nullptr);
+  ~FaceConverter();
+  FaceConverter(const FaceConverter&) = delete;
+  FaceConverter& operator=(const FaceConverter&) = delete;
+  int size() const { return size_; }
+  // `out` becomes size x size RGBA (its buffer reused when it already is).
+  void convert(CubeFace face, Image& out);
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+  int size_;
+};
+
+// A mirror ball's outline in a photograph that is not cropped to it, found with OpenCV's Hough
+// circle transform on log luminance. Throws probe::Error (naming `what`) when no circle is clear.
+Circle findMirrorBall(const Image& image, const std::string& what);
+
+// Mip chain of a cube map: level 0 is `cube`, each next level half the size (rounded down, at
+// least 1), filtered over solid angle from the level above. Count: floor(log2(size)) + 1.
+std::vector<Cubemap> cubemapMipChain(const Cubemap& cube, int threads = 0);
+
+}  // namespace probe

@@ -1,0 +1,43 @@
+// Cubemap: six square float faces in OpenGL / Vulkan / KTX order and orientation (see
+// directions.h). The form every layout converts to for engines and the previewer.
+#pragma once
+
+#include <array>
+#include <string_view>
+
+#include "probe/core/image.h"
+#include "probe/layout/directions.h"
+
+namespace probe {
+
+enum class CubeFace { PosX = 0, NegX, PosY, NegY, PosZ, NegZ };
+
+// "px", "nx", "py", "ny", "pz", "nz": the names a `faces` file pattern's {face} takes.
+std::string_view cubeFaceName(CubeFace face);
+constexpr std::array<CubeFace, 6> kCubeFaces = {CubeFace::PosX, CubeFace::NegX, CubeFace::PosY,
+                                                CubeFace::NegY, CubeFace::PosZ, CubeFace::NegZ};
+
+struct Cubemap {
+  int size = 0;      // face edge in texels
+  int channels = 0;  // per texel, the same for every face
+  std::array<Image, 6> faces;
+
+  Cubemap() = default;
+  Cubemap(int size, int channels);  // zero-filled
+  Image& face(CubeFace f) { return faces[static_cast<int>(f)]; }
+  const Image& face(CubeFace f) const { return faces[static_cast<int>(f)]; }
+};
+
+// OpenGL's face selection and orientation: the direction through face texel position (s, t)
+// (continuous, 0..1 across the face, t = 0 on the first row), and back.
+Vec3 cubeDirection(CubeFace face, double s, double t);
+void cubeFaceCoordinates(Vec3 direction, CubeFace& face, double& s, double& t);
+
+// Exact repacking between a Cubemap and the single-image cube layouts vcross, hcross and hstrip:
+// texel copies with the face rotations those layouts use. (OpenEXR's cube has other texel
+// positions; convert.h resamples it.) Cross cells outside the cross are 0 (alpha 0). The image's
+// size must fit the layout (see LayoutGeometry::of).
+Cubemap unpackCubeLayout(const Image& image, Layout layout);
+Image packCubeLayout(const Cubemap& cube, Layout layout);
+
+}  // namespace probe

@@ -1,0 +1,640 @@
+#include "probe/layout/convert.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <memory>
+#include <numbers>
+#include <optional>
+#include <type_traits>
+#include <variant>
+
+#include "../assemble/parallel_for.inl"
+#include "../core/bulk_memory.h"
+#include "probe/core/error.h"
+#include "samplers.h"
+#include "simd_latlong.h"
+
+namespace probe {
+namespace {
+
+using detail::V3;
+constexpr int kTile = 16;  // footprints are measured per tile; SIMD groups are 8 texels
+
+int roundTo8(double v) { return std::max(8, static_cast<int>(std::lround(v / 8.0)) * 8); }
+
+struct Matrix {
+  float m[9];
+  bool identity;
+  __attribute__((always_inline)) V3 apply(V3 v) const {
+    if (identity) return v;
+    return {m[0] * v.x + m[1] * v.y + m[2] * v.z, m[3] * v.x + m[4] * v.y + m[5] * v.z,
+            m[6] * v.x + m[7] * v.y + m[8] * v.z};
+  }
+};
+
+// Output of a kernel run: RGBA texels, alpha 1 where the target holds environment.
+struct TileStats {
+  std::uint64_t supersampled = 0;
+  std::uint64_t samples = 0;
+  std::uint64_t texels = 0;
+  double clampedSolidAngle = 0;
+  int maxK = 1;
+};
+
+// Samples per axis for one tile: the most source texels one target texel spans along each of its
+// axes, over a 3 x 3 grid of the tile's texels.
+template <class Src, class Dst>
+void tileSampleCounts(const Src& src, const Dst& dst, const Matrix& m, int x0, int y0, int x1,
+                      int y1, int cap, float density, float above, int& ku, int& kv, int& level) {
+  float lu = 0, lv = 0;
+  level = 64;
+  V3 seen[9];
+  int nseen = 0;
+  for (int j = 0; j < 3; ++j)
+    for (int i = 0; i < 3; ++i) {
+      const float x = x0 + 0.5f + (x1 - x0 - 1) * 0.5f * i, y = y0 + 0.5f + (y1 - y0 - 1) * 0.5f * j;
+      V3 d, du, dv;
+      if (!dst.dir(x, y, d)) continue;
+      seen[nseen++] = m.apply(d);
+      const float sx = x + 1 <= dst.width ? 1.0f : -1.0f, sy = y + 1 <= dst.height ? 1.0f : -1.0f;
+      if (!dst.dir(x + sx, y, du)) du = d;
+      if (!dst.dir(x, y + sy, dv)) dv = d;
+      float a, b;
+      int l;
+      detail::footprintOf(src, m.apply(d), m.apply(du), m.apply(dv), a, b, l);
+      lu = std::max(lu, a);
+      lv = std::max(lv, b);
+      level = std::min(level, l);
+    }
+  if (level == 64) level = 0;
+  // Up to `above` texels, one tap unless a hot texel (a sun) lies under the tile.
+  const bool coarser = above > 0 && (lu > 1.02f || lv > 1.02f);
+  if (!coarser || ((lu <= above && lv <= above) && !detail::anyHot(src, seen, nseen))) {
+    ku = kv = 1;
+    return;
+  }
+  // Within 2 % of a texel counts as one: float noise must not double the work.
+  ku = std::clamp(static_cast<int>(std::ceil(density * lu - 0.02f)), 1, cap);
+  kv = std::clamp(static_cast<int>(std::ceil(density * lv - 0.02f)), 1, cap);
+}
+
+template <class Src, class Dst>
+TileStats resampleInto(const Src& src, const Dst& dst, const Matrix& m, float* out, int cap, float density,
+                       float above, int threads) {
+  const int tilesX = (dst.width + kTile - 1) / kTile, tilesY = (dst.height + kTile - 1) / kTile;
+  std::vector<TileStats> rowStats(tilesY);
+  detail::parallelFor(tilesY, threads, [&](int ty) {
+    TileStats& stats = rowStats[ty];
+    const int y0 = ty * kTile, y1 = std::min(dst.height, y0 + kTile);
+    for (int tx = 0; tx < tilesX; ++tx) {
+      const int x0 = tx * kTile, x1 = std::min(dst.width, x0 + kTile);
+      int ku, kv, level;
+      tileSampleCounts(src, dst, m, x0, y0, x1, y1, cap, density, above, ku, kv, level);
+      if (ku == 1 && kv == 1) level = 0;
+      stats.maxK = std::max({stats.maxK, ku, kv});
+      stats.samples += static_cast<std::uint64_t>(ku) * kv * (x1 - x0) * (y1 - y0);
+      for (int y = y0; y < y1; ++y) {
+        float* o = out + (static_cast<std::size_t>(y) * dst.width + x0) * 4;
+        int x = x0;
+#if defined(__x86_64__)
+        if constexpr (std::is_same_v<Src, detail::LatLongSource> &&
+                      (std::is_same_v<Dst, detail::CubeFaceTarget> || std::is_same_v<Dst, detail::LatLongTarget>)) {
+          // One tap per texel: eight at a time where the CPU allows (the same arithmetic).
+          if (ku == 1 && kv == 1 && detail::cpuHasAvx2Fma()) {
+            while (x + 8 <= x1 && detail::latLongTap8(src, dst, m.m, m.identity, x, y, o)) {
+              stats.texels += 8;
+              x += 8;
+              o += 32;
+            }
+          }
+        }
+#endif
+        for (; x < x1; ++x, o += 4) {
+          V3 d;
+          const float cx = x + 0.5f, cy = y + 0.5f;
+          if (!dst.dir(cx, cy, d)) {
+            o[0] = o[1] = o[2] = o[3] = 0;
+            continue;
+          }
+          ++stats.texels;
+          bool clamped;
+          if (ku == 1 && kv == 1) {
+            clamped = detail::sampleAt(src, m.apply(d), o, 0);
+          } else {
+            ++stats.supersampled;
+            double acc[3] = {0, 0, 0}, wsum = 0;
+            clamped = false;
+            for (int j = 0; j < kv; ++j) {
+              const float sy = y + (j + 0.5f) / kv;
+              for (int i = 0; i < ku; ++i) {
+                const float sx = x + (i + 0.5f) / ku;
+                V3 e;
+                if (!dst.dir(sx, sy, e)) continue;
+                const float w = dst.solidAngle(sx, sy);
+                float v[3];
+                clamped |= detail::sampleAt(src, m.apply(e), v, level);
+                acc[0] += w * v[0];
+                acc[1] += w * v[1];
+                acc[2] += w * v[2];
+                wsum += w;
+              }
+            }
+            const double inv = wsum > 0 ? 1 / wsum : 0;
+            for (int k = 0; k < 3; ++k) o[k] = static_cast<float>(acc[k] * inv);
+          }
+          o[3] = 1;
+          if (clamped) stats.clampedSolidAngle += dst.solidAngle(cx, cy);
+        }
+      }
+    }
+  });
+  TileStats total;
+  for (const TileStats& s : rowStats) {
+    total.supersampled += s.supersampled;
+    total.samples += s.samples;
+    total.texels += s.texels;
+    total.clampedSolidAngle += s.clampedSolidAngle;
+    total.maxK = std::max(total.maxK, s.maxK);
+  }
+  return total;
+}
+
+// ------------------------------------------------------------------------ source preparation
+
+// Fills the pixels just outside a disc (a 3-pixel band) from the rim inwards, so bilinear taps
+// at the rim never mix in the black (or the photo) around it.
+void extendDiscEdge(Image& image, const Circle& disc) {
+  const int c = image.channels;
+  for (int y = 0; y < image.height; ++y)
+    for (int x = 0; x < image.width; ++x) {
+      const double dx = x + 0.5 - disc.cx, dy = y + 0.5 - disc.cy;
+      const double r = std::hypot(dx, dy);
+      if (r <= disc.radius - 0.5 || r > disc.radius + 3 || r <= 0) continue;
+      const double k = (disc.radius - 1.0) / r;
+      const int sx = std::clamp(static_cast<int>(disc.cx + dx * k), 0, image.width - 1);
+      const int sy = std::clamp(static_cast<int>(disc.cy + dy * k), 0, image.height - 1);
+      if (sx == x && sy == y) continue;
+      std::memcpy(image.pixel(x, y), image.pixel(sx, sy), sizeof(float) * c);
+    }
+}
+
+bool isDisc(Layout l) { return l == Layout::Angular || l == Layout::MirrorBall; }
+
+// A source the kernel can read: a 3+-channel image prepared in place, or our own copy.
+struct PreparedSource {
+  Image own;          // used when the caller's image could not be read as it is
+  const Image* image = nullptr;
+  detail::LatLongLevels polar;
+  detail::HotBlocks hot;
+  detail::PaddedCube cube;
+  bool isCube = false;
+};
+
+detail::PaddedCube padCube(const Cubemap& cube, int threads) {
+  const int n = cube.size, stride = n + 2, c = cube.channels;
+  detail::PaddedCube padded;
+  padded.n = n;
+  auto src = [&](int f, int i, int j) -> const float* { return cube.faces[f].pixel(i, j); };
+  auto channel = [&](const float* p, int k) { return c >= 3 ? p[k] : p[0]; };
+  detail::parallelFor(6, threads, [&](int f) {
+    std::vector<float>& out = padded.faces[f];
+    out.assign(static_cast<std::size_t>(stride) * stride * 3, 0.0f);
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        float* o = out.data() + (static_cast<std::size_t>(j + 1) * stride + i + 1) * 3;
+        const float* p = src(f, i, j);
+        for (int k = 0; k < 3; ++k) o[k] = channel(p, k);
+      }
+    // Border texels: the neighbour face's content in the direction the border texel looks at.
+    for (int j = -1; j <= n; ++j)
+      for (int i = -1; i <= n; ++i) {
+        const bool edgeI = i < 0 || i >= n, edgeJ = j < 0 || j >= n;
+        if (!edgeI && !edgeJ) continue;
+        if (edgeI && edgeJ) continue;  // corners below
+        const Vec3 d = cubeDirection(static_cast<CubeFace>(f), (i + 0.5) / n, (j + 0.5) / n);
+        CubeFace nf;
+        double s, t;
+        cubeFaceCoordinates(d, nf, s, t);
+        float v[3];
+        const Image& face = cube.faces[static_cast<int>(nf)];
+        if (c >= 3) {
+          detail::clampedFetch(face.pixels.data(), n, n, c, static_cast<float>(s * n), static_cast<float>(t * n), v);
+        } else {
+          float g[3];
+          detail::clampedFetch(face.pixels.data(), n, n, c, static_cast<float>(s * n), static_cast<float>(t * n), g);
+          v[0] = v[1] = v[2] = g[0];
+        }
+        float* o = out.data() + (static_cast<std::size_t>(j + 1) * stride + i + 1) * 3;
+        std::copy(v, v + 3, o);
+      }
+    // Corners: three faces meet; the mean of the corner texel and its two border neighbours.
+    for (int cj : {-1, n})
+      for (int ci : {-1, n}) {
+        const int ii = ci < 0 ? 0 : n - 1, jj = cj < 0 ? 0 : n - 1;
+        auto at = [&](int x, int y) { return out.data() + (static_cast<std::size_t>(y + 1) * stride + x + 1) * 3; };
+        float* o = at(ci, cj);
+        for (int k = 0; k < 3; ++k) o[k] = (at(ii, jj)[k] + at(ci, jj)[k] + at(ii, cj)[k]) / 3.0f;
+      }
+  });
+  return padded;
+}
+
+// Polar rows (|latitude| >= 45 degrees) of a lat-long, halved in width per level while the width
+// stays even and at least 16.
+const detail::LatLongLevels* buildPolarLevels(const Image& image, detail::LatLongLevels& polar, int threads) {
+  const int w = image.width, h = image.height, c = image.channels;
+  polar.band = h / 4;
+  polar.levels.clear();
+  if (polar.band < 1 || w < 32 || w % 2) return nullptr;
+  const int band = polar.band;
+  for (int level = 1; (w >> level) >= 16 && ((w >> (level - 1)) % 2 == 0); ++level) {
+    const int lw = w >> level;
+    std::vector<float> out;
+    detail::resizeBulk(out, static_cast<std::size_t>(lw) * 2 * band * 3);
+    const std::vector<float>* previous = level > 1 ? &polar.levels[level - 2] : nullptr;
+    detail::parallelFor(2 * band, threads, [&](int r) {
+      const int y = r < band ? r : h - 2 * band + r;
+      const float* in = previous ? previous->data() + static_cast<std::size_t>(r) * (2 * lw) * 3
+                                 : image.pixels.data() + static_cast<std::size_t>(y) * w * c;
+      const int ic = previous ? 3 : c;
+      float* o = out.data() + static_cast<std::size_t>(r) * lw * 3;
+      for (int x = 0; x < lw; ++x)
+        for (int k = 0; k < 3; ++k) o[x * 3 + k] = 0.5f * (in[(2 * x) * ic + k] + in[(2 * x + 1) * ic + k]);
+    });
+    polar.levels.push_back(std::move(out));
+  }
+  return polar.levels.empty() ? nullptr : &polar;
+}
+
+const detail::HotBlocks* imageHotBlocks(const Image& image, detail::HotBlocks& hot, int threads) {
+  hot.init(1, image.width, image.height);
+  detail::parallelFor(hot.bh, threads, [&](int by) {
+    hot.build(0, image.pixels.data(), image.width, image.height, image.channels, image.width, by, by + 1);
+  });
+  return &hot;
+}
+
+const detail::HotBlocks* cubeHotBlocks(const detail::PaddedCube& cube, detail::HotBlocks& hot, int threads) {
+  hot.init(6, cube.n, cube.n);
+  detail::parallelFor(6, threads, [&](int f) {
+    const int stride = cube.n + 2;
+    hot.build(f, cube.faces[f].data() + (stride + 1) * 3, cube.n, cube.n, 3, stride, 0, hot.bh);
+  });
+  return &hot;
+}
+
+}  // namespace
+
+void prepareSource(Image& image, const LayoutGeometry& geometry, InvalidPixels policy,
+                   ConvertReport* report, int threads) {
+  const std::size_t n = image.pixelCount();
+  const int c = image.channels;
+  const int colour = std::min(c, 3);
+  constexpr float kMax = std::numeric_limits<float>::max();
+  const float lowest = policy == InvalidPixels::Clamp ? 0.0f : -kMax;
+  const int chunks = 64;
+  // Counts per chunk: negative, NaN, +Inf, -Inf. The common case (every sample valid) is one
+  // compare pair per sample; +Inf needs the largest finite value, found only when one is seen.
+  std::vector<std::array<std::uint64_t, 5>> counts(chunks, {0, 0, 0, 0, 0});
+  detail::parallelFor(chunks, threads, [&](int chunk) {
+    const std::size_t begin = n * chunk / chunks, end = n * (chunk + 1) / chunks;
+    auto& cnt = counts[chunk];
+    for (std::size_t i = begin; i < end; ++i) {
+      float* p = image.pixels.data() + i * c;
+      for (int k = 0; k < colour; ++k) {
+        float& v = p[k];
+        if (v >= 0.0f && v <= kMax) continue;  // false for NaN and Inf
+        if (std::isnan(v)) {
+          ++cnt[1];
+          v = 0;
+        } else if (v > kMax) {
+          ++cnt[2];  // fixed below
+        } else if (v < -kMax) {
+          ++cnt[3];
+          v = 0;
+        } else {
+          ++cnt[0];
+          v = std::max(v, lowest);
+        }
+      }
+    }
+  });
+  std::uint64_t positiveInf = 0;
+  for (const auto& cnt : counts) positiveInf += cnt[2];
+  if (positiveInf) {
+    float largest = 0;
+    for (std::size_t i = 0; i < n * c; ++i)
+      if (image.pixels[i] <= kMax) largest = std::max(largest, image.pixels[i]);
+    for (float& v : image.pixels)
+      if (v > kMax) v = largest;
+  }
+  if (report)
+    for (const auto& cnt : counts) {
+      report->negativeSamples += cnt[0];
+      report->nanSamples += cnt[1];
+      report->infSamples += cnt[2] + cnt[3];
+    }
+  if (isDisc(geometry.layout)) extendDiscEdge(image, geometry.disc);
+}
+
+int defaultFaceSize(const Environment& source) {
+  if (source.cube) return source.cube->size;
+  const LayoutGeometry& g = source.geometry;
+  switch (g.layout) {
+    case Layout::LatLong: return roundTo8(g.width / 4.0);
+    case Layout::Angular: return roundTo8(2 * g.disc.radius / std::numbers::pi);
+    case Layout::MirrorBall: return roundTo8(g.disc.radius);
+    default: return g.faceSize();
+  }
+}
+
+std::array<int, 2> layoutSizeForFace(Layout layout, int n) {
+  switch (layout) {
+    case Layout::LatLong: return {4 * n, 2 * n};
+    case Layout::Angular: {
+      const int d = roundTo8(std::numbers::pi * n);
+      return {d, d};
+    }
+    case Layout::MirrorBall: return {2 * n, 2 * n};
+    case Layout::VCross: return {3 * n, 4 * n};
+    case Layout::HCross: return {4 * n, 3 * n};
+    case Layout::Cube: return {n, 6 * n};
+    case Layout::HStrip: return {6 * n, n};
+  }
+  return {n, n};
+}
+
+namespace {
+
+using AnySource = std::variant<detail::LatLongSource, detail::OpenExrLatLongSource, detail::DiscSource,
+                               detail::CubeSource, detail::OpenExrCubeSource>;
+
+// Everything a conversion reads, owning what it had to copy.
+struct SourceState {
+  PreparedSource prepared;
+  AnySource sampler;
+};
+
+void makeSource(const Environment& env, const ConvertOptions& options, ConvertReport* report,
+                SourceState& state) {
+  PreparedSource& ps = state.prepared;
+  if (env.cube) {
+    if (env.cube->size <= 0) throw Error("empty cube map");
+    ps.cube = padCube(*env.cube, options.threads);
+    ps.isCube = true;
+    state.sampler = detail::CubeSource{&ps.cube, cubeHotBlocks(ps.cube, ps.hot, options.threads)};
+    return;
+  }
+  if (!env.image || env.image->empty()) throw Error("empty source image");
+  const LayoutGeometry& g = env.geometry;
+  if (g.width != env.image->width || g.height != env.image->height)
+    throw Error("source geometry does not match the image");
+  const Image* img = env.image;
+  if (!env.prepared || img->channels < 3) {
+    ps.own = Image(img->width, img->height, 3);
+    const int c = img->channels;
+    for (std::size_t i = 0; i < img->pixelCount(); ++i)
+      for (int k = 0; k < 3; ++k) ps.own.pixels[i * 3 + k] = img->pixels[i * c + (c >= 3 ? k : 0)];
+    prepareSource(ps.own, g, options.invalid, report, options.threads);
+    img = &ps.own;
+  }
+  ps.image = img;
+  const float* p = img->pixels.data();
+  const int c = img->channels;
+  switch (g.layout) {
+    case Layout::LatLong:
+      if (g.openexrLatLong)
+        state.sampler = detail::OpenExrLatLongSource{p, img->width, img->height, c};
+      else
+        state.sampler = detail::LatLongSource{p, img->width, img->height, c,
+                                              buildPolarLevels(*img, ps.polar, options.threads),
+                                              imageHotBlocks(*img, ps.hot, options.threads)};
+      return;
+    case Layout::Angular:
+    case Layout::MirrorBall: {
+      if (!(g.disc.radius >= 1)) throw Error("the disc's radius must be at least one pixel");
+      const double maxAngle = std::clamp(options.mirrorBallMaxAngleDegrees, 1.0, 180.0) * std::numbers::pi / 180;
+      state.sampler = detail::DiscSource{p, img->width, img->height, c,
+                                         static_cast<float>(g.disc.cx), static_cast<float>(g.disc.cy),
+                                         static_cast<float>(g.disc.radius), g.layout == Layout::MirrorBall,
+                                         static_cast<float>(std::sin(0.5 * maxAngle)),
+                                         imageHotBlocks(*img, ps.hot, options.threads)};
+      return;
+    }
+    case Layout::Cube:
+      state.sampler = detail::OpenExrCubeSource{p, g.faceSize(), c};
+      return;
+    case Layout::VCross:
+    case Layout::HCross:
+    case Layout::HStrip: {
+      const Cubemap faces = unpackCubeLayout(*img, g.layout);
+      ps.cube = padCube(faces, options.threads);
+      ps.isCube = true;
+      state.sampler = detail::CubeSource{&ps.cube, cubeHotBlocks(ps.cube, ps.hot, options.threads)};
+      return;
+    }
+  }
+}
+
+Matrix matrixOf(const ConvertOptions& options) {
+  // Output direction d shows what the source shows in R^T d.
+  const Rotation t = options.rotation.transposed();
+  Matrix m{};
+  for (int i = 0; i < 9; ++i) m.m[i] = static_cast<float>(t.m[i]);
+  m.identity = options.rotation.isIdentity();
+  return m;
+}
+
+void addStats(ConvertReport* report, const TileStats& s) {
+  if (!report) return;
+  report->supersampledTexels += s.supersampled;
+  report->samples += s.samples;
+  report->targetTexels += s.texels;
+  report->clampedSolidAngle += s.clampedSolidAngle;
+  report->maxSamplesPerAxisUsed = std::max(report->maxSamplesPerAxisUsed, s.maxK);
+}
+
+template <class Dst>
+TileStats run(const SourceState& state, const Dst& dst, const Matrix& m, float* out, const ConvertOptions& o) {
+  const int cap = std::clamp(o.maxSamplesPerAxis, 1, 64);
+  const float density = static_cast<float>(std::clamp(o.samplesPerSourceTexel, 0.5, 8.0));
+  const float above = o.filter ? static_cast<float>(std::max(1.0, o.supersampleAbove)) : -1.0f;
+  return std::visit([&](const auto& src) { return resampleInto(src, dst, m, out, cap, density, above, o.threads); },
+                    state.sampler);
+}
+
+Cubemap toCubemap(const SourceState& state, int n, const ConvertOptions& options, ConvertReport* report) {
+  Cubemap cube(n, 4);
+  cube.faces[0].channelNames = {"R", "G", "B", "A"};
+  const Matrix m = matrixOf(options);
+  // Threads split each face's tile rows; the six faces run one after another.
+  for (int f = 0; f < 6; ++f) {
+    const detail::CubeFaceTarget dst{n, n, f};
+    addStats(report, run(state, dst, m, cube.faces[f].pixels.data(), options));
+  }
+  return cube;
+}
+
+bool sameCubeCopy(const Environment& env, int faceSize, const ConvertOptions& options) {
+  if (!options.rotation.isIdentity()) return false;
+  if (env.cube) return env.cube->size == faceSize;
+  const Layout l = env.geometry.layout;
+  return (l == Layout::VCross || l == Layout::HCross || l == Layout::HStrip) &&
+         env.geometry.faceSize() == faceSize;
+}
+
+// Exact copy of a cube-type source into an RGBA cube map (no resampling), after the same
+// invalid-pixel treatment a resampled source gets.
+Cubemap copyCube(const Environment& env, const ConvertOptions& options, ConvertReport* report) {
+  Cubemap faces = env.cube ? *env.cube : unpackCubeLayout(*env.image, env.geometry.layout);
+  Cubemap out(faces.size, 4);
+  for (int f = 0; f < 6; ++f) {
+    Image& face = faces.faces[f];
+    prepareSource(face, LayoutGeometry{}, options.invalid, report, options.threads);
+    const int c = face.channels;
+    for (std::size_t i = 0; i < face.pixelCount(); ++i) {
+      float* o = out.faces[f].pixels.data() + i * 4;
+      const float* p = face.pixels.data() + i * c;
+      for (int k = 0; k < 3; ++k) o[k] = p[c >= 3 ? k : 0];
+      o[3] = 1;
+    }
+  }
+  if (report) report->targetTexels += 6ull * faces.size * faces.size;
+  return out;
+}
+
+void checkTarget(const LayoutGeometry& target) {
+  if (target.width <= 0 || target.height <= 0) throw Error("empty target size");
+  if (static_cast<std::uint64_t>(target.width) * target.height > (std::uint64_t{1} << 30))
+    throw Error("target of " + std::to_string(target.width) + " x " + std::to_string(target.height) +
+                " is too large");
+}
+
+}  // namespace
+
+struct FaceConverter::State {
+  SourceState source;
+  ConvertOptions options;
+  ConvertReport* report = nullptr;
+  Matrix matrix{};
+  std::optional<Cubemap> exact;  // same-size cube source without rotation: copied, not resampled
+  int exactSize = 0;
+};
+
+FaceConverter::FaceConverter(const Environment& source, int faceSize, const ConvertOptions& options,
+                             ConvertReport* report)
+    : state_(std::make_unique<State>()), size_(faceSize) {
+  if (faceSize <= 0 || faceSize > 16384) throw Error("face size must be 1 .. 16384");
+  state_->options = options;
+  state_->report = report;
+  state_->matrix = matrixOf(options);
+  if (sameCubeCopy(source, faceSize, options)) {
+    state_->exact = copyCube(source, options, report);
+    return;
+  }
+  makeSource(source, options, report, state_->source);
+}
+
+FaceConverter::~FaceConverter() = default;
+
+void FaceConverter::convert(CubeFace face, Image& out) {
+  if (out.width != size_ || out.height != size_ || out.channels != 4) out = Image(size_, size_, 4);
+  if (state_->exact) {
+    out.pixels = state_->exact->face(face).pixels;
+    return;
+  }
+  const detail::CubeFaceTarget dst{size_, size_, static_cast<int>(face)};
+  addStats(state_->report, run(state_->source, dst, state_->matrix, out.pixels.data(), state_->options));
+}
+
+Cubemap convertToCubemap(const Environment& source, int faceSize, const ConvertOptions& options,
+                         ConvertReport* report) {
+  if (faceSize <= 0 || faceSize > 16384) throw Error("face size must be 1 .. 16384");
+  if (sameCubeCopy(source, faceSize, options)) return copyCube(source, options, report);
+  SourceState state;
+  makeSource(source, options, report, state);
+  return toCubemap(state, faceSize, options, report);
+}
+
+Image convertLayout(const Environment& source, const LayoutGeometry& target, const ConvertOptions& options,
+                    ConvertReport* report) {
+  checkTarget(target);
+  const Layout l = target.layout;
+  if (l == Layout::VCross || l == Layout::HCross || l == Layout::HStrip) {
+    const Cubemap cube = convertToCubemap(source, target.faceSize(), options, report);
+    Image out = packCubeLayout(cube, l);
+    out.channelNames = {"R", "G", "B", "A"};
+    return out;
+  }
+  SourceState state;
+  makeSource(source, options, report, state);
+  Image out(target.width, target.height, 4);
+  const Matrix m = matrixOf(options);
+  TileStats stats;
+  switch (l) {
+    case Layout::LatLong:
+      if (target.openexrLatLong) throw Error("writing OpenEXR-convention lat-longs is not supported");
+      stats = run(state, detail::LatLongTarget{target.width, target.height}, m, out.pixels.data(), options);
+      break;
+    case Layout::Angular:
+    case Layout::MirrorBall:
+      stats = run(state,
+                  detail::DiscTarget{target.width, target.height, static_cast<float>(target.disc.cx),
+                                     static_cast<float>(target.disc.cy), static_cast<float>(target.disc.radius),
+                                     l == Layout::MirrorBall},
+                  m, out.pixels.data(), options);
+      break;
+    case Layout::Cube:
+      stats = run(state, detail::OpenExrCubeTarget{target.width, target.height}, m, out.pixels.data(), options);
+      out.attributes.set("textureformat", std::string("CubeFace Environment"));
+      break;
+    default:
+      break;
+  }
+  addStats(report, stats);
+  return out;
+}
+
+std::vector<Cubemap> cubemapMipChain(const Cubemap& cube, int threads) {
+  std::vector<Cubemap> chain;
+  chain.push_back(cube);
+  ConvertOptions options;
+  options.threads = threads;
+  options.invalid = InvalidPixels::Keep;
+  while (chain.back().size > 1) {
+    Environment env;
+    env.cube = &chain.back();
+    chain.push_back(convertToCubemap(env, chain.back().size / 2, options));
+  }
+  return chain;
+}
+
+Circle findMirrorBall(const Image& image, const std::string& what) {
+  const int w = image.width, h = image.height, c = image.channels;
+  if (w < 16 || h < 16) throw Error(what, "too small to find a mirror ball in");
+  // Log luminance scaled to 8 bits: the ball's outline is an edge at any exposure.
+  cv::Mat lum(h, w, CV_32F);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const float* p = image.pixel(x, y);
+      float v = c >= 3 ? 0.2126f * p[0] + 0.7152f * p[1] + 0.0722f * p[2] : p[0];
+      lum.at<float>(y, x) = std::log(std::max(std::isfinite(v) ? v : 0.0f, 1e-6f));
+    }
+  cv::Mat lum8;
+  cv::normalize(lum, lum8, 0, 255, cv::NORM_MINMAX, CV_8U);
+  cv::GaussianBlur(lum8, lum8, cv::Size(5, 5), 1.5);
+  const int shortSide = std::min(w, h);
+  std::vector<cv::Vec3f> circles;
+  cv::HoughCircles(lum8, circles, cv::HOUGH_GRADIENT, 1.5, shortSide / 4.0, 120, 40, shortSide / 8,
+                   shortSide / 2);
+  if (circles.empty()) throw Error(what, "no mirror ball found; give its circle with --ball cx,cy,r");
+  const cv::Vec3f& best = circles.front();
+  return {best[0], best[1], best[2]};
+}
+
+}  // namespace probe

@@ -1,0 +1,447 @@
+#include "probe/layout/cube_io.h"
+
+#include <Imath/half.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <system_error>
+
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#endif
+
+#include "../assemble/parallel_for.inl"
+#include "../core/bulk_memory.h"
+#include "probe/core/atomic_file.h"
+#include "probe/core/error.h"
+#include "probe/layout/convert.h"
+
+namespace probe {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr std::array<std::uint8_t, 12> kKtx2Identifier = {0xAB, 0x4B, 0x54, 0x58, 0x20, 0x32,
+                                                          0x30, 0xBB, 0x0D, 0x0A, 0x1A, 0x0A};
+constexpr std::uint32_t kVkR16G16B16A16Sfloat = 97;
+constexpr std::uint32_t kVkR32G32B32A32Sfloat = 109;
+constexpr float kHalfMax = 65504.0f;
+
+void put32(std::vector<std::uint8_t>& b, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) b.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
+}
+void put64(std::vector<std::uint8_t>& b, std::uint64_t v) {
+  for (int i = 0; i < 8; ++i) b.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
+}
+void set64(std::vector<std::uint8_t>& b, std::size_t at, std::uint64_t v) {
+  for (int i = 0; i < 8; ++i) b[at + i] = static_cast<std::uint8_t>(v >> (8 * i));
+}
+std::uint32_t get32(const std::uint8_t* p) {
+  return p[0] | (p[1] << 8) | (p[2] << 16) | (static_cast<std::uint32_t>(p[3]) << 24);
+}
+std::uint64_t get64(const std::uint8_t* p) { return get32(p) | (static_cast<std::uint64_t>(get32(p + 4)) << 32); }
+
+// The basic data format descriptor of a 4-channel float format (the Khronos Data Format
+// Specification's block for VK_FORMAT_R16G16B16A16_SFLOAT / R32G32B32A32_SFLOAT).
+std::vector<std::uint8_t> dataFormatDescriptor(int bytesPerChannel) {
+  std::vector<std::uint8_t> d;
+  const std::uint32_t blockSize = 24 + 16 * 4;
+  put32(d, 4 + blockSize);                 // dfdTotalSize
+  put32(d, 0);                             // vendorId 0 (Khronos), descriptorType 0 (basic)
+  put32(d, 2u | (blockSize << 16));        // versionNumber 2, descriptorBlockSize
+  put32(d, 1u | (1u << 8) | (1u << 16));   // colorModel RGBSDA, primaries BT709, transfer linear, flags 0
+  put32(d, 0);                             // texelBlockDimension 1x1x1x1 (stored minus one)
+  put32(d, static_cast<std::uint32_t>(4 * bytesPerChannel));  // bytesPlane0
+  put32(d, 0);                             // bytesPlane4..7
+  const std::array<std::uint32_t, 4> channelIds = {0, 1, 2, 15};  // R, G, B, A
+  for (int s = 0; s < 4; ++s) {
+    const std::uint32_t bits = 8u * bytesPerChannel;
+    const std::uint32_t qualifiers = 0x80u | 0x40u;  // FLOAT | SIGNED
+    put32(d, (s * bits) | ((bits - 1) << 16) | ((channelIds[s] | qualifiers) << 24));
+    put32(d, 0);             // samplePosition 0,0,0,0
+    put32(d, 0xBF800000u);   // sampleLower: -1.0f
+    put32(d, 0x3F800000u);   // sampleUpper: 1.0f
+  }
+  return d;
+}
+
+void keyValue(std::vector<std::uint8_t>& b, const std::string& key, const std::string& value) {
+  const std::uint32_t length = static_cast<std::uint32_t>(key.size() + 1 + value.size() + 1);
+  put32(b, length);
+  b.insert(b.end(), key.begin(), key.end());
+  b.push_back(0);
+  b.insert(b.end(), value.begin(), value.end());
+  b.push_back(0);
+  while (b.size() % 4) b.push_back(0);
+}
+
+// RGBA samples of one face, rows [y0, y1), as file samples: finite, within half's range when
+// writing halves (counted when changed), alpha taken from the face or 1.
+std::uint64_t rgbaChunk(const Image& face, std::size_t first, std::size_t count, float* out, bool toHalfRange) {
+  std::uint64_t clamped = 0;
+  const int c = face.channels;
+  const float limit = toHalfRange ? kHalfMax : std::numeric_limits<float>::max();
+  for (std::size_t i = 0; i < count; ++i) {
+    const float* p = face.pixels.data() + (first + i) * c;
+    float* o = out + i * 4;
+    for (int k = 0; k < 4; ++k) {
+      float v = k < 3 ? p[c >= 3 ? k : 0] : (c == 4 || c == 2 ? p[c - 1] : 1.0f);
+      if (!(v >= -limit && v <= limit)) {
+        v = std::isnan(v) ? 0.0f : std::copysign(limit, v);
+        ++clamped;
+      }
+      o[k] = v;
+    }
+  }
+  return clamped;
+}
+
+#if defined(__x86_64__) || defined(__i386__)
+__attribute__((target("f16c,avx"))) void halvesF16c(const float* in, std::uint16_t* out, std::size_t n) {
+  std::size_t i = 0;
+  for (; i + 8 <= n; i += 8)
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + i),
+                     _mm256_cvtps_ph(_mm256_loadu_ps(in + i), _MM_FROUND_TO_NEAREST_INT));
+  for (; i < n; ++i) out[i] = half(in[i]).bits();
+}
+bool hasF16c() { return __builtin_cpu_supports("f16c") && __builtin_cpu_supports("avx"); }
+#endif
+
+// Float to half bits, already clamped to half's range and finite.
+void toHalves(const float* in, std::uint16_t* out, std::size_t n) {
+#if defined(__x86_64__) || defined(__i386__)
+  static const bool f16c = hasF16c();
+  if (f16c) {
+    halvesF16c(in, out, n);
+    return;
+  }
+#endif
+  for (std::size_t i = 0; i < n; ++i) out[i] = half(in[i]).bits();
+}
+
+void writeAll(const fs::path& path, std::FILE* f, const void* data, std::size_t bytes) {
+  if (bytes && std::fwrite(data, 1, bytes, f) != bytes) {
+    const int err = errno;
+    std::fclose(f);
+    throw Error(path, std::string("write failed: ") + std::strerror(err));
+  }
+}
+
+}  // namespace
+
+struct Ktx2Writer::State {
+  fs::path path;
+  std::unique_ptr<AtomicFile> out;
+  std::FILE* file = nullptr;
+  bool float32 = false;
+  std::vector<int> sizes;                // per level, level 0 first
+  std::vector<std::size_t> levelOffsets;
+  std::size_t alignment = 8;
+  std::size_t written = 0;
+  int nextLevel = 0;                     // file order: smallest level first
+  int nextFace = 0;
+  std::vector<float> chunk;
+  std::vector<std::uint16_t> halves;
+  WriteReport report;
+
+  ~State() {
+    if (file) std::fclose(file);
+  }
+};
+
+namespace {
+
+void openKtx2(Ktx2Writer::State& st, const fs::path& path, int size, bool float32, int levels) {
+  if (size <= 0) throw Error(path, "cannot write an empty cube map");
+  st.path = path;
+  st.float32 = float32;
+  for (int l = 0; l < levels; ++l) st.sizes.push_back(std::max(1, size >> l));
+  const int bytesPerChannel = float32 ? 4 : 2;
+  const std::size_t texelBytes = 4u * bytesPerChannel;
+  st.alignment = float32 ? 16 : 8;  // lcm(texel block size, 4)
+
+  std::vector<std::uint8_t> head(kKtx2Identifier.begin(), kKtx2Identifier.end());
+  put32(head, float32 ? kVkR32G32B32A32Sfloat : kVkR16G16B16A16Sfloat);
+  put32(head, static_cast<std::uint32_t>(bytesPerChannel));  // typeSize
+  put32(head, static_cast<std::uint32_t>(size));
+  put32(head, static_cast<std::uint32_t>(size));
+  put32(head, 0);  // pixelDepth
+  put32(head, 0);  // layerCount
+  put32(head, 6);  // faceCount
+  put32(head, static_cast<std::uint32_t>(levels));
+  put32(head, 0);  // supercompressionScheme
+  const std::vector<std::uint8_t> dfd = dataFormatDescriptor(bytesPerChannel);
+  std::vector<std::uint8_t> kvd;
+  keyValue(kvd, "KTXorientation", "rd");
+  keyValue(kvd, "KTXwriter", "probe");
+  const std::size_t indexEnd = 80 + 24u * levels;
+  const std::size_t dfdOffset = indexEnd, kvdOffset = dfdOffset + dfd.size();
+  put32(head, static_cast<std::uint32_t>(dfdOffset));
+  put32(head, static_cast<std::uint32_t>(dfd.size()));
+  put32(head, static_cast<std::uint32_t>(kvdOffset));
+  put32(head, static_cast<std::uint32_t>(kvd.size()));
+  put64(head, 0);  // sgdByteOffset
+  put64(head, 0);  // sgdByteLength
+  const std::size_t levelIndexAt = head.size();
+  for (int l = 0; l < levels; ++l) {
+    put64(head, 0);
+    put64(head, 0);
+    put64(head, 0);
+  }
+  head.insert(head.end(), dfd.begin(), dfd.end());
+  head.insert(head.end(), kvd.begin(), kvd.end());
+  // Level data, smallest level first, each level aligned.
+  std::size_t offset = head.size();
+  st.levelOffsets.assign(levels, 0);
+  for (int l = levels - 1; l >= 0; --l) {
+    offset = (offset + st.alignment - 1) / st.alignment * st.alignment;
+    st.levelOffsets[l] = offset;
+    const std::size_t n = static_cast<std::size_t>(st.sizes[l]);
+    const std::size_t bytes = 6 * texelBytes * n * n;
+    set64(head, levelIndexAt + 24u * l, offset);
+    set64(head, levelIndexAt + 24u * l + 8, bytes);
+    set64(head, levelIndexAt + 24u * l + 16, bytes);
+    offset += bytes;
+  }
+  st.out = std::make_unique<AtomicFile>(path);
+  st.file = std::fopen(st.out->tempPath().c_str(), "wb");
+  if (!st.file) throw Error(path, std::string("cannot write: ") + std::strerror(errno));
+  writeAll(path, st.file, head.data(), head.size());
+  st.written = head.size();
+  st.nextLevel = levels - 1;
+  // Faces go out in chunks through small buffers that stay in cache: no face-sized scratch.
+  constexpr std::size_t kChunk = 16384;  // texels
+  st.chunk.resize(kChunk * 4);
+  st.halves.resize(kChunk * 4);
+}
+
+void writeKtx2Face(Ktx2Writer::State& st, const Image& face) {
+  if (!st.file || st.nextLevel < 0) throw Error(st.path, "all faces are already written");
+  const int n = st.sizes[st.nextLevel];
+  if (face.width != n || face.height != n || face.channels < 1 || face.channels > 4)
+    throw Error(st.path, "face is " + std::to_string(face.width) + " x " + std::to_string(face.height) +
+                             ", expected " + std::to_string(n) + " x " + std::to_string(n));
+  if (st.nextFace == 0) {
+    static const std::array<std::uint8_t, 16> zeros{};
+    writeAll(st.path, st.file, zeros.data(), st.levelOffsets[st.nextLevel] - st.written);
+    st.written = st.levelOffsets[st.nextLevel];
+  }
+  const std::size_t texels = face.pixelCount(), kChunk = st.chunk.size() / 4;
+  for (std::size_t first = 0; first < texels; first += kChunk) {
+    const std::size_t count = std::min(kChunk, texels - first);
+    st.report.clampedSamples += rgbaChunk(face, first, count, st.chunk.data(), !st.float32);
+    if (st.float32) {
+      writeAll(st.path, st.file, st.chunk.data(), count * 4 * sizeof(float));
+      st.written += count * 4 * sizeof(float);
+    } else {
+      toHalves(st.chunk.data(), st.halves.data(), count * 4);
+      writeAll(st.path, st.file, st.halves.data(), count * 4 * 2);
+      st.written += count * 4 * 2;
+    }
+  }
+  if (++st.nextFace == 6) {
+    st.nextFace = 0;
+    --st.nextLevel;
+  }
+}
+
+WriteReport commitKtx2(Ktx2Writer::State& st) {
+  if (st.nextLevel >= 0) throw Error(st.path, "cube map incomplete: not every face was written");
+  std::FILE* f = st.file;
+  st.file = nullptr;
+  if (std::fclose(f) != 0) throw Error(st.path, std::string("write failed: ") + std::strerror(errno));
+  st.out->commit();
+  return st.report;
+}
+
+}  // namespace
+
+Ktx2Writer::Ktx2Writer(const fs::path& path, int faceSize, bool float32) : state_(std::make_unique<State>()) {
+  openKtx2(*state_, path, faceSize, float32, 1);
+}
+Ktx2Writer::~Ktx2Writer() = default;
+void Ktx2Writer::writeFace(const Image& face) { writeKtx2Face(*state_, face); }
+WriteReport Ktx2Writer::commit() { return commitKtx2(*state_); }
+
+WriteReport writeKtx2(const fs::path& path, const Cubemap& cube, const Ktx2Options& options) {
+  if (cube.size <= 0) throw Error(path, "cannot write an empty cube map");
+  for (const Image& face : cube.faces)
+    if (face.width != cube.size || face.height != cube.size)
+      throw Error(path, "cube map faces do not match its size");
+  // Level 0 is the caller's cube (not copied); the smaller levels are made here.
+  std::vector<Cubemap> mips;
+  if (options.mipmaps) {
+    mips = cubemapMipChain(cube, options.threads);
+    mips.erase(mips.begin());
+  }
+  std::vector<const Cubemap*> chain{&cube};
+  for (const Cubemap& m : mips) chain.push_back(&m);
+  Ktx2Writer::State st;
+  openKtx2(st, path, cube.size, options.float32, static_cast<int>(chain.size()));
+  for (int l = static_cast<int>(chain.size()) - 1; l >= 0; --l)
+    for (const Image& face : chain[l]->faces) writeKtx2Face(st, face);
+  return commitKtx2(st);
+}
+
+bool isKtx2File(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::array<char, 12> id{};
+  if (!in.read(id.data(), id.size())) return false;
+  return std::memcmp(id.data(), kKtx2Identifier.data(), id.size()) == 0;
+}
+
+namespace {
+
+struct Ktx2Layout {
+  Ktx2Header header;
+  std::uint64_t offset = 0;
+};
+
+Ktx2Layout checkKtx2(const fs::path& path, std::ifstream& in, const ReadLimits& limits) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw Error(path, "no such file");
+  if (fs::is_directory(path, ec)) throw Error(path, "is a directory, not a KTX2 file");
+  const std::uintmax_t fileSize = fs::file_size(path, ec);
+  if (ec) throw Error(path, ec.message());
+  in.open(path, std::ios::binary);
+  if (!in) throw Error(path, "cannot open");
+  std::array<std::uint8_t, 80> h{};
+  if (fileSize < h.size() || !in.read(reinterpret_cast<char*>(h.data()), h.size()))
+    throw Error(path, "truncated KTX2 header");
+  if (std::memcmp(h.data(), kKtx2Identifier.data(), 12) != 0) throw Error(path, "not a KTX2 file");
+  const std::uint32_t format = get32(&h[12]), width = get32(&h[20]), height = get32(&h[24]);
+  const std::uint32_t depth = get32(&h[28]), layers = get32(&h[32]), faces = get32(&h[36]);
+  const std::uint32_t levels = std::max<std::uint32_t>(1, get32(&h[40])), scheme = get32(&h[44]);
+  if (format != kVkR16G16B16A16Sfloat && format != kVkR32G32B32A32Sfloat)
+    throw Error(path, "KTX2 format " + std::to_string(format) +
+                          " is not supported (RGBA16F = 97 or RGBA32F = 109 only)");
+  if (scheme != 0) throw Error(path, "supercompressed KTX2 is not supported");
+  if (faces != 6 || depth != 0 || layers > 1) throw Error(path, "not a KTX2 cube map (one layer of six faces)");
+  if (width == 0 || width != height) throw Error(path, "KTX2 cube faces must be square");
+  if (static_cast<std::uint64_t>(width) * width * 6 > limits.maxPixels)
+    throw Error(path, "KTX2 faces of " + std::to_string(width) + " x " + std::to_string(width) +
+                          " exceed the pixel limit");
+  if (levels > 32) throw Error(path, "KTX2 claims " + std::to_string(levels) + " levels");
+  std::array<std::uint8_t, 24> level0{};
+  if (!in.read(reinterpret_cast<char*>(level0.data()), level0.size())) throw Error(path, "truncated KTX2 level index");
+  const std::uint64_t offset = get64(&level0[0]), length = get64(&level0[8]);
+  const std::size_t channelBytes = format == kVkR16G16B16A16Sfloat ? 2 : 4;
+  const std::uint64_t expected = 6ull * width * width * 4 * channelBytes;
+  if (length != expected) throw Error(path, "KTX2 level 0 holds " + std::to_string(length) + " bytes, expected " +
+                                                std::to_string(expected));
+  if (offset > fileSize || fileSize - offset < length) throw Error(path, "truncated KTX2 file (level 0 is cut off)");
+  Ktx2Layout layout;
+  layout.header.faceSize = static_cast<int>(width);
+  layout.header.levels = static_cast<int>(levels);
+  layout.header.float32 = format == kVkR32G32B32A32Sfloat;
+  layout.offset = offset;
+  return layout;
+}
+
+}  // namespace
+
+Ktx2Header readKtx2Header(const fs::path& path, const ReadLimits& limits) {
+  std::ifstream in;
+  return checkKtx2(path, in, limits).header;
+}
+
+Cubemap readKtx2(const fs::path& path, const ReadLimits& limits) {
+  std::ifstream in;
+  const Ktx2Layout layout = checkKtx2(path, in, limits);
+  const std::uint64_t offset = layout.offset;
+  const int width = layout.header.faceSize;
+  const std::size_t channelBytes = layout.header.float32 ? 4 : 2;
+  in.seekg(static_cast<std::streamoff>(offset));
+  const int n = static_cast<int>(width);
+  Cubemap cube(n, 4);
+  std::vector<std::uint8_t> raw(static_cast<std::size_t>(n) * n * 4 * channelBytes);
+  for (Image& face : cube.faces) {
+    if (!in.read(reinterpret_cast<char*>(raw.data()), static_cast<std::streamsize>(raw.size())))
+      throw Error(path, "truncated KTX2 face data");
+    if (channelBytes == 4) {
+      std::memcpy(face.pixels.data(), raw.data(), raw.size());
+    } else {
+      for (std::size_t i = 0; i < face.pixels.size(); ++i) {
+        half v;
+        v.setBits(static_cast<std::uint16_t>(raw[2 * i] | (raw[2 * i + 1] << 8)));
+        face.pixels[i] = v;
+      }
+    }
+  }
+  return cube;
+}
+
+bool isFacePattern(const std::string& pattern) { return pattern.find("{face}") != std::string::npos; }
+
+fs::path facePath(const std::string& pattern, CubeFace face) {
+  std::string out = pattern;
+  for (auto at = out.find("{face}"); at != std::string::npos; at = out.find("{face}", at))
+    out.replace(at, 6, std::string(cubeFaceName(face)));
+  return out;
+}
+
+Cubemap readCubeFaces(const std::string& pattern, const ReadLimits& limits) {
+  if (!isFacePattern(pattern)) throw Error(pattern, "a faces pattern needs {face} (e.g. sky_{face}.exr)");
+  Cubemap cube;
+  fs::path first;
+  for (CubeFace f : kCubeFaces) {
+    const fs::path path = facePath(pattern, f);
+    Image face = readImage(path, limits);
+    if (face.width != face.height)
+      throw Error(path, "face is " + std::to_string(face.width) + " x " + std::to_string(face.height) +
+                            ", not square");
+    if (f == CubeFace::PosX) {
+      cube.size = face.width;
+      cube.channels = face.channels;
+      first = path;
+    } else if (face.width != cube.size || face.channels != cube.channels) {
+      throw Error(path, "face is " + std::to_string(face.width) + " x " + std::to_string(face.height) + " with " +
+                            std::to_string(face.channels) + " channels, but " + first.filename().string() +
+                            " is " + std::to_string(cube.size) + " x " + std::to_string(cube.size) + " with " +
+                            std::to_string(cube.channels));
+    }
+    cube.face(f) = std::move(face);
+  }
+  return cube;
+}
+
+WriteReport writeCubeFaces(const std::string& pattern, const Cubemap& cube, const WriteOptions& options) {
+  if (!isFacePattern(pattern)) throw Error(pattern, "a faces pattern needs {face} (e.g. sky_{face}.exr)");
+  const fs::path first = facePath(pattern, CubeFace::PosX);
+  const fs::path dir = first.parent_path().empty() ? fs::path(".") : first.parent_path();
+  static int counter = 0;
+  const fs::path staging = dir / (".probe-faces-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
+  std::error_code ec;
+  if (!fs::create_directory(staging, ec))
+    throw Error(first, "cannot write here: " + (ec ? ec.message() : std::string("staging folder exists")));
+  struct Cleanup {
+    fs::path folder;
+    ~Cleanup() {
+      std::error_code e;
+      fs::remove_all(folder, e);
+    }
+  } cleanup{staging};
+  WriteReport report;
+  for (CubeFace f : kCubeFaces) {
+    const fs::path target = facePath(pattern, f);
+    const fs::path staged = staging / (std::string(cubeFaceName(f)) + "-" + target.filename().string());
+    try {
+      report.clampedSamples += writeImage(staged, cube.face(f), options).clampedSamples;
+    } catch (const Error& e) {
+      throw Error(target, e.problem());
+    }
+  }
+  for (CubeFace f : kCubeFaces) {
+    const fs::path target = facePath(pattern, f);
+    fs::rename(staging / (std::string(cubeFaceName(f)) + "-" + target.filename().string()), target, ec);
+    if (ec) throw Error(target, "cannot rename into place: " + ec.message());
+  }
+  return report;
+}
+
+}  // namespace probe
