@@ -2,7 +2,8 @@
 # The README's first command: install what is needed, build in Release, and run the main job
 # on the data that ships in samples/: photograph a sample probe with a simulated camera (a real
 # DoRF-like response is not shipped, so a gamma 2.2 camera with noise), assemble the bracket back
-# into a radiance map, and describe both.
+# into a radiance map, convert it into a vertical cross and an RGBA16F KTX2 cube map, and
+# describe them.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="$root/build/release"
@@ -24,5 +25,11 @@ echo "== probe assemble: the bracket back into a radiance map"
   --save-response "$out/response.csv" --plot-response "$out/response.svg"
 echo
 "$probe" info "$out/sunset-assembled.exr"
+echo
+echo "== probe convert: the radiance map into a vertical cross and a KTX2 cube map with mips"
+"$probe" convert "$out/sunset-assembled.exr" --to vcross -o "$out/sunset-vcross.exr"
+"$probe" convert "$out/sunset-assembled.exr" -o "$out/sunset.ktx2" --mips
+echo
+"$probe" info "$out/sunset-vcross.exr" "$out/sunset.ktx2"
 echo
 echo "Outputs are in $out; the probe command is $probe (probe --help lists its subcommands)."

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "number_list.h"
 #include "quiet_stderr.h"
 #include "probe/core/error.h"
 #include "probe/layout/probe_file.h"
@@ -33,26 +34,6 @@ struct ConvertCliOptions {
   std::uint64_t maxPixels = ReadLimits{}.maxPixels;
 };
 
-std::vector<double> numbers(const std::string& option, const std::string& text, std::size_t count,
-                            const char* example) {
-  std::vector<double> values;
-  std::size_t start = 0;
-  while (start <= text.size()) {
-    const std::size_t comma = text.find(',', start);
-    const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    char* end = nullptr;
-    const double v = std::strtod(item.c_str(), &end);
-    if (item.empty() || *end != '\0' || !std::isfinite(v))
-      throw Error(option + " " + text + ": '" + item + "' is not a number (e.g. " + example + ")");
-    values.push_back(v);
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  if (values.size() != count)
-    throw Error(option + " " + text + ": expected " + std::to_string(count) + " numbers (e.g. " + example + ")");
-  return values;
-}
-
 std::optional<ProbeKind> kindOption(const std::string& option, const std::string& name) {
   if (name.empty() || name == "auto") return std::nullopt;
   if (auto kind = parseProbeKind(name)) return kind;
@@ -69,7 +50,7 @@ int runConvert(const ConvertCliOptions& o) {
   load.threads = o.threads;
   if (o.invalid == "keep") load.invalid = InvalidPixels::Keep;
   if (!o.ball.empty() && o.ball != "auto") {
-    const std::vector<double> b = numbers("--ball", o.ball, 3, "450,450,440");
+    const std::vector<double> b = parseNumberList("--ball", o.ball, "450,450,440", 3);
     load.ball = Circle{b[0], b[1], b[2]};
   }
   ProbeSaveOptions save;
@@ -84,7 +65,7 @@ int runConvert(const ConvertCliOptions& o) {
   save.convert.invalid = load.invalid;
   save.convert.threads = o.threads;
   if (!o.rotate.empty()) {
-    const std::vector<double> r = numbers("--rotate", o.rotate, 3, "90,0,0");
+    const std::vector<double> r = parseNumberList("--rotate", o.rotate, "90,0,0", 3);
     save.convert.rotation = Rotation::fromYawPitchRoll(r[0], r[1], r[2]);
   }
 

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "number_list.h"
 #include "probe/assemble/simulate.h"
 #include "probe/core/error.h"
 #include "probe/core/image_io.h"
@@ -23,23 +24,6 @@ struct SimulateCliOptions {
   std::uint32_t seed = 1;
   std::string output;
 };
-
-std::vector<double> parseStops(const std::string& text) {
-  std::vector<double> stops;
-  std::size_t start = 0;
-  while (start <= text.size()) {
-    const std::size_t comma = text.find(',', start);
-    const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    char* end = nullptr;
-    const double v = std::strtod(item.c_str(), &end);
-    if (item.empty() || *end != '\0' || !std::isfinite(v))
-      throw Error("--stops: '" + item + "' is not a number of stops (e.g. -2,0,2)");
-    stops.push_back(v);
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return stops;
-}
 
 CameraCurve camera(const SimulateCliOptions& o) {
   const std::string& r = o.response;
@@ -65,7 +49,7 @@ CameraCurve camera(const SimulateCliOptions& o) {
 int runSimulate(const SimulateCliOptions& o) {
   const CameraCurve cam = camera(o);
   SimulateOptions options;
-  options.stops = parseStops(o.stops);
+  options.stops = parseNumberList("--stops", o.stops, "-2,0,2");
   options.noise = o.noise;
   options.bits = o.bits;
   options.seed = o.seed;

@@ -391,6 +391,29 @@ TEST(Convert, HotTexelsAreFilteredEvenWhenTheTargetIsOnlySlightlyCoarser) {
   EXPECT_LT(worst, 0.01) << "sun energy error " << worst;
 }
 
+TEST(Convert, FindsAMirrorBallInAnUncroppedPhoto) {
+  // A rendered ball pasted into a larger frame over a dim gradient, off centre.
+  const AnalyticProbe probe;
+  const auto bg = LayoutGeometry::of(Layout::MirrorBall, 180, 180);
+  const Image ball = test::renderLayout(probe, bg, 2);
+  Image photo(400, 300, 3);
+  for (int y = 0; y < photo.height; ++y)
+    for (int x = 0; x < photo.width; ++x)
+      for (int k = 0; k < 3; ++k) photo.at(x, y, k) = 0.05f + 0.1f * x / photo.width;
+  const int ox = 150, oy = 70;
+  for (int y = 0; y < 180; ++y)
+    for (int x = 0; x < 180; ++x)
+      if (ball.at(x, y, 3) > 0)
+        for (int k = 0; k < 3; ++k) photo.at(ox + x, oy + y, k) = ball.at(x, y, k);
+  const Circle c = findMirrorBall(photo, "photo");
+  std::printf("ball found at %.1f, %.1f radius %.1f (true 240, 160, 90)\n", c.cx, c.cy, c.radius);
+  EXPECT_NEAR(c.cx, ox + 90, 3);
+  EXPECT_NEAR(c.cy, oy + 90, 3);
+  EXPECT_NEAR(c.radius, 90, 3);
+  const Image flat(64, 64, 3);
+  EXPECT_THROW(findMirrorBall(flat, "flat"), Error);
+}
+
 TEST(Convert, DefaultSizesFollowTheSourceResolution) {
   Image latlong(2048, 1024, 3), cross(768, 1024, 3), angular(900, 900, 3);
   EXPECT_EQ(defaultFaceSize({&latlong, LayoutGeometry::of(Layout::LatLong, 2048, 1024)}), 512);
