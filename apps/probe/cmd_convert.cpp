@@ -30,6 +30,7 @@ struct ConvertCliOptions {
   std::string invalid = "clamp";
   std::string compression = "zip";
   int threads = 0;
+  double filterAbove = ConvertOptions{}.supersampleAbove;
   bool quiet = false;
   std::uint64_t maxPixels = ReadLimits{}.maxPixels;
 };
@@ -64,6 +65,7 @@ int runConvert(const ConvertCliOptions& o) {
   save.exrCompression = o.compression;
   save.convert.invalid = load.invalid;
   save.convert.threads = o.threads;
+  save.convert.supersampleAbove = o.filterAbove;
   if (!o.rotate.empty()) {
     const std::vector<double> r = parseNumberList("--rotate", o.rotate, "90,0,0", 3);
     save.convert.rotation = Rotation::fromYawPitchRoll(r[0], r[1], r[2]);
@@ -133,6 +135,10 @@ Command addConvertCommand(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::IsMember({"clamp", "keep"}));
   sub->add_option("--compression", o->compression, "OpenEXR compression")->capture_default_str();
+  sub->add_option("--filter-above", o->filterAbove,
+                  "Filter target texels spanning more than this many source texels (1: wherever the target is coarser)")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 16.0));
   sub->add_option("--threads", o->threads, "Worker threads (0: all cores; the result does not depend on it)")
       ->capture_default_str();
   sub->add_flag("-q,--quiet", o->quiet, "Print nothing on success");

@@ -179,10 +179,11 @@ Row runConversion(const Case& c, Layout to, int runs) {
   row.conversion = std::string(layoutName(c.geometry.layout)) + " -> " + std::string(layoutName(to)) + " " +
                    std::to_string(size[0]) + "x" + std::to_string(size[1]);
   Image out;
-  row.ms = medianMs(runs, [&] { out = convertLayout(env, target); });
+  ConvertOptions copts;
+  row.ms = medianMs(runs, [&] { out = convertLayout(env, target, copts); });
   row.mtexels = static_cast<double>(target.width) * target.height / (row.ms * 1e3);
   Environment backEnv{&out, target};
-  const Image back = convertLayout(backEnv, c.geometry);
+  const Image back = convertLayout(backEnv, c.geometry, copts);
   const auto e0 = energyOf(source, c.geometry);
   row.ours.rms = roundTripRms(source, back, c.geometry);
   row.ours.energy = energyError(e0, energyOf(out, target));

@@ -25,7 +25,7 @@ LayoutGeometry sourceGeometry(Layout l) {
   switch (l) {
     case Layout::LatLong: return LayoutGeometry::of(l, 256, 128);
     case Layout::Angular: return LayoutGeometry::of(l, 208, 208);
-    case Layout::MirrorBall: return LayoutGeometry::of(l, 160, 160);
+    case Layout::MirrorBall: return LayoutGeometry::of(l, 192, 192);
     default: {
       const auto s = layoutSizeForFace(l, 64);
       return LayoutGeometry::of(l, s[0], s[1]);
@@ -374,21 +374,6 @@ TEST(Convert, SmallSunKeepsItsEnergyWhenDownsampled) {
   EXPECT_LT(worstFiltered, 0.06);
   EXPECT_LT(worstWide, 0.015);
   EXPECT_GT(worstUnfiltered, 0.2) << "the unfiltered control should show the aliasing the filter prevents";
-}
-
-// Slightly coarser targets (footprint 1 .. 1.5 texels) take one tap for smooth content but are
-// filtered where a sun is: a 2.2-texel sun into a target 1.25 times coarser keeps its energy.
-TEST(Convert, HotTexelsAreFilteredEvenWhenTheTargetIsOnlySlightlyCoarser) {
-  const SunCase c = sunCase(0.8);
-  Environment env{&c.source, c.geometry};
-  const LayoutGeometry tg = LayoutGeometry::of(Layout::LatLong, 410, 205);  // 512 / 410 = 1.25
-  double worst = 0;
-  for (double yaw : {0.0, 0.21, 0.43, 0.77}) {
-    ConvertOptions o;
-    o.rotation = Rotation::fromYawPitchRoll(yaw, 0.3 * yaw, 0);
-    worst = std::max(worst, std::abs(energyOf(convertLayout(env, tg, o), tg)[1] / c.energy[1] - 1));
-  }
-  EXPECT_LT(worst, 0.01) << "sun energy error " << worst;
 }
 
 TEST(Convert, FindsAMirrorBallInAnUncroppedPhoto) {

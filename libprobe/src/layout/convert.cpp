@@ -53,14 +53,11 @@ void tileSampleCounts(const Src& src, const Dst& dst, const Matrix& m, int x0, i
                       int y1, int cap, float density, float above, int& ku, int& kv, int& level) {
   float lu = 0, lv = 0;
   level = 64;
-  V3 seen[9];
-  int nseen = 0;
   for (int j = 0; j < 3; ++j)
     for (int i = 0; i < 3; ++i) {
       const float x = x0 + 0.5f + (x1 - x0 - 1) * 0.5f * i, y = y0 + 0.5f + (y1 - y0 - 1) * 0.5f * j;
       V3 d, du, dv;
       if (!dst.dir(x, y, d)) continue;
-      seen[nseen++] = m.apply(d);
       const float sx = x + 1 <= dst.width ? 1.0f : -1.0f, sy = y + 1 <= dst.height ? 1.0f : -1.0f;
       if (!dst.dir(x + sx, y, du)) du = d;
       if (!dst.dir(x, y + sy, dv)) dv = d;
@@ -72,9 +69,7 @@ void tileSampleCounts(const Src& src, const Dst& dst, const Matrix& m, int x0, i
       level = std::min(level, l);
     }
   if (level == 64) level = 0;
-  // Up to `above` texels, one tap unless a hot texel (a sun) lies under the tile.
-  const bool coarser = above > 0 && (lu > 1.02f || lv > 1.02f);
-  if (!coarser || ((lu <= above && lv <= above) && !detail::anyHot(src, seen, nseen))) {
+  if (above < 0 || (lu <= above && lv <= above)) {
     ku = kv = 1;
     return;
   }
@@ -190,7 +185,6 @@ struct PreparedSource {
   Image own;          // used when the caller's image could not be read as it is
   const Image* image = nullptr;
   detail::LatLongLevels polar;
-  detail::HotBlocks hot;
   detail::PaddedCube cube;
   bool isCube = false;
 };
@@ -271,23 +265,6 @@ const detail::LatLongLevels* buildPolarLevels(const Image& image, detail::LatLon
   return polar.levels.empty() ? nullptr : &polar;
 }
 
-const detail::HotBlocks* imageHotBlocks(const Image& image, detail::HotBlocks& hot, int threads) {
-  hot.init(1, image.width, image.height);
-  detail::parallelFor(hot.bh, threads, [&](int by) {
-    hot.build(0, image.pixels.data(), image.width, image.height, image.channels, image.width, by, by + 1);
-  });
-  return &hot;
-}
-
-const detail::HotBlocks* cubeHotBlocks(const detail::PaddedCube& cube, detail::HotBlocks& hot, int threads) {
-  hot.init(6, cube.n, cube.n);
-  detail::parallelFor(6, threads, [&](int f) {
-    const int stride = cube.n + 2;
-    hot.build(f, cube.faces[f].data() + (stride + 1) * 3, cube.n, cube.n, 3, stride, 0, hot.bh);
-  });
-  return &hot;
-}
-
 }  // namespace
 
 void prepareSource(Image& image, const LayoutGeometry& geometry, InvalidPixels policy,
@@ -348,7 +325,7 @@ int defaultFaceSize(const Environment& source) {
   switch (g.layout) {
     case Layout::LatLong: return roundTo8(g.width / 4.0);
     case Layout::Angular: return roundTo8(2 * g.disc.radius / std::numbers::pi);
-    case Layout::MirrorBall: return roundTo8(g.disc.radius);
+    case Layout::MirrorBall: return roundTo8(g.disc.radius / std::numbers::sqrt2);
     default: return g.faceSize();
   }
 }
@@ -360,7 +337,10 @@ std::array<int, 2> layoutSizeForFace(Layout layout, int n) {
       const int d = roundTo8(std::numbers::pi * n);
       return {d, d};
     }
-    case Layout::MirrorBall: return {2 * n, 2 * n};
+    case Layout::MirrorBall: {
+      const int d = 2 * roundTo8(std::numbers::sqrt2 * n);
+      return {d, d};
+    }
     case Layout::VCross: return {3 * n, 4 * n};
     case Layout::HCross: return {4 * n, 3 * n};
     case Layout::Cube: return {n, 6 * n};
@@ -387,7 +367,7 @@ void makeSource(const Environment& env, const ConvertOptions& options, ConvertRe
     if (env.cube->size <= 0) throw Error("empty cube map");
     ps.cube = padCube(*env.cube, options.threads);
     ps.isCube = true;
-    state.sampler = detail::CubeSource{&ps.cube, cubeHotBlocks(ps.cube, ps.hot, options.threads)};
+    state.sampler = detail::CubeSource{&ps.cube};
     return;
   }
   if (!env.image || env.image->empty()) throw Error("empty source image");
@@ -412,8 +392,7 @@ void makeSource(const Environment& env, const ConvertOptions& options, ConvertRe
         state.sampler = detail::OpenExrLatLongSource{p, img->width, img->height, c};
       else
         state.sampler = detail::LatLongSource{p, img->width, img->height, c,
-                                              buildPolarLevels(*img, ps.polar, options.threads),
-                                              imageHotBlocks(*img, ps.hot, options.threads)};
+                                              buildPolarLevels(*img, ps.polar, options.threads)};
       return;
     case Layout::Angular:
     case Layout::MirrorBall: {
@@ -422,8 +401,7 @@ void makeSource(const Environment& env, const ConvertOptions& options, ConvertRe
       state.sampler = detail::DiscSource{p, img->width, img->height, c,
                                          static_cast<float>(g.disc.cx), static_cast<float>(g.disc.cy),
                                          static_cast<float>(g.disc.radius), g.layout == Layout::MirrorBall,
-                                         static_cast<float>(std::sin(0.5 * maxAngle)),
-                                         imageHotBlocks(*img, ps.hot, options.threads)};
+                                         static_cast<float>(std::sin(0.5 * maxAngle))};
       return;
     }
     case Layout::Cube:
@@ -435,7 +413,7 @@ void makeSource(const Environment& env, const ConvertOptions& options, ConvertRe
       const Cubemap faces = unpackCubeLayout(*img, g.layout);
       ps.cube = padCube(faces, options.threads);
       ps.isCube = true;
-      state.sampler = detail::CubeSource{&ps.cube, cubeHotBlocks(ps.cube, ps.hot, options.threads)};
+      state.sampler = detail::CubeSource{&ps.cube};
       return;
     }
   }

@@ -67,52 +67,6 @@ PROBE_HOT void clampedFetch(const float* p, int w, int h, int c, float X, float 
            x0, x1, fx - x0, fy - y0, out);
 }
 
-// Blocks of 8 x 8 source texels holding a texel far brighter than the block's mean (a sun, a
-// lamp, a specular glint): where a target texel is only a little coarser than the source, one
-// bilinear tap is exact enough for smooth content, but such a texel's energy would ripple with
-// its position, so tiles over hot blocks are filtered whenever they are coarser at all.
-struct HotBlocks {
-  static constexpr int kBlock = 8;
-  int bw = 0, bh = 0, regions = 0;
-  std::vector<std::uint8_t> flags;  // regions x bh x bw
-
-  // Flags block rows [by0, by1) of a region from its pixels (c channels, `stride` pixels a row).
-  void build(int region, const float* p, int w, int h, int c, int stride, int by0, int by1) {
-    const float* base = p;
-    for (int by = by0; by < by1; ++by)
-      for (int bx = 0; bx < bw; ++bx) {
-        float peak = 0;
-        double sum = 0;
-        int count = 0;
-        for (int y = by * kBlock; y < std::min(h, (by + 1) * kBlock); ++y)
-          for (int x = bx * kBlock; x < std::min(w, (bx + 1) * kBlock); ++x) {
-            const float* q = base + (static_cast<std::size_t>(y) * stride + x) * c;
-            const float v = c >= 3 ? q[0] + q[1] + q[2] : q[0];
-            peak = std::max(peak, v);
-            sum += v;
-            ++count;
-          }
-        const double mean = count ? sum / count : 0;
-        flags[(static_cast<std::size_t>(region) * bh + by) * bw + bx] = peak > 4 * mean && peak > 0;
-      }
-  }
-  void init(int regions_, int w, int h) {
-    regions = regions_;
-    bw = (w + kBlock - 1) / kBlock;
-    bh = (h + kBlock - 1) / kBlock;
-    flags.assign(static_cast<std::size_t>(regions) * bw * bh, 0);
-  }
-  // Any hot block in region over the pixel box [x0, x1] x [y0, y1] (one block of margin).
-  bool any(int region, float x0, float x1, float y0, float y1) const {
-    const int bx0 = std::max(0, static_cast<int>(x0) / kBlock - 1), bx1 = std::min(bw - 1, static_cast<int>(x1) / kBlock + 1);
-    const int by0 = std::max(0, static_cast<int>(y0) / kBlock - 1), by1 = std::min(bh - 1, static_cast<int>(y1) / kBlock + 1);
-    for (int by = by0; by <= by1; ++by)
-      for (int bx = bx0; bx <= bx1; ++bx)
-        if (flags[(static_cast<std::size_t>(region) * bh + by) * bw + bx]) return true;
-    return false;
-  }
-};
-
 // ---------------------------------------------------------------------------------- sources
 
 // Horizontal-only reductions of a lat-long's polar rows (|latitude| >= 45 degrees): level l
@@ -128,13 +82,6 @@ struct LatLongSource {
   const float* p;
   int w, h, c;
   const LatLongLevels* polar = nullptr;
-  const HotBlocks* hot = nullptr;
-
-  // The region (always 0) and pixel position of a direction, for the hot-block lookup.
-  int locate(V3 d, float& X, float& Y) const {
-    coords(d, X, Y);
-    return 0;
-  }
 
   __attribute__((always_inline)) void coords(V3 d, float& X, float& Y) const {
     const float lon = fastAtan2(d.x, -d.z);
@@ -258,12 +205,6 @@ struct DiscSource {
   float cx, cy, radius;
   bool ball;
   float maxBallRadius;  // ball: positions beyond this fraction of the radius are clamped to it
-  const HotBlocks* hot = nullptr;
-
-  int locate(V3 d, float& X, float& Y) const {
-    coords(d, X, Y);
-    return 0;
-  }
 
   // Returns true when the position was clamped (mirror-ball rim).
   __attribute__((always_inline)) bool coords(V3 d, float& X, float& Y) const {
@@ -349,15 +290,6 @@ inline void onFace(int face, V3 d, float& a, float& b) {
 
 struct CubeSource {
   const PaddedCube* cube;
-  const HotBlocks* hot = nullptr;
-
-  int locate(V3 d, float& X, float& Y) const {
-    float a, b;
-    const int f = glFace(d, a, b);
-    X = 0.5f * (a + 1) * cube->n;
-    Y = 0.5f * (b + 1) * cube->n;
-    return f;
-  }
 
   __attribute__((always_inline)) bool sample(V3 d, float* out) const {
     float a, b;
@@ -401,34 +333,6 @@ struct OpenExrCubeSource {
     return 0.5f * (n - 1) * std::hypot(a1 - a0, b1 - b0);
   }
 };
-
-// Whether a source holds a hot block under a set of directions (true when it cannot tell).
-template <class Src>
-bool anyHot(const Src& src, const V3* dirs, int count) {
-  if constexpr (requires { src.locate(dirs[0], std::declval<float&>(), std::declval<float&>()); }) {
-    if (!src.hot) return true;
-    float x0 = 1e30f, x1 = -1e30f, y0 = 1e30f, y1 = -1e30f;
-    int region = -1;
-    for (int i = 0; i < count; ++i) {
-      float X, Y;
-      const int r = src.locate(dirs[i], X, Y);
-      if (region >= 0 && r != region) return true;  // across cube faces: be safe
-      region = r;
-      x0 = std::min(x0, X);
-      x1 = std::max(x1, X);
-      y0 = std::min(y0, Y);
-      y1 = std::max(y1, Y);
-    }
-    if (region < 0) return false;
-    if constexpr (std::is_same_v<Src, LatLongSource>) {
-      if (x1 - x0 > 0.5f * src.w)  // across the lat-long seam: both ends
-        return src.hot->any(region, 0, x0, y0, y1) || src.hot->any(region, x1, static_cast<float>(src.w), y0, y1);
-    }
-    return src.hot->any(region, x0, x1, y0, y1);
-  } else {
-    return true;
-  }
-}
 
 // Sources without reduced levels: spacing is the distance between the directions.
 template <class Src>

@@ -2,10 +2,10 @@
 //
 // Resampling is direct (source layout -> target layout, never through an intermediate), pixel
 // centre correct, seamless (bilinear across cube-face edges, the lat-long wrap and its poles) and
-// chosen per 8 x 8 tile of the target: where a target texel covers more than one source texel
-// along either of its axes, it is the solid-angle-weighted mean of a grid of bilinear samples at
-// most one source texel apart (up to 16 x 16), so small bright sources keep their energy; where it
-// covers less, one bilinear sample. Every texel is computed independently: the result does not
+// chosen per 16 x 16 tile of the target: where a target texel covers more than 1.5 source texels
+// along either of its axes (ConvertOptions::supersampleAbove), it is the solid-angle-weighted
+// mean of a grid of bilinear samples at most one source texel apart (up to 16 x 16), so small
+// bright sources keep their energy; elsewhere one bilinear sample. Every texel is computed independently: the result does not
 // depend on the thread count. Cube-type layouts of the same face size with no rotation are
 // copied, not resampled.
 #pragma once
@@ -46,8 +46,9 @@ struct ConvertOptions {
   // Where a target texel is filtered, samples per source texel along each axis.
   double samplesPerSourceTexel = 1.0;
   // A tile is filtered where a target texel spans more than this many source texels along
-  // either axis, or more than one where a hot texel (far above its neighbours: a sun) lies
-  // under it; elsewhere one bilinear tap (itself a 2-texel tent) is used.
+  // either axis; below it one bilinear tap (itself a 2-texel tent) is used. 1 filters wherever
+  // the target is coarser (the most faithful energy for one-texel suns, at the cost of a
+  // softer result: see docs/layouts.md).
   double supersampleAbove = 1.5;
   bool filter = true;  // false: one bilinear tap per texel everywhere (for comparisons)
   // Mirror balls: directions closer than this to straight back come from a ring of the ball so
@@ -75,13 +76,16 @@ struct ConvertReport {
   int maxSamplesPerAxisUsed = 1;
 };
 
-// Face edge, lat-long width or disc diameter that holds the source's detail without inventing
-// any: matches the source's angular resolution at the centre of its view (a W-wide lat-long: W/4
-// faces; a cross's own face size; an angular map of diameter D: D/pi; a ball of radius R: R),
-// rounded to a multiple of 8 (at least 8).
+// The face edge that holds the source's detail without inventing any: the source's angular
+// resolution at the centre of its view (a W-wide lat-long: W/4 faces; a cross its own face size;
+// an angular map of diameter D: D/pi), for a mirror ball of radius R at 90 degrees from forward
+// (R/sqrt(2): its resolution falls from the centre towards the rim), rounded to a multiple of 8
+// (at least 8).
 int defaultFaceSize(const Environment& source);
-// The output's size for a layout given a face size: latlong 4N x 2N, angular pi N (multiple of
-// 8) square, mirrorball 2N square, vcross 3N x 4N, hcross 4N x 3N, cube N x 6N, hstrip 6N x N.
+// The output's size for a layout given a face size: latlong 4N x 2N, angular pi N square,
+// mirrorball of radius sqrt(2) N (so it holds the faces' detail out to 90 degrees from forward,
+// where a ball has half the resolution of its centre), vcross 3N x 4N, hcross 4N x 3N, cube
+// N x 6N, hstrip 6N x N. Disc sizes are multiples of 8.
 std::array<int, 2> layoutSizeForFace(Layout layout, int faceSize);
 
 // Source -> image in `target` layout of the given size (width, height; the geometry's disc is
