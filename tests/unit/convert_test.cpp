@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -13,7 +14,9 @@
 #include "probe/layout/convert.h"
 #include "probe/layout/cubemap.h"
 #include "probe/layout/directions.h"
+#include "probe/core/image_io.h"
 #include "support/analytic_env.h"
+#include "support/paths.h"
 
 namespace probe {
 namespace {
@@ -374,6 +377,60 @@ TEST(Convert, SmallSunKeepsItsEnergyWhenDownsampled) {
   EXPECT_LT(worstFiltered, 0.06);
   EXPECT_LT(worstWide, 0.015);
   EXPECT_GT(worstUnfiltered, 0.2) << "the unfiltered control should show the aliasing the filter prevents";
+}
+
+// The real probes through a cube map and back. To the cube at the default face size, the
+// solid-angle integral is kept within 0.5 % (the bound). The round trip goes through
+// faces twice the default (finer than the source, so what it measures is the mapping and the
+// filtering back, not the detail a coarser cube must drop): energy within 1 % (bilinear
+// magnification ripples for single-texel lamps: measured up to 0.7 %), and the per-texel
+// relative error's median and 90th percentile (robust to the suns, whose texels dominate an RMS)
+// within 1.5x of what was measured, printed below.
+TEST(Convert, RealProbesRoundTripThroughACubeMap) {
+  const std::filesystem::path dir = test::sharedData() / "probes";
+  std::vector<std::pair<std::filesystem::path, Layout>> files;
+  for (const char* n : {"city", "forest", "lobby", "night", "studio", "sunset"})
+    files.push_back({dir / "latlong" / (std::string(n) + ".exr"), Layout::LatLong});
+  for (const char* n : {"grace_cross", "rnl_cross", "stpeters_cross"})
+    files.push_back({dir / "cross" / (std::string(n) + ".hdr"), Layout::VCross});
+  for (const auto& [path, layout] : files) {
+    Image source = readImage(path);
+    const LayoutGeometry g = LayoutGeometry::of(layout, source.width, source.height);
+    prepareSource(source, g, InvalidPixels::Clamp, nullptr);
+    Environment env{&source, g};
+    env.prepared = true;
+    const Cubemap cube = convertToCubemap(env, defaultFaceSize(env));
+    const Cubemap fine = convertToCubemap(env, 2 * defaultFaceSize(env));
+    Environment cubeEnv;
+    cubeEnv.cube = &fine;
+    const LayoutGeometry back = layout == Layout::VCross ? LayoutGeometry::of(Layout::LatLong, 4 * cube.size, 2 * cube.size) : g;
+    const Image there = packCubeLayout(cube, Layout::HStrip);
+    const auto hs = LayoutGeometry::of(Layout::HStrip, there.width, there.height);
+    const auto e0 = energyOf(source, g), e1 = energyOf(there, hs);
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(e1[k] / e0[k], 1.0, 5e-3) << path.filename() << " to cube, channel " << k;
+    if (layout == Layout::VCross) continue;  // a cross's round trip is the exact copy tested elsewhere
+    const Image round = convertLayout(cubeEnv, back);
+    const auto e2 = energyOf(round, back);
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(e2[k] / e0[k], 1.0, 1e-2) << path.filename() << " round trip, channel " << k;
+    std::vector<double> rel;
+    for (std::size_t i = 0; i < source.pixelCount(); ++i) {
+      const double a = source.pixels[i * source.channels + 1], b = round.pixels[i * 4 + 1];
+      if (a > 1e-4) rel.push_back(std::abs(b - a) / a);
+    }
+    std::sort(rel.begin(), rel.end());
+    const double median = rel[rel.size() / 2], p90 = rel[rel.size() * 9 / 10];
+    std::printf("%-12s round trip through %d faces: median %.4f, 90th %.4f, energy %+.4f\n", path.filename().c_str(),
+                fine.size, median, p90, e2[1] / e0[1] - 1);
+    // Measured (median, 90th): city 0.0072 0.075, forest 0.081 0.44 (foliage at the texel
+    // scale, which bilinear up and filtering down blur), lobby 0.0047 0.046, night 0.024 0.13,
+    // studio 0.0096 0.12, sunset 0.0081 0.086.
+    const std::map<std::string, std::pair<double, double>> measured = {
+        {"city.exr", {0.0072, 0.075}}, {"forest.exr", {0.081, 0.44}}, {"lobby.exr", {0.0047, 0.046}},
+        {"night.exr", {0.024, 0.13}},  {"studio.exr", {0.0096, 0.12}}, {"sunset.exr", {0.0081, 0.086}}};
+    const auto [m, q] = measured.at(path.filename().string());
+    EXPECT_LT(median, 1.5 * m) << path.filename();
+    EXPECT_LT(p90, 1.5 * q) << path.filename();
+  }
 }
 
 TEST(Convert, FindsAMirrorBallInAnUncroppedPhoto) {
