@@ -62,8 +62,7 @@ FileInfo inspect(const std::string& file, const ReadLimits& limits) {
     info.luminanceOver = "all six faces";
     info.layout.layout = Layout::HStrip;
     info.layout.candidates = {Layout::HStrip};
-    info.layout.reason = "KTX2 cube map, " + std::to_string(info.ktx2->levels) + " mip level" +
-                         (info.ktx2->levels == 1 ? "" : "s");
+    info.layout.reason = std::to_string(info.ktx2->levels) + " mip level" + (info.ktx2->levels == 1 ? "" : "s");
     return info;
   }
   info.header = readImageHeader(file, limits);

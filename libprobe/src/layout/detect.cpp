@@ -193,7 +193,7 @@ LayoutGuess detectLayout(const Image& image) {
       const LayoutGuess shape = guessLayoutFromShape(image.width, image.height);
       const bool fits = shape.layout == *layout ||
                         std::find(shape.candidates.begin(), shape.candidates.end(), *layout) != shape.candidates.end();
-      if (fits) return decided(*layout, "written by probe convert (probe:layout attribute)");
+      if (fits) return decided(*layout, "probe:layout attribute, written by probe convert");
     }
   }
   LayoutGuess guess = guessLayoutFromShape(image.width, image.height);
