@@ -50,7 +50,7 @@ struct TileStats {
 // axes, over a 3 x 3 grid of the tile's texels.
 template <class Src, class Dst>
 void tileSampleCounts(const Src& src, const Dst& dst, const Matrix& m, int x0, int y0, int x1,
-                      int y1, int cap, float density, float above, int& ku, int& kv, int& level) {
+                      int y1, int cap, float above, int& ku, int& kv, int& level) {
   float lu = 0, lv = 0;
   level = 64;
   for (int j = 0; j < 3; ++j)
@@ -74,13 +74,13 @@ void tileSampleCounts(const Src& src, const Dst& dst, const Matrix& m, int x0, i
     return;
   }
   // Within 2 % of a texel counts as one: float noise must not double the work.
-  ku = std::clamp(static_cast<int>(std::ceil(density * lu - 0.02f)), 1, cap);
-  kv = std::clamp(static_cast<int>(std::ceil(density * lv - 0.02f)), 1, cap);
+  ku = std::clamp(static_cast<int>(std::ceil(lu - 0.02f)), 1, cap);
+  kv = std::clamp(static_cast<int>(std::ceil(lv - 0.02f)), 1, cap);
 }
 
 template <class Src, class Dst>
-TileStats resampleInto(const Src& src, const Dst& dst, const Matrix& m, float* out, int cap, float density,
-                       float above, int threads) {
+TileStats resampleInto(const Src& src, const Dst& dst, const Matrix& m, float* out, int cap, float above,
+                       int threads) {
   const int tilesX = (dst.width + kTile - 1) / kTile, tilesY = (dst.height + kTile - 1) / kTile;
   std::vector<TileStats> rowStats(tilesY);
   detail::parallelFor(tilesY, threads, [&](int ty) {
@@ -89,7 +89,7 @@ TileStats resampleInto(const Src& src, const Dst& dst, const Matrix& m, float* o
     for (int tx = 0; tx < tilesX; ++tx) {
       const int x0 = tx * kTile, x1 = std::min(dst.width, x0 + kTile);
       int ku, kv, level;
-      tileSampleCounts(src, dst, m, x0, y0, x1, y1, cap, density, above, ku, kv, level);
+      tileSampleCounts(src, dst, m, x0, y0, x1, y1, cap, above, ku, kv, level);
       if (ku == 1 && kv == 1) level = 0;
       stats.maxK = std::max({stats.maxK, ku, kv});
       stats.samples += static_cast<std::uint64_t>(ku) * kv * (x1 - x0) * (y1 - y0);
@@ -186,7 +186,6 @@ struct PreparedSource {
   const Image* image = nullptr;
   detail::LatLongLevels polar;
   detail::PaddedCube cube;
-  bool isCube = false;
 };
 
 detail::PaddedCube padCube(const Cubemap& cube, int threads) {
@@ -246,22 +245,26 @@ const detail::LatLongLevels* buildPolarLevels(const Image& image, detail::LatLon
   polar.levels.clear();
   if (polar.band < 1 || w < 32 || w % 2) return nullptr;
   const int band = polar.band;
-  for (int level = 1; (w >> level) >= 16 && ((w >> (level - 1)) % 2 == 0); ++level) {
-    const int lw = w >> level;
-    std::vector<float> out;
-    detail::resizeBulk(out, static_cast<std::size_t>(lw) * 2 * band * 3);
-    const std::vector<float>* previous = level > 1 ? &polar.levels[level - 2] : nullptr;
-    detail::parallelFor(2 * band, threads, [&](int r) {
-      const int y = r < band ? r : h - 2 * band + r;
-      const float* in = previous ? previous->data() + static_cast<std::size_t>(r) * (2 * lw) * 3
-                                 : image.pixels.data() + static_cast<std::size_t>(y) * w * c;
-      const int ic = previous ? 3 : c;
-      float* o = out.data() + static_cast<std::size_t>(r) * lw * 3;
+  int levels = 0;
+  while ((w >> (levels + 1)) >= 16 && ((w >> levels) % 2 == 0)) ++levels;
+  polar.levels.resize(levels);
+  for (int l = 1; l <= levels; ++l)
+    detail::resizeBulk(polar.levels[l - 1], static_cast<std::size_t>(w >> l) * 2 * band * 3);
+  // Row by row, every level at once: each level's row is made from the one above while it is
+  // still in cache, and the source is read once.
+  detail::parallelFor(2 * band, threads, [&](int r) {
+    const int y = r < band ? r : h - 2 * band + r;
+    const float* in = image.pixels.data() + static_cast<std::size_t>(y) * w * c;
+    int ic = c;
+    for (int l = 1; l <= levels; ++l) {
+      const int lw = w >> l;
+      float* o = polar.levels[l - 1].data() + static_cast<std::size_t>(r) * lw * 3;
       for (int x = 0; x < lw; ++x)
         for (int k = 0; k < 3; ++k) o[x * 3 + k] = 0.5f * (in[(2 * x) * ic + k] + in[(2 * x + 1) * ic + k]);
-    });
-    polar.levels.push_back(std::move(out));
-  }
+      in = o;
+      ic = 3;
+    }
+  });
   return polar.levels.empty() ? nullptr : &polar;
 }
 
@@ -366,7 +369,6 @@ void makeSource(const Environment& env, const ConvertOptions& options, ConvertRe
   if (env.cube) {
     if (env.cube->size <= 0) throw Error("empty cube map");
     ps.cube = padCube(*env.cube, options.threads);
-    ps.isCube = true;
     state.sampler = detail::CubeSource{&ps.cube};
     return;
   }
@@ -412,8 +414,7 @@ void makeSource(const Environment& env, const ConvertOptions& options, ConvertRe
     case Layout::HStrip: {
       const Cubemap faces = unpackCubeLayout(*img, g.layout);
       ps.cube = padCube(faces, options.threads);
-      ps.isCube = true;
-      state.sampler = detail::CubeSource{&ps.cube};
+        state.sampler = detail::CubeSource{&ps.cube};
       return;
     }
   }
@@ -440,9 +441,8 @@ void addStats(ConvertReport* report, const TileStats& s) {
 template <class Dst>
 TileStats run(const SourceState& state, const Dst& dst, const Matrix& m, float* out, const ConvertOptions& o) {
   const int cap = std::clamp(o.maxSamplesPerAxis, 1, 64);
-  const float density = static_cast<float>(std::clamp(o.samplesPerSourceTexel, 0.5, 8.0));
   const float above = o.filter ? static_cast<float>(std::max(1.0, o.supersampleAbove)) : -1.0f;
-  return std::visit([&](const auto& src) { return resampleInto(src, dst, m, out, cap, density, above, o.threads); },
+  return std::visit([&](const auto& src) { return resampleInto(src, dst, m, out, cap, above, o.threads); },
                     state.sampler);
 }
 

@@ -43,8 +43,6 @@ struct ConvertOptions {
   Rotation rotation;      // applied to the environment
   int threads = 0;        // 0: all cores
   int maxSamplesPerAxis = 16;
-  // Where a target texel is filtered, samples per source texel along each axis.
-  double samplesPerSourceTexel = 1.0;
   // A tile is filtered where a target texel spans more than this many source texels along
   // either axis; below it one bilinear tap (itself a 2-texel tent) is used. 1 filters wherever
   // the target is coarser (the most faithful energy for one-texel suns, at the cost of a
