@@ -49,8 +49,8 @@ int main(int argc, char** argv) {
       for (int k = 0; k < 3; ++k) source.at(x, y, k) = c[k];
     }
   Environment env{&source, g};
-  for (Layout l : {Layout::LatLong, Layout::Angular, Layout::MirrorBall, Layout::VCross, Layout::HCross, Layout::HStrip}) {
-    const int face = l == Layout::LatLong ? 128 : (l == Layout::HStrip ? 96 : 112);
+  for (Layout l : {Layout::LatLong, Layout::Angular, Layout::MirrorBall, Layout::VCross, Layout::HCross, Layout::HStrip, Layout::Cube}) {
+    const int face = l == Layout::LatLong ? 128 : (l == Layout::HStrip || l == Layout::Cube ? 96 : 112);
     auto size = layoutSizeForFace(l, face);
     if (l == Layout::Angular || l == Layout::MirrorBall) size = {320, 320};
     Image out = convertLayout(env, LayoutGeometry::of(l, size[0], size[1]));

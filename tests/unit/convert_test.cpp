@@ -132,6 +132,51 @@ TEST(Convert, EveryLayoutToEveryLayoutAgreesWithTheAnalyticProbe) {
   }
 }
 
+// The in-memory cube map (what faces files and KTX2 hold) as a source and a target, and a
+// lat-long in OpenEXR's envmap convention (read through ImfEnvmap's helpers) as a source.
+TEST(Convert, CubemapsAndOpenExrLatLongsAgreeWithTheAnalyticProbe) {
+  const AnalyticProbe probe;
+  const Cubemap cube = test::renderCubemap(probe, 64);
+  Environment fromCube;
+  fromCube.cube = &cube;
+  LayoutGeometry exr = LayoutGeometry::of(Layout::LatLong, 256, 128);
+  exr.openexrLatLong = true;
+  const Image exrImage = test::renderLayout(probe, exr);
+  const Environment fromExr{&exrImage, exr};
+  for (const auto& [name, env] : {std::pair<const char*, Environment>{"cubemap", fromCube}, {"openexr latlong", fromExr}}) {
+    std::array<double, 3> sourceEnergy{};
+    if (env.cube) {
+      const Image strip = packCubeLayout(*env.cube, Layout::HStrip);
+      sourceEnergy = energyOf(strip, LayoutGeometry::of(Layout::HStrip, strip.width, strip.height));
+    } else {
+      sourceEnergy = energyOf(*env.image, env.geometry);
+    }
+    for (Layout to : allLayouts()) {
+      const auto size = layoutSizeForFace(to, 64);
+      const LayoutGeometry tg = LayoutGeometry::of(to, size[0], size[1]);
+      const Image out = convertLayout(env, tg);
+      const PairErrors e = measure(probe, out, tg, to == Layout::MirrorBall, sourceEnergy);
+      const std::string pair = std::string(name) + " -> " + std::string(layoutName(to));
+      EXPECT_LT(e.smoothRms, 3e-3) << pair;
+      EXPECT_LT(e.smoothMax, 3e-2) << pair;
+      EXPECT_LT(e.energy, 5e-3) << pair;
+      EXPECT_LT(e.centroidTexels, 0.5) << pair;
+    }
+  }
+  // Every layout into a cube map.
+  for (Layout from : allLayouts()) {
+    const LayoutGeometry sg = sourceGeometry(from);
+    const Image source = test::renderLayout(probe, sg);
+    const Cubemap out = convertToCubemap({&source, sg}, 64);
+    const Image strip = packCubeLayout(out, Layout::HStrip);
+    const PairErrors e = measure(probe, strip, LayoutGeometry::of(Layout::HStrip, strip.width, strip.height),
+                                 from == Layout::MirrorBall, energyOf(source, sg));
+    EXPECT_LT(e.smoothRms, 3e-3) << layoutName(from) << " -> cubemap";
+    EXPECT_LT(e.energy, 5e-3) << layoutName(from) << " -> cubemap";
+    EXPECT_LT(e.centroidTexels, 0.5) << layoutName(from) << " -> cubemap";
+  }
+}
+
 void expectDirection(const LayoutGeometry& g, double x, double y, Vec3 want, const char* what) {
   const auto d = pixelToDirection(g, x, y);
   ASSERT_TRUE(d) << what;
@@ -182,6 +227,22 @@ TEST(Convention, CrossesUnfoldRoundTheForwardFace) {
   const auto h = LayoutGeometry::of(Layout::HCross, 400, 300);
   expectDirection(h, 350, 150, {0, 0, 1}, "hcross right end: back");
   EXPECT_GT(pixelToDirection(h, 301, 150)->x, 0);   // back face's left edge meets +X
+}
+
+// OpenEXR's cube, as its helpers map it (docs/layouts.md states the rule checked here): faces
+// +X -X +Y -Y +Z -Z top to bottom; columns run - to + along the first of the two other axes,
+// rows along the second.
+TEST(Convention, OpenExrCubeFollowsItsHelpers) {
+  const auto g = LayoutGeometry::of(Layout::Cube, 64, 384);
+  const std::array<Vec3, 6> normals = {{{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}}};
+  auto component = [](const Vec3& v, int axis) { return axis == 0 ? v.x : axis == 1 ? v.y : v.z; };
+  for (int f = 0; f < 6; ++f) {
+    const int major = f / 2, first = major == 0 ? 1 : 0, second = major == 2 ? 1 : 2;
+    expectDirection(g, 32, f * 64 + 32, normals[f], "face centre");
+    const Vec3 left = *pixelToDirection(g, 0.5, f * 64 + 32), top = *pixelToDirection(g, 32, f * 64 + 0.5);
+    EXPECT_LT(component(left, first), -0.7) << "face " << f << ": columns start at - along axis " << first;
+    EXPECT_LT(component(top, second), -0.7) << "face " << f << ": rows start at - along axis " << second;
+  }
 }
 
 // The OpenGL cube map table (sc, tc, ma per face), written out here independently.

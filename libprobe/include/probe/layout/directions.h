@@ -20,8 +20,10 @@
 //     first row at t = 0, so texture(cube, d) in a shader returns the environment in world
 //     direction d.
 //   - cube (OpenEXR envmap=cube): ImfEnvmap.h's faces, orientation and texel positions, through
-//     OpenEXR's own helpers. Its first and last texel centres lie on the face edges (each edge is
-//     stored twice), so it is never an exact copy of the other cube layouts.
+//     OpenEXR's own helpers (the faces stacked +X -X +Y -Y +Z -Z; in each, columns run - to +
+//     along the first of the two other axes in x, y, z order, rows along the second). Its first
+//     and last texel centres lie on the face edges (each edge is stored twice), so it is never an
+//     exact copy of the other cube layouts.
 //   - A latlong read from an OpenEXR file whose envmap attribute says latlong follows ImfEnvmap's
 //     LatLongMap instead (first pixel centre on the pole, centre looking at +Z), through its helpers.
 //
