@@ -12,8 +12,9 @@ echo "== Release build and tests"
 ctest --test-dir "$root/build/release" --output-on-failure --parallel "$jobs"
 
 echo "== ASan + UBSan build and tests"
+# -O1 -g1 without NDEBUG: asserts on, line numbers in reports, and half the compile time of -O2 -g.
 "$root/scripts/build.sh" "$root/build/asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DPROBE_SANITIZE=ON -DPROBE_BUILD_BENCHMARKS=OFF
+  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" -DPROBE_SANITIZE=ON -DPROBE_BUILD_BENCHMARKS=OFF
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 export LSAN_OPTIONS="suppressions=$root/tests/lsan.supp:print_suppressions=0"
