@@ -51,7 +51,8 @@ struct TileStats {
 template <class Src, class Dst>
 void tileSampleCounts(const Src& src, const Dst& dst, const Matrix& m, int x0, int y0, int x1,
                       int y1, int cap, float above, int& ku, int& kv, int& level) {
-  float lu = 0, lv = 0;
+  float spans[9][4];
+  int np = 0;
   level = 64;
   for (int j = 0; j < 3; ++j)
     for (int i = 0; i < 3; ++i) {
@@ -61,14 +62,20 @@ void tileSampleCounts(const Src& src, const Dst& dst, const Matrix& m, int x0, i
       const float sx = x + 1 <= dst.width ? 1.0f : -1.0f, sy = y + 1 <= dst.height ? 1.0f : -1.0f;
       if (!dst.dir(x + sx, y, du)) du = d;
       if (!dst.dir(x, y + sy, dv)) dv = d;
-      float a, b;
       int l;
-      detail::footprintOf(src, m.apply(d), m.apply(du), m.apply(dv), a, b, l);
-      lu = std::max(lu, a);
-      lv = std::max(lv, b);
+      detail::footprintOf(src, m.apply(d), m.apply(du), m.apply(dv), spans[np], l);
       level = std::min(level, l);
+      ++np;
     }
-  if (level == 64) level = 0;
+  if (level == 64 || above < 0) level = 0;  // unfiltered: every tap at full resolution
+  // Spans at the tile's level (the lowest any point chose): columns are 2^level texels wide there.
+  const float scale = 1.0f / static_cast<float>(1 << level);
+  float lu = 0, lv = 0;
+  for (int i = 0; i < np; ++i) {
+    const float* p = spans[i];
+    lu = std::max(lu, std::sqrt(p[0] * p[0] * scale * scale + p[1] * p[1]));
+    lv = std::max(lv, std::sqrt(p[2] * p[2] * scale * scale + p[3] * p[3]));
+  }
   if (above < 0 || (lu <= above && lv <= above)) {
     ku = kv = 1;
     return;
@@ -90,7 +97,9 @@ TileStats resampleInto(const Src& src, const Dst& dst, const Matrix& m, float* o
       const int x0 = tx * kTile, x1 = std::min(dst.width, x0 + kTile);
       int ku, kv, level;
       tileSampleCounts(src, dst, m, x0, y0, x1, y1, cap, above, ku, kv, level);
-      if (ku == 1 && kv == 1) level = 0;
+      // One tap, at the reduced level where one was chosen (its texels already average the
+      // columns the footprint spans), or a grid of taps.
+      const bool filtered = ku > 1 || kv > 1 || level > 0;
       stats.maxK = std::max({stats.maxK, ku, kv});
       stats.samples += static_cast<std::uint64_t>(ku) * kv * (x1 - x0) * (y1 - y0);
       for (int y = y0; y < y1; ++y) {
@@ -100,7 +109,7 @@ TileStats resampleInto(const Src& src, const Dst& dst, const Matrix& m, float* o
         if constexpr (std::is_same_v<Src, detail::LatLongSource> &&
                       (std::is_same_v<Dst, detail::CubeFaceTarget> || std::is_same_v<Dst, detail::LatLongTarget>)) {
           // One tap per texel: eight at a time where the CPU allows (the same arithmetic).
-          if (ku == 1 && kv == 1 && detail::cpuHasAvx2Fma()) {
+          if (ku == 1 && kv == 1 && level == 0 && detail::cpuHasAvx2Fma()) {
             while (x + 8 <= x1 && detail::latLongTap8(src, dst, m.m, m.identity, x, y, o)) {
               stats.texels += 8;
               x += 8;
@@ -118,10 +127,10 @@ TileStats resampleInto(const Src& src, const Dst& dst, const Matrix& m, float* o
           }
           ++stats.texels;
           bool clamped;
+          if (filtered) ++stats.supersampled;
           if (ku == 1 && kv == 1) {
-            clamped = detail::sampleAt(src, m.apply(d), o, 0);
+            clamped = detail::sampleAt(src, m.apply(d), o, level);
           } else {
-            ++stats.supersampled;
             double acc[3] = {0, 0, 0}, wsum = 0;
             clamped = false;
             for (int j = 0; j < kv; ++j) {

@@ -150,10 +150,14 @@ struct LatLongSource {
     delta(a, b, dx, dy);
     return std::sqrt(dx * dx + dy * dy);
   }
-  // Sample spacing along the target's two axes at the level that suits them: the level whose
-  // columns are as wide as the footprint is tall (0 away from the polar band).
-  void footprint(V3 d, V3 du, V3 dv, float& lu, float& lv, int& level) const {
-    float xu, yu, xv, yv;
+  // The footprint of a target texel (its two axes, as source column and row spans) and the
+  // level that suits it: the one whose columns are as wide as the footprint is tall (0 away
+  // from the polar band).
+  void footprint(V3 d, V3 du, V3 dv, float* spans, int& level) const {
+    float& xu = spans[0];
+    float& yu = spans[1];
+    float& xv = spans[2];
+    float& yv = spans[3];
     delta(d, du, xu, yu);
     delta(d, dv, xv, yv);
     const float fx = std::max(xu, xv), fy = std::max({yu, yv, 1.0f});
@@ -165,9 +169,6 @@ struct LatLongSource {
     if (inBand) {
       while (level < maxLevel() && fx / static_cast<float>(2 << level) >= fy) ++level;
     }
-    const float scale = 1.0f / static_cast<float>(1 << level);
-    lu = std::sqrt(xu * xu * scale * scale + yu * yu);
-    lv = std::sqrt(xv * xv * scale * scale + yv * yv);
   }
 };
 
@@ -335,13 +336,18 @@ struct OpenExrCubeSource {
 };
 
 // Sources without reduced levels: spacing is the distance between the directions.
+// Column and row spans of a footprint (spans: u column, u row, v column, v row, in source
+// texels) and the reduced level that suits it; sources without levels report the whole
+// distance as a column span at level 0.
 template <class Src>
-PROBE_HOT void footprintOf(const Src& src, V3 d, V3 du, V3 dv, float& lu, float& lv, int& level) {
-  if constexpr (requires { src.footprint(d, du, dv, lu, lv, level); }) {
-    src.footprint(d, du, dv, lu, lv, level);
+PROBE_HOT void footprintOf(const Src& src, V3 d, V3 du, V3 dv, float* spans, int& level) {
+  if constexpr (requires { src.footprint(d, du, dv, spans, level); }) {
+    src.footprint(d, du, dv, spans, level);
   } else {
-    lu = src.distance(d, du);
-    lv = src.distance(d, dv);
+    spans[0] = src.distance(d, du);
+    spans[1] = 0;
+    spans[2] = src.distance(d, dv);
+    spans[3] = 0;
     level = 0;
   }
 }
