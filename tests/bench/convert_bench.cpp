@@ -1,7 +1,7 @@
 // convert_bench: layout conversion, speed against error, beside a plain cv::remap reference
 // (bilinear, pixel-centre correct, maps built per call) run in the same process on the same data.
 //
-//   convert_bench [--data ../shared/data] [--runs 5] [--quick]
+//   convert_bench [--data ../shared/data] [--runs 5] [--quick] [--end-to-end] [--filter-above T]
 //
 // Prints two tables (see docs/benchmarks.md):
 //  1. Per conversion: wall time (median), output megatexels/s, round-trip relative RMS error
@@ -167,6 +167,8 @@ void printRow(const Row& r) {
   std::fflush(stdout);
 }
 
+double gFilterAbove = ConvertOptions{}.supersampleAbove;
+
 Row runConversion(const Case& c, Layout to, int runs) {
   const Image source = clampedCopy(c.image);
   Environment env{&source, c.geometry};
@@ -180,6 +182,7 @@ Row runConversion(const Case& c, Layout to, int runs) {
                    std::to_string(size[0]) + "x" + std::to_string(size[1]);
   Image out;
   ConvertOptions copts;
+  copts.supersampleAbove = gFilterAbove;
   row.ms = medianMs(runs, [&] { out = convertLayout(env, target, copts); });
   row.mtexels = static_cast<double>(target.width) * target.height / (row.ms * 1e3);
   Environment backEnv{&out, target};
@@ -277,6 +280,7 @@ int main(int argc, char** argv) {
     else if (a == "--runs" && i + 1 < argc) runs = std::atoi(argv[++i]);
     else if (a == "--quick") quick = true;
     else if (a == "--end-to-end") e2eOnly = true;
+    else if (a == "--filter-above" && i + 1 < argc) gFilterAbove = std::atof(argv[++i]);
   }
   const fs::path probes = data / "probes";
   std::vector<Case> cases;

@@ -47,7 +47,7 @@ struct ConvertOptions {
   // either axis; below it one bilinear tap (itself a 2-texel tent) is used. 1 filters wherever
   // the target is coarser (the most faithful energy for one-texel suns, at the cost of a
   // softer result: see docs/layouts.md).
-  double supersampleAbove = 1.5;
+  double supersampleAbove = 2.0;
   bool filter = true;  // false: one bilinear tap per texel everywhere (for comparisons)
   // Mirror balls: directions closer than this to straight back come from a ring of the ball so
   // thin that a pixel spans more than four times the angle it spans at the centre; they are taken
