@@ -2,12 +2,12 @@
 //
 // Resampling is direct (source layout -> target layout, never through an intermediate), pixel
 // centre correct, seamless (bilinear across cube-face edges, the lat-long wrap and its poles) and
-// chosen per 16 x 16 tile of the target: where a target texel covers more than 1.5 source texels
+// chosen per 16 x 16 tile of the target: where a target texel covers more than 2 source texels
 // along either of its axes (ConvertOptions::supersampleAbove), it is the solid-angle-weighted
 // mean of a grid of bilinear samples at most one source texel apart (up to 16 x 16), so small
-// bright sources keep their energy; elsewhere one bilinear sample. Every texel is computed independently: the result does not
-// depend on the thread count. Cube-type layouts of the same face size with no rotation are
-// copied, not resampled.
+// bright sources keep their energy; elsewhere one bilinear sample. Every texel is computed
+// independently: the result does not depend on the thread count. Cube-type layouts of the same
+// face size with no rotation are copied, not resampled.
 #pragma once
 
 #include <cstdint>
@@ -44,7 +44,8 @@ struct ConvertOptions {
   int threads = 0;        // 0: all cores
   int maxSamplesPerAxis = 16;
   // A tile is filtered where a target texel spans more than this many source texels along
-  // either axis; below it one bilinear tap (itself a 2-texel tent) is used. 1 filters wherever
+  // either axis; below it one bilinear tap (itself a 2-texel tent) is used. The default is that
+  // tent's width. 1 filters wherever
   // the target is coarser (the most faithful energy for one-texel suns, at the cost of a
   // softer result: see docs/layouts.md).
   double supersampleAbove = 2.0;
