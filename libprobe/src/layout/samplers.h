@@ -145,11 +145,6 @@ struct LatLongSource {
     if (dx > 0.5f * w) dx = w - dx;
     dy = std::fabs(yb - ya);
   }
-  float distance(V3 a, V3 b) const {
-    float dx, dy;
-    delta(a, b, dx, dy);
-    return std::sqrt(dx * dx + dy * dy);
-  }
   // The footprint of a target texel (its two axes, as source column and row spans) and the
   // level that suits it: the one whose columns are as wide as the footprint is tall (0 away
   // from the polar band).
