@@ -48,8 +48,9 @@ FileInfo inspect(const std::string& file, const ReadLimits& limits) {
   FileInfo info;
   if (isKtx2File(file)) {
     // A KTX2 cube map: statistics over its six faces side by side.
-    info.ktx2 = readKtx2Header(file, limits);
-    const Image strip = packCubeLayout(readKtx2(file, limits), Layout::HStrip);
+    Ktx2Header header;
+    const Image strip = packCubeLayout(readKtx2(file, limits, &header), Layout::HStrip);
+    info.ktx2 = header;
     ImageHeader& h = info.header;
     h.format = "ktx2";
     h.width = h.height = info.ktx2->faceSize;

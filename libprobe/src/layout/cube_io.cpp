@@ -350,9 +350,10 @@ Ktx2Header readKtx2Header(const fs::path& path, const ReadLimits& limits) {
   return checkKtx2(path, in, limits).header;
 }
 
-Cubemap readKtx2(const fs::path& path, const ReadLimits& limits) {
+Cubemap readKtx2(const fs::path& path, const ReadLimits& limits, Ktx2Header* header) {
   std::ifstream in;
   const Ktx2Layout layout = checkKtx2(path, in, limits);
+  if (header) *header = layout.header;
   const std::uint64_t offset = layout.offset;
   const int width = layout.header.faceSize;
   const std::size_t channelBytes = layout.header.float32 ? 4 : 2;

@@ -48,16 +48,18 @@ class Ktx2Writer {
   std::unique_ptr<State> state_;
 };
 
-// The first level of an uncompressed RGBA16F / RGBA32F KTX2 cube map, as a 4-channel Cubemap.
-// Anything else (other formats, arrays, supercompression, truncated or inconsistent files) is
-// refused with one line naming the file.
-Cubemap readKtx2(const std::filesystem::path& path, const ReadLimits& limits = {});
-
 struct Ktx2Header {
   int faceSize = 0;
   int levels = 1;
   bool float32 = false;  // RGBA32F, else RGBA16F
 };
+
+// The first level of an uncompressed RGBA16F / RGBA32F KTX2 cube map, as a 4-channel Cubemap.
+// Anything else (other formats, arrays, supercompression, truncated or inconsistent files) is
+// refused with one line naming the file.
+// `header`, when given, receives what readKtx2Header would return (the file is read once).
+Cubemap readKtx2(const std::filesystem::path& path, const ReadLimits& limits = {}, Ktx2Header* header = nullptr);
+
 // The header of a file readKtx2 accepts (the same checks, no pixel data read).
 Ktx2Header readKtx2Header(const std::filesystem::path& path, const ReadLimits& limits = {});
 
