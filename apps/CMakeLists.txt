@@ -1,1 +1,2 @@
+add_subdirectory(preview)
 add_subdirectory(probe)

@@ -7,9 +7,11 @@ find_package(PkgConfig REQUIRED)
 find_package(OpenImageIO 2.4 CONFIG REQUIRED)      # OpenImageIO::OpenImageIO
 find_package(Imath 3 CONFIG REQUIRED)              # Imath::Imath
 find_package(OpenEXR 3 CONFIG REQUIRED)            # OpenEXR::OpenEXR
-# Debian 12 installs OpenColorIOConfig.cmake straight into /usr/share/cmake, which the default
-# search does not look at.
-find_package(OpenColorIO 2.1 CONFIG REQUIRED PATHS /usr/share/cmake)  # OpenColorIO::OpenColorIO
+# Debian 12's OpenColorIOConfig.cmake (in /usr/share/cmake) computes its prefix from that
+# location and names an include path of "/include" that does not exist, which CMake rejects on
+# any target that links it: take OpenColorIO from its pkg-config file instead.
+pkg_check_modules(OCIO REQUIRED IMPORTED_TARGET OpenColorIO>=2.1)  # PkgConfig::OCIO
+set(OpenColorIO_VERSION "${OCIO_VERSION}")
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs photo)
 find_package(Ceres 2.1 REQUIRED)                   # Ceres::ceres
 find_package(glfw3 3.3 REQUIRED)                   # glfw
@@ -19,6 +21,7 @@ find_package(nlohmann_json 3 REQUIRED)             # nlohmann_json::nlohmann_jso
 find_package(assimp 5 REQUIRED)                    # assimp::assimp
 pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)  # PkgConfig::EPOXY
 pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)      # PkgConfig::EGL
+pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)  # PkgConfig::IMGUI (static, with the GLFW and OpenGL 3 backends)
 
 if(PROBE_BUILD_TESTS)
   find_package(GTest REQUIRED)                     # GTest::gtest, GTest::gtest_main

@@ -24,6 +24,10 @@ add_library(probe
   src/layout/convert.cpp
   src/layout/cube_io.cpp
   src/layout/probe_file.cpp
+  src/display/tonemap.cpp
+  src/display/materials.cpp
+  src/display/bloom.cpp
+  src/display/eye_adaptation.cpp
 )
 add_library(probe::probe ALIAS probe)
 set_target_properties(probe PROPERTIES OUTPUT_NAME probe EXPORT_NAME probe)
@@ -35,10 +39,11 @@ target_include_directories(probe
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE src)
 target_compile_features(probe PUBLIC cxx_std_20)
-# Public headers use only the standard library; the image libraries stay behind the API.
+# Public headers use only the standard library and GLM (the display twins mirror GLSL); the
+# image libraries stay behind the API.
 target_link_libraries(probe
   PRIVATE
     OpenImageIO::OpenImageIO OpenEXR::OpenEXR Imath::Imath Ceres::ceres
     opencv_core opencv_imgproc opencv_photo
     $<BUILD_INTERFACE:probe::build_flags>
-  PUBLIC Threads::Threads)
+  PUBLIC Threads::Threads glm::glm)

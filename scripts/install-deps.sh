@@ -8,7 +8,7 @@ packages=(
   libopenimageio-dev openimageio-tools libopenexr-dev libimath-dev libopencolorio-dev
   libopencv-dev libceres-dev
   libglfw3-dev libglm-dev libepoxy-dev libegl-dev libgl-dev libgl1-mesa-dri libegl-mesa0
-  libassimp-dev libcli11-dev nlohmann-json3-dev
+  libassimp-dev libimgui-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   xvfb xauth
 )

@@ -12,6 +12,7 @@ find_package(ZLIB REQUIRED)
 
 add_subdirectory(unit)
 add_subdirectory(integration)
+add_subdirectory(gl)
 add_subdirectory(package)
 if(PROBE_BUILD_BENCHMARKS)
   add_subdirectory(bench)

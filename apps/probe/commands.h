@@ -13,5 +13,7 @@ Command addInfoCommand(CLI::App& app);
 Command addAssembleCommand(CLI::App& app);
 Command addSimulateCommand(CLI::App& app);
 Command addConvertCommand(CLI::App& app);
+Command addRenderCommand(CLI::App& app);
+Command addPreviewCommand(CLI::App& app);
 
 }  // namespace probe::cli

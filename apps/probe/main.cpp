@@ -25,6 +25,8 @@ int main(int argc, char** argv) {
   add(probe::cli::addAssembleCommand);
   add(probe::cli::addConvertCommand);
   add(probe::cli::addSimulateCommand);
+  add(probe::cli::addRenderCommand);
+  add(probe::cli::addPreviewCommand);
 
   try {
     app.parse(argc, argv);

@@ -22,3 +22,11 @@ set_target_properties(convert_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJE
 add_executable(layout_pictures ../tools/layout_pictures.cpp)
 target_link_libraries(layout_pictures PRIVATE probe::probe probe::build_flags)
 set_target_properties(layout_pictures PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
+
+# The previewer's renderer on a headless EGL context, pass by pass, with a Dear ImGui overlay
+# (ImGui's OpenGL 3 backend; its loader dlopens libGL.so.1, glvnd dispatches to the EGL context).
+add_executable(render_bench render_bench.cpp)
+target_link_libraries(render_bench PRIVATE probe::preview probe::test_support PkgConfig::IMGUI
+  ${CMAKE_DL_LIBS} probe::build_flags)
+target_compile_definitions(render_bench PRIVATE PROBE_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")
+set_target_properties(render_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")

@@ -41,10 +41,14 @@ inline std::string shellQuote(const std::string& s) {
   return q + "'";
 }
 
-// `probe ARGS...`, run through the shell with stdout and stderr captured to files.
-inline RunResult runProbe(const std::vector<std::string>& args) {
+// `probe ARGS...`, run through the shell with stdout and stderr captured to files; `wrapper`
+// goes in front (e.g. {"xvfb-run", "-a"} for a window on a virtual display).
+inline RunResult runProbe(const std::vector<std::string>& args,
+                          const std::vector<std::string>& wrapper = {}) {
   TempDir capture;
-  std::string command = shellQuote(PROBE_CLI);
+  std::string command;
+  for (const auto& w : wrapper) command += shellQuote(w) + " ";
+  command += shellQuote(PROBE_CLI);
   for (const auto& a : args) command += " " + shellQuote(a);
   command += " </dev/null >" + shellQuote((capture / "out").string()) + " 2>" +
              shellQuote((capture / "err").string());

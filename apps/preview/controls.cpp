@@ -1,0 +1,155 @@
+#include "preview/controls.h"
+
+#include <GLFW/glfw3.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace probe::preview {
+
+namespace {
+
+constexpr float kExposureStep = 0.25f;  // stops (tev steps 0.5; a quarter is finer for probes)
+
+float stepClamped(float v, float step, int direction, float lo, float hi) {
+  return std::clamp(v + step * static_cast<float>(direction), lo, hi);
+}
+
+// Multiplicative steps for quantities that span decades (bloom intensity, threshold).
+float stepScaled(float v, float factor, int direction, float lo, float hi) {
+  return std::clamp(direction > 0 ? v * factor : v / factor, lo, hi);
+}
+
+}  // namespace
+
+Controls::Controls(int probeCount, int meshCount, RenderSettings initial, bool ocioAvailable)
+    : initial_(initial), probeCount_(std::max(probeCount, 1)), meshCount_(std::max(meshCount, 1)) {
+  state_.settings = initial;
+  state_.ocioAvailable = ocioAvailable;
+}
+
+const std::vector<KeyBinding>& Controls::bindings() {
+  static const std::vector<KeyBinding> list = {
+      {"Left drag", "orbit the object"},
+      {"Right drag / wheel", "zoom"},
+      {"M", "next mesh"},
+      {"C", "next cube map (the probes given)"},
+      {"H", "next material: reflect, refract, fresnel, dispersion"},
+      {"Space", "reset view and values"},
+      {"E / Ctrl+E", "exposure +/- 0.25 stop"},
+      {"X", "auto-exposure on/off (E is then compensation)"},
+      {"O / Ctrl+O", "bloom intensity x/÷ 1.25 (K: bloom on/off)"},
+      {"T / Ctrl+T", "bright-pass threshold x/÷ 1.25"},
+      {"R / Ctrl+R", "reflection factor +/- 0.05"},
+      {"A / Ctrl+A", "eta +/- 0.01"},
+      {"B, S, P / Ctrl+", "Fresnel bias, scale, power"},
+      {"1, 2, 3 / Ctrl+", "material colour red, green, blue +/- 0.05"},
+      {"5, 6, 7 / Ctrl+", "dispersion eta red, green, blue +/- 0.005"},
+      {"D", "HDR / LDR split screen on/off"},
+      {"Left / Right", "move the divider"},
+      {"F2 .. F6", "tone map: seed, Reinhard, ACES, PBR Neutral, linear"},
+      {"F7", "OpenColorIO display/view (with --ocio-config)"},
+      {"F1", "this help"},
+      {"F10", "overlay on/off"},
+      {"F12", "screenshot: PNG of the screen, EXR of the HDR buffer"},
+      {"Esc / Q", "quit"},
+  };
+  return list;
+}
+
+bool Controls::pressKey(int key, int mods) {
+  RenderSettings& s = state_.settings;
+  display::MaterialParams& m = s.materialParams;
+  const int dir = (mods & (GLFW_MOD_CONTROL | GLFW_MOD_SHIFT)) ? -1 : 1;
+  switch (key) {
+    case GLFW_KEY_M: state_.meshIndex = (state_.meshIndex + 1) % meshCount_; break;
+    case GLFW_KEY_C: state_.probeIndex = (state_.probeIndex + 1) % probeCount_; break;
+    case GLFW_KEY_H:
+      s.material = static_cast<display::Material>((static_cast<int>(s.material) + 1) %
+                                                  static_cast<int>(display::Material::Count));
+      break;
+    case GLFW_KEY_SPACE: {
+      const bool ocio = s.useOcio;
+      s = initial_;
+      s.useOcio = ocio;
+      break;
+    }
+    case GLFW_KEY_E: s.toneMapParams.exposureStops = stepClamped(s.toneMapParams.exposureStops, kExposureStep, dir, -20, 20); break;
+    case GLFW_KEY_X: s.autoExposure = !s.autoExposure; break;
+    case GLFW_KEY_O:
+      s.bloomIntensity = stepScaled(std::max(s.bloomIntensity, 0.001f), 1.25f, dir, 0.001f, 1.0f);
+      s.bloom = true;
+      break;
+    case GLFW_KEY_K: s.bloom = !s.bloom; break;
+    case GLFW_KEY_T: s.bloomThreshold = stepScaled(std::max(s.bloomThreshold, 0.01f), 1.25f, dir, 0.01f, 1e4f); break;
+    case GLFW_KEY_R: m.reflectFactor = stepClamped(m.reflectFactor, 0.05f, dir, 0, 1); break;
+    case GLFW_KEY_A: m.eta = stepClamped(m.eta, 0.01f, dir, 0.1f, 2.0f); break;
+    case GLFW_KEY_B: m.fresnelBias = stepClamped(m.fresnelBias, 0.05f, dir, -1, 1); break;
+    case GLFW_KEY_S: m.fresnelScale = stepClamped(m.fresnelScale, 0.1f, dir, 0, 10); break;
+    case GLFW_KEY_P: m.fresnelPower = stepClamped(m.fresnelPower, 0.25f, dir, 0.25f, 10); break;
+    case GLFW_KEY_1: m.color.r = stepClamped(m.color.r, 0.05f, dir, 0, 1); break;
+    case GLFW_KEY_2: m.color.g = stepClamped(m.color.g, 0.05f, dir, 0, 1); break;
+    case GLFW_KEY_3: m.color.b = stepClamped(m.color.b, 0.05f, dir, 0, 1); break;
+    case GLFW_KEY_5: m.etaRgb.r = stepClamped(m.etaRgb.r, 0.005f, dir, 0.1f, 2.0f); break;
+    case GLFW_KEY_6: m.etaRgb.g = stepClamped(m.etaRgb.g, 0.005f, dir, 0.1f, 2.0f); break;
+    case GLFW_KEY_7: m.etaRgb.b = stepClamped(m.etaRgb.b, 0.005f, dir, 0.1f, 2.0f); break;
+    case GLFW_KEY_D: s.split = !s.split; break;
+    case GLFW_KEY_LEFT: s.splitPosition = stepClamped(s.splitPosition, 0.02f, -1, 0, 1); s.split = true; break;
+    case GLFW_KEY_RIGHT: s.splitPosition = stepClamped(s.splitPosition, 0.02f, 1, 0, 1); s.split = true; break;
+    case GLFW_KEY_F2: s.toneMap = display::ToneMap::Seed; s.useOcio = false; break;
+    case GLFW_KEY_F3: s.toneMap = display::ToneMap::Reinhard; s.useOcio = false; break;
+    case GLFW_KEY_F4: s.toneMap = display::ToneMap::Aces; s.useOcio = false; break;
+    case GLFW_KEY_F5: s.toneMap = display::ToneMap::PbrNeutral; s.useOcio = false; break;
+    case GLFW_KEY_F6: s.toneMap = display::ToneMap::Linear; s.useOcio = false; break;
+    case GLFW_KEY_F7:
+      if (!state_.ocioAvailable) return false;
+      s.useOcio = true;
+      break;
+    case GLFW_KEY_F1: state_.showHelp = !state_.showHelp; break;
+    case GLFW_KEY_F10: state_.showOverlay = !state_.showOverlay; break;
+    case GLFW_KEY_F12: state_.screenshotRequested = true; break;
+    case GLFW_KEY_ESCAPE:
+    case GLFW_KEY_Q: state_.quitRequested = true; break;
+    default: return false;
+  }
+  return true;
+}
+
+void Controls::drag(int button, double dx, double dy) {
+  OrbitCamera& c = state_.settings.camera;
+  if (button == GLFW_MOUSE_BUTTON_LEFT) {
+    c.yawDegrees = std::fmod(c.yawDegrees - static_cast<float>(dx) * 0.3f, 360.0f);
+    c.pitchDegrees = std::clamp(c.pitchDegrees + static_cast<float>(dy) * 0.3f, -89.0f, 89.0f);
+  } else if (button == GLFW_MOUSE_BUTTON_RIGHT) {
+    c.distance = std::clamp(c.distance * std::exp(static_cast<float>(dy) * 0.005f), 1.2f, 50.0f);
+  }
+}
+
+void Controls::scroll(double dy) {
+  OrbitCamera& c = state_.settings.camera;
+  c.distance = std::clamp(c.distance * std::exp(-static_cast<float>(dy) * 0.1f), 1.2f, 50.0f);
+}
+
+std::string describeStateJson(const ViewerState& st) {
+  const RenderSettings& s = st.settings;
+  const display::MaterialParams& m = s.materialParams;
+  char buf[2048];
+  std::snprintf(
+      buf, sizeof buf,
+      "{\"probe\": %d, \"mesh\": %d, \"material\": \"%s\", \"tonemap\": \"%s\", \"ocio\": %s, "
+      "\"exposure\": %.6g, \"auto_exposure\": %s, \"bloom\": %s, \"bloom_intensity\": %.6g, "
+      "\"threshold\": %.6g, \"reflect\": %.6g, \"eta\": %.6g, \"eta_rgb\": [%.6g, %.6g, %.6g], "
+      "\"fresnel\": [%.6g, %.6g, %.6g], \"color\": [%.6g, %.6g, %.6g], \"split\": %s, "
+      "\"split_position\": %.6g, \"camera\": [%.6g, %.6g, %.6g], \"help\": %s}",
+      st.probeIndex, st.meshIndex, display::materialName(s.material).data(),
+      display::toneMapName(s.toneMap).data(), s.useOcio ? "true" : "false",
+      s.toneMapParams.exposureStops, s.autoExposure ? "true" : "false", s.bloom ? "true" : "false",
+      s.bloomIntensity, s.bloomThreshold, m.reflectFactor, m.eta, m.etaRgb.r, m.etaRgb.g, m.etaRgb.b,
+      m.fresnelBias, m.fresnelScale, m.fresnelPower, m.color.r, m.color.g, m.color.b,
+      s.split ? "true" : "false", s.splitPosition, s.camera.yawDegrees, s.camera.pitchDegrees,
+      s.camera.distance, st.showHelp ? "true" : "false");
+  return buf;
+}
+
+}  // namespace probe::preview

@@ -1,0 +1,52 @@
+// The previewer's keyboard and mouse controls as plain state changes, with no window: the GLFW
+// callbacks and the scripted key presses of the tests both go through `pressKey`. Keys follow
+// the seed demo's manual, Ctrl (or Shift) stepping the other way.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "preview/renderer.h"
+
+namespace probe::preview {
+
+struct ViewerState {
+  RenderSettings settings;
+  int probeIndex = 0;  // into the probes given
+  int meshIndex = 0;   // into the meshes offered (built-ins, then files)
+  bool showHelp = false;
+  bool showOverlay = true;
+  bool ocioAvailable = false;
+  bool screenshotRequested = false;
+  bool quitRequested = false;
+};
+
+struct KeyBinding {
+  std::string keys;  // "E / Ctrl+E"
+  std::string what;
+};
+
+class Controls {
+ public:
+  Controls(int probeCount, int meshCount, RenderSettings initial, bool ocioAvailable);
+
+  // A GLFW key code (GLFW_KEY_*) with GLFW modifier bits; returns whether anything changed.
+  bool pressKey(int key, int mods);
+  // Mouse: a left drag orbits, a right drag or the wheel zooms.
+  void drag(int button, double dx, double dy);
+  void scroll(double dy);
+
+  const ViewerState& state() const { return state_; }
+  ViewerState& state() { return state_; }
+  static const std::vector<KeyBinding>& bindings();
+
+ private:
+  ViewerState state_;
+  RenderSettings initial_;
+  int probeCount_, meshCount_;
+};
+
+// The state as JSON (for the tests and for --print-state).
+std::string describeStateJson(const ViewerState& state);
+
+}  // namespace probe::preview

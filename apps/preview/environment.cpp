@@ -1,0 +1,32 @@
+#include "preview/environment.h"
+
+#include <algorithm>
+
+#include "probe/core/error.h"
+#include "probe/layout/convert.h"
+
+namespace probe::preview {
+
+PreparedEnvironment prepareEnvironment(const std::string& path, const EnvironmentOptions& options) {
+  ProbeLoadOptions load;
+  load.kind = options.from;
+  load.threads = options.threads;
+  LoadedProbe probe = loadProbe(path, load);
+  PreparedEnvironment out;
+  out.path = path;
+  out.description = probe.describe();
+  const int natural = probe.defaultFaceSize();
+  const int size = options.faceSize > 0 ? options.faceSize : std::min(natural, options.maxFaceSize);
+  Cubemap cube;
+  if (probe.kind.form != ProbeForm::Image && probe.cube.size == size) {
+    cube = std::move(probe.cube);
+  } else {
+    ConvertOptions convert;
+    convert.threads = options.threads;
+    cube = convertToCubemap(probe.environment(), size, convert);
+  }
+  out.mips = cubemapMipChain(cube, options.threads);
+  return out;
+}
+
+}  // namespace probe::preview

@@ -1,0 +1,190 @@
+#include "preview/gl/program.h"
+
+#include <glm/gtc/type_ptr.hpp>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include "preview/gl/shader_sources.h"
+#include "probe/core/error.h"
+
+namespace probe::preview::gl {
+
+std::optional<std::string> embeddedShader(const std::string& path) {
+  for (std::size_t i = 0; i < kEmbeddedShaderCount; ++i)
+    if (path == kEmbeddedShaders[i].path) return std::string(kEmbeddedShaders[i].text);
+  return std::nullopt;
+}
+
+namespace {
+
+constexpr int kMaxIncludeDepth = 16;
+
+std::optional<std::string> findFile(const std::string& path, const ProgramSources& sources) {
+  if (auto it = sources.extraFiles.find(path); it != sources.extraFiles.end()) return it->second;
+  return sources.resolver ? sources.resolver(path) : embeddedShader(path);
+}
+
+// The quoted name of an `#include "name"` line, or nothing.
+std::optional<std::string> includeTarget(const std::string& line) {
+  static const std::regex pattern(R"re(^\s*#\s*include\s+"([^"]+)"\s*(//.*)?$)re");
+  std::smatch m;
+  if (std::regex_match(line, m, pattern)) return m[1].str();
+  return std::nullopt;
+}
+
+void expand(const std::string& path, const std::string& text, const ProgramSources& sources,
+            std::vector<std::string>& files, std::set<std::string>& included, int depth,
+            const std::string& includedFrom, std::string& out) {
+  if (depth > kMaxIncludeDepth)
+    throw Error(path + ": #include nested deeper than " + std::to_string(kMaxIncludeDepth));
+  const int index = static_cast<int>(files.size());
+  files.push_back(path);
+  std::istringstream in(text);
+  std::string line;
+  int number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    if (auto target = includeTarget(line)) {
+      if (included.insert(*target).second) {
+        auto body = findFile(*target, sources);
+        if (!body)
+          throw Error(path + ":" + std::to_string(number) + ": #include \"" + *target +
+                      "\": no such shader file");
+        out += "#line 1 " + std::to_string(files.size()) + "\n";
+        expand(*target, *body, sources, files, included, depth + 1, path, out);
+      }
+      out += "#line " + std::to_string(number + 1) + " " + std::to_string(index) + "\n";
+      continue;
+    }
+    const bool isVersion = line.rfind("#version", 0) == 0;
+    if (isVersion && depth > 0)
+      throw Error(path + ":" + std::to_string(number) + ": #version in a file included from " +
+                  includedFrom);
+    out += line;
+    out += '\n';
+    if (isVersion) {
+      for (const std::string& d : sources.defines) out += "#define " + d + "\n";
+      out += "#line " + std::to_string(number + 1) + " " + std::to_string(index) + "\n";
+    }
+  }
+}
+
+}  // namespace
+
+std::string preprocessShader(const std::string& path, const ProgramSources& sources,
+                             std::vector<std::string>& files) {
+  auto text = findFile(path, sources);
+  if (!text) throw Error(path + ": no such shader file");
+  std::string out;
+  std::set<std::string> included{path};
+  expand(path, *text, sources, files, included, 0, "", out);
+  return out;
+}
+
+std::string describeShaderLog(const std::string& log, const std::vector<std::string>& files) {
+  // Mesa: "0:12(3): error: ..."; NVIDIA: "0(12) : error C1008: ..."
+  static const std::regex mesa(R"(^(\d+):(\d+)\((\d+)\):\s*(.*)$)");
+  static const std::regex nvidia(R"(^(\d+)\((\d+)\)\s*:\s*(.*)$)");
+  auto fileName = [&](const std::string& index) {
+    const std::size_t i = std::stoul(index);
+    return i < files.size() ? files[i] : "source " + index;
+  };
+  std::istringstream in(log);
+  std::string line, out;
+  while (std::getline(in, line)) {
+    while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
+    if (line.empty()) continue;
+    std::smatch m;
+    std::string entry;
+    if (std::regex_match(line, m, mesa))
+      entry = fileName(m[1]) + ":" + m[2].str() + ":" + m[3].str() + ": " + m[4].str();
+    else if (std::regex_match(line, m, nvidia))
+      entry = fileName(m[1]) + ":" + m[2].str() + ": " + m[3].str();
+    else
+      entry = line;
+    if (!out.empty()) out += "; ";
+    out += entry;
+  }
+  return out;
+}
+
+namespace {
+
+ShaderObject compile(GLenum stage, const std::string& path, const ProgramSources& sources) {
+  std::vector<std::string> files;
+  const std::string source = preprocessShader(path, sources, files);
+  ShaderObject shader(glCreateShader(stage));
+  const char* text = source.c_str();
+  glShaderSource(shader.get(), 1, &text, nullptr);
+  glCompileShader(shader.get());
+  GLint ok = GL_FALSE;
+  glGetShaderiv(shader.get(), GL_COMPILE_STATUS, &ok);
+  if (ok != GL_TRUE) {
+    GLint length = 0;
+    glGetShaderiv(shader.get(), GL_INFO_LOG_LENGTH, &length);
+    std::string log(static_cast<std::size_t>(std::max(length, 1)), '\0');
+    glGetShaderInfoLog(shader.get(), length, nullptr, log.data());
+    log.resize(std::strlen(log.c_str()));
+    throw Error("GLSL compile error: " + describeShaderLog(log, files));
+  }
+  return shader;
+}
+
+}  // namespace
+
+Program::Program(const ProgramSources& sources) : name_(sources.vertex + "+" + sources.fragment) {
+  ShaderObject vs = compile(GL_VERTEX_SHADER, sources.vertex, sources);
+  ShaderObject fs = compile(GL_FRAGMENT_SHADER, sources.fragment, sources);
+  program_ = ProgramObject(glCreateProgram());
+  glAttachShader(program_.get(), vs.get());
+  glAttachShader(program_.get(), fs.get());
+  glLinkProgram(program_.get());
+  GLint ok = GL_FALSE;
+  glGetProgramiv(program_.get(), GL_LINK_STATUS, &ok);
+  if (ok != GL_TRUE) {
+    GLint length = 0;
+    glGetProgramiv(program_.get(), GL_INFO_LOG_LENGTH, &length);
+    std::string log(static_cast<std::size_t>(std::max(length, 1)), '\0');
+    glGetProgramInfoLog(program_.get(), length, nullptr, log.data());
+    log.resize(std::strlen(log.c_str()));
+    throw Error(name_ + ": GLSL link error: " + singleLine(log));
+  }
+  glDetachShader(program_.get(), vs.get());
+  glDetachShader(program_.get(), fs.get());
+
+  GLint count = 0, maxLength = 0;
+  glGetProgramiv(program_.get(), GL_ACTIVE_UNIFORMS, &count);
+  glGetProgramiv(program_.get(), GL_ACTIVE_UNIFORM_MAX_LENGTH, &maxLength);
+  std::string buffer(static_cast<std::size_t>(std::max(maxLength, 1)), '\0');
+  for (GLint i = 0; i < count; ++i) {
+    GLsizei length = 0;
+    GLint size = 0;
+    GLenum type = 0;
+    glGetActiveUniform(program_.get(), static_cast<GLuint>(i), maxLength, &length, &size, &type,
+                       buffer.data());
+    std::string uniform(buffer.data(), static_cast<std::size_t>(length));
+    if (uniform.rfind("gl_", 0) == 0) continue;
+    const GLint loc = glGetUniformLocation(program_.get(), uniform.c_str());
+    if (loc < 0) continue;  // a uniform block member
+    if (uniform.size() > 3 && uniform.compare(uniform.size() - 3, 3, "[0]") == 0)
+      uniforms_[uniform.substr(0, uniform.size() - 3)] = loc;
+    uniforms_[uniform] = loc;
+  }
+}
+
+GLint Program::location(const std::string& uniform) const {
+  auto it = uniforms_.find(uniform);
+  if (it == uniforms_.end())
+    throw Error(name_ + ": no active uniform '" + uniform + "'");
+  return it->second;
+}
+
+void Program::set(const std::string& u, const glm::mat3& m) const {
+  glUniformMatrix3fv(location(u), 1, GL_FALSE, glm::value_ptr(m));
+}
+void Program::set(const std::string& u, const glm::mat4& m) const {
+  glUniformMatrix4fv(location(u), 1, GL_FALSE, glm::value_ptr(m));
+}
+
+}  // namespace probe::preview::gl

@@ -1,0 +1,492 @@
+#include "preview/renderer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <glm/gtc/matrix_transform.hpp>
+#include <optional>
+
+#include "preview/gl/objects.h"
+#include "preview/gl/program.h"
+#include "preview/ocio_display.h"
+#include "probe/core/error.h"
+#include "probe/display/bloom.h"
+#include "probe/layout/convert.h"
+
+namespace probe::preview {
+
+namespace {
+
+// The auto-exposure grid: a power of two, so that its mip chain ends in an exact mean.
+constexpr int kLuminanceWidth = 256, kLuminanceHeight = 128;
+
+gl::Program makeProgram(const std::string& vertex, const std::string& fragment,
+                        std::vector<std::string> defines = {},
+                        std::map<std::string, std::string> extra = {}) {
+  gl::ProgramSources sources;
+  sources.vertex = vertex;
+  sources.fragment = fragment;
+  sources.defines = std::move(defines);
+  sources.extraFiles = std::move(extra);
+  return gl::Program(sources);
+}
+
+// A face's texels as RGBA float, the layout GL takes (grey and two-channel images widened).
+void faceRgba(const Image& face, std::vector<float>& out) {
+  const std::size_t n = face.pixelCount();
+  out.resize(n * 4);
+  const int c = face.channels;
+  for (std::size_t i = 0; i < n; ++i) {
+    const float* p = face.pixels.data() + i * static_cast<std::size_t>(c);
+    float* q = out.data() + i * 4;
+    q[0] = p[0];
+    q[1] = c >= 3 ? p[1] : p[0];
+    q[2] = c >= 3 ? p[2] : p[0];
+    q[3] = 1.0f;
+  }
+}
+
+Image readTarget(GLuint framebuffer, int width, int height) {
+  std::vector<float> rgba(static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 4);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, framebuffer);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(0, 0, width, height, GL_RGBA, GL_FLOAT, rgba.data());
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+  gl::checkError("reading back a framebuffer");
+  Image image(width, height, 3);
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      const float* p = rgba.data() + (static_cast<std::size_t>(height - 1 - y) * width + x) * 4;
+      float* q = image.pixel(x, y);
+      q[0] = p[0];
+      q[1] = p[1];
+      q[2] = p[2];
+    }
+  return image;
+}
+
+class PassClock {
+ public:
+  explicit PassClock(bool on) : on_(on) {
+    if (on_) {
+      glFinish();
+      start_ = std::chrono::steady_clock::now();
+    }
+  }
+  // Milliseconds since the last lap (0 when profiling is off).
+  double lap() {
+    if (!on_) return 0;
+    glFinish();
+    const auto now = std::chrono::steady_clock::now();
+    const double ms = std::chrono::duration<double, std::milli>(now - start_).count();
+    start_ = now;
+    return ms;
+  }
+
+ private:
+  bool on_;
+  std::chrono::steady_clock::time_point start_;
+};
+
+}  // namespace
+
+struct Renderer::State {
+  gl::Program skybox, mesh, bright, down, up, luminance, adapt, composite;
+  std::optional<gl::Program> compositeOcio;
+  std::optional<OcioDisplay> ocio;
+
+  gl::VertexArray emptyVao;
+  gl::VertexArray meshVao;
+  gl::Buffer meshVertices, meshIndices;
+  GLsizei meshIndexCount = 0;
+
+  gl::Texture hdrCube, ldrCube;
+  int faceSize = 0;
+
+  gl::RenderTarget sceneHdr, sceneLdr, brightTarget, output;
+  std::vector<gl::RenderTarget> levels;  // bloom levels 1..N
+  gl::Texture luminanceGrid;
+  gl::Framebuffer luminanceFramebuffer;
+  int luminanceTopLevel = 0;
+  gl::RenderTarget adapted[2];
+  int adaptedCurrent = 0;
+  bool adaptationValid = false;
+
+  bool profiling = false;
+  PassTimes times;
+  float lastManualStops = 0;
+  bool lastAuto = false;
+
+  void ensureTargets(int w, int h, bool split);
+  void drawFullscreen() const {
+    glBindVertexArray(emptyVao.get());
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+  }
+  void drawScene(const RenderSettings& s, int w, int h, GLuint cube, const gl::RenderTarget& target,
+                 int x0, int x1, double& meshMs, double& skyMs);
+  void renderBloom(const RenderSettings& s, int w, int h, int hdrWidth);
+  void renderExposure(const RenderSettings& s, int hdrWidth, int w, double dt);
+};
+
+void Renderer::State::ensureTargets(int w, int h, bool split) {
+  sceneHdr.ensure(w, h, GL_RGBA16F, true, GL_LINEAR);
+  if (split) sceneLdr.ensure(w, h, GL_RGBA8, true, GL_NEAREST);
+  brightTarget.ensure(w, h, GL_RGBA16F, false, GL_LINEAR);
+  const auto sizes = display::bloomLevelSizes(w, h);
+  levels.resize(sizes.size());
+  for (std::size_t i = 0; i < sizes.size(); ++i)
+    levels[i].ensure(sizes[i][0], sizes[i][1], GL_RGBA16F, false, GL_LINEAR);
+  if (!luminanceGrid) {
+    luminanceGrid = gl::makeTexture();
+    glBindTexture(GL_TEXTURE_2D, luminanceGrid.get());
+    int levelsCount = 0;
+    for (int lw = kLuminanceWidth, lh = kLuminanceHeight;; lw = std::max(1, lw / 2), lh = std::max(1, lh / 2)) {
+      glTexImage2D(GL_TEXTURE_2D, levelsCount, GL_R32F, lw, lh, 0, GL_RED, GL_FLOAT, nullptr);
+      if (lw == 1 && lh == 1) break;
+      ++levelsCount;
+    }
+    luminanceTopLevel = levelsCount;
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, levelsCount);
+    luminanceFramebuffer = gl::makeFramebuffer();
+    glBindFramebuffer(GL_FRAMEBUFFER, luminanceFramebuffer.get());
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, luminanceGrid.get(), 0);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    for (gl::RenderTarget& a : adapted) a.ensure(1, 1, GL_R32F, false, GL_NEAREST);
+  }
+}
+
+void Renderer::State::drawScene(const RenderSettings& s, int w, int h, GLuint cube,
+                                const gl::RenderTarget& target, int x0, int x1, double& meshMs,
+                                double& skyMs) {
+  PassClock clock(profiling);
+  glBindFramebuffer(GL_FRAMEBUFFER, target.framebuffer.get());
+  glViewport(0, 0, w, h);
+  glEnable(GL_SCISSOR_TEST);
+  glScissor(x0, 0, x1 - x0, h);
+  glClear(GL_DEPTH_BUFFER_BIT);
+  glEnable(GL_DEPTH_TEST);
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_CUBE_MAP, cube);
+
+  const float aspect = static_cast<float>(w) / static_cast<float>(h);
+  const glm::mat4 projection = s.camera.projection(aspect);
+  const glm::mat4 view = s.camera.view();
+  // The mesh first, so that the skybox behind it fails the depth test and is never shaded.
+  if (s.showMesh && meshIndexCount > 0) {
+    glDepthFunc(GL_LESS);
+    glDepthMask(GL_TRUE);
+    mesh.use();
+    mesh.set("environment", 0);
+    mesh.set("viewProjection", projection * view);
+    mesh.set("eye", s.camera.eye());
+    mesh.set("material", static_cast<int>(s.material));
+    const display::MaterialParams& m = s.materialParams;
+    mesh.set("materialColor", m.color);
+    mesh.set("reflectFactor", m.reflectFactor);
+    mesh.set("eta", m.eta);
+    mesh.set("etaRgb", m.etaRgb);
+    mesh.set("fresnelBias", m.fresnelBias);
+    mesh.set("fresnelScale", m.fresnelScale);
+    mesh.set("fresnelPower", m.fresnelPower);
+    glBindVertexArray(meshVao.get());
+    glDrawElements(GL_TRIANGLES, meshIndexCount, GL_UNSIGNED_INT, nullptr);
+  }
+  meshMs += clock.lap();
+  glDepthFunc(GL_LEQUAL);
+  glDepthMask(GL_FALSE);
+  skybox.use();
+  skybox.set("environment", 0);
+  skybox.set("inverseViewProjection", glm::inverse(projection * glm::mat4(glm::mat3(view))));
+  drawFullscreen();
+  glDepthMask(GL_TRUE);
+  glDisable(GL_DEPTH_TEST);
+  glDisable(GL_SCISSOR_TEST);
+  skyMs += clock.lap();
+}
+
+void Renderer::State::renderBloom(const RenderSettings& s, int w, int h, int hdrWidth) {
+  // Bright pass over the HDR part only (right of a split divider the HDR buffer is not drawn).
+  glBindFramebuffer(GL_FRAMEBUFFER, brightTarget.framebuffer.get());
+  glViewport(0, 0, w, h);
+  if (hdrWidth < w) {
+    glClearColor(0, 0, 0, 0);
+    glClear(GL_COLOR_BUFFER_BIT);
+    glEnable(GL_SCISSOR_TEST);
+    glScissor(0, 0, hdrWidth, h);
+  }
+  bright.use();
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_2D, sceneHdr.color.get());
+  bright.set("scene", 0);
+  bright.set("threshold", s.bloomThreshold);
+  drawFullscreen();
+  glDisable(GL_SCISSOR_TEST);
+
+  down.use();
+  down.set("source", 0);
+  const gl::RenderTarget* source = &brightTarget;
+  for (gl::RenderTarget& level : levels) {
+    glBindFramebuffer(GL_FRAMEBUFFER, level.framebuffer.get());
+    glViewport(0, 0, level.width, level.height);
+    glBindTexture(GL_TEXTURE_2D, source->color.get());
+    down.set("sourceTexel", glm::vec2(1.0f / static_cast<float>(source->width),
+                                      1.0f / static_cast<float>(source->height)));
+    drawFullscreen();
+    source = &level;
+  }
+  // Up the chain: each level adds the tent-filtered level below it (U_i = L_i + tent(U_i+1)).
+  up.use();
+  up.set("coarse", 0);
+  glEnable(GL_BLEND);
+  glBlendFunc(GL_ONE, GL_ONE);
+  for (int i = static_cast<int>(levels.size()) - 2; i >= 0; --i) {
+    gl::RenderTarget& fine = levels[static_cast<std::size_t>(i)];
+    glBindFramebuffer(GL_FRAMEBUFFER, fine.framebuffer.get());
+    glViewport(0, 0, fine.width, fine.height);
+    glBindTexture(GL_TEXTURE_2D, levels[static_cast<std::size_t>(i) + 1].color.get());
+    up.set("radius", glm::vec2(1.0f / static_cast<float>(fine.width), 1.0f / static_cast<float>(fine.height)));
+    drawFullscreen();
+  }
+  glDisable(GL_BLEND);
+}
+
+void Renderer::State::renderExposure(const RenderSettings& s, int hdrWidth, int w, double dt) {
+  glBindFramebuffer(GL_FRAMEBUFFER, luminanceFramebuffer.get());
+  glViewport(0, 0, kLuminanceWidth, kLuminanceHeight);
+  luminance.use();
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_2D, sceneHdr.color.get());
+  luminance.set("scene", 0);
+  // The grid spans the HDR part of the screen only.
+  const float fraction = static_cast<float>(hdrWidth) / static_cast<float>(w);
+  luminance.set("cell", glm::vec2(fraction / kLuminanceWidth, 1.0f / kLuminanceHeight));
+  luminance.set("uvScale", glm::vec2(fraction, 1.0f));
+  drawFullscreen();
+  glBindTexture(GL_TEXTURE_2D, luminanceGrid.get());
+  glGenerateMipmap(GL_TEXTURE_2D);
+
+  const int next = 1 - adaptedCurrent;
+  glBindFramebuffer(GL_FRAMEBUFFER, adapted[next].framebuffer.get());
+  glViewport(0, 0, 1, 1);
+  adapt.use();
+  adapt.set("logLuminance", 0);
+  adapt.set("topLevel", static_cast<float>(luminanceTopLevel));
+  glActiveTexture(GL_TEXTURE1);
+  glBindTexture(GL_TEXTURE_2D, adapted[adaptedCurrent].color.get());
+  adapt.set("previous", 1);
+  adapt.set("dt", (dt < 0 || !adaptationValid) ? -1.0f : static_cast<float>(dt));
+  adapt.set("tau", s.adaptation.tauSeconds);
+  adapt.set("key", s.adaptation.key);
+  adapt.set("minStops", s.adaptation.minStops);
+  adapt.set("maxStops", s.adaptation.maxStops);
+  drawFullscreen();
+  glActiveTexture(GL_TEXTURE0);
+  adaptedCurrent = next;
+  adaptationValid = true;
+}
+
+Renderer::Renderer() : s_(std::make_unique<State>()) {
+  s_->skybox = makeProgram("fullscreen.vert", "skybox.frag");
+  s_->mesh = makeProgram("mesh.vert", "mesh.frag");
+  s_->bright = makeProgram("fullscreen.vert", "bloom_bright.frag");
+  s_->down = makeProgram("fullscreen.vert", "bloom_down.frag");
+  s_->up = makeProgram("fullscreen.vert", "bloom_up.frag");
+  s_->luminance = makeProgram("fullscreen.vert", "luminance.frag");
+  s_->adapt = makeProgram("fullscreen.vert", "adapt.frag");
+  s_->composite = makeProgram("fullscreen.vert", "composite.frag", {},
+                              {{"ocio.glsl", "// no OpenColorIO view\n"}});
+  s_->emptyVao = gl::makeVertexArray();
+  glEnable(GL_TEXTURE_CUBE_MAP_SEAMLESS);
+  gl::checkError("creating the renderer");
+}
+
+Renderer::~Renderer() = default;
+
+void Renderer::setEnvironment(const Cubemap& cube, const std::vector<Cubemap>& mipsGiven) {
+  if (cube.size <= 0) throw Error("the environment cube map is empty");
+  std::vector<Cubemap> computed;
+  const std::vector<Cubemap>* mips = &mipsGiven;
+  if (mipsGiven.empty()) {
+    computed = cubemapMipChain(cube);
+    mips = &computed;
+  }
+  auto upload = [&](gl::Texture& texture, GLenum internalFormat, bool generateLowerLevels) {
+    texture = gl::makeTexture();
+    glBindTexture(GL_TEXTURE_CUBE_MAP, texture.get());
+    const int count = generateLowerLevels ? 1 : static_cast<int>(mips->size());
+    std::vector<float> rgba;
+    for (int level = 0; level < count; ++level) {
+      const Cubemap& c = (*mips)[static_cast<std::size_t>(level)];
+      for (int f = 0; f < 6; ++f) {
+        faceRgba(c.faces[static_cast<std::size_t>(f)], rgba);
+        glTexImage2D(static_cast<GLenum>(GL_TEXTURE_CUBE_MAP_POSITIVE_X + f), level,
+                     static_cast<GLint>(internalFormat), c.size, c.size, 0, GL_RGBA, GL_FLOAT,
+                     rgba.data());
+      }
+    }
+    if (generateLowerLevels) glGenerateMipmap(GL_TEXTURE_CUBE_MAP);
+    glTexParameteri(GL_TEXTURE_CUBE_MAP, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+    glTexParameteri(GL_TEXTURE_CUBE_MAP, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    for (GLenum wrap : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
+      glTexParameteri(GL_TEXTURE_CUBE_MAP, wrap, GL_CLAMP_TO_EDGE);
+    if (!generateLowerLevels)
+      glTexParameteri(GL_TEXTURE_CUBE_MAP, GL_TEXTURE_MAX_LEVEL, count - 1);
+  };
+  if (mips->empty() || (*mips)[0].size != cube.size)
+    throw Error("the environment's mip chain does not start at its face size");
+  upload(s_->hdrCube, GL_RGBA16F, false);
+  // The seed demo's LDR probe: clamped to [0, 1] and quantised to 8 bits (GL clamps on upload).
+  upload(s_->ldrCube, GL_RGBA8, true);
+  s_->faceSize = cube.size;
+  gl::checkError("uploading the environment");
+}
+
+void Renderer::setMesh(const MeshData& mesh) {
+  std::vector<float> interleaved;
+  interleaved.reserve(mesh.positions.size() * 6);
+  for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
+    const glm::vec3& p = mesh.positions[i];
+    const glm::vec3& n = mesh.normals[i];
+    interleaved.insert(interleaved.end(), {p.x, p.y, p.z, n.x, n.y, n.z});
+  }
+  s_->meshVao = gl::makeVertexArray();
+  s_->meshVertices = gl::makeBuffer();
+  s_->meshIndices = gl::makeBuffer();
+  glBindVertexArray(s_->meshVao.get());
+  glBindBuffer(GL_ARRAY_BUFFER, s_->meshVertices.get());
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(interleaved.size() * sizeof(float)),
+               interleaved.data(), GL_STATIC_DRAW);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, s_->meshIndices.get());
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER,
+               static_cast<GLsizeiptr>(mesh.indices.size() * sizeof(std::uint32_t)),
+               mesh.indices.data(), GL_STATIC_DRAW);
+  const GLsizei stride = 6 * sizeof(float);
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, nullptr);
+  glEnableVertexAttribArray(1);
+  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride,
+                        reinterpret_cast<const void*>(3 * sizeof(float)));
+  glBindVertexArray(0);
+  s_->meshIndexCount = static_cast<GLsizei>(mesh.indices.size());
+  gl::checkError("uploading the mesh");
+}
+
+bool Renderer::hasEnvironment() const { return bool(s_->hdrCube); }
+int Renderer::environmentFaceSize() const { return s_->faceSize; }
+
+void Renderer::setOcioView(const OcioView& view) {
+  OcioDisplay ocio(view);
+  gl::Program program = makeProgram("fullscreen.vert", "composite.frag", {"PROBE_OCIO"},
+                                    {{"ocio.glsl", ocio.shaderText()}});
+  s_->compositeOcio = std::move(program);
+  s_->ocio = std::move(ocio);
+}
+
+std::string Renderer::ocioDescription() const {
+  return s_->ocio ? s_->ocio->description() : std::string();
+}
+
+void Renderer::render(const RenderSettings& s, int w, int h, double dt, unsigned framebuffer,
+                      OutputKind output) {
+  if (!s_->hdrCube) throw Error("no environment to render");
+  if (w <= 0 || h <= 0) return;
+  State& st = *s_;
+  st.times = {};
+  st.ensureTargets(w, h, s.split);
+  const int splitX = s.split ? std::clamp(static_cast<int>(std::lround(s.splitPosition * static_cast<float>(w))), 0, w) : w;
+
+  st.drawScene(s, w, h, st.hdrCube.get(), st.sceneHdr, 0, std::max(splitX, 1), st.times.mesh,
+               st.times.skybox);
+  if (s.split && splitX < w)
+    st.drawScene(s, w, h, st.ldrCube.get(), st.sceneLdr, splitX, w, st.times.mesh, st.times.skybox);
+
+  PassClock clock(st.profiling);
+  const bool bloom = s.bloom && s.bloomIntensity > 0 && splitX > 0;
+  if (bloom) st.renderBloom(s, w, h, splitX);
+  st.times.bloom = clock.lap();
+  if (s.autoExposure) st.renderExposure(s, std::max(splitX, 1), w, dt);
+  st.times.exposure = clock.lap();
+
+  const bool ocio = s.useOcio && st.compositeOcio && output == OutputKind::Display;
+  const gl::Program& p = ocio ? *st.compositeOcio : st.composite;
+  glBindFramebuffer(GL_FRAMEBUFFER, framebuffer);
+  glViewport(0, 0, w, h);
+  p.use();
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_2D, st.sceneHdr.color.get());
+  glActiveTexture(GL_TEXTURE1);
+  glBindTexture(GL_TEXTURE_2D, s.split ? st.sceneLdr.color.get() : st.sceneHdr.color.get());
+  glActiveTexture(GL_TEXTURE2);
+  glBindTexture(GL_TEXTURE_2D, st.levels.empty() ? 0 : st.levels[0].color.get());
+  glActiveTexture(GL_TEXTURE3);
+  glBindTexture(GL_TEXTURE_2D, st.adapted[st.adaptedCurrent].color.get());
+  p.set("sceneHdr", 0);
+  p.setIfPresent("sceneLdr", 1);
+  p.setIfPresent("bloomLevel1", 2);
+  p.setIfPresent("adaptedExposure", 3);
+  p.setIfPresent("bloomRadius", glm::vec2(1.0f / static_cast<float>(w), 1.0f / static_cast<float>(h)));
+  p.setIfPresent("bloomWeight", bloom ? s.bloomIntensity / static_cast<float>(st.levels.size()) : 0.0f);
+  p.setIfPresent("autoExposure", s.autoExposure ? 1 : 0);
+  p.setIfPresent("exposureStops", s.toneMapParams.exposureStops);
+  p.setIfPresent("toneMap", static_cast<int>(s.toneMap));
+  p.setIfPresent("maxBrightness", s.toneMapParams.maxBrightness);
+  p.setIfPresent("whitePoint", s.toneMapParams.whitePoint);
+  p.setIfPresent("splitX", s.split ? static_cast<float>(splitX) : -1.0f);
+  p.setIfPresent("linearOutput", output == OutputKind::Linear ? 1 : 0);
+  if (ocio) st.ocio->bind(p, 4);
+  st.drawFullscreen();
+  glActiveTexture(GL_TEXTURE0);
+  st.times.toneMap = clock.lap();
+  st.lastManualStops = s.toneMapParams.exposureStops;
+  st.lastAuto = s.autoExposure;
+  gl::checkError("rendering a frame");
+}
+
+Image Renderer::renderToImage(const RenderSettings& s, int w, int h, OutputKind output, double dt) {
+  s_->output.ensure(w, h, output == OutputKind::Linear ? GL_RGBA32F : GL_RGBA8, false, GL_NEAREST);
+  render(s, w, h, dt, s_->output.framebuffer.get(), output);
+  return readTarget(s_->output.framebuffer.get(), w, h);
+}
+
+Image Renderer::readSceneBuffer() const {
+  return readTarget(s_->sceneHdr.framebuffer.get(), s_->sceneHdr.width, s_->sceneHdr.height);
+}
+
+Image Renderer::readBloom(int width, int height) {
+  // The composite's upsample of level 1, without intensity: render it through the up program.
+  gl::RenderTarget target;
+  target.ensure(width, height, GL_RGBA32F, false, GL_NEAREST);
+  glBindFramebuffer(GL_FRAMEBUFFER, target.framebuffer.get());
+  glViewport(0, 0, width, height);
+  s_->up.use();
+  s_->up.set("coarse", 0);
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_2D, s_->levels.at(0).color.get());
+  s_->up.set("radius", glm::vec2(1.0f / static_cast<float>(width), 1.0f / static_cast<float>(height)));
+  s_->drawFullscreen();
+  Image image = readTarget(target.framebuffer.get(), width, height);
+  const float n = static_cast<float>(s_->levels.size());
+  for (float& v : image.pixels) v /= n;
+  return image;
+}
+
+float Renderer::lastExposureStops() const {
+  float stops = s_->lastManualStops;
+  if (s_->lastAuto) {
+    float value = 0;
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, s_->adapted[s_->adaptedCurrent].framebuffer.get());
+    glReadPixels(0, 0, 1, 1, GL_RED, GL_FLOAT, &value);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+    stops += value;
+  }
+  return stops;
+}
+
+int Renderer::bloomLevels() const { return static_cast<int>(s_->levels.size()); }
+
+void Renderer::setProfiling(bool on) { s_->profiling = on; }
+const PassTimes& Renderer::lastPassTimes() const { return s_->times; }
+
+}  // namespace probe::preview

@@ -1,0 +1,401 @@
+#include "preview/viewer.h"
+
+#include <epoxy/gl.h>
+// GLFW after epoxy: epoxy provides the GL declarations.
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl3.h>
+
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <future>
+#include <map>
+#include <sstream>
+#include <thread>
+
+#include "preview/controls.h"
+#include "preview/gl/headless_context.h"
+#include "preview/mesh.h"
+#include "probe/core/error.h"
+#include "probe/core/image_io.h"
+
+namespace probe::preview {
+
+namespace {
+
+std::string glfwLastError() {
+  const char* description = nullptr;
+  glfwGetError(&description);
+  return description ? description : "unknown GLFW error";
+}
+
+// One item of a --script: a key with modifiers, a drag or a scroll.
+struct ScriptItem {
+  int key = 0, mods = 0;
+  int button = -1;
+  double dx = 0, dy = 0, scroll = 0;
+  bool isScroll = false;
+};
+
+int keyByName(const std::string& name) {
+  static const std::map<std::string, int> named = {
+      {"space", GLFW_KEY_SPACE}, {"left", GLFW_KEY_LEFT}, {"right", GLFW_KEY_RIGHT},
+      {"up", GLFW_KEY_UP},       {"down", GLFW_KEY_DOWN}, {"escape", GLFW_KEY_ESCAPE},
+      {"esc", GLFW_KEY_ESCAPE}};
+  std::string lower;
+  for (char c : name) lower += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (auto it = named.find(lower); it != named.end()) return it->second;
+  if (lower.size() == 1 && lower[0] >= 'a' && lower[0] <= 'z') return GLFW_KEY_A + (lower[0] - 'a');
+  if (lower.size() == 1 && lower[0] >= '0' && lower[0] <= '9') return GLFW_KEY_0 + (lower[0] - '0');
+  if (lower.size() >= 2 && lower[0] == 'f') {
+    const int n = std::atoi(lower.c_str() + 1);
+    if (n >= 1 && n <= 12) return GLFW_KEY_F1 + n - 1;
+  }
+  return -1;
+}
+
+std::vector<ScriptItem> parseScript(const std::string& text) {
+  std::vector<ScriptItem> items;
+  std::string token;
+  std::istringstream in(text);
+  while (std::getline(in, token, ',')) {
+    token.erase(0, token.find_first_not_of(" \t"));
+    token.erase(token.find_last_not_of(" \t") + 1);
+    if (token.empty()) continue;
+    ScriptItem item;
+    if (token.rfind("drag:", 0) == 0) {
+      char button[16] = {};
+      if (std::sscanf(token.c_str(), "drag:%15[a-z]:%lf:%lf", button, &item.dx, &item.dy) != 3 ||
+          (std::string(button) != "left" && std::string(button) != "right"))
+        throw Error("--script: '" + token + "': use drag:left:DX:DY or drag:right:DX:DY");
+      item.button = std::string(button) == "left" ? GLFW_MOUSE_BUTTON_LEFT : GLFW_MOUSE_BUTTON_RIGHT;
+    } else if (token.rfind("scroll:", 0) == 0) {
+      item.isScroll = true;
+      item.scroll = std::atof(token.c_str() + 7);
+    } else {
+      std::string name = token;
+      for (;;) {
+        const std::size_t plus = name.find('+');
+        if (plus == std::string::npos || plus + 1 == name.size()) break;
+        std::string mod = name.substr(0, plus);
+        for (char& c : mod) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+        if (mod == "ctrl") item.mods |= GLFW_MOD_CONTROL;
+        else if (mod == "shift") item.mods |= GLFW_MOD_SHIFT;
+        else throw Error("--script: '" + token + "': modifiers are Ctrl+ and Shift+");
+        name = name.substr(plus + 1);
+      }
+      item.key = keyByName(name);
+      if (item.key < 0) throw Error("--script: '" + token + "' is not a key (A-Z, 0-9, F1-F12, Space, Left, Right, Esc)");
+    }
+    items.push_back(item);
+  }
+  return items;
+}
+
+template <class T>
+struct Loading {
+  std::future<T> future;
+  std::optional<T> value;
+  std::string error;
+  bool failed = false;
+  bool pending() const { return future.valid(); }
+  // Takes the result when it is there; returns true once.
+  bool poll() {
+    if (!future.valid() || future.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return false;
+    try {
+      value = future.get();
+    } catch (const std::exception& e) {
+      error = e.what();
+      failed = true;
+    }
+    return true;
+  }
+};
+
+std::string timestamp() {
+  const std::time_t now = std::time(nullptr);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y%m%d-%H%M%S", std::localtime(&now));
+  return buf;
+}
+
+struct Viewer {
+  const ViewerOptions& o;
+  GLFWwindow* window = nullptr;
+  Controls controls;
+  std::vector<Loading<PreparedEnvironment>> probes;
+  std::vector<Loading<MeshData>> meshes;
+  int uploadedProbe = -1, uploadedMesh = -1;
+  bool dragging[2] = {false, false};
+  double lastX = 0, lastY = 0;
+  int exitCode = 0;
+  std::vector<std::thread> workers;
+
+  ~Viewer() {
+    for (std::thread& t : workers) t.join();
+  }
+  explicit Viewer(const ViewerOptions& options)
+      : o(options),
+        controls(static_cast<int>(options.probes.size()), static_cast<int>(options.meshes.size()),
+                 options.settings, options.ocio.has_value()) {}
+
+  void startLoading() {
+    // One worker at a time per kind, in order: the first probe and mesh come first.
+    probes.resize(o.probes.size());
+    meshes.resize(o.meshes.size());
+    auto loadProbes = std::make_shared<std::vector<std::promise<PreparedEnvironment>>>(o.probes.size());
+    for (std::size_t i = 0; i < o.probes.size(); ++i) probes[i].future = (*loadProbes)[i].get_future();
+    workers.emplace_back([loadProbes, paths = o.probes, env = o.environment] {
+      for (std::size_t i = 0; i < paths.size(); ++i) {
+        try {
+          (*loadProbes)[i].set_value(prepareEnvironment(paths[i], env));
+        } catch (...) {
+          (*loadProbes)[i].set_exception(std::current_exception());
+        }
+      }
+    });
+    auto loadMeshes = std::make_shared<std::vector<std::promise<MeshData>>>(o.meshes.size());
+    for (std::size_t i = 0; i < o.meshes.size(); ++i) meshes[i].future = (*loadMeshes)[i].get_future();
+    workers.emplace_back([loadMeshes, names = o.meshes] {
+      for (std::size_t i = 0; i < names.size(); ++i) {
+        try {
+          (*loadMeshes)[i].set_value(meshByName(names[i]));
+        } catch (...) {
+          (*loadMeshes)[i].set_exception(std::current_exception());
+        }
+      }
+    });
+  }
+
+  void pollLoading() {
+    for (auto& p : probes)
+      if (p.poll() && p.failed) fail(p.error);
+    for (auto& m : meshes)
+      if (m.poll() && m.failed) fail(m.error);
+  }
+
+  void fail(const std::string& message) {
+    std::fprintf(stderr, "probe: %s\n", message.c_str());
+    exitCode = 1;
+    glfwSetWindowShouldClose(window, GLFW_TRUE);
+  }
+
+  static Viewer& of(GLFWwindow* w) { return *static_cast<Viewer*>(glfwGetWindowUserPointer(w)); }
+};
+
+void drawOverlay(Viewer& v, const Renderer& renderer, double frameMs, const std::string& glName) {
+  const ViewerState& st = v.controls.state();
+  const RenderSettings& s = st.settings;
+  const display::MaterialParams& m = s.materialParams;
+  if (st.showOverlay) {
+    ImGui::SetNextWindowPos(ImVec2(10, 10), ImGuiCond_FirstUseEver);
+    ImGui::SetNextWindowBgAlpha(0.6f);
+    ImGui::Begin("probe preview", nullptr, ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoFocusOnAppearing);
+    const auto& probe = v.probes[static_cast<std::size_t>(st.probeIndex)];
+    ImGui::Text("probe %d/%zu: %s", st.probeIndex + 1, v.probes.size(),
+                std::filesystem::path(v.o.probes[static_cast<std::size_t>(st.probeIndex)]).filename().c_str());
+    if (probe.value)
+      ImGui::Text("  %s, cube faces %d", probe.value->description.c_str(), probe.value->cube().size);
+    else if (!probe.failed)
+      ImGui::TextColored(ImVec4(1, 0.8f, 0.3f, 1), "  loading...");
+    const auto& mesh = v.meshes[static_cast<std::size_t>(st.meshIndex)];
+    if (mesh.value)
+      ImGui::Text("mesh: %s (%zu triangles)", mesh.value->name.c_str(), mesh.value->triangleCount());
+    else
+      ImGui::TextColored(ImVec4(1, 0.8f, 0.3f, 1), "mesh: %s loading...", v.o.meshes[static_cast<std::size_t>(st.meshIndex)].c_str());
+    ImGui::Separator();
+    ImGui::Text("material (H): %s", display::materialName(s.material).data());
+    ImGui::Text("colour (1 2 3): %.2f %.2f %.2f   reflect (R): %.2f", m.color.r, m.color.g, m.color.b, m.reflectFactor);
+    ImGui::Text("eta (A): %.3f   eta rgb (5 6 7): %.3f %.3f %.3f", m.eta, m.etaRgb.r, m.etaRgb.g, m.etaRgb.b);
+    ImGui::Text("fresnel bias/scale/power (B S P): %.2f %.2f %.2f", m.fresnelBias, m.fresnelScale, m.fresnelPower);
+    ImGui::Separator();
+    if (s.useOcio)
+      ImGui::Text("display (F7): OCIO %s", renderer.ocioDescription().c_str());
+    else
+      ImGui::Text("tone map (F2-F6): %s", display::toneMapName(s.toneMap).data());
+    ImGui::Text("exposure (E): %+.2f stops%s", s.toneMapParams.exposureStops,
+                s.autoExposure ? "  + auto (X)" : "  (auto off: X)");
+    ImGui::Text("bloom (K O T): %s, intensity %.3f, threshold %.3g, %d levels", s.bloom ? "on" : "off",
+                s.bloomIntensity, s.bloomThreshold, renderer.bloomLevels());
+    ImGui::Text("split (D, Left/Right): %s at %.2f (HDR left, LDR right)", s.split ? "on" : "off", s.splitPosition);
+    ImGui::Text("camera: yaw %.1f pitch %.1f distance %.2f", s.camera.yawDegrees, s.camera.pitchDegrees, s.camera.distance);
+    ImGui::Separator();
+    ImGui::Text("frame %.2f ms (%.0f fps)", frameMs, frameMs > 0 ? 1000.0 / frameMs : 0.0);
+    ImGui::TextDisabled("%s", glName.c_str());
+    ImGui::TextDisabled("F1 help, F12 screenshot");
+    ImGui::End();
+  }
+  if (st.showHelp) {
+    ImGui::SetNextWindowPos(ImVec2(420, 10), ImGuiCond_FirstUseEver);
+    ImGui::Begin("keys (F1)", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
+    for (const KeyBinding& b : Controls::bindings()) ImGui::Text("%-20s %s", b.keys.c_str(), b.what.c_str());
+    ImGui::End();
+  }
+}
+
+void screenshot(Viewer& v, const Renderer& renderer, int w, int h) {
+  std::vector<unsigned char> rgba(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 4);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
+  Image screen(w, h, 3);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int c = 0; c < 3; ++c)
+        screen.at(x, y, c) = rgba[(static_cast<std::size_t>(h - 1 - y) * w + x) * 4 + c] / 255.0f;
+  static int count = 0;
+  const std::filesystem::path base = std::filesystem::path(v.o.screenshotDir) /
+                                     ("probe-preview-" + timestamp() + "-" + std::to_string(++count));
+  try {
+    writeImage(base.string() + ".png", screen);
+    writeImage(base.string() + ".exr", renderer.readSceneBuffer());
+    std::printf("screenshot: %s.png (screen), %s.exr (HDR buffer)\n", base.c_str(), base.c_str());
+  } catch (const Error& e) {
+    std::fprintf(stderr, "probe: %s\n", e.what());
+  }
+}
+
+}  // namespace
+
+int runViewer(const ViewerOptions& o) {
+  if (o.probes.empty()) throw Error("no probe to preview");
+  if (o.meshes.empty()) throw Error("no mesh to preview");
+  const std::vector<ScriptItem> script = parseScript(o.script);
+  glfwSetErrorCallback(nullptr);
+  if (!glfwInit()) throw Error("cannot open a window: " + glfwLastError());
+  struct Terminate {
+    ~Terminate() { glfwTerminate(); }
+  } terminate;
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+  glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+  glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+  glfwWindowHint(GLFW_RESIZABLE, GLFW_TRUE);
+  glfwWindowHint(GLFW_VISIBLE, o.hidden ? GLFW_FALSE : GLFW_TRUE);
+  GLFWwindow* window = glfwCreateWindow(o.width, o.height, "probe preview", nullptr, nullptr);
+  if (!window) throw Error("cannot open a window: " + glfwLastError());
+  glfwMakeContextCurrent(window);
+  glfwSwapInterval(1);
+
+  Viewer v(o);
+  v.window = window;
+  glfwSetWindowUserPointer(window, &v);
+  // Ours first: ImGui's callbacks (installed next) chain to them.
+  glfwSetKeyCallback(window, [](GLFWwindow* w, int key, int, int action, int mods) {
+    if (action == GLFW_RELEASE || ImGui::GetIO().WantCaptureKeyboard) return;
+    Viewer::of(w).controls.pressKey(key, mods);
+  });
+  glfwSetMouseButtonCallback(window, [](GLFWwindow* w, int button, int action, int) {
+    Viewer& self = Viewer::of(w);
+    if (button > 1) return;
+    self.dragging[button] = action == GLFW_PRESS && !ImGui::GetIO().WantCaptureMouse;
+    glfwGetCursorPos(w, &self.lastX, &self.lastY);
+  });
+  glfwSetCursorPosCallback(window, [](GLFWwindow* w, double x, double y) {
+    Viewer& self = Viewer::of(w);
+    for (int b = 0; b < 2; ++b)
+      if (self.dragging[b]) self.controls.drag(b, x - self.lastX, y - self.lastY);
+    self.lastX = x;
+    self.lastY = y;
+  });
+  glfwSetScrollCallback(window, [](GLFWwindow* w, double, double dy) {
+    if (!ImGui::GetIO().WantCaptureMouse) Viewer::of(w).controls.scroll(dy);
+  });
+
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini left in the working folder
+  ImGui_ImplGlfw_InitForOpenGL(window, true);
+  ImGui_ImplOpenGL3_Init("#version 330 core");
+  struct ImGuiShutdown {
+    ~ImGuiShutdown() {
+      ImGui_ImplOpenGL3_Shutdown();
+      ImGui_ImplGlfw_Shutdown();
+      ImGui::DestroyContext();
+    }
+  } imguiShutdown;
+
+  int code = 0;
+  {
+    Renderer renderer;
+    if (o.ocio) renderer.setOcioView(*o.ocio);
+    const std::string glName = gl::describeCurrentContext();
+    v.startLoading();
+
+    using Clock = std::chrono::steady_clock;
+    auto last = Clock::now();
+    double frameMs = 0;
+    std::size_t scriptPos = 0;
+    int framesAfterScript = 0;
+    bool firstShown = false;
+    while (!glfwWindowShouldClose(window)) {
+      glfwPollEvents();
+      v.pollLoading();
+      ViewerState& st = v.controls.state();
+      if (st.quitRequested) break;
+      const auto& probe = v.probes[static_cast<std::size_t>(st.probeIndex)];
+      if (probe.value && v.uploadedProbe != st.probeIndex) {
+        renderer.setEnvironment(probe.value->cube(), probe.value->mips);
+        v.uploadedProbe = st.probeIndex;
+      }
+      const auto& mesh = v.meshes[static_cast<std::size_t>(st.meshIndex)];
+      if (mesh.value && v.uploadedMesh != st.meshIndex) {
+        renderer.setMesh(*mesh.value);
+        v.uploadedMesh = st.meshIndex;
+      }
+      const bool ready = v.uploadedProbe == st.probeIndex && v.uploadedMesh == st.meshIndex;
+      const auto now = Clock::now();
+      const double dt = std::chrono::duration<double>(now - last).count();
+      last = now;
+      frameMs = frameMs == 0 ? dt * 1000 : 0.9 * frameMs + 0.1 * dt * 1000;
+
+      int fw = 0, fh = 0;
+      glfwGetFramebufferSize(window, &fw, &fh);
+      if (renderer.hasEnvironment() && fw > 0 && fh > 0) {
+        renderer.render(st.settings, fw, fh, firstShown ? dt : -1.0, 0);
+        firstShown = true;
+      } else {
+        glBindFramebuffer(GL_FRAMEBUFFER, 0);
+        glViewport(0, 0, fw, fh);
+        glClearColor(0.18f, 0.18f, 0.18f, 1);
+        glClear(GL_COLOR_BUFFER_BIT);
+      }
+      ImGui_ImplOpenGL3_NewFrame();
+      ImGui_ImplGlfw_NewFrame();
+      ImGui::NewFrame();
+      drawOverlay(v, renderer, frameMs, glName);
+      ImGui::Render();
+      ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+      if (st.screenshotRequested && renderer.hasEnvironment()) {
+        screenshot(v, renderer, fw, fh);
+        st.screenshotRequested = false;
+      }
+      glfwSwapBuffers(window);
+
+      if (ready) {
+        if (scriptPos < script.size()) {
+          const ScriptItem& item = script[scriptPos++];
+          if (item.isScroll) v.controls.scroll(item.scroll);
+          else if (item.button >= 0) v.controls.drag(item.button, item.dx, item.dy);
+          else v.controls.pressKey(item.key, item.mods);
+        } else if (o.frames > 0 && ++framesAfterScript >= o.frames) {
+          break;
+        }
+      }
+    }
+    code = v.exitCode;
+  }
+  if (!o.stateFile.empty()) {
+    std::ofstream out(o.stateFile);
+    out << describeStateJson(v.controls.state()) << "\n";
+    if (!out) std::fprintf(stderr, "probe: %s: cannot write the state\n", o.stateFile.c_str());
+  }
+  glfwDestroyWindow(window);
+  return code;
+}
+
+}  // namespace probe::preview

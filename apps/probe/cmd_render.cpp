@@ -1,0 +1,96 @@
+// `probe render`: the previewer's renderer with no display (EGL device or Mesa surfaceless), one
+// frame written to a file: PNG/JPEG tone-mapped for display, EXR the linear HDR framebuffer.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
+#include "commands.h"
+#include "quiet_stderr.h"
+#include "view_options.h"
+#include "preview/environment.h"
+#include "preview/gl/headless_context.h"
+#include "preview/mesh.h"
+#include "preview/renderer.h"
+#include "probe/core/error.h"
+#include "probe/core/image_io.h"
+
+namespace probe::cli {
+namespace {
+
+struct RenderCliOptions {
+  std::string input;
+  std::string output;
+  std::string size = "1280x720";
+  ViewOptions view;
+  bool quiet = false;
+};
+
+std::array<int, 2> parseSize(const std::string& text) {
+  const std::size_t x = text.find('x');
+  int w = 0, h = 0;
+  char tail = 0;
+  if (x == std::string::npos || std::sscanf(text.c_str(), "%dx%d%c", &w, &h, &tail) != 2 || w <= 0 ||
+      h <= 0 || w > 16384 || h > 16384)
+    throw Error("--size " + text + ": WIDTHxHEIGHT, each 1 to 16384 (e.g. 1280x720)");
+  return {w, h};
+}
+
+int runRender(const RenderCliOptions& o) {
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  const std::filesystem::path out = o.output;
+  std::string ext = out.extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const bool linear = ext == ".exr";
+  if (!linear && ext != ".png" && ext != ".jpg" && ext != ".jpeg" && ext != ".tif" && ext != ".tiff")
+    throw Error(out, "use .png, .jpg or .tif (tone-mapped) or .exr (linear HDR)");
+  const auto [width, height] = parseSize(o.size);
+  bool wantsOcio = false;
+  preview::OcioView ocio;
+  preview::RenderSettings settings = o.view.settings(wantsOcio, ocio);
+
+  // Read everything before creating a context, so that bad input fails fast and alone.
+  preview::PreparedEnvironment environment = [&] {
+    QuietStderr silence;
+    return preview::prepareEnvironment(o.input, o.view.environment());
+  }();
+  preview::MeshData mesh = preview::meshByName(o.view.mesh);
+
+  preview::gl::HeadlessContext context;
+  preview::Renderer renderer;
+  renderer.setEnvironment(environment.cube(), environment.mips);
+  renderer.setMesh(mesh);
+  if (wantsOcio) renderer.setOcioView(ocio);
+  const Image image = renderer.renderToImage(
+      settings, width, height, linear ? preview::OutputKind::Linear : preview::OutputKind::Display);
+  WriteOptions write;
+  writeImage(out, image, write);
+  if (o.quiet) return 0;
+  const double ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+  std::printf("%s: %d x %d, %s %s on %s (%s, faces %d, bloom levels %d, exposure %+.2f stops) "
+              "from %s in %.0f ms\n",
+              o.output.c_str(), width, height, display::materialName(settings.material).data(),
+              mesh.name.c_str(),
+              wantsOcio ? renderer.ocioDescription().c_str()
+                        : (linear ? "linear HDR" : display::toneMapName(settings.toneMap).data()),
+              preview::gl::describeCurrentContext().c_str(), environment.cube().size,
+              renderer.bloomLevels(), renderer.lastExposureStops(), environment.description.c_str(), ms);
+  return 0;
+}
+
+}  // namespace
+
+Command addRenderCommand(CLI::App& app) {
+  auto o = std::make_shared<RenderCliOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "render", "Render the preview headless (no display needed) to an image file: .png/.jpg "
+                "tone-mapped, .exr the linear HDR framebuffer (exposure and bloom applied, no curve)");
+  cmd->add_option("probe", o->input, "the probe, any layout probe convert reads")->required();
+  cmd->add_option("-o,--output", o->output, "output image: .png, .jpg, .tif or .exr")->required();
+  cmd->add_option("--size", o->size, "WIDTHxHEIGHT")->capture_default_str();
+  o->view.add(*cmd);
+  cmd->add_flag("-q,--quiet", o->quiet, "print nothing on success");
+  return [o] { return runRender(*o); };
+}
+
+}  // namespace probe::cli

@@ -1,0 +1,163 @@
+// The options `probe render` and `probe preview` share: what is seen and how it is shown. They
+// fill a preview::RenderSettings; bad values throw probe::Error listing the valid ones.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdlib>
+#include <string>
+
+#include "number_list.h"
+#include "preview/environment.h"
+#include "preview/renderer.h"
+#include "probe/core/error.h"
+#include "probe/layout/probe_file.h"
+
+namespace probe::cli {
+
+struct ViewOptions {
+  std::string mesh = "sphere";
+  std::string material = "fresnel";
+  std::string toneMap = "aces";
+  double exposure = 0;
+  double maxBrightness = display::ToneMapParams{}.maxBrightness;
+  double whitePoint = display::ToneMapParams{}.whitePoint;
+  double bloom = preview::RenderSettings{}.bloomIntensity;
+  double threshold = preview::RenderSettings{}.bloomThreshold;
+  std::string split;  // empty: no split; otherwise the divider's position 0..1
+  std::string camera;  // yaw,pitch,distance
+  bool autoExposure = false;
+  double reflect = display::MaterialParams{}.reflectFactor;
+  double eta = display::MaterialParams{}.eta;
+  std::string etaRgb;
+  std::string fresnel;  // bias,scale,power
+  std::string color;    // r,g,b
+  std::string ocioConfig;
+  std::string ocioDisplay;
+  std::string ocioView;
+  std::string from = "auto";
+  int faceSize = 0;
+
+  void add(CLI::App& cmd) {
+    cmd.add_option("--mesh", mesh, "sphere, torus, or a mesh file (OBJ, glTF/GLB, ... via Assimp)")
+        ->capture_default_str();
+    cmd.add_option("--material", material, "reflect, refract, fresnel or dispersion")->capture_default_str();
+    cmd.add_option("--tonemap", toneMap, "seed, reinhard, aces, neutral, linear, or ocio (with --ocio-config)")
+        ->capture_default_str();
+    cmd.add_option("--exposure", exposure, "exposure in stops (with --auto-exposure: compensation)")
+        ->capture_default_str();
+    cmd.add_option("--max-brightness", maxBrightness, "the seed operator's maximum brightness")
+        ->capture_default_str();
+    cmd.add_option("--white-point", whitePoint, "Reinhard's white point (exposed luminance that maps to 1)")
+        ->capture_default_str();
+    cmd.add_option("--bloom", bloom, "bloom intensity: the fraction of the bright-pass energy added (0: off)")
+        ->capture_default_str();
+    cmd.add_option("--threshold", threshold, "bloom's bright-pass threshold (scene luminance)")
+        ->capture_default_str();
+    splitOption = cmd.add_option("--split", split, "HDR/LDR split screen with the divider at this fraction of the width")
+        ->expected(0, 1)
+        ->default_str("0.5");
+    cmd.add_option("--camera", camera, "yaw,pitch,distance of the orbit camera (degrees, degrees, units)");
+    cmd.add_flag("--auto-exposure", autoExposure, "eye adaptation from the scene's log-average luminance");
+    cmd.add_option("--reflect", reflect, "reflection factor: mix of material colour (0) and environment (1)")
+        ->capture_default_str();
+    cmd.add_option("--eta", eta, "ratio of refraction indices (outside / inside)")->capture_default_str();
+    cmd.add_option("--eta-rgb", etaRgb, "per-channel eta for dispersion: r,g,b (default 0.67,0.66,0.65)");
+    cmd.add_option("--fresnel", fresnel, "Fresnel bias,scale,power (default 0.1,1,2)");
+    cmd.add_option("--color", color, "material colour r,g,b (default 1,1,1)");
+    cmd.add_option("--ocio-config", ocioConfig, "OpenColorIO config for --tonemap ocio (default: $OCIO)");
+    cmd.add_option("--display", ocioDisplay, "OCIO display (default: the config's)");
+    cmd.add_option("--view", ocioView, "OCIO view (default: the display's)");
+    cmd.add_option("--from", from, "the probe's layout (default: detected)")->capture_default_str();
+    cmd.add_option("--face-size", faceSize, "cube map face size (default: what the probe can fill, at most 2048)");
+  }
+
+  // Splitting the option text is done here so that both commands word errors the same way.
+  preview::RenderSettings settings(bool& wantsOcio, preview::OcioView& ocio) const {
+    preview::RenderSettings s;
+    auto m = display::parseMaterial(material);
+    if (!m) throw Error("--material " + material + ": use " + display::materialChoices());
+    s.material = *m;
+    wantsOcio = toneMap == "ocio";
+    if (!wantsOcio) {
+      auto t = display::parseToneMap(toneMap);
+      if (!t) throw Error("--tonemap " + toneMap + ": use " + display::toneMapChoices() + " or ocio");
+      s.toneMap = *t;
+    } else {
+      ocio.config = ocioConfig;
+      if (ocio.config.empty()) {
+        const char* env = std::getenv("OCIO");
+        if (env == nullptr || *env == '\0')
+          throw Error("--tonemap ocio needs --ocio-config FILE or the OCIO environment variable");
+        ocio.config = env;
+      }
+      ocio.display = ocioDisplay;
+      ocio.view = ocioView;
+      s.useOcio = true;
+    }
+    auto finite = [](const char* name, double v) {
+      if (!std::isfinite(v)) throw Error(std::string(name) + ": not a finite number");
+      return static_cast<float>(v);
+    };
+    s.toneMapParams.exposureStops = finite("--exposure", exposure);
+    s.toneMapParams.maxBrightness = finite("--max-brightness", maxBrightness);
+    if (s.toneMapParams.maxBrightness <= 0) throw Error("--max-brightness must be above 0");
+    s.toneMapParams.whitePoint = finite("--white-point", whitePoint);
+    if (s.toneMapParams.whitePoint <= 0) throw Error("--white-point must be above 0");
+    s.bloomIntensity = finite("--bloom", bloom);
+    if (s.bloomIntensity < 0) throw Error("--bloom must be 0 (off) or more");
+    s.bloom = s.bloomIntensity > 0;
+    s.bloomThreshold = finite("--threshold", threshold);
+    if (s.bloomThreshold < 0) throw Error("--threshold must be 0 or more");
+    if (splitOption != nullptr && splitOption->count() > 0) {
+      s.split = true;
+      s.splitPosition = split.empty() ? 0.5f
+                                      : static_cast<float>(parseNumberList("--split", split, "0.5", 1)[0]);
+      if (s.splitPosition < 0 || s.splitPosition > 1) throw Error("--split: a fraction from 0 to 1");
+    }
+    if (!camera.empty()) {
+      const auto c = parseNumberList("--camera", camera, "30,10,3", 3);
+      s.camera.yawDegrees = static_cast<float>(c[0]);
+      s.camera.pitchDegrees = static_cast<float>(c[1]);
+      s.camera.distance = static_cast<float>(c[2]);
+      if (c[1] < -89 || c[1] > 89) throw Error("--camera: pitch must be within -89..89 degrees");
+      if (c[2] <= 1.0) throw Error("--camera: distance must be above 1 (the object fits the unit sphere)");
+    }
+    s.autoExposure = autoExposure;
+    display::MaterialParams& p = s.materialParams;
+    p.reflectFactor = finite("--reflect", reflect);
+    p.eta = finite("--eta", eta);
+    if (p.eta <= 0) throw Error("--eta must be above 0");
+    if (!etaRgb.empty()) {
+      const auto e = parseNumberList("--eta-rgb", etaRgb, "0.67,0.66,0.65", 3);
+      p.etaRgb = {static_cast<float>(e[0]), static_cast<float>(e[1]), static_cast<float>(e[2])};
+    }
+    if (!fresnel.empty()) {
+      const auto f = parseNumberList("--fresnel", fresnel, "0.1,1,2", 3);
+      p.fresnelBias = static_cast<float>(f[0]);
+      p.fresnelScale = static_cast<float>(f[1]);
+      p.fresnelPower = static_cast<float>(f[2]);
+    }
+    if (!color.empty()) {
+      const auto c = parseNumberList("--color", color, "1,0.8,0.6", 3);
+      p.color = {static_cast<float>(c[0]), static_cast<float>(c[1]), static_cast<float>(c[2])};
+    }
+    return s;
+  }
+
+  preview::EnvironmentOptions environment() const {
+    preview::EnvironmentOptions e;
+    if (from != "auto") {
+      e.from = parseProbeKind(from);
+      if (!e.from)
+        throw Error("--from " + from + ": use latlong, angular, mirrorball, vcross, hcross, cube, hstrip, faces or ktx2");
+    }
+    if (faceSize < 0) throw Error("--face-size must be above 0");
+    e.faceSize = faceSize;
+    return e;
+  }
+
+  CLI::Option* splitOption = nullptr;  // --split may come without a value
+};
+
+}  // namespace probe::cli

@@ -1,0 +1,162 @@
+#include "probe/display/bloom.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <string>
+
+#include "probe/core/error.h"
+#include "probe/display/tonemap.h"
+
+namespace probe::display {
+namespace {
+
+void requireRgb(const Image& image, const char* what) {
+  if (image.channels < 3 || image.width < 1 || image.height < 1)
+    throw Error(std::string(what) + ": bloom needs a non-empty RGB image, got " +
+                std::to_string(image.width) + "x" + std::to_string(image.height) + " with " +
+                std::to_string(image.channels) + " channels");
+}
+
+glm::vec3 texel(const Image& image, int x, int y) {
+  const float* p = image.pixel(x, y);
+  return {p[0], p[1], p[2]};
+}
+
+void store(Image& image, int x, int y, glm::vec3 v) {
+  float* p = image.pixel(x, y);
+  p[0] = v.r;
+  p[1] = v.g;
+  p[2] = v.b;
+}
+
+// 13 taps at offsets in source texels around the destination texel's footprint centre: a 4x4
+// box of four inner taps (weight 0.5 in all) and a 3x3 tent of nine outer ones (0.5 in all).
+struct Tap {
+  float dx, dy, weight;
+};
+constexpr Tap kDownsampleTaps[13] = {
+    {-2, -2, 0.03125f}, {0, -2, 0.0625f}, {2, -2, 0.03125f},  // a b c
+    {-1, -1, 0.125f},   {1, -1, 0.125f},                      // d e
+    {-2, 0, 0.0625f},   {0, 0, 0.125f},   {2, 0, 0.0625f},    // f g h
+    {-1, 1, 0.125f},    {1, 1, 0.125f},                       // i j
+    {-2, 2, 0.03125f},  {0, 2, 0.0625f},  {2, 2, 0.03125f},   // k l m
+};
+
+}  // namespace
+
+int bloomLevelCount(int width, int height) {
+  const int shorter = std::max(1, std::min(width, height));
+  const int floorLog2 = static_cast<int>(std::bit_width(static_cast<unsigned>(shorter))) - 1;
+  return std::clamp(floorLog2 - 3, 1, 8);
+}
+
+std::vector<std::array<int, 2>> bloomLevelSizes(int width, int height) {
+  std::vector<std::array<int, 2>> sizes;
+  int w = width, h = height;
+  for (int i = 0, n = bloomLevelCount(width, height); i < n; ++i) {
+    w = std::max(1, w / 2);
+    h = std::max(1, h / 2);
+    sizes.push_back({w, h});
+  }
+  return sizes;
+}
+
+glm::vec3 brightPass(glm::vec3 c, float threshold) {
+  const float l = luminance(c);
+  // NaN fails every comparison, so !(l > threshold) also rejects it; the explicit tests keep the
+  // GLSL twin honest under compilers that fold the negation.
+  if (std::isnan(l) || std::isinf(l) || !(l > threshold)) return glm::vec3(0.0f);
+  return c * ((l - threshold) / l);
+}
+
+Image brightPassImage(const Image& scene, float threshold) {
+  requireRgb(scene, "bright pass");
+  Image out(scene.width, scene.height, 3);
+  for (int y = 0; y < scene.height; ++y)
+    for (int x = 0; x < scene.width; ++x) store(out, x, y, brightPass(texel(scene, x, y), threshold));
+  return out;
+}
+
+glm::vec3 sampleBilinear(const Image& image, float x, float y) {
+  const float tx = x - 0.5f, ty = y - 0.5f;
+  const float fx0 = std::floor(tx), fy0 = std::floor(ty);
+  const float fx = tx - fx0, fy = ty - fy0;
+  const int i0 = static_cast<int>(fx0), j0 = static_cast<int>(fy0);
+  const int xa = std::clamp(i0, 0, image.width - 1), xb = std::clamp(i0 + 1, 0, image.width - 1);
+  const int ya = std::clamp(j0, 0, image.height - 1), yb = std::clamp(j0 + 1, 0, image.height - 1);
+  const glm::vec3 top = texel(image, xa, ya) * (1.0f - fx) + texel(image, xb, ya) * fx;
+  const glm::vec3 bottom = texel(image, xa, yb) * (1.0f - fx) + texel(image, xb, yb) * fx;
+  return top * (1.0f - fy) + bottom * fy;
+}
+
+Image bloomDownsample(const Image& src, int dstWidth, int dstHeight) {
+  requireRgb(src, "bloom downsample");
+  Image dst(dstWidth, dstHeight, 3);
+  const float sx = static_cast<float>(src.width) / static_cast<float>(dstWidth);
+  const float sy = static_cast<float>(src.height) / static_cast<float>(dstHeight);
+  for (int j = 0; j < dstHeight; ++j)
+    for (int i = 0; i < dstWidth; ++i) {
+      const float px = (static_cast<float>(i) + 0.5f) * sx;
+      const float py = (static_cast<float>(j) + 0.5f) * sy;
+      glm::vec3 sum(0.0f);
+      for (const Tap& t : kDownsampleTaps) sum += sampleBilinear(src, px + t.dx, py + t.dy) * t.weight;
+      store(dst, i, j, sum);
+    }
+  return dst;
+}
+
+Image bloomUpsampleTent(const Image& coarse, int dstWidth, int dstHeight) {
+  requireRgb(coarse, "bloom upsample");
+  Image dst(dstWidth, dstHeight, 3);
+  // One destination texel in coarse texels: the tent spans the destination's own footprint.
+  const float rx = static_cast<float>(coarse.width) / static_cast<float>(dstWidth);
+  const float ry = static_cast<float>(coarse.height) / static_cast<float>(dstHeight);
+  constexpr float kTent[3] = {1.0f, 2.0f, 1.0f};
+  for (int j = 0; j < dstHeight; ++j)
+    for (int i = 0; i < dstWidth; ++i) {
+      const float px = (static_cast<float>(i) + 0.5f) * rx;
+      const float py = (static_cast<float>(j) + 0.5f) * ry;
+      glm::vec3 sum(0.0f);
+      for (int b = 0; b < 3; ++b)
+        for (int a = 0; a < 3; ++a)
+          sum += sampleBilinear(coarse, px + static_cast<float>(a - 1) * rx,
+                                py + static_cast<float>(b - 1) * ry) *
+                 (kTent[a] * kTent[b] / 16.0f);
+      store(dst, i, j, sum);
+    }
+  return dst;
+}
+
+std::vector<Image> bloomPyramid(const Image& level0) {
+  requireRgb(level0, "bloom pyramid");
+  std::vector<Image> levels;
+  for (const auto& [w, h] : bloomLevelSizes(level0.width, level0.height))
+    levels.push_back(bloomDownsample(levels.empty() ? level0 : levels.back(), w, h));
+  return levels;
+}
+
+Image computeBloom(const Image& scene, float threshold) {
+  const Image level0 = brightPassImage(scene, threshold);
+  std::vector<Image> levels = bloomPyramid(level0);
+  // Each level carries the bright pass's energy; summing all N and dividing by N keeps it.
+  for (std::size_t i = levels.size() - 1; i-- > 0;) {
+    const Image up = bloomUpsampleTent(levels[i + 1], levels[i].width, levels[i].height);
+    for (std::size_t k = 0; k < up.pixels.size(); ++k) levels[i].pixels[k] += up.pixels[k];
+  }
+  Image bloom = bloomUpsampleTent(levels.front(), scene.width, scene.height);
+  const float norm = 1.0f / static_cast<float>(levels.size());
+  for (float& v : bloom.pixels) v *= norm;
+  return bloom;
+}
+
+double imageEnergy(const Image& image, int channel, int fullWidth, int fullHeight) {
+  double sum = 0;
+  for (int y = 0; y < image.height; ++y)
+    for (int x = 0; x < image.width; ++x) sum += image.at(x, y, channel);
+  const double area = (static_cast<double>(fullWidth) / image.width) *
+                      (static_cast<double>(fullHeight) / image.height);
+  return sum * area;
+}
+
+}  // namespace probe::display

@@ -1,0 +1,430 @@
+// The renderer against its CPU twins, pixel by pixel, on a headless context: skybox, materials,
+// bloom, tone maps, exposure, the split screen and auto-exposure.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <glm/glm.hpp>
+
+#include "gl_fixture.h"
+#include "preview/mesh.h"
+#include "probe/display/bloom.h"
+#include "probe/display/eye_adaptation.h"
+#include "probe/display/materials.h"
+#include "probe/display/tonemap.h"
+#include "probe/core/error.h"
+#include "support/analytic_env.h"
+
+#include <OpenColorIO/OpenColorIO.h>
+
+namespace probe::test {
+namespace {
+
+using preview::OutputKind;
+using preview::RenderSettings;
+
+using Environment = std::function<glm::vec3(glm::vec3)>;
+
+// A cube map point-sampled at texel centres from a function of direction.
+Cubemap makeCube(int n, const Environment& env) {
+  Cubemap cube(n, 3);
+  for (CubeFace f : kCubeFaces)
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x) {
+        const Vec3 d = cubeDirection(f, (x + 0.5) / n, (y + 0.5) / n);
+        const glm::vec3 v = env(glm::vec3(d.x, d.y, d.z));
+        float* p = cube.face(f).pixel(x, y);
+        p[0] = v.x;
+        p[1] = v.y;
+        p[2] = v.z;
+      }
+  return cube;
+}
+
+glm::vec3 smoothSky(glm::vec3 d) {
+  const AnalyticProbe probe;
+  const auto v = probe.smooth(Vec3{d.x, d.y, d.z});
+  return {static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])};
+}
+
+RenderSettings plainSettings() {
+  RenderSettings s;
+  s.bloom = false;
+  s.toneMap = display::ToneMap::Linear;
+  s.showMesh = false;
+  return s;
+}
+
+// Half floats hold about 11 significant bits: values near 2 are stored within 1e-3.
+constexpr double kHalfTol = 2.0 / 1024;
+
+TEST_F(GlTest, SkyboxMatchesTheEnvironmentInEveryDirection) {
+  // A smooth sky (bilinear error of the 256 cube well under half precision), two cameras so that
+  // the orientation of every axis is checked.
+  renderer().setEnvironment(makeCube(256, smoothSky));
+  for (auto [yaw, pitch] : {std::pair{0.0f, 0.0f}, std::pair{130.0f, -35.0f}}) {
+    RenderSettings s = plainSettings();
+    s.camera.yawDegrees = yaw;
+    s.camera.pitchDegrees = pitch;
+    s.camera.fovYDegrees = 70;
+    const int w = 160, h = 96;
+    const Image got = renderer().renderToImage(s, w, h, OutputKind::Linear);
+    Image want(w, h, 3);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const glm::vec3 v = smoothSky(s.camera.rayDirection(x + 0.5f, y + 0.5f, w, h));
+        for (int c = 0; c < 3; ++c) want.at(x, y, c) = v[c];
+      }
+    // Threshold: half rounding plus bilinear interpolation of a quadratic over a 256 face;
+    // fraction 0: every pixel; cap the same.
+    const auto d = compareImages(got, want, 3 * kHalfTol);
+    SCOPED_TRACE("yaw " + std::to_string(yaw) + " pitch " + std::to_string(pitch));
+    EXPECT_IMAGES_CLOSE(d, 3 * kHalfTol, 0.0, 3 * kHalfTol);
+  }
+}
+
+// The CPU twin of the mesh pass for the analytic unit sphere: a ray from the eye through each
+// pixel, shaded with probe::display::shadeMaterial where it hits, the sky where it misses.
+// Pixels whose ray passes within `band` of the silhouette are left out (the mesh is a polygon).
+Image traceSphere(const RenderSettings& s, int w, int h, const Environment& env, Image& mask,
+                  float band = 0.03f) {
+  Image out(w, h, 3);
+  mask = Image(w, h, 1);
+  const glm::vec3 eye = s.camera.eye();
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const glm::vec3 dir = s.camera.rayDirection(x + 0.5f, y + 0.5f, w, h);
+      const float b = glm::dot(eye, dir);
+      const float closest = glm::length(eye - b * dir);
+      glm::vec3 v;
+      if (closest < 1.0f) {
+        const float t = -b - std::sqrt(1.0f - closest * closest);
+        const glm::vec3 n = glm::normalize(eye + t * dir);
+        v = display::shadeMaterial(s.material, s.materialParams, dir, n, env);
+      } else {
+        v = env(dir);
+      }
+      mask.at(x, y, 0) = std::abs(closest - 1.0f) > band ? 1.0f : 0.0f;
+      for (int c = 0; c < 3; ++c) out.at(x, y, c) = v[c];
+    }
+  return out;
+}
+
+TEST_F(GlTest, MaterialsOnASphereMatchCpuRayTracing) {
+  renderer().setEnvironment(makeCube(256, smoothSky));
+  renderer().setMesh(preview::makeSphere(256, 128));
+  const int w = 192, h = 128;
+  for (int m = 0; m < static_cast<int>(display::Material::Count); ++m) {
+    RenderSettings s = plainSettings();
+    s.showMesh = true;
+    s.material = static_cast<display::Material>(m);
+    s.camera.yawDegrees = 25;
+    s.camera.pitchDegrees = 15;
+    s.materialParams.reflectFactor = m == 0 ? 1.0f : 0.9f;  // a mirror, then a colour mix
+    s.materialParams.color = {0.9f, 0.5f, 0.2f};
+    const Image got = renderer().renderToImage(s, w, h, OutputKind::Linear);
+    Image mask;
+    const Image want = traceSphere(s, w, h, smoothSky, mask);
+    const auto d = compareImages(got, want, 0.01, [&](int x, int y) { return mask.at(x, y, 0) > 0; });
+    SCOPED_TRACE(std::string(display::materialName(s.material)));
+    // Threshold 0.01: half rounding plus interpolated normals of a 256 x 128 polygon sphere
+    // (angle error about 1e-4 rad, amplified near grazing incidence); fraction 0.5 %: pixels
+    // just inside the excluded band; cap 0.1.
+    EXPECT_IMAGES_CLOSE(d, 0.01, 0.005, 0.1);
+  }
+}
+
+TEST_F(GlTest, DispersionRefractsEachChannelWithItsOwnEta) {
+  renderer().setEnvironment(makeCube(256, smoothSky));
+  renderer().setMesh(preview::makeSphere(256, 128));
+  const int w = 128, h = 96;
+  RenderSettings s = plainSettings();
+  s.showMesh = true;
+  s.material = display::Material::Dispersion;
+  s.materialParams.fresnelBias = 0;  // no reflection mixed in: refraction alone
+  s.materialParams.fresnelScale = 0;
+  const glm::vec3 etas = s.materialParams.etaRgb;
+  const Image dispersed = renderer().renderToImage(s, w, h, OutputKind::Linear);
+  s.material = display::Material::Refract;
+  double separation = 0;
+  for (int c = 0; c < 3; ++c) {
+    s.materialParams.eta = etas[c];
+    const Image refracted = renderer().renderToImage(s, w, h, OutputKind::Linear);
+    double worst = 0;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) worst = std::max(worst, std::abs(double(dispersed.at(x, y, c)) - refracted.at(x, y, c)));
+    // Identical shader maths on the same pixels: equal to float rounding.
+    EXPECT_LE(worst, 1e-4) << "channel " << c << " eta " << etas[c];
+    if (c == 1) {
+      for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+          separation = std::max(separation, std::abs(double(dispersed.at(x, y, 0)) - refracted.at(x, y, 0)));
+    }
+  }
+  // The channels really are bent differently: red with eta_r differs from red with eta_g.
+  EXPECT_GT(separation, 0.01);
+  // And in the right order: blue bends most (smallest eta), red least.
+  EXPECT_GT(etas.r, etas.g);
+  EXPECT_GT(etas.g, etas.b);
+  const glm::vec3 I = glm::normalize(glm::vec3(0.3f, 0, -1)), N(0, 0, 1);
+  const auto deviation = [&](float eta) {
+    return std::acos(glm::dot(I, glm::normalize(display::refractDirection(I, N, eta))));
+  };
+  EXPECT_LT(deviation(etas.r), deviation(etas.g));
+  EXPECT_LT(deviation(etas.g), deviation(etas.b));
+}
+
+// Black sky with a small sun straight ahead (-Z): its image sits on the screen centre, which is
+// a corner of every bloom level's grid when the size is a power of two.
+Cubemap sunCube(float value, float radiusDegrees, glm::vec3 sunDir = {0, 0, -1}, float sky = 0.0f,
+                int faceSize = 256) {
+  const float cosR = std::cos(glm::radians(radiusDegrees));
+  const glm::vec3 sd = glm::normalize(sunDir);
+  return makeCube(faceSize, [&](glm::vec3 d) {
+    return glm::dot(d, sd) > cosR ? glm::vec3(value) : glm::vec3(sky);
+  });
+}
+
+TEST_F(GlTest, BloomMatchesItsCpuTwinSpreadsSymmetricallyAndAddsItsIntensity) {
+  renderer().setEnvironment(sunCube(1000, 1.5f));
+  const int w = 256, h = 256;
+  RenderSettings s = plainSettings();
+  s.bloom = true;
+  s.bloomIntensity = 0.25f;
+  s.bloomThreshold = 1.0f;
+  const Image out = renderer().renderToImage(s, w, h, OutputKind::Linear);
+  const Image scene = renderer().readSceneBuffer();
+  const Image gpu = renderer().readBloom(w, h);
+  const Image cpu = display::computeBloom(scene, s.bloomThreshold);
+  double peak = 0;
+  for (float v : cpu.pixels) peak = std::max(peak, double(v));
+  ASSERT_GT(peak, 0);
+  // The GPU keeps the levels in half floats: 1e-3 of the peak.
+  const auto d = compareImages(gpu, cpu, 2e-3 * peak);
+  EXPECT_IMAGES_CLOSE(d, 2e-3 * peak, 0.0, 2e-3 * peak);
+
+  // Symmetric about the centre, in x and in y.
+  double asymmetry = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int c = 0; c < 3; ++c) {
+        asymmetry = std::max(asymmetry, std::abs(double(gpu.at(x, y, c)) - gpu.at(w - 1 - x, y, c)));
+        asymmetry = std::max(asymmetry, std::abs(double(gpu.at(x, y, c)) - gpu.at(x, h - 1 - y, c)));
+      }
+  EXPECT_LE(asymmetry, 2e-3 * peak) << "peak " << peak;
+
+  // Energy: the bloom carries the bright pass's energy, and the composite adds intensity x it.
+  const Image bright = display::brightPassImage(scene, s.bloomThreshold);
+  const double brightEnergy = display::imageEnergy(bright, 1, w, h);
+  const double bloomEnergy = display::imageEnergy(gpu, 1, w, h);
+  double added = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) added += double(out.at(x, y, 1)) - scene.at(x, y, 1);
+  const double addedEnergy = added;  // imageEnergy's unit: the sum over full-resolution texels
+  // 0.5 %: half-float levels; the sun is far from the borders, where clamping would lose energy.
+  EXPECT_NEAR(bloomEnergy / brightEnergy, 1.0, 5e-3) << "bloom " << bloomEnergy << " bright " << brightEnergy;
+  EXPECT_NEAR(addedEnergy / brightEnergy, s.bloomIntensity, 5e-3 * s.bloomIntensity)
+      << "added " << addedEnergy << " bright " << brightEnergy;
+  std::printf("bloom: %d levels, energy ratio %.5f, added / bright %.5f (intensity %.2f), asymmetry %.2g of peak\n",
+              renderer().bloomLevels(), bloomEnergy / brightEnergy, addedEnergy / brightEnergy,
+              s.bloomIntensity, asymmetry / peak);
+}
+
+TEST_F(GlTest, NothingBelowTheThresholdBlooms) {
+  // Everything at or below the threshold (the sky 0.9, the "sun" exactly 1.0).
+  renderer().setEnvironment(sunCube(1.0f, 10.0f, {0, 0, -1}, 0.9f));
+  RenderSettings s = plainSettings();
+  s.bloom = true;
+  s.bloomIntensity = 1.0f;
+  s.bloomThreshold = 1.0f;
+  const int w = 128, h = 128;
+  const Image out = renderer().renderToImage(s, w, h, OutputKind::Linear);
+  const Image scene = renderer().readSceneBuffer();
+  const Image bloom = renderer().readBloom(w, h);
+  double most = 0;
+  for (float v : bloom.pixels) most = std::max(most, double(std::abs(v)));
+  EXPECT_EQ(most, 0.0);
+  const auto d = compareImages(out, scene, 0.0);
+  EXPECT_EQ(d.worst, 0.0) << d.describe();
+}
+
+TEST_F(GlTest, AMovingSunDoesNotFlicker) {
+  // A sun about two pixels wide (in a 1024 cube, a few texels), moved by fractions of a pixel: the bloom's energy follows the
+  // bright pass's exactly, so the glow neither pops nor pulses.
+  const int w = 256, h = 256;
+  RenderSettings s = plainSettings();
+  s.bloom = true;
+  s.bloomIntensity = 0.1f;
+  s.bloomThreshold = 1.0f;
+  s.camera.fovYDegrees = 60;
+  double lo = 1e300, hi = 0, peakLo = 1e300, peakHi = 0;
+  for (int step = 0; step < 5; ++step) {
+    const float a = glm::radians(0.05f * static_cast<float>(step));
+    renderer().setEnvironment(sunCube(5e4f, 0.25f, {std::sin(a), 0.0f, -std::cos(a)}, 0.0f, 1024));
+    renderer().renderToImage(s, w, h, OutputKind::Linear);
+    const Image scene = renderer().readSceneBuffer();
+    const Image bloom = renderer().readBloom(w, h);
+    const double ratio = display::imageEnergy(bloom, 1, w, h) /
+                         display::imageEnergy(display::brightPassImage(scene, s.bloomThreshold), 1, w, h);
+    lo = std::min(lo, ratio);
+    hi = std::max(hi, ratio);
+    double peak = 0;
+    for (float v : bloom.pixels) peak = std::max(peak, double(v));
+    peakLo = std::min(peakLo, peak);
+    peakHi = std::max(peakHi, peak);
+  }
+  std::printf("moving sun: bloom / bright energy %.5f .. %.5f, bloom peak %.4g .. %.4g\n", lo, hi, peakLo, peakHi);
+  // 0.5 %: half-float levels.
+  EXPECT_NEAR(lo, 1.0, 5e-3);
+  EXPECT_NEAR(hi, 1.0, 5e-3);
+}
+
+// A sky whose luminance spans 2^-8 .. 2^8 across the view, coloured, for the tone maps.
+glm::vec3 rampSky(glm::vec3 d) {
+  const float l = std::exp2(14.0f * d.x + 4.0f * d.y);
+  return l * glm::vec3(1.0f, 0.7f + 0.3f * d.y, 0.5f + 0.5f * d.z * d.z);
+}
+
+TEST_F(GlTest, EachToneMapMatchesItsCpuTwinWithin1Over255) {
+  renderer().setEnvironment(makeCube(128, rampSky));
+  const int w = 160, h = 96;
+  for (int op = 0; op < static_cast<int>(display::ToneMap::Count); ++op) {
+    RenderSettings s = plainSettings();
+    s.toneMap = static_cast<display::ToneMap>(op);
+    s.toneMapParams.exposureStops = 0.7f;
+    s.toneMapParams.whitePoint = 6.0f;
+    s.camera.fovYDegrees = 80;
+    const Image got = renderer().renderToImage(s, w, h, OutputKind::Display);
+    const Image scene = renderer().readSceneBuffer();
+    Image want(w, h, 3);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const glm::vec3 c(scene.at(x, y, 0), scene.at(x, y, 1), scene.at(x, y, 2));
+        const glm::vec3 v = display::displayEncode(display::applyToneMap(s.toneMap, s.toneMapParams, c));
+        for (int k = 0; k < 3; ++k) want.at(x, y, k) = v[k];
+      }
+    const auto d = compareImages(got, want, 1.0 / 255);
+    SCOPED_TRACE(std::string(display::toneMapName(s.toneMap)));
+    EXPECT_IMAGES_CLOSE(d, 1.0 / 255, 0.0, 1.0 / 255);
+  }
+}
+
+TEST_F(GlTest, OneStopMoreExposureDoublesTheLinearOutput) {
+  renderer().setEnvironment(makeCube(128, rampSky));
+  RenderSettings s = plainSettings();
+  s.bloom = true;  // bloom is scene-linear too: it doubles with the rest
+  const Image base = renderer().renderToImage(s, 96, 64, OutputKind::Linear);
+  s.toneMapParams.exposureStops = 1.0f;
+  const Image brighter = renderer().renderToImage(s, 96, 64, OutputKind::Linear);
+  double worst = 0;
+  for (std::size_t i = 0; i < base.pixels.size(); ++i)
+    worst = std::max(worst, std::abs(double(brighter.pixels[i]) / (2.0 * base.pixels[i]) - 1.0));
+  EXPECT_LE(worst, 1e-6);  // exp2(1) times the same float values: exact up to float rounding
+}
+
+TEST_F(GlTest, TheHdrBufferKeepsValuesAboveOneAndTheLdrSideClamps) {
+  renderer().setEnvironment(makeCube(128, [](glm::vec3 d) { return 4.0f * smoothSky(d); }));
+  RenderSettings s = plainSettings();
+  s.split = true;
+  s.splitPosition = 0.5f;
+  const int w = 128, h = 64;
+  const Image out = renderer().renderToImage(s, w, h, OutputKind::Linear);
+  double leftMax = 0, rightMax = 0, rightMin = 1e9;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int c = 0; c < 3; ++c) {
+        const double v = out.at(x, y, c);
+        if (x < w / 2) leftMax = std::max(leftMax, v);
+        else {
+          rightMax = std::max(rightMax, v);
+          rightMin = std::min(rightMin, v);
+        }
+      }
+  EXPECT_GT(leftMax, 4.0) << "the RGBA16F buffer clipped";
+  EXPECT_LE(rightMax, 1.0) << "the 8-bit side did not clamp";
+  EXPECT_GT(rightMin, 0.2) << "the 8-bit side lost the image";
+  // Left of the divider the render equals the unsplit one.
+  s.split = false;
+  const Image whole = renderer().renderToImage(s, w, h, OutputKind::Linear);
+  const auto d = compareImages(out, whole, 0.0, [&](int x, int) { return x < w / 2; });
+  EXPECT_EQ(d.worst, 0.0) << d.describe();
+}
+
+TEST_F(GlTest, AutoExposureMetersTheSceneAndAdaptsOverTime) {
+  const float L = 4.0f;  // a uniform grey sky of luminance L
+  renderer().setEnvironment(makeCube(64, [&](glm::vec3) { return glm::vec3(L); }));
+  RenderSettings s = plainSettings();
+  s.autoExposure = true;
+  s.adaptation.tauSeconds = 0.5f;
+  renderer().renderToImage(s, 128, 64, OutputKind::Linear, -1.0);  // reset: adapted at once
+  const float target = display::autoExposureStops(std::log(1e-4f + L), s.adaptation);
+  EXPECT_NEAR(renderer().lastExposureStops(), target, 1e-3) << "want log2(0.18 / 4)";
+  // The sky drops to L / 16: after one tau the exposure has gone 63.2 % of the way.
+  renderer().setEnvironment(makeCube(64, [&](glm::vec3) { return glm::vec3(L / 16); }));
+  renderer().renderToImage(s, 128, 64, OutputKind::Linear, s.adaptation.tauSeconds);
+  const float newTarget = display::autoExposureStops(std::log(1e-4f + L / 16), s.adaptation);
+  const float want = display::adaptStops(target, newTarget, s.adaptation.tauSeconds, s.adaptation.tauSeconds);
+  EXPECT_NEAR(renderer().lastExposureStops(), want, 1e-3);
+  EXPECT_NEAR((want - target) / (newTarget - target), 1 - std::exp(-1.0f), 1e-4);
+  // The linear output is then the sky times 2^exposure.
+  const Image out = renderer().renderToImage(s, 128, 64, OutputKind::Linear, 100.0);
+  EXPECT_NEAR(out.at(64, 32, 1), 0.18, 0.18 * 2e-3) << "metered to middle grey";
+}
+
+}  // namespace
+}  // namespace probe::test
+
+namespace probe::test {
+namespace {
+
+TEST_F(GlTest, OcioViewsOnTheGpuMatchOpenColorIOsCpuProcessor) {
+  namespace OCIO = OCIO_NAMESPACE;
+  const std::string config = std::string(PROBE_SOURCE_DIR) + "/samples/ocio/config.ocio";
+  auto cfg = OCIO::Config::CreateFromFile(config.c_str());
+  renderer().setEnvironment(makeCube(128, rampSky));
+  const int w = 160, h = 96;
+  for (const char* view : {"Standard", "Log", "Raw"}) {
+    renderer().setOcioView({config, "sRGB", view});
+    RenderSettings s = plainSettings();
+    s.useOcio = true;
+    s.toneMapParams.exposureStops = -1.5f;
+    s.camera.fovYDegrees = 80;
+    const Image got = renderer().renderToImage(s, w, h, OutputKind::Display);
+    Image want = renderer().readSceneBuffer();
+    for (float& v : want.pixels) v *= std::exp2(s.toneMapParams.exposureStops);
+    auto transform = OCIO::DisplayViewTransform::Create();
+    transform->setSrc(OCIO::ROLE_SCENE_LINEAR);
+    transform->setDisplay("sRGB");
+    transform->setView(view);
+    auto cpu = cfg->getProcessor(transform)->getDefaultCPUProcessor();
+    OCIO::PackedImageDesc desc(want.pixels.data(), want.width, want.height, 3);
+    cpu->apply(desc);
+    for (float& v : want.pixels) v = std::clamp(v, 0.0f, 1.0f);  // what an 8-bit target holds
+    const auto d = compareImages(got, want, 1.0 / 255);
+    SCOPED_TRACE(view);
+    // 1/255: the 8-bit output's rounding (half a code) plus OCIO's GPU/CPU differences.
+    EXPECT_IMAGES_CLOSE(d, 1.0 / 255, 0.0, 1.0 / 255);
+  }
+  // The Standard view is the clamp-and-sRGB of the built-in linear operator: the two agree.
+  renderer().setOcioView({config, "sRGB", "Standard"});
+  RenderSettings s = plainSettings();
+  s.camera.fovYDegrees = 80;
+  s.useOcio = true;
+  const Image viaOcio = renderer().renderToImage(s, w, h, OutputKind::Display);
+  s.useOcio = false;
+  const Image builtIn = renderer().renderToImage(s, w, h, OutputKind::Display);
+  // One 8-bit code where the two round a value that lies on a half code differently.
+  EXPECT_LE(compareImages(viaOcio, builtIn, 1.0 / 255).worst, 1.0 / 255 + 1e-6);
+}
+
+TEST_F(GlTest, ABadOcioConfigIsOneClearError) {
+  try {
+    renderer().setOcioView({"/nonexistent/config.ocio", "", ""});
+    ADD_FAILURE() << "no throw";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/config.ocio"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace probe::test

@@ -1,0 +1,159 @@
+// `probe render` (headless, EGL) and `probe preview` (a GLFW window under xvfb-run) end to end:
+// outputs, the values synthetic key presses change, and one clear line for bad input.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "probe/core/image_io.h"
+#include "support/paths.h"
+#include "support/run.h"
+#include "support/temp_dir.h"
+
+namespace probe {
+namespace {
+
+namespace fs = std::filesystem;
+using test::runProbe;
+
+const std::string kSunset = std::string(PROBE_SOURCE_DIR) + "/samples/probes/sunset.exr";
+const std::vector<std::string> kXvfb = {"xvfb-run", "-a", "-s", "-screen 0 1280x1024x24"};
+
+void expectOneErrorLine(const test::RunResult& r, const std::string& mustContain) {
+  EXPECT_NE(r.exitCode, 0);
+  const auto lines = r.errLines();
+  ASSERT_EQ(lines.size(), 1u) << r.err;
+  EXPECT_NE(lines[0].find(mustContain), std::string::npos) << lines[0];
+}
+
+TEST(RenderCli, WritesATonemappedPngAndALinearExr) {
+  test::TempDir dir;
+  const fs::path png = dir / "view.png", exr = dir / "view.exr";
+  auto r = runProbe({"render", kSunset, "-o", png.string(), "--size", "320x180", "--material", "reflect"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.out.find("320 x 180"), std::string::npos) << r.out;
+  const Image shown = readImage(png);
+  EXPECT_EQ(shown.width, 320);
+  EXPECT_EQ(shown.height, 180);
+  r = runProbe({"render", kSunset, "-o", exr.string(), "--size", "320x180", "--bloom", "0"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const Image hdr = readImage(exr);
+  float most = 0;
+  for (float v : hdr.pixels) most = std::max(most, v);
+  // The sunset's sun is about 10^3 over the median: the linear output keeps it.
+  EXPECT_GT(most, 10.0f) << "the EXR was clipped";
+  // Nothing but the outputs is left in the folder (no temporary files).
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(dir.path())) {
+    (void)e;
+    ++files;
+  }
+  EXPECT_EQ(files, 2);
+}
+
+TEST(RenderCli, TheSplitScreenAndEveryToneMapRender) {
+  test::TempDir dir;
+  for (const char* op : {"seed", "reinhard", "aces", "neutral", "linear"}) {
+    const fs::path out = dir / (std::string(op) + ".png");
+    const auto r = runProbe({"render", kSunset, "-o", out.string(), "--size", "160x90", "--tonemap", op,
+                             "--split", "0.4", "--mesh", "torus", "--camera", "30,20,3.5", "--auto-exposure"});
+    EXPECT_EQ(r.exitCode, 0) << op << ": " << r.err;
+    EXPECT_TRUE(fs::exists(out)) << op;
+  }
+  const fs::path ocio = dir / "ocio.png";
+  const auto r = runProbe({"render", kSunset, "-o", ocio.string(), "--size", "160x90", "--tonemap", "ocio",
+                           "--ocio-config", std::string(PROBE_SOURCE_DIR) + "/samples/ocio/config.ocio",
+                           "--view", "Log"});
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.out.find("sRGB / Log"), std::string::npos) << r.out;
+}
+
+TEST(RenderCli, BadInputGetsOneLineAndNoOutput) {
+  test::TempDir dir;
+  const fs::path out = dir / "out.png";
+  const fs::path corrupt = dir / "corrupt.exr";
+  std::ofstream(corrupt) << "this is not an OpenEXR file at all";
+  const fs::path badMesh = dir / "bad.obj";
+  std::ofstream(badMesh) << "v 1 2\nf 1 2 9 9\nthis is nonsense\n";
+  const fs::path badGlb = dir / "bad.glb";
+  std::ofstream(badGlb) << "glTF\x02garbage";
+
+  expectOneErrorLine(runProbe({"render", (dir / "missing.exr").string(), "-o", out.string()}), "missing.exr");
+  expectOneErrorLine(runProbe({"render", corrupt.string(), "-o", out.string()}), "corrupt.exr");
+  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--mesh", (dir / "none.obj").string()}),
+                     "none.obj");
+  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--mesh", badMesh.string()}), "bad.obj");
+  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--mesh", badGlb.string()}), "bad.glb");
+  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--tonemap", "filmic"}), "aces");
+  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--material", "gold"}), "dispersion");
+  expectOneErrorLine(runProbe({"render", kSunset, "-o", (dir / "out.bmp").string()}), "out.bmp");
+  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--size", "0x5"}), "--size");
+  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--tonemap", "ocio", "--ocio-config",
+                               (dir / "none.ocio").string()}),
+                     "none.ocio");
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(PreviewCli, SyntheticKeyPressesChangeTheValues) {
+  test::TempDir dir;
+  const fs::path state = dir / "state.json";
+  const std::string studio = std::string(PROBE_SOURCE_DIR) + "/samples/probes/studio.exr";
+  const auto r = runProbe({"preview", kSunset, studio, "--hidden", "--size", "320x200", "--frames", "3",
+                           "--state-file", state.string(), "--screenshot-dir", dir.path().string(),
+                           "--script",
+                           "E, E, Ctrl+E, H, M, C, R, Ctrl+R, Ctrl+R, A, B, S, P, 1, Ctrl+2, 5, Ctrl+7, "
+                           "O, T, D, Right, F3, X, F1, drag:left:100:-20, scroll:2, F12"},
+                          kXvfb);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  std::ifstream in(state);
+  const nlohmann::json s = nlohmann::json::parse(in);
+  EXPECT_DOUBLE_EQ(s["exposure"].get<double>(), 0.25) << s.dump();  // +0.25 +0.25 -0.25
+  EXPECT_EQ(s["material"], "dispersion");  // fresnel -> dispersion
+  EXPECT_EQ(s["mesh"], 1);
+  EXPECT_EQ(s["probe"], 1);
+  EXPECT_NEAR(s["reflect"].get<double>(), 0.90, 1e-6);  // 1 (clamped at 1), -0.05, -0.05
+  EXPECT_NEAR(s["eta"].get<double>(), 0.67, 1e-6);
+  EXPECT_NEAR(s["fresnel"][0].get<double>(), 0.15, 1e-6);
+  EXPECT_NEAR(s["fresnel"][1].get<double>(), 1.1, 1e-6);
+  EXPECT_NEAR(s["fresnel"][2].get<double>(), 2.25, 1e-6);
+  EXPECT_NEAR(s["color"][0].get<double>(), 1.0, 1e-6);  // clamped at 1
+  EXPECT_NEAR(s["color"][1].get<double>(), 0.95, 1e-6);
+  EXPECT_NEAR(s["eta_rgb"][0].get<double>(), 0.675, 1e-6);
+  EXPECT_NEAR(s["eta_rgb"][2].get<double>(), 0.645, 1e-6);
+  EXPECT_NEAR(s["bloom_intensity"].get<double>(), 0.05, 1e-6);
+  EXPECT_NEAR(s["threshold"].get<double>(), 2.5, 1e-6);
+  EXPECT_EQ(s["split"], true);
+  EXPECT_NEAR(s["split_position"].get<double>(), 0.52, 1e-6);
+  EXPECT_EQ(s["tonemap"], "reinhard");
+  EXPECT_EQ(s["auto_exposure"], true);
+  EXPECT_EQ(s["help"], true);
+  EXPECT_NEAR(s["camera"][0].get<double>(), -30.0, 1e-4);  // 100 px x 0.3 degrees
+  EXPECT_NEAR(s["camera"][1].get<double>(), -6.0, 1e-4);
+  EXPECT_LT(s["camera"][2].get<double>(), 3.0);
+  // F12 wrote the screen and the HDR buffer.
+  int pngs = 0, exrs = 0;
+  for (const auto& e : fs::directory_iterator(dir.path())) {
+    if (e.path().extension() == ".png") ++pngs;
+    if (e.path().extension() == ".exr") ++exrs;
+  }
+  EXPECT_EQ(pngs, 1);
+  EXPECT_EQ(exrs, 1);
+  EXPECT_NE(r.out.find("screenshot:"), std::string::npos) << r.out;
+}
+
+TEST(PreviewCli, BadInputGetsOneLine) {
+  test::TempDir dir;
+  expectOneErrorLine(runProbe({"preview", (dir / "missing.exr").string(), "--hidden", "--frames", "1"}), "missing.exr");
+  const fs::path corrupt = dir / "corrupt.hdr";
+  std::ofstream(corrupt) << "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 99999 +X 99999\nxx";
+  expectOneErrorLine(runProbe({"preview", corrupt.string(), "--hidden", "--frames", "1"}, kXvfb), "corrupt.hdr");
+  const fs::path badMesh = dir / "bad.obj";
+  std::ofstream(badMesh) << "garbage\n";
+  expectOneErrorLine(runProbe({"preview", kSunset, "--mesh", badMesh.string(), "--hidden", "--frames", "1"}, kXvfb),
+                     "bad.obj");
+  expectOneErrorLine(runProbe({"preview", kSunset, "--hidden", "--script", "Ctrl+Nope"}), "Nope");
+}
+
+}  // namespace
+}  // namespace probe

@@ -1,0 +1,597 @@
+// Display maths, the CPU twins of shaders/lib/*.glsl: tone mapping and sRGB encoding, environment
+// materials, bloom and eye adaptation, checked against formulas written out independently here,
+// physical laws (Snell, energy conservation) and the properties the renderer relies on (NaN in,
+// no NaN out; no sun flicker; frame-rate independent adaptation).
+#include <gtest/gtest.h>
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "probe/display/bloom.h"
+#include "probe/display/eye_adaptation.h"
+#include "probe/display/materials.h"
+#include "probe/display/tonemap.h"
+
+namespace probe::display {
+namespace {
+
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+// ---------------------------------------------------------------------------------------------
+// Tone mapping
+
+TEST(ToneMapNames, RoundTripAndAliases) {
+  for (int i = 0; i < static_cast<int>(ToneMap::Count); ++i) {
+    const auto op = static_cast<ToneMap>(i);
+    EXPECT_EQ(parseToneMap(toneMapName(op)), op) << toneMapName(op);
+  }
+  EXPECT_EQ(parseToneMap("ACES"), ToneMap::Aces);
+  EXPECT_EQ(parseToneMap("Pbr-Neutral"), ToneMap::PbrNeutral);
+  EXPECT_EQ(parseToneMap("none"), ToneMap::Linear);
+  EXPECT_EQ(parseToneMap(""), std::nullopt);
+  EXPECT_EQ(parseToneMap("filmic"), std::nullopt);
+  EXPECT_EQ(toneMapChoices(), "seed, reinhard, aces, neutral, linear");
+}
+
+TEST(Luminance, Rec709WeightsSumToOne) {
+  constexpr float kTol = 1e-6f;  // three float constants rounded and summed
+  EXPECT_NEAR(luminance(glm::vec3(1.0f)), 1.0f, kTol);
+  EXPECT_FLOAT_EQ(luminance({0, 1, 0}), 0.7152f);
+}
+
+TEST(ToneMapSeed, IsTheDemosExposureScale) {
+  const glm::vec3 c(0.5f, 2.0f, 8.0f);
+  for (float stops : {-2.0f, 0.0f, 1.0f, 3.5f})
+    for (float maxBright : {1.0f, 1.5f, 4.0f}) {
+      const double e = std::pow(2.0, stops);
+      const double yd = e * (e / maxBright + 1) / (e + 1);
+      const glm::vec3 out = applyToneMap(ToneMap::Seed, {stops, maxBright, 4.0f}, c);
+      constexpr double kTol = 1e-6;  // relative: float rounding of ~6 operations
+      for (int k = 0; k < 3; ++k)
+        EXPECT_NEAR(out[k], c[k] * yd, kTol * c[k] * yd) << "stops " << stops << " max " << maxBright;
+    }
+}
+
+TEST(ToneMapReinhard, WhitePointMapsToOne) {
+  constexpr float kTol = 2e-6f;  // luminance's dot product twice and a few divisions, in float
+  for (float w : {1.0f, 2.0f, 4.0f, 11.2f})
+    for (glm::vec3 hue : {glm::vec3(1.0f), glm::vec3(0.2f, 1.0f, 3.0f)}) {
+      const glm::vec3 x = hue * (w / luminance(hue));
+      const float out = luminance(toneMapReinhard(x, w));
+      EXPECT_NEAR(out, 1.0f, kTol) << "w " << w << " out " << out;
+      // Exposure comes first: two stops up from a quarter of the white point.
+      const float exposed =
+          luminance(applyToneMap(ToneMap::Reinhard, {2.0f, 1.5f, w}, x * 0.25f));
+      EXPECT_NEAR(exposed, 1.0f, kTol) << "w " << w;
+    }
+}
+
+TEST(ToneMapReinhard, PreservesHueAndIsMonotonic) {
+  const glm::vec3 hue(0.2f, 1.0f, 3.0f);
+  float previous = 0;
+  for (float s = 0.01f; s < 100.0f; s *= 1.5f) {
+    const glm::vec3 out = toneMapReinhard(hue * s, 4.0f);
+    constexpr float kTol = 1e-5f;  // relative: one scale factor, float
+    EXPECT_NEAR(out.r / out.b, hue.r / hue.b, kTol) << "s " << s;
+    EXPECT_GT(luminance(out), previous) << "s " << s;
+    previous = luminance(out);
+  }
+  EXPECT_EQ(toneMapReinhard(glm::vec3(0.0f), 4.0f), glm::vec3(0.0f));
+  EXPECT_EQ(toneMapReinhard(glm::vec3(-1.0f), 4.0f), glm::vec3(0.0f));  // negative luminance
+}
+
+// BakingLab's ACESFitted written out by rows, in double, independent of the matrix layout.
+glm::dvec3 acesFittedByRows(glm::dvec3 v) {
+  const double in[3][3] = {{0.59719, 0.35458, 0.04823},
+                           {0.07600, 0.90834, 0.01566},
+                           {0.02840, 0.13383, 0.83777}};
+  const double out[3][3] = {{1.60475, -0.53108, -0.07367},
+                            {-0.10208, 1.10813, -0.00605},
+                            {-0.00327, -0.07276, 1.07602}};
+  glm::dvec3 a, b;
+  for (int r = 0; r < 3; ++r) a[r] = in[r][0] * v[0] + in[r][1] * v[1] + in[r][2] * v[2];
+  for (int k = 0; k < 3; ++k)
+    a[k] = (a[k] * (a[k] + 0.0245786) - 0.000090537) / (a[k] * (0.983729 * a[k] + 0.4329510) + 0.238081);
+  for (int r = 0; r < 3; ++r) b[r] = out[r][0] * a[0] + out[r][1] * a[1] + out[r][2] * a[2];
+  return b;
+}
+
+TEST(ToneMapAces, MatchesBakingLabWrittenOutByRows) {
+  constexpr float kTol = 2e-6f;  // float vs double over two 3x3 products and the rational fit
+  const glm::dvec3 grey = acesFittedByRows(glm::dvec3(0.18));
+  // By hand: the matrices' rows sum to 1, so grey stays grey through them, and the fit gives
+  // (0.18 * 0.2045786 - 0.000090537) / (0.18 * 0.6100222 + 0.238081) = 0.0367336 / 0.3478850.
+  EXPECT_NEAR(grey.g, 0.105591, 1e-5);
+  for (glm::vec3 c : {glm::vec3(0.18f), glm::vec3(0.5f, 0.2f, 0.05f), glm::vec3(0.01f, 0.3f, 4.0f),
+                      glm::vec3(20.0f)}) {
+    const glm::vec3 got = applyToneMap(ToneMap::Aces, {}, c);
+    const glm::dvec3 want = acesFittedByRows(glm::dvec3(c));
+    for (int k = 0; k < 3; ++k)
+      EXPECT_NEAR(got[k], want[k], kTol) << "c " << c.r << "," << c.g << "," << c.b << " ch " << k;
+  }
+}
+
+TEST(ToneMapNeutral, IdentityAfterTheOffsetBelowCompression) {
+  // min >= 0.08: offset 0.04; peak after the offset below 0.76: nothing else happens.
+  const glm::vec3 c(0.3f, 0.5f, 0.2f);
+  EXPECT_EQ(toneMapNeutral(c), c - 0.04f);
+  // min < 0.08: the offset is x - 6.25 x^2, which meets 0.04 at x = 0.08.
+  const glm::vec3 d(0.05f, 0.4f, 0.6f);
+  const float offset = 0.05f - 6.25f * 0.05f * 0.05f;
+  EXPECT_EQ(toneMapNeutral(d), d - offset);
+  EXPECT_NEAR(0.08f - 6.25f * 0.08f * 0.08f, 0.04f, 1e-7f);
+}
+
+TEST(ToneMapNeutral, CompressesContinuouslyTowardsOne) {
+  constexpr float kStart = 0.76f + 0.04f;  // input peak where compression starts (grey, offset 0.04)
+  const float below = toneMapNeutral(glm::vec3(std::nextafter(kStart, 0.0f))).r;
+  const float above = toneMapNeutral(glm::vec3(std::nextafter(kStart, 1.0f))).r;
+  constexpr float kTol = 1e-6f;  // two neighbouring floats and float rounding of the curve
+  EXPECT_NEAR(below, above, kTol) << below << " " << above;
+  float previous = 0;
+  for (float v = 0.9f; v < 1e6f; v *= 2) {
+    const glm::vec3 out = toneMapNeutral(glm::vec3(v, v * 0.5f, v * 0.25f));
+    EXPECT_LE(out.r, 1.0f) << v;
+    EXPECT_GT(out.r, previous) << v;
+    previous = out.r;
+  }
+  EXPECT_GT(previous, 0.999f);
+}
+
+TEST(ToneMapLinear, IsExposureOnly) {
+  const glm::vec3 c(0.1f, 1.0f, 10.0f);
+  EXPECT_EQ(applyToneMap(ToneMap::Linear, {3.0f, 1.5f, 4.0f}, c), c * 8.0f);
+}
+
+TEST(Srgb, ContinuousAtTheSegmentJoin) {
+  const float t = 0.0031308f;
+  const float linearSide = srgbEncode(t), powerSide = srgbEncode(std::nextafter(t, 1.0f));
+  constexpr float kTol = 1e-6f;  // the standard's rounded constants join to ~1e-7
+  EXPECT_NEAR(linearSide, powerSide, kTol) << linearSide << " " << powerSide;
+  EXPECT_EQ(srgbEncode(0.0f), 0.0f);
+  EXPECT_NEAR(srgbEncode(1.0f), 1.0f, 1e-6f);
+  EXPECT_NEAR(srgbEncode(0.18f), 0.4613561, 1e-6);  // 1.055 * 0.18^(1/2.4) - 0.055 in double
+}
+
+TEST(Srgb, EncodeDecodeRoundTrip) {
+  constexpr float kTol = 2e-6f;  // relative: two float pow() calls
+  for (float v = 1e-6f; v <= 1.0f; v *= 1.1f)
+    EXPECT_NEAR(srgbDecode(srgbEncode(v)), v, kTol * v) << v;
+  for (int code = 0; code <= 255; ++code) {
+    const float e = static_cast<float>(code) / 255.0f;
+    EXPECT_NEAR(srgbEncode(srgbDecode(e)), e, 1e-6f) << code;
+  }
+}
+
+TEST(DisplayEncode, ClampsAndMapsNaNToZero) {
+  const glm::vec3 out = displayEncode({kNaN, -3.0f, 7.0f});
+  EXPECT_EQ(out.r, 0.0f);
+  EXPECT_EQ(out.g, 0.0f);
+  EXPECT_NEAR(out.b, 1.0f, 1e-6f);
+  const glm::vec3 inf = displayEncode({kInf, -kInf, 0.5f});
+  EXPECT_NEAR(inf.r, 1.0f, 1e-6f);
+  EXPECT_EQ(inf.g, 0.0f);
+  EXPECT_EQ(inf.b, srgbEncode(0.5f));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Materials
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+const glm::vec3 kNormal(0.0f, 0.0f, 1.0f);
+
+// Eye-to-surface direction at angle of incidence theta from the normal.
+glm::vec3 incident(double thetaDeg) {
+  return {static_cast<float>(std::sin(thetaDeg * kDeg)), 0.0f,
+          static_cast<float>(-std::cos(thetaDeg * kDeg))};
+}
+
+double angleBetween(glm::vec3 a, glm::vec3 b) {
+  const double c = glm::dot(glm::dvec3(a), glm::dvec3(b)) /
+                   (glm::length(glm::dvec3(a)) * glm::length(glm::dvec3(b)));
+  return std::acos(std::clamp(c, -1.0, 1.0));
+}
+
+TEST(MaterialNames, RoundTrip) {
+  for (int i = 0; i < static_cast<int>(Material::Count); ++i) {
+    const auto m = static_cast<Material>(i);
+    EXPECT_EQ(parseMaterial(materialName(m)), m) << materialName(m);
+  }
+  EXPECT_EQ(parseMaterial("Fresnel"), Material::Fresnel);
+  EXPECT_EQ(parseMaterial("glass"), std::nullopt);
+  EXPECT_EQ(materialChoices(), "reflect, refract, fresnel, dispersion");
+}
+
+TEST(Reflect, MirrorsAboutTheNormal) {
+  constexpr float kTol = 1e-6f;  // float rounding of a dot product and an axpy
+  for (double theta : {0.0, 10.0, 45.0, 89.0}) {
+    const glm::vec3 I = incident(theta), R = reflectDirection(I, kNormal);
+    EXPECT_NEAR(R.x, I.x, kTol) << theta;
+    EXPECT_NEAR(R.z, -I.z, kTol) << theta;
+    EXPECT_NEAR(glm::length(R), 1.0f, kTol) << theta;
+  }
+}
+
+TEST(Refract, ObeysSnellsLaw) {
+  constexpr double kTol = 1e-6;  // float rounding of refract's ~10 operations
+  for (float eta : {0.66f, 0.9f, 1.0f, 1.2f})
+    for (double theta : {0.0, 5.0, 30.0, 40.0, 55.0, 80.0}) {
+      const double sinI = std::sin(theta * kDeg);
+      if (eta * sinI >= 1.0) continue;  // beyond the critical angle: see the next test
+      const glm::vec3 T = refractDirection(incident(theta), kNormal, eta);
+      EXPECT_NEAR(glm::length(T), 1.0, kTol) << "eta " << eta << " theta " << theta;
+      EXPECT_NEAR(T.x, eta * sinI, kTol) << "eta " << eta << " theta " << theta;  // sin(theta_t)
+      EXPECT_LT(T.z, 0.0f) << "goes on through the surface";
+    }
+}
+
+TEST(Refract, FallsBackToReflectionOnTotalInternalReflection) {
+  const float eta = 1.0f / 0.66f;  // glass to air: critical angle asin(0.66) = 41.3 degrees
+  const glm::vec3 below = incident(41.0), beyond = incident(41.6);
+  EXPECT_NE(refractDirection(below, kNormal, eta), glm::vec3(0.0f));
+  EXPECT_EQ(refractOrReflect(below, kNormal, eta), refractDirection(below, kNormal, eta));
+  EXPECT_EQ(refractDirection(beyond, kNormal, eta), glm::vec3(0.0f));
+  EXPECT_EQ(refractOrReflect(beyond, kNormal, eta), reflectDirection(beyond, kNormal));
+}
+
+TEST(Fresnel, IsTheBiasAtNormalIncidenceAndClamped) {
+  const glm::vec3 I = incident(0.0);
+  EXPECT_EQ(fresnelRatio(I, kNormal, 0.1f, 1.0f, 2.0f), 0.1f);
+  EXPECT_EQ(fresnelRatio(I, kNormal, -0.5f, 1.0f, 2.0f), 0.0f);
+  EXPECT_EQ(fresnelRatio(I, kNormal, 1.5f, 1.0f, 2.0f), 1.0f);
+  // Grazing: bias + scale = 1.1, clamped.
+  EXPECT_EQ(fresnelRatio(incident(90.0), kNormal, 0.1f, 1.0f, 2.0f), 1.0f);
+  // At 60 degrees 1 + dot(I, N) = 0.5: 0.1 + 0.5^2.
+  constexpr float kTol = 1e-6f;  // cos(60) through float
+  EXPECT_NEAR(fresnelRatio(incident(60.0), kNormal, 0.1f, 1.0f, 2.0f), 0.35f, kTol);
+  // A slightly long I makes 1 + dot(I, N) negative; a fractional power of it would be NaN.
+  const float r = fresnelRatio(-kNormal * 1.000001f, kNormal, 0.1f, 1.0f, 2.5f);
+  EXPECT_EQ(r, 0.1f);
+}
+
+// Colour that encodes the lookup direction, so a result shows which directions were used.
+struct DirectionEnv {
+  int* lookups;
+  glm::vec3 operator()(glm::vec3 d) const {
+    ++*lookups;
+    return d * 0.5f + 0.5f;
+  }
+};
+
+TEST(ShadeMaterial, UsesTheRightDirectionsAndMixes) {
+  const glm::vec3 I = incident(35.0);
+  int n = 0;
+  const DirectionEnv env{&n};
+  MaterialParams p;
+  const glm::vec3 R = reflectDirection(I, kNormal), T = refractOrReflect(I, kNormal, p.eta);
+  EXPECT_EQ(shadeMaterial(Material::Reflect, p, I, kNormal, env), env(R));
+  n = 0;
+  shadeMaterial(Material::Reflect, p, I, kNormal, env);
+  EXPECT_EQ(n, 1);
+  EXPECT_EQ(shadeMaterial(Material::Refract, p, I, kNormal, env), env(T));
+  const float f = fresnelRatio(I, kNormal, p.fresnelBias, p.fresnelScale, p.fresnelPower);
+  EXPECT_EQ(shadeMaterial(Material::Fresnel, p, I, kNormal, env), glm::mix(env(T), env(R), f));
+  n = 0;
+  shadeMaterial(Material::Dispersion, p, I, kNormal, env);
+  EXPECT_EQ(n, 4);
+
+  // Mix endpoints: 0 is the object's own colour, 1 the environment alone, both exact.
+  p.color = {0.8f, 0.1f, 0.3f};
+  for (int m = 0; m < static_cast<int>(Material::Count); ++m) {
+    p.reflectFactor = 0.0f;
+    EXPECT_EQ(shadeMaterial(static_cast<Material>(m), p, I, kNormal, env), p.color) << m;
+  }
+  p.reflectFactor = 1.0f;
+  EXPECT_EQ(shadeMaterial(Material::Reflect, p, I, kNormal, env), env(R));
+  // Fresnel weight 1 is the mirror, 0 the glass.
+  p.fresnelBias = 1.0f;
+  p.fresnelScale = 0.0f;
+  EXPECT_EQ(shadeMaterial(Material::Fresnel, p, I, kNormal, env), env(R));
+  p.fresnelBias = 0.0f;
+  EXPECT_EQ(shadeMaterial(Material::Fresnel, p, I, kNormal, env), env(T));
+  // Dispersion with one eta for all channels is Fresnel.
+  p.fresnelBias = 0.1f;
+  p.fresnelScale = 1.0f;
+  p.etaRgb = glm::vec3(p.eta);
+  EXPECT_EQ(shadeMaterial(Material::Dispersion, p, I, kNormal, env),
+            shadeMaterial(Material::Fresnel, p, I, kNormal, env));
+}
+
+TEST(ShadeMaterial, DispersionBendsBlueMost) {
+  const MaterialParams p;
+  for (double theta : {15.0, 45.0, 75.0}) {
+    const glm::vec3 I = incident(theta);
+    const double r = angleBetween(I, refractOrReflect(I, kNormal, p.etaRgb.r));
+    const double g = angleBetween(I, refractOrReflect(I, kNormal, p.etaRgb.g));
+    const double b = angleBetween(I, refractOrReflect(I, kNormal, p.etaRgb.b));
+    EXPECT_GT(b, g) << "theta " << theta;
+    EXPECT_GT(g, r) << "theta " << theta;
+    EXPECT_GT(r, 0.0) << "theta " << theta;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Bloom
+
+Image blackImage(int w, int h) { return Image(w, h, 3); }
+
+void setTexel(Image& image, int x, int y, glm::vec3 v) {
+  for (int k = 0; k < 3; ++k) image.at(x, y, k) = v[k];
+}
+
+double maxValue(const Image& image) {
+  return *std::max_element(image.pixels.begin(), image.pixels.end());
+}
+
+// Largest |a(x, y) - b(map(x, y))| over all texels and channels.
+template <class Map>
+double maxMismatch(const Image& a, const Image& b, Map&& map) {
+  double worst = 0;
+  for (int y = 0; y < a.height; ++y)
+    for (int x = 0; x < a.width; ++x) {
+      const auto [mx, my] = map(x, y);
+      for (int k = 0; k < 3; ++k)
+        worst = std::max(worst, static_cast<double>(std::abs(a.at(x, y, k) - b.at(mx, my, k))));
+    }
+  return worst;
+}
+
+TEST(BloomLevels, CountAndSizes) {
+  EXPECT_EQ(bloomLevelCount(1280, 720), 6);
+  EXPECT_EQ(bloomLevelCount(1920, 1080), 7);
+  EXPECT_EQ(bloomLevelCount(64, 64), 3);
+  EXPECT_EQ(bloomLevelCount(32, 4000), 2);
+  EXPECT_EQ(bloomLevelCount(16, 16), 1);
+  EXPECT_EQ(bloomLevelCount(15, 15), 1);
+  EXPECT_EQ(bloomLevelCount(1, 1), 1);
+  EXPECT_EQ(bloomLevelCount(65536, 32768), 8);
+  const std::vector<std::array<int, 2>> want = {{640, 360}, {320, 180}, {160, 90},
+                                                {80, 45},   {40, 22},   {20, 11}};
+  EXPECT_EQ(bloomLevelSizes(1280, 720), want);
+  EXPECT_EQ(bloomLevelSizes(3, 200000), (std::vector<std::array<int, 2>>{{1, 100000}}));
+}
+
+TEST(BrightPass, ThresholdsLuminanceAndKeepsHue) {
+  const glm::vec3 c(0.5f, 2.0f, 1.0f);
+  const float l = luminance(c);
+  EXPECT_EQ(brightPass(c, l), glm::vec3(0.0f));  // at the threshold: nothing
+  EXPECT_EQ(brightPass(c, l + 0.1f), glm::vec3(0.0f));
+  const glm::vec3 out = brightPass(c, 1.0f);
+  constexpr float kTol = 1e-6f;  // relative: one scale factor in float
+  EXPECT_NEAR(luminance(out), l - 1.0f, kTol * l);
+  EXPECT_NEAR(out.g / out.r, 4.0f, kTol * 4);
+  for (glm::vec3 bad : {glm::vec3(kNaN, 0, 0), glm::vec3(kInf, 1, 1), glm::vec3(-kInf, kInf, 0),
+                        glm::vec3(kNaN, 5, 5)})
+    EXPECT_EQ(brightPass(bad, 0.5f), glm::vec3(0.0f)) << bad.r << " " << bad.g << " " << bad.b;
+}
+
+TEST(BloomSampling, IsGlLinearWithClampToEdge) {
+  Image img = blackImage(4, 3);
+  for (int y = 0; y < 3; ++y)
+    for (int x = 0; x < 4; ++x) setTexel(img, x, y, glm::vec3(static_cast<float>(x + 10 * y)));
+  EXPECT_EQ(sampleBilinear(img, 2.5f, 1.5f).r, 12.0f);                   // a centre
+  EXPECT_EQ(sampleBilinear(img, 2.0f, 1.0f).r, (1 + 2 + 11 + 12) / 4.0f);  // a corner
+  EXPECT_EQ(sampleBilinear(img, 3.25f, 1.5f).r, 12.75f);
+  EXPECT_EQ(sampleBilinear(img, -5.0f, -5.0f).r, 0.0f);                  // clamped corner texel
+  EXPECT_EQ(sampleBilinear(img, 10.0f, 2.5f).r, 23.0f);
+  EXPECT_EQ(sampleBilinear(img, 0.25f, 1.5f).r, 10.0f);                  // inside the edge texel
+}
+
+// A smooth blob, far enough from the borders that no level's filter reaches them.
+Image blob(int w, int h, float cx, float cy, float radius, float peak) {
+  Image img = blackImage(w, h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const float dx = static_cast<float>(x) + 0.5f - cx, dy = static_cast<float>(y) + 0.5f - cy;
+      const float v = peak * std::max(0.0f, 1.0f - (dx * dx + dy * dy) / (radius * radius));
+      setTexel(img, x, y, glm::vec3(v, 0.5f * v, 0.25f * v));
+    }
+  return img;
+}
+
+// Sums of ~1e4 float texels, each from a few hundred float operations whose rounding errors
+// mostly cancel: 1e-5 relative is ~100x the observed error and far below any real leak.
+constexpr double kEnergyTol = 1e-5;
+
+TEST(Bloom, EveryLevelCarriesTheSameEnergy) {
+  const Image level0 = blob(96, 96, 48.0f, 48.0f, 6.0f, 10.0f);
+  const double e0 = imageEnergy(level0, 0, 96, 96);
+  for (const Image& level : bloomPyramid(level0)) {
+    const double e = imageEnergy(level, 0, 96, 96);
+    EXPECT_NEAR(e / e0, 1.0, kEnergyTol) << level.width << "x" << level.height << " energy " << e;
+  }
+}
+
+TEST(Bloom, ConservesTheBrightPassEnergy) {
+  const float threshold = 1.0f;
+  for (auto [cx, cy] : {std::array<float, 2>{32.0f, 32.0f}, {29.5f, 35.0f}}) {
+    const Image scene = blob(64, 64, cx, cy, 4.0f, 50.0f);
+    const Image bright = brightPassImage(scene, threshold);
+    const Image bloom = computeBloom(scene, threshold);
+    for (int k = 0; k < 3; ++k) {
+      const double want = imageEnergy(bright, k, 64, 64), got = imageEnergy(bloom, k, 64, 64);
+      EXPECT_GT(want, 0.0);
+      EXPECT_NEAR(got / want, 1.0, kEnergyTol) << "centre " << cx << "," << cy << " ch " << k
+                                               << " bloom " << got << " bright " << want;
+    }
+  }
+}
+
+TEST(Bloom, NothingAtOrBelowTheThreshold) {
+  Image scene = blob(64, 64, 20.0f, 40.0f, 10.0f, 3.0f);
+  float threshold = 0;
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 64; ++x) {
+      const float* p = scene.pixel(x, y);
+      threshold = std::max(threshold, luminance({p[0], p[1], p[2]}));
+    }
+  const Image bloom = computeBloom(scene, threshold);
+  EXPECT_EQ(maxValue(bloom), 0.0) << "threshold " << threshold;
+  EXPECT_GT(maxValue(computeBloom(scene, 0.99f * threshold)), 0.0);
+}
+
+// The chain is built from exact 2:1 levels and filters symmetric about each destination texel's
+// footprint centre, so it commutes with the mirror x -> W - x of the whole image (and likewise
+// in y, and with the transpose for a square image). A 2x2 block centred on the image centre
+// (a corner of every level) is its own mirror image, so its bloom is symmetric. A single texel
+// cannot be: the chain only repeats with a period of 2^N texels, not 1, so mirroring about a
+// texel centre is no symmetry of the level grids; what holds is that the texel's mirror image
+// blooms into the mirror image of its bloom.
+TEST(Bloom, SymmetricWhereTheSetupIs) {
+  constexpr int kSize = 64;
+  constexpr double kTol = 1e-6;  // relative to the peak: float sums taken in mirrored order
+  auto mirrorX = [](int x, int y) { return std::array<int, 2>{kSize - 1 - x, y}; };
+  auto mirrorY = [](int x, int y) { return std::array<int, 2>{x, kSize - 1 - y}; };
+  auto transpose = [](int x, int y) { return std::array<int, 2>{y, x}; };
+
+  Image block = blackImage(kSize, kSize);
+  for (int y : {31, 32})
+    for (int x : {31, 32}) setTexel(block, x, y, glm::vec3(100.0f));
+  const Image b = computeBloom(block, 1.0f);
+  const double peak = maxValue(b);
+  EXPECT_LE(maxMismatch(b, b, mirrorX), kTol * peak);
+  EXPECT_LE(maxMismatch(b, b, mirrorY), kTol * peak);
+  EXPECT_LE(maxMismatch(b, b, transpose), kTol * peak);
+
+  Image single = blackImage(kSize, kSize), mirrored = blackImage(kSize, kSize);
+  setTexel(single, 29, 30, glm::vec3(100.0f));
+  setTexel(mirrored, kSize - 1 - 29, 30, glm::vec3(100.0f));
+  const Image s = computeBloom(single, 1.0f), m = computeBloom(mirrored, 1.0f);
+  EXPECT_LE(maxMismatch(s, m, mirrorX), kTol * maxValue(s));
+  // About its own centre the single texel's bloom is lopsided, by far more than rounding.
+  auto aboutTexel = [](int x, int y) { return std::array<int, 2>{2 * 29 - x, y}; };
+  double selfMismatch = 0;
+  for (int y = 0; y < kSize; ++y)
+    for (int x = 1; x < kSize; ++x) {
+      const auto [mx, my] = aboutTexel(x, y);
+      if (mx < 0 || mx >= kSize) continue;
+      selfMismatch = std::max(selfMismatch, static_cast<double>(std::abs(s.at(x, y, 0) - s.at(mx, my, 0))));
+    }
+  std::printf("single texel: asymmetry about its own centre %.3g of the peak\n",
+              selfMismatch / maxValue(s));
+  EXPECT_GT(selfMismatch, 1e-3 * maxValue(s));
+}
+
+TEST(Bloom, ShiftsExactlyWithThePeriodOfTheLevels) {
+  constexpr int kSize = 96, kPeriod = 8;  // 3 levels: the grids repeat every 2^3 texels
+  Image a = blackImage(kSize, kSize), b = blackImage(kSize, kSize);
+  setTexel(a, 37, 45, glm::vec3(1000.0f, 10.0f, 1.0f));
+  setTexel(b, 37 + kPeriod, 45 + kPeriod, glm::vec3(1000.0f, 10.0f, 1.0f));
+  const Image ba = computeBloom(a, 1.0f), bb = computeBloom(b, 1.0f);
+  double worst = 0;
+  for (int y = 0; y + kPeriod < kSize; ++y)
+    for (int x = 0; x + kPeriod < kSize; ++x)
+      for (int k = 0; k < 3; ++k)
+        worst = std::max(worst, static_cast<double>(
+                                    std::abs(ba.at(x, y, k) - bb.at(x + kPeriod, y + kPeriod, k))));
+  EXPECT_EQ(worst, 0.0) << "the same arithmetic on the same values";
+}
+
+// A sun that moves by one texel must not make the bloom pulse: over every position within one
+// period of the level grids, the total energy stays put (the peak may change shape; printed).
+TEST(Bloom, NoFlickerWhenAHotTexelMoves) {
+  constexpr int kSize = 96, kPeriod = 8;
+  constexpr float kHot = 1e5f, kThreshold = 1.0f;
+  double minEnergy = 1e300, maxEnergy = 0, minPeak = 1e300, maxPeak = 0;
+  for (int dy = 0; dy < kPeriod; ++dy)
+    for (int dx = 0; dx < kPeriod; ++dx) {
+      Image scene = blackImage(kSize, kSize);
+      setTexel(scene, 44 + dx, 44 + dy, glm::vec3(kHot));
+      const Image bloom = computeBloom(scene, kThreshold);
+      const double e = imageEnergy(bloom, 1, kSize, kSize), peak = maxValue(bloom);
+      minEnergy = std::min(minEnergy, e);
+      maxEnergy = std::max(maxEnergy, e);
+      minPeak = std::min(minPeak, peak);
+      maxPeak = std::max(maxPeak, peak);
+    }
+  const double energyVariation = (maxEnergy - minEnergy) / maxEnergy;
+  const double peakVariation = (maxPeak - minPeak) / maxPeak;
+  std::printf("hot texel over an 8x8 block: energy variation %.3g, peak %.4g..%.4g (%.3g)\n",
+              energyVariation, minPeak, maxPeak, peakVariation);
+  EXPECT_LT(energyVariation, 1e-3);  // the brief's bar; energy conservation makes it ~1e-7
+  EXPECT_LT(peakVariation, 0.02) << "the peak's shape changes with the position (measured 0.55%)";
+}
+
+TEST(Bloom, RejectsImagesWithoutColour) {
+  EXPECT_THROW(computeBloom(Image(8, 8, 1), 1.0f), std::exception);
+  EXPECT_THROW(computeBloom(Image(), 1.0f), std::exception);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Eye adaptation
+
+Image uniformImage(int w, int h, glm::vec3 c) {
+  Image img = blackImage(w, h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) setTexel(img, x, y, c);
+  return img;
+}
+
+TEST(EyeAdaptation, ExposesAUniformImageToTheKey) {
+  const EyeAdaptationParams p;
+  constexpr float kEps = 1e-4f;
+  for (float l : {0.01f, 0.18f, 1.0f, 50.0f, 4000.0f}) {
+    const Image img = uniformImage(16, 8, glm::vec3(l / luminance(glm::vec3(1.0f))));
+    const float avg = logAverageLuminance(img, kEps);
+    // epsilon raises the average by kEps; in stops, log2(1 + eps / L) <= eps / (L ln 2).
+    const double tol = kEps / (l * std::numbers::ln2) + 1e-5;  // + float rounding of log/exp
+    const float stops = autoExposureStops(std::log(avg), p);
+    EXPECT_NEAR(stops, std::log2(0.18 / l), tol) << "L " << l << " avg " << avg;
+    EXPECT_NEAR(autoExposureStops(std::log(logAverageLuminance(img, 0.0f)), p),
+                std::log2(0.18 / l), 1e-5)
+        << "L " << l;
+  }
+}
+
+TEST(EyeAdaptation, LogAverageIsGeometricAndSkipsNonFinitePixels) {
+  Image img = uniformImage(4, 4, glm::vec3(0.0f));
+  for (int y = 0; y < 4; ++y)
+    for (int x = 0; x < 4; ++x) setTexel(img, x, y, glm::vec3(x < 2 ? 0.01f : 1.0f));
+  setTexel(img, 0, 0, glm::vec3(kNaN, 1, 1));  // dropping one pixel of each brightness keeps
+  setTexel(img, 3, 3, glm::vec3(kInf, 1, 1));  // the geometric mean where it was
+  const double lo = 0.01 * luminance(glm::vec3(1.0f)) + 1e-4, hi = luminance(glm::vec3(1.0f)) + 1e-4;
+  constexpr double kTol = 1e-6;  // relative: log/exp in double of float luminances
+  EXPECT_NEAR(logAverageLuminance(img), std::sqrt(lo * hi), kTol);
+  EXPECT_EQ(logAverageLuminance(uniformImage(2, 2, glm::vec3(kNaN))), 1e-4f);
+  EXPECT_NEAR(logAverageLuminance(uniformImage(2, 2, glm::vec3(-1.0f))), 1e-4f, 1e-10f);
+}
+
+TEST(EyeAdaptation, CompensationAndClamp) {
+  EyeAdaptationParams p;
+  p.compensationStops = 1.5f;
+  constexpr float kTol = 1e-5f;  // float log2 and a division
+  EXPECT_NEAR(autoExposureStops(std::log(0.18f), p), 1.5f, kTol);
+  p.minStops = -2;
+  p.maxStops = 3;
+  EXPECT_EQ(autoExposureStops(std::log(1e-9f), p), 3.0f);
+  EXPECT_EQ(autoExposureStops(std::log(1e9f), p), -2.0f);
+}
+
+TEST(EyeAdaptation, AdaptsExponentiallyAndIndependentlyOfFrameRate) {
+  constexpr float kTol = 1e-6f;  // float exp and an axpy
+  EXPECT_NEAR(adaptStops(0.0f, 1.0f, 1.0f, 1.0f), 1.0 - std::exp(-1.0), kTol);  // 63.2 %
+  EXPECT_NEAR(adaptStops(2.0f, -4.0f, 0.5f, 0.5f), 2.0 - 6.0 * (1.0 - std::exp(-1.0)), 8 * kTol);
+  EXPECT_NEAR(adaptStops(3.0f, -5.0f, 100.0f, 1.0f), -5.0f, kTol);
+  EXPECT_EQ(adaptStops(3.0f, -5.0f, 0.0f, 1.0f), 3.0f);
+  EXPECT_EQ(adaptStops(3.0f, -5.0f, 0.016f, 0.0f), -5.0f);
+  EXPECT_EQ(adaptStops(3.0f, -5.0f, 0.016f, -1.0f), -5.0f);
+
+  for (float dt : {0.016f, 0.1f, 0.7f, 3.0f}) {
+    const float once = adaptStops(-3.0f, 5.0f, dt, 0.8f);
+    const float twice = adaptStops(adaptStops(-3.0f, 5.0f, dt / 2, 0.8f), 5.0f, dt / 2, 0.8f);
+    constexpr float kSplitTol = 1e-5f;  // exact in exact arithmetic; float rounding of two steps
+    EXPECT_NEAR(once, twice, kSplitTol) << "dt " << dt;
+  }
+  float stepped = -3.0f;
+  for (int i = 0; i < 60; ++i) stepped = adaptStops(stepped, 5.0f, 1.0f / 60.0f, 0.8f);
+  constexpr float kSixtyTol = 1e-4f;  // sixty float steps accumulate rounding
+  EXPECT_NEAR(stepped, adaptStops(-3.0f, 5.0f, 1.0f, 0.8f), kSixtyTol);
+}
+
+}  // namespace
+}  // namespace probe::display
