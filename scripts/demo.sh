@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# The README's first command: install what is needed, build in Release, and run the main job
-# on the data that ships in samples/: photograph a sample probe with a simulated camera (a real
-# DoRF-like response is not shipped, so a gamma 2.2 camera with noise), assemble the bracket back
-# into a radiance map, convert it into a vertical cross and an RGBA16F KTX2 cube map, and
-# describe them.
+# The README's first command: install what is needed, build in Release, and run the main job on
+# the data that ships in samples/: a bracket of seven 8-bit photographs of a chrome ball (a
+# simulated camera photographing a mirror ball made from a CC0 probe: samples/README.md) is
+# assembled into a radiance map, converted from the mirror ball into an RGBA16F KTX2 cube map
+# with mips, and rendered headless (EGL, no display needed) lighting a glass sphere and a
+# dispersive torus; `probe info` describes each file on the way.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="$root/build/release"
@@ -12,24 +13,29 @@ build="$root/build/release"
 probe="$build/bin/probe"
 out="$root/out/demo"
 mkdir -p "$out"
+bracket="$root/samples/brackets/chrome-ball"
 echo
-echo "== probe info samples/probes/*.exr"
-"$probe" info "$root"/samples/probes/*.exr
+echo "== probe info: the first and last photograph of the bracket"
+"$probe" info "$bracket/0.png" "$bracket/6.png"
 echo
-echo "== probe simulate: a 5-exposure bracket of samples/probes/sunset.exr"
-"$probe" simulate "$root/samples/probes/sunset.exr" --response gamma:2.2 \
-  --stops -4,-2,0,2,4 --noise 1 --seed 1 -o "$out/bracket"
-echo
-echo "== probe assemble: the bracket back into a radiance map"
-"$probe" assemble --list "$out/bracket/exposures.txt" -o "$out/sunset-assembled.exr" \
+echo "== probe assemble: seven exposures of the chrome ball into one radiance map (32-bit float:
+echo "   radiance per second of a 1/100000 s exposure exceeds half floats at the sun)"
+"$probe" assemble --list "$bracket/exposures.txt" -o "$out/chrome-ball.exr" --float \
   --save-response "$out/response.csv" --plot-response "$out/response.svg"
+"$probe" info "$out/chrome-ball.exr"
 echo
-"$probe" info "$out/sunset-assembled.exr"
+echo "== probe convert: the mirror ball into a KTX2 cube map with mips, and a lat-long to look at"
+"$probe" convert "$out/chrome-ball.exr" --from mirrorball -o "$out/chrome-ball.ktx2" --mips
+"$probe" convert "$out/chrome-ball.ktx2" --to latlong -o "$out/chrome-ball-latlong.exr"
+"$probe" info "$out/chrome-ball.ktx2"
 echo
-echo "== probe convert: the radiance map into a vertical cross and a KTX2 cube map with mips"
-"$probe" convert "$out/sunset-assembled.exr" --to vcross -o "$out/sunset-vcross.exr"
-"$probe" convert "$out/sunset-assembled.exr" -o "$out/sunset.ktx2" --mips
+echo "== probe render: the cube map lighting objects, headless"
+"$probe" render "$out/chrome-ball.ktx2" -o "$out/preview.png" --material fresnel --camera 20,8,3.2
+"$probe" render "$out/chrome-ball.ktx2" -o "$out/preview-split.png" --mesh torus --material dispersion \
+  --split 0.5 --camera -35,25,3
+"$probe" render "$out/chrome-ball.ktx2" -o "$out/preview.exr" --material reflect --camera 20,8,3.2
 echo
-"$probe" info "$out/sunset-vcross.exr" "$out/sunset.ktx2"
-echo
-echo "Outputs are in $out; the probe command is $probe (probe --help lists its subcommands)."
+echo "Outputs are in $out:"
+echo "  chrome-ball.exr (radiance map), chrome-ball.ktx2 (cube map), chrome-ball-latlong.exr,"
+echo "  preview.png, preview-split.png (HDR left, LDR right), preview.exr (linear HDR)."
+echo "The probe command is $probe; look around with: $probe preview $out/chrome-ball.ktx2"

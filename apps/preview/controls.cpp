@@ -1,5 +1,6 @@
 #include "preview/controls.h"
 
+#define GLFW_INCLUDE_NONE  // key codes only; GL comes from epoxy
 #include <GLFW/glfw3.h>
 
 #include <algorithm>

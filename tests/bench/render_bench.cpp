@@ -39,6 +39,7 @@
 #include <ctime>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "bench_common.h"
@@ -141,10 +142,60 @@ class Bench {
   Bench(preview::Renderer& renderer, std::string glName, int warmup, int frames)
       : renderer_(renderer), glName_(std::move(glName)), warmup_(warmup), frames_(frames) {}
 
-  std::array<Result, kConfigs.size()> run(const Case& k, int w, int h) {
+  void use(const Case& k, int w, int h) {
     renderer_.setEnvironment(k.environment->cube(), k.environment->mips);
     renderer_.setMesh(*k.mesh);
     target_.ensure(w, h, GL_RGBA8, false, GL_NEAREST);
+  }
+
+  // Pixels of the top-left 400 x 400 corner that the overlay changes: proof that ImGui drew.
+  int overlayPixels(const Case& k, int w, int h) {
+    use(k, w, h);
+    const RenderSettings s = settingsFor(kConfigs[kFull]);
+    const int n = std::min({400, w, h});
+    auto corner = [&] {
+      std::vector<unsigned char> rgba(static_cast<std::size_t>(n) * static_cast<std::size_t>(n) * 4);
+      glBindFramebuffer(GL_READ_FRAMEBUFFER, target_.framebuffer.get());
+      glPixelStorei(GL_PACK_ALIGNMENT, 1);
+      glReadPixels(0, h - n, n, n, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
+      glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+      return rgba;
+    };
+    renderer_.render(s, w, h, -1, target_.framebuffer.get(), OutputKind::Display);
+    const auto without = corner();
+    // An auto-resizing ImGui window is measured, not drawn, on its first frame: draw three.
+    for (int i = 0; i < 3; ++i) {
+      renderer_.render(s, w, h, -1, target_.framebuffer.get(), OutputKind::Display);
+      overlay(s, k, w, h);
+    }
+    const auto with = corner();
+    int changed = 0;
+    for (std::size_t i = 0; i < with.size(); i += 4)
+      if (with[i] != without[i] || with[i + 1] != without[i + 1] || with[i + 2] != without[i + 2]) ++changed;
+    return changed;
+  }
+
+  // The mesh pass alone (profiling on, "skybox + mesh") for each material.
+  std::vector<double> meshPassByMaterial(const Case& k, int w, int h) {
+    use(k, w, h);
+    renderer_.setProfiling(true);
+    const int count = static_cast<int>(display::Material::Count);
+    std::vector<std::vector<double>> times(static_cast<std::size_t>(count));
+    for (int round = 0; round < warmup_ + frames_; ++round)
+      for (int m = 0; m < count; ++m) {
+        RenderSettings s = settingsFor(kConfigs[1]);
+        s.material = static_cast<display::Material>(m);
+        renderer_.render(s, w, h, 1.0 / 60, target_.framebuffer.get(), OutputKind::Display);
+        if (round >= warmup_) times[static_cast<std::size_t>(m)].push_back(renderer_.lastPassTimes().mesh);
+      }
+    renderer_.setProfiling(false);
+    std::vector<double> out;
+    for (auto& t : times) out.push_back(median(t));
+    return out;
+  }
+
+  std::array<Result, kConfigs.size()> run(const Case& k, int w, int h) {
+    use(k, w, h);
     std::array<Samples, kConfigs.size()> samples;
     for (int round = 0; round < warmup_ + frames_; ++round)
       for (std::size_t c = 0; c < kConfigs.size(); ++c) {
@@ -318,9 +369,22 @@ int main(int argc, char** argv) {
                 "profiling off, then on\n", warmup, frames);
 
     Bench bench(renderer, glName, warmup, frames);
+    bool first = true;
     for (const auto& [w, h] : sizes) {
       std::printf("\n## %d x %d\n", w, h);
+      if (std::exchange(first, false))
+        std::printf("\noverlay check: ImGui changed %d pixels of the top-left corner\n",
+                    bench.overlayPixels(cases[0], w, h));
       for (const Case& k : cases) printTable(k, w, h, bench.run(k, w, h), frames);
+      const std::vector<double> byMaterial = bench.meshPassByMaterial(cases[0], w, h);
+      std::printf("\nMesh pass by material, %s at %d x %d (profiling on, skybox + mesh):\n\n"
+                  "| material | cube-map taps per pixel | mesh ms |\n|---|---:|---:|\n",
+                  cases[0].name.c_str(), w, h);
+      for (std::size_t m = 0; m < byMaterial.size(); ++m) {
+        const auto material = static_cast<display::Material>(m);
+        const int taps = material == display::Material::Fresnel ? 2 : material == display::Material::Dispersion ? 4 : 1;
+        std::printf("| %s | %d | %.2f |\n", display::materialName(material).data(), taps, byMaterial[m]);
+      }
     }
 
     ImGui_ImplOpenGL3_Shutdown();

@@ -487,3 +487,39 @@ TEST(Alignment, FindsAShiftOfADarkFrame) {
 
 }  // namespace
 }  // namespace probe
+
+namespace probe {
+namespace {
+
+TEST(Merge, StronglyColouredLightIsMergedPerChannel) {
+  // A sun-like pixel whose blue is ~10 stops under its red: in the one frame where red is in
+  // range, blue is black; where blue is in range, red is saturated. No frame has every channel
+  // in range, so each channel must come from the frames where it is measured.
+  ResponseCurve linear;
+  linear.bits = 8;
+  linear.logExposure.assign(3, std::vector<double>(256));
+  for (auto& channel : linear.logExposure)
+    for (int z = 0; z < 256; ++z) channel[z] = std::log(std::max(z, 1) / 128.0);
+  const SensorLevels levels{{0, 0, 0}, {255, 255, 255}};
+  const double radiance[3] = {1.5, 0.05, 0.002};
+  Bracket bracket;
+  for (double t : {1.0, 16.0, 256.0}) {
+    CodeImage image(1, 1, 3, 8);
+    for (int c = 0; c < 3; ++c)
+      image.codes[c] = static_cast<uint16_t>(std::clamp(std::lround(128 * radiance[c] * t), 0L, 255L));
+    bracket.images.push_back(image);
+    bracket.files.push_back("frame" + std::to_string(bracket.size()) + ".png");
+    bracket.exposures.push_back(t);
+  }
+  bracket.exposureSource = "list";
+  MergeReport report;
+  const Image merged = mergeExposures(bracket, linear, levels, {}, &report);
+  // Quantisation: codes 192 (red, t = 1), 6 (green, t = 1), 66 (blue, t = 256, the fallback for
+  // a channel with no unclipped frame): half a code relative.
+  EXPECT_NEAR(merged.at(0, 0, 0), radiance[0], radiance[0] * 0.5 / 192) << "red";
+  EXPECT_NEAR(merged.at(0, 0, 1), radiance[1], radiance[1] * 0.5 / 6) << "green";
+  EXPECT_NEAR(merged.at(0, 0, 2), radiance[2], radiance[2] * 0.5 / 66) << "blue";
+}
+
+}  // namespace
+}  // namespace probe

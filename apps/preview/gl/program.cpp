@@ -1,7 +1,7 @@
 #include "preview/gl/program.h"
 
 #include <glm/gtc/type_ptr.hpp>
-#include <regex>
+#include <cstring>
 #include <set>
 #include <sstream>
 
@@ -25,12 +25,18 @@ std::optional<std::string> findFile(const std::string& path, const ProgramSource
   return sources.resolver ? sources.resolver(path) : embeddedShader(path);
 }
 
-// The quoted name of an `#include "name"` line, or nothing.
+// The quoted name of an `#include "name"` line, or nothing. (Parsed by hand: GCC 12 warns
+// inside <regex> under the sanitizer build.)
 std::optional<std::string> includeTarget(const std::string& line) {
-  static const std::regex pattern(R"re(^\s*#\s*include\s+"([^"]+)"\s*(//.*)?$)re");
-  std::smatch m;
-  if (std::regex_match(line, m, pattern)) return m[1].str();
-  return std::nullopt;
+  std::size_t i = line.find_first_not_of(" \t");
+  if (i == std::string::npos || line[i] != '#') return std::nullopt;
+  i = line.find_first_not_of(" \t", i + 1);
+  if (i == std::string::npos || line.compare(i, 7, "include") != 0) return std::nullopt;
+  const std::size_t open = line.find('"', i + 7);
+  if (open == std::string::npos || line.find_first_not_of(" \t", i + 7) != open) return std::nullopt;
+  const std::size_t close = line.find('"', open + 1);
+  if (close == std::string::npos || close == open + 1) return std::nullopt;
+  return line.substr(open + 1, close - open - 1);
 }
 
 void expand(const std::string& path, const std::string& text, const ProgramSources& sources,
@@ -82,27 +88,60 @@ std::string preprocessShader(const std::string& path, const ProgramSources& sour
   return out;
 }
 
+namespace {
+
+// Digits at `i`, advancing past them; -1 when there are none.
+long readNumber(const std::string& s, std::size_t& i) {
+  const std::size_t start = i;
+  while (i < s.size() && s[i] >= '0' && s[i] <= '9') ++i;
+  return i == start ? -1 : std::stol(s.substr(start, i - start));
+}
+
+}  // namespace
+
 std::string describeShaderLog(const std::string& log, const std::vector<std::string>& files) {
-  // Mesa: "0:12(3): error: ..."; NVIDIA: "0(12) : error C1008: ..."
-  static const std::regex mesa(R"(^(\d+):(\d+)\((\d+)\):\s*(.*)$)");
-  static const std::regex nvidia(R"(^(\d+)\((\d+)\)\s*:\s*(.*)$)");
-  auto fileName = [&](const std::string& index) {
-    const std::size_t i = std::stoul(index);
-    return i < files.size() ? files[i] : "source " + index;
+  auto fileName = [&](long index) {
+    return index >= 0 && static_cast<std::size_t>(index) < files.size()
+               ? files[static_cast<std::size_t>(index)]
+               : "source " + std::to_string(index);
   };
   std::istringstream in(log);
   std::string line, out;
   while (std::getline(in, line)) {
     while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
     if (line.empty()) continue;
-    std::smatch m;
-    std::string entry;
-    if (std::regex_match(line, m, mesa))
-      entry = fileName(m[1]) + ":" + m[2].str() + ":" + m[3].str() + ": " + m[4].str();
-    else if (std::regex_match(line, m, nvidia))
-      entry = fileName(m[1]) + ":" + m[2].str() + ": " + m[3].str();
-    else
-      entry = line;
+    std::string entry = line;
+    std::size_t i = 0;
+    const long source = readNumber(line, i);
+    if (source >= 0 && i < line.size()) {
+      if (line[i] == ':') {
+        // Mesa: "0:12(3): error: ..."
+        std::size_t j = i + 1;
+        const long number = readNumber(line, j);
+        long column = -1;
+        if (number >= 0 && j < line.size() && line[j] == '(') {
+          ++j;
+          column = readNumber(line, j);
+          if (column >= 0 && line.compare(j, 2, "):") == 0) {
+            std::size_t rest = line.find_first_not_of(' ', j + 2);
+            entry = fileName(source) + ":" + std::to_string(number) + ":" + std::to_string(column) +
+                    ": " + (rest == std::string::npos ? "" : line.substr(rest));
+          }
+        }
+      } else if (line[i] == '(') {
+        // NVIDIA: "0(12) : error C1008: ..."
+        std::size_t j = i + 1;
+        const long number = readNumber(line, j);
+        if (number >= 0 && j < line.size() && line[j] == ')') {
+          std::size_t colon = line.find(':', j);
+          if (colon != std::string::npos) {
+            std::size_t rest = line.find_first_not_of(' ', colon + 1);
+            entry = fileName(source) + ":" + std::to_string(number) + ": " +
+                    (rest == std::string::npos ? "" : line.substr(rest));
+          }
+        }
+      }
+    }
     if (!out.empty()) out += "; ";
     out += entry;
   }

@@ -66,8 +66,29 @@ Image mergeExposures(const Bracket& bracket, const ResponseCurve& curve,
         }
       }
       float* o = out.pixel(x, y);
-      std::size_t fallback = longest;
       if (!any) {
+        // No frame has every channel in range, which happens for strongly coloured light (a
+        // sun whose blue is 10 stops under its red is black in blue where red is unclipped):
+        // merge each channel over the frames where it alone is in range, leaving out frames
+        // where another channel is saturated (clipping can bleed across channels); a channel
+        // at black there carries no information about the others.
+        for (int j = 0; j < exposures; ++j) {
+          const uint16_t* z = bracket.images[j].codes.data() + p * channels;
+          bool clipped = false;
+          for (int c = 0; c < channels; ++c) clipped |= z[c] >= levels.saturation[c];
+          if (clipped) continue;
+          for (int c = 0; c < channels; ++c) {
+            if (z[c] <= levels.black[c]) continue;
+            const float wz = w[c * codes + z[c]];
+            num[c] += wz * (g[c * codes + z[c]] - logT[j]);
+            den[c] += wz;
+          }
+        }
+      }
+      bool measured = true;
+      for (int c = 0; c < channels; ++c) measured &= den[c] > 0;
+      std::size_t fallback = longest;
+      if (!measured) {
         // Not measured anywhere: saturated in the shortest exposure gives its (lower-bound)
         // value, otherwise it is dark everywhere and the longest exposure's value stands.
         const uint16_t* zs = bracket.images[shortest].codes.data() + p * channels;
@@ -78,7 +99,7 @@ Image mergeExposures(const Bracket& bracket, const ResponseCurve& curve,
       }
       for (int c = 0; c < channels; ++c) {
         float logE;
-        if (any && den[c] > 0) {
+        if (den[c] > 0) {
           logE = num[c] / den[c];
         } else {
           const uint16_t zc = bracket.images[fallback].codes[p * channels + c];
