@@ -18,8 +18,8 @@ echo
 echo "== probe info: the first and last photograph of the bracket"
 "$probe" info "$bracket/0.png" "$bracket/6.png"
 echo
-echo "== probe assemble: seven exposures of the chrome ball into one radiance map (32-bit float:
-echo "   radiance per second of a 1/100000 s exposure exceeds half floats at the sun)"
+echo "== probe assemble: seven exposures of the chrome ball into one radiance map"
+echo "   (32-bit float: radiance per second of a 1/100000 s exposure exceeds half floats at the sun)"
 "$probe" assemble --list "$bracket/exposures.txt" -o "$out/chrome-ball.exr" --float \
   --save-response "$out/response.csv" --plot-response "$out/response.svg"
 "$probe" info "$out/chrome-ball.exr"

@@ -20,6 +20,7 @@ uniform float exposureStops;
 uniform int toneMap;
 uniform float maxBrightness;
 uniform float whitePoint;
+uniform float ldrScale;        // undoes the exposure the 8-bit probe was made with
 uniform float splitX;          // the divider in pixels; negative: no split
 uniform int linearOutput;
 void main() {
@@ -27,7 +28,7 @@ void main() {
   bool ldr = splitX >= 0.0 && gl_FragCoord.x >= splitX;
   vec3 c;
   if (ldr) {
-    c = texelFetch(sceneLdr, p, 0).rgb;
+    c = texelFetch(sceneLdr, p, 0).rgb * ldrScale;
   } else {
     c = texelFetch(sceneHdr, p, 0).rgb;
     if (bloomWeight > 0.0) c += bloomWeight * bloomUpsampleTent(bloomLevel1, uv, bloomRadius);

@@ -102,6 +102,7 @@ struct Renderer::State {
 
   gl::Texture hdrCube, ldrCube;
   int faceSize = 0;
+  float ldrExposureStops = 0;
 
   gl::RenderTarget sceneHdr, sceneLdr, brightTarget, output;
   std::vector<gl::RenderTarget> levels;  // bloom levels 1..N
@@ -304,7 +305,8 @@ Renderer::Renderer() : s_(std::make_unique<State>()) {
 
 Renderer::~Renderer() = default;
 
-void Renderer::setEnvironment(const Cubemap& cube, const std::vector<Cubemap>& mipsGiven) {
+void Renderer::setEnvironment(const Cubemap& cube, const std::vector<Cubemap>& mipsGiven,
+                              float ldrExposureStops) {
   if (cube.size <= 0) throw Error("the environment cube map is empty");
   std::vector<Cubemap> computed;
   const std::vector<Cubemap>* mips = &mipsGiven;
@@ -312,7 +314,8 @@ void Renderer::setEnvironment(const Cubemap& cube, const std::vector<Cubemap>& m
     computed = cubemapMipChain(cube);
     mips = &computed;
   }
-  auto upload = [&](gl::Texture& texture, GLenum internalFormat, bool generateLowerLevels) {
+  auto upload = [&](gl::Texture& texture, GLenum internalFormat, bool generateLowerLevels,
+                    float scale) {
     texture = gl::makeTexture();
     glBindTexture(GL_TEXTURE_CUBE_MAP, texture.get());
     const int count = generateLowerLevels ? 1 : static_cast<int>(mips->size());
@@ -321,6 +324,8 @@ void Renderer::setEnvironment(const Cubemap& cube, const std::vector<Cubemap>& m
       const Cubemap& c = (*mips)[static_cast<std::size_t>(level)];
       for (int f = 0; f < 6; ++f) {
         faceRgba(c.faces[static_cast<std::size_t>(f)], rgba);
+        if (scale != 1.0f)
+          for (float& v : rgba) v *= scale;
         glTexImage2D(static_cast<GLenum>(GL_TEXTURE_CUBE_MAP_POSITIVE_X + f), level,
                      static_cast<GLint>(internalFormat), c.size, c.size, 0, GL_RGBA, GL_FLOAT,
                      rgba.data());
@@ -336,9 +341,10 @@ void Renderer::setEnvironment(const Cubemap& cube, const std::vector<Cubemap>& m
   };
   if (mips->empty() || (*mips)[0].size != cube.size)
     throw Error("the environment's mip chain does not start at its face size");
-  upload(s_->hdrCube, GL_RGBA16F, false);
+  upload(s_->hdrCube, GL_RGBA16F, false, 1.0f);
   // The seed demo's LDR probe: clamped to [0, 1] and quantised to 8 bits (GL clamps on upload).
-  upload(s_->ldrCube, GL_RGBA8, true);
+  upload(s_->ldrCube, GL_RGBA8, true, std::exp2(ldrExposureStops));
+  s_->ldrExposureStops = ldrExposureStops;
   s_->faceSize = cube.size;
   gl::checkError("uploading the environment");
 }
@@ -429,7 +435,9 @@ void Renderer::render(const RenderSettings& s, int w, int h, double dt, unsigned
   p.setIfPresent("bloomRadius", glm::vec2(1.0f / static_cast<float>(w), 1.0f / static_cast<float>(h)));
   p.setIfPresent("bloomWeight", bloom ? s.bloomIntensity / static_cast<float>(st.levels.size()) : 0.0f);
   p.setIfPresent("autoExposure", s.autoExposure ? 1 : 0);
-  p.setIfPresent("exposureStops", s.toneMapParams.exposureStops);
+  const float manual = s.toneMapParams.exposureStops + (s.autoExposure ? 0.0f : s.baseExposureStops);
+  p.setIfPresent("exposureStops", manual);
+  p.setIfPresent("ldrScale", std::exp2(-st.ldrExposureStops));
   p.setIfPresent("toneMap", static_cast<int>(s.toneMap));
   p.setIfPresent("maxBrightness", s.toneMapParams.maxBrightness);
   p.setIfPresent("whitePoint", s.toneMapParams.whitePoint);
@@ -439,7 +447,7 @@ void Renderer::render(const RenderSettings& s, int w, int h, double dt, unsigned
   st.drawFullscreen();
   glActiveTexture(GL_TEXTURE0);
   st.times.toneMap = clock.lap();
-  st.lastManualStops = s.toneMapParams.exposureStops;
+  st.lastManualStops = manual;
   st.lastAuto = s.autoExposure;
   gl::checkError("rendering a frame");
 }

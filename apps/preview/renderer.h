@@ -36,6 +36,10 @@ struct RenderSettings {
 
   display::ToneMap toneMap = display::ToneMap::Aces;
   display::ToneMapParams toneMapParams;  // exposureStops: manual exposure (compensation when auto)
+  // The probe's metered exposure (PreparedEnvironment::meteredStops: its solid-angle log-average
+  // luminance to middle grey), added to the manual exposure; ignored when auto-exposure is on.
+  // 0 shows the file's values as they are.
+  float baseExposureStops = 0;
   bool useOcio = false;                  // use the OCIO view set with Renderer::setOcioView
 
   bool bloom = true;
@@ -70,8 +74,11 @@ class Renderer {
 
   // Uploads the probe as an RGBA16F cube map with the solid-angle mip chain of
   // probe::cubemapMipChain (levels given, or computed here when `mips` is empty), and its
-  // 8-bit clamped twin for the LDR side of the split.
-  void setEnvironment(const Cubemap& cube, const std::vector<Cubemap>& mips = {});
+  // 8-bit twin for the LDR side of the split: what one 8-bit photograph exposed by
+  // `ldrExposureStops` holds (the values times 2^stops, clamped to [0, 1], quantised). The LDR
+  // side is shown divided by that factor again, so both sides share one exposure scale.
+  void setEnvironment(const Cubemap& cube, const std::vector<Cubemap>& mips = {},
+                      float ldrExposureStops = 0);
   void setMesh(const MeshData& mesh);
   bool hasEnvironment() const;
   int environmentFaceSize() const;

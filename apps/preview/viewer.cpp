@@ -218,7 +218,9 @@ void drawOverlay(Viewer& v, const Renderer& renderer, double frameMs, const std:
     else
       ImGui::Text("tone map (F2-F6): %s", display::toneMapName(s.toneMap).data());
     ImGui::Text("exposure (E): %+.2f stops%s", s.toneMapParams.exposureStops,
-                s.autoExposure ? "  + auto (X)" : "  (auto off: X)");
+                s.autoExposure ? " + auto (X)" : "");
+    if (!s.autoExposure)
+      ImGui::Text("  over the probe's metered %+.2f stops (auto-exposure: X)", s.baseExposureStops);
     ImGui::Text("bloom (K O T): %s, intensity %.3f, threshold %.3g, %d levels", s.bloom ? "on" : "off",
                 s.bloomIntensity, s.bloomThreshold, renderer.bloomLevels());
     ImGui::Text("split (D, Left/Right): %s at %.2f (HDR left, LDR right)", s.split ? "on" : "off", s.splitPosition);
@@ -339,9 +341,10 @@ int runViewer(const ViewerOptions& o) {
       if (st.quitRequested) break;
       const auto& probe = v.probes[static_cast<std::size_t>(st.probeIndex)];
       if (probe.value && v.uploadedProbe != st.probeIndex) {
-        renderer.setEnvironment(probe.value->cube(), probe.value->mips);
+        renderer.setEnvironment(probe.value->cube(), probe.value->mips, probe.value->meteredStops);
         v.uploadedProbe = st.probeIndex;
       }
+      st.settings.baseExposureStops = (o.meter && probe.value) ? probe.value->meteredStops : 0.0f;
       const auto& mesh = v.meshes[static_cast<std::size_t>(st.meshIndex)];
       if (mesh.value && v.uploadedMesh != st.meshIndex) {
         renderer.setMesh(*mesh.value);

@@ -18,6 +18,7 @@ struct ViewerOptions {
   RenderSettings settings;
   std::optional<OcioView> ocio;
   EnvironmentOptions environment;
+  bool meter = true;  // expose each probe by its metered exposure (PreparedEnvironment::meteredStops)
   int width = 1280, height = 720;
   // Synthetic input for tests and demos, applied one item per frame once the first probe and
   // mesh are shown: "E, E, Ctrl+E, H, Right, drag:left:40:0, scroll:-1".

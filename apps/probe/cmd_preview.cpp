@@ -43,6 +43,7 @@ int runPreview(const PreviewCliOptions& o) {
     if (b != o.view.mesh) v.meshes.push_back(b);
   if (std::sscanf(o.size.c_str(), "%dx%d", &v.width, &v.height) != 2 || v.width <= 0 || v.height <= 0)
     throw Error("--size " + o.size + ": WIDTHxHEIGHT (e.g. 1280x720)");
+  v.meter = !o.view.rawExposure;
   v.script = o.script;
   v.frames = o.frames;
   v.stateFile = o.stateFile;

@@ -58,7 +58,10 @@ int runRender(const RenderCliOptions& o) {
 
   preview::gl::HeadlessContext context;
   preview::Renderer renderer;
-  renderer.setEnvironment(environment.cube(), environment.mips);
+  // Display outputs are metered (the probe's log-average to middle grey) unless asked not to;
+  // the EXR is the scene-linear buffer, scaled by --exposure alone.
+  settings.baseExposureStops = (linear || o.view.rawExposure) ? 0.0f : environment.meteredStops;
+  renderer.setEnvironment(environment.cube(), environment.mips, environment.meteredStops);
   renderer.setMesh(mesh);
   if (wantsOcio) renderer.setOcioView(ocio);
   const Image image = renderer.renderToImage(
@@ -67,14 +70,14 @@ int runRender(const RenderCliOptions& o) {
   writeImage(out, image, write);
   if (o.quiet) return 0;
   const double ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-  std::printf("%s: %d x %d, %s %s on %s (%s, faces %d, bloom levels %d, exposure %+.2f stops) "
-              "from %s in %.0f ms\n",
+  std::printf("%s: %d x %d, %s %s, %s, exposure %+.2f stops, %d bloom levels; probe %s, "
+              "cube faces %d; %s in %.0f ms\n",
               o.output.c_str(), width, height, display::materialName(settings.material).data(),
               mesh.name.c_str(),
-              wantsOcio ? renderer.ocioDescription().c_str()
+              wantsOcio ? ("OCIO " + renderer.ocioDescription()).c_str()
                         : (linear ? "linear HDR" : display::toneMapName(settings.toneMap).data()),
-              preview::gl::describeCurrentContext().c_str(), environment.cube().size,
-              renderer.bloomLevels(), renderer.lastExposureStops(), environment.description.c_str(), ms);
+              renderer.lastExposureStops(), renderer.bloomLevels(), environment.description.c_str(),
+              environment.cube().size, preview::gl::describeCurrentContext().c_str(), ms);
   return 0;
 }
 

@@ -27,6 +27,7 @@ struct ViewOptions {
   std::string split;  // empty: no split; otherwise the divider's position 0..1
   std::string camera;  // yaw,pitch,distance
   bool autoExposure = false;
+  bool rawExposure = false;
   double reflect = display::MaterialParams{}.reflectFactor;
   double eta = display::MaterialParams{}.eta;
   std::string etaRgb;
@@ -59,6 +60,9 @@ struct ViewOptions {
         ->default_str("0.5");
     cmd.add_option("--camera", camera, "yaw,pitch,distance of the orbit camera (degrees, degrees, units)");
     cmd.add_flag("--auto-exposure", autoExposure, "eye adaptation from the scene's log-average luminance");
+    cmd.add_flag("--raw-exposure", rawExposure,
+                 "--exposure is relative to the file's values (default: to the probe's metered "
+                 "exposure, which maps its log-average luminance to middle grey)");
     cmd.add_option("--reflect", reflect, "reflection factor: mix of material colour (0) and environment (1)")
         ->capture_default_str();
     cmd.add_option("--eta", eta, "ratio of refraction indices (outside / inside)")->capture_default_str();
