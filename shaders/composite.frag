@@ -7,13 +7,23 @@
 // OpenColorIO's generated OCIODisplay() when PROBE_OCIO is defined; an empty file otherwise
 // (the renderer supplies it: #include is expanded before the preprocessor sees #ifdef).
 #include "ocio.glsl"
+// Variants are compiled per setting (the renderer defines these), so that a software rasteriser,
+// which runs every side of a branch, pays only for the operator and bloom in use.
+#ifndef PROBE_BLOOM
+#define PROBE_BLOOM 1
+#endif
+#ifndef PROBE_TONEMAP
+#define PROBE_TONEMAP toneMap
+#endif
+#ifndef PROBE_LINEAR_OUTPUT
+#define PROBE_LINEAR_OUTPUT (linearOutput != 0)
+#endif
 in vec2 uv;
 out vec4 color;
 uniform sampler2D sceneHdr;
 uniform sampler2D sceneLdr;
 uniform sampler2D bloomLevel1;
 uniform sampler2D adaptedExposure;
-uniform vec2 bloomRadius;      // one full-resolution texel in texture coordinates
 uniform float bloomWeight;     // intensity / number of levels (0: bloom off)
 uniform int autoExposure;
 uniform float exposureStops;
@@ -31,18 +41,21 @@ void main() {
     c = texelFetch(sceneLdr, p, 0).rgb * ldrScale;
   } else {
     c = texelFetch(sceneHdr, p, 0).rgb;
-    if (bloomWeight > 0.0) c += bloomWeight * bloomUpsampleTent(bloomLevel1, uv, bloomRadius);
+#if PROBE_BLOOM
+    // One bilinear tap of level 1 (probe::display::computeBloom's last step).
+    c += bloomWeight * texture(bloomLevel1, uv).rgb;
+#endif
   }
   float stops = exposureStops;
   if (autoExposure != 0) stops += texelFetch(adaptedExposure, ivec2(0), 0).r;
   vec3 outColor;
-  if (linearOutput != 0) {
+  if (PROBE_LINEAR_OUTPUT) {
     outColor = c * exp2(stops);
   } else {
 #ifdef PROBE_OCIO
     outColor = OCIODisplay(vec4(c * exp2(stops), 1.0)).rgb;
 #else
-    outColor = displayEncode(applyToneMap(toneMap, c, stops, maxBrightness, whitePoint));
+    outColor = displayEncode(applyToneMap(PROBE_TONEMAP, c, stops, maxBrightness, whitePoint));
 #endif
     if (splitX >= 0.0 && abs(gl_FragCoord.x - splitX) < 1.0) outColor = vec3(1.0);
   }

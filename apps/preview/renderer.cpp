@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <glm/gtc/matrix_transform.hpp>
+#include <map>
 #include <optional>
 
 #include "preview/gl/objects.h"
@@ -91,8 +92,12 @@ class PassClock {
 }  // namespace
 
 struct Renderer::State {
-  gl::Program skybox, mesh, bright, down, up, luminance, adapt, composite;
-  std::optional<gl::Program> compositeOcio;
+  gl::Program skybox, bright, down, up, luminance, adapt;
+  // Variants by #define, compiled on first use: per material, and per tone map / bloom /
+  // output kind (OCIO: per bloom and output).
+  std::map<int, gl::Program> meshVariants;
+  std::map<std::string, gl::Program> compositeVariants;
+  std::string ocioShader;
   std::optional<OcioDisplay> ocio;
 
   gl::VertexArray emptyVao;
@@ -119,6 +124,31 @@ struct Renderer::State {
   bool lastAuto = false;
 
   void ensureTargets(int w, int h, bool split);
+  const gl::Program& meshProgram(display::Material m) {
+    auto it = meshVariants.find(static_cast<int>(m));
+    if (it == meshVariants.end())
+      it = meshVariants.emplace(static_cast<int>(m),
+                                makeProgram("mesh.vert", "mesh.frag",
+                                            {"PROBE_MATERIAL " + std::to_string(static_cast<int>(m))}))
+               .first;
+    return it->second;
+  }
+  const gl::Program& compositeProgram(display::ToneMap op, bool bloomOn, bool linear, bool useOcio) {
+    const std::string key = std::to_string(static_cast<int>(op)) + (bloomOn ? "b" : "-") +
+                            (linear ? "l" : "d") + (useOcio ? "o" : "-");
+    auto it = compositeVariants.find(key);
+    if (it == compositeVariants.end()) {
+      std::vector<std::string> defines = {"PROBE_BLOOM " + std::string(bloomOn ? "1" : "0"),
+                                          "PROBE_LINEAR_OUTPUT " + std::string(linear ? "true" : "false")};
+      if (useOcio) defines.push_back("PROBE_OCIO");
+      else defines.push_back("PROBE_TONEMAP " + std::to_string(static_cast<int>(op)));
+      it = compositeVariants
+               .emplace(key, makeProgram("fullscreen.vert", "composite.frag", defines,
+                                         {{"ocio.glsl", useOcio ? ocioShader : "// no OpenColorIO view\n"}}))
+               .first;
+    }
+    return it->second;
+  }
   void drawFullscreen() const {
     glBindVertexArray(emptyVao.get());
     glDrawArrays(GL_TRIANGLES, 0, 3);
@@ -178,19 +208,20 @@ void Renderer::State::drawScene(const RenderSettings& s, int w, int h, GLuint cu
   if (s.showMesh && meshIndexCount > 0) {
     glDepthFunc(GL_LESS);
     glDepthMask(GL_TRUE);
+    const gl::Program& mesh = meshProgram(s.material);
     mesh.use();
     mesh.set("environment", 0);
     mesh.set("viewProjection", projection * view);
     mesh.set("eye", s.camera.eye());
-    mesh.set("material", static_cast<int>(s.material));
     const display::MaterialParams& m = s.materialParams;
-    mesh.set("materialColor", m.color);
-    mesh.set("reflectFactor", m.reflectFactor);
-    mesh.set("eta", m.eta);
-    mesh.set("etaRgb", m.etaRgb);
-    mesh.set("fresnelBias", m.fresnelBias);
-    mesh.set("fresnelScale", m.fresnelScale);
-    mesh.set("fresnelPower", m.fresnelPower);
+    // Each material's variant uses only its own parameters.
+    mesh.setIfPresent("materialColor", m.color);
+    mesh.setIfPresent("reflectFactor", m.reflectFactor);
+    mesh.setIfPresent("eta", m.eta);
+    mesh.setIfPresent("etaRgb", m.etaRgb);
+    mesh.setIfPresent("fresnelBias", m.fresnelBias);
+    mesh.setIfPresent("fresnelScale", m.fresnelScale);
+    mesh.setIfPresent("fresnelPower", m.fresnelPower);
     glBindVertexArray(meshVao.get());
     glDrawElements(GL_TRIANGLES, meshIndexCount, GL_UNSIGNED_INT, nullptr);
   }
@@ -290,14 +321,15 @@ void Renderer::State::renderExposure(const RenderSettings& s, int hdrWidth, int 
 
 Renderer::Renderer() : s_(std::make_unique<State>()) {
   s_->skybox = makeProgram("fullscreen.vert", "skybox.frag");
-  s_->mesh = makeProgram("mesh.vert", "mesh.frag");
+  // Every variant compiles (and a shader error surfaces) here, not in the middle of a session.
+  for (int m = 0; m < static_cast<int>(display::Material::Count); ++m)
+    s_->meshProgram(static_cast<display::Material>(m));
   s_->bright = makeProgram("fullscreen.vert", "bloom_bright.frag");
   s_->down = makeProgram("fullscreen.vert", "bloom_down.frag");
   s_->up = makeProgram("fullscreen.vert", "bloom_up.frag");
   s_->luminance = makeProgram("fullscreen.vert", "luminance.frag");
   s_->adapt = makeProgram("fullscreen.vert", "adapt.frag");
-  s_->composite = makeProgram("fullscreen.vert", "composite.frag", {},
-                              {{"ocio.glsl", "// no OpenColorIO view\n"}});
+  s_->compositeProgram(display::ToneMap::Aces, true, false, false);
   s_->emptyVao = gl::makeVertexArray();
   glEnable(GL_TEXTURE_CUBE_MAP_SEAMLESS);
   gl::checkError("creating the renderer");
@@ -384,10 +416,12 @@ int Renderer::environmentFaceSize() const { return s_->faceSize; }
 
 void Renderer::setOcioView(const OcioView& view) {
   OcioDisplay ocio(view);
-  gl::Program program = makeProgram("fullscreen.vert", "composite.frag", {"PROBE_OCIO"},
-                                    {{"ocio.glsl", ocio.shaderText()}});
-  s_->compositeOcio = std::move(program);
+  // Drop the variants of an earlier view, then compile this one now so that errors show here.
+  for (auto it = s_->compositeVariants.begin(); it != s_->compositeVariants.end();)
+    it = it->first.back() == 'o' ? s_->compositeVariants.erase(it) : std::next(it);
+  s_->ocioShader = ocio.shaderText();
   s_->ocio = std::move(ocio);
+  s_->compositeProgram(display::ToneMap::Aces, true, false, true);
 }
 
 std::string Renderer::ocioDescription() const {
@@ -415,8 +449,8 @@ void Renderer::render(const RenderSettings& s, int w, int h, double dt, unsigned
   if (s.autoExposure) st.renderExposure(s, std::max(splitX, 1), w, dt);
   st.times.exposure = clock.lap();
 
-  const bool ocio = s.useOcio && st.compositeOcio && output == OutputKind::Display;
-  const gl::Program& p = ocio ? *st.compositeOcio : st.composite;
+  const bool ocio = s.useOcio && st.ocio && output == OutputKind::Display;
+  const gl::Program& p = st.compositeProgram(s.toneMap, bloom, output == OutputKind::Linear, ocio);
   glBindFramebuffer(GL_FRAMEBUFFER, framebuffer);
   glViewport(0, 0, w, h);
   p.use();
@@ -432,7 +466,6 @@ void Renderer::render(const RenderSettings& s, int w, int h, double dt, unsigned
   p.setIfPresent("sceneLdr", 1);
   p.setIfPresent("bloomLevel1", 2);
   p.setIfPresent("adaptedExposure", 3);
-  p.setIfPresent("bloomRadius", glm::vec2(1.0f / static_cast<float>(w), 1.0f / static_cast<float>(h)));
   p.setIfPresent("bloomWeight", bloom ? s.bloomIntensity / static_cast<float>(st.levels.size()) : 0.0f);
   p.setIfPresent("autoExposure", s.autoExposure ? 1 : 0);
   const float manual = s.toneMapParams.exposureStops + (s.autoExposure ? 0.0f : s.baseExposureStops);
@@ -463,7 +496,8 @@ Image Renderer::readSceneBuffer() const {
 }
 
 Image Renderer::readBloom(int width, int height) {
-  // The composite's upsample of level 1, without intensity: render it through the up program.
+  // The composite's bilinear tap of level 1, without intensity: the up program with a zero
+  // radius is exactly that (nine taps at one point, weights summing to 1).
   gl::RenderTarget target;
   target.ensure(width, height, GL_RGBA32F, false, GL_NEAREST);
   glBindFramebuffer(GL_FRAMEBUFFER, target.framebuffer.get());
@@ -472,7 +506,7 @@ Image Renderer::readBloom(int width, int height) {
   s_->up.set("coarse", 0);
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_2D, s_->levels.at(0).color.get());
-  s_->up.set("radius", glm::vec2(1.0f / static_cast<float>(width), 1.0f / static_cast<float>(height)));
+  s_->up.set("radius", glm::vec2(0.0f));
   s_->drawFullscreen();
   Image image = readTarget(target.framebuffer.get(), width, height);
   const float n = static_cast<float>(s_->levels.size());

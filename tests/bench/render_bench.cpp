@@ -305,6 +305,7 @@ std::array<int, 2> parseSize(const std::string& text) {
 int main(int argc, char** argv) {
   using namespace probe;
   using namespace probe::bench;
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // a table at a time when piped into a file
   try {
     fs::path data = test::sharedData();
     fs::path samplesDir = fs::path(PROBE_SAMPLES_DIR) / "probes";

@@ -144,7 +144,21 @@ Image computeBloom(const Image& scene, float threshold) {
     const Image up = bloomUpsampleTent(levels[i + 1], levels[i].width, levels[i].height);
     for (std::size_t k = 0; k < up.pixels.size(); ++k) levels[i].pixels[k] += up.pixels[k];
   }
-  Image bloom = bloomUpsampleTent(levels.front(), scene.width, scene.height);
+  // The last step to full resolution is one bilinear tap (the composite pass does it at every
+  // pixel: a 9-tap tent there cost as much as the rest of the display pass on llvmpipe); level
+  // 1 is already smooth at that scale, and a bilinear 2:1 magnification keeps the energy too.
+  Image bloom(scene.width, scene.height, 3);
+  const float sx = static_cast<float>(levels.front().width) / static_cast<float>(scene.width);
+  const float sy = static_cast<float>(levels.front().height) / static_cast<float>(scene.height);
+  for (int y = 0; y < scene.height; ++y)
+    for (int x = 0; x < scene.width; ++x) {
+      const glm::vec3 v = sampleBilinear(levels.front(), (static_cast<float>(x) + 0.5f) * sx,
+                                         (static_cast<float>(y) + 0.5f) * sy);
+      float* p = bloom.pixel(x, y);
+      p[0] = v.x;
+      p[1] = v.y;
+      p[2] = v.z;
+    }
   const float norm = 1.0f / static_cast<float>(levels.size());
   for (float& v : bloom.pixels) v *= norm;
   return bloom;
