@@ -18,4 +18,7 @@ echo "== ASan + UBSan build and tests"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 export LSAN_OPTIONS="suppressions=$root/tests/lsan.supp:print_suppressions=0"
-ctest --test-dir "$root/build/asan" --output-on-failure --parallel "$jobs" -L "unit|integration"
+ctest --test-dir "$root/build/asan" --output-on-failure --parallel "$jobs" -L "unit|integration" -LE "gl-cli"
+# The commands that load the GL driver: leak detection off (see tests/integration/CMakeLists.txt).
+ASAN_OPTIONS="$ASAN_OPTIONS:detect_leaks=0" \
+  ctest --test-dir "$root/build/asan" --output-on-failure --parallel "$jobs" -L "gl-cli"

@@ -17,4 +17,15 @@ endfunction()
 probe_integration_test(cli_test 120 cli_test.cpp nlohmann_json::nlohmann_json)
 probe_integration_test(assemble_cli_test 300 assemble_cli_test.cpp)
 probe_integration_test(convert_cli_test 300 convert_cli_test.cpp Imath::Imath)
-probe_integration_test(render_cli_test 300 render_cli_test.cpp nlohmann_json::nlohmann_json)
+# probe render / probe preview end to end, labelled gl-cli (not integration): under LeakSanitizer these run
+# with leak detection off (scripts/test.sh), because Mesa's DRI driver leaks two 56-byte blocks
+# and is unloaded (dlclose at eglTerminate / XCloseDisplay) before the report, so the leak can
+# be neither attributed nor suppressed by name; ASan's other checks and UBSan stay on.
+add_executable(render_cli_test render_cli_test.cpp)
+target_link_libraries(render_cli_test PRIVATE probe::probe probe::test_support GTest::gtest_main
+  probe::build_flags nlohmann_json::nlohmann_json)
+add_dependencies(render_cli_test probe_cli)
+gtest_discover_tests(render_cli_test
+  WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}"
+  PROPERTIES LABELS gl-cli TIMEOUT 300
+  DISCOVERY_TIMEOUT 60)
