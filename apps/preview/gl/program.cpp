@@ -150,6 +150,17 @@ std::string describeShaderLog(const std::string& log, const std::vector<std::str
 
 namespace {
 
+// A shader's or program's info log (glGetShaderiv/InfoLog or glGetProgramiv/InfoLog).
+std::string infoLog(GLuint object, void (*getiv)(GLuint, GLenum, GLint*),
+                    void (*getLog)(GLuint, GLsizei, GLsizei*, GLchar*)) {
+  GLint length = 0;
+  getiv(object, GL_INFO_LOG_LENGTH, &length);
+  std::string log(static_cast<std::size_t>(std::max(length, 1)), '\0');
+  getLog(object, length, nullptr, log.data());
+  log.resize(std::strlen(log.c_str()));
+  return log;
+}
+
 ShaderObject compile(GLenum stage, const std::string& path, const ProgramSources& sources) {
   std::vector<std::string> files;
   const std::string source = preprocessShader(path, sources, files);
@@ -159,14 +170,9 @@ ShaderObject compile(GLenum stage, const std::string& path, const ProgramSources
   glCompileShader(shader.get());
   GLint ok = GL_FALSE;
   glGetShaderiv(shader.get(), GL_COMPILE_STATUS, &ok);
-  if (ok != GL_TRUE) {
-    GLint length = 0;
-    glGetShaderiv(shader.get(), GL_INFO_LOG_LENGTH, &length);
-    std::string log(static_cast<std::size_t>(std::max(length, 1)), '\0');
-    glGetShaderInfoLog(shader.get(), length, nullptr, log.data());
-    log.resize(std::strlen(log.c_str()));
-    throw Error("GLSL compile error: " + describeShaderLog(log, files));
-  }
+  if (ok != GL_TRUE)
+    throw Error("GLSL compile error: " +
+                describeShaderLog(infoLog(shader.get(), glGetShaderiv, glGetShaderInfoLog), files));
   return shader;
 }
 
@@ -181,14 +187,9 @@ Program::Program(const ProgramSources& sources) : name_(sources.vertex + "+" + s
   glLinkProgram(program_.get());
   GLint ok = GL_FALSE;
   glGetProgramiv(program_.get(), GL_LINK_STATUS, &ok);
-  if (ok != GL_TRUE) {
-    GLint length = 0;
-    glGetProgramiv(program_.get(), GL_INFO_LOG_LENGTH, &length);
-    std::string log(static_cast<std::size_t>(std::max(length, 1)), '\0');
-    glGetProgramInfoLog(program_.get(), length, nullptr, log.data());
-    log.resize(std::strlen(log.c_str()));
-    throw Error(name_ + ": GLSL link error: " + singleLine(log));
-  }
+  if (ok != GL_TRUE)
+    throw Error(name_ + ": GLSL link error: " +
+                singleLine(infoLog(program_.get(), glGetProgramiv, glGetProgramInfoLog)));
   glDetachShader(program_.get(), vs.get());
   glDetachShader(program_.get(), fs.get());
 
