@@ -321,15 +321,16 @@ void Renderer::State::renderExposure(const RenderSettings& s, int hdrWidth, int 
 
 Renderer::Renderer() : s_(std::make_unique<State>()) {
   s_->skybox = makeProgram("fullscreen.vert", "skybox.frag");
-  // Every variant compiles (and a shader error surfaces) here, not in the middle of a session.
-  for (int m = 0; m < static_cast<int>(display::Material::Count); ++m)
-    s_->meshProgram(static_cast<display::Material>(m));
+  // The default variants compile here, so that an error in a shader file surfaces at once; the
+  // others compile on first use (each is tens of milliseconds on llvmpipe, and one render uses
+  // one material). The GL tests draw every variant.
+  s_->meshProgram(RenderSettings{}.material);
   s_->bright = makeProgram("fullscreen.vert", "bloom_bright.frag");
   s_->down = makeProgram("fullscreen.vert", "bloom_down.frag");
   s_->up = makeProgram("fullscreen.vert", "bloom_up.frag");
   s_->luminance = makeProgram("fullscreen.vert", "luminance.frag");
   s_->adapt = makeProgram("fullscreen.vert", "adapt.frag");
-  s_->compositeProgram(display::ToneMap::Aces, true, false, false);
+  s_->compositeProgram(RenderSettings{}.toneMap, true, false, false);
   s_->emptyVao = gl::makeVertexArray();
   glEnable(GL_TEXTURE_CUBE_MAP_SEAMLESS);
   gl::checkError("creating the renderer");
