@@ -41,8 +41,9 @@ int runPreview(const PreviewCliOptions& o) {
   v.meshes.push_back(o.view.mesh);
   for (const std::string& b : builtin)
     if (b != o.view.mesh) v.meshes.push_back(b);
-  if (std::sscanf(o.size.c_str(), "%dx%d", &v.width, &v.height) != 2 || v.width <= 0 || v.height <= 0)
-    throw Error("--size " + o.size + ": WIDTHxHEIGHT (e.g. 1280x720)");
+  const auto [width, height] = parseSize(o.size);
+  v.width = width;
+  v.height = height;
   v.meter = !o.view.rawExposure;
   v.script = o.script;
   v.frames = o.frames;

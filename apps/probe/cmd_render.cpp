@@ -25,16 +25,6 @@ struct RenderCliOptions {
   bool quiet = false;
 };
 
-std::array<int, 2> parseSize(const std::string& text) {
-  const std::size_t x = text.find('x');
-  int w = 0, h = 0;
-  char tail = 0;
-  if (x == std::string::npos || std::sscanf(text.c_str(), "%dx%d%c", &w, &h, &tail) != 2 || w <= 0 ||
-      h <= 0 || w > 16384 || h > 16384)
-    throw Error("--size " + text + ": WIDTHxHEIGHT, each 1 to 16384 (e.g. 1280x720)");
-  return {w, h};
-}
-
 int runRender(const RenderCliOptions& o) {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();

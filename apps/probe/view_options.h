@@ -3,6 +3,8 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <array>
+#include <cstdio>
 #include <cmath>
 #include <cstdlib>
 #include <string>
@@ -14,6 +16,17 @@
 #include "probe/layout/probe_file.h"
 
 namespace probe::cli {
+
+// "WIDTHxHEIGHT" for --size, each 1 to 16384.
+inline std::array<int, 2> parseSize(const std::string& text) {
+  const std::size_t x = text.find('x');
+  int w = 0, h = 0;
+  char tail = 0;
+  if (x == std::string::npos || std::sscanf(text.c_str(), "%dx%d%c", &w, &h, &tail) != 2 || w <= 0 ||
+      h <= 0 || w > 16384 || h > 16384)
+    throw Error("--size " + text + ": WIDTHxHEIGHT, each 1 to 16384 (e.g. 1280x720)");
+  return {w, h};
+}
 
 struct ViewOptions {
   std::string mesh = "sphere";
