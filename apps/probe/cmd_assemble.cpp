@@ -7,6 +7,7 @@
 #include "commands.h"
 #include "progress.h"
 #include "quiet_stderr.h"
+#include "read_limits_option.h"
 #include "probe/assemble/assemble.h"
 #include "probe/core/error.h"
 #include "probe/core/exposure.h"
@@ -29,6 +30,7 @@ struct AssembleCliOptions {
   std::string compression = "piz";
   int threads = 0;
   bool quiet = false;
+  ReadLimitOptions read;
 };
 
 std::string join(const std::vector<int>& values) {
@@ -74,7 +76,8 @@ int runAssemble(const AssembleCliOptions& o) {
   progress.step("reading the images");
   Bracket bracket = [&] {
     QuietStderr silence;
-    return o.list.empty() ? loadBracket(files, seconds) : loadBracketFromList(o.list);
+    const ReadLimits limits = o.read.limits();
+    return o.list.empty() ? loadBracket(files, seconds, limits) : loadBracketFromList(o.list, limits);
   }();
   progress.step(o.align ? "aligning, recovering the response" : "recovering the response");
   const AssembleResult result = assemble(bracket, options);
@@ -174,6 +177,7 @@ Command addAssembleCommand(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   sub->add_flag("-q,--quiet", o->quiet, "No progress bar and no report");
+  o->read.add(*sub);
   return [o] { return runAssemble(*o); };
 }
 

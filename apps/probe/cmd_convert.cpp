@@ -13,6 +13,7 @@
 #include "quiet_stderr.h"
 #include "probe/core/error.h"
 #include "probe/layout/probe_file.h"
+#include "read_limits_option.h"
 
 namespace probe::cli {
 namespace {
@@ -32,7 +33,7 @@ struct ConvertCliOptions {
   int threads = 0;
   double filterAbove = ConvertOptions{}.supersampleAbove;
   bool quiet = false;
-  std::uint64_t maxPixels = ReadLimits{}.maxPixels;
+  ReadLimitOptions read;
 };
 
 std::optional<ProbeKind> kindOption(const std::string& option, const std::string& name) {
@@ -47,7 +48,7 @@ int runConvert(const ConvertCliOptions& o) {
   const auto start = Clock::now();
   ProbeLoadOptions load;
   load.kind = kindOption("--from", o.from);
-  load.limits.maxPixels = o.maxPixels;
+  load.limits = o.read.limits();
   load.threads = o.threads;
   if (o.invalid == "keep") load.invalid = InvalidPixels::Keep;
   if (!o.ball.empty() && o.ball != "auto") {
@@ -142,8 +143,7 @@ Command addConvertCommand(CLI::App& app) {
   sub->add_option("--threads", o->threads, "Worker threads (0: all cores; the result does not depend on it)")
       ->capture_default_str();
   sub->add_flag("-q,--quiet", o->quiet, "Print nothing on success");
-  sub->add_option("--max-pixels", o->maxPixels, "Refuse input headers claiming more pixels than this")
-      ->capture_default_str();
+  o->read.add(*sub);
   return [o] { return runConvert(*o); };
 }
 

@@ -8,6 +8,7 @@
 
 #include "commands.h"
 #include "quiet_stderr.h"
+#include "read_limits_option.h"
 #include "probe/core/error.h"
 #include "probe/core/image_io.h"
 #include "probe/core/stats.h"
@@ -21,7 +22,7 @@ namespace {
 struct InfoOptions {
   std::vector<std::string> files;
   bool json = false;
-  std::uint64_t maxPixels = ReadLimits{}.maxPixels;
+  ReadLimitOptions read;
 };
 
 struct FileInfo {
@@ -182,8 +183,7 @@ void printJson(const std::string& file, const FileInfo& info) {
 }
 
 int runInfo(const InfoOptions& options) {
-  ReadLimits limits;
-  limits.maxPixels = options.maxPixels;
+  const ReadLimits limits = options.read.limits();
   int failures = 0;
   bool first = true;
   for (const std::string& file : options.files) {
@@ -220,9 +220,7 @@ Command addInfoCommand(CLI::App& app) {
   sub->add_option("files", options->files, "Image files (any format OpenImageIO reads)")
       ->required();
   sub->add_flag("--json", options->json, "One JSON object per file, one per line, for scripts");
-  sub->add_option("--max-pixels", options->maxPixels,
-                  "Refuse files whose header claims more pixels than this")
-      ->capture_default_str();
+  options->read.add(*sub);
   return [options] { return runInfo(*options); };
 }
 

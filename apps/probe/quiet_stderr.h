@@ -2,7 +2,8 @@
 // OpenImageIO turns the failure into an error we report. The command promises one clear line per
 // bad file, so while a file is decoded, file descriptor 2 points at /dev/null; probe's own
 // messages are printed after it is restored. PROBE_VERBOSE=1 in the environment keeps the
-// libraries' output, for debugging.
+// libraries' output, for debugging. A sanitizer build never silences stderr: a sanitizer's
+// report is the only message a process it stops leaves.
 #pragma once
 
 #include <fcntl.h>
@@ -11,11 +12,23 @@
 #include <cstdio>
 #include <cstdlib>
 
+#if defined(__SANITIZE_ADDRESS__) || defined(PROBE_SANITIZED)
+#define PROBE_QUIET_STDERR 0
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(undefined_behavior_sanitizer)
+#define PROBE_QUIET_STDERR 0
+#endif
+#endif
+#ifndef PROBE_QUIET_STDERR
+#define PROBE_QUIET_STDERR 1
+#endif
+
 namespace probe::cli {
 
 class QuietStderr {
  public:
   QuietStderr() {
+    if (!PROBE_QUIET_STDERR) return;
     const char* verbose = std::getenv("PROBE_VERBOSE");
     if (verbose && *verbose && *verbose != '0') return;
     std::fflush(stderr);

@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 #include <array>
+#include <charconv>
 #include <cstdio>
 #include <cmath>
 #include <cstdlib>
@@ -17,14 +18,22 @@
 
 namespace probe::cli {
 
-// "WIDTHxHEIGHT" for --size, each 1 to 16384.
+// "WIDTHxHEIGHT" for --size, each 1 to 16384: two decimal integers and nothing else (no sign,
+// no spaces, no overflow wrapping round to a small number).
 inline std::array<int, 2> parseSize(const std::string& text) {
-  const std::size_t x = text.find('x');
-  int w = 0, h = 0;
-  char tail = 0;
-  if (x == std::string::npos || std::sscanf(text.c_str(), "%dx%d%c", &w, &h, &tail) != 2 || w <= 0 ||
-      h <= 0 || w > 16384 || h > 16384)
+  auto fail = [&]() -> std::array<int, 2> {
     throw Error("--size " + text + ": WIDTHxHEIGHT, each 1 to 16384 (e.g. 1280x720)");
+  };
+  const std::size_t x = text.find('x');
+  if (x == std::string::npos) return fail();
+  auto number = [&](const char* begin, const char* end, int& value) {
+    if (begin == end || *begin < '0' || *begin > '9') return false;
+    const auto [ptr, ec] = std::from_chars(begin, end, value);
+    return ec == std::errc() && ptr == end && value >= 1 && value <= 16384;
+  };
+  int w = 0, h = 0;
+  const char* s = text.data();
+  if (!number(s, s + x, w) || !number(s + x + 1, s + text.size(), h)) return fail();
   return {w, h};
 }
 

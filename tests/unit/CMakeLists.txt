@@ -27,3 +27,7 @@ probe_unit_test(mesh_test mesh_test.cpp)
 target_link_libraries(mesh_test PRIVATE probe::preview)
 probe_unit_test(preview_test preview_test.cpp)
 target_link_libraries(preview_test PRIVATE probe::viewer)
+# What fuzzing found (issue 10): the resampler, the response CSV and the CLI's size parser.
+probe_unit_test(hardening_test hardening_test.cpp)
+target_link_libraries(hardening_test PRIVATE probe::preview)
+target_include_directories(hardening_test PRIVATE "${PROJECT_SOURCE_DIR}/apps/probe" "${PROJECT_SOURCE_DIR}/apps")

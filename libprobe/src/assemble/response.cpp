@@ -1,6 +1,7 @@
 #include "probe/assemble/response.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -214,22 +215,37 @@ ResponseCurve loadResponseCsv(const std::filesystem::path& path) {
   ResponseCurve curve;
   curve.method = "file";
   curve.logExposure.assign(channels, {});
+  // Natural logs of exposure: beyond +-700, exp() leaves double's range and 1e-6 steps (the
+  // strictly-increasing promise) are below the spacing of doubles.
+  constexpr double kMaxLog = 700;
   int row = 0;
   while (std::getline(in, line)) {
-    if (line.empty() || line == "\r") continue;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) continue;
+    if (row >= 65536) throw Error(path, "more than 65536 codes; a response has 256 (8-bit) or 65536 (16-bit)");
+    const std::string where = "line " + std::to_string(row + 2) + ": ";
     std::istringstream fields(line);
     std::string field;
     std::getline(fields, field, ',');
     char* end = nullptr;
+    errno = 0;
     const long z = std::strtol(field.c_str(), &end, 10);
-    if (z != row) throw Error(path, "line " + std::to_string(row + 2) + ": codes must run 0, 1, 2, ...");
+    if (field.empty() || end != field.c_str() + field.size() || errno == ERANGE)
+      throw Error(path, where + "code '" + field + "' is not an integer");
+    if (z != row) throw Error(path, where + "codes must run 0, 1, 2, ...");
     for (int c = 0; c < channels; ++c) {
       if (!std::getline(fields, field, ','))
-        throw Error(path, "line " + std::to_string(row + 2) + ": missing value");
+        throw Error(path, where + "missing value");
       const double v = std::strtod(field.c_str(), &end);
-      if (!std::isfinite(v)) throw Error(path, "line " + std::to_string(row + 2) + ": not a finite number");
+      if (field.empty() || end != field.c_str() + field.size())
+        throw Error(path, where + "'" + field + "' is not a number");
+      if (!std::isfinite(v)) throw Error(path, where + "not a finite number");
+      if (std::fabs(v) > kMaxLog)
+        throw Error(path, where + "log exposure " + field + " is out of range (|value| > 700)");
       curve.logExposure[c].push_back(v);
     }
+    if (std::getline(fields, field, ','))
+      throw Error(path, where + "more values than the header's " + std::to_string(channels) + " channels");
     ++row;
   }
   if (row == 256) {

@@ -33,4 +33,16 @@ void resizeBulk(std::vector<T>& v, std::size_t n) {
   v.resize(n);
 }
 
+// v.reserve(n) with a fresh large allocation advised first; nothing is written, so the pages cost
+// no memory until the caller fills them (decoders grow into it band by band).
+template <typename T>
+void reserveBulk(std::vector<T>& v, std::size_t n) {
+  if (n <= v.capacity()) return;
+  std::vector<T> fresh;
+  fresh.reserve(n);
+  if (n * sizeof(T) >= (std::size_t{4} << 20)) adviseHugePages(fresh.data(), n * sizeof(T));
+  fresh.assign(v.begin(), v.end());
+  v.swap(fresh);
+}
+
 }  // namespace probe::detail

@@ -6,10 +6,12 @@
 #include <ImfInputFile.h>
 #include <ImfThreading.h>
 #include <OpenImageIO/imageio.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <mutex>
 #include <system_error>
@@ -123,8 +125,24 @@ struct OpenedInput {
   ImageHeader header;
 };
 
+// OpenImageIO's own header limits (checked inside its readers, before their allocations), kept
+// at this read's limits. They are process-wide: set only when they change.
+void setLibraryLimits(const ReadLimits& limits) {
+  static std::mutex mutex;
+  static std::uint64_t lastBytes = 0;
+  static int lastChannels = 0;
+  const std::lock_guard<std::mutex> lock(mutex);
+  if (limits.maxBytes == lastBytes && limits.maxChannels == lastChannels) return;
+  const std::uint64_t mb = std::clamp<std::uint64_t>((limits.maxBytes + (1u << 20) - 1) >> 20, 1, 1u << 30);
+  OIIO::attribute("limits:imagesize_MB", static_cast<int>(mb));
+  OIIO::attribute("limits:channels", std::max(1, limits.maxChannels));
+  lastBytes = limits.maxBytes;
+  lastChannels = limits.maxChannels;
+}
+
 OpenedInput openChecked(const fs::path& path, const ReadLimits& limits) {
   checkReadable(path);
+  setLibraryLimits(limits);
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);  // keep stored values: no premultiplication
   auto input = OIIO::ImageInput::open(path.string(), &config);
@@ -176,25 +194,63 @@ OpenedInput openChecked(const fs::path& path, const ReadLimits& limits) {
   return opened;
 }
 
-void readPixels(const fs::path& path, OIIO::ImageInput& input, OIIO::TypeDesc type, void* data) {
+// Refuses a read whose decoded buffer would pass the memory budget, before any allocation.
+void checkBudget(const fs::path& path, const ImageHeader& header, std::size_t bytesPerSample,
+                 const ReadLimits& limits) {
+  const std::uint64_t bytes = static_cast<std::uint64_t>(header.width) * static_cast<std::uint64_t>(header.height) *
+                              static_cast<std::uint64_t>(header.channels) * bytesPerSample;
+  if (bytes > limits.maxBytes) {
+    char text[160];
+    std::snprintf(text, sizeof text, "decoding needs %.2f GiB, more than the memory budget of %.2f GiB",
+                  static_cast<double>(bytes) / (1u << 30), static_cast<double>(limits.maxBytes) / (1u << 30));
+    throw Error(path, text);
+  }
+}
+
+// Rows per band: about 16 MB of decoded data, whole tiles for tiled files.
+int bandRows(const OIIO::ImageSpec& spec, std::size_t rowBytes) {
+  const std::size_t target = std::size_t{16} << 20;
+  int rows = static_cast<int>(std::clamp<std::size_t>(target / std::max<std::size_t>(rowBytes, 1), 1, 1 << 20));
+  if (spec.tile_height > 0) rows = std::max(1, rows / spec.tile_height) * spec.tile_height;
+  return std::min(rows, spec.height);
+}
+
+// Decodes the image band by band. For each band of rows [y0, y1), `grow(y0, y1)` makes room for
+// the rows decoded so far and returns where row y0 goes: the buffer grows only as data decodes, so
+// a file whose header claims far more than it holds fails at its first missing band.
+template <typename Grow>
+void readPixels(const fs::path& path, OIIO::ImageInput& input, OIIO::TypeDesc type, Grow&& grow) {
   const OIIO::ImageSpec& spec = input.spec();
   const int channels = spec.nchannels;
   auto fail = [&] {
     throw Error(path, "cannot decode pixels (truncated or corrupt file?): " +
                           withoutPath(oiioError(&input), path));
   };
-  if (spec.tile_width == 0) {
-    // Scanline files line by line, straight into place: for PNG this is 1.4x faster than
-    // read_image, which decodes into a buffer of its own first (docs/benchmarks.md).
-    const std::size_t line = static_cast<std::size_t>(spec.width) * channels * type.size();
-    auto* out = static_cast<char*>(data);
-    for (int y = 0; y < spec.height; ++y)
-      if (!input.read_scanline(spec.y + y, spec.z, type, out + static_cast<std::size_t>(y) * line)) fail();
-  } else if (!input.read_image(0, 0, 0, channels, type, data)) {
-    fail();
+  const std::size_t line = static_cast<std::size_t>(spec.width) * channels * type.size();
+  const int rows = bandRows(spec, line);
+  for (int y0 = 0; y0 < spec.height; y0 += rows) {
+    const int y1 = std::min(spec.height, y0 + rows);
+    auto* out = reinterpret_cast<char*>(grow(y0, y1));
+    if (spec.tile_width == 0) {
+      // Scanline files line by line, straight into place: for PNG this is 1.4x faster than
+      // read_image, which decodes into a buffer of its own first (docs/benchmarks.md).
+      for (int y = y0; y < y1; ++y)
+        if (!input.read_scanline(spec.y + y, spec.z, type, out + static_cast<std::size_t>(y - y0) * line)) fail();
+    } else if (!input.read_tiles(0, 0, spec.x, spec.x + spec.width, spec.y + y0, spec.y + y1, spec.z,
+                                 spec.z + std::max(1, spec.depth), 0, channels, type, out)) {
+      fail();
+    }
+    // Some decoders report a short read as an error while still returning true.
+    if (input.has_error()) fail();
   }
-  // Some decoders report a short read as an error while still returning true.
-  if (input.has_error()) fail();
+}
+
+// `v` resized to `n` elements within capacity reserved once for the whole image: reserved pages
+// cost no memory until written, so memory follows the decoded rows.
+template <typename T>
+T* growTo(std::vector<T>& v, std::size_t n) {
+  v.resize(n);
+  return v.data();
 }
 
 // OpenEXR pixels straight through OpenEXR's own reader into float slices: three times faster
@@ -202,7 +258,7 @@ void readPixels(const fs::path& path, OIIO::ImageInput& input, OIIO::TypeDesc ty
 // header (and so the channel order and names) still comes from OpenImageIO.
 // Returns false, having read nothing, for files that need OpenImageIO's general path
 // (subsampled luminance/chroma channels).
-bool readExrPixels(const fs::path& path, const ImageHeader& header, float* data) {
+bool readExrPixels(const fs::path& path, const ImageHeader& header, std::vector<float>& pixels) {
   static std::once_flag threads;
   std::call_once(threads, [] {
     Imf::setGlobalThreadCount(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
@@ -214,24 +270,32 @@ bool readExrPixels(const fs::path& path, const ImageHeader& header, float* data)
     const long height = static_cast<long>(window.max.y) - window.min.y + 1;
     if (width != header.width || height != header.height)
       throw Error(path, "OpenEXR data window does not match the header");
-    const std::size_t xStride = sizeof(float) * static_cast<std::size_t>(header.channels);
-    const std::size_t yStride = xStride * static_cast<std::size_t>(width);
-    // OpenEXR addresses pixel (x, y) of the data window as base + x * xStride + y * yStride.
-    char* origin = reinterpret_cast<char*>(data) -
-                   static_cast<std::ptrdiff_t>(window.min.x) * static_cast<std::ptrdiff_t>(xStride) -
-                   static_cast<std::ptrdiff_t>(window.min.y) * static_cast<std::ptrdiff_t>(yStride);
-    Imf::FrameBuffer frame;
     for (int c = 0; c < header.channels; ++c) {
       const Imf::Channel* channel = file.header().channels().findChannel(header.channelNames[c]);
       if (!channel || channel->xSampling != 1 || channel->ySampling != 1) return false;
     }
-    for (int c = 0; c < header.channels; ++c) {
-      const std::string& name = header.channelNames[c];
-      frame.insert(name, Imf::Slice(Imf::FLOAT, origin + c * sizeof(float), xStride, yStride,
-                                    1, 1, 0.0));
+    const std::size_t xStride = sizeof(float) * static_cast<std::size_t>(header.channels);
+    const std::size_t yStride = xStride * static_cast<std::size_t>(width);
+    const std::size_t rowSamples = static_cast<std::size_t>(width) * header.channels;
+    // Bands of whole chunks (OpenEXR decodes a band's chunks in parallel).
+    const int chunkRows = std::max(1, file.header().compression() == Imf::NO_COMPRESSION ? 1 : 32);
+    const int rows = std::max(chunkRows, static_cast<int>((std::size_t{16} << 20) / std::max<std::size_t>(yStride, 1)) /
+                                             chunkRows * chunkRows);
+    for (long y0 = 0; y0 < height; y0 += rows) {
+      const long y1 = std::min<long>(height, y0 + rows);
+      float* band = growTo(pixels, static_cast<std::size_t>(y1) * rowSamples) +
+                    static_cast<std::size_t>(y0) * rowSamples;
+      // Slice::Make takes the band's first pixel and its position in the data window, and forms
+      // OpenEXR's base address itself (in integers: no out-of-range pointer arithmetic here,
+      // whatever the window's origin).
+      const Imath::V2i origin(window.min.x, static_cast<int>(window.min.y + y0));
+      Imf::FrameBuffer frame;
+      for (int c = 0; c < header.channels; ++c)
+        frame.insert(header.channelNames[c],
+                     Imf::Slice::Make(Imf::FLOAT, band + c, origin, width, y1 - y0, xStride, yStride));
+      file.setFrameBuffer(frame);
+      file.readPixels(origin.y, static_cast<int>(window.min.y + y1 - 1));
     }
-    file.setFrameBuffer(frame);
-    file.readPixels(window.min.y, window.max.y);
     return true;
   } catch (const Error&) {
     throw;
@@ -322,6 +386,16 @@ void writeThroughOiio(const fs::path& path, const OIIO::ImageSpec& spec,
 
 }  // namespace
 
+std::uint64_t defaultMemoryBudget() {
+  static const std::uint64_t budget = [] {
+    const long pages = ::sysconf(_SC_PHYS_PAGES), pageSize = ::sysconf(_SC_PAGESIZE);
+    const std::uint64_t physical =
+        pages > 0 && pageSize > 0 ? static_cast<std::uint64_t>(pages) * static_cast<std::uint64_t>(pageSize) : 0;
+    return std::max(physical / 2, std::uint64_t{1} << 30);
+  }();
+  return budget;
+}
+
 std::string_view pixelTypeName(PixelType type) {
   switch (type) {
     case PixelType::UInt8: return "uint8";
@@ -352,17 +426,24 @@ ImageHeader readImageHeader(const fs::path& path, const ReadLimits& limits) {
 void readImageInto(const fs::path& path, Image& image, ImageHeader& header,
                    const ReadLimits& limits) {
   OpenedInput opened = openChecked(path, limits);
+  checkBudget(path, opened.header, sizeof(float), limits);
   header = opened.header;
   image.width = header.width;
   image.height = header.height;
   image.channels = header.channels;
   image.channelNames = header.channelNames;
   image.attributes = header.attributes;
-  detail::resizeBulk(image.pixels, image.pixelCount() * static_cast<std::size_t>(image.channels));
+  const std::size_t rowSamples = static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.channels);
+  image.pixels.clear();
+  detail::reserveBulk(image.pixels, rowSamples * static_cast<std::size_t>(image.height));
   // Multi-part and subsampled OpenEXR files take OpenImageIO's general path.
   const bool exr = header.format == "openexr" && header.subimages == 1;
-  if (!exr || !readExrPixels(path, header, image.pixels.data()))
-    readPixels(path, *opened.input, OIIO::TypeDesc::FLOAT, image.pixels.data());
+  if (!exr || !readExrPixels(path, header, image.pixels)) {
+    image.pixels.clear();
+    readPixels(path, *opened.input, OIIO::TypeDesc::FLOAT, [&](int y0, int y1) {
+      return growTo(image.pixels, rowSamples * static_cast<std::size_t>(y1)) + rowSamples * static_cast<std::size_t>(y0);
+    });
+  }
 }
 
 Image readImage(const fs::path& path, ImageHeader& header, const ReadLimits& limits) {
@@ -391,16 +472,24 @@ CodeImage readCodeImage(const fs::path& path, const ReadLimits& limits) {
   image.bitsPerSample = bits;
   image.channelNames = header.channelNames;
   image.attributes = header.attributes;
-  const std::size_t samples = image.pixelCount() * static_cast<std::size_t>(image.channels);
+  checkBudget(path, header, sizeof(std::uint16_t), limits);
+  const std::size_t rowSamples = static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.channels);
+  detail::reserveBulk(image.codes, rowSamples * static_cast<std::size_t>(image.height));
   if (bits == 8) {
-    // Decoded as bytes, widened once (constructing from the range writes each code once; a
-    // zero-filled buffer first would touch the memory twice).
-    std::vector<std::uint8_t> bytes(samples);
-    readPixels(path, *opened.input, OIIO::TypeDesc::UINT8, bytes.data());
-    image.codes.assign(bytes.begin(), bytes.end());
+    // Each band decoded as bytes into one reused buffer, then widened into place.
+    // (A band is widened when the next one starts, the last after the loop.)
+    std::vector<std::uint8_t> bytes;
+    auto widen = [&] { image.codes.insert(image.codes.end(), bytes.begin(), bytes.end()); };
+    readPixels(path, *opened.input, OIIO::TypeDesc::UINT8, [&](int y0, int y1) {
+      widen();
+      bytes.resize(rowSamples * static_cast<std::size_t>(y1 - y0));
+      return bytes.data();
+    });
+    widen();
   } else {
-    image.codes.resize(samples);
-    readPixels(path, *opened.input, OIIO::TypeDesc::UINT16, image.codes.data());
+    readPixels(path, *opened.input, OIIO::TypeDesc::UINT16, [&](int y0, int y1) {
+      return growTo(image.codes, rowSamples * static_cast<std::size_t>(y1)) + rowSamples * static_cast<std::size_t>(y0);
+    });
   }
   return image;
 }

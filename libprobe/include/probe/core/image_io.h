@@ -4,7 +4,13 @@
 // Shared rules:
 //  - Every failure throws probe::Error naming the file and the problem in one line.
 //  - Before any pixel memory is allocated, the header is checked against ReadLimits, so a file
-//    that claims 10^6 x 10^6 pixels is refused, not attempted.
+//    that claims 10^6 x 10^6 pixels, or more bytes than the memory budget, is refused, not
+//    attempted.
+//  - Pixels are decoded in bands into a buffer that grows as data actually decodes: a tiny file
+//    whose header claims a huge image fails at its first missing band with little memory
+//    touched. (PNG is the exception OpenImageIO makes: it decodes the whole image at once, so a
+//    PNG is refused when its file is too small to hold the pixels it claims at zlib's largest
+//    compression ratio.) Known limits of the installed libraries: README, "Hostile files".
 //  - Only the first subimage at its full resolution is read; deep and volume images are refused.
 //  - Writes go to a temporary file beside the target, renamed over it only on success
 //    (see AtomicFile): a failed or interrupted write never leaves a partial file behind and
@@ -29,11 +35,17 @@ enum class PixelType { UInt8, UInt16, UInt32, Half, Float, Double, Other };
 std::string_view pixelTypeName(PixelType type);
 bool isFloatingPoint(PixelType type);
 
+// Half the machine's physical memory, at least 1 GiB (what ReadLimits::maxBytes defaults to).
+std::uint64_t defaultMemoryBudget();
+
 struct ReadLimits {
   // Largest width x height a header may claim (default 2^28, e.g. 16384 x 16384).
   std::uint64_t maxPixels = std::uint64_t{1} << 28;
   // Largest channel count a header may claim.
   int maxChannels = 64;
+  // Largest decoded pixel buffer, in bytes (width x height x channels x bytes per sample as
+  // read: 4 for float, 2 for 16-bit codes).
+  std::uint64_t maxBytes = defaultMemoryBudget();
 };
 
 struct ImageHeader {

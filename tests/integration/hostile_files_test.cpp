@@ -1,0 +1,198 @@
+// Files whose headers claim 16384 x 16384 pixels (and more channels, and far-off data windows)
+// but hold almost nothing: `probe info` must refuse each with one line naming the file, exit 1,
+// and stay within a stated peak memory: the peak of reading a small valid file plus 128 MiB
+// (pixels decode in bands of about 16 MB into a buffer that grows only as data decodes; a
+// header's claim alone allocates nothing). Peak RSS per child process comes from wait4's rusage.
+#include <gtest/gtest.h>
+#include <fcntl.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "probe/core/image.h"
+#include "probe/core/image_io.h"
+#include "support/run.h"
+#include "support/temp_dir.h"
+
+namespace probe::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kFuzzData = fs::path(PROBE_SHARED_DATA) / "fuzz";
+
+struct Measured {
+  int exitCode = -1;
+  long peakKiB = 0;
+  std::string err;
+};
+
+// `probe ARGS...` as a child process, its peak resident memory from wait4.
+Measured runMeasured(const std::vector<std::string>& args) {
+  TempDir capture;
+  const std::string errPath = (capture / "err").string();
+  std::vector<std::string> argv = {PROBE_CLI};
+  argv.insert(argv.end(), args.begin(), args.end());
+  std::vector<char*> cargv;
+  for (auto& a : argv) cargv.push_back(a.data());
+  cargv.push_back(nullptr);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int devnull = ::open("/dev/null", O_RDWR);
+    const int err = ::open(errPath.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+    ::dup2(devnull, 0);
+    ::dup2(devnull, 1);
+    ::dup2(err, 2);
+    ::execv(cargv[0], cargv.data());
+    ::_exit(127);
+  }
+  Measured m;
+  int status = 0;
+  struct rusage usage {};
+  if (pid > 0 && ::wait4(pid, &status, 0, &usage) == pid) {
+    m.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    m.peakKiB = usage.ru_maxrss;
+  }
+  m.err = readBytes(errPath);
+  return m;
+}
+
+std::uint32_t readU32(const std::string& b, std::size_t at) {
+  return static_cast<std::uint8_t>(b[at]) | static_cast<std::uint8_t>(b[at + 1]) << 8 |
+         static_cast<std::uint8_t>(b[at + 2]) << 16 | static_cast<std::uint32_t>(static_cast<std::uint8_t>(b[at + 3])) << 24;
+}
+std::uint16_t readU16(const std::string& b, std::size_t at) {
+  return static_cast<std::uint16_t>(static_cast<std::uint8_t>(b[at]) | static_cast<std::uint8_t>(b[at + 1]) << 8);
+}
+
+CodeImage smallImage() {
+  CodeImage image;
+  image.width = image.height = 16;
+  image.channels = 3;
+  image.bitsPerSample = 8;
+  image.codes.assign(16 * 16 * 3, 0);
+  for (std::size_t i = 0; i < image.codes.size(); ++i) image.codes[i] = static_cast<std::uint16_t>(i * 37 % 251);
+  return image;
+}
+
+// A real 16 x 16 JPEG whose frame header is changed to claim 16384 x 16384 (baseline, or
+// progressive: libjpeg then sets up whole-image coefficient buffers), cut after its scan header.
+std::string hostileJpeg(const fs::path& dir, bool progressive) {
+  const fs::path small = dir / "small.jpg";
+  writeCodeImage(small, smallImage());
+  std::string b = readBytes(small);
+  const std::size_t sof = b.find("\xFF\xC0");
+  const std::size_t sos = b.find("\xFF\xDA");
+  EXPECT_NE(sof, std::string::npos);
+  EXPECT_NE(sos, std::string::npos);
+  if (sof == std::string::npos || sos == std::string::npos) return b;
+  if (progressive) b[sof + 1] = '\xC2';
+  // SOF: marker(2) length(2) precision(1) height(2) width(2), big-endian.
+  b[sof + 5] = '\x40';
+  b[sof + 6] = '\x00';
+  b[sof + 7] = '\x40';
+  b[sof + 8] = '\x00';
+  const std::size_t sosLength = static_cast<std::uint8_t>(b[sos + 2]) << 8 | static_cast<std::uint8_t>(b[sos + 3]);
+  return b.substr(0, sos + 2 + sosLength) + "\xFF\xD9";
+}
+
+// A real 16 x 16 TIFF whose ImageWidth and ImageLength tags are changed to 16384.
+std::string hostileTiff(const fs::path& dir) {
+  const fs::path small = dir / "small.tif";
+  writeCodeImage(small, smallImage());
+  std::string b = readBytes(small);
+  EXPECT_EQ(b.substr(0, 2), "II");
+  const std::uint32_t ifd = readU32(b, 4);
+  const std::uint16_t entries = readU16(b, ifd);
+  int patched = 0;
+  for (std::uint16_t e = 0; e < entries; ++e) {
+    const std::size_t at = ifd + 2 + 12u * e;
+    const std::uint16_t tag = readU16(b, at), type = readU16(b, at + 2);
+    if (tag != 256 && tag != 257) continue;
+    b[at + 8] = '\x00';
+    b[at + 9] = '\x40';  // 16384 little-endian, as SHORT (type 3) or LONG (type 4)
+    if (type == 4) b[at + 10] = b[at + 11] = '\x00';
+    ++patched;
+  }
+  EXPECT_EQ(patched, 2) << "the TIFF writer's tags changed";
+  return b;
+}
+
+long baselinePeakKiB(const fs::path& dir) {
+  const fs::path small = dir / "valid.png";
+  writeCodeImage(small, smallImage());
+  const Measured m = runMeasured({"info", small.string()});
+  EXPECT_EQ(m.exitCode, 0) << m.err;
+  return m.peakKiB;
+}
+
+TEST(HostileFiles, HugeHeadersAreRefusedWithinAStatedPeakMemory) {
+  // The shared data must be there: a fixture that cannot start fails.
+  ASSERT_TRUE(fs::is_directory(kFuzzData)) << kFuzzData << " is missing";
+  TempDir dir;
+  std::vector<fs::path> files;
+  for (const char* name : {"hdr_16k.hdr", "png_16k_rgba8.png", "png_16k_rgba16.png", "exr_16k_4ch.exr",
+                           "exr_16k_64ch.exr"}) {
+    ASSERT_TRUE(fs::is_regular_file(kFuzzData / name)) << kFuzzData / name << " is missing";
+    files.push_back(kFuzzData / name);
+  }
+  writeBytes(dir / "jpeg_16k.jpg", hostileJpeg(dir.path(), false));
+  writeBytes(dir / "jpeg_16k_progressive.jpg", hostileJpeg(dir.path(), true));
+  writeBytes(dir / "tiff_16k.tif", hostileTiff(dir.path()));
+  files.push_back(dir / "jpeg_16k.jpg");
+  files.push_back(dir / "jpeg_16k_progressive.jpg");
+  files.push_back(dir / "tiff_16k.tif");
+
+  const long baseline = baselinePeakKiB(dir.path());
+  const long allowed = baseline + 128 * 1024;
+  for (const fs::path& file : files) {
+    const Measured m = runMeasured({"info", file.string()});
+    std::printf("%-28s exit %d, peak %6.1f MiB (a valid 16x16 file: %.1f MiB)\n", file.filename().c_str(),
+                m.exitCode, m.peakKiB / 1024.0, baseline / 1024.0);
+    EXPECT_EQ(m.exitCode, 1) << file << ": " << m.err;
+    EXPECT_LE(m.peakKiB, allowed) << file << " peaked at " << m.peakKiB / 1024 << " MiB; allowed "
+                                  << allowed / 1024 << " MiB";
+    const RunResult r{m.exitCode, "", m.err};
+    ASSERT_EQ(r.errLines().size(), 1u) << file << ": " << m.err;
+    EXPECT_NE(m.err.find(file.filename().string()), std::string::npos) << m.err;
+  }
+}
+
+// The memory budget is the caller's to set: a 64-channel 16384 x 16384 claim (64 GiB of float)
+// passes the pixel and channel limits and is refused by the budget before any allocation; a
+// budget below a valid image's size refuses it, naming the sizes.
+TEST(HostileFiles, TheMemoryBudgetRefusesBeforeAllocating) {
+  ASSERT_TRUE(fs::is_regular_file(kFuzzData / "exr_16k_64ch.exr"));
+  const Measured huge = runMeasured({"info", (kFuzzData / "exr_16k_64ch.exr").string()});
+  EXPECT_EQ(huge.exitCode, 1);
+  EXPECT_NE(huge.err.find("decoding needs 64.00 GiB, more than the memory budget"), std::string::npos) << huge.err;
+
+  TempDir dir;
+  writeCodeImage(dir / "valid.png", smallImage());
+  const RunResult ok = runProbe({"info", (dir / "valid.png").string(), "--max-memory", "1M"});
+  EXPECT_EQ(ok.exitCode, 0) << ok.err;
+  // An 8-bit file is read as codes: 16 x 16 x 3 samples of 2 bytes = 1536 bytes.
+  const RunResult refused = runProbe({"info", (dir / "valid.png").string(), "--max-memory", "1000"});
+  EXPECT_EQ(refused.exitCode, 1);
+  EXPECT_NE(refused.err.find("more than the memory budget"), std::string::npos) << refused.err;
+  const RunResult bad = runProbe({"info", (dir / "valid.png").string(), "--max-memory", "lots"});
+  EXPECT_NE(bad.exitCode, 0);
+  EXPECT_NE(bad.err.find("--max-memory lots"), std::string::npos) << bad.err;
+}
+
+// A valid OpenEXR file whose data window starts at y = 1073741000: read through OpenEXR's own
+// slice arithmetic (no out-of-range pointer in probe's code; the sanitizer build would stop).
+TEST(HostileFiles, AFarOffDataWindowReadsCleanly) {
+  ASSERT_TRUE(fs::is_regular_file(kFuzzData / "exr_large_origin.exr"));
+  const RunResult r = runProbe({"info", (kFuzzData / "exr_large_origin.exr").string()});
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.out.find("16384 x 1"), std::string::npos) << r.out;
+}
+
+}  // namespace
+}  // namespace probe::test
