@@ -19,6 +19,8 @@ probe_integration_test(assemble_cli_test 300 assemble_cli_test.cpp)
 probe_integration_test(convert_cli_test 300 convert_cli_test.cpp Imath::Imath)
 # Hostile headers (../shared/data/fuzz and made here): one error line, a stated peak memory.
 probe_integration_test(hostile_files_test 120 hostile_files_test.cpp)
+# probe's envmap=cube against OpenEXR's exrenvmap (package openexr), both ways.
+probe_integration_test(exrenvmap_cli_test 120 exrenvmap_cli_test.cpp OpenEXR::OpenEXR)
 # probe render / probe preview end to end, labelled gl-cli (not integration): under LeakSanitizer these run
 # with leak detection off (scripts/test.sh), because Mesa's DRI driver leaks two 56-byte blocks
 # and is unloaded (dlclose at eglTerminate / XCloseDisplay) before the report, so the leak can

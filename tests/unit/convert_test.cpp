@@ -8,6 +8,8 @@
 #include <map>
 #include <cstdio>
 #include <string>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include "probe/core/error.h"
@@ -229,19 +231,47 @@ TEST(Convention, CrossesUnfoldRoundTheForwardFace) {
   EXPECT_GT(pixelToDirection(h, 301, 150)->x, 0);   // back face's left edge meets +X
 }
 
-// OpenEXR's cube, as its helpers map it (docs/layouts.md states the rule checked here): faces
-// +X -X +Y -Y +Z -Z top to bottom; columns run - to + along the first of the two other axes,
-// rows along the second.
-TEST(Convention, OpenExrCubeFollowsItsHelpers) {
-  const auto g = LayoutGeometry::of(Layout::Cube, 64, 384);
-  const std::array<Vec3, 6> normals = {{{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}}};
-  auto component = [](const Vec3& v, int axis) { return axis == 0 ? v.x : axis == 1 ? v.y : v.z; };
+// OpenEXR's cube as ImfEnvmap.h draws it, which is how exrenvmap reads and writes it (through
+// CubeMap::pixelPosition; docs/layouts.md states the rule checked here): faces +X -X +Y -Y +Z -Z
+// top to bottom, first and last texel centres on the face edges, and each face's corner texels
+// looking at the cube corners the header's picture labels (vertex v at x = v & 1 ? + : -,
+// y = v & 2 ? + : -, z = v & 4 ? + : -). Not the face's positionInFace axes as they stand: five
+// faces are turned or flipped from those (-Y alone is not).
+TEST(Convention, OpenExrCubeFollowsImfEnvmapsPicture) {
+  const int n = 64;
+  const auto g = LayoutGeometry::of(Layout::Cube, n, 6 * n);
+  struct Face {
+    const char* name;
+    Vec3 normal, topLeft, topRight, bottomLeft;
+  };
+  const std::array<Face, 6> faces = {{
+      {"+X", {1, 0, 0}, {1, 1, -1}, {1, 1, 1}, {1, -1, -1}},        // 3 7 / 1 5: z to the right, y up
+      {"-X", {-1, 0, 0}, {-1, 1, 1}, {-1, 1, -1}, {-1, -1, 1}},     // 6 2 / 4 0: -z to the right, y up
+      {"+Y", {0, 1, 0}, {-1, 1, 1}, {1, 1, 1}, {-1, 1, -1}},        // 6 7 / 2 3: x to the right, -z down
+      {"-Y", {0, -1, 0}, {-1, -1, -1}, {1, -1, -1}, {-1, -1, 1}},   // 0 1 / 4 5: x to the right, z down
+      {"+Z", {0, 0, 1}, {1, 1, 1}, {-1, 1, 1}, {1, -1, 1}},         // 7 6 / 5 4: -x to the right, y up
+      {"-Z", {0, 0, -1}, {-1, 1, -1}, {1, 1, -1}, {-1, -1, -1}},    // 2 3 / 0 1: x to the right, y up
+  }};
   for (int f = 0; f < 6; ++f) {
-    const int major = f / 2, first = major == 0 ? 1 : 0, second = major == 2 ? 1 : 2;
-    expectDirection(g, 32, f * 64 + 32, normals[f], "face centre");
-    const Vec3 left = *pixelToDirection(g, 0.5, f * 64 + 32), top = *pixelToDirection(g, 32, f * 64 + 0.5);
-    EXPECT_LT(component(left, first), -0.7) << "face " << f << ": columns start at - along axis " << first;
-    EXPECT_LT(component(top, second), -0.7) << "face " << f << ": rows start at - along axis " << second;
+    const Face& face = faces[f];
+    const double top = f * n + 0.5, bottom = (f + 1) * n - 0.5;
+    expectDirection(g, 0.5 * n, f * n + 0.5 * n, face.normal, face.name);
+    for (const auto& [x, y, want, where] : {std::tuple{0.5, top, face.topLeft, "top left"},
+                                            std::tuple{n - 0.5, top, face.topRight, "top right"},
+                                            std::tuple{0.5, bottom, face.bottomLeft, "bottom left"}}) {
+      const auto d = pixelToDirection(g, x, y);
+      ASSERT_TRUE(d);
+      EXPECT_LT(angleBetween(*d, want), 1e-6) << face.name << " " << where << ": got (" << d->x << ", " << d->y
+                                              << ", " << d->z << ")";
+    }
+    // pixelToDirection and directionToPixel (CubeMap::pixelPosition) are each other's inverse
+    // everywhere on the face, not only at its centre.
+    for (const auto& [x, y] : {std::pair{0.2 * n, f * n + 0.35 * n}, std::pair{0.8 * n, f * n + 0.1 * n},
+                               std::pair{0.6 * n, f * n + 0.9 * n}}) {
+      const auto p = directionToPixel(g, *pixelToDirection(g, x, y));
+      EXPECT_NEAR(p[0], x, 1e-3) << face.name;
+      EXPECT_NEAR(p[1], y, 1e-3) << face.name;
+    }
   }
 }
 

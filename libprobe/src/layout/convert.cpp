@@ -23,7 +23,8 @@ namespace probe {
 namespace {
 
 using detail::V3;
-constexpr int kTile = 16;  // footprints are measured per tile; SIMD groups are 8 texels
+constexpr int kTile = 16;
+constexpr float kFloatMax = std::numeric_limits<float>::max();  // footprints are measured per tile; SIMD groups are 8 texels
 
 int roundTo8(double v) { return std::max(8, static_cast<int>(std::lround(v / 8.0)) * 8); }
 
@@ -142,14 +143,20 @@ TileStats resampleInto(const Src& src, const Dst& dst, const Matrix& m, float* o
                 const float w = dst.solidAngle(sx, sy);
                 float v[3];
                 clamped |= detail::sampleAt(src, m.apply(e), v, level);
-                acc[0] += w * v[0];
-                acc[1] += w * v[1];
-                acc[2] += w * v[2];
-                wsum += w;
+                // In double: solid-angle weights exceed 1 for tiny targets, and weight x value
+                // in float overflows for finite values near float's largest.
+                const double wd = w;
+                acc[0] += wd * v[0];
+                acc[1] += wd * v[1];
+                acc[2] += wd * v[2];
+                wsum += wd;
               }
             }
             const double inv = wsum > 0 ? 1 / wsum : 0;
-            for (int k = 0; k < 3; ++k) o[k] = static_cast<float>(acc[k] * inv);
+            // A weighted mean lies within its samples' range; the clamp only absorbs rounding at
+            // float's largest value, which would otherwise become +Inf.
+            for (int k = 0; k < 3; ++k)
+              o[k] = static_cast<float>(std::min(acc[k] * inv, static_cast<double>(kFloatMax)));
           }
           o[3] = 1;
           if (clamped) stats.clampedSolidAngle += dst.solidAngle(cx, cy);
@@ -196,6 +203,36 @@ struct PreparedSource {
   detail::LatLongLevels polar;
   detail::PaddedCube cube;
 };
+
+// The promises a caller's Image and Cubemap must keep before any texel is read.
+void checkImage(const Image& image) {
+  if (image.width <= 0 || image.height <= 0 || image.channels <= 0 ||
+      image.pixels.size() != image.pixelCount() * static_cast<std::size_t>(image.channels))
+    throw Error("image buffer does not match its size (" + std::to_string(image.width) + " x " +
+                std::to_string(image.height) + " x " + std::to_string(image.channels) + ")");
+}
+
+void checkCube(const Cubemap& cube) {
+  if (cube.size <= 0) throw Error("empty cube map");
+  if (cube.size > 16384) throw Error("cube map faces of " + std::to_string(cube.size) + " exceed 16384");
+  for (const Image& face : cube.faces) {
+    checkImage(face);
+    if (face.width != cube.size || face.height != cube.size || face.channels != cube.channels)
+      throw Error("cube map faces differ from its size or channel count");
+  }
+}
+
+// Disc layouts: a finite centre and a radius of 1 to 2^24 pixels (beyond, float positions lose
+// whole pixels and overflow to NaN: never indices).
+void checkGeometry(const LayoutGeometry& g, const char* what) {
+  if (g.layout != Layout::Angular && g.layout != Layout::MirrorBall) return;
+  const Circle& d = g.disc;
+  constexpr double kMax = 16777216.0;
+  if (!(d.radius >= 1) || !(d.radius <= kMax))
+    throw Error(std::string(what) + " disc's radius must be 1 to 16777216 pixels");
+  if (!(std::fabs(d.cx) <= kMax) || !(std::fabs(d.cy) <= kMax))
+    throw Error(std::string(what) + " disc's centre must be finite and within 16777216 pixels");
+}
 
 detail::PaddedCube padCube(const Cubemap& cube, int threads) {
   const int n = cube.size, stride = n + 2, c = cube.channels;
@@ -376,15 +413,31 @@ void makeSource(const Environment& env, const ConvertOptions& options, ConvertRe
                 SourceState& state) {
   PreparedSource& ps = state.prepared;
   if (env.cube) {
-    if (env.cube->size <= 0) throw Error("empty cube map");
-    ps.cube = padCube(*env.cube, options.threads);
+    checkCube(*env.cube);
+    if (env.prepared) {
+      ps.cube = padCube(*env.cube, options.threads);
+    } else {
+      // The caller's faces may hold anything: clean a copy, as for images.
+      Cubemap clean(env.cube->size, std::min(env.cube->channels, 3));
+      for (int f = 0; f < 6; ++f) {
+        const Image& in = env.cube->faces[f];
+        Image& face = clean.faces[f];
+        const int c = in.channels, oc = face.channels;
+        for (std::size_t i = 0; i < in.pixelCount(); ++i)
+          for (int k = 0; k < oc; ++k) face.pixels[i * oc + k] = in.pixels[i * c + k];
+        prepareSource(face, LayoutGeometry{}, options.invalid, report, options.threads);
+      }
+      ps.cube = padCube(clean, options.threads);
+    }
     state.sampler = detail::CubeSource{&ps.cube};
     return;
   }
   if (!env.image || env.image->empty()) throw Error("empty source image");
+  checkImage(*env.image);
   const LayoutGeometry& g = env.geometry;
   if (g.width != env.image->width || g.height != env.image->height)
     throw Error("source geometry does not match the image");
+  checkGeometry(g, "source");
   const Image* img = env.image;
   if (!env.prepared || img->channels < 3) {
     ps.own = Image(img->width, img->height, 3);
@@ -407,7 +460,6 @@ void makeSource(const Environment& env, const ConvertOptions& options, ConvertRe
       return;
     case Layout::Angular:
     case Layout::MirrorBall: {
-      if (!(g.disc.radius >= 1)) throw Error("the disc's radius must be at least one pixel");
       const double maxAngle = std::clamp(options.mirrorBallMaxAngleDegrees, 1.0, 180.0) * std::numbers::pi / 180;
       state.sampler = detail::DiscSource{p, img->width, img->height, c,
                                          static_cast<float>(g.disc.cx), static_cast<float>(g.disc.cy),
@@ -430,6 +482,13 @@ void makeSource(const Environment& env, const ConvertOptions& options, ConvertRe
 }
 
 Matrix matrixOf(const ConvertOptions& options) {
+  // A rotation: finite and orthonormal (R R^T = I to 1e-6), so no direction becomes NaN or zero.
+  const auto& r = options.rotation.m;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      const double dot = r[3 * i] * r[3 * j] + r[3 * i + 1] * r[3 * j + 1] + r[3 * i + 2] * r[3 * j + 2];
+      if (!(std::fabs(dot - (i == j ? 1.0 : 0.0)) <= 1e-6)) throw Error("the rotation is not a rotation matrix");
+    }
   // Output direction d shows what the source shows in R^T d.
   const Rotation t = options.rotation.transposed();
   Matrix m{};
@@ -478,6 +537,13 @@ bool sameCubeCopy(const Environment& env, int faceSize, const ConvertOptions& op
 // Exact copy of a cube-type source into an RGBA cube map (no resampling), after the same
 // invalid-pixel treatment a resampled source gets.
 Cubemap copyCube(const Environment& env, const ConvertOptions& options, ConvertReport* report) {
+  if (env.cube) {
+    checkCube(*env.cube);
+  } else {
+    checkImage(*env.image);
+    if (env.geometry.width != env.image->width || env.geometry.height != env.image->height)
+      throw Error("source geometry does not match the image");
+  }
   Cubemap faces = env.cube ? *env.cube : unpackCubeLayout(*env.image, env.geometry.layout);
   Cubemap out(faces.size, 4);
   for (int f = 0; f < 6; ++f) {
@@ -497,6 +563,7 @@ Cubemap copyCube(const Environment& env, const ConvertOptions& options, ConvertR
 
 void checkTarget(const LayoutGeometry& target) {
   if (target.width <= 0 || target.height <= 0) throw Error("empty target size");
+  checkGeometry(target, "target");
   if (static_cast<std::uint64_t>(target.width) * target.height > (std::uint64_t{1} << 30))
     throw Error("target of " + std::to_string(target.width) + " x " + std::to_string(target.height) +
                 " is too large");

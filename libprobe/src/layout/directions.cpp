@@ -97,9 +97,12 @@ std::optional<Vec3> pixelToDirection(const LayoutGeometry& g, double x, double y
     case Layout::Cube: {
       const int n = g.faceSize();
       const int f = std::clamp(static_cast<int>(std::floor(y / n)), 0, 5);
+      // The texel's place in its face's slot back to the face's positionInFace (the inverse of
+      // CubeMap::pixelPosition, which directionToPixel goes through), then its direction.
       const Imath::V3f d = Imf::CubeMap::direction(
           static_cast<Imf::CubeMapFace>(f), windowOf(g),
-          Imath::V2f(static_cast<float>(x - 0.5), static_cast<float>(y - f * n - 0.5)));
+          detail::exrFaceInverse(f, n).positionInFace(static_cast<float>(x - 0.5),
+                                                      static_cast<float>(y - f * n - 0.5)));
       return normalized({d.x, d.y, d.z});
     }
     case Layout::VCross:

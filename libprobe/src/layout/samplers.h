@@ -46,7 +46,9 @@ PROBE_HOT float fastAtan2(float y, float x) {
   return std::copysign(r, y);
 }
 
-// Bilinear fetch of 3 channels at (x0 + tx, y0 + ty) between two rows, given column indices.
+// Bilinear fetch of RGB at (x0 + tx, y0 + ty) between two rows of c-channel texels, given
+// column indices. Texels of one or two channels are grey (their first channel, on all three):
+// never read past a texel's own channels.
 PROBE_HOT void lerpRows(const float* r0, const float* r1, int c, int x0, int x1, float tx, float ty,
                      float* out) {
   const float* a = r0 + x0 * c;
@@ -54,13 +56,20 @@ PROBE_HOT void lerpRows(const float* r0, const float* r1, int c, int x0, int x1,
   const float* d = r1 + x0 * c;
   const float* e = r1 + x1 * c;
   const float w00 = (1 - tx) * (1 - ty), w10 = tx * (1 - ty), w01 = (1 - tx) * ty, w11 = tx * ty;
-  for (int k = 0; k < 3; ++k) out[k] = w00 * a[k] + w10 * b[k] + w01 * d[k] + w11 * e[k];
+  if (c >= 3) {
+    for (int k = 0; k < 3; ++k) out[k] = w00 * a[k] + w10 * b[k] + w01 * d[k] + w11 * e[k];
+  } else {
+    out[0] = out[1] = out[2] = w00 * a[0] + w10 * b[0] + w01 * d[0] + w11 * e[0];
+  }
 }
+
+// v clamped to [0, hi], with NaN taken as 0: positions become indices only through this.
+PROBE_HOT float clampIndex(float v, float hi) { return std::max(0.0f, std::min(v, hi)); }
 
 // Clamped bilinear over a w x h, c-channel buffer at continuous position (X, Y).
 PROBE_HOT void clampedFetch(const float* p, int w, int h, int c, float X, float Y, float* out) {
-  const float fx = std::clamp(X - 0.5f, 0.0f, static_cast<float>(w - 1));
-  const float fy = std::clamp(Y - 0.5f, 0.0f, static_cast<float>(h - 1));
+  const float fx = clampIndex(X - 0.5f, static_cast<float>(w - 1));
+  const float fy = clampIndex(Y - 0.5f, static_cast<float>(h - 1));
   const int x0 = static_cast<int>(fx), y0 = static_cast<int>(fy);
   const int x1 = std::min(x0 + 1, w - 1), y1 = std::min(y0 + 1, h - 1);
   lerpRows(p + static_cast<std::size_t>(y0) * w * c, p + static_cast<std::size_t>(y1) * w * c, c,
@@ -110,7 +119,10 @@ struct LatLongSource {
       const int yy = y < 0 ? 0 : (y >= h ? h - 1 : y);
       const int a = over ? (x0 + half) % w : x0, b = over ? (x1 + half) % w : x1;
       const float* r = row(yy);
-      for (int k = 0; k < 3; ++k) o[k] = (1 - tx) * r[a * c + k] + tx * r[b * c + k];
+      for (int k = 0; k < 3; ++k) {
+        const int ch = c >= 3 ? k : 0;  // grey texels: one channel on all three
+        o[k] = (1 - tx) * r[a * c + ch] + tx * r[b * c + ch];
+      }
     };
     rowFetch(y0, top);
     rowFetch(y1, bottom);
@@ -292,7 +304,7 @@ struct CubeSource {
     const int f = glFace(d, a, b);
     const int n = cube->n, stride = n + 2;
     const float X = 0.5f * (a + 1) * n + 1, Y = 0.5f * (b + 1) * n + 1;  // padded coordinates
-    const float fx = std::clamp(X - 0.5f, 0.0f, n + 0.999f), fy = std::clamp(Y - 0.5f, 0.0f, n + 0.999f);
+    const float fx = clampIndex(X - 0.5f, n + 0.999f), fy = clampIndex(Y - 0.5f, n + 0.999f);
     const int x0 = static_cast<int>(fx), y0 = static_cast<int>(fy);
     const float* p = cube->faces[f].data();
     lerpRows(p + static_cast<std::size_t>(y0) * stride * 3, p + static_cast<std::size_t>(y0 + 1) * stride * 3,
@@ -307,7 +319,8 @@ struct CubeSource {
   }
 };
 
-// ImfEnvmap's cube (faces stacked, texel centres on the face edges), through its helpers.
+// ImfEnvmap's cube (faces stacked, texel centres on the face edges), through its helpers:
+// direction -> face and positionInFace -> image position, as exrenvmap looks a direction up.
 struct OpenExrCubeSource {
   const float* p;
   int n, c;  // face size; the image is n x 6n
@@ -317,9 +330,11 @@ struct OpenExrCubeSource {
     Imf::CubeMapFace face;
     Imath::V2f inFace;
     Imf::CubeMap::faceAndPixelPosition(Imath::V3f(d.x, d.y, d.z), window, face, inFace);
+    // positionInFace is not the texel's place in the slot: pixelPosition turns or flips it.
+    const Imath::V2f pos = Imf::CubeMap::pixelPosition(face, window, inFace);
     // Edges are shared between faces, so clamping inside the face is seamless.
     const float* base = p + static_cast<std::size_t>(face) * n * n * c;
-    clampedFetch(base, n, n, c, inFace.x + 0.5f, inFace.y + 0.5f, out);
+    clampedFetch(base, n, n, c, pos.x + 0.5f, pos.y - static_cast<float>(face * n) + 0.5f, out);
     return false;
   }
   float distance(V3 p0, V3 q) const {
@@ -417,15 +432,18 @@ struct CubeFaceTarget {
   }
 };
 
-// ImfEnvmap's cube, n x 6n, through its helpers.
+// ImfEnvmap's cube, n x 6n, through its helpers: a texel's image position goes back to its
+// face's positionInFace (the inverse of CubeMap::pixelPosition) before CubeMap::direction, as
+// exrenvmap fills a cube.
 struct OpenExrCubeTarget {
   int width, height;
+  std::array<ExrFaceInverse, 6> faces = exrFaceInverses(width);  // from width (n) above
   __attribute__((always_inline)) bool dir(float x, float y, V3& d) const {
     const int n = width;
     const int f = std::clamp(static_cast<int>(y) / n, 0, 5);
     const Imath::V3f v = Imf::CubeMap::direction(
         static_cast<Imf::CubeMapFace>(f), Imath::Box2i(Imath::V2i(0, 0), Imath::V2i(n - 1, 6 * n - 1)),
-        Imath::V2f(x - 0.5f, y - f * n - 0.5f));
+        faces[f].positionInFace(x - 0.5f, y - f * n - 0.5f));
     d = {v.x, v.y, v.z};
     return true;
   }

@@ -20,10 +20,12 @@
 //     first row at t = 0, so texture(cube, d) in a shader returns the environment in world
 //     direction d.
 //   - cube (OpenEXR envmap=cube): ImfEnvmap.h's faces, orientation and texel positions, through
-//     OpenEXR's own helpers (the faces stacked +X -X +Y -Y +Z -Z; in each, columns run - to +
-//     along the first of the two other axes in x, y, z order, rows along the second). Its first
-//     and last texel centres lie on the face edges (each edge is stored twice), so it is never an
-//     exact copy of the other cube layouts.
+//     OpenEXR's own helpers, as exrenvmap reads and writes it (the faces stacked +X -X +Y -Y +Z
+//     -Z, each the view from the centre: a texel sits at CubeMap::pixelPosition of its face's
+//     positionInFace, so +X has columns -z to +z, -X +z to -z, +Z +x to -x, -Z -x to +x, all four
+//     with rows +y to -y; +Y columns -x to +x, rows +z to -z; -Y columns -x to +x, rows -z to +z).
+//     Its first and last texel centres lie on the face edges (each edge is stored twice), so it
+//     is never an exact copy of the other cube layouts.
 //   - A latlong read from an OpenEXR file whose envmap attribute says latlong follows ImfEnvmap's
 //     LatLongMap instead (first pixel centre on the pole, centre looking at +Z), through its helpers.
 //
