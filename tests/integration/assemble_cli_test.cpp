@@ -2,6 +2,15 @@
 // with a non-zero exit and no output file for every bad bracket.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "probe/assemble/bracket.h"
 #include "probe/core/image_io.h"
 #include "probe/core/stats.h"
 #include "support/paths.h"
@@ -16,6 +25,23 @@ using test::runProbe;
 
 bool contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
+}
+
+// The "shifts" line of `probe assemble --align`: "  shifts     a.png 1,-2, b.png 0,0, ...";
+// dx, dy of each named file in the order given, or an empty list when one is missing.
+std::vector<std::array<int, 2>> reportedShifts(const std::string& out, const std::vector<std::string>& names) {
+  const std::size_t line = out.find("  shifts ");
+  if (line == std::string::npos) return {};
+  const std::string text = out.substr(line, out.find('\n', line) - line);
+  std::vector<std::array<int, 2>> shifts;
+  for (const std::string& name : names) {
+    const std::size_t at = text.find(" " + name + " ");
+    if (at == std::string::npos) return {};
+    std::array<int, 2> s{};
+    if (std::sscanf(text.c_str() + at + name.size() + 2, "%d,%d", &s[0], &s[1]) != 2) return {};
+    shifts.push_back(s);
+  }
+  return shifts;
 }
 
 class AssembleCli : public ::testing::Test {
@@ -73,8 +99,66 @@ TEST_F(AssembleCli, TimesOnTheCommandLineAndAlignment) {
                            (b / "2.png").string(), "--times", "1/400,1/100,1/25", "--align", "-o",
                            (dir / "t.exr").string()});
   ASSERT_EQ(r.exitCode, 0) << r.err;
-  EXPECT_TRUE(contains(r.out, "shifts")) << r.out;
-  EXPECT_TRUE(contains(r.out, "1.png 0,0")) << "the middle exposure is the reference: " << r.out;
+  // The three frames are one rendered scene photographed three times (no motion): every shift is
+  // 0,0, the middle exposure's by definition, the others because nothing moved (the noise of 1
+  // code level does not move a median threshold bitmap's edges by a whole pixel).
+  const auto shifts = reportedShifts(r.out, {"0.png", "1.png", "2.png"});
+  ASSERT_EQ(shifts.size(), 3u) << r.out;
+  for (std::size_t j = 0; j < 3; ++j) {
+    EXPECT_EQ(shifts[j][0], 0) << j << ".png: " << r.out;
+    EXPECT_EQ(shifts[j][1], 0) << j << ".png: " << r.out;
+  }
+}
+
+TEST(AssembleAlign, FindsTheKnownShiftsOfCroppedMemorialFrames) {
+  // Five real Memorial frames, each cropped from its own window of the (registered) original,
+  // so frame j shows the scene moved by a known offset against the middle one. A frame cropped
+  // at (x0 + ox, y0 + oy) needs out(x, y) = in(x - dx, y - dy) (align.h's applyShifts) with
+  // dx = ox, dy = oy to line up with the middle frame cropped at (x0, y0).
+  // Allowed: +-1 px. The bitmaps of different exposures of film put their median edges at
+  // slightly different places (a different code threshold in each frame, grain), and the
+  // authors registered the original frames to about a pixel: on the uncropped frames the
+  // alignment reports 0,0 or one pixel (0,1 / -1,0), so the measured shift can differ from the
+  // crop offset by one pixel but no more.
+  test::TempDir dir;
+  const auto data = test::sharedData() / "memorial";
+  const std::vector<std::string> frames = {"memorial0065.png", "memorial0067.png", "memorial0069.png",
+                                           "memorial0071.png", "memorial0073.png"};
+  const std::vector<std::string> seconds = {"2", "1/2", "1/8", "1/32", "1/128"};
+  const int offsets[5][2] = {{6, -4}, {-3, 5}, {0, 0}, {9, 2}, {-5, -8}};
+  const int x0 = 16, y0 = 24, w = 480, h = 720;
+  std::string list;
+  std::vector<std::string> names;
+  for (std::size_t j = 0; j < frames.size(); ++j) {
+    const CodeImage full = readCodeImage(data / frames[j]);
+    ASSERT_EQ(full.width, 512);
+    ASSERT_EQ(full.height, 768);
+    CodeImage crop(w, h, full.channels, full.bitsPerSample);
+    std::size_t blue = 0;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const uint16_t* p = full.pixel(x + x0 + offsets[j][0], y + y0 + offsets[j][1]);
+        std::copy(p, p + full.channels, crop.pixel(x, y));
+        blue += p[0] == 0 && p[1] == 0 && p[2] == 255;
+      }
+    EXPECT_EQ(blue, 0u) << frames[j] << ": the crop must stay clear of the pure-blue border";
+    names.push_back("c" + std::to_string(j) + ".png");
+    writeCodeImage(dir / names.back(), crop);
+    list += names.back() + " " + seconds[j] + "\n";
+  }
+  test::writeBytes(dir / "list.txt", list);
+  const auto r = runProbe({"assemble", "--list", (dir / "list.txt").string(), "--align", "-o",
+                           (dir / "a.exr").string()});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const auto shifts = reportedShifts(r.out, names);
+  ASSERT_EQ(shifts.size(), frames.size()) << r.out;
+  for (std::size_t j = 0; j < frames.size(); ++j) {
+    EXPECT_NEAR(shifts[j][0], offsets[j][0], 1) << names[j] << " dx; " << r.out;
+    EXPECT_NEAR(shifts[j][1], offsets[j][1], 1) << names[j] << " dy; " << r.out;
+  }
+  EXPECT_EQ(shifts[2][0], 0) << "the middle exposure is the reference";
+  EXPECT_EQ(shifts[2][1], 0) << "the middle exposure is the reference";
+  EXPECT_FALSE(contains(r.out, "too little structure")) << r.out;
 }
 
 TEST_F(AssembleCli, BadBracketsGiveOneLineAndNoOutput) {
@@ -115,6 +199,116 @@ TEST_F(AssembleCli, BadBracketsGiveOneLineAndNoOutput) {
     EXPECT_EQ(e.path().filename().string().find(".probe-tmp"), std::string::npos) << e.path();
 }
 
+TEST_F(AssembleCli, BadSimulateInputGivesOneLineAndNoOutput) {
+  namespace fs = std::filesystem;
+  const std::string scene = (dir / "scene.exr").string();
+  test::writeBytes(dir / "corrupt.exr", "not an exr");
+  test::writeBytes(dir / "afile", "x");
+  // An output folder that already holds a folder named like the third frame: the first two
+  // frames can be written, the third cannot.
+  fs::create_directories(dir / "blocked" / "2.png" / "inside");
+  struct Case {
+    std::vector<std::string> args;
+    std::string expected;  // in the one error line
+    int exitCode = 1;      // 2: refused by the option parser
+  };
+  const std::vector<Case> cases = {
+      {{(dir / "missing.exr").string()}, "missing.exr"},
+      {{(dir / "corrupt.exr").string()}, "corrupt.exr"},
+      {{scene, "--response", "gamma:-1"}, "gamma must be positive"},
+      {{scene, "--response", "cubic"}, "--response cubic: use dorf:N, gamma:G or a response FILE.csv"},
+      {{scene, "--response", "dorf:3", "--crf", (dir / "nocrf").string()}, "nocrf"},
+      {{scene, "--response", "nofile.csv"}, "nofile.csv"},
+      {{scene, "--stops", "-2,x,2"}, "--stops: 'x' is not a number"},
+      {{scene, "--stops", "1"}, "at least 2 stops"},
+      {{scene, "--stops", "0,0"}, "same exposure"},
+      {{scene, "--bits", "12"}, "--bits", 2},
+      {{scene, "--noise", "-1"}, "--noise", 2},
+  };
+  for (const Case& c : cases) {
+    std::vector<std::string> args = {"simulate"};
+    args.insert(args.end(), c.args.begin(), c.args.end());
+    args.push_back("-o");
+    args.push_back((dir / "simout").string());
+    const auto r = runProbe(args);
+    EXPECT_EQ(r.exitCode, c.exitCode) << c.expected << ": " << r.err;
+    EXPECT_EQ(r.errLines().size(), 1u) << c.expected << ": " << r.err;
+    EXPECT_TRUE(contains(r.err, c.expected)) << "expected '" << c.expected << "' in: " << r.err;
+    EXPECT_FALSE(fs::exists(dir / "simout")) << c.expected << ": no output folder on failure";
+    fs::remove_all(dir / "simout");
+  }
+  // The output is a file, not a folder.
+  {
+    const auto r = runProbe({"simulate", scene, "-o", (dir / "afile").string()});
+    EXPECT_EQ(r.exitCode, 1) << r.err;
+    EXPECT_EQ(r.errLines().size(), 1u) << r.err;
+    EXPECT_TRUE(contains(r.err, "afile")) << r.err;
+    EXPECT_EQ(test::readBytes(dir / "afile"), "x") << "the file in the way is untouched";
+  }
+  // A frame that cannot be written: no frame and no exposures.txt is left in the folder.
+  {
+    const auto r = runProbe({"simulate", scene, "-o", (dir / "blocked").string()});
+    EXPECT_EQ(r.exitCode, 1) << r.err;
+    EXPECT_EQ(r.errLines().size(), 1u) << r.err;
+    EXPECT_TRUE(contains(r.err, "2.png")) << r.err;
+    std::vector<std::string> left;
+    for (const auto& e : fs::directory_iterator(dir / "blocked"))
+      if (e.path().filename() != "2.png") left.push_back(e.path().filename().string());
+    EXPECT_TRUE(left.empty()) << left.size() << " files left behind, the first "
+                              << (left.empty() ? "" : left[0]) << "; stderr: " << r.err;
+  }
+}
+
+TEST_F(AssembleCli, FramesOfDifferentBitDepthsAreRefused) {
+  // bracket.h promises an Error for images of different bit depths (validateBracket): the middle
+  // frame as a 16-bit TIFF holding the same codes scaled by 257 (so its content is the same
+  // picture), between two 8-bit PNGs.
+  const auto b = dir / "bracket";
+  const CodeImage eight = readCodeImage(b / "1.png");
+  ASSERT_EQ(eight.bitsPerSample, 8);
+  CodeImage sixteen(eight.width, eight.height, eight.channels, 16);
+  for (std::size_t i = 0; i < eight.codes.size(); ++i) sixteen.codes[i] = static_cast<uint16_t>(eight.codes[i] * 257);
+  writeCodeImage(dir / "1.tif", sixteen);
+  ASSERT_EQ(readCodeImage(dir / "1.tif").bitsPerSample, 16);
+  const auto r = runProbe({"assemble", (b / "0.png").string(), (dir / "1.tif").string(), (b / "2.png").string(),
+                           "--times", "1/400,1/100,1/25", "-o", (dir / "mixed.exr").string()});
+  EXPECT_EQ(r.exitCode, 1) << r.out << r.err;
+  ASSERT_EQ(r.errLines().size(), 1u) << r.err;
+  EXPECT_TRUE(contains(r.err, "1.tif")) << r.err;
+  EXPECT_TRUE(contains(r.err, "16-bit")) << r.err;
+  EXPECT_TRUE(contains(r.err, "8-bit")) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "mixed.exr"));
+  for (const std::string& name : dir.entries()) EXPECT_EQ(name.find(".probe-tmp"), std::string::npos) << name;
+}
+
+TEST_F(AssembleCli, ATruncatedFrameIsNamedAndNothingIsWritten) {
+  // The middle frame cut to half its bytes: its header is intact, its pixel data ends early.
+  const auto b = dir / "bracket";
+  const std::string whole = test::readBytes(b / "1.png");
+  ASSERT_GT(whole.size(), 1000u);
+  std::filesystem::create_directories(dir / "cut");
+  for (const char* f : {"0.png", "2.png", "exposures.txt"})
+    std::filesystem::copy_file(b / f, dir / "cut" / f);
+  test::writeBytes(dir / "cut" / "1.png", whole.substr(0, whole.size() / 2));
+  for (const bool viaList : {true, false}) {
+    std::vector<std::string> args = {"assemble"};
+    if (viaList) {
+      args.insert(args.end(), {"--list", (dir / "cut" / "exposures.txt").string()});
+    } else {
+      args.insert(args.end(), {(dir / "cut" / "0.png").string(), (dir / "cut" / "1.png").string(),
+                               (dir / "cut" / "2.png").string(), "--times", "1/400,1/100,1/25"});
+    }
+    args.insert(args.end(), {"-o", (dir / "cut.exr").string()});
+    const auto r = runProbe(args);
+    EXPECT_EQ(r.exitCode, 1) << r.out << r.err;
+    ASSERT_EQ(r.errLines().size(), 1u) << r.err;
+    EXPECT_TRUE(contains(r.err, (dir / "cut" / "1.png").string())) << "the line names the cut frame: " << r.err;
+    EXPECT_FALSE(contains(r.err, "0.png") || contains(r.err, "2.png")) << "and only it: " << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "cut.exr"));
+  }
+  for (const std::string& name : dir.entries()) EXPECT_EQ(name.find(".probe-tmp"), std::string::npos) << name;
+}
+
 TEST(AssembleMemorial, TheReadmeCommandsWork) {
   test::TempDir dir;
   const std::string list = (test::sharedData() / "memorial/exposures.txt").string();
@@ -127,6 +321,56 @@ TEST(AssembleMemorial, TheReadmeCommandsWork) {
   EXPECT_EQ(m.width, 512);
   EXPECT_EQ(m.height, 768);
   EXPECT_GT(luminanceStats(m).dynamicRangeStops, 12.0) << "Memorial spans well over 12 stops";
+
+  // Against the authors' own radiance map. Both are defined only up to scale, so ours is scaled
+  // by one factor (the median of the reference / ours luminance ratios: a fit that the few
+  // badly merged pixels cannot pull), then compared per pixel:
+  // |s L - L_ref| / L_ref, median over the pixels that no frame marks pure blue (the authors'
+  // shifted borders) and where both maps are positive (as tests/bench/assemble_bench.cpp does,
+  // there per channel).
+  const Image reference = readImage(test::sharedData() / "memorial/memorial.hdr");
+  ASSERT_EQ(reference.width, m.width);
+  ASSERT_EQ(reference.height, m.height);
+  std::vector<std::uint8_t> use(m.pixelCount(), 1);
+  for (const auto& e : readExposureList(list)) {
+    const CodeImage frame = readCodeImage(e.file);
+    for (std::size_t p = 0; p < use.size(); ++p) {
+      const uint16_t* c = frame.codes.data() + p * frame.channels;
+      if (c[0] == 0 && c[1] == 0 && c[2] == 255) use[p] = 0;
+    }
+  }
+  auto luminance = [](const Image& im, std::size_t p) {
+    const float* c = im.pixels.data() + p * im.channels;
+    return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];
+  };
+  std::vector<double> ratios;
+  std::vector<std::size_t> used;
+  for (std::size_t p = 0; p < use.size(); ++p) {
+    const double ours = luminance(m, p), theirs = luminance(reference, p);
+    if (!use[p] || !(ours > 0) || !(theirs > 0) || !std::isfinite(ours)) continue;
+    ratios.push_back(theirs / ours);
+    used.push_back(p);
+  }
+  ASSERT_GT(used.size(), use.size() / 2) << "most of the picture is compared";
+  auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  const double scale = median(ratios);
+  std::vector<double> differences;
+  for (std::size_t p : used) {
+    const double theirs = luminance(reference, p);
+    differences.push_back(std::abs(scale * luminance(m, p) - theirs) / theirs);
+  }
+  const double difference = median(differences);
+  std::printf("Memorial against memorial.hdr: %zu pixels, scale %.4g, median relative luminance difference "
+              "%.2f %%\n",
+              used.size(), scale, 100 * difference);
+  // Measured on this build (Release, g++ 12): 3.93 %. Allowed: 5 %, i.e. that plus a margin of
+  // about one point (a quarter of it) for legitimate changes to sampling, smoothing or the
+  // merge weights; a wrong response (e.g. a linear one on this film) is far beyond it.
+  EXPECT_LT(difference, 0.05) << "median relative luminance difference to memorial.hdr after one scale "
+                             << scale << ": " << difference;
 }
 
 }  // namespace

@@ -11,7 +11,9 @@
 #include "probe/core/image_io.h"
 #include "probe/layout/cube_io.h"
 #include "probe/layout/cubemap.h"
+#include "probe/layout/directions.h"
 #include "support/paths.h"
+#include "support/analytic_env.h"
 #include "support/run.h"
 #include "support/temp_dir.h"
 
@@ -47,12 +49,27 @@ TEST(ConvertCli, EveryOutputKindAndInfoKnowsWhatItIs) {
       {"angular", "s_angular.exr", "angular"}, {"mirrorball", "s_ball.exr", "mirrorball"},
       {"latlong", "s_latlong.exr", "latlong"}, {"ktx2", "s.ktx2", "ktx2 cube map"},
   };
+  // The report counts the input's invalid colour samples (R, G, B; alpha is not colour): count
+  // them here from the file itself. sunset.exr holds resampling ringing (shared/data README).
+  const Image input = readImage(source);
+  std::uint64_t negative = 0, nan = 0, inf = 0;
+  for (std::size_t p = 0; p < input.pixelCount(); ++p)
+    for (int k = 0; k < std::min(input.channels, 3); ++k) {
+      const float v = input.pixels[p * input.channels + k];
+      if (std::isnan(v)) ++nan;
+      else if (std::isinf(v)) ++inf;
+      else if (v < 0) ++negative;
+    }
+  ASSERT_GT(negative, 0u) << "sunset.exr is the probe with negative ringing";
+  const std::string expected = "input had " + std::to_string(negative) + " negative, " + std::to_string(nan) +
+                               " NaN, " + std::to_string(inf) + " Inf samples";
   std::vector<std::string> outputs;
   for (const Case& c : cases) {
     const fs::path out = dir.path() / c.file;
     const auto r = runProbe({"convert", source, "--to", c.to, "-o", out.string()});
     ASSERT_EQ(r.exitCode, 0) << c.to << ": " << r.err;
-    EXPECT_TRUE(contains(r.out, "912 negative")) << "invalid pixels are reported: " << r.out;
+    EXPECT_TRUE(contains(r.out, expected)) << "expected '" << expected << "' (counted in " << source
+                                           << ") in: " << r.out;
     outputs.push_back(out.string());
   }
   std::vector<std::string> args = {"info"};
@@ -170,15 +187,92 @@ TEST(ConvertCli, BadInputGetsOneLineAndNoOutput) {
                 "bad.exr", out.path());
 }
 
-TEST(ConvertCli, MirrorBallRimIsReportedAndRotationApplies) {
+TEST(ConvertCli, FacesAreWrittenAllOrNothing) {
+  // cube_io.cpp writes the six faces into a staging folder, then renames them into place in the
+  // order px nx py ny pz nz. Here the last one cannot be placed: sky_nz.exr is a directory
+  // (holding a file, so nothing can replace it). The command must fail naming that face and
+  // leave none of the other five behind.
   test::TempDir dir;
+  fs::create_directories(dir / "sky_nz.exr");
+  test::writeBytes(dir / "sky_nz.exr" / "keep", "x");
+  const fs::path latlong = probes() / "latlong" / "studio.exr";
+  const auto r = runProbe({"convert", latlong.string(), "--size", "16", "-o", (dir / "sky_{face}.exr").string()});
+  EXPECT_EQ(r.exitCode, 1) << r.out << r.err;
+  EXPECT_EQ(r.errLines().size(), 1u) << r.err;
+  EXPECT_TRUE(contains(r.err, "sky_nz.exr")) << r.err;
+  std::vector<std::string> left;
+  for (const std::string& name : dir.entries())
+    if (name != "sky_nz.exr") left.push_back(name);
+  EXPECT_TRUE(left.empty()) << left.size() << " entries left behind, the first " << (left.empty() ? "" : left[0])
+                            << "; stderr: " << r.err;
+  EXPECT_TRUE(fs::is_directory(dir / "sky_nz.exr")) << "the directory in the way is untouched";
+  EXPECT_TRUE(fs::exists(dir / "sky_nz.exr" / "keep"));
+  // The same six faces with nothing in the way are written whole.
+  fs::remove_all(dir / "sky_nz.exr");
+  ASSERT_EQ(runProbe({"convert", latlong.string(), "--size", "16", "-o", (dir / "sky_{face}.exr").string(), "-q"})
+                .exitCode,
+            0);
+  EXPECT_EQ(dir.entries().size(), 6u);
+  for (const char* f : {"px", "nx", "py", "ny", "pz", "nz"})
+    EXPECT_TRUE(fs::is_regular_file(dir / ("sky_" + std::string(f) + ".exr"))) << f;
+}
+
+TEST(ConvertCli, MirrorBallRimIsReportedAndRotationApplies) {
+  // A direction-coloured sky (tests/support/analytic_env.h: each channel a different low-order
+  // function of direction, no sun) as a mirror ball, converted to a lat-long turned by
+  // yaw 30, pitch 20, roll 10 (all three, so a wrong order or a missing transpose shows).
+  // directions.h: content seen in direction d is seen in R d after the rotation, so the output
+  // at direction d must equal the unrotated environment read at R^T d.
+  test::TempDir dir;
+  test::AnalyticProbe sky;
+  sky.withSun = false;
   const fs::path ball = dir.path() / "ball.exr", back = dir.path() / "back.exr";
-  ASSERT_EQ(runProbe({"convert", (probes() / "latlong" / "studio.exr").string(), "--to", "mirrorball", "-o",
-                      ball.string(), "-q"}).exitCode, 0);
-  const auto r = runProbe({"convert", ball.string(), "--to", "latlong", "--rotate", "30,0,0", "-o", back.string()});
+  WriteOptions full;
+  full.exrPixelType = PixelType::Float;
+  writeImage(ball, test::renderLayout(sky, LayoutGeometry::of(Layout::MirrorBall, 512, 512)), full);
+  const auto r = runProbe({"convert", ball.string(), "--from", "mirrorball", "--to", "latlong", "--size", "256",
+                           "--float", "--rotate", "30,20,10", "-o", back.string()});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_TRUE(contains(r.out, "mirror ball:")) << r.out;
   EXPECT_TRUE(contains(r.out, "151 degrees")) << r.out;
+
+  const Image out = readImage(back);
+  ASSERT_EQ(out.width, 256);
+  ASSERT_EQ(out.height, 128);
+  const Rotation rot = Rotation::fromYawPitchRoll(30, 20, 10);
+  const Rotation inverse = rot.transposed();
+  const LayoutGeometry g = LayoutGeometry::of(Layout::LatLong, out.width, out.height);
+  // Compared where the source direction is more than 40 degrees from straight back (+Z): the
+  // ball's last 29 degrees are filled from the ring at 151 degrees (reported above), so they
+  // hold no true values; 40 leaves the filter footprint of the ring's neighbours out too.
+  const double keep = std::cos((180.0 - 40.0) * 3.14159265358979 / 180);
+  double worst = 0, worstUnrotated = 0;
+  int wx = -1, wy = -1;
+  long compared = 0;
+  for (int y = 0; y < out.height; ++y)
+    for (int x = 0; x < out.width; ++x) {
+      const Vec3 d = *pixelToDirection(g, x + 0.5, y + 0.5);
+      const Vec3 s = inverse.apply(d);
+      if (-s.z < keep) continue;  // angle from forward (-Z) beyond 140 degrees
+      const auto want = sky(s), unrotated = sky(d);
+      for (int k = 0; k < 3; ++k) {
+        const double e = std::abs(out.at(x, y, k) - want[k]);
+        if (e > worst) worst = e, wx = x, wy = y;
+        worstUnrotated = std::max(worstUnrotated, std::abs(out.at(x, y, k) - unrotated[k]));
+      }
+      ++compared;
+    }
+  std::printf("rotation 30,20,10: %ld texels compared, largest difference to the sky at R^T d %.5f (at %d,%d); "
+              "to the sky at d (no rotation) %.3f\n",
+              compared, worst, wx, wy, worstUnrotated);
+  EXPECT_GT(compared, out.width * out.height / 2);
+  // The sky's values lie in 0.4 .. 2 with gradients below 1 per radian; a mirror ball of
+  // radius 256 px resolves 1/(256 cos(70 deg) / 2) = 0.023 rad at 140 degrees from forward, so
+  // interpolating a low-order function there errs by well under 0.01. Measured: 0.0027.
+  EXPECT_LT(worst, 0.01) << "rotated output differs from the unrotated sky read at R^T d by " << worst << " at "
+                         << wx << "," << wy;
+  // And the rotation is big enough to matter: read without it, the sky differs by far more.
+  EXPECT_GT(worstUnrotated, 0.2) << worstUnrotated;
 }
 
 }  // namespace

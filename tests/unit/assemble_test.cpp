@@ -200,11 +200,15 @@ struct HardCase {
   double noise;
   int bits = 8;
   double medianIrradiance = 0.18;
-  // Bound on the radiance error: at most 1.3 times the true-response floor (the error of merging
-  // with the true curve) plus 0.01 absolute. Measured: within 1.1x on most cases, 1.7x on the
-  // third-stop bracket and 2.4x (+0.003) on 16-bit data.
-  double ratio = 1.3;
-  double slack = 0.01;
+  // Bound on the radiance error, relative to the true-response floor only (the error of the
+  // same merge with the true curve: what noise and quantisation alone cost): error <= k x floor.
+  // Measured on this build (error / floor): two exposures 1.07, clipped 1.25, noise 4 0.97,
+  // few codes 1.13, sun 0.99; k = 1.4 leaves 12 % over the worst of them. Two cases carry
+  // their own k (below): a third-stop bracket, where each pixel constrains only the slope of g
+  // over a few codes, so the recovered curve adds its own error to the floor (1.66, k = 2);
+  // and 16-bit codes, whose floor (0.0019) is nearly free of quantisation, so the curve's
+  // piecewise-linear fit over 2790-code knots dominates (2.33, k = 3).
+  double k = 1.4;
 };
 
 class HardCases : public ::testing::TestWithParam<HardCase> {};
@@ -237,15 +241,18 @@ TEST_P(HardCases, FiniteMonotoneCleanAndNearTheTrueResponseFloor) {
   const Image floorMerge = mergeExposures(bracket, trueResponse(camera, hc.bits, 3), levels);
   const double error = radianceError(merged, radiance, sim, hc.stops);
   const double floorError = radianceError(floorMerge, radiance, sim, hc.stops);
-  std::printf("%-14s radiance error %.4f, true-response floor %.4f, knots %d (%d codes each), %d samples\n",
-              hc.name, error, floorError, report.knots, report.codesPerKnot, report.samples);
+  std::printf("%-14s radiance error %.4f, true-response floor %.4f (ratio %.2f, bound %.1f), knots %d (%d codes "
+              "each), %d samples\n",
+              hc.name, error, floorError, error / floorError, hc.k, report.knots, report.codesPerKnot, report.samples);
   if (std::string(hc.name) == "almost black") {
     // Almost nothing is measured: only finiteness, monotonicity and cleanliness are promised.
     return;
   }
   ASSERT_TRUE(std::isfinite(error));
-  EXPECT_LE(error, hc.ratio * floorError + hc.slack)
-      << hc.name << ": " << error << " against a floor of " << floorError;
+  ASSERT_GT(floorError, 0.0) << hc.name;
+  EXPECT_LE(error, hc.k * floorError) << hc.name << ": radiance error " << error << " against a floor of "
+                                      << floorError << " (ratio " << error / floorError << ", allowed " << hc.k
+                                      << ")";
   if (hc.bits == 16) {
     EXPECT_LT(report.knots, 65536 / 16) << "16-bit data must not need 65536 unknowns";
     EXPECT_GT(report.codesPerKnot, 1);
@@ -258,7 +265,7 @@ INSTANTIATE_TEST_SUITE_P(
         HardCase{"two exposures", {-1.5, 1.5}, 1.0},
         // Exposures a third of a stop apart: each pixel constrains only the slope of g over a
         // few codes.
-        HardCase{"third stop", {-1.0 / 3, 0, 1.0 / 3}, 1.0},
+        HardCase{"third stop", {-1.0 / 3, 0, 1.0 / 3}, 1.0, 8, 0.18, 2.0},
         // 60 % of the pixels clipped in the middle exposure (and no black floor in view: the
         // darkest pixels are mid-grey in the shortest exposure).
         HardCase{"clipped", {-2, 0, 2}, 1.0, 8, 1.6},
@@ -266,7 +273,7 @@ INSTANTIATE_TEST_SUITE_P(
         HardCase{"noise 4", {-2, 0, 2}, 4.0},
         HardCase{"few codes", {-1, 0, 1}, 1.0, 8, 0.3},
         // 16-bit codes, noise 16 codes (1/16 of an 8-bit code): 256 knots, not 65536 unknowns.
-        HardCase{"16 bit", {-2, 0, 2}, 16.0, 16},
+        HardCase{"16 bit", {-2, 0, 2}, 16.0, 16, 0.18, 3.0},
         HardCase{"sun", {-4, -2, 0, 2}, 1.0},
         HardCase{"almost black", {-2, 0, 2}, 1.0, 8, 0.001}),
     [](const ::testing::TestParamInfo<HardCase>& param) {

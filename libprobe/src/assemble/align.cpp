@@ -143,7 +143,15 @@ std::vector<Shift> findShifts(const Bracket& bracket, const AlignOptions& option
     } else if (!s.measured) {
       // beyond a frame that could not be located: keep its shift
     } else {
-      const cv::Point d = mtb->calculateShift(grey[a](best).clone(), grey[b](best).clone());
+      // As many pyramid levels as the window holds: each level halves it, and a coarsest level
+      // under 16 pixels on its short side has too few edges to score a shift, so the search
+      // there drifts (a 128 x 64 frame with OpenCV's 6 levels found -63,31 for a tripod
+      // bracket). The largest shift found is 2^levels - 1.
+      const int shortSide = std::min(best.width, best.height);
+      const int levels = std::clamp(static_cast<int>(std::floor(std::log2(shortSide / 16.0))), 1,
+                                    std::max(1, options.maxBits));
+      cv::Ptr<cv::AlignMTB> search = cv::createAlignMTB(levels, exclude, true);
+      const cv::Point d = search->calculateShift(grey[a](best).clone(), grey[b](best).clone());
       s.dx += d.x;
       s.dy += d.y;
     }

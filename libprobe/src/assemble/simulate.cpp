@@ -197,14 +197,21 @@ void writeBracket(const std::filesystem::path& folder, const Bracket& bracket) {
   if (ec) throw Error(folder, "cannot create folder: " + ec.message());
   std::ostringstream list;
   list << "# exposure list: image file, exposure time in seconds (simulated by probe)\n";
-  for (std::size_t j = 0; j < bracket.size(); ++j) {
-    const std::string name = bracket.files[j].filename().string();
-    writeCodeImage(folder / name, bracket.images[j]);
-    char seconds[64];
-    std::snprintf(seconds, sizeof seconds, "%.9g", bracket.exposures[j]);
-    list << name << " " << seconds << "\n";
+  std::vector<std::filesystem::path> written;  // taken back out if a later file fails
+  try {
+    for (std::size_t j = 0; j < bracket.size(); ++j) {
+      const std::string name = bracket.files[j].filename().string();
+      writeCodeImage(folder / name, bracket.images[j]);
+      written.push_back(folder / name);
+      char seconds[64];
+      std::snprintf(seconds, sizeof seconds, "%.9g", bracket.exposures[j]);
+      list << name << " " << seconds << "\n";
+    }
+    writeTextFile(folder / "exposures.txt", list.str());
+  } catch (...) {
+    for (const std::filesystem::path& p : written) std::filesystem::remove(p, ec);
+    throw;
   }
-  writeTextFile(folder / "exposures.txt", list.str());
 }
 
 }  // namespace probe

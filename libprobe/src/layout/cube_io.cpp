@@ -13,6 +13,7 @@
 #include <system_error>
 
 #if defined(__x86_64__) || defined(__i386__)
+#include <cpuid.h>
 #include <immintrin.h>
 #endif
 
@@ -109,7 +110,14 @@ __attribute__((target("f16c,avx"))) void halvesF16c(const float* in, std::uint16
                      _mm256_cvtps_ph(_mm256_loadu_ps(in + i), _MM_FROUND_TO_NEAREST_INT));
   for (; i < n; ++i) out[i] = half(in[i]).bits();
 }
-bool hasF16c() { return __builtin_cpu_supports("f16c") && __builtin_cpu_supports("avx"); }
+// F16C is CPUID leaf 1, ECX bit 29 (<cpuid.h>: bit_F16C); AVX through the compiler's own check,
+// which also asks whether the OS saves the YMM registers. Clang 14's __builtin_cpu_supports
+// does not know "f16c", so the bit is read directly.
+bool hasF16c() {
+  unsigned eax = 0, ebx = 0, ecx = 0, edx = 0;
+  if (!__get_cpuid(1, &eax, &ebx, &ecx, &edx)) return false;
+  return (ecx & bit_F16C) != 0 && __builtin_cpu_supports("avx");
+}
 #endif
 
 // Float to half bits, already clamped to half's range and finite.
@@ -437,10 +445,16 @@ WriteReport writeCubeFaces(const std::string& pattern, const Cubemap& cube, cons
       throw Error(target, e.problem());
     }
   }
+  std::vector<fs::path> placed;  // all or nothing: a face that cannot be placed takes these back out
   for (CubeFace f : kCubeFaces) {
     const fs::path target = facePath(pattern, f);
     fs::rename(staging / (std::string(cubeFaceName(f)) + "-" + target.filename().string()), target, ec);
-    if (ec) throw Error(target, "cannot rename into place: " + ec.message());
+    if (ec) {
+      std::error_code ignored;
+      for (const fs::path& p : placed) fs::remove(p, ignored);
+      throw Error(target, "cannot rename into place: " + ec.message());
+    }
+    placed.push_back(target);
   }
   return report;
 }
