@@ -7,6 +7,7 @@ add_library(probe
   src/core/exposure.cpp
   src/core/image.cpp
   src/core/image_io.cpp
+  src/core/parallel.cpp
   src/core/stats.cpp
   src/assemble/align.cpp
   src/assemble/assemble.cpp

@@ -77,7 +77,8 @@ int runAssemble(const AssembleCliOptions& o) {
   Bracket bracket = [&] {
     QuietStderr silence;
     const ReadLimits limits = o.read.limits();
-    return o.list.empty() ? loadBracket(files, seconds, limits) : loadBracketFromList(o.list, limits);
+    return o.list.empty() ? loadBracket(files, seconds, limits, o.threads)
+                          : loadBracketFromList(o.list, limits, o.threads);
   }();
   progress.step(o.align ? "aligning, recovering the response" : "recovering the response");
   const AssembleResult result = assemble(bracket, options);

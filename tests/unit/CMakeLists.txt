@@ -31,3 +31,6 @@ target_link_libraries(preview_test PRIVATE probe::viewer)
 probe_unit_test(hardening_test hardening_test.cpp)
 target_link_libraries(hardening_test PRIVATE probe::preview)
 target_include_directories(hardening_test PRIVATE "${PROJECT_SOURCE_DIR}/apps/probe" "${PROJECT_SOURCE_DIR}/apps")
+# The execution layer (a private header of the library's).
+probe_unit_test(parallel_test parallel_test.cpp)
+target_include_directories(parallel_test PRIVATE "${PROJECT_SOURCE_DIR}/libprobe/src")

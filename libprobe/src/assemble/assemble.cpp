@@ -12,7 +12,7 @@ AssembleResult assemble(Bracket& bracket, const AssembleOptions& options) {
     result.shifts = findShifts(bracket, options.alignment);
     applyShifts(bracket, result.shifts);
   }
-  result.levels = estimateLevels(bracket);
+  result.levels = estimateLevels(bracket, options.threads);
   bool anyWellExposed = false;
   const int channels = bracket.channels();
   for (const CodeImage& image : bracket.images) {
@@ -26,13 +26,13 @@ AssembleResult assemble(Bracket& bracket, const AssembleOptions& options) {
   switch (options.method) {
     case ResponseMethod::Debevec: {
       DebevecOptions debevec = options.debevec;
-      if (options.threads) debevec.threads = options.threads;
+      debevec.threads = options.threads;  // one threads value for the whole call
       result.curve = recoverResponseDebevec(bracket, result.levels, debevec, &result.response);
       break;
     }
     case ResponseMethod::Robertson: {
       RobertsonOptions robertson = options.robertson;
-      if (options.threads) robertson.threads = options.threads;
+      robertson.threads = options.threads;
       result.curve = recoverResponseRobertson(bracket, result.levels, robertson, &result.response);
       break;
     }

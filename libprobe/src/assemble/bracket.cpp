@@ -131,7 +131,7 @@ void validateBracket(const Bracket& bracket) {
 }
 
 Bracket loadBracket(const std::vector<std::filesystem::path>& files,
-                    const std::vector<double>& seconds, const ReadLimits& limits) {
+                    const std::vector<double>& seconds, const ReadLimits& limits, int threads) {
   if (files.size() < 2)
     throw Error("a bracket needs at least 2 images, got " + std::to_string(files.size()));
   if (!seconds.empty() && seconds.size() != files.size())
@@ -142,7 +142,7 @@ Bracket loadBracket(const std::vector<std::filesystem::path>& files,
   // Decoding dominates loading: files are decoded in parallel (each into its own slot, so the
   // result does not depend on the thread count); the first failure is reported.
   bracket.images.resize(files.size());
-  detail::parallelFor(static_cast<int>(files.size()), 0, [&](int i) {
+  detail::parallelFor(static_cast<int>(files.size()), threads, [&](int i) {
     bracket.images[i] = readCodeImage(files[i], limits);
   });
   std::vector<ExposureInfo> exif;
@@ -171,14 +171,14 @@ Bracket loadBracket(const std::vector<std::filesystem::path>& files,
   return bracket;
 }
 
-Bracket loadBracketFromList(const std::filesystem::path& list, const ReadLimits& limits) {
+Bracket loadBracketFromList(const std::filesystem::path& list, const ReadLimits& limits, int threads) {
   std::vector<std::filesystem::path> files;
   std::vector<double> seconds;
   for (const ExposureListEntry& e : readExposureList(list)) {
     files.push_back(e.file);
     seconds.push_back(e.seconds);
   }
-  Bracket bracket = loadBracket(files, seconds, limits);
+  Bracket bracket = loadBracket(files, seconds, limits, threads);
   bracket.exposureSource = "list";
   return bracket;
 }

@@ -312,7 +312,7 @@ ResponseCurve recoverResponseDebevec(const Bracket& bracket, const SensorLevels&
     const int distinct = static_cast<int>(std::count(seen.begin(), seen.end(), 1));
     knots = std::clamp(distinct / 4, 64, std::max(64, options.maxKnots));
   }
-  const std::vector<std::vector<std::size_t>> samples = selectSamplesPerChannel(bracket, levels, knots);
+  const std::vector<std::vector<std::size_t>> samples = selectSamplesPerChannel(bracket, levels, knots, 6, options.threads);
   std::size_t sampleCount = 0;
   for (const auto& s : samples) sampleCount = std::max(sampleCount, s.size());
   if (sampleCount == 0) throw Error("no pixel is well exposed in two or more images of the bracket");

@@ -66,7 +66,7 @@ double hat(double z, int black, int saturation) {
 
 }  // namespace detail
 
-SensorLevels estimateLevels(const Bracket& bracket) {
+SensorLevels estimateLevels(const Bracket& bracket, int threads) {
   validateBracket(bracket);
   const int channels = bracket.channels();
   const int codes = bracket.maxCode() + 1;
@@ -82,7 +82,7 @@ SensorLevels estimateLevels(const Bracket& bracket) {
   const int images = static_cast<int>(bracket.size());
   // One pair of histograms per image, filled in parallel, then summed.
   std::vector<std::vector<std::uint64_t>> lowPer(images), highPer(images);
-  detail::parallelFor(images, 0, [&](int j) {
+  detail::parallelFor(images, threads, [&](int j) {
     std::vector<std::uint64_t>& lowJ = lowPer[j];
     std::vector<std::uint64_t>& highJ = highPer[j];
     lowJ.assign(static_cast<std::size_t>(channels) * codes, 0);

@@ -6,6 +6,7 @@
 
 #include "probe/assemble/bracket.h"
 #include "probe/assemble/response.h"
+#include "../core/parallel.h"
 
 namespace probe::detail {
 
@@ -30,10 +31,4 @@ inline bool wellExposed(const uint16_t* z, const SensorLevels& levels, int chann
   return true;
 }
 
-// Runs body(i) for i in [0, count) on `threads` threads (0: hardware), in contiguous chunks.
-template <typename Body>
-void parallelFor(int count, int threads, Body&& body);
-
 }  // namespace probe::detail
-
-#include "parallel_for.inl"

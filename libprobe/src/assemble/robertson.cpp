@@ -128,7 +128,7 @@ ResponseCurve recoverResponseRobertson(const Bracket& bracket, const SensorLevel
   const auto start = std::chrono::steady_clock::now();
   const int codes = bracket.maxCode() + 1;
   const int knots = std::min(codes, 1024);
-  const std::vector<std::size_t> samples = selectSamples(bracket, levels, knots);
+  const std::vector<std::size_t> samples = selectSamples(bracket, levels, knots, 6, options.threads);
   if (samples.empty()) throw Error("no pixel is well exposed in two or more images of the bracket");
   const int channels = bracket.channels();
   ResponseCurve curve;

@@ -3,7 +3,6 @@
 #include <cmath>
 #include <numeric>
 #include <opencv2/imgproc.hpp>
-#include <thread>
 
 #include "probe/assemble/response.h"
 #include "response_detail.h"
@@ -12,7 +11,7 @@ namespace probe {
 
 std::vector<std::vector<std::size_t>> selectSamplesPerChannel(const Bracket& bracket,
                                                               const SensorLevels& levels,
-                                                              int knots, int perCode) {
+                                                              int knots, int perCode, int threads) {
   const int width = bracket.width(), height = bracket.height(), channels = bracket.channels();
   const int exposures = static_cast<int>(bracket.size());
   const int codes = bracket.maxCode() + 1;
@@ -37,17 +36,18 @@ std::vector<std::vector<std::size_t>> selectSamplesPerChannel(const Bracket& bra
   // morphology.)
   // Exposures are scanned in parallel, each thread into its own maps, combined afterwards (max
   // and sum do not depend on the order).
-  const int threads = std::max(1, std::min(exposures, static_cast<int>(std::thread::hardware_concurrency())));
+  // (The per-thread maps are indexed by chunk: as many chunks as threads, at most one per exposure.)
+  const int chunks = std::max(1, std::min(exposures, resolveThreads(threads)));
   const std::size_t gridSize = grid.size();
-  std::vector<std::vector<uint16_t>> roughnessOf(threads, std::vector<uint16_t>(gridSize, 0));
-  std::vector<std::vector<uint8_t>> usableOf(threads, std::vector<uint8_t>(gridSize, 0));
+  std::vector<std::vector<uint16_t>> roughnessOf(chunks, std::vector<uint16_t>(gridSize, 0));
+  std::vector<std::vector<uint8_t>> usableOf(chunks, std::vector<uint8_t>(gridSize, 0));
   const cv::Mat kernel =
       cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * kSampleRadius + 1, 2 * kSampleRadius + 1));
-  detail::parallelFor(threads, threads, [&](int t) {
+  detail::parallelFor(chunks, chunks, [&](int t) {
     cv::Mat high, low;
     std::vector<uint16_t>& rough = roughnessOf[t];
     std::vector<uint8_t>& use = usableOf[t];
-    for (int j = t; j < exposures; j += threads) {
+    for (int j = t; j < exposures; j += chunks) {
       const CodeImage& im = bracket.images[j];
       const cv::Mat codesMat(height, width, CV_16UC(channels), const_cast<uint16_t*>(im.codes.data()));
       cv::dilate(codesMat, high, kernel);
@@ -69,7 +69,7 @@ std::vector<std::vector<std::size_t>> selectSamplesPerChannel(const Bracket& bra
   for (std::size_t k = 0; k < gridSize; ++k) {
     uint16_t r = 0;
     int u = 0;
-    for (int t = 0; t < threads; ++t) {
+    for (int t = 0; t < chunks; ++t) {
       r = std::max(r, roughnessOf[t][k]);
       u += usableOf[t][k];
     }
@@ -156,9 +156,9 @@ std::vector<std::vector<std::size_t>> selectSamplesPerChannel(const Bracket& bra
 }
 
 std::vector<std::size_t> selectSamples(const Bracket& bracket, const SensorLevels& levels,
-                                       int knots, int perCode) {
+                                       int knots, int perCode, int threads) {
   std::vector<std::size_t> samples;
-  for (const auto& channel : selectSamplesPerChannel(bracket, levels, knots, perCode))
+  for (const auto& channel : selectSamplesPerChannel(bracket, levels, knots, perCode, threads))
     samples.insert(samples.end(), channel.begin(), channel.end());
   std::sort(samples.begin(), samples.end());
   samples.erase(std::unique(samples.begin(), samples.end()), samples.end());

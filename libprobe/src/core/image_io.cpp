@@ -15,11 +15,11 @@
 #include <limits>
 #include <mutex>
 #include <system_error>
-#include <thread>
 
 #include "bulk_memory.h"
 #include "probe/core/atomic_file.h"
 #include "probe/core/error.h"
+#include "probe/core/parallel.h"
 
 namespace probe {
 namespace fs = std::filesystem;
@@ -261,7 +261,7 @@ T* growTo(std::vector<T>& v, std::size_t n) {
 bool readExrPixels(const fs::path& path, const ImageHeader& header, std::vector<float>& pixels) {
   static std::once_flag threads;
   std::call_once(threads, [] {
-    Imf::setGlobalThreadCount(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+    Imf::setGlobalThreadCount(hardwareThreads());  // OpenEXR's own pool (probe/core/parallel.h)
   });
   try {
     Imf::InputFile file(path.string().c_str());

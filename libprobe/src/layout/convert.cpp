@@ -13,7 +13,7 @@
 #include <type_traits>
 #include <variant>
 
-#include "../assemble/parallel_for.inl"
+#include "../core/parallel.h"
 #include "../core/bulk_memory.h"
 #include "probe/core/error.h"
 #include "samplers.h"

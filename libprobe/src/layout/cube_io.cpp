@@ -17,7 +17,7 @@
 #include <immintrin.h>
 #endif
 
-#include "../assemble/parallel_for.inl"
+#include "../core/parallel.h"
 #include "../core/bulk_memory.h"
 #include "probe/core/atomic_file.h"
 #include "probe/core/error.h"

@@ -48,11 +48,13 @@ struct Bracket {
 // Reads the images and takes their exposures from `seconds` (one per file) or, when it is
 // empty, from EXIF. Throws probe::Error for: fewer than 2 images; an unreadable image; images of
 // different sizes, channel counts or bit depths; missing, non-positive or repeated exposures.
+// Files decode on `threads` threads (probe/core/parallel.h: 0 = one per hardware thread).
 Bracket loadBracket(const std::vector<std::filesystem::path>& files,
-                    const std::vector<double>& seconds, const ReadLimits& limits = {});
+                    const std::vector<double>& seconds, const ReadLimits& limits = {}, int threads = 0);
 
 // The images and times an exposure list names (see readExposureList).
-Bracket loadBracketFromList(const std::filesystem::path& list, const ReadLimits& limits = {});
+Bracket loadBracketFromList(const std::filesystem::path& list, const ReadLimits& limits = {},
+                            int threads = 0);
 
 // The same checks on a bracket built in memory (the simulator's, a test's).
 void validateBracket(const Bracket& bracket);

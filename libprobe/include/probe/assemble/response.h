@@ -32,7 +32,7 @@ struct SensorLevels {
   std::vector<int> black;
   std::vector<int> saturation;
 };
-SensorLevels estimateLevels(const Bracket& bracket);
+SensorLevels estimateLevels(const Bracket& bracket, int threads = 0);
 
 // `z,r,g,b` (or z,g0,g1,...) with one row per code, natural log of exposure.
 void saveResponseCsv(const std::filesystem::path& path, const ResponseCurve& curve);
@@ -85,11 +85,12 @@ ResponseCurve recoverResponseRobertson(const Bracket& bracket, const SensorLevel
 // Samples are the centres of flat (2 kSampleRadius + 1)^2 patches; solvers may average over them.
 constexpr int kSampleRadius = 2;
 std::vector<std::size_t> selectSamples(const Bracket& bracket, const SensorLevels& levels,
-                                       int knots, int perCode = 6);
+                                       int knots, int perCode = 6, int threads = 0);
 // The same selection kept apart per channel: the samples that fill channel c's cells (plus
 // the top-up), for solvers that treat channels separately.
 std::vector<std::vector<std::size_t>> selectSamplesPerChannel(const Bracket& bracket,
                                                               const SensorLevels& levels,
-                                                              int knots, int perCode = 6);
+                                                              int knots, int perCode = 6,
+                                                              int threads = 0);
 
 }  // namespace probe

@@ -41,7 +41,7 @@ struct Environment {
 struct ConvertOptions {
   InvalidPixels invalid = InvalidPixels::Clamp;
   Rotation rotation;      // applied to the environment
-  int threads = 0;        // 0: all cores
+  int threads = 0;        // 0: one per hardware thread (probe/core/parallel.h)
   int maxSamplesPerAxis = 16;
   // A tile is filtered where a target texel spans more than this many source texels along
   // either axis; below it one bilinear tap (itself a 2-texel tent) is used. The default is that
