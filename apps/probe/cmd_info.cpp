@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "hints.h"
 #include "quiet_stderr.h"
 #include "read_limits_option.h"
 #include "probe/core/error.h"
@@ -201,7 +202,7 @@ int runInfo(const InfoOptions& options) {
       first = false;
     } catch (const Error& e) {
       std::fflush(stdout);
-      std::fprintf(stderr, "probe info: %s\n", e.what());
+      std::fprintf(stderr, "probe info: %s\n", withHint(e).c_str());
       ++failures;
     }
   }

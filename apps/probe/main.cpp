@@ -4,6 +4,7 @@
 #include <map>
 
 #include "commands.h"
+#include "hints.h"
 #include "probe/core/error.h"
 #include "probe/version.h"
 
@@ -45,7 +46,7 @@ int main(int argc, char** argv) {
     for (const CLI::App* sub : app.get_subcommands())
       if (auto it = commands.find(sub); it != commands.end()) return it->second();
   } catch (const probe::Error& e) {
-    std::fprintf(stderr, "probe: %s\n", e.what());
+    std::fprintf(stderr, "probe: %s\n", probe::cli::withHint(e).c_str());
     return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "probe: internal error: %s\n", e.what());

@@ -155,7 +155,7 @@ Bracket loadBracket(const std::vector<std::filesystem::path>& files,
     bool allIso = true, allN = true;
     for (std::size_t i = 0; i < files.size(); ++i) {
       if (!exif[i].exposureTime)
-        throw Error(files[i], "no exposure time in its metadata: give --times or --list");
+        throw Error(files[i], "no exposure time in its metadata", ErrorTopic::ExposureTimes);
       allIso &= exif[i].iso.has_value();
       allN &= exif[i].fNumber.has_value();
     }

@@ -139,7 +139,7 @@ CameraCurve cameraFromResponse(const ResponseCurve& response) {
 SimulatedBracket simulateBracket(const Image& radiance, const CameraCurve& camera,
                                  const SimulateOptions& options) {
   if (radiance.empty()) throw Error("cannot simulate a bracket of an empty image");
-  if (options.bits != 8 && options.bits != 16) throw Error("--bits must be 8 or 16");
+  if (options.bits != 8 && options.bits != 16) throw Error("codes are 8 or 16 bit, not " + std::to_string(options.bits), ErrorTopic::BitDepth);
   if (options.stops.size() < 2) throw Error("a bracket needs at least 2 stops");
   const int channels = std::min(radiance.channels, 3);
   const int maxCode = (1 << options.bits) - 1;

@@ -31,12 +31,13 @@ std::string compose(const std::string& file, const std::string& problem) {
 }
 }  // namespace
 
-Error::Error(const std::string& problem)
-    : std::runtime_error(singleLine(problem)), problem_(singleLine(problem)) {}
+Error::Error(const std::string& problem, ErrorTopic topic)
+    : std::runtime_error(singleLine(problem)), problem_(singleLine(problem)), topic_(topic) {}
 
-Error::Error(const std::filesystem::path& file, const std::string& problem)
+Error::Error(const std::filesystem::path& file, const std::string& problem, ErrorTopic topic)
     : std::runtime_error(compose(file.string(), singleLine(problem))),
       file_(file.string()),
-      problem_(singleLine(problem)) {}
+      problem_(singleLine(problem)),
+      topic_(topic) {}
 
 }  // namespace probe

@@ -686,7 +686,7 @@ Circle findMirrorBall(const Image& image, const std::string& what) {
   std::vector<cv::Vec3f> circles;
   cv::HoughCircles(lum8, circles, cv::HOUGH_GRADIENT, 1.5, shortSide / 4.0, 120, 40, shortSide / 8,
                    shortSide / 2);
-  if (circles.empty()) throw Error(what, "no mirror ball found; give its circle with --ball cx,cy,r");
+  if (circles.empty()) throw Error(what, "no mirror ball found", ErrorTopic::MirrorBallCircle);
   const cv::Vec3f& best = circles.front();
   return {best[0], best[1], best[2]};
 }

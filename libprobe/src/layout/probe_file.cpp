@@ -111,13 +111,13 @@ LoadedProbe loadProbe(const std::string& input, const ProbeLoadOptions& options)
       probe.reason = guess.reason;
     } else if (guess.ambiguous() && options.ball) {
       kind.layout = Layout::MirrorBall;
-      probe.reason = "--ball given";
+      probe.reason = "ball circle given";
     } else if (guess.ambiguous()) {
       throw Error(input, "square image, and its content does not decide between an angular map and a "
-                         "mirror ball (" + guess.reason + "): say --from angular or --from mirrorball");
+                         "mirror ball (" + guess.reason + ")", ErrorTopic::DiscLayout);
     } else {
-      throw Error(input, sizeText(image.width, image.height) + " matches no probe layout (" + guess.reason +
-                             "): say --from LAYOUT");
+      throw Error(input, sizeText(image.width, image.height) + " matches no probe layout (" + guess.reason + ")",
+                  ErrorTopic::SourceLayout);
     }
   }
   probe.kind = kind;
@@ -136,7 +136,7 @@ LoadedProbe loadProbe(const std::string& input, const ProbeLoadOptions& options)
         probe.reason += "; ball found by Hough transform";
       }
     } else {
-      if (options.ball) throw Error("--ball is for mirror balls only");
+      if (options.ball) throw Error("a ball circle is for mirror balls only", ErrorTopic::BallCircle);
       probe.geometry = LayoutGeometry::of(kind.layout, image.width, image.height);
     }
   } catch (const Error& e) {
@@ -162,15 +162,15 @@ ProbeKind outputKindFor(const std::string& output, const std::optional<ProbeKind
   } else if (ext == ".ktx2") {
     kind = {ProbeForm::Ktx2, Layout::Cube};
   } else {
-    throw Error(output, "say which layout to write with --to (latlong, angular, mirrorball, vcross, hcross, "
-                        "cube, hstrip, faces, ktx2)");
+    throw Error(output, "the extension does not say which layout to write (latlong, angular, mirrorball, "
+                        "vcross, hcross, cube, hstrip, faces, ktx2)", ErrorTopic::TargetLayout);
   }
   if (kind.form == ProbeForm::Faces && !pattern)
     throw Error(output, "faces are written to a pattern holding {face}, e.g. sky_{face}.exr");
-  if (kind.form != ProbeForm::Faces && pattern) throw Error(output, "{face} patterns are for --to faces");
+  if (kind.form != ProbeForm::Faces && pattern) throw Error(output, "{face} patterns are for face files", ErrorTopic::TargetLayout);
   if (kind.form == ProbeForm::Ktx2 && ext != ".ktx2") throw Error(output, "a KTX2 cube map is written as .ktx2");
   if (kind.form != ProbeForm::Ktx2 && ext == ".ktx2")
-    throw Error(output, ".ktx2 holds cube maps only: use --to ktx2");
+    throw Error(output, ".ktx2 holds cube maps only", ErrorTopic::TargetLayout);
   if (kind.form == ProbeForm::Image && kind.layout == Layout::Cube && ext != ".exr")
     throw Error(output, "cube (an OpenEXR envmap) is written as .exr");
   if (kind.form != ProbeForm::Ktx2) {
@@ -191,11 +191,11 @@ SavedProbe saveProbe(const LoadedProbe& probe, const std::string& output, const 
   std::array<int, 2> size{};
   if (options.size) {
     const int n = *options.size;
-    if (n < 2 || n > 16384) throw Error(output, "--size must be 2 .. 16384");
+    if (n < 2 || n > 16384) throw Error(output, "the output size must be 2 .. 16384", ErrorTopic::OutputSize);
     if (cubeOut) {
       face = n;
     } else if (saved.kind.layout == Layout::LatLong) {
-      if (n % 2) throw Error(output, "a lat-long's width (--size) must be even");
+      if (n % 2) throw Error(output, "a lat-long's width must be even", ErrorTopic::OutputSize);
       size = {n, n / 2};
     } else {
       size = {n, n};
@@ -241,7 +241,7 @@ SavedProbe saveProbe(const LoadedProbe& probe, const std::string& output, const 
     }
     return saved;
   }
-  if (options.mipmaps) throw Error(output, "--mips is for KTX2 output");
+  if (options.mipmaps) throw Error(output, "mip levels are written to KTX2 only", ErrorTopic::Mipmaps);
   const LayoutGeometry target = LayoutGeometry::of(saved.kind.layout, size[0], size[1]);
   Image image = convertLayout(env, target, options.convert, &saved.report);
   image.attributes.set("probe:layout", std::string(layoutName(saved.kind.layout)));

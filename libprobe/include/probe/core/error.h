@@ -9,10 +9,27 @@
 
 namespace probe {
 
+// What an Error is about, where a front end has a way for the user to say it (the `probe`
+// command adds its own flag hint from this; the library's messages name no flags).
+enum class ErrorTopic {
+  None,
+  MirrorBallCircle,  // no mirror ball was found: give its circle
+  SourceLayout,      // the input's layout could not be decided: say it
+  DiscLayout,        // a disc that may be an angular map or a mirror ball: say which
+  BallCircle,        // a ball circle was given for a layout that has none
+  TargetLayout,      // the output's layout could not be decided or does not fit the file
+  OutputSize,        // the output size is out of range or does not fit the layout
+  Mipmaps,           // mip levels were asked for an output that cannot hold them
+  ExposureTimes,     // an image has no exposure time: give the times
+  BitDepth,          // a code bit depth other than 8 or 16
+};
+
 class Error : public std::runtime_error {
  public:
-  explicit Error(const std::string& problem);
-  Error(const std::filesystem::path& file, const std::string& problem);
+  explicit Error(const std::string& problem, ErrorTopic topic = ErrorTopic::None);
+  Error(const std::filesystem::path& file, const std::string& problem, ErrorTopic topic = ErrorTopic::None);
+
+  ErrorTopic topic() const noexcept { return topic_; }
 
   // The file the problem is about; empty when none.
   const std::string& file() const noexcept { return file_; }
@@ -22,6 +39,7 @@ class Error : public std::runtime_error {
  private:
   std::string file_;
   std::string problem_;
+  ErrorTopic topic_ = ErrorTopic::None;
 };
 
 // Joins the lines of a multi-line library message into one line ("a; b"), trimming blanks.
