@@ -277,7 +277,8 @@ detail::PaddedCube padCube(const Cubemap& cube, int threads) {
         const int ii = ci < 0 ? 0 : n - 1, jj = cj < 0 ? 0 : n - 1;
         auto at = [&](int x, int y) { return out.data() + (static_cast<std::size_t>(y + 1) * stride + x + 1) * 3; };
         float* o = at(ci, cj);
-        for (int k = 0; k < 3; ++k) o[k] = (at(ii, jj)[k] + at(ci, jj)[k] + at(ii, cj)[k]) / 3.0f;
+        for (int k = 0; k < 3; ++k)  // in double: three values near float's largest overflow
+          o[k] = static_cast<float>((static_cast<double>(at(ii, jj)[k]) + at(ci, jj)[k] + at(ii, cj)[k]) / 3.0);
       }
   });
   return padded;
@@ -306,7 +307,7 @@ const detail::LatLongLevels* buildPolarLevels(const Image& image, detail::LatLon
       const int lw = w >> l;
       float* o = polar.levels[l - 1].data() + static_cast<std::size_t>(r) * lw * 3;
       for (int x = 0; x < lw; ++x)
-        for (int k = 0; k < 3; ++k) o[x * 3 + k] = 0.5f * (in[(2 * x) * ic + k] + in[(2 * x + 1) * ic + k]);
+        for (int k = 0; k < 3; ++k) o[x * 3 + k] = 0.5f * in[(2 * x) * ic + k] + 0.5f * in[(2 * x + 1) * ic + k];  // halves first: no overflow
       in = o;
       ic = 3;
     }

@@ -46,6 +46,10 @@ PROBE_HOT float fastAtan2(float y, float x) {
   return std::copysign(r, y);
 }
 
+// A convex combination of finite floats can round past float's largest value (weights that sum
+// to 1 + 1 ulp over values near 3.4e38): such a sum is held at the largest value, never +Inf.
+PROBE_HOT float finiteMax(float v) { return std::min(v, 3.40282347e+38f); }
+
 // Bilinear fetch of RGB at (x0 + tx, y0 + ty) between two rows of c-channel texels, given
 // column indices. Texels of one or two channels are grey (their first channel, on all three):
 // never read past a texel's own channels.
@@ -57,9 +61,9 @@ PROBE_HOT void lerpRows(const float* r0, const float* r1, int c, int x0, int x1,
   const float* e = r1 + x1 * c;
   const float w00 = (1 - tx) * (1 - ty), w10 = tx * (1 - ty), w01 = (1 - tx) * ty, w11 = tx * ty;
   if (c >= 3) {
-    for (int k = 0; k < 3; ++k) out[k] = w00 * a[k] + w10 * b[k] + w01 * d[k] + w11 * e[k];
+    for (int k = 0; k < 3; ++k) out[k] = finiteMax(w00 * a[k] + w10 * b[k] + w01 * d[k] + w11 * e[k]);
   } else {
-    out[0] = out[1] = out[2] = w00 * a[0] + w10 * b[0] + w01 * d[0] + w11 * e[0];
+    out[0] = out[1] = out[2] = finiteMax(w00 * a[0] + w10 * b[0] + w01 * d[0] + w11 * e[0]);
   }
 }
 
@@ -121,12 +125,12 @@ struct LatLongSource {
       const float* r = row(yy);
       for (int k = 0; k < 3; ++k) {
         const int ch = c >= 3 ? k : 0;  // grey texels: one channel on all three
-        o[k] = (1 - tx) * r[a * c + ch] + tx * r[b * c + ch];
+        o[k] = finiteMax((1 - tx) * r[a * c + ch] + tx * r[b * c + ch]);
       }
     };
     rowFetch(y0, top);
     rowFetch(y1, bottom);
-    for (int k = 0; k < 3; ++k) out[k] = (1 - ty) * top[k] + ty * bottom[k];
+    for (int k = 0; k < 3; ++k) out[k] = finiteMax((1 - ty) * top[k] + ty * bottom[k]);
   }
   __attribute__((always_inline)) void fetch(float X, float Y, float* out) const {
     const std::size_t stride = static_cast<std::size_t>(w) * c;
