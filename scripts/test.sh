@@ -2,6 +2,8 @@
 # The README's second command (and what .ci/run calls): install what is needed, build in
 # Release, run the whole test suite; then build again under AddressSanitizer and
 # UndefinedBehaviorSanitizer and run the unit and integration tests there too.
+# Where clang++ is installed: a clang build (warnings as errors) and its unit tests, then the
+# libFuzzer targets over their corpora for a short time each (scripts/fuzz.sh).
 # The tests read ../shared/data beside the checkout.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -22,3 +24,13 @@ ctest --test-dir "$root/build/asan" --output-on-failure --parallel "$jobs" -L "u
 # The commands that load the GL driver: leak detection off (see tests/integration/CMakeLists.txt).
 ASAN_OPTIONS="$ASAN_OPTIONS:detect_leaks=0" \
   ctest --test-dir "$root/build/asan" --output-on-failure --parallel "$jobs" -L "gl-cli"
+
+if command -v clang++ >/dev/null 2>&1; then
+  echo "== Clang build (warnings as errors) and unit tests"
+  "$root/scripts/build.sh" "$root/build/clang" -DCMAKE_CXX_COMPILER=clang++ -DPROBE_BUILD_BENCHMARKS=OFF
+  ctest --test-dir "$root/build/clang" --output-on-failure --parallel "$jobs" -L unit
+  echo "== Fuzzing (libFuzzer, ASan + UBSan): scripts/fuzz.sh"
+  "$root/scripts/fuzz.sh"
+else
+  echo "== clang++ not found: no clang build, no fuzzing"
+fi
