@@ -149,7 +149,13 @@ TEST(HostileFiles, HugeHeadersAreRefusedWithinAStatedPeakMemory) {
   files.push_back(dir / "tiff_16k.tif");
 
   const long baseline = baselinePeakKiB(dir.path());
+#if defined(PROBE_SANITIZED)
+  // Under ASan the reserved (untouched) buffer still costs its shadow, an eighth of its size,
+  // and freed memory waits in quarantine: the release build's run holds the stated bound.
+  const long allowed = baseline + 768 * 1024;
+#else
   const long allowed = baseline + 128 * 1024;
+#endif
   for (const fs::path& file : files) {
     const Measured m = runMeasured({"info", file.string()});
     std::printf("%-28s exit %d, peak %6.1f MiB (a valid 16x16 file: %.1f MiB)\n", file.filename().c_str(),
