@@ -22,27 +22,22 @@ inline void adviseHugePages(void* data, std::size_t bytes) {
   ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
 }
 
-// v.resize(n) (value-initialised), with a fresh large allocation advised first.
-template <typename T>
-void resizeBulk(std::vector<T>& v, std::size_t n) {
-  if (n > v.capacity() && n * sizeof(T) >= (std::size_t{4} << 20)) {
-    std::vector<T>().swap(v);
-    v.reserve(n);
-    adviseHugePages(v.data(), n * sizeof(T));
-  }
-  v.resize(n);
-}
-
-// v.reserve(n) with a fresh large allocation advised first; nothing is written, so the pages cost
-// no memory until the caller fills them (decoders grow into it band by band).
+// Room for n elements: when v must grow, a fresh allocation (its old contents are dropped) whose
+// pages are advised first. Nothing is written, so the pages cost no memory until the caller
+// fills them (decoders grow into it band by band).
 template <typename T>
 void reserveBulk(std::vector<T>& v, std::size_t n) {
   if (n <= v.capacity()) return;
-  std::vector<T> fresh;
-  fresh.reserve(n);
-  if (n * sizeof(T) >= (std::size_t{4} << 20)) adviseHugePages(fresh.data(), n * sizeof(T));
-  fresh.assign(v.begin(), v.end());
-  v.swap(fresh);
+  std::vector<T>().swap(v);
+  v.reserve(n);
+  adviseHugePages(v.data(), n * sizeof(T));  // a no-op below 4 MB
+}
+
+// n value-initialised elements (reserveBulk first: what v held is not kept when it grows).
+template <typename T>
+void resizeBulk(std::vector<T>& v, std::size_t n) {
+  reserveBulk(v, n);
+  v.resize(n);
 }
 
 }  // namespace probe::detail

@@ -207,12 +207,21 @@ void checkBudget(const fs::path& path, const ImageHeader& header, std::size_t by
   }
 }
 
-// Rows per band: about 16 MB of decoded data, whole tiles for tiled files.
-int bandRows(const OIIO::ImageSpec& spec, std::size_t rowBytes) {
+// Rows per band: about 16 MB of decoded data, in whole multiples of `unit` rows (a tile's or an
+// OpenEXR chunk's height), at most the image's height.
+int bandRows(std::size_t rowBytes, int unit, int height) {
   const std::size_t target = std::size_t{16} << 20;
-  int rows = static_cast<int>(std::clamp<std::size_t>(target / std::max<std::size_t>(rowBytes, 1), 1, 1 << 20));
-  if (spec.tile_height > 0) rows = std::max(1, rows / spec.tile_height) * spec.tile_height;
-  return std::min(rows, spec.height);
+  const int rows = static_cast<int>(std::clamp<std::size_t>(target / std::max<std::size_t>(rowBytes, 1), 1, 1 << 20));
+  return std::min(std::max(1, rows / unit) * unit, height);
+}
+
+// Band [y0, y1) of an image of `rowSamples` samples a row: `v` grown to hold rows up to y1 within
+// capacity reserved once for the whole image (reserved pages cost no memory until written, so
+// memory follows the decoded rows), and where row y0 goes.
+template <typename T>
+T* growBand(std::vector<T>& v, std::size_t rowSamples, long y0, long y1) {
+  v.resize(rowSamples * static_cast<std::size_t>(y1));
+  return v.data() + rowSamples * static_cast<std::size_t>(y0);
 }
 
 // Decodes the image band by band. For each band of rows [y0, y1), `grow(y0, y1)` makes room for
@@ -227,7 +236,7 @@ void readPixels(const fs::path& path, OIIO::ImageInput& input, OIIO::TypeDesc ty
                           withoutPath(oiioError(&input), path));
   };
   const std::size_t line = static_cast<std::size_t>(spec.width) * channels * type.size();
-  const int rows = bandRows(spec, line);
+  const int rows = bandRows(line, std::max(1, spec.tile_height), spec.height);
   for (int y0 = 0; y0 < spec.height; y0 += rows) {
     const int y1 = std::min(spec.height, y0 + rows);
     auto* out = reinterpret_cast<char*>(grow(y0, y1));
@@ -243,14 +252,6 @@ void readPixels(const fs::path& path, OIIO::ImageInput& input, OIIO::TypeDesc ty
     // Some decoders report a short read as an error while still returning true.
     if (input.has_error()) fail();
   }
-}
-
-// `v` resized to `n` elements within capacity reserved once for the whole image: reserved pages
-// cost no memory until written, so memory follows the decoded rows.
-template <typename T>
-T* growTo(std::vector<T>& v, std::size_t n) {
-  v.resize(n);
-  return v.data();
 }
 
 // OpenEXR pixels straight through OpenEXR's own reader into float slices: three times faster
@@ -278,13 +279,11 @@ bool readExrPixels(const fs::path& path, const ImageHeader& header, std::vector<
     const std::size_t yStride = xStride * static_cast<std::size_t>(width);
     const std::size_t rowSamples = static_cast<std::size_t>(width) * header.channels;
     // Bands of whole chunks (OpenEXR decodes a band's chunks in parallel).
-    const int chunkRows = std::max(1, file.header().compression() == Imf::NO_COMPRESSION ? 1 : 32);
-    const int rows = std::max(chunkRows, static_cast<int>((std::size_t{16} << 20) / std::max<std::size_t>(yStride, 1)) /
-                                             chunkRows * chunkRows);
+    const int chunkRows = file.header().compression() == Imf::NO_COMPRESSION ? 1 : 32;
+    const int rows = bandRows(yStride, chunkRows, static_cast<int>(height));
     for (long y0 = 0; y0 < height; y0 += rows) {
       const long y1 = std::min<long>(height, y0 + rows);
-      float* band = growTo(pixels, static_cast<std::size_t>(y1) * rowSamples) +
-                    static_cast<std::size_t>(y0) * rowSamples;
+      float* band = growBand(pixels, rowSamples, y0, y1);
       // Slice::Make takes the band's first pixel and its position in the data window, and forms
       // OpenEXR's base address itself (in integers: no out-of-range pointer arithmetic here,
       // whatever the window's origin).
@@ -439,10 +438,8 @@ void readImageInto(const fs::path& path, Image& image, ImageHeader& header,
   // Multi-part and subsampled OpenEXR files take OpenImageIO's general path.
   const bool exr = header.format == "openexr" && header.subimages == 1;
   if (!exr || !readExrPixels(path, header, image.pixels)) {
-    image.pixels.clear();
-    readPixels(path, *opened.input, OIIO::TypeDesc::FLOAT, [&](int y0, int y1) {
-      return growTo(image.pixels, rowSamples * static_cast<std::size_t>(y1)) + rowSamples * static_cast<std::size_t>(y0);
-    });
+    readPixels(path, *opened.input, OIIO::TypeDesc::FLOAT,
+               [&](int y0, int y1) { return growBand(image.pixels, rowSamples, y0, y1); });
   }
 }
 
@@ -487,9 +484,8 @@ CodeImage readCodeImage(const fs::path& path, const ReadLimits& limits) {
     });
     widen();
   } else {
-    readPixels(path, *opened.input, OIIO::TypeDesc::UINT16, [&](int y0, int y1) {
-      return growTo(image.codes, rowSamples * static_cast<std::size_t>(y1)) + rowSamples * static_cast<std::size_t>(y0);
-    });
+    readPixels(path, *opened.input, OIIO::TypeDesc::UINT16,
+               [&](int y0, int y1) { return growBand(image.codes, rowSamples, y0, y1); });
   }
   return image;
 }
