@@ -23,8 +23,7 @@ namespace probe {
 namespace {
 
 using detail::V3;
-constexpr int kTile = 16;
-constexpr float kFloatMax = std::numeric_limits<float>::max();  // footprints are measured per tile; SIMD groups are 8 texels
+constexpr int kTile = 16;  // footprints are measured per tile; SIMD groups are 8 texels
 
 int roundTo8(double v) { return std::max(8, static_cast<int>(std::lround(v / 8.0)) * 8); }
 
@@ -156,7 +155,7 @@ TileStats resampleInto(const Src& src, const Dst& dst, const Matrix& m, float* o
             // A weighted mean lies within its samples' range; the clamp only absorbs rounding at
             // float's largest value, which would otherwise become +Inf.
             for (int k = 0; k < 3; ++k)
-              o[k] = static_cast<float>(std::min(acc[k] * inv, static_cast<double>(kFloatMax)));
+              o[k] = static_cast<float>(std::min(acc[k] * inv, static_cast<double>(detail::kFloatMax)));
           }
           o[3] = 1;
           if (clamped) stats.clampedSolidAngle += dst.solidAngle(cx, cy);
@@ -232,6 +231,20 @@ void checkGeometry(const LayoutGeometry& g, const char* what) {
     throw Error(std::string(what) + " disc's radius must be 1 to 16777216 pixels");
   if (!(std::fabs(d.cx) <= kMax) || !(std::fabs(d.cy) <= kMax))
     throw Error(std::string(what) + " disc's centre must be finite and within 16777216 pixels");
+}
+
+// Everything a conversion reads from its source, checked once before any texel is read (both
+// the resampling and the exact-copy paths).
+void checkSource(const Environment& env) {
+  if (env.cube) {
+    checkCube(*env.cube);
+    return;
+  }
+  if (!env.image || env.image->empty()) throw Error("empty source image");
+  checkImage(*env.image);
+  if (env.geometry.width != env.image->width || env.geometry.height != env.image->height)
+    throw Error("source geometry does not match the image");
+  checkGeometry(env.geometry, "source");
 }
 
 detail::PaddedCube padCube(const Cubemap& cube, int threads) {
@@ -413,8 +426,8 @@ struct SourceState {
 void makeSource(const Environment& env, const ConvertOptions& options, ConvertReport* report,
                 SourceState& state) {
   PreparedSource& ps = state.prepared;
+  checkSource(env);
   if (env.cube) {
-    checkCube(*env.cube);
     if (env.prepared) {
       ps.cube = padCube(*env.cube, options.threads);
     } else {
@@ -433,12 +446,7 @@ void makeSource(const Environment& env, const ConvertOptions& options, ConvertRe
     state.sampler = detail::CubeSource{&ps.cube};
     return;
   }
-  if (!env.image || env.image->empty()) throw Error("empty source image");
-  checkImage(*env.image);
   const LayoutGeometry& g = env.geometry;
-  if (g.width != env.image->width || g.height != env.image->height)
-    throw Error("source geometry does not match the image");
-  checkGeometry(g, "source");
   const Image* img = env.image;
   if (!env.prepared || img->channels < 3) {
     ps.own = Image(img->width, img->height, 3);
@@ -538,13 +546,7 @@ bool sameCubeCopy(const Environment& env, int faceSize, const ConvertOptions& op
 // Exact copy of a cube-type source into an RGBA cube map (no resampling), after the same
 // invalid-pixel treatment a resampled source gets.
 Cubemap copyCube(const Environment& env, const ConvertOptions& options, ConvertReport* report) {
-  if (env.cube) {
-    checkCube(*env.cube);
-  } else {
-    checkImage(*env.image);
-    if (env.geometry.width != env.image->width || env.geometry.height != env.image->height)
-      throw Error("source geometry does not match the image");
-  }
+  checkSource(env);
   Cubemap faces = env.cube ? *env.cube : unpackCubeLayout(*env.image, env.geometry.layout);
   Cubemap out(faces.size, 4);
   for (int f = 0; f < 6; ++f) {

@@ -48,7 +48,8 @@ PROBE_HOT float fastAtan2(float y, float x) {
 
 // A convex combination of finite floats can round past float's largest value (weights that sum
 // to 1 + 1 ulp over values near 3.4e38): such a sum is held at the largest value, never +Inf.
-PROBE_HOT float finiteMax(float v) { return std::min(v, 3.40282347e+38f); }
+constexpr float kFloatMax = 3.40282347e+38f;  // std::numeric_limits<float>::max()
+PROBE_HOT float finiteMax(float v) { return std::min(v, kFloatMax); }
 
 // Bilinear fetch of RGB at (x0 + tx, y0 + ty) between two rows of c-channel texels, given
 // column indices. Texels of one or two channels are grey (their first channel, on all three):

@@ -100,7 +100,7 @@ __attribute__((target("avx2,fma"))) bool latLongTap8(const LatLongSource& src, c
     v = _mm256_fmadd_ps(w10, _mm256_i32gather_ps(base, i10, 4), v);
     v = _mm256_fmadd_ps(w01, _mm256_i32gather_ps(base, i01, 4), v);
     v = _mm256_fmadd_ps(w11, _mm256_i32gather_ps(base, i11, 4), v);
-    _mm256_store_ps(channel[k], _mm256_min_ps(v, _mm256_set1_ps(3.40282347e+38f)));  // as finiteMax
+    _mm256_store_ps(channel[k], _mm256_min_ps(v, _mm256_set1_ps(kFloatMax)));  // as finiteMax
   }
   for (int i = 0; i < 8; ++i) {
     out[4 * i] = channel[0][i];
