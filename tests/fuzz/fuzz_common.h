@@ -125,20 +125,8 @@ class ByteReader {
     const std::uint16_t lo = u8();
     return static_cast<std::uint16_t>(lo | (u8() << 8));
   }
-  float f32() {
-    std::uint32_t bits = 0;
-    for (int i = 0; i < 4; ++i) bits |= static_cast<std::uint32_t>(u8()) << (8 * i);
-    float v;
-    std::memcpy(&v, &bits, sizeof v);
-    return v;
-  }
-  double f64() {
-    std::uint64_t bits = 0;
-    for (int i = 0; i < 8; ++i) bits |= static_cast<std::uint64_t>(u8()) << (8 * i);
-    double v;
-    std::memcpy(&v, &bits, sizeof v);
-    return v;
-  }
+  float f32() { return fromBits<float, std::uint32_t>(); }
+  double f64() { return fromBits<double, std::uint64_t>(); }
   // `n` bytes (fewer at the end).
   std::string_view bytes(std::size_t n) {
     n = std::min(n, size_ - pos_);
@@ -150,6 +138,17 @@ class ByteReader {
   std::size_t remaining() const { return size_ - pos_; }
 
  private:
+  // sizeof(T) little-endian bytes taken as T's bit pattern.
+  template <typename T, typename Bits>
+  T fromBits() {
+    static_assert(sizeof(T) == sizeof(Bits));
+    Bits bits = 0;
+    for (std::size_t i = 0; i < sizeof(Bits); ++i) bits |= static_cast<Bits>(u8()) << (8 * i);
+    T v;
+    std::memcpy(&v, &bits, sizeof v);
+    return v;
+  }
+
   const std::uint8_t* data_;
   std::size_t size_;
   std::size_t pos_ = 0;

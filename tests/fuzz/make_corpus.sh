@@ -16,7 +16,7 @@ trap 'rm -rf "$tmp"' EXIT
 
 for t in fuzz_image_exr fuzz_image_hdr fuzz_image_png fuzz_image_jpg fuzz_image_tif fuzz_ktx2 \
          fuzz_cube_faces fuzz_bracket fuzz_exposure_list fuzz_response_csv fuzz_number_list \
-         fuzz_parse_size fuzz_detect fuzz_convert; do
+         fuzz_parse_size fuzz_byte_size fuzz_detect fuzz_convert; do
   mkdir -p "$c/$t"
   find "$c/$t" -type f ! -name 'regress-*' -delete
 done
@@ -135,6 +135,15 @@ printf '1280x720' >"$s/hd.txt"
 printf '16384x1' >"$s/max.txt"
 printf ' 12x+34' >"$s/signs.txt"
 printf '1x1x' >"$s/tail.txt"
+
+m="$c/fuzz_byte_size"
+printf '4G' >"$m/giga.txt"
+printf '1.5GiB' >"$m/fraction_gib.txt"
+printf '512mb' >"$m/lower_mb.txt"
+printf '2000000000' >"$m/plain.txt"
+printf '0x10K' >"$m/hex.txt"
+printf '1e30T' >"$m/overflow.txt"
+printf -- '-1M' >"$m/negative.txt"
 
 # Detection: width byte, shape byte (0 free, 1 2:1, 2 3:4, 3 4:3, 4 1:6, 5 6:1, 6 1:1), height
 # byte, channel byte (0..3 -> 1..4), then floats.

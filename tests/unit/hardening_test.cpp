@@ -14,6 +14,7 @@
 #include "probe/layout/cubemap.h"
 #include "probe/layout/directions.h"
 #include "support/temp_dir.h"
+#include "read_limits_option.h"
 #include "view_options.h"
 
 namespace probe {
@@ -163,6 +164,18 @@ TEST(Hardening, SizesAreTwoWholeNumbersInRange) {
   for (const char* bad : {"4294967297x720", "1280x4294967297", "1280x720x", "1280x720 ", " 1280x720", "+5x5",
                           "-5x5", "5x-5", "0x5", "16385x5", "x720", "1280x", "12a0x720", "1280", ""}) {
     EXPECT_THROW(cli::parseSize(bad), Error) << "'" << bad << "'";
+  }
+}
+
+// --max-memory: bytes with an optional K/M/G/T (powers of 1024, "B" or "iB" after it allowed).
+TEST(Hardening, ByteSizesAreNumbersWithABinaryUnit) {
+  EXPECT_EQ(cli::parseByteSize("--max-memory", "2000000000"), 2000000000u);
+  EXPECT_EQ(cli::parseByteSize("--max-memory", "4G"), 4ull << 30);
+  EXPECT_EQ(cli::parseByteSize("--max-memory", "512mb"), 512ull << 20);
+  EXPECT_EQ(cli::parseByteSize("--max-memory", "1.5GiB"), 3ull << 29);
+  EXPECT_EQ(cli::parseByteSize("--max-memory", "2T"), 2ull << 40);
+  for (const char* bad : {"", "lots", "4X", "4GB!", "0", "0.5", "-1M", "inf", "nan", "1e30T", "G"}) {
+    EXPECT_THROW(cli::parseByteSize("--max-memory", bad), Error) << "'" << bad << "'";
   }
 }
 
