@@ -2,27 +2,30 @@
 // OpenImageIO turns the failure into an error we report. The command promises one clear line per
 // bad file, so while a file is decoded, file descriptor 2 points at /dev/null; probe's own
 // messages are printed after it is restored. PROBE_VERBOSE=1 in the environment keeps the
-// libraries' output, for debugging. In a sanitizer build the sanitizers' reports go to the real
-// stderr meanwhile (__sanitizer_set_report_fd): a report is the only message a process that a
-// sanitizer stops leaves, and it must never be swallowed.
+// libraries' output, for debugging. A sanitizer build never silences stderr: a sanitizer's
+// report is the only message a process it stops leaves. (Redirecting only the reports does not
+// work: __sanitizer_set_report_fd reaches one runtime, and GCC links libasan and libubsan, whose
+// UBSan reports then vanish.)
 #pragma once
 
 #include <fcntl.h>
 #include <unistd.h>
 
-#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 
-#if defined(PROBE_SANITIZED)
-#include <sanitizer/common_interface_defs.h>
-#endif
-
 namespace probe::cli {
+
+#if defined(PROBE_SANITIZED)
+inline constexpr bool kSilenceStderr = false;
+#else
+inline constexpr bool kSilenceStderr = true;
+#endif
 
 class QuietStderr {
  public:
   QuietStderr() {
+    if (!kSilenceStderr) return;
     const char* verbose = std::getenv("PROBE_VERBOSE");
     if (verbose && *verbose && *verbose != '0') return;
     std::fflush(stderr);
@@ -34,9 +37,6 @@ class QuietStderr {
       return;
     }
     ::close(devnull);
-#if defined(PROBE_SANITIZED)
-    __sanitizer_set_report_fd(reinterpret_cast<void*>(static_cast<std::intptr_t>(saved_)));
-#endif
   }
   ~QuietStderr() { restore(); }
   QuietStderr(const QuietStderr&) = delete;
@@ -46,9 +46,6 @@ class QuietStderr {
   void restore() {
     if (saved_ < 0) return;
     std::fflush(stderr);
-#if defined(PROBE_SANITIZED)
-    __sanitizer_set_report_fd(reinterpret_cast<void*>(static_cast<std::intptr_t>(STDERR_FILENO)));
-#endif
     ::dup2(saved_, STDERR_FILENO);
     ::close(saved_);
     saved_ = -1;

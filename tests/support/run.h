@@ -19,18 +19,27 @@ struct RunResult {
   int exitCode = -1;
   std::string out;
   std::string err;
+  // stderr's lines. A sanitizer build of probe does not silence the codecs (so that a
+  // sanitizer's report is never swallowed, apps/probe/quiet_stderr.h): there, and only there, the
+  // lines libpng prints itself are left out, so that "one line per bad file" is still checked.
   std::vector<std::string> errLines() const {
     std::vector<std::string> lines;
     std::string line;
+    auto keep = [&] {
+#if defined(PROBE_SANITIZED)
+      if (line.rfind("libpng ", 0) == 0) return;
+#endif
+      lines.push_back(line);
+    };
     for (char c : err) {
       if (c == '\n') {
-        lines.push_back(line);
+        keep();
         line.clear();
       } else {
         line += c;
       }
     }
-    if (!line.empty()) lines.push_back(line);
+    if (!line.empty()) keep();
     return lines;
   }
 };
