@@ -82,12 +82,11 @@ inline std::filesystem::path writeScratch(const std::string& name, const std::ui
 }
 
 // The read limits the readers run under: the library's defaults, with the decoded-pixel budget
-// (ReadLimits::maxBytes, where the library has one) at 1 GiB so that a file claiming more is
-// refused rather than reserved: libFuzzer's -malloc_limit_mb=2048 counts reserved bytes too.
-template <class Limits = probe::ReadLimits>
-Limits readLimits() {
-  Limits limits;
-  if constexpr (requires { limits.maxBytes; }) limits.maxBytes = std::uint64_t{1} << 30;
+// (ReadLimits::maxBytes) at 1 GiB so that a file claiming more is refused rather than reserved:
+// libFuzzer's -malloc_limit_mb=2048 counts reserved bytes too.
+inline probe::ReadLimits readLimits() {
+  probe::ReadLimits limits;
+  limits.maxBytes = std::uint64_t{1} << 30;
   return limits;
 }
 

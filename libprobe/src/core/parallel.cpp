@@ -36,7 +36,7 @@ struct Job {
   std::mutex mutex;
   std::condition_variable allDone;
 
-  // Runs chunks until none is left unclaimed; true when this thread finished the last one.
+  // Runs chunks until none is left unclaimed; the one that finishes the last chunk says so.
   void work() {
     for (int c = next.fetch_add(1); c < chunks; c = next.fetch_add(1)) {
       try {
