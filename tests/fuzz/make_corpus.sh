@@ -96,18 +96,13 @@ f="$c/fuzz_cube_faces"
 { printf '\x02'; chunk "$tmp/face.png"; } >"$f/png_same.bin"
 { printf '\x02'; for i in 1 2 3 4 5; do chunk "$tmp/face.png"; done; chunk "$tmp/face2.png"; } >"$f/png_mismatch.bin"
 
-# Brackets: extension byte (0 png, 1 jpg, 2 tif), count byte (0: 2 images), images, list.
-oiiotool "$ldr" --mulc 0.25 -d uint8 -o "$tmp/dark.png"
-oiiotool "$ldr" --mulc 4 -d uint8 -o "$tmp/bright.png"
-oiiotool "$ldr" --mulc 0.25 -d uint16 -o "$tmp/dark.tif"
-oiiotool "$ldr" --mulc 4 -d uint16 -o "$tmp/bright.tif"
-oiiotool "$ldr" -d uint8 --attrib Exif:ExposureTime 0.004 -o "$tmp/a.jpg"
-oiiotool "$ldr" -d uint8 --attrib Exif:ExposureTime 0.016 -o "$tmp/b.jpg"
+# Brackets: frame count byte (0: 2), container byte (0 png, 1 tif), per frame width, height,
+# channels, flags (1: 16-bit, 2: no ExposureTime, 4: FNumber, 8: ISO) and three floats (time,
+# f-number, ISO), then the codes' length (u16), the codes and the list (fuzz_bracket.cpp).
 b="$c/fuzz_bracket"
-{ printf '\x00\x00'; chunk "$tmp/dark.png"; chunk "$tmp/bright.png"; printf 'img0.png 1/250\nimg1.png 1/15  # bright\n'; } >"$b/png2.bin"
-{ printf '\x02\x01'; chunk "$tmp/dark.tif"; chunk "$tmp/bright.tif"; chunk "$tmp/bright.tif";
-  printf 'img0.tif 0.004\nimg1.tif 0.0625\nimg2.tif 1/16\n'; } >"$b/tif3_repeated.bin"
-{ printf '\x01\x00'; chunk "$tmp/a.jpg"; chunk "$tmp/b.jpg"; printf '# EXIF\nimg0.jpg 1/250\nimg1.jpg 1/60\n'; } >"$b/jpg2.bin"
+printf '\x00\x00\x08\x04\x03\x00\x6f\x12\x83\x3b\x00\x00\x00\x41\x00\x00\xc8\x42\x08\x04\x03\x00\x00\x00\x80\x3d\x00\x00\x00\x41\x00\x00\xc8\x42\x08\x00\x0a\x28\x5a\xa0\xdc\xfa\x1e\x78img0.png 1/250\nimg1.png 1/16  # bright\n' >"$b/png2_list.bin"
+printf '\x01\x01\x08\x04\x03\x0d\x6f\x12\x83\x3b\x33\x33\xb3\x40\x00\x00\x48\x43\x08\x04\x03\x0d\x6f\x12\x83\x3c\x33\x33\xb3\x40\x00\x00\x48\x43\x08\x04\x03\x0d\x00\x00\x80\x3d\x33\x33\xb3\x40\x00\x00\x48\x43\x08\x00\x0a\x28\x5a\xa0\xdc\xfa\x1e\x78img0.tif 0.004\nimg1.tif 0.016\nimg2.tif 1/16\n' >"$b/tif3_exif16.bin"
+printf '\x00\x00\x08\x04\x03\x00\x6f\x12\x83\x3b\x00\x00\x00\x41\x00\x00\xc8\x42\x04\x04\x01\x03\x00\x00\x00\x00\x00\x00\x00\x41\x00\x00\xc8\x42\x08\x00\x0a\x28\x5a\xa0\xdc\xfa\x1e\x78img0.png 1/250\nimg1.png 1/250\n' >"$b/mismatch.bin"
 
 # Exposure lists.
 x="$c/fuzz_exposure_list"
