@@ -39,6 +39,10 @@ void cubeFaceCoordinates(Vec3 d, CubeFace& face, double& s, double& t) {
   t = 0.5 * (detail::dot(d, f.d) / major + 1);
 }
 
+double cubeTexelSolidAngle(int size, int x, int y) {
+  return solidAnglePerPixel(LayoutGeometry::of(Layout::HStrip, 6 * size, size), x + 0.5, y + 0.5);
+}
+
 namespace {
 
 // For a layout cell and the GL face it holds: the GL texel (i, j) of cell texel (ci, cj). Both

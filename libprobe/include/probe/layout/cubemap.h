@@ -32,6 +32,9 @@ struct Cubemap {
 // (continuous, 0..1 across the face, t = 0 on the first row), and back.
 Vec3 cubeDirection(CubeFace face, double s, double t);
 void cubeFaceCoordinates(Vec3 direction, CubeFace& face, double& s, double& t);
+// Solid angle (steradians) of texel (x, y) of a face of `size` texels: the same on every face;
+// the sum over all six faces is 4 pi.
+double cubeTexelSolidAngle(int size, int x, int y);
 
 // Exact repacking between a Cubemap and the single-image cube layouts vcross, hcross and hstrip:
 // texel copies with the face rotations those layouts use. (OpenEXR's cube has other texel
