@@ -34,3 +34,8 @@ target_include_directories(hardening_test PRIVATE "${PROJECT_SOURCE_DIR}/apps/pr
 # The execution layer (a private header of the library's).
 probe_unit_test(parallel_test parallel_test.cpp)
 target_include_directories(parallel_test PRIVATE "${PROJECT_SOURCE_DIR}/libprobe/src")
+# The one direction map per layout, its float and double instances, the AVX2 tap and the one
+# bilinear fetch (private headers of the library's).
+probe_unit_test(layout_maps_test layout_maps_test.cpp)
+target_include_directories(layout_maps_test PRIVATE "${PROJECT_SOURCE_DIR}/libprobe/src")
+target_link_libraries(layout_maps_test PRIVATE OpenEXR::OpenEXR Imath::Imath)

@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <glm/gtc/type_ptr.hpp>
 #include <string>
 
+#include "../core/bilinear.h"
 #include "probe/core/error.h"
 #include "probe/display/tonemap.h"
 
@@ -79,15 +81,10 @@ Image brightPassImage(const Image& scene, float threshold) {
 }
 
 glm::vec3 sampleBilinear(const Image& image, float x, float y) {
-  const float tx = x - 0.5f, ty = y - 0.5f;
-  const float fx0 = std::floor(tx), fy0 = std::floor(ty);
-  const float fx = tx - fx0, fy = ty - fy0;
-  const int i0 = static_cast<int>(fx0), j0 = static_cast<int>(fy0);
-  const int xa = std::clamp(i0, 0, image.width - 1), xb = std::clamp(i0 + 1, 0, image.width - 1);
-  const int ya = std::clamp(j0, 0, image.height - 1), yb = std::clamp(j0 + 1, 0, image.height - 1);
-  const glm::vec3 top = texel(image, xa, ya) * (1.0f - fx) + texel(image, xb, ya) * fx;
-  const glm::vec3 bottom = texel(image, xa, yb) * (1.0f - fx) + texel(image, xb, yb) * fx;
-  return top * (1.0f - fy) + bottom * fy;
+  // Clamp to edge, as the GPU passes sample (GL_CLAMP_TO_EDGE, GL_LINEAR).
+  glm::vec3 out;
+  detail::bilinear<detail::Edge::Clamp>(image.pixels.data(), image.width, image.height, image.channels, x, y, glm::value_ptr(out));
+  return out;
 }
 
 Image bloomDownsample(const Image& src, int dstWidth, int dstHeight) {

@@ -22,7 +22,6 @@
 namespace probe {
 namespace {
 
-using detail::V3;
 constexpr int kTile = 16;  // footprints are measured per tile; SIMD groups are 8 texels
 
 int roundTo8(double v) { return std::max(8, static_cast<int>(std::lround(v / 8.0)) * 8); }
@@ -30,7 +29,7 @@ int roundTo8(double v) { return std::max(8, static_cast<int>(std::lround(v / 8.0
 struct Matrix {
   float m[9];
   bool identity;
-  __attribute__((always_inline)) V3 apply(V3 v) const {
+  __attribute__((always_inline)) glm::vec3 apply(glm::vec3 v) const {
     if (identity) return v;
     return {m[0] * v.x + m[1] * v.y + m[2] * v.z, m[3] * v.x + m[4] * v.y + m[5] * v.z,
             m[6] * v.x + m[7] * v.y + m[8] * v.z};
@@ -57,7 +56,7 @@ void tileSampleCounts(const Src& src, const Dst& dst, const Matrix& m, int x0, i
   for (int j = 0; j < 3; ++j)
     for (int i = 0; i < 3; ++i) {
       const float x = x0 + 0.5f + (x1 - x0 - 1) * 0.5f * i, y = y0 + 0.5f + (y1 - y0 - 1) * 0.5f * j;
-      V3 d, du, dv;
+      glm::vec3 d, du, dv;
       if (!dst.dir(x, y, d)) continue;
       const float sx = x + 1 <= dst.width ? 1.0f : -1.0f, sy = y + 1 <= dst.height ? 1.0f : -1.0f;
       if (!dst.dir(x + sx, y, du)) du = d;
@@ -119,7 +118,7 @@ TileStats resampleInto(const Src& src, const Dst& dst, const Matrix& m, float* o
         }
 #endif
         for (; x < x1; ++x, o += 4) {
-          V3 d;
+          glm::vec3 d;
           const float cx = x + 0.5f, cy = y + 0.5f;
           if (!dst.dir(cx, cy, d)) {
             o[0] = o[1] = o[2] = o[3] = 0;
@@ -137,7 +136,7 @@ TileStats resampleInto(const Src& src, const Dst& dst, const Matrix& m, float* o
               const float sy = y + (j + 0.5f) / kv;
               for (int i = 0; i < ku; ++i) {
                 const float sx = x + (i + 0.5f) / ku;
-                V3 e;
+                glm::vec3 e;
                 if (!dst.dir(sx, sy, e)) continue;
                 const float w = dst.solidAngle(sx, sy);
                 float v[3];

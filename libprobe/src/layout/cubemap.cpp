@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <glm/geometric.hpp>
 
 #include "face_frames.h"
 #include "probe/core/error.h"
@@ -18,29 +19,19 @@ Cubemap::Cubemap(int size_, int channels_) : size(size_), channels(channels_) {
 }
 
 Vec3 cubeDirection(CubeFace face, double s, double t) {
-  const detail::FaceFrame& f = detail::glFrames()[static_cast<int>(face)];
-  const double a = 2 * s - 1, b = 2 * t - 1;
-  Vec3 v{f.n.x + a * f.r.x + b * f.d.x, f.n.y + a * f.r.y + b * f.d.y, f.n.z + a * f.r.z + b * f.d.z};
-  const double len = std::sqrt(detail::dot(v, v));
-  return {v.x / len, v.y / len, v.z / len};
+  return glm::normalize(detail::faceDirection(detail::glFrames()[static_cast<int>(face)], 2 * s - 1, 2 * t - 1));
 }
 
 void cubeFaceCoordinates(Vec3 d, CubeFace& face, double& s, double& t) {
-  const double ax = std::abs(d.x), ay = std::abs(d.y), az = std::abs(d.z);
-  if (ax >= ay && ax >= az)
-    face = d.x >= 0 ? CubeFace::PosX : CubeFace::NegX;
-  else if (ay >= az)
-    face = d.y >= 0 ? CubeFace::PosY : CubeFace::NegY;
-  else
-    face = d.z >= 0 ? CubeFace::PosZ : CubeFace::NegZ;
-  const detail::FaceFrame& f = detail::glFrames()[static_cast<int>(face)];
-  const double major = detail::dot(d, f.n);
-  s = 0.5 * (detail::dot(d, f.r) / major + 1);
-  t = 0.5 * (detail::dot(d, f.d) / major + 1);
+  double a, b;
+  face = static_cast<CubeFace>(detail::glFace(d, a, b));
+  s = 0.5 * (a + 1);
+  t = 0.5 * (b + 1);
 }
 
 double cubeTexelSolidAngle(int size, int x, int y) {
-  return solidAnglePerPixel(LayoutGeometry::of(Layout::HStrip, 6 * size, size), x + 0.5, y + 0.5);
+  const double n = size;
+  return detail::faceSolidAngle(2 * (x + 0.5) / n - 1, 2 * (y + 0.5) / n - 1, n);
 }
 
 namespace {
@@ -55,8 +46,8 @@ struct CellMap {
 CellMap cellMap(const detail::FaceCell& cell) {
   const detail::FaceFrame& gl = detail::glFrames()[static_cast<int>(cell.face)];
   auto i = [](double v) { return static_cast<int>(std::lround(v)); };
-  return {i(detail::dot(cell.frame.r, gl.r)), i(detail::dot(cell.frame.d, gl.r)),
-          i(detail::dot(cell.frame.r, gl.d)), i(detail::dot(cell.frame.d, gl.d))};
+  return {i(glm::dot(cell.frame.r, gl.r)), i(glm::dot(cell.frame.d, gl.r)),
+          i(glm::dot(cell.frame.r, gl.d)), i(glm::dot(cell.frame.d, gl.d))};
 }
 
 void checkExactLayout(Layout layout) {

@@ -8,6 +8,7 @@
 #include <numeric>
 #include <utility>
 
+#include "../core/bilinear.h"
 #include "probe/core/stats.h"
 
 namespace probe {
@@ -155,14 +156,9 @@ LayoutGuess checkSquare(const Image& image, const std::vector<float>& lum) {
 }
 
 float bilinear(const std::vector<float>& values, int width, int height, double x, double y) {
-  x = std::clamp(x - 0.5, 0.0, width - 1.0);
-  y = std::clamp(y - 0.5, 0.0, height - 1.0);
-  const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
-  const int x1 = std::min(x0 + 1, width - 1), y1 = std::min(y0 + 1, height - 1);
-  const double fx = x - x0, fy = y - y0;
-  auto at = [&](int xi, int yi) { return values[static_cast<std::size_t>(yi) * width + xi]; };
-  return static_cast<float>((1 - fy) * ((1 - fx) * at(x0, y0) + fx * at(x1, y0)) +
-                            fy * ((1 - fx) * at(x0, y1) + fx * at(x1, y1)));
+  float out[3];
+  detail::bilinear<detail::Edge::Clamp>(values.data(), width, height, 1, x, y, out);
+  return out[0];
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <ImfEnvmap.h>
 
 #include <algorithm>
+#include <glm/geometric.hpp>
 #include <cmath>
 #include <numbers>
 
@@ -16,24 +17,19 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 
 Vec3 normalized(Vec3 v) {
-  const double n = std::sqrt(detail::dot(v, v));
-  return n > 0 ? Vec3{v.x / n, v.y / n, v.z / n} : Vec3{0, 0, -1};
+  const double n = glm::length(v);
+  return n > 0 ? v / n : Vec3{0, 0, -1};
 }
 
-Vec3 fromFrame(const detail::FaceFrame& f, double a, double b) {
-  return normalized({f.n.x + a * f.r.x + b * f.d.x, f.n.y + a * f.r.y + b * f.d.y,
-                     f.n.z + a * f.r.z + b * f.d.z});
+Vec3 fromExr(const Imath::V3f& d) { return normalized({d.x, d.y, d.z}); }
+Imath::V3f toExr(const Vec3& d) {
+  return Imath::V3f(static_cast<float>(d.x), static_cast<float>(d.y), static_cast<float>(d.z));
 }
 
-Imath::Box2i windowOf(const LayoutGeometry& g) {
-  return Imath::Box2i(Imath::V2i(0, 0), Imath::V2i(g.width - 1, g.height - 1));
-}
-
-// The angle from forward (-Z) and the unit direction of the disc position it is seen at.
-Vec3 discDirection(double theta, double a, double b, double r) {
-  if (r <= 0) return {0, 0, -1};
-  const double s = std::sin(theta) / r;
-  return {s * a, s * b, -std::cos(theta)};
+// Disc coordinates (a, b) of continuous pixel position (x, y).
+void discCoordinates(const LayoutGeometry& g, double x, double y, double& a, double& b) {
+  a = (x - g.disc.cx) / g.disc.radius;
+  b = (g.disc.cy - y) / g.disc.radius;
 }
 
 }  // namespace
@@ -76,34 +72,23 @@ int LayoutGeometry::faceSize() const {
 
 std::optional<Vec3> pixelToDirection(const LayoutGeometry& g, double x, double y) {
   switch (g.layout) {
-    case Layout::LatLong: {
-      if (g.openexrLatLong) {
-        const Imath::V3f d = Imf::LatLongMap::direction(
-            windowOf(g), Imath::V2f(static_cast<float>(x - 0.5), static_cast<float>(y - 0.5)));
-        return normalized({d.x, d.y, d.z});
-      }
-      const double phi = 2 * kPi * (x / g.width - 0.5);
-      const double theta = kPi * (0.5 - y / g.height);
-      return Vec3{std::sin(phi) * std::cos(theta), std::sin(theta), -std::cos(phi) * std::cos(theta)};
-    }
+    case Layout::LatLong:
+      if (g.openexrLatLong)
+        return fromExr(detail::exrLatLongDirection(g.width, g.height, static_cast<float>(x), static_cast<float>(y)));
+      return detail::latLongDirection(x, y, g.width, g.height);
     case Layout::Angular:
     case Layout::MirrorBall: {
-      const double a = (x - g.disc.cx) / g.disc.radius, b = (g.disc.cy - y) / g.disc.radius;
-      const double r = std::hypot(a, b);
-      if (r > 1) return std::nullopt;
-      const double theta = g.layout == Layout::Angular ? kPi * r : 2 * std::asin(std::min(1.0, r));
-      return discDirection(theta, a, b, r);
+      double a, b;
+      discCoordinates(g, x, y, a, b);
+      Vec3 d;
+      if (!detail::discDirection(a, b, g.layout == Layout::MirrorBall, d)) return std::nullopt;
+      return d;
     }
     case Layout::Cube: {
       const int n = g.faceSize();
       const int f = std::clamp(static_cast<int>(std::floor(y / n)), 0, 5);
-      // The texel's place in its face's slot back to the face's positionInFace (the inverse of
-      // CubeMap::pixelPosition, which directionToPixel goes through), then its direction.
-      const Imath::V3f d = Imf::CubeMap::direction(
-          static_cast<Imf::CubeMapFace>(f), windowOf(g),
-          detail::exrFaceInverse(f, n).positionInFace(static_cast<float>(x - 0.5),
-                                                      static_cast<float>(y - f * n - 0.5)));
-      return normalized({d.x, d.y, d.z});
+      return fromExr(detail::exrCubeDirection(n, f, detail::exrFaceInverse(f, n), static_cast<float>(x),
+                                              static_cast<float>(y)));
     }
     case Layout::VCross:
     case Layout::HCross:
@@ -113,7 +98,7 @@ std::optional<Vec3> pixelToDirection(const LayoutGeometry& g, double x, double y
       for (const detail::FaceCell& cell : detail::faceCells(g.layout)) {
         if (cell.col != col || cell.row != row) continue;
         const double a = 2 * (x - col * n) / n - 1, b = 2 * (y - row * n) / n - 1;
-        return fromFrame(cell.frame, a, b);
+        return normalized(detail::faceDirection(cell.frame, a, b));
       }
       return std::nullopt;
     }
@@ -125,46 +110,34 @@ std::array<double, 2> directionToPixel(const LayoutGeometry& g, Vec3 dir) {
   switch (g.layout) {
     case Layout::LatLong: {
       if (g.openexrLatLong) {
-        const Imath::V2f p = Imf::LatLongMap::pixelPosition(
-            windowOf(g), Imath::V3f(static_cast<float>(dir.x), static_cast<float>(dir.y),
-                                    static_cast<float>(dir.z)));
-        return {p.x + 0.5, p.y + 0.5};
+        const Imath::V2f p = detail::exrLatLongPosition(g.width, g.height, toExr(dir));
+        return {p.x, p.y};
       }
-      const double phi = std::atan2(dir.x, -dir.z);
-      const double theta = std::atan2(dir.y, std::hypot(dir.x, dir.z));
-      return {(phi / (2 * kPi) + 0.5) * g.width, (0.5 - theta / kPi) * g.height};
+      double x, y;
+      detail::latLongPosition(dir, g.width, g.height, x, y);
+      return {x, y};
     }
     case Layout::Angular:
     case Layout::MirrorBall: {
-      const Vec3 d = normalized(dir);
-      const double t = std::hypot(d.x, d.y);
-      const double theta = std::atan2(t, -d.z);
-      const double r = g.layout == Layout::Angular ? theta / kPi : std::sin(0.5 * theta);
-      if (t <= 0) return {g.disc.cx + (d.z > 0 ? g.disc.radius : 0.0), g.disc.cy};
-      return {g.disc.cx + g.disc.radius * r * d.x / t, g.disc.cy - g.disc.radius * r * d.y / t};
+      double a, b;
+      detail::discPosition(dir, detail::discRadius(dir, g.layout == Layout::MirrorBall), a, b);
+      return {g.disc.cx + g.disc.radius * a, g.disc.cy - g.disc.radius * b};
     }
     case Layout::Cube: {
-      Imf::CubeMapFace face;
-      Imath::V2f inFace;
-      const Imath::Box2i window = windowOf(g);
-      Imf::CubeMap::faceAndPixelPosition(
-          Imath::V3f(static_cast<float>(dir.x), static_cast<float>(dir.y), static_cast<float>(dir.z)),
-          window, face, inFace);
-      const Imath::V2f p = Imf::CubeMap::pixelPosition(face, window, inFace);
-      return {p.x + 0.5, p.y + 0.5};
+      int face;
+      const Imath::V2f p = detail::exrCubePosition(g.faceSize(), toExr(dir), face);
+      return {p.x, p.y};
     }
     case Layout::VCross:
     case Layout::HCross:
     case Layout::HStrip: {
-      CubeFace face;
-      double s, t;
-      cubeFaceCoordinates(dir, face, s, t);
-      const Vec3 d = dir;
+      double ga, gb;
+      const auto face = static_cast<CubeFace>(detail::glFace(dir, ga, gb));
       const int n = g.faceSize();
       for (const detail::FaceCell& cell : detail::faceCells(g.layout)) {
         if (cell.face != face) continue;
-        const double major = detail::dot(d, cell.frame.n);
-        const double a = detail::dot(d, cell.frame.r) / major, b = detail::dot(d, cell.frame.d) / major;
+        double a, b;
+        detail::onFace(cell.frame, dir, a, b);
         return {(cell.col + 0.5 * (a + 1)) * n, (cell.row + 0.5 * (b + 1)) * n};
       }
       return {0, 0};
@@ -176,47 +149,38 @@ std::array<double, 2> directionToPixel(const LayoutGeometry& g, Vec3 dir) {
 double solidAnglePerPixel(const LayoutGeometry& g, double x, double y) {
   switch (g.layout) {
     case Layout::LatLong: {
-      const auto d = pixelToDirection(g, x, y);
-      const double cosLat = std::sqrt(std::max(0.0, 1 - d->y * d->y));
       if (g.openexrLatLong) {
         // Texel centres on the seam: the first and last columns share it (trapezoid weights).
+        const double up = pixelToDirection(g, x, y)->y;
+        const double cosLat = std::sqrt(std::max(0.0, 1 - up * up));
         const int xi = static_cast<int>(std::floor(x));
         const double edge = (xi == 0 || xi == g.width - 1) ? 0.5 : 1.0;
         return edge * (2 * kPi / (g.width - 1)) * (kPi / (g.height - 1)) * cosLat;
       }
-      return (2 * kPi / g.width) * (kPi / g.height) * cosLat;
+      return detail::latLongSolidAngle(y, g.width, g.height);
     }
     case Layout::Angular:
     case Layout::MirrorBall: {
-      const double a = (x - g.disc.cx) / g.disc.radius, b = (g.disc.cy - y) / g.disc.radius;
-      const double r = std::hypot(a, b);
-      if (r > 1) return 0;
-      const double perArea = g.layout == Layout::MirrorBall
-                                 ? 4.0
-                                 : (r > 1e-9 ? kPi * std::sin(kPi * r) / r : kPi * kPi);
-      return perArea / (g.disc.radius * g.disc.radius);
+      double a, b;
+      discCoordinates(g, x, y, a, b);
+      return detail::discSolidAngle(a, b, g.layout == Layout::MirrorBall) / (g.disc.radius * g.disc.radius);
     }
-    case Layout::Cube:
+    case Layout::Cube: {
+      // Texel centres on the face edges, each edge stored by both faces: trapezoid weights.
+      const int n = g.faceSize();
+      const double span = n - 1.0;
+      const double fy = y - std::floor(y / n) * n;
+      const int xi = static_cast<int>(std::floor(x)), yi = static_cast<int>(std::floor(fy));
+      const double edge = (xi == 0 || xi == n - 1 ? 0.5 : 1.0) * (yi == 0 || yi == n - 1 ? 0.5 : 1.0);
+      return edge * detail::faceSolidAngle(2 * xi / span - 1, 2 * yi / span - 1, span);
+    }
     case Layout::VCross:
     case Layout::HCross:
     case Layout::HStrip: {
       if (!pixelToDirection(g, x, y)) return 0;
-      const int n = g.faceSize();
-      const double span = g.layout == Layout::Cube ? n - 1.0 : n;
-      double a, b, edge = 1;
-      if (g.layout == Layout::Cube) {
-        // Texel centres on the face edges, each edge stored by both faces: trapezoid weights.
-        const double fy = y - std::floor(y / n) * n;
-        const int xi = static_cast<int>(std::floor(x)), yi = static_cast<int>(std::floor(fy));
-        if (xi == 0 || xi == n - 1) edge *= 0.5;
-        if (yi == 0 || yi == n - 1) edge *= 0.5;
-        a = 2 * (std::floor(x) + 0.5 - 0.5) / span - 1;
-        b = 2 * (std::floor(fy) + 0.5 - 0.5) / span - 1;
-      } else {
-        a = 2 * (x - std::floor(x / n) * n) / n - 1;
-        b = 2 * (y - std::floor(y / n) * n) / n - 1;
-      }
-      return edge * (4 / (span * span)) / std::pow(1 + a * a + b * b, 1.5);
+      const double n = g.faceSize();
+      const double a = 2 * (x - std::floor(x / n) * n) / n - 1, b = 2 * (y - std::floor(y / n) * n) / n - 1;
+      return detail::faceSolidAngle(a, b, n);
     }
   }
   return 0;

@@ -7,23 +7,21 @@
 #include <ImfEnvmap.h>
 
 #include <array>
+#include <glm/geometric.hpp>
 
+#include "layout_maps.h"
 #include "probe/layout/cubemap.h"
 #include "probe/layout/directions.h"
 
 namespace probe::detail {
 
-struct FaceFrame {
-  Vec3 n, r, d;
-};
+using FaceFrame = FaceFrameOf<double>;
 
 struct FaceCell {
   CubeFace face;
   int col, row;
   FaceFrame frame;
 };
-
-inline double dot(Vec3 a, Vec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
 
 // OpenGL / KTX frames, indexed by CubeFace.
 inline const std::array<FaceFrame, 6>& glFrames() {
@@ -35,6 +33,17 @@ inline const std::array<FaceFrame, 6>& glFrames() {
       {{0, 0, 1}, {1, 0, 0}, {0, -1, 0}},    // +Z: sc = +x, tc = -y
       {{0, 0, -1}, {-1, 0, 0}, {0, -1, 0}},  // -Z: sc = -x, tc = -y
   }};
+  return frames;
+}
+
+// The same frames in another precision (the resampler's float), converted once.
+template <class T>
+const std::array<FaceFrameOf<T>, 6>& glFramesOf() {
+  static const std::array<FaceFrameOf<T>, 6> frames = [] {
+    std::array<FaceFrameOf<T>, 6> out;
+    for (int i = 0; i < 6; ++i) out[i] = {Dir<T>(glFrames()[i].n), Dir<T>(glFrames()[i].r), Dir<T>(glFrames()[i].d)};
+    return out;
+  }();
   return frames;
 }
 
@@ -107,6 +116,38 @@ inline std::array<ExrFaceInverse, 6> exrFaceInverses(int n) {
   std::array<ExrFaceInverse, 6> all;
   for (int f = 0; f < 6; ++f) all[f] = exrFaceInverse(f, n);
   return all;
+}
+
+// ImfEnvmap's two layouts through its own helpers, in its float, in this project's continuous
+// pixel coordinates (OpenEXR's put texel centres on integers: half a texel apart).
+inline Imath::Box2i exrWindow(int width, int height) {
+  return Imath::Box2i(Imath::V2i(0, 0), Imath::V2i(width - 1, height - 1));
+}
+
+// envmap=cube, n x 6n: the direction through position (x, y) of face f's slot (inv: face f's
+// exrFaceInverse), as exrenvmap fills a cube.
+inline Imath::V3f exrCubeDirection(int n, int f, const ExrFaceInverse& inv, float x, float y) {
+  return Imf::CubeMap::direction(static_cast<Imf::CubeMapFace>(f), exrWindow(n, 6 * n),
+                                 inv.positionInFace(x - 0.5f, y - static_cast<float>(f * n) - 0.5f));
+}
+
+// envmap=cube: the image position where a direction is stored, and its face, as exrenvmap looks
+// a direction up (positionInFace is not the texel's place in the slot: pixelPosition turns it).
+inline Imath::V2f exrCubePosition(int n, Imath::V3f d, int& f) {
+  const Imath::Box2i window = exrWindow(n, 6 * n);
+  Imf::CubeMapFace face;
+  Imath::V2f inFace;
+  Imf::CubeMap::faceAndPixelPosition(d, window, face, inFace);
+  f = static_cast<int>(face);
+  return Imf::CubeMap::pixelPosition(face, window, inFace) + Imath::V2f(0.5f, 0.5f);
+}
+
+// envmap=latlong (LatLongMap: the first and last columns both at longitude pi).
+inline Imath::V3f exrLatLongDirection(int width, int height, float x, float y) {
+  return Imf::LatLongMap::direction(exrWindow(width, height), Imath::V2f(x - 0.5f, y - 0.5f));
+}
+inline Imath::V2f exrLatLongPosition(int width, int height, Imath::V3f d) {
+  return Imf::LatLongMap::pixelPosition(exrWindow(width, height), d) + Imath::V2f(0.5f, 0.5f);
 }
 
 // Faces across and down in a cube-type layout's image.

@@ -42,7 +42,7 @@ __attribute__((target("avx2,fma"))) bool latLongTap8(const LatLongSource& src, c
                                                       bool identity, int x0, int y, float* out) {
   alignas(32) float dx[8], dy[8], dz[8];
   for (int i = 0; i < 8; ++i) {
-    V3 d;
+    glm::vec3 d;
     dst.dir(x0 + i + 0.5f, y + 0.5f, d);
     dx[i] = d.x;
     dy[i] = d.y;

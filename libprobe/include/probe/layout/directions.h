@@ -33,15 +33,16 @@
 #pragma once
 
 #include <array>
+#include <glm/vec3.hpp>
 #include <optional>
 
 #include "probe/layout/layout.h"
 
 namespace probe {
 
-struct Vec3 {
-  double x = 0, y = 0, z = 0;
-};
+// A direction or position in world space. GLM's, as the display code and the shaders' CPU twins
+// use (in float there); `Vec3 v;` is uninitialised, `Vec3 v{}` zero.
+using Vec3 = glm::dvec3;
 
 // A circle in pixel coordinates: a mirror ball's outline, or the disc of an angular map.
 struct Circle {
