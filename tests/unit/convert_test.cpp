@@ -14,6 +14,7 @@
 
 #include "probe/core/error.h"
 #include "probe/layout/convert.h"
+#include "probe/layout/detect.h"
 #include "probe/layout/cubemap.h"
 #include "probe/layout/directions.h"
 #include "probe/core/image_io.h"

@@ -117,10 +117,6 @@ class FaceConverter {
   int size_;
 };
 
-// A mirror ball's outline in a photograph that is not cropped to it, found with OpenCV's Hough
-// circle transform on log luminance. Throws probe::Error (naming `what`) when no circle is clear.
-Circle findMirrorBall(const Image& image, const std::string& what);
-
 // Mip chain of a cube map: level 0 is `cube`, each next level half the size (rounded down, at
 // least 1), filtered over solid angle from the level above. Count: floor(log2(size)) + 1.
 std::vector<Cubemap> cubemapMipChain(const Cubemap& cube, int threads = 0);

@@ -4,7 +4,8 @@
 // 6:1 strips, 1:1 angular map or mirror ball); content confirms or refutes it: a cross's six
 // empty cells are black, an angular map or cropped ball is a disc on black. Between an angular
 // map and a mirror ball the content decides only when the evidence is strong; otherwise the
-// guess says "ambiguous" and lists both rather than guessing.
+// guess says "ambiguous" and lists both rather than guessing. Also where a mirror ball lies in a
+// photograph that is not cropped to it.
 #pragma once
 
 #include <cstdint>
@@ -13,6 +14,7 @@
 #include <vector>
 
 #include "probe/core/image.h"
+#include "probe/layout/directions.h"
 #include "probe/layout/layout.h"
 
 namespace probe {
@@ -53,5 +55,9 @@ struct DiscEvidence {
   double rimSlope = 0;
 };
 DiscEvidence discEvidence(const Image& image);
+
+// A mirror ball's outline in a photograph that is not cropped to it, found with OpenCV's Hough
+// circle transform on log luminance. Throws probe::Error (naming `what`) when no circle is clear.
+Circle findMirrorBall(const Image& image, const std::string& what);
 
 }  // namespace probe
