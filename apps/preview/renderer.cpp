@@ -12,7 +12,7 @@
 #include "preview/ocio_display.h"
 #include "probe/core/error.h"
 #include "probe/display/bloom.h"
-#include "probe/layout/convert.h"
+#include "probe/layout/cubemap.h"
 
 namespace probe::preview {
 

@@ -655,18 +655,4 @@ Image convertLayout(const Environment& source, const LayoutGeometry& target, con
   return out;
 }
 
-std::vector<Cubemap> cubemapMipChain(const Cubemap& cube, int threads) {
-  std::vector<Cubemap> chain;
-  chain.push_back(cube);
-  ConvertOptions options;
-  options.threads = threads;
-  options.invalid = InvalidPixels::Keep;
-  while (chain.back().size > 1) {
-    Environment env;
-    env.cube = &chain.back();
-    chain.push_back(convertToCubemap(env, chain.back().size / 2, options));
-  }
-  return chain;
-}
-
 }  // namespace probe

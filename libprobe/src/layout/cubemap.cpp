@@ -5,6 +5,7 @@
 
 #include "face_frames.h"
 #include "probe/core/error.h"
+#include "probe/layout/convert.h"
 
 namespace probe {
 
@@ -103,6 +104,20 @@ Image packCubeLayout(const Cubemap& cube, Layout layout) {
     std::memcpy(image.pixel(x, y), cube.face(cell.face).pixel(i, j), bytes);
   });
   return image;
+}
+
+std::vector<Cubemap> cubemapMipChain(const Cubemap& cube, int threads) {
+  std::vector<Cubemap> chain;
+  chain.push_back(cube);
+  ConvertOptions options;
+  options.threads = threads;
+  options.invalid = InvalidPixels::Keep;
+  while (chain.back().size > 1) {
+    Environment env;
+    env.cube = &chain.back();
+    chain.push_back(convertToCubemap(env, chain.back().size / 2, options));
+  }
+  return chain;
 }
 
 }  // namespace probe

@@ -13,8 +13,6 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
-#include <vector>
-#include <string>
 
 #include "probe/core/image.h"
 #include "probe/layout/cubemap.h"
@@ -116,9 +114,5 @@ class FaceConverter {
   std::unique_ptr<State> state_;
   int size_;
 };
-
-// Mip chain of a cube map: level 0 is `cube`, each next level half the size (rounded down, at
-// least 1), filtered over solid angle from the level above. Count: floor(log2(size)) + 1.
-std::vector<Cubemap> cubemapMipChain(const Cubemap& cube, int threads = 0);
 
 }  // namespace probe

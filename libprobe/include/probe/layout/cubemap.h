@@ -4,6 +4,7 @@
 
 #include <array>
 #include <string_view>
+#include <vector>
 
 #include "probe/core/image.h"
 #include "probe/layout/directions.h"
@@ -42,5 +43,10 @@ double cubeTexelSolidAngle(int size, int x, int y);
 // size must fit the layout (see LayoutGeometry::of).
 Cubemap unpackCubeLayout(const Image& image, Layout layout);
 Image packCubeLayout(const Cubemap& cube, Layout layout);
+
+// Mip chain of a cube map: level 0 is `cube`, each next level half the size (rounded down, at
+// least 1), filtered over solid angle from the level above (convertToCubemap, negative values
+// kept). Count: floor(log2(size)) + 1.
+std::vector<Cubemap> cubemapMipChain(const Cubemap& cube, int threads = 0);
 
 }  // namespace probe
