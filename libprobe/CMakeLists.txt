@@ -23,7 +23,8 @@ add_library(probe
   src/layout/directions.cpp
   src/layout/cubemap.cpp
   src/layout/convert.cpp
-  src/layout/cube_io.cpp
+  src/layout/ktx2.cpp
+  src/layout/cube_faces.cpp
   src/layout/probe_file.cpp
   src/display/tonemap.cpp
   src/display/materials.cpp

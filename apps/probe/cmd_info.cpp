@@ -13,7 +13,7 @@
 #include "probe/core/error.h"
 #include "probe/core/image_io.h"
 #include "probe/core/stats.h"
-#include "probe/layout/cube_io.h"
+#include "probe/layout/ktx2.h"
 #include "probe/layout/cubemap.h"
 #include "probe/layout/detect.h"
 

@@ -25,7 +25,7 @@
 #include "bench_common.h"
 #include "probe/core/image_io.h"
 #include "probe/layout/convert.h"
-#include "probe/layout/cube_io.h"
+#include "probe/layout/ktx2.h"
 #include "probe/layout/probe_file.h"
 #include "support/paths.h"
 #include "support/temp_dir.h"

@@ -1,11 +1,11 @@
-// Six face files from a pattern (readCubeFaces, layout/cube_io.h).
+// Six face files from a pattern (readCubeFaces, layout/cube_faces.h).
 // Input: one byte picks the faces' extension (.exr .hdr .png .tif), then each face as a
 // little-endian 16-bit length and that many bytes; faces past the end of the input repeat the
 // last one read (so one small image makes a valid cube).
 #include <array>
 
 #include "fuzz_common.h"
-#include "probe/layout/cube_io.h"
+#include "probe/layout/cube_faces.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace probe;

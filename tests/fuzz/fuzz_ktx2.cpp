@@ -1,6 +1,6 @@
-// KTX2 cube map reader (layout/cube_io.h): header, pixels, and the identifier check.
+// KTX2 cube map reader (layout/ktx2.h): header, pixels, and the identifier check.
 #include "fuzz_common.h"
-#include "probe/layout/cube_io.h"
+#include "probe/layout/ktx2.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace probe;

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "probe/core/image_io.h"
-#include "probe/layout/cube_io.h"
+#include "probe/layout/ktx2.h"
 #include "probe/layout/cubemap.h"
 #include "probe/layout/directions.h"
 #include "support/paths.h"
@@ -188,8 +188,8 @@ TEST(ConvertCli, BadInputGetsOneLineAndNoOutput) {
 }
 
 TEST(ConvertCli, FacesAreWrittenAllOrNothing) {
-  // cube_io.cpp writes the six faces into a staging folder, then renames them into place in the
-  // order px nx py ny pz nz. Here the last one cannot be placed: sky_nz.exr is a directory
+  // cube_faces.cpp writes the six faces into a staging folder, then renames them into place in
+  // the order px nx py ny pz nz. Here the last one cannot be placed: sky_nz.exr is a directory
   // (holding a file, so nothing can replace it). The command must fail naming that face and
   // leave none of the other five behind.
   test::TempDir dir;

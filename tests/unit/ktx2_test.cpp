@@ -15,7 +15,7 @@
 
 #include "probe/core/error.h"
 #include "probe/layout/convert.h"
-#include "probe/layout/cube_io.h"
+#include "probe/layout/ktx2.h"
 #include "support/temp_dir.h"
 
 namespace probe {

@@ -9,7 +9,8 @@
 
 #include "probe/core/image_io.h"
 #include "probe/layout/convert.h"
-#include "probe/layout/cube_io.h"
+#include "probe/layout/cube_faces.h"
+#include "probe/layout/ktx2.h"
 #include "probe/layout/detect.h"
 
 namespace probe {
