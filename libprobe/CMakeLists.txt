@@ -26,6 +26,7 @@ add_library(probe
   src/layout/ktx2.cpp
   src/layout/cube_faces.cpp
   src/layout/probe_file.cpp
+  src/layout/inspect.cpp
   src/display/tonemap.cpp
   src/display/materials.cpp
   src/display/bloom.cpp

@@ -13,9 +13,8 @@
 #include "probe/core/error.h"
 #include "probe/core/image_io.h"
 #include "probe/core/stats.h"
-#include "probe/layout/ktx2.h"
-#include "probe/layout/cubemap.h"
 #include "probe/layout/detect.h"
+#include "probe/layout/inspect.h"
 
 namespace probe::cli {
 namespace {
@@ -26,81 +25,13 @@ struct InfoOptions {
   ReadLimitOptions read;
 };
 
-struct FileInfo {
-  ImageHeader header;
-  LayoutGuess layout;
-  bool hdr = false;
-  LuminanceStats luminance;
-  std::string luminanceOver;  // which pixels the statistics cover
-  InvalidPixelCounts invalid;
-  CodeStats codes;
-  int codeBits = 0;
-  std::optional<Ktx2Header> ktx2;
-};
-
-Image toNormalisedFloat(const CodeImage& codes) {
-  Image image(codes.width, codes.height, codes.channels);
-  image.channelNames = codes.channelNames;
-  const float scale = 1.0f / codes.maxCode();
-  for (std::size_t i = 0; i < codes.codes.size(); ++i) image.pixels[i] = codes.codes[i] * scale;
-  return image;
-}
-
-FileInfo inspect(const std::string& file, const ReadLimits& limits) {
-  FileInfo info;
-  if (isKtx2File(file)) {
-    // A KTX2 cube map: statistics over its six faces side by side.
-    Ktx2Header header;
-    const Image strip = packCubeLayout(readKtx2(file, limits, &header), Layout::HStrip);
-    info.ktx2 = header;
-    ImageHeader& h = info.header;
-    h.format = "ktx2";
-    h.width = h.height = info.ktx2->faceSize;
-    h.channels = 4;
-    h.channelNames = {"R", "G", "B", "A"};
-    h.pixelType = info.ktx2->float32 ? PixelType::Float : PixelType::Half;
-    info.hdr = true;
-    info.invalid = countInvalidPixels(strip);
-    info.luminance = luminanceStats(strip);
-    info.luminanceOver = "all six faces";
-    info.layout.layout = Layout::HStrip;
-    info.layout.candidates = {Layout::HStrip};
-    info.layout.reason = std::to_string(info.ktx2->levels) + " mip level" + (info.ktx2->levels == 1 ? "" : "s");
-    return info;
-  }
-  info.header = readImageHeader(file, limits);
-  const PixelType type = info.header.pixelType;
-  if (type == PixelType::UInt8 || type == PixelType::UInt16) {
-    const CodeImage codes = readCodeImage(file, limits);
-    info.codes = codeStats(codes);
-    info.codeBits = codes.bitsPerSample;
-    info.layout = detectLayout(toNormalisedFloat(codes));
-    return info;
-  }
-  const Image image = readImage(file, limits);
-  info.hdr = true;
-  info.layout = detectLayout(image);
-  info.invalid = countInvalidPixels(image);
-  if (info.layout.layout && *info.layout.layout != Layout::LatLong &&
-      *info.layout.layout != Layout::Cube && *info.layout.layout != Layout::HStrip) {
-    const auto mask = coverageMask(*info.layout.layout, image.width, image.height);
-    info.luminance = luminanceStats(image, &mask);
-    info.luminanceOver = std::string("the ") + std::string(layoutName(*info.layout.layout)) +
-                         "'s covered area";
-  } else {
-    info.luminance = luminanceStats(image);
-    info.luminanceOver = "all pixels";
-  }
-  return info;
-}
-
 std::string join(const std::vector<std::string>& items, const char* separator) {
   std::string out;
   for (const auto& item : items) out += (out.empty() ? "" : separator) + item;
   return out;
 }
 
-void printText(const std::string& file, const FileInfo& info) {
+void printText(const std::string& file, const ProbeFileInfo& info) {
   const ImageHeader& h = info.header;
   std::printf("%s\n", file.c_str());
   if (info.ktx2) std::printf("  faces      six %d x %d faces (OpenGL order +X -X +Y -Y +Z -Z)\n", h.width, h.height);
@@ -141,7 +72,7 @@ nlohmann::ordered_json optionalNumber(const std::optional<double>& v) {
   return v ? nlohmann::ordered_json(*v) : nlohmann::ordered_json(nullptr);
 }
 
-void printJson(const std::string& file, const FileInfo& info) {
+void printJson(const std::string& file, const ProbeFileInfo& info) {
   const ImageHeader& h = info.header;
   nlohmann::ordered_json j;
   j["file"] = file;
@@ -189,9 +120,9 @@ int runInfo(const InfoOptions& options) {
   bool first = true;
   for (const std::string& file : options.files) {
     try {
-      const FileInfo info = [&] {
+      const ProbeFileInfo info = [&] {
         QuietStderr quiet;
-        return inspect(file, limits);
+        return inspectFile(file, limits);
       }();
       if (options.json) {
         printJson(file, info);

@@ -1,8 +1,17 @@
-// Layout detection from aspect ratio and content, on images whose layout is known.
+// Layout detection from aspect ratio and content, on images whose layout is known; and
+// inspectFile, which reports it with a file's range.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <string>
+
+#include "probe/core/image_io.h"
+#include "probe/layout/cubemap.h"
 #include "probe/layout/detect.h"
+#include "probe/layout/inspect.h"
+#include "probe/layout/ktx2.h"
 #include "support/synthetic.h"
+#include "support/temp_dir.h"
 
 namespace probe {
 namespace {
@@ -112,6 +121,48 @@ TEST(LayoutFromContent, UniformDiscIsAmbiguousNotGuessed) {
                                       128, false);
   const LayoutGuess guess = detectLayout(flat);
   EXPECT_TRUE(guess.ambiguous()) << guess.reason;
+}
+
+TEST(InspectFile, ReportsEachKindOfFile) {
+  const test::TempDir dir;
+  const test::LobeEnvironment env(7);
+
+  const Image latlong = test::renderLatLong(env, 128);
+  writeImage(dir / "sky.exr", latlong);
+  const ProbeFileInfo sky = inspectFile((dir / "sky.exr").string());
+  EXPECT_TRUE(sky.hdr);
+  EXPECT_EQ(sky.header.format, "openexr");
+  EXPECT_EQ(sky.header.width, 128);
+  EXPECT_EQ(sky.layout.layout, Layout::LatLong) << sky.layout.reason;
+  EXPECT_EQ(sky.luminanceOver, "all pixels");
+  EXPECT_EQ(sky.luminance.pixels, 128u * 64u);
+  EXPECT_EQ(sky.invalid.nan + sky.invalid.inf + sky.invalid.negative, 0u);
+  EXPECT_FALSE(sky.ktx2);
+
+  // A cross's statistics leave out its empty cells.
+  Cubemap faces(16, 3);
+  for (Image& face : faces.faces) face.pixels.assign(face.pixels.size(), 0.5f);
+  writeImage(dir / "cross.exr", packCubeLayout(faces, Layout::VCross));
+  const ProbeFileInfo cross = inspectFile((dir / "cross.exr").string());
+  EXPECT_EQ(cross.layout.layout, Layout::VCross) << cross.layout.reason;
+  EXPECT_EQ(cross.luminanceOver, "the vcross's covered area");
+  EXPECT_EQ(cross.luminance.pixels, 6u * 16u * 16u);
+
+  Image ldr = latlong;
+  for (float& v : ldr.pixels) v = std::min(v / 8, 1.0f);
+  writeImage(dir / "sky.png", ldr);
+  const ProbeFileInfo png = inspectFile((dir / "sky.png").string());
+  EXPECT_FALSE(png.hdr);
+  EXPECT_EQ(png.codeBits, 8);
+  EXPECT_EQ(png.layout.layout, Layout::LatLong) << png.layout.reason;
+
+  writeKtx2(dir / "sky.ktx2", Cubemap(16, 4));
+  const ProbeFileInfo cube = inspectFile((dir / "sky.ktx2").string());
+  ASSERT_TRUE(cube.ktx2);
+  EXPECT_EQ(cube.header.format, "ktx2");
+  EXPECT_EQ(cube.header.width, 16);
+  EXPECT_EQ(cube.luminance.pixels, 6u * 16u * 16u) << "all six faces";
+  EXPECT_EQ(cube.layout.reason, "1 mip level");
 }
 
 }  // namespace

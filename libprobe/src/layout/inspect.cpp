@@ -1,0 +1,68 @@
+#include "probe/layout/inspect.h"
+
+#include "probe/layout/cubemap.h"
+
+namespace probe {
+namespace {
+
+// Code values as 0..1 floats: what layout detection reads, whatever the bit depth.
+Image toNormalisedFloat(const CodeImage& codes) {
+  Image image(codes.width, codes.height, codes.channels);
+  image.channelNames = codes.channelNames;
+  const float scale = 1.0f / codes.maxCode();
+  for (std::size_t i = 0; i < codes.codes.size(); ++i) image.pixels[i] = codes.codes[i] * scale;
+  return image;
+}
+
+}  // namespace
+
+ProbeFileInfo inspectFile(const std::string& file, const ReadLimits& limits) {
+  ProbeFileInfo info;
+  if (isKtx2File(file)) {
+    // A KTX2 cube map: statistics over its six faces side by side.
+    Ktx2Header header;
+    const Image strip = packCubeLayout(readKtx2(file, limits, &header), Layout::HStrip);
+    info.ktx2 = header;
+    ImageHeader& h = info.header;
+    h.format = "ktx2";
+    h.width = h.height = info.ktx2->faceSize;
+    h.channels = 4;
+    h.channelNames = {"R", "G", "B", "A"};
+    h.pixelType = info.ktx2->float32 ? PixelType::Float : PixelType::Half;
+    info.hdr = true;
+    info.invalid = countInvalidPixels(strip);
+    info.luminance = luminanceStats(strip);
+    info.luminanceOver = "all six faces";
+    info.layout.layout = Layout::HStrip;
+    info.layout.candidates = {Layout::HStrip};
+    const int levels = info.ktx2->levels;
+    info.layout.reason = std::to_string(levels) + " mip level" + (levels == 1 ? "" : "s");
+    return info;
+  }
+  info.header = readImageHeader(file, limits);
+  const PixelType type = info.header.pixelType;
+  if (type == PixelType::UInt8 || type == PixelType::UInt16) {
+    const CodeImage codes = readCodeImage(file, limits);
+    info.codes = codeStats(codes);
+    info.codeBits = codes.bitsPerSample;
+    info.layout = detectLayout(toNormalisedFloat(codes));
+    return info;
+  }
+  const Image image = readImage(file, limits);
+  info.hdr = true;
+  info.layout = detectLayout(image);
+  info.invalid = countInvalidPixels(image);
+  if (info.layout.layout && *info.layout.layout != Layout::LatLong &&
+      *info.layout.layout != Layout::Cube && *info.layout.layout != Layout::HStrip) {
+    const auto mask = coverageMask(*info.layout.layout, image.width, image.height);
+    info.luminance = luminanceStats(image, &mask);
+    info.luminanceOver = std::string("the ") + std::string(layoutName(*info.layout.layout)) +
+                         "'s covered area";
+  } else {
+    info.luminance = luminanceStats(image);
+    info.luminanceOver = "all pixels";
+  }
+  return info;
+}
+
+}  // namespace probe
