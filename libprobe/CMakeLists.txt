@@ -31,6 +31,7 @@ add_library(probe
   src/display/materials.cpp
   src/display/bloom.cpp
   src/display/eye_adaptation.cpp
+  src/display/metering.cpp
 )
 add_library(probe::probe ALIAS probe)
 set_target_properties(probe PROPERTIES OUTPUT_NAME probe EXPORT_NAME probe)

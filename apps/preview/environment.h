@@ -25,13 +25,10 @@ struct PreparedEnvironment {
   std::vector<Cubemap> mips;  // level 0 first
   // The exposure that maps the probe's log-average luminance over the sphere (each texel
   // weighted by its solid angle) to middle grey 0.18: what a light meter reading the whole
-  // environment would set. probe::display::autoExposureStops of that average.
+  // environment would set (probe::display::meterEnvironment).
   float meteredStops = 0;
   const Cubemap& cube() const { return mips.front(); }
 };
-
-// The metered exposure of a cube map's mip chain (see PreparedEnvironment::meteredStops).
-float meterEnvironment(const std::vector<Cubemap>& mips);
 
 // Throws probe::Error naming the file.
 PreparedEnvironment prepareEnvironment(const std::string& path, const EnvironmentOptions& options = {});

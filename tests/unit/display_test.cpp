@@ -1,7 +1,8 @@
 // Display maths, the CPU twins of shaders/lib/*.glsl: tone mapping and sRGB encoding, environment
 // materials, bloom and eye adaptation, checked against formulas written out independently here,
 // physical laws (Snell, energy conservation) and the properties the renderer relies on (NaN in,
-// no NaN out; no sun flicker; frame-rate independent adaptation).
+// no NaN out; no sun flicker; frame-rate independent adaptation); and metering a whole
+// environment against the sphere's analytic averages.
 #include <gtest/gtest.h>
 
 #include <glm/geometric.hpp>
@@ -10,11 +11,14 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <vector>
 
 #include "probe/display/bloom.h"
 #include "probe/display/eye_adaptation.h"
 #include "probe/display/materials.h"
+#include "probe/display/metering.h"
 #include "probe/display/tonemap.h"
+#include "probe/layout/cubemap.h"
 
 namespace probe::display {
 namespace {
@@ -591,6 +595,57 @@ TEST(EyeAdaptation, AdaptsExponentiallyAndIndependentlyOfFrameRate) {
   for (int i = 0; i < 60; ++i) stepped = adaptStops(stepped, 5.0f, 1.0f / 60.0f, 0.8f);
   constexpr float kSixtyTol = 1e-4f;  // sixty float steps accumulate rounding
   EXPECT_NEAR(stepped, adaptStops(-3.0f, 5.0f, 1.0f, 0.8f), kSixtyTol);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Metering a whole environment
+
+// A grey cube map whose luminance is f(direction) at each texel centre.
+template <typename F>
+Cubemap grayCube(int size, F&& f) {
+  Cubemap cube(size, 3);
+  for (CubeFace face : kCubeFaces)
+    for (int y = 0; y < size; ++y)
+      for (int x = 0; x < size; ++x) {
+        const float v = static_cast<float>(f(cubeDirection(face, (x + 0.5) / size, (y + 0.5) / size)));
+        float* p = cube.face(face).pixel(x, y);
+        p[0] = p[1] = p[2] = v;
+      }
+  return cube;
+}
+
+// The exposure that brings log-average luminance exp(logAverage) to middle grey.
+float expectedStops(double logAverage) {
+  return static_cast<float>(std::log2(0.18) - logAverage / std::numbers::ln2);
+}
+
+TEST(Metering, ExposesAUniformEnvironmentToMiddleGrey) {
+  // 1e-6 of the mean is added to every texel: 1.4e-6 stops.
+  constexpr float kTol = 1e-5f;
+  EXPECT_NEAR(meterEnvironment(grayCube(16, [](Vec3) { return 0.18; })), 0.0f, kTol);
+  EXPECT_NEAR(meterEnvironment(grayCube(16, [](Vec3) { return 0.72; })), -2.0f, kTol);
+  EXPECT_EQ(meterEnvironment(Cubemap(16, 3)), 0.0f) << "black";
+  EXPECT_EQ(meterEnvironment(std::vector<Cubemap>{}), 0.0f) << "no levels";
+}
+
+TEST(Metering, WeightsTexelsBySolidAngle) {
+  // log L = 5 y^4 averages 5 / 5 = 1 over the sphere; weighting every cube texel alike would give
+  // 0.90 (0.14 stops off). The texel-centre solid angles at 64 texels are within 4e-6 of it.
+  constexpr float kTol = 1e-4f;  // stops
+  const Cubemap cube = grayCube(64, [](Vec3 d) { return std::exp(5 * std::pow(d.y, 4)); });
+  const float stops = meterEnvironment(cube);
+  EXPECT_NEAR(stops, expectedStops(1.0), kTol) << "measured " << stops;
+}
+
+TEST(Metering, ACubeAndItsMipChainMeterAlike) {
+  // Larger than 64 texels: metered on the 64-texel level of the solid-angle mip chain, whether
+  // the chain is given or made inside.
+  const Cubemap cube = grayCube(256, [](Vec3 d) { return d.x > 0.97 ? 5000.0 : 0.5 + 0.3 * d.y; });
+  const std::vector<Cubemap> mips = cubemapMipChain(cube, 2);
+  const float fromChain = meterEnvironment(mips);
+  EXPECT_EQ(meterEnvironment(cube, 1), fromChain);
+  EXPECT_EQ(meterEnvironment(cube, 3), fromChain) << "independent of the thread count";
+  EXPECT_EQ(meterEnvironment(mips[2]), fromChain) << "the 64-texel level itself";
 }
 
 }  // namespace

@@ -1,0 +1,72 @@
+#include "probe/display/metering.h"
+
+#include <cmath>
+#include <glm/glm.hpp>
+
+#include "probe/display/eye_adaptation.h"
+#include "probe/display/tonemap.h"
+#include "probe/layout/convert.h"
+
+namespace probe::display {
+namespace {
+
+constexpr int kMeteredSize = 64;  // texels a side, at most
+
+float meterLevel(const Cubemap& level) {
+  constexpr double kEpsilon = 1e-6;  // relative to the mean, below which a texel counts as black
+  const int n = level.size;
+  // Every face has the same texel solid angles.
+  std::vector<double> solidAngle;
+  solidAngle.reserve(static_cast<std::size_t>(n) * n);
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) solidAngle.push_back(cubeTexelSolidAngle(n, x, y));
+  double sum = 0, weights = 0, mean = 0, meanWeights = 0;
+  for (int pass = 0; pass < 2; ++pass)
+    for (const Image& face : level.faces)
+      for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x) {
+          const double w = solidAngle[static_cast<std::size_t>(y) * n + x];
+          const float* p = face.pixel(x, y);
+          const double l = face.channels >= 3 ? luminance(glm::vec3(p[0], p[1], p[2])) : p[0];
+          const double v = std::isfinite(l) && l > 0 ? l : 0;
+          if (pass == 0) {
+            mean += w * v;
+            meanWeights += w;
+          } else {
+            sum += w * std::log(kEpsilon * mean / meanWeights + v);
+            weights += w;
+          }
+        }
+  if (weights <= 0 || mean <= 0) return 0;
+  return autoExposureStops(static_cast<float>(sum / weights), EyeAdaptationParams{});
+}
+
+}  // namespace
+
+float meterEnvironment(const Cubemap& cube, int threads) {
+  if (cube.size <= kMeteredSize) return meterLevel(cube);
+  // cubemapMipChain's levels, without holding the whole chain (or a copy of `cube`): the same
+  // options, each level from the one above.
+  ConvertOptions options;
+  options.threads = threads;
+  options.invalid = InvalidPixels::Keep;
+  Cubemap level;
+  const Cubemap* above = &cube;
+  while (above->size > kMeteredSize) {
+    Environment env;
+    env.cube = above;
+    level = convertToCubemap(env, above->size / 2, options);
+    above = &level;
+  }
+  return meterLevel(level);
+}
+
+float meterEnvironment(const std::vector<Cubemap>& mips) {
+  if (mips.empty()) return 0;
+  const Cubemap* level = &mips.front();
+  for (const Cubemap& c : mips)
+    if (c.size >= 1 && level->size > kMeteredSize) level = &c;
+  return meterLevel(*level);
+}
+
+}  // namespace probe::display
