@@ -23,12 +23,15 @@ add_library(probe
   src/layout/directions.cpp
   src/layout/cubemap.cpp
   src/layout/convert.cpp
-  src/layout/cube_io.cpp
+  src/layout/ktx2.cpp
+  src/layout/cube_faces.cpp
   src/layout/probe_file.cpp
+  src/layout/inspect.cpp
   src/display/tonemap.cpp
   src/display/materials.cpp
   src/display/bloom.cpp
   src/display/eye_adaptation.cpp
+  src/display/metering.cpp
 )
 add_library(probe::probe ALIAS probe)
 set_target_properties(probe PROPERTIES OUTPUT_NAME probe EXPORT_NAME probe)
