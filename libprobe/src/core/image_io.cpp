@@ -17,6 +17,7 @@
 #include <system_error>
 
 #include "bulk_memory.h"
+#include "file_prechecks.h"
 #include "probe/core/atomic_file.h"
 #include "probe/core/error.h"
 #include "probe/core/parallel.h"
@@ -142,6 +143,7 @@ void setLibraryLimits(const ReadLimits& limits) {
 
 OpenedInput openChecked(const fs::path& path, const ReadLimits& limits) {
   checkReadable(path);
+  detail::precheckImageFile(path, limits);  // claims the libraries would allocate or read unchecked
   setLibraryLimits(limits);
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);  // keep stored values: no premultiplication
