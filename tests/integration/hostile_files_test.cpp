@@ -169,6 +169,44 @@ TEST(HostileFiles, HugeHeadersAreRefusedWithinAStatedPeakMemory) {
   }
 }
 
+// The inputs fuzzing found inside the installed libraries (tests/fuzz/upstream/README.md): before
+// probe's checks on the container, each reached OpenEXR 3.1.5 (a 1.9 GB string attribute),
+// libpng 1.6.39 (a 1.6 GB text chunk) or OpenImageIO 2.4.7 (an IPTC read past its buffer). Each
+// is now refused before the library opens it, with one line naming the file and the problem, at a
+// valid file's peak memory (+ 16 MiB: nothing is allocated at a claimed size).
+TEST(HostileFiles, UpstreamBlowUpsAreRefusedBeforeTheLibrariesOpenThem) {
+  const fs::path upstream = fs::path(PROBE_SOURCE_DIR) / "tests/fuzz/upstream";
+  struct Case {
+    const char* file;
+    const char* problem;
+  };
+  const Case cases[] = {
+      {"fuzz_image_exr/regress-exr-string-attribute-1.9GB.exr",
+       "OpenEXR header attribute 'Exif:ImageHistory' (string) claims 1949245551 bytes, but only 829 remain"},
+      {"fuzz_image_png/regress-png-text-chunk-1.6GB.png",
+       "PNG chunk 'tEXt' claims 1677721735 bytes, but only 252 remain"},
+      {"fuzz_image_jpg/regress-jpg-iptc-heap-overflow.jpg",
+       "JPEG APP13 IPTC block claims 136 bytes, but its segment holds only 56"},
+  };
+  TempDir dir;
+  const long baseline = baselinePeakKiB(dir.path());
+  const long allowed = baseline + 16 * 1024;
+  for (const Case& c : cases) {
+    const fs::path file = upstream / c.file;
+    ASSERT_TRUE(fs::is_regular_file(file)) << file << " is missing";
+    const Measured m = runMeasured({"info", file.string()});
+    std::printf("%-40s exit %d, peak %6.1f MiB (a valid 16x16 file: %.1f MiB)\n", file.filename().c_str(),
+                m.exitCode, m.peakKiB / 1024.0, baseline / 1024.0);
+    EXPECT_EQ(m.exitCode, 1) << file << ": " << m.err;
+    EXPECT_LE(m.peakKiB, allowed) << file << " peaked at " << m.peakKiB / 1024 << " MiB; allowed "
+                                  << allowed / 1024 << " MiB";
+    const RunResult r{m.exitCode, "", m.err};
+    ASSERT_EQ(r.errLines().size(), 1u) << file << ": " << m.err;
+    EXPECT_NE(m.err.find(file.filename().string()), std::string::npos) << m.err;
+    EXPECT_NE(m.err.find(c.problem), std::string::npos) << m.err;
+  }
+}
+
 // The memory budget is the caller's to set: a 64-channel 16384 x 16384 claim (64 GiB of float)
 // passes the pixel and channel limits and is refused by the budget before any allocation; a
 // budget below a valid image's size refuses it, naming the sizes.

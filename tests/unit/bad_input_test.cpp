@@ -154,6 +154,141 @@ TEST_F(HugeHeader, OpenExrDataWindow) {
   expectAllReadersFail(dir / "huge.exr", "huge.exr");
 }
 
+// Claims that Debian 12's libraries would allocate or read unchecked (OpenEXR 3.1.5's header
+// attributes, libpng 1.6.39's text chunks, OpenImageIO 2.4.7's IPTC decoder) are refused by
+// probe's bounds checks on the container before the library opens the file
+// (libprobe/src/core/file_prechecks.h); the inputs fuzzing found are in hostile_files_test.
+
+std::string littleEndian32(std::uint32_t v) {
+  return {static_cast<char>(v), static_cast<char>(v >> 8), static_cast<char>(v >> 16),
+          static_cast<char>(v >> 24)};
+}
+
+// A valid uncompressed 8 x 8 OpenEXR file's bytes, with `attribute` (name\0 type\0 size value)
+// put first in its header.
+std::string exrWithAttribute(const std::filesystem::path& dir, const std::string& attribute) {
+  WriteOptions options;
+  options.exrCompression = "none";
+  writeImage(dir / "small.exr", test::randomImage(8, 8, 3, 5), options);
+  const std::string bytes = test::readBytes(dir / "small.exr");
+  return bytes.substr(0, 8) + attribute + bytes.substr(8);
+}
+
+TEST(UpstreamLimits, OpenExrAttributesLargerThanTheFileAreRefused) {
+  TempDir dir;
+  // A string (OpenEXR allocates and zero-fills it at its size) and an opaque type.
+  test::writeBytes(dir / "string.exr", exrWithAttribute(dir.path(), std::string("comments\0string\0", 16) +
+                                                                        littleEndian32(0x70000000) + "hi"));
+  expectAllReadersFail(dir / "string.exr",
+                       "OpenEXR header attribute 'comments' (string) claims 1879048192 bytes, but only");
+  test::writeBytes(dir / "opaque.exr", exrWithAttribute(dir.path(), std::string("blob\0myType\0", 12) +
+                                                                        littleEndian32(1u << 30) + "xyz"));
+  expectAllReadersFail(dir / "opaque.exr", "attribute 'blob' (myType) claims 1073741824 bytes");
+  test::writeBytes(dir / "negative.exr", exrWithAttribute(dir.path(), std::string("blob\0myType\0", 12) +
+                                                                          littleEndian32(0xFFFFFFF0u)));
+  expectAllReadersFail(dir / "negative.exr", "claims -16 bytes");
+  // A header cut short is refused by the walk too; one that fits still reads.
+  const std::string fits = exrWithAttribute(dir.path(), std::string("probeNote\0string\0", 17) +
+                                                            littleEndian32(5) + "hello");
+  test::writeBytes(dir / "cut.exr", fits.substr(0, 21));
+  expectAllReadersFail(dir / "cut.exr", "OpenEXR header is cut short");
+  test::writeBytes(dir / "fits.exr", fits);
+  const ImageHeader header = readImageHeader(dir / "fits.exr");
+  EXPECT_EQ(header.width, 8);
+  EXPECT_EQ(header.attributes.string("probeNote").value_or(""), "hello");
+}
+
+// The chunk offset table OpenEXR sizes from the data window (and zero-fills) must fit in the
+// file; so must the line buffer it sets up from the window's width fit in the memory budget.
+TEST(UpstreamLimits, OpenExrWindowsTheFileOrBudgetCannotHoldAreRefused) {
+  TempDir dir;
+  WriteOptions options;
+  options.exrCompression = "none";
+  writeImage(dir / "small.exr", test::randomImage(8, 8, 3, 5), options);
+  const std::string bytes = test::readBytes(dir / "small.exr");
+  const std::string key("dataWindow\0box2i\0", 17);
+  const auto at = bytes.find(key);
+  ASSERT_NE(at, std::string::npos);
+  const std::size_t box = at + key.size() + 4;
+  auto window = [&](std::int32_t xMax, std::int32_t yMax) {
+    std::string b = bytes;
+    std::memcpy(&b[box + 8], &xMax, 4);
+    std::memcpy(&b[box + 12], &yMax, 4);
+    return b;
+  };
+  test::writeBytes(dir / "tall.exr", window(7, 1 << 28));
+  expectAllReadersFail(dir / "tall.exr", "needs a table of 268435457 chunk offsets (8 bytes each), but only");
+  test::writeBytes(dir / "wide.exr", window(0x7FFFFFF0, 0));
+  ReadLimits limits;
+  limits.maxBytes = std::uint64_t{1} << 30;
+  expectReadError(dir / "wide.exr", "OpenEXR's decoding buffer for a 2147483633-pixel-wide band of scan "
+                                    "lines would take 12.00 GiB, more than the memory budget of 1.00 GiB",
+                  [&](const auto& p) { readImageHeader(p, limits); });
+}
+
+TEST(UpstreamLimits, PngChunksLargerThanTheFileAreRefused) {
+  TempDir dir;
+  const std::string signature("\x89PNG\r\n\x1a\n", 8);
+  const std::string ihdr = pngChunk("IHDR", bigEndian32(1) + bigEndian32(1) + std::string("\x08\x00\x00\x00\x00", 5));
+  const std::string idat = pngChunk("IDAT", std::string("\x78\x9c\x63\x60\x00\x00\x00\x02\x00\x01", 10));
+  const std::string iend = pngChunk("IEND", "");
+  test::writeBytes(dir / "ok.png", signature + ihdr + idat + iend);
+  EXPECT_EQ(readImage(dir / "ok.png").width, 1);
+  // libpng allocates a text chunk at its claimed length before reading it.
+  const std::string text = bigEndian32(1600000000) + "tEXtComment" + std::string(1, '\0') + "x";
+  test::writeBytes(dir / "text.png", signature + ihdr + text + idat + iend);
+  expectAllReadersFail(dir / "text.png", "PNG chunk 'tEXt' claims 1600000000 bytes, but only 43 remain in the file");
+  test::writeBytes(dir / "after.png", signature + ihdr + idat + text + iend);
+  expectAllReadersFail(dir / "after.png", "PNG chunk 'tEXt' claims 1600000000 bytes");
+  test::writeBytes(dir / "limit.png", signature + ihdr + bigEndian32(0x80000000u) + "zTXt" + idat + iend);
+  expectAllReadersFail(dir / "limit.png", "PNG chunk 'zTXt' claims 2147483648 bytes, more than PNG's limit of 2^31 - 1");
+}
+
+// A JPEG with an IPTC caption as OpenImageIO writes it: APP13 "Photoshop 3.0\0", "8BIM", type
+// 1028, 4 bytes, a 16-bit block size, then records (0x1C 0x02, tag, 16-bit size, data).
+TEST(UpstreamLimits, JpegIptcBlocksLongerThanTheirSegmentAreRefused) {
+  TempDir dir;
+  CodeImage image;
+  image.width = image.height = 8;
+  image.channels = 3;
+  image.bitsPerSample = 8;
+  image.codes.assign(8 * 8 * 3, 100);
+  image.attributes.set("IPTC:Caption", std::string("a caption"));
+  writeCodeImage(dir / "iptc.jpg", image);
+  EXPECT_EQ(readImageHeader(dir / "iptc.jpg").attributes.string("IPTC:Caption").value_or(""), "a caption");
+
+  const std::string bytes = test::readBytes(dir / "iptc.jpg");
+  const std::size_t app13 = bytes.find("\xFF\xED");
+  ASSERT_NE(app13, std::string::npos);
+  const std::size_t payload = app13 + 4, segment = (static_cast<std::uint8_t>(bytes[app13 + 2]) << 8 |
+                                                    static_cast<std::uint8_t>(bytes[app13 + 3])) - 2;
+  ASSERT_EQ(bytes.compare(payload, 18, std::string("Photoshop 3.0\0" "8BIM", 18)), 0);
+  auto patched = [&](std::size_t at, unsigned value) {
+    std::string b = bytes;
+    b[at] = static_cast<char>(value >> 8);
+    b[at + 1] = static_cast<char>(value);
+    return b;
+  };
+  // The block's size past its segment (the fuzzer's input: OpenImageIO 2.4.7 reads past it).
+  test::writeBytes(dir / "block.jpg", patched(payload + 24, static_cast<unsigned>(segment - 26 + 80)));
+  expectAllReadersFail(dir / "block.jpg", "JPEG APP13 IPTC block claims " + std::to_string(segment - 26 + 80) +
+                                              " bytes, but its segment holds only " + std::to_string(segment - 26));
+  // A record's size past its block.
+  const std::size_t record = bytes.find("\x1c\x02", payload + 26);
+  ASSERT_LT(record, payload + segment);
+  test::writeBytes(dir / "record.jpg", patched(record + 3, 0xFFFF));
+  expectAllReadersFail(dir / "record.jpg", "JPEG APP13 IPTC record");
+  // A Photoshop segment shorter than the header OpenImageIO reads.
+  std::string shortSegment = bytes.substr(0, app13) + std::string("\xFF\xED\x00\x12Photoshop 3.0\0" "8B", 20) +
+                             bytes.substr(app13);
+  test::writeBytes(dir / "short.jpg", shortSegment);
+  expectAllReadersFail(dir / "short.jpg", "JPEG APP13 Photoshop segment of 16 bytes is shorter");
+  // An Exif segment shorter than its own header (OpenImageIO reads it at length - 6).
+  test::writeBytes(dir / "exif.jpg", bytes.substr(0, app13) + std::string("\xFF\xE1\x00\x07" "Exif\0", 9) +
+                                         bytes.substr(app13));
+  expectAllReadersFail(dir / "exif.jpg", "JPEG APP1 Exif segment of 5 bytes");
+}
+
 TEST(BadInput, LimitIsConfigurable) {
   TempDir dir;
   writeImage(dir / "ok.exr", test::randomImage(64, 32, 3, 6));
