@@ -6,9 +6,10 @@
 #   scripts/fuzz.sh                      every target, PROBE_FUZZ_SECONDS (default 20) each
 #   PROBE_FUZZ_SECONDS=600 scripts/fuzz.sh fuzz_convert fuzz_image_exr
 #   PROBE_FUZZ_JOBS=1 scripts/fuzz.sh    one target at a time (default: nproc side by side)
-#   PROBE_FUZZ_REPLAY_ONLY= scripts/fuzz.sh  fuzz every target for its budget (by default the EXR,
-#                                        PNG, JPEG and cube-face targets only replay their corpus:
-#                                        tests/fuzz/upstream/README.md says why)
+#   PROBE_FUZZ_REPLAY_ONLY="fuzz_a fuzz_b" scripts/fuzz.sh  these targets only replay their corpus
+#                                        (no time budget): for a target whose library has a known
+#                                        blow-up that probe cannot refuse (tests/fuzz/upstream/README.md);
+#                                        none today
 #
 # New inputs that libFuzzer finds go to build/fuzz/corpus-new/<target>/ (never into the
 # committed corpus); crashing inputs to build/fuzz/artifacts/<target>/, logs to
@@ -18,7 +19,7 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="$root/build/fuzz"
 seconds="${PROBE_FUZZ_SECONDS:-20}"
 jobs="${PROBE_FUZZ_JOBS:-$(nproc)}"
-replay_only="${PROBE_FUZZ_REPLAY_ONLY-fuzz_image_exr fuzz_image_png fuzz_image_jpg fuzz_cube_faces}"
+replay_only="${PROBE_FUZZ_REPLAY_ONLY-}"
 corpus="$root/tests/fuzz/corpus"
 
 if ! command -v clang++ >/dev/null 2>&1; then
@@ -53,8 +54,8 @@ run_one() {
   local dict=()
   [ -f "$root/tests/fuzz/$t.dict" ] && dict=("-dict=$root/tests/fuzz/$t.dict")
   local budget=(-max_total_time="$seconds")
-  # Targets whose decoders have known upstream blow-ups (tests/fuzz/upstream/README.md) replay
-  # their corpus only: fuzzing them re-finds those within seconds.
+  # Targets whose decoders have a known upstream blow-up probe cannot refuse replay their corpus
+  # only: fuzzing them would re-find it within seconds.
   case " $replay_only " in *" $t "*) budget=(-runs=0) ;; esac
   if "$bin" -rss_limit_mb=2048 -malloc_limit_mb=2048 -timeout=30 "${budget[@]}" \
       -print_final_stats=1 "${dict[@]}" -artifact_prefix="$build/artifacts/$t/" \
