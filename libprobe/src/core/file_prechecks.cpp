@@ -24,7 +24,7 @@ namespace {
 class FileWindow {
  public:
   explicit FileWindow(const fs::path& path) : fd_(::open(path.c_str(), O_RDONLY | O_CLOEXEC)) {
-    if (fd_ < 0) throw Error(path, std::strerror(errno));
+    if (fd_ < 0) throw Error(path, std::string("cannot open: ") + std::strerror(errno));
     struct stat st {};
     if (::fstat(fd_, &st) == 0 && st.st_size > 0) size_ = static_cast<std::uint64_t>(st.st_size);
   }
