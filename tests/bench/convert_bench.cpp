@@ -171,7 +171,7 @@ double gFilterAbove = ConvertOptions{}.supersampleAbove;
 
 Row runConversion(const Case& c, Layout to, int runs) {
   const Image source = clampedCopy(c.image);
-  Environment env{&source, c.geometry};
+  Environment env{source, c.geometry};
   env.prepared = false;
   const int face = defaultFaceSize(env);
   const auto size = layoutSizeForFace(to, face);
@@ -185,7 +185,7 @@ Row runConversion(const Case& c, Layout to, int runs) {
   copts.supersampleAbove = gFilterAbove;
   row.ms = medianMs(runs, [&] { out = convertLayout(env, target, copts); });
   row.mtexels = static_cast<double>(target.width) * target.height / (row.ms * 1e3);
-  Environment backEnv{&out, target};
+  Environment backEnv{out, target};
   const Image back = convertLayout(backEnv, c.geometry, copts);
   const auto e0 = energyOf(source, c.geometry);
   row.ours.rms = roundTripRms(source, back, c.geometry);

@@ -13,6 +13,8 @@
 //      accepts only finite numbers), 32 supersample wherever the target is coarser
 //   then float pixel values (little-endian, cycled to fill the source; zeros when none).
 // The output must be finite and non-negative everywhere (InvalidPixels::Clamp) and sized as asked.
+#include <optional>
+
 #include "fuzz_common.h"
 #include "probe/layout/convert.h"
 
@@ -54,12 +56,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 
   Image image;
   Cubemap cube;
-  Environment env;
+  std::optional<Environment> env;
   std::size_t k = 0;
   if (sourceKind == 7) {
     cube = Cubemap(1 + a % 16, channels);
     for (Image& f : cube.faces) fill(f, k);
-    env.cube = &cube;
+    env.emplace(cube);
   } else {
     const Layout l = allLayouts()[static_cast<std::size_t>(sourceKind)];
     int w = 1, h = 1;
@@ -74,20 +76,21 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     image = Image(w, h, channels);
     fill(image, k);
+    LayoutGeometry geometry;
     try {
-      env.geometry = LayoutGeometry::of(l, w, h);
+      geometry = LayoutGeometry::of(l, w, h);
     } catch (const Error&) {
       return 0;  // (any other exception escapes: libFuzzer reports it)
     }
-    if (l == Layout::LatLong && (flags & 4)) env.geometry.openexrLatLong = true;
-    if (explicitDisc && (l == Layout::Angular || l == Layout::MirrorBall)) env.geometry.disc = disc;
-    env.image = &image;
+    if (l == Layout::LatLong && (flags & 4)) geometry.openexrLatLong = true;
+    if (explicitDisc && (l == Layout::Angular || l == Layout::MirrorBall)) geometry.disc = disc;
+    env.emplace(image, geometry);
   }
 
   fuzz::expectOnlyProbeErrors("convert", [&] {
     if (flags & 1) {
       ConvertReport report;
-      const Cubemap out = convertToCubemap(env, targetFace, options, &report);
+      const Cubemap out = convertToCubemap(*env, targetFace, options, &report);
       if (out.size != targetFace) std::abort();
       for (const Image& f : out.faces) {
         if (f.width != targetFace || f.height != targetFace) std::abort();
@@ -97,7 +100,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       const auto [tw, th] = layoutSizeForFace(targetLayout, targetFace);
       const LayoutGeometry target = LayoutGeometry::of(targetLayout, tw, th);
       ConvertReport report;
-      const Image out = convertLayout(env, target, options, &report);
+      const Image out = convertLayout(*env, target, options, &report);
       if (out.width != tw || out.height != th || out.channels != 4) {
         std::fprintf(stderr, "convertLayout: %d x %d x %d for a %d x %d target\n", out.width, out.height,
                      out.channels, tw, th);

@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
       const auto c = compass(*pixelToDirection(g, x + 0.5, y + 0.5));
       for (int k = 0; k < 3; ++k) source.at(x, y, k) = c[k];
     }
-  Environment env{&source, g};
+  Environment env{source, g};
   for (Layout l : {Layout::LatLong, Layout::Angular, Layout::MirrorBall, Layout::VCross, Layout::HCross, Layout::HStrip, Layout::Cube}) {
     const int face = l == Layout::LatLong ? 128 : (l == Layout::HStrip || l == Layout::Cube ? 96 : 112);
     auto size = layoutSizeForFace(l, face);

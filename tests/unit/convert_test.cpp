@@ -10,9 +10,11 @@
 #include <string>
 #include <tuple>
 #include <utility>
+#include <variant>
 #include <vector>
 
 #include "probe/core/error.h"
+#include "probe/core/overloaded.h"
 #include "probe/layout/convert.h"
 #include "probe/layout/cubemap.h"
 #include "probe/layout/directions.h"
@@ -113,7 +115,7 @@ TEST(Convert, EveryLayoutToEveryLayoutAgreesWithTheAnalyticProbe) {
     const auto truth = probe.integral();
     for (int k = 0; k < 3; ++k)
       ASSERT_NEAR(sourceEnergy[k] / truth[k], 1.0, 3e-3) << layoutName(from) << " reference, channel " << k;
-    Environment env{&source, sg};
+    Environment env{source, sg};
     for (Layout to : allLayouts()) {
       const auto size = layoutSizeForFace(to, defaultFaceSize(env));
       const LayoutGeometry tg = LayoutGeometry::of(to, size[0], size[1]);
@@ -139,20 +141,19 @@ TEST(Convert, EveryLayoutToEveryLayoutAgreesWithTheAnalyticProbe) {
 TEST(Convert, CubemapsAndOpenExrLatLongsAgreeWithTheAnalyticProbe) {
   const AnalyticProbe probe;
   const Cubemap cube = test::renderCubemap(probe, 64);
-  Environment fromCube;
-  fromCube.cube = &cube;
+  const Environment fromCube(cube);
   LayoutGeometry exr = LayoutGeometry::of(Layout::LatLong, 256, 128);
   exr.openexrLatLong = true;
   const Image exrImage = test::renderLayout(probe, exr);
-  const Environment fromExr{&exrImage, exr};
+  const Environment fromExr{exrImage, exr};
   for (const auto& [name, env] : {std::pair<const char*, Environment>{"cubemap", fromCube}, {"openexr latlong", fromExr}}) {
-    std::array<double, 3> sourceEnergy{};
-    if (env.cube) {
-      const Image strip = packCubeLayout(*env.cube, Layout::HStrip);
-      sourceEnergy = energyOf(strip, LayoutGeometry::of(Layout::HStrip, strip.width, strip.height));
-    } else {
-      sourceEnergy = energyOf(*env.image, env.geometry);
-    }
+    const std::array<double, 3> sourceEnergy = std::visit(
+        Overloaded{[](const LayoutImage& image) { return energyOf(image.image, image.geometry); },
+                   [](const Cubemap& faces) {
+                     const Image strip = packCubeLayout(faces, Layout::HStrip);
+                     return energyOf(strip, LayoutGeometry::of(Layout::HStrip, strip.width, strip.height));
+                   }},
+        env.source);
     for (Layout to : allLayouts()) {
       const auto size = layoutSizeForFace(to, 64);
       const LayoutGeometry tg = LayoutGeometry::of(to, size[0], size[1]);
@@ -169,7 +170,7 @@ TEST(Convert, CubemapsAndOpenExrLatLongsAgreeWithTheAnalyticProbe) {
   for (Layout from : allLayouts()) {
     const LayoutGeometry sg = sourceGeometry(from);
     const Image source = test::renderLayout(probe, sg);
-    const Cubemap out = convertToCubemap({&source, sg}, 64);
+    const Cubemap out = convertToCubemap({source, sg}, 64);
     const Image strip = packCubeLayout(out, Layout::HStrip);
     const PairErrors e = measure(probe, strip, LayoutGeometry::of(Layout::HStrip, strip.width, strip.height),
                                  from == Layout::MirrorBall, energyOf(source, sg));
@@ -316,8 +317,7 @@ TEST(Convert, ConstantFacesLandWhereTheirDirectionsAre) {
       p[2] = 1;
       p[3] = 1;
     }
-  Environment env;
-  env.cube = &cube;
+  const Environment env(cube);
   for (Layout to : allLayouts()) {
     const auto size = layoutSizeForFace(to, 32);
     const LayoutGeometry g = LayoutGeometry::of(to, size[0], size[1]);
@@ -351,11 +351,11 @@ TEST(Convert, CrossesAndStripsRepackExactly) {
   const Image back = packCubeLayout(cube, Layout::VCross);
   ASSERT_EQ(back.pixels.size(), cross.pixels.size());
   EXPECT_EQ(back.pixels, cross.pixels);
-  Environment env{&cross, g};
+  Environment env{cross, g};
   for (Layout to : {Layout::HCross, Layout::HStrip, Layout::VCross}) {
     const auto s = layoutSizeForFace(to, 24);
     const Image other = convertLayout(env, LayoutGeometry::of(to, s[0], s[1]));
-    Environment again{&other, LayoutGeometry::of(to, s[0], s[1])};
+    Environment again{other, LayoutGeometry::of(to, s[0], s[1])};
     const Image round = convertLayout(again, g);
     for (std::size_t i = 0; i < cross.pixels.size(); ++i)
       ASSERT_EQ(round.pixels[i], cross.pixels[i]) << layoutName(to) << " sample " << i;
@@ -367,7 +367,7 @@ TEST(Convert, RotationMovesTheSun) {
   probe.sun = {0, 0, -1};
   const auto g = LayoutGeometry::of(Layout::LatLong, 256, 128);
   const Image source = test::renderLayout(probe, g);
-  Environment env{&source, g};
+  Environment env{source, g};
   ConvertOptions options;
   options.rotation = Rotation::fromYawPitchRoll(90, 0, 0);  // forward content moves to -X
   const Image out = convertLayout(env, g, options);
@@ -391,7 +391,7 @@ TEST(Convert, InvalidPixelsAreCountedAndNeverReachTheOutput) {
   source.at(4, 3, 1) = std::numeric_limits<float>::quiet_NaN();
   source.at(5, 3, 2) = std::numeric_limits<float>::infinity();
   source.at(6, 3, 2) = -std::numeric_limits<float>::infinity();
-  Environment env{&source, g};
+  Environment env{source, g};
   ConvertReport report;
   const Image out = convertLayout(env, g, {}, &report);
   EXPECT_EQ(report.negativeSamples, 1u);
@@ -409,7 +409,7 @@ TEST(Convert, ResultDoesNotDependOnTheThreadCount) {
   const AnalyticProbe probe;
   const auto g = LayoutGeometry::of(Layout::LatLong, 256, 128);
   const Image source = test::renderLayout(probe, g, 1);
-  Environment env{&source, g};
+  Environment env{source, g};
   ConvertOptions one, many;
   one.threads = 1;
   many.threads = 5;
@@ -439,7 +439,7 @@ SunCase sunCase(double radiusDegrees) {
 }
 
 double sunEnergyRatio(const SunCase& c, int face, double yaw, const ConvertOptions& base) {
-  Environment env{&c.source, c.geometry};
+  Environment env{c.source, c.geometry};
   const auto s = layoutSizeForFace(Layout::HStrip, face);
   const LayoutGeometry tg = LayoutGeometry::of(Layout::HStrip, s[0], s[1]);
   ConvertOptions o = base;
@@ -488,12 +488,11 @@ TEST(Convert, RealProbesRoundTripThroughACubeMap) {
     Image source = readImage(path);
     const LayoutGeometry g = LayoutGeometry::of(layout, source.width, source.height);
     prepareSource(source, g, InvalidPixels::Clamp, nullptr);
-    Environment env{&source, g};
+    Environment env{source, g};
     env.prepared = true;
     const Cubemap cube = convertToCubemap(env, defaultFaceSize(env));
     const Cubemap fine = convertToCubemap(env, 2 * defaultFaceSize(env));
-    Environment cubeEnv;
-    cubeEnv.cube = &fine;
+    const Environment cubeEnv(fine);
     const LayoutGeometry back = layout == Layout::VCross ? LayoutGeometry::of(Layout::LatLong, 4 * cube.size, 2 * cube.size) : g;
     const Image there = packCubeLayout(cube, Layout::HStrip);
     const auto hs = LayoutGeometry::of(Layout::HStrip, there.width, there.height);
@@ -549,9 +548,9 @@ TEST(Convert, FindsAMirrorBallInAnUncroppedPhoto) {
 
 TEST(Convert, DefaultSizesFollowTheSourceResolution) {
   Image latlong(2048, 1024, 3), cross(768, 1024, 3), angular(900, 900, 3);
-  EXPECT_EQ(defaultFaceSize({&latlong, LayoutGeometry::of(Layout::LatLong, 2048, 1024)}), 512);
-  EXPECT_EQ(defaultFaceSize({&cross, LayoutGeometry::of(Layout::VCross, 768, 1024)}), 256);
-  EXPECT_EQ(defaultFaceSize({&angular, LayoutGeometry::of(Layout::Angular, 900, 900)}), 288);  // 900/pi
+  EXPECT_EQ(defaultFaceSize({latlong, LayoutGeometry::of(Layout::LatLong, 2048, 1024)}), 512);
+  EXPECT_EQ(defaultFaceSize({cross, LayoutGeometry::of(Layout::VCross, 768, 1024)}), 256);
+  EXPECT_EQ(defaultFaceSize({angular, LayoutGeometry::of(Layout::Angular, 900, 900)}), 288);  // 900/pi
 }
 
 TEST(Convert, ShapesThatDoNotFitTheLayoutAreRefused) {

@@ -52,8 +52,7 @@ TEST(Hardening, OneAndTwoChannelCubeFacesAreReadAsGrey) {
     for (Image& face : cube.faces)
       for (std::size_t i = 0; i < face.pixelCount(); ++i)
         for (int k = 0; k < channels; ++k) face.pixels[i * channels + k] = k == 0 ? 0.75f : 1.0f;
-    Environment env;
-    env.cube = &cube;
+    const Environment env(cube);
     const Image out = convertLayout(env, LayoutGeometry::of(Layout::LatLong, 32, 16));
     const Range r = rangeOf(out);
     EXPECT_TRUE(r.clean);
@@ -67,9 +66,7 @@ TEST(Hardening, OneAndTwoChannelCubeFacesAreReadAsGrey) {
 TEST(Hardening, ResamplingNearFloatsLargestStaysFinite) {
   Image image(64, 32, 3);
   std::fill(image.pixels.begin(), image.pixels.end(), 3e38f);
-  Environment env;
-  env.image = &image;
-  env.geometry = LayoutGeometry::of(Layout::LatLong, 64, 32);
+  const Environment env(image, LayoutGeometry::of(Layout::LatLong, 64, 32));
   for (int size : {2, 4}) {
     ConvertReport report;
     const Image out = convertLayout(env, LayoutGeometry::of(Layout::LatLong, size, size / 2), {}, &report);
@@ -90,8 +87,7 @@ TEST(Hardening, ARawCubeIsCleanedOnEveryPath) {
   cube.faces[1].pixels[3] = std::numeric_limits<float>::infinity();
   cube.faces[2].pixels[6] = -std::numeric_limits<float>::infinity();
   cube.faces[3].pixels[9] = -2.0f;
-  Environment env;
-  env.cube = &cube;
+  const Environment env(cube);
   for (int size : {8, 4, 16}) {
     ConvertReport report;
     const Cubemap out = convertToCubemap(env, size, {}, &report);
@@ -113,15 +109,12 @@ TEST(Hardening, DiscsThatOverflowFloatAreRefused) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   for (const Circle disc : {Circle{8, 8, 1e39}, Circle{8, 8, nan}, Circle{nan, 8, 8}, Circle{1e300, 8, 8},
                             Circle{8, 8, 0.5}}) {
-    Environment env;
-    env.image = &image;
-    env.geometry = LayoutGeometry::of(Layout::MirrorBall, 16, 16);
-    env.geometry.disc = disc;
+    LayoutGeometry ball = LayoutGeometry::of(Layout::MirrorBall, 16, 16);
+    ball.disc = disc;
+    const Environment env(image, ball);
     EXPECT_THROW(convertToCubemap(env, 8), Error) << disc.cx << ", " << disc.cy << ", " << disc.radius;
     const Image latlong = filled(32, 16, 0.5f);
-    Environment good;
-    good.image = &latlong;
-    good.geometry = LayoutGeometry::of(Layout::LatLong, 32, 16);
+    const Environment good(latlong, LayoutGeometry::of(Layout::LatLong, 32, 16));
     LayoutGeometry target = LayoutGeometry::of(Layout::Angular, 16, 16);
     target.disc = disc;
     EXPECT_THROW(convertLayout(good, target), Error) << disc.cx << ", " << disc.cy << ", " << disc.radius;
@@ -130,9 +123,7 @@ TEST(Hardening, DiscsThatOverflowFloatAreRefused) {
 
 TEST(Hardening, ARotationThatIsNotOneIsRefused) {
   Image image = filled(16, 8, 0.5f);
-  Environment env;
-  env.image = &image;
-  env.geometry = LayoutGeometry::of(Layout::LatLong, 16, 8);
+  const Environment env(image, LayoutGeometry::of(Layout::LatLong, 16, 8));
   ConvertOptions options;
   options.rotation.m[0] = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(convertToCubemap(env, 4, options), Error);
@@ -146,14 +137,11 @@ TEST(Hardening, ARotationThatIsNotOneIsRefused) {
 TEST(Hardening, InconsistentBuffersAreRefused) {
   Image image = filled(16, 8, 0.5f);
   image.pixels.resize(10);
-  Environment env;
-  env.image = &image;
-  env.geometry = LayoutGeometry::of(Layout::LatLong, 16, 8);
+  const Environment env(image, LayoutGeometry::of(Layout::LatLong, 16, 8));
   EXPECT_THROW(convertToCubemap(env, 4), Error);
   Cubemap cube(8, 3);
   cube.faces[4].pixels.resize(3);
-  Environment fromCube;
-  fromCube.cube = &cube;
+  const Environment fromCube(cube);
   EXPECT_THROW(convertToCubemap(fromCube, 8), Error);  // the copy path
   EXPECT_THROW(convertToCubemap(fromCube, 4), Error);  // the resampling path
 }

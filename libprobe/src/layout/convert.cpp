@@ -16,6 +16,7 @@
 #include "../core/parallel.h"
 #include "../core/bulk_memory.h"
 #include "probe/core/error.h"
+#include "probe/core/overloaded.h"
 #include "samplers.h"
 #include "simd_latlong.h"
 
@@ -236,15 +237,16 @@ void checkGeometry(const LayoutGeometry& g, const char* what) {
 // Everything a conversion reads from its source, checked once before any texel is read (both
 // the resampling and the exact-copy paths).
 void checkSource(const Environment& env) {
-  if (env.cube) {
-    checkCube(*env.cube);
-    return;
-  }
-  if (!env.image || env.image->empty()) throw Error("empty source image");
-  checkImage(*env.image);
-  if (env.geometry.width != env.image->width || env.geometry.height != env.image->height)
-    throw Error("source geometry does not match the image");
-  checkGeometry(env.geometry, "source");
+  std::visit(Overloaded{[](const Cubemap& cube) { checkCube(cube); },
+                        [](const LayoutImage& source) {
+                          const Image& image = source.image;
+                          if (image.empty()) throw Error("empty source image");
+                          checkImage(image);
+                          if (source.geometry.width != image.width || source.geometry.height != image.height)
+                            throw Error("source geometry does not match the image");
+                          checkGeometry(source.geometry, "source");
+                        }},
+             env.source);
 }
 
 detail::PaddedCube padCube(const Cubemap& cube, int threads) {
@@ -383,14 +385,17 @@ void prepareSource(Image& image, const LayoutGeometry& geometry, InvalidPixels p
 }
 
 int defaultFaceSize(const Environment& source) {
-  if (source.cube) return source.cube->size;
-  const LayoutGeometry& g = source.geometry;
-  switch (g.layout) {
-    case Layout::LatLong: return roundTo8(g.width / 4.0);
-    case Layout::Angular: return roundTo8(2 * g.disc.radius / std::numbers::pi);
-    case Layout::MirrorBall: return roundTo8(g.disc.radius / std::numbers::sqrt2);
-    default: return g.faceSize();
-  }
+  return std::visit(Overloaded{[](const Cubemap& cube) { return cube.size; },
+                               [](const LayoutImage& image) {
+                                 const LayoutGeometry& g = image.geometry;
+                                 switch (g.layout) {
+                                   case Layout::LatLong: return roundTo8(g.width / 4.0);
+                                   case Layout::Angular: return roundTo8(2 * g.disc.radius / std::numbers::pi);
+                                   case Layout::MirrorBall: return roundTo8(g.disc.radius / std::numbers::sqrt2);
+                                   default: return g.faceSize();
+                                 }
+                               }},
+                    source.source);
 }
 
 std::array<int, 2> layoutSizeForFace(Layout layout, int n) {
@@ -427,14 +432,15 @@ void makeSource(const Environment& env, const ConvertOptions& options, ConvertRe
                 SourceState& state) {
   PreparedSource& ps = state.prepared;
   checkSource(env);
-  if (env.cube) {
+  if (const auto* given = std::get_if<std::reference_wrapper<const Cubemap>>(&env.source)) {
+    const Cubemap& cube = *given;
     if (env.prepared) {
-      ps.cube = padCube(*env.cube, options.threads);
+      ps.cube = padCube(cube, options.threads);
     } else {
       // The caller's faces may hold anything: clean a copy, as for images.
-      Cubemap clean(env.cube->size, std::min(env.cube->channels, 3));
+      Cubemap clean(cube.size, std::min(cube.channels, 3));
       for (int f = 0; f < 6; ++f) {
-        const Image& in = env.cube->faces[f];
+        const Image& in = cube.faces[f];
         Image& face = clean.faces[f];
         const int c = in.channels, oc = face.channels;
         for (std::size_t i = 0; i < in.pixelCount(); ++i)
@@ -446,8 +452,9 @@ void makeSource(const Environment& env, const ConvertOptions& options, ConvertRe
     state.sampler = detail::CubeSource{&ps.cube};
     return;
   }
-  const LayoutGeometry& g = env.geometry;
-  const Image* img = env.image;
+  const LayoutImage& source = std::get<LayoutImage>(env.source);
+  const LayoutGeometry& g = source.geometry;
+  const Image* img = &source.image.get();
   if (!env.prepared || img->channels < 3) {
     ps.own = Image(img->width, img->height, 3);
     const int c = img->channels;
@@ -537,17 +544,24 @@ Cubemap toCubemap(const SourceState& state, int n, const ConvertOptions& options
 
 bool sameCubeCopy(const Environment& env, int faceSize, const ConvertOptions& options) {
   if (!options.rotation.isIdentity()) return false;
-  if (env.cube) return env.cube->size == faceSize;
-  const Layout l = env.geometry.layout;
-  return (l == Layout::VCross || l == Layout::HCross || l == Layout::HStrip) &&
-         env.geometry.faceSize() == faceSize;
+  return std::visit(Overloaded{[&](const Cubemap& cube) { return cube.size == faceSize; },
+                               [&](const LayoutImage& image) {
+                                 const Layout l = image.geometry.layout;
+                                 return (l == Layout::VCross || l == Layout::HCross || l == Layout::HStrip) &&
+                                        image.geometry.faceSize() == faceSize;
+                               }},
+                    env.source);
 }
 
 // Exact copy of a cube-type source into an RGBA cube map (no resampling), after the same
 // invalid-pixel treatment a resampled source gets.
 Cubemap copyCube(const Environment& env, const ConvertOptions& options, ConvertReport* report) {
   checkSource(env);
-  Cubemap faces = env.cube ? *env.cube : unpackCubeLayout(*env.image, env.geometry.layout);
+  Cubemap faces = std::visit(Overloaded{[](const Cubemap& cube) { return cube; },
+                                        [](const LayoutImage& image) {
+                                          return unpackCubeLayout(image.image, image.geometry.layout);
+                                        }},
+                             env.source);
   Cubemap out(faces.size, 4);
   for (int f = 0; f < 6; ++f) {
     Image& face = faces.faces[f];
@@ -664,8 +678,7 @@ std::vector<Cubemap> cubemapMipChain(const Cubemap& cube, int threads) {
   options.threads = threads;
   options.invalid = InvalidPixels::Keep;
   while (chain.back().size > 1) {
-    Environment env;
-    env.cube = &chain.back();
+    const Environment env(chain.back());
     chain.push_back(convertToCubemap(env, chain.back().size / 2, options));
   }
   return chain;

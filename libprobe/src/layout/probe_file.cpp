@@ -48,14 +48,8 @@ std::string probeKindName(const ProbeKind& kind) {
 }
 
 Environment LoadedProbe::environment() const {
-  Environment env;
+  Environment env = kind.form == ProbeForm::Image ? Environment(image, geometry) : Environment(cube);
   env.prepared = true;
-  if (kind.form == ProbeForm::Image) {
-    env.image = &image;
-    env.geometry = geometry;
-  } else {
-    env.cube = &cube;
-  }
   return env;
 }
 

@@ -11,10 +11,12 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <vector>
 #include <string>
+#include <variant>
 
 #include "probe/core/image.h"
 #include "probe/layout/cubemap.h"
@@ -28,13 +30,26 @@ enum class InvalidPixels {
   Keep,   // negative values kept (ringing in filtered probes); NaN/Inf still replaced and counted
 };
 
-// A source image in a known layout.
-struct Environment {
-  const Image* image = nullptr;
+// A source image in a known layout, borrowed from the caller.
+struct LayoutImage {
+  std::reference_wrapper<const Image> image;
   LayoutGeometry geometry;
-  const Cubemap* cube = nullptr;  // instead of image: six faces (faces files, KTX2)
-  // The image went through prepareSource() with the same policy: read it as it is. Otherwise the
-  // converter works on its own prepared copy.
+};
+
+// What a conversion reads: an image in a known layout, or six faces (face files, KTX2). It
+// borrows the caller's pixels and always refers to one source (there is no empty environment).
+struct Environment {
+  using Source = std::variant<LayoutImage, std::reference_wrapper<const Cubemap>>;
+
+  Environment(const Image& image, const LayoutGeometry& geometry) : source(LayoutImage{image, geometry}) {}
+  explicit Environment(const Cubemap& cube) : source(std::cref(cube)) {}
+  // It would outlive a temporary source.
+  Environment(Image&&, const LayoutGeometry&) = delete;
+  explicit Environment(Cubemap&&) = delete;
+
+  Source source;
+  // The pixels went through prepareSource() with the same policy: read them as they are.
+  // Otherwise the converter works on its own prepared copy.
   bool prepared = false;
 };
 
