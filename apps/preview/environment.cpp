@@ -46,7 +46,7 @@ float meterEnvironment(const std::vector<Cubemap>& mips) {
 
 PreparedEnvironment prepareEnvironment(const std::string& path, const EnvironmentOptions& options) {
   ProbeLoadOptions load;
-  load.kind = options.from;
+  load.format = options.from;
   load.threads = options.threads;
   LoadedProbe probe = loadProbe(path, load);
   PreparedEnvironment out;
@@ -55,8 +55,8 @@ PreparedEnvironment prepareEnvironment(const std::string& path, const Environmen
   const int natural = probe.defaultFaceSize();
   const int size = options.faceSize > 0 ? options.faceSize : std::min(natural, options.maxFaceSize);
   Cubemap cube;
-  if (probe.kind.form != ProbeForm::Image && probe.cube.size == size) {
-    cube = std::move(probe.cube);
+  if (auto* faces = std::get_if<Cubemap>(&probe.source); faces && faces->size == size) {
+    cube = std::move(*faces);
   } else {
     ConvertOptions convert;
     convert.threads = options.threads;

@@ -13,9 +13,9 @@
 namespace probe::preview {
 
 struct EnvironmentOptions {
-  std::optional<ProbeKind> from;  // nothing: detected
-  int faceSize = 0;               // 0: the source's own resolution (probe::defaultFaceSize)
-  int maxFaceSize = 2048;         // cap for the automatic size (GPU memory; 2048 = 200 MB RGBA16F)
+  std::optional<ProbeFormat> from;  // nothing: detected
+  int faceSize = 0;                 // 0: the source's own resolution (probe::defaultFaceSize)
+  int maxFaceSize = 2048;           // cap for the automatic size (GPU memory; 2048 = 200 MB RGBA16F)
   int threads = 0;
 };
 

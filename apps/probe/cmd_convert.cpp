@@ -36,9 +36,9 @@ struct ConvertCliOptions {
   ReadLimitOptions read;
 };
 
-std::optional<ProbeKind> kindOption(const std::string& option, const std::string& name) {
+std::optional<ProbeFormat> formatOption(const std::string& option, const std::string& name) {
   if (name.empty() || name == "auto") return std::nullopt;
-  if (auto kind = parseProbeKind(name)) return kind;
+  if (auto format = parseProbeFormat(name)) return format;
   throw Error(option + " " + name +
               ": use latlong, angular, mirrorball, vcross, hcross, cube, hstrip, faces or ktx2");
 }
@@ -47,7 +47,7 @@ int runConvert(const ConvertCliOptions& o) {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
   ProbeLoadOptions load;
-  load.kind = kindOption("--from", o.from);
+  load.format = formatOption("--from", o.from);
   load.limits = o.read.limits();
   load.threads = o.threads;
   if (o.invalid == "keep") load.invalid = InvalidPixels::Keep;
@@ -56,13 +56,13 @@ int runConvert(const ConvertCliOptions& o) {
     load.ball = Circle{b[0], b[1], b[2]};
   }
   ProbeSaveOptions save;
-  save.kind = kindOption("--to", o.to);
+  save.format = formatOption("--to", o.to);
   // Refuse a bad output before reading anything.
-  save.kind = outputKindFor(o.output, save.kind);
+  save.format = outputFormatFor(o.output, save.format);
   if (o.size) save.size = o.size;
   save.float32 = o.float32;
   save.mipmaps = o.mips;
-  if (o.mips && save.kind->form != ProbeForm::Ktx2) throw Error("--mips is for KTX2 output");
+  if (o.mips && save.format != ProbeFormat::Ktx2) throw Error("--mips is for KTX2 output");
   save.exrCompression = o.compression;
   save.convert.invalid = load.invalid;
   save.convert.threads = o.threads;
@@ -80,9 +80,9 @@ int runConvert(const ConvertCliOptions& o) {
   const double ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
   if (o.quiet) return 0;
 
-  std::string what = probeKindName(saved.kind);
+  std::string what = probeFormatName(saved.format);
   if (saved.faceSize) what += ", " + std::to_string(saved.faceSize) + " px faces";
-  if (saved.kind.form == ProbeForm::Image)
+  if (layoutOf(saved.format))
     what += ", " + std::to_string(saved.width) + " x " + std::to_string(saved.height);
   what += o.float32 ? ", RGBA32F" : ", RGBA16F";
   if (saved.levels > 1) what += ", " + std::to_string(saved.levels) + " mip levels";

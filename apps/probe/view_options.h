@@ -174,7 +174,7 @@ struct ViewOptions {
   preview::EnvironmentOptions environment() const {
     preview::EnvironmentOptions e;
     if (from != "auto") {
-      e.from = parseProbeKind(from);
+      e.from = parseProbeFormat(from);
       if (!e.from)
         throw Error("--from " + from + ": use latlong, angular, mirrorball, vcross, hcross, cube, hstrip, faces or ktx2");
     }

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "probe/layout/detect.h"
+#include "probe/layout/probe_file.h"
 #include "support/synthetic.h"
 
 namespace probe {
@@ -27,6 +28,25 @@ TEST(LayoutFromShape, EachAspectRatio) {
 TEST(LayoutNames, RoundTrip) {
   for (Layout l : allLayouts()) EXPECT_EQ(parseLayout(layoutName(l)), l);
   EXPECT_FALSE(parseLayout("sphere").has_value());
+}
+
+// --from / --to: every layout by its own name, faces, KTX2, and vstrip for the OpenEXR cube.
+TEST(ProbeFormatNames, RoundTripThroughLayouts) {
+  for (Layout l : allLayouts()) {
+    const ProbeFormat f = formatOf(l);
+    EXPECT_EQ(layoutOf(f), l);
+    EXPECT_EQ(probeFormatName(f), layoutName(l));
+    EXPECT_EQ(parseProbeFormat(layoutName(l)), f);
+  }
+  for (ProbeFormat f : {ProbeFormat::Faces, ProbeFormat::Ktx2}) {
+    EXPECT_FALSE(layoutOf(f).has_value()) << probeFormatName(f);
+    EXPECT_EQ(parseProbeFormat(probeFormatName(f)), f);
+  }
+  EXPECT_EQ(probeFormatName(ProbeFormat::Faces), "faces");
+  EXPECT_EQ(probeFormatName(ProbeFormat::Ktx2), "ktx2");
+  EXPECT_EQ(parseProbeFormat("vstrip"), ProbeFormat::Cube);
+  EXPECT_FALSE(parseProbeFormat("sphere").has_value());
+  EXPECT_FALSE(parseProbeFormat("auto").has_value());
 }
 
 // A cross: faces filled from a noisy positive function, empty cells black.

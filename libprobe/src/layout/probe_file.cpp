@@ -1,10 +1,12 @@
 #include "probe/layout/probe_file.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <cstdio>
 
 #include "probe/core/error.h"
+#include "probe/core/overloaded.h"
 
 namespace probe {
 namespace fs = std::filesystem;
@@ -30,25 +32,53 @@ void checkBall(const std::string& file, const Circle& ball, int w, int h) {
 
 }  // namespace
 
-std::optional<ProbeKind> parseProbeKind(const std::string& name) {
-  if (name == "faces") return ProbeKind{ProbeForm::Faces, Layout::Cube};
-  if (name == "ktx2") return ProbeKind{ProbeForm::Ktx2, Layout::Cube};
-  if (name == "vstrip") return ProbeKind{ProbeForm::Image, Layout::Cube};
-  if (auto l = parseLayout(name)) return ProbeKind{ProbeForm::Image, *l};
+std::optional<Layout> layoutOf(ProbeFormat format) {
+  switch (format) {
+    case ProbeFormat::LatLong: return Layout::LatLong;
+    case ProbeFormat::Angular: return Layout::Angular;
+    case ProbeFormat::MirrorBall: return Layout::MirrorBall;
+    case ProbeFormat::VCross: return Layout::VCross;
+    case ProbeFormat::HCross: return Layout::HCross;
+    case ProbeFormat::Cube: return Layout::Cube;
+    case ProbeFormat::HStrip: return Layout::HStrip;
+    case ProbeFormat::Faces:
+    case ProbeFormat::Ktx2: break;
+  }
   return std::nullopt;
 }
 
-std::string probeKindName(const ProbeKind& kind) {
-  switch (kind.form) {
-    case ProbeForm::Faces: return "faces";
-    case ProbeForm::Ktx2: return "ktx2";
-    case ProbeForm::Image: break;
+ProbeFormat formatOf(Layout layout) {
+  switch (layout) {
+    case Layout::LatLong: return ProbeFormat::LatLong;
+    case Layout::Angular: return ProbeFormat::Angular;
+    case Layout::MirrorBall: return ProbeFormat::MirrorBall;
+    case Layout::VCross: return ProbeFormat::VCross;
+    case Layout::HCross: return ProbeFormat::HCross;
+    case Layout::Cube: return ProbeFormat::Cube;
+    case Layout::HStrip: return ProbeFormat::HStrip;
   }
-  return std::string(layoutName(kind.layout));
+  assert(false && "a Layout with no ProbeFormat");
+  return ProbeFormat::LatLong;
+}
+
+std::optional<ProbeFormat> parseProbeFormat(std::string_view name) {
+  if (name == "faces") return ProbeFormat::Faces;
+  if (name == "ktx2") return ProbeFormat::Ktx2;
+  if (name == "vstrip") return ProbeFormat::Cube;
+  if (auto l = parseLayout(name)) return formatOf(*l);
+  return std::nullopt;
+}
+
+std::string probeFormatName(ProbeFormat format) {
+  if (auto layout = layoutOf(format)) return std::string(layoutName(*layout));
+  return format == ProbeFormat::Faces ? "faces" : "ktx2";
 }
 
 Environment LoadedProbe::environment() const {
-  Environment env = kind.form == ProbeForm::Image ? Environment(image, geometry) : Environment(cube);
+  Environment env = std::visit(
+      Overloaded{[](const LayoutImageProbe& probe) { return Environment(probe.image, probe.geometry); },
+                 [](const Cubemap& cube) { return Environment(cube); }},
+      source);
   env.prepared = true;
   return env;
 }
@@ -56,9 +86,12 @@ Environment LoadedProbe::environment() const {
 int LoadedProbe::defaultFaceSize() const { return probe::defaultFaceSize(environment()); }
 
 std::string LoadedProbe::describe() const {
-  if (kind.form != ProbeForm::Image) return probeKindName(kind) + " " + std::to_string(cube.size);
-  std::string out = probeKindName(kind) + " " + sizeText(image.width, image.height);
-  if (kind.layout == Layout::MirrorBall &&
+  const auto* probe = std::get_if<LayoutImageProbe>(&source);
+  if (!probe) return probeFormatName(format) + " " + std::to_string(std::get<Cubemap>(source).size);
+  const Image& image = probe->image;
+  const LayoutGeometry& geometry = probe->geometry;
+  std::string out = probeFormatName(format) + " " + sizeText(image.width, image.height);
+  if (format == ProbeFormat::MirrorBall &&
       (geometry.disc.cx != 0.5 * image.width || geometry.disc.cy != 0.5 * image.height ||
        geometry.disc.radius != 0.5 * std::min(image.width, image.height))) {
     char text[96];
@@ -72,39 +105,42 @@ std::string LoadedProbe::describe() const {
 
 LoadedProbe loadProbe(const std::string& input, const ProbeLoadOptions& options) {
   LoadedProbe probe;
-  ProbeKind kind;
-  if (options.kind) {
-    kind = *options.kind;
-  } else if (isFacePattern(input)) {
-    kind = {ProbeForm::Faces, Layout::Cube};
-  } else if (lowerExtension(input) == ".ktx2" || (fs::is_regular_file(input) && isKtx2File(input))) {
-    kind = {ProbeForm::Ktx2, Layout::Cube};
+  std::optional<ProbeFormat> format = options.format;
+  if (!format) {
+    if (isFacePattern(input))
+      format = ProbeFormat::Faces;
+    else if (lowerExtension(input) == ".ktx2" || (fs::is_regular_file(input) && isKtx2File(input)))
+      format = ProbeFormat::Ktx2;
   }
-  if (kind.form == ProbeForm::Faces) {
-    probe.cube = readCubeFaces(input, options.limits);
-    probe.reason = "six face files";
-  } else if (kind.form == ProbeForm::Ktx2) {
-    probe.cube = readKtx2(input, options.limits);
-    probe.reason = "KTX2 cube map";
-  }
-  if (kind.form != ProbeForm::Image) {
-    probe.kind = kind;
-    for (Image& face : probe.cube.faces)
+  if (format == ProbeFormat::Faces || format == ProbeFormat::Ktx2) {
+    Cubemap& cube = probe.source.emplace<Cubemap>();
+    if (format == ProbeFormat::Faces) {
+      cube = readCubeFaces(input, options.limits);
+      probe.reason = "six face files";
+    } else {
+      cube = readKtx2(input, options.limits);
+      probe.reason = "KTX2 cube map";
+    }
+    probe.format = *format;
+    for (Image& face : cube.faces)
       prepareSource(face, LayoutGeometry{}, options.invalid, &probe.report, options.threads);
     return probe;
   }
 
-  probe.image = readImage(input, options.limits);
-  const Image& image = probe.image;
-  if (options.kind) {
+  LayoutImageProbe& loaded = probe.source.emplace<LayoutImageProbe>();
+  loaded.image = readImage(input, options.limits);
+  const Image& image = loaded.image;
+  Layout layout = Layout::LatLong;
+  if (format) {
+    layout = *layoutOf(*format);
     probe.reason = "given";
   } else {
     const LayoutGuess guess = detectLayout(image);
     if (guess.layout) {
-      kind.layout = *guess.layout;
+      layout = *guess.layout;
       probe.reason = guess.reason;
     } else if (guess.ambiguous() && options.ball) {
-      kind.layout = Layout::MirrorBall;
+      layout = Layout::MirrorBall;
       probe.reason = "ball circle given";
     } else if (guess.ambiguous()) {
       throw Error(input, "square image, and its content does not decide between an angular map and a "
@@ -114,73 +150,75 @@ LoadedProbe loadProbe(const std::string& input, const ProbeLoadOptions& options)
                   ErrorTopic::SourceLayout);
     }
   }
-  probe.kind = kind;
+  probe.format = formatOf(layout);
+  LayoutGeometry& geometry = loaded.geometry;
   try {
-    if (kind.layout == Layout::MirrorBall) {
-      probe.geometry.layout = Layout::MirrorBall;
-      probe.geometry.width = image.width;
-      probe.geometry.height = image.height;
+    if (layout == Layout::MirrorBall) {
+      geometry.layout = Layout::MirrorBall;
+      geometry.width = image.width;
+      geometry.height = image.height;
       if (options.ball) {
         checkBall(input, *options.ball, image.width, image.height);
-        probe.geometry.disc = *options.ball;
+        geometry.disc = *options.ball;
       } else if (image.width == image.height) {
-        probe.geometry.disc = {0.5 * image.width, 0.5 * image.height, 0.5 * image.width};
+        geometry.disc = {0.5 * image.width, 0.5 * image.height, 0.5 * image.width};
       } else {
-        probe.geometry.disc = findMirrorBall(image, input);
+        geometry.disc = findMirrorBall(image, input);
         probe.reason += "; ball found by Hough transform";
       }
     } else {
       if (options.ball) throw Error("a ball circle is for mirror balls only", ErrorTopic::BallCircle);
-      probe.geometry = LayoutGeometry::of(kind.layout, image.width, image.height);
+      geometry = LayoutGeometry::of(layout, image.width, image.height);
     }
   } catch (const Error& e) {
     if (!e.file().empty()) throw;
     throw Error(input, e.problem());
   }
-  if (kind.layout == Layout::LatLong) {
-    const auto format = image.attributes.string("textureformat");
-    probe.geometry.openexrLatLong = format && *format == "LatLong Environment";
+  if (layout == Layout::LatLong) {
+    const auto textureFormat = image.attributes.string("textureformat");
+    geometry.openexrLatLong = textureFormat && *textureFormat == "LatLong Environment";
   }
-  prepareSource(probe.image, probe.geometry, options.invalid, &probe.report, options.threads);
+  prepareSource(loaded.image, geometry, options.invalid, &probe.report, options.threads);
   return probe;
 }
 
-ProbeKind outputKindFor(const std::string& output, const std::optional<ProbeKind>& requested) {
+ProbeFormat outputFormatFor(const std::string& output, const std::optional<ProbeFormat>& requested) {
   const bool pattern = isFacePattern(output);
   const std::string ext = lowerExtension(output);
-  ProbeKind kind;
+  ProbeFormat format = ProbeFormat::LatLong;
   if (requested) {
-    kind = *requested;
+    format = *requested;
   } else if (pattern) {
-    kind = {ProbeForm::Faces, Layout::Cube};
+    format = ProbeFormat::Faces;
   } else if (ext == ".ktx2") {
-    kind = {ProbeForm::Ktx2, Layout::Cube};
+    format = ProbeFormat::Ktx2;
   } else {
     throw Error(output, "the extension does not say which layout to write (latlong, angular, mirrorball, "
                         "vcross, hcross, cube, hstrip, faces, ktx2)", ErrorTopic::TargetLayout);
   }
-  if (kind.form == ProbeForm::Faces && !pattern)
+  if (format == ProbeFormat::Faces && !pattern)
     throw Error(output, "faces are written to a pattern holding {face}, e.g. sky_{face}.exr");
-  if (kind.form != ProbeForm::Faces && pattern) throw Error(output, "{face} patterns are for face files", ErrorTopic::TargetLayout);
-  if (kind.form == ProbeForm::Ktx2 && ext != ".ktx2") throw Error(output, "a KTX2 cube map is written as .ktx2");
-  if (kind.form != ProbeForm::Ktx2 && ext == ".ktx2")
+  if (format != ProbeFormat::Faces && pattern) throw Error(output, "{face} patterns are for face files", ErrorTopic::TargetLayout);
+  if (format == ProbeFormat::Ktx2 && ext != ".ktx2") throw Error(output, "a KTX2 cube map is written as .ktx2");
+  if (format != ProbeFormat::Ktx2 && ext == ".ktx2")
     throw Error(output, ".ktx2 holds cube maps only", ErrorTopic::TargetLayout);
-  if (kind.form == ProbeForm::Image && kind.layout == Layout::Cube && ext != ".exr")
+  if (format == ProbeFormat::Cube && ext != ".exr")
     throw Error(output, "cube (an OpenEXR envmap) is written as .exr");
-  if (kind.form != ProbeForm::Ktx2) {
+  if (format != ProbeFormat::Ktx2) {
     const auto& known = imageOutputExtensions();
     const std::string faceExt = lowerExtension(pattern ? facePath(output, CubeFace::PosX) : fs::path(output));
     if (std::find(known.begin(), known.end(), faceExt) == known.end())
       throw Error(output, "unknown output format '" + faceExt + "'");
   }
-  return kind;
+  return format;
 }
 
 SavedProbe saveProbe(const LoadedProbe& probe, const std::string& output, const ProbeSaveOptions& options) {
   SavedProbe saved;
-  saved.kind = outputKindFor(output, options.kind);
+  saved.format = outputFormatFor(output, options.format);
+  const std::optional<Layout> layout = layoutOf(saved.format);  // nothing: faces, KTX2
   const Environment env = probe.environment();
-  const bool cubeOut = saved.kind.form != ProbeForm::Image || isCubeLayout(saved.kind.layout);
+  const bool cubeOut = !layout || isCubeLayout(*layout);
   int face = probe.defaultFaceSize();
   std::array<int, 2> size{};
   if (options.size) {
@@ -188,7 +226,7 @@ SavedProbe saveProbe(const LoadedProbe& probe, const std::string& output, const 
     if (n < 2 || n > 16384) throw Error(output, "the output size must be 2 .. 16384", ErrorTopic::OutputSize);
     if (cubeOut) {
       face = n;
-    } else if (saved.kind.layout == Layout::LatLong) {
+    } else if (layout == Layout::LatLong) {
       if (n % 2) throw Error(output, "a lat-long's width must be even", ErrorTopic::OutputSize);
       size = {n, n / 2};
     } else {
@@ -196,18 +234,18 @@ SavedProbe saveProbe(const LoadedProbe& probe, const std::string& output, const 
     }
   }
   if (cubeOut) {
-    if (saved.kind.layout == Layout::Cube && saved.kind.form == ProbeForm::Image) face = std::max(face, 2);
-    size = layoutSizeForFace(saved.kind.form == ProbeForm::Image ? saved.kind.layout : Layout::HStrip, face);
+    if (layout == Layout::Cube) face = std::max(face, 2);
+    size = layoutSizeForFace(layout.value_or(Layout::HStrip), face);
     saved.faceSize = face;
   } else if (!options.size) {
-    size = layoutSizeForFace(saved.kind.layout, face);
+    size = layoutSizeForFace(*layout, face);
   }
   WriteOptions write;
   write.exrPixelType = options.float32 ? PixelType::Float : PixelType::Half;
   write.exrCompression = options.exrCompression;
   write.keepAttributes = true;
 
-  if (saved.kind.form == ProbeForm::Ktx2 && !options.mipmaps) {
+  if (saved.format == ProbeFormat::Ktx2 && !options.mipmaps) {
     // Face by face through one reused buffer: no whole cube map in memory.
     FaceConverter converter(env, face, options.convert, &saved.report);
     Ktx2Writer writer(output, face, options.float32);
@@ -220,10 +258,10 @@ SavedProbe saveProbe(const LoadedProbe& probe, const std::string& output, const 
     saved.width = saved.height = face;
     return saved;
   }
-  if (saved.kind.form == ProbeForm::Ktx2 || saved.kind.form == ProbeForm::Faces) {
+  if (!layout) {  // faces, or KTX2 with mip levels
     const Cubemap cube = convertToCubemap(env, face, options.convert, &saved.report);
     saved.width = saved.height = face;
-    if (saved.kind.form == ProbeForm::Ktx2) {
+    if (saved.format == ProbeFormat::Ktx2) {
       Ktx2Options ktx;
       ktx.float32 = options.float32;
       ktx.mipmaps = options.mipmaps;
@@ -236,9 +274,9 @@ SavedProbe saveProbe(const LoadedProbe& probe, const std::string& output, const 
     return saved;
   }
   if (options.mipmaps) throw Error(output, "mip levels are written to KTX2 only", ErrorTopic::Mipmaps);
-  const LayoutGeometry target = LayoutGeometry::of(saved.kind.layout, size[0], size[1]);
+  const LayoutGeometry target = LayoutGeometry::of(*layout, size[0], size[1]);
   Image image = convertLayout(env, target, options.convert, &saved.report);
-  image.attributes.set("probe:layout", std::string(layoutName(saved.kind.layout)));
+  image.attributes.set("probe:layout", std::string(layoutName(*layout)));
   saved.width = image.width;
   saved.height = image.height;
   saved.clampedSamples = writeImage(output, image, write).clampedSamples;

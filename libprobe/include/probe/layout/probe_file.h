@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <variant>
 
 #include "probe/core/image_io.h"
 #include "probe/layout/convert.h"
@@ -14,31 +16,36 @@
 
 namespace probe {
 
-// Where a probe is kept: one image in a layout, six face files, or a KTX2 cube map.
-enum class ProbeForm { Image, Faces, Ktx2 };
+// How a probe is kept: one image in a layout (the first seven, as Layout), six face files, or a
+// KTX2 cube map.
+enum class ProbeFormat { LatLong, Angular, MirrorBall, VCross, HCross, Cube, HStrip, Faces, Ktx2 };
 
-struct ProbeKind {
-  ProbeForm form = ProbeForm::Image;
-  Layout layout = Layout::LatLong;  // for ProbeForm::Image
-};
+// The layout of a one-image format; nothing for faces and KTX2.
+std::optional<Layout> layoutOf(ProbeFormat format);
+ProbeFormat formatOf(Layout layout);
 
-// "latlong", ..., "faces", "ktx2" (for --from / --to); nothing when unknown.
-std::optional<ProbeKind> parseProbeKind(const std::string& name);
-std::string probeKindName(const ProbeKind& kind);
+// "latlong", ..., "hstrip" (and "vstrip" for cube), "faces", "ktx2" (for --from / --to); nothing
+// when unknown.
+std::optional<ProbeFormat> parseProbeFormat(std::string_view name);
+std::string probeFormatName(ProbeFormat format);
 
 struct ProbeLoadOptions {
-  std::optional<ProbeKind> kind;  // nothing: from the path ({face}, .ktx2) and detection
-  std::optional<Circle> ball;     // mirror ball's circle in pixels; default inscribed or found
+  std::optional<ProbeFormat> format;  // nothing: from the path ({face}, .ktx2) and detection
+  std::optional<Circle> ball;         // mirror ball's circle in pixels; default inscribed or found
   ReadLimits limits;
   InvalidPixels invalid = InvalidPixels::Clamp;
   int threads = 0;
 };
 
-struct LoadedProbe {
-  ProbeKind kind;
-  Image image;           // ProbeForm::Image
-  Cubemap cube;          // faces / KTX2
+// A probe read from one image: its pixels and where the environment lies in them.
+struct LayoutImageProbe {
+  Image image;
   LayoutGeometry geometry;
+};
+
+struct LoadedProbe {
+  ProbeFormat format = ProbeFormat::LatLong;
+  std::variant<LayoutImageProbe, Cubemap> source;  // a Cubemap for faces and KTX2
   std::string reason;    // how the layout was decided
   ConvertReport report;  // invalid pixels found and fixed while loading
 
@@ -54,16 +61,16 @@ struct LoadedProbe {
 LoadedProbe loadProbe(const std::string& input, const ProbeLoadOptions& options = {});
 
 struct ProbeSaveOptions {
-  std::optional<ProbeKind> kind;  // nothing: from the path (.ktx2, {face}); otherwise required
-  std::optional<int> size;        // face edge (cube layouts, faces, KTX2), width (latlong), diameter (discs)
-  bool float32 = false;           // 32-bit float output instead of half
-  bool mipmaps = false;           // KTX2 only
+  std::optional<ProbeFormat> format;  // nothing: from the path (.ktx2, {face}); otherwise required
+  std::optional<int> size;            // face edge (cube layouts, faces, KTX2), width (latlong), diameter (discs)
+  bool float32 = false;               // 32-bit float output instead of half
+  bool mipmaps = false;               // KTX2 only
   std::string exrCompression = "zip";
   ConvertOptions convert;
 };
 
 struct SavedProbe {
-  ProbeKind kind;
+  ProbeFormat format = ProbeFormat::LatLong;
   int width = 0, height = 0;  // of the image, or the face size twice
   int faceSize = 0;           // for cube outputs
   int levels = 1;
@@ -71,8 +78,8 @@ struct SavedProbe {
   std::uint64_t clampedSamples = 0;  // beyond half's range, written as +-65504
 };
 
-// The output kind a path asks for, or the reason it cannot be decided / is inconsistent.
-ProbeKind outputKindFor(const std::string& output, const std::optional<ProbeKind>& requested);
+// The output format a path asks for, or the reason it cannot be decided / is inconsistent.
+ProbeFormat outputFormatFor(const std::string& output, const std::optional<ProbeFormat>& requested);
 
 // Converts and writes (atomically; faces all or nothing).
 SavedProbe saveProbe(const LoadedProbe& probe, const std::string& output, const ProbeSaveOptions& options);
