@@ -148,7 +148,7 @@ TEST(Convert, CubemapsAndOpenExrLatLongsAgreeWithTheAnalyticProbe) {
   const Environment fromExr{exrImage, exr};
   for (const auto& [name, env] : {std::pair<const char*, Environment>{"cubemap", fromCube}, {"openexr latlong", fromExr}}) {
     const std::array<double, 3> sourceEnergy = std::visit(
-        Overloaded{[](const LayoutImage& image) { return energyOf(image.image, image.geometry); },
+        Overloaded{[](const LayoutImage& layoutImage) { return energyOf(layoutImage.image, layoutImage.geometry); },
                    [](const Cubemap& faces) {
                      const Image strip = packCubeLayout(faces, Layout::HStrip);
                      return energyOf(strip, LayoutGeometry::of(Layout::HStrip, strip.width, strip.height));

@@ -386,8 +386,8 @@ void prepareSource(Image& image, const LayoutGeometry& geometry, InvalidPixels p
 
 int defaultFaceSize(const Environment& source) {
   return std::visit(Overloaded{[](const Cubemap& cube) { return cube.size; },
-                               [](const LayoutImage& image) {
-                                 const LayoutGeometry& g = image.geometry;
+                               [](const LayoutImage& layoutImage) {
+                                 const LayoutGeometry& g = layoutImage.geometry;
                                  switch (g.layout) {
                                    case Layout::LatLong: return roundTo8(g.width / 4.0);
                                    case Layout::Angular: return roundTo8(2 * g.disc.radius / std::numbers::pi);
@@ -545,10 +545,10 @@ Cubemap toCubemap(const SourceState& state, int n, const ConvertOptions& options
 bool sameCubeCopy(const Environment& env, int faceSize, const ConvertOptions& options) {
   if (!options.rotation.isIdentity()) return false;
   return std::visit(Overloaded{[&](const Cubemap& cube) { return cube.size == faceSize; },
-                               [&](const LayoutImage& image) {
-                                 const Layout l = image.geometry.layout;
+                               [&](const LayoutImage& layoutImage) {
+                                 const Layout l = layoutImage.geometry.layout;
                                  return (l == Layout::VCross || l == Layout::HCross || l == Layout::HStrip) &&
-                                        image.geometry.faceSize() == faceSize;
+                                        layoutImage.geometry.faceSize() == faceSize;
                                }},
                     env.source);
 }
@@ -558,8 +558,8 @@ bool sameCubeCopy(const Environment& env, int faceSize, const ConvertOptions& op
 Cubemap copyCube(const Environment& env, const ConvertOptions& options, ConvertReport* report) {
   checkSource(env);
   Cubemap faces = std::visit(Overloaded{[](const Cubemap& cube) { return cube; },
-                                        [](const LayoutImage& image) {
-                                          return unpackCubeLayout(image.image, image.geometry.layout);
+                                        [](const LayoutImage& layoutImage) {
+                                          return unpackCubeLayout(layoutImage.image, layoutImage.geometry.layout);
                                         }},
                              env.source);
   Cubemap out(faces.size, 4);
