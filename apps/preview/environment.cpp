@@ -10,7 +10,7 @@ namespace probe::preview {
 
 PreparedEnvironment prepareEnvironment(const std::string& path, const EnvironmentOptions& options) {
   ProbeLoadOptions load;
-  load.kind = options.from;
+  load.format = options.from;
   load.threads = options.threads;
   LoadedProbe probe = loadProbe(path, load);
   PreparedEnvironment out;
@@ -19,8 +19,8 @@ PreparedEnvironment prepareEnvironment(const std::string& path, const Environmen
   const int natural = probe.defaultFaceSize();
   const int size = options.faceSize > 0 ? options.faceSize : std::min(natural, options.maxFaceSize);
   Cubemap cube;
-  if (probe.kind.form != ProbeForm::Image && probe.cube.size == size) {
-    cube = std::move(probe.cube);
+  if (auto* faces = std::get_if<Cubemap>(&probe.source); faces && faces->size == size) {
+    cube = std::move(*faces);
   } else {
     ConvertOptions convert;
     convert.threads = options.threads;

@@ -53,9 +53,7 @@ float meterEnvironment(const Cubemap& cube, int threads) {
   Cubemap level;
   const Cubemap* above = &cube;
   while (above->size > kMeteredSize) {
-    Environment env;
-    env.cube = above;
-    level = convertToCubemap(env, above->size / 2, options);
+    level = convertToCubemap(Environment(*above), above->size / 2, options);
     above = &level;
   }
   return meterLevel(level);

@@ -104,8 +104,7 @@ std::vector<Cubemap> cubemapMipChain(const Cubemap& cube, int threads) {
   options.threads = threads;
   options.invalid = InvalidPixels::Keep;
   while (chain.back().size > 1) {
-    Environment env;
-    env.cube = &chain.back();
+    const Environment env(chain.back());
     chain.push_back(convertToCubemap(env, chain.back().size / 2, options));
   }
   return chain;
