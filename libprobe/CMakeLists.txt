@@ -24,6 +24,7 @@ add_library(probe
   src/layout/directions.cpp
   src/layout/cubemap.cpp
   src/layout/convert.cpp
+  src/layout/source_prep.cpp
   src/layout/ktx2.cpp
   src/layout/cube_faces.cpp
   src/layout/probe_file.cpp
