@@ -123,6 +123,23 @@ std::string hostileTiff(const fs::path& dir) {
   return b;
 }
 
+// `probe info FILE` refuses the file: exit 1, one error line naming it (and `problem`, where
+// given), and a peak RSS of at most `allowed` KiB (printed beside a valid file's `baseline`).
+void expectRefusedWithin(const fs::path& file, long baseline, long allowed, const char* problem = nullptr) {
+  const Measured m = runMeasured({"info", file.string()});
+  std::printf("%-40s exit %d, peak %6.1f MiB (a valid 16x16 file: %.1f MiB)\n", file.filename().c_str(),
+              m.exitCode, m.peakKiB / 1024.0, baseline / 1024.0);
+  EXPECT_EQ(m.exitCode, 1) << file << ": " << m.err;
+  EXPECT_LE(m.peakKiB, allowed) << file << " peaked at " << m.peakKiB / 1024 << " MiB; allowed " << allowed / 1024
+                                << " MiB";
+  const RunResult r{m.exitCode, "", m.err};
+  ASSERT_EQ(r.errLines().size(), 1u) << file << ": " << m.err;
+  EXPECT_NE(m.err.find(file.filename().string()), std::string::npos) << m.err;
+  if (problem) {
+    EXPECT_NE(m.err.find(problem), std::string::npos) << m.err;
+  }
+}
+
 long baselinePeakKiB(const fs::path& dir) {
   const fs::path small = dir / "valid.png";
   writeCodeImage(small, smallImage());
@@ -156,17 +173,7 @@ TEST(HostileFiles, HugeHeadersAreRefusedWithinAStatedPeakMemory) {
 #else
   const long allowed = baseline + 128 * 1024;
 #endif
-  for (const fs::path& file : files) {
-    const Measured m = runMeasured({"info", file.string()});
-    std::printf("%-28s exit %d, peak %6.1f MiB (a valid 16x16 file: %.1f MiB)\n", file.filename().c_str(),
-                m.exitCode, m.peakKiB / 1024.0, baseline / 1024.0);
-    EXPECT_EQ(m.exitCode, 1) << file << ": " << m.err;
-    EXPECT_LE(m.peakKiB, allowed) << file << " peaked at " << m.peakKiB / 1024 << " MiB; allowed "
-                                  << allowed / 1024 << " MiB";
-    const RunResult r{m.exitCode, "", m.err};
-    ASSERT_EQ(r.errLines().size(), 1u) << file << ": " << m.err;
-    EXPECT_NE(m.err.find(file.filename().string()), std::string::npos) << m.err;
-  }
+  for (const fs::path& file : files) expectRefusedWithin(file, baseline, allowed);
 }
 
 // The inputs fuzzing found inside the installed libraries (tests/fuzz/upstream/README.md): before
@@ -194,16 +201,7 @@ TEST(HostileFiles, UpstreamBlowUpsAreRefusedBeforeTheLibrariesOpenThem) {
   for (const Case& c : cases) {
     const fs::path file = upstream / c.file;
     ASSERT_TRUE(fs::is_regular_file(file)) << file << " is missing";
-    const Measured m = runMeasured({"info", file.string()});
-    std::printf("%-40s exit %d, peak %6.1f MiB (a valid 16x16 file: %.1f MiB)\n", file.filename().c_str(),
-                m.exitCode, m.peakKiB / 1024.0, baseline / 1024.0);
-    EXPECT_EQ(m.exitCode, 1) << file << ": " << m.err;
-    EXPECT_LE(m.peakKiB, allowed) << file << " peaked at " << m.peakKiB / 1024 << " MiB; allowed "
-                                  << allowed / 1024 << " MiB";
-    const RunResult r{m.exitCode, "", m.err};
-    ASSERT_EQ(r.errLines().size(), 1u) << file << ": " << m.err;
-    EXPECT_NE(m.err.find(file.filename().string()), std::string::npos) << m.err;
-    EXPECT_NE(m.err.find(c.problem), std::string::npos) << m.err;
+    expectRefusedWithin(file, baseline, allowed, c.problem);
   }
 }
 
