@@ -134,6 +134,10 @@ int runAssemble(const AssembleCliOptions& o) {
                 "bound), %llu dark in every exposure\n",
                 static_cast<unsigned long long>(result.merge.saturatedEverywhere),
                 static_cast<unsigned long long>(result.merge.darkEverywhere));
+    if (result.merge.neutralLowerBounds)
+      std::printf("  lamps      %llu pixels clipped or in the top band in every channel: neutral "
+                  "lower bound (the largest channel's)\n",
+                  static_cast<unsigned long long>(result.merge.neutralLowerBounds));
     if (report.clampedSamples)
       std::printf("  output     %llu samples clamped to the file type's range\n",
                   static_cast<unsigned long long>(report.clampedSamples));

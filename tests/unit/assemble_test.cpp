@@ -528,5 +528,53 @@ TEST(Merge, StronglyColouredLightIsMergedPerChannel) {
   EXPECT_NEAR(merged.at(0, 0, 2), radiance[2], radiance[2] * 0.5 / 66) << "blue";
 }
 
+// A pixel clipped in every exposure: R and G at the top code in every frame, B a few codes
+// under it in the shortest (t = 1) and clipped in the others, through a camera with a shoulder
+// (DoRF curve 50). The pixel's hue is unknown; the per-channel values would tint it.
+Bracket lampPixel(int blueInShortest) {
+  Bracket bracket;
+  for (double t : {1.0, 4.0, 16.0}) {
+    CodeImage image(1, 1, 3, 8);
+    image.codes = {255, 255, static_cast<uint16_t>(t == 1.0 ? blueInShortest : 255)};
+    bracket.images.push_back(image);
+    bracket.files.push_back("frame" + std::to_string(bracket.size()) + ".png");
+    bracket.exposures.push_back(t);
+  }
+  bracket.exposureSource = "list";
+  return bracket;
+}
+
+double offNeutral(const Image& image) {
+  const double sum = image.at(0, 0, 0) + image.at(0, 0, 1) + image.at(0, 0, 2);
+  double off = 0;
+  for (int c = 0; c < 3; ++c) off = std::max(off, std::abs(image.at(0, 0, c) / sum - 1.0 / 3));
+  return off;
+}
+
+TEST(Merge, ALampClippedInTwoChannelsAndNearTheTopInTheThirdStaysNeutral) {
+  const CameraCurve camera = loadDorfCurves(test::sharedData() / "crf")[50];
+  const ResponseCurve curve = trueResponse(camera, 8, 3);
+  const SensorLevels levels{{0, 0, 0}, {255, 255, 255}};
+  MergeReport report;
+  const Image lamp = mergeExposures(lampPixel(250), curve, levels, {}, &report);
+  EXPECT_LT(offNeutral(lamp), 0.02) << "blue 250 of 255 in the shortest frame: a lower bound";
+  EXPECT_EQ(report.neutralLowerBounds, 1u);
+  // The bound is the largest channel's: the clipped channels' value in the shortest frame.
+  EXPECT_NEAR(lamp.at(0, 0, 2), std::exp(curve.g(0, 255)), 1e-3 * std::exp(curve.g(0, 255)));
+}
+
+TEST(Merge, AChannelWellInsideItsRangeUnderClippedOnesIsKept) {
+  // The same pixel with blue at 150 in the shortest frame: blue is measured (a sun's blue under
+  // its clipped red and green), so the pixel keeps its colour.
+  const CameraCurve camera = loadDorfCurves(test::sharedData() / "crf")[50];
+  const ResponseCurve curve = trueResponse(camera, 8, 3);
+  const SensorLevels levels{{0, 0, 0}, {255, 255, 255}};
+  MergeReport report;
+  const Image sun = mergeExposures(lampPixel(150), curve, levels, {}, &report);
+  EXPECT_EQ(report.neutralLowerBounds, 0u);
+  EXPECT_NEAR(sun.at(0, 0, 2), std::exp(curve.g(2, 150)), 1e-4 * std::exp(curve.g(2, 150)));
+  EXPECT_GT(offNeutral(sun), 0.05);
+}
+
 }  // namespace
 }  // namespace probe

@@ -41,18 +41,29 @@ Image mergeExposures(const Bracket& bracket, const ResponseCurve& curve,
   for (int j = 0; j < exposures; ++j) logT[j] = static_cast<float>(std::log(bracket.exposures[j]));
   const std::vector<std::size_t> order = bracket.byExposure();
   const std::size_t shortest = order.front(), longest = order.back();
+  // The top band: codes whose hat weight is at most kTopBandWeight, i.e. the top 5 % of the
+  // black..saturation range the data shows (codes 243..254 of 0..255). There the response is
+  // least reliable and a code a few levels under saturation is, in truth, clipped as well (the
+  // camera's shoulder, JPEG rounding, white balance gains applied after clipping).
+  constexpr double kTopBandWeight = 0.1;
+  std::vector<int> topBand(channels);
+  for (int c = 0; c < channels; ++c)
+    topBand[c] = levels.saturation[c] -
+                 static_cast<int>(std::floor(kTopBandWeight * 0.5 * (levels.saturation[c] - levels.black[c])));
 
   Image out(bracket.width(), bracket.height(), channels);
   const int height = bracket.height(), width = bracket.width();
-  std::vector<std::uint64_t> saturatedRows(height, 0), darkRows(height, 0);
+  std::vector<std::uint64_t> saturatedRows(height, 0), darkRows(height, 0), neutralRows(height, 0);
   // The largest ln E a float holds with room to spare.
   const float maxLog = std::log(std::numeric_limits<float>::max()) - 1.0f;
   detail::parallelFor(height, options.threads, [&](int y) {
     std::vector<float> num(channels), den(channels);
+    std::vector<int> lowest(channels);  // the lowest code each channel was measured at
     for (int x = 0; x < width; ++x) {
       const std::size_t p = static_cast<std::size_t>(y) * width + x;
       std::fill(num.begin(), num.end(), 0.0f);
       std::fill(den.begin(), den.end(), 0.0f);
+      std::fill(lowest.begin(), lowest.end(), std::numeric_limits<int>::max());
       bool any = false;
       for (int j = 0; j < exposures; ++j) {
         const uint16_t* z = bracket.images[j].codes.data() + p * channels;
@@ -82,6 +93,7 @@ Image mergeExposures(const Bracket& bracket, const ResponseCurve& curve,
             const float wz = w[c * codes + z[c]];
             num[c] += wz * (g[c * codes + z[c]] - logT[j]);
             den[c] += wz;
+            lowest[c] = std::min<int>(lowest[c], z[c]);
           }
         }
       }
@@ -97,6 +109,22 @@ Image mergeExposures(const Bracket& bracket, const ResponseCurve& curve,
         fallback = saturated ? shortest : longest;
         ++(saturated ? saturatedRows : darkRows)[y];
       }
+      // Clipped in the shortest exposure (so in every one): each channel is a lower bound when
+      // it is clipped or measured only in the top band; when every channel is, the pixel (a
+      // lamp's core) is a lower bound whose hue is unknown, and it is given the largest of the
+      // channels' bounds in each channel (neutral) instead of the tint that the bounds' ratios
+      // would invent. A channel measured below the top band (a sun's blue under its clipped
+      // red) is a real measurement: the pixel keeps its per-channel values.
+      bool allBounds = false;
+      if (!any) {
+        const uint16_t* zs = bracket.images[shortest].codes.data() + p * channels;
+        bool clipped = false;
+        for (int c = 0; c < channels; ++c) clipped |= zs[c] >= levels.saturation[c];
+        allBounds = clipped;
+        for (int c = 0; c < channels && allBounds; ++c)
+          allBounds = (den[c] > 0 ? lowest[c] : zs[c]) >= topBand[c];
+      }
+      float bound = -maxLog;
       for (int c = 0; c < channels; ++c) {
         float logE;
         if (den[c] > 0) {
@@ -106,13 +134,20 @@ Image mergeExposures(const Bracket& bracket, const ResponseCurve& curve,
           logE = g[c * codes + zc] - logT[fallback];
         }
         o[c] = std::exp(std::clamp(logE, -maxLog, maxLog));
+        bound = std::max(bound, std::clamp(logE, -maxLog, maxLog));
+      }
+      if (allBounds) {
+        for (int c = 0; c < channels; ++c) o[c] = std::exp(bound);
+        ++neutralRows[y];
       }
     }
   });
   if (report) {
     report->saturatedEverywhere = 0;
     report->darkEverywhere = 0;
+    report->neutralLowerBounds = 0;
     for (int y = 0; y < height; ++y) {
+      report->neutralLowerBounds += neutralRows[y];
       report->saturatedEverywhere += saturatedRows[y];
       report->darkEverywhere += darkRows[y];
     }

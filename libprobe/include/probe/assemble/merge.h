@@ -4,7 +4,10 @@
 // saturation levels (so a pixel clipped in one channel never turns magenta). The merge is a
 // weighted mean of ln E = g(z) - ln t over the counting exposures, with Debevec's hat weight
 // between the levels found in the data (zero at both). A pixel no exposure measures takes the shortest exposure's value when it is
-// saturated there (a lower bound), else the longest one's. Output is finite and positive, in
+// saturated there (a lower bound), else the longest one's. A pixel clipped in every exposure
+// whose channels are all clipped or measured only in the top band (the top 5 % of the levels'
+// range, hat weight <= 0.1) is a neutral lower bound: each channel the largest of the bounds.
+// Output is finite and positive, in
 // units of the curve's gauge divided by the exposures' units (seconds unless EXIF gave more).
 #pragma once
 
@@ -23,6 +26,9 @@ struct MergeOptions {
 struct MergeReport {
   std::uint64_t saturatedEverywhere = 0;  // pixels given the shortest exposure's lower bound
   std::uint64_t darkEverywhere = 0;       // pixels given the longest exposure's value
+  // Pixels clipped in every exposure whose every channel is clipped or measured only in the top
+  // band (a lamp's core): given a neutral lower bound, the largest channel's, in each channel.
+  std::uint64_t neutralLowerBounds = 0;
 };
 
 Image mergeExposures(const Bracket& bracket, const ResponseCurve& curve,
