@@ -134,6 +134,9 @@ int runAssemble(const AssembleCliOptions& o) {
                 "bound), %llu dark in every exposure\n",
                 static_cast<unsigned long long>(result.merge.saturatedEverywhere),
                 static_cast<unsigned long long>(result.merge.darkEverywhere));
+    if (result.merge.uncovered)
+      std::printf("  coverage   %llu pixels covered by no frame (alpha 0 in every one): written as 0\n",
+                  static_cast<unsigned long long>(result.merge.uncovered));
     if (result.merge.neutralLowerBounds)
       std::printf("  lamps      %llu pixels clipped or in the top band in every channel: neutral "
                   "lower bound (the largest channel's)\n",

@@ -61,8 +61,12 @@ void printText(const std::string& file, const ProbeFileInfo& info) {
     }
     std::printf("  codes      %s of %d; %d distinct\n", ranges.c_str(), (1 << info.codeBits) - 1,
                 info.codes.distinctCodes);
-    std::printf("  clipped    %.2f%% of pixels at the top code, %.2f%% at 0\n",
-                100.0 * info.codes.fractionAtMax, 100.0 * info.codes.fractionAtZero);
+    std::printf("  clipped    %.2f%% of pixels at the top code, %.2f%% at 0%s\n",
+                100.0 * info.codes.fractionAtMax, 100.0 * info.codes.fractionAtZero,
+                h.alphaChannel >= 0 ? " (colour channels of the covered pixels)" : "");
+    if (h.alphaChannel >= 0)
+      std::printf("  alpha      coverage, not colour: %.2f%% of pixels uncovered (alpha 0)\n",
+                  100.0 * info.codes.fractionUncovered);
   }
   std::printf("  layout     %s (%s)\n", info.ktx2 ? "ktx2 cube map" : describe(info.layout).c_str(),
               info.layout.reason.c_str());
@@ -100,7 +104,8 @@ void printJson(const std::string& file, const ProbeFileInfo& info) {
                   {"max", info.codes.max},
                   {"distinct", info.codes.distinctCodes},
                   {"fraction_at_max", info.codes.fractionAtMax},
-                  {"fraction_at_zero", info.codes.fractionAtZero}};
+                  {"fraction_at_zero", info.codes.fractionAtZero},
+                  {"fraction_uncovered", info.codes.fractionUncovered}};
   }
   std::string layout = info.ktx2              ? std::string("ktx2")
                        : info.layout.layout ? std::string(layoutName(*info.layout.layout))

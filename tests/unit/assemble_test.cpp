@@ -578,3 +578,93 @@ TEST(Merge, AChannelWellInsideItsRangeUnderClippedOnesIsKept) {
 
 }  // namespace
 }  // namespace probe
+
+namespace probe {
+namespace {
+
+// Frames aligned by Hugin's align_image_stack are RGBA TIFFs (8 or 16 bit as their inputs, alpha
+// "A", unassociated): alpha at the top code where the warped frame covers the pixel, 0 (colour
+// 0 too) outside. Here each frame of a simulated bracket covers a shifted rectangle whose last
+// column has partial alpha (as an interpolating warp could write); row 0, column 0 and the last
+// column are covered by none.
+class AlphaCoverage : public ::testing::TestWithParam<int> {};
+
+TEST_P(AlphaCoverage, IsAMaskNotAClippedChannel) {
+  const int bits = GetParam();
+  TempDir dir;
+  const SimulatedBracket sim = simulate(scene(128), gammaCurve(2.2), {-2, 0, 2}, 0.5, bits);
+  const Bracket& plain = sim.bracket;
+  const int w = plain.width(), h = plain.height();
+  const int x0[3] = {1, 5, 3}, y0[3] = {1, 2, 4}, x1[3] = {w - 4, w, w - 2}, y1[3] = {h - 2, h - 5, h};
+  std::vector<std::filesystem::path> files;
+  for (int j = 0; j < 3; ++j) {
+    CodeImage rgba(w, h, 4, bits);
+    rgba.channelNames = {"R", "G", "B", "A"};
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const bool inside = x >= x0[j] && x < x1[j] && y >= y0[j] && y < y1[j];
+        for (int c = 0; c < 3; ++c) rgba.pixel(x, y)[c] = inside ? plain.images[j].pixel(x, y)[c] : 0;
+        // A partial value on the rectangle's last column: not covered.
+        rgba.pixel(x, y)[3] = !inside ? 0 : x == x1[j] - 1 ? rgba.maxCode() / 2 : rgba.maxCode();
+      }
+    files.push_back(dir / ("aligned" + std::to_string(j) + ".tif"));
+    writeCodeImage(files.back(), rgba);
+  }
+  // probe info's code statistics: alpha is no clipped colour.
+  const CodeImage read = readCodeImage(files[2]);
+  EXPECT_EQ(read.alphaChannel, 3);
+  const CodeStats stats = codeStats(read), plainStats = codeStats(plain.images[2]);
+  EXPECT_NEAR(stats.fractionAtMax, plainStats.fractionAtMax, 0.05) << "alpha is not clipping";
+  EXPECT_NEAR(stats.fractionUncovered, 1.0 - double(x1[2] - x0[2]) * (y1[2] - y0[2]) / (w * h), 1e-9);
+
+  Bracket bracket = loadBracket(files, plain.exposures);
+  EXPECT_EQ(bracket.channels(), 3);
+  ASSERT_EQ(bracket.coverage.size(), 3u);
+  EXPECT_FALSE(bracket.covered(0, 0));
+  EXPECT_FALSE(bracket.covered(0, static_cast<std::size_t>(5) * w + x1[0] - 1)) << "partial alpha";
+  EXPECT_TRUE(bracket.covered(0, static_cast<std::size_t>(5) * w + 5));
+  AssembleOptions options;
+  const AssembleResult masked = assemble(bracket, options);
+  std::uint64_t uncovered = 0;  // row 0, column 0, and the last column (partial alpha in frame 1)
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      bool any = false;
+      for (int j = 0; j < 3; ++j) any |= x >= x0[j] && x < x1[j] - 1 && y >= y0[j] && y < y1[j];
+      uncovered += !any;
+    }
+  EXPECT_EQ(masked.merge.uncovered, uncovered);
+  EXPECT_GT(uncovered, static_cast<std::uint64_t>(w + h - 1));
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_EQ(masked.radiance.at(0, 0, c), 0.0f);
+    EXPECT_EQ(masked.radiance.at(0, h / 2, c), 0.0f);
+  }
+  // Where every frame covers the pixel, the radiance of the whole frames, within the solve's
+  // noise; where one or two do, the same within a few per cent (fewer exposures).
+  Bracket whole = plain;
+  const AssembleResult reference = assemble(whole, options);
+  std::vector<double> allFrames, someFrames;
+  for (int y = 1; y < h; ++y)
+    for (int x = 1; x < w; ++x) {
+      int coveredBy = 0;
+      for (int j = 0; j < 3; ++j) coveredBy += bracket.covered(j, static_cast<std::size_t>(y) * w + x);
+      if (coveredBy == 0) continue;
+      double worst = 0;
+      for (int c = 0; c < 3; ++c)
+        worst = std::max(worst, std::abs(masked.radiance.at(x, y, c) / reference.radiance.at(x, y, c) - 1.0));
+      (coveredBy == 3 ? allFrames : someFrames).push_back(worst);
+    }
+  auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  ASSERT_FALSE(allFrames.empty());
+  ASSERT_FALSE(someFrames.empty());
+  EXPECT_LT(median(allFrames), 0.02);
+  EXPECT_LT(median(someFrames), 0.05);
+}
+
+INSTANTIATE_TEST_SUITE_P(Bits, AlphaCoverage, ::testing::Values(8, 16),
+                         [](const auto& p) { return std::to_string(p.param) + "_bit"; });
+
+}  // namespace
+}  // namespace probe

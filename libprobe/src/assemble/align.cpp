@@ -177,6 +177,18 @@ void applyShifts(Bracket& bracket, const std::vector<Shift>& shifts) {
       }
     }
     im.codes.swap(moved.codes);
+    if (j < bracket.coverage.size() && !bracket.coverage[j].empty()) {
+      std::vector<std::uint8_t>& mask = bracket.coverage[j];
+      std::vector<std::uint8_t> shifted(mask.size());
+      for (int y = 0; y < im.height; ++y)
+        for (int x = 0; x < im.width; ++x) {
+          const int sx = x - s.dx, sy = y - s.dy;  // what the shift brings in is not covered
+          shifted[static_cast<std::size_t>(y) * im.width + x] =
+              sx >= 0 && sx < im.width && sy >= 0 && sy < im.height
+                  ? mask[static_cast<std::size_t>(sy) * im.width + sx] : 0;
+        }
+      mask.swap(shifted);
+    }
   }
 }
 

@@ -86,6 +86,34 @@ std::vector<ExposureListEntry> readExposureList(const std::filesystem::path& lis
   return entries;
 }
 
+std::vector<std::uint8_t> takeCoverage(CodeImage& image) {
+  const int alpha = image.alphaChannel;
+  if (alpha < 0 || alpha >= image.channels || image.channels < 2) return {};
+  const int in = image.channels, out = in - 1;
+  const std::size_t n = image.pixelCount();
+  const uint16_t top = image.maxCode();
+  std::vector<std::uint8_t> coverage(n);
+  // In place: the colour channels move down over the alpha samples (the write never passes the
+  // read).
+  for (std::size_t p = 0; p < n; ++p) {
+    const uint16_t* src = image.codes.data() + p * in;
+    uint16_t* dst = image.codes.data() + p * out;
+    const bool covered = src[alpha] >= top;
+    coverage[p] = covered ? 1 : 0;
+    uint16_t colour[8];
+    for (int c = 0, k = 0; c < in && k < 8; ++c)
+      if (c != alpha) colour[k++] = covered ? src[c] : 0;
+    std::copy_n(colour, std::min(out, 8), dst);
+  }
+  image.codes.resize(n * out);
+  image.codes.shrink_to_fit();
+  if (static_cast<int>(image.channelNames.size()) == in)
+    image.channelNames.erase(image.channelNames.begin() + alpha);
+  image.channels = out;
+  image.alphaChannel = -1;
+  return coverage;
+}
+
 std::vector<std::size_t> Bracket::byExposure() const {
   std::vector<std::size_t> order(exposures.size());
   std::iota(order.begin(), order.end(), 0);
@@ -128,6 +156,13 @@ void validateBracket(const Bracket& bracket) {
                                  ": every image of a bracket needs its own exposure");
     }
   }
+  if (!bracket.coverage.empty()) {
+    if (bracket.coverage.size() != bracket.images.size())
+      throw Error("a bracket's coverage needs one mask per image");
+    for (std::size_t i = 0; i < bracket.coverage.size(); ++i)
+      if (!bracket.coverage[i].empty() && bracket.coverage[i].size() != first.pixelCount())
+        throw Error(name(i), "coverage mask does not match the image's size");
+  }
 }
 
 Bracket loadBracket(const std::vector<std::filesystem::path>& files,
@@ -142,9 +177,14 @@ Bracket loadBracket(const std::vector<std::filesystem::path>& files,
   // Decoding dominates loading: files are decoded in parallel (each into its own slot, so the
   // result does not depend on the thread count); the first failure is reported.
   bracket.images.resize(files.size());
+  bracket.coverage.resize(files.size());
   detail::parallelFor(static_cast<int>(files.size()), threads, [&](int i) {
     bracket.images[i] = readCodeImage(files[i], limits);
+    bracket.coverage[i] = takeCoverage(bracket.images[i]);
   });
+  if (std::all_of(bracket.coverage.begin(), bracket.coverage.end(),
+                  [](const auto& c) { return c.empty(); }))
+    bracket.coverage.clear();
   std::vector<ExposureInfo> exif;
   for (const CodeImage& image : bracket.images) exif.push_back(exposureFromAttributes(image.attributes));
   if (!seconds.empty()) {

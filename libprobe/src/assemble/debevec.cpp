@@ -109,7 +109,12 @@ std::vector<double> sampleCodes(const Bracket& bracket, const std::vector<std::s
       const uint16_t* data = bracket.images[j].codes.data();
       const int centre = data[p * channels + channel];
       double value = std::numeric_limits<double>::quiet_NaN();
-      if (centre > black && centre < saturation) {
+      bool covered = true;
+      if (!bracket.coverage.empty() && !bracket.coverage[j].empty())
+        for (int dy = -kSampleRadius; dy <= kSampleRadius && covered; ++dy)
+          for (int dx = -kSampleRadius; dx <= kSampleRadius; ++dx)
+            covered &= bracket.covered(j, p + static_cast<std::ptrdiff_t>(dy) * width + dx);
+      if (covered && centre > black && centre < saturation) {
         int sum = 0;
         for (int dy = -kSampleRadius; dy <= kSampleRadius; ++dy)
           for (int dx = -kSampleRadius; dx <= kSampleRadius; ++dx)

@@ -40,7 +40,6 @@ Image mergeExposures(const Bracket& bracket, const ResponseCurve& curve,
   std::vector<float> logT(exposures);
   for (int j = 0; j < exposures; ++j) logT[j] = static_cast<float>(std::log(bracket.exposures[j]));
   const std::vector<std::size_t> order = bracket.byExposure();
-  const std::size_t shortest = order.front(), longest = order.back();
   // The top band: codes whose hat weight is at most kTopBandWeight, i.e. the top 5 % of the
   // black..saturation range the data shows (codes 243..254 of 0..255). There the response is
   // least reliable and a code a few levels under saturation is, in truth, clipped as well (the
@@ -53,7 +52,8 @@ Image mergeExposures(const Bracket& bracket, const ResponseCurve& curve,
 
   Image out(bracket.width(), bracket.height(), channels);
   const int height = bracket.height(), width = bracket.width();
-  std::vector<std::uint64_t> saturatedRows(height, 0), darkRows(height, 0), neutralRows(height, 0);
+  std::vector<std::uint64_t> saturatedRows(height, 0), darkRows(height, 0), neutralRows(height, 0),
+      uncoveredRows(height, 0);
   // The largest ln E a float holds with room to spare.
   const float maxLog = std::log(std::numeric_limits<float>::max()) - 1.0f;
   detail::parallelFor(height, options.threads, [&](int y) {
@@ -64,8 +64,24 @@ Image mergeExposures(const Bracket& bracket, const ResponseCurve& curve,
       std::fill(num.begin(), num.end(), 0.0f);
       std::fill(den.begin(), den.end(), 0.0f);
       std::fill(lowest.begin(), lowest.end(), std::numeric_limits<int>::max());
+      float* o = out.pixel(x, y);
+      // The shortest and longest exposures that cover the pixel (alpha masks); none: 0.
+      std::size_t shortest = order.front(), longest = order.back();
+      if (!bracket.coverage.empty()) {
+        std::size_t first = 0, last = order.size();
+        while (first < order.size() && !bracket.covered(order[first], p)) ++first;
+        if (first == order.size()) {
+          std::fill(o, o + channels, 0.0f);
+          ++uncoveredRows[y];
+          continue;
+        }
+        while (!bracket.covered(order[last - 1], p)) --last;
+        shortest = order[first];
+        longest = order[last - 1];
+      }
       bool any = false;
       for (int j = 0; j < exposures; ++j) {
+        if (!bracket.covered(j, p)) continue;
         const uint16_t* z = bracket.images[j].codes.data() + p * channels;
         // Clipped in any channel: dropped for all channels.
         if (!detail::wellExposed(z, levels, channels)) continue;
@@ -76,7 +92,6 @@ Image mergeExposures(const Bracket& bracket, const ResponseCurve& curve,
           den[c] += wz;
         }
       }
-      float* o = out.pixel(x, y);
       if (!any) {
         // No frame has every channel in range, which happens for strongly coloured light (a
         // sun whose blue is 10 stops under its red is black in blue where red is unclipped):
@@ -84,6 +99,7 @@ Image mergeExposures(const Bracket& bracket, const ResponseCurve& curve,
         // where another channel is saturated (clipping can bleed across channels); a channel
         // at black there carries no information about the others.
         for (int j = 0; j < exposures; ++j) {
+          if (!bracket.covered(j, p)) continue;
           const uint16_t* z = bracket.images[j].codes.data() + p * channels;
           bool clipped = false;
           for (int c = 0; c < channels; ++c) clipped |= z[c] >= levels.saturation[c];
@@ -146,7 +162,9 @@ Image mergeExposures(const Bracket& bracket, const ResponseCurve& curve,
     report->saturatedEverywhere = 0;
     report->darkEverywhere = 0;
     report->neutralLowerBounds = 0;
+    report->uncovered = 0;
     for (int y = 0; y < height; ++y) {
+      report->uncovered += uncoveredRows[y];
       report->neutralLowerBounds += neutralRows[y];
       report->saturatedEverywhere += saturatedRows[y];
       report->darkEverywhere += darkRows[y];

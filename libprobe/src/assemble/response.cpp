@@ -89,7 +89,7 @@ SensorLevels estimateLevels(const Bracket& bracket, int threads) {
     highJ.assign(static_cast<std::size_t>(channels) * codes, 0);
     const uint16_t* data = bracket.images[j].codes.data();
     for (std::size_t p = 0; p < n; ++p) {
-      if (constant[p]) continue;
+      if (constant[p] || !bracket.covered(j, p)) continue;
       const uint16_t* z = data + p * channels;
       bool anyTop = false, anyZero = false;
       for (int c = 0; c < channels; ++c) {
@@ -111,8 +111,8 @@ SensorLevels estimateLevels(const Bracket& bracket, int threads) {
         high[c][z] += highPer[j][c * codes + z];
       }
   std::uint64_t total = 0;
-  for (std::size_t p = 0; p < n; ++p) total += !constant[p];
-  total *= bracket.size();
+  for (std::size_t j = 0; j < bracket.size(); ++j)
+    for (std::size_t p = 0; p < n; ++p) total += !constant[p] && bracket.covered(j, p);
   SensorLevels levels;
   // A level is where the histogram's tail starts: the code below (above) which only a
   // negligible fraction, 1e-4 of all samples, lies. Film scans' black floors (about 13 on

@@ -43,6 +43,20 @@ std::vector<std::vector<std::size_t>> selectSamplesPerChannel(const Bracket& bra
   std::vector<std::vector<uint8_t>> usableOf(chunks, std::vector<uint8_t>(gridSize, 0));
   const cv::Mat kernel =
       cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * kSampleRadius + 1, 2 * kSampleRadius + 1));
+  // A candidate counts in a frame only where the frame covers its whole patch (alpha masks:
+  // the mask eroded by the patch).
+  std::vector<std::vector<std::uint8_t>> patchCoverage(bracket.coverage.size());
+  for (std::size_t j = 0; j < bracket.coverage.size(); ++j) {
+    if (bracket.coverage[j].empty()) continue;
+    const cv::Mat mask(height, width, CV_8U, const_cast<std::uint8_t*>(bracket.coverage[j].data()));
+    cv::Mat eroded;
+    cv::erode(mask, eroded, kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+    patchCoverage[j].assign(eroded.datastart, eroded.dataend);
+  }
+  auto patchCovered = [&](int j, std::size_t p) {
+    return static_cast<std::size_t>(j) >= patchCoverage.size() || patchCoverage[j].empty() ||
+           patchCoverage[j][p] != 0;
+  };
   detail::parallelFor(chunks, chunks, [&](int t) {
     cv::Mat high, low;
     std::vector<uint16_t>& rough = roughnessOf[t];
@@ -56,7 +70,7 @@ std::vector<std::vector<std::size_t>> selectSamplesPerChannel(const Bracket& bra
       const auto* lo = low.ptr<uint16_t>();
       for (std::size_t k = 0; k < gridSize; ++k) {
         const std::size_t p = grid[k];
-        if (!valid(im.codes.data() + p * channels)) continue;
+        if (!valid(im.codes.data() + p * channels) || !patchCovered(j, p)) continue;
         use[k] = static_cast<uint8_t>(std::min(use[k] + 1, 255));
         for (int c = 0; c < channels; ++c)
           rough[k] = std::max<uint16_t>(rough[k], hi[p * channels + c] - lo[p * channels + c]);
@@ -99,7 +113,7 @@ std::vector<std::vector<std::size_t>> selectSamplesPerChannel(const Bracket& bra
     const uint16_t* codesJ = bracket.images[j].codes.data();
     for (std::uint32_t p : candidates) {
       const uint16_t* z = codesJ + static_cast<std::size_t>(p) * channels;
-      if (!valid(z)) continue;
+      if (!valid(z) || !patchCovered(j, p)) continue;
       const Slot slot{roughness[p], static_cast<std::uint32_t>(p)};
       for (int c = 0; c < channels; ++c) {
         const std::size_t cell = static_cast<std::size_t>(c) * bins + z[c] / codesPerBin;

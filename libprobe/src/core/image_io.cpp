@@ -182,6 +182,13 @@ OpenedInput openChecked(const fs::path& path, const ReadLimits& limits) {
   opened.header.channelNames = spec.channelnames;
   if (static_cast<int>(opened.header.channelNames.size()) != spec.nchannels)
     opened.header.channelNames = defaultChannelNames(spec.nchannels);
+  opened.header.alphaChannel =
+      spec.alpha_channel >= 0 && spec.alpha_channel < spec.nchannels ? spec.alpha_channel : -1;
+  for (int c = 0; c < spec.nchannels && opened.header.alphaChannel < 0 && spec.nchannels > 1; ++c) {
+    std::string name = opened.header.channelNames[c];
+    for (char& ch : name) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    if (name == "a" || name == "alpha") opened.header.alphaChannel = c;
+  }
   // Per-channel formats differ only in exotic EXRs; the widest decides what we report.
   OIIO::TypeDesc type = spec.format;
   for (const auto& f : spec.channelformats)
@@ -471,6 +478,7 @@ CodeImage readCodeImage(const fs::path& path, const ReadLimits& limits) {
   image.bitsPerSample = bits;
   image.channelNames = header.channelNames;
   image.attributes = header.attributes;
+  image.alphaChannel = header.alphaChannel;
   checkBudget(path, header, sizeof(std::uint16_t), limits);
   const std::size_t rowSamples = static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.channels);
   detail::reserveBulk(image.codes, rowSamples * static_cast<std::size_t>(image.height));

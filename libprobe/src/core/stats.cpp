@@ -127,12 +127,23 @@ CodeStats codeStats(const CodeImage& image) {
   stats.min.assign(image.channels, image.maxCode());
   stats.max.assign(image.channels, 0);
   std::vector<bool> seen(static_cast<std::size_t>(image.maxCode()) + 1, false);
-  std::uint64_t atZero = 0, atMax = 0;
+  std::uint64_t atZero = 0, atMax = 0, uncovered = 0;
   const std::size_t n = image.pixelCount();
+  const int alpha = image.alphaChannel >= 0 && image.alphaChannel < image.channels ? image.alphaChannel : -1;
   for (std::size_t i = 0; i < n; ++i) {
     const uint16_t* p = image.codes.data() + i * image.channels;
     bool zero = false, full = false;
+    if (alpha >= 0) {
+      const int a = std::min<int>(p[alpha], image.maxCode());
+      stats.min[alpha] = std::min(stats.min[alpha], a);
+      stats.max[alpha] = std::max(stats.max[alpha], a);
+      if (a == 0) {
+        ++uncovered;
+        continue;
+      }
+    }
     for (int c = 0; c < image.channels; ++c) {
+      if (c == alpha) continue;
       const int v = std::min<int>(p[c], image.maxCode());
       stats.min[c] = std::min(stats.min[c], v);
       stats.max[c] = std::max(stats.max[c], v);
@@ -143,10 +154,11 @@ CodeStats codeStats(const CodeImage& image) {
     atZero += zero;
     atMax += full;
   }
-  if (n > 0) {
-    stats.fractionAtZero = static_cast<double>(atZero) / static_cast<double>(n);
-    stats.fractionAtMax = static_cast<double>(atMax) / static_cast<double>(n);
+  if (n > uncovered) {
+    stats.fractionAtZero = static_cast<double>(atZero) / static_cast<double>(n - uncovered);
+    stats.fractionAtMax = static_cast<double>(atMax) / static_cast<double>(n - uncovered);
   }
+  if (n > 0) stats.fractionUncovered = static_cast<double>(uncovered) / static_cast<double>(n);
   stats.distinctCodes = static_cast<int>(std::count(seen.begin(), seen.end(), true));
   return stats;
 }

@@ -2,6 +2,7 @@
 // of each. Loading checks everything a merge relies on, with one clear Error per problem.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -34,6 +35,13 @@ struct Bracket {
   // aperture (both in the same units across the bracket).
   std::vector<double> exposures;
   std::string exposureSource;  // "list", "times" or "EXIF"
+  // Coverage, per image, for frames that had an alpha channel (align_image_stack's RGBA TIFFs):
+  // 1 where the frame covers the pixel. Empty (all images) or one per image, each empty (covers
+  // everything) or one byte per pixel. See takeCoverage.
+  std::vector<std::vector<std::uint8_t>> coverage;
+  bool covered(std::size_t image, std::size_t pixel) const {
+    return image >= coverage.size() || coverage[image].empty() || coverage[image][pixel] != 0;
+  }
 
   int width() const { return images.empty() ? 0 : images.front().width; }
   int height() const { return images.empty() ? 0 : images.front().height; }
@@ -44,6 +52,13 @@ struct Bracket {
   // Indices of the images from the shortest exposure to the longest.
   std::vector<std::size_t> byExposure() const;
 };
+
+// Alpha is coverage, not colour: removes the alpha channel (image.alphaChannel) from the image and
+// returns its coverage, 1 where alpha is at its top code and 0 elsewhere: partial alpha (the
+// interpolated edge of a warped frame) mixes the frame with what lies outside it and is treated
+// as not covered. The colour codes of uncovered pixels are set to 0, which no test of "well
+// exposed" accepts. Empty (and the image untouched) when it has no alpha channel.
+std::vector<std::uint8_t> takeCoverage(CodeImage& image);
 
 // Reads the images and takes their exposures from `seconds` (one per file) or, when it is
 // empty, from EXIF. Throws probe::Error for: fewer than 2 images; an unreadable image; images of

@@ -7,7 +7,8 @@
 // saturated there (a lower bound), else the longest one's. A pixel clipped in every exposure
 // whose channels are all clipped or measured only in the top band (the top 5 % of the levels'
 // range, hat weight <= 0.1) is a neutral lower bound: each channel the largest of the bounds.
-// Output is finite and positive, in
+// Frames with coverage masks (Bracket::coverage) count only where they cover the pixel; a pixel
+// that no frame covers is 0 in every channel (the output has no alpha) and counted. Elsewhere output is finite and positive, in
 // units of the curve's gauge divided by the exposures' units (seconds unless EXIF gave more).
 #pragma once
 
@@ -29,6 +30,7 @@ struct MergeReport {
   // Pixels clipped in every exposure whose every channel is clipped or measured only in the top
   // band (a lamp's core): given a neutral lower bound, the largest channel's, in each channel.
   std::uint64_t neutralLowerBounds = 0;
+  std::uint64_t uncovered = 0;  // pixels no frame covers (alpha masks): written as 0
 };
 
 Image mergeExposures(const Bracket& bracket, const ResponseCurve& curve,

@@ -55,6 +55,7 @@ struct CodeImage {
   std::vector<uint16_t> codes;  // 0 .. maxCode()
   std::vector<std::string> channelNames;
   Attributes attributes;
+  int alphaChannel = -1;  // the channel that holds alpha (coverage), -1 for none
 
   CodeImage() = default;
   CodeImage(int width, int height, int channels, int bitsPerSample);

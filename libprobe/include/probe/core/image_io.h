@@ -54,6 +54,9 @@ struct ImageHeader {
   int height = 0;
   int channels = 0;
   std::vector<std::string> channelNames;
+  // The alpha channel: OpenImageIO's (TIFF extra samples, PNG, EXR "A"), else a channel named
+  // "A" or "Alpha"; -1 for none.
+  int alphaChannel = -1;
   PixelType pixelType = PixelType::Other;
   int bitsPerSample = 0;  // significant bits of an integer format (12-bit TIFF says 12)
   int subimages = 1;

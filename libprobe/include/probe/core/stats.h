@@ -41,11 +41,14 @@ LuminanceStats luminanceStats(const Image& image, const std::vector<std::uint8_t
 std::vector<float> luminanceImage(const Image& image);
 
 // Per channel code ranges of an LDR image and how much of it sits at the ends of the range.
+// An alpha channel (image.alphaChannel) is coverage, not colour: the colour figures are over the
+// pixels with alpha above 0 and the colour channels only; alpha's own range is over all pixels.
 struct CodeStats {
   std::vector<int> min, max;         // per channel
-  double fractionAtZero = 0;         // pixels with any channel at code 0
-  double fractionAtMax = 0;          // pixels with any channel at the largest code
-  int distinctCodes = 0;             // distinct code values over all channels
+  double fractionAtZero = 0;         // covered pixels with any colour channel at code 0
+  double fractionAtMax = 0;          // covered pixels with any colour channel at the largest code
+  int distinctCodes = 0;             // distinct code values over the colour channels
+  double fractionUncovered = 0;      // pixels with alpha 0 (0 without alpha)
 };
 CodeStats codeStats(const CodeImage& image);
 
