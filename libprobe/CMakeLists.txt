@@ -14,6 +14,7 @@ add_library(probe
   src/assemble/assemble.cpp
   src/assemble/bracket.cpp
   src/assemble/debevec.cpp
+  src/assemble/exposure_check.cpp
   src/assemble/merge.cpp
   src/assemble/response.cpp
   src/assemble/robertson.cpp

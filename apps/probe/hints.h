@@ -20,6 +20,7 @@ inline const char* flagHint(ErrorTopic topic) {
     case ErrorTopic::Mipmaps: return "--mips needs --to ktx2";
     case ErrorTopic::ExposureTimes: return "give --times or --list";
     case ErrorTopic::BitDepth: return "see --bits";
+    case ErrorTopic::ExposureOrder: return "fix the times, or skip this check with --no-time-check";
   }
   return "";
 }

@@ -23,6 +23,9 @@ AssembleResult assemble(Bracket& bracket, const AssembleOptions& options) {
   if (!anyWellExposed)
     throw Error("no pixel is well exposed in any image of the bracket (all at or beyond the black "
                 "or saturation level)");
+  // Before the solve: a contradicting list gives a flat or bent response and a wrong merge,
+  // with no error of its own.
+  if (options.checkTimes) result.timeCheck = checkExposureOrder(bracket, result.levels);
   switch (options.method) {
     case ResponseMethod::Debevec: {
       DebevecOptions debevec = options.debevec;

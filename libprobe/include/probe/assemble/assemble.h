@@ -8,6 +8,7 @@
 
 #include "probe/assemble/align.h"
 #include "probe/assemble/bracket.h"
+#include "probe/assemble/exposure_check.h"
 #include "probe/assemble/merge.h"
 #include "probe/assemble/response.h"
 
@@ -22,6 +23,8 @@ struct AssembleOptions {
   RobertsonOptions robertson;
   bool align = false;
   AlignOptions alignment;
+  // Refuse times that contradict the images (checkExposureOrder) before the response solve.
+  bool checkTimes = true;
   int threads = 0;
 };
 
@@ -32,10 +35,12 @@ struct AssembleResult {
   ResponseReport response;
   MergeReport merge;
   std::vector<Shift> shifts;  // per image, when aligned
+  ExposureCheck timeCheck;     // when checked
 };
 
 // Runs every step on the bracket (aligned in place when asked). Throws probe::Error when no
-// pixel is well exposed anywhere, or a loaded curve does not fit the images.
+// pixel is well exposed anywhere, the exposure times contradict the images (unless
+// checkTimes is off), or a loaded curve does not fit the images.
 AssembleResult assemble(Bracket& bracket, const AssembleOptions& options);
 
 }  // namespace probe

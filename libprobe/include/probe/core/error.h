@@ -22,6 +22,7 @@ enum class ErrorTopic {
   Mipmaps,           // mip levels were asked for an output that cannot hold them
   ExposureTimes,     // an image has no exposure time: give the times
   BitDepth,          // a code bit depth other than 8 or 16
+  ExposureOrder,     // the exposure times contradict the images: the check can be skipped
 };
 
 class Error : public std::runtime_error {

@@ -1,0 +1,94 @@
+// The exposure-order check (see exposure_check.h).
+#include "probe/assemble/exposure_check.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "probe/core/error.h"
+#include "probe/core/exposure.h"
+#include "response_detail.h"
+
+namespace probe {
+namespace {
+
+// A pixel whose true code differs by d between two frames, with noise sigma in each, rises
+// with probability Phi(d / (sqrt 2 sigma)). kConsistent = 0.8 = Phi(0.84) is reached once the
+// typical well-exposed pixel moves by 1.2 sigma: every real bracket step does far more (a third
+// of a stop moves mid-grey of an 8-bit gamma-2.2 camera by ~18 codes against a noise of 1-2
+// codes; consistent brackets measure 0.93 and more, Memorial 0.99, see the tests), while frames
+// of one brightness given different times (ratios 1.00-1.01: under one code) stay near 0.5 and
+// an inverted pair near 0. kInverted mirrors it: the shorter frame is the brighter one.
+constexpr double kConsistent = 0.8;
+constexpr double kInverted = 1.0 - kConsistent;
+// Fewer differing samples than this and the fraction's own scatter (0.5 / sqrt(n) = 0.035 at
+// n = 200 for equal frames) is no longer small beside the margin to kConsistent: not judged.
+constexpr std::size_t kMinSamples = 200;
+// Debevec's hat of the pair's mean code at least this: the mean code in the middle three
+// quarters of the black..saturation range.
+constexpr double kCentral = 0.25;
+constexpr std::size_t kMaxPixelsPerPair = std::size_t{1} << 20;
+
+std::string nameOf(const Bracket& bracket, std::size_t i) {
+  const std::string name = i < bracket.files.size() ? bracket.files[i].filename().string()
+                                                    : "image " + std::to_string(i);
+  return name + " (" + formatSeconds(bracket.exposures[i]) + " s)";
+}
+
+}  // namespace
+
+double ExposureCheck::minRisingFraction() const {
+  double m = 1.0;
+  for (const ExposurePair& p : pairs)
+    if (p.judged) m = std::min(m, p.risingFraction);
+  return m;
+}
+
+ExposureCheck measureExposureOrder(const Bracket& bracket, const SensorLevels& levels) {
+  ExposureCheck check;
+  const std::vector<std::size_t> order = bracket.byExposure();
+  const int channels = bracket.channels();
+  const std::size_t n = bracket.images.empty() ? 0 : bracket.images.front().pixelCount();
+  const std::size_t stride = std::max<std::size_t>(1, (n + kMaxPixelsPerPair - 1) / kMaxPixelsPerPair);
+  for (std::size_t k = 0; k + 1 < order.size(); ++k) {
+    ExposurePair pair;
+    pair.shorter = order[k];
+    pair.longer = order[k + 1];
+    const uint16_t* a = bracket.images[pair.shorter].codes.data();
+    const uint16_t* b = bracket.images[pair.longer].codes.data();
+    std::size_t rising = 0, falling = 0;
+    for (std::size_t p = 0; p < n; p += stride) {
+      const uint16_t* za = a + p * channels;
+      const uint16_t* zb = b + p * channels;
+      if (!detail::wellExposed(za, levels, channels) || !detail::wellExposed(zb, levels, channels))
+        continue;
+      for (int c = 0; c < channels; ++c) {
+        // Only where the pair's mean code is away from the levels: in a response's toe and
+        // shoulder (film's above all) codes hardly move with exposure, and the votes there are
+        // noise. The mean is symmetric in the two frames, so the selection favours neither.
+        if (detail::hat(0.5 * (za[c] + zb[c]), levels.black[c], levels.saturation[c]) < kCentral)
+          continue;
+        rising += zb[c] > za[c];
+        falling += zb[c] < za[c];
+      }
+    }
+    pair.samples = rising + falling;
+    pair.judged = pair.samples >= kMinSamples;
+    pair.risingFraction = pair.samples ? static_cast<double>(rising) / pair.samples : 0.5;
+    check.pairs.push_back(pair);
+  }
+  return check;
+}
+
+ExposureCheck checkExposureOrder(const Bracket& bracket, const SensorLevels& levels) {
+  ExposureCheck check = measureExposureOrder(bracket, levels);
+  for (const ExposurePair& p : check.pairs) {
+    if (!p.judged || p.risingFraction >= kConsistent) continue;
+    const std::string relation = p.risingFraction <= kInverted ? " is brighter than " : " is as bright as ";
+    throw Error("exposure times contradict the images: " + nameOf(bracket, p.shorter) + relation +
+                    nameOf(bracket, p.longer),
+                ErrorTopic::ExposureOrder);
+  }
+  return check;
+}
+
+}  // namespace probe
