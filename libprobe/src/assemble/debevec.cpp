@@ -92,17 +92,33 @@ struct ChannelResult {
   double finalCost = 0;
   int iterations = 0;
   int passes = 0;
+  double residualCodes = 0;  // hat-weighted RMS of observed - predicted patch-mean codes
+  double noiseCodes = 0;     // the noise of a patch mean, estimated from the patches
 };
+
+// The code (fractional) at which the per-code curve gc reaches ln exposure v.
+double inverseCode(const std::vector<double>& gc, double v) {
+  const auto it = std::upper_bound(gc.begin(), gc.end(), v);
+  if (it == gc.begin()) return 0;
+  if (it == gc.end()) return static_cast<double>(gc.size() - 1);
+  const std::size_t z = static_cast<std::size_t>(it - gc.begin()) - 1;
+  return z + (v - gc[z]) / (gc[z + 1] - gc[z]);
+}
 
 // The code each sample shows in each exposure, for one channel: the mean over its patch. Samples
 // come from flat patches (small range), so the mean measures the same exposure as the centre
 // with a fifth of the noise (5x5); noise in the codes is what biases g (the
 // curve is evaluated at the noisy code). NaN where the centre is clipped.
+// `spread` (when given) receives each patch's standard deviation, the same layout: the noise of
+// one pixel where the patch is flat (an upper bound where it holds texture).
 std::vector<double> sampleCodes(const Bracket& bracket, const std::vector<std::size_t>& samples,
-                                int channel, int black, int saturation) {
+                                int channel, int black, int saturation,
+                                std::vector<double>* spread = nullptr) {
   const int channels = bracket.channels(), width = bracket.width();
   const std::size_t exposures = bracket.size();
   std::vector<double> codes(samples.size() * exposures);
+  if (spread) spread->assign(codes.size(), std::numeric_limits<double>::quiet_NaN());
+  constexpr double kPatch = (2 * kSampleRadius + 1) * (2 * kSampleRadius + 1);
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const std::size_t p = samples[i];
     for (std::size_t j = 0; j < exposures; ++j) {
@@ -110,11 +126,17 @@ std::vector<double> sampleCodes(const Bracket& bracket, const std::vector<std::s
       const int centre = data[p * channels + channel];
       double value = std::numeric_limits<double>::quiet_NaN();
       if (centre > black && centre < saturation) {
-        int sum = 0;
+        double sum = 0, squares = 0;
         for (int dy = -kSampleRadius; dy <= kSampleRadius; ++dy)
-          for (int dx = -kSampleRadius; dx <= kSampleRadius; ++dx)
-            sum += data[(p + static_cast<std::ptrdiff_t>(dy) * width + dx) * channels + channel];
-        value = sum / static_cast<double>((2 * kSampleRadius + 1) * (2 * kSampleRadius + 1));
+          for (int dx = -kSampleRadius; dx <= kSampleRadius; ++dx) {
+            const double z = data[(p + static_cast<std::ptrdiff_t>(dy) * width + dx) * channels + channel];
+            sum += z;
+            squares += z * z;
+          }
+        value = sum / kPatch;
+        if (spread)
+          (*spread)[i * exposures + j] =
+              std::sqrt(std::max(0.0, (squares - sum * value) / (kPatch - 1)));
       }
       codes[i * exposures + j] = value;
     }
@@ -157,7 +179,9 @@ ChannelResult solveChannel(const Bracket& bracket, const std::vector<std::size_t
                            double lambda) {
   const std::vector<double> pos = knotPositions(bracket.maxCode() + 1, requestedKnots, black);
   const int knots = static_cast<int>(pos.size());
-  const std::vector<double> observed = sampleCodes(bracket, samples, channel, black, saturation);
+  std::vector<double> spread;
+  const std::vector<double> observed =
+      sampleCodes(bracket, samples, channel, black, saturation, &spread);
   const int exposures = static_cast<int>(bracket.size());
   const int codes = bracket.maxCode() + 1;
   std::vector<double> logTime(exposures);
@@ -290,11 +314,45 @@ ChannelResult solveChannel(const Bracket& bracket, const std::vector<std::size_t
     result.g[z] = (1 - f) * g[m] + f * g[m + 1];
   }
   detail::makeStrictlyIncreasing(result.g);
+
+  // The fit in the units a photographer can judge: how far, in code levels, each observed
+  // patch mean lies from the code the curve predicts for its exposure (lnE + ln t), weighted by
+  // the hat as in the solve. Beside it the noise of a patch mean: the median patch spread over
+  // the patch's sqrt(25) pixels (texture only raises it, so a warning against it is cautious).
+  double squares = 0, weights = 0;
+  std::vector<double> spreads;
+  for (std::size_t i = 0; i < samples.size(); ++i)
+    for (int j = 0; j < exposures; ++j) {
+      const double z = observed[i * exposures + j];
+      const double w = detail::hat(z, black, saturation);
+      if (!(w > 0)) continue;
+      const double r = z - inverseCode(result.g, logE[i] + logTime[j]);
+      squares += w * r * r;
+      weights += w;
+      spreads.push_back(spread[i * exposures + j]);
+    }
+  result.residualCodes = weights > 0 ? std::sqrt(squares / weights) : 0;
+  if (!spreads.empty()) {
+    std::nth_element(spreads.begin(), spreads.begin() + spreads.size() / 2, spreads.end());
+    // Never below quantisation (1/sqrt 12 of a code per pixel): flat 8-bit patches of a
+    // quiet camera show no spread at all.
+    result.noiseCodes = std::max(spreads[spreads.size() / 2], 1 / std::sqrt(12.0)) /
+                        (2 * kSampleRadius + 1);
+  }
   detail::setGauge(result.g, black, saturation);
   return result;
 }
 
 }  // namespace
+
+double ResponseReport::residualOverNoise() const {
+  double worst = 0;
+  for (std::size_t c = 0; c < residualCodes.size() && c < noiseCodes.size(); ++c)
+    if (noiseCodes[c] > 0) worst = std::max(worst, residualCodes[c] / noiseCodes[c]);
+  return worst;
+}
+
+bool ResponseReport::implausibleFit() const { return residualOverNoise() > kImplausibleResidual; }
 
 ResponseCurve recoverResponseDebevec(const Bracket& bracket, const SensorLevels& levels,
                                      const DebevecOptions& options, ResponseReport* report) {
@@ -339,7 +397,11 @@ ResponseCurve recoverResponseDebevec(const Bracket& bracket, const SensorLevels&
     report->finalCost.clear();
     report->iterations.clear();
     report->monotonePasses.clear();
+    report->residualCodes.clear();
+    report->noiseCodes.clear();
     for (const auto& r : results) {
+      report->residualCodes.push_back(r.residualCodes);
+      report->noiseCodes.push_back(r.noiseCodes);
       report->finalCost.push_back(r.finalCost);
       report->iterations.push_back(r.iterations);
       report->monotonePasses.push_back(r.passes);

@@ -54,6 +54,13 @@ struct DebevecOptions {
   int threads = 0;  // 0: one per hardware thread; the result does not depend on it
 };
 
+// The residual over noise above which a fit is implausible (ResponseReport::implausibleFit).
+// The noise is that of a patch mean, and a smooth curve through real data leaves model error
+// on top: consistent simulated brackets measure 1.4-3x, real tripod brackets 9x (sculpture
+// garden, people walking) and 21x (Memorial, film scans); frames of one brightness given
+// doubling times 92x, an inverted list 350x. 40 sits between, twice Memorial's.
+constexpr double kImplausibleResidual = 40.0;
+
 struct ResponseReport {
   int samples = 0;          // pixels used
   int knots = 0;            // degrees of freedom per channel
@@ -61,6 +68,15 @@ struct ResponseReport {
   std::vector<double> finalCost;      // per channel (Ceres)
   std::vector<int> iterations;        // per channel, summed over monotonicity passes
   std::vector<int> monotonePasses;    // per channel: solves until monotone
+  // Per channel (Debevec): the fit's residual per sample in code levels (hat-weighted RMS of
+  // observed minus predicted patch-mean codes), and the noise of a patch mean estimated from
+  // the samples' own patches.
+  std::vector<double> residualCodes;
+  std::vector<double> noiseCodes;
+  // How many times the noise the worst channel's residual is (0 when not measured).
+  double residualOverNoise() const;
+  // A residual no camera could produce: more than kImplausibleResidual times the noise.
+  bool implausibleFit() const;
   double lambda = 0;
   double seconds = 0;                 // wall time of the solve
 };
