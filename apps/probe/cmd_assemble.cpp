@@ -26,6 +26,7 @@ struct AssembleCliOptions {
   std::string saveResponse;
   std::string plotResponse;
   bool align = false;
+  bool noTimeCheck = false;
   bool fullFloat = false;
   std::string compression = "piz";
   int threads = 0;
@@ -60,6 +61,7 @@ int runAssemble(const AssembleCliOptions& o) {
   AssembleOptions options;
   options.threads = o.threads;
   options.align = o.align;
+  options.checkTimes = !o.noTimeCheck;
   options.debevec.lambda = o.lambda;
   if (o.response == "debevec") {
     options.method = ResponseMethod::Debevec;
@@ -94,6 +96,14 @@ int runAssemble(const AssembleCliOptions& o) {
   if (!o.plotResponse.empty()) plotResponseSvg(o.plotResponse, result.curve);
   progress.done();
 
+  if (result.response.implausibleFit())
+    std::fprintf(stderr,
+                 "probe: warning: the response fit's residual is %.0f times the noise, more than "
+                 "any camera gives: likely wrong exposure times, a scene that moved between "
+                 "frames%s\n",
+                 result.response.residualOverNoise(),
+                 o.align ? " or frames the alignment could not register"
+                         : " or misaligned frames (try --align)");
   if (!o.quiet) {
     std::printf("assembled %zu images (%d x %d, %d-bit, exposures from %s) -> %s\n",
                 bracket.size(), bracket.width(), bracket.height(), bracket.bits(),
@@ -114,6 +124,17 @@ int runAssemble(const AssembleCliOptions& o) {
                   r.knots, r.codesPerKnot, r.codesPerKnot == 1 ? "" : "s", r.samples, r.lambda,
                   costs.c_str(), join(r.iterations).c_str(), join(r.monotonePasses).c_str(),
                   1e3 * r.seconds);
+      std::string residuals, noise;
+      for (std::size_t c = 0; c < r.residualCodes.size(); ++c) {
+        char buffer[64];
+        std::snprintf(buffer, sizeof buffer, "%s%.2f", c ? ", " : "", r.residualCodes[c]);
+        residuals += buffer;
+        std::snprintf(buffer, sizeof buffer, "%s%.2f", c ? ", " : "", r.noiseCodes[c]);
+        noise += buffer;
+      }
+      std::printf("  fit        residual per sample %s code levels RMS (noise of a sample %s; "
+                  "%.1fx)\n",
+                  residuals.c_str(), noise.c_str(), r.residualOverNoise());
     } else if (options.method == ResponseMethod::Robertson) {
       std::printf("  response   Robertson: %d samples; iterations %s; %.0f ms\n", r.samples,
                   join(r.iterations).c_str(), 1e3 * r.seconds);
@@ -129,6 +150,13 @@ int runAssemble(const AssembleCliOptions& o) {
                   (s.measured ? "" : " (kept: too little structure to measure)");
       }
       std::printf("  shifts     %s\n", shifts.c_str());
+    }
+    if (options.checkTimes) {
+      std::size_t judged = 0;
+      for (const ExposurePair& p : result.timeCheck.pairs) judged += p.judged;
+      std::printf("  times      consistent with the images: %zu of %zu adjacent pairs judged, "
+                  "lowest share of rising codes %.3f\n",
+                  judged, result.timeCheck.pairs.size(), result.timeCheck.minRisingFraction());
     }
     std::printf("  merge      %llu pixels saturated in every exposure (shortest exposure's lower "
                 "bound), %llu dark in every exposure\n",
@@ -170,6 +198,9 @@ Command addAssembleCommand(CLI::App& app) {
   sub->add_option("--save-response", o->saveResponse, "Write the curve as CSV: z,r,g,b (ln exposure)");
   sub->add_option("--plot-response", o->plotResponse, "Draw the curve as an SVG plot");
   sub->add_flag("--align", o->align, "Align the images first (median threshold bitmaps, translation)");
+  sub->add_flag("--no-time-check", o->noTimeCheck,
+                "Assemble even when the exposure times contradict the images (a brighter frame "
+                "given a shorter time)");
   sub->add_flag("--float", o->fullFloat, "Write 32-bit float instead of half");
   sub->add_option("--compression", o->compression,
                   "OpenEXR compression (lossless piz is fastest on photographs; zip, none, ...)")

@@ -77,6 +77,7 @@ TEST_F(AssembleCli, AssemblesFromAListWithReportCurveAndPlot) {
   EXPECT_TRUE(contains(r.out, "Debevec-Malik on Ceres")) << r.out;
   EXPECT_TRUE(contains(r.out, "knots per channel")) << r.out;
   EXPECT_TRUE(contains(r.out, "final cost")) << r.out;
+  EXPECT_TRUE(contains(r.out, "  times      consistent with the images")) << r.out;
   const Image merged = readImage(dir / "out.exr");
   EXPECT_EQ(merged.width, 128);
   const InvalidPixelCounts bad = countInvalidPixels(merged);
@@ -183,6 +184,11 @@ TEST_F(AssembleCli, BadBracketsGiveOneLineAndNoOutput) {
       {{(dir / "black0.png").string(), (dir / "black1.png").string(), "--times", "1/100,1/50"},
        "no pixel is well exposed"},
       {{"--list", (dir / "nolist.txt").string()}, "no such exposure list"},
+      // An inverted list: the longest time on the darkest frame.
+      {{(b / "0.png").string(), (b / "1.png").string(), (b / "2.png").string(), "--times",
+        "1/25,1/100,1/400"},
+       "exposure times contradict the images: 2.png (1/400 s) is brighter than 1.png (1/100 s): "
+       "fix the times, or skip this check with --no-time-check"},
   };
   for (const Case& c : cases) {
     std::vector<std::string> args = {"assemble"};
@@ -371,6 +377,31 @@ TEST(AssembleMemorial, TheReadmeCommandsWork) {
   // merge weights; a wrong response (e.g. a linear one on this film) is far beyond it.
   EXPECT_LT(difference, 0.05) << "median relative luminance difference to memorial.hdr after one scale "
                              << scale << ": " << difference;
+}
+
+TEST_F(AssembleCli, NoTimeCheckAssemblesAContradictingList) {
+  const std::filesystem::path b = dir / "bracket";
+  const auto r = runProbe({"assemble", (b / "0.png").string(), (b / "1.png").string(),
+                           (b / "2.png").string(), "--times", "1/25,1/100,1/400", "--no-time-check",
+                           "-o", (dir / "forced.exr").string()});
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_TRUE(std::filesystem::exists(dir / "forced.exr"));
+  EXPECT_FALSE(contains(r.out, "  times ")) << "no check, no line: " << r.out;
+  // The fit that such a list gives is one no camera could produce: a warning names the causes.
+  EXPECT_TRUE(contains(r.err, "probe: warning: the response fit's residual is")) << r.err;
+  EXPECT_TRUE(contains(r.err, "likely wrong exposure times")) << r.err;
+}
+
+TEST_F(AssembleCli, ReportsTheFitResidualInCodeLevelsWithoutAWarningOnConsistentBrackets) {
+  for (const std::filesystem::path& list :
+       {dir / "bracket/exposures.txt", test::sharedData() / "memorial/exposures.txt",
+        test::sharedData() / "brackets/sculpture_garden/exposures.txt"}) {
+    const auto r = runProbe({"assemble", "--list", list.string(), "-o", (dir / "fit.exr").string()});
+    ASSERT_EQ(r.exitCode, 0) << list << r.err;
+    EXPECT_TRUE(contains(r.out, "  fit        residual per sample ")) << r.out;
+    EXPECT_TRUE(contains(r.out, " code levels RMS (noise of a sample ")) << r.out;
+    EXPECT_FALSE(contains(r.err, "warning")) << list << ": " << r.err << r.out;
+  }
 }
 
 }  // namespace
