@@ -287,6 +287,14 @@ TEST(UpstreamLimits, JpegIptcBlocksLongerThanTheirSegmentAreRefused) {
   test::writeBytes(dir / "exif.jpg", bytes.substr(0, app13) + std::string("\xFF\xE1\x00\x07" "Exif\0", 9) +
                                          bytes.substr(app13));
   expectAllReadersFail(dir / "exif.jpg", "JPEG APP1 Exif segment of 5 bytes");
+  // APP1 and APP13 segments with no NUL at all: OpenImageIO 2.4.7 tells them apart with strcmp,
+  // reading past the segment (found by fuzz_image_jpg under ASan's strict string checks).
+  test::writeBytes(dir / "app13.jpg", bytes.substr(0, app13) + std::string("\xFF\xED\x00\x0APhotoshop", 13) +
+                                          bytes.substr(app13));
+  expectAllReadersFail(dir / "app13.jpg", "JPEG APP13 segment of 8 bytes has no NUL-terminated identifier");
+  test::writeBytes(dir / "app1.jpg", bytes.substr(0, app13) + std::string("\xFF\xE1\x00\x0Ahttp://n", 13) +
+                                         bytes.substr(app13));
+  expectAllReadersFail(dir / "app1.jpg", "JPEG APP1 segment of 8 bytes has no NUL-terminated identifier");
 }
 
 TEST(BadInput, LimitIsConfigurable) {

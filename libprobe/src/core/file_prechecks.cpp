@@ -283,9 +283,26 @@ void precheckPng(const fs::path& path, FileWindow& file) {
 // starts "Photoshop 3.0\0" as: "8BIM", a 16-bit resource type (1028: IPTC), 4 bytes it skips, a
 // 16-bit size, then that many bytes of IPTC records (0x1C, 2 or 1, tag, 16-bit size, data),
 // none checked against the segment; and an APP1 "Exif\0\0" segment as Exif at its length - 6.
+// It tells the segments apart with strcmp on their data (see below).
 void precheckJpegSegment(const fs::path& path, FileWindow& file, unsigned marker, std::uint64_t at,
                          std::size_t length) {
   static const char kPhotoshop[] = "Photoshop 3.0";  // with its NUL: 14 bytes
+  if (marker == 0xE1 || marker == 0xED) {
+    // OpenImageIO 2.4.7 compares the start of every APP1 and APP13 segment with "Exif", the XMP
+    // namespace and "Photoshop 3.0" through strcmp: a segment with no NUL in it (every real
+    // identifier ends with one) is read as a C string past its end.
+    bool terminated = false;
+    unsigned char chunk[4096];
+    for (std::size_t done = 0; done < length && !terminated;) {
+      const std::size_t k = std::min(length - done, sizeof chunk);
+      if (!file.read(at + done, chunk, k)) return;
+      terminated = std::memchr(chunk, 0, k) != nullptr;
+      done += k;
+    }
+    if (!terminated)
+      hostile(path, "JPEG APP" + std::to_string(marker - 0xE0) + " segment of " + std::to_string(length) +
+                        " bytes has no NUL-terminated identifier");
+  }
   unsigned char b[26];
   const std::size_t n = std::min(length, sizeof b);
   if (!file.read(at, b, n)) return;
