@@ -93,17 +93,15 @@ std::vector<std::uint8_t> takeCoverage(CodeImage& image) {
   const std::size_t n = image.pixelCount();
   const uint16_t top = image.maxCode();
   std::vector<std::uint8_t> coverage(n);
-  // In place: the colour channels move down over the alpha samples (the write never passes the
-  // read).
+  // In place: the colour channels move down over the alpha samples, any number of them. Sample
+  // k of pixel p goes to p * out + k, never past sample c >= k of p * in still to be read.
   for (std::size_t p = 0; p < n; ++p) {
     const uint16_t* src = image.codes.data() + p * in;
     uint16_t* dst = image.codes.data() + p * out;
     const bool covered = src[alpha] >= top;
     coverage[p] = covered ? 1 : 0;
-    uint16_t colour[8];
-    for (int c = 0, k = 0; c < in && k < 8; ++c)
-      if (c != alpha) colour[k++] = covered ? src[c] : 0;
-    std::copy_n(colour, std::min(out, 8), dst);
+    for (int c = 0, k = 0; c < in; ++c)
+      if (c != alpha) dst[k++] = covered ? src[c] : 0;
   }
   image.codes.resize(n * out);
   image.codes.shrink_to_fit();
