@@ -194,6 +194,8 @@ TEST(HostileFiles, UpstreamBlowUpsAreRefusedBeforeTheLibrariesOpenThem) {
        "PNG chunk 'tEXt' claims 1677721735 bytes, but only 252 remain"},
       {"fuzz_image_jpg/regress-jpg-iptc-heap-overflow.jpg",
        "JPEG APP13 IPTC block claims 136 bytes, but its segment holds only 56"},
+      {"fuzz_image_exr/regress-exr-chlist-declared-short-2GB-line-buffer.exr",
+       "OpenEXR header attribute 'channels' (chlist) declares 73 bytes, but its value takes 74"},
       {"fuzz_image_jpg/regress-jpg-app13-without-nul.jpg",
        "JPEG APP13 segment of 162 bytes has no NUL-terminated identifier"},
   };

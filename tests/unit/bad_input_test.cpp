@@ -226,6 +226,33 @@ TEST(UpstreamLimits, OpenExrWindowsTheFileOrBudgetCannotHoldAreRefused) {
                   [&](const auto& p) { readImageHeader(p, limits); });
 }
 
+// OpenEXR reads a channel list up to its empty name and fixed-size types by their size, whatever
+// the header declares: a declared size that differs would make the walk and OpenEXR part ways
+// (fuzz_image_exr: a chlist declared one byte short hid the data window from the walk, and
+// OpenEXR set up a 2 GB line buffer for a 16630272-pixel-wide window).
+TEST(UpstreamLimits, OpenExrAttributeSizesMustMatchTheirValues) {
+  TempDir dir;
+  WriteOptions options;
+  options.exrCompression = "none";
+  writeImage(dir / "small.exr", test::randomImage(8, 8, 3, 5), options);
+  const std::string bytes = test::readBytes(dir / "small.exr");
+  auto declared = [&](const std::string& key, int delta) {
+    std::string b = bytes;
+    const auto at = b.find(key);
+    EXPECT_NE(at, std::string::npos) << key;
+    std::uint32_t size;
+    std::memcpy(&size, &b[at + key.size()], 4);
+    size += static_cast<std::uint32_t>(delta);
+    std::memcpy(&b[at + key.size()], &size, 4);
+    return b;
+  };
+  test::writeBytes(dir / "chlist.exr", declared(std::string("channels\0chlist\0", 16), -1));
+  expectAllReadersFail(dir / "chlist.exr", "OpenEXR header attribute 'channels' (chlist) declares 54 bytes, but its "
+                                           "value takes 55");
+  test::writeBytes(dir / "box.exr", declared(std::string("dataWindow\0box2i\0", 17), 4));
+  expectAllReadersFail(dir / "box.exr", "attribute 'dataWindow' (box2i) declares 20 bytes, but its value takes 16");
+}
+
 TEST(UpstreamLimits, PngChunksLargerThanTheFileAreRefused) {
   TempDir dir;
   const std::string signature("\x89PNG\r\n\x1a\n", 8);

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <cstring>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "probe/core/error.h"
@@ -132,6 +133,51 @@ std::string exrName(const fs::path& path, FileWindow& file, std::uint64_t& at, s
   }
 }
 
+// OpenEXR reads some attribute types by their own layout, not by the size the header declares: a
+// channel list up to its empty name, a preview as width x height x 4 bytes after its size, the
+// fixed-size types as their size. Where the declared size differs, OpenEXR's reading and this
+// walk would part ways (a chlist declared one byte short hid the rest of a header from the walk,
+// and OpenEXR then allocated a 2 GB line buffer from it): such a header is refused.
+void checkExrExtent(const fs::path& path, FileWindow& file, std::uint64_t at, const std::string& name,
+                    const std::string& type, std::uint32_t size) {
+  static const std::pair<const char*, std::uint32_t> kFixed[] = {
+      {"box2i", 16},  {"box2f", 16},      {"v2i", 8},        {"v2f", 8},           {"v2d", 16},
+      {"v3i", 12},    {"v3f", 12},        {"v3d", 24},       {"m33f", 36},         {"m33d", 72},
+      {"m44f", 64},   {"m44d", 128},      {"int", 4},        {"float", 4},         {"double", 8},
+      {"rational", 8}, {"compression", 1}, {"lineOrder", 1},  {"envmap", 1},       {"deepImageState", 1},
+      {"tiledesc", 9}, {"keycode", 28},   {"timecode", 8},   {"chromaticities", 32}};
+  std::uint64_t extent = size;
+  if (type == "chlist") {
+    // Entries of name\0 and 16 bytes, then an empty name.
+    extent = 0;
+    for (;;) {
+      unsigned char c;
+      std::uint64_t nameLength = 0;
+      do {
+        if (!file.read(at + extent + nameLength, &c, 1)) hostile(path, "OpenEXR channel list runs past the end of the file");
+        ++nameLength;
+      } while (c != 0 && nameLength <= 256);
+      if (c != 0) hostile(path, "OpenEXR channel list has a name longer than 255 characters");
+      extent += nameLength;
+      if (nameLength == 1) break;  // the empty name ends the list
+      extent += 16;
+      if (extent > size) break;  // already past its declared size: refused below
+    }
+  } else if (type == "preview") {
+    unsigned char b[8];
+    if (size < 8 || !file.read(at, b, 8))
+      hostile(path, "OpenEXR preview attribute '" + printable(name) + "' of " + std::to_string(size) +
+                        " bytes is shorter than its 8-byte size");
+    extent = 8 + 4 * static_cast<std::uint64_t>(le32(b)) * le32(b + 4);
+  } else {
+    for (const auto& [fixedType, bytes] : kFixed)
+      if (type == fixedType) extent = bytes;
+  }
+  if (extent != size)
+    hostile(path, "OpenEXR header attribute '" + printable(name) + "' (" + printable(type) + ") declares " +
+                      std::to_string(size) + " bytes, but its value takes " + std::to_string(extent));
+}
+
 // The value of an attribute probe needs for its estimates, read when its type and size are as
 // OpenEXR writes them (anything else is left to OpenEXR to refuse).
 void readExrValue(FileWindow& file, std::uint64_t at, const std::string& name,
@@ -204,6 +250,7 @@ void precheckExr(const fs::path& path, FileWindow& file, const ReadLimits& limit
                           " bytes, but only " + std::to_string(file.left(at)) +
                           " remain in the file");
       }
+      checkExrExtent(path, file, at, name, type, size);
       readExrValue(file, at, name, type, size, part);
       at += size;
     }
