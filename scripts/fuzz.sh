@@ -6,6 +6,10 @@
 #   scripts/fuzz.sh                      every target, PROBE_FUZZ_SECONDS (default 20) each
 #   PROBE_FUZZ_SECONDS=600 scripts/fuzz.sh fuzz_convert fuzz_image_exr
 #   PROBE_FUZZ_JOBS=1 scripts/fuzz.sh    one target at a time (default: nproc side by side)
+#   PROBE_FUZZ_SEED=0 scripts/fuzz.sh    libFuzzer's own random seed per run (default: seed 1, so that
+#                                        the test command's runs are reproducible: the same build
+#                                        and corpus try the same inputs in the same order; explore
+#                                        with random seeds and longer budgets by hand)
 #   PROBE_FUZZ_REPLAY_ONLY="fuzz_a fuzz_b" scripts/fuzz.sh  these targets only replay their corpus
 #                                        (no time budget): for a target whose library has a known
 #                                        blow-up that probe cannot refuse (tests/fuzz/upstream/README.md);
@@ -20,6 +24,7 @@ build="$root/build/fuzz"
 seconds="${PROBE_FUZZ_SECONDS:-20}"
 jobs="${PROBE_FUZZ_JOBS:-$(nproc)}"
 replay_only="${PROBE_FUZZ_REPLAY_ONLY-}"
+seed="${PROBE_FUZZ_SEED:-1}"
 corpus="$root/tests/fuzz/corpus"
 
 if ! command -v clang++ >/dev/null 2>&1; then
@@ -57,7 +62,7 @@ run_one() {
   # Targets whose decoders have a known upstream blow-up probe cannot refuse replay their corpus
   # only: fuzzing them would re-find it within seconds.
   case " $replay_only " in *" $t "*) budget=(-runs=0) ;; esac
-  if "$bin" -rss_limit_mb=2048 -malloc_limit_mb=2048 -timeout=30 "${budget[@]}" \
+  if "$bin" -seed="$seed" -rss_limit_mb=2048 -malloc_limit_mb=2048 -timeout=30 "${budget[@]}" \
       -print_final_stats=1 "${dict[@]}" -artifact_prefix="$build/artifacts/$t/" \
       "$build/corpus-new/$t" "$corpus/$t" >"$log" 2>&1; then
     local stats

@@ -18,7 +18,13 @@ namespace fs = std::filesystem;
 using test::runProbe;
 
 const std::string kSunset = std::string(PROBE_SOURCE_DIR) + "/samples/probes/sunset.exr";
-const std::vector<std::string> kXvfb = {"xvfb-run", "-a", "-s", "-screen 0 1280x1024x24"};
+// A window on a virtual display. The X authority file lives in the test's own directory: without
+// -f, xvfb-run makes a temporary directory of its own, and its cleanup sometimes fails when runs
+// overlap ("xvfb-run: error: problem while cleaning up temporary directory", exit 5), which is
+// the wrapper's line, not probe's.
+std::vector<std::string> xvfb(const test::TempDir& dir) {
+  return {"xvfb-run", "-a", "-f", (dir / "Xauthority").string(), "-s", "-screen 0 1280x1024x24"};
+}
 
 void expectOneErrorLine(const test::RunResult& r, const std::string& mustContain) {
   EXPECT_NE(r.exitCode, 0);
@@ -104,7 +110,7 @@ TEST(PreviewCli, SyntheticKeyPressesChangeTheValues) {
                            "--script",
                            "E, E, Ctrl+E, H, M, C, R, Ctrl+R, Ctrl+R, A, B, S, P, 1, Ctrl+2, 5, Ctrl+7, "
                            "O, T, D, Right, F3, X, F1, drag:left:100:-20, scroll:2, F12"},
-                          kXvfb);
+                          xvfb(dir));
   ASSERT_EQ(r.exitCode, 0) << r.err;
   std::ifstream in(state);
   const nlohmann::json s = nlohmann::json::parse(in);
@@ -147,10 +153,10 @@ TEST(PreviewCli, BadInputGetsOneLine) {
   expectOneErrorLine(runProbe({"preview", (dir / "missing.exr").string(), "--hidden", "--frames", "1"}), "missing.exr");
   const fs::path corrupt = dir / "corrupt.hdr";
   std::ofstream(corrupt) << "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 99999 +X 99999\nxx";
-  expectOneErrorLine(runProbe({"preview", corrupt.string(), "--hidden", "--frames", "1"}, kXvfb), "corrupt.hdr");
+  expectOneErrorLine(runProbe({"preview", corrupt.string(), "--hidden", "--frames", "1"}, xvfb(dir)), "corrupt.hdr");
   const fs::path badMesh = dir / "bad.obj";
   std::ofstream(badMesh) << "garbage\n";
-  expectOneErrorLine(runProbe({"preview", kSunset, "--mesh", badMesh.string(), "--hidden", "--frames", "1"}, kXvfb),
+  expectOneErrorLine(runProbe({"preview", kSunset, "--mesh", badMesh.string(), "--hidden", "--frames", "1"}, xvfb(dir)),
                      "bad.obj");
   expectOneErrorLine(runProbe({"preview", kSunset, "--hidden", "--script", "Ctrl+Nope"}), "Nope");
 }
