@@ -164,13 +164,17 @@ std::string littleEndian32(std::uint32_t v) {
           static_cast<char>(v >> 24)};
 }
 
-// A valid uncompressed 8 x 8 OpenEXR file's bytes, with `attribute` (name\0 type\0 size value)
-// put first in its header.
-std::string exrWithAttribute(const std::filesystem::path& dir, const std::string& attribute) {
+// A valid uncompressed 8 x 8 OpenEXR file's bytes (written to dir/small.exr).
+std::string smallExr(const std::filesystem::path& dir) {
   WriteOptions options;
   options.exrCompression = "none";
   writeImage(dir / "small.exr", test::randomImage(8, 8, 3, 5), options);
-  const std::string bytes = test::readBytes(dir / "small.exr");
+  return test::readBytes(dir / "small.exr");
+}
+
+// The same with `attribute` (name\0 type\0 size value) put first in its header.
+std::string exrWithAttribute(const std::filesystem::path& dir, const std::string& attribute) {
+  const std::string bytes = smallExr(dir);
   return bytes.substr(0, 8) + attribute + bytes.substr(8);
 }
 
@@ -202,10 +206,7 @@ TEST(UpstreamLimits, OpenExrAttributesLargerThanTheFileAreRefused) {
 // file; so must the line buffer it sets up from the window's width fit in the memory budget.
 TEST(UpstreamLimits, OpenExrWindowsTheFileOrBudgetCannotHoldAreRefused) {
   TempDir dir;
-  WriteOptions options;
-  options.exrCompression = "none";
-  writeImage(dir / "small.exr", test::randomImage(8, 8, 3, 5), options);
-  const std::string bytes = test::readBytes(dir / "small.exr");
+  const std::string bytes = smallExr(dir.path());
   const std::string key("dataWindow\0box2i\0", 17);
   const auto at = bytes.find(key);
   ASSERT_NE(at, std::string::npos);
@@ -232,10 +233,7 @@ TEST(UpstreamLimits, OpenExrWindowsTheFileOrBudgetCannotHoldAreRefused) {
 // OpenEXR set up a 2 GB line buffer for a 16630272-pixel-wide window).
 TEST(UpstreamLimits, OpenExrAttributeSizesMustMatchTheirValues) {
   TempDir dir;
-  WriteOptions options;
-  options.exrCompression = "none";
-  writeImage(dir / "small.exr", test::randomImage(8, 8, 3, 5), options);
-  const std::string bytes = test::readBytes(dir / "small.exr");
+  const std::string bytes = smallExr(dir.path());
   auto declared = [&](const std::string& key, int delta) {
     std::string b = bytes;
     const auto at = b.find(key);
