@@ -12,6 +12,7 @@
 #include "probe/core/error.h"
 #include "probe/core/image_io.h"
 #include "probe/core/stats.h"
+#include "support/brackets.h"
 #include "support/paths.h"
 #include "support/synthetic.h"
 #include "support/temp_dir.h"
@@ -65,21 +66,9 @@ TEST(ExposureList, CommentsBlankLinesAndErrorsWithLineNumbers) {
 // A small, detailed scene: an analytic environment rendered as a lat-long.
 Image scene(int width = 192) { return test::renderLatLong(test::LobeEnvironment(7), width); }
 
-SimulatedBracket simulate(const Image& radiance, const CameraCurve& camera,
-                          std::vector<double> stops, double noise, int bits = 8,
-                          double medianIrradiance = 0.18, std::uint32_t seed = 3) {
-  SimulateOptions options;
-  options.stops = std::move(stops);
-  options.noise = noise;
-  options.bits = bits;
-  options.seed = seed;
-  options.medianIrradiance = medianIrradiance;
-  return simulateBracket(radiance, camera, options);
-}
-
 TEST(Bracket, RefusesWhatCannotBeMerged) {
   TempDir dir;
-  const SimulatedBracket sim = simulate(scene(64), gammaCurve(2.2), {-1, 0, 1}, 0.5);
+  const SimulatedBracket sim = test::simulateStops(scene(64), gammaCurve(2.2), {-1, 0, 1}, 0.5);
   writeBracket(dir.path(), sim.bracket);
   const std::vector<std::filesystem::path> files = {dir / "0.png", dir / "1.png", dir / "2.png"};
   EXPECT_NO_THROW(loadBracket(files, {0.01, 0.02, 0.04}));
@@ -108,7 +97,7 @@ TEST(Bracket, RefusesWhatCannotBeMerged) {
 
 TEST(Bracket, ExposureFromExifIncludesIsoAndAperture) {
   TempDir dir;
-  const SimulatedBracket sim = simulate(scene(64), gammaCurve(2.2), {0, 1}, 0.5);
+  const SimulatedBracket sim = test::simulateStops(scene(64), gammaCurve(2.2), {0, 1}, 0.5);
   CodeImage a = sim.bracket.images[0], b = sim.bracket.images[1];
   a.attributes.set("ExposureTime", 1.0f / 100);
   a.attributes.set("FNumber", 8.0f);
@@ -230,7 +219,7 @@ TEST_P(HardCases, FiniteMonotoneCleanAndNearTheTrueResponseFloor) {
         radiance.pixels[p * 3 + c] = 1.0f + 0.06f * std::sin(0.37f * static_cast<float>(p % 97));
   }
   const CameraCurve camera = loadDorfCurves(test::sharedData() / "crf")[50];
-  const SimulatedBracket sim = simulate(radiance, camera, hc.stops, hc.noise, hc.bits, hc.medianIrradiance);
+  const SimulatedBracket sim = test::simulateStops(radiance, camera, hc.stops, hc.noise, hc.bits, hc.medianIrradiance);
   const Bracket& bracket = sim.bracket;
   const SensorLevels levels = estimateLevels(bracket);
   ResponseReport report;
@@ -285,7 +274,7 @@ INSTANTIATE_TEST_SUITE_P(
 
 TEST(Clipping, SixtyPercentClippedInTheMiddleExposure) {
   // The "clipped" hard case must really clip about 60 % of the middle exposure.
-  const SimulatedBracket sim = simulate(scene(), loadDorfCurves(test::sharedData() / "crf")[50],
+  const SimulatedBracket sim = test::simulateStops(scene(), loadDorfCurves(test::sharedData() / "crf")[50],
                                         {-2, 0, 2}, 1.0, 8, 1.6);
   const CodeImage& middle = sim.bracket.images[1];
   std::size_t clipped = 0;
@@ -302,7 +291,7 @@ TEST(Clipping, SixtyPercentClippedInTheMiddleExposure) {
 TEST(Response, RecoversAGammaCameraClosely) {
   const Image radiance = scene();
   const CameraCurve camera = gammaCurve(2.2);
-  const SimulatedBracket sim = simulate(radiance, camera, {-3, -1.5, 0, 1.5, 3}, 0.5);
+  const SimulatedBracket sim = test::simulateStops(radiance, camera, {-3, -1.5, 0, 1.5, 3}, 0.5);
   const SensorLevels levels = estimateLevels(sim.bracket);
   const ResponseCurve curve = recoverResponseDebevec(sim.bracket, levels);
   const ResponseCurve truth = trueResponse(camera, 8, 3);
@@ -318,7 +307,7 @@ TEST(Response, RecoversAGammaCameraClosely) {
 }
 
 TEST(Response, RobertsonIsFiniteAndMonotoneEvenWithTwoExposures) {
-  const SimulatedBracket sim = simulate(scene(), gammaCurve(2.2), {-1.5, 1.5}, 1.0);
+  const SimulatedBracket sim = test::simulateStops(scene(), gammaCurve(2.2), {-1.5, 1.5}, 1.0);
   const SensorLevels levels = estimateLevels(sim.bracket);
   ResponseReport report;
   const ResponseCurve curve = recoverResponseRobertson(sim.bracket, levels, {}, &report);
@@ -328,7 +317,7 @@ TEST(Response, RobertsonIsFiniteAndMonotoneEvenWithTwoExposures) {
 }
 
 TEST(Response, ResultDoesNotDependOnThreadCount) {
-  const SimulatedBracket sim = simulate(scene(), gammaCurve(2.2), {-2, 0, 2}, 1.0);
+  const SimulatedBracket sim = test::simulateStops(scene(), gammaCurve(2.2), {-2, 0, 2}, 1.0);
   const SensorLevels levels = estimateLevels(sim.bracket);
   DebevecOptions one, two;
   one.threads = 1;
@@ -353,7 +342,7 @@ TEST(Response, LinearCurveForRawData) {
 
 TEST(Response, CsvRoundTripAndBadFiles) {
   TempDir dir;
-  const SimulatedBracket sim = simulate(scene(64), gammaCurve(2.2), {-2, 0, 2}, 1.0);
+  const SimulatedBracket sim = test::simulateStops(scene(64), gammaCurve(2.2), {-2, 0, 2}, 1.0);
   const SensorLevels levels = estimateLevels(sim.bracket);
   const ResponseCurve curve = recoverResponseDebevec(sim.bracket, levels);
   saveResponseCsv(dir / "r.csv", curve);
@@ -439,9 +428,9 @@ TEST(Assemble, RefusesABracketWithNothingWellExposed) {
 
 TEST(Simulator, SameSeedSameFilesOtherSeedOtherNoise) {
   const Image radiance = scene(64);
-  const auto a = simulate(radiance, gammaCurve(2.2), {-1, 1}, 1.0, 8, 0.18, 5);
-  const auto b = simulate(radiance, gammaCurve(2.2), {-1, 1}, 1.0, 8, 0.18, 5);
-  const auto c = simulate(radiance, gammaCurve(2.2), {-1, 1}, 1.0, 8, 0.18, 6);
+  const auto a = test::simulateStops(radiance, gammaCurve(2.2), {-1, 1}, 1.0, 8, 0.18, 5);
+  const auto b = test::simulateStops(radiance, gammaCurve(2.2), {-1, 1}, 1.0, 8, 0.18, 5);
+  const auto c = test::simulateStops(radiance, gammaCurve(2.2), {-1, 1}, 1.0, 8, 0.18, 6);
   EXPECT_EQ(a.bracket.images[0].codes, b.bracket.images[0].codes);
   EXPECT_NE(a.bracket.images[0].codes, c.bracket.images[0].codes);
   EXPECT_NEAR(a.bracket.exposures[1] / a.bracket.exposures[0], 4.0, 1e-12);
@@ -449,7 +438,7 @@ TEST(Simulator, SameSeedSameFilesOtherSeedOtherNoise) {
 
 TEST(Alignment, FindsAKnownShift) {
   const Image radiance = scene(256);
-  SimulatedBracket sim = simulate(radiance, gammaCurve(2.2), {-1, 0, 1}, 0.5);
+  SimulatedBracket sim = test::simulateStops(radiance, gammaCurve(2.2), {-1, 0, 1}, 0.5);
   Bracket& bracket = sim.bracket;
   // Move the last frame by (+5, -3) pixels.
   applyShifts(bracket, {{0, 0, true}, {0, 0, true}, {5, -3, true}});
@@ -551,12 +540,16 @@ double offNeutral(const Image& image) {
   return off;
 }
 
+// lampPixel(blue) merged through DoRF curve 50's true response, levels 0 and 255.
+ResponseCurve lampCurve() { return trueResponse(loadDorfCurves(test::sharedData() / "crf")[50], 8, 3); }
+Image mergeLamp(int blueInShortest, const ResponseCurve& curve, MergeReport& report) {
+  return mergeExposures(lampPixel(blueInShortest), curve, SensorLevels{{0, 0, 0}, {255, 255, 255}}, {}, &report);
+}
+
 TEST(Merge, ALampClippedInTwoChannelsAndNearTheTopInTheThirdStaysNeutral) {
-  const CameraCurve camera = loadDorfCurves(test::sharedData() / "crf")[50];
-  const ResponseCurve curve = trueResponse(camera, 8, 3);
-  const SensorLevels levels{{0, 0, 0}, {255, 255, 255}};
+  const ResponseCurve curve = lampCurve();
   MergeReport report;
-  const Image lamp = mergeExposures(lampPixel(250), curve, levels, {}, &report);
+  const Image lamp = mergeLamp(250, curve, report);
   EXPECT_LT(offNeutral(lamp), 0.02) << "blue 250 of 255 in the shortest frame: a lower bound";
   EXPECT_EQ(report.neutralLowerBounds, 1u);
   // The bound is the largest channel's: the clipped channels' value in the shortest frame.
@@ -566,11 +559,9 @@ TEST(Merge, ALampClippedInTwoChannelsAndNearTheTopInTheThirdStaysNeutral) {
 TEST(Merge, AChannelWellInsideItsRangeUnderClippedOnesIsKept) {
   // The same pixel with blue at 150 in the shortest frame: blue is measured (a sun's blue under
   // its clipped red and green), so the pixel keeps its colour.
-  const CameraCurve camera = loadDorfCurves(test::sharedData() / "crf")[50];
-  const ResponseCurve curve = trueResponse(camera, 8, 3);
-  const SensorLevels levels{{0, 0, 0}, {255, 255, 255}};
+  const ResponseCurve curve = lampCurve();
   MergeReport report;
-  const Image sun = mergeExposures(lampPixel(150), curve, levels, {}, &report);
+  const Image sun = mergeLamp(150, curve, report);
   EXPECT_EQ(report.neutralLowerBounds, 0u);
   EXPECT_NEAR(sun.at(0, 0, 2), std::exp(curve.g(2, 150)), 1e-4 * std::exp(curve.g(2, 150)));
   EXPECT_GT(offNeutral(sun), 0.05);
@@ -592,7 +583,7 @@ class AlphaCoverage : public ::testing::TestWithParam<int> {};
 TEST_P(AlphaCoverage, IsAMaskNotAClippedChannel) {
   const int bits = GetParam();
   TempDir dir;
-  const SimulatedBracket sim = simulate(scene(128), gammaCurve(2.2), {-2, 0, 2}, 0.5, bits);
+  const SimulatedBracket sim = test::simulateStops(scene(128), gammaCurve(2.2), {-2, 0, 2}, 0.5, bits);
   const Bracket& plain = sim.bracket;
   const int w = plain.width(), h = plain.height();
   const int x0[3] = {1, 5, 3}, y0[3] = {1, 2, 4}, x1[3] = {w - 4, w, w - 2}, y1[3] = {h - 2, h - 5, h};

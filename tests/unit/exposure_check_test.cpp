@@ -12,6 +12,7 @@
 #include "probe/assemble/exposure_check.h"
 #include "probe/assemble/simulate.h"
 #include "probe/core/error.h"
+#include "support/brackets.h"
 #include "support/paths.h"
 #include "support/synthetic.h"
 
@@ -24,13 +25,9 @@ constexpr double kConsistent = 0.8;
 constexpr double kMargin = 0.1;
 
 SimulatedBracket simulateStops(const CameraCurve& camera, std::vector<double> stops, double noise,
-                               int bits = 8, std::uint32_t seed = 3) {
-  SimulateOptions options;
-  options.stops = std::move(stops);
-  options.noise = noise;
-  options.bits = bits;
-  options.seed = seed;
-  return simulateBracket(test::renderLatLong(test::LobeEnvironment(7), 192), camera, options);
+                               int bits = 8) {
+  return test::simulateStops(test::renderLatLong(test::LobeEnvironment(7), 192), camera, std::move(stops), noise,
+                             bits);
 }
 
 std::string refusal(const Bracket& bracket) {
