@@ -5,7 +5,7 @@
 
 #include "probe/display/eye_adaptation.h"
 #include "probe/display/tonemap.h"
-#include "probe/layout/convert.h"
+#include "probe/layout/cubemap.h"
 
 namespace probe::display {
 namespace {
@@ -45,17 +45,9 @@ float meterLevel(const Cubemap& level) {
 
 float meterEnvironment(const Cubemap& cube, int threads) {
   if (cube.size <= kMeteredSize) return meterLevel(cube);
-  // cubemapMipChain's levels, without holding the whole chain (or a copy of `cube`): the same
-  // options, each level from the one above.
-  ConvertOptions options;
-  options.threads = threads;
-  options.invalid = InvalidPixels::Keep;
-  Cubemap level;
-  const Cubemap* above = &cube;
-  while (above->size > kMeteredSize) {
-    level = convertToCubemap(Environment(*above), above->size / 2, options);
-    above = &level;
-  }
+  // cubemapMipChain's levels, one at a time, without holding the whole chain (or a copy of `cube`).
+  Cubemap level = cubemapNextMip(cube, threads);
+  while (level.size > kMeteredSize) level = cubemapNextMip(level, threads);
   return meterLevel(level);
 }
 

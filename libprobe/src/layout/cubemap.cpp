@@ -1,5 +1,6 @@
 #include "probe/layout/cubemap.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <glm/geometric.hpp>
@@ -97,16 +98,17 @@ Image packCubeLayout(const Cubemap& cube, Layout layout) {
   return image;
 }
 
-std::vector<Cubemap> cubemapMipChain(const Cubemap& cube, int threads) {
-  std::vector<Cubemap> chain;
-  chain.push_back(cube);
+Cubemap cubemapNextMip(const Cubemap& above, int threads) {
   ConvertOptions options;
   options.threads = threads;
   options.invalid = InvalidPixels::Keep;
-  while (chain.back().size > 1) {
-    const Environment env(chain.back());
-    chain.push_back(convertToCubemap(env, chain.back().size / 2, options));
-  }
+  return convertToCubemap(Environment(above), std::max(1, above.size / 2), options);
+}
+
+std::vector<Cubemap> cubemapMipChain(const Cubemap& cube, int threads) {
+  std::vector<Cubemap> chain;
+  chain.push_back(cube);
+  while (chain.back().size > 1) chain.push_back(cubemapNextMip(chain.back(), threads));
   return chain;
 }
 

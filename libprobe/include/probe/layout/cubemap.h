@@ -48,5 +48,7 @@ Image packCubeLayout(const Cubemap& cube, Layout layout);
 // least 1), filtered over solid angle from the level above (convertToCubemap, negative values
 // kept). Count: floor(log2(size)) + 1.
 std::vector<Cubemap> cubemapMipChain(const Cubemap& cube, int threads = 0);
+// One step of that chain: the level below `above` (half its size, at least 1).
+Cubemap cubemapNextMip(const Cubemap& above, int threads = 0);
 
 }  // namespace probe
