@@ -27,6 +27,7 @@ struct AssembleCliOptions {
   std::string plotResponse;
   bool align = false;
   bool noTimeCheck = false;
+  bool refineTimes = false;
   bool fullFloat = false;
   std::string compression = "piz";
   int threads = 0;
@@ -62,6 +63,7 @@ int runAssemble(const AssembleCliOptions& o) {
   options.threads = o.threads;
   options.align = o.align;
   options.checkTimes = !o.noTimeCheck;
+  options.refineTimes = o.refineTimes;
   options.debevec.lambda = o.lambda;
   if (o.response == "debevec") {
     options.method = ResponseMethod::Debevec;
@@ -83,12 +85,14 @@ int runAssemble(const AssembleCliOptions& o) {
                           : loadBracketFromList(o.list, limits, o.threads);
   }();
   progress.step(o.align ? "aligning, recovering the response" : "recovering the response");
-  const AssembleResult result = assemble(bracket, options);
+  AssembleResult result = assemble(bracket, options);
+  // The frames' codes are not needed past the merge: their memory goes before the write's.
+  for (CodeImage& image : bracket.images) std::vector<std::uint16_t>().swap(image.codes);
   progress.step("writing " + out.string());
   WriteOptions write;
   write.exrPixelType = o.fullFloat ? PixelType::Float : PixelType::Half;
   write.exrCompression = o.compression;
-  Image radiance = result.radiance;
+  Image radiance = std::move(result.radiance);
   radiance.attributes.set("probe:response", result.curve.method);
   radiance.attributes.set("probe:exposureSource", bracket.exposureSource);
   const WriteReport report = writeImage(out, radiance, write);
@@ -151,6 +155,23 @@ int runAssemble(const AssembleCliOptions& o) {
       }
       std::printf("  shifts     %s\n", shifts.c_str());
     }
+    if (options.refineTimes) {
+      std::string ratios;
+      const std::size_t n = bracket.size();
+      for (std::size_t j = 0; j < n; ++j) {
+        char buffer[160];
+        std::snprintf(buffer, sizeof buffer, "%s%s %s s -> %.6g s (%+.1f %%)", j ? ", " : "",
+                      bracket.files[j].filename().string().c_str(),
+                      formatSeconds(result.nominalExposures[j]).c_str(), bracket.exposures[j],
+                      100.0 * (bracket.exposures[j] / result.nominalExposures[j] - 1));
+        ratios += buffer;
+      }
+      std::printf("  refined    %s\n", ratios.c_str());
+      if (options.method == ResponseMethod::Debevec)
+        std::printf("             (ratios from the images up to one common power, which the "
+                    "nominal list sets: %.4f; with a linear or saved curve the images fix it too)\n",
+                    result.refinePower);
+    }
     if (options.checkTimes) {
       std::size_t judged = 0;
       for (const ExposurePair& p : result.timeCheck.pairs) judged += p.judged;
@@ -208,6 +229,10 @@ Command addAssembleCommand(CLI::App& app) {
   sub->add_flag("--no-time-check", o->noTimeCheck,
                 "Assemble even when the exposure times contradict the images (a brighter frame "
                 "given a shorter time)");
+  sub->add_flag("--refine-times", o->refineTimes,
+                "Estimate the exposure ratios from the images (nominal shutter speeds are often a "
+                "few percent off) and merge with them; with the Debevec solve the ratios are "
+                "found up to one common power, which the given times set");
   sub->add_flag("--float", o->fullFloat, "Write 32-bit float instead of half");
   sub->add_option("--compression", o->compression,
                   "OpenEXR compression (lossless piz is fastest on photographs; zip, none, ...)")

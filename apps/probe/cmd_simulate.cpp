@@ -8,6 +8,7 @@
 #include "commands.h"
 #include "number_list.h"
 #include "probe/assemble/simulate.h"
+#include "probe/core/atomic_file.h"
 #include "probe/core/error.h"
 #include "probe/core/image_io.h"
 
@@ -20,6 +21,7 @@ struct SimulateCliOptions {
   std::string stops = "-2,0,2";
   std::string crf;
   double noise = 1.0;
+  double timeError = 0;
   int bits = 8;
   std::uint32_t seed = 1;
   std::string output;
@@ -51,11 +53,28 @@ int runSimulate(const SimulateCliOptions& o) {
   SimulateOptions options;
   options.stops = parseNumberList("--stops", o.stops, "-2,0,2");
   options.noise = o.noise;
+  if (!(o.timeError >= 0 && o.timeError < 1)) throw Error("--time-error must be at least 0 and below 1");
+  options.timeError = o.timeError;
   options.bits = o.bits;
   options.seed = o.seed;
   const Image radiance = readImage(o.input);
   const SimulatedBracket sim = simulateBracket(radiance, cam, options);
   writeBracket(o.output, sim.bracket);
+  if (o.timeError > 0) {
+    // The true times beside the listed ones, for checking --refine-times.
+    char head[128];
+    std::snprintf(head, sizeof head,
+                  "# the frames' true exposure times (exposures.txt lists them off by up to %g %%)\n",
+                  o.timeError * 100);
+    std::string truth = head;
+    for (std::size_t j = 0; j < sim.bracket.size(); ++j) {
+      char line[128];
+      std::snprintf(line, sizeof line, "%s %.9g\n", sim.bracket.files[j].filename().string().c_str(),
+                    sim.trueExposures[j]);
+      truth += line;
+    }
+    writeTextFile(std::filesystem::path(o.output) / "true_exposures.txt", truth);
+  }
   std::printf("simulated %zu exposures of %s with %s, noise %g, %d-bit, seed %u -> %s "
               "(exposures.txt lists them)\n",
               sim.bracket.size(), o.input.c_str(), cam.name.c_str(), o.noise, o.bits, o.seed,
@@ -80,6 +99,10 @@ Command addSimulateCommand(CLI::App& app) {
   sub->add_option("--noise", o->noise, "Noise in code levels (read noise; shot noise of this size at full well)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  sub->add_option("--time-error", o->timeError,
+                  "Nominal times off the true ones by up to this fraction (0.1: +-10 %), as real "
+                  "shutters are; true_exposures.txt holds the true times")
+      ->capture_default_str();
   sub->add_option("--bits", o->bits, "8 (PNG) or 16 (TIFF)")->capture_default_str()->check(CLI::IsMember({8, 16}));
   sub->add_option("--seed", o->seed, "Random seed: same seed, same files")->capture_default_str();
   sub->add_option("-o,--output", o->output, "Folder to write the bracket into")->required();

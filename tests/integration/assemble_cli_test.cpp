@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -402,6 +403,44 @@ TEST_F(AssembleCli, ReportsTheFitResidualInCodeLevelsWithoutAWarningOnConsistent
     EXPECT_TRUE(contains(r.out, " code levels RMS (noise of a sample ")) << r.out;
     EXPECT_FALSE(contains(r.err, "warning")) << list << ": " << r.err << r.out;
   }
+}
+
+TEST_F(AssembleCli, RefineTimesReportsAndUsesTheRatiosFromTheImages) {
+  // A linear camera with its listed times off by up to 10 %, as `probe simulate --time-error`
+  // writes it, with the true times beside.
+  const auto sim = runProbe({"simulate", (dir / "scene.exr").string(), "--response", "gamma:1",
+                             "--stops", "-2,-1,0,1,2", "--time-error", "0.1", "--seed", "2", "-o",
+                             (dir / "off").string()});
+  ASSERT_EQ(sim.exitCode, 0) << sim.err;
+  const Bracket listed = loadBracketFromList(dir / "off/exposures.txt");
+  const Bracket truth = loadBracketFromList(dir / "off/true_exposures.txt");
+  ASSERT_EQ(listed.size(), 5u);
+  ASSERT_NE(listed.exposures, truth.exposures) << "the listed times must be off";
+  const auto r = runProbe({"assemble", "--list", (dir / "off/exposures.txt").string(), "--response",
+                           "linear", "--refine-times", "-o", (dir / "refined.exr").string()});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  // "  refined    0.png 1/400 s -> 0.00251 s (+0.4 %), ..." : every refined time within 1 % of
+  // the truth, as a ratio to the reference (the middle frame keeps its listed time).
+  const std::size_t line = r.out.find("  refined    ");
+  ASSERT_NE(line, std::string::npos) << r.out;
+  const std::string text = r.out.substr(line, r.out.find('\n', line) - line);
+  std::vector<double> refined;
+  for (std::size_t at = text.find("-> "); at != std::string::npos; at = text.find("-> ", at + 3))
+    refined.push_back(std::strtod(text.c_str() + at + 3, nullptr));
+  ASSERT_EQ(refined.size(), 5u) << text;
+  for (std::size_t j = 0; j < 5; ++j) {
+    const double error = (refined[j] / refined[2]) / (truth.exposures[j] / truth.exposures[2]) - 1;
+    EXPECT_LT(std::abs(error), 0.01) << "frame " << j << ": " << text;
+  }
+  EXPECT_NEAR(refined[2], listed.exposures[2], 1e-5 * listed.exposures[2]);  // printed to 6 digits
+
+  const auto robertson = runProbe({"assemble", "--list", (dir / "off/exposures.txt").string(),
+                                   "--response", "robertson", "--refine-times", "-o",
+                                   (dir / "r.exr").string()});
+  EXPECT_EQ(robertson.exitCode, 1);
+  EXPECT_TRUE(contains(robertson.err, "Robertson")) << robertson.err;
+  EXPECT_EQ(std::count(robertson.err.begin(), robertson.err.end(), '\n'), 1) << robertson.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "r.exr"));
 }
 
 }  // namespace

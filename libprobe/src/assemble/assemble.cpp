@@ -26,11 +26,25 @@ AssembleResult assemble(Bracket& bracket, const AssembleOptions& options) {
   // Before the solve: a contradicting list gives a flat or bent response and a wrong merge,
   // with no error of its own.
   if (options.checkTimes) result.timeCheck = checkExposureOrder(bracket, result.levels);
+  if (options.refineTimes) {
+    if (options.method == ResponseMethod::Robertson)
+      throw Error("refining the exposure times needs the Debevec solve, a linear camera or a saved "
+                  "curve (Robertson's iteration assumes the times)");
+    if (bracket.size() < 3 && options.method == ResponseMethod::Debevec)
+      throw Error("refining the exposure times with the Debevec solve needs 3 or more images: with "
+                  "two, their one ratio is exactly what the solve cannot tell from the curve");
+    result.nominalExposures = bracket.exposures;
+  }
   switch (options.method) {
     case ResponseMethod::Debevec: {
       DebevecOptions debevec = options.debevec;
       debevec.threads = options.threads;  // one threads value for the whole call
+      debevec.refineExposures = options.refineTimes;
       result.curve = recoverResponseDebevec(bracket, result.levels, debevec, &result.response);
+      if (options.refineTimes) {
+        bracket.exposures = result.response.refinedExposures;
+        result.refinePower = result.response.refinePower;
+      }
       break;
     }
     case ResponseMethod::Robertson: {
@@ -52,6 +66,8 @@ AssembleResult assemble(Bracket& bracket, const AssembleOptions& options) {
                         std::to_string(bracket.channels()) + " channels");
       break;
   }
+  if (options.refineTimes && options.method != ResponseMethod::Debevec)
+    bracket.exposures = refineExposuresWithCurve(bracket, result.curve, result.levels);
   MergeOptions merge;
   merge.threads = options.threads;
   result.radiance = mergeExposures(bracket, result.curve, result.levels, merge, &result.merge);

@@ -50,6 +50,112 @@ class DataOneKnot final : public ceres::SizedCostFunction<1, 1, 1> {
   double w_, c_;
 };
 
+// The data residual with the frame's log-exposure offset d_j as a further unknown, all frames'
+// offsets in one block (d, on the subspace of OffsetSubspace):
+// r = a g[m] + b g[m+1] - w (lnE + d_j) + c; for one knot, b = 0 and g[m+1] absent.
+class DataWithOffset final : public ceres::CostFunction {
+ public:
+  DataWithOffset(double weight, double fraction, double logTime, int frame, int frames, bool twoKnots)
+      : a_(weight * (1 - fraction)), b_(weight * fraction), w_(weight), c_(-weight * logTime),
+        frame_(frame), frames_(frames), twoKnots_(twoKnots) {
+    set_num_residuals(1);
+    auto* sizes = mutable_parameter_block_sizes();
+    sizes->assign(twoKnots ? 3 : 2, 1);
+    sizes->push_back(frames);
+  }
+  bool Evaluate(double const* const* p, double* r, double** J) const override {
+    const int e = twoKnots_ ? 2 : 1;  // the lnE block; d follows it
+    r[0] = a_ * p[0][0] + (twoKnots_ ? b_ * p[1][0] : 0.0) - w_ * (p[e][0] + p[e + 1][frame_]) + c_;
+    if (J) {
+      if (J[0]) J[0][0] = a_;
+      if (twoKnots_ && J[1]) J[1][0] = b_;
+      if (J[e]) J[e][0] = -w_;
+      if (J[e + 1]) {
+        std::fill(J[e + 1], J[e + 1] + frames_, 0.0);
+        J[e + 1][frame_] = -w_;
+      }
+    }
+    return true;
+  }
+
+ private:
+  double a_, b_, w_, c_;
+  int frame_, frames_;
+  bool twoKnots_;
+};
+
+// The log-exposure offsets d (one per frame) the data can determine. Two directions are not:
+// a constant added to every frame's ln t is the same as one subtracted from every ln E (so the
+// reference frame's offset is 0), and scaling every ln t ratio by one power, with g and ln E, fits
+// as well as before (Grossberg & Nayar's exponential ambiguity), so d is kept orthogonal to the
+// nominal ln t ratios n: the nominal list sets that power. The offsets move on the (frames - 2)-
+// dimensional subspace {d : d_ref = 0, d . n = 0}, through an orthonormal basis B: d = x + B delta.
+class OffsetSubspace final : public ceres::Manifold {
+ public:
+  OffsetSubspace(const std::vector<double>& nominal, std::size_t reference)
+      : frames_(static_cast<int>(nominal.size())) {
+    double nn = 0;
+    for (double v : nominal) nn += v * v;
+    std::vector<std::vector<double>> fixed;  // directions removed: e_ref and n (orthogonal: n_ref = 0)
+    std::vector<double> eRef(frames_, 0.0);
+    eRef[reference] = 1;
+    fixed.push_back(eRef);
+    if (nn > 0) {
+      std::vector<double> unit = nominal;
+      for (double& v : unit) v /= std::sqrt(nn);
+      fixed.push_back(unit);
+    }
+    // Gram-Schmidt on the unit vectors, against the fixed directions and the basis so far.
+    for (int j = 0; j < frames_ && static_cast<int>(basis_.size()) + static_cast<int>(fixed.size()) < frames_; ++j) {
+      std::vector<double> v(frames_, 0.0);
+      v[j] = 1;
+      auto removeAlong = [&](const std::vector<double>& u) {
+        double dot = 0;
+        for (int k = 0; k < frames_; ++k) dot += v[k] * u[k];
+        for (int k = 0; k < frames_; ++k) v[k] -= dot * u[k];
+      };
+      for (const auto& u : fixed) removeAlong(u);
+      for (const auto& u : basis_) removeAlong(u);
+      double norm = 0;
+      for (double x : v) norm += x * x;
+      if (norm < 1e-6) continue;
+      for (double& x : v) x /= std::sqrt(norm);
+      basis_.push_back(v);
+    }
+  }
+  int dimension() const { return static_cast<int>(basis_.size()); }
+  int AmbientSize() const override { return frames_; }
+  int TangentSize() const override { return dimension(); }
+  bool Plus(const double* x, const double* delta, double* out) const override {
+    for (int k = 0; k < frames_; ++k) {
+      out[k] = x[k];
+      for (int b = 0; b < dimension(); ++b) out[k] += basis_[b][k] * delta[b];
+    }
+    return true;
+  }
+  bool PlusJacobian(const double*, double* jacobian) const override {  // frames x dimension
+    for (int k = 0; k < frames_; ++k)
+      for (int b = 0; b < dimension(); ++b) jacobian[k * dimension() + b] = basis_[b][k];
+    return true;
+  }
+  bool Minus(const double* y, const double* x, double* out) const override {
+    for (int b = 0; b < dimension(); ++b) {
+      out[b] = 0;
+      for (int k = 0; k < frames_; ++k) out[b] += basis_[b][k] * (y[k] - x[k]);
+    }
+    return true;
+  }
+  bool MinusJacobian(const double*, double* jacobian) const override {  // dimension x frames
+    for (int b = 0; b < dimension(); ++b)
+      for (int k = 0; k < frames_; ++k) jacobian[b * frames_ + k] = basis_[b][k];
+    return true;
+  }
+
+ private:
+  int frames_;
+  std::vector<std::vector<double>> basis_;
+};
+
 // r = a g[m-1] + b g[m] + c g[m+1]: a second difference on a non-uniform grid.
 class Smoothness final : public ceres::SizedCostFunction<1, 1, 1, 1> {
  public:
@@ -181,7 +287,8 @@ std::pair<int, double> locate(const std::vector<double>& pos, double z) {
 
 ChannelResult solveChannel(const Bracket& bracket, const std::vector<std::size_t>& samples,
                            int channel, int black, int saturation, int requestedKnots,
-                           double lambda) {
+                           double lambda, std::vector<double>* offsets = nullptr,
+                           std::size_t reference = 0) {
   const std::vector<double> pos = knotPositions(bracket.maxCode() + 1, requestedKnots, black);
   const int knots = static_cast<int>(pos.size());
   std::vector<double> spread;
@@ -203,6 +310,14 @@ ChannelResult solveChannel(const Bracket& bracket, const std::vector<std::size_t
   ceres::Problem::Options problemOptions;
   ceres::Problem problem(problemOptions);
   for (int m = 0; m < knots; ++m) problem.AddParameterBlock(&g[m], 1);
+  if (offsets) {
+    // Refining the exposures (recoverResponseDebevec): every frame's log-exposure offset, on the
+    // subspace the data determine (OffsetSubspace), from 0 (the nominal times).
+    std::vector<double> nominal(exposures);
+    for (int j = 0; j < exposures; ++j) nominal[j] = logTime[j] - logTime[reference];
+    offsets->assign(exposures, 0.0);
+    problem.AddParameterBlock(offsets->data(), exposures, new OffsetSubspace(nominal, reference));
+  }
 
   int dataResiduals = 0;
   for (std::size_t i = 0; i < samples.size(); ++i) {
@@ -212,7 +327,15 @@ ChannelResult solveChannel(const Bracket& bracket, const std::vector<std::size_t
       const double w = detail::hat(z, black, saturation);
       if (!(w > 0)) continue;
       const auto [m, f] = locate(pos, z);
-      if (f == 0.0) {
+      if (offsets && f == 0.0) {
+        problem.AddResidualBlock(new DataWithOffset(w, f, logTime[j], j, exposures, false), nullptr,
+                                 &g[m], &logE[i], offsets->data());
+        sum += w * (g[m] - logTime[j]);
+      } else if (offsets) {
+        problem.AddResidualBlock(new DataWithOffset(w, f, logTime[j], j, exposures, true), nullptr,
+                                 &g[m], &g[m + 1], &logE[i], offsets->data());
+        sum += w * ((1 - f) * g[m] + f * g[m + 1] - logTime[j]);
+      } else if (f == 0.0) {
         problem.AddResidualBlock(new DataOneKnot(w, logTime[j]), nullptr, &g[m], &logE[i]);
         sum += w * (g[m] - logTime[j]);
       } else {
@@ -226,7 +349,6 @@ ChannelResult solveChannel(const Bracket& bracket, const std::vector<std::size_t
     if (weights > 0) logE[i] = sum / weights;
   }
   if (dataResiduals == 0) throw Error("no pixel is well exposed in any image of the bracket");
-
   // Smoothness, scale-free: weighted by dataResiduals / knots so that lambda balances the two
   // terms the same way whatever the number of samples, exposures and knots. Its weight follows
   // the hat but never reaches zero, so knots no data reaches are still determined (their second
@@ -266,6 +388,7 @@ ChannelResult solveChannel(const Bracket& bracket, const std::vector<std::size_t
   for (double& e : logE)
     if (problem.HasParameterBlock(&e)) ordering->AddElementToGroup(&e, 0);
   for (double& v : g) ordering->AddElementToGroup(&v, 1);
+  if (offsets) ordering->AddElementToGroup(offsets->data(), 1);
   options.linear_solver_ordering = ordering;
   options.minimizer_type = ceres::TRUST_REGION;
   options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
@@ -331,7 +454,8 @@ ChannelResult solveChannel(const Bracket& bracket, const std::vector<std::size_t
       const double z = observed[i * exposures + j];
       const double w = detail::hat(z, black, saturation);
       if (!(w > 0)) continue;
-      const double r = z - inverseCode(result.g, logE[i] + logTime[j]);
+      const double r =
+          z - inverseCode(result.g, logE[i] + logTime[j] + (offsets ? (*offsets)[j] : 0.0));
       squares += w * r * r;
       weights += w;
       spreads.push_back(spread[i * exposures + j]);
@@ -382,6 +506,44 @@ ResponseCurve recoverResponseDebevec(const Bracket& bracket, const SensorLevels&
 
   const int channels = bracket.channels();
   std::vector<ChannelResult> results(channels);
+  if (options.refineExposures) {
+    const std::vector<std::size_t> order = bracket.byExposure();
+    const std::size_t reference = order[order.size() / 2];
+    std::vector<std::vector<double>> offsets(channels);
+    detail::parallelFor(channels, options.threads, [&](int c) {
+      solveChannel(bracket, samples[c], c, levels.black[c], levels.saturation[c], knots,
+                   options.lambda, &offsets[c], reference);
+    });
+    // The data fix the log exposure ratios only up to one common power (the exponential
+    // ambiguity: g, ln E and ln t scaled together fit as well), and the solve's smoothness term
+    // shrinks that power below 1. The shape comes from the data, the power from the nominal
+    // list: the power whose ratios best fit the nominal ones (least squares in ln ratio).
+    const std::size_t n = bracket.size();
+    std::vector<double> fitted(n), nominal(n);
+    for (std::size_t j = 0; j < n; ++j) {
+      double mean = 0;
+      for (int c = 0; c < channels; ++c) mean += (offsets[c][j] - offsets[c][reference]) / channels;
+      nominal[j] = std::log(bracket.exposures[j] / bracket.exposures[reference]);
+      fitted[j] = nominal[j] + mean;
+    }
+    double fn = 0, ff = 0;
+    for (std::size_t j = 0; j < n; ++j) {
+      fn += fitted[j] * nominal[j];
+      ff += fitted[j] * fitted[j];
+    }
+    const double power = ff > 0 ? fn / ff : 1.0;
+    Bracket refined = bracket;
+    for (std::size_t j = 0; j < n; ++j)
+      refined.exposures[j] = bracket.exposures[reference] * std::exp(power * fitted[j]);
+    if (report) {
+      report->refinedExposures = refined.exposures;
+      report->refinePower = power;
+    }
+    detail::parallelFor(channels, options.threads, [&](int c) {
+      results[c] = solveChannel(refined, samples[c], c, levels.black[c], levels.saturation[c],
+                                knots, options.lambda);
+    });
+  } else
   detail::parallelFor(channels, options.threads, [&](int c) {
     results[c] = solveChannel(bracket, samples[c], c, levels.black[c], levels.saturation[c], knots,
                               options.lambda);

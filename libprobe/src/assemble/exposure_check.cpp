@@ -91,4 +91,78 @@ ExposureCheck checkExposureOrder(const Bracket& bracket, const SensorLevels& lev
   return check;
 }
 
+std::vector<double> refineExposuresWithCurve(const Bracket& bracket, const ResponseCurve& curve,
+                                             const SensorLevels& levels) {
+  const std::size_t n = bracket.size();
+  const int channels = bracket.channels();
+  const std::size_t pixels = static_cast<std::size_t>(bracket.width()) * bracket.height();
+  const std::size_t reference = bracket.byExposure()[n / 2];
+  // Pixels on an even grid, at most about 2^18 of them: the ratios are a handful of numbers.
+  const std::size_t step = std::max<std::size_t>(1, pixels >> 18);
+  struct Sample {
+    std::uint32_t pixel;
+    std::uint16_t frame;
+    float weight, g;  // hat weight, and g(z): the ln exposure of the code
+  };
+  std::vector<Sample> samples;  // `pixel` numbers the (pixel, channel) groups
+  std::uint32_t groups = 0;
+  for (std::size_t p = 0; p < pixels; p += step) {
+    for (int c = 0; c < channels; ++c) {
+      std::size_t first = samples.size();
+      for (std::size_t j = 0; j < n; ++j) {
+        if (!bracket.covered(j, p)) continue;
+        const int z = bracket.images[j].codes[p * channels + c];
+        double w = detail::hat(z, levels.black[c], levels.saturation[c]);
+        if (!(w > 0)) continue;
+        // A code's noise moves g(z) by g'(z) times as much: weight by the inverse variance, so
+        // the steep toe (a quantised code there spans a wide range of ln E) does not bias the
+        // ratios.
+        const std::vector<double>& g = curve.logExposure[c];
+        const int lo = std::max(z - 1, 0), hi = std::min(z + 1, static_cast<int>(g.size()) - 1);
+        const double slope = (g[hi] - g[lo]) / std::max(1, hi - lo);
+        w /= slope * slope + 1e-12;
+        samples.push_back({groups, static_cast<std::uint16_t>(j),
+                           static_cast<float>(w), static_cast<float>(curve.logExposure[c][z])});
+      }
+      if (samples.size() - first < 2) {
+        samples.resize(first);  // one frame alone says nothing about ratios
+        continue;
+      }
+      ++groups;
+    }
+  }
+  std::vector<double> logT(n);
+  for (std::size_t j = 0; j < n; ++j) logT[j] = std::log(bracket.exposures[j]);
+  std::vector<double> logE(groups, 0.0);
+  // Alternating means: each pass is the exact minimiser in one set given the other, so the cost
+  // falls monotonically; the ratios settle to 1e-6 in a few dozen passes on real brackets.
+  for (int pass = 0; pass < 100; ++pass) {
+    std::vector<double> sum(logE.size(), 0.0), weight(logE.size(), 0.0);
+    for (const Sample& s : samples) {
+      sum[s.pixel] += s.weight * (s.g - logT[s.frame]);
+      weight[s.pixel] += s.weight;
+    }
+    for (std::size_t i = 0; i < logE.size(); ++i) logE[i] = sum[i] / weight[i];
+    std::vector<double> tSum(n, 0.0), tWeight(n, 0.0);
+    for (const Sample& s : samples) {
+      tSum[s.frame] += s.weight * (s.g - logE[s.pixel]);
+      tWeight[s.frame] += s.weight;
+    }
+    double change = 0;
+    for (std::size_t j = 0; j < n; ++j) {
+      if (!(tWeight[j] > 0)) continue;  // a frame with no well-exposed sample keeps its time
+      const double next = tSum[j] / tWeight[j];
+      change = std::max(change, std::abs(next - logT[j]));
+      logT[j] = next;
+    }
+    // The gauge: the reference keeps its nominal time (a constant on every ln t is one on ln E).
+    const double shift = std::log(bracket.exposures[reference]) - logT[reference];
+    for (double& t : logT) t += shift;
+    if (change < 1e-7) break;
+  }
+  std::vector<double> refined(n);
+  for (std::size_t j = 0; j < n; ++j) refined[j] = std::exp(logT[j]);
+  return refined;
+}
+
 }  // namespace probe

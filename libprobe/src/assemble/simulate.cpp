@@ -169,7 +169,13 @@ SimulatedBracket simulateBracket(const Image& radiance, const CameraCurve& camer
       }
     }
     bracket.images.push_back(std::move(image));
-    bracket.exposures.push_back(options.baseSeconds * std::exp2(options.stops[j]));
+    const double seconds = options.baseSeconds * std::exp2(options.stops[j]);
+    result.trueExposures.push_back(seconds);
+    // The listed time: off by a uniform deviate of its own stream (the images do not change
+    // with timeError).
+    std::mt19937 timeRng(options.seed * 2654435761u + static_cast<std::uint32_t>(j));
+    const double u = 2.0 * (static_cast<double>(timeRng()) / 4294967295.0) - 1.0;
+    bracket.exposures.push_back(seconds * (1.0 + options.timeError * u));
     bracket.files.emplace_back(std::to_string(j) + (options.bits == 8 ? ".png" : ".tif"));
   }
   bracket.exposureSource = "times";

@@ -25,6 +25,10 @@ struct AssembleOptions {
   AlignOptions alignment;
   // Refuse times that contradict the images (checkExposureOrder) before the response solve.
   bool checkTimes = true;
+  // Refine the exposure ratios from the images (after the check): jointly with the Debevec
+  // solve, or through the linear or loaded curve (refineExposuresWithCurve). The merge uses the
+  // refined times. Not with Robertson (its iteration assumes the times).
+  bool refineTimes = false;
   int threads = 0;
 };
 
@@ -36,6 +40,10 @@ struct AssembleResult {
   MergeReport merge;
   std::vector<Shift> shifts;  // per image, when aligned
   ExposureCheck timeCheck;     // when checked
+  // When refined: the exposures as given, and the common power of the nominal ln ratios that the
+  // joint solve took from them (1 when a known curve fixed the ratios).
+  std::vector<double> nominalExposures;
+  double refinePower = 1;
 };
 
 // Runs every step on the bracket (aligned in place when asked). Throws probe::Error when no

@@ -35,4 +35,13 @@ ExposureCheck measureExposureOrder(const Bracket& bracket, const SensorLevels& l
 // (or "is as bright as" for frames of one brightness given different times).
 ExposureCheck checkExposureOrder(const Bracket& bracket, const SensorLevels& levels);
 
+// Exposure ratios refined from the images through a known response (a linear camera, a saved
+// curve): with g fixed, ln t_j follows from the frames' agreement, ln E_i + ln t_j = g(z_ij) on
+// the well-exposed samples (a two-way weighted least squares, solved by alternating means; the
+// reference frame, the middle exposure, keeps its time). A known curve also fixes the common
+// power that a joint solve leaves to the nominal list (DebevecOptions::refineExposures), so
+// here the ratios are determined by the data alone. Returns the refined exposures, one per image.
+std::vector<double> refineExposuresWithCurve(const Bracket& bracket, const ResponseCurve& curve,
+                                             const SensorLevels& levels);
+
 }  // namespace probe

@@ -52,6 +52,10 @@ struct DebevecOptions {
   // Most knots (degrees of freedom) per channel; fewer when the data holds fewer codes.
   int maxKnots = 256;
   int threads = 0;  // 0: one per hardware thread; the result does not depend on it
+  // Estimate the exposure ratios with the response (ResponseReport::refinedExposures): one
+  // log-exposure offset per frame, the middle one the reference. The data fix the ratios up to
+  // one common power (the exponential ambiguity); the nominal list sets that power.
+  bool refineExposures = false;
 };
 
 // The residual over noise above which a fit is implausible (ResponseReport::implausibleFit).
@@ -73,6 +77,8 @@ struct ResponseReport {
   // the samples' own patches.
   std::vector<double> residualCodes;
   std::vector<double> noiseCodes;
+  std::vector<double> refinedExposures;  // per image, when refined (the reference unchanged)
+  double refinePower = 1;  // the common power the nominal list set (see refineExposures)
   // How many times the noise the worst channel's residual is (0 when not measured).
   double residualOverNoise() const;
   // A residual no camera could produce: more than kImplausibleResidual times the noise.

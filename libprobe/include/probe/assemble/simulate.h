@@ -39,11 +39,16 @@ struct SimulateOptions {
   double baseSeconds = 1.0 / 100;  // exposure time at stop 0
   // Irradiance at stop 0 of the image's median luminance (0 picks 0.18, mid grey).
   double medianIrradiance = 0.18;
+  // Nominal times off the true ones, as real shutters are: each frame's listed time is its true
+  // time times (1 + u), u uniform in [-timeError, timeError] (0: exact times).
+  double timeError = 0;
 };
 
 struct SimulatedBracket {
   Bracket bracket;       // images and exposure times (seconds)
   double scale = 0;      // irradiance at stop 0 = scale * radiance
+  std::vector<double> trueExposures;  // the times the frames were taken with (bracket.exposures
+                                      // holds the listed ones, off by timeError)
 };
 
 SimulatedBracket simulateBracket(const Image& radiance, const CameraCurve& camera,
