@@ -87,7 +87,10 @@ int runAssemble(const AssembleCliOptions& o) {
   progress.step(o.align ? "aligning, recovering the response" : "recovering the response");
   AssembleResult result = assemble(bracket, options);
   // The frames' codes are not needed past the merge: their memory goes before the write's.
-  for (CodeImage& image : bracket.images) std::vector<std::uint16_t>().swap(image.codes);
+  for (CodeImage& image : bracket.images) {
+    std::vector<std::uint16_t>().swap(image.codes);
+    std::vector<std::uint8_t>().swap(image.bytes);
+  }
   progress.step("writing " + out.string());
   WriteOptions write;
   write.exrPixelType = o.fullFloat ? PixelType::Float : PixelType::Half;

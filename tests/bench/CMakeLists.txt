@@ -12,6 +12,15 @@ target_link_libraries(assemble_bench PRIVATE probe::probe probe::test_support ${
 target_include_directories(assemble_bench SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 set_target_properties(assemble_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
 
+# Nine 12 MP JPEGs through probe assemble and OpenCV's pipeline, as whole processes (peak
+# memory, wall time) and by stage.
+add_executable(big_bracket_bench big_bracket_bench.cpp)
+target_link_libraries(big_bracket_bench PRIVATE probe::probe probe::test_support ${OpenCV_LIBS}
+  probe::build_flags)
+target_include_directories(big_bracket_bench SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+add_dependencies(big_bracket_bench probe_cli)  # runs `probe assemble` as a process
+set_target_properties(big_bracket_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
+
 add_executable(convert_bench convert_bench.cpp)
 target_link_libraries(convert_bench PRIVATE probe::probe probe::test_support ${OpenCV_LIBS}
   OpenImageIO::OpenImageIO probe::build_flags)

@@ -40,8 +40,8 @@ std::vector<cv::Mat> toOpenCv(const Bracket& bracket) {
     for (int y = 0; y < im.height; ++y) {
       auto* row = m.ptr<cv::Vec3b>(y);
       for (int x = 0; x < im.width; ++x) {
-        const uint16_t* p = im.pixel(x, y);
-        row[x] = cv::Vec3b(static_cast<uchar>(p[2]), static_cast<uchar>(p[1]), static_cast<uchar>(p[0]));
+        row[x] = cv::Vec3b(static_cast<uchar>(im.at(x, y, 2)), static_cast<uchar>(im.at(x, y, 1)),
+                           static_cast<uchar>(im.at(x, y, 0)));
       }
     }
     images.push_back(m);
@@ -70,7 +70,7 @@ double responseError(const std::vector<std::vector<double>>& g, const ResponseCu
   const int channels = bracket.channels(), top = bracket.maxCode();
   std::vector<std::vector<std::uint8_t>> seen(channels, std::vector<std::uint8_t>(top + 1, 0));
   for (const CodeImage& im : bracket.images)
-    for (std::size_t i = 0; i < im.codes.size(); ++i) seen[i % channels][im.codes[i]] = 1;
+    for (std::size_t i = 0; i < im.sampleCount(); ++i) seen[i % channels][im.code(i)] = 1;
   double sum = 0;
   long count = 0;
   if (nonFinite) *nonFinite = 0;
@@ -287,7 +287,9 @@ double invert(const std::vector<double>& g, double v) {
   return static_cast<double>(g.size() - 1);
 }
 
-bool pureBlue(const uint16_t* p) { return p[0] == 0 && p[1] == 0 && p[2] == 255; }
+bool pureBlue(const CodeImage& im, std::size_t p) {
+  return im.code(3 * p) == 0 && im.code(3 * p + 1) == 0 && im.code(3 * p + 2) == 255;
+}
 
 Bracket memorialBracket(const fs::path& data) {
   return loadBracketFromList(data / "memorial/exposures.txt");
@@ -324,16 +326,17 @@ void memorialHeldOut(const fs::path& data) {
     long n = 0;
     for (int y = 0; y < held.height; ++y)
       for (int x = 0; x < held.width; ++x) {
-        const uint16_t* z = held.pixel(x, y);
-        if (pureBlue(z)) continue;
+        const std::size_t pixel = static_cast<std::size_t>(y) * held.width + x;
+        if (pureBlue(held, pixel)) continue;
         const float* e = result.radiance.pixel(x, y);
         const cv::Vec3f ecv = hdr.at<cv::Vec3f>(y, x);
         for (int c = 0; c < 3; ++c) {
-          if (z[c] <= 5 || z[c] >= 250) continue;
+          const int zc = held.code(3 * pixel + c);
+          if (zc <= 5 || zc >= 250) continue;
           const double p1 = result.curve.code(c, std::log(e[c]) + lt);
           const double p2 = invert(gcv[c], std::log(ecv[2 - c]) + lt);
-          s1 += (p1 - z[c]) * (p1 - z[c]);
-          s2 += (p2 - z[c]) * (p2 - z[c]);
+          s1 += (p1 - zc) * (p1 - zc);
+          s2 += (p2 - zc) * (p2 - zc);
           ++n;
         }
       }
@@ -365,7 +368,7 @@ void memorialReference(const fs::path& data) {
   std::vector<std::uint8_t> use(reference.pixelCount(), 1);
   for (const CodeImage& im : all.images)
     for (std::size_t p = 0; p < use.size(); ++p)
-      if (pureBlue(im.codes.data() + p * 3)) use[p] = 0;
+      if (pureBlue(im, p)) use[p] = 0;
   for (std::size_t p = 0; p < use.size(); ++p)
     for (int c = 0; c < 3; ++c)
       if (!(reference.pixels[p * 3 + c] > 0)) use[p] = 0;

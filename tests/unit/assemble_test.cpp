@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "probe/assemble/assemble.h"
+#include "probe/assemble/exposure_check.h"
 #include "probe/assemble/simulate.h"
 #include "probe/core/error.h"
 #include "probe/core/image_io.h"
@@ -449,6 +450,50 @@ TEST(Alignment, FindsAKnownShift) {
   EXPECT_TRUE(shifts[2].measured);
   EXPECT_NEAR(shifts[2].dx, -5, 1) << "to undo +5";
   EXPECT_NEAR(shifts[2].dy, 3, 1);
+}
+
+// Compact storage (8-bit frames as bytes, as loadBracket reads them) is only a storage: every
+// step gives bit-identical results on the same frames held as 16-bit codes.
+TEST(CompactStorage, EveryStepMatchesWideCodes) {
+  // Six Memorial frames, 1 s to 1/32 s (the whole bracket makes this test slow, not better).
+  const std::filesystem::path m = test::sharedData() / "memorial";
+  Bracket packed = loadBracket({m / "memorial0066.png", m / "memorial0067.png", m / "memorial0068.png",
+                                m / "memorial0069.png", m / "memorial0070.png", m / "memorial0071.png"},
+                               {1.0, 0.5, 0.25, 0.125, 1.0 / 16, 1.0 / 32});
+  ASSERT_TRUE(packed.images.front().packed()) << "loadBracket keeps 8-bit frames as bytes";
+  // Two frames moved, so that alignment has something to find.
+  std::vector<Shift> move(packed.size());
+  move[1] = {3, -2, true};
+  move[4] = {-5, 4, true};
+  applyShifts(packed, move);
+  Bracket wide = packed;
+  for (CodeImage& im : wide.images) {
+    im.codes.assign(im.bytes.begin(), im.bytes.end());
+    im.bytes.clear();
+    ASSERT_FALSE(im.packed());
+  }
+  EXPECT_EQ(packed.images[4].code(1000), wide.images[4].code(1000));
+  EXPECT_EQ(packed.images[4].at(100, 200, 1), wide.images[4].at(100, 200, 1));
+  const SensorLevels lp = estimateLevels(packed), lw = estimateLevels(wide);
+  EXPECT_EQ(lp.black, lw.black);
+  EXPECT_EQ(lp.saturation, lw.saturation);
+  EXPECT_EQ(selectSamplesPerChannel(packed, lp, 256, 6), selectSamplesPerChannel(wide, lw, 256, 6));
+  const std::vector<Shift> sp = findShifts(packed), sw = findShifts(wide);
+  for (std::size_t j = 0; j < sp.size(); ++j) {
+    EXPECT_EQ(sp[j].dx, sw[j].dx) << j;
+    EXPECT_EQ(sp[j].dy, sw[j].dy) << j;
+  }
+  EXPECT_EQ(measureExposureOrder(packed, lp).minRisingFraction(),
+            measureExposureOrder(wide, lw).minRisingFraction());
+  const ResponseCurve cp = recoverResponseDebevec(packed, lp), cw = recoverResponseDebevec(wide, lw);
+  EXPECT_EQ(cp.logExposure, cw.logExposure);
+  const Image mp = mergeExposures(packed, cp, lp), mw = mergeExposures(wide, cw, lw);
+  EXPECT_EQ(mp.pixels, mw.pixels);
+  EXPECT_EQ(refineExposuresWithCurve(packed, cp, lp), refineExposuresWithCurve(wide, cw, lw));
+  const CodeStats a = codeStats(packed.images[3]), b = codeStats(wide.images[3]);
+  EXPECT_EQ(a.min, b.min);
+  EXPECT_EQ(a.max, b.max);
+  EXPECT_EQ(a.distinctCodes, b.distinctCodes);
 }
 
 TEST(Alignment, MemorialIsAlreadyRegistered) {

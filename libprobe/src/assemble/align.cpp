@@ -5,6 +5,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/photo.hpp>
+#include <type_traits>
 
 #include "probe/core/error.h"
 
@@ -15,15 +16,17 @@ cv::Mat greyOf(const CodeImage& image) {
   const int channels = image.channels;
   cv::Mat grey(image.height, image.width, CV_8UC1);
   const int shift = image.bitsPerSample - 8;
-  for (int y = 0; y < image.height; ++y) {
-    auto* row = grey.ptr<std::uint8_t>(y);
-    for (int x = 0; x < image.width; ++x) {
-      const uint16_t* p = image.pixel(x, y);
-      // Rec. 601 weights on codes, as cv::cvtColor would.
-      const double v = channels >= 3 ? 0.299 * p[0] + 0.587 * p[1] + 0.114 * p[2] : p[0];
-      row[x] = static_cast<std::uint8_t>(std::clamp(std::lround(v) >> shift, 0L, 255L));
+  visitCodes(image, [&](const auto* codes) {
+    for (int y = 0; y < image.height; ++y) {
+      auto* row = grey.ptr<std::uint8_t>(y);
+      for (int x = 0; x < image.width; ++x) {
+        const auto* p = codes + (static_cast<std::size_t>(y) * image.width + x) * channels;
+        // Rec. 601 weights on codes, as cv::cvtColor would.
+        const double v = channels >= 3 ? 0.299 * p[0] + 0.587 * p[1] + 0.114 * p[2] : p[0];
+        row[x] = static_cast<std::uint8_t>(std::clamp(std::lround(v) >> shift, 0L, 255L));
+      }
     }
-  }
+  });
   return grey;
 }
 
@@ -167,16 +170,25 @@ void applyShifts(Bracket& bracket, const std::vector<Shift>& shifts) {
     const Shift s = shifts[j];
     if (s.dx == 0 && s.dy == 0) continue;
     CodeImage& im = bracket.images[j];
-    CodeImage moved = im;
     const int channels = im.channels;
-    for (int y = 0; y < im.height; ++y) {
-      const int sy = std::clamp(y - s.dy, 0, im.height - 1);
-      for (int x = 0; x < im.width; ++x) {
-        const int sx = std::clamp(x - s.dx, 0, im.width - 1);
-        std::copy_n(im.pixel(sx, sy), channels, moved.pixel(x, y));
+    auto move = [&](auto& codes) {
+      std::remove_reference_t<decltype(codes)> moved(codes.size());
+      auto at = [&](int x, int y) { return (static_cast<std::size_t>(y) * im.width + x) * channels; };
+      for (int y = 0; y < im.height; ++y) {
+        const int sy = std::clamp(y - s.dy, 0, im.height - 1);
+        for (int x = 0; x < im.width; ++x) {
+          const int sx = std::clamp(x - s.dx, 0, im.width - 1);
+          std::copy_n(codes.begin() + static_cast<std::ptrdiff_t>(at(sx, sy)), channels,
+                      moved.begin() + static_cast<std::ptrdiff_t>(at(x, y)));
+        }
       }
+      codes.swap(moved);
+    };
+    if (im.packed()) {
+      move(im.bytes);
+    } else {
+      move(im.codes);
     }
-    im.codes.swap(moved.codes);
     if (j < bracket.coverage.size() && !bracket.coverage[j].empty()) {
       std::vector<std::uint8_t>& mask = bracket.coverage[j];
       std::vector<std::uint8_t> shifted(mask.size());

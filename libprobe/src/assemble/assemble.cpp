@@ -16,8 +16,10 @@ AssembleResult assemble(Bracket& bracket, const AssembleOptions& options) {
   bool anyWellExposed = false;
   const int channels = bracket.channels();
   for (const CodeImage& image : bracket.images) {
-    for (std::size_t p = 0; p < image.pixelCount() && !anyWellExposed; ++p)
-      anyWellExposed = detail::wellExposed(image.codes.data() + p * channels, result.levels, channels);
+    visitCodes(image, [&](const auto* codes) {
+      for (std::size_t p = 0; p < image.pixelCount() && !anyWellExposed; ++p)
+        anyWellExposed = detail::wellExposed(codes + p * channels, result.levels, channels);
+    });
     if (anyWellExposed) break;
   }
   if (!anyWellExposed)

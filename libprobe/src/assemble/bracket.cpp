@@ -95,16 +95,25 @@ std::vector<std::uint8_t> takeCoverage(CodeImage& image) {
   std::vector<std::uint8_t> coverage(n);
   // In place: the colour channels move down over the alpha samples, any number of them. Sample
   // k of pixel p goes to p * out + k, never past sample c >= k of p * in still to be read.
-  for (std::size_t p = 0; p < n; ++p) {
-    const uint16_t* src = image.codes.data() + p * in;
-    uint16_t* dst = image.codes.data() + p * out;
-    const bool covered = src[alpha] >= top;
-    coverage[p] = covered ? 1 : 0;
-    for (int c = 0, k = 0; c < in; ++c)
-      if (c != alpha) dst[k++] = covered ? src[c] : 0;
+  visitCodes(image, [&](auto* codes) {
+    for (std::size_t p = 0; p < n; ++p) {
+      const auto* src = codes + p * in;
+      auto* dst = codes + p * out;
+      const bool covered = src[alpha] >= top;
+      coverage[p] = covered ? 1 : 0;
+      for (int c = 0, k = 0; c < in; ++c)
+        if (c != alpha) dst[k++] = covered ? src[c] : 0;
+    }
+  });
+  auto shrink = [&](auto& v) {
+    v.resize(n * out);
+    v.shrink_to_fit();
+  };
+  if (image.packed()) {
+    shrink(image.bytes);
+  } else {
+    shrink(image.codes);
   }
-  image.codes.resize(n * out);
-  image.codes.shrink_to_fit();
   if (static_cast<int>(image.channelNames.size()) == in)
     image.channelNames.erase(image.channelNames.begin() + alpha);
   image.channels = out;
@@ -177,7 +186,7 @@ Bracket loadBracket(const std::vector<std::filesystem::path>& files,
   bracket.images.resize(files.size());
   bracket.coverage.resize(files.size());
   detail::parallelFor(static_cast<int>(files.size()), threads, [&](int i) {
-    bracket.images[i] = readCodeImage(files[i], limits);
+    bracket.images[i] = readCodeImage(files[i], limits, CodeStorage::Compact);
     bracket.coverage[i] = takeCoverage(bracket.images[i]);
   });
   if (std::all_of(bracket.coverage.begin(), bracket.coverage.end(),

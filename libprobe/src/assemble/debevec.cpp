@@ -228,8 +228,9 @@ std::vector<double> sampleCodes(const Bracket& bracket, const std::vector<std::s
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const std::size_t p = samples[i];
     for (std::size_t j = 0; j < exposures; ++j) {
-      const uint16_t* data = bracket.images[j].codes.data();
-      const int centre = data[p * channels + channel];
+      const CodeImage& image = bracket.images[j];
+      auto data = [&](std::size_t k) -> int { return image.code(k); };
+      const int centre = data(p * channels + channel);
       double value = std::numeric_limits<double>::quiet_NaN();
       bool covered = true;
       if (!bracket.coverage.empty() && !bracket.coverage[j].empty())
@@ -240,7 +241,7 @@ std::vector<double> sampleCodes(const Bracket& bracket, const std::vector<std::s
         double sum = 0, squares = 0;
         for (int dy = -kSampleRadius; dy <= kSampleRadius; ++dy)
           for (int dx = -kSampleRadius; dx <= kSampleRadius; ++dx) {
-            const double z = data[(p + static_cast<std::ptrdiff_t>(dy) * width + dx) * channels + channel];
+            const double z = data((p + static_cast<std::ptrdiff_t>(dy) * width + dx) * channels + channel);
             sum += z;
             squares += z * z;
           }
@@ -494,7 +495,7 @@ ResponseCurve recoverResponseDebevec(const Bracket& bracket, const SensorLevels&
   int knots = std::min(codes, std::max(2, options.maxKnots));
   if (codes > 256) {
     std::vector<std::uint8_t> seen(codes, 0);
-    for (const CodeImage& im : bracket.images)
+    for (const CodeImage& im : bracket.images)  // 16-bit data: never packed
       for (uint16_t z : im.codes) seen[z] = 1;
     const int distinct = static_cast<int>(std::count(seen.begin(), seen.end(), 1));
     knots = std::clamp(distinct / 4, 64, std::max(64, options.maxKnots));

@@ -53,12 +53,12 @@ ExposureCheck measureExposureOrder(const Bracket& bracket, const SensorLevels& l
     ExposurePair pair;
     pair.shorter = order[k];
     pair.longer = order[k + 1];
-    const uint16_t* a = bracket.images[pair.shorter].codes.data();
-    const uint16_t* b = bracket.images[pair.longer].codes.data();
     std::size_t rising = 0, falling = 0;
+    visitCodes(bracket.images[pair.shorter], [&](const auto* a) {
+    visitCodes(bracket.images[pair.longer], [&](const auto* b) {
     for (std::size_t p = 0; p < n; p += stride) {
-      const uint16_t* za = a + p * channels;
-      const uint16_t* zb = b + p * channels;
+      const auto* za = a + p * channels;
+      const auto* zb = b + p * channels;
       if (!detail::wellExposed(za, levels, channels) || !detail::wellExposed(zb, levels, channels))
         continue;
       for (int c = 0; c < channels; ++c) {
@@ -71,6 +71,8 @@ ExposureCheck measureExposureOrder(const Bracket& bracket, const SensorLevels& l
         falling += zb[c] < za[c];
       }
     }
+    });
+    });
     pair.samples = rising + falling;
     pair.judged = pair.samples >= kMinSamples;
     pair.risingFraction = pair.samples ? static_cast<double>(rising) / pair.samples : 0.5;
@@ -111,7 +113,7 @@ std::vector<double> refineExposuresWithCurve(const Bracket& bracket, const Respo
       std::size_t first = samples.size();
       for (std::size_t j = 0; j < n; ++j) {
         if (!bracket.covered(j, p)) continue;
-        const int z = bracket.images[j].codes[p * channels + c];
+        const int z = bracket.images[j].code(p * channels + c);
         double w = detail::hat(z, levels.black[c], levels.saturation[c]);
         if (!(w > 0)) continue;
         // A code's noise moves g(z) by g'(z) times as much: weight by the inverse variance, so

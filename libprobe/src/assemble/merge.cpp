@@ -1,8 +1,10 @@
 #include "probe/assemble/merge.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include "probe/core/error.h"
 #include "response_detail.h"
@@ -56,108 +58,145 @@ Image mergeExposures(const Bracket& bracket, const ResponseCurve& curve,
       uncoveredRows(height, 0);
   // The largest ln E a float holds with room to spare.
   const float maxLog = std::log(std::numeric_limits<float>::max()) - 1.0f;
-  detail::parallelFor(height, options.threads, [&](int y) {
-    std::vector<float> num(channels), den(channels);
-    std::vector<int> lowest(channels);  // the lowest code each channel was measured at
-    for (int x = 0; x < width; ++x) {
-      const std::size_t p = static_cast<std::size_t>(y) * width + x;
-      std::fill(num.begin(), num.end(), 0.0f);
-      std::fill(den.begin(), den.end(), 0.0f);
-      std::fill(lowest.begin(), lowest.end(), std::numeric_limits<int>::max());
-      float* o = out.pixel(x, y);
-      // The shortest and longest exposures that cover the pixel (alpha masks); none: 0.
-      std::size_t shortest = order.front(), longest = order.back();
-      if (!bracket.coverage.empty()) {
-        std::size_t first = 0, last = order.size();
-        while (first < order.size() && !bracket.covered(order[first], p)) ++first;
-        if (first == order.size()) {
-          std::fill(o, o + channels, 0.0f);
-          ++uncoveredRows[y];
-          continue;
-        }
-        while (!bracket.covered(order[last - 1], p)) --last;
-        shortest = order[first];
-        longest = order[last - 1];
-      }
-      bool any = false;
+  const std::size_t rowSamples = static_cast<std::size_t>(width) * channels;
+  // The pixel loop, compiled for three channels (nearly every bracket: the loops over channels
+  // unroll) and for any count.
+  auto mergeRows = [&](auto fixed) {
+    constexpr int kFixed = decltype(fixed)::value;
+    const int nc = kFixed > 0 ? kFixed : channels;
+    detail::parallelFor(height, options.threads, [&](int y) {
+      // The row's codes of every frame as 16-bit: packed frames widened into a buffer of the
+      // thread's own (reused: fresh memory is what costs here), wide ones in place.
+      thread_local std::vector<uint16_t> widened;
+      widened.resize(static_cast<std::size_t>(exposures) * rowSamples);
+      std::vector<const uint16_t*> rowCodes(exposures);
       for (int j = 0; j < exposures; ++j) {
-        if (!bracket.covered(j, p)) continue;
-        const uint16_t* z = bracket.images[j].codes.data() + p * channels;
-        // Clipped in any channel: dropped for all channels.
-        if (!detail::wellExposed(z, levels, channels)) continue;
-        any = true;
-        for (int c = 0; c < channels; ++c) {
-          const float wz = w[c * codes + z[c]];
-          num[c] += wz * (g[c * codes + z[c]] - logT[j]);
-          den[c] += wz;
+        const CodeImage& image = bracket.images[j];
+        const std::size_t first = static_cast<std::size_t>(y) * rowSamples;
+        if (image.packed()) {
+          uint16_t* dst = widened.data() + static_cast<std::size_t>(j) * rowSamples;
+          std::copy(image.bytes.begin() + first, image.bytes.begin() + first + rowSamples, dst);
+          rowCodes[j] = dst;
+        } else {
+          rowCodes[j] = image.codes.data() + first;
         }
       }
-      if (!any) {
-        // No frame has every channel in range, which happens for strongly coloured light (a
-        // sun whose blue is 10 stops under its red is black in blue where red is unclipped):
-        // merge each channel over the frames where it alone is in range, leaving out frames
-        // where another channel is saturated (clipping can bleed across channels); a channel
-        // at black there carries no information about the others.
+      auto codesAt = [&](std::size_t j, int x) { return rowCodes[j] + static_cast<std::size_t>(x) * nc; };
+      // Per-pixel accumulators: registers for three channels, a vector for any count.
+      using Floats = std::conditional_t<(kFixed > 0), std::array<float, (kFixed > 0 ? kFixed : 1)>, std::vector<float>>;
+      using Ints = std::conditional_t<(kFixed > 0), std::array<int, (kFixed > 0 ? kFixed : 1)>, std::vector<int>>;
+      Floats num{}, den{};
+      Ints lowest{};  // the lowest code each channel was measured at
+      if constexpr (kFixed == 0) {
+        num.resize(nc);
+        den.resize(nc);
+        lowest.resize(nc);
+      }
+      for (int x = 0; x < width; ++x) {
+        const std::size_t p = static_cast<std::size_t>(y) * width + x;
+        std::fill(num.begin(), num.end(), 0.0f);
+        std::fill(den.begin(), den.end(), 0.0f);
+        std::fill(lowest.begin(), lowest.end(), std::numeric_limits<int>::max());
+        float* o = out.pixel(x, y);
+        // The shortest and longest exposures that cover the pixel (alpha masks); none: 0.
+        std::size_t shortest = order.front(), longest = order.back();
+        if (!bracket.coverage.empty()) {
+          std::size_t first = 0, last = order.size();
+          while (first < order.size() && !bracket.covered(order[first], p)) ++first;
+          if (first == order.size()) {
+            std::fill(o, o + nc, 0.0f);
+            ++uncoveredRows[y];
+            continue;
+          }
+          while (!bracket.covered(order[last - 1], p)) --last;
+          shortest = order[first];
+          longest = order[last - 1];
+        }
+        bool any = false;
         for (int j = 0; j < exposures; ++j) {
           if (!bracket.covered(j, p)) continue;
-          const uint16_t* z = bracket.images[j].codes.data() + p * channels;
-          bool clipped = false;
-          for (int c = 0; c < channels; ++c) clipped |= z[c] >= levels.saturation[c];
-          if (clipped) continue;
-          for (int c = 0; c < channels; ++c) {
-            if (z[c] <= levels.black[c]) continue;
+          const uint16_t* z = codesAt(j, x);
+          // Clipped in any channel: dropped for all channels.
+          if (!detail::wellExposed(z, levels, nc)) continue;
+          any = true;
+          for (int c = 0; c < nc; ++c) {
             const float wz = w[c * codes + z[c]];
             num[c] += wz * (g[c * codes + z[c]] - logT[j]);
             den[c] += wz;
-            lowest[c] = std::min<int>(lowest[c], z[c]);
           }
         }
-      }
-      bool measured = true;
-      for (int c = 0; c < channels; ++c) measured &= den[c] > 0;
-      std::size_t fallback = longest;
-      if (!measured) {
-        // Not measured anywhere: saturated in the shortest exposure gives its (lower-bound)
-        // value, otherwise it is dark everywhere and the longest exposure's value stands.
-        const uint16_t* zs = bracket.images[shortest].codes.data() + p * channels;
-        bool saturated = false;
-        for (int c = 0; c < channels; ++c) saturated |= zs[c] >= levels.saturation[c];
-        fallback = saturated ? shortest : longest;
-        ++(saturated ? saturatedRows : darkRows)[y];
-      }
-      // Clipped in the shortest exposure (so in every one): each channel is a lower bound when
-      // it is clipped or measured only in the top band; when every channel is, the pixel (a
-      // lamp's core) is a lower bound whose hue is unknown, and it is given the largest of the
-      // channels' bounds in each channel (neutral) instead of the tint that the bounds' ratios
-      // would invent. A channel measured below the top band (a sun's blue under its clipped
-      // red) is a real measurement: the pixel keeps its per-channel values.
-      bool allBounds = false;
-      if (!any) {
-        const uint16_t* zs = bracket.images[shortest].codes.data() + p * channels;
-        bool clipped = false;
-        for (int c = 0; c < channels; ++c) clipped |= zs[c] >= levels.saturation[c];
-        allBounds = clipped;
-        for (int c = 0; c < channels && allBounds; ++c)
-          allBounds = (den[c] > 0 ? lowest[c] : zs[c]) >= topBand[c];
-      }
-      float bound = -maxLog;
-      for (int c = 0; c < channels; ++c) {
-        float logE;
-        if (den[c] > 0) {
-          logE = num[c] / den[c];
-        } else {
-          const uint16_t zc = bracket.images[fallback].codes[p * channels + c];
-          logE = g[c * codes + zc] - logT[fallback];
+        if (!any) {
+          // No frame has every channel in range, which happens for strongly coloured light (a
+          // sun whose blue is 10 stops under its red is black in blue where red is unclipped):
+          // merge each channel over the frames where it alone is in range, leaving out frames
+          // where another channel is saturated (clipping can bleed across channels); a channel
+          // at black there carries no information about the others.
+          for (int j = 0; j < exposures; ++j) {
+            if (!bracket.covered(j, p)) continue;
+            const uint16_t* z = codesAt(j, x);
+            bool clipped = false;
+            for (int c = 0; c < nc; ++c) clipped |= z[c] >= levels.saturation[c];
+            if (clipped) continue;
+            for (int c = 0; c < nc; ++c) {
+              if (z[c] <= levels.black[c]) continue;
+              const float wz = w[c * codes + z[c]];
+              num[c] += wz * (g[c * codes + z[c]] - logT[j]);
+              den[c] += wz;
+              lowest[c] = std::min<int>(lowest[c], z[c]);
+            }
+          }
         }
-        o[c] = std::exp(std::clamp(logE, -maxLog, maxLog));
-        bound = std::max(bound, std::clamp(logE, -maxLog, maxLog));
+        bool measured = true;
+        for (int c = 0; c < nc; ++c) measured &= den[c] > 0;
+        std::size_t fallback = longest;
+        if (!measured) {
+          // Not measured anywhere: saturated in the shortest exposure gives its (lower-bound)
+          // value, otherwise it is dark everywhere and the longest exposure's value stands.
+          const uint16_t* zs = codesAt(shortest, x);
+          bool saturated = false;
+          for (int c = 0; c < nc; ++c) saturated |= zs[c] >= levels.saturation[c];
+          fallback = saturated ? shortest : longest;
+          ++(saturated ? saturatedRows : darkRows)[y];
+        }
+        // Clipped in the shortest exposure (so in every one): each channel is a lower bound when
+        // it is clipped or measured only in the top band; when every channel is, the pixel (a
+        // lamp's core) is a lower bound whose hue is unknown, and it is given the largest of the
+        // channels' bounds in each channel (neutral) instead of the tint that the bounds' ratios
+        // would invent. A channel measured below the top band (a sun's blue under its clipped
+        // red) is a real measurement: the pixel keeps its per-channel values.
+        bool allBounds = false;
+        if (!any) {
+          const uint16_t* zs = codesAt(shortest, x);
+          bool clipped = false;
+          for (int c = 0; c < nc; ++c) clipped |= zs[c] >= levels.saturation[c];
+          allBounds = clipped;
+          for (int c = 0; c < nc && allBounds; ++c)
+            allBounds = (den[c] > 0 ? lowest[c] : zs[c]) >= topBand[c];
+        }
+        float bound = -maxLog;
+        for (int c = 0; c < nc; ++c) {
+          float logE;
+          if (den[c] > 0) {
+            logE = num[c] / den[c];
+          } else {
+            const uint16_t zc = codesAt(fallback, x)[c];
+            logE = g[c * codes + zc] - logT[fallback];
+          }
+          o[c] = std::exp(std::clamp(logE, -maxLog, maxLog));
+          bound = std::max(bound, std::clamp(logE, -maxLog, maxLog));
+        }
+        if (allBounds) {
+          for (int c = 0; c < nc; ++c) o[c] = std::exp(bound);
+          ++neutralRows[y];
+        }
       }
-      if (allBounds) {
-        for (int c = 0; c < channels; ++c) o[c] = std::exp(bound);
-        ++neutralRows[y];
-      }
-    }
-  });
+    });
+  };
+  if (channels == 3) {
+    mergeRows(std::integral_constant<int, 3>{});
+  } else {
+    mergeRows(std::integral_constant<int, 0>{});
+  }
   if (report) {
     report->saturatedEverywhere = 0;
     report->darkEverywhere = 0;

@@ -32,16 +32,18 @@ std::vector<std::uint8_t> constantPixels(const Bracket& bracket) {
   std::vector<std::uint8_t> constant(n, 1);
   const CodeImage& first = bracket.images.front();
   for (std::size_t j = 1; j < bracket.size(); ++j) {
-    const uint16_t* a = first.codes.data();
-    const uint16_t* b = bracket.images[j].codes.data();
-    for (std::size_t p = 0; p < n; ++p) {
-      if (!constant[p]) continue;
-      for (int c = 0; c < channels; ++c)
-        if (a[p * channels + c] != b[p * channels + c]) {
-          constant[p] = 0;
-          break;
+    visitCodes(first, [&](const auto* a) {
+      visitCodes(bracket.images[j], [&](const auto* b) {
+        for (std::size_t p = 0; p < n; ++p) {
+          if (!constant[p]) continue;
+          for (int c = 0; c < channels; ++c)
+            if (a[p * channels + c] != b[p * channels + c]) {
+              constant[p] = 0;
+              break;
+            }
         }
-    }
+      });
+    });
   }
   return constant;
 }
@@ -80,27 +82,51 @@ SensorLevels estimateLevels(const Bracket& bracket, int threads) {
   const int top = codes - 1;
   const std::size_t n = constant.size();
   const int images = static_cast<int>(bracket.size());
-  // One pair of histograms per image, filled in parallel, then summed.
+  // One pair of histograms per image, filled in parallel, then summed. Frames above 2^20 pixels
+  // are read on a regular subset of at least 2^20 (every 11th pixel of a 12 MP frame): the
+  // levels are tails of 1e-4 of the samples, still a thousand samples per frame at that size,
+  // and a full pass over a bracket of phone frames costs more than the response solve.
+  const std::size_t stride = std::max<std::size_t>(1, n >> 20);
   std::vector<std::vector<std::uint64_t>> lowPer(images), highPer(images);
+  std::vector<std::uint64_t> countPer(images, 0);
   detail::parallelFor(images, threads, [&](int j) {
     std::vector<std::uint64_t>& lowJ = lowPer[j];
     std::vector<std::uint64_t>& highJ = highPer[j];
-    lowJ.assign(static_cast<std::size_t>(channels) * codes, 0);
-    highJ.assign(static_cast<std::size_t>(channels) * codes, 0);
-    const uint16_t* data = bracket.images[j].codes.data();
-    for (std::size_t p = 0; p < n; ++p) {
-      if (constant[p] || !bracket.covered(j, p)) continue;
-      const uint16_t* z = data + p * channels;
+    // Four interleaved copies, summed below: flat areas hit one bin over and over, and each
+    // increment would otherwise wait on the one before it.
+    constexpr std::size_t kCopies = 4;
+    const std::size_t copy = static_cast<std::size_t>(channels) * codes;
+    lowJ.assign(kCopies * copy, 0);
+    highJ.assign(kCopies * copy, 0);
+    const std::uint8_t* cover =
+        static_cast<std::size_t>(j) < bracket.coverage.size() && !bracket.coverage[j].empty()
+            ? bracket.coverage[j].data() : nullptr;
+    std::uint64_t count = 0;
+    visitCodes(bracket.images[j], [&](const auto* data) {
+    for (std::size_t p = 0; p < n; p += stride) {
+      if (constant[p] || (cover && !cover[p])) continue;
+      ++count;
+      const auto* z = data + p * channels;
       bool anyTop = false, anyZero = false;
       for (int c = 0; c < channels; ++c) {
         anyTop |= z[c] == top;
         anyZero |= z[c] == 0;
       }
+      const std::size_t base = (count & (kCopies - 1)) * copy;
       for (int c = 0; c < channels; ++c) {
-        lowJ[c * codes + z[c]] += !(anyTop && z[c] != top);
-        highJ[c * codes + z[c]] += !(anyZero && z[c] != 0);
+        lowJ[base + c * codes + z[c]] += !(anyTop && z[c] != top);
+        highJ[base + c * codes + z[c]] += !(anyZero && z[c] != 0);
       }
     }
+    });
+    for (std::size_t k = 1; k < kCopies; ++k)
+      for (std::size_t i = 0; i < copy; ++i) {
+        lowJ[i] += lowJ[k * copy + i];
+        highJ[i] += highJ[k * copy + i];
+      }
+    lowJ.resize(copy);
+    highJ.resize(copy);
+    countPer[j] = count;
   });
   std::vector<std::vector<std::uint64_t>> low(channels, std::vector<std::uint64_t>(codes, 0));
   std::vector<std::vector<std::uint64_t>> high = low;
@@ -111,8 +137,7 @@ SensorLevels estimateLevels(const Bracket& bracket, int threads) {
         high[c][z] += highPer[j][c * codes + z];
       }
   std::uint64_t total = 0;
-  for (std::size_t j = 0; j < bracket.size(); ++j)
-    for (std::size_t p = 0; p < n; ++p) total += !constant[p] && bracket.covered(j, p);
+  for (std::uint64_t c : countPer) total += c;
   SensorLevels levels;
   // A level is where the histogram's tail starts: the code below (above) which only a
   // negligible fraction, 1e-4 of all samples, lies. Film scans' black floors (about 13 on

@@ -25,7 +25,8 @@ double hat(double z, int black, int saturation);
 
 // Every channel of the pixel strictly between its black and saturation levels: the one test of
 // "well exposed" that sampling, the merge and the bracket check share.
-inline bool wellExposed(const uint16_t* z, const SensorLevels& levels, int channels) {
+template <typename Code>
+inline bool wellExposed(const Code* z, const SensorLevels& levels, int channels) {
   for (int c = 0; c < channels; ++c)
     if (z[c] <= levels.black[c] || z[c] >= levels.saturation[c]) return false;
   return true;

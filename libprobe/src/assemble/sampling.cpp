@@ -3,11 +3,16 @@
 #include <cmath>
 #include <numeric>
 #include <opencv2/imgproc.hpp>
+#include <type_traits>
 
 #include "probe/assemble/response.h"
 #include "response_detail.h"
 
 namespace probe {
+namespace {
+// Rows per band of the roughness filters (see selectSamplesPerChannel).
+constexpr int kBandRows = 128;
+}  // namespace
 
 std::vector<std::vector<std::size_t>> selectSamplesPerChannel(const Bracket& bracket,
                                                               const SensorLevels& levels,
@@ -18,7 +23,7 @@ std::vector<std::vector<std::size_t>> selectSamplesPerChannel(const Bracket& bra
   const int codesPerBin = std::max(1, (codes + knots - 1) / knots);
   const int bins = (codes + codesPerBin - 1) / codesPerBin;
 
-  auto valid = [&](const uint16_t* p) { return detail::wellExposed(p, levels, channels); };
+  auto valid = [&](const auto* p) { return detail::wellExposed(p, levels, channels); };
   // Candidates every other pixel (neighbouring patches overlap almost entirely), more sparsely
   // on very large images, so that the work stays near 2^18 candidates; none at the border,
   // where the patch does not fit.
@@ -63,18 +68,32 @@ std::vector<std::vector<std::size_t>> selectSamplesPerChannel(const Bracket& bra
     std::vector<uint8_t>& use = usableOf[t];
     for (int j = t; j < exposures; j += chunks) {
       const CodeImage& im = bracket.images[j];
-      const cv::Mat codesMat(height, width, CV_16UC(channels), const_cast<uint16_t*>(im.codes.data()));
-      cv::dilate(codesMat, high, kernel);
-      cv::erode(codesMat, low, kernel);
-      const auto* hi = high.ptr<uint16_t>();
-      const auto* lo = low.ptr<uint16_t>();
-      for (std::size_t k = 0; k < gridSize; ++k) {
-        const std::size_t p = grid[k];
-        if (!valid(im.codes.data() + p * channels) || !patchCovered(j, p)) continue;
-        use[k] = static_cast<uint8_t>(std::min(use[k] + 1, 255));
-        for (int c = 0; c < channels; ++c)
-          rough[k] = std::max<uint16_t>(rough[k], hi[p * channels + c] - lo[p * channels + c]);
-      }
+      visitCodes(im, [&](const auto* data) {
+        using Code = std::remove_const_t<std::remove_pointer_t<decltype(data)>>;
+        const int type = sizeof(Code) == 1 ? CV_8UC(channels) : CV_16UC(channels);
+        const cv::Mat codesMat(height, width, type, const_cast<Code*>(data));
+        // In bands of rows: a band of a matrix is a view whose filters still read the rows
+        // around it (OpenCV takes the border from the parent), so the result is the whole
+        // image's, without two more full-size frames per thread in memory.
+        std::size_t k = 0;
+        for (int y0 = 0; y0 < height; y0 += kBandRows) {
+          const int y1 = std::min(height, y0 + kBandRows);
+          const cv::Mat band = codesMat.rowRange(y0, y1);
+          cv::dilate(band, high, kernel);
+          cv::erode(band, low, kernel);
+          const auto* hi = high.ptr<Code>();
+          const auto* lo = low.ptr<Code>();
+          const std::size_t bandStart = static_cast<std::size_t>(y0) * width;
+          for (; k < gridSize && grid[k] < static_cast<std::size_t>(y1) * width; ++k) {
+            const std::size_t p = grid[k];
+            if (!valid(data + p * channels) || !patchCovered(j, p)) continue;
+            use[k] = static_cast<uint8_t>(std::min(use[k] + 1, 255));
+            const std::size_t q = (p - bandStart) * channels;
+            for (int c = 0; c < channels; ++c)
+              rough[k] = std::max<uint16_t>(rough[k], static_cast<uint16_t>(hi[q + c] - lo[q + c]));
+          }
+        }
+      });
     }
   });
   // Per pixel, for the candidates (indexed by pixel below).
@@ -110,9 +129,9 @@ std::vector<std::vector<std::size_t>> selectSamplesPerChannel(const Bracket& bra
   std::vector<int> filled(cells, 0);
   std::vector<int> worstOf(cells, 0);  // index of the worst slot of a full cell
   for (int j = 0; j < exposures; ++j) {
-    const uint16_t* codesJ = bracket.images[j].codes.data();
+    visitCodes(bracket.images[j], [&](const auto* codesJ) {
     for (std::uint32_t p : candidates) {
-      const uint16_t* z = codesJ + static_cast<std::size_t>(p) * channels;
+      const auto* z = codesJ + static_cast<std::size_t>(p) * channels;
       if (!valid(z) || !patchCovered(j, p)) continue;
       const Slot slot{roughness[p], static_cast<std::uint32_t>(p)};
       for (int c = 0; c < channels; ++c) {
@@ -133,6 +152,7 @@ std::vector<std::vector<std::size_t>> selectSamplesPerChannel(const Bracket& bra
           worstOf[cell] = static_cast<int>(std::max_element(slots, slots + perCode) - slots);
       }
     }
+    });
   }
   // Per channel: the pixels its cells chose, then a top-up to enough equations (N (P - 1) at
   // least three times the unknowns of g) with the flattest pixels not yet taken.

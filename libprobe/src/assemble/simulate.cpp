@@ -153,7 +153,12 @@ SimulatedBracket simulateBracket(const Image& radiance, const CameraCurve& camer
   const double sigma = options.noise / maxCode;
 
   Bracket& bracket = result.bracket;
-  for (std::size_t j = 0; j < options.stops.size(); ++j) {
+  // Frames in parallel: each has its own noise stream, so the result does not depend on the
+  // thread count.
+  const std::size_t frames = options.stops.size();
+  bracket.images.resize(frames);
+  detail::parallelFor(static_cast<int>(frames), 0, [&](int frame) {
+    const std::size_t j = static_cast<std::size_t>(frame);
     const double factor = result.scale * std::exp2(options.stops[j]);
     CodeImage image(radiance.width, radiance.height, channels, options.bits);
     Normal normal(options.seed * 7919u + static_cast<std::uint32_t>(j) * 104729u + 1u);
@@ -168,7 +173,9 @@ SimulatedBracket simulateBracket(const Image& radiance, const CameraCurve& camer
             static_cast<uint16_t>(std::clamp(std::lround(b * maxCode), 0L, static_cast<long>(maxCode)));
       }
     }
-    bracket.images.push_back(std::move(image));
+    bracket.images[j] = std::move(image);
+  });
+  for (std::size_t j = 0; j < frames; ++j) {
     const double seconds = options.baseSeconds * std::exp2(options.stops[j]);
     result.trueExposures.push_back(seconds);
     // The listed time: off by a uniform deviate of its own stream (the images do not change

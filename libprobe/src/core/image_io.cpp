@@ -392,6 +392,30 @@ void writeThroughOiio(const fs::path& path, const OIIO::ImageSpec& spec,
   file.commit();
 }
 
+// The same for float rows made band by band: fill(y0, y1, buffer) writes rows [y0, y1) of the
+// output's layout into buffer; bands of OpenEXR's chunk height (32 rows for PIZ) multiples.
+template <typename Fill>
+void writeBandsThroughOiio(const fs::path& path, const OIIO::ImageSpec& spec, Fill&& fill) {
+  auto output = OIIO::ImageOutput::create(path.string());
+  if (!output) throw Error(path, "cannot write: " + oiioGlobalError());
+  AtomicFile file(path);
+  if (!output->open(file.tempPath().string(), spec)) {
+    throw Error(path, "cannot write: " + oiioError(output.get()));
+  }
+  const std::size_t row = static_cast<std::size_t>(spec.width) * spec.nchannels;
+  const int rows = std::min(spec.height, 64);
+  std::vector<float> buffer(row * static_cast<std::size_t>(rows));
+  bool wrote = true;
+  for (int y0 = 0; y0 < spec.height && wrote; y0 += rows) {
+    const int y1 = std::min(spec.height, y0 + rows);
+    fill(y0, y1, buffer.data());
+    wrote = output->write_scanlines(spec.y + y0, spec.y + y1, 0, OIIO::TypeDesc::FLOAT, buffer.data());
+  }
+  const bool closed = output->close();
+  if (!wrote || !closed) throw Error(path, "cannot write: " + oiioError(output.get()));
+  file.commit();
+}
+
 }  // namespace
 
 std::uint64_t defaultMemoryBudget() {
@@ -463,7 +487,7 @@ Image readImage(const fs::path& path, const ReadLimits& limits) {
   return readImage(path, header, limits);
 }
 
-CodeImage readCodeImage(const fs::path& path, const ReadLimits& limits) {
+CodeImage readCodeImage(const fs::path& path, const ReadLimits& limits, CodeStorage storage) {
   OpenedInput opened = openChecked(path, limits);
   const ImageHeader& header = opened.header;
   if (header.pixelType != PixelType::UInt8 && header.pixelType != PixelType::UInt16) {
@@ -479,8 +503,15 @@ CodeImage readCodeImage(const fs::path& path, const ReadLimits& limits) {
   image.channelNames = header.channelNames;
   image.attributes = header.attributes;
   image.alphaChannel = header.alphaChannel;
-  checkBudget(path, header, sizeof(std::uint16_t), limits);
+  const bool compact = bits == 8 && storage == CodeStorage::Compact;
+  checkBudget(path, header, compact ? 1 : sizeof(std::uint16_t), limits);
   const std::size_t rowSamples = static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.channels);
+  if (compact) {
+    detail::reserveBulk(image.bytes, rowSamples * static_cast<std::size_t>(image.height));
+    readPixels(path, *opened.input, OIIO::TypeDesc::UINT8,
+               [&](int y0, int y1) { return growBand(image.bytes, rowSamples, y0, y1); });
+    return image;
+  }
   detail::reserveBulk(image.codes, rowSamples * static_cast<std::size_t>(image.height));
   if (bits == 8) {
     // Each band decoded as bytes into one reused buffer, then widened into place.
@@ -537,28 +568,31 @@ WriteReport writeImage(const fs::path& path, const Image& image, const WriteOpti
       break;
   }
 
-  // One pass that fixes what the file type cannot hold, into a buffer of the output's layout.
+  // One pass that fixes what the file type cannot hold, into a buffer of the output's layout,
+  // band by band as the rows are written (a whole-image copy would be one more image of fresh
+  // memory, the slowest part of writing a phone-sized radiance map here).
   WriteReport report;
-  std::vector<float> buffer;
-  detail::resizeBulk(buffer, image.pixelCount() * static_cast<std::size_t>(outChannels));
-  const std::size_t n = image.pixelCount();
-  for (std::size_t i = 0; i < n; ++i) {
-    const float* src = image.pixels.data() + i * image.channels;
-    float* dst = buffer.data() + i * outChannels;
-    for (int c = 0; c < outChannels; ++c) {
-      // Same layout: channel for channel. Fewer output channels: RGB from RGB(A), grey to RGB.
-      const int from = (outChannels == image.channels || image.channels >= 3) ? c : 0;
-      float v = src[from];
-      if (!std::isfinite(v)) {
-        v = 0.0f;
-        ++report.clampedSamples;
-      } else if (v < lowest || v > highest) {
-        v = std::clamp(v, lowest, highest);
-        ++report.clampedSamples;
+  auto fill = [&](int y0, int y1, float* buffer) {
+    const std::size_t first = static_cast<std::size_t>(y0) * image.width;
+    const std::size_t last = static_cast<std::size_t>(y1) * image.width;
+    for (std::size_t i = first; i < last; ++i) {
+      const float* src = image.pixels.data() + i * image.channels;
+      float* dst = buffer + (i - first) * outChannels;
+      for (int c = 0; c < outChannels; ++c) {
+        // Same layout: channel for channel. Fewer output channels: RGB from RGB(A), grey to RGB.
+        const int from = (outChannels == image.channels || image.channels >= 3) ? c : 0;
+        float v = src[from];
+        if (!std::isfinite(v)) {
+          v = 0.0f;
+          ++report.clampedSamples;
+        } else if (v < lowest || v > highest) {
+          v = std::clamp(v, lowest, highest);
+          ++report.clampedSamples;
+        }
+        dst[c] = v;
       }
-      dst[c] = v;
     }
-  }
+  };
 
   OIIO::ImageSpec spec(image.width, image.height, outChannels, fileType);
   if (outChannels == image.channels && static_cast<int>(image.channelNames.size()) == outChannels)
@@ -573,7 +607,7 @@ WriteReport writeImage(const fs::path& path, const Image& image, const WriteOpti
     spec.attribute("compression", "jpeg:" + std::to_string(std::clamp(options.jpegQuality, 1, 100)));
   if (kind == OutputKind::Png || kind == OutputKind::Tiff)
     spec.attribute("oiio:UnassociatedAlpha", 1);
-  writeThroughOiio(path, spec, OIIO::TypeDesc::FLOAT, buffer.data());
+  writeBandsThroughOiio(path, spec, fill);
   return report;
 }
 
@@ -585,7 +619,7 @@ void writeCodeImage(const fs::path& path, const CodeImage& image, const WriteOpt
     throw Error(path, "code images are 8 or 16 bit, not " + std::to_string(image.bitsPerSample));
   if (kind == OutputKind::Jpeg && image.bitsPerSample != 8)
     throw Error(path, "JPEG holds 8-bit codes only; write 16-bit codes as .png or .tif");
-  if (image.empty() || image.codes.size() != image.pixelCount() * static_cast<std::size_t>(image.channels))
+  if (image.empty() || image.sampleCount() != image.pixelCount() * static_cast<std::size_t>(image.channels))
     throw Error(path, "cannot write an empty or inconsistent code image");
 
   const OIIO::TypeDesc type =
@@ -599,7 +633,9 @@ void writeCodeImage(const fs::path& path, const CodeImage& image, const WriteOpt
   if (kind == OutputKind::Jpeg)
     spec.attribute("compression", "jpeg:" + std::to_string(std::clamp(options.jpegQuality, 1, 100)));
 
-  if (image.bitsPerSample == 8) {
+  if (image.packed()) {
+    writeThroughOiio(path, spec, type, image.bytes.data());
+  } else if (image.bitsPerSample == 8) {
     std::vector<std::uint8_t> bytes(image.codes.size());
     for (std::size_t i = 0; i < bytes.size(); ++i)
       bytes[i] = static_cast<std::uint8_t>(std::min<uint16_t>(image.codes[i], 255));

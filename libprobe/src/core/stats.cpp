@@ -130,8 +130,9 @@ CodeStats codeStats(const CodeImage& image) {
   std::uint64_t atZero = 0, atMax = 0, uncovered = 0;
   const std::size_t n = image.pixelCount();
   const int alpha = image.alphaChannel >= 0 && image.alphaChannel < image.channels ? image.alphaChannel : -1;
+  visitCodes(image, [&](const auto* codes) {
   for (std::size_t i = 0; i < n; ++i) {
-    const uint16_t* p = image.codes.data() + i * image.channels;
+    const auto* p = codes + i * image.channels;
     bool zero = false, full = false;
     if (alpha >= 0) {
       const int a = std::min<int>(p[alpha], image.maxCode());
@@ -154,6 +155,7 @@ CodeStats codeStats(const CodeImage& image) {
     atZero += zero;
     atMax += full;
   }
+  });
   if (n > uncovered) {
     stats.fractionAtZero = static_cast<double>(atZero) / static_cast<double>(n - uncovered);
     stats.fractionAtMax = static_cast<double>(atMax) / static_cast<double>(n - uncovered);

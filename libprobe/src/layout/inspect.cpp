@@ -10,7 +10,7 @@ Image toNormalisedFloat(const CodeImage& codes) {
   Image image(codes.width, codes.height, codes.channels);
   image.channelNames = codes.channelNames;
   const float scale = 1.0f / codes.maxCode();
-  for (std::size_t i = 0; i < codes.codes.size(); ++i) image.pixels[i] = codes.codes[i] * scale;
+  for (std::size_t i = 0; i < codes.sampleCount(); ++i) image.pixels[i] = codes.code(i) * scale;
   return image;
 }
 

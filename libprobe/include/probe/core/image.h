@@ -52,7 +52,11 @@ struct CodeImage {
   int height = 0;
   int channels = 0;
   int bitsPerSample = 8;        // 8 or 16
-  std::vector<uint16_t> codes;  // 0 .. maxCode()
+  std::vector<uint16_t> codes;  // 0 .. maxCode(); empty when packed
+  // An 8-bit image may hold its codes one byte per sample instead (`codes` empty): half the
+  // memory, which on a bracket of nine 12 MP JPEGs is 324 MB (readCodeImage with
+  // CodeStorage::Compact; loadBracket reads so). Read them through visitCodes.
+  std::vector<uint8_t> bytes;
   std::vector<std::string> channelNames;
   Attributes attributes;
   int alphaChannel = -1;  // the channel that holds alpha (coverage), -1 for none
@@ -64,18 +68,40 @@ struct CodeImage {
   std::size_t pixelCount() const noexcept {
     return static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
   }
-  bool empty() const noexcept { return codes.empty(); }
+  bool empty() const noexcept { return codes.empty() && bytes.empty(); }
+  bool packed() const noexcept { return codes.empty() && !bytes.empty(); }
+  std::size_t sampleCount() const noexcept { return packed() ? bytes.size() : codes.size(); }
+  // The code of sample i (pixel i / channels, channel i % channels), in either storage.
+  uint16_t code(std::size_t i) const noexcept { return packed() ? bytes[i] : codes[i]; }
 
+  // Wide storage only (assert): tests and the simulator build images this way.
   uint16_t* pixel(int x, int y) noexcept {
+    assert(!packed());
     assert(x >= 0 && x < width && y >= 0 && y < height);
     return codes.data() + (static_cast<std::size_t>(y) * width + x) * channels;
   }
   const uint16_t* pixel(int x, int y) const noexcept {
+    assert(!packed());
     assert(x >= 0 && x < width && y >= 0 && y < height);
     return codes.data() + (static_cast<std::size_t>(y) * width + x) * channels;
   }
-  uint16_t at(int x, int y, int c) const noexcept { return pixel(x, y)[c]; }
+  uint16_t at(int x, int y, int c) const noexcept {
+    return code((static_cast<std::size_t>(y) * width + x) * channels + c);
+  }
 };
+
+// Calls f with a pointer to the image's codes as stored: const uint8_t* when packed, else const
+// uint16_t*; hot loops are written once as a generic lambda and compiled for both.
+template <typename F>
+decltype(auto) visitCodes(const CodeImage& image, F&& f) {
+  if (image.packed()) return f(static_cast<const uint8_t*>(image.bytes.data()));
+  return f(static_cast<const uint16_t*>(image.codes.data()));
+}
+template <typename F>
+decltype(auto) visitCodes(CodeImage& image, F&& f) {
+  if (image.packed()) return f(image.bytes.data());
+  return f(image.codes.data());
+}
 
 // Default channel names for a channel count: Y; Y,A; R,G,B; R,G,B,A; then C4, C5, ...
 std::vector<std::string> defaultChannelNames(int channels);

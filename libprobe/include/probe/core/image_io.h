@@ -84,7 +84,11 @@ void readImageInto(const std::filesystem::path& path, Image& image, ImageHeader&
 
 // An 8- or 16-bit integer file (PNG, JPEG, TIFF, PPM, ...) with its code values untouched.
 // Floating-point files and deeper integer formats are refused with a clear Error.
-CodeImage readCodeImage(const std::filesystem::path& path, const ReadLimits& limits = {});
+// Compact: an 8-bit file's codes are kept as bytes (CodeImage::bytes, packed); Wide: always as
+// 16-bit codes (CodeImage::codes).
+enum class CodeStorage { Wide, Compact };
+CodeImage readCodeImage(const std::filesystem::path& path, const ReadLimits& limits = {},
+                        CodeStorage storage = CodeStorage::Wide);
 
 struct WriteOptions {
   PixelType exrPixelType = PixelType::Half;  // Half or Float
