@@ -7,7 +7,9 @@
 //   3. Memorial against the paper authors' own radiance map;
 //   4. wall time of the whole assembly, decode to written EXR.
 //
-//   build/release/bin/assemble_bench [--cases N] [--runs N] [DATA_DIR]
+//   5. exposure times off by up to 10 %, refined (--refine-times).
+//
+//   build/release/bin/assemble_bench [--cases N] [--runs N] [--section N] [DATA_DIR]
 //
 // Prints Markdown (the tables in docs/benchmarks.md come from it).
 #include <cstdio>
@@ -21,6 +23,7 @@
 
 #include "bench_common.h"
 #include "probe/assemble/assemble.h"
+#include "probe/assemble/exposure_check.h"
 #include "probe/assemble/simulate.h"
 #include "probe/core/image_io.h"
 #include "support/paths.h"
@@ -295,6 +298,74 @@ Bracket memorialBracket(const fs::path& data) {
   return loadBracketFromList(data / "memorial/exposures.txt");
 }
 
+// The worst error of any frame's exposure ratio to the bracket's middle frame.
+double worstRatioError(const std::vector<double>& t, const std::vector<double>& truth, std::size_t ref) {
+  double worst = 0;
+  for (std::size_t j = 0; j < t.size(); ++j)
+    worst = std::max(worst, std::abs((t[j] / t[ref]) / (truth[j] / truth[ref]) - 1));
+  return worst;
+}
+
+void refinedTimes(const fs::path& data, int cases) {
+  const std::vector<CameraCurve> dorf = loadDorfCurves(data / "crf");
+  const Image scene = readImage(data / "probes/latlong/lobby.exr");
+  std::printf("## 5. Exposure times off by up to 10 %% (`--refine-times`)\n\n");
+  std::printf("The lobby probe photographed under DoRF curves, 5 and 9 frames a stop apart, each "
+              "listed time off its true one by a uniform +-10 %% (`probe simulate --time-error 0.1`). "
+              "Error: the worst ratio of any frame to the middle one against the truth. OpenCV (and "
+              "`probe assemble` without the flag) merge with the listed times. Joint: refined with "
+              "the Debevec solve, whose data fix the ln ratios up to one common power that the "
+              "listed times set; \"past the power\": the error once the best common power is taken "
+              "out, what the images themselves determine. Known curve: through the camera's own "
+              "curve (a saved response, `--response FILE.csv`), which fixes the power too.\n\n");
+  std::printf("| frames | cases | listed (median / worst) | joint (median / worst) | joint past the power "
+              "(worst) | known curve (median / worst) | solve ms without / with |\n"
+              "|---:|---:|---:|---:|---:|---:|---:|\n");
+  for (int frames : {5, 9}) {
+    std::vector<double> listed, joint, shape, known, msPlain, msRefined;
+    for (int k = 0; k < cases; ++k) {
+      SimulateOptions options;
+      options.stops.clear();
+      for (int i = 0; i < frames; ++i) options.stops.push_back(i - frames / 2);
+      options.seed = static_cast<std::uint32_t>(100 + k);
+      options.timeError = 0.1;
+      const CameraCurve& camera = dorf[static_cast<std::size_t>(k * 37 + 11) % dorf.size()];
+      const SimulatedBracket sim = simulateBracket(scene, camera, options);
+      const Bracket& b = sim.bracket;
+      const std::size_t ref = b.byExposure()[b.size() / 2];
+      const SensorLevels levels = estimateLevels(b);
+      ResponseReport plain, report;
+      recoverResponseDebevec(b, levels, {}, &plain);
+      DebevecOptions d;
+      d.refineExposures = true;
+      recoverResponseDebevec(b, levels, d, &report);
+      listed.push_back(worstRatioError(b.exposures, sim.trueExposures, ref));
+      joint.push_back(worstRatioError(report.refinedExposures, sim.trueExposures, ref));
+      double num = 0, den = 0;
+      for (std::size_t j = 0; j < b.size(); ++j) {
+        const double lt = std::log(sim.trueExposures[j] / sim.trueExposures[ref]);
+        num += lt * std::log(report.refinedExposures[j] / report.refinedExposures[ref]);
+        den += lt * lt;
+      }
+      std::vector<double> unpowered(b.size());
+      for (std::size_t j = 0; j < b.size(); ++j)
+        unpowered[j] = std::exp(std::log(report.refinedExposures[j] / report.refinedExposures[ref]) * den / num);
+      shape.push_back(worstRatioError(unpowered, sim.trueExposures, ref));
+      known.push_back(worstRatioError(
+          refineExposuresWithCurve(b, trueResponse(camera, b.bits(), b.channels()), levels),
+          sim.trueExposures, ref));
+      msPlain.push_back(1e3 * plain.seconds);
+      msRefined.push_back(1e3 * report.seconds);
+    }
+    auto worst = [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); };
+    std::printf("| %d | %d | %.1f %% / %.1f %% | %.2f %% / %.2f %% | %.2f %% | %.2f %% / %.2f %% | %.0f / %.0f |\n",
+                frames, cases, 100 * bench::median(listed), 100 * worst(listed), 100 * bench::median(joint),
+                100 * worst(joint), 100 * worst(shape), 100 * bench::median(known), 100 * worst(known),
+                bench::median(msPlain), bench::median(msRefined));
+  }
+  std::printf("\n");
+}
+
 void memorialHeldOut(const fs::path& data) {
   const Bracket all = memorialBracket(data);
   std::printf("## 2. Memorial, held-out exposure\n\n");
@@ -421,19 +492,22 @@ void wallTime(const fs::path& data, int runs) {
 
 int main(int argc, char** argv) {
   setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 0);
-  int cases = 24, runs = 5;
+  int cases = 24, runs = 5, section = 0;  // 0: every section
   fs::path data = test::sharedData();
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--cases" && i + 1 < argc) cases = std::max(1, std::atoi(argv[++i]));
+    else if (arg == "--section" && i + 1 < argc) section = std::atoi(argv[++i]);
     else if (arg == "--runs" && i + 1 < argc) runs = std::max(1, std::atoi(argv[++i]));
     else data = arg;
   }
   cv::setRNGSeed(1);
   std::printf("# probe assemble against OpenCV %s\n\n", CV_VERSION);
-  synthetic(data, cases);
-  memorialHeldOut(data);
-  memorialReference(data);
-  wallTime(data, runs);
+  auto wanted = [&](int n) { return section == 0 || section == n; };
+  if (wanted(1)) synthetic(data, cases);
+  if (wanted(2)) memorialHeldOut(data);
+  if (wanted(3)) memorialReference(data);
+  if (wanted(4)) wallTime(data, runs);
+  if (wanted(5)) refinedTimes(data, std::max(4, cases / 2));
   return 0;
 }

@@ -70,11 +70,11 @@ TEST(RefineTimes, JointSolveRecoversTheRatiosUpToOnePower) {
       std::printf("[ measured ] %d frames, seed %u: worst ratio error %.4f -> %.4f; past the common "
                   "power %.4f (power set by the list %.4f)\n",
                   frames, seed, before, after, shape, report.refinePower);
-      // Measured 0.0003-0.0037 on these cases; 0.006 leaves room for other noise draws. Without
-      // the refinement it is the listed error itself, 0.04-0.19.
-      EXPECT_LT(shape, 0.006) << frames << " frames, seed " << seed;
+      // Measured 0.0001-0.0013 on these cases; 0.004 leaves room for other noise draws. Without
+      // the refinement it is the listed error itself, 0.07-0.16.
+      EXPECT_LT(shape, 0.004) << frames << " frames, seed " << seed;
       // What remains is the power the nominal list sets, a statistic of the list's own errors
-      // (measured 0.006-0.039 against 0.067-0.161 before): better than the list.
+      // (measured 0.005-0.039 against 0.067-0.161 before): better than the list.
       EXPECT_LT(after, before) << frames << " frames, seed " << seed;
       EXPECT_DOUBLE_EQ(report.refinedExposures[ref], b.exposures[ref]);
     }
@@ -98,7 +98,8 @@ TEST(RefineTimes, AKnownCurveFixesTheRatiosWithinOnePercent) {
     const double after = worstRatioError(refined, sim.trueExposures, ref);
     std::printf("[ measured ] %s, seed %u: worst ratio error %.4f -> %.4f\n", camera.name.c_str(),
                 seed, before, after);
-    EXPECT_LT(after, 0.01) << camera.name << ", seed " << seed;  // the bar
+    // The bar is 1 %; measured 0.0001-0.0005 (the listed error 0.04-0.17).
+    EXPECT_LT(after, 0.01) << camera.name << ", seed " << seed;
     EXPECT_DOUBLE_EQ(refined[ref], b.exposures[ref]);
   }
 }

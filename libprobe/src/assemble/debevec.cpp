@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 
+#include "probe/assemble/exposure_check.h"
 #include "probe/assemble/response.h"
 #include "probe/core/error.h"
 #include "response_detail.h"
@@ -510,22 +511,33 @@ ResponseCurve recoverResponseDebevec(const Bracket& bracket, const SensorLevels&
   if (options.refineExposures) {
     const std::vector<std::size_t> order = bracket.byExposure();
     const std::size_t reference = order[order.size() / 2];
+    // 1. The joint solve: g with the offsets (on the subspace the data determine).
     std::vector<std::vector<double>> offsets(channels);
+    ResponseCurve joint;
+    joint.bits = bracket.bits();
+    joint.logExposure.resize(channels);
     detail::parallelFor(channels, options.threads, [&](int c) {
-      solveChannel(bracket, samples[c], c, levels.black[c], levels.saturation[c], knots,
-                   options.lambda, &offsets[c], reference);
+      joint.logExposure[c] = solveChannel(bracket, samples[c], c, levels.black[c], levels.saturation[c],
+                                          knots, options.lambda, &offsets[c], reference).g;
     });
-    // The data fix the log exposure ratios only up to one common power (the exponential
+    // 2. The ratios again through that curve, in the linear signal (refineExposuresWithCurve):
+    // the ln-domain fit above leans on dark, noisy samples, whose ln is biased.
+    Bracket jointTimes = bracket;
+    for (std::size_t j = 0; j < bracket.size(); ++j) {
+      double mean = 0;
+      for (int c = 0; c < channels; ++c) mean += (offsets[c][j] - offsets[c][reference]) / channels;
+      jointTimes.exposures[j] = bracket.exposures[j] * std::exp(mean);
+    }
+    const std::vector<double> linear = refineExposuresWithCurve(jointTimes, joint, levels);
+    // 3. The data fix the log exposure ratios only up to one common power (the exponential
     // ambiguity: g, ln E and ln t scaled together fit as well), and the solve's smoothness term
     // shrinks that power below 1. The shape comes from the data, the power from the nominal
     // list: the power whose ratios best fit the nominal ones (least squares in ln ratio).
     const std::size_t n = bracket.size();
     std::vector<double> fitted(n), nominal(n);
     for (std::size_t j = 0; j < n; ++j) {
-      double mean = 0;
-      for (int c = 0; c < channels; ++c) mean += (offsets[c][j] - offsets[c][reference]) / channels;
       nominal[j] = std::log(bracket.exposures[j] / bracket.exposures[reference]);
-      fitted[j] = nominal[j] + mean;
+      fitted[j] = std::log(linear[j] / linear[reference]);
     }
     double fn = 0, ff = 0;
     for (std::size_t j = 0; j < n; ++j) {

@@ -93,38 +93,53 @@ ExposureCheck checkExposureOrder(const Bracket& bracket, const SensorLevels& lev
   return check;
 }
 
+// refineExposuresWithCurve's noise model, relative to the saturation level: read noise of 1/512
+// (about two codes of a linear 8-bit camera; sensors measure 1/1000 to 1/4000) and shot noise of
+// a full well of 16384 electrons (phones 5-10k, larger sensors 20-60k). Only the weights' shape
+// depends on them: a bright pixel counts for far more than a dark one.
+constexpr double kReadNoise = 1.0 / 512;
+constexpr double kShotNoise = 1.0 / 16384;
+// The signals it uses, relative to saturation (as the model predicts them): from 6 stops under
+// (code 38 of a gamma-2.2 8-bit camera; eight times the read noise) to 0.8, where noise seldom
+// reaches the clipping point.
+constexpr double kMinSignal = 1.0 / 64;
+constexpr double kMaxSignal = 0.8;
+constexpr int kReweighPasses = 8;
+
 std::vector<double> refineExposuresWithCurve(const Bracket& bracket, const ResponseCurve& curve,
                                              const SensorLevels& levels) {
   const std::size_t n = bracket.size();
   const int channels = bracket.channels();
   const std::size_t pixels = static_cast<std::size_t>(bracket.width()) * bracket.height();
   const std::size_t reference = bracket.byExposure()[n / 2];
-  // Pixels on an even grid, at most about 2^18 of them: the ratios are a handful of numbers.
-  const std::size_t step = std::max<std::size_t>(1, pixels >> 18);
+  // Pixels on an even grid, at most about 2^16 of them: the ratios are a handful of numbers.
+  const std::size_t step = std::max<std::size_t>(1, pixels >> 16);
   struct Sample {
-    std::uint32_t pixel;
+    std::uint32_t group;  // numbers the (pixel, channel) pairs
     std::uint16_t frame;
-    float weight, g;  // hat weight, and g(z): the ln exposure of the code
+    std::uint8_t channel;
+    float hat, x;        // hat weight of the code, and its linear exposure relative to saturation
+    float quantisation;  // the code's width as a variance of x
   };
-  std::vector<Sample> samples;  // `pixel` numbers the (pixel, channel) groups
+  std::vector<Sample> samples;
   std::uint32_t groups = 0;
   for (std::size_t p = 0; p < pixels; p += step) {
     for (int c = 0; c < channels; ++c) {
-      std::size_t first = samples.size();
+      const std::size_t first = samples.size();
+      const std::vector<double>& g = curve.logExposure[c];
       for (std::size_t j = 0; j < n; ++j) {
         if (!bracket.covered(j, p)) continue;
         const int z = bracket.images[j].code(p * channels + c);
-        double w = detail::hat(z, levels.black[c], levels.saturation[c]);
-        if (!(w > 0)) continue;
-        // A code's noise moves g(z) by g'(z) times as much: weight by the inverse variance, so
-        // the steep toe (a quantised code there spans a wide range of ln E) does not bias the
-        // ratios.
-        const std::vector<double>& g = curve.logExposure[c];
+        // Every observation is kept, at black and clipped ones too: which count is decided on
+        // the prediction (below), and dropping them on what was observed would bias the rest.
+        const double w = detail::hat(z, levels.black[c], levels.saturation[c]);
+        // In the linear signal, where a sensor's noise is zero-mean: the same fit on ln x is
+        // biased for dark pixels (ln is concave; a frame 4 stops under came out 7-9 % off).
+        const double x = std::exp(g[z] - g[levels.saturation[c]]);
         const int lo = std::max(z - 1, 0), hi = std::min(z + 1, static_cast<int>(g.size()) - 1);
-        const double slope = (g[hi] - g[lo]) / std::max(1, hi - lo);
-        w /= slope * slope + 1e-12;
-        samples.push_back({groups, static_cast<std::uint16_t>(j),
-                           static_cast<float>(w), static_cast<float>(curve.logExposure[c][z])});
+        const double width = x * (g[hi] - g[lo]) / std::max(1, hi - lo);
+        samples.push_back({groups, static_cast<std::uint16_t>(j), static_cast<std::uint8_t>(c), static_cast<float>(w),
+                           static_cast<float>(x), static_cast<float>(width * width / 12)});
       }
       if (samples.size() - first < 2) {
         samples.resize(first);  // one frame alone says nothing about ratios
@@ -133,37 +148,65 @@ std::vector<double> refineExposuresWithCurve(const Bracket& bracket, const Respo
       ++groups;
     }
   }
-  std::vector<double> logT(n);
-  for (std::size_t j = 0; j < n; ++j) logT[j] = std::log(bracket.exposures[j]);
-  std::vector<double> logE(groups, 0.0);
-  // Alternating means: each pass is the exact minimiser in one set given the other, so the cost
-  // falls monotonically; the ratios settle to 1e-6 in a few dozen passes on real brackets.
-  for (int pass = 0; pass < 100; ++pass) {
-    std::vector<double> sum(logE.size(), 0.0), weight(logE.size(), 0.0);
-    for (const Sample& s : samples) {
-      sum[s.pixel] += s.weight * (s.g - logT[s.frame]);
-      weight[s.pixel] += s.weight;
+  // x_ij = t_j E_i: alternating least squares (each pass the exact minimiser in one set given
+  // the other, so the cost falls monotonically), times relative to the nominal ones.
+  std::vector<double> t(n);
+  for (std::size_t j = 0; j < n; ++j) t[j] = bracket.exposures[j] / bracket.exposures[reference];
+  std::vector<double> e(groups, 0.0);
+  // Each sample's weight: the inverse variance of x under read and shot noise plus the code's
+  // width, taken at the signal the model predicts (t_j E_i), not at the observed one, and zero
+  // where the prediction lies within kMinSignal of black or kMaxSignal of saturation. A rule on
+  // the observed value would select on the noise (samples that happened to come out bright) and
+  // bias the ratios by as much as it removes. The first pass predicts with the observation.
+  std::vector<float> weight(samples.size());
+  // The hat, too, is taken at the predicted code: a prediction near black or saturation is
+  // where the sensor's clipping censors the noise (a film toe's codes hit black often).
+  auto weigh = [&](bool predicted) {
+    for (std::size_t k = 0; k < samples.size(); ++k) {
+      const Sample& s = samples[k];
+      const double x = predicted ? t[s.frame] * e[s.group] : s.x;
+      double hat = s.hat;
+      if (predicted && x > 0) {
+        const int c = s.channel;
+        const double z = curve.code(c, std::log(x) + curve.logExposure[c][levels.saturation[c]]);
+        hat = detail::hat(z, levels.black[c], levels.saturation[c]);
+      }
+      const double variance = kReadNoise * kReadNoise + kShotNoise * x + s.quantisation;
+      weight[k] = x < kMinSignal || x > kMaxSignal || !(hat > 0) ? 0.0f : static_cast<float>(hat / variance);
     }
-    for (std::size_t i = 0; i < logE.size(); ++i) logE[i] = sum[i] / weight[i];
-    std::vector<double> tSum(n, 0.0), tWeight(n, 0.0);
-    for (const Sample& s : samples) {
-      tSum[s.frame] += s.weight * (s.g - logE[s.pixel]);
-      tWeight[s.frame] += s.weight;
+  };
+  weigh(false);
+  for (int pass = 0; pass < 100; ++pass) {
+    std::vector<double> num(groups, 0.0), den(groups, 0.0);
+    for (std::size_t k = 0; k < samples.size(); ++k) {
+      const Sample& s = samples[k];
+      num[s.group] += weight[k] * s.x * t[s.frame];
+      den[s.group] += weight[k] * t[s.frame] * t[s.frame];
+    }
+    for (std::size_t i = 0; i < groups; ++i) e[i] = den[i] > 0 ? num[i] / den[i] : 0.0;
+    // Predicted weights for the first passes, then fixed: samples near the range's ends would
+    // otherwise move in and out as the prediction moves and the fit would cycle at ~1e-4.
+    if (pass > 0 && pass <= kReweighPasses) weigh(true);
+    std::vector<double> tNum(n, 0.0), tDen(n, 0.0);
+    for (std::size_t k = 0; k < samples.size(); ++k) {
+      const Sample& s = samples[k];
+      tNum[s.frame] += weight[k] * s.x * e[s.group];
+      tDen[s.frame] += weight[k] * e[s.group] * e[s.group];
     }
     double change = 0;
     for (std::size_t j = 0; j < n; ++j) {
-      if (!(tWeight[j] > 0)) continue;  // a frame with no well-exposed sample keeps its time
-      const double next = tSum[j] / tWeight[j];
-      change = std::max(change, std::abs(next - logT[j]));
-      logT[j] = next;
+      if (!(tDen[j] > 0)) continue;  // a frame with no well-exposed sample keeps its time
+      const double next = tNum[j] / tDen[j];
+      change = std::max(change, std::abs(std::log(next / t[j])));
+      t[j] = next;
     }
-    // The gauge: the reference keeps its nominal time (a constant on every ln t is one on ln E).
-    const double shift = std::log(bracket.exposures[reference]) - logT[reference];
-    for (double& t : logT) t += shift;
+    // The gauge: the reference keeps its time (a factor on every t is its inverse on every E).
+    const double scale = 1.0 / t[reference];
+    for (double& v : t) v *= scale;
     if (change < 1e-7) break;
   }
   std::vector<double> refined(n);
-  for (std::size_t j = 0; j < n; ++j) refined[j] = std::exp(logT[j]);
+  for (std::size_t j = 0; j < n; ++j) refined[j] = bracket.exposures[reference] * t[j];
   return refined;
 }
 
