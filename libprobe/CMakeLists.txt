@@ -14,12 +14,14 @@ add_library(probe
   src/assemble/assemble.cpp
   src/assemble/bracket.cpp
   src/assemble/debevec.cpp
+  src/assemble/deghost.cpp
   src/assemble/exposure_check.cpp
   src/assemble/merge.cpp
   src/assemble/response.cpp
   src/assemble/robertson.cpp
   src/assemble/sampling.cpp
   src/assemble/simulate.cpp
+  src/assemble/simulate_motion.cpp
   src/layout/layout.cpp
   src/layout/detect.cpp
   src/layout/directions.cpp

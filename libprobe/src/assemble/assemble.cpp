@@ -54,6 +54,12 @@ AssembleResult assemble(Bracket& bracket, const AssembleOptions& options) {
   }
   MergeOptions merge;
   merge.threads = options.threads;
+  if (options.deghost) {
+    DeghostOptions deghosting = options.deghosting;
+    deghosting.threads = options.threads;
+    result.deghost = detectMotion(bracket, result.curve, result.levels, deghosting);
+    merge.motion = &result.deghost.masks;
+  }
   result.radiance = mergeExposures(bracket, result.curve, result.levels, merge, &result.merge);
   return result;
 }

@@ -40,6 +40,22 @@ Image mergeExposures(const Bracket& bracket, const ResponseCurve& curve,
   std::vector<float> logT(exposures);
   for (int j = 0; j < exposures; ++j) logT[j] = static_cast<float>(std::log(bracket.exposures[j]));
   const std::vector<std::size_t> order = bracket.byExposure();
+  const std::vector<std::vector<std::uint8_t>>* motion = options.motion;
+  if (motion) {
+    if (motion->size() != bracket.size())
+      throw Error("merge: " + std::to_string(motion->size()) + " motion masks for " +
+                  std::to_string(bracket.size()) + " images");
+    for (const std::vector<std::uint8_t>& m : *motion)
+      if (!m.empty() && m.size() != bracket.images.front().pixelCount())
+        throw Error("merge: a motion mask does not match the images' size");
+  }
+  // Coverage and motion as one weight per image and pixel: 0 leaves the image out.
+  auto frameWeight = [&](std::size_t j, std::size_t p) -> float {
+    if (!bracket.covered(j, p)) return 0.0f;
+    if (!motion || (*motion)[j].empty()) return 1.0f;
+    return 1.0f - static_cast<float>((*motion)[j][p]) / 255.0f;
+  };
+  const bool weighted = !bracket.coverage.empty() || motion;
   // The top band: codes whose hat weight is at most kTopBandWeight, i.e. the top 5 % of the
   // black..saturation range the data shows (codes 243..254 of 0..255). There the response is
   // least reliable and a code a few levels under saturation is, in truth, clipped as well (the
@@ -67,27 +83,28 @@ Image mergeExposures(const Bracket& bracket, const ResponseCurve& curve,
       float* o = out.pixel(x, y);
       // The shortest and longest exposures that cover the pixel (alpha masks); none: 0.
       std::size_t shortest = order.front(), longest = order.back();
-      if (!bracket.coverage.empty()) {
+      if (weighted) {
         std::size_t first = 0, last = order.size();
-        while (first < order.size() && !bracket.covered(order[first], p)) ++first;
+        while (first < order.size() && frameWeight(order[first], p) == 0.0f) ++first;
         if (first == order.size()) {
           std::fill(o, o + channels, 0.0f);
           ++uncoveredRows[y];
           continue;
         }
-        while (!bracket.covered(order[last - 1], p)) --last;
+        while (frameWeight(order[last - 1], p) == 0.0f) --last;
         shortest = order[first];
         longest = order[last - 1];
       }
       bool any = false;
       for (int j = 0; j < exposures; ++j) {
-        if (!bracket.covered(j, p)) continue;
+        const float wf = frameWeight(j, p);
+        if (wf == 0.0f) continue;
         const uint16_t* z = bracket.images[j].codes.data() + p * channels;
         // Clipped in any channel: dropped for all channels.
         if (!detail::wellExposed(z, levels, channels)) continue;
         any = true;
         for (int c = 0; c < channels; ++c) {
-          const float wz = w[c * codes + z[c]];
+          const float wz = wf * w[c * codes + z[c]];
           num[c] += wz * (g[c * codes + z[c]] - logT[j]);
           den[c] += wz;
         }
@@ -99,14 +116,15 @@ Image mergeExposures(const Bracket& bracket, const ResponseCurve& curve,
         // where another channel is saturated (clipping can bleed across channels); a channel
         // at black there carries no information about the others.
         for (int j = 0; j < exposures; ++j) {
-          if (!bracket.covered(j, p)) continue;
+          const float wf = frameWeight(j, p);
+          if (wf == 0.0f) continue;
           const uint16_t* z = bracket.images[j].codes.data() + p * channels;
           bool clipped = false;
           for (int c = 0; c < channels; ++c) clipped |= z[c] >= levels.saturation[c];
           if (clipped) continue;
           for (int c = 0; c < channels; ++c) {
             if (z[c] <= levels.black[c]) continue;
-            const float wz = w[c * codes + z[c]];
+            const float wz = wf * w[c * codes + z[c]];
             num[c] += wz * (g[c * codes + z[c]] - logT[j]);
             den[c] += wz;
             lowest[c] = std::min<int>(lowest[c], z[c]);

@@ -12,6 +12,7 @@
 #include "probe/core/image_io.h"
 #include "probe/core/stats.h"
 #include "response_detail.h"
+#include "simulate_detail.h"
 
 namespace probe {
 namespace {
@@ -136,44 +137,62 @@ CameraCurve cameraFromResponse(const ResponseCurve& response) {
   return curve;
 }
 
-SimulatedBracket simulateBracket(const Image& radiance, const CameraCurve& camera,
-                                 const SimulateOptions& options) {
+namespace detail {
+
+void checkSimulateOptions(const Image& radiance, const SimulateOptions& options) {
   if (radiance.empty()) throw Error("cannot simulate a bracket of an empty image");
   if (options.bits != 8 && options.bits != 16) throw Error("codes are 8 or 16 bit, not " + std::to_string(options.bits), ErrorTopic::BitDepth);
   if (options.stops.size() < 2) throw Error("a bracket needs at least 2 stops");
-  const int channels = std::min(radiance.channels, 3);
-  const int maxCode = (1 << options.bits) - 1;
+}
+
+double simulationScale(const Image& radiance, const SimulateOptions& options) {
   // Scale so that the median luminance sits at the chosen irradiance at stop 0.
   const LuminanceStats stats = luminanceStats(radiance);
   const double median = stats.median > 0 ? stats.median : std::max(stats.mean, 1e-6);
-  SimulatedBracket result;
-  result.scale = options.medianIrradiance / median;
+  return options.medianIrradiance / median;
+}
+
+CodeImage photograph(const Image& radiance, const CameraCurve& camera, const SimulateOptions& options,
+                     std::size_t j, double scale) {
+  const int channels = std::min(radiance.channels, 3);
+  const int maxCode = (1 << options.bits) - 1;
   // Noise in irradiance units: read noise of `noise` codes of a linear camera, and shot noise
   // whose variance grows with the signal to the same size at full well.
   const double sigma = options.noise / maxCode;
-
-  Bracket& bracket = result.bracket;
-  for (std::size_t j = 0; j < options.stops.size(); ++j) {
-    const double factor = result.scale * std::exp2(options.stops[j]);
-    CodeImage image(radiance.width, radiance.height, channels, options.bits);
-    Normal normal(options.seed * 7919u + static_cast<std::uint32_t>(j) * 104729u + 1u);
-    for (std::size_t p = 0; p < radiance.pixelCount(); ++p) {
-      for (int c = 0; c < channels; ++c) {
-        float e = radiance.pixels[p * radiance.channels + c];
-        if (!std::isfinite(e) || e < 0) e = 0;  // negative ringing and NaN are no light
-        const double x = e * factor;
-        const double noisy = x + sigma * std::sqrt(1.0 + std::min(x, 1.0)) * normal();
-        const double b = camera(std::clamp(noisy, 0.0, 1.0));
-        image.codes[p * channels + c] =
-            static_cast<uint16_t>(std::clamp(std::lround(b * maxCode), 0L, static_cast<long>(maxCode)));
-      }
+  const double factor = scale * std::exp2(options.stops[j]);
+  CodeImage image(radiance.width, radiance.height, channels, options.bits);
+  Normal normal(options.seed * 7919u + static_cast<std::uint32_t>(j) * 104729u + 1u);
+  for (std::size_t p = 0; p < radiance.pixelCount(); ++p) {
+    for (int c = 0; c < channels; ++c) {
+      float e = radiance.pixels[p * radiance.channels + c];
+      if (!std::isfinite(e) || e < 0) e = 0;  // negative ringing and NaN are no light
+      const double x = e * factor;
+      const double noisy = x + sigma * std::sqrt(1.0 + std::min(x, 1.0)) * normal();
+      const double b = camera(std::clamp(noisy, 0.0, 1.0));
+      image.codes[p * channels + c] =
+          static_cast<uint16_t>(std::clamp(std::lround(b * maxCode), 0L, static_cast<long>(maxCode)));
     }
-    bracket.images.push_back(std::move(image));
-    bracket.exposures.push_back(options.baseSeconds * std::exp2(options.stops[j]));
-    bracket.files.emplace_back(std::to_string(j) + (options.bits == 8 ? ".png" : ".tif"));
   }
-  bracket.exposureSource = "times";
-  validateBracket(bracket);
+  return image;
+}
+
+void addFrame(Bracket& bracket, CodeImage image, const SimulateOptions& options, std::size_t j) {
+  bracket.images.push_back(std::move(image));
+  bracket.exposures.push_back(options.baseSeconds * std::exp2(options.stops[j]));
+  bracket.files.emplace_back(std::to_string(j) + (options.bits == 8 ? ".png" : ".tif"));
+}
+
+}  // namespace detail
+
+SimulatedBracket simulateBracket(const Image& radiance, const CameraCurve& camera,
+                                 const SimulateOptions& options) {
+  detail::checkSimulateOptions(radiance, options);
+  SimulatedBracket result;
+  result.scale = detail::simulationScale(radiance, options);
+  for (std::size_t j = 0; j < options.stops.size(); ++j)
+    detail::addFrame(result.bracket, detail::photograph(radiance, camera, options, j, result.scale), options, j);
+  result.bracket.exposureSource = "times";
+  validateBracket(result.bracket);
   return result;
 }
 

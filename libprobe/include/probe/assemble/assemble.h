@@ -1,5 +1,5 @@
 // The whole assembly of a bracket into a radiance map, as `probe assemble` runs it:
-// levels -> (alignment) -> response (recovered, linear or loaded) -> merge.
+// levels -> (alignment) -> response (recovered, linear or loaded) -> (deghosting) -> merge.
 #pragma once
 
 #include <filesystem>
@@ -8,6 +8,7 @@
 
 #include "probe/assemble/align.h"
 #include "probe/assemble/bracket.h"
+#include "probe/assemble/deghost.h"
 #include "probe/assemble/exposure_check.h"
 #include "probe/assemble/merge.h"
 #include "probe/assemble/response.h"
@@ -23,6 +24,9 @@ struct AssembleOptions {
   RobertsonOptions robertson;
   bool align = false;
   AlignOptions alignment;
+  // Find what moved between the frames and merge it as the reference frame saw it (deghost.h).
+  bool deghost = false;
+  DeghostOptions deghosting;
   // Refuse times that contradict the images (checkExposureOrder) before the response solve.
   bool checkTimes = true;
   int threads = 0;
@@ -36,6 +40,7 @@ struct AssembleResult {
   MergeReport merge;
   std::vector<Shift> shifts;  // per image, when aligned
   ExposureCheck timeCheck;     // when checked
+  DeghostResult deghost;       // when deghosted (reference -1 otherwise)
 };
 
 // Runs every step on the bracket (aligned in place when asked). Throws probe::Error when no

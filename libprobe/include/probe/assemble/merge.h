@@ -7,12 +7,14 @@
 // saturated there (a lower bound), else the longest one's. A pixel clipped in every exposure
 // whose channels are all clipped or measured only in the top band (the top 5 % of the levels'
 // range, hat weight <= 0.1) is a neutral lower bound: each channel the largest of the bounds.
-// Frames with coverage masks (Bracket::coverage) count only where they cover the pixel; a pixel
+// Frames with coverage masks (Bracket::coverage) count only where they cover the pixel, and
+// motion masks (MergeOptions::motion) scale a frame's weight down to leaving it out; a pixel
 // that no frame covers is 0 in every channel (the output has no alpha) and counted. Elsewhere output is finite and positive, in
 // units of the curve's gauge divided by the exposures' units (seconds unless EXIF gave more).
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 #include "probe/assemble/bracket.h"
 #include "probe/assemble/response.h"
@@ -22,6 +24,10 @@ namespace probe {
 
 struct MergeOptions {
   int threads = 0;  // 0: one per hardware thread; the result does not depend on it
+  // Motion masks (deghost.h: detectMotion), one per image, each empty or one byte per pixel:
+  // the image's merge weight is scaled by 1 - mask / 255, and at 255 the image counts as not
+  // covering the pixel (Bracket::coverage), for the fallbacks too. Null: no masks.
+  const std::vector<std::vector<std::uint8_t>>* motion = nullptr;
 };
 
 struct MergeReport {

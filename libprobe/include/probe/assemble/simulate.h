@@ -44,10 +44,37 @@ struct SimulateOptions {
 struct SimulatedBracket {
   Bracket bracket;       // images and exposure times (seconds)
   double scale = 0;      // irradiance at stop 0 = scale * radiance
+  // With motion (simulateMotionBracket): the frame whose scene is the truth, the scene each
+  // frame was photographed from, and per frame 1 where its scene differs from the reference's
+  // by more than 2 % in some channel (the reference's own mask is all 0). Empty without motion.
+  int reference = -1;
+  std::vector<Image> scenes;
+  std::vector<std::vector<std::uint8_t>> motion;
 };
 
 SimulatedBracket simulateBracket(const Image& radiance, const CameraCurve& camera,
                                  const SimulateOptions& options);
+
+// Things that move while the bracket is shot (simulate_motion.cpp). Sizes are relative to the
+// frame; each object crosses the frame horizontally (wrapping around: lat-long images do),
+// moving more than its own width between frames, so that its copies do not overlap.
+struct MotionOptions {
+  int people = 2;  // a third of the frame's height tall, an eighth of that wide, head and body
+  int cars = 1;    // a quarter of the frame's width, an eighth of its height, darker windows
+  int leaves = 0;  // patches (1/12 of the height across) whose cells flicker by ~30 % per frame
+  // Objects are lit like the scene: radiance = albedo (0.08 .. 0.7, tinted) x 2 x the scene's
+  // median luminance, times this (above 1: a glint, bright enough to clip).
+  double brightness = 1.0;
+  int reference = -1;   // the frame whose scene is the truth; -1: the middle one
+  // Every frame photographed from the reference frame's scene, with the same noise as the
+  // moving bracket: the same bracket without motion (the static floor of an error).
+  bool frozen = false;
+};
+
+// The scene (`radiance`, the background) with objects that move between frames; deterministic
+// for options.seed. The exposure scale is the background's (as simulateBracket's).
+SimulatedBracket simulateMotionBracket(const Image& radiance, const CameraCurve& camera,
+                                       const SimulateOptions& options, const MotionOptions& motion);
 
 // The true response of a simulated camera as a ResponseCurve: ln of the irradiance that each
 // code's centre corresponds to, per channel (same curve in each), in units of `scale`.

@@ -1,0 +1,342 @@
+// Motion detection between the exposures of a bracket (deghost.h states the model).
+#include "probe/assemble/deghost.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <opencv2/imgproc.hpp>
+#include <string>
+#include <tuple>
+
+#include "probe/core/error.h"
+#include "response_detail.h"
+
+namespace probe {
+namespace {
+
+// A bin needs this many residuals for its median to be trusted; fewer and it borrows.
+constexpr std::uint64_t kMinBinSamples = 50;
+// Residuals measured per frame at most (pixels taken on a regular stride): a median of a
+// quarter million is as good as one of all of them.
+constexpr std::size_t kNoiseSamplesPerFrame = 250000;
+
+// Predictions through the response: frame b's (fractional) code of the light that gave code za
+// in frame a, shift = ln t_b - ln t_a.
+struct Response {
+  Response(const ResponseCurve& curve, int /*channels*/) : curve(curve), codes(curve.codes()) {}
+  double predict(int c, int za, double shift) const { return curve.code(c, curve.g(c, za) + shift); }
+  const ResponseCurve& curve;
+  int codes;
+};
+
+void checkCurve(const Bracket& bracket, const ResponseCurve& curve) {
+  if (curve.channels() != bracket.channels() || curve.bits != bracket.bits())
+    throw Error("deghosting: the response is a " + std::to_string(curve.bits) + "-bit, " +
+                std::to_string(curve.channels()) + "-channel curve; the images are " +
+                std::to_string(bracket.bits()) + "-bit with " + std::to_string(bracket.channels()) +
+                " channels");
+}
+
+}  // namespace
+
+double NoiseModel::at(int frame, int channel, double code) const {
+  const std::vector<double>& s = sigma[frame][channel];
+  const int bin = std::clamp(static_cast<int>(code) / binWidth, 0, static_cast<int>(s.size()) - 1);
+  return s[bin];
+}
+
+double NoiseModel::boundSigma(int frame, int channel, double code) const {
+  const std::vector<double>& s = sigma[frame][channel];
+  const std::vector<std::uint64_t>& n = samples[frame][channel];
+  const int last = static_cast<int>(s.size()) - 1;
+  const int bin = std::clamp(static_cast<int>(code) / binWidth, 0, last);
+  // The least measured spread within kBoundBins bins of the bound's, on either side.
+  constexpr int kBoundBins = 3;
+  double best = std::numeric_limits<double>::infinity();
+  for (int b = std::max(0, bin - kBoundBins); b <= std::min(last, bin + kBoundBins); ++b)
+    if (n[b] >= kMinBinSamples) best = std::min(best, s[b]);
+  return std::isfinite(best) ? best : s[bin];
+}
+
+NoiseModel estimateNoise(const Bracket& bracket, const ResponseCurve& curve,
+                         const SensorLevels& levels, int reference, int threads) {
+  validateBracket(bracket);
+  checkCurve(bracket, curve);
+  const int frames = static_cast<int>(bracket.size());
+  if (reference < 0 || reference >= frames)
+    throw Error("deghosting: reference exposure " + std::to_string(reference) +
+                " is not in the bracket (0 .. " + std::to_string(frames - 1) + ")");
+  const int channels = bracket.channels(), height = bracket.height(), width = bracket.width();
+  const Response response(curve, channels);
+  const int binWidth = std::max(1, response.codes / kNoiseBins);
+  const std::size_t pixels = static_cast<std::size_t>(width) * height;
+  const std::size_t stride = std::max<std::size_t>(1, pixels / kNoiseSamplesPerFrame);
+  auto binOf = [&](int z) { return std::min(z / binWidth, kNoiseBins - 1); };
+  const CodeImage& ref = bracket.images[reference];
+  // Frame j's code at pixel p in channel c minus the one the reference predicts, and the bin of
+  // the prediction; NaN where the pixel is not well exposed in both. Binned by the prediction,
+  // not the observation: a bright object that moved into a dark background would fill bins
+  // that no still pixel of j can reach (codes whose light clips the reference).
+  auto residual = [&](int j, std::size_t p, int c, int& bin) {
+    if (!bracket.covered(reference, p) || !bracket.covered(j, p)) return std::nan("");
+    const uint16_t* zr = ref.codes.data() + p * channels;
+    const uint16_t* zj = bracket.images[j].codes.data() + p * channels;
+    if (!detail::wellExposed(zr, levels, channels) || !detail::wellExposed(zj, levels, channels))
+      return std::nan("");
+    const double shift = std::log(bracket.exposures[j]) - std::log(bracket.exposures[reference]);
+    const double predicted = response.predict(c, zr[c], shift);
+    bin = binOf(static_cast<int>(predicted));
+    return zj[c] - predicted;
+  };
+  // Frame j's model from its residuals on a regular stride of pixels, leaving out those
+  // `excluded` marks (when not empty).
+  auto model = [&](int j, const cv::Mat& excluded) {
+    std::vector<std::vector<std::vector<float>>> rows(height);  // per row: threads never share
+    detail::parallelFor(height, threads, [&](int y) {
+      std::vector<std::vector<float>>& out = rows[y];
+      out.resize(static_cast<std::size_t>(channels) * kNoiseBins);
+      const std::size_t rowStart = static_cast<std::size_t>(y) * width;
+      for (std::size_t p = (rowStart + stride - 1) / stride * stride; p < rowStart + width; p += stride) {
+        if (!excluded.empty() && excluded.data[p]) continue;
+        for (int c = 0; c < channels; ++c) {
+          int bin = 0;
+          const double r = residual(j, p, c, bin);
+          if (std::isnan(r)) break;
+          out[c * kNoiseBins + bin].push_back(static_cast<float>(std::abs(r)));
+        }
+      }
+    });
+    std::vector<std::vector<double>> sigma(channels, std::vector<double>(kNoiseBins, 0.0));
+    std::vector<std::vector<std::uint64_t>> samples(channels, std::vector<std::uint64_t>(kNoiseBins, 0));
+    for (int c = 0; c < channels; ++c) {
+      std::vector<int> filled;
+      for (int b = 0; b < kNoiseBins; ++b) {
+        std::vector<float> v;
+        for (const auto& row : rows) v.insert(v.end(), row[c * kNoiseBins + b].begin(), row[c * kNoiseBins + b].end());
+        samples[c][b] = v.size();
+        if (v.size() < kMinBinSamples) continue;
+        std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+        sigma[c][b] = std::max(kNoiseFloor, 1.4826 * v[v.size() / 2]);
+        filled.push_back(b);
+      }
+      for (int b = 0; b < kNoiseBins; ++b) {
+        if (samples[c][b] >= kMinBinSamples) continue;
+        if (filled.empty()) {
+          // The frame shares (almost) no well-exposed pixel with the reference: nothing can be
+          // compared, and nothing is called motion.
+          sigma[c][b] = std::numeric_limits<double>::infinity();
+          continue;
+        }
+        int nearest = filled.front();
+        for (int f : filled)
+          if (std::abs(f - b) < std::abs(nearest - b)) nearest = f;
+        sigma[c][b] = sigma[c][nearest];
+      }
+    }
+    return std::make_pair(sigma, samples);
+  };
+  // The median is robust to a few moving pixels, but where motion fills a bin (dark objects in
+  // a bright scene hold most of its darkest codes) it is not: a second pass leaves out what the
+  // first calls motion, the pixels beyond kExclusionSigmas of the first model, opened (isolated
+  // noise stays in) and dilated (an object's low-contrast parts go with its core).
+  constexpr double kExclusionSigmas = 3.0;
+  const int r = 2 * std::max(1, static_cast<int>(std::lround(std::min(width, height) / 256.0)));
+  const cv::Mat open = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
+  const cv::Mat disc = cv::getStructuringElement(cv::MORPH_ELLIPSE, {4 * r + 1, 4 * r + 1});
+  NoiseModel result;
+  result.binWidth = binWidth;
+  result.reference = reference;
+  result.sigma.resize(frames);
+  result.samples.resize(frames);
+  for (int j = 0; j < frames; ++j) {
+    if (j == reference) continue;
+    const auto first = model(j, cv::Mat());
+    cv::Mat flags = cv::Mat::zeros(height, width, CV_8U);
+    detail::parallelFor(height, threads, [&](int y) {
+      for (int x = 0; x < width; ++x) {
+        const std::size_t p = static_cast<std::size_t>(y) * width + x;
+        for (int c = 0; c < channels; ++c) {
+          int bin = 0;
+          const double d = residual(j, p, c, bin);
+          if (std::isnan(d)) break;
+          if (std::abs(d) > kExclusionSigmas * first.first[c][bin]) {
+            flags.at<std::uint8_t>(y, x) = 1;
+            break;
+          }
+        }
+      }
+    });
+    cv::morphologyEx(flags, flags, cv::MORPH_OPEN, open);
+    cv::dilate(flags, flags, disc);
+    std::tie(result.sigma[j], result.samples[j]) = model(j, flags);
+  }
+  return result;
+}
+
+int chooseReference(const Bracket& bracket, const SensorLevels& levels) {
+  validateBracket(bracket);
+  const int channels = bracket.channels();
+  const std::vector<std::size_t> order = bracket.byExposure();
+  std::vector<std::uint64_t> counts(bracket.size(), 0);
+  for (std::size_t j = 0; j < bracket.size(); ++j) {
+    const CodeImage& image = bracket.images[j];
+    for (std::size_t p = 0; p < image.pixelCount(); ++p)
+      counts[j] += bracket.covered(j, p) &&
+                   detail::wellExposed(image.codes.data() + p * channels, levels, channels);
+  }
+  const std::uint64_t best = *std::max_element(counts.begin(), counts.end());
+  // Within 1 % of the best count is a tie: the middle exposure then sees both ends of the
+  // bracket's range with the fewest stops to bridge.
+  const double middle = 0.5 * static_cast<double>(order.size() - 1);
+  int chosen = -1;
+  double distance = std::numeric_limits<double>::infinity();
+  for (std::size_t rank = 0; rank < order.size(); ++rank) {
+    const std::size_t j = order[rank];
+    if (static_cast<double>(counts[j]) < 0.99 * static_cast<double>(best)) continue;
+    const double d = std::abs(static_cast<double>(rank) - middle);
+    if (d < distance) {
+      distance = d;
+      chosen = static_cast<int>(j);
+    }
+  }
+  return chosen;
+}
+
+DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
+                           const SensorLevels& levels, const DeghostOptions& options) {
+  validateBracket(bracket);
+  checkCurve(bracket, curve);
+  const int frames = static_cast<int>(bracket.size());
+  if (options.reference >= frames)
+    throw Error("deghosting: reference exposure " + std::to_string(options.reference) +
+                " is not in the bracket (0 .. " + std::to_string(frames - 1) + ")");
+  if (!(options.k > 0)) throw Error("deghosting: the threshold k must be positive");
+  DeghostResult result;
+  result.reference = options.reference >= 0 ? options.reference : chooseReference(bracket, levels);
+  result.noise = estimateNoise(bracket, curve, levels, result.reference, options.threads);
+  const int ref = result.reference;
+  const int channels = bracket.channels(), width = bracket.width(), height = bracket.height();
+  const std::size_t pixels = static_cast<std::size_t>(width) * height;
+  const Response response(curve, channels);
+  const NoiseModel& noise = result.noise;
+  const double k = options.k;
+  const std::vector<std::size_t> order = bracket.byExposure();
+  std::vector<int> rank(frames);
+  for (int r = 0; r < frames; ++r) rank[order[r]] = r;
+  std::vector<double> logT(frames);
+  for (int j = 0; j < frames; ++j) logT[j] = std::log(bracket.exposures[j]);
+
+  // Does frame b's pixel agree with frame a's, in every channel? (b is never the reference.)
+  auto agrees = [&](int a, int b, std::size_t p) {
+    const uint16_t* za = bracket.images[a].codes.data() + p * channels;
+    const uint16_t* zb = bracket.images[b].codes.data() + p * channels;
+    const double shift = logT[b] - logT[a];
+    for (int c = 0; c < channels; ++c) {
+      const int black = levels.black[c], saturation = levels.saturation[c];
+      // A clipped code is a bound at its level: the prediction is made from the level.
+      const int from = std::clamp<int>(za[c], black, saturation);
+      const double expected = std::clamp(response.predict(c, from, shift), static_cast<double>(black),
+                                         static_cast<double>(saturation));
+      const double d = zb[c] - expected;
+      if (za[c] >= saturation || za[c] <= black) {
+        // A bound is exact (clipping happens at one light level), while the reference's own
+        // codes next to it predict poorly (the response's shoulder and toe): the bound is held
+        // to the frame's spread where the reference still measures well.
+        const double limit = k * noise.boundSigma(b, c, expected);
+        if (za[c] >= saturation ? d < -limit : d > limit) return false;
+        continue;
+      }
+      const double limit = k * noise.at(b, c, expected);
+      if (std::abs(d) > limit) return false;
+    }
+    return true;
+  };
+
+  std::vector<cv::Mat> raw(frames);
+  for (int j = 0; j < frames; ++j) raw[j] = cv::Mat::zeros(height, width, CV_8U);
+  detail::parallelFor(height, options.threads, [&](int y) {
+    for (int x = 0; x < width; ++x) {
+      const std::size_t p = static_cast<std::size_t>(y) * width + x;
+      if (!bracket.covered(ref, p)) continue;  // nothing to compare with
+      const uint16_t* zr = bracket.images[ref].codes.data() + p * channels;
+      int anchor = ref;
+      if (!detail::wellExposed(zr, levels, channels)) {
+        // The reference holds a bound here: the nearest exposure that measures the pixel and
+        // agrees with the bound stands in for it (shorter ones for a saturated pixel).
+        bool saturated = false;
+        for (int c = 0; c < channels; ++c) saturated |= zr[c] >= levels.saturation[c];
+        const int step = saturated ? -1 : 1;
+        anchor = -1;
+        for (int r = rank[ref] + step; r >= 0 && r < frames; r += step) {
+          const int j = static_cast<int>(order[r]);
+          if (!bracket.covered(j, p)) continue;
+          if (!agrees(ref, j, p)) {
+            raw[j].at<std::uint8_t>(y, x) = 255;
+            continue;
+          }
+          if (detail::wellExposed(bracket.images[j].codes.data() + p * channels, levels, channels)) {
+            anchor = j;
+            break;
+          }
+        }
+      }
+      for (int j = 0; j < frames; ++j) {
+        if (j == ref || j == anchor || !bracket.covered(j, p) || raw[j].at<std::uint8_t>(y, x)) continue;
+        const bool ok = agrees(ref, j, p) && (anchor < 0 || anchor == ref || agrees(anchor, j, p));
+        if (!ok) raw[j].at<std::uint8_t>(y, x) = 255;
+      }
+    }
+  });
+
+  // Cleaning and feathering, sized to the image: r = 2 px per 256 px of the short side.
+  const int scale = std::max(1, static_cast<int>(std::lround(std::min(width, height) / 256.0)));
+  const int r = 2 * scale;
+  const cv::Mat open = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
+  const cv::Mat disc = cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * r + 1, 2 * r + 1});
+  result.masks.assign(frames, std::vector<std::uint8_t>(pixels, 0));
+  result.motionFraction.assign(frames, 0.0);
+  for (int j = 0; j < frames; ++j) {
+    if (j == ref) continue;
+    cv::Mat m;
+    cv::morphologyEx(raw[j], m, cv::MORPH_OPEN, open);
+    cv::morphologyEx(m, m, cv::MORPH_CLOSE, disc, {-1, -1}, 1, cv::BORDER_REPLICATE);
+    // The share of the frame's measurements (well-exposed pixels) left out: motion over pixels
+    // the merge would not use anyway (clipped, or a scan's blank border) changes nothing.
+    std::size_t measured = 0, moved = 0;
+    for (std::size_t p = 0; p < pixels; ++p) {
+      if (!bracket.covered(j, p) ||
+          !detail::wellExposed(bracket.images[j].codes.data() + p * channels, levels, channels))
+        continue;
+      ++measured;
+      moved += m.data[p] != 0;
+    }
+    result.motionFraction[j] = measured ? static_cast<double>(moved) / static_cast<double>(measured) : 0.0;
+    // Dilated by r then blurred over r: the cleaned mask stays at 255 (the frame is left out
+    // entirely where it saw the object) and the weight returns over 2r pixels outside it.
+    cv::Mat feathered;
+    cv::dilate(m, feathered, disc, {-1, -1}, 1, cv::BORDER_REPLICATE);
+    cv::GaussianBlur(feathered, feathered, {2 * r + 1, 2 * r + 1}, 0.5 * r, 0.5 * r, cv::BORDER_REPLICATE);
+    cv::Mat out(height, width, CV_8U, result.masks[j].data());
+    cv::max(feathered, m, out);  // exactly 255 on the cleaned mask, whatever the blur rounds to
+  }
+
+  // Where the reference holds only a bound and every frame that measures the pixel saw
+  // something else, the merge falls back on the bound.
+  for (std::size_t p = 0; p < pixels; ++p) {
+    if (!bracket.covered(ref, p) ||
+        detail::wellExposed(bracket.images[ref].codes.data() + p * channels, levels, channels))
+      continue;
+    bool measured = false, consistent = false;
+    for (int j = 0; j < frames && !consistent; ++j) {
+      if (j == ref || !bracket.covered(j, p) ||
+          !detail::wellExposed(bracket.images[j].codes.data() + p * channels, levels, channels))
+        continue;
+      measured = true;
+      consistent = result.masks[j][p] < 255;
+    }
+    result.noConsistentSource += measured && !consistent;
+  }
+  return result;
+}
+
+}  // namespace probe

@@ -1,0 +1,21 @@
+// The simulator's camera, shared by the still (simulate.cpp) and the moving (simulate_motion.cpp)
+// brackets (not public API).
+#pragma once
+
+#include <cstddef>
+
+#include "probe/assemble/simulate.h"
+
+namespace probe::detail {
+
+// Throws probe::Error for an empty image, a bit depth other than 8 or 16, or fewer than 2 stops.
+void checkSimulateOptions(const Image& radiance, const SimulateOptions& options);
+// Irradiance at stop 0 per unit radiance: the image's median luminance at options.medianIrradiance.
+double simulationScale(const Image& radiance, const SimulateOptions& options);
+// Frame j of the bracket (options.stops[j]), photographed from `radiance` with frame j's noise.
+CodeImage photograph(const Image& radiance, const CameraCurve& camera, const SimulateOptions& options,
+                     std::size_t j, double scale);
+// Appends the frame with its exposure time and file name.
+void addFrame(Bracket& bracket, CodeImage image, const SimulateOptions& options, std::size_t j);
+
+}  // namespace probe::detail
