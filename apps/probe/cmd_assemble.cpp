@@ -1,6 +1,8 @@
 // `probe assemble`: bracketed LDR photos to one scene-linear HDR radiance map.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -26,6 +28,9 @@ struct AssembleCliOptions {
   std::string saveResponse;
   std::string plotResponse;
   bool align = false;
+  bool deghost = true;
+  std::string reference;
+  std::string saveMasks;
   bool noTimeCheck = false;
   bool fullFloat = false;
   std::string compression = "piz";
@@ -38,6 +43,33 @@ std::string join(const std::vector<int>& values) {
   std::string out;
   for (int v : values) out += (out.empty() ? "" : ", ") + std::to_string(v);
   return out;
+}
+
+// The index of `given` among the bracket's files: the same file, or failing that the same name
+// as written (a list's entries are resolved relative to the list).
+int referenceIndex(const Bracket& bracket, const std::string& given) {
+  std::error_code ec;
+  for (std::size_t j = 0; j < bracket.files.size(); ++j)
+    if (std::filesystem::equivalent(bracket.files[j], given, ec)) return static_cast<int>(j);
+  for (std::size_t j = 0; j < bracket.files.size(); ++j)
+    if (bracket.files[j].filename() == std::filesystem::path(given).filename() &&
+        !std::filesystem::exists(given, ec))
+      return static_cast<int>(j);
+  std::string names;
+  for (const auto& f : bracket.files) names += (names.empty() ? "" : ", ") + f.filename().string();
+  throw Error("--reference " + given + " is not one of the bracket's images (" + names + ")");
+}
+
+// One 8-bit PNG per frame, 255 where the frame was left out as motion, each written atomically.
+void saveMasks(const std::filesystem::path& folder, const Bracket& bracket, const DeghostResult& deghost) {
+  std::error_code ec;
+  std::filesystem::create_directories(folder, ec);
+  if (ec) throw Error(folder, "cannot create the masks' folder: " + ec.message());
+  for (std::size_t j = 0; j < bracket.size(); ++j) {
+    CodeImage mask(bracket.width(), bracket.height(), 1, 8);
+    std::copy(deghost.masks[j].begin(), deghost.masks[j].end(), mask.codes.begin());
+    writeCodeImage(folder / (bracket.files[j].stem().string() + ".motion.png"), mask);
+  }
 }
 
 int runAssemble(const AssembleCliOptions& o) {
@@ -61,6 +93,10 @@ int runAssemble(const AssembleCliOptions& o) {
   AssembleOptions options;
   options.threads = o.threads;
   options.align = o.align;
+  options.deghost = o.deghost;
+  if (!o.deghost && (!o.reference.empty() || !o.saveMasks.empty()))
+    throw Error(std::string(o.reference.empty() ? "--save-masks" : "--reference") +
+                " needs deghosting, which --no-deghost turned off");
   options.checkTimes = !o.noTimeCheck;
   options.debevec.lambda = o.lambda;
   if (o.response == "debevec") {
@@ -82,6 +118,7 @@ int runAssemble(const AssembleCliOptions& o) {
     return o.list.empty() ? loadBracket(files, seconds, limits, o.threads)
                           : loadBracketFromList(o.list, limits, o.threads);
   }();
+  if (!o.reference.empty()) options.deghosting.reference = referenceIndex(bracket, o.reference);
   progress.step(o.align ? "aligning, recovering the response" : "recovering the response");
   const AssembleResult result = assemble(bracket, options);
   progress.step("writing " + out.string());
@@ -94,6 +131,7 @@ int runAssemble(const AssembleCliOptions& o) {
   const WriteReport report = writeImage(out, radiance, write);
   if (!o.saveResponse.empty()) saveResponseCsv(o.saveResponse, result.curve);
   if (!o.plotResponse.empty()) plotResponseSvg(o.plotResponse, result.curve);
+  if (!o.saveMasks.empty()) saveMasks(o.saveMasks, bracket, result.deghost);
   progress.done();
 
   if (result.response.implausibleFit())
@@ -162,6 +200,22 @@ int runAssemble(const AssembleCliOptions& o) {
                 "bound), %llu dark in every exposure\n",
                 static_cast<unsigned long long>(result.merge.saturatedEverywhere),
                 static_cast<unsigned long long>(result.merge.darkEverywhere));
+    if (o.deghost) {
+      const DeghostResult& d = result.deghost;
+      std::printf("  deghost    reference %s (%s)",
+                  bracket.files[d.reference].filename().string().c_str(),
+                  o.reference.empty() ? "most well-exposed pixels" : "given");
+      std::printf("; %llu pixels clipped in the reference with no consistent source (kept at its bound)\n",
+                  static_cast<unsigned long long>(d.noConsistentSource));
+      std::string fractions;
+      for (std::size_t j = 0; j < bracket.size(); ++j) {
+        if (static_cast<int>(j) == d.reference) continue;
+        char buffer[64];
+        std::snprintf(buffer, sizeof buffer, "%.2f %%", 100.0 * d.motionFraction[j]);
+        fractions += (fractions.empty() ? "" : ", ") + bracket.files[j].filename().string() + " " + buffer;
+      }
+      std::printf("  motion     share of each frame's measurements left out as moving: %s\n", fractions.c_str());
+    }
     if (result.merge.uncovered)
       std::printf("  coverage   %llu pixels covered by no frame (alpha 0 in every one): written as 0\n",
                   static_cast<unsigned long long>(result.merge.uncovered));
@@ -205,6 +259,17 @@ Command addAssembleCommand(CLI::App& app) {
   sub->add_option("--save-response", o->saveResponse, "Write the curve as CSV: z,r,g,b (ln exposure)");
   sub->add_option("--plot-response", o->plotResponse, "Draw the curve as an SVG plot");
   sub->add_flag("--align", o->align, "Align the images first (median threshold bitmaps, translation)");
+  sub->add_flag("--deghost,!--no-deghost", o->deghost,
+                "Deghosting, on by default: find what moved between the frames (people, cars, "
+                "leaves) against the reference frame, through a noise model measured on the "
+                "bracket, and merge it once, as the reference saw it. A static scene comes out as "
+                "without it (nothing is found to have moved); --no-deghost averages every frame");
+  sub->add_option("--reference", o->reference,
+                  "The deghosting reference, one of the images (default: the one with the most "
+                  "well-exposed pixels, ties to the middle one)");
+  sub->add_option("--save-masks", o->saveMasks,
+                  "Write each frame's motion mask to this folder: NAME.motion.png, 8-bit, 255 = "
+                  "left out as moving");
   sub->add_flag("--no-time-check", o->noTimeCheck,
                 "Assemble even when the exposure times contradict the images (a brighter frame "
                 "given a shorter time)");

@@ -2,6 +2,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,8 @@ struct SimulateCliOptions {
   int bits = 8;
   std::uint32_t seed = 1;
   std::string output;
+  bool motion = false;
+  MotionOptions moving;
 };
 
 CameraCurve camera(const SimulateCliOptions& o) {
@@ -54,12 +57,30 @@ int runSimulate(const SimulateCliOptions& o) {
   options.bits = o.bits;
   options.seed = o.seed;
   const Image radiance = readImage(o.input);
-  const SimulatedBracket sim = simulateBracket(radiance, cam, options);
+  const SimulatedBracket sim =
+      o.motion ? simulateMotionBracket(radiance, cam, options, o.moving) : simulateBracket(radiance, cam, options);
   writeBracket(o.output, sim.bracket);
+  if (o.motion) {
+    // The truth of a moving scene is what the reference frame was photographed from.
+    const std::filesystem::path truth = std::filesystem::path(o.output) / "truth.exr";
+    try {
+      writeImage(truth, sim.scenes[sim.reference]);
+    } catch (...) {
+      std::error_code ec;
+      for (const auto& f : sim.bracket.files) std::filesystem::remove(std::filesystem::path(o.output) / f, ec);
+      std::filesystem::remove(std::filesystem::path(o.output) / "exposures.txt", ec);
+      throw;
+    }
+  }
   std::printf("simulated %zu exposures of %s with %s, noise %g, %d-bit, seed %u -> %s "
               "(exposures.txt lists them)\n",
               sim.bracket.size(), o.input.c_str(), cam.name.c_str(), o.noise, o.bits, o.seed,
               o.output.c_str());
+  if (o.motion)
+    std::printf("  motion     %d people, %d cars, %d leaf patches; truth.exr is the scene of %s, the "
+                "reference frame\n",
+                o.moving.people, o.moving.cars, o.moving.leaves,
+                sim.bracket.files[sim.reference].filename().string().c_str());
   return 0;
 }
 
@@ -83,6 +104,20 @@ Command addSimulateCommand(CLI::App& app) {
   sub->add_option("--bits", o->bits, "8 (PNG) or 16 (TIFF)")->capture_default_str()->check(CLI::IsMember({8, 16}));
   sub->add_option("--seed", o->seed, "Random seed: same seed, same files")->capture_default_str();
   sub->add_option("-o,--output", o->output, "Folder to write the bracket into")->required();
+  sub->add_flag("--motion", o->motion,
+                "Things move while the bracket is shot: people and cars cross the frame (each frame "
+                "sees them elsewhere), leaves flicker; writes truth.exr, the middle (reference) "
+                "frame's scene");
+  o->moving.leaves = 3;
+  sub->add_option("--people", o->moving.people, "With --motion: people walking across")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--cars", o->moving.cars, "With --motion: cars driving across")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--leaves", o->moving.leaves, "With --motion: patches of flickering leaves")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   return [o] { return runSimulate(*o); };
 }
 

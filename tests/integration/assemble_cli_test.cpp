@@ -404,5 +404,89 @@ TEST_F(AssembleCli, ReportsTheFitResidualInCodeLevelsWithoutAWarningOnConsistent
   }
 }
 
+// ---------------------------------------------------------------------------------------------
+// Deghosting (on by default), --reference, --save-masks, and `simulate --motion`
+
+TEST_F(AssembleCli, DeghostingIsOnByDefaultAndReportsItsReferenceAndMotion) {
+  const std::string list = (dir / "bracket/exposures.txt").string();
+  const auto on = runProbe({"assemble", "--list", list, "-o", (dir / "on.exr").string()});
+  ASSERT_EQ(on.exitCode, 0) << on.err;
+  EXPECT_TRUE(contains(on.out, "  deghost    reference ")) << on.out;
+  EXPECT_TRUE(contains(on.out, "(most well-exposed pixels)")) << on.out;
+  EXPECT_TRUE(contains(on.out, "  motion     share of each frame's measurements left out as moving: ")) << on.out;
+  // A static scene: nothing moved, and the result is the plain merge's.
+  EXPECT_TRUE(contains(on.out, "0.00 %")) << on.out;
+  const auto off = runProbe({"assemble", "--list", list, "-o", (dir / "off.exr").string(), "--no-deghost"});
+  ASSERT_EQ(off.exitCode, 0) << off.err;
+  EXPECT_FALSE(contains(off.out, "deghost")) << off.out;
+  const Image a = readImage(dir / "on.exr"), b = readImage(dir / "off.exr");
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < a.pixels.size(); ++i) differ += std::abs(a.pixels[i] / b.pixels[i] - 1.0f) > 1e-3f;
+  EXPECT_LT(differ, a.pixels.size() / 1000) << differ << " of " << a.pixels.size() << " samples differ";
+  const auto given = runProbe({"assemble", "--list", list, "-o", (dir / "given.exr").string(), "--deghost",
+                               "--reference", (dir / "bracket/0.png").string()});
+  ASSERT_EQ(given.exitCode, 0) << given.err;
+  EXPECT_TRUE(contains(given.out, "reference 0.png (given)")) << given.out;
+}
+
+TEST_F(AssembleCli, BadDeghostingOptionsGiveOneLineAndNoOutput) {
+  const std::string list = (dir / "bracket/exposures.txt").string();
+  writeImage(dir / "other.png", test::renderLatLong(test::LobeEnvironment(3), 16));
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{"--reference", (dir / "other.png").string()}, "is not one of the bracket's images (0.png, 1.png, 2.png)"},
+      {{"--reference", "nowhere.png"}, "--reference nowhere.png is not one of the bracket's images"},
+      {{"--no-deghost", "--reference", "1.png"}, "--reference needs deghosting, which --no-deghost turned off"},
+      {{"--no-deghost", "--save-masks", (dir / "m").string()}, "--save-masks needs deghosting"},
+  };
+  for (const auto& [extra, expected] : cases) {
+    std::vector<std::string> args = {"assemble", "--list", list, "-o", (dir / "fail.exr").string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const auto r = runProbe(args);
+    EXPECT_EQ(r.exitCode, 1) << expected << ": " << r.err;
+    ASSERT_EQ(r.errLines().size(), 1u) << r.err;
+    EXPECT_TRUE(contains(r.err, expected)) << "expected '" << expected << "' in: " << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "fail.exr")) << "no output on failure";
+    EXPECT_FALSE(std::filesystem::exists(dir / "m"));
+  }
+  // A name in the list that is not a file here still finds its frame.
+  const auto byName = runProbe({"assemble", "--list", list, "-o", (dir / "ok.exr").string(), "--reference", "1.png", "-q"});
+  EXPECT_EQ(byName.exitCode, 0) << byName.err;
+}
+
+TEST_F(AssembleCli, SimulatedMotionWritesItsTruthAndTheMasksFindIt) {
+  const auto sim = runProbe({"simulate", (dir / "scene.exr").string(), "--response", "dorf:20", "--crf",
+                             (test::sharedData() / "crf").string(), "--stops", "-2,-1,0,1,2", "--motion",
+                             "--seed", "4", "-o", (dir / "moving").string()});
+  ASSERT_EQ(sim.exitCode, 0) << sim.err;
+  EXPECT_TRUE(contains(sim.out, "truth.exr is the scene of 2.png")) << sim.out;
+  const Image truth = readImage(dir / "moving/truth.exr");
+  EXPECT_EQ(truth.width, 128);
+  const auto again = runProbe({"simulate", (dir / "scene.exr").string(), "--response", "dorf:20", "--crf",
+                               (test::sharedData() / "crf").string(), "--stops", "-2,-1,0,1,2", "--motion",
+                               "--seed", "4", "-o", (dir / "again").string()});
+  ASSERT_EQ(again.exitCode, 0) << again.err;
+  for (const char* f : {"0.png", "4.png", "truth.exr"})
+    EXPECT_EQ(test::readBytes(dir / "moving" / f), test::readBytes(dir / "again" / f)) << f;
+
+  const auto r = runProbe({"assemble", "--list", (dir / "moving/exposures.txt").string(), "-o",
+                           (dir / "m.exr").string(), "--reference", "2.png", "--save-masks",
+                           (dir / "masks").string()});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  for (int j = 0; j < 5; ++j) {
+    const CodeImage mask = readCodeImage(dir / "masks" / (std::to_string(j) + ".motion.png"));
+    ASSERT_EQ(mask.channels, 1);
+    ASSERT_EQ(mask.bitsPerSample, 8);
+    ASSERT_EQ(mask.width, 128);
+    std::size_t moving = 0;
+    for (std::uint16_t v : mask.codes) moving += v == 255;
+    if (j == 2) {
+      EXPECT_EQ(moving, 0u) << "the reference is never left out";
+    } else {
+      EXPECT_GT(moving, mask.codes.size() / 100) << j << ".motion.png: people and a car crossed the frame";
+    }
+  }
+  for (const std::string& name : dir.entries()) EXPECT_EQ(name.find(".probe-tmp"), std::string::npos) << name;
+}
+
 }  // namespace
 }  // namespace probe

@@ -25,6 +25,7 @@ struct AssembleOptions {
   bool align = false;
   AlignOptions alignment;
   // Find what moved between the frames and merge it as the reference frame saw it (deghost.h).
+  // Off here, so that a caller asks for it; `probe assemble` turns it on (--no-deghost).
   bool deghost = false;
   DeghostOptions deghosting;
   // Refuse times that contradict the images (checkExposureOrder) before the response solve.
