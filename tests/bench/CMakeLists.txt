@@ -12,6 +12,12 @@ target_link_libraries(assemble_bench PRIVATE probe::probe probe::test_support ${
 target_include_directories(assemble_bench SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 set_target_properties(assemble_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
 
+add_executable(deghost_bench deghost_bench.cpp)
+target_link_libraries(deghost_bench PRIVATE probe::probe probe::test_support ${OpenCV_LIBS}
+  probe::build_flags)
+target_include_directories(deghost_bench SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+set_target_properties(deghost_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
+
 add_executable(convert_bench convert_bench.cpp)
 target_link_libraries(convert_bench PRIVATE probe::probe probe::test_support ${OpenCV_LIBS}
   OpenImageIO::OpenImageIO probe::build_flags)

@@ -20,13 +20,37 @@ constexpr std::uint64_t kMinBinSamples = 50;
 // quarter million is as good as one of all of them.
 constexpr std::size_t kNoiseSamplesPerFrame = 250000;
 
-// Predictions through the response: frame b's (fractional) code of the light that gave code za
-// in frame a, shift = ln t_b - ln t_a.
-struct Response {
-  Response(const ResponseCurve& curve, int /*channels*/) : curve(curve), codes(curve.codes()) {}
-  double predict(int c, int za, double shift) const { return curve.code(c, curve.g(c, za) + shift); }
-  const ResponseCurve& curve;
-  int codes;
+// Predictions through the response: frame b's (fractional) code of the light that gave code z
+// in frame a. Tabulated per pair of frames for up to 12-bit codes (a binary search per sample
+// was most of the time), searched for deeper ones.
+class Response {
+ public:
+  Response(const ResponseCurve& curve, const Bracket& bracket)
+      : curve_(curve), codes_(curve.codes()), channels_(curve.channels()), frames_(static_cast<int>(bracket.size())) {
+    for (double t : bracket.exposures) logT_.push_back(std::log(t));
+    if (codes_ > kMaxTabulated) return;
+    table_.resize(static_cast<std::size_t>(frames_) * frames_ * channels_ * codes_);
+    for (int a = 0; a < frames_; ++a)
+      for (int b = 0; b < frames_; ++b)
+        for (int c = 0; c < channels_; ++c)
+          for (int z = 0; z < codes_; ++z)
+            table_[index(a, b, c, z)] = static_cast<float>(search(a, b, c, z));
+  }
+  int codes() const { return codes_; }
+  double predict(int a, int b, int c, int z) const {
+    return table_.empty() ? search(a, b, c, z) : table_[index(a, b, c, z)];
+  }
+
+ private:
+  static constexpr int kMaxTabulated = 4096;
+  std::size_t index(int a, int b, int c, int z) const {
+    return ((static_cast<std::size_t>(a) * frames_ + b) * channels_ + c) * codes_ + z;
+  }
+  double search(int a, int b, int c, int z) const { return curve_.code(c, curve_.g(c, z) + logT_[b] - logT_[a]); }
+  const ResponseCurve& curve_;
+  int codes_, channels_, frames_;
+  std::vector<double> logT_;
+  std::vector<float> table_;
 };
 
 void checkCurve(const Bracket& bracket, const ResponseCurve& curve) {
@@ -67,8 +91,8 @@ NoiseModel estimateNoise(const Bracket& bracket, const ResponseCurve& curve,
     throw Error("deghosting: reference exposure " + std::to_string(reference) +
                 " is not in the bracket (0 .. " + std::to_string(frames - 1) + ")");
   const int channels = bracket.channels(), height = bracket.height(), width = bracket.width();
-  const Response response(curve, channels);
-  const int binWidth = std::max(1, response.codes / kNoiseBins);
+  const Response response(curve, bracket);
+  const int binWidth = std::max(1, response.codes() / kNoiseBins);
   const std::size_t pixels = static_cast<std::size_t>(width) * height;
   const std::size_t stride = std::max<std::size_t>(1, pixels / kNoiseSamplesPerFrame);
   auto binOf = [&](int z) { return std::min(z / binWidth, kNoiseBins - 1); };
@@ -83,8 +107,7 @@ NoiseModel estimateNoise(const Bracket& bracket, const ResponseCurve& curve,
     const uint16_t* zj = bracket.images[j].codes.data() + p * channels;
     if (!detail::wellExposed(zr, levels, channels) || !detail::wellExposed(zj, levels, channels))
       return std::nan("");
-    const double shift = std::log(bracket.exposures[j]) - std::log(bracket.exposures[reference]);
-    const double predicted = response.predict(c, zr[c], shift);
+    const double predicted = response.predict(reference, j, c, zr[c]);
     bin = binOf(static_cast<int>(predicted));
     return zj[c] - predicted;
   };
@@ -217,25 +240,22 @@ DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
   const int ref = result.reference;
   const int channels = bracket.channels(), width = bracket.width(), height = bracket.height();
   const std::size_t pixels = static_cast<std::size_t>(width) * height;
-  const Response response(curve, channels);
+  const Response response(curve, bracket);
   const NoiseModel& noise = result.noise;
   const double k = options.k;
   const std::vector<std::size_t> order = bracket.byExposure();
   std::vector<int> rank(frames);
   for (int r = 0; r < frames; ++r) rank[order[r]] = r;
-  std::vector<double> logT(frames);
-  for (int j = 0; j < frames; ++j) logT[j] = std::log(bracket.exposures[j]);
 
   // Does frame b's pixel agree with frame a's, in every channel? (b is never the reference.)
   auto agrees = [&](int a, int b, std::size_t p) {
     const uint16_t* za = bracket.images[a].codes.data() + p * channels;
     const uint16_t* zb = bracket.images[b].codes.data() + p * channels;
-    const double shift = logT[b] - logT[a];
     for (int c = 0; c < channels; ++c) {
       const int black = levels.black[c], saturation = levels.saturation[c];
       // A clipped code is a bound at its level: the prediction is made from the level.
       const int from = std::clamp<int>(za[c], black, saturation);
-      const double expected = std::clamp(response.predict(c, from, shift), static_cast<double>(black),
+      const double expected = std::clamp(response.predict(a, b, c, from), static_cast<double>(black),
                                          static_cast<double>(saturation));
       const double d = zb[c] - expected;
       if (za[c] >= saturation || za[c] <= black) {
