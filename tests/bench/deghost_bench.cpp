@@ -161,8 +161,8 @@ Image runLuminance(const std::vector<fs::path>& files, const std::vector<double>
 }
 
 void row(const std::string& data, const std::string& method, const Result& r) {
-  std::printf("| %s | %s | %.0f | %.4f | %.4f |%s\n", data.c_str(), method.c_str(), r.ms, r.error.moving,
-              r.error.still, r.note.empty() ? "" : (" " + r.note).c_str());
+  const std::string label = r.note.empty() ? method : method + " " + r.note;
+  std::printf("| %s | %s | %.0f | %.4f | %.4f |\n", data.c_str(), label.c_str(), r.ms, r.error.moving, r.error.still);
 }
 
 void header() {
