@@ -465,8 +465,10 @@ TEST_F(AssembleCli, SimulatedMotionWritesItsTruthAndTheMasksFindIt) {
                                (test::sharedData() / "crf").string(), "--stops", "-2,-1,0,1,2", "--motion",
                                "--seed", "4", "-o", (dir / "again").string()});
   ASSERT_EQ(again.exitCode, 0) << again.err;
-  for (const char* f : {"0.png", "4.png", "truth.exr"})
+  for (const char* f : {"0.png", "4.png"})
     EXPECT_EQ(test::readBytes(dir / "moving" / f), test::readBytes(dir / "again" / f)) << f;
+  // Pixels, not bytes: the EXR header carries the time it was written (capDate).
+  EXPECT_EQ(readImage(dir / "again/truth.exr").pixels, truth.pixels);
 
   const auto r = runProbe({"assemble", "--list", (dir / "moving/exposures.txt").string(), "-o",
                            (dir / "m.exr").string(), "--reference", "2.png", "--save-masks",
