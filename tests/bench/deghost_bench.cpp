@@ -15,7 +15,7 @@
 // least-squares gain per channel over the still region's measured pixels before its error,
 // the median |E / E_true - 1|, is taken.
 //
-//   build/release/bin/deghost_bench [--seeds N] [DATA_DIR]
+//   build/release/bin/deghost_bench [--seeds N] [--ag THRESHOLD] [DATA_DIR]
 //
 // Prints Markdown (the table in docs/benchmarks.md comes from it).
 #include <sys/wait.h>
@@ -41,6 +41,9 @@ using bench::Clock;
 using bench::secondsSince;
 
 namespace {
+
+// luminance-hdr-cli's anti-ghosting threshold (its -t, 0..1; --ag).
+double antiGhostThreshold = 0.5;
 
 std::vector<cv::Mat> toOpenCv(const Bracket& bracket) {
   std::vector<cv::Mat> images;
@@ -187,11 +190,13 @@ void compare(const std::string& name, const Bracket& bracket, int reference, con
   row(name, "OpenCV CalibrateDebevec + MergeDebevec", cv);
   std::vector<double> ev;
   for (double t : bracket.exposures) ev.push_back(std::log2(t / bracket.exposures.front()));
-  for (const double threshold : {-1.0, 0.5}) {
+  for (const double threshold : {-1.0, antiGhostThreshold}) {
     Result lum;
     const Image l = runLuminance(files, ev, threshold, work / (name + std::to_string(threshold) + ".exr"), &lum.ms, &lum.note);
     if (!l.empty()) lum.error = errors(l, truth, region, measured);
-    row(name, threshold < 0 ? "luminance-hdr-cli (no anti-ghosting)" : "luminance-hdr-cli -t 0.5 (anti-ghosting)", lum);
+    char label[64];
+    std::snprintf(label, sizeof label, "luminance-hdr-cli -t %g (anti-ghosting)", threshold);
+    row(name, threshold < 0 ? "luminance-hdr-cli (no anti-ghosting)" : label, lum);
   }
 }
 
@@ -281,6 +286,7 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--seeds" && i + 1 < argc) seeds = std::max(1, std::atoi(argv[++i]));
+    else if (arg == "--ag" && i + 1 < argc) antiGhostThreshold = std::atof(argv[++i]);
     else data = arg;
   }
   cv::setRNGSeed(1);
