@@ -263,7 +263,8 @@ Command addAssembleCommand(CLI::App& app) {
                 "Deghosting, on by default: find what moved between the frames (people, cars, "
                 "leaves) against the reference frame, through a noise model measured on the "
                 "bracket, and merge it once, as the reference saw it. A static scene comes out as "
-                "without it (nothing is found to have moved); --no-deghost averages every frame");
+                "without it (simulated static brackets: bit for bit, nothing is found to have "
+                "moved); --no-deghost averages every frame");
   sub->add_option("--reference", o->reference,
                   "The deghosting reference, one of the images (default: the one with the most "
                   "well-exposed pixels, ties to the middle one)");

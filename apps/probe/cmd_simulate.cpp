@@ -104,20 +104,24 @@ Command addSimulateCommand(CLI::App& app) {
   sub->add_option("--bits", o->bits, "8 (PNG) or 16 (TIFF)")->capture_default_str()->check(CLI::IsMember({8, 16}));
   sub->add_option("--seed", o->seed, "Random seed: same seed, same files")->capture_default_str();
   sub->add_option("-o,--output", o->output, "Folder to write the bracket into")->required();
-  sub->add_flag("--motion", o->motion,
-                "Things move while the bracket is shot: people and cars cross the frame (each frame "
-                "sees them elsewhere), leaves flicker; writes truth.exr, the middle (reference) "
-                "frame's scene");
+  CLI::Option* motion = sub->add_flag(
+      "--motion", o->motion,
+      "Things move while the bracket is shot: people and cars cross the frame (each frame "
+      "sees them elsewhere), leaves flicker; writes truth.exr, the middle (reference) "
+      "frame's scene");
   o->moving.leaves = 3;
   sub->add_option("--people", o->moving.people, "With --motion: people walking across")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::NonNegativeNumber)
+      ->needs(motion);
   sub->add_option("--cars", o->moving.cars, "With --motion: cars driving across")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::NonNegativeNumber)
+      ->needs(motion);
   sub->add_option("--leaves", o->moving.leaves, "With --motion: patches of flickering leaves")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::NonNegativeNumber)
+      ->needs(motion);
   return [o] { return runSimulate(*o); };
 }
 

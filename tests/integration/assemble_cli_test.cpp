@@ -467,6 +467,10 @@ TEST_F(AssembleCli, SimulatedMotionWritesItsTruthAndTheMasksFindIt) {
   ASSERT_EQ(again.exitCode, 0) << again.err;
   for (const char* f : {"0.png", "4.png"})
     EXPECT_EQ(test::readBytes(dir / "moving" / f), test::readBytes(dir / "again" / f)) << f;
+  const auto stray = runProbe({"simulate", (dir / "scene.exr").string(), "--people", "3", "-o", (dir / "stray").string()});
+  EXPECT_NE(stray.exitCode, 0);
+  EXPECT_TRUE(contains(stray.err, "--people requires --motion")) << stray.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "stray"));
   // Pixels, not bytes: the EXR header carries the time it was written (capDate).
   EXPECT_EQ(readImage(dir / "again/truth.exr").pixels, truth.pixels);
 
