@@ -424,8 +424,8 @@ TEST(Deghost, MemorialIsStaticAndLeftAlone) {
               "percentile %.4f; against memorial.hdr: deghosted %.4f, plain %.4f\n",
               deghosted.deghost.reference, fractions(deghosted.deghost).c_str(), median, p99, errorDeghosted,
               errorPlain);
-  // Measured: at most 1.4 % (frame 12's bright band along the bottom of the scan), the rest
-  // under 1 %.
+  // Measured: at most 1.7 % (frame 12's light band along the bottom of the scan), then 1.1 %
+  // (frame 6), the rest under 0.2 % (dust and sub-pixel edges of single scans).
   for (std::size_t j = 0; j < bracket.size(); ++j)
     EXPECT_LT(deghosted.deghost.motionFraction[j], 0.02) << "frame " << j << ": " << fractions(deghosted.deghost);
   EXPECT_LT(median, 0.001);

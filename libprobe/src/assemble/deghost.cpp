@@ -272,12 +272,28 @@ DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
     return true;
   };
 
+  // A pixel with one channel at code 0 beside another at the top code is an impossible colour,
+  // not a measurement (estimateLevels leaves it out too): the Memorial scans' pure-blue borders,
+  // which move from frame to frame. It is never called motion, nor compared with: flagged, the
+  // closing and feathering would spread a frame's border into its neighbouring pixels.
+  const int top = bracket.maxCode();
+  auto measurement = [&](int j, std::size_t p) {
+    if (!bracket.covered(j, p)) return false;
+    const uint16_t* z = bracket.images[j].codes.data() + p * channels;
+    bool zero = false, full = false;
+    for (int c = 0; c < channels; ++c) {
+      zero |= z[c] == 0;
+      full |= z[c] == top;
+    }
+    return !(zero && full);
+  };
+
   std::vector<cv::Mat> raw(frames);
   for (int j = 0; j < frames; ++j) raw[j] = cv::Mat::zeros(height, width, CV_8U);
   detail::parallelFor(height, options.threads, [&](int y) {
     for (int x = 0; x < width; ++x) {
       const std::size_t p = static_cast<std::size_t>(y) * width + x;
-      if (!bracket.covered(ref, p)) continue;  // nothing to compare with
+      if (!measurement(ref, p)) continue;  // nothing to compare with
       const uint16_t* zr = bracket.images[ref].codes.data() + p * channels;
       int anchor = ref;
       if (!detail::wellExposed(zr, levels, channels)) {
@@ -289,7 +305,7 @@ DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
         anchor = -1;
         for (int r = rank[ref] + step; r >= 0 && r < frames; r += step) {
           const int j = static_cast<int>(order[r]);
-          if (!bracket.covered(j, p)) continue;
+          if (!measurement(j, p)) continue;
           if (!agrees(ref, j, p)) {
             raw[j].at<std::uint8_t>(y, x) = 255;
             continue;
@@ -301,7 +317,7 @@ DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
         }
       }
       for (int j = 0; j < frames; ++j) {
-        if (j == ref || j == anchor || !bracket.covered(j, p) || raw[j].at<std::uint8_t>(y, x)) continue;
+        if (j == ref || j == anchor || !measurement(j, p) || raw[j].at<std::uint8_t>(y, x)) continue;
         const bool ok = agrees(ref, j, p) && (anchor < 0 || anchor == ref || agrees(anchor, j, p));
         if (!ok) raw[j].at<std::uint8_t>(y, x) = 255;
       }
