@@ -21,6 +21,12 @@ target_include_directories(big_bracket_bench SYSTEM PRIVATE ${OpenCV_INCLUDE_DIR
 add_dependencies(big_bracket_bench probe_cli)  # runs `probe assemble` as a process
 set_target_properties(big_bracket_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
 
+add_executable(deghost_bench deghost_bench.cpp)
+target_link_libraries(deghost_bench PRIVATE probe::probe probe::test_support ${OpenCV_LIBS}
+  probe::build_flags)
+target_include_directories(deghost_bench SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+set_target_properties(deghost_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
+
 add_executable(convert_bench convert_bench.cpp)
 target_link_libraries(convert_bench PRIVATE probe::probe probe::test_support ${OpenCV_LIBS}
   OpenImageIO::OpenImageIO probe::build_flags)

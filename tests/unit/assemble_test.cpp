@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "probe/assemble/assemble.h"
+#include "probe/assemble/deghost.h"
 #include "probe/assemble/exposure_check.h"
 #include "probe/assemble/simulate.h"
 #include "probe/core/error.h"
@@ -490,6 +491,9 @@ TEST(CompactStorage, EveryStepMatchesWideCodes) {
   const Image mp = mergeExposures(packed, cp, lp), mw = mergeExposures(wide, cw, lw);
   EXPECT_EQ(mp.pixels, mw.pixels);
   EXPECT_EQ(refineExposuresWithCurve(packed, cp, lp), refineExposuresWithCurve(wide, cw, lw));
+  const DeghostResult dp = detectMotion(packed, cp, lp), dw = detectMotion(wide, cw, lw);
+  EXPECT_EQ(dp.reference, dw.reference);
+  EXPECT_EQ(dp.masks, dw.masks);
   const CodeStats a = codeStats(packed.images[3]), b = codeStats(wide.images[3]);
   EXPECT_EQ(a.min, b.min);
   EXPECT_EQ(a.max, b.max);

@@ -1,6 +1,8 @@
 // Helpers shared by the response solvers, the sampler and the merge (not public API).
 #pragma once
 
+#include <array>
+#include <cassert>
 #include <cstdint>
 #include <vector>
 
@@ -31,5 +33,29 @@ inline bool wellExposed(const Code* z, const SensorLevels& levels, int channels)
     if (z[c] <= levels.black[c] || z[c] >= levels.saturation[c]) return false;
   return true;
 }
+
+// One pixel's codes as 16-bit, whichever storage its frame has (CodeImage::packed): in place
+// for wide frames, copied for packed ones. data() lives as long as the object (a temporary in a
+// call's arguments lives through the call). At most kMaxPixelChannels channels (assert).
+constexpr int kMaxPixelChannels = 16;
+class PixelCodes {
+ public:
+  PixelCodes(const CodeImage& image, std::size_t pixel, int channels) {
+    assert(channels <= kMaxPixelChannels);
+    if (image.packed()) {
+      for (int c = 0; c < channels; ++c) buffer_[c] = image.bytes[pixel * channels + c];
+      data_ = buffer_.data();
+    } else {
+      data_ = image.codes.data() + pixel * channels;
+    }
+  }
+  PixelCodes(const PixelCodes&) = delete;
+  PixelCodes& operator=(const PixelCodes&) = delete;
+  const uint16_t* data() const { return data_; }
+
+ private:
+  std::array<uint16_t, kMaxPixelChannels> buffer_;
+  const uint16_t* data_ = nullptr;
+};
 
 }  // namespace probe::detail
