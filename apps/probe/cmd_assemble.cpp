@@ -68,7 +68,7 @@ void saveMasks(const std::filesystem::path& folder, const Bracket& bracket, cons
   if (ec) throw Error(folder, "cannot create the masks' folder: " + ec.message());
   for (std::size_t j = 0; j < bracket.size(); ++j) {
     CodeImage mask(bracket.width(), bracket.height(), 1, 8);
-    std::copy(deghost.masks[j].begin(), deghost.masks[j].end(), mask.codes.begin());
+    std::copy(deghost.masks[j].begin(), deghost.masks[j].end(), mask.codes.begin());  // empty: all 0
     writeCodeImage(folder / (bracket.files[j].stem().string() + ".motion.png"), mask);
   }
 }

@@ -260,7 +260,7 @@ void sculptureGarden(const fs::path& data) {
       truth.pixels[p * 3 + c] = static_cast<float>(std::exp(ours.curve.g(c, code)) / bracket.exposures[ref]);
     }
     measured[p] = in;
-    for (const auto& m : ours.deghost.masks) region[p] |= m[p] >= 128;
+    for (const auto& m : ours.deghost.masks) region[p] |= !m.empty() && m[p] >= 128;
   }
   test::TempDir work;
   compare("sculpture_garden", bracket, ref, truth, region, measured, bracket.files, work.path());

@@ -53,6 +53,28 @@ class Response {
   std::vector<float> table_;
 };
 
+// Motion is looked for on a grid of every s-th pixel, s = floor(sqrt(pixels / 2^20)): every
+// pixel up to about 2 MP, every third of a 12 MP phone frame. Moving things are people, cars
+// and branches, tens of pixels across at that size, and their masks are closed, dilated and
+// feathered over more than s pixels anyway: the full-resolution pass cost 20 s on nine 12 MP
+// frames, the grid's under 2.
+struct DetectionGrid {
+  int step = 1, width = 0, height = 0;  // the grid's size
+  int fullWidth = 0, fullHeight = 0;
+  DetectionGrid(int w, int h) : fullWidth(w), fullHeight(h) {
+    const double pixels = static_cast<double>(w) * h;
+    step = std::max(1, static_cast<int>(std::floor(std::sqrt(pixels / 1048576.0))));
+    width = (w + step - 1) / step;
+    height = (h + step - 1) / step;
+  }
+  // The full-resolution pixel a grid cell samples: the centre of its step x step block.
+  std::size_t pixel(int gx, int gy) const {
+    const int x = std::min(gx * step + step / 2, fullWidth - 1);
+    const int y = std::min(gy * step + step / 2, fullHeight - 1);
+    return static_cast<std::size_t>(y) * fullWidth + x;
+  }
+};
+
 void checkCurve(const Bracket& bracket, const ResponseCurve& curve) {
   if (bracket.channels() > detail::kMaxPixelChannels)
     throw Error("deghosting handles images of up to " + std::to_string(detail::kMaxPixelChannels) +
@@ -117,7 +139,8 @@ NoiseModel estimateNoise(const Bracket& bracket, const ResponseCurve& curve,
     return zj[c] - predicted;
   };
   // Frame j's model from its residuals on a regular stride of pixels, leaving out those
-  // `excluded` marks (when not empty).
+  // `excluded` marks (when not empty; on the detection grid).
+  const DetectionGrid grid(width, height);
   auto model = [&](int j, const cv::Mat& excluded) {
     std::vector<std::vector<std::vector<float>>> rows(height);  // per row: threads never share
     detail::parallelFor(height, threads, [&](int y) {
@@ -125,7 +148,9 @@ NoiseModel estimateNoise(const Bracket& bracket, const ResponseCurve& curve,
       out.resize(static_cast<std::size_t>(channels) * kNoiseBins);
       const std::size_t rowStart = static_cast<std::size_t>(y) * width;
       for (std::size_t p = (rowStart + stride - 1) / stride * stride; p < rowStart + width; p += stride) {
-        if (!excluded.empty() && excluded.data[p]) continue;
+        if (!excluded.empty() &&
+            excluded.at<std::uint8_t>(y / grid.step, static_cast<int>(p - rowStart) / grid.step))
+          continue;
         for (int c = 0; c < channels; ++c) {
           int bin = 0;
           const double r = residual(j, p, c, bin);
@@ -168,7 +193,7 @@ NoiseModel estimateNoise(const Bracket& bracket, const ResponseCurve& curve,
   // first calls motion, the pixels beyond kExclusionSigmas of the first model, opened (isolated
   // noise stays in) and dilated (an object's low-contrast parts go with its core).
   constexpr double kExclusionSigmas = 3.0;
-  const int r = 2 * std::max(1, static_cast<int>(std::lround(std::min(width, height) / 256.0)));
+  const int r = std::max(1, 2 * std::max(1, static_cast<int>(std::lround(std::min(width, height) / 256.0))) / grid.step);
   const cv::Mat open = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
   const cv::Mat disc = cv::getStructuringElement(cv::MORPH_ELLIPSE, {4 * r + 1, 4 * r + 1});
   NoiseModel result;
@@ -179,10 +204,10 @@ NoiseModel estimateNoise(const Bracket& bracket, const ResponseCurve& curve,
   for (int j = 0; j < frames; ++j) {
     if (j == reference) continue;
     const auto first = model(j, cv::Mat());
-    cv::Mat flags = cv::Mat::zeros(height, width, CV_8U);
-    detail::parallelFor(height, threads, [&](int y) {
-      for (int x = 0; x < width; ++x) {
-        const std::size_t p = static_cast<std::size_t>(y) * width + x;
+    cv::Mat flags = cv::Mat::zeros(grid.height, grid.width, CV_8U);
+    detail::parallelFor(grid.height, threads, [&](int y) {
+      for (int x = 0; x < grid.width; ++x) {
+        const std::size_t p = grid.pixel(x, y);
         for (int c = 0; c < channels; ++c) {
           int bin = 0;
           const double d = residual(j, p, c, bin);
@@ -208,13 +233,20 @@ int chooseReference(const Bracket& bracket, const SensorLevels& levels) {
                 " channels, not " + std::to_string(bracket.channels()));
   const int channels = bracket.channels();
   const std::vector<std::size_t> order = bracket.byExposure();
+  // Counted on the detection grid (every pixel up to about 2 MP), frames in parallel.
+  const DetectionGrid grid(bracket.width(), bracket.height());
   std::vector<std::uint64_t> counts(bracket.size(), 0);
-  for (std::size_t j = 0; j < bracket.size(); ++j) {
+  detail::parallelFor(static_cast<int>(bracket.size()), 0, [&](int j) {
     const CodeImage& image = bracket.images[j];
-    for (std::size_t p = 0; p < image.pixelCount(); ++p)
-      counts[j] += bracket.covered(j, p) &&
-                   detail::wellExposed(detail::PixelCodes(image, p, channels).data(), levels, channels);
-  }
+    std::uint64_t count = 0;
+    for (int gy = 0; gy < grid.height; ++gy)
+      for (int gx = 0; gx < grid.width; ++gx) {
+        const std::size_t p = grid.pixel(gx, gy);
+        count += bracket.covered(j, p) &&
+                 detail::wellExposed(detail::PixelCodes(image, p, channels).data(), levels, channels);
+      }
+    counts[j] = count;
+  });
   const std::uint64_t best = *std::max_element(counts.begin(), counts.end());
   // Within 1 % of the best count is a tie: the middle exposure then sees both ends of the
   // bracket's range with the fewest stops to bridge.
@@ -299,11 +331,12 @@ DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
     return !(zero && full);
   };
 
+  const DetectionGrid grid(width, height);
   std::vector<cv::Mat> raw(frames);
-  for (int j = 0; j < frames; ++j) raw[j] = cv::Mat::zeros(height, width, CV_8U);
-  detail::parallelFor(height, options.threads, [&](int y) {
-    for (int x = 0; x < width; ++x) {
-      const std::size_t p = static_cast<std::size_t>(y) * width + x;
+  for (int j = 0; j < frames; ++j) raw[j] = cv::Mat::zeros(grid.height, grid.width, CV_8U);
+  detail::parallelFor(grid.height, options.threads, [&](int y) {
+    for (int x = 0; x < grid.width; ++x) {
+      const std::size_t p = grid.pixel(x, y);
       if (!measurement(ref, p)) continue;  // nothing to compare with
       const detail::PixelCodes zrCodes(bracket.images[ref], p, channels);
       const uint16_t* zr = zrCodes.data();
@@ -336,12 +369,15 @@ DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
     }
   });
 
-  // Cleaning and feathering, sized to the image: r = 2 px per 256 px of the short side.
+  // Cleaning and feathering, sized to the image: r = 2 px per 256 px of the short side, on the
+  // detection grid (r / step of its cells), the masks then scaled up to the frames' size.
   const int scale = std::max(1, static_cast<int>(std::lround(std::min(width, height) / 256.0)));
-  const int r = 2 * scale;
+  const int r = std::max(1, 2 * scale / grid.step);
   const cv::Mat open = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
   const cv::Mat disc = cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * r + 1, 2 * r + 1});
-  result.masks.assign(frames, std::vector<std::uint8_t>(pixels, 0));
+  // A frame with no motion keeps an empty mask (the merge reads it as all 0): a static bracket
+  // of phone frames would otherwise carry one more byte per pixel per frame.
+  result.masks.assign(frames, {});
   result.motionFraction.assign(frames, 0.0);
   for (int j = 0; j < frames; ++j) {
     if (j == ref) continue;
@@ -351,21 +387,31 @@ DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
     // The share of the frame's measurements (well-exposed pixels) left out: motion over pixels
     // the merge would not use anyway (clipped, or a scan's blank border) changes nothing.
     std::size_t measured = 0, moved = 0;
-    for (std::size_t p = 0; p < pixels; ++p) {
-      if (!bracket.covered(j, p) ||
-          !detail::wellExposed(detail::PixelCodes(bracket.images[j], p, channels).data(), levels, channels))
-        continue;
-      ++measured;
-      moved += m.data[p] != 0;
-    }
+    for (int gy = 0; gy < grid.height; ++gy)
+      for (int gx = 0; gx < grid.width; ++gx) {
+        const std::size_t p = grid.pixel(gx, gy);
+        if (!bracket.covered(j, p) ||
+            !detail::wellExposed(detail::PixelCodes(bracket.images[j], p, channels).data(), levels, channels))
+          continue;
+        ++measured;
+        moved += m.at<std::uint8_t>(gy, gx) != 0;
+      }
     result.motionFraction[j] = measured ? static_cast<double>(moved) / static_cast<double>(measured) : 0.0;
     // Dilated by r then blurred over r: the cleaned mask stays at 255 (the frame is left out
     // entirely where it saw the object) and the weight returns over 2r pixels outside it.
     cv::Mat feathered;
     cv::dilate(m, feathered, disc, {-1, -1}, 1, cv::BORDER_REPLICATE);
     cv::GaussianBlur(feathered, feathered, {2 * r + 1, 2 * r + 1}, 0.5 * r, 0.5 * r, cv::BORDER_REPLICATE);
+    if (cv::countNonZero(feathered) == 0 && cv::countNonZero(m) == 0) continue;
+    result.masks[j].assign(pixels, 0);
     cv::Mat out(height, width, CV_8U, result.masks[j].data());
-    cv::max(feathered, m, out);  // exactly 255 on the cleaned mask, whatever the blur rounds to
+    if (grid.step == 1) {
+      cv::max(feathered, m, out);  // exactly 255 on the cleaned mask, whatever the blur rounds to
+    } else {
+      cv::Mat cells;
+      cv::max(feathered, m, cells);
+      cv::resize(cells, out, out.size(), 0, 0, cv::INTER_LINEAR);
+    }
   }
 
   // Where the reference holds only a bound and every frame that measures the pixel saw
@@ -380,7 +426,7 @@ DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
           !detail::wellExposed(detail::PixelCodes(bracket.images[j], p, channels).data(), levels, channels))
         continue;
       measured = true;
-      consistent = result.masks[j][p] < 255;
+      consistent = result.masks[j].empty() || result.masks[j][p] < 255;
     }
     result.noConsistentSource += measured && !consistent;
   }

@@ -88,7 +88,8 @@ struct DeghostResult {
   int reference = -1;
   NoiseModel noise;
   // Per frame, one byte per pixel: 255 where the frame saw something else than the reference
-  // (the frame is left out of the merge there), 0 where it agrees, feathered in between.
+  // (the frame is left out of the merge there), 0 where it agrees, feathered in between; empty
+  // for a frame with no motion (and the reference), which reads as all 0.
   std::vector<std::vector<std::uint8_t>> masks;
   // Per frame: the share of its measurements (well-exposed pixels) labelled motion (the
   // cleaned mask before feathering), i.e. what the merge leaves out of it.
