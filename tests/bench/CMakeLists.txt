@@ -38,6 +38,12 @@ add_executable(layout_pictures ../tools/layout_pictures.cpp)
 target_link_libraries(layout_pictures PRIVATE probe::probe probe::build_flags)
 set_target_properties(layout_pictures PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
 
+# Not a benchmark: draws the before/after pictures of the README's section on real brackets.
+add_executable(bracket_pictures ../tools/bracket_pictures.cpp)
+target_link_libraries(bracket_pictures PRIVATE probe::probe ${OpenCV_LIBS} probe::build_flags)
+target_include_directories(bracket_pictures SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+set_target_properties(bracket_pictures PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
+
 # The previewer's renderer on a headless EGL context, pass by pass, with a Dear ImGui overlay
 # (ImGui's OpenGL 3 backend; its loader dlopens libGL.so.1, glvnd dispatches to the EGL context).
 add_executable(render_bench render_bench.cpp)

@@ -28,6 +28,7 @@
 
 #include "bench_common.h"
 #include "probe/assemble/assemble.h"
+#include "probe/assemble/deghost.h"
 #include "probe/assemble/simulate.h"
 #include "probe/core/image_io.h"
 #include "support/paths.h"
@@ -188,9 +189,11 @@ int main(int argc, char** argv) {
               runs, std::thread::hardware_concurrency());
 
   // 1. Whole processes.
-  std::vector<double> tOurs, mOurs, tCv, mCv;
+  std::vector<double> tOurs, mOurs, tPlain, mPlain, tCv, mCv;
   for (int r = 0; r < runs; ++r) {
     const ProcessRun ours = probeProcess({"assemble", "--list", list.string(), "-q", "-o", (dir / "probe.exr").string()});
+    const ProcessRun plain = probeProcess(
+        {"assemble", "--list", list.string(), "--no-deghost", "-q", "-o", (dir / "plain.exr").string()});
     const ProcessRun cv = inChild([&] {
       std::vector<cv::Mat> images;
       for (const auto& f : files) images.push_back(cv::imread(f.string()));
@@ -199,26 +202,36 @@ int main(int argc, char** argv) {
       cv::createMergeDebevec()->process(images, hdr, times, response);
       return cv::imwrite((dir / "opencv.exr").string(), hdr) ? 0 : 1;
     });
-    if (ours.status != 0 || cv.status != 0) {
-      std::fprintf(stderr, "big_bracket_bench: probe exited %d, OpenCV's pipeline %d\n", ours.status, cv.status);
+    if (ours.status != 0 || plain.status != 0 || cv.status != 0) {
+      std::fprintf(stderr, "big_bracket_bench: probe exited %d and %d, OpenCV's pipeline %d\n", ours.status,
+                   plain.status, cv.status);
       return 1;
     }
     tOurs.push_back(ours.seconds);
     mOurs.push_back(ours.peakMiB);
+    tPlain.push_back(plain.seconds);
+    mPlain.push_back(plain.peakMiB);
     tCv.push_back(cv.seconds);
     mCv.push_back(cv.peakMiB);
   }
   std::printf("## Whole process, decode to written EXR\n\n");
   std::printf("| | wall time | peak memory |\n|---|---:|---:|\n");
-  std::printf("| `probe assemble` (half EXR, PIZ) | %.2f s | %.0f MiB |\n", bench::median(tOurs), bench::median(mOurs));
+  std::printf("| `probe assemble` (default: deghosting; half EXR, PIZ) | %.2f s | %.0f MiB |\n",
+              bench::median(tOurs), bench::median(mOurs));
+  std::printf("| `probe assemble --no-deghost` (the work OpenCV does) | %.2f s | %.0f MiB |\n",
+              bench::median(tPlain), bench::median(mPlain));
   std::printf("| OpenCV imread + CalibrateDebevec + MergeDebevec + imwrite (float EXR) | %.2f s | %.0f MiB |\n",
               bench::median(tCv), bench::median(mCv));
-  std::printf("| ratio probe / OpenCV | %.2f (%.1fx faster) | %.2f |\n\n", bench::median(tOurs) / bench::median(tCv),
-              bench::median(tCv) / bench::median(tOurs), bench::median(mOurs) / bench::median(mCv));
+  std::printf("| ratio probe --no-deghost / OpenCV | %.2f (%.1fx faster) | %.2f |\n",
+              bench::median(tPlain) / bench::median(tCv), bench::median(tCv) / bench::median(tPlain),
+              bench::median(mPlain) / bench::median(mCv));
+  std::printf("| ratio probe (deghosting) / OpenCV | %.2f (%.1fx faster) | %.2f |\n\n",
+              bench::median(tOurs) / bench::median(tCv), bench::median(tCv) / bench::median(tOurs),
+              bench::median(mOurs) / bench::median(mCv));
 
   // 2. Stages, each pipeline in a fresh child.
   const Stages ours = stagesInChildren(
-      runs, {"decode", "levels + time check", "sampling + solve", "merge", "write"},
+      runs, {"decode", "levels + time check", "sampling + solve", "deghost", "merge", "write"},
       [&] {
         std::vector<double> t;
         auto clock = Clock::now();
@@ -229,7 +242,11 @@ int main(int argc, char** argv) {
         t.push_back(msSince(clock));
         const ResponseCurve curve = recoverResponseDebevec(bracket, levels);
         t.push_back(msSince(clock));
-        Image radiance = mergeExposures(bracket, curve, levels);
+        const DeghostResult motion = detectMotion(bracket, curve, levels);
+        t.push_back(msSince(clock));
+        MergeOptions merge;
+        merge.motion = &motion.masks;
+        Image radiance = mergeExposures(bracket, curve, levels, merge);
         t.push_back(msSince(clock));
         for (CodeImage& im : bracket.images) {
           std::vector<std::uint16_t>().swap(im.codes);
