@@ -12,7 +12,7 @@ find_package(OpenEXR 3 CONFIG REQUIRED)            # OpenEXR::OpenEXR
 # any target that links it: take OpenColorIO from its pkg-config file instead.
 pkg_check_modules(OCIO REQUIRED IMPORTED_TARGET OpenColorIO>=2.1)  # PkgConfig::OCIO
 set(OpenColorIO_VERSION "${OCIO_VERSION}")
-find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs photo)
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs photo video)
 find_package(Ceres 2.1 REQUIRED)                   # Ceres::ceres
 find_package(glfw3 3.3 REQUIRED)                   # glfw
 find_package(glm REQUIRED)                         # glm::glm

@@ -20,6 +20,7 @@ add_library(probe
   src/assemble/robertson.cpp
   src/assemble/sampling.cpp
   src/assemble/simulate.cpp
+  src/assemble/simulate_shake.cpp
   src/layout/layout.cpp
   src/layout/detect.cpp
   src/layout/directions.cpp
@@ -51,6 +52,6 @@ target_compile_features(probe PUBLIC cxx_std_20)
 target_link_libraries(probe
   PRIVATE
     OpenImageIO::OpenImageIO OpenEXR::OpenEXR Imath::Imath Ceres::ceres
-    opencv_core opencv_imgproc opencv_photo
+    opencv_core opencv_imgproc opencv_photo opencv_video
     $<BUILD_INTERFACE:probe::build_flags>
   PUBLIC Threads::Threads glm::glm)

@@ -26,6 +26,7 @@ struct AssembleCliOptions {
   std::string saveResponse;
   std::string plotResponse;
   bool align = false;
+  bool alignCrop = false;
   bool noTimeCheck = false;
   bool fullFloat = false;
   std::string compression = "piz";
@@ -60,7 +61,8 @@ int runAssemble(const AssembleCliOptions& o) {
 
   AssembleOptions options;
   options.threads = o.threads;
-  options.align = o.align;
+  options.align = o.align || o.alignCrop;
+  options.alignCrop = o.alignCrop;
   options.checkTimes = !o.noTimeCheck;
   options.debevec.lambda = o.lambda;
   if (o.response == "debevec") {
@@ -82,7 +84,7 @@ int runAssemble(const AssembleCliOptions& o) {
     return o.list.empty() ? loadBracket(files, seconds, limits, o.threads)
                           : loadBracketFromList(o.list, limits, o.threads);
   }();
-  progress.step(o.align ? "aligning, recovering the response" : "recovering the response");
+  progress.step(options.align ? "aligning, recovering the response" : "recovering the response");
   const AssembleResult result = assemble(bracket, options);
   progress.step("writing " + out.string());
   WriteOptions write;
@@ -102,7 +104,7 @@ int runAssemble(const AssembleCliOptions& o) {
                  "any camera gives: likely wrong exposure times, a scene that moved between "
                  "frames%s\n",
                  result.response.residualOverNoise(),
-                 o.align ? " or frames the alignment could not register"
+                 options.align ? " or frames the alignment could not register"
                          : " or misaligned frames (try --align)");
   if (!o.quiet) {
     std::printf("assembled %zu images (%d x %d, %d-bit, exposures from %s) -> %s\n",
@@ -141,15 +143,22 @@ int runAssemble(const AssembleCliOptions& o) {
     } else {
       std::printf("  response   %s\n", result.curve.method.c_str());
     }
-    if (o.align) {
-      std::string shifts;
-      for (std::size_t j = 0; j < result.shifts.size(); ++j) {
-        const Shift& s = result.shifts[j];
-        shifts += (j ? ", " : "") + std::string(bracket.files[j].filename().string()) + " " +
-                  std::to_string(s.dx) + "," + std::to_string(s.dy) +
-                  (s.measured ? "" : " (kept: too little structure to measure)");
+    if (options.align) {
+      // One line per frame: the motion that brings it onto the reference, at the frame's centre.
+      const std::vector<std::size_t> order = bracket.byExposure();
+      std::printf("  align      reference %s (the middle exposure); frames resampled bicubically on "
+                  "their codes; each pixel merged from the frames that cover it\n",
+                  bracket.files[order[order.size() / 2]].filename().string().c_str());
+      for (std::size_t j = 0; j < result.registration.size(); ++j) {
+        const FrameRegistration& frame = result.registration[j];
+        std::printf("  frame      %s shift %.2f,%.2f px, rotation %.3f deg, scale %.4f, %s%s\n",
+                    bracket.files[j].filename().string().c_str(), frame.shiftX, frame.shiftY,
+                    frame.rotationDegrees, frame.scale, motionModelName(frame.model),
+                    frame.measured ? "" : " (kept its neighbour's: too little structure to measure)");
       }
-      std::printf("  shifts     %s\n", shifts.c_str());
+      if (options.alignCrop)
+        std::printf("  crop       %d x %d at %d,%d: the area every frame covers\n", result.crop.width,
+                    result.crop.height, result.crop.x, result.crop.y);
     }
     if (options.checkTimes) {
       std::size_t judged = 0;
@@ -163,7 +172,8 @@ int runAssemble(const AssembleCliOptions& o) {
                 static_cast<unsigned long long>(result.merge.saturatedEverywhere),
                 static_cast<unsigned long long>(result.merge.darkEverywhere));
     if (result.merge.uncovered)
-      std::printf("  coverage   %llu pixels covered by no frame (alpha 0 in every one): written as 0\n",
+      std::printf("  coverage   %llu pixels covered by no frame (alpha 0 or outside every aligned frame): "
+                  "written as 0\n",
                   static_cast<unsigned long long>(result.merge.uncovered));
     if (result.merge.neutralLowerBounds)
       std::printf("  lamps      %llu pixels clipped or in the top band in every channel: neutral "
@@ -204,7 +214,12 @@ Command addAssembleCommand(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   sub->add_option("--save-response", o->saveResponse, "Write the curve as CSV: z,r,g,b (ln exposure)");
   sub->add_option("--plot-response", o->plotResponse, "Draw the curve as an SVG plot");
-  sub->add_flag("--align", o->align, "Align the images first (median threshold bitmaps, translation)");
+  sub->add_flag("--align", o->align,
+                "Register the images first: translation, rigid or homography, chosen per frame by "
+                "the data (MTB shift refined by ECC on log-gradients); borders are left to the "
+                "frames that cover them");
+  sub->add_flag("--align-crop", o->alignCrop,
+                "With --align (implied): crop the result to the area every frame covers");
   sub->add_flag("--no-time-check", o->noTimeCheck,
                 "Assemble even when the exposure times contradict the images (a brighter frame "
                 "given a shorter time)");

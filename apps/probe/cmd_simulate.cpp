@@ -22,6 +22,8 @@ struct SimulateCliOptions {
   double noise = 1.0;
   int bits = 8;
   std::uint32_t seed = 1;
+  std::string shake;  // "SHIFT,DEGREES[,SCALE]"
+  double fov = ShakeOptions{}.fovDegrees;
   std::string output;
 };
 
@@ -53,13 +55,28 @@ int runSimulate(const SimulateCliOptions& o) {
   options.noise = o.noise;
   options.bits = o.bits;
   options.seed = o.seed;
+  if (!o.shake.empty()) {
+    const std::vector<double> shake = parseNumberList("--shake", o.shake, "0.02,1");
+    if (shake.size() < 2 || shake.size() > 3)
+      throw Error("--shake " + o.shake + ": give SHIFT,DEGREES or SHIFT,DEGREES,SCALE, e.g. 0.02,1");
+    options.shake.maxShift = shake[0];
+    options.shake.maxRollDegrees = shake[1];
+    options.shake.maxScale = shake.size() > 2 ? shake[2] : 0.0;
+    options.shake.fovDegrees = o.fov;
+  }
   const Image radiance = readImage(o.input);
   const SimulatedBracket sim = simulateBracket(radiance, cam, options);
   writeBracket(o.output, sim.bracket);
+  if (options.shake.active()) writeShakeTruth(o.output, sim);
   std::printf("simulated %zu exposures of %s with %s, noise %g, %d-bit, seed %u -> %s "
               "(exposures.txt lists them)\n",
               sim.bracket.size(), o.input.c_str(), cam.name.c_str(), o.noise, o.bits, o.seed,
               o.output.c_str());
+  if (options.shake.active())
+    std::printf("  shaken by hand: up to %g of the width, %g degrees of roll, %g of scale, %g degree "
+                "lens; true transforms in shake.txt\n",
+                options.shake.maxShift, options.shake.maxRollDegrees, options.shake.maxScale,
+                options.shake.fovDegrees);
   return 0;
 }
 
@@ -82,6 +99,12 @@ Command addSimulateCommand(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--bits", o->bits, "8 (PNG) or 16 (TIFF)")->capture_default_str()->check(CLI::IsMember({8, 16}));
   sub->add_option("--seed", o->seed, "Random seed: same seed, same files")->capture_default_str();
+  sub->add_option("--shake", o->shake,
+                  "Hand-held: per frame a random camera rotation, SHIFT,DEGREES[,SCALE]: image shift "
+                  "up to SHIFT of the width (yaw, pitch), roll up to DEGREES, scale up to SCALE "
+                  "(e.g. 0.02,1); writes the true transforms to shake.txt");
+  sub->add_option("--fov", o->fov, "Horizontal field of view of the shaken lens, degrees (sets the perspective)")
+      ->capture_default_str();
   sub->add_option("-o,--output", o->output, "Folder to write the bracket into")->required();
   return [o] { return runSimulate(*o); };
 }

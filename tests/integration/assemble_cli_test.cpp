@@ -7,9 +7,12 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
+#include "probe/assemble/align.h"
 #include "probe/assemble/bracket.h"
 #include "probe/core/image_io.h"
 #include "probe/core/stats.h"
@@ -27,18 +30,16 @@ bool contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
 }
 
-// The "shifts" line of `probe assemble --align`: "  shifts     a.png 1,-2, b.png 0,0, ...";
-// dx, dy of each named file in the order given, or an empty list when one is missing.
-std::vector<std::array<int, 2>> reportedShifts(const std::string& out, const std::vector<std::string>& names) {
-  const std::size_t line = out.find("  shifts ");
-  if (line == std::string::npos) return {};
-  const std::string text = out.substr(line, out.find('\n', line) - line);
-  std::vector<std::array<int, 2>> shifts;
+// The "frame" lines of `probe assemble --align`: "  frame      a.png shift 1.02,-2.00 px, ...";
+// the shift (x, y) of each named file in the order given, or an empty list when one is missing.
+std::vector<std::array<double, 2>> reportedShifts(const std::string& out, const std::vector<std::string>& names) {
+  std::vector<std::array<double, 2>> shifts;
   for (const std::string& name : names) {
-    const std::size_t at = text.find(" " + name + " ");
+    const std::string key = "  frame      " + name + " shift ";
+    const std::size_t at = out.find(key);
     if (at == std::string::npos) return {};
-    std::array<int, 2> s{};
-    if (std::sscanf(text.c_str() + at + name.size() + 2, "%d,%d", &s[0], &s[1]) != 2) return {};
+    std::array<double, 2> s{};
+    if (std::sscanf(out.c_str() + at + key.size(), "%lf,%lf", &s[0], &s[1]) != 2) return {};
     shifts.push_back(s);
   }
   return shifts;
@@ -101,14 +102,16 @@ TEST_F(AssembleCli, TimesOnTheCommandLineAndAlignment) {
                            (dir / "t.exr").string()});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   // The three frames are one rendered scene photographed three times (no motion): every shift is
-  // 0,0, the middle exposure's by definition, the others because nothing moved (the noise of 1
-  // code level does not move a median threshold bitmap's edges by a whole pixel).
+  // 0,0, the middle exposure's by definition, the others because nothing moved: within half a
+  // pixel (this 128 x 64 scene of smooth lobes has few edges, and its brightest frame's clipped
+  // lobes pull an ECC fit by 0.42 px), and every frame kept the simplest model.
   const auto shifts = reportedShifts(r.out, {"0.png", "1.png", "2.png"});
   ASSERT_EQ(shifts.size(), 3u) << r.out;
   for (std::size_t j = 0; j < 3; ++j) {
-    EXPECT_EQ(shifts[j][0], 0) << j << ".png: " << r.out;
-    EXPECT_EQ(shifts[j][1], 0) << j << ".png: " << r.out;
+    EXPECT_NEAR(shifts[j][0], 0, 0.5) << j << ".png: " << r.out;
+    EXPECT_NEAR(shifts[j][1], 0, 0.5) << j << ".png: " << r.out;
   }
+  EXPECT_FALSE(contains(r.out, "homography")) << r.out;
 }
 
 TEST(AssembleAlign, FindsTheKnownShiftsOfCroppedMemorialFrames) {
@@ -157,8 +160,8 @@ TEST(AssembleAlign, FindsTheKnownShiftsOfCroppedMemorialFrames) {
     EXPECT_NEAR(shifts[j][0], offsets[j][0], 1) << names[j] << " dx; " << r.out;
     EXPECT_NEAR(shifts[j][1], offsets[j][1], 1) << names[j] << " dy; " << r.out;
   }
-  EXPECT_EQ(shifts[2][0], 0) << "the middle exposure is the reference";
-  EXPECT_EQ(shifts[2][1], 0) << "the middle exposure is the reference";
+  EXPECT_EQ(shifts[2][0], 0.0) << "the middle exposure is the reference";
+  EXPECT_EQ(shifts[2][1], 0.0) << "the middle exposure is the reference";
   EXPECT_FALSE(contains(r.out, "too little structure")) << r.out;
 }
 
@@ -322,7 +325,7 @@ TEST(AssembleMemorial, TheReadmeCommandsWork) {
   ASSERT_EQ(plain.exitCode, 0) << plain.err;
   const auto aligned = runProbe({"assemble", "--list", list, "-o", (dir / "ma.exr").string(), "--align"});
   ASSERT_EQ(aligned.exitCode, 0) << aligned.err;
-  EXPECT_TRUE(contains(aligned.out, "shifts")) << aligned.out;
+  EXPECT_TRUE(contains(aligned.out, "  frame      memorial0061.png shift ")) << aligned.out;
   const Image m = readImage(dir / "m.exr");
   EXPECT_EQ(m.width, 512);
   EXPECT_EQ(m.height, 768);
@@ -402,6 +405,80 @@ TEST_F(AssembleCli, ReportsTheFitResidualInCodeLevelsWithoutAWarningOnConsistent
     EXPECT_TRUE(contains(r.out, " code levels RMS (noise of a sample ")) << r.out;
     EXPECT_FALSE(contains(r.err, "warning")) << list << ": " << r.err << r.out;
   }
+}
+
+TEST(AssembleAlign, AShakenBracketIsRegisteredToItsTrueMotion) {
+  // probe simulate --shake writes the true transforms (shake.txt); the reported shift at each
+  // frame's centre matches them within the 0.3 px.
+  test::TempDir dir;
+  const auto sim = runProbe({"simulate", (test::sharedData() / "probes/latlong/lobby.exr").string(), "--stops",
+                             "-1,0,1", "--shake", "0.015,1,0.003", "--seed", "3", "-o", (dir / "b").string()});
+  ASSERT_EQ(sim.exitCode, 0) << sim.err;
+  std::ifstream truth(dir / "b/shake.txt");
+  std::string line;
+  std::vector<std::string> names;
+  std::vector<Homography> transforms;
+  while (std::getline(truth, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream in(line);
+    std::string name;
+    Homography h;
+    in >> name;
+    for (double& v : h.m) in >> v;
+    ASSERT_TRUE(in) << line;
+    names.push_back(name);
+    transforms.push_back(h);
+  }
+  ASSERT_EQ(names.size(), 3u);
+  const auto r = runProbe({"assemble", "--list", (dir / "b/exposures.txt").string(), "--align", "-o",
+                           (dir / "a.exr").string()});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const auto shifts = reportedShifts(r.out, names);
+  ASSERT_EQ(shifts.size(), 3u) << r.out;
+  const double cx = (512 - 1) / 2.0, cy = (256 - 1) / 2.0;
+  for (std::size_t j = 0; j < 3; ++j) {
+    const auto c = transforms[j].inverse().apply(cx, cy);
+    EXPECT_NEAR(shifts[j][0], c[0] - cx, 0.3) << names[j] << "; " << r.out;
+    EXPECT_NEAR(shifts[j][1], c[1] - cy, 0.3) << names[j] << "; " << r.out;
+  }
+  EXPECT_TRUE(contains(r.out, "each pixel merged from the frames that cover it")) << r.out;
+  const auto crop = runProbe({"assemble", "--list", (dir / "b/exposures.txt").string(), "--align-crop", "-o",
+                              (dir / "c.exr").string()});
+  ASSERT_EQ(crop.exitCode, 0) << crop.err;
+  EXPECT_TRUE(contains(crop.out, "the area every frame covers")) << crop.out;
+  EXPECT_LT(readImage(dir / "c.exr").width, 512);
+}
+
+TEST(AssembleAlign, FramesShakenOutOfTheFrameAreOneErrorAndNoOutput) {
+  // A tripod bracket of the lobby probe whose first and last frames are replaced by the other
+  // half of the panorama, upside down: they share nothing with the middle one (a camera pointed
+  // elsewhere). (Crops of different parts of Memorial are not used: their film grain leaves too
+  // little structure outside the noise band, and they are kept as unmeasured instead.)
+  test::TempDir dir;
+  const auto sim = runProbe({"simulate", (test::sharedData() / "probes/latlong/lobby.exr").string(), "--stops",
+                             "-2,0,2", "-o", (dir / "b").string()});
+  ASSERT_EQ(sim.exitCode, 0) << sim.err;
+  std::string list;
+  const std::vector<std::string> seconds = {"1/400", "1/100", "1/25"};
+  for (std::size_t j = 0; j < 3; ++j) {
+    const CodeImage frame = readCodeImage(dir / "b" / (std::to_string(j) + ".png"));
+    CodeImage away = frame;
+    if (j != 1)
+      for (int y = 0; y < frame.height; ++y)
+        for (int x = 0; x < frame.width; ++x)
+          std::copy_n(frame.pixel((x + frame.width / 2) % frame.width, frame.height - 1 - y), frame.channels,
+                      away.pixel(x, y));
+    writeCodeImage(dir / ("s" + std::to_string(j) + ".png"), away);
+    list += "s" + std::to_string(j) + ".png " + seconds[j] + "\n";
+  }
+  test::writeBytes(dir / "list.txt", list);
+  const auto r = runProbe({"assemble", "--list", (dir / "list.txt").string(), "--align", "--no-time-check", "-o",
+                           (dir / "a.exr").string()});
+  EXPECT_EQ(r.exitCode, 1) << r.out;
+  ASSERT_EQ(r.errLines().size(), 1u) << r.err;
+  EXPECT_TRUE(contains(r.err, "cannot be registered to s1.png")) << r.err;
+  EXPECT_TRUE(contains(r.err, "s2.png") || contains(r.err, "s0.png")) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "a.exr"));
 }
 
 }  // namespace

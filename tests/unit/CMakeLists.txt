@@ -19,6 +19,8 @@ probe_unit_test(layout_detect_test layout_detect_test.cpp)
 probe_unit_test(shared_data_test shared_data_test.cpp)
 target_link_libraries(shared_data_test PRIVATE OpenEXR::OpenEXR)
 probe_unit_test(assemble_test assemble_test.cpp exposure_check_test.cpp)
+# Registration of hand-held brackets against the simulator's true transforms.
+probe_unit_test(align_test align_test.cpp)
 probe_unit_test(convert_test convert_test.cpp)
 probe_unit_test(ktx2_test ktx2_test.cpp)
 target_link_libraries(ktx2_test PRIVATE Imath::Imath)

@@ -2,9 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <string>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/photo.hpp>
+#include <opencv2/video/tracking.hpp>
 
 #include "probe/core/error.h"
 
@@ -190,6 +194,411 @@ void applyShifts(Bracket& bracket, const std::vector<Shift>& shifts) {
       mask.swap(shifted);
     }
   }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Registration beyond translation
+
+std::array<double, 2> Homography::apply(double x, double y) const {
+  const double w = m[6] * x + m[7] * y + m[8];
+  return {(m[0] * x + m[1] * y + m[2]) / w, (m[3] * x + m[4] * y + m[5]) / w};
+}
+
+Homography Homography::inverse() const {
+  const cv::Matx33d a(m.data());
+  const cv::Matx33d inv = a.inv();
+  Homography h;
+  for (int i = 0; i < 9; ++i) h.m[i] = inv.val[i] / inv.val[8];
+  return h;
+}
+
+Homography Homography::operator*(const Homography& b) const {
+  const cv::Matx33d product = cv::Matx33d(m.data()) * cv::Matx33d(b.m.data());
+  Homography h;
+  for (int i = 0; i < 9; ++i) h.m[i] = product.val[i] / product.val[8];
+  return h;
+}
+
+namespace {
+
+constexpr int kGrid = 17;
+template <typename F>
+void forGrid(int width, int height, F&& f) {
+  for (int i = 0; i < kGrid; ++i)
+    for (int k = 0; k < kGrid; ++k)
+      f((width - 1) * static_cast<double>(k) / (kGrid - 1), (height - 1) * static_cast<double>(i) / (kGrid - 1));
+}
+
+// The largest distance over the grid between where two transforms put a point.
+double transformDistanceMax(const Homography& a, const Homography& b, int width, int height) {
+  double worst = 0;
+  forGrid(width, height, [&](double x, double y) {
+    const auto p = a.apply(x, y), q = b.apply(x, y);
+    worst = std::max(worst, std::hypot(p[0] - q[0], p[1] - q[1]));
+  });
+  return worst;
+}
+
+// A richer model must move some point of the frame this far from the simpler one's placement.
+constexpr double kModelMatters = 0.5;
+
+// Pixel coordinates of pyramid level l (each level halves, cv::pyrDown) to full resolution:
+// x0 = 2^l x + (2^l - 1) / 2.
+Homography levelToFull(int level) {
+  const double s = std::ldexp(1.0, level), o = (s - 1) / 2;
+  return {{s, 0, o, 0, s, o, 0, 0, 1}};
+}
+Homography atLevel(const Homography& full, int level) {
+  return levelToFull(level).inverse() * full * levelToFull(level);
+}
+Homography atFull(const Homography& h, int level) {
+  return levelToFull(level) * h * levelToFull(level).inverse();
+}
+
+int eccMotion(MotionModel model) {
+  switch (model) {
+    case MotionModel::Translation: return cv::MOTION_TRANSLATION;
+    case MotionModel::Rigid: return cv::MOTION_EUCLIDEAN;
+    case MotionModel::Homography: return cv::MOTION_HOMOGRAPHY;
+  }
+  return cv::MOTION_HOMOGRAPHY;
+}
+int parameters(MotionModel model) {
+  switch (model) {
+    case MotionModel::Translation: return 2;
+    case MotionModel::Rigid: return 3;
+    case MotionModel::Homography: return 8;
+  }
+  return 8;
+}
+
+// The frame's exposure-invariant image: the gradient magnitude of the log of its luminance (on
+// the 0..255 scale), per pyramid level. The log is offset by three noise sigmas so that the
+// grain of a dark frame, which the log would otherwise magnify without bound, stays small.
+// With it, per level, the mask of pixels away from clipping (any channel at the top code, grown
+// by the reach of the Sobel kernel and ECC's blur): the edge of a clipped area is where the code
+// stopped, not an edge of the scene, and it lies elsewhere in the next exposure. ECC leaves the
+// masked pixels of the frame it warps out of the correlation (zeroing them instead makes edges
+// of its own, which pulled fits by pixels).
+struct GradientPyramid {
+  std::vector<cv::Mat> magnitude;
+  std::vector<cv::Mat> unclipped;  // 255 where usable
+};
+GradientPyramid gradientPyramid(const CodeImage& image, double sigma, int levels) {
+  const int channels = image.channels;
+  const double toByte = 255.0 / image.maxCode();
+  const float offset = static_cast<float>(std::max(1.0, 3.0 * sigma));
+  const uint16_t top = image.maxCode();
+  cv::Mat logGrey(image.height, image.width, CV_32F), clipped(image.height, image.width, CV_8U);
+  for (int y = 0; y < image.height; ++y) {
+    auto* row = logGrey.ptr<float>(y);
+    auto* clip = clipped.ptr<std::uint8_t>(y);
+    for (int x = 0; x < image.width; ++x) {
+      const uint16_t* p = image.pixel(x, y);
+      const double v = channels >= 3 ? 0.299 * p[0] + 0.587 * p[1] + 0.114 * p[2] : p[0];
+      row[x] = std::log(static_cast<float>(v * toByte) + offset);
+      clip[x] = *std::max_element(p, p + std::min(channels, 3)) >= top ? 255 : 0;
+    }
+  }
+  // Grown by the reach of the Sobel kernel and of ECC's 5 x 5 blur.
+  cv::dilate(clipped, clipped, cv::getStructuringElement(cv::MORPH_RECT, {7, 7}));
+  GradientPyramid pyramid;
+  cv::Mat level = logGrey, mask = clipped;
+  for (int l = 0; l < levels; ++l) {
+    if (l > 0) {
+      cv::pyrDown(level, level);
+      cv::resize(mask, mask, level.size(), 0, 0, cv::INTER_AREA);
+    }
+    cv::Mat gx, gy, magnitude;
+    cv::Sobel(level, gx, CV_32F, 1, 0);
+    cv::Sobel(level, gy, CV_32F, 0, 1);
+    cv::magnitude(gx, gy, magnitude);
+    pyramid.magnitude.push_back(magnitude);
+    pyramid.unclipped.push_back(mask == 0);
+  }
+  return pyramid;
+}
+
+// One ECC fit of `model`, from `init` (full-resolution coordinates), coarse to fine over levels
+// top .. bottom; returns false when ECC does not converge. rho: the last level's correlation.
+bool fitEcc(const GradientPyramid& a, const GradientPyramid& b, MotionModel model,
+            int top, int bottom, Homography& h, double& rho) {
+  for (int l = top; l >= bottom; --l) {
+    const Homography local = atLevel(h, l);
+    cv::Mat warp;
+    if (model == MotionModel::Homography) {
+      warp = cv::Mat(3, 3, CV_32F);
+      for (int i = 0; i < 9; ++i) warp.at<float>(i / 3, i % 3) = static_cast<float>(local.m[i]);
+    } else {
+      warp = cv::Mat(2, 3, CV_32F);
+      for (int i = 0; i < 6; ++i) warp.at<float>(i / 3, i % 3) = static_cast<float>(local.m[i]);
+    }
+    // Coarse levels converge from afar, the finer ones only polish: fewer iterations there.
+    const int iterations = l == top ? 60 : 40;
+    const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, iterations, 1e-7);
+    try {
+      // ECC masks the warped frame only: frame a's clipping is carried into b's pixels through
+      // the current estimate (a's pixel x is b's local(x)) and joined to b's own.
+      cv::Mat fromA, mask;
+      cv::Matx33d toB(local.m.data());
+      cv::warpPerspective(a.unclipped[l], fromA, toB, b.unclipped[l].size(), cv::INTER_NEAREST, cv::BORDER_CONSTANT,
+                          cv::Scalar(255));
+      cv::bitwise_and(fromA, b.unclipped[l], mask);
+      rho = cv::findTransformECC(a.magnitude[l], b.magnitude[l], warp, eccMotion(model), criteria, mask, 5);
+    } catch (const cv::Exception&) {
+      return false;  // not converging, or a singular update
+    }
+    if (!std::isfinite(rho)) return false;
+    Homography fitted;
+    if (model == MotionModel::Homography) {
+      for (int i = 0; i < 9; ++i) fitted.m[i] = warp.at<float>(i / 3, i % 3);
+    } else {
+      for (int i = 0; i < 6; ++i) fitted.m[i] = warp.at<float>(i / 3, i % 3);
+    }
+    h = atFull(fitted, l);
+  }
+  return true;
+}
+
+// What `registration.toFrame` does at the frame's centre, as the motion onto the reference.
+void summarise(FrameRegistration& r, int width, int height) {
+  const Homography g = r.toFrame.inverse();
+  const double cx = (width - 1) / 2.0, cy = (height - 1) / 2.0;
+  const auto c = g.apply(cx, cy);
+  r.shiftX = c[0] - cx;
+  r.shiftY = c[1] - cy;
+  const auto px = g.apply(cx + 1, cy), mx = g.apply(cx - 1, cy);
+  const auto py = g.apply(cx, cy + 1), my = g.apply(cx, cy - 1);
+  const double j00 = (px[0] - mx[0]) / 2, j10 = (px[1] - mx[1]) / 2;
+  const double j01 = (py[0] - my[0]) / 2, j11 = (py[1] - my[1]) / 2;
+  constexpr double kDegrees = 57.29577951308232;
+  r.rotationDegrees = std::atan2(j10 - j01, j00 + j11) * kDegrees;
+  r.scale = std::sqrt(std::abs(j00 * j11 - j01 * j10));
+}
+
+// Share of frame a's grid that a step puts inside frame b.
+double overlap(const Homography& step, int width, int height) {
+  int inside = 0;
+  forGrid(width, height, [&](double x, double y) {
+    const auto p = step.apply(x, y);
+    inside += p[0] >= 0 && p[0] <= width - 1 && p[1] >= 0 && p[1] <= height - 1;
+  });
+  return static_cast<double>(inside) / (kGrid * kGrid);
+}
+
+}  // namespace
+
+double transformDistanceRms(const Homography& a, const Homography& b, int width, int height) {
+  double sum = 0;
+  forGrid(width, height, [&](double x, double y) {
+    const auto p = a.apply(x, y), q = b.apply(x, y);
+    sum += (p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]);
+  });
+  return std::sqrt(sum / (kGrid * kGrid));
+}
+
+const char* motionModelName(MotionModel model) {
+  switch (model) {
+    case MotionModel::Translation: return "translation";
+    case MotionModel::Rigid: return "rigid";
+    case MotionModel::Homography: return "homography";
+  }
+  return "?";
+}
+
+std::vector<FrameRegistration> registerBracket(const Bracket& bracket, const RegistrationOptions& options) {
+  const std::vector<Shift> shifts = findShifts(bracket, options.shifts);
+  const std::vector<std::size_t> order = bracket.byExposure();
+  const int width = bracket.width(), height = bracket.height();
+  // Levels: down to a coarsest level of at least 48 pixels on its short side (ECC needs edges to
+  // lock on to), at most 4. Models are fitted and judged at the finest level of at most 2^17
+  // pixels; finer levels only refine the chosen one (they add precision, not evidence).
+  int levels = 1;
+  while (levels < 4 && (std::min(width, height) >> levels) >= 48) ++levels;
+  int judge = 0;
+  while (judge + 1 < levels && (static_cast<double>(width) * height) / std::ldexp(1.0, 2 * judge) > 131072.0) ++judge;
+  std::vector<GradientPyramid> pyramid(bracket.size());
+  // Whether each frame has structure of its own: its whole-frame bitmaps balanced (as in
+  // findShifts, with its band). findShifts leaves a frame unmeasured both when it has too little
+  // structure and when the pair shares none (phase correlation finds no peak): only the first
+  // keeps its neighbour's transform; the second is tried by ECC and, failing, is an error.
+  std::vector<bool> structured(bracket.size());
+  for (std::size_t j = 0; j < bracket.size(); ++j) {
+    const cv::Mat grey = greyOf(bracket.images[j]);
+    const double sigma = noiseSigma(grey);
+    pyramid[j] = gradientPyramid(bracket.images[j], sigma, levels);
+    cv::Ptr<cv::AlignMTB> mtb = cv::createAlignMTB(options.shifts.maxBits, std::max(4, static_cast<int>(std::ceil(3.0 * sigma))), true);
+    structured[j] = balance(mtb, grey) >= kMinBalance;
+  }
+  const double samples = static_cast<double>(pyramid[0].magnitude[judge].total()) / 16.0;
+
+  std::vector<FrameRegistration> result(bracket.size());
+  auto name = [&](std::size_t j) { return bracket.files.size() > j ? bracket.files[j] : std::filesystem::path("image " + std::to_string(j)); };
+  auto step = [&](std::size_t from, std::size_t to) {
+    const std::size_t a = order[from], b = order[to];
+    FrameRegistration r = result[a];
+    if (!r.measured || (!shifts[b].measured && !(structured[a] && structured[b]))) {
+      // Too little structure here (or beyond a frame that had too little): keep the neighbour's.
+      r.measured = false;
+      result[b] = r;
+      return;
+    }
+    const auto fail = [&](const std::string& why) {
+      throw Error(name(b), "cannot be registered to " + name(a).filename().string() + ": " + why +
+                               " (shaken out of the frame, or a different scene?)");
+    };
+    // The MTB shifts move a frame by (dx, dy): its pixel x shows the reference's x + d. A frame
+    // they left in place starts from its neighbour's position.
+    Homography current = shifts[b].measured
+                             ? Homography::translation(shifts[a].dx - shifts[b].dx, shifts[a].dy - shifts[b].dy)
+                             : Homography{};
+    double rho = 0;
+    if (!fitEcc(pyramid[a], pyramid[b], MotionModel::Translation, levels - 1, judge, current, rho))
+      fail("the correlation of their gradients does not converge");
+    MotionModel model = MotionModel::Translation;
+    for (MotionModel richer : {MotionModel::Rigid, MotionModel::Homography}) {
+      if (static_cast<int>(richer) > static_cast<int>(options.richestModel)) break;
+      Homography candidate = current;
+      double rhoRich = 0;
+      // A homography's perspective terms are ill-determined on a coarse level's few pixels (it
+      // diverged there from a good start): it starts one level above the judging level.
+      const int start = richer == MotionModel::Homography ? std::min(levels - 1, judge + 1) : levels - 1;
+      if (!fitEcc(pyramid[a], pyramid[b], richer, start, judge, candidate, rhoRich)) continue;
+      const double bicSimple = samples * std::log(std::max(1.0 - rho, 1e-12)) + parameters(model) * std::log(samples);
+      const double bicRich = samples * std::log(std::max(1.0 - rhoRich, 1e-12)) + parameters(richer) * std::log(samples);
+      if (bicRich < bicSimple && transformDistanceMax(candidate, current, width, height) > kModelMatters) {
+        current = candidate;
+        rho = rhoRich;
+        model = richer;
+      }
+    }
+    if (judge > 0 && !fitEcc(pyramid[a], pyramid[b], model, judge - 1, 0, current, rho))
+      fail("the correlation of their gradients does not converge at full resolution");
+    if (rho < options.minCorrelation) {
+      char text[96];
+      std::snprintf(text, sizeof text, "the correlation of their gradients is %.2f, under %.2f", rho, options.minCorrelation);
+      fail(text);
+    }
+    FrameRegistration stepOnly;
+    stepOnly.toFrame = current;
+    summarise(stepOnly, width, height);
+    if (std::abs(stepOnly.rotationDegrees) > 15 || std::abs(stepOnly.scale - 1) > 0.15) {
+      char text[96];
+      std::snprintf(text, sizeof text, "an implausible step (rotation %.1f degrees, scale %.3f)",
+                    stepOnly.rotationDegrees, stepOnly.scale);
+      fail(text);
+    }
+    const double shared = overlap(current, width, height);
+    if (shared < 0.5) fail("they overlap by only " + std::to_string(static_cast<int>(100 * shared)) + " %");
+    r.toFrame = current * result[a].toFrame;
+    r.model = model;
+    r.correlation = rho;
+    r.measured = true;
+    result[b] = r;
+  };
+  const std::size_t middle = order.size() / 2;
+  for (std::size_t k = middle; k + 1 < order.size(); ++k) step(k, k + 1);
+  for (std::size_t k = middle; k > 0; --k) step(k, k - 1);
+  for (FrameRegistration& r : result) summarise(r, width, height);
+  return result;
+}
+
+void warpBracket(Bracket& bracket, const std::vector<FrameRegistration>& registration) {
+  validateBracket(bracket);
+  const int width = bracket.width(), height = bracket.height(), channels = bracket.channels();
+  const Homography identity;
+  bool anyCoverage = !bracket.coverage.empty();
+  for (std::size_t j = 0; j < bracket.size(); ++j)
+    anyCoverage |= transformDistanceMax(registration[j].toFrame, identity, width, height) > 1e-6;
+  if (!anyCoverage) return;
+  bracket.coverage.resize(bracket.size());
+  for (std::size_t j = 0; j < bracket.size(); ++j) {
+    if (transformDistanceMax(registration[j].toFrame, identity, width, height) <= 1e-6) continue;
+    CodeImage& im = bracket.images[j];
+    const int top = im.maxCode();
+    cv::Matx33d map(registration[j].toFrame.m.data());
+    // warpPerspective with WARP_INVERSE_MAP: out(x) = in(map(x)), map = reference -> frame.
+    const int flags = cv::WARP_INVERSE_MAP;
+    // Coverage: the source mask shrunk by a pixel (bicubic reads one pixel before and two after
+    // the sample point), warped bilinearly; covered where it stays whole.
+    cv::Mat source(height, width, CV_8U, cv::Scalar(255));
+    if (!bracket.coverage[j].empty())
+      for (std::size_t p = 0; p < im.pixelCount(); ++p) source.data[p] = bracket.coverage[j][p] ? 255 : 0;
+    cv::erode(source, source, cv::Mat(), cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+    cv::Mat covered;
+    cv::warpPerspective(source, covered, map, source.size(), cv::INTER_LINEAR | flags, cv::BORDER_CONSTANT, cv::Scalar(0));
+    std::vector<std::uint8_t> mask(im.pixelCount());
+    for (std::size_t p = 0; p < mask.size(); ++p) mask[p] = covered.data[p] == 255;
+    CodeImage warped = im;
+    for (int c = 0; c < channels; ++c) {
+      cv::Mat plane(height, width, CV_32F), clipped(height, width, CV_8U);
+      for (std::size_t p = 0; p < im.pixelCount(); ++p) {
+        const uint16_t z = im.codes[p * channels + c];
+        plane.at<float>(static_cast<int>(p)) = z;
+        clipped.data[p] = z >= top ? 255 : 0;
+      }
+      cv::Mat out, clippedOut;
+      cv::warpPerspective(plane, out, map, plane.size(), cv::INTER_CUBIC | flags, cv::BORDER_REPLICATE);
+      // A clipped code's irradiance is unknown: any sample whose 4 x 4 footprint reaches one is
+      // marked clipped too (the footprint: the clipped mask grown by 2 px, sampled bilinearly).
+      cv::dilate(clipped, clipped, cv::getStructuringElement(cv::MORPH_RECT, {5, 5}));
+      cv::warpPerspective(clipped, clippedOut, map, clipped.size(), cv::INTER_NEAREST | flags, cv::BORDER_REPLICATE);
+      for (std::size_t p = 0; p < im.pixelCount(); ++p) {
+        const float v = out.at<float>(static_cast<int>(p));
+        uint16_t z = static_cast<uint16_t>(std::clamp(std::lround(v), 0L, static_cast<long>(top)));
+        if (clippedOut.data[p]) z = static_cast<uint16_t>(top);
+        warped.codes[p * channels + c] = mask[p] ? z : 0;  // uncovered: 0, as takeCoverage leaves it
+      }
+    }
+    im.codes.swap(warped.codes);
+    bracket.coverage[j] = std::move(mask);
+  }
+}
+
+PixelRect cropToCommonCoverage(Bracket& bracket) {
+  validateBracket(bracket);
+  const int width = bracket.width(), height = bracket.height();
+  PixelRect best{0, 0, width, height};
+  if (bracket.coverage.empty()) return best;
+  // The largest rectangle of ones in the intersection mask: per row, the run of covered pixels
+  // above each column is a histogram, whose largest rectangle a stack finds in one pass.
+  std::vector<int> run(width + 1, 0);
+  long bestArea = -1;
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      bool all = true;
+      const std::size_t p = static_cast<std::size_t>(y) * width + x;
+      for (std::size_t j = 0; j < bracket.size() && all; ++j) all = bracket.covered(j, p);
+      run[x] = all ? run[x] + 1 : 0;
+    }
+    std::vector<int> stack;
+    for (int x = 0; x <= width; ++x) {
+      const int h = x < width ? run[x] : 0;
+      while (!stack.empty() && run[stack.back()] >= h) {
+        const int height0 = run[stack.back()];
+        stack.pop_back();
+        const int left = stack.empty() ? 0 : stack.back() + 1;
+        const long area = static_cast<long>(height0) * (x - left);
+        if (area > bestArea) {
+          bestArea = area;
+          best = {left, y - height0 + 1, x - left, height0};
+        }
+      }
+      if (x < width) stack.push_back(x);
+    }
+  }
+  if (bestArea <= 0) throw Error("no pixel is covered by every frame of the bracket: nothing to crop to");
+  const int channels = bracket.channels();
+  for (CodeImage& im : bracket.images) {
+    CodeImage crop(best.width, best.height, channels, im.bitsPerSample);
+    crop.channelNames = im.channelNames;
+    crop.attributes = im.attributes;
+    for (int y = 0; y < best.height; ++y)
+      std::copy_n(im.pixel(best.x, best.y + y), static_cast<std::size_t>(best.width) * channels, crop.pixel(0, y));
+    im = std::move(crop);
+  }
+  bracket.coverage.clear();
+  return best;
 }
 
 }  // namespace probe

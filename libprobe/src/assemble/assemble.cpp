@@ -8,9 +8,11 @@ namespace probe {
 AssembleResult assemble(Bracket& bracket, const AssembleOptions& options) {
   validateBracket(bracket);
   AssembleResult result;
+  result.crop = {0, 0, bracket.width(), bracket.height()};
   if (options.align) {
-    result.shifts = findShifts(bracket, options.alignment);
-    applyShifts(bracket, result.shifts);
+    result.registration = registerBracket(bracket, options.alignment);
+    warpBracket(bracket, result.registration);
+    if (options.alignCrop) result.crop = cropToCommonCoverage(bracket);
   }
   result.levels = estimateLevels(bracket, options.threads);
   bool anyWellExposed = false;

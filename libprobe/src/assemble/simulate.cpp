@@ -12,6 +12,7 @@
 #include "probe/core/image_io.h"
 #include "probe/core/stats.h"
 #include "response_detail.h"
+#include "simulate_detail.h"
 
 namespace probe {
 namespace {
@@ -136,43 +137,57 @@ CameraCurve cameraFromResponse(const ResponseCurve& response) {
   return curve;
 }
 
+namespace detail {
+
+double simulationScale(const Image& radiance, const SimulateOptions& options) {
+  // Scale so that the median luminance sits at the chosen irradiance at stop 0.
+  const LuminanceStats stats = luminanceStats(radiance);
+  const double median = stats.median > 0 ? stats.median : std::max(stats.mean, 1e-6);
+  return options.medianIrradiance / median;
+}
+
+CodeImage photograph(const Image& radiance, const CameraCurve& camera, const SimulateOptions& options,
+                     double factor, std::size_t index) {
+  const int channels = std::min(radiance.channels, 3);
+  const int maxCode = (1 << options.bits) - 1;
+  // Noise in irradiance units: read noise of `noise` codes of a linear camera, and shot noise
+  // whose variance grows with the signal to the same size at full well.
+  const double sigma = options.noise / maxCode;
+  CodeImage image(radiance.width, radiance.height, channels, options.bits);
+  Normal normal(options.seed * 7919u + static_cast<std::uint32_t>(index) * 104729u + 1u);
+  for (std::size_t p = 0; p < radiance.pixelCount(); ++p) {
+    for (int c = 0; c < channels; ++c) {
+      float e = radiance.pixels[p * radiance.channels + c];
+      if (!std::isfinite(e) || e < 0) e = 0;  // negative ringing and NaN are no light
+      const double x = e * factor;
+      const double noisy = x + sigma * std::sqrt(1.0 + std::min(x, 1.0)) * normal();
+      const double b = camera(std::clamp(noisy, 0.0, 1.0));
+      image.codes[p * channels + c] =
+          static_cast<uint16_t>(std::clamp(std::lround(b * maxCode), 0L, static_cast<long>(maxCode)));
+    }
+  }
+  return image;
+}
+
+}  // namespace detail
+
 SimulatedBracket simulateBracket(const Image& radiance, const CameraCurve& camera,
                                  const SimulateOptions& options) {
   if (radiance.empty()) throw Error("cannot simulate a bracket of an empty image");
   if (options.bits != 8 && options.bits != 16) throw Error("codes are 8 or 16 bit, not " + std::to_string(options.bits), ErrorTopic::BitDepth);
   if (options.stops.size() < 2) throw Error("a bracket needs at least 2 stops");
-  const int channels = std::min(radiance.channels, 3);
-  const int maxCode = (1 << options.bits) - 1;
-  // Scale so that the median luminance sits at the chosen irradiance at stop 0.
-  const LuminanceStats stats = luminanceStats(radiance);
-  const double median = stats.median > 0 ? stats.median : std::max(stats.mean, 1e-6);
+  if (options.shake.active()) return detail::simulateShakenBracket(radiance, camera, options);
   SimulatedBracket result;
-  result.scale = options.medianIrradiance / median;
-  // Noise in irradiance units: read noise of `noise` codes of a linear camera, and shot noise
-  // whose variance grows with the signal to the same size at full well.
-  const double sigma = options.noise / maxCode;
-
+  result.scale = detail::simulationScale(radiance, options);
   Bracket& bracket = result.bracket;
   for (std::size_t j = 0; j < options.stops.size(); ++j) {
     const double factor = result.scale * std::exp2(options.stops[j]);
-    CodeImage image(radiance.width, radiance.height, channels, options.bits);
-    Normal normal(options.seed * 7919u + static_cast<std::uint32_t>(j) * 104729u + 1u);
-    for (std::size_t p = 0; p < radiance.pixelCount(); ++p) {
-      for (int c = 0; c < channels; ++c) {
-        float e = radiance.pixels[p * radiance.channels + c];
-        if (!std::isfinite(e) || e < 0) e = 0;  // negative ringing and NaN are no light
-        const double x = e * factor;
-        const double noisy = x + sigma * std::sqrt(1.0 + std::min(x, 1.0)) * normal();
-        const double b = camera(std::clamp(noisy, 0.0, 1.0));
-        image.codes[p * channels + c] =
-            static_cast<uint16_t>(std::clamp(std::lround(b * maxCode), 0L, static_cast<long>(maxCode)));
-      }
-    }
-    bracket.images.push_back(std::move(image));
+    bracket.images.push_back(detail::photograph(radiance, camera, options, factor, j));
     bracket.exposures.push_back(options.baseSeconds * std::exp2(options.stops[j]));
     bracket.files.emplace_back(std::to_string(j) + (options.bits == 8 ? ".png" : ".tif"));
   }
   bracket.exposureSource = "times";
+  result.truth.assign(bracket.size(), Homography{});
   validateBracket(bracket);
   return result;
 }
@@ -212,6 +227,26 @@ void writeBracket(const std::filesystem::path& folder, const Bracket& bracket) {
     for (const std::filesystem::path& p : written) std::filesystem::remove(p, ec);
     throw;
   }
+}
+
+void writeShakeTruth(const std::filesystem::path& folder, const SimulatedBracket& simulated) {
+  const Bracket& bracket = simulated.bracket;
+  const std::vector<std::size_t> order = bracket.byExposure();
+  std::ostringstream text;
+  text << "# true transforms of a shaken bracket (probe simulate --shake): reference "
+       << bracket.files[order[order.size() / 2]].filename().string()
+       << " (the middle exposure); per image: file, then the 3x3 matrix row by row that maps the "
+          "reference's pixel (x, y, 1) to the image's (pixel centres at integers)\n";
+  for (std::size_t j = 0; j < bracket.size(); ++j) {
+    text << bracket.files[j].filename().string();
+    for (double v : simulated.truth[j].m) {
+      char number[32];
+      std::snprintf(number, sizeof number, " %.12g", v);
+      text << number;
+    }
+    text << "\n";
+  }
+  writeTextFile(folder / "shake.txt", text.str());
 }
 
 }  // namespace probe

@@ -1,12 +1,50 @@
-// Aligning a hand-held bracket by translation, with OpenCV's median threshold bitmaps (Ward's
-// MTB, cv::AlignMTB). OpenCV's default exclusion band (+-4 codes around the median) lets noise
-// decide the bitmaps of dark, flat frames (it shifts the darkest Memorial frames by about 62 px);
-// here the band is derived from each frame's own noise, and a pair whose bitmaps are one-sided
-// (the median on the black floor or on saturation) is searched in the window where both sides
-// are represented, or else by phase correlation of log-intensity gradients (cv::phaseCorrelate);
-// a frame nothing locates keeps its neighbour's shift and is reported as not measured.
+// Aligning a hand-held bracket. Two stages:
+//
+// 1. Translation by median threshold bitmaps (Ward's MTB, cv::AlignMTB), `findShifts`. OpenCV's
+//    default exclusion band (+-4 codes around the median) lets noise decide the bitmaps of dark,
+//    flat frames (it shifts the darkest Memorial frames by about 62 px); here the band is derived
+//    from each frame's own noise, and a pair whose bitmaps are one-sided (the median on the black
+//    floor or on saturation) is searched in the window where both sides are represented, or else
+//    by phase correlation of log-intensity gradients (cv::phaseCorrelate); a frame nothing
+//    locates keeps its neighbour's shift and is reported as not measured.
+//
+// 2. Registration, `registerBracket`: per frame a plane transform to the reference (the middle
+//    exposure), initialised with the MTB shift and refined by ECC (cv::findTransformECC, the
+//    enhanced correlation coefficient) coarse-to-fine on a pyramid of gradient-magnitude images
+//    of log intensity. The log makes an edge's gradient the same in every exposure (a code is
+//    close to a power of the irradiance, and exposure only adds a constant to its log); ECC's
+//    correlation coefficient is invariant to the remaining gain and offset. Neighbours in
+//    exposure are registered to each other and the steps composed outwards from the reference,
+//    as in findShifts: frames far apart in exposure share too little structure.
+//
+//    The model is chosen by the data, per step: translation (2 parameters), rigid (rotation and
+//    shift, 3; ECC has no similarity motion, and the uniform scale a hand-held step forward adds
+//    is covered by the homography) or homography (8). Each richer model is fitted from the
+//    simpler one's result and kept only when both hold:
+//      - it lowers the ECC residual more than its extra parameters explain, by the Bayesian
+//        information criterion on the residual 1 - rho (rho the correlation coefficient, the
+//        residual's sum of squares of normalised images is 2 (1 - rho)):
+//          n ln(1 - rho_rich) + k_rich ln n < n ln(1 - rho_simple) + k_simple ln n,
+//        with n the independent samples of the level it is judged on (its pixels over 16: the
+//        gradient and ECC's 5x5 blur correlate neighbours over about 4 x 4 pixels), and
+//      - it matters: it moves some point of the frame by more than kModelMatters (0.1 px) from
+//        where the simpler model puts it. A tripod bracket's or a pure shift's rich fit differs
+//        from the translation by hundredths of a pixel, which the merge cannot see.
+//
+//    A frame that cannot be registered (ECC does not converge, its correlation stays below
+//    kMinCorrelation, too little overlap with its neighbour, or an implausible transform: more
+//    than 15 degrees of rotation, a scale off by more than 15 %) throws probe::Error naming the
+//    file: a blurred merge is worse than none. A frame findShifts left unmeasured (too little
+//    structure) keeps its neighbour's transform and is reported as not measured, as before.
+//
+// `warpBracket` then resamples each frame onto the reference's pixel grid (bicubic on the code
+// values, clamped to the code range) and sets each frame's coverage (Bracket::coverage) to where
+// it has data, so the merge fills every pixel from the frames that cover it.
 #pragma once
 
+#include <array>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "probe/assemble/bracket.h"
@@ -27,5 +65,62 @@ struct AlignOptions {
 std::vector<Shift> findShifts(const Bracket& bracket, const AlignOptions& options = {});
 // Moves the images by the shifts (exposed borders are filled by clamping to the edge).
 void applyShifts(Bracket& bracket, const std::vector<Shift>& shifts);
+
+// A plane projective transform, row-major 3x3, on pixel coordinates (x right, y down, pixel
+// centres at integers).
+struct Homography {
+  std::array<double, 9> m{1, 0, 0, 0, 1, 0, 0, 0, 1};
+  static Homography translation(double dx, double dy) { return {{1, 0, dx, 0, 1, dy, 0, 0, 1}}; }
+  std::array<double, 2> apply(double x, double y) const;
+  Homography inverse() const;
+  Homography operator*(const Homography& b) const;  // (a * b)(p) = a(b(p))
+};
+
+// RMS distance, in pixels, between where two transforms put a 17 x 17 grid of points spread over
+// a width x height frame (its corners included): the registration error over the frame.
+double transformDistanceRms(const Homography& a, const Homography& b, int width, int height);
+
+enum class MotionModel { Translation, Rigid, Homography };
+const char* motionModelName(MotionModel model);  // "translation", "rigid", "homography"
+
+struct FrameRegistration {
+  // Reference pixel -> this frame's pixel: the frame's pixel that shows what the reference shows
+  // at a point (identity for the reference itself).
+  Homography toFrame;
+  MotionModel model = MotionModel::Translation;  // of the step from its neighbour
+  bool measured = true;  // false: too little structure; its neighbour's transform is kept
+  double correlation = 1;  // ECC correlation coefficient of the step, 1 for the reference
+  // The motion that brings the frame onto the reference, summarised at the frame's centre: where
+  // the centre goes (shift, px), the rotation (degrees, counter-clockwise on screen is negative as
+  // y points down) and scale of the transform's linear part there.
+  double shiftX = 0, shiftY = 0, rotationDegrees = 0, scale = 1;
+};
+
+struct RegistrationOptions {
+  AlignOptions shifts;  // the MTB initialiser's
+  // The richest model tried (Translation forces a translation, e.g. to compare).
+  MotionModel richestModel = MotionModel::Homography;
+  double minCorrelation = 0.3;  // kMinCorrelation: below it, the frame is not registered
+};
+
+// Each frame's transform to the middle exposure; throws probe::Error naming a frame that cannot
+// be registered.
+std::vector<FrameRegistration> registerBracket(const Bracket& bracket,
+                                               const RegistrationOptions& options = {});
+
+// Resamples every frame onto the reference's grid (bicubic on codes, clamped) and sets its
+// coverage: a pixel is covered where the whole interpolation footprint lies inside the frame
+// (and inside its own coverage, if it had one). A pixel whose footprint touches a code at the
+// top of the range is set to the top code, so that the merge treats it as clipped rather than
+// trust a blend of a clipped and an unclipped code.
+void warpBracket(Bracket& bracket, const std::vector<FrameRegistration>& registration);
+
+struct PixelRect {
+  int x = 0, y = 0, width = 0, height = 0;
+};
+// The largest axis-aligned rectangle that every frame covers; crops the images to it and clears
+// the coverage (every pixel left is covered by every frame). Throws when no pixel is covered by
+// all frames.
+PixelRect cropToCommonCoverage(Bracket& bracket);
 
 }  // namespace probe

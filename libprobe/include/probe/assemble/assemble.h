@@ -21,8 +21,9 @@ struct AssembleOptions {
   std::filesystem::path responseFile;  // for ResponseMethod::File
   DebevecOptions debevec;
   RobertsonOptions robertson;
-  bool align = false;
-  AlignOptions alignment;
+  bool align = false;  // register (align.h's registerBracket) and resample the frames first
+  RegistrationOptions alignment;
+  bool alignCrop = false;  // then crop to the area every frame covers
   // Refuse times that contradict the images (checkExposureOrder) before the response solve.
   bool checkTimes = true;
   int threads = 0;
@@ -34,7 +35,8 @@ struct AssembleResult {
   SensorLevels levels;
   ResponseReport response;
   MergeReport merge;
-  std::vector<Shift> shifts;  // per image, when aligned
+  std::vector<FrameRegistration> registration;  // per image, when aligned
+  PixelRect crop;  // the area kept by alignCrop (the whole frame otherwise)
   ExposureCheck timeCheck;     // when checked
 };
 

@@ -1,7 +1,9 @@
 // A bracket simulator: photographs an HDR image with a known camera, for tests, benchmarks and
 // the demo. The camera: a response curve (a real one from the DoRF database, a gamma, or a
 // saved probe curve), shot noise and read noise in the sensor's irradiance domain, clipping at
-// full well, and quantisation to 8 or 16 bits. Deterministic for a given seed.
+// full well, and quantisation to 8 or 16 bits. Deterministic for a given seed. With shake
+// (simulate_shake.cpp), a hand-held camera: each frame is rendered from the scene radiance
+// through its own camera pose, so registration can be checked against the true transforms.
 #pragma once
 
 #include <cstdint>
@@ -9,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "probe/assemble/align.h"
 #include "probe/assemble/bracket.h"
 #include "probe/assemble/response.h"
 #include "probe/core/image.h"
@@ -31,6 +34,19 @@ CameraCurve gammaCurve(double gamma);
 // A camera whose response is a saved curve's (its first channel).
 CameraCurve cameraFromResponse(const ResponseCurve& response);
 
+// A hand-held camera: per frame a rotation of the camera, drawn uniformly within the bounds from
+// the seed. Yaw and pitch move the image (with the keystone perspective of a real rotation, which
+// the field of view sets), roll rotates it, and a small step forward or back scales it. Every
+// frame, the reference too, gets its own pose; the frames show the scene magnified about its
+// centre just enough that every frame sees only the scene (no border to invent).
+struct ShakeOptions {
+  double maxShift = 0;        // of the image centre, as a fraction of the width (yaw, pitch)
+  double maxRollDegrees = 0;  // rotation about the optical axis
+  double maxScale = 0;        // relative change of scale (0.003: 0.3 %)
+  double fovDegrees = 60;     // horizontal field of view of the lens
+  bool active() const { return maxShift > 0 || maxRollDegrees > 0 || maxScale > 0; }
+};
+
 struct SimulateOptions {
   std::vector<double> stops = {-2, 0, 2};  // exposure of each image, in stops
   double noise = 1.0;  // in code levels: read noise and, at full scale, shot noise of this size
@@ -39,11 +55,15 @@ struct SimulateOptions {
   double baseSeconds = 1.0 / 100;  // exposure time at stop 0
   // Irradiance at stop 0 of the image's median luminance (0 picks 0.18, mid grey).
   double medianIrradiance = 0.18;
+  ShakeOptions shake;  // none by default: a tripod
 };
 
 struct SimulatedBracket {
   Bracket bracket;       // images and exposure times (seconds)
   double scale = 0;      // irradiance at stop 0 = scale * radiance
+  // Per image, the true transform from the reference's pixels (the middle exposure, as
+  // registerBracket takes it) to the image's: identity without shake.
+  std::vector<Homography> truth;
 };
 
 SimulatedBracket simulateBracket(const Image& radiance, const CameraCurve& camera,
@@ -55,5 +75,8 @@ ResponseCurve trueResponse(const CameraCurve& camera, int bits, int channels);
 
 // Writes images (PNG for 8 bit, TIFF for 16 bit) named 0.png, 1.png, ... and exposures.txt.
 void writeBracket(const std::filesystem::path& folder, const Bracket& bracket);
+// Writes the true transforms as `shake.txt` in `folder`: a comment naming the reference, then per
+// image `file h00 h01 h02 h10 h11 h12 h20 h21 h22` (reference pixel -> the image's pixel).
+void writeShakeTruth(const std::filesystem::path& folder, const SimulatedBracket& simulated);
 
 }  // namespace probe
