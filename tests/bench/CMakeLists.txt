@@ -30,3 +30,9 @@ target_link_libraries(render_bench PRIVATE probe::preview probe::test_support Pk
   ${CMAKE_DL_LIBS} probe::build_flags)
 target_compile_definitions(render_bench PRIVATE PROBE_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")
 set_target_properties(render_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
+
+# Registration of simulated hand-held brackets against their true transforms, beside
+# findShifts and Hugin's align_image_stack (a subprocess).
+add_executable(align_bench align_bench.cpp)
+target_link_libraries(align_bench PRIVATE probe::probe probe::test_support probe::build_flags)
+set_target_properties(align_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")

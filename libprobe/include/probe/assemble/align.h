@@ -27,9 +27,10 @@
 //          n ln(1 - rho_rich) + k_rich ln n < n ln(1 - rho_simple) + k_simple ln n,
 //        with n the independent samples of the level it is judged on (its pixels over 16: the
 //        gradient and ECC's 5x5 blur correlate neighbours over about 4 x 4 pixels), and
-//      - it matters: it moves some point of the frame by more than kModelMatters (0.1 px) from
-//        where the simpler model puts it. A tripod bracket's or a pure shift's rich fit differs
-//        from the translation by hundredths of a pixel, which the merge cannot see.
+//      - it matters: it moves some point of the frame by more than kModelMatters (0.5 px) from
+//        where the simpler model puts it. A pure shift's rich fit differs from the translation by
+//        hundredths of a pixel; on Memorial's film scans, at 0.1 px, steps chose homographies of
+//        scale 1.001 that chained into 2 px at the corners, which 0.5 px mostly keeps out.
 //
 //    A frame that cannot be registered (ECC does not converge, its correlation stays below
 //    kMinCorrelation, too little overlap with its neighbour, or an implausible transform: more
@@ -91,8 +92,8 @@ struct FrameRegistration {
   bool measured = true;  // false: too little structure; its neighbour's transform is kept
   double correlation = 1;  // ECC correlation coefficient of the step, 1 for the reference
   // The motion that brings the frame onto the reference, summarised at the frame's centre: where
-  // the centre goes (shift, px), the rotation (degrees, counter-clockwise on screen is negative as
-  // y points down) and scale of the transform's linear part there.
+  // the centre goes (shift, px), the rotation (degrees; positive turns x towards y, clockwise on
+  // screen as y points down) and scale of the transform's linear part there.
   double shiftX = 0, shiftY = 0, rotationDegrees = 0, scale = 1;
 };
 
