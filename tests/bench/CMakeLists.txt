@@ -34,5 +34,7 @@ set_target_properties(render_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJEC
 # Registration of simulated hand-held brackets against their true transforms, beside
 # findShifts and Hugin's align_image_stack (a subprocess).
 add_executable(align_bench align_bench.cpp)
-target_link_libraries(align_bench PRIVATE probe::probe probe::test_support probe::build_flags)
+target_link_libraries(align_bench PRIVATE probe::probe probe::test_support ${OpenCV_LIBS}
+  probe::build_flags)
+target_include_directories(align_bench SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 set_target_properties(align_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")

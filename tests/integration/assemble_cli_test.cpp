@@ -412,7 +412,7 @@ TEST(AssembleAlign, AShakenBracketIsRegisteredToItsTrueMotion) {
   // frame's centre matches them within the 0.3 px.
   test::TempDir dir;
   const auto sim = runProbe({"simulate", (test::sharedData() / "probes/latlong/lobby.exr").string(), "--stops",
-                             "-1,0,1", "--shake", "0.015,1,0.003", "--seed", "3", "-o", (dir / "b").string()});
+                             "-2,0,2", "--shake", "0.015,1,0.003", "--seed", "3", "-o", (dir / "b").string()});
   ASSERT_EQ(sim.exitCode, 0) << sim.err;
   std::ifstream truth(dir / "b/shake.txt");
   std::string line;

@@ -63,8 +63,8 @@ TEST(Registration, HandHeldBracketsWithinAThirdOfAPixel) {
     std::vector<double> stops;
     std::uint32_t seed;
   };
-  const std::vector<Case> cases = {{"city", {-2, -1, 0}, 1}, {"lobby", {-2, -1, 0, 1, 2}, 2}, {"forest", {-1, 0, 1}, 3},
-                                   {"studio", {-2, 0, 2}, 4}};
+  const std::vector<Case> cases = {{"city", {-2, 0, 2}, 1}, {"lobby", {-2, -1, 0, 1, 2}, 2}, {"forest", {-1, 0, 1}, 3},
+                                   {"studio", {-2, 0, 2}, 4}, {"sunset", {-1, 0, 1}, 5}};
   for (const Case& c : cases) {
     const SimulatedBracket sim = shaken(c.probe, c.stops, 0.015, 1.0, 0.003, 60, c.seed);
     const std::vector<FrameRegistration> reg = registerBracket(sim.bracket);

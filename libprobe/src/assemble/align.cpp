@@ -276,7 +276,7 @@ int parameters(MotionModel model) {
 // the 0..255 scale), per pyramid level. The log is offset by three noise sigmas so that the
 // grain of a dark frame, which the log would otherwise magnify without bound, stays small.
 // With it, per level, the mask of pixels away from clipping (any channel at the top code, grown
-// by the reach of the Sobel kernel and ECC's blur): the edge of a clipped area is where the code
+// by the reach of the Sobel kernel and a margin): the edge of a clipped area is where the code
 // stopped, not an edge of the scene, and it lies elsewhere in the next exposure. ECC leaves the
 // masked pixels of the frame it warps out of the correlation (zeroing them instead makes edges
 // of its own, which pulled fits by pixels).
@@ -300,7 +300,7 @@ GradientPyramid gradientPyramid(const CodeImage& image, double sigma, int levels
       clip[x] = *std::max_element(p, p + std::min(channels, 3)) >= top ? 255 : 0;
     }
   }
-  // Grown by the reach of the Sobel kernel and of ECC's 5 x 5 blur.
+  // Grown by the reach of the Sobel kernel and a margin for the bilinear sampling of the mask.
   cv::dilate(clipped, clipped, cv::getStructuringElement(cv::MORPH_RECT, {7, 7}));
   GradientPyramid pyramid;
   cv::Mat level = logGrey, mask = clipped;
@@ -319,6 +319,11 @@ GradientPyramid gradientPyramid(const CodeImage& image, double sigma, int levels
   return pyramid;
 }
 
+// ECC's own Gaussian pre-filter: none. The gradient images are smooth enough (Sobel), and its
+// default 5 x 5 blur doubled the registration error on the simulated brackets (0.13 -> 0.24 px
+// RMS mean on align_bench's cases), as it smears the clipping masks' edges into the fit.
+constexpr int kEccBlur = 1;
+
 // One ECC fit of `model`, from `init` (full-resolution coordinates), coarse to fine over levels
 // top .. bottom; returns false when ECC does not converge. rho: the last level's correlation.
 bool fitEcc(const GradientPyramid& a, const GradientPyramid& b, MotionModel model,
@@ -333,9 +338,10 @@ bool fitEcc(const GradientPyramid& a, const GradientPyramid& b, MotionModel mode
       warp = cv::Mat(2, 3, CV_32F);
       for (int i = 0; i < 6; ++i) warp.at<float>(i / 3, i % 3) = static_cast<float>(local.m[i]);
     }
-    // Coarse levels converge from afar, the finer ones only polish: fewer iterations there.
-    const int iterations = l == top ? 60 : 40;
-    const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, iterations, 1e-7);
+    // Coarse levels converge from afar, the finer ones only polish: fewer iterations there
+    // (15 cost align_bench under 0.01 px of its mean error against 40, at half the time).
+    const int iterations = l == top ? 60 : 15;
+    const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, iterations, 1e-6);
     try {
       // ECC masks the warped frame only: frame a's clipping is carried into b's pixels through
       // the current estimate (a's pixel x is b's local(x)) and joined to b's own.
@@ -344,9 +350,13 @@ bool fitEcc(const GradientPyramid& a, const GradientPyramid& b, MotionModel mode
       cv::warpPerspective(a.unclipped[l], fromA, toB, b.unclipped[l].size(), cv::INTER_NEAREST, cv::BORDER_CONSTANT,
                           cv::Scalar(255));
       cv::bitwise_and(fromA, b.unclipped[l], mask);
-      rho = cv::findTransformECC(a.magnitude[l], b.magnitude[l], warp, eccMotion(model), criteria, mask, 5);
+      rho = cv::findTransformECC(a.magnitude[l], b.magnitude[l], warp, eccMotion(model), criteria, mask, kEccBlur);
     } catch (const cv::Exception&) {
-      return false;  // not converging, or a singular update
+      // Not converging, or a singular update. A coarse level may hold too few unclipped edges to
+      // converge (a sunset's sky): the next level starts from where this one started. The
+      // finest level must converge.
+      if (l > bottom) continue;
+      return false;
     }
     if (!std::isfinite(rho)) return false;
     Homography fitted;
@@ -430,7 +440,7 @@ std::vector<FrameRegistration> registerBracket(const Bracket& bracket, const Reg
     cv::Ptr<cv::AlignMTB> mtb = cv::createAlignMTB(options.shifts.maxBits, std::max(4, static_cast<int>(std::ceil(3.0 * sigma))), true);
     structured[j] = balance(mtb, grey) >= kMinBalance;
   }
-  const double samples = static_cast<double>(pyramid[0].magnitude[judge].total()) / 16.0;
+  const double samples = static_cast<double>(pyramid[0].magnitude[judge].total()) / 64.0;
 
   std::vector<FrameRegistration> result(bracket.size());
   auto name = [&](std::size_t j) { return bracket.files.size() > j ? bracket.files[j] : std::filesystem::path("image " + std::to_string(j)); };

@@ -25,12 +25,13 @@
 //        information criterion on the residual 1 - rho (rho the correlation coefficient, the
 //        residual's sum of squares of normalised images is 2 (1 - rho)):
 //          n ln(1 - rho_rich) + k_rich ln n < n ln(1 - rho_simple) + k_simple ln n,
-//        with n the independent samples of the level it is judged on (its pixels over 16: the
-//        gradient and ECC's 5x5 blur correlate neighbours over about 4 x 4 pixels), and
+//        with n the independent samples of the level it is judged on, its pixels over 64: the
+//        residuals are not independent per pixel (the pyramid's smoothing, the Sobel gradient and
+//        the scene's own texture correlate them over several pixels). Over 16, a 128 x 64 tripod
+//        bracket of smooth lobes chose a homography with a false 0.3 degree roll; and
 //      - it matters: it moves some point of the frame by more than kModelMatters (0.5 px) from
 //        where the simpler model puts it. A pure shift's rich fit differs from the translation by
-//        hundredths of a pixel; on Memorial's film scans, at 0.1 px, steps chose homographies of
-//        scale 1.001 that chained into 2 px at the corners, which 0.5 px mostly keeps out.
+//        hundredths of a pixel, which the merge cannot see.
 //
 //    A frame that cannot be registered (ECC does not converge, its correlation stays below
 //    kMinCorrelation, too little overlap with its neighbour, or an implausible transform: more
