@@ -437,9 +437,17 @@ TEST(AssembleAlign, AShakenBracketIsRegisteredToItsTrueMotion) {
   ASSERT_EQ(shifts.size(), 3u) << r.out;
   const double cx = (512 - 1) / 2.0, cy = (256 - 1) / 2.0;
   for (std::size_t j = 0; j < 3; ++j) {
-    const auto c = transforms[j].inverse().apply(cx, cy);
+    const Homography g = transforms[j].inverse();
+    const auto c = g.apply(cx, cy), px = g.apply(cx + 1, cy);
     EXPECT_NEAR(shifts[j][0], c[0] - cx, 0.3) << names[j] << "; " << r.out;
     EXPECT_NEAR(shifts[j][1], c[1] - cy, 0.3) << names[j] << "; " << r.out;
+    // The rotation at the centre: 0.05 degree is 0.2 px at the frame's side.
+    const double degrees = std::atan2(px[1] - c[1], px[0] - c[0]) * 57.29577951308232;
+    const std::size_t at = r.out.find("  frame      " + names[j] + " shift ");
+    double reported = 1e9;
+    ASSERT_NE(at, std::string::npos) << r.out;
+    ASSERT_EQ(std::sscanf(r.out.c_str() + r.out.find("rotation ", at) + 9, "%lf", &reported), 1) << r.out;
+    EXPECT_NEAR(reported, degrees, 0.05) << names[j] << "; " << r.out;
   }
   EXPECT_TRUE(contains(r.out, "each pixel merged from the frames that cover it")) << r.out;
   const auto crop = runProbe({"assemble", "--list", (dir / "b/exposures.txt").string(), "--align-crop", "-o",
