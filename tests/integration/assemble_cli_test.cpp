@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -43,6 +44,16 @@ std::vector<std::array<double, 2>> reportedShifts(const std::string& out, const 
     shifts.push_back(s);
   }
   return shifts;
+}
+
+// The response fit's residual over the noise, from the report's "fit" line ("...; 3.7x)"); -1
+// when missing.
+double fitResidualOverNoise(const std::string& out) {
+  const std::size_t line = out.find("  fit ");
+  if (line == std::string::npos) return -1;
+  const std::size_t end = out.find("x)", line);
+  const std::size_t start = out.rfind(' ', end);
+  return end == std::string::npos ? -1 : std::atof(out.substr(start + 1, end - start - 1).c_str());
 }
 
 class AssembleCli : public ::testing::Test {
@@ -450,6 +461,21 @@ TEST(AssembleAlign, AShakenBracketIsRegisteredToItsTrueMotion) {
     EXPECT_NEAR(reported, degrees, 0.05) << names[j] << "; " << r.out;
   }
   EXPECT_TRUE(contains(r.out, "each pixel merged from the frames that cover it")) << r.out;
+  // The merge is not blurred: the response fits the aligned shaken frames about as well as the
+  // same camera's tripod bracket (2.5x the noise; 3.0x here), where unaligned they are 15.8x off.
+  const auto tripod = runProbe({"simulate", (test::sharedData() / "probes/latlong/lobby.exr").string(), "--stops",
+                                "-2,0,2", "--seed", "3", "-o", (dir / "t").string()});
+  ASSERT_EQ(tripod.exitCode, 0) << tripod.err;
+  const auto still = runProbe({"assemble", "--list", (dir / "t/exposures.txt").string(), "--align", "-o",
+                               (dir / "t.exr").string()});
+  const auto unaligned = runProbe({"assemble", "--list", (dir / "b/exposures.txt").string(), "-o",
+                                   (dir / "u.exr").string()});
+  ASSERT_EQ(still.exitCode, 0) << still.err;
+  const double aligned = fitResidualOverNoise(r.out), reference = fitResidualOverNoise(still.out),
+               moved = fitResidualOverNoise(unaligned.out);
+  EXPECT_GT(reference, 0) << still.out;
+  EXPECT_LT(aligned, 1.5 * reference) << "aligned " << aligned << ", tripod " << reference;
+  EXPECT_GT(moved, 3 * aligned) << "unaligned " << moved << ", aligned " << aligned;
   const auto crop = runProbe({"assemble", "--list", (dir / "b/exposures.txt").string(), "--align-crop", "-o",
                               (dir / "c.exr").string()});
   ASSERT_EQ(crop.exitCode, 0) << crop.err;
