@@ -258,7 +258,7 @@ Homography atFull(const Homography& h, int level) {
 int eccMotion(MotionModel model) {
   switch (model) {
     case MotionModel::Translation: return cv::MOTION_TRANSLATION;
-    case MotionModel::Rigid: return cv::MOTION_EUCLIDEAN;
+    case MotionModel::Similarity: return cv::MOTION_AFFINE;  // not used: eccSimilarity
     case MotionModel::Homography: return cv::MOTION_HOMOGRAPHY;
   }
   return cv::MOTION_HOMOGRAPHY;
@@ -266,7 +266,7 @@ int eccMotion(MotionModel model) {
 int parameters(MotionModel model) {
   switch (model) {
     case MotionModel::Translation: return 2;
-    case MotionModel::Rigid: return 3;
+    case MotionModel::Similarity: return 4;
     case MotionModel::Homography: return 8;
   }
   return 8;
@@ -324,6 +324,84 @@ GradientPyramid gradientPyramid(const CodeImage& image, double sigma, int levels
 // RMS mean on align_bench's cases), as it smears the clipping masks' edges into the fit.
 constexpr int kEccBlur = 1;
 
+// ECC (Evangelidis and Psarakis's enhanced correlation coefficient, forward additive, as
+// cv::findTransformECC runs it) for a similarity, which OpenCV's motion types lack: rotation,
+// uniform scale and shift, parameterised about the frame's centre (c) for conditioning:
+//   u = c + (1 + s)(x - c) - r J (x - c) + t,  J the quarter turn; p = (s, r, tx, ty).
+// t: template (frame a), image: frame b, mask in b's pixels. Updates `local` (a's pixel -> b's);
+// returns the final correlation, or throws cv::Exception like findTransformECC when the update
+// would minimise the correlation instead.
+double eccSimilarity(const cv::Mat& templ, const cv::Mat& image, const cv::Mat& mask, Homography& local,
+                     const cv::TermCriteria& criteria) {
+  const double cx = (templ.cols - 1) / 2.0, cy = (templ.rows - 1) / 2.0;
+  double p[4] = {(local.m[0] + local.m[4]) / 2 - 1, (local.m[3] - local.m[1]) / 2, 0, 0};
+  p[2] = local.m[0] * cx + local.m[1] * cy + local.m[2] - cx;
+  p[3] = local.m[3] * cx + local.m[4] * cy + local.m[5] - cy;
+  const auto matrix = [&] {
+    return cv::Matx33d(1 + p[0], -p[1], cx + p[2] - (1 + p[0]) * cx + p[1] * cy,  //
+                       p[1], 1 + p[0], cy + p[3] - p[1] * cx - (1 + p[0]) * cy,   //
+                       0, 0, 1);
+  };
+  cv::Mat maskFloat, gx, gy;
+  mask.convertTo(maskFloat, CV_32F, 1.0 / 255);
+  cv::Sobel(image, gx, CV_32F, 1, 0, 1, 0.5);  // central differences, as ECC's own
+  cv::Sobel(image, gy, CV_32F, 0, 1, 1, 0.5);
+  gx = gx.mul(maskFloat);
+  gy = gy.mul(maskFloat);
+  cv::Mat xs(templ.size(), CV_32F), ys(templ.size(), CV_32F);
+  for (int y = 0; y < templ.rows; ++y)
+    for (int x = 0; x < templ.cols; ++x) {
+      xs.at<float>(y, x) = static_cast<float>(x - cx);
+      ys.at<float>(y, x) = static_cast<float>(y - cy);
+    }
+  double rho = -1, last = -2;
+  const int flags = cv::INTER_LINEAR | cv::WARP_INVERSE_MAP;
+  for (int i = 0; i < criteria.maxCount && std::abs(rho - last) >= criteria.epsilon; ++i) {
+    const cv::Matx33d w = matrix();
+    cv::Mat warped, wgx, wgy, wmask;
+    cv::warpPerspective(image, warped, w, templ.size(), flags);
+    cv::warpPerspective(gx, wgx, w, templ.size(), flags);
+    cv::warpPerspective(gy, wgy, w, templ.size(), flags);
+    cv::warpPerspective(mask, wmask, w, templ.size(), cv::INTER_NEAREST | cv::WARP_INVERSE_MAP);
+    cv::Scalar tMean, tStd, iMean, iStd;
+    cv::meanStdDev(templ, tMean, tStd, wmask);
+    cv::meanStdDev(warped, iMean, iStd, wmask);
+    cv::Mat tz, iz, m;
+    wmask.convertTo(m, CV_32F, 1.0 / 255);
+    tz = (templ - tMean[0]).mul(m);
+    iz = (warped - iMean[0]).mul(m);
+    wgx = wgx.mul(m);
+    wgy = wgy.mul(m);
+    // Steepest-descent images: the gradient times the warp's derivative per parameter.
+    const cv::Mat g[4] = {wgx.mul(xs) + wgy.mul(ys), wgy.mul(xs) - wgx.mul(ys), wgx, wgy};
+    cv::Matx44d hessian;
+    cv::Vec4d iProj, tProj;
+    for (int k = 0; k < 4; ++k) {
+      for (int j = k; j < 4; ++j) hessian(k, j) = hessian(j, k) = g[k].dot(g[j]);
+      iProj[k] = g[k].dot(iz);
+      tProj[k] = g[k].dot(tz);
+    }
+    const double tNorm = cv::norm(tz), iNorm = cv::norm(iz), correlation = tz.dot(iz);
+    last = rho;
+    rho = correlation / (tNorm * iNorm);
+    if (!std::isfinite(rho)) CV_Error(cv::Error::StsNoConv, "no overlap");
+    const cv::Matx44d inverse = hessian.inv(cv::DECOMP_CHOLESKY);
+    const cv::Vec4d iHessian = inverse * iProj;
+    const double lambdaN = iNorm * iNorm - iProj.dot(iHessian);
+    const double lambdaD = correlation - tProj.dot(iHessian);
+    if (lambdaD <= 0) CV_Error(cv::Error::StsNoConv, "the correlation is going to be minimised");
+    const double lambda = lambdaN / lambdaD;
+    const cv::Mat error = lambda * tz - iz;
+    cv::Vec4d eProj;
+    for (int k = 0; k < 4; ++k) eProj[k] = g[k].dot(error);
+    const cv::Vec4d delta = inverse * eProj;
+    for (int k = 0; k < 4; ++k) p[k] += delta[k];
+  }
+  const cv::Matx33d w = matrix();
+  for (int k = 0; k < 9; ++k) local.m[k] = w.val[k];
+  return rho;
+}
+
 // One ECC fit of `model`, from `init` (full-resolution coordinates), coarse to fine over levels
 // top .. bottom; returns false when ECC does not converge. rho: the last level's correlation.
 bool fitEcc(const GradientPyramid& a, const GradientPyramid& b, MotionModel model,
@@ -350,6 +428,13 @@ bool fitEcc(const GradientPyramid& a, const GradientPyramid& b, MotionModel mode
       cv::warpPerspective(a.unclipped[l], fromA, toB, b.unclipped[l].size(), cv::INTER_NEAREST, cv::BORDER_CONSTANT,
                           cv::Scalar(255));
       cv::bitwise_and(fromA, b.unclipped[l], mask);
+      if (model == MotionModel::Similarity) {
+        Homography fitted = local;
+        rho = eccSimilarity(a.magnitude[l], b.magnitude[l], mask, fitted, criteria);
+        if (!std::isfinite(rho)) return false;
+        h = atFull(fitted, l);
+        continue;
+      }
       rho = cv::findTransformECC(a.magnitude[l], b.magnitude[l], warp, eccMotion(model), criteria, mask, kEccBlur);
     } catch (const cv::Exception&) {
       // Not converging, or a singular update. A coarse level may hold too few unclipped edges to
@@ -410,7 +495,7 @@ double transformDistanceRms(const Homography& a, const Homography& b, int width,
 const char* motionModelName(MotionModel model) {
   switch (model) {
     case MotionModel::Translation: return "translation";
-    case MotionModel::Rigid: return "rigid";
+    case MotionModel::Similarity: return "similarity";
     case MotionModel::Homography: return "homography";
   }
   return "?";
@@ -466,7 +551,7 @@ std::vector<FrameRegistration> registerBracket(const Bracket& bracket, const Reg
     if (!fitEcc(pyramid[a], pyramid[b], MotionModel::Translation, levels - 1, judge, current, rho))
       fail("the correlation of their gradients does not converge");
     MotionModel model = MotionModel::Translation;
-    for (MotionModel richer : {MotionModel::Rigid, MotionModel::Homography}) {
+    for (MotionModel richer : {MotionModel::Similarity, MotionModel::Homography}) {
       if (static_cast<int>(richer) > static_cast<int>(options.richestModel)) break;
       Homography candidate = current;
       double rhoRich = 0;

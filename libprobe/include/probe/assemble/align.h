@@ -17,10 +17,10 @@
 //    exposure are registered to each other and the steps composed outwards from the reference,
 //    as in findShifts: frames far apart in exposure share too little structure.
 //
-//    The model is chosen by the data, per step: translation (2 parameters), rigid (rotation and
-//    shift, 3; ECC has no similarity motion, and the uniform scale a hand-held step forward adds
-//    is covered by the homography) or homography (8). Each richer model is fitted from the
-//    simpler one's result and kept only when both hold:
+//    The model is chosen by the data, per step: translation (2 parameters), similarity (rotation,
+//    uniform scale and shift, 4; OpenCV's ECC has no such motion type, so align.cpp runs the same
+//    ECC iteration for it) or homography (8). Each richer model is fitted from the simpler one's
+//    result and kept only when both hold:
 //      - it lowers the ECC residual more than its extra parameters explain, by the Bayesian
 //        information criterion on the residual 1 - rho (rho the correlation coefficient, the
 //        residual's sum of squares of normalised images is 2 (1 - rho)):
@@ -82,8 +82,8 @@ struct Homography {
 // a width x height frame (its corners included): the registration error over the frame.
 double transformDistanceRms(const Homography& a, const Homography& b, int width, int height);
 
-enum class MotionModel { Translation, Rigid, Homography };
-const char* motionModelName(MotionModel model);  // "translation", "rigid", "homography"
+enum class MotionModel { Translation, Similarity, Homography };
+const char* motionModelName(MotionModel model);  // "translation", "similarity", "homography"
 
 struct FrameRegistration {
   // Reference pixel -> this frame's pixel: the frame's pixel that shows what the reference shows
