@@ -113,16 +113,25 @@ TEST_F(AssembleCli, TimesOnTheCommandLineAndAlignment) {
                            (dir / "t.exr").string()});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   // The three frames are one rendered scene photographed three times (no motion): every shift is
-  // 0,0, the middle exposure's by definition, the others because nothing moved: within half a
-  // pixel (this 128 x 64 scene of smooth lobes has few edges, and its brightest frame's clipped
-  // lobes pull an ECC fit by 0.42 px), and every frame kept the simplest model.
+  // 0,0, the middle exposure's by definition, the others because nothing moved, within a tenth of
+  // a pixel. This 128 x 64 scene of smooth lobes is the hard case for choosing a model: the
+  // darkest frame's lobes, seen through a different part of the camera curve, fit a homography
+  // with a 0.3 degree roll better than the translation on held-out pixels too (0.35 px at the
+  // frame's sides); allowed up to 0.5 degree and 0.5 % of scale, i.e. under 0.6 px anywhere.
   const auto shifts = reportedShifts(r.out, {"0.png", "1.png", "2.png"});
   ASSERT_EQ(shifts.size(), 3u) << r.out;
   for (std::size_t j = 0; j < 3; ++j) {
-    EXPECT_NEAR(shifts[j][0], 0, 0.5) << j << ".png: " << r.out;
-    EXPECT_NEAR(shifts[j][1], 0, 0.5) << j << ".png: " << r.out;
+    EXPECT_NEAR(shifts[j][0], 0, 0.1) << j << ".png: " << r.out;
+    EXPECT_NEAR(shifts[j][1], 0, 0.1) << j << ".png: " << r.out;
+    const std::size_t at = r.out.find("  frame      " + std::to_string(j) + ".png shift ");
+    ASSERT_NE(at, std::string::npos) << r.out;
+    double degrees = 1e9, scale = 1e9;
+    ASSERT_EQ(std::sscanf(r.out.c_str() + r.out.find("rotation ", at), "rotation %lf deg, scale %lf", &degrees, &scale),
+              2)
+        << r.out;
+    EXPECT_LE(std::abs(degrees), 0.5) << j << ".png: " << r.out;
+    EXPECT_NEAR(scale, 1.0, 0.005) << j << ".png: " << r.out;
   }
-  EXPECT_FALSE(contains(r.out, "homography")) << r.out;
 }
 
 TEST(AssembleAlign, FindsTheKnownShiftsOfCroppedMemorialFrames) {

@@ -263,15 +263,6 @@ int eccMotion(MotionModel model) {
   }
   return cv::MOTION_HOMOGRAPHY;
 }
-int parameters(MotionModel model) {
-  switch (model) {
-    case MotionModel::Translation: return 2;
-    case MotionModel::Similarity: return 4;
-    case MotionModel::Homography: return 8;
-  }
-  return 8;
-}
-
 // The frame's exposure-invariant image: the gradient magnitude of the log of its luminance (on
 // the 0..255 scale), per pyramid level. The log is offset by three noise sigmas so that the
 // grain of a dark frame, which the log would otherwise magnify without bound, stays small.
@@ -405,7 +396,7 @@ double eccSimilarity(const cv::Mat& templ, const cv::Mat& image, const cv::Mat& 
 // One ECC fit of `model`, from `init` (full-resolution coordinates), coarse to fine over levels
 // top .. bottom; returns false when ECC does not converge. rho: the last level's correlation.
 bool fitEcc(const GradientPyramid& a, const GradientPyramid& b, MotionModel model,
-            int top, int bottom, Homography& h, double& rho) {
+            int top, int bottom, Homography& h, double& rho, const std::vector<cv::Mat>* train = nullptr) {
   for (int l = top; l >= bottom; --l) {
     const Homography local = atLevel(h, l);
     cv::Mat warp;
@@ -428,6 +419,7 @@ bool fitEcc(const GradientPyramid& a, const GradientPyramid& b, MotionModel mode
       cv::warpPerspective(a.unclipped[l], fromA, toB, b.unclipped[l].size(), cv::INTER_NEAREST, cv::BORDER_CONSTANT,
                           cv::Scalar(255));
       cv::bitwise_and(fromA, b.unclipped[l], mask);
+      if (train) cv::bitwise_and(mask, (*train)[l], mask);
       if (model == MotionModel::Similarity) {
         Homography fitted = local;
         rho = eccSimilarity(a.magnitude[l], b.magnitude[l], mask, fitted, criteria);
@@ -453,6 +445,42 @@ bool fitEcc(const GradientPyramid& a, const GradientPyramid& b, MotionModel mode
     h = atFull(fitted, l);
   }
   return true;
+}
+
+// The held-out half for model selection: a checkerboard of blocks in frame b's pixels, per level
+// (255 on the half the models are fitted on), blocks of `block` full-resolution pixels.
+std::vector<cv::Mat> trainingHalf(const GradientPyramid& p, int block) {
+  std::vector<cv::Mat> masks;
+  for (std::size_t l = 0; l < p.magnitude.size(); ++l) {
+    const int side = std::max(1, block >> l);
+    cv::Mat m(p.magnitude[l].size(), CV_8U);
+    for (int y = 0; y < m.rows; ++y)
+      for (int x = 0; x < m.cols; ++x) m.at<std::uint8_t>(y, x) = ((x / side + y / side) % 2) ? 0 : 255;
+    masks.push_back(m);
+  }
+  return masks;
+}
+
+// 1 - the correlation of a's gradients with b's warped by `h`, over the held-out half (b's
+// pixels outside `train`, away from clipping in either frame) at `level`.
+double heldOutResidual(const GradientPyramid& a, const GradientPyramid& b, const Homography& h, int level,
+                       const std::vector<cv::Mat>& train) {
+  const cv::Matx33d map(atLevel(h, level).m.data());
+  const int flags = cv::WARP_INVERSE_MAP;
+  cv::Mat warped, test, testA, mask;
+  cv::warpPerspective(b.magnitude[level], warped, map, a.magnitude[level].size(), cv::INTER_LINEAR | flags);
+  cv::bitwise_and(b.unclipped[level], ~train[level], test);
+  cv::warpPerspective(test, testA, map, a.magnitude[level].size(), cv::INTER_NEAREST | flags, cv::BORDER_CONSTANT,
+                      cv::Scalar(0));
+  cv::bitwise_and(testA, a.unclipped[level], mask);
+  cv::Scalar tMean, tStd, iMean, iStd;
+  cv::meanStdDev(a.magnitude[level], tMean, tStd, mask);
+  cv::meanStdDev(warped, iMean, iStd, mask);
+  cv::Mat m;
+  mask.convertTo(m, CV_32F, 1.0 / 255);
+  const cv::Mat tz = (a.magnitude[level] - tMean[0]).mul(m), iz = (warped - iMean[0]).mul(m);
+  const double rho = tz.dot(iz) / (cv::norm(tz) * cv::norm(iz));
+  return std::isfinite(rho) ? 1 - rho : 1;
 }
 
 // What `registration.toFrame` does at the frame's centre, as the motion onto the reference.
@@ -525,7 +553,6 @@ std::vector<FrameRegistration> registerBracket(const Bracket& bracket, const Reg
     cv::Ptr<cv::AlignMTB> mtb = cv::createAlignMTB(options.shifts.maxBits, std::max(4, static_cast<int>(std::ceil(3.0 * sigma))), true);
     structured[j] = balance(mtb, grey) >= kMinBalance;
   }
-  const double samples = static_cast<double>(pyramid[0].magnitude[judge].total()) / 64.0;
 
   std::vector<FrameRegistration> result(bracket.size());
   auto name = [&](std::size_t j) { return bracket.files.size() > j ? bracket.files[j] : std::filesystem::path("image " + std::to_string(j)); };
@@ -547,10 +574,14 @@ std::vector<FrameRegistration> registerBracket(const Bracket& bracket, const Reg
     Homography current = shifts[b].measured
                              ? Homography::translation(shifts[a].dx - shifts[b].dx, shifts[a].dy - shifts[b].dy)
                              : Homography{};
+    // Models are fitted on one half of frame b's pixels (a checkerboard of 16-pixel blocks at the
+    // judging level) and compared on the other half; the one chosen is then refitted on all.
+    const std::vector<cv::Mat> train = trainingHalf(pyramid[b], 16 << judge);
     double rho = 0;
-    if (!fitEcc(pyramid[a], pyramid[b], MotionModel::Translation, levels - 1, judge, current, rho))
+    if (!fitEcc(pyramid[a], pyramid[b], MotionModel::Translation, levels - 1, judge, current, rho, &train))
       fail("the correlation of their gradients does not converge");
     MotionModel model = MotionModel::Translation;
+    double residual = heldOutResidual(pyramid[a], pyramid[b], current, judge, train);
     for (MotionModel richer : {MotionModel::Similarity, MotionModel::Homography}) {
       if (static_cast<int>(richer) > static_cast<int>(options.richestModel)) break;
       Homography candidate = current;
@@ -558,15 +589,16 @@ std::vector<FrameRegistration> registerBracket(const Bracket& bracket, const Reg
       // A homography's perspective terms are ill-determined on a coarse level's few pixels (it
       // diverged there from a good start): it starts one level above the judging level.
       const int start = richer == MotionModel::Homography ? std::min(levels - 1, judge + 1) : levels - 1;
-      if (!fitEcc(pyramid[a], pyramid[b], richer, start, judge, candidate, rhoRich)) continue;
-      const double bicSimple = samples * std::log(std::max(1.0 - rho, 1e-12)) + parameters(model) * std::log(samples);
-      const double bicRich = samples * std::log(std::max(1.0 - rhoRich, 1e-12)) + parameters(richer) * std::log(samples);
-      if (bicRich < bicSimple && transformDistanceMax(candidate, current, width, height) > kModelMatters) {
+      if (!fitEcc(pyramid[a], pyramid[b], richer, start, judge, candidate, rhoRich, &train)) continue;
+      const double residualRich = heldOutResidual(pyramid[a], pyramid[b], candidate, judge, train);
+      if (residualRich < residual && transformDistanceMax(candidate, current, width, height) > kModelMatters) {
         current = candidate;
-        rho = rhoRich;
+        residual = residualRich;
         model = richer;
       }
     }
+    if (!fitEcc(pyramid[a], pyramid[b], model, judge, judge, current, rho))
+      fail("the correlation of their gradients does not converge");
     if (judge > 0 && !fitEcc(pyramid[a], pyramid[b], model, judge - 1, 0, current, rho))
       fail("the correlation of their gradients does not converge at full resolution");
     if (rho < options.minCorrelation) {

@@ -17,18 +17,18 @@
 //    exposure are registered to each other and the steps composed outwards from the reference,
 //    as in findShifts: frames far apart in exposure share too little structure.
 //
-//    The model is chosen by the data, per step: translation (2 parameters), similarity (rotation,
-//    uniform scale and shift, 4; OpenCV's ECC has no such motion type, so align.cpp runs the same
-//    ECC iteration for it) or homography (8). Each richer model is fitted from the simpler one's
-//    result and kept only when both hold:
-//      - it lowers the ECC residual more than its extra parameters explain, by the Bayesian
-//        information criterion on the residual 1 - rho (rho the correlation coefficient, the
-//        residual's sum of squares of normalised images is 2 (1 - rho)):
-//          n ln(1 - rho_rich) + k_rich ln n < n ln(1 - rho_simple) + k_simple ln n,
-//        with n the independent samples of the level it is judged on, its pixels over 64: the
-//        residuals are not independent per pixel (the pyramid's smoothing, the Sobel gradient and
-//        the scene's own texture correlate them over several pixels). Over 16, a 128 x 64 tripod
-//        bracket of smooth lobes chose a homography with a false 0.3 degree roll; and
+//    The model is chosen by the data, per step, on held-out pixels: translation (2 parameters),
+//    similarity (rotation, uniform scale and shift, 4; OpenCV's ECC has no such motion type, so
+//    align.cpp runs the same ECC iteration for it) or homography (8). Every model is fitted on
+//    one half of the frame's pixels (a checkerboard of 16-pixel blocks) and scored on the other
+//    half by its residual 1 - rho (rho the correlation coefficient; the sum of squares of the
+//    normalised difference is 2 (1 - rho)). Extra parameters that only fit noise or exposure
+//    differences do not carry over to pixels they were not fitted on, so no count of
+//    parameters needs guessing (an information criterion needs the number of independent
+//    samples, which correlated residuals leave unknown: with pixels / 16 it took a false 0.3
+//    degree roll on a small tripod frame, with pixels / 64 it kept translations and similarities
+//    that left 0.5 px at the corners of shaken ones). A richer model is kept when both hold:
+//      - its held-out residual is lower than the simpler one's, and
 //      - it matters: it moves some point of the frame by more than kModelMatters (0.5 px) from
 //        where the simpler model puts it. A pure shift's rich fit differs from the translation by
 //        hundredths of a pixel, which the merge cannot see.
