@@ -407,9 +407,11 @@ bool fitEcc(const GradientPyramid& a, const GradientPyramid& b, MotionModel mode
       warp = cv::Mat(2, 3, CV_32F);
       for (int i = 0; i < 6; ++i) warp.at<float>(i / 3, i % 3) = static_cast<float>(local.m[i]);
     }
-    // Coarse levels converge from afar, the finer ones only polish: fewer iterations there
-    // (15 cost align_bench under 0.01 px of its mean error against 40, at half the time).
-    const int iterations = l == top ? 60 : 15;
+    // The coarsest level converges from afar (60 iterations); a fit's first level, started from
+    // a simpler model's estimate or from the half-pixels fit, has more to move (30: 15 there
+    // cost align_bench 0.05 px of its mean error); the finer levels only polish (15, which cost
+    // under 0.01 px against 40, at half the time).
+    const int iterations = l + 1 == static_cast<int>(a.magnitude.size()) ? 60 : l == top ? 30 : 15;
     const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, iterations, 1e-6);
     try {
       // ECC masks the warped frame only: frame a's clipping is carried into b's pixels through
