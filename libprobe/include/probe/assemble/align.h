@@ -111,10 +111,15 @@ std::vector<FrameRegistration> registerBracket(const Bracket& bracket,
                                                const RegistrationOptions& options = {});
 
 // Resamples every frame onto the reference's grid (bicubic on codes, clamped) and sets its
-// coverage: a pixel is covered where the whole interpolation footprint lies inside the frame
-// (and inside its own coverage, if it had one). A pixel whose footprint touches a code at the
-// top of the range is set to the top code, so that the merge treats it as clipped rather than
-// trust a blend of a clipped and an unclipped code.
+// coverage. Codes, not irradiance: registration and resampling come before the response is
+// recovered (the response solve needs registered frames), so the irradiance is not yet known.
+// Over the 4 x 4 footprint of the interpolation a smooth response is close to linear, so a
+// blend of codes is close to the code of the blended irradiance except across strong edges
+// (where the difference has not been measured). Clipped codes, whose irradiance is unknown
+// either way, are kept out: a pixel whose footprint touches a code at the top of the range is
+// set to the top code, so the merge treats it as clipped rather than trust a blend of a clipped
+// and an unclipped code. Coverage: a pixel is covered where the whole interpolation footprint
+// lies inside the frame (and inside its own coverage, if it had one).
 void warpBracket(Bracket& bracket, const std::vector<FrameRegistration>& registration);
 
 struct PixelRect {
