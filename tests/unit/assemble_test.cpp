@@ -491,6 +491,17 @@ TEST(CompactStorage, EveryStepMatchesWideCodes) {
   const Image mp = mergeExposures(packed, cp, lp), mw = mergeExposures(wide, cw, lw);
   EXPECT_EQ(mp.pixels, mw.pixels);
   EXPECT_EQ(refineExposuresWithCurve(packed, cp, lp), refineExposuresWithCurve(wide, cw, lw));
+  // Registration, the warp and the crop, on copies (they change the frames).
+  Bracket rp = packed, rw = wide;
+  const std::vector<FrameRegistration> gp = registerBracket(rp), gw = registerBracket(rw);
+  for (std::size_t j = 0; j < gp.size(); ++j) EXPECT_EQ(gp[j].toFrame.m, gw[j].toFrame.m) << j;
+  warpBracket(rp, gp);
+  warpBracket(rw, gw);
+  cropToCommonCoverage(rp);
+  cropToCommonCoverage(rw);
+  ASSERT_TRUE(rp.images[1].packed());
+  ASSERT_EQ(rp.images[1].sampleCount(), rw.images[1].sampleCount());
+  for (std::size_t i = 0; i < rp.images[1].sampleCount(); i += 97) ASSERT_EQ(rp.images[1].code(i), rw.images[1].code(i)) << i;
   const DeghostResult dp = detectMotion(packed, cp, lp), dw = detectMotion(wide, cw, lw);
   EXPECT_EQ(dp.reference, dw.reference);
   EXPECT_EQ(dp.masks, dw.masks);

@@ -194,6 +194,7 @@ void addFrame(SimulatedBracket& sim, CodeImage image, const SimulateOptions& opt
 SimulatedBracket simulateBracket(const Image& radiance, const CameraCurve& camera,
                                  const SimulateOptions& options) {
   detail::checkSimulateOptions(radiance, options);
+  if (options.shake.active()) return detail::simulateShakenBracket(radiance, camera, options);
   SimulatedBracket result;
   result.scale = detail::simulationScale(radiance, options);
   // Frames in parallel: each has its own noise stream, so the result does not depend on the
@@ -204,6 +205,7 @@ SimulatedBracket simulateBracket(const Image& radiance, const CameraCurve& camer
   });
   for (std::size_t j = 0; j < frames.size(); ++j) detail::addFrame(result, std::move(frames[j]), options, j);
   result.bracket.exposureSource = "times";
+  result.truth.assign(result.bracket.size(), Homography{});
   validateBracket(result.bracket);
   return result;
 }
@@ -243,6 +245,26 @@ void writeBracket(const std::filesystem::path& folder, const Bracket& bracket) {
     for (const std::filesystem::path& p : written) std::filesystem::remove(p, ec);
     throw;
   }
+}
+
+void writeShakeTruth(const std::filesystem::path& folder, const SimulatedBracket& simulated) {
+  const Bracket& bracket = simulated.bracket;
+  const std::vector<std::size_t> order = bracket.byExposure();
+  std::ostringstream text;
+  text << "# true transforms of a shaken bracket (probe simulate --shake): reference "
+       << bracket.files[order[order.size() / 2]].filename().string()
+       << " (the middle exposure); per image: file, then the 3x3 matrix row by row that maps the "
+          "reference's pixel (x, y, 1) to the image's (pixel centres at integers)\n";
+  for (std::size_t j = 0; j < bracket.size(); ++j) {
+    text << bracket.files[j].filename().string();
+    for (double v : simulated.truth[j].m) {
+      char number[32];
+      std::snprintf(number, sizeof number, " %.12g", v);
+      text << number;
+    }
+    text << "\n";
+  }
+  writeTextFile(folder / "shake.txt", text.str());
 }
 
 }  // namespace probe

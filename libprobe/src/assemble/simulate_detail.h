@@ -1,5 +1,5 @@
-// The simulator's camera, shared by the still (simulate.cpp) and the moving (simulate_motion.cpp)
-// brackets (not public API).
+// The simulator's pieces shared by simulate.cpp (a tripod), simulate_motion.cpp (moving objects)
+// and simulate_shake.cpp (hand-held), not public API.
 #pragma once
 
 #include <cstddef>
@@ -18,5 +18,8 @@ CodeImage photograph(const Image& radiance, const CameraCurve& camera, const Sim
 // Appends the frame with its exposure time (listed, off by options.timeError, and true) and file
 // name.
 void addFrame(SimulatedBracket& sim, CodeImage image, const SimulateOptions& options, std::size_t j);
+// A hand-held bracket (options.shake active): simulate_shake.cpp.
+SimulatedBracket simulateShakenBracket(const Image& radiance, const CameraCurve& camera,
+                                       const SimulateOptions& options);
 
 }  // namespace probe::detail

@@ -166,6 +166,7 @@ SimulatedBracket simulateMotionBracket(const Image& radiance, const CameraCurve&
                      options, static_cast<std::size_t>(j));
   }
   result.bracket.exposureSource = "times";
+  result.truth.assign(result.bracket.size(), Homography{});  // a tripod: no shake
   validateBracket(result.bracket);
   return result;
 }

@@ -22,8 +22,9 @@ struct AssembleOptions {
   std::filesystem::path responseFile;  // for ResponseMethod::File
   DebevecOptions debevec;
   RobertsonOptions robertson;
-  bool align = false;
-  AlignOptions alignment;
+  bool align = false;  // register (align.h's registerBracket) and resample the frames first
+  RegistrationOptions alignment;
+  bool alignCrop = false;  // then crop to the area every frame covers
   // Find what moved between the frames and merge it as the reference frame saw it (deghost.h).
   // Off here, so that a caller asks for it; `probe assemble` turns it on (--no-deghost).
   bool deghost = false;
@@ -43,7 +44,8 @@ struct AssembleResult {
   SensorLevels levels;
   ResponseReport response;
   MergeReport merge;
-  std::vector<Shift> shifts;  // per image, when aligned
+  std::vector<FrameRegistration> registration;  // per image, when aligned
+  PixelRect crop;  // the area kept by alignCrop (the whole frame otherwise)
   ExposureCheck timeCheck;     // when checked
   DeghostResult deghost;       // when deghosted (reference -1 otherwise)
   // When refined: the exposures as given, and the common power of the nominal ln ratios that the
