@@ -1,8 +1,12 @@
 // bracket_pictures DATA_DIR OUT_DIR: the before/after pictures of the README's section on real
-// brackets, made by the library on the shared data: sculpture_garden merged plainly (people as
-// semi-transparent ghosts) beside the deghosted merge. Each merge is exposed so that its median
-// luminance sits at mid grey (0.18), tone mapped with ACES, sRGB encoded, scaled down with
-// OpenCV's area filter and written as JPEG.
+// brackets, made by the library on the shared data:
+//  - bracket-deghost.jpg: sculpture_garden merged plainly (people as semi-transparent ghosts)
+//    beside the deghosted merge;
+//  - bracket-align.jpg: that deghosted scene photographed hand-held by the simulator (shifts up
+//    to 3 % of the width, up to 2 degrees of roll), merged after a translation-only alignment
+//    (findShifts, the former --align) beside the registered one (--align), a detail at 2x.
+// Each merge is exposed so that its median luminance sits at mid grey (0.18), tone mapped with
+// ACES, sRGB encoded, scaled with OpenCV and written as JPEG.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -12,6 +16,7 @@
 #include <vector>
 
 #include "probe/assemble/assemble.h"
+#include "probe/assemble/simulate.h"
 #include "probe/core/image_io.h"
 #include "probe/core/stats.h"
 #include "probe/display/tonemap.h"
@@ -86,6 +91,31 @@ int main(int argc, char** argv) {
     const double exposure = meteredExposure(deghosted.radiance);
     sideBySide({displayed(plain.radiance, exposure), displayed(deghosted.radiance, exposure)}, 512,
                out / "bracket-deghost.jpg");
+
+    // Hand-held: the deghosted scene shaken by the simulator.
+    SimulateOptions shake;
+    shake.stops = {-2, 0, 2};
+    shake.seed = 3;
+    shake.shake.maxShift = 0.03;
+    shake.shake.maxRollDegrees = 2;
+    shake.shake.maxScale = 0.003;
+    const SimulatedBracket shaken =
+        simulateBracket(deghosted.radiance, loadDorfCurves(data / "crf")[50], shake);
+    Bracket shifted = shaken.bracket, registered = shaken.bracket;
+    applyShifts(shifted, findShifts(shifted));
+    const AssembleResult byShift = assemble(shifted, AssembleOptions{});
+    AssembleOptions align;
+    align.align = true;
+    const AssembleResult byRegistration = assemble(registered, align);
+    // A detail: the statue, the bench and the people on it, 2x.
+    const cv::Rect detail(300, 400, 320, 225);
+    const double handHeld = meteredExposure(byRegistration.radiance);  // the simulator's own scale
+    auto zoom = [&](const Image& radiance) {
+      cv::Mat crop = displayed(radiance, handHeld)(detail).clone(), big;
+      cv::resize(crop, big, cv::Size(2 * detail.width, 2 * detail.height), 0, 0, cv::INTER_NEAREST);
+      return big;
+    };
+    sideBySide({zoom(byShift.radiance), zoom(byRegistration.radiance)}, 512, out / "bracket-align.jpg");
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bracket_pictures: %s\n", e.what());
     return 1;
