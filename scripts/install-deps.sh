@@ -16,27 +16,4 @@ packages=(
 # sanitizer runtimes, which Debian ships apart from the compiler.
 if command -v clang++-14 >/dev/null 2>&1; then packages+=(libclang-rt-14-dev); fi
 
-missing=()
-for p in "${packages[@]}"; do
-  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
-    missing+=("$p")
-  fi
-done
-
-if [ ${#missing[@]} -eq 0 ]; then
-  exit 0
-fi
-
-if [ "$(id -u)" -ne 0 ]; then
-  if command -v sudo >/dev/null 2>&1; then SUDO=sudo; else
-    echo "install-deps: need root to install: ${missing[*]}" >&2
-    exit 1
-  fi
-else
-  SUDO=
-fi
-
-echo "install-deps: installing ${missing[*]}" >&2
-export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -q
-$SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+exec "$(dirname "${BASH_SOURCE[0]}")/apt-install.sh" "${packages[@]}"

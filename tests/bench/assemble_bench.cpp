@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "bench_common.h"
+#include "opencv_peer.h"
 #include "probe/assemble/assemble.h"
 #include "probe/assemble/exposure_check.h"
 #include "probe/assemble/simulate.h"
@@ -32,31 +33,11 @@
 namespace fs = std::filesystem;
 using namespace probe;
 using bench::Clock;
+using bench::timesOf;
+using bench::toOpenCv;
 using bench::secondsSince;
 
 namespace {
-
-std::vector<cv::Mat> toOpenCv(const Bracket& bracket) {
-  std::vector<cv::Mat> images;
-  for (const CodeImage& im : bracket.images) {
-    cv::Mat m(im.height, im.width, CV_8UC3);
-    for (int y = 0; y < im.height; ++y) {
-      auto* row = m.ptr<cv::Vec3b>(y);
-      for (int x = 0; x < im.width; ++x) {
-        row[x] = cv::Vec3b(static_cast<uchar>(im.at(x, y, 2)), static_cast<uchar>(im.at(x, y, 1)),
-                           static_cast<uchar>(im.at(x, y, 0)));
-      }
-    }
-    images.push_back(m);
-  }
-  return images;
-}
-
-std::vector<float> timesOf(const Bracket& bracket) {
-  std::vector<float> t;
-  for (double e : bracket.exposures) t.push_back(static_cast<float>(e));
-  return t;
-}
 
 // OpenCV's response (256 x 1, CV_32FC3, BGR, linear exposure per code) as ln per channel (RGB).
 std::vector<std::vector<double>> logOf(const cv::Mat& response) {
@@ -457,12 +438,7 @@ void memorialReference(const fs::path& data) {
 void wallTime(const fs::path& data, int runs) {
   test::TempDir dir;
   const fs::path list = data / "memorial/exposures.txt";
-  std::vector<fs::path> files;
-  std::vector<float> times;
-  for (const auto& e : readExposureList(list)) {
-    files.push_back(e.file);
-    times.push_back(static_cast<float>(e.seconds));
-  }
+  const bench::ListedBracket listed = bench::readListed(list);
   const double tOurs = bench::medianMs(runs, [&] {
     Bracket bracket = loadBracketFromList(list);
     const AssembleResult result = assemble(bracket, AssembleOptions{});
@@ -470,14 +446,7 @@ void wallTime(const fs::path& data, int runs) {
     write.exrCompression = "piz";  // what `probe assemble` writes by default (lossless)
     writeImage(dir / "probe.exr", result.radiance, write);
   });
-  const double tCv = bench::medianMs(runs, [&] {
-    std::vector<cv::Mat> images;
-    for (const auto& f : files) images.push_back(cv::imread(f.string()));
-    cv::Mat response, hdr;
-    cv::createCalibrateDebevec()->process(images, response, times);
-    cv::createMergeDebevec()->process(images, hdr, times, response);
-    cv::imwrite((dir / "opencv.exr").string(), hdr);
-  });
+  const double tCv = bench::medianMs(runs, [&] { bench::openCvPipeline(listed, dir / "opencv.exr"); });
   std::printf("## 4. Wall time on Memorial, decode to written EXR\n\n");
   std::printf("Median of %d runs after a warm-up, %u hardware threads.\n\n", runs,
               std::thread::hardware_concurrency());

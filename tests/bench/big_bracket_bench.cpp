@@ -24,9 +24,11 @@
 #include <opencv2/photo.hpp>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "bench_common.h"
+#include "opencv_peer.h"
 #include "probe/assemble/assemble.h"
 #include "probe/assemble/deghost.h"
 #include "probe/assemble/simulate.h"
@@ -175,12 +177,9 @@ int main(int argc, char** argv) {
     return 1;
   }
   const fs::path list = dir / "exposures.txt";
-  std::vector<fs::path> files;
-  std::vector<float> times;
-  for (const auto& e : readExposureList(list)) {
-    files.push_back(e.file);
-    times.push_back(static_cast<float>(e.seconds));
-  }
+  const bench::ListedBracket listed = bench::readListed(list);
+  const std::vector<fs::path>& files = listed.files;
+  const std::vector<float>& times = listed.times;
 
   std::printf("# Big brackets: %d frames of %d x %d (%.1f MP) JPEG\n\n", frames, width, height,
               width * static_cast<double>(height) / 1e6);
@@ -194,14 +193,7 @@ int main(int argc, char** argv) {
     const ProcessRun ours = probeProcess({"assemble", "--list", list.string(), "-q", "-o", (dir / "probe.exr").string()});
     const ProcessRun plain = probeProcess(
         {"assemble", "--list", list.string(), "--no-deghost", "-q", "-o", (dir / "plain.exr").string()});
-    const ProcessRun cv = inChild([&] {
-      std::vector<cv::Mat> images;
-      for (const auto& f : files) images.push_back(cv::imread(f.string()));
-      cv::Mat response, hdr;
-      cv::createCalibrateDebevec()->process(images, response, times);
-      cv::createMergeDebevec()->process(images, hdr, times, response);
-      return cv::imwrite((dir / "opencv.exr").string(), hdr) ? 0 : 1;
-    });
+    const ProcessRun cv = inChild([&] { return bench::openCvPipeline(listed, dir / "opencv.exr") ? 0 : 1; });
     if (ours.status != 0 || plain.status != 0 || cv.status != 0) {
       std::fprintf(stderr, "big_bracket_bench: probe exited %d and %d, OpenCV's pipeline %d\n", ours.status,
                    plain.status, cv.status);
@@ -280,23 +272,18 @@ int main(int argc, char** argv) {
   std::printf("## By stage (ms, median)\n\n| probe stage | ms | OpenCV stage | ms |\n|---|---:|---|---:|\n");
   const std::size_t rows = std::max(ours.names.size(), cv.names.size());
   double sumOurs = 0, sumCv = 0;
-  for (std::size_t s = 0; s < rows; ++s) {
-    std::string a = "", b = "", ta = "", tb = "";
+  // One table row's two cells for stage s of a pipeline (empty past its stages).
+  auto cells = [](const Stages& stages, std::size_t s, double& sum) -> std::pair<std::string, std::string> {
+    if (s >= stages.names.size()) return {"", ""};
+    const double v = bench::median(stages.ms[s]);
+    sum += v;
     char buffer[32];
-    if (s < ours.names.size()) {
-      a = ours.names[s];
-      const double v = bench::median(ours.ms[s]);
-      sumOurs += v;
-      std::snprintf(buffer, sizeof buffer, "%.0f", v);
-      ta = buffer;
-    }
-    if (s < cv.names.size()) {
-      b = cv.names[s];
-      const double v = bench::median(cv.ms[s]);
-      sumCv += v;
-      std::snprintf(buffer, sizeof buffer, "%.0f", v);
-      tb = buffer;
-    }
+    std::snprintf(buffer, sizeof buffer, "%.0f", v);
+    return {stages.names[s], buffer};
+  };
+  for (std::size_t s = 0; s < rows; ++s) {
+    const auto [a, ta] = cells(ours, s, sumOurs);
+    const auto [b, tb] = cells(cv, s, sumCv);
     std::printf("| %s | %s | %s | %s |\n", a.c_str(), ta.c_str(), b.c_str(), tb.c_str());
   }
   std::printf("| **sum** | **%.0f** | **sum** | **%.0f** |\n\n", sumOurs, sumCv);

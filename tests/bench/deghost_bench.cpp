@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "bench_common.h"
+#include "opencv_peer.h"
 #include "probe/assemble/assemble.h"
 #include "probe/assemble/simulate.h"
 #include "probe/core/image_io.h"
@@ -38,28 +39,13 @@
 namespace fs = std::filesystem;
 using namespace probe;
 using bench::Clock;
+using bench::toOpenCv;
 using bench::secondsSince;
 
 namespace {
 
 // luminance-hdr-cli's anti-ghosting threshold (its -t, 0..1; --ag).
 double antiGhostThreshold = 0.5;
-
-std::vector<cv::Mat> toOpenCv(const Bracket& bracket) {
-  std::vector<cv::Mat> images;
-  for (const CodeImage& im : bracket.images) {
-    cv::Mat m(im.height, im.width, CV_8UC3);
-    for (int y = 0; y < im.height; ++y) {
-      auto* row = m.ptr<cv::Vec3b>(y);
-      for (int x = 0; x < im.width; ++x) {
-        row[x] = cv::Vec3b(static_cast<uchar>(im.at(x, y, 2)), static_cast<uchar>(im.at(x, y, 1)),
-                           static_cast<uchar>(im.at(x, y, 0)));
-      }
-    }
-    images.push_back(m);
-  }
-  return images;
-}
 
 Image fromOpenCv(const cv::Mat& hdr) {
   Image e(hdr.cols, hdr.rows, 3);
