@@ -141,6 +141,13 @@ TEST(RefineTimes, TheMergeUsesTheRefinedTimes) {
   EXPECT_LT(after, 0.75 * before);
 }
 
+TEST(RefineTimes, ACurveOfTheWrongShapeIsRefused) {
+  const SimulatedBracket sim = perturbedBracket(3, 1, gammaCurve(2.2));
+  const SensorLevels levels = estimateLevels(sim.bracket);
+  EXPECT_THROW(refineExposuresWithCurve(sim.bracket, trueResponse(gammaCurve(2.2), 16, 3), levels), Error);
+  EXPECT_THROW(refineExposuresWithCurve(sim.bracket, trueResponse(gammaCurve(2.2), 8, 1), levels), Error);
+}
+
 TEST(RefineTimes, RobertsonIsRefused) {
   const SimulatedBracket sim = perturbedBracket(3, 1, gammaCurve(2.2));
   Bracket b = sim.bracket;

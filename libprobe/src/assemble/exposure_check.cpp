@@ -108,8 +108,13 @@ constexpr int kReweighPasses = 8;
 
 std::vector<double> refineExposuresWithCurve(const Bracket& bracket, const ResponseCurve& curve,
                                              const SensorLevels& levels) {
+  validateBracket(bracket);
   const std::size_t n = bracket.size();
   const int channels = bracket.channels();
+  if (curve.channels() != channels || curve.codes() != bracket.maxCode() + 1)
+    throw Error("refining the exposure times: the curve has " + std::to_string(curve.channels()) +
+                " channels of " + std::to_string(curve.codes()) + " codes; the images have " +
+                std::to_string(channels) + " of " + std::to_string(bracket.maxCode() + 1));
   const std::size_t pixels = static_cast<std::size_t>(bracket.width()) * bracket.height();
   const std::size_t reference = bracket.byExposure()[n / 2];
   // Pixels on an even grid, at most about 2^16 of them: the ratios are a handful of numbers.
