@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "probe/assemble/align.h"
 #include "probe/assemble/assemble.h"
 #include "probe/assemble/exposure_check.h"
 #include "probe/assemble/simulate.h"
@@ -139,6 +140,31 @@ TEST(RefineTimes, TheMergeUsesTheRefinedTimes) {
   std::printf("[ measured ] radiance error (RMS of ln, gain removed): %.4f with the listed times, "
               "%.4f refined\n", before, after);
   EXPECT_LT(after, 0.75 * before);
+}
+
+TEST(RefineTimes, AnAlignedRealBracketKeepsPlausibleTimes) {
+  // sculpture_garden's list doubles the time from frame to frame, as its camera did to within a
+  // few percent. Registered and warped (warpBracket marks the footprint around clipped codes
+  // clipped), the long frames hold clipped codes whose truth is under saturation: read as values
+  // they once inflated the longest frame's time 4x (the joint solve's 74 %, with a fit 54x the
+  // noise). Measured now: within 4 % of the list, both ways.
+  Bracket b = loadBracketFromList(test::sharedData() / "brackets/sculpture_garden/exposures.txt");
+  const std::vector<double> listed = b.exposures;
+  warpBracket(b, registerBracket(b));
+  const SensorLevels levels = estimateLevels(b);
+  const std::vector<double> linear = refineExposuresWithCurve(b, recoverResponseDebevec(b, levels), levels);
+  DebevecOptions d;
+  d.refineExposures = true;
+  ResponseReport report;
+  recoverResponseDebevec(b, levels, d, &report);
+  const std::size_t ref = b.byExposure()[b.size() / 2];
+  for (std::size_t j = 0; j < b.size(); ++j) {
+    const double a = (linear[j] / linear[ref]) / (listed[j] / listed[ref]) - 1;
+    const double c = (report.refinedExposures[j] / report.refinedExposures[ref]) / (listed[j] / listed[ref]) - 1;
+    std::printf("[ measured ] %s: %+.4f through the curve, %+.4f joint\n", b.files[j].filename().string().c_str(), a, c);
+    EXPECT_LT(std::abs(a), 0.1) << b.files[j];
+    EXPECT_LT(std::abs(c), 0.1) << b.files[j];
+  }
 }
 
 TEST(RefineTimes, ACurveOfTheWrongShapeIsRefused) {

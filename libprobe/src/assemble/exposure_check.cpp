@@ -135,8 +135,13 @@ std::vector<double> refineExposuresWithCurve(const Bracket& bracket, const Respo
       for (std::size_t j = 0; j < n; ++j) {
         if (!bracket.covered(j, p)) continue;
         const int z = bracket.images[j].code(p * channels + c);
-        // Every observation is kept, at black and clipped ones too: which count is decided on
-        // the prediction (below), and dropping them on what was observed would bias the rest.
+        // A clipped code says only "at least saturation": not a value. Left out, where the
+        // prediction lies well under saturation (below) noise alone seldom clips, but alignment
+        // does: warpBracket marks the footprint around a clipped code clipped too, and those
+        // codes read as values inflated the long frames' times 2-4x on an aligned real bracket.
+        if (z >= levels.saturation[c]) continue;
+        // Every other observation is kept, at black too: which count is decided on the
+        // prediction (below), and dropping them on what was observed would bias the rest.
         const double w = detail::hat(z, levels.black[c], levels.saturation[c]);
         // In the linear signal, where a sensor's noise is zero-mean: the same fit on ln x is
         // biased for dark pixels (ln is concave; a frame 4 stops under came out 7-9 % off).
