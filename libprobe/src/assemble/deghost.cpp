@@ -75,10 +75,15 @@ struct DetectionGrid {
   }
 };
 
-void checkCurve(const Bracket& bracket, const ResponseCurve& curve) {
+// detail::PixelCodes holds at most kMaxPixelChannels codes.
+void checkChannels(const Bracket& bracket) {
   if (bracket.channels() > detail::kMaxPixelChannels)
     throw Error("deghosting handles images of up to " + std::to_string(detail::kMaxPixelChannels) +
                 " channels, not " + std::to_string(bracket.channels()));
+}
+
+void checkCurve(const Bracket& bracket, const ResponseCurve& curve) {
+  checkChannels(bracket);
   if (curve.channels() != bracket.channels() || curve.bits != bracket.bits())
     throw Error("deghosting: the response is a " + std::to_string(curve.bits) + "-bit, " +
                 std::to_string(curve.channels()) + "-channel curve; the images are " +
@@ -228,9 +233,7 @@ NoiseModel estimateNoise(const Bracket& bracket, const ResponseCurve& curve,
 
 int chooseReference(const Bracket& bracket, const SensorLevels& levels) {
   validateBracket(bracket);
-  if (bracket.channels() > detail::kMaxPixelChannels)
-    throw Error("deghosting handles images of up to " + std::to_string(detail::kMaxPixelChannels) +
-                " channels, not " + std::to_string(bracket.channels()));
+  checkChannels(bracket);
   const int channels = bracket.channels();
   const std::vector<std::size_t> order = bracket.byExposure();
   // Counted on the detection grid (every pixel up to about 2 MP), frames in parallel.
