@@ -378,42 +378,42 @@ void checkCompression(const fs::path& path, const std::string& compression) {
 }
 
 // Opens the temporary, writes the pixels, closes, renames. One place for every format.
-void writeThroughOiio(const fs::path& path, const OIIO::ImageSpec& spec,
-                      OIIO::TypeDesc dataType, const void* data) {
+// Opens `path` for `spec` under a temporary name, runs write(output) (false: failed), closes and
+// renames into place: one error line naming the file on any failure, no partial output.
+template <typename Write>
+void writeAtomicallyThroughOiio(const fs::path& path, const OIIO::ImageSpec& spec, Write&& write) {
   auto output = OIIO::ImageOutput::create(path.string());
   if (!output) throw Error(path, "cannot write: " + oiioGlobalError());
   AtomicFile file(path);
   if (!output->open(file.tempPath().string(), spec)) {
     throw Error(path, "cannot write: " + oiioError(output.get()));
   }
-  const bool wrote = output->write_image(dataType, data);
+  const bool wrote = write(*output);
   const bool closed = output->close();
   if (!wrote || !closed) throw Error(path, "cannot write: " + oiioError(output.get()));
   file.commit();
+}
+
+void writeThroughOiio(const fs::path& path, const OIIO::ImageSpec& spec,
+                      OIIO::TypeDesc dataType, const void* data) {
+  writeAtomicallyThroughOiio(path, spec, [&](OIIO::ImageOutput& output) { return output.write_image(dataType, data); });
 }
 
 // The same for float rows made band by band: fill(y0, y1, buffer) writes rows [y0, y1) of the
 // output's layout into buffer; bands of OpenEXR's chunk height (32 rows for PIZ) multiples.
 template <typename Fill>
 void writeBandsThroughOiio(const fs::path& path, const OIIO::ImageSpec& spec, Fill&& fill) {
-  auto output = OIIO::ImageOutput::create(path.string());
-  if (!output) throw Error(path, "cannot write: " + oiioGlobalError());
-  AtomicFile file(path);
-  if (!output->open(file.tempPath().string(), spec)) {
-    throw Error(path, "cannot write: " + oiioError(output.get()));
-  }
-  const std::size_t row = static_cast<std::size_t>(spec.width) * spec.nchannels;
-  const int rows = std::min(spec.height, 64);
-  std::vector<float> buffer(row * static_cast<std::size_t>(rows));
-  bool wrote = true;
-  for (int y0 = 0; y0 < spec.height && wrote; y0 += rows) {
-    const int y1 = std::min(spec.height, y0 + rows);
-    fill(y0, y1, buffer.data());
-    wrote = output->write_scanlines(spec.y + y0, spec.y + y1, 0, OIIO::TypeDesc::FLOAT, buffer.data());
-  }
-  const bool closed = output->close();
-  if (!wrote || !closed) throw Error(path, "cannot write: " + oiioError(output.get()));
-  file.commit();
+  writeAtomicallyThroughOiio(path, spec, [&](OIIO::ImageOutput& output) {
+    const std::size_t row = static_cast<std::size_t>(spec.width) * spec.nchannels;
+    const int rows = std::min(spec.height, 64);
+    std::vector<float> buffer(row * static_cast<std::size_t>(rows));
+    for (int y0 = 0; y0 < spec.height; y0 += rows) {
+      const int y1 = std::min(spec.height, y0 + rows);
+      fill(y0, y1, buffer.data());
+      if (!output.write_scanlines(spec.y + y0, spec.y + y1, 0, OIIO::TypeDesc::FLOAT, buffer.data())) return false;
+    }
+    return true;
+  });
 }
 
 }  // namespace
