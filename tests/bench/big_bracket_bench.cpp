@@ -5,10 +5,10 @@
 // would hide what a user pays: on these machines the first touch of fresh memory is a large
 // part of the cost).
 //
-//   build/release/bin/big_bracket_bench [--width W] [--height H] [--frames N] [--runs N] [DATA_DIR]
+//   build/release/bin/big_bracket_bench [--width W] [--height H] [--frames N] [--runs N] [--keep DIR] [DATA_DIR]
 //
 // The bracket is simulated from a lat-long probe of DATA_DIR (upscaled; a DoRF camera, noise of
-// one code) and written as JPEG (quality 92) into a temporary folder, once per run of the bench.
+// one code) and written as JPEG (quality 92) into a temporary folder, once per run of the bench. --keep DIR also copies it to DIR.
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -137,12 +137,14 @@ int main(int argc, char** argv) {
   setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 0);
   int width = 4000, height = 3000, frames = 9, runs = 3;
   fs::path data = test::sharedData();
+  fs::path keep;  // --keep DIR: a copy of the bracket (JPEGs and list) for profiling by hand
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--width" && i + 1 < argc) width = std::max(64, std::atoi(argv[++i]));
     else if (arg == "--height" && i + 1 < argc) height = std::max(64, std::atoi(argv[++i]));
     else if (arg == "--frames" && i + 1 < argc) frames = std::max(2, std::atoi(argv[++i]));
     else if (arg == "--runs" && i + 1 < argc) runs = std::max(1, std::atoi(argv[++i]));
+    else if (arg == "--keep" && i + 1 < argc) keep = argv[++i];
     else data = arg;
   }
 
@@ -177,6 +179,12 @@ int main(int argc, char** argv) {
     return 1;
   }
   const fs::path list = dir / "exposures.txt";
+  if (!keep.empty()) {
+    fs::create_directories(keep);
+    for (const auto& entry : fs::directory_iterator(dir.path()))
+      fs::copy_file(entry.path(), keep / entry.path().filename(), fs::copy_options::overwrite_existing);
+    std::printf("# the bracket is kept in %s\n", keep.string().c_str());
+  }
   const bench::ListedBracket listed = bench::readListed(list);
   const std::vector<fs::path>& files = listed.files;
   const std::vector<float>& times = listed.times;

@@ -250,6 +250,50 @@ TEST(Deghost, NoMasksOrEmptyMasksMergeExactlyAsThePlainMerge) {
   EXPECT_THROW(mergeExposures(sim.bracket, curve, levels, options), Error);
 }
 
+// Above about 2 MP every step reads compact copies of the frames' grid pixels (and their
+// coverage), made once from either storage: 8-bit frames held as bytes and as 16-bit codes must
+// give the same masks, motion and noise, and coverage must reach the grid: a frame left out
+// where its scene differs from the reference's loses most of its motion (measured: 10.2 % of its
+// measurements to 5.8 %; what stays is the objects' soft edges, under the simulation's 2 %
+// threshold but over the noise, and the closing between them).
+TEST(Deghost, TheDetectionGridReadsBytesCodesAndCoverageAlike) {
+  const SimulatedBracket sim = moving(latLong("city*6"));
+  const ResponseCurve curve = trueResponse(camera(), 8, 3);
+  Bracket wide = sim.bracket;
+  for (CodeImage& im : wide.images) {
+    if (im.packed()) im.codes.assign(im.bytes.begin(), im.bytes.end());
+    im.bytes.clear();
+  }
+  Bracket packed = wide;
+  for (CodeImage& im : packed.images) {
+    im.bytes.assign(im.codes.begin(), im.codes.end());
+    im.codes.clear();
+    ASSERT_TRUE(im.packed());
+  }
+  const SensorLevels levels = estimateLevels(wide);
+  const DeghostResult w = detectMotion(wide, curve, levels), b = detectMotion(packed, curve, levels);
+  EXPECT_EQ(w.reference, b.reference);
+  EXPECT_EQ(w.motionFraction, b.motionFraction) << fractions(w) << " against " << fractions(b);
+  EXPECT_EQ(w.noise.sigma, b.noise.sigma);
+  EXPECT_EQ(w.masks, b.masks);
+  // Frame j, with motion, not covered where the simulation moved something in it.
+  int j = -1;
+  for (int f = 0; f < static_cast<int>(w.masks.size()); ++f)
+    if (f != w.reference && w.motionFraction[f] > 0.001) j = f;
+  ASSERT_GE(j, 0) << "no frame with motion: " << fractions(w);
+  for (Bracket* bracket : {&wide, &packed}) {
+    bracket->coverage.assign(bracket->size(), {});
+    bracket->coverage[j].resize(sim.motion[j].size());
+    for (std::size_t p = 0; p < sim.motion[j].size(); ++p) bracket->coverage[j][p] = sim.motion[j][p] ? 0 : 1;
+  }
+  const DeghostResult wc = detectMotion(wide, curve, levels), bc = detectMotion(packed, curve, levels);
+  std::printf("frame %d: motion %.4f, %.4f where the moving pixels are not covered\n", j, w.motionFraction[j],
+              wc.motionFraction[j]);
+  EXPECT_EQ(wc.masks, bc.masks);
+  EXPECT_EQ(wc.motionFraction, bc.motionFraction);
+  EXPECT_LT(wc.motionFraction[j], 0.7 * w.motionFraction[j]) << fractions(wc);
+}
+
 TEST(Deghost, TheNoiseModelIsNotInflatedByMotion) {
   const Image background = latLong("forest");
   MotionOptions motion;

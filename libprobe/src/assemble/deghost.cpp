@@ -2,6 +2,7 @@
 #include "probe/assemble/deghost.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <opencv2/imgproc.hpp>
@@ -53,6 +54,69 @@ class Response {
   std::vector<float> table_;
 };
 
+// The codes of a frame within `limit` of an expected code: [lo, hi], integers (codes are), so
+// that a test of |z - expected| <= limit is two integer comparisons. lo > hi: none.
+struct Band {
+  int lo = 0, hi = -1;
+  bool holds(int z) const { return z >= lo && z <= hi; }
+};
+Band bandAround(double expected, double limit, int top) {
+  Band band;
+  band.lo = std::max(0, static_cast<int>(std::ceil(expected - limit)));
+  band.hi = std::min(top, static_cast<int>(std::floor(expected + limit)));
+  return band;
+}
+
+// Frame b's codes in channel c that agree with code z of frame a (detectMotion's test, stated
+// in deghost.h): tabulated per pair of frames for up to 12-bit codes, computed for deeper ones.
+class Agreement {
+ public:
+  Agreement(const Response& response, const NoiseModel& noise, const SensorLevels& levels, double k,
+            int frames, int channels, int top)
+      : response_(response), noise_(noise), levels_(levels), k_(k), frames_(frames), channels_(channels),
+        codes_(response.codes()), top_(top) {
+    if (codes_ > kMaxTabulated) return;
+    table_.resize(static_cast<std::size_t>(frames_) * frames_ * channels_ * codes_);
+    for (int a = 0; a < frames_; ++a)
+      for (int b = 0; b < frames_; ++b) {
+        if (noise_.sigma[b].empty()) continue;  // the reference: never compared
+        for (int c = 0; c < channels_; ++c)
+          for (int z = 0; z < codes_; ++z) table_[index(a, b, c, z)] = compute(a, b, c, z);
+      }
+  }
+  Band band(int a, int b, int c, int z) const { return table_.empty() ? compute(a, b, c, z) : table_[index(a, b, c, z)]; }
+
+ private:
+  static constexpr int kMaxTabulated = 4096;
+  std::size_t index(int a, int b, int c, int z) const {
+    return ((static_cast<std::size_t>(a) * frames_ + b) * channels_ + c) * codes_ + z;
+  }
+  Band compute(int a, int b, int c, int z) const {
+    const int black = levels_.black[c], saturation = levels_.saturation[c];
+    // A clipped code is a bound at its level: the prediction is made from the level.
+    const int from = std::clamp<int>(z, black, saturation);
+    const double expected = std::clamp(response_.predict(a, b, c, from), static_cast<double>(black),
+                                       static_cast<double>(saturation));
+    if (z >= saturation || z <= black) {
+      // A bound is exact (clipping happens at one light level), while the reference's own
+      // codes next to it predict poorly (the response's shoulder and toe): the bound is held
+      // to the frame's spread where the reference still measures well.
+      const double limit = k_ * noise_.boundSigma(b, c, expected);
+      Band band = bandAround(expected, limit, top_);
+      if (z >= saturation) band.hi = top_;  // at least this bright
+      else band.lo = 0;                     // at most this dark
+      return band;
+    }
+    return bandAround(expected, k_ * noise_.at(b, c, expected), top_);
+  }
+  const Response& response_;
+  const NoiseModel& noise_;
+  const SensorLevels& levels_;
+  double k_;
+  int frames_, channels_, codes_, top_;
+  std::vector<Band> table_;
+};
+
 // Motion is looked for on a grid of every s-th pixel, s = floor(sqrt(pixels / 2^20)): every
 // pixel up to about 2 MP, every third of a 12 MP phone frame. Moving things are people, cars
 // and branches, tens of pixels across at that size, and their masks are closed, dilated and
@@ -73,6 +137,70 @@ struct DetectionGrid {
     const int y = std::min(gy * step + step / 2, fullHeight - 1);
     return static_cast<std::size_t>(y) * fullWidth + x;
   }
+};
+
+// Each frame's codes (and coverage) at the detection grid's cells, in grid order: the frames'
+// own storage when the grid is every pixel, compact copies otherwise, made in one pass. Every
+// step below reads the grid several times per frame, and a 12 MP frame's grid pixels are spread
+// over a third of its 36 MB (every third row): from the frames themselves the passes were bound
+// by memory traffic, not arithmetic.
+class GridCodes {
+ public:
+  GridCodes(const Bracket& bracket, const DetectionGrid& grid, int threads)
+      : channels_(bracket.channels()), cells_(static_cast<std::size_t>(grid.width) * grid.height) {
+    const int frames = static_cast<int>(bracket.size());
+    bytes_.resize(frames);
+    wide_.resize(frames);
+    coverage_.resize(frames);
+    byteView_.assign(frames, nullptr);
+    wideView_.assign(frames, nullptr);
+    coverageView_.assign(frames, nullptr);
+    const std::size_t values = cells_ * channels_;
+    for (int j = 0; j < frames; ++j) {
+      const CodeImage& image = bracket.images[j];
+      const bool covers = j < static_cast<int>(bracket.coverage.size()) && !bracket.coverage[j].empty();
+      if (grid.step == 1) {
+        if (image.packed()) byteView_[j] = image.bytes.data();
+        else wideView_[j] = image.codes.data();
+        if (covers) coverageView_[j] = bracket.coverage[j].data();
+        continue;
+      }
+      if (image.packed()) bytes_[j].resize(values);
+      else wide_[j].resize(values);
+      if (covers) coverage_[j].resize(cells_);
+      detail::parallelFor(grid.height, threads, [&](int gy) {
+        for (int gx = 0; gx < grid.width; ++gx) {
+          const std::size_t cell = static_cast<std::size_t>(gy) * grid.width + gx;
+          const std::size_t p = grid.pixel(gx, gy);
+          if (image.packed())
+            std::copy_n(image.bytes.data() + p * channels_, channels_, bytes_[j].data() + cell * channels_);
+          else
+            std::copy_n(image.codes.data() + p * channels_, channels_, wide_[j].data() + cell * channels_);
+          if (covers) coverage_[j][cell] = bracket.coverage[j][p];
+        }
+      });
+      byteView_[j] = image.packed() ? bytes_[j].data() : nullptr;
+      wideView_[j] = image.packed() ? nullptr : wide_[j].data();
+      coverageView_[j] = covers ? coverage_[j].data() : nullptr;
+    }
+  }
+  std::size_t cells() const { return cells_; }
+  bool covered(int j, std::size_t cell) const { return !coverageView_[j] || coverageView_[j][cell] != 0; }
+  // Frame j's codes at the cell, as 16-bit, into out (channels values).
+  void load(int j, std::size_t cell, uint16_t* out) const {
+    if (byteView_[j]) std::copy_n(byteView_[j] + cell * channels_, channels_, out);
+    else std::copy_n(wideView_[j] + cell * channels_, channels_, out);
+  }
+
+ private:
+  int channels_;
+  std::size_t cells_;
+  std::vector<std::vector<std::uint8_t>> bytes_;
+  std::vector<std::vector<uint16_t>> wide_;
+  std::vector<std::vector<std::uint8_t>> coverage_;
+  std::vector<const std::uint8_t*> byteView_;
+  std::vector<const uint16_t*> wideView_;
+  std::vector<const std::uint8_t*> coverageView_;
 };
 
 // detail::PixelCodes holds at most kMaxPixelChannels codes.
@@ -112,55 +240,58 @@ double NoiseModel::boundSigma(int frame, int channel, double code) const {
   return std::isfinite(best) ? best : s[bin];
 }
 
-NoiseModel estimateNoise(const Bracket& bracket, const ResponseCurve& curve,
-                         const SensorLevels& levels, int reference, int threads) {
-  validateBracket(bracket);
-  checkCurve(bracket, curve);
+namespace {
+
+// estimateNoise on the detection grid (the bracket and reference checked).
+NoiseModel estimateNoiseOn(const Bracket& bracket, const DetectionGrid& grid, const GridCodes& cells,
+                           const ResponseCurve& curve, const SensorLevels& levels, int reference, int threads) {
   const int frames = static_cast<int>(bracket.size());
-  if (reference < 0 || reference >= frames)
-    throw Error("deghosting: reference exposure " + std::to_string(reference) +
-                " is not in the bracket (0 .. " + std::to_string(frames - 1) + ")");
-  const int channels = bracket.channels(), height = bracket.height(), width = bracket.width();
+  const int channels = bracket.channels(), width = bracket.width(), height = bracket.height();
   const Response response(curve, bracket);
-  const int binWidth = std::max(1, response.codes() / kNoiseBins);
-  const std::size_t pixels = static_cast<std::size_t>(width) * height;
-  const std::size_t stride = std::max<std::size_t>(1, pixels / kNoiseSamplesPerFrame);
+  const int codes = response.codes(), top = bracket.maxCode();
+  const int binWidth = std::max(1, codes / kNoiseBins);
+  // Residuals on a regular stride of the grid's cells (every pixel's up to about 2 MP).
+  const std::size_t stride = std::max<std::size_t>(1, cells.cells() / kNoiseSamplesPerFrame);
   auto binOf = [&](int z) { return std::min(z / binWidth, kNoiseBins - 1); };
-  const CodeImage& ref = bracket.images[reference];
-  // Frame j's code at pixel p in channel c minus the one the reference predicts, and the bin of
-  // the prediction; NaN where the pixel is not well exposed in both. Binned by the prediction,
-  // not the observation: a bright object that moved into a dark background would fill bins
-  // that no still pixel of j can reach (codes whose light clips the reference).
-  auto residual = [&](int j, std::size_t p, int c, int& bin) {
-    if (!bracket.covered(reference, p) || !bracket.covered(j, p)) return std::nan("");
-    const detail::PixelCodes zrCodes(ref, p, channels);
-    const uint16_t* zr = zrCodes.data();
-    const detail::PixelCodes zjCodes(bracket.images[j], p, channels);
-    const uint16_t* zj = zjCodes.data();
-    if (!detail::wellExposed(zr, levels, channels) || !detail::wellExposed(zj, levels, channels))
-      return std::nan("");
-    const double predicted = response.predict(reference, j, c, zr[c]);
-    bin = binOf(static_cast<int>(predicted));
-    return zj[c] - predicted;
+  // Frame j's codes at a cell minus those the reference predicts, with the bins of the
+  // predictions, into r and bin (channels entries each); false where the pixel is not well
+  // exposed in both. Binned by the prediction, not the observation: a bright object that moved
+  // into a dark background would fill bins that no still pixel of j can reach (codes whose
+  // light clips the reference).
+  auto residuals = [&](int j, std::size_t cell, double* r, int* bin) {
+    if (!cells.covered(reference, cell) || !cells.covered(j, cell)) return false;
+    std::array<uint16_t, detail::kMaxPixelChannels> zr, zj;
+    cells.load(reference, cell, zr.data());
+    cells.load(j, cell, zj.data());
+    if (!detail::wellExposed(zr.data(), levels, channels) || !detail::wellExposed(zj.data(), levels, channels))
+      return false;
+    for (int c = 0; c < channels; ++c) {
+      const double predicted = response.predict(reference, j, c, zr[c]);
+      bin[c] = binOf(static_cast<int>(predicted));
+      r[c] = zj[c] - predicted;
+    }
+    return true;
   };
-  // Frame j's model from its residuals on a regular stride of pixels, leaving out those
-  // `excluded` marks (when not empty; on the detection grid).
-  const DetectionGrid grid(width, height);
+  // Frame j's model from its residuals, leaving out the cells `excluded` marks (when not empty).
+  // Grid rows in a few contiguous chunks, each with its own bins (threads never share), joined
+  // in chunk order: a vector per row and bin cost more than the residuals.
+  const int chunks = std::min(grid.height, 4 * resolveThreads(threads));
   auto model = [&](int j, const cv::Mat& excluded) {
-    std::vector<std::vector<std::vector<float>>> rows(height);  // per row: threads never share
-    detail::parallelFor(height, threads, [&](int y) {
-      std::vector<std::vector<float>>& out = rows[y];
+    std::vector<std::vector<std::vector<float>>> parts(chunks);
+    detail::parallelFor(chunks, threads, [&](int chunk) {
+      std::vector<std::vector<float>>& out = parts[chunk];
       out.resize(static_cast<std::size_t>(channels) * kNoiseBins);
-      const std::size_t rowStart = static_cast<std::size_t>(y) * width;
-      for (std::size_t p = (rowStart + stride - 1) / stride * stride; p < rowStart + width; p += stride) {
-        if (!excluded.empty() &&
-            excluded.at<std::uint8_t>(y / grid.step, static_cast<int>(p - rowStart) / grid.step))
-          continue;
-        for (int c = 0; c < channels; ++c) {
-          int bin = 0;
-          const double r = residual(j, p, c, bin);
-          if (std::isnan(r)) break;
-          out[c * kNoiseBins + bin].push_back(static_cast<float>(std::abs(r)));
+      const int y0 = static_cast<int>(static_cast<long>(grid.height) * chunk / chunks);
+      const int y1 = static_cast<int>(static_cast<long>(grid.height) * (chunk + 1) / chunks);
+      for (int y = y0; y < y1; ++y) {
+        const std::size_t rowStart = static_cast<std::size_t>(y) * grid.width;
+        for (std::size_t cell = (rowStart + stride - 1) / stride * stride; cell < rowStart + grid.width;
+             cell += stride) {
+          if (!excluded.empty() && excluded.at<std::uint8_t>(y, static_cast<int>(cell - rowStart))) continue;
+          std::array<double, detail::kMaxPixelChannels> r;
+          std::array<int, detail::kMaxPixelChannels> bin;
+          if (!residuals(j, cell, r.data(), bin.data())) continue;
+          for (int c = 0; c < channels; ++c) out[c * kNoiseBins + bin[c]].push_back(static_cast<float>(std::abs(r[c])));
         }
       }
     });
@@ -170,7 +301,7 @@ NoiseModel estimateNoise(const Bracket& bracket, const ResponseCurve& curve,
       std::vector<int> filled;
       for (int b = 0; b < kNoiseBins; ++b) {
         std::vector<float> v;
-        for (const auto& row : rows) v.insert(v.end(), row[c * kNoiseBins + b].begin(), row[c * kNoiseBins + b].end());
+        for (const auto& part : parts) v.insert(v.end(), part[c * kNoiseBins + b].begin(), part[c * kNoiseBins + b].end());
         samples[c][b] = v.size();
         if (v.size() < kMinBinSamples) continue;
         std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
@@ -209,45 +340,58 @@ NoiseModel estimateNoise(const Bracket& bracket, const ResponseCurve& curve,
   for (int j = 0; j < frames; ++j) {
     if (j == reference) continue;
     const auto first = model(j, cv::Mat());
+    // Frame j's codes within kExclusionSigmas of the first model's prediction from each of the
+    // reference's codes, per channel.
+    std::vector<Band> kept(static_cast<std::size_t>(channels) * codes);
+    for (int c = 0; c < channels; ++c)
+      for (int z = 0; z < codes; ++z) {
+        const double predicted = response.predict(reference, j, c, z);
+        kept[static_cast<std::size_t>(c) * codes + z] =
+            bandAround(predicted, kExclusionSigmas * first.first[c][binOf(static_cast<int>(predicted))], top);
+      }
     cv::Mat flags = cv::Mat::zeros(grid.height, grid.width, CV_8U);
     detail::parallelFor(grid.height, threads, [&](int y) {
+      std::array<uint16_t, detail::kMaxPixelChannels> zr, zj;
       for (int x = 0; x < grid.width; ++x) {
-        const std::size_t p = grid.pixel(x, y);
-        for (int c = 0; c < channels; ++c) {
-          int bin = 0;
-          const double d = residual(j, p, c, bin);
-          if (std::isnan(d)) break;
-          if (std::abs(d) > kExclusionSigmas * first.first[c][bin]) {
+        const std::size_t cell = static_cast<std::size_t>(y) * grid.width + x;
+        if (!cells.covered(reference, cell) || !cells.covered(j, cell)) continue;
+        cells.load(reference, cell, zr.data());
+        cells.load(j, cell, zj.data());
+        if (!detail::wellExposed(zr.data(), levels, channels) || !detail::wellExposed(zj.data(), levels, channels))
+          continue;
+        for (int c = 0; c < channels; ++c)
+          if (!kept[static_cast<std::size_t>(c) * codes + zr[c]].holds(zj[c])) {
             flags.at<std::uint8_t>(y, x) = 1;
             break;
           }
-        }
       }
     });
     cv::morphologyEx(flags, flags, cv::MORPH_OPEN, open);
+    if (cv::countNonZero(flags) == 0) {
+      // Nothing left out (a still frame): the second pass would repeat the first.
+      std::tie(result.sigma[j], result.samples[j]) = first;
+      continue;
+    }
     cv::dilate(flags, flags, disc);
     std::tie(result.sigma[j], result.samples[j]) = model(j, flags);
   }
   return result;
 }
 
-int chooseReference(const Bracket& bracket, const SensorLevels& levels) {
-  validateBracket(bracket);
-  checkChannels(bracket);
+// chooseReference on the detection grid.
+int chooseReferenceOn(const Bracket& bracket, const GridCodes& cells, const SensorLevels& levels) {
   const int channels = bracket.channels();
   const std::vector<std::size_t> order = bracket.byExposure();
   // Counted on the detection grid (every pixel up to about 2 MP), frames in parallel.
-  const DetectionGrid grid(bracket.width(), bracket.height());
   std::vector<std::uint64_t> counts(bracket.size(), 0);
   detail::parallelFor(static_cast<int>(bracket.size()), 0, [&](int j) {
-    const CodeImage& image = bracket.images[j];
     std::uint64_t count = 0;
-    for (int gy = 0; gy < grid.height; ++gy)
-      for (int gx = 0; gx < grid.width; ++gx) {
-        const std::size_t p = grid.pixel(gx, gy);
-        count += bracket.covered(j, p) &&
-                 detail::wellExposed(detail::PixelCodes(image, p, channels).data(), levels, channels);
-      }
+    std::array<uint16_t, detail::kMaxPixelChannels> z;
+    for (std::size_t cell = 0; cell < cells.cells(); ++cell) {
+      if (!cells.covered(j, cell)) continue;
+      cells.load(j, cell, z.data());
+      count += detail::wellExposed(z.data(), levels, channels);
+    }
     counts[j] = count;
   });
   const std::uint64_t best = *std::max_element(counts.begin(), counts.end());
@@ -268,6 +412,27 @@ int chooseReference(const Bracket& bracket, const SensorLevels& levels) {
   return chosen;
 }
 
+}  // namespace
+
+NoiseModel estimateNoise(const Bracket& bracket, const ResponseCurve& curve,
+                         const SensorLevels& levels, int reference, int threads) {
+  validateBracket(bracket);
+  checkCurve(bracket, curve);
+  const int frames = static_cast<int>(bracket.size());
+  if (reference < 0 || reference >= frames)
+    throw Error("deghosting: reference exposure " + std::to_string(reference) +
+                " is not in the bracket (0 .. " + std::to_string(frames - 1) + ")");
+  const DetectionGrid grid(bracket.width(), bracket.height());
+  return estimateNoiseOn(bracket, grid, GridCodes(bracket, grid, threads), curve, levels, reference, threads);
+}
+
+int chooseReference(const Bracket& bracket, const SensorLevels& levels) {
+  validateBracket(bracket);
+  checkChannels(bracket);
+  const DetectionGrid grid(bracket.width(), bracket.height());
+  return chooseReferenceOn(bracket, GridCodes(bracket, grid, 0), levels);
+}
+
 DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
                            const SensorLevels& levels, const DeghostOptions& options) {
   validateBracket(bracket);
@@ -278,8 +443,10 @@ DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
                 " is not in the bracket (0 .. " + std::to_string(frames - 1) + ")");
   if (!(options.k > 0)) throw Error("deghosting: the threshold k must be positive");
   DeghostResult result;
-  result.reference = options.reference >= 0 ? options.reference : chooseReference(bracket, levels);
-  result.noise = estimateNoise(bracket, curve, levels, result.reference, options.threads);
+  const DetectionGrid grid(bracket.width(), bracket.height());
+  const GridCodes cells(bracket, grid, options.threads);
+  result.reference = options.reference >= 0 ? options.reference : chooseReferenceOn(bracket, cells, levels);
+  result.noise = estimateNoiseOn(bracket, grid, cells, curve, levels, result.reference, options.threads);
   const int ref = result.reference;
   const int channels = bracket.channels(), width = bracket.width(), height = bracket.height();
   const std::size_t pixels = static_cast<std::size_t>(width) * height;
@@ -290,30 +457,12 @@ DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
   std::vector<int> rank(frames);
   for (int r = 0; r < frames; ++r) rank[order[r]] = r;
 
-  // Does frame b's pixel agree with frame a's, in every channel? (b is never the reference.)
-  auto agrees = [&](int a, int b, std::size_t p) {
-    const detail::PixelCodes zaCodes(bracket.images[a], p, channels);
-    const uint16_t* za = zaCodes.data();
-    const detail::PixelCodes zbCodes(bracket.images[b], p, channels);
-    const uint16_t* zb = zbCodes.data();
-    for (int c = 0; c < channels; ++c) {
-      const int black = levels.black[c], saturation = levels.saturation[c];
-      // A clipped code is a bound at its level: the prediction is made from the level.
-      const int from = std::clamp<int>(za[c], black, saturation);
-      const double expected = std::clamp(response.predict(a, b, c, from), static_cast<double>(black),
-                                         static_cast<double>(saturation));
-      const double d = zb[c] - expected;
-      if (za[c] >= saturation || za[c] <= black) {
-        // A bound is exact (clipping happens at one light level), while the reference's own
-        // codes next to it predict poorly (the response's shoulder and toe): the bound is held
-        // to the frame's spread where the reference still measures well.
-        const double limit = k * noise.boundSigma(b, c, expected);
-        if (za[c] >= saturation ? d < -limit : d > limit) return false;
-        continue;
-      }
-      const double limit = k * noise.at(b, c, expected);
-      if (std::abs(d) > limit) return false;
-    }
+  // Does frame b's pixel (codes zb) agree with frame a's (za), in every channel? (b is never
+  // the reference.)
+  const Agreement agreement(response, noise, levels, k, frames, channels, bracket.maxCode());
+  auto agrees = [&](int a, const uint16_t* za, int b, const uint16_t* zb) {
+    for (int c = 0; c < channels; ++c)
+      if (!agreement.band(a, b, c, za[c]).holds(zb[c])) return false;
     return true;
   };
 
@@ -322,10 +471,7 @@ DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
   // which move from frame to frame. It is never called motion, nor compared with: flagged, the
   // closing and feathering would spread a frame's border into its neighbouring pixels.
   const int top = bracket.maxCode();
-  auto measurement = [&](int j, std::size_t p) {
-    if (!bracket.covered(j, p)) return false;
-    const detail::PixelCodes zCodes(bracket.images[j], p, channels);
-    const uint16_t* z = zCodes.data();
+  auto possible = [&](const uint16_t* z) {
     bool zero = false, full = false;
     for (int c = 0; c < channels; ++c) {
       zero |= z[c] == 0;
@@ -334,15 +480,26 @@ DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
     return !(zero && full);
   };
 
-  const DetectionGrid grid(width, height);
   std::vector<cv::Mat> raw(frames);
   for (int j = 0; j < frames; ++j) raw[j] = cv::Mat::zeros(grid.height, grid.width, CV_8U);
   detail::parallelFor(grid.height, options.threads, [&](int y) {
+    // Every frame's codes at the cell's pixel, read once, and whether each is a measurement.
+    std::vector<uint16_t> codes(static_cast<std::size_t>(frames) * channels);
+    std::vector<char> measured(frames);
+    auto at = [&](int j) { return codes.data() + static_cast<std::size_t>(j) * channels; };
+    auto load = [&](int j, std::size_t cell) {
+      measured[j] = cells.covered(j, cell);
+      if (!measured[j]) return;
+      cells.load(j, cell, at(j));
+      measured[j] = possible(at(j));
+    };
     for (int x = 0; x < grid.width; ++x) {
-      const std::size_t p = grid.pixel(x, y);
-      if (!measurement(ref, p)) continue;  // nothing to compare with
-      const detail::PixelCodes zrCodes(bracket.images[ref], p, channels);
-      const uint16_t* zr = zrCodes.data();
+      const std::size_t cell = static_cast<std::size_t>(y) * grid.width + x;
+      load(ref, cell);
+      if (!measured[ref]) continue;  // nothing to compare with
+      for (int j = 0; j < frames; ++j)
+        if (j != ref) load(j, cell);
+      const uint16_t* zr = at(ref);
       int anchor = ref;
       if (!detail::wellExposed(zr, levels, channels)) {
         // The reference holds a bound here: the nearest exposure that measures the pixel and
@@ -353,20 +510,20 @@ DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
         anchor = -1;
         for (int r = rank[ref] + step; r >= 0 && r < frames; r += step) {
           const int j = static_cast<int>(order[r]);
-          if (!measurement(j, p)) continue;
-          if (!agrees(ref, j, p)) {
+          if (!measured[j]) continue;
+          if (!agrees(ref, zr, j, at(j))) {
             raw[j].at<std::uint8_t>(y, x) = 255;
             continue;
           }
-          if (detail::wellExposed(detail::PixelCodes(bracket.images[j], p, channels).data(), levels, channels)) {
+          if (detail::wellExposed(at(j), levels, channels)) {
             anchor = j;
             break;
           }
         }
       }
       for (int j = 0; j < frames; ++j) {
-        if (j == ref || j == anchor || !measurement(j, p) || raw[j].at<std::uint8_t>(y, x)) continue;
-        const bool ok = agrees(ref, j, p) && (anchor < 0 || anchor == ref || agrees(anchor, j, p));
+        if (j == ref || j == anchor || !measured[j] || raw[j].at<std::uint8_t>(y, x)) continue;
+        const bool ok = agrees(ref, zr, j, at(j)) && (anchor < 0 || anchor == ref || agrees(anchor, at(anchor), j, at(j)));
         if (!ok) raw[j].at<std::uint8_t>(y, x) = 255;
       }
     }
@@ -386,19 +543,19 @@ DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
     if (j == ref) continue;
     cv::Mat m;
     cv::morphologyEx(raw[j], m, cv::MORPH_OPEN, open);
+    if (cv::countNonZero(m) == 0) continue;  // no motion: an empty mask, none of the frame left out
     cv::morphologyEx(m, m, cv::MORPH_CLOSE, disc, {-1, -1}, 1, cv::BORDER_REPLICATE);
     // The share of the frame's measurements (well-exposed pixels) left out: motion over pixels
     // the merge would not use anyway (clipped, or a scan's blank border) changes nothing.
     std::size_t measured = 0, moved = 0;
-    for (int gy = 0; gy < grid.height; ++gy)
-      for (int gx = 0; gx < grid.width; ++gx) {
-        const std::size_t p = grid.pixel(gx, gy);
-        if (!bracket.covered(j, p) ||
-            !detail::wellExposed(detail::PixelCodes(bracket.images[j], p, channels).data(), levels, channels))
-          continue;
-        ++measured;
-        moved += m.at<std::uint8_t>(gy, gx) != 0;
-      }
+    std::array<uint16_t, detail::kMaxPixelChannels> z;
+    for (std::size_t cell = 0; cell < cells.cells(); ++cell) {
+      if (!cells.covered(j, cell)) continue;
+      cells.load(j, cell, z.data());
+      if (!detail::wellExposed(z.data(), levels, channels)) continue;
+      ++measured;
+      moved += m.data[cell] != 0;
+    }
     result.motionFraction[j] = measured ? static_cast<double>(moved) / static_cast<double>(measured) : 0.0;
     // Dilated by r then blurred over r: the cleaned mask stays at 255 (the frame is left out
     // entirely where it saw the object) and the weight returns over 2r pixels outside it.
@@ -411,28 +568,38 @@ DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
     if (grid.step == 1) {
       cv::max(feathered, m, out);  // exactly 255 on the cleaned mask, whatever the blur rounds to
     } else {
-      cv::Mat cells;
-      cv::max(feathered, m, cells);
-      cv::resize(cells, out, out.size(), 0, 0, cv::INTER_LINEAR);
+      cv::Mat coarse;
+      cv::max(feathered, m, coarse);
+      cv::resize(coarse, out, out.size(), 0, 0, cv::INTER_LINEAR);
     }
   }
 
   // Where the reference holds only a bound and every frame that measures the pixel saw
-  // something else, the merge falls back on the bound.
-  for (std::size_t p = 0; p < pixels; ++p) {
-    if (!bracket.covered(ref, p) ||
-        detail::wellExposed(detail::PixelCodes(bracket.images[ref], p, channels).data(), levels, channels))
-      continue;
-    bool measured = false, consistent = false;
-    for (int j = 0; j < frames && !consistent; ++j) {
-      if (j == ref || !bracket.covered(j, p) ||
-          !detail::wellExposed(detail::PixelCodes(bracket.images[j], p, channels).data(), levels, channels))
+  // something else, the merge falls back on the bound. (Only a full mask can say "something
+  // else": with none, every measured pixel has a consistent source.)
+  bool anyMask = false;
+  for (const auto& m : result.masks) anyMask |= !m.empty();
+  if (!anyMask) return result;
+  std::vector<std::uint64_t> rowCounts(height, 0);
+  detail::parallelFor(height, options.threads, [&](int y) {
+    std::uint64_t count = 0;
+    for (std::size_t p = static_cast<std::size_t>(y) * width; p < static_cast<std::size_t>(y + 1) * width; ++p) {
+      if (!bracket.covered(ref, p) ||
+          detail::wellExposed(detail::PixelCodes(bracket.images[ref], p, channels).data(), levels, channels))
         continue;
-      measured = true;
-      consistent = result.masks[j].empty() || result.masks[j][p] < 255;
+      bool measured = false, consistent = false;
+      for (int j = 0; j < frames && !consistent; ++j) {
+        if (j == ref || !bracket.covered(j, p) ||
+            !detail::wellExposed(detail::PixelCodes(bracket.images[j], p, channels).data(), levels, channels))
+          continue;
+        measured = true;
+        consistent = result.masks[j].empty() || result.masks[j][p] < 255;
+      }
+      count += measured && !consistent;
     }
-    result.noConsistentSource += measured && !consistent;
-  }
+    rowCounts[y] = count;
+  });
+  for (std::uint64_t c : rowCounts) result.noConsistentSource += c;
   return result;
 }
 
