@@ -67,6 +67,33 @@ TEST(ExposureCheck, ConsistentSimulatedBracketsAreNeverRefused) {
   }
 }
 
+// Above 2^20 pixels the levels and the order check read every s-th row, whole (s = 2 here):
+// exactly what they find on a bracket of those rows alone, which is read in full.
+TEST(ExposureCheck, BigFramesAreReadOnWholeSampledRows) {
+  SimulatedBracket sim =
+      test::simulateStops(test::renderLatLong(test::LobeEnvironment(3), 2048), gammaCurve(2.2), {-2, 0, 2}, 1.0, 8);
+  Bracket& big = sim.bracket;
+  ASSERT_GT(big.images.front().pixelCount(), std::size_t{1} << 20);
+  Bracket rows = big;
+  for (CodeImage& im : rows.images) {
+    CodeImage half(im.width, (im.height + 1) / 2, im.channels, im.bitsPerSample);
+    for (int y = 0; y < half.height; ++y) std::copy_n(im.pixel(0, 2 * y), im.width * im.channels, half.pixel(0, y));
+    im = half;
+  }
+  ASSERT_LE(rows.images.front().pixelCount(), std::size_t{1} << 20);
+  const SensorLevels a = estimateLevels(big), b = estimateLevels(rows);
+  std::printf("[ measured ] black %d, saturation %d on the sampled rows; %d, %d on the rows alone\n", a.black[0],
+              a.saturation[0], b.black[0], b.saturation[0]);
+  EXPECT_EQ(a.black, b.black);
+  EXPECT_EQ(a.saturation, b.saturation);
+  const ExposureCheck ca = measureExposureOrder(big, a), cb = measureExposureOrder(rows, b);
+  ASSERT_EQ(ca.pairs.size(), cb.pairs.size());
+  for (std::size_t k = 0; k < ca.pairs.size(); ++k) {
+    EXPECT_EQ(ca.pairs[k].samples, cb.pairs[k].samples) << k;
+    EXPECT_EQ(ca.pairs[k].risingFraction, cb.pairs[k].risingFraction) << k;
+  }
+}
+
 TEST(ExposureCheck, MemorialIsConsistent) {
   const Bracket bracket = loadBracketFromList(test::sharedData() / "memorial/exposures.txt");
   const ExposureCheck check = measureExposureOrder(bracket, estimateLevels(bracket));

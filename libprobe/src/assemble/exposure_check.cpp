@@ -48,36 +48,42 @@ ExposureCheck measureExposureOrder(const Bracket& bracket, const SensorLevels& l
   const std::vector<std::size_t> order = bracket.byExposure();
   const int channels = bracket.channels();
   const std::size_t n = bracket.images.empty() ? 0 : bracket.images.front().pixelCount();
-  const std::size_t stride = std::max<std::size_t>(1, (n + kMaxPixelsPerPair - 1) / kMaxPixelsPerPair);
-  for (std::size_t k = 0; k + 1 < order.size(); ++k) {
-    ExposurePair pair;
+  // At most about kMaxPixelsPerPair pixels per pair: whole rows, every s-th (SampledRows).
+  const int width = bracket.images.empty() ? 0 : bracket.width();
+  const detail::SampledRows rows(bracket.images.empty() ? 0 : bracket.height(),
+                                 static_cast<int>((n + kMaxPixelsPerPair - 1) / kMaxPixelsPerPair));
+  const int pairs = order.empty() ? 0 : static_cast<int>(order.size()) - 1;
+  check.pairs.resize(std::max(0, pairs));
+  detail::parallelFor(pairs, 0, [&](int k) {
+    ExposurePair& pair = check.pairs[k];
     pair.shorter = order[k];
     pair.longer = order[k + 1];
     std::size_t rising = 0, falling = 0;
     visitCodes(bracket.images[pair.shorter], [&](const auto* a) {
     visitCodes(bracket.images[pair.longer], [&](const auto* b) {
-    for (std::size_t p = 0; p < n; p += stride) {
-      const auto* za = a + p * channels;
-      const auto* zb = b + p * channels;
-      if (!detail::wellExposed(za, levels, channels) || !detail::wellExposed(zb, levels, channels))
-        continue;
-      for (int c = 0; c < channels; ++c) {
-        // Only where the pair's mean code is away from the levels: in a response's toe and
-        // shoulder (film's above all) codes hardly move with exposure, and the votes there are
-        // noise. The mean is symmetric in the two frames, so the selection favours neither.
-        if (detail::hat(0.5 * (za[c] + zb[c]), levels.black[c], levels.saturation[c]) < kCentral)
+    for (int i = 0; i < rows.count; ++i)
+      for (std::size_t p = static_cast<std::size_t>(rows.row(i)) * width;
+           p < static_cast<std::size_t>(rows.row(i) + 1) * width; ++p) {
+        const auto* za = a + p * channels;
+        const auto* zb = b + p * channels;
+        if (!detail::wellExposed(za, levels, channels) || !detail::wellExposed(zb, levels, channels))
           continue;
-        rising += zb[c] > za[c];
-        falling += zb[c] < za[c];
+        for (int c = 0; c < channels; ++c) {
+          // Only where the pair's mean code is away from the levels: in a response's toe and
+          // shoulder (film's above all) codes hardly move with exposure, and the votes there are
+          // noise. The mean is symmetric in the two frames, so the selection favours neither.
+          if (detail::hat(0.5 * (za[c] + zb[c]), levels.black[c], levels.saturation[c]) < kCentral)
+            continue;
+          rising += zb[c] > za[c];
+          falling += zb[c] < za[c];
+        }
       }
-    }
     });
     });
     pair.samples = rising + falling;
     pair.judged = pair.samples >= kMinSamples;
     pair.risingFraction = pair.samples ? static_cast<double>(rising) / pair.samples : 0.5;
-    check.pairs.push_back(pair);
-  }
+  });
   return check;
 }
 

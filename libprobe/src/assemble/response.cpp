@@ -26,25 +26,29 @@ double ResponseCurve::code(int channel, double value) const {
 
 namespace detail {
 
-std::vector<std::uint8_t> constantPixels(const Bracket& bracket) {
-  const std::size_t n = static_cast<std::size_t>(bracket.width()) * bracket.height();
-  const int channels = bracket.channels();
-  std::vector<std::uint8_t> constant(n, 1);
-  const CodeImage& first = bracket.images.front();
-  for (std::size_t j = 1; j < bracket.size(); ++j) {
-    visitCodes(first, [&](const auto* a) {
-      visitCodes(bracket.images[j], [&](const auto* b) {
-        for (std::size_t p = 0; p < n; ++p) {
-          if (!constant[p]) continue;
-          for (int c = 0; c < channels; ++c)
-            if (a[p * channels + c] != b[p * channels + c]) {
-              constant[p] = 0;
-              break;
-            }
-        }
-      });
+std::vector<std::uint8_t> constantPixels(const Bracket& bracket, const SampledRows& rows, int threads) {
+  const int width = bracket.width(), channels = bracket.channels();
+  const std::size_t rowSamples = static_cast<std::size_t>(width) * channels;
+  std::vector<std::uint8_t> constant(static_cast<std::size_t>(rows.count) * width, 1);
+  parallelFor(rows.count, threads, [&](int i) {
+    std::uint8_t* flags = constant.data() + static_cast<std::size_t>(i) * width;
+    const std::size_t first = static_cast<std::size_t>(rows.row(i)) * rowSamples;
+    visitCodes(bracket.images.front(), [&](const auto* a0) {
+      const auto* a = a0 + first;
+      for (std::size_t j = 1; j < bracket.size(); ++j)
+        visitCodes(bracket.images[j], [&](const auto* b0) {
+          const auto* b = b0 + first;
+          for (int x = 0; x < width; ++x) {
+            if (!flags[x]) continue;
+            for (int c = 0; c < channels; ++c)
+              if (a[x * channels + c] != b[x * channels + c]) {
+                flags[x] = 0;
+                break;
+              }
+          }
+        });
     });
-  }
+  });
   return constant;
 }
 
@@ -72,21 +76,23 @@ SensorLevels estimateLevels(const Bracket& bracket, int threads) {
   validateBracket(bracket);
   const int channels = bracket.channels();
   const int codes = bracket.maxCode() + 1;
+  // Frames above 2^20 pixels are read on every s-th row, s = pixels >> 20 (every 11th row of a
+  // 12 MP frame, at least 2^20 pixels): the levels are tails of 1e-4 of the samples, still a
+  // thousand samples per frame at that size, and a full pass over a bracket of phone frames
+  // costs more than the response solve.
+  const int width = bracket.width();
+  const detail::SampledRows rows(bracket.height(),
+                                 static_cast<int>((static_cast<std::size_t>(width) * bracket.height()) >> 20));
   // Pixels with the very same codes in every exposure are not measurements (borders, dead
   // pixels, the Memorial scans' pure-blue shifted areas): they do not vote.
-  const std::vector<std::uint8_t> constant = detail::constantPixels(bracket);
+  const std::vector<std::uint8_t> constant = detail::constantPixels(bracket, rows, threads);
   // Separate histograms for the black and the saturation level. A code at the bottom beside a
   // channel at the very top (or the reverse) is an impossible colour, not a measurement of
   // either level: the Memorial scans' pure-blue (0, 0, 255) border areas move from frame to
   // frame and would otherwise pin black at 0.
   const int top = codes - 1;
-  const std::size_t n = constant.size();
   const int images = static_cast<int>(bracket.size());
-  // One pair of histograms per image, filled in parallel, then summed. Frames above 2^20 pixels
-  // are read on a regular subset of at least 2^20 (every 11th pixel of a 12 MP frame): the
-  // levels are tails of 1e-4 of the samples, still a thousand samples per frame at that size,
-  // and a full pass over a bracket of phone frames costs more than the response solve.
-  const std::size_t stride = std::max<std::size_t>(1, n >> 20);
+  // One pair of histograms per image, filled in parallel, then summed.
   std::vector<std::vector<std::uint64_t>> lowPer(images), highPer(images);
   std::vector<std::uint64_t> countPer(images, 0);
   detail::parallelFor(images, threads, [&](int j) {
@@ -103,21 +109,26 @@ SensorLevels estimateLevels(const Bracket& bracket, int threads) {
             ? bracket.coverage[j].data() : nullptr;
     std::uint64_t count = 0;
     visitCodes(bracket.images[j], [&](const auto* data) {
-    for (std::size_t p = 0; p < n; p += stride) {
-      if (constant[p] || (cover && !cover[p])) continue;
-      ++count;
-      const auto* z = data + p * channels;
-      bool anyTop = false, anyZero = false;
-      for (int c = 0; c < channels; ++c) {
-        anyTop |= z[c] == top;
-        anyZero |= z[c] == 0;
+      for (int i = 0; i < rows.count; ++i) {
+        const std::size_t rowStart = static_cast<std::size_t>(rows.row(i)) * width;
+        const std::uint8_t* flags = constant.data() + static_cast<std::size_t>(i) * width;
+        for (int x = 0; x < width; ++x) {
+          const std::size_t p = rowStart + x;
+          if (flags[x] || (cover && !cover[p])) continue;
+          ++count;
+          const auto* z = data + p * channels;
+          bool anyTop = false, anyZero = false;
+          for (int c = 0; c < channels; ++c) {
+            anyTop |= z[c] == top;
+            anyZero |= z[c] == 0;
+          }
+          const std::size_t base = (count & (kCopies - 1)) * copy;
+          for (int c = 0; c < channels; ++c) {
+            lowJ[base + c * codes + z[c]] += !(anyTop && z[c] != top);
+            highJ[base + c * codes + z[c]] += !(anyZero && z[c] != 0);
+          }
+        }
       }
-      const std::size_t base = (count & (kCopies - 1)) * copy;
-      for (int c = 0; c < channels; ++c) {
-        lowJ[base + c * codes + z[c]] += !(anyTop && z[c] != top);
-        highJ[base + c * codes + z[c]] += !(anyZero && z[c] != 0);
-      }
-    }
     });
     for (std::size_t k = 1; k < kCopies; ++k)
       for (std::size_t i = 0; i < copy; ++i) {

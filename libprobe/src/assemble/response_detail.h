@@ -1,6 +1,7 @@
 // Helpers shared by the response solvers, the sampler and the merge (not public API).
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cassert>
 #include <cstdint>
@@ -12,8 +13,19 @@
 
 namespace probe::detail {
 
-// 1 for pixels whose codes are identical in every exposure (not measurements).
-std::vector<std::uint8_t> constantPixels(const Bracket& bracket);
+// The rows a pass reads when it needs only a subset of a big frame's pixels (the levels, the
+// exposure-order check): every rowStride-th row, whole. A regular stride of pixels within rows
+// reads every cache line of the frame (every 11th pixel of a 12 MP frame is 33 bytes apart),
+// so it costs a full pass; whole rows cost their share.
+struct SampledRows {
+  int rowStride = 1, count = 0;  // count rows: 0, rowStride, 2 rowStride, ...
+  SampledRows(int height, int stride) : rowStride(std::max(1, stride)), count((height + rowStride - 1) / rowStride) {}
+  int row(int i) const { return i * rowStride; }
+};
+
+// Per sampled row (in order) and pixel, 1 where the codes are identical in every exposure (not
+// measurements), computed in parallel over the rows.
+std::vector<std::uint8_t> constantPixels(const Bracket& bracket, const SampledRows& rows, int threads);
 
 // Nudges g so that it strictly increases (by at least 1e-6 per code).
 void makeStrictlyIncreasing(std::vector<double>& g);
