@@ -51,13 +51,19 @@ Image mergeExposures(const Bracket& bracket, const ResponseCurve& curve,
       if (!m.empty() && m.size() != bracket.images.front().pixelCount())
         throw Error("merge: a motion mask does not match the images' size");
   }
-  // Coverage and motion as one weight per image and pixel: 0 leaves the image out.
-  auto frameWeight = [&](std::size_t j, std::size_t p) -> float {
-    if (!bracket.covered(j, p)) return 0.0f;
-    if (!motion || (*motion)[j].empty()) return 1.0f;
-    return 1.0f - static_cast<float>((*motion)[j][p]) / 255.0f;
+  // Coverage and motion as one weight per image and pixel (0 leaves the image out), read per
+  // row: the rows of the frames' coverage and motion masks, null where a frame has none or its
+  // row is all covered and still (then the row is merged as if unweighted, the common case).
+  auto coverageRow = [&](std::size_t j, int y) -> const std::uint8_t* {
+    if (j >= bracket.coverage.size() || bracket.coverage[j].empty()) return nullptr;
+    const std::uint8_t* row = bracket.coverage[j].data() + static_cast<std::size_t>(y) * bracket.width();
+    return std::all_of(row, row + bracket.width(), [](std::uint8_t v) { return v != 0; }) ? nullptr : row;
   };
-  const bool weighted = !bracket.coverage.empty() || motion;
+  auto motionRow = [&](std::size_t j, int y) -> const std::uint8_t* {
+    if (!motion || (*motion)[j].empty()) return nullptr;
+    const std::uint8_t* row = (*motion)[j].data() + static_cast<std::size_t>(y) * bracket.width();
+    return std::all_of(row, row + bracket.width(), [](std::uint8_t v) { return v == 0; }) ? nullptr : row;
+  };
   // The top band: codes whose hat weight is at most kTopBandWeight, i.e. the top 5 % of the
   // black..saturation range the data shows (codes 243..254 of 0..255). There the response is
   // least reliable and a code a few levels under saturation is, in truth, clipped as well (the
@@ -98,6 +104,17 @@ Image mergeExposures(const Bracket& bracket, const ResponseCurve& curve,
         }
       }
       auto codesAt = [&](std::size_t j, int x) { return rowCodes[j] + static_cast<std::size_t>(x) * nc; };
+      std::vector<const std::uint8_t*> coverRow(exposures), motionAt(exposures);
+      bool weighted = false;
+      for (int j = 0; j < exposures; ++j) {
+        coverRow[j] = coverageRow(j, y);
+        motionAt[j] = motionRow(j, y);
+        weighted |= coverRow[j] || motionAt[j];
+      }
+      auto frameWeight = [&](std::size_t j, int x) -> float {
+        if (coverRow[j] && !coverRow[j][x]) return 0.0f;
+        return motionAt[j] ? 1.0f - static_cast<float>(motionAt[j][x]) / 255.0f : 1.0f;
+      };
       // Per-pixel accumulators: registers for three channels, a vector for any count.
       using Floats = std::conditional_t<(kFixed > 0), std::array<float, (kFixed > 0 ? kFixed : 1)>, std::vector<float>>;
       using Ints = std::conditional_t<(kFixed > 0), std::array<int, (kFixed > 0 ? kFixed : 1)>, std::vector<int>>;
@@ -109,7 +126,6 @@ Image mergeExposures(const Bracket& bracket, const ResponseCurve& curve,
         lowest.resize(nc);
       }
       for (int x = 0; x < width; ++x) {
-        const std::size_t p = static_cast<std::size_t>(y) * width + x;
         std::fill(num.begin(), num.end(), 0.0f);
         std::fill(den.begin(), den.end(), 0.0f);
         std::fill(lowest.begin(), lowest.end(), std::numeric_limits<int>::max());
@@ -118,19 +134,19 @@ Image mergeExposures(const Bracket& bracket, const ResponseCurve& curve,
         std::size_t shortest = order.front(), longest = order.back();
         if (weighted) {
           std::size_t first = 0, last = order.size();
-          while (first < order.size() && frameWeight(order[first], p) == 0.0f) ++first;
+          while (first < order.size() && frameWeight(order[first], x) == 0.0f) ++first;
           if (first == order.size()) {
             std::fill(o, o + nc, 0.0f);
             ++uncoveredRows[y];
             continue;
           }
-          while (frameWeight(order[last - 1], p) == 0.0f) --last;
+          while (frameWeight(order[last - 1], x) == 0.0f) --last;
           shortest = order[first];
           longest = order[last - 1];
         }
         bool any = false;
         for (int j = 0; j < exposures; ++j) {
-          const float wf = frameWeight(j, p);
+          const float wf = weighted ? frameWeight(j, x) : 1.0f;
           if (wf == 0.0f) continue;
           const uint16_t* z = codesAt(j, x);
           // Clipped in any channel: dropped for all channels.
@@ -149,7 +165,7 @@ Image mergeExposures(const Bracket& bracket, const ResponseCurve& curve,
           // where another channel is saturated (clipping can bleed across channels); a channel
           // at black there carries no information about the others.
           for (int j = 0; j < exposures; ++j) {
-            const float wf = frameWeight(j, p);
+            const float wf = weighted ? frameWeight(j, x) : 1.0f;
             if (wf == 0.0f) continue;
             const uint16_t* z = codesAt(j, x);
             bool clipped = false;
