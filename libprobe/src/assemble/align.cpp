@@ -267,14 +267,6 @@ Homography atFull(const Homography& h, int level) {
   return levelToFull(level) * h * levelToFull(level).inverse();
 }
 
-int eccMotion(MotionModel model) {
-  switch (model) {
-    case MotionModel::Translation: return cv::MOTION_TRANSLATION;
-    case MotionModel::Similarity: return cv::MOTION_AFFINE;  // not used: eccSimilarity
-    case MotionModel::Homography: return cv::MOTION_HOMOGRAPHY;
-  }
-  return cv::MOTION_HOMOGRAPHY;
-}
 // The frame's exposure-invariant image: the gradient magnitude of the log of its luminance (on
 // the 0..255 scale), per pyramid level. The log is offset by three noise sigmas so that the
 // grain of a dark frame, which the log would otherwise magnify without bound, stays small.
@@ -286,6 +278,7 @@ int eccMotion(MotionModel model) {
 struct GradientPyramid {
   std::vector<cv::Mat> magnitude;
   std::vector<cv::Mat> unclipped;  // 255 where usable
+  std::vector<cv::Mat> gradX, gradY;  // of the magnitude (central differences), for ECC
 };
 GradientPyramid gradientPyramid(const CodeImage& image, double sigma, int levels) {
   const int channels = image.channels;
@@ -319,113 +312,192 @@ GradientPyramid gradientPyramid(const CodeImage& image, double sigma, int levels
     cv::Sobel(level, gy, CV_32F, 0, 1);
     cv::magnitude(gx, gy, magnitude);
     pyramid.magnitude.push_back(magnitude);
+    cv::Sobel(magnitude, gx, CV_32F, 1, 0, 1, 0.5);
+    cv::Sobel(magnitude, gy, CV_32F, 0, 1, 1, 0.5);
+    pyramid.gradX.push_back(gx);
+    pyramid.gradY.push_back(gy);
     pyramid.unclipped.push_back(mask == 0);
   }
   return pyramid;
 }
 
-// ECC's own Gaussian pre-filter: none. The gradient images are smooth enough (Sobel), and its
-// default 5 x 5 blur doubled the registration error on the simulated brackets (0.13 -> 0.24 px
-// RMS mean on align_bench's cases), as it smears the clipping masks' edges into the fit.
-constexpr int kEccBlur = 1;
+// ECC (Evangelidis and Psarakis's enhanced correlation coefficient, forward additive, the
+// iteration cv::findTransformECC runs) for the three models, in one pass over the template per
+// iteration: each pixel's warped position, its bilinear samples of frame b's value and gradient,
+// and its row of the Jacobian are used once and summed into the Hessian and the projections, as
+// the zero-mean images are linear in the sums (OpenCV builds a warped image per gradient, one
+// image per parameter and a dot product per Hessian entry: about 4 ms an iteration of a
+// homography on 384 x 256 on both cores, against about 1 ms here on one). No pre-filter:
+// findTransformECC's default 5 x 5 blur doubled the registration error on the simulated brackets
+// (0.13 -> 0.24 px RMS mean on align_bench's cases), as it smears the clipping masks' edges into
+// the fit.
+//
+// The parameters are increments on the entries of the transform in centred coordinates scaled
+// to about [-1, 1] (xn = (x - c) / s), which keeps the Hessian well conditioned:
+//   translation: tx, ty;  similarity: (1 + a, -b, tx; b, 1 + a, ty), p = (a, b, tx, ty), a
+//   rotation, uniform scale and shift (OpenCV's motion types lack it);  homography: h0 .. h7.
+// A simpler model's parameters are added to the transform it starts from, so a similarity
+// started from a translation stays a similarity.
 
-// ECC (Evangelidis and Psarakis's enhanced correlation coefficient, forward additive, as
-// cv::findTransformECC runs it) for a similarity, which OpenCV's motion types lack: rotation,
-// uniform scale and shift, parameterised about the frame's centre (c) for conditioning:
-//   u = c + (1 + s)(x - c) - r J (x - c) + t,  J the quarter turn; p = (s, r, tx, ty).
-// t: template (frame a), image: frame b, mask in b's pixels. Updates `local` (a's pixel -> b's);
-// returns the final correlation, or throws cv::Exception like findTransformECC when the update
-// would minimise the correlation instead.
-double eccSimilarity(const cv::Mat& templ, const cv::Mat& image, const cv::Mat& mask, Homography& local,
-                     const cv::TermCriteria& criteria) {
-  const double cx = (templ.cols - 1) / 2.0, cy = (templ.rows - 1) / 2.0;
-  double p[4] = {(local.m[0] + local.m[4]) / 2 - 1, (local.m[3] - local.m[1]) / 2, 0, 0};
-  p[2] = local.m[0] * cx + local.m[1] * cy + local.m[2] - cx;
-  p[3] = local.m[3] * cx + local.m[4] * cy + local.m[5] - cy;
-  const auto matrix = [&] {
-    return cv::Matx33d(1 + p[0], -p[1], cx + p[2] - (1 + p[0]) * cx + p[1] * cy,  //
-                       p[1], 1 + p[0], cy + p[3] - p[1] * cx - (1 + p[0]) * cy,   //
-                       0, 0, 1);
-  };
-  cv::Mat maskFloat, gx, gy;
-  mask.convertTo(maskFloat, CV_32F, 1.0 / 255);
-  cv::Sobel(image, gx, CV_32F, 1, 0, 1, 0.5);  // central differences, as ECC's own
-  cv::Sobel(image, gy, CV_32F, 0, 1, 1, 0.5);
-  gx = gx.mul(maskFloat);
-  gy = gy.mul(maskFloat);
-  cv::Mat xs(templ.size(), CV_32F), ys(templ.size(), CV_32F);
-  for (int y = 0; y < templ.rows; ++y)
+// Frame b at one level, packed for the sampling: value, the gradient (central differences, as
+// ECC's own) and 1 where ECC may use it (the gradient is zeroed outside, as ECC pre-masks it).
+struct EccSample {
+  float value, gx, gy, usable;
+};
+struct EccBuffers {
+  std::vector<EccSample> image;  // reused from fit to fit: fresh pages are slow to touch here
+};
+
+template <int K>
+struct EccSums {
+  double n = 0, t = 0, tt = 0, i = 0, ii = 0, ti = 0;
+  cv::Matx<double, K, K> hessian = cv::Matx<double, K, K>::zeros();  // upper triangle
+  cv::Vec<double, K> g, gt, gi;  // sums of the Jacobian row, times T, times I
+};
+
+template <MotionModel M>
+constexpr int kParameters = M == MotionModel::Translation ? 2 : M == MotionModel::Similarity ? 4 : 8;
+
+// One pass: the sums over the template's pixels whose warped position lands inside frame b on a
+// usable pixel. h: the transform in scaled coordinates (h[8] = 1).
+template <MotionModel M>
+EccSums<kParameters<M>> eccPass(const cv::Mat& templ, const std::vector<EccSample>& image, int cols, int rows,
+                                const double (&h)[9], double cx, double cy, double s) {
+  constexpr int K = kParameters<M>;
+  EccSums<K> sums;
+  const double inv = 1 / s;
+  for (int y = 0; y < templ.rows; ++y) {
+    const float* trow = templ.ptr<float>(y);
+    const double yn = (y - cy) * inv;
+    EccSums<K> row;  // per row, then added: shorter sums, fewer rounding errors
     for (int x = 0; x < templ.cols; ++x) {
-      xs.at<float>(y, x) = static_cast<float>(x - cx);
-      ys.at<float>(y, x) = static_cast<float>(y - cy);
+      const double xn = (x - cx) * inv;
+      double d = 1, un, vn;
+      if constexpr (M == MotionModel::Homography) {
+        d = 1 / (h[6] * xn + h[7] * yn + 1);
+        un = (h[0] * xn + h[1] * yn + h[2]) * d;
+        vn = (h[3] * xn + h[4] * yn + h[5]) * d;
+      } else {
+        un = h[0] * xn + h[1] * yn + h[2];
+        vn = h[3] * xn + h[4] * yn + h[5];
+      }
+      const double u = cx + s * un, v = cy + s * vn;
+      if (!(u >= 0 && v >= 0 && u <= cols - 1 && v <= rows - 1)) continue;
+      // The mask by its nearest pixel (as ECC warps it), the rest bilinearly.
+      const int nu = static_cast<int>(u + 0.5), nv = static_cast<int>(v + 0.5);
+      if (image[static_cast<std::size_t>(nv) * cols + nu].usable == 0) continue;
+      const int x0 = std::min(static_cast<int>(u), cols - 2), y0 = std::min(static_cast<int>(v), rows - 2);
+      const float fx = static_cast<float>(u - x0), fy = static_cast<float>(v - y0);
+      const EccSample* p = &image[static_cast<std::size_t>(y0) * cols + x0];
+      const EccSample &p00 = p[0], &p01 = p[1], &p10 = p[cols], &p11 = p[cols + 1];
+      const float w00 = (1 - fx) * (1 - fy), w01 = fx * (1 - fy), w10 = (1 - fx) * fy, w11 = fx * fy;
+      const double iv = w00 * p00.value + w01 * p01.value + w10 * p10.value + w11 * p11.value;
+      const double gx = (w00 * p00.gx + w01 * p01.gx + w10 * p10.gx + w11 * p11.gx) * s * d;
+      const double gy = (w00 * p00.gy + w01 * p01.gy + w10 * p10.gy + w11 * p11.gy) * s * d;
+      double j[K];
+      if constexpr (M == MotionModel::Translation) {
+        j[0] = gx, j[1] = gy;
+      } else if constexpr (M == MotionModel::Similarity) {
+        j[0] = gx * xn + gy * yn, j[1] = gy * xn - gx * yn, j[2] = gx, j[3] = gy;
+      } else {
+        const double q = -(gx * un + gy * vn);
+        j[0] = gx * xn, j[1] = gx * yn, j[2] = gx, j[3] = gy * xn, j[4] = gy * yn, j[5] = gy;
+        j[6] = q * xn, j[7] = q * yn;
+      }
+      const double tv = trow[x];
+      row.n += 1, row.t += tv, row.tt += tv * tv, row.i += iv, row.ii += iv * iv, row.ti += tv * iv;
+      for (int k = 0; k < K; ++k) {
+        row.g[k] += j[k];
+        row.gt[k] += j[k] * tv;
+        row.gi[k] += j[k] * iv;
+        for (int l = k; l < K; ++l) row.hessian(k, l) += j[k] * j[l];
+      }
     }
+    sums.n += row.n, sums.t += row.t, sums.tt += row.tt, sums.i += row.i, sums.ii += row.ii, sums.ti += row.ti;
+    sums.g += row.g, sums.gt += row.gt, sums.gi += row.gi, sums.hessian += row.hessian;
+  }
+  return sums;
+}
+
+// ECC of `templ` (frame a's level) against frame b's level (`image`, its gradients gx, gy and
+// `mask`, 255 where usable, all in b's pixels). Updates `local` (a's pixel -> b's); returns the
+// correlation of the last transform evaluated; throws cv::Exception, as findTransformECC does,
+// when there is no overlap or the update would minimise the correlation instead.
+template <MotionModel M>
+double eccFit(const cv::Mat& templ, const cv::Mat& image, const cv::Mat& gradX, const cv::Mat& gradY,
+              const cv::Mat& mask, Homography& local, const cv::TermCriteria& criteria, EccBuffers& buffers) {
+  constexpr int K = kParameters<M>;
+  const int cols = image.cols, rows = image.rows;
+  buffers.image.resize(static_cast<std::size_t>(cols) * rows);
+  for (int y = 0; y < rows; ++y) {
+    const float *v = image.ptr<float>(y), *gx = gradX.ptr<float>(y), *gy = gradY.ptr<float>(y);
+    const std::uint8_t* m = mask.ptr<std::uint8_t>(y);
+    EccSample* out = &buffers.image[static_cast<std::size_t>(y) * cols];
+    for (int x = 0; x < cols; ++x) {
+      const float u = m[x] ? 1.0f : 0.0f;
+      out[x] = {v[x], gx[x] * u, gy[x] * u, u};
+    }
+  }
+  // Scaled coordinates: xn = (x - c) / s, the same for both frames (one level, one size).
+  const double cx = (cols - 1) / 2.0, cy = (rows - 1) / 2.0, s = std::max(cols, rows) / 2.0;
+  const Homography toScaled{{1 / s, 0, -cx / s, 0, 1 / s, -cy / s, 0, 0, 1}};
+  const Homography scaled = toScaled * local * toScaled.inverse();
+  double h[9];
+  for (int k = 0; k < 9; ++k) h[k] = scaled.m[k];
+  if constexpr (M != MotionModel::Homography) h[6] = h[7] = 0;  // an affine start stays affine
   double rho = -1, last = -2;
-  const int flags = cv::INTER_LINEAR | cv::WARP_INVERSE_MAP;
-  for (int i = 0; i < criteria.maxCount && std::abs(rho - last) >= criteria.epsilon; ++i) {
-    const cv::Matx33d w = matrix();
-    cv::Mat warped, wgx, wgy, wmask;
-    cv::warpPerspective(image, warped, w, templ.size(), flags);
-    cv::warpPerspective(gx, wgx, w, templ.size(), flags);
-    cv::warpPerspective(gy, wgy, w, templ.size(), flags);
-    cv::warpPerspective(mask, wmask, w, templ.size(), cv::INTER_NEAREST | cv::WARP_INVERSE_MAP);
-    cv::Scalar tMean, tStd, iMean, iStd;
-    cv::meanStdDev(templ, tMean, tStd, wmask);
-    cv::meanStdDev(warped, iMean, iStd, wmask);
-    cv::Mat tz, iz, m;
-    wmask.convertTo(m, CV_32F, 1.0 / 255);
-    tz = (templ - tMean[0]).mul(m);
-    iz = (warped - iMean[0]).mul(m);
-    wgx = wgx.mul(m);
-    wgy = wgy.mul(m);
-    // Steepest-descent images: the gradient times the warp's derivative per parameter.
-    const cv::Mat g[4] = {wgx.mul(xs) + wgy.mul(ys), wgy.mul(xs) - wgx.mul(ys), wgx, wgy};
-    cv::Matx44d hessian;
-    cv::Vec4d iProj, tProj;
-    for (int k = 0; k < 4; ++k) {
-      for (int j = k; j < 4; ++j) hessian(k, j) = hessian(j, k) = g[k].dot(g[j]);
-      iProj[k] = g[k].dot(iz);
-      tProj[k] = g[k].dot(tz);
-    }
-    const double tNorm = cv::norm(tz), iNorm = cv::norm(iz), correlation = tz.dot(iz);
+  for (int iteration = 0; iteration < criteria.maxCount && std::abs(rho - last) >= criteria.epsilon; ++iteration) {
+    const EccSums<K> sums = eccPass<M>(templ, buffers.image, cols, rows, h, cx, cy, s);
+    if (sums.n < K + 1) CV_Error(cv::Error::StsNoConv, "no overlap");
+    const double tMean = sums.t / sums.n, iMean = sums.i / sums.n;
+    const double tNorm2 = sums.tt - sums.n * tMean * tMean, iNorm2 = sums.ii - sums.n * iMean * iMean;
+    const double correlation = sums.ti - sums.n * tMean * iMean;
     last = rho;
-    rho = correlation / (tNorm * iNorm);
+    rho = correlation / std::sqrt(tNorm2 * iNorm2);
     if (!std::isfinite(rho)) CV_Error(cv::Error::StsNoConv, "no overlap");
-    const cv::Matx44d inverse = hessian.inv(cv::DECOMP_CHOLESKY);
-    const cv::Vec4d iHessian = inverse * iProj;
-    const double lambdaN = iNorm * iNorm - iProj.dot(iHessian);
+    cv::Matx<double, K, K> hessian = sums.hessian;
+    for (int k = 0; k < K; ++k)
+      for (int l = 0; l < k; ++l) hessian(k, l) = hessian(l, k);
+    // Projections of the zero-mean images (masked) onto the Jacobian.
+    const cv::Vec<double, K> iProj = sums.gi - iMean * sums.g, tProj = sums.gt - tMean * sums.g;
+    const cv::Matx<double, K, K> inverse = hessian.inv(cv::DECOMP_CHOLESKY);
+    const cv::Vec<double, K> iHessian = inverse * iProj;
+    const double lambdaN = iNorm2 - iProj.dot(iHessian);
     const double lambdaD = correlation - tProj.dot(iHessian);
     if (lambdaD <= 0) CV_Error(cv::Error::StsNoConv, "the correlation is going to be minimised");
     const double lambda = lambdaN / lambdaD;
-    const cv::Mat error = lambda * tz - iz;
-    cv::Vec4d eProj;
-    for (int k = 0; k < 4; ++k) eProj[k] = g[k].dot(error);
-    const cv::Vec4d delta = inverse * eProj;
-    for (int k = 0; k < 4; ++k) p[k] += delta[k];
+    // The error image lambda T - I, projected: linear in the projections above.
+    const cv::Vec<double, K> delta = inverse * (lambda * tProj - iProj);
+    if constexpr (M == MotionModel::Translation) {
+      h[2] += delta[0], h[5] += delta[1];
+    } else if constexpr (M == MotionModel::Similarity) {
+      h[0] += delta[0], h[4] += delta[0], h[1] -= delta[1], h[3] += delta[1], h[2] += delta[2], h[5] += delta[3];
+    } else {
+      for (int k = 0; k < 8; ++k) h[k] += delta[k];
+    }
   }
-  const cv::Matx33d w = matrix();
-  for (int k = 0; k < 9; ++k) local.m[k] = w.val[k];
+  Homography fitted;
+  for (int k = 0; k < 9; ++k) fitted.m[k] = h[k];
+  local = toScaled.inverse() * fitted * toScaled;
   return rho;
 }
 
-// One ECC fit of `model`, from `init` (full-resolution coordinates), coarse to fine over levels
+// One ECC fit of `model`, from `h` (full-resolution coordinates), coarse to fine over levels
 // top .. bottom; returns false when ECC does not converge. rho: the last level's correlation.
-bool fitEcc(const GradientPyramid& a, const GradientPyramid& b, MotionModel model,
-            int top, int bottom, Homography& h, double& rho, const std::vector<cv::Mat>* train = nullptr) {
+// `refining`: h is already this model's fit at the level above (else a simpler model's, or the
+// MTB shift). train: the half of b's pixels to fit on (all when null).
+bool fitEcc(const GradientPyramid& a, const GradientPyramid& b, MotionModel model, int top, int bottom,
+            Homography& h, double& rho, EccBuffers& buffers, bool refining = false,
+            const std::vector<cv::Mat>* train = nullptr) {
   for (int l = top; l >= bottom; --l) {
-    const Homography local = atLevel(h, l);
-    cv::Mat warp;
-    if (model == MotionModel::Homography) {
-      warp = cv::Mat(3, 3, CV_32F);
-      for (int i = 0; i < 9; ++i) warp.at<float>(i / 3, i % 3) = static_cast<float>(local.m[i]);
-    } else {
-      warp = cv::Mat(2, 3, CV_32F);
-      for (int i = 0; i < 6; ++i) warp.at<float>(i / 3, i % 3) = static_cast<float>(local.m[i]);
-    }
+    Homography local = atLevel(h, l);
     // The coarsest level converges from afar (60 iterations); a fit's first level, started from
-    // a simpler model's estimate or from the half-pixels fit, has more to move (30: 15 there
-    // cost align_bench 0.05 px of its mean error); the finer levels only polish (15, which cost
-    // under 0.01 px against 40, at half the time).
-    const int iterations = l + 1 == static_cast<int>(a.magnitude.size()) ? 60 : l == top ? 30 : 15;
+    // a simpler model's estimate, has more to move (30: 15 there cost align_bench 0.05 px of its
+    // mean error); the finer levels, and the refinement of a model fitted on the level above,
+    // only polish (15: 30 at full resolution, from the chosen model's half-pixels fit one level
+    // up, changed align_bench's mean error by under 0.002 px and cost a third of the time).
+    const int iterations =
+        l + 1 == static_cast<int>(a.magnitude.size()) ? 60 : l == top && !refining ? 30 : 15;
     const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, iterations, 1e-6);
     try {
       // ECC masks the warped frame only: frame a's clipping is carried into b's pixels through
@@ -436,14 +508,18 @@ bool fitEcc(const GradientPyramid& a, const GradientPyramid& b, MotionModel mode
                           cv::Scalar(255));
       cv::bitwise_and(fromA, b.unclipped[l], mask);
       if (train) cv::bitwise_and(mask, (*train)[l], mask);
-      if (model == MotionModel::Similarity) {
-        Homography fitted = local;
-        rho = eccSimilarity(a.magnitude[l], b.magnitude[l], mask, fitted, criteria);
-        if (!std::isfinite(rho)) return false;
-        h = atFull(fitted, l);
-        continue;
+      const cv::Mat &templ = a.magnitude[l], &image = b.magnitude[l], &gx = b.gradX[l], &gy = b.gradY[l];
+      switch (model) {
+        case MotionModel::Translation:
+          rho = eccFit<MotionModel::Translation>(templ, image, gx, gy, mask, local, criteria, buffers);
+          break;
+        case MotionModel::Similarity:
+          rho = eccFit<MotionModel::Similarity>(templ, image, gx, gy, mask, local, criteria, buffers);
+          break;
+        case MotionModel::Homography:
+          rho = eccFit<MotionModel::Homography>(templ, image, gx, gy, mask, local, criteria, buffers);
+          break;
       }
-      rho = cv::findTransformECC(a.magnitude[l], b.magnitude[l], warp, eccMotion(model), criteria, mask, kEccBlur);
     } catch (const cv::Exception&) {
       // Not converging, or a singular update. A coarse level may hold too few unclipped edges to
       // converge (a sunset's sky): the next level starts from where this one started. The
@@ -452,13 +528,7 @@ bool fitEcc(const GradientPyramid& a, const GradientPyramid& b, MotionModel mode
       return false;
     }
     if (!std::isfinite(rho)) return false;
-    Homography fitted;
-    if (model == MotionModel::Homography) {
-      for (int i = 0; i < 9; ++i) fitted.m[i] = warp.at<float>(i / 3, i % 3);
-    } else {
-      for (int i = 0; i < 6; ++i) fitted.m[i] = warp.at<float>(i / 3, i % 3);
-    }
-    h = atFull(fitted, l);
+    h = atFull(local, l);
   }
   return true;
 }
@@ -551,7 +621,10 @@ std::vector<FrameRegistration> registerBracket(const Bracket& bracket, const Reg
   const int width = bracket.width(), height = bracket.height();
   // Levels: down to a coarsest level of at least 48 pixels on its short side (ECC needs edges to
   // lock on to), at most 4. Models are fitted and judged at the finest level of at most 2^17
-  // pixels; finer levels only refine the chosen one (they add precision, not evidence).
+  // pixels; finer levels only refine the chosen one (they add precision, not evidence). Judged
+  // coarser (fitted down to 2^15 pixels, 192 x 128 of align_bench's 384 x 256, and scored there
+  // or one level finer) the choice went wrong: similarities for shaken 60 degree frames (0.6 px
+  // left at the corners), a homography 18 px off for Memorial's darkest, grainy frame.
   int levels = 1;
   while (levels < 4 && (std::min(width, height) >> levels) >= 48) ++levels;
   int judge = 0;
@@ -571,6 +644,7 @@ std::vector<FrameRegistration> registerBracket(const Bracket& bracket, const Reg
   }
 
   std::vector<FrameRegistration> result(bracket.size());
+  EccBuffers buffers;
   auto name = [&](std::size_t j) { return bracket.files.size() > j ? bracket.files[j] : std::filesystem::path("image " + std::to_string(j)); };
   auto step = [&](std::size_t from, std::size_t to) {
     const std::size_t a = order[from], b = order[to];
@@ -594,7 +668,7 @@ std::vector<FrameRegistration> registerBracket(const Bracket& bracket, const Reg
     // judging level) and compared on the other half; the one chosen is then refitted on all.
     const std::vector<cv::Mat> train = trainingHalf(pyramid[b], 16 << judge);
     double rho = 0;
-    if (!fitEcc(pyramid[a], pyramid[b], MotionModel::Translation, levels - 1, judge, current, rho, &train))
+    if (!fitEcc(pyramid[a], pyramid[b], MotionModel::Translation, levels - 1, judge, current, rho, buffers, false, &train))
       fail("the correlation of their gradients does not converge");
     MotionModel model = MotionModel::Translation;
     double residual = heldOutResidual(pyramid[a], pyramid[b], current, judge, train);
@@ -603,9 +677,10 @@ std::vector<FrameRegistration> registerBracket(const Bracket& bracket, const Reg
       Homography candidate = current;
       double rhoRich = 0;
       // A homography's perspective terms are ill-determined on a coarse level's few pixels (it
-      // diverged there from a good start): it starts one level above the judging level.
-      const int start = richer == MotionModel::Homography ? std::min(levels - 1, judge + 1) : levels - 1;
-      if (!fitEcc(pyramid[a], pyramid[b], richer, start, judge, candidate, rhoRich, &train)) continue;
+      // diverged there from a good start): it starts at the judging level, from the simpler
+      // models' estimate.
+      const int start = richer == MotionModel::Homography ? judge : levels - 1;
+      if (!fitEcc(pyramid[a], pyramid[b], richer, start, judge, candidate, rhoRich, buffers, false, &train)) continue;
       const double residualRich = heldOutResidual(pyramid[a], pyramid[b], candidate, judge, train);
       if (residualRich < residual && transformDistanceMax(candidate, current, width, height) > kModelMatters) {
         current = candidate;
@@ -613,9 +688,9 @@ std::vector<FrameRegistration> registerBracket(const Bracket& bracket, const Reg
         model = richer;
       }
     }
-    if (!fitEcc(pyramid[a], pyramid[b], model, judge, judge, current, rho))
-      fail("the correlation of their gradients does not converge");
-    if (judge > 0 && !fitEcc(pyramid[a], pyramid[b], model, judge - 1, 0, current, rho))
+    // The chosen model on all pixels, from its half-pixels fit: on the judging level, which only
+    // polishes it (15 iterations), then on the finer ones.
+    if (!fitEcc(pyramid[a], pyramid[b], model, judge, 0, current, rho, buffers, true))
       fail("the correlation of their gradients does not converge at full resolution");
     if (rho < options.minCorrelation) {
       char text[96];

@@ -9,17 +9,18 @@
 //    locates keeps its neighbour's shift and is reported as not measured.
 //
 // 2. Registration, `registerBracket`: per frame a plane transform to the reference (the middle
-//    exposure), initialised with the MTB shift and refined by ECC (cv::findTransformECC, the
+//    exposure), initialised with the MTB shift and refined by ECC (Evangelidis and Psarakis, the
 //    enhanced correlation coefficient) coarse-to-fine on a pyramid of gradient-magnitude images
 //    of log intensity. The log makes an edge's gradient the same in every exposure (a code is
 //    close to a power of the irradiance, and exposure only adds a constant to its log); ECC's
 //    correlation coefficient is invariant to the remaining gain and offset. Neighbours in
 //    exposure are registered to each other and the steps composed outwards from the reference,
 //    as in findShifts: frames far apart in exposure share too little structure.
+//    align.cpp runs the ECC iteration itself (the one cv::findTransformECC runs, for the three
+//    models), in one pass over the pixels per iteration.
 //
 //    The model is chosen by the data, per step, on held-out pixels: translation (2 parameters),
-//    similarity (rotation, uniform scale and shift, 4; OpenCV's ECC has no such motion type, so
-//    align.cpp runs the same ECC iteration for it) or homography (8). Every model is fitted on
+//    similarity (rotation, uniform scale and shift, 4) or homography (8). Every model is fitted on
 //    one half of the frame's pixels (a checkerboard of 16-pixel blocks) and scored on the other
 //    half by its residual 1 - rho (rho the correlation coefficient; the sum of squares of the
 //    normalised difference is 2 (1 - rho)). Extra parameters that only fit noise or exposure
