@@ -149,40 +149,54 @@ class GridCodes {
   GridCodes(const Bracket& bracket, const DetectionGrid& grid, int threads)
       : channels_(bracket.channels()), cells_(static_cast<std::size_t>(grid.width) * grid.height) {
     const int frames = static_cast<int>(bracket.size());
-    bytes_.resize(frames);
-    wide_.resize(frames);
-    coverage_.resize(frames);
     byteView_.assign(frames, nullptr);
     wideView_.assign(frames, nullptr);
     coverageView_.assign(frames, nullptr);
-    const std::size_t values = cells_ * channels_;
-    for (int j = 0; j < frames; ++j) {
-      const CodeImage& image = bracket.images[j];
-      const bool covers = j < static_cast<int>(bracket.coverage.size()) && !bracket.coverage[j].empty();
-      if (grid.step == 1) {
+    auto covers = [&](int j) { return j < static_cast<int>(bracket.coverage.size()) && !bracket.coverage[j].empty(); };
+    if (grid.step == 1) {
+      for (int j = 0; j < frames; ++j) {
+        const CodeImage& image = bracket.images[j];
         if (image.packed()) byteView_[j] = image.bytes.data();
         else wideView_[j] = image.codes.data();
-        if (covers) coverageView_[j] = bracket.coverage[j].data();
-        continue;
+        if (covers(j)) coverageView_[j] = bracket.coverage[j].data();
       }
-      if (image.packed()) bytes_[j].resize(values);
-      else wide_[j].resize(values);
-      if (covers) coverage_[j].resize(cells_);
-      detail::parallelFor(grid.height, threads, [&](int gy) {
+      return;
+    }
+    // One block per storage for all frames (36 MB for nine 12 MP frames): blocks this large are
+    // mapped for themselves and go back to the system when freed, where one per frame was kept
+    // in the heap through the merge that follows.
+    const std::size_t values = cells_ * channels_;
+    int packed = 0, wide = 0, covered = 0;
+    for (int j = 0; j < frames; ++j) {
+      (bracket.images[j].packed() ? packed : wide) += 1;
+      covered += covers(j);
+    }
+    bytes_.resize(packed * values);
+    wide_.resize(wide * values);
+    coverage_.resize(covered * cells_);
+    std::vector<std::uint8_t*> bytesOut(frames, nullptr), coverageOut(frames, nullptr);
+    std::vector<uint16_t*> wideOut(frames, nullptr);
+    packed = wide = covered = 0;
+    for (int j = 0; j < frames; ++j) {
+      if (bracket.images[j].packed()) bytesOut[j] = bytes_.data() + values * packed++;
+      else wideOut[j] = wide_.data() + values * wide++;
+      if (covers(j)) coverageOut[j] = coverage_.data() + cells_ * covered++;
+      byteView_[j] = bytesOut[j];
+      wideView_[j] = wideOut[j];
+      coverageView_[j] = coverageOut[j];
+    }
+    detail::parallelFor(grid.height, threads, [&](int gy) {
+      for (int j = 0; j < frames; ++j) {
+        const CodeImage& image = bracket.images[j];
         for (int gx = 0; gx < grid.width; ++gx) {
           const std::size_t cell = static_cast<std::size_t>(gy) * grid.width + gx;
           const std::size_t p = grid.pixel(gx, gy);
-          if (image.packed())
-            std::copy_n(image.bytes.data() + p * channels_, channels_, bytes_[j].data() + cell * channels_);
-          else
-            std::copy_n(image.codes.data() + p * channels_, channels_, wide_[j].data() + cell * channels_);
-          if (covers) coverage_[j][cell] = bracket.coverage[j][p];
+          if (bytesOut[j]) std::copy_n(image.bytes.data() + p * channels_, channels_, bytesOut[j] + cell * channels_);
+          else std::copy_n(image.codes.data() + p * channels_, channels_, wideOut[j] + cell * channels_);
+          if (coverageOut[j]) coverageOut[j][cell] = bracket.coverage[j][p];
         }
-      });
-      byteView_[j] = image.packed() ? bytes_[j].data() : nullptr;
-      wideView_[j] = image.packed() ? nullptr : wide_[j].data();
-      coverageView_[j] = covers ? coverage_[j].data() : nullptr;
-    }
+      }
+    });
   }
   std::size_t cells() const { return cells_; }
   bool covered(int j, std::size_t cell) const { return !coverageView_[j] || coverageView_[j][cell] != 0; }
@@ -195,9 +209,9 @@ class GridCodes {
  private:
   int channels_;
   std::size_t cells_;
-  std::vector<std::vector<std::uint8_t>> bytes_;
-  std::vector<std::vector<uint16_t>> wide_;
-  std::vector<std::vector<std::uint8_t>> coverage_;
+  std::vector<std::uint8_t> bytes_;  // the copies, frame after frame
+  std::vector<uint16_t> wide_;
+  std::vector<std::uint8_t> coverage_;
   std::vector<const std::uint8_t*> byteView_;
   std::vector<const uint16_t*> wideView_;
   std::vector<const std::uint8_t*> coverageView_;
