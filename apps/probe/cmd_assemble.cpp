@@ -188,6 +188,11 @@ int runAssemble(const AssembleCliOptions& o) {
     } else {
       std::printf("  response   %s\n", result.curve.method.c_str());
     }
+    if (result.resolvedWithoutMotion) {
+      std::printf("  response   solved again without the moving pixels (more than %.0f %% of a frame moved): "
+                  "the fit above is that solve's\n",
+                  100 * kResolveMotionShare);
+    }
     if (options.align) {
       // One line per frame: the motion that brings it onto the reference, at the frame's centre.
       const std::vector<std::size_t> order = bracket.byExposure();

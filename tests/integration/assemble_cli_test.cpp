@@ -599,14 +599,16 @@ TEST(AssembleAlign, AShakenBracketIsRegisteredToItsTrueMotion) {
   }
   EXPECT_TRUE(contains(r.out, "each pixel merged from the frames that cover it")) << r.out;
   // The merge is not blurred: the response fits the aligned shaken frames about as well as the
-  // same camera's tripod bracket (2.5x the noise; 3.0x here), where unaligned they are 15.8x off.
+  // same camera's tripod bracket (2.5x the noise; 2.7x here), where unaligned they are 15.8x off
+  // (without deghosting, which would take the misregistration for motion and solve again
+  // without it: 5.7x).
   const auto tripod = runProbe({"simulate", (test::sharedData() / "probes/latlong/lobby.exr").string(), "--stops",
                                 "-2,0,2", "--seed", "3", "-o", (dir / "t").string()});
   ASSERT_EQ(tripod.exitCode, 0) << tripod.err;
   const auto still = runProbe({"assemble", "--list", (dir / "t/exposures.txt").string(), "--align", "-o",
                                (dir / "t.exr").string()});
-  const auto unaligned = runProbe({"assemble", "--list", (dir / "b/exposures.txt").string(), "-o",
-                                   (dir / "u.exr").string()});
+  const auto unaligned = runProbe({"assemble", "--list", (dir / "b/exposures.txt").string(), "--no-deghost",
+                                   "-o", (dir / "u.exr").string()});
   ASSERT_EQ(still.exitCode, 0) << still.err;
   const double aligned = fitResidualOverNoise(r.out), reference = fitResidualOverNoise(still.out),
                moved = fitResidualOverNoise(unaligned.out);

@@ -1,5 +1,7 @@
 #include "probe/assemble/assemble.h"
 
+#include <algorithm>
+
 #include "probe/core/error.h"
 #include "response_detail.h"
 
@@ -39,37 +41,40 @@ AssembleResult assemble(Bracket& bracket, const AssembleOptions& options) {
                   "two, their one ratio is exactly what the solve cannot tell from the curve");
     result.nominalExposures = bracket.exposures;
   }
-  switch (options.method) {
-    case ResponseMethod::Debevec: {
-      DebevecOptions debevec = options.debevec;
-      debevec.threads = options.threads;  // one threads value for the whole call
-      debevec.refineExposures = options.refineTimes;
-      result.curve = recoverResponseDebevec(bracket, result.levels, debevec, &result.response);
-      if (options.refineTimes) {
-        bracket.exposures = result.response.refinedExposures;
-        result.refinePower = result.response.refinePower;
+  auto solve = [&] {
+    switch (options.method) {
+      case ResponseMethod::Debevec: {
+        DebevecOptions debevec = options.debevec;
+        debevec.threads = options.threads;  // one threads value for the whole call
+        debevec.refineExposures = options.refineTimes;
+        result.curve = recoverResponseDebevec(bracket, result.levels, debevec, &result.response);
+        if (options.refineTimes) {
+          bracket.exposures = result.response.refinedExposures;
+          result.refinePower = result.response.refinePower;
+        }
+        break;
       }
-      break;
+      case ResponseMethod::Robertson: {
+        RobertsonOptions robertson = options.robertson;
+        robertson.threads = options.threads;
+        result.curve = recoverResponseRobertson(bracket, result.levels, robertson, &result.response);
+        break;
+      }
+      case ResponseMethod::Linear:
+        result.curve = linearResponse(result.levels, bracket.bits());
+        break;
+      case ResponseMethod::File:
+        result.curve = loadResponseCsv(options.responseFile);
+        if (result.curve.bits != bracket.bits() || result.curve.channels() != bracket.channels())
+          throw Error(options.responseFile,
+                      "is a " + std::to_string(result.curve.bits) + "-bit, " +
+                          std::to_string(result.curve.channels()) + "-channel curve; the images are " +
+                          std::to_string(bracket.bits()) + "-bit with " +
+                          std::to_string(bracket.channels()) + " channels");
+        break;
     }
-    case ResponseMethod::Robertson: {
-      RobertsonOptions robertson = options.robertson;
-      robertson.threads = options.threads;
-      result.curve = recoverResponseRobertson(bracket, result.levels, robertson, &result.response);
-      break;
-    }
-    case ResponseMethod::Linear:
-      result.curve = linearResponse(result.levels, bracket.bits());
-      break;
-    case ResponseMethod::File:
-      result.curve = loadResponseCsv(options.responseFile);
-      if (result.curve.bits != bracket.bits() || result.curve.channels() != bracket.channels())
-        throw Error(options.responseFile,
-                    "is a " + std::to_string(result.curve.bits) + "-bit, " +
-                        std::to_string(result.curve.channels()) + "-channel curve; the images are " +
-                        std::to_string(bracket.bits()) + "-bit with " +
-                        std::to_string(bracket.channels()) + " channels");
-      break;
-  }
+  };
+  solve();
   if (options.refineTimes && options.method != ResponseMethod::Debevec)
     bracket.exposures = refineExposuresWithCurve(bracket, result.curve, result.levels);
   MergeOptions merge;
@@ -78,6 +83,32 @@ AssembleResult assemble(Bracket& bracket, const AssembleOptions& options) {
     DeghostOptions deghosting = options.deghosting;
     deghosting.threads = options.threads;
     result.deghost = detectMotion(bracket, result.curve, result.levels, deghosting);
+    double most = 0;
+    for (double f : result.deghost.motionFraction) most = std::max(most, f);
+    const bool recovered = options.method == ResponseMethod::Debevec || options.method == ResponseMethod::Robertson;
+    if (options.resolveWithoutMotion && recovered && most > kResolveMotionShare) {
+      // The moving pixels out of the sampling, as uncovered (a mask of at least half: the
+      // feathered edge is mostly still), then the solve and the detection again.
+      {
+        struct Restore {  // the caller's coverage back, whatever the solve throws
+          Bracket& bracket;
+          std::vector<std::vector<std::uint8_t>> coverage;
+          ~Restore() { bracket.coverage = std::move(coverage); }
+        } restore{bracket, bracket.coverage};
+        bracket.coverage.resize(bracket.size());
+        for (std::size_t j = 0; j < bracket.size(); ++j) {
+          const std::vector<std::uint8_t>& mask = result.deghost.masks[j];
+          if (mask.empty()) continue;
+          if (bracket.coverage[j].empty()) bracket.coverage[j].assign(mask.size(), 1);
+          for (std::size_t p = 0; p < mask.size(); ++p)
+            if (mask[p] >= 128) bracket.coverage[j][p] = 0;
+        }
+        if (options.refineTimes) bracket.exposures = result.nominalExposures;
+        solve();
+      }
+      result.deghost = detectMotion(bracket, result.curve, result.levels, deghosting);
+      result.resolvedWithoutMotion = true;
+    }
     merge.motion = &result.deghost.masks;
   }
   result.radiance = mergeExposures(bracket, result.curve, result.levels, merge, &result.merge);

@@ -58,6 +58,7 @@ std::vector<double> solveChannel(const Bracket& bracket, const std::vector<std::
     for (std::size_t i = 0; i < samples.size(); ++i) {
       double num = 0, den = 0;
       for (int j = 0; j < exposures; ++j) {
+        if (!bracket.covered(j, samples[i])) continue;  // alpha or motion: not this frame's light
         const int z = bracket.images[j].code(samples[i] * channels + channel);
         const double t = bracket.exposures[j];
         num += weight[z] * t * response[z];
@@ -70,6 +71,7 @@ std::vector<double> solveChannel(const Bracket& bracket, const std::vector<std::
     for (std::size_t i = 0; i < samples.size(); ++i) {
       if (x[i] <= 0) continue;
       for (int j = 0; j < exposures; ++j) {
+        if (!bracket.covered(j, samples[i])) continue;
         const int z = bracket.images[j].code(samples[i] * channels + channel);
         if (z <= black || z >= saturation) continue;
         sum[z] += bracket.exposures[j] * x[i];

@@ -29,6 +29,13 @@ struct AssembleOptions {
   // Off here, so that a caller asks for it; `probe assemble` turns it on (--no-deghost).
   bool deghost = false;
   DeghostOptions deghosting;
+  // With deghosting and a response recovered from the images (Debevec, Robertson): when some
+  // frame has more than kResolveMotionShare of its measurements moving, solve the response
+  // again without them (each frame's moving pixels, mask at least half, left out of the
+  // sampling as if not covered) and look for motion again through the new curve. Moving pixels
+  // are outliers of the solve: on simulated motion brackets they cost the still regions 1.5x
+  // their error (docs/benchmarks.md, deghost_bench).
+  bool resolveWithoutMotion = true;
   // Refuse times that contradict the images (checkExposureOrder) before the response solve.
   bool checkTimes = true;
   // Refine the exposure ratios from the images (after the check): jointly with the Debevec
@@ -37,6 +44,14 @@ struct AssembleOptions {
   bool refineTimes = false;
   int threads = 0;
 };
+
+// A frame's share of moving measurements above which the response is solved again without
+// them. Below a few percent the solve's flattest-patch samples hardly reach the moving pixels
+// (their edges are rough), and a second solve only moves the gauge: Memorial, static film whose
+// worst frame's misfit reads as 1.7 % motion, came out 0.6 % different (median) and no closer
+// to its authors' radiance map (0.0482 against 0.0483) when it was solved again. Simulated
+// people and cars move 3-11 % of a frame, sculpture_garden's walkers 9-13 %.
+constexpr double kResolveMotionShare = 0.02;
 
 struct AssembleResult {
   Image radiance;
@@ -48,6 +63,7 @@ struct AssembleResult {
   PixelRect crop;  // the area kept by alignCrop (the whole frame otherwise)
   ExposureCheck timeCheck;     // when checked
   DeghostResult deghost;       // when deghosted (reference -1 otherwise)
+  bool resolvedWithoutMotion = false;  // the response was solved again without the moving pixels
   // When refined: the exposures as given, and the common power of the nominal ln ratios that the
   // joint solve took from them (1 when a known curve fixed the ratios).
   std::vector<double> nominalExposures;
