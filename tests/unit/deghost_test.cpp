@@ -297,9 +297,10 @@ TEST(Deghost, TheDetectionGridReadsBytesCodesAndCoverageAlike) {
 // Moving pixels are outliers of the response solve: with more than kResolveMotionShare of a
 // frame moving, assemble solves again without them, and the curve comes out closer to the
 // camera's (RMS of ln exposure over codes 10..245, the mean offset taken out: measured 0.23 ->
-// 0.10, 0.73 -> 0.62, 0.15 -> 0.07, 0.54 -> 0.39 on city and forest, seeds 5 and 6; bound 0.9x).
-// The merge is then no worse: still regions 0.80-1.05x the first solve's error (bound 1.1x, the
-// scatter of one 5-frame bracket), moving regions 0.86-0.98x (bound 1.05x).
+// 0.10, 0.73 -> 0.62, 0.15 -> 0.07, 0.54 -> 0.39 on city and forest, seeds 5 and 6; bound 0.9x;
+// Robertson's 0.80x and 0.95x, bound: closer). The merge is then no worse: still regions
+// 0.80-1.05x the first solve's error (bound 1.1x, the scatter of one 5-frame bracket), moving
+// regions 0.69-0.98x (bound 1.05x).
 TEST(Deghost, TheResponseIsSolvedAgainWithoutTheMovingPixels) {
   const ResponseCurve truth = trueResponse(camera(), 8, 3);
   auto curveError = [&](const ResponseCurve& r) {
@@ -312,10 +313,19 @@ TEST(Deghost, TheResponseIsSolvedAgainWithoutTheMovingPixels) {
     }
     return std::sqrt(sum / n);
   };
-  for (const char* scene : {"city", "forest"})
-    for (std::uint32_t seed : {5u, 6u}) {
+  struct Case {
+    const char* scene;
+    std::uint32_t seed;
+    ResponseMethod method;
+  };
+  for (const Case& k : {Case{"city", 5, ResponseMethod::Debevec}, Case{"city", 6, ResponseMethod::Debevec},
+                        Case{"forest", 5, ResponseMethod::Debevec}, Case{"forest", 6, ResponseMethod::Debevec},
+                        Case{"city", 5, ResponseMethod::Robertson}, Case{"forest", 6, ResponseMethod::Robertson}}) {
+      const char* scene = k.scene;
+      const std::uint32_t seed = k.seed;
       const SimulatedBracket sim = moving(latLong(scene), {}, seed);
       AssembleOptions options;
+      options.method = k.method;
       options.deghost = true;
       Bracket a = sim.bracket, b = sim.bracket;
       const AssembleResult again = assemble(a, options);
@@ -323,13 +333,13 @@ TEST(Deghost, TheResponseIsSolvedAgainWithoutTheMovingPixels) {
       const AssembleResult once = assemble(b, options);
       const RegionErrors e2 = regionErrors(again.radiance, sim), e1 = regionErrors(once.radiance, sim);
       const double c2 = curveError(again.curve), c1 = curveError(once.curve);
-      std::printf("%s seed %u: curve error %.4f solved again, %.4f once; still error %.4f, %.4f; moving %.4f, "
+      std::printf("%s, %s seed %u: curve error %.4f solved again, %.4f once; still error %.4f, %.4f; moving %.4f, "
                   "%.4f; motion %s\n",
-                  scene, seed, c2, c1, e2.still, e1.still, e2.moving, e1.moving, fractions(again.deghost).c_str());
+                  k.method == ResponseMethod::Debevec ? "Debevec" : "Robertson", scene, seed, c2, c1, e2.still, e1.still, e2.moving, e1.moving, fractions(again.deghost).c_str());
       EXPECT_TRUE(again.resolvedWithoutMotion);
       EXPECT_FALSE(once.resolvedWithoutMotion);
       EXPECT_EQ(a.coverage, sim.bracket.coverage) << "the caller's coverage is restored";
-      EXPECT_LT(c2, 0.9 * c1) << scene << " seed " << seed;
+      EXPECT_LT(c2, (k.method == ResponseMethod::Debevec ? 0.9 : 1.0) * c1) << scene << " seed " << seed;
       EXPECT_LT(e2.still, 1.1 * e1.still) << scene << " seed " << seed;
       EXPECT_LT(e2.moving, 1.05 * e1.moving) << scene << " seed " << seed;
     }
