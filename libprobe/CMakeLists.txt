@@ -10,6 +10,7 @@ add_library(probe
   src/core/image_io.cpp
   src/core/parallel.cpp
   src/core/stats.cpp
+  src/core/transfer.cpp
   src/assemble/align.cpp
   src/assemble/assemble.cpp
   src/assemble/bracket.cpp
@@ -53,7 +54,7 @@ target_compile_features(probe PUBLIC cxx_std_20)
 # image libraries stay behind the API.
 target_link_libraries(probe
   PRIVATE
-    OpenImageIO::OpenImageIO OpenEXR::OpenEXR Imath::Imath Ceres::ceres
+    OpenImageIO::OpenImageIO OpenEXR::OpenEXR Imath::Imath Ceres::ceres PkgConfig::OCIO
     opencv_core opencv_imgproc opencv_photo opencv_video
     $<BUILD_INTERFACE:probe::build_flags>
   PUBLIC Threads::Threads glm::glm)

@@ -12,8 +12,10 @@ PreparedEnvironment prepareEnvironment(const std::string& path, const Environmen
   ProbeLoadOptions load;
   load.format = options.from;
   load.threads = options.threads;
+  load.transfer = options.transfer;
   LoadedProbe probe = loadProbe(path, load);
   PreparedEnvironment out;
+  out.transfer = probe.transfer;
   out.path = path;
   out.description = probe.describe();
   const int natural = probe.defaultFaceSize();

@@ -17,6 +17,7 @@ struct EnvironmentOptions {
   int faceSize = 0;                 // 0: the source's own resolution (probe::defaultFaceSize)
   int maxFaceSize = 2048;           // cap for the automatic size (GPU memory; 2048 = 200 MB RGBA16F)
   int threads = 0;
+  std::optional<TransferSpec> transfer;  // integer files' codes; nothing: probe::defaultTransfer
 };
 
 struct PreparedEnvironment {
@@ -27,6 +28,7 @@ struct PreparedEnvironment {
   // weighted by its solid angle) to middle grey 0.18: what a light meter reading the whole
   // environment would set (probe::display::meterEnvironment).
   float meteredStops = 0;
+  InputTransfer transfer;  // how the file's values were decoded
   const Cubemap& cube() const { return mips.front(); }
 };
 

@@ -14,6 +14,7 @@
 #include "probe/core/error.h"
 #include "probe/layout/probe_file.h"
 #include "read_limits_option.h"
+#include "transfer_option.h"
 
 namespace probe::cli {
 namespace {
@@ -34,6 +35,7 @@ struct ConvertCliOptions {
   double filterAbove = ConvertOptions{}.supersampleAbove;
   bool quiet = false;
   ReadLimitOptions read;
+  InputTransferOption transfer;
 };
 
 std::optional<ProbeFormat> formatOption(const std::string& option, const std::string& name) {
@@ -50,6 +52,7 @@ int runConvert(const ConvertCliOptions& o) {
   load.format = formatOption("--from", o.from);
   load.limits = o.read.limits();
   load.threads = o.threads;
+  load.transfer = o.transfer.spec();
   if (o.invalid == "keep") load.invalid = InvalidPixels::Keep;
   if (!o.ball.empty() && o.ball != "auto") {
     const std::vector<double> b = parseNumberList("--ball", o.ball, "450,450,440", 3);
@@ -88,6 +91,8 @@ int runConvert(const ConvertCliOptions& o) {
   if (saved.levels > 1) what += ", " + std::to_string(saved.levels) + " mip levels";
   std::printf("%s (%s; %s) -> %s (%s) in %.0f ms\n", o.input.c_str(), probe.describe().c_str(),
               probe.reason.c_str(), o.output.c_str(), what.c_str(), ms);
+  std::printf("  input      %s\n", probe.transfer.describe().c_str());
+  if (saved.ldrTransfer) std::printf("  output     8-bit codes encoded as %s\n", saved.ldrTransfer->describe().c_str());
   const ConvertReport& r = saved.report;
   if (r.targetTexels && r.supersampledTexels)
     std::printf("  filtered %.1f%% of the texels over their source area (up to %d x %d samples)\n",
@@ -143,6 +148,7 @@ Command addConvertCommand(CLI::App& app) {
   sub->add_option("--threads", o->threads, "Worker threads (0: all cores; the result does not depend on it)")
       ->capture_default_str();
   sub->add_flag("-q,--quiet", o->quiet, "Print nothing on success");
+  o->transfer.add(*sub);
   o->read.add(*sub);
   return [o] { return runConvert(*o); };
 }

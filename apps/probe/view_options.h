@@ -15,6 +15,7 @@
 #include "preview/renderer.h"
 #include "probe/core/error.h"
 #include "probe/layout/probe_file.h"
+#include "transfer_option.h"
 
 namespace probe::cli {
 
@@ -60,6 +61,7 @@ struct ViewOptions {
   std::string ocioView;
   std::string from = "auto";
   int faceSize = 0;
+  InputTransferOption transfer;
 
   void add(CLI::App& cmd) {
     cmd.add_option("--mesh", mesh, "sphere, torus, or a mesh file (OBJ, glTF/GLB, ... via Assimp)")
@@ -96,6 +98,7 @@ struct ViewOptions {
     cmd.add_option("--view", ocioView, "OCIO view (default: the display's)");
     cmd.add_option("--from", from, "the probe's layout (default: detected)")->capture_default_str();
     cmd.add_option("--face-size", faceSize, "cube map face size (default: what the probe can fill, at most 2048)");
+    transfer.add(cmd);
   }
 
   // Splitting the option text is done here so that both commands word errors the same way.
@@ -180,6 +183,7 @@ struct ViewOptions {
     }
     if (faceSize < 0) throw Error("--face-size must be above 0");
     e.faceSize = faceSize;
+    e.transfer = transfer.spec();
     return e;
   }
 

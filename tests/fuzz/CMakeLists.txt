@@ -24,6 +24,7 @@ probe_fuzz_target(fuzz_cube_faces SOURCES fuzz_cube_faces.cpp)
 probe_fuzz_target(fuzz_bracket SOURCES fuzz_bracket.cpp)
 probe_fuzz_target(fuzz_exposure_list SOURCES fuzz_exposure_list.cpp)
 probe_fuzz_target(fuzz_response_csv SOURCES fuzz_response_csv.cpp)
+probe_fuzz_target(fuzz_transfer_spec SOURCES fuzz_transfer_spec.cpp)
 # The CLI's parsers are header-only in apps/probe; view_options.h also includes preview headers
 # (declarations only: nothing of probe_preview is linked).
 probe_fuzz_target(fuzz_number_list SOURCES fuzz_number_list.cpp)

@@ -16,7 +16,7 @@ trap 'rm -rf "$tmp"' EXIT
 
 for t in fuzz_image_exr fuzz_image_hdr fuzz_image_png fuzz_image_jpg fuzz_image_tif fuzz_ktx2 \
          fuzz_cube_faces fuzz_bracket fuzz_exposure_list fuzz_response_csv fuzz_number_list \
-         fuzz_parse_size fuzz_byte_size fuzz_detect fuzz_convert; do
+         fuzz_parse_size fuzz_byte_size fuzz_detect fuzz_convert fuzz_transfer_spec; do
   mkdir -p "$c/$t"
   find "$c/$t" -type f ! -name 'regress-*' -delete
 done
@@ -124,6 +124,16 @@ printf '\x0390,0,0' >"$n/rotate.txt"
 printf '\x00450.5,450,4.4e2' >"$n/ball.txt"
 printf '\x001/4,inf,nan,0x1p3' >"$n/odd.txt"
 printf '\x02,' >"$n/empty_items.txt"
+
+t="$c/fuzz_transfer_spec"
+printf '\x00srgb' >"$t/srgb.txt"
+printf '\x00linear' >"$t/linear.txt"
+printf '\x00gamma:2.2' >"$t/gamma.txt"
+printf '\x00gamma:1e-300' >"$t/gamma_tiny.txt"
+printf '\x00r.csv' >"$t/response.txt"
+printf '\x01Gamma2.2' >"$t/attr_gamma.txt"
+printf '\x01Linear' >"$t/attr_linear.txt"
+printf '\x01sRGB' >"$t/attr_srgb.txt"
 
 s="$c/fuzz_parse_size"
 printf '1280x720' >"$s/hd.txt"

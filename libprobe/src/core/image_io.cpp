@@ -572,6 +572,12 @@ WriteReport writeImage(const fs::path& path, const Image& image, const WriteOpti
   // band by band as the rows are written (a whole-image copy would be one more image of fresh
   // memory, the slowest part of writing a phone-sized radiance map here).
   WriteReport report;
+  // 8-bit outputs through a transfer: each colour sample to its code (as code / 255, which
+  // OpenImageIO's conversion to 8 bits gives back exactly); alpha as it is.
+  std::optional<TransferCurve> encode;
+  if (options.ldrTransfer && (kind == OutputKind::Png || kind == OutputKind::Jpeg))
+    encode.emplace(*options.ldrTransfer, 255, std::max(1, outChannels == 4 || outChannels == 2 ? outChannels - 1 : outChannels));
+  const int encodeAlpha = outChannels == 4 || outChannels == 2 ? outChannels - 1 : -1;
   auto fill = [&](int y0, int y1, float* buffer) {
     const std::size_t first = static_cast<std::size_t>(y0) * image.width;
     const std::size_t last = static_cast<std::size_t>(y1) * image.width;
@@ -589,6 +595,7 @@ WriteReport writeImage(const fs::path& path, const Image& image, const WriteOpti
           v = std::clamp(v, lowest, highest);
           ++report.clampedSamples;
         }
+        if (encode && c != encodeAlpha) v = static_cast<float>(encode->encode(c, v)) / 255.0f;
         dst[c] = v;
       }
     }
@@ -607,6 +614,19 @@ WriteReport writeImage(const fs::path& path, const Image& image, const WriteOpti
     spec.attribute("compression", "jpeg:" + std::to_string(std::clamp(options.jpegQuality, 1, 100)));
   if (kind == OutputKind::Png || kind == OutputKind::Tiff)
     spec.attribute("oiio:UnassociatedAlpha", 1);
+  if (encode) {
+    // Say what the codes hold (PNG: an sRGB or gAMA chunk), so that reading the file back
+    // decodes it through the same curve.
+    const TransferSpec& t = *options.ldrTransfer;
+    spec.erase_attribute("oiio:ColorSpace");
+    if (t.kind == TransferSpec::Kind::Srgb) spec.attribute("oiio:ColorSpace", "sRGB");
+    if (t.kind == TransferSpec::Kind::Linear) spec.attribute("oiio:ColorSpace", "Linear");
+    if (t.kind == TransferSpec::Kind::Gamma) {
+      char name[32];
+      std::snprintf(name, sizeof name, "Gamma%g", t.gamma);
+      spec.attribute("oiio:ColorSpace", name);
+    }
+  }
   writeBandsThroughOiio(path, spec, fill);
   return report;
 }

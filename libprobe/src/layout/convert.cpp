@@ -144,6 +144,34 @@ Cubemap copyCube(const Environment& env, const ConvertOptions& options, ConvertR
   return out;
 }
 
+// A lat-long or OpenEXR cube source converted to its own layout and size without rotation: copied
+// texel for texel into RGBA (resampling would still filter near a lat-long's poles), so that an
+// LDR input written back keeps its codes. Nothing for other cases (discs are resampled).
+std::optional<Image> sameLayoutCopy(const Environment& env, const LayoutGeometry& target, const ConvertOptions& options,
+                                    ConvertReport* report) {
+  if (!options.rotation.isIdentity()) return std::nullopt;
+  const auto* layoutImage = std::get_if<LayoutImage>(&env.source);
+  if (!layoutImage) return std::nullopt;
+  const LayoutGeometry& g = layoutImage->geometry;
+  if (g.layout != target.layout || (g.layout != Layout::LatLong && g.layout != Layout::Cube) ||
+      g.width != target.width || g.height != target.height || g.openexrLatLong != target.openexrLatLong)
+    return std::nullopt;
+  checkSource(env);
+  const Image& in = layoutImage->image.get();
+  const int c = in.channels;
+  Image rgb(in.width, in.height, 3);
+  for (std::size_t i = 0; i < in.pixelCount(); ++i)
+    for (int k = 0; k < 3; ++k) rgb.pixels[i * 3 + k] = in.pixels[i * c + (c >= 3 ? k : 0)];
+  if (!env.prepared) prepareSource(rgb, g, options.invalid, report, options.threads);
+  Image out(in.width, in.height, 4);
+  for (std::size_t i = 0; i < in.pixelCount(); ++i) {
+    for (int k = 0; k < 3; ++k) out.pixels[i * 4 + k] = rgb.pixels[i * 3 + k];
+    out.pixels[i * 4 + 3] = 1;
+  }
+  if (report) report->targetTexels += out.pixelCount();
+  return out;
+}
+
 void checkTarget(const LayoutGeometry& target) {
   if (target.width <= 0 || target.height <= 0) throw Error("empty target size");
   checkGeometry(target, "target");
@@ -207,6 +235,10 @@ Image convertLayout(const Environment& source, const LayoutGeometry& target, con
     Image out = packCubeLayout(cube, l);
     out.channelNames = {"R", "G", "B", "A"};
     return out;
+  }
+  if (std::optional<Image> copy = sameLayoutCopy(source, target, options, report)) {
+    if (l == Layout::Cube) copy->attributes.set("textureformat", std::string("CubeFace Environment"));
+    return std::move(*copy);
   }
   SourceState state;
   makeSource(source, options, report, state);

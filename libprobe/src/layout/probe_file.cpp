@@ -122,13 +122,24 @@ LoadedProbe loadProbe(const std::string& input, const ProbeLoadOptions& options)
       probe.reason = "KTX2 cube map";
     }
     probe.format = *format;
+    if (format == ProbeFormat::Faces) {
+      for (CubeFace f : kCubeFaces) {
+        const ImageHeader header = readImageHeader(facePath(input, f), options.limits);
+        const InputTransfer done = decodeInputTransfer(cube.face(f), header, options.transfer);
+        if (f == CubeFace::PosX) probe.transfer = done;
+      }
+    } else {
+      probe.transfer.requested = options.transfer.has_value();  // KTX2: half or float
+    }
     for (Image& face : cube.faces)
       prepareSource(face, LayoutGeometry{}, options.invalid, &probe.report, options.threads);
     return probe;
   }
 
   LayoutImageProbe& loaded = probe.source.emplace<LayoutImageProbe>();
-  loaded.image = readImage(input, options.limits);
+  ImageHeader header;
+  loaded.image = readImage(input, header, options.limits);
+  probe.transfer = decodeInputTransfer(loaded.image, header, options.transfer);
   const Image& image = loaded.image;
   Layout layout = Layout::LatLong;
   if (format) {
@@ -213,6 +224,12 @@ ProbeFormat outputFormatFor(const std::string& output, const std::optional<Probe
   return format;
 }
 
+TransferSpec ldrOutputTransfer(const LoadedProbe& probe) {
+  const InputTransfer& in = probe.transfer;
+  if (!in.decoded || (in.spec.kind == TransferSpec::Kind::Response && in.bits != 8)) return TransferSpec{};
+  return in.spec;
+}
+
 SavedProbe saveProbe(const LoadedProbe& probe, const std::string& output, const ProbeSaveOptions& options) {
   SavedProbe saved;
   saved.format = outputFormatFor(output, options.format);
@@ -244,6 +261,11 @@ SavedProbe saveProbe(const LoadedProbe& probe, const std::string& output, const 
   write.exrPixelType = options.float32 ? PixelType::Float : PixelType::Half;
   write.exrCompression = options.exrCompression;
   write.keepAttributes = true;
+  write.ldrTransfer = ldrOutputTransfer(probe);
+  {
+    const std::string ext = lowerExtension(isFacePattern(output) ? facePath(output, CubeFace::PosX) : fs::path(output));
+    if (ext == ".png" || ext == ".jpg" || ext == ".jpeg") saved.ldrTransfer = write.ldrTransfer;
+  }
 
   if (saved.format == ProbeFormat::Ktx2 && !options.mipmaps) {
     // Face by face through one reused buffer: no whole cube map in memory.

@@ -19,6 +19,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -26,6 +27,7 @@
 #include "probe/core/attributes.h"
 #include "probe/core/exposure.h"
 #include "probe/core/image.h"
+#include "probe/core/transfer.h"
 
 namespace probe {
 
@@ -71,7 +73,7 @@ ImageHeader readImageHeader(const std::filesystem::path& path, const ReadLimits&
 
 // Any format OpenImageIO reads, as float. Floating-point data comes through as stored; integer
 // data is normalised to 0..1 (code / max code) with no colour or gamma conversion and no alpha
-// premultiplication: it is *not* linearised (that needs a response curve).
+// premultiplication: it is *not* linearised (decodeInputTransfer in transfer.h does that).
 Image readImage(const std::filesystem::path& path, const ReadLimits& limits = {});
 // Same, also returning the header it checked.
 Image readImage(const std::filesystem::path& path, ImageHeader& header,
@@ -97,6 +99,10 @@ struct WriteOptions {
   std::string exrCompression = "zip";
   int jpegQuality = 95;         // 1..100
   bool keepAttributes = true;   // write the image's Attributes into the file's header
+  // 8-bit outputs (PNG, JPEG): colour channels (not alpha) encoded through this transfer to the
+  // nearest code, so that a decoded code written back is the same code. Nothing: values 0..1
+  // scaled by 255 as they are (display-referred data).
+  std::optional<TransferSpec> ldrTransfer;
 };
 
 struct WriteReport {
@@ -106,8 +112,8 @@ struct WriteReport {
 };
 
 // Output format from the extension: .exr (half or float), .hdr (Radiance RGBE; 1 channel is
-// written as grey, a 4th channel is dropped), .png / .jpg / .jpeg (8-bit, values 0..1 scaled by
-// 255, no encoding applied: pass display-referred data), .tif / .tiff (32-bit float).
+// written as grey, a 4th channel is dropped), .png / .jpg / .jpeg (8-bit: encoded through
+// WriteOptions::ldrTransfer, else values 0..1 scaled by 255), .tif / .tiff (32-bit float).
 WriteReport writeImage(const std::filesystem::path& path, const Image& image,
                        const WriteOptions& options = {});
 

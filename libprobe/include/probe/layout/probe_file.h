@@ -36,6 +36,9 @@ struct ProbeLoadOptions {
   ReadLimits limits;
   InvalidPixels invalid = InvalidPixels::Clamp;
   int threads = 0;
+  // How integer (8/16-bit) files' codes are decoded to linear light; nothing: defaultTransfer
+  // (sRGB unless the file says otherwise). Float files are never decoded.
+  std::optional<TransferSpec> transfer;
 };
 
 // A probe read from one image: its pixels and where the environment lies in them.
@@ -49,6 +52,7 @@ struct LoadedProbe {
   std::variant<LayoutImageProbe, Cubemap> source;  // a Cubemap for faces and KTX2
   std::string reason;    // how the layout was decided
   ConvertReport report;  // invalid pixels found and fixed while loading
+  InputTransfer transfer;  // how the file's values were decoded (of the first face for faces)
 
   Environment environment() const;
   int defaultFaceSize() const;
@@ -70,6 +74,11 @@ struct ProbeSaveOptions {
   ConvertOptions convert;
 };
 
+// The transfer 8-bit outputs (PNG, JPEG) of `probe` are encoded with: the one its codes were
+// decoded with, so that codes come back unchanged where nothing is resampled (sRGB for a 16-bit
+// response, which has no 8-bit inverse); sRGB for float sources.
+TransferSpec ldrOutputTransfer(const LoadedProbe& probe);
+
 struct SavedProbe {
   ProbeFormat format = ProbeFormat::LatLong;
   int width = 0, height = 0;  // of the image, or the face size twice
@@ -77,6 +86,7 @@ struct SavedProbe {
   int levels = 1;
   ConvertReport report;
   std::uint64_t clampedSamples = 0;  // beyond half's range, written as +-65504
+  std::optional<TransferSpec> ldrTransfer;  // what 8-bit outputs were encoded with
 };
 
 // The output format a path asks for, or the reason it cannot be decided / is inconsistent.
