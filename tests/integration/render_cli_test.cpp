@@ -2,6 +2,7 @@
 // outputs, the values synthetic key presses change, and one clear line for bad input.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -73,6 +74,40 @@ TEST(RenderCli, TheSplitScreenAndEveryToneMapRender) {
                            "--view", "Log"});
   EXPECT_EQ(r.exitCode, 0) << r.err;
   EXPECT_NE(r.out.find("sRGB / Log"), std::string::npos) << r.out;
+}
+
+TEST(RenderCli, EightBitProbeIsDecodedToLinear) {
+  // A uniform 8-bit lat-long of code 128: the linear framebuffer's sky (the corner, away from the
+  // object) is the decoded value, sRGB 0.2158605 by default and 128 / 255 with --input-transfer
+  // linear. Tolerance: half output (2.4e-4 relative) and OCIO's continuous sRGB (2.5e-4).
+  test::TempDir dir;
+  CodeImage codes(64, 32, 3, 8);
+  for (uint16_t& c : codes.codes) c = 128;
+  writeCodeImage(dir / "grey.png", codes);
+  struct Case {
+    std::vector<std::string> extra;
+    double want;
+    std::string says;
+  };
+  const double srgb128 = std::pow((128 / 255.0 + 0.055) / 1.055, 2.4);
+  const std::vector<Case> cases = {
+      {{}, srgb128, "  input      8-bit codes decoded as sRGB (the default for integer files"},
+      {{"--input-transfer", "linear"}, 128 / 255.0, "  input      8-bit codes decoded as linear (given)"},
+  };
+  for (const Case& c : cases) {
+    std::vector<std::string> args = {"render", (dir / "grey.png").string(), "-o", (dir / "view.exr").string(),
+                                     "--size", "64x36", "--bloom", "0"};
+    args.insert(args.end(), c.extra.begin(), c.extra.end());
+    const auto r = runProbe(args);
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_NE(r.out.find(c.says), std::string::npos) << r.out;
+    const Image hdr = readImage(dir / "view.exr");
+    EXPECT_NEAR(hdr.at(0, 0, 1), c.want, 1e-3 * c.want) << r.out;
+  }
+  const auto r = runProbe({"render", (dir / "grey.png").string(), "-o", (dir / "bad.exr").string(), "--input-transfer",
+                           "gamma:0"});
+  expectOneErrorLine(r, "--input-transfer 'gamma:0': the gamma must be from 0.1 to 10");
+  EXPECT_FALSE(fs::exists(dir / "bad.exr"));
 }
 
 TEST(RenderCli, BadInputGetsOneLineAndNoOutput) {
