@@ -91,7 +91,8 @@ int runConvert(const ConvertCliOptions& o) {
   if (saved.levels > 1) what += ", " + std::to_string(saved.levels) + " mip levels";
   std::printf("%s (%s; %s) -> %s (%s) in %.0f ms\n", o.input.c_str(), probe.describe().c_str(),
               probe.reason.c_str(), o.output.c_str(), what.c_str(), ms);
-  std::printf("  input      %s\n", probe.transfer.describe().c_str());
+  if (probe.transfer.decoded || probe.transfer.requested)
+    std::printf("  input      %s\n", probe.transfer.describe().c_str());
   if (saved.ldrTransfer) std::printf("  output     8-bit codes encoded as %s\n", saved.ldrTransfer->describe().c_str());
   const ConvertReport& r = saved.report;
   if (r.targetTexels && r.supersampledTexels)

@@ -68,7 +68,8 @@ int runRender(const RenderCliOptions& o) {
                         : (linear ? "linear HDR" : display::toneMapName(settings.toneMap).data()),
               renderer.lastExposureStops(), renderer.bloomLevels(), environment.description.c_str(),
               environment.cube().size, preview::gl::describeCurrentContext().c_str(), ms);
-  std::printf("  input      %s\n", environment.transfer.describe().c_str());
+  if (environment.transfer.decoded || environment.transfer.requested)
+    std::printf("  input      %s\n", environment.transfer.describe().c_str());
   return 0;
 }
 
