@@ -194,6 +194,15 @@ TEST(PreviewCli, BadInputGetsOneLine) {
   expectOneErrorLine(runProbe({"preview", kSunset, "--mesh", badMesh.string(), "--hidden", "--frames", "1"}, xvfb(dir)),
                      "bad.obj");
   expectOneErrorLine(runProbe({"preview", kSunset, "--hidden", "--script", "Ctrl+Nope"}), "Nope");
+  // --input-transfer: refused before a window opens, or by the loader (a response file).
+  expectOneErrorLine(runProbe({"preview", kSunset, "--hidden", "--frames", "1", "--input-transfer", "foo"}),
+                     "--input-transfer 'foo': use srgb, linear");
+  CodeImage grey(16, 8, 3, 8);
+  writeCodeImage(dir / "grey.png", grey);
+  expectOneErrorLine(runProbe({"preview", (dir / "grey.png").string(), "--hidden", "--frames", "1",
+                               "--input-transfer", (dir / "missing.csv").string()},
+                              xvfb(dir)),
+                     "missing.csv");
 }
 
 }  // namespace
