@@ -21,6 +21,7 @@ add_library(probe
   src/assemble/robertson.cpp
   src/assemble/sampling.cpp
   src/assemble/simulate.cpp
+  src/assemble/simulate_ball.cpp
   src/assemble/simulate_motion.cpp
   src/assemble/simulate_shake.cpp
   src/layout/layout.cpp

@@ -30,7 +30,40 @@ struct SimulateCliOptions {
   std::string output;
   bool motion = false;
   MotionOptions moving;
+  bool chromeBall = false;
+  ChromeBallOptions ball;
+  std::string size = "900x600";
+  double focalMm = 50, sensorMm = 36;
+  std::string ballAt, crop, background;
+  bool noPhotographer = false;
 };
+
+// --size WxH, --ball-at X,Y, --crop X,Y,W,H into the ball's options.
+void parseBallGeometry(const SimulateCliOptions& o, ChromeBallOptions& ball) {
+  int w = 0, h = 0;
+  char tail = 0;
+  if (std::sscanf(o.size.c_str(), "%dx%d%c", &w, &h, &tail) != 2 || w < 8 || h < 8)
+    throw Error("--size " + o.size + ": give WIDTHxHEIGHT in pixels, e.g. 900x600");
+  ball.width = w;
+  ball.height = h;
+  if (!(o.sensorMm > 0 && o.focalMm > 0)) throw Error("--focal and --sensor-width must be positive (mm)");
+  ball.focalPixels = o.focalMm / o.sensorMm * w;
+  if (!o.ballAt.empty()) {
+    const std::vector<double> at = parseNumberList("--ball-at", o.ballAt, "450,300");
+    if (at.size() != 2) throw Error("--ball-at " + o.ballAt + ": give X,Y in pixels, e.g. 450,300");
+    ball.centerX = at[0];
+    ball.centerY = at[1];
+  }
+  if (!o.crop.empty()) {
+    const std::vector<double> c = parseNumberList("--crop", o.crop, "100,50,500,500");
+    if (c.size() != 4) throw Error("--crop " + o.crop + ": give X,Y,WIDTH,HEIGHT in pixels, e.g. 100,50,500,500");
+    ball.cropX = static_cast<int>(c[0]);
+    ball.cropY = static_cast<int>(c[1]);
+    ball.cropWidth = static_cast<int>(c[2]);
+    ball.cropHeight = static_cast<int>(c[3]);
+  }
+  ball.photographer = !o.noPhotographer;
+}
 
 CameraCurve camera(const SimulateCliOptions& o) {
   const std::string& r = o.response;
@@ -73,6 +106,35 @@ int runSimulate(const SimulateCliOptions& o) {
     options.shake.maxRollDegrees = shake[1];
     options.shake.maxScale = shake.size() > 2 ? shake[2] : 0.0;
     options.shake.fovDegrees = o.fov;
+  }
+  if (o.chromeBall) {
+    if (o.motion || !o.shake.empty()) throw Error("--chrome-ball takes --jitter, not --motion or --shake");
+    ChromeBallOptions ball = o.ball;
+    parseBallGeometry(o, ball);
+    const Image environment = readImage(o.input);
+    Image background;
+    if (!o.background.empty()) {
+      background = readImage(o.background);
+      ball.background = &background;
+    }
+    const ChromeBallBracket sim = simulateChromeBall(environment, cam, options, ball);
+    writeBracket(o.output, sim.simulated.bracket);
+    try {
+      writeBallTruth(o.output, sim);
+    } catch (...) {
+      std::error_code ec;
+      for (const auto& f : sim.simulated.bracket.files) std::filesystem::remove(std::filesystem::path(o.output) / f, ec);
+      std::filesystem::remove(std::filesystem::path(o.output) / "exposures.txt", ec);
+      throw;
+    }
+    const Circle& c = sim.circles.front();
+    std::printf("simulated %zu exposures of a chrome ball (reflectance %g, %g diameters away, focal %g px) in "
+                "%s with %s, noise %g, %d-bit, seed %u -> %s\n"
+                "  ball at %.2f, %.2f, radius %.2f in %s; true circles of every frame in ball.txt\n",
+                sim.simulated.bracket.size(), ball.reflectance, ball.distance, ball.focalPixels, o.input.c_str(),
+                cam.name.c_str(), o.noise, o.bits, o.seed, o.output.c_str(), c.cx, c.cy, c.radius,
+                sim.simulated.bracket.files.front().filename().string().c_str());
+    return 0;
   }
   const Image radiance = readImage(o.input);
   const SimulatedBracket sim =
@@ -171,6 +233,43 @@ Command addSimulateCommand(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber)
       ->needs(motion);
+  CLI::Option* ball = sub->add_flag(
+      "--chrome-ball", o->chromeBall,
+      "Photograph a chrome ball placed in INPUT (a lat-long probe) with a perspective camera; writes the "
+      "bracket and ball.txt, each frame's true circle");
+  sub->add_option("--size", o->size, "With --chrome-ball: the photo's size, WIDTHxHEIGHT")
+      ->capture_default_str()
+      ->needs(ball);
+  sub->add_option("--distance", o->ball.distance, "With --chrome-ball: camera to ball centre, in ball diameters")
+      ->capture_default_str()
+      ->needs(ball);
+  sub->add_option("--focal", o->focalMm, "With --chrome-ball: focal length, mm")->capture_default_str()->needs(ball);
+  sub->add_option("--sensor-width", o->sensorMm, "With --chrome-ball: sensor width, mm")
+      ->capture_default_str()
+      ->needs(ball);
+  sub->add_option("--ball-at", o->ballAt, "With --chrome-ball: the ball's centre in the photo, X,Y pixels "
+                                          "(default the middle)")
+      ->needs(ball);
+  sub->add_option("--reflectance", o->ball.reflectance, "With --chrome-ball: the ball's reflectance")
+      ->capture_default_str()
+      ->needs(ball);
+  sub->add_option("--background", o->background,
+                  "With --chrome-ball: lat-long seen past the ball (default INPUT itself)")
+      ->needs(ball);
+  sub->add_option("--clutter", o->ball.clutter, "With --chrome-ball: random shapes over the background")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber)
+      ->needs(ball);
+  sub->add_option("--lamp", o->ball.lampDegrees,
+                  "With --chrome-ball: a round lamp of this angular radius (degrees) the ball reflects")
+      ->needs(ball);
+  sub->add_option("--jitter", o->ball.jitter, "With --chrome-ball: per frame the ball moves up to this many pixels")
+      ->capture_default_str()
+      ->needs(ball);
+  sub->add_option("--crop", o->crop, "With --chrome-ball: keep only X,Y,WIDTH,HEIGHT of the photo")->needs(ball);
+  sub->add_flag("--no-photographer", o->noPhotographer,
+                "With --chrome-ball: no photographer and camera reflected in the ball")
+      ->needs(ball);
   return [o] { return runSimulate(*o); };
 }
 

@@ -15,6 +15,7 @@
 #include "probe/assemble/bracket.h"
 #include "probe/assemble/response.h"
 #include "probe/core/image.h"
+#include "probe/layout/directions.h"
 
 namespace probe {
 
@@ -100,6 +101,62 @@ struct MotionOptions {
 // for options.seed. The exposure scale is the background's (as simulateBracket's).
 SimulatedBracket simulateMotionBracket(const Image& radiance, const CameraCurve& camera,
                                        const SimulateOptions& options, const MotionOptions& motion);
+
+// A chrome ball photographed in an HDR environment (simulate_ball.cpp), for finding the ball and
+// unwrapping it against ground truth. A pinhole camera looks along +Z at a mirror sphere on its
+// optical axis, `distance` ball diameters away; image x runs along world +X and image y along -Y,
+// as the mirrorball layout has it, so the ball's centre shows forward (-Z) and its rim straight
+// back. Each camera ray that hits the sphere is reflected about the normal at the hit point and
+// sees the environment (lat-long, world directions) in the reflected direction, times the ball's
+// reflectance; a ray that misses sees the background. The photographer and the camera are dark
+// spheres round the camera, which the ball reflects. Off-centre balls, crops and per-frame
+// jitter move the frame's window over the image plane (as a shift lens or a crop of a larger
+// sensor does), so the ball's outline stays the exact circle where its tangent cone meets the
+// image plane: centre at the axis's pixel, radius f / sqrt(L^2 - 1) for L the distance in ball
+// radii. Every pixel is the mean of supersample^2 rays, so the rim is antialiased.
+struct ChromeBallOptions {
+  int width = 900, height = 600;  // the photo before the crop, pixels
+  double distance = 5;            // camera to ball centre, in ball diameters (> 0.5)
+  double focalPixels = 1500;      // focal length in pixels (focal mm / sensor width mm x width)
+  double centerX = -1, centerY = -1;  // the ball's centre in the photo (pixels); -1: the middle
+  double reflectance = 0.6;           // polished steel
+  const Image* background = nullptr;  // lat-long seen past the ball; null: the environment itself
+  int clutter = 0;            // random rectangles, discs and bars over the background
+  bool photographer = true;   // dark photographer and camera reflected in the ball's centre
+  // A round lamp in the environment (angular radius in degrees, 0: none) in world direction
+  // lampDirection, lampRadiance times the environment's median luminance: a bright circular
+  // reflection inside the ball.
+  double lampDegrees = 0;
+  Vec3 lampDirection{0.25, 0.3, -1};
+  double lampRadiance = 500;
+  double jitter = 0;  // per frame, the ball moves up to this many pixels along each axis
+  int cropX = 0, cropY = 0, cropWidth = 0, cropHeight = 0;  // a window of the photo; 0 x 0: none
+  int supersample = 4;                                      // rays per pixel along each axis
+  int threads = 0;
+};
+
+struct ChromeBallBracket {
+  SimulatedBracket simulated;
+  std::vector<Circle> circles;  // per frame, the ball's true outline in its pixels
+};
+
+// One frame's radiance (the environment's units) and its true circle, the ball's centre moved by
+// (shiftX, shiftY) pixels from options' position before the crop.
+struct ChromeBallFrame {
+  Image radiance;
+  Circle circle;
+};
+ChromeBallFrame renderChromeBall(const Image& environment, const ChromeBallOptions& ball, double shiftX = 0,
+                                 double shiftY = 0);
+
+// A bracket of the ball through the camera model of simulateBracket (exposures, noise, bits,
+// seed from `options`; its shake is not used): each frame's jitter is drawn from the seed.
+ChromeBallBracket simulateChromeBall(const Image& environment, const CameraCurve& camera,
+                                     const SimulateOptions& options, const ChromeBallOptions& ball);
+
+// Writes the true circles as `ball.txt` in `folder`: a comment, then per image `file cx cy r`
+// (continuous pixel coordinates: pixel (x, y) covers [x, x+1) x [y, y+1)).
+void writeBallTruth(const std::filesystem::path& folder, const ChromeBallBracket& simulated);
 
 // The true response of a simulated camera as a ResponseCurve: ln of the irradiance that each
 // code's centre corresponds to, per channel (same curve in each), in units of `scale`.
