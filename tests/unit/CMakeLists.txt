@@ -23,6 +23,8 @@ probe_unit_test(deghost_test deghost_test.cpp)
 # Registration of hand-held brackets against the simulator's true transforms.
 probe_unit_test(align_test align_test.cpp)
 probe_unit_test(convert_test convert_test.cpp)
+# Finding a chrome ball against the simulator's true circles (issue 12).
+probe_unit_test(find_ball_test find_ball_test.cpp)
 probe_unit_test(ktx2_test ktx2_test.cpp)
 target_link_libraries(ktx2_test PRIVATE Imath::Imath)
 probe_unit_test(display_test display_test.cpp)

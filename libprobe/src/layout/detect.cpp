@@ -1,7 +1,5 @@
 #include "probe/layout/detect.h"
 
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -278,29 +276,6 @@ DiscEvidence discEvidence(const Image& image) {
   evidence.rimRatio = rim / mid;
   evidence.rimSlope = std::log(farRim / nearRim) / std::log(4.0);
   return evidence;
-}
-
-Circle findMirrorBall(const Image& image, const std::string& what) {
-  const int w = image.width, h = image.height, c = image.channels;
-  if (w < 16 || h < 16) throw Error(what, "too small to find a mirror ball in");
-  // Log luminance scaled to 8 bits: the ball's outline is an edge at any exposure.
-  cv::Mat lum(h, w, CV_32F);
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      const float* p = image.pixel(x, y);
-      float v = c >= 3 ? 0.2126f * p[0] + 0.7152f * p[1] + 0.0722f * p[2] : p[0];
-      lum.at<float>(y, x) = std::log(std::max(std::isfinite(v) ? v : 0.0f, 1e-6f));
-    }
-  cv::Mat lum8;
-  cv::normalize(lum, lum8, 0, 255, cv::NORM_MINMAX, CV_8U);
-  cv::GaussianBlur(lum8, lum8, cv::Size(5, 5), 1.5);
-  const int shortSide = std::min(w, h);
-  std::vector<cv::Vec3f> circles;
-  cv::HoughCircles(lum8, circles, cv::HOUGH_GRADIENT, 1.5, shortSide / 4.0, 120, 40, shortSide / 8,
-                   shortSide / 2);
-  if (circles.empty()) throw Error(what, "no mirror ball found", ErrorTopic::MirrorBallCircle);
-  const cv::Vec3f& best = circles.front();
-  return {best[0], best[1], best[2]};
 }
 
 }  // namespace probe

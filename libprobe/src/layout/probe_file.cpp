@@ -163,8 +163,9 @@ LoadedProbe loadProbe(const std::string& input, const ProbeLoadOptions& options)
       } else if (image.width == image.height) {
         geometry.disc = {0.5 * image.width, 0.5 * image.height, 0.5 * image.width};
       } else {
-        geometry.disc = findMirrorBall(image, input);
-        probe.reason += "; ball found by Hough transform";
+        const BallFit fit = locateMirrorBall(image, input);
+        geometry.disc = fit.circle;
+        probe.reason += "; " + describe(fit);
       }
     } else {
       if (options.ball) throw Error("a ball circle is for mirror balls only", ErrorTopic::BallCircle);

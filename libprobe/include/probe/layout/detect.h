@@ -56,8 +56,26 @@ struct DiscEvidence {
 };
 DiscEvidence discEvidence(const Image& image);
 
-// A mirror ball's outline in a photograph that is not cropped to it, found with OpenCV's Hough
-// circle transform on log luminance. Throws probe::Error (naming `what`) when no circle is clear.
+// A mirror ball's outline in a photograph that is not cropped to a square round it: a ball
+// filling a tight crop, cut by the frame's edge, or off centre in a cluttered photo. Circle seeds
+// come from OpenCV's Hough transform on log luminance (and the frame's inscribed circle); each
+// seed's centre gets the radii its edge points support (edges whose gradient points along the
+// radius), each candidate is refined to sub-pixel precision by a robust least-squares fit to the
+// rim's edge (the peak of the radial log-luminance gradient along each rim normal, at full
+// resolution), and the largest circle whose visible rim (the part inside the frame) has edge
+// support wins, so circular reflections inside the ball (lamps, the lens) do not.
+struct BallFit {
+  Circle circle;
+  double support = 0;  // fraction of the visible rim with an edge on the circle
+  double visible = 0;  // fraction of the rim inside the frame
+  double rms = 0;      // RMS distance of the supporting edge points from the circle, pixels
+  int candidates = 0;  // circles considered
+};
+// Throws probe::Error (naming `what`, ErrorTopic::MirrorBallCircle) when no circle is convincing.
+BallFit locateMirrorBall(const Image& image, const std::string& what);
 Circle findMirrorBall(const Image& image, const std::string& what);
+
+// "ball at 240.3, 160.1, radius 90.2 (edge support on 97 % of the visible rim, fit RMS 0.11 px)".
+std::string describe(const BallFit& fit);
 
 }  // namespace probe
