@@ -17,6 +17,8 @@ endfunction()
 probe_integration_test(cli_test 120 cli_test.cpp nlohmann_json::nlohmann_json)
 probe_integration_test(assemble_cli_test 300 assemble_cli_test.cpp)
 probe_integration_test(convert_cli_test 300 convert_cli_test.cpp Imath::Imath)
+# A simulated chrome ball found by probe convert (issue 12).
+probe_integration_test(ball_cli_test 120 ball_cli_test.cpp)
 # Hostile headers (../shared/data/fuzz and made here): one error line, a stated peak memory.
 probe_integration_test(hostile_files_test 120 hostile_files_test.cpp)
 # probe's envmap=cube against OpenEXR's exrenvmap (package openexr), both ways.
