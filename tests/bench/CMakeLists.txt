@@ -20,6 +20,8 @@ probe_program(convert_bench convert_bench.cpp probe::test_support OpenImageIO::O
 # Registration of simulated hand-held brackets against their true transforms, beside
 # findShifts and Hugin's align_image_stack (a subprocess).
 probe_program(align_bench align_bench.cpp probe::test_support)
+# Finding a chrome ball in the simulator's hard cases, beside cv::HoughCircles alone.
+probe_program(find_ball_bench find_ball_bench.cpp probe::test_support)
 
 # Not benchmarks: the pictures in docs/layouts.md and in the README's section on real brackets.
 probe_program(layout_pictures ../tools/layout_pictures.cpp)

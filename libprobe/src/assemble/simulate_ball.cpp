@@ -49,7 +49,7 @@ double hitSphere(const Vec3& o, const Vec3& d, const Vec3& c, double r) {
 
 struct Shape {
   int kind;              // 0 rectangle, 1 disc, 2 bar (thin rotated rectangle)
-  double x, y, a, b, angle;  // centre and half sizes, in ball radii on the image plane
+  double x, y, a, b, cosAngle, sinAngle;  // centre, half sizes (ball radii on the image plane), rotation
   float rgb[3];
 };
 
@@ -101,8 +101,7 @@ struct Scene {
       if (s.kind == 1) {
         inside = dx * dx + dy * dy <= s.a * s.a;
       } else {
-        const double c = std::cos(s.angle), sn = std::sin(s.angle);
-        inside = std::abs(c * dx + sn * dy) <= s.a && std::abs(-sn * dx + c * dy) <= s.b;
+        inside = std::abs(s.cosAngle * dx + s.sinAngle * dy) <= s.a && std::abs(-s.sinAngle * dx + s.cosAngle * dy) <= s.b;
       }
       if (inside) {
         std::copy_n(s.rgb, 3, rgb);
@@ -164,7 +163,9 @@ ChromeBallFrame renderChromeBall(const Image& environment, const ChromeBallOptio
     s.y = (uniform01(rng) - 0.5) * extent;
     s.a = 0.1 + 0.6 * uniform01(rng);
     s.b = s.kind == 2 ? 0.03 + 0.05 * uniform01(rng) : 0.1 + 0.6 * uniform01(rng);
-    s.angle = uniform01(rng) * kPi;
+    const double angle = uniform01(rng) * kPi;
+    s.cosAngle = std::cos(angle);
+    s.sinAngle = std::sin(angle);
     const double level = std::exp(std::log(0.05) + uniform01(rng) * std::log(60.0)) * scene.median;
     for (float& c : s.rgb) c = static_cast<float>(level * (0.6 + 0.8 * uniform01(rng)));
     scene.shapes.push_back(s);

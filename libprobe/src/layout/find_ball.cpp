@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -117,12 +118,16 @@ std::vector<double> supportedRadii(const Coarse& coarse, double cx, double cy, d
   }
   const int w = coarse.log8.cols, h = coarse.log8.rows;
   std::vector<double> support(static_cast<std::size_t>(bins), 0.0);
+  static const std::array<std::array<double, 2>, 360> sector = [] {
+    std::array<std::array<double, 2>, 360> t{};
+    for (int a = 0; a < 360; ++a) t[a] = {std::cos(2 * kPi * (a + 0.5) / 360 - kPi), std::sin(2 * kPi * (a + 0.5) / 360 - kPi)};
+    return t;
+  }();
   for (int r = static_cast<int>(std::floor(rMin)); r <= static_cast<int>(std::ceil(rMax)) && r + 1 < bins; ++r) {
     if (r < 1) continue;
     int visible = 0, supported = 0;
     for (int a = 0; a < 360; ++a) {
-      const double ang = 2 * kPi * (a + 0.5) / 360 - kPi;
-      const double x = cx + r * std::cos(ang), y = cy + r * std::sin(ang);
+      const double x = cx + r * sector[static_cast<std::size_t>(a)][0], y = cy + r * sector[static_cast<std::size_t>(a)][1];
       if (x < 2 || y < 2 || x > w - 2 || y > h - 2) continue;
       ++visible;
       supported += hit[static_cast<std::size_t>(r - 1)][static_cast<std::size_t>(a)] |
@@ -323,8 +328,12 @@ BallFit locateMirrorBall(const Image& image, const std::string& what) {
   BallFit best, closest;
   std::vector<BallFit> accepted;
   int considered = 0;
+  // Largest first: once a circle convinces, only its near copies (and larger circles) can still
+  // change the answer.
+  std::sort(candidates.begin(), candidates.end(), [](const Circle& a, const Circle& b) { return a.radius > b.radius; });
   for (const Circle& c : candidates) {
     const Circle full{c.cx / coarse.scale, c.cy / coarse.scale, c.radius / coarse.scale};
+    if (!accepted.empty() && full.radius < 0.9 * accepted.front().circle.radius) break;
     const BallFit fit = refineFull(logFull, full, std::max(2.0, 2.0 / coarse.scale), floor);
     ++considered;
     if (fit.circle.radius <= 0) continue;
