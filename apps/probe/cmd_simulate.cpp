@@ -12,6 +12,7 @@
 #include "probe/core/atomic_file.h"
 #include "probe/core/error.h"
 #include "probe/core/image_io.h"
+#include "view_options.h"
 
 namespace probe::cli {
 namespace {
@@ -40,10 +41,7 @@ struct SimulateCliOptions {
 
 // --size WxH, --ball-at X,Y, --crop X,Y,W,H into the ball's options.
 void parseBallGeometry(const SimulateCliOptions& o, ChromeBallOptions& ball) {
-  int w = 0, h = 0;
-  char tail = 0;
-  if (std::sscanf(o.size.c_str(), "%dx%d%c", &w, &h, &tail) != 2 || w < 8 || h < 8)
-    throw Error("--size " + o.size + ": give WIDTHxHEIGHT in pixels, e.g. 900x600");
+  const auto [w, h] = parseSize(o.size);  // the photo's 8 .. 16384 is checked by the library
   ball.width = w;
   ball.height = h;
   if (!(o.sensorMm > 0 && o.focalMm > 0)) throw Error("--focal and --sensor-width must be positive (mm)");
