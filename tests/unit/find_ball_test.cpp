@@ -58,6 +58,22 @@ TEST(FindBall, APhotoWithNoBallIsRefused) {
   EXPECT_THROW(locateMirrorBall(flat, "flat"), Error);
 }
 
+TEST(FindBall, RealPhotosWithNoBallAreRefused) {
+  // The sculpture garden bracket: trees, arches and people, no ball (its best circles get 32 to
+  // 47 % of their rim supported, below the 70 % a ball needs).
+  for (int i = 1; i <= 5; ++i) {
+    const auto path = test::sharedData() / "brackets/sculpture_garden" / (std::to_string(i) + ".tif");
+    const Image photo = readImage(path);
+    try {
+      const BallFit fit = locateMirrorBall(photo, path.string());
+      ADD_FAILURE() << path.filename() << ": found " << describe(fit);
+    } catch (const Error& e) {
+      std::printf("refused: %s\n", e.what());
+      EXPECT_EQ(e.topic(), ErrorTopic::MirrorBallCircle);
+    }
+  }
+}
+
 TEST(SimulateChromeBall, OutlineIsTheTangentConesCircle) {
   // Without supersampling, the pixels whose centre ray hits the sphere are exactly those whose
   // centre lies inside the reported circle (up to pixels within 0.01 px of it).

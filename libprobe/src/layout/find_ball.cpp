@@ -24,11 +24,14 @@ constexpr int kCoarseSide = 640;
 // An edge point supports a circle through it when its gradient lies within acos(0.9) = 26
 // degrees of the radius (a rim's gradient is radial; clutter's mostly is not).
 constexpr double kRadialCos = 0.9;
-// A circle is a ball when edges support this much of its visible rim (real rims lose a few
-// percent where the background matches the reflection; a circle through clutter rarely gets a
-// third), and at least this much of its rim lies inside the frame (a ball cut by 15 % of its
-// radius on one side shows 82 % of its rim, one cut so on all four sides 29 %).
-constexpr double kMinSupport = 0.6;
+// A circle is a ball when edges support this much of its visible rim: the simulated balls of
+// tests/support/ball_cases.h get 82 % and more (a rim loses a few percent where the background
+// matches the reflection), circles through clutter or the arches of a real photo (the sculpture
+// garden bracket of the shared data) under 50 %, and the Memorial church's dome, a real oblique
+// circle, 46 to 72 % depending on the exposure. And at least this much of its rim must lie
+// inside the frame (a ball cut by 15 % of its radius on one side shows 82 % of its rim, one cut
+// so on all four sides 29 %).
+constexpr double kMinSupport = 0.7;
 constexpr double kMinVisible = 0.25;
 // Rim points closer than this to the frame's edge are not looked at (the gradient's footprint).
 constexpr double kEdgeMargin = 3.0;
@@ -294,7 +297,7 @@ BallFit locateMirrorBall(const Image& image, const std::string& what) {
   // Seeds: Hough's circles (centres a few pixels apart, so a reflection near the ball's centre
   // does not hide it) and the frame's inscribed circle.
   std::vector<cv::Vec3f> hough;
-  cv::HoughCircles(coarse.log8, hough, cv::HOUGH_GRADIENT, 1, 4, 100, 25, static_cast<int>(rMin),
+  cv::HoughCircles(coarse.log8, hough, cv::HOUGH_GRADIENT, 2, 4, 100, 30, static_cast<int>(rMin),
                    static_cast<int>(std::min(rMax, 0.5 * std::max(cw, ch))));
   if (hough.size() > 40) hough.resize(40);
   std::vector<Circle> seeds = {{0.5 * cw, 0.5 * ch, 0.5 * shortSide}};
