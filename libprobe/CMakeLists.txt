@@ -22,10 +22,12 @@ add_library(probe
   src/assemble/robertson.cpp
   src/assemble/sampling.cpp
   src/assemble/simulate.cpp
+  src/assemble/simulate_ball.cpp
   src/assemble/simulate_motion.cpp
   src/assemble/simulate_shake.cpp
   src/layout/layout.cpp
   src/layout/detect.cpp
+  src/layout/find_ball.cpp
   src/layout/directions.cpp
   src/layout/cubemap.cpp
   src/layout/convert.cpp
