@@ -28,11 +28,12 @@ constexpr double kRadialCos = 0.9;
 // tests/support/ball_cases.h get 82 % and more (a rim loses a few percent where the background
 // matches the reflection), circles through clutter or the arches of a real photo (the sculpture
 // garden bracket of the shared data) under 50 %, and the Memorial church's dome, a real oblique
-// circle, 46 to 72 % depending on the exposure. And at least this much of its rim must lie
-// inside the frame (a ball cut by 15 % of its radius on one side shows 82 % of its rim, one cut
-// so on all four sides 29 %).
+// circle, 46 to 72 % depending on the exposure. And at least half of its rim must lie inside
+// the frame: a ball cut by 15 % of its radius on one side shows 82 % of its rim, on two sides
+// 65 %; a circle of clutter mostly outside a linear-decoded frame (a third of it inside) found
+// 71 % support there when a quarter was allowed.
 constexpr double kMinSupport = 0.7;
-constexpr double kMinVisible = 0.25;
+constexpr double kMinVisible = 0.5;
 // Rim points closer than this to the frame's edge are not looked at (the gradient's footprint).
 constexpr double kEdgeMargin = 3.0;
 
