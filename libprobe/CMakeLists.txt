@@ -12,6 +12,7 @@ add_library(probe
   src/core/stats.cpp
   src/core/transfer.cpp
   src/assemble/align.cpp
+  src/assemble/ball_bracket.cpp
   src/assemble/assemble.cpp
   src/assemble/bracket.cpp
   src/assemble/debevec.cpp
@@ -28,6 +29,7 @@ add_library(probe
   src/layout/layout.cpp
   src/layout/detect.cpp
   src/layout/find_ball.cpp
+  src/layout/ball_attribute.cpp
   src/layout/directions.cpp
   src/layout/cubemap.cpp
   src/layout/convert.cpp

@@ -11,6 +11,9 @@
 #include "quiet_stderr.h"
 #include "read_limits_option.h"
 #include "probe/assemble/assemble.h"
+#include "probe/assemble/ball_bracket.h"
+#include "number_list.h"
+#include "probe/layout/ball_attribute.h"
 #include "probe/core/error.h"
 #include "probe/core/exposure.h"
 #include "probe/core/image_io.h"
@@ -39,7 +42,24 @@ struct AssembleCliOptions {
   int threads = 0;
   bool quiet = false;
   ReadLimitOptions read;
+  // --ball [auto|cx,cy,r]: `ballGiven` when the option is there; `ball` its value (may be empty).
+  bool ballGiven = false;
+  std::string ball;
 };
+
+// --ball takes an optional value, so `--ball 0.png 1.png` hands it the first image: a value that is
+// neither "auto" nor a list of numbers goes back among the images, where the command line put it.
+void takeBackBallImage(AssembleCliOptions& o, const CLI::App& sub, const CLI::Option* ballOption,
+                       const CLI::Option* imagesOption) {
+  if (o.ball.empty() || o.ball == "auto" || o.ball.find(',') != std::string::npos) return;
+  std::size_t before = 0;
+  for (const CLI::Option* opt : sub.parse_order()) {
+    if (opt == ballOption) break;
+    if (opt == imagesOption) ++before;
+  }
+  o.images.insert(o.images.begin() + static_cast<std::ptrdiff_t>(std::min(before, o.images.size())), o.ball);
+  o.ball = "auto";
+}
 
 std::string join(const std::vector<int>& values) {
   std::string out;
@@ -114,14 +134,31 @@ int runAssemble(const AssembleCliOptions& o) {
     options.responseFile = o.response;
   }
 
-  Progress progress(4, o.quiet);
+  BallBracketOptions ballOptions;
+  if (o.ballGiven) {
+    if (options.align) throw Error("--ball centres every frame on its ball, which aligns them: leave out --align");
+    if (!o.ball.empty() && o.ball != "auto") {
+      const std::vector<double> b = parseNumberList("--ball", o.ball, "240,240,236", 3);
+      if (!(b[2] > 0)) throw Error("--ball " + o.ball + ": the radius must be positive");
+      ballOptions.circle = Circle{b[0], b[1], b[2]};
+    }
+  }
+
+  Progress progress(o.ballGiven ? 5 : 4, o.quiet);
   progress.step("reading the images");
+  const FrameSizes sizes = o.ballGiven ? FrameSizes::Any : FrameSizes::Same;
   Bracket bracket = [&] {
     QuietStderr silence;
     const ReadLimits limits = o.read.limits();
-    return o.list.empty() ? loadBracket(files, seconds, limits, o.threads)
-                          : loadBracketFromList(o.list, limits, o.threads);
+    return o.list.empty() ? loadBracket(files, seconds, limits, o.threads, sizes)
+                          : loadBracketFromList(o.list, limits, o.threads, sizes);
   }();
+  BallBracketResult ball;
+  if (o.ballGiven) {
+    progress.step(ballOptions.circle ? "centring the frames on the given ball" : "finding the ball in every frame");
+    QuietStderr silence;
+    ball = centreBallBracket(bracket, ballOptions);
+  }
   if (!o.reference.empty()) options.deghosting.reference = referenceIndex(bracket, o.reference);
   progress.step(options.align ? "aligning, recovering the response" : "recovering the response");
   AssembleResult result = assemble(bracket, options);
@@ -137,6 +174,7 @@ int runAssemble(const AssembleCliOptions& o) {
   Image radiance = std::move(result.radiance);
   radiance.attributes.set("probe:response", result.curve.method);
   radiance.attributes.set("probe:exposureSource", bracket.exposureSource);
+  if (o.ballGiven) radiance.attributes.set(kBallAttribute, formatBallAttribute(ball.circle));
   const WriteReport report = writeImage(out, radiance, write);
   if (!o.saveResponse.empty()) saveResponseCsv(o.saveResponse, result.curve);
   if (!o.plotResponse.empty()) plotResponseSvg(o.plotResponse, result.curve);
@@ -192,6 +230,23 @@ int runAssemble(const AssembleCliOptions& o) {
       std::printf("  response   solved again without the moving pixels (more than %.0f %% of a frame moved): "
                   "the fit above is that solve's\n",
                   100 * kResolveMotionShare);
+    }
+    if (o.ballGiven) {
+      std::printf("  ball       every frame resampled (bicubic on codes) to a %d x %d square centred on its "
+                  "ball, side twice the largest radius; the ball is the square's inscribed circle "
+                  "(written as %s = %s); square pixels outside a frame are left uncovered\n",
+                  ball.size, ball.size, kBallAttribute, formatBallAttribute(ball.circle).c_str());
+      for (std::size_t j = 0; j < ball.frames.size(); ++j) {
+        const BallBracketFrame& f = ball.frames[j];
+        std::printf("  frame      %s %d x %d: ball at %.2f, %.2f, radius %.2f", bracket.files[j].filename().string().c_str(),
+                    f.width, f.height, f.circle.cx, f.circle.cy, f.circle.radius);
+        if (f.found) {
+          std::printf(" (rim support %.0f %% of the visible %.0f %%, fit RMS %.2f px), scale %.4f\n", 100 * f.support,
+                      100 * f.visible, f.rms, 0.5 * ball.size / f.circle.radius);
+        } else {
+          std::printf(" (given), scale %.4f\n", 0.5 * ball.size / f.circle.radius);
+        }
+      }
     }
     if (options.align) {
       // One line per frame: the motion that brings it onto the reference, at the frame's centre.
@@ -330,8 +385,20 @@ Command addAssembleCommand(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   sub->add_flag("-q,--quiet", o->quiet, "No progress bar and no report");
+  CLI::Option* ballOption =
+      sub->add_option("--ball", o->ball,
+                      "Mirror-ball bracket: find the ball in every frame (auto, the default) or take "
+                      "cx,cy,r (pixels, one circle for every frame), and resample each frame to one "
+                      "square centred on its ball before the merge; frames may differ in size (hand "
+                      "crops). The output is a mirror ball with its circle as the probe:ball attribute")
+          ->expected(0, 1);
+  CLI::Option* imagesOption = sub->get_option("images");
   o->read.add(*sub);
-  return [o] { return runAssemble(*o); };
+  return [o, sub, ballOption, imagesOption] {
+    o->ballGiven = ballOption->count() > 0;
+    if (o->ballGiven) takeBackBallImage(*o, *sub, ballOption, imagesOption);
+    return runAssemble(*o);
+  };
 }
 
 }  // namespace probe::cli

@@ -2,9 +2,16 @@
 // the circle locateMirrorBall finds, its radius error (%), centre error (px) and time, beside
 // OpenCV's cv::HoughCircles alone as probe used it before (log luminance to 8 bits, a 5x5
 // Gaussian, HOUGH_GRADIENT dp 1.5, the first circle), run in the same process on the same photo.
+// Then a hand-cropped 3-frame ball bracket (`probe assemble --ball`): each frame cropped to its
+// ball with other margins (other sizes), the ball moved up to 3 px: the time of centring and
+// assembling it, and its merge's radiance error inside the ball against the same scene
+// photographed uncropped and exactly aligned (both through the true response), beside the error of
+// another aligned photograph of it (the noise floor).
 // Usage: find_ball_bench [runs]   (runs per timing, median; default 3)
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -12,6 +19,8 @@
 #include <string>
 
 #include "bench_common.h"
+#include "probe/assemble/assemble.h"
+#include "probe/assemble/ball_bracket.h"
 #include "probe/core/error.h"
 #include "probe/layout/detect.h"
 #include "support/ball_cases.h"
@@ -55,6 +64,93 @@ std::string cells(const std::optional<Circle>& found, const Circle& truth, doubl
 }  // namespace
 }  // namespace probe::bench
 
+namespace probe::bench {
+namespace {
+
+// The median relative luminance error inside 0.9 of the ball of `image` (ball `ball`) against
+// `truth` (ball `tc`), bilinear in the truth.
+double medianBallError(const Image& image, const Circle& ball, const Image& truth, const Circle& tc) {
+  auto lum = [](const float* p) { return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]; };
+  const double s = tc.radius / ball.radius;
+  std::vector<double> errors;
+  for (int v = 0; v < image.height; ++v)
+    for (int u = 0; u < image.width; ++u) {
+      const double dx = u + 0.5 - ball.cx, dy = v + 0.5 - ball.cy;
+      if (std::hypot(dx, dy) > 0.9 * ball.radius) continue;
+      const double x = tc.cx + dx * s - 0.5, y = tc.cy + dy * s - 0.5;
+      const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+      const double fx = x - x0, fy = y - y0;
+      const double t = (1 - fy) * ((1 - fx) * lum(truth.pixel(x0, y0)) + fx * lum(truth.pixel(x0 + 1, y0))) +
+                       fy * ((1 - fx) * lum(truth.pixel(x0, y0 + 1)) + fx * lum(truth.pixel(x0 + 1, y0 + 1)));
+      if (t > 0) errors.push_back(std::abs(lum(image.pixel(u, v)) / t - 1));
+    }
+  std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
+  return errors.empty() ? NAN : errors[errors.size() / 2];
+}
+
+void handCroppedBracket(int runs) {
+  const Image env = readImage(test::sharedData() / "probes/latlong/lobby.exr");
+  auto simulate = [&](double jitter, std::uint32_t seed) {
+    ChromeBallOptions ball;
+    ball.width = 900, ball.height = 600, ball.distance = 4, ball.focalPixels = test::focalFor(240, 4);
+    ball.centerX = 450.3, ball.centerY = 300.6, ball.clutter = 12, ball.supersample = 3, ball.jitter = jitter;
+    SimulateOptions camera;
+    camera.stops = {-2, 0, 2};
+    camera.seed = seed;
+    return simulateChromeBall(env, gammaCurve(2.2), camera, ball);
+  };
+  const int margins[3][4] = {{6, 2, 9, 4}, {3, 8, 2, 7}, {10, 5, 4, 1}};  // left, top, right, bottom
+  ChromeBallBracket moved = simulate(3, 5);
+  std::string sizes;
+  for (std::size_t j = 0; j < 3; ++j) {
+    const Circle& c = moved.circles[j];
+    const int x0 = static_cast<int>(std::floor(c.cx - c.radius)) - margins[j][0];
+    const int y0 = static_cast<int>(std::floor(c.cy - c.radius)) - margins[j][1];
+    const int w = static_cast<int>(std::ceil(c.cx + c.radius)) + margins[j][2] - x0;
+    const int h = static_cast<int>(std::ceil(c.cy + c.radius)) + margins[j][3] - y0;
+    const CodeImage& in = moved.simulated.bracket.images[j];
+    CodeImage out(w, h, in.channels, in.bitsPerSample);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x)
+        for (int k = 0; k < in.channels; ++k)
+          out.codes[(static_cast<std::size_t>(y) * w + x) * in.channels + k] = in.at(x0 + x, y0 + y, k);
+    moved.simulated.bracket.images[j] = std::move(out);
+    sizes += (sizes.empty() ? "" : ", ") + std::to_string(w) + "x" + std::to_string(h);
+  }
+  std::vector<double> ms;
+  Bracket centred;
+  BallBracketResult result;
+  for (int run = 0; run < runs; ++run) {
+    Bracket bracket = moved.simulated.bracket;
+    const auto start = std::chrono::steady_clock::now();
+    result = centreBallBracket(bracket);
+    AssembleOptions options;
+    options.deghost = true;  // as probe assemble runs it
+    const AssembleResult assembled = assemble(bracket, options);
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+    centred = std::move(bracket);
+  }
+  std::sort(ms.begin(), ms.end());
+  const ResponseCurve curve = trueResponse(gammaCurve(2.2), 8, 3);
+  const ChromeBallBracket aligned = simulate(0, 5), other = simulate(0, 6);
+  const Image truth = mergeExposures(aligned.simulated.bracket, curve, estimateLevels(aligned.simulated.bracket));
+  const double error = medianBallError(mergeExposures(centred, curve, estimateLevels(centred)), result.circle, truth,
+                                       aligned.circles[0]);
+  const double floor = medianBallError(
+      mergeExposures(other.simulated.bracket, curve, estimateLevels(other.simulated.bracket)), aligned.circles[0],
+      truth, aligned.circles[0]);
+  std::printf("\nA hand-cropped 3-frame ball bracket (lobby.exr, ball radius 240 px, moved up to 3 px; frames %s):\n",
+              sizes.c_str());
+  std::printf("| step | square | time ms (median of %d) | median rel. error in the ball | noise floor (another aligned photo) |\n",
+              runs);
+  std::printf("|---|---|---|---|---|\n");
+  std::printf("| centreBallBracket + assemble (Debevec, deghost) | %dx%d | %.0f | %.4f | %.4f |\n", result.size,
+              result.size, ms[ms.size() / 2], error, floor);
+}
+
+}  // namespace
+}  // namespace probe::bench
+
 int main(int argc, char** argv) {
   using namespace probe;
   const int runs = argc > 1 ? std::max(1, std::atoi(argv[1])) : 3;
@@ -90,5 +186,6 @@ int main(int argc, char** argv) {
   std::printf("\n");
   std::printf("within 0.5 %% of the radius and 1 px of the centre: probe %d of %d, HoughCircles alone %d of %d\n",
               probeWithin, total, houghWithin, total);
+  bench::handCroppedBracket(runs);
   return 0;
 }

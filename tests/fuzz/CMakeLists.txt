@@ -35,3 +35,4 @@ probe_fuzz_target(fuzz_byte_size SOURCES fuzz_byte_size.cpp LIBRARIES CLI11::CLI
 target_include_directories(fuzz_byte_size PRIVATE "${PROJECT_SOURCE_DIR}/apps")
 probe_fuzz_target(fuzz_detect SOURCES fuzz_detect.cpp)
 probe_fuzz_target(fuzz_convert SOURCES fuzz_convert.cpp)
+probe_fuzz_target(fuzz_ball_attribute SOURCES fuzz_ball_attribute.cpp)

@@ -16,7 +16,7 @@ trap 'rm -rf "$tmp"' EXIT
 
 for t in fuzz_image_exr fuzz_image_hdr fuzz_image_png fuzz_image_jpg fuzz_image_tif fuzz_ktx2 \
          fuzz_cube_faces fuzz_bracket fuzz_exposure_list fuzz_response_csv fuzz_number_list \
-         fuzz_parse_size fuzz_byte_size fuzz_detect fuzz_convert fuzz_transfer_spec; do
+         fuzz_parse_size fuzz_byte_size fuzz_detect fuzz_convert fuzz_transfer_spec fuzz_ball_attribute; do
   mkdir -p "$c/$t"
   find "$c/$t" -type f ! -name 'regress-*' -delete
 done
@@ -124,6 +124,15 @@ printf '\x0390,0,0' >"$n/rotate.txt"
 printf '\x00450.5,450,4.4e2' >"$n/ball.txt"
 printf '\x001/4,inf,nan,0x1p3' >"$n/odd.txt"
 printf '\x02,' >"$n/empty_items.txt"
+
+# The probe:ball attribute: cx,cy,r as probe assemble --ball writes it, spaces, and near misses.
+b="$c/fuzz_ball_attribute"
+printf '117.5,117.5,117.5' >"$b/written.txt"
+printf ' 240.25 , 236.5,231.125 ' >"$b/spaces.txt"
+printf '1e308,-1e308,4.9e-324' >"$b/extremes.txt"
+printf '1,2,0' >"$b/zero_radius.txt"
+printf '1,2' >"$b/short.txt"
+printf '1,2,3,' >"$b/trailing.txt"
 
 t="$c/fuzz_transfer_spec"
 printf '\x00srgb' >"$t/srgb.txt"

@@ -1,6 +1,8 @@
 // A chrome ball end to end (issue 12): `probe simulate --chrome-ball` writes a bracket and its true
 // circles, `probe convert --from mirrorball` finds the ball in each frame and says how well its rim
-// supports it, and a photo with no ball is refused with one line naming --ball.
+// supports it, and a photo with no ball is refused with one line naming --ball. `probe assemble
+// --ball` takes the bracket cropped by hand (frames of different sizes) and writes a mirror ball
+// whose circle `probe convert` reads from the file.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,6 +11,8 @@
 #include <sstream>
 #include <string>
 
+#include "probe/core/image_io.h"
+#include "probe/layout/ball_attribute.h"
 #include "support/paths.h"
 #include "support/run.h"
 #include "support/temp_dir.h"
@@ -99,6 +103,111 @@ TEST(BallCli, BadChromeBallOptionsGetOneLine) {
     EXPECT_EQ(r.errLines().size(), 1u) << r.err;
     EXPECT_FALSE(fs::exists(dir.path() / "x" / "exposures.txt")) << extra[0];
   }
+}
+
+// Simulates a 3-frame ball bracket (the ball moved up to 3 px per frame) and crops each frame to
+// its ball by hand, with other margins each time: frames of different sizes.
+struct HandCropped {
+  std::vector<std::string> files;
+  std::vector<double> radii;  // the true radius per frame
+};
+HandCropped handCroppedBracket(const fs::path& folder) {
+  const std::string env = (test::sharedData() / "probes/latlong/studio.exr").string();
+  const auto sim = runProbe({"simulate", env, "--chrome-ball", "--size", "560x440", "--distance", "4", "--focal",
+                             "60", "--ball-at", "281.3,222.6", "--clutter", "10", "--jitter", "3", "-o",
+                             (folder / "sim").string()});
+  EXPECT_EQ(sim.exitCode, 0) << sim.err;
+  std::ifstream truth(folder / "sim" / "ball.txt");
+  std::string line;
+  HandCropped out;
+  const int margins[3][4] = {{6, 2, 9, 4}, {3, 8, 2, 7}, {10, 5, 4, 1}};  // left, top, right, bottom
+  while (std::getline(truth, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream in(line);
+    std::string file;
+    double cx, cy, r;
+    EXPECT_TRUE(in >> file >> cx >> cy >> r) << line;
+    const int* m = margins[out.files.size() % 3];
+    const CodeImage full = readCodeImage(folder / "sim" / file);
+    const int x0 = static_cast<int>(std::floor(cx - r)) - m[0], y0 = static_cast<int>(std::floor(cy - r)) - m[1];
+    const int w = static_cast<int>(std::ceil(cx + r)) + m[2] - x0, h = static_cast<int>(std::ceil(cy + r)) + m[3] - y0;
+    CodeImage crop(w, h, full.channels, full.bitsPerSample);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x)
+        for (int c = 0; c < full.channels; ++c)
+          crop.codes[(static_cast<std::size_t>(y) * w + x) * full.channels + c] = full.at(x0 + x, y0 + y, c);
+    const fs::path cropped = folder / ("crop" + file);
+    writeCodeImage(cropped, crop);
+    out.files.push_back(cropped.string());
+    out.radii.push_back(r);
+  }
+  EXPECT_EQ(out.files.size(), 3u);
+  return out;
+}
+
+TEST(BallCli, HandCroppedBracketAssemblesToABallThatConvertReads) {
+  test::TempDir dir;
+  const HandCropped bracket = handCroppedBracket(dir.path());
+  ASSERT_EQ(bracket.files.size(), 3u);
+  const std::string out = (dir.path() / "ball.exr").string();
+  // --ball first: its optional value must not swallow the first image.
+  std::vector<std::string> args = {"assemble", "--ball"};
+  args.insert(args.end(), bracket.files.begin(), bracket.files.end());
+  for (const char* a : {"--times", "1/400,1/100,1/25", "-o", out.c_str()}) args.push_back(a);
+  const auto r = runProbe(args);
+  ASSERT_EQ(r.exitCode, 0) << r.err << r.out;
+  std::printf("%s", r.out.c_str());
+  EXPECT_TRUE(contains(r.out, "rim support")) << r.out;
+  // Without --ball, frames of different sizes are refused as before.
+  args.erase(args.begin() + 1);
+  args.back() = (dir.path() / "plain.exr").string();
+  const auto plain = runProbe(args);
+  EXPECT_EQ(plain.exitCode, 1);
+  EXPECT_FALSE(fs::exists(args.back()));
+
+  const Image ball = readImage(out);
+  ASSERT_EQ(ball.width, ball.height);
+  const auto text = ball.attributes.string(kBallAttribute);
+  ASSERT_TRUE(text) << "no " << kBallAttribute << " attribute";
+  const auto circle = parseBallAttribute(*text);
+  ASSERT_TRUE(circle) << *text;
+  // The square is the ball's diameter: its inscribed circle, at the true radius (all frames share it).
+  EXPECT_NEAR(circle->radius, bracket.radii[0], kRadiusTol * bracket.radii[0]) << *text;
+  EXPECT_NEAR(circle->cx, 0.5 * ball.width, kCentreTolPx) << *text;
+  EXPECT_NEAR(circle->cy, 0.5 * ball.height, kCentreTolPx) << *text;
+
+  const auto conv = runProbe({"convert", out, "--from", "mirrorball", "--to", "latlong", "-o",
+                              (dir.path() / "env.exr").string()});
+  ASSERT_EQ(conv.exitCode, 0) << conv.err;
+  EXPECT_TRUE(contains(conv.out, "ball circle from the file's probe:ball attribute")) << conv.out;
+  // Layout detection takes the attribute too: a square is otherwise angular or mirror ball.
+  const auto detected = runProbe({"convert", out, "--to", "latlong", "-o", (dir.path() / "env2.exr").string()});
+  ASSERT_EQ(detected.exitCode, 0) << detected.err;
+  EXPECT_TRUE(contains(detected.out, "mirrorball")) << detected.out;
+}
+
+TEST(BallCli, AssembleRefusesAFrameWithNoBallNamingIt) {
+  test::TempDir dir;
+  HandCropped bracket = handCroppedBracket(dir.path());
+  ASSERT_EQ(bracket.files.size(), 3u);
+  // The second frame, cropped to a corner of clutter: no ball in it.
+  const CodeImage full = readCodeImage(bracket.files[1]);
+  CodeImage corner(60, 60, full.channels, full.bitsPerSample);
+  for (int y = 0; y < 60; ++y)
+    for (int x = 0; x < 60; ++x)
+      for (int c = 0; c < full.channels; ++c)
+        corner.codes[(static_cast<std::size_t>(y) * 60 + x) * full.channels + c] = full.at(x, y, c);
+  const std::string empty = (dir.path() / "corner.png").string();
+  writeCodeImage(empty, corner);
+  const std::string out = (dir.path() / "ball.exr").string();
+  const auto r = runProbe({"assemble", bracket.files[0], empty, bracket.files[2], "--times", "1/400,1/100,1/25",
+                           "--ball", "-o", out});
+  EXPECT_EQ(r.exitCode, 1) << r.out;
+  ASSERT_EQ(r.errLines().size(), 1u) << r.err;
+  EXPECT_TRUE(contains(r.err, "corner.png")) << r.err;
+  EXPECT_TRUE(contains(r.err, "--ball cx,cy,r")) << r.err;
+  std::printf("refused: %s", r.err.c_str());
+  EXPECT_FALSE(fs::exists(out)) << "no partial output";
 }
 
 }  // namespace

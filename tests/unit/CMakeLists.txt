@@ -27,6 +27,8 @@ probe_unit_test(align_test align_test.cpp)
 probe_unit_test(convert_test convert_test.cpp)
 # Finding a chrome ball against the simulator's true circles (issue 12).
 probe_unit_test(find_ball_test find_ball_test.cpp)
+# Brackets of hand-cropped ball photos: probe assemble --ball (issue 12).
+probe_unit_test(ball_bracket_test ball_bracket_test.cpp)
 probe_unit_test(ktx2_test ktx2_test.cpp)
 target_link_libraries(ktx2_test PRIVATE Imath::Imath)
 probe_unit_test(display_test display_test.cpp)

@@ -1,6 +1,7 @@
 #include "probe/assemble/align.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -721,9 +722,68 @@ std::vector<FrameRegistration> registerBracket(const Bracket& bracket, const Reg
   return result;
 }
 
+void warpFrame(CodeImage& im, std::vector<std::uint8_t>& coverage, const Homography& toFrame, int outWidth,
+               int outHeight) {
+  assert(outWidth > 0 && outHeight > 0);
+  assert(coverage.empty() || coverage.size() == im.pixelCount());
+  const int width = im.width, height = im.height, channels = im.channels;
+  const std::size_t outPixels = static_cast<std::size_t>(outWidth) * outHeight;
+  const cv::Size outSize(outWidth, outHeight);
+  const int top = im.maxCode();
+  cv::Matx33d map(toFrame.m.data());
+  // warpPerspective with WARP_INVERSE_MAP: out(x) = in(map(x)), map = output -> frame.
+  const int flags = cv::WARP_INVERSE_MAP;
+  // Coverage: the source mask shrunk by a pixel (bicubic reads one pixel before and two after
+  // the sample point), warped bilinearly; covered where it stays whole.
+  cv::Mat source(height, width, CV_8U, cv::Scalar(255));
+  if (!coverage.empty())
+    for (std::size_t p = 0; p < im.pixelCount(); ++p) source.data[p] = coverage[p] ? 255 : 0;
+  cv::erode(source, source, cv::Mat(), cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+  cv::Mat covered;
+  cv::warpPerspective(source, covered, map, outSize, cv::INTER_LINEAR | flags, cv::BORDER_CONSTANT, cv::Scalar(0));
+  std::vector<std::uint8_t> mask(outPixels);
+  for (std::size_t p = 0; p < mask.size(); ++p) mask[p] = covered.data[p] == 255;
+  CodeImage warped(outWidth, outHeight, channels, im.bitsPerSample);
+  if (im.packed()) {
+    warped.bytes.assign(outPixels * channels, 0);
+    std::vector<std::uint16_t>().swap(warped.codes);
+  }
+  for (int c = 0; c < channels; ++c) {
+    cv::Mat plane(height, width, CV_32F), clipped(height, width, CV_8U);
+    for (std::size_t p = 0; p < im.pixelCount(); ++p) {
+      const uint16_t z = im.code(p * channels + c);
+      plane.at<float>(static_cast<int>(p)) = z;
+      clipped.data[p] = z >= top ? 255 : 0;
+    }
+    cv::Mat out, clippedOut;
+    cv::warpPerspective(plane, out, map, outSize, cv::INTER_CUBIC | flags, cv::BORDER_REPLICATE);
+    // A clipped code's irradiance is unknown: any sample whose 4 x 4 footprint reaches one is
+    // marked clipped too (the footprint: the clipped mask grown by 2 px, sampled bilinearly).
+    cv::dilate(clipped, clipped, cv::getStructuringElement(cv::MORPH_RECT, {5, 5}));
+    cv::warpPerspective(clipped, clippedOut, map, outSize, cv::INTER_NEAREST | flags, cv::BORDER_REPLICATE);
+    for (std::size_t p = 0; p < outPixels; ++p) {
+      const float v = out.at<float>(static_cast<int>(p));
+      uint16_t z = static_cast<uint16_t>(std::clamp(std::lround(v), 0L, static_cast<long>(top)));
+      if (clippedOut.data[p]) z = static_cast<uint16_t>(top);
+      const std::size_t i = p * channels + c;
+      const uint16_t kept = mask[p] ? z : 0;  // uncovered: 0, as takeCoverage leaves it
+      if (warped.packed()) {
+        warped.bytes[i] = static_cast<std::uint8_t>(kept);
+      } else {
+        warped.codes[i] = kept;
+      }
+    }
+  }
+  im.width = outWidth;
+  im.height = outHeight;
+  im.codes.swap(warped.codes);
+  im.bytes.swap(warped.bytes);
+  coverage = std::move(mask);
+}
+
 void warpBracket(Bracket& bracket, const std::vector<FrameRegistration>& registration) {
   validateBracket(bracket);
-  const int width = bracket.width(), height = bracket.height(), channels = bracket.channels();
+  const int width = bracket.width(), height = bracket.height();
   const Homography identity;
   bool anyCoverage = !bracket.coverage.empty();
   for (std::size_t j = 0; j < bracket.size(); ++j)
@@ -732,51 +792,7 @@ void warpBracket(Bracket& bracket, const std::vector<FrameRegistration>& registr
   bracket.coverage.resize(bracket.size());
   for (std::size_t j = 0; j < bracket.size(); ++j) {
     if (transformDistanceMax(registration[j].toFrame, identity, width, height) <= 1e-6) continue;
-    CodeImage& im = bracket.images[j];
-    const int top = im.maxCode();
-    cv::Matx33d map(registration[j].toFrame.m.data());
-    // warpPerspective with WARP_INVERSE_MAP: out(x) = in(map(x)), map = reference -> frame.
-    const int flags = cv::WARP_INVERSE_MAP;
-    // Coverage: the source mask shrunk by a pixel (bicubic reads one pixel before and two after
-    // the sample point), warped bilinearly; covered where it stays whole.
-    cv::Mat source(height, width, CV_8U, cv::Scalar(255));
-    if (!bracket.coverage[j].empty())
-      for (std::size_t p = 0; p < im.pixelCount(); ++p) source.data[p] = bracket.coverage[j][p] ? 255 : 0;
-    cv::erode(source, source, cv::Mat(), cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
-    cv::Mat covered;
-    cv::warpPerspective(source, covered, map, source.size(), cv::INTER_LINEAR | flags, cv::BORDER_CONSTANT, cv::Scalar(0));
-    std::vector<std::uint8_t> mask(im.pixelCount());
-    for (std::size_t p = 0; p < mask.size(); ++p) mask[p] = covered.data[p] == 255;
-    CodeImage warped = im;
-    for (int c = 0; c < channels; ++c) {
-      cv::Mat plane(height, width, CV_32F), clipped(height, width, CV_8U);
-      for (std::size_t p = 0; p < im.pixelCount(); ++p) {
-        const uint16_t z = im.code(p * channels + c);
-        plane.at<float>(static_cast<int>(p)) = z;
-        clipped.data[p] = z >= top ? 255 : 0;
-      }
-      cv::Mat out, clippedOut;
-      cv::warpPerspective(plane, out, map, plane.size(), cv::INTER_CUBIC | flags, cv::BORDER_REPLICATE);
-      // A clipped code's irradiance is unknown: any sample whose 4 x 4 footprint reaches one is
-      // marked clipped too (the footprint: the clipped mask grown by 2 px, sampled bilinearly).
-      cv::dilate(clipped, clipped, cv::getStructuringElement(cv::MORPH_RECT, {5, 5}));
-      cv::warpPerspective(clipped, clippedOut, map, clipped.size(), cv::INTER_NEAREST | flags, cv::BORDER_REPLICATE);
-      for (std::size_t p = 0; p < im.pixelCount(); ++p) {
-        const float v = out.at<float>(static_cast<int>(p));
-        uint16_t z = static_cast<uint16_t>(std::clamp(std::lround(v), 0L, static_cast<long>(top)));
-        if (clippedOut.data[p]) z = static_cast<uint16_t>(top);
-        const std::size_t i = p * channels + c;
-        const uint16_t kept = mask[p] ? z : 0;  // uncovered: 0, as takeCoverage leaves it
-        if (warped.packed()) {
-          warped.bytes[i] = static_cast<std::uint8_t>(kept);
-        } else {
-          warped.codes[i] = kept;
-        }
-      }
-    }
-    im.codes.swap(warped.codes);
-    im.bytes.swap(warped.bytes);
-    bracket.coverage[j] = std::move(mask);
+    warpFrame(bracket.images[j], bracket.coverage[j], registration[j].toFrame, width, height);
   }
 }
 

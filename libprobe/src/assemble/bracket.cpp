@@ -129,7 +129,7 @@ std::vector<std::size_t> Bracket::byExposure() const {
   return order;
 }
 
-void validateBracket(const Bracket& bracket) {
+void validateBracket(const Bracket& bracket, FrameSizes sizes) {
   if (bracket.images.size() < 2)
     throw Error("a bracket needs at least 2 images, got " + std::to_string(bracket.images.size()));
   if (bracket.exposures.size() != bracket.images.size())
@@ -140,7 +140,7 @@ void validateBracket(const Bracket& bracket) {
   const CodeImage& first = bracket.images.front();
   for (std::size_t i = 1; i < bracket.images.size(); ++i) {
     const CodeImage& im = bracket.images[i];
-    if (im.width != first.width || im.height != first.height)
+    if (sizes == FrameSizes::Same && (im.width != first.width || im.height != first.height))
       throw Error(name(i), "is " + std::to_string(im.width) + " x " + std::to_string(im.height) +
                                ", but " + name(0).filename().string() + " is " +
                                std::to_string(first.width) + " x " + std::to_string(first.height));
@@ -167,13 +167,14 @@ void validateBracket(const Bracket& bracket) {
     if (bracket.coverage.size() != bracket.images.size())
       throw Error("a bracket's coverage needs one mask per image");
     for (std::size_t i = 0; i < bracket.coverage.size(); ++i)
-      if (!bracket.coverage[i].empty() && bracket.coverage[i].size() != first.pixelCount())
+      if (!bracket.coverage[i].empty() && bracket.coverage[i].size() != bracket.images[i].pixelCount())
         throw Error(name(i), "coverage mask does not match the image's size");
   }
 }
 
 Bracket loadBracket(const std::vector<std::filesystem::path>& files,
-                    const std::vector<double>& seconds, const ReadLimits& limits, int threads) {
+                    const std::vector<double>& seconds, const ReadLimits& limits, int threads,
+                    FrameSizes sizes) {
   if (files.size() < 2)
     throw Error("a bracket needs at least 2 images, got " + std::to_string(files.size()));
   if (!seconds.empty() && seconds.size() != files.size())
@@ -214,18 +215,19 @@ Bracket loadBracket(const std::vector<std::filesystem::path>& files,
     }
     bracket.exposureSource = "EXIF";
   }
-  validateBracket(bracket);
+  validateBracket(bracket, sizes);
   return bracket;
 }
 
-Bracket loadBracketFromList(const std::filesystem::path& list, const ReadLimits& limits, int threads) {
+Bracket loadBracketFromList(const std::filesystem::path& list, const ReadLimits& limits, int threads,
+                            FrameSizes sizes) {
   std::vector<std::filesystem::path> files;
   std::vector<double> seconds;
   for (const ExposureListEntry& e : readExposureList(list)) {
     files.push_back(e.file);
     seconds.push_back(e.seconds);
   }
-  Bracket bracket = loadBracket(files, seconds, limits, threads);
+  Bracket bracket = loadBracket(files, seconds, limits, threads, sizes);
   bracket.exposureSource = "list";
   return bracket;
 }

@@ -1,5 +1,7 @@
 #include "probe/layout/detect.h"
 
+#include "probe/layout/ball_attribute.h"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -192,6 +194,12 @@ LayoutGuess detectLayout(const Image& image) {
                         std::find(shape.candidates.begin(), shape.candidates.end(), *layout) != shape.candidates.end();
       if (fits) return decided(*layout, "probe:layout attribute, written by probe convert");
     }
+  }
+  // A ball's circle that probe assemble --ball wrote: a mirror ball, when the circle lies in it.
+  if (auto written = image.attributes.string(kBallAttribute)) {
+    if (auto c = parseBallAttribute(*written);
+        c && c->cx >= 0 && c->cx <= image.width && c->cy >= 0 && c->cy <= image.height)
+      return decided(Layout::MirrorBall, "probe:ball attribute, written by probe assemble --ball");
   }
   LayoutGuess guess = guessLayoutFromShape(image.width, image.height);
   if (guess.unknown() || image.empty()) return guess;

@@ -1,5 +1,7 @@
 #include "probe/layout/probe_file.h"
 
+#include "probe/layout/ball_attribute.h"
+
 #include <algorithm>
 #include <cassert>
 #include <cmath>
@@ -168,9 +170,16 @@ LoadedProbe loadProbe(const std::string& input, const ProbeLoadOptions& options)
       geometry.layout = Layout::MirrorBall;
       geometry.width = image.width;
       geometry.height = image.height;
+      const auto written = image.attributes.string(kBallAttribute);
       if (options.ball) {
         checkBall(input, *options.ball, image.width, image.height);
         geometry.disc = *options.ball;
+      } else if (written) {
+        const auto circle = parseBallAttribute(*written);
+        if (!circle) throw Error(input, std::string(kBallAttribute) + " attribute '" + *written + "' is not cx,cy,r");
+        checkBall(input, *circle, image.width, image.height);
+        geometry.disc = *circle;
+        probe.reason += "; ball circle from the file's probe:ball attribute";
       } else if (image.width == image.height) {
         geometry.disc = {0.5 * image.width, 0.5 * image.height, 0.5 * image.width};
       } else {

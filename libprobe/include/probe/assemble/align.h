@@ -46,6 +46,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -122,6 +123,14 @@ std::vector<FrameRegistration> registerBracket(const Bracket& bracket,
 // and an unclipped code. Coverage: a pixel is covered where the whole interpolation footprint
 // lies inside the frame (and inside its own coverage, if it had one).
 void warpBracket(Bracket& bracket, const std::vector<FrameRegistration>& registration);
+
+// The warp of one frame that warpBracket applies to each: resamples `image` onto an outWidth x
+// outHeight grid through `toFrame` (output pixel -> the frame's pixel), bicubic on codes with the
+// same clipping rule, and replaces `coverage` (empty: the frame covered everything) by the
+// output's. Also the resampling of `probe assemble --ball` (ball_bracket.h), whose similarity per
+// frame is a Homography.
+void warpFrame(CodeImage& image, std::vector<std::uint8_t>& coverage, const Homography& toFrame, int outWidth,
+               int outHeight);
 
 struct PixelRect {
   int x = 0, y = 0, width = 0, height = 0;

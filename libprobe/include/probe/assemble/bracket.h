@@ -60,18 +60,23 @@ struct Bracket {
 // exposed" accepts. Empty (and the image untouched) when it has no alpha channel.
 std::vector<std::uint8_t> takeCoverage(CodeImage& image);
 
+// Whether a bracket's frames must share one size: they must for a merge; `probe assemble --ball`
+// loads frames of any size and resamples them to one (ball_bracket.h), then validates as usual.
+enum class FrameSizes { Same, Any };
+
 // Reads the images and takes their exposures from `seconds` (one per file) or, when it is
 // empty, from EXIF. Throws probe::Error for: fewer than 2 images; an unreadable image; images of
 // different sizes, channel counts or bit depths; missing, non-positive or repeated exposures.
 // Files decode on `threads` threads (probe/core/parallel.h: 0 = one per hardware thread).
 Bracket loadBracket(const std::vector<std::filesystem::path>& files,
-                    const std::vector<double>& seconds, const ReadLimits& limits = {}, int threads = 0);
+                    const std::vector<double>& seconds, const ReadLimits& limits = {}, int threads = 0,
+                    FrameSizes sizes = FrameSizes::Same);
 
 // The images and times an exposure list names (see readExposureList).
 Bracket loadBracketFromList(const std::filesystem::path& list, const ReadLimits& limits = {},
-                            int threads = 0);
+                            int threads = 0, FrameSizes sizes = FrameSizes::Same);
 
 // The same checks on a bracket built in memory (the simulator's, a test's).
-void validateBracket(const Bracket& bracket);
+void validateBracket(const Bracket& bracket, FrameSizes sizes = FrameSizes::Same);
 
 }  // namespace probe

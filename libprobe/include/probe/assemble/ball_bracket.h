@@ -1,0 +1,57 @@
+// A bracket of mirror-ball photos cropped by hand (`probe assemble --ball`): frames of different
+// sizes, the ball a little off in each. Every frame's ball is found (layout/detect.h's
+// locateMirrorBall, on the luminance of its codes) or given, and the frame is resampled to one
+// S x S square centred on its ball and scaled so that the ball fills it: the ball's outline
+// becomes the square's inscribed circle in every frame, and the bracket goes on as an ordinary one
+// (response, deghosting, merge). The resampling is align.h's warpFrame (bicubic on codes, clipped
+// codes kept out) with a similarity per frame; the square's corners outside a frame are marked
+// uncovered, so the merge leaves them to the frames that cover them (or writes 0 there).
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "probe/assemble/bracket.h"
+#include "probe/core/image.h"
+#include "probe/layout/directions.h"
+
+namespace probe {
+
+// The side of the common square: twice the largest radius found (no frame is shrunk, so none
+// loses detail; the smaller balls are magnified by at most the ratio of radii, a few percent for a
+// hand crop) or twice the median.
+enum class BallSquareSize { Largest, Median };
+
+struct BallBracketOptions {
+  std::optional<Circle> circle;  // given: every frame's ball (no search); otherwise found per frame
+  BallSquareSize size = BallSquareSize::Largest;
+};
+
+struct BallBracketFrame {
+  Circle circle;       // the ball in the frame as loaded, continuous pixel coordinates
+  bool found = false;  // false: given
+  double support = 1;  // fraction of the visible rim with an edge on the circle (1 when given)
+  double visible = 1;  // fraction of the rim inside the frame
+  double rms = 0;      // fit RMS, pixels
+  int width = 0, height = 0;  // the frame's size as loaded
+};
+
+struct BallBracketResult {
+  std::vector<BallBracketFrame> frames;
+  int size = 0;   // the square's side S
+  Circle circle;  // the ball in the square: its inscribed circle (S/2, S/2, S/2)
+};
+
+// The float image locateMirrorBall searches: per pixel the Rec. 709 luminance of the codes (the
+// mean for other channel counts), in code units. Codes are a monotone function of the irradiance,
+// so the rim's log-luminance edge is where it is in the radiance.
+Image codeLuminance(const CodeImage& image);
+
+// Finds (or takes) each frame's ball and resamples every frame to the common square in place; the
+// bracket's frames may differ in size (loadBracket with FrameSizes::Any). Throws probe::Error
+// naming the frame whose ball is not found (ErrorTopic::MirrorBallCircle: "give its circle with
+// --ball cx,cy,r"), and for a given circle that does not lie in some frame.
+BallBracketResult centreBallBracket(Bracket& bracket, const BallBracketOptions& options = {});
+
+}  // namespace probe

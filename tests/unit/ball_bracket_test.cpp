@@ -1,0 +1,190 @@
+// `probe assemble --ball` in the library (issue 12): hand-cropped frames of different sizes, the
+// ball moved a little in each, centred on one square and merged; against the simulator's true
+// circles and the merge of the same scene uncropped and exactly aligned.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "support/ball_cases.h"
+#include "probe/assemble/ball_bracket.h"
+#include "probe/assemble/merge.h"
+#include "probe/assemble/response.h"
+#include "probe/core/error.h"
+#include "probe/layout/ball_attribute.h"
+
+namespace probe {
+namespace {
+
+// Issue 12's targets for the circle: 0.5 % of the radius, 1 pixel of the centre.
+constexpr double kRadiusTol = 0.005;
+constexpr double kCentreTolPx = 1.0;
+// Median relative luminance error inside 0.9 of the ball's radius against the aligned merge, as
+// a multiple of the noise floor (the same error of another photograph of the still scene, other
+// noise, aligned exactly): measured 0.0257 against a floor of 0.0281 (0.91x; the bicubic
+// resampling smooths a little noise). 1.2x would catch a centre off by a pixel or a scale off by
+// half a percent, which put the rim's and the clutter's edges a pixel apart.
+constexpr double kMedianRelTol = 1.2;
+
+CodeImage cropCodes(const CodeImage& in, int x0, int y0, int w, int h) {
+  CodeImage out(w, h, in.channels, in.bitsPerSample);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int c = 0; c < in.channels; ++c)
+        out.codes[(static_cast<std::size_t>(y) * w + x) * in.channels + c] = in.at(x0 + x, y0 + y, c);
+  return out;
+}
+
+struct Scene {
+  Image env;
+  ChromeBallOptions ball;
+  SimulateOptions camera;
+};
+
+Scene scene(double jitter) {
+  Scene s{readImage(test::sharedData() / "probes/latlong/lobby.exr"), {}, {}};
+  s.ball.width = 560, s.ball.height = 440, s.ball.distance = 4;
+  s.ball.focalPixels = test::focalFor(160, 4);
+  s.ball.centerX = 280.3, s.ball.centerY = 221.6;
+  s.ball.clutter = 10;
+  s.ball.supersample = 2;
+  s.ball.jitter = jitter;
+  s.camera.stops = {-2, 0, 2};
+  s.camera.seed = 5;
+  return s;
+}
+
+// Crops each frame to its ball by hand: different margins on each side, so different sizes.
+void cropByHand(ChromeBallBracket& sim) {
+  const int margins[3][4] = {{6, 2, 9, 4}, {3, 8, 2, 7}, {10, 5, 4, 1}};  // left, top, right, bottom
+  for (std::size_t j = 0; j < sim.circles.size(); ++j) {
+    Circle& c = sim.circles[j];
+    const int x0 = static_cast<int>(std::floor(c.cx - c.radius)) - margins[j][0];
+    const int y0 = static_cast<int>(std::floor(c.cy - c.radius)) - margins[j][1];
+    const int x1 = static_cast<int>(std::ceil(c.cx + c.radius)) + margins[j][2];
+    const int y1 = static_cast<int>(std::ceil(c.cy + c.radius)) + margins[j][3];
+    CodeImage& im = sim.simulated.bracket.images[j];
+    im = cropCodes(im, x0, y0, x1 - x0, y1 - y0);
+    c.cx -= x0;
+    c.cy -= y0;
+  }
+}
+
+TEST(BallBracket, HandCroppedFramesOfDifferentSizesAssemble) {
+  const Scene moved = scene(3);
+  ChromeBallBracket sim = simulateChromeBall(moved.env, gammaCurve(2.2), moved.camera, moved.ball);
+  cropByHand(sim);
+  Bracket& bracket = sim.simulated.bracket;
+  ASSERT_NE(bracket.images[0].width, bracket.images[1].width);
+  EXPECT_THROW(validateBracket(bracket), Error) << "an ordinary bracket refuses frames of different sizes";
+
+  const BallBracketResult result = centreBallBracket(bracket);
+  double largest = 0;
+  for (std::size_t j = 0; j < result.frames.size(); ++j) {
+    const Circle& f = result.frames[j].circle;
+    const Circle& t = sim.circles[j];
+    const double radiusError = std::abs(f.radius - t.radius) / t.radius;
+    const double centreError = std::hypot(f.cx - t.cx, f.cy - t.cy);
+    std::printf("frame %zu %d x %d: found %.2f, %.2f, r %.2f (support %.2f); true %.2f, %.2f, r %.2f; "
+                "radius error %.3f %%, centre error %.3f px\n",
+                j, result.frames[j].width, result.frames[j].height, f.cx, f.cy, f.radius,
+                result.frames[j].support, t.cx, t.cy, t.radius, 100 * radiusError, centreError);
+    EXPECT_LT(radiusError, kRadiusTol) << "frame " << j;
+    EXPECT_LT(centreError, kCentreTolPx) << "frame " << j;
+    largest = std::max(largest, f.radius);
+  }
+  EXPECT_EQ(result.size, static_cast<int>(std::lround(2 * largest)));
+  EXPECT_EQ(bracket.width(), result.size);
+  EXPECT_EQ(bracket.height(), result.size);
+  EXPECT_DOUBLE_EQ(result.circle.radius, 0.5 * result.size);
+
+  // The same scene, uncropped and exactly aligned (no jitter), merged through the true response.
+  const Scene still = scene(0);
+  const ChromeBallBracket aligned = simulateChromeBall(still.env, gammaCurve(2.2), still.camera, still.ball);
+  const ResponseCurve curve = trueResponse(gammaCurve(2.2), 8, 3);
+  const Image truth = mergeExposures(aligned.simulated.bracket, curve, estimateLevels(aligned.simulated.bracket));
+  MergeReport report;
+  const Image merged = mergeExposures(bracket, curve, estimateLevels(bracket), {}, &report);
+
+  const Circle& tc = aligned.circles[0];
+  auto lum = [](const float* p) { return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]; };
+  // Median relative luminance error of `image`, whose ball is `ball`, against the truth's ball,
+  // inside 0.9 of the radius (bilinear in the truth at the same point of the ball).
+  auto medianError = [&](const Image& image, const Circle& ball) {
+    const double s = tc.radius / ball.radius;
+    std::vector<double> errors;
+    for (int v = 0; v < image.height; ++v)
+      for (int u = 0; u < image.width; ++u) {
+        const double dx = u + 0.5 - ball.cx, dy = v + 0.5 - ball.cy;
+        if (std::hypot(dx, dy) > 0.9 * ball.radius) continue;
+        const double x = tc.cx + dx * s - 0.5, y = tc.cy + dy * s - 0.5;
+        const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+        const double fx = x - x0, fy = y - y0;
+        const double t = (1 - fy) * ((1 - fx) * lum(truth.pixel(x0, y0)) + fx * lum(truth.pixel(x0 + 1, y0))) +
+                         fy * ((1 - fx) * lum(truth.pixel(x0, y0 + 1)) + fx * lum(truth.pixel(x0 + 1, y0 + 1)));
+        if (t > 0) errors.push_back(std::abs(lum(image.pixel(u, v)) / t - 1));
+      }
+    EXPECT_GT(errors.size(), 1000u);
+    std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
+    return errors[errors.size() / 2];
+  };
+  const double median = medianError(merged, result.circle);
+  // The floor: another photograph of the still scene (other noise), uncropped and aligned.
+  Scene other = scene(0);
+  other.camera.seed = 6;
+  const ChromeBallBracket again = simulateChromeBall(other.env, gammaCurve(2.2), other.camera, other.ball);
+  const double floor = medianError(mergeExposures(again.simulated.bracket, curve, estimateLevels(again.simulated.bracket)), tc);
+  std::printf("square %d x %d; median relative luminance error inside the ball %.4f (noise floor: another "
+              "aligned photograph %.4f); %llu square pixels covered by no frame\n",
+              result.size, result.size, median, floor, static_cast<unsigned long long>(report.uncovered));
+  EXPECT_LT(median, kMedianRelTol * floor) << "noise floor " << floor;
+}
+
+TEST(BallBracket, AFrameWithNoBallIsRefusedNamingIt) {
+  const Scene s = scene(0);
+  ChromeBallBracket sim = simulateChromeBall(s.env, gammaCurve(2.2), s.camera, s.ball);
+  cropByHand(sim);
+  Bracket& bracket = sim.simulated.bracket;
+  bracket.files = {"a.png", "b.png", "c.png"};
+  bracket.images[1] = cropCodes(bracket.images[1], 0, 0, 60, 60);  // a corner: clutter, no ball
+  try {
+    centreBallBracket(bracket);
+    ADD_FAILURE() << "a frame without a ball was centred";
+  } catch (const Error& e) {
+    std::printf("refused: %s\n", e.what());
+    EXPECT_EQ(e.topic(), ErrorTopic::MirrorBallCircle);
+    EXPECT_NE(std::string(e.what()).find("b.png"), std::string::npos) << e.what();
+  }
+}
+
+TEST(BallBracket, AGivenCircleSkipsTheSearch) {
+  const Scene s = scene(0);
+  ChromeBallBracket sim = simulateChromeBall(s.env, gammaCurve(2.2), s.camera, s.ball);
+  const Circle c = sim.circles[0];
+  BallBracketOptions options;
+  options.circle = c;
+  const BallBracketResult result = centreBallBracket(sim.simulated.bracket, options);
+  for (const BallBracketFrame& f : result.frames) {
+    EXPECT_FALSE(f.found);
+    EXPECT_EQ(f.circle.radius, c.radius);
+  }
+  EXPECT_EQ(result.size, static_cast<int>(std::lround(2 * c.radius)));
+  options.circle = Circle{-50, 10, 100};
+  EXPECT_THROW(centreBallBracket(sim.simulated.bracket, options), Error);
+}
+
+TEST(BallAttribute, RoundTripsAndRefusesMalformedText) {
+  const Circle c{156.5, 156.25, 156.125};
+  const auto back = parseBallAttribute(formatBallAttribute(c));
+  ASSERT_TRUE(back);
+  EXPECT_EQ(back->cx, c.cx);
+  EXPECT_EQ(back->cy, c.cy);
+  EXPECT_EQ(back->radius, c.radius);
+  EXPECT_TRUE(parseBallAttribute(" 1, 2 ,3 "));
+  for (const char* bad : {"", "1,2", "1,2,3,4", "1,2,0", "1,2,-3", "a,b,c", "1,,3", "1,2,nan", "1,2,inf", "1 2 3"})
+    EXPECT_FALSE(parseBallAttribute(bad)) << "'" << bad << "'";
+}
+
+}  // namespace
+}  // namespace probe
