@@ -27,6 +27,7 @@ add_library(probe
   src/assemble/simulate_shake.cpp
   src/layout/layout.cpp
   src/layout/detect.cpp
+  src/layout/ball_camera.cpp
   src/layout/find_ball.cpp
   src/layout/directions.cpp
   src/layout/cubemap.cpp

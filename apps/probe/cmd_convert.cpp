@@ -6,12 +6,14 @@
 #include <cstdlib>
 #include <numbers>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "commands.h"
 #include "number_list.h"
 #include "quiet_stderr.h"
 #include "probe/core/error.h"
+#include "probe/layout/ball_camera.h"
 #include "probe/layout/probe_file.h"
 #include "read_limits_option.h"
 #include "transfer_option.h"
@@ -29,6 +31,9 @@ struct ConvertCliOptions {
   bool mips = false;
   std::string rotate;
   std::string ball;
+  double ballDistance = 0;  // 0: not given
+  double ballReflectance = 0.6;
+  bool reflectanceGiven = false;
   std::string invalid = "clamp";
   std::string compression = "zip";
   int threads = 0;
@@ -37,6 +42,12 @@ struct ConvertCliOptions {
   ReadLimitOptions read;
   InputTransferOption transfer;
 };
+
+std::string numberText(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", v);
+  return text;
+}
 
 std::optional<ProbeFormat> formatOption(const std::string& option, const std::string& name) {
   if (name.empty() || name == "auto") return std::nullopt;
@@ -58,6 +69,13 @@ int runConvert(const ConvertCliOptions& o) {
     const std::vector<double> b = parseNumberList("--ball", o.ball, "450,450,440", 3);
     load.ball = Circle{b[0], b[1], b[2]};
   }
+  // Checked before anything is read or written.
+  if (o.ballDistance != 0 && !(o.ballDistance > 0.5 && o.ballDistance <= 1e6))
+    throw Error("--ball-distance " + numberText(o.ballDistance) +
+                ": the camera is more than 0.5 ball diameters (outside the ball) and at most 1e6 from its centre");
+  if (!(o.ballReflectance > 0 && o.ballReflectance <= 1))
+    throw Error("--ball-reflectance " + numberText(o.ballReflectance) +
+                ": the reflectance is above 0 and at most 1 (polished steel about 0.6; 1: no correction)");
   ProbeSaveOptions save;
   save.format = formatOption("--to", o.to);
   // Refuse a bad output before reading anything.
@@ -79,6 +97,35 @@ int runConvert(const ConvertCliOptions& o) {
     QuietStderr silence;
     return loadProbe(o.input, load);
   }();
+  // The mirror ball's camera and reflectance: given, or the distance from the photo's EXIF.
+  std::string ballModel;
+  auto* ballSource = std::get_if<LayoutImageProbe>(&probe.source);
+  if (ballSource && ballSource->geometry.layout != Layout::MirrorBall) ballSource = nullptr;
+  const bool ballOut = save.format == ProbeFormat::MirrorBall;
+  if (!ballSource && !ballOut && (o.ballDistance != 0 || o.reflectanceGiven))
+    throw Error(o.input, "--ball-distance and --ball-reflectance are for mirror balls (--from or --to mirrorball)");
+  if (ballSource) {
+    LayoutGeometry& g = ballSource->geometry;
+    char text[200];
+    if (o.ballDistance != 0) {
+      g.ballDistance = o.ballDistance;
+      std::snprintf(text, sizeof text, "perspective, camera at %.1f ball diameters (given: --ball-distance)",
+                    g.ballDistance);
+    } else if (const auto exif = ballDistanceFromExif(ballSource->image.attributes, g.width, g.height, g.disc)) {
+      g.ballDistance = exif->diameters;
+      std::snprintf(text, sizeof text, "perspective, camera at %.1f ball diameters (%s)", g.ballDistance,
+                    exif->source.c_str());
+    } else {
+      std::snprintf(text, sizeof text, "orthographic (no distance given: --ball-distance)");
+    }
+    ballModel = text;
+    g.ballReflectance = o.ballReflectance;
+    std::snprintf(text, sizeof text, "; reflectance %.2f divided out%s", g.ballReflectance,
+                  g.ballReflectance < 1 ? " (Schlick's Fresnel rise to 1 at the rim; --ball-reflectance 1: none)"
+                                        : "");
+    ballModel += text;
+  }
+  if (ballOut) save.ballDistance = o.ballDistance;
   const SavedProbe saved = saveProbe(probe, o.output, save);
   const double ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
   if (o.quiet) return 0;
@@ -91,6 +138,11 @@ int runConvert(const ConvertCliOptions& o) {
   if (saved.levels > 1) what += ", " + std::to_string(saved.levels) + " mip levels";
   std::printf("%s (%s; %s) -> %s (%s) in %.0f ms\n", o.input.c_str(), probe.describe().c_str(),
               probe.reason.c_str(), o.output.c_str(), what.c_str(), ms);
+  if (!ballModel.empty()) std::printf("  mirror ball: %s\n", ballModel.c_str());
+  if (ballOut)
+    std::printf("  mirror ball out: %s\n",
+                o.ballDistance != 0 ? ("perspective, camera at " + numberText(o.ballDistance) + " ball diameters").c_str()
+                                    : "orthographic");
   if (probe.transfer.decoded || probe.transfer.requested)
     std::printf("  input      %s\n", probe.transfer.describe().c_str());
   if (saved.ldrTransfer) std::printf("  output     8-bit codes encoded as %s\n", saved.ldrTransfer->describe().c_str());
@@ -138,6 +190,15 @@ Command addConvertCommand(CLI::App& app) {
   sub->add_option("--rotate", o->rotate, "Rotate the environment: yaw,pitch,roll in degrees");
   sub->add_option("--ball", o->ball, "Mirror ball's circle in the image: cx,cy,r in pixels (default: the inscribed "
                                      "circle of a square image, else found)");
+  sub->add_option("--ball-distance", o->ballDistance,
+                  "Mirror ball: the camera's distance from the ball's centre in ball diameters, for the exact "
+                  "(perspective) map of input and output balls (default: from the photo's EXIF focal length "
+                  "and the ball's size, else orthographic)");
+  sub->add_option("--ball-reflectance", o->ballReflectance,
+                  "Mirror ball input: the ball's reflectance, divided out with Schlick's Fresnel rise to 1 at the "
+                  "rim (about 0.6 for polished steel; 1: no correction)")
+      ->capture_default_str()
+      ->each([o](const std::string&) { o->reflectanceGiven = true; });
   sub->add_option("--invalid", o->invalid, "Negative input pixels: clamp (to 0) or keep; NaN/Inf are always replaced")
       ->capture_default_str()
       ->check(CLI::IsMember({"clamp", "keep"}));

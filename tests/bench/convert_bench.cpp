@@ -7,6 +7,9 @@
 //  1. Per conversion: wall time (median), output megatexels/s, round-trip relative RMS error
 //     (source -> target -> source, solid-angle weighted, over all RGB samples), and the energy
 //     error (solid-angle integral of the target against the source's), for probe and the reference.
+//  3. (--ball-camera, alone) The mirror ball's camera model: the direction error of an unwrap
+//     (max and RMS, degrees) at 3, 5 and 10 ball diameters, perspective (--ball-distance) against
+//     orthographic, and the unwrap's time beside the orthographic one.
 //  2. The end-to-end job: a 4096 x 2048 lat-long .hdr to a 1024 RGBA16F KTX2 cube map (decode,
 //     convert, encode), probe with all cores and with one, against the reference.
 #include <OpenImageIO/imagebuf.h>
@@ -19,6 +22,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <glm/geometric.hpp>
 #include <string>
 #include <vector>
 
@@ -268,12 +272,75 @@ void endToEnd(const fs::path& hdr, int runs) {
 }  // namespace
 }  // namespace probe::bench
 
+namespace probe::bench {
+namespace {
+
+// A 1024-px ball photographed from `diameters` away whose every pixel holds, instead of radiance,
+// its true reflected direction (the simulator's ray tracing at the pixel's centre, + 2 to stay
+// positive): unwrapped to a lat-long, each texel should hold its own direction. The error is the
+// angle between the two (one bilinear tap, so interpolating the direction field is all that is
+// added to the map's own error), out to 140 degrees from forward (beyond, the rim is clamped).
+void ballCamera(int runs) {
+  constexpr int kSize = 1024;
+  std::printf("\n| mirror ball 1024 px -> lat-long 2048 | model | max error (deg) | RMS error (deg) | median ms |"
+              " time vs orthographic |\n|---|---|---:|---:|---:|---:|\n");
+  for (double diameters : {3.0, 5.0, 10.0}) {
+    const double L = 2 * diameters, apparent = 1 / std::sqrt(L * L - 1);
+    Image ball(kSize, kSize, 3);
+    for (int y = 0; y < kSize; ++y)
+      for (int x = 0; x < kSize; ++x) {
+        const double a = (x + 0.5 - 0.5 * kSize) / (0.5 * kSize), b = (0.5 * kSize - y - 0.5) / (0.5 * kSize);
+        const double X = a * apparent, Y = b * apparent;
+        const double nx = X, ny = Y, nz = 1, len = std::sqrt(nx * nx + ny * ny + nz * nz);
+        const double dx = nx / len, dy = ny / len, dz = nz / len;
+        const double bb = dz * L, disc = std::max(0.0, bb * bb - (L * L - 1));
+        const double t = bb - std::sqrt(disc);
+        const double px = t * dx, py = t * dy, pz = t * dz - L;  // the normal
+        const double dn = dx * px + dy * py + dz * pz;
+        float* out = ball.pixel(x, y);
+        out[0] = static_cast<float>(dx - 2 * dn * px + 2);
+        out[1] = static_cast<float>(dy - 2 * dn * py + 2);
+        out[2] = static_cast<float>(dz - 2 * dn * pz + 2);
+      }
+    const LayoutGeometry target = LayoutGeometry::of(Layout::LatLong, 2048, 1024);
+    ConvertOptions options;
+    options.filter = false;
+    double orthoMs = 0;
+    for (bool perspective : {false, true}) {
+      LayoutGeometry g = LayoutGeometry::of(Layout::MirrorBall, kSize, kSize);
+      if (perspective) g.ballDistance = diameters;
+      Image out;
+      const double ms = medianMs(runs, [&] { out = convertLayout(Environment(ball, g), target, options); });
+      if (!perspective) orthoMs = ms;
+      double worst = 0, sum2 = 0, weight = 0;
+      const double keep = std::cos(140 * kPi / 180);
+      for (int y = 0; y < target.height; ++y)
+        for (int x = 0; x < target.width; ++x) {
+          const Vec3 d = *pixelToDirection(target, x + 0.5, y + 0.5);
+          if (-d.z < keep) continue;
+          const Vec3 got{out.at(x, y, 0) - 2.0, out.at(x, y, 1) - 2.0, out.at(x, y, 2) - 2.0};
+          const double e = 180 / kPi *
+                           std::atan2(glm::length(glm::cross(got, d)), glm::dot(got, d));
+          const double w = solidAnglePerPixel(target, x + 0.5, y + 0.5);
+          worst = std::max(worst, e);
+          sum2 += w * e * e;
+          weight += w;
+        }
+      std::printf("| %.0f diameters | %s | %.3f | %.3f | %.1f | %.2fx |\n", diameters,
+                  perspective ? "perspective" : "orthographic", worst, std::sqrt(sum2 / weight), ms, ms / orthoMs);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace probe::bench
+
 int main(int argc, char** argv) {
   using namespace probe;
   using namespace probe::bench;
   fs::path data = test::sharedData();
   int runs = 5;
-  bool quick = false, e2eOnly = false;
+  bool quick = false, e2eOnly = false, ballOnly = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--data" && i + 1 < argc) data = argv[++i];
@@ -281,6 +348,11 @@ int main(int argc, char** argv) {
     else if (a == "--quick") quick = true;
     else if (a == "--end-to-end") e2eOnly = true;
     else if (a == "--filter-above" && i + 1 < argc) gFilterAbove = std::atof(argv[++i]);
+    else if (a == "--ball-camera") ballOnly = true;
+  }
+  if (ballOnly) {
+    ballCamera(runs);
+    return 0;
   }
   const fs::path probes = data / "probes";
   std::vector<Case> cases;

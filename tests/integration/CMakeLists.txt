@@ -21,6 +21,8 @@ probe_integration_test(convert_cli_test 300 convert_cli_test.cpp Imath::Imath)
 probe_integration_test(transfer_cli_test 120 transfer_cli_test.cpp)
 # A simulated chrome ball found by probe convert (issue 12).
 probe_integration_test(ball_cli_test 120 ball_cli_test.cpp)
+# The mirror ball's camera model and reflectance through probe convert (issue 12).
+probe_integration_test(ball_camera_cli_test 120 ball_camera_cli_test.cpp)
 # Hostile headers (../shared/data/fuzz and made here): one error line, a stated peak memory.
 probe_integration_test(hostile_files_test 120 hostile_files_test.cpp)
 # probe's envmap=cube against OpenEXR's exrenvmap (package openexr), both ways.

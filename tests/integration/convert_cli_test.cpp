@@ -230,8 +230,9 @@ TEST(ConvertCli, MirrorBallRimIsReportedAndRotationApplies) {
   WriteOptions full;
   full.exrPixelType = PixelType::Float;
   writeImage(ball, test::renderLayout(sky, LayoutGeometry::of(Layout::MirrorBall, 512, 512)), full);
+  // An ideal mirror (renderLayout): no reflectance to divide out (the default is steel's 0.6).
   const auto r = runProbe({"convert", ball.string(), "--from", "mirrorball", "--to", "latlong", "--size", "256",
-                           "--float", "--rotate", "30,20,10", "-o", back.string()});
+                           "--float", "--rotate", "30,20,10", "--ball-reflectance", "1", "-o", back.string()});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_TRUE(contains(r.out, "mirror ball:")) << r.out;
   EXPECT_TRUE(contains(r.out, "151 degrees")) << r.out;

@@ -255,7 +255,8 @@ Image convertLayout(const Environment& source, const LayoutGeometry& target, con
       stats = run(state,
                   detail::DiscTarget{target.width, target.height, static_cast<float>(target.disc.cx),
                                      static_cast<float>(target.disc.cy), static_cast<float>(target.disc.radius),
-                                     l == Layout::MirrorBall},
+                                     l == Layout::MirrorBall,
+                                     l == Layout::MirrorBall ? static_cast<float>(2 * target.ballDistance) : 0.0f},
                   m, out.pixels.data(), options);
       break;
     case Layout::Cube:

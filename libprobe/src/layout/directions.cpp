@@ -81,6 +81,10 @@ std::optional<Vec3> pixelToDirection(const LayoutGeometry& g, double x, double y
       double a, b;
       discCoordinates(g, x, y, a, b);
       Vec3 d;
+      if (g.layout == Layout::MirrorBall && g.ballDistance > 0) {
+        if (!detail::perspectiveBallDirection(a, b, 2 * g.ballDistance, d)) return std::nullopt;
+        return d;
+      }
       if (!detail::discDirection(a, b, g.layout == Layout::MirrorBall, d)) return std::nullopt;
       return d;
     }
@@ -120,6 +124,11 @@ std::array<double, 2> directionToPixel(const LayoutGeometry& g, Vec3 dir) {
     case Layout::Angular:
     case Layout::MirrorBall: {
       double a, b;
+      if (g.layout == Layout::MirrorBall && g.ballDistance > 0) {
+        const double theta = std::atan2(std::hypot(dir.x, dir.y), -dir.z);
+        detail::discPosition(dir, detail::perspectiveBallRadius(theta, 2 * g.ballDistance), a, b);
+        return {g.disc.cx + g.disc.radius * a, g.disc.cy - g.disc.radius * b};
+      }
       detail::discPosition(dir, detail::discRadius(dir, g.layout == Layout::MirrorBall), a, b);
       return {g.disc.cx + g.disc.radius * a, g.disc.cy - g.disc.radius * b};
     }
@@ -163,6 +172,8 @@ double solidAnglePerPixel(const LayoutGeometry& g, double x, double y) {
     case Layout::MirrorBall: {
       double a, b;
       discCoordinates(g, x, y, a, b);
+      if (g.layout == Layout::MirrorBall && g.ballDistance > 0)
+        return detail::perspectiveBallSolidAngle(a, b, 2 * g.ballDistance) / (g.disc.radius * g.disc.radius);
       return detail::discSolidAngle(a, b, g.layout == Layout::MirrorBall) / (g.disc.radius * g.disc.radius);
     }
     case Layout::Cube: {

@@ -121,6 +121,94 @@ PROBE_HOT T discSolidAngle(T a, T b, bool ball) {
   return r > T(1e-6) ? kPiOf<T> * std::sin(kPiOf<T> * r) / r : kPiOf<T> * kPiOf<T>;
 }
 
+// A mirror ball photographed from L ball radii (L > 1) by a pinhole camera on its axis
+// (the simulator's renderChromeBall): the ball's outline is the tangent cone's circle, so disc
+// radius rho (in outline radii) is the camera ray at angle alpha from the axis with
+// tan alpha = rho / sqrt(L^2 - 1). The ray meets the sphere where, by the law of sines in the
+// triangle camera / centre / hit, the normal lies beta = asin(L sin alpha) - alpha from the axis,
+// and the mirror turns it to theta = 2 beta + alpha from forward; the incidence angle is
+// beta + alpha. As L grows, theta -> 2 asin(rho), the orthographic ball. The rim (rho = 1)
+// shows pi - asin(1 / L): directions closer to straight back are hidden behind the ball.
+template <class T>
+struct BallAngles {
+  T theta, incidence;
+};
+
+template <class T>
+PROBE_HOT BallAngles<T> perspectiveBallAngles(T rho, T L) {
+  const T apparent = 1 / std::sqrt(L * L - 1);
+  const T t = rho * apparent;                  // tan alpha
+  const T sinAlpha = t / std::sqrt(1 + t * t);
+  const T alpha = std::atan(t);
+  const T hit = std::asin(std::min(T(1), L * sinAlpha));  // pi - the angle at the hit point
+  return {2 * hit - alpha, hit};
+}
+
+// The disc radius (0..1) of reflection angle theta from forward, and the incidence angle there:
+// theta(beta) = 2 beta + atan2(sin beta, L - cos beta) is increasing on [0, acos(1 / L)], solved
+// by safeguarded Newton steps (to 1e-13 rad in double); beyond the rim's angle, the rim.
+template <class T>
+PROBE_HOT T perspectiveBallRadius(T theta, T L, T* incidence = nullptr) {
+  const T betaMax = std::acos(1 / L);
+  T lo = 0, hi = betaMax, beta = std::clamp(theta / 2, lo, hi);
+  for (int i = 0; i < 60; ++i) {
+    const T den = L - std::cos(beta);
+    const T f = 2 * beta + std::atan2(std::sin(beta), den) - theta;
+    if (f > 0) hi = beta; else lo = beta;
+    const T dAlpha = (L * std::cos(beta) - 1) / (den * den + std::sin(beta) * std::sin(beta));
+    T next = beta - f / (2 + dAlpha);
+    if (!(next > lo && next < hi)) next = T(0.5) * (lo + hi);
+    if (std::fabs(next - beta) < T(1e-14)) {
+      beta = next;
+      break;
+    }
+    beta = next;
+  }
+  const T s = std::sin(beta), den = L - std::cos(beta);
+  if (incidence) *incidence = beta + std::atan2(s, den);
+  return std::min(T(1), std::sqrt(L * L - 1) * s / den);
+}
+
+// Steradians per unit of disc area (in radii squared) of the perspective ball at disc radius rho,
+// sin(theta) / rho * dtheta / drho; 0 outside. It grows without bound towards the rim.
+template <class T>
+PROBE_HOT T perspectiveBallSolidAngle(T a, T b, T L) {
+  const T rho = std::sqrt(a * a + b * b);
+  if (!(rho <= 1)) return 0;
+  const T apparent = 1 / std::sqrt(L * L - 1);
+  const T t = rho * apparent;
+  const T sinAlpha = t / std::sqrt(1 + t * t), cosAlpha = 1 / std::sqrt(1 + t * t);
+  const T q = std::max(T(1e-12), 1 - L * L * sinAlpha * sinAlpha);
+  const T dThetaDAlpha = 2 * L * cosAlpha / std::sqrt(q) - 1;
+  const T dThetaDRho = dThetaDAlpha * apparent / (1 + t * t);
+  if (rho < T(1e-6)) return dThetaDRho * dThetaDRho;
+  return std::sin(perspectiveBallAngles(rho, L).theta) / rho * dThetaDRho;
+}
+
+// The direction seen at disc position (a, b) of the perspective ball, or false outside the disc.
+template <class T>
+PROBE_HOT bool perspectiveBallDirection(T a, T b, T L, Dir<T>& d) {
+  const T r = std::sqrt(a * a + b * b);
+  if (!(r <= 1)) return false;
+  if (r <= 0) {
+    d = {0, 0, -1};
+    return true;
+  }
+  const T theta = perspectiveBallAngles(r, L).theta;
+  const T s = std::sin(theta) / r;
+  d = {s * a, s * b, -std::cos(theta)};
+  return true;
+}
+
+// The ball's reflectance at an incidence angle: Schlick's approximation with F0 the reflectance
+// at normal incidence, rising to 1 at grazing incidence (the rim).
+template <class T>
+PROBE_HOT T schlickReflectance(T f0, T incidence) {
+  const T m = std::max(T(0), 1 - std::cos(incidence));
+  const T m2 = m * m;
+  return f0 + (1 - f0) * m2 * m2 * m;
+}
+
 // ----------------------------------------------------------------------------- cube faces
 
 // A face's frame maps its position (a, b) in [-1, 1]^2 (a to the right, b down the face) to the

@@ -297,7 +297,8 @@ SavedProbe saveProbe(const LoadedProbe& probe, const std::string& output, const 
     return saved;
   }
   if (options.mipmaps) throw Error(output, "mip levels are written to KTX2 only", ErrorTopic::Mipmaps);
-  const LayoutGeometry target = LayoutGeometry::of(*layout, size[0], size[1]);
+  LayoutGeometry target = LayoutGeometry::of(*layout, size[0], size[1]);
+  if (*layout == Layout::MirrorBall) target.ballDistance = options.ballDistance;
   Image image = convertLayout(env, target, options.convert, &saved.report);
   image.attributes.set("probe:layout", std::string(layoutName(*layout)));
   saved.width = image.width;

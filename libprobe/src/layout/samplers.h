@@ -136,19 +136,43 @@ struct OpenExrLatLongSource {
   }
 };
 
+// A mirror ball's perspective map and reflectance, tabulated once against the orthographic radius
+// s = sin(theta / 2) (what discRadius gives without trigonometry): the disc radius rho(s) and the
+// gain 1 / F(incidence) (layout_maps.h). Both are smooth in s up to the rim's angle (rho has zero
+// slope there, as the orthographic ball has at straight back), so linear interpolation between
+// 4096 entries is within 1e-7 radii of the Newton solution (convert_test checks it).
+struct BallTable {
+  bool perspective = false;
+  float sMax = 1;   // s of the rim's angle (1 orthographic)
+  float scale = 0;  // entries per unit of s
+  std::vector<float> rho, gain;
+
+  __attribute__((always_inline)) void lookup(float s, float& r, float* g) const {
+    const float u = std::clamp(s, 0.0f, sMax) * scale;
+    const int last = static_cast<int>(rho.size()) - 1;
+    const int i = std::min(static_cast<int>(u), last - 1);
+    const float t = u - static_cast<float>(i);
+    if (perspective) r = rho[i] + t * (rho[i + 1] - rho[i]);
+    if (g) *g = gain[i] + t * (gain[i + 1] - gain[i]);
+  }
+};
+
 // Angular map or mirror ball inside a circle; the image is edge-extended past the rim.
 struct DiscSource {
   const float* p;
   int w, h, c;
   float cx, cy, radius;
   bool ball;
-  float maxBallRadius;  // ball: positions beyond this fraction of the radius are clamped to it
+  // ball: directions whose orthographic radius sin(theta / 2) is beyond this are clamped to it
+  float maxBallRadius;
+  const BallTable* table = nullptr;  // ball: the perspective map and reflectance; null: neither
 
   // Returns true when the position was clamped (mirror-ball rim).
-  __attribute__((always_inline)) bool coords(glm::vec3 d, float& X, float& Y) const {
+  __attribute__((always_inline)) bool coords(glm::vec3 d, float& X, float& Y, float* gain = nullptr) const {
     float r = discRadius(d, ball);
     const bool clamped = ball && r > maxBallRadius;
     if (clamped) r = maxBallRadius;
+    if (table) table->lookup(r, r, gain);
     float a, b;
     discPosition(d, r, a, b);
     X = cx + radius * a;
@@ -156,9 +180,11 @@ struct DiscSource {
     return clamped;
   }
   __attribute__((always_inline)) bool sample(glm::vec3 d, float* out) const {
-    float X, Y;
-    const bool clamped = coords(d, X, Y);
+    float X, Y, gain = 1;
+    const bool clamped = coords(d, X, Y, &gain);
     clampedFetch(p, w, h, c, X, Y, out);
+    if (table)
+      for (int k = 0; k < 3; ++k) out[k] *= gain;
     return clamped;
   }
   float distance(glm::vec3 a, glm::vec3 b) const {
@@ -260,10 +286,14 @@ struct DiscTarget {
   int width, height;
   float cx, cy, radius;
   bool ball;
+  float ballRadii = 0;  // ball: the camera's distance in ball radii; 0: orthographic
   __attribute__((always_inline)) bool dir(float x, float y, glm::vec3& d) const {
+    if (ballRadii > 0) return perspectiveBallDirection((x - cx) / radius, (cy - y) / radius, ballRadii, d);
     return discDirection((x - cx) / radius, (cy - y) / radius, ball, d);
   }
   __attribute__((always_inline)) float solidAngle(float x, float y) const {
+    if (ballRadii > 0)
+      return perspectiveBallSolidAngle((x - cx) / radius, (cy - y) / radius, ballRadii) / (radius * radius);
     return discSolidAngle((x - cx) / radius, (cy - y) / radius, ball) / (radius * radius);
   }
 };

@@ -197,6 +197,34 @@ void checkGeometry(const LayoutGeometry& g, const char* what) {
     throw Error(std::string(what) + " disc's radius must be 1 to 16777216 pixels");
   if (!(std::fabs(d.cx) <= kMax) || !(std::fabs(d.cy) <= kMax))
     throw Error(std::string(what) + " disc's centre must be finite and within 16777216 pixels");
+  if (g.layout != Layout::MirrorBall) return;
+  if (!(g.ballDistance == 0 || (g.ballDistance > 0.5 && g.ballDistance <= 1e6)))
+    throw Error(std::string(what) + " mirror ball: the camera is more than 0.5 (and at most 1e6) ball diameters "
+                "from the ball's centre, not " + std::to_string(g.ballDistance));
+  if (!(g.ballReflectance > 0 && g.ballReflectance <= 1))
+    throw Error(std::string(what) + " mirror ball: the reflectance is above 0 and at most 1, not " +
+                std::to_string(g.ballReflectance));
+}
+
+// The mirror ball's table (samplers.h BallTable), from the Newton solution in double.
+static void buildBallTable(const LayoutGeometry& g, BallTable& table, float& sClamp) {
+  constexpr int kEntries = 4096;
+  const double L = 2 * g.ballDistance;
+  table.perspective = g.ballDistance > 0;
+  const double rimAngle = table.perspective ? std::numbers::pi - std::asin(1 / L) : std::numbers::pi;
+  table.sMax = static_cast<float>(std::sin(0.5 * rimAngle));
+  table.scale = kEntries / table.sMax;
+  table.rho.resize(kEntries + 1);
+  table.gain.resize(kEntries + 1);
+  for (int i = 0; i <= kEntries; ++i) {
+    const double s = std::min(1.0, static_cast<double>(table.sMax) * i / kEntries);
+    const double theta = 2 * std::asin(s);
+    double incidence = 0.5 * theta, rho = s;
+    if (table.perspective) rho = perspectiveBallRadius(theta, L, &incidence);
+    table.rho[i] = static_cast<float>(rho);
+    table.gain[i] = static_cast<float>(1 / schlickReflectance(g.ballReflectance, incidence));
+  }
+  sClamp = std::min(sClamp, table.sMax);
 }
 
 // Everything a conversion reads from its source, checked once before any texel is read (both
@@ -263,10 +291,23 @@ void makeSource(const Environment& env, const ConvertOptions& options, ConvertRe
     case Layout::Angular:
     case Layout::MirrorBall: {
       const double maxAngle = std::clamp(options.mirrorBallMaxAngleDegrees, 1.0, 180.0) * std::numbers::pi / 180;
-      state.sampler = detail::DiscSource{p, img->width, img->height, c,
-                                         static_cast<float>(g.disc.cx), static_cast<float>(g.disc.cy),
-                                         static_cast<float>(g.disc.radius), g.layout == Layout::MirrorBall,
-                                         static_cast<float>(std::sin(0.5 * maxAngle))};
+      const bool ball = g.layout == Layout::MirrorBall;
+      float sClamp = static_cast<float>(std::sin(0.5 * maxAngle));
+      const BallTable* table = nullptr;
+      if (ball && (g.ballDistance > 0 || g.ballReflectance != 1)) {
+        buildBallTable(g, ps.ball, sClamp);
+        table = &ps.ball;
+      }
+      state.sampler = detail::DiscSource{p,
+                                         img->width,
+                                         img->height,
+                                         c,
+                                         static_cast<float>(g.disc.cx),
+                                         static_cast<float>(g.disc.cy),
+                                         static_cast<float>(g.disc.radius),
+                                         ball,
+                                         sClamp,
+                                         table};
       return;
     }
     case Layout::Cube:

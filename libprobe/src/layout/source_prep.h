@@ -19,6 +19,7 @@ struct PreparedSource {
   const Image* image = nullptr;
   LatLongLevels polar;
   PaddedCube cube;
+  BallTable ball;  // a mirror ball's perspective map or reflectance, when it has either
 };
 
 // Everything a conversion reads, owning what it had to copy.

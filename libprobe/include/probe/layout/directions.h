@@ -12,6 +12,10 @@
 //     right, b up), r = |(a, b)|, the angle from forward is pi r; rim = straight back.
 //   - mirrorball: a chrome ball seen orthographically from the front; r = sin(angle / 2). The
 //     centre shows forward-looking directions as the angular map does; the rim is straight back.
+//     With LayoutGeometry::ballDistance set, the ball is seen by a pinhole camera that far away
+//     on its axis instead (the exact reflection, layout_maps.h perspectiveBallAngles): the same
+//     centre and orientation, the rim at pi - asin(1 / L) from forward for L the distance in
+//     ball radii (what lies closer to straight back is hidden behind the ball).
 //   - vcross / hcross: the middle row looks at -X, -Z (forward, the centre cell), +X (, +Z for
 //     hcross), upright; +Y above the forward cell, -Y below it; vcross puts +Z below -Y, rotated
 //     180 degrees (Debevec's gallery crosses).
@@ -56,6 +60,13 @@ struct LayoutGeometry {
   int height = 0;
   Circle disc;            // angular / mirrorball: the disc (default: inscribed in the image)
   bool openexrLatLong = false;  // latlong only: ImfEnvmap's LatLongMap convention
+  // mirrorball only: the camera's distance from the ball's centre in ball diameters (more than
+  // 0.5); 0: orthographic (infinitely far, the classic unwrap).
+  double ballDistance = 0;
+  // mirrorball source only: the ball's reflectance at normal incidence (0 < R <= 1), divided out
+  // of what is read with Schlick's rise to 1 at grazing incidence; 1: read as an ideal mirror.
+  // Not applied when a mirror ball is written (the output is an ideal mirror).
+  double ballReflectance = 1;
 
   // The inscribed disc for disc layouts; checks the aspect ratio of face layouts.
   static LayoutGeometry of(Layout layout, int width, int height);

@@ -71,6 +71,7 @@ struct ProbeSaveOptions {
   bool float32 = false;               // 32-bit float output instead of half
   bool mipmaps = false;               // KTX2 only
   std::string exrCompression = "zip";
+  double ballDistance = 0;  // mirrorball output: the camera's distance in ball diameters; 0: orthographic
   ConvertOptions convert;
 };
 
