@@ -326,7 +326,7 @@ void ballCamera(int runs) {
           sum2 += w * e * e;
           weight += w;
         }
-      std::printf("| %.0f diameters | %s | %.3f | %.3f | %.1f | %.2fx |\n", diameters,
+      std::printf("| %.0f diameters | %s | %.4f | %.4f | %.1f | %.2fx |\n", diameters,
                   perspective ? "perspective" : "orthographic", worst, std::sqrt(sum2 / weight), ms, ms / orthoMs);
     }
   }
