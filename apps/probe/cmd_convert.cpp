@@ -31,7 +31,8 @@ struct ConvertCliOptions {
   bool mips = false;
   std::string rotate;
   std::string ball;
-  double ballDistance = 0;  // 0: not given
+  double ballDistance = 0;  // 0: orthographic
+  bool distanceGiven = false;
   double ballReflectance = 0.6;
   bool reflectanceGiven = false;
   std::string invalid = "clamp";
@@ -70,7 +71,7 @@ int runConvert(const ConvertCliOptions& o) {
     load.ball = Circle{b[0], b[1], b[2]};
   }
   // Checked before anything is read or written.
-  if (o.ballDistance != 0 && !(o.ballDistance > 0.5 && o.ballDistance <= 1e6))
+  if (o.distanceGiven && o.ballDistance != 0 && !(o.ballDistance > 0.5 && o.ballDistance <= 1e6))
     throw Error("--ball-distance " + numberText(o.ballDistance) +
                 ": the camera is more than 0.5 ball diameters (outside the ball) and at most 1e6 from its centre");
   if (!(o.ballReflectance > 0 && o.ballReflectance <= 1))
@@ -102,12 +103,14 @@ int runConvert(const ConvertCliOptions& o) {
   auto* ballSource = std::get_if<LayoutImageProbe>(&probe.source);
   if (ballSource && ballSource->geometry.layout != Layout::MirrorBall) ballSource = nullptr;
   const bool ballOut = save.format == ProbeFormat::MirrorBall;
-  if (!ballSource && !ballOut && (o.ballDistance != 0 || o.reflectanceGiven))
+  if (!ballSource && !ballOut && (o.distanceGiven || o.reflectanceGiven))
     throw Error(o.input, "--ball-distance and --ball-reflectance are for mirror balls (--from or --to mirrorball)");
   if (ballSource) {
     LayoutGeometry& g = ballSource->geometry;
     char text[200];
-    if (o.ballDistance != 0) {
+    if (o.distanceGiven && o.ballDistance == 0) {
+      std::snprintf(text, sizeof text, "orthographic (--ball-distance 0)");
+    } else if (o.distanceGiven) {
       g.ballDistance = o.ballDistance;
       std::snprintf(text, sizeof text, "perspective, camera at %.1f ball diameters (given: --ball-distance)",
                     g.ballDistance);
@@ -139,10 +142,12 @@ int runConvert(const ConvertCliOptions& o) {
   std::printf("%s (%s; %s) -> %s (%s) in %.0f ms\n", o.input.c_str(), probe.describe().c_str(),
               probe.reason.c_str(), o.output.c_str(), what.c_str(), ms);
   if (!ballModel.empty()) std::printf("  mirror ball: %s\n", ballModel.c_str());
-  if (ballOut)
-    std::printf("  mirror ball out: %s\n",
-                o.ballDistance != 0 ? ("perspective, camera at " + numberText(o.ballDistance) + " ball diameters").c_str()
-                                    : "orthographic");
+  if (ballOut) {
+    const std::string model = o.ballDistance != 0
+                                  ? "perspective, camera at " + numberText(o.ballDistance) + " ball diameters"
+                                  : "orthographic";
+    std::printf("  mirror ball out: %s\n", model.c_str());
+  }
   if (probe.transfer.decoded || probe.transfer.requested)
     std::printf("  input      %s\n", probe.transfer.describe().c_str());
   if (saved.ldrTransfer) std::printf("  output     8-bit codes encoded as %s\n", saved.ldrTransfer->describe().c_str());
@@ -193,7 +198,8 @@ Command addConvertCommand(CLI::App& app) {
   sub->add_option("--ball-distance", o->ballDistance,
                   "Mirror ball: the camera's distance from the ball's centre in ball diameters, for the exact "
                   "(perspective) map of input and output balls (default: from the photo's EXIF focal length "
-                  "and the ball's size, else orthographic)");
+                  "and the ball's size, else orthographic; 0: orthographic)")
+      ->each([o](const std::string&) { o->distanceGiven = true; });
   sub->add_option("--ball-reflectance", o->ballReflectance,
                   "Mirror ball input: the ball's reflectance, divided out with Schlick's Fresnel rise to 1 at the "
                   "rim (about 0.6 for polished steel; 1: no correction)")

@@ -94,9 +94,12 @@ class BallCameraCli : public ::testing::Test {
 };
 
 TEST_F(BallCameraCli, BallDistanceUnwrapsCloserToTheProbe) {
-  std::string perspReport, orthoReport;
+  std::string perspReport, orthoReport, zeroReport;
   const Error2 persp = unwrap({"--ball-distance", "4"}, &perspReport);
   const Error2 ortho = unwrap({}, &orthoReport);
+  const Error2 zero = unwrap({"--ball-distance", "0"}, &zeroReport);
+  EXPECT_EQ(zero.relativeRms, ortho.relativeRms);  // 0 says orthographic: the same map
+  EXPECT_TRUE(contains(zeroReport, "mirror ball: orthographic (--ball-distance 0)")) << zeroReport;
   std::printf("4 diameters: relative RMS %.4f with --ball-distance 4, %.4f orthographic; level %.4f / %.4f\n",
               persp.relativeRms, ortho.relativeRms, persp.level, ortho.level);
   EXPECT_TRUE(contains(perspReport, "mirror ball: perspective, camera at 4.0 ball diameters")) << perspReport;
@@ -118,6 +121,25 @@ TEST_F(BallCameraCli, ReflectanceIsDividedOut) {
   // degrees from forward): weighted by solid angle that leaves the level about 1 % low.
   EXPECT_NEAR(divided.level, 1.0, 0.03);  // measured 0.992
   EXPECT_NEAR(raw.level, 0.6, 0.02);  // measured 0.598
+}
+
+TEST_F(BallCameraCli, DistanceFromExifFocalLength) {
+  // The same photo saying its 35 mm equivalent focal length: 2400 px over the 720 x 720 frame's
+  // diagonal is 102 mm over the 36 x 24 mm frame's.
+  Image photo = readImage(ball);
+  photo.attributes.set("Exif:FocalLengthIn35mmFilm", static_cast<float>(2400 * std::hypot(36.0, 24.0) /
+                                                                         std::hypot(720.0, 720.0)));
+  WriteOptions keep;
+  keep.exrPixelType = PixelType::Float;
+  keep.keepAttributes = true;
+  writeImage(ball, photo, keep);
+  std::string report;
+  const Error2 exif = unwrap({}, &report);
+  const Error2 given = unwrap({"--ball-distance", "4"});
+  EXPECT_TRUE(contains(report, "mirror ball: perspective, camera at 4.0 ball diameters (from EXIF focal length 102 "
+                               "mm, 35 mm equivalent)"))
+      << report;
+  EXPECT_NEAR(exif.relativeRms, given.relativeRms, 1e-3);  // the same map to float rounding
 }
 
 TEST(BallCameraCliRefusal, BadValuesAreOneLine) {

@@ -80,7 +80,8 @@ TEST(BallPerspective, DirectionToPixelInvertsPixelToDirection) {
     double worst = 0;
     for (int i = 0; i < 400; ++i) {
       const double rho = 0.9999 * i / 399, phi = 0.7 + i;
-      const double x = g.disc.cx + g.disc.radius * rho * std::cos(phi), y = g.disc.cy - g.disc.radius * rho * std::sin(phi);
+      const double x = g.disc.cx + g.disc.radius * rho * std::cos(phi);
+      const double y = g.disc.cy - g.disc.radius * rho * std::sin(phi);
       const auto p = directionToPixel(g, *pixelToDirection(g, x, y));
       worst = std::max(worst, std::hypot(p[0] - x, p[1] - y));
     }
@@ -152,7 +153,8 @@ TEST(BallPerspective, DistanceFromExifFocalLength) {
   Attributes exif;
   EXPECT_FALSE(ballDistanceFromExif(exif, 720, 720, ball));
   // 35 mm equivalent: over the 36 x 24 mm frame's diagonal, against the original frame's.
-  exif.set("Exif:FocalLengthIn35mmFilm", static_cast<float>(focalPixels * std::hypot(36.0, 24.0) / std::hypot(6000.0, 4000.0)));
+  const double f35 = focalPixels * std::hypot(36.0, 24.0) / std::hypot(6000.0, 4000.0);
+  exif.set("Exif:FocalLengthIn35mmFilm", static_cast<float>(f35));
   exif.set("Exif:PixelXDimension", 6000);
   exif.set("Exif:PixelYDimension", 4000);
   auto d = ballDistanceFromExif(exif, 720, 720, ball);  // a crop of the 6000 x 4000 frame
