@@ -1,6 +1,7 @@
 // `probe convert`: a probe from one layout to another (lat-long, angular map, mirror ball,
 // crosses, OpenEXR cube, strip, six faces, KTX2 cube map).
 #include <chrono>
+#include <optional>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -108,7 +109,30 @@ int runConvert(const ConvertCliOptions& o) {
   if (ballSource) {
     LayoutGeometry& g = ballSource->geometry;
     char text[200];
-    if (o.distanceGiven && o.ballDistance == 0) {
+    // A ball probe wrote says what it holds (an ideal mirror, its distance): read back as such
+    // unless the options say otherwise.
+    auto fileNumber = [&](const char* key) -> std::optional<double> {
+      const std::optional<std::string> value = ballSource->image.attributes.string(key);
+      if (!value) return std::nullopt;
+      char* end = nullptr;
+      const double v = std::strtod(value->c_str(), &end);
+      if (end == value->c_str() || *end != '\0' || !std::isfinite(v))
+        throw Error(o.input, std::string("has a malformed ") + key + " attribute '" + *value + "'");
+      return v;
+    };
+    const std::optional<double> fileReflectance = fileNumber("probe:ballReflectance");
+    const std::optional<double> fileDistance = fileNumber("probe:ballDistance");
+    if (fileReflectance && !(*fileReflectance > 0 && *fileReflectance <= 1))
+      throw Error(o.input, "has a probe:ballReflectance attribute outside (0, 1]");
+    if (fileDistance && *fileDistance != 0 && !(*fileDistance > 0.5 && *fileDistance <= 1e6))
+      throw Error(o.input, "has a probe:ballDistance attribute outside 0.5 .. 1e6 (0: orthographic)");
+    if (!o.distanceGiven && fileDistance && *fileDistance == 0) {
+      std::snprintf(text, sizeof text, "orthographic (the file's probe:ballDistance)");
+    } else if (!o.distanceGiven && fileDistance) {
+      g.ballDistance = *fileDistance;
+      std::snprintf(text, sizeof text, "perspective, camera at %.1f ball diameters (the file's probe:ballDistance)",
+                    g.ballDistance);
+    } else if (o.distanceGiven && o.ballDistance == 0) {
       std::snprintf(text, sizeof text, "orthographic (--ball-distance 0)");
     } else if (o.distanceGiven) {
       g.ballDistance = o.ballDistance;
@@ -122,10 +146,11 @@ int runConvert(const ConvertCliOptions& o) {
       std::snprintf(text, sizeof text, "orthographic (no distance given: --ball-distance)");
     }
     ballModel = text;
-    g.ballReflectance = o.ballReflectance;
-    std::snprintf(text, sizeof text, "; reflectance %.2f divided out%s", g.ballReflectance,
+    g.ballReflectance = !o.reflectanceGiven && fileReflectance ? *fileReflectance : o.ballReflectance;
+    std::snprintf(text, sizeof text, "; reflectance %.2f divided out%s%s", g.ballReflectance,
                   g.ballReflectance < 1 ? " (Schlick's Fresnel rise to 1 at the rim; --ball-reflectance 1: none)"
-                                        : "");
+                                        : "",
+                  !o.reflectanceGiven && fileReflectance ? " (the file's probe:ballReflectance)" : "");
     ballModel += text;
   }
   if (ballOut) save.ballDistance = o.ballDistance;

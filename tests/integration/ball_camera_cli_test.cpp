@@ -167,5 +167,42 @@ TEST(BallCameraCliRefusal, BadValuesAreOneLine) {
   for (const auto& entry : fs::directory_iterator(out)) ADD_FAILURE() << "left behind: " << entry.path();
 }
 
+// A mirror ball probe writes is an ideal mirror seen from the distance it was written for, and
+// says so (probe:ballReflectance, probe:ballDistance): read back with no options it comes back at
+// the source's level and directions (the 0.6 of a photographed steel ball is not divided out).
+// Measured: level 1.000 and relative RMS 0.013 at both (the lat-long resampled twice through
+// the ball); divided by 0.6 the level would be 1.67.
+TEST(BallCameraFile, AWrittenBallReadsBackAsItWasWritten) {
+  test::TempDir dir;
+  const fs::path env = test::sharedData() / "probes/latlong/city.exr";
+  const auto t = runProbe({"convert", env.string(), "--to", "latlong", "--size", "256", "--float", "-o",
+                           (dir.path() / "truth.exr").string()});
+  ASSERT_EQ(t.exitCode, 0) << t.err;
+  const Image truth = readImage(dir.path() / "truth.exr");
+  for (const char* distance : {"0", "4"}) {
+    const fs::path ball = dir.path() / (std::string("ball") + distance + ".exr");
+    const fs::path back = dir.path() / (std::string("back") + distance + ".exr");
+    const auto w = runProbe({"convert", env.string(), "--to", "mirrorball", "--size", "1024", "--float",
+                             "--ball-distance", distance, "-o", ball.string()});
+    ASSERT_EQ(w.exitCode, 0) << w.err;
+    const auto r = runProbe({"convert", ball.string(), "--to", "latlong", "--size", "256", "--float", "-o", back.string()});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_TRUE(contains(r.out, "the file's probe:ballReflectance")) << r.out;
+    EXPECT_TRUE(contains(r.out, std::string(distance) == "0" ? "orthographic (the file's probe:ballDistance)"
+                                                             : "camera at 4.0 ball diameters (the file's probe:ballDistance)"))
+        << r.out;
+    const Error2 e = compare(readImage(back), truth);
+    std::printf("written at distance %s: level %.4f, relative RMS %.4f\n", distance, e.level, e.relativeRms);
+    EXPECT_NEAR(e.level, 1.0, 0.02) << distance;
+    EXPECT_LT(e.relativeRms, 0.15) << distance;
+  }
+  // A photograph of a ball (no attribute) still gets the steel's 0.6 divided out, and the options
+  // override the file.
+  const auto o = runProbe({"convert", (dir.path() / "ball4.exr").string(), "--ball-reflectance", "0.5", "--to",
+                           "latlong", "--size", "256", "-o", (dir.path() / "o.exr").string()});
+  ASSERT_EQ(o.exitCode, 0) << o.err;
+  EXPECT_TRUE(contains(o.out, "reflectance 0.50 divided out")) << o.out;
+}
+
 }  // namespace
 }  // namespace probe

@@ -310,6 +310,12 @@ SavedProbe saveProbe(const LoadedProbe& probe, const std::string& output, const 
   if (*layout == Layout::MirrorBall) target.ballDistance = options.ballDistance;
   Image image = convertLayout(env, target, options.convert, &saved.report);
   image.attributes.set("probe:layout", std::string(layoutName(*layout)));
+  if (*layout == Layout::MirrorBall) {
+    // What the written ball holds, for a later read: an ideal mirror (no reflectance to divide
+    // out, unlike a photograph of a steel ball) seen from this distance (0: orthographic).
+    image.attributes.set("probe:ballReflectance", std::string("1"));
+    image.attributes.set("probe:ballDistance", std::to_string(options.ballDistance));
+  }
   saved.width = image.width;
   saved.height = image.height;
   saved.clampedSamples = writeImage(output, image, write).clampedSamples;
