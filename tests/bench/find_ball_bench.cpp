@@ -67,27 +67,6 @@ std::string cells(const std::optional<Circle>& found, const Circle& truth, doubl
 namespace probe::bench {
 namespace {
 
-// The median relative luminance error inside 0.9 of the ball of `image` (ball `ball`) against
-// `truth` (ball `tc`), bilinear in the truth.
-double medianBallError(const Image& image, const Circle& ball, const Image& truth, const Circle& tc) {
-  auto lum = [](const float* p) { return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]; };
-  const double s = tc.radius / ball.radius;
-  std::vector<double> errors;
-  for (int v = 0; v < image.height; ++v)
-    for (int u = 0; u < image.width; ++u) {
-      const double dx = u + 0.5 - ball.cx, dy = v + 0.5 - ball.cy;
-      if (std::hypot(dx, dy) > 0.9 * ball.radius) continue;
-      const double x = tc.cx + dx * s - 0.5, y = tc.cy + dy * s - 0.5;
-      const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
-      const double fx = x - x0, fy = y - y0;
-      const double t = (1 - fy) * ((1 - fx) * lum(truth.pixel(x0, y0)) + fx * lum(truth.pixel(x0 + 1, y0))) +
-                       fy * ((1 - fx) * lum(truth.pixel(x0, y0 + 1)) + fx * lum(truth.pixel(x0 + 1, y0 + 1)));
-      if (t > 0) errors.push_back(std::abs(lum(image.pixel(u, v)) / t - 1));
-    }
-  std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
-  return errors.empty() ? NAN : errors[errors.size() / 2];
-}
-
 void handCroppedBracket(int runs) {
   const Image env = readImage(test::sharedData() / "probes/latlong/lobby.exr");
   auto simulate = [&](double jitter, std::uint32_t seed) {
@@ -134,9 +113,9 @@ void handCroppedBracket(int runs) {
   const ResponseCurve curve = trueResponse(gammaCurve(2.2), 8, 3);
   const ChromeBallBracket aligned = simulate(0, 5), other = simulate(0, 6);
   const Image truth = mergeExposures(aligned.simulated.bracket, curve, estimateLevels(aligned.simulated.bracket));
-  const double error = medianBallError(mergeExposures(centred, curve, estimateLevels(centred)), result.circle, truth,
+  const double error = test::medianBallError(mergeExposures(centred, curve, estimateLevels(centred)), result.circle, truth,
                                        aligned.circles[0]);
-  const double floor = medianBallError(
+  const double floor = test::medianBallError(
       mergeExposures(other.simulated.bracket, curve, estimateLevels(other.simulated.bracket)), aligned.circles[0],
       truth, aligned.circles[0]);
   std::printf("\nA hand-cropped 3-frame ball bracket (lobby.exr, ball radius 240 px, moved up to 3 px; frames %s):\n",

@@ -4,6 +4,8 @@
 // codes / 255, not linearised.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -99,6 +101,29 @@ inline BallPhoto photographBall(const BallCase& c, std::uint32_t seed = 7) {
     for (int x = 0; x < codes.width; ++x)
       for (int k = 0; k < codes.channels; ++k) photo.image.at(x, y, k) = codes.at(x, y, k) / 255.0f;
   return photo;
+}
+
+// The median relative luminance error inside 0.9 of the ball of `image` (circle `ball`) against
+// `truth` (circle `tc`), bilinear in the truth at the same point of the ball; NaN when no pixel
+// compares. The hand-cropped bracket's test and find_ball_bench share it.
+inline double medianBallError(const Image& image, const Circle& ball, const Image& truth, const Circle& tc) {
+  auto lum = [](const float* p) { return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]; };
+  const double s = tc.radius / ball.radius;
+  std::vector<double> errors;
+  for (int v = 0; v < image.height; ++v)
+    for (int u = 0; u < image.width; ++u) {
+      const double dx = u + 0.5 - ball.cx, dy = v + 0.5 - ball.cy;
+      if (std::hypot(dx, dy) > 0.9 * ball.radius) continue;
+      const double x = tc.cx + dx * s - 0.5, y = tc.cy + dy * s - 0.5;
+      const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+      const double fx = x - x0, fy = y - y0;
+      const double t = (1 - fy) * ((1 - fx) * lum(truth.pixel(x0, y0)) + fx * lum(truth.pixel(x0 + 1, y0))) +
+                       fy * ((1 - fx) * lum(truth.pixel(x0, y0 + 1)) + fx * lum(truth.pixel(x0 + 1, y0 + 1)));
+      if (t > 0) errors.push_back(std::abs(lum(image.pixel(u, v)) / t - 1));
+    }
+  if (errors.empty()) return std::nan("");
+  std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
+  return errors[errors.size() / 2];
 }
 
 }  // namespace probe::test

@@ -108,26 +108,12 @@ TEST(BallBracket, HandCroppedFramesOfDifferentSizesAssemble) {
   const Image merged = mergeExposures(bracket, curve, estimateLevels(bracket), {}, &report);
 
   const Circle& tc = aligned.circles[0];
-  auto lum = [](const float* p) { return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]; };
-  // Median relative luminance error of `image`, whose ball is `ball`, against the truth's ball,
-  // inside 0.9 of the radius (bilinear in the truth at the same point of the ball).
+  // Median relative luminance error of `image`, whose ball is `ball`, against the truth's ball
+  // (test::medianBallError: NaN when no pixel compares).
   auto medianError = [&](const Image& image, const Circle& ball) {
-    const double s = tc.radius / ball.radius;
-    std::vector<double> errors;
-    for (int v = 0; v < image.height; ++v)
-      for (int u = 0; u < image.width; ++u) {
-        const double dx = u + 0.5 - ball.cx, dy = v + 0.5 - ball.cy;
-        if (std::hypot(dx, dy) > 0.9 * ball.radius) continue;
-        const double x = tc.cx + dx * s - 0.5, y = tc.cy + dy * s - 0.5;
-        const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
-        const double fx = x - x0, fy = y - y0;
-        const double t = (1 - fy) * ((1 - fx) * lum(truth.pixel(x0, y0)) + fx * lum(truth.pixel(x0 + 1, y0))) +
-                         fy * ((1 - fx) * lum(truth.pixel(x0, y0 + 1)) + fx * lum(truth.pixel(x0 + 1, y0 + 1)));
-        if (t > 0) errors.push_back(std::abs(lum(image.pixel(u, v)) / t - 1));
-      }
-    EXPECT_GT(errors.size(), 1000u);
-    std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
-    return errors[errors.size() / 2];
+    const double e = test::medianBallError(image, ball, truth, tc);
+    EXPECT_TRUE(std::isfinite(e)) << "no pixel compared";
+    return e;
   };
   const double median = medianError(merged, result.circle);
   // The floor: another photograph of the still scene (other noise), uncropped and aligned.
