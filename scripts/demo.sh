@@ -25,7 +25,9 @@ echo "   (32-bit float: radiance per second of a 1/100000 s exposure exceeds hal
 "$probe" info "$out/chrome-ball.exr"
 echo
 echo "== probe convert: the mirror ball into a KTX2 cube map with mips, and a lat-long to look at"
-"$probe" convert "$out/chrome-ball.exr" --from mirrorball -o "$out/chrome-ball.ktx2" --mips
+# The sample's ball is a virtual, ideal mirror (no steel reflectance to divide out, seen from
+# afar): a photographed steel ball takes the default --ball-reflectance 0.6 (and --ball-distance).
+"$probe" convert "$out/chrome-ball.exr" --from mirrorball --ball-reflectance 1 -o "$out/chrome-ball.ktx2" --mips
 "$probe" convert "$out/chrome-ball.ktx2" --to latlong -o "$out/chrome-ball-latlong.exr"
 "$probe" info "$out/chrome-ball.ktx2"
 echo
