@@ -258,10 +258,9 @@ namespace {
 
 // estimateNoise on the detection grid (the bracket and reference checked).
 NoiseModel estimateNoiseOn(const Bracket& bracket, const DetectionGrid& grid, const GridCodes& cells,
-                           const ResponseCurve& curve, const SensorLevels& levels, int reference, int threads) {
+                           const Response& response, const SensorLevels& levels, int reference, int threads) {
   const int frames = static_cast<int>(bracket.size());
   const int channels = bracket.channels(), width = bracket.width(), height = bracket.height();
-  const Response response(curve, bracket);
   const int codes = response.codes(), top = bracket.maxCode();
   const int binWidth = std::max(1, codes / kNoiseBins);
   // Residuals on a regular stride of the grid's cells (every pixel's up to about 2 MP).
@@ -437,7 +436,8 @@ NoiseModel estimateNoise(const Bracket& bracket, const ResponseCurve& curve,
     throw Error("deghosting: reference exposure " + std::to_string(reference) +
                 " is not in the bracket (0 .. " + std::to_string(frames - 1) + ")");
   const DetectionGrid grid(bracket.width(), bracket.height());
-  return estimateNoiseOn(bracket, grid, GridCodes(bracket, grid, threads), curve, levels, reference, threads);
+  return estimateNoiseOn(bracket, grid, GridCodes(bracket, grid, threads), Response(curve, bracket), levels, reference,
+                         threads);
 }
 
 int chooseReference(const Bracket& bracket, const SensorLevels& levels) {
@@ -460,11 +460,12 @@ DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
   const DetectionGrid grid(bracket.width(), bracket.height());
   const GridCodes cells(bracket, grid, options.threads);
   result.reference = options.reference >= 0 ? options.reference : chooseReferenceOn(bracket, cells, levels);
-  result.noise = estimateNoiseOn(bracket, grid, cells, curve, levels, result.reference, options.threads);
+  // One table of predictions for the noise model and the detection.
+  const Response response(curve, bracket);
+  result.noise = estimateNoiseOn(bracket, grid, cells, response, levels, result.reference, options.threads);
   const int ref = result.reference;
   const int channels = bracket.channels(), width = bracket.width(), height = bracket.height();
   const std::size_t pixels = static_cast<std::size_t>(width) * height;
-  const Response response(curve, bracket);
   const NoiseModel& noise = result.noise;
   const double k = options.k;
   const std::vector<std::size_t> order = bracket.byExposure();
