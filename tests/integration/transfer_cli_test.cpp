@@ -15,6 +15,17 @@
 namespace probe {
 namespace {
 
+// An 8-bit response of `channels` channels, g(z) = k ln((z + 1) / 100): linear = ((z + 1) / 100)^k
+// up to the top code's normalisation.
+ResponseCurve powerResponse(int channels, double k) {
+  ResponseCurve response;
+  response.bits = 8;
+  response.logExposure.assign(channels, std::vector<double>(256));
+  for (int c = 0; c < channels; ++c)
+    for (int z = 0; z < 256; ++z) response.logExposure[c][z] = k * std::log((z + 1.0) / 100.0);
+  return response;
+}
+
 namespace fs = std::filesystem;
 using test::runProbe;
 
@@ -83,12 +94,7 @@ TEST(TransferCli, LinearGammaAndResponseChangeTheOutputAsTheySay) {
   Dirs d;
   const CodeImage codes = allCodes();
   writeCodeImage(d.in / "photo.png", codes);
-  ResponseCurve response;
-  response.bits = 8;
-  response.logExposure.assign(3, std::vector<double>(256));
-  for (int z = 0; z < 256; ++z)
-    for (int c = 0; c < 3; ++c) response.logExposure[c][z] = 3.0 * std::log((z + 1.0) / 100.0);
-  saveResponseCsv(d.in / "r.csv", response);
+  saveResponseCsv(d.in / "r.csv", powerResponse(3, 3.0));
 
   struct Case {
     std::string transfer, says;
@@ -134,11 +140,7 @@ TEST(TransferCli, LdrOutputOfLdrInputKeepsItsCodes) {
   Dirs d;
   const CodeImage codes = allCodes();
   writeCodeImage(d.in / "photo.png", codes);
-  ResponseCurve response;
-  response.bits = 8;
-  response.logExposure.assign(1, std::vector<double>(256));
-  for (int z = 0; z < 256; ++z) response.logExposure[0][z] = 2.0 * std::log((z + 1.0) / 100.0);
-  saveResponseCsv(d.in / "r.csv", response);
+  saveResponseCsv(d.in / "r.csv", powerResponse(1, 2.0));
   for (const std::string& transfer : std::vector<std::string>{"", "srgb", "linear", "gamma:2.2", d.input("r.csv")}) {
     std::vector<std::string> args = {"convert", d.input("photo.png"), "--to", "latlong", "-o", d.output("out.png")};
     if (!transfer.empty()) args.insert(args.end(), {"--input-transfer", transfer});
