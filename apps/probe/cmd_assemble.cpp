@@ -161,21 +161,29 @@ int runAssemble(const AssembleCliOptions& o) {
   }
   if (!o.reference.empty()) options.deghosting.reference = referenceIndex(bracket, o.reference);
   progress.step(options.align ? "aligning, recovering the response" : "recovering the response");
-  AssembleResult result = assemble(bracket, options);
-  // The frames' codes are not needed past the merge: their memory goes before the write's.
-  for (CodeImage& image : bracket.images) {
-    std::vector<std::uint16_t>().swap(image.codes);
-    std::vector<std::uint8_t>().swap(image.bytes);
-  }
-  progress.step("writing " + out.string());
   WriteOptions write;
   write.exrPixelType = o.fullFloat ? PixelType::Float : PixelType::Half;
   write.exrCompression = o.compression;
-  Image radiance = std::move(result.radiance);
-  radiance.attributes.set("probe:response", result.curve.method);
-  radiance.attributes.set("probe:exposureSource", bracket.exposureSource);
-  if (o.ballGiven) radiance.attributes.set(kBallAttribute, formatBallAttribute(ball.circle));
-  const WriteReport report = writeImage(out, radiance, write);
+  WriteReport report;
+  // The merge streams into the write, a band at a time: the float image (144 MB for 12 MP) is
+  // never held, and its memory never touched.
+  AssembleResult result = assemble(bracket, options, [&](const AssembleResult& so_far, Merger& merger) {
+    progress.step("merging and writing " + out.string());
+    Image layout;
+    layout.width = merger.width();
+    layout.height = merger.height();
+    layout.channels = merger.channels();
+    layout.channelNames = defaultChannelNames(layout.channels);
+    layout.attributes.set("probe:response", so_far.curve.method);
+    layout.attributes.set("probe:exposureSource", bracket.exposureSource);
+    if (o.ballGiven) layout.attributes.set(kBallAttribute, formatBallAttribute(ball.circle));
+    std::vector<float> band;
+    report = writeImageRows(out, layout, [&](int y0, int y1) {
+      band.resize(static_cast<std::size_t>(y1 - y0) * layout.width * layout.channels);
+      merger.merge(y0, y1, band.data());
+      return band.data();
+    }, write);
+  });
   if (!o.saveResponse.empty()) saveResponseCsv(o.saveResponse, result.curve);
   if (!o.plotResponse.empty()) plotResponseSvg(o.plotResponse, result.curve);
   if (!o.saveMasks.empty()) saveMasks(o.saveMasks, bracket, result.deghost);

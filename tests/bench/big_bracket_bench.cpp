@@ -244,18 +244,30 @@ int main(int argc, char** argv) {
         t.push_back(msSince(clock));
         const DeghostResult motion = detectMotion(bracket, curve, levels);
         t.push_back(msSince(clock));
+        // As `probe assemble` does: each band merged as it is written (the time in the merge
+        // is the merge stage, the rest the write).
         MergeOptions merge;
         merge.motion = &motion.masks;
-        Image radiance = mergeExposures(bracket, curve, levels, merge);
-        t.push_back(msSince(clock));
-        for (CodeImage& im : bracket.images) {
-          std::vector<std::uint16_t>().swap(im.codes);
-          std::vector<std::uint8_t>().swap(im.bytes);
-        }
+        Merger merger(bracket, curve, levels, merge);
+        Image layout;
+        layout.width = merger.width();
+        layout.height = merger.height();
+        layout.channels = merger.channels();
+        layout.channelNames = defaultChannelNames(layout.channels);
         WriteOptions write;
         write.exrCompression = "piz";
-        writeImage(dir / "staged.exr", radiance, write);
-        t.push_back(msSince(clock));
+        std::vector<float> band;
+        double mergeMs = 0;
+        writeImageRows(dir / "staged.exr", layout, [&](int y0, int y1) {
+          auto start = Clock::now();
+          band.resize(static_cast<std::size_t>(y1 - y0) * layout.width * layout.channels);
+          merger.merge(y0, y1, band.data());
+          mergeMs += msSince(start);
+          return band.data();
+        }, write);
+        const double mergeAndWrite = msSince(clock);
+        t.push_back(mergeMs);
+        t.push_back(mergeAndWrite - mergeMs);
         return t;
       },
       dir / "stages.txt");

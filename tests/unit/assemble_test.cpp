@@ -490,6 +490,14 @@ TEST(CompactStorage, EveryStepMatchesWideCodes) {
   EXPECT_EQ(cp.logExposure, cw.logExposure);
   const Image mp = mergeExposures(packed, cp, lp), mw = mergeExposures(wide, cw, lw);
   EXPECT_EQ(mp.pixels, mw.pixels);
+  {  // Packed and wide frames mixed in one bracket (the merge widens the packed rows).
+    Bracket mixed = packed;
+    for (std::size_t j : {std::size_t{1}, std::size_t{4}}) {
+      mixed.images[j].codes.assign(mixed.images[j].bytes.begin(), mixed.images[j].bytes.end());
+      mixed.images[j].bytes.clear();
+    }
+    EXPECT_EQ(mergeExposures(mixed, cp, lp).pixels, mp.pixels);
+  }
   EXPECT_EQ(refineExposuresWithCurve(packed, cp, lp), refineExposuresWithCurve(wide, cw, lw));
   // Registration, the warp and the crop, on copies (they change the frames).
   Bracket rp = packed, rw = wide;
@@ -546,6 +554,55 @@ TEST(Alignment, FindsAShiftOfADarkFrame) {
 
 namespace probe {
 namespace {
+
+// The band-by-band merge (probe assemble streams it into the write) is the whole merge: any
+// order of bands, any band height, the same bits and the same counts, with masks and coverage.
+TEST(Merger, BandsInAnyOrderAreTheWholeMerge) {
+  const std::filesystem::path m = test::sharedData() / "memorial";
+  Bracket bracket = loadBracket({m / "memorial0061.png", m / "memorial0064.png", m / "memorial0067.png",
+                                 m / "memorial0070.png"},
+                                {32.0, 4.0, 0.5, 1.0 / 16});
+  const int w = bracket.width(), h = bracket.height();
+  // Coverage: frame 2 misses a band on the left; motion: frame 1 has a feathered square, frame 3
+  // a solid one (left out there).
+  bracket.coverage.assign(bracket.size(), {});
+  bracket.coverage[2].assign(bracket.images[2].pixelCount(), 1);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < 40; ++x) bracket.coverage[2][static_cast<std::size_t>(y) * w + x] = 0;
+  std::vector<std::vector<std::uint8_t>> motion(bracket.size());
+  motion[1].assign(bracket.images[1].pixelCount(), 0);
+  motion[3].assign(bracket.images[3].pixelCount(), 0);
+  for (int y = 100; y < 220; ++y)
+    for (int x = 150; x < 300; ++x) {
+      motion[1][static_cast<std::size_t>(y) * w + x] = static_cast<std::uint8_t>((x - 150) * 255 / 150);
+      motion[3][static_cast<std::size_t>(y + 200) * w + x] = 255;
+    }
+  const SensorLevels levels = estimateLevels(bracket);
+  const ResponseCurve curve = recoverResponseDebevec(bracket, levels);
+  MergeOptions options;
+  options.motion = &motion;
+  MergeReport whole;
+  const Image full = mergeExposures(bracket, curve, levels, options, &whole);
+  ASSERT_GT(whole.saturatedEverywhere + whole.darkEverywhere, 0u) << "the bracket should exercise the fallbacks";
+
+  Merger merger(bracket, curve, levels, options);
+  ASSERT_EQ(merger.width(), w);
+  ASSERT_EQ(merger.height(), h);
+  ASSERT_EQ(merger.channels(), 3);
+  std::vector<float> pixels(full.pixels.size(), -1.0f);
+  const std::size_t row = static_cast<std::size_t>(w) * 3;
+  // Three bands out of order, of heights that divide nothing.
+  for (auto [y0, y1] : {std::pair{h - 37, h}, std::pair{0, 51}, std::pair{51, h - 37}})
+    merger.merge(y0, y1, pixels.data() + static_cast<std::size_t>(y0) * row);
+  EXPECT_EQ(pixels, full.pixels);
+  const MergeReport bands = merger.report();
+  EXPECT_EQ(bands.saturatedEverywhere, whole.saturatedEverywhere);
+  EXPECT_EQ(bands.darkEverywhere, whole.darkEverywhere);
+  EXPECT_EQ(bands.neutralLowerBounds, whole.neutralLowerBounds);
+  EXPECT_EQ(bands.uncovered, whole.uncovered);
+  EXPECT_THROW(merger.merge(h - 1, h + 1, pixels.data()), Error);
+  EXPECT_THROW(merger.merge(5, 4, pixels.data()), Error);
+}
 
 TEST(Merge, StronglyColouredLightIsMergedPerChannel) {
   // A sun-like pixel whose blue is ~10 stops under its red: in the one frame where red is in

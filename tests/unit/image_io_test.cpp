@@ -2,6 +2,7 @@
 // metadata that must survive.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -182,6 +183,49 @@ TEST(RoundTrip, JpegIsCloseAtHighQuality) {
     sum += std::abs(static_cast<int>(back.codes[i]) - static_cast<int>(image.codes[i]));
   const double meanError = sum / static_cast<double>(image.codes.size());
   EXPECT_LT(meanError, 2.0) << "mean absolute code error " << meanError;
+}
+
+// An image made band by band as it is written (probe assemble's streamed merge) is the file
+// writeImage gives for the whole image; the bands come top to bottom; a source that throws
+// leaves no file behind, not even its temporary.
+TEST(RowSource, BandsWrittenAsTheyAreMadeAreTheWholeImage) {
+  TempDir dir;
+  // Taller than one band of the writer (64 rows), so that there are several.
+  Image image = test::randomImage(37, 150, 3, 11);
+  for (float& v : image.pixels) v = std::pow(10.0f, v * 8.0f - 4.0f);
+  image.pixels[5] = std::numeric_limits<float>::quiet_NaN();  // clamped as writeImage clamps it
+  image.attributes.set("probe:test", "bands");
+  WriteOptions options;
+  options.exrPixelType = PixelType::Float;
+  const WriteReport whole = writeImage(dir / "whole.exr", image, options);
+  Image layout = image;
+  layout.pixels.clear();
+  std::vector<float> band;
+  int next = 0;
+  const std::size_t row = static_cast<std::size_t>(image.width) * image.channels;
+  const WriteReport rows = writeImageRows(dir / "rows.exr", layout, [&](int y0, int y1) {
+    EXPECT_EQ(y0, next) << "bands come top to bottom";
+    EXPECT_GT(y1, y0);
+    next = y1;
+    band.assign(image.pixels.begin() + static_cast<std::ptrdiff_t>(y0 * row),
+                image.pixels.begin() + static_cast<std::ptrdiff_t>(y1 * row));
+    return band.data();
+  }, options);
+  EXPECT_EQ(next, image.height);
+  EXPECT_EQ(rows.clampedSamples, whole.clampedSamples);
+  EXPECT_EQ(rows.clampedSamples, 1u);
+  const Image a = readImage(dir / "whole.exr"), b = readImage(dir / "rows.exr");
+  EXPECT_EQ(a.pixels, b.pixels);
+  EXPECT_EQ(b.attributes.string("probe:test").value_or(""), "bands");
+
+  EXPECT_THROW(writeImageRows(dir / "failed.exr", layout, [&](int y0, int) -> const float* {
+    if (y0 > 0) throw Error("the source gave up");
+    band.assign(row * static_cast<std::size_t>(image.height), 1.0f);
+    return band.data();
+  }, options), Error);
+  std::vector<std::string> entries = dir.entries();
+  std::sort(entries.begin(), entries.end());
+  EXPECT_EQ(entries, (std::vector<std::string>{"rows.exr", "whole.exr"})) << "no failed.exr, no temporary";
 }
 
 TEST(Metadata, ExrKeepsAttributesAndUsesTheChosenCompression) {

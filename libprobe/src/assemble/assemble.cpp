@@ -7,7 +7,11 @@
 
 namespace probe {
 
-AssembleResult assemble(Bracket& bracket, const AssembleOptions& options) {
+namespace {
+
+// Every step, the merge by `sink` (which may fill the result's radiance).
+AssembleResult run(Bracket& bracket, const AssembleOptions& options,
+                   const std::function<void(AssembleResult&, Merger&)>& sink) {
   validateBracket(bracket);
   AssembleResult result;
   result.crop = {0, 0, bracket.width(), bracket.height()};
@@ -111,8 +115,23 @@ AssembleResult assemble(Bracket& bracket, const AssembleOptions& options) {
     }
     merge.motion = &result.deghost.masks;
   }
-  result.radiance = mergeExposures(bracket, result.curve, result.levels, merge, &result.merge);
+  Merger merger(bracket, result.curve, result.levels, merge);
+  sink(result, merger);
+  result.merge = merger.report();
   return result;
+}
+
+}  // namespace
+
+AssembleResult assemble(Bracket& bracket, const AssembleOptions& options) {
+  return run(bracket, options, [](AssembleResult& result, Merger& merger) {
+    result.radiance = Image(merger.width(), merger.height(), merger.channels());
+    merger.merge(0, merger.height(), result.radiance.pixels.data());
+  });
+}
+
+AssembleResult assemble(Bracket& bracket, const AssembleOptions& options, const MergeSink& merge) {
+  return run(bracket, options, [&](AssembleResult& result, Merger& merger) { merge(result, merger); });
 }
 
 }  // namespace probe

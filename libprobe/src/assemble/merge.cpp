@@ -4,6 +4,8 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <memory>
+#include <string>
 #include <type_traits>
 
 #include "probe/core/error.h"
@@ -19,230 +21,302 @@ double mergeWeight(const ResponseCurve& /*curve*/, const SensorLevels& levels, i
   return detail::hat(z, levels.black[channel], levels.saturation[channel]);
 }
 
-Image mergeExposures(const Bracket& bracket, const ResponseCurve& curve,
-                     const SensorLevels& levels, const MergeOptions& options,
-                     MergeReport* report) {
-  validateBracket(bracket);
-  const int channels = bracket.channels();
-  if (curve.channels() != channels)
-    throw Error("the response has " + std::to_string(curve.channels()) + " channels, the images " +
-                std::to_string(channels));
-  if (curve.bits != bracket.bits())
-    throw Error("the response is for " + std::to_string(curve.bits) + "-bit codes, the images are " +
-                std::to_string(bracket.bits()) + "-bit");
-  const int codes = bracket.maxCode() + 1;
-  const int exposures = static_cast<int>(bracket.size());
+struct Merger::State {
+  const Bracket& bracket;
+  const SensorLevels& levels;
+  const std::vector<std::vector<std::uint8_t>>* motion;
+  int threads;
+  int channels, codes, exposures, width, height;
   // Look-up tables: g and weight per channel and code, ln t per exposure.
-  std::vector<float> g(static_cast<std::size_t>(channels) * codes), w(g.size());
-  for (int c = 0; c < channels; ++c)
-    for (int z = 0; z < codes; ++z) {
-      g[c * codes + z] = static_cast<float>(curve.g(c, z));
-      w[c * codes + z] = static_cast<float>(mergeWeight(curve, levels, c, z));
+  std::vector<float> g, w, logT;
+  std::vector<std::size_t> order;  // the exposures, shortest first
+  std::vector<int> topBand;
+  bool allPacked = true, allWide = true;
+  // Per row: the pixels counted in each of the report's classes.
+  std::vector<std::uint64_t> saturatedRows, darkRows, neutralRows, uncoveredRows;
+
+  State(const Bracket& b, const ResponseCurve& curve, const SensorLevels& l, const MergeOptions& options)
+      : bracket(b), levels(l), motion(options.motion), threads(options.threads) {
+    validateBracket(bracket);
+    channels = bracket.channels();
+    if (curve.channels() != channels)
+      throw Error("the response has " + std::to_string(curve.channels()) + " channels, the images " +
+                  std::to_string(channels));
+    if (curve.bits != bracket.bits())
+      throw Error("the response is for " + std::to_string(curve.bits) + "-bit codes, the images are " +
+                  std::to_string(bracket.bits()) + "-bit");
+    codes = bracket.maxCode() + 1;
+    exposures = static_cast<int>(bracket.size());
+    width = bracket.width();
+    height = bracket.height();
+    g.resize(static_cast<std::size_t>(channels) * codes);
+    w.resize(g.size());
+    for (int c = 0; c < channels; ++c)
+      for (int z = 0; z < codes; ++z) {
+        g[c * codes + z] = static_cast<float>(curve.g(c, z));
+        w[c * codes + z] = static_cast<float>(mergeWeight(curve, levels, c, z));
+      }
+    logT.resize(exposures);
+    for (int j = 0; j < exposures; ++j) logT[j] = static_cast<float>(std::log(bracket.exposures[j]));
+    order = bracket.byExposure();
+    if (motion) {
+      if (motion->size() != bracket.size())
+        throw Error("merge: " + std::to_string(motion->size()) + " motion masks for " +
+                    std::to_string(bracket.size()) + " images");
+      for (const std::vector<std::uint8_t>& m : *motion)
+        if (!m.empty() && m.size() != bracket.images.front().pixelCount())
+          throw Error("merge: a motion mask does not match the images' size");
     }
-  std::vector<float> logT(exposures);
-  for (int j = 0; j < exposures; ++j) logT[j] = static_cast<float>(std::log(bracket.exposures[j]));
-  const std::vector<std::size_t> order = bracket.byExposure();
-  const std::vector<std::vector<std::uint8_t>>* motion = options.motion;
-  if (motion) {
-    if (motion->size() != bracket.size())
-      throw Error("merge: " + std::to_string(motion->size()) + " motion masks for " +
-                  std::to_string(bracket.size()) + " images");
-    for (const std::vector<std::uint8_t>& m : *motion)
-      if (!m.empty() && m.size() != bracket.images.front().pixelCount())
-        throw Error("merge: a motion mask does not match the images' size");
+    // The top band: codes whose hat weight is at most kTopBandWeight, i.e. the top 5 % of the
+    // black..saturation range the data shows (codes 243..254 of 0..255). There the response is
+    // least reliable and a code a few levels under saturation is, in truth, clipped as well (the
+    // camera's shoulder, JPEG rounding, white balance gains applied after clipping).
+    constexpr double kTopBandWeight = 0.1;
+    topBand.resize(channels);
+    for (int c = 0; c < channels; ++c)
+      topBand[c] = levels.saturation[c] -
+                   static_cast<int>(std::floor(kTopBandWeight * 0.5 * (levels.saturation[c] - levels.black[c])));
+    for (const CodeImage& image : bracket.images) {
+      allPacked &= image.packed();
+      allWide &= !image.packed();
+    }
+    saturatedRows.assign(height, 0);
+    darkRows.assign(height, 0);
+    neutralRows.assign(height, 0);
+    uncoveredRows.assign(height, 0);
   }
+
   // Coverage and motion as one weight per image and pixel (0 leaves the image out), read per
   // row: the rows of the frames' coverage and motion masks, null where a frame has none or its
   // row is all covered and still (then the row is merged as if unweighted, the common case).
-  auto coverageRow = [&](std::size_t j, int y) -> const std::uint8_t* {
+  const std::uint8_t* coverageRow(std::size_t j, int y) const {
     if (j >= bracket.coverage.size() || bracket.coverage[j].empty()) return nullptr;
-    const std::uint8_t* row = bracket.coverage[j].data() + static_cast<std::size_t>(y) * bracket.width();
-    return std::all_of(row, row + bracket.width(), [](std::uint8_t v) { return v != 0; }) ? nullptr : row;
-  };
-  auto motionRow = [&](std::size_t j, int y) -> const std::uint8_t* {
+    const std::uint8_t* row = bracket.coverage[j].data() + static_cast<std::size_t>(y) * width;
+    return std::all_of(row, row + width, [](std::uint8_t v) { return v != 0; }) ? nullptr : row;
+  }
+  const std::uint8_t* motionRow(std::size_t j, int y) const {
     if (!motion || (*motion)[j].empty()) return nullptr;
-    const std::uint8_t* row = (*motion)[j].data() + static_cast<std::size_t>(y) * bracket.width();
-    return std::all_of(row, row + bracket.width(), [](std::uint8_t v) { return v == 0; }) ? nullptr : row;
-  };
-  // The top band: codes whose hat weight is at most kTopBandWeight, i.e. the top 5 % of the
-  // black..saturation range the data shows (codes 243..254 of 0..255). There the response is
-  // least reliable and a code a few levels under saturation is, in truth, clipped as well (the
-  // camera's shoulder, JPEG rounding, white balance gains applied after clipping).
-  constexpr double kTopBandWeight = 0.1;
-  std::vector<int> topBand(channels);
-  for (int c = 0; c < channels; ++c)
-    topBand[c] = levels.saturation[c] -
-                 static_cast<int>(std::floor(kTopBandWeight * 0.5 * (levels.saturation[c] - levels.black[c])));
+    const std::uint8_t* row = (*motion)[j].data() + static_cast<std::size_t>(y) * width;
+    return std::all_of(row, row + width, [](std::uint8_t v) { return v == 0; }) ? nullptr : row;
+  }
 
-  Image out(bracket.width(), bracket.height(), channels);
-  const int height = bracket.height(), width = bracket.width();
-  std::vector<std::uint64_t> saturatedRows(height, 0), darkRows(height, 0), neutralRows(height, 0),
-      uncoveredRows(height, 0);
+  // One row, codes of type Code (the frames' own storage, or all widened to 16 bits when that is
+  // mixed), kFixed channels (0: any count).
+  template <int kFixed, typename Code>
+  void mergeRow(int y, const std::vector<const Code*>& rowCodes, float* out);
+
+  template <int kFixed>
+  void mergeRows(int y0, int y1, float* out);
+};
+
+template <int kFixed, typename Code>
+void Merger::State::mergeRow(int y, const std::vector<const Code*>& rowCodes, float* outRow) {
+  const int nc = kFixed > 0 ? kFixed : channels;
   // The largest ln E a float holds with room to spare.
   const float maxLog = std::log(std::numeric_limits<float>::max()) - 1.0f;
-  const std::size_t rowSamples = static_cast<std::size_t>(width) * channels;
-  // The pixel loop, compiled for three channels (nearly every bracket: the loops over channels
-  // unroll) and for any count.
-  auto mergeRows = [&](auto fixed) {
-    constexpr int kFixed = decltype(fixed)::value;
-    const int nc = kFixed > 0 ? kFixed : channels;
-    detail::parallelFor(height, options.threads, [&](int y) {
-      // The row's codes of every frame as 16-bit: packed frames widened into a buffer of the
-      // thread's own (reused: fresh memory is what costs here), wide ones in place.
-      thread_local std::vector<uint16_t> widened;
-      widened.resize(static_cast<std::size_t>(exposures) * rowSamples);
-      std::vector<const uint16_t*> rowCodes(exposures);
-      for (int j = 0; j < exposures; ++j) {
-        const CodeImage& image = bracket.images[j];
-        const std::size_t first = static_cast<std::size_t>(y) * rowSamples;
-        if (image.packed()) {
-          uint16_t* dst = widened.data() + static_cast<std::size_t>(j) * rowSamples;
-          std::copy(image.bytes.begin() + first, image.bytes.begin() + first + rowSamples, dst);
-          rowCodes[j] = dst;
-        } else {
-          rowCodes[j] = image.codes.data() + first;
-        }
-      }
-      auto codesAt = [&](std::size_t j, int x) { return rowCodes[j] + static_cast<std::size_t>(x) * nc; };
-      std::vector<const std::uint8_t*> coverRow(exposures), motionAt(exposures);
-      bool weighted = false;
-      for (int j = 0; j < exposures; ++j) {
-        coverRow[j] = coverageRow(j, y);
-        motionAt[j] = motionRow(j, y);
-        weighted |= coverRow[j] || motionAt[j];
-      }
-      auto frameWeight = [&](std::size_t j, int x) -> float {
-        if (coverRow[j] && !coverRow[j][x]) return 0.0f;
-        return motionAt[j] ? 1.0f - static_cast<float>(motionAt[j][x]) / 255.0f : 1.0f;
-      };
-      // Per-pixel accumulators: registers for three channels, a vector for any count.
-      using Floats = std::conditional_t<(kFixed > 0), std::array<float, (kFixed > 0 ? kFixed : 1)>, std::vector<float>>;
-      using Ints = std::conditional_t<(kFixed > 0), std::array<int, (kFixed > 0 ? kFixed : 1)>, std::vector<int>>;
-      Floats num{}, den{};
-      Ints lowest{};  // the lowest code each channel was measured at
-      if constexpr (kFixed == 0) {
-        num.resize(nc);
-        den.resize(nc);
-        lowest.resize(nc);
-      }
-      for (int x = 0; x < width; ++x) {
-        std::fill(num.begin(), num.end(), 0.0f);
-        std::fill(den.begin(), den.end(), 0.0f);
-        std::fill(lowest.begin(), lowest.end(), std::numeric_limits<int>::max());
-        float* o = out.pixel(x, y);
-        // The shortest and longest exposures that cover the pixel (alpha masks); none: 0.
-        std::size_t shortest = order.front(), longest = order.back();
-        if (weighted) {
-          std::size_t first = 0, last = order.size();
-          while (first < order.size() && frameWeight(order[first], x) == 0.0f) ++first;
-          if (first == order.size()) {
-            std::fill(o, o + nc, 0.0f);
-            ++uncoveredRows[y];
-            continue;
-          }
-          while (frameWeight(order[last - 1], x) == 0.0f) --last;
-          shortest = order[first];
-          longest = order[last - 1];
-        }
-        bool any = false;
-        for (int j = 0; j < exposures; ++j) {
-          const float wf = weighted ? frameWeight(j, x) : 1.0f;
-          if (wf == 0.0f) continue;
-          const uint16_t* z = codesAt(j, x);
-          // Clipped in any channel: dropped for all channels.
-          if (!detail::wellExposed(z, levels, nc)) continue;
-          any = true;
-          for (int c = 0; c < nc; ++c) {
-            const float wz = wf * w[c * codes + z[c]];
-            num[c] += wz * (g[c * codes + z[c]] - logT[j]);
-            den[c] += wz;
-          }
-        }
-        if (!any) {
-          // No frame has every channel in range, which happens for strongly coloured light (a
-          // sun whose blue is 10 stops under its red is black in blue where red is unclipped):
-          // merge each channel over the frames where it alone is in range, leaving out frames
-          // where another channel is saturated (clipping can bleed across channels); a channel
-          // at black there carries no information about the others.
-          for (int j = 0; j < exposures; ++j) {
-            const float wf = weighted ? frameWeight(j, x) : 1.0f;
-            if (wf == 0.0f) continue;
-            const uint16_t* z = codesAt(j, x);
-            bool clipped = false;
-            for (int c = 0; c < nc; ++c) clipped |= z[c] >= levels.saturation[c];
-            if (clipped) continue;
-            for (int c = 0; c < nc; ++c) {
-              if (z[c] <= levels.black[c]) continue;
-              const float wz = wf * w[c * codes + z[c]];
-              num[c] += wz * (g[c * codes + z[c]] - logT[j]);
-              den[c] += wz;
-              lowest[c] = std::min<int>(lowest[c], z[c]);
-            }
-          }
-        }
-        bool measured = true;
-        for (int c = 0; c < nc; ++c) measured &= den[c] > 0;
-        std::size_t fallback = longest;
-        if (!measured) {
-          // Not measured anywhere: saturated in the shortest exposure gives its (lower-bound)
-          // value, otherwise it is dark everywhere and the longest exposure's value stands.
-          const uint16_t* zs = codesAt(shortest, x);
-          bool saturated = false;
-          for (int c = 0; c < nc; ++c) saturated |= zs[c] >= levels.saturation[c];
-          fallback = saturated ? shortest : longest;
-          ++(saturated ? saturatedRows : darkRows)[y];
-        }
-        // Clipped in the shortest exposure (so in every one): each channel is a lower bound when
-        // it is clipped or measured only in the top band; when every channel is, the pixel (a
-        // lamp's core) is a lower bound whose hue is unknown, and it is given the largest of the
-        // channels' bounds in each channel (neutral) instead of the tint that the bounds' ratios
-        // would invent. A channel measured below the top band (a sun's blue under its clipped
-        // red) is a real measurement: the pixel keeps its per-channel values.
-        bool allBounds = false;
-        if (!any) {
-          const uint16_t* zs = codesAt(shortest, x);
-          bool clipped = false;
-          for (int c = 0; c < nc; ++c) clipped |= zs[c] >= levels.saturation[c];
-          allBounds = clipped;
-          for (int c = 0; c < nc && allBounds; ++c)
-            allBounds = (den[c] > 0 ? lowest[c] : zs[c]) >= topBand[c];
-        }
-        float bound = -maxLog;
-        for (int c = 0; c < nc; ++c) {
-          float logE;
-          if (den[c] > 0) {
-            logE = num[c] / den[c];
-          } else {
-            const uint16_t zc = codesAt(fallback, x)[c];
-            logE = g[c * codes + zc] - logT[fallback];
-          }
-          o[c] = std::exp(std::clamp(logE, -maxLog, maxLog));
-          bound = std::max(bound, std::clamp(logE, -maxLog, maxLog));
-        }
-        if (allBounds) {
-          for (int c = 0; c < nc; ++c) o[c] = std::exp(bound);
-          ++neutralRows[y];
-        }
-      }
-    });
-  };
-  if (channels == 3) {
-    mergeRows(std::integral_constant<int, 3>{});
-  } else {
-    mergeRows(std::integral_constant<int, 0>{});
+  auto codesAt = [&](std::size_t j, int x) { return rowCodes[j] + static_cast<std::size_t>(x) * nc; };
+  std::vector<const std::uint8_t*> coverRow(exposures), motionAt(exposures);
+  bool weighted = false;
+  for (int j = 0; j < exposures; ++j) {
+    coverRow[j] = coverageRow(j, y);
+    motionAt[j] = motionRow(j, y);
+    weighted |= coverRow[j] || motionAt[j];
   }
-  if (report) {
-    report->saturatedEverywhere = 0;
-    report->darkEverywhere = 0;
-    report->neutralLowerBounds = 0;
-    report->uncovered = 0;
-    for (int y = 0; y < height; ++y) {
-      report->uncovered += uncoveredRows[y];
-      report->neutralLowerBounds += neutralRows[y];
-      report->saturatedEverywhere += saturatedRows[y];
-      report->darkEverywhere += darkRows[y];
+  auto frameWeight = [&](std::size_t j, int x) -> float {
+    if (coverRow[j] && !coverRow[j][x]) return 0.0f;
+    return motionAt[j] ? 1.0f - static_cast<float>(motionAt[j][x]) / 255.0f : 1.0f;
+  };
+  // Per-pixel accumulators: registers for three channels, a vector for any count.
+  using Floats = std::conditional_t<(kFixed > 0), std::array<float, (kFixed > 0 ? kFixed : 1)>, std::vector<float>>;
+  using Ints = std::conditional_t<(kFixed > 0), std::array<int, (kFixed > 0 ? kFixed : 1)>, std::vector<int>>;
+  Floats num{}, den{};
+  Ints lowest{};  // the lowest code each channel was measured at
+  if constexpr (kFixed == 0) {
+    num.resize(nc);
+    den.resize(nc);
+    lowest.resize(nc);
+  }
+  for (int x = 0; x < width; ++x) {
+    std::fill(num.begin(), num.end(), 0.0f);
+    std::fill(den.begin(), den.end(), 0.0f);
+    std::fill(lowest.begin(), lowest.end(), std::numeric_limits<int>::max());
+    float* o = outRow + static_cast<std::size_t>(x) * nc;
+    // The shortest and longest exposures that cover the pixel (alpha masks); none: 0.
+    std::size_t shortest = order.front(), longest = order.back();
+    if (weighted) {
+      std::size_t first = 0, last = order.size();
+      while (first < order.size() && frameWeight(order[first], x) == 0.0f) ++first;
+      if (first == order.size()) {
+        std::fill(o, o + nc, 0.0f);
+        ++uncoveredRows[y];
+        continue;
+      }
+      while (frameWeight(order[last - 1], x) == 0.0f) --last;
+      shortest = order[first];
+      longest = order[last - 1];
+    }
+    bool any = false;
+    for (int j = 0; j < exposures; ++j) {
+      const float wf = weighted ? frameWeight(j, x) : 1.0f;
+      if (wf == 0.0f) continue;
+      const Code* z = codesAt(j, x);
+      // Clipped in any channel: dropped for all channels.
+      if (!detail::wellExposed(z, levels, nc)) continue;
+      any = true;
+      for (int c = 0; c < nc; ++c) {
+        const float wz = wf * w[c * codes + z[c]];
+        num[c] += wz * (g[c * codes + z[c]] - logT[j]);
+        den[c] += wz;
+      }
+    }
+    if (!any) {
+      // No frame has every channel in range, which happens for strongly coloured light (a
+      // sun whose blue is 10 stops under its red is black in blue where red is unclipped):
+      // merge each channel over the frames where it alone is in range, leaving out frames
+      // where another channel is saturated (clipping can bleed across channels); a channel
+      // at black there carries no information about the others.
+      for (int j = 0; j < exposures; ++j) {
+        const float wf = weighted ? frameWeight(j, x) : 1.0f;
+        if (wf == 0.0f) continue;
+        const Code* z = codesAt(j, x);
+        bool clipped = false;
+        for (int c = 0; c < nc; ++c) clipped |= z[c] >= levels.saturation[c];
+        if (clipped) continue;
+        for (int c = 0; c < nc; ++c) {
+          if (z[c] <= levels.black[c]) continue;
+          const float wz = wf * w[c * codes + z[c]];
+          num[c] += wz * (g[c * codes + z[c]] - logT[j]);
+          den[c] += wz;
+          lowest[c] = std::min<int>(lowest[c], z[c]);
+        }
+      }
+    }
+    bool measured = true;
+    for (int c = 0; c < nc; ++c) measured &= den[c] > 0;
+    std::size_t fallback = longest;
+    if (!measured) {
+      // Not measured anywhere: saturated in the shortest exposure gives its (lower-bound)
+      // value, otherwise it is dark everywhere and the longest exposure's value stands.
+      const Code* zs = codesAt(shortest, x);
+      bool saturated = false;
+      for (int c = 0; c < nc; ++c) saturated |= zs[c] >= levels.saturation[c];
+      fallback = saturated ? shortest : longest;
+      ++(saturated ? saturatedRows : darkRows)[y];
+    }
+    // Clipped in the shortest exposure (so in every one): each channel is a lower bound when
+    // it is clipped or measured only in the top band; when every channel is, the pixel (a
+    // lamp's core) is a lower bound whose hue is unknown, and it is given the largest of the
+    // channels' bounds in each channel (neutral) instead of the tint that the bounds' ratios
+    // would invent. A channel measured below the top band (a sun's blue under its clipped
+    // red) is a real measurement: the pixel keeps its per-channel values.
+    bool allBounds = false;
+    if (!any) {
+      const Code* zs = codesAt(shortest, x);
+      bool clipped = false;
+      for (int c = 0; c < nc; ++c) clipped |= zs[c] >= levels.saturation[c];
+      allBounds = clipped;
+      for (int c = 0; c < nc && allBounds; ++c)
+        allBounds = (den[c] > 0 ? lowest[c] : zs[c]) >= topBand[c];
+    }
+    float bound = -maxLog;
+    for (int c = 0; c < nc; ++c) {
+      float logE;
+      if (den[c] > 0) {
+        logE = num[c] / den[c];
+      } else {
+        const int zc = codesAt(fallback, x)[c];
+        logE = g[c * codes + zc] - logT[fallback];
+      }
+      o[c] = std::exp(std::clamp(logE, -maxLog, maxLog));
+      bound = std::max(bound, std::clamp(logE, -maxLog, maxLog));
+    }
+    if (allBounds) {
+      for (int c = 0; c < nc; ++c) o[c] = std::exp(bound);
+      ++neutralRows[y];
     }
   }
+}
+
+template <int kFixed>
+void Merger::State::mergeRows(int y0, int y1, float* out) {
+  const std::size_t rowSamples = static_cast<std::size_t>(width) * channels;
+  detail::parallelFor(y1 - y0, threads, [&](int i) {
+    const int y = y0 + i;
+    const std::size_t first = static_cast<std::size_t>(y) * rowSamples;
+    float* outRow = out + static_cast<std::size_t>(i) * rowSamples;
+    // Every frame's codes read where they are, in their own type.
+    if (allPacked) {
+      std::vector<const std::uint8_t*> rowCodes(exposures);
+      for (int j = 0; j < exposures; ++j) rowCodes[j] = bracket.images[j].bytes.data() + first;
+      mergeRow<kFixed>(y, rowCodes, outRow);
+      return;
+    }
+    if (allWide) {
+      std::vector<const std::uint16_t*> rowCodes(exposures);
+      for (int j = 0; j < exposures; ++j) rowCodes[j] = bracket.images[j].codes.data() + first;
+      mergeRow<kFixed>(y, rowCodes, outRow);
+      return;
+    }
+    // Packed and wide frames mixed: the row's packed codes widened into a buffer of the
+    // thread's own (reused: fresh memory is what costs here), wide ones in place.
+    thread_local std::vector<std::uint16_t> widened;
+    widened.resize(static_cast<std::size_t>(exposures) * rowSamples);
+    std::vector<const std::uint16_t*> rowCodes(exposures);
+    for (int j = 0; j < exposures; ++j) {
+      const CodeImage& image = bracket.images[j];
+      if (image.packed()) {
+        std::uint16_t* dst = widened.data() + static_cast<std::size_t>(j) * rowSamples;
+        std::copy(image.bytes.begin() + first, image.bytes.begin() + first + rowSamples, dst);
+        rowCodes[j] = dst;
+      } else {
+        rowCodes[j] = image.codes.data() + first;
+      }
+    }
+    mergeRow<kFixed>(y, rowCodes, outRow);
+  });
+}
+
+Merger::Merger(const Bracket& bracket, const ResponseCurve& curve, const SensorLevels& levels,
+               const MergeOptions& options)
+    : state_(std::make_unique<State>(bracket, curve, levels, options)) {}
+
+Merger::~Merger() = default;
+
+int Merger::width() const noexcept { return state_->width; }
+int Merger::height() const noexcept { return state_->height; }
+int Merger::channels() const noexcept { return state_->channels; }
+
+void Merger::merge(int y0, int y1, float* out) {
+  if (y0 < 0 || y1 > state_->height || y0 > y1)
+    throw Error("merge: rows " + std::to_string(y0) + ".." + std::to_string(y1) + " outside 0.." +
+                std::to_string(state_->height));
+  // The pixel loop, compiled for three channels (nearly every bracket: the loops over channels
+  // unroll) and for any count.
+  if (state_->channels == 3) {
+    state_->mergeRows<3>(y0, y1, out);
+  } else {
+    state_->mergeRows<0>(y0, y1, out);
+  }
+}
+
+MergeReport Merger::report() const {
+  MergeReport report;
+  for (int y = 0; y < state_->height; ++y) {
+    report.uncovered += state_->uncoveredRows[y];
+    report.neutralLowerBounds += state_->neutralRows[y];
+    report.saturatedEverywhere += state_->saturatedRows[y];
+    report.darkEverywhere += state_->darkRows[y];
+  }
+  return report;
+}
+
+Image mergeExposures(const Bracket& bracket, const ResponseCurve& curve,
+                     const SensorLevels& levels, const MergeOptions& options,
+                     MergeReport* report) {
+  Merger merger(bracket, curve, levels, options);
+  Image out(merger.width(), merger.height(), merger.channels());
+  merger.merge(0, merger.height(), out.pixels.data());
+  if (report) *report = merger.report();
   return out;
 }
 

@@ -532,11 +532,21 @@ CodeImage readCodeImage(const fs::path& path, const ReadLimits& limits, CodeStor
 }
 
 WriteReport writeImage(const fs::path& path, const Image& image, const WriteOptions& options) {
-  const OutputKind kind = outputKind(path);
   if (image.empty() || image.width <= 0 || image.height <= 0 || image.channels <= 0)
     throw Error(path, "cannot write an empty image");
   if (image.pixels.size() != image.pixelCount() * static_cast<std::size_t>(image.channels))
     throw Error(path, "image buffer does not match its size");
+  const std::size_t row = static_cast<std::size_t>(image.width) * image.channels;
+  return writeImageRows(
+      path, image, [&](int y0, int) { return image.pixels.data() + static_cast<std::size_t>(y0) * row; },
+      options);
+}
+
+WriteReport writeImageRows(const fs::path& path, const Image& image, const RowSource& rows,
+                           const WriteOptions& options) {
+  const OutputKind kind = outputKind(path);
+  if (image.width <= 0 || image.height <= 0 || image.channels <= 0)
+    throw Error(path, "cannot write an empty image");
 
   int outChannels = image.channels;
   OIIO::TypeDesc fileType = OIIO::TypeDesc::FLOAT;
@@ -579,11 +589,11 @@ WriteReport writeImage(const fs::path& path, const Image& image, const WriteOpti
     encode.emplace(*options.ldrTransfer, 255, std::max(1, outChannels == 4 || outChannels == 2 ? outChannels - 1 : outChannels));
   const int encodeAlpha = outChannels == 4 || outChannels == 2 ? outChannels - 1 : -1;
   auto fill = [&](int y0, int y1, float* buffer) {
-    const std::size_t first = static_cast<std::size_t>(y0) * image.width;
-    const std::size_t last = static_cast<std::size_t>(y1) * image.width;
-    for (std::size_t i = first; i < last; ++i) {
-      const float* src = image.pixels.data() + i * image.channels;
-      float* dst = buffer + (i - first) * outChannels;
+    const float* band = rows(y0, y1);
+    const std::size_t pixels = static_cast<std::size_t>(y1 - y0) * image.width;
+    for (std::size_t i = 0; i < pixels; ++i) {
+      const float* src = band + i * image.channels;
+      float* dst = buffer + i * outChannels;
       for (int c = 0; c < outChannels; ++c) {
         // Same layout: channel for channel. Fewer output channels: RGB from RGB(A), grey to RGB.
         const int from = (outChannels == image.channels || image.channels >= 3) ? c : 0;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -74,5 +75,12 @@ struct AssembleResult {
 // pixel is well exposed anywhere, the exposure times contradict the images (unless
 // checkTimes is off), or a loaded curve does not fit the images.
 AssembleResult assemble(Bracket& bracket, const AssembleOptions& options);
+
+// The same with the merge handed to `merge`: every step before it runs, then merge(result, merger)
+// is called with the result so far (radiance empty) and a Merger over the bracket, which it
+// drives band by band (`probe assemble` writes each band as it is merged, never holding the
+// float image). result.merge then counts the rows it merged; result.radiance stays empty.
+using MergeSink = std::function<void(const AssembleResult& result, Merger& merger)>;
+AssembleResult assemble(Bracket& bracket, const AssembleOptions& options, const MergeSink& merge);
 
 }  // namespace probe

@@ -14,6 +14,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "probe/assemble/bracket.h"
@@ -37,6 +38,34 @@ struct MergeReport {
   // band (a lamp's core): given a neutral lower bound, the largest channel's, in each channel.
   std::uint64_t neutralLowerBounds = 0;
   std::uint64_t uncovered = 0;  // pixels no frame covers (alpha masks): written as 0
+};
+
+// The merge a band of rows at a time, for a writer that streams the result: `probe assemble`
+// merges each band of the output as it writes it, so the float image (144 MB for 12 MP) is never
+// held. mergeExposures is this over every row. Keeps references to its arguments, which must
+// outlive it.
+class Merger {
+ public:
+  // Throws probe::Error as mergeExposures does (curve or masks that do not match the bracket).
+  Merger(const Bracket& bracket, const ResponseCurve& curve, const SensorLevels& levels,
+         const MergeOptions& options = {});
+  ~Merger();
+  Merger(const Merger&) = delete;
+  Merger& operator=(const Merger&) = delete;
+
+  int width() const noexcept;
+  int height() const noexcept;
+  int channels() const noexcept;
+  // Rows [y0, y1) into out, (y1 - y0) rows of width * channels floats, in parallel over the rows
+  // (MergeOptions::threads). Rows may come in any order; merge each once for report() to count it
+  // once.
+  void merge(int y0, int y1, float* out);
+  // The counts over the rows merged so far.
+  MergeReport report() const;
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
 };
 
 Image mergeExposures(const Bracket& bracket, const ResponseCurve& curve,

@@ -19,6 +19,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -116,6 +117,15 @@ struct WriteReport {
 // WriteOptions::ldrTransfer, else values 0..1 scaled by 255), .tif / .tiff (32-bit float).
 WriteReport writeImage(const std::filesystem::path& path, const Image& image,
                        const WriteOptions& options = {});
+
+// writeImage for an image made band by band as it is written (`probe assemble` merges each band
+// of its output then: the whole float image is never held). `layout` gives the size, channels,
+// channel names and attributes; its pixels are not read (leave them empty). rows(y0, y1) returns
+// rows [y0, y1) with layout.channels floats per pixel, contiguous, valid until the next call; it
+// is called top to bottom, a band at a time. What it throws propagates, and no output is left.
+using RowSource = std::function<const float*(int y0, int y1)>;
+WriteReport writeImageRows(const std::filesystem::path& path, const Image& layout,
+                           const RowSource& rows, const WriteOptions& options = {});
 
 // Code values to .png, .tif/.tiff (8 or 16 bit) or .jpg (8 bit), exactly.
 void writeCodeImage(const std::filesystem::path& path, const CodeImage& image,
