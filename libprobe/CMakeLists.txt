@@ -6,6 +6,7 @@ add_library(probe
   src/core/error.cpp
   src/core/exposure.cpp
   src/core/file_prechecks.cpp
+  src/core/halves.cpp
   src/core/image.cpp
   src/core/image_io.cpp
   src/core/parallel.cpp

@@ -597,8 +597,17 @@ DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
   if (!anyMask) return result;
   std::vector<std::uint64_t> rowCounts(height, 0);
   detail::parallelFor(height, options.threads, [&](int y) {
+    // Only a pixel that some frame leaves out entirely (255) can lack a consistent source: rows
+    // with none (nearly all, and every row of a still frame) are skipped without reading a code.
+    const std::size_t rowStart = static_cast<std::size_t>(y) * width;
+    bool anyFull = false;
+    for (int j = 0; j < frames && !anyFull; ++j) {
+      const std::vector<std::uint8_t>& m = result.masks[j];
+      anyFull = !m.empty() && std::find(m.begin() + rowStart, m.begin() + rowStart + width, 255) != m.begin() + rowStart + width;
+    }
+    if (!anyFull) return;
     std::uint64_t count = 0;
-    for (std::size_t p = static_cast<std::size_t>(y) * width; p < static_cast<std::size_t>(y + 1) * width; ++p) {
+    for (std::size_t p = rowStart; p < rowStart + width; ++p) {
       if (!bracket.covered(ref, p) ||
           detail::wellExposed(detail::PixelCodes(bracket.images[ref], p, channels).data(), levels, channels))
         continue;

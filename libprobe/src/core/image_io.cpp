@@ -15,9 +15,13 @@
 #include <limits>
 #include <mutex>
 #include <system_error>
+#include <type_traits>
+#include <vector>
 
 #include "bulk_memory.h"
 #include "file_prechecks.h"
+#include "halves.h"
+#include "parallel.h"
 #include "probe/core/atomic_file.h"
 #include "probe/core/error.h"
 #include "probe/core/parallel.h"
@@ -399,18 +403,19 @@ void writeThroughOiio(const fs::path& path, const OIIO::ImageSpec& spec,
   writeAtomicallyThroughOiio(path, spec, [&](OIIO::ImageOutput& output) { return output.write_image(dataType, data); });
 }
 
-// The same for float rows made band by band: fill(y0, y1, buffer) writes rows [y0, y1) of the
-// output's layout into buffer; bands of OpenEXR's chunk height (32 rows for PIZ) multiples.
-template <typename Fill>
-void writeBandsThroughOiio(const fs::path& path, const OIIO::ImageSpec& spec, Fill&& fill) {
+// The same for rows made band by band: fill(y0, y1, buffer) writes rows [y0, y1) of the
+// output's layout into buffer, as samples of `type` (FLOAT or HALF, Sample); bands of OpenEXR's
+// chunk height (32 rows for PIZ) multiples.
+template <typename Sample, typename Fill>
+void writeBandsThroughOiio(const fs::path& path, const OIIO::ImageSpec& spec, OIIO::TypeDesc type, Fill&& fill) {
   writeAtomicallyThroughOiio(path, spec, [&](OIIO::ImageOutput& output) {
     const std::size_t row = static_cast<std::size_t>(spec.width) * spec.nchannels;
     const int rows = std::min(spec.height, 64);
-    std::vector<float> buffer(row * static_cast<std::size_t>(rows));
+    std::vector<Sample> buffer(row * static_cast<std::size_t>(rows));
     for (int y0 = 0; y0 < spec.height; y0 += rows) {
       const int y1 = std::min(spec.height, y0 + rows);
       fill(y0, y1, buffer.data());
-      if (!output.write_scanlines(spec.y + y0, spec.y + y1, 0, OIIO::TypeDesc::FLOAT, buffer.data())) return false;
+      if (!output.write_scanlines(spec.y + y0, spec.y + y1, 0, type, buffer.data())) return false;
     }
     return true;
   });
@@ -588,27 +593,49 @@ WriteReport writeImageRows(const fs::path& path, const Image& image, const RowSo
   if (options.ldrTransfer && (kind == OutputKind::Png || kind == OutputKind::Jpeg))
     encode.emplace(*options.ldrTransfer, 255, std::max(1, outChannels == 4 || outChannels == 2 ? outChannels - 1 : outChannels));
   const int encodeAlpha = outChannels == 4 || outChannels == 2 ? outChannels - 1 : -1;
-  auto fill = [&](int y0, int y1, float* buffer) {
-    const float* band = rows(y0, y1);
-    const std::size_t pixels = static_cast<std::size_t>(y1 - y0) * image.width;
-    for (std::size_t i = 0; i < pixels; ++i) {
-      const float* src = band + i * image.channels;
-      float* dst = buffer + i * outChannels;
+  // One row of samples fixed for the file, into dst (outChannels per pixel); returns how many
+  // were clamped.
+  auto fixRow = [&](const float* src, float* dst) {
+    std::uint64_t clamped = 0;
+    for (int x = 0; x < image.width; ++x, src += image.channels, dst += outChannels) {
       for (int c = 0; c < outChannels; ++c) {
         // Same layout: channel for channel. Fewer output channels: RGB from RGB(A), grey to RGB.
         const int from = (outChannels == image.channels || image.channels >= 3) ? c : 0;
         float v = src[from];
         if (!std::isfinite(v)) {
           v = 0.0f;
-          ++report.clampedSamples;
+          ++clamped;
         } else if (v < lowest || v > highest) {
           v = std::clamp(v, lowest, highest);
-          ++report.clampedSamples;
+          ++clamped;
         }
         if (encode && c != encodeAlpha) v = static_cast<float>(encode->encode(c, v)) / 255.0f;
         dst[c] = v;
       }
     }
+    return clamped;
+  };
+  // A band's rows in parallel (nearly all of the writer's own work, beside the codec's), into
+  // the codec's buffer: floats, or half EXR's halves (converted here, F16C where the CPU has it,
+  // rather than one more serial pass in OpenImageIO).
+  const std::size_t inRow = static_cast<std::size_t>(image.width) * image.channels;
+  const std::size_t outRow = static_cast<std::size_t>(image.width) * outChannels;
+  std::vector<std::uint64_t> clampedRows;
+  auto fillBand = [&](int y0, int y1, auto* buffer) {
+    const float* band = rows(y0, y1);
+    clampedRows.assign(static_cast<std::size_t>(y1 - y0), 0);
+    detail::parallelFor(y1 - y0, 0, [&](int i) {
+      const float* src = band + static_cast<std::size_t>(i) * inRow;
+      if constexpr (std::is_same_v<std::remove_pointer_t<decltype(buffer)>, float>) {
+        clampedRows[i] = fixRow(src, buffer + static_cast<std::size_t>(i) * outRow);
+      } else {
+        thread_local std::vector<float> fixed;
+        fixed.resize(outRow);
+        clampedRows[i] = fixRow(src, fixed.data());
+        detail::toHalves(fixed.data(), buffer + static_cast<std::size_t>(i) * outRow, outRow);
+      }
+    });
+    for (std::uint64_t n : clampedRows) report.clampedSamples += n;
   };
 
   OIIO::ImageSpec spec(image.width, image.height, outChannels, fileType);
@@ -637,7 +664,12 @@ WriteReport writeImageRows(const fs::path& path, const Image& image, const RowSo
       spec.attribute("oiio:ColorSpace", name);
     }
   }
-  writeBandsThroughOiio(path, spec, fill);
+  if (fileType == OIIO::TypeDesc::HALF)
+    writeBandsThroughOiio<std::uint16_t>(path, spec, OIIO::TypeDesc::HALF,
+                                         [&](int y0, int y1, std::uint16_t* b) { fillBand(y0, y1, b); });
+  else
+    writeBandsThroughOiio<float>(path, spec, OIIO::TypeDesc::FLOAT,
+                                 [&](int y0, int y1, float* b) { fillBand(y0, y1, b); });
   return report;
 }
 

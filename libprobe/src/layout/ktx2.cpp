@@ -12,13 +12,9 @@
 #include <limits>
 #include <system_error>
 
-#if defined(__x86_64__) || defined(__i386__)
-#include <cpuid.h>
-#include <immintrin.h>
-#endif
-
 #include "probe/core/atomic_file.h"
 #include "probe/core/error.h"
+#include "../core/halves.h"
 
 namespace probe {
 namespace fs = std::filesystem;
@@ -97,36 +93,6 @@ std::uint64_t rgbaChunk(const Image& face, std::size_t first, std::size_t count,
     }
   }
   return clamped;
-}
-
-#if defined(__x86_64__) || defined(__i386__)
-__attribute__((target("f16c,avx"))) void halvesF16c(const float* in, std::uint16_t* out, std::size_t n) {
-  std::size_t i = 0;
-  for (; i + 8 <= n; i += 8)
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + i),
-                     _mm256_cvtps_ph(_mm256_loadu_ps(in + i), _MM_FROUND_TO_NEAREST_INT));
-  for (; i < n; ++i) out[i] = half(in[i]).bits();
-}
-// F16C is CPUID leaf 1, ECX bit 29 (<cpuid.h>: bit_F16C); AVX through the compiler's own check,
-// which also asks whether the OS saves the YMM registers. Clang 14's __builtin_cpu_supports
-// does not know "f16c", so the bit is read directly.
-bool hasF16c() {
-  unsigned eax = 0, ebx = 0, ecx = 0, edx = 0;
-  if (!__get_cpuid(1, &eax, &ebx, &ecx, &edx)) return false;
-  return (ecx & bit_F16C) != 0 && __builtin_cpu_supports("avx");
-}
-#endif
-
-// Float to half bits, already clamped to half's range and finite.
-void toHalves(const float* in, std::uint16_t* out, std::size_t n) {
-#if defined(__x86_64__) || defined(__i386__)
-  static const bool f16c = hasF16c();
-  if (f16c) {
-    halvesF16c(in, out, n);
-    return;
-  }
-#endif
-  for (std::size_t i = 0; i < n; ++i) out[i] = half(in[i]).bits();
 }
 
 void writeAll(const fs::path& path, std::FILE* f, const void* data, std::size_t bytes) {
@@ -244,7 +210,7 @@ void writeKtx2Face(Ktx2Writer::State& st, const Image& face) {
       writeAll(st.path, st.file, st.chunk.data(), count * 4 * sizeof(float));
       st.written += count * 4 * sizeof(float);
     } else {
-      toHalves(st.chunk.data(), st.halves.data(), count * 4);
+      detail::toHalves(st.chunk.data(), st.halves.data(), count * 4);
       writeAll(st.path, st.file, st.halves.data(), count * 4 * 2);
       st.written += count * 4 * 2;
     }
