@@ -361,7 +361,7 @@ Command addAssembleCommand(CLI::App& app) {
   sub->add_option("--save-response", o->saveResponse, "Write the curve as CSV: z,r,g,b (ln exposure)");
   sub->add_option("--plot-response", o->plotResponse, "Draw the curve as an SVG plot");
   sub->add_flag("--align", o->align,
-                "Register the images first: translation, similarity or homography, chosen per frame by "
+                "Register the images first: translation, similarity, camera turn or homography, chosen per frame by "
                 "the data (MTB shift refined by ECC on log-gradients); borders are left to the "
                 "frames that cover them");
   sub->add_flag("--align-crop", o->alignCrop,

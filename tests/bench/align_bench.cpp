@@ -13,11 +13,12 @@
 // frame it takes; a homography fitted to those (a camera rotation is one) is its estimate. The
 // fit's residual is checked (the encoding's 1/64 px and nona's cubic on linear ramps).
 //
-//   build/release/bin/align_bench [DATA_DIR]
+//   build/release/bin/align_bench [--per-frame] [DATA_DIR]
 //
 // Prints Markdown (the table in docs/benchmarks.md comes from it). Error: RMS over a 17 x 17 grid
 // of where each non-reference frame's estimated and true transforms put the reference's pixels,
 // averaged over the frames; "max" is the worst frame.
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -145,7 +146,14 @@ std::vector<Homography> aisTransforms(const fs::path& dir, const Bracket& bracke
 }  // namespace
 
 int main(int argc, char** argv) {
-  const fs::path data = argc > 1 ? fs::path(argv[1]) : test::sharedData();
+  // --per-frame: each frame's model, error over the frame, correlation and errors on a 5 x 5 grid
+  // (corners included), to stderr.
+  fs::path data = test::sharedData();
+  bool perFrame = false;
+  for (int i = 1; i < argc; ++i) {
+    if (std::string(argv[i]) == "--per-frame") perFrame = true;
+    else data = argv[i];
+  }
   struct Case {
     const char* probe;
     std::vector<double> stops;
@@ -180,6 +188,24 @@ int main(int argc, char** argv) {
       std::vector<Homography> estimated;
       for (const FrameRegistration& r : reg) estimated.push_back(r.toFrame);
       const Errors probeErrors = errorsOf(estimated, sim);
+      if (perFrame)
+        for (std::size_t j = 0; j < reg.size(); ++j)
+          std::fprintf(stderr, "  frame %zu: %s, error %.3f px, rho %.3f\n", j, motionModelName(reg[j].model),
+                       transformDistanceRms(estimated[j], sim.truth[j], sim.bracket.width(), sim.bracket.height()), reg[j].correlation);
+      if (perFrame)
+        for (std::size_t j = 0; j < reg.size(); ++j) {
+          const int w = sim.bracket.width(), h = sim.bracket.height();
+          std::fprintf(stderr, "   frame %zu grid errors:", j);
+          for (int gy = 0; gy <= 4; ++gy) {
+            for (int gx = 0; gx <= 4; ++gx) {
+              const double x = (w - 1) * gx / 4.0, y = (h - 1) * gy / 4.0;
+              const auto a = estimated[j].apply(x, y), b = sim.truth[j].apply(x, y);
+              std::fprintf(stderr, " %.2f", std::hypot(a[0] - b[0], a[1] - b[1]));
+            }
+            std::fprintf(stderr, " /");
+          }
+          std::fprintf(stderr, "\n");
+        }
       char text[64];
       std::snprintf(text, sizeof text, "%.3f / %.3f | %.0f", probeErrors.mean, probeErrors.worst, probeMs);
       probeText = text;

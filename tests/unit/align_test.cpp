@@ -79,6 +79,38 @@ TEST(Registration, HandHeldBracketsWithinAThirdOfAPixel) {
   }
 }
 
+// A hand-held camera turns about its centre: the rotation model (yaw, pitch, roll, zoom and the
+// focal length, fitted) is chosen for such frames, whatever the lens, and holds the corners that
+// the general homography bends where the frame has little to fit (the brightest frame's clipped
+// corners: 0.32 px RMS with the homography on the lobby's +2 stop frame, 0.10 with the turn).
+TEST(Registration, ACameraTurnIsFittedAsATurnWithItsFocalLength) {
+  struct Case {
+    const char* probe;
+    std::vector<double> stops;
+    double fov;
+    std::uint32_t seed;
+  };
+  // Lenses of 40 and 90 degrees (the fit starts from 65) and the lobby's clipped +2 stop frame.
+  const std::vector<Case> cases = {{"forest", {-1, 0, 1}, 40, 11}, {"city", {-1, 0, 1}, 90, 12},
+                                   {"lobby", {-2, -1, 0, 1, 2}, 60, 2}};
+  for (const Case& c : cases) {
+    const SimulatedBracket sim = shaken(c.probe, c.stops, 0.015, 1.0, 0.003, c.fov, c.seed);
+    const std::vector<FrameRegistration> reg = registerBracket(sim.bracket);
+    int turns = 0, moved = 0;
+    for (std::size_t j = 0; j < reg.size(); ++j) {
+      const double error = transformDistanceRms(reg[j].toFrame, sim.truth[j], sim.bracket.width(), sim.bracket.height());
+      std::printf("%s %g deg frame %zu: error %.3f px RMS; %s\n", c.probe, c.fov, j, error, describe(reg[j]).c_str());
+      // Two thirds of the bar: the turn gives 0.02-0.15 px on these; the general
+      // homography alone, up to 0.32 on align_bench's lobby.
+      EXPECT_LE(error, 0.2) << c.probe << " " << c.fov << " deg frame " << j << ": " << describe(reg[j]);
+      if (j == sim.bracket.byExposure()[reg.size() / 2]) continue;
+      ++moved;
+      turns += reg[j].model == MotionModel::Rotation;
+    }
+    EXPECT_GE(2 * turns, moved) << c.probe << ": most moved frames are fitted as turns";
+  }
+}
+
 }  // namespace
 }  // namespace probe
 

@@ -1,6 +1,7 @@
 #include "probe/assemble/align.h"
 
 #include <algorithm>
+#include <cstdlib>
 #include <cassert>
 #include <cmath>
 #include <cstdio>
@@ -13,6 +14,7 @@
 #include <type_traits>
 
 #include "probe/core/error.h"
+#include "../core/parallel.h"
 
 namespace probe {
 namespace {
@@ -253,6 +255,9 @@ double transformDistanceMax(const Homography& a, const Homography& b, int width,
 }
 
 // A richer model must move some point of the frame this far from the simpler one's placement.
+// A held-out residual this much lower (relative) is clearly better, beyond what the half of the
+// pixels a model was not fitted on can tell apart.
+constexpr double kClearlyBetter = 0.01;
 constexpr double kModelMatters = 0.5;
 
 // Pixel coordinates of pyramid level l (each level halves, cv::pyrDown) to full resolution:
@@ -358,6 +363,8 @@ struct EccSums {
 
 template <MotionModel M>
 constexpr int kParameters = M == MotionModel::Translation ? 2 : M == MotionModel::Similarity ? 4 : 8;
+// The rotation model's parameters: increments of the rotation (3, about the axes), ln zoom, ln f.
+constexpr int kRotationParameters = 5;
 
 // One pass: the sums over the template's pixels whose warped position lands inside frame b on a
 // usable pixel. h: the transform in scaled coordinates (h[8] = 1).
@@ -365,57 +372,69 @@ template <MotionModel M>
 EccSums<kParameters<M>> eccPass(const cv::Mat& templ, const std::vector<EccSample>& image, int cols, int rows,
                                 const double (&h)[9], double cx, double cy, double s) {
   constexpr int K = kParameters<M>;
-  EccSums<K> sums;
   const double inv = 1 / s;
-  for (int y = 0; y < templ.rows; ++y) {
-    const float* trow = templ.ptr<float>(y);
-    const double yn = (y - cy) * inv;
-    EccSums<K> row;  // per row, then added: shorter sums, fewer rounding errors
-    for (int x = 0; x < templ.cols; ++x) {
-      const double xn = (x - cx) * inv;
-      double d = 1, un, vn;
-      if constexpr (M == MotionModel::Homography) {
-        d = 1 / (h[6] * xn + h[7] * yn + 1);
-        un = (h[0] * xn + h[1] * yn + h[2]) * d;
-        vn = (h[3] * xn + h[4] * yn + h[5]) * d;
-      } else {
-        un = h[0] * xn + h[1] * yn + h[2];
-        vn = h[3] * xn + h[4] * yn + h[5];
+  // Rows in a fixed number of contiguous chunks, summed in chunk order: the sums do not depend
+  // on how many threads ran them.
+  constexpr int kChunks = 8;
+  std::array<EccSums<K>, kChunks> parts;
+  detail::parallelFor(kChunks, 0, [&](int chunk) {
+    EccSums<K>& sums = parts[chunk];
+    const int yBegin = templ.rows * chunk / kChunks, yEnd = templ.rows * (chunk + 1) / kChunks;
+    for (int y = yBegin; y < yEnd; ++y) {
+      const float* trow = templ.ptr<float>(y);
+      const double yn = (y - cy) * inv;
+      EccSums<K> row;  // per row, then added: shorter sums, fewer rounding errors
+      for (int x = 0; x < templ.cols; ++x) {
+        const double xn = (x - cx) * inv;
+        double d = 1, un, vn;
+        if constexpr (M == MotionModel::Homography) {
+          d = 1 / (h[6] * xn + h[7] * yn + 1);
+          un = (h[0] * xn + h[1] * yn + h[2]) * d;
+          vn = (h[3] * xn + h[4] * yn + h[5]) * d;
+        } else {
+          un = h[0] * xn + h[1] * yn + h[2];
+          vn = h[3] * xn + h[4] * yn + h[5];
+        }
+        const double u = cx + s * un, v = cy + s * vn;
+        if (!(u >= 0 && v >= 0 && u <= cols - 1 && v <= rows - 1)) continue;
+        // The mask by its nearest pixel (as ECC warps it), the rest bilinearly.
+        const int nu = static_cast<int>(u + 0.5), nv = static_cast<int>(v + 0.5);
+        if (image[static_cast<std::size_t>(nv) * cols + nu].usable == 0) continue;
+        const int x0 = std::min(static_cast<int>(u), cols - 2), y0 = std::min(static_cast<int>(v), rows - 2);
+        const float fx = static_cast<float>(u - x0), fy = static_cast<float>(v - y0);
+        const EccSample* p = &image[static_cast<std::size_t>(y0) * cols + x0];
+        const EccSample &p00 = p[0], &p01 = p[1], &p10 = p[cols], &p11 = p[cols + 1];
+        const float w00 = (1 - fx) * (1 - fy), w01 = fx * (1 - fy), w10 = (1 - fx) * fy, w11 = fx * fy;
+        const double iv = w00 * p00.value + w01 * p01.value + w10 * p10.value + w11 * p11.value;
+        const double gx = (w00 * p00.gx + w01 * p01.gx + w10 * p10.gx + w11 * p11.gx) * s * d;
+        const double gy = (w00 * p00.gy + w01 * p01.gy + w10 * p10.gy + w11 * p11.gy) * s * d;
+        double j[K];
+        if constexpr (M == MotionModel::Translation) {
+          j[0] = gx, j[1] = gy;
+        } else if constexpr (M == MotionModel::Similarity) {
+          j[0] = gx * xn + gy * yn, j[1] = gy * xn - gx * yn, j[2] = gx, j[3] = gy;
+        } else {
+          const double q = -(gx * un + gy * vn);
+          j[0] = gx * xn, j[1] = gx * yn, j[2] = gx, j[3] = gy * xn, j[4] = gy * yn, j[5] = gy;
+          j[6] = q * xn, j[7] = q * yn;
+        }
+        const double tv = trow[x];
+        row.n += 1, row.t += tv, row.tt += tv * tv, row.i += iv, row.ii += iv * iv, row.ti += tv * iv;
+        for (int k = 0; k < K; ++k) {
+          row.g[k] += j[k];
+          row.gt[k] += j[k] * tv;
+          row.gi[k] += j[k] * iv;
+          for (int l = k; l < K; ++l) row.hessian(k, l) += j[k] * j[l];
+        }
       }
-      const double u = cx + s * un, v = cy + s * vn;
-      if (!(u >= 0 && v >= 0 && u <= cols - 1 && v <= rows - 1)) continue;
-      // The mask by its nearest pixel (as ECC warps it), the rest bilinearly.
-      const int nu = static_cast<int>(u + 0.5), nv = static_cast<int>(v + 0.5);
-      if (image[static_cast<std::size_t>(nv) * cols + nu].usable == 0) continue;
-      const int x0 = std::min(static_cast<int>(u), cols - 2), y0 = std::min(static_cast<int>(v), rows - 2);
-      const float fx = static_cast<float>(u - x0), fy = static_cast<float>(v - y0);
-      const EccSample* p = &image[static_cast<std::size_t>(y0) * cols + x0];
-      const EccSample &p00 = p[0], &p01 = p[1], &p10 = p[cols], &p11 = p[cols + 1];
-      const float w00 = (1 - fx) * (1 - fy), w01 = fx * (1 - fy), w10 = (1 - fx) * fy, w11 = fx * fy;
-      const double iv = w00 * p00.value + w01 * p01.value + w10 * p10.value + w11 * p11.value;
-      const double gx = (w00 * p00.gx + w01 * p01.gx + w10 * p10.gx + w11 * p11.gx) * s * d;
-      const double gy = (w00 * p00.gy + w01 * p01.gy + w10 * p10.gy + w11 * p11.gy) * s * d;
-      double j[K];
-      if constexpr (M == MotionModel::Translation) {
-        j[0] = gx, j[1] = gy;
-      } else if constexpr (M == MotionModel::Similarity) {
-        j[0] = gx * xn + gy * yn, j[1] = gy * xn - gx * yn, j[2] = gx, j[3] = gy;
-      } else {
-        const double q = -(gx * un + gy * vn);
-        j[0] = gx * xn, j[1] = gx * yn, j[2] = gx, j[3] = gy * xn, j[4] = gy * yn, j[5] = gy;
-        j[6] = q * xn, j[7] = q * yn;
-      }
-      const double tv = trow[x];
-      row.n += 1, row.t += tv, row.tt += tv * tv, row.i += iv, row.ii += iv * iv, row.ti += tv * iv;
-      for (int k = 0; k < K; ++k) {
-        row.g[k] += j[k];
-        row.gt[k] += j[k] * tv;
-        row.gi[k] += j[k] * iv;
-        for (int l = k; l < K; ++l) row.hessian(k, l) += j[k] * j[l];
-      }
+      sums.n += row.n, sums.t += row.t, sums.tt += row.tt, sums.i += row.i, sums.ii += row.ii, sums.ti += row.ti;
+      sums.g += row.g, sums.gt += row.gt, sums.gi += row.gi, sums.hessian += row.hessian;
     }
-    sums.n += row.n, sums.t += row.t, sums.tt += row.tt, sums.i += row.i, sums.ii += row.ii, sums.ti += row.ti;
-    sums.g += row.g, sums.gt += row.gt, sums.gi += row.gi, sums.hessian += row.hessian;
+  });
+  EccSums<K> sums;
+  for (const EccSums<K>& part : parts) {
+    sums.n += part.n, sums.t += part.t, sums.tt += part.tt, sums.i += part.i, sums.ii += part.ii, sums.ti += part.ti;
+    sums.g += part.g, sums.gt += part.gt, sums.gi += part.gi, sums.hessian += part.hessian;
   }
   return sums;
 }
@@ -483,6 +502,180 @@ double eccFit(const cv::Mat& templ, const cv::Mat& image, const cv::Mat& gradX, 
   return rho;
 }
 
+// The rotation model in scaled coordinates (principal point at the frame's centre, focal length
+// f in units of half the long side): H = diag(z f, z f, 1) R diag(1 / f, 1 / f, 1), normalised to
+// H[8] = 1.
+struct CameraTurn {
+  cv::Matx33d rotation = cv::Matx33d::eye();
+  double logZoom = 0, logFocal = 0;
+
+  std::array<double, 9> homography() const {
+    const double f = std::exp(logFocal), zf = std::exp(logZoom) * f;
+    const cv::Matx33d h = cv::Matx33d(zf, 0, 0, 0, zf, 0, 0, 0, 1) * rotation * cv::Matx33d(1 / f, 0, 0, 0, 1 / f, 0, 0, 0, 1);
+    std::array<double, 9> out;
+    for (int k = 0; k < 9; ++k) out[k] = h.val[k] / h.val[8];
+    return out;
+  }
+  // The turn after an increment p (rotation about x, y, z; ln zoom; ln f).
+  CameraTurn moved(const double* p) const {
+    CameraTurn t = *this;
+    // Rodrigues' formula: the rotation by |w| about w.
+    const cv::Vec3d w(p[0], p[1], p[2]);
+    const double angle = cv::norm(w);
+    const cv::Matx33d cross(0, -w[2], w[1], w[2], 0, -w[0], -w[1], w[0], 0);
+    const double a = angle > 1e-12 ? std::sin(angle) / angle : 1.0;
+    const double b = angle > 1e-6 ? (1 - std::cos(angle)) / (angle * angle) : 0.5;
+    const cv::Matx33d r = cv::Matx33d::eye() + a * cross + b * (cross * cross);
+    t.rotation = r * rotation;
+    t.logZoom += p[3];
+    t.logFocal += p[4];
+    return t;
+  }
+  // The nearest turn to homography h (scaled coordinates) for focal length exp(logFocal):
+  // K^-1 h K is diag(z, z, 1) R up to scale; R is the nearest rotation to it (SVD). residual:
+  // how far K^-1 h K, with the zoom taken out, is from that rotation (Frobenius).
+  static CameraTurn from(const double (&h)[9], double logFocal, double* residual = nullptr) {
+    CameraTurn t;
+    t.logFocal = logFocal;
+    const double f = std::exp(logFocal);
+    cv::Matx33d m = cv::Matx33d(1 / f, 0, 0, 0, 1 / f, 0, 0, 0, 1) * cv::Matx33d(h) * cv::Matx33d(f, 0, 0, 0, f, 0, 0, 0, 1);
+    auto rowNorm = [&](int r) { return std::sqrt(m(r, 0) * m(r, 0) + m(r, 1) * m(r, 1) + m(r, 2) * m(r, 2)); };
+    const double lambda = rowNorm(2), z = 0.5 * (rowNorm(0) + rowNorm(1)) / lambda;
+    t.logZoom = std::log(z);
+    for (int c = 0; c < 3; ++c) {
+      m(0, c) /= z * lambda;
+      m(1, c) /= z * lambda;
+      m(2, c) /= lambda;
+    }
+    cv::Matx33d u, vt;
+    cv::Matx31d w;
+    cv::SVD::compute(m, w, u, vt);
+    cv::Matx33d r = u * vt;
+    if (cv::determinant(r) < 0) {
+      for (int k = 0; k < 3; ++k) u(k, 2) = -u(k, 2);
+      r = u * vt;
+    }
+    t.rotation = r;
+    if (residual) *residual = cv::norm(m - r);
+    return t;
+  }
+  // The turn nearest to h over focal lengths too: the one whose K^-1 h K is most nearly a zoomed
+  // rotation, searched in ln f over fields of view of 10 to 150 degrees (a grid, then a golden
+  // section); `preferred` wins ties (a homography with no perspective fits every f alike).
+  static CameraTurn fitted(const double (&h)[9], double preferred) {
+    auto cost = [&](double logF) {
+      double r = 0;
+      from(h, logF, &r);
+      return r + 1e-9 * (logF - preferred) * (logF - preferred);
+    };
+    const double lo = std::log(1 / std::tan(75.0 * CV_PI / 180.0)), hi = std::log(1 / std::tan(5.0 * CV_PI / 180.0));
+    constexpr int kGrid = 48;
+    double best = preferred, bestCost = cost(preferred);
+    for (int i = 0; i <= kGrid; ++i) {
+      const double x = lo + (hi - lo) * i / kGrid, c = cost(x);
+      if (c < bestCost) best = x, bestCost = c;
+    }
+    double a = std::max(lo, best - (hi - lo) / kGrid), b = std::min(hi, best + (hi - lo) / kGrid);
+    const double g = 0.5 * (std::sqrt(5.0) - 1);
+    double x1 = b - g * (b - a), x2 = a + g * (b - a), c1 = cost(x1), c2 = cost(x2);
+    for (int i = 0; i < 40; ++i) {
+      if (c1 < c2) {
+        b = x2, x2 = x1, c2 = c1, x1 = b - g * (b - a), c1 = cost(x1);
+      } else {
+        a = x1, x1 = x2, c1 = c2, x2 = a + g * (b - a), c2 = cost(x2);
+      }
+    }
+    const double x = c1 < c2 ? x1 : x2;
+    return from(h, (c1 < c2 ? c1 : c2) < bestCost ? x : best);
+  }
+};
+
+// The focal length a rotation fit starts from, as a horizontal field of view: a phone's main
+// camera or a standard zoom's wide end (about 65 degrees). It is fitted with the rest where the
+// frames' perspective shows it; where it does not, the data do not depend on it.
+constexpr double kStartFieldOfViewDegrees = 65.0;
+
+// ECC for the rotation model: the homography's sums at the current turn, projected onto the
+// turn's 5 parameters through the Jacobian of the normalised homography (by central
+// differences): the sums are linear in each pixel's Jacobian row, so J_turn = J_h M gives
+// Hessian M^T H M and projections M^T g. A small ridge on ln f keeps the step defined when the
+// perspective is too weak to show the focal length (a pure roll).
+double eccFitRotation(const cv::Mat& templ, const cv::Mat& image, const cv::Mat& gradX, const cv::Mat& gradY,
+                      const cv::Mat& mask, Homography& local, const cv::TermCriteria& criteria, EccBuffers& buffers) {
+  constexpr int K = kRotationParameters;
+  const int cols = image.cols, rows = image.rows;
+  buffers.image.resize(static_cast<std::size_t>(cols) * rows);
+  for (int y = 0; y < rows; ++y) {
+    const float *v = image.ptr<float>(y), *gx = gradX.ptr<float>(y), *gy = gradY.ptr<float>(y);
+    const std::uint8_t* m = mask.ptr<std::uint8_t>(y);
+    EccSample* out = &buffers.image[static_cast<std::size_t>(y) * cols];
+    for (int x = 0; x < cols; ++x) {
+      const float u = m[x] ? 1.0f : 0.0f;
+      out[x] = {v[x], gx[x] * u, gy[x] * u, u};
+    }
+  }
+  const double cx = (cols - 1) / 2.0, cy = (rows - 1) / 2.0, s = std::max(cols, rows) / 2.0;
+  const Homography toScaled{{1 / s, 0, -cx / s, 0, 1 / s, -cy / s, 0, 0, 1}};
+  const Homography scaled = toScaled * local * toScaled.inverse();
+  double h0[9];
+  for (int k = 0; k < 9; ++k) h0[k] = scaled.m[k] / scaled.m[8];
+  // Half the long side over tan(half the field of view), in units of half the long side.
+  const double startFocal = 1.0 / std::tan(0.5 * kStartFieldOfViewDegrees * CV_PI / 180.0);
+  // The turn the start stands for, its focal length included: a rotation fit refined from a
+  // coarser level's, or from its half-pixels fit, keeps the focal length it found.
+  // An affine start (a translation's or a similarity's) shows no focal length (it fits a
+  // telephoto best): it starts from the usual lens.
+  CameraTurn turn = std::abs(h0[6]) + std::abs(h0[7]) < 1e-6 ? CameraTurn::from(h0, std::log(startFocal))
+                                                              : CameraTurn::fitted(h0, std::log(startFocal));
+  double rho = -1, last = -2;
+  double h[9];
+  for (int iteration = 0; iteration < criteria.maxCount && std::abs(rho - last) >= criteria.epsilon; ++iteration) {
+    const std::array<double, 9> hc = turn.homography();
+    for (int k = 0; k < 9; ++k) h[k] = hc[k];
+    const EccSums<8> sums = eccPass<MotionModel::Homography>(templ, buffers.image, cols, rows, h, cx, cy, s);
+    if (sums.n < K + 1) CV_Error(cv::Error::StsNoConv, "no overlap");
+    // M: d(h_k) / d(p_i), k < 8.
+    cv::Matx<double, 8, K> jac;
+    for (int i = 0; i < K; ++i) {
+      constexpr double kStep = 1e-6;
+      double p[K] = {0, 0, 0, 0, 0};
+      p[i] = kStep;
+      const std::array<double, 9> plus = turn.moved(p).homography();
+      p[i] = -kStep;
+      const std::array<double, 9> minus = turn.moved(p).homography();
+      for (int k = 0; k < 8; ++k) jac(k, i) = (plus[k] - minus[k]) / (2 * kStep);
+    }
+    cv::Matx<double, 8, 8> hh = sums.hessian;
+    for (int k = 0; k < 8; ++k)
+      for (int l = 0; l < k; ++l) hh(k, l) = hh(l, k);
+    cv::Matx<double, K, K> hessian = jac.t() * hh * jac;
+    const cv::Vec<double, K> g = jac.t() * sums.g, gt = jac.t() * sums.gt, gi = jac.t() * sums.gi;
+    double trace = 0;
+    for (int k = 0; k < K; ++k) trace += hessian(k, k);
+    hessian(4, 4) += 1e-6 * trace;
+    const double tMean = sums.t / sums.n, iMean = sums.i / sums.n;
+    const double tNorm2 = sums.tt - sums.n * tMean * tMean, iNorm2 = sums.ii - sums.n * iMean * iMean;
+    const double correlation = sums.ti - sums.n * tMean * iMean;
+    last = rho;
+    rho = correlation / std::sqrt(tNorm2 * iNorm2);
+    if (!std::isfinite(rho)) CV_Error(cv::Error::StsNoConv, "no overlap");
+    const cv::Vec<double, K> iProj = gi - iMean * g, tProj = gt - tMean * g;
+    const cv::Matx<double, K, K> inverse = hessian.inv(cv::DECOMP_CHOLESKY);
+    const cv::Vec<double, K> iHessian = inverse * iProj;
+    const double lambdaN = iNorm2 - iProj.dot(iHessian);
+    const double lambdaD = correlation - tProj.dot(iHessian);
+    if (lambdaD <= 0) CV_Error(cv::Error::StsNoConv, "the correlation is going to be minimised");
+    const double lambda = lambdaN / lambdaD;
+    const cv::Vec<double, K> delta = inverse * (lambda * tProj - iProj);
+    turn = turn.moved(delta.val);
+  }
+  const std::array<double, 9> hc = turn.homography();
+  Homography fitted;
+  for (int k = 0; k < 9; ++k) fitted.m[k] = hc[k];
+  local = toScaled.inverse() * fitted * toScaled;
+  return rho;
+}
+
 // One ECC fit of `model`, from `h` (full-resolution coordinates), coarse to fine over levels
 // top .. bottom; returns false when ECC does not converge. rho: the last level's correlation.
 // `refining`: h is already this model's fit at the level above (else a simpler model's, or the
@@ -516,6 +709,9 @@ bool fitEcc(const GradientPyramid& a, const GradientPyramid& b, MotionModel mode
           break;
         case MotionModel::Similarity:
           rho = eccFit<MotionModel::Similarity>(templ, image, gx, gy, mask, local, criteria, buffers);
+          break;
+        case MotionModel::Rotation:
+          rho = eccFitRotation(templ, image, gx, gy, mask, local, criteria, buffers);
           break;
         case MotionModel::Homography:
           rho = eccFit<MotionModel::Homography>(templ, image, gx, gy, mask, local, criteria, buffers);
@@ -611,6 +807,7 @@ const char* motionModelName(MotionModel model) {
   switch (model) {
     case MotionModel::Translation: return "translation";
     case MotionModel::Similarity: return "similarity";
+    case MotionModel::Rotation: return "rotation";
     case MotionModel::Homography: return "homography";
   }
   return "?";
@@ -673,17 +870,29 @@ std::vector<FrameRegistration> registerBracket(const Bracket& bracket, const Reg
       fail("the correlation of their gradients does not converge");
     MotionModel model = MotionModel::Translation;
     double residual = heldOutResidual(pyramid[a], pyramid[b], current, judge, train);
-    for (MotionModel richer : {MotionModel::Similarity, MotionModel::Homography}) {
+    for (MotionModel richer : {MotionModel::Similarity, MotionModel::Rotation, MotionModel::Homography}) {
       if (static_cast<int>(richer) > static_cast<int>(options.richestModel)) break;
       Homography candidate = current;
       double rhoRich = 0;
-      // A homography's perspective terms are ill-determined on a coarse level's few pixels (it
-      // diverged there from a good start): it starts at the judging level, from the simpler
-      // models' estimate.
-      const int start = richer == MotionModel::Homography ? judge : levels - 1;
+      // Perspective terms are ill-determined on a coarse level's few pixels (a homography
+      // diverged there from a good start): the rotation and the homography start at the judging
+      // level, from the simpler models' estimate (the rotation started coarsest gave the same
+      // fits on align_bench, for a quarter more time).
+      const int start = richer == MotionModel::Similarity ? levels - 1 : judge;
       if (!fitEcc(pyramid[a], pyramid[b], richer, start, judge, candidate, rhoRich, buffers, false, &train)) continue;
       const double residualRich = heldOutResidual(pyramid[a], pyramid[b], candidate, judge, train);
-      if (residualRich < residual && transformDistanceMax(candidate, current, width, height) > kModelMatters) {
+      if (transformDistanceMax(candidate, current, width, height) <= kModelMatters) continue;
+      // The rotation model over a similarity unless the similarity is clearly better (a
+      // similarity is a turn seen through an infinitely long lens: for a hand-held camera the
+      // turn is the physics, and on the held-out half the two often differ by less than the
+      // corners they disagree on can show); the general homography only when clearly better
+      // than the model before it (its 3 more parameters bend the frame where it has little to
+      // fit: 0.32 px at a clipped corner of align_bench's lobby, against 0.10 for the turn).
+      const bool better = richer == MotionModel::Rotation && model == MotionModel::Similarity
+                              ? residualRich < residual * (1 + kClearlyBetter)
+                          : richer == MotionModel::Homography ? residualRich < residual * (1 - kClearlyBetter)
+                                                              : residualRich < residual;
+      if (better) {
         current = candidate;
         residual = residualRich;
         model = richer;

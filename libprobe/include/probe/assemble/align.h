@@ -84,8 +84,11 @@ struct Homography {
 // a width x height frame (its corners included): the registration error over the frame.
 double transformDistanceRms(const Homography& a, const Homography& b, int width, int height);
 
-enum class MotionModel { Translation, Similarity, Homography };
-const char* motionModelName(MotionModel model);  // "translation", "similarity", "homography"
+// Rotation: a camera turned about its centre (yaw, pitch, roll), zoomed, with its focal length
+// fitted too: the homography K' R K^-1 of a hand-held camera, with 5 parameters to the general
+// homography's 8 (which it bends where the frame has nothing to fit, e.g. clipped corners).
+enum class MotionModel { Translation, Similarity, Rotation, Homography };
+const char* motionModelName(MotionModel model);  // "translation", "similarity", "rotation", "homography"
 
 struct FrameRegistration {
   // Reference pixel -> this frame's pixel: the frame's pixel that shows what the reference shows
