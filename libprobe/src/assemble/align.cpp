@@ -439,14 +439,9 @@ EccSums<kParameters<M>> eccPass(const cv::Mat& templ, const std::vector<EccSampl
   return sums;
 }
 
-// ECC of `templ` (frame a's level) against frame b's level (`image`, its gradients gx, gy and
-// `mask`, 255 where usable, all in b's pixels). Updates `local` (a's pixel -> b's); returns the
-// correlation of the last transform evaluated; throws cv::Exception, as findTransformECC does,
-// when there is no overlap or the update would minimise the correlation instead.
-template <MotionModel M>
-double eccFit(const cv::Mat& templ, const cv::Mat& image, const cv::Mat& gradX, const cv::Mat& gradY,
-              const cv::Mat& mask, Homography& local, const cv::TermCriteria& criteria, EccBuffers& buffers) {
-  constexpr int K = kParameters<M>;
+// Frame b's level packed for eccPass (EccSample), into the reused buffer.
+void packEccImage(const cv::Mat& image, const cv::Mat& gradX, const cv::Mat& gradY, const cv::Mat& mask,
+                  EccBuffers& buffers) {
   const int cols = image.cols, rows = image.rows;
   buffers.image.resize(static_cast<std::size_t>(cols) * rows);
   for (int y = 0; y < rows; ++y) {
@@ -458,6 +453,43 @@ double eccFit(const cv::Mat& templ, const cv::Mat& image, const cv::Mat& gradX, 
       out[x] = {v[x], gx[x] * u, gy[x] * u, u};
     }
   }
+}
+
+// One ECC iteration from a pass's sums (the Hessian's upper triangle is read): the correlation
+// of the transform they were taken at, into rho, and the parameters' increment.
+template <int K>
+cv::Vec<double, K> eccStep(const EccSums<K>& sums, double& rho) {
+  if (sums.n < K + 1) CV_Error(cv::Error::StsNoConv, "no overlap");
+  const double tMean = sums.t / sums.n, iMean = sums.i / sums.n;
+  const double tNorm2 = sums.tt - sums.n * tMean * tMean, iNorm2 = sums.ii - sums.n * iMean * iMean;
+  const double correlation = sums.ti - sums.n * tMean * iMean;
+  rho = correlation / std::sqrt(tNorm2 * iNorm2);
+  if (!std::isfinite(rho)) CV_Error(cv::Error::StsNoConv, "no overlap");
+  cv::Matx<double, K, K> hessian = sums.hessian;
+  for (int k = 0; k < K; ++k)
+    for (int l = 0; l < k; ++l) hessian(k, l) = hessian(l, k);
+  // Projections of the zero-mean images (masked) onto the Jacobian.
+  const cv::Vec<double, K> iProj = sums.gi - iMean * sums.g, tProj = sums.gt - tMean * sums.g;
+  const cv::Matx<double, K, K> inverse = hessian.inv(cv::DECOMP_CHOLESKY);
+  const cv::Vec<double, K> iHessian = inverse * iProj;
+  const double lambdaN = iNorm2 - iProj.dot(iHessian);
+  const double lambdaD = correlation - tProj.dot(iHessian);
+  if (lambdaD <= 0) CV_Error(cv::Error::StsNoConv, "the correlation is going to be minimised");
+  const double lambda = lambdaN / lambdaD;
+  // The error image lambda T - I, projected: linear in the projections above.
+  return inverse * (lambda * tProj - iProj);
+}
+
+// ECC of `templ` (frame a's level) against frame b's level (`image`, its gradients gx, gy and
+// `mask`, 255 where usable, all in b's pixels). Updates `local` (a's pixel -> b's); returns the
+// correlation of the last transform evaluated; throws cv::Exception, as findTransformECC does,
+// when there is no overlap or the update would minimise the correlation instead.
+template <MotionModel M>
+double eccFit(const cv::Mat& templ, const cv::Mat& image, const cv::Mat& gradX, const cv::Mat& gradY,
+              const cv::Mat& mask, Homography& local, const cv::TermCriteria& criteria, EccBuffers& buffers) {
+  constexpr int K = kParameters<M>;
+  const int cols = image.cols, rows = image.rows;
+  packEccImage(image, gradX, gradY, mask, buffers);
   // Scaled coordinates: xn = (x - c) / s, the same for both frames (one level, one size).
   const double cx = (cols - 1) / 2.0, cy = (rows - 1) / 2.0, s = std::max(cols, rows) / 2.0;
   const Homography toScaled{{1 / s, 0, -cx / s, 0, 1 / s, -cy / s, 0, 0, 1}};
@@ -468,26 +500,8 @@ double eccFit(const cv::Mat& templ, const cv::Mat& image, const cv::Mat& gradX, 
   double rho = -1, last = -2;
   for (int iteration = 0; iteration < criteria.maxCount && std::abs(rho - last) >= criteria.epsilon; ++iteration) {
     const EccSums<K> sums = eccPass<M>(templ, buffers.image, cols, rows, h, cx, cy, s);
-    if (sums.n < K + 1) CV_Error(cv::Error::StsNoConv, "no overlap");
-    const double tMean = sums.t / sums.n, iMean = sums.i / sums.n;
-    const double tNorm2 = sums.tt - sums.n * tMean * tMean, iNorm2 = sums.ii - sums.n * iMean * iMean;
-    const double correlation = sums.ti - sums.n * tMean * iMean;
     last = rho;
-    rho = correlation / std::sqrt(tNorm2 * iNorm2);
-    if (!std::isfinite(rho)) CV_Error(cv::Error::StsNoConv, "no overlap");
-    cv::Matx<double, K, K> hessian = sums.hessian;
-    for (int k = 0; k < K; ++k)
-      for (int l = 0; l < k; ++l) hessian(k, l) = hessian(l, k);
-    // Projections of the zero-mean images (masked) onto the Jacobian.
-    const cv::Vec<double, K> iProj = sums.gi - iMean * sums.g, tProj = sums.gt - tMean * sums.g;
-    const cv::Matx<double, K, K> inverse = hessian.inv(cv::DECOMP_CHOLESKY);
-    const cv::Vec<double, K> iHessian = inverse * iProj;
-    const double lambdaN = iNorm2 - iProj.dot(iHessian);
-    const double lambdaD = correlation - tProj.dot(iHessian);
-    if (lambdaD <= 0) CV_Error(cv::Error::StsNoConv, "the correlation is going to be minimised");
-    const double lambda = lambdaN / lambdaD;
-    // The error image lambda T - I, projected: linear in the projections above.
-    const cv::Vec<double, K> delta = inverse * (lambda * tProj - iProj);
+    const cv::Vec<double, K> delta = eccStep(sums, rho);
     if constexpr (M == MotionModel::Translation) {
       h[2] += delta[0], h[5] += delta[1];
     } else if constexpr (M == MotionModel::Similarity) {
@@ -604,16 +618,7 @@ double eccFitRotation(const cv::Mat& templ, const cv::Mat& image, const cv::Mat&
                       const cv::Mat& mask, Homography& local, const cv::TermCriteria& criteria, EccBuffers& buffers) {
   constexpr int K = kRotationParameters;
   const int cols = image.cols, rows = image.rows;
-  buffers.image.resize(static_cast<std::size_t>(cols) * rows);
-  for (int y = 0; y < rows; ++y) {
-    const float *v = image.ptr<float>(y), *gx = gradX.ptr<float>(y), *gy = gradY.ptr<float>(y);
-    const std::uint8_t* m = mask.ptr<std::uint8_t>(y);
-    EccSample* out = &buffers.image[static_cast<std::size_t>(y) * cols];
-    for (int x = 0; x < cols; ++x) {
-      const float u = m[x] ? 1.0f : 0.0f;
-      out[x] = {v[x], gx[x] * u, gy[x] * u, u};
-    }
-  }
+  packEccImage(image, gradX, gradY, mask, buffers);
   const double cx = (cols - 1) / 2.0, cy = (rows - 1) / 2.0, s = std::max(cols, rows) / 2.0;
   const Homography toScaled{{1 / s, 0, -cx / s, 0, 1 / s, -cy / s, 0, 0, 1}};
   const Homography scaled = toScaled * local * toScaled.inverse();
@@ -648,25 +653,16 @@ double eccFitRotation(const cv::Mat& templ, const cv::Mat& image, const cv::Mat&
     cv::Matx<double, 8, 8> hh = sums.hessian;
     for (int k = 0; k < 8; ++k)
       for (int l = 0; l < k; ++l) hh(k, l) = hh(l, k);
-    cv::Matx<double, K, K> hessian = jac.t() * hh * jac;
-    const cv::Vec<double, K> g = jac.t() * sums.g, gt = jac.t() * sums.gt, gi = jac.t() * sums.gi;
+    EccSums<K> turnSums;
+    turnSums.n = sums.n, turnSums.t = sums.t, turnSums.tt = sums.tt, turnSums.i = sums.i, turnSums.ii = sums.ii,
+    turnSums.ti = sums.ti;
+    turnSums.hessian = jac.t() * hh * jac;
+    turnSums.g = jac.t() * sums.g, turnSums.gt = jac.t() * sums.gt, turnSums.gi = jac.t() * sums.gi;
     double trace = 0;
-    for (int k = 0; k < K; ++k) trace += hessian(k, k);
-    hessian(4, 4) += 1e-6 * trace;
-    const double tMean = sums.t / sums.n, iMean = sums.i / sums.n;
-    const double tNorm2 = sums.tt - sums.n * tMean * tMean, iNorm2 = sums.ii - sums.n * iMean * iMean;
-    const double correlation = sums.ti - sums.n * tMean * iMean;
+    for (int k = 0; k < K; ++k) trace += turnSums.hessian(k, k);
+    turnSums.hessian(4, 4) += 1e-6 * trace;
     last = rho;
-    rho = correlation / std::sqrt(tNorm2 * iNorm2);
-    if (!std::isfinite(rho)) CV_Error(cv::Error::StsNoConv, "no overlap");
-    const cv::Vec<double, K> iProj = gi - iMean * g, tProj = gt - tMean * g;
-    const cv::Matx<double, K, K> inverse = hessian.inv(cv::DECOMP_CHOLESKY);
-    const cv::Vec<double, K> iHessian = inverse * iProj;
-    const double lambdaN = iNorm2 - iProj.dot(iHessian);
-    const double lambdaD = correlation - tProj.dot(iHessian);
-    if (lambdaD <= 0) CV_Error(cv::Error::StsNoConv, "the correlation is going to be minimised");
-    const double lambda = lambdaN / lambdaD;
-    const cv::Vec<double, K> delta = inverse * (lambda * tProj - iProj);
+    const cv::Vec<double, K> delta = eccStep(turnSums, rho);
     turn = turn.moved(delta.val);
   }
   const std::array<double, 9> hc = turn.homography();
