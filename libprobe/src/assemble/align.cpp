@@ -439,6 +439,16 @@ EccSums<kParameters<M>> eccPass(const cv::Mat& templ, const std::vector<EccSampl
   return sums;
 }
 
+// Scaled coordinates: xn = (x - c) / s, the same for both frames (one level, one size), centred
+// and about [-1, 1].
+struct ScaledCoordinates {
+  double cx, cy, s;
+  Homography toScaled;
+  ScaledCoordinates(int cols, int rows)
+      : cx((cols - 1) / 2.0), cy((rows - 1) / 2.0), s(std::max(cols, rows) / 2.0),
+        toScaled{{1 / s, 0, -cx / s, 0, 1 / s, -cy / s, 0, 0, 1}} {}
+};
+
 // Frame b's level packed for eccPass (EccSample), into the reused buffer.
 void packEccImage(const cv::Mat& image, const cv::Mat& gradX, const cv::Mat& gradY, const cv::Mat& mask,
                   EccBuffers& buffers) {
@@ -453,6 +463,13 @@ void packEccImage(const cv::Mat& image, const cv::Mat& gradX, const cv::Mat& gra
       out[x] = {v[x], gx[x] * u, gy[x] * u, u};
     }
   }
+}
+
+// What both fits start with: frame b's level packed, and its scaled coordinates.
+ScaledCoordinates prepareEcc(const cv::Mat& image, const cv::Mat& gradX, const cv::Mat& gradY, const cv::Mat& mask,
+                             EccBuffers& buffers) {
+  packEccImage(image, gradX, gradY, mask, buffers);
+  return ScaledCoordinates(image.cols, image.rows);
 }
 
 // One ECC iteration from a pass's sums (the Hessian's upper triangle is read): the correlation
@@ -489,11 +506,9 @@ double eccFit(const cv::Mat& templ, const cv::Mat& image, const cv::Mat& gradX, 
               const cv::Mat& mask, Homography& local, const cv::TermCriteria& criteria, EccBuffers& buffers) {
   constexpr int K = kParameters<M>;
   const int cols = image.cols, rows = image.rows;
-  packEccImage(image, gradX, gradY, mask, buffers);
-  // Scaled coordinates: xn = (x - c) / s, the same for both frames (one level, one size).
-  const double cx = (cols - 1) / 2.0, cy = (rows - 1) / 2.0, s = std::max(cols, rows) / 2.0;
-  const Homography toScaled{{1 / s, 0, -cx / s, 0, 1 / s, -cy / s, 0, 0, 1}};
-  const Homography scaled = toScaled * local * toScaled.inverse();
+  const ScaledCoordinates sc = prepareEcc(image, gradX, gradY, mask, buffers);
+  const double cx = sc.cx, cy = sc.cy, s = sc.s;
+  const Homography scaled = sc.toScaled * local * sc.toScaled.inverse();
   double h[9];
   for (int k = 0; k < 9; ++k) h[k] = scaled.m[k];
   if constexpr (M != MotionModel::Homography) h[6] = h[7] = 0;  // an affine start stays affine
@@ -512,7 +527,7 @@ double eccFit(const cv::Mat& templ, const cv::Mat& image, const cv::Mat& gradX, 
   }
   Homography fitted;
   for (int k = 0; k < 9; ++k) fitted.m[k] = h[k];
-  local = toScaled.inverse() * fitted * toScaled;
+  local = sc.toScaled.inverse() * fitted * sc.toScaled;
   return rho;
 }
 
@@ -618,10 +633,9 @@ double eccFitRotation(const cv::Mat& templ, const cv::Mat& image, const cv::Mat&
                       const cv::Mat& mask, Homography& local, const cv::TermCriteria& criteria, EccBuffers& buffers) {
   constexpr int K = kRotationParameters;
   const int cols = image.cols, rows = image.rows;
-  packEccImage(image, gradX, gradY, mask, buffers);
-  const double cx = (cols - 1) / 2.0, cy = (rows - 1) / 2.0, s = std::max(cols, rows) / 2.0;
-  const Homography toScaled{{1 / s, 0, -cx / s, 0, 1 / s, -cy / s, 0, 0, 1}};
-  const Homography scaled = toScaled * local * toScaled.inverse();
+  const ScaledCoordinates sc = prepareEcc(image, gradX, gradY, mask, buffers);
+  const double cx = sc.cx, cy = sc.cy, s = sc.s;
+  const Homography scaled = sc.toScaled * local * sc.toScaled.inverse();
   double h0[9];
   for (int k = 0; k < 9; ++k) h0[k] = scaled.m[k] / scaled.m[8];
   // Half the long side over tan(half the field of view), in units of half the long side.
@@ -668,7 +682,7 @@ double eccFitRotation(const cv::Mat& templ, const cv::Mat& image, const cv::Mat&
   const std::array<double, 9> hc = turn.homography();
   Homography fitted;
   for (int k = 0; k < 9; ++k) fitted.m[k] = hc[k];
-  local = toScaled.inverse() * fitted * toScaled;
+  local = sc.toScaled.inverse() * fitted * sc.toScaled;
   return rho;
 }
 
