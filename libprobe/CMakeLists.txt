@@ -40,6 +40,7 @@ add_library(probe
   src/layout/cube_faces.cpp
   src/layout/probe_file.cpp
   src/layout/inspect.cpp
+  src/layout/views.cpp
   src/display/tonemap.cpp
   src/display/materials.cpp
   src/display/bloom.cpp

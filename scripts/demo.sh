@@ -37,7 +37,28 @@ echo "== probe render: the cube map lighting objects, headless"
   --split 0.5 --camera -35,25,3
 "$probe" render "$out/chrome-ball.ktx2" -o "$out/preview.exr" --material reflect --camera 20,8,3.2
 echo
+echo "== two views of a chrome ball, cropped by hand: simulated, assembled, merged into one lat-long"
+# The studio probe photographed as a steel ball (reflectance 0.6) 5 diameters away with an 85 mm
+# lens, twice: the second time the camera has walked 90 degrees round the ball. Three exposures
+# each, the ball jittering between frames, every frame cropped round the ball by hand (so the
+# frames differ in size) in front of a cluttered background. Each bracket is assembled with
+# --ball (the ball found in every frame), and the two are merged with --views: each direction
+# from the view that sees it best, the photographer in each view's centre taken from the other.
+turned="$out/studio-turned.exr"
+"$probe" convert "$root/samples/probes/studio.exr" --rotate 90,0,0 --to latlong -o "$turned" -q
+for v in 1 2; do
+  if [ "$v" = 1 ]; then src="$root/samples/probes/studio.exr"; seed=4; else src="$turned"; seed=14; fi
+  "$probe" simulate "$src" --chrome-ball --size 900x600 --distance 5 --focal 85 \
+    --background "$root/samples/probes/sunset.exr" --clutter 40 --hand-crop 12 --jitter 4 \
+    --stops=-4,-2,0 --seed "$seed" -o "$out/ball-view$v"
+  "$probe" assemble --list "$out/ball-view$v/exposures.txt" --ball -o "$out/ball-view$v.exr"
+done
+"$probe" convert "$out/ball-view1.exr" "$out/ball-view2.exr" --views 0,90 --ball-distance 5 \
+  -o "$out/two-views-latlong.exr"
+
+echo
 echo "Outputs are in $out:"
 echo "  chrome-ball.exr (radiance map), chrome-ball.ktx2 (cube map), chrome-ball-latlong.exr,"
+echo "  two-views-latlong.exr (two hand-cropped ball brackets merged),"
 echo "  preview.png, preview-split.png (HDR left, LDR right), preview.exr (linear HDR)."
 echo "The probe command is $probe; look around with: $probe preview $out/chrome-ball.ktx2"

@@ -249,8 +249,9 @@ int runAssemble(const AssembleCliOptions& o) {
         std::printf("  frame      %s %d x %d: ball at %.2f, %.2f, radius %.2f", bracket.files[j].filename().string().c_str(),
                     f.width, f.height, f.circle.cx, f.circle.cy, f.circle.radius);
         if (f.found) {
-          std::printf(" (rim support %.0f %% of the visible %.0f %%, fit RMS %.2f px), scale %.4f\n", 100 * f.support,
-                      100 * f.visible, f.rms, 0.5 * ball.size / f.circle.radius);
+          std::printf(" (rim support %.0f %% of the visible %.0f %%%s, fit RMS %.2f px), scale %.4f\n", 100 * f.support,
+                      100 * f.visible, f.withPrior ? ", accepted at the other frames' radius" : "", f.rms,
+                      0.5 * ball.size / f.circle.radius);
         } else {
           std::printf(" (given), scale %.4f\n", 0.5 * ball.size / f.circle.radius);
         }

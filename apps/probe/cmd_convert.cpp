@@ -4,7 +4,9 @@
 #include <optional>
 #include <cmath>
 #include <cstdio>
+#include <cctype>
 #include <cstdlib>
+#include <filesystem>
 #include <numbers>
 #include <string>
 #include <variant>
@@ -16,6 +18,7 @@
 #include "probe/core/error.h"
 #include "probe/layout/ball_camera.h"
 #include "probe/layout/probe_file.h"
+#include "probe/layout/views.h"
 #include "read_limits_option.h"
 #include "transfer_option.h"
 
@@ -23,7 +26,9 @@ namespace probe::cli {
 namespace {
 
 struct ConvertCliOptions {
-  std::string input;
+  std::vector<std::string> inputs;
+  std::string views;        // --views: one yaw per input, degrees
+  double viewMask = BallViewOptions{}.maskDegrees;
   std::string output;
   std::string from = "auto";
   std::string to;
@@ -58,9 +63,78 @@ std::optional<ProbeFormat> formatOption(const std::string& option, const std::st
               ": use latlong, angular, mirrorball, vcross, hcross, cube, hstrip, faces or ktx2");
 }
 
+// The mirror ball's camera and reflectance, set in the geometry: given, the file's own
+// attributes (a ball probe wrote), or the distance from the photo's EXIF. Returns the model's
+// description for the report.
+std::string resolveBallModel(LayoutImageProbe& source, const ConvertCliOptions& o, const std::string& input) {
+  std::string ballModel;
+  LayoutGeometry& g = source.geometry;
+  char text[200];
+  // A ball probe wrote says what it holds (an ideal mirror, its distance): read back as such
+  // unless the options say otherwise.
+  auto fileNumber = [&](const char* key) -> std::optional<double> {
+    const std::optional<std::string> value = source.image.attributes.string(key);
+    if (!value) return std::nullopt;
+    char* end = nullptr;
+    const double v = std::strtod(value->c_str(), &end);
+    if (end == value->c_str() || *end != '\0' || !std::isfinite(v))
+      throw Error(input, std::string("has a malformed ") + key + " attribute '" + *value + "'");
+    return v;
+  };
+  const std::optional<double> fileReflectance = fileNumber("probe:ballReflectance");
+  const std::optional<double> fileDistance = fileNumber("probe:ballDistance");
+  if (fileReflectance && !(*fileReflectance > 0 && *fileReflectance <= 1))
+    throw Error(input, "has a probe:ballReflectance attribute outside (0, 1]");
+  if (fileDistance && *fileDistance != 0 && !(*fileDistance > 0.5 && *fileDistance <= 1e6))
+    throw Error(input, "has a probe:ballDistance attribute outside 0.5 .. 1e6 (0: orthographic)");
+  if (!o.distanceGiven && fileDistance && *fileDistance == 0) {
+    std::snprintf(text, sizeof text, "orthographic (the file's probe:ballDistance)");
+  } else if (!o.distanceGiven && fileDistance) {
+    g.ballDistance = *fileDistance;
+    std::snprintf(text, sizeof text, "perspective, camera at %.1f ball diameters (the file's probe:ballDistance)",
+                  g.ballDistance);
+  } else if (o.distanceGiven && o.ballDistance == 0) {
+    std::snprintf(text, sizeof text, "orthographic (--ball-distance 0)");
+  } else if (o.distanceGiven) {
+    g.ballDistance = o.ballDistance;
+    std::snprintf(text, sizeof text, "perspective, camera at %.1f ball diameters (given: --ball-distance)",
+                  g.ballDistance);
+  } else if (const auto exif = ballDistanceFromExif(source.image.attributes, g.width, g.height, g.disc)) {
+    g.ballDistance = exif->diameters;
+    std::snprintf(text, sizeof text, "perspective, camera at %.1f ball diameters (%s)", g.ballDistance,
+                  exif->source.c_str());
+  } else {
+    std::snprintf(text, sizeof text, "orthographic (no distance given: --ball-distance)");
+  }
+  ballModel = text;
+  g.ballReflectance = !o.reflectanceGiven && fileReflectance ? *fileReflectance : o.ballReflectance;
+  std::snprintf(text, sizeof text, "; reflectance %.2f divided out%s%s", g.ballReflectance,
+                g.ballReflectance < 1 ? " (Schlick's Fresnel rise to 1 at the rim; --ball-reflectance 1: none)"
+                                      : "",
+                !o.reflectanceGiven && fileReflectance ? " (the file's probe:ballReflectance)" : "");
+  ballModel += text;
+  return ballModel;
+}
+
+int runViews(const ConvertCliOptions& o, const ProbeLoadOptions& load, const ProbeSaveOptions& save,
+             std::chrono::steady_clock::time_point start);
+
+// "latlong, 1024 x 512, RGBA16F": what was written.
+std::string describeSaved(const SavedProbe& saved, bool float32) {
+  std::string what = probeFormatName(saved.format);
+  if (saved.faceSize) what += ", " + std::to_string(saved.faceSize) + " px faces";
+  if (layoutOf(saved.format))
+    what += ", " + std::to_string(saved.width) + " x " + std::to_string(saved.height);
+  what += float32 ? ", RGBA32F" : ", RGBA16F";
+  if (saved.levels > 1) what += ", " + std::to_string(saved.levels) + " mip levels";
+  return what;
+}
+
 int runConvert(const ConvertCliOptions& o) {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
+  if (o.inputs.size() == 1 && !o.views.empty())
+    throw Error("--views is for two or more photos of a ball (one yaw each)");
   ProbeLoadOptions load;
   load.format = formatOption("--from", o.from);
   load.limits = o.read.limits();
@@ -80,6 +154,14 @@ int runConvert(const ConvertCliOptions& o) {
                 ": the reflectance is above 0 and at most 1 (polished steel about 0.6; 1: no correction)");
   ProbeSaveOptions save;
   save.format = formatOption("--to", o.to);
+  // Several ball photos merge into a lat-long, which an .exr output then holds unless --to says.
+  const std::string lower = [&] {
+    std::string v = std::filesystem::path(o.output).extension().string();
+    for (char& ch : v) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    return v;
+  }();
+  if (o.inputs.size() > 1 && !save.format && lower != ".ktx2" && o.output.find("{face}") == std::string::npos)
+    save.format = ProbeFormat::LatLong;
   // Refuse a bad output before reading anything.
   save.format = outputFormatFor(o.output, save.format);
   if (o.size) save.size = o.size;
@@ -95,76 +177,25 @@ int runConvert(const ConvertCliOptions& o) {
     save.convert.rotation = Rotation::fromYawPitchRoll(r[0], r[1], r[2]);
   }
 
+  const bool ballOut = save.format == ProbeFormat::MirrorBall;
+  if (ballOut) save.ballDistance = o.ballDistance;
+  if (o.inputs.size() > 1) return runViews(o, load, save, start);
+  const std::string& input = o.inputs.front();
   LoadedProbe probe = [&] {
     QuietStderr silence;
-    return loadProbe(o.input, load);
+    return loadProbe(input, load);
   }();
-  // The mirror ball's camera and reflectance: given, or the distance from the photo's EXIF.
-  std::string ballModel;
   auto* ballSource = std::get_if<LayoutImageProbe>(&probe.source);
   if (ballSource && ballSource->geometry.layout != Layout::MirrorBall) ballSource = nullptr;
-  const bool ballOut = save.format == ProbeFormat::MirrorBall;
   if (!ballSource && !ballOut && (o.distanceGiven || o.reflectanceGiven))
-    throw Error(o.input, "--ball-distance and --ball-reflectance are for mirror balls (--from or --to mirrorball)");
-  if (ballSource) {
-    LayoutGeometry& g = ballSource->geometry;
-    char text[200];
-    // A ball probe wrote says what it holds (an ideal mirror, its distance): read back as such
-    // unless the options say otherwise.
-    auto fileNumber = [&](const char* key) -> std::optional<double> {
-      const std::optional<std::string> value = ballSource->image.attributes.string(key);
-      if (!value) return std::nullopt;
-      char* end = nullptr;
-      const double v = std::strtod(value->c_str(), &end);
-      if (end == value->c_str() || *end != '\0' || !std::isfinite(v))
-        throw Error(o.input, std::string("has a malformed ") + key + " attribute '" + *value + "'");
-      return v;
-    };
-    const std::optional<double> fileReflectance = fileNumber("probe:ballReflectance");
-    const std::optional<double> fileDistance = fileNumber("probe:ballDistance");
-    if (fileReflectance && !(*fileReflectance > 0 && *fileReflectance <= 1))
-      throw Error(o.input, "has a probe:ballReflectance attribute outside (0, 1]");
-    if (fileDistance && *fileDistance != 0 && !(*fileDistance > 0.5 && *fileDistance <= 1e6))
-      throw Error(o.input, "has a probe:ballDistance attribute outside 0.5 .. 1e6 (0: orthographic)");
-    if (!o.distanceGiven && fileDistance && *fileDistance == 0) {
-      std::snprintf(text, sizeof text, "orthographic (the file's probe:ballDistance)");
-    } else if (!o.distanceGiven && fileDistance) {
-      g.ballDistance = *fileDistance;
-      std::snprintf(text, sizeof text, "perspective, camera at %.1f ball diameters (the file's probe:ballDistance)",
-                    g.ballDistance);
-    } else if (o.distanceGiven && o.ballDistance == 0) {
-      std::snprintf(text, sizeof text, "orthographic (--ball-distance 0)");
-    } else if (o.distanceGiven) {
-      g.ballDistance = o.ballDistance;
-      std::snprintf(text, sizeof text, "perspective, camera at %.1f ball diameters (given: --ball-distance)",
-                    g.ballDistance);
-    } else if (const auto exif = ballDistanceFromExif(ballSource->image.attributes, g.width, g.height, g.disc)) {
-      g.ballDistance = exif->diameters;
-      std::snprintf(text, sizeof text, "perspective, camera at %.1f ball diameters (%s)", g.ballDistance,
-                    exif->source.c_str());
-    } else {
-      std::snprintf(text, sizeof text, "orthographic (no distance given: --ball-distance)");
-    }
-    ballModel = text;
-    g.ballReflectance = !o.reflectanceGiven && fileReflectance ? *fileReflectance : o.ballReflectance;
-    std::snprintf(text, sizeof text, "; reflectance %.2f divided out%s%s", g.ballReflectance,
-                  g.ballReflectance < 1 ? " (Schlick's Fresnel rise to 1 at the rim; --ball-reflectance 1: none)"
-                                        : "",
-                  !o.reflectanceGiven && fileReflectance ? " (the file's probe:ballReflectance)" : "");
-    ballModel += text;
-  }
-  if (ballOut) save.ballDistance = o.ballDistance;
+    throw Error(input, "--ball-distance and --ball-reflectance are for mirror balls (--from or --to mirrorball)");
+  const std::string ballModel = ballSource ? resolveBallModel(*ballSource, o, input) : std::string();
   const SavedProbe saved = saveProbe(probe, o.output, save);
   const double ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
   if (o.quiet) return 0;
 
-  std::string what = probeFormatName(saved.format);
-  if (saved.faceSize) what += ", " + std::to_string(saved.faceSize) + " px faces";
-  if (layoutOf(saved.format))
-    what += ", " + std::to_string(saved.width) + " x " + std::to_string(saved.height);
-  what += o.float32 ? ", RGBA32F" : ", RGBA16F";
-  if (saved.levels > 1) what += ", " + std::to_string(saved.levels) + " mip levels";
-  std::printf("%s (%s; %s) -> %s (%s) in %.0f ms\n", o.input.c_str(), probe.describe().c_str(),
+  const std::string what = describeSaved(saved, o.float32);
+  std::printf("%s (%s; %s) -> %s (%s) in %.0f ms\n", input.c_str(), probe.describe().c_str(),
               probe.reason.c_str(), o.output.c_str(), what.c_str(), ms);
   if (!ballModel.empty()) std::printf("  mirror ball: %s\n", ballModel.c_str());
   if (ballOut) {
@@ -198,6 +229,86 @@ int runConvert(const ConvertCliOptions& o) {
   return 0;
 }
 
+// Two or more photos of a mirror ball, each with its yaw, merged into one lat-long
+// (layout/views.h) and written as the output asks.
+int runViews(const ConvertCliOptions& o, const ProbeLoadOptions& load, const ProbeSaveOptions& save,
+             std::chrono::steady_clock::time_point start) {
+  const std::size_t n = o.inputs.size();
+  std::vector<double> yaws;
+  if (!o.views.empty()) {
+    yaws = parseNumberList("--views", o.views, "0,90", static_cast<int>(n));
+    for (double y : yaws)
+      if (!std::isfinite(y)) throw Error("--views " + o.views + ": yaws are finite numbers of degrees");
+  }
+  if (!(o.viewMask >= 0 && o.viewMask <= 90))
+    throw Error("--view-mask " + numberText(o.viewMask) + ": the photographer's cone is 0 to 90 degrees");
+  std::vector<LoadedProbe> probes;
+  std::vector<std::string> models;
+  for (const std::string& input : o.inputs) {
+    LoadedProbe probe = [&] {
+      QuietStderr silence;
+      return loadProbe(input, load);
+    }();
+    auto* ball = std::get_if<LayoutImageProbe>(&probe.source);
+    if (!ball || ball->geometry.layout != Layout::MirrorBall)
+      throw Error(input, "is a " + probe.describe() + "; several inputs are photos of one mirror ball (--from mirrorball)");
+    models.push_back(resolveBallModel(*ball, o, input));
+    probes.push_back(std::move(probe));
+  }
+  std::vector<Environment> views;
+  int face = 8;
+  for (const LoadedProbe& p : probes) {
+    views.push_back(p.environment());
+    face = std::max(face, p.defaultFaceSize());
+  }
+  // The lat-long the views fill (the best view's resolution), or the size asked for a lat-long.
+  const bool toLatLong = save.format == ProbeFormat::LatLong;
+  const int width = toLatLong && save.size ? *save.size : layoutSizeForFace(Layout::LatLong, face)[0];
+  BallViewOptions options;
+  options.maskDegrees = o.viewMask;
+  options.convert = save.convert;
+  options.convert.rotation = Rotation{};
+  BallViewReport report;
+  LoadedProbe merged;
+  merged.format = ProbeFormat::LatLong;
+  merged.reason = "merged from " + std::to_string(n) + " views";
+  merged.source = LayoutImageProbe{mergeBallViews(views, yaws, width, options, &report),
+                                   LayoutGeometry::of(Layout::LatLong, width + width % 2, (width + width % 2) / 2)};
+  merged.transfer = probes.front().transfer;
+  ProbeSaveOptions mergedSave = save;
+  if (toLatLong) mergedSave.size = width + width % 2;
+  const SavedProbe saved = saveProbe(merged, o.output, mergedSave);
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  if (o.quiet) return 0;
+  std::printf("%zu views of a mirror ball -> %s (%s) in %.0f ms\n", n, o.output.c_str(),
+              describeSaved(saved, o.float32).c_str(), ms);
+  for (std::size_t v = 0; v < n; ++v) {
+    char yaw[160];
+    if (v == 0)
+      std::snprintf(yaw, sizeof yaw, "yaw %.2f (%s)", report.yawDegrees[v], yaws.empty() ? "the reference" : "given");
+    else if (yaws.empty())
+      std::snprintf(yaw, sizeof yaw, "yaw %.2f (estimated; correlation %.3f)", report.yawDegrees[v], report.correlation[v]);
+    else
+      std::snprintf(yaw, sizeof yaw, "yaw %.2f (given %g, refined; correlation %.3f)", report.yawDegrees[v], yaws[v],
+                    report.correlation[v]);
+    std::printf("  view %zu   %s (%s): %s; %.0f%% of the merge's weight\n", v + 1, o.inputs[v].c_str(),
+                probes[v].describe().c_str(), yaw, 100 * report.weightShare[v]);
+    std::printf("             mirror ball: %s\n", models[v].c_str());
+  }
+  std::printf("  merge      each direction from the views that see it best (weight cos^2 of half its angle from "
+              "the view's centre, to the power %g); the photographer's %g degree cone round each centre left to "
+              "the others, feathered over %g degrees%s\n",
+              options.sharpness, options.maskDegrees, options.featherDegrees,
+              report.unmaskedOnly > 0 ? "" : "; every direction had an unmasked view");
+  if (report.unmaskedOnly > 0)
+    std::printf("  warning    %.1f%% of the sphere is in every view's cone (views too close together): taken "
+                "unmasked\n", 100 * report.unmaskedOnly);
+  if (saved.clampedSamples)
+    std::printf("  %llu samples beyond half's range were written as +-65504 (use --float to keep them)\n",
+                static_cast<unsigned long long>(saved.clampedSamples));
+  return 0;
+}
+
 }  // namespace
 
 Command addConvertCommand(CLI::App& app) {
@@ -206,7 +317,17 @@ Command addConvertCommand(CLI::App& app) {
       "convert",
       "Convert a probe between layouts: latlong, angular, mirrorball, vcross, hcross, cube (OpenEXR envmap), "
       "hstrip, faces (six files) and ktx2 (RGBA16F cube map)");
-  sub->add_option("input", o->input, "Probe image, a faces pattern (sky_{face}.exr) or a .ktx2 cube map")->required();
+  sub->add_option("inputs", o->inputs,
+                  "Probe image, a faces pattern (sky_{face}.exr) or a .ktx2 cube map; or two or more photos of "
+                  "a mirror ball from different directions, merged into one environment")
+      ->required();
+  sub->add_option("--views", o->views,
+                  "Several ball photos: each one's yaw in degrees about +Y, as --rotate has it (0,90); refined "
+                  "from the images. Default: estimated from the images, the first at 0");
+  sub->add_option("--view-mask", o->viewMask,
+                  "Several ball photos: the cone round each photo's centre (the photographer and camera), in "
+                  "degrees, taken from the other photos")
+      ->capture_default_str();
   sub->add_option("-o,--output", o->output, "Output file, or a faces pattern holding {face}")->required();
   sub->add_option("--from", o->from, "Input layout (auto: from the file name, the aspect ratio and the content)")
       ->capture_default_str();

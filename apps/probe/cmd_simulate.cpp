@@ -265,6 +265,11 @@ Command addSimulateCommand(CLI::App& app) {
       ->capture_default_str()
       ->needs(ball);
   sub->add_option("--crop", o->crop, "With --chrome-ball: keep only X,Y,WIDTH,HEIGHT of the photo")->needs(ball);
+  sub->add_option("--hand-crop", o->ball.handCrop,
+                  "With --chrome-ball: crop each frame round its ball with a margin of 0 to PIXELS on each side, "
+                  "drawn per frame (frames of different sizes, as hand crops are)")
+      ->check(CLI::NonNegativeNumber)
+      ->needs(ball);
   sub->add_flag("--no-photographer", o->noPhotographer,
                 "With --chrome-ball: no photographer and camera reflected in the ball")
       ->needs(ball);

@@ -13,6 +13,7 @@
 #include "probe/assemble/response.h"
 #include "probe/core/error.h"
 #include "probe/layout/ball_attribute.h"
+#include "probe/layout/convert.h"
 
 namespace probe {
 namespace {
@@ -170,6 +171,58 @@ TEST(BallAttribute, RoundTripsAndRefusesMalformedText) {
   EXPECT_TRUE(parseBallAttribute(" 1, 2 ,3 "));
   for (const char* bad : {"", "1,2", "1,2,3,4", "1,2,0", "1,2,-3", "a,b,c", "1,,3", "1,2,nan", "1,2,inf", "1 2 3"})
     EXPECT_FALSE(parseBallAttribute(bad)) << "'" << bad << "'";
+}
+
+}  // namespace
+}  // namespace probe
+
+namespace probe {
+namespace {
+
+// A frame whose rim alone does not convince (the darkest... here the brightest frame of a ball
+// whose rim reflects what lies behind it) is found at the radius its bracket's other frames
+// found: the same ball from the same place. The simulator crops each frame by hand itself
+// (ChromeBallOptions::handCrop: frames of different sizes).
+TEST(BallBracket, AFrameTheRimAloneDoesNotConvinceIsFoundAtTheOthersRadius) {
+  const Image studio = readImage(std::filesystem::path(PROBE_SOURCE_DIR) / "samples/probes/studio.exr");
+  const Image sunset = readImage(std::filesystem::path(PROBE_SOURCE_DIR) / "samples/probes/sunset.exr");
+  ConvertOptions turn;
+  turn.rotation = Rotation::fromYawPitchRoll(90, 0, 0);
+  const LayoutGeometry g = LayoutGeometry::of(Layout::LatLong, studio.width, studio.height);
+  const Image turned = convertLayout(Environment(studio, g), g, turn);
+  ChromeBallOptions ball;
+  ball.width = 900, ball.height = 600, ball.distance = 5, ball.focalPixels = 2125;
+  ball.background = &sunset;
+  ball.clutter = 40;
+  ball.handCrop = 12;
+  ball.jitter = 4;
+  SimulateOptions camera;
+  camera.stops = {-4, -2, 0};
+  camera.seed = 14;
+  ChromeBallBracket sim = simulateChromeBall(turned, gammaCurve(2.2), camera, ball);
+  Bracket& bracket = sim.simulated.bracket;
+  ASSERT_NE(bracket.images[0].width, bracket.images[1].width) << "hand crops differ in size";
+  for (std::size_t j = 0; j < bracket.size(); ++j) {
+    ASSERT_LE(bracket.images[j].width, static_cast<int>(2 * sim.circles[j].radius) + 2 + 2 * ball.handCrop);
+    ASSERT_GE(sim.circles[j].cx, sim.circles[j].radius - 1) << "the crop keeps the whole ball";
+  }
+  const BallBracketResult result = centreBallBracket(bracket);
+  int withPrior = 0;
+  for (std::size_t j = 0; j < result.frames.size(); ++j) {
+    const BallBracketFrame& f = result.frames[j];
+    const Circle& t = sim.circles[j];
+    const double radiusError = std::abs(f.circle.radius - t.radius) / t.radius;
+    const double centreError = std::hypot(f.circle.cx - t.cx, f.circle.cy - t.cy);
+    std::printf("frame %zu: support %.2f%s, radius error %.3f %%, centre error %.3f px\n", j, f.support,
+                f.withPrior ? " (at the others' radius)" : "", 100 * radiusError, centreError);
+    EXPECT_LT(radiusError, kRadiusTol) << "frame " << j;
+    EXPECT_LT(centreError, kCentreTolPx) << "frame " << j;
+    withPrior += f.withPrior;
+    if (f.withPrior) {
+      EXPECT_LT(f.support, 0.7);
+    }
+  }
+  EXPECT_GE(withPrior, 1) << "the case must hold a frame that needs its bracket";
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 #include "probe/assemble/ball_bracket.h"
 
 #include <algorithm>
+#include <optional>
 #include <cmath>
 #include <cstdio>
 
@@ -51,12 +52,46 @@ BallBracketResult centreBallBracket(Bracket& bracket, const BallBracketOptions& 
       frame.circle = c;
       continue;
     }
-    const BallFit fit = locateMirrorBall(codeLuminance(im), name(j));
-    frame.circle = fit.circle;
     frame.found = true;
-    frame.support = fit.support;
-    frame.visible = fit.visible;
-    frame.rms = fit.rms;
+  }
+  if (!options.circle) {
+    // Every frame on its own; then the frames whose ball did not convince alone (a dark frame's
+    // rim in the shadows) again, knowing the radius the others found: the same ball from the
+    // same place has one radius (a hand-held camera's drift changes it by well under 1 %).
+    std::vector<std::optional<Error>> failed(bracket.size());
+    std::vector<double> found;
+    auto take = [&](std::size_t j, const BallFit& fit) {
+      BallBracketFrame& frame = result.frames[j];
+      frame.circle = fit.circle;
+      frame.support = fit.support;
+      frame.visible = fit.visible;
+      frame.rms = fit.rms;
+    };
+    for (std::size_t j = 0; j < bracket.size(); ++j) {
+      try {
+        const BallFit fit = locateMirrorBall(codeLuminance(bracket.images[j]), name(j));
+        take(j, fit);
+        found.push_back(fit.circle.radius);
+      } catch (const Error& e) {
+        if (e.topic() != ErrorTopic::MirrorBallCircle) throw;
+        failed[j] = e;
+      }
+    }
+    for (std::size_t j = 0; j < bracket.size(); ++j) {
+      if (!failed[j]) continue;
+      if (found.empty()) throw *failed[j];
+      std::vector<double> sorted = found;
+      std::sort(sorted.begin(), sorted.end());
+      BallRadiusPrior prior;
+      prior.radius = sorted[sorted.size() / 2];
+      try {
+        take(j, locateMirrorBall(codeLuminance(bracket.images[j]), name(j), &prior));
+      } catch (const Error& e) {
+        if (e.topic() != ErrorTopic::MirrorBallCircle) throw;
+        throw *failed[j];
+      }
+      result.frames[j].withPrior = true;
+    }
   }
   std::vector<double> radii;
   for (const BallBracketFrame& f : result.frames) radii.push_back(f.circle.radius);

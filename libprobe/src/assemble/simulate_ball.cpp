@@ -215,6 +215,22 @@ ChromeBallBracket simulateChromeBall(const Image& environment, const CameraCurve
   for (std::size_t j = 0; j < options.stops.size(); ++j) {
     const double sx = ball.jitter * (2 * uniform01(rng) - 1), sy = ball.jitter * (2 * uniform01(rng) - 1);
     ChromeBallFrame frame = renderChromeBall(environment, ball, sx, sy);
+    if (ball.handCrop > 0) {
+      // Cropped round the ball by hand: a margin of 0 .. handCrop pixels on each side, within
+      // the photo.
+      const Circle& c = frame.circle;
+      auto margin = [&] { return static_cast<int>(std::floor(uniform01(rng) * (ball.handCrop + 1))); };
+      const int x0 = std::max(0, static_cast<int>(std::floor(c.cx - c.radius)) - margin());
+      const int y0 = std::max(0, static_cast<int>(std::floor(c.cy - c.radius)) - margin());
+      const int x1 = std::min(frame.radiance.width, static_cast<int>(std::ceil(c.cx + c.radius)) + margin());
+      const int y1 = std::min(frame.radiance.height, static_cast<int>(std::ceil(c.cy + c.radius)) + margin());
+      Image crop(x1 - x0, y1 - y0, frame.radiance.channels);
+      for (int y = y0; y < y1; ++y)
+        std::copy_n(frame.radiance.pixel(x0, y), static_cast<std::size_t>(x1 - x0) * crop.channels, crop.pixel(0, y - y0));
+      frame.radiance = std::move(crop);
+      frame.circle.cx -= x0;
+      frame.circle.cy -= y0;
+    }
     // One exposure scale for the whole bracket, from the first frame.
     if (j == 0) sim.scale = detail::simulationScale(frame.radiance, options);
     detail::addFrame(sim, detail::photograph(frame.radiance, camera, options, j, sim.scale), options, j);
@@ -222,7 +238,7 @@ ChromeBallBracket simulateChromeBall(const Image& environment, const CameraCurve
   }
   sim.bracket.exposureSource = "times";
   sim.truth.assign(sim.bracket.size(), Homography{});
-  validateBracket(sim.bracket);
+  validateBracket(sim.bracket, ball.handCrop > 0 ? FrameSizes::Any : FrameSizes::Same);
   return result;
 }
 

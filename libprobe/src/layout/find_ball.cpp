@@ -283,7 +283,7 @@ bool sameCircle(const Circle& a, const Circle& b) {
 
 }  // namespace
 
-BallFit locateMirrorBall(const Image& image, const std::string& what) {
+BallFit locateMirrorBall(const Image& image, const std::string& what, const BallRadiusPrior* prior) {
   const int w = image.width, h = image.height;
   if (w < 16 || h < 16) throw Error(what, "too small to find a mirror ball in");
   const cv::Mat logFull = logLuminance(image);
@@ -309,6 +309,7 @@ BallFit locateMirrorBall(const Image& image, const std::string& what) {
     std::vector<double> radii = supportedRadii(coarse, s.cx, s.cy, rMin, rMax, 0.3);
     if (radii.size() > 3) radii.resize(3);
     radii.push_back(s.radius);
+    if (prior) radii.push_back(prior->radius * coarse.scale);  // the bracket's radius round every seed
     for (double r : radii) {
       // The seed itself and its coarse refinement (which edges inside the rim can pull off).
       for (const Circle& c : {Circle{s.cx, s.cy, r}, refineCoarse(coarse, {s.cx, s.cy, r})}) {
@@ -343,7 +344,9 @@ BallFit locateMirrorBall(const Image& image, const std::string& what) {
     if (fit.circle.radius <= 0) continue;
     if (fit.support * std::min(1.0, fit.visible / 0.8) > closest.support * std::min(1.0, closest.visible / 0.8))
       closest = fit;
-    if (fit.support >= kMinSupport && fit.visible >= kMinVisible) accepted.push_back(fit);
+    const bool priorRadius = prior && std::abs(fit.circle.radius - prior->radius) <= prior->tolerance * prior->radius;
+    if ((fit.support >= kMinSupport || (priorRadius && fit.support >= prior->minSupport)) && fit.visible >= kMinVisible)
+      accepted.push_back(fit);
   }
   // The largest convincing circle; of its near copies (refined from other seeds) the best
   // supported one.

@@ -34,6 +34,9 @@ struct BallBracketFrame {
   double support = 1;  // fraction of the visible rim with an edge on the circle (1 when given)
   double visible = 1;  // fraction of the rim inside the frame
   double rms = 0;      // fit RMS, pixels
+  // Found knowing the radius the other frames' balls have (BallRadiusPrior): its rim alone did
+  // not convince (under 70 % support), 50 % sufficed at that radius.
+  bool withPrior = false;
   int width = 0, height = 0;  // the frame's size as loaded
 };
 

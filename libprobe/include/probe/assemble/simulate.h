@@ -131,6 +131,10 @@ struct ChromeBallOptions {
   double lampRadiance = 500;
   double jitter = 0;  // per frame, the ball moves up to this many pixels along each axis
   int cropX = 0, cropY = 0, cropWidth = 0, cropHeight = 0;  // a window of the photo; 0 x 0: none
+  // simulateChromeBall: each frame then cropped round its ball by hand, with a margin of 0 to
+  // handCrop pixels on each side drawn per frame from the seed, so the frames differ in size (as
+  // crops made one by one do; `probe assemble --ball` takes them). 0: none.
+  int handCrop = 0;
   int supersample = 4;                                      // rays per pixel along each axis
   int threads = 0;
 };

@@ -71,8 +71,15 @@ struct BallFit {
   double rms = 0;      // RMS distance of the supporting edge points from the circle, pixels
   int candidates = 0;  // circles considered
 };
+// What a bracket knows of a frame's ball from its other frames: its radius. A circle within
+// `tolerance` (relative) of it convinces at `minSupport` of its rim (instead of 70 %).
+struct BallRadiusPrior {
+  double radius = 0;
+  double tolerance = 0.01;
+  double minSupport = 0.5;
+};
 // Throws probe::Error (naming `what`, ErrorTopic::MirrorBallCircle) when no circle is convincing.
-BallFit locateMirrorBall(const Image& image, const std::string& what);
+BallFit locateMirrorBall(const Image& image, const std::string& what, const BallRadiusPrior* prior = nullptr);
 Circle findMirrorBall(const Image& image, const std::string& what);
 
 // "ball at 240.3, 160.1, radius 90.2 (edge support on 97 % of the visible rim, fit RMS 0.11 px)".

@@ -1,0 +1,61 @@
+// Several photos of a mirror ball from different directions merged into one lat-long.
+//
+// One view of a ball hides what lies straight behind it, stretches the rim, and shows the
+// photographer and camera in its centre; the remedy is two (or more) photos from directions
+// about 90 degrees apart. Each view is unwrapped to a lat-long in the world frame (its yaw undone),
+// and each direction is the weighted mean over the views, the weight of view v at a direction
+// seen at angle phi from the view's forward direction (the ball's centre shows forward; the rim
+// straight back) being
+//   (cos^2(phi / 2))^sharpness  (cos(phi / 2): the ball's radial resolution there, relative to
+//                    its centre; an orthographic ball is an equal-area map, so resolution is lost
+//                    only along the radius. The power 8 makes each direction come from the view
+//                    that samples it best, blended only where they sample it about as well: on
+//                    views_bench, power 1 (an average) left the merge 0-39 % worse, 16 let the
+//                    photographer's feathered edge through)
+// times a ramp from 0 to 1 between maskDegrees and maskDegrees + featherDegrees (the
+// photographer and camera round the centre are left to the other views, the seam feathered),
+// and 0 beyond the ball's trusted ring (ConvertOptions::mirrorBallMaxAngleDegrees, and for a
+// perspective ball its visible rim). Where every view is masked, the unmasked weights stand.
+//
+// Yaw: view v's yaw in degrees about +Y in the sense of Rotation (a view made with
+// `probe convert env.exr --rotate Y,0,0 --to mirrorball` has yaw Y), so merging views of one
+// environment made that way gives it back unrotated. The yaws are refined from the images: in
+// the lat-long a yaw is a shift of columns, and each view's shift against the first view is the
+// one that best correlates their log luminance where both see the scene well (weights as above,
+// times the solid angle), searched within searchDegrees of the given yaw (all the way round
+// when no yaw is given), to a tenth of a column by a parabola through the best three. Pitch and
+// roll between the views are not estimated: level the camera for both shots.
+#pragma once
+
+#include <vector>
+
+#include "probe/core/image.h"
+#include "probe/layout/convert.h"
+
+namespace probe {
+
+struct BallViewOptions {
+  double maskDegrees = 35;     // the cone round each view's forward direction left to the others
+  double featherDegrees = 10;  // the ramp's width after it
+  double sharpness = 8;        // the resolution weight's power (see above)
+  bool refineYaw = true;       // false: the yaws as given
+  double searchDegrees = 15;   // how far from a given yaw the refinement looks
+  ConvertOptions convert;      // how each view is unwrapped (its rotation is set per view)
+};
+
+struct BallViewReport {
+  std::vector<double> yawDegrees;    // per view, as merged (the first view's as given)
+  std::vector<double> correlation;   // per view against the first (1 for it): the best shift's
+  std::vector<double> weightShare;   // per view, its share of the merged image's weight (solid angle)
+  double unmaskedOnly = 0;           // share of the sphere where every view was masked
+  std::vector<ConvertReport> convert;  // per view
+};
+
+// The views (mirror-ball environments: Layout::MirrorBall, any camera model) merged into an RGBA
+// lat-long of width x width / 2 (alpha 1). yawDegrees: one per view, or empty to estimate all
+// (the first view then has yaw 0). Throws probe::Error for fewer than 2 views, a view that is not
+// a mirror ball, a yaw count that does not match, or a width under 16.
+Image mergeBallViews(const std::vector<Environment>& views, const std::vector<double>& yawDegrees, int width,
+                     const BallViewOptions& options = {}, BallViewReport* report = nullptr);
+
+}  // namespace probe

@@ -1,0 +1,75 @@
+// Two photos of a chrome ball from different directions (issue 12, "two views"), made with the
+// simulator so the environment is known: shared by tests/unit/views_test.cpp and
+// tests/bench/views_bench.cpp.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <glm/geometric.hpp>
+#include <numbers>
+
+#include "probe/assemble/simulate.h"
+#include "probe/layout/convert.h"
+#include "probe/layout/directions.h"
+
+namespace probe::test {
+
+struct BallView {
+  Image image;
+  LayoutGeometry geometry;
+};
+
+// The environment (a lat-long) turned by `yaw` degrees (as `probe convert --rotate yaw,0,0` turns
+// it), photographed as a chrome ball of radius 200 px from `distance` diameters, reflectance 0.6,
+// the photographer in its centre; the geometry holds the true circle and camera.
+inline BallView photographBall(const Image& environment, double yaw, double distance, int supersample = 2) {
+  ConvertOptions turn;
+  turn.rotation = Rotation::fromYawPitchRoll(yaw, 0, 0);
+  const LayoutGeometry latLong = LayoutGeometry::of(Layout::LatLong, environment.width, environment.height);
+  const Image turned = convertLayout(Environment(environment, latLong), latLong, turn);
+  ChromeBallOptions o;
+  o.width = o.height = 440;
+  o.distance = distance;
+  o.focalPixels = 200 * std::sqrt(4 * distance * distance - 1);
+  o.supersample = supersample;
+  ChromeBallFrame frame = renderChromeBall(turned, o);
+  BallView v;
+  v.image = std::move(frame.radiance);
+  v.geometry = LayoutGeometry::of(Layout::MirrorBall, v.image.width, v.image.height);
+  v.geometry.disc = frame.circle;
+  v.geometry.ballDistance = distance;
+  v.geometry.ballReflectance = o.reflectance;
+  return v;
+}
+
+// One view unwrapped alone into a lat-long of `width`, its yaw undone.
+inline Image unwrapView(const BallView& v, double yaw, int width) {
+  ConvertOptions o;
+  o.rotation = Rotation::fromYawPitchRoll(-yaw, 0, 0);
+  return convertLayout(Environment(v.image, v.geometry), LayoutGeometry::of(Layout::LatLong, width, width / 2), o);
+}
+
+// Solid-angle weighted relative RMS (RGB) of a lat-long against the truth over the texels whose
+// direction `inside` accepts.
+template <typename Inside>
+double relativeRms(const Image& a, const Image& truth, Inside inside) {
+  const LayoutGeometry g = LayoutGeometry::of(Layout::LatLong, truth.width, truth.height);
+  double num = 0, den = 0;
+  for (int y = 0; y < truth.height; ++y)
+    for (int x = 0; x < truth.width; ++x) {
+      if (!inside(*pixelToDirection(g, x + 0.5, y + 0.5))) continue;
+      const double w = solidAnglePerPixel(g, x + 0.5, y + 0.5);
+      for (int c = 0; c < 3; ++c) {
+        const double d = a.pixel(x, y)[c] - truth.pixel(x, y)[c];
+        num += w * d * d;
+        den += w * truth.pixel(x, y)[c] * truth.pixel(x, y)[c];
+      }
+    }
+  return std::sqrt(num / den);
+}
+
+inline double angleBetweenDegrees(const Vec3& a, const Vec3& b) {
+  return std::acos(std::clamp(glm::dot(glm::normalize(a), glm::normalize(b)), -1.0, 1.0)) * 180 / std::numbers::pi;
+}
+
+}  // namespace probe::test

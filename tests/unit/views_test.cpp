@@ -1,0 +1,114 @@
+// Two photos of a chrome ball 90 degrees apart merged into one lat-long (layout/views.h), against
+// the environment the simulator photographed: more accurate than either view alone, the
+// photographer gone, and the yaw between the views found from the images.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <glm/geometric.hpp>
+#include <numbers>
+
+#include "probe/assemble/simulate.h"
+#include "probe/core/error.h"
+#include "probe/core/image_io.h"
+#include "probe/layout/convert.h"
+#include "probe/layout/views.h"
+#include "support/paths.h"
+#include "support/two_views.h"
+
+namespace probe {
+namespace {
+
+constexpr int kWidth = 256;  // the merged lat-long's width
+constexpr double kDistance = 4;  // ball diameters
+
+using test::BallView;
+using test::relativeRms;
+
+class TwoViews : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const Image probe = readImage(test::sharedData() / "probes/latlong/city.exr");
+    const LayoutGeometry source = LayoutGeometry::of(Layout::LatLong, probe.width, probe.height);
+    environment_ = new Image(convertLayout(Environment(probe, source), LayoutGeometry::of(Layout::LatLong, 1024, 512)));
+    truth_ = new Image(convertLayout(Environment(*environment_, LayoutGeometry::of(Layout::LatLong, 1024, 512)),
+                                     LayoutGeometry::of(Layout::LatLong, kWidth, kWidth / 2)));
+    a_ = new BallView(test::photographBall(*environment_, 0, kDistance));
+    b_ = new BallView(test::photographBall(*environment_, 90, kDistance));
+  }
+  static void TearDownTestSuite() {
+    delete environment_;
+    delete truth_;
+    delete a_;
+    delete b_;
+  }
+  static std::vector<Environment> views() {
+    return {Environment(a_->image, a_->geometry), Environment(b_->image, b_->geometry)};
+  }
+  static Image single(const BallView& v, double yaw) { return test::unwrapView(v, yaw, kWidth); }
+  static Image* environment_;
+  static Image* truth_;
+  static BallView* a_;
+  static BallView* b_;
+};
+Image* TwoViews::environment_ = nullptr;
+Image* TwoViews::truth_ = nullptr;
+BallView* TwoViews::a_ = nullptr;
+BallView* TwoViews::b_ = nullptr;
+
+TEST_F(TwoViews, TheMergeBeatsEitherViewAndLosesThePhotographer) {
+  BallViewOptions options;
+  options.refineYaw = false;
+  BallViewReport report;
+  const Image merged = mergeBallViews(views(), {0, 90}, kWidth, options, &report);
+  ASSERT_EQ(merged.width, kWidth);
+  ASSERT_EQ(merged.height, kWidth / 2);
+  const Image onlyA = single(*a_, 0), onlyB = single(*b_, 90);
+  auto all = [](const Vec3&) { return true; };
+  const double em = relativeRms(merged, *truth_, all), ea = relativeRms(onlyA, *truth_, all),
+               eb = relativeRms(onlyB, *truth_, all);
+  // View a's photographer: world directions round its forward (-Z), within 30 degrees.
+  auto photographerA = [](const Vec3& d) { return test::angleBetweenDegrees(d, Vec3(0, 0, -1)) < 30; };
+  const double pm = relativeRms(merged, *truth_, photographerA), pa = relativeRms(onlyA, *truth_, photographerA),
+               pb = relativeRms(onlyB, *truth_, photographerA);
+  std::printf("relative RMS over the sphere: merged %.4f, view a %.4f, view b %.4f; round a's photographer: merged "
+              "%.4f, view a %.4f, view b %.4f; weight shares %.2f / %.2f\n",
+              em, ea, eb, pm, pa, pb, report.weightShare[0], report.weightShare[1]);
+  EXPECT_LT(em, 0.8 * std::min(ea, eb)) << "two views must beat the better single view clearly";
+  // Round a's photographer, view a alone is dark; merged, the region is what view b, which sees
+  // it unobstructed 90 degrees off its centre, makes of it (its resampling there, not a
+  // photographer: the blend's share of view a at the mask's feathered edge adds under 20 %).
+  EXPECT_GT(pa, 4 * pm);
+  EXPECT_LT(pm, 1.2 * pb);
+  EXPECT_NEAR(report.weightShare[0] + report.weightShare[1], 1.0, 1e-6);
+  EXPECT_EQ(report.unmaskedOnly, 0.0) << "90 degrees apart, every direction has an unmasked view";
+}
+
+TEST_F(TwoViews, TheYawIsFoundFromTheImages) {
+  BallViewReport near, anywhere;
+  mergeBallViews(views(), {0, 80}, kWidth, {}, &near);  // given 10 degrees off
+  mergeBallViews(views(), {}, kWidth, {}, &anywhere);   // not given
+  std::printf("yaw from 80: %.3f (correlation %.3f); from nothing: %.3f (correlation %.3f)\n", near.yawDegrees[1],
+              near.correlation[1], anywhere.yawDegrees[1], anywhere.correlation[1]);
+  // A tenth of the 1.4-degree column of this 256-wide search... with margin: half a degree.
+  EXPECT_NEAR(near.yawDegrees[1], 90.0, 0.5);
+  EXPECT_NEAR(anywhere.yawDegrees[1], 90.0, 0.5);
+  EXPECT_EQ(anywhere.yawDegrees[0], 0.0);
+}
+
+TEST(Views, RefusesWhatCannotBeMerged) {
+  Image ball(64, 64, 3);
+  const LayoutGeometry g = LayoutGeometry::of(Layout::MirrorBall, 64, 64);
+  const Image latlong(64, 32, 3);
+  const std::vector<Environment> one = {Environment(ball, g)};
+  EXPECT_THROW(mergeBallViews(one, {}, 64), Error);
+  const std::vector<Environment> two = {Environment(ball, g), Environment(ball, g)};
+  EXPECT_THROW(mergeBallViews(two, {0, 90, 180}, 64), Error);
+  EXPECT_THROW(mergeBallViews(two, {0, 90}, 8), Error);
+  const std::vector<Environment> mixed = {Environment(ball, g),
+                                          Environment(latlong, LayoutGeometry::of(Layout::LatLong, 64, 32))};
+  EXPECT_THROW(mergeBallViews(mixed, {0, 90}, 64), Error);
+}
+
+}  // namespace
+}  // namespace probe
