@@ -4,9 +4,7 @@
 #include <optional>
 #include <cmath>
 #include <cstdio>
-#include <cctype>
 #include <cstdlib>
-#include <filesystem>
 #include <numbers>
 #include <string>
 #include <variant>
@@ -154,16 +152,10 @@ int runConvert(const ConvertCliOptions& o) {
                 ": the reflectance is above 0 and at most 1 (polished steel about 0.6; 1: no correction)");
   ProbeSaveOptions save;
   save.format = formatOption("--to", o.to);
-  // Several ball photos merge into a lat-long, which an .exr output then holds unless --to says.
-  const std::string lower = [&] {
-    std::string v = std::filesystem::path(o.output).extension().string();
-    for (char& ch : v) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-    return v;
-  }();
-  if (o.inputs.size() > 1 && !save.format && lower != ".ktx2" && o.output.find("{face}") == std::string::npos)
-    save.format = ProbeFormat::LatLong;
-  // Refuse a bad output before reading anything.
-  save.format = outputFormatFor(o.output, save.format);
+  // Refuse a bad output before reading anything. Several ball photos merge into a lat-long,
+  // which an .exr output then holds unless --to says otherwise.
+  save.format = outputFormatFor(o.output, save.format,
+                                o.inputs.size() > 1 ? std::optional(ProbeFormat::LatLong) : std::nullopt);
   if (o.size) save.size = o.size;
   save.float32 = o.float32;
   save.mipmaps = o.mips;

@@ -203,7 +203,8 @@ LoadedProbe loadProbe(const std::string& input, const ProbeLoadOptions& options)
   return probe;
 }
 
-ProbeFormat outputFormatFor(const std::string& output, const std::optional<ProbeFormat>& requested) {
+ProbeFormat outputFormatFor(const std::string& output, const std::optional<ProbeFormat>& requested,
+                            const std::optional<ProbeFormat>& unsaid) {
   const bool pattern = isFacePattern(output);
   const std::string ext = lowerExtension(output);
   ProbeFormat format = ProbeFormat::LatLong;
@@ -213,6 +214,8 @@ ProbeFormat outputFormatFor(const std::string& output, const std::optional<Probe
     format = ProbeFormat::Faces;
   } else if (ext == ".ktx2") {
     format = ProbeFormat::Ktx2;
+  } else if (unsaid) {
+    format = *unsaid;
   } else {
     throw Error(output, "the extension does not say which layout to write (latlong, angular, mirrorball, "
                         "vcross, hcross, cube, hstrip, faces, ktx2)", ErrorTopic::TargetLayout);

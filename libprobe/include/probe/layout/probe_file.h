@@ -91,7 +91,10 @@ struct SavedProbe {
 };
 
 // The output format a path asks for, or the reason it cannot be decided / is inconsistent.
-ProbeFormat outputFormatFor(const std::string& output, const std::optional<ProbeFormat>& requested);
+// unsaid: the format to take when neither `requested` nor the path decides (a {face} pattern or
+// .ktx2 still decide); nothing: that is an error.
+ProbeFormat outputFormatFor(const std::string& output, const std::optional<ProbeFormat>& requested,
+                            const std::optional<ProbeFormat>& unsaid = std::nullopt);
 
 // Converts and writes (atomically; faces all or nothing).
 SavedProbe saveProbe(const LoadedProbe& probe, const std::string& output, const ProbeSaveOptions& options);
