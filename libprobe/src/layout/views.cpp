@@ -6,6 +6,7 @@
 #include <string>
 
 #include "probe/core/error.h"
+#include "probe/core/stats.h"
 #include "../core/parallel.h"
 
 namespace probe {
@@ -31,24 +32,28 @@ const LayoutGeometry& geometryOf(const Environment& view) {
   return image->geometry;
 }
 
-// View weights per lat-long pixel (the header's rule); masked: with the photographer's cone.
-std::vector<float> weights(const LayoutGeometry& ball, double yaw, int width, const BallViewOptions& o, bool masked) {
+// View weights per lat-long pixel (the header's rule), without and with the photographer's cone.
+struct ViewWeights {
+  std::vector<float> unmasked, masked;
+};
+ViewWeights weights(const LayoutGeometry& ball, double yaw, int width, const BallViewOptions& o) {
   const LayoutGeometry g = latLongOf(width);
   double rim = o.convert.mirrorBallMaxAngleDegrees * kDegrees;
   if (ball.ballDistance > 0) rim = std::min(rim, std::numbers::pi - std::asin(1 / (2 * ball.ballDistance)));
   const Rotation toView = unwrapping(yaw).transposed();
   const double mask = o.maskDegrees * kDegrees, feather = std::max(1e-6, o.featherDegrees * kDegrees);
-  std::vector<float> w(static_cast<std::size_t>(g.width) * g.height);
+  ViewWeights w;
+  w.unmasked.resize(static_cast<std::size_t>(g.width) * g.height);
+  w.masked.resize(w.unmasked.size());
   detail::parallelFor(g.height, o.convert.threads, [&](int y) {
     for (int x = 0; x < g.width; ++x) {
       const Vec3 d = toView.apply(*pixelToDirection(g, x + 0.5, y + 0.5));
       const double phi = std::acos(std::clamp(-d.z, -1.0, 1.0));  // from forward (-Z)
-      double v = phi > rim ? 0.0 : std::pow(0.5 * (1 + std::cos(phi)), o.sharpness);
-      if (masked) {
-        const double t = std::clamp((phi - mask) / feather, 0.0, 1.0);
-        v *= t * t * (3 - 2 * t);
-      }
-      w[static_cast<std::size_t>(y) * g.width + x] = static_cast<float>(v);
+      const double v = phi > rim ? 0.0 : std::pow(0.5 * (1 + std::cos(phi)), o.sharpness);
+      const double t = std::clamp((phi - mask) / feather, 0.0, 1.0);
+      const std::size_t p = static_cast<std::size_t>(y) * g.width + x;
+      w.unmasked[p] = static_cast<float>(v);
+      w.masked[p] = static_cast<float>(v * (t * t * (3 - 2 * t)));
     }
   });
   return w;
@@ -58,8 +63,7 @@ std::vector<float> logLuminance(const Image& latlong) {
   std::vector<float> out(latlong.pixelCount());
   for (std::size_t p = 0; p < out.size(); ++p) {
     const float* c = latlong.pixels.data() + p * latlong.channels;
-    const double y = 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];
-    out[p] = static_cast<float>(std::log(std::max(y, 1e-6)));
+    out[p] = std::log(std::max(luminance(c[0], c[1], c[2]), 1e-6f));
   }
   return out;
 }
@@ -132,8 +136,8 @@ Image mergeBallViews(const std::vector<Environment>& views, const std::vector<do
     auto search = [&](int w, std::size_t v, double centre, double range) {
       const Image a = unwrap(views[0], yaw[0], w, options.convert, nullptr);
       const Image b = unwrap(views[v], centre, w, options.convert, nullptr);
-      const std::vector<float> wa = weights(geometryOf(views[0]), yaw[0], w, options, true);
-      const std::vector<float> wb = weights(geometryOf(views[v]), centre, w, options, true);
+      const std::vector<float> wa = weights(geometryOf(views[0]), yaw[0], w, options).masked;
+      const std::vector<float> wb = weights(geometryOf(views[v]), centre, w, options).masked;
       const int reach = std::min(w / 2, static_cast<int>(std::ceil(range / 360.0 * w)));
       double score = -1;
       const double s = bestShift(logLuminance(a), wa, logLuminance(b), wb, w, -reach, reach, score, options.convert.threads);
@@ -154,15 +158,14 @@ Image mergeBallViews(const std::vector<Environment>& views, const std::vector<do
   const LayoutGeometry g = latLongOf(width);
   Image out(g.width, g.height, 4);
   std::vector<double> masked(static_cast<std::size_t>(g.width) * g.height, 0.0), unmasked(masked.size(), 0.0);
-  std::vector<std::vector<float>> maskedWeights(n), unmaskedWeights(n);
+  std::vector<ViewWeights> viewWeights(n);
   std::vector<Image> unwrapped(n);
   for (std::size_t v = 0; v < n; ++v) {
     unwrapped[v] = unwrap(views[v], yaw[v], width, options.convert, &r.convert[v]);
-    maskedWeights[v] = weights(geometryOf(views[v]), yaw[v], width, options, true);
-    unmaskedWeights[v] = weights(geometryOf(views[v]), yaw[v], width, options, false);
+    viewWeights[v] = weights(geometryOf(views[v]), yaw[v], width, options);
     for (std::size_t p = 0; p < masked.size(); ++p) {
-      masked[p] += maskedWeights[v][p];
-      unmasked[p] += unmaskedWeights[v][p];
+      masked[p] += viewWeights[v].masked[p];
+      unmasked[p] += viewWeights[v].unmasked[p];
     }
   }
   std::vector<double> share(n, 0.0);
@@ -180,7 +183,7 @@ Image mergeBallViews(const std::vector<Environment>& views, const std::vector<do
       if (!(sum > 0)) continue;  // nothing sees it (cannot happen with a ball's ring): left 0
       double rgb[3] = {0, 0, 0};
       for (std::size_t v = 0; v < n; ++v) {
-        const double w = (useMasked ? maskedWeights[v][p] : unmaskedWeights[v][p]) / sum;
+        const double w = (useMasked ? viewWeights[v].masked[p] : viewWeights[v].unmasked[p]) / sum;
         if (w <= 0) continue;
         share[v] += w * solid;
         const float* c = unwrapped[v].pixel(x, y);
