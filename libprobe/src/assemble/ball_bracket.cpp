@@ -7,6 +7,7 @@
 
 #include "probe/assemble/align.h"
 #include "probe/core/error.h"
+#include "probe/core/stats.h"
 #include "probe/layout/detect.h"
 
 namespace probe {
@@ -15,11 +16,10 @@ Image codeLuminance(const CodeImage& image) {
   Image out(image.width, image.height, 1);
   const int n = image.channels;
   // Rec. 709 weights on the first three channels (alpha, if any, was taken out as coverage).
-  static constexpr float kRec709[3] = {0.2126f, 0.7152f, 0.0722f};
   for (std::size_t p = 0; p < image.pixelCount(); ++p) {
     float y = 0;
     if (n >= 3) {
-      for (int c = 0; c < 3; ++c) y += kRec709[c] * image.code(p * n + c);
+      y = luminance(image.code(p * n), image.code(p * n + 1), image.code(p * n + 2));
     } else {
       for (int c = 0; c < n; ++c) y += image.code(p * n + c);
       y /= static_cast<float>(std::max(n, 1));

@@ -12,6 +12,7 @@
 
 #include "../core/bilinear.h"
 #include "probe/core/error.h"
+#include "probe/core/stats.h"
 #include "probe/layout/detect.h"
 
 namespace probe {
@@ -57,7 +58,7 @@ cv::Mat logLuminance(const Image& image) {
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       const float* p = image.pixel(x, y);
-      const float v = c >= 3 ? 0.2126f * p[0] + 0.7152f * p[1] + 0.0722f * p[2] : p[0];
+      const float v = c >= 3 ? luminance(p[0], p[1], p[2]) : p[0];
       const float clean = std::isfinite(v) && v > 0 ? v : 0.0f;
       lum.at<float>(y, x) = clean;
       if (clean > 0) values.push_back(clean);
