@@ -73,19 +73,26 @@ PROBE_HOT T latLongSolidAngle(T y, int width, int height) {
 
 // ------------------------------------------------------------- angular map and mirror ball
 
-// The direction seen at disc position (a, b), or false outside the disc.
-template <class T>
-PROBE_HOT bool discDirection(T a, T b, bool ball, Dir<T>& d) {
+// The direction seen at position (a, b) of a disc whose radius r maps to the angle theta(r) from
+// forward (-Z), or false outside the disc: what every disc layout shares.
+template <class T, class Theta>
+PROBE_HOT bool radialDirection(T a, T b, Theta&& theta, Dir<T>& d) {
   const T r = std::sqrt(a * a + b * b);
   if (!(r <= 1)) return false;
   if (r <= 0) {
     d = {0, 0, -1};
     return true;
   }
-  const T theta = ball ? 2 * std::asin(std::min(r, T(1))) : kPiOf<T> * r;
-  const T s = std::sin(theta) / r;
-  d = {s * a, s * b, -std::cos(theta)};
+  const T t = theta(r);
+  const T s = std::sin(t) / r;
+  d = {s * a, s * b, -std::cos(t)};
   return true;
+}
+
+// The direction seen at disc position (a, b), or false outside the disc.
+template <class T>
+PROBE_HOT bool discDirection(T a, T b, bool ball, Dir<T>& d) {
+  return radialDirection(a, b, [ball](T r) { return ball ? 2 * std::asin(std::min(r, T(1))) : kPiOf<T> * r; }, d);
 }
 
 // The disc position of a direction (any length, not zero): its distance from the centre in radii
@@ -188,16 +195,7 @@ PROBE_HOT T perspectiveBallSolidAngle(T a, T b, T L) {
 // The direction seen at disc position (a, b) of the perspective ball, or false outside the disc.
 template <class T>
 PROBE_HOT bool perspectiveBallDirection(T a, T b, T L, Dir<T>& d) {
-  const T r = std::sqrt(a * a + b * b);
-  if (!(r <= 1)) return false;
-  if (r <= 0) {
-    d = {0, 0, -1};
-    return true;
-  }
-  const T theta = perspectiveBallAngles(r, L).theta;
-  const T s = std::sin(theta) / r;
-  d = {s * a, s * b, -std::cos(theta)};
-  return true;
+  return radialDirection(a, b, [L](T r) { return perspectiveBallAngles(r, L).theta; }, d);
 }
 
 // The ball's reflectance at an incidence angle: Schlick's approximation with F0 the reflectance
