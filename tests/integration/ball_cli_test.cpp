@@ -29,6 +29,26 @@ constexpr double kCentreTolPx = 1.0;
 
 bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
+// The true circles `probe simulate --chrome-ball` writes to ball.txt: per frame, its file name and
+// circle.
+struct TrueBall {
+  std::string file;
+  double cx = 0, cy = 0, r = 0;
+};
+std::vector<TrueBall> readBallTruth(const fs::path& path) {
+  std::ifstream truth(path);
+  std::vector<TrueBall> balls;
+  std::string line;
+  while (std::getline(truth, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream in(line);
+    TrueBall b;
+    EXPECT_TRUE(in >> b.file >> b.cx >> b.cy >> b.r) << line;
+    balls.push_back(b);
+  }
+  return balls;
+}
+
 TEST(BallCli, SimulatedBallIsFoundInEveryFrame) {
   test::TempDir dir;
   const fs::path bracket = dir.path() / "ball";
@@ -39,15 +59,10 @@ TEST(BallCli, SimulatedBallIsFoundInEveryFrame) {
                              "3", "--lamp", "15", "-o", bracket.string()});
   ASSERT_EQ(sim.exitCode, 0) << sim.err;
   EXPECT_TRUE(contains(sim.out, "ball.txt")) << sim.out;
-  std::ifstream truth(bracket / "ball.txt");
-  std::string line;
   int frames = 0;
-  while (std::getline(truth, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream in(line);
-    std::string file;
-    double cx, cy, r;
-    ASSERT_TRUE(in >> file >> cx >> cy >> r) << line;
+  for (const TrueBall& t : readBallTruth(bracket / "ball.txt")) {
+    const std::string& file = t.file;
+    const double cx = t.cx, cy = t.cy, r = t.r;
     ++frames;
     const fs::path out = dir.path() / (file + ".exr");
     const auto conv = runProbe({"convert", (bracket / file).string(), "--from", "mirrorball", "--to", "latlong",
@@ -105,8 +120,8 @@ TEST(BallCli, BadChromeBallOptionsGetOneLine) {
   }
 }
 
-// Simulates a 3-frame ball bracket (the ball moved up to 3 px per frame) and crops each frame to
-// its ball by hand, with other margins each time: frames of different sizes.
+// Simulates a 3-frame ball bracket (the ball moved up to 3 px per frame), each frame cropped to
+// its ball by hand (`--hand-crop`: other margins each time), so frames of different sizes.
 struct HandCropped {
   std::vector<std::string> files;
   std::vector<double> radii;  // the true radius per frame
@@ -114,32 +129,13 @@ struct HandCropped {
 HandCropped handCroppedBracket(const fs::path& folder) {
   const std::string env = (test::sharedData() / "probes/latlong/studio.exr").string();
   const auto sim = runProbe({"simulate", env, "--chrome-ball", "--size", "560x440", "--distance", "4", "--focal",
-                             "60", "--ball-at", "281.3,222.6", "--clutter", "10", "--jitter", "3", "-o",
-                             (folder / "sim").string()});
+                             "60", "--ball-at", "281.3,222.6", "--clutter", "10", "--jitter", "3", "--hand-crop",
+                             "10", "-o", (folder / "sim").string()});
   EXPECT_EQ(sim.exitCode, 0) << sim.err;
-  std::ifstream truth(folder / "sim" / "ball.txt");
-  std::string line;
   HandCropped out;
-  const int margins[3][4] = {{6, 2, 9, 4}, {3, 8, 2, 7}, {10, 5, 4, 1}};  // left, top, right, bottom
-  while (std::getline(truth, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream in(line);
-    std::string file;
-    double cx, cy, r;
-    EXPECT_TRUE(in >> file >> cx >> cy >> r) << line;
-    const int* m = margins[out.files.size() % 3];
-    const CodeImage full = readCodeImage(folder / "sim" / file);
-    const int x0 = static_cast<int>(std::floor(cx - r)) - m[0], y0 = static_cast<int>(std::floor(cy - r)) - m[1];
-    const int w = static_cast<int>(std::ceil(cx + r)) + m[2] - x0, h = static_cast<int>(std::ceil(cy + r)) + m[3] - y0;
-    CodeImage crop(w, h, full.channels, full.bitsPerSample);
-    for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x)
-        for (int c = 0; c < full.channels; ++c)
-          crop.codes[(static_cast<std::size_t>(y) * w + x) * full.channels + c] = full.at(x0 + x, y0 + y, c);
-    const fs::path cropped = folder / ("crop" + file);
-    writeCodeImage(cropped, crop);
-    out.files.push_back(cropped.string());
-    out.radii.push_back(r);
+  for (const TrueBall& t : readBallTruth(folder / "sim" / "ball.txt")) {
+    out.files.push_back((folder / "sim" / t.file).string());
+    out.radii.push_back(t.r);
   }
   EXPECT_EQ(out.files.size(), 3u);
   return out;
