@@ -233,7 +233,7 @@ int runViews(const ConvertCliOptions& o, const ProbeLoadOptions& load, const Pro
       if (!std::isfinite(y)) throw Error("--views " + o.views + ": yaws are finite numbers of degrees");
   }
   if (!(o.viewMask >= 0 && o.viewMask <= 90))
-    throw Error("--view-mask " + numberText(o.viewMask) + ": the photographer's cone is 0 to 90 degrees");
+    throw Error("--view-mask " + numberText(o.viewMask) + ": the photographer's mask is 0 to 90 degrees wide");
   std::vector<LoadedProbe> probes;
   std::vector<std::string> models;
   for (const std::string& input : o.inputs) {
@@ -288,9 +288,9 @@ int runViews(const ConvertCliOptions& o, const ProbeLoadOptions& load, const Pro
     std::printf("             mirror ball: %s\n", models[v].c_str());
   }
   std::printf("  merge      each direction from the views that see it best (weight cos^2 of half its angle from "
-              "the view's centre, to the power %g); the photographer's %g degree cone round each centre left to "
-              "the others, feathered over %g degrees%s\n",
-              options.sharpness, options.maskDegrees, options.featherDegrees,
+              "the view's centre, to the power %g); within %g degrees of the photographer (the centre, and the arc "
+              "%g degrees below it for body and tripod) left to the others, feathered over %g degrees%s\n",
+              options.sharpness, options.maskDegrees, options.maskDownDegrees, options.featherDegrees,
               report.unmaskedOnly > 0 ? "" : "; every direction had an unmasked view");
   if (report.unmaskedOnly > 0)
     std::printf("  warning    %.1f%% of the sphere is in every view's cone (views too close together): taken "
@@ -317,8 +317,8 @@ Command addConvertCommand(CLI::App& app) {
                   "Several ball photos: each one's yaw in degrees about +Y, as --rotate has it (0,90); refined "
                   "from the images. Default: estimated from the images, the first at 0");
   sub->add_option("--view-mask", o->viewMask,
-                  "Several ball photos: the cone round each photo's centre (the photographer and camera), in "
-                  "degrees, taken from the other photos")
+                  "Several ball photos: how far round each photo's photographer (the camera at the centre, "
+                  "the body and tripod below it), in degrees, is taken from the other photos")
       ->capture_default_str();
   sub->add_option("-o,--output", o->output, "Output file, or a faces pattern holding {face}")->required();
   sub->add_option("--from", o->from, "Input layout (auto: from the file name, the aspect ratio and the content)")

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <glm/geometric.hpp>
 #include <numbers>
+#include <vector>
 
 #include "probe/assemble/simulate.h"
 #include "probe/layout/convert.h"
@@ -21,8 +22,10 @@ struct BallView {
 
 // The environment (a lat-long) turned by `yaw` degrees (as `probe convert --rotate yaw,0,0` turns
 // it), photographed as a chrome ball of radius 200 px from `distance` diameters, reflectance 0.6,
-// the photographer in its centre; the geometry holds the true circle and camera.
-inline BallView photographBall(const Image& environment, double yaw, double distance, int supersample = 2) {
+// the photographer in its centre (unless `photographer` is false); the geometry holds the true
+// circle and camera.
+inline BallView photographBall(const Image& environment, double yaw, double distance, int supersample = 2,
+                               bool photographer = true) {
   ConvertOptions turn;
   turn.rotation = Rotation::fromYawPitchRoll(yaw, 0, 0);
   const LayoutGeometry latLong = LayoutGeometry::of(Layout::LatLong, environment.width, environment.height);
@@ -32,6 +35,7 @@ inline BallView photographBall(const Image& environment, double yaw, double dist
   o.distance = distance;
   o.focalPixels = 200 * std::sqrt(4 * distance * distance - 1);
   o.supersample = supersample;
+  o.photographer = photographer;
   ChromeBallFrame frame = renderChromeBall(turned, o);
   BallView v;
   v.image = std::move(frame.radiance);
@@ -66,6 +70,31 @@ double relativeRms(const Image& a, const Image& truth, Inside inside) {
       }
     }
   return std::sqrt(num / den);
+}
+
+// Solid-angle weighted relative RMS over the texels `mask` marks (one char per texel, row-major).
+inline double relativeRms(const Image& a, const Image& truth, const std::vector<char>& mask) {
+  const LayoutGeometry g = LayoutGeometry::of(Layout::LatLong, truth.width, truth.height);
+  return relativeRms(a, truth, [&](const Vec3& d) {
+    const auto p = directionToPixel(g, d);
+    const int x = std::clamp(static_cast<int>(p[0]), 0, truth.width - 1);
+    const int y = std::clamp(static_cast<int>(p[1]), 0, truth.height - 1);
+    return mask[static_cast<std::size_t>(y) * truth.width + x] != 0;
+  });
+}
+
+// Where the photographer shows in a view unwrapped to a lat-long of `width`: the texels where the
+// view photographed with the photographer differs from the same view without one by over 1 %
+// are marked in `mask` (sized on first use, so that calls for several views add up).
+inline void markPhotographer(const BallView& with, const BallView& without, double yaw, int width,
+                             std::vector<char>& mask) {
+  const Image a = unwrapView(with, yaw, width), b = unwrapView(without, yaw, width);
+  mask.resize(static_cast<std::size_t>(width) * (width / 2), 0);
+  for (std::size_t p = 0; p < mask.size(); ++p)
+    for (int c = 0; c < 3; ++c) {
+      const float u = a.pixels[p * a.channels + c], v = b.pixels[p * b.channels + c];
+      if (std::abs(u - v) > 0.01f * std::max(std::abs(v), 1e-6f)) mask[p] = 1;
+    }
 }
 
 inline double angleBetweenDegrees(const Vec3& a, const Vec3& b) {

@@ -35,12 +35,16 @@ class TwoViews : public ::testing::Test {
                                      LayoutGeometry::of(Layout::LatLong, kWidth, kWidth / 2)));
     a_ = new BallView(test::photographBall(*environment_, 0, kDistance));
     b_ = new BallView(test::photographBall(*environment_, 90, kDistance));
+    cleanA_ = new BallView(test::photographBall(*environment_, 0, kDistance, 2, false));
+    cleanB_ = new BallView(test::photographBall(*environment_, 90, kDistance, 2, false));
   }
   static void TearDownTestSuite() {
     delete environment_;
     delete truth_;
     delete a_;
     delete b_;
+    delete cleanA_;
+    delete cleanB_;
   }
   static std::vector<Environment> views() {
     return {Environment(a_->image, a_->geometry), Environment(b_->image, b_->geometry)};
@@ -50,11 +54,15 @@ class TwoViews : public ::testing::Test {
   static Image* truth_;
   static BallView* a_;
   static BallView* b_;
+  static BallView* cleanA_;  // the same views photographed without the photographer
+  static BallView* cleanB_;
 };
 Image* TwoViews::environment_ = nullptr;
 Image* TwoViews::truth_ = nullptr;
 BallView* TwoViews::a_ = nullptr;
 BallView* TwoViews::b_ = nullptr;
+BallView* TwoViews::cleanA_ = nullptr;
+BallView* TwoViews::cleanB_ = nullptr;
 
 TEST_F(TwoViews, TheMergeBeatsEitherViewAndLosesThePhotographer) {
   BallViewOptions options;
@@ -67,19 +75,24 @@ TEST_F(TwoViews, TheMergeBeatsEitherViewAndLosesThePhotographer) {
   auto all = [](const Vec3&) { return true; };
   const double em = relativeRms(merged, *truth_, all), ea = relativeRms(onlyA, *truth_, all),
                eb = relativeRms(onlyB, *truth_, all);
-  // View a's photographer: world directions round its forward (-Z), within 30 degrees.
-  auto photographerA = [](const Vec3& d) { return test::angleBetweenDegrees(d, Vec3(0, 0, -1)) < 30; };
-  const double pm = relativeRms(merged, *truth_, photographerA), pa = relativeRms(onlyA, *truth_, photographerA),
-               pb = relativeRms(onlyB, *truth_, photographerA);
-  std::printf("relative RMS over the sphere: merged %.4f, view a %.4f, view b %.4f; round a's photographer: merged "
-              "%.4f, view a %.4f, view b %.4f; weight shares %.2f / %.2f\n",
-              em, ea, eb, pm, pa, pb, report.weightShare[0], report.weightShare[1]);
+  // The photographers: every texel where either view differs from the same view photographed
+  // without one (the camera, the head, and the body below them), and the merge of those views.
+  std::vector<char> photographers;
+  test::markPhotographer(*a_, *cleanA_, 0, kWidth, photographers);
+  test::markPhotographer(*b_, *cleanB_, 90, kWidth, photographers);
+  const Image clean = mergeBallViews({Environment(cleanA_->image, cleanA_->geometry),
+                                      Environment(cleanB_->image, cleanB_->geometry)}, {0, 90}, kWidth, options);
+  const double pm = relativeRms(merged, *truth_, photographers), pc = relativeRms(clean, *truth_, photographers),
+               pa = relativeRms(onlyA, *truth_, photographers), pb = relativeRms(onlyB, *truth_, photographers);
+  std::printf("relative RMS over the sphere: merged %.4f, view a %.4f, view b %.4f; where the photographers are: "
+              "merged %.4f, merged without photographers %.4f, view a %.4f, view b %.4f; weight shares %.2f / %.2f\n",
+              em, ea, eb, pm, pc, pa, pb, report.weightShare[0], report.weightShare[1]);
   EXPECT_LT(em, 0.8 * std::min(ea, eb)) << "two views must beat the better single view clearly";
-  // Round a's photographer, view a alone is dark; merged, the region is what view b, which sees
-  // it unobstructed 90 degrees off its centre, makes of it (its resampling there, not a
-  // photographer: the blend's share of view a at the mask's feathered edge adds under 20 %).
-  EXPECT_GT(pa, 4 * pm);
-  EXPECT_LT(pm, 1.2 * pb);
+  // Where the photographers are, the merge is what it would be without them: none is left (the
+  // masks cover them, the body below the camera too; a cone round the centre alone gave 0.17:
+  // 5x the clean merge's error here). 1 %: the photographers' antialiased edge.
+  EXPECT_LT(pm, 1.01 * pc) << "a photographer is left in the merge";
+  EXPECT_GT(std::min(pa, pb), 4 * pm) << "each view alone shows its photographer";
   EXPECT_NEAR(report.weightShare[0] + report.weightShare[1], 1.0, 1e-6);
   EXPECT_EQ(report.unmaskedOnly, 0.0) << "90 degrees apart, every direction has an unmasked view";
 }

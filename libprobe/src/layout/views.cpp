@@ -32,6 +32,16 @@ const LayoutGeometry& geometryOf(const Environment& view) {
   return image->geometry;
 }
 
+// The angle from view direction d (view frame: forward -Z, up +Y; phi its angle from forward)
+// to where the photographer stands: the camera at the centre and the body and tripod below it,
+// the arc from forward `down` radians straight down.
+double photographerDistance(const Vec3& d, double phi, double down) {
+  const double along = std::atan2(-d.y, -d.z);  // d's angle down the arc's great circle
+  if (down > 0 && along >= 0 && along <= down) return std::asin(std::min(1.0, std::abs(d.x)));  // beside the arc
+  const double toEnd = std::acos(std::clamp(-d.y * std::sin(down) - d.z * std::cos(down), -1.0, 1.0));
+  return std::min(phi, toEnd);
+}
+
 // View weights per lat-long pixel (the header's rule), without and with the photographer's cone.
 struct ViewWeights {
   std::vector<float> unmasked, masked;
@@ -50,7 +60,7 @@ ViewWeights weights(const LayoutGeometry& ball, double yaw, int width, const Bal
       const Vec3 d = toView.apply(*pixelToDirection(g, x + 0.5, y + 0.5));
       const double phi = std::acos(std::clamp(-d.z, -1.0, 1.0));  // from forward (-Z)
       const double v = phi > rim ? 0.0 : std::pow(0.5 * (1 + std::cos(phi)), o.sharpness);
-      const double t = std::clamp((phi - mask) / feather, 0.0, 1.0);
+      const double t = std::clamp((photographerDistance(d, phi, o.maskDownDegrees * kDegrees) - mask) / feather, 0.0, 1.0);
       const std::size_t p = static_cast<std::size_t>(y) * g.width + x;
       w.unmasked[p] = static_cast<float>(v);
       w.masked[p] = static_cast<float>(v * (t * t * (3 - 2 * t)));
@@ -163,6 +173,8 @@ Image mergeBallViews(const std::vector<Environment>& views, const std::vector<do
   for (std::size_t v = 0; v < n; ++v) {
     unwrapped[v] = unwrap(views[v], yaw[v], width, options.convert, &r.convert[v]);
     viewWeights[v] = weights(geometryOf(views[v]), yaw[v], width, options);
+  }
+  for (std::size_t v = 0; v < n; ++v) {
     for (std::size_t p = 0; p < masked.size(); ++p) {
       masked[p] += viewWeights[v].masked[p];
       unmasked[p] += viewWeights[v].unmasked[p];

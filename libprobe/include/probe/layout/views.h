@@ -12,8 +12,12 @@
 //                    that samples it best, blended only where they sample it about as well: on
 //                    views_bench, power 1 (an average) left the merge 0-39 % worse, 16 let the
 //                    photographer's feathered edge through)
-// times a ramp from 0 to 1 between maskDegrees and maskDegrees + featherDegrees (the
-// photographer and camera round the centre are left to the other views, the seam feathered),
+// times a ramp from 0 to 1 between maskDegrees and maskDegrees + featherDegrees of the angle to
+// the photographer (the camera round the centre and the photographer's body and tripod below it,
+// on the arc from the centre maskDownDegrees straight down, are left to the other views, the seam feathered: a cone round the centre alone left the simulated photographer's
+// body, reaching 46 degrees below the centre at 3 diameters, in the merge: on views_bench the
+// photographers' texels were then 1.4-5x the error of merging views without photographers, and
+// are now equal to it),
 // and 0 beyond the ball's trusted ring (ConvertOptions::mirrorBallMaxAngleDegrees, and for a
 // perspective ball its visible rim). Where every view is masked, the unmasked weights stand.
 //
@@ -35,7 +39,8 @@
 namespace probe {
 
 struct BallViewOptions {
-  double maskDegrees = 35;     // the cone round each view's forward direction left to the others
+  double maskDegrees = 35;     // how far round the photographer each view leaves to the others
+  double maskDownDegrees = 30;  // and round the arc this far below it: their body and tripod
   double featherDegrees = 10;  // the ramp's width after it
   double sharpness = 8;        // the resolution weight's power (see above)
   bool refineYaw = true;       // false: the yaws as given
