@@ -13,9 +13,15 @@ PreparedEnvironment prepareEnvironment(const std::string& path, const Environmen
   load.format = options.from;
   load.threads = options.threads;
   load.transfer = options.transfer;
+  load.ball = options.ball;
+  load.ballDistance = options.ballDistance;
+  load.ballReflectance = options.ballReflectance;
   LoadedProbe probe = loadProbe(path, load);
+  if (probe.ballModel.empty() && (options.ballDistance || options.ballReflectance))
+    throw Error(path, "is a " + probe.describe() + "; --ball-distance and --ball-reflectance are for mirror balls");
   PreparedEnvironment out;
   out.transfer = probe.transfer;
+  out.ballModel = probe.ballModel;
   out.path = path;
   out.description = probe.describe();
   const int natural = probe.defaultFaceSize();

@@ -18,6 +18,9 @@ struct EnvironmentOptions {
   int maxFaceSize = 2048;           // cap for the automatic size (GPU memory; 2048 = 200 MB RGBA16F)
   int threads = 0;
   std::optional<TransferSpec> transfer;  // integer files' codes; nothing: probe::defaultTransfer
+  // A mirror ball's circle, camera and reflectance (probe::ProbeLoadOptions' rules).
+  std::optional<Circle> ball;
+  std::optional<double> ballDistance, ballReflectance;
 };
 
 struct PreparedEnvironment {
@@ -29,6 +32,7 @@ struct PreparedEnvironment {
   // environment would set (probe::display::meterEnvironment).
   float meteredStops = 0;
   InputTransfer transfer;  // how the file's values were decoded
+  std::string ballModel;   // a mirror ball's camera model and reflectance (LoadedProbe::ballModel)
   const Cubemap& cube() const { return mips.front(); }
 };
 

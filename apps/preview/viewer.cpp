@@ -201,6 +201,7 @@ void drawOverlay(Viewer& v, const Renderer& renderer, double frameMs, const std:
     if (probe.value) {
       ImGui::Text("  %s, cube faces %d", probe.value->description.c_str(), probe.value->cube().size);
       if (probe.value->transfer.decoded) ImGui::Text("  input: %s", probe.value->transfer.describe().c_str());
+      if (!probe.value->ballModel.empty()) ImGui::TextWrapped("  mirror ball: %s", probe.value->ballModel.c_str());
     }
     else if (!probe.failed)
       ImGui::TextColored(ImVec4(1, 0.8f, 0.3f, 1), "  loading...");

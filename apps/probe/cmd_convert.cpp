@@ -17,6 +17,7 @@
 #include "probe/layout/ball_camera.h"
 #include "probe/layout/probe_file.h"
 #include "probe/layout/views.h"
+#include "ball_option.h"
 #include "read_limits_option.h"
 #include "transfer_option.h"
 
@@ -34,11 +35,7 @@ struct ConvertCliOptions {
   bool float32 = false;
   bool mips = false;
   std::string rotate;
-  std::string ball;
-  double ballDistance = 0;  // 0: orthographic
-  bool distanceGiven = false;
-  double ballReflectance = 0.6;
-  bool reflectanceGiven = false;
+  BallOption ball;
   std::string invalid = "clamp";
   std::string compression = "zip";
   int threads = 0;
@@ -48,70 +45,12 @@ struct ConvertCliOptions {
   InputTransferOption transfer;
 };
 
-std::string numberText(double v) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%g", v);
-  return text;
-}
 
 std::optional<ProbeFormat> formatOption(const std::string& option, const std::string& name) {
   if (name.empty() || name == "auto") return std::nullopt;
   if (auto format = parseProbeFormat(name)) return format;
   throw Error(option + " " + name +
               ": use latlong, angular, mirrorball, vcross, hcross, cube, hstrip, faces or ktx2");
-}
-
-// The mirror ball's camera and reflectance, set in the geometry: given, the file's own
-// attributes (a ball probe wrote), or the distance from the photo's EXIF. Returns the model's
-// description for the report.
-std::string resolveBallModel(LayoutImageProbe& source, const ConvertCliOptions& o, const std::string& input) {
-  std::string ballModel;
-  LayoutGeometry& g = source.geometry;
-  char text[200];
-  // A ball probe wrote says what it holds (an ideal mirror, its distance): read back as such
-  // unless the options say otherwise.
-  auto fileNumber = [&](const char* key) -> std::optional<double> {
-    const std::optional<std::string> value = source.image.attributes.string(key);
-    if (!value) return std::nullopt;
-    char* end = nullptr;
-    const double v = std::strtod(value->c_str(), &end);
-    if (end == value->c_str() || *end != '\0' || !std::isfinite(v))
-      throw Error(input, std::string("has a malformed ") + key + " attribute '" + *value + "'");
-    return v;
-  };
-  const std::optional<double> fileReflectance = fileNumber("probe:ballReflectance");
-  const std::optional<double> fileDistance = fileNumber("probe:ballDistance");
-  if (fileReflectance && !(*fileReflectance > 0 && *fileReflectance <= 1))
-    throw Error(input, "has a probe:ballReflectance attribute outside (0, 1]");
-  if (fileDistance && *fileDistance != 0 && !(*fileDistance > 0.5 && *fileDistance <= 1e6))
-    throw Error(input, "has a probe:ballDistance attribute outside 0.5 .. 1e6 (0: orthographic)");
-  if (!o.distanceGiven && fileDistance && *fileDistance == 0) {
-    std::snprintf(text, sizeof text, "orthographic (the file's probe:ballDistance)");
-  } else if (!o.distanceGiven && fileDistance) {
-    g.ballDistance = *fileDistance;
-    std::snprintf(text, sizeof text, "perspective, camera at %.1f ball diameters (the file's probe:ballDistance)",
-                  g.ballDistance);
-  } else if (o.distanceGiven && o.ballDistance == 0) {
-    std::snprintf(text, sizeof text, "orthographic (--ball-distance 0)");
-  } else if (o.distanceGiven) {
-    g.ballDistance = o.ballDistance;
-    std::snprintf(text, sizeof text, "perspective, camera at %.1f ball diameters (given: --ball-distance)",
-                  g.ballDistance);
-  } else if (const auto exif = ballDistanceFromExif(source.image.attributes, g.width, g.height, g.disc)) {
-    g.ballDistance = exif->diameters;
-    std::snprintf(text, sizeof text, "perspective, camera at %.1f ball diameters (%s)", g.ballDistance,
-                  exif->source.c_str());
-  } else {
-    std::snprintf(text, sizeof text, "orthographic (no distance given: --ball-distance)");
-  }
-  ballModel = text;
-  g.ballReflectance = !o.reflectanceGiven && fileReflectance ? *fileReflectance : o.ballReflectance;
-  std::snprintf(text, sizeof text, "; reflectance %.2f divided out%s%s", g.ballReflectance,
-                g.ballReflectance < 1 ? " (Schlick's Fresnel rise to 1 at the rim; --ball-reflectance 1: none)"
-                                      : "",
-                !o.reflectanceGiven && fileReflectance ? " (the file's probe:ballReflectance)" : "");
-  ballModel += text;
-  return ballModel;
 }
 
 int runViews(const ConvertCliOptions& o, const ProbeLoadOptions& load, const ProbeSaveOptions& save,
@@ -139,17 +78,7 @@ int runConvert(const ConvertCliOptions& o) {
   load.threads = o.threads;
   load.transfer = o.transfer.spec();
   if (o.invalid == "keep") load.invalid = InvalidPixels::Keep;
-  if (!o.ball.empty() && o.ball != "auto") {
-    const std::vector<double> b = parseNumberList("--ball", o.ball, "450,450,440", 3);
-    load.ball = Circle{b[0], b[1], b[2]};
-  }
-  // Checked before anything is read or written.
-  if (o.distanceGiven && o.ballDistance != 0 && !(o.ballDistance > 0.5 && o.ballDistance <= 1e6))
-    throw Error("--ball-distance " + numberText(o.ballDistance) +
-                ": the camera is more than 0.5 ball diameters (outside the ball) and at most 1e6 from its centre");
-  if (!(o.ballReflectance > 0 && o.ballReflectance <= 1))
-    throw Error("--ball-reflectance " + numberText(o.ballReflectance) +
-                ": the reflectance is above 0 and at most 1 (polished steel about 0.6; 1: no correction)");
+  o.ball.apply(load);  // checked before anything is read or written
   ProbeSaveOptions save;
   save.format = formatOption("--to", o.to);
   // Refuse a bad output before reading anything. Several ball photos merge into a lat-long,
@@ -170,7 +99,7 @@ int runConvert(const ConvertCliOptions& o) {
   }
 
   const bool ballOut = save.format == ProbeFormat::MirrorBall;
-  if (ballOut) save.ballDistance = o.ballDistance;
+  if (ballOut) save.ballDistance = o.ball.distance;
   if (o.inputs.size() > 1) return runViews(o, load, save, start);
   const std::string& input = o.inputs.front();
   LoadedProbe probe = [&] {
@@ -179,9 +108,8 @@ int runConvert(const ConvertCliOptions& o) {
   }();
   auto* ballSource = std::get_if<LayoutImageProbe>(&probe.source);
   if (ballSource && ballSource->geometry.layout != Layout::MirrorBall) ballSource = nullptr;
-  if (!ballSource && !ballOut && (o.distanceGiven || o.reflectanceGiven))
+  if (!ballSource && !ballOut && (o.ball.distanceGiven || o.ball.reflectanceGiven))
     throw Error(input, "--ball-distance and --ball-reflectance are for mirror balls (--from or --to mirrorball)");
-  const std::string ballModel = ballSource ? resolveBallModel(*ballSource, o, input) : std::string();
   const SavedProbe saved = saveProbe(probe, o.output, save);
   const double ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
   if (o.quiet) return 0;
@@ -189,10 +117,10 @@ int runConvert(const ConvertCliOptions& o) {
   const std::string what = describeSaved(saved, o.float32);
   std::printf("%s (%s; %s) -> %s (%s) in %.0f ms\n", input.c_str(), probe.describe().c_str(),
               probe.reason.c_str(), o.output.c_str(), what.c_str(), ms);
-  if (!ballModel.empty()) std::printf("  mirror ball: %s\n", ballModel.c_str());
+  if (!probe.ballModel.empty()) std::printf("  mirror ball: %s\n", probe.ballModel.c_str());
   if (ballOut) {
-    const std::string model = o.ballDistance != 0
-                                  ? "perspective, camera at " + numberText(o.ballDistance) + " ball diameters"
+    const std::string model = o.ball.distance != 0
+                                  ? "perspective, camera at " + numberText(o.ball.distance) + " ball diameters"
                                   : "orthographic";
     std::printf("  mirror ball out: %s\n", model.c_str());
   }
@@ -244,7 +172,7 @@ int runViews(const ConvertCliOptions& o, const ProbeLoadOptions& load, const Pro
     auto* ball = std::get_if<LayoutImageProbe>(&probe.source);
     if (!ball || ball->geometry.layout != Layout::MirrorBall)
       throw Error(input, "is a " + probe.describe() + "; several inputs are photos of one mirror ball (--from mirrorball)");
-    models.push_back(resolveBallModel(*ball, o, input));
+    models.push_back(probe.ballModel);
     probes.push_back(std::move(probe));
   }
   std::vector<Environment> views;
@@ -331,18 +259,7 @@ Command addConvertCommand(CLI::App& app) {
   sub->add_flag("--float", o->float32, "32-bit float output instead of half");
   sub->add_flag("--mips", o->mips, "KTX2: write the whole mip chain, filtered over solid angle");
   sub->add_option("--rotate", o->rotate, "Rotate the environment: yaw,pitch,roll in degrees");
-  sub->add_option("--ball", o->ball, "Mirror ball's circle in the image: cx,cy,r in pixels (default: the inscribed "
-                                     "circle of a square image, else found)");
-  sub->add_option("--ball-distance", o->ballDistance,
-                  "Mirror ball: the camera's distance from the ball's centre in ball diameters, for the exact "
-                  "(perspective) map of input and output balls (default: from the photo's EXIF focal length "
-                  "and the ball's size, else orthographic; 0: orthographic)")
-      ->each([o](const std::string&) { o->distanceGiven = true; });
-  sub->add_option("--ball-reflectance", o->ballReflectance,
-                  "Mirror ball input: the ball's reflectance, divided out with Schlick's Fresnel rise to 1 at the "
-                  "rim (about 0.6 for polished steel; 1: no correction)")
-      ->capture_default_str()
-      ->each([o](const std::string&) { o->reflectanceGiven = true; });
+  o->ball.add(*sub, true);
   sub->add_option("--invalid", o->invalid, "Negative input pixels: clamp (to 0) or keep; NaN/Inf are always replaced")
       ->capture_default_str()
       ->check(CLI::IsMember({"clamp", "keep"}));

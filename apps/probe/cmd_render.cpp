@@ -70,6 +70,7 @@ int runRender(const RenderCliOptions& o) {
               environment.cube().size, preview::gl::describeCurrentContext().c_str(), ms);
   if (environment.transfer.decoded || environment.transfer.requested)
     std::printf("  input      %s\n", environment.transfer.describe().c_str());
+  if (!environment.ballModel.empty()) std::printf("  mirror ball: %s\n", environment.ballModel.c_str());
   return 0;
 }
 

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <string>
 #include <vector>
@@ -9,6 +10,13 @@
 #include "probe/core/error.h"
 
 namespace probe::cli {
+
+// A number as an option's error line shows it ("%g").
+inline std::string numberText(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", v);
+  return text;
+}
 
 // Throws probe::Error naming the option when an item is not a finite number, or when `count`
 // is not 0 and the list has another length.

@@ -15,6 +15,7 @@
 #include "preview/renderer.h"
 #include "probe/core/error.h"
 #include "probe/layout/probe_file.h"
+#include "ball_option.h"
 #include "transfer_option.h"
 
 namespace probe::cli {
@@ -62,6 +63,7 @@ struct ViewOptions {
   std::string from = "auto";
   int faceSize = 0;
   InputTransferOption transfer;
+  BallOption ball;
 
   void add(CLI::App& cmd) {
     cmd.add_option("--mesh", mesh, "sphere, torus, or a mesh file (OBJ, glTF/GLB, ... via Assimp)")
@@ -99,6 +101,7 @@ struct ViewOptions {
     cmd.add_option("--from", from, "the probe's layout (default: detected)")->capture_default_str();
     cmd.add_option("--face-size", faceSize, "cube map face size (default: what the probe can fill, at most 2048)");
     transfer.add(cmd);
+    ball.add(cmd, false);
   }
 
   // Splitting the option text is done here so that both commands word errors the same way.
@@ -184,6 +187,11 @@ struct ViewOptions {
     if (faceSize < 0) throw Error("--face-size must be above 0");
     e.faceSize = faceSize;
     e.transfer = transfer.spec();
+    ProbeLoadOptions load;
+    ball.apply(load);
+    e.ball = load.ball;
+    e.ballDistance = load.ballDistance;
+    e.ballReflectance = load.ballReflectance;
     return e;
   }
 

@@ -110,6 +110,51 @@ TEST(RenderCli, EightBitProbeIsDecodedToLinear) {
   EXPECT_FALSE(fs::exists(dir / "bad.exr"));
 }
 
+TEST(RenderCli, AMirrorBallIsReadWithItsCameraModel) {
+  // The sunset made into a ball photographed from 3 diameters (the file says so in
+  // probe:ballDistance): rendered as read (perspective), the view is the sunset's own render;
+  // read orthographically (--ball-distance 0), directions near the rim are degrees off.
+  test::TempDir dir;
+  const std::string ball = (dir / "ball.exr").string();
+  ASSERT_EQ(runProbe({"convert", kSunset, "--to", "mirrorball", "--ball-distance", "3", "--size", "512", "-o", ball})
+                .exitCode,
+            0);
+  auto render = [&](const std::string& probe, std::vector<std::string> extra, std::string* report) {
+    const std::string out = (dir / "view.exr").string();
+    std::vector<std::string> args = {"render", probe, "-o", out, "--size", "160x90", "--bloom", "0",
+                                     "--camera", "30,10,3", "--face-size", "128"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const auto r = runProbe(args);
+    EXPECT_EQ(r.exitCode, 0) << r.err;
+    if (report) *report = r.out;
+    return readImage(out);
+  };
+  auto rms = [](const Image& a, const Image& b) {
+    double num = 0, den = 0;
+    for (std::size_t i = 0; i < a.pixels.size(); ++i) {
+      if (i % 4 == 3) continue;
+      num += (a.pixels[i] - b.pixels[i]) * (a.pixels[i] - b.pixels[i]);
+      den += b.pixels[i] * b.pixels[i];
+    }
+    return std::sqrt(num / den);
+  };
+  std::string asRead, flat;
+  const Image truth = render(kSunset, {}, nullptr);
+  const Image perspective = render(ball, {}, &asRead);
+  const Image orthographic = render(ball, {"--ball-distance", "0"}, &flat);
+  EXPECT_NE(asRead.find("mirror ball: perspective, camera at 3.0 ball diameters (the file's probe:ballDistance)"),
+            std::string::npos) << asRead;
+  EXPECT_NE(flat.find("mirror ball: orthographic (--ball-distance 0)"), std::string::npos) << flat;
+  const double ep = rms(perspective, truth), eo = rms(orthographic, truth);
+  std::printf("relative RMS against the sunset's own render: %.4f read as a perspective ball, %.4f orthographic\n",
+              ep, eo);
+  // The ball holds the sunset at its resolution (512 px), the rest is resampling: a few percent.
+  EXPECT_LT(ep, 0.05);
+  EXPECT_GT(eo, 2 * ep);
+  const auto r = runProbe({"render", kSunset, "-o", (dir / "x.exr").string(), "--ball-distance", "3"});
+  expectOneErrorLine(r, "are for mirror balls");
+}
+
 TEST(RenderCli, BadInputGetsOneLineAndNoOutput) {
   test::TempDir dir;
   const fs::path out = dir / "out.png";

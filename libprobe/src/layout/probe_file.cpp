@@ -1,11 +1,13 @@
 #include "probe/layout/probe_file.h"
 
 #include "probe/layout/ball_attribute.h"
+#include "probe/layout/ball_camera.h"
 
 #include <algorithm>
 #include <cassert>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 #include "probe/core/error.h"
 #include "probe/core/overloaded.h"
@@ -30,6 +32,60 @@ void checkBall(const std::string& file, const Circle& ball, int w, int h) {
   if (ball.cx - ball.radius < -slack || ball.cy - ball.radius < -slack || ball.cx + ball.radius > w + slack ||
       ball.cy + ball.radius > h + slack)
     throw Error(file, std::string(text) + " lies outside the " + sizeText(w, h) + " image");
+}
+
+// The ball's camera and reflectance, set in the geometry (ProbeLoadOptions' rule); returns the
+// description for LoadedProbe::ballModel.
+std::string resolveBallModel(const Image& image, LayoutGeometry& g, const ProbeLoadOptions& o,
+                             const std::string& input) {
+  auto fileNumber = [&](const char* key) -> std::optional<double> {
+    const std::optional<std::string> value = image.attributes.string(key);
+    if (!value) return std::nullopt;
+    char* end = nullptr;
+    const double v = std::strtod(value->c_str(), &end);
+    if (end == value->c_str() || *end != '\0' || !std::isfinite(v))
+      throw Error(input, std::string("has a malformed ") + key + " attribute '" + *value + "'");
+    return v;
+  };
+  auto validDistance = [](double d) { return d == 0 || (d > 0.5 && d <= 1e6); };
+  auto validReflectance = [](double r) { return r > 0 && r <= 1; };
+  if (o.ballDistance && !validDistance(*o.ballDistance))
+    throw Error(input, "a ball distance of " + std::to_string(*o.ballDistance) +
+                           " diameters: the camera is more than 0.5 (outside the ball) and at most 1e6 away");
+  if (o.ballReflectance && !validReflectance(*o.ballReflectance))
+    throw Error(input, "a ball reflectance of " + std::to_string(*o.ballReflectance) + ": it is above 0 and at most 1");
+  const std::optional<double> fileReflectance = fileNumber("probe:ballReflectance");
+  const std::optional<double> fileDistance = fileNumber("probe:ballDistance");
+  if (fileReflectance && !validReflectance(*fileReflectance))
+    throw Error(input, "has a probe:ballReflectance attribute outside (0, 1]");
+  if (fileDistance && !validDistance(*fileDistance))
+    throw Error(input, "has a probe:ballDistance attribute outside 0.5 .. 1e6 (0: orthographic)");
+  char text[200];
+  std::string source;
+  if (o.ballDistance) {
+    g.ballDistance = *o.ballDistance;
+    source = *o.ballDistance == 0 ? "--ball-distance 0" : "given: --ball-distance";
+  } else if (fileDistance) {
+    g.ballDistance = *fileDistance;
+    source = "the file's probe:ballDistance";
+  } else if (const auto exif = ballDistanceFromExif(image.attributes, g.width, g.height, g.disc)) {
+    g.ballDistance = exif->diameters;
+    source = exif->source;
+  } else {
+    g.ballDistance = 0;
+    source = "no distance given: --ball-distance";
+  }
+  if (g.ballDistance > 0)
+    std::snprintf(text, sizeof text, "perspective, camera at %.1f ball diameters (%s)", g.ballDistance, source.c_str());
+  else
+    std::snprintf(text, sizeof text, "orthographic (%s)", source.c_str());
+  std::string model = text;
+  const bool fromFile = !o.ballReflectance && fileReflectance;
+  g.ballReflectance = o.ballReflectance ? *o.ballReflectance : fromFile ? *fileReflectance : kPolishedSteelReflectance;
+  std::snprintf(text, sizeof text, "; reflectance %.2f divided out%s%s", g.ballReflectance,
+                g.ballReflectance < 1 ? " (Schlick's Fresnel rise to 1 at the rim; --ball-reflectance 1: none)" : "",
+                fromFile ? " (the file's probe:ballReflectance)" : "");
+  return model + text;
 }
 
 }  // namespace
@@ -187,6 +243,7 @@ LoadedProbe loadProbe(const std::string& input, const ProbeLoadOptions& options)
         geometry.disc = fit.circle;
         probe.reason += "; " + describe(fit);
       }
+      probe.ballModel = resolveBallModel(image, geometry, options, input);
     } else {
       if (options.ball) throw Error("a ball circle is for mirror balls only", ErrorTopic::BallCircle);
       geometry = LayoutGeometry::of(layout, image.width, image.height);

@@ -39,7 +39,16 @@ struct ProbeLoadOptions {
   // How integer (8/16-bit) files' codes are decoded to linear light; nothing: defaultTransfer
   // (sRGB unless the file says otherwise). Float files are never decoded.
   std::optional<TransferSpec> transfer;
+  // A mirror ball's camera and reflectance (LayoutGeometry::ballDistance, ballReflectance): the
+  // values given here; else the file's own probe:ballDistance and probe:ballReflectance (a ball
+  // probe wrote them); else the distance from the photo's EXIF focal length and the ball's size
+  // (ball_camera.h), orthographic without, and kPolishedSteelReflectance.
+  std::optional<double> ballDistance;     // ball diameters from the camera; 0: orthographic
+  std::optional<double> ballReflectance;  // (0, 1]; 1: no correction
 };
+
+// A polished steel ball's reflectance at normal incidence (Schlick's rise to 1 at the rim on top).
+inline constexpr double kPolishedSteelReflectance = 0.6;
 
 // A probe read from one image: its pixels and where the environment lies in them.
 struct LayoutImageProbe {
@@ -53,6 +62,10 @@ struct LoadedProbe {
   std::string reason;    // how the layout was decided
   ConvertReport report;  // invalid pixels found and fixed while loading
   InputTransfer transfer;  // how the file's values were decoded (of the first face for faces)
+  // A mirror ball's camera model and reflectance and where they came from: "perspective, camera
+  // at 4.0 ball diameters (given: --ball-distance); reflectance 0.60 divided out (...)". Empty
+  // for other layouts.
+  std::string ballModel;
 
   Environment environment() const;
   int defaultFaceSize() const;
