@@ -203,13 +203,15 @@ int runViews(const ConvertCliOptions& o, const ProbeLoadOptions& load, const Pro
   std::printf("%zu views of a mirror ball -> %s (%s) in %.0f ms\n", n, o.output.c_str(),
               describeSaved(saved, o.float32).c_str(), ms);
   for (std::size_t v = 0; v < n; ++v) {
-    char yaw[160];
+    char yaw[200];
     if (v == 0)
       std::snprintf(yaw, sizeof yaw, "yaw %.2f (%s)", report.yawDegrees[v], yaws.empty() ? "the reference" : "given");
     else if (yaws.empty())
-      std::snprintf(yaw, sizeof yaw, "yaw %.2f (estimated; correlation %.3f)", report.yawDegrees[v], report.correlation[v]);
+      std::snprintf(yaw, sizeof yaw, "yaw %.2f, pitch %.2f, roll %.2f (estimated; correlation %.3f)",
+                    report.yawDegrees[v], report.pitchDegrees[v], report.rollDegrees[v], report.correlation[v]);
     else
-      std::snprintf(yaw, sizeof yaw, "yaw %.2f (given %g, refined; correlation %.3f)", report.yawDegrees[v], yaws[v],
+      std::snprintf(yaw, sizeof yaw, "yaw %.2f, pitch %.2f, roll %.2f (yaw given %g, refined; correlation %.3f)",
+                    report.yawDegrees[v], report.pitchDegrees[v], report.rollDegrees[v], yaws[v],
                     report.correlation[v]);
     std::printf("  view %zu   %s (%s): %s; %.0f%% of the merge's weight\n", v + 1, o.inputs[v].c_str(),
                 probes[v].describe().c_str(), yaw, 100 * report.weightShare[v]);

@@ -78,6 +78,7 @@ int main(int argc, char** argv) {
       const std::vector<Environment> views = {Environment(a.image, a.geometry), Environment(b.image, b.geometry)};
       BallViewOptions given;
       given.refineYaw = false;
+      given.refineTilt = false;
       std::vector<double> tGiven, tEstimated, tOne;
       Image merged, onlyA, onlyB;
       BallViewReport near, anywhere;
@@ -125,6 +126,40 @@ int main(int argc, char** argv) {
                   bench::median(tOne));
       std::fflush(stdout);
     }
+  }
+  std::printf("\n# The second photo from a camera held higher and tilted: view b turned by pitch 4 and roll -3 "
+              "degrees besides its yaw of 90 (4 diameters), merged with the turn refined from the images (the "
+              "default) and with the yaw alone\n\n");
+  std::printf("| probe | found yaw / pitch / roll (true 90 / 4 / -3) | merged error | yaw alone refined | merge ms | yaw "
+              "alone ms |\n|---|---|---:|---:|---:|---:|\n");
+  for (const char* name : {"city", "lobby", "forest", "studio"}) {
+    const Image probe = readImage(test::sharedData() / "probes/latlong" / (std::string(name) + ".exr"));
+    const LayoutGeometry source = LayoutGeometry::of(Layout::LatLong, probe.width, probe.height);
+    const Image env = convertLayout(Environment(probe, source), LayoutGeometry::of(Layout::LatLong, 1024, 512));
+    const Image truth = convertLayout(Environment(env, LayoutGeometry::of(Layout::LatLong, 1024, 512)),
+                                      LayoutGeometry::of(Layout::LatLong, kWidth, kWidth / 2));
+    const test::BallView a = test::photographBall(env, 0, 4, 4), b = test::photographBall(env, 90, 4, 4, true, 4, -3);
+    const std::vector<Environment> views = {Environment(a.image, a.geometry), Environment(b.image, b.geometry)};
+    BallViewOptions yawOnly;
+    yawOnly.refineTilt = false;
+    std::vector<double> tTurn, tYaw;
+    Image merged, level;
+    BallViewReport found;
+    for (int r = 0; r < runs + 1; ++r) {
+      auto t0 = bench::Clock::now();
+      merged = mergeBallViews(views, {0, 90}, kWidth, {}, &found);
+      const double t = bench::secondsSince(t0) * 1e3;
+      t0 = bench::Clock::now();
+      level = mergeBallViews(views, {0, 90}, kWidth, yawOnly);
+      const double y = bench::secondsSince(t0) * 1e3;
+      if (r == 0) continue;
+      tTurn.push_back(t), tYaw.push_back(y);
+    }
+    auto all = [](const Vec3&) { return true; };
+    std::printf("| %s | %.2f / %.2f / %.2f | %.4f | %.4f | %.0f | %.0f |\n", name, found.yawDegrees[1],
+                found.pitchDegrees[1], found.rollDegrees[1], test::relativeRms(merged, truth, all),
+                test::relativeRms(level, truth, all), bench::median(tTurn), bench::median(tYaw));
+    std::fflush(stdout);
   }
   return 0;
 }

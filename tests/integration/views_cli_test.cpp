@@ -33,7 +33,7 @@ TEST(ViewsCli, ViewsMadeByRotatingMergeBackIntoTheEnvironment) {
     const auto r = runProbe(args);
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_NE(r.out.find("2 views of a mirror ball"), std::string::npos) << r.out;
-    EXPECT_NE(r.out.find(given ? "given 90, refined" : "(estimated"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find(given ? "yaw given 90, refined" : "(estimated"), std::string::npos) << r.out;
     const Image merged = readImage(out), truth = readImage(env);
     ASSERT_EQ(merged.width, truth.width);
     double num = 0, den = 0;

@@ -21,13 +21,13 @@ struct BallView {
 };
 
 // The environment (a lat-long) turned by `yaw` degrees (as `probe convert --rotate yaw,0,0` turns
-// it), photographed as a chrome ball of radius 200 px from `distance` diameters, reflectance 0.6,
+// it; and by pitch and roll, as --rotate yaw,pitch,roll does: a camera held higher or tilted), photographed as a chrome ball of radius 200 px from `distance` diameters, reflectance 0.6,
 // the photographer in its centre (unless `photographer` is false); the geometry holds the true
 // circle and camera.
 inline BallView photographBall(const Image& environment, double yaw, double distance, int supersample = 2,
-                               bool photographer = true) {
+                               bool photographer = true, double pitch = 0, double roll = 0) {
   ConvertOptions turn;
-  turn.rotation = Rotation::fromYawPitchRoll(yaw, 0, 0);
+  turn.rotation = Rotation::fromYawPitchRoll(yaw, pitch, roll);
   const LayoutGeometry latLong = LayoutGeometry::of(Layout::LatLong, environment.width, environment.height);
   const Image turned = convertLayout(Environment(environment, latLong), latLong, turn);
   ChromeBallOptions o;
@@ -46,10 +46,10 @@ inline BallView photographBall(const Image& environment, double yaw, double dist
   return v;
 }
 
-// One view unwrapped alone into a lat-long of `width`, its yaw undone.
-inline Image unwrapView(const BallView& v, double yaw, int width) {
+// One view unwrapped alone into a lat-long of `width`, its turn undone.
+inline Image unwrapView(const BallView& v, double yaw, int width, double pitch = 0, double roll = 0) {
   ConvertOptions o;
-  o.rotation = Rotation::fromYawPitchRoll(-yaw, 0, 0);
+  o.rotation = Rotation::fromYawPitchRoll(yaw, pitch, roll).transposed();
   return convertLayout(Environment(v.image, v.geometry), LayoutGeometry::of(Layout::LatLong, width, width / 2), o);
 }
 

@@ -109,6 +109,31 @@ TEST_F(TwoViews, TheYawIsFoundFromTheImages) {
   EXPECT_EQ(anywhere.yawDegrees[0], 0.0);
 }
 
+TEST_F(TwoViews, APitchAndRollBetweenTheViewsAreFoundFromTheImages) {
+  // The second photo taken with the camera held higher and tilted: view b turned by pitch 4 and
+  // roll -3 degrees besides its yaw of 90.
+  const BallView tilted = test::photographBall(*environment_, 90, kDistance, 2, true, 4, -3);
+  const std::vector<Environment> pair = {Environment(a_->image, a_->geometry),
+                                         Environment(tilted.image, tilted.geometry)};
+  BallViewReport found;
+  const Image merged = mergeBallViews(pair, {0, 90}, kWidth, {}, &found);
+  BallViewOptions yawOnly;
+  yawOnly.refineTilt = false;
+  const Image level = mergeBallViews(pair, {0, 90}, kWidth, yawOnly);
+  auto all = [](const Vec3&) { return true; };
+  const double em = relativeRms(merged, *truth_, all), el = relativeRms(level, *truth_, all);
+  std::printf("found yaw %.3f pitch %.3f roll %.3f (true 90, 4, -3; correlation %.4f); relative RMS %.4f, %.4f with "
+              "the yaw alone refined\n",
+              found.yawDegrees[1], found.pitchDegrees[1], found.rollDegrees[1], found.correlation[1], em, el);
+  // A fifth of a 1.4-degree column of this 256-wide lat-long.
+  EXPECT_NEAR(found.yawDegrees[1], 90.0, 0.3);
+  EXPECT_NEAR(found.pitchDegrees[1], 4.0, 0.3);
+  EXPECT_NEAR(found.rollDegrees[1], -3.0, 0.3);
+  EXPECT_EQ(found.pitchDegrees[0], 0.0);
+  EXPECT_EQ(found.rollDegrees[0], 0.0);
+  EXPECT_LT(em, 0.8 * el) << "the tilt found must make the merge better";
+}
+
 TEST(Views, RefusesWhatCannotBeMerged) {
   Image ball(64, 64, 3);
   const LayoutGeometry g = LayoutGeometry::of(Layout::MirrorBall, 64, 64);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 #include <string>
+#include <tuple>
 
 #include "probe/core/error.h"
 #include "probe/core/stats.h"
@@ -16,12 +17,16 @@ constexpr double kDegrees = std::numbers::pi / 180;
 
 LayoutGeometry latLongOf(int width) { return LayoutGeometry::of(Layout::LatLong, width, width / 2); }
 
-// The rotation that unwraps a view of yaw `yaw` into the world frame.
-Rotation unwrapping(double yaw) { return Rotation::fromYawPitchRoll(-yaw, 0, 0); }
+// A view's orientation: it was made as `--rotate yaw,pitch,roll` makes it (directions.h).
+struct Pose {
+  double yaw = 0, pitch = 0, roll = 0;
+  // World direction d is seen in the view at direction toView().apply(d).
+  Rotation toView() const { return Rotation::fromYawPitchRoll(yaw, pitch, roll); }
+};
 
-Image unwrap(const Environment& view, double yaw, int width, const ConvertOptions& base, ConvertReport* report) {
+Image unwrap(const Environment& view, const Pose& pose, int width, const ConvertOptions& base, ConvertReport* report) {
   ConvertOptions options = base;
-  options.rotation = unwrapping(yaw);
+  options.rotation = pose.toView().transposed();
   return convertLayout(view, latLongOf(width), options, report);
 }
 
@@ -42,28 +47,44 @@ double photographerDistance(const Vec3& d, double phi, double down) {
   return std::min(phi, toEnd);
 }
 
-// View weights per lat-long pixel (the header's rule), without and with the photographer's cone.
+// One view's weight at view direction d (the header's rule), without and with the photographer's
+// mask.
+struct WeightRule {
+  double rim, mask, feather, down, sharpness;
+  WeightRule(const LayoutGeometry& ball, const BallViewOptions& o)
+      : rim(o.convert.mirrorBallMaxAngleDegrees * kDegrees),
+        mask(o.maskDegrees * kDegrees),
+        feather(std::max(1e-6, o.featherDegrees * kDegrees)),
+        down(o.maskDownDegrees * kDegrees),
+        sharpness(o.sharpness) {
+    if (ball.ballDistance > 0) rim = std::min(rim, std::numbers::pi - std::asin(1 / (2 * ball.ballDistance)));
+  }
+  std::pair<double, double> operator()(const Vec3& d) const {
+    const double phi = std::acos(std::clamp(-d.z, -1.0, 1.0));  // from forward (-Z)
+    if (phi > rim) return {0.0, 0.0};
+    const double v = std::pow(0.5 * (1 - d.z), sharpness);  // cos^2(phi / 2) = (1 + cos phi) / 2
+    const double t = std::clamp((photographerDistance(d, phi, down) - mask) / feather, 0.0, 1.0);
+    return {v, v * (t * t * (3 - 2 * t))};
+  }
+};
+
+// View weights per lat-long pixel, without and with the photographer's mask.
 struct ViewWeights {
   std::vector<float> unmasked, masked;
 };
-ViewWeights weights(const LayoutGeometry& ball, double yaw, int width, const BallViewOptions& o) {
+ViewWeights weights(const LayoutGeometry& ball, const Pose& pose, int width, const BallViewOptions& o) {
   const LayoutGeometry g = latLongOf(width);
-  double rim = o.convert.mirrorBallMaxAngleDegrees * kDegrees;
-  if (ball.ballDistance > 0) rim = std::min(rim, std::numbers::pi - std::asin(1 / (2 * ball.ballDistance)));
-  const Rotation toView = unwrapping(yaw).transposed();
-  const double mask = o.maskDegrees * kDegrees, feather = std::max(1e-6, o.featherDegrees * kDegrees);
+  const WeightRule rule(ball, o);
+  const Rotation toView = pose.toView();
   ViewWeights w;
   w.unmasked.resize(static_cast<std::size_t>(g.width) * g.height);
   w.masked.resize(w.unmasked.size());
   detail::parallelFor(g.height, o.convert.threads, [&](int y) {
     for (int x = 0; x < g.width; ++x) {
-      const Vec3 d = toView.apply(*pixelToDirection(g, x + 0.5, y + 0.5));
-      const double phi = std::acos(std::clamp(-d.z, -1.0, 1.0));  // from forward (-Z)
-      const double v = phi > rim ? 0.0 : std::pow(0.5 * (1 + std::cos(phi)), o.sharpness);
-      const double t = std::clamp((photographerDistance(d, phi, o.maskDownDegrees * kDegrees) - mask) / feather, 0.0, 1.0);
+      const auto [v, m] = rule(toView.apply(*pixelToDirection(g, x + 0.5, y + 0.5)));
       const std::size_t p = static_cast<std::size_t>(y) * g.width + x;
       w.unmasked[p] = static_cast<float>(v);
-      w.masked[p] = static_cast<float>(v * (t * t * (3 - 2 * t)));
+      w.masked[p] = static_cast<float>(m);
     }
   });
   return w;
@@ -120,6 +141,90 @@ double bestShift(const std::vector<float>& a, const std::vector<float>& wa, cons
   return lo + best + offset;
 }
 
+// Weighted correlation sums, added up in a fixed order whatever the thread count.
+struct Moments {
+  double w = 0, a = 0, b = 0, aa = 0, bb = 0, ab = 0;
+  void add(double weight, double va, double vb) {
+    w += weight, a += weight * va, b += weight * vb, aa += weight * va * va, bb += weight * vb * vb, ab += weight * va * vb;
+  }
+  void add(const Moments& m) { w += m.w, a += m.a, b += m.b, aa += m.aa, bb += m.bb, ab += m.ab; }
+  double correlation() const {
+    if (w <= 0) return -1;
+    const double ma = a / w, mb = b / w, va = aa / w - ma * ma, vb = bb / w - mb * mb;
+    if (!(va > 0 && vb > 0)) return -1;
+    return (ab / w - ma * mb) / std::sqrt(va * vb);
+  }
+};
+
+// The whole orientation of a view against the reference view, refined from `start` (its yaw
+// found by the column search): yaw, pitch and roll by a pattern search (steps from firstStep
+// degrees halved down to lastStep) for the best weighted correlation of log luminance, pitch and
+// roll within tiltSearchDegrees. A candidate pose is scored without unwrapping the view again: the
+// view unwrapped at `start` is resampled (bilinearly, in log luminance) at the directions the
+// candidate sees, and its weights are computed at them.
+Pose refinePose(const std::vector<float>& refLog, const std::vector<float>& refWeight, const Image& startUnwrapped,
+                const Pose& start, const LayoutGeometry& ball, int width, const BallViewOptions& o, bool turnYaw,
+                double firstStep, double lastStep, double& score) {
+  const LayoutGeometry g = latLongOf(width);
+  const int height = g.height;
+  const std::vector<float> startLog = logLuminance(startUnwrapped);
+  const WeightRule rule(ball, o);
+  const Rotation fromStart = start.toView().transposed();  // view frame -> the start's world frame
+  std::vector<Vec3> directions(static_cast<std::size_t>(width) * height);
+  std::vector<double> solid(height);
+  for (int y = 0; y < height; ++y) {
+    solid[y] = std::cos((0.5 - (y + 0.5) / height) * std::numbers::pi);
+    for (int x = 0; x < width; ++x) directions[static_cast<std::size_t>(y) * width + x] = *pixelToDirection(g, x + 0.5, y + 0.5);
+  }
+  auto sample = [&](const Vec3& d) {  // the start's unwrapped log luminance at world direction d
+    const auto p = directionToPixel(g, d);
+    const double fx = p[0] - 0.5, fy = std::clamp(p[1] - 0.5, 0.0, height - 1.0);
+    const int x0 = static_cast<int>(std::floor(fx)), y0 = std::min(static_cast<int>(fy), height - 2);
+    const double tx = fx - x0, ty = fy - y0;
+    const int xa = (x0 % width + width) % width, xb = (xa + 1) % width;
+    const float* r0 = startLog.data() + static_cast<std::size_t>(y0) * width;
+    const float* r1 = r0 + width;
+    return (1 - ty) * ((1 - tx) * r0[xa] + tx * r0[xb]) + ty * ((1 - tx) * r1[xa] + tx * r1[xb]);
+  };
+  std::vector<Moments> rows(height);
+  auto evaluate = [&](const Pose& pose) {
+    const Rotation toView = pose.toView();
+    detail::parallelFor(height, o.convert.threads, [&](int y) {
+      Moments m;
+      for (int x = 0; x < width; ++x) {
+        const std::size_t p = static_cast<std::size_t>(y) * width + x;
+        if (refWeight[p] <= 0) continue;
+        const Vec3 v = toView.apply(directions[p]);
+        const double w = std::min<double>(refWeight[p], rule(v).second) * solid[y];
+        if (w <= 0) continue;
+        m.add(w, refLog[p], sample(fromStart.apply(v)));
+      }
+      rows[y] = m;
+    });
+    Moments all;
+    for (const Moments& m : rows) all.add(m);
+    return all.correlation();
+  };
+  Pose best = start;
+  score = evaluate(best);
+  for (double step = firstStep; step >= lastStep; step /= 2) {
+    for (bool improved = true; improved;) {
+      improved = false;
+      for (int axis = 0; axis < 3; ++axis)
+        for (double sign : {-1.0, 1.0}) {
+          Pose p = best;
+          double& angle = axis == 0 ? p.yaw : axis == 1 ? p.pitch : p.roll;
+          angle += sign * step;
+          if (axis > 0 && std::abs(angle) > o.tiltSearchDegrees) continue;
+          if (axis == 0 && !turnYaw) continue;
+          const double c = evaluate(p);
+          if (c > score) score = c, best = p, improved = true;
+        }
+    }
+  }
+  return best;
+}
+
 }  // namespace
 
 Image mergeBallViews(const std::vector<Environment>& views, const std::vector<double>& yawDegrees, int width,
@@ -139,30 +244,59 @@ Image mergeBallViews(const std::vector<Environment>& views, const std::vector<do
   r.correlation.assign(n, 1.0);
   r.convert.resize(n);
 
-  if (options.refineYaw || yawDegrees.empty()) {
-    // At most 1024 columns for the search (0.35 degrees each), and 256 for a search all the way
-    // round (then refined at the finer width within two coarse columns).
+  std::vector<Pose> pose(n);
+  for (std::size_t v = 0; v < n; ++v) pose[v].yaw = yaw[v];
+  const bool searchYaw = options.refineYaw || yawDegrees.empty();
+  if (searchYaw || options.refineTilt) {
+    // The reference view's log luminance and masked weights at a width, made once per width.
+    std::vector<std::pair<int, std::pair<std::vector<float>, std::vector<float>>>> references;
+    auto reference = [&](int w) -> const std::pair<std::vector<float>, std::vector<float>>& {
+      for (const auto& [width_, ref] : references)
+        if (width_ == w) return ref;
+      references.push_back({w, {logLuminance(unwrap(views[0], pose[0], w, options.convert, nullptr)),
+                                weights(geometryOf(views[0]), pose[0], w, options).masked}});
+      return references.back().second;
+    };
+    // The yaw: at most 1024 columns for the search (0.35 degrees each), and 256 for a search all
+    // the way round (then refined at the finer width within two coarse columns).
     const int fine = std::min(width, 1024);
     auto search = [&](int w, std::size_t v, double centre, double range) {
-      const Image a = unwrap(views[0], yaw[0], w, options.convert, nullptr);
-      const Image b = unwrap(views[v], centre, w, options.convert, nullptr);
-      const std::vector<float> wa = weights(geometryOf(views[0]), yaw[0], w, options).masked;
-      const std::vector<float> wb = weights(geometryOf(views[v]), centre, w, options).masked;
+      const auto& [la, wa] = reference(w);
+      const Pose at{centre, 0, 0};
+      const Image b = unwrap(views[v], at, w, options.convert, nullptr);
+      const std::vector<float> wb = weights(geometryOf(views[v]), at, w, options).masked;
       const int reach = std::min(w / 2, static_cast<int>(std::ceil(range / 360.0 * w)));
       double score = -1;
-      const double s = bestShift(logLuminance(a), wa, logLuminance(b), wb, w, -reach, reach, score, options.convert.threads);
+      const double s = bestShift(la, wa, logLuminance(b), wb, w, -reach, reach, score, options.convert.threads);
       r.correlation[v] = score;
       return centre + s * 360.0 / w;
     };
     for (std::size_t v = 1; v < n; ++v) {
-      double centre = yaw[v];
-      if (yawDegrees.empty()) centre = search(std::min(width, 256), v, 0.0, 180.0);
-      const double range = yawDegrees.empty() ? 2 * 360.0 / std::min(width, 256) : options.searchDegrees;
-      yaw[v] = search(fine, v, centre, range);
-      yaw[v] = std::remainder(yaw[v], 360.0);
+      if (searchYaw) {
+        double centre = yaw[v];
+        if (yawDegrees.empty()) centre = search(std::min(width, 256), v, 0.0, 180.0);
+        const double range = yawDegrees.empty() ? 2 * 360.0 / std::min(width, 256) : options.searchDegrees;
+        pose[v].yaw = search(fine, v, centre, range);
+      }
+      if (options.refineTilt) {
+        // The whole turn: in steps of 2 to 1/4 degree at 256 columns (1.4 degrees each), then of
+        // 1/8 to 1/64 at 512.
+        for (const auto& [w, first, last] : {std::tuple{std::min(width, 256), 2.0, 0.25},
+                                             std::tuple{std::min(width, 512), 0.125, 1.0 / 64}}) {
+          const auto& [la, wa] = reference(w);
+          const Image b = unwrap(views[v], pose[v], w, options.convert, nullptr);
+          pose[v] = refinePose(la, wa, b, pose[v], geometryOf(views[v]), w, options, searchYaw, first, last,
+                               r.correlation[v]);
+        }
+      }
+      pose[v].yaw = std::remainder(pose[v].yaw, 360.0);
     }
   }
-  r.yawDegrees = yaw;
+  for (const Pose& p : pose) {
+    r.yawDegrees.push_back(p.yaw);
+    r.pitchDegrees.push_back(p.pitch);
+    r.rollDegrees.push_back(p.roll);
+  }
 
   // The merge at full width.
   const LayoutGeometry g = latLongOf(width);
@@ -171,8 +305,8 @@ Image mergeBallViews(const std::vector<Environment>& views, const std::vector<do
   std::vector<ViewWeights> viewWeights(n);
   std::vector<Image> unwrapped(n);
   for (std::size_t v = 0; v < n; ++v) {
-    unwrapped[v] = unwrap(views[v], yaw[v], width, options.convert, &r.convert[v]);
-    viewWeights[v] = weights(geometryOf(views[v]), yaw[v], width, options);
+    unwrapped[v] = unwrap(views[v], pose[v], width, options.convert, &r.convert[v]);
+    viewWeights[v] = weights(geometryOf(views[v]), pose[v], width, options);
   }
   for (std::size_t v = 0; v < n; ++v) {
     for (std::size_t p = 0; p < masked.size(); ++p) {

@@ -21,14 +21,18 @@
 // and 0 beyond the ball's trusted ring (ConvertOptions::mirrorBallMaxAngleDegrees, and for a
 // perspective ball its visible rim). Where every view is masked, the unmasked weights stand.
 //
-// Yaw: view v's yaw in degrees about +Y in the sense of Rotation (a view made with
+// Turn: view v's yaw in degrees about +Y in the sense of Rotation (a view made with
 // `probe convert env.exr --rotate Y,0,0 --to mirrorball` has yaw Y), so merging views of one
 // environment made that way gives it back unrotated. The yaws are refined from the images: in
 // the lat-long a yaw is a shift of columns, and each view's shift against the first view is the
 // one that best correlates their log luminance where both see the scene well (weights as above,
 // times the solid angle), searched within searchDegrees of the given yaw (all the way round
-// when no yaw is given), to a tenth of a column by a parabola through the best three. Pitch and
-// roll between the views are not estimated: level the camera for both shots.
+// when no yaw is given), to a tenth of a column by a parabola through the best three. Then the
+// whole turn of each view against the first, yaw, pitch and roll (a camera held higher, lower or
+// tilted for one photo), is refined by a pattern search on the same correlation: steps of 2 to
+// 1/4 degree at 256 columns, then 1/8 to 1/64 at 512 (views_bench: a view turned by pitch 4 and
+// roll -3 is found within 0.05 degrees, and the merge's error falls 3-7x against the yaw alone
+// on three of four probes).
 #pragma once
 
 #include <vector>
@@ -44,13 +48,17 @@ struct BallViewOptions {
   double featherDegrees = 10;  // the ramp's width after it
   double sharpness = 8;        // the resolution weight's power (see above)
   bool refineYaw = true;       // false: the yaws as given
+  bool refineTilt = true;      // pitch and roll between the views refined from the images too
+  double tiltSearchDegrees = 10;  // the most pitch or roll the refinement finds
   double searchDegrees = 15;   // how far from a given yaw the refinement looks
   ConvertOptions convert;      // how each view is unwrapped (its rotation is set per view)
 };
 
 struct BallViewReport {
   std::vector<double> yawDegrees;    // per view, as merged (the first view's as given)
-  std::vector<double> correlation;   // per view against the first (1 for it): the best shift's
+  std::vector<double> pitchDegrees;  // per view, as merged (the first view's 0): its turn in the
+  std::vector<double> rollDegrees;   // sense of `--rotate yaw,pitch,roll`
+  std::vector<double> correlation;   // per view against the first (1 for it), at the turn found
   std::vector<double> weightShare;   // per view, its share of the merged image's weight (solid angle)
   double unmaskedOnly = 0;           // share of the sphere where every view was masked
   std::vector<ConvertReport> convert;  // per view
