@@ -39,13 +39,15 @@ echo "== probe render: the cube map lighting objects, headless"
 echo
 echo "== two views of a chrome ball, cropped by hand: simulated, assembled, merged into one lat-long"
 # The studio probe photographed as a steel ball (reflectance 0.6) 5 diameters away with an 85 mm
-# lens, twice: the second time the camera has walked 90 degrees round the ball. Three exposures
+# lens, twice: the second time the camera has walked 90 degrees round the ball, and is held 3
+# degrees higher and tilted 2 degrees (the merge finds that turn from the images). Three exposures
 # each, the ball jittering between frames, every frame cropped round the ball by hand (so the
 # frames differ in size) in front of a cluttered background. Each bracket is assembled with
 # --ball (the ball found in every frame), and the two are merged with --views: each direction
-# from the view that sees it best, the photographer in each view's centre taken from the other.
+# from the view that sees it best, the photographer in each view (the camera at the centre, the
+# body below it) taken from the other.
 turned="$out/studio-turned.exr"
-"$probe" convert "$root/samples/probes/studio.exr" --rotate 90,0,0 --to latlong -o "$turned" -q
+"$probe" convert "$root/samples/probes/studio.exr" --rotate 90,3,-2 --to latlong -o "$turned" -q
 for v in 1 2; do
   if [ "$v" = 1 ]; then src="$root/samples/probes/studio.exr"; seed=4; else src="$turned"; seed=14; fi
   "$probe" simulate "$src" --chrome-ball --size 900x600 --distance 5 --focal 85 \
