@@ -62,7 +62,9 @@ struct WeightRule {
   std::pair<double, double> operator()(const Vec3& d) const {
     const double phi = std::acos(std::clamp(-d.z, -1.0, 1.0));  // from forward (-Z)
     if (phi > rim) return {0.0, 0.0};
-    const double v = std::pow(0.5 * (1 - d.z), sharpness);  // cos^2(phi / 2) = (1 + cos phi) / 2
+    const double c = 0.5 * (1 - d.z);  // cos^2(phi / 2) = (1 + cos phi) / 2
+    const double c2 = c * c, c4 = c2 * c2;
+    const double v = sharpness == 8 ? c4 * c4 : std::pow(c, sharpness);
     const double t = std::clamp((photographerDistance(d, phi, down) - mask) / feather, 0.0, 1.0);
     return {v, v * (t * t * (3 - 2 * t))};
   }
@@ -186,6 +188,9 @@ Pose refinePose(const std::vector<float>& refLog, const std::vector<float>& refW
     const float* r1 = r0 + width;
     return (1 - ty) * ((1 - tx) * r0[xa] + tx * r0[xb]) + ty * ((1 - tx) * r1[xa] + tx * r1[xb]);
   };
+  // Texels the reference weighs under 1e-3 of its most (over 99 degrees from its centre) add
+  // next to nothing to the correlation and are left out of the search.
+  const float least = 1e-3f * *std::max_element(refWeight.begin(), refWeight.end());
   std::vector<Moments> rows(height);
   auto evaluate = [&](const Pose& pose) {
     const Rotation toView = pose.toView();
@@ -193,7 +198,7 @@ Pose refinePose(const std::vector<float>& refLog, const std::vector<float>& refW
       Moments m;
       for (int x = 0; x < width; ++x) {
         const std::size_t p = static_cast<std::size_t>(y) * width + x;
-        if (refWeight[p] <= 0) continue;
+        if (refWeight[p] <= least) continue;
         const Vec3 v = toView.apply(directions[p]);
         const double w = std::min<double>(refWeight[p], rule(v).second) * solid[y];
         if (w <= 0) continue;
