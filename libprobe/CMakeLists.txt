@@ -41,6 +41,7 @@ add_library(probe
   src/layout/probe_file.cpp
   src/layout/inspect.cpp
   src/layout/views.cpp
+  src/lighting/prefilter.cpp
   src/display/tonemap.cpp
   src/display/materials.cpp
   src/display/bloom.cpp

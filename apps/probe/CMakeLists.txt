@@ -6,6 +6,7 @@ add_executable(probe_cli
   cmd_simulate.cpp
   cmd_render.cpp
   cmd_preview.cpp
+  cmd_prefilter.cpp
 )
 set_target_properties(probe_cli PROPERTIES OUTPUT_NAME probe
   RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")

@@ -15,5 +15,6 @@ Command addSimulateCommand(CLI::App& app);
 Command addConvertCommand(CLI::App& app);
 Command addRenderCommand(CLI::App& app);
 Command addPreviewCommand(CLI::App& app);
+Command addPrefilterCommand(CLI::App& app);
 
 }  // namespace probe::cli

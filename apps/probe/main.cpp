@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   add(probe::cli::addSimulateCommand);
   add(probe::cli::addRenderCommand);
   add(probe::cli::addPreviewCommand);
+  add(probe::cli::addPrefilterCommand);
 
   try {
     app.parse(argc, argv);

@@ -23,6 +23,7 @@ probe_program(align_bench align_bench.cpp probe::test_support)
 # Finding a chrome ball in the simulator's hard cases, beside cv::HoughCircles alone.
 probe_program(find_ball_bench find_ball_bench.cpp probe::test_support)
 probe_program(views_bench views_bench.cpp probe::test_support)
+probe_program(prefilter_bench prefilter_bench.cpp probe::test_support)
 
 # Not benchmarks: the pictures in docs/layouts.md and in the README's section on real brackets.
 probe_program(layout_pictures ../tools/layout_pictures.cpp)

@@ -80,6 +80,7 @@ oiiotool "$src" --resize 16x8 -d half -o "$tmp/ll.exr"
 "$probe" convert -q "$tmp/ll.exr" --from latlong -o "$k/half_2.ktx2" --size 2
 "$probe" convert -q "$tmp/ll.exr" --from latlong -o "$k/float_2.ktx2" --size 2 --float
 "$probe" convert -q "$tmp/ll.exr" --from latlong -o "$k/half_4_mips.ktx2" --size 4 --mips
+"$probe" prefilter -q "$tmp/ll.exr" --from latlong -o "$k/prefiltered_4.ktx2" --size 4  # key/value data
 
 # Little-endian 16-bit length, then the file's bytes.
 le16() { local n; n=$(stat -c %s "$1"); printf "\\x$(printf %02x $((n & 255)))\\x$(printf %02x $((n >> 8)))"; }

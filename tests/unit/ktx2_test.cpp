@@ -192,6 +192,33 @@ TEST(Ktx2, MipChainIsStoredSmallestFirstAndKeepsTheMean) {
   (void)r;
 }
 
+TEST(Ktx2, AGivenChainAndItsKeyValuesAreStoredAndReadBack) {
+  test::TempDir dir;
+  std::vector<Cubemap> levels;
+  for (int size : {4, 2, 1}) {
+    Cubemap c(size, 4);
+    for (Image& face : c.faces) std::fill(face.pixels.begin(), face.pixels.end(), static_cast<float>(size));
+    levels.push_back(std::move(c));
+  }
+  Ktx2Options o;
+  o.keyValues = {{"probe.roughness", "0,0.5,1"}, {"probe.a", "first"}};
+  writeKtx2Levels(dir / "chain.ktx2", levels, o);
+  const Ktx2Header h = readKtx2Header(dir / "chain.ktx2");
+  EXPECT_EQ(h.levels, 3);
+  // Sorted by key, byte-wise, as the specification requires: KTX... before probe....
+  const std::vector<std::pair<std::string, std::string>> want = {
+      {"KTXorientation", "rd"}, {"KTXwriter", "probe"}, {"probe.a", "first"}, {"probe.roughness", "0,0.5,1"}};
+  EXPECT_EQ(h.keyValues, want);
+  const Cubemap first = readKtx2(dir / "chain.ktx2");
+  EXPECT_EQ(first.size, 4);
+  EXPECT_EQ(first.faces[3].pixels[0], 4.0f);
+  std::vector<Cubemap> wrong = {Cubemap(4, 4), Cubemap(1, 4)};
+  EXPECT_THROW(writeKtx2Levels(dir / "wrong.ktx2", wrong), Error);
+  EXPECT_FALSE(std::filesystem::exists(dir / "wrong.ktx2"));
+  o.keyValues = {{"KTXwriter", "someone"}};
+  EXPECT_THROW(writeKtx2Levels(dir / "dup.ktx2", levels, o), Error);
+}
+
 TEST(Ktx2, BadFilesAreRefusedWithOneLine) {
   test::TempDir dir;
   const auto good = dir.path() / "good.ktx2";

@@ -37,6 +37,8 @@ ProbeFileInfo inspectFile(const std::string& file, const ReadLimits& limits) {
     info.layout.candidates = {Layout::HStrip};
     const int levels = info.ktx2->levels;
     info.layout.reason = std::to_string(levels) + " mip level" + (levels == 1 ? "" : "s");
+    for (const auto& [key, value] : info.ktx2->keyValues)
+      if (key == "probe.roughness") info.layout.reason += ", GGX prefiltered (probe prefilter): roughness per level " + value;
     return info;
   }
   info.header = readImageHeader(file, limits);

@@ -127,7 +127,8 @@ struct Ktx2Writer::State {
 
 namespace {
 
-void openKtx2(Ktx2Writer::State& st, const fs::path& path, int size, bool float32, int levels) {
+void openKtx2(Ktx2Writer::State& st, const fs::path& path, int size, bool float32, int levels,
+              const std::vector<std::pair<std::string, std::string>>& extra = {}) {
   if (size <= 0) throw Error(path, "cannot write an empty cube map");
   st.path = path;
   st.float32 = float32;
@@ -147,9 +148,18 @@ void openKtx2(Ktx2Writer::State& st, const fs::path& path, int size, bool float3
   put32(head, static_cast<std::uint32_t>(levels));
   put32(head, 0);  // supercompressionScheme
   const std::vector<std::uint8_t> dfd = dataFormatDescriptor(bytesPerChannel);
+  std::vector<std::pair<std::string, std::string>> pairs = {{"KTXorientation", "rd"}, {"KTXwriter", "probe"}};
+  for (const auto& kv : extra) {
+    if (kv.first.empty() || kv.first == "KTXorientation" || kv.first == "KTXwriter" ||
+        kv.first.find('\0') != std::string::npos || kv.second.find('\0') != std::string::npos)
+      throw Error(path, "KTX2 key '" + kv.first + "' cannot be written");
+    pairs.push_back(kv);
+  }
+  std::sort(pairs.begin(), pairs.end());  // byte-wise by key, as the specification requires
+  for (std::size_t i = 1; i < pairs.size(); ++i)
+    if (pairs[i].first == pairs[i - 1].first) throw Error(path, "KTX2 key '" + pairs[i].first + "' given twice");
   std::vector<std::uint8_t> kvd;
-  keyValue(kvd, "KTXorientation", "rd");
-  keyValue(kvd, "KTXwriter", "probe");
+  for (const auto& [key, value] : pairs) keyValue(kvd, key, value);
   const std::size_t indexEnd = 80 + 24u * levels;
   const std::size_t dfdOffset = indexEnd, kvdOffset = dfdOffset + dfd.size();
   put32(head, static_cast<std::uint32_t>(dfdOffset));
@@ -239,6 +249,21 @@ Ktx2Writer::~Ktx2Writer() = default;
 void Ktx2Writer::writeFace(const Image& face) { writeKtx2Face(*state_, face); }
 WriteReport Ktx2Writer::commit() { return commitKtx2(*state_); }
 
+WriteReport writeKtx2Levels(const fs::path& path, const std::vector<Cubemap>& levels, const Ktx2Options& options) {
+  if (levels.empty() || levels[0].size <= 0) throw Error(path, "cannot write an empty cube map");
+  for (std::size_t l = 0; l < levels.size(); ++l) {
+    const int want = std::max(1, levels[0].size >> l);
+    if (levels[l].size != want) throw Error(path, "mip level " + std::to_string(l) + " is not " + std::to_string(want) + " texels");
+    for (const Image& face : levels[l].faces)
+      if (face.width != want || face.height != want) throw Error(path, "cube map faces do not match their level's size");
+  }
+  Ktx2Writer::State st;
+  openKtx2(st, path, levels[0].size, options.float32, static_cast<int>(levels.size()), options.keyValues);
+  for (int l = static_cast<int>(levels.size()) - 1; l >= 0; --l)
+    for (const Image& face : levels[l].faces) writeKtx2Face(st, face);
+  return commitKtx2(st);
+}
+
 WriteReport writeKtx2(const fs::path& path, const Cubemap& cube, const Ktx2Options& options) {
   if (cube.size <= 0) throw Error(path, "cannot write an empty cube map");
   for (const Image& face : cube.faces)
@@ -253,7 +278,7 @@ WriteReport writeKtx2(const fs::path& path, const Cubemap& cube, const Ktx2Optio
   std::vector<const Cubemap*> chain{&cube};
   for (const Cubemap& m : mips) chain.push_back(&m);
   Ktx2Writer::State st;
-  openKtx2(st, path, cube.size, options.float32, static_cast<int>(chain.size()));
+  openKtx2(st, path, cube.size, options.float32, static_cast<int>(chain.size()), options.keyValues);
   for (int l = static_cast<int>(chain.size()) - 1; l >= 0; --l)
     for (const Image& face : chain[l]->faces) writeKtx2Face(st, face);
   return commitKtx2(st);
@@ -307,6 +332,30 @@ Ktx2Layout checkKtx2(const fs::path& path, std::ifstream& in, const ReadLimits& 
                                                 std::to_string(expected));
   if (offset > fileSize || fileSize - offset < length) throw Error(path, "truncated KTX2 file (level 0 is cut off)");
   Ktx2Layout layout;
+  // Key/value data: within the file and a megabyte, each entry inside it, keys NUL-terminated.
+  const std::uint32_t kvdOffset = get32(&h[56]), kvdLength = get32(&h[60]);
+  if (kvdLength > 0) {
+    if (kvdLength > (1u << 20)) throw Error(path, "KTX2 key/value data of " + std::to_string(kvdLength) + " bytes");
+    if (kvdOffset > fileSize || fileSize - kvdOffset < kvdLength) throw Error(path, "truncated KTX2 key/value data");
+    std::vector<char> kvd(kvdLength);
+    const auto back = in.tellg();
+    in.seekg(kvdOffset);
+    if (!in.read(kvd.data(), kvdLength)) throw Error(path, "truncated KTX2 key/value data");
+    in.seekg(back);
+    std::size_t at = 0;
+    while (at + 4 <= kvd.size()) {
+      const std::uint32_t entryLength = get32(reinterpret_cast<const std::uint8_t*>(kvd.data() + at));
+      at += 4;
+      if (entryLength > kvd.size() - at) throw Error(path, "KTX2 key/value entry runs past its data");
+      const std::string entry(kvd.data() + at, entryLength);
+      const std::size_t nul = entry.find('\0');
+      if (nul == std::string::npos || nul == 0) throw Error(path, "KTX2 key/value entry without a key");
+      std::string value = entry.substr(nul + 1);
+      if (!value.empty() && value.back() == '\0') value.pop_back();
+      layout.header.keyValues.emplace_back(entry.substr(0, nul), value);
+      at += std::min<std::size_t>(kvd.size() - at, (static_cast<std::size_t>(entryLength) + 3) / 4 * 4);
+    }
+  }
   layout.header.faceSize = static_cast<int>(width);
   layout.header.levels = static_cast<int>(levels);
   layout.header.float32 = format == kVkR32G32B32A32Sfloat;

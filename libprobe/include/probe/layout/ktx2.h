@@ -12,6 +12,9 @@
 
 #include <filesystem>
 #include <memory>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "probe/core/image_io.h"
 #include "probe/layout/cubemap.h"
@@ -22,11 +25,19 @@ struct Ktx2Options {
   bool float32 = false;  // RGBA32F instead of RGBA16F
   bool mipmaps = false;
   int threads = 0;
+  // Further key/value data (besides KTXorientation and KTXwriter), written sorted by key as the
+  // specification requires; values are written as UTF-8 strings with their terminating NUL.
+  std::vector<std::pair<std::string, std::string>> keyValues;
 };
 
 // Writes atomically (temporary then rename). The report counts samples beyond half's range
 // (clamped to +-65504) and non-finite ones (written as 0).
 WriteReport writeKtx2(const std::filesystem::path& path, const Cubemap& cube, const Ktx2Options& options = {});
+
+// Writes a given mip chain (level 0 first, each level half the size of the one before, rounded
+// down, at least 1), atomically; options.mipmaps is ignored.
+WriteReport writeKtx2Levels(const std::filesystem::path& path, const std::vector<Cubemap>& levels,
+                            const Ktx2Options& options = {});
 
 // Writes a single-level KTX2 cube map face by face (+X -X +Y -Y +Z -Z), so no whole cube map
 // needs to be held: open, six writeFace() calls, commit(). Nothing appears at `path` unless
@@ -50,6 +61,7 @@ struct Ktx2Header {
   int faceSize = 0;
   int levels = 1;
   bool float32 = false;  // RGBA32F, else RGBA16F
+  std::vector<std::pair<std::string, std::string>> keyValues;  // as stored (string values, NUL dropped)
 };
 
 // The first level of an uncompressed RGBA16F / RGBA32F KTX2 cube map, as a 4-channel Cubemap.

@@ -1,0 +1,329 @@
+#include "probe/lighting/prefilter.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include <glm/geometric.hpp>
+
+#include "probe/core/error.h"
+#include "probe/core/stats.h"
+#include "../core/parallel.h"
+
+namespace probe {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// GGX's D times n.l as a function of s = sin(theta / 2), theta the angle between R and l (with
+// n = v = R: n.h = cos(theta / 2), n.l = cos theta = 1 - 2 s^2); 0 past the horizon.
+double kernel(double alpha, double s) {
+  const double cosTheta = 1 - 2 * s * s;
+  if (cosTheta <= 0) return 0;
+  const double a2 = alpha * alpha, nh2 = 1 - s * s;
+  const double q = nh2 * (a2 - 1) + 1;
+  return a2 / (kPi * q * q) * cosTheta;
+}
+
+// The kernel and a quarter of its Laplacian on the sphere, tabulated over s in [0, sqrt(1/2)]
+// (the hemisphere), linearly interpolated: value(s) + spread^2 x quarter(s) is the mean of the
+// kernel over a group of directions round the one at s with that spread (second order).
+class KernelTable {
+ public:
+  static constexpr int kEntries = 16384;
+  static constexpr double kEnd = 0.70710678118654752;
+
+  explicit KernelTable(double alpha) : alpha_(alpha), value_(kEntries + 2), quarter_(kEntries + 2) {
+    auto k = [&](double theta) { return kernel(alpha, std::sin(0.5 * std::clamp(theta, 0.0, kPi / 2))); };
+    for (int i = 0; i <= kEntries + 1; ++i) {
+      const double s = std::min(kEnd, i * kEnd / kEntries);
+      const double theta = 2 * std::asin(s);
+      value_[i] = static_cast<float>(k(theta));
+      // The Laplace-Beltrami operator of a function of theta alone: K'' + cot(theta) K' (2 K''
+      // at theta = 0). Steps small against the lobe, away from the horizon's kink.
+      const double h = std::max(1e-6, 0.01 * std::min(std::max(theta, alpha), 0.05));
+      if (theta + h >= kPi / 2) {
+        quarter_[i] = 0;
+        continue;
+      }
+      const double t = std::max(theta, h);
+      const double kp = k(t + h), k0 = k(t), km = k(t - h);
+      const double second = (kp - 2 * k0 + km) / (h * h), first = (kp - km) / (2 * h);
+      const double laplacian = theta < h ? 2 * second : second + first / std::tan(t);
+      quarter_[i] = static_cast<float>(0.25 * laplacian);
+    }
+  }
+  // The group's weight factor at s with spread^2 `spread2` (never below 0).
+  float at(float s, float spread2) const {
+    if (s >= static_cast<float>(kEnd)) return 0.0f;
+    const float x = s * static_cast<float>(kEntries / kEnd);
+    const int i = static_cast<int>(x);
+    const float t = x - static_cast<float>(i);
+    const float v = value_[i] + t * (value_[i + 1] - value_[i]);
+    const float q = quarter_[i] + t * (quarter_[i + 1] - quarter_[i]);
+    return std::max(0.0f, v + spread2 * q);
+  }
+  double alpha() const { return alpha_; }
+
+  // The same near the horizon, where the clip of n.l at 0 is a kink the second-order term cannot
+  // follow: there the group's n.l is taken as normally spread about its mean (its spread^2 / 2
+  // across the horizon), clipped at 0, E[max(n.l, 0)] = u Phi(u / d) + d phi(u / d), times D at
+  // its mean. A group holding a sun that straddles a texel's horizon thus adds the part of the sun
+  // above it, without the group being opened.
+  float weight(float s, float spread2) const {
+    const float cosTheta = 1 - 2 * s * s;
+    const float d = std::sqrt(0.5f * spread2);
+    if (std::abs(cosTheta) >= 3 * d) return at(s, spread2);
+    const float a2 = static_cast<float>(alpha_ * alpha_), nh2 = 1 - s * s;
+    const float q = nh2 * (a2 - 1) + 1;
+    const float D = a2 / (static_cast<float>(kPi) * q * q);
+    const float z = cosTheta / d;
+    const float clipped = cosTheta * 0.5f * (1 + std::erf(z * 0.70710678f)) + d * 0.39894228f * std::exp(-0.5f * z * z);
+    return D * clipped;
+  }
+
+ private:
+  double alpha_;
+  std::vector<float> value_, quarter_;
+};
+
+// One level of the group pyramid, structure of arrays, index face * n * n + y * n + x.
+struct GroupLevel {
+  int size = 0;
+  std::vector<float> solid;                 // solid angle
+  std::vector<float> gx, gy, gz, gSpread2;  // geometric mean direction (unit) and spread^2
+  std::vector<float> r, g, b;               // radiance times solid angle
+  std::vector<float> cx, cy, cz, cSpread2;  // luminance-weighted mean direction and spread^2
+  std::vector<float> extent;                // the group's size in radians (sqrt(6 gSpread2))
+  void resize(std::size_t n) {
+    for (auto* v : {&solid, &gx, &gy, &gz, &gSpread2, &r, &g, &b, &cx, &cy, &cz, &cSpread2, &extent}) v->assign(n, 0.0f);
+  }
+};
+
+std::vector<GroupLevel> buildPyramid(const Cubemap& source, int threads) {
+  const int top = static_cast<int>(std::log2(source.size));
+  std::vector<GroupLevel> levels(top + 1);
+  // Level 0: the texels, each a point at its centre.
+  GroupLevel& base = levels[0];
+  const int n0 = source.size;
+  base.size = n0;
+  base.resize(static_cast<std::size_t>(6) * n0 * n0);
+  detail::parallelFor(6 * n0, threads, [&](int row) {
+    const int f = row / n0, y = row % n0;
+    const Image& face = source.faces[f];
+    for (int x = 0; x < n0; ++x) {
+      const std::size_t i = (static_cast<std::size_t>(f) * n0 + y) * n0 + x;
+      const Vec3 d = glm::normalize(cubeDirection(static_cast<CubeFace>(f), (x + 0.5) / n0, (y + 0.5) / n0));
+      const float w = static_cast<float>(cubeTexelSolidAngle(n0, x, y));
+      const float* c = face.pixel(x, y);
+      base.solid[i] = w;
+      base.gx[i] = base.cx[i] = static_cast<float>(d.x);
+      base.gy[i] = base.cy[i] = static_cast<float>(d.y);
+      base.gz[i] = base.cz[i] = static_cast<float>(d.z);
+      base.r[i] = c[0] * w, base.g[i] = c[1] * w, base.b[i] = c[2] * w;
+    }
+  });
+  for (int m = 1; m <= top; ++m) {
+    const GroupLevel& up = levels[m - 1];
+    GroupLevel& lv = levels[m];
+    const int n = up.size / 2;
+    lv.size = n;
+    lv.resize(static_cast<std::size_t>(6) * n * n);
+    detail::parallelFor(6 * n, threads, [&](int row) {
+      const int f = row / n, y = row % n;
+      for (int x = 0; x < n; ++x) {
+        const std::size_t i = (static_cast<std::size_t>(f) * n + y) * n + x;
+        // Each child's directions have mean length sqrt(1 - spread^2) along its unit mean; the
+        // group's mean is the weighted mean of those, its spread^2 one minus its squared length.
+        double w = 0, G[3] = {0, 0, 0}, rgb[3] = {0, 0, 0}, lum = 0, M[3] = {0, 0, 0};
+        for (int j = 0; j < 2; ++j)
+          for (int k = 0; k < 2; ++k) {
+            const std::size_t c = (static_cast<std::size_t>(f) * up.size + 2 * y + j) * up.size + 2 * x + k;
+            const double wc = up.solid[c], gl = wc * std::sqrt(1.0 - up.gSpread2[c]);
+            w += wc;
+            G[0] += gl * up.gx[c], G[1] += gl * up.gy[c], G[2] += gl * up.gz[c];
+            rgb[0] += up.r[c], rgb[1] += up.g[c], rgb[2] += up.b[c];
+            const double l = std::max(0.0f, luminance(up.r[c], up.g[c], up.b[c]));
+            const double ll = l * std::sqrt(1.0 - up.cSpread2[c]);
+            lum += l;
+            M[0] += ll * up.cx[c], M[1] += ll * up.cy[c], M[2] += ll * up.cz[c];
+          }
+        const double gLen = std::sqrt(G[0] * G[0] + G[1] * G[1] + G[2] * G[2]);
+        const double gSpread = std::clamp(1 - (gLen / w) * (gLen / w), 0.0, 1.0);
+        lv.solid[i] = static_cast<float>(w);
+        lv.gx[i] = static_cast<float>(G[0] / gLen), lv.gy[i] = static_cast<float>(G[1] / gLen),
+        lv.gz[i] = static_cast<float>(G[2] / gLen);
+        lv.gSpread2[i] = static_cast<float>(gSpread);
+        lv.extent[i] = static_cast<float>(std::sqrt(6 * gSpread));
+        lv.r[i] = static_cast<float>(rgb[0]), lv.g[i] = static_cast<float>(rgb[1]), lv.b[i] = static_cast<float>(rgb[2]);
+        const double mLen = std::sqrt(M[0] * M[0] + M[1] * M[1] + M[2] * M[2]);
+        if (lum > 0 && mLen > 0) {
+          lv.cx[i] = static_cast<float>(M[0] / mLen), lv.cy[i] = static_cast<float>(M[1] / mLen),
+          lv.cz[i] = static_cast<float>(M[2] / mLen);
+          lv.cSpread2[i] = static_cast<float>(std::clamp(1 - (mLen / lum) * (mLen / lum), 0.0, 1.0));
+        } else {
+          lv.cx[i] = lv.gx[i], lv.cy[i] = lv.gy[i], lv.cz[i] = lv.gz[i];
+          lv.cSpread2[i] = lv.gSpread2[i];
+        }
+      }
+    });
+  }
+  return levels;
+}
+
+// s = sin(theta / 2) = |R - d| / 2 for unit R, d.
+inline float halfChord(float rx, float ry, float rz, float dx, float dy, float dz) {
+  const float ex = rx - dx, ey = ry - dy, ez = rz - dz;
+  return 0.5f * std::sqrt(ex * ex + ey * ey + ez * ez);
+}
+
+struct Walk {
+  const std::vector<GroupLevel>& pyramid;
+  const KernelTable& table;
+  float tolerance, lobe;
+  float hot;  // luminance per steradian above which a group counts as hot: 10x the sphere's mean
+  float horizonExtent;
+
+  // LD at unit direction (rx, ry, rz) into out[0..2]; returns the groups visited.
+  int operator()(float rx, float ry, float rz, float* out) const {
+    struct Item {
+      int level;
+      std::size_t index;
+    };
+    Item stack[256];
+    int top = 0;
+    const int coarsest = static_cast<int>(pyramid.size()) - 1;
+    for (int f = 0; f < 6; ++f) stack[top++] = {coarsest, static_cast<std::size_t>(f)};
+    double num[3] = {0, 0, 0}, den = 0;
+    int visited = 0;
+    while (top > 0) {
+      const Item it = stack[--top];
+      ++visited;
+      const GroupLevel& lv = pyramid[it.level];
+      const std::size_t i = it.index;
+      const float sg = halfChord(rx, ry, rz, lv.gx[i], lv.gy[i], lv.gz[i]);
+      const float cosTheta = 1 - 2 * sg * sg;
+      if (it.level > 0) {
+        const float extent = lv.extent[i];
+        if (cosTheta < -extent) continue;  // wholly below R's horizon: adds nothing
+        // 2 s = 2 sin(theta / 2) <= theta: the group is opened at least as often as the rule asks.
+        const bool large = extent > tolerance * std::max(2 * sg, lobe);
+        // A group straddling the horizon much brighter than the sky's mean (a sun on it) is opened
+        // down to its texels: the clip there is then the texels' own, as the brute-force sum has it.
+        // For wide lobes, whose kernel is large at the horizon, every straddling group is opened
+        // down to horizonExtent.
+        const bool onHorizon = std::abs(cosTheta) < extent;
+        const bool hotHorizon = onHorizon && (luminance(lv.r[i], lv.g[i], lv.b[i]) > hot * lv.solid[i] ||
+                                              extent > horizonExtent);
+        if (large || hotHorizon) {
+          const int n = lv.size, f = static_cast<int>(i / (static_cast<std::size_t>(n) * n));
+          const int y = static_cast<int>(i / n % n), x = static_cast<int>(i % n);
+          const int m = 2 * n;
+          for (int j = 0; j < 2; ++j)
+            for (int k = 0; k < 2; ++k)
+              stack[top++] = {it.level - 1, (static_cast<std::size_t>(f) * m + 2 * y + j) * m + 2 * x + k};
+          continue;
+        }
+      }
+      den += lv.solid[i] * table.weight(sg, lv.gSpread2[i]);
+      const float sc = halfChord(rx, ry, rz, lv.cx[i], lv.cy[i], lv.cz[i]);
+      const float k = table.weight(sc, lv.cSpread2[i]);
+      num[0] += lv.r[i] * k, num[1] += lv.g[i] * k, num[2] += lv.b[i] * k;
+    }
+    for (int c = 0; c < 3; ++c) out[c] = den > 0 ? static_cast<float>(num[c] / den) : 0.0f;
+    return visited;
+  }
+};
+
+}  // namespace
+
+double prefilterRoughness(int level, int levels) { return levels <= 1 ? 0.0 : static_cast<double>(level) / (levels - 1); }
+
+std::vector<Cubemap> prefilterGgx(const Cubemap& source, const PrefilterOptions& options, PrefilterReport* report) {
+  const int size = source.size;
+  if (size < 1 || (size & (size - 1)) != 0)
+    throw Error("prefiltering: the face size " + std::to_string(size) + " is not a power of two");
+  if (source.channels < 3) throw Error("prefiltering needs RGB faces");
+  const int most = static_cast<int>(std::log2(size)) + 1;
+  const int levels = options.levels > 0 ? options.levels : most;
+  if (levels > most)
+    throw Error("prefiltering: " + std::to_string(levels) + " levels from " + std::to_string(size) +
+                "-texel faces (at most " + std::to_string(most) + ")");
+  using Clock = std::chrono::steady_clock;
+  if (report) report->levels.clear();
+
+  auto t0 = Clock::now();
+  std::vector<Cubemap> out;
+  Cubemap base(size, 4);
+  for (int f = 0; f < 6; ++f)
+    for (int y = 0; y < size; ++y)
+      for (int x = 0; x < size; ++x) {
+        const float* c = source.faces[f].pixel(x, y);
+        float* o = base.faces[f].pixel(x, y);
+        o[0] = c[0], o[1] = c[1], o[2] = c[2], o[3] = 1.0f;
+      }
+  out.push_back(std::move(base));
+  const std::vector<GroupLevel> pyramid = buildPyramid(source, options.threads);
+  if (report)
+    report->levels.push_back({size, 0.0, std::chrono::duration<double, std::milli>(Clock::now() - t0).count(), 0.0});
+
+  double sphereLuminance = 0;
+  for (std::size_t i = 0; i < pyramid.back().solid.size(); ++i)
+    sphereLuminance += luminance(pyramid.back().r[i], pyramid.back().g[i], pyramid.back().b[i]);
+  const float hot = static_cast<float>(10 * std::max(0.0, sphereLuminance) / (4 * kPi));
+  for (int level = 1; level < levels; ++level) {
+    t0 = Clock::now();
+    const double roughness = prefilterRoughness(level, levels), alpha = roughness * roughness;
+    const KernelTable table(alpha);
+    const double tau = options.tolerance;
+    // The kernel at the horizon against its peak is D(45 degrees) / D(0), about 4 alpha^4: from
+    // alpha 0.2 on (roughness 0.45) the horizon's groups are opened to 0.1 radians.
+    const float horizonExtent = alpha >= 0.2 ? 0.1f : 1e9f;
+    const Walk walk{pyramid, table, static_cast<float>(tau), static_cast<float>(std::min(1.29 * alpha, 0.35)), hot,
+                    horizonExtent};
+    const int n = std::max(1, size >> level);
+    Cubemap cube(n, 4);
+    std::vector<long long> visits(static_cast<std::size_t>(6) * n, 0);
+    detail::parallelFor(6 * n, options.threads, [&](int row) {
+      const int f = row / n, y = row % n;
+      Image& face = cube.faces[f];
+      long long count = 0;
+      for (int x = 0; x < n; ++x) {
+        const Vec3 d = glm::normalize(cubeDirection(static_cast<CubeFace>(f), (x + 0.5) / n, (y + 0.5) / n));
+        float* o = face.pixel(x, y);
+        count += walk(static_cast<float>(d.x), static_cast<float>(d.y), static_cast<float>(d.z), o);
+        o[3] = 1.0f;
+      }
+      visits[row] = count;
+    });
+    long long all = 0;
+    for (long long v : visits) all += v;
+    out.push_back(std::move(cube));
+    if (report)
+      report->levels.push_back({n, roughness, std::chrono::duration<double, std::milli>(Clock::now() - t0).count(),
+                                static_cast<double>(all) / (6.0 * n * n)});
+  }
+  return out;
+}
+
+std::array<double, 3> prefilterReference(const Cubemap& source, double roughness, const Vec3& direction) {
+  const double alpha = roughness * roughness;
+  const int n = source.size;
+  double num[3] = {0, 0, 0}, den = 0;
+  for (int f = 0; f < 6; ++f)
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x) {
+        const Vec3 d = glm::normalize(cubeDirection(static_cast<CubeFace>(f), (x + 0.5) / n, (y + 0.5) / n));
+        const double s = 0.5 * glm::length(direction - d);
+        const double k = kernel(alpha, s) * cubeTexelSolidAngle(n, x, y);
+        if (k <= 0) continue;
+        const float* c = source.faces[f].pixel(x, y);
+        for (int i = 0; i < 3; ++i) num[i] += k * c[i];
+        den += k;
+      }
+  return {num[0] / den, num[1] / den, num[2] / den};
+}
+
+}  // namespace probe

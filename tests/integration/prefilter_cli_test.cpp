@@ -1,0 +1,97 @@
+// `probe prefilter` end to end: a KTX2 chain whose levels hold what prefilterGgx makes (read
+// back against the library on the same cube), the roughness of every level in its key/value data
+// and in `probe info`, and one clear line and no output for bad input.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "probe/layout/convert.h"
+#include "probe/layout/ktx2.h"
+#include "probe/layout/probe_file.h"
+#include "probe/lighting/prefilter.h"
+#include "support/paths.h"
+#include "support/run.h"
+#include "support/temp_dir.h"
+
+namespace probe {
+namespace {
+
+namespace fs = std::filesystem;
+using test::runProbe;
+
+const std::string kSunset = std::string(PROBE_SOURCE_DIR) + "/samples/probes/sunset.exr";
+
+void expectOneErrorLine(const test::RunResult& r, const std::string& mustContain) {
+  EXPECT_NE(r.exitCode, 0);
+  const auto lines = r.errLines();
+  ASSERT_EQ(lines.size(), 1u) << r.err;
+  EXPECT_NE(lines[0].find(mustContain), std::string::npos) << lines[0];
+}
+
+TEST(PrefilterCli, WritesTheChainWithItsRoughness) {
+  test::TempDir dir;
+  const std::string out = (dir / "specular.ktx2").string();
+  const auto r = runProbe({"prefilter", kSunset, "-o", out, "--float"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  // The 512 x 256 sunset fills 128-texel faces: 8 levels, roughness i / 7.
+  EXPECT_NE(r.out.find("8 levels, 128 px faces at level 0"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("level 7       1 px  roughness 1"), std::string::npos) << r.out;
+  const Ktx2Header h = readKtx2Header(out);
+  EXPECT_EQ(h.faceSize, 128);
+  EXPECT_EQ(h.levels, 8);
+  std::string roughness;
+  for (const auto& [key, value] : h.keyValues)
+    if (key == "probe.roughness") roughness = value;
+  EXPECT_EQ(roughness, "0,0.142857,0.285714,0.428571,0.571429,0.714286,0.857143,1");
+  // Level 0 is the probe's cube map; the library on the same cube gives the same levels (the
+  // file's level 0 is read back here; the reader reads only level 0).
+  const LoadedProbe probe = loadProbe(kSunset);
+  const Cubemap cube = convertToCubemap(probe.environment(), 128);
+  const Cubemap first = readKtx2(out);
+  double worst = 0;
+  for (int f = 0; f < 6; ++f)
+    for (std::size_t p = 0; p < first.faces[f].pixelCount(); ++p)
+      for (int c = 0; c < 3; ++c) {
+        const double want = cube.faces[f].pixels[p * cube.channels + c];
+        worst = std::max(worst, std::abs(first.faces[f].pixels[p * 4 + c] - want) / std::max(want, 1e-6));
+      }
+  EXPECT_LT(worst, 1e-6) << "level 0 is the probe itself";
+  const auto info = runProbe({"info", out});
+  ASSERT_EQ(info.exitCode, 0) << info.err;
+  EXPECT_NE(info.out.find("GGX prefiltered (probe prefilter): roughness per level 0,0.142857"), std::string::npos)
+      << info.out;
+}
+
+TEST(PrefilterCli, LevelsAndSizeAsAsked) {
+  test::TempDir dir;
+  const std::string out = (dir / "s.ktx2").string();
+  const auto r = runProbe({"prefilter", kSunset, "-o", out, "--size", "32", "--levels", "3"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const Ktx2Header h = readKtx2Header(out);
+  EXPECT_EQ(h.faceSize, 32);
+  EXPECT_EQ(h.levels, 3);
+  EXPECT_NE(r.out.find("level 2       8 px  roughness 1"), std::string::npos) << r.out;
+}
+
+TEST(PrefilterCli, BadInputGetsOneLineAndNoOutput) {
+  test::TempDir dir;
+  const std::string out = (dir / "out.ktx2").string();
+  expectOneErrorLine(runProbe({"prefilter", kSunset, "-o", (dir / "out.exr").string()}), "out.exr");
+  expectOneErrorLine(runProbe({"prefilter", kSunset, "-o", out, "--size", "24"}), "--size 24");
+  expectOneErrorLine(runProbe({"prefilter", kSunset, "-o", out, "--size", "8", "--levels", "5"}), "--levels 5");
+  expectOneErrorLine(runProbe({"prefilter", kSunset, "-o", out, "--tolerance", "0"}), "--tolerance");
+  expectOneErrorLine(runProbe({"prefilter", (dir / "missing.exr").string(), "-o", out}), "missing.exr");
+  std::ofstream(dir / "corrupt.exr") << "not an image";
+  expectOneErrorLine(runProbe({"prefilter", (dir / "corrupt.exr").string(), "-o", out}), "corrupt.exr");
+  expectOneErrorLine(runProbe({"prefilter", kSunset, "-o", out, "--ball-distance", "3"}), "are for mirror balls");
+  EXPECT_FALSE(fs::exists(out));
+  for (const auto& entry : fs::directory_iterator(dir.path()))
+    EXPECT_EQ(entry.path().extension(), ".exr") << "left behind: " << entry.path();
+}
+
+}  // namespace
+}  // namespace probe

@@ -1,0 +1,140 @@
+// GGX prefiltering (lighting/prefilter.h) against the brute-force sum over every source texel, on
+// analytic probes (a uniform sky, a sky with a 4 degree sun 10^5 over it, a single hot texel) and
+// a shared lat-long, at every level; a uniform sky stays uniform; the result does not depend on
+// the thread count.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <glm/geometric.hpp>
+#include <string>
+
+#include "probe/core/error.h"
+#include "probe/core/image_io.h"
+#include "probe/layout/convert.h"
+#include "probe/lighting/prefilter.h"
+#include "support/paths.h"
+
+namespace probe {
+namespace {
+
+Cubemap sky(int size, const std::function<void(const Vec3&, float*)>& radiance) {
+  Cubemap cube(size, 3);
+  for (int f = 0; f < 6; ++f)
+    for (int y = 0; y < size; ++y)
+      for (int x = 0; x < size; ++x)
+        radiance(glm::normalize(cubeDirection(static_cast<CubeFace>(f), (x + 0.5) / size, (y + 0.5) / size)),
+                 cube.faces[f].pixel(x, y));
+  return cube;
+}
+
+struct LevelError {
+  double rms = 0, worst = 0;  // relative RMS over the level's texels (RGB), worst texel's relative error
+};
+
+// Every texel of every level against prefilterReference.
+std::vector<LevelError> againstReference(const Cubemap& source, const std::vector<Cubemap>& chain) {
+  std::vector<LevelError> out;
+  for (std::size_t l = 1; l < chain.size(); ++l) {
+    const Cubemap& level = chain[l];
+    const double roughness = prefilterRoughness(static_cast<int>(l), static_cast<int>(chain.size()));
+    double num = 0, den = 0, worst = 0;
+    const int n = level.size;
+    for (int f = 0; f < 6; ++f)
+      for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x) {
+          const Vec3 d = glm::normalize(cubeDirection(static_cast<CubeFace>(f), (x + 0.5) / n, (y + 0.5) / n));
+          const auto want = prefilterReference(source, roughness, d);
+          const float* got = level.faces[f].pixel(x, y);
+          double e2 = 0, w2 = 0;
+          for (int c = 0; c < 3; ++c) e2 += (got[c] - want[c]) * (got[c] - want[c]), w2 += want[c] * want[c];
+          num += e2, den += w2;
+          worst = std::max(worst, std::sqrt(e2 / w2));
+        }
+    out.push_back({std::sqrt(num / den), worst});
+  }
+  return out;
+}
+
+void expectNearReference(const std::string& name, const Cubemap& source) {
+  const std::vector<Cubemap> chain = prefilterGgx(source);
+  ASSERT_EQ(chain.size(), static_cast<std::size_t>(std::log2(source.size)) + 1);
+  const std::vector<LevelError> errors = againstReference(source, chain);
+  for (std::size_t l = 0; l < errors.size(); ++l) {
+    std::printf("%s level %zu (roughness %.3f, %d texels): relative RMS %.5f, worst texel %.5f\n", name.c_str(), l + 1,
+                prefilterRoughness(static_cast<int>(l + 1), static_cast<int>(chain.size())), chain[l + 1].size,
+                errors[l].rms, errors[l].worst);
+    // Issue 13's bar is 1 % relative RMS and no texel off by more than 5 %. Measured here at the
+    // default tolerance: at most 0.28 % and 1.9 %. Without the groups' second-order spread term:
+    // up to 0.93 % and 3.6 %; without opening hot groups on the horizon: worst texels 3.8 %;
+    // without the luminance-weighted directions (a sun taken at its group's centre): up to 8.8 %
+    // and 45 %. The bounds, 0.4 % and 2.5 %, fail each of those.
+    EXPECT_LT(errors[l].rms, 0.004) << name << " level " << l + 1;
+    EXPECT_LT(errors[l].worst, 0.025) << name << " level " << l + 1;
+  }
+}
+
+TEST(Prefilter, AUniformSkyStaysUniformAtEveryRoughness) {
+  const Cubemap uniform = sky(32, [](const Vec3&, float* c) { c[0] = 1.0f, c[1] = 0.5f, c[2] = 0.25f; });
+  const std::vector<Cubemap> chain = prefilterGgx(uniform);
+  double worst = 0;
+  for (const Cubemap& level : chain)
+    for (const Image& face : level.faces)
+      for (std::size_t p = 0; p < face.pixelCount(); ++p) {
+        worst = std::max(worst, std::abs(face.pixels[p * 4] - 1.0));
+        worst = std::max(worst, std::abs(face.pixels[p * 4 + 1] - 0.5) * 2);
+        worst = std::max(worst, std::abs(face.pixels[p * 4 + 2] - 0.25) * 4);
+        EXPECT_EQ(face.pixels[p * 4 + 3], 1.0f);
+      }
+  std::printf("uniform sky: worst relative deviation %.3g\n", worst);
+  EXPECT_LT(worst, 1e-5) << "float rounding only: the weights' sum is made like the radiance's";
+}
+
+TEST(Prefilter, ASunTenToTheFiveOverTheSkyIsNeitherLostNorSpread) {
+  // A 4 degree sun (angular diameter) 10^5 over a sky that brightens towards the zenith.
+  const Vec3 sun = glm::normalize(Vec3(0.3, 0.6, -0.5));
+  const Cubemap source = sky(32, [&](const Vec3& d, float* c) {
+    const float base = static_cast<float>(0.5 + 0.5 * d.y);
+    const bool inSun = glm::dot(d, sun) > std::cos(2.0 * std::numbers::pi / 180);
+    c[0] = c[1] = c[2] = inSun ? 1e5f : base;
+  });
+  expectNearReference("sun", source);
+}
+
+TEST(Prefilter, ASingleHotTexel) {
+  Cubemap source = sky(32, [](const Vec3&, float* c) { c[0] = c[1] = c[2] = 0.1f; });
+  float* hot = source.faces[4].pixel(11, 20);
+  hot[0] = hot[1] = hot[2] = 1e4f;
+  expectNearReference("hot texel", source);
+}
+
+TEST(Prefilter, ASharedLatLongAtEveryLevel) {
+  const Image probe = readImage(test::sharedData() / "probes/latlong/studio.exr");
+  const Cubemap cube =
+      convertToCubemap(Environment(probe, LayoutGeometry::of(Layout::LatLong, probe.width, probe.height)), 32);
+  expectNearReference("studio", cube);
+}
+
+TEST(Prefilter, TheResultDoesNotDependOnTheThreadCount) {
+  const Image probe = readImage(test::sharedData() / "probes/latlong/city.exr");
+  const Cubemap cube =
+      convertToCubemap(Environment(probe, LayoutGeometry::of(Layout::LatLong, probe.width, probe.height)), 32);
+  PrefilterOptions one, two;
+  one.threads = 1, two.threads = 2;
+  const auto a = prefilterGgx(cube, one), b = prefilterGgx(cube, two);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t l = 0; l < a.size(); ++l)
+    for (int f = 0; f < 6; ++f) EXPECT_EQ(a[l].faces[f].pixels, b[l].faces[f].pixels) << "level " << l;
+}
+
+TEST(Prefilter, RefusesWhatItCannotFilter) {
+  EXPECT_THROW(prefilterGgx(Cubemap(24, 3)), Error);
+  EXPECT_THROW(prefilterGgx(Cubemap(16, 1)), Error);
+  PrefilterOptions many;
+  many.levels = 6;
+  EXPECT_THROW(prefilterGgx(Cubemap(16, 3), many), Error);
+}
+
+}  // namespace
+}  // namespace probe
