@@ -72,9 +72,10 @@ class KernelTable {
   // across the horizon), clipped at 0, E[max(n.l, 0)] = u Phi(u / d) + d phi(u / d), times D at
   // its mean. A group holding a sun that straddles a texel's horizon thus adds the part of the sun
   // above it, without the group being opened.
-  float weight(float s, float spread2) const {
+  // deviation: sqrt(spread2 / 2), the spread of n.l across the horizon.
+  float weight(float s, float spread2, float deviation) const {
     const float cosTheta = 1 - 2 * s * s;
-    const float d = std::sqrt(0.5f * spread2);
+    const float d = deviation;
     if (std::abs(cosTheta) >= 3 * d) return at(s, spread2);
     const float a2 = static_cast<float>(alpha_ * alpha_), nh2 = 1 - s * s;
     const float q = nh2 * (a2 - 1) + 1;
@@ -90,16 +91,21 @@ class KernelTable {
 };
 
 // One level of the group pyramid, structure of arrays, index face * n * n + y * n + x.
+struct Group {
+  float solid;                 // solid angle
+  float gx, gy, gz, gSpread2;  // geometric mean direction (unit) and spread^2
+  float extent;                // the group's size in radians (sqrt(6 gSpread2))
+  float r, g, b;               // radiance times solid angle
+  float cx, cy, cz, cSpread2;  // luminance-weighted mean direction and spread^2
+  float lum;                   // luminance times solid angle
+  float gDeviation, cDeviation;  // sqrt(spread^2 / 2) of each: one 64-byte line per group
+};
+static_assert(sizeof(Group) == 64);
+
 struct GroupLevel {
   int size = 0;
-  std::vector<float> solid;                 // solid angle
-  std::vector<float> gx, gy, gz, gSpread2;  // geometric mean direction (unit) and spread^2
-  std::vector<float> r, g, b;               // radiance times solid angle
-  std::vector<float> cx, cy, cz, cSpread2;  // luminance-weighted mean direction and spread^2
-  std::vector<float> extent;                // the group's size in radians (sqrt(6 gSpread2))
-  void resize(std::size_t n) {
-    for (auto* v : {&solid, &gx, &gy, &gz, &gSpread2, &r, &g, &b, &cx, &cy, &cz, &cSpread2, &extent}) v->assign(n, 0.0f);
-  }
+  std::vector<Group> groups;  // index face * size * size + y * size + x
+  void resize(std::size_t n) { groups.assign(n, Group{}); }
 };
 
 std::vector<GroupLevel> buildPyramid(const Cubemap& source, int threads) {
@@ -118,11 +124,12 @@ std::vector<GroupLevel> buildPyramid(const Cubemap& source, int threads) {
       const Vec3 d = glm::normalize(cubeDirection(static_cast<CubeFace>(f), (x + 0.5) / n0, (y + 0.5) / n0));
       const float w = static_cast<float>(cubeTexelSolidAngle(n0, x, y));
       const float* c = face.pixel(x, y);
-      base.solid[i] = w;
-      base.gx[i] = base.cx[i] = static_cast<float>(d.x);
-      base.gy[i] = base.cy[i] = static_cast<float>(d.y);
-      base.gz[i] = base.cz[i] = static_cast<float>(d.z);
-      base.r[i] = c[0] * w, base.g[i] = c[1] * w, base.b[i] = c[2] * w;
+      base.groups[i].solid = w;
+      base.groups[i].gx = base.groups[i].cx = static_cast<float>(d.x);
+      base.groups[i].gy = base.groups[i].cy = static_cast<float>(d.y);
+      base.groups[i].gz = base.groups[i].cz = static_cast<float>(d.z);
+      base.groups[i].r = c[0] * w, base.groups[i].g = c[1] * w, base.groups[i].b = c[2] * w;
+      base.groups[i].lum = std::max(0.0f, luminance(c[0], c[1], c[2])) * w;
     }
   });
   for (int m = 1; m <= top; ++m) {
@@ -141,32 +148,35 @@ std::vector<GroupLevel> buildPyramid(const Cubemap& source, int threads) {
         for (int j = 0; j < 2; ++j)
           for (int k = 0; k < 2; ++k) {
             const std::size_t c = (static_cast<std::size_t>(f) * up.size + 2 * y + j) * up.size + 2 * x + k;
-            const double wc = up.solid[c], gl = wc * std::sqrt(1.0 - up.gSpread2[c]);
+            const double wc = up.groups[c].solid, gl = wc * std::sqrt(1.0 - up.groups[c].gSpread2);
             w += wc;
-            G[0] += gl * up.gx[c], G[1] += gl * up.gy[c], G[2] += gl * up.gz[c];
-            rgb[0] += up.r[c], rgb[1] += up.g[c], rgb[2] += up.b[c];
-            const double l = std::max(0.0f, luminance(up.r[c], up.g[c], up.b[c]));
-            const double ll = l * std::sqrt(1.0 - up.cSpread2[c]);
+            G[0] += gl * up.groups[c].gx, G[1] += gl * up.groups[c].gy, G[2] += gl * up.groups[c].gz;
+            rgb[0] += up.groups[c].r, rgb[1] += up.groups[c].g, rgb[2] += up.groups[c].b;
+            const double l = up.groups[c].lum;
+            const double ll = l * std::sqrt(1.0 - up.groups[c].cSpread2);
             lum += l;
-            M[0] += ll * up.cx[c], M[1] += ll * up.cy[c], M[2] += ll * up.cz[c];
+            M[0] += ll * up.groups[c].cx, M[1] += ll * up.groups[c].cy, M[2] += ll * up.groups[c].cz;
           }
         const double gLen = std::sqrt(G[0] * G[0] + G[1] * G[1] + G[2] * G[2]);
         const double gSpread = std::clamp(1 - (gLen / w) * (gLen / w), 0.0, 1.0);
-        lv.solid[i] = static_cast<float>(w);
-        lv.gx[i] = static_cast<float>(G[0] / gLen), lv.gy[i] = static_cast<float>(G[1] / gLen),
-        lv.gz[i] = static_cast<float>(G[2] / gLen);
-        lv.gSpread2[i] = static_cast<float>(gSpread);
-        lv.extent[i] = static_cast<float>(std::sqrt(6 * gSpread));
-        lv.r[i] = static_cast<float>(rgb[0]), lv.g[i] = static_cast<float>(rgb[1]), lv.b[i] = static_cast<float>(rgb[2]);
+        lv.groups[i].solid = static_cast<float>(w);
+        lv.groups[i].gx = static_cast<float>(G[0] / gLen), lv.groups[i].gy = static_cast<float>(G[1] / gLen),
+        lv.groups[i].gz = static_cast<float>(G[2] / gLen);
+        lv.groups[i].gSpread2 = static_cast<float>(gSpread);
+        lv.groups[i].extent = static_cast<float>(std::sqrt(6 * gSpread));
+        lv.groups[i].r = static_cast<float>(rgb[0]), lv.groups[i].g = static_cast<float>(rgb[1]), lv.groups[i].b = static_cast<float>(rgb[2]);
+        lv.groups[i].lum = static_cast<float>(lum);
         const double mLen = std::sqrt(M[0] * M[0] + M[1] * M[1] + M[2] * M[2]);
         if (lum > 0 && mLen > 0) {
-          lv.cx[i] = static_cast<float>(M[0] / mLen), lv.cy[i] = static_cast<float>(M[1] / mLen),
-          lv.cz[i] = static_cast<float>(M[2] / mLen);
-          lv.cSpread2[i] = static_cast<float>(std::clamp(1 - (mLen / lum) * (mLen / lum), 0.0, 1.0));
+          lv.groups[i].cx = static_cast<float>(M[0] / mLen), lv.groups[i].cy = static_cast<float>(M[1] / mLen),
+          lv.groups[i].cz = static_cast<float>(M[2] / mLen);
+          lv.groups[i].cSpread2 = static_cast<float>(std::clamp(1 - (mLen / lum) * (mLen / lum), 0.0, 1.0));
         } else {
-          lv.cx[i] = lv.gx[i], lv.cy[i] = lv.gy[i], lv.cz[i] = lv.gz[i];
-          lv.cSpread2[i] = lv.gSpread2[i];
+          lv.groups[i].cx = lv.groups[i].gx, lv.groups[i].cy = lv.groups[i].gy, lv.groups[i].cz = lv.groups[i].gz;
+          lv.groups[i].cSpread2 = lv.groups[i].gSpread2;
         }
+        lv.groups[i].gDeviation = std::sqrt(0.5f * lv.groups[i].gSpread2);
+        lv.groups[i].cDeviation = std::sqrt(0.5f * lv.groups[i].cSpread2);
       }
     });
   }
@@ -203,10 +213,10 @@ struct Walk {
       ++visited;
       const GroupLevel& lv = pyramid[it.level];
       const std::size_t i = it.index;
-      const float sg = halfChord(rx, ry, rz, lv.gx[i], lv.gy[i], lv.gz[i]);
+      const float sg = halfChord(rx, ry, rz, lv.groups[i].gx, lv.groups[i].gy, lv.groups[i].gz);
       const float cosTheta = 1 - 2 * sg * sg;
       if (it.level > 0) {
-        const float extent = lv.extent[i];
+        const float extent = lv.groups[i].extent;
         if (cosTheta < -extent) continue;  // wholly below R's horizon: adds nothing
         // 2 s = 2 sin(theta / 2) <= theta: the group is opened at least as often as the rule asks.
         const bool large = extent > tolerance * std::max(2 * sg, lobe);
@@ -215,7 +225,7 @@ struct Walk {
         // For wide lobes, whose kernel is large at the horizon, every straddling group is opened
         // down to horizonExtent.
         const bool onHorizon = std::abs(cosTheta) < extent;
-        const bool hotHorizon = onHorizon && (luminance(lv.r[i], lv.g[i], lv.b[i]) > hot * lv.solid[i] ||
+        const bool hotHorizon = onHorizon && (lv.groups[i].lum > hot * lv.groups[i].solid ||
                                               extent > horizonExtent);
         if (large || hotHorizon) {
           const int n = lv.size, f = static_cast<int>(i / (static_cast<std::size_t>(n) * n));
@@ -227,10 +237,10 @@ struct Walk {
           continue;
         }
       }
-      den += lv.solid[i] * table.weight(sg, lv.gSpread2[i]);
-      const float sc = halfChord(rx, ry, rz, lv.cx[i], lv.cy[i], lv.cz[i]);
-      const float k = table.weight(sc, lv.cSpread2[i]);
-      num[0] += lv.r[i] * k, num[1] += lv.g[i] * k, num[2] += lv.b[i] * k;
+      den += lv.groups[i].solid * table.weight(sg, lv.groups[i].gSpread2, lv.groups[i].gDeviation);
+      const float sc = halfChord(rx, ry, rz, lv.groups[i].cx, lv.groups[i].cy, lv.groups[i].cz);
+      const float k = table.weight(sc, lv.groups[i].cSpread2, lv.groups[i].cDeviation);
+      num[0] += lv.groups[i].r * k, num[1] += lv.groups[i].g * k, num[2] += lv.groups[i].b * k;
     }
     for (int c = 0; c < 3; ++c) out[c] = den > 0 ? static_cast<float>(num[c] / den) : 0.0f;
     return visited;
@@ -270,8 +280,7 @@ std::vector<Cubemap> prefilterGgx(const Cubemap& source, const PrefilterOptions&
     report->levels.push_back({size, 0.0, std::chrono::duration<double, std::milli>(Clock::now() - t0).count(), 0.0});
 
   double sphereLuminance = 0;
-  for (std::size_t i = 0; i < pyramid.back().solid.size(); ++i)
-    sphereLuminance += luminance(pyramid.back().r[i], pyramid.back().g[i], pyramid.back().b[i]);
+  for (const Group& top : pyramid.back().groups) sphereLuminance += top.lum;
   const float hot = static_cast<float>(10 * std::max(0.0, sphereLuminance) / (4 * kPi));
   for (int level = 1; level < levels; ++level) {
     t0 = Clock::now();
