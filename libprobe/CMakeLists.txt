@@ -42,6 +42,7 @@ add_library(probe
   src/layout/inspect.cpp
   src/layout/views.cpp
   src/lighting/prefilter.cpp
+  src/lighting/sh.cpp
   src/display/tonemap.cpp
   src/display/materials.cpp
   src/display/bloom.cpp

@@ -7,6 +7,7 @@ add_executable(probe_cli
   cmd_render.cpp
   cmd_preview.cpp
   cmd_prefilter.cpp
+  cmd_sh.cpp
 )
 set_target_properties(probe_cli PROPERTIES OUTPUT_NAME probe
   RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")

@@ -9,6 +9,7 @@
 
 #include "ball_option.h"
 #include "commands.h"
+#include "probe_sh.h"
 #include "quiet_stderr.h"
 #include "read_limits_option.h"
 #include "transfer_option.h"
@@ -17,6 +18,7 @@
 #include "probe/layout/ktx2.h"
 #include "probe/layout/probe_file.h"
 #include "probe/lighting/prefilter.h"
+#include "probe/lighting/sh.h"
 
 namespace probe::cli {
 namespace {
@@ -29,6 +31,7 @@ struct PrefilterCliOptions {
   int size = 0;
   double tolerance = PrefilterOptions{}.tolerance;
   bool float32 = false;
+  bool irradiance = false;
   int threads = 0;
   bool quiet = false;
   ReadLimitOptions read;
@@ -56,6 +59,36 @@ std::string roughnessList(const std::vector<double>& roughness) {
   return out;
 }
 
+// --irradiance: the diffuse cube map E(n) / pi, summed directly over the probe's cube map at up to
+// 64-texel faces (the cosine lobe is wide: finer source texels change E by under 0.1 %).
+int runIrradiance(const PrefilterCliOptions& o, const LoadedProbe& probe, int natural, const std::string& shKey,
+                  std::chrono::steady_clock::time_point start) {
+  using Clock = std::chrono::steady_clock;
+  if (o.levels > 1) throw Error("--levels is for the specular chain; an irradiance cube map has one level");
+  const int size = o.size ? o.size : 32;
+  const int sourceSize = std::min(64, powerOfTwoBelow(natural));
+  ConvertOptions convert;
+  convert.threads = o.threads;
+  const Cubemap source = convertToCubemap(probe.environment(), sourceSize, convert);
+  const Cubemap diffuse = irradianceCube(source, size, o.threads);
+  Ktx2Options write;
+  write.float32 = o.float32;
+  write.keyValues = {{"probe.irradiance", "E(n) / pi: the radiance a white Lambertian surface of normal n reflects "
+                                          "(probe docs/ibl.md)"},
+                     {"probe.sh", shKey}};
+  writeKtx2Levels(o.output, {diffuse}, write);
+  if (o.quiet) return 0;
+  const double ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+  std::printf("%s (%s; %s) -> %s (irradiance E / pi, %d px faces, %s) in %.0f ms\n", o.input.c_str(),
+              probe.describe().c_str(), probe.reason.c_str(), o.output.c_str(), size, o.float32 ? "RGBA32F" : "RGBA16F",
+              ms);
+  if (!probe.ballModel.empty()) std::printf("  mirror ball: %s\n", probe.ballModel.c_str());
+  std::printf("  method     E(n) summed directly over the probe's %d-texel cube map (every texel, cosine-weighted); "
+              "spherical harmonics in the KTX2 key probe.sh\n",
+              sourceSize);
+  return 0;
+}
+
 int runPrefilter(const PrefilterCliOptions& o) {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
@@ -63,8 +96,10 @@ int runPrefilter(const PrefilterCliOptions& o) {
   std::string ext = std::filesystem::path(o.output).extension().string();
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   if (ext != ".ktx2") throw Error(o.output, "the prefiltered chain is written as a KTX2 cube map (.ktx2)");
-  if (o.size && (!powerOfTwo(o.size) || o.size > 8192))
+  if (o.size && (!powerOfTwo(o.size) || o.size > 8192) && !o.irradiance)
     throw Error("--size " + std::to_string(o.size) + ": the face size is a power of two up to 8192");
+  if (o.irradiance && (o.size < 0 || o.size > 256))
+    throw Error("--size " + std::to_string(o.size) + ": an irradiance cube map's faces are 1 to 256 texels");
   if (!(o.tolerance > 0.01 && o.tolerance <= 1))
     throw Error("--tolerance " + numberText(o.tolerance) + ": from 0.01 to 1");
   ProbeLoadOptions load;
@@ -85,6 +120,9 @@ int runPrefilter(const PrefilterCliOptions& o) {
   if (probe.ballModel.empty() && (o.ball.distanceGiven || o.ball.reflectanceGiven))
     throw Error(o.input, "is a " + probe.describe() + "; --ball-distance and --ball-reflectance are for mirror balls");
   const int natural = probe.defaultFaceSize();
+  const SphericalHarmonics radianceSh = probeSh(probe, 3, o.threads);
+  const std::string shKey = shJson(radianceSh, irradianceSh(radianceSh));
+  if (o.irradiance) return runIrradiance(o, probe, natural, shKey, start);
   const int size = o.size ? o.size : powerOfTwoBelow(natural);
   const int most = static_cast<int>(std::log2(size)) + 1;
   if (o.levels > most)
@@ -111,7 +149,8 @@ int runPrefilter(const PrefilterCliOptions& o) {
   write.float32 = o.float32;
   write.threads = o.threads;
   write.keyValues = {{"probe.roughness", roughnessList(roughness)},
-                     {"probe.prefilter", "GGX split-sum LD, n = v = r, alpha = roughness^2 (probe docs/ibl.md)"}};
+                     {"probe.prefilter", "GGX split-sum LD, n = v = r, alpha = roughness^2 (probe docs/ibl.md)"},
+                     {"probe.sh", shKey}};
   const WriteReport written = writeKtx2Levels(o.output, chain, write);
   const auto end = Clock::now();
   if (o.quiet) return 0;
@@ -162,6 +201,8 @@ Command addPrefilterCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--from", o->from, "the probe's layout (default: detected)")->capture_default_str();
   cmd->add_flag("--float", o->float32, "32-bit float output instead of half");
+  cmd->add_flag("--irradiance", o->irradiance,
+                "write the diffuse irradiance cube map E(n) / pi instead (one level, 32-texel faces unless --size)");
   cmd->add_option("--threads", o->threads, "worker threads (0: all cores)")->capture_default_str();
   o->read.add(*cmd);
   o->transfer.add(*cmd);

@@ -16,5 +16,6 @@ Command addConvertCommand(CLI::App& app);
 Command addRenderCommand(CLI::App& app);
 Command addPreviewCommand(CLI::App& app);
 Command addPrefilterCommand(CLI::App& app);
+Command addShCommand(CLI::App& app);
 
 }  // namespace probe::cli

@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   add(probe::cli::addRenderCommand);
   add(probe::cli::addPreviewCommand);
   add(probe::cli::addPrefilterCommand);
+  add(probe::cli::addShCommand);
 
   try {
     app.parse(argc, argv);

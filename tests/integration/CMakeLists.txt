@@ -24,7 +24,7 @@ probe_integration_test(ball_cli_test 120 ball_cli_test.cpp)
 # The mirror ball's camera model and reflectance through probe convert (issue 12).
 probe_integration_test(ball_camera_cli_test 120 ball_camera_cli_test.cpp)
 probe_integration_test(views_cli_test 120 views_cli_test.cpp)
-probe_integration_test(prefilter_cli_test 120 prefilter_cli_test.cpp)
+probe_integration_test(prefilter_cli_test 120 prefilter_cli_test.cpp nlohmann_json::nlohmann_json)
 # Hostile headers (../shared/data/fuzz and made here): one error line, a stated peak memory.
 probe_integration_test(hostile_files_test 120 hostile_files_test.cpp)
 # probe's envmap=cube against OpenEXR's exrenvmap (package openexr), both ways.

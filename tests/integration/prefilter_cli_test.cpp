@@ -6,6 +6,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -13,6 +15,7 @@
 #include "probe/layout/ktx2.h"
 #include "probe/layout/probe_file.h"
 #include "probe/lighting/prefilter.h"
+#include "probe/lighting/sh.h"
 #include "support/paths.h"
 #include "support/run.h"
 #include "support/temp_dir.h"
@@ -75,6 +78,54 @@ TEST(PrefilterCli, LevelsAndSizeAsAsked) {
   EXPECT_EQ(h.faceSize, 32);
   EXPECT_EQ(h.levels, 3);
   EXPECT_NE(r.out.find("level 2       8 px  roughness 1"), std::string::npos) << r.out;
+}
+
+TEST(PrefilterCli, ShPrintsTheCoefficientsTheLibraryComputes) {
+  const auto r = runProbe({"sh", kSunset, "--json"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["bands"], 3);
+  ASSERT_EQ(j["radiance"].size(), 9u);
+  ASSERT_EQ(j["irradiance"].size(), 9u);
+  const LoadedProbe probe = loadProbe(kSunset);  // a lat-long: integrated over its own pixels
+  const SphericalHarmonics want = projectShLatLong(std::get<LayoutImageProbe>(probe.source).image);
+  const double a[9] = {std::numbers::pi, 2 * std::numbers::pi / 3, 2 * std::numbers::pi / 3, 2 * std::numbers::pi / 3,
+                       std::numbers::pi / 4, std::numbers::pi / 4, std::numbers::pi / 4, std::numbers::pi / 4,
+                       std::numbers::pi / 4};
+  for (int i = 0; i < 9; ++i)
+    for (int k = 0; k < 3; ++k) {
+      const double l = j["radiance"][i][k], e = j["irradiance"][i][k];
+      EXPECT_NEAR(l, want.coefficients[i][k], 1e-6 * std::abs(want.coefficients[0][k])) << i << "," << k;
+      EXPECT_NEAR(e, a[i] * l, 1e-6 * std::abs(e) + 1e-9) << i << "," << k;
+    }
+  const auto text = runProbe({"sh", kSunset, "--bands", "2"});
+  ASSERT_EQ(text.exitCode, 0) << text.err;
+  EXPECT_NE(text.out.find("(1, 1)  0.488603 x"), std::string::npos) << text.out;
+  EXPECT_EQ(text.out.find("(2,-2)"), std::string::npos) << text.out;
+  expectOneErrorLine(runProbe({"sh", kSunset, "--bands", "4"}), "--bands 4");
+}
+
+TEST(PrefilterCli, IrradianceWritesTheDiffuseCube) {
+  test::TempDir dir;
+  const std::string out = (dir / "irradiance.ktx2").string();
+  const auto r = runProbe({"prefilter", kSunset, "--irradiance", "-o", out, "--float"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const Ktx2Header h = readKtx2Header(out);
+  EXPECT_EQ(h.faceSize, 32);
+  EXPECT_EQ(h.levels, 1);
+  bool hasSh = false;
+  for (const auto& [key, value] : h.keyValues) hasSh |= key == "probe.sh" && value.find("\"irradiance\"") != std::string::npos;
+  EXPECT_TRUE(hasSh);
+  const Cubemap got = readKtx2(out);
+  const Cubemap want = irradianceCube(convertToCubemap(loadProbe(kSunset).environment(), 64), 32);
+  double worst = 0;
+  for (int f = 0; f < 6; ++f)
+    for (std::size_t p = 0; p < got.faces[f].pixelCount(); ++p)
+      for (int c = 0; c < 3; ++c)
+        worst = std::max(worst, std::abs(static_cast<double>(got.faces[f].pixels[p * 4 + c]) -
+                                         want.faces[f].pixels[p * 4 + c]) /
+                                    want.faces[f].pixels[p * 4 + c]);
+  EXPECT_LT(worst, 1e-6);
 }
 
 TEST(PrefilterCli, BadInputGetsOneLineAndNoOutput) {

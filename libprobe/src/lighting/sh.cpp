@@ -1,0 +1,178 @@
+#include "probe/lighting/sh.h"
+
+#include <cmath>
+#include <cstdio>
+#include <glm/geometric.hpp>
+#include <numbers>
+
+#include "probe/core/error.h"
+#include "probe/layout/directions.h"
+#include "../core/parallel.h"
+
+namespace probe {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+void checkBands(int bands) {
+  if (bands < 1 || bands > 3) throw Error("spherical harmonics: " + std::to_string(bands) + " bands (1, 2 or 3)");
+}
+
+}  // namespace
+
+std::vector<double> shBasis(int bands, const Vec3& d) {
+  checkBands(bands);
+  const double x = d.x, y = d.y, z = d.z;
+  std::vector<double> b(static_cast<std::size_t>(bands * bands));
+  b[0] = 0.282095;
+  if (bands >= 2) b[1] = 0.488603 * y, b[2] = 0.488603 * z, b[3] = 0.488603 * x;
+  if (bands >= 3) {
+    b[4] = 1.092548 * x * y, b[5] = 1.092548 * y * z, b[6] = 0.315392 * (3 * z * z - 1);
+    b[7] = 1.092548 * x * z, b[8] = 0.546274 * (x * x - y * y);
+  }
+  return b;
+}
+
+SphericalHarmonics projectSh(const Cubemap& cube, int bands, int threads) {
+  checkBands(bands);
+  if (cube.size < 1 || cube.channels < 3) throw Error("spherical harmonics need an RGB cube map");
+  const int n = cube.size, count = bands * bands;
+  // Per row sums, added in a fixed order: the same result on any thread count.
+  std::vector<std::vector<std::array<double, 3>>> rows(static_cast<std::size_t>(6) * n,
+                                                       std::vector<std::array<double, 3>>(count, {0, 0, 0}));
+  detail::parallelFor(6 * n, threads, [&](int row) {
+    const int f = row / n, y = row % n;
+    auto& sums = rows[row];
+    for (int x = 0; x < n; ++x) {
+      const Vec3 d = glm::normalize(cubeDirection(static_cast<CubeFace>(f), (x + 0.5) / n, (y + 0.5) / n));
+      const double w = cubeTexelSolidAngle(n, x, y);
+      const float* c = cube.faces[f].pixel(x, y);
+      const std::vector<double> basis = shBasis(bands, d);
+      for (int i = 0; i < count; ++i)
+        for (int k = 0; k < 3; ++k) sums[i][k] += w * basis[i] * c[k];
+    }
+  });
+  SphericalHarmonics sh;
+  sh.bands = bands;
+  sh.coefficients.assign(count, {0, 0, 0});
+  for (const auto& sums : rows)
+    for (int i = 0; i < count; ++i)
+      for (int k = 0; k < 3; ++k) sh.coefficients[i][k] += sums[i][k];
+  return sh;
+}
+
+SphericalHarmonics projectShLatLong(const Image& latlong, int bands, int threads) {
+  checkBands(bands);
+  if (latlong.width < 2 || latlong.height < 1 || latlong.channels < 3) throw Error("spherical harmonics need an RGB lat-long");
+  const LayoutGeometry g = LayoutGeometry::of(Layout::LatLong, latlong.width, latlong.height);
+  const int count = bands * bands;
+  std::vector<std::vector<std::array<double, 3>>> rows(latlong.height, std::vector<std::array<double, 3>>(count, {0, 0, 0}));
+  detail::parallelFor(latlong.height, threads, [&](int y) {
+    auto& sums = rows[y];
+    for (int x = 0; x < latlong.width; ++x) {
+      const std::optional<Vec3> d = pixelToDirection(g, x + 0.5, y + 0.5);
+      if (!d) continue;
+      const double w = solidAnglePerPixel(g, x + 0.5, y + 0.5);
+      const float* c = latlong.pixel(x, y);
+      const std::vector<double> basis = shBasis(bands, *d);
+      for (int i = 0; i < count; ++i)
+        for (int k = 0; k < 3; ++k) sums[i][k] += w * basis[i] * c[k];
+    }
+  });
+  SphericalHarmonics sh;
+  sh.bands = bands;
+  sh.coefficients.assign(count, {0, 0, 0});
+  for (const auto& sums : rows)
+    for (int i = 0; i < count; ++i)
+      for (int k = 0; k < 3; ++k) sh.coefficients[i][k] += sums[i][k];
+  return sh;
+}
+
+SphericalHarmonics irradianceSh(const SphericalHarmonics& radiance) {
+  checkBands(radiance.bands);
+  const double a[3] = {kPi, 2 * kPi / 3, kPi / 4};
+  SphericalHarmonics e = radiance;
+  for (int l = 0, i = 0; l < radiance.bands; ++l)
+    for (int m = -l; m <= l; ++m, ++i)
+      for (int k = 0; k < 3; ++k) e.coefficients[i][k] *= a[l];
+  return e;
+}
+
+std::array<double, 3> evaluateSh(const SphericalHarmonics& sh, const Vec3& d) {
+  const std::vector<double> basis = shBasis(sh.bands, d);
+  std::array<double, 3> out{0, 0, 0};
+  for (std::size_t i = 0; i < basis.size() && i < sh.coefficients.size(); ++i)
+    for (int k = 0; k < 3; ++k) out[k] += basis[i] * sh.coefficients[i][k];
+  return out;
+}
+
+std::array<double, 3> directIrradiance(const Cubemap& cube, const Vec3& normal) {
+  const int n = cube.size;
+  double sum[3] = {0, 0, 0};
+  for (int f = 0; f < 6; ++f)
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x) {
+        const Vec3 d = glm::normalize(cubeDirection(static_cast<CubeFace>(f), (x + 0.5) / n, (y + 0.5) / n));
+        const double c = glm::dot(normal, d);
+        if (c <= 0) continue;
+        const double w = c * cubeTexelSolidAngle(n, x, y);
+        const float* p = cube.faces[f].pixel(x, y);
+        for (int k = 0; k < 3; ++k) sum[k] += w * p[k];
+      }
+  return {sum[0], sum[1], sum[2]};
+}
+
+Cubemap irradianceCube(const Cubemap& source, int size, int threads) {
+  if (size < 1) throw Error("an irradiance cube map needs faces of at least 1 texel");
+  // The source's texels once: direction, and radiance times solid angle.
+  const int n = source.size;
+  struct Texel {
+    float x, y, z, r, g, b;
+  };
+  std::vector<Texel> texels;
+  texels.reserve(static_cast<std::size_t>(6) * n * n);
+  for (int f = 0; f < 6; ++f)
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x) {
+        const Vec3 d = glm::normalize(cubeDirection(static_cast<CubeFace>(f), (x + 0.5) / n, (y + 0.5) / n));
+        const double w = cubeTexelSolidAngle(n, x, y);
+        const float* p = source.faces[f].pixel(x, y);
+        texels.push_back({static_cast<float>(d.x), static_cast<float>(d.y), static_cast<float>(d.z),
+                          static_cast<float>(w * p[0]), static_cast<float>(w * p[1]), static_cast<float>(w * p[2])});
+      }
+  Cubemap out(size, 4);
+  detail::parallelFor(6 * size, threads, [&](int row) {
+    const int f = row / size, y = row % size;
+    for (int x = 0; x < size; ++x) {
+      const Vec3 d = glm::normalize(cubeDirection(static_cast<CubeFace>(f), (x + 0.5) / size, (y + 0.5) / size));
+      const float nx = static_cast<float>(d.x), ny = static_cast<float>(d.y), nz = static_cast<float>(d.z);
+      double e[3] = {0, 0, 0};
+      for (const Texel& t : texels) {
+        const float c = nx * t.x + ny * t.y + nz * t.z;
+        if (c <= 0) continue;
+        e[0] += c * t.r, e[1] += c * t.g, e[2] += c * t.b;
+      }
+      float* o = out.faces[f].pixel(x, y);
+      for (int k = 0; k < 3; ++k) o[k] = static_cast<float>(e[k] / kPi);
+      o[3] = 1.0f;
+    }
+  });
+  return out;
+}
+
+std::string shJson(const SphericalHarmonics& radiance, const SphericalHarmonics& irradiance) {
+  auto list = [](const SphericalHarmonics& sh) {
+    std::string out = "[";
+    for (std::size_t i = 0; i < sh.coefficients.size(); ++i) {
+      char text[96];
+      std::snprintf(text, sizeof text, "%s[%.7g, %.7g, %.7g]", i ? ", " : "", sh.coefficients[i][0],
+                    sh.coefficients[i][1], sh.coefficients[i][2]);
+      out += text;
+    }
+    return out + "]";
+  };
+  return "{\"bands\": " + std::to_string(radiance.bands) + ", \"radiance\": " + list(radiance) +
+         ", \"irradiance\": " + list(irradiance) + "}";
+}
+
+}  // namespace probe
