@@ -43,6 +43,7 @@ add_library(probe
   src/layout/views.cpp
   src/lighting/prefilter.cpp
   src/lighting/sh.cpp
+  src/lighting/dfg.cpp
   src/display/tonemap.cpp
   src/display/materials.cpp
   src/display/bloom.cpp

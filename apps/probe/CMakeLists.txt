@@ -8,6 +8,7 @@ add_executable(probe_cli
   cmd_preview.cpp
   cmd_prefilter.cpp
   cmd_sh.cpp
+  cmd_dfg.cpp
 )
 set_target_properties(probe_cli PROPERTIES OUTPUT_NAME probe
   RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")

@@ -17,5 +17,6 @@ Command addRenderCommand(CLI::App& app);
 Command addPreviewCommand(CLI::App& app);
 Command addPrefilterCommand(CLI::App& app);
 Command addShCommand(CLI::App& app);
+Command addDfgCommand(CLI::App& app);
 
 }  // namespace probe::cli

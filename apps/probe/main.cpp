@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   add(probe::cli::addPreviewCommand);
   add(probe::cli::addPrefilterCommand);
   add(probe::cli::addShCommand);
+  add(probe::cli::addDfgCommand);
 
   try {
     app.parse(argc, argv);

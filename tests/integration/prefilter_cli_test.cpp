@@ -14,6 +14,8 @@
 #include "probe/layout/convert.h"
 #include "probe/layout/ktx2.h"
 #include "probe/layout/probe_file.h"
+#include "probe/core/image_io.h"
+#include "probe/lighting/dfg.h"
 #include "probe/lighting/prefilter.h"
 #include "probe/lighting/sh.h"
 #include "support/paths.h"
@@ -126,6 +128,21 @@ TEST(PrefilterCli, IrradianceWritesTheDiffuseCube) {
                                          want.faces[f].pixels[p * 4 + c]) /
                                     want.faces[f].pixels[p * 4 + c]);
   EXPECT_LT(worst, 1e-6);
+}
+
+TEST(PrefilterCli, DfgWritesTheTableAsLaidOut) {
+  test::TempDir dir;
+  const std::string out = (dir / "dfg.exr").string();
+  const auto r = runProbe({"dfg", "-o", out, "--size", "16", "--samples", "256"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.out.find("single scattering"), std::string::npos) << r.out;
+  const Image t = readImage(out);
+  ASSERT_EQ(t.width, 16);
+  const auto want = dfgAt((3 + 0.5) / 16, (12 + 0.5) / 16, 256);  // column 3: n.v; row 12: roughness
+  EXPECT_FLOAT_EQ(t.pixel(3, 12)[0], static_cast<float>(want[0]));
+  EXPECT_FLOAT_EQ(t.pixel(3, 12)[1], static_cast<float>(want[1]));
+  expectOneErrorLine(runProbe({"dfg", "-o", (dir / "dfg.png").string()}), "dfg.png");
+  EXPECT_FALSE(fs::exists(dir / "dfg.png"));
 }
 
 TEST(PrefilterCli, BadInputGetsOneLineAndNoOutput) {

@@ -35,6 +35,7 @@ probe_unit_test(views_test views_test.cpp)
 # GGX prefiltering against the brute-force sum (issue 13).
 probe_unit_test(prefilter_test prefilter_test.cpp)
 probe_unit_test(sh_test sh_test.cpp)
+probe_unit_test(dfg_test dfg_test.cpp)
 probe_unit_test(ktx2_test ktx2_test.cpp)
 target_link_libraries(ktx2_test PRIVATE Imath::Imath)
 probe_unit_test(display_test display_test.cpp)

@@ -1,0 +1,59 @@
+// `probe dfg`: the split-sum DFG table (lighting/dfg.h states the integral and the layout).
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "commands.h"
+#include "probe/core/error.h"
+#include "probe/core/image_io.h"
+#include "probe/lighting/dfg.h"
+
+namespace probe::cli {
+namespace {
+
+struct DfgCliOptions {
+  std::string output;
+  int size = 128;
+  int samples = 1024;
+  int threads = 0;
+  bool quiet = false;
+};
+
+int runDfg(const DfgCliOptions& o) {
+  const auto start = std::chrono::steady_clock::now();
+  std::string ext = std::filesystem::path(o.output).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext != ".exr") throw Error(o.output, "the DFG table is written as OpenEXR (.exr: R = A, G = B)");
+  const Image table = dfgTable(o.size, o.samples, o.threads);
+  WriteOptions write;
+  write.exrPixelType = PixelType::Float;
+  writeImage(o.output, table, write);
+  if (o.quiet) return 0;
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  std::printf("DFG table -> %s (%d x %d, float) in %.0f ms\n", o.output.c_str(), o.size, o.size, ms);
+  std::printf("  layout     column i: n.v = (i + 0.5) / %d; row j (top first): perceptual roughness (j + 0.5) / %d, "
+              "alpha = roughness^2\n",
+              o.size, o.size);
+  std::printf("  channels   R = A, G = B: the split sum's specular is prefiltered LD x (F0 A + B)\n");
+  std::printf("  model      GGX D, Smith height-correlated visibility, Schlick Fresnel; single scattering (no "
+              "multiple-bounce energy added); %d points per texel\n",
+              o.samples);
+  return 0;
+}
+
+}  // namespace
+
+Command addDfgCommand(CLI::App& app) {
+  auto o = std::make_shared<DfgCliOptions>();
+  CLI::App* cmd = app.add_subcommand("dfg", "The split-sum DFG table (scale A and bias B of F0 per n.v and roughness)");
+  cmd->add_option("-o,--output", o->output, "output table (.exr)")->required();
+  cmd->add_option("--size", o->size, "table size (n.v by roughness)")->capture_default_str()->check(CLI::Range(2, 4096));
+  cmd->add_option("--samples", o->samples, "integration points per texel")->capture_default_str()->check(CLI::Range(16, 1 << 20));
+  cmd->add_option("--threads", o->threads, "worker threads (0: all cores)")->capture_default_str();
+  cmd->add_flag("-q,--quiet", o->quiet, "print nothing on success");
+  return [o] { return runDfg(*o); };
+}
+
+}  // namespace probe::cli
