@@ -12,6 +12,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <cstdint>
+#include <numbers>
 #include <filesystem>
 #include <glm/geometric.hpp>
 #include <string>
@@ -20,7 +22,9 @@
 #include "bench_common.h"
 #include "probe/core/image_io.h"
 #include "probe/layout/convert.h"
+#include "probe/lighting/dfg.h"
 #include "probe/lighting/prefilter.h"
+#include "probe/lighting/sh.h"
 #include "support/paths.h"
 
 using namespace probe;
@@ -104,6 +108,50 @@ void timeChain(const char* what, const Image& latlong, int size, int runs, const
   std::fflush(stdout);
 }
 
+// A and B by a midpoint rule over (cos theta_l, phi_l) of D V F (n.l): the plain reference.
+std::array<double, 2> dfgQuadrature(double nv, double roughness, int steps) {
+  const double alpha = roughness * roughness, a2 = alpha * alpha, pi = std::numbers::pi;
+  const double vx = std::sqrt(1 - nv * nv), vz = nv;
+  double a = 0, b = 0;
+  for (int i = 0; i < steps; ++i) {
+    const double nl = (i + 0.5) / steps, sl = std::sqrt(1 - nl * nl);
+    for (int k = 0; k < 2 * steps; ++k) {
+      const double phi = 2 * pi * (k + 0.5) / (2 * steps);
+      double hx = sl * std::cos(phi) + vx, hy = sl * std::sin(phi), hz = nl + vz;
+      const double len = std::sqrt(hx * hx + hy * hy + hz * hz);
+      hx /= len, hy /= len, hz /= len;
+      const double q = hz * hz * (a2 - 1) + 1, vh = vx * hx + vz * hz;
+      const double v = 0.5 / (nl * std::sqrt(nv * nv * (1 - a2) + a2) + nv * std::sqrt(nl * nl * (1 - a2) + a2));
+      const double w = a2 / (pi * q * q) * v * nl * (1.0 / steps) * (pi / steps), fc = std::pow(1 - vh, 5);
+      a += w * (1 - fc), b += w * fc;
+    }
+  }
+  return {a, b};
+}
+
+// Filament's way: 1024 Hammersley points of D (n.h).
+std::array<double, 2> dfgHammersley(double nv, double roughness, int samples) {
+  const double alpha = roughness * roughness, a2 = alpha * alpha;
+  const double vx = std::sqrt(1 - nv * nv), vz = nv;
+  double a = 0, b = 0;
+  for (int i = 0; i < samples; ++i) {
+    std::uint32_t bits = static_cast<std::uint32_t>(i);
+    bits = (bits << 16u) | (bits >> 16u);
+    bits = ((bits & 0x55555555u) << 1u) | ((bits & 0xAAAAAAAAu) >> 1u);
+    bits = ((bits & 0x33333333u) << 2u) | ((bits & 0xCCCCCCCCu) >> 2u);
+    bits = ((bits & 0x0F0F0F0Fu) << 4u) | ((bits & 0xF0F0F0F0u) >> 4u);
+    bits = ((bits & 0x00FF00FFu) << 8u) | ((bits & 0xFF00FF00u) >> 8u);
+    const double u = (i + 0.5) / samples, phi = 2 * std::numbers::pi * bits * 2.3283064365386963e-10;
+    const double cos2 = (1 - u) / (1 + (a2 - 1) * u), ch = std::sqrt(cos2), sh = std::sqrt(std::max(0.0, 1 - cos2));
+    const double vh = vx * sh * std::cos(phi) + vz * ch, lz = 2 * vh * ch - vz;
+    if (lz <= 0 || vh <= 0) continue;
+    const double v = 0.5 / (lz * std::sqrt(nv * nv * (1 - a2) + a2) + nv * std::sqrt(lz * lz * (1 - a2) + a2));
+    const double g = v * 4 * lz * vh / ch, fc = std::pow(1 - vh, 5);
+    a += g * (1 - fc), b += g * fc;
+  }
+  return {a / samples, b / samples};
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -142,6 +190,74 @@ int main(int argc, char** argv) {
     const Image probe = readImage(test::sharedData() / "probes/latlong" / (std::string(name) + ".exr"));
     row(name, cubeOf(probe, kSize));
   }
+
+  // Spherical harmonics.
+  std::printf("\n# Spherical harmonics (3 bands) and irradiance\n\n");
+  std::printf("Radiance coefficients of each lat-long over its own pixels (what `probe sh` does) against the same "
+              "integral through its cube map at the size it fills (the worst coefficient's difference, in %% of L00); "
+              "irradiance from the 9 coefficients against the irradiance summed directly over the probe's 32-texel "
+              "cube map, at 384 normals: relative RMS, and the worst normal's difference against the mean "
+              "irradiance. Times: ms, one run.\n\n");
+  std::printf("| probe | coefficients via the cube map | irradiance from SH: relative RMS | worst normal | SH ms | "
+              "irradiance cube ms (32 px from 64 px) |\n|---|---:|---:|---:|---:|---:|\n");
+  for (const char* name : {"city", "forest", "lobby", "night", "studio", "sunset"}) {
+    const Image probe = readImage(test::sharedData() / "probes/latlong" / (std::string(name) + ".exr"));
+    auto t0 = bench::Clock::now();
+    const SphericalHarmonics own = projectShLatLong(probe);
+    const double shMs = bench::secondsSince(t0) * 1e3;
+    const SphericalHarmonics viaCube = projectSh(cubeOf(probe, probe.width / 4));
+    double worstCoefficient = 0;
+    for (int i = 0; i < 9; ++i)
+      for (int k = 0; k < 3; ++k)
+        worstCoefficient = std::max(worstCoefficient, std::abs(viaCube.coefficients[i][k] - own.coefficients[i][k]) /
+                                                          std::abs(own.coefficients[0][k]));
+    const Cubemap small = cubeOf(probe, 32);
+    const SphericalHarmonics e = irradianceSh(projectSh(small));
+    double num = 0, den = 0, mean = 0;
+    std::vector<double> diffs;
+    for (int f = 0; f < 6; ++f)
+      for (int y = 0; y < 8; ++y)
+        for (int x = 0; x < 8; ++x) {
+          const Vec3 n = glm::normalize(cubeDirection(static_cast<CubeFace>(f), (x + 0.5) / 8, (y + 0.5) / 8));
+          const auto want = directIrradiance(small, n), got = evaluateSh(e, n);
+          const double lw = 0.2126 * want[0] + 0.7152 * want[1] + 0.0722 * want[2];
+          const double lg = 0.2126 * got[0] + 0.7152 * got[1] + 0.0722 * got[2];
+          num += (lg - lw) * (lg - lw), den += lw * lw, mean += lw;
+          diffs.push_back(std::abs(lg - lw));
+        }
+    mean /= static_cast<double>(diffs.size());
+    double worst = 0;
+    for (double d : diffs) worst = std::max(worst, d / mean);
+    const Cubemap source = cubeOf(probe, 64);
+    t0 = bench::Clock::now();
+    irradianceCube(source, 32);
+    const double irrMs = bench::secondsSince(t0) * 1e3;
+    std::printf("| %s | %.3f %% | %.2f %% | %.2f %% | %.1f | %.0f |\n", name, 100 * worstCoefficient,
+                100 * std::sqrt(num / den), 100 * worst, shMs, irrMs);
+    std::fflush(stdout);
+  }
+
+  // The DFG table.
+  std::printf("\n# The DFG table\n\nA and B at 1024 points per texel (probe's midpoint rule, and Filament's 1024 "
+              "Hammersley points) against a 600 x 1200 quadrature over l, at n.v 0.05..0.95 by roughness 0.3..1 (10 x "
+              "8 points): the worst difference in %% of A + B; the whole 128 x 128 table's time.\n\n");
+  double worstRule = 0, worstHammersley = 0;
+  for (int i = 0; i < 10; ++i)
+    for (int j = 0; j < 8; ++j) {
+      const double nv = 0.05 + 0.1 * i, r = 0.3 + 0.1 * j;
+      const auto q = dfgQuadrature(nv, r, 600), m = dfgAt(nv, r, 1024), h = dfgHammersley(nv, r, 1024);
+      const double scale = q[0] + q[1];
+      worstRule = std::max(worstRule, std::max(std::abs(m[0] - q[0]), std::abs(m[1] - q[1])) / scale);
+      worstHammersley = std::max(worstHammersley, std::max(std::abs(h[0] - q[0]), std::abs(h[1] - q[1])) / scale);
+    }
+  const auto t0 = bench::Clock::now();
+  dfgTable(128, 1024);
+  std::printf("| method | worst | 128 x 128 table ms |\n|---|---:|---:|\n| probe (midpoint rule) | %.3f %% | %.0f |\n"
+              "| Hammersley, 1024 (Filament's cmgen) | %.3f %% | - |\n",
+              100 * worstRule, bench::secondsSince(t0) * 1e3, 100 * worstHammersley);
+  std::printf("\n(roughness under 0.3 is left out of the comparison: there the 600 x 1200 grid over l itself cannot "
+              "resolve the lobe; at roughness 0.02 the rule gives A + B = 1 within 1 %%, the mirror's value, dfg_test)\n");
+  std::fflush(stdout);
 
   // The sizes the issue times: a lat-long resampled from the studio probe.
   const Image studio = readImage(test::sharedData() / "probes/latlong/studio.exr");
