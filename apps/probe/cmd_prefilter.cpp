@@ -7,12 +7,9 @@
 #include <memory>
 #include <string>
 
-#include "ball_option.h"
 #include "commands.h"
+#include "probe_input_option.h"
 #include "probe_sh.h"
-#include "quiet_stderr.h"
-#include "read_limits_option.h"
-#include "transfer_option.h"
 #include "probe/core/error.h"
 #include "probe/layout/convert.h"
 #include "probe/layout/ktx2.h"
@@ -26,7 +23,6 @@ namespace {
 struct PrefilterCliOptions {
   std::string input;
   std::string output;
-  std::string from = "auto";
   int levels = 0;
   int size = 0;
   double tolerance = PrefilterOptions{}.tolerance;
@@ -34,9 +30,7 @@ struct PrefilterCliOptions {
   bool irradiance = false;
   int threads = 0;
   bool quiet = false;
-  ReadLimitOptions read;
-  InputTransferOption transfer;
-  BallOption ball;
+  ProbeInputOption in;
 };
 
 bool powerOfTwo(int n) { return n > 0 && (n & (n - 1)) == 0; }
@@ -102,23 +96,9 @@ int runPrefilter(const PrefilterCliOptions& o) {
     throw Error("--size " + std::to_string(o.size) + ": an irradiance cube map's faces are 1 to 256 texels");
   if (!(o.tolerance > 0.01 && o.tolerance <= 1))
     throw Error("--tolerance " + numberText(o.tolerance) + ": from 0.01 to 1");
-  ProbeLoadOptions load;
-  if (o.from != "auto") {
-    load.format = parseProbeFormat(o.from);
-    if (!load.format)
-      throw Error("--from " + o.from + ": use latlong, angular, mirrorball, vcross, hcross, cube, hstrip, faces or ktx2");
-  }
-  load.limits = o.read.limits();
-  load.threads = o.threads;
-  load.transfer = o.transfer.spec();
-  o.ball.apply(load);
+  const ProbeLoadOptions load = o.in.options(o.threads);
 
-  LoadedProbe probe = [&] {
-    QuietStderr silence;
-    return loadProbe(o.input, load);
-  }();
-  if (probe.ballModel.empty() && (o.ball.distanceGiven || o.ball.reflectanceGiven))
-    throw Error(o.input, "is a " + probe.describe() + "; --ball-distance and --ball-reflectance are for mirror balls");
+  const LoadedProbe probe = o.in.load(o.input, load);
   const int natural = probe.defaultFaceSize();
   const SphericalHarmonics radianceSh = probeSh(probe, 3, o.threads);
   const std::string shKey = shJson(radianceSh, irradianceSh(radianceSh));
@@ -199,14 +179,11 @@ Command addPrefilterCommand(CLI::App& app) {
                   "accuracy: a texel group is summed whole while its size is under this share of its distance "
                   "from the lobe")
       ->capture_default_str();
-  cmd->add_option("--from", o->from, "the probe's layout (default: detected)")->capture_default_str();
   cmd->add_flag("--float", o->float32, "32-bit float output instead of half");
   cmd->add_flag("--irradiance", o->irradiance,
                 "write the diffuse irradiance cube map E(n) / pi instead (one level, 32-texel faces unless --size)");
   cmd->add_option("--threads", o->threads, "worker threads (0: all cores)")->capture_default_str();
-  o->read.add(*cmd);
-  o->transfer.add(*cmd);
-  o->ball.add(*cmd, false);
+  o->in.add(*cmd);
   cmd->add_flag("-q,--quiet", o->quiet, "print nothing on success");
   return [o] { return runPrefilter(*o); };
 }

@@ -4,12 +4,9 @@
 #include <memory>
 #include <string>
 
-#include "ball_option.h"
 #include "commands.h"
+#include "probe_input_option.h"
 #include "probe_sh.h"
-#include "quiet_stderr.h"
-#include "read_limits_option.h"
-#include "transfer_option.h"
 #include "probe/core/error.h"
 #include "probe/layout/probe_file.h"
 #include "probe/lighting/sh.h"
@@ -19,13 +16,10 @@ namespace {
 
 struct ShCliOptions {
   std::string input;
-  std::string from = "auto";
   int bands = 3;
   bool json = false;
   int threads = 0;
-  ReadLimitOptions read;
-  InputTransferOption transfer;
-  BallOption ball;
+  ProbeInputOption in;
 };
 
 const char* kNames[9] = {"(0, 0)  0.282095", "(1,-1)  0.488603 y", "(1, 0)  0.488603 z",
@@ -34,22 +28,8 @@ const char* kNames[9] = {"(0, 0)  0.282095", "(1,-1)  0.488603 y", "(1, 0)  0.48
 
 int runSh(const ShCliOptions& o) {
   if (o.bands < 1 || o.bands > 3) throw Error("--bands " + std::to_string(o.bands) + ": 1, 2 or 3");
-  ProbeLoadOptions load;
-  if (o.from != "auto") {
-    load.format = parseProbeFormat(o.from);
-    if (!load.format)
-      throw Error("--from " + o.from + ": use latlong, angular, mirrorball, vcross, hcross, cube, hstrip, faces or ktx2");
-  }
-  load.limits = o.read.limits();
-  load.threads = o.threads;
-  load.transfer = o.transfer.spec();
-  o.ball.apply(load);
-  const LoadedProbe probe = [&] {
-    QuietStderr silence;
-    return loadProbe(o.input, load);
-  }();
-  if (probe.ballModel.empty() && (o.ball.distanceGiven || o.ball.reflectanceGiven))
-    throw Error(o.input, "is a " + probe.describe() + "; --ball-distance and --ball-reflectance are for mirror balls");
+  const ProbeLoadOptions load = o.in.options(o.threads);
+  const LoadedProbe probe = o.in.load(o.input, load);
   std::string how;
   const SphericalHarmonics radiance = probeSh(probe, o.bands, o.threads, &how);
   const SphericalHarmonics irradiance = irradianceSh(radiance);
@@ -84,11 +64,8 @@ Command addShCommand(CLI::App& app) {
   cmd->add_option("probe", o->input, "the probe, any layout probe convert reads")->required();
   cmd->add_option("--bands", o->bands, "SH bands: 1, 2 or 3 (9 coefficients)")->capture_default_str();
   cmd->add_flag("--json", o->json, "print {\"bands\": 3, \"radiance\": [[r,g,b], ...], \"irradiance\": [...]}");
-  cmd->add_option("--from", o->from, "the probe's layout (default: detected)")->capture_default_str();
   cmd->add_option("--threads", o->threads, "worker threads (0: all cores)")->capture_default_str();
-  o->read.add(*cmd);
-  o->transfer.add(*cmd);
-  o->ball.add(*cmd, false);
+  o->in.add(*cmd);
   return [o] { return runSh(*o); };
 }
 

@@ -25,33 +25,18 @@
 #include "probe/lighting/dfg.h"
 #include "probe/lighting/prefilter.h"
 #include "probe/lighting/sh.h"
+#include "support/ibl_reference.h"
 #include "support/paths.h"
 
 using namespace probe;
 
 namespace {
 
-struct LevelError {
-  double rms = 0, worst = 0;
-};
-
-LevelError against(const Cubemap& source, const Cubemap& level, double roughness, double* referenceMs) {
+test::LevelError against(const Cubemap& source, const Cubemap& level, double roughness, double* referenceMs) {
   const auto t0 = bench::Clock::now();
-  double num = 0, den = 0, worst = 0;
-  const int n = level.size;
-  for (int f = 0; f < 6; ++f)
-    for (int y = 0; y < n; ++y)
-      for (int x = 0; x < n; ++x) {
-        const Vec3 d = glm::normalize(cubeDirection(static_cast<CubeFace>(f), (x + 0.5) / n, (y + 0.5) / n));
-        const auto want = prefilterReference(source, roughness, d);
-        const float* got = level.faces[f].pixel(x, y);
-        double e2 = 0, w2 = 0;
-        for (int c = 0; c < 3; ++c) e2 += (got[c] - want[c]) * (got[c] - want[c]), w2 += want[c] * want[c];
-        num += e2, den += w2;
-        worst = std::max(worst, std::sqrt(e2 / std::max(w2, 1e-30)));
-      }
+  const test::LevelError e = test::levelAgainstReference(source, level, roughness);
   if (referenceMs) *referenceMs = bench::secondsSince(t0) * 1e3;
-  return {std::sqrt(num / den), worst};
+  return e;
 }
 
 Cubemap cubeOf(const Image& latlong, int size) {
@@ -108,27 +93,6 @@ void timeChain(const char* what, const Image& latlong, int size, int runs, const
   std::fflush(stdout);
 }
 
-// A and B by a midpoint rule over (cos theta_l, phi_l) of D V F (n.l): the plain reference.
-std::array<double, 2> dfgQuadrature(double nv, double roughness, int steps) {
-  const double alpha = roughness * roughness, a2 = alpha * alpha, pi = std::numbers::pi;
-  const double vx = std::sqrt(1 - nv * nv), vz = nv;
-  double a = 0, b = 0;
-  for (int i = 0; i < steps; ++i) {
-    const double nl = (i + 0.5) / steps, sl = std::sqrt(1 - nl * nl);
-    for (int k = 0; k < 2 * steps; ++k) {
-      const double phi = 2 * pi * (k + 0.5) / (2 * steps);
-      double hx = sl * std::cos(phi) + vx, hy = sl * std::sin(phi), hz = nl + vz;
-      const double len = std::sqrt(hx * hx + hy * hy + hz * hz);
-      hx /= len, hy /= len, hz /= len;
-      const double q = hz * hz * (a2 - 1) + 1, vh = vx * hx + vz * hz;
-      const double v = 0.5 / (nl * std::sqrt(nv * nv * (1 - a2) + a2) + nv * std::sqrt(nl * nl * (1 - a2) + a2));
-      const double w = a2 / (pi * q * q) * v * nl * (1.0 / steps) * (pi / steps), fc = std::pow(1 - vh, 5);
-      a += w * (1 - fc), b += w * fc;
-    }
-  }
-  return {a, b};
-}
-
 // Filament's way: 1024 Hammersley points of D (n.h).
 std::array<double, 2> dfgHammersley(double nv, double roughness, int samples) {
   const double alpha = roughness * roughness, a2 = alpha * alpha;
@@ -178,7 +142,7 @@ int main(int argc, char** argv) {
     std::printf("| %s |", name.c_str());
     for (std::size_t l = 1; l < chain.size(); ++l) {
       double r = 0;
-      const LevelError e = against(cube, chain[l], prefilterRoughness(static_cast<int>(l), static_cast<int>(chain.size())), &r);
+      const test::LevelError e = against(cube, chain[l], prefilterRoughness(static_cast<int>(l), static_cast<int>(chain.size())), &r);
       reference += r;
       std::printf(" %.3f %% / %.2f %% |", 100 * e.rms, 100 * e.worst);
     }
@@ -245,7 +209,7 @@ int main(int argc, char** argv) {
   for (int i = 0; i < 10; ++i)
     for (int j = 0; j < 8; ++j) {
       const double nv = 0.05 + 0.1 * i, r = 0.3 + 0.1 * j;
-      const auto q = dfgQuadrature(nv, r, 600), m = dfgAt(nv, r, 1024), h = dfgHammersley(nv, r, 1024);
+      const auto q = test::dfgQuadrature(nv, r, 600), m = dfgAt(nv, r, 1024), h = dfgHammersley(nv, r, 1024);
       const double scale = q[0] + q[1];
       worstRule = std::max(worstRule, std::max(std::abs(m[0] - q[0]), std::abs(m[1] - q[1])) / scale);
       worstHammersley = std::max(worstHammersley, std::max(std::abs(h[0] - q[0]), std::abs(h[1] - q[1])) / scale);

@@ -8,40 +8,16 @@
 
 #include "probe/core/error.h"
 #include "probe/lighting/dfg.h"
+#include "support/ibl_reference.h"
 
 namespace probe {
 namespace {
-
-// A and B by a midpoint rule over (cos theta_l, phi_l), integrating D V F (n.l) directly.
-std::array<double, 2> quadrature(double nv, double roughness, int steps) {
-  const double alpha = roughness * roughness, a2 = alpha * alpha, pi = std::numbers::pi;
-  const double vx = std::sqrt(1 - nv * nv), vz = nv;
-  double a = 0, b = 0;
-  for (int i = 0; i < steps; ++i) {
-    const double nl = (i + 0.5) / steps, sl = std::sqrt(1 - nl * nl);
-    for (int k = 0; k < 2 * steps; ++k) {
-      const double phi = 2 * pi * (k + 0.5) / (2 * steps);
-      const double lx = sl * std::cos(phi), ly = sl * std::sin(phi), lz = nl;
-      double hx = lx + vx, hy = ly, hz = lz + vz;
-      const double len = std::sqrt(hx * hx + hy * hy + hz * hz);
-      hx /= len, hy /= len, hz /= len;
-      const double nh = hz, vh = vx * hx + vz * hz;
-      const double q = nh * nh * (a2 - 1) + 1;
-      const double d = a2 / (pi * q * q);
-      const double v = 0.5 / (nl * std::sqrt(nv * nv * (1 - a2) + a2) + nv * std::sqrt(nl * nl * (1 - a2) + a2));
-      const double fc = std::pow(1 - vh, 5);
-      const double w = d * v * nl * (1.0 / steps) * (2 * pi / (2 * steps));  // d(cos theta) d(phi)
-      a += w * (1 - fc), b += w * fc;
-    }
-  }
-  return {a, b};
-}
 
 TEST(Dfg, MatchesADirectQuadratureOfTheIntegral) {
   double worst = 0;
   for (double nv : {0.1, 0.3, 0.6, 0.9})
     for (double r : {0.3, 0.5, 0.7, 1.0}) {
-      const auto s = dfgAt(nv, r), q = quadrature(nv, r, 600);
+      const auto s = dfgAt(nv, r), q = test::dfgQuadrature(nv, r, 600);
       const double e = std::max(std::abs(s[0] - q[0]), std::abs(s[1] - q[1])) / (q[0] + q[1]);
       worst = std::max(worst, e);
       std::printf("n.v %.1f roughness %.1f: A %.5f B %.5f (quadrature %.5f %.5f)\n", nv, r, s[0], s[1], q[0], q[1]);

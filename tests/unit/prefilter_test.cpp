@@ -14,6 +14,7 @@
 #include "probe/core/image_io.h"
 #include "probe/layout/convert.h"
 #include "probe/lighting/prefilter.h"
+#include "support/ibl_reference.h"
 #include "support/paths.h"
 
 namespace probe {
@@ -29,38 +30,19 @@ Cubemap sky(int size, const std::function<void(const Vec3&, float*)>& radiance) 
   return cube;
 }
 
-struct LevelError {
-  double rms = 0, worst = 0;  // relative RMS over the level's texels (RGB), worst texel's relative error
-};
-
-// Every texel of every level against prefilterReference.
-std::vector<LevelError> againstReference(const Cubemap& source, const std::vector<Cubemap>& chain) {
-  std::vector<LevelError> out;
-  for (std::size_t l = 1; l < chain.size(); ++l) {
-    const Cubemap& level = chain[l];
-    const double roughness = prefilterRoughness(static_cast<int>(l), static_cast<int>(chain.size()));
-    double num = 0, den = 0, worst = 0;
-    const int n = level.size;
-    for (int f = 0; f < 6; ++f)
-      for (int y = 0; y < n; ++y)
-        for (int x = 0; x < n; ++x) {
-          const Vec3 d = glm::normalize(cubeDirection(static_cast<CubeFace>(f), (x + 0.5) / n, (y + 0.5) / n));
-          const auto want = prefilterReference(source, roughness, d);
-          const float* got = level.faces[f].pixel(x, y);
-          double e2 = 0, w2 = 0;
-          for (int c = 0; c < 3; ++c) e2 += (got[c] - want[c]) * (got[c] - want[c]), w2 += want[c] * want[c];
-          num += e2, den += w2;
-          worst = std::max(worst, std::sqrt(e2 / w2));
-        }
-    out.push_back({std::sqrt(num / den), worst});
-  }
+// Every level against the brute-force sum.
+std::vector<test::LevelError> againstReference(const Cubemap& source, const std::vector<Cubemap>& chain) {
+  std::vector<test::LevelError> out;
+  for (std::size_t l = 1; l < chain.size(); ++l)
+    out.push_back(test::levelAgainstReference(
+        source, chain[l], prefilterRoughness(static_cast<int>(l), static_cast<int>(chain.size()))));
   return out;
 }
 
 void expectNearReference(const std::string& name, const Cubemap& source) {
   const std::vector<Cubemap> chain = prefilterGgx(source);
   ASSERT_EQ(chain.size(), static_cast<std::size_t>(std::log2(source.size)) + 1);
-  const std::vector<LevelError> errors = againstReference(source, chain);
+  const std::vector<test::LevelError> errors = againstReference(source, chain);
   for (std::size_t l = 0; l < errors.size(); ++l) {
     std::printf("%s level %zu (roughness %.3f, %d texels): relative RMS %.5f, worst texel %.5f\n", name.c_str(), l + 1,
                 prefilterRoughness(static_cast<int>(l + 1), static_cast<int>(chain.size())), chain[l + 1].size,

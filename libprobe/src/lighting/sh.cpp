@@ -33,59 +33,54 @@ std::vector<double> shBasis(int bands, const Vec3& d) {
   return b;
 }
 
-SphericalHarmonics projectSh(const Cubemap& cube, int bands, int threads) {
-  checkBands(bands);
-  if (cube.size < 1 || cube.channels < 3) throw Error("spherical harmonics need an RGB cube map");
-  const int n = cube.size, count = bands * bands;
-  // Per row sums, added in a fixed order: the same result on any thread count.
-  std::vector<std::vector<std::array<double, 3>>> rows(static_cast<std::size_t>(6) * n,
-                                                       std::vector<std::array<double, 3>>(count, {0, 0, 0}));
-  detail::parallelFor(6 * n, threads, [&](int row) {
-    const int f = row / n, y = row % n;
-    auto& sums = rows[row];
-    for (int x = 0; x < n; ++x) {
-      const Vec3 d = glm::normalize(cubeDirection(static_cast<CubeFace>(f), (x + 0.5) / n, (y + 0.5) / n));
-      const double w = cubeTexelSolidAngle(n, x, y);
-      const float* c = cube.faces[f].pixel(x, y);
+namespace {
+
+// sum over `rows` rows of `each(row, add)`, where each calls add(direction, solid angle, rgb) per
+// sample: per-row sums added in a fixed order, so the result does not depend on the thread count.
+template <typename Each>
+SphericalHarmonics accumulate(int bands, int rows, int threads, Each&& each) {
+  const int count = bands * bands;
+  std::vector<std::vector<std::array<double, 3>>> sums(rows, std::vector<std::array<double, 3>>(count, {0, 0, 0}));
+  detail::parallelFor(rows, threads, [&](int row) {
+    auto& s = sums[row];
+    each(row, [&](const Vec3& d, double w, const float* c) {
       const std::vector<double> basis = shBasis(bands, d);
       for (int i = 0; i < count; ++i)
-        for (int k = 0; k < 3; ++k) sums[i][k] += w * basis[i] * c[k];
-    }
+        for (int k = 0; k < 3; ++k) s[i][k] += w * basis[i] * c[k];
+    });
   });
   SphericalHarmonics sh;
   sh.bands = bands;
   sh.coefficients.assign(count, {0, 0, 0});
-  for (const auto& sums : rows)
+  for (const auto& s : sums)
     for (int i = 0; i < count; ++i)
-      for (int k = 0; k < 3; ++k) sh.coefficients[i][k] += sums[i][k];
+      for (int k = 0; k < 3; ++k) sh.coefficients[i][k] += s[i][k];
   return sh;
+}
+
+}  // namespace
+
+SphericalHarmonics projectSh(const Cubemap& cube, int bands, int threads) {
+  checkBands(bands);
+  if (cube.size < 1 || cube.channels < 3) throw Error("spherical harmonics need an RGB cube map");
+  const int n = cube.size;
+  return accumulate(bands, 6 * n, threads, [&](int row, auto&& add) {
+    const int f = row / n, y = row % n;
+    for (int x = 0; x < n; ++x)
+      add(glm::normalize(cubeDirection(static_cast<CubeFace>(f), (x + 0.5) / n, (y + 0.5) / n)),
+          cubeTexelSolidAngle(n, x, y), cube.faces[f].pixel(x, y));
+  });
 }
 
 SphericalHarmonics projectShLatLong(const Image& latlong, int bands, int threads) {
   checkBands(bands);
   if (latlong.width < 2 || latlong.height < 1 || latlong.channels < 3) throw Error("spherical harmonics need an RGB lat-long");
   const LayoutGeometry g = LayoutGeometry::of(Layout::LatLong, latlong.width, latlong.height);
-  const int count = bands * bands;
-  std::vector<std::vector<std::array<double, 3>>> rows(latlong.height, std::vector<std::array<double, 3>>(count, {0, 0, 0}));
-  detail::parallelFor(latlong.height, threads, [&](int y) {
-    auto& sums = rows[y];
-    for (int x = 0; x < latlong.width; ++x) {
-      const std::optional<Vec3> d = pixelToDirection(g, x + 0.5, y + 0.5);
-      if (!d) continue;
-      const double w = solidAnglePerPixel(g, x + 0.5, y + 0.5);
-      const float* c = latlong.pixel(x, y);
-      const std::vector<double> basis = shBasis(bands, *d);
-      for (int i = 0; i < count; ++i)
-        for (int k = 0; k < 3; ++k) sums[i][k] += w * basis[i] * c[k];
-    }
+  return accumulate(bands, latlong.height, threads, [&](int y, auto&& add) {
+    for (int x = 0; x < latlong.width; ++x)
+      if (const std::optional<Vec3> d = pixelToDirection(g, x + 0.5, y + 0.5))
+        add(*d, solidAnglePerPixel(g, x + 0.5, y + 0.5), latlong.pixel(x, y));
   });
-  SphericalHarmonics sh;
-  sh.bands = bands;
-  sh.coefficients.assign(count, {0, 0, 0});
-  for (const auto& sums : rows)
-    for (int i = 0; i < count; ++i)
-      for (int k = 0; k < 3; ++k) sh.coefficients[i][k] += sums[i][k];
-  return sh;
 }
 
 SphericalHarmonics irradianceSh(const SphericalHarmonics& radiance) {

@@ -1,0 +1,57 @@
+// The options of a command that reads one probe of any layout and computes from it (prefilter,
+// sh): --from, the read limits, --input-transfer and the mirror ball's --ball options, and the
+// load itself (one line for a bad file, ball options refused for other layouts).
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <string>
+
+#include "ball_option.h"
+#include "quiet_stderr.h"
+#include "read_limits_option.h"
+#include "transfer_option.h"
+#include "probe/core/error.h"
+#include "probe/layout/probe_file.h"
+
+namespace probe::cli {
+
+struct ProbeInputOption {
+  std::string from = "auto";
+  ReadLimitOptions read;
+  InputTransferOption transfer;
+  BallOption ball;
+
+  void add(CLI::App& cmd) {
+    cmd.add_option("--from", from, "the probe's layout (default: detected)")->capture_default_str();
+    read.add(cmd);
+    transfer.add(cmd);
+    ball.add(cmd, false);
+  }
+
+  // The load options, checked before anything is read.
+  ProbeLoadOptions options(int threads) const {
+    ProbeLoadOptions load;
+    if (from != "auto") {
+      load.format = parseProbeFormat(from);
+      if (!load.format)
+        throw Error("--from " + from + ": use latlong, angular, mirrorball, vcross, hcross, cube, hstrip, faces or ktx2");
+    }
+    load.limits = read.limits();
+    load.threads = threads;
+    load.transfer = transfer.spec();
+    ball.apply(load);
+    return load;
+  }
+
+  LoadedProbe load(const std::string& input, const ProbeLoadOptions& options) const {
+    LoadedProbe probe = [&] {
+      QuietStderr silence;
+      return loadProbe(input, options);
+    }();
+    if (probe.ballModel.empty() && (ball.distanceGiven || ball.reflectanceGiven))
+      throw Error(input, "is a " + probe.describe() + "; --ball-distance and --ball-reflectance are for mirror balls");
+    return probe;
+  }
+};
+
+}  // namespace probe::cli
