@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <numbers>
 #include <string>
 #include <tuple>
@@ -253,14 +254,17 @@ Image mergeBallViews(const std::vector<Environment>& views, const std::vector<do
   for (std::size_t v = 0; v < n; ++v) pose[v].yaw = yaw[v];
   const bool searchYaw = options.refineYaw || yawDegrees.empty();
   if (searchYaw || options.refineTilt) {
-    // The reference view's log luminance and masked weights at a width, made once per width.
-    std::vector<std::pair<int, std::pair<std::vector<float>, std::vector<float>>>> references;
+    // The reference view's log luminance and masked weights at a width, made once per width (a
+    // map: what it returns stays valid as more widths are added).
+    std::map<int, std::pair<std::vector<float>, std::vector<float>>> references;
     auto reference = [&](int w) -> const std::pair<std::vector<float>, std::vector<float>>& {
-      for (const auto& [width_, ref] : references)
-        if (width_ == w) return ref;
-      references.push_back({w, {logLuminance(unwrap(views[0], pose[0], w, options.convert, nullptr)),
-                                weights(geometryOf(views[0]), pose[0], w, options).masked}});
-      return references.back().second;
+      auto it = references.find(w);
+      if (it == references.end())
+        it = references
+                 .emplace(w, std::pair{logLuminance(unwrap(views[0], pose[0], w, options.convert, nullptr)),
+                                       weights(geometryOf(views[0]), pose[0], w, options).masked})
+                 .first;
+      return it->second;
     };
     // The yaw: at most 1024 columns for the search (0.35 degrees each), and 256 for a search all
     // the way round (then refined at the finer width within two coarse columns).
