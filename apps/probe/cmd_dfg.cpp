@@ -1,13 +1,13 @@
 // `probe dfg`: the split-sum DFG table (lighting/dfg.h states the integral and the layout).
 #include <chrono>
 #include <cstdio>
-#include <filesystem>
 #include <memory>
 #include <string>
 
 #include "commands.h"
 #include "probe/core/error.h"
 #include "probe/core/image_io.h"
+#include "probe/layout/probe_file.h"
 #include "probe/lighting/dfg.h"
 
 namespace probe::cli {
@@ -23,8 +23,7 @@ struct DfgCliOptions {
 
 int runDfg(const DfgCliOptions& o) {
   const auto start = std::chrono::steady_clock::now();
-  std::string ext = std::filesystem::path(o.output).extension().string();
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const std::string ext = lowerExtension(o.output);
   if (ext != ".exr") throw Error(o.output, "the DFG table is written as OpenEXR (.exr: R = A, G = B)");
   const Image table = dfgTable(o.size, o.samples, o.threads);
   WriteOptions write;

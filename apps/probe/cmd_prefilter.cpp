@@ -3,7 +3,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <memory>
 #include <string>
 
@@ -87,8 +86,7 @@ int runPrefilter(const PrefilterCliOptions& o) {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
   // Checked before anything is read.
-  std::string ext = std::filesystem::path(o.output).extension().string();
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const std::string ext = lowerExtension(o.output);
   if (ext != ".ktx2") throw Error(o.output, "the prefiltered chain is written as a KTX2 cube map (.ktx2)");
   if (o.size && (!powerOfTwo(o.size) || o.size > 8192) && !o.irradiance)
     throw Error("--size " + std::to_string(o.size) + ": the face size is a power of two up to 8192");

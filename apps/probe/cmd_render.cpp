@@ -13,6 +13,7 @@
 #include "preview/renderer.h"
 #include "probe/core/error.h"
 #include "probe/core/image_io.h"
+#include "probe/layout/probe_file.h"
 
 namespace probe::cli {
 namespace {
@@ -29,8 +30,7 @@ int runRender(const RenderCliOptions& o) {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
   const std::filesystem::path out = o.output;
-  std::string ext = out.extension().string();
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const std::string ext = lowerExtension(out);
   const bool linear = ext == ".exr";
   if (!linear && ext != ".png" && ext != ".jpg" && ext != ".jpeg" && ext != ".tif" && ext != ".tiff")
     throw Error(out, "use .png, .jpg or .tif (tone-mapped) or .exr (linear HDR)");

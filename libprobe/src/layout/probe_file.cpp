@@ -16,12 +16,6 @@ namespace probe {
 namespace fs = std::filesystem;
 namespace {
 
-std::string lowerExtension(const fs::path& path) {
-  std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return ext;
-}
-
 std::string sizeText(int w, int h) { return std::to_string(w) + " x " + std::to_string(h); }
 
 void checkBall(const std::string& file, const Circle& ball, int w, int h) {
@@ -89,6 +83,12 @@ std::string resolveBallModel(const Image& image, LayoutGeometry& g, const ProbeL
 }
 
 }  // namespace
+
+std::string lowerExtension(const fs::path& path) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext;
+}
 
 std::optional<Layout> layoutOf(ProbeFormat format) {
   switch (format) {

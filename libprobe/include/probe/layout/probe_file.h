@@ -30,6 +30,9 @@ ProbeFormat formatOf(Layout layout);
 std::optional<ProbeFormat> parseProbeFormat(std::string_view name);
 std::string probeFormatName(ProbeFormat format);
 
+// A path's extension, lowercased, with its dot (".exr"): what decides a file's kind.
+std::string lowerExtension(const std::filesystem::path& path);
+
 struct ProbeLoadOptions {
   std::optional<ProbeFormat> format;  // nothing: from the path ({face}, .ktx2) and detection
   std::optional<Circle> ball;         // mirror ball's circle in pixels; default inscribed or found
