@@ -275,6 +275,11 @@ std::vector<Cubemap> prefilterGgx(const Cubemap& source, const PrefilterOptions&
         o[0] = c[0], o[1] = c[1], o[2] = c[2], o[3] = 1.0f;
       }
   out.push_back(std::move(base));
+  if (levels == 1) {  // the probe alone: no group pyramid to build
+    if (report)
+      report->levels.push_back({size, 0.0, std::chrono::duration<double, std::milli>(Clock::now() - t0).count(), 0.0});
+    return out;
+  }
   const std::vector<GroupLevel> pyramid = buildPyramid(source, options.threads);
   if (report)
     report->levels.push_back({size, 0.0, std::chrono::duration<double, std::milli>(Clock::now() - t0).count(), 0.0});
@@ -286,11 +291,10 @@ std::vector<Cubemap> prefilterGgx(const Cubemap& source, const PrefilterOptions&
     t0 = Clock::now();
     const double roughness = prefilterRoughness(level, levels), alpha = roughness * roughness;
     const KernelTable table(alpha);
-    const double tau = options.tolerance;
     // The kernel at the horizon against its peak is D(45 degrees) / D(0), about 4 alpha^4: from
     // alpha 0.2 on (roughness 0.45) the horizon's groups are opened to 0.1 radians.
     const float horizonExtent = alpha >= 0.2 ? 0.1f : 1e9f;
-    const Walk walk{pyramid, table, static_cast<float>(tau), static_cast<float>(std::min(1.29 * alpha, 0.35)), hot,
+    const Walk walk{pyramid, table, static_cast<float>(options.tolerance), static_cast<float>(std::min(1.29 * alpha, 0.35)), hot,
                     horizonExtent};
     const int n = std::max(1, size >> level);
     Cubemap cube(n, 4);
