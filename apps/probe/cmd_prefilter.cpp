@@ -57,7 +57,6 @@ std::string roughnessList(const std::vector<double>& roughness) {
 int runIrradiance(const PrefilterCliOptions& o, const LoadedProbe& probe, int natural, const std::string& shKey,
                   std::chrono::steady_clock::time_point start) {
   using Clock = std::chrono::steady_clock;
-  if (o.levels > 1) throw Error("--levels is for the specular chain; an irradiance cube map has one level");
   const int size = o.size ? o.size : 32;
   const int sourceSize = std::min(64, powerOfTwoBelow(natural));
   ConvertOptions convert;
@@ -92,11 +91,14 @@ int runPrefilter(const PrefilterCliOptions& o) {
     throw Error("--size " + std::to_string(o.size) + ": the face size is a power of two up to 8192");
   if (o.irradiance && (o.size < 0 || o.size > 256))
     throw Error("--size " + std::to_string(o.size) + ": an irradiance cube map's faces are 1 to 256 texels");
+  if (o.irradiance && o.levels > 1)
+    throw Error("--levels is for the specular chain; an irradiance cube map has one level");
   if (!(o.tolerance > 0.01 && o.tolerance <= 1))
     throw Error("--tolerance " + numberText(o.tolerance) + ": from 0.01 to 1");
   const ProbeLoadOptions load = o.in.options(o.threads);
 
   const LoadedProbe probe = o.in.load(o.input, load);
+  const auto loaded = Clock::now();
   const int natural = probe.defaultFaceSize();
   const SphericalHarmonics radianceSh = probeSh(probe, 3, o.threads);
   const std::string shKey = shJson(radianceSh, irradianceSh(radianceSh));
@@ -106,7 +108,7 @@ int runPrefilter(const PrefilterCliOptions& o) {
   if (o.levels > most)
     throw Error("--levels " + std::to_string(o.levels) + ": " + std::to_string(size) + "-texel faces have at most " +
                 std::to_string(most) + " levels");
-  const auto loaded = Clock::now();
+  const auto harmonics = Clock::now();
   ConvertOptions convert;
   convert.threads = o.threads;
   convert.invalid = load.invalid;
@@ -144,14 +146,15 @@ int runPrefilter(const PrefilterCliOptions& o) {
   for (std::size_t l = 0; l < report.levels.size(); ++l) {
     const PrefilterLevelReport& r = report.levels[l];
     if (l == 0)
-      std::printf("  level 0    %4d px  roughness 0      the probe itself (and the group pyramid)  %6.1f ms\n", r.size,
-                  r.milliseconds);
+      std::printf("  level 0    %4d px  roughness 0      the probe itself%s  %6.1f ms\n", r.size,
+                  report.levels.size() > 1 ? " (and the group pyramid)" : "                       ", r.milliseconds);
     else
       std::printf("  level %-4zu %4d px  roughness %-6.4g alpha %-7.4g %6.0f groups per texel  %6.1f ms\n", l, r.size,
                   r.roughness, r.roughness * r.roughness, r.groupsPerTexel, r.milliseconds);
   }
-  std::printf("  times      read %.0f ms, to a cube map %.0f ms, prefilter %.0f ms, write %.0f ms\n", ms(start, loaded),
-              ms(loaded, converted), ms(converted, filtered), ms(filtered, end));
+  std::printf("  times      read %.0f ms, SH %.0f ms, to a cube map %.0f ms, prefilter %.0f ms, write %.0f ms\n",
+              ms(start, loaded), ms(loaded, harmonics), ms(harmonics, converted), ms(converted, filtered),
+              ms(filtered, end));
   std::printf("  convention level i of N: roughness i / (N - 1), alpha = roughness^2; LD(R) = sum L D(h) (n.l) / sum "
               "D(h) (n.l), n = v = R (KTX2 key probe.roughness)\n");
   if (written.clampedSamples)
