@@ -37,6 +37,14 @@ echo "== probe render: the cube map lighting objects, headless"
   --split 0.5 --camera -35,25,3
 "$probe" render "$out/chrome-ball.ktx2" -o "$out/preview.exr" --material reflect --camera 20,8,3.2
 echo
+echo "== image-based lighting: the GGX chain, SH and DFG table, and the pbr materials lit by them"
+"$probe" prefilter "$out/chrome-ball.ktx2" -o "$out/specular.ktx2"
+"$probe" sh "$out/chrome-ball.ktx2"
+"$probe" render "$out/chrome-ball.ktx2" -o "$out/preview-pbr.png" --mesh torus --material pbr \
+  --roughness 0.35 --metallic 1 --color 1,0.78,0.34 --camera 20,25,3.2
+"$probe" render "$out/chrome-ball.ktx2" -o "$out/preview-chrome-grey.png" --material chrome-grey \
+  --camera 20,8,2.6
+echo
 echo "== two views of a chrome ball, cropped by hand: simulated, assembled, merged into one lat-long"
 # The studio probe photographed as a steel ball (reflectance 0.6) 5 diameters away with an 85 mm
 # lens, twice: the second time the camera has walked 90 degrees round the ball, and is held 3
@@ -62,5 +70,6 @@ echo
 echo "Outputs are in $out:"
 echo "  chrome-ball.exr (radiance map), chrome-ball.ktx2 (cube map), chrome-ball-latlong.exr,"
 echo "  two-views-latlong.exr (two hand-cropped ball brackets merged),"
-echo "  preview.png, preview-split.png (HDR left, LDR right), preview.exr (linear HDR)."
+echo "  preview.png, preview-split.png (HDR left, LDR right), preview.exr (linear HDR),"
+echo "  specular.ktx2 (GGX-prefiltered chain), preview-pbr.png, preview-chrome-grey.png."
 echo "The probe command is $probe; look around with: $probe preview $out/chrome-ball.ktx2"

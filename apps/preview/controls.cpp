@@ -36,7 +36,7 @@ const std::vector<KeyBinding>& Controls::bindings() {
       {"Right drag / wheel", "zoom"},
       {"M", "next mesh"},
       {"C", "next cube map (the probes given)"},
-      {"H", "next material: reflect, refract, fresnel, dispersion"},
+      {"H", "next material: reflect, refract, fresnel, dispersion, pbr, chrome-grey"},
       {"Space", "reset view and values"},
       {"E / Ctrl+E", "exposure +/- 0.25 stop"},
       {"X", "auto-exposure on/off (E is then compensation)"},
@@ -47,6 +47,8 @@ const std::vector<KeyBinding>& Controls::bindings() {
       {"B, S, P / Ctrl+", "Fresnel bias, scale, power"},
       {"1, 2, 3 / Ctrl+", "material colour red, green, blue +/- 0.05"},
       {"5, 6, 7 / Ctrl+", "dispersion eta red, green, blue +/- 0.005"},
+      {"G / Ctrl+G", "pbr roughness +/- 0.05"},
+      {"J / Ctrl+J", "pbr metallic +/- 0.1"},
       {"D", "HDR / LDR split screen on/off"},
       {"Left / Right", "move the divider"},
       {"F2 .. F6", "tone map: seed, Reinhard, ACES, PBR Neutral, linear"},
@@ -95,6 +97,8 @@ bool Controls::pressKey(int key, int mods) {
     case GLFW_KEY_5: m.etaRgb.r = stepClamped(m.etaRgb.r, 0.005f, dir, 0.1f, 2.0f); break;
     case GLFW_KEY_6: m.etaRgb.g = stepClamped(m.etaRgb.g, 0.005f, dir, 0.1f, 2.0f); break;
     case GLFW_KEY_7: m.etaRgb.b = stepClamped(m.etaRgb.b, 0.005f, dir, 0.1f, 2.0f); break;
+    case GLFW_KEY_G: m.roughness = stepClamped(m.roughness, 0.05f, dir, 0, 1); break;
+    case GLFW_KEY_J: m.metallic = stepClamped(m.metallic, 0.1f, dir, 0, 1); break;
     case GLFW_KEY_D: s.split = !s.split; break;
     case GLFW_KEY_LEFT: s.splitPosition = stepClamped(s.splitPosition, 0.02f, -1, 0, 1); s.split = true; break;
     case GLFW_KEY_RIGHT: s.splitPosition = stepClamped(s.splitPosition, 0.02f, 1, 0, 1); s.split = true; break;
@@ -141,14 +145,15 @@ std::string describeStateJson(const ViewerState& st) {
       "{\"probe\": %d, \"mesh\": %d, \"material\": \"%s\", \"tonemap\": \"%s\", \"ocio\": %s, "
       "\"exposure\": %.6g, \"auto_exposure\": %s, \"bloom\": %s, \"bloom_intensity\": %.6g, "
       "\"threshold\": %.6g, \"reflect\": %.6g, \"eta\": %.6g, \"eta_rgb\": [%.6g, %.6g, %.6g], "
-      "\"fresnel\": [%.6g, %.6g, %.6g], \"color\": [%.6g, %.6g, %.6g], \"split\": %s, "
+      "\"fresnel\": [%.6g, %.6g, %.6g], \"color\": [%.6g, %.6g, %.6g], \"roughness\": %.6g, "
+      "\"metallic\": %.6g, \"split\": %s, "
       "\"split_position\": %.6g, \"camera\": [%.6g, %.6g, %.6g], \"help\": %s}",
       st.probeIndex, st.meshIndex, display::materialName(s.material).data(),
       display::toneMapName(s.toneMap).data(), s.useOcio ? "true" : "false",
       s.toneMapParams.exposureStops, s.autoExposure ? "true" : "false", s.bloom ? "true" : "false",
       s.bloomIntensity, s.bloomThreshold, m.reflectFactor, m.eta, m.etaRgb.r, m.etaRgb.g, m.etaRgb.b,
-      m.fresnelBias, m.fresnelScale, m.fresnelPower, m.color.r, m.color.g, m.color.b,
-      s.split ? "true" : "false", s.splitPosition, s.camera.yawDegrees, s.camera.pitchDegrees,
+      m.fresnelBias, m.fresnelScale, m.fresnelPower, m.color.r, m.color.g, m.color.b, m.roughness,
+      m.metallic, s.split ? "true" : "false", s.splitPosition, s.camera.yawDegrees, s.camera.pitchDegrees,
       s.camera.distance, st.showHelp ? "true" : "false");
   return buf;
 }

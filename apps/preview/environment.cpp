@@ -1,12 +1,74 @@
 #include "preview/environment.h"
 
 #include <algorithm>
+#include <chrono>
+#include <cmath>
 
 #include "probe/core/error.h"
 #include "probe/display/metering.h"
 #include "probe/layout/convert.h"
+#include "probe/lighting/prefilter.h"
+#include "probe/lighting/sh.h"
 
 namespace probe::preview {
+
+ImageBasedLighting makeLighting(const std::vector<Cubemap>& mips, int threads) {
+  const auto start = std::chrono::steady_clock::now();
+  if (mips.empty()) throw Error("no cube map to light with");
+  const Cubemap* source = &mips.back();
+  for (const Cubemap& m : mips)
+    if (m.size <= kLightingFaceSize) {
+      source = &m;
+      break;
+    }
+  Cubemap resampled;
+  if ((source->size & (source->size - 1)) != 0) {
+    int p = 1;
+    while (p * 2 <= source->size) p *= 2;
+    ConvertOptions convert;
+    convert.threads = threads;
+    resampled = convertToCubemap(Environment(*source), p, convert);
+    source = &resampled;
+  }
+  ImageBasedLighting out;
+  PrefilterOptions options;
+  options.threads = threads;
+  options.levels = 1;
+  for (int size = source->size; size > kLightingMinFaceSize; size /= 2) ++options.levels;
+  out.specular = prefilterGgx(*source, options);
+  const SphericalHarmonics e = irradianceSh(projectSh(*source, 3, threads));
+  for (int i = 0; i < 9; ++i)
+    out.irradianceSh[static_cast<std::size_t>(i)] =
+        glm::vec3(static_cast<float>(e.coefficients[i][0]), static_cast<float>(e.coefficients[i][1]),
+                  static_cast<float>(e.coefficients[i][2]));
+  out.milliseconds = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+Cubemap ldrTwin(const Cubemap& cube, float stops) {
+  Cubemap out = cube;
+  const float scale = std::exp2(stops);
+  for (Image& face : out.faces)
+    for (float& v : face.pixels) {
+      const float x = v * scale;
+      const float clipped = x > 0.0f ? std::min(x, 1.0f) : 0.0f;  // NaN to 0, as the upload clamps
+      v = std::round(clipped * 255.0f) / 255.0f;
+    }
+  return out;
+}
+
+ImageBasedLighting makeLdrLighting(const std::vector<Cubemap>& mips, float stops, int threads) {
+  // The 8-bit photograph's clip and steps, taken at up to 4x the lighting's face size (finer
+  // texels change the prefiltered levels by far less than the clip does) and filtered from there.
+  if (mips.empty()) throw Error("no cube map to light with");
+  const Cubemap* photo = &mips.back();
+  for (const Cubemap& m : mips)
+    if (m.size <= 4 * kLightingFaceSize) {
+      photo = &m;
+      break;
+    }
+  return makeLighting(cubemapMipChain(ldrTwin(*photo, stops), threads), threads);
+}
 
 PreparedEnvironment prepareEnvironment(const std::string& path, const EnvironmentOptions& options) {
   ProbeLoadOptions load;
@@ -36,6 +98,9 @@ PreparedEnvironment prepareEnvironment(const std::string& path, const Environmen
   }
   out.mips = cubemapMipChain(cube, options.threads);
   out.meteredStops = display::meterEnvironment(out.mips);
+  if (options.lighting) out.lighting = makeLighting(out.mips, options.threads);
+  if (options.lighting && options.ldrLighting)
+    out.ldrLighting = makeLdrLighting(out.mips, out.meteredStops, options.threads);
   return out;
 }
 

@@ -3,6 +3,8 @@
 // worker thread and uploads the result on the render thread.
 #pragma once
 
+#include <array>
+#include <glm/vec3.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -11,6 +13,35 @@
 #include "probe/layout/probe_file.h"
 
 namespace probe::preview {
+
+// What the pbr and chrome-grey materials are lit by (docs/ibl.md): the GGX-prefiltered chain
+// (probe::prefilterGgx: level i roughness i / (N - 1)) from the probe at up to
+// kLightingFaceSize-texel faces, and the irradiance's nine SH coefficients (probe::irradianceSh,
+// E(n) = sum E_lm Y_lm(n)).
+struct ImageBasedLighting {
+  std::vector<Cubemap> specular;
+  std::array<glm::vec3, 9> irradianceSh{};
+  double milliseconds = 0;  // what making it cost
+};
+
+// The prefiltered chain's faces: level 0 at 128 texels, the last at 8 (as cmgen's
+// --ibl-min-lod-size: a bilinear lookup of a 1- or 2-texel face is a poor stand-in for the smooth
+// LD of a rough lobe), so 5 levels of roughness 0, 1/4, 1/2, 3/4, 1; level 1's 64-texel faces
+// are finer than roughness 1/4 blurs. Polished surfaces read the probe itself.
+inline constexpr int kLightingFaceSize = 128;
+inline constexpr int kLightingMinFaceSize = 8;
+
+// From the probe's solid-angle mip chain (level 0 the full cube): the first level at or under
+// kLightingFaceSize, resampled to a power of two where it is not one; levels down to
+// kLightingMinFaceSize (or 1 for smaller probes).
+ImageBasedLighting makeLighting(const std::vector<Cubemap>& mips, int threads = 0);
+
+// The 8-bit twin of the split screen's LDR side, as the renderer uploads it: each value times
+// 2^stops, clamped to [0, 1] and rounded to 8 bits (the LDR side's scene values; the display pass
+// divides by 2^stops again).
+Cubemap ldrTwin(const Cubemap& cube, float stops);
+// makeLighting of that twin, made from the first mip at or under 4 x kLightingFaceSize.
+ImageBasedLighting makeLdrLighting(const std::vector<Cubemap>& mips, float stops, int threads = 0);
 
 struct EnvironmentOptions {
   std::optional<ProbeFormat> from;  // nothing: detected
@@ -21,6 +52,8 @@ struct EnvironmentOptions {
   // A mirror ball's circle, camera and reflectance (probe::ProbeLoadOptions' rules).
   std::optional<Circle> ball;
   std::optional<double> ballDistance, ballReflectance;
+  bool lighting = false;     // make PreparedEnvironment::lighting (the pbr and chrome-grey materials)
+  bool ldrLighting = false;  // and ldrLighting, from the 8-bit twin (their split screen)
 };
 
 struct PreparedEnvironment {
@@ -33,6 +66,7 @@ struct PreparedEnvironment {
   float meteredStops = 0;
   InputTransfer transfer;  // how the file's values were decoded
   std::string ballModel;   // a mirror ball's camera model and reflectance (LoadedProbe::ballModel)
+  std::optional<ImageBasedLighting> lighting, ldrLighting;
   const Cubemap& cube() const { return mips.front(); }
 };
 

@@ -13,6 +13,7 @@
 #include "probe/core/error.h"
 #include "probe/display/bloom.h"
 #include "probe/layout/cubemap.h"
+#include "probe/lighting/dfg.h"
 
 namespace probe::preview {
 
@@ -66,6 +67,65 @@ Image readTarget(GLuint framebuffer, int width, int height) {
   return image;
 }
 
+// A cube map texture from a mip chain (level 0 first), each value times `scale` (GL clamps it
+// for a fixed-point format); with generateLowerLevels only level 0 is read and GL makes the rest.
+gl::Texture uploadCubeChain(const std::vector<Cubemap>& chain, GLenum internalFormat, bool generateLowerLevels,
+                            float scale) {
+  gl::Texture texture = gl::makeTexture();
+  glBindTexture(GL_TEXTURE_CUBE_MAP, texture.get());
+  const int count = generateLowerLevels ? 1 : static_cast<int>(chain.size());
+  std::vector<float> rgba;
+  for (int level = 0; level < count; ++level) {
+    const Cubemap& c = chain[static_cast<std::size_t>(level)];
+    for (int f = 0; f < 6; ++f) {
+      faceRgba(c.faces[static_cast<std::size_t>(f)], rgba);
+      if (scale != 1.0f)
+        for (float& v : rgba) v *= scale;
+      glTexImage2D(static_cast<GLenum>(GL_TEXTURE_CUBE_MAP_POSITIVE_X + f), level,
+                   static_cast<GLint>(internalFormat), c.size, c.size, 0, GL_RGBA, GL_FLOAT, rgba.data());
+    }
+  }
+  if (generateLowerLevels) glGenerateMipmap(GL_TEXTURE_CUBE_MAP);
+  glTexParameteri(GL_TEXTURE_CUBE_MAP, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+  glTexParameteri(GL_TEXTURE_CUBE_MAP, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  for (GLenum wrap : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
+    glTexParameteri(GL_TEXTURE_CUBE_MAP, wrap, GL_CLAMP_TO_EDGE);
+  if (!generateLowerLevels) glTexParameteri(GL_TEXTURE_CUBE_MAP, GL_TEXTURE_MAX_LEVEL, count - 1);
+  return texture;
+}
+
+// Interleaved positions and normals into a vertex array; returns the index count.
+GLsizei uploadMesh(const MeshData& mesh, gl::VertexArray& vao, gl::Buffer& vertices, gl::Buffer& indices) {
+  std::vector<float> interleaved;
+  interleaved.reserve(mesh.positions.size() * 6);
+  for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
+    const glm::vec3& p = mesh.positions[i];
+    const glm::vec3& n = mesh.normals[i];
+    interleaved.insert(interleaved.end(), {p.x, p.y, p.z, n.x, n.y, n.z});
+  }
+  vao = gl::makeVertexArray();
+  vertices = gl::makeBuffer();
+  indices = gl::makeBuffer();
+  glBindVertexArray(vao.get());
+  glBindBuffer(GL_ARRAY_BUFFER, vertices.get());
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(interleaved.size() * sizeof(float)), interleaved.data(),
+               GL_STATIC_DRAW);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, indices.get());
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(mesh.indices.size() * sizeof(std::uint32_t)),
+               mesh.indices.data(), GL_STATIC_DRAW);
+  const GLsizei stride = 6 * sizeof(float);
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, nullptr);
+  glEnableVertexAttribArray(1);
+  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<const void*>(3 * sizeof(float)));
+  glBindVertexArray(0);
+  return static_cast<GLsizei>(mesh.indices.size());
+}
+
+// The DFG table the pbr materials read: 64 x 64 (bilinear between texels of a smooth function:
+// under 0.1 % from the 128 x 128 table), 512 points per texel (probe::dfgTable's rule), RG32F.
+constexpr int kDfgSize = 64, kDfgSamples = 512;
+
 class PassClock {
  public:
   explicit PassClock(bool on) : on_(on) {
@@ -107,6 +167,16 @@ struct Renderer::State {
 
   gl::Texture hdrCube, ldrCube;
   int faceSize = 0;
+  struct LightingTextures {
+    gl::Texture specular;
+    int levels = 0;
+    std::array<glm::vec3, 9> sh{};
+  };
+  LightingTextures lighting[2];  // HDR, LDR side
+  gl::Texture dfg;               // made on first use
+  gl::VertexArray ballVao;       // the reference balls' sphere, made on first use
+  gl::Buffer ballVertices, ballIndices;
+  GLsizei ballIndexCount = 0;
   float ldrExposureStops = 0;
 
   gl::RenderTarget sceneHdr, sceneLdr, brightTarget, output;
@@ -125,13 +195,34 @@ struct Renderer::State {
 
   void ensureTargets(int w, int h, bool split);
   const gl::Program& meshProgram(display::Material m) {
+    if (m == display::Material::ChromeGrey) m = display::Material::Pbr;  // two Pbr balls
     auto it = meshVariants.find(static_cast<int>(m));
-    if (it == meshVariants.end())
-      it = meshVariants.emplace(static_cast<int>(m),
-                                makeProgram("mesh.vert", "mesh.frag",
-                                            {"PROBE_MATERIAL " + std::to_string(static_cast<int>(m))}))
-               .first;
+    if (it == meshVariants.end()) {
+      std::vector<std::string> defines = {"PROBE_MATERIAL " + std::to_string(static_cast<int>(m))};
+      if (m == display::Material::Pbr) defines.push_back("PROBE_PBR");
+      it = meshVariants.emplace(static_cast<int>(m), makeProgram("mesh.vert", "mesh.frag", defines)).first;
+    }
     return it->second;
+  }
+  void ensureDfg() {
+    if (dfg) return;
+    const Image table = dfgTable(kDfgSize, kDfgSamples);
+    std::vector<float> rg(static_cast<std::size_t>(kDfgSize) * kDfgSize * 2);
+    for (int y = 0; y < kDfgSize; ++y)
+      for (int x = 0; x < kDfgSize; ++x) {
+        rg[(static_cast<std::size_t>(y) * kDfgSize + x) * 2] = table.at(x, y, 0);
+        rg[(static_cast<std::size_t>(y) * kDfgSize + x) * 2 + 1] = table.at(x, y, 1);
+      }
+    dfg = gl::makeTexture();
+    glBindTexture(GL_TEXTURE_2D, dfg.get());
+    // Row 0 of the table (roughness 0.5 / size) is t's first row: t = roughness, s = n.v.
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RG32F, kDfgSize, kDfgSize, 0, GL_RG, GL_FLOAT, rg.data());
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    glBindTexture(GL_TEXTURE_2D, 0);
   }
   const gl::Program& compositeProgram(display::ToneMap op, bool bloomOn, bool linear, bool useOcio) {
     const std::string key = std::to_string(static_cast<int>(op)) + (bloomOn ? "b" : "-") +
@@ -153,7 +244,7 @@ struct Renderer::State {
     glBindVertexArray(emptyVao.get());
     glDrawArrays(GL_TRIANGLES, 0, 3);
   }
-  void drawScene(const RenderSettings& s, int w, int h, GLuint cube, const gl::RenderTarget& target,
+  void drawScene(const RenderSettings& s, int w, int h, bool ldrSide, const gl::RenderTarget& target,
                  int x0, int x1, double& meshMs, double& skyMs);
   void renderBloom(const RenderSettings& s, int w, int h, int hdrWidth);
   void renderExposure(const RenderSettings& s, int hdrWidth, int w, double dt);
@@ -188,9 +279,17 @@ void Renderer::State::ensureTargets(int w, int h, bool split) {
   }
 }
 
-void Renderer::State::drawScene(const RenderSettings& s, int w, int h, GLuint cube,
+void Renderer::State::drawScene(const RenderSettings& s, int w, int h, bool ldrSide,
                                 const gl::RenderTarget& target, int x0, int x1, double& meshMs,
                                 double& skyMs) {
+  const GLuint cube = ldrSide ? ldrCube.get() : hdrCube.get();
+  const bool lit = display::usesImageBasedLighting(s.material);
+  const bool balls = s.material == display::Material::ChromeGrey;
+  if (lit && !lighting[0].specular)
+    throw Error("the " + std::string(display::materialName(s.material)) +
+                " material needs the probe's prefiltered lighting, and none was given");
+  if (lit) ensureDfg();
+  if (balls && !ballVao) ballIndexCount = uploadMesh(makeSphere(128, 64), ballVao, ballVertices, ballIndices);
   PassClock clock(profiling);
   glBindFramebuffer(GL_FRAMEBUFFER, target.framebuffer.get());
   glViewport(0, 0, w, h);
@@ -205,7 +304,7 @@ void Renderer::State::drawScene(const RenderSettings& s, int w, int h, GLuint cu
   const glm::mat4 projection = s.camera.projection(aspect);
   const glm::mat4 view = s.camera.view();
   // The mesh first, so that the skybox behind it fails the depth test and is never shaded.
-  if (s.showMesh && meshIndexCount > 0) {
+  if (s.showMesh && (meshIndexCount > 0 || balls)) {
     glDepthFunc(GL_LESS);
     glDepthMask(GL_TRUE);
     const gl::Program& mesh = meshProgram(s.material);
@@ -215,15 +314,52 @@ void Renderer::State::drawScene(const RenderSettings& s, int w, int h, GLuint cu
     mesh.set("eye", s.camera.eye());
     const display::MaterialParams& m = s.materialParams;
     // Each material's variant uses only its own parameters.
-    mesh.setIfPresent("materialColor", m.color);
     mesh.setIfPresent("reflectFactor", m.reflectFactor);
     mesh.setIfPresent("eta", m.eta);
     mesh.setIfPresent("etaRgb", m.etaRgb);
     mesh.setIfPresent("fresnelBias", m.fresnelBias);
     mesh.setIfPresent("fresnelScale", m.fresnelScale);
     mesh.setIfPresent("fresnelPower", m.fresnelPower);
-    glBindVertexArray(meshVao.get());
-    glDrawElements(GL_TRIANGLES, meshIndexCount, GL_UNSIGNED_INT, nullptr);
+    if (lit) {
+      // The LDR side's lighting, or the HDR one in the LDR cube's units when none was given.
+      const bool own = ldrSide && lighting[1].specular;
+      const LightingTextures& l = own ? lighting[1] : lighting[0];
+      std::array<glm::vec3, 9> sh = l.sh;
+      if (ldrSide && !own)
+        for (glm::vec3& c : sh) c *= std::exp2(ldrExposureStops);
+      glActiveTexture(GL_TEXTURE1);
+      glBindTexture(GL_TEXTURE_CUBE_MAP, l.specular.get());
+      glActiveTexture(GL_TEXTURE2);
+      glBindTexture(GL_TEXTURE_2D, dfg.get());
+      glActiveTexture(GL_TEXTURE0);
+      mesh.set("prefiltered", 1);
+      mesh.set("dfgTable", 2);
+      mesh.set("specularLevels", static_cast<float>(l.levels));
+      mesh.set("irradianceSh", sh.data(), 9);
+    }
+    auto draw = [&](const display::PbrSurface* surface, glm::vec4 placement) {
+      mesh.set("placement", placement);
+      mesh.set("materialColor", surface ? surface->baseColor : m.color);
+      if (surface) {
+        mesh.set("roughness", surface->roughness);
+        mesh.set("metallic", surface->metallic);
+        mesh.set("reflectance", surface->reflectance);
+        mesh.set("specularWeight", surface->specular);
+      }
+    };
+    if (balls) {
+      const glm::vec3 right(view[0][0], view[1][0], view[2][0]);
+      glBindVertexArray(ballVao.get());
+      for (const display::ReferenceBall& b : display::referenceBalls()) {
+        draw(&b.surface, glm::vec4(b.offset * right, b.radius));
+        glDrawElements(GL_TRIANGLES, ballIndexCount, GL_UNSIGNED_INT, nullptr);
+      }
+    } else {
+      const display::PbrSurface surface = display::pbrSurface(m);
+      draw(lit ? &surface : nullptr, glm::vec4(0, 0, 0, 1));
+      glBindVertexArray(meshVao.get());
+      glDrawElements(GL_TRIANGLES, meshIndexCount, GL_UNSIGNED_INT, nullptr);
+    }
   }
   meshMs += clock.lap();
   glDepthFunc(GL_LEQUAL);
@@ -347,70 +483,35 @@ void Renderer::setEnvironment(const Cubemap& cube, const std::vector<Cubemap>& m
     computed = cubemapMipChain(cube);
     mips = &computed;
   }
-  auto upload = [&](gl::Texture& texture, GLenum internalFormat, bool generateLowerLevels,
-                    float scale) {
-    texture = gl::makeTexture();
-    glBindTexture(GL_TEXTURE_CUBE_MAP, texture.get());
-    const int count = generateLowerLevels ? 1 : static_cast<int>(mips->size());
-    std::vector<float> rgba;
-    for (int level = 0; level < count; ++level) {
-      const Cubemap& c = (*mips)[static_cast<std::size_t>(level)];
-      for (int f = 0; f < 6; ++f) {
-        faceRgba(c.faces[static_cast<std::size_t>(f)], rgba);
-        if (scale != 1.0f)
-          for (float& v : rgba) v *= scale;
-        glTexImage2D(static_cast<GLenum>(GL_TEXTURE_CUBE_MAP_POSITIVE_X + f), level,
-                     static_cast<GLint>(internalFormat), c.size, c.size, 0, GL_RGBA, GL_FLOAT,
-                     rgba.data());
-      }
-    }
-    if (generateLowerLevels) glGenerateMipmap(GL_TEXTURE_CUBE_MAP);
-    glTexParameteri(GL_TEXTURE_CUBE_MAP, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
-    glTexParameteri(GL_TEXTURE_CUBE_MAP, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-    for (GLenum wrap : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
-      glTexParameteri(GL_TEXTURE_CUBE_MAP, wrap, GL_CLAMP_TO_EDGE);
-    if (!generateLowerLevels)
-      glTexParameteri(GL_TEXTURE_CUBE_MAP, GL_TEXTURE_MAX_LEVEL, count - 1);
-  };
   if (mips->empty() || (*mips)[0].size != cube.size)
     throw Error("the environment's mip chain does not start at its face size");
-  upload(s_->hdrCube, GL_RGBA16F, false, 1.0f);
+  s_->hdrCube = uploadCubeChain(*mips, GL_RGBA16F, false, 1.0f);
   // The seed demo's LDR probe: clamped to [0, 1] and quantised to 8 bits (GL clamps on upload).
-  upload(s_->ldrCube, GL_RGBA8, true, std::exp2(ldrExposureStops));
+  s_->ldrCube = uploadCubeChain(*mips, GL_RGBA8, true, std::exp2(ldrExposureStops));
   s_->ldrExposureStops = ldrExposureStops;
   s_->faceSize = cube.size;
   gl::checkError("uploading the environment");
 }
 
 void Renderer::setMesh(const MeshData& mesh) {
-  std::vector<float> interleaved;
-  interleaved.reserve(mesh.positions.size() * 6);
-  for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
-    const glm::vec3& p = mesh.positions[i];
-    const glm::vec3& n = mesh.normals[i];
-    interleaved.insert(interleaved.end(), {p.x, p.y, p.z, n.x, n.y, n.z});
-  }
-  s_->meshVao = gl::makeVertexArray();
-  s_->meshVertices = gl::makeBuffer();
-  s_->meshIndices = gl::makeBuffer();
-  glBindVertexArray(s_->meshVao.get());
-  glBindBuffer(GL_ARRAY_BUFFER, s_->meshVertices.get());
-  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(interleaved.size() * sizeof(float)),
-               interleaved.data(), GL_STATIC_DRAW);
-  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, s_->meshIndices.get());
-  glBufferData(GL_ELEMENT_ARRAY_BUFFER,
-               static_cast<GLsizeiptr>(mesh.indices.size() * sizeof(std::uint32_t)),
-               mesh.indices.data(), GL_STATIC_DRAW);
-  const GLsizei stride = 6 * sizeof(float);
-  glEnableVertexAttribArray(0);
-  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, nullptr);
-  glEnableVertexAttribArray(1);
-  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride,
-                        reinterpret_cast<const void*>(3 * sizeof(float)));
-  glBindVertexArray(0);
-  s_->meshIndexCount = static_cast<GLsizei>(mesh.indices.size());
+  s_->meshIndexCount = uploadMesh(mesh, s_->meshVao, s_->meshVertices, s_->meshIndices);
   gl::checkError("uploading the mesh");
 }
+
+void Renderer::setLighting(const ImageBasedLighting& hdr, const ImageBasedLighting* ldr) {
+  auto set = [](State::LightingTextures& t, const ImageBasedLighting& l) {
+    if (l.specular.empty()) throw Error("the prefiltered lighting has no levels");
+    t.specular = uploadCubeChain(l.specular, GL_RGBA16F, false, 1.0f);
+    t.levels = static_cast<int>(l.specular.size());
+    t.sh = l.irradianceSh;
+  };
+  set(s_->lighting[0], hdr);
+  if (ldr) set(s_->lighting[1], *ldr);
+  else s_->lighting[1] = {};
+  gl::checkError("uploading the prefiltered lighting");
+}
+
+bool Renderer::hasLighting() const { return bool(s_->lighting[0].specular); }
 
 bool Renderer::hasEnvironment() const { return bool(s_->hdrCube); }
 int Renderer::environmentFaceSize() const { return s_->faceSize; }
@@ -438,10 +539,8 @@ void Renderer::render(const RenderSettings& s, int w, int h, double dt, unsigned
   st.ensureTargets(w, h, s.split);
   const int splitX = s.split ? std::clamp(static_cast<int>(std::lround(s.splitPosition * static_cast<float>(w))), 0, w) : w;
 
-  st.drawScene(s, w, h, st.hdrCube.get(), st.sceneHdr, 0, std::max(splitX, 1), st.times.mesh,
-               st.times.skybox);
-  if (s.split && splitX < w)
-    st.drawScene(s, w, h, st.ldrCube.get(), st.sceneLdr, splitX, w, st.times.mesh, st.times.skybox);
+  st.drawScene(s, w, h, false, st.sceneHdr, 0, std::max(splitX, 1), st.times.mesh, st.times.skybox);
+  if (s.split && splitX < w) st.drawScene(s, w, h, true, st.sceneLdr, splitX, w, st.times.mesh, st.times.skybox);
 
   PassClock clock(st.profiling);
   const bool bloom = s.bloom && s.bloomIntensity > 0 && splitX > 0;

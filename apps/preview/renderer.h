@@ -12,6 +12,7 @@
 #include <string>
 
 #include "preview/camera.h"
+#include "preview/environment.h"
 #include "preview/mesh.h"
 #include "probe/core/image.h"
 #include "probe/display/eye_adaptation.h"
@@ -79,6 +80,11 @@ class Renderer {
   // side is shown divided by that factor again, so both sides share one exposure scale.
   void setEnvironment(const Cubemap& cube, const std::vector<Cubemap>& mips = {},
                       float ldrExposureStops = 0);
+  // The prefiltered lighting of the pbr and chrome-grey materials (PreparedEnvironment::lighting),
+  // and of their LDR split side (ldrLighting, in the LDR cube's scaled units; without it that side
+  // is lit by `hdr` scaled to them). Drawing those materials without lighting throws.
+  void setLighting(const ImageBasedLighting& hdr, const ImageBasedLighting* ldr = nullptr);
+  bool hasLighting() const;
   void setMesh(const MeshData& mesh);
   bool hasEnvironment() const;
   int environmentFaceSize() const;

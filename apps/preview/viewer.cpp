@@ -129,7 +129,13 @@ struct Viewer {
   Controls controls;
   std::vector<Loading<PreparedEnvironment>> probes;
   std::vector<Loading<MeshData>> meshes;
-  int uploadedProbe = -1, uploadedMesh = -1;
+  // The pbr materials' lighting per probe (HDR, then the LDR side's), made on a worker the first
+  // time a probe is shown with one of them.
+  struct LightingPair {
+    ImageBasedLighting hdr, ldr;
+  };
+  std::vector<Loading<LightingPair>> lighting;
+  int uploadedProbe = -1, uploadedMesh = -1, uploadedLighting = -1;
   bool dragging[2] = {false, false};
   double lastX = 0, lastY = 0;
   int exitCode = 0;
@@ -146,6 +152,7 @@ struct Viewer {
   void startLoading() {
     // One worker at a time per kind, in order: the first probe and mesh come first.
     probes.resize(o.probes.size());
+    lighting.resize(o.probes.size());
     meshes.resize(o.meshes.size());
     auto loadProbes = std::make_shared<std::vector<std::promise<PreparedEnvironment>>>(o.probes.size());
     for (std::size_t i = 0; i < o.probes.size(); ++i) probes[i].future = (*loadProbes)[i].get_future();
@@ -184,6 +191,26 @@ struct Viewer {
     glfwSetWindowShouldClose(window, GLFW_TRUE);
   }
 
+  // Starts making probe i's lighting if nothing has yet.
+  void requestLighting(std::size_t i) {
+    Loading<LightingPair>& l = lighting[i];
+    if (l.pending() || l.value || l.failed || !probes[i].value) return;
+    auto promise = std::make_shared<std::promise<LightingPair>>();
+    l.future = promise->get_future();
+    const PreparedEnvironment* env = &*probes[i].value;
+    const int threads = o.environment.threads;
+    workers.emplace_back([promise, env, threads] {
+      try {
+        LightingPair pair;
+        pair.hdr = makeLighting(env->mips, threads);
+        pair.ldr = makeLdrLighting(env->mips, env->meteredStops, threads);
+        promise->set_value(std::move(pair));
+      } catch (...) {
+        promise->set_exception(std::current_exception());
+      }
+    });
+  }
+
   static Viewer& of(GLFWwindow* w) { return *static_cast<Viewer*>(glfwGetWindowUserPointer(w)); }
 };
 
@@ -215,6 +242,17 @@ void drawOverlay(Viewer& v, const Renderer& renderer, double frameMs, const std:
     ImGui::Text("colour (1 2 3): %.2f %.2f %.2f   reflect (R): %.2f", m.color.r, m.color.g, m.color.b, m.reflectFactor);
     ImGui::Text("eta (A): %.3f   eta rgb (5 6 7): %.3f %.3f %.3f", m.eta, m.etaRgb.r, m.etaRgb.g, m.etaRgb.b);
     ImGui::Text("fresnel bias/scale/power (B S P): %.2f %.2f %.2f", m.fresnelBias, m.fresnelScale, m.fresnelPower);
+    ImGui::Text("pbr: roughness (G) %.2f   metallic (J) %.2f", m.roughness, m.metallic);
+    if (display::usesImageBasedLighting(s.material)) {
+      const auto& l = v.lighting[static_cast<std::size_t>(st.probeIndex)];
+      if (l.value)
+        ImGui::Text("  lit by a %zu-level GGX chain (%d px), SH irradiance, DFG; made in %.0f ms",
+                    l.value->hdr.specular.size(), l.value->hdr.specular.front().size, l.value->hdr.milliseconds);
+      else if (l.failed)
+        ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "  lighting failed: %s", l.error.c_str());
+      else
+        ImGui::TextColored(ImVec4(1, 0.8f, 0.3f, 1), "  lighting: prefiltering... (shown as reflect)");
+    }
     ImGui::Separator();
     if (s.useOcio)
       ImGui::Text("display (F7): OCIO %s", renderer.ocioDescription().c_str());
@@ -353,7 +391,17 @@ int runViewer(const ViewerOptions& o) {
         renderer.setMesh(*mesh.value);
         v.uploadedMesh = st.meshIndex;
       }
-      const bool ready = v.uploadedProbe == st.probeIndex && v.uploadedMesh == st.meshIndex;
+      const bool lit = display::usesImageBasedLighting(st.settings.material);
+      const auto index = static_cast<std::size_t>(st.probeIndex);
+      if (lit && probe.value) v.requestLighting(index);
+      if (v.lighting[index].poll() && v.lighting[index].failed)
+        std::fprintf(stderr, "probe: %s: %s\n", v.o.probes[index].c_str(), v.lighting[index].error.c_str());
+      if (v.lighting[index].value && v.uploadedLighting != st.probeIndex && v.uploadedProbe == st.probeIndex) {
+        renderer.setLighting(v.lighting[index].value->hdr, &v.lighting[index].value->ldr);
+        v.uploadedLighting = st.probeIndex;
+      }
+      const bool lightingShown = !lit || v.uploadedLighting == st.probeIndex;
+      const bool ready = v.uploadedProbe == st.probeIndex && v.uploadedMesh == st.meshIndex && lightingShown;
       const auto now = Clock::now();
       const double dt = std::chrono::duration<double>(now - last).count();
       last = now;
@@ -362,7 +410,9 @@ int runViewer(const ViewerOptions& o) {
       int fw = 0, fh = 0;
       glfwGetFramebufferSize(window, &fw, &fh);
       if (renderer.hasEnvironment() && fw > 0 && fh > 0) {
-        renderer.render(st.settings, fw, fh, firstShown ? dt : -1.0, 0);
+        RenderSettings shown = st.settings;
+        if (!lightingShown) shown.material = display::Material::Reflect;  // until its lighting is made
+        renderer.render(shown, fw, fh, firstShown ? dt : -1.0, 0);
         firstShown = true;
       } else {
         glBindFramebuffer(GL_FRAMEBUFFER, 0);

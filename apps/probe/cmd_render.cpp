@@ -42,7 +42,11 @@ int runRender(const RenderCliOptions& o) {
   // Read everything before creating a context, so that bad input fails fast and alone.
   preview::PreparedEnvironment environment = [&] {
     QuietStderr silence;
-    return preview::prepareEnvironment(o.input, o.view.environment());
+    preview::EnvironmentOptions options = o.view.environment();
+    // The pbr materials' lighting, and the LDR side's own when the screen is split.
+    options.lighting = display::usesImageBasedLighting(settings.material);
+    options.ldrLighting = options.lighting && settings.split;
+    return preview::prepareEnvironment(o.input, options);
   }();
   preview::MeshData mesh = preview::meshByName(o.view.mesh);
 
@@ -52,6 +56,8 @@ int runRender(const RenderCliOptions& o) {
   // the EXR is the scene-linear buffer, scaled by --exposure alone.
   settings.baseExposureStops = (linear || o.view.rawExposure) ? 0.0f : environment.meteredStops;
   renderer.setEnvironment(environment.cube(), environment.mips, environment.meteredStops);
+  if (environment.lighting)
+    renderer.setLighting(*environment.lighting, environment.ldrLighting ? &*environment.ldrLighting : nullptr);
   renderer.setMesh(mesh);
   if (wantsOcio) renderer.setOcioView(ocio);
   const Image image = renderer.renderToImage(
@@ -71,6 +77,15 @@ int runRender(const RenderCliOptions& o) {
   if (environment.transfer.decoded || environment.transfer.requested)
     std::printf("  input      %s\n", environment.transfer.describe().c_str());
   if (!environment.ballModel.empty()) std::printf("  mirror ball: %s\n", environment.ballModel.c_str());
+  if (environment.lighting) {
+    const display::MaterialParams& m = settings.materialParams;
+    if (settings.material == display::Material::Pbr)
+      std::printf("  pbr        base colour %.3g,%.3g,%.3g, roughness %.3g, metallic %.3g, reflectance %.3g\n",
+                  m.color.r, m.color.g, m.color.b, m.roughness, m.metallic, m.reflectance);
+    std::printf("  lighting   GGX chain of %zu levels from %d-texel faces, SH irradiance, DFG table; made in %.0f ms%s\n",
+                environment.lighting->specular.size(), environment.lighting->specular.front().size,
+                environment.lighting->milliseconds, environment.ldrLighting ? " (and again for the LDR side)" : "");
+  }
   return 0;
 }
 

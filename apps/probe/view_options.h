@@ -57,6 +57,9 @@ struct ViewOptions {
   std::string etaRgb;
   std::string fresnel;  // bias,scale,power
   std::string color;    // r,g,b
+  double roughness = display::MaterialParams{}.roughness;
+  double metallic = display::MaterialParams{}.metallic;
+  double reflectance = display::MaterialParams{}.reflectance;
   std::string ocioConfig;
   std::string ocioDisplay;
   std::string ocioView;
@@ -68,7 +71,10 @@ struct ViewOptions {
   void add(CLI::App& cmd) {
     cmd.add_option("--mesh", mesh, "sphere, torus, or a mesh file (OBJ, glTF/GLB, ... via Assimp)")
         ->capture_default_str();
-    cmd.add_option("--material", material, "reflect, refract, fresnel or dispersion")->capture_default_str();
+    cmd.add_option("--material", material,
+                   "reflect, refract, fresnel, dispersion; pbr (GGX image-based lighting: --roughness, "
+                   "--metallic, --color), or chrome-grey (a chrome and an 18 % grey ball side by side)")
+        ->capture_default_str();
     cmd.add_option("--tonemap", toneMap, "seed, reinhard, aces, neutral, linear, or ocio (with --ocio-config)")
         ->capture_default_str();
     cmd.add_option("--exposure", exposure, "exposure in stops (with --auto-exposure: compensation)")
@@ -94,7 +100,12 @@ struct ViewOptions {
     cmd.add_option("--eta", eta, "ratio of refraction indices (outside / inside)")->capture_default_str();
     cmd.add_option("--eta-rgb", etaRgb, "per-channel eta for dispersion: r,g,b (default 0.67,0.66,0.65)");
     cmd.add_option("--fresnel", fresnel, "Fresnel bias,scale,power (default 0.1,1,2)");
-    cmd.add_option("--color", color, "material colour r,g,b (default 1,1,1)");
+    cmd.add_option("--color", color, "material colour r,g,b (default 1,1,1; pbr: the base colour)");
+    cmd.add_option("--roughness", roughness, "pbr: perceptual roughness 0..1 (alpha = roughness^2)")
+        ->capture_default_str();
+    cmd.add_option("--metallic", metallic, "pbr: metalness 0..1")->capture_default_str();
+    cmd.add_option("--reflectance", reflectance, "pbr: a dielectric's reflectance 0..1, F0 = 0.16 reflectance^2")
+        ->capture_default_str();
     cmd.add_option("--ocio-config", ocioConfig, "OpenColorIO config for --tonemap ocio (default: $OCIO)");
     cmd.add_option("--display", ocioDisplay, "OCIO display (default: the config's)");
     cmd.add_option("--view", ocioView, "OCIO view (default: the display's)");
@@ -174,6 +185,14 @@ struct ViewOptions {
       const auto c = parseNumberList("--color", color, "1,0.8,0.6", 3);
       p.color = {static_cast<float>(c[0]), static_cast<float>(c[1]), static_cast<float>(c[2])};
     }
+    auto unit = [&](const char* name, double v) {
+      const float f = finite(name, v);
+      if (f < 0 || f > 1) throw Error(std::string(name) + " must be within 0..1");
+      return f;
+    };
+    p.roughness = unit("--roughness", roughness);
+    p.metallic = unit("--metallic", metallic);
+    p.reflectance = unit("--reflectance", reflectance);
     return s;
   }
 

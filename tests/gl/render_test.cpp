@@ -12,6 +12,7 @@
 #include "probe/display/eye_adaptation.h"
 #include "probe/display/materials.h"
 #include "probe/display/tonemap.h"
+#include "probe/lighting/dfg.h"
 #include "probe/core/error.h"
 #include "support/analytic_env.h"
 
@@ -83,38 +84,56 @@ TEST_F(GlTest, SkyboxMatchesTheEnvironmentInEveryDirection) {
   }
 }
 
-// The CPU twin of the mesh pass for the analytic unit sphere: a ray from the eye through each
-// pixel, shaded with probe::display::shadeMaterial where it hits, the sky where it misses.
-// Pixels whose ray passes within `band` of the silhouette are left out (the mesh is a polygon).
-Image traceSphere(const RenderSettings& s, int w, int h, const Environment& env, Image& mask,
-                  float band = 0.03f) {
+// The CPU twin of the mesh pass for analytic spheres: a ray from the eye through each pixel,
+// shaded by the nearest sphere's `shade(I, N)` where it hits one, the sky where it misses.
+// Pixels whose ray passes within `band` (times the radius) of a silhouette are left out (the
+// mesh is a polygon).
+struct TracedSphere {
+  glm::vec3 centre{0.0f};
+  float radius = 1;
+  std::function<glm::vec3(glm::vec3, glm::vec3)> shade;
+};
+
+Image traceSpheres(const RenderSettings& s, int w, int h, const Environment& env,
+                   const std::vector<TracedSphere>& spheres, Image& mask, float band = 0.03f) {
   Image out(w, h, 3);
   mask = Image(w, h, 1);
   const glm::vec3 eye = s.camera.eye();
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       const glm::vec3 dir = s.camera.rayDirection(x + 0.5f, y + 0.5f, w, h);
-      const float b = glm::dot(eye, dir);
-      const float closest = glm::length(eye - b * dir);
-      glm::vec3 v;
-      if (closest < 1.0f) {
-        const float t = -b - std::sqrt(1.0f - closest * closest);
-        const glm::vec3 n = glm::normalize(eye + t * dir);
-        v = display::shadeMaterial(s.material, s.materialParams, dir, n, env);
-      } else {
-        v = env(dir);
+      glm::vec3 v = env(dir);
+      float nearest = 1e30f;
+      bool keep = true;
+      for (const TracedSphere& sp : spheres) {
+        const glm::vec3 oc = eye - sp.centre;
+        const float b = glm::dot(oc, dir);
+        const float closest = glm::length(oc - b * dir);
+        if (std::abs(closest - sp.radius) <= band * sp.radius) keep = false;
+        if (closest >= sp.radius) continue;
+        const float t = -b - std::sqrt(sp.radius * sp.radius - closest * closest);
+        if (t <= 0 || t >= nearest) continue;
+        nearest = t;
+        v = sp.shade(dir, glm::normalize(eye + t * dir - sp.centre));
       }
-      mask.at(x, y, 0) = std::abs(closest - 1.0f) > band ? 1.0f : 0.0f;
+      mask.at(x, y, 0) = keep ? 1.0f : 0.0f;
       for (int c = 0; c < 3; ++c) out.at(x, y, c) = v[c];
     }
   return out;
+}
+
+Image traceSphere(const RenderSettings& s, int w, int h, const Environment& env, Image& mask,
+                  float band = 0.03f) {
+  TracedSphere unit;
+  unit.shade = [&](glm::vec3 I, glm::vec3 N) { return display::shadeMaterial(s.material, s.materialParams, I, N, env); };
+  return traceSpheres(s, w, h, env, {unit}, mask, band);
 }
 
 TEST_F(GlTest, MaterialsOnASphereMatchCpuRayTracing) {
   renderer().setEnvironment(makeCube(256, smoothSky));
   renderer().setMesh(preview::makeSphere(256, 128));
   const int w = 192, h = 128;
-  for (int m = 0; m < static_cast<int>(display::Material::Count); ++m) {
+  for (int m = 0; m <= static_cast<int>(display::Material::Dispersion); ++m) {
     RenderSettings s = plainSettings();
     s.showMesh = true;
     s.material = static_cast<display::Material>(m);
@@ -172,6 +191,193 @@ TEST_F(GlTest, DispersionRefractsEachChannelWithItsOwnEta) {
   };
   EXPECT_LT(deviation(etas.r), deviation(etas.g));
   EXPECT_LT(deviation(etas.g), deviation(etas.b));
+}
+
+// The GL sampler's cube lookups on the CPU: bilinear within a face (clamped at its edges, where GL
+// filters across them: the difference is the sky's change over one texel), trilinear between mip
+// levels as textureLod.
+glm::vec3 sampleFace(const Cubemap& c, glm::vec3 d) {
+  CubeFace f;
+  double fs = 0, ft = 0;
+  cubeFaceCoordinates(Vec3{d.x, d.y, d.z}, f, fs, ft);
+  const int n = c.size;
+  const double x = std::clamp(fs * n - 0.5, 0.0, n - 1.0), y = std::clamp(ft * n - 0.5, 0.0, n - 1.0);
+  const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
+  const int x1 = std::min(x0 + 1, n - 1), y1 = std::min(y0 + 1, n - 1);
+  const float tx = static_cast<float>(x - x0), ty = static_cast<float>(y - y0);
+  const Image& face = c.face(f);
+  glm::vec3 out;
+  for (int ch = 0; ch < 3; ++ch) {
+    const float top = face.at(x0, y0, ch) + tx * (face.at(x1, y0, ch) - face.at(x0, y0, ch));
+    const float bottom = face.at(x0, y1, ch) + tx * (face.at(x1, y1, ch) - face.at(x0, y1, ch));
+    out[ch] = top + ty * (bottom - top);
+  }
+  return out;
+}
+
+glm::vec3 sampleChain(const std::vector<Cubemap>& chain, glm::vec3 d, float lod) {
+  lod = std::clamp(lod, 0.0f, static_cast<float>(chain.size() - 1));
+  const int l0 = static_cast<int>(lod), l1 = std::min(l0 + 1, static_cast<int>(chain.size()) - 1);
+  return glm::mix(sampleFace(chain[static_cast<std::size_t>(l0)], d), sampleFace(chain[static_cast<std::size_t>(l1)], d),
+                  lod - static_cast<float>(l0));
+}
+
+// shadePbr with the lookups the shader makes: the probe, the prefiltered chain, the SH irradiance
+// and the DFG table (the renderer's: 64 x 64, 512 points).
+struct PbrTwin {
+  const Environment& env;
+  const preview::ImageBasedLighting& lighting;
+  Image dfg = dfgTable(64, 512);
+  glm::vec3 operator()(const display::PbrSurface& m, glm::vec3 I, glm::vec3 N) const {
+    return display::shadePbr(
+        m, I, N, static_cast<int>(lighting.specular.size()), env,
+        [&](glm::vec3 d, float lod) { return sampleChain(lighting.specular, d, lod); },
+        [&](glm::vec3 n) { return display::irradianceFromSh(lighting.irradianceSh, n); },
+        [&](float nv, float r) { return display::sampleDfg(dfg, nv, r); });
+  }
+};
+
+TEST_F(GlTest, PbrOnASphereMatchesItsCpuTwinAtEveryRoughness) {
+  const Cubemap cube = makeCube(256, smoothSky);
+  renderer().setEnvironment(cube);
+  const preview::ImageBasedLighting lighting = preview::makeLighting(cubemapMipChain(cube));
+  renderer().setLighting(lighting);
+  renderer().setMesh(preview::makeSphere(256, 128));
+  const PbrTwin twin{smoothSky, lighting};
+  const int w = 160, h = 112;
+  double spread = 0;
+  Image previous;
+  // Roughness 0.1 blends the mirror into level 1; the others read the chain between levels.
+  for (float roughness : {0.0f, 0.1f, 0.35f, 0.7f, 1.0f})
+    for (float metallic : {1.0f, 0.0f}) {
+      RenderSettings s = plainSettings();
+      s.showMesh = true;
+      s.material = display::Material::Pbr;
+      s.camera.yawDegrees = 25;
+      s.camera.pitchDegrees = 15;
+      s.materialParams.color = {0.9f, 0.5f, 0.2f};
+      s.materialParams.roughness = roughness;
+      s.materialParams.metallic = metallic;
+      const Image got = renderer().renderToImage(s, w, h, OutputKind::Linear);
+      TracedSphere ball;
+      const display::PbrSurface surface = display::pbrSurface(s.materialParams);
+      ball.shade = [&](glm::vec3 I, glm::vec3 N) { return twin(surface, I, N); };
+      Image mask;
+      const Image want = traceSpheres(s, w, h, smoothSky, {ball}, mask);
+      const auto d = compareImages(got, want, 0.01, [&](int x, int y) { return mask.at(x, y, 0) > 0; });
+      SCOPED_TRACE("roughness " + std::to_string(roughness) + " metallic " + std::to_string(metallic));
+      // Threshold 0.01 (values 0.2 to 2): half floats, the polygon's normals, and the CPU's bilinear
+      // lookups clamped at face edges where GL's are seamless; fraction 1 %: the excluded band's
+      // neighbours and face edges; cap 0.1.
+      EXPECT_IMAGES_CLOSE(d, 0.01, 0.01, 0.1);
+      if (metallic == 1.0f && !previous.empty()) spread = std::max(spread, compareImages(got, previous, 0.0).worst);
+      if (metallic == 1.0f) previous = got;
+    }
+  // Roughness changes what is drawn (a test of the lookups, not of a constant).
+  EXPECT_GT(spread, 0.05);
+}
+
+TEST_F(GlTest, WhiteFurnaceARoughWhiteMetalVanishesInAUniformSky) {
+  // A uniform sky of radiance 1: a white metal returns exactly 1 at any roughness and angle once
+  // the multiple-scattering compensation is in (without it the rim of a rough ball darkens to
+  // A + B, about 0.6); a white dielectric within 0.5 % (its Fresnel-weighted diffuse).
+  const Cubemap cube = makeCube(64, [](glm::vec3) { return glm::vec3(1.0f); });
+  renderer().setEnvironment(cube);
+  const preview::ImageBasedLighting lighting = preview::makeLighting(cubemapMipChain(cube));
+  renderer().setLighting(lighting);
+  renderer().setMesh(preview::makeSphere(256, 128));
+  const int w = 128, h = 96;
+  for (float metallic : {1.0f, 0.0f})
+    for (float roughness : {0.0f, 0.3f, 0.6f, 1.0f}) {
+      RenderSettings s = plainSettings();
+      s.showMesh = true;
+      s.material = display::Material::Pbr;
+      s.materialParams.color = glm::vec3(1.0f);
+      s.materialParams.roughness = roughness;
+      s.materialParams.metallic = metallic;
+      const Image got = renderer().renderToImage(s, w, h, OutputKind::Linear);
+      Image one(w, h, 3);
+      std::fill(one.pixels.begin(), one.pixels.end(), 1.0f);
+      const auto d = compareImages(got, one, metallic == 1.0f ? 3 * kHalfTol : 0.005);
+      SCOPED_TRACE("roughness " + std::to_string(roughness) + " metallic " + std::to_string(metallic));
+      // Every pixel, sphere and sky alike: the ball is invisible.
+      EXPECT_IMAGES_CLOSE(d, metallic == 1.0f ? 3 * kHalfTol : 0.005, 0.0, metallic == 1.0f ? 3 * kHalfTol : 0.005);
+    }
+}
+
+TEST_F(GlTest, ChromeGreyShowsAChromeBallLeftAndAnEighteenPercentGreyBallRight) {
+  const int w = 192, h = 96;
+  const auto balls = display::referenceBalls();
+  // A uniform sky first: the grey ball is 0.18 everywhere, the chrome 0.6 facing the camera.
+  {
+    const Cubemap cube = makeCube(64, [](glm::vec3) { return glm::vec3(1.0f); });
+    renderer().setEnvironment(cube);
+    renderer().setLighting(preview::makeLighting(cubemapMipChain(cube)));
+    RenderSettings s = plainSettings();
+    s.showMesh = true;
+    s.material = display::Material::ChromeGrey;
+    s.camera.yawDegrees = 0;
+    s.camera.pitchDegrees = 0;
+    const Image got = renderer().renderToImage(s, w, h, OutputKind::Linear);
+    // Where each ball's centre lands: along the camera's right axis, left then right.
+    const glm::mat4 vp = s.camera.projection(static_cast<float>(w) / h) * s.camera.view();
+    const glm::mat4 view = s.camera.view();
+    const glm::vec3 right(view[0][0], view[1][0], view[2][0]);
+    std::array<int, 2> px{};
+    for (int i = 0; i < 2; ++i) {
+      const glm::vec4 c = vp * glm::vec4(balls[static_cast<std::size_t>(i)].offset * right, 1.0f);
+      px[static_cast<std::size_t>(i)] = static_cast<int>((c.x / c.w * 0.5f + 0.5f) * w);
+      const float v = got.at(px[static_cast<std::size_t>(i)], h / 2, 1);
+      if (i == 0) EXPECT_NEAR(v, display::kChromeBallF0, 0.01) << "chrome ball centre at x " << px[0];
+      else EXPECT_NEAR(v, display::kGreyBallAlbedo, 2e-3) << "grey ball centre at x " << px[1];
+    }
+    EXPECT_LT(px[0], w / 2);
+    EXPECT_GT(px[1], w / 2);
+    EXPECT_NEAR(got.at(2, 2, 1), 1.0f, kHalfTol);  // the sky beside them
+  }
+  // Then the smooth sky against the CPU twin of both balls.
+  const Cubemap cube = makeCube(256, smoothSky);
+  renderer().setEnvironment(cube);
+  const preview::ImageBasedLighting lighting = preview::makeLighting(cubemapMipChain(cube));
+  renderer().setLighting(lighting);
+  const PbrTwin twin{smoothSky, lighting};
+  RenderSettings s = plainSettings();
+  s.showMesh = true;
+  s.material = display::Material::ChromeGrey;
+  s.camera.yawDegrees = 40;
+  s.camera.pitchDegrees = 10;
+  const Image got = renderer().renderToImage(s, w, h, OutputKind::Linear);
+  const glm::mat4 view = s.camera.view();
+  const glm::vec3 right(view[0][0], view[1][0], view[2][0]);
+  std::vector<TracedSphere> spheres;
+  for (const display::ReferenceBall& b : balls) {
+    TracedSphere t;
+    t.centre = b.offset * right;
+    t.radius = b.radius;
+    const display::PbrSurface surface = b.surface;
+    t.shade = [&twin, surface](glm::vec3 I, glm::vec3 N) { return twin(surface, I, N); };
+    spheres.push_back(t);
+  }
+  Image mask;
+  const Image want = traceSpheres(s, w, h, smoothSky, spheres, mask, 0.06f);
+  const auto d = compareImages(got, want, 0.01, [&](int x, int y) { return mask.at(x, y, 0) > 0; });
+  // As the pbr test; the band is wider because the balls' 128 x 64 polygon spheres are coarser.
+  EXPECT_IMAGES_CLOSE(d, 0.01, 0.01, 0.1);
+}
+
+TEST_F(GlTest, APbrMaterialWithoutLightingIsOneClearError) {
+  preview::Renderer fresh;
+  fresh.setEnvironment(makeCube(16, smoothSky));
+  fresh.setMesh(preview::makeSphere(16, 8));
+  RenderSettings s = plainSettings();
+  s.showMesh = true;
+  s.material = display::Material::Pbr;
+  try {
+    fresh.renderToImage(s, 16, 16, OutputKind::Linear);
+    ADD_FAILURE() << "rendered pbr without lighting";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("prefiltered lighting"), std::string::npos) << e.what();
+  }
 }
 
 // Black sky with a small sun straight ahead (-Z): its image sits on the screen centre, which is

@@ -155,6 +155,47 @@ TEST(RenderCli, AMirrorBallIsReadWithItsCameraModel) {
   expectOneErrorLine(r, "are for mirror balls");
 }
 
+TEST(RenderCli, PbrAndChromeGreyAreLitByThePrefilteredProbe) {
+  // A uniform sky of radiance 2, rendered linear at exposure 0: a white rough metal vanishes
+  // into it (the white furnace, end to end), and chrome-grey shows a ball of 0.6 x 2 at its
+  // centre on the left and one of 0.18 x 2 on the right.
+  test::TempDir dir;
+  const std::string sky = (dir / "sky.exr").string();
+  Image uniform(64, 32, 3);
+  std::fill(uniform.pixels.begin(), uniform.pixels.end(), 2.0f);
+  writeImage(sky, uniform);
+  auto render = [&](std::vector<std::string> extra, std::string* report) {
+    const std::string out = (dir / "view.exr").string();
+    std::vector<std::string> args = {"render", sky, "-o", out, "--size", "192x96", "--bloom", "0", "--camera", "0,0,3"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const auto r = runProbe(args);
+    EXPECT_EQ(r.exitCode, 0) << r.err;
+    if (report) *report = r.out;
+    return readImage(out);
+  };
+  std::string report;
+  const Image furnace = render({"--material", "pbr", "--roughness", "0.6", "--metallic", "1", "--color", "1,1,1"}, &report);
+  EXPECT_NE(report.find("lighting   GGX chain of 2 levels from 16-texel faces"), std::string::npos) << report;
+  double worst = 0;
+  for (std::size_t i = 0; i < furnace.pixels.size(); ++i)
+    if (furnace.channels < 4 || i % 4 != 3) worst = std::max(worst, std::abs(double(furnace.pixels[i]) - 2.0));
+  std::printf("white furnace: worst |value - 2| %.5f\n", worst);
+  EXPECT_LT(worst, 2 * 3.0 / 1024);  // half-float rounding of values near 2
+
+  const Image balls = render({"--material", "chrome-grey"}, nullptr);
+  const int row = balls.height / 2;
+  int chromeAt = -1, greyAt = -1;
+  for (int x = 0; x < balls.width; ++x) {
+    const float v = balls.at(x, row, 1);
+    if (std::abs(v - 1.2f) < 0.02f && chromeAt < 0) chromeAt = x;
+    if (std::abs(v - 0.36f) < 0.004f && greyAt < 0) greyAt = x;
+  }
+  std::printf("chrome ball from x %d, grey ball from x %d (of %d)\n", chromeAt, greyAt, balls.width);
+  EXPECT_GE(chromeAt, 0);
+  EXPECT_GT(greyAt, chromeAt);
+  EXPECT_GT(greyAt, balls.width / 2);
+}
+
 TEST(RenderCli, BadInputGetsOneLineAndNoOutput) {
   test::TempDir dir;
   const fs::path out = dir / "out.png";
@@ -172,7 +213,9 @@ TEST(RenderCli, BadInputGetsOneLineAndNoOutput) {
   expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--mesh", badMesh.string()}), "bad.obj");
   expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--mesh", badGlb.string()}), "bad.glb");
   expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--tonemap", "filmic"}), "aces");
-  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--material", "gold"}), "dispersion");
+  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--material", "gold"}), "chrome-grey");
+  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--material", "pbr", "--roughness", "1.5"}),
+                     "--roughness");
   expectOneErrorLine(runProbe({"render", kSunset, "-o", (dir / "out.bmp").string()}), "out.bmp");
   expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--size", "0x5"}), "--size");
   expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--tonemap", "ocio", "--ocio-config",
@@ -226,6 +269,27 @@ TEST(PreviewCli, SyntheticKeyPressesChangeTheValues) {
   EXPECT_EQ(pngs, 1);
   EXPECT_EQ(exrs, 1);
   EXPECT_NE(r.out.find("screenshot:"), std::string::npos) << r.out;
+}
+
+TEST(PreviewCli, PbrKeysStepRoughnessAndMetallicAndTheLightingIsMadeForIt) {
+  // The script runs only once the pbr lighting is made and shown (until then the object is drawn
+  // as reflect), so the keys act on the lit material and F12 saves it.
+  test::TempDir dir;
+  const fs::path state = dir / "state.json";
+  const auto r = runProbe({"preview", kSunset, "--hidden", "--size", "160x100", "--frames", "2", "--material", "pbr",
+                           "--state-file", state.string(), "--screenshot-dir", dir.path().string(), "--script",
+                           "G, Ctrl+G, Ctrl+G, Ctrl+J, F12"},
+                          xvfb(dir));
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  std::ifstream in(state);
+  const nlohmann::json s = nlohmann::json::parse(in);
+  EXPECT_EQ(s["material"], "pbr");
+  EXPECT_NEAR(s["roughness"].get<double>(), 0.25, 1e-6) << s.dump();  // 0.3 + 0.05 - 0.05 - 0.05
+  EXPECT_NEAR(s["metallic"].get<double>(), 0.9, 1e-6);                 // 1 - 0.1
+  int exrs = 0;
+  for (const auto& e : fs::directory_iterator(dir.path()))
+    if (e.path().extension() == ".exr") ++exrs;
+  EXPECT_EQ(exrs, 1);
 }
 
 TEST(PreviewCli, BadInputGetsOneLine) {

@@ -19,6 +19,8 @@
 #include "probe/display/metering.h"
 #include "probe/display/tonemap.h"
 #include "probe/layout/cubemap.h"
+#include "probe/lighting/dfg.h"
+#include "probe/lighting/sh.h"
 
 namespace probe::display {
 namespace {
@@ -208,7 +210,8 @@ TEST(MaterialNames, RoundTrip) {
   }
   EXPECT_EQ(parseMaterial("Fresnel"), Material::Fresnel);
   EXPECT_EQ(parseMaterial("glass"), std::nullopt);
-  EXPECT_EQ(materialChoices(), "reflect, refract, fresnel, dispersion");
+  EXPECT_EQ(parseMaterial("Chrome-Grey"), Material::ChromeGrey);
+  EXPECT_EQ(materialChoices(), "reflect, refract, fresnel, dispersion, pbr, chrome-grey");
 }
 
 TEST(Reflect, MirrorsAboutTheNormal) {
@@ -286,7 +289,7 @@ TEST(ShadeMaterial, UsesTheRightDirectionsAndMixes) {
 
   // Mix endpoints: 0 is the object's own colour, 1 the environment alone, both exact.
   p.color = {0.8f, 0.1f, 0.3f};
-  for (int m = 0; m < static_cast<int>(Material::Count); ++m) {
+  for (int m = 0; m <= static_cast<int>(Material::Dispersion); ++m) {
     p.reflectFactor = 0.0f;
     EXPECT_EQ(shadeMaterial(static_cast<Material>(m), p, I, kNormal, env), p.color) << m;
   }
@@ -343,6 +346,95 @@ double maxMismatch(const Image& a, const Image& b, Map&& map) {
         worst = std::max(worst, static_cast<double>(std::abs(a.at(x, y, k) - b.at(mx, my, k))));
     }
   return worst;
+}
+
+// The split-sum shading with lookups of a uniform environment of radiance 1: LD = 1, E = pi.
+struct UniformLookups {
+  Image dfg = dfgTable(32, 256);
+  glm::vec3 operator()(const PbrSurface& m, glm::vec3 I, glm::vec3 N) const {
+    return shadePbr(
+        m, I, N, 6, [](glm::vec3) { return glm::vec3(1.0f); }, [](glm::vec3, float) { return glm::vec3(1.0f); },
+        [](glm::vec3) { return glm::vec3(std::numbers::pi_v<float>); },
+        [&](float nv, float r) { return sampleDfg(dfg, nv, r); });
+  }
+};
+
+TEST(ShadePbr, WhiteFurnace) {
+  const UniformLookups shade;
+  double metalWorst = 0, dielectricWorst = 0;
+  for (double angle : {0.0, 30.0, 60.0, 80.0, 89.0})
+    for (float r : {0.0f, 0.25f, 0.5f, 0.75f, 1.0f}) {
+      const glm::vec3 I = incident(angle);
+      const glm::vec3 metal = shade({glm::vec3(1.0f), r, 1.0f, 0.5f, 1.0f}, I, kNormal);
+      const glm::vec3 plastic = shade({glm::vec3(1.0f), r, 0.0f, 0.5f, 1.0f}, I, kNormal);
+      metalWorst = std::max(metalWorst, std::abs(double(metal.g) - 1));
+      dielectricWorst = std::max(dielectricWorst, std::abs(double(plastic.g) - 1));
+    }
+  // A white metal returns the environment exactly (float rounding of the compensation's
+  // reciprocal); a white dielectric to within its Fresnel-weighted diffuse's 0.5 %.
+  EXPECT_LE(metalWorst, 1e-5);
+  EXPECT_LE(dielectricWorst, 0.005);
+}
+
+TEST(ShadePbr, MetalIsItsF0AtNormalIncidenceAndTheGreyBallIsLambertian) {
+  const UniformLookups shade;
+  const auto balls = referenceBalls();
+  EXPECT_LT(balls[0].offset, 0.0f);  // chrome on the left
+  EXPECT_GT(balls[1].offset, 0.0f);
+  // Chrome at normal incidence and roughness 0: F0 A + B with A ~ 1, B ~ 0 (the DFG table's first
+  // texels, roughness 1/64): within 1 %.
+  const glm::vec3 chrome = shade(balls[0].surface, incident(0), kNormal);
+  EXPECT_NEAR(chrome.g, kChromeBallF0, 0.01f * kChromeBallF0);
+  // The grey ball is albedo x E / pi at every angle: nothing specular.
+  for (double angle : {0.0, 45.0, 85.0})
+    EXPECT_NEAR(shade(balls[1].surface, incident(angle), kNormal).g, kGreyBallAlbedo, 1e-6f) << angle;
+}
+
+TEST(ShadePbr, RoughnessPicksTheLevelAndBlendsTheMirrorBelowLevelOne) {
+  EXPECT_FLOAT_EQ(specularLod(0.5f, 5), 2.0f);
+  EXPECT_FLOAT_EQ(specularLod(2.0f, 5), 4.0f);  // clamped
+  const Image dfg = dfgTable(8, 64);
+  float lodSeen = -1;
+  const auto shade = [&](float roughness) {
+    return shadePbr(
+        PbrSurface{glm::vec3(1.0f), roughness, 1.0f, 0.5f, 1.0f}, incident(20), kNormal, 5,
+        [&](glm::vec3) { return glm::vec3(4.0f); },
+        [&](glm::vec3, float lod) {
+          lodSeen = lod;
+          return glm::vec3(2.0f);
+        },
+        [](glm::vec3) { return glm::vec3(0.0f); }, [&](float nv, float r) { return sampleDfg(dfg, nv, r); });
+  };
+  // lod 0.25: three quarters of the mirror (4) and a quarter of level 1 (2), times the split-sum
+  // factor of lod 1 (the DFG table barely changes between roughness 1/16 and 1/4 at 20 degrees).
+  const float quarter = shade(0.0625f).g, one = shade(0.25f).g;
+  EXPECT_FLOAT_EQ(lodSeen, 1.0f);
+  EXPECT_NEAR(quarter / one * 2.0f, 3.5f, 0.05f) << quarter << " " << one;
+  shade(0.6f);
+  EXPECT_FLOAT_EQ(lodSeen, 2.4f);
+}
+
+TEST(ShadePbr, ShIrradianceAndDfgLookupsAgreeWithTheLibrary) {
+  // irradianceFromSh sums the library's basis in float.
+  SphericalHarmonics sh;
+  sh.coefficients.resize(9);
+  std::array<glm::vec3, 9> f{};
+  for (int i = 0; i < 9; ++i) {
+    sh.coefficients[static_cast<std::size_t>(i)] = {0.3 + 0.1 * i, -0.2 + 0.05 * i, 0.7 - 0.03 * i};
+    for (int c = 0; c < 3; ++c) f[static_cast<std::size_t>(i)][c] = static_cast<float>(sh.coefficients[static_cast<std::size_t>(i)][static_cast<std::size_t>(c)]);
+  }
+  for (glm::vec3 d : {glm::vec3(0, 1, 0), glm::normalize(glm::vec3(0.3f, -0.5f, 0.8f)), glm::normalize(glm::vec3(-1, 0.2f, -0.4f))}) {
+    const auto want = evaluateSh(sh, Vec3{d.x, d.y, d.z});
+    const glm::vec3 got = irradianceFromSh(f, d);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(got[c], want[static_cast<std::size_t>(c)], 1e-5) << c;
+  }
+  // sampleDfg is exact at texel centres and linear between them.
+  const Image t = dfgTable(8, 64);
+  const glm::vec2 at = sampleDfg(t, 2.5f / 8, 5.5f / 8);
+  EXPECT_FLOAT_EQ(at.x, t.at(2, 5, 0));
+  EXPECT_FLOAT_EQ(at.y, t.at(2, 5, 1));
+  const glm::vec2 mid = sampleDfg(t, 3.0f / 8, 5.5f / 8);
+  EXPECT_NEAR(mid.x, 0.5f * (t.at(2, 5, 0) + t.at(3, 5, 0)), 1e-6f);
 }
 
 TEST(BloomLevels, CountAndSizes) {

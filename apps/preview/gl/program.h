@@ -61,6 +61,10 @@ class Program {
   void set(const std::string& u, glm::vec2 v) const { glUniform2f(location(u), v.x, v.y); }
   void set(const std::string& u, glm::vec3 v) const { glUniform3f(location(u), v.x, v.y, v.z); }
   void set(const std::string& u, glm::vec4 v) const { glUniform4f(location(u), v.x, v.y, v.z, v.w); }
+  // A vec3 array from its first element on.
+  void set(const std::string& u, const glm::vec3* v, int count) const {
+    glUniform3fv(location(u), count, &v[0].x);
+  }
   void set(const std::string& u, const glm::mat3& m) const;
   void set(const std::string& u, const glm::mat4& m) const;
   // For uniforms that only some variants of a program use.

@@ -12,7 +12,7 @@ namespace probe::display {
 namespace {
 
 constexpr std::array<std::string_view, static_cast<int>(Material::Count)> kNames = {
-    "reflect", "refract", "fresnel", "dispersion"};
+    "reflect", "refract", "fresnel", "dispersion", "pbr", "chrome-grey"};
 
 }  // namespace
 
@@ -51,6 +51,49 @@ glm::vec3 refractOrReflect(glm::vec3 I, glm::vec3 N, float eta) {
 float fresnelRatio(glm::vec3 I, glm::vec3 N, float bias, float scale, float power) {
   const float base = std::max(1.0f + glm::dot(I, N), 0.0f);
   return std::clamp(bias + scale * std::pow(base, power), 0.0f, 1.0f);
+}
+
+std::array<ReferenceBall, 2> referenceBalls() {
+  ReferenceBall chrome, grey;
+  chrome.offset = -0.55f, grey.offset = 0.55f;
+  chrome.radius = grey.radius = 0.45f;
+  chrome.surface = {glm::vec3(kChromeBallF0), 0.0f, 1.0f, 0.5f};
+  grey.surface = {glm::vec3(kGreyBallAlbedo), 1.0f, 0.0f, 0.0f, 0.0f};
+  return {chrome, grey};
+}
+
+float specularLod(float roughness, int levels) {
+  return std::clamp(roughness, 0.0f, 1.0f) * static_cast<float>(std::max(levels - 1, 0));
+}
+
+glm::vec3 irradianceFromSh(const std::array<glm::vec3, 9>& sh, glm::vec3 n) {
+  const float x = n.x, y = n.y, z = n.z;
+  glm::vec3 e = sh[0] * 0.282095f;
+  e += sh[1] * (0.488603f * y);
+  e += sh[2] * (0.488603f * z);
+  e += sh[3] * (0.488603f * x);
+  e += sh[4] * (1.092548f * x * y);
+  e += sh[5] * (1.092548f * y * z);
+  e += sh[6] * (0.315392f * (3.0f * z * z - 1.0f));
+  e += sh[7] * (1.092548f * x * z);
+  e += sh[8] * (0.546274f * (x * x - y * y));
+  return e;
+}
+
+glm::vec2 sampleDfg(const Image& table, float nDotV, float roughness) {
+  const int w = table.width, h = table.height;
+  const float fx = std::clamp(nDotV * static_cast<float>(w) - 0.5f, 0.0f, static_cast<float>(w - 1));
+  const float fy = std::clamp(roughness * static_cast<float>(h) - 0.5f, 0.0f, static_cast<float>(h - 1));
+  const int x0 = static_cast<int>(fx), y0 = static_cast<int>(fy);
+  const int x1 = std::min(x0 + 1, w - 1), y1 = std::min(y0 + 1, h - 1);
+  const float tx = fx - static_cast<float>(x0), ty = fy - static_cast<float>(y0);
+  glm::vec2 out;
+  for (int c = 0; c < 2; ++c) {
+    const float top = table.at(x0, y0, c) + tx * (table.at(x1, y0, c) - table.at(x0, y0, c));
+    const float bottom = table.at(x0, y1, c) + tx * (table.at(x1, y1, c) - table.at(x0, y1, c));
+    out[c] = top + ty * (bottom - top);
+  }
+  return out;
 }
 
 }  // namespace probe::display
