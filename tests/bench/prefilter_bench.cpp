@@ -58,6 +58,8 @@ Cubemap analytic(int size, bool sun) {
   return cube;
 }
 
+PrefilterOptions gOptions;  // --tolerance
+
 void timeChain(const char* what, const Image& latlong, int size, int runs, const std::string& file) {
   const Cubemap cube = cubeOf(latlong, size);
   PrefilterReport report;
@@ -65,7 +67,7 @@ void timeChain(const char* what, const Image& latlong, int size, int runs, const
   std::vector<double> total;
   for (int r = 0; r < runs + 1; ++r) {
     const auto t0 = bench::Clock::now();
-    prefilterGgx(cube, {}, &report);
+    prefilterGgx(cube, gOptions, &report);
     const double ms = bench::secondsSince(t0) * 1e3;
     if (r == 0) continue;  // warm-up
     total.push_back(ms);
@@ -75,7 +77,8 @@ void timeChain(const char* what, const Image& latlong, int size, int runs, const
   std::vector<double> process;
   const std::string out = (std::filesystem::temp_directory_path() / "prefilter_bench.ktx2").string();
   for (int r = 0; r < runs; ++r) {
-    const std::string command = std::string(PROBE_CLI) + " prefilter -q '" + file + "' -o '" + out + "'";
+    const std::string command = std::string(PROBE_CLI) + " prefilter -q '" + file + "' -o '" + out +
+                                "' --tolerance " + std::to_string(gOptions.tolerance);
     const auto t0 = bench::Clock::now();
     if (std::system(command.c_str()) != 0) std::printf("(%s failed)\n", command.c_str());
     process.push_back(bench::secondsSince(t0) * 1e3);
@@ -123,20 +126,21 @@ int main(int argc, char** argv) {
   bool big = false;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--big") == 0) big = true;
+    else if (std::strcmp(argv[i], "--tolerance") == 0 && i + 1 < argc) gOptions.tolerance = std::atof(argv[++i]);
     else runs = std::max(1, std::atoi(argv[i]));
   }
   constexpr int kSize = 64;
   std::printf("# GGX prefiltering against the brute-force sum\n\n");
-  std::printf("Each probe as a %d-texel cube map, prefiltered at the default tolerance (0.3); every texel of every "
+  std::printf("Each probe as a %d-texel cube map, prefiltered at tolerance %g (the default); every texel of every "
               "level against the brute-force sum over all %d source texels (prefilterReference). Error: relative RMS "
               "over the level's texels (RGB) and the worst texel's relative error; issue 13's bar is 1 %% and 5 %%. "
               "Times: one run, ms, the chain against the reference summed over its levels.\n\n",
-              kSize, 6 * kSize * kSize);
+              kSize, gOptions.tolerance, 6 * kSize * kSize);
   std::printf("| probe | level 1 | level 2 | level 3 | level 4 | level 5 | level 6 | chain ms | brute force ms |\n"
               "|---|---|---|---|---|---|---|---:|---:|\n");
   auto row = [&](const std::string& name, const Cubemap& cube) {
     const auto t0 = bench::Clock::now();
-    const std::vector<Cubemap> chain = prefilterGgx(cube);
+    const std::vector<Cubemap> chain = prefilterGgx(cube, gOptions);
     const double ms = bench::secondsSince(t0) * 1e3;
     double reference = 0;
     std::printf("| %s |", name.c_str());

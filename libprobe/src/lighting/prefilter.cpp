@@ -16,6 +16,7 @@ namespace probe {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
+constexpr int kTile = 8;  // output texels per tile edge
 
 // GGX's D times n.l as a function of s = sin(theta / 2), theta the angle between R and l (with
 // n = v = R: n.h = cos(theta / 2), n.l = cos theta = 1 - 2 s^2); 0 past the horizon.
@@ -196,18 +197,29 @@ struct Walk {
   float hot;  // luminance per steradian above which a group counts as hot: 10x the sphere's mean
   float horizonExtent;
 
+  struct Item {
+    int level;
+    std::size_t index;
+  };
+
   // LD at unit direction (rx, ry, rz) into out[0..2]; returns the groups visited.
   int operator()(float rx, float ry, float rz, float* out) const {
-    struct Item {
-      int level;
-      std::size_t index;
-    };
+    const int coarsest = static_cast<int>(pyramid.size()) - 1;
+    Item roots[6];
+    for (int f = 0; f < 6; ++f) roots[f] = {coarsest, static_cast<std::size_t>(f)};
+    double num[3] = {0, 0, 0}, den = 0;
+    const int visited = sum(rx, ry, rz, roots, 6, num, den);
+    for (int c = 0; c < 3; ++c) out[c] = den > 0 ? static_cast<float>(num[c] / den) : 0.0f;
+    return visited;
+  }
+
+  // The sums over the groups under `roots` (added to num and den); returns the groups visited.
+  int sum(float rx, float ry, float rz, const Item* roots, int rootCount, double* num, double& den) const {
     Item stack[256];
     int top = 0;
-    const int coarsest = static_cast<int>(pyramid.size()) - 1;
-    for (int f = 0; f < 6; ++f) stack[top++] = {coarsest, static_cast<std::size_t>(f)};
-    double num[3] = {0, 0, 0}, den = 0;
     int visited = 0;
+    for (int r = 0; r < rootCount; ++r) {
+    stack[top++] = roots[r];
     while (top > 0) {
       const Item it = stack[--top];
       ++visited;
@@ -242,10 +254,157 @@ struct Walk {
       const float k = table.weight(sc, lv.groups[i].cSpread2, lv.groups[i].cDeviation);
       num[0] += lv.groups[i].r * k, num[1] += lv.groups[i].g * k, num[2] += lv.groups[i].b * k;
     }
-    for (int c = 0; c < 3; ++c) out[c] = den > 0 ? static_cast<float>(num[c] / den) : 0.0f;
+    }
     return visited;
   }
 };
+
+// The groups one tile of output texels shares, as structure of arrays for the vector loop.
+struct InteractionList {
+  std::vector<float> gx, gy, gz, gSpread2, solid, cx, cy, cz, cSpread2, r, g, b;
+  std::size_t size = 0;
+  void clear() { size = 0; }
+  void push(const Group& q) {
+    if (size == gx.size()) {
+      const std::size_t n = std::max<std::size_t>(1024, 2 * size);
+      for (std::vector<float>* v : {&gx, &gy, &gz, &gSpread2, &solid, &cx, &cy, &cz, &cSpread2, &r, &g, &b})
+        v->resize(n + 8);  // padded to a whole vector past the end
+    }
+    gx[size] = q.gx, gy[size] = q.gy, gz[size] = q.gz, gSpread2[size] = q.gSpread2, solid[size] = q.solid;
+    cx[size] = q.cx, cy[size] = q.cy, cz[size] = q.cz, cSpread2[size] = q.cSpread2;
+    r[size] = q.r, g[size] = q.g, b[size] = q.b;
+    ++size;
+  }
+  // Zero weights past the end up to a multiple of 8, so the vector loop needs no tail.
+  void pad() {
+    for (std::size_t i = size; i % 8 != 0; ++i)
+      for (std::vector<float>* v : {&gx, &gy, &gz, &gSpread2, &solid, &cx, &cy, &cz, &cSpread2, &r, &g, &b})
+        (*v)[i] = 0.0f;
+  }
+};
+
+// The kernel at c = cos(theta) = R.d above the horizon, with the second-order spread term, in
+// closed form: f(c) = a2 c / (pi q^2), q = 1 + b (1 + c), b = (a2 - 1) / 2 (n.h^2 = (1 + c) / 2);
+// the Laplace-Beltrami operator of a function of c alone is (1 - c^2) f'' - 2 c f', with
+// f' = A (q - 2 b c) / q^3 and f'' = A (6 b^2 c - 4 b q) / q^4, A = a2 / pi. Weight
+// f + spread^2 x Laplacian / 4, never below 0 (the table's rule, without the table).
+using Float8 = float __attribute__((vector_size(32)));
+
+#define PROBE_KERNEL_WITH_SPREAD(c, spread2, out)                                \
+  do {                                                                           \
+    const Float8 q_ = 1.0f + bq * (1.0f + (c));                                  \
+    const Float8 inv_ = 1.0f / q_;                                               \
+    const Float8 inv2_ = inv_ * inv_;                                            \
+    const Float8 f_ = A * (c) * inv2_;                                           \
+    const Float8 f1_ = A * (q_ - 2.0f * bq * (c)) * inv2_ * inv_;                \
+    const Float8 f2_ = A * (6.0f * bq * bq * (c) - 4.0f * bq * q_) * inv2_ * inv2_; \
+    const Float8 w_ = f_ + (spread2) * (0.25f * ((1.0f - (c) * (c)) * f2_ - 2.0f * (c) * f1_)); \
+    (out) = w_ > 0.0f ? w_ : Float8{};                                            \
+  } while (false)
+
+// num (3) and den of one direction over the whole list, eight groups at a time. The order of the
+// additions is fixed by the list, so the result does not depend on the thread count.
+__attribute__((always_inline)) inline void sumList(const InteractionList& L, float rx, float ry, float rz, float A, float bq, double* num, double& den) {
+  Float8 n0{}, n1{}, n2{}, d{};
+  for (std::size_t i = 0; i < L.size; i += 8) {
+    Float8 gx, gy, gz, gs, w, cx, cy, cz, cs, r, g, b;
+    __builtin_memcpy(&gx, &L.gx[i], 32), __builtin_memcpy(&gy, &L.gy[i], 32), __builtin_memcpy(&gz, &L.gz[i], 32);
+    __builtin_memcpy(&gs, &L.gSpread2[i], 32), __builtin_memcpy(&w, &L.solid[i], 32);
+    __builtin_memcpy(&cx, &L.cx[i], 32), __builtin_memcpy(&cy, &L.cy[i], 32), __builtin_memcpy(&cz, &L.cz[i], 32);
+    __builtin_memcpy(&cs, &L.cSpread2[i], 32);
+    __builtin_memcpy(&r, &L.r[i], 32), __builtin_memcpy(&g, &L.g[i], 32), __builtin_memcpy(&b, &L.b[i], 32);
+    const Float8 cg = rx * gx + ry * gy + rz * gz;
+    const Float8 cc = rx * cx + ry * cy + rz * cz;
+    Float8 kg, k;
+    PROBE_KERNEL_WITH_SPREAD(cg, gs, kg);
+    PROBE_KERNEL_WITH_SPREAD(cc, cs, k);
+    d += w * kg;
+    n0 += r * k, n1 += g * k, n2 += b * k;
+  }
+  for (int j = 0; j < 8; ++j) num[0] += n0[j], num[1] += n1[j], num[2] += n2[j], den += d[j];
+}
+
+__attribute__((target("avx2,fma"))) void sumListAvx2(const InteractionList& L, float rx, float ry, float rz, float A,
+                                                     float bq, double* num, double& den) {
+  sumList(L, rx, ry, rz, A, bq, num, den);
+}
+void sumListDefault(const InteractionList& L, float rx, float ry, float rz, float A, float bq, double* num,
+                    double& den) {
+  sumList(L, rx, ry, rz, A, bq, num, den);
+}
+
+// One tile of output texels (directions dirs[0..count)): the pyramid is walked once for the
+// tile's centre, with every distance taken at the tile's nearest texel (s - sTile), so a group
+// left unopened is small enough for every texel in it. Groups wholly above every texel's horizon
+// go to the shared list (the vector loop); groups straddling some texel's horizon are walked
+// again for each texel by the scalar walk (which opens them as it would on its own); groups
+// below every texel's horizon are skipped. Returns the groups summed per texel, summed.
+long long walkTile(const Walk& walk, const Vec3* dirs, int count, float* const* outs, InteractionList& list,
+                   std::vector<Walk::Item>& horizon) {
+  Vec3 centre(0.0);
+  for (int i = 0; i < count; ++i) centre += dirs[i];
+  centre = glm::normalize(centre);
+  const float Cx = static_cast<float>(centre.x), Cy = static_cast<float>(centre.y), Cz = static_cast<float>(centre.z);
+  float sTile = 0;
+  for (int i = 0; i < count; ++i)
+    sTile = std::max(sTile, halfChord(Cx, Cy, Cz, static_cast<float>(dirs[i].x), static_cast<float>(dirs[i].y),
+                                      static_cast<float>(dirs[i].z)));
+  const float thetaTile = 2 * std::asin(std::min(sTile, 1.0f)) + 1e-6f;
+  const bool wideLobe = walk.table.alpha() >= 0.1;
+  list.clear();
+  horizon.clear();
+  const auto& pyramid = walk.pyramid;
+  Walk::Item stack[256];
+  int top = 0;
+  const int coarsest = static_cast<int>(pyramid.size()) - 1;
+  for (int f = 0; f < 6; ++f) stack[top++] = {coarsest, static_cast<std::size_t>(f)};
+  while (top > 0) {
+    const Walk::Item it = stack[--top];
+    const GroupLevel& lv = pyramid[it.level];
+    const Group& q = lv.groups[it.index];
+    const float sg = halfChord(Cx, Cy, Cz, q.gx, q.gy, q.gz);
+    const float cosTheta = 1 - 2 * sg * sg;
+    const float margin = q.extent + thetaTile;
+    if (cosTheta < -margin) continue;  // below every texel's horizon
+    const float sNear = std::max(0.0f, sg - sTile);
+    const bool large = it.level > 0 && q.extent > walk.tolerance * std::max(2 * sNear, walk.lobe);
+    if (large) {
+      const int n = lv.size, f = static_cast<int>(it.index / (static_cast<std::size_t>(n) * n));
+      const int y = static_cast<int>(it.index / n % n), x = static_cast<int>(it.index % n);
+      const int m = 2 * n;
+      for (int j = 0; j < 2; ++j)
+        for (int k = 0; k < 2; ++k)
+          stack[top++] = {it.level - 1, (static_cast<std::size_t>(f) * m + 2 * y + j) * m + 2 * x + k};
+      continue;
+    }
+    // Across some texel's horizon the closed form (clipped at 0, spread to second order) is not
+    // the clip the brute force makes. That matters where the kernel is not small at the horizon
+    // (alpha >= 0.1: D(45 degrees) / D(0) ~ 4 alpha^4 > 4e-4) or the group is hot (a sun on the
+    // horizon, 10^5 x that tail): those are walked texel by texel. Elsewhere the straddling
+    // group's weight is under 4e-4 of the peak's and the closed form does.
+    // The luminance centroid may sit anywhere in the group: both directions are tested.
+    const float sc = halfChord(Cx, Cy, Cz, q.cx, q.cy, q.cz);
+    const bool straddles = std::abs(cosTheta) <= margin || 1 - 2 * sc * sc <= margin;
+    if (straddles && (wideLobe || q.lum > walk.hot * q.solid)) horizon.push_back(it);
+    else list.push(q);
+  }
+  list.pad();
+  const double a2 = walk.table.alpha() * walk.table.alpha();
+  const float A = static_cast<float>(a2 / kPi), bq = static_cast<float>(0.5 * (a2 - 1));
+  static const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  long long visited = 0;
+  for (int i = 0; i < count; ++i) {
+    const float rx = static_cast<float>(dirs[i].x), ry = static_cast<float>(dirs[i].y), rz = static_cast<float>(dirs[i].z);
+    double num[3] = {0, 0, 0}, den = 0;
+    if (avx2) sumListAvx2(list, rx, ry, rz, A, bq, num, den);
+    else sumListDefault(list, rx, ry, rz, A, bq, num, den);
+    visited += static_cast<long long>(list.size);
+    if (!horizon.empty()) visited += walk.sum(rx, ry, rz, horizon.data(), static_cast<int>(horizon.size()), num, den);
+    float* o = outs[i];
+    for (int c = 0; c < 3; ++c) o[c] = den > 0 ? static_cast<float>(num[c] / den) : 0.0f;
+  }
+  return visited;
+}
 
 }  // namespace
 
@@ -298,16 +457,27 @@ std::vector<Cubemap> prefilterGgx(const Cubemap& source, const PrefilterOptions&
                     horizonExtent};
     const int n = std::max(1, size >> level);
     Cubemap cube(n, 4);
-    std::vector<long long> visits(static_cast<std::size_t>(6) * n, 0);
-    detail::parallelFor(6 * n, options.threads, [&](int row) {
-      const int f = row / n, y = row % n;
+    // Tiles of kTile x kTile texels share one walk of the pyramid (walkTile).
+    const int tile = std::min(n, kTile), tilesPerRow = (n + tile - 1) / tile;
+    std::vector<long long> visits(static_cast<std::size_t>(6) * tilesPerRow, 0);
+    detail::parallelFor(6 * tilesPerRow, options.threads, [&](int row) {
+      const int f = row / tilesPerRow, ty = row % tilesPerRow;
       Image& face = cube.faces[f];
+      thread_local InteractionList list;
+      thread_local std::vector<Walk::Item> horizon;
       long long count = 0;
-      for (int x = 0; x < n; ++x) {
-        const Vec3 d = glm::normalize(cubeDirection(static_cast<CubeFace>(f), (x + 0.5) / n, (y + 0.5) / n));
-        float* o = face.pixel(x, y);
-        count += walk(static_cast<float>(d.x), static_cast<float>(d.y), static_cast<float>(d.z), o);
-        o[3] = 1.0f;
+      for (int tx = 0; tx < tilesPerRow; ++tx) {
+        Vec3 dirs[kTile * kTile];
+        float* outs[kTile * kTile];
+        int k = 0;
+        for (int y = ty * tile; y < std::min(n, (ty + 1) * tile); ++y)
+          for (int x = tx * tile; x < std::min(n, (tx + 1) * tile); ++x) {
+            dirs[k] = glm::normalize(cubeDirection(static_cast<CubeFace>(f), (x + 0.5) / n, (y + 0.5) / n));
+            outs[k] = face.pixel(x, y);
+            outs[k][3] = 1.0f;
+            ++k;
+          }
+        count += walkTile(walk, dirs, k, outs, list, horizon);
       }
       visits[row] = count;
     });

@@ -24,10 +24,21 @@
 // narrower than the source's texels the walk reaches single texels and the sum is the brute-force
 // sum. The weights' sum is made the same way from the groups' solid angles and geometric means,
 // so a uniform source stays exactly uniform. Every direction is a true 3-D direction, so there are
-// no seams. Parallel over output rows; the result does not depend on the thread count.
+// no seams.
 //
-// Cost: about 1000 groups per texel at the finest filtered level, falling with roughness (the
-// report counts them); tests/unit/prefilter_test.cpp and prefilter_bench measure the error.
+// The walk is shared: output texels go in tiles of 8 x 8 (fewer on smaller faces), and the
+// pyramid is walked once per tile with every distance taken at the tile's nearest texel, so a
+// group left whole is small enough for every texel of the tile. The groups wholly above every
+// texel's horizon form one list, which each texel sums eight groups at a time with the kernel and
+// its spread term in closed form (AVX2 where the processor has it); the groups straddling a
+// texel's horizon that matter there (hot ones, and all of them for alpha >= 0.1, where the kernel
+// at the horizon is over 4e-4 of its peak) are walked again texel by texel as above; the rest go
+// in the list. Parallel over rows of tiles; the result does
+// not depend on the thread count.
+//
+// Cost: about 1200 groups per texel at the finest filtered level (roughness 1/8), fewer with
+// roughness (the report counts them); tests/unit/prefilter_test.cpp and prefilter_bench measure
+// the error.
 #pragma once
 
 #include <array>
@@ -39,7 +50,7 @@ namespace probe {
 
 struct PrefilterOptions {
   int levels = 0;           // 0: down to 1 x 1 (log2(size) + 1 levels)
-  double tolerance = 0.3;   // a group is opened while its size is over this share of its distance
+  double tolerance = 0.4;   // a group is opened while its size is over this share of its distance
                             // (smaller: more exact and slower; prefilter_bench measures both)
   int threads = 0;
 };
