@@ -34,7 +34,8 @@ std::string join(const std::vector<std::string>& items, const char* separator) {
 void printText(const std::string& file, const ProbeFileInfo& info) {
   const ImageHeader& h = info.header;
   std::printf("%s\n", file.c_str());
-  if (info.ktx2) std::printf("  faces      six %d x %d faces (OpenGL order +X -X +Y -Y +Z -Z)\n", h.width, h.height);
+  if (info.ktx2 && !info.ktx2->table)
+    std::printf("  faces      six %d x %d faces (OpenGL order +X -X +Y -Y +Z -Z)\n", h.width, h.height);
   std::printf("  format     %s, %d x %d, %d channel%s (%s), %s\n", h.format.c_str(), h.width,
               h.height, h.channels, h.channels == 1 ? "" : "s", join(h.channelNames, ",").c_str(),
               std::string(pixelTypeName(h.pixelType)).c_str());
@@ -68,7 +69,8 @@ void printText(const std::string& file, const ProbeFileInfo& info) {
       std::printf("  alpha      coverage, not colour: %.2f%% of pixels uncovered (alpha 0)\n",
                   100.0 * info.codes.fractionUncovered);
   }
-  std::printf("  layout     %s (%s)\n", info.ktx2 ? "ktx2 cube map" : describe(info.layout).c_str(),
+  std::printf("  layout     %s (%s)\n",
+              info.ktx2 ? (info.ktx2->table ? "ktx2 table" : "ktx2 cube map") : describe(info.layout).c_str(),
               info.layout.reason.c_str());
 }
 
@@ -107,7 +109,7 @@ void printJson(const std::string& file, const ProbeFileInfo& info) {
                   {"fraction_at_zero", info.codes.fractionAtZero},
                   {"fraction_uncovered", info.codes.fractionUncovered}};
   }
-  std::string layout = info.ktx2              ? std::string("ktx2")
+  std::string layout = info.ktx2              ? std::string(info.ktx2->table ? "ktx2 table" : "ktx2")
                        : info.layout.layout ? std::string(layoutName(*info.layout.layout))
                        : info.layout.ambiguous() ? "ambiguous"
                                                  : "unknown";

@@ -1,4 +1,4 @@
-// KTX2 cube map reader (layout/ktx2.h): header, pixels, and the identifier check.
+// KTX2 readers (layout/ktx2.h): header, cube map pixels, RG tables, and the identifier check.
 #include "fuzz_common.h"
 #include "probe/layout/ktx2.h"
 
@@ -19,6 +19,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       fuzz::checkImageShape("readKtx2", face);
       if (face.width != cube.size || face.height != cube.size) std::abort();
     }
+  });
+  fuzz::expectOnlyProbeErrors("readKtx2Table", [&] {
+    Ktx2Header header;
+    const Image table = readKtx2Table(file, fuzz::readLimits(), &header);
+    fuzz::checkImageShape("readKtx2Table", table);
+    if (!header.table || table.width != header.faceSize || table.height != header.height || table.channels != 2)
+      std::abort();
   });
   return 0;
 }

@@ -81,6 +81,7 @@ oiiotool "$src" --resize 16x8 -d half -o "$tmp/ll.exr"
 "$probe" convert -q "$tmp/ll.exr" --from latlong -o "$k/float_2.ktx2" --size 2 --float
 "$probe" convert -q "$tmp/ll.exr" --from latlong -o "$k/half_4_mips.ktx2" --size 4 --mips
 "$probe" prefilter -q "$tmp/ll.exr" --from latlong -o "$k/prefiltered_4.ktx2" --size 4  # key/value data
+"$probe" dfg -q -o "$k/dfg_table_4.ktx2" --size 4 --samples 16                        # an RG 2-D table
 
 # Little-endian 16-bit length, then the file's bytes.
 le16() { local n; n=$(stat -c %s "$1"); printf "\\x$(printf %02x $((n & 255)))\\x$(printf %02x $((n >> 8)))"; }

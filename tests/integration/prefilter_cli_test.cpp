@@ -143,6 +143,18 @@ TEST(PrefilterCli, DfgWritesTheTableAsLaidOut) {
   EXPECT_FLOAT_EQ(t.pixel(3, 12)[1], static_cast<float>(want[1]));
   expectOneErrorLine(runProbe({"dfg", "-o", (dir / "dfg.png").string()}), "dfg.png");
   EXPECT_FALSE(fs::exists(dir / "dfg.png"));
+  // The same table as an RG16F KTX2, described by probe info.
+  const std::string ktx = (dir / "dfg.ktx2").string();
+  ASSERT_EQ(runProbe({"dfg", "-o", ktx, "--size", "16", "--samples", "256"}).exitCode, 0);
+  Ktx2Header h;
+  const Image k = readKtx2Table(ktx, {}, &h);
+  ASSERT_EQ(k.width, 16);
+  EXPECT_NEAR(k.at(3, 12, 0), want[0], 1e-3 * want[0]);  // half precision
+  EXPECT_NEAR(k.at(3, 12, 1), want[1], 1e-3 * want[1] + 1e-6);
+  const auto info = runProbe({"info", ktx});
+  EXPECT_EQ(info.exitCode, 0) << info.err;
+  EXPECT_NE(info.out.find("ktx2 table"), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("split-sum DFG table"), std::string::npos) << info.out;
 }
 
 TEST(PrefilterCli, BadInputGetsOneLineAndNoOutput) {

@@ -219,6 +219,50 @@ TEST(Ktx2, AGivenChainAndItsKeyValuesAreStoredAndReadBack) {
   EXPECT_THROW(writeKtx2Levels(dir / "dup.ktx2", levels, o), Error);
 }
 
+TEST(Ktx2, AnRgTableIsStoredAsOneFaceOfTwoChannelsAndReadBack) {
+  test::TempDir dir;
+  Image t(5, 3, 3);
+  for (std::size_t i = 0; i < t.pixels.size(); ++i) t.pixels[i] = 0.01f * static_cast<float>(i);
+  for (bool float32 : {false, true}) {
+    Ktx2Options o;
+    o.float32 = float32;
+    o.keyValues = {{"probe.dfg", "R = A, G = B"}};
+    const auto path = dir / (float32 ? "t32.ktx2" : "t16.ktx2");
+    writeKtx2Table(path, t, o);
+    // The raw header, as the specification lays it out.
+    std::ifstream in(path, std::ios::binary);
+    std::vector<unsigned char> b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    auto u32 = [&](std::size_t at) { return b[at] | (b[at + 1] << 8) | (b[at + 2] << 16) | (std::uint32_t(b[at + 3]) << 24); };
+    EXPECT_EQ(u32(12), float32 ? 103u : 83u);  // VK_FORMAT_R32G32_SFLOAT / R16G16_SFLOAT
+    EXPECT_EQ(u32(20), 5u);
+    EXPECT_EQ(u32(24), 3u);
+    EXPECT_EQ(u32(36), 1u);  // faceCount
+    EXPECT_EQ(u32(40), 1u);  // levelCount
+    const std::uint32_t dfdOffset = u32(48);
+    EXPECT_EQ(u32(dfdOffset), 4u + 24u + 2u * 16u);  // two samples: R and G
+    Ktx2Header h;
+    const Image back = readKtx2Table(path, {}, &h);
+    EXPECT_TRUE(h.table);
+    EXPECT_EQ(h.faceSize, 5);
+    EXPECT_EQ(h.height, 3);
+    ASSERT_EQ(back.channels, 2);
+    for (int y = 0; y < 3; ++y)
+      for (int x = 0; x < 5; ++x)
+        for (int c = 0; c < 2; ++c)
+          EXPECT_NEAR(back.at(x, y, c), t.at(x, y, c), float32 ? 0.0f : 1e-3f * t.at(x, y, c) + 1e-6f) << x << "," << y;
+    EXPECT_EQ(h.keyValues.back(), (std::pair<std::string, std::string>{"probe.dfg", "R = A, G = B"}));
+    // A table is not a cube map, and a cube map not a table: each refused with one line.
+    try {
+      readKtx2(path);
+      ADD_FAILURE() << "a table read as a cube map";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("2-D table"), std::string::npos) << e.what();
+    }
+  }
+  writeKtx2(dir / "cube.ktx2", Cubemap(2, 4));
+  EXPECT_THROW(readKtx2Table(dir / "cube.ktx2"), Error);
+}
+
 TEST(Ktx2, BadFilesAreRefusedWithOneLine) {
   test::TempDir dir;
   const auto good = dir.path() / "good.ktx2";

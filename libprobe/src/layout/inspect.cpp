@@ -18,6 +18,30 @@ Image toNormalisedFloat(const CodeImage& codes) {
 
 ProbeFileInfo inspectFile(const std::string& file, const ReadLimits& limits) {
   ProbeFileInfo info;
+  if (isKtx2File(file) && readKtx2Header(file, limits).table) {
+    // An RG table (probe dfg): statistics over its values as R, G, 0.
+    Ktx2Header header;
+    const Image table = readKtx2Table(file, limits, &header);
+    Image rgb(table.width, table.height, 3);
+    for (std::size_t i = 0; i < table.pixelCount(); ++i)
+      rgb.pixels[i * 3] = table.pixels[i * 2], rgb.pixels[i * 3 + 1] = table.pixels[i * 2 + 1];
+    info.ktx2 = header;
+    ImageHeader& h = info.header;
+    h.format = "ktx2";
+    h.width = header.faceSize;
+    h.height = header.height;
+    h.channels = 2;
+    h.channelNames = {"R", "G"};
+    h.pixelType = header.float32 ? PixelType::Float : PixelType::Half;
+    info.hdr = true;
+    info.invalid = countInvalidPixels(rgb);
+    info.luminance = luminanceStats(rgb);
+    info.luminanceOver = "the table's R and G read as colour";
+    info.layout.reason = "2-D RG table, one level";
+    for (const auto& [key, value] : header.keyValues)
+      if (key == "probe.dfg") info.layout.reason += "; split-sum DFG table (probe dfg): " + value;
+    return info;
+  }
   if (isKtx2File(file)) {
     // A KTX2 cube map: statistics over its six faces side by side.
     Ktx2Header header;

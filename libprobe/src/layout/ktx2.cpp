@@ -24,6 +24,8 @@ constexpr std::array<std::uint8_t, 12> kKtx2Identifier = {0xAB, 0x4B, 0x54, 0x58
                                                           0x30, 0xBB, 0x0D, 0x0A, 0x1A, 0x0A};
 constexpr std::uint32_t kVkR16G16B16A16Sfloat = 97;
 constexpr std::uint32_t kVkR32G32B32A32Sfloat = 109;
+constexpr std::uint32_t kVkR16G16Sfloat = 83;
+constexpr std::uint32_t kVkR32G32Sfloat = 103;
 constexpr float kHalfMax = 65504.0f;
 
 void put32(std::vector<std::uint8_t>& b, std::uint32_t v) {
@@ -40,20 +42,21 @@ std::uint32_t get32(const std::uint8_t* p) {
 }
 std::uint64_t get64(const std::uint8_t* p) { return get32(p) | (static_cast<std::uint64_t>(get32(p + 4)) << 32); }
 
-// The basic data format descriptor of a 4-channel float format (the Khronos Data Format
-// Specification's block for VK_FORMAT_R16G16B16A16_SFLOAT / R32G32B32A32_SFLOAT).
-std::vector<std::uint8_t> dataFormatDescriptor(int bytesPerChannel) {
+// The basic data format descriptor of a 4-channel (RGBA) or 2-channel (RG) float format (the
+// Khronos Data Format Specification's block for VK_FORMAT_R16G16B16A16_SFLOAT /
+// R32G32B32A32_SFLOAT / R16G16_SFLOAT / R32G32_SFLOAT).
+std::vector<std::uint8_t> dataFormatDescriptor(int bytesPerChannel, int channels = 4) {
   std::vector<std::uint8_t> d;
-  const std::uint32_t blockSize = 24 + 16 * 4;
+  const std::uint32_t blockSize = 24 + 16 * static_cast<std::uint32_t>(channels);
   put32(d, 4 + blockSize);                 // dfdTotalSize
   put32(d, 0);                             // vendorId 0 (Khronos), descriptorType 0 (basic)
   put32(d, 2u | (blockSize << 16));        // versionNumber 2, descriptorBlockSize
   put32(d, 1u | (1u << 8) | (1u << 16));   // colorModel RGBSDA, primaries BT709, transfer linear, flags 0
   put32(d, 0);                             // texelBlockDimension 1x1x1x1 (stored minus one)
-  put32(d, static_cast<std::uint32_t>(4 * bytesPerChannel));  // bytesPlane0
+  put32(d, static_cast<std::uint32_t>(channels * bytesPerChannel));  // bytesPlane0
   put32(d, 0);                             // bytesPlane4..7
   const std::array<std::uint32_t, 4> channelIds = {0, 1, 2, 15};  // R, G, B, A
-  for (int s = 0; s < 4; ++s) {
+  for (int s = 0; s < channels; ++s) {
     const std::uint32_t bits = 8u * bytesPerChannel;
     const std::uint32_t qualifiers = 0x80u | 0x40u;  // FLOAT | SIGNED
     put32(d, (s * bits) | ((bits - 1) << 16) | ((channelIds[s] | qualifiers) << 24));
@@ -284,6 +287,78 @@ WriteReport writeKtx2(const fs::path& path, const Cubemap& cube, const Ktx2Optio
   return commitKtx2(st);
 }
 
+WriteReport writeKtx2Table(const fs::path& path, const Image& table, const Ktx2Options& options) {
+  if (table.width <= 0 || table.height <= 0 || table.channels < 2) throw Error(path, "cannot write an empty or one-channel table");
+  const int bytesPerChannel = options.float32 ? 4 : 2;
+  std::vector<std::uint8_t> head(kKtx2Identifier.begin(), kKtx2Identifier.end());
+  put32(head, options.float32 ? kVkR32G32Sfloat : kVkR16G16Sfloat);
+  put32(head, static_cast<std::uint32_t>(bytesPerChannel));  // typeSize
+  put32(head, static_cast<std::uint32_t>(table.width));
+  put32(head, static_cast<std::uint32_t>(table.height));
+  put32(head, 0);  // pixelDepth
+  put32(head, 0);  // layerCount
+  put32(head, 1);  // faceCount
+  put32(head, 1);  // levelCount
+  put32(head, 0);  // supercompressionScheme
+  const std::vector<std::uint8_t> dfd = dataFormatDescriptor(bytesPerChannel, 2);
+  std::vector<std::pair<std::string, std::string>> pairs = {{"KTXorientation", "rd"}, {"KTXwriter", "probe"}};
+  for (const auto& kv : options.keyValues) {
+    if (kv.first.empty() || kv.first == "KTXorientation" || kv.first == "KTXwriter" ||
+        kv.first.find('\0') != std::string::npos || kv.second.find('\0') != std::string::npos)
+      throw Error(path, "KTX2 key '" + kv.first + "' cannot be written");
+    pairs.push_back(kv);
+  }
+  std::sort(pairs.begin(), pairs.end());
+  for (std::size_t i = 1; i < pairs.size(); ++i)
+    if (pairs[i].first == pairs[i - 1].first) throw Error(path, "KTX2 key '" + pairs[i].first + "' given twice");
+  std::vector<std::uint8_t> kvd;
+  for (const auto& [key, value] : pairs) keyValue(kvd, key, value);
+  const std::size_t dfdOffset = 80 + 24, kvdOffset = dfdOffset + dfd.size();
+  put32(head, static_cast<std::uint32_t>(dfdOffset));
+  put32(head, static_cast<std::uint32_t>(dfd.size()));
+  put32(head, static_cast<std::uint32_t>(kvdOffset));
+  put32(head, static_cast<std::uint32_t>(kvd.size()));
+  put64(head, 0);  // sgdByteOffset
+  put64(head, 0);  // sgdByteLength
+  const std::size_t alignment = options.float32 ? 8 : 4;  // lcm(texel block size, 4)
+  const std::size_t dataOffset = (kvdOffset + kvd.size() + alignment - 1) / alignment * alignment;
+  const std::size_t texels = table.pixelCount(), bytes = texels * 2 * bytesPerChannel;
+  put64(head, dataOffset);
+  put64(head, bytes);
+  put64(head, bytes);
+  head.insert(head.end(), dfd.begin(), dfd.end());
+  head.insert(head.end(), kvd.begin(), kvd.end());
+  head.resize(dataOffset, 0);
+  WriteReport report;
+  std::vector<float> rg(texels * 2);
+  const float limit = options.float32 ? std::numeric_limits<float>::max() : kHalfMax;
+  for (std::size_t i = 0; i < texels; ++i)
+    for (int k = 0; k < 2; ++k) {
+      float v = table.pixels[i * table.channels + k];
+      if (!(v >= -limit && v <= limit)) {
+        v = std::isnan(v) ? 0.0f : std::copysign(limit, v);
+        ++report.clampedSamples;
+      }
+      rg[i * 2 + k] = v;
+    }
+  if (options.float32) {
+    const auto* p = reinterpret_cast<const std::uint8_t*>(rg.data());
+    head.insert(head.end(), p, p + bytes);
+  } else {
+    std::vector<std::uint16_t> halves(rg.size());
+    detail::toHalves(rg.data(), halves.data(), rg.size());
+    const auto* p = reinterpret_cast<const std::uint8_t*>(halves.data());
+    head.insert(head.end(), p, p + bytes);
+  }
+  AtomicFile out(path);
+  std::FILE* f = std::fopen(out.tempPath().c_str(), "wb");
+  if (!f) throw Error(path, std::string("cannot write: ") + std::strerror(errno));
+  writeAll(path, f, head.data(), head.size());
+  if (std::fclose(f) != 0) throw Error(path, std::string("write failed: ") + std::strerror(errno));
+  out.commit();
+  return report;
+}
+
 bool isKtx2File(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   std::array<char, 12> id{};
@@ -313,21 +388,32 @@ Ktx2Layout checkKtx2(const fs::path& path, std::ifstream& in, const ReadLimits& 
   const std::uint32_t format = get32(&h[12]), width = get32(&h[20]), height = get32(&h[24]);
   const std::uint32_t depth = get32(&h[28]), layers = get32(&h[32]), faces = get32(&h[36]);
   const std::uint32_t levels = std::max<std::uint32_t>(1, get32(&h[40])), scheme = get32(&h[44]);
-  if (format != kVkR16G16B16A16Sfloat && format != kVkR32G32B32A32Sfloat)
+  const bool table = format == kVkR16G16Sfloat || format == kVkR32G32Sfloat;
+  if (format != kVkR16G16B16A16Sfloat && format != kVkR32G32B32A32Sfloat && !table)
     throw Error(path, "KTX2 format " + std::to_string(format) +
-                          " is not supported (RGBA16F = 97 or RGBA32F = 109 only)");
+                          " is not supported (RGBA16F = 97 or RGBA32F = 109 cube maps, RG16F = 83 or RG32F = "
+                          "103 tables only)");
   if (scheme != 0) throw Error(path, "supercompressed KTX2 is not supported");
-  if (faces != 6 || depth != 0 || layers > 1) throw Error(path, "not a KTX2 cube map (one layer of six faces)");
-  if (width == 0 || width != height) throw Error(path, "KTX2 cube faces must be square");
-  if (static_cast<std::uint64_t>(width) * width * 6 > limits.maxPixels)
-    throw Error(path, "KTX2 faces of " + std::to_string(width) + " x " + std::to_string(width) +
-                          " exceed the pixel limit");
+  if (table) {
+    if (faces != 1 || depth != 0 || layers > 1 || levels != 1)
+      throw Error(path, "an RG KTX2 must be one 2-D table (one face, one layer, one level)");
+    if (width == 0 || height == 0) throw Error(path, "KTX2 table of no texels");
+    if (static_cast<std::uint64_t>(width) * height > limits.maxPixels)
+      throw Error(path, "KTX2 table of " + std::to_string(width) + " x " + std::to_string(height) +
+                            " exceeds the pixel limit");
+  } else {
+    if (faces != 6 || depth != 0 || layers > 1) throw Error(path, "not a KTX2 cube map (one layer of six faces)");
+    if (width == 0 || width != height) throw Error(path, "KTX2 cube faces must be square");
+    if (static_cast<std::uint64_t>(width) * width * 6 > limits.maxPixels)
+      throw Error(path, "KTX2 faces of " + std::to_string(width) + " x " + std::to_string(width) +
+                            " exceed the pixel limit");
+  }
   if (levels > 32) throw Error(path, "KTX2 claims " + std::to_string(levels) + " levels");
   std::array<std::uint8_t, 24> level0{};
   if (!in.read(reinterpret_cast<char*>(level0.data()), level0.size())) throw Error(path, "truncated KTX2 level index");
   const std::uint64_t offset = get64(&level0[0]), length = get64(&level0[8]);
-  const std::size_t channelBytes = format == kVkR16G16B16A16Sfloat ? 2 : 4;
-  const std::uint64_t expected = 6ull * width * width * 4 * channelBytes;
+  const std::size_t channelBytes = (format == kVkR16G16B16A16Sfloat || format == kVkR16G16Sfloat) ? 2 : 4;
+  const std::uint64_t expected = table ? 1ull * width * height * 2 * channelBytes : 6ull * width * width * 4 * channelBytes;
   if (length != expected) throw Error(path, "KTX2 level 0 holds " + std::to_string(length) + " bytes, expected " +
                                                 std::to_string(expected));
   if (offset > fileSize || fileSize - offset < length) throw Error(path, "truncated KTX2 file (level 0 is cut off)");
@@ -357,8 +443,10 @@ Ktx2Layout checkKtx2(const fs::path& path, std::ifstream& in, const ReadLimits& 
     }
   }
   layout.header.faceSize = static_cast<int>(width);
+  layout.header.height = static_cast<int>(height);
   layout.header.levels = static_cast<int>(levels);
-  layout.header.float32 = format == kVkR32G32B32A32Sfloat;
+  layout.header.float32 = format == kVkR32G32B32A32Sfloat || format == kVkR32G32Sfloat;
+  layout.header.table = table;
   layout.offset = offset;
   return layout;
 }
@@ -374,6 +462,7 @@ Cubemap readKtx2(const fs::path& path, const ReadLimits& limits, Ktx2Header* hea
   std::ifstream in;
   const Ktx2Layout layout = checkKtx2(path, in, limits);
   if (header) *header = layout.header;
+  if (layout.header.table) throw Error(path, "is a KTX2 2-D table (an RG table such as probe dfg's), not a cube map");
   const std::uint64_t offset = layout.offset;
   const int width = layout.header.faceSize;
   const std::size_t channelBytes = layout.header.float32 ? 4 : 2;
@@ -395,6 +484,31 @@ Cubemap readKtx2(const fs::path& path, const ReadLimits& limits, Ktx2Header* hea
     }
   }
   return cube;
+}
+
+Image readKtx2Table(const fs::path& path, const ReadLimits& limits, Ktx2Header* header) {
+  std::ifstream in;
+  const Ktx2Layout layout = checkKtx2(path, in, limits);
+  if (header) *header = layout.header;
+  if (!layout.header.table) throw Error(path, "is a KTX2 cube map, not a 2-D table");
+  const int w = layout.header.faceSize, h = layout.header.height;
+  const std::size_t channelBytes = layout.header.float32 ? 4 : 2;
+  in.seekg(static_cast<std::streamoff>(layout.offset));
+  Image image(w, h, 2);
+  image.channelNames = {"R", "G"};
+  std::vector<std::uint8_t> raw(image.pixels.size() * channelBytes);
+  if (!in.read(reinterpret_cast<char*>(raw.data()), static_cast<std::streamsize>(raw.size())))
+    throw Error(path, "truncated KTX2 table data");
+  if (channelBytes == 4) {
+    std::memcpy(image.pixels.data(), raw.data(), raw.size());
+  } else {
+    for (std::size_t i = 0; i < image.pixels.size(); ++i) {
+      half v;
+      v.setBits(static_cast<std::uint16_t>(raw[2 * i] | (raw[2 * i + 1] << 8)));
+      image.pixels[i] = v;
+    }
+  }
+  return image;
 }
 
 }  // namespace probe
