@@ -17,6 +17,7 @@ namespace {
 struct ShCliOptions {
   std::string input;
   int bands = 3;
+  std::string window = "none";
   bool json = false;
   int threads = 0;
   ProbeInputOption in;
@@ -28,10 +29,12 @@ const char* kNames[9] = {"(0, 0)  0.282095", "(1,-1)  0.488603 y", "(1, 0)  0.48
 
 int runSh(const ShCliOptions& o) {
   if (o.bands < 1 || o.bands > 3) throw Error("--bands " + std::to_string(o.bands) + ": 1, 2 or 3");
+  const auto window = parseShWindow(o.window);
+  if (!window) throw Error("--window " + o.window + ": none, hann or lanczos");
   const ProbeLoadOptions load = o.in.options(o.threads);
   const LoadedProbe probe = o.in.load(o.input, load);
   std::string how;
-  const SphericalHarmonics radiance = probeSh(probe, o.bands, o.threads, &how);
+  const SphericalHarmonics radiance = windowSh(probeSh(probe, o.bands, o.threads, &how), *window);
   const SphericalHarmonics irradiance = irradianceSh(radiance);
   if (o.json) {
     std::printf("%s\n", shJson(radiance, irradiance).c_str());
@@ -40,6 +43,10 @@ int runSh(const ShCliOptions& o) {
   std::printf("%s (%s): spherical harmonics, %d bands, integrated %s\n", o.input.c_str(), probe.describe().c_str(),
               o.bands, how.c_str());
   if (!probe.ballModel.empty()) std::printf("  mirror ball: %s\n", probe.ballModel.c_str());
+  if (*window != ShWindow::None)
+    std::printf("  window     %s: band 1 x %.4g, band 2 x %.4g (against ringing; both columns windowed)\n",
+                std::string(shWindowName(*window)).c_str(), shWindowFactor(*window, 1, o.bands),
+                shWindowFactor(*window, 2, o.bands));
   std::printf("  basis      real SH of the direction (x, y, z), +Y up, forward -Z; orthonormal on the sphere\n");
   std::printf("  radiance   L(d) ~ sum L_lm Y_lm(d);  irradiance E(n) ~ sum E_lm Y_lm(n), E_lm = A_l L_lm, A = pi, "
               "2 pi / 3, pi / 4 (a white Lambertian surface reflects E / pi)\n");
@@ -63,6 +70,8 @@ Command addShCommand(CLI::App& app) {
       "sh", "Spherical harmonics of a probe's radiance and irradiance (real SH, +Y up, forward -Z; docs/ibl.md)");
   cmd->add_option("probe", o->input, "the probe, any layout probe convert reads")->required();
   cmd->add_option("--bands", o->bands, "SH bands: 1, 2 or 3 (9 coefficients)")->capture_default_str();
+  cmd->add_option("--window", o->window, "none, hann or lanczos: band factors against ringing (docs/ibl.md)")
+      ->capture_default_str();
   cmd->add_flag("--json", o->json, "print {\"bands\": 3, \"radiance\": [[r,g,b], ...], \"irradiance\": [...]}");
   cmd->add_option("--threads", o->threads, "worker threads (0: all cores)")->capture_default_str();
   o->in.add(*cmd);

@@ -204,6 +204,45 @@ int main(int argc, char** argv) {
                 100 * std::sqrt(num / den), 100 * worst, shMs, irrMs);
     std::fflush(stdout);
   }
+  // Windowing (sh.h): the irradiance from windowed coefficients against the direct sum.
+  std::printf("\nWindowed SH irradiance against the direct sum (the same 384 normals): relative RMS / worst normal "
+              "(of the mean) / the lowest irradiance (of the mean; below 0 is ringing the direct sum never has, "
+              "whose own lowest is given last).\n\n");
+  std::printf("| probe | none | hann | lanczos | direct's lowest |\n|---|---|---|---|---:|\n");
+  for (const char* name : {"city", "forest", "lobby", "night", "studio", "sunset"}) {
+    const Image probe = readImage(test::sharedData() / "probes/latlong" / (std::string(name) + ".exr"));
+    const Cubemap small = cubeOf(probe, 32);
+    const SphericalHarmonics radiance = projectSh(small);
+    std::vector<Vec3> normals;
+    std::vector<double> want;
+    for (int f = 0; f < 6; ++f)
+      for (int y = 0; y < 8; ++y)
+        for (int x = 0; x < 8; ++x) {
+          const Vec3 n = glm::normalize(cubeDirection(static_cast<CubeFace>(f), (x + 0.5) / 8, (y + 0.5) / 8));
+          const auto w = directIrradiance(small, n);
+          normals.push_back(n);
+          want.push_back(0.2126 * w[0] + 0.7152 * w[1] + 0.0722 * w[2]);
+        }
+    double mean = 0, lowestWant = 1e30;
+    for (double w : want) mean += w, lowestWant = std::min(lowestWant, w);
+    mean /= static_cast<double>(want.size());
+    std::printf("| %s |", name);
+    for (ShWindow window : {ShWindow::None, ShWindow::Hann, ShWindow::Lanczos}) {
+      const SphericalHarmonics e = irradianceSh(windowSh(radiance, window));
+      double num = 0, den = 0, worst = 0, lowest = 1e30;
+      for (std::size_t i = 0; i < normals.size(); ++i) {
+        const auto g = evaluateSh(e, normals[i]);
+        const double lg = 0.2126 * g[0] + 0.7152 * g[1] + 0.0722 * g[2];
+        num += (lg - want[i]) * (lg - want[i]), den += want[i] * want[i];
+        worst = std::max(worst, std::abs(lg - want[i]) / mean);
+        lowest = std::min(lowest, lg);
+      }
+      std::printf(" %.2f %% / %.2f %% / %.3f |", 100 * std::sqrt(num / den), 100 * worst, lowest / mean);
+    }
+    std::printf(" %.3f |\n", lowestWant / mean);
+    std::fflush(stdout);
+  }
+
 
   // The DFG table.
   std::printf("\n# The DFG table\n\nA and B at 1024 points per texel (probe's midpoint rule, and Filament's 1024 "

@@ -105,6 +105,9 @@ TEST(PrefilterCli, ShPrintsTheCoefficientsTheLibraryComputes) {
   EXPECT_NE(text.out.find("(1, 1)  0.488603 x"), std::string::npos) << text.out;
   EXPECT_EQ(text.out.find("(2,-2)"), std::string::npos) << text.out;
   expectOneErrorLine(runProbe({"sh", kSunset, "--bands", "4"}), "--bands 4");
+  expectOneErrorLine(runProbe({"sh", kSunset, "--window", "gauss"}), "--window gauss");
+  const auto windowed = runProbe({"sh", kSunset, "--window", "hann"});
+  EXPECT_NE(windowed.out.find("band 1 x 0.75, band 2 x 0.25"), std::string::npos) << windowed.out;
 }
 
 TEST(PrefilterCli, IrradianceWritesTheDiffuseCube) {

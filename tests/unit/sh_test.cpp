@@ -139,3 +139,45 @@ TEST(SphericalHarmonics, IrradianceConvolutionAndJson) {
 
 }  // namespace
 }  // namespace probe
+
+namespace probe {
+namespace {
+
+TEST(ShWindow, FactorsAndTheirEffectOnAPointLight) {
+  EXPECT_DOUBLE_EQ(shWindowFactor(ShWindow::None, 2, 3), 1.0);
+  EXPECT_NEAR(shWindowFactor(ShWindow::Hann, 1, 3), 0.75, 1e-12);
+  EXPECT_NEAR(shWindowFactor(ShWindow::Hann, 2, 3), 0.25, 1e-12);
+  EXPECT_NEAR(shWindowFactor(ShWindow::Lanczos, 1, 3), std::sin(std::numbers::pi / 3) / (std::numbers::pi / 3), 1e-12);
+  EXPECT_DOUBLE_EQ(shWindowFactor(ShWindow::Lanczos, 0, 3), 1.0);
+  EXPECT_EQ(parseShWindow("hann"), ShWindow::Hann);
+  EXPECT_EQ(parseShWindow("gauss"), std::nullopt);
+  // One hot texel: nine coefficients of its radiance ring far below zero (a fifth of the peak),
+  // and a window lifts that lobe (Hann most), at the price of blurring the light. For the
+  // irradiance, whose convolution already cuts band 2 to a quarter, the same windows ring more
+  // (band 1 is cut against band 0): prefilter_bench measures that on the shared probes.
+  Cubemap cube(16, 3);
+  cube.faces[2].pixel(8, 8)[0] = cube.faces[2].pixel(8, 8)[1] = cube.faces[2].pixel(8, 8)[2] = 1000.0f;
+  const SphericalHarmonics radiance = projectSh(cube);
+  const Vec3 light = glm::normalize(cubeDirection(CubeFace::PosY, 8.5 / 16, 8.5 / 16));
+  auto lowest = [&](const SphericalHarmonics& sh) {
+    double low = 1e30;
+    for (int f = 0; f < 6; ++f)
+      for (int y = 0; y < 16; ++y)
+        for (int x = 0; x < 16; ++x)
+          low = std::min(low, evaluateSh(sh, glm::normalize(cubeDirection(static_cast<CubeFace>(f), (x + 0.5) / 16,
+                                                                           (y + 0.5) / 16)))[1]);
+    return low / evaluateSh(sh, light)[1];  // against the value towards the light
+  };
+  const double none = lowest(radiance), hann = lowest(windowSh(radiance, ShWindow::Hann)),
+               lanczos = lowest(windowSh(radiance, ShWindow::Lanczos));
+  std::printf("radiance's lowest over its peak: none %.4f, hann %.4f, lanczos %.4f; irradiance's: none %.4f, hann %.4f\n",
+              none, hann, lanczos, lowest(irradianceSh(radiance)), lowest(irradianceSh(windowSh(radiance, ShWindow::Hann))));
+  // Closed forms for a point: 1 + 3 w1 c + 5 w2 P2(c) at its minimum over the peak 1 + 3 w1 + 5 w2:
+  // -0.20 unwindowed, -0.067 Hann, -0.096 Lanczos; the texel's size moves them a little.
+  EXPECT_NEAR(none, -0.20, 0.01);
+  EXPECT_NEAR(hann, -0.067, 0.01);
+  EXPECT_NEAR(lanczos, -0.096, 0.01);
+}
+
+}  // namespace
+}  // namespace probe

@@ -170,4 +170,35 @@ std::string shJson(const SphericalHarmonics& radiance, const SphericalHarmonics&
          ", \"irradiance\": " + list(irradiance) + "}";
 }
 
+std::string_view shWindowName(ShWindow w) {
+  switch (w) {
+    case ShWindow::Hann: return "hann";
+    case ShWindow::Lanczos: return "lanczos";
+    case ShWindow::None: break;
+  }
+  return "none";
+}
+
+std::optional<ShWindow> parseShWindow(std::string_view name) {
+  for (ShWindow w : {ShWindow::None, ShWindow::Hann, ShWindow::Lanczos})
+    if (name == shWindowName(w)) return w;
+  return std::nullopt;
+}
+
+double shWindowFactor(ShWindow w, int l, int bands) {
+  if (l <= 0 || w == ShWindow::None) return 1.0;
+  const double x = std::numbers::pi * l / bands;
+  return w == ShWindow::Hann ? 0.5 * (1 + std::cos(x)) : std::sin(x) / x;
+}
+
+SphericalHarmonics windowSh(const SphericalHarmonics& sh, ShWindow w) {
+  SphericalHarmonics out = sh;
+  for (std::size_t i = 0; i < out.coefficients.size(); ++i) {
+    const int l = i == 0 ? 0 : (i < 4 ? 1 : 2);
+    const double f = shWindowFactor(w, l, sh.bands);
+    for (double& c : out.coefficients[i]) c *= f;
+  }
+  return out;
+}
+
 }  // namespace probe

@@ -17,7 +17,9 @@
 #pragma once
 
 #include <array>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "probe/layout/cubemap.h"
@@ -52,6 +54,17 @@ std::array<double, 3> directIrradiance(const Cubemap& cube, const Vec3& n);
 
 // The diffuse cube map: each texel E(n) / pi from directIrradiance over `source` (RGBA, alpha 1).
 Cubemap irradianceCube(const Cubemap& source, int size, int threads = 0);
+
+// Windowing against ringing (Sloan, "Stupid Spherical Harmonics Tricks", 2008): each band l of n
+// scaled by a factor that falls to the cut-off, so a function made of a few bright lights rings
+// less (no or smaller negative lobes) at the price of blurring it. Hann: (1 + cos(pi l / n)) / 2;
+// Lanczos: sinc(l / n) = sin(pi l / n) / (pi l / n); None: 1. prefilter_bench measures each on the
+// irradiance against the direct sum.
+enum class ShWindow { None, Hann, Lanczos };
+std::string_view shWindowName(ShWindow w);  // "none", "hann", "lanczos"
+std::optional<ShWindow> parseShWindow(std::string_view name);
+double shWindowFactor(ShWindow w, int l, int bands);
+SphericalHarmonics windowSh(const SphericalHarmonics& sh, ShWindow w);
 
 // {"bands": 3, "radiance": [[r,g,b], ...], "irradiance": [[r,g,b], ...]}, numbers to 7
 // significant digits.
