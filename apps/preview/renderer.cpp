@@ -321,12 +321,11 @@ void Renderer::State::drawScene(const RenderSettings& s, int w, int h, bool ldrS
     mesh.setIfPresent("fresnelScale", m.fresnelScale);
     mesh.setIfPresent("fresnelPower", m.fresnelPower);
     if (lit) {
-      // The LDR side's lighting, or the HDR one in the LDR cube's units when none was given.
-      const bool own = ldrSide && lighting[1].specular;
-      const LightingTextures& l = own ? lighting[1] : lighting[0];
-      std::array<glm::vec3, 9> sh = l.sh;
-      if (ldrSide && !own)
-        for (glm::vec3& c : sh) c *= std::exp2(ldrExposureStops);
+      // The LDR side is lit by the 8-bit photograph's own chain and SH, in the LDR cube's units.
+      if (ldrSide && !lighting[1].specular)
+        throw Error("the split screen's LDR side needs the 8-bit probe's own lighting (setLighting's ldr)");
+      const LightingTextures& l = ldrSide ? lighting[1] : lighting[0];
+      const std::array<glm::vec3, 9>& sh = l.sh;
       glActiveTexture(GL_TEXTURE1);
       glBindTexture(GL_TEXTURE_CUBE_MAP, l.specular.get());
       glActiveTexture(GL_TEXTURE2);

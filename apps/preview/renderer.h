@@ -81,8 +81,8 @@ class Renderer {
   void setEnvironment(const Cubemap& cube, const std::vector<Cubemap>& mips = {},
                       float ldrExposureStops = 0);
   // The prefiltered lighting of the pbr and chrome-grey materials (PreparedEnvironment::lighting),
-  // and of their LDR split side (ldrLighting, in the LDR cube's scaled units; without it that side
-  // is lit by `hdr` scaled to them). Drawing those materials without lighting throws.
+  // and of their LDR split side (ldrLighting, in the LDR cube's scaled units). Drawing those
+  // materials without lighting, or on a split screen without `ldr`, throws.
   void setLighting(const ImageBasedLighting& hdr, const ImageBasedLighting* ldr = nullptr);
   bool hasLighting() const;
   void setMesh(const MeshData& mesh);

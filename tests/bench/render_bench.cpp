@@ -144,6 +144,7 @@ class Bench {
 
   void use(const Case& k, int w, int h) {
     renderer_.setEnvironment(k.environment->cube(), k.environment->mips);
+    if (k.environment->lighting) renderer_.setLighting(*k.environment->lighting);
     renderer_.setMesh(*k.mesh);
     target_.ensure(w, h, GL_RGBA8, false, GL_NEAREST);
   }
@@ -332,10 +333,13 @@ int main(int argc, char** argv) {
     // Everything from files first (no GL), then the context.
     preview::EnvironmentOptions big;
     big.faceSize = 1024;  // what a 4096-wide lat-long gives (W / 4); the shared ones are 512 wide
+    big.lighting = true;  // the pbr and chrome-grey rows
     const preview::PreparedEnvironment forest =
         preview::prepareEnvironment((data / "probes" / "latlong" / "forest.exr").string(), big);
+    preview::EnvironmentOptions small;
+    small.lighting = true;
     const preview::PreparedEnvironment sunset =
-        preview::prepareEnvironment((samplesDir / "sunset.exr").string());
+        preview::prepareEnvironment((samplesDir / "sunset.exr").string(), small);
     const preview::MeshData sphere = preview::meshByName("sphere");
     const preview::MeshData dragon = preview::loadMesh(data / "meshes" / "dragon.obj");
 
@@ -383,8 +387,14 @@ int main(int argc, char** argv) {
                   cases[0].name.c_str(), w, h);
       for (std::size_t m = 0; m < byMaterial.size(); ++m) {
         const auto material = static_cast<display::Material>(m);
-        const int taps = material == display::Material::Fresnel ? 2 : material == display::Material::Dispersion ? 4 : 1;
-        std::printf("| %s | %d | %.2f |\n", display::materialName(material).data(), taps, byMaterial[m]);
+        // pbr at its default roughness 0.3 reads the prefiltered chain (trilinear) and the DFG table
+        // and sums 9 SH terms; chrome-grey draws two balls (the chrome also reads the probe).
+        const char* taps = material == display::Material::Fresnel      ? "2"
+                           : material == display::Material::Dispersion ? "4"
+                           : material == display::Material::Pbr        ? "2 + SH"
+                           : material == display::Material::ChromeGrey ? "3 / 2 + SH, two balls"
+                                                                       : "1";
+        std::printf("| %s | %s | %.2f |\n", display::materialName(material).data(), taps, byMaterial[m]);
       }
     }
 

@@ -305,6 +305,38 @@ TEST_F(GlTest, WhiteFurnaceARoughWhiteMetalVanishesInAUniformSky) {
     }
 }
 
+TEST_F(GlTest, TheSplitScreensLdrSideIsLitByTheEightBitProbe) {
+  // A white metal is the furnace on both sides of the divider, each lit by its own probe. A sky of
+  // 4 photographed at exposure 0 holds 1 (clipped): 4 left, 1 right. A sky of 0.3 at +1 stop holds
+  // 0.6 (153 / 255 exactly), shown halved again: 0.3 on both sides (lit by the HDR chain instead,
+  // the LDR side would show 0.15).
+  renderer().setMesh(preview::makeSphere(128, 64));
+  RenderSettings s = plainSettings();
+  s.showMesh = true;
+  s.material = display::Material::Pbr;
+  s.materialParams.color = glm::vec3(1.0f);
+  s.materialParams.roughness = 0.6f;
+  s.split = true;
+  s.splitPosition = 0.5f;
+  struct Case {
+    float sky, stops, hdrSide, ldrSide;
+  };
+  for (const Case& k : {Case{4.0f, 0.0f, 4.0f, 1.0f}, Case{0.3f, 1.0f, 0.3f, 0.3f}}) {
+    const Cubemap cube = makeCube(32, [&](glm::vec3) { return glm::vec3(k.sky); });
+    renderer().setEnvironment(cube, {}, k.stops);
+    const std::vector<Cubemap> mips = cubemapMipChain(cube);
+    const preview::ImageBasedLighting hdr = preview::makeLighting(mips);
+    const preview::ImageBasedLighting ldr = preview::makeLdrLighting(mips, k.stops);
+    renderer().setLighting(hdr);  // no LDR lighting: refused, not lit wrongly
+    EXPECT_THROW(renderer().renderToImage(s, 96, 64, OutputKind::Linear), Error);
+    renderer().setLighting(hdr, &ldr);
+    const Image got = renderer().renderToImage(s, 96, 64, OutputKind::Linear);
+    // Sphere pixels either side of the divider (the sphere covers the centre).
+    EXPECT_NEAR(got.at(40, 32, 1), k.hdrSide, 4 * kHalfTol * k.hdrSide) << "HDR side, sky " << k.sky;
+    EXPECT_NEAR(got.at(56, 32, 1), k.ldrSide, 0.004) << "LDR side, sky " << k.sky;
+  }
+}
+
 TEST_F(GlTest, ChromeGreyShowsAChromeBallLeftAndAnEighteenPercentGreyBallRight) {
   const int w = 192, h = 96;
   const auto balls = display::referenceBalls();

@@ -68,8 +68,16 @@ TEST(Controls, KeysStepValuesAndCtrlStepsBack) {
   EXPECT_EQ(c.state().probeIndex, 0);  // wraps around the two probes
   c.pressKey(GLFW_KEY_M, 0);
   EXPECT_EQ(c.state().meshIndex, 1);
+  c.pressKey(GLFW_KEY_H, 0);
+  c.pressKey(GLFW_KEY_H, 0);
+  EXPECT_EQ(c.state().settings.material, display::Material::Pbr);  // fresnel, dispersion, pbr
   for (int i = 0; i < 4; ++i) c.pressKey(GLFW_KEY_H, 0);
-  EXPECT_EQ(c.state().settings.material, RenderSettings{}.material);  // four materials, full cycle
+  EXPECT_EQ(c.state().settings.material, RenderSettings{}.material);  // six materials, full cycle
+  const float r0 = c.state().settings.materialParams.roughness;
+  c.pressKey(GLFW_KEY_G, 0);
+  EXPECT_FLOAT_EQ(c.state().settings.materialParams.roughness, r0 + 0.05f);
+  c.pressKey(GLFW_KEY_J, GLFW_MOD_CONTROL);
+  EXPECT_FLOAT_EQ(c.state().settings.materialParams.metallic, 0.9f);
   EXPECT_FALSE(c.pressKey(GLFW_KEY_F7, 0)) << "OCIO is not available";
   c.pressKey(GLFW_KEY_F3, 0);
   EXPECT_EQ(c.state().settings.toneMap, display::ToneMap::Reinhard);
