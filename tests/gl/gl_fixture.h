@@ -17,21 +17,33 @@
 
 namespace probe::test {
 
+// A context or renderer that cannot start fails every test with the reason (GoogleTest would
+// otherwise skip the suite, and ctest count the skipped tests as passed).
 class GlTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    if (!context_) {
-      context_ = std::make_unique<preview::gl::HeadlessContext>();
-      renderer_ = std::make_unique<preview::Renderer>();
-      std::printf("GL: %s (%s)\n", preview::gl::describeCurrentContext().c_str(),
-                  context_->platform().c_str());
+    if (!context_ && startError_.empty()) {
+      try {
+        context_ = std::make_unique<preview::gl::HeadlessContext>();
+        renderer_ = std::make_unique<preview::Renderer>();
+        std::printf("GL: %s (%s)\n", preview::gl::describeCurrentContext().c_str(),
+                    context_->platform().c_str());
+      } catch (const std::exception& e) {
+        startError_ = e.what();
+        renderer_.reset();
+        context_.reset();
+      }
     }
+  }
+  void SetUp() override {
+    if (!renderer_) FAIL() << "the GL fixture could not start: " << startError_;
   }
   preview::Renderer& renderer() { return *renderer_; }
 
  private:
   static inline std::unique_ptr<preview::gl::HeadlessContext> context_;
   static inline std::unique_ptr<preview::Renderer> renderer_;
+  static inline std::string startError_;
 };
 
 struct ImageDifference {
