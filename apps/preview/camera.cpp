@@ -32,4 +32,9 @@ glm::vec3 OrbitCamera::rayDirection(float px, float py, int width, int height) c
   return glm::normalize(forward + ndcX * aspect * tanHalf * right + ndcY * tanHalf * up);
 }
 
+glm::vec3 OrbitCamera::right() const {
+  const glm::mat4 v = view();
+  return {v[0][0], v[1][0], v[2][0]};
+}
+
 }  // namespace probe::preview

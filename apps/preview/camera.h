@@ -18,6 +18,8 @@ struct OrbitCamera {
 
   glm::vec3 eye() const;
   glm::mat4 view() const;
+  // The camera's right axis in world space (the view matrix's first row).
+  glm::vec3 right() const;
   glm::mat4 projection(float aspect) const;
   // World-space direction (unit length) of the ray through continuous pixel position (px, py) of
   // a width x height image whose row 0 is the top; pixel centres are at +0.5.

@@ -347,7 +347,7 @@ void Renderer::State::drawScene(const RenderSettings& s, int w, int h, bool ldrS
       }
     };
     if (balls) {
-      const glm::vec3 right(view[0][0], view[1][0], view[2][0]);
+      const glm::vec3 right = s.camera.right();
       glBindVertexArray(ballVao.get());
       for (const display::ReferenceBall& b : display::referenceBalls()) {
         draw(&b.surface, glm::vec4(b.offset * right, b.radius));

@@ -337,6 +337,15 @@ TEST_F(GlTest, TheSplitScreensLdrSideIsLitByTheEightBitProbe) {
   }
 }
 
+RenderSettings chromeGrey(float yaw, float pitch) {
+  RenderSettings s = plainSettings();
+  s.showMesh = true;
+  s.material = display::Material::ChromeGrey;
+  s.camera.yawDegrees = yaw;
+  s.camera.pitchDegrees = pitch;
+  return s;
+}
+
 TEST_F(GlTest, ChromeGreyShowsAChromeBallLeftAndAnEighteenPercentGreyBallRight) {
   const int w = 192, h = 96;
   const auto balls = display::referenceBalls();
@@ -345,16 +354,11 @@ TEST_F(GlTest, ChromeGreyShowsAChromeBallLeftAndAnEighteenPercentGreyBallRight) 
     const Cubemap cube = makeCube(64, [](glm::vec3) { return glm::vec3(1.0f); });
     renderer().setEnvironment(cube);
     renderer().setLighting(preview::makeLighting(cubemapMipChain(cube)));
-    RenderSettings s = plainSettings();
-    s.showMesh = true;
-    s.material = display::Material::ChromeGrey;
-    s.camera.yawDegrees = 0;
-    s.camera.pitchDegrees = 0;
+    const RenderSettings s = chromeGrey(0, 0);
     const Image got = renderer().renderToImage(s, w, h, OutputKind::Linear);
     // Where each ball's centre lands: along the camera's right axis, left then right.
     const glm::mat4 vp = s.camera.projection(static_cast<float>(w) / h) * s.camera.view();
-    const glm::mat4 view = s.camera.view();
-    const glm::vec3 right(view[0][0], view[1][0], view[2][0]);
+    const glm::vec3 right = s.camera.right();
     std::array<int, 2> px{};
     for (int i = 0; i < 2; ++i) {
       const glm::vec4 c = vp * glm::vec4(balls[static_cast<std::size_t>(i)].offset * right, 1.0f);
@@ -373,14 +377,9 @@ TEST_F(GlTest, ChromeGreyShowsAChromeBallLeftAndAnEighteenPercentGreyBallRight) 
   const preview::ImageBasedLighting lighting = preview::makeLighting(cubemapMipChain(cube));
   renderer().setLighting(lighting);
   const PbrTwin twin{smoothSky, lighting};
-  RenderSettings s = plainSettings();
-  s.showMesh = true;
-  s.material = display::Material::ChromeGrey;
-  s.camera.yawDegrees = 40;
-  s.camera.pitchDegrees = 10;
+  const RenderSettings s = chromeGrey(40, 10);
   const Image got = renderer().renderToImage(s, w, h, OutputKind::Linear);
-  const glm::mat4 view = s.camera.view();
-  const glm::vec3 right(view[0][0], view[1][0], view[2][0]);
+  const glm::vec3 right = s.camera.right();
   std::vector<TracedSphere> spheres;
   for (const display::ReferenceBall& b : balls) {
     TracedSphere t;

@@ -77,6 +77,61 @@ void keyValue(std::vector<std::uint8_t>& b, const std::string& key, const std::s
   while (b.size() % 4) b.push_back(0);
 }
 
+// The key/value data: KTXorientation "rd", KTXwriter "probe" and the caller's pairs, sorted
+// byte-wise by key as the specification requires; reserved, empty or repeated keys refused.
+std::vector<std::uint8_t> keyValueData(const fs::path& path, const std::vector<std::pair<std::string, std::string>>& extra) {
+  std::vector<std::pair<std::string, std::string>> pairs = {{"KTXorientation", "rd"}, {"KTXwriter", "probe"}};
+  for (const auto& kv : extra) {
+    if (kv.first.empty() || kv.first == "KTXorientation" || kv.first == "KTXwriter" ||
+        kv.first.find('\0') != std::string::npos || kv.second.find('\0') != std::string::npos)
+      throw Error(path, "KTX2 key '" + kv.first + "' cannot be written");
+    pairs.push_back(kv);
+  }
+  std::sort(pairs.begin(), pairs.end());
+  for (std::size_t i = 1; i < pairs.size(); ++i)
+    if (pairs[i].first == pairs[i - 1].first) throw Error(path, "KTX2 key '" + pairs[i].first + "' given twice");
+  std::vector<std::uint8_t> kvd;
+  for (const auto& [key, value] : pairs) keyValue(kvd, key, value);
+  return kvd;
+}
+
+// The 80-byte header, up to the level index: the data format descriptor and the key/value data
+// are to follow that index (`levels` entries of 24 bytes) in this order, no supercompression.
+std::vector<std::uint8_t> ktx2Head(std::uint32_t format, int typeSize, int width, int height, int faces, int levels,
+                                   const std::vector<std::uint8_t>& dfd, const std::vector<std::uint8_t>& kvd) {
+  std::vector<std::uint8_t> head(kKtx2Identifier.begin(), kKtx2Identifier.end());
+  put32(head, format);
+  put32(head, static_cast<std::uint32_t>(typeSize));
+  put32(head, static_cast<std::uint32_t>(width));
+  put32(head, static_cast<std::uint32_t>(height));
+  put32(head, 0);  // pixelDepth
+  put32(head, 0);  // layerCount
+  put32(head, static_cast<std::uint32_t>(faces));
+  put32(head, static_cast<std::uint32_t>(levels));
+  put32(head, 0);  // supercompressionScheme
+  const std::size_t dfdOffset = 80 + 24u * static_cast<std::size_t>(levels), kvdOffset = dfdOffset + dfd.size();
+  put32(head, static_cast<std::uint32_t>(dfdOffset));
+  put32(head, static_cast<std::uint32_t>(dfd.size()));
+  put32(head, static_cast<std::uint32_t>(kvdOffset));
+  put32(head, static_cast<std::uint32_t>(kvd.size()));
+  put64(head, 0);  // sgdByteOffset
+  put64(head, 0);  // sgdByteLength
+  return head;
+}
+
+// File samples (little-endian halves, or floats) into floats.
+void decodeSamples(const std::vector<std::uint8_t>& raw, std::size_t channelBytes, std::vector<float>& out) {
+  if (channelBytes == 4) {
+    std::memcpy(out.data(), raw.data(), raw.size());
+    return;
+  }
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    half v;
+    v.setBits(static_cast<std::uint16_t>(raw[2 * i] | (raw[2 * i + 1] << 8)));
+    out[i] = v;
+  }
+}
+
 // RGBA samples of one face, rows [y0, y1), as file samples: finite, within half's range when
 // writing halves (counted when changed), alpha taken from the face or 1.
 std::uint64_t rgbaChunk(const Image& face, std::size_t first, std::size_t count, float* out, bool toHalfRange) {
@@ -140,37 +195,10 @@ void openKtx2(Ktx2Writer::State& st, const fs::path& path, int size, bool float3
   const std::size_t texelBytes = 4u * bytesPerChannel;
   st.alignment = float32 ? 16 : 8;  // lcm(texel block size, 4)
 
-  std::vector<std::uint8_t> head(kKtx2Identifier.begin(), kKtx2Identifier.end());
-  put32(head, float32 ? kVkR32G32B32A32Sfloat : kVkR16G16B16A16Sfloat);
-  put32(head, static_cast<std::uint32_t>(bytesPerChannel));  // typeSize
-  put32(head, static_cast<std::uint32_t>(size));
-  put32(head, static_cast<std::uint32_t>(size));
-  put32(head, 0);  // pixelDepth
-  put32(head, 0);  // layerCount
-  put32(head, 6);  // faceCount
-  put32(head, static_cast<std::uint32_t>(levels));
-  put32(head, 0);  // supercompressionScheme
   const std::vector<std::uint8_t> dfd = dataFormatDescriptor(bytesPerChannel);
-  std::vector<std::pair<std::string, std::string>> pairs = {{"KTXorientation", "rd"}, {"KTXwriter", "probe"}};
-  for (const auto& kv : extra) {
-    if (kv.first.empty() || kv.first == "KTXorientation" || kv.first == "KTXwriter" ||
-        kv.first.find('\0') != std::string::npos || kv.second.find('\0') != std::string::npos)
-      throw Error(path, "KTX2 key '" + kv.first + "' cannot be written");
-    pairs.push_back(kv);
-  }
-  std::sort(pairs.begin(), pairs.end());  // byte-wise by key, as the specification requires
-  for (std::size_t i = 1; i < pairs.size(); ++i)
-    if (pairs[i].first == pairs[i - 1].first) throw Error(path, "KTX2 key '" + pairs[i].first + "' given twice");
-  std::vector<std::uint8_t> kvd;
-  for (const auto& [key, value] : pairs) keyValue(kvd, key, value);
-  const std::size_t indexEnd = 80 + 24u * levels;
-  const std::size_t dfdOffset = indexEnd, kvdOffset = dfdOffset + dfd.size();
-  put32(head, static_cast<std::uint32_t>(dfdOffset));
-  put32(head, static_cast<std::uint32_t>(dfd.size()));
-  put32(head, static_cast<std::uint32_t>(kvdOffset));
-  put32(head, static_cast<std::uint32_t>(kvd.size()));
-  put64(head, 0);  // sgdByteOffset
-  put64(head, 0);  // sgdByteLength
+  const std::vector<std::uint8_t> kvd = keyValueData(path, extra);
+  std::vector<std::uint8_t> head = ktx2Head(float32 ? kVkR32G32B32A32Sfloat : kVkR16G16B16A16Sfloat, bytesPerChannel,
+                                            size, size, 6, levels, dfd, kvd);
   const std::size_t levelIndexAt = head.size();
   for (int l = 0; l < levels; ++l) {
     put64(head, 0);
@@ -290,36 +318,11 @@ WriteReport writeKtx2(const fs::path& path, const Cubemap& cube, const Ktx2Optio
 WriteReport writeKtx2Table(const fs::path& path, const Image& table, const Ktx2Options& options) {
   if (table.width <= 0 || table.height <= 0 || table.channels < 2) throw Error(path, "cannot write an empty or one-channel table");
   const int bytesPerChannel = options.float32 ? 4 : 2;
-  std::vector<std::uint8_t> head(kKtx2Identifier.begin(), kKtx2Identifier.end());
-  put32(head, options.float32 ? kVkR32G32Sfloat : kVkR16G16Sfloat);
-  put32(head, static_cast<std::uint32_t>(bytesPerChannel));  // typeSize
-  put32(head, static_cast<std::uint32_t>(table.width));
-  put32(head, static_cast<std::uint32_t>(table.height));
-  put32(head, 0);  // pixelDepth
-  put32(head, 0);  // layerCount
-  put32(head, 1);  // faceCount
-  put32(head, 1);  // levelCount
-  put32(head, 0);  // supercompressionScheme
   const std::vector<std::uint8_t> dfd = dataFormatDescriptor(bytesPerChannel, 2);
-  std::vector<std::pair<std::string, std::string>> pairs = {{"KTXorientation", "rd"}, {"KTXwriter", "probe"}};
-  for (const auto& kv : options.keyValues) {
-    if (kv.first.empty() || kv.first == "KTXorientation" || kv.first == "KTXwriter" ||
-        kv.first.find('\0') != std::string::npos || kv.second.find('\0') != std::string::npos)
-      throw Error(path, "KTX2 key '" + kv.first + "' cannot be written");
-    pairs.push_back(kv);
-  }
-  std::sort(pairs.begin(), pairs.end());
-  for (std::size_t i = 1; i < pairs.size(); ++i)
-    if (pairs[i].first == pairs[i - 1].first) throw Error(path, "KTX2 key '" + pairs[i].first + "' given twice");
-  std::vector<std::uint8_t> kvd;
-  for (const auto& [key, value] : pairs) keyValue(kvd, key, value);
-  const std::size_t dfdOffset = 80 + 24, kvdOffset = dfdOffset + dfd.size();
-  put32(head, static_cast<std::uint32_t>(dfdOffset));
-  put32(head, static_cast<std::uint32_t>(dfd.size()));
-  put32(head, static_cast<std::uint32_t>(kvdOffset));
-  put32(head, static_cast<std::uint32_t>(kvd.size()));
-  put64(head, 0);  // sgdByteOffset
-  put64(head, 0);  // sgdByteLength
+  const std::vector<std::uint8_t> kvd = keyValueData(path, options.keyValues);
+  std::vector<std::uint8_t> head = ktx2Head(options.float32 ? kVkR32G32Sfloat : kVkR16G16Sfloat, bytesPerChannel,
+                                            table.width, table.height, 1, 1, dfd, kvd);
+  const std::size_t kvdOffset = 80 + 24 + dfd.size();
   const std::size_t alignment = options.float32 ? 8 : 4;  // lcm(texel block size, 4)
   const std::size_t dataOffset = (kvdOffset + kvd.size() + alignment - 1) / alignment * alignment;
   const std::size_t texels = table.pixelCount(), bytes = texels * 2 * bytesPerChannel;
@@ -473,15 +476,7 @@ Cubemap readKtx2(const fs::path& path, const ReadLimits& limits, Ktx2Header* hea
   for (Image& face : cube.faces) {
     if (!in.read(reinterpret_cast<char*>(raw.data()), static_cast<std::streamsize>(raw.size())))
       throw Error(path, "truncated KTX2 face data");
-    if (channelBytes == 4) {
-      std::memcpy(face.pixels.data(), raw.data(), raw.size());
-    } else {
-      for (std::size_t i = 0; i < face.pixels.size(); ++i) {
-        half v;
-        v.setBits(static_cast<std::uint16_t>(raw[2 * i] | (raw[2 * i + 1] << 8)));
-        face.pixels[i] = v;
-      }
-    }
+    decodeSamples(raw, channelBytes, face.pixels);
   }
   return cube;
 }
@@ -499,15 +494,7 @@ Image readKtx2Table(const fs::path& path, const ReadLimits& limits, Ktx2Header* 
   std::vector<std::uint8_t> raw(image.pixels.size() * channelBytes);
   if (!in.read(reinterpret_cast<char*>(raw.data()), static_cast<std::streamsize>(raw.size())))
     throw Error(path, "truncated KTX2 table data");
-  if (channelBytes == 4) {
-    std::memcpy(image.pixels.data(), raw.data(), raw.size());
-  } else {
-    for (std::size_t i = 0; i < image.pixels.size(); ++i) {
-      half v;
-      v.setBits(static_cast<std::uint16_t>(raw[2 * i] | (raw[2 * i + 1] << 8)));
-      image.pixels[i] = v;
-    }
-  }
+  decodeSamples(raw, channelBytes, image.pixels);
   return image;
 }
 
