@@ -20,16 +20,25 @@ void checkBands(int bands) {
 
 }  // namespace
 
-std::vector<double> shBasis(int bands, const Vec3& d) {
-  checkBands(bands);
+namespace {
+
+// The basis into b[0 .. bands^2), no allocation (the projections call it per texel).
+inline void basisInto(int bands, const Vec3& d, double* b) {
   const double x = d.x, y = d.y, z = d.z;
-  std::vector<double> b(static_cast<std::size_t>(bands * bands));
   b[0] = 0.282095;
   if (bands >= 2) b[1] = 0.488603 * y, b[2] = 0.488603 * z, b[3] = 0.488603 * x;
   if (bands >= 3) {
     b[4] = 1.092548 * x * y, b[5] = 1.092548 * y * z, b[6] = 0.315392 * (3 * z * z - 1);
     b[7] = 1.092548 * x * z, b[8] = 0.546274 * (x * x - y * y);
   }
+}
+
+}  // namespace
+
+std::vector<double> shBasis(int bands, const Vec3& d) {
+  checkBands(bands);
+  std::vector<double> b(static_cast<std::size_t>(bands * bands));
+  basisInto(bands, d, b.data());
   return b;
 }
 
@@ -44,7 +53,8 @@ SphericalHarmonics accumulate(int bands, int rows, int threads, Each&& each) {
   detail::parallelFor(rows, threads, [&](int row) {
     auto& s = sums[row];
     each(row, [&](const Vec3& d, double w, const float* c) {
-      const std::vector<double> basis = shBasis(bands, d);
+      double basis[9];
+      basisInto(bands, d, basis);
       for (int i = 0; i < count; ++i)
         for (int k = 0; k < 3; ++k) s[i][k] += w * basis[i] * c[k];
     });
@@ -76,10 +86,26 @@ SphericalHarmonics projectShLatLong(const Image& latlong, int bands, int threads
   checkBands(bands);
   if (latlong.width < 2 || latlong.height < 1 || latlong.channels < 3) throw Error("spherical harmonics need an RGB lat-long");
   const LayoutGeometry g = LayoutGeometry::of(Layout::LatLong, latlong.width, latlong.height);
-  return accumulate(bands, latlong.height, threads, [&](int y, auto&& add) {
-    for (int x = 0; x < latlong.width; ++x)
-      if (const std::optional<Vec3> d = pixelToDirection(g, x + 0.5, y + 0.5))
-        add(*d, solidAnglePerPixel(g, x + 0.5, y + 0.5), latlong.pixel(x, y));
+  // A lat-long's direction is a column's horizontal heading times the row's cos(latitude), with
+  // the row's height as y (+Y up), and its solid angle the row's: both tabulated once, from
+  // pixelToDirection and solidAnglePerPixel themselves, so the sum is theirs without per-pixel
+  // trigonometry.
+  const int w = latlong.width, h = latlong.height;
+  std::vector<double> hx(static_cast<std::size_t>(w)), hz(static_cast<std::size_t>(w));
+  for (int x = 0; x < w; ++x) {
+    const Vec3 d = pixelToDirection(g, x + 0.5, 0.5 * h).value_or(Vec3(0.0));
+    const double len = std::hypot(d.x, d.z);
+    hx[static_cast<std::size_t>(x)] = len > 0 ? d.x / len : 0.0;
+    hz[static_cast<std::size_t>(x)] = len > 0 ? d.z / len : 0.0;
+  }
+  return accumulate(bands, h, threads, [&](int y, auto&& add) {
+    const std::optional<Vec3> first = pixelToDirection(g, 0.5, y + 0.5);
+    if (!first) return;
+    const double up = first->y, across = std::sqrt(std::max(0.0, 1 - up * up));
+    const double solid = solidAnglePerPixel(g, 0.5, y + 0.5);
+    for (int x = 0; x < w; ++x)
+      add(Vec3(hx[static_cast<std::size_t>(x)] * across, up, hz[static_cast<std::size_t>(x)] * across), solid,
+          latlong.pixel(x, y));
   });
 }
 
