@@ -588,24 +588,46 @@ TEST_F(GlTest, TheHdrBufferKeepsValuesAboveOneAndTheLdrSideClamps) {
 }
 
 TEST_F(GlTest, AutoExposureMetersTheSceneAndAdaptsOverTime) {
-  const float L = 4.0f;  // a uniform grey sky of luminance L
-  renderer().setEnvironment(makeCube(64, [&](glm::vec3) { return glm::vec3(L); }));
+  // A sky whose luminance spans 2^-8 .. 2^8 across the view: its log-average is that of no single
+  // pixel (the centre's is checked to be over a stop away), so a meter that read one pixel, or a
+  // reduction that lost the grid's cells, would be off. At 256 x 128 the GPU's grid has one cell
+  // per pixel, so the CPU twin's log-average of the scene buffer is the same sum.
+  renderer().setEnvironment(makeCube(128, rampSky));
   RenderSettings s = plainSettings();
   s.autoExposure = true;
   s.adaptation.tauSeconds = 0.5f;
-  renderer().renderToImage(s, 128, 64, OutputKind::Linear, -1.0);  // reset: adapted at once
-  const float target = display::autoExposureStops(std::log(1e-4f + L), s.adaptation);
-  EXPECT_NEAR(renderer().lastExposureStops(), target, 1e-3) << "want log2(0.18 / 4)";
-  // The sky drops to L / 16: after one tau the exposure has gone 63.2 % of the way.
-  renderer().setEnvironment(makeCube(64, [&](glm::vec3) { return glm::vec3(L / 16); }));
-  renderer().renderToImage(s, 128, 64, OutputKind::Linear, s.adaptation.tauSeconds);
-  const float newTarget = display::autoExposureStops(std::log(1e-4f + L / 16), s.adaptation);
-  const float want = display::adaptStops(target, newTarget, s.adaptation.tauSeconds, s.adaptation.tauSeconds);
-  EXPECT_NEAR(renderer().lastExposureStops(), want, 1e-3);
-  EXPECT_NEAR((want - target) / (newTarget - target), 1 - std::exp(-1.0f), 1e-4);
-  // The linear output is then the sky times 2^exposure.
-  const Image out = renderer().renderToImage(s, 128, 64, OutputKind::Linear, 100.0);
-  EXPECT_NEAR(out.at(64, 32, 1), 0.18, 0.18 * 2e-3) << "metered to middle grey";
+  s.camera.yawDegrees = 50;  // an asymmetric view: the centre is not the average
+  s.camera.pitchDegrees = 20;
+  const int w = 256, h = 128;
+  renderer().renderToImage(s, w, h, OutputKind::Linear, -1.0);  // reset: adapted at once
+  const Image scene = renderer().readSceneBuffer();
+  const float logAverage = std::log(display::logAverageLuminance(scene));
+  const float target = display::autoExposureStops(logAverage, s.adaptation);
+  const float* c = scene.pixel(w / 2, h / 2);
+  const float centre = display::autoExposureStops(std::log(1e-4f + display::luminance(glm::vec3(c[0], c[1], c[2]))), s.adaptation);
+  std::printf("auto-exposure: %.4f stops from the log-average, %.4f from the centre pixel, GPU %.4f\n", target,
+              centre, renderer().lastExposureStops());
+  EXPECT_GT(std::abs(centre - target), 1.0f) << "the scene must not be metered right by one pixel";
+  EXPECT_NEAR(renderer().lastExposureStops(), target, 2e-3);
+  // The sky drops by 4 stops: frame by frame the exposure follows the closed form
+  // target' + (target - target') exp(-t / tau), however the time is split.
+  const Cubemap darker = makeCube(128, [](glm::vec3 d) { return rampSky(d) / 16.0f; });
+  renderer().setEnvironment(darker);
+  Image dimmed = scene;
+  for (float& v : dimmed.pixels) v /= 16.0f;
+  const float newTarget = display::autoExposureStops(std::log(display::logAverageLuminance(dimmed)), s.adaptation);
+  std::printf("auto-exposure after the sky drops 4 stops: target %.4f\n", newTarget);
+  // (Less than 4 stops: the dim pixels near the log's epsilon, 1e-4, move less.) Neither target
+  // is at a limit, so the closed form is tested, not a clamp.
+  EXPECT_GT(newTarget - target, 1.0f);
+  EXPECT_LT(newTarget, s.adaptation.maxStops - 1.0f);
+  double t = 0;
+  for (double dt : {0.1, 0.05, 0.2, 0.15}) {
+    renderer().renderToImage(s, w, h, OutputKind::Linear, dt);
+    t += dt;
+    const float want = newTarget + (target - newTarget) * static_cast<float>(std::exp(-t / s.adaptation.tauSeconds));
+    EXPECT_NEAR(renderer().lastExposureStops(), want, 3e-3) << "after " << t << " s";
+  }
 }
 
 }  // namespace
