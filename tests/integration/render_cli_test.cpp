@@ -8,6 +8,12 @@
 #include <nlohmann/json.hpp>
 
 #include "probe/core/image_io.h"
+#include <glm/vec3.hpp>
+#include "probe/layout/cubemap.h"
+#include "probe/layout/probe_file.h"
+#include "probe/layout/convert.h"
+#include "probe/display/tonemap.h"
+#include "probe/display/metering.h"
 #include "support/paths.h"
 #include "support/run.h"
 #include "support/temp_dir.h"
@@ -74,6 +80,62 @@ TEST(RenderCli, TheSplitScreenAndEveryToneMapRender) {
                            "--view", "Log"});
   EXPECT_EQ(r.exitCode, 0) << r.err;
   EXPECT_NE(r.out.find("sRGB / Log"), std::string::npos) << r.out;
+}
+
+TEST(RenderCli, EveryToneMapAndTheSplitScreenWriteTheirCpuTwinsPixels) {
+  // A sky of 16 above the horizon and 1/16 below (values on both sides of 1, log-average 1),
+  // rendered at --raw-exposure -2 with no bloom. Left of the divider (HDR) the corners are the
+  // tone-mapped sky; right of it, the 8-bit photograph at the probe's metered exposure m: 16 2^m
+  // clips to 1, 1/16 2^m rounds to a few codes, each divided by 2^m again, then tone-mapped. Every
+  // corner's 8-bit code against display::applyToneMap and displayEncode, within 1 code.
+  test::TempDir dir;
+  const std::string sky = (dir / "sky.exr").string();
+  Image latlong(256, 128, 3);
+  for (int y = 0; y < 128; ++y)
+    for (int x = 0; x < 256; ++x)
+      for (int c = 0; c < 3; ++c) latlong.at(x, y, c) = y < 64 ? 16.0f : 1.0f / 16;
+  writeImage(sky, latlong);
+  // The metered exposure, made as the renderer's loader makes it.
+  const LoadedProbe probe = loadProbe(sky);
+  const float m = display::meterEnvironment(cubemapMipChain(convertToCubemap(probe.environment(), probe.defaultFaceSize())));
+  auto photograph = [&](float v) {
+    const float x = std::min(1.0f, v * std::exp2(m));
+    return std::round(x * 255.0f) / 255.0f * std::exp2(-m);
+  };
+  std::printf("metered %.4f stops; the photograph holds %.4f and %.5f\n", m, photograph(16), photograph(1.0f / 16));
+  EXPECT_LT(photograph(16), 8.0f);                 // clipped
+  EXPECT_NE(photograph(1.0f / 16), 1.0f / 16);     // quantised
+  for (const char* op : {"seed", "reinhard", "aces", "neutral", "linear"}) {
+    const fs::path out = dir / (std::string(op) + ".png");
+    const auto r = runProbe({"render", sky, "-o", out.string(), "--size", "160x90", "--tonemap", op, "--split", "0.5",
+                             "--raw-exposure", "--exposure", "-2", "--bloom", "0", "--camera", "0,0,3", "--material",
+                             "reflect"});
+    ASSERT_EQ(r.exitCode, 0) << op << ": " << r.err;
+    const CodeImage codes = readCodeImage(out);
+    display::ToneMapParams params;
+    params.exposureStops = -2;
+    const auto op_ = display::parseToneMap(op);
+    ASSERT_TRUE(op_);
+    auto expected = [&](float v) {
+      return std::lround(255.0f * display::displayEncode(display::applyToneMap(*op_, params, glm::vec3(v))).g);
+    };
+    struct Corner {
+      int x, y;
+      float value;
+      const char* what;
+    };
+    const int w = codes.width, h = codes.height;
+    for (const Corner& c : {Corner{2, 2, 16.0f, "HDR sky"}, Corner{2, h - 3, 1.0f / 16, "HDR ground"},
+                            Corner{w - 3, 2, photograph(16.0f), "LDR sky"},
+                            Corner{w - 3, h - 3, photograph(1.0f / 16), "LDR ground"}}) {
+      const long got = codes.at(c.x, c.y, 1), want = expected(c.value);
+      EXPECT_LE(std::abs(got - want), 1) << op << " " << c.what << ": code " << got << ", want " << want;
+    }
+    // The two sides differ where the photograph clipped (the sky), unless the curve clips both.
+    if (expected(16.0f) != expected(photograph(16.0f))) {
+      EXPECT_NE(codes.at(2, 2, 1), codes.at(w - 3, 2, 1)) << op;
+    }
+  }
 }
 
 TEST(RenderCli, EightBitProbeIsDecodedToLinear) {
