@@ -35,7 +35,7 @@ probe_integration_test(exrenvmap_cli_test 120 exrenvmap_cli_test.cpp OpenEXR::Op
 # be neither attributed nor suppressed by name; ASan's other checks and UBSan stay on.
 add_executable(render_cli_test render_cli_test.cpp)
 target_link_libraries(render_cli_test PRIVATE probe::probe probe::test_support GTest::gtest_main
-  probe::build_flags nlohmann_json::nlohmann_json)
+  probe::build_flags nlohmann_json::nlohmann_json PkgConfig::OCIO)
 add_dependencies(render_cli_test probe_cli)
 gtest_discover_tests(render_cli_test
   WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}"

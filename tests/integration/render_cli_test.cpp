@@ -2,10 +2,12 @@
 // outputs, the values synthetic key presses change, and one clear line for bad input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <OpenColorIO/OpenColorIO.h>
 
 #include "probe/core/image_io.h"
 #include <glm/vec3.hpp>
@@ -134,6 +136,43 @@ TEST(RenderCli, EveryToneMapAndTheSplitScreenWriteTheirCpuTwinsPixels) {
     // The two sides differ where the photograph clipped (the sky), unless the curve clips both.
     if (expected(16.0f) != expected(photograph(16.0f))) {
       EXPECT_NE(codes.at(2, 2, 1), codes.at(w - 3, 2, 1)) << op;
+    }
+  }
+}
+
+TEST(RenderCli, OcioViewsWriteWhatOpenColorIOsCpuProcessorGives) {
+  // The same two-valued sky through the sample config's views: each corner's code is OCIO's own
+  // CPU processor applied to the exposed value (clamped to the 8-bit target), within 1 code.
+  namespace OCIO = OCIO_NAMESPACE;
+  test::TempDir dir;
+  const std::string sky = (dir / "sky.exr").string();
+  Image latlong(64, 32, 3);
+  for (int y = 0; y < 32; ++y)
+    for (int x = 0; x < 64; ++x)
+      for (int c = 0; c < 3; ++c) latlong.at(x, y, c) = y < 16 ? 3.0f : 0.05f;
+  writeImage(sky, latlong);
+  const std::string config = std::string(PROBE_SOURCE_DIR) + "/samples/ocio/config.ocio";
+  auto cfg = OCIO::Config::CreateFromFile(config.c_str());
+  for (const char* view : {"Standard", "Log"}) {
+    const fs::path out = dir / (std::string(view) + ".png");
+    const auto r = runProbe({"render", sky, "-o", out.string(), "--size", "96x64", "--tonemap", "ocio", "--ocio-config",
+                             config, "--view", view, "--raw-exposure", "--exposure", "-1", "--bloom", "0", "--camera",
+                             "0,0,3", "--material", "reflect"});
+    ASSERT_EQ(r.exitCode, 0) << view << ": " << r.err;
+    auto transform = OCIO::DisplayViewTransform::Create();
+    transform->setSrc(OCIO::ROLE_SCENE_LINEAR);
+    transform->setDisplay("sRGB");
+    transform->setView(view);
+    auto cpu = cfg->getProcessor(transform)->getDefaultCPUProcessor();
+    auto expected = [&](float v) {
+      float rgb[3] = {v * 0.5f, v * 0.5f, v * 0.5f};  // exposure -1
+      cpu->applyRGB(rgb);
+      return std::lround(255.0f * std::clamp(rgb[1], 0.0f, 1.0f));
+    };
+    const CodeImage codes = readCodeImage(out);
+    for (auto [y, v] : {std::pair{2, 3.0f}, std::pair{codes.height - 3, 0.05f}}) {
+      const long got = codes.at(2, y, 1), want = expected(v);
+      EXPECT_LE(std::abs(got - want), 1) << view << " value " << v << ": code " << got << ", want " << want;
     }
   }
 }
