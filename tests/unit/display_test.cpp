@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numbers>
 #include <vector>
@@ -435,6 +436,63 @@ TEST(ShadePbr, ShIrradianceAndDfgLookupsAgreeWithTheLibrary) {
   EXPECT_FLOAT_EQ(at.y, t.at(2, 5, 1));
   const glm::vec2 mid = sampleDfg(t, 3.0f / 8, 5.5f / 8);
   EXPECT_NEAR(mid.x, 0.5f * (t.at(2, 5, 0) + t.at(3, 5, 0)), 1e-6f);
+}
+
+// The published kernels, written out independently of the twins. Jimenez 2014 (slides 146-149):
+// the 13-tap downsample is five overlapping 4 x 4 boxes of source texels, the one centred on the
+// destination texel weighted 0.5 and the four offset by one source texel diagonally 0.125 each;
+// the upsample is the 3 x 3 tent (1 2 1; 2 4 2; 1 2 1) / 16 at one destination texel's spacing.
+float boxMean4(const Image& src, int x0, int y0, int c) {
+  double sum = 0;
+  for (int y = y0; y < y0 + 4; ++y)
+    for (int x = x0; x < x0 + 4; ++x)
+      sum += src.at(std::clamp(x, 0, src.width - 1), std::clamp(y, 0, src.height - 1), c);
+  return static_cast<float>(sum / 16);
+}
+
+float bilinearClamped(const Image& img, double x, double y, int c) {  // x, y in texels; centres at k + 0.5
+  const double fx = x - 0.5, fy = y - 0.5;
+  const int x0 = static_cast<int>(std::floor(fx)), y0 = static_cast<int>(std::floor(fy));
+  const double tx = fx - x0, ty = fy - y0;
+  auto at = [&](int xx, int yy) {
+    return static_cast<double>(img.at(std::clamp(xx, 0, img.width - 1), std::clamp(yy, 0, img.height - 1), c));
+  };
+  return static_cast<float>((1 - ty) * ((1 - tx) * at(x0, y0) + tx * at(x0 + 1, y0)) +
+                            ty * ((1 - tx) * at(x0, y0 + 1) + tx * at(x0 + 1, y0 + 1)));
+}
+
+TEST(Bloom, TheFiltersAreThePublishedKernels) {
+  Image src(16, 12, 3);
+  std::uint32_t seed = 12345;
+  for (float& v : src.pixels) {
+    seed = seed * 1664525u + 1013904223u;
+    v = static_cast<float>(seed >> 8) / 16777216.0f * 10.0f;
+  }
+  const Image down = bloomDownsample(src, 8, 6);
+  double worstDown = 0;
+  for (int j = 0; j < 6; ++j)
+    for (int i = 0; i < 8; ++i)
+      for (int c = 0; c < 3; ++c) {
+        const float want = 0.5f * boxMean4(src, 2 * i - 1, 2 * j - 1, c) +
+                           0.125f * (boxMean4(src, 2 * i - 2, 2 * j - 2, c) + boxMean4(src, 2 * i, 2 * j - 2, c) +
+                                     boxMean4(src, 2 * i - 2, 2 * j, c) + boxMean4(src, 2 * i, 2 * j, c));
+        worstDown = std::max(worstDown, std::abs(double(down.at(i, j, c)) - want));
+      }
+  const Image up = bloomUpsampleTent(down, 16, 12);
+  double worstUp = 0;
+  const double tent[3] = {0.25, 0.5, 0.25};
+  for (int j = 0; j < 12; ++j)
+    for (int i = 0; i < 16; ++i)
+      for (int c = 0; c < 3; ++c) {
+        double want = 0;
+        for (int b = -1; b <= 1; ++b)
+          for (int a = -1; a <= 1; ++a)  // one destination texel = half a coarse texel
+            want += tent[a + 1] * tent[b + 1] * bilinearClamped(down, (i + 0.5 + a) / 2, (j + 0.5 + b) / 2, c);
+        worstUp = std::max(worstUp, std::abs(double(up.at(i, j, c)) - want));
+      }
+  std::printf("published kernels: downsample within %.3g, tent within %.3g (values up to 10)\n", worstDown, worstUp);
+  EXPECT_LT(worstDown, 1e-5);  // float rounding of sums of values up to 10
+  EXPECT_LT(worstUp, 1e-5);
 }
 
 TEST(BloomLevels, CountAndSizes) {
