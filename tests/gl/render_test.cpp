@@ -559,30 +559,49 @@ TEST_F(GlTest, OneStopMoreExposureDoublesTheLinearOutput) {
   EXPECT_LE(worst, 1e-6);  // exp2(1) times the same float values: exact up to float rounding
 }
 
-TEST_F(GlTest, TheHdrBufferKeepsValuesAboveOneAndTheLdrSideClamps) {
-  renderer().setEnvironment(makeCube(128, [](glm::vec3 d) { return 4.0f * smoothSky(d); }));
+TEST_F(GlTest, TheHdrBufferKeepsValuesAboveOneAndTheLdrSideIsTheEightBitPhotograph) {
+  // A sky from 1/16 to 16 (values on both sides of 1), its 8-bit photograph taken at -1 stop. The
+  // LDR side must show, pixel by pixel, what that photograph holds: the HDR render's value v
+  // (from an unsplit render) times 2^-1, clamped to [0, 1], in 8-bit steps, times 2 again. The
+  // cube is coarse against the screen, so both sides read level 0 bilinearly; quantising texels
+  // before the lookup and the 8-bit target after it make 1.5 codes of difference at most, away
+  // from the clip.
+  auto sky = [](glm::vec3 d) { return std::exp2(3.0f * d.x + 1.0f * d.y) * glm::vec3(1.0f, 0.8f, 0.6f); };
+  const float stops = -1.0f;
+  renderer().setEnvironment(makeCube(32, sky), {}, stops);
   RenderSettings s = plainSettings();
+  s.camera.fovYDegrees = 100;
+  s.camera.yawDegrees = -10;
+  const int w = 256, h = 128;
+  const Image whole = renderer().renderToImage(s, w, h, OutputKind::Linear);
   s.split = true;
   s.splitPosition = 0.5f;
-  const int w = 128, h = 64;
   const Image out = renderer().renderToImage(s, w, h, OutputKind::Linear);
-  double leftMax = 0, rightMax = 0, rightMin = 1e9;
+  double leftMax = 0, worst = 0;
+  int clipped = 0, below = 0;
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
       for (int c = 0; c < 3; ++c) {
-        const double v = out.at(x, y, c);
-        if (x < w / 2) leftMax = std::max(leftMax, v);
-        else {
-          rightMax = std::max(rightMax, v);
-          rightMin = std::min(rightMin, v);
+        const double v = whole.at(x, y, c);
+        if (x < w / 2) {
+          leftMax = std::max(leftMax, double(out.at(x, y, c)));
+          continue;
         }
+        if (x < w / 2 + 2) continue;  // the divider's column
+        const double exposed = v * std::exp2(stops);
+        // Within 10 % of the clip a texel on the far side of it is in the bilinear mix: left out.
+        if (exposed > 0.9 && exposed < 1.1) continue;
+        const double want = std::round(std::clamp(exposed, 0.0, 1.0) * 255) / 255 * std::exp2(-stops);
+        exposed >= 1.0 ? ++clipped : ++below;
+        worst = std::max(worst, std::abs(out.at(x, y, c) - want) / std::exp2(-stops) * 255);
       }
-  EXPECT_GT(leftMax, 4.0) << "the RGBA16F buffer clipped";
-  EXPECT_LE(rightMax, 1.0) << "the 8-bit side did not clamp";
-  EXPECT_GT(rightMin, 0.2) << "the 8-bit side lost the image";
+  std::printf("LDR side against the 8-bit photograph: worst %.2f codes over %d clipped and %d unclipped values\n",
+              worst, clipped, below);
+  EXPECT_GT(leftMax, 1.5) << "the RGBA16F buffer clipped at 1";
+  EXPECT_GT(clipped, 1000);  // both sides of 1 are in view
+  EXPECT_GT(below, 1000);
+  EXPECT_LE(worst, 1.5);
   // Left of the divider the render equals the unsplit one.
-  s.split = false;
-  const Image whole = renderer().renderToImage(s, w, h, OutputKind::Linear);
   const auto d = compareImages(out, whole, 0.0, [&](int x, int) { return x < w / 2; });
   EXPECT_EQ(d.worst, 0.0) << d.describe();
 }
