@@ -147,14 +147,14 @@ std::string describeStateJson(const ViewerState& st) {
       "\"threshold\": %.6g, \"reflect\": %.6g, \"eta\": %.6g, \"eta_rgb\": [%.6g, %.6g, %.6g], "
       "\"fresnel\": [%.6g, %.6g, %.6g], \"color\": [%.6g, %.6g, %.6g], \"roughness\": %.6g, "
       "\"metallic\": %.6g, \"split\": %s, "
-      "\"split_position\": %.6g, \"camera\": [%.6g, %.6g, %.6g], \"help\": %s}",
+      "\"split_position\": %.6g, \"camera\": [%.6g, %.6g, %.6g], \"help\": %s, \"overlay\": %s}",
       st.probeIndex, st.meshIndex, display::materialName(s.material).data(),
       display::toneMapName(s.toneMap).data(), s.useOcio ? "true" : "false",
       s.toneMapParams.exposureStops, s.autoExposure ? "true" : "false", s.bloom ? "true" : "false",
       s.bloomIntensity, s.bloomThreshold, m.reflectFactor, m.eta, m.etaRgb.r, m.etaRgb.g, m.etaRgb.b,
       m.fresnelBias, m.fresnelScale, m.fresnelPower, m.color.r, m.color.g, m.color.b, m.roughness,
       m.metallic, s.split ? "true" : "false", s.splitPosition, s.camera.yawDegrees, s.camera.pitchDegrees,
-      s.camera.distance, st.showHelp ? "true" : "false");
+      s.camera.distance, st.showHelp ? "true" : "false", st.showOverlay ? "true" : "false");
   return buf;
 }
 

@@ -280,6 +280,37 @@ void drawOverlay(Viewer& v, const Renderer& renderer, double frameMs, const std:
   }
 }
 
+// One script item played through the callbacks installed on the window, as GLFW calls them for
+// real input (ImGui's, which chain to the viewer's): a key is pressed and released, a drag is a
+// cursor move to the window's lower right quarter, a press, a move by (dx, dy) and a release, a
+// scroll is a scroll event. So the script tests the same path a user's keys and mouse take.
+void playThroughCallbacks(GLFWwindow* window, const ScriptItem& item) {
+  if (item.isScroll) {
+    const GLFWscrollfun scroll = glfwSetScrollCallback(window, nullptr);
+    glfwSetScrollCallback(window, scroll);
+    if (scroll) scroll(window, 0.0, item.scroll);
+  } else if (item.button >= 0) {
+    const GLFWcursorposfun cursor = glfwSetCursorPosCallback(window, nullptr);
+    glfwSetCursorPosCallback(window, cursor);
+    const GLFWmousebuttonfun button = glfwSetMouseButtonCallback(window, nullptr);
+    glfwSetMouseButtonCallback(window, button);
+    if (!cursor || !button) return;
+    int w = 0, h = 0;
+    glfwGetWindowSize(window, &w, &h);
+    const double x = 0.75 * w, y = 0.75 * h;  // away from the overlay at the top left
+    cursor(window, x, y);
+    button(window, item.button, GLFW_PRESS, 0);
+    cursor(window, x + item.dx, y + item.dy);
+    button(window, item.button, GLFW_RELEASE, 0);
+  } else {
+    const GLFWkeyfun key = glfwSetKeyCallback(window, nullptr);
+    glfwSetKeyCallback(window, key);
+    if (!key) return;
+    key(window, item.key, 0, GLFW_PRESS, item.mods);
+    key(window, item.key, 0, GLFW_RELEASE, item.mods);
+  }
+}
+
 void screenshot(Viewer& v, const Renderer& renderer, int w, int h) {
   std::vector<unsigned char> rgba(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 4);
   glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
@@ -335,8 +366,8 @@ int runViewer(const ViewerOptions& o) {
   glfwSetMouseButtonCallback(window, [](GLFWwindow* w, int button, int action, int) {
     Viewer& self = Viewer::of(w);
     if (button > 1) return;
+    // A drag starts where the cursor last was (the cursor callback keeps lastX, lastY).
     self.dragging[button] = action == GLFW_PRESS && !ImGui::GetIO().WantCaptureMouse;
-    glfwGetCursorPos(w, &self.lastX, &self.lastY);
   });
   glfwSetCursorPosCallback(window, [](GLFWwindow* w, double x, double y) {
     Viewer& self = Viewer::of(w);
@@ -434,10 +465,7 @@ int runViewer(const ViewerOptions& o) {
 
       if (ready) {
         if (scriptPos < script.size()) {
-          const ScriptItem& item = script[scriptPos++];
-          if (item.isScroll) v.controls.scroll(item.scroll);
-          else if (item.button >= 0) v.controls.drag(item.button, item.dx, item.dy);
-          else v.controls.pressKey(item.key, item.mods);
+          playThroughCallbacks(window, script[scriptPos++]);
         } else if (o.frames > 0 && ++framesAfterScript >= o.frames) {
           break;
         }

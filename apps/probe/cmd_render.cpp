@@ -70,7 +70,7 @@ int runRender(const RenderCliOptions& o) {
               "cube faces %d; %s in %.0f ms\n",
               o.output.c_str(), width, height, display::materialName(settings.material).data(),
               mesh.name.c_str(),
-              wantsOcio ? ("OCIO " + renderer.ocioDescription()).c_str()
+              settings.useOcio ? ("OCIO " + renderer.ocioDescription()).c_str()
                         : (linear ? "linear HDR" : display::toneMapName(settings.toneMap).data()),
               renderer.lastExposureStops(), renderer.bloomLevels(), environment.description.c_str(),
               environment.cube().size, preview::gl::describeCurrentContext().c_str(), ms);

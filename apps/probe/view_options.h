@@ -121,12 +121,16 @@ struct ViewOptions {
     auto m = display::parseMaterial(material);
     if (!m) throw Error("--material " + material + ": use " + display::materialChoices());
     s.material = *m;
-    wantsOcio = toneMap == "ocio";
-    if (!wantsOcio) {
+    // An OCIO view is set up for --tonemap ocio, and whenever --ocio-config is given (the preview's
+    // F7 switches to it); only --tonemap ocio starts with it.
+    const bool startWithOcio = toneMap == "ocio";
+    wantsOcio = startWithOcio || !ocioConfig.empty();
+    if (!startWithOcio) {
       auto t = display::parseToneMap(toneMap);
       if (!t) throw Error("--tonemap " + toneMap + ": use " + display::toneMapChoices() + " or ocio");
       s.toneMap = *t;
-    } else {
+    }
+    if (wantsOcio) {
       ocio.config = ocioConfig;
       if (ocio.config.empty()) {
         const char* env = std::getenv("OCIO");
@@ -136,7 +140,7 @@ struct ViewOptions {
       }
       ocio.display = ocioDisplay;
       ocio.view = ocioView;
-      s.useOcio = true;
+      s.useOcio = startWithOcio;
     }
     auto finite = [](const char* name, double v) {
       if (!std::isfinite(v)) throw Error(std::string(name) + ": not a finite number");

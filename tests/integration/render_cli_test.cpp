@@ -6,6 +6,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <OpenColorIO/OpenColorIO.h>
 
@@ -391,6 +393,67 @@ TEST(PreviewCli, PbrKeysStepRoughnessAndMetallicAndTheLightingIsMadeForIt) {
   for (const auto& e : fs::directory_iterator(dir.path()))
     if (e.path().extension() == ".exr") ++exrs;
   EXPECT_EQ(exrs, 1);
+}
+
+TEST(PreviewCli, TheRestOfTheKeyTableGoesThroughTheCallbacksAndChangesThePixels) {
+  // The script is played through the callbacks installed on the window (ImGui's, chaining to the
+  // viewer's), as real input is. First the values: D twice, K, Left twice, F10, Shift+E, a right
+  // drag and F7 (with an OCIO config).
+  test::TempDir dir;
+  const fs::path state = dir / "state.json";
+  const std::string config = std::string(PROBE_SOURCE_DIR) + "/samples/ocio/config.ocio";
+  auto r = runProbe({"preview", kSunset, "--hidden", "--size", "640x400", "--frames", "2", "--state-file",
+                     state.string(), "--ocio-config", config, "--script",
+                     "D, D, K, Left, Left, F10, Shift+E, drag:right:0:60, F7"},
+                    xvfb(dir));
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  {
+    std::ifstream in(state);
+    const nlohmann::json s = nlohmann::json::parse(in);
+    EXPECT_EQ(s["bloom"], false) << s.dump();                             // K
+    EXPECT_EQ(s["split"], true);                                          // D, D, then Left turns it on
+    EXPECT_NEAR(s["split_position"].get<double>(), 0.46, 1e-6);           // Left, Left
+    EXPECT_EQ(s["overlay"], false);                                       // F10
+    EXPECT_NEAR(s["exposure"].get<double>(), -0.25, 1e-6);                // Shift+E steps back
+    EXPECT_NEAR(s["camera"][2].get<double>(), 3.0 * std::exp(60 * 0.005), 1e-3);  // right drag zooms out
+    EXPECT_EQ(s["ocio"], true);                                           // F7
+  }
+  // Q and Esc quit at once, though --frames asks for a million frames (a window that does not quit
+  // is stopped after 30 s, exit code 124).
+  std::vector<std::string> bounded = {"timeout", "30"};
+  for (const std::string& a : xvfb(dir)) bounded.push_back(a);
+  for (const char* key : {"Q", "Esc"}) {
+    r = runProbe({"preview", kSunset, "--hidden", "--size", "160x100", "--frames", "1000000", "--script", key},
+                 bounded);
+    EXPECT_EQ(r.exitCode, 0) << key << ": " << r.err;
+  }
+  // Then the pixels: a screenshot after each tone map key (F2-F6), after D (split) and after E.
+  const fs::path shots = dir / "shots";
+  fs::create_directories(shots);
+  r = runProbe({"preview", kSunset, "--hidden", "--size", "320x200", "--frames", "2", "--screenshot-dir",
+                shots.string(), "--script", "F10, F2, F12, F3, F12, F4, F12, F5, F12, F6, F12, D, F12, E, F12"},
+               xvfb(dir));
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  std::map<int, fs::path> pngs;  // by the screenshot's number
+  for (const auto& e : fs::directory_iterator(shots))
+    if (e.path().extension() == ".png") {
+      const std::string name = e.path().stem().string();
+      pngs[std::stoi(name.substr(name.rfind('-') + 1))] = e.path();
+    }
+  ASSERT_EQ(pngs.size(), 7u);
+  const char* what[7] = {"seed", "reinhard", "aces", "neutral", "linear", "split", "exposure"};
+  std::optional<CodeImage> previous;
+  int step = 0;
+  for (const auto& [n, path] : pngs) {
+    const CodeImage shot = readCodeImage(path);
+    if (previous) {
+      std::size_t differ = 0;
+      for (std::size_t i = 0; i < shot.sampleCount(); ++i) differ += shot.code(i) != previous->code(i);
+      EXPECT_GT(differ, shot.sampleCount() / 20) << what[step] << " changed too little of the picture";
+    }
+    previous = shot;
+    ++step;
+  }
 }
 
 TEST(PreviewCli, BadInputGetsOneLine) {
