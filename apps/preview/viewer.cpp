@@ -178,17 +178,20 @@ struct Viewer {
     });
   }
 
+  // A file that fails to load is one line on stderr and a non-zero exit code. The window closes
+  // only when there is nothing to show (the first probe or mesh failed before anything was on
+  // screen); a later one is reported in the overlay while the window keeps rendering what it has.
   void pollLoading() {
-    for (auto& p : probes)
-      if (p.poll() && p.failed) fail(p.error);
-    for (auto& m : meshes)
-      if (m.poll() && m.failed) fail(m.error);
+    for (std::size_t i = 0; i < probes.size(); ++i)
+      if (probes[i].poll() && probes[i].failed) fail(probes[i].error, uploadedProbe < 0 && i == 0);
+    for (std::size_t i = 0; i < meshes.size(); ++i)
+      if (meshes[i].poll() && meshes[i].failed) fail(meshes[i].error, uploadedMesh < 0 && i == 0);
   }
 
-  void fail(const std::string& message) {
+  void fail(const std::string& message, bool nothingToShow) {
     std::fprintf(stderr, "probe: %s\n", message.c_str());
     exitCode = 1;
-    glfwSetWindowShouldClose(window, GLFW_TRUE);
+    if (nothingToShow) glfwSetWindowShouldClose(window, GLFW_TRUE);
   }
 
   // Starts making probe i's lighting if nothing has yet.
@@ -230,11 +233,15 @@ void drawOverlay(Viewer& v, const Renderer& renderer, double frameMs, const std:
       if (probe.value->transfer.decoded) ImGui::Text("  input: %s", probe.value->transfer.describe().c_str());
       if (!probe.value->ballModel.empty()) ImGui::TextWrapped("  mirror ball: %s", probe.value->ballModel.c_str());
     }
-    else if (!probe.failed)
+    else if (probe.failed)
+      ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "  failed: %s (still showing the last probe)", probe.error.c_str());
+    else
       ImGui::TextColored(ImVec4(1, 0.8f, 0.3f, 1), "  loading...");
     const auto& mesh = v.meshes[static_cast<std::size_t>(st.meshIndex)];
     if (mesh.value)
       ImGui::Text("mesh: %s (%zu triangles)", mesh.value->name.c_str(), mesh.value->triangleCount());
+    else if (mesh.failed)
+      ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "mesh failed: %s", mesh.error.c_str());
     else
       ImGui::TextColored(ImVec4(1, 0.8f, 0.3f, 1), "mesh: %s loading...", v.o.meshes[static_cast<std::size_t>(st.meshIndex)].c_str());
     ImGui::Separator();
@@ -416,7 +423,9 @@ int runViewer(const ViewerOptions& o) {
         renderer.setEnvironment(probe.value->cube(), probe.value->mips, probe.value->meteredStops);
         v.uploadedProbe = st.probeIndex;
       }
-      st.settings.baseExposureStops = (o.meter && probe.value) ? probe.value->meteredStops : 0.0f;
+      // Metered by the probe on screen (the last good one while the selected one failed).
+      const auto* onScreen = v.uploadedProbe >= 0 ? &v.probes[static_cast<std::size_t>(v.uploadedProbe)] : nullptr;
+      st.settings.baseExposureStops = (o.meter && onScreen && onScreen->value) ? onScreen->value->meteredStops : 0.0f;
       const auto& mesh = v.meshes[static_cast<std::size_t>(st.meshIndex)];
       if (mesh.value && v.uploadedMesh != st.meshIndex) {
         renderer.setMesh(*mesh.value);
@@ -432,7 +441,11 @@ int runViewer(const ViewerOptions& o) {
         v.uploadedLighting = st.probeIndex;
       }
       const bool lightingShown = !lit || v.uploadedLighting == st.probeIndex;
-      const bool ready = v.uploadedProbe == st.probeIndex && v.uploadedMesh == st.meshIndex && lightingShown;
+      // A failed probe or mesh counts as shown (the last good one stays on screen), so a script
+      // goes on past it.
+      const bool probeSettled = v.uploadedProbe == st.probeIndex || (probe.failed && v.uploadedProbe >= 0);
+      const bool meshSettled = v.uploadedMesh == st.meshIndex || (mesh.failed && v.uploadedMesh >= 0);
+      const bool ready = probeSettled && meshSettled && (lightingShown || probe.failed);
       const auto now = Clock::now();
       const double dt = std::chrono::duration<double>(now - last).count();
       last = now;

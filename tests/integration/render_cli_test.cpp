@@ -456,6 +456,38 @@ TEST(PreviewCli, TheRestOfTheKeyTableGoesThroughTheCallbacksAndChangesThePixels)
   }
 }
 
+TEST(PreviewCli, ACorruptSecondProbeIsReportedWhileTheFirstKeepsRendering) {
+  // The second probe fails on the loader thread: one line names it, the exit code will be 1, and
+  // the window goes on: a screenshot before and after switching to it (C), the first probe still
+  // on screen in both.
+  test::TempDir dir;
+  const fs::path corrupt = dir / "corrupt.hdr";
+  std::ofstream(corrupt) << "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 99999 +X 99999\nxx";
+  const fs::path shots = dir / "shots";
+  fs::create_directories(shots);
+  const fs::path state = dir / "state.json";
+  std::vector<std::string> bounded = {"timeout", "60"};
+  for (const std::string& a : xvfb(dir)) bounded.push_back(a);
+  const auto r = runProbe({"preview", kSunset, corrupt.string(), "--hidden", "--size", "160x100", "--frames", "2",
+                           "--screenshot-dir", shots.string(), "--state-file", state.string(), "--script",
+                           "F10, F12, C, F12"},
+                          bounded);
+  EXPECT_EQ(r.exitCode, 1) << r.err;
+  const auto lines = r.errLines();
+  ASSERT_EQ(lines.size(), 1u) << r.err;
+  EXPECT_NE(lines[0].find("corrupt.hdr"), std::string::npos) << lines[0];
+  std::ifstream in(state);
+  EXPECT_EQ(nlohmann::json::parse(in)["probe"], 1);  // the failed probe was selected
+  std::vector<fs::path> pngs;
+  for (const auto& e : fs::directory_iterator(shots))
+    if (e.path().extension() == ".png") pngs.push_back(e.path());
+  ASSERT_EQ(pngs.size(), 2u);
+  const CodeImage a = readCodeImage(pngs[0]), b = readCodeImage(pngs[1]);
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < a.sampleCount(); ++i) differ += a.code(i) != b.code(i);
+  EXPECT_EQ(differ, 0u) << "the first probe stays on screen";
+}
+
 TEST(PreviewCli, BadInputGetsOneLine) {
   test::TempDir dir;
   expectOneErrorLine(runProbe({"preview", (dir / "missing.exr").string(), "--hidden", "--frames", "1"}), "missing.exr");
