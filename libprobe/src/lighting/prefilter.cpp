@@ -202,58 +202,47 @@ struct Walk {
     std::size_t index;
   };
 
-  // LD at unit direction (rx, ry, rz) into out[0..2]; returns the groups visited.
-  int operator()(float rx, float ry, float rz, float* out) const {
-    const int coarsest = static_cast<int>(pyramid.size()) - 1;
-    Item roots[6];
-    for (int f = 0; f < 6; ++f) roots[f] = {coarsest, static_cast<std::size_t>(f)};
-    double num[3] = {0, 0, 0}, den = 0;
-    const int visited = sum(rx, ry, rz, roots, 6, num, den);
-    for (int c = 0; c < 3; ++c) out[c] = den > 0 ? static_cast<float>(num[c] / den) : 0.0f;
-    return visited;
-  }
-
   // The sums over the groups under `roots` (added to num and den); returns the groups visited.
   int sum(float rx, float ry, float rz, const Item* roots, int rootCount, double* num, double& den) const {
     Item stack[256];
     int top = 0;
     int visited = 0;
     for (int r = 0; r < rootCount; ++r) {
-    stack[top++] = roots[r];
-    while (top > 0) {
-      const Item it = stack[--top];
-      ++visited;
-      const GroupLevel& lv = pyramid[it.level];
-      const std::size_t i = it.index;
-      const float sg = halfChord(rx, ry, rz, lv.groups[i].gx, lv.groups[i].gy, lv.groups[i].gz);
-      const float cosTheta = 1 - 2 * sg * sg;
-      if (it.level > 0) {
-        const float extent = lv.groups[i].extent;
-        if (cosTheta < -extent) continue;  // wholly below R's horizon: adds nothing
-        // 2 s = 2 sin(theta / 2) <= theta: the group is opened at least as often as the rule asks.
-        const bool large = extent > tolerance * std::max(2 * sg, lobe);
-        // A group straddling the horizon much brighter than the sky's mean (a sun on it) is opened
-        // down to its texels: the clip there is then the texels' own, as the brute-force sum has it.
-        // For wide lobes, whose kernel is large at the horizon, every straddling group is opened
-        // down to horizonExtent.
-        const bool onHorizon = std::abs(cosTheta) < extent;
-        const bool hotHorizon = onHorizon && (lv.groups[i].lum > hot * lv.groups[i].solid ||
-                                              extent > horizonExtent);
-        if (large || hotHorizon) {
-          const int n = lv.size, f = static_cast<int>(i / (static_cast<std::size_t>(n) * n));
-          const int y = static_cast<int>(i / n % n), x = static_cast<int>(i % n);
-          const int m = 2 * n;
-          for (int j = 0; j < 2; ++j)
-            for (int k = 0; k < 2; ++k)
-              stack[top++] = {it.level - 1, (static_cast<std::size_t>(f) * m + 2 * y + j) * m + 2 * x + k};
-          continue;
+      stack[top++] = roots[r];
+      while (top > 0) {
+        const Item it = stack[--top];
+        ++visited;
+        const GroupLevel& lv = pyramid[it.level];
+        const std::size_t i = it.index;
+        const float sg = halfChord(rx, ry, rz, lv.groups[i].gx, lv.groups[i].gy, lv.groups[i].gz);
+        const float cosTheta = 1 - 2 * sg * sg;
+        if (it.level > 0) {
+          const float extent = lv.groups[i].extent;
+          if (cosTheta < -extent) continue;  // wholly below R's horizon: adds nothing
+          // 2 s = 2 sin(theta / 2) <= theta: the group is opened at least as often as the rule asks.
+          const bool large = extent > tolerance * std::max(2 * sg, lobe);
+          // A group straddling the horizon much brighter than the sky's mean (a sun on it) is opened
+          // down to its texels: the clip there is then the texels' own, as the brute-force sum has it.
+          // For wide lobes, whose kernel is large at the horizon, every straddling group is opened
+          // down to horizonExtent.
+          const bool onHorizon = std::abs(cosTheta) < extent;
+          const bool hotHorizon = onHorizon && (lv.groups[i].lum > hot * lv.groups[i].solid ||
+                                                extent > horizonExtent);
+          if (large || hotHorizon) {
+            const int n = lv.size, f = static_cast<int>(i / (static_cast<std::size_t>(n) * n));
+            const int y = static_cast<int>(i / n % n), x = static_cast<int>(i % n);
+            const int m = 2 * n;
+            for (int j = 0; j < 2; ++j)
+              for (int k = 0; k < 2; ++k)
+                stack[top++] = {it.level - 1, (static_cast<std::size_t>(f) * m + 2 * y + j) * m + 2 * x + k};
+            continue;
+          }
         }
+        den += lv.groups[i].solid * table.weight(sg, lv.groups[i].gSpread2, lv.groups[i].gDeviation);
+        const float sc = halfChord(rx, ry, rz, lv.groups[i].cx, lv.groups[i].cy, lv.groups[i].cz);
+        const float k = table.weight(sc, lv.groups[i].cSpread2, lv.groups[i].cDeviation);
+        num[0] += lv.groups[i].r * k, num[1] += lv.groups[i].g * k, num[2] += lv.groups[i].b * k;
       }
-      den += lv.groups[i].solid * table.weight(sg, lv.groups[i].gSpread2, lv.groups[i].gDeviation);
-      const float sc = halfChord(rx, ry, rz, lv.groups[i].cx, lv.groups[i].cy, lv.groups[i].cz);
-      const float k = table.weight(sc, lv.groups[i].cSpread2, lv.groups[i].cDeviation);
-      num[0] += lv.groups[i].r * k, num[1] += lv.groups[i].g * k, num[2] += lv.groups[i].b * k;
-    }
     }
     return visited;
   }
