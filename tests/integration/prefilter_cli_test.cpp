@@ -69,6 +69,8 @@ TEST(PrefilterCli, WritesTheChainWithItsRoughness) {
   ASSERT_EQ(info.exitCode, 0) << info.err;
   EXPECT_NE(info.out.find("GGX prefiltered (probe prefilter): roughness per level 0,0.142857"), std::string::npos)
       << info.out;
+  EXPECT_NE(info.out.find("spherical harmonics of the radiance and irradiance in key probe.sh"), std::string::npos)
+      << info.out;
 }
 
 TEST(PrefilterCli, LevelsAndSizeAsAsked) {
@@ -121,6 +123,10 @@ TEST(PrefilterCli, IrradianceWritesTheDiffuseCube) {
   bool hasSh = false;
   for (const auto& [key, value] : h.keyValues) hasSh |= key == "probe.sh" && value.find("\"irradiance\"") != std::string::npos;
   EXPECT_TRUE(hasSh);
+  const auto info = runProbe({"info", out});
+  EXPECT_NE(info.out.find("diffuse irradiance E(n) / pi (probe prefilter --irradiance); spherical harmonics"),
+            std::string::npos)
+      << info.out;
   const Cubemap got = readKtx2(out);
   const Cubemap want = irradianceCube(convertToCubemap(loadProbe(kSunset).environment(), 64), 32);
   double worst = 0;

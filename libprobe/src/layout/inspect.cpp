@@ -61,8 +61,12 @@ ProbeFileInfo inspectFile(const std::string& file, const ReadLimits& limits) {
     info.layout.candidates = {Layout::HStrip};
     const int levels = info.ktx2->levels;
     info.layout.reason = std::to_string(levels) + " mip level" + (levels == 1 ? "" : "s");
-    for (const auto& [key, value] : info.ktx2->keyValues)
+    for (const auto& [key, value] : info.ktx2->keyValues) {
       if (key == "probe.roughness") info.layout.reason += ", GGX prefiltered (probe prefilter): roughness per level " + value;
+      if (key == "probe.irradiance") info.layout.reason += ", diffuse irradiance E(n) / pi (probe prefilter --irradiance)";
+    }
+    for (const auto& [key, value] : info.ktx2->keyValues)
+      if (key == "probe.sh") info.layout.reason += "; spherical harmonics of the radiance and irradiance in key probe.sh";
     return info;
   }
   info.header = readImageHeader(file, limits);
