@@ -1,6 +1,7 @@
 #include "preview/environment.h"
 
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cmath>
 
@@ -12,22 +13,27 @@
 
 namespace probe::preview {
 
+namespace {
+
+// The first level of a mip chain (level 0 first) at or under `size` texels, or the last level.
+const Cubemap& firstMipAtMost(const std::vector<Cubemap>& mips, int size) {
+  for (const Cubemap& m : mips)
+    if (m.size <= size) return m;
+  return mips.back();
+}
+
+}  // namespace
+
 ImageBasedLighting makeLighting(const std::vector<Cubemap>& mips, int threads) {
   const auto start = std::chrono::steady_clock::now();
   if (mips.empty()) throw Error("no cube map to light with");
-  const Cubemap* source = &mips.back();
-  for (const Cubemap& m : mips)
-    if (m.size <= kLightingFaceSize) {
-      source = &m;
-      break;
-    }
+  const Cubemap* source = &firstMipAtMost(mips, kLightingFaceSize);
   Cubemap resampled;
-  if ((source->size & (source->size - 1)) != 0) {
-    int p = 1;
-    while (p * 2 <= source->size) p *= 2;
+  if (!std::has_single_bit(static_cast<unsigned>(source->size))) {
     ConvertOptions convert;
     convert.threads = threads;
-    resampled = convertToCubemap(Environment(*source), p, convert);
+    resampled = convertToCubemap(Environment(*source),
+                                 static_cast<int>(std::bit_floor(static_cast<unsigned>(source->size))), convert);
     source = &resampled;
   }
   ImageBasedLighting out;
@@ -61,13 +67,7 @@ ImageBasedLighting makeLdrLighting(const std::vector<Cubemap>& mips, float stops
   // The 8-bit photograph's clip and steps, taken at up to 4x the lighting's face size (finer
   // texels change the prefiltered levels by far less than the clip does) and filtered from there.
   if (mips.empty()) throw Error("no cube map to light with");
-  const Cubemap* photo = &mips.back();
-  for (const Cubemap& m : mips)
-    if (m.size <= 4 * kLightingFaceSize) {
-      photo = &m;
-      break;
-    }
-  return makeLighting(cubemapMipChain(ldrTwin(*photo, stops), threads), threads);
+  return makeLighting(cubemapMipChain(ldrTwin(firstMipAtMost(mips, 4 * kLightingFaceSize), stops), threads), threads);
 }
 
 PreparedEnvironment prepareEnvironment(const std::string& path, const EnvironmentOptions& options) {

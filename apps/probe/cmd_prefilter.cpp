@@ -1,5 +1,7 @@
 // `probe prefilter`: a probe of any layout into a GGX-prefiltered specular cube map (KTX2, one
 // mip level per roughness; lighting/prefilter.h and docs/ibl.md state the convention).
+#include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -32,14 +34,10 @@ struct PrefilterCliOptions {
   ProbeInputOption in;
 };
 
-bool powerOfTwo(int n) { return n > 0 && (n & (n - 1)) == 0; }
+bool powerOfTwo(int n) { return n > 0 && std::has_single_bit(static_cast<unsigned>(n)); }
 
 // The largest power of two not above n (at least 1).
-int powerOfTwoBelow(int n) {
-  int p = 1;
-  while (p * 2 <= n) p *= 2;
-  return p;
-}
+int powerOfTwoBelow(int n) { return static_cast<int>(std::bit_floor(static_cast<unsigned>(std::max(n, 1)))); }
 
 std::string roughnessList(const std::vector<double>& roughness) {
   std::string out;

@@ -200,19 +200,8 @@ glm::vec3 sampleFace(const Cubemap& c, glm::vec3 d) {
   CubeFace f;
   double fs = 0, ft = 0;
   cubeFaceCoordinates(Vec3{d.x, d.y, d.z}, f, fs, ft);
-  const int n = c.size;
-  const double x = std::clamp(fs * n - 0.5, 0.0, n - 1.0), y = std::clamp(ft * n - 0.5, 0.0, n - 1.0);
-  const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
-  const int x1 = std::min(x0 + 1, n - 1), y1 = std::min(y0 + 1, n - 1);
-  const float tx = static_cast<float>(x - x0), ty = static_cast<float>(y - y0);
-  const Image& face = c.face(f);
-  glm::vec3 out;
-  for (int ch = 0; ch < 3; ++ch) {
-    const float top = face.at(x0, y0, ch) + tx * (face.at(x1, y0, ch) - face.at(x0, y0, ch));
-    const float bottom = face.at(x0, y1, ch) + tx * (face.at(x1, y1, ch) - face.at(x0, y1, ch));
-    out[ch] = top + ty * (bottom - top);
-  }
-  return out;
+  const float n = static_cast<float>(c.size);
+  return display::sampleBilinear(c.face(f), static_cast<float>(fs) * n, static_cast<float>(ft) * n);
 }
 
 glm::vec3 sampleChain(const std::vector<Cubemap>& chain, glm::vec3 d, float lod) {

@@ -1,5 +1,8 @@
 #include "probe/display/materials.h"
 
+#include "probe/core/error.h"
+#include "probe/display/bloom.h"
+
 #include <glm/exponential.hpp>
 #include <glm/geometric.hpp>
 
@@ -81,19 +84,10 @@ glm::vec3 irradianceFromSh(const std::array<glm::vec3, 9>& sh, glm::vec3 n) {
 }
 
 glm::vec2 sampleDfg(const Image& table, float nDotV, float roughness) {
-  const int w = table.width, h = table.height;
-  const float fx = std::clamp(nDotV * static_cast<float>(w) - 0.5f, 0.0f, static_cast<float>(w - 1));
-  const float fy = std::clamp(roughness * static_cast<float>(h) - 0.5f, 0.0f, static_cast<float>(h - 1));
-  const int x0 = static_cast<int>(fx), y0 = static_cast<int>(fy);
-  const int x1 = std::min(x0 + 1, w - 1), y1 = std::min(y0 + 1, h - 1);
-  const float tx = fx - static_cast<float>(x0), ty = fy - static_cast<float>(y0);
-  glm::vec2 out;
-  for (int c = 0; c < 2; ++c) {
-    const float top = table.at(x0, y0, c) + tx * (table.at(x1, y0, c) - table.at(x0, y0, c));
-    const float bottom = table.at(x0, y1, c) + tx * (table.at(x1, y1, c) - table.at(x0, y1, c));
-    out[c] = top + ty * (bottom - top);
-  }
-  return out;
+  if (table.channels < 3) throw Error("sampleDfg: the DFG table needs probe::dfgTable's three channels");
+  const glm::vec3 v = sampleBilinear(table, nDotV * static_cast<float>(table.width),
+                                     roughness * static_cast<float>(table.height));
+  return {v.x, v.y};
 }
 
 }  // namespace probe::display

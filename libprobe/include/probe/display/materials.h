@@ -92,8 +92,9 @@ float specularLod(float roughness, int levels);
 // order), in float as the shader sums it.
 glm::vec3 irradianceFromSh(const std::array<glm::vec3, 9>& sh, glm::vec3 n);
 
-// Bilinear lookup of a DFG table image (probe::dfgTable's layout: column n.v, row roughness,
-// texel centres at (i + 0.5) / size), clamped at the edges as GL_CLAMP_TO_EDGE samples it.
+// Bilinear lookup of a DFG table image (probe::dfgTable's layout and three channels: column n.v,
+// row roughness, texel centres at (i + 0.5) / size), clamped at the edges as GL_CLAMP_TO_EDGE
+// samples it: probe::display::sampleBilinear at texel position (n.v w, roughness h).
 glm::vec2 sampleDfg(const Image& table, float nDotV, float roughness);
 
 // The split-sum image-based lighting of a GGX surface (Karis 2013, with Filament's conventions):
