@@ -5,10 +5,12 @@ add_library(probe
   src/core/atomic_file.cpp
   src/core/error.cpp
   src/core/exposure.cpp
+  src/core/exr_input.cpp
   src/core/file_prechecks.cpp
   src/core/halves.cpp
   src/core/image.cpp
   src/core/image_io.cpp
+  src/core/oiio_loader.cpp
   src/core/parallel.cpp
   src/core/stats.cpp
   src/core/transfer.cpp
@@ -64,7 +66,30 @@ target_compile_features(probe PUBLIC cxx_std_20)
 # image libraries stay behind the API.
 target_link_libraries(probe
   PRIVATE
-    OpenImageIO::OpenImageIO OpenEXR::OpenEXR Imath::Imath Ceres::ceres PkgConfig::OCIO
-    opencv_core opencv_imgproc opencv_photo opencv_video
+    OpenEXR::OpenEXR Imath::Imath Ceres::ceres PkgConfig::OCIO
+    opencv_core opencv_imgproc opencv_photo opencv_video ${CMAKE_DL_LIBS}
     $<BUILD_INTERFACE:probe::build_flags>
   PUBLIC Threads::Threads glm::glm)
+
+# OpenImageIO lives in a module of its own, opened the first time a file needs it
+# (src/core/oiio_module.h): linking it costs every process 0.26 s of start-up. It is built
+# beside the programs in bin/, where the loader looks first; tests and other programs find it
+# through the path compiled in here.
+add_library(probe_oiio MODULE src/oiio/module.cpp)
+target_include_directories(probe_oiio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_features(probe_oiio PRIVATE cxx_std_20)
+set_target_properties(probe_oiio PROPERTIES
+  LIBRARY_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin"
+  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+target_link_libraries(probe_oiio PRIVATE OpenImageIO::OpenImageIO probe::build_flags)
+add_dependencies(probe probe_oiio)
+# Installed: in LIBDIR/probe, found from the installed programs by its path relative to BINDIR
+# (so a relocated prefix works), else at the configured prefix.
+include(GNUInstallDirs)
+set(PROBE_OIIO_MODULE_DIR "${CMAKE_INSTALL_LIBDIR}/probe" PARENT_SCOPE)
+file(RELATIVE_PATH probe_oiio_relative "${CMAKE_INSTALL_FULL_BINDIR}" "${CMAKE_INSTALL_FULL_LIBDIR}/probe")
+target_compile_definitions(probe PRIVATE
+  PROBE_OIIO_MODULE_NAME="$<TARGET_FILE_NAME:probe_oiio>"
+  PROBE_OIIO_MODULE_BUILD_PATH="$<TARGET_FILE:probe_oiio>"
+  PROBE_OIIO_MODULE_FROM_BINDIR="${probe_oiio_relative}"
+  PROBE_OIIO_MODULE_INSTALL_DIR="${CMAKE_INSTALL_FULL_LIBDIR}/probe")

@@ -25,6 +25,16 @@ std::string singleLine(const std::string& text) {
   return out;
 }
 
+std::string withoutPath(std::string message, const std::filesystem::path& file) {
+  const std::string full = file.string(), name = file.filename().string();
+  if (full == name || full.empty()) return message;
+  for (auto at = message.find(full); at != std::string::npos; at = message.find(full, at)) {
+    message.replace(at, full.size(), name);
+    at += name.size();
+  }
+  return message;
+}
+
 namespace {
 std::string compose(const std::string& file, const std::string& problem) {
   return file.empty() ? problem : file + ": " + problem;

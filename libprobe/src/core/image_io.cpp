@@ -1,11 +1,5 @@
 #include "probe/core/image_io.h"
 
-#include <ImfChannelList.h>
-#include <ImfFrameBuffer.h>
-#include <ImfHeader.h>
-#include <ImfInputFile.h>
-#include <ImfThreading.h>
-#include <OpenImageIO/imageio.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -18,9 +12,12 @@
 #include <type_traits>
 #include <vector>
 
+#include "bands.h"
 #include "bulk_memory.h"
+#include "exr_input.h"
 #include "file_prechecks.h"
 #include "halves.h"
+#include "oiio_module.h"
 #include "parallel.h"
 #include "probe/core/atomic_file.h"
 #include "probe/core/error.h"
@@ -54,93 +51,29 @@ void checkReadable(const fs::path& path) {
   if (size == 0) throw Error(path, "empty file (0 bytes)");
 }
 
-// The error of an ImageInput/ImageOutput, else OpenImageIO's global one, as one line. Both are
-// always fetched so that OpenImageIO does not print unretrieved errors at exit.
-template <typename IO>
-std::string oiioError(const IO* io) {
-  std::string message = io ? io->geterror() : std::string();
-  const std::string global = OIIO::geterror();
-  if (message.empty()) message = global;
-  if (message.empty()) message = "unknown error";
-  return singleLine(message);
-}
-std::string oiioGlobalError() { return oiioError<OIIO::ImageInput>(nullptr); }
-
-// OpenImageIO's messages often repeat the full path, which our Error already puts first:
-// shorten it to the file name.
-std::string withoutPath(std::string message, const fs::path& path) {
-  const std::string full = path.string(), name = path.filename().string();
-  if (full == name) return message;
-  for (auto at = message.find(full); at != std::string::npos; at = message.find(full, at)) {
-    message.replace(at, full.size(), name);
-    at += name.size();
-  }
-  return message;
+// A library's message as one line, "unknown error" when it gave none.
+std::string oneLine(const std::string& message) {
+  return message.empty() ? std::string("unknown error") : singleLine(message);
 }
 
-PixelType fromTypeDesc(OIIO::TypeDesc type) {
-  switch (type.basetype) {
-    case OIIO::TypeDesc::UINT8: return PixelType::UInt8;
-    case OIIO::TypeDesc::UINT16: return PixelType::UInt16;
-    case OIIO::TypeDesc::UINT32: return PixelType::UInt32;
-    case OIIO::TypeDesc::HALF: return PixelType::Half;
-    case OIIO::TypeDesc::FLOAT: return PixelType::Float;
-    case OIIO::TypeDesc::DOUBLE: return PixelType::Double;
-    default: return PixelType::Other;
-  }
-}
-
-Attributes attributesFromSpec(const OIIO::ImageSpec& spec) {
-  Attributes attributes;
-  for (const OIIO::ParamValue& p : spec.extra_attribs) {
-    const OIIO::TypeDesc t = p.type();
-    if (p.nvalues() != 1 || t.aggregate != OIIO::TypeDesc::SCALAR || t.arraylen != 0) continue;
-    switch (t.basetype) {
-      case OIIO::TypeDesc::INT8:
-      case OIIO::TypeDesc::UINT8:
-      case OIIO::TypeDesc::INT16:
-      case OIIO::TypeDesc::UINT16:
-      case OIIO::TypeDesc::INT32:
-        attributes.set(p.name().string(), p.get_int());
-        break;
-      case OIIO::TypeDesc::UINT32: {
-        const unsigned v = p.get<unsigned>();
-        if (v <= static_cast<unsigned>(std::numeric_limits<int>::max()))
-          attributes.set(p.name().string(), static_cast<int>(v));
-        break;
-      }
-      case OIIO::TypeDesc::HALF:
-      case OIIO::TypeDesc::FLOAT:
-      case OIIO::TypeDesc::DOUBLE:
-        attributes.set(p.name().string(), p.get_float());
-        break;
-      case OIIO::TypeDesc::STRING:
-        attributes.set(p.name().string(), p.get_string());
-        break;
-      default:
-        break;  // arrays, matrices, timecodes: not carried
-    }
-  }
-  return attributes;
-}
-
-// An open image file, header checked against the limits.
+// An open image file, header checked against the limits: single-part OpenEXR through OpenEXR,
+// everything else through the OpenImageIO module.
 struct OpenedInput {
-  std::unique_ptr<OIIO::ImageInput> input;
+  std::optional<detail::ExrInput> exr;
+  std::unique_ptr<detail::oiio::Input> input;
   ImageHeader header;
 };
 
 // OpenImageIO's own header limits (checked inside its readers, before their allocations), kept
 // at this read's limits. They are process-wide: set only when they change.
-void setLibraryLimits(const ReadLimits& limits) {
+void setLibraryLimits(const detail::oiio::Module& module, const ReadLimits& limits) {
   static std::mutex mutex;
   static std::uint64_t lastBytes = 0;
   static int lastChannels = 0;
   const std::lock_guard<std::mutex> lock(mutex);
   if (limits.maxBytes == lastBytes && limits.maxChannels == lastChannels) return;
   const std::uint64_t mb = std::clamp<std::uint64_t>((limits.maxBytes + (1u << 20) - 1) >> 20, 1, 1u << 30);
-  OIIO::attribute("limits:imagesize_MB", static_cast<int>(mb));
-  OIIO::attribute("limits:channels", std::max(1, limits.maxChannels));
+  module.setLimits(static_cast<int>(mb), std::max(1, limits.maxChannels));
   lastBytes = limits.maxBytes;
   lastChannels = limits.maxChannels;
 }
@@ -148,16 +81,19 @@ void setLibraryLimits(const ReadLimits& limits) {
 OpenedInput openChecked(const fs::path& path, const ReadLimits& limits) {
   checkReadable(path);
   detail::precheckImageFile(path, limits);  // claims the libraries would allocate or read unchecked
-  setLibraryLimits(limits);
-  OIIO::ImageSpec config;
-  config.attribute("oiio:UnassociatedAlpha", 1);  // keep stored values: no premultiplication
-  auto input = OIIO::ImageInput::open(path.string(), &config);
-  if (!input) throw Error(path, "cannot read image: " + withoutPath(oiioGlobalError(), path));
-
-  const OIIO::ImageSpec& spec = input->spec();
-  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) {
+  OpenedInput opened;
+  opened.exr = detail::ExrInput::open(path);
+  if (!opened.exr) {
+    const detail::oiio::Module& module = detail::oiio::module();
+    setLibraryLimits(module, limits);
+    std::string error;
+    opened.input = module.open(path.string(), error);
+    if (!opened.input) throw Error(path, "cannot read image: " + withoutPath(oneLine(error), path));
+  }
+  const detail::oiio::Spec& spec = opened.exr ? opened.exr->spec() : opened.input->spec();
+  if (spec.width <= 0 || spec.height <= 0 || spec.channels <= 0) {
     throw Error(path, "header gives an empty image (" + std::to_string(spec.width) + " x " +
-                          std::to_string(spec.height) + ", " + std::to_string(spec.nchannels) +
+                          std::to_string(spec.height) + ", " + std::to_string(spec.channels) +
                           " channels)");
   }
   const std::uint64_t pixels = static_cast<std::uint64_t>(spec.width) *
@@ -170,40 +106,34 @@ OpenedInput openChecked(const fs::path& path, const ReadLimits& limits) {
                           " pixels, more than the limit of " + std::to_string(limits.maxPixels) +
                           " (corrupt or hostile file?)");
   }
-  if (spec.nchannels > limits.maxChannels) {
-    throw Error(path, "header claims " + std::to_string(spec.nchannels) +
+  if (spec.channels > limits.maxChannels) {
+    throw Error(path, "header claims " + std::to_string(spec.channels) +
                           " channels, more than the limit of " +
                           std::to_string(limits.maxChannels));
   }
   if (spec.depth > 1) throw Error(path, "volume images are not supported");
   if (spec.deep) throw Error(path, "deep images are not supported");
 
-  OpenedInput opened;
-  opened.header.format = input->format_name();
-  opened.header.width = spec.width;
-  opened.header.height = spec.height;
-  opened.header.channels = spec.nchannels;
-  opened.header.channelNames = spec.channelnames;
-  if (static_cast<int>(opened.header.channelNames.size()) != spec.nchannels)
-    opened.header.channelNames = defaultChannelNames(spec.nchannels);
-  opened.header.alphaChannel =
-      spec.alpha_channel >= 0 && spec.alpha_channel < spec.nchannels ? spec.alpha_channel : -1;
-  for (int c = 0; c < spec.nchannels && opened.header.alphaChannel < 0 && spec.nchannels > 1; ++c) {
-    std::string name = opened.header.channelNames[c];
+  ImageHeader& header = opened.header;
+  header.format = spec.format;
+  header.width = spec.width;
+  header.height = spec.height;
+  header.channels = spec.channels;
+  header.channelNames = spec.channelNames;
+  if (static_cast<int>(header.channelNames.size()) != spec.channels)
+    header.channelNames = defaultChannelNames(spec.channels);
+  header.alphaChannel =
+      spec.alphaChannel >= 0 && spec.alphaChannel < spec.channels ? spec.alphaChannel : -1;
+  for (int c = 0; c < spec.channels && header.alphaChannel < 0 && spec.channels > 1; ++c) {
+    std::string name = header.channelNames[c];
     for (char& ch : name) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-    if (name == "a" || name == "alpha") opened.header.alphaChannel = c;
+    if (name == "a" || name == "alpha") header.alphaChannel = c;
   }
-  // Per-channel formats differ only in exotic EXRs; the widest decides what we report.
-  OIIO::TypeDesc type = spec.format;
-  for (const auto& f : spec.channelformats)
-    if (f.size() > type.size()) type = f;
-  opened.header.pixelType = fromTypeDesc(type);
-  opened.header.bitsPerSample = spec.get_int_attribute("oiio:BitsPerSample",
-                                                       static_cast<int>(type.size() * 8));
-  opened.header.subimages = std::max(1, spec.get_int_attribute("oiio:subimages", 1));
-  opened.header.attributes = attributesFromSpec(spec);
-  opened.header.exposure = exposureFromAttributes(opened.header.attributes);
-  opened.input = std::move(input);
+  header.pixelType = spec.pixelType;
+  header.bitsPerSample = spec.bitsPerSample;
+  header.subimages = std::max(1, spec.subimages);
+  for (const Attribute& a : spec.attributes) header.attributes.set(a.name, a.value);
+  header.exposure = exposureFromAttributes(header.attributes);
   return opened;
 }
 
@@ -220,100 +150,24 @@ void checkBudget(const fs::path& path, const ImageHeader& header, std::size_t by
   }
 }
 
-// Rows per band: about 16 MB of decoded data, in whole multiples of `unit` rows (a tile's or an
-// OpenEXR chunk's height), at most the image's height.
-int bandRows(std::size_t rowBytes, int unit, int height) {
-  const std::size_t target = std::size_t{16} << 20;
-  const int rows = static_cast<int>(std::clamp<std::size_t>(target / std::max<std::size_t>(rowBytes, 1), 1, 1 << 20));
-  return std::min(std::max(1, rows / unit) * unit, height);
+std::size_t bytesOf(PixelType type) {
+  return type == PixelType::UInt8 ? 1 : type == PixelType::UInt16 || type == PixelType::Half ? 2 : 4;
 }
 
-// Band [y0, y1) of an image of `rowSamples` samples a row: `v` grown to hold rows up to y1 within
-// capacity reserved once for the whole image (reserved pages cost no memory until written, so
-// memory follows the decoded rows), and where row y0 goes.
-template <typename T>
-T* growBand(std::vector<T>& v, std::size_t rowSamples, long y0, long y1) {
-  v.resize(rowSamples * static_cast<std::size_t>(y1));
-  return v.data() + rowSamples * static_cast<std::size_t>(y0);
-}
-
-// Decodes the image band by band. For each band of rows [y0, y1), `grow(y0, y1)` makes room for
-// the rows decoded so far and returns where row y0 goes: the buffer grows only as data decodes, so
-// a file whose header claims far more than it holds fails at its first missing band.
+// Decodes the image band by band through the OpenImageIO module. For each band of rows [y0, y1),
+// `grow(y0, y1)` makes room for the rows decoded so far and returns where row y0 goes: the
+// buffer grows only as data decodes, so a file whose header claims far more than it holds fails
+// at its first missing band.
 template <typename Grow>
-void readPixels(const fs::path& path, OIIO::ImageInput& input, OIIO::TypeDesc type, Grow&& grow) {
-  const OIIO::ImageSpec& spec = input.spec();
-  const int channels = spec.nchannels;
-  auto fail = [&] {
-    throw Error(path, "cannot decode pixels (truncated or corrupt file?): " +
-                          withoutPath(oiioError(&input), path));
-  };
-  const std::size_t line = static_cast<std::size_t>(spec.width) * channels * type.size();
-  const int rows = bandRows(line, std::max(1, spec.tile_height), spec.height);
+void readPixels(const fs::path& path, detail::oiio::Input& input, PixelType type, Grow&& grow) {
+  const detail::oiio::Spec& spec = input.spec();
+  const std::size_t line = static_cast<std::size_t>(spec.width) * spec.channels * bytesOf(type);
+  const int rows = detail::bandRows(line, std::max(1, spec.tileHeight), spec.height);
   for (int y0 = 0; y0 < spec.height; y0 += rows) {
     const int y1 = std::min(spec.height, y0 + rows);
-    auto* out = reinterpret_cast<char*>(grow(y0, y1));
-    if (spec.tile_width == 0) {
-      // Scanline files line by line, straight into place: for PNG this is 1.4x faster than
-      // read_image, which decodes into a buffer of its own first (docs/benchmarks.md).
-      for (int y = y0; y < y1; ++y)
-        if (!input.read_scanline(spec.y + y, spec.z, type, out + static_cast<std::size_t>(y - y0) * line)) fail();
-    } else if (!input.read_tiles(0, 0, spec.x, spec.x + spec.width, spec.y + y0, spec.y + y1, spec.z,
-                                 spec.z + std::max(1, spec.depth), 0, channels, type, out)) {
-      fail();
-    }
-    // Some decoders report a short read as an error while still returning true.
-    if (input.has_error()) fail();
-  }
-}
-
-// OpenEXR pixels straight through OpenEXR's own reader into float slices: three times faster
-// than going through OpenImageIO's conversion here (docs/benchmarks.md), same values. The
-// header (and so the channel order and names) still comes from OpenImageIO.
-// Returns false, having read nothing, for files that need OpenImageIO's general path
-// (subsampled luminance/chroma channels).
-bool readExrPixels(const fs::path& path, const ImageHeader& header, std::vector<float>& pixels) {
-  static std::once_flag threads;
-  std::call_once(threads, [] {
-    Imf::setGlobalThreadCount(hardwareThreads());  // OpenEXR's own pool (probe/core/parallel.h)
-  });
-  try {
-    Imf::InputFile file(path.string().c_str());
-    const Imath::Box2i window = file.header().dataWindow();
-    const long width = static_cast<long>(window.max.x) - window.min.x + 1;
-    const long height = static_cast<long>(window.max.y) - window.min.y + 1;
-    if (width != header.width || height != header.height)
-      throw Error(path, "OpenEXR data window does not match the header");
-    for (int c = 0; c < header.channels; ++c) {
-      const Imf::Channel* channel = file.header().channels().findChannel(header.channelNames[c]);
-      if (!channel || channel->xSampling != 1 || channel->ySampling != 1) return false;
-    }
-    const std::size_t xStride = sizeof(float) * static_cast<std::size_t>(header.channels);
-    const std::size_t yStride = xStride * static_cast<std::size_t>(width);
-    const std::size_t rowSamples = static_cast<std::size_t>(width) * header.channels;
-    // Bands of whole chunks (OpenEXR decodes a band's chunks in parallel).
-    const int chunkRows = file.header().compression() == Imf::NO_COMPRESSION ? 1 : 32;
-    const int rows = bandRows(yStride, chunkRows, static_cast<int>(height));
-    for (long y0 = 0; y0 < height; y0 += rows) {
-      const long y1 = std::min<long>(height, y0 + rows);
-      float* band = growBand(pixels, rowSamples, y0, y1);
-      // Slice::Make takes the band's first pixel and its position in the data window, and forms
-      // OpenEXR's base address itself (in integers: no out-of-range pointer arithmetic here,
-      // whatever the window's origin).
-      const Imath::V2i origin(window.min.x, static_cast<int>(window.min.y + y0));
-      Imf::FrameBuffer frame;
-      for (int c = 0; c < header.channels; ++c)
-        frame.insert(header.channelNames[c],
-                     Imf::Slice::Make(Imf::FLOAT, band + c, origin, width, y1 - y0, xStride, yStride));
-      file.setFrameBuffer(frame);
-      file.readPixels(origin.y, static_cast<int>(window.min.y + y1 - 1));
-    }
-    return true;
-  } catch (const Error&) {
-    throw;
-  } catch (const std::exception& e) {
-    throw Error(path, "cannot decode pixels (truncated or corrupt file?): " +
-                          withoutPath(singleLine(e.what()), path));
+    if (!input.readRows(y0, y1, type, grow(y0, y1)))
+      throw Error(path, "cannot decode pixels (truncated or corrupt file?): " +
+                            withoutPath(oneLine(input.error()), path));
   }
 }
 
@@ -338,12 +192,9 @@ bool isEncodingAttribute(const std::string& name, const std::string& targetForma
   return false;
 }
 
-void addAttributes(OIIO::ImageSpec& spec, const Attributes& attributes,
-                   const std::string& targetFormat) {
-  for (const Attribute& a : attributes.items()) {
-    if (isEncodingAttribute(a.name, targetFormat)) continue;
-    std::visit([&](const auto& v) { spec.attribute(a.name, v); }, a.value);
-  }
+void addAttributes(Attributes& to, const Attributes& attributes, const std::string& targetFormat) {
+  for (const Attribute& a : attributes.items())
+    if (!isEncodingAttribute(a.name, targetFormat)) to.set(a.name, a.value);
 }
 
 enum class OutputKind { Exr, Hdr, Png, Jpeg, Tiff };
@@ -381,44 +232,26 @@ void checkCompression(const fs::path& path, const std::string& compression) {
                         "' (valid: none, rle, zips, zip, piz, pxr24, b44, b44a, dwaa, dwab)");
 }
 
-// Opens the temporary, writes the pixels, closes, renames. One place for every format.
-// Opens `path` for `spec` under a temporary name, runs write(output) (false: failed), closes and
-// renames into place: one error line naming the file on any failure, no partial output.
-template <typename Write>
-void writeAtomicallyThroughOiio(const fs::path& path, const OIIO::ImageSpec& spec, Write&& write) {
-  auto output = OIIO::ImageOutput::create(path.string());
-  if (!output) throw Error(path, "cannot write: " + oiioGlobalError());
+// Opens `path` for `spec` under a temporary name through the OpenImageIO module, writes rows in
+// bands of at most 64 (fill(y0, y1) returns rows [y0, y1) as samples of `type`, contiguous),
+// closes and renames into place: one error line naming the file on any failure, no partial
+// output.
+template <typename Fill>
+void writeThroughOiio(const fs::path& path, const detail::oiio::Spec& spec, PixelType type, Fill&& fill) {
+  std::string error;
+  auto output = detail::oiio::module().create(path.string(), error);
+  if (!output) throw Error(path, "cannot write: " + withoutPath(oneLine(error), path));
   AtomicFile file(path);
-  if (!output->open(file.tempPath().string(), spec)) {
-    throw Error(path, "cannot write: " + oiioError(output.get()));
+  auto fail = [&] { throw Error(path, "cannot write: " + withoutPath(oneLine(output->error()), path)); };
+  if (!output->open(file.tempPath().string(), spec)) fail();
+  bool wrote = true;
+  for (int y0 = 0; y0 < spec.height && wrote; y0 += 64) {
+    const int y1 = std::min(spec.height, y0 + 64);
+    wrote = output->writeRows(y0, y1, type, fill(y0, y1));
   }
-  const bool wrote = write(*output);
   const bool closed = output->close();
-  if (!wrote || !closed) throw Error(path, "cannot write: " + oiioError(output.get()));
+  if (!wrote || !closed) fail();
   file.commit();
-}
-
-void writeThroughOiio(const fs::path& path, const OIIO::ImageSpec& spec,
-                      OIIO::TypeDesc dataType, const void* data) {
-  writeAtomicallyThroughOiio(path, spec, [&](OIIO::ImageOutput& output) { return output.write_image(dataType, data); });
-}
-
-// The same for rows made band by band: fill(y0, y1, buffer) writes rows [y0, y1) of the
-// output's layout into buffer, as samples of `type` (FLOAT or HALF, Sample); bands of OpenEXR's
-// chunk height (32 rows for PIZ) multiples.
-template <typename Sample, typename Fill>
-void writeBandsThroughOiio(const fs::path& path, const OIIO::ImageSpec& spec, OIIO::TypeDesc type, Fill&& fill) {
-  writeAtomicallyThroughOiio(path, spec, [&](OIIO::ImageOutput& output) {
-    const std::size_t row = static_cast<std::size_t>(spec.width) * spec.nchannels;
-    const int rows = std::min(spec.height, 64);
-    std::vector<Sample> buffer(row * static_cast<std::size_t>(rows));
-    for (int y0 = 0; y0 < spec.height; y0 += rows) {
-      const int y1 = std::min(spec.height, y0 + rows);
-      fill(y0, y1, buffer.data());
-      if (!output.write_scanlines(spec.y + y0, spec.y + y1, 0, type, buffer.data())) return false;
-    }
-    return true;
-  });
 }
 
 }  // namespace
@@ -473,11 +306,13 @@ void readImageInto(const fs::path& path, Image& image, ImageHeader& header,
   const std::size_t rowSamples = static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.channels);
   image.pixels.clear();
   detail::reserveBulk(image.pixels, rowSamples * static_cast<std::size_t>(image.height));
-  // Multi-part and subsampled OpenEXR files take OpenImageIO's general path.
-  const bool exr = header.format == "openexr" && header.subimages == 1;
-  if (!exr || !readExrPixels(path, header, image.pixels)) {
-    readPixels(path, *opened.input, OIIO::TypeDesc::FLOAT,
-               [&](int y0, int y1) { return growBand(image.pixels, rowSamples, y0, y1); });
+  // Single-part OpenEXR straight through OpenEXR into float slices: three times faster than
+  // OpenImageIO's conversion (docs/benchmarks.md), same values.
+  if (opened.exr) {
+    opened.exr->readPixels(image.pixels);
+  } else {
+    readPixels(path, *opened.input, PixelType::Float,
+               [&](int y0, int y1) { return detail::growBand(image.pixels, rowSamples, y0, y1); });
   }
 }
 
@@ -513,8 +348,8 @@ CodeImage readCodeImage(const fs::path& path, const ReadLimits& limits, CodeStor
   const std::size_t rowSamples = static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.channels);
   if (compact) {
     detail::reserveBulk(image.bytes, rowSamples * static_cast<std::size_t>(image.height));
-    readPixels(path, *opened.input, OIIO::TypeDesc::UINT8,
-               [&](int y0, int y1) { return growBand(image.bytes, rowSamples, y0, y1); });
+    readPixels(path, *opened.input, PixelType::UInt8,
+               [&](int y0, int y1) { return detail::growBand(image.bytes, rowSamples, y0, y1); });
     return image;
   }
   detail::reserveBulk(image.codes, rowSamples * static_cast<std::size_t>(image.height));
@@ -523,15 +358,15 @@ CodeImage readCodeImage(const fs::path& path, const ReadLimits& limits, CodeStor
     // (A band is widened when the next one starts, the last after the loop.)
     std::vector<std::uint8_t> bytes;
     auto widen = [&] { image.codes.insert(image.codes.end(), bytes.begin(), bytes.end()); };
-    readPixels(path, *opened.input, OIIO::TypeDesc::UINT8, [&](int y0, int y1) {
+    readPixels(path, *opened.input, PixelType::UInt8, [&](int y0, int y1) {
       widen();
       bytes.resize(rowSamples * static_cast<std::size_t>(y1 - y0));
       return bytes.data();
     });
     widen();
   } else {
-    readPixels(path, *opened.input, OIIO::TypeDesc::UINT16,
-               [&](int y0, int y1) { return growBand(image.codes, rowSamples, y0, y1); });
+    readPixels(path, *opened.input, PixelType::UInt16,
+               [&](int y0, int y1) { return detail::growBand(image.codes, rowSamples, y0, y1); });
   }
   return image;
 }
@@ -554,14 +389,14 @@ WriteReport writeImageRows(const fs::path& path, const Image& image, const RowSo
     throw Error(path, "cannot write an empty image");
 
   int outChannels = image.channels;
-  OIIO::TypeDesc fileType = OIIO::TypeDesc::FLOAT;
+  PixelType fileType = PixelType::Float;
   float lowest = -std::numeric_limits<float>::max();
   float highest = std::numeric_limits<float>::max();
   switch (kind) {
     case OutputKind::Exr:
       checkCompression(path, options.exrCompression);
       if (options.exrPixelType == PixelType::Half) {
-        fileType = OIIO::TypeDesc::HALF;
+        fileType = PixelType::Half;
         lowest = -kHalfMax;
         highest = kHalfMax;
       } else if (options.exrPixelType != PixelType::Float) {
@@ -574,7 +409,7 @@ WriteReport writeImageRows(const fs::path& path, const Image& image, const RowSo
       break;
     case OutputKind::Png:
     case OutputKind::Jpeg:
-      fileType = OIIO::TypeDesc::UINT8;
+      fileType = PixelType::UInt8;
       lowest = 0.0f;
       highest = 1.0f;
       if (kind == OutputKind::Jpeg && outChannels > 3) outChannels = 3;
@@ -638,38 +473,52 @@ WriteReport writeImageRows(const fs::path& path, const Image& image, const RowSo
     for (std::uint64_t n : clampedRows) report.clampedSamples += n;
   };
 
-  OIIO::ImageSpec spec(image.width, image.height, outChannels, fileType);
+  detail::oiio::Spec spec;
+  spec.width = image.width;
+  spec.height = image.height;
+  spec.channels = outChannels;
+  spec.pixelType = fileType;
   if (outChannels == image.channels && static_cast<int>(image.channelNames.size()) == outChannels)
-    spec.channelnames = image.channelNames;
+    spec.channelNames = image.channelNames;
   else
-    spec.channelnames = defaultChannelNames(outChannels);
-  if (spec.channelnames.size() == 4 || spec.channelnames.size() == 2)
-    spec.alpha_channel = static_cast<int>(spec.channelnames.size()) - 1;
-  if (options.keepAttributes) addAttributes(spec, image.attributes, formatName(kind));
-  if (kind == OutputKind::Exr) spec.attribute("compression", options.exrCompression);
+    spec.channelNames = defaultChannelNames(outChannels);
+  if (spec.channelNames.size() == 4 || spec.channelNames.size() == 2)
+    spec.alphaChannel = static_cast<int>(spec.channelNames.size()) - 1;
+  Attributes attributes;
+  if (options.keepAttributes) addAttributes(attributes, image.attributes, formatName(kind));
+  if (kind == OutputKind::Exr) attributes.set("compression", options.exrCompression);
   if (kind == OutputKind::Jpeg)
-    spec.attribute("compression", "jpeg:" + std::to_string(std::clamp(options.jpegQuality, 1, 100)));
-  if (kind == OutputKind::Png || kind == OutputKind::Tiff)
-    spec.attribute("oiio:UnassociatedAlpha", 1);
+    attributes.set("compression", "jpeg:" + std::to_string(std::clamp(options.jpegQuality, 1, 100)));
+  if (kind == OutputKind::Png || kind == OutputKind::Tiff) attributes.set("oiio:UnassociatedAlpha", 1);
   if (encode) {
     // Say what the codes hold (PNG: an sRGB or gAMA chunk), so that reading the file back
     // decodes it through the same curve.
     const TransferSpec& t = *options.ldrTransfer;
-    spec.erase_attribute("oiio:ColorSpace");
-    if (t.kind == TransferSpec::Kind::Srgb) spec.attribute("oiio:ColorSpace", "sRGB");
-    if (t.kind == TransferSpec::Kind::Linear) spec.attribute("oiio:ColorSpace", "Linear");
+    attributes.erase("oiio:ColorSpace");
+    if (t.kind == TransferSpec::Kind::Srgb) attributes.set("oiio:ColorSpace", std::string("sRGB"));
+    if (t.kind == TransferSpec::Kind::Linear) attributes.set("oiio:ColorSpace", std::string("Linear"));
     if (t.kind == TransferSpec::Kind::Gamma) {
       char name[32];
       std::snprintf(name, sizeof name, "Gamma%g", t.gamma);
-      spec.attribute("oiio:ColorSpace", name);
+      attributes.set("oiio:ColorSpace", std::string(name));
     }
   }
-  if (fileType == OIIO::TypeDesc::HALF)
-    writeBandsThroughOiio<std::uint16_t>(path, spec, OIIO::TypeDesc::HALF,
-                                         [&](int y0, int y1, std::uint16_t* b) { fillBand(y0, y1, b); });
-  else
-    writeBandsThroughOiio<float>(path, spec, OIIO::TypeDesc::FLOAT,
-                                 [&](int y0, int y1, float* b) { fillBand(y0, y1, b); });
+  spec.attributes = attributes.items();
+  if (fileType == PixelType::Half) {
+    std::vector<std::uint16_t> buffer;
+    writeThroughOiio(path, spec, PixelType::Half, [&](int y0, int y1) {
+      buffer.resize(outRow * static_cast<std::size_t>(y1 - y0));
+      fillBand(y0, y1, buffer.data());
+      return buffer.data();
+    });
+  } else {
+    std::vector<float> buffer;  // converted to the file's type by OpenImageIO
+    writeThroughOiio(path, spec, PixelType::Float, [&](int y0, int y1) {
+      buffer.resize(outRow * static_cast<std::size_t>(y1 - y0));
+      fillBand(y0, y1, buffer.data());
+      return buffer.data();
+    });
+  }
   return report;
 }
 
@@ -684,26 +533,36 @@ void writeCodeImage(const fs::path& path, const CodeImage& image, const WriteOpt
   if (image.empty() || image.sampleCount() != image.pixelCount() * static_cast<std::size_t>(image.channels))
     throw Error(path, "cannot write an empty or inconsistent code image");
 
-  const OIIO::TypeDesc type =
-      image.bitsPerSample == 8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::UINT16;
-  OIIO::ImageSpec spec(image.width, image.height, image.channels, type);
-  if (static_cast<int>(image.channelNames.size()) == image.channels)
-    spec.channelnames = image.channelNames;
-  if (image.channels == 4 || image.channels == 2) spec.alpha_channel = image.channels - 1;
-  if (options.keepAttributes) addAttributes(spec, image.attributes, formatName(kind));
-  spec.attribute("oiio:UnassociatedAlpha", 1);
+  detail::oiio::Spec spec;
+  spec.width = image.width;
+  spec.height = image.height;
+  spec.channels = image.channels;
+  spec.pixelType = image.bitsPerSample == 8 ? PixelType::UInt8 : PixelType::UInt16;
+  spec.channelNames = static_cast<int>(image.channelNames.size()) == image.channels
+                          ? image.channelNames
+                          : defaultChannelNames(image.channels);
+  if (image.channels == 4 || image.channels == 2) spec.alphaChannel = image.channels - 1;
+  Attributes attributes;
+  if (options.keepAttributes) addAttributes(attributes, image.attributes, formatName(kind));
+  attributes.set("oiio:UnassociatedAlpha", 1);
   if (kind == OutputKind::Jpeg)
-    spec.attribute("compression", "jpeg:" + std::to_string(std::clamp(options.jpegQuality, 1, 100)));
+    attributes.set("compression", "jpeg:" + std::to_string(std::clamp(options.jpegQuality, 1, 100)));
+  spec.attributes = attributes.items();
 
+  const std::size_t row = static_cast<std::size_t>(image.width) * image.channels;
   if (image.packed()) {
-    writeThroughOiio(path, spec, type, image.bytes.data());
+    writeThroughOiio(path, spec, spec.pixelType, [&](int y0, int) { return image.bytes.data() + y0 * row; });
   } else if (image.bitsPerSample == 8) {
-    std::vector<std::uint8_t> bytes(image.codes.size());
-    for (std::size_t i = 0; i < bytes.size(); ++i)
-      bytes[i] = static_cast<std::uint8_t>(std::min<uint16_t>(image.codes[i], 255));
-    writeThroughOiio(path, spec, type, bytes.data());
+    std::vector<std::uint8_t> bytes;
+    writeThroughOiio(path, spec, spec.pixelType, [&](int y0, int y1) {
+      bytes.resize(row * static_cast<std::size_t>(y1 - y0));
+      const std::uint16_t* codes = image.codes.data() + y0 * row;
+      for (std::size_t i = 0; i < bytes.size(); ++i)
+        bytes[i] = static_cast<std::uint8_t>(std::min<std::uint16_t>(codes[i], 255));
+      return bytes.data();
+    });
   } else {
-    writeThroughOiio(path, spec, type, image.codes.data());
+    writeThroughOiio(path, spec, spec.pixelType, [&](int y0, int) { return image.codes.data() + y0 * row; });
   }
 }
 

@@ -46,4 +46,8 @@ class Error : public std::runtime_error {
 // Joins the lines of a multi-line library message into one line ("a; b"), trimming blanks.
 std::string singleLine(const std::string& text);
 
+// A library's message with every copy of the file's full path shortened to its name (the
+// Error that carries the message names the file first already).
+std::string withoutPath(std::string message, const std::filesystem::path& file);
+
 }  // namespace probe
