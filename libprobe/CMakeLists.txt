@@ -6,6 +6,7 @@ add_library(probe
   src/core/error.cpp
   src/core/exposure.cpp
   src/core/exr_input.cpp
+  src/core/exr_output.cpp
   src/core/file_prechecks.cpp
   src/core/halves.cpp
   src/core/image.cpp

@@ -7,6 +7,13 @@
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
 #include <ImfIntAttribute.h>
+#include <ImfInputFile.h>
+#include <ImfChannelListAttribute.h>
+#include <ImfCompressionAttribute.h>
+#include <ImfEnvmapAttribute.h>
+#include <ImfLineOrderAttribute.h>
+#include <ImfBoxAttribute.h>
+#include <Imath/half.h>
 #include <ImfMultiPartOutputFile.h>
 #include <ImfPartType.h>
 #include <ImfOutputFile.h>
@@ -21,6 +28,7 @@
 #include <vector>
 
 #include "core/exr_input.h"
+#include "core/exr_output.h"
 #include "core/file_prechecks.h"
 #include "core/oiio_module.h"
 #include "probe/core/error.h"
@@ -305,6 +313,144 @@ TEST(ExrHeaderParity, AnExrReadNeverOpensTheOpenImageIOModuleAndAPngReadDoes) {
       {
         const Image image = readImage(dir / "codes.png");
         std::exit(image.width == 4 && detail::oiio::moduleLoaded() ? 0 : 1);
+      },
+      ::testing::ExitedWithCode(0), "");
+}
+
+}  // namespace
+}  // namespace probe
+
+namespace probe {
+namespace {
+
+// What OpenEXR sees in a header, as text: every attribute's name, type and (for the types
+// probe writes) value. capDate is the time of writing: only its presence is compared.
+std::vector<std::string> headerText(const fs::path& file) {
+  Imf::InputFile in(file.c_str());
+  std::vector<std::string> lines;
+  for (auto it = in.header().begin(); it != in.header().end(); ++it) {
+    std::string line = std::string(it.name()) + " : " + it.attribute().typeName();
+    const Imf::Attribute& a = it.attribute();
+    if (std::string(it.name()) == "capDate") {
+    } else if (const auto* s = dynamic_cast<const Imf::StringAttribute*>(&a)) {
+      line += " = \"" + s->value() + "\"";
+    } else if (const auto* i = dynamic_cast<const Imf::IntAttribute*>(&a)) {
+      line += " = " + std::to_string(i->value());
+    } else if (const auto* f = dynamic_cast<const Imf::FloatAttribute*>(&a)) {
+      line += " = " + std::to_string(f->value());
+    } else if (const auto* c = dynamic_cast<const Imf::CompressionAttribute*>(&a)) {
+      line += " = " + std::to_string(static_cast<int>(c->value()));
+    } else if (const auto* e = dynamic_cast<const Imf::EnvmapAttribute*>(&a)) {
+      line += " = " + std::to_string(static_cast<int>(e->value()));
+    } else if (const auto* l = dynamic_cast<const Imf::LineOrderAttribute*>(&a)) {
+      line += " = " + std::to_string(static_cast<int>(l->value()));
+    } else if (const auto* b = dynamic_cast<const Imf::Box2iAttribute*>(&a)) {
+      line += " = " + std::to_string(b->value().min.x) + "," + std::to_string(b->value().min.y) + " " +
+              std::to_string(b->value().max.x) + "," + std::to_string(b->value().max.y);
+    } else if (const auto* ch = dynamic_cast<const Imf::ChannelListAttribute*>(&a)) {
+      for (auto k = ch->value().begin(); k != ch->value().end(); ++k)
+        line += std::string(" ") + k.name() + "/" + std::to_string(static_cast<int>(k.channel().type));
+    }
+    lines.push_back(line);
+  }
+  return lines;
+}
+
+std::string joined(const std::vector<std::string>& lines) {
+  std::string s;
+  for (const std::string& l : lines) s += "  " + l + "\n";
+  return s;
+}
+
+// The same spec and rows through OpenEXR (probe's writer) and through OpenImageIO's: the same
+// header, the same pixels.
+void expectWriterParity(const fs::path& dir, const detail::oiio::Spec& spec, const std::vector<float>& pixels) {
+  const std::string what = spec.channelNames.size() == 0 ? "?" : spec.channelNames[0];
+  const fs::path mine = dir / "mine.exr", theirs = dir / "theirs.exr";
+  std::vector<std::uint16_t> halves(pixels.size());
+  for (std::size_t i = 0; i < pixels.size(); ++i) halves[i] = Imath::half(pixels[i]).bits();
+  const std::size_t row = static_cast<std::size_t>(spec.width) * spec.channels;
+  auto rows = [&](int y0, int) -> const void* {
+    return spec.pixelType == PixelType::Half ? static_cast<const void*>(halves.data() + y0 * row)
+                                             : static_cast<const void*>(pixels.data() + y0 * row);
+  };
+  detail::writeExr(mine, spec, rows);
+  std::string error;
+  auto out = detail::oiio::module().create(theirs.string(), error);
+  ASSERT_TRUE(out) << error;
+  ASSERT_TRUE(out->open(theirs.string(), spec)) << out->error();
+  for (int y0 = 0; y0 < spec.height; y0 += 64)  // the bands image_io writes in
+    ASSERT_TRUE(out->writeRows(y0, std::min(spec.height, y0 + 64), spec.pixelType, rows(y0, 0))) << out->error();
+  ASSERT_TRUE(out->close()) << out->error();
+  const auto a = headerText(mine), b = headerText(theirs);
+  EXPECT_EQ(a, b) << "OpenEXR:\n" << joined(a) << "OpenImageIO:\n" << joined(b);
+  const Image x = readImage(mine), y = readImage(theirs);
+  EXPECT_EQ(x.pixels, y.pixels);
+  EXPECT_EQ(x.channelNames, y.channelNames);
+}
+
+TEST(ExrWriterParity, TheSameHeaderAndPixelsAsOpenImageIOsWriter) {
+  test::TempDir dir;
+  detail::oiio::Spec spec;
+  spec.width = 19;
+  spec.height = 70;  // more than one 64-row band
+  spec.channels = 4;
+  spec.channelNames = {"R", "G", "B", "A"};
+  spec.alphaChannel = 3;
+  std::vector<float> pixels(static_cast<std::size_t>(spec.width) * spec.height * spec.channels);
+  for (std::size_t i = 0; i < pixels.size(); ++i) pixels[i] = 0.37f * static_cast<float>(i % 101) - 3.0f;
+  struct Case {
+    const char* compression;
+    PixelType type;
+    std::vector<Attribute> attributes;
+  };
+  const std::vector<Case> cases = {
+      {"zip", PixelType::Half, {}},
+      {"piz", PixelType::Float, {}},
+      {"zip", PixelType::Float, {{"textureformat", std::string("LatLong Environment")}}},
+      {"piz", PixelType::Float, {{"textureformat", std::string("LatLong Environment")}, {"probe:layout", std::string("latlong")}}},
+      {"dwaa:45", PixelType::Half, {{"textureformat", std::string("CubeFace Environment")}}},
+      {"dwab", PixelType::Half, {}},
+      {"none", PixelType::Float,
+       {{"ExposureTime", 0.01f}, {"FNumber", 8}, {"Exif:ISOSpeedRatings", 100}, {"ImageDescription", std::string("d")},
+        {"Copyright", std::string("c")}, {"DateTime", std::string("2026:12:17 10:00:00")}, {"XResolution", 300.0f},
+        {"YResolution", 150.0f}, {"oiio:ColorSpace", std::string("Linear")}, {"oiio:subimagename", std::string("n")},
+        {"png:gamma", 2.2f}, {"probe:ballReflectance", 0.6f},
+        {"envmap", std::string("not an envmap")}, {"Software", std::string("probe")}}},
+      {"rle", PixelType::Half, {{"PixelAspectRatio", 2}, {"ExposureTime", std::string("1/100")}}},
+      {"b44a", PixelType::Half, {{"XResolution", 72.0f}, {"YResolution", 72.0f}, {"ResolutionUnit", std::string("cm")}}},
+      {"zip:9", PixelType::Half, {{"openexr:dwaCompressionLevel", 80.0f}}},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.compression);
+    spec.pixelType = c.type;
+    spec.attributes = c.attributes;
+    spec.attributes.push_back({"compression", std::string(c.compression)});
+    expectWriterParity(dir.path(), spec, pixels);
+  }
+  // One channel, and three.
+  spec.channels = 1;
+  spec.channelNames = {"Y"};
+  spec.alphaChannel = -1;
+  spec.attributes = {{"compression", std::string("zip")}};
+  pixels.resize(static_cast<std::size_t>(spec.width) * spec.height);
+  expectWriterParity(dir.path(), spec, pixels);
+  spec.channels = 3;
+  spec.channelNames = {"R", "G", "B"};
+  pixels.resize(static_cast<std::size_t>(spec.width) * spec.height * 3);
+  expectWriterParity(dir.path(), spec, pixels);
+}
+
+// writeImage's EXR output never opens the module either.
+TEST(ExrWriterParity, AnExrWriteNeverOpensTheOpenImageIOModule) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  test::TempDir dir;
+  const fs::path out = dir / "copy.exr";
+  EXPECT_EXIT(
+      {
+        const Image image = readImage(test::sharedData() / "probes/latlong/city.exr");
+        writeImage(out, image);
+        std::exit(readImage(out).pixels == image.pixels && !detail::oiio::moduleLoaded() ? 0 : 1);
       },
       ::testing::ExitedWithCode(0), "");
 }

@@ -209,6 +209,11 @@ Attributes headerAttributes(const Imf::Header& header, bool tiled, bool mipmappe
 
 }  // namespace
 
+void useOpenExrThreads() {
+  static std::once_flag threads;
+  std::call_once(threads, [] { Imf::setGlobalThreadCount(hardwareThreads()); });
+}
+
 bool hasExrSignature(const fs::path& path) { return exrVersion(path).has_value(); }
 
 ExrInput::ExrInput(ExrInput&&) noexcept = default;
@@ -226,10 +231,7 @@ std::optional<ExrInput> ExrInput::open(const fs::path& path) {
     input.spec_.width = input.spec_.height = input.spec_.channels = 1;
     return input;
   }
-  static std::once_flag threads;
-  std::call_once(threads, [] {
-    Imf::setGlobalThreadCount(hardwareThreads());  // OpenEXR's own pool (probe/core/parallel.h)
-  });
+  useOpenExrThreads();
   try {
     input.file_ = std::make_unique<Imf::InputFile>(path.c_str());
     const Imf::Header& header = input.file_->header();

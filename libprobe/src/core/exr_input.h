@@ -20,6 +20,9 @@
 
 namespace probe::detail {
 
+// OpenEXR's own thread pool sized to the toolkit's (probe/core/parallel.h), once per process.
+void useOpenExrThreads();
+
 // The file starts with OpenEXR's magic number.
 bool hasExrSignature(const std::filesystem::path& path);
 

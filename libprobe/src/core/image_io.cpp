@@ -15,6 +15,7 @@
 #include "bands.h"
 #include "bulk_memory.h"
 #include "exr_input.h"
+#include "exr_output.h"
 #include "file_prechecks.h"
 #include "halves.h"
 #include "oiio_module.h"
@@ -504,6 +505,31 @@ WriteReport writeImageRows(const fs::path& path, const Image& image, const RowSo
     }
   }
   spec.attributes = attributes.items();
+  if (kind == OutputKind::Exr) {
+    // Straight through OpenEXR (exr_output.h): an EXR job never opens the OpenImageIO module.
+    std::vector<std::uint16_t> halves;
+    std::vector<float> floats;
+    AtomicFile file(path);
+    try {
+      detail::writeExr(file.tempPath(), spec, [&](int y0, int y1) -> const void* {
+        const std::size_t n = outRow * static_cast<std::size_t>(y1 - y0);
+        if (fileType == PixelType::Half) {
+          halves.resize(n);
+          fillBand(y0, y1, halves.data());
+          return halves.data();
+        }
+        floats.resize(n);
+        fillBand(y0, y1, floats.data());
+        return floats.data();
+      });
+    } catch (const Error&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw Error(path, "cannot write: " + withoutPath(oneLine(e.what()), file.tempPath()));
+    }
+    file.commit();
+    return report;
+  }
   if (fileType == PixelType::Half) {
     std::vector<std::uint16_t> buffer;
     writeThroughOiio(path, spec, PixelType::Half, [&](int y0, int y1) {

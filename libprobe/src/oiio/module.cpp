@@ -162,6 +162,7 @@ class OiioOutput final : public Output {
   }
 
   bool writeRows(int y0, int y1, PixelType type, const void* data) override {
+    if (!output_) return false;
     try {
       const OIIO::ImageSpec& s = output_->spec();
       return output_->write_scanlines(s.y + y0, s.y + y1, 0, toTypeDesc(type), data);
@@ -171,17 +172,24 @@ class OiioOutput final : public Output {
     }
   }
 
+  // Closes and destroys the output: OpenImageIO's OpenEXR writer (2.4.7) leaves part of a
+  // texture-flagged file ("LatLong Environment") unflushed until the ImageOutput is destroyed,
+  // and the caller renames the file into place right after this.
   bool close() override {
+    bool ok = false;
     try {
-      return output_->close();
+      ok = output_->close();
+      if (!ok) exception_ = errorOf(output_.get());
+      output_.reset();
     } catch (const std::exception& e) {
       exception_ = e.what();
-      return false;
+      ok = false;
     }
+    return ok;
   }
 
   std::string error() override {
-    std::string message = errorOf(output_.get());
+    std::string message = output_ ? errorOf(output_.get()) : std::string();
     if (message.empty()) message = std::exchange(exception_, {});
     return message;
   }

@@ -1,0 +1,251 @@
+#include "exr_output.h"
+
+#include <ImfChannelList.h>
+#include <ImfDoubleAttribute.h>
+#include <ImfFloatAttribute.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfIntAttribute.h>
+#include <ImfOutputFile.h>
+#include <ImfStandardAttributes.h>
+#include <ImfStringAttribute.h>
+
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <ctime>
+#include <optional>
+#include <stdexcept>
+#include <string_view>
+
+#include "exr_input.h"
+
+namespace probe::detail {
+namespace {
+
+bool iequals(std::string_view a, std::string_view b) {
+  return a.size() == b.size() &&
+         std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
+           return std::tolower(static_cast<unsigned char>(x)) == std::tolower(static_cast<unsigned char>(y));
+         });
+}
+
+bool istartsWith(std::string_view s, std::string_view prefix) {
+  return s.size() >= prefix.size() && iequals(s.substr(0, prefix.size()), prefix);
+}
+
+enum class Expect { Any, Float, String };
+
+// OpenImageIO 2.4's translation of its names to OpenEXR's (exroutput.cpp, exr_meta_translation),
+// matched case-insensitively on either name; "" drops the attribute.
+struct Translation {
+  std::string_view oiio, exr;
+  Expect type;
+};
+constexpr std::array<Translation, 20> kTranslations = {{
+    {"worldtocamera", "worldToCamera", Expect::Any},
+    {"worldtoNDC", "worldToNDC", Expect::Any},
+    {"worldtoscreen", "worldToScreen", Expect::Any},
+    {"DateTime", "capDate", Expect::String},
+    {"ImageDescription", "comments", Expect::String},
+    {"description", "comments", Expect::String},
+    {"Copyright", "owner", Expect::String},
+    {"PixelAspectRatio", "pixelAspectRatio", Expect::Float},
+    {"XResolution", "xDensity", Expect::Float},
+    {"ExposureTime", "expTime", Expect::Float},
+    {"FNumber", "aperture", Expect::Float},
+    {"oiio:subimagename", "name", Expect::String},
+    {"openexr:dwaCompressionLevel", "dwaCompressionLevel", Expect::Float},
+    {"YResolution", "", Expect::Any},
+    {"planarconfig", "", Expect::Any},
+    {"type", "", Expect::Any},
+    {"tiles", "", Expect::Any},
+    {"chunkCount", "", Expect::Any},
+    {"maxSamplesPerPixel", "", Expect::Any},
+    {"openexr:roundingmode", "", Expect::Any},
+}};
+
+// Format names OpenImageIO knows: their "format:" attributes are not written into an EXR.
+bool isOtherFormatPrefix(std::string_view name) {
+  static constexpr std::array<std::string_view, 14> kFormats = {
+      "png", "jpeg", "tiff", "hdr", "pnm", "bmp", "gif", "webp", "heif", "jpeg2000", "dpx", "targa", "raw", "psd"};
+  const auto colon = name.find(':');
+  if (colon == std::string_view::npos) return false;
+  const std::string_view prefix = name.substr(0, colon);
+  return std::any_of(kFormats.begin(), kFormats.end(), [&](std::string_view f) { return iequals(prefix, f); });
+}
+
+Imf::Compression compressionOf(std::string_view name) {
+  struct Named {
+    std::string_view name;
+    Imf::Compression value;
+  };
+  static constexpr std::array<Named, 11> kNames = {{{"none", Imf::NO_COMPRESSION},
+                                                   {"deflate", Imf::ZIP_COMPRESSION},
+                                                   {"zip", Imf::ZIP_COMPRESSION},
+                                                   {"rle", Imf::RLE_COMPRESSION},
+                                                   {"zips", Imf::ZIPS_COMPRESSION},
+                                                   {"piz", Imf::PIZ_COMPRESSION},
+                                                   {"pxr24", Imf::PXR24_COMPRESSION},
+                                                   {"b44", Imf::B44_COMPRESSION},
+                                                   {"b44a", Imf::B44A_COMPRESSION},
+                                                   {"dwaa", Imf::DWAA_COMPRESSION},
+                                                   {"dwab", Imf::DWAB_COMPRESSION}}};
+  for (const Named& n : kNames)
+    if (iequals(name, n.name)) return n.value;
+  return Imf::ZIP_COMPRESSION;
+}
+
+// One attribute into the header as OpenImageIO's put_parameter does; false when it is dropped.
+bool put(Imf::Header& header, const Attribute& a) {
+  std::string name = a.name;
+  Expect expect = Expect::Any;
+  for (const Translation& t : kTranslations)
+    if (iequals(name, t.oiio) || (!t.exr.empty() && iequals(name, t.exr))) {
+      name = std::string(t.exr);
+      expect = t.type;
+      break;
+    }
+  if (istartsWith(name, "oiio:") && !iequals(name, "oiio:ConstantColor") && !iequals(name, "oiio:AverageColor") &&
+      !iequals(name, "oiio:SHA-1"))
+    return false;
+  if (isOtherFormatPrefix(name) || istartsWith(name, "ICCProfile:") || name.empty()) return false;
+  try {
+    if (const int* i = std::get_if<int>(&a.value)) {
+      if (expect == Expect::Float) header.insert(name, Imf::FloatAttribute(static_cast<float>(*i)));
+      else if (expect == Expect::Any) header.insert(name, Imf::IntAttribute(*i));
+      else return false;
+    } else if (const float* f = std::get_if<float>(&a.value)) {
+      if (expect == Expect::String) return false;
+      header.insert(name, Imf::FloatAttribute(*f));
+    } else if (const std::string* s = std::get_if<std::string>(&a.value)) {
+      if (expect == Expect::Float) return false;
+      header.insert(name, Imf::StringAttribute(*s));
+    }
+  } catch (const std::exception&) {
+    return false;  // a name OpenEXR keeps for another type (OpenImageIO skips those too)
+  }
+  return true;
+}
+
+std::optional<float> number(const std::vector<Attribute>& attributes, std::string_view name) {
+  for (const Attribute& a : attributes)
+    if (iequals(a.name, name)) {
+      if (const int* i = std::get_if<int>(&a.value)) return static_cast<float>(*i);
+      if (const float* f = std::get_if<float>(&a.value)) return *f;
+    }
+  return std::nullopt;
+}
+
+const std::string* string(const std::vector<Attribute>& attributes, std::string_view name) {
+  for (const Attribute& a : attributes)
+    if (iequals(a.name, name)) return std::get_if<std::string>(&a.value);
+  return nullptr;
+}
+
+Imf::Header headerFor(const oiio::Spec& spec) {
+  Imf::Header header(spec.width, spec.height);
+  const Imf::PixelType type = spec.pixelType == PixelType::Half ? Imf::HALF : Imf::FLOAT;
+  for (const std::string& name : spec.channelNames) header.channels().insert(name, Imf::Channel(type));
+
+  std::vector<Attribute> attributes = spec.attributes;
+  auto set = [&](std::string_view name, AttributeValue value) {
+    for (Attribute& a : attributes)
+      if (iequals(a.name, name)) {
+        a.value = std::move(value);
+        return;
+      }
+    attributes.push_back({std::string(name), std::move(value)});
+  };
+  auto erase = [&](std::string_view name) {
+    std::erase_if(attributes, [&](const Attribute& a) { return iequals(a.name, name); });
+  };
+
+  // Compression, with a level after a colon ("dwaa:45"; zip's level is OpenImageIO's 4).
+  const std::string* compression = string(attributes, "compression");
+  const std::string text = compression ? *compression : "zip";
+  const std::string method = text.substr(0, text.find(':'));
+  int quality = -1;
+  if (const auto colon = text.find(':'); colon != std::string::npos) {
+    try {
+      quality = std::stoi(text.substr(colon + 1));
+    } catch (const std::exception&) {
+      quality = -1;
+    }
+  }
+  header.compression() = compressionOf(method);
+  if (istartsWith(method, "zip")) header.zipCompressionLevel() = quality >= 1 && quality <= 9 ? quality : 4;
+  // DWA's level (45, OpenEXR's default, when none is given) is also kept as an attribute, so
+  // that a reader knows it; any other compression keeps what the attributes say.
+  if (istartsWith(method, "dwa")) {
+    const float level = quality > 0 ? static_cast<float>(quality) : 45.0f;
+    header.dwaCompressionLevel() = level;
+    set("openexr:dwaCompressionLevel", level);
+  }
+  erase("compression");
+
+  // A capture date when none is given (OpenImageIO's writer adds the time of writing).
+  if (!string(attributes, "DateTime") && number(attributes, "DateTime") == std::nullopt) {
+    const std::time_t now = std::time(nullptr);
+    std::tm local{};
+    localtime_r(&now, &local);
+    char date[96];  // room for any int the fields could hold
+    std::snprintf(date, sizeof date, "%04d:%02d:%02d %02d:%02d:%02d", local.tm_year + 1900, local.tm_mon + 1,
+                  local.tm_mday, local.tm_hour, local.tm_min, local.tm_sec);
+    set("DateTime", std::string(date));
+  }
+
+  if (const std::string* format = string(attributes, "textureformat")) {
+    if (iequals(*format, "CubeFace Environment")) header.insert("envmap", Imf::EnvmapAttribute(Imf::ENVMAP_CUBE));
+    else if (iequals(*format, "LatLong Environment")) header.insert("envmap", Imf::EnvmapAttribute(Imf::ENVMAP_LATLONG));
+  }
+
+  // Density and aspect made consistent (OpenEXR keeps pixels per inch).
+  const float aspect = number(attributes, "PixelAspectRatio").value_or(0.0f);
+  const float xDensity = number(attributes, "XResolution").value_or(0.0f);
+  const float yDensity = number(attributes, "YResolution").value_or(0.0f);
+  if (aspect == 0.0f && xDensity != 0.0f && yDensity != 0.0f) set("PixelAspectRatio", xDensity / yDensity);
+  if (xDensity != 0.0f && yDensity != 0.0f) {
+    const std::string* unit = string(attributes, "ResolutionUnit");
+    if (unit && *unit == "cm") {
+      set("XResolution", xDensity / 2.54f);
+      set("YResolution", yDensity / 2.54f);
+    }
+  }
+
+  for (const Attribute& a : attributes) {
+    // Rows are written top to bottom: always increasing Y. (OpenImageIO's writer honours a
+    // "decreasingY" request and then leaves rows out of the file written top to bottom.)
+    if (iequals(a.name, "openexr:lineOrder")) continue;
+    put(header, a);
+  }
+  return header;
+}
+
+}  // namespace
+
+void writeExr(const std::filesystem::path& file, const oiio::Spec& spec,
+              const std::function<const void*(int y0, int y1)>& rows) {
+  if (spec.pixelType != PixelType::Half && spec.pixelType != PixelType::Float)
+    throw std::invalid_argument("OpenEXR output is half or float");
+  useOpenExrThreads();
+  const Imf::Header header = headerFor(spec);
+  Imf::OutputFile out(file.c_str(), header);
+  const Imf::PixelType type = spec.pixelType == PixelType::Half ? Imf::HALF : Imf::FLOAT;
+  const std::size_t sample = spec.pixelType == PixelType::Half ? 2 : 4;
+  const std::size_t xStride = sample * static_cast<std::size_t>(spec.channels);
+  const std::size_t yStride = xStride * static_cast<std::size_t>(spec.width);
+  // Bands of 64 rows: whole chunks of every compression (1, 16 or 32 rows).
+  for (int y0 = 0; y0 < spec.height; y0 += 64) {
+    const int y1 = std::min(spec.height, y0 + 64);
+    const char* band = static_cast<const char*>(rows(y0, y1));
+    Imf::FrameBuffer frame;
+    for (int c = 0; c < spec.channels; ++c)
+      frame.insert(spec.channelNames[c], Imf::Slice::Make(type, band + c * sample, Imath::V2i(0, y0), spec.width,
+                                                          y1 - y0, xStride, yStride));
+    out.setFrameBuffer(frame);
+    out.writePixels(y1 - y0);
+  }
+}
+
+}  // namespace probe::detail
