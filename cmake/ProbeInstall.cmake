@@ -16,7 +16,7 @@ install(FILES "${PROJECT_BINARY_DIR}/generated/probe/version.h"
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/probe)
 install(TARGETS probe_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # The OpenImageIO module the library opens for formats other than OpenEXR (oiio_module.h).
-install(TARGETS probe_oiio LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/probe)
+install(TARGETS probe_oiio EXPORT probeTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/probe)
 
 install(EXPORT probeTargets NAMESPACE probe:: DESTINATION ${PROBE_CMAKE_DIR})
 configure_package_config_file(cmake/probeConfig.cmake.in

@@ -76,7 +76,15 @@ target_link_libraries(probe
 # (src/core/oiio_module.h): linking it costs every process 0.26 s of start-up. It is built
 # beside the programs in bin/, where the loader looks first; tests and other programs find it
 # through the path compiled in here.
-add_library(probe_oiio MODULE src/oiio/module.cpp)
+if(PROBE_SANITIZE)
+  # Under the sanitizers the module is linked in as well (it loads at start-up, and the loader's
+  # dlopen finds it open): LeakSanitizer's tracer in GCC 12's libsanitizer crashes ("Tracer
+  # caught signal 11") walking the thread-local storage of libraries loaded by dlopen.
+  add_library(probe_oiio SHARED src/oiio/module.cpp)
+  target_link_libraries(probe PRIVATE probe_oiio)
+else()
+  add_library(probe_oiio MODULE src/oiio/module.cpp)
+endif()
 target_include_directories(probe_oiio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(probe_oiio PRIVATE cxx_std_20)
 set_target_properties(probe_oiio PROPERTIES

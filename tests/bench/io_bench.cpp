@@ -81,7 +81,7 @@ int main(int argc, char** argv) {
         files.push_back(e.path());
   std::sort(files.begin(), files.end());
 
-  std::printf("Decode: probe::readImage (OpenImageIO) against cv::imread, median of %d runs\n\n", runs);
+  std::printf("Decode: probe::readImage (OpenEXR for .exr, the OpenImageIO module for the rest) against cv::imread, median of %d runs\n\n", runs);
   std::printf("| file | pixels | probe ms | OpenCV ms | ratio | max rel. diff |\n");
   std::printf("|---|---:|---:|---:|---:|---:|\n");
   std::vector<double> ratios;
@@ -114,6 +114,22 @@ int main(int argc, char** argv) {
     std::printf("| %s | %.2f | %.2f | %.2f | %.2g | %.2f |\n", file.filename().string().c_str(),
                 tOurs, tSort, tOurs / tSort, std::abs(stats.dynamicRangeStops - reference[2]),
                 tLayout);
+  }
+
+  // Whole processes, as a user pays them: start-up, decode, report. An EXR never opens the
+  // OpenImageIO module; a PNG does, and pays its 261 libraries' symbol binding.
+  std::printf("\nWhole processes (`probe`, median of %d runs)\n\n| command | ms |\n|---|---:|\n", runs);
+  const std::string png = (data / "memorial/memorial0068.png").string();
+  const std::string exr = (data / "probes/latlong/city.exr").string();
+  const std::vector<std::pair<std::string, std::string>> commands = {
+      {"probe --version", "--version"},
+      {"probe info city.exr (OpenEXR)", "info '" + exr + "'"},
+      {"probe info memorial0068.png (opens the OpenImageIO module)", "info '" + png + "'"}};
+  for (const auto& [label, args] : commands) {
+    const std::string command = std::string(PROBE_CLI) + " " + args + " > /dev/null 2>&1";
+    bool failed = false;
+    const double ms = medianMs(runs, [&] { failed |= std::system(command.c_str()) != 0; });
+    std::printf("| %s | %.0f%s |\n", label.c_str(), ms, failed ? " (failed)" : "");
   }
   return 0;
 }
