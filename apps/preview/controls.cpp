@@ -30,12 +30,23 @@ Controls::Controls(int probeCount, int meshCount, RenderSettings initial, bool o
   state_.ocioAvailable = ocioAvailable;
 }
 
+int Controls::addProbe() {
+  state_.probeIndex = probeCount_++;
+  return state_.probeIndex;
+}
+
+int Controls::addMesh() {
+  state_.meshIndex = meshCount_++;
+  return state_.meshIndex;
+}
+
 const std::vector<KeyBinding>& Controls::bindings() {
   static const std::vector<KeyBinding> list = {
       {"Left drag", "orbit the object"},
       {"Right drag / wheel", "zoom"},
       {"M", "next mesh"},
-      {"C", "next cube map (the probes given)"},
+      {"C", "next cube map (the probes given or dropped)"},
+      {"drop files", "a probe (image or KTX2) or a mesh file dropped on the window loads and shows"},
       {"H", "next material: reflect, refract, fresnel, dispersion, pbr, chrome-grey"},
       {"Space", "reset view and values"},
       {"E / Ctrl+E", "exposure +/- 0.25 stop"},

@@ -35,6 +35,10 @@ class Controls {
   // Mouse: a left drag orbits, a right drag or the wheel zooms.
   void drag(int button, double dx, double dy);
   void scroll(double dy);
+  // A probe or mesh added while running (a file dropped on the window): counted, and selected.
+  // Returns its index.
+  int addProbe();
+  int addMesh();
 
   const ViewerState& state() const { return state_; }
   ViewerState& state() { return state_; }

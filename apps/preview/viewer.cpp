@@ -13,6 +13,8 @@
 #include <filesystem>
 #include <fstream>
 #include <future>
+#include <algorithm>
+#include <deque>
 #include <map>
 #include <sstream>
 #include <thread>
@@ -39,6 +41,7 @@ struct ScriptItem {
   int button = -1;
   double dx = 0, dy = 0, scroll = 0;
   bool isScroll = false;
+  std::vector<std::string> drop;  // files dropped on the window ("drop:A;B")
 };
 
 int keyByName(const std::string& name) {
@@ -73,6 +76,11 @@ std::vector<ScriptItem> parseScript(const std::string& text) {
           (std::string(button) != "left" && std::string(button) != "right"))
         throw Error("--script: '" + token + "': use drag:left:DX:DY or drag:right:DX:DY");
       item.button = std::string(button) == "left" ? GLFW_MOUSE_BUTTON_LEFT : GLFW_MOUSE_BUTTON_RIGHT;
+    } else if (token.rfind("drop:", 0) == 0) {
+      std::istringstream files(token.substr(5));
+      for (std::string f; std::getline(files, f, ';');)
+        if (!f.empty()) item.drop.push_back(f);
+      if (item.drop.empty()) throw Error("--script: '" + token + "': use drop:FILE or drop:FILE;FILE");
     } else if (token.rfind("scroll:", 0) == 0) {
       item.isScroll = true;
       item.scroll = std::atof(token.c_str() + 7);
@@ -127,14 +135,16 @@ struct Viewer {
   const ViewerOptions& o;
   GLFWwindow* window = nullptr;
   Controls controls;
-  std::vector<Loading<PreparedEnvironment>> probes;
-  std::vector<Loading<MeshData>> meshes;
+  // Deques: a dropped file adds one, and a worker may hold a reference to another meanwhile.
+  std::deque<Loading<PreparedEnvironment>> probes;
+  std::deque<Loading<MeshData>> meshes;
+  std::vector<std::string> probeNames, meshNames;  // those given, then those dropped
   // The pbr materials' lighting per probe (HDR, then the LDR side's), made on a worker the first
   // time a probe is shown with one of them.
   struct LightingPair {
     ImageBasedLighting hdr, ldr;
   };
-  std::vector<Loading<LightingPair>> lighting;
+  std::deque<Loading<LightingPair>> lighting;
   int uploadedProbe = -1, uploadedMesh = -1, uploadedLighting = -1;
   bool dragging[2] = {false, false};
   double lastX = 0, lastY = 0;
@@ -147,7 +157,51 @@ struct Viewer {
   explicit Viewer(const ViewerOptions& options)
       : o(options),
         controls(static_cast<int>(options.probes.size()), static_cast<int>(options.meshes.size()),
-                 options.settings, options.ocio.has_value()) {}
+                 options.settings, options.ocio.has_value()),
+        probeNames(options.probes),
+        meshNames(options.meshes) {}
+
+  // Files dropped on the window: each image (or KTX2) is a probe, anything else a mesh (Assimp's
+  // formats). Each loads on a worker of its own and is shown as soon as it is ready; one that
+  // fails is reported as a failed probe or mesh is.
+  void drop(const std::vector<std::string>& files) {
+    static const std::vector<std::string> kImages = {".exr", ".hdr", ".pic", ".png", ".jpg", ".jpeg", ".tif",
+                                                     ".tiff", ".ppm", ".pfm", ".ktx2"};
+    for (const std::string& file : files) {
+      std::string ext = std::filesystem::path(file).extension().string();
+      for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+      const bool image = std::find(kImages.begin(), kImages.end(), ext) != kImages.end();
+      auto promiseBox = image ? nullptr : std::make_shared<std::promise<MeshData>>();
+      if (image) {
+        auto promise = std::make_shared<std::promise<PreparedEnvironment>>();
+        probes.emplace_back();
+        probes.back().future = promise->get_future();
+        lighting.emplace_back();
+        probeNames.push_back(file);
+        controls.addProbe();
+        workers.emplace_back([promise, file, env = o.environment] {
+          try {
+            promise->set_value(prepareEnvironment(file, env));
+          } catch (...) {
+            promise->set_exception(std::current_exception());
+          }
+        });
+      } else {
+        meshes.emplace_back();
+        meshes.back().future = promiseBox->get_future();
+        meshNames.push_back(file);
+        controls.addMesh();
+        workers.emplace_back([promiseBox, file] {
+          try {
+            promiseBox->set_value(meshByName(file));
+          } catch (...) {
+            promiseBox->set_exception(std::current_exception());
+          }
+        });
+      }
+      std::printf("dropped: %s (%s)\n", file.c_str(), image ? "probe" : "mesh");
+    }
+  }
 
   void startLoading() {
     // One worker at a time per kind, in order: the first probe and mesh come first.
@@ -227,7 +281,7 @@ void drawOverlay(Viewer& v, const Renderer& renderer, double frameMs, const std:
     ImGui::Begin("probe preview", nullptr, ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoFocusOnAppearing);
     const auto& probe = v.probes[static_cast<std::size_t>(st.probeIndex)];
     ImGui::Text("probe %d/%zu: %s", st.probeIndex + 1, v.probes.size(),
-                std::filesystem::path(v.o.probes[static_cast<std::size_t>(st.probeIndex)]).filename().c_str());
+                std::filesystem::path(v.probeNames[static_cast<std::size_t>(st.probeIndex)]).filename().c_str());
     if (probe.value) {
       ImGui::Text("  %s, cube faces %d", probe.value->description.c_str(), probe.value->cube().size);
       if (probe.value->transfer.decoded) ImGui::Text("  input: %s", probe.value->transfer.describe().c_str());
@@ -243,7 +297,7 @@ void drawOverlay(Viewer& v, const Renderer& renderer, double frameMs, const std:
     else if (mesh.failed)
       ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "mesh failed: %s", mesh.error.c_str());
     else
-      ImGui::TextColored(ImVec4(1, 0.8f, 0.3f, 1), "mesh: %s loading...", v.o.meshes[static_cast<std::size_t>(st.meshIndex)].c_str());
+      ImGui::TextColored(ImVec4(1, 0.8f, 0.3f, 1), "mesh: %s loading...", v.meshNames[static_cast<std::size_t>(st.meshIndex)].c_str());
     ImGui::Separator();
     ImGui::Text("material (H): %s", display::materialName(s.material).data());
     ImGui::Text("colour (1 2 3): %.2f %.2f %.2f   reflect (R): %.2f", m.color.r, m.color.g, m.color.b, m.reflectFactor);
@@ -292,7 +346,13 @@ void drawOverlay(Viewer& v, const Renderer& renderer, double frameMs, const std:
 // cursor move to the window's lower right quarter, a press, a move by (dx, dy) and a release, a
 // scroll is a scroll event. So the script tests the same path a user's keys and mouse take.
 void playThroughCallbacks(GLFWwindow* window, const ScriptItem& item) {
-  if (item.isScroll) {
+  if (!item.drop.empty()) {
+    const GLFWdropfun drop = glfwSetDropCallback(window, nullptr);
+    glfwSetDropCallback(window, drop);
+    std::vector<const char*> paths;
+    for (const std::string& f : item.drop) paths.push_back(f.c_str());
+    if (drop) drop(window, static_cast<int>(paths.size()), paths.data());
+  } else if (item.isScroll) {
     const GLFWscrollfun scroll = glfwSetScrollCallback(window, nullptr);
     glfwSetScrollCallback(window, scroll);
     if (scroll) scroll(window, 0.0, item.scroll);
@@ -386,6 +446,9 @@ int runViewer(const ViewerOptions& o) {
   glfwSetScrollCallback(window, [](GLFWwindow* w, double, double dy) {
     if (!ImGui::GetIO().WantCaptureMouse) Viewer::of(w).controls.scroll(dy);
   });
+  glfwSetDropCallback(window, [](GLFWwindow* w, int count, const char** paths) {
+    Viewer::of(w).drop(std::vector<std::string>(paths, paths + count));
+  });
 
   IMGUI_CHECKVERSION();
   ImGui::CreateContext();
@@ -435,7 +498,7 @@ int runViewer(const ViewerOptions& o) {
       const auto index = static_cast<std::size_t>(st.probeIndex);
       if (lit && probe.value) v.requestLighting(index);
       if (v.lighting[index].poll() && v.lighting[index].failed)
-        std::fprintf(stderr, "probe: %s: %s\n", v.o.probes[index].c_str(), v.lighting[index].error.c_str());
+        std::fprintf(stderr, "probe: %s: %s\n", v.probeNames[index].c_str(), v.lighting[index].error.c_str());
       if (v.lighting[index].value && v.uploadedLighting != st.probeIndex && v.uploadedProbe == st.probeIndex) {
         renderer.setLighting(v.lighting[index].value->hdr, &v.lighting[index].value->ldr);
         v.uploadedLighting = st.probeIndex;

@@ -488,6 +488,50 @@ TEST(PreviewCli, ACorruptSecondProbeIsReportedWhileTheFirstKeepsRendering) {
   EXPECT_EQ(differ, 0u) << "the first probe stays on screen";
 }
 
+TEST(PreviewCli, DroppedProbesAndMeshesLoadAndShowThroughTheDropCallback) {
+  // Files dropped on the window go through GLFW's drop callback: an EXR becomes probe 2 and is
+  // shown (the screen changes), a mesh file becomes mesh 2 and is shown (it changes again), and a
+  // corrupt file is reported while the window keeps rendering.
+  test::TempDir dir;
+  const fs::path corrupt = dir / "corrupt.hdr";
+  std::ofstream(corrupt) << "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 99999 +X 99999\nxx";
+  const fs::path shots = dir / "shots";
+  fs::create_directories(shots);
+  const fs::path state = dir / "state.json";
+  const std::string city = (test::sharedData() / "probes/latlong/city.exr").string();
+  const std::string bunny = (test::sharedData() / "meshes/bunny.obj").string();
+  std::vector<std::string> bounded = {"timeout", "60"};
+  for (const std::string& a : xvfb(dir)) bounded.push_back(a);
+  const auto r = runProbe({"preview", kSunset, "--hidden", "--size", "160x100", "--frames", "2", "--screenshot-dir",
+                           shots.string(), "--state-file", state.string(), "--script",
+                           "F10, F12, drop:" + city + ", F12, drop:" + bunny + ", F12, drop:" + corrupt.string() + ", F12"},
+                          bounded);
+  EXPECT_EQ(r.exitCode, 1) << r.err;  // the corrupt file
+  const auto lines = r.errLines();
+  ASSERT_EQ(lines.size(), 1u) << r.err;
+  EXPECT_NE(lines[0].find("corrupt.hdr"), std::string::npos) << lines[0];
+  EXPECT_NE(r.out.find("dropped: " + city + " (probe)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("dropped: " + bunny + " (mesh)"), std::string::npos) << r.out;
+  std::ifstream in(state);
+  const auto json = nlohmann::json::parse(in);
+  EXPECT_EQ(json["probe"], 2) << "the corrupt drop is selected (it failed)";
+  EXPECT_EQ(json["mesh"], 2) << "the bunny, after the two built-ins";
+  std::vector<fs::path> pngs;
+  for (const auto& e : fs::directory_iterator(shots))
+    if (e.path().extension() == ".png") pngs.push_back(e.path());
+  std::sort(pngs.begin(), pngs.end());
+  ASSERT_EQ(pngs.size(), 4u);
+  auto differing = [&](const fs::path& x, const fs::path& y) {
+    const CodeImage a = readCodeImage(x), b = readCodeImage(y);
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < a.sampleCount(); ++i) n += a.code(i) != b.code(i);
+    return n;
+  };
+  EXPECT_GT(differing(pngs[0], pngs[1]), 1000u) << "the dropped probe is shown";
+  EXPECT_GT(differing(pngs[1], pngs[2]), 300u) << "the dropped mesh is shown";
+  EXPECT_EQ(differing(pngs[2], pngs[3]), 0u) << "after the corrupt drop, the last good probe stays";
+}
+
 TEST(PreviewCli, BadInputGetsOneLine) {
   test::TempDir dir;
   expectOneErrorLine(runProbe({"preview", (dir / "missing.exr").string(), "--hidden", "--frames", "1"}), "missing.exr");
