@@ -46,6 +46,7 @@ const std::vector<KeyBinding>& Controls::bindings() {
       {"Right drag / wheel", "zoom"},
       {"M", "next mesh"},
       {"C", "next cube map (the probes given or dropped)"},
+      {"W", "watch the probe's file: reload it when it changes (--watch)"},
       {"drop files", "a probe (image or KTX2) or a mesh file dropped on the window loads and shows"},
       {"H", "next material: reflect, refract, fresnel, dispersion, pbr, chrome-grey"},
       {"Space", "reset view and values"},
@@ -127,6 +128,7 @@ bool Controls::pressKey(int key, int mods) {
     case GLFW_KEY_F12: state_.screenshotRequested = true; break;
     case GLFW_KEY_ESCAPE:
     case GLFW_KEY_Q: state_.quitRequested = true; break;
+    case GLFW_KEY_W: state_.watch = !state_.watch; break;
     default: return false;
   }
   return true;
@@ -158,14 +160,16 @@ std::string describeStateJson(const ViewerState& st) {
       "\"threshold\": %.6g, \"reflect\": %.6g, \"eta\": %.6g, \"eta_rgb\": [%.6g, %.6g, %.6g], "
       "\"fresnel\": [%.6g, %.6g, %.6g], \"color\": [%.6g, %.6g, %.6g], \"roughness\": %.6g, "
       "\"metallic\": %.6g, \"split\": %s, "
-      "\"split_position\": %.6g, \"camera\": [%.6g, %.6g, %.6g], \"help\": %s, \"overlay\": %s}",
+      "\"split_position\": %.6g, \"camera\": [%.6g, %.6g, %.6g], \"help\": %s, \"overlay\": %s, "
+      "\"watch\": %s, \"reloads\": %d}",
       st.probeIndex, st.meshIndex, display::materialName(s.material).data(),
       display::toneMapName(s.toneMap).data(), s.useOcio ? "true" : "false",
       s.toneMapParams.exposureStops, s.autoExposure ? "true" : "false", s.bloom ? "true" : "false",
       s.bloomIntensity, s.bloomThreshold, m.reflectFactor, m.eta, m.etaRgb.r, m.etaRgb.g, m.etaRgb.b,
       m.fresnelBias, m.fresnelScale, m.fresnelPower, m.color.r, m.color.g, m.color.b, m.roughness,
       m.metallic, s.split ? "true" : "false", s.splitPosition, s.camera.yawDegrees, s.camera.pitchDegrees,
-      s.camera.distance, st.showHelp ? "true" : "false", st.showOverlay ? "true" : "false");
+      s.camera.distance, st.showHelp ? "true" : "false", st.showOverlay ? "true" : "false",
+      st.watch ? "true" : "false", st.reloads);
   return buf;
 }
 

@@ -19,6 +19,8 @@ struct ViewerState {
   bool ocioAvailable = false;
   bool screenshotRequested = false;
   bool quitRequested = false;
+  bool watch = false;  // reload the probe on screen when its file changes (--watch, W)
+  int reloads = 0;     // probes reloaded because their file changed
 };
 
 struct KeyBinding {

@@ -42,6 +42,7 @@ struct ScriptItem {
   double dx = 0, dy = 0, scroll = 0;
   bool isScroll = false;
   std::vector<std::string> drop;  // files dropped on the window ("drop:A;B")
+  bool waitReload = false;        // "wait-reload": hold the script until a watched probe reloads (30 s at most)
 };
 
 int keyByName(const std::string& name) {
@@ -76,6 +77,8 @@ std::vector<ScriptItem> parseScript(const std::string& text) {
           (std::string(button) != "left" && std::string(button) != "right"))
         throw Error("--script: '" + token + "': use drag:left:DX:DY or drag:right:DX:DY");
       item.button = std::string(button) == "left" ? GLFW_MOUSE_BUTTON_LEFT : GLFW_MOUSE_BUTTON_RIGHT;
+    } else if (token == "wait-reload") {
+      item.waitReload = true;
     } else if (token.rfind("drop:", 0) == 0) {
       std::istringstream files(token.substr(5));
       for (std::string f; std::getline(files, f, ';');)
@@ -139,6 +142,17 @@ struct Viewer {
   std::deque<Loading<PreparedEnvironment>> probes;
   std::deque<Loading<MeshData>> meshes;
   std::vector<std::string> probeNames, meshNames;  // those given, then those dropped
+  // --watch: each probe file's time and size when its load started, and a reload in flight.
+  struct Stamp {
+    std::filesystem::file_time_type time{};
+    std::uintmax_t size = 0;
+    bool valid = false;
+    bool operator==(const Stamp& b) const { return valid == b.valid && time == b.time && size == b.size; }
+  };
+  std::deque<Stamp> stamps;
+  std::deque<Loading<PreparedEnvironment>> reloads;
+  std::chrono::steady_clock::time_point lastWatch{};
+  std::string reloadError;
   // The pbr materials' lighting per probe (HDR, then the LDR side's), made on a worker the first
   // time a probe is shown with one of them.
   struct LightingPair {
@@ -159,7 +173,66 @@ struct Viewer {
         controls(static_cast<int>(options.probes.size()), static_cast<int>(options.meshes.size()),
                  options.settings, options.ocio.has_value()),
         probeNames(options.probes),
-        meshNames(options.meshes) {}
+        meshNames(options.meshes) {
+    controls.state().watch = options.watch;
+  }
+
+  static Stamp stampOf(const std::string& file) {
+    std::error_code ec, ec2;
+    Stamp s;
+    s.time = std::filesystem::last_write_time(file, ec);
+    s.size = std::filesystem::file_size(file, ec2);
+    s.valid = !ec && !ec2;
+    return s;
+  }
+
+  std::future<PreparedEnvironment> loadProbeFile(const std::string& file) {
+    auto promise = std::make_shared<std::promise<PreparedEnvironment>>();
+    auto future = promise->get_future();
+    workers.emplace_back([promise, file, env = o.environment] {
+      try {
+        promise->set_value(prepareEnvironment(file, env));
+      } catch (...) {
+        promise->set_exception(std::current_exception());
+      }
+    });
+    return future;
+  }
+
+  // --watch / W: four times a second, the probe on screen is reloaded when its file's time or
+  // size changed since its load started. The new one replaces it once loaded (and once no
+  // lighting is being made from the old); one that fails to load is one line on stderr and in
+  // the overlay, and the last good one stays (a tool may be halfway through writing the file:
+  // the next change is tried again).
+  void watchProbes() {
+    ViewerState& st = controls.state();
+    const auto i = static_cast<std::size_t>(st.probeIndex);
+    Loading<PreparedEnvironment>& r = reloads[i];
+    if (r.pending() && !lighting[i].pending() && r.poll()) {
+      if (r.failed) {
+        reloadError = r.error;
+        std::fprintf(stderr, "probe: %s (reloading; still showing the last good one)\n", r.error.c_str());
+      } else {
+        probes[i].value = std::move(r.value);
+        probes[i].failed = false;
+        lighting[i] = {};
+        if (uploadedProbe == st.probeIndex) uploadedProbe = -1;
+        if (uploadedLighting == st.probeIndex) uploadedLighting = -1;
+        reloadError.clear();
+        ++st.reloads;
+        std::printf("reloaded: %s\n", probeNames[i].c_str());
+      }
+      r = {};
+    }
+    if (!st.watch || r.pending()) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (now - lastWatch < std::chrono::milliseconds(250)) return;
+    lastWatch = now;
+    const Stamp current = stampOf(probeNames[i]);
+    if (!current.valid || current == stamps[i]) return;
+    stamps[i] = current;
+    r.future = loadProbeFile(probeNames[i]);
+  }
 
   // Files dropped on the window: each image (or KTX2) is a probe, anything else a mesh (Assimp's
   // formats). Each loads on a worker of its own and is shown as soon as it is ready; one that
@@ -173,19 +246,13 @@ struct Viewer {
       const bool image = std::find(kImages.begin(), kImages.end(), ext) != kImages.end();
       auto promiseBox = image ? nullptr : std::make_shared<std::promise<MeshData>>();
       if (image) {
-        auto promise = std::make_shared<std::promise<PreparedEnvironment>>();
         probes.emplace_back();
-        probes.back().future = promise->get_future();
+        stamps.push_back(stampOf(file));
+        probes.back().future = loadProbeFile(file);
         lighting.emplace_back();
+        reloads.emplace_back();
         probeNames.push_back(file);
         controls.addProbe();
-        workers.emplace_back([promise, file, env = o.environment] {
-          try {
-            promise->set_value(prepareEnvironment(file, env));
-          } catch (...) {
-            promise->set_exception(std::current_exception());
-          }
-        });
       } else {
         meshes.emplace_back();
         meshes.back().future = promiseBox->get_future();
@@ -207,6 +274,8 @@ struct Viewer {
     // One worker at a time per kind, in order: the first probe and mesh come first.
     probes.resize(o.probes.size());
     lighting.resize(o.probes.size());
+    reloads.resize(o.probes.size());
+    for (const std::string& p : o.probes) stamps.push_back(stampOf(p));
     meshes.resize(o.meshes.size());
     auto loadProbes = std::make_shared<std::vector<std::promise<PreparedEnvironment>>>(o.probes.size());
     for (std::size_t i = 0; i < o.probes.size(); ++i) probes[i].future = (*loadProbes)[i].get_future();
@@ -289,6 +358,11 @@ void drawOverlay(Viewer& v, const Renderer& renderer, double frameMs, const std:
     }
     else if (probe.failed)
       ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "  failed: %s (still showing the last probe)", probe.error.c_str());
+    if (st.watch)
+      ImGui::Text("  watching its file (W): %d reload%s", st.reloads, st.reloads == 1 ? "" : "s");
+    if (!v.reloadError.empty())
+      ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "  reload failed: %s (still showing the last good one)",
+                         v.reloadError.c_str());
     else
       ImGui::TextColored(ImVec4(1, 0.8f, 0.3f, 1), "  loading...");
     const auto& mesh = v.meshes[static_cast<std::size_t>(st.meshIndex)];
@@ -475,10 +549,14 @@ int runViewer(const ViewerOptions& o) {
     double frameMs = 0;
     std::size_t scriptPos = 0;
     int framesAfterScript = 0;
+    bool waiting = false;  // at a wait-reload item
+    Clock::time_point waitStart{};
+    int reloadsAtWait = 0;
     bool firstShown = false;
     while (!glfwWindowShouldClose(window)) {
       glfwPollEvents();
       v.pollLoading();
+      v.watchProbes();
       ViewerState& st = v.controls.state();
       if (st.quitRequested) break;
       const auto& probe = v.probes[static_cast<std::size_t>(st.probeIndex)];
@@ -540,7 +618,10 @@ int runViewer(const ViewerOptions& o) {
       glfwSwapBuffers(window);
 
       if (ready) {
-        if (scriptPos < script.size()) {
+        if (scriptPos < script.size() && script[scriptPos].waitReload) {
+          if (!waiting) waitStart = now, reloadsAtWait = st.reloads, waiting = true;
+          if (st.reloads > reloadsAtWait || now - waitStart > std::chrono::seconds(30)) ++scriptPos, waiting = false;
+        } else if (scriptPos < script.size()) {
           playThroughCallbacks(window, script[scriptPos++]);
         } else if (o.frames > 0 && ++framesAfterScript >= o.frames) {
           break;

@@ -27,6 +27,7 @@ struct ViewerOptions {
   std::string stateFile;   // write the final state as JSON here on exit
   std::string screenshotDir = ".";
   bool hidden = false;     // an invisible window (tests)
+  bool watch = false;      // reload the probe on screen when its file changes (W toggles)
 };
 
 // Runs until the window closes; returns the exit code (1 when a probe or mesh could not be

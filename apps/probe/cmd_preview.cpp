@@ -19,6 +19,7 @@ struct PreviewCliOptions {
   std::string stateFile;
   std::string screenshotDir = ".";
   bool hidden = false;
+  bool watch = false;
 };
 
 int runPreview(const PreviewCliOptions& o) {
@@ -50,6 +51,7 @@ int runPreview(const PreviewCliOptions& o) {
   v.stateFile = o.stateFile;
   v.screenshotDir = o.screenshotDir;
   v.hidden = o.hidden;
+  v.watch = o.watch;
   return preview::runViewer(v);
 }
 
@@ -70,6 +72,7 @@ Command addPreviewCommand(CLI::App& app) {
   cmd->add_option("--state-file", o->stateFile, "write the final values as JSON to this file");
   cmd->add_option("--screenshot-dir", o->screenshotDir, "where F12 writes its PNG and EXR")->capture_default_str();
   cmd->add_flag("--hidden", o->hidden, "do not show the window (tests)");
+  cmd->add_flag("--watch", o->watch, "reload the probe on screen when its file changes (W toggles it)");
   return [o] { return runPreview(*o); };
 }
 

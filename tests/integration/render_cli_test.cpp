@@ -8,6 +8,7 @@
 #include <fstream>
 #include <map>
 #include <optional>
+#include <thread>
 #include <nlohmann/json.hpp>
 #include <OpenColorIO/OpenColorIO.h>
 
@@ -530,6 +531,52 @@ TEST(PreviewCli, DroppedProbesAndMeshesLoadAndShowThroughTheDropCallback) {
   EXPECT_GT(differing(pngs[0], pngs[1]), 1000u) << "the dropped probe is shown";
   EXPECT_GT(differing(pngs[1], pngs[2]), 300u) << "the dropped mesh is shown";
   EXPECT_EQ(differing(pngs[2], pngs[3]), 0u) << "after the corrupt drop, the last good probe stays";
+}
+
+TEST(PreviewCli, WatchReloadsTheProbeWhenItsFileChanges) {
+  // --watch: once the first probe is on screen (its screenshot exists), the file is replaced by
+  // another probe (written aside and renamed over it, as probe's own outputs are); the script
+  // waits for the reload (wait-reload) and the second screenshot shows the new probe.
+  test::TempDir dir;
+  const fs::path sky = dir / "sky.exr";
+  fs::copy_file(kSunset, sky);
+  const fs::path shots = dir / "shots";
+  fs::create_directories(shots);
+  const fs::path state = dir / "state.json";
+  std::vector<std::string> bounded = {"timeout", "90"};
+  for (const std::string& a : xvfb(dir)) bounded.push_back(a);
+  test::RunResult r;
+  std::thread viewer([&] {
+    r = runProbe({"preview", sky.string(), "--watch", "--hidden", "--size", "160x100", "--frames", "2",
+                  "--screenshot-dir", shots.string(), "--state-file", state.string(), "--script",
+                  "F10, F12, wait-reload, F12"},
+                 bounded);
+  });
+  auto pngs = [&] {
+    std::vector<fs::path> found;
+    for (const auto& e : fs::directory_iterator(shots))
+      if (e.path().extension() == ".png") found.push_back(e.path());
+    std::sort(found.begin(), found.end());
+    return found;
+  };
+  for (int i = 0; i < 1200 && pngs().empty(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  const bool shown = !pngs().empty();
+  fs::copy_file(test::sharedData() / "probes/latlong/city.exr", dir / "sky.tmp.exr");
+  fs::rename(dir / "sky.tmp.exr", sky);
+  viewer.join();
+  ASSERT_TRUE(shown) << "the first screenshot never came: " << r.err;
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.out.find("reloaded: " + sky.string()), std::string::npos) << r.out;
+  std::ifstream in(state);
+  const auto json = nlohmann::json::parse(in);
+  EXPECT_EQ(json["reloads"], 1);
+  EXPECT_EQ(json["watch"], true);
+  const auto shot = pngs();
+  ASSERT_EQ(shot.size(), 2u);
+  const CodeImage a = readCodeImage(shot[0]), b = readCodeImage(shot[1]);
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < a.sampleCount(); ++i) differ += a.code(i) != b.code(i);
+  EXPECT_GT(differ, 1000u) << "the reloaded probe is on screen";
 }
 
 TEST(PreviewCli, BadInputGetsOneLine) {
