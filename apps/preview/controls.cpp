@@ -161,7 +161,8 @@ std::string describeStateJson(const ViewerState& st) {
       "\"fresnel\": [%.6g, %.6g, %.6g], \"color\": [%.6g, %.6g, %.6g], \"roughness\": %.6g, "
       "\"metallic\": %.6g, \"split\": %s, "
       "\"split_position\": %.6g, \"camera\": [%.6g, %.6g, %.6g], \"help\": %s, \"overlay\": %s, "
-      "\"watch\": %s, \"reloads\": %d}",
+      "\"watch\": %s, \"reloads\": %d, \"cursor\": {\"valid\": %s, \"x\": %d, \"y\": %d, "
+      "\"rgb\": [%.9g, %.9g, %.9g], \"luminance\": %.9g, \"direction\": [%.9g, %.9g, %.9g]}}",
       st.probeIndex, st.meshIndex, display::materialName(s.material).data(),
       display::toneMapName(s.toneMap).data(), s.useOcio ? "true" : "false",
       s.toneMapParams.exposureStops, s.autoExposure ? "true" : "false", s.bloom ? "true" : "false",
@@ -169,7 +170,9 @@ std::string describeStateJson(const ViewerState& st) {
       m.fresnelBias, m.fresnelScale, m.fresnelPower, m.color.r, m.color.g, m.color.b, m.roughness,
       m.metallic, s.split ? "true" : "false", s.splitPosition, s.camera.yawDegrees, s.camera.pitchDegrees,
       s.camera.distance, st.showHelp ? "true" : "false", st.showOverlay ? "true" : "false",
-      st.watch ? "true" : "false", st.reloads);
+      st.watch ? "true" : "false", st.reloads, st.cursor.valid ? "true" : "false", st.cursor.x, st.cursor.y,
+      st.cursor.rgb.r, st.cursor.rgb.g, st.cursor.rgb.b, st.cursor.luminance, st.cursor.direction.x,
+      st.cursor.direction.y, st.cursor.direction.z);
   return buf;
 }
 

@@ -20,6 +20,15 @@ struct ViewerState {
   bool screenshotRequested = false;
   bool quitRequested = false;
   bool watch = false;  // reload the probe on screen when its file changes (--watch, W)
+  // The value under the cursor, read from the HDR scene buffer each frame: the radiance, its
+  // luminance, and the view ray's direction (where the sky is seen, the probe direction it comes
+  // from), at window pixel (x, y), row 0 at the top.
+  struct Cursor {
+    bool valid = false;
+    int x = 0, y = 0;
+    glm::vec3 rgb{0.0f}, direction{0.0f};
+    float luminance = 0;
+  } cursor;
   int reloads = 0;     // probes reloaded because their file changed
 };
 

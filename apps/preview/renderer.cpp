@@ -594,6 +594,18 @@ Image Renderer::readSceneBuffer() const {
   return readTarget(s_->sceneHdr.framebuffer.get(), s_->sceneHdr.width, s_->sceneHdr.height);
 }
 
+std::optional<glm::vec3> Renderer::readScenePixel(int x, int y) const {
+  const gl::RenderTarget& t = s_->sceneHdr;
+  if (!t.framebuffer.get() || x < 0 || y < 0 || x >= t.width || y >= t.height) return std::nullopt;
+  float rgba[4] = {0, 0, 0, 0};
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, t.framebuffer.get());
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(x, t.height - 1 - y, 1, 1, GL_RGBA, GL_FLOAT, rgba);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+  gl::checkError("reading the value under the cursor");
+  return glm::vec3(rgba[0], rgba[1], rgba[2]);
+}
+
 Image Renderer::readBloom(int width, int height) {
   // The composite's bilinear tap of level 1, without intensity: the up program with a zero
   // radius is exactly that (nine taps at one point, weights summing to 1).

@@ -7,6 +7,8 @@
 // thread for its whole life.
 #pragma once
 
+#include <optional>
+
 #include <array>
 #include <memory>
 #include <string>
@@ -107,6 +109,9 @@ class Renderer {
 
   // The scene framebuffer of the last frame (skybox + mesh, before bloom and exposure): RGB float.
   Image readSceneBuffer() const;
+  // One texel of it (row 0 at the top): the radiance the value under the cursor shows. Nothing
+  // outside the last frame.
+  std::optional<glm::vec3> readScenePixel(int x, int y) const;
   // The bloom added in the last frame (before its intensity), full resolution, RGB float.
   Image readBloom(int width, int height);
   // Exposure in stops that the last frame used (auto-exposure's adapted value plus the manual

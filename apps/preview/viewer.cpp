@@ -8,6 +8,7 @@
 #include <backends/imgui_impl_opengl3.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
@@ -24,6 +25,7 @@
 #include "preview/mesh.h"
 #include "probe/core/error.h"
 #include "probe/core/image_io.h"
+#include "probe/core/stats.h"
 
 namespace probe::preview {
 
@@ -43,6 +45,7 @@ struct ScriptItem {
   bool isScroll = false;
   std::vector<std::string> drop;  // files dropped on the window ("drop:A;B")
   bool waitReload = false;        // "wait-reload": hold the script until a watched probe reloads (30 s at most)
+  bool isMove = false;            // "move:X:Y": the cursor to window position (X, Y), no button
 };
 
 int keyByName(const std::string& name) {
@@ -77,6 +80,10 @@ std::vector<ScriptItem> parseScript(const std::string& text) {
           (std::string(button) != "left" && std::string(button) != "right"))
         throw Error("--script: '" + token + "': use drag:left:DX:DY or drag:right:DX:DY");
       item.button = std::string(button) == "left" ? GLFW_MOUSE_BUTTON_LEFT : GLFW_MOUSE_BUTTON_RIGHT;
+    } else if (token.rfind("move:", 0) == 0) {
+      item.isMove = true;
+      if (std::sscanf(token.c_str(), "move:%lf:%lf", &item.dx, &item.dy) != 2)
+        throw Error("--script: '" + token + "': use move:X:Y (window pixels)");
     } else if (token == "wait-reload") {
       item.waitReload = true;
     } else if (token.rfind("drop:", 0) == 0) {
@@ -162,6 +169,7 @@ struct Viewer {
   int uploadedProbe = -1, uploadedMesh = -1, uploadedLighting = -1;
   bool dragging[2] = {false, false};
   double lastX = 0, lastY = 0;
+  bool cursorSeen = false;  // the cursor callback has been called (the cursor is in the window)
   int exitCode = 0;
   std::vector<std::thread> workers;
 
@@ -175,6 +183,26 @@ struct Viewer {
         probeNames(options.probes),
         meshNames(options.meshes) {
     controls.state().watch = options.watch;
+  }
+
+  // The value under the cursor (window coordinates scaled to the framebuffer's), from the frame
+  // just rendered; not while the cursor is over the overlay.
+  void readCursor(const Renderer& renderer, int fw, int fh) {
+    ViewerState& st = controls.state();
+    st.cursor.valid = false;
+    if (!cursorSeen || ImGui::GetIO().WantCaptureMouse) return;
+    int ww = 0, wh = 0;
+    glfwGetWindowSize(window, &ww, &wh);
+    if (ww <= 0 || wh <= 0) return;
+    const int x = static_cast<int>(lastX * fw / ww), y = static_cast<int>(lastY * fh / wh);
+    const std::optional<glm::vec3> rgb = renderer.readScenePixel(x, y);
+    if (!rgb) return;
+    st.cursor.valid = true;
+    st.cursor.x = x;
+    st.cursor.y = y;
+    st.cursor.rgb = *rgb;
+    st.cursor.luminance = luminance(rgb->r, rgb->g, rgb->b);
+    st.cursor.direction = st.settings.camera.rayDirection(static_cast<float>(x) + 0.5f, static_cast<float>(y) + 0.5f, fw, fh);
   }
 
   static Stamp stampOf(const std::string& file) {
@@ -401,6 +429,15 @@ void drawOverlay(Viewer& v, const Renderer& renderer, double frameMs, const std:
                 s.bloomIntensity, s.bloomThreshold, renderer.bloomLevels());
     ImGui::Text("split (D, Left/Right): %s at %.2f (HDR left, LDR right)", s.split ? "on" : "off", s.splitPosition);
     ImGui::Text("camera: yaw %.1f pitch %.1f distance %.2f", s.camera.yawDegrees, s.camera.pitchDegrees, s.camera.distance);
+    if (st.cursor.valid) {
+      const glm::vec3 d = st.cursor.direction;
+      const double azimuth = std::atan2(d.x, -d.z) * 180 / 3.14159265358979, elevation = std::asin(std::clamp(d.y, -1.0f, 1.0f)) * 180 / 3.14159265358979;
+      ImGui::Text("cursor (%d, %d): radiance %.4g %.4g %.4g, luminance %.4g (%+.2f stops)", st.cursor.x, st.cursor.y,
+                  st.cursor.rgb.r, st.cursor.rgb.g, st.cursor.rgb.b, st.cursor.luminance,
+                  st.cursor.luminance > 0 ? std::log2(st.cursor.luminance) : -99.0);
+      ImGui::Text("  view ray (%.3f, %.3f, %.3f): azimuth %.1f, elevation %.1f degrees (the sky's direction there)", d.x,
+                  d.y, d.z, azimuth, elevation);
+    }
     ImGui::Separator();
     ImGui::Text("frame %.2f ms (%.0f fps)", frameMs, frameMs > 0 ? 1000.0 / frameMs : 0.0);
     ImGui::TextDisabled("%s", glName.c_str());
@@ -420,7 +457,11 @@ void drawOverlay(Viewer& v, const Renderer& renderer, double frameMs, const std:
 // cursor move to the window's lower right quarter, a press, a move by (dx, dy) and a release, a
 // scroll is a scroll event. So the script tests the same path a user's keys and mouse take.
 void playThroughCallbacks(GLFWwindow* window, const ScriptItem& item) {
-  if (!item.drop.empty()) {
+  if (item.isMove) {
+    const GLFWcursorposfun cursor = glfwSetCursorPosCallback(window, nullptr);
+    glfwSetCursorPosCallback(window, cursor);
+    if (cursor) cursor(window, item.dx, item.dy);
+  } else if (!item.drop.empty()) {
     const GLFWdropfun drop = glfwSetDropCallback(window, nullptr);
     glfwSetDropCallback(window, drop);
     std::vector<const char*> paths;
@@ -516,6 +557,7 @@ int runViewer(const ViewerOptions& o) {
       if (self.dragging[b]) self.controls.drag(b, x - self.lastX, y - self.lastY);
     self.lastX = x;
     self.lastY = y;
+    self.cursorSeen = true;
   });
   glfwSetScrollCallback(window, [](GLFWwindow* w, double, double dy) {
     if (!ImGui::GetIO().WantCaptureMouse) Viewer::of(w).controls.scroll(dy);
@@ -599,6 +641,7 @@ int runViewer(const ViewerOptions& o) {
         if (!lightingShown) shown.material = display::Material::Reflect;  // until its lighting is made
         renderer.render(shown, fw, fh, firstShown ? dt : -1.0, 0);
         firstShown = true;
+        v.readCursor(renderer, fw, fh);
       } else {
         glBindFramebuffer(GL_FRAMEBUFFER, 0);
         glViewport(0, 0, fw, fh);

@@ -579,6 +579,46 @@ TEST(PreviewCli, WatchReloadsTheProbeWhenItsFileChanges) {
   EXPECT_GT(differ, 1000u) << "the reloaded probe is on screen";
 }
 
+TEST(PreviewCli, TheValueUnderTheCursorIsTheHdrBuffersAndItsViewRay) {
+  // The cursor moved (through the cursor callback) to a pixel of sky: the readout is that pixel
+  // of the HDR scene buffer (the screenshot's EXR), and its direction is the pinhole camera's ray
+  // through the pixel, computed here from the default view (yaw 0, pitch 0, 45 degree vertical
+  // field of view, looking down -Z): where the probe's sky seen there comes from.
+  test::TempDir dir;
+  const fs::path shots = dir / "shots";
+  fs::create_directories(shots);
+  const fs::path state = dir / "state.json";
+  std::vector<std::string> bounded = {"timeout", "60"};
+  for (const std::string& a : xvfb(dir)) bounded.push_back(a);
+  const int width = 160, height = 100, px = 150, py = 12;
+  const auto r = runProbe({"preview", kSunset, "--hidden", "--size", "160x100", "--frames", "2", "--screenshot-dir",
+                           shots.string(), "--state-file", state.string(), "--script",
+                           "F10, move:" + std::to_string(px) + ":" + std::to_string(py) + ", F12"},
+                          bounded);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  std::ifstream in(state);
+  const auto cursor = nlohmann::json::parse(in)["cursor"];
+  ASSERT_TRUE(cursor["valid"].get<bool>()) << cursor.dump();
+  EXPECT_EQ(cursor["x"], px);
+  EXPECT_EQ(cursor["y"], py);
+  fs::path exr;
+  for (const auto& e : fs::directory_iterator(shots))
+    if (e.path().extension() == ".exr") exr = e.path();
+  ASSERT_FALSE(exr.empty());
+  const Image buffer = readImage(exr);
+  ASSERT_EQ(buffer.width, width);
+  for (int c = 0; c < 3; ++c)
+    EXPECT_FLOAT_EQ(cursor["rgb"][c].get<float>(), buffer.at(px, py, c)) << "channel " << c;
+  const float l = 0.2126f * buffer.at(px, py, 0) + 0.7152f * buffer.at(px, py, 1) + 0.0722f * buffer.at(px, py, 2);
+  EXPECT_NEAR(cursor["luminance"].get<float>(), l, 1e-5f * std::max(1.0f, l));
+  const double t = std::tan(22.5 * 3.14159265358979 / 180), aspect = static_cast<double>(width) / height;
+  const double cx = ((px + 0.5) / width * 2 - 1) * t * aspect, cy = (1 - (py + 0.5) / height * 2) * t;
+  const double n = std::sqrt(cx * cx + cy * cy + 1);
+  const double expected[3] = {cx / n, cy / n, -1 / n};
+  for (int c = 0; c < 3; ++c)
+    EXPECT_NEAR(cursor["direction"][c].get<double>(), expected[c], 1e-4) << "direction component " << c;
+}
+
 TEST(PreviewCli, BadInputGetsOneLine) {
   test::TempDir dir;
   expectOneErrorLine(runProbe({"preview", (dir / "missing.exr").string(), "--hidden", "--frames", "1"}), "missing.exr");
