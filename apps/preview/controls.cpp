@@ -64,6 +64,7 @@ const std::vector<KeyBinding>& Controls::bindings() {
       {"D", "HDR / LDR split screen on/off"},
       {"Left / Right", "move the divider"},
       {"F2 .. F6", "tone map: seed, Reinhard, ACES, PBR Neutral, linear"},
+      {"F8", "false colour: stops around mid grey, clipped magenta, black below the first 8-bit code"},
       {"F7", "OpenColorIO display/view (with --ocio-config)"},
       {"F1", "this help"},
       {"F10", "overlay on/off"},
@@ -119,6 +120,7 @@ bool Controls::pressKey(int key, int mods) {
     case GLFW_KEY_F4: s.toneMap = display::ToneMap::Aces; s.useOcio = false; break;
     case GLFW_KEY_F5: s.toneMap = display::ToneMap::PbrNeutral; s.useOcio = false; break;
     case GLFW_KEY_F6: s.toneMap = display::ToneMap::Linear; s.useOcio = false; break;
+    case GLFW_KEY_F8: s.toneMap = display::ToneMap::FalseColour; s.useOcio = false; break;
     case GLFW_KEY_F7:
       if (!state_.ocioAvailable) return false;
       s.useOcio = true;

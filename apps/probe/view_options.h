@@ -75,7 +75,7 @@ struct ViewOptions {
                    "reflect, refract, fresnel, dispersion; pbr (GGX image-based lighting: --roughness, "
                    "--metallic, --color), or chrome-grey (a chrome and an 18 % grey ball side by side)")
         ->capture_default_str();
-    cmd.add_option("--tonemap", toneMap, "seed, reinhard, aces, neutral, linear, or ocio (with --ocio-config)")
+    cmd.add_option("--tonemap", toneMap, "seed, reinhard, aces, neutral, linear, false-colour, or ocio (with --ocio-config)")
         ->capture_default_str();
     cmd.add_option("--exposure", exposure, "exposure in stops (with --auto-exposure: compensation)")
         ->capture_default_str();

@@ -7,6 +7,7 @@ const int TONEMAP_REINHARD = 1;
 const int TONEMAP_ACES = 2;
 const int TONEMAP_NEUTRAL = 3;
 const int TONEMAP_LINEAR = 4;
+const int TONEMAP_FALSE_COLOUR = 5;
 
 // The seed demo's "exposure and maximum brightness": a scale from the exposure alone.
 vec3 toneMapSeed(vec3 c, float exposureStops, float maxBrightness) {
@@ -60,6 +61,24 @@ vec3 toneMapNeutral(vec3 c) {
     return mix(c, vec3(newPeak), g);
 }
 
+// The false-colour view (probe::display::falseColour): clipped magenta, black below 2^-12, else
+// a ramp over the stops around mid grey between these anchors (display colours).
+const float kFalseStops[6] = float[6](-8.0, -5.0, -2.0, 0.0, 1.5, 2.5);
+const vec3 kFalseColours[6] = vec3[6](vec3(0.05, 0.05, 0.35), vec3(0.1, 0.3, 1.0), vec3(0.0, 0.8, 0.8),
+                                      vec3(0.1, 0.8, 0.1), vec3(1.0, 0.9, 0.0), vec3(1.0, 0.35, 0.0));
+vec3 falseColour(vec3 x) {
+    float l = luminance(x);
+    if (!(l > 1.0 / 4096.0)) return vec3(0.0);
+    if (max(x.r, max(x.g, x.b)) >= 1.0) return vec3(1.0, 0.0, 1.0);
+    float s = clamp(log2(l / 0.18), kFalseStops[0], kFalseStops[5]);
+    vec3 c = kFalseColours[0];
+    for (int i = 0; i < 5; ++i)
+        if (s >= kFalseStops[i])
+            c = mix(kFalseColours[i], kFalseColours[i + 1],
+                    clamp((s - kFalseStops[i]) / (kFalseStops[i + 1] - kFalseStops[i]), 0.0, 1.0));
+    return srgbDecode(c);
+}
+
 // The curve, exposure included, before displayEncode().
 vec3 applyToneMap(int op, vec3 c, float exposureStops, float maxBrightness, float whitePoint) {
     if (op == TONEMAP_SEED) return toneMapSeed(c, exposureStops, maxBrightness);
@@ -67,5 +86,6 @@ vec3 applyToneMap(int op, vec3 c, float exposureStops, float maxBrightness, floa
     if (op == TONEMAP_REINHARD) return toneMapReinhard(x, whitePoint);
     if (op == TONEMAP_ACES) return toneMapAces(x);
     if (op == TONEMAP_NEUTRAL) return toneMapNeutral(x);
+    if (op == TONEMAP_FALSE_COLOUR) return falseColour(x);
     return x;
 }

@@ -72,7 +72,7 @@ TEST(RenderCli, WritesATonemappedPngAndALinearExr) {
 
 TEST(RenderCli, TheSplitScreenAndEveryToneMapRender) {
   test::TempDir dir;
-  for (const char* op : {"seed", "reinhard", "aces", "neutral", "linear"}) {
+  for (const char* op : {"seed", "reinhard", "aces", "neutral", "linear", "false-colour"}) {
     const fs::path out = dir / (std::string(op) + ".png");
     const auto r = runProbe({"render", kSunset, "-o", out.string(), "--size", "160x90", "--tonemap", op,
                              "--split", "0.4", "--mesh", "torus", "--camera", "30,20,3.5", "--auto-exposure"});
@@ -110,7 +110,7 @@ TEST(RenderCli, EveryToneMapAndTheSplitScreenWriteTheirCpuTwinsPixels) {
   std::printf("metered %.4f stops; the photograph holds %.4f and %.5f\n", m, photograph(16), photograph(1.0f / 16));
   EXPECT_LT(photograph(16), 8.0f);                 // clipped
   EXPECT_NE(photograph(1.0f / 16), 1.0f / 16);     // quantised
-  for (const char* op : {"seed", "reinhard", "aces", "neutral", "linear"}) {
+  for (const char* op : {"seed", "reinhard", "aces", "neutral", "linear", "false-colour"}) {
     const fs::path out = dir / (std::string(op) + ".png");
     const auto r = runProbe({"render", sky, "-o", out.string(), "--size", "160x90", "--tonemap", op, "--split", "0.5",
                              "--raw-exposure", "--exposure", "-2", "--bloom", "0", "--camera", "0,0,3", "--material",

@@ -42,7 +42,31 @@ TEST(ToneMapNames, RoundTripAndAliases) {
   EXPECT_EQ(parseToneMap("none"), ToneMap::Linear);
   EXPECT_EQ(parseToneMap(""), std::nullopt);
   EXPECT_EQ(parseToneMap("filmic"), std::nullopt);
-  EXPECT_EQ(toneMapChoices(), "seed, reinhard, aces, neutral, linear");
+  EXPECT_EQ(parseToneMap("False-Color"), ToneMap::FalseColour);
+  EXPECT_EQ(toneMapChoices(), "seed, reinhard, aces, neutral, linear, false-colour");
+}
+
+TEST(FalseColour, MarksClippedAndBlackAndRampsTheStopsAroundMidGrey) {
+  // Through displayEncode, as the screen gets it: the anchors' display colours come back.
+  auto shown = [](glm::vec3 exposed) { return displayEncode(falseColour(exposed)); };
+  auto near = [](glm::vec3 a, glm::vec3 b) { return glm::length(a - b) < 1e-4f; };
+  EXPECT_TRUE(near(shown(glm::vec3(0.18f)), {0.1f, 0.8f, 0.1f})) << "mid grey is green";
+  EXPECT_TRUE(near(shown(glm::vec3(0.18f * std::exp2(-5.0f))), {0.1f, 0.3f, 1.0f})) << "-5 stops blue";
+  EXPECT_TRUE(near(shown(glm::vec3(0.18f * std::exp2(1.5f))), {1.0f, 0.9f, 0.0f})) << "+1.5 stops yellow";
+  const glm::vec3 half = shown(glm::vec3(0.18f * std::exp2(-1.0f)));  // halfway from cyan to green
+  EXPECT_TRUE(near(half, {0.05f, 0.8f, 0.45f})) << half.r << " " << half.g << " " << half.b;
+  // Clipped: any channel at 1 or more, even when the luminance is modest.
+  EXPECT_TRUE(near(shown({1.0f, 0.0f, 0.0f}), {1.0f, 0.0f, 1.0f}));
+  EXPECT_FALSE(near(shown({0.9f, 0.9f, 0.9f}), {1.0f, 0.0f, 1.0f})) << "0.9 is not clipped";
+  EXPECT_TRUE(near(shown({1e6f, 1e6f, 1e6f}), {1.0f, 0.0f, 1.0f}));
+  // Black: no light, under the first 8-bit code, negative or not a number.
+  for (const glm::vec3 dark : {glm::vec3(0.0f), glm::vec3(-1.0f), glm::vec3(kFalseColourBlack * 0.5f), glm::vec3(kNaN)})
+    EXPECT_TRUE(near(shown(dark), glm::vec3(0.0f))) << dark.r;
+  // Just above the black mark: the darkest ramp colour, not black.
+  EXPECT_TRUE(near(shown(glm::vec3(kFalseColourBlack * 1.01f)), {0.05f, 0.05f, 0.35f}));
+  // Through applyToneMap, exposure first: 0.09 at +1 stop is mid grey.
+  EXPECT_TRUE(near(displayEncode(applyToneMap(ToneMap::FalseColour, {1.0f, 1.5f, 4.0f}, glm::vec3(0.09f))),
+                   {0.1f, 0.8f, 0.1f}));
 }
 
 TEST(Luminance, Rec709WeightsSumToOne) {

@@ -13,7 +13,17 @@ namespace probe::display {
 namespace {
 
 constexpr std::array<std::string_view, static_cast<int>(ToneMap::Count)> kNames = {
-    "seed", "reinhard", "aces", "neutral", "linear"};
+    "seed", "reinhard", "aces", "neutral", "linear", "false-colour"};
+
+// The false-colour ramp's anchors: stops around mid grey and their display colours (the same
+// numbers as falseColour() in shaders/lib/tonemap.glsl).
+constexpr std::array<float, 6> kFalseStops = {-8.0f, -5.0f, -2.0f, 0.0f, 1.5f, 2.5f};
+constexpr std::array<std::array<float, 3>, 6> kFalseColours = {{{0.05f, 0.05f, 0.35f},
+                                                                {0.1f, 0.3f, 1.0f},
+                                                                {0.0f, 0.8f, 0.8f},
+                                                                {0.1f, 0.8f, 0.1f},
+                                                                {1.0f, 0.9f, 0.0f},
+                                                                {1.0f, 0.35f, 0.0f}}};
 
 std::string lowercase(std::string_view s) {
   std::string out(s);
@@ -44,6 +54,7 @@ std::optional<ToneMap> parseToneMap(std::string_view name) {
   const std::string n = lowercase(name);
   if (n == "pbr-neutral") return ToneMap::PbrNeutral;
   if (n == "none") return ToneMap::Linear;
+  if (n == "false-color") return ToneMap::FalseColour;
   for (int i = 0; i < static_cast<int>(ToneMap::Count); ++i)
     if (n == kNames[i]) return static_cast<ToneMap>(i);
   return std::nullopt;
@@ -98,8 +109,25 @@ glm::vec3 applyToneMap(ToneMap op, const ToneMapParams& p, glm::vec3 linear) {
     case ToneMap::Reinhard: return toneMapReinhard(x, p.whitePoint);
     case ToneMap::Aces: return toneMapAces(x);
     case ToneMap::PbrNeutral: return toneMapNeutral(x);
+    case ToneMap::FalseColour: return falseColour(x);
     default: return x;
   }
+}
+
+glm::vec3 falseColour(glm::vec3 x) {
+  const float l = luminance(x);
+  if (!(l > kFalseColourBlack)) return glm::vec3(0.0f);
+  if (std::max(x.r, std::max(x.g, x.b)) >= 1.0f) return glm::vec3(1.0f, 0.0f, 1.0f);
+  const float s = std::clamp(std::log2(l / 0.18f), kFalseStops[0], kFalseStops[5]);
+  glm::vec3 c(kFalseColours[0][0], kFalseColours[0][1], kFalseColours[0][2]);
+  for (std::size_t i = 0; i + 1 < kFalseStops.size(); ++i)
+    if (s >= kFalseStops[i]) {
+      const float t = std::clamp((s - kFalseStops[i]) / (kFalseStops[i + 1] - kFalseStops[i]), 0.0f, 1.0f);
+      const glm::vec3 a(kFalseColours[i][0], kFalseColours[i][1], kFalseColours[i][2]);
+      const glm::vec3 b(kFalseColours[i + 1][0], kFalseColours[i + 1][1], kFalseColours[i + 1][2]);
+      c = glm::mix(a, b, t);
+    }
+  return glm::vec3(srgbDecode(c.r), srgbDecode(c.g), srgbDecode(c.b));
 }
 
 float srgbEncode(float v) {

@@ -18,12 +18,14 @@ enum class ToneMap {
   Aces,        // Stephen Hill's fitted ACES (BakingLab)
   PbrNeutral,  // Khronos PBR Neutral
   Linear,      // exposure only: the HDR output and tests
+  FalseColour, // exposed luminance in stops around mid grey as colours; clipped and black marked
   Count,       // sentinel, not an operator
 };
 
-// "seed", "reinhard", "aces", "neutral", "linear".
+// "seed", "reinhard", "aces", "neutral", "linear", "false-colour".
 std::string_view toneMapName(ToneMap op);
-// Case-insensitive; also "pbr-neutral" for PbrNeutral and "none" for Linear.
+// Case-insensitive; also "pbr-neutral" for PbrNeutral, "none" for Linear and "false-color" for
+// FalseColour.
 std::optional<ToneMap> parseToneMap(std::string_view name);
 // "seed, reinhard, aces, neutral, linear", for error messages.
 std::string toneMapChoices();
@@ -46,6 +48,15 @@ glm::vec3 toneMapSeed(glm::vec3 c, float exposureStops, float maxBrightness);
 glm::vec3 toneMapReinhard(glm::vec3 x, float whitePoint);
 glm::vec3 toneMapAces(glm::vec3 x);
 glm::vec3 toneMapNeutral(glm::vec3 x);
+
+// The false-colour view of exposed colour x, as linear values for displayEncode: a pixel whose
+// brightest channel reaches 1 (what an 8-bit picture at this exposure clips) is magenta; one
+// whose luminance is below 2^-12 (under the first 8-bit sRGB code) or not a number is black;
+// the rest is a ramp over log2(luminance / 0.18), the stops around mid grey, from dark blue at
+// -8 stops or less through blue (-5), cyan (-2), green (0, mid grey) and yellow (+1.5) to orange
+// at +2.5 (about where a channel clips). The anchors' colours are display (sRGB-encoded) values.
+glm::vec3 falseColour(glm::vec3 x);
+inline constexpr float kFalseColourBlack = 1.0f / 4096.0f;
 
 // IEC 61966-2-1 transfer function, unclamped (negative values go through the linear segment).
 float srgbEncode(float linear);
