@@ -46,6 +46,7 @@ const std::vector<KeyBinding>& Controls::bindings() {
       {"Right drag / wheel", "zoom"},
       {"M", "next mesh"},
       {"C", "next cube map (the probes given or dropped)"},
+      {"L", "histogram of the probe's log2 luminance (exposure's mid grey, clip and bloom threshold marked)"},
       {"W", "watch the probe's file: reload it when it changes (--watch)"},
       {"drop files", "a probe (image or KTX2) or a mesh file dropped on the window loads and shows"},
       {"H", "next material: reflect, refract, fresnel, dispersion, pbr, chrome-grey"},
@@ -131,6 +132,7 @@ bool Controls::pressKey(int key, int mods) {
     case GLFW_KEY_ESCAPE:
     case GLFW_KEY_Q: state_.quitRequested = true; break;
     case GLFW_KEY_W: state_.watch = !state_.watch; break;
+    case GLFW_KEY_L: state_.showHistogram = !state_.showHistogram; break;
     default: return false;
   }
   return true;
@@ -163,7 +165,7 @@ std::string describeStateJson(const ViewerState& st) {
       "\"fresnel\": [%.6g, %.6g, %.6g], \"color\": [%.6g, %.6g, %.6g], \"roughness\": %.6g, "
       "\"metallic\": %.6g, \"split\": %s, "
       "\"split_position\": %.6g, \"camera\": [%.6g, %.6g, %.6g], \"help\": %s, \"overlay\": %s, "
-      "\"watch\": %s, \"reloads\": %d, \"cursor\": {\"valid\": %s, \"x\": %d, \"y\": %d, "
+      "\"watch\": %s, \"reloads\": %d, \"histogram\": %s, \"cursor\": {\"valid\": %s, \"x\": %d, \"y\": %d, "
       "\"rgb\": [%.9g, %.9g, %.9g], \"luminance\": %.9g, \"direction\": [%.9g, %.9g, %.9g]}}",
       st.probeIndex, st.meshIndex, display::materialName(s.material).data(),
       display::toneMapName(s.toneMap).data(), s.useOcio ? "true" : "false",
@@ -172,7 +174,7 @@ std::string describeStateJson(const ViewerState& st) {
       m.fresnelBias, m.fresnelScale, m.fresnelPower, m.color.r, m.color.g, m.color.b, m.roughness,
       m.metallic, s.split ? "true" : "false", s.splitPosition, s.camera.yawDegrees, s.camera.pitchDegrees,
       s.camera.distance, st.showHelp ? "true" : "false", st.showOverlay ? "true" : "false",
-      st.watch ? "true" : "false", st.reloads, st.cursor.valid ? "true" : "false", st.cursor.x, st.cursor.y,
+      st.watch ? "true" : "false", st.reloads, st.showHistogram ? "true" : "false", st.cursor.valid ? "true" : "false", st.cursor.x, st.cursor.y,
       st.cursor.rgb.r, st.cursor.rgb.g, st.cursor.rgb.b, st.cursor.luminance, st.cursor.direction.x,
       st.cursor.direction.y, st.cursor.direction.z);
   return buf;

@@ -98,6 +98,7 @@ PreparedEnvironment prepareEnvironment(const std::string& path, const Environmen
   }
   out.mips = cubemapMipChain(cube, options.threads);
   out.meteredStops = display::meterEnvironment(out.mips);
+  out.histogram = display::luminanceHistogram(out.cube());
   if (options.lighting) out.lighting = makeLighting(out.mips, options.threads);
   if (options.lighting && options.ldrLighting)
     out.ldrLighting = makeLdrLighting(out.mips, out.meteredStops, options.threads);

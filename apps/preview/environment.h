@@ -3,6 +3,8 @@
 // worker thread and uploads the result on the render thread.
 #pragma once
 
+#include "probe/display/metering.h"
+
 #include <array>
 #include <glm/vec3.hpp>
 #include <optional>
@@ -67,6 +69,7 @@ struct PreparedEnvironment {
   InputTransfer transfer;  // how the file's values were decoded
   std::string ballModel;   // a mirror ball's camera model and reflectance (LoadedProbe::ballModel)
   std::optional<ImageBasedLighting> lighting, ldrLighting;
+  display::LuminanceHistogram histogram;  // of level 0, for the overlay's histogram
   const Cubemap& cube() const { return mips.front(); }
 };
 

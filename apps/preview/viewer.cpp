@@ -368,6 +368,29 @@ struct Viewer {
   static Viewer& of(GLFWwindow* w) { return *static_cast<Viewer*>(glfwGetWindowUserPointer(w)); }
 };
 
+// The probe's log2 luminance over the sphere (L), with three marks: the scene luminance this
+// exposure shows as mid grey (green), the one it clips at (red, exposed value 1), and the bloom
+// threshold (yellow; the bright pass compares scene values with it).
+void drawHistogram(const display::LuminanceHistogram& h, float exposureStops, float bloomThreshold) {
+  if (h.fraction.empty()) return;
+  const float peak = *std::max_element(h.fraction.begin(), h.fraction.end());
+  ImGui::PlotHistogram("##luminance", h.fraction.data(), static_cast<int>(h.fraction.size()), 0, nullptr, 0.0f,
+                       peak > 0 ? peak : 1.0f, ImVec2(360, 70));
+  const ImVec2 a = ImGui::GetItemRectMin(), b = ImGui::GetItemRectMax();
+  ImDrawList* draw = ImGui::GetWindowDrawList();
+  auto mark = [&](float stops, ImU32 colour) {
+    const float t = h.position(stops) / static_cast<float>(h.fraction.size());
+    if (t < 0 || t > 1) return;
+    const float x = a.x + t * (b.x - a.x);
+    draw->AddLine(ImVec2(x, a.y), ImVec2(x, b.y), colour, 2.0f);
+  };
+  mark(std::log2(0.18f) - exposureStops, IM_COL32(60, 220, 60, 255));
+  mark(-exposureStops, IM_COL32(240, 60, 60, 255));
+  if (bloomThreshold > 0) mark(std::log2(bloomThreshold), IM_COL32(240, 220, 40, 255));
+  ImGui::Text("log2 luminance (L) %.0f .. %.0f stops; unlit %.1f %%; marks: mid grey, clip, bloom threshold",
+              h.loStops, h.hiStops, 100.0 * h.unlit);
+}
+
 void drawOverlay(Viewer& v, const Renderer& renderer, double frameMs, const std::string& glName) {
   const ViewerState& st = v.controls.state();
   const RenderSettings& s = st.settings;
@@ -427,6 +450,7 @@ void drawOverlay(Viewer& v, const Renderer& renderer, double frameMs, const std:
       ImGui::Text("  over the probe's metered %+.2f stops (auto-exposure: X)", s.baseExposureStops);
     ImGui::Text("bloom (K O T): %s, intensity %.3f, threshold %.3g, %d levels", s.bloom ? "on" : "off",
                 s.bloomIntensity, s.bloomThreshold, renderer.bloomLevels());
+    if (st.showHistogram && probe.value) drawHistogram(probe.value->histogram, renderer.lastExposureStops(), s.bloomThreshold);
     ImGui::Text("split (D, Left/Right): %s at %.2f (HDR left, LDR right)", s.split ? "on" : "off", s.splitPosition);
     ImGui::Text("camera: yaw %.1f pitch %.1f distance %.2f", s.camera.yawDegrees, s.camera.pitchDegrees, s.camera.distance);
     if (st.cursor.valid) {

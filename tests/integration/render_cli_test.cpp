@@ -619,6 +619,36 @@ TEST(PreviewCli, TheValueUnderTheCursorIsTheHdrBuffersAndItsViewRay) {
     EXPECT_NEAR(cursor["direction"][c].get<double>(), expected[c], 1e-4) << "direction component " << c;
 }
 
+TEST(PreviewCli, LShowsTheHistogramInTheOverlay) {
+  // L through the key callback: the state says so and the overlay's pixels change (the overlay is
+  // on: the histogram is drawn into it).
+  test::TempDir dir;
+  const fs::path shots = dir / "shots";
+  fs::create_directories(shots);
+  const fs::path state = dir / "state.json";
+  std::vector<std::string> bounded = {"timeout", "60"};
+  for (const std::string& a : xvfb(dir)) bounded.push_back(a);
+  const auto r = runProbe({"preview", kSunset, "--hidden", "--size", "640x480", "--frames", "2", "--screenshot-dir",
+                           shots.string(), "--state-file", state.string(), "--script", "F12, L, F12, L, F12"},
+                          bounded);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  std::ifstream in(state);
+  EXPECT_EQ(nlohmann::json::parse(in)["histogram"], false) << "L twice: off again";
+  std::vector<fs::path> pngs;
+  for (const auto& e : fs::directory_iterator(shots))
+    if (e.path().extension() == ".png") pngs.push_back(e.path());
+  std::sort(pngs.begin(), pngs.end());
+  ASSERT_EQ(pngs.size(), 3u);
+  auto differing = [&](const fs::path& x, const fs::path& y) {
+    const CodeImage a = readCodeImage(x), b = readCodeImage(y);
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < a.sampleCount(); ++i) n += a.code(i) != b.code(i);
+    return n;
+  };
+  EXPECT_GT(differing(pngs[0], pngs[1]), 2000u) << "the histogram is drawn";
+  EXPECT_LT(differing(pngs[0], pngs[2]), differing(pngs[0], pngs[1]) / 4) << "and gone again (the frame time may differ)";
+}
+
 TEST(PreviewCli, BadInputGetsOneLine) {
   test::TempDir dir;
   expectOneErrorLine(runProbe({"preview", (dir / "missing.exr").string(), "--hidden", "--frames", "1"}), "missing.exr");

@@ -824,3 +824,38 @@ TEST(Metering, ACubeAndItsMipChainMeterAlike) {
 
 }  // namespace
 }  // namespace probe::display
+
+namespace probe::display {
+namespace {
+
+TEST(LuminanceHistogram, SolidAngleFractionsPerStopAndTheUnlitPart) {
+  // +Y at 4, -Y unlit (0, and one NaN texel), the four sides at 1/4: a sixth of the sphere in the
+  // brightest bin, two thirds in the darkest, a sixth unlit; bins cover the whole stops around them.
+  Cubemap cube(16, 3);
+  for (int f = 0; f < 6; ++f)
+    for (float& v : cube.faces[f].pixels) v = f == static_cast<int>(CubeFace::PosY) ? 4.0f : f == static_cast<int>(CubeFace::NegY) ? 0.0f : 0.25f;
+  cube.faces[static_cast<int>(CubeFace::NegY)].at(3, 3, 1) = std::numeric_limits<float>::quiet_NaN();
+  const LuminanceHistogram h = luminanceHistogram(cube, 16);
+  EXPECT_EQ(h.loStops, -2.0f);
+  EXPECT_EQ(h.hiStops, 2.0f);
+  ASSERT_EQ(h.fraction.size(), 16u);
+  EXPECT_NEAR(h.fraction.front(), 4.0 / 6, 1e-5);
+  EXPECT_NEAR(h.fraction.back(), 1.0 / 6, 1e-5);
+  EXPECT_NEAR(h.unlit, 1.0 / 6, 1e-5);
+  float sum = h.unlit;
+  for (float f : h.fraction) sum += f;
+  EXPECT_NEAR(sum, 1.0f, 1e-5f);
+  EXPECT_FLOAT_EQ(h.position(0.0f), 8.0f) << "0 stops is halfway";
+  // A sun 10^5 over the rest widens the range, capped at 32 stops below its top.
+  cube.faces[static_cast<int>(CubeFace::PosX)].at(8, 8, 0) = 1e5f;
+  cube.faces[static_cast<int>(CubeFace::PosX)].at(8, 8, 1) = 1e5f;
+  cube.faces[static_cast<int>(CubeFace::PosX)].at(8, 8, 2) = 1e5f;
+  for (int c = 0; c < 3; ++c) cube.faces[static_cast<int>(CubeFace::NegX)].at(1, 1, c) = 1e-12f;
+  const LuminanceHistogram sun = luminanceHistogram(cube, 64);
+  EXPECT_EQ(sun.hiStops, 17.0f);
+  EXPECT_EQ(sun.loStops, -15.0f);
+  EXPECT_GT(sun.fraction.back(), 0.0f) << "the sun's texel";
+}
+
+}  // namespace
+}  // namespace probe::display

@@ -1,5 +1,6 @@
 #include "probe/display/metering.h"
 
+#include <algorithm>
 #include <cmath>
 #include <glm/glm.hpp>
 
@@ -57,6 +58,59 @@ float meterEnvironment(const std::vector<Cubemap>& mips) {
   for (const Cubemap& c : mips)
     if (c.size >= 1 && level->size > kMeteredSize) level = &c;
   return meterLevel(*level);
+}
+
+float LuminanceHistogram::position(float stops) const {
+  if (fraction.empty() || hiStops <= loStops) return 0;
+  return (stops - loStops) / (hiStops - loStops) * static_cast<float>(fraction.size());
+}
+
+LuminanceHistogram luminanceHistogram(const Cubemap& cube, int bins) {
+  LuminanceHistogram h;
+  bins = std::max(bins, 1);
+  h.fraction.assign(static_cast<std::size_t>(bins), 0.0f);
+  const int n = cube.size;
+  if (n <= 0 || cube.faces.empty()) return h;
+  std::vector<double> solidAngle;
+  solidAngle.reserve(static_cast<std::size_t>(n) * n);
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) solidAngle.push_back(cubeTexelSolidAngle(n, x, y));
+  auto luminanceAt = [&](const Image& face, int x, int y) {
+    const float* p = face.pixel(x, y);
+    return face.channels >= 3 ? luminance(glm::vec3(p[0], p[1], p[2])) : p[0];
+  };
+  float lo = INFINITY, hi = -INFINITY;
+  for (const Image& face : cube.faces)
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x) {
+        const float l = luminanceAt(face, x, y);
+        if (std::isfinite(l) && l > 0) lo = std::min(lo, l), hi = std::max(hi, l);
+      }
+  if (!(hi > 0)) {
+    h.unlit = 1;
+    return h;
+  }
+  h.hiStops = std::ceil(std::log2(hi));
+  h.loStops = std::max(std::floor(std::log2(lo)), h.hiStops - 32.0f);
+  if (h.hiStops <= h.loStops) h.hiStops = h.loStops + 1;
+  std::vector<double> sums(static_cast<std::size_t>(bins), 0.0);
+  double unlit = 0, total = 0;
+  for (const Image& face : cube.faces)
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x) {
+        const double w = solidAngle[static_cast<std::size_t>(y) * n + x];
+        total += w;
+        const float l = luminanceAt(face, x, y);
+        if (!(std::isfinite(l) && l > 0)) {
+          unlit += w;
+          continue;
+        }
+        const int b = std::clamp(static_cast<int>(std::floor(h.position(std::log2(l)))), 0, bins - 1);
+        sums[static_cast<std::size_t>(b)] += w;
+      }
+  for (int b = 0; b < bins; ++b) h.fraction[static_cast<std::size_t>(b)] = static_cast<float>(sums[static_cast<std::size_t>(b)] / total);
+  h.unlit = static_cast<float>(unlit / total);
+  return h;
 }
 
 }  // namespace probe::display

@@ -24,4 +24,20 @@ float meterEnvironment(const Cubemap& cube, int threads = 0);
 // most 64 texels a side, or the last.
 float meterEnvironment(const std::vector<Cubemap>& mips);
 
+// The distribution of log2 luminance over the sphere, each texel weighted by its solid angle:
+// what the previewer's histogram shows, with the exposure and the bloom threshold marked on it.
+struct LuminanceHistogram {
+  // The bins cover [loStops, hiStops) of log2 luminance in equal steps: whole stops around the
+  // darkest and brightest lit texel, at most 32 stops (the darkest end is cut there; what lies
+  // below falls in the first bin).
+  float loStops = 0, hiStops = 0;
+  std::vector<float> fraction;  // of the sphere's solid angle, per bin
+  float unlit = 0;              // the fraction with no light: luminance <= 0 or not finite
+  // Where log2 luminance `stops` falls, as a continuous bin position (0 at loStops).
+  float position(float stops) const;
+};
+
+// Over level 0 of `cube`, in `bins` bins (at least 1).
+LuminanceHistogram luminanceHistogram(const Cubemap& cube, int bins = 64);
+
 }  // namespace probe::display
