@@ -38,6 +38,28 @@ std::vector<std::string> xvfb(const test::TempDir& dir) {
   return {"xvfb-run", "-a", "-f", (dir / "Xauthority").string(), "-s", "-screen 0 1280x1024x24"};
 }
 
+// The screenshots a preview run wrote into `shots` with extension `ext`, in the order it took
+// them (by the number their name ends with).
+std::vector<fs::path> screenshots(const fs::path& shots, const std::string& ext = ".png") {
+  std::map<int, fs::path> byNumber;
+  for (const auto& e : fs::directory_iterator(shots))
+    if (e.path().extension() == ext) {
+      const std::string name = e.path().stem().string();
+      byNumber[std::stoi(name.substr(name.rfind('-') + 1))] = e.path();
+    }
+  std::vector<fs::path> out;
+  for (const auto& [n, path] : byNumber) out.push_back(path);
+  return out;
+}
+
+// Samples whose codes differ between two screenshots of one size.
+std::size_t differingSamples(const fs::path& x, const fs::path& y) {
+  const CodeImage a = readCodeImage(x), b = readCodeImage(y);
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < std::min(a.sampleCount(), b.sampleCount()); ++i) n += a.code(i) != b.code(i);
+  return n;
+}
+
 void expectOneErrorLine(const test::RunResult& r, const std::string& mustContain) {
   EXPECT_NE(r.exitCode, 0);
   const auto lines = r.errLines();
@@ -435,17 +457,12 @@ TEST(PreviewCli, TheRestOfTheKeyTableGoesThroughTheCallbacksAndChangesThePixels)
                 shots.string(), "--script", "F10, F2, F12, F3, F12, F4, F12, F5, F12, F6, F12, D, F12, E, F12"},
                xvfb(dir));
   ASSERT_EQ(r.exitCode, 0) << r.err;
-  std::map<int, fs::path> pngs;  // by the screenshot's number
-  for (const auto& e : fs::directory_iterator(shots))
-    if (e.path().extension() == ".png") {
-      const std::string name = e.path().stem().string();
-      pngs[std::stoi(name.substr(name.rfind('-') + 1))] = e.path();
-    }
+  const auto pngs = screenshots(shots);
   ASSERT_EQ(pngs.size(), 7u);
   const char* what[7] = {"seed", "reinhard", "aces", "neutral", "linear", "split", "exposure"};
   std::optional<CodeImage> previous;
   int step = 0;
-  for (const auto& [n, path] : pngs) {
+  for (const fs::path& path : pngs) {
     const CodeImage shot = readCodeImage(path);
     if (previous) {
       std::size_t differ = 0;
@@ -479,14 +496,9 @@ TEST(PreviewCli, ACorruptSecondProbeIsReportedWhileTheFirstKeepsRendering) {
   EXPECT_NE(lines[0].find("corrupt.hdr"), std::string::npos) << lines[0];
   std::ifstream in(state);
   EXPECT_EQ(nlohmann::json::parse(in)["probe"], 1);  // the failed probe was selected
-  std::vector<fs::path> pngs;
-  for (const auto& e : fs::directory_iterator(shots))
-    if (e.path().extension() == ".png") pngs.push_back(e.path());
+  const auto pngs = screenshots(shots);
   ASSERT_EQ(pngs.size(), 2u);
-  const CodeImage a = readCodeImage(pngs[0]), b = readCodeImage(pngs[1]);
-  std::size_t differ = 0;
-  for (std::size_t i = 0; i < a.sampleCount(); ++i) differ += a.code(i) != b.code(i);
-  EXPECT_EQ(differ, 0u) << "the first probe stays on screen";
+  EXPECT_EQ(differingSamples(pngs[0], pngs[1]), 0u) << "the first probe stays on screen";
 }
 
 TEST(PreviewCli, DroppedProbesAndMeshesLoadAndShowThroughTheDropCallback) {
@@ -517,20 +529,11 @@ TEST(PreviewCli, DroppedProbesAndMeshesLoadAndShowThroughTheDropCallback) {
   const auto json = nlohmann::json::parse(in);
   EXPECT_EQ(json["probe"], 2) << "the corrupt drop is selected (it failed)";
   EXPECT_EQ(json["mesh"], 2) << "the bunny, after the two built-ins";
-  std::vector<fs::path> pngs;
-  for (const auto& e : fs::directory_iterator(shots))
-    if (e.path().extension() == ".png") pngs.push_back(e.path());
-  std::sort(pngs.begin(), pngs.end());
+  const auto pngs = screenshots(shots);
   ASSERT_EQ(pngs.size(), 4u);
-  auto differing = [&](const fs::path& x, const fs::path& y) {
-    const CodeImage a = readCodeImage(x), b = readCodeImage(y);
-    std::size_t n = 0;
-    for (std::size_t i = 0; i < a.sampleCount(); ++i) n += a.code(i) != b.code(i);
-    return n;
-  };
-  EXPECT_GT(differing(pngs[0], pngs[1]), 1000u) << "the dropped probe is shown";
-  EXPECT_GT(differing(pngs[1], pngs[2]), 300u) << "the dropped mesh is shown";
-  EXPECT_EQ(differing(pngs[2], pngs[3]), 0u) << "after the corrupt drop, the last good probe stays";
+  EXPECT_GT(differingSamples(pngs[0], pngs[1]), 1000u) << "the dropped probe is shown";
+  EXPECT_GT(differingSamples(pngs[1], pngs[2]), 300u) << "the dropped mesh is shown";
+  EXPECT_EQ(differingSamples(pngs[2], pngs[3]), 0u) << "after the corrupt drop, the last good probe stays";
 }
 
 TEST(PreviewCli, WatchReloadsTheProbeWhenItsFileChanges) {
@@ -552,15 +555,8 @@ TEST(PreviewCli, WatchReloadsTheProbeWhenItsFileChanges) {
                   "F10, F12, wait-reload, F12"},
                  bounded);
   });
-  auto pngs = [&] {
-    std::vector<fs::path> found;
-    for (const auto& e : fs::directory_iterator(shots))
-      if (e.path().extension() == ".png") found.push_back(e.path());
-    std::sort(found.begin(), found.end());
-    return found;
-  };
-  for (int i = 0; i < 1200 && pngs().empty(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  const bool shown = !pngs().empty();
+  for (int i = 0; i < 1200 && screenshots(shots).empty(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  const bool shown = !screenshots(shots).empty();
   fs::copy_file(test::sharedData() / "probes/latlong/city.exr", dir / "sky.tmp.exr");
   fs::rename(dir / "sky.tmp.exr", sky);
   viewer.join();
@@ -571,12 +567,9 @@ TEST(PreviewCli, WatchReloadsTheProbeWhenItsFileChanges) {
   const auto json = nlohmann::json::parse(in);
   EXPECT_EQ(json["reloads"], 1);
   EXPECT_EQ(json["watch"], true);
-  const auto shot = pngs();
+  const auto shot = screenshots(shots);
   ASSERT_EQ(shot.size(), 2u);
-  const CodeImage a = readCodeImage(shot[0]), b = readCodeImage(shot[1]);
-  std::size_t differ = 0;
-  for (std::size_t i = 0; i < a.sampleCount(); ++i) differ += a.code(i) != b.code(i);
-  EXPECT_GT(differ, 1000u) << "the reloaded probe is on screen";
+  EXPECT_GT(differingSamples(shot[0], shot[1]), 1000u) << "the reloaded probe is on screen";
 }
 
 TEST(PreviewCli, TheValueUnderTheCursorIsTheHdrBuffersAndItsViewRay) {
@@ -601,11 +594,9 @@ TEST(PreviewCli, TheValueUnderTheCursorIsTheHdrBuffersAndItsViewRay) {
   ASSERT_TRUE(cursor["valid"].get<bool>()) << cursor.dump();
   EXPECT_EQ(cursor["x"], px);
   EXPECT_EQ(cursor["y"], py);
-  fs::path exr;
-  for (const auto& e : fs::directory_iterator(shots))
-    if (e.path().extension() == ".exr") exr = e.path();
-  ASSERT_FALSE(exr.empty());
-  const Image buffer = readImage(exr);
+  const auto exrs = screenshots(shots, ".exr");
+  ASSERT_EQ(exrs.size(), 1u);
+  const Image buffer = readImage(exrs[0]);
   ASSERT_EQ(buffer.width, width);
   for (int c = 0; c < 3; ++c)
     EXPECT_FLOAT_EQ(cursor["rgb"][c].get<float>(), buffer.at(px, py, c)) << "channel " << c;
@@ -634,19 +625,11 @@ TEST(PreviewCli, LShowsTheHistogramInTheOverlay) {
   ASSERT_EQ(r.exitCode, 0) << r.err;
   std::ifstream in(state);
   EXPECT_EQ(nlohmann::json::parse(in)["histogram"], false) << "L twice: off again";
-  std::vector<fs::path> pngs;
-  for (const auto& e : fs::directory_iterator(shots))
-    if (e.path().extension() == ".png") pngs.push_back(e.path());
-  std::sort(pngs.begin(), pngs.end());
+  const auto pngs = screenshots(shots);
   ASSERT_EQ(pngs.size(), 3u);
-  auto differing = [&](const fs::path& x, const fs::path& y) {
-    const CodeImage a = readCodeImage(x), b = readCodeImage(y);
-    std::size_t n = 0;
-    for (std::size_t i = 0; i < a.sampleCount(); ++i) n += a.code(i) != b.code(i);
-    return n;
-  };
-  EXPECT_GT(differing(pngs[0], pngs[1]), 2000u) << "the histogram is drawn";
-  EXPECT_LT(differing(pngs[0], pngs[2]), differing(pngs[0], pngs[1]) / 4) << "and gone again (the frame time may differ)";
+  EXPECT_GT(differingSamples(pngs[0], pngs[1]), 2000u) << "the histogram is drawn";
+  EXPECT_LT(differingSamples(pngs[0], pngs[2]), differingSamples(pngs[0], pngs[1]) / 4)
+      << "and gone again (the frame time may differ)";
 }
 
 TEST(PreviewCli, BadInputGetsOneLine) {
