@@ -52,6 +52,23 @@ std::vector<fs::path> screenshots(const fs::path& shots, const std::string& ext 
   return out;
 }
 
+// One bounded preview run's scratch directory: its screenshots folder, its state file, and the
+// wrapper that runs it (a timeout, then a virtual display).
+struct PreviewRun {
+  test::TempDir dir;
+  fs::path shots = dir / "shots";
+  fs::path state = dir / "state.json";
+  std::vector<std::string> wrapper;
+  explicit PreviewRun(int seconds = 60) : wrapper{"timeout", std::to_string(seconds)} {
+    fs::create_directories(shots);
+    for (const std::string& a : xvfb(dir)) wrapper.push_back(a);
+  }
+  nlohmann::json stateJson() const {
+    std::ifstream in(state);
+    return nlohmann::json::parse(in);
+  }
+};
+
 // Samples whose codes differ between two screenshots of one size.
 std::size_t differingSamples(const fs::path& x, const fs::path& y) {
   const CodeImage a = readCodeImage(x), b = readCodeImage(y);
@@ -505,31 +522,25 @@ TEST(PreviewCli, DroppedProbesAndMeshesLoadAndShowThroughTheDropCallback) {
   // Files dropped on the window go through GLFW's drop callback: an EXR becomes probe 2 and is
   // shown (the screen changes), a mesh file becomes mesh 2 and is shown (it changes again), and a
   // corrupt file is reported while the window keeps rendering.
-  test::TempDir dir;
-  const fs::path corrupt = dir / "corrupt.hdr";
+  PreviewRun run;
+  const fs::path corrupt = run.dir / "corrupt.hdr";
   std::ofstream(corrupt) << "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 99999 +X 99999\nxx";
-  const fs::path shots = dir / "shots";
-  fs::create_directories(shots);
-  const fs::path state = dir / "state.json";
   const std::string city = (test::sharedData() / "probes/latlong/city.exr").string();
   const std::string bunny = (test::sharedData() / "meshes/bunny.obj").string();
-  std::vector<std::string> bounded = {"timeout", "60"};
-  for (const std::string& a : xvfb(dir)) bounded.push_back(a);
   const auto r = runProbe({"preview", kSunset, "--hidden", "--size", "160x100", "--frames", "2", "--screenshot-dir",
-                           shots.string(), "--state-file", state.string(), "--script",
+                           run.shots.string(), "--state-file", run.state.string(), "--script",
                            "F10, F12, drop:" + city + ", F12, drop:" + bunny + ", F12, drop:" + corrupt.string() + ", F12"},
-                          bounded);
+                          run.wrapper);
   EXPECT_EQ(r.exitCode, 1) << r.err;  // the corrupt file
   const auto lines = r.errLines();
   ASSERT_EQ(lines.size(), 1u) << r.err;
   EXPECT_NE(lines[0].find("corrupt.hdr"), std::string::npos) << lines[0];
   EXPECT_NE(r.out.find("dropped: " + city + " (probe)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("dropped: " + bunny + " (mesh)"), std::string::npos) << r.out;
-  std::ifstream in(state);
-  const auto json = nlohmann::json::parse(in);
+  const auto json = run.stateJson();
   EXPECT_EQ(json["probe"], 2) << "the corrupt drop is selected (it failed)";
   EXPECT_EQ(json["mesh"], 2) << "the bunny, after the two built-ins";
-  const auto pngs = screenshots(shots);
+  const auto pngs = screenshots(run.shots);
   ASSERT_EQ(pngs.size(), 4u);
   EXPECT_GT(differingSamples(pngs[0], pngs[1]), 1000u) << "the dropped probe is shown";
   EXPECT_GT(differingSamples(pngs[1], pngs[2]), 300u) << "the dropped mesh is shown";
@@ -540,34 +551,28 @@ TEST(PreviewCli, WatchReloadsTheProbeWhenItsFileChanges) {
   // --watch: once the first probe is on screen (its screenshot exists), the file is replaced by
   // another probe (written aside and renamed over it, as probe's own outputs are); the script
   // waits for the reload (wait-reload) and the second screenshot shows the new probe.
-  test::TempDir dir;
-  const fs::path sky = dir / "sky.exr";
+  PreviewRun run(90);
+  const fs::path sky = run.dir / "sky.exr";
   fs::copy_file(kSunset, sky);
-  const fs::path shots = dir / "shots";
-  fs::create_directories(shots);
-  const fs::path state = dir / "state.json";
-  std::vector<std::string> bounded = {"timeout", "90"};
-  for (const std::string& a : xvfb(dir)) bounded.push_back(a);
   test::RunResult r;
   std::thread viewer([&] {
     r = runProbe({"preview", sky.string(), "--watch", "--hidden", "--size", "160x100", "--frames", "2",
-                  "--screenshot-dir", shots.string(), "--state-file", state.string(), "--script",
+                  "--screenshot-dir", run.shots.string(), "--state-file", run.state.string(), "--script",
                   "F10, F12, wait-reload, F12"},
-                 bounded);
+                 run.wrapper);
   });
-  for (int i = 0; i < 1200 && screenshots(shots).empty(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  const bool shown = !screenshots(shots).empty();
-  fs::copy_file(test::sharedData() / "probes/latlong/city.exr", dir / "sky.tmp.exr");
-  fs::rename(dir / "sky.tmp.exr", sky);
+  for (int i = 0; i < 1200 && screenshots(run.shots).empty(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  const bool shown = !screenshots(run.shots).empty();
+  fs::copy_file(test::sharedData() / "probes/latlong/city.exr", run.dir / "sky.tmp.exr");
+  fs::rename(run.dir / "sky.tmp.exr", sky);
   viewer.join();
   ASSERT_TRUE(shown) << "the first screenshot never came: " << r.err;
   EXPECT_EQ(r.exitCode, 0) << r.err;
   EXPECT_NE(r.out.find("reloaded: " + sky.string()), std::string::npos) << r.out;
-  std::ifstream in(state);
-  const auto json = nlohmann::json::parse(in);
+  const auto json = run.stateJson();
   EXPECT_EQ(json["reloads"], 1);
   EXPECT_EQ(json["watch"], true);
-  const auto shot = screenshots(shots);
+  const auto shot = screenshots(run.shots);
   ASSERT_EQ(shot.size(), 2u);
   EXPECT_GT(differingSamples(shot[0], shot[1]), 1000u) << "the reloaded probe is on screen";
 }
@@ -577,24 +582,18 @@ TEST(PreviewCli, TheValueUnderTheCursorIsTheHdrBuffersAndItsViewRay) {
   // of the HDR scene buffer (the screenshot's EXR), and its direction is the pinhole camera's ray
   // through the pixel, computed here from the default view (yaw 0, pitch 0, 45 degree vertical
   // field of view, looking down -Z): where the probe's sky seen there comes from.
-  test::TempDir dir;
-  const fs::path shots = dir / "shots";
-  fs::create_directories(shots);
-  const fs::path state = dir / "state.json";
-  std::vector<std::string> bounded = {"timeout", "60"};
-  for (const std::string& a : xvfb(dir)) bounded.push_back(a);
+  PreviewRun run;
   const int width = 160, height = 100, px = 150, py = 12;
   const auto r = runProbe({"preview", kSunset, "--hidden", "--size", "160x100", "--frames", "2", "--screenshot-dir",
-                           shots.string(), "--state-file", state.string(), "--script",
+                           run.shots.string(), "--state-file", run.state.string(), "--script",
                            "F10, move:" + std::to_string(px) + ":" + std::to_string(py) + ", F12"},
-                          bounded);
+                          run.wrapper);
   ASSERT_EQ(r.exitCode, 0) << r.err;
-  std::ifstream in(state);
-  const auto cursor = nlohmann::json::parse(in)["cursor"];
+  const auto cursor = run.stateJson()["cursor"];
   ASSERT_TRUE(cursor["valid"].get<bool>()) << cursor.dump();
   EXPECT_EQ(cursor["x"], px);
   EXPECT_EQ(cursor["y"], py);
-  const auto exrs = screenshots(shots, ".exr");
+  const auto exrs = screenshots(run.shots, ".exr");
   ASSERT_EQ(exrs.size(), 1u);
   const Image buffer = readImage(exrs[0]);
   ASSERT_EQ(buffer.width, width);
@@ -613,19 +612,13 @@ TEST(PreviewCli, TheValueUnderTheCursorIsTheHdrBuffersAndItsViewRay) {
 TEST(PreviewCli, LShowsTheHistogramInTheOverlay) {
   // L through the key callback: the state says so and the overlay's pixels change (the overlay is
   // on: the histogram is drawn into it).
-  test::TempDir dir;
-  const fs::path shots = dir / "shots";
-  fs::create_directories(shots);
-  const fs::path state = dir / "state.json";
-  std::vector<std::string> bounded = {"timeout", "60"};
-  for (const std::string& a : xvfb(dir)) bounded.push_back(a);
+  PreviewRun run;
   const auto r = runProbe({"preview", kSunset, "--hidden", "--size", "640x480", "--frames", "2", "--screenshot-dir",
-                           shots.string(), "--state-file", state.string(), "--script", "F12, L, F12, L, F12"},
-                          bounded);
+                           run.shots.string(), "--state-file", run.state.string(), "--script", "F12, L, F12, L, F12"},
+                          run.wrapper);
   ASSERT_EQ(r.exitCode, 0) << r.err;
-  std::ifstream in(state);
-  EXPECT_EQ(nlohmann::json::parse(in)["histogram"], false) << "L twice: off again";
-  const auto pngs = screenshots(shots);
+  EXPECT_EQ(run.stateJson()["histogram"], false) << "L twice: off again";
+  const auto pngs = screenshots(run.shots);
   ASSERT_EQ(pngs.size(), 3u);
   EXPECT_GT(differingSamples(pngs[0], pngs[1]), 2000u) << "the histogram is drawn";
   EXPECT_LT(differingSamples(pngs[0], pngs[2]), differingSamples(pngs[0], pngs[1]) / 4)
