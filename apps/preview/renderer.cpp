@@ -606,25 +606,6 @@ std::optional<glm::vec3> Renderer::readScenePixel(int x, int y) const {
   return glm::vec3(rgba[0], rgba[1], rgba[2]);
 }
 
-Image Renderer::readBloom(int width, int height) {
-  // The composite's bilinear tap of level 1, without intensity: the up program with a zero
-  // radius is exactly that (nine taps at one point, weights summing to 1).
-  gl::RenderTarget target;
-  target.ensure(width, height, GL_RGBA32F, false, GL_NEAREST);
-  glBindFramebuffer(GL_FRAMEBUFFER, target.framebuffer.get());
-  glViewport(0, 0, width, height);
-  s_->up.use();
-  s_->up.set("coarse", 0);
-  glActiveTexture(GL_TEXTURE0);
-  glBindTexture(GL_TEXTURE_2D, s_->levels.at(0).color.get());
-  s_->up.set("radius", glm::vec2(0.0f));
-  s_->drawFullscreen();
-  Image image = readTarget(target.framebuffer.get(), width, height);
-  const float n = static_cast<float>(s_->levels.size());
-  for (float& v : image.pixels) v /= n;
-  return image;
-}
-
 float Renderer::lastExposureStops() const {
   float stops = s_->lastManualStops;
   if (s_->lastAuto) {

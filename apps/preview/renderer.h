@@ -112,8 +112,6 @@ class Renderer {
   // One texel of it (row 0 at the top): the radiance the value under the cursor shows. Nothing
   // outside the last frame.
   std::optional<glm::vec3> readScenePixel(int x, int y) const;
-  // The bloom added in the last frame (before its intensity), full resolution, RGB float.
-  Image readBloom(int width, int height);
   // Exposure in stops that the last frame used (auto-exposure's adapted value plus the manual
   // exposure when auto is on). Reads back one texel.
   float lastExposureStops() const;

@@ -411,6 +411,16 @@ Cubemap sunCube(float value, float radiusDegrees, glm::vec3 sunDir = {0, 0, -1},
   });
 }
 
+// The bloom as the real composite adds it: a Linear output (exposure 0) minus the scene buffer,
+// over the intensity. No test-only path: what the screen gets, read back.
+Image addedBloom(const Image& out, const Image& scene, float intensity) {
+  Image bloom(out.width, out.height, 3);
+  for (int y = 0; y < out.height; ++y)
+    for (int x = 0; x < out.width; ++x)
+      for (int c = 0; c < 3; ++c) bloom.at(x, y, c) = (out.at(x, y, c) - scene.at(x, y, c)) / intensity;
+  return bloom;
+}
+
 TEST_F(GlTest, BloomMatchesItsCpuTwinSpreadsSymmetricallyAndAddsItsIntensity) {
   renderer().setEnvironment(sunCube(1000, 1.5f));
   const int w = 256, h = 256;
@@ -420,7 +430,7 @@ TEST_F(GlTest, BloomMatchesItsCpuTwinSpreadsSymmetricallyAndAddsItsIntensity) {
   s.bloomThreshold = 1.0f;
   const Image out = renderer().renderToImage(s, w, h, OutputKind::Linear);
   const Image scene = renderer().readSceneBuffer();
-  const Image gpu = renderer().readBloom(w, h);
+  const Image gpu = addedBloom(out, scene, s.bloomIntensity);
   const Image cpu = display::computeBloom(scene, s.bloomThreshold);
   double peak = 0;
   for (float v : cpu.pixels) peak = std::max(peak, double(v));
@@ -466,7 +476,7 @@ TEST_F(GlTest, NothingBelowTheThresholdBlooms) {
   const int w = 128, h = 128;
   const Image out = renderer().renderToImage(s, w, h, OutputKind::Linear);
   const Image scene = renderer().readSceneBuffer();
-  const Image bloom = renderer().readBloom(w, h);
+  const Image bloom = addedBloom(out, scene, s.bloomIntensity);
   double most = 0;
   for (float v : bloom.pixels) most = std::max(most, double(std::abs(v)));
   EXPECT_EQ(most, 0.0);
@@ -487,9 +497,9 @@ TEST_F(GlTest, AMovingSunDoesNotFlicker) {
   for (int step = 0; step < 5; ++step) {
     const float a = glm::radians(0.05f * static_cast<float>(step));
     renderer().setEnvironment(sunCube(5e4f, 0.25f, {std::sin(a), 0.0f, -std::cos(a)}, 0.0f, 1024));
-    renderer().renderToImage(s, w, h, OutputKind::Linear);
+    const Image out = renderer().renderToImage(s, w, h, OutputKind::Linear);
     const Image scene = renderer().readSceneBuffer();
-    const Image bloom = renderer().readBloom(w, h);
+    const Image bloom = addedBloom(out, scene, s.bloomIntensity);
     const double ratio = display::imageEnergy(bloom, 1, w, h) /
                          display::imageEnergy(display::brightPassImage(scene, s.bloomThreshold), 1, w, h);
     lo = std::min(lo, ratio);
