@@ -9,11 +9,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <exception>
 #include <limits>
 #include <new>
 #include <numbers>
 #include <system_error>
+#include <unordered_map>
+#include <unordered_set>
 
 #include "probe/core/error.h"
 
@@ -147,6 +150,7 @@ MeshData makeSphere(int slices, int stacks) {
                                          at(j + 1, i + 1), at(j + 1, i)});
   for (std::uint32_t i = 0; i < ns; ++i)
     m.indices.insert(m.indices.end(), {at(rings, i), at(rings, i + 1), bottom});
+  m.closed = isClosedAndOriented(m);
   return m;
 }
 
@@ -180,6 +184,7 @@ MeshData makeTorus(float tubeRatio, int rings, int sides) {
     for (std::uint32_t j = 0; j < nv; ++j)
       m.indices.insert(m.indices.end(), {at(i, j), at(i, j + 1), at(i + 1, j), at(i, j + 1),
                                          at(i + 1, j + 1), at(i + 1, j)});
+  m.closed = isClosedAndOriented(m);
   return m;
 }
 
@@ -338,7 +343,52 @@ MeshData loadMesh(const fs::path& file, const MeshLimits& limits) {
   } catch (const Error& e) {
     throw Error(file, e.problem());
   }
+  m.closed = isClosedAndOriented(m);
   return m;
+}
+
+bool isClosedAndOriented(const MeshData& mesh) {
+  if (mesh.indices.empty() || mesh.indices.size() % 3 != 0) return false;
+  // One id per distinct position (bit for bit: welded vertices share their floats).
+  struct Key {
+    std::uint32_t x, y, z;
+    bool operator==(const Key& o) const { return x == o.x && y == o.y && z == o.z; }
+  };
+  struct Hash {
+    std::size_t operator()(const Key& k) const {
+      return (static_cast<std::size_t>(k.x) * 73856093u) ^ (static_cast<std::size_t>(k.y) * 19349663u) ^
+             (static_cast<std::size_t>(k.z) * 83492791u);
+    }
+  };
+  std::unordered_map<Key, std::uint32_t, Hash> ids;
+  ids.reserve(mesh.positions.size());
+  std::vector<std::uint32_t> idOf(mesh.positions.size());
+  for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
+    Key k{};
+    std::memcpy(&k.x, &mesh.positions[i].x, 4), std::memcpy(&k.y, &mesh.positions[i].y, 4),
+        std::memcpy(&k.z, &mesh.positions[i].z, 4);
+    idOf[i] = ids.emplace(k, static_cast<std::uint32_t>(ids.size())).first->second;
+  }
+  // Each directed edge once; then each one's reverse must be there too.
+  std::unordered_set<std::uint64_t> edges;
+  edges.reserve(mesh.indices.size());
+  auto edge = [](std::uint32_t a, std::uint32_t b) { return static_cast<std::uint64_t>(a) << 32 | b; };
+  for (std::size_t t = 0; t < mesh.indices.size(); t += 3)
+    for (int e = 0; e < 3; ++e) {
+      const std::uint32_t a = idOf[mesh.indices[t + e]], b = idOf[mesh.indices[t + (e + 1) % 3]];
+      if (a == b || !edges.insert(edge(a, b)).second) return false;  // degenerate, or wound twice the same way
+    }
+  for (const std::uint64_t e : edges)
+    if (!edges.count(edge(static_cast<std::uint32_t>(e), static_cast<std::uint32_t>(e >> 32)))) return false;
+  // Wound counter-clockwise seen from outside: the enclosed signed volume is positive (a closed
+  // mesh wound the other way round would have its outside culled).
+  double volume = 0;
+  for (std::size_t t = 0; t < mesh.indices.size(); t += 3) {
+    const glm::dvec3 a(mesh.positions[mesh.indices[t]]), b(mesh.positions[mesh.indices[t + 1]]),
+        c(mesh.positions[mesh.indices[t + 2]]);
+    volume += glm::dot(a, glm::cross(b, c));
+  }
+  return volume > 0;
 }
 
 MeshData meshByName(const std::string& nameOrPath) {

@@ -19,8 +19,17 @@ struct MeshData {
   std::vector<glm::vec3> positions;    // centred on the origin, max |p| == 1
   std::vector<glm::vec3> normals;      // unit length, one per position, pointing outwards
   std::vector<std::uint32_t> indices;  // triangles, counter-clockwise seen from outside
+  // Closed and consistently wound (isClosedAndOriented): no back face can be seen, so the renderer
+  // culls them instead of shading and overdrawing them.
+  bool closed = false;
   std::size_t triangleCount() const { return indices.size() / 3; }
 };
+
+// Every edge, taking vertices at the same position as one, is used by exactly two triangles, once
+// in each direction, and the enclosed signed volume is positive: a closed surface wound
+// counter-clockwise seen from outside throughout. An open, inconsistently or inside-out wound mesh
+// has back faces that can show, and is drawn two-sided.
+bool isClosedAndOriented(const MeshData& mesh);
 
 // Refusals for files too big to be a mesh anyone meant to preview, checked before the arrays
 // are copied (the file size before Assimp reads it).

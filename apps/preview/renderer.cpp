@@ -164,6 +164,7 @@ struct Renderer::State {
   gl::VertexArray meshVao;
   gl::Buffer meshVertices, meshIndices;
   GLsizei meshIndexCount = 0;
+  bool meshClosed = false;  // MeshData::closed: back faces culled
 
   gl::Texture hdrCube, ldrCube;
   int faceSize = 0;
@@ -346,6 +347,9 @@ void Renderer::State::drawScene(const RenderSettings& s, int w, int h, bool ldrS
         mesh.set("specularWeight", surface->specular);
       }
     };
+    // A closed, consistently wound mesh shows no back faces: culled, not shaded under the front
+    // ones (render_bench: the sphere's mesh pass 26 -> 21 ms, the dragon's 70 -> 39 ms at 720p).
+    if (balls || meshClosed) glEnable(GL_CULL_FACE);
     if (balls) {
       const glm::vec3 right = s.camera.right();
       glBindVertexArray(ballVao.get());
@@ -359,6 +363,7 @@ void Renderer::State::drawScene(const RenderSettings& s, int w, int h, bool ldrS
       glBindVertexArray(meshVao.get());
       glDrawElements(GL_TRIANGLES, meshIndexCount, GL_UNSIGNED_INT, nullptr);
     }
+    glDisable(GL_CULL_FACE);
   }
   meshMs += clock.lap();
   glDepthFunc(GL_LEQUAL);
@@ -494,6 +499,7 @@ void Renderer::setEnvironment(const Cubemap& cube, const std::vector<Cubemap>& m
 
 void Renderer::setMesh(const MeshData& mesh) {
   s_->meshIndexCount = uploadMesh(mesh, s_->meshVao, s_->meshVertices, s_->meshIndices);
+  s_->meshClosed = mesh.closed;
   gl::checkError("uploading the mesh");
 }
 

@@ -287,10 +287,13 @@ void printTable(const Case& k, int w, int h, const std::array<Result, kConfigs.s
   }
   std::printf("| sum of passes | %.2f | %.2f |\n", sum, sum / base);
   const double full = r[kFull].frame / base, previewer = r[kPreviewer].frame / base;
+  // Issue 14's rule: at most 2.5x a skybox-only frame, 4x with the 100k-triangle dragon.
+  const double rule = k.mesh->triangleCount() >= 100000 ? 4.0 : 2.5;
   std::printf("\nWhole frame / skybox-only frame: %.2fx without the overlay, %.2fx with it "
-              "(%.1f fps); rule <= 3x: %s\n",
-              full, previewer, 1000.0 / r[kPreviewer].frame,
-              previewer <= 3.0 ? "HOLDS" : (full <= 3.0 ? "holds without the overlay only" : "FAILS"));
+              "(%.1f fps); rule <= %.1fx: %s (mesh %s, back faces %s)\n",
+              full, previewer, 1000.0 / r[kPreviewer].frame, rule,
+              previewer <= rule ? "HOLDS" : (full <= rule ? "holds without the overlay only" : "FAILS"),
+              k.mesh->closed ? "closed" : "open", k.mesh->closed ? "culled" : "drawn");
 }
 
 std::array<int, 2> parseSize(const std::string& text) {
@@ -341,7 +344,7 @@ int main(int argc, char** argv) {
     const preview::PreparedEnvironment sunset =
         preview::prepareEnvironment((samplesDir / "sunset.exr").string(), small);
     const preview::MeshData sphere = preview::meshByName("sphere");
-    const preview::MeshData dragon = preview::loadMesh(data / "meshes" / "dragon.obj");
+    const preview::MeshData dragon = preview::loadMesh(data / "meshes" / "dragon.obj");  // closed: culled
 
     preview::gl::HeadlessContext context;
     const std::string glName = preview::gl::describeCurrentContext();

@@ -705,3 +705,56 @@ TEST_F(GlTest, ABadOcioConfigIsOneClearError) {
 
 }  // namespace
 }  // namespace probe::test
+
+namespace probe::test {
+namespace {
+
+TEST_F(GlTest, ClosedMeshesAreCulledToTheSameImageAndOpenOnesShowTheirInside) {
+  renderer().setEnvironment(makeCube(128, smoothSky));
+  RenderSettings s = plainSettings();
+  s.showMesh = true;
+  s.material = display::Material::Reflect;
+  const int w = 96, h = 96;
+  preview::MeshData sphere = preview::makeSphere(64, 32);
+  ASSERT_TRUE(sphere.closed);
+  renderer().setMesh(sphere);
+  const Image culled = renderer().renderToImage(s, w, h, OutputKind::Linear);
+  sphere.closed = false;
+  renderer().setMesh(sphere);
+  const Image twoSided = renderer().renderToImage(s, w, h, OutputKind::Linear);
+  // Culling a closed mesh's back faces changes nothing but a few silhouette pixels, where drawn
+  // two-sided a back face's fragment wins against the front face's edge (0.04 % of the values
+  // here; with culling the front face's sky reflection is there, as the CPU ray tracer has it).
+  const auto same = compareImages(culled, twoSided, 0.0);
+  EXPECT_LE(static_cast<double>(same.over), 2e-3 * static_cast<double>(same.compared)) << same.describe();
+
+  // A bowl: the half facing the camera (+Z) removed, so the camera looks at the inside, back faces
+  // all. Open, so drawn two-sided: the centre shows the mesh, not the sky.
+  preview::MeshData bowl = sphere;
+  bowl.indices.clear();
+  for (std::size_t t = 0; t < sphere.indices.size(); t += 3) {
+    const float z = sphere.positions[sphere.indices[t]].z + sphere.positions[sphere.indices[t + 1]].z +
+                    sphere.positions[sphere.indices[t + 2]].z;
+    if (z < 0) bowl.indices.insert(bowl.indices.end(), sphere.indices.begin() + t, sphere.indices.begin() + t + 3);
+  }
+  bowl.closed = preview::isClosedAndOriented(bowl);
+  EXPECT_FALSE(bowl.closed);
+  RenderSettings skyOnly = s;
+  skyOnly.showMesh = false;
+  const Image sky = renderer().renderToImage(skyOnly, w, h, OutputKind::Linear);
+  renderer().setMesh(bowl);
+  const Image inside = renderer().renderToImage(s, w, h, OutputKind::Linear);
+  bowl.closed = true;  // wrongly: its inside would be culled away
+  renderer().setMesh(bowl);
+  const Image wronglyCulled = renderer().renderToImage(s, w, h, OutputKind::Linear);
+  double insideDiff = 0, culledDiff = 0;
+  for (int c = 0; c < 3; ++c) {
+    insideDiff += std::abs(inside.at(w / 2, h / 2, c) - sky.at(w / 2, h / 2, c));
+    culledDiff += std::abs(wronglyCulled.at(w / 2, h / 2, c) - sky.at(w / 2, h / 2, c));
+  }
+  EXPECT_GT(insideDiff, 1e-3) << "the open bowl's inside is drawn";
+  EXPECT_EQ(culledDiff, 0.0) << "and culling it would have shown the sky (the test can tell)";
+}
+
+}  // namespace
+}  // namespace probe::test

@@ -443,3 +443,38 @@ TEST(MeshLoad, AssimpPrintsNothing) {
 
 }  // namespace
 }  // namespace probe::preview
+
+namespace probe::preview {
+namespace {
+
+TEST(ClosedMeshes, TheBuiltInsAreClosedAndAnOpenOrFlippedOneIsNot) {
+  // Closed meshes have their back faces culled (renderer), so the test must not accept a mesh
+  // whose inside can be seen.
+  MeshData sphere = makeSphere(32, 16);
+  EXPECT_TRUE(sphere.closed);
+  EXPECT_TRUE(makeTorus().closed);
+  MeshData open = sphere;
+  open.indices.resize(open.indices.size() - 3);  // one triangle gone: a hole
+  EXPECT_FALSE(isClosedAndOriented(open));
+  MeshData flipped = sphere;
+  std::swap(flipped.indices[4], flipped.indices[5]);  // one triangle wound the other way
+  EXPECT_FALSE(isClosedAndOriented(flipped));
+  MeshData insideOut = sphere;
+  for (std::size_t t = 0; t < insideOut.indices.size(); t += 3) std::swap(insideOut.indices[t + 1], insideOut.indices[t + 2]);
+  EXPECT_FALSE(isClosedAndOriented(insideOut)) << "closed, but its outside would be culled";
+  // Split vertices (one position, two indices, as at a crease) still close the surface.
+  MeshData split = sphere;
+  split.positions.push_back(split.positions[split.indices[0]]);
+  split.normals.push_back(split.normals[split.indices[0]]);
+  split.indices[0] = static_cast<std::uint32_t>(split.positions.size() - 1);
+  EXPECT_TRUE(isClosedAndOriented(split));
+  // The shared meshes, whichever they are: printed, and a file is loaded with its flag set.
+  for (const char* name : {"dragon.obj", "bunny.obj", "teapot.obj", "suzi.glb"}) {
+    const MeshData m = loadMesh(test::sharedData() / "meshes" / name);
+    EXPECT_EQ(m.closed, isClosedAndOriented(m)) << name;
+    std::printf("%s: %zu triangles, %s\n", name, m.triangleCount(), m.closed ? "closed" : "open (drawn two-sided)");
+  }
+}
+
+}  // namespace
+}  // namespace probe::preview
