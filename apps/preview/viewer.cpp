@@ -409,13 +409,13 @@ void drawOverlay(Viewer& v, const Renderer& renderer, double frameMs, const std:
     }
     else if (probe.failed)
       ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "  failed: %s (still showing the last probe)", probe.error.c_str());
+    else
+      ImGui::TextColored(ImVec4(1, 0.8f, 0.3f, 1), "  loading...");
     if (st.watch)
       ImGui::Text("  watching its file (W): %d reload%s", st.reloads, st.reloads == 1 ? "" : "s");
     if (!v.reloadError.empty())
       ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "  reload failed: %s (still showing the last good one)",
                          v.reloadError.c_str());
-    else
-      ImGui::TextColored(ImVec4(1, 0.8f, 0.3f, 1), "  loading...");
     const auto& mesh = v.meshes[static_cast<std::size_t>(st.meshIndex)];
     if (mesh.value)
       ImGui::Text("mesh: %s (%zu triangles)", mesh.value->name.c_str(), mesh.value->triangleCount());
