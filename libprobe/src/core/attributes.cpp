@@ -4,14 +4,12 @@
 #include <cctype>
 
 namespace probe {
-namespace {
 bool equalsIgnoreCase(std::string_view a, std::string_view b) {
   return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
            return std::tolower(static_cast<unsigned char>(x)) ==
                   std::tolower(static_cast<unsigned char>(y));
          });
 }
-}  // namespace
 
 void Attributes::set(std::string_view name, AttributeValue value) {
   for (auto& item : items_) {

@@ -30,13 +30,6 @@ constexpr std::uint32_t kMagic = 20000630;  // 0x762f3101, little-endian in the 
 constexpr std::uint32_t kNonImageFlag = 0x800;  // deep data
 constexpr std::uint32_t kMultiPartFlag = 0x1000;
 
-bool iequals(std::string_view a, std::string_view b) {
-  return a.size() == b.size() &&
-         std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
-           return std::tolower(static_cast<unsigned char>(x)) == std::tolower(static_cast<unsigned char>(y));
-         });
-}
-
 // The magic number and the version field's flags, when the file starts with them.
 std::optional<std::uint32_t> exrVersion(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
@@ -70,7 +63,7 @@ void setSpecial(Channel& c, bool xyzLayer) {
       "A", "Alpha", "AR", "RA", "AG", "GA", "AB", "BA", "Depth", "Zback"};
   auto find = [&](const auto& list) {
     for (std::size_t i = 0; i < list.size(); ++i)
-      if (iequals(c.suffix, list[i])) return static_cast<int>(i);
+      if (equalsIgnoreCase(c.suffix, list[i])) return static_cast<int>(i);
     return 10000;
   };
   c.special = xyzLayer ? find(kXyz) : find(kUsual);
@@ -90,7 +83,7 @@ std::vector<Channel> sortedChannels(const Imf::ChannelList& list) {
   for (auto begin = channels.begin(); begin != channels.end();) {
     auto end = std::find_if(begin, channels.end(), [&](const Channel& c) { return c.layer != begin->layer; });
     auto has = [&](std::string_view s) {
-      return std::any_of(begin, end, [&](const Channel& c) { return iequals(c.suffix, s); });
+      return std::any_of(begin, end, [&](const Channel& c) { return equalsIgnoreCase(c.suffix, s); });
     };
     const bool xyz = has("X") && (has("Y") || has("Z"));
     for (auto c = begin; c != end; ++c) setSpecial(*c, xyz);
@@ -106,7 +99,7 @@ std::vector<Channel> sortedChannels(const Imf::ChannelList& list) {
 bool isLuminanceChroma(const std::vector<Channel>& channels) {
   if (channels.size() < 3 || channels.size() > 4) return false;
   auto has = [&](std::string_view s) {
-    return std::any_of(channels.begin(), channels.end(), [&](const Channel& c) { return iequals(c.suffix, s); });
+    return std::any_of(channels.begin(), channels.end(), [&](const Channel& c) { return equalsIgnoreCase(c.suffix, s); });
   };
   if (!has("Y") || !has("BY") || !has("RY")) return false;
   return channels.size() == 3 || has("A") || has("Alpha");
@@ -256,7 +249,7 @@ std::optional<ExrInput> ExrInput::open(const fs::path& path) {
     for (const Channel& c : channels) {
       spec.channelNames.push_back(c.full);
       oneType &= c.type == channels.front().type;
-      if (spec.alphaChannel < 0 && (iequals(c.suffix, "A") || iequals(c.suffix, "Alpha")))
+      if (spec.alphaChannel < 0 && (equalsIgnoreCase(c.suffix, "A") || equalsIgnoreCase(c.suffix, "Alpha")))
         spec.alphaChannel = static_cast<int>(&c - channels.data());
     }
     // One type throughout: that type; mixed: float (OpenImageIO's basetype_merge).

@@ -23,15 +23,8 @@
 namespace probe::detail {
 namespace {
 
-bool iequals(std::string_view a, std::string_view b) {
-  return a.size() == b.size() &&
-         std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
-           return std::tolower(static_cast<unsigned char>(x)) == std::tolower(static_cast<unsigned char>(y));
-         });
-}
-
 bool istartsWith(std::string_view s, std::string_view prefix) {
-  return s.size() >= prefix.size() && iequals(s.substr(0, prefix.size()), prefix);
+  return s.size() >= prefix.size() && equalsIgnoreCase(s.substr(0, prefix.size()), prefix);
 }
 
 enum class Expect { Any, Float, String };
@@ -72,7 +65,7 @@ bool isOtherFormatPrefix(std::string_view name) {
   const auto colon = name.find(':');
   if (colon == std::string_view::npos) return false;
   const std::string_view prefix = name.substr(0, colon);
-  return std::any_of(kFormats.begin(), kFormats.end(), [&](std::string_view f) { return iequals(prefix, f); });
+  return std::any_of(kFormats.begin(), kFormats.end(), [&](std::string_view f) { return equalsIgnoreCase(prefix, f); });
 }
 
 Imf::Compression compressionOf(std::string_view name) {
@@ -92,7 +85,7 @@ Imf::Compression compressionOf(std::string_view name) {
                                                    {"dwaa", Imf::DWAA_COMPRESSION},
                                                    {"dwab", Imf::DWAB_COMPRESSION}}};
   for (const Named& n : kNames)
-    if (iequals(name, n.name)) return n.value;
+    if (equalsIgnoreCase(name, n.name)) return n.value;
   return Imf::ZIP_COMPRESSION;
 }
 
@@ -101,13 +94,13 @@ bool put(Imf::Header& header, const Attribute& a) {
   std::string name = a.name;
   Expect expect = Expect::Any;
   for (const Translation& t : kTranslations)
-    if (iequals(name, t.oiio) || (!t.exr.empty() && iequals(name, t.exr))) {
+    if (equalsIgnoreCase(name, t.oiio) || (!t.exr.empty() && equalsIgnoreCase(name, t.exr))) {
       name = std::string(t.exr);
       expect = t.type;
       break;
     }
-  if (istartsWith(name, "oiio:") && !iequals(name, "oiio:ConstantColor") && !iequals(name, "oiio:AverageColor") &&
-      !iequals(name, "oiio:SHA-1"))
+  if (istartsWith(name, "oiio:") && !equalsIgnoreCase(name, "oiio:ConstantColor") && !equalsIgnoreCase(name, "oiio:AverageColor") &&
+      !equalsIgnoreCase(name, "oiio:SHA-1"))
     return false;
   if (isOtherFormatPrefix(name) || istartsWith(name, "ICCProfile:") || name.empty()) return false;
   try {
@@ -128,42 +121,16 @@ bool put(Imf::Header& header, const Attribute& a) {
   return true;
 }
 
-std::optional<float> number(const std::vector<Attribute>& attributes, std::string_view name) {
-  for (const Attribute& a : attributes)
-    if (iequals(a.name, name)) {
-      if (const int* i = std::get_if<int>(&a.value)) return static_cast<float>(*i);
-      if (const float* f = std::get_if<float>(&a.value)) return *f;
-    }
-  return std::nullopt;
-}
-
-const std::string* string(const std::vector<Attribute>& attributes, std::string_view name) {
-  for (const Attribute& a : attributes)
-    if (iequals(a.name, name)) return std::get_if<std::string>(&a.value);
-  return nullptr;
-}
-
 Imf::Header headerFor(const oiio::Spec& spec) {
   Imf::Header header(spec.width, spec.height);
   const Imf::PixelType type = spec.pixelType == PixelType::Half ? Imf::HALF : Imf::FLOAT;
   for (const std::string& name : spec.channelNames) header.channels().insert(name, Imf::Channel(type));
 
-  std::vector<Attribute> attributes = spec.attributes;
-  auto set = [&](std::string_view name, AttributeValue value) {
-    for (Attribute& a : attributes)
-      if (iequals(a.name, name)) {
-        a.value = std::move(value);
-        return;
-      }
-    attributes.push_back({std::string(name), std::move(value)});
-  };
-  auto erase = [&](std::string_view name) {
-    std::erase_if(attributes, [&](const Attribute& a) { return iequals(a.name, name); });
-  };
+  Attributes attributes;
+  for (const Attribute& a : spec.attributes) attributes.set(a.name, a.value);
 
   // Compression, with a level after a colon ("dwaa:45"; zip's level is OpenImageIO's 4).
-  const std::string* compression = string(attributes, "compression");
-  const std::string text = compression ? *compression : "zip";
+  const std::string text = attributes.string("compression").value_or("zip");
   const std::string method = text.substr(0, text.find(':'));
   int quality = -1;
   if (const auto colon = text.find(':'); colon != std::string::npos) {
@@ -180,43 +147,39 @@ Imf::Header headerFor(const oiio::Spec& spec) {
   if (istartsWith(method, "dwa")) {
     const float level = quality > 0 ? static_cast<float>(quality) : 45.0f;
     header.dwaCompressionLevel() = level;
-    set("openexr:dwaCompressionLevel", level);
+    attributes.set("openexr:dwaCompressionLevel", level);
   }
-  erase("compression");
+  attributes.erase("compression");
 
   // A capture date when none is given (OpenImageIO's writer adds the time of writing).
-  if (!string(attributes, "DateTime") && number(attributes, "DateTime") == std::nullopt) {
+  if (!attributes.find("DateTime")) {
     const std::time_t now = std::time(nullptr);
     std::tm local{};
     localtime_r(&now, &local);
     char date[96];  // room for any int the fields could hold
     std::snprintf(date, sizeof date, "%04d:%02d:%02d %02d:%02d:%02d", local.tm_year + 1900, local.tm_mon + 1,
                   local.tm_mday, local.tm_hour, local.tm_min, local.tm_sec);
-    set("DateTime", std::string(date));
+    attributes.set("DateTime", std::string(date));
   }
 
-  if (const std::string* format = string(attributes, "textureformat")) {
-    if (iequals(*format, "CubeFace Environment")) header.insert("envmap", Imf::EnvmapAttribute(Imf::ENVMAP_CUBE));
-    else if (iequals(*format, "LatLong Environment")) header.insert("envmap", Imf::EnvmapAttribute(Imf::ENVMAP_LATLONG));
+  if (const std::optional<std::string> format = attributes.string("textureformat")) {
+    if (equalsIgnoreCase(*format, "CubeFace Environment")) header.insert("envmap", Imf::EnvmapAttribute(Imf::ENVMAP_CUBE));
+    else if (equalsIgnoreCase(*format, "LatLong Environment")) header.insert("envmap", Imf::EnvmapAttribute(Imf::ENVMAP_LATLONG));
   }
 
   // Density and aspect made consistent (OpenEXR keeps pixels per inch).
-  const float aspect = number(attributes, "PixelAspectRatio").value_or(0.0f);
-  const float xDensity = number(attributes, "XResolution").value_or(0.0f);
-  const float yDensity = number(attributes, "YResolution").value_or(0.0f);
-  if (aspect == 0.0f && xDensity != 0.0f && yDensity != 0.0f) set("PixelAspectRatio", xDensity / yDensity);
-  if (xDensity != 0.0f && yDensity != 0.0f) {
-    const std::string* unit = string(attributes, "ResolutionUnit");
-    if (unit && *unit == "cm") {
-      set("XResolution", xDensity / 2.54f);
-      set("YResolution", yDensity / 2.54f);
-    }
+  const auto number = [&](std::string_view name) { return static_cast<float>(attributes.number(name).value_or(0.0)); };
+  const float aspect = number("PixelAspectRatio"), xDensity = number("XResolution"), yDensity = number("YResolution");
+  if (aspect == 0.0f && xDensity != 0.0f && yDensity != 0.0f) attributes.set("PixelAspectRatio", xDensity / yDensity);
+  if (xDensity != 0.0f && yDensity != 0.0f && attributes.string("ResolutionUnit") == "cm") {
+    attributes.set("XResolution", xDensity / 2.54f);
+    attributes.set("YResolution", yDensity / 2.54f);
   }
 
-  for (const Attribute& a : attributes) {
+  for (const Attribute& a : attributes.items()) {
     // Rows are written top to bottom: always increasing Y. (OpenImageIO's writer honours a
     // "decreasingY" request and then leaves rows out of the file written top to bottom.)
-    if (iequals(a.name, "openexr:lineOrder")) continue;
+    if (equalsIgnoreCase(a.name, "openexr:lineOrder")) continue;
     put(header, a);
   }
   return header;

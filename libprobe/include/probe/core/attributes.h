@@ -13,6 +13,10 @@ namespace probe {
 
 using AttributeValue = std::variant<int, float, std::string>;
 
+// ASCII case-insensitive equality: how attribute names compare (and the OpenEXR reader's and
+// writer's channel, format and compression names).
+bool equalsIgnoreCase(std::string_view a, std::string_view b);
+
 struct Attribute {
   std::string name;
   AttributeValue value;
