@@ -116,20 +116,10 @@ PixelType pixelTypeOf(Imf::PixelType type) {
 
 int sizeOf(PixelType type) { return type == PixelType::Half ? 2 : 4; }
 
-const char* compressionName(Imf::Compression c) {
-  switch (c) {
-    case Imf::NO_COMPRESSION: return "none";
-    case Imf::RLE_COMPRESSION: return "rle";
-    case Imf::ZIPS_COMPRESSION: return "zips";
-    case Imf::ZIP_COMPRESSION: return "zip";
-    case Imf::PIZ_COMPRESSION: return "piz";
-    case Imf::PXR24_COMPRESSION: return "pxr24";
-    case Imf::B44_COMPRESSION: return "b44";
-    case Imf::B44A_COMPRESSION: return "b44a";
-    case Imf::DWAA_COMPRESSION: return "dwaa";
-    case Imf::DWAB_COMPRESSION: return "dwab";
-    default: return nullptr;
-  }
+std::optional<std::string_view> compressionName(Imf::Compression c) {
+  for (const ExrCompression& e : kExrCompressions)
+    if (e.value == c) return e.name;
+  return std::nullopt;
 }
 
 // OpenImageIO's names for OpenEXR's standard attributes ("" = not passed on as an attribute).
@@ -173,7 +163,7 @@ Attributes headerAttributes(const Imf::Header& header, bool tiled, bool mipmappe
   } else if (tiled && header.tileDescription().mode == Imf::MIPMAP_LEVELS) {
     a.set("textureformat", std::string("Plain Texture"));
   }
-  if (const char* c = compressionName(header.compression())) a.set("compression", std::string(c));
+  if (const auto c = compressionName(header.compression())) a.set("compression", std::string(*c));
   for (auto it = header.begin(); it != header.end(); ++it) {
     const std::string_view name = oiioName(it.name());
     if (name.empty()) continue;

@@ -8,7 +8,11 @@
 // (image_io_test, "ExrHeaderParity").
 #pragma once
 
+#include <ImfCompression.h>
 #include <ImfInputFile.h>
+
+#include <array>
+#include <string_view>
 
 #include <filesystem>
 #include <memory>
@@ -19,6 +23,23 @@
 #include "oiio_module.h"
 
 namespace probe::detail {
+
+// OpenEXR's compressions by the names OpenImageIO gives them (the "compression" attribute), for
+// the reader, the writer and the writer's option check alike.
+struct ExrCompression {
+  std::string_view name;
+  Imf::Compression value;
+};
+inline constexpr std::array<ExrCompression, 10> kExrCompressions = {{{"none", Imf::NO_COMPRESSION},
+                                                                    {"rle", Imf::RLE_COMPRESSION},
+                                                                    {"zips", Imf::ZIPS_COMPRESSION},
+                                                                    {"zip", Imf::ZIP_COMPRESSION},
+                                                                    {"piz", Imf::PIZ_COMPRESSION},
+                                                                    {"pxr24", Imf::PXR24_COMPRESSION},
+                                                                    {"b44", Imf::B44_COMPRESSION},
+                                                                    {"b44a", Imf::B44A_COMPRESSION},
+                                                                    {"dwaa", Imf::DWAA_COMPRESSION},
+                                                                    {"dwab", Imf::DWAB_COMPRESSION}}};
 
 // OpenEXR's own thread pool sized to the toolkit's (probe/core/parallel.h), once per process.
 void useOpenExrThreads();

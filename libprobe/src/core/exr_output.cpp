@@ -68,24 +68,10 @@ bool isOtherFormatPrefix(std::string_view name) {
   return std::any_of(kFormats.begin(), kFormats.end(), [&](std::string_view f) { return equalsIgnoreCase(prefix, f); });
 }
 
+// OpenImageIO's rule: "deflate" is zip, and so is a name it does not know.
 Imf::Compression compressionOf(std::string_view name) {
-  struct Named {
-    std::string_view name;
-    Imf::Compression value;
-  };
-  static constexpr std::array<Named, 11> kNames = {{{"none", Imf::NO_COMPRESSION},
-                                                   {"deflate", Imf::ZIP_COMPRESSION},
-                                                   {"zip", Imf::ZIP_COMPRESSION},
-                                                   {"rle", Imf::RLE_COMPRESSION},
-                                                   {"zips", Imf::ZIPS_COMPRESSION},
-                                                   {"piz", Imf::PIZ_COMPRESSION},
-                                                   {"pxr24", Imf::PXR24_COMPRESSION},
-                                                   {"b44", Imf::B44_COMPRESSION},
-                                                   {"b44a", Imf::B44A_COMPRESSION},
-                                                   {"dwaa", Imf::DWAA_COMPRESSION},
-                                                   {"dwab", Imf::DWAB_COMPRESSION}}};
-  for (const Named& n : kNames)
-    if (equalsIgnoreCase(name, n.name)) return n.value;
+  for (const ExrCompression& e : kExrCompressions)
+    if (equalsIgnoreCase(name, e.name)) return e.value;
   return Imf::ZIP_COMPRESSION;
 }
 

@@ -224,13 +224,13 @@ const char* formatName(OutputKind kind) {
 }
 
 void checkCompression(const fs::path& path, const std::string& compression) {
-  static const std::array<const char*, 10> kValid = {"none", "rle",  "zips", "zip",  "piz",
-                                                     "pxr24", "b44", "b44a", "dwaa", "dwab"};
   const std::string base = compression.substr(0, compression.find(':'));
-  for (const char* v : kValid)
-    if (base == v) return;
-  throw Error(path, "unknown OpenEXR compression '" + compression +
-                        "' (valid: none, rle, zips, zip, piz, pxr24, b44, b44a, dwaa, dwab)");
+  std::string valid;
+  for (const detail::ExrCompression& e : detail::kExrCompressions) {
+    if (base == e.name) return;
+    valid += (valid.empty() ? "" : ", ") + std::string(e.name);
+  }
+  throw Error(path, "unknown OpenEXR compression '" + compression + "' (valid: " + valid + ")");
 }
 
 // Opens `path` for `spec` under a temporary name through the OpenImageIO module, writes rows in
