@@ -154,7 +154,7 @@ struct Viewer {
     std::filesystem::file_time_type time{};
     std::uintmax_t size = 0;
     bool valid = false;
-    bool operator==(const Stamp& b) const { return valid == b.valid && time == b.time && size == b.size; }
+    bool operator==(const Stamp&) const = default;
   };
   std::deque<Stamp> stamps;
   std::deque<Loading<PreparedEnvironment>> reloads;
@@ -214,17 +214,23 @@ struct Viewer {
     return s;
   }
 
-  std::future<PreparedEnvironment> loadProbeFile(const std::string& file) {
-    auto promise = std::make_shared<std::promise<PreparedEnvironment>>();
+  // `work` on a worker thread of its own: its result, or what it threw, through the future.
+  template <class Work>
+  auto onWorker(Work work) -> std::future<decltype(work())> {
+    auto promise = std::make_shared<std::promise<decltype(work())>>();
     auto future = promise->get_future();
-    workers.emplace_back([promise, file, env = o.environment] {
+    workers.emplace_back([promise, work = std::move(work)]() mutable {
       try {
-        promise->set_value(prepareEnvironment(file, env));
+        promise->set_value(work());
       } catch (...) {
         promise->set_exception(std::current_exception());
       }
     });
     return future;
+  }
+
+  std::future<PreparedEnvironment> loadProbeFile(const std::string& file) {
+    return onWorker([file, env = o.environment] { return prepareEnvironment(file, env); });
   }
 
   // --watch / W: four times a second, the probe on screen is reloaded when its file's time or
@@ -272,7 +278,6 @@ struct Viewer {
       std::string ext = std::filesystem::path(file).extension().string();
       for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
       const bool image = std::find(kImages.begin(), kImages.end(), ext) != kImages.end();
-      auto promiseBox = image ? nullptr : std::make_shared<std::promise<MeshData>>();
       if (image) {
         probes.emplace_back();
         stamps.push_back(stampOf(file));
@@ -283,16 +288,9 @@ struct Viewer {
         controls.addProbe();
       } else {
         meshes.emplace_back();
-        meshes.back().future = promiseBox->get_future();
+        meshes.back().future = onWorker([file] { return meshByName(file); });
         meshNames.push_back(file);
         controls.addMesh();
-        workers.emplace_back([promiseBox, file] {
-          try {
-            promiseBox->set_value(meshByName(file));
-          } catch (...) {
-            promiseBox->set_exception(std::current_exception());
-          }
-        });
       }
       std::printf("dropped: %s (%s)\n", file.c_str(), image ? "probe" : "mesh");
     }
@@ -349,19 +347,13 @@ struct Viewer {
   void requestLighting(std::size_t i) {
     Loading<LightingPair>& l = lighting[i];
     if (l.pending() || l.value || l.failed || !probes[i].value) return;
-    auto promise = std::make_shared<std::promise<LightingPair>>();
-    l.future = promise->get_future();
     const PreparedEnvironment* env = &*probes[i].value;
     const int threads = o.environment.threads;
-    workers.emplace_back([promise, env, threads] {
-      try {
-        LightingPair pair;
-        pair.hdr = makeLighting(env->mips, threads);
-        pair.ldr = makeLdrLighting(env->mips, env->meteredStops, threads);
-        promise->set_value(std::move(pair));
-      } catch (...) {
-        promise->set_exception(std::current_exception());
-      }
+    l.future = onWorker([env, threads] {
+      LightingPair pair;
+      pair.hdr = makeLighting(env->mips, threads);
+      pair.ldr = makeLdrLighting(env->mips, env->meteredStops, threads);
+      return pair;
     });
   }
 
