@@ -13,22 +13,32 @@ namespace {
 
 constexpr int kMeteredSize = 64;  // texels a side, at most
 
-float meterLevel(const Cubemap& level) {
-  constexpr double kEpsilon = 1e-6;  // relative to the mean, below which a texel counts as black
-  const int n = level.size;
-  // Every face has the same texel solid angles.
+// Every face's texel solid angles (cubeTexelSolidAngle), row by row: the same on all six faces.
+std::vector<double> faceSolidAngles(int n) {
   std::vector<double> solidAngle;
   solidAngle.reserve(static_cast<std::size_t>(n) * n);
   for (int y = 0; y < n; ++y)
     for (int x = 0; x < n; ++x) solidAngle.push_back(cubeTexelSolidAngle(n, x, y));
+  return solidAngle;
+}
+
+// A texel's luminance (a one-channel face's value).
+float texelLuminance(const Image& face, int x, int y) {
+  const float* p = face.pixel(x, y);
+  return face.channels >= 3 ? luminance(glm::vec3(p[0], p[1], p[2])) : p[0];
+}
+
+float meterLevel(const Cubemap& level) {
+  constexpr double kEpsilon = 1e-6;  // relative to the mean, below which a texel counts as black
+  const int n = level.size;
+  const std::vector<double> solidAngle = faceSolidAngles(n);
   double sum = 0, weights = 0, mean = 0, meanWeights = 0;
   for (int pass = 0; pass < 2; ++pass)
     for (const Image& face : level.faces)
       for (int y = 0; y < n; ++y)
         for (int x = 0; x < n; ++x) {
           const double w = solidAngle[static_cast<std::size_t>(y) * n + x];
-          const float* p = face.pixel(x, y);
-          const double l = face.channels >= 3 ? luminance(glm::vec3(p[0], p[1], p[2])) : p[0];
+          const double l = texelLuminance(face, x, y);
           const double v = std::isfinite(l) && l > 0 ? l : 0;
           if (pass == 0) {
             mean += w * v;
@@ -71,19 +81,12 @@ LuminanceHistogram luminanceHistogram(const Cubemap& cube, int bins) {
   h.fraction.assign(static_cast<std::size_t>(bins), 0.0f);
   const int n = cube.size;
   if (n <= 0 || cube.faces.empty()) return h;
-  std::vector<double> solidAngle;
-  solidAngle.reserve(static_cast<std::size_t>(n) * n);
-  for (int y = 0; y < n; ++y)
-    for (int x = 0; x < n; ++x) solidAngle.push_back(cubeTexelSolidAngle(n, x, y));
-  auto luminanceAt = [&](const Image& face, int x, int y) {
-    const float* p = face.pixel(x, y);
-    return face.channels >= 3 ? luminance(glm::vec3(p[0], p[1], p[2])) : p[0];
-  };
+  const std::vector<double> solidAngle = faceSolidAngles(n);
   float lo = INFINITY, hi = -INFINITY;
   for (const Image& face : cube.faces)
     for (int y = 0; y < n; ++y)
       for (int x = 0; x < n; ++x) {
-        const float l = luminanceAt(face, x, y);
+        const float l = texelLuminance(face, x, y);
         if (std::isfinite(l) && l > 0) lo = std::min(lo, l), hi = std::max(hi, l);
       }
   if (!(hi > 0)) {
@@ -100,7 +103,7 @@ LuminanceHistogram luminanceHistogram(const Cubemap& cube, int bins) {
       for (int x = 0; x < n; ++x) {
         const double w = solidAngle[static_cast<std::size_t>(y) * n + x];
         total += w;
-        const float l = luminanceAt(face, x, y);
+        const float l = texelLuminance(face, x, y);
         if (!(std::isfinite(l) && l > 0)) {
           unlit += w;
           continue;
