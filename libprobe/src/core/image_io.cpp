@@ -505,46 +505,35 @@ WriteReport writeImageRows(const fs::path& path, const Image& image, const RowSo
     }
   }
   spec.attributes = attributes.items();
-  if (kind == OutputKind::Exr) {
-    // Straight through OpenEXR (exr_output.h): an EXR job never opens the OpenImageIO module.
-    std::vector<std::uint16_t> halves;
-    std::vector<float> floats;
-    AtomicFile file(path);
-    try {
-      detail::writeExr(file.tempPath(), spec, [&](int y0, int y1) -> const void* {
-        const std::size_t n = outRow * static_cast<std::size_t>(y1 - y0);
-        if (fileType == PixelType::Half) {
-          halves.resize(n);
-          fillBand(y0, y1, halves.data());
-          return halves.data();
-        }
-        floats.resize(n);
-        fillBand(y0, y1, floats.data());
-        return floats.data();
-      });
-    } catch (const Error&) {
-      throw;
-    } catch (const std::exception& e) {
-      throw Error(path, "cannot write: " + withoutPath(oneLine(e.what()), file.tempPath()));
+  // Each band fixed for the file into one reused buffer: half bits for a half EXR, floats
+  // otherwise (OpenImageIO converts those to the file's type).
+  std::vector<std::uint16_t> halves;
+  std::vector<float> floats;
+  auto band = [&](int y0, int y1) -> const void* {
+    const std::size_t n = outRow * static_cast<std::size_t>(y1 - y0);
+    if (fileType == PixelType::Half) {
+      halves.resize(n);
+      fillBand(y0, y1, halves.data());
+      return halves.data();
     }
-    file.commit();
+    floats.resize(n);
+    fillBand(y0, y1, floats.data());
+    return floats.data();
+  };
+  if (kind != OutputKind::Exr) {
+    writeThroughOiio(path, spec, PixelType::Float, band);
     return report;
   }
-  if (fileType == PixelType::Half) {
-    std::vector<std::uint16_t> buffer;
-    writeThroughOiio(path, spec, PixelType::Half, [&](int y0, int y1) {
-      buffer.resize(outRow * static_cast<std::size_t>(y1 - y0));
-      fillBand(y0, y1, buffer.data());
-      return buffer.data();
-    });
-  } else {
-    std::vector<float> buffer;  // converted to the file's type by OpenImageIO
-    writeThroughOiio(path, spec, PixelType::Float, [&](int y0, int y1) {
-      buffer.resize(outRow * static_cast<std::size_t>(y1 - y0));
-      fillBand(y0, y1, buffer.data());
-      return buffer.data();
-    });
+  // Straight through OpenEXR (exr_output.h): an EXR job never opens the OpenImageIO module.
+  AtomicFile file(path);
+  try {
+    detail::writeExr(file.tempPath(), spec, band);
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw Error(path, "cannot write: " + withoutPath(oneLine(e.what()), file.tempPath()));
   }
+  file.commit();
   return report;
 }
 
