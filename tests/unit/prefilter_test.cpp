@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <functional>
 #include <glm/geometric.hpp>
+#include <numbers>
 #include <string>
 
 #include "probe/core/error.h"
@@ -89,6 +90,38 @@ TEST(Prefilter, ASingleHotTexel) {
   float* hot = source.faces[4].pixel(11, 20);
   hot[0] = hot[1] = hot[2] = 1e4f;
   expectNearReference("hot texel", source);
+}
+
+// A lamp 50 x over a dim sky: hot (over 10 x the sphere's mean), but on a texel's horizon all it
+// can add is a small share of what the texel sees in its lobe.
+Cubemap lampOverSky(int size) {
+  const Vec3 lamp = glm::normalize(Vec3(-0.4, 0.5, 0.7));
+  return sky(size, [&](const Vec3& d, float* c) {
+    const bool inLamp = glm::dot(d, lamp) > std::cos(15.0 * std::numbers::pi / 180);
+    c[0] = c[1] = c[2] = inLamp ? 50.0f : static_cast<float>(0.5 + 0.5 * d.y);
+  });
+}
+
+TEST(Prefilter, ALampOnTheHorizonOfDimTexels) { expectNearReference("lamp", lampOverSky(32)); }
+
+TEST(Prefilter, AHotGroupOnTheHorizonIsOpenedOnlyAsFarAsItCanMatter) {
+  // A texel's horizon crossing a hot group used to walk the group down to its texels, however
+  // little it could add there: at roughness 0.14 (alpha 0.02) the kernel at 45 degrees is 1e-3 of
+  // its peak. Now the group is opened only while what it can add is over 1e-3 of what the texel
+  // sums in its lobe (Walk::sum). The groups summed per texel, without the lamp and with it.
+  const int size = 128;
+  const Cubemap plain = sky(size, [](const Vec3& d, float* c) { c[0] = c[1] = c[2] = static_cast<float>(0.5 + 0.5 * d.y); });
+  PrefilterReport withoutLamp, withLamp;
+  PrefilterOptions options;
+  prefilterGgx(plain, options, &withoutLamp);
+  prefilterGgx(lampOverSky(size), options, &withLamp);
+  const double ratio = withLamp.levels[1].groupsPerTexel / withoutLamp.levels[1].groupsPerTexel;
+  std::printf("level 1 (roughness %.2f): %.1f groups per texel without the lamp, %.1f with it (x %.3f)\n",
+              withLamp.levels[1].roughness, withoutLamp.levels[1].groupsPerTexel, withLamp.levels[1].groupsPerTexel,
+              ratio);
+  // Measured: x 1.001. Opening every hot horizon group down to its texels (kHorizonShare 0, the
+  // old rule): x 1.060. The counts are exact (no timing), so the bound can sit between.
+  EXPECT_LT(ratio, 1.03);
 }
 
 TEST(Prefilter, ASharedLatLongAtEveryLevel) {

@@ -17,6 +17,7 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 constexpr int kTile = 8;  // output texels per tile edge
+constexpr float kHorizonShare = 1e-3f;  // Walk::sum
 
 // GGX's D times n.l as a function of s = sin(theta / 2), theta the angle between R and l (with
 // n = v = R: n.h = cos(theta / 2), n.l = cos theta = 1 - 2 s^2); 0 past the horizon.
@@ -67,6 +68,14 @@ class KernelTable {
     return std::max(0.0f, v + spread2 * q);
   }
   double alpha() const { return alpha_; }
+  // The most a group whose mean direction is at cos(theta) = cosTheta and whose size is `extent`
+  // radians can weigh, per unit of its solid angle, as it straddles the horizon: D at its nearest
+  // point (D falls away from R) times the largest n.l in it.
+  float horizonBound(float cosTheta, float extent) const {
+    const float c = std::min(1.0f, cosTheta + extent);
+    const float a2 = static_cast<float>(alpha_ * alpha_), q = 1 + 0.5f * (a2 - 1) * (1 + c);
+    return a2 / (static_cast<float>(kPi) * q * q) * std::max(0.0f, c);
+  }
 
   // The same near the horizon, where the clip of n.l at 0 is a kink the second-order term cannot
   // follow: there the group's n.l is taken as normally spread about its mean (its spread^2 / 2
@@ -203,7 +212,11 @@ struct Walk {
   };
 
   // The sums over the groups under `roots` (added to num and den); returns the groups visited.
+  // num holds what the texel has summed already (the tile's list), a lower bound of its value.
   int sum(float rx, float ry, float rz, const Item* roots, int rootCount, double* num, double& den) const {
+    // A hot group on the horizon need not be opened when all it can add is under this share of
+    // what the texel already has: its closed form is then off by less than a fraction of that.
+    const float floor = kHorizonShare * std::max(0.0f, static_cast<float>(0.2126 * num[0] + 0.7152 * num[1] + 0.0722 * num[2]));
     Item stack[256];
     int top = 0;
     int visited = 0;
@@ -226,8 +239,10 @@ struct Walk {
           // For wide lobes, whose kernel is large at the horizon, every straddling group is opened
           // down to horizonExtent.
           const bool onHorizon = std::abs(cosTheta) < extent;
-          const bool hotHorizon = onHorizon && (lv.groups[i].lum > hot * lv.groups[i].solid ||
-                                                extent > horizonExtent);
+          const bool hotHorizon =
+              onHorizon && ((lv.groups[i].lum > hot * lv.groups[i].solid &&
+                             lv.groups[i].lum * table.horizonBound(cosTheta, extent) > floor) ||
+                            extent > horizonExtent);
           if (large || hotHorizon) {
             const int n = lv.size, f = static_cast<int>(i / (static_cast<std::size_t>(n) * n));
             const int y = static_cast<int>(i / n % n), x = static_cast<int>(i % n);

@@ -15,7 +15,9 @@
 // is large against its distance from R or against the lobe (size > tolerance x max(2 sin(theta /
 // 2), 1.29 alpha), 1.29 alpha being the angle where D falls to half), and while it straddles R's
 // horizon holding more than 10x the sphere's mean luminance (a sun on the horizon, summed texel by
-// texel as the brute force has it). An unopened group adds its radiance times the kernel at its
+// texel as the brute force has it) and all it can add there (its luminance times D at its nearest
+// point times its largest n.l) is over 1e-3 of what the texel has already summed from the groups
+// above its horizon: a dim lamp on the horizon of a bright lobe is summed whole. An unopened group adds its radiance times the kernel at its
 // luminance-weighted mean direction, corrected to second order by its spread (kernel +
 // spread^2 x Laplacian / 4; across the horizon, where n.l is clipped, n.l is taken as normally
 // spread about its mean and clipped). A group holding one bright texel (a sun) thus adds exactly
