@@ -4,6 +4,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include <limits>
+#include <mutex>
 #include <utility>
 
 #include "../core/oiio_module.h"
@@ -199,10 +200,18 @@ class OiioOutput final : public Output {
   std::string exception_;
 };
 
+// OpenImageIO 2.4.7 is not safe to open files on two threads at once: decode_icc_profile looks
+// profile tag names up with std::unordered_map::operator[], which inserts the names it lacks into
+// a shared static map (OpenImageIO issue #3756, fixed upstream after 2.4.7). Two TIFFs or JPEGs with ICC
+// profiles opened at once then crashed or hung in the map (loadBracket reads its frames in
+// parallel). Opens take this lock; reading pixels, the expensive part, stays parallel.
+std::mutex gOpenMutex;
+
 std::unique_ptr<Input> openInput(const std::string& path, std::string& error) {
   try {
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1);  // keep stored values: no premultiplication
+    std::unique_lock<std::mutex> lock(gOpenMutex);
     auto input = OIIO::ImageInput::open(path, &config);
     if (!input) {
       error = errorOf<OIIO::ImageInput>(nullptr);
