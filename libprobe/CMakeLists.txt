@@ -50,6 +50,7 @@ add_library(probe
   src/display/tonemap.cpp
   src/display/materials.cpp
   src/display/bloom.cpp
+  src/display/lens.cpp
   src/display/eye_adaptation.cpp
   src/display/metering.cpp
 )

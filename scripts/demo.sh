@@ -44,6 +44,12 @@ echo "== image-based lighting: the GGX chain, SH and DFG table, and the pbr mate
   --roughness 0.35 --metallic 1 --color 1,0.78,0.34 --camera 20,25,3.2
 "$probe" render "$out/chrome-ball.ktx2" -o "$out/preview-chrome-grey.png" --material chrome-grey \
   --camera 20,8,2.6
+echo "== the lens effects (off by default): streaks and lens flare from the bright pass, on the"
+echo "   sunset probe that ships in samples/ (its sun, refracted by the glass, and seen directly)"
+"$probe" render "$root/samples/probes/sunset.exr" -o "$out/preview-streaks.png" --material fresnel \
+  --camera -30,5,3.2 --threshold 20 --bloom 0.02 --streaks 0.3 --streak-count 6
+"$probe" render "$root/samples/probes/sunset.exr" -o "$out/preview-flare.png" --material fresnel \
+  --camera -7,3,3.2 --threshold 20 --bloom 0.02 --flare 0.5 --flare-ghosts 5
 echo
 echo "== two views of a chrome ball, cropped by hand: simulated, assembled, merged into one lat-long"
 # The studio probe photographed as a steel ball (reflectance 0.6) 5 diameters away with an 85 mm
@@ -71,5 +77,6 @@ echo "Outputs are in $out:"
 echo "  chrome-ball.exr (radiance map), chrome-ball.ktx2 (cube map), chrome-ball-latlong.exr,"
 echo "  two-views-latlong.exr (two hand-cropped ball brackets merged),"
 echo "  preview.png, preview-split.png (HDR left, LDR right), preview.exr (linear HDR),"
-echo "  specular.ktx2 (GGX-prefiltered chain), preview-pbr.png, preview-chrome-grey.png."
+echo "  specular.ktx2 (GGX-prefiltered chain), preview-pbr.png, preview-chrome-grey.png,"
+echo "  preview-streaks.png, preview-flare.png (the lens effects)."
 echo "The probe command is $probe; look around with: $probe preview $out/chrome-ball.ktx2"

@@ -12,6 +12,9 @@
 #ifndef PROBE_BLOOM
 #define PROBE_BLOOM 1
 #endif
+#ifndef PROBE_LENS
+#define PROBE_LENS 1
+#endif
 #ifndef PROBE_TONEMAP
 #define PROBE_TONEMAP toneMap
 #endif
@@ -25,6 +28,7 @@ uniform sampler2D sceneLdr;
 uniform sampler2D bloomLevel1;
 uniform sampler2D adaptedExposure;
 uniform float bloomWeight;     // intensity / number of levels (0: bloom off)
+uniform sampler2D lensImage;   // streaks and lens flare at their reduced size, times their intensities
 uniform int autoExposure;
 uniform float exposureStops;
 uniform int toneMap;
@@ -44,6 +48,10 @@ void main() {
 #if PROBE_BLOOM
     // One bilinear tap of level 1 (probe::display::computeBloom's last step).
     c += bloomWeight * texture(bloomLevel1, uv).rgb;
+#endif
+#if PROBE_LENS
+    // One bilinear tap (probe::display::magnify) of both (display/lens.h).
+    c += texture(lensImage, uv).rgb;
 #endif
   }
   float stops = exposureStops;

@@ -17,6 +17,13 @@ float stepClamped(float v, float step, int direction, float lo, float hi) {
   return std::clamp(v + step * static_cast<float>(direction), lo, hi);
 }
 
+// An effect's intensity stepped by 1.25: from off, up to `start`; down past a tenth of it, off.
+float stepIntensity(float v, int direction, float start) {
+  if (direction > 0) return v <= 0 ? start : std::min(v * 1.25f, 10.0f);
+  const float down = v / 1.25f;
+  return down < 0.1f * start ? 0.0f : down;
+}
+
 // Multiplicative steps for quantities that span decades (bloom intensity, threshold).
 float stepScaled(float v, float factor, int direction, float lo, float hi) {
   return std::clamp(direction > 0 ? v * factor : v / factor, lo, hi);
@@ -54,7 +61,13 @@ const std::vector<KeyBinding>& Controls::bindings() {
       {"E / Ctrl+E", "exposure +/- 0.25 stop"},
       {"X", "auto-exposure on/off (E is then compensation)"},
       {"O / Ctrl+O", "bloom intensity x/÷ 1.25 (K: bloom on/off)"},
-      {"T / Ctrl+T", "bright-pass threshold x/÷ 1.25"},
+      {"T / Ctrl+T", "bright-pass threshold x/÷ 1.25 (bloom, streaks and flare)"},
+      {"U / Ctrl+U", "streak intensity x/÷ 1.25 (from off: 0.05; under 0.005: off)"},
+      {"Y / Ctrl+Y", "streak directions +/- 1 (2 .. 16)"},
+      {"N / Ctrl+N", "streak angle +/- 15 degrees"},
+      {"I / Ctrl+I", "lens flare intensity x/÷ 1.25 (from off: 0.05; under 0.005: off)"},
+      {"8 / Ctrl+8", "lens flare ghosts +/- 1 (1 .. 8)"},
+      {"9 / Ctrl+9", "lens flare halo radius +/- 0.05 of the height (0: none)"},
       {"R / Ctrl+R", "reflection factor +/- 0.05"},
       {"A / Ctrl+A", "eta +/- 0.01"},
       {"B, S, P / Ctrl+", "Fresnel bias, scale, power"},
@@ -100,6 +113,12 @@ bool Controls::pressKey(int key, int mods) {
       break;
     case GLFW_KEY_K: s.bloom = !s.bloom; break;
     case GLFW_KEY_T: s.bloomThreshold = stepScaled(std::max(s.bloomThreshold, 0.01f), 1.25f, dir, 0.01f, 1e4f); break;
+    case GLFW_KEY_U: s.streaks.intensity = stepIntensity(s.streaks.intensity, dir, 0.05f); break;
+    case GLFW_KEY_Y: s.streaks.count = std::clamp(s.streaks.count + dir, 2, 16); break;
+    case GLFW_KEY_N: s.streaks.angleDegrees = std::fmod(s.streaks.angleDegrees + 15.0f * static_cast<float>(dir) + 360.0f, 360.0f); break;
+    case GLFW_KEY_I: s.flare.intensity = stepIntensity(s.flare.intensity, dir, 0.05f); break;
+    case GLFW_KEY_8: s.flare.ghosts = std::clamp(s.flare.ghosts + dir, 1, 8); break;
+    case GLFW_KEY_9: s.flare.haloWidth = stepClamped(s.flare.haloWidth, 0.05f, dir, 0, 1); break;
     case GLFW_KEY_R: m.reflectFactor = stepClamped(m.reflectFactor, 0.05f, dir, 0, 1); break;
     case GLFW_KEY_A: m.eta = stepClamped(m.eta, 0.01f, dir, 0.1f, 2.0f); break;
     case GLFW_KEY_B: m.fresnelBias = stepClamped(m.fresnelBias, 0.05f, dir, -1, 1); break;
@@ -156,12 +175,13 @@ void Controls::scroll(double dy) {
 std::string describeStateJson(const ViewerState& st) {
   const RenderSettings& s = st.settings;
   const display::MaterialParams& m = s.materialParams;
-  char buf[2048];
+  char buf[4096];
   std::snprintf(
       buf, sizeof buf,
       "{\"probe\": %d, \"mesh\": %d, \"material\": \"%s\", \"tonemap\": \"%s\", \"ocio\": %s, "
       "\"exposure\": %.6g, \"auto_exposure\": %s, \"bloom\": %s, \"bloom_intensity\": %.6g, "
-      "\"threshold\": %.6g, \"reflect\": %.6g, \"eta\": %.6g, \"eta_rgb\": [%.6g, %.6g, %.6g], "
+      "\"threshold\": %.6g, \"streaks\": {\"intensity\": %.6g, \"count\": %d, \"angle\": %.6g}, "
+      "\"flare\": {\"intensity\": %.6g, \"ghosts\": %d, \"halo\": %.6g}, \"reflect\": %.6g, \"eta\": %.6g, \"eta_rgb\": [%.6g, %.6g, %.6g], "
       "\"fresnel\": [%.6g, %.6g, %.6g], \"color\": [%.6g, %.6g, %.6g], \"roughness\": %.6g, "
       "\"metallic\": %.6g, \"split\": %s, "
       "\"split_position\": %.6g, \"camera\": [%.6g, %.6g, %.6g], \"help\": %s, \"overlay\": %s, "
@@ -170,7 +190,8 @@ std::string describeStateJson(const ViewerState& st) {
       st.probeIndex, st.meshIndex, display::materialName(s.material).data(),
       display::toneMapName(s.toneMap).data(), s.useOcio ? "true" : "false",
       s.toneMapParams.exposureStops, s.autoExposure ? "true" : "false", s.bloom ? "true" : "false",
-      s.bloomIntensity, s.bloomThreshold, m.reflectFactor, m.eta, m.etaRgb.r, m.etaRgb.g, m.etaRgb.b,
+      s.bloomIntensity, s.bloomThreshold, s.streaks.intensity, s.streaks.count, s.streaks.angleDegrees,
+      s.flare.intensity, s.flare.ghosts, s.flare.haloWidth, m.reflectFactor, m.eta, m.etaRgb.r, m.etaRgb.g, m.etaRgb.b,
       m.fresnelBias, m.fresnelScale, m.fresnelPower, m.color.r, m.color.g, m.color.b, m.roughness,
       m.metallic, s.split ? "true" : "false", s.splitPosition, s.camera.yawDegrees, s.camera.pitchDegrees,
       s.camera.distance, st.showHelp ? "true" : "false", st.showOverlay ? "true" : "false",

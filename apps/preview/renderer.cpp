@@ -152,7 +152,7 @@ class PassClock {
 }  // namespace
 
 struct Renderer::State {
-  gl::Program skybox, bright, down, up, luminance, adapt;
+  gl::Program skybox, bright, down, up, luminance, adapt, streak, flare;
   // Variants by #define, compiled on first use: per material, and per tone map / bloom /
   // output kind (OCIO: per bloom and output).
   std::map<int, gl::Program> meshVariants;
@@ -182,6 +182,9 @@ struct Renderer::State {
 
   gl::RenderTarget sceneHdr, sceneLdr, brightTarget, output;
   std::vector<gl::RenderTarget> levels;  // bloom levels 1..N
+  // At streakSourceLevel's size: the streak passes' ping-pong pair, and the lens image, where the
+  // streaks' last passes and the flare add their light already scaled by their intensities.
+  gl::RenderTarget streakPing, streakPong, lensImage;
   gl::Texture luminanceGrid;
   gl::Framebuffer luminanceFramebuffer;
   int luminanceTopLevel = 0;
@@ -225,12 +228,13 @@ struct Renderer::State {
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
     glBindTexture(GL_TEXTURE_2D, 0);
   }
-  const gl::Program& compositeProgram(display::ToneMap op, bool bloomOn, bool linear, bool useOcio) {
-    const std::string key = std::to_string(static_cast<int>(op)) + (bloomOn ? "b" : "-") +
+  const gl::Program& compositeProgram(display::ToneMap op, bool bloomOn, bool linear, bool useOcio, bool lensOn = false) {
+    const std::string key = std::to_string(static_cast<int>(op)) + (bloomOn ? "b" : "-") + (lensOn ? "s" : "-") +
                             (linear ? "l" : "d") + (useOcio ? "o" : "-");
     auto it = compositeVariants.find(key);
     if (it == compositeVariants.end()) {
       std::vector<std::string> defines = {"PROBE_BLOOM " + std::string(bloomOn ? "1" : "0"),
+                                          "PROBE_LENS " + std::string(lensOn ? "1" : "0"),
                                           "PROBE_LINEAR_OUTPUT " + std::string(linear ? "true" : "false")};
       if (useOcio) defines.push_back("PROBE_OCIO");
       else defines.push_back("PROBE_TONEMAP " + std::to_string(static_cast<int>(op)));
@@ -247,7 +251,9 @@ struct Renderer::State {
   }
   void drawScene(const RenderSettings& s, int w, int h, bool ldrSide, const gl::RenderTarget& target,
                  int x0, int x1, double& meshMs, double& skyMs);
-  void renderBloom(const RenderSettings& s, int w, int h, int hdrWidth);
+  void renderBloom(const RenderSettings& s, int w, int h, int hdrWidth, bool bloomOn, bool streaksOn, bool flareOn);
+  void renderStreaks(const RenderSettings& s);
+  void renderFlare(const RenderSettings& s, int w, int h);
   void renderExposure(const RenderSettings& s, int hdrWidth, int w, double dt);
 };
 
@@ -259,6 +265,9 @@ void Renderer::State::ensureTargets(int w, int h, bool split) {
   levels.resize(sizes.size());
   for (std::size_t i = 0; i < sizes.size(); ++i)
     levels[i].ensure(sizes[i][0], sizes[i][1], GL_RGBA16F, false, GL_LINEAR);
+  const auto& lens = sizes[static_cast<std::size_t>(display::streakSourceLevel(static_cast<int>(sizes.size())))];
+  for (gl::RenderTarget* t : {&streakPing, &streakPong, &lensImage})
+    t->ensure(lens[0], lens[1], GL_RGBA16F, false, GL_LINEAR);
   if (!luminanceGrid) {
     luminanceGrid = gl::makeTexture();
     glBindTexture(GL_TEXTURE_2D, luminanceGrid.get());
@@ -378,7 +387,62 @@ void Renderer::State::drawScene(const RenderSettings& s, int w, int h, bool ldrS
   skyMs += clock.lap();
 }
 
-void Renderer::State::renderBloom(const RenderSettings& s, int w, int h, int hdrWidth) {
+void Renderer::State::renderStreaks(const RenderSettings& s) {
+  // Per direction kStreakPasses passes, ping-ponging; the last one adds into the lens image.
+  const gl::RenderTarget& source = levels[static_cast<std::size_t>(display::streakSourceLevel(static_cast<int>(levels.size())))];
+  glViewport(0, 0, lensImage.width, lensImage.height);
+  streak.use();
+  streak.set("source", 0);
+  streak.set("sourceTexel", glm::vec2(1.0f / static_cast<float>(source.width), 1.0f / static_cast<float>(source.height)));
+  glActiveTexture(GL_TEXTURE0);
+  const int count = std::max(1, s.streaks.count);
+  for (int k = 0; k < count; ++k) {
+    streak.set("direction", display::streakDirection(s.streaks, k));
+    const gl::RenderTarget* from = &source;
+    for (int n = 0; n < display::kStreakPasses; ++n) {
+      const bool last = n == display::kStreakPasses - 1;
+      const gl::RenderTarget& to = last ? lensImage : (n % 2 == 0 ? streakPing : streakPong);
+      glBindFramebuffer(GL_FRAMEBUFFER, to.framebuffer.get());
+      glBindTexture(GL_TEXTURE_2D, from->color.get());
+      const float step = std::pow(static_cast<float>(display::kStreakTaps), static_cast<float>(n));
+      const auto w4 = display::streakWeights(s.streaks.attenuation, n);
+      streak.set("step", step);
+      streak.set("weights", glm::vec4(w4[0], w4[1], w4[2], w4[3]));
+      streak.set("weight", last ? s.streaks.intensity / static_cast<float>(count) : 1.0f);
+      if (last) {
+        glEnable(GL_BLEND);
+        glBlendFunc(GL_ONE, GL_ONE);
+      }
+      drawFullscreen();
+      if (last) glDisable(GL_BLEND);
+      from = &to;
+    }
+  }
+}
+
+void Renderer::State::renderFlare(const RenderSettings& s, int w, int h) {
+  const gl::RenderTarget& source = levels[static_cast<std::size_t>(display::flareSourceLevel(static_cast<int>(levels.size())))];
+  glBindFramebuffer(GL_FRAMEBUFFER, lensImage.framebuffer.get());
+  glViewport(0, 0, lensImage.width, lensImage.height);
+  flare.use();
+  flare.set("weight", s.flare.intensity);
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_2D, source.color.get());
+  flare.set("source", 0);
+  flare.set("sourceTexel", glm::vec2(1.0f / static_cast<float>(source.width), 1.0f / static_cast<float>(source.height)));
+  flare.set("ghosts", std::clamp(s.flare.ghosts, 0, 16));
+  flare.set("dispersal", s.flare.dispersal);
+  flare.set("haloWidth", s.flare.haloWidth);
+  flare.set("chromatic", s.flare.chromatic);
+  flare.set("aspect", static_cast<float>(w) / static_cast<float>(h));
+  glEnable(GL_BLEND);
+  glBlendFunc(GL_ONE, GL_ONE);
+  drawFullscreen();
+  glDisable(GL_BLEND);
+}
+
+void Renderer::State::renderBloom(const RenderSettings& s, int w, int h, int hdrWidth, bool bloomOn, bool streaksOn,
+                                  bool flareOn) {
   // Bright pass over the HDR part only (right of a split divider the HDR buffer is not drawn).
   glBindFramebuffer(GL_FRAMEBUFFER, brightTarget.framebuffer.get());
   glViewport(0, 0, w, h);
@@ -408,6 +472,19 @@ void Renderer::State::renderBloom(const RenderSettings& s, int w, int h, int hdr
     drawFullscreen();
     source = &level;
   }
+  // Streaks and flare read the chain before the upsample adds into it, and add into one lens
+  // image, which the composite reads with one tap.
+  PassClock clock(profiling);
+  if (streaksOn || flareOn) {
+    glBindFramebuffer(GL_FRAMEBUFFER, lensImage.framebuffer.get());
+    glClearColor(0, 0, 0, 0);
+    glClear(GL_COLOR_BUFFER_BIT);
+  }
+  if (streaksOn) renderStreaks(s);
+  times.streaks = clock.lap();
+  if (flareOn) renderFlare(s, w, h);
+  times.flare = clock.lap();
+  if (!bloomOn) return;
   // Up the chain: each level adds the tent-filtered level below it (U_i = L_i + tent(U_i+1)).
   up.use();
   up.set("coarse", 0);
@@ -468,6 +545,8 @@ Renderer::Renderer() : s_(std::make_unique<State>()) {
   s_->bright = makeProgram("fullscreen.vert", "bloom_bright.frag");
   s_->down = makeProgram("fullscreen.vert", "bloom_down.frag");
   s_->up = makeProgram("fullscreen.vert", "bloom_up.frag");
+  s_->streak = makeProgram("fullscreen.vert", "streak.frag");
+  s_->flare = makeProgram("fullscreen.vert", "flare.frag");
   s_->luminance = makeProgram("fullscreen.vert", "luminance.frag");
   s_->adapt = makeProgram("fullscreen.vert", "adapt.frag");
   s_->compositeProgram(RenderSettings{}.toneMap, true, false, false);
@@ -549,13 +628,15 @@ void Renderer::render(const RenderSettings& s, int w, int h, double dt, unsigned
 
   PassClock clock(st.profiling);
   const bool bloom = s.bloom && s.bloomIntensity > 0 && splitX > 0;
-  if (bloom) st.renderBloom(s, w, h, splitX);
-  st.times.bloom = clock.lap();
+  const bool streaks = s.streaks.intensity > 0 && s.streaks.count > 0 && splitX > 0;
+  const bool flare = s.flare.intensity > 0 && splitX > 0;
+  if (bloom || streaks || flare) st.renderBloom(s, w, h, splitX, bloom, streaks, flare);
+  st.times.bloom = clock.lap() - st.times.streaks - st.times.flare;
   if (s.autoExposure) st.renderExposure(s, std::max(splitX, 1), w, dt);
   st.times.exposure = clock.lap();
 
   const bool ocio = s.useOcio && st.ocio && output == OutputKind::Display;
-  const gl::Program& p = st.compositeProgram(s.toneMap, bloom, output == OutputKind::Linear, ocio);
+  const gl::Program& p = st.compositeProgram(s.toneMap, bloom, output == OutputKind::Linear, ocio, streaks || flare);
   glBindFramebuffer(GL_FRAMEBUFFER, framebuffer);
   glViewport(0, 0, w, h);
   p.use();
@@ -567,6 +648,9 @@ void Renderer::render(const RenderSettings& s, int w, int h, double dt, unsigned
   glBindTexture(GL_TEXTURE_2D, st.levels.empty() ? 0 : st.levels[0].color.get());
   glActiveTexture(GL_TEXTURE3);
   glBindTexture(GL_TEXTURE_2D, st.adapted[st.adaptedCurrent].color.get());
+  glActiveTexture(GL_TEXTURE4);
+  glBindTexture(GL_TEXTURE_2D, st.lensImage.color.get());
+  p.setIfPresent("lensImage", 4);
   p.set("sceneHdr", 0);
   p.setIfPresent("sceneLdr", 1);
   p.setIfPresent("bloomLevel1", 2);
@@ -581,7 +665,7 @@ void Renderer::render(const RenderSettings& s, int w, int h, double dt, unsigned
   p.setIfPresent("whitePoint", s.toneMapParams.whitePoint);
   p.setIfPresent("splitX", s.split ? static_cast<float>(splitX) : -1.0f);
   p.setIfPresent("linearOutput", output == OutputKind::Linear ? 1 : 0);
-  if (ocio) st.ocio->bind(p, 4);
+  if (ocio) st.ocio->bind(p, 5);
   st.drawFullscreen();
   glActiveTexture(GL_TEXTURE0);
   st.times.toneMap = clock.lap();
@@ -625,6 +709,8 @@ float Renderer::lastExposureStops() const {
 }
 
 int Renderer::bloomLevels() const { return static_cast<int>(s_->levels.size()); }
+
+
 
 void Renderer::setProfiling(bool on) { s_->profiling = on; }
 const PassTimes& Renderer::lastPassTimes() const { return s_->times; }

@@ -18,6 +18,7 @@
 #include "preview/mesh.h"
 #include "probe/core/image.h"
 #include "probe/display/eye_adaptation.h"
+#include "probe/display/lens.h"
 #include "probe/display/materials.h"
 #include "probe/display/tonemap.h"
 #include "probe/layout/cubemap.h"
@@ -49,6 +50,11 @@ struct RenderSettings {
   float bloomIntensity = 0.04f;  // fraction of the bright-pass energy added back
   float bloomThreshold = 2.0f;   // scene luminance (before exposure) where blooming starts
 
+  // Streaks and lens flare from bloom's bright pass (same threshold), off at intensity 0
+  // (probe/display/lens.h).
+  display::StreakParams streaks;
+  display::FlareParams flare;
+
   bool autoExposure = false;
   display::EyeAdaptationParams adaptation;
 
@@ -64,8 +70,10 @@ enum class OutputKind {
 // Milliseconds per pass of the last frame, measured with glFinish() between passes when
 // profiling is on (see Renderer::setProfiling); zeros otherwise.
 struct PassTimes {
-  double skybox = 0, mesh = 0, bloom = 0, exposure = 0, toneMap = 0;
-  double total() const { return skybox + mesh + bloom + exposure + toneMap; }
+  // bloom: the bright pass, the downsample chain and the upsample; streaks and flare: their own
+  // passes on that chain.
+  double skybox = 0, mesh = 0, bloom = 0, streaks = 0, flare = 0, exposure = 0, toneMap = 0;
+  double total() const { return skybox + mesh + bloom + streaks + flare + exposure + toneMap; }
 };
 
 class Renderer {

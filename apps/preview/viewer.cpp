@@ -442,6 +442,16 @@ void drawOverlay(Viewer& v, const Renderer& renderer, double frameMs, const std:
       ImGui::Text("  over the probe's metered %+.2f stops (auto-exposure: X)", s.baseExposureStops);
     ImGui::Text("bloom (K O T): %s, intensity %.3f, threshold %.3g, %d levels", s.bloom ? "on" : "off",
                 s.bloomIntensity, s.bloomThreshold, renderer.bloomLevels());
+    if (s.streaks.intensity > 0)
+      ImGui::Text("streaks (U Y N): intensity %.3f, %d directions from %.0f degrees", s.streaks.intensity,
+                  s.streaks.count, s.streaks.angleDegrees);
+    else
+      ImGui::Text("streaks (U Y N): off");
+    if (s.flare.intensity > 0)
+      ImGui::Text("lens flare (I 8 9): intensity %.3f, %d ghosts, halo %.2f", s.flare.intensity, s.flare.ghosts,
+                  s.flare.haloWidth);
+    else
+      ImGui::Text("lens flare (I 8 9): off");
     if (st.showHistogram && probe.value) drawHistogram(probe.value->histogram, renderer.lastExposureStops(), s.bloomThreshold);
     ImGui::Text("split (D, Left/Right): %s at %.2f (HDR left, LDR right)", s.split ? "on" : "off", s.splitPosition);
     ImGui::Text("camera: yaw %.1f pitch %.1f distance %.2f", s.camera.yawDegrees, s.camera.pitchDegrees, s.camera.distance);

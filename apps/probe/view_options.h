@@ -48,6 +48,12 @@ struct ViewOptions {
   double whitePoint = display::ToneMapParams{}.whitePoint;
   double bloom = preview::RenderSettings{}.bloomIntensity;
   double threshold = preview::RenderSettings{}.bloomThreshold;
+  double streaks = display::StreakParams{}.intensity;
+  int streakCount = display::StreakParams{}.count;
+  double streakAngle = display::StreakParams{}.angleDegrees;
+  double flare = display::FlareParams{}.intensity;
+  int flareGhosts = display::FlareParams{}.ghosts;
+  double flareHalo = display::FlareParams{}.haloWidth;
   std::string split;  // empty: no split; otherwise the divider's position 0..1
   std::string camera;  // yaw,pitch,distance
   bool autoExposure = false;
@@ -86,6 +92,18 @@ struct ViewOptions {
     cmd.add_option("--bloom", bloom, "bloom intensity: the fraction of the bright-pass energy added (0: off)")
         ->capture_default_str();
     cmd.add_option("--threshold", threshold, "bloom's bright-pass threshold (scene luminance)")
+        ->capture_default_str();
+    cmd.add_option("--streaks", streaks,
+                   "Kawase streaks from the bright pass (--threshold): the fraction of its energy added (0: off)")
+        ->capture_default_str();
+    cmd.add_option("--streak-count", streakCount, "streak directions, evenly spread (2 to 16)")->capture_default_str();
+    cmd.add_option("--streak-angle", streakAngle, "the first streak's direction, degrees counter-clockwise from right")
+        ->capture_default_str();
+    cmd.add_option("--flare", flare,
+                   "pseudo lens flare (ghosts mirrored through the centre, a halo) from the bright pass: intensity (0: off)")
+        ->capture_default_str();
+    cmd.add_option("--flare-ghosts", flareGhosts, "lens flare: ghosts (1 to 8)")->capture_default_str();
+    cmd.add_option("--flare-halo", flareHalo, "lens flare: the halo's radius, as a fraction of the height (0: none; at most 1)")
         ->capture_default_str();
     splitOption = cmd.add_option("--split", split, "HDR/LDR split screen with the divider at this fraction of the width")
         ->expected(0, 1)
@@ -156,6 +174,17 @@ struct ViewOptions {
     s.bloom = s.bloomIntensity > 0;
     s.bloomThreshold = finite("--threshold", threshold);
     if (s.bloomThreshold < 0) throw Error("--threshold must be 0 or more");
+    s.streaks.intensity = finite("--streaks", streaks);
+    if (s.streaks.intensity < 0) throw Error("--streaks must be 0 (off) or more");
+    if (streakCount < 2 || streakCount > 16) throw Error("--streak-count " + std::to_string(streakCount) + ": from 2 to 16");
+    s.streaks.count = streakCount;
+    s.streaks.angleDegrees = finite("--streak-angle", streakAngle);
+    s.flare.intensity = finite("--flare", flare);
+    if (s.flare.intensity < 0) throw Error("--flare must be 0 (off) or more");
+    if (flareGhosts < 1 || flareGhosts > 8) throw Error("--flare-ghosts " + std::to_string(flareGhosts) + ": from 1 to 8");
+    s.flare.ghosts = flareGhosts;
+    s.flare.haloWidth = finite("--flare-halo", flareHalo);
+    if (s.flare.haloWidth < 0 || s.flare.haloWidth > 1) throw Error("--flare-halo: from 0 to 1");
     if (splitOption != nullptr && splitOption->count() > 0) {
       s.split = true;
       s.splitPosition = split.empty() ? 0.5f

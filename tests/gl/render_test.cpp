@@ -9,6 +9,7 @@
 #include "gl_fixture.h"
 #include "preview/mesh.h"
 #include "probe/display/bloom.h"
+#include "probe/display/lens.h"
 #include "probe/display/eye_adaptation.h"
 #include "probe/display/materials.h"
 #include "probe/display/tonemap.h"
@@ -513,6 +514,155 @@ TEST_F(GlTest, AMovingSunDoesNotFlicker) {
   // 0.5 %: half-float levels.
   EXPECT_NEAR(lo, 1.0, 5e-3);
   EXPECT_NEAR(hi, 1.0, 5e-3);
+}
+
+// Rows reversed: the scene buffer is read with row 0 at the top, the CPU twins work in GL's
+// texture space (row 0 at the bottom), where directions on screen have y up.
+Image flipped(const Image& image) {
+  Image out(image.width, image.height, image.channels);
+  for (int y = 0; y < image.height; ++y)
+    std::copy_n(image.pixel(0, image.height - 1 - y), static_cast<std::size_t>(image.width) * image.channels,
+                out.pixel(0, y));
+  return out;
+}
+
+// The level of bloom's downsample chain an effect reads, from the scene buffer, in GL's rows.
+Image chainLevel(const Image& scene, float threshold, int level) {
+  const std::vector<Image> levels = display::bloomPyramid(display::brightPassImage(flipped(scene), threshold));
+  return levels[static_cast<std::size_t>(level)];
+}
+
+double addedLuminance(const Image& added, int x, int y) {
+  return 0.2126 * added.at(x, y, 0) + 0.7152 * added.at(x, y, 1) + 0.0722 * added.at(x, y, 2);
+}
+
+TEST_F(GlTest, StreaksMatchTheirCpuTwinGrowInTheirDirectionsAndAddTheirIntensity) {
+  // A small sun on the screen centre; 768 x 768, so that the quarter-resolution streak image
+  // (192 texels) holds the whole 64-texel streak on every side.
+  renderer().setEnvironment(sunCube(1000, 0.6f));
+  const int w = 768, h = 768;
+  RenderSettings s = plainSettings();
+  s.bloomThreshold = 1.0f;
+  s.streaks.intensity = 0.5f;
+  s.streaks.count = 3;  // odd: a streak drawn the wrong way round is not another one's
+  s.streaks.angleDegrees = 30;
+  const Image out = renderer().renderToImage(s, w, h, OutputKind::Linear);
+  const Image scene = renderer().readSceneBuffer();
+  const Image gpu = flipped(addedBloom(out, scene, s.streaks.intensity));  // GL's rows, y up
+  const int levelCount = display::bloomLevelCount(w, h);
+  const Image cpu = display::magnify(
+      display::computeStreaks(chainLevel(scene, s.bloomThreshold, display::streakSourceLevel(levelCount)), s.streaks), w,
+      h, 1.0f);
+  double peak = 0;
+  for (float v : cpu.pixels) peak = std::max(peak, double(v));
+  ASSERT_GT(peak, 0);
+  // 4e-3 of the peak: the level and each of the three passes are stored as half floats (2.3e-3
+  // measured, at the sun).
+  const auto d = compareImages(gpu, cpu, 4e-3 * peak);
+  EXPECT_IMAGES_CLOSE(d, 4e-3 * peak, 0.0, 4e-3 * peak);
+
+  // Energy: the composite adds intensity x the bright pass's energy (no streak reaches a border).
+  const double bright = display::imageEnergy(display::brightPassImage(scene, s.bloomThreshold), 1, w, h);
+  double added = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) added += double(out.at(x, y, 1)) - scene.at(x, y, 1);
+  EXPECT_NEAR(added / bright, s.streaks.intensity, 1e-2 * s.streaks.intensity) << "added " << added << " bright " << bright;
+
+  // Along each direction the streak falls as a^t per quarter-resolution texel (4 pixels): from
+  // 40 to 200 pixels out by a^40; past 64 texels (256 pixels) there is none. Between the
+  // directions there is none either.
+  const float a = s.streaks.attenuation;
+  auto along = [&](glm::vec2 dir, float r) {
+    const int x = static_cast<int>(std::floor(w / 2.0f + dir.x * r)), y = static_cast<int>(std::floor(h / 2.0f + dir.y * r));
+    return addedLuminance(gpu, x, y);
+  };
+  for (int k = 0; k < s.streaks.count; ++k) {
+    const glm::vec2 dir = display::streakDirection(s.streaks, k);
+    const double at40 = along(dir, 40), at200 = along(dir, 200), at300 = along(dir, 300);
+    const double between = along(display::streakDirection({0, 2 * s.streaks.count, s.streaks.angleDegrees, a}, 2 * k + 1), 100);
+    std::printf("streak %d (%.0f degrees): 200 px / 40 px %.4f (a^40 = %.4f), 300 px / 40 px %.2g, between / on %.2g\n", k,
+                s.streaks.angleDegrees + 360.0f * k / s.streaks.count, at200 / at40, std::pow(a, 40.0f), at300 / at40, between / along(dir, 100));
+    EXPECT_NEAR(at200 / at40, std::pow(a, 40.0f), 0.05 * std::pow(a, 40.0f)) << "direction " << k;
+    EXPECT_LT(at300, 1e-3 * at40) << "direction " << k;
+    EXPECT_LT(between, 1e-3 * along(dir, 100)) << "direction " << k;
+  }
+}
+
+TEST_F(GlTest, LensFlareMatchesItsCpuTwinAndPutsGhostsAtTheMirroredPositions) {
+  // A sun up and to the right of the centre; its ghosts lie on the line through the centre, at
+  // flareGhostPosition (lens.h).
+  renderer().setEnvironment(sunCube(1e4f, 0.8f, {0.2f, 0.12f, -1.0f}));
+  const int w = 512, h = 384;
+  RenderSettings s = plainSettings();
+  s.bloomThreshold = 1.0f;
+  s.flare.intensity = 0.5f;
+  s.flare.ghosts = 3;
+  s.flare.dispersal = 0.3f;
+  s.flare.haloWidth = 0.45f;
+  const Image out = renderer().renderToImage(s, w, h, OutputKind::Linear);
+  const Image scene = renderer().readSceneBuffer();
+  const Image gpu = flipped(addedBloom(out, scene, s.flare.intensity));
+  const int levelCount = display::bloomLevelCount(w, h);
+  const auto sizes = display::bloomLevelSizes(w, h);
+  const auto& target = sizes[static_cast<std::size_t>(display::streakSourceLevel(levelCount))];
+  const float aspect = static_cast<float>(w) / static_cast<float>(h);
+  auto cpuFlare = [&](const display::FlareParams& p) {
+    return display::magnify(display::computeFlare(chainLevel(scene, s.bloomThreshold, display::flareSourceLevel(levelCount)),
+                                                  target[0], target[1], p, aspect),
+                            w, h, 1.0f);
+  };
+  const Image cpu = cpuFlare(s.flare);
+  double peak = 0;
+  for (float v : cpu.pixels) peak = std::max(peak, double(v));
+  ASSERT_GT(peak, 0);
+  const auto d = compareImages(gpu, cpu, 3e-3 * peak);
+  EXPECT_IMAGES_CLOSE(d, 3e-3 * peak, 0.0, 3e-3 * peak);
+
+  // Where each ghost's light should be centred, from lens.h's formulas alone: every ghost reads
+  // the sun's blob in the flare's source level, weighted by the falloff^2 at each of its texels,
+  // and maps it linearly (flareGhostPosition), so ghost i is centred on the image of the blob's
+  // weighted centroid. Green only: red and blue are shifted apart by the chromatic offset.
+  const Image level = chainLevel(scene, s.bloomThreshold, display::flareSourceLevel(levelCount));
+  double sx = 0, sy = 0, sw = 0;
+  for (int y = 0; y < level.height; ++y)
+    for (int x = 0; x < level.width; ++x) {
+      const double u = (x + 0.5) / level.width, v = (y + 0.5) / level.height;
+      const double f = std::max(0.0, 1.0 - std::hypot(0.5 - u, 0.5 - v) / std::sqrt(0.5));
+      const double l = level.at(x, y, 1) * std::pow(f, double(display::kGhostFalloffPower));
+      sx += l * u, sy += l * v, sw += l;
+    }
+  ASSERT_GT(sw, 0);
+  const glm::vec2 sun(static_cast<float>(sx / sw), static_cast<float>(sy / sw));
+  // Without the halo, the centroid of the added green within 16 pixels of each prediction is
+  // within 1.5 pixels of it (ghosts that land off the screen, or within 24 pixels of its edge,
+  // are left out: ghost 0, mirrored through the centre, is always checked).
+  display::FlareParams ghostsOnly = s.flare;
+  ghostsOnly.haloWidth = 0;
+  s.flare = ghostsOnly;
+  const Image ghosts = flipped(addedBloom(renderer().renderToImage(s, w, h, OutputKind::Linear), scene, s.flare.intensity));
+  int checked = 0;
+  for (int i = 0; i < s.flare.ghosts; ++i) {
+    const glm::vec2 q = display::flareGhostPosition(sun, i, s.flare.dispersal) * glm::vec2(w, h);
+    if (q.x < 24 || q.y < 24 || q.x > w - 24 || q.y > h - 24) {
+      EXPECT_NE(i, 0);
+      continue;
+    }
+    double cx = 0, cy = 0, cw = 0;
+    for (int y = int(q.y) - 16; y < int(q.y) + 16; ++y)
+      for (int x = int(q.x) - 16; x < int(q.x) + 16; ++x) {
+        const double l = ghosts.at(x, y, 1);
+        cx += l * (x + 0.5), cy += l * (y + 0.5), cw += l;
+      }
+    std::printf("ghost %d: predicted (%.1f, %.1f), centroid (%.1f, %.1f), light %.3g\n", i, q.x, q.y, cx / cw, cy / cw, cw);
+    ASSERT_GT(cw, 0) << "no light at ghost " << i;
+    EXPECT_NEAR(cx / cw, q.x, 1.5) << "ghost " << i;
+    EXPECT_NEAR(cy / cw, q.y, 1.5) << "ghost " << i;
+    ++checked;
+  }
+  EXPECT_GE(checked, 2) << "the sun should put at least two ghosts well inside the screen";
+  // And the ghosts are all there is without the halo: the CPU twin without it matches too.
+  const auto dg = compareImages(ghosts, cpuFlare(ghostsOnly), 3e-3 * peak);
+  EXPECT_IMAGES_CLOSE(dg, 3e-3 * peak, 0.0, 3e-3 * peak);
 }
 
 // A sky whose luminance spans 2^-8 .. 2^8 across the view, coloured, for the tone maps.

@@ -359,6 +359,10 @@ TEST(RenderCli, BadInputGetsOneLineAndNoOutput) {
   expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--material", "gold"}), "chrome-grey");
   expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--material", "pbr", "--roughness", "1.5"}),
                      "--roughness");
+  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--streak-count", "1"}), "--streak-count");
+  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--streaks", "-1"}), "--streaks");
+  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--flare-ghosts", "9"}), "--flare-ghosts");
+  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--flare-halo", "2"}), "--flare-halo");
   expectOneErrorLine(runProbe({"render", kSunset, "-o", (dir / "out.bmp").string()}), "out.bmp");
   expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--size", "0x5"}), "--size");
   expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--tonemap", "ocio", "--ocio-config",
@@ -489,6 +493,66 @@ TEST(PreviewCli, TheRestOfTheKeyTableGoesThroughTheCallbacksAndChangesThePixels)
     previous = shot;
     ++step;
   }
+}
+
+TEST(RenderCli, StreaksAndLensFlareAreOffByDefaultAndAddLightWhereTheSunIs) {
+  // The sunset's sun is in the default view. Linear EXR outputs: each effect only adds light
+  // (its image is non-negative), somewhere it changes a good part of the picture, and with
+  // intensity 0 it is off (the default render, bit for bit).
+  test::TempDir dir;
+  auto render = [&](const std::string& name, std::vector<std::string> extra) {
+    const fs::path out = dir / (name + ".exr");
+    std::vector<std::string> args = {"render", kSunset, "-o", out.string(), "--size", "320x200", "-q", "--bloom", "0"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const auto r = runProbe(args);
+    EXPECT_EQ(r.exitCode, 0) << r.err;
+    return readImage(out);
+  };
+  const Image plain = render("plain", {});
+  const Image zero = render("zero", {"--streaks", "0", "--flare", "0"});
+  EXPECT_EQ(plain.pixels, zero.pixels);
+  for (const auto& [name, extra] : std::vector<std::pair<std::string, std::vector<std::string>>>{
+           {"streaks", {"--streaks", "0.3", "--streak-count", "6", "--streak-angle", "10"}},
+           {"flare", {"--flare", "0.5", "--flare-ghosts", "5", "--flare-halo", "0.4"}}}) {
+    const Image with = render(name, extra);
+    ASSERT_EQ(with.pixels.size(), plain.pixels.size());
+    std::size_t brighter = 0, darker = 0;
+    for (std::size_t i = 0; i < plain.pixels.size(); ++i) {
+      // Half-float output: 1e-3 relative.
+      if (with.pixels[i] > plain.pixels[i] * 1.001f + 1e-6f) ++brighter;
+      if (with.pixels[i] < plain.pixels[i] * 0.999f - 1e-6f) ++darker;
+    }
+    std::printf("%s: %zu of %zu values brighter, %zu darker\n", name.c_str(), brighter, plain.pixels.size(), darker);
+    EXPECT_GT(brighter, plain.pixels.size() / 50) << name;
+    EXPECT_EQ(darker, 0u) << name;
+  }
+}
+
+TEST(PreviewCli, StreakAndFlareKeysGoThroughTheCallbacksAndChangeThePixels) {
+  PreviewRun run;
+  auto r = runProbe({"preview", kSunset, "--hidden", "--size", "320x200", "--frames", "2", "--state-file",
+                     run.state.string(), "--script", "U, U, Ctrl+U, Y, N, Ctrl+N, Ctrl+N, I, I, 8, Ctrl+8, Ctrl+8, 9"},
+                    run.wrapper);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const nlohmann::json s = run.stateJson();
+  EXPECT_NEAR(s["streaks"]["intensity"].get<double>(), 0.05, 1e-6) << s.dump();  // off -> 0.05 -> 0.0625 -> 0.05
+  EXPECT_EQ(s["streaks"]["count"], 5);                                            // 4 + 1
+  EXPECT_NEAR(s["streaks"]["angle"].get<double>(), 30.0, 1e-4);                   // 45 + 15 - 15 - 15
+  EXPECT_NEAR(s["flare"]["intensity"].get<double>(), 0.0625, 1e-6);               // off -> 0.05 -> 0.0625
+  EXPECT_EQ(s["flare"]["ghosts"], 3);                                             // 4 + 1 - 1 - 1
+  EXPECT_NEAR(s["flare"]["halo"].get<double>(), 0.5, 1e-6);                       // 0.45 + 0.05
+  // Pixels: a screenshot before, with streaks (U six times: 0.19), then with the flare too.
+  r = runProbe({"preview", kSunset, "--hidden", "--size", "320x200", "--frames", "2", "--screenshot-dir",
+                run.shots.string(), "--script", "F10, F12, U, U, U, U, U, U, F12, I, I, I, I, I, I, F12"},
+               run.wrapper);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const auto pngs = screenshots(run.shots);
+  ASSERT_EQ(pngs.size(), 3u);
+  const std::size_t samples = readCodeImage(pngs[0]).sampleCount();
+  const std::size_t streaks = differingSamples(pngs[0], pngs[1]), flare = differingSamples(pngs[1], pngs[2]);
+  std::printf("streaks changed %zu of %zu samples, the flare %zu more\n", streaks, samples, flare);
+  EXPECT_GT(streaks, samples / 50);
+  EXPECT_GT(flare, samples / 50);
 }
 
 TEST(PreviewCli, ACorruptSecondProbeIsReportedWhileTheFirstKeepsRendering) {

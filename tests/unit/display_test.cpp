@@ -16,6 +16,7 @@
 
 #include "probe/display/bloom.h"
 #include "probe/display/eye_adaptation.h"
+#include "probe/display/lens.h"
 #include "probe/display/materials.h"
 #include "probe/display/metering.h"
 #include "probe/display/tonemap.h"
@@ -855,6 +856,70 @@ TEST(LuminanceHistogram, SolidAngleFractionsPerStopAndTheUnlitPart) {
   EXPECT_EQ(sun.hiStops, 17.0f);
   EXPECT_EQ(sun.loStops, -15.0f);
   EXPECT_GT(sun.fraction.back(), 0.0f) << "the sun's texel";
+}
+
+}  // namespace
+}  // namespace probe::display
+
+namespace probe::display {
+namespace {
+
+TEST(Streaks, ThePassesComposeToKawasesKernelAlongEachDirection) {
+  // One hot texel, streaks to the right and to the left (angle 0, two directions): texel t to the
+  // right of it holds half of a^t / sum(a^0..a^63) (the other direction's half goes left), which
+  // is the composition of the three four-tap passes, every t < 64 one base-4 number; none at 64.
+  Image hot(200, 9, 3);
+  const int x0 = 80, y0 = 4;
+  for (int c = 0; c < 3; ++c) hot.at(x0, y0, c) = 1.0f;
+  StreakParams p;
+  p.count = 2;
+  p.angleDegrees = 0;
+  const Image s = computeStreaks(hot, p);
+  double worst = 0, total = 0;
+  for (int t = 1; t < 70; ++t) {
+    const double want = 0.5 * streakKernel(p.attenuation, t);
+    worst = std::max({worst, std::abs(s.at(x0 + t, y0, 1) - want), std::abs(s.at(x0 - t, y0, 1) - want)});
+  }
+  EXPECT_NEAR(s.at(x0, y0, 1), streakKernel(p.attenuation, 0), 1e-6);
+  EXPECT_LT(worst, 1e-6) << "worst difference from a^t / sum";
+  EXPECT_EQ(s.at(x0 + 64, y0, 1), 0.0f);
+  EXPECT_GT(s.at(x0 + 63, y0, 1), 0.0f);
+  for (float v : s.pixels) total += v;
+  EXPECT_NEAR(total / 3, 1.0, 1e-5) << "the streaks carry the hot texel's energy";
+  EXPECT_EQ(s.at(x0, y0 + 1, 1), 0.0f) << "nothing off the streaks' line";
+  // The weights of a pass are a^(4^n s), normalised.
+  const auto w = streakWeights(0.9f, 1);
+  const double sum = 1 + std::pow(0.9, 4) + std::pow(0.9, 8) + std::pow(0.9, 12);
+  EXPECT_NEAR(w[2], std::pow(0.9, 8) / sum, 1e-6);
+}
+
+TEST(LensFlare, AHotTexelsGhostsLandWhereFlareGhostPositionSays) {
+  // Ghost i of a hot texel at p is at 1 - (p - 0.5 d i) / (1 - d i): one texel each, at the
+  // texel the formula names (the source and the flare image the same size, 128 x 128).
+  Image source(128, 128, 3);
+  const glm::vec2 p((70 + 0.5f) / 128, (90 + 0.5f) / 128);
+  for (int c = 0; c < 3; ++c) source.at(70, 90, c) = 1.0f;
+  FlareParams f;
+  f.ghosts = 3;
+  f.haloWidth = 0;
+  f.chromatic = 0;
+  const Image flare = computeFlare(source, 128, 128, f, 1.0f);
+  int checked = 0;
+  for (int i = 0; i < f.ghosts; ++i) {
+    const glm::vec2 q = flareGhostPosition(p, i, f.dispersal) * 128.0f;
+    if (q.x < 0 || q.y < 0 || q.x > 128 || q.y > 128) continue;  // this one lands off the image
+    ++checked;
+    double best = 0;
+    int bx = -1, by = -1;
+    for (int y = 0; y < 128; ++y)
+      for (int x = 0; x < 128; ++x) {
+        const double d = std::hypot(x + 0.5 - q.x, y + 0.5 - q.y);
+        if (d < 6 && flare.at(x, y, 1) > best) best = flare.at(x, y, 1), bx = x, by = y;
+      }
+    ASSERT_GT(best, 0) << "ghost " << i << " missing near (" << q.x << ", " << q.y << ")";
+    EXPECT_LE(std::hypot(bx + 0.5 - q.x, by + 0.5 - q.y), 1.0) << "ghost " << i;
+  }
+  EXPECT_EQ(checked, 2);
 }
 
 }  // namespace
