@@ -51,6 +51,7 @@ add_library(probe
   src/display/materials.cpp
   src/display/bloom.cpp
   src/display/lens.cpp
+  src/display/depth_of_field.cpp
   src/display/eye_adaptation.cpp
   src/display/metering.cpp
 )

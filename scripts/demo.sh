@@ -50,6 +50,9 @@ echo "   sunset probe that ships in samples/ (its sun, refracted by the glass, a
   --camera -30,5,3.2 --threshold 20 --bloom 0.02 --streaks 0.3 --streak-count 6
 "$probe" render "$root/samples/probes/sunset.exr" -o "$out/preview-flare.png" --material fresnel \
   --camera -7,3,3.2 --threshold 20 --bloom 0.02 --flare 0.5 --flare-ghosts 5
+echo "== depth of field (off by default): f/2.8 focused on the glass sphere's front"
+"$probe" render "$root/samples/probes/sunset.exr" -o "$out/preview-dof.png" --material fresnel \
+  --camera -7,3,3.2 --threshold 20 --bloom 0.02 --aperture 2.8 --focus 2.2
 echo
 echo "== two views of a chrome ball, cropped by hand: simulated, assembled, merged into one lat-long"
 # The studio probe photographed as a steel ball (reflectance 0.6) 5 diameters away with an 85 mm
@@ -78,5 +81,5 @@ echo "  chrome-ball.exr (radiance map), chrome-ball.ktx2 (cube map), chrome-ball
 echo "  two-views-latlong.exr (two hand-cropped ball brackets merged),"
 echo "  preview.png, preview-split.png (HDR left, LDR right), preview.exr (linear HDR),"
 echo "  specular.ktx2 (GGX-prefiltered chain), preview-pbr.png, preview-chrome-grey.png,"
-echo "  preview-streaks.png, preview-flare.png (the lens effects)."
+echo "  preview-streaks.png, preview-flare.png, preview-dof.png (the lens effects)."
 echo "The probe command is $probe; look around with: $probe preview $out/chrome-ball.ktx2"

@@ -12,6 +12,9 @@
 #ifndef PROBE_BLOOM
 #define PROBE_BLOOM 1
 #endif
+#ifndef PROBE_DOF
+#define PROBE_DOF 0
+#endif
 #ifndef PROBE_LENS
 #define PROBE_LENS 1
 #endif
@@ -28,6 +31,7 @@ uniform sampler2D sceneLdr;
 uniform sampler2D bloomLevel1;
 uniform sampler2D adaptedExposure;
 uniform float bloomWeight;     // intensity / number of levels (0: bloom off)
+uniform sampler2D dofBlurred;   // depth of field's far and near fields, premultiplied (display/depth_of_field.h)
 uniform sampler2D lensImage;   // streaks and lens flare at their reduced size, times their intensities
 uniform int autoExposure;
 uniform float exposureStops;
@@ -45,6 +49,11 @@ void main() {
     c = texelFetch(sceneLdr, p, 0).rgb * ldrScale;
   } else {
     c = texelFetch(sceneHdr, p, 0).rgb;
+#if PROBE_DOF
+    // The blurred fields, premultiplied (none in focus).
+    vec4 blurred = texture(dofBlurred, uv);
+    c = c * (1.0 - blurred.a) + blurred.rgb;
+#endif
 #if PROBE_BLOOM
     // One bilinear tap of level 1 (probe::display::computeBloom's last step).
     c += bloomWeight * texture(bloomLevel1, uv).rgb;

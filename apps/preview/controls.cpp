@@ -65,6 +65,9 @@ const std::vector<KeyBinding>& Controls::bindings() {
       {"U / Ctrl+U", "streak intensity x/÷ 1.25 (from off: 0.05; under 0.005: off)"},
       {"Y / Ctrl+Y", "streak directions +/- 1 (2 .. 16)"},
       {"N / Ctrl+N", "streak angle +/- 15 degrees"},
+      {"V / Ctrl+V", "depth of field: open / close the aperture by a stop (f/2.8 from off; past f/64: off)"},
+      {"Z / Ctrl+Z", "depth of field: focus distance x/÷ 1.1"},
+      {"F / middle click", "depth of field: focus on what is under the cursor"},
       {"I / Ctrl+I", "lens flare intensity x/÷ 1.25 (from off: 0.05; under 0.005: off)"},
       {"8 / Ctrl+8", "lens flare ghosts +/- 1 (1 .. 8)"},
       {"9 / Ctrl+9", "lens flare halo radius +/- 0.05 of the height (0: none)"},
@@ -113,6 +116,16 @@ bool Controls::pressKey(int key, int mods) {
       break;
     case GLFW_KEY_K: s.bloom = !s.bloom; break;
     case GLFW_KEY_T: s.bloomThreshold = stepScaled(std::max(s.bloomThreshold, 0.01f), 1.25f, dir, 0.01f, 1e4f); break;
+    case GLFW_KEY_V:
+      if (dir > 0) s.dof.fNumber = s.dof.fNumber <= 0 ? 2.8f : std::max(0.5f, s.dof.fNumber / std::sqrt(2.0f));
+      else s.dof.fNumber = s.dof.fNumber <= 0 || s.dof.fNumber * std::sqrt(2.0f) > 64.5f ? 0.0f : s.dof.fNumber * std::sqrt(2.0f);
+      break;
+    case GLFW_KEY_Z: {
+      const float from = s.dof.focus > 0 ? s.dof.focus : s.camera.distance;
+      s.dof.focus = std::clamp(dir > 0 ? from * 1.1f : from / 1.1f, 0.1f, 1000.0f);
+      break;
+    }
+    case GLFW_KEY_F: state_.focusRequested = true; break;
     case GLFW_KEY_U: s.streaks.intensity = stepIntensity(s.streaks.intensity, dir, 0.05f); break;
     case GLFW_KEY_Y: s.streaks.count = std::clamp(s.streaks.count + dir, 2, 16); break;
     case GLFW_KEY_N: s.streaks.angleDegrees = std::fmod(s.streaks.angleDegrees + 15.0f * static_cast<float>(dir) + 360.0f, 360.0f); break;
@@ -181,7 +194,8 @@ std::string describeStateJson(const ViewerState& st) {
       "{\"probe\": %d, \"mesh\": %d, \"material\": \"%s\", \"tonemap\": \"%s\", \"ocio\": %s, "
       "\"exposure\": %.6g, \"auto_exposure\": %s, \"bloom\": %s, \"bloom_intensity\": %.6g, "
       "\"threshold\": %.6g, \"streaks\": {\"intensity\": %.6g, \"count\": %d, \"angle\": %.6g}, "
-      "\"flare\": {\"intensity\": %.6g, \"ghosts\": %d, \"halo\": %.6g}, \"reflect\": %.6g, \"eta\": %.6g, \"eta_rgb\": [%.6g, %.6g, %.6g], "
+      "\"flare\": {\"intensity\": %.6g, \"ghosts\": %d, \"halo\": %.6g}, "
+      "\"dof\": {\"aperture\": %.6g, \"focus\": %.6g}, \"reflect\": %.6g, \"eta\": %.6g, \"eta_rgb\": [%.6g, %.6g, %.6g], "
       "\"fresnel\": [%.6g, %.6g, %.6g], \"color\": [%.6g, %.6g, %.6g], \"roughness\": %.6g, "
       "\"metallic\": %.6g, \"split\": %s, "
       "\"split_position\": %.6g, \"camera\": [%.6g, %.6g, %.6g], \"help\": %s, \"overlay\": %s, "
@@ -191,7 +205,7 @@ std::string describeStateJson(const ViewerState& st) {
       display::toneMapName(s.toneMap).data(), s.useOcio ? "true" : "false",
       s.toneMapParams.exposureStops, s.autoExposure ? "true" : "false", s.bloom ? "true" : "false",
       s.bloomIntensity, s.bloomThreshold, s.streaks.intensity, s.streaks.count, s.streaks.angleDegrees,
-      s.flare.intensity, s.flare.ghosts, s.flare.haloWidth, m.reflectFactor, m.eta, m.etaRgb.r, m.etaRgb.g, m.etaRgb.b,
+      s.flare.intensity, s.flare.ghosts, s.flare.haloWidth, s.dof.fNumber, s.dof.focus, m.reflectFactor, m.eta, m.etaRgb.r, m.etaRgb.g, m.etaRgb.b,
       m.fresnelBias, m.fresnelScale, m.fresnelPower, m.color.r, m.color.g, m.color.b, m.roughness,
       m.metallic, s.split ? "true" : "false", s.splitPosition, s.camera.yawDegrees, s.camera.pitchDegrees,
       s.camera.distance, st.showHelp ? "true" : "false", st.showOverlay ? "true" : "false",

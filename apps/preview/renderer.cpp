@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <glm/gtc/matrix_transform.hpp>
+#include <limits>
 #include <map>
 #include <optional>
 
@@ -152,7 +153,7 @@ class PassClock {
 }  // namespace
 
 struct Renderer::State {
-  gl::Program skybox, bright, down, up, luminance, adapt, streak, flare;
+  gl::Program skybox, bright, down, up, luminance, adapt, streak, flare, dofPrepare, dofBlur;
   // Variants by #define, compiled on first use: per material, and per tone map / bloom /
   // output kind (OCIO: per bloom and output).
   std::map<int, gl::Program> meshVariants;
@@ -185,6 +186,10 @@ struct Renderer::State {
   // At streakSourceLevel's size: the streak passes' ping-pong pair, and the lens image, where the
   // streaks' last passes and the flare add their light already scaled by their intensities.
   gl::RenderTarget streakPing, streakPong, lensImage;
+  // Depth of field at half resolution: the prepared scene (colour, signed radius) and the blurred
+  // far and near fields, premultiplied.
+  gl::RenderTarget dofPrepared, dofBlurred;
+  float lastNear = 0.05f, lastFar = 100;
   gl::Texture luminanceGrid;
   gl::Framebuffer luminanceFramebuffer;
   int luminanceTopLevel = 0;
@@ -228,13 +233,15 @@ struct Renderer::State {
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
     glBindTexture(GL_TEXTURE_2D, 0);
   }
-  const gl::Program& compositeProgram(display::ToneMap op, bool bloomOn, bool linear, bool useOcio, bool lensOn = false) {
+  const gl::Program& compositeProgram(display::ToneMap op, bool bloomOn, bool linear, bool useOcio, bool lensOn = false,
+                                     bool dofOn = false) {
     const std::string key = std::to_string(static_cast<int>(op)) + (bloomOn ? "b" : "-") + (lensOn ? "s" : "-") +
-                            (linear ? "l" : "d") + (useOcio ? "o" : "-");
+                            (dofOn ? "f" : "-") + (linear ? "l" : "d") + (useOcio ? "o" : "-");
     auto it = compositeVariants.find(key);
     if (it == compositeVariants.end()) {
       std::vector<std::string> defines = {"PROBE_BLOOM " + std::string(bloomOn ? "1" : "0"),
                                           "PROBE_LENS " + std::string(lensOn ? "1" : "0"),
+                                          "PROBE_DOF " + std::string(dofOn ? "1" : "0"),
                                           "PROBE_LINEAR_OUTPUT " + std::string(linear ? "true" : "false")};
       if (useOcio) defines.push_back("PROBE_OCIO");
       else defines.push_back("PROBE_TONEMAP " + std::to_string(static_cast<int>(op)));
@@ -253,6 +260,7 @@ struct Renderer::State {
                  int x0, int x1, double& meshMs, double& skyMs);
   void renderBloom(const RenderSettings& s, int w, int h, int hdrWidth, bool bloomOn, bool streaksOn, bool flareOn);
   void renderStreaks(const RenderSettings& s);
+  void renderDof(const RenderSettings& s, int w, int h, float focus, float cocScale);
   void renderFlare(const RenderSettings& s, int w, int h);
   void renderExposure(const RenderSettings& s, int hdrWidth, int w, double dt);
 };
@@ -385,6 +393,38 @@ void Renderer::State::drawScene(const RenderSettings& s, int w, int h, bool ldrS
   glDisable(GL_DEPTH_TEST);
   glDisable(GL_SCISSOR_TEST);
   skyMs += clock.lap();
+}
+
+void Renderer::State::renderDof(const RenderSettings& s, int w, int h, float focus, float cocScale) {
+  const int hw = (w + 1) / 2, hh = (h + 1) / 2;
+  dofPrepared.ensure(hw, hh, GL_RGBA16F, false, GL_LINEAR);
+  dofBlurred.ensure(hw, hh, GL_RGBA16F, false, GL_LINEAR);
+  const float maxRadius = 0.5f * display::kDofMaxRadiusPixels;  // half-resolution pixels
+  glBindFramebuffer(GL_FRAMEBUFFER, dofPrepared.framebuffer.get());
+  glViewport(0, 0, hw, hh);
+  dofPrepare.use();
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_2D, sceneHdr.color.get());
+  glActiveTexture(GL_TEXTURE1);
+  glBindTexture(GL_TEXTURE_2D, sceneHdr.depth.get());
+  dofPrepare.set("scene", 0);
+  dofPrepare.set("depth", 1);
+  dofPrepare.set("nearPlane", s.camera.nearPlane);
+  dofPrepare.set("farPlane", s.camera.farPlane);
+  dofPrepare.set("focus", focus);
+  dofPrepare.set("cocScale", cocScale);
+  dofPrepare.set("maxRadius", maxRadius);
+  drawFullscreen();
+  glBindFramebuffer(GL_FRAMEBUFFER, dofBlurred.framebuffer.get());
+  dofBlur.use();
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_2D, dofPrepared.color.get());
+  dofBlur.set("prepared", 0);
+  dofBlur.set("reach", std::min(maxRadius, display::kDofNearReachPixels));
+  dofBlur.set("maxRadius", maxRadius);
+  static const std::vector<glm::vec3> taps = display::dofTaps();
+  glUniform3fv(glGetUniformLocation(dofBlur.get(), "taps"), static_cast<GLsizei>(taps.size()), &taps[0].x);
+  drawFullscreen();
 }
 
 void Renderer::State::renderStreaks(const RenderSettings& s) {
@@ -547,6 +587,8 @@ Renderer::Renderer() : s_(std::make_unique<State>()) {
   s_->up = makeProgram("fullscreen.vert", "bloom_up.frag");
   s_->streak = makeProgram("fullscreen.vert", "streak.frag");
   s_->flare = makeProgram("fullscreen.vert", "flare.frag");
+  s_->dofPrepare = makeProgram("fullscreen.vert", "dof_prepare.frag");
+  s_->dofBlur = makeProgram("fullscreen.vert", "dof_blur.frag");
   s_->luminance = makeProgram("fullscreen.vert", "luminance.frag");
   s_->adapt = makeProgram("fullscreen.vert", "adapt.frag");
   s_->compositeProgram(RenderSettings{}.toneMap, true, false, false);
@@ -634,9 +676,16 @@ void Renderer::render(const RenderSettings& s, int w, int h, double dt, unsigned
   st.times.bloom = clock.lap() - st.times.streaks - st.times.flare;
   if (s.autoExposure) st.renderExposure(s, std::max(splitX, 1), w, dt);
   st.times.exposure = clock.lap();
+  // Depth of field on the HDR side's scene (bloom, streaks and flare come from the sharp scene).
+  const bool dof = s.dof.fNumber > 0 && splitX > 0;
+  const float focus = display::focusDistance(s.dof, s.camera.distance, s.camera.fovYDegrees);
+  const float cocScale = display::circleOfConfusion(s.dof, focus, std::numeric_limits<float>::infinity(),
+                                                    s.camera.fovYDegrees, h);
+  if (dof) st.renderDof(s, w, h, focus, cocScale);
+  st.times.dof = clock.lap();
 
   const bool ocio = s.useOcio && st.ocio && output == OutputKind::Display;
-  const gl::Program& p = st.compositeProgram(s.toneMap, bloom, output == OutputKind::Linear, ocio, streaks || flare);
+  const gl::Program& p = st.compositeProgram(s.toneMap, bloom, output == OutputKind::Linear, ocio, streaks || flare, dof);
   glBindFramebuffer(GL_FRAMEBUFFER, framebuffer);
   glViewport(0, 0, w, h);
   p.use();
@@ -651,6 +700,11 @@ void Renderer::render(const RenderSettings& s, int w, int h, double dt, unsigned
   glActiveTexture(GL_TEXTURE4);
   glBindTexture(GL_TEXTURE_2D, st.lensImage.color.get());
   p.setIfPresent("lensImage", 4);
+  if (dof) {
+    glActiveTexture(GL_TEXTURE5);
+    glBindTexture(GL_TEXTURE_2D, st.dofBlurred.color.get());
+    p.setIfPresent("dofBlurred", 5);
+  }
   p.set("sceneHdr", 0);
   p.setIfPresent("sceneLdr", 1);
   p.setIfPresent("bloomLevel1", 2);
@@ -665,11 +719,13 @@ void Renderer::render(const RenderSettings& s, int w, int h, double dt, unsigned
   p.setIfPresent("whitePoint", s.toneMapParams.whitePoint);
   p.setIfPresent("splitX", s.split ? static_cast<float>(splitX) : -1.0f);
   p.setIfPresent("linearOutput", output == OutputKind::Linear ? 1 : 0);
-  if (ocio) st.ocio->bind(p, 5);
+  if (ocio) st.ocio->bind(p, 6);
   st.drawFullscreen();
   glActiveTexture(GL_TEXTURE0);
   st.times.toneMap = clock.lap();
   st.lastManualStops = manual;
+  st.lastNear = s.camera.nearPlane;
+  st.lastFar = s.camera.farPlane;
   st.lastAuto = s.autoExposure;
   gl::checkError("rendering a frame");
 }
@@ -694,6 +750,20 @@ std::optional<glm::vec3> Renderer::readScenePixel(int x, int y) const {
   glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
   gl::checkError("reading the value under the cursor");
   return glm::vec3(rgba[0], rgba[1], rgba[2]);
+}
+
+std::optional<float> Renderer::readSceneDistance(int x, int y) const {
+  const gl::RenderTarget& t = s_->sceneHdr;
+  if (!t.framebuffer.get() || x < 0 || y < 0 || x >= t.width || y >= t.height) return std::nullopt;
+  float depth = 1;
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, t.framebuffer.get());
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(x, t.height - 1 - y, 1, 1, GL_DEPTH_COMPONENT, GL_FLOAT, &depth);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+  gl::checkError("reading the depth under the cursor");
+  if (!(depth < 1.0f)) return std::nullopt;  // the sky
+  const float n = s_->lastNear, f = s_->lastFar, z = 2 * depth - 1;
+  return 2 * n * f / (f + n - z * (f - n));
 }
 
 float Renderer::lastExposureStops() const {

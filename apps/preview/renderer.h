@@ -17,6 +17,7 @@
 #include "preview/environment.h"
 #include "preview/mesh.h"
 #include "probe/core/image.h"
+#include "probe/display/depth_of_field.h"
 #include "probe/display/eye_adaptation.h"
 #include "probe/display/lens.h"
 #include "probe/display/materials.h"
@@ -54,6 +55,8 @@ struct RenderSettings {
   // (probe/display/lens.h).
   display::StreakParams streaks;
   display::FlareParams flare;
+  // Depth of field (probe/display/depth_of_field.h): off while fNumber is 0.
+  display::DofParams dof;
 
   bool autoExposure = false;
   display::EyeAdaptationParams adaptation;
@@ -72,8 +75,8 @@ enum class OutputKind {
 struct PassTimes {
   // bloom: the bright pass, the downsample chain and the upsample; streaks and flare: their own
   // passes on that chain.
-  double skybox = 0, mesh = 0, bloom = 0, streaks = 0, flare = 0, exposure = 0, toneMap = 0;
-  double total() const { return skybox + mesh + bloom + streaks + flare + exposure + toneMap; }
+  double skybox = 0, mesh = 0, bloom = 0, streaks = 0, flare = 0, dof = 0, exposure = 0, toneMap = 0;
+  double total() const { return skybox + mesh + bloom + streaks + flare + dof + exposure + toneMap; }
 };
 
 class Renderer {
@@ -120,6 +123,9 @@ class Renderer {
   // One texel of it (row 0 at the top): the radiance the value under the cursor shows. Nothing
   // outside the last frame.
   std::optional<glm::vec3> readScenePixel(int x, int y) const;
+  // The distance along the view axis (scene units) of what the last frame shows at pixel (x, y), row
+  // 0 at the top: click-to-focus. Nothing for the sky (at infinity) or outside the frame.
+  std::optional<float> readSceneDistance(int x, int y) const;
   // Exposure in stops that the last frame used (auto-exposure's adapted value plus the manual
   // exposure when auto is on). Reads back one texel.
   float lastExposureStops() const;

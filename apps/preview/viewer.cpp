@@ -46,6 +46,7 @@ struct ScriptItem {
   std::vector<std::string> drop;  // files dropped on the window ("drop:A;B")
   bool waitReload = false;        // "wait-reload": hold the script until a watched probe reloads (30 s at most)
   bool isMove = false;            // "move:X:Y": the cursor to window position (X, Y), no button
+  bool isClick = false;           // "click:middle": a middle-button press and release where the cursor is
 };
 
 int keyByName(const std::string& name) {
@@ -84,6 +85,9 @@ std::vector<ScriptItem> parseScript(const std::string& text) {
       item.isMove = true;
       if (std::sscanf(token.c_str(), "move:%lf:%lf", &item.dx, &item.dy) != 2)
         throw Error("--script: '" + token + "': use move:X:Y (window pixels)");
+    } else if (token == "click:middle") {
+      item.isClick = true;
+      item.button = GLFW_MOUSE_BUTTON_MIDDLE;
     } else if (token == "wait-reload") {
       item.waitReload = true;
     } else if (token.rfind("drop:", 0) == 0) {
@@ -107,7 +111,9 @@ std::vector<ScriptItem> parseScript(const std::string& text) {
         name = name.substr(plus + 1);
       }
       item.key = keyByName(name);
-      if (item.key < 0) throw Error("--script: '" + token + "' is not a key (A-Z, 0-9, F1-F12, Space, Left, Right, Esc)");
+      if (item.key < 0)
+        throw Error("--script: '" + token + "' is not a key (A-Z, 0-9, F1-F12, Space, Left, Right, Esc), drag:, move:, "
+                    "click:middle, scroll:, drop: or wait-reload");
     }
     items.push_back(item);
   }
@@ -452,6 +458,12 @@ void drawOverlay(Viewer& v, const Renderer& renderer, double frameMs, const std:
                   s.flare.haloWidth);
     else
       ImGui::Text("lens flare (I 8 9): off");
+    if (s.dof.fNumber > 0)
+      ImGui::Text("depth of field (V Z F, middle click): f/%.2g, focus %.2f (x 10 cm), %.0f mm lens", s.dof.fNumber,
+                  display::focusDistance(s.dof, s.camera.distance, s.camera.fovYDegrees),
+                  display::focalLengthMm(s.camera.fovYDegrees));
+    else
+      ImGui::Text("depth of field (V Z F, middle click): off");
     if (st.showHistogram && probe.value) drawHistogram(probe.value->histogram, renderer.lastExposureStops(), s.bloomThreshold);
     ImGui::Text("split (D, Left/Right): %s at %.2f (HDR left, LDR right)", s.split ? "on" : "off", s.splitPosition);
     ImGui::Text("camera: yaw %.1f pitch %.1f distance %.2f", s.camera.yawDegrees, s.camera.pitchDegrees, s.camera.distance);
@@ -487,6 +499,12 @@ void playThroughCallbacks(GLFWwindow* window, const ScriptItem& item) {
     const GLFWcursorposfun cursor = glfwSetCursorPosCallback(window, nullptr);
     glfwSetCursorPosCallback(window, cursor);
     if (cursor) cursor(window, item.dx, item.dy);
+  } else if (item.isClick) {
+    const GLFWmousebuttonfun button = glfwSetMouseButtonCallback(window, nullptr);
+    glfwSetMouseButtonCallback(window, button);
+    if (!button) return;
+    button(window, item.button, GLFW_PRESS, 0);
+    button(window, item.button, GLFW_RELEASE, 0);
   } else if (!item.drop.empty()) {
     const GLFWdropfun drop = glfwSetDropCallback(window, nullptr);
     glfwSetDropCallback(window, drop);
@@ -573,6 +591,8 @@ int runViewer(const ViewerOptions& o) {
   });
   glfwSetMouseButtonCallback(window, [](GLFWwindow* w, int button, int action, int) {
     Viewer& self = Viewer::of(w);
+    if (button == GLFW_MOUSE_BUTTON_MIDDLE && action == GLFW_PRESS && !ImGui::GetIO().WantCaptureMouse)
+      self.controls.state().focusRequested = true;  // click to focus
     if (button > 1) return;
     // A drag starts where the cursor last was (the cursor callback keeps lastX, lastY).
     self.dragging[button] = action == GLFW_PRESS && !ImGui::GetIO().WantCaptureMouse;
@@ -668,6 +688,12 @@ int runViewer(const ViewerOptions& o) {
         renderer.render(shown, fw, fh, firstShown ? dt : -1.0, 0);
         firstShown = true;
         v.readCursor(renderer, fw, fh);
+        if (st.focusRequested) {
+          // Focus on what the cursor shows (the sky, at infinity, or no cursor: unchanged).
+          st.focusRequested = false;
+          if (st.cursor.valid)
+            if (const std::optional<float> d = renderer.readSceneDistance(st.cursor.x, st.cursor.y)) st.settings.dof.focus = *d;
+        }
       } else {
         glBindFramebuffer(GL_FRAMEBUFFER, 0);
         glViewport(0, 0, fw, fh);

@@ -54,6 +54,8 @@ struct ViewOptions {
   double flare = display::FlareParams{}.intensity;
   int flareGhosts = display::FlareParams{}.ghosts;
   double flareHalo = display::FlareParams{}.haloWidth;
+  double focus = display::DofParams{}.focus;
+  double aperture = display::DofParams{}.fNumber;
   std::string split;  // empty: no split; otherwise the divider's position 0..1
   std::string camera;  // yaw,pitch,distance
   bool autoExposure = false;
@@ -104,6 +106,14 @@ struct ViewOptions {
         ->capture_default_str();
     cmd.add_option("--flare-ghosts", flareGhosts, "lens flare: ghosts (1 to 8)")->capture_default_str();
     cmd.add_option("--flare-halo", flareHalo, "lens flare: the halo's radius, as a fraction of the height (0: none; at most 1)")
+        ->capture_default_str();
+    cmd.add_option("--aperture", aperture,
+                   "depth of field: the lens's f-number (a thin lens on a full-frame sensor, its focal length from "
+                   "the field of view; 0: off, everything sharp)")
+        ->capture_default_str();
+    cmd.add_option("--focus", focus,
+                   "depth of field: the focus distance in scene units (the object's radius is 1, the lens takes a unit "
+                   "as 10 cm; 0: the object's centre)")
         ->capture_default_str();
     splitOption = cmd.add_option("--split", split, "HDR/LDR split screen with the divider at this fraction of the width")
         ->expected(0, 1)
@@ -185,6 +195,11 @@ struct ViewOptions {
     s.flare.ghosts = flareGhosts;
     s.flare.haloWidth = finite("--flare-halo", flareHalo);
     if (s.flare.haloWidth < 0 || s.flare.haloWidth > 1) throw Error("--flare-halo: from 0 to 1");
+    s.dof.fNumber = finite("--aperture", aperture);
+    if (s.dof.fNumber != 0 && !(s.dof.fNumber >= 0.5f && s.dof.fNumber <= 128))
+      throw Error("--aperture: an f-number from 0.5 to 128 (0: off)");
+    s.dof.focus = finite("--focus", focus);
+    if (s.dof.focus < 0) throw Error("--focus: a distance in scene units, or 0 for the object's centre");
     if (splitOption != nullptr && splitOption->count() > 0) {
       s.split = true;
       s.splitPosition = split.empty() ? 0.5f

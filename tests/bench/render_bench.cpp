@@ -61,10 +61,10 @@ using preview::RenderSettings;
 struct Config {
   const char* name;
   bool mesh, bloom, autoExposure, split, overlay;
-  bool streaks = false, flare = false;  // off by default in the previewer: rows of their own
+  bool streaks = false, flare = false, dof = false;  // off by default in the previewer: rows of their own
 };
 
-constexpr std::array<Config, 8> kConfigs{{
+constexpr std::array<Config, 9> kConfigs{{
     {"skybox only", false, false, false, false, false},
     {"skybox + mesh", true, false, false, false, false},
     {"+ bloom", true, true, false, false, false},
@@ -73,12 +73,13 @@ constexpr std::array<Config, 8> kConfigs{{
     {"previewer frame (+ overlay)", true, true, true, true, true},
     {"skybox + streaks (4 directions)", false, false, false, false, false, true, false},
     {"skybox + lens flare (4 ghosts, halo)", false, false, false, false, false, false, true},
+    {"skybox + depth of field (f/2.8)", false, false, false, false, false, false, false, true},
 }};
-constexpr std::size_t kFull = 4, kPreviewer = 5, kStreaks = 6, kFlare = 7;
+constexpr std::size_t kFull = 4, kPreviewer = 5, kStreaks = 6, kFlare = 7, kDof = 8;
 
 // Pass columns, in PassTimes order, then the overlay.
-constexpr std::array<const char*, 8> kPassNames{
-    {"skybox", "mesh", "bloom", "streaks", "flare", "exposure", "tone map", "overlay"}};
+constexpr std::array<const char*, 9> kPassNames{
+    {"skybox", "mesh", "bloom", "streaks", "flare", "depth of field", "exposure", "tone map", "overlay"}};
 
 struct Case {
   std::string name;
@@ -107,6 +108,7 @@ RenderSettings settingsFor(const Config& c) {
   s.splitPosition = 0.5f;
   if (c.streaks) s.streaks.intensity = 0.1f;
   if (c.flare) s.flare.intensity = 0.1f;
+  if (c.dof) s.dof.fNumber = 2.8f;
   return s;
 }
 
@@ -131,8 +133,8 @@ void drawOverlay(const RenderSettings& s, const Case& k, const preview::Renderer
               s.autoExposure ? "  + auto (X)" : "  (auto off: X)");
   ImGui::Text("bloom (K O T): %s, intensity %.3f, threshold %.3g, %d levels", s.bloom ? "on" : "off",
               s.bloomIntensity, s.bloomThreshold, renderer.bloomLevels());
-  ImGui::Text("streaks (U Y N): %s   lens flare (I 8 9): %s", s.streaks.intensity > 0 ? "on" : "off",
-              s.flare.intensity > 0 ? "on" : "off");
+  ImGui::Text("streaks (U Y N): %s   lens flare (I 8 9): %s   depth of field (V Z F): %s",
+              s.streaks.intensity > 0 ? "on" : "off", s.flare.intensity > 0 ? "on" : "off", s.dof.fNumber > 0 ? "on" : "off");
   ImGui::Text("split (D, Left/Right): %s at %.2f (HDR left, LDR right)", s.split ? "on" : "off", s.splitPosition);
   ImGui::Text("camera: yaw %.1f pitch %.1f distance %.2f", s.camera.yawDegrees, s.camera.pitchDegrees, s.camera.distance);
   ImGui::Text("field of view %.1f, near %.2f, far %.0f", s.camera.fovYDegrees, s.camera.nearPlane, s.camera.farPlane);
@@ -234,8 +236,8 @@ class Bench {
         if (!keep) continue;
         Samples& d = samples[c];
         d.frame.push_back(frameMs);
-        const std::array<double, kPassNames.size()> passes{p.skybox,   p.mesh,     p.bloom,   p.streaks,
-                                                           p.flare,    p.exposure, p.toneMap, overlayMs};
+        const std::array<double, kPassNames.size()> passes{p.skybox, p.mesh,     p.bloom,   p.streaks, p.flare,
+                                                           p.dof,    p.exposure, p.toneMap, overlayMs};
         for (std::size_t i = 0; i < passes.size(); ++i) d.pass[i].push_back(passes[i]);
       }
     renderer_.setProfiling(false);
@@ -303,13 +305,13 @@ void printTable(const Case& k, int w, int h, const std::array<Result, kConfigs.s
               full, previewer, 1000.0 / r[kPreviewer].frame, rule,
               previewer <= rule ? "HOLDS" : (full <= rule ? "holds without the overlay only" : "FAILS"),
               k.mesh->closed ? "closed" : "open", k.mesh->closed ? "culled" : "drawn");
-  // Issue 14: streaks, lens flare (and depth of field) each cost under 1x a skybox-only frame.
-  for (std::size_t c : {kStreaks, kFlare}) {
+  // Issue 14: streaks, lens flare and depth of field each cost under 1x a skybox-only frame.
+  for (std::size_t c : {kStreaks, kFlare, kDof}) {
     const double extra = r[c].frame - base;
-    std::printf("%s: +%.2f ms over the skybox-only frame = %.2fx it (its own passes %.2f ms, of it the "
-                "bright pass and downsample chain); rule < 1x: %s\n",
-                kConfigs[c].name, extra, extra / base, r[c].pass[c == kStreaks ? 3 : 4] + r[c].pass[2],
-                extra / base < 1.0 ? "HOLDS" : "FAILS");
+    const double own = c == kDof ? r[c].pass[5] : r[c].pass[c == kStreaks ? 3 : 4] + r[c].pass[2];
+    std::printf("%s: +%.2f ms over the skybox-only frame = %.2fx it (its own passes %.2f ms%s); rule < 1x: %s\n",
+                kConfigs[c].name, extra, extra / base, own,
+                c == kDof ? "" : ", with the bright pass and downsample chain", extra / base < 1.0 ? "HOLDS" : "FAILS");
   }
 }
 

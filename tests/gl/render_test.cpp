@@ -3,12 +3,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <functional>
 #include <glm/glm.hpp>
 
 #include "gl_fixture.h"
 #include "preview/mesh.h"
 #include "probe/display/bloom.h"
+#include "probe/display/depth_of_field.h"
 #include "probe/display/lens.h"
 #include "probe/display/eye_adaptation.h"
 #include "probe/display/materials.h"
@@ -663,6 +665,71 @@ TEST_F(GlTest, LensFlareMatchesItsCpuTwinAndPutsGhostsAtTheMirroredPositions) {
   // And the ghosts are all there is without the halo: the CPU twin without it matches too.
   const auto dg = compareImages(ghosts, cpuFlare(ghostsOnly), 3e-3 * peak);
   EXPECT_IMAGES_CLOSE(dg, 3e-3 * peak, 0.0, 3e-3 * peak);
+}
+
+TEST_F(GlTest, DepthOfFieldSpreadsAPointAtInfinityToItsCircleAndKeepsThePlaneInFocusSharp) {
+  // A sun 0.8 degrees across straight ahead, no mesh: at f/4 focused at 3 units, its circle of
+  // confusion (display::circleOfConfusion, at infinity) is a disc about 16 pixels across.
+  renderer().setEnvironment(sunCube(1000, 0.4f));
+  const int w = 512, h = 512;
+  RenderSettings s = plainSettings();
+  s.dof.fNumber = 4;
+  s.dof.focus = 3;
+  const float diameter = display::circleOfConfusion(s.dof, 3, std::numeric_limits<float>::infinity(),
+                                                    s.camera.fovYDegrees, h);
+  const Image blurred = renderer().renderToImage(s, w, h, OutputKind::Linear);
+  s.dof.fNumber = 0;
+  const Image sharp = renderer().renderToImage(s, w, h, OutputKind::Linear);
+  // The light's mean squared distance from the screen centre, and its sum. Under a convolution
+  // these add: a uniform disc of radius R adds R^2 / 2, so the blur's disc radius is
+  // sqrt(2 (blurred - sharp)), whatever the sun's own profile.
+  auto moment = [&](const Image& im, double& energy) {
+    double r2 = 0;
+    energy = 0;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const double l = addedLuminance(im, x, y), dx = x + 0.5 - w / 2.0, dy = y + 0.5 - h / 2.0;
+        energy += l, r2 += l * (dx * dx + dy * dy);
+      }
+    return r2 / energy;
+  };
+  double sharpEnergy = 0, blurredEnergy = 0;
+  const double sharpR2 = moment(sharp, sharpEnergy), blurredR2 = moment(blurred, blurredEnergy);
+  const double radius = std::sqrt(2 * (blurredR2 - sharpR2));
+  std::printf("depth of field: circle of confusion %.2f px across (radius %.2f); the blur's disc radius %.2f px (the "
+              "sun's rms radius %.2f px); energy blurred / sharp %.4f\n",
+              diameter, diameter / 2, radius, std::sqrt(sharpR2), blurredEnergy / sharpEnergy);
+  ASSERT_GT(diameter, 12.0f);
+  // 10 %: the blur is gathered at half resolution, 48 taps.
+  EXPECT_NEAR(radius, diameter / 2, 0.1 * diameter / 2);
+  // 5 %: each texel's gather is normalised over the taps that cover it.
+  EXPECT_NEAR(blurredEnergy / sharpEnergy, 1.0, 0.05);
+
+  // A sphere in front of a striped sky, focused on its front (2 units away): the middle of the
+  // sphere is the sharp picture to half-float rounding; the sky behind it is not.
+  renderer().setEnvironment(makeCube(128, [](glm::vec3 d) {
+    return glm::vec3(std::sin(40.0f * d.x) > 0 ? 1.5f : 0.5f);
+  }));
+  renderer().setMesh(preview::makeSphere(64, 32));
+  RenderSettings m = plainSettings();
+  m.showMesh = true;
+  m.material = display::Material::Reflect;
+  m.dof.fNumber = 2;
+  m.dof.focus = 2;
+  const Image focused = renderer().renderToImage(m, 256, 256, OutputKind::Linear);
+  m.dof.fNumber = 0;
+  const Image reference = renderer().renderToImage(m, 256, 256, OutputKind::Linear);
+  double inFocus = 0, sky = 0;
+  for (int y = 0; y < 256; ++y)
+    for (int x = 0; x < 256; ++x)
+      for (int c = 0; c < 3; ++c) {
+        const double d = std::abs(focused.at(x, y, c) - reference.at(x, y, c)) / std::max(1e-3f, reference.at(x, y, c));
+        if (std::hypot(x - 128.0, y - 128.0) < 12) inFocus = std::max(inFocus, d);
+        if (x < 12 || y < 12) sky = std::max(sky, d);
+      }
+  std::printf("depth of field: in focus, worst relative change %.2g; the sky at the border, %.2g\n", inFocus, sky);
+  EXPECT_LE(inFocus, 2e-3);
+  EXPECT_GT(sky, 0.02);
 }
 
 // A sky whose luminance spans 2^-8 .. 2^8 across the view, coloured, for the tone maps.

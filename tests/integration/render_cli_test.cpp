@@ -363,6 +363,8 @@ TEST(RenderCli, BadInputGetsOneLineAndNoOutput) {
   expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--streaks", "-1"}), "--streaks");
   expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--flare-ghosts", "9"}), "--flare-ghosts");
   expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--flare-halo", "2"}), "--flare-halo");
+  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--aperture", "0.2"}), "--aperture");
+  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--aperture", "2", "--focus", "-1"}), "--focus");
   expectOneErrorLine(runProbe({"render", kSunset, "-o", (dir / "out.bmp").string()}), "out.bmp");
   expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--size", "0x5"}), "--size");
   expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--tonemap", "ocio", "--ocio-config",
@@ -526,6 +528,67 @@ TEST(RenderCli, StreaksAndLensFlareAreOffByDefaultAndAddLightWhereTheSunIs) {
     EXPECT_GT(brighter, plain.pixels.size() / 50) << name;
     EXPECT_EQ(darker, 0u) << name;
   }
+}
+
+TEST(RenderCli, DepthOfFieldIsOffByDefaultAndBlursWhatIsOutOfFocus) {
+  // The sunset behind the default sphere: focused on the sphere's front, the sky is blurred and
+  // the middle of the sphere is not; without --aperture the render is the plain one, bit for bit.
+  test::TempDir dir;
+  auto render = [&](const std::string& name, std::vector<std::string> extra) {
+    const fs::path out = dir / (name + ".exr");
+    std::vector<std::string> args = {"render", kSunset, "-o", out.string(), "--size", "320x200", "-q",
+                                     "--material", "reflect", "--camera", "0,0,3"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const auto r = runProbe(args);
+    EXPECT_EQ(r.exitCode, 0) << r.err;
+    return readImage(out);
+  };
+  const Image plain = render("plain", {}), off = render("off", {"--aperture", "0", "--focus", "2"});
+  EXPECT_EQ(plain.pixels, off.pixels);
+  const Image blurred = render("dof", {"--aperture", "2", "--focus", "2"});
+  double middle = 0, corner = 0;
+  for (int y = 0; y < plain.height; ++y)
+    for (int x = 0; x < plain.width; ++x)
+      for (int c = 0; c < 3; ++c) {
+        const double d = std::abs(blurred.at(x, y, c) - plain.at(x, y, c)) / std::max(1e-3f, plain.at(x, y, c));
+        if (std::hypot(x - 160.0, y - 100.0) < 8) middle = std::max(middle, d);
+        if (x < 40 && y < 40) corner = std::max(corner, d);
+      }
+  std::printf("depth of field: the sphere's middle changed by at most %.2g, the sky's corner by up to %.2g\n", middle, corner);
+  EXPECT_LE(middle, 2e-3);
+  EXPECT_GT(corner, 0.02);
+}
+
+TEST(PreviewCli, DepthOfFieldKeysAndClickToFocusGoThroughTheCallbacks) {
+  // V opens the aperture (f/2.8 from off, then a stop wider), Ctrl+V closes it a stop; Z steps
+  // the focus from the camera's distance (3); F and a middle click focus on what the cursor
+  // shows: the sphere's front, 2 units away, at the window's centre.
+  PreviewRun run;
+  auto r = runProbe({"preview", kSunset, "--hidden", "--size", "320x200", "--frames", "2", "--state-file",
+                     run.state.string(), "--script", "V, V, Ctrl+V, Z"},
+                    run.wrapper);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  nlohmann::json s = run.stateJson();
+  EXPECT_NEAR(s["dof"]["aperture"].get<double>(), 2.8, 1e-4) << s.dump();
+  EXPECT_NEAR(s["dof"]["focus"].get<double>(), 3.3, 1e-4);
+  for (const char* focusOn : {"F", "click:middle"}) {
+    r = runProbe({"preview", kSunset, "--hidden", "--size", "320x200", "--frames", "2", "--state-file", run.state.string(),
+                  "--aperture", "2.8", "--script", std::string("Z, move:160:100, ") + focusOn},
+                 run.wrapper);
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    s = run.stateJson();
+    EXPECT_NEAR(s["dof"]["focus"].get<double>(), 2.0, 0.02) << focusOn << ": " << s.dump();
+  }
+  // The pixels: a screenshot before and after V.
+  r = runProbe({"preview", kSunset, "--hidden", "--size", "320x200", "--frames", "2", "--screenshot-dir",
+                run.shots.string(), "--script", "F10, F12, V, F12"},
+               run.wrapper);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const auto pngs = screenshots(run.shots);
+  ASSERT_EQ(pngs.size(), 2u);
+  const std::size_t changed = differingSamples(pngs[0], pngs[1]), samples = readCodeImage(pngs[0]).sampleCount();
+  std::printf("V changed %zu of %zu samples\n", changed, samples);
+  EXPECT_GT(changed, samples / 10);
 }
 
 TEST(PreviewCli, StreakAndFlareKeysGoThroughTheCallbacksAndChangeThePixels) {

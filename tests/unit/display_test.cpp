@@ -924,3 +924,40 @@ TEST(LensFlare, AHotTexelsGhostsLandWhereFlareGhostPositionSays) {
 
 }  // namespace
 }  // namespace probe::display
+
+#include "probe/display/depth_of_field.h"
+
+namespace probe::display {
+namespace {
+
+TEST(DepthOfField, TheThinLensCircleOfConfusion) {
+  // 45 degrees on a 24 mm high sensor: f = 12 / tan(22.5 degrees) = 28.97 mm.
+  EXPECT_NEAR(focalLengthMm(45), 12 / std::tan(22.5 * std::numbers::pi / 180), 1e-4);
+  DofParams p;
+  p.fNumber = 2;
+  const double f = focalLengthMm(45) / kDofUnitMm, aperture = f / 2, focus = 2.5;
+  // c = A f |z - S| / (z (S - f)) on the sensor, in pixels of a 720-pixel-high image; signed.
+  for (double z : {0.8, 1.5, 2.5, 4.0, 40.0}) {
+    const double want = aperture * f * (z - focus) / (z * (focus - f)) / (kSensorHeightMm / kDofUnitMm) * 720;
+    EXPECT_NEAR(circleOfConfusion(p, 2.5f, static_cast<float>(z), 45, 720), want, 1e-4 * std::abs(want) + 1e-6)
+        << "z " << z;
+  }
+  EXPECT_EQ(circleOfConfusion(p, 2.5f, 2.5f, 45, 720), 0.0f) << "the focus plane is sharp";
+  EXPECT_LT(circleOfConfusion(p, 2.5f, 1.0f, 45, 720), 0.0f) << "nearer than the focus: the near field";
+  const float atInfinity = circleOfConfusion(p, 2.5f, std::numeric_limits<float>::infinity(), 45, 720);
+  EXPECT_NEAR(atInfinity, aperture * f / (focus - f) / (kSensorHeightMm / kDofUnitMm) * 720, 1e-3);
+  EXPECT_GT(atInfinity, circleOfConfusion(p, 2.5f, 1000.0f, 45, 720)) << "the limit is approached from below";
+  // Twice the f-number, half the circle; off at 0; focus never nearer than 2 f.
+  DofParams q = p;
+  q.fNumber = 4;
+  EXPECT_NEAR(circleOfConfusion(q, 2.5f, 40.0f, 45, 720), 0.5 * circleOfConfusion(p, 2.5f, 40.0f, 45, 720), 1e-4);
+  q.fNumber = 0;
+  EXPECT_EQ(circleOfConfusion(q, 2.5f, 40.0f, 45, 720), 0.0f);
+  EXPECT_EQ(focusDistance(DofParams{}, 3.0f, 45), 3.0f) << "0: the camera's distance to the object";
+  DofParams tooNear;
+  tooNear.focus = 0.01f;
+  EXPECT_NEAR(focusDistance(tooNear, 3.0f, 45), 2 * f, 1e-6);
+}
+
+}  // namespace
+}  // namespace probe::display

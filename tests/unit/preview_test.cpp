@@ -86,7 +86,7 @@ TEST(Controls, KeysStepValuesAndCtrlStepsBack) {
   c.pressKey(GLFW_KEY_SPACE, 0);
   EXPECT_FLOAT_EQ(c.state().settings.toneMapParams.exposureStops, e0);
   EXPECT_EQ(c.state().settings.toneMap, RenderSettings{}.toneMap);
-  EXPECT_FALSE(c.pressKey(GLFW_KEY_Z, 0));
+  EXPECT_FALSE(c.pressKey(GLFW_KEY_0, 0)) << "0 is bound to nothing";
 }
 
 TEST(Controls, MouseOrbitsAndZooms) {

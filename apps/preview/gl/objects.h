@@ -88,7 +88,7 @@ inline VertexArray makeVertexArray() {
 // output that a later pass samples.
 struct RenderTarget {
   Texture color;
-  Renderbuffer depth;
+  Texture depth;  // GL_DEPTH_COMPONENT24, sampled by depth of field (GL_NEAREST)
   Framebuffer framebuffer;
   int width = 0, height = 0;
   GLenum internalFormat = 0;
