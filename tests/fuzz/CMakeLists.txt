@@ -36,3 +36,7 @@ target_include_directories(fuzz_byte_size PRIVATE "${PROJECT_SOURCE_DIR}/apps")
 probe_fuzz_target(fuzz_detect SOURCES fuzz_detect.cpp)
 probe_fuzz_target(fuzz_convert SOURCES fuzz_convert.cpp)
 probe_fuzz_target(fuzz_ball_attribute SOURCES fuzz_ball_attribute.cpp)
+# The previewer's --script items (apps/preview/script.cpp, compiled in: the viewer library needs
+# a window system, the parser only GLFW's key codes).
+probe_fuzz_target(fuzz_script SOURCES fuzz_script.cpp "${PROJECT_SOURCE_DIR}/apps/preview/script.cpp")
+target_include_directories(fuzz_script PRIVATE "${PROJECT_SOURCE_DIR}/apps")
