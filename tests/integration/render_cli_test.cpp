@@ -67,7 +67,27 @@ struct PreviewRun {
     std::ifstream in(state);
     return nlohmann::json::parse(in);
   }
+  // The sunset probe in a hidden 320 x 200 window for two frames after `script`, writing the
+  // state file and screenshots here; `extra` adds options.
+  test::RunResult play(const std::string& script, const std::vector<std::string>& extra = {}) const {
+    std::vector<std::string> args = {"preview",      kSunset,        "--hidden", "--size",        "320x200",
+                                     "--frames",     "2",            "--state-file", state.string(), "--screenshot-dir",
+                                     shots.string(), "--script",     script};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return runProbe(args, wrapper);
+  }
 };
+
+// `probe render` of the sunset probe to a 320 x 200 linear EXR named `name` in `dir`, with
+// `args` added; the image it wrote.
+Image renderSunsetExr(const test::TempDir& dir, const std::string& name, const std::vector<std::string>& args) {
+  const fs::path out = dir / (name + ".exr");
+  std::vector<std::string> all = {"render", kSunset, "-o", out.string(), "--size", "320x200", "-q"};
+  all.insert(all.end(), args.begin(), args.end());
+  const auto r = runProbe(all);
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  return readImage(out);
+}
 
 // Samples whose codes differ between two screenshots of one size.
 std::size_t differingSamples(const fs::path& x, const fs::path& y) {
@@ -503,12 +523,8 @@ TEST(RenderCli, StreaksAndLensFlareAreOffByDefaultAndAddLightWhereTheSunIs) {
   // intensity 0 it is off (the default render, bit for bit).
   test::TempDir dir;
   auto render = [&](const std::string& name, std::vector<std::string> extra) {
-    const fs::path out = dir / (name + ".exr");
-    std::vector<std::string> args = {"render", kSunset, "-o", out.string(), "--size", "320x200", "-q", "--bloom", "0"};
-    args.insert(args.end(), extra.begin(), extra.end());
-    const auto r = runProbe(args);
-    EXPECT_EQ(r.exitCode, 0) << r.err;
-    return readImage(out);
+    extra.insert(extra.begin(), {"--bloom", "0"});
+    return renderSunsetExr(dir, name, extra);
   };
   const Image plain = render("plain", {});
   const Image zero = render("zero", {"--streaks", "0", "--flare", "0"});
@@ -535,13 +551,8 @@ TEST(RenderCli, DepthOfFieldIsOffByDefaultAndBlursWhatIsOutOfFocus) {
   // the middle of the sphere is not; without --aperture the render is the plain one, bit for bit.
   test::TempDir dir;
   auto render = [&](const std::string& name, std::vector<std::string> extra) {
-    const fs::path out = dir / (name + ".exr");
-    std::vector<std::string> args = {"render", kSunset, "-o", out.string(), "--size", "320x200", "-q",
-                                     "--material", "reflect", "--camera", "0,0,3"};
-    args.insert(args.end(), extra.begin(), extra.end());
-    const auto r = runProbe(args);
-    EXPECT_EQ(r.exitCode, 0) << r.err;
-    return readImage(out);
+    extra.insert(extra.begin(), {"--material", "reflect", "--camera", "0,0,3"});
+    return renderSunsetExr(dir, name, extra);
   };
   const Image plain = render("plain", {}), off = render("off", {"--aperture", "0", "--focus", "2"});
   EXPECT_EQ(plain.pixels, off.pixels);
@@ -564,25 +575,19 @@ TEST(PreviewCli, DepthOfFieldKeysAndClickToFocusGoThroughTheCallbacks) {
   // the focus from the camera's distance (3); F and a middle click focus on what the cursor
   // shows: the sphere's front, 2 units away, at the window's centre.
   PreviewRun run;
-  auto r = runProbe({"preview", kSunset, "--hidden", "--size", "320x200", "--frames", "2", "--state-file",
-                     run.state.string(), "--script", "V, V, Ctrl+V, Z"},
-                    run.wrapper);
+  auto r = run.play("V, V, Ctrl+V, Z");
   ASSERT_EQ(r.exitCode, 0) << r.err;
   nlohmann::json s = run.stateJson();
   EXPECT_NEAR(s["dof"]["aperture"].get<double>(), 2.8, 1e-4) << s.dump();
   EXPECT_NEAR(s["dof"]["focus"].get<double>(), 3.3, 1e-4);
   for (const char* focusOn : {"F", "click:middle"}) {
-    r = runProbe({"preview", kSunset, "--hidden", "--size", "320x200", "--frames", "2", "--state-file", run.state.string(),
-                  "--aperture", "2.8", "--script", std::string("Z, move:160:100, ") + focusOn},
-                 run.wrapper);
+    r = run.play(std::string("Z, move:160:100, ") + focusOn, {"--aperture", "2.8"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     s = run.stateJson();
     EXPECT_NEAR(s["dof"]["focus"].get<double>(), 2.0, 0.02) << focusOn << ": " << s.dump();
   }
   // The pixels: a screenshot before and after V.
-  r = runProbe({"preview", kSunset, "--hidden", "--size", "320x200", "--frames", "2", "--screenshot-dir",
-                run.shots.string(), "--script", "F10, F12, V, F12"},
-               run.wrapper);
+  r = run.play("F10, F12, V, F12");
   ASSERT_EQ(r.exitCode, 0) << r.err;
   const auto pngs = screenshots(run.shots);
   ASSERT_EQ(pngs.size(), 2u);
@@ -593,9 +598,7 @@ TEST(PreviewCli, DepthOfFieldKeysAndClickToFocusGoThroughTheCallbacks) {
 
 TEST(PreviewCli, StreakAndFlareKeysGoThroughTheCallbacksAndChangeThePixels) {
   PreviewRun run;
-  auto r = runProbe({"preview", kSunset, "--hidden", "--size", "320x200", "--frames", "2", "--state-file",
-                     run.state.string(), "--script", "U, U, Ctrl+U, Y, N, Ctrl+N, Ctrl+N, I, I, 8, Ctrl+8, Ctrl+8, 9"},
-                    run.wrapper);
+  auto r = run.play("U, U, Ctrl+U, Y, N, Ctrl+N, Ctrl+N, I, I, 8, Ctrl+8, Ctrl+8, 9");
   ASSERT_EQ(r.exitCode, 0) << r.err;
   const nlohmann::json s = run.stateJson();
   EXPECT_NEAR(s["streaks"]["intensity"].get<double>(), 0.05, 1e-6) << s.dump();  // off -> 0.05 -> 0.0625 -> 0.05
@@ -605,9 +608,7 @@ TEST(PreviewCli, StreakAndFlareKeysGoThroughTheCallbacksAndChangeThePixels) {
   EXPECT_EQ(s["flare"]["ghosts"], 3);                                             // 4 + 1 - 1 - 1
   EXPECT_NEAR(s["flare"]["halo"].get<double>(), 0.5, 1e-6);                       // 0.45 + 0.05
   // Pixels: a screenshot before, with streaks (U six times: 0.19), then with the flare too.
-  r = runProbe({"preview", kSunset, "--hidden", "--size", "320x200", "--frames", "2", "--screenshot-dir",
-                run.shots.string(), "--script", "F10, F12, U, U, U, U, U, U, F12, I, I, I, I, I, I, F12"},
-               run.wrapper);
+  r = run.play("F10, F12, U, U, U, U, U, U, F12, I, I, I, I, I, I, F12");
   ASSERT_EQ(r.exitCode, 0) << r.err;
   const auto pngs = screenshots(run.shots);
   ASSERT_EQ(pngs.size(), 3u);
