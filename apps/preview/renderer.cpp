@@ -762,8 +762,7 @@ std::optional<float> Renderer::readSceneDistance(int x, int y) const {
   glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
   gl::checkError("reading the depth under the cursor");
   if (!(depth < 1.0f)) return std::nullopt;  // the sky
-  const float n = s_->lastNear, f = s_->lastFar, z = 2 * depth - 1;
-  return 2 * n * f / (f + n - z * (f - n));
+  return display::viewDistance(depth, s_->lastNear, s_->lastFar);
 }
 
 float Renderer::lastExposureStops() const {

@@ -954,6 +954,14 @@ TEST(DepthOfField, TheThinLensCircleOfConfusion) {
   q.fNumber = 0;
   EXPECT_EQ(circleOfConfusion(q, 2.5f, 40.0f, 45, 720), 0.0f);
   EXPECT_EQ(focusDistance(DofParams{}, 3.0f, 45), 3.0f) << "0: the camera's distance to the object";
+  // The depth buffer's value back to a distance: the near plane at 0, the far plane at 1 (less a
+  // hair), the skybox at infinity; in between, a point projected by glm's perspective.
+  EXPECT_NEAR(viewDistance(0.0f, 0.05f, 100.0f), 0.05, 1e-6);
+  EXPECT_TRUE(std::isinf(viewDistance(1.0f, 0.05f, 100.0f)));
+  for (float z : {0.3f, 2.0f, 17.0f}) {
+    const float ndc = (100.05f / 99.95f) - 2 * 100 * 0.05f / (99.95f * z);  // glm::perspective's z / w
+    EXPECT_NEAR(viewDistance(0.5f * ndc + 0.5f, 0.05f, 100.0f), z, 1e-3 * z) << z;
+  }
   DofParams tooNear;
   tooNear.focus = 0.01f;
   EXPECT_NEAR(focusDistance(tooNear, 3.0f, 45), 2 * f, 1e-6);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 namespace probe::display {
@@ -19,6 +20,12 @@ std::vector<glm::vec3> dofTaps() {
     taps.emplace_back(static_cast<float>(r * std::cos(a)), static_cast<float>(r * std::sin(a)), static_cast<float>(r));
   }
   return taps;
+}
+
+float viewDistance(float depth, float nearPlane, float farPlane) {
+  if (!(depth < 1.0f)) return std::numeric_limits<float>::infinity();
+  const float z = 2 * depth - 1;
+  return 2 * nearPlane * farPlane / (farPlane + nearPlane - z * (farPlane - nearPlane));
 }
 
 float focusDistance(const DofParams& p, float cameraDistance, float fovYDegrees) {

@@ -42,6 +42,9 @@ float focalLengthMm(float fovYDegrees);
 // The gather's kDofTaps offsets on the unit disc (x, y) and their radius (z): Vogel's spiral, tap
 // i at radius sqrt((i + 0.5) / kDofTaps) and angle i x the golden angle (evenly spread).
 std::vector<glm::vec3> dofTaps();
+// The distance along the view axis of a depth-buffer value `depth` (GL's default depth range)
+// under a perspective projection with these planes; infinity for the skybox (depth 1).
+float viewDistance(float depth, float nearPlane, float farPlane);
 // The focus distance the renderer uses: `p.focus`, or `cameraDistance` when that is 0; never
 // closer than twice the focal length (a thin lens cannot focus nearer than f).
 float focusDistance(const DofParams& p, float cameraDistance, float fovYDegrees);
