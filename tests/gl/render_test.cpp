@@ -543,11 +543,15 @@ TEST_F(GlTest, StreaksMatchTheirCpuTwinGrowInTheirDirectionsAndAddTheirIntensity
   // (192 texels) holds the whole 64-texel streak on every side.
   renderer().setEnvironment(sunCube(1000, 0.6f));
   const int w = 768, h = 768;
+  // 3 directions (odd: a streak drawn the wrong way round is not another one's), and 6 (two
+  // groups of the renderer's four-at-a-time passes).
+  for (const auto& [count, angle] : {std::pair{3, 30.0f}, std::pair{6, 10.0f}}) {
+  SCOPED_TRACE(std::to_string(count) + " directions");
   RenderSettings s = plainSettings();
   s.bloomThreshold = 1.0f;
   s.streaks.intensity = 0.5f;
-  s.streaks.count = 3;  // odd: a streak drawn the wrong way round is not another one's
-  s.streaks.angleDegrees = 30;
+  s.streaks.count = count;
+  s.streaks.angleDegrees = angle;
   const Image out = renderer().renderToImage(s, w, h, OutputKind::Linear);
   const Image scene = renderer().readSceneBuffer();
   const Image gpu = flipped(addedBloom(out, scene, s.streaks.intensity));  // GL's rows, y up
@@ -587,6 +591,7 @@ TEST_F(GlTest, StreaksMatchTheirCpuTwinGrowInTheirDirectionsAndAddTheirIntensity
     EXPECT_NEAR(at200 / at40, std::pow(a, 40.0f), 0.05 * std::pow(a, 40.0f)) << "direction " << k;
     EXPECT_LT(at300, 1e-3 * at40) << "direction " << k;
     EXPECT_LT(between, 1e-3 * along(dir, 100)) << "direction " << k;
+  }
   }
 }
 
