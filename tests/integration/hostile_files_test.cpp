@@ -198,6 +198,14 @@ TEST(HostileFiles, UpstreamBlowUpsAreRefusedBeforeTheLibrariesOpenThem) {
        "OpenEXR header attribute 'channels' (chlist) declares 73 bytes, but its value takes 74"},
       {"fuzz_image_jpg/regress-jpg-app13-without-nul.jpg",
        "JPEG APP13 segment of 162 bytes has no NUL-terminated identifier"},
+      // Found by fuzz_image_jpg in a fresh clone's test run: the APP13 segment behind an APP0 of
+      // length 0, which libjpeg reads past (the walk used to stop there); ASan saw OpenImageIO's
+      // strcmp read past the segment.
+      {"fuzz_image_jpg/regress-jpg-app13-without-nul-behind-bogus-app0.jpg",
+       "JPEG APP13 segment of 162 bytes has no NUL-terminated identifier"},
+      // The same file with that segment as APP2, which OpenImageIO strcmps with "ICC_PROFILE".
+      {"fuzz_image_jpg/regress-jpg-app2-without-nul.jpg",
+       "JPEG APP2 segment of 162 bytes has no NUL-terminated identifier"},
   };
   TempDir dir;
   const long baseline = baselinePeakKiB(dir.path());

@@ -334,10 +334,10 @@ void precheckPng(const fs::path& path, FileWindow& file) {
 void precheckJpegSegment(const fs::path& path, FileWindow& file, unsigned marker, std::uint64_t at,
                          std::size_t length) {
   static const char kPhotoshop[] = "Photoshop 3.0";  // with its NUL: 14 bytes
-  if (marker == 0xE1 || marker == 0xED) {
-    // OpenImageIO 2.4.7 compares the start of every APP1 and APP13 segment with "Exif", the XMP
-    // namespace and "Photoshop 3.0" through strcmp: a segment with no NUL in it (every real
-    // identifier ends with one) is read as a C string past its end.
+  if (marker == 0xE1 || marker == 0xE2 || marker == 0xED) {
+    // OpenImageIO 2.4.7 compares the start of every APP1, APP2 and APP13 segment with "Exif",
+    // the XMP namespace, "ICC_PROFILE" and "Photoshop 3.0" through strcmp: a segment with no NUL
+    // in it (every real identifier ends with one) is read as a C string past its end.
     bool terminated = false;
     unsigned char chunk[4096];
     for (std::size_t done = 0; done < length && !terminated;) {
@@ -356,6 +356,12 @@ void precheckJpegSegment(const fs::path& path, FileWindow& file, unsigned marker
   if (marker == 0xE1 && n >= 5 && std::memcmp(b, "Exif", 5) == 0 && length < 6) {
     hostile(path, "JPEG APP1 Exif segment of " + std::to_string(length) +
                       " bytes is shorter than its 6-byte header");
+  }
+  // An ICC profile chunk: "ICC_PROFILE\0", its sequence number and count, then the data at
+  // length - 14, which OpenImageIO takes unsigned.
+  if (marker == 0xE2 && n >= 12 && std::memcmp(b, "ICC_PROFILE", 12) == 0 && length < 14) {
+    hostile(path, "JPEG APP2 ICC profile segment of " + std::to_string(length) +
+                      " bytes is shorter than its 14-byte header");
   }
   if (marker != 0xED || n < sizeof kPhotoshop || std::memcmp(b, kPhotoshop, sizeof kPhotoshop) != 0) return;
   if (length < sizeof b) {
@@ -401,7 +407,15 @@ void precheckJpeg(const fs::path& path, FileWindow& file) {
     unsigned char b[2];
     if (!file.read(at, b, 2)) return;
     const std::size_t length = be16(b);
-    if (length < 2 || length - 2 > file.left(at + 2)) return;  // libjpeg refuses these itself
+    // A length under 2 is a bogus length word: libjpeg reads no data for it and looks for the
+    // next marker right after it, so the walk goes on there (a fuzzed file hid an APP13 segment
+    // without a NUL behind an APP0 of length 0). A segment longer than the file is cut short by
+    // libjpeg's end-of-file marker: nothing behind it is read.
+    if (length < 2) {
+      at += 2;
+      continue;
+    }
+    if (length - 2 > file.left(at + 2)) return;
     precheckJpegSegment(path, file, c, at + 2, length - 2);
     at += length;
   }

@@ -6,7 +6,8 @@
 //   OpenEXR  every header attribute's size against the bytes left in the file; the chunk offset
 //            table against them too; the line or tile buffer OpenEXR sets up against the budget;
 //   PNG      every chunk's length against the bytes left (and PNG's limit of 2^31 - 1);
-//   JPEG     the APP13 Photoshop/IPTC block and the APP1 Exif header against their segments.
+//   JPEG     the APP13 Photoshop/IPTC block, the APP1 Exif and APP2 ICC headers against their
+//            segments, and a NUL in every APP1, APP2 and APP13 segment (OpenImageIO strcmps them).
 // Files without those signatures, and the problems the libraries report cleanly themselves, are
 // left to the libraries.
 #pragma once
