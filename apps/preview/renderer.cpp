@@ -486,8 +486,8 @@ void Renderer::State::renderBloom(const RenderSettings& s, int w, int h, int hdr
   // Bright pass over the HDR part only (right of a split divider the HDR buffer is not drawn).
   glBindFramebuffer(GL_FRAMEBUFFER, brightTarget.framebuffer.get());
   glViewport(0, 0, w, h);
+  glClearColor(0, 0, 0, 0);
   if (hdrWidth < w) {
-    glClearColor(0, 0, 0, 0);
     glClear(GL_COLOR_BUFFER_BIT);
     glEnable(GL_SCISSOR_TEST);
     glScissor(0, 0, hdrWidth, h);
@@ -500,16 +500,27 @@ void Renderer::State::renderBloom(const RenderSettings& s, int w, int h, int hdr
   drawFullscreen();
   glDisable(GL_SCISSOR_TEST);
 
+  // Under a split screen each level is drawn over the columns that reach the HDR side only, the
+  // rest cleared to the 0 the chain would compute there (display::bloomSplitColumns).
+  const bool split = hdrWidth < w;
+  auto limitColumns = [&](const gl::RenderTarget& level) {
+    if (!split) return;
+    glScissor(0, 0, display::bloomSplitColumns(w, hdrWidth, level.width), level.height);
+    glEnable(GL_SCISSOR_TEST);
+  };
   down.use();
   down.set("source", 0);
   const gl::RenderTarget* source = &brightTarget;
   for (gl::RenderTarget& level : levels) {
     glBindFramebuffer(GL_FRAMEBUFFER, level.framebuffer.get());
     glViewport(0, 0, level.width, level.height);
+    if (split) glClear(GL_COLOR_BUFFER_BIT);  // the clear colour is 0 (set above)
+    limitColumns(level);
     glBindTexture(GL_TEXTURE_2D, source->color.get());
     down.set("sourceTexel", glm::vec2(1.0f / static_cast<float>(source->width),
                                       1.0f / static_cast<float>(source->height)));
     drawFullscreen();
+    glDisable(GL_SCISSOR_TEST);
     source = &level;
   }
   // Streaks and flare read the chain before the upsample adds into it, and add into one lens
@@ -534,9 +545,11 @@ void Renderer::State::renderBloom(const RenderSettings& s, int w, int h, int hdr
     gl::RenderTarget& fine = levels[static_cast<std::size_t>(i)];
     glBindFramebuffer(GL_FRAMEBUFFER, fine.framebuffer.get());
     glViewport(0, 0, fine.width, fine.height);
+    limitColumns(fine);
     glBindTexture(GL_TEXTURE_2D, levels[static_cast<std::size_t>(i) + 1].color.get());
     up.set("radius", glm::vec2(1.0f / static_cast<float>(fine.width), 1.0f / static_cast<float>(fine.height)));
     drawFullscreen();
+    glDisable(GL_SCISSOR_TEST);
   }
   glDisable(GL_BLEND);
 }

@@ -780,6 +780,41 @@ TEST_F(GlTest, OneStopMoreExposureDoublesTheLinearOutput) {
   EXPECT_LE(worst, 1e-6);  // exp2(1) times the same float values: exact up to float rounding
 }
 
+// Under the split screen the chain draws only the columns that reach the HDR side
+// (display::bloomSplitColumns). Left of the divider the bloom must be the CPU twin's bloom of
+// the HDR side alone: a sun straddling the divider, a bright sky, and the HDR buffer's undrawn
+// right half still holding the unsplit render (which must not leak in). 250 wide: the levels
+// are not exact halves.
+TEST_F(GlTest, TheSplitScreensBloomIsTheHdrSidesAloneOverTheColumnsItComputes) {
+  renderer().setEnvironment(sunCube(500, 2.0f, {0.03f, 0, -1}, 2.0f));
+  const int w = 250, h = 96;
+  RenderSettings s = plainSettings();
+  s.bloom = true;
+  s.bloomIntensity = 0.5f;
+  s.bloomThreshold = 1.0f;
+  renderer().renderToImage(s, w, h, OutputKind::Linear);  // fills the whole buffer
+  s.split = true;
+  s.splitPosition = 0.5f;
+  const int splitX = w / 2;
+  const Image out = renderer().renderToImage(s, w, h, OutputKind::Linear);
+  const Image scene = renderer().readSceneBuffer();
+  const Image gpu = addedBloom(out, scene, s.bloomIntensity);
+  const Image cpu = display::computeBloom(scene, s.bloomThreshold, splitX);
+  const Image leaky = display::computeBloom(scene, s.bloomThreshold);
+  double peak = 0, leak = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < splitX; ++x) {
+      peak = std::max(peak, double(cpu.at(x, y, 1)));
+      leak = std::max(leak, std::abs(double(leaky.at(x, y, 1)) - cpu.at(x, y, 1)));
+    }
+  ASSERT_GT(leak, 0.05 * peak) << "the right half's light would show if it leaked";
+  // Half-float levels, as in the unsplit comparison.
+  const auto d = compareImages(gpu, cpu, 2e-3 * peak, [&](int x, int) { return x < splitX; });
+  std::printf("split bloom: worst %.3g of the peak against the twin; unmasked would differ by %.3g\n",
+              d.worst / peak, leak / peak);
+  EXPECT_IMAGES_CLOSE(d, 2e-3 * peak, 0.0, 2e-3 * peak);
+}
+
 TEST_F(GlTest, TheHdrBufferKeepsValuesAboveOneAndTheLdrSideIsTheEightBitPhotograph) {
   // A sky from 1/16 to 16 (values on both sides of 1), its 8-bit photograph taken at -1 stop. The
   // LDR side must show, pixel by pixel, what that photograph holds: the HDR render's value v

@@ -601,6 +601,54 @@ TEST(Bloom, ConservesTheBrightPassEnergy) {
   }
 }
 
+// The split screen's chain computes only the columns that reach its HDR side
+// (bloomSplitColumns). Left of the divider that must be the bloom of the HDR side alone, bit for
+// bit: every level's lit texels lie in the columns computed, and everything the tent and the
+// final tap read is computed. Sizes whose levels are not exact halves (250, 97) and dividers at,
+// beside and far from level boundaries; a scene lit on both sides, so that the LDR side's light
+// would show if it leaked.
+TEST(Bloom, TheSplitScreensChainComputesOnlyTheColumnsThatReachTheHdrSide) {
+  for (auto [w, h] : {std::array<int, 2>{250, 96}, {97, 80}, {256, 64}}) {
+    Image scene = blackImage(w, h);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x)  // texels lit far over the threshold, in every column
+        if ((x * 7 + y * 3) % 5 == 0) setTexel(scene, x, y, glm::vec3(40.0f + static_cast<float>(x % 11), 30.0f, 9.0f));
+    for (int hdrWidth : {w / 2, w / 2 + 1, w / 3, 17, w - 3, 1}) {
+      Image hdrOnly = scene;
+      for (int y = 0; y < h; ++y)
+        for (int x = hdrWidth; x < w; ++x) setTexel(hdrOnly, x, y, glm::vec3(0.0f));
+      const Image want = computeBloom(hdrOnly, 1.0f);
+      const Image got = computeBloom(scene, 1.0f, hdrWidth);
+      const Image leaky = computeBloom(scene, 1.0f);
+      double worst = 0, leak = 0, beyond = 0;
+      for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+          for (int k = 0; k < 3; ++k) {
+            if (x >= hdrWidth) {
+              beyond = std::max(beyond, static_cast<double>(std::abs(got.at(x, y, k))));
+              continue;
+            }
+            worst = std::max(worst, static_cast<double>(std::abs(got.at(x, y, k) - want.at(x, y, k))));
+            leak = std::max(leak, static_cast<double>(std::abs(leaky.at(x, y, k) - want.at(x, y, k))));
+          }
+      int computed = 0, all = 0;
+      for (const auto& [lw, lh] : bloomLevelSizes(w, h)) {
+        computed += bloomSplitColumns(w, hdrWidth, lw) * lh;
+        all += lw * lh;
+      }
+      EXPECT_EQ(worst, 0.0) << w << "x" << h << " divider at " << hdrWidth;
+      EXPECT_EQ(beyond, 0.0) << "no bloom on the LDR side";
+      EXPECT_GT(leak, 0.1) << "the LDR side's light reaches the HDR side when not masked";
+      if (hdrWidth == w / 2)
+        std::printf("%dx%d split at %d: %d of %d level texels computed\n", w, h, hdrWidth, computed, all);
+    }
+  }
+  EXPECT_EQ(bloomSplitColumns(1280, 1280, 640), 640);
+  EXPECT_EQ(bloomSplitColumns(1280, 640, 320), 160 + kBloomSplitMargin);
+  EXPECT_EQ(bloomSplitColumns(250, 125, 15), 8 + kBloomSplitMargin);  // 7.5 rounded up
+  EXPECT_EQ(bloomSplitColumns(1280, 1279, 20), 20);
+}
+
 TEST(Bloom, NothingAtOrBelowTheThreshold) {
   Image scene = blob(64, 64, 20.0f, 40.0f, 10.0f, 3.0f);
   float threshold = 0;

@@ -87,13 +87,14 @@ glm::vec3 sampleBilinear(const Image& image, float x, float y) {
   return out;
 }
 
-Image bloomDownsample(const Image& src, int dstWidth, int dstHeight) {
+Image bloomDownsample(const Image& src, int dstWidth, int dstHeight, int columns) {
   requireRgb(src, "bloom downsample");
   Image dst(dstWidth, dstHeight, 3);
   const float sx = static_cast<float>(src.width) / static_cast<float>(dstWidth);
   const float sy = static_cast<float>(src.height) / static_cast<float>(dstHeight);
+  const int n = columns < 0 ? dstWidth : std::min(columns, dstWidth);
   for (int j = 0; j < dstHeight; ++j)
-    for (int i = 0; i < dstWidth; ++i) {
+    for (int i = 0; i < n; ++i) {
       const float px = (static_cast<float>(i) + 0.5f) * sx;
       const float py = (static_cast<float>(j) + 0.5f) * sy;
       glm::vec3 sum(0.0f);
@@ -103,15 +104,16 @@ Image bloomDownsample(const Image& src, int dstWidth, int dstHeight) {
   return dst;
 }
 
-Image bloomUpsampleTent(const Image& coarse, int dstWidth, int dstHeight) {
+Image bloomUpsampleTent(const Image& coarse, int dstWidth, int dstHeight, int columns) {
   requireRgb(coarse, "bloom upsample");
   Image dst(dstWidth, dstHeight, 3);
+  const int n = columns < 0 ? dstWidth : std::min(columns, dstWidth);
   // One destination texel in coarse texels: the tent spans the destination's own footprint.
   const float rx = static_cast<float>(coarse.width) / static_cast<float>(dstWidth);
   const float ry = static_cast<float>(coarse.height) / static_cast<float>(dstHeight);
   constexpr float kTent[3] = {1.0f, 2.0f, 1.0f};
   for (int j = 0; j < dstHeight; ++j)
-    for (int i = 0; i < dstWidth; ++i) {
+    for (int i = 0; i < n; ++i) {
       const float px = (static_cast<float>(i) + 0.5f) * rx;
       const float py = (static_cast<float>(j) + 0.5f) * ry;
       glm::vec3 sum(0.0f);
@@ -125,20 +127,32 @@ Image bloomUpsampleTent(const Image& coarse, int dstWidth, int dstHeight) {
   return dst;
 }
 
-std::vector<Image> bloomPyramid(const Image& level0) {
+int bloomSplitColumns(int width, int hdrWidth, int levelWidth) {
+  if (hdrWidth < 0 || hdrWidth >= width) return levelWidth;
+  const auto c = (static_cast<long long>(hdrWidth) * levelWidth + width - 1) / width;
+  return static_cast<int>(std::min<long long>(levelWidth, c + kBloomSplitMargin));
+}
+
+std::vector<Image> bloomPyramid(const Image& level0, int hdrWidth) {
   requireRgb(level0, "bloom pyramid");
   std::vector<Image> levels;
   for (const auto& [w, h] : bloomLevelSizes(level0.width, level0.height))
-    levels.push_back(bloomDownsample(levels.empty() ? level0 : levels.back(), w, h));
+    levels.push_back(bloomDownsample(levels.empty() ? level0 : levels.back(), w, h,
+                                     bloomSplitColumns(level0.width, hdrWidth, w)));
   return levels;
 }
 
-Image computeBloom(const Image& scene, float threshold) {
-  const Image level0 = brightPassImage(scene, threshold);
-  std::vector<Image> levels = bloomPyramid(level0);
+Image computeBloom(const Image& scene, float threshold, int hdrWidth) {
+  const bool split = hdrWidth >= 0 && hdrWidth < scene.width;
+  Image level0 = brightPassImage(scene, threshold);
+  if (split)  // the renderer's bright pass draws the HDR side only
+    for (int y = 0; y < level0.height; ++y)
+      for (int x = hdrWidth; x < level0.width; ++x) store(level0, x, y, glm::vec3(0.0f));
+  std::vector<Image> levels = bloomPyramid(level0, hdrWidth);
   // Each level carries the bright pass's energy; summing all N and dividing by N keeps it.
   for (std::size_t i = levels.size() - 1; i-- > 0;) {
-    const Image up = bloomUpsampleTent(levels[i + 1], levels[i].width, levels[i].height);
+    const Image up = bloomUpsampleTent(levels[i + 1], levels[i].width, levels[i].height,
+                                       bloomSplitColumns(scene.width, hdrWidth, levels[i].width));
     for (std::size_t k = 0; k < up.pixels.size(); ++k) levels[i].pixels[k] += up.pixels[k];
   }
   // The last step to full resolution is one bilinear tap (the composite pass does it at every
@@ -148,7 +162,7 @@ Image computeBloom(const Image& scene, float threshold) {
   const float sx = static_cast<float>(levels.front().width) / static_cast<float>(scene.width);
   const float sy = static_cast<float>(levels.front().height) / static_cast<float>(scene.height);
   for (int y = 0; y < scene.height; ++y)
-    for (int x = 0; x < scene.width; ++x) {
+    for (int x = 0; x < (split ? hdrWidth : scene.width); ++x) {
       const glm::vec3 v = sampleBilinear(levels.front(), (static_cast<float>(x) + 0.5f) * sx,
                                          (static_cast<float>(y) + 0.5f) * sy);
       float* p = bloom.pixel(x, y);

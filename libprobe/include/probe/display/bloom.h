@@ -30,12 +30,31 @@ Image brightPassImage(const Image& scene, float threshold);
 // GL_LINEAR + GL_CLAMP_TO_EDGE at continuous texel position (x, y).
 glm::vec3 sampleBilinear(const Image& image, float x, float y);
 
-Image bloomDownsample(const Image& src, int dstWidth, int dstHeight);
-Image bloomUpsampleTent(const Image& coarse, int dstWidth, int dstHeight);
-// Levels 1..N of the downsample chain from a full-resolution bright-pass image.
-std::vector<Image> bloomPyramid(const Image& level0);
+// Both compute the destination's first `columns` columns (all when negative) and leave the
+// rest 0.
+Image bloomDownsample(const Image& src, int dstWidth, int dstHeight, int columns = -1);
+Image bloomUpsampleTent(const Image& coarse, int dstWidth, int dstHeight, int columns = -1);
+// The split screen blooms its HDR side only, the first hdrWidth of width columns: the bright
+// pass is 0 right of them, and the LDR side reads no bloom. The chain then computes only the
+// first bloomSplitColumns(width, hdrWidth, levelWidth) columns of each level, the divider's
+// place on the level, c = hdrWidth * levelWidth / width, rounded up, plus kBloomSplitMargin:
+//  - the 13-tap chain carries light at most 2.5 texels of a level past c (each step reaches
+//    (e + 3.5) / s - 0.5 from its source's last lit texel e, s >= 2 the scale), so every texel
+//    left out is 0 exactly;
+//  - the tent reads the coarser level at most 3 texels past its c, and the composite's bilinear
+//    tap level 1 at most 1 past its c, so what they read is computed.
+// All columns (levelWidth) when hdrWidth >= width or is negative.
+constexpr int kBloomSplitMargin = 4;
+int bloomSplitColumns(int width, int hdrWidth, int levelWidth);
+
+// Levels 1..N of the downsample chain from a full-resolution bright-pass image; hdrWidth: the
+// split screen's columns (bloomSplitColumns), -1 for all.
+std::vector<Image> bloomPyramid(const Image& level0, int hdrWidth = -1);
+
 // The bloom image at the scene's size; the renderer composites scene + intensity * bloom.
-Image computeBloom(const Image& scene, float threshold);
+// hdrWidth < scene.width: the split screen's bloom (see bloomSplitColumns), 0 from column
+// hdrWidth on, computed over the columns the renderer computes.
+Image computeBloom(const Image& scene, float threshold, int hdrWidth = -1);
 
 // Sum of one channel's values times the texel area, the area of a texel of a
 // fullWidth x fullHeight image being 1: equal for every level of an energy-conserving chain.
