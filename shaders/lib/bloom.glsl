@@ -29,16 +29,38 @@ vec3 bloomDownsample13(sampler2D src, vec2 uv, vec2 srcTexel) {
     return sum;
 }
 
+// One axis of the tent: the three bilinear taps at p - r, p, p + r (coarse texels, r <= 0.5)
+// with weights 1/4, 1/2, 1/4 put their weight on three adjacent texels at most, base .. base + 2
+// (they span 2r <= 1 texel). Two bilinear taps give those three weights exactly: the first takes
+// texel base and a share x of base + 1, the second the rest of base + 1 and base + 2. Returns
+// (position 1, weight 1, position 2, weight 2), positions in coarse texels.
+vec4 tentAxis(float p, float r) {
+    float base = floor(p - r - 0.5);
+    vec3 w = vec3(0.0);
+    for (int t = 0; t < 3; ++t) {
+        float q = p + float(t - 1) * r - 0.5;
+        float i = floor(q);
+        float f = q - i;
+        float s = i - base;  // 0 or 1
+        float wt = t == 1 ? 0.5 : 0.25;
+        w += wt * vec3((1.0 - s) * (1.0 - f), (1.0 - s) * f + s * (1.0 - f), s * f);
+    }
+    float x = w.y * w.x / (w.x + w.z);  // w.x > 0: the first tap always weighs on base
+    float w1 = w.x + x, w2 = w.y - x + w.z;
+    return vec4(base + 0.5 + x / w1, w1, base + 1.5 + (w2 > 0.0 ? w.z / w2 : 0.0), w2);
+}
+
 // uv: the destination texel's centre (normalized); radius: one destination texel, 1 / dst size.
+// The 3x3 tent of bilinear taps at uv + {-1, 0, 1} radius (CPU twin: display::bloomUpsampleTent),
+// as 2 x 2 bilinear taps (the tent is separable; see tentAxis).
 vec3 bloomUpsampleTent(sampler2D coarse, vec2 uv, vec2 radius) {
-    vec3 sum = texture(coarse, uv + vec2(-1.0, -1.0) * radius).rgb * 0.0625;
-    sum += texture(coarse, uv + vec2(0.0, -1.0) * radius).rgb * 0.125;
-    sum += texture(coarse, uv + vec2(1.0, -1.0) * radius).rgb * 0.0625;
-    sum += texture(coarse, uv + vec2(-1.0, 0.0) * radius).rgb * 0.125;
-    sum += texture(coarse, uv).rgb * 0.25;
-    sum += texture(coarse, uv + vec2(1.0, 0.0) * radius).rgb * 0.125;
-    sum += texture(coarse, uv + vec2(-1.0, 1.0) * radius).rgb * 0.0625;
-    sum += texture(coarse, uv + vec2(0.0, 1.0) * radius).rgb * 0.125;
-    sum += texture(coarse, uv + vec2(1.0, 1.0) * radius).rgb * 0.0625;
+    vec2 size = vec2(textureSize(coarse, 0));
+    vec2 p = uv * size, r = radius * size;
+    vec4 ax = tentAxis(p.x, r.x), ay = tentAxis(p.y, r.y);
+    vec2 inv = 1.0 / size;
+    vec3 sum = texture(coarse, vec2(ax.x, ay.x) * inv).rgb * (ax.y * ay.y);
+    sum += texture(coarse, vec2(ax.z, ay.x) * inv).rgb * (ax.w * ay.y);
+    sum += texture(coarse, vec2(ax.x, ay.z) * inv).rgb * (ax.y * ay.w);
+    sum += texture(coarse, vec2(ax.z, ay.z) * inv).rgb * (ax.w * ay.w);
     return sum;
 }
