@@ -1,5 +1,6 @@
 #version 330 core
 #include "lib/materials.glsl"
+#include "lib/bright_output.glsl"
 // PROBE_MATERIAL: the material, fixed per compiled variant (a software rasteriser runs every
 // branch of a uniform switch); without it the `material` uniform chooses. PROBE_PBR: the
 // image-based-lighting variant (MATERIAL_PBR), with its own samplers and uniforms.
@@ -8,7 +9,7 @@
 #endif
 in vec3 worldPosition;
 in vec3 worldNormal;
-out vec4 color;
+layout(location = 0) out vec4 color;
 uniform samplerCube environment;
 uniform vec3 eye;
 uniform vec3 materialColor;
@@ -40,4 +41,5 @@ void main() {
   color = vec4(shadeMaterial(PROBE_MATERIAL, I, N, environment, materialColor, reflectFactor, eta, etaRgb,
                              fresnelBias, fresnelScale, fresnelPower), 1.0);
 #endif
+  writeBright(color.rgb);
 }

@@ -153,7 +153,7 @@ class PassClock {
 }  // namespace
 
 struct Renderer::State {
-  gl::Program skybox, bright, down, up, luminance, adapt, streak, flare, dofPrepare, dofBlur;
+  gl::Program skybox, skyboxBright, down, up, luminance, adapt, streak, flare, dofPrepare, dofBlur;
   // Variants by #define, compiled on first use: per material, and per tone map / bloom /
   // output kind (OCIO: per bloom and output).
   std::map<int, gl::Program> meshVariants;
@@ -182,6 +182,9 @@ struct Renderer::State {
   float ldrExposureStops = 0;
 
   gl::RenderTarget sceneHdr, sceneLdr, brightTarget, output;
+  // sceneHdr's colour and depth with brightTarget as a second attachment: the scene passes write
+  // bloom's bright pass themselves (lib/bright_output.glsl).
+  gl::Framebuffer sceneBrightFramebuffer;
   std::vector<gl::RenderTarget> levels;  // bloom levels 1..N
   // At streakSourceLevel's size: the streak passes' ping-pong pair, and the lens image, where the
   // streaks' last passes and the flare add their light already scaled by their intensities.
@@ -203,13 +206,15 @@ struct Renderer::State {
   bool lastAuto = false;
 
   void ensureTargets(int w, int h, bool split);
-  const gl::Program& meshProgram(display::Material m) {
+  const gl::Program& meshProgram(display::Material m, bool brightOutput = false) {
     if (m == display::Material::ChromeGrey) m = display::Material::Pbr;  // two Pbr balls
-    auto it = meshVariants.find(static_cast<int>(m));
+    const int key = 2 * static_cast<int>(m) + (brightOutput ? 1 : 0);
+    auto it = meshVariants.find(key);
     if (it == meshVariants.end()) {
       std::vector<std::string> defines = {"PROBE_MATERIAL " + std::to_string(static_cast<int>(m))};
       if (m == display::Material::Pbr) defines.push_back("PROBE_PBR");
-      it = meshVariants.emplace(static_cast<int>(m), makeProgram("mesh.vert", "mesh.frag", defines)).first;
+      if (brightOutput) defines.push_back("PROBE_BRIGHT_OUTPUT");
+      it = meshVariants.emplace(key, makeProgram("mesh.vert", "mesh.frag", defines)).first;
     }
     return it->second;
   }
@@ -256,8 +261,9 @@ struct Renderer::State {
     glBindVertexArray(emptyVao.get());
     glDrawArrays(GL_TRIANGLES, 0, 3);
   }
+  // brightOutput: the HDR side, writing bloom's bright pass into brightTarget too.
   void drawScene(const RenderSettings& s, int w, int h, bool ldrSide, const gl::RenderTarget& target,
-                 int x0, int x1, double& meshMs, double& skyMs);
+                 int x0, int x1, bool brightOutput, double& meshMs, double& skyMs);
   void renderBloom(const RenderSettings& s, int w, int h, int hdrWidth, bool bloomOn, bool streaksOn, bool flareOn);
   void renderStreaks(const RenderSettings& s);
   void renderDof(const RenderSettings& s, int w, int h, float focus, float cocScale);
@@ -266,9 +272,20 @@ struct Renderer::State {
 };
 
 void Renderer::State::ensureTargets(int w, int h, bool split) {
-  sceneHdr.ensure(w, h, GL_RGBA16F, true, GL_LINEAR);
+  const bool sceneNew = sceneHdr.ensure(w, h, GL_RGBA16F, true, GL_LINEAR);
   if (split) sceneLdr.ensure(w, h, GL_RGBA8, true, GL_NEAREST);
-  brightTarget.ensure(w, h, GL_RGBA16F, false, GL_LINEAR);
+  if (brightTarget.ensure(w, h, GL_RGBA16F, false, GL_LINEAR) || sceneNew || !sceneBrightFramebuffer) {
+    sceneBrightFramebuffer = gl::makeFramebuffer();
+    glBindFramebuffer(GL_FRAMEBUFFER, sceneBrightFramebuffer.get());
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, sceneHdr.color.get(), 0);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_TEXTURE_2D, brightTarget.color.get(), 0);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, sceneHdr.depth.get(), 0);
+    const GLenum buffers[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+    glDrawBuffers(2, buffers);
+    const GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    if (status != GL_FRAMEBUFFER_COMPLETE) throw Error("OpenGL: the scene's bright-pass framebuffer is incomplete");
+  }
   const auto sizes = display::bloomLevelSizes(w, h);
   levels.resize(sizes.size());
   for (std::size_t i = 0; i < sizes.size(); ++i)
@@ -298,8 +315,8 @@ void Renderer::State::ensureTargets(int w, int h, bool split) {
 }
 
 void Renderer::State::drawScene(const RenderSettings& s, int w, int h, bool ldrSide,
-                                const gl::RenderTarget& target, int x0, int x1, double& meshMs,
-                                double& skyMs) {
+                                const gl::RenderTarget& target, int x0, int x1, bool brightOutput,
+                                double& meshMs, double& skyMs) {
   const GLuint cube = ldrSide ? ldrCube.get() : hdrCube.get();
   const bool lit = display::usesImageBasedLighting(s.material);
   const bool balls = s.material == display::Material::ChromeGrey;
@@ -309,8 +326,13 @@ void Renderer::State::drawScene(const RenderSettings& s, int w, int h, bool ldrS
   if (lit) ensureDfg();
   if (balls && !ballVao) ballIndexCount = uploadMesh(makeSphere(128, 64), ballVao, ballVertices, ballIndices);
   PassClock clock(profiling);
-  glBindFramebuffer(GL_FRAMEBUFFER, target.framebuffer.get());
+  glBindFramebuffer(GL_FRAMEBUFFER, brightOutput ? sceneBrightFramebuffer.get() : target.framebuffer.get());
   glViewport(0, 0, w, h);
+  if (brightOutput && (x0 > 0 || x1 < w)) {
+    // Outside the drawn columns the bright pass is 0 (the chain reads it there).
+    const GLfloat zero[4] = {0, 0, 0, 0};
+    glClearBufferfv(GL_COLOR, 1, zero);
+  }
   glEnable(GL_SCISSOR_TEST);
   glScissor(x0, 0, x1 - x0, h);
   glClear(GL_DEPTH_BUFFER_BIT);
@@ -325,8 +347,9 @@ void Renderer::State::drawScene(const RenderSettings& s, int w, int h, bool ldrS
   if (s.showMesh && (meshIndexCount > 0 || balls)) {
     glDepthFunc(GL_LESS);
     glDepthMask(GL_TRUE);
-    const gl::Program& mesh = meshProgram(s.material);
+    const gl::Program& mesh = meshProgram(s.material, brightOutput);
     mesh.use();
+    if (brightOutput) mesh.set("brightThreshold", s.bloomThreshold);
     mesh.set("environment", 0);
     mesh.set("viewProjection", projection * view);
     mesh.set("eye", s.camera.eye());
@@ -385,9 +408,13 @@ void Renderer::State::drawScene(const RenderSettings& s, int w, int h, bool ldrS
   meshMs += clock.lap();
   glDepthFunc(GL_LEQUAL);
   glDepthMask(GL_FALSE);
-  skybox.use();
-  skybox.set("environment", 0);
-  skybox.set("inverseViewProjection", glm::inverse(projection * glm::mat4(glm::mat3(view))));
+  if (brightOutput && skyboxBright.get() == 0)
+    skyboxBright = makeProgram("fullscreen.vert", "skybox.frag", {"PROBE_BRIGHT_OUTPUT"});
+  const gl::Program& sky = brightOutput ? skyboxBright : skybox;
+  sky.use();
+  if (brightOutput) sky.set("brightThreshold", s.bloomThreshold);
+  sky.set("environment", 0);
+  sky.set("inverseViewProjection", glm::inverse(projection * glm::mat4(glm::mat3(view))));
   drawFullscreen();
   glDepthMask(GL_TRUE);
   glDisable(GL_DEPTH_TEST);
@@ -483,22 +510,10 @@ void Renderer::State::renderFlare(const RenderSettings& s, int w, int h) {
 
 void Renderer::State::renderBloom(const RenderSettings& s, int w, int h, int hdrWidth, bool bloomOn, bool streaksOn,
                                   bool flareOn) {
-  // Bright pass over the HDR part only (right of a split divider the HDR buffer is not drawn).
-  glBindFramebuffer(GL_FRAMEBUFFER, brightTarget.framebuffer.get());
-  glViewport(0, 0, w, h);
+  // The bright pass is in brightTarget already, written by the HDR side's scene passes (0 right
+  // of a split divider).
   glClearColor(0, 0, 0, 0);
-  if (hdrWidth < w) {
-    glClear(GL_COLOR_BUFFER_BIT);
-    glEnable(GL_SCISSOR_TEST);
-    glScissor(0, 0, hdrWidth, h);
-  }
-  bright.use();
   glActiveTexture(GL_TEXTURE0);
-  glBindTexture(GL_TEXTURE_2D, sceneHdr.color.get());
-  bright.set("scene", 0);
-  bright.set("threshold", s.bloomThreshold);
-  drawFullscreen();
-  glDisable(GL_SCISSOR_TEST);
 
   // Under a split screen each level is drawn over the columns that reach the HDR side only, the
   // rest cleared to the 0 the chain would compute there (display::bloomSplitColumns).
@@ -595,7 +610,6 @@ Renderer::Renderer() : s_(std::make_unique<State>()) {
   // others compile on first use (each is tens of milliseconds on llvmpipe, and one render uses
   // one material). The GL tests draw every variant.
   s_->meshProgram(RenderSettings{}.material);
-  s_->bright = makeProgram("fullscreen.vert", "bloom_bright.frag");
   s_->down = makeProgram("fullscreen.vert", "bloom_down.frag");
   s_->up = makeProgram("fullscreen.vert", "bloom_up.frag");
   s_->streak = makeProgram("fullscreen.vert", "streak.frag");
@@ -678,14 +692,15 @@ void Renderer::render(const RenderSettings& s, int w, int h, double dt, unsigned
   st.ensureTargets(w, h, s.split);
   const int splitX = s.split ? std::clamp(static_cast<int>(std::lround(s.splitPosition * static_cast<float>(w))), 0, w) : w;
 
-  st.drawScene(s, w, h, false, st.sceneHdr, 0, std::max(splitX, 1), st.times.mesh, st.times.skybox);
-  if (s.split && splitX < w) st.drawScene(s, w, h, true, st.sceneLdr, splitX, w, st.times.mesh, st.times.skybox);
-
-  PassClock clock(st.profiling);
   const bool bloom = s.bloom && s.bloomIntensity > 0 && splitX > 0;
   const bool streaks = s.streaks.intensity > 0 && s.streaks.count > 0 && splitX > 0;
   const bool flare = s.flare.intensity > 0 && splitX > 0;
-  if (bloom || streaks || flare) st.renderBloom(s, w, h, splitX, bloom, streaks, flare);
+  const bool brightPass = bloom || streaks || flare;
+  st.drawScene(s, w, h, false, st.sceneHdr, 0, std::max(splitX, 1), brightPass, st.times.mesh, st.times.skybox);
+  if (s.split && splitX < w) st.drawScene(s, w, h, true, st.sceneLdr, splitX, w, false, st.times.mesh, st.times.skybox);
+
+  PassClock clock(st.profiling);
+  if (brightPass) st.renderBloom(s, w, h, splitX, bloom, streaks, flare);
   st.times.bloom = clock.lap() - st.times.streaks - st.times.flare;
   if (s.autoExposure) st.renderExposure(s, std::max(splitX, 1), w, dt);
   st.times.exposure = clock.lap();

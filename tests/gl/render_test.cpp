@@ -469,6 +469,31 @@ TEST_F(GlTest, BloomMatchesItsCpuTwinSpreadsSymmetricallyAndAddsItsIntensity) {
               s.bloomIntensity, asymmetry / peak);
 }
 
+// The scene passes write the bright pass themselves (lib/bright_output.glsl): the mesh's pixels
+// too. A chrome sphere reflecting a sun and a bright sky, over a dim background: the bloom must
+// be the CPU twin's bloom of what the screen shows, mesh and sky alike.
+TEST_F(GlTest, TheMeshPassWritesTheBrightPassOfWhatItShows) {
+  renderer().setEnvironment(sunCube(800, 4.0f, {0.3f, 0.4f, 1.0f}, 0.5f, 128));
+  renderer().setMesh(preview::makeSphere(96, 48));
+  const int w = 192, h = 128;
+  RenderSettings s = plainSettings();
+  s.showMesh = true;
+  s.material = display::Material::Reflect;
+  s.bloom = true;
+  s.bloomIntensity = 0.5f;
+  s.bloomThreshold = 1.0f;
+  const Image out = renderer().renderToImage(s, w, h, OutputKind::Linear);
+  const Image scene = renderer().readSceneBuffer();
+  const Image gpu = addedBloom(out, scene, s.bloomIntensity);
+  const Image cpu = display::computeBloom(scene, s.bloomThreshold);
+  double peak = 0;
+  for (float v : cpu.pixels) peak = std::max(peak, double(v));
+  ASSERT_GT(peak, 1.0) << "the sphere's reflection of the sun must bloom";
+  const auto d = compareImages(gpu, cpu, 2e-3 * peak);
+  std::printf("mesh bloom: peak %.3g, worst %.3g of it against the twin\n", peak, d.worst / peak);
+  EXPECT_IMAGES_CLOSE(d, 2e-3 * peak, 0.0, 2e-3 * peak);
+}
+
 TEST_F(GlTest, NothingBelowTheThresholdBlooms) {
   // Everything at or below the threshold (the sky 0.9, the "sun" exactly 1.0).
   renderer().setEnvironment(sunCube(1.0f, 10.0f, {0, 0, -1}, 0.9f));
