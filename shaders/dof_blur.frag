@@ -10,7 +10,7 @@ out vec4 blurred;  // premultiplied: the composite takes scene x (1 - a) + rgb
 uniform sampler2D prepared;
 uniform float reach;   // half-resolution pixels
 uniform float maxRadius;
-const int kTaps = 24;  // probe::display::kDofTaps
+const int kTaps = 16;  // probe::display::kDofTaps
 // The spiral on the unit disc, made once on the CPU (display::dofTaps): tap i at radius
 // z = sqrt((i + 0.5) / kTaps), angle i x the golden angle.
 uniform vec3 taps[kTaps];

@@ -29,7 +29,7 @@ namespace probe::display {
 
 constexpr float kSensorHeightMm = 24;  // full frame
 constexpr float kDofUnitMm = 100;      // one scene unit
-constexpr int kDofTaps = 24;
+constexpr int kDofTaps = 16;
 constexpr float kDofMaxRadiusPixels = 24;  // the gather's largest radius, full-resolution pixels
 constexpr float kDofNearReachPixels = 4;   // how far a near field spreads over texels in focus (half resolution)
 
