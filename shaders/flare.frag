@@ -1,6 +1,6 @@
 #version 330 core
-// Pseudo lens flare (Chapman): ghosts mirrored through the centre and a halo, from a level of
-// bloom's downsample chain. See lib/lens.glsl and probe/display/lens.h.
+// Pseudo lens flare (Chapman): ghosts mirrored through the centre and a halo, from the effects'
+// eighth-resolution image of the bright pass. See lib/lens.glsl and probe/display/lens.h.
 #include "lib/lens.glsl"
 in vec2 uv;
 out vec4 color;

@@ -153,7 +153,7 @@ class PassClock {
 }  // namespace
 
 struct Renderer::State {
-  gl::Program skybox, skyboxBright, down, up, luminance, adapt, streak, flare, dofPrepare, dofBlur;
+  gl::Program skybox, skyboxBright, down, up, lensDown, luminance, adapt, streak, flare, dofPrepare, dofBlur;
   // Variants by #define, compiled on first use: per material, and per tone map / bloom /
   // output kind (OCIO: per bloom and output).
   std::map<int, gl::Program> meshVariants;
@@ -186,9 +186,11 @@ struct Renderer::State {
   // bloom's bright pass themselves (lib/bright_output.glsl).
   gl::Framebuffer sceneBrightFramebuffer;
   std::vector<gl::RenderTarget> levels;  // bloom levels 1..N
-  // At streakSourceLevel's size: the streak passes' ping-pong pair, and the lens image, where the
-  // streaks' last passes and the flare add their light already scaled by their intensities.
-  gl::RenderTarget streakPing, streakPong, lensImage;
+  // At streakSourceLevel's size: the effects' image of the bright pass, the streak passes'
+  // ping-pong pair, and the lens image, where the streaks' last passes and the flare add their
+  // light already scaled by their intensities; at flareSourceLevel's, the flare's source when
+  // smaller (display/lens.h).
+  gl::RenderTarget lensSource, streakPing, streakPong, lensImage, flareSourceTarget;
   // Depth of field at half resolution: the prepared scene (colour, signed radius) and the blurred
   // far and near fields, premultiplied.
   gl::RenderTarget dofPrepared, dofBlurred;
@@ -291,8 +293,10 @@ void Renderer::State::ensureTargets(int w, int h, bool split) {
   for (std::size_t i = 0; i < sizes.size(); ++i)
     levels[i].ensure(sizes[i][0], sizes[i][1], GL_RGBA16F, false, GL_LINEAR);
   const auto& lens = sizes[static_cast<std::size_t>(display::streakSourceLevel(static_cast<int>(sizes.size())))];
-  for (gl::RenderTarget* t : {&streakPing, &streakPong, &lensImage})
+  for (gl::RenderTarget* t : {&lensSource, &streakPing, &streakPong, &lensImage})
     t->ensure(lens[0], lens[1], GL_RGBA16F, false, GL_LINEAR);
+  const auto& flareSize = sizes[static_cast<std::size_t>(display::flareSourceLevel(static_cast<int>(sizes.size())))];
+  flareSourceTarget.ensure(flareSize[0], flareSize[1], GL_RGBA16F, false, GL_LINEAR);
   if (!luminanceGrid) {
     luminanceGrid = gl::makeTexture();
     glBindTexture(GL_TEXTURE_2D, luminanceGrid.get());
@@ -456,7 +460,7 @@ void Renderer::State::renderDof(const RenderSettings& s, int w, int h, float foc
 
 void Renderer::State::renderStreaks(const RenderSettings& s) {
   // Per direction kStreakPasses passes, ping-ponging; the last one adds into the lens image.
-  const gl::RenderTarget& source = levels[static_cast<std::size_t>(display::streakSourceLevel(static_cast<int>(levels.size())))];
+  const gl::RenderTarget& source = lensSource;
   glViewport(0, 0, lensImage.width, lensImage.height);
   streak.use();
   streak.set("source", 0);
@@ -488,7 +492,19 @@ void Renderer::State::renderStreaks(const RenderSettings& s) {
 }
 
 void Renderer::State::renderFlare(const RenderSettings& s, int w, int h) {
-  const gl::RenderTarget& source = levels[static_cast<std::size_t>(display::flareSourceLevel(static_cast<int>(levels.size())))];
+  const int count = static_cast<int>(levels.size());
+  const bool own = display::flareSourceLevel(count) > display::streakSourceLevel(count);
+  if (own) {  // bloom's 13-tap step from the lens source
+    glBindFramebuffer(GL_FRAMEBUFFER, flareSourceTarget.framebuffer.get());
+    glViewport(0, 0, flareSourceTarget.width, flareSourceTarget.height);
+    down.use();
+    down.set("source", 0);
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_2D, lensSource.color.get());
+    down.set("sourceTexel", glm::vec2(1.0f / static_cast<float>(lensSource.width), 1.0f / static_cast<float>(lensSource.height)));
+    drawFullscreen();
+  }
+  const gl::RenderTarget& source = own ? flareSourceTarget : lensSource;
   glBindFramebuffer(GL_FRAMEBUFFER, lensImage.framebuffer.get());
   glViewport(0, 0, lensImage.width, lensImage.height);
   flare.use();
@@ -514,6 +530,28 @@ void Renderer::State::renderBloom(const RenderSettings& s, int w, int h, int hdr
   // of a split divider).
   glClearColor(0, 0, 0, 0);
   glActiveTexture(GL_TEXTURE0);
+  // Streaks and flare read their own quarter-resolution image of the bright pass (display/lens.h)
+  // and add into one lens image, which the composite reads with one tap.
+  PassClock clock(profiling);
+  if (streaksOn || flareOn) {
+    glBindFramebuffer(GL_FRAMEBUFFER, lensSource.framebuffer.get());
+    glViewport(0, 0, lensSource.width, lensSource.height);
+    lensDown.use();
+    lensDown.set("source", 0);
+    glBindTexture(GL_TEXTURE_2D, brightTarget.color.get());
+    lensDown.set("sourceTexel", glm::vec2(1.0f / static_cast<float>(w), 1.0f / static_cast<float>(h)));
+    lensDown.set("scale", glm::vec2(static_cast<float>(w) / static_cast<float>(lensSource.width),
+                                    static_cast<float>(h) / static_cast<float>(lensSource.height)));
+    drawFullscreen();
+    glBindFramebuffer(GL_FRAMEBUFFER, lensImage.framebuffer.get());
+    glClear(GL_COLOR_BUFFER_BIT);
+  }
+  const double sourceMs = clock.lap();  // the streaks' when on, else the flare's
+  if (streaksOn) renderStreaks(s);
+  times.streaks = clock.lap() + (streaksOn ? sourceMs : 0.0);
+  if (flareOn) renderFlare(s, w, h);
+  times.flare = clock.lap() + (streaksOn ? 0.0 : sourceMs);
+  if (!bloomOn) return;
 
   // Under a split screen each level is drawn over the columns that reach the HDR side only, the
   // rest cleared to the 0 the chain would compute there (display::bloomSplitColumns).
@@ -538,19 +576,6 @@ void Renderer::State::renderBloom(const RenderSettings& s, int w, int h, int hdr
     glDisable(GL_SCISSOR_TEST);
     source = &level;
   }
-  // Streaks and flare read the chain before the upsample adds into it, and add into one lens
-  // image, which the composite reads with one tap.
-  PassClock clock(profiling);
-  if (streaksOn || flareOn) {
-    glBindFramebuffer(GL_FRAMEBUFFER, lensImage.framebuffer.get());
-    glClearColor(0, 0, 0, 0);
-    glClear(GL_COLOR_BUFFER_BIT);
-  }
-  if (streaksOn) renderStreaks(s);
-  times.streaks = clock.lap();
-  if (flareOn) renderFlare(s, w, h);
-  times.flare = clock.lap();
-  if (!bloomOn) return;
   // Up the chain: each level adds the tent-filtered level below it (U_i = L_i + tent(U_i+1)).
   up.use();
   up.set("coarse", 0);
@@ -614,6 +639,7 @@ Renderer::Renderer() : s_(std::make_unique<State>()) {
   s_->up = makeProgram("fullscreen.vert", "bloom_up.frag");
   s_->streak = makeProgram("fullscreen.vert", "streak.frag");
   s_->flare = makeProgram("fullscreen.vert", "flare.frag");
+  s_->lensDown = makeProgram("fullscreen.vert", "lens_down.frag");
   s_->dofPrepare = makeProgram("fullscreen.vert", "dof_prepare.frag");
   s_->dofBlur = makeProgram("fullscreen.vert", "dof_blur.frag");
   s_->luminance = makeProgram("fullscreen.vert", "luminance.frag");

@@ -1,6 +1,19 @@
-// Streaks (Kawase, GDC 2003 / 2004) and pseudo lens flare (Chapman 2013), read from bloom's
-// downsample chain. CPU twins and the whole description: probe/display/lens.h. The sampler state
+// Streaks (Kawase, GDC 2003 / 2004) and pseudo lens flare (Chapman 2013), read from their own
+// reduced images of bloom's bright pass. CPU twins and the whole description: probe/display/lens.h. The sampler state
 // provides GL_LINEAR + GL_CLAMP_TO_EDGE.
+
+// The effects' own downsample of the bright pass (display::lensDownsample): a separable tent two
+// destination texels wide, by 4 x 4 bilinear taps at offsets in quarters of the scale.
+const float kLensTapOffsets[4] = float[4](-2.75, -11.0 / 12.0, 11.0 / 12.0, 2.75);
+const float kLensTapWeights[4] = float[4](2.0 / 16.0, 6.0 / 16.0, 6.0 / 16.0, 2.0 / 16.0);
+vec3 lensDownsample(sampler2D src, vec2 uv, vec2 srcTexel, vec2 scale) {
+    vec3 sum = vec3(0.0);
+    for (int b = 0; b < 4; ++b)
+        for (int a = 0; a < 4; ++a)
+            sum += texture(src, uv + vec2(kLensTapOffsets[a] * scale.x, kLensTapOffsets[b] * scale.y) * 0.25 * srcTexel).rgb *
+                   (kLensTapWeights[a] * kLensTapWeights[b]);
+    return sum;
+}
 
 // One streak pass: taps s = 0..3 at s x 4^pass texels back along `dir` (unit, texel space),
 // with weights a^(4^pass s) normalised (`weights`, made once per pass on the CPU: pow() per

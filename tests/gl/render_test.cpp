@@ -553,10 +553,12 @@ Image flipped(const Image& image) {
   return out;
 }
 
-// The level of bloom's downsample chain an effect reads, from the scene buffer, in GL's rows.
-Image chainLevel(const Image& scene, float threshold, int level) {
-  const std::vector<Image> levels = display::bloomPyramid(display::brightPassImage(flipped(scene), threshold));
-  return levels[static_cast<std::size_t>(level)];
+// The image of the bright pass an effect reads (display/lens.h), from the scene buffer, in GL's rows.
+Image streakSourceOf(const Image& scene, float threshold) {
+  return display::streakSource(display::brightPassImage(flipped(scene), threshold));
+}
+Image flareSourceOf(const Image& scene, float threshold) {
+  return display::flareSource(display::brightPassImage(flipped(scene), threshold));
 }
 
 double addedLuminance(const Image& added, int x, int y) {
@@ -580,9 +582,8 @@ TEST_F(GlTest, StreaksMatchTheirCpuTwinGrowInTheirDirectionsAndAddTheirIntensity
   const Image out = renderer().renderToImage(s, w, h, OutputKind::Linear);
   const Image scene = renderer().readSceneBuffer();
   const Image gpu = flipped(addedBloom(out, scene, s.streaks.intensity));  // GL's rows, y up
-  const int levelCount = display::bloomLevelCount(w, h);
   const Image cpu = display::magnify(
-      display::computeStreaks(chainLevel(scene, s.bloomThreshold, display::streakSourceLevel(levelCount)), s.streaks), w,
+      display::computeStreaks(streakSourceOf(scene, s.bloomThreshold), s.streaks), w,
       h, 1.0f);
   double peak = 0;
   for (float v : cpu.pixels) peak = std::max(peak, double(v));
@@ -639,7 +640,7 @@ TEST_F(GlTest, LensFlareMatchesItsCpuTwinAndPutsGhostsAtTheMirroredPositions) {
   const auto& target = sizes[static_cast<std::size_t>(display::streakSourceLevel(levelCount))];
   const float aspect = static_cast<float>(w) / static_cast<float>(h);
   auto cpuFlare = [&](const display::FlareParams& p) {
-    return display::magnify(display::computeFlare(chainLevel(scene, s.bloomThreshold, display::flareSourceLevel(levelCount)),
+    return display::magnify(display::computeFlare(flareSourceOf(scene, s.bloomThreshold),
                                                   target[0], target[1], p, aspect),
                             w, h, 1.0f);
   };
@@ -654,7 +655,7 @@ TEST_F(GlTest, LensFlareMatchesItsCpuTwinAndPutsGhostsAtTheMirroredPositions) {
   // the sun's blob in the flare's source level, weighted by the falloff^2 at each of its texels,
   // and maps it linearly (flareGhostPosition), so ghost i is centred on the image of the blob's
   // weighted centroid. Green only: red and blue are shifted apart by the chromatic offset.
-  const Image level = chainLevel(scene, s.bloomThreshold, display::flareSourceLevel(levelCount));
+  const Image level = flareSourceOf(scene, s.bloomThreshold);
   double sx = 0, sy = 0, sw = 0;
   for (int y = 0; y < level.height; ++y)
     for (int x = 0; x < level.width; ++x) {

@@ -941,6 +941,40 @@ TEST(Streaks, ThePassesComposeToKawasesKernelAlongEachDirection) {
   EXPECT_NEAR(w[2], std::pow(0.9, 8) / sum, 1e-6);
 }
 
+// The effects' own downsample (lensDownsample) at the scale 4 of a quarter-resolution image: each
+// source texel lands on its two nearest destination texels per axis with the tent's weights,
+// written out here from the tent itself (1 - |d| / 4 at the distance d of the texel's centre from
+// the destination's, over 4 per axis), so that energy is kept and a texel moving by one pixel
+// moves the image's centroid by exactly a quarter of a destination texel.
+TEST(LensSource, AQuarterResolutionTentKeepsEnergyAndMovesWithTheTexel) {
+  constexpr int kW = 64, kH = 48;
+  double worst = 0, worstShift = 0;
+  for (int sx = 20; sx < 28; ++sx) {
+    Image hot = blackImage(kW, kH);
+    setTexel(hot, sx, 21, glm::vec3(1.0f, 2.0f, 4.0f));
+    const Image d = lensDownsample(hot, kW / 4, kH / 4);
+    double sum = 0, cx = 0;
+    for (int j = 0; j < d.height; ++j)
+      for (int i = 0; i < d.width; ++i) {
+        auto tent = [](double dist) { return std::max(0.0, 1.0 - std::abs(dist) / 4.0) / 4.0; };
+        const double want = tent((sx + 0.5) - (4.0 * i + 2.0)) * tent((21 + 0.5) - (4.0 * j + 2.0));
+        worst = std::max(worst, std::abs(d.at(i, j, 0) - want));
+        sum += d.at(i, j, 0);
+        cx += d.at(i, j, 0) * (i + 0.5);
+      }
+    EXPECT_NEAR(sum * 16, 1.0, 1e-5) << "texel at " << sx << ": energy (destination texels are 16 source texels)";
+    // The centroid in destination texels is the texel's centre in source texels over 4.
+    worstShift = std::max(worstShift, std::abs(cx / sum - (sx + 0.5) / 4.0));
+  }
+  EXPECT_LT(worst, 1e-6) << "the tent's weights (float rounding of 11/12 makes 1e-7)";
+  EXPECT_LT(worstShift, 1e-5) << "the image glides with the texel";
+  // The sources' sizes: a quarter and an eighth of the screen's at 720p.
+  const Image bright = blackImage(1280, 720);
+  EXPECT_EQ(streakSource(bright).width, 320);
+  EXPECT_EQ(flareSource(bright).width, 160);
+  EXPECT_EQ(flareSource(bright).height, 90);
+}
+
 TEST(LensFlare, AHotTexelsGhostsLandWhereFlareGhostPositionSays) {
   // Ghost i of a hot texel at p is at 1 - (p - 0.5 d i) / (1 - d i): one texel each, at the
   // texel the formula names (the source and the flare image the same size, 128 x 128).

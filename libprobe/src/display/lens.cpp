@@ -29,6 +29,10 @@ float falloff(glm::vec2 offset) {
   return std::max(0.0f, 1.0f - glm::length(glm::vec2(0.5f) - offset) / 0.70710678f);
 }
 
+// lensDownsample's taps per axis, in quarters of the scale (lib/lens.glsl has the same numbers).
+constexpr float kLensTapOffsets[4] = {-2.75f, -11.0f / 12.0f, 11.0f / 12.0f, 2.75f};
+constexpr float kLensTapWeights[4] = {2.0f / 16, 6.0f / 16, 6.0f / 16, 2.0f / 16};
+
 bool inside(glm::vec2 t) { return t.x >= 0.0f && t.x <= 1.0f && t.y >= 0.0f && t.y <= 1.0f; }
 
 // Red and blue `shift` apart along `direction` (normalised coordinates), green at `at`.
@@ -43,6 +47,40 @@ glm::vec3 chromaticSample(const Image& source, glm::vec2 at, glm::vec2 shift) {
 
 int streakSourceLevel(int levelCount) { return std::clamp(levelCount - 1, 0, 1); }
 int flareSourceLevel(int levelCount) { return std::clamp(levelCount - 1, 0, 2); }
+
+Image lensDownsample(const Image& bright, int dstWidth, int dstHeight) {
+  requireRgb(bright, "lens downsample");
+  Image dst(dstWidth, dstHeight, 3);
+  const float sx = static_cast<float>(bright.width) / static_cast<float>(dstWidth);
+  const float sy = static_cast<float>(bright.height) / static_cast<float>(dstHeight);
+  for (int j = 0; j < dstHeight; ++j)
+    for (int i = 0; i < dstWidth; ++i) {
+      const float px = (static_cast<float>(i) + 0.5f) * sx, py = (static_cast<float>(j) + 0.5f) * sy;
+      glm::vec3 sum(0.0f);
+      for (int b = 0; b < 4; ++b)
+        for (int a = 0; a < 4; ++a)
+          sum += sampleBilinear(bright, px + kLensTapOffsets[a] * sx * 0.25f, py + kLensTapOffsets[b] * sy * 0.25f) *
+                 (kLensTapWeights[a] * kLensTapWeights[b]);
+      store(dst, i, j, sum);
+    }
+  return dst;
+}
+
+Image streakSource(const Image& bright) {
+  requireRgb(bright, "streak source");
+  const auto sizes = bloomLevelSizes(bright.width, bright.height);
+  const auto& size = sizes[static_cast<std::size_t>(streakSourceLevel(static_cast<int>(sizes.size())))];
+  return lensDownsample(bright, size[0], size[1]);
+}
+
+Image flareSource(const Image& bright) {
+  const auto sizes = bloomLevelSizes(bright.width, bright.height);
+  const int count = static_cast<int>(sizes.size());
+  Image level = streakSource(bright);
+  for (int i = streakSourceLevel(count) + 1; i <= flareSourceLevel(count); ++i)
+    level = bloomDownsample(level, sizes[static_cast<std::size_t>(i)][0], sizes[static_cast<std::size_t>(i)][1]);
+  return level;
+}
 
 glm::vec2 streakDirection(const StreakParams& p, int k) {
   const double a = (p.angleDegrees + 360.0 * k / std::max(1, p.count)) * std::numbers::pi / 180;

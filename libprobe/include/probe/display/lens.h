@@ -1,7 +1,7 @@
 // Streaks and lens flare: the CPU twins of the previewer's GPU passes (shaders/lib/lens.glsl,
-// streak.frag, flare.frag). Both read bloom's downsample chain before it is upsampled
-// (display/bloom.h: the same bright pass and threshold, so they share its cost), and the
-// composite adds intensity x their image, magnified bilinearly, to the scene.
+// lens_down.frag, streak.frag, flare.frag). Both read bloom's bright pass (display/bloom.h: the
+// same threshold) at reduced size (streakSource, flareSource), and the composite adds intensity
+// x their image, magnified bilinearly, to the scene.
 //
 // Streaks: Kawase's streak filter ("Frame Buffer Postprocessing Effects in DOUBLE-S.T.E.A.L
 // (Wreckless)", GDC 2003; "Practical Implementation of High Dynamic Range Rendering", GDC 2004).
@@ -55,11 +55,26 @@ constexpr int kStreakPasses = 3;
 constexpr int kStreakTaps = 4;
 constexpr int kStreakLength = 64;  // kStreakTaps^kStreakPasses texels of the source level
 
-// Which level of bloom's downsample chain (0-based into bloomPyramid's levels) each effect reads:
-// quarter resolution for streaks (sharp), an eighth for the flare (its ghosts soft, as a real
-// lens's are); lower when the chain is shorter.
+// The size each effect reads the bright pass at, as an index into bloomLevelSizes: a quarter of
+// the screen's for streaks (sharp), an eighth for the flare (its ghosts soft, as a real lens's
+// are); larger when the chain is shorter.
 int streakSourceLevel(int levelCount);
 int flareSourceLevel(int levelCount);
+
+// The effects read bloom's bright pass (the same threshold) through images of their own, not
+// bloom's chain: its half-resolution first level is most of the chain's cost, which streaks or a
+// flare alone would pay otherwise (render_bench: 6.5 of 8.5 ms at 720p).
+//
+// lensDownsample: a separable tent as wide as two destination texels, by 4 x 4 bilinear taps;
+// per axis at +-0.9167 s/4 source texels (weight 6/16) and +-2.75 s/4 (2/16), s the scale (source
+// over destination size). At s = 4 this is the tent exactly, texel weights 1 3 5 7 7 5 3 1 / 32:
+// each bright texel is shared linearly between its two nearest destination texels per axis, so
+// the energy is kept and a sun moving by a pixel moves its image a quarter texel, not by jumps.
+Image lensDownsample(const Image& bright, int dstWidth, int dstHeight);
+// The streaks' source: lensDownsample of the full-resolution bright pass to streakSourceLevel's
+// size. The flare's: that, downsampled by bloom's 13-tap filter to flareSourceLevel's size.
+Image streakSource(const Image& bright);
+Image flareSource(const Image& bright);
 
 // Direction k of `count` (unit, in texel space, x right and y up as GL's texture space).
 glm::vec2 streakDirection(const StreakParams& p, int k);
