@@ -311,7 +311,7 @@ void printTable(const Case& k, int w, int h, const std::array<Result, kConfigs.s
     const double own = c == kDof ? r[c].pass[5] : r[c].pass[c == kStreaks ? 3 : 4] + r[c].pass[2];
     std::printf("%s: +%.2f ms over the skybox-only frame = %.2fx it (its own passes %.2f ms%s); rule < 1x: %s\n",
                 kConfigs[c].name, extra, extra / base, own,
-                c == kDof ? "" : ", with the bright pass and downsample chain", extra / base < 1.0 ? "HOLDS" : "FAILS");
+                c == kDof ? "" : ", with their downsample of the bright pass, which the scene passes write", extra / base < 1.0 ? "HOLDS" : "FAILS");
   }
 }
 

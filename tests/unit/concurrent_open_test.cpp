@@ -49,7 +49,7 @@ TEST(ConcurrentOpen, FilesWithIccProfilesOpenedOnSeveralThreadsAtOnce) {
   // is a fresh process (a death test), so no earlier open has inserted the names already, and
   // opens 40 files on 40 threads started together. Without the module's lock round 15 crashed
   // (SIGSEGV) on the first try.
-  GTEST_FLAG_SET(death_test_style, "fast");
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
   const std::filesystem::path dir = test::sharedData() / "brackets/sculpture_garden";
   std::vector<std::filesystem::path> files;
   for (int copy = 0; copy < 2; ++copy)
