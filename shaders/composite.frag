@@ -18,6 +18,11 @@
 #ifndef PROBE_LENS
 #define PROBE_LENS 1
 #endif
+// PROBE_SIDE 1: the split screen's LDR side (drawn right of the divider, under a scissor);
+// otherwise the HDR side, or the whole screen without a split.
+#ifndef PROBE_SIDE
+#define PROBE_SIDE 0
+#endif
 #ifndef PROBE_TONEMAP
 #define PROBE_TONEMAP toneMap
 #endif
@@ -43,11 +48,11 @@ uniform float splitX;          // the divider in pixels; negative: no split
 uniform int linearOutput;
 void main() {
   ivec2 p = ivec2(gl_FragCoord.xy);
-  bool ldr = splitX >= 0.0 && gl_FragCoord.x >= splitX;
   vec3 c;
-  if (ldr) {
-    c = texelFetch(sceneLdr, p, 0).rgb * ldrScale;
-  } else {
+#if PROBE_SIDE == 1
+  c = texelFetch(sceneLdr, p, 0).rgb * ldrScale;
+#else
+  {
     c = texelFetch(sceneHdr, p, 0).rgb;
 #if PROBE_DOF
     // The blurred fields, premultiplied (none in focus).
@@ -63,6 +68,7 @@ void main() {
     c += texture(lensImage, uv).rgb;
 #endif
   }
+#endif
   float stops = exposureStops;
   if (autoExposure != 0) stops += texelFetch(adaptedExposure, ivec2(0), 0).r;
   vec3 outColor;

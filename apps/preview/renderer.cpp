@@ -240,15 +240,18 @@ struct Renderer::State {
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
     glBindTexture(GL_TEXTURE_2D, 0);
   }
+  // ldrSide: the split screen's LDR side, which takes none of the HDR side's effects.
   const gl::Program& compositeProgram(display::ToneMap op, bool bloomOn, bool linear, bool useOcio, bool lensOn = false,
-                                     bool dofOn = false) {
+                                     bool dofOn = false, bool ldrSide = false) {
+    if (ldrSide) bloomOn = lensOn = dofOn = false;
     const std::string key = std::to_string(static_cast<int>(op)) + (bloomOn ? "b" : "-") + (lensOn ? "s" : "-") +
-                            (dofOn ? "f" : "-") + (linear ? "l" : "d") + (useOcio ? "o" : "-");
+                            (dofOn ? "f" : "-") + (ldrSide ? "L" : "-") + (linear ? "l" : "d") + (useOcio ? "o" : "-");
     auto it = compositeVariants.find(key);
     if (it == compositeVariants.end()) {
       std::vector<std::string> defines = {"PROBE_BLOOM " + std::string(bloomOn ? "1" : "0"),
                                           "PROBE_LENS " + std::string(lensOn ? "1" : "0"),
                                           "PROBE_DOF " + std::string(dofOn ? "1" : "0"),
+                                          "PROBE_SIDE " + std::string(ldrSide ? "1" : "0"),
                                           "PROBE_LINEAR_OUTPUT " + std::string(linear ? "true" : "false")};
       if (useOcio) defines.push_back("PROBE_OCIO");
       else defines.push_back("PROBE_TONEMAP " + std::to_string(static_cast<int>(op)));
@@ -739,10 +742,8 @@ void Renderer::render(const RenderSettings& s, int w, int h, double dt, unsigned
   st.times.dof = clock.lap();
 
   const bool ocio = s.useOcio && st.ocio && output == OutputKind::Display;
-  const gl::Program& p = st.compositeProgram(s.toneMap, bloom, output == OutputKind::Linear, ocio, streaks || flare, dof);
   glBindFramebuffer(GL_FRAMEBUFFER, framebuffer);
   glViewport(0, 0, w, h);
-  p.use();
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_2D, st.sceneHdr.color.get());
   glActiveTexture(GL_TEXTURE1);
@@ -753,28 +754,44 @@ void Renderer::render(const RenderSettings& s, int w, int h, double dt, unsigned
   glBindTexture(GL_TEXTURE_2D, st.adapted[st.adaptedCurrent].color.get());
   glActiveTexture(GL_TEXTURE4);
   glBindTexture(GL_TEXTURE_2D, st.lensImage.color.get());
-  p.setIfPresent("lensImage", 4);
   if (dof) {
     glActiveTexture(GL_TEXTURE5);
     glBindTexture(GL_TEXTURE_2D, st.dofBlurred.color.get());
-    p.setIfPresent("dofBlurred", 5);
   }
-  p.set("sceneHdr", 0);
-  p.setIfPresent("sceneLdr", 1);
-  p.setIfPresent("bloomLevel1", 2);
-  p.setIfPresent("adaptedExposure", 3);
-  p.setIfPresent("bloomWeight", bloom ? s.bloomIntensity / static_cast<float>(st.levels.size()) : 0.0f);
-  p.setIfPresent("autoExposure", s.autoExposure ? 1 : 0);
   const float manual = s.toneMapParams.exposureStops + (s.autoExposure ? 0.0f : s.baseExposureStops);
-  p.setIfPresent("exposureStops", manual);
-  p.setIfPresent("ldrScale", std::exp2(-st.ldrExposureStops));
-  p.setIfPresent("toneMap", static_cast<int>(s.toneMap));
-  p.setIfPresent("maxBrightness", s.toneMapParams.maxBrightness);
-  p.setIfPresent("whitePoint", s.toneMapParams.whitePoint);
-  p.setIfPresent("splitX", s.split ? static_cast<float>(splitX) : -1.0f);
-  p.setIfPresent("linearOutput", output == OutputKind::Linear ? 1 : 0);
-  if (ocio) st.ocio->bind(p, 6);
-  st.drawFullscreen();
+  // Each side of a split is its own variant under a scissor: a software rasteriser runs both
+  // sides of a branch, so one program would pay the HDR side's taps on the LDR side and back.
+  auto composite = [&](bool ldrSide, int x0, int x1) {
+    if (x1 <= x0) return;
+    const gl::Program& p =
+        st.compositeProgram(s.toneMap, bloom, output == OutputKind::Linear, ocio, streaks || flare, dof, ldrSide);
+    p.use();
+    p.setIfPresent("lensImage", 4);
+    p.setIfPresent("dofBlurred", 5);
+    p.setIfPresent("sceneHdr", 0);
+    p.setIfPresent("sceneLdr", 1);
+    p.setIfPresent("bloomLevel1", 2);
+    p.setIfPresent("adaptedExposure", 3);
+    p.setIfPresent("bloomWeight", bloom ? s.bloomIntensity / static_cast<float>(st.levels.size()) : 0.0f);
+    p.setIfPresent("autoExposure", s.autoExposure ? 1 : 0);
+    p.setIfPresent("exposureStops", manual);
+    p.setIfPresent("ldrScale", std::exp2(-st.ldrExposureStops));
+    p.setIfPresent("toneMap", static_cast<int>(s.toneMap));
+    p.setIfPresent("maxBrightness", s.toneMapParams.maxBrightness);
+    p.setIfPresent("whitePoint", s.toneMapParams.whitePoint);
+    p.setIfPresent("splitX", s.split ? static_cast<float>(splitX) : -1.0f);
+    p.setIfPresent("linearOutput", output == OutputKind::Linear ? 1 : 0);
+    if (ocio) st.ocio->bind(p, 6);
+    const bool part = x0 > 0 || x1 < w;
+    if (part) {
+      glEnable(GL_SCISSOR_TEST);
+      glScissor(x0, 0, x1 - x0, h);
+    }
+    st.drawFullscreen();
+    if (part) glDisable(GL_SCISSOR_TEST);
+  };
+  composite(false, 0, s.split ? splitX : w);
+  if (s.split) composite(true, splitX, w);
   glActiveTexture(GL_TEXTURE0);
   st.times.toneMap = clock.lap();
   st.lastManualStops = manual;
