@@ -30,10 +30,10 @@ if command -v clang++ >/dev/null 2>&1; then
   "$root/scripts/build.sh" "$root/build/clang" -DCMAKE_CXX_COMPILER=clang++ -DPROBE_BUILD_BENCHMARKS=OFF
   ctest --test-dir "$root/build/clang" --output-on-failure --parallel "$jobs" -L unit
   echo "== Fuzzing (libFuzzer, ASan + UBSan): scripts/fuzz.sh"
-  # 12 s a target here (every target replays its whole corpus first): the test command stays under
+  # 8 s a target here (every target replays its whole corpus first): the test command stays under
   # 25 minutes on the 2-core machine; scripts/fuzz.sh alone defaults to 20 s, and longer budgets
   # are for exploring by hand.
-  PROBE_FUZZ_SECONDS="${PROBE_FUZZ_SECONDS:-12}" "$root/scripts/fuzz.sh"
+  PROBE_FUZZ_SECONDS="${PROBE_FUZZ_SECONDS:-8}" "$root/scripts/fuzz.sh"
 else
   echo "== clang++ not found: no clang build, no fuzzing"
 fi
