@@ -735,10 +735,12 @@ void Renderer::render(const RenderSettings& s, int w, int h, double dt, unsigned
   st.times.exposure = clock.lap();
   // Depth of field on the HDR side's scene (bloom, streaks and flare come from the sharp scene).
   const bool dof = s.dof.fNumber > 0 && splitX > 0;
-  const float focus = display::focusDistance(s.dof, s.camera.distance, s.camera.fovYDegrees);
-  const float cocScale = display::circleOfConfusion(s.dof, focus, std::numeric_limits<float>::infinity(),
-                                                    s.camera.fovYDegrees, h);
-  if (dof) st.renderDof(s, w, h, focus, cocScale);
+  if (dof) {
+    const float focus = display::focusDistance(s.dof, s.camera.distance, s.camera.fovYDegrees);
+    const float cocScale = display::circleOfConfusion(s.dof, focus, std::numeric_limits<float>::infinity(),
+                                                      s.camera.fovYDegrees, h);
+    st.renderDof(s, w, h, focus, cocScale);
+  }
   st.times.dof = clock.lap();
 
   const bool ocio = s.useOcio && st.ocio && output == OutputKind::Display;

@@ -424,6 +424,22 @@ Image addedBloom(const Image& out, const Image& scene, float intensity) {
   return bloom;
 }
 
+// One render (Linear output) with the bloom the composite added, the CPU twin's bloom of the
+// scene buffer, and the twin's peak.
+struct BloomRun {
+  Image out, scene, gpu, cpu;
+  double peak = 0;
+};
+BloomRun renderWithBloom(preview::Renderer& r, const RenderSettings& s, int w, int h) {
+  BloomRun run;
+  run.out = r.renderToImage(s, w, h, OutputKind::Linear);
+  run.scene = r.readSceneBuffer();
+  run.gpu = addedBloom(run.out, run.scene, s.bloomIntensity);
+  run.cpu = display::computeBloom(run.scene, s.bloomThreshold);
+  for (float v : run.cpu.pixels) run.peak = std::max(run.peak, double(v));
+  return run;
+}
+
 TEST_F(GlTest, BloomMatchesItsCpuTwinSpreadsSymmetricallyAndAddsItsIntensity) {
   renderer().setEnvironment(sunCube(1000, 1.5f));
   const int w = 256, h = 256;
@@ -431,12 +447,9 @@ TEST_F(GlTest, BloomMatchesItsCpuTwinSpreadsSymmetricallyAndAddsItsIntensity) {
   s.bloom = true;
   s.bloomIntensity = 0.25f;
   s.bloomThreshold = 1.0f;
-  const Image out = renderer().renderToImage(s, w, h, OutputKind::Linear);
-  const Image scene = renderer().readSceneBuffer();
-  const Image gpu = addedBloom(out, scene, s.bloomIntensity);
-  const Image cpu = display::computeBloom(scene, s.bloomThreshold);
-  double peak = 0;
-  for (float v : cpu.pixels) peak = std::max(peak, double(v));
+  const BloomRun run = renderWithBloom(renderer(), s, w, h);
+  const Image &out = run.out, &scene = run.scene, &gpu = run.gpu, &cpu = run.cpu;
+  const double peak = run.peak;
   ASSERT_GT(peak, 0);
   // The GPU keeps the levels in half floats: 1e-3 of the peak.
   const auto d = compareImages(gpu, cpu, 2e-3 * peak);
@@ -482,16 +495,11 @@ TEST_F(GlTest, TheMeshPassWritesTheBrightPassOfWhatItShows) {
   s.bloom = true;
   s.bloomIntensity = 0.5f;
   s.bloomThreshold = 1.0f;
-  const Image out = renderer().renderToImage(s, w, h, OutputKind::Linear);
-  const Image scene = renderer().readSceneBuffer();
-  const Image gpu = addedBloom(out, scene, s.bloomIntensity);
-  const Image cpu = display::computeBloom(scene, s.bloomThreshold);
-  double peak = 0;
-  for (float v : cpu.pixels) peak = std::max(peak, double(v));
-  ASSERT_GT(peak, 1.0) << "the sphere's reflection of the sun must bloom";
-  const auto d = compareImages(gpu, cpu, 2e-3 * peak);
-  std::printf("mesh bloom: peak %.3g, worst %.3g of it against the twin\n", peak, d.worst / peak);
-  EXPECT_IMAGES_CLOSE(d, 2e-3 * peak, 0.0, 2e-3 * peak);
+  const BloomRun run = renderWithBloom(renderer(), s, w, h);
+  ASSERT_GT(run.peak, 1.0) << "the sphere's reflection of the sun must bloom";
+  const auto d = compareImages(run.gpu, run.cpu, 2e-3 * run.peak);
+  std::printf("mesh bloom: peak %.3g, worst %.3g of it against the twin\n", run.peak, d.worst / run.peak);
+  EXPECT_IMAGES_CLOSE(d, 2e-3 * run.peak, 0.0, 2e-3 * run.peak);
 }
 
 TEST_F(GlTest, NothingBelowTheThresholdBlooms) {

@@ -7,29 +7,19 @@
 #include <string>
 
 #include "../core/bilinear.h"
+#include "rgb_image.h"
 #include "probe/core/error.h"
 #include "probe/display/tonemap.h"
 
 namespace probe::display {
 namespace {
 
-void requireRgb(const Image& image, const char* what) {
-  if (image.channels < 3 || image.width < 1 || image.height < 1)
-    throw Error(std::string(what) + ": bloom needs a non-empty RGB image, got " +
-                std::to_string(image.width) + "x" + std::to_string(image.height) + " with " +
-                std::to_string(image.channels) + " channels");
-}
+using internal::requireRgb;
+using internal::store;
 
 glm::vec3 texel(const Image& image, int x, int y) {
   const float* p = image.pixel(x, y);
   return {p[0], p[1], p[2]};
-}
-
-void store(Image& image, int x, int y, glm::vec3 v) {
-  float* p = image.pixel(x, y);
-  p[0] = v.r;
-  p[1] = v.g;
-  p[2] = v.b;
 }
 
 // 13 taps at offsets in source texels around the destination texel's footprint centre: a 4x4

@@ -9,20 +9,13 @@
 
 #include "probe/core/error.h"
 #include "probe/display/bloom.h"
+#include "rgb_image.h"
 
 namespace probe::display {
 namespace {
 
-void requireRgb(const Image& image, const char* what) {
-  if (image.channels < 3 || image.width < 1 || image.height < 1)
-    throw Error(std::string(what) + ": needs a non-empty RGB image, got " + std::to_string(image.width) + "x" +
-                std::to_string(image.height) + " with " + std::to_string(image.channels) + " channels");
-}
-
-void store(Image& image, int x, int y, glm::vec3 v) {
-  float* p = image.pixel(x, y);
-  p[0] = v.r, p[1] = v.g, p[2] = v.b;
-}
+using internal::requireRgb;
+using internal::store;
 
 // Chapman's falloff: 1 at the centre of the texture, 0 at its corners.
 float falloff(glm::vec2 offset) {
