@@ -55,7 +55,14 @@ TEST(ConcurrentOpen, FilesWithIccProfilesOpenedOnSeveralThreadsAtOnce) {
   for (int copy = 0; copy < 2; ++copy)
     for (int k = 0; k < 4; ++k)
       for (int i = 1; i <= 5; ++i) files.push_back(dir / (std::to_string(i) + ".tif"));
-  for (int round = 0; round < 40; ++round)
+  // A round is a fresh process, about 0.5 s in Release and 2 s under ASan: 40 rounds there and
+  // 10 under the sanitizers, where the Release build's 40 stay the guard.
+#if defined(__SANITIZE_ADDRESS__)
+  constexpr int kRounds = 10;
+#else
+  constexpr int kRounds = 40;
+#endif
+  for (int round = 0; round < kRounds; ++round)
     EXPECT_EXIT(openAllAtOnce(files), ::testing::ExitedWithCode(0), "") << "round " << round;
 }
 
