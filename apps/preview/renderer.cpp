@@ -270,6 +270,9 @@ struct Renderer::State {
   void drawScene(const RenderSettings& s, int w, int h, bool ldrSide, const gl::RenderTarget& target,
                  int x0, int x1, bool brightOutput, double& meshMs, double& skyMs);
   void renderBloom(const RenderSettings& s, int w, int h, int hdrWidth, bool bloomOn, bool streaksOn, bool flareOn);
+  // One 13-tap step down (bloom_down.frag) from `from` into `to`; with split set, over to's
+  // first `columns` columns only, the rest cleared to 0.
+  void drawDownsample(const gl::RenderTarget& from, const gl::RenderTarget& to, bool split, int columns);
   void renderStreaks(const RenderSettings& s);
   void renderDof(const RenderSettings& s, int w, int h, float focus, float cocScale);
   void renderFlare(const RenderSettings& s, int w, int h);
@@ -494,19 +497,29 @@ void Renderer::State::renderStreaks(const RenderSettings& s) {
   }
 }
 
+void Renderer::State::drawDownsample(const gl::RenderTarget& from, const gl::RenderTarget& to, bool split,
+                                     int columns) {
+  glBindFramebuffer(GL_FRAMEBUFFER, to.framebuffer.get());
+  glViewport(0, 0, to.width, to.height);
+  if (split) {
+    glClearColor(0, 0, 0, 0);
+    glClear(GL_COLOR_BUFFER_BIT);
+    glScissor(0, 0, columns, to.height);
+    glEnable(GL_SCISSOR_TEST);
+  }
+  down.use();
+  down.set("source", 0);
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_2D, from.color.get());
+  down.set("sourceTexel", glm::vec2(1.0f / static_cast<float>(from.width), 1.0f / static_cast<float>(from.height)));
+  drawFullscreen();
+  glDisable(GL_SCISSOR_TEST);
+}
+
 void Renderer::State::renderFlare(const RenderSettings& s, int w, int h) {
   const int count = static_cast<int>(levels.size());
   const bool own = display::flareSourceLevel(count) > display::streakSourceLevel(count);
-  if (own) {  // bloom's 13-tap step from the lens source
-    glBindFramebuffer(GL_FRAMEBUFFER, flareSourceTarget.framebuffer.get());
-    glViewport(0, 0, flareSourceTarget.width, flareSourceTarget.height);
-    down.use();
-    down.set("source", 0);
-    glActiveTexture(GL_TEXTURE0);
-    glBindTexture(GL_TEXTURE_2D, lensSource.color.get());
-    down.set("sourceTexel", glm::vec2(1.0f / static_cast<float>(lensSource.width), 1.0f / static_cast<float>(lensSource.height)));
-    drawFullscreen();
-  }
+  if (own) drawDownsample(lensSource, flareSourceTarget, false, 0);  // bloom's 13-tap step
   const gl::RenderTarget& source = own ? flareSourceTarget : lensSource;
   glBindFramebuffer(GL_FRAMEBUFFER, lensImage.framebuffer.get());
   glViewport(0, 0, lensImage.width, lensImage.height);
@@ -564,19 +577,9 @@ void Renderer::State::renderBloom(const RenderSettings& s, int w, int h, int hdr
     glScissor(0, 0, display::bloomSplitColumns(w, hdrWidth, level.width), level.height);
     glEnable(GL_SCISSOR_TEST);
   };
-  down.use();
-  down.set("source", 0);
   const gl::RenderTarget* source = &brightTarget;
   for (gl::RenderTarget& level : levels) {
-    glBindFramebuffer(GL_FRAMEBUFFER, level.framebuffer.get());
-    glViewport(0, 0, level.width, level.height);
-    if (split) glClear(GL_COLOR_BUFFER_BIT);  // the clear colour is 0 (set above)
-    limitColumns(level);
-    glBindTexture(GL_TEXTURE_2D, source->color.get());
-    down.set("sourceTexel", glm::vec2(1.0f / static_cast<float>(source->width),
-                                      1.0f / static_cast<float>(source->height)));
-    drawFullscreen();
-    glDisable(GL_SCISSOR_TEST);
+    drawDownsample(*source, level, split, display::bloomSplitColumns(w, hdrWidth, level.width));
     source = &level;
   }
   // Up the chain: each level adds the tent-filtered level below it (U_i = L_i + tent(U_i+1)).

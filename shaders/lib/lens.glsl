@@ -1,6 +1,6 @@
 // Streaks (Kawase, GDC 2003 / 2004) and pseudo lens flare (Chapman 2013), read from their own
-// reduced images of bloom's bright pass. CPU twins and the whole description: probe/display/lens.h. The sampler state
-// provides GL_LINEAR + GL_CLAMP_TO_EDGE.
+// reduced images of bloom's bright pass. CPU twins and the whole description:
+// probe/display/lens.h. The sampler state provides GL_LINEAR + GL_CLAMP_TO_EDGE.
 
 // The effects' own downsample of the bright pass (display::lensDownsample): a separable tent two
 // destination texels wide, by 4 x 4 bilinear taps at offsets in quarters of the scale.
