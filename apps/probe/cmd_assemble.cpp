@@ -201,8 +201,15 @@ int runAssemble(const AssembleCliOptions& o) {
     std::printf("assembled %zu images (%d x %d, %d-bit, exposures from %s) -> %s\n",
                 bracket.size(), bracket.width(), bracket.height(), bracket.bits(),
                 bracket.exposureSource.c_str(), out.string().c_str());
-    std::printf("  levels     black %s; saturation %s\n", join(result.levels.black).c_str(),
+    std::printf("  levels     black %s; saturation %s", join(result.levels.black).c_str(),
                 join(result.levels.saturation).c_str());
+    if (result.levels.ringing > 0)
+      std::printf(" (clip levels %s less %d codes of JPEG ringing round clipped areas, %s)",
+                  join(result.levels.clip).c_str(), result.levels.ringing,
+                  result.levels.ringingSamples >= 100
+                      ? ("measured on " + std::to_string(result.levels.ringingSamples) + " pixels inside them").c_str()
+                      : "the default: too few pixels inside them to measure");
+    std::printf("\n");
     const ResponseReport& r = result.response;
     if (options.method == ResponseMethod::Debevec) {
       std::string costs;
@@ -248,7 +255,11 @@ int runAssemble(const AssembleCliOptions& o) {
         const BallBracketFrame& f = ball.frames[j];
         std::printf("  frame      %s %d x %d: ball at %.2f, %.2f, radius %.2f", bracket.files[j].filename().string().c_str(),
                     f.width, f.height, f.circle.cx, f.circle.cy, f.circle.radius);
-        if (f.found) {
+        if (f.found && f.bracketCircle) {
+          std::printf(" (the bracket's circle: no rim of the bracket's radius convinced in this frame; the frames are "
+                      "of one size and at least half agree on one circle), scale %.4f\n",
+                      0.5 * ball.size / f.circle.radius);
+        } else if (f.found) {
           std::printf(" (rim support %.0f %% of the visible %.0f %%%s, fit RMS %.2f px), scale %.4f\n", 100 * f.support,
                       100 * f.visible, f.withPrior ? ", accepted at the other frames' radius" : "", f.rms,
                       0.5 * ball.size / f.circle.radius);
@@ -326,6 +337,10 @@ int runAssemble(const AssembleCliOptions& o) {
       std::printf("  lamps      %llu pixels clipped or in the top band in every channel: neutral "
                   "lower bound (the largest channel's)\n",
                   static_cast<unsigned long long>(result.merge.neutralLowerBounds));
+    if (result.merge.sharedLowerBounds)
+      std::printf("  clipped    %llu pixels clipped in every exposure in some channels, measured in others: the "
+                  "clipped channels share one lower bound, at least the measured ones\n",
+                  static_cast<unsigned long long>(result.merge.sharedLowerBounds));
     if (report.clampedSamples)
       std::printf("  output     %llu samples clamped to the file type's range\n",
                   static_cast<unsigned long long>(report.clampedSamples));

@@ -254,6 +254,9 @@ Command addSimulateCommand(CLI::App& app) {
   sub->add_option("--background", o->background,
                   "With --chrome-ball: lat-long seen past the ball (default INPUT itself)")
       ->needs(ball);
+  sub->add_option("--texture", o->ball.texture,
+                  "With --chrome-ball: speckle over the background, in log units per pixel (0.3: a speckled stone floor)")
+      ->check(CLI::Range(0.0, 4.0));
   sub->add_option("--clutter", o->ball.clutter, "With --chrome-ball: random shapes over the background")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber)

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "bench_common.h"
+#include "support/clipping.h"
 #include "opencv_peer.h"
 #include "probe/assemble/assemble.h"
 #include "probe/assemble/exposure_check.h"
@@ -457,6 +458,42 @@ void wallTime(const fs::path& data, int runs) {
   std::printf("|---:|---:|---:|\n| %.0f ms | %.0f ms | %.2f (%.1fx faster) |\n\n", tOurs, tCv, tOurs / tCv, tCv / tOurs);
 }
 
+void jpegClipping(const fs::path& data) {
+  std::printf("## 6. JPEG clipping at lamps (issue 26)\n\n");
+  std::printf("The gazing ball's phone bracket (6 JPEGs, 1/30 .. 1/442 s; the window and the ceiling fan's light "
+              "clipped in the shortest frame). Per pixel, the channels clipped in every frame (250 or more in the "
+              "shortest: JPEG rings 248..255 round a clip) and those measured under it. Spread: the clipped "
+              "channels' max / min - 1 over pixels with two or more; above: the share of pixels with both where "
+              "a measured channel comes out over a clipped one. Bar: spread at most 2 %% (median), 5 %% (90th), "
+              "above at most 1 %%.\n\n");
+  Bracket bracket = loadBracketFromList(data / "real-balls/byeongkyupark-gazingball/exposures.txt");
+  const AssembleResult result = assemble(bracket, AssembleOptions{});
+  const test::ClippedLampStats ours = test::clippedLampStats(bracket, result.radiance);
+  const std::vector<cv::Mat> images = toOpenCv(bracket);
+  const std::vector<float> times = timesOf(bracket);
+  cv::Mat response, hdr;
+  cv::createCalibrateDebevec()->process(images, response, times);
+  cv::createMergeDebevec()->process(images, hdr, times, response);
+  Image cv(bracket.width(), bracket.height(), 3);
+  cv.pixels = fromOpenCv(hdr);
+  const test::ClippedLampStats peer = test::clippedLampStats(bracket, cv);
+  std::printf("| | pixels with 2+ clipped channels | spread median | spread 90th | pixels clipped and measured | "
+              "measured above a clipped one |\n|---|---:|---:|---:|---:|---:|\n");
+  auto row = [](const char* name, const test::ClippedLampStats& st) {
+    std::printf("| %s | %llu | %.2f %% | %.2f %% | %llu | %.2f %% |\n", name,
+                static_cast<unsigned long long>(st.someClipped), 100 * st.spreadMedian, 100 * st.spreadP90,
+                static_cast<unsigned long long>(st.mixed), 100 * st.measuredAbove);
+  };
+  row("probe assemble", ours);
+  row("OpenCV Debevec", peer);
+  std::printf("\nprobe's levels: saturation %d, %d, %d (clip %d less %d codes of JPEG ringing, measured on %d pixels "
+              "inside clipped areas); report: %llu neutral lamps, %llu shared lower bounds\n\n",
+              result.levels.saturation[0], result.levels.saturation[1], result.levels.saturation[2],
+              result.levels.clip[0], result.levels.ringing, result.levels.ringingSamples,
+              static_cast<unsigned long long>(result.merge.neutralLowerBounds),
+              static_cast<unsigned long long>(result.merge.sharedLowerBounds));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -478,5 +515,6 @@ int main(int argc, char** argv) {
   if (wanted(3)) memorialReference(data);
   if (wanted(4)) wallTime(data, runs);
   if (wanted(5)) refinedTimes(data, std::max(4, cases / 2));
+  if (wanted(6)) jpegClipping(data);
   return 0;
 }

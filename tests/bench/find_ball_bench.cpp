@@ -7,7 +7,9 @@
 // assembling it, and its merge's radiance error inside the ball against the same scene
 // photographed uncropped and exactly aligned (both through the true response), beside the error of
 // another aligned photograph of it (the noise floor).
-// Usage: find_ball_bench [runs]   (runs per timing, median; default 3)
+// Usage: find_ball_bench [runs] [--real] [--file PHOTO]   (runs per timing, median; default 3;
+// --real: the real photographs alone; --file PHOTO [RADIUS]: one photo's ball as `probe assemble
+// --ball` finds it, knowing the bracket's radius when given)
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -24,6 +26,7 @@
 #include "probe/core/error.h"
 #include "probe/layout/detect.h"
 #include "support/ball_cases.h"
+#include "support/real_balls.h"
 
 namespace probe::bench {
 namespace {
@@ -127,12 +130,88 @@ void handCroppedBracket(int runs) {
               result.size, ms[ms.size() / 2], error, floor);
 }
 
+// Issue 26: every real photograph of ../shared/data/real-balls against its hand-measured circle
+// (the bar: 1.5 % of the radius and 4 px of the centre), the ball found on the luminance of the
+// codes (as `probe assemble --ball` looks) and as `probe convert --from mirrorball` reads the
+// photo; and the empty scenes beside them, which must be refused.
+void realPhotos(int runs) {
+  std::printf("\nReal photographs (../shared/data/real-balls, circles measured by hand to 1-2 px), median of %d runs:\n\n",
+              runs);
+  std::printf("| photo | size | measured circle | probe found | r err %% | centre err px | rim support | ms | "
+              "Hough found | r err %% | centre err px |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+  int within = 0, houghWithin = 0, total = 0;
+  for (const test::RealBall& b : test::realBalls()) {
+    const CodeImage codes = readCodeImage(b.path());
+    const Image lum = codeColour(codes);
+    std::optional<BallFit> fit;
+    std::string refused;
+    const double ms = bench::medianMs(runs, [&] {
+      try {
+        fit = locateMirrorBall(lum, b.file, nullptr, BallPixels::DisplayCodes);
+      } catch (const Error& e) {
+        fit.reset();
+        refused = e.problem();
+      }
+    });
+    const std::optional<Circle> peer = bench::houghAlone(lum);
+    const Circle& t = b.truth;
+    std::optional<Circle> found;
+    if (fit) found = fit->circle;
+    auto ok = [&](const std::optional<Circle>& f) {
+      return f && std::abs(f->radius - t.radius) <= 0.015 * t.radius && std::hypot(f->cx - t.cx, f->cy - t.cy) <= 4.0;
+    };
+    within += ok(found);
+    houghWithin += ok(peer);
+    ++total;
+    char support[32] = "-";
+    if (fit) std::snprintf(support, sizeof support, "%.0f %% (%.2f)", 100 * fit->support, fit->energy);
+    const std::string mine = bench::cells(found, t, ms);
+    const std::string theirs = bench::cells(peer, t, 0);
+    std::printf("| %s | %dx%d | %.1f, %.1f, r %.1f | %s | %s | %s |\n", b.file.c_str(), codes.width, codes.height,
+                t.cx, t.cy, t.radius, mine.substr(0, mine.rfind('|')).c_str(), support,
+                (mine.substr(mine.rfind('|') + 2) + " | " + theirs.substr(0, theirs.rfind('|') - 1)).c_str());
+    if (!fit) std::printf("|  | refused: %s |\n", refused.c_str());
+    std::fflush(stdout);
+  }
+  std::printf("\nwithin 1.5 %% of the radius and 4 px of the centre: probe %d of %d, HoughCircles alone %d of %d\n",
+              within, total, houghWithin, total);
+  for (const auto& path : test::realBallFreePhotos()) {
+    try {
+      const BallFit fit = locateMirrorBall(codeColour(readCodeImage(path)), path.filename().string(), nullptr, BallPixels::DisplayCodes);
+      std::printf("%s (no ball): found %s\n", path.filename().string().c_str(), describe(fit).c_str());
+    } catch (const Error& e) {
+      std::printf("%s (no ball): refused (%s)\n", path.filename().string().c_str(), e.problem().c_str());
+    }
+  }
+}
+
 }  // namespace
 }  // namespace probe::bench
 
 int main(int argc, char** argv) {
   using namespace probe;
-  const int runs = argc > 1 ? std::max(1, std::atoi(argv[1])) : 3;
+  int runs = 3;
+  bool realOnly = false;
+  for (int i = 1; i < argc; ++i) {
+    if (std::string(argv[i]) == "--real") realOnly = true;
+    else if (std::string(argv[i]) == "--file" && i + 1 < argc) {  // one photo's ball, as --ball finds it
+      BallRadiusPrior prior;  // --file PHOTO RADIUS: knowing the bracket's radius
+      if (i + 2 < argc) prior.radius = std::atof(argv[i + 2]);
+      try {
+        std::printf("%s\n", describe(locateMirrorBall(codeColour(readCodeImage(argv[i + 1])), argv[i + 1],
+                                                      prior.radius > 0 ? &prior : nullptr, BallPixels::DisplayCodes))
+                                 .c_str());
+      } catch (const Error& e) {
+        std::printf("%s\n", e.what());
+      }
+      return 0;
+    }
+    else runs = std::max(1, std::atoi(argv[i]));
+  }
+  if (realOnly) {
+    bench::realPhotos(runs);
+    return 0;
+  }
   std::printf("Finding a chrome ball: 8-bit gamma-2.2 photos of the simulator's hard cases (4x4 rays per "
               "pixel), median of %d runs; none: no circle (probe refused, or Hough found none)\n\n",
               runs);
@@ -166,5 +245,6 @@ int main(int argc, char** argv) {
   std::printf("within 0.5 %% of the radius and 1 px of the centre: probe %d of %d, HoughCircles alone %d of %d\n",
               probeWithin, total, houghWithin, total);
   bench::handCroppedBracket(runs);
+  bench::realPhotos(runs);
   return 0;
 }

@@ -64,6 +64,19 @@ inline std::vector<BallCase> ballCases(int supersample = 3) {
     o.lampDegrees = 22, o.lampDirection = {0.05, 0.1, -1}, o.lampRadiance = 400;
     add("lamp reflection 4:3", "night.exr", "city.exr", o);
   }
+  // Issue 26's phone crops: a ball nearly filling a 484 x 468 crop, its rim 2 px from the left
+  // and right and cut by the bottom edge, a polished ball (reflectance 0.85) before the
+  // environment itself (what the rim reflects is what lies beside it: little rim contrast) on a
+  // speckled stone floor, and one with a lamp's bright circle inside the reflection.
+  {
+    ChromeBallOptions o;
+    o.width = 900, o.height = 600, o.distance = 6, o.focalPixels = focalFor(238.4, 6);
+    o.centerX = 450.31, o.centerY = 300.47, o.reflectance = 0.85, o.texture = 0.3;
+    o.cropX = 208, o.cropY = 50, o.cropWidth = 484, o.cropHeight = 468;
+    add("phone crop cut at the bottom", "city.exr", "", o);
+    o.lampDegrees = 14, o.lampDirection = {-0.1, 0.15, -1}, o.lampRadiance = 300;
+    add("phone crop with a lamp", "sunset.exr", "", o);
+  }
   // Each probe of the shared data, off centre in a 4:3 frame with clutter, the next probe behind.
   const char* probes[] = {"city.exr", "forest.exr", "lobby.exr", "night.exr", "studio.exr", "sunset.exr"};
   for (int i = 0; i < 6; ++i) {

@@ -15,6 +15,7 @@
 #include "probe/core/image_io.h"
 #include "probe/core/stats.h"
 #include "support/brackets.h"
+#include "support/clipping.h"
 #include "support/paths.h"
 #include "support/synthetic.h"
 #include "support/temp_dir.h"
@@ -335,7 +336,7 @@ TEST(Response, ResultDoesNotDependOnThreadCount) {
 }
 
 TEST(Response, LinearCurveForRawData) {
-  SensorLevels levels{{16, 16, 16}, {4000, 4000, 4000}};
+  SensorLevels levels{{16, 16, 16}, {4000, 4000, 4000}, {}, 0, 0};
   const ResponseCurve curve = linearResponse(levels, 12 > 8 ? 16 : 8);
   expectUsableCurve(curve, levels);
   // Exposure proportional to code above black.
@@ -390,7 +391,7 @@ TEST(Merge, ClippedEverywhereAndOneChannelClippedRules) {
   set(1, 2, 255, 240, 250);
   set(0, 3, 40, 40, 40);  // fine in both
   set(1, 3, 160, 160, 160);
-  const SensorLevels levels{{0, 0, 0}, {255, 255, 255}};
+  const SensorLevels levels{{0, 0, 0}, {255, 255, 255}, {}, 0, 0};
   const ResponseCurve curve = linearResponse(levels, 8);
   MergeReport report;
   const Image e = mergeExposures(bracket, curve, levels, {}, &report);
@@ -613,7 +614,7 @@ TEST(Merge, StronglyColouredLightIsMergedPerChannel) {
   linear.logExposure.assign(3, std::vector<double>(256));
   for (auto& channel : linear.logExposure)
     for (int z = 0; z < 256; ++z) channel[z] = std::log(std::max(z, 1) / 128.0);
-  const SensorLevels levels{{0, 0, 0}, {255, 255, 255}};
+  const SensorLevels levels{{0, 0, 0}, {255, 255, 255}, {}, 0, 0};
   const double radiance[3] = {1.5, 0.05, 0.002};
   Bracket bracket;
   for (double t : {1.0, 16.0, 256.0}) {
@@ -660,7 +661,7 @@ double offNeutral(const Image& image) {
 // lampPixel(blue) merged through DoRF curve 50's true response, levels 0 and 255.
 ResponseCurve lampCurve() { return trueResponse(loadDorfCurves(test::sharedData() / "crf")[50], 8, 3); }
 Image mergeLamp(int blueInShortest, const ResponseCurve& curve, MergeReport& report) {
-  return mergeExposures(lampPixel(blueInShortest), curve, SensorLevels{{0, 0, 0}, {255, 255, 255}}, {}, &report);
+  return mergeExposures(lampPixel(blueInShortest), curve, SensorLevels{{0, 0, 0}, {255, 255, 255}, {}, 0, 0}, {}, &report);
 }
 
 TEST(Merge, ALampClippedInTwoChannelsAndNearTheTopInTheThirdStaysNeutral) {
@@ -682,6 +683,84 @@ TEST(Merge, AChannelWellInsideItsRangeUnderClippedOnesIsKept) {
   EXPECT_EQ(report.neutralLowerBounds, 0u);
   EXPECT_NEAR(sun.at(0, 0, 2), std::exp(curve.g(2, 150)), 1e-4 * std::exp(curve.g(2, 150)));
   EXPECT_GT(offNeutral(sun), 0.05);
+}
+
+// Issue 26: channels clipped in every frame of a pixel share one lower bound, and a measured
+// channel is never above a clipped one. Red and green clipped in every frame, blue measured at 150
+// in the shortest; the curve's blue gauge lies 3 ln units over red's (a white balance the
+// response solve cannot see), so blue's value would come out 20 times over the clipped channels'.
+TEST(Merge, ClippedChannelsShareOneBoundNeverUnderAMeasuredOne) {
+  ResponseCurve curve = lampCurve();
+  for (double& g : curve.logExposure[2]) g += 3;
+  MergeReport report;
+  const Image pixel = mergeLamp(150, curve, report);
+  std::printf("clipped R %.4g G %.4g, measured B %.4g\n", pixel.at(0, 0, 0), pixel.at(0, 0, 1), pixel.at(0, 0, 2));
+  EXPECT_EQ(report.sharedLowerBounds, 1u);
+  EXPECT_EQ(pixel.at(0, 0, 0), pixel.at(0, 0, 1)) << "one bound for the clipped channels";
+  EXPECT_GE(pixel.at(0, 0, 0), pixel.at(0, 0, 2)) << "a clipped channel is at least the measured one";
+  EXPECT_NEAR(pixel.at(0, 0, 2), std::exp(curve.g(2, 150)), 1e-4 * std::exp(curve.g(2, 150))) << "blue kept";
+}
+
+// A bracket of two frames, a clipped square in each whose inside rings as a JPEG's does: a fifth
+// of its pixels 1 to 5 codes under 255.
+Bracket ringingBracket(bool lossy) {
+  Bracket bracket;
+  std::uint32_t seed = 7;
+  for (double t : {1.0, 4.0}) {
+    CodeImage image(96, 96, 3, 8);
+    for (int y = 0; y < 96; ++y)
+      for (int x = 0; x < 96; ++x)
+        for (int c = 0; c < 3; ++c) {
+          seed = seed * 1664525u + 1013904223u;
+          const bool lamp = x >= 24 && x < 72 && y >= 24 && y < 72;
+          const int ring = (seed >> 24) % 5 == 0 ? 1 + static_cast<int>((seed >> 16) % 5) : 0;
+          image.codes[(static_cast<std::size_t>(y) * 96 + x) * 3 + c] =
+              static_cast<std::uint16_t>(lamp ? 255 - ring : std::min(254.0, 20 + (x + y) * 0.6 * t));
+        }
+    image.lossy = lossy;
+    bracket.images.push_back(image);
+    bracket.files.push_back("frame" + std::to_string(bracket.size()) + (lossy ? ".jpg" : ".png"));
+    bracket.exposures.push_back(t);
+  }
+  bracket.exposureSource = "list";
+  return bracket;
+}
+
+TEST(Levels, JpegRingingLowersTheSaturationOfLossyFramesOnly) {
+  const SensorLevels jpeg = estimateLevels(ringingBracket(true));
+  const SensorLevels png = estimateLevels(ringingBracket(false));
+  std::printf("lossy: clip %d, ringing %d (on %d pixels), saturation %d; lossless: saturation %d\n", jpeg.clip[0],
+              jpeg.ringing, jpeg.ringingSamples, jpeg.saturation[0], png.saturation[0]);
+  // Deficits 1..5 inside the square: the 99th percentile is 5, one more is 6.
+  EXPECT_EQ(jpeg.ringing, 6);
+  EXPECT_GE(jpeg.ringingSamples, 100);
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_EQ(jpeg.clip[c], 255);
+    EXPECT_EQ(jpeg.saturation[c], 255 - 6) << "channel " << c;
+    EXPECT_EQ(png.saturation[c], 255) << "lossless frames keep their level";
+  }
+  EXPECT_EQ(png.ringing, 0);
+}
+
+// Issue 26's bar on a real JPEG bracket with clipped lamps (the gazing ball's phone bracket: the
+// window and the ceiling fan's light clipped in its shortest frame): the channels clipped in every
+// frame of a pixel at most 2 % apart (median; 5 % at the 90th percentile), a measured channel over
+// a clipped one in at most 1 % of the pixels where both are.
+TEST(Merge, RealJpegLampsClippedInEveryFrameStayOneColour) {
+  Bracket bracket = loadBracketFromList(test::sharedData() / "real-balls/byeongkyupark-gazingball/exposures.txt");
+  const AssembleResult result = assemble(bracket, AssembleOptions{});
+  const test::ClippedLampStats stats = test::clippedLampStats(bracket, result.radiance);
+  std::printf("saturation %d %d %d (ringing %d); %llu pixels clipped in every channel, %llu in two or more: spread "
+              "median %.2f %%, 90th percentile %.2f %%; %llu with clipped and measured channels: measured above a "
+              "clipped one in %.2f %%\n",
+              result.levels.saturation[0], result.levels.saturation[1], result.levels.saturation[2],
+              result.levels.ringing, static_cast<unsigned long long>(stats.allClipped),
+              static_cast<unsigned long long>(stats.someClipped), 100 * stats.spreadMedian, 100 * stats.spreadP90,
+              static_cast<unsigned long long>(stats.mixed), 100 * stats.measuredAbove);
+  ASSERT_GT(stats.someClipped, 100u) << "the bracket must clip in its shortest frame";
+  EXPECT_LE(stats.spreadMedian, 0.02);
+  EXPECT_LE(stats.spreadP90, 0.05);
+  EXPECT_LE(stats.measuredAbove, 0.01);
 }
 
 }  // namespace

@@ -33,7 +33,7 @@ struct Merger::State {
   std::vector<int> topBand;
   bool allPacked = true, allWide = true;
   // Per row: the pixels counted in each of the report's classes.
-  std::vector<std::uint64_t> saturatedRows, darkRows, neutralRows, uncoveredRows;
+  std::vector<std::uint64_t> saturatedRows, darkRows, neutralRows, sharedRows, uncoveredRows;
 
   State(const Bracket& b, const ResponseCurve& curve, const SensorLevels& l, const MergeOptions& options)
       : bracket(b), levels(l), motion(options.motion), threads(options.threads) {
@@ -83,6 +83,7 @@ struct Merger::State {
     saturatedRows.assign(height, 0);
     darkRows.assign(height, 0);
     neutralRows.assign(height, 0);
+    sharedRows.assign(height, 0);
     uncoveredRows.assign(height, 0);
   }
 
@@ -155,39 +156,51 @@ void Merger::State::mergeRow(int y, const std::vector<const Code*>& rowCodes, fl
       shortest = order[first];
       longest = order[last - 1];
     }
-    bool any = false;
-    for (int j = 0; j < exposures; ++j) {
-      const float wf = weighted ? frameWeight(j, x) : 1.0f;
-      if (wf == 0.0f) continue;
-      const Code* z = codesAt(j, x);
-      // Clipped in any channel: dropped for all channels.
-      if (!detail::wellExposed(z, levels, nc)) continue;
-      any = true;
-      for (int c = 0; c < nc; ++c) {
-        const float wz = wf * w[c * codes + z[c]];
-        num[c] += wz * (g[c * codes + z[c]] - logT[j]);
-        den[c] += wz;
-      }
+    // Clipped in some channel in the shortest exposure that covers the pixel: clipped there in
+    // every exposure (a longer one saw more light), and every longer frame is left out as the
+    // rule below leaves out a frame with a clipped channel. Decided here, on the shortest frame:
+    // JPEG's ringing round a clipped area dips a longer frame's codes under the level now and
+    // then, which would let it in as a measurement.
+    bool clippedShortest = false;
+    {
+      const Code* z = codesAt(shortest, x);
+      for (int c = 0; c < nc; ++c) clippedShortest |= z[c] >= levels.saturation[c];
     }
-    if (!any) {
-      // No frame has every channel in range, which happens for strongly coloured light (a
-      // sun whose blue is 10 stops under its red is black in blue where red is unclipped):
-      // merge each channel over the frames where it alone is in range, leaving out frames
-      // where another channel is saturated (clipping can bleed across channels); a channel
-      // at black there carries no information about the others.
+    bool any = false;
+    if (!clippedShortest) {
       for (int j = 0; j < exposures; ++j) {
         const float wf = weighted ? frameWeight(j, x) : 1.0f;
         if (wf == 0.0f) continue;
         const Code* z = codesAt(j, x);
-        bool clipped = false;
-        for (int c = 0; c < nc; ++c) clipped |= z[c] >= levels.saturation[c];
-        if (clipped) continue;
+        // Clipped in any channel: dropped for all channels.
+        if (!detail::wellExposed(z, levels, nc)) continue;
+        any = true;
         for (int c = 0; c < nc; ++c) {
-          if (z[c] <= levels.black[c]) continue;
           const float wz = wf * w[c * codes + z[c]];
           num[c] += wz * (g[c * codes + z[c]] - logT[j]);
           den[c] += wz;
-          lowest[c] = std::min<int>(lowest[c], z[c]);
+        }
+      }
+      if (!any) {
+        // No frame has every channel in range, which happens for strongly coloured light (a
+        // sun whose blue is 10 stops under its red is black in blue where red is unclipped):
+        // merge each channel over the frames where it alone is in range, leaving out frames
+        // where another channel is saturated (clipping can bleed across channels); a channel
+        // at black there carries no information about the others.
+        for (int j = 0; j < exposures; ++j) {
+          const float wf = weighted ? frameWeight(j, x) : 1.0f;
+          if (wf == 0.0f) continue;
+          const Code* z = codesAt(j, x);
+          bool clipped = false;
+          for (int c = 0; c < nc; ++c) clipped |= z[c] >= levels.saturation[c];
+          if (clipped) continue;
+          for (int c = 0; c < nc; ++c) {
+            if (z[c] <= levels.black[c]) continue;
+            const float wz = wf * w[c * codes + z[c]];
+            num[c] += wz * (g[c * codes + z[c]] - logT[j]);
+            den[c] += wz;
+            lowest[c] = std::min<int>(lowest[c], z[c]);
+          }
         }
       }
     }
@@ -209,12 +222,12 @@ void Merger::State::mergeRow(int y, const std::vector<const Code*>& rowCodes, fl
     // channels' bounds in each channel (neutral) instead of the tint that the bounds' ratios
     // would invent. A channel measured below the top band (a sun's blue under its clipped
     // red) is a real measurement: the pixel keeps its per-channel values.
-    bool allBounds = false;
+    bool allBounds = false, someBounds = false;
+    const Code* zs = codesAt(shortest, x);
     if (!any) {
-      const Code* zs = codesAt(shortest, x);
       bool clipped = false;
       for (int c = 0; c < nc; ++c) clipped |= zs[c] >= levels.saturation[c];
-      allBounds = clipped;
+      allBounds = someBounds = clipped;
       for (int c = 0; c < nc && allBounds; ++c)
         allBounds = (den[c] > 0 ? lowest[c] : zs[c]) >= topBand[c];
     }
@@ -233,6 +246,17 @@ void Merger::State::mergeRow(int y, const std::vector<const Code*>& rowCodes, fl
     if (allBounds) {
       for (int c = 0; c < nc; ++c) o[c] = std::exp(bound);
       ++neutralRows[y];
+    } else if (someBounds) {
+      // Some channels clipped (or only in the top band) in every exposure, others measured: the
+      // clipped ones share one lower bound (their largest), and a measured channel is never above
+      // a clipped one (a clipped channel is at least as bright as the light that clipped it, and
+      // the channels clip at one light where the response's gauges agree), so the bound is at
+      // least the largest measured value.
+      float shared = 0;
+      for (int c = 0; c < nc; ++c) shared = std::max(shared, o[c]);
+      for (int c = 0; c < nc; ++c)
+        if (zs[c] >= topBand[c]) o[c] = shared;
+      ++sharedRows[y];
     }
   }
 }
@@ -304,6 +328,7 @@ MergeReport Merger::report() const {
   for (int y = 0; y < state_->height; ++y) {
     report.uncovered += state_->uncoveredRows[y];
     report.neutralLowerBounds += state_->neutralRows[y];
+    report.sharedLowerBounds += state_->sharedRows[y];
     report.saturatedEverywhere += state_->saturatedRows[y];
     report.darkEverywhere += state_->darkRows[y];
   }

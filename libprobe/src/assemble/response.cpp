@@ -72,6 +72,75 @@ double hat(double z, int black, int saturation) {
 
 }  // namespace detail
 
+namespace {
+
+// The codes round a clipped area of a JPEG frame ring under the clip level: every channel that
+// clips (some of its samples at its level) in a bracket with lossy frames has its saturation
+// lowered by the ringing, measured as one more than the 99th percentile of how far under the clip
+// the pixels inside clipped areas lie (a pixel under the clip with 6 or more of its 8 neighbours
+// at it), 2 to 8 codes (scaled to 16-bit codes), kDefaultJpegRinging when fewer than 100 such
+// pixels show it. Lossless frames keep their levels: near a film scan's or a raw's clip the codes
+// are measurements (Memorial's 9 to 23 codes "under" the clip in clipped areas are grain).
+void applyJpegRinging(const Bracket& bracket, const detail::SampledRows& rows,
+                      const std::vector<std::vector<std::uint64_t>>& high, SensorLevels& levels) {
+  const int channels = bracket.channels(), width = bracket.width(), height = bracket.height();
+  if (std::none_of(bracket.images.begin(), bracket.images.end(), [](const CodeImage& im) { return im.lossy; })) return;
+  const int top = bracket.maxCode();
+  const double scale = top / 255.0;
+  std::vector<char> clips(static_cast<std::size_t>(channels), 0);
+  for (int c = 0; c < channels; ++c) {
+    std::uint64_t at = 0;
+    for (int z = levels.saturation[c]; z <= top; ++z) at += high[c][z];
+    clips[c] = at >= 20;
+  }
+  if (std::none_of(clips.begin(), clips.end(), [](char v) { return v != 0; })) return;
+  constexpr int kMaxDeficit = 32;
+  std::vector<std::uint64_t> deficits(kMaxDeficit + 1, 0);
+  std::uint64_t count = 0;
+  for (std::size_t j = 0; j < bracket.size(); ++j) {
+    const CodeImage& im = bracket.images[j];
+    if (!im.lossy) continue;
+    visitCodes(im, [&](const auto* data) {
+      auto at = [&](int x, int y, int c) { return static_cast<int>(data[(static_cast<std::size_t>(y) * width + x) * channels + c]); };
+      for (int i = 0; i < rows.count; ++i) {
+        const int y = rows.row(i);
+        if (y < 1 || y + 1 >= height) continue;
+        for (int x = 1; x + 1 < width; ++x)
+          for (int c = 0; c < channels; ++c) {
+            const int s = levels.saturation[c];
+            const int z = at(x, y, c);
+            if (!clips[c] || z >= s || s - z > kMaxDeficit * scale) continue;
+            int around = 0;
+            for (int dy = -1; dy <= 1; ++dy)
+              for (int dx = -1; dx <= 1; ++dx) around += (dx || dy) && at(x + dx, y + dy, c) >= s;
+            if (around < 6) continue;
+            ++deficits[static_cast<std::size_t>(std::lround((s - z) / scale))];
+            ++count;
+          }
+      }
+    });
+  }
+  int ringing = kDefaultJpegRinging;
+  if (count >= 100) {
+    std::uint64_t below = 0;
+    int p99 = kMaxDeficit;
+    for (int d = 0; d <= kMaxDeficit; ++d) {
+      below += deficits[static_cast<std::size_t>(d)];
+      if (below >= 0.99 * static_cast<double>(count)) {
+        p99 = d;
+        break;
+      }
+    }
+    ringing = std::clamp(p99 + 1, 2, 8);
+  }
+  levels.ringing = static_cast<int>(std::lround(ringing * scale));
+  levels.ringingSamples = static_cast<int>(std::min<std::uint64_t>(count, 1u << 30));
+  for (int c = 0; c < channels; ++c)
+    if (clips[c]) levels.saturation[c] = std::max(levels.black[c] + 4, levels.saturation[c] - levels.ringing);
+}
+
+}  // namespace
+
 SensorLevels estimateLevels(const Bracket& bracket, int threads) {
   validateBracket(bracket);
   const int channels = bracket.channels();
@@ -195,6 +264,8 @@ SensorLevels estimateLevels(const Bracket& bracket, int threads) {
     levels.black.push_back(black);
     levels.saturation.push_back(saturation);
   }
+  levels.clip = levels.saturation;
+  applyJpegRinging(bracket, rows, high, levels);
   return levels;
 }
 

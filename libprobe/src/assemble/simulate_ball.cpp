@@ -4,6 +4,7 @@
 // only the environment lookup is bilinear.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <random>
 #include <sstream>
@@ -53,6 +54,23 @@ struct Shape {
   float rgb[3];
 };
 
+// A standard normal per pixel of the photo at (px, py), from a hash of the cell (Box-Muller
+// on two uniform draws).
+double speckle(double px, double py) {
+  const auto cell = [](double v) { return static_cast<std::uint32_t>(static_cast<std::int64_t>(std::floor(v)) & 0xffffffff); };
+  std::uint32_t hsh = cell(px) * 0x9E3779B1u ^ (cell(py) + 0x7F4A7C15u) * 0x85EBCA77u;
+  auto next = [&] {
+    hsh ^= hsh >> 16;
+    hsh *= 0x7FEB352Du;
+    hsh ^= hsh >> 15;
+    hsh *= 0x846CA68Bu;
+    hsh ^= hsh >> 16;
+    return (hsh + 0.5) / 4294967296.0;
+  };
+  const double u1 = next(), u2 = next();
+  return std::sqrt(-2 * std::log(u1)) * std::cos(2 * kPi * u2);
+}
+
 struct Scene {
   const Image& env;
   const Image& background;
@@ -90,9 +108,13 @@ struct Scene {
   }
 
   // What a camera ray through image-plane point (X, Y) (up positive), direction d, sees past the
-  // ball.
-  void missed(double X, double Y, const Vec3& d, float* rgb) const {
+  // ball; (px, py): the ray's point in the photo's pixels.
+  void missed(double X, double Y, const Vec3& d, double px, double py, float* rgb) const {
     latLong(background, d, rgb);
+    if (o.texture > 0) {
+      const float m = static_cast<float>(std::exp(o.texture * speckle(px, py)));
+      for (int c = 0; c < 3; ++c) rgb[c] *= m;
+    }
     const double u = X / apparent, v = Y / apparent;
     for (auto it = shapes.rbegin(); it != shapes.rend(); ++it) {
       const Shape& s = *it;
@@ -126,6 +148,7 @@ void checkBall(const Image& environment, const ChromeBallOptions& o) {
   if (o.supersample < 1 || o.supersample > 16) throw Error("supersampling is 1 to 16 rays per axis");
   if (!(o.jitter >= 0 && o.jitter <= 100)) throw Error("the jitter is 0 to 100 pixels");
   if (!(o.lampDegrees >= 0 && o.lampDegrees < 90)) throw Error("the lamp's angular radius is 0 to 90 degrees");
+  if (!(o.texture >= 0 && o.texture <= 4)) throw Error("the background's texture is 0 to 4 (log units)");
   if (o.cropWidth || o.cropHeight) {
     if (o.cropWidth < 8 || o.cropHeight < 8 || o.cropX < 0 || o.cropY < 0 || o.cropX + o.cropWidth > o.width ||
         o.cropY + o.cropHeight > o.height)
@@ -194,7 +217,7 @@ ChromeBallFrame renderChromeBall(const Image& environment, const ChromeBallOptio
             scene.reflected(p, glm::normalize(r), rgb);
             for (float& c : rgb) c *= static_cast<float>(o.reflectance);
           } else {
-            scene.missed(X, Y, d, rgb);
+            scene.missed(X, Y, d, px, py, rgb);
           }
           for (int c = 0; c < 3; ++c) sum[c] += rgb[c];
         }

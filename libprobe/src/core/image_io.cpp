@@ -344,6 +344,7 @@ CodeImage readCodeImage(const fs::path& path, const ReadLimits& limits, CodeStor
   image.channelNames = header.channelNames;
   image.attributes = header.attributes;
   image.alphaChannel = header.alphaChannel;
+  image.lossy = header.format == "jpeg";
   const bool compact = bits == 8 && storage == CodeStorage::Compact;
   checkBudget(path, header, compact ? 1 : sizeof(std::uint16_t), limits);
   const std::size_t rowSamples = static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.channels);

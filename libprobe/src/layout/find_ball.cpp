@@ -1,12 +1,15 @@
-// Finding a mirror ball in a photograph (detect.h states the method). Two scales: seeds and
-// their radii on a copy at most kCoarseSide pixels long (Canny edges, Hough), then each candidate
-// refined on the full-resolution log luminance, where the rim is the peak of the radial gradient
-// along each rim normal, located to a fraction of a pixel by a parabola through the peak.
+// Finding a mirror ball in a photograph (detect.h states the method). Three scales: seeds and
+// their radii on a copy at most kCoarseSide pixels long (Canny edges, Hough); each seed scored
+// there against the rim's edges and the best few searched round; then those refined on a copy at
+// most kWorkSide pixels long, where the rim is the set of local maxima of the radial derivative of
+// log colour along the rim's normals, located to a fraction of a pixel by a parabola through each.
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <memory>
 #include <cstdio>
 #include <vector>
 
@@ -22,21 +25,42 @@ constexpr double kPi = 3.14159265358979323846;
 // Seeds are looked for on a copy this long: Hough's cost grows with the area times the radius
 // range, and a ball of a few hundred pixels is found as well at this size.
 constexpr int kCoarseSide = 640;
+// A candidate's rim is measured on a copy (a power of two smaller, area averages) where its radius
+// is at most this many pixels: the soft rim of a large ball (the shared data's 4096-pixel room,
+// radius 1980, spreads over 4 to 6 pixels, and the faint step of its grazing reflection against
+// the wall over more) is a clear edge there and lies under the noise floor at full size (15 % of
+// its rim supported, 62 % at a quarter size); 800 keeps a 1445-pixel ball at half size, where its
+// centre comes within 3 px of the measured one (7 px at a quarter).
+constexpr double kWorkRadius = 800;
 // An edge point supports a circle through it when its gradient lies within acos(0.9) = 26
 // degrees of the radius (a rim's gradient is radial; clutter's mostly is not).
 constexpr double kRadialCos = 0.9;
-// A circle is a ball when edges support this much of its visible rim: the simulated balls of
-// tests/support/ball_cases.h get 82 % and more (a rim loses a few percent where the background
-// matches the reflection), circles through clutter or the arches of a real photo (the sculpture
-// garden bracket of the shared data) under 50 %, and the Memorial church's dome, a real oblique
-// circle, 46 to 72 % depending on the exposure. And at least half of its rim must lie inside
-// the frame: a ball cut by 15 % of its radius on one side shows 82 % of its rim, on two sides
-// 65 %; a circle of clutter mostly outside a linear-decoded frame (a third of it inside) found
-// 71 % support there when a quarter was allowed.
-constexpr double kMinSupport = 0.7;
+// Log colour is floored at this fraction of the median code (display-encoded values; for
+// scene-linear ones the fraction to the power 2.2, the same light): under it an 8-bit photo's
+// codes are a few levels of noise, whose log would dominate the gradients. (A floor at a tenth
+// lost the dark living room's faint rim in its shortest exposure.)
+constexpr double kLogFloorOfMedian = 0.02;
+constexpr double kDisplayGamma = 2.2;
+// An edge votes with its strength over the noise floor, at most this: a circle's score then
+// favours the rim's strongest consistent edge (a dark interior's step against a bright band)
+// over a weaker one beside it, and a lamp's edge crossing the rim still counts as one edge.
+constexpr double kMaxEdgeWeight = 10.0;
+// A circle is a ball when edges (local maxima of the radial derivative over the noise floor, 1 px
+// or nearer) support this much of its visible rim. The real balls of the shared data's real-balls
+// measure 50 to 84 % (a steel ball's rim vanishes where the scene behind the ball matches what
+// lies beside it, and bright reflections bleed over it in long exposures); circles through the
+// clutter of photos with no ball (the sculpture garden, the two empty scenes beside the balls, a
+// painted sphere on a book's cover among them) at most 47 %. The margin is thin: a ball whose rim
+// shows on less than half its length is refused, and `--ball cx,cy,r` gives its circle. And at
+// least half of its rim must lie inside the frame.
+constexpr double kMinSupport = 0.5;
 constexpr double kMinVisible = 0.5;
-// Rim points closer than this to the frame's edge are not looked at (the gradient's footprint).
-constexpr double kEdgeMargin = 3.0;
+// The best seeds (by their score on the coarse copy) searched round there, and the best of those
+// refined on the work copy.
+constexpr std::size_t kCoarseSearched = 12;
+constexpr std::size_t kRefined = 5;
+// With a radius prior, the circles searched are those within this of it (relative).
+constexpr double kPriorSearch = 0.1;
 
 struct EdgePoint {
   float x, y, gx, gy;  // position (pixel centre) and unit gradient, coarse pixels
@@ -44,45 +68,54 @@ struct EdgePoint {
 
 struct Coarse {
   double scale = 1;  // coarse pixels per full pixel
+  Image lum;         // luminance, linear (or codes, as given)
   cv::Mat log8;      // log luminance, 8 bit, blurred
   std::vector<EdgePoint> edges;
 };
 
-// Natural log of luminance, floored at 2 % of the median (noise in the dark shadows of an 8-bit
-// photo would otherwise dominate the gradients).
-cv::Mat logLuminance(const Image& image) {
+// Luminance of the image on a copy at most kCoarseSide pixels long (area averages of the clean
+// values: NaN, infinite and negative pixels count as 0).
+cv::Mat coarseLuminance(const Image& image, double scale) {
   const int w = image.width, h = image.height, c = image.channels;
   cv::Mat lum(h, w, CV_32F);
-  std::vector<float> values;
-  values.reserve(static_cast<std::size_t>(w) * h);
-  for (int y = 0; y < h; ++y)
+  for (int y = 0; y < h; ++y) {
+    float* row = lum.ptr<float>(y);
     for (int x = 0; x < w; ++x) {
       const float* p = image.pixel(x, y);
       const float v = c >= 3 ? luminance(p[0], p[1], p[2]) : p[0];
-      const float clean = std::isfinite(v) && v > 0 ? v : 0.0f;
-      lum.at<float>(y, x) = clean;
-      if (clean > 0) values.push_back(clean);
+      row[x] = std::isfinite(v) && v > 0 ? std::min(v, 1e30f) : 0.0f;
     }
-  float floor = 1e-6f;
-  if (!values.empty()) {
-    auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
-    std::nth_element(values.begin(), mid, values.end());
-    floor = std::max(floor, 0.02f * *mid);
   }
-  for (int y = 0; y < h; ++y)
-    for (float* p = lum.ptr<float>(y), *end = p + w; p != end; ++p) *p = std::log(std::max(*p, floor));
-  return lum;
+  if (scale >= 1) return lum;
+  cv::Mat small;
+  cv::resize(lum, small, cv::Size(), scale, scale, cv::INTER_AREA);
+  return small;
 }
 
-Coarse coarseEdges(const cv::Mat& logFull) {
+// The floor under which log colour is held: kLogFloorOfMedian of the median positive luminance
+// (in display codes).
+float logFloor(const cv::Mat& lum, double gamma) {
+  std::vector<float> values;
+  values.reserve(lum.total());
+  for (int y = 0; y < lum.rows; ++y)
+    for (const float* p = lum.ptr<float>(y), *end = p + lum.cols; p != end; ++p)
+      if (*p > 0) values.push_back(*p);
+  if (values.empty()) return 1e-6f;
+  auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
+  std::nth_element(values.begin(), mid, values.end());
+  return std::max(1e-6f, static_cast<float>(std::pow(kLogFloorOfMedian, gamma) * *mid));
+}
+
+Coarse coarseEdges(const cv::Mat& lum, double scale, float floor) {
   Coarse coarse;
-  const int longSide = std::max(logFull.cols, logFull.rows);
-  coarse.scale = std::min(1.0, static_cast<double>(kCoarseSide) / longSide);
-  cv::Mat small;
-  if (coarse.scale < 1)
-    cv::resize(logFull, small, cv::Size(), coarse.scale, coarse.scale, cv::INTER_AREA);
-  else
-    small = logFull.clone();
+  coarse.scale = scale;
+  coarse.lum = Image(lum.cols, lum.rows, 1);
+  cv::Mat small(lum.size(), CV_32F);
+  for (int y = 0; y < lum.rows; ++y)
+    for (int x = 0; x < lum.cols; ++x) {
+      coarse.lum.at(x, y, 0) = lum.at<float>(y, x);
+      small.at<float>(y, x) = std::log(std::max(lum.at<float>(y, x), floor));
+    }
   // 8 bits over the 0.5th .. 99.5th percentiles: a lamp's glare or a black border does not
   // squeeze the rest into a few codes.
   std::vector<float> v(small.begin<float>(), small.end<float>());
@@ -150,21 +183,22 @@ std::vector<double> supportedRadii(const Coarse& coarse, double cx, double cy, d
   return radii;
 }
 
-// Geometric least-squares circle through points, Gauss-Newton from `start` with Huber weights
-// (`huber` pixels): a few stray points (a reflection's edge next to the rim) pull it little.
-Circle fitCircle(const std::vector<cv::Point2d>& points, Circle start, double huber) {
-  Circle c = start;
+// Weighted least-squares circle through points, Gauss-Newton from `start`; `huber` > 0 scales
+// the weights down beyond that residual (pixels), so that a few stray points pull it little.
+Circle fitCircle(const std::vector<cv::Point2d>& points, const std::vector<double>* weights, Circle c,
+                 double huber = 0) {
   for (int iteration = 0; iteration < 20; ++iteration) {
     double A[3][3] = {}, b[3] = {};
-    for (const cv::Point2d& p : points) {
-      const double dx = p.x - c.cx, dy = p.y - c.cy, d = std::hypot(dx, dy);
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const double dx = points[i].x - c.cx, dy = points[i].y - c.cy, d = std::hypot(dx, dy);
       if (d <= 1e-9) continue;
       const double res = d - c.radius;
-      const double wgt = std::abs(res) <= huber ? 1.0 : huber / std::abs(res);
+      double wgt = weights ? (*weights)[i] : 1.0;
+      if (huber > 0 && std::abs(res) > huber) wgt *= huber / std::abs(res);
       const double J[3] = {-dx / d, -dy / d, -1.0};
-      for (int i = 0; i < 3; ++i) {
-        for (int j = 0; j < 3; ++j) A[i][j] += wgt * J[i] * J[j];
-        b[i] -= wgt * J[i] * res;
+      for (int r = 0; r < 3; ++r) {
+        for (int k = 0; k < 3; ++k) A[r][k] += wgt * J[r] * J[k];
+        b[r] -= wgt * J[r] * res;
       }
     }
     cv::Matx33d M(A[0][0], A[0][1], A[0][2], A[1][0], A[1][1], A[1][2], A[2][0], A[2][1], A[2][2]);
@@ -191,191 +225,667 @@ Circle refineCoarse(const Coarse& coarse, Circle c) {
       points.emplace_back(e.x, e.y);
     }
     if (points.size() < 12) return c;
-    c = fitCircle(points, c, 1.0);
+    c = fitCircle(points, nullptr, c, 1.0);
     band = std::max(1.5, 0.6 * band);
   }
   return c;
 }
 
-struct RimEdges {
-  std::vector<cv::Point2d> points;  // sub-pixel rim edge points, full pixels
-  int visible = 0;                  // normals looked along (inside the frame)
-  int normals = 0;                  // normals in all
-};
-
-// Along each of the rim's normals inside the frame, the peak of |d log L / d r| within `reach`
-// pixels of the circle, kept when it is above `floor` (log units per pixel).
-RimEdges rimEdges(const cv::Mat& logFull, const Circle& c, double reach, double floor) {
-  RimEdges rim;
-  const int w = logFull.cols, h = logFull.rows;
-  rim.normals = std::clamp(static_cast<int>(2 * kPi * c.radius / 1.5), 90, 2048);
-  constexpr double kStep = 0.25;
-  const int half = static_cast<int>(std::ceil(reach / kStep)) + 2;
-  std::vector<double> profile(static_cast<std::size_t>(2 * half + 1));
-  for (int i = 0; i < rim.normals; ++i) {
-    const double a = 2 * kPi * (i + 0.5) / rim.normals, ca = std::cos(a), sa = std::sin(a);
-    const double ex = c.cx + (c.radius + (half + 1) * kStep) * ca, ey = c.cy + (c.radius + (half + 1) * kStep) * sa;
-    const double ix = c.cx + (c.radius - (half + 1) * kStep) * ca, iy = c.cy + (c.radius - (half + 1) * kStep) * sa;
-    const double m = kEdgeMargin;
-    if (std::min({ex, ix}) < m || std::min({ey, iy}) < m || std::max({ex, ix}) > w - m || std::max({ey, iy}) > h - m)
-      continue;
-    ++rim.visible;
-    for (int k = -half; k <= half; ++k) {
-      const double r = c.radius + k * kStep;
-      float v[3];  // a one-channel texel is grey on all three
-      detail::bilinear<detail::Edge::Clamp>(logFull.ptr<float>(0), w, h, 1, c.cx + r * ca, c.cy + r * sa, v);
-      profile[static_cast<std::size_t>(k + half)] = std::exp(v[0]);
+// The image at 1 / 2^level of its size (area averages of the clean values; its first three
+// channels, or its first).
+Image reduceImage(const Image& image, int level) {
+  const int k = image.channels >= 3 ? 3 : 1;
+  const int rw = image.width >> level, rh = image.height >> level, f = 1 << level;
+  Image reduced(rw, rh, k);
+  for (int y = 0; y < rh; ++y)
+    for (int x = 0; x < rw; ++x) {
+      double sum[3] = {0, 0, 0};
+      for (int yy = y * f; yy < (y + 1) * f; ++yy)
+        for (int xx = x * f; xx < (x + 1) * f; ++xx) {
+          const float* p = image.pixel(xx, yy);
+          for (int c = 0; c < k; ++c) sum[c] += std::isfinite(p[c]) && p[c] > 0 ? std::min(p[c], 1e30f) : 0.0f;
+        }
+      float* out = reduced.pixel(x, y);
+      for (int c = 0; c < k; ++c) out[c] = static_cast<float>(sum[c] / (f * f));
     }
-    // Central differences two samples (half a pixel) apart, relative to the level there (so the
-    // threshold is in log units per pixel), the peak of their magnitude.
-    int best = -1;
-    double bestValue = 0;
-    auto derivative = [&](int k) {
-      const double hi = profile[static_cast<std::size_t>(k + 2)], lo = profile[static_cast<std::size_t>(k - 2)];
-      return (hi - lo) / (4 * kStep) / std::max(0.5 * (hi + lo), 1e-12);
-    };
-    for (int k = 3; k + 3 < static_cast<int>(profile.size()); ++k) {
-      if (std::abs((k - half) * kStep) > reach) continue;
-      const double g = std::abs(derivative(k));
-      if (g > bestValue) bestValue = g, best = k;
-    }
-    if (best < 0 || bestValue < floor) continue;
-    const double g0 = std::abs(derivative(best - 1)), g1 = bestValue, g2 = std::abs(derivative(best + 1));
-    const double denom = g0 - 2 * g1 + g2;
-    const double offset = denom < 0 ? std::clamp(0.5 * (g0 - g2) / denom, -0.5, 0.5) : 0.0;
-    const double r = c.radius + (best - half + offset) * kStep;
-    rim.points.emplace_back(c.cx + r * ca, c.cy + r * sa);
-  }
-  return rim;
+  return reduced;
 }
 
-// Sub-pixel refinement at full resolution and the circle's measures.
-BallFit refineFull(const cv::Mat& logFull, Circle c, double reach, double floor) {
+// The image's log colour (log luminance for grey images) at continuous positions, floored at
+// `floor`: the rim's edge is a step in log units whatever the scene's brightness.
+class LogSampler {
+ public:
+  LogSampler(const Image& image, float floor, double gamma)
+      : image_(image), channels_(image.channels >= 3 ? 3 : 1), logFloor_(std::log(floor)), floor_(floor), gamma_(gamma) {}
+  double gamma() const noexcept { return gamma_; }  // the display gamma of the values
+  int channels() const noexcept { return channels_; }
+  int width() const noexcept { return image_.width; }
+  int height() const noexcept { return image_.height; }
+  void at(double x, double y, float* out) const {
+    float v[3];
+    detail::bilinear<detail::Edge::Clamp>(image_.pixels.data(), image_.width, image_.height, image_.channels, x, y, v);
+    for (int k = 0; k < channels_; ++k) out[k] = std::isfinite(v[k]) && v[k] > floor_ ? std::log(v[k]) : logFloor_;
+  }
+  // The distance in log colour between two samples.
+  double distance(const float* a, const float* b) const {
+    double sum = 0;
+    for (int k = 0; k < channels_; ++k) sum += static_cast<double>(a[k] - b[k]) * (a[k] - b[k]);
+    return std::sqrt(sum);
+  }
+
+ private:
+  const Image& image_;
+  int channels_;
+  float logFloor_, floor_;
+  double gamma_;
+};
+
+// Three times the median gradient magnitude of the sampler's log colour (pixel differences on a
+// grid of at most 2^18 pixels): the image's texture and noise, over which a rim's edge must rise.
+double gradientFloor(const LogSampler& sampler, double minimum) {
+  const int w = sampler.width(), h = sampler.height();
+  const int stride = std::max(1, static_cast<int>(std::sqrt(static_cast<double>(w) * h / 262144.0)));
+  std::vector<float> g;
+  float p0[3], px[3], py[3];
+  for (int y = 0; y + 1 < h; y += stride)
+    for (int x = 0; x + 1 < w; x += stride) {
+      sampler.at(x + 0.5, y + 0.5, p0);
+      sampler.at(x + 1.5, y + 0.5, px);
+      sampler.at(x + 0.5, y + 1.5, py);
+      g.push_back(static_cast<float>(std::hypot(sampler.distance(px, p0), sampler.distance(py, p0))));
+    }
+  if (g.empty()) return minimum;
+  std::nth_element(g.begin(), g.begin() + static_cast<std::ptrdiff_t>(g.size() / 2), g.end());
+  return std::max(minimum, 3.0 * g[g.size() / 2]);
+}
+
+// An edge across a rim normal: the point, its distance from the scan's centre and its strength.
+struct RimEdge {
+  double x, y;
+  float radius;
+  float strength;  // |d log colour / d r|, per pixel
+};
+
+// Every edge candidate along the normals of a circle: on each normal inside the frame, the local
+// maxima of the radial derivative of log colour within `reach` of the circle, above `floor` (log
+// units per pixel) and across the normal (the gradient within acos(kRadialCos) of radial).
+struct RimScan {
+  Circle circle;
+  double floor = 0;  // the strength an edge needed
+  int normals = 0;
+  int visible = 0;                         // normals inside the frame
+  std::vector<std::vector<RimEdge>> rays;  // per normal (empty: none, or not visible)
+  std::vector<char> inFrame;               // per normal
+};
+
+RimScan scanRim(const LogSampler& sampler, const Circle& c, double reach, double floor, int maxNormals = 2048,
+                bool locateInCodes = false) {
+  RimScan scan;
+  scan.circle = c;
+  scan.floor = floor;
+  const int w = sampler.width(), h = sampler.height(), k = sampler.channels();
+  scan.normals = std::clamp(static_cast<int>(2 * kPi * c.radius / 1.5), 90, maxNormals);
+  scan.rays.resize(static_cast<std::size_t>(scan.normals));
+  scan.inFrame.assign(static_cast<std::size_t>(scan.normals), 0);
+  constexpr double kStep = 0.25;
+  constexpr int kSpan = 2;  // the derivative over 2 kSpan samples: one pixel
+  const int half = static_cast<int>(std::ceil(reach / kStep)) + kSpan + 1;
+  const int n = 2 * half + 1;
+  std::vector<float> profile(static_cast<std::size_t>(n) * k);
+  std::vector<double> derivative(static_cast<std::size_t>(n), 0.0), located(static_cast<std::size_t>(n), 0.0);
+  std::vector<float> codes(static_cast<std::size_t>(n) * k);
+  const double toCode = 1.0 / sampler.gamma();
+  // A gradient within acos(kRadialCos) of the normal: radial^2 >= ratio * tangential^2.
+  const double radialRatio = kRadialCos * kRadialCos / (1 - kRadialCos * kRadialCos);
+  for (int i = 0; i < scan.normals; ++i) {
+    const double a = 2 * kPi * (i + 0.5) / scan.normals, ca = std::cos(a), sa = std::sin(a);
+    // Looked along where the rim and half a pixel beyond it lie in the frame (a ball cropped a
+    // pixel from the edge still shows its rim), and the inner end of the profile too.
+    const double ox = c.cx + (c.radius + 0.5) * ca, oy = c.cy + (c.radius + 0.5) * sa;
+    const double ix = c.cx + (c.radius - reach - 1) * ca, iy = c.cy + (c.radius - reach - 1) * sa;
+    if (ox < 0 || oy < 0 || ox > w || oy > h || ix < 0 || iy < 0 || ix > w || iy > h) continue;
+    scan.inFrame[static_cast<std::size_t>(i)] = 1;
+    ++scan.visible;
+    for (int j = 0; j < n; ++j) {
+      const double r = c.radius + (j - half) * kStep;
+      sampler.at(c.cx + r * ca, c.cy + r * sa, profile.data() + static_cast<std::size_t>(j) * k);
+    }
+    for (int j = kSpan; j + kSpan < n; ++j)
+      derivative[static_cast<std::size_t>(j)] =
+          sampler.distance(profile.data() + static_cast<std::size_t>(j + kSpan) * k,
+                           profile.data() + static_cast<std::size_t>(j - kSpan) * k);
+    if (locateInCodes) {
+      for (std::size_t q = 0; q < codes.size(); ++q) codes[q] = static_cast<float>(std::exp(toCode * profile[q]));
+      for (int j = kSpan; j + kSpan < n; ++j)
+        located[static_cast<std::size_t>(j)] = sampler.distance(codes.data() + static_cast<std::size_t>(j + kSpan) * k,
+                                                                codes.data() + static_cast<std::size_t>(j - kSpan) * k);
+    }
+    std::vector<RimEdge>& edges = scan.rays[static_cast<std::size_t>(i)];
+    for (int j = kSpan + 1; j + kSpan + 1 < n; ++j) {
+      if (std::abs((j - half) * kStep) > reach) continue;
+      const double g1 = derivative[static_cast<std::size_t>(j)];
+      const double g0 = derivative[static_cast<std::size_t>(j - 1)], g2 = derivative[static_cast<std::size_t>(j + 1)];
+      if (!(g1 >= floor && g1 > g0 && g1 >= g2)) continue;
+      // Located at the log derivative's peak (parabola through it), or at the peak of the
+      // derivative in display codes within a pixel of it (locateInCodes).
+      int at = j;
+      const std::vector<double>& d = locateInCodes ? located : derivative;
+      if (locateInCodes)
+        for (int q = std::max(kSpan + 1, j - 4); q <= std::min(n - kSpan - 2, j + 4); ++q)
+          if (d[static_cast<std::size_t>(q)] > d[static_cast<std::size_t>(at)]) at = q;
+      const double l0 = d[static_cast<std::size_t>(at - 1)], l1 = d[static_cast<std::size_t>(at)], l2 = d[static_cast<std::size_t>(at + 1)];
+      const double denom = l0 - 2 * l1 + l2;
+      const double offset = denom < 0 ? std::clamp(0.5 * (l0 - l2) / denom, -0.5, 0.5) : 0.0;
+      const double r = c.radius + (at - half + offset) * kStep;
+      const double x = c.cx + r * ca, y = c.cy + r * sa;
+      float t0[3], t1[3];
+      sampler.at(x - 0.5 * sa, y + 0.5 * ca, t0);
+      sampler.at(x + 0.5 * sa, y - 0.5 * ca, t1);
+      const double tangential = sampler.distance(t0, t1);
+      if (g1 * g1 < radialRatio * tangential * tangential) continue;
+      edges.push_back({x, y, static_cast<float>(r), static_cast<float>(g1)});
+    }
+  }
+  return scan;
+}
+
+// The weight of an edge's vote: its strength over the noise floor, at most 3 (a lamp's edge
+// crossing the rim is one edge, not many).
+double edgeWeight(const RimEdge& e, double floor) { return std::min(e.strength / floor, kMaxEdgeWeight); }
+
+// A normal's vote for circle c: its edge with the largest weight times a kernel of its distance
+// from the circle (1 - (d / tol)^2 within tol).
+struct Vote {
+  const RimEdge* edge = nullptr;
+  double weight = 0;
+};
+Vote voteOf(const std::vector<RimEdge>& edges, const Circle& c, double tol, double floor) {
+  Vote vote;
+  for (const RimEdge& e : edges) {
+    const double d = (std::hypot(e.x - c.cx, e.y - c.cy) - c.radius) / tol;
+    if (std::abs(d) >= 1) continue;
+    const double weight = edgeWeight(e, floor) * (1 - d * d);
+    if (weight > vote.weight) vote = {&e, weight};
+  }
+  return vote;
+}
+
+// How strongly the scan's edges support circle c: the normals' votes summed. Smooth in the
+// circle, so that a refinement climbs it to the middle of the rim's edges.
+double scoreOf(const RimScan& scan, const Circle& c, double tol) {
+  double score = 0;
+  for (const std::vector<RimEdge>& edges : scan.rays) score += voteOf(edges, c, tol, scan.floor).weight;
+  return score;
+}
+
+// The circles within `move` of the scan's (centre and radius) that its edges support best
+// (scoreOf), searched exhaustively, so that every start in the box ends at the same circles:
+// centres on a 17 x 17 grid over the box, for each the radius the edges' weights vote for (each
+// edge's distance from that centre into a histogram of radii, two bins by linear interpolation:
+// a triangular kernel); the grid's local maxima within `rivals` of its best (up to `peaks` of
+// them, the best first: rival readings of a rim, such as a bright band's inner and outer edges),
+// each searched on a grid shrunk round it until its step is a quarter pixel, then reweighted
+// least squares on each normal's voting edge while the score grows. Ties go to the larger circle:
+// the rim is the ball's outermost edge.
+class Consensus {
+ public:
+  // Radii within [rLow, rHigh] only (default: within `move` of the scan's).
+  Consensus(const RimScan& scan, double move, double tol, double rLow = -1, double rHigh = -1)
+      : scan_(scan), move_(move), tol_(tol),
+        rLow_(rLow >= 0 ? rLow : scan.circle.radius - move), rHigh_(rHigh >= 0 ? rHigh : scan.circle.radius + move) {
+    // Each normal's strongest edges (a textured background adds many weak ones).
+    constexpr std::size_t kEdgesPerNormal = 4;
+    std::vector<const RimEdge*> ray;
+    for (const std::vector<RimEdge>& normal : scan.rays) {
+      ray.clear();
+      for (const RimEdge& e : normal) ray.push_back(&e);
+      if (ray.size() > kEdgesPerNormal) {
+        std::partial_sort(ray.begin(), ray.begin() + kEdgesPerNormal, ray.end(),
+                          [](const RimEdge* a, const RimEdge* b) { return a->strength > b->strength; });
+        ray.resize(kEdgesPerNormal);
+      }
+      edges_.insert(edges_.end(), ray.begin(), ray.end());
+    }
+    for (const RimEdge* e : edges_) weights_.push_back(edgeWeight(*e, scan.floor));
+  }
+
+  std::vector<Circle> circles(int peaks, double rivals) {
+    const Circle& c0 = scan_.circle;
+    if (edges_.size() < 12) return {c0};
+    const Grid grid = search(c0.cx, c0.cy, move_);
+    // The grid's local maxima, best first.
+    std::vector<int> order;
+    const int side = 2 * kCells + 1;
+    for (int i = 0; i < side * side; ++i) {
+      const double s = grid.score[static_cast<std::size_t>(i)];
+      if (s < 0 || s < rivals * grid.best) continue;
+      const int ix = i % side, iy = i / side;
+      bool peak = true;
+      for (int dy = -1; dy <= 1 && peak; ++dy)
+        for (int dx = -1; dx <= 1 && peak; ++dx) {
+          const int jx = ix + dx, jy = iy + dy;
+          if ((dx || dy) && jx >= 0 && jy >= 0 && jx < side && jy < side)
+            peak = grid.score[static_cast<std::size_t>(jy * side + jx)] <= s;
+        }
+      if (peak) order.push_back(i);
+    }
+    std::sort(order.begin(), order.end(), [&](int a, int b) { return grid.score[static_cast<std::size_t>(a)] > grid.score[static_cast<std::size_t>(b)]; });
+    if (static_cast<int>(order.size()) > peaks) order.resize(static_cast<std::size_t>(peaks));
+    std::vector<Circle> found;
+    for (int i : order) {
+      Circle c = grid.circle[static_cast<std::size_t>(i)];
+      double step = grid.step;
+      while (step > 0.25) {
+        const Grid finer = search(c.cx, c.cy, 2 * step);
+        c = finer.circle[static_cast<std::size_t>(finer.bestCell)];
+        step = finer.step;
+      }
+      c = polish(c);
+      if (std::none_of(found.begin(), found.end(), [&](const Circle& o) { return sameCircle(o, c, 0.5); }))
+        found.push_back(c);
+    }
+    if (found.empty()) found.push_back(c0);
+    return found;
+  }
+
+ private:
+  static constexpr int kCells = 8;  // cells each side of a grid's centre
+  struct Grid {
+    double step = 0;
+    std::vector<double> score;   // per cell; -1 outside the box
+    std::vector<Circle> circle;  // per cell, with the radius its edges vote for
+    double best = -1;
+    int bestCell = 0;
+  };
+
+  static bool sameCircle(const Circle& a, const Circle& b, double tol) {
+    return std::hypot(a.cx - b.cx, a.cy - b.cy) < tol && std::abs(a.radius - b.radius) < tol;
+  }
+
+  Grid search(double cx, double cy, double half) {
+    const Circle& c0 = scan_.circle;
+    Grid grid;
+    grid.step = half / kCells;
+    const int side = 2 * kCells + 1;
+    grid.score.assign(static_cast<std::size_t>(side * side), -1.0);
+    grid.circle.assign(static_cast<std::size_t>(side * side), c0);
+    // Radius bins as wide as the centres' step (a finer radius than the centre could use is
+    // noise) and at least the tolerance. A normal's edges are local maxima of one profile, a
+    // pixel or more apart, so they rarely vote twice into one bin.
+    const double bin = std::max(tol_, grid.step);
+    const double rLo = c0.radius - move_ - 2 * bin;
+    const int bins = static_cast<int>(std::ceil((2 * move_ + 4 * bin) / bin)) + 2;
+    for (int iy = -kCells; iy <= kCells; ++iy)
+      for (int ix = -kCells; ix <= kCells; ++ix) {
+        const double x = cx + ix * grid.step, y = cy + iy * grid.step;
+        if (std::hypot(x - c0.cx, y - c0.cy) > move_ + 1e-9) continue;
+        histogram_.assign(static_cast<std::size_t>(bins), 0.0);
+        for (std::size_t k = 0; k < edges_.size(); ++k) {
+          const double u = (std::hypot(edges_[k]->x - x, edges_[k]->y - y) - rLo) / bin;
+          const int b0 = static_cast<int>(std::floor(u));
+          if (b0 < 0 || b0 + 1 >= bins) continue;
+          const double f = u - b0;
+          histogram_[static_cast<std::size_t>(b0)] += weights_[k] * (1 - f);
+          histogram_[static_cast<std::size_t>(b0 + 1)] += weights_[k] * f;
+        }
+        const std::size_t cell = static_cast<std::size_t>((iy + kCells) * side + ix + kCells);
+        for (int b = bins - 1; b >= 0; --b) {
+          const double r = rLo + b * bin;
+          if (r < rLow_ || r > rHigh_) continue;
+          if (histogram_[static_cast<std::size_t>(b)] > grid.score[cell]) {
+            grid.score[cell] = histogram_[static_cast<std::size_t>(b)];
+            grid.circle[cell] = {x, y, r};
+          }
+        }
+        if (grid.score[cell] > grid.best) {
+          grid.best = grid.score[cell];
+          grid.bestCell = static_cast<int>(cell);
+        }
+      }
+    return grid;
+  }
+
+  Circle polish(Circle best) const {
+    const Circle& c0 = scan_.circle;
+    double bestScore = scoreOf(scan_, best, tol_);
+    auto near = [&](const Circle& c) {
+      return c.radius > 0 && std::hypot(c.cx - c0.cx, c.cy - c0.cy) <= move_ && c.radius >= rLow_ && c.radius <= rHigh_;
+    };
+    for (int round = 0; round < 8; ++round) {
+      std::vector<cv::Point2d> points;
+      std::vector<double> pointWeights;
+      for (const std::vector<RimEdge>& normal : scan_.rays) {
+        const Vote vote = voteOf(normal, best, tol_, scan_.floor);
+        if (!vote.edge) continue;
+        points.emplace_back(vote.edge->x, vote.edge->y);
+        pointWeights.push_back(vote.weight);
+      }
+      if (points.size() < 12) break;
+      const Circle fitted = fitCircle(points, &pointWeights, best);
+      if (!near(fitted)) break;
+      const double score = scoreOf(scan_, fitted, tol_);
+      if (score <= bestScore) break;
+      best = fitted;
+      bestScore = score;
+    }
+    return best;
+  }
+
+  const RimScan& scan_;
+  double move_, tol_, rLow_, rHigh_;
+  std::vector<const RimEdge*> edges_;
+  std::vector<double> weights_;
+  std::vector<double> histogram_;
+};
+
+Circle consensusCircle(const RimScan& scan, double move, double tol) {
+  return Consensus(scan, move, tol).circles(1, 1.0).front();
+}
+
+// A circle's measures on a scan round it: support (normals with an edge within `tol`), energy
+// (the normals' votes, each at most 3, over the visible normals) and the RMS distance of the
+// supporting edges.
+BallFit measureRim(const RimScan& scan, const Circle& c, double tol) {
   BallFit fit;
-  for (int round = 0; round < 4; ++round) {
-    const RimEdges rim = rimEdges(logFull, c, reach, floor);
-    if (rim.points.size() < 12) return fit;
-    c = fitCircle(rim.points, c, 0.5);
-    reach = std::max(1.5, 0.5 * reach);
-  }
-  const RimEdges rim = rimEdges(logFull, c, reach, floor);
-  int near = 0;
-  double sum2 = 0;
-  std::vector<cv::Point2d> inliers;
-  for (const cv::Point2d& p : rim.points) {
-    const double res = std::hypot(p.x - c.cx, p.y - c.cy) - c.radius;
-    if (std::abs(res) > 1.0) continue;
-    ++near;
-    sum2 += res * res;
-    inliers.push_back(p);
-  }
-  if (inliers.size() >= 12) c = fitCircle(inliers, c, 0.5);
   fit.circle = c;
-  fit.visible = rim.normals ? static_cast<double>(rim.visible) / rim.normals : 0;
-  fit.support = rim.visible ? static_cast<double>(near) / rim.visible : 0;
-  fit.rms = near ? std::sqrt(sum2 / near) : 0;
+  int supported = 0;
+  double energy = 0, sum2 = 0;
+  for (const std::vector<RimEdge>& edges : scan.rays) {
+    double nearest = tol, strongest = 0;
+    bool any = false;
+    for (const RimEdge& e : edges) {
+      const double d = std::abs(std::hypot(e.x - c.cx, e.y - c.cy) - c.radius);
+      if (d > tol) continue;
+      any = true;
+      nearest = std::min(nearest, d);
+      strongest = std::max(strongest, e.strength / scan.floor);
+    }
+    if (!any) continue;
+    ++supported;
+    energy += strongest;
+    sum2 += nearest * nearest;
+  }
+  fit.visible = scan.normals ? static_cast<double>(scan.visible) / scan.normals : 0;
+  fit.support = scan.visible ? static_cast<double>(supported) / scan.visible : 0;
+  fit.energy = scan.visible ? energy / scan.visible : 0;
+  fit.rms = supported ? std::sqrt(sum2 / supported) : 0;
   return fit;
 }
 
-// Within a coarse pixel: refining both would find the same rim.
-bool sameCircle(const Circle& a, const Circle& b) {
-  return std::hypot(a.cx - b.cx, a.cy - b.cy) < 1.0 && std::abs(a.radius - b.radius) < 1.0;
+// A candidate refined on the work copy: the consensus circles within `reach` of it (its rival
+// readings, within 70 % of the best's score), each again within two pixels, measured on a scan
+// round the result.
+std::vector<BallFit> refineRim(const LogSampler& sampler, const Circle& start, double reach, double floor) {
+  const RimScan wide = scanRim(sampler, start, reach, floor);
+  if (wide.visible < 12) return {};
+  std::vector<Circle> rivals = Consensus(wide, reach, 1.0).circles(3, 0.7);
+  // Outward from the best: the circle the edges lying more than a pixel outside it support best
+  // (a steel ball's rim is often a faint step beyond a strong one, where the grazing reflection
+  // of a wall meets the wall itself), twice.
+  // Looked for on a scan reaching 5 % of the radius out, up to 6 px (a rim's grazing reflection of
+  // a dark wall can be that wide: 4 px on the simulator's 118 px ball in the studio).
+  Circle inner = rivals.front();
+  const double outReach = std::max(reach, std::min(0.05 * start.radius, 6.0));
+  const RimScan far = outReach > reach ? scanRim(sampler, start, outReach, floor) : wide;
+  for (int step = 0; step < 2; ++step) {
+    RimScan outside = far;
+    std::size_t left = 0;
+    for (std::vector<RimEdge>& edges : outside.rays) {
+      edges.erase(std::remove_if(edges.begin(), edges.end(),
+                                 [&](const RimEdge& e) { return std::hypot(e.x - inner.cx, e.y - inner.cy) <= inner.radius + 1.0; }),
+                  edges.end());
+      left += !edges.empty();
+    }
+    if (left < 12) break;
+    const Circle outer = Consensus(outside, outReach, 1.0).circles(1, 1.0).front();
+    if (outer.radius <= inner.radius + 0.5) break;
+    rivals.push_back(outer);
+    inner = outer;
+  }
+  std::vector<BallFit> fits;
+  for (const Circle& rival : rivals) {
+    const RimScan near = scanRim(sampler, rival, 2.0, floor);
+    if (near.visible < 12) continue;
+    const Circle c = consensusCircle(near, 2.0, 0.75);
+    fits.push_back(measureRim(scanRim(sampler, c, 1.5, floor), c, 1.0));
+  }
+  return fits;
+}
+
+// Knowing the ball's radius (a bracket's other frames): the circle of that radius (within
+// `tolerance`, relative) round `centre` that the edges support best, its centre searched within
+// `reach`.
+BallFit refineAtRadius(const LogSampler& sampler, const Circle& start, double reach, double tolerance, double floor) {
+  const RimScan wide = scanRim(sampler, start, reach + tolerance * start.radius, floor);
+  if (wide.visible < 12) return {};
+  const double lo = start.radius * (1 - tolerance), hi = start.radius * (1 + tolerance);
+  const Circle c = Consensus(wide, reach, 1.0, lo, hi).circles(1, 1.0).front();
+  const RimScan near = scanRim(sampler, c, 2.0, floor);
+  const Circle settled = Consensus(near, 2.0, 0.75, lo, hi).circles(1, 1.0).front();
+  return measureRim(scanRim(sampler, settled, 1.5, floor), settled, 1.0);
+}
+
+bool sameCircle(const Circle& a, const Circle& b, double tol) {
+  return std::hypot(a.cx - b.cx, a.cy - b.cy) < tol && std::abs(a.radius - b.radius) < tol;
 }
 
 }  // namespace
 
-BallFit locateMirrorBall(const Image& image, const std::string& what, const BallRadiusPrior* prior) {
+BallFit locateMirrorBall(const Image& image, const std::string& what, const BallRadiusPrior* prior,
+                         BallPixels pixels) {
   const int w = image.width, h = image.height;
   if (w < 16 || h < 16) throw Error(what, "too small to find a mirror ball in");
-  const cv::Mat logFull = logLuminance(image);
-  const Coarse coarse = coarseEdges(logFull);
+  const double gamma = pixels == BallPixels::DisplayCodes ? 1.0 : kDisplayGamma;
+  const double scale = std::min(1.0, static_cast<double>(kCoarseSide) / std::max(w, h));
+  const cv::Mat lum = coarseLuminance(image, scale);
+  const float floorValue = logFloor(lum, gamma);
+  const Coarse coarse = coarseEdges(lum, scale, floorValue);
   const int cw = coarse.log8.cols, ch = coarse.log8.rows;
   const double shortSide = std::min(cw, ch);
-  // A ball's radius is at least a tenth of the frame's short side; a tight crop cut by up to 15 %
-  // of its radius on each side has a radius up to 0.5 / 0.85 of it, and a long frame's ball is
-  // at most 0.6 of its long side.
-  const double rMin = std::max(6.0, shortSide / 10), rMax = 0.6 * std::max(cw, ch);
+  // A ball's radius is at least a twentieth of the frame's short side (the living room's ball is
+  // a fourteenth of its); a tight crop cut by up to 15 % of its radius on each side has a radius
+  // up to 0.5 / 0.85 of it, and a long frame's ball is at most 0.6 of its long side.
+  const double rMin = std::max(6.0, shortSide / 20), rMax = 0.6 * std::max(cw, ch);
 
-  // Seeds: Hough's circles (centres a few pixels apart, so a reflection near the ball's centre
-  // does not hide it) and the frame's inscribed circle.
-  std::vector<cv::Vec3f> hough;
-  cv::HoughCircles(coarse.log8, hough, cv::HOUGH_GRADIENT, 2, 4, 100, 30, static_cast<int>(rMin),
-                   static_cast<int>(std::min(rMax, 0.5 * std::max(cw, ch))));
-  if (hough.size() > 40) hough.resize(40);
+  // Seeds: Hough's circles in octaves of radius, each octave with its own best 20 (a small ball
+  // in a wide room must not lose its place to the big arcs of furniture and reflections; centres
+  // a few pixels apart, so a reflection near the ball's centre does not hide it), the frame's
+  // inscribed circle, and the circles touching three of its sides (a tight crop cut at the
+  // fourth).
   std::vector<Circle> seeds = {{0.5 * cw, 0.5 * ch, 0.5 * shortSide}};
-  for (const cv::Vec3f& v : hough) seeds.push_back({v[0], v[1], v[2]});
-
+  constexpr std::size_t kFrameSeeds = 5;
+  {
+    const double across = 0.5 * cw, down = 0.5 * ch;  // circles touching both sides of one axis
+    seeds.insert(seeds.end(), {{across, across, across}, {across, ch - across, across}, {down, down, down}, {cw - down, down, down}});
+  }
+  const double houghMax = std::min(rMax, 0.5 * std::max(cw, ch));
+  for (double lo = rMin; lo < houghMax; lo *= 2) {
+    std::vector<cv::Vec3f> band;
+    const double hi = std::min(houghMax, 2 * lo + 2);
+    cv::HoughCircles(coarse.log8, band, cv::HOUGH_GRADIENT, 2, 4, 100, 30, static_cast<int>(lo), static_cast<int>(hi));
+    if (band.size() > 20) band.resize(20);
+    for (const cv::Vec3f& v : band) seeds.push_back({v[0], v[1], v[2]});
+  }
   std::vector<Circle> candidates;
+  auto add = [&](const Circle& c) {
+    if (!(c.radius >= rMin * 0.9 && c.radius <= rMax)) return;
+    if (std::none_of(candidates.begin(), candidates.end(), [&](const Circle& o) { return sameCircle(o, c, 1.0); }))
+      candidates.push_back(c);
+  };
   for (const Circle& s : seeds) {
     std::vector<double> radii = supportedRadii(coarse, s.cx, s.cy, rMin, rMax, 0.3);
     if (radii.size() > 3) radii.resize(3);
     radii.push_back(s.radius);
     if (prior) radii.push_back(prior->radius * coarse.scale);  // the bracket's radius round every seed
+    // The seed itself and its coarse refinement (which edges inside the rim can pull off).
     for (double r : radii) {
-      // The seed itself and its coarse refinement (which edges inside the rim can pull off).
-      for (const Circle& c : {Circle{s.cx, s.cy, r}, refineCoarse(coarse, {s.cx, s.cy, r})}) {
-        if (!(c.radius >= rMin * 0.9 && c.radius <= rMax)) continue;
-        if (std::none_of(candidates.begin(), candidates.end(), [&](const Circle& o) { return sameCircle(o, c); }))
-          candidates.push_back(c);
-      }
+      add({s.cx, s.cy, r});
+      add(refineCoarse(coarse, {s.cx, s.cy, r}));
     }
   }
 
-  // Gradient floor: three times the median gradient magnitude of the image (its texture and
-  // noise), at least 0.02 log units per pixel.
-  cv::Mat gx, gy, mag;
-  cv::Sobel(logFull, gx, CV_32F, 1, 0, 3, 0.125);
-  cv::Sobel(logFull, gy, CV_32F, 0, 1, 3, 0.125);
-  cv::magnitude(gx, gy, mag);
-  std::vector<float> g(mag.begin<float>(), mag.end<float>());
-  std::nth_element(g.begin(), g.begin() + static_cast<std::ptrdiff_t>(g.size() / 2), g.end());
-  const double floor = std::max(0.02, 3.0 * g[g.size() / 2]);
+  // Each candidate scored on the coarse copy (the mean vote of its visible normals, within 1.5
+  // coarse pixels); the best searched round (8 % of the radius), re-scored and merged.
+  const LogSampler coarseSampler(coarse.lum, floorValue, gamma);
+  const double coarseFloor = gradientFloor(coarseSampler, 0.02 * gamma);
+  struct Scored {
+    Circle circle;
+    double score;
+  };
+  auto coarseScore = [&](const Circle& c, double reach, Circle* refined) {
+    const RimScan scan = scanRim(coarseSampler, c, reach, coarseFloor, 720);
+    if (scan.visible < scan.normals * kMinVisible) return -1.0;
+    Circle best = c;
+    if (refined) *refined = best = consensusCircle(scan, reach, 1.5);
+    return scoreOf(scan, best, 1.5) / scan.visible;
+  };
+  std::vector<Scored> scored;
+  // Knowing the ball's radius (the bracket's other frames), only circles of about that radius are
+  // the ball: the photographer's head in a dark frame's reflection convinces on its own.
+  const auto nearPrior = [&](const Circle& c) {
+    return !prior || std::abs(c.radius / coarse.scale - prior->radius) <= kPriorSearch * prior->radius;
+  };
+  for (const Circle& c : candidates)
+    if (nearPrior(c)) scored.push_back({c, coarseScore(c, 2.0, nullptr)});
+  auto byScore = [](const Scored& a, const Scored& b) { return a.score > b.score; };
+  std::sort(scored.begin(), scored.end(), byScore);
+  if (scored.size() > kCoarseSearched) scored.resize(kCoarseSearched);
+  // The frame's own circles are searched round whatever their score: a crop's ball lies near one
+  // of them, but rarely within the two pixels its score looks.
+  for (std::size_t i = 0; i < kFrameSeeds; ++i)
+    if (nearPrior(seeds[i])) scored.push_back({seeds[i], coarseScore(seeds[i], 2.0, nullptr)});
+  std::vector<Scored> searched;
+  for (const Scored& s : scored) {
+    if (s.score < 0) continue;
+    Circle refined;
+    const double score = coarseScore(s.circle, std::max(3.0, 0.08 * s.circle.radius), &refined);
+    if (std::none_of(searched.begin(), searched.end(), [&](const Scored& o) { return sameCircle(o.circle, refined, 1.0); }))
+      searched.push_back({refined, score});
+  }
+  std::sort(searched.begin(), searched.end(), byScore);
+  if (searched.size() > kRefined) searched.resize(kRefined);
+
+  // The work copies: a candidate is refined at the level (a power of two smaller) where its
+  // radius is at most kWorkRadius pixels, each level's copy made once, with its sampler and noise
+  // floor.
+  struct Level {
+    Image reduced;
+    std::unique_ptr<LogSampler> sampler;
+    double floor = 0;
+  };
+  std::vector<Level> levels;
+  auto levelFor = [&](double radius) {
+    int level = 0;
+    while (radius / (1 << level) > kWorkRadius && (std::min(w, h) >> (level + 1)) >= 16) ++level;
+    if (levels.size() <= static_cast<std::size_t>(level)) levels.resize(static_cast<std::size_t>(level) + 1);
+    Level& l = levels[static_cast<std::size_t>(level)];
+    if (!l.sampler) {
+      if (level > 0) l.reduced = reduceImage(image, level);
+      l.sampler = std::make_unique<LogSampler>(level > 0 ? l.reduced : image, floorValue, gamma);
+      l.floor = gradientFloor(*l.sampler, 0.02 * gamma);
+    }
+    return level;
+  };
 
   BallFit best, closest;
   std::vector<BallFit> accepted;
   int considered = 0;
-  // Largest first: once a circle convinces, only its near copies (and larger circles) can still
-  // change the answer.
-  std::sort(candidates.begin(), candidates.end(), [](const Circle& a, const Circle& b) { return a.radius > b.radius; });
-  for (const Circle& c : candidates) {
-    const Circle full{c.cx / coarse.scale, c.cy / coarse.scale, c.radius / coarse.scale};
-    if (!accepted.empty() && full.radius < 0.9 * accepted.front().circle.radius) break;
-    const BallFit fit = refineFull(logFull, full, std::max(2.0, 2.0 / coarse.scale), floor);
+  for (const Scored& s : searched) {
+    const int level = levelFor(s.circle.radius / coarse.scale);
+    const Level& l = levels[static_cast<std::size_t>(level)];
+    const double workScale = 1.0 / (1 << level);  // work pixels per full pixel
+    const double k = workScale / coarse.scale;  // work pixels per coarse pixel
+    // Within two coarse pixels, or 1.5 % of the radius: rival rims (a bright band at the rim,
+    // its inner and outer edge) lie within that of each other.
+    const double reach = std::max({2.0, 2.0 * k, 0.015 * s.circle.radius * k});
+    std::vector<BallFit> fits = refineRim(*l.sampler, {s.circle.cx * k, s.circle.cy * k, s.circle.radius * k}, reach, l.floor);
+    if (prior) {
+      // And the circle of the bracket's radius round the candidate's centre.
+      const double r = prior->radius * workScale;
+      fits.push_back(refineAtRadius(*l.sampler, {s.circle.cx * k, s.circle.cy * k, r},
+                                    std::max(reach, 0.05 * r), prior->tolerance, l.floor));
+    }
+    for (BallFit fit : fits) {
     ++considered;
     if (fit.circle.radius <= 0) continue;
+    fit.circle = {fit.circle.cx / workScale, fit.circle.cy / workScale, fit.circle.radius / workScale};
+    fit.rms /= workScale;
     if (fit.support * std::min(1.0, fit.visible / 0.8) > closest.support * std::min(1.0, closest.visible / 0.8))
       closest = fit;
     const bool priorRadius = prior && std::abs(fit.circle.radius - prior->radius) <= prior->tolerance * prior->radius;
-    if ((fit.support >= kMinSupport || (priorRadius && fit.support >= prior->minSupport)) && fit.visible >= kMinVisible)
+    // Knowing the radius, only a circle of that radius is the ball; it convinces at
+    // prior->minSupport.
+    if ((prior ? priorRadius && fit.support >= prior->minSupport : fit.support >= kMinSupport) && fit.visible >= kMinVisible)
       accepted.push_back(fit);
+    }
   }
-  // The largest convincing circle; of its near copies (refined from other seeds) the best
-  // supported one.
+  // The ball is the outermost convincing circle. One that lies wholly inside another may be a
+  // circle in the ball's reflection (a lamp, the lens, the inner edge of a bright band at the rim)
+  // and drops out. Circles of about one size and place are rival readings of one rim (a near copy,
+  // a larger circle through the background meeting the ball's rim on one side, the edge of a
+  // grazing reflection): of those the one whose rim edges are the strongest stands. Of what stands,
+  // the largest is the ball.
+  auto inside = [](const BallFit& a, const BallFit& b) {
+    return std::hypot(a.circle.cx - b.circle.cx, a.circle.cy - b.circle.cy) + a.circle.radius <= b.circle.radius;
+  };
+  auto rivals = [](const BallFit& a, const BallFit& b) {
+    const double big = std::max(a.circle.radius, b.circle.radius), small = std::min(a.circle.radius, b.circle.radius);
+    return std::hypot(a.circle.cx - b.circle.cx, a.circle.cy - b.circle.cy) < 0.5 * big && small >= 0.7 * big;
+  };
+  std::vector<const BallFit*> standing;
   for (const BallFit& fit : accepted)
-    if (fit.circle.radius > best.circle.radius) best = fit;
-  for (const BallFit& fit : accepted) {
-    const double r = best.circle.radius;
-    if (std::hypot(fit.circle.cx - best.circle.cx, fit.circle.cy - best.circle.cy) < 0.05 * r &&
-        std::abs(fit.circle.radius - r) < 0.05 * r && fit.support > best.support)
-      best = fit;
+    if (std::none_of(accepted.begin(), accepted.end(), [&](const BallFit& o) { return &o != &fit && inside(fit, o); }))
+      standing.push_back(&fit);
+  for (const BallFit* fit : standing) {
+    auto better = [&](const BallFit* o) {
+      const double a = o->energy, b = fit->energy;
+      return a > b || (a == b && o < fit);
+    };
+    const bool strongest = std::none_of(standing.begin(), standing.end(), [&](const BallFit* o) {
+      return o != fit && rivals(*fit, *o) && better(o);
+    });
+    if (strongest && fit->circle.radius > best.circle.radius) best = *fit;
+  }
+  if (best.circle.radius > 0 && levelFor(best.circle.radius) == 0) {
+    // Where the chosen rim lies, to a fraction of a pixel: its edges located in display codes,
+    // where a step's middle is (the log derivative's peak leans towards the step's dark side: by
+    // half a pixel on the simulator's balls, 0.6 px on the living room's), the circle settled
+    // within a pixel on them. (On a reduced copy a pixel is more than that lean already; there the
+    // settled circle moved the room's ball 2 px off its measured centre.)
+    const int level = 0;
+    const Level& l = levels[static_cast<std::size_t>(level)];
+    const double workScale = 1.0 / (1 << level);
+    const Circle c{best.circle.cx * workScale, best.circle.cy * workScale, best.circle.radius * workScale};
+    const Circle settled = consensusCircle(scanRim(*l.sampler, c, 1.5, l.floor, 2048, true), 1.0, 0.75);
+    BallFit fit = measureRim(scanRim(*l.sampler, settled, 1.5, l.floor, 2048, true), settled, 1.0);
+    fit.circle = {settled.cx / workScale, settled.cy / workScale, settled.radius / workScale};
+    fit.rms /= workScale;
+    if (fit.support >= kMinSupport * 0.8) best = fit;
   }
   if (best.circle.radius <= 0) {
-    char text[256];
+    char text[320];
+    const double largest = searched.empty() ? 0.0
+                                            : std::max_element(searched.begin(), searched.end(), [](const Scored& a, const Scored& b) {
+                                                return a.circle.radius < b.circle.radius;
+                                              })->circle.radius / coarse.scale;
     if (closest.circle.radius > 0)
       std::snprintf(text, sizeof text,
-                    "no convincing mirror ball: the best circle (%.1f, %.1f, radius %.1f) has edge support "
-                    "on %.0f %% of its visible rim, below %.0f %%",
-                    closest.circle.cx, closest.circle.cy, closest.circle.radius, 100 * closest.support,
-                    100 * kMinSupport);
+                    "no convincing mirror ball: of %zu circles tried (%d refined, the largest of radius %.0f px), the "
+                    "best (%.1f, %.1f, radius %.1f) has edge support on %.0f %% of its visible rim, below %.0f %%",
+                    candidates.size(), considered, largest, closest.circle.cx, closest.circle.cy,
+                    closest.circle.radius, 100 * closest.support, 100 * kMinSupport);
     else
-      std::snprintf(text, sizeof text, "no mirror ball found (no circle with an edge along its rim)");
+      std::snprintf(text, sizeof text, "no mirror ball found (of %zu circles tried, none has an edge along its rim)",
+                    candidates.size());
     throw Error(what, text, ErrorTopic::MirrorBallCircle);
   }
   best.candidates = considered;
   return best;
 }
 
-Circle findMirrorBall(const Image& image, const std::string& what) { return locateMirrorBall(image, what).circle; }
+Circle findMirrorBall(const Image& image, const std::string& what, BallPixels pixels) {
+  return locateMirrorBall(image, what, nullptr, pixels).circle;
+}
 
 std::string describe(const BallFit& fit) {
   char text[200];

@@ -237,7 +237,27 @@ LoadedProbe loadProbe(const std::string& input, const ProbeLoadOptions& options)
         geometry.disc = *circle;
         probe.reason += "; ball circle from the file's probe:ball attribute";
       } else if (image.width == image.height) {
-        geometry.disc = {0.5 * image.width, 0.5 * image.height, 0.5 * image.width};
+        // A square crop is a hint, not a measurement: the ball is searched for there too, and the
+        // inscribed circle kept only where no ball convinces, or the one found is not a crop's
+        // (within a tenth of the inscribed circle's radius of it): a ball rendered to fill its
+        // square shows no rim inside it.
+        const Circle inscribed{0.5 * image.width, 0.5 * image.height, 0.5 * image.width};
+        geometry.disc = inscribed;
+        try {
+          const BallFit fit = locateMirrorBall(image, input);
+          const double tenth = 0.1 * inscribed.radius;
+          if (std::hypot(fit.circle.cx - inscribed.cx, fit.circle.cy - inscribed.cy) <= tenth &&
+              std::abs(fit.circle.radius - inscribed.radius) <= tenth) {
+            geometry.disc = fit.circle;
+            probe.reason += "; " + describe(fit);
+          } else {
+            probe.reason += "; the square's inscribed circle (the circle found, " + describe(fit) +
+                            ", is not a crop's ball)";
+          }
+        } catch (const Error& e) {
+          if (e.topic() != ErrorTopic::MirrorBallCircle) throw;
+          probe.reason += "; the square's inscribed circle (no rim found inside it)";
+        }
       } else {
         const BallFit fit = locateMirrorBall(image, input);
         geometry.disc = fit.circle;

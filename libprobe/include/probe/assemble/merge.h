@@ -6,7 +6,9 @@
 // between the levels found in the data (zero at both). A pixel no exposure measures takes the shortest exposure's value when it is
 // saturated there (a lower bound), else the longest one's. A pixel clipped in every exposure
 // whose channels are all clipped or measured only in the top band (the top 5 % of the levels'
-// range, hat weight <= 0.1) is a neutral lower bound: each channel the largest of the bounds.
+// range, hat weight <= 0.1) is a neutral lower bound: each channel the largest of the bounds; one
+// with other channels measured under the top band keeps those, and its bounding channels share
+// one bound, the largest of the bounds and the measured values (never under a measured channel).
 // Frames with coverage masks (Bracket::coverage) count only where they cover the pixel, and
 // motion masks (MergeOptions::motion) scale a frame's weight down to leaving it out; a pixel
 // that no frame covers is 0 in every channel (the output has no alpha) and counted. Elsewhere output is finite and positive, in
@@ -37,6 +39,10 @@ struct MergeReport {
   // Pixels clipped in every exposure whose every channel is clipped or measured only in the top
   // band (a lamp's core): given a neutral lower bound, the largest channel's, in each channel.
   std::uint64_t neutralLowerBounds = 0;
+  // Pixels clipped in every exposure in some channels and measured in others: the clipped
+  // channels given one lower bound, their largest or the largest measured channel's if that is
+  // above it.
+  std::uint64_t sharedLowerBounds = 0;
   std::uint64_t uncovered = 0;  // pixels no frame covers (alpha masks): written as 0
 };
 

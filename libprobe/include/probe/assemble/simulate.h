@@ -122,6 +122,10 @@ struct ChromeBallOptions {
   double reflectance = 0.6;           // polished steel
   const Image* background = nullptr;  // lat-long seen past the ball; null: the environment itself
   int clutter = 0;            // random rectangles, discs and bars over the background
+  // Speckle over the background (a granite floor, foliage): its radiance times exp(texture n),
+  // n a standard normal drawn per pixel of the photo (fixed: the room does not move with the
+  // ball's jitter). 0: none; 0.3 is a speckled stone.
+  double texture = 0;
   bool photographer = true;   // dark photographer and camera reflected in the ball's centre
   // A round lamp in the environment (angular radius in degrees, 0: none) in world direction
   // lampDirection, lampRadiance times the environment's median luminance: a bright circular

@@ -60,6 +60,9 @@ struct CodeImage {
   std::vector<std::string> channelNames;
   Attributes attributes;
   int alphaChannel = -1;  // the channel that holds alpha (coverage), -1 for none
+  // Decoded from a lossy format (JPEG): round a clipped area its codes ring a few levels under the
+  // clip (a clipped lamp reads 248..255, not 255), so they are not measurements there.
+  bool lossy = false;
 
   CodeImage() = default;
   CodeImage(int width, int height, int channels, int bitsPerSample);
