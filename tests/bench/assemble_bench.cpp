@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "bench_common.h"
+#include "process.h"
 #include "support/clipping.h"
 #include "opencv_peer.h"
 #include "probe/assemble/assemble.h"
@@ -354,8 +355,9 @@ void memorialHeldOut(const fs::path& data) {
   std::printf("Recover and merge from all frames but one, predict the held-out frame's codes "
               "through the recovered curve; RMS in code levels over its pixels with 5 < Z < 250 "
               "(pure-blue border pixels left out).\n\n");
-  std::printf("| held out | seconds | probe | OpenCV Debevec | ratio |\n|---|---:|---:|---:|---:|\n");
-  std::vector<double> ours, theirs;
+  std::printf("| held out | seconds | probe | probe --no-deghost | deghosting's change | OpenCV Debevec | ratio |\n"
+              "|---|---:|---:|---:|---:|---:|---:|\n");
+  std::vector<double> ours, plain, theirs;
   int wins = 0;
   for (std::size_t h = 2; h <= 12; ++h) {
     Bracket b;
@@ -366,7 +368,10 @@ void memorialHeldOut(const fs::path& data) {
         b.files.push_back(all.files[j]);
       }
     AssembleOptions options;
+    Bracket copy = b;
     const AssembleResult result = assemble(b, options);
+    options.deghost = false;
+    const AssembleResult still = assemble(copy, options);
     const std::vector<cv::Mat> images = toOpenCv(b);
     const std::vector<float> times = timesOf(b);
     cv::Mat response, hdr;
@@ -375,18 +380,21 @@ void memorialHeldOut(const fs::path& data) {
     const auto gcv = logOf(response);
     const CodeImage& held = all.images[h];
     const double lt = std::log(all.exposures[h]);
-    double s1 = 0, s2 = 0;
+    double s1 = 0, s2 = 0, s3 = 0;
     long n = 0;
     for (int y = 0; y < held.height; ++y)
       for (int x = 0; x < held.width; ++x) {
         const std::size_t pixel = static_cast<std::size_t>(y) * held.width + x;
         if (pureBlue(held, pixel)) continue;
         const float* e = result.radiance.pixel(x, y);
+        const float* e3 = still.radiance.pixel(x, y);
         const cv::Vec3f ecv = hdr.at<cv::Vec3f>(y, x);
         for (int c = 0; c < 3; ++c) {
           const int zc = held.code(3 * pixel + c);
           if (zc <= 5 || zc >= 250) continue;
           const double p1 = result.curve.code(c, std::log(e[c]) + lt);
+          const double p3 = still.curve.code(c, std::log(e3[c]) + lt);
+          s3 += (p3 - zc) * (p3 - zc);
           const double p2 = invert(gcv[c], std::log(ecv[2 - c]) + lt);
           s1 += (p1 - zc) * (p1 - zc);
           s2 += (p2 - zc) * (p2 - zc);
@@ -394,13 +402,15 @@ void memorialHeldOut(const fs::path& data) {
         }
       }
     ours.push_back(std::sqrt(s1 / n));
+    plain.push_back(std::sqrt(s3 / n));
     theirs.push_back(std::sqrt(s2 / n));
     wins += ours.back() < theirs.back();
-    std::printf("| %s | %s | %.2f | %.2f | %.2f |\n", all.files[h].filename().string().c_str(),
-                formatSeconds(all.exposures[h]).c_str(), ours.back(), theirs.back(),
-                ours.back() / theirs.back());
+    std::printf("| %s | %s | %.2f | %.2f | %+.1f %% | %.2f | %.2f |\n", all.files[h].filename().string().c_str(),
+                formatSeconds(all.exposures[h]).c_str(), ours.back(), plain.back(),
+                100 * (ours.back() / plain.back() - 1), theirs.back(), ours.back() / theirs.back());
   }
-  std::printf("| **mean** | | **%.2f** | **%.2f** | **%.2f** |\n\n", bench::mean(ours), bench::mean(theirs),
+  std::printf("| **mean** | | **%.2f** | **%.2f** | **%+.1f %%** | **%.2f** | **%.2f** |\n\n", bench::mean(ours),
+              bench::mean(plain), 100 * (bench::mean(ours) / bench::mean(plain) - 1), bench::mean(theirs),
               bench::mean(ours) / bench::mean(theirs));
   std::printf("probe is lower on %d of %zu frames; mean %.0f %% lower (target: every frame, at least 25 %%).\n\n",
               wins, ours.size(), 100 * (1 - bench::mean(ours) / bench::mean(theirs)));
@@ -458,6 +468,45 @@ void wallTime(const fs::path& data, int runs) {
   std::printf("|---:|---:|---:|\n| %.0f ms | %.0f ms | %.2f (%.1fx faster) |\n\n", tOurs, tCv, tOurs / tCv, tCv / tOurs);
 }
 
+// Whole processes on Memorial (issue 26): `probe assemble` with its defaults (deghosting on),
+// without deghosting, with --align, and OpenCV's pipeline as a program of its own (this bench
+// again, `--opencv-pipeline`: cv::imread, CalibrateDebevec, MergeDebevec, cv::imwrite), runs
+// alternating, medians. A user pays start-up, decode and write.
+void wholeProcess(const fs::path& data, int runs, const std::string& self) {
+  test::TempDir dir;
+  const std::string list = (data / "memorial/exposures.txt").string();
+  const std::string out = (dir / "probe.exr").string();
+  std::vector<double> plain, noDeghost, aligned, opencv;
+  for (int r = 0; r < runs + 1; ++r) {  // the first round warms the caches and is not counted
+    const bench::ProcessRun a = bench::probeProcess({"assemble", "--list", list, "-o", out});
+    const bench::ProcessRun b = bench::probeProcess({"assemble", "--list", list, "-o", out, "--no-deghost"});
+    const bench::ProcessRun c = bench::probeProcess({"assemble", "--list", list, "-o", out, "--align"});
+    const bench::ProcessRun d = bench::programProcess(self, {"--opencv-pipeline", list, (dir / "cv.exr").string()});
+    if (a.status || b.status || c.status || d.status) {
+      std::printf("(a run failed: %d %d %d %d)\n", a.status, b.status, c.status, d.status);
+      return;
+    }
+    if (r == 0) continue;
+    plain.push_back(a.seconds);
+    noDeghost.push_back(b.seconds);
+    aligned.push_back(c.seconds);
+    opencv.push_back(d.seconds);
+  }
+  const double p = bench::median(plain), n = bench::median(noDeghost), al = bench::median(aligned),
+               cv = bench::median(opencv);
+  std::printf("## 7. Memorial as whole processes (issue 26)\n\n");
+  std::printf("Median of %d runs after a warm-up round, alternating, %u hardware threads: start-up, decode, the "
+              "job and the write.\n\n",
+              runs, std::thread::hardware_concurrency());
+  std::printf("| | seconds | over OpenCV's pipeline | over probe --no-deghost |\n|---|---:|---:|---:|\n");
+  std::printf("| probe assemble (defaults: deghosting on) | %.2f | %.2f (%.2fx faster) | %.2f |\n", p, p / cv, cv / p, p / n);
+  std::printf("| probe assemble --no-deghost | %.2f | %.2f | 1 |\n", n, n / cv);
+  std::printf("| probe assemble --align | %.2f | %.2f | %.2f |\n", al, al / cv, al / n);
+  std::printf("| OpenCV imread + CalibrateDebevec + MergeDebevec + imwrite | %.2f | 1 | |\n\n", cv);
+  std::printf("Bars: defaults at least 2x faster than OpenCV's pipeline; deghosting a still bracket under 10 %%; "
+              "--align at most 1.5 s or 1.2x the time without it.\n\n");
+}
+
 void jpegClipping(const fs::path& data) {
   std::printf("## 6. JPEG clipping at lamps (issue 26)\n\n");
   std::printf("The gazing ball's phone bracket (6 JPEGs, 1/30 .. 1/442 s; the window and the ceiling fan's light "
@@ -498,6 +547,8 @@ void jpegClipping(const fs::path& data) {
 
 int main(int argc, char** argv) {
   setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 0);
+  if (argc == 4 && std::string(argv[1]) == "--opencv-pipeline")  // section 7's peer, as a process
+    return bench::openCvPipeline(bench::readListed(argv[2]), argv[3]) ? 0 : 1;
   int cases = 24, runs = 5, section = 0;  // 0: every section
   fs::path data = test::sharedData();
   for (int i = 1; i < argc; ++i) {
@@ -516,5 +567,6 @@ int main(int argc, char** argv) {
   if (wanted(4)) wallTime(data, runs);
   if (wanted(5)) refinedTimes(data, std::max(4, cases / 2));
   if (wanted(6)) jpegClipping(data);
+  if (wanted(7)) wholeProcess(data, runs, fs::read_symlink("/proc/self/exe").string());
   return 0;
 }

@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "bench_common.h"
+#include "process.h"
 #include "opencv_peer.h"
 #include "probe/assemble/assemble.h"
 #include "probe/assemble/deghost.h"
@@ -43,56 +44,12 @@
 namespace fs = std::filesystem;
 using namespace probe;
 using bench::Clock;
+using bench::inChild;
+using bench::ProcessRun;
+using bench::probeProcess;
 using bench::secondsSince;
 
 namespace {
-
-struct ProcessRun {
-  double seconds = 0;
-  double peakMiB = 0;
-  int status = -1;
-};
-
-// Runs `child` in a fresh process (fork; the child exits with its return value): wall time
-// from the parent, peak resident memory from wait4's rusage.
-ProcessRun inChild(const std::function<int()>& child) {
-  std::fflush(stdout);
-  const auto start = Clock::now();
-  const pid_t pid = fork();
-  if (pid == 0) {
-    int code = 1;
-    try {
-      code = child();
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "big_bracket_bench child: %s\n", e.what());
-    }
-    std::fflush(stdout);
-    _exit(code);
-  }
-  ProcessRun run;
-  int status = 0;
-  struct rusage usage {};
-  wait4(pid, &status, 0, &usage);
-  run.seconds = secondsSince(start);
-  run.peakMiB = static_cast<double>(usage.ru_maxrss) / 1024.0;
-  run.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return run;
-}
-
-// `probe ARGS` as its own process (exec), stdout and stderr to /dev/null.
-ProcessRun probeProcess(const std::vector<std::string>& args) {
-  return inChild([&] {
-    std::vector<char*> argv;
-    std::string cli = PROBE_CLI;
-    argv.push_back(cli.data());
-    std::vector<std::string> copy = args;
-    for (std::string& a : copy) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    if (!std::freopen("/dev/null", "w", stdout) || !std::freopen("/dev/null", "w", stderr)) return 1;
-    execv(PROBE_CLI, argv.data());
-    return 127;
-  });
-}
 
 struct Stages {
   std::vector<std::string> names;

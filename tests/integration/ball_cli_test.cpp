@@ -86,6 +86,25 @@ TEST(BallCli, SimulatedBallIsFoundInEveryFrame) {
   EXPECT_EQ(frames, 3);
 }
 
+// Issue 26: a square crop is a hint, not a measurement. The living room's 147 x 147 crop of its
+// ball (the rim 1 px from three edges, the glass at the bottom): `probe convert --from mirrorball`
+// searches it and finds the measured circle (73.6, 73.7, r 72.3 in probe's pixel convention),
+// where the inscribed circle would be 1.7 % too large.
+TEST(BallCli, ASquareCropIsSearchedNotTakenAsItsInscribedCircle) {
+  test::TempDir dir;
+  const auto photo = test::sharedData() / "real-balls/olapietka-livingroom/rec1.jpg";
+  const auto conv = runProbe({"convert", photo.string(), "--from", "mirrorball", "--to", "latlong", "-o",
+                              (dir.path() / "rec1.exr").string()});
+  ASSERT_EQ(conv.exitCode, 0) << conv.err;
+  double fx = 0, fy = 0, fr = 0;
+  const std::size_t at = conv.out.find("; ball at ");
+  ASSERT_NE(at, std::string::npos) << conv.out;
+  ASSERT_EQ(std::sscanf(conv.out.c_str() + at, "; ball at %lf, %lf, radius %lf", &fx, &fy, &fr), 3) << conv.out;
+  std::printf("rec1.jpg: found %.1f, %.1f, r %.1f\n", fx, fy, fr);
+  EXPECT_LE(std::abs(fr - 72.3), 0.015 * 72.3 + 0.05) << conv.out;
+  EXPECT_LE(std::hypot(fx - 73.6, fy - 73.7), 4.05) << conv.out;
+}
+
 TEST(BallCli, APhotoWithNoBallIsRefusedWithOneLine) {
   test::TempDir dir;
   const fs::path bracket = dir.path() / "speck";

@@ -701,6 +701,26 @@ TEST(Merge, ClippedChannelsShareOneBoundNeverUnderAMeasuredOne) {
   EXPECT_NEAR(pixel.at(0, 0, 2), std::exp(curve.g(2, 150)), 1e-4 * std::exp(curve.g(2, 150))) << "blue kept";
 }
 
+// A pixel the shortest frame shows as pure blue (0, 0, 255: a scan's blank border, which moves
+// from frame to frame) is no clip: it is merged from the frames that measure it.
+TEST(Merge, AnImpossibleColourInTheShortestFrameIsNoClip) {
+  Bracket bracket;
+  for (double t : {1.0, 4.0, 16.0}) {
+    CodeImage image(1, 1, 3, 8);
+    const std::uint16_t v = static_cast<std::uint16_t>(20 * t);
+    image.codes = t == 1.0 ? std::vector<std::uint16_t>{0, 0, 255} : std::vector<std::uint16_t>{v, v, v};
+    bracket.images.push_back(image);
+    bracket.files.push_back("frame" + std::to_string(bracket.size()) + ".png");
+    bracket.exposures.push_back(t);
+  }
+  const ResponseCurve curve = lampCurve();
+  MergeReport report;
+  const Image merged = mergeExposures(bracket, curve, SensorLevels{{0, 0, 0}, {255, 255, 255}, {}, 0, 0}, {}, &report);
+  EXPECT_EQ(report.saturatedEverywhere, 0u);
+  EXPECT_EQ(report.sharedLowerBounds, 0u);
+  EXPECT_NEAR(merged.at(0, 0, 0), merged.at(0, 0, 2), 1e-3 * merged.at(0, 0, 0)) << "grey, as the other frames say";
+}
+
 // A bracket of two frames, a clipped square in each whose inside rings as a JPEG's does: a fifth
 // of its pixels 1 to 5 codes under 255.
 Bracket ringingBracket(bool lossy) {

@@ -13,6 +13,7 @@
 #include "probe/core/error.h"
 #include "probe/core/image_io.h"
 #include "support/paths.h"
+#include "support/temp_dir.h"
 
 namespace probe {
 namespace {
@@ -519,6 +520,40 @@ double errorAfterGain(const Image& a, const Image& b) {
   return errors[errors.size() / 2];
 }
 
+// Issue 26: a still night scene (the night probe, its lower half a hundred times darker: an unlit
+// foreground whose codes lie within a few of black in the shorter frames), six frames two stops
+// apart, one and a half levels of noise, written as JPEGs and read back: nothing moves, and
+// nothing is called motion. (The simulator's noise is normal down to black; the false motion of
+// real night scenes near black shows on Memorial's dark scans, below.)
+TEST(Deghost, AStillDarkForegroundIsNotMotion) {
+  Image scene = latLong("night");
+  for (int y = scene.height / 2; y < scene.height; ++y)
+    for (int x = 0; x < scene.width; ++x)
+      for (int c = 0; c < scene.channels; ++c) scene.at(x, y, c) *= 0.01f;
+  SimulateOptions options;
+  options.stops = {-5, -3, -1, 1, 3, 5};
+  options.noise = 1.5;
+  options.seed = 3;
+  const SimulatedBracket sim = simulateBracket(scene, camera(), options);
+  test::TempDir dir;
+  Bracket bracket;
+  for (std::size_t j = 0; j < sim.bracket.size(); ++j) {
+    const auto path = dir / (std::to_string(j) + ".jpg");
+    WriteOptions write;
+    write.jpegQuality = 90;
+    writeCodeImage(path, sim.bracket.images[j], write);
+    bracket.images.push_back(readCodeImage(path));
+    bracket.files.push_back(path);
+    bracket.exposures.push_back(sim.bracket.exposures[j]);
+  }
+  bracket.exposureSource = "list";
+  const AssembleResult deghosted = assembleWith(bracket, true);
+  std::printf("still night scene: reference %d, motion per frame %s\n", deghosted.deghost.reference,
+              fractions(deghosted.deghost).c_str());
+  for (std::size_t j = 0; j < bracket.size(); ++j)
+    EXPECT_LT(deghosted.deghost.motionFraction[j], 0.002) << "frame " << j << ": " << fractions(deghosted.deghost);
+}
+
 TEST(Deghost, MemorialIsStaticAndLeftAlone) {
   Bracket bracket = loadBracketFromList(test::sharedData() / "memorial/exposures.txt");
   const AssembleResult deghosted = assembleWith(bracket, true);
@@ -533,10 +568,12 @@ TEST(Deghost, MemorialIsStaticAndLeftAlone) {
               "percentile %.4f; against memorial.hdr: deghosted %.4f, plain %.4f\n",
               deghosted.deghost.reference, fractions(deghosted.deghost).c_str(), median, p99, errorDeghosted,
               errorPlain);
-  // Measured: at most 1.7 % (frame 12's light band along the bottom of the scan), then 1.1 %
-  // (frame 6), the rest under 0.2 % (dust and sub-pixel edges of single scans).
+  // Measured at most 0.14 % (the shortest frame), the rest under 0.01 %. Before issue 26 the
+  // frames' dark scan fog, where the reference lies within a few codes of its black floor, was
+  // called motion: 1.7 % of frame 12, 1.5 % of frame 15, 0.8 % of frame 6 (issue 26: near black
+  // a reference is not the measure of motion, deghost.h).
   for (std::size_t j = 0; j < bracket.size(); ++j)
-    EXPECT_LT(deghosted.deghost.motionFraction[j], 0.02) << "frame " << j << ": " << fractions(deghosted.deghost);
+    EXPECT_LT(deghosted.deghost.motionFraction[j], 0.005) << "frame " << j << ": " << fractions(deghosted.deghost);
   EXPECT_LT(median, 0.001);
   EXPECT_LE(errorDeghosted, (1 + kStaticTolerance) * errorPlain);
 }

@@ -501,6 +501,28 @@ cv::Vec<double, K> eccStep(const EccSums<K>& sums, double& rho) {
 // `mask`, 255 where usable, all in b's pixels). Updates `local` (a's pixel -> b's); returns the
 // correlation of the last transform evaluated; throws cv::Exception, as findTransformECC does,
 // when there is no overlap or the update would minimise the correlation instead.
+// How far a step from homography a to b (scaled coordinates, s level pixels a unit, the level's
+// centre at (cx, cy)) moves the level's corners, in its pixels.
+double cornerMove(const double* a, const double* b, double cx, double cy, double s) {
+  double most = 0;
+  for (double x : {-cx / s, cx / s})
+    for (double y : {-cy / s, cy / s}) {
+      auto apply = [&](const double* h, double& u, double& v) {
+        const double w = h[6] * x + h[7] * y + h[8];
+        u = (h[0] * x + h[1] * y + h[2]) / w;
+        v = (h[3] * x + h[4] * y + h[5]) / w;
+      };
+      double u0, v0, u1, v1;
+      apply(a, u0, v0);
+      apply(b, u1, v1);
+      most = std::max(most, std::hypot(u1 - u0, v1 - v0) * s);
+    }
+  return most;
+}
+// ECC has converged when a step moves no corner of the level by more than this (pixels): its
+// last steps polish the correlation's sixth digit and move nothing a merge can see.
+constexpr double kConvergedPx = 0.01;
+
 template <MotionModel M>
 double eccFit(const cv::Mat& templ, const cv::Mat& image, const cv::Mat& gradX, const cv::Mat& gradY,
               const cv::Mat& mask, Homography& local, const cv::TermCriteria& criteria, EccBuffers& buffers) {
@@ -517,6 +539,8 @@ double eccFit(const cv::Mat& templ, const cv::Mat& image, const cv::Mat& gradX, 
     const EccSums<K> sums = eccPass<M>(templ, buffers.image, cols, rows, h, cx, cy, s);
     last = rho;
     const cv::Vec<double, K> delta = eccStep(sums, rho);
+    double before[9];
+    std::copy(h, h + 9, before);
     if constexpr (M == MotionModel::Translation) {
       h[2] += delta[0], h[5] += delta[1];
     } else if constexpr (M == MotionModel::Similarity) {
@@ -524,6 +548,7 @@ double eccFit(const cv::Mat& templ, const cv::Mat& image, const cv::Mat& gradX, 
     } else {
       for (int k = 0; k < 8; ++k) h[k] += delta[k];
     }
+    if (cornerMove(before, h, cx, cy, s) < kConvergedPx) break;
   }
   Homography fitted;
   for (int k = 0; k < 9; ++k) fitted.m[k] = h[k];
@@ -678,6 +703,8 @@ double eccFitRotation(const cv::Mat& templ, const cv::Mat& image, const cv::Mat&
     last = rho;
     const cv::Vec<double, K> delta = eccStep(turnSums, rho);
     turn = turn.moved(delta.val);
+    const std::array<double, 9> after = turn.homography();
+    if (cornerMove(h, after.data(), cx, cy, s) < kConvergedPx) break;
   }
   const std::array<double, 9> hc = turn.homography();
   Homography fitted;
@@ -907,6 +934,12 @@ std::vector<FrameRegistration> registerBracket(const Bracket& bracket, const Reg
         residual = residualRich;
         model = richer;
       }
+      // A frame the shift explains (no similarity moves it by more than kModelMatters, or none
+      // fits better on the held-out half) does not pay for the wider search: a tripod bracket's
+      // frames, or a hand-held frame that only slid. (The turn and the homography contain the
+      // similarity: where it changes nothing a richer model met it on Memorial's and
+      // align_bench's translation cases alike.)
+      if (richer == MotionModel::Similarity && model == MotionModel::Translation) break;
     }
     // The chosen model on all pixels, from its half-pixels fit: on the judging level, which only
     // polishes it (15 iterations), then on the finer ones.

@@ -19,7 +19,7 @@ namespace {
 constexpr std::uint64_t kMinBinSamples = 50;
 // Residuals measured per frame at most (pixels taken on a regular stride): a median of a
 // quarter million is as good as one of all of them.
-constexpr std::size_t kNoiseSamplesPerFrame = 250000;
+constexpr std::size_t kNoiseSamplesPerFrame = 65536;
 
 // Predictions through the response: frame b's (fractional) code of the light that gave code z
 // in frame a. Tabulated per pair of frames for up to 12-bit codes (a binary search per sample
@@ -224,6 +224,23 @@ void checkChannels(const Bracket& bracket) {
                 " channels, not " + std::to_string(bracket.channels()));
 }
 
+// The top of each channel's toe: codes at most this above black are the bottom 5 % of the
+// black..saturation range (hat weight 0.1 or less, as the merge's top band is at the other end).
+// A reference there carries almost no information (its noise is quantisation, the black level's
+// clipping and JPEG's, not a normal's), so it is not the measure of motion.
+std::vector<int> toeLevels(const SensorLevels& levels) {
+  std::vector<int> toe(levels.black.size());
+  for (std::size_t c = 0; c < toe.size(); ++c)
+    toe[c] = levels.black[c] + static_cast<int>(std::floor(0.1 * 0.5 * (levels.saturation[c] - levels.black[c])));
+  return toe;
+}
+template <typename Code>
+bool inToe(const Code* z, const std::vector<int>& toe, int channels) {
+  for (int c = 0; c < channels; ++c)
+    if (z[c] <= toe[c]) return true;
+  return false;
+}
+
 void checkCurve(const Bracket& bracket, const ResponseCurve& curve) {
   checkChannels(bracket);
   if (curve.channels() != bracket.channels() || curve.bits != bracket.bits())
@@ -263,8 +280,10 @@ NoiseModel estimateNoiseOn(const Bracket& bracket, const DetectionGrid& grid, co
   const int channels = bracket.channels(), width = bracket.width(), height = bracket.height();
   const int codes = response.codes(), top = bracket.maxCode();
   const int binWidth = std::max(1, codes / kNoiseBins);
-  // Residuals on a regular stride of the grid's cells (every pixel's up to about 2 MP).
-  const std::size_t stride = std::max<std::size_t>(1, cells.cells() / kNoiseSamplesPerFrame);
+  // Residuals on a sub-grid of the grid's cells, every ms-th cell of every ms-th row (at most
+  // about kNoiseSamplesPerFrame of them); the exclusion of the second pass is mapped on it too.
+  const int ms = std::max(1, static_cast<int>(std::floor(std::sqrt(static_cast<double>(cells.cells()) / kNoiseSamplesPerFrame))));
+  const int subWidth = (grid.width + ms - 1) / ms, subHeight = (grid.height + ms - 1) / ms;
   auto binOf = [&](int z) { return std::min(z / binWidth, kNoiseBins - 1); };
   // Frame j's codes at a cell minus those the reference predicts, with the bins of the
   // predictions, into r and bin (channels entries each); false where the pixel is not well
@@ -288,37 +307,60 @@ NoiseModel estimateNoiseOn(const Bracket& bracket, const DetectionGrid& grid, co
   // Frame j's model from its residuals, leaving out the cells `excluded` marks (when not empty).
   // Grid rows in a few contiguous chunks, each with its own bins (threads never share), joined
   // in chunk order: a vector per row and bin cost more than the residuals.
-  const int chunks = std::min(grid.height, 4 * resolveThreads(threads));
+  const int chunks = std::min(subHeight, 4 * resolveThreads(threads));
+  // |residual| is counted into a histogram per channel and bin, kResidualSteps steps per code up to
+  // kResidualCodes codes (the rest in an overflow bin, which the median never reaches while the
+  // bin has a normal frame's noise): its median to a quarter of a code, without a vector per bin
+  // (the vectors and their nth_element were most of a still bracket's deghosting).
+  constexpr int kResidualSteps = 4, kResidualCodes = 48;
+  constexpr int kHist = kResidualSteps * kResidualCodes + 1;
   auto model = [&](int j, const cv::Mat& excluded) {
-    std::vector<std::vector<std::vector<float>>> parts(chunks);
+    std::vector<std::vector<std::uint32_t>> parts(static_cast<std::size_t>(chunks));
     detail::parallelFor(chunks, threads, [&](int chunk) {
-      std::vector<std::vector<float>>& out = parts[chunk];
-      out.resize(static_cast<std::size_t>(channels) * kNoiseBins);
-      const int y0 = static_cast<int>(static_cast<long>(grid.height) * chunk / chunks);
-      const int y1 = static_cast<int>(static_cast<long>(grid.height) * (chunk + 1) / chunks);
-      for (int y = y0; y < y1; ++y) {
-        const std::size_t rowStart = static_cast<std::size_t>(y) * grid.width;
-        for (std::size_t cell = (rowStart + stride - 1) / stride * stride; cell < rowStart + grid.width;
-             cell += stride) {
-          if (!excluded.empty() && excluded.at<std::uint8_t>(y, static_cast<int>(cell - rowStart))) continue;
+      std::vector<std::uint32_t>& out = parts[static_cast<std::size_t>(chunk)];
+      out.assign(static_cast<std::size_t>(channels) * kNoiseBins * kHist, 0);
+      const int y0 = static_cast<int>(static_cast<long>(subHeight) * chunk / chunks);
+      const int y1 = static_cast<int>(static_cast<long>(subHeight) * (chunk + 1) / chunks);
+      for (int sy = y0; sy < y1; ++sy) {
+        const std::size_t rowStart = static_cast<std::size_t>(sy) * ms * grid.width;
+        for (int sx = 0; sx < subWidth; ++sx) {
+          if (!excluded.empty() && excluded.at<std::uint8_t>(sy, sx)) continue;
+          const std::size_t cell = rowStart + static_cast<std::size_t>(sx) * ms;
           std::array<double, detail::kMaxPixelChannels> r;
           std::array<int, detail::kMaxPixelChannels> bin;
           if (!residuals(j, cell, r.data(), bin.data())) continue;
-          for (int c = 0; c < channels; ++c) out[c * kNoiseBins + bin[c]].push_back(static_cast<float>(std::abs(r[c])));
+          for (int c = 0; c < channels; ++c) {
+            const int step = static_cast<int>(std::min<double>(std::abs(r[c]) * kResidualSteps, kHist - 1));
+            ++out[(static_cast<std::size_t>(c) * kNoiseBins + bin[c]) * kHist + step];
+          }
         }
       }
     });
     std::vector<std::vector<double>> sigma(channels, std::vector<double>(kNoiseBins, 0.0));
     std::vector<std::vector<std::uint64_t>> samples(channels, std::vector<std::uint64_t>(kNoiseBins, 0));
+    std::vector<std::uint64_t> hist(kHist);
     for (int c = 0; c < channels; ++c) {
       std::vector<int> filled;
       for (int b = 0; b < kNoiseBins; ++b) {
-        std::vector<float> v;
-        for (const auto& part : parts) v.insert(v.end(), part[c * kNoiseBins + b].begin(), part[c * kNoiseBins + b].end());
-        samples[c][b] = v.size();
-        if (v.size() < kMinBinSamples) continue;
-        std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-        sigma[c][b] = std::max(kNoiseFloor, 1.4826 * v[v.size() / 2]);
+        std::fill(hist.begin(), hist.end(), 0);
+        std::uint64_t n = 0;
+        const std::size_t base = (static_cast<std::size_t>(c) * kNoiseBins + b) * kHist;
+        for (const auto& part : parts)
+          for (int k = 0; k < kHist; ++k) hist[static_cast<std::size_t>(k)] += part[base + k];
+        for (std::uint64_t v : hist) n += v;
+        samples[c][b] = n;
+        if (n < kMinBinSamples) continue;
+        // The median step (the (n/2)-th value, 0-based, as nth_element took it), at its middle.
+        std::uint64_t below = 0;
+        int median = kHist - 1;
+        for (int k = 0; k < kHist; ++k) {
+          below += hist[static_cast<std::size_t>(k)];
+          if (below > n / 2) {
+            median = k;
+            break;
+          }
+        }
+        sigma[c][b] = std::max(kNoiseFloor, 1.4826 * (median + 0.5) / kResidualSteps);
         filled.push_back(b);
       }
       for (int b = 0; b < kNoiseBins; ++b) {
@@ -342,7 +384,7 @@ NoiseModel estimateNoiseOn(const Bracket& bracket, const DetectionGrid& grid, co
   // first calls motion, the pixels beyond kExclusionSigmas of the first model, opened (isolated
   // noise stays in) and dilated (an object's low-contrast parts go with its core).
   constexpr double kExclusionSigmas = 3.0;
-  const int r = std::max(1, 2 * std::max(1, static_cast<int>(std::lround(std::min(width, height) / 256.0))) / grid.step);
+  const int r = std::max(1, 2 * std::max(1, static_cast<int>(std::lround(std::min(width, height) / 256.0))) / (grid.step * ms));
   const cv::Mat open = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
   const cv::Mat disc = cv::getStructuringElement(cv::MORPH_ELLIPSE, {4 * r + 1, 4 * r + 1});
   NoiseModel result;
@@ -362,11 +404,11 @@ NoiseModel estimateNoiseOn(const Bracket& bracket, const DetectionGrid& grid, co
         kept[static_cast<std::size_t>(c) * codes + z] =
             bandAround(predicted, kExclusionSigmas * first.first[c][binOf(static_cast<int>(predicted))], top);
       }
-    cv::Mat flags = cv::Mat::zeros(grid.height, grid.width, CV_8U);
-    detail::parallelFor(grid.height, threads, [&](int y) {
+    cv::Mat flags = cv::Mat::zeros(subHeight, subWidth, CV_8U);
+    detail::parallelFor(subHeight, threads, [&](int y) {
       std::array<uint16_t, detail::kMaxPixelChannels> zr, zj;
-      for (int x = 0; x < grid.width; ++x) {
-        const std::size_t cell = static_cast<std::size_t>(y) * grid.width + x;
+      for (int x = 0; x < subWidth; ++x) {
+        const std::size_t cell = static_cast<std::size_t>(y) * ms * grid.width + static_cast<std::size_t>(x) * ms;
         if (!cells.covered(reference, cell) || !cells.covered(j, cell)) continue;
         cells.load(reference, cell, zr.data());
         cells.load(j, cell, zj.data());
@@ -495,6 +537,7 @@ DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
     return !(zero && full);
   };
 
+  const std::vector<int> toe = toeLevels(levels);
   std::vector<cv::Mat> raw(frames);
   for (int j = 0; j < frames; ++j) raw[j] = cv::Mat::zeros(grid.height, grid.width, CV_8U);
   detail::parallelFor(grid.height, options.threads, [&](int y) {
@@ -516,6 +559,10 @@ DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
         if (j != ref) load(j, cell);
       const uint16_t* zr = at(ref);
       int anchor = ref;
+      // The reference near black carries almost no information (its noise is quantisation and
+      // the black level's clipping, not a normal's): a disagreement there is not motion, and the
+      // pixel takes the frames that measured it.
+      if (detail::wellExposed(zr, levels, channels) && inToe(zr, toe, channels)) continue;
       if (!detail::wellExposed(zr, levels, channels)) {
         // The reference holds a bound here: the nearest exposure that measures the pixel and
         // agrees with the bound stands in for it (shorter ones for a saturated pixel).
@@ -537,7 +584,10 @@ DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
         }
       }
       for (int j = 0; j < frames; ++j) {
-        if (j == ref || j == anchor || !measured[j] || raw[j].at<std::uint8_t>(y, x)) continue;
+        // A frame near black there is no measure of motion either (and the merge gives it
+        // almost no weight).
+        if (j == ref || j == anchor || !measured[j] || raw[j].at<std::uint8_t>(y, x) || inToe(at(j), toe, channels))
+          continue;
         const bool ok = agrees(ref, zr, j, at(j)) && (anchor < 0 || anchor == ref || agrees(anchor, at(anchor), j, at(j)));
         if (!ok) raw[j].at<std::uint8_t>(y, x) = 255;
       }

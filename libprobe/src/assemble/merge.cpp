@@ -31,6 +31,7 @@ struct Merger::State {
   std::vector<float> g, w, logT;
   std::vector<std::size_t> order;  // the exposures, shortest first
   std::vector<int> topBand;
+  int topCode = 255;
   bool allPacked = true, allWide = true;
   // Per row: the pixels counted in each of the report's classes.
   std::vector<std::uint64_t> saturatedRows, darkRows, neutralRows, sharedRows, uncoveredRows;
@@ -76,6 +77,7 @@ struct Merger::State {
     for (int c = 0; c < channels; ++c)
       topBand[c] = levels.saturation[c] -
                    static_cast<int>(std::floor(kTopBandWeight * 0.5 * (levels.saturation[c] - levels.black[c])));
+    topCode = bracket.maxCode();
     for (const CodeImage& image : bracket.images) {
       allPacked &= image.packed();
       allWide &= !image.packed();
@@ -161,10 +163,19 @@ void Merger::State::mergeRow(int y, const std::vector<const Code*>& rowCodes, fl
     // rule below leaves out a frame with a clipped channel. Decided here, on the shortest frame:
     // JPEG's ringing round a clipped area dips a longer frame's codes under the level now and
     // then, which would let it in as a measurement.
+    // Not where the shortest frame's colour is impossible (a channel at 0 beside one at the top
+    // code: the Memorial scans' pure-blue borders, which move from frame to frame, as
+    // estimateLevels and the deghosting leave them out too).
     bool clippedShortest = false;
     {
       const Code* z = codesAt(shortest, x);
-      for (int c = 0; c < nc; ++c) clippedShortest |= z[c] >= levels.saturation[c];
+      bool zero = false, full = false;
+      for (int c = 0; c < nc; ++c) {
+        clippedShortest |= z[c] >= levels.saturation[c];
+        zero |= z[c] == 0;
+        full |= z[c] == topCode;
+      }
+      clippedShortest &= !(zero && full);
     }
     bool any = false;
     if (!clippedShortest) {

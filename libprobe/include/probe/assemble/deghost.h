@@ -18,11 +18,18 @@
 // ignores a few moving pixels, and where motion fills a bin (a dark person holds most of a
 // bright scene's darkest codes) a second pass leaves out the first pass's motion (beyond 3
 // sigma, opened, dilated). Bins with fewer than 50 residuals take the nearest filled bin's
-// value; no s is below kNoiseFloor (quantisation).
+// value; no s is below kNoiseFloor (quantisation). The residuals are taken on a sub-grid of at
+// most about 65536 cells per frame (a median of that many is as good as one of all of them), and
+// each bin's median from a histogram of |residual| at a quarter of a code.
 //
 // Detection: frame j disagrees with the reference at a pixel when, in any channel, its code is
 // more than k s_j(z) from the code z the reference predicts (k = kMotionSigmas by default: see
-// there). Clipping is handled as bounds: a prediction beyond saturation is met by a saturated
+// there). Near black (a channel in the bottom 5 % of the black..saturation range, hat weight 0.1
+// or less) the reference carries almost no information: its noise is quantisation, the black
+// level's clipping and JPEG's, not a normal's, and a disagreement there is not motion (a still
+// night scene's unlit foreground was called moving in its three longest frames): the pixel
+// takes the frames that measured it. Likewise a frame's own codes near black are no measure of
+// motion. Clipping is handled as bounds: a prediction beyond saturation is met by a saturated
 // code; a reference saturated in a channel says only "at least this bright", black "at most
 // this dark", held to the frame's spread where the reference measures well
 // (NoiseModel::boundSigma). Where the reference is clipped (saturated or black), each frame is also compared
