@@ -310,9 +310,9 @@ NoiseModel estimateNoiseOn(const Bracket& bracket, const DetectionGrid& grid, co
   const int chunks = std::min(subHeight, 4 * resolveThreads(threads));
   // |residual| is counted into a histogram per channel and bin, kResidualSteps steps per code up to
   // kResidualCodes codes (the rest in an overflow bin, which the median never reaches while the
-  // bin has a normal frame's noise): its median to a quarter of a code, without a vector per bin
+  // bin has a normal frame's noise): its median to an eighth of a code, without a vector per bin
   // (the vectors and their nth_element were most of a still bracket's deghosting).
-  constexpr int kResidualSteps = 4, kResidualCodes = 48;
+  constexpr int kResidualSteps = 8, kResidualCodes = 64;
   constexpr int kHist = kResidualSteps * kResidualCodes + 1;
   auto model = [&](int j, const cv::Mat& excluded) {
     std::vector<std::vector<std::uint32_t>> parts(static_cast<std::size_t>(chunks));

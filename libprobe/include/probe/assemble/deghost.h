@@ -20,7 +20,7 @@
 // sigma, opened, dilated). Bins with fewer than 50 residuals take the nearest filled bin's
 // value; no s is below kNoiseFloor (quantisation). The residuals are taken on a sub-grid of at
 // most about 65536 cells per frame (a median of that many is as good as one of all of them), and
-// each bin's median from a histogram of |residual| at a quarter of a code.
+// each bin's median from a histogram of |residual| at an eighth of a code.
 //
 // Detection: frame j disagrees with the reference at a pixel when, in any channel, its code is
 // more than k s_j(z) from the code z the reference predicts (k = kMotionSigmas by default: see
