@@ -46,7 +46,7 @@ fs::path modulePath() {
 const Module& open() {
   const fs::path path = modulePath();
   // RTLD_LOCAL: OpenImageIO's hundreds of libraries stay out of the global symbol scope.
-  void* handle = ::dlopen(path.c_str(), RTLD_LAZY | RTLD_LOCAL);
+  void* handle = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (!handle) {
     const char* why = ::dlerror();
     throw Error(path, std::string("cannot open probe's OpenImageIO module (needed for this file's "
