@@ -497,25 +497,17 @@ cv::Vec<double, K> eccStep(const EccSums<K>& sums, double& rho) {
   return inverse * (lambda * tProj - iProj);
 }
 
-// ECC of `templ` (frame a's level) against frame b's level (`image`, its gradients gx, gy and
-// `mask`, 255 where usable, all in b's pixels). Updates `local` (a's pixel -> b's); returns the
-// correlation of the last transform evaluated; throws cv::Exception, as findTransformECC does,
-// when there is no overlap or the update would minimise the correlation instead.
 // How far a step from homography a to b (scaled coordinates, s level pixels a unit, the level's
 // centre at (cx, cy)) moves the level's corners, in its pixels.
 double cornerMove(const double* a, const double* b, double cx, double cy, double s) {
+  Homography ha, hb;
+  std::copy(a, a + 9, ha.m.begin());
+  std::copy(b, b + 9, hb.m.begin());
   double most = 0;
   for (double x : {-cx / s, cx / s})
     for (double y : {-cy / s, cy / s}) {
-      auto apply = [&](const double* h, double& u, double& v) {
-        const double w = h[6] * x + h[7] * y + h[8];
-        u = (h[0] * x + h[1] * y + h[2]) / w;
-        v = (h[3] * x + h[4] * y + h[5]) / w;
-      };
-      double u0, v0, u1, v1;
-      apply(a, u0, v0);
-      apply(b, u1, v1);
-      most = std::max(most, std::hypot(u1 - u0, v1 - v0) * s);
+      const auto p = ha.apply(x, y), q = hb.apply(x, y);
+      most = std::max(most, std::hypot(q[0] - p[0], q[1] - p[1]) * s);
     }
   return most;
 }
@@ -523,6 +515,10 @@ double cornerMove(const double* a, const double* b, double cx, double cy, double
 // last steps polish the correlation's sixth digit and move nothing a merge can see.
 constexpr double kConvergedPx = 0.01;
 
+// ECC of `templ` (frame a's level) against frame b's level (`image`, its gradients gx, gy and
+// `mask`, 255 where usable, all in b's pixels). Updates `local` (a's pixel -> b's); returns the
+// correlation of the last transform evaluated; throws cv::Exception, as findTransformECC does,
+// when there is no overlap or the update would minimise the correlation instead.
 template <MotionModel M>
 double eccFit(const cv::Mat& templ, const cv::Mat& image, const cv::Mat& gradX, const cv::Mat& gradY,
               const cv::Mat& mask, Homography& local, const cv::TermCriteria& criteria, EccBuffers& buffers) {
@@ -934,11 +930,10 @@ std::vector<FrameRegistration> registerBracket(const Bracket& bracket, const Reg
         residual = residualRich;
         model = richer;
       }
-      // A frame the shift explains (no similarity moves it by more than kModelMatters, or none
-      // fits better on the held-out half) does not pay for the wider search: a tripod bracket's
-      // frames, or a hand-held frame that only slid. (The turn and the homography contain the
-      // similarity: where it changes nothing a richer model met it on Memorial's and
-      // align_bench's translation cases alike.)
+      // A similarity that moves the frame by more than kModelMatters and still fits the held-out
+      // half no better than the shift: the frame only slid, and the turn and the homography are
+      // not tried. (A similarity that fails to fit, or changes nothing, goes on to them through
+      // the `continue`s above: a turn's keystone is a motion no similarity can show.)
       if (richer == MotionModel::Similarity && model == MotionModel::Translation) break;
     }
     // The chosen model on all pixels, from its half-pixels fit: on the judging level, which only
