@@ -206,7 +206,7 @@ int runAssemble(const AssembleCliOptions& o) {
     if (result.levels.ringing > 0)
       std::printf(" (clip levels %s less %d codes of JPEG ringing round clipped areas, %s)",
                   join(result.levels.clip).c_str(), result.levels.ringing,
-                  result.levels.ringingSamples >= 100
+                  result.levels.ringingSamples >= kMinRingingSamples
                       ? ("measured on " + std::to_string(result.levels.ringingSamples) + " pixels inside them").c_str()
                       : "the default: too few pixels inside them to measure");
     std::printf("\n");

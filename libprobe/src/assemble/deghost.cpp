@@ -17,8 +17,8 @@ namespace {
 
 // A bin needs this many residuals for its median to be trusted; fewer and it borrows.
 constexpr std::uint64_t kMinBinSamples = 50;
-// Residuals measured per frame at most (pixels taken on a regular stride): a median of a
-// quarter million is as good as one of all of them.
+// Residuals measured per frame at most (cells of a sub-grid): a median of that many is as good as
+// one of all of them.
 constexpr std::size_t kNoiseSamplesPerFrame = 65536;
 
 // Predictions through the response: frame b's (fractional) code of the light that gave code z
@@ -224,14 +224,11 @@ void checkChannels(const Bracket& bracket) {
                 " channels, not " + std::to_string(bracket.channels()));
 }
 
-// The top of each channel's toe: codes at most this above black are the bottom 5 % of the
-// black..saturation range (hat weight 0.1 or less, as the merge's top band is at the other end).
-// A reference there carries almost no information (its noise is quantisation, the black level's
-// clipping and JPEG's, not a normal's), so it is not the measure of motion.
+// The top of each channel's toe (detail::edgeBandCodes above black). A reference there carries
+// almost no information, so it is not the measure of motion.
 std::vector<int> toeLevels(const SensorLevels& levels) {
   std::vector<int> toe(levels.black.size());
-  for (std::size_t c = 0; c < toe.size(); ++c)
-    toe[c] = levels.black[c] + static_cast<int>(std::floor(0.1 * 0.5 * (levels.saturation[c] - levels.black[c])));
+  for (std::size_t c = 0; c < toe.size(); ++c) toe[c] = levels.black[c] + detail::edgeBandCodes(levels, static_cast<int>(c));
   return toe;
 }
 template <typename Code>
@@ -305,8 +302,8 @@ NoiseModel estimateNoiseOn(const Bracket& bracket, const DetectionGrid& grid, co
     return true;
   };
   // Frame j's model from its residuals, leaving out the cells `excluded` marks (when not empty).
-  // Grid rows in a few contiguous chunks, each with its own bins (threads never share), joined
-  // in chunk order: a vector per row and bin cost more than the residuals.
+  // Sub-grid rows in a few contiguous chunks, each with its own histograms (threads never share),
+  // summed; the histograms are reused from frame to frame.
   const int chunks = std::min(subHeight, 4 * resolveThreads(threads));
   // |residual| is counted into a histogram per channel and bin, kResidualSteps steps per code up to
   // kResidualCodes codes (the rest in an overflow bin, which the median never reaches while the
@@ -314,8 +311,8 @@ NoiseModel estimateNoiseOn(const Bracket& bracket, const DetectionGrid& grid, co
   // (the vectors and their nth_element were most of a still bracket's deghosting).
   constexpr int kResidualSteps = 8, kResidualCodes = 64;
   constexpr int kHist = kResidualSteps * kResidualCodes + 1;
+  std::vector<std::vector<std::uint32_t>> parts(static_cast<std::size_t>(chunks));
   auto model = [&](int j, const cv::Mat& excluded) {
-    std::vector<std::vector<std::uint32_t>> parts(static_cast<std::size_t>(chunks));
     detail::parallelFor(chunks, threads, [&](int chunk) {
       std::vector<std::uint32_t>& out = parts[static_cast<std::size_t>(chunk)];
       out.assign(static_cast<std::size_t>(channels) * kNoiseBins * kHist, 0);
@@ -528,14 +525,7 @@ DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
   // which move from frame to frame. It is never called motion, nor compared with: flagged, the
   // closing and feathering would spread a frame's border into its neighbouring pixels.
   const int top = bracket.maxCode();
-  auto possible = [&](const uint16_t* z) {
-    bool zero = false, full = false;
-    for (int c = 0; c < channels; ++c) {
-      zero |= z[c] == 0;
-      full |= z[c] == top;
-    }
-    return !(zero && full);
-  };
+  auto possible = [&](const uint16_t* z) { return detail::possibleColour(z, channels, top); };
 
   const std::vector<int> toe = toeLevels(levels);
   std::vector<cv::Mat> raw(frames);

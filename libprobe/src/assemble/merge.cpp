@@ -31,7 +31,6 @@ struct Merger::State {
   std::vector<float> g, w, logT;
   std::vector<std::size_t> order;  // the exposures, shortest first
   std::vector<int> topBand;
-  int topCode = 255;
   bool allPacked = true, allWide = true;
   // Per row: the pixels counted in each of the report's classes.
   std::vector<std::uint64_t> saturatedRows, darkRows, neutralRows, sharedRows, uncoveredRows;
@@ -68,16 +67,9 @@ struct Merger::State {
         if (!m.empty() && m.size() != bracket.images.front().pixelCount())
           throw Error("merge: a motion mask does not match the images' size");
     }
-    // The top band: codes whose hat weight is at most kTopBandWeight, i.e. the top 5 % of the
-    // black..saturation range the data shows (codes 243..254 of 0..255). There the response is
-    // least reliable and a code a few levels under saturation is, in truth, clipped as well (the
-    // camera's shoulder, JPEG rounding, white balance gains applied after clipping).
-    constexpr double kTopBandWeight = 0.1;
+    // The top band (detail::edgeBandCodes): where a code is, in truth, clipped as well.
     topBand.resize(channels);
-    for (int c = 0; c < channels; ++c)
-      topBand[c] = levels.saturation[c] -
-                   static_cast<int>(std::floor(kTopBandWeight * 0.5 * (levels.saturation[c] - levels.black[c])));
-    topCode = bracket.maxCode();
+    for (int c = 0; c < channels; ++c) topBand[c] = levels.saturation[c] - detail::edgeBandCodes(levels, c);
     for (const CodeImage& image : bracket.images) {
       allPacked &= image.packed();
       allWide &= !image.packed();
@@ -162,21 +154,12 @@ void Merger::State::mergeRow(int y, const std::vector<const Code*>& rowCodes, fl
     // every exposure (a longer one saw more light), and every longer frame is left out as the
     // rule below leaves out a frame with a clipped channel. Decided here, on the shortest frame:
     // JPEG's ringing round a clipped area dips a longer frame's codes under the level now and
-    // then, which would let it in as a measurement.
-    // Not where the shortest frame's colour is impossible (a channel at 0 beside one at the top
-    // code: the Memorial scans' pure-blue borders, which move from frame to frame, as
-    // estimateLevels and the deghosting leave them out too).
-    bool clippedShortest = false;
-    {
-      const Code* z = codesAt(shortest, x);
-      bool zero = false, full = false;
-      for (int c = 0; c < nc; ++c) {
-        clippedShortest |= z[c] >= levels.saturation[c];
-        zero |= z[c] == 0;
-        full |= z[c] == topCode;
-      }
-      clippedShortest &= !(zero && full);
-    }
+    // then, which would let it in as a measurement. Not where the shortest frame's colour is
+    // impossible (detail::possibleColour; estimateLevels and the deghosting leave it out too).
+    const Code* zs = codesAt(shortest, x);
+    bool saturatedShortest = false;
+    for (int c = 0; c < nc; ++c) saturatedShortest |= zs[c] >= levels.saturation[c];
+    const bool clippedShortest = saturatedShortest && detail::possibleColour(zs, nc, codes - 1);
     bool any = false;
     if (!clippedShortest) {
       for (int j = 0; j < exposures; ++j) {
@@ -221,11 +204,8 @@ void Merger::State::mergeRow(int y, const std::vector<const Code*>& rowCodes, fl
     if (!measured) {
       // Not measured anywhere: saturated in the shortest exposure gives its (lower-bound)
       // value, otherwise it is dark everywhere and the longest exposure's value stands.
-      const Code* zs = codesAt(shortest, x);
-      bool saturated = false;
-      for (int c = 0; c < nc; ++c) saturated |= zs[c] >= levels.saturation[c];
-      fallback = saturated ? shortest : longest;
-      ++(saturated ? saturatedRows : darkRows)[y];
+      fallback = saturatedShortest ? shortest : longest;
+      ++(saturatedShortest ? saturatedRows : darkRows)[y];
     }
     // Clipped in the shortest exposure (so in every one): each channel is a lower bound when
     // it is clipped or measured only in the top band; when every channel is, the pixel (a
@@ -234,11 +214,8 @@ void Merger::State::mergeRow(int y, const std::vector<const Code*>& rowCodes, fl
     // would invent. A channel measured below the top band (a sun's blue under its clipped
     // red) is a real measurement: the pixel keeps its per-channel values.
     bool allBounds = false, someBounds = false;
-    const Code* zs = codesAt(shortest, x);
     if (!any) {
-      bool clipped = false;
-      for (int c = 0; c < nc; ++c) clipped |= zs[c] >= levels.saturation[c];
-      allBounds = someBounds = clipped;
+      allBounds = someBounds = saturatedShortest;
       for (int c = 0; c < nc && allBounds; ++c)
         allBounds = (den[c] > 0 ? lowest[c] : zs[c]) >= topBand[c];
     }

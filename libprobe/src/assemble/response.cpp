@@ -78,8 +78,8 @@ namespace {
 // clips (some of its samples at its level) in a bracket with lossy frames has its saturation
 // lowered by the ringing, measured as one more than the 99th percentile of how far under the clip
 // the pixels inside clipped areas lie (a pixel under the clip with 6 or more of its 8 neighbours
-// at it), 2 to 8 codes (scaled to 16-bit codes), kDefaultJpegRinging when fewer than 100 such
-// pixels show it. Lossless frames keep their levels: near a film scan's or a raw's clip the codes
+// at it), 2 to 8 codes (scaled to 16-bit codes), kDefaultJpegRinging when fewer than
+// kMinRingingSamples such pixels show it. Lossless frames keep their levels: near a film scan's or a raw's clip the codes
 // are measurements (Memorial's 9 to 23 codes "under" the clip in clipped areas are grain).
 void applyJpegRinging(const Bracket& bracket, const detail::SampledRows& rows,
                       const std::vector<std::vector<std::uint64_t>>& high, SensorLevels& levels) {
@@ -121,7 +121,7 @@ void applyJpegRinging(const Bracket& bracket, const detail::SampledRows& rows,
     });
   }
   int ringing = kDefaultJpegRinging;
-  if (count >= 100) {
+  if (count >= static_cast<std::uint64_t>(kMinRingingSamples)) {
     std::uint64_t below = 0;
     int p99 = kMaxDeficit;
     for (int d = 0; d <= kMaxDeficit; ++d) {

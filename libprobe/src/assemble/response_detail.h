@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cassert>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -36,6 +37,29 @@ void setGauge(std::vector<double>& g, int black, int saturation);
 // Debevec's hat: 0 at and beyond the levels, 1 at their middle (codes may be fractional: patch
 // means).
 double hat(double z, int black, int saturation);
+
+// The edge bands of a channel's black..saturation range: codes whose hat weight is at most 0.1,
+// the bottom and top 5 % of the range the data shows (codes 243..254 of 0..255 at the top). The
+// response is least reliable there: the merge's top band (a code a few levels under saturation
+// is, in truth, clipped as well: the camera's shoulder, JPEG rounding, white balance gains
+// applied after clipping) and the deghosting's toe (noise that is quantisation and the black
+// level's clipping, not a normal's). The band's width in codes, from either level.
+inline int edgeBandCodes(const SensorLevels& levels, int channel) {
+  constexpr double kEdgeBandWeight = 0.1;
+  return static_cast<int>(std::floor(kEdgeBandWeight * 0.5 * (levels.saturation[channel] - levels.black[channel])));
+}
+
+// One channel at code 0 beside another at the top code: an impossible colour, not a
+// measurement (the Memorial scans' pure-blue borders, which move from frame to frame).
+template <typename Code>
+inline bool possibleColour(const Code* z, int channels, int top) {
+  bool zero = false, full = false;
+  for (int c = 0; c < channels; ++c) {
+    zero |= z[c] == 0;
+    full |= z[c] == top;
+  }
+  return !(zero && full);
+}
 
 // Every channel of the pixel strictly between its black and saturation levels: the one test of
 // "well exposed" that sampling, the merge and the bracket check share.

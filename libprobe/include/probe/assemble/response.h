@@ -35,12 +35,15 @@ struct SensorLevels {
   std::vector<int> saturation;
   std::vector<int> clip;  // per channel: the clip level found (saturation + ringing where it rings)
   int ringing = 0;        // codes of JPEG ringing taken off the clip levels (0: lossless frames)
-  int ringingSamples = 0;  // the pixels inside clipped areas it was measured on (0: the default)
+  // The pixels inside clipped areas that showed it (under kMinRingingSamples: the default taken).
+  int ringingSamples = 0;
 };
-// JPEG ringing when too few pixels inside clipped areas show it (a bracket whose clipped areas are
-// a few specks): 5 codes, as the shared data's phone and camera JPEGs ring (the 99th percentile of
-// the codes inside clipped areas lies 2 to 5 under the clip, a lamp reads 248..255).
+// JPEG ringing when fewer than kMinRingingSamples pixels inside clipped areas show it (a bracket
+// whose clipped areas are a few specks): 5 codes, as the shared data's phone and camera JPEGs ring
+// (the 99th percentile of the codes inside clipped areas lies 2 to 5 under the clip, a lamp reads
+// 248..255).
 constexpr int kDefaultJpegRinging = 5;
+constexpr int kMinRingingSamples = 100;
 SensorLevels estimateLevels(const Bracket& bracket, int threads = 0);
 
 // `z,r,g,b` (or z,g0,g1,...) with one row per code, natural log of exposure.
