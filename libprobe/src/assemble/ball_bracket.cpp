@@ -46,7 +46,7 @@ template <class Name>
 void findBalls(const Bracket& bracket, BallBracketResult& result, const Name& name) {
   const std::size_t n = bracket.size();
   std::vector<std::optional<Error>> failed(n);
-  std::vector<char> found(n, 0);
+  std::vector<char> found(n, 0);  // the frame's circle stands (its own, or the bracket's below)
   auto take = [&](std::size_t j, const BallFit& fit) {
     BallBracketFrame& frame = result.frames[j];
     frame.circle = fit.circle;
@@ -78,7 +78,8 @@ void findBalls(const Bracket& bracket, BallBracketResult& result, const Name& na
     const double m = median(near);
     if (near.size() > agreeing || (near.size() == agreeing && m > radius)) agreeing = near.size(), radius = m;
   }
-  std::vector<char> own(n, 1);  // the frame's own circle stands
+  // No frame found a ball: there is no radius to search at again, nor a circle to share.
+  if (agreeing == 0) throw *failed.front();
   for (std::size_t j = 0; j < n; ++j) {
     const bool mismatched = found[j] && std::abs(result.frames[j].circle.radius - radius) > kRadiusMismatch * radius;
     if (found[j] && !mismatched) continue;
@@ -95,7 +96,6 @@ void findBalls(const Bracket& bracket, BallBracketResult& result, const Name& na
       if (e.topic() != ErrorTopic::MirrorBallCircle) throw;
     }
     if (!found[j]) {
-      own[j] = 0;
       if (!failed[j]) {
         char text[200];
         std::snprintf(text, sizeof text,
@@ -133,15 +133,15 @@ void findBalls(const Bracket& bracket, BallBracketResult& result, const Name& na
     }
     const Circle shared{median(cx), median(cy), median(r)};
     for (std::size_t j = 0; j < n; ++j) {
-      if (own[j]) continue;
+      if (found[j]) continue;
       BallBracketFrame& frame = result.frames[j];
       frame.bracketCircle = true;
       frame.circle = shared;
-      own[j] = 1;
+      found[j] = 1;
     }
   }
   for (std::size_t j = 0; j < n; ++j)
-    if (!own[j]) throw *failed[j];
+    if (!found[j]) throw *failed[j];
 }
 
 }  // namespace
@@ -174,11 +174,8 @@ BallBracketResult centreBallBracket(Bracket& bracket, const BallBracketOptions& 
   if (!options.circle) findBalls(bracket, result, name);
   std::vector<double> radii;
   for (const BallBracketFrame& f : result.frames) radii.push_back(f.circle.radius);
-  std::sort(radii.begin(), radii.end());
-  const std::size_t n = radii.size();
-  const double radius = options.size == BallSquareSize::Largest
-                            ? radii.back()
-                            : (n % 2 ? radii[n / 2] : 0.5 * (radii[n / 2 - 1] + radii[n / 2]));
+  const double radius =
+      options.size == BallSquareSize::Largest ? *std::max_element(radii.begin(), radii.end()) : median(radii);
   const int size = std::max(8, static_cast<int>(std::lround(2 * radius)));
   result.size = size;
   result.circle = {0.5 * size, 0.5 * size, 0.5 * size};

@@ -1,8 +1,9 @@
 // Finding a mirror ball in a photograph (detect.h states the method). Three scales: seeds and
 // their radii on a copy at most kCoarseSide pixels long (Canny edges, Hough); each seed scored
-// there against the rim's edges and the best few searched round; then those refined on a copy at
-// most kWorkSide pixels long, where the rim is the set of local maxima of the radial derivative of
-// log colour along the rim's normals, located to a fraction of a pixel by a parabola through each.
+// there against the rim's edges and the best few searched round; then those refined on a copy
+// where their radius is at most kWorkRadius pixels, where the rim is the set of local maxima of
+// the radial derivative of log colour along the rim's normals, located to a fraction of a pixel
+// by a parabola through each.
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -299,10 +300,9 @@ double gradientFloor(const LogSampler& sampler, double minimum) {
   return std::max(minimum, 3.0 * g[g.size() / 2]);
 }
 
-// An edge across a rim normal: the point, its distance from the scan's centre and its strength.
+// An edge across a rim normal: the point and its strength.
 struct RimEdge {
   double x, y;
-  float radius;
   float strength;  // |d log colour / d r|, per pixel
 };
 
@@ -315,7 +315,6 @@ struct RimScan {
   int normals = 0;
   int visible = 0;                         // normals inside the frame
   std::vector<std::vector<RimEdge>> rays;  // per normal (empty: none, or not visible)
-  std::vector<char> inFrame;               // per normal
 };
 
 RimScan scanRim(const LogSampler& sampler, const Circle& c, double reach, double floor, int maxNormals = 2048,
@@ -326,14 +325,15 @@ RimScan scanRim(const LogSampler& sampler, const Circle& c, double reach, double
   const int w = sampler.width(), h = sampler.height(), k = sampler.channels();
   scan.normals = std::clamp(static_cast<int>(2 * kPi * c.radius / 1.5), 90, maxNormals);
   scan.rays.resize(static_cast<std::size_t>(scan.normals));
-  scan.inFrame.assign(static_cast<std::size_t>(scan.normals), 0);
   constexpr double kStep = 0.25;
   constexpr int kSpan = 2;  // the derivative over 2 kSpan samples: one pixel
   const int half = static_cast<int>(std::ceil(reach / kStep)) + kSpan + 1;
   const int n = 2 * half + 1;
   std::vector<float> profile(static_cast<std::size_t>(n) * k);
-  std::vector<double> derivative(static_cast<std::size_t>(n), 0.0), located(static_cast<std::size_t>(n), 0.0);
-  std::vector<float> codes(static_cast<std::size_t>(n) * k);
+  std::vector<double> derivative(static_cast<std::size_t>(n), 0.0);
+  // The profile and its derivative in display codes (locateInCodes only).
+  std::vector<double> located(locateInCodes ? static_cast<std::size_t>(n) : 0, 0.0);
+  std::vector<float> codes(locateInCodes ? static_cast<std::size_t>(n) * k : 0);
   const double toCode = 1.0 / sampler.gamma();
   // A gradient within acos(kRadialCos) of the normal: radial^2 >= ratio * tangential^2.
   const double radialRatio = kRadialCos * kRadialCos / (1 - kRadialCos * kRadialCos);
@@ -344,7 +344,6 @@ RimScan scanRim(const LogSampler& sampler, const Circle& c, double reach, double
     const double ox = c.cx + (c.radius + 0.5) * ca, oy = c.cy + (c.radius + 0.5) * sa;
     const double ix = c.cx + (c.radius - reach - 1) * ca, iy = c.cy + (c.radius - reach - 1) * sa;
     if (ox < 0 || oy < 0 || ox > w || oy > h || ix < 0 || iy < 0 || ix > w || iy > h) continue;
-    scan.inFrame[static_cast<std::size_t>(i)] = 1;
     ++scan.visible;
     for (int j = 0; j < n; ++j) {
       const double r = c.radius + (j - half) * kStep;
@@ -383,14 +382,14 @@ RimScan scanRim(const LogSampler& sampler, const Circle& c, double reach, double
       sampler.at(x + 0.5 * sa, y - 0.5 * ca, t1);
       const double tangential = sampler.distance(t0, t1);
       if (g1 * g1 < radialRatio * tangential * tangential) continue;
-      edges.push_back({x, y, static_cast<float>(r), static_cast<float>(g1)});
+      edges.push_back({x, y, static_cast<float>(g1)});
     }
   }
   return scan;
 }
 
-// The weight of an edge's vote: its strength over the noise floor, at most 3 (a lamp's edge
-// crossing the rim is one edge, not many).
+// The weight of an edge's vote: its strength over the noise floor, at most kMaxEdgeWeight (a
+// lamp's edge crossing the rim is one edge, not many).
 double edgeWeight(const RimEdge& e, double floor) { return std::min(e.strength / floor, kMaxEdgeWeight); }
 
 // A normal's vote for circle c: its edge with the largest weight times a kernel of its distance
@@ -416,6 +415,11 @@ double scoreOf(const RimScan& scan, const Circle& c, double tol) {
   double score = 0;
   for (const std::vector<RimEdge>& edges : scan.rays) score += voteOf(edges, c, tol, scan.floor).weight;
   return score;
+}
+
+// Centres and radii within tol of each other (pixels).
+bool sameCircle(const Circle& a, const Circle& b, double tol) {
+  return std::hypot(a.cx - b.cx, a.cy - b.cy) < tol && std::abs(a.radius - b.radius) < tol;
 }
 
 // The circles within `move` of the scan's (centre and radius) that its edges support best
@@ -498,10 +502,6 @@ class Consensus {
     int bestCell = 0;
   };
 
-  static bool sameCircle(const Circle& a, const Circle& b, double tol) {
-    return std::hypot(a.cx - b.cx, a.cy - b.cy) < tol && std::abs(a.radius - b.radius) < tol;
-  }
-
   Grid search(double cx, double cy, double half) {
     const Circle& c0 = scan_.circle;
     Grid grid;
@@ -583,8 +583,8 @@ Circle consensusCircle(const RimScan& scan, double move, double tol) {
 }
 
 // A circle's measures on a scan round it: support (normals with an edge within `tol`), energy
-// (the normals' votes, each at most 3, over the visible normals) and the RMS distance of the
-// supporting edges.
+// (each supported normal's strongest edge within `tol` over the noise floor, uncapped, averaged
+// over the visible normals) and the RMS distance of the supporting edges.
 BallFit measureRim(const RimScan& scan, const Circle& c, double tol) {
   BallFit fit;
   fit.circle = c;
@@ -663,10 +663,6 @@ BallFit refineAtRadius(const LogSampler& sampler, const Circle& start, double re
   const RimScan near = scanRim(sampler, c, 2.0, floor);
   const Circle settled = Consensus(near, 2.0, 0.75, lo, hi).circles(1, 1.0).front();
   return measureRim(scanRim(sampler, settled, 1.5, floor), settled, 1.0);
-}
-
-bool sameCircle(const Circle& a, const Circle& b, double tol) {
-  return std::hypot(a.cx - b.cx, a.cy - b.cy) < tol && std::abs(a.radius - b.radius) < tol;
 }
 
 }  // namespace
