@@ -158,7 +158,8 @@ void realPhotos(int runs) {
     std::optional<Circle> found;
     if (fit) found = fit->circle;
     auto ok = [&](const std::optional<Circle>& f) {
-      return f && std::abs(f->radius - t.radius) <= 0.015 * t.radius && std::hypot(f->cx - t.cx, f->cy - t.cy) <= 4.0;
+      return f && std::abs(f->radius - t.radius) <= test::kRealRadiusTol * t.radius &&
+             std::hypot(f->cx - t.cx, f->cy - t.cy) <= test::kRealCentreTolPx;
     };
     within += ok(found);
     houghWithin += ok(peer);

@@ -29,6 +29,10 @@ inline ProcessRun inChild(const std::function<int()>& child) {
   std::fflush(stdout);
   const auto start = Clock::now();
   const pid_t pid = fork();
+  if (pid < 0) {
+    std::perror("benchmark: fork");
+    return {};
+  }
   if (pid == 0) {
     int code = 1;
     try {

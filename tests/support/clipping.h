@@ -31,7 +31,7 @@ inline ClippedLampStats clippedLampStats(const Bracket& bracket, const Image& ra
   std::uint64_t above = 0;
   for (std::size_t p = 0; p < codes.pixelCount(); ++p) {
     int clipped = 0;
-    double lo = 0, hi = 0, measuredMax = 0, clippedMin = 0;
+    double lo = 0, hi = 0, measuredMax = 0;  // lo, hi: the clipped channels' least and largest
     bool first = true;
     for (int c = 0; c < n; ++c) {
       const double v = radiance.pixels[p * radiance.channels + c];
@@ -39,7 +39,6 @@ inline ClippedLampStats clippedLampStats(const Bracket& bracket, const Image& ra
         ++clipped;
         lo = first ? v : std::min(lo, v);
         hi = first ? v : std::max(hi, v);
-        clippedMin = lo;
         first = false;
       } else {
         measuredMax = std::max(measuredMax, v);
@@ -52,7 +51,7 @@ inline ClippedLampStats clippedLampStats(const Bracket& bracket, const Image& ra
     }
     if (clipped > 0 && clipped < n) {
       ++stats.mixed;
-      above += measuredMax > clippedMin * (1 + 1e-6);
+      above += measuredMax > lo * (1 + 1e-6);
     }
   }
   if (!spreads.empty()) {

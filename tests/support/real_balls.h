@@ -24,6 +24,11 @@ struct RealBall {
   std::string set() const { return file.substr(0, file.find('/')); }
 };
 
+// Issue 26's bar for a ball found in a real photograph: 1.5 % of the measured radius and 4 px of
+// its centre (the measurement's own uncertainty is 1 to 2 px, measuredUncertaintyPx).
+constexpr double kRealRadiusTol = 0.015;
+constexpr double kRealCentreTolPx = 4.0;
+
 // The README's uncertainty of the measured circles, per set: 1.5 px for the living room, 2 px for
 // the gazing ball and tokyo, 1 px for the room.
 inline double measuredUncertaintyPx(const RealBall& b) {

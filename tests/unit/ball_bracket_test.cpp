@@ -234,10 +234,8 @@ TEST(BallBracket, AFrameTheRimAloneDoesNotConvinceIsFoundAtTheOthersRadius) {
 // Issue 26's real brackets: tripod frames of one size. The gazing ball's longest exposure (1/30 s,
 // 62 % clipped: no rim at all) takes the bracket's circle, the median of the frames that agree;
 // the next (its rim bled into the clipped window, under half of it convincing) is found at the
-// others' radius. Within the bar of issue 26: 1.5 % of the measured
-// radius, 4 px of its centre (the measurement's own uncertainty is 1.5 to 2 px).
-constexpr double kRealRadiusTol = 0.015;
-constexpr double kRealCentreTolPx = 4.0;
+// others' radius. Within the bar of issue 26 (test::kRealRadiusTol, kRealCentreTolPx): 1.5 % of
+// the measured radius, 4 px of its centre (the measurement's own uncertainty is 1.5 to 2 px).
 
 // The frames that took the bracket's circle.
 int expectRealBracket(const std::string& set) {
@@ -260,8 +258,8 @@ int expectRealBracket(const std::string& set) {
                 file.c_str(), f.circle.cx, f.circle.cy, f.circle.radius, f.bracketCircle ? "the bracket's" : "its own",
                 f.withPrior ? ", found at the others' radius" : "", t.cx, t.cy, t.radius, 100 * radiusError, centreError);
     bracketCircles += f.bracketCircle;
-    EXPECT_LE(radiusError, kRealRadiusTol) << file;
-    EXPECT_LE(centreError, kRealCentreTolPx) << file;
+    EXPECT_LE(radiusError, test::kRealRadiusTol) << file;
+    EXPECT_LE(centreError, test::kRealCentreTolPx) << file;
   }
   return bracketCircles;
 }

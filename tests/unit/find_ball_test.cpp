@@ -109,13 +109,10 @@ TEST(SimulateChromeBall, OutlineIsTheTangentConesCircle) {
   EXPECT_EQ(wrong, 0);
 }
 
-// Issue 26: real photographs, the balls' circles measured by hand (1.5 to 2 px). The bar: 1.5 % of
-// the measured radius and 4 px of its centre. Two frames of the gazing ball's bracket are the
+// Issue 26: real photographs, the balls' circles measured by hand (1.5 to 2 px). The bar
+// (test::kRealRadiusTol, kRealCentreTolPx): 1.5 % of the measured radius and 4 px of its centre. Two frames of the gazing ball's bracket are the
 // bracket's to find (ball_bracket_test): 0030.jpg (1/30 s) is 62 % clipped and shows no rim,
 // and 0040.jpg's rim bled into its clipped window (its own best circle holds under half its rim).
-constexpr double kRealRadiusTol = 0.015;
-constexpr double kRealCentreTolPx = 4.0;
-
 bool bracketsToFind(const test::RealBall& b) {
   return b.file.find("0030.jpg") != std::string::npos || b.file.find("0040.jpg") != std::string::npos;
 }
@@ -133,8 +130,8 @@ void expectRealBall(const test::RealBall& b, const BallFit& fit, const char* how
   const double centreError = std::hypot(fit.circle.cx - t.cx, fit.circle.cy - t.cy);
   std::printf("%-36s %s: %s; measured %.2f, %.2f, r %.2f; radius error %.2f %%, centre error %.2f px\n",
               b.file.c_str(), how, describe(fit).c_str(), t.cx, t.cy, t.radius, 100 * radiusError, centreError);
-  EXPECT_LE(radiusError, kRealRadiusTol) << b.file << " (" << how << "): found r " << fit.circle.radius;
-  EXPECT_LE(centreError, kRealCentreTolPx) << b.file << " (" << how << "): found " << fit.circle.cx << ", "
+  EXPECT_LE(radiusError, test::kRealRadiusTol) << b.file << " (" << how << "): found r " << fit.circle.radius;
+  EXPECT_LE(centreError, test::kRealCentreTolPx) << b.file << " (" << how << "): found " << fit.circle.cx << ", "
                                            << fit.circle.cy;
 }
 
