@@ -7,6 +7,7 @@ find_package(PkgConfig REQUIRED)
 find_package(OpenImageIO 2.4 CONFIG REQUIRED)      # OpenImageIO::OpenImageIO
 find_package(Imath 3 CONFIG REQUIRED)              # Imath::Imath
 find_package(OpenEXR 3 CONFIG REQUIRED)            # OpenEXR::OpenEXR
+find_package(PNG 1.6 REQUIRED)                     # PNG::PNG (libpng, for the usual PNGs)
 # Debian 12's OpenColorIOConfig.cmake (in /usr/share/cmake) computes its prefix from that
 # location and names an include path of "/include" that does not exist, which CMake rejects on
 # any target that links it: take OpenColorIO from its pkg-config file instead.

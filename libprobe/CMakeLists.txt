@@ -13,6 +13,7 @@ add_library(probe
   src/core/image_io.cpp
   src/core/oiio_loader.cpp
   src/core/parallel.cpp
+  src/core/png_input.cpp
   src/core/stats.cpp
   src/core/transfer.cpp
   src/assemble/align.cpp
@@ -69,7 +70,7 @@ target_compile_features(probe PUBLIC cxx_std_20)
 # image libraries stay behind the API.
 target_link_libraries(probe
   PRIVATE
-    OpenEXR::OpenEXR Imath::Imath Ceres::ceres PkgConfig::OCIO
+    OpenEXR::OpenEXR Imath::Imath PNG::PNG Ceres::ceres PkgConfig::OCIO
     opencv_core opencv_imgproc opencv_photo opencv_video ${CMAKE_DL_LIBS}
     $<BUILD_INTERFACE:probe::build_flags>
   PUBLIC Threads::Threads glm::glm)

@@ -81,7 +81,7 @@ int main(int argc, char** argv) {
         files.push_back(e.path());
   std::sort(files.begin(), files.end());
 
-  std::printf("Decode: probe::readImage (OpenEXR for .exr, the OpenImageIO module for the rest) against cv::imread, median of %d runs\n\n", runs);
+  std::printf("Decode: probe::readImage (OpenEXR for .exr, libpng for the usual PNGs, the OpenImageIO module for the rest) against cv::imread, median of %d runs\n\n", runs);
   std::printf("| file | pixels | probe ms | OpenCV ms | ratio | max rel. diff |\n");
   std::printf("|---|---:|---:|---:|---:|---:|\n");
   std::vector<double> ratios;
@@ -116,15 +116,18 @@ int main(int argc, char** argv) {
                 tLayout);
   }
 
-  // Whole processes, as a user pays them: start-up, decode, report. An EXR never opens the
-  // OpenImageIO module; a PNG does, and pays its 261 libraries' symbol binding.
+  // Whole processes, as a user pays them: start-up, decode, report. An EXR and a bracket's
+  // usual PNG never open the OpenImageIO module; a JPEG does, and pays its 261 libraries' symbol
+  // binding.
   std::printf("\nWhole processes (`probe`, median of %d runs)\n\n| command | ms |\n|---|---:|\n", runs);
   const std::string png = (data / "memorial/memorial0068.png").string();
   const std::string exr = (data / "probes/latlong/city.exr").string();
+  const std::string jpeg = (data / "real-balls/olapietka-livingroom/rec1.jpg").string();
   const std::vector<std::pair<std::string, std::string>> commands = {
       {"probe --version", "--version"},
       {"probe info city.exr (OpenEXR)", "info '" + exr + "'"},
-      {"probe info memorial0068.png (opens the OpenImageIO module)", "info '" + png + "'"}};
+      {"probe info memorial0068.png (libpng)", "info '" + png + "'"},
+      {"probe info rec1.jpg, 147 x 147 (opens the OpenImageIO module)", "info '" + jpeg + "'"}};
   for (const auto& [label, args] : commands) {
     const std::string command = std::string(PROBE_CLI) + " " + args + " > /dev/null 2>&1";
     bool failed = false;

@@ -3,7 +3,9 @@
 # them): tiny images from oiiotool (openimageio-tools), KTX2 files from probe's own writer,
 # the binary layouts the harnesses read (see the comment at the top of each fuzz_*.cpp), and
 # the hostile files from ../shared/data/fuzz/. Files named regress-* are crash reproducers saved
-# from fuzzing runs: this script leaves them alone.
+# from fuzzing runs, and files named libpng-* are PNGs made chunk by chunk (the direct libpng
+# reader's variants, and the ones it leaves to OpenImageIO: palette, interlaced, eXIf): this
+# script leaves both alone.
 #   tests/fuzz/make_corpus.sh [path/to/probe]    (default build/release/bin/probe)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -18,7 +20,7 @@ for t in fuzz_image_exr fuzz_image_hdr fuzz_image_png fuzz_image_jpg fuzz_image_
          fuzz_cube_faces fuzz_bracket fuzz_exposure_list fuzz_response_csv fuzz_number_list \
          fuzz_parse_size fuzz_byte_size fuzz_detect fuzz_convert fuzz_transfer_spec fuzz_ball_attribute; do
   mkdir -p "$c/$t"
-  find "$c/$t" -type f ! -name 'regress-*' -delete
+  find "$c/$t" -type f ! -name 'regress-*' ! -name 'libpng-*' -delete
 done
 
 # A small HDR gradient (values 0.01 .. 40) to derive the image seeds from.

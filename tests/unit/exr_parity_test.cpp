@@ -295,9 +295,9 @@ TEST(ExrHeaderParity, MultiPartLuminanceChromaAndSubsampledGoThroughOpenImageIO)
 }
 
 // The point of the OpenEXR reader: an EXR read (header and pixels) never opens the module, and a
-// PNG read does. In a fresh process each (a death test re-runs this program), since the module
-// stays open once any earlier test in the same process opened it.
-TEST(ExrHeaderParity, AnExrReadNeverOpensTheOpenImageIOModuleAndAPngReadDoes) {
+// TIFF read does (PNGs: png_parity_test). In a fresh process each (a death test re-runs this
+// program), since the module stays open once any earlier test in the same process opened it.
+TEST(ExrHeaderParity, AnExrReadNeverOpensTheOpenImageIOModuleAndATiffReadDoes) {
   GTEST_FLAG_SET(death_test_style, "threadsafe");
   const fs::path exr = test::sharedData() / "probes/latlong/city.exr";
   EXPECT_EXIT(
@@ -307,11 +307,11 @@ TEST(ExrHeaderParity, AnExrReadNeverOpensTheOpenImageIOModuleAndAPngReadDoes) {
       },
       ::testing::ExitedWithCode(0), "");
   test::TempDir dir;
-  CodeImage png(4, 4, 3, 8);
-  writeCodeImage(dir / "codes.png", png);
+  CodeImage tiff(4, 4, 3, 8);
+  writeCodeImage(dir / "codes.tif", tiff);
   EXPECT_EXIT(
       {
-        const Image image = readImage(dir / "codes.png");
+        const Image image = readImage(dir / "codes.tif");
         std::exit(image.width == 4 && detail::oiio::moduleLoaded() ? 0 : 1);
       },
       ::testing::ExitedWithCode(0), "");

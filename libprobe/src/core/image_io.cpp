@@ -20,6 +20,7 @@
 #include "halves.h"
 #include "oiio_module.h"
 #include "parallel.h"
+#include "png_input.h"
 #include "probe/core/atomic_file.h"
 #include "probe/core/error.h"
 #include "probe/core/parallel.h"
@@ -58,7 +59,7 @@ std::string oneLine(const std::string& message) {
 }
 
 // An open image file, header checked against the limits: single-part OpenEXR through OpenEXR,
-// everything else through the OpenImageIO module.
+// the usual PNGs through libpng (png_input.h), everything else through the OpenImageIO module.
 struct OpenedInput {
   std::optional<detail::ExrInput> exr;
   std::unique_ptr<detail::oiio::Input> input;
@@ -84,7 +85,8 @@ OpenedInput openChecked(const fs::path& path, const ReadLimits& limits) {
   detail::precheckImageFile(path, limits);  // claims the libraries would allocate or read unchecked
   OpenedInput opened;
   opened.exr = detail::ExrInput::open(path);
-  if (!opened.exr) {
+  if (!opened.exr) opened.input = detail::openPng(path);
+  if (!opened.exr && !opened.input) {
     const detail::oiio::Module& module = detail::oiio::module();
     setLibraryLimits(module, limits);
     std::string error;
