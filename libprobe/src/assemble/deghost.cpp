@@ -5,10 +5,12 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <opencv2/imgproc.hpp>
 #include <string>
 #include <tuple>
 
+#include "opening.h"
 #include "probe/core/error.h"
 #include "response_detail.h"
 
@@ -31,11 +33,35 @@ class Response {
     for (double t : bracket.exposures) logT_.push_back(std::log(t));
     if (codes_ > kMaxTabulated) return;
     table_.resize(static_cast<std::size_t>(frames_) * frames_ * channels_ * codes_);
-    for (int a = 0; a < frames_; ++a)
-      for (int b = 0; b < frames_; ++b)
-        for (int c = 0; c < channels_; ++c)
-          for (int z = 0; z < codes_; ++z)
-            table_[index(a, b, c, z)] = static_cast<float>(search(a, b, c, z));
+    for (int c = 0; c < channels_; ++c) {
+      const std::vector<double>& g = curve.logExposure[c];
+      const bool sorted = std::is_sorted(g.begin(), g.end());
+      for (int a = 0; a < frames_; ++a)
+        for (int b = 0; b < frames_; ++b) {
+          if (!sorted) {
+            for (int z = 0; z < codes_; ++z) table_[index(a, b, c, z)] = static_cast<float>(search(a, b, c, z));
+            continue;
+          }
+          // ResponseCurve::code's search, as one sweep: the values g(z) + shift rise with z, so
+          // the first knot above each is found after the last one's.
+          std::size_t hi = 0;
+          for (int z = 0; z < codes_; ++z) {
+            const double value = g[z] + logT_[b] - logT_[a];  // as search() adds it
+            double code;
+            if (value <= g.front()) {
+              code = 0.0;
+            } else if (value >= g.back()) {
+              code = static_cast<double>(g.size() - 1);
+            } else {
+              while (g[hi] <= value) ++hi;  // upper_bound: the first knot above the value
+              const std::size_t lo = hi - 1;
+              const double span = g[hi] - g[lo];
+              code = static_cast<double>(lo) + (span > 0 ? (value - g[lo]) / span : 0.0);
+            }
+            table_[index(a, b, c, z)] = static_cast<float>(code);
+          }
+        }
+    }
   }
   int codes() const { return codes_; }
   double predict(int a, int b, int c, int z) const {
@@ -200,6 +226,41 @@ class GridCodes {
   }
   std::size_t cells() const { return cells_; }
   bool covered(int j, std::size_t cell) const { return !coverageView_[j] || coverageView_[j][cell] != 0; }
+  // Frame j's storage: its 8-bit codes (null when 16-bit), 16-bit codes (null when 8-bit), and
+  // coverage (null: every cell covered); channels() codes a cell, in cell order.
+  const std::uint8_t* bytes(int j) const { return byteView_[j]; }
+  const uint16_t* wide(int j) const { return wideView_[j]; }
+  const std::uint8_t* coverage(int j) const { return coverageView_[j]; }
+  // Frame j's cells that are covered and well exposed (detail::wellExposed).
+  std::uint64_t wellExposedCount(int j, const SensorLevels& levels) const {
+    const int channels = channels_;
+    std::uint64_t count = 0;
+    const std::uint8_t* coverage = coverageView_[j];
+    if (const std::uint8_t* bytes = byteView_[j]) {
+      std::vector<std::array<std::uint8_t, 256>> inside(static_cast<std::size_t>(channels));
+      for (int c = 0; c < channels; ++c)
+        for (int z = 0; z < 256; ++z) inside[c][z] = z > levels.black[c] && z < levels.saturation[c];
+      if (channels == 3 && !coverage) {  // the usual frame, unrolled
+        const std::uint8_t *r = inside[0].data(), *g = inside[1].data(), *b = inside[2].data();
+        for (std::size_t cell = 0; cell < cells_; ++cell, bytes += 3) count += r[bytes[0]] & g[bytes[1]] & b[bytes[2]];
+        return count;
+      }
+      for (std::size_t cell = 0; cell < cells_; ++cell) {
+        const std::uint8_t* z = bytes + cell * channels_;
+        std::uint8_t ok = !coverage || coverage[cell] != 0;
+        for (int c = 0; c < channels; ++c) ok &= inside[c][z[c]];
+        count += ok;
+      }
+      return count;
+    }
+    std::array<uint16_t, detail::kMaxPixelChannels> z;
+    for (std::size_t cell = 0; cell < cells_; ++cell) {
+      if (!covered(j, cell)) continue;
+      load(j, cell, z.data());
+      count += detail::wellExposed(z.data(), levels, channels);
+    }
+    return count;
+  }
   // Frame j's codes at the cell, as 16-bit, into out (channels values).
   void load(int j, std::size_t cell, uint16_t* out) const {
     if (byteView_[j]) std::copy_n(byteView_[j] + cell * channels_, channels_, out);
@@ -270,6 +331,37 @@ double NoiseModel::boundSigma(int frame, int channel, double code) const {
 
 namespace {
 
+// The points in groups such that points of different groups are more than `distance` apart
+// (in both x and y: Chebyshev distance). Points are bucketed into squares of that side, and
+// buckets that touch (8-neighbours) joined; groups may hold points farther apart than that.
+std::vector<std::vector<cv::Point>> separateGroups(const std::vector<cv::Point>& points, int distance) {
+  const int side = std::max(1, distance);
+  std::map<std::pair<int, int>, int> buckets;  // bucket -> its index
+  std::vector<int> bucketOf(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const std::pair<int, int> key(points[i].x / side, points[i].y / side);
+    const auto it = buckets.emplace(key, static_cast<int>(buckets.size())).first;
+    bucketOf[i] = it->second;
+  }
+  std::vector<int> parent(buckets.size());
+  for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = static_cast<int>(i);
+  auto find = [&](int i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  for (const auto& [key, index] : buckets)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        const auto it = buckets.find({key.first + dx, key.second + dy});
+        if (it != buckets.end()) parent[find(index)] = find(it->second);
+      }
+  std::map<int, std::vector<cv::Point>> groups;
+  for (std::size_t i = 0; i < points.size(); ++i) groups[find(bucketOf[i])].push_back(points[i]);
+  std::vector<std::vector<cv::Point>> out;
+  for (auto& [root, group] : groups) out.push_back(std::move(group));
+  return out;
+}
+
 // estimateNoise on the detection grid (the bracket and reference checked).
 NoiseModel estimateNoiseOn(const Bracket& bracket, const DetectionGrid& grid, const GridCodes& cells,
                            const Response& response, const SensorLevels& levels, int reference, int threads) {
@@ -282,56 +374,79 @@ NoiseModel estimateNoiseOn(const Bracket& bracket, const DetectionGrid& grid, co
   const int ms = std::max(1, static_cast<int>(std::floor(std::sqrt(static_cast<double>(cells.cells()) / kNoiseSamplesPerFrame))));
   const int subWidth = (grid.width + ms - 1) / ms, subHeight = (grid.height + ms - 1) / ms;
   auto binOf = [&](int z) { return std::min(z / binWidth, kNoiseBins - 1); };
-  // Frame j's codes at a cell minus those the reference predicts, with the bins of the
-  // predictions, into r and bin (channels entries each); false where the pixel is not well
-  // exposed in both. Binned by the prediction, not the observation: a bright object that moved
-  // into a dark background would fill bins that no still pixel of j can reach (codes whose
-  // light clips the reference).
-  auto residuals = [&](int j, std::size_t cell, double* r, int* bin) {
-    if (!cells.covered(reference, cell) || !cells.covered(j, cell)) return false;
-    std::array<uint16_t, detail::kMaxPixelChannels> zr, zj;
-    cells.load(reference, cell, zr.data());
-    cells.load(j, cell, zj.data());
-    if (!detail::wellExposed(zr.data(), levels, channels) || !detail::wellExposed(zj.data(), levels, channels))
-      return false;
-    for (int c = 0; c < channels; ++c) {
-      const double predicted = response.predict(reference, j, c, zr[c]);
-      bin[c] = binOf(static_cast<int>(predicted));
-      r[c] = zj[c] - predicted;
-    }
-    return true;
-  };
+  // Frame j's codes at a cell minus those the reference predicts, binned by the prediction, not
+  // the observation: a bright object that moved into a dark background would fill bins that no
+  // still pixel of j can reach (codes whose light clips the reference). Only where the pixel is
+  // well exposed in both. The predictions and their bins per channel and reference code, for the
+  // frame being modelled (a division per sample for the bin was a sixth of the model's time).
+  std::vector<double> predictedCode(static_cast<std::size_t>(channels) * codes);
+  std::vector<int> predictedBin(predictedCode.size());
   // Frame j's model from its residuals, leaving out the cells `excluded` marks (when not empty).
-  // Sub-grid rows in a few contiguous chunks, each with its own histograms (threads never share),
-  // summed; the histograms are reused from frame to frame.
-  const int chunks = std::min(subHeight, 4 * resolveThreads(threads));
+  // Sub-grid rows in one contiguous chunk per thread, each with its own histograms (threads never
+  // share), summed: counts, so the sums do not depend on the chunking. The histograms are made
+  // once and cleared as they are summed (their 200 KB a chunk cleared and summed again for every
+  // frame, 4 chunks a thread, were a third of the model's time).
+  const int chunks = std::max(1, std::min(subHeight, resolveThreads(threads)));
   // |residual| is counted into a histogram per channel and bin, kResidualSteps steps per code up to
   // kResidualCodes codes (the rest in an overflow bin, which the median never reaches while the
   // bin has a normal frame's noise): its median to an eighth of a code, without a vector per bin
   // (the vectors and their nth_element were most of a still bracket's deghosting).
   constexpr int kResidualSteps = 8, kResidualCodes = 64;
   constexpr int kHist = kResidualSteps * kResidualCodes + 1;
-  std::vector<std::vector<std::uint32_t>> parts(static_cast<std::size_t>(chunks));
+  std::vector<std::vector<std::uint32_t>> parts(static_cast<std::size_t>(chunks),
+                                                std::vector<std::uint32_t>(static_cast<std::size_t>(channels) * kNoiseBins * kHist, 0));
   auto model = [&](int j, const cv::Mat& excluded) {
+    for (int c = 0; c < channels; ++c)
+      for (int z = 0; z < codes; ++z) {
+        const std::size_t i = static_cast<std::size_t>(c) * codes + z;
+        predictedCode[i] = response.predict(reference, j, c, z);
+        predictedBin[i] = binOf(static_cast<int>(predictedCode[i]));
+      }
     detail::parallelFor(chunks, threads, [&](int chunk) {
-      std::vector<std::uint32_t>& out = parts[static_cast<std::size_t>(chunk)];
-      out.assign(static_cast<std::size_t>(channels) * kNoiseBins * kHist, 0);
+      // Everything the loop reads, in locals: its stores into the histograms (integers) could
+      // otherwise alias every vector's and member's data, reloaded after each (most of the
+      // time, before).
+      std::uint32_t* const out = parts[static_cast<std::size_t>(chunk)].data();
       const int y0 = static_cast<int>(static_cast<long>(subHeight) * chunk / chunks);
       const int y1 = static_cast<int>(static_cast<long>(subHeight) * (chunk + 1) / chunks);
-      for (int sy = y0; sy < y1; ++sy) {
-        const std::size_t rowStart = static_cast<std::size_t>(sy) * ms * grid.width;
-        for (int sx = 0; sx < subWidth; ++sx) {
-          if (!excluded.empty() && excluded.at<std::uint8_t>(sy, sx)) continue;
-          const std::size_t cell = rowStart + static_cast<std::size_t>(sx) * ms;
-          std::array<double, detail::kMaxPixelChannels> r;
-          std::array<int, detail::kMaxPixelChannels> bin;
-          if (!residuals(j, cell, r.data(), bin.data())) continue;
-          for (int c = 0; c < channels; ++c) {
-            const int step = static_cast<int>(std::min<double>(std::abs(r[c]) * kResidualSteps, kHist - 1));
-            ++out[(static_cast<std::size_t>(c) * kNoiseBins + bin[c]) * kHist + step];
+      const int nc = channels, nCodes = codes, cols = subWidth, step = ms, gridWidth = grid.width;
+      std::array<int, detail::kMaxPixelChannels> black{}, saturation{};
+      for (int c = 0; c < nc; ++c) black[c] = levels.black[c], saturation[c] = levels.saturation[c];
+      const double* const predicted = predictedCode.data();
+      const int* const bins = predictedBin.data();
+      const std::uint8_t* const coverR = cells.coverage(reference);
+      const std::uint8_t* const coverJ = cells.coverage(j);
+      const bool exclude = !excluded.empty();
+      auto run = [&](const auto* codesR, const auto* codesJ) {
+        auto well = [&](const auto* z) {
+          for (int c = 0; c < nc; ++c)
+            if (z[c] <= black[c] || z[c] >= saturation[c]) return false;
+          return true;
+        };
+        for (int sy = y0; sy < y1; ++sy) {
+          const std::size_t rowStart = static_cast<std::size_t>(sy) * step * gridWidth;
+          const std::uint8_t* excludedRow = exclude ? excluded.ptr<std::uint8_t>(sy) : nullptr;
+          for (int sx = 0; sx < cols; ++sx) {
+            if (excludedRow && excludedRow[sx]) continue;
+            const std::size_t cell = rowStart + static_cast<std::size_t>(sx) * step;
+            if ((coverR && !coverR[cell]) || (coverJ && !coverJ[cell])) continue;
+            const auto* zr = codesR + cell * nc;
+            const auto* zj = codesJ + cell * nc;
+            if (!well(zr) || !well(zj)) continue;
+            for (int c = 0; c < nc; ++c) {
+              const std::size_t i = static_cast<std::size_t>(c) * nCodes + zr[c];
+              const double r = zj[c] - predicted[i];
+              const int at = static_cast<int>(std::min<double>(std::abs(r) * kResidualSteps, kHist - 1));
+              ++out[(static_cast<std::size_t>(c) * kNoiseBins + bins[i]) * kHist + at];
+            }
           }
         }
-      }
+      };
+      // Each storage pairing of the reference's and frame j's codes.
+      if (cells.bytes(reference) && cells.bytes(j)) run(cells.bytes(reference), cells.bytes(j));
+      else if (cells.bytes(reference)) run(cells.bytes(reference), cells.wide(j));
+      else if (cells.bytes(j)) run(cells.wide(reference), cells.bytes(j));
+      else run(cells.wide(reference), cells.wide(j));
     });
     std::vector<std::vector<double>> sigma(channels, std::vector<double>(kNoiseBins, 0.0));
     std::vector<std::vector<std::uint64_t>> samples(channels, std::vector<std::uint64_t>(kNoiseBins, 0));
@@ -342,8 +457,11 @@ NoiseModel estimateNoiseOn(const Bracket& bracket, const DetectionGrid& grid, co
         std::fill(hist.begin(), hist.end(), 0);
         std::uint64_t n = 0;
         const std::size_t base = (static_cast<std::size_t>(c) * kNoiseBins + b) * kHist;
-        for (const auto& part : parts)
-          for (int k = 0; k < kHist; ++k) hist[static_cast<std::size_t>(k)] += part[base + k];
+        for (auto& part : parts)
+          for (int k = 0; k < kHist; ++k) {
+            hist[static_cast<std::size_t>(k)] += part[base + k];
+            part[base + k] = 0;  // cleared for the next model
+          }
         for (std::uint64_t v : hist) n += v;
         samples[c][b] = n;
         if (n < kMinBinSamples) continue;
@@ -382,7 +500,6 @@ NoiseModel estimateNoiseOn(const Bracket& bracket, const DetectionGrid& grid, co
   // noise stays in) and dilated (an object's low-contrast parts go with its core).
   constexpr double kExclusionSigmas = 3.0;
   const int r = std::max(1, 2 * std::max(1, static_cast<int>(std::lround(std::min(width, height) / 256.0))) / (grid.step * ms));
-  const cv::Mat open = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
   const cv::Mat disc = cv::getStructuringElement(cv::MORPH_ELLIPSE, {4 * r + 1, 4 * r + 1});
   NoiseModel result;
   result.binWidth = binWidth;
@@ -401,51 +518,49 @@ NoiseModel estimateNoiseOn(const Bracket& bracket, const DetectionGrid& grid, co
         kept[static_cast<std::size_t>(c) * codes + z] =
             bandAround(predicted, kExclusionSigmas * first.first[c][binOf(static_cast<int>(predicted))], top);
       }
-    cv::Mat flags = cv::Mat::zeros(subHeight, subWidth, CV_8U);
-    detail::parallelFor(subHeight, threads, [&](int y) {
+    // Whether sub-grid cell (x, y) lies beyond kExclusionSigmas.
+    auto beyond = [&](int x, int y) {
       std::array<uint16_t, detail::kMaxPixelChannels> zr, zj;
-      for (int x = 0; x < subWidth; ++x) {
-        const std::size_t cell = static_cast<std::size_t>(y) * ms * grid.width + static_cast<std::size_t>(x) * ms;
-        if (!cells.covered(reference, cell) || !cells.covered(j, cell)) continue;
-        cells.load(reference, cell, zr.data());
-        cells.load(j, cell, zj.data());
-        if (!detail::wellExposed(zr.data(), levels, channels) || !detail::wellExposed(zj.data(), levels, channels))
-          continue;
-        for (int c = 0; c < channels; ++c)
-          if (!kept[static_cast<std::size_t>(c) * codes + zr[c]].holds(zj[c])) {
-            flags.at<std::uint8_t>(y, x) = 1;
-            break;
-          }
-      }
-    });
-    cv::morphologyEx(flags, flags, cv::MORPH_OPEN, open);
-    if (cv::countNonZero(flags) == 0) {
+      const std::size_t cell = static_cast<std::size_t>(y) * ms * grid.width + static_cast<std::size_t>(x) * ms;
+      if (!cells.covered(reference, cell) || !cells.covered(j, cell)) return false;
+      cells.load(reference, cell, zr.data());
+      cells.load(j, cell, zj.data());
+      if (!detail::wellExposed(zr.data(), levels, channels) || !detail::wellExposed(zj.data(), levels, channels))
+        return false;
+      for (int c = 0; c < channels; ++c)
+        if (!kept[static_cast<std::size_t>(c) * codes + zr[c]].holds(zj[c])) return true;
+      return false;
+    };
+    // The cells beyond, opened (isolated noise stays in), computed only where the opening can
+    // keep something (detail::openedCells): a still frame's cells are tested on a ninth of the
+    // sub-grid.
+    const std::vector<cv::Point> opened = detail::openedCells(
+        subWidth, subHeight, 1, [&](int x, int y, std::uint8_t* flag) { flag[0] = beyond(x, y); }, threads)[0];
+    if (opened.empty()) {
       // Nothing left out (a still frame): the second pass would repeat the first.
       std::tie(result.sigma[j], result.samples[j]) = first;
       continue;
     }
+    cv::Mat flags = cv::Mat::zeros(subHeight, subWidth, CV_8U);
+    for (const cv::Point& p : opened) flags.at<std::uint8_t>(p) = 1;
     cv::dilate(flags, flags, disc);
     std::tie(result.sigma[j], result.samples[j]) = model(j, flags);
   }
   return result;
 }
 
-// chooseReference on the detection grid.
-int chooseReferenceOn(const Bracket& bracket, const GridCodes& cells, const SensorLevels& levels) {
-  const int channels = bracket.channels();
+// Each frame's well-exposed cells (covered, every channel strictly between black and
+// saturation), frames in parallel: 8-bit frames through a table per channel.
+std::vector<std::uint64_t> countWellExposed(const GridCodes& cells, const SensorLevels& levels, int frames, int threads) {
+  std::vector<std::uint64_t> counts(frames, 0);
+  detail::parallelFor(frames, threads, [&](int j) { counts[j] = cells.wellExposedCount(j, levels); });
+  return counts;
+}
+
+// chooseReference from the frames' well-exposed counts on the detection grid (every pixel up to
+// about 2 MP).
+int chooseReferenceFrom(const Bracket& bracket, const std::vector<std::uint64_t>& counts) {
   const std::vector<std::size_t> order = bracket.byExposure();
-  // Counted on the detection grid (every pixel up to about 2 MP), frames in parallel.
-  std::vector<std::uint64_t> counts(bracket.size(), 0);
-  detail::parallelFor(static_cast<int>(bracket.size()), 0, [&](int j) {
-    std::uint64_t count = 0;
-    std::array<uint16_t, detail::kMaxPixelChannels> z;
-    for (std::size_t cell = 0; cell < cells.cells(); ++cell) {
-      if (!cells.covered(j, cell)) continue;
-      cells.load(j, cell, z.data());
-      count += detail::wellExposed(z.data(), levels, channels);
-    }
-    counts[j] = count;
-  });
   const std::uint64_t best = *std::max_element(counts.begin(), counts.end());
   // Within 1 % of the best count is a tie: the middle exposure then sees both ends of the
   // bracket's range with the fewest stops to bridge.
@@ -483,7 +598,7 @@ int chooseReference(const Bracket& bracket, const SensorLevels& levels) {
   validateBracket(bracket);
   checkChannels(bracket);
   const DetectionGrid grid(bracket.width(), bracket.height());
-  return chooseReferenceOn(bracket, GridCodes(bracket, grid, 0), levels);
+  return chooseReferenceFrom(bracket, countWellExposed(GridCodes(bracket, grid, 0), levels, static_cast<int>(bracket.size()), 0));
 }
 
 DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
@@ -498,7 +613,11 @@ DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
   DeghostResult result;
   const DetectionGrid grid(bracket.width(), bracket.height());
   const GridCodes cells(bracket, grid, options.threads);
-  result.reference = options.reference >= 0 ? options.reference : chooseReferenceOn(bracket, cells, levels);
+  // Each frame's well-exposed cells: for choosing the reference, and for the share of a frame's
+  // measurements that motion leaves out (counted when first needed).
+  std::vector<std::uint64_t> wellExposedCells;
+  if (options.reference < 0) wellExposedCells = countWellExposed(cells, levels, frames, options.threads);
+  result.reference = options.reference >= 0 ? options.reference : chooseReferenceFrom(bracket, wellExposedCells);
   // One table of predictions for the noise model and the detection.
   const Response response(curve, bracket);
   result.noise = estimateNoiseOn(bracket, grid, cells, response, levels, result.reference, options.threads);
@@ -528,105 +647,142 @@ DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
   auto possible = [&](const uint16_t* z) { return detail::possibleColour(z, channels, top); };
 
   const std::vector<int> toe = toeLevels(levels);
-  std::vector<cv::Mat> raw(frames);
-  for (int j = 0; j < frames; ++j) raw[j] = cv::Mat::zeros(grid.height, grid.width, CV_8U);
-  detail::parallelFor(grid.height, options.threads, [&](int y) {
-    // Every frame's codes at the cell's pixel, read once, and whether each is a measurement.
-    std::vector<uint16_t> codes(static_cast<std::size_t>(frames) * channels);
-    std::vector<char> measured(frames);
+  // The test of one cell: every frame's codes there read once, and `flag(j)` for each frame j
+  // that disagrees with the reference (or the anchor that stands in for it). It depends on that
+  // cell's codes alone.
+  struct CellCodes {
+    std::vector<uint16_t> codes;
+    // ints, not chars: a store through a char may alias anything, and the compiler reloaded
+    // every table's and frame's pointer after each
+    std::vector<int> measured, flagged;
+  };
+  auto testCell = [&](CellCodes& scratch, std::size_t cell, auto&& flag) {
+    std::vector<uint16_t>& codes = scratch.codes;
+    std::vector<int>& measured = scratch.measured;
+    std::vector<int>& flagged = scratch.flagged;  // by the anchor's search, at this cell
     auto at = [&](int j) { return codes.data() + static_cast<std::size_t>(j) * channels; };
-    auto load = [&](int j, std::size_t cell) {
+    auto load = [&](int j) {
       measured[j] = cells.covered(j, cell);
       if (!measured[j]) return;
       cells.load(j, cell, at(j));
       measured[j] = possible(at(j));
     };
-    for (int x = 0; x < grid.width; ++x) {
-      const std::size_t cell = static_cast<std::size_t>(y) * grid.width + x;
-      load(ref, cell);
-      if (!measured[ref]) continue;  // nothing to compare with
-      for (int j = 0; j < frames; ++j)
-        if (j != ref) load(j, cell);
-      const uint16_t* zr = at(ref);
-      int anchor = ref;
-      // The reference near black carries almost no information (its noise is quantisation and
-      // the black level's clipping, not a normal's): a disagreement there is not motion, and the
-      // pixel takes the frames that measured it.
-      if (detail::wellExposed(zr, levels, channels) && inToe(zr, toe, channels)) continue;
-      if (!detail::wellExposed(zr, levels, channels)) {
-        // The reference holds a bound here: the nearest exposure that measures the pixel and
-        // agrees with the bound stands in for it (shorter ones for a saturated pixel).
-        bool saturated = false;
-        for (int c = 0; c < channels; ++c) saturated |= zr[c] >= levels.saturation[c];
-        const int step = saturated ? -1 : 1;
-        anchor = -1;
-        for (int r = rank[ref] + step; r >= 0 && r < frames; r += step) {
-          const int j = static_cast<int>(order[r]);
-          if (!measured[j]) continue;
-          if (!agrees(ref, zr, j, at(j))) {
-            raw[j].at<std::uint8_t>(y, x) = 255;
-            continue;
-          }
-          if (detail::wellExposed(at(j), levels, channels)) {
-            anchor = j;
-            break;
-          }
+    load(ref);
+    if (!measured[ref]) return;  // nothing to compare with
+    for (int j = 0; j < frames; ++j)
+      if (j != ref) load(j);
+    const uint16_t* zr = at(ref);
+    int anchor = ref;
+    // The reference near black carries almost no information (its noise is quantisation and
+    // the black level's clipping, not a normal's): a disagreement there is not motion, and the
+    // pixel takes the frames that measured it.
+    if (detail::wellExposed(zr, levels, channels) && inToe(zr, toe, channels)) return;
+    std::fill(flagged.begin(), flagged.end(), 0);
+    if (!detail::wellExposed(zr, levels, channels)) {
+      // The reference holds a bound here: the nearest exposure that measures the pixel and
+      // agrees with the bound stands in for it (shorter ones for a saturated pixel).
+      bool saturated = false;
+      for (int c = 0; c < channels; ++c) saturated |= zr[c] >= levels.saturation[c];
+      const int step = saturated ? -1 : 1;
+      anchor = -1;
+      for (int r = rank[ref] + step; r >= 0 && r < frames; r += step) {
+        const int j = static_cast<int>(order[r]);
+        if (!measured[j]) continue;
+        if (!agrees(ref, zr, j, at(j))) {
+          flagged[j] = 1;
+          flag(j);
+          continue;
+        }
+        if (detail::wellExposed(at(j), levels, channels)) {
+          anchor = j;
+          break;
         }
       }
-      for (int j = 0; j < frames; ++j) {
-        // A frame near black there is no measure of motion either (and the merge gives it
-        // almost no weight).
-        if (j == ref || j == anchor || !measured[j] || raw[j].at<std::uint8_t>(y, x) || inToe(at(j), toe, channels))
-          continue;
-        const bool ok = agrees(ref, zr, j, at(j)) && (anchor < 0 || anchor == ref || agrees(anchor, at(anchor), j, at(j)));
-        if (!ok) raw[j].at<std::uint8_t>(y, x) = 255;
-      }
     }
-  });
+    for (int j = 0; j < frames; ++j) {
+      // A frame near black there is no measure of motion either (and the merge gives it
+      // almost no weight).
+      if (j == ref || j == anchor || !measured[j] || flagged[j] || inToe(at(j), toe, channels)) continue;
+      const bool ok = agrees(ref, zr, j, at(j)) && (anchor < 0 || anchor == ref || agrees(anchor, at(anchor), j, at(j)));
+      if (!ok) flag(j);
+    }
+  };
+  // Only what survives the opening (a 3 x 3 erosion, then a 3 x 3 dilation) is motion: every
+  // frame's opening at once through detail::openedCells, which tests the cells on a lattice of
+  // a ninth of the grid first and then only round the lattice cells some frame flagged (exactly
+  // what the opening of the whole grid's flags would keep). The rest of the grid is never read,
+  // and no frame-sized mask is made for a frame that did not move.
+  const std::vector<std::vector<cv::Point>> opened = detail::openedCells(
+      grid.width, grid.height, frames,
+      [&](int x, int y, std::uint8_t* flags) {
+        thread_local CellCodes scratch;  // one per thread: the test runs on the pool
+        scratch.codes.resize(static_cast<std::size_t>(frames) * channels);
+        scratch.measured.resize(frames);
+        scratch.flagged.resize(frames);
+        testCell(scratch, static_cast<std::size_t>(y) * grid.width + x, [&](int j) { flags[j] = 1; });
+      },
+      options.threads);
 
   // Cleaning and feathering, sized to the image: r = 2 px per 256 px of the short side, on the
   // detection grid (r / step of its cells), the masks then scaled up to the frames' size.
   const int scale = std::max(1, static_cast<int>(std::lround(std::min(width, height) / 256.0)));
   const int r = std::max(1, 2 * scale / grid.step);
-  const cv::Mat open = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
   const cv::Mat disc = cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * r + 1, 2 * r + 1});
   // A frame with no motion keeps an empty mask (the merge reads it as all 0): a static bracket
   // of phone frames would otherwise carry one more byte per pixel per frame.
   result.masks.assign(frames, {});
   result.motionFraction.assign(frames, 0.0);
   for (int j = 0; j < frames; ++j) {
-    if (j == ref) continue;
-    cv::Mat m;
-    cv::morphologyEx(raw[j], m, cv::MORPH_OPEN, open);
-    if (cv::countNonZero(m) == 0) continue;  // no motion: an empty mask, none of the frame left out
-    cv::morphologyEx(m, m, cv::MORPH_CLOSE, disc, {-1, -1}, 1, cv::BORDER_REPLICATE);
-    // The share of the frame's measurements (well-exposed pixels) left out: motion over pixels
-    // the merge would not use anyway (clipped, or a scan's blank border) changes nothing.
-    std::size_t measured = 0, moved = 0;
-    std::array<uint16_t, detail::kMaxPixelChannels> z;
-    for (std::size_t cell = 0; cell < cells.cells(); ++cell) {
-      if (!cells.covered(j, cell)) continue;
-      cells.load(j, cell, z.data());
-      if (!detail::wellExposed(z.data(), levels, channels)) continue;
-      ++measured;
-      moved += m.data[cell] != 0;
+    if (j == ref || opened[j].empty()) continue;  // no motion: an empty mask, none of the frame left out
+    // The closing, the dilation and the blur below reach at most r cells each beyond what they
+    // are given. So each group of opened cells farther than 2 (3r + 2) from every other is worked
+    // on alone, in its box grown by 3r + 2 (zero beyond it and at its edges, so that replicated
+    // borders read what the whole grid would): no operation there sees another group's cells or
+    // results, and each gives exactly what it would give on the whole grid, where the rest stays 0.
+    const int margin = 3 * r + 2;
+    if (wellExposedCells.empty()) wellExposedCells = countWellExposed(cells, levels, frames, options.threads);
+    struct Piece {
+      cv::Rect roi;
+      cv::Mat mask;  // the cleaned mask, 255 inside, and its feathering, as max(feathered, mask)
+    };
+    std::vector<Piece> pieces;
+    std::size_t moved = 0;
+    for (const std::vector<cv::Point>& group : separateGroups(opened[j], 2 * margin + 1)) {
+      const cv::Rect box = cv::boundingRect(group);
+      const cv::Rect roi = cv::Rect(box.x - margin, box.y - margin, box.width + 2 * margin, box.height + 2 * margin) &
+                           cv::Rect(0, 0, grid.width, grid.height);
+      cv::Mat m = cv::Mat::zeros(roi.size(), CV_8U);  // its own buffer: filters would read a parent past an ROI
+      for (const cv::Point& p : group) m.at<std::uint8_t>(p.y - roi.y, p.x - roi.x) = 255;
+      cv::morphologyEx(m, m, cv::MORPH_CLOSE, disc, {-1, -1}, 1, cv::BORDER_REPLICATE);
+      // The share of the frame's measurements (well-exposed pixels) left out: motion over pixels
+      // the merge would not use anyway (clipped, or a scan's blank border) changes nothing.
+      std::array<uint16_t, detail::kMaxPixelChannels> z;
+      for (int y = 0; y < roi.height; ++y)
+        for (int x = 0; x < roi.width; ++x) {
+          if (!m.at<std::uint8_t>(y, x)) continue;
+          const std::size_t cell = static_cast<std::size_t>(roi.y + y) * grid.width + (roi.x + x);
+          if (!cells.covered(j, cell)) continue;
+          cells.load(j, cell, z.data());
+          moved += detail::wellExposed(z.data(), levels, channels);
+        }
+      // Dilated by r then blurred over r: the cleaned mask stays at 255 (the frame is left out
+      // entirely where it saw the object) and the weight returns over 2r pixels outside it.
+      cv::Mat feathered;
+      cv::dilate(m, feathered, disc, {-1, -1}, 1, cv::BORDER_REPLICATE);
+      cv::GaussianBlur(feathered, feathered, {2 * r + 1, 2 * r + 1}, 0.5 * r, 0.5 * r, cv::BORDER_REPLICATE);
+      cv::max(feathered, m, m);  // exactly 255 on the cleaned mask, whatever the blur rounds to
+      pieces.push_back({roi, m});
     }
+    const std::uint64_t measured = wellExposedCells[j];
     result.motionFraction[j] = measured ? static_cast<double>(moved) / static_cast<double>(measured) : 0.0;
-    // Dilated by r then blurred over r: the cleaned mask stays at 255 (the frame is left out
-    // entirely where it saw the object) and the weight returns over 2r pixels outside it.
-    cv::Mat feathered;
-    cv::dilate(m, feathered, disc, {-1, -1}, 1, cv::BORDER_REPLICATE);
-    cv::GaussianBlur(feathered, feathered, {2 * r + 1, 2 * r + 1}, 0.5 * r, 0.5 * r, cv::BORDER_REPLICATE);
-    if (cv::countNonZero(feathered) == 0 && cv::countNonZero(m) == 0) continue;
     result.masks[j].assign(pixels, 0);
     cv::Mat out(height, width, CV_8U, result.masks[j].data());
-    if (grid.step == 1) {
-      cv::max(feathered, m, out);  // exactly 255 on the cleaned mask, whatever the blur rounds to
-    } else {
-      cv::Mat coarse;
-      cv::max(feathered, m, coarse);
-      cv::resize(coarse, out, out.size(), 0, 0, cv::INTER_LINEAR);
+    cv::Mat onGrid = grid.step == 1 ? out : cv::Mat::zeros(grid.height, grid.width, CV_8U);
+    for (const Piece& piece : pieces) {
+      cv::Mat part = onGrid(piece.roi);
+      cv::max(part, piece.mask, part);  // boxes may overlap; what each holds does not
     }
+    if (grid.step > 1) cv::resize(onGrid, out, out.size(), 0, 0, cv::INTER_LINEAR);
   }
 
   // Where the reference holds only a bound and every frame that measures the pixel saw
