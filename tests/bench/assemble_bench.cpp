@@ -478,8 +478,15 @@ void wholeProcess(const fs::path& data, int runs, const std::string& self) {
   const std::string out = (dir / "probe.exr").string();
   std::vector<double> plain, noDeghost, aligned, opencv;
   for (int r = 0; r < runs + 1; ++r) {  // the first round warms the caches and is not counted
-    const bench::ProcessRun a = bench::probeProcess({"assemble", "--list", list, "-o", out});
-    const bench::ProcessRun b = bench::probeProcess({"assemble", "--list", list, "-o", out, "--no-deghost"});
+    // With and without deghosting in turn first, so that neither always follows the same run.
+    bench::ProcessRun a, b;
+    if (r % 2) {
+      a = bench::probeProcess({"assemble", "--list", list, "-o", out});
+      b = bench::probeProcess({"assemble", "--list", list, "-o", out, "--no-deghost"});
+    } else {
+      b = bench::probeProcess({"assemble", "--list", list, "-o", out, "--no-deghost"});
+      a = bench::probeProcess({"assemble", "--list", list, "-o", out});
+    }
     const bench::ProcessRun c = bench::probeProcess({"assemble", "--list", list, "-o", out, "--align"});
     const bench::ProcessRun d = bench::programProcess(self, {"--opencv-pipeline", list, (dir / "cv.exr").string()});
     if (a.status || b.status || c.status || d.status) {
@@ -499,10 +506,10 @@ void wholeProcess(const fs::path& data, int runs, const std::string& self) {
               "job and the write.\n\n",
               runs, std::thread::hardware_concurrency());
   std::printf("| | seconds | over OpenCV's pipeline | over probe --no-deghost |\n|---|---:|---:|---:|\n");
-  std::printf("| probe assemble (defaults: deghosting on) | %.2f | %.2f (%.2fx faster) | %.2f |\n", p, p / cv, cv / p, p / n);
-  std::printf("| probe assemble --no-deghost | %.2f | %.2f | 1 |\n", n, n / cv);
-  std::printf("| probe assemble --align | %.2f | %.2f | %.2f |\n", al, al / cv, al / n);
-  std::printf("| OpenCV imread + CalibrateDebevec + MergeDebevec + imwrite | %.2f | 1 | |\n\n", cv);
+  std::printf("| probe assemble (defaults: deghosting on) | %.3f | %.2f (%.2fx faster) | %.3f |\n", p, p / cv, cv / p, p / n);
+  std::printf("| probe assemble --no-deghost | %.3f | %.2f | 1 |\n", n, n / cv);
+  std::printf("| probe assemble --align | %.3f | %.2f | %.2f |\n", al, al / cv, al / n);
+  std::printf("| OpenCV imread + CalibrateDebevec + MergeDebevec + imwrite | %.3f | 1 | |\n\n", cv);
   std::printf("Bars: defaults at least 2x faster than OpenCV's pipeline; deghosting a still bracket under 10 %%; "
               "--align at most 1.5 s or 1.2x the time without it.\n\n");
 }

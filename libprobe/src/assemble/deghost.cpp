@@ -98,17 +98,18 @@ Band bandAround(double expected, double limit, int top) {
 class Agreement {
  public:
   Agreement(const Response& response, const NoiseModel& noise, const SensorLevels& levels, double k,
-            int frames, int channels, int top)
+            int frames, int channels, int top, int threads)
       : response_(response), noise_(noise), levels_(levels), k_(k), frames_(frames), channels_(channels),
         codes_(response.codes()), top_(top) {
     if (codes_ > kMaxTabulated) return;
     table_.resize(static_cast<std::size_t>(frames_) * frames_ * channels_ * codes_);
-    for (int a = 0; a < frames_; ++a)
+    detail::parallelFor(frames_, threads, [&](int a) {
       for (int b = 0; b < frames_; ++b) {
         if (noise_.sigma[b].empty()) continue;  // the reference: never compared
         for (int c = 0; c < channels_; ++c)
           for (int z = 0; z < codes_; ++z) table_[index(a, b, c, z)] = compute(a, b, c, z);
       }
+    });
   }
   Band band(int a, int b, int c, int z) const { return table_.empty() ? compute(a, b, c, z) : table_[index(a, b, c, z)]; }
 
@@ -379,42 +380,64 @@ NoiseModel estimateNoiseOn(const Bracket& bracket, const DetectionGrid& grid, co
   // still pixel of j can reach (codes whose light clips the reference). Only where the pixel is
   // well exposed in both. The predictions and their bins per channel and reference code, for the
   // frame being modelled (a division per sample for the bin was a sixth of the model's time).
-  std::vector<double> predictedCode(static_cast<std::size_t>(channels) * codes);
-  std::vector<int> predictedBin(predictedCode.size());
-  // Frame j's model from its residuals, leaving out the cells `excluded` marks (when not empty).
-  // Sub-grid rows in one contiguous chunk per thread, each with its own histograms (threads never
-  // share), summed: counts, so the sums do not depend on the chunking. The histograms are made
-  // once and cleared as they are summed (their 200 KB a chunk cleared and summed again for every
-  // frame, 4 chunks a thread, were a third of the model's time).
-  const int chunks = std::max(1, std::min(subHeight, resolveThreads(threads)));
+  // Frames are modelled in parallel, each by one thread (in bands of one frame, each a few
+  // hundred microseconds, waking the other thread for every pass cost more than the passes), in
+  // a workspace of that thread's: the histograms, made once and cleared as they are summed, and
+  // the tables of predictions.
+  struct Workspace {
+    std::vector<std::uint32_t> histograms;
+    std::vector<double> predictedCode;
+    std::vector<int> predictedBin;
+  };
   // |residual| is counted into a histogram per channel and bin, kResidualSteps steps per code up to
   // kResidualCodes codes (the rest in an overflow bin, which the median never reaches while the
   // bin has a normal frame's noise): its median to an eighth of a code, without a vector per bin
   // (the vectors and their nth_element were most of a still bracket's deghosting).
   constexpr int kResidualSteps = 8, kResidualCodes = 64;
   constexpr int kHist = kResidualSteps * kResidualCodes + 1;
-  std::vector<std::vector<std::uint32_t>> parts(static_cast<std::size_t>(chunks),
-                                                std::vector<std::uint32_t>(static_cast<std::size_t>(channels) * kNoiseBins * kHist, 0));
-  auto model = [&](int j, const cv::Mat& excluded) {
+  // The sub-grid's cells where the reference is covered and well exposed (the only ones any
+  // frame's residuals come from), row by row: found once, not again for every frame.
+  std::vector<int> refColumns;                          // their sx, rows one after another
+  std::vector<std::size_t> refRowStart(subHeight + 1);  // where row sy's begin in refColumns
+  {
+    std::array<uint16_t, detail::kMaxPixelChannels> zr;
+    for (int sy = 0; sy < subHeight; ++sy) {
+      refRowStart[sy] = refColumns.size();
+      for (int sx = 0; sx < subWidth; ++sx) {
+        const std::size_t cell = static_cast<std::size_t>(sy) * ms * grid.width + static_cast<std::size_t>(sx) * ms;
+        if (!cells.covered(reference, cell)) continue;
+        cells.load(reference, cell, zr.data());
+        if (detail::wellExposed(zr.data(), levels, channels)) refColumns.push_back(sx);
+      }
+    }
+    refRowStart[subHeight] = refColumns.size();
+  }
+  // Frame j's model from its residuals, leaving out the cells `excluded` marks (when not empty).
+  auto model = [&](int j, const cv::Mat& excluded, Workspace& ws) {
+    std::vector<double>& predictedCode = ws.predictedCode;
+    std::vector<int>& predictedBin = ws.predictedBin;
+    predictedCode.resize(static_cast<std::size_t>(channels) * codes);
+    predictedBin.resize(predictedCode.size());
     for (int c = 0; c < channels; ++c)
       for (int z = 0; z < codes; ++z) {
         const std::size_t i = static_cast<std::size_t>(c) * codes + z;
         predictedCode[i] = response.predict(reference, j, c, z);
         predictedBin[i] = binOf(static_cast<int>(predictedCode[i]));
       }
-    detail::parallelFor(chunks, threads, [&](int chunk) {
+    ws.histograms.resize(static_cast<std::size_t>(channels) * kNoiseBins * kHist, 0);  // zero between models
+    {
       // Everything the loop reads, in locals: its stores into the histograms (integers) could
       // otherwise alias every vector's and member's data, reloaded after each (most of the
       // time, before).
-      std::uint32_t* const out = parts[static_cast<std::size_t>(chunk)].data();
-      const int y0 = static_cast<int>(static_cast<long>(subHeight) * chunk / chunks);
-      const int y1 = static_cast<int>(static_cast<long>(subHeight) * (chunk + 1) / chunks);
-      const int nc = channels, nCodes = codes, cols = subWidth, step = ms, gridWidth = grid.width;
+      std::uint32_t* const out = ws.histograms.data();
+      const int y0 = 0, y1 = subHeight;
+      const int nc = channels, nCodes = codes, step = ms, gridWidth = grid.width;
+      const int* const columns = refColumns.data();
+      const std::size_t* const rowStarts = refRowStart.data();
       std::array<int, detail::kMaxPixelChannels> black{}, saturation{};
       for (int c = 0; c < nc; ++c) black[c] = levels.black[c], saturation[c] = levels.saturation[c];
       const double* const predicted = predictedCode.data();
       const int* const bins = predictedBin.data();
-      const std::uint8_t* const coverR = cells.coverage(reference);
       const std::uint8_t* const coverJ = cells.coverage(j);
       const bool exclude = !excluded.empty();
       auto run = [&](const auto* codesR, const auto* codesJ) {
@@ -426,13 +449,14 @@ NoiseModel estimateNoiseOn(const Bracket& bracket, const DetectionGrid& grid, co
         for (int sy = y0; sy < y1; ++sy) {
           const std::size_t rowStart = static_cast<std::size_t>(sy) * step * gridWidth;
           const std::uint8_t* excludedRow = exclude ? excluded.ptr<std::uint8_t>(sy) : nullptr;
-          for (int sx = 0; sx < cols; ++sx) {
+          for (std::size_t k = rowStarts[sy]; k < rowStarts[sy + 1]; ++k) {
+            const int sx = columns[k];  // the reference covered and well exposed there
             if (excludedRow && excludedRow[sx]) continue;
             const std::size_t cell = rowStart + static_cast<std::size_t>(sx) * step;
-            if ((coverR && !coverR[cell]) || (coverJ && !coverJ[cell])) continue;
+            if (coverJ && !coverJ[cell]) continue;
             const auto* zr = codesR + cell * nc;
             const auto* zj = codesJ + cell * nc;
-            if (!well(zr) || !well(zj)) continue;
+            if (!well(zj)) continue;
             for (int c = 0; c < nc; ++c) {
               const std::size_t i = static_cast<std::size_t>(c) * nCodes + zr[c];
               const double r = zj[c] - predicted[i];
@@ -447,7 +471,7 @@ NoiseModel estimateNoiseOn(const Bracket& bracket, const DetectionGrid& grid, co
       else if (cells.bytes(reference)) run(cells.bytes(reference), cells.wide(j));
       else if (cells.bytes(j)) run(cells.wide(reference), cells.bytes(j));
       else run(cells.wide(reference), cells.wide(j));
-    });
+    }
     std::vector<std::vector<double>> sigma(channels, std::vector<double>(kNoiseBins, 0.0));
     std::vector<std::vector<std::uint64_t>> samples(channels, std::vector<std::uint64_t>(kNoiseBins, 0));
     std::vector<std::uint64_t> hist(kHist);
@@ -457,11 +481,10 @@ NoiseModel estimateNoiseOn(const Bracket& bracket, const DetectionGrid& grid, co
         std::fill(hist.begin(), hist.end(), 0);
         std::uint64_t n = 0;
         const std::size_t base = (static_cast<std::size_t>(c) * kNoiseBins + b) * kHist;
-        for (auto& part : parts)
-          for (int k = 0; k < kHist; ++k) {
-            hist[static_cast<std::size_t>(k)] += part[base + k];
-            part[base + k] = 0;  // cleared for the next model
-          }
+        for (int k = 0; k < kHist; ++k) {
+          hist[static_cast<std::size_t>(k)] = ws.histograms[base + k];
+          ws.histograms[base + k] = 0;  // cleared for the next model
+        }
         for (std::uint64_t v : hist) n += v;
         samples[c][b] = n;
         if (n < kMinBinSamples) continue;
@@ -506,9 +529,10 @@ NoiseModel estimateNoiseOn(const Bracket& bracket, const DetectionGrid& grid, co
   result.reference = reference;
   result.sigma.resize(frames);
   result.samples.resize(frames);
-  for (int j = 0; j < frames; ++j) {
-    if (j == reference) continue;
-    const auto first = model(j, cv::Mat());
+  detail::parallelFor(frames, threads, [&](int j) {
+    if (j == reference) return;
+    thread_local Workspace ws;
+    const auto first = model(j, cv::Mat(), ws);
     // Frame j's codes within kExclusionSigmas of the first model's prediction from each of the
     // reference's codes, per channel.
     std::vector<Band> kept(static_cast<std::size_t>(channels) * codes);
@@ -527,25 +551,26 @@ NoiseModel estimateNoiseOn(const Bracket& bracket, const DetectionGrid& grid, co
       cells.load(j, cell, zj.data());
       if (!detail::wellExposed(zr.data(), levels, channels) || !detail::wellExposed(zj.data(), levels, channels))
         return false;
+      const Band* bands = kept.data();
       for (int c = 0; c < channels; ++c)
-        if (!kept[static_cast<std::size_t>(c) * codes + zr[c]].holds(zj[c])) return true;
+        if (!bands[static_cast<std::size_t>(c) * codes + zr[c]].holds(zj[c])) return true;
       return false;
     };
     // The cells beyond, opened (isolated noise stays in), computed only where the opening can
     // keep something (detail::openedCells): a still frame's cells are tested on a ninth of the
     // sub-grid.
     const std::vector<cv::Point> opened = detail::openedCells(
-        subWidth, subHeight, 1, [&](int x, int y, std::uint8_t* flag) { flag[0] = beyond(x, y); }, threads)[0];
+        subWidth, subHeight, 1, [&](int x, int y, std::uint8_t* flag) { flag[0] = beyond(x, y); }, 1)[0];
     if (opened.empty()) {
       // Nothing left out (a still frame): the second pass would repeat the first.
       std::tie(result.sigma[j], result.samples[j]) = first;
-      continue;
+      return;
     }
     cv::Mat flags = cv::Mat::zeros(subHeight, subWidth, CV_8U);
     for (const cv::Point& p : opened) flags.at<std::uint8_t>(p) = 1;
     cv::dilate(flags, flags, disc);
-    std::tie(result.sigma[j], result.samples[j]) = model(j, flags);
-  }
+    std::tie(result.sigma[j], result.samples[j]) = model(j, flags, ws);
+  });
   return result;
 }
 
@@ -632,7 +657,7 @@ DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
 
   // Does frame b's pixel (codes zb) agree with frame a's (za), in every channel? (b is never
   // the reference.)
-  const Agreement agreement(response, noise, levels, k, frames, channels, bracket.maxCode());
+  const Agreement agreement(response, noise, levels, k, frames, channels, bracket.maxCode(), options.threads);
   auto agrees = [&](int a, const uint16_t* za, int b, const uint16_t* zb) {
     for (int c = 0; c < channels; ++c)
       if (!agreement.band(a, b, c, za[c]).holds(zb[c])) return false;
