@@ -105,3 +105,7 @@ target_compile_definitions(probe PRIVATE
   PROBE_OIIO_MODULE_BUILD_PATH="$<TARGET_FILE:probe_oiio>"
   PROBE_OIIO_MODULE_FROM_BINDIR="${probe_oiio_relative}"
   PROBE_OIIO_MODULE_INSTALL_DIR="${CMAKE_INSTALL_FULL_LIBDIR}/probe")
+
+# The ECC pass's sums are loops of their own that the compiler may vectorise (`omp simd`
+# reductions: reassociation allowed in those loops only; no OpenMP runtime).
+set_source_files_properties(src/assemble/align.cpp PROPERTIES COMPILE_OPTIONS -fopenmp-simd)

@@ -380,10 +380,21 @@ EccSums<kParameters<M>> eccPass(const cv::Mat& templ, const std::vector<EccSampl
   detail::parallelFor(kChunks, 0, [&](int chunk) {
     EccSums<K>& sums = parts[chunk];
     const int yBegin = templ.rows * chunk / kChunks, yEnd = templ.rows * (chunk + 1) / kChunks;
+    // Per row: the pixels that count gathered first (their Jacobian rows, T and I, one array
+    // each), then every sum over them as a loop of its own, which the compiler vectorises (the
+    // sums' order within a row is the vector lanes'; rows and chunks add in a fixed order, so
+    // the sums still do not depend on the thread count). Summed pixel by pixel into one struct,
+    // the 66 running sums lived in memory: a load and a store each per pixel.
+    thread_local std::vector<double> buffer;
+    buffer.resize(static_cast<std::size_t>(K + 2) * templ.cols);
+    double* const jac = buffer.data();                       // jac[k * cols + n]
+    double* const tvs = jac + static_cast<std::size_t>(K) * templ.cols;
+    double* const ivs = tvs + templ.cols;
+    const std::size_t stride = static_cast<std::size_t>(templ.cols);
     for (int y = yBegin; y < yEnd; ++y) {
       const float* trow = templ.ptr<float>(y);
       const double yn = (y - cy) * inv;
-      EccSums<K> row;  // per row, then added: shorter sums, fewer rounding errors
+      int n = 0;
       for (int x = 0; x < templ.cols; ++x) {
         const double xn = (x - cx) * inv;
         double d = 1, un, vn;
@@ -408,27 +419,60 @@ EccSums<kParameters<M>> eccPass(const cv::Mat& templ, const std::vector<EccSampl
         const double iv = w00 * p00.value + w01 * p01.value + w10 * p10.value + w11 * p11.value;
         const double gx = (w00 * p00.gx + w01 * p01.gx + w10 * p10.gx + w11 * p11.gx) * s * d;
         const double gy = (w00 * p00.gy + w01 * p01.gy + w10 * p10.gy + w11 * p11.gy) * s * d;
-        double j[K];
+        double* j = jac + n;  // j[k * stride]: parameter k of this pixel
         if constexpr (M == MotionModel::Translation) {
-          j[0] = gx, j[1] = gy;
+          j[0] = gx, j[stride] = gy;
         } else if constexpr (M == MotionModel::Similarity) {
-          j[0] = gx * xn + gy * yn, j[1] = gy * xn - gx * yn, j[2] = gx, j[3] = gy;
+          j[0] = gx * xn + gy * yn, j[stride] = gy * xn - gx * yn, j[2 * stride] = gx, j[3 * stride] = gy;
         } else {
           const double q = -(gx * un + gy * vn);
-          j[0] = gx * xn, j[1] = gx * yn, j[2] = gx, j[3] = gy * xn, j[4] = gy * yn, j[5] = gy;
-          j[6] = q * xn, j[7] = q * yn;
+          j[0] = gx * xn, j[stride] = gx * yn, j[2 * stride] = gx, j[3 * stride] = gy * xn, j[4 * stride] = gy * yn,
+          j[5 * stride] = gy, j[6 * stride] = q * xn, j[7 * stride] = q * yn;
         }
-        const double tv = trow[x];
-        row.n += 1, row.t += tv, row.tt += tv * tv, row.i += iv, row.ii += iv * iv, row.ti += tv * iv;
-        for (int k = 0; k < K; ++k) {
-          row.g[k] += j[k];
-          row.gt[k] += j[k] * tv;
-          row.gi[k] += j[k] * iv;
-          for (int l = k; l < K; ++l) row.hessian(k, l) += j[k] * j[l];
+        tvs[n] = trow[x];
+        ivs[n] = iv;
+        ++n;
+      }
+      if (n == 0) continue;
+      // a . b for four b at once (four independent running sums: one would wait on its own
+      // additions), a null b standing for all ones.
+      auto dots = [n](const double* a, std::array<const double*, 4> b, std::array<double*, 4> into) {
+        double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+        const double *b0 = b[0], *b1 = b[1], *b2 = b[2], *b3 = b[3];
+#pragma omp simd reduction(+ : s0, s1, s2, s3)
+        for (int m = 0; m < n; ++m) {
+          const double v = a[m];
+          s0 += v * b0[m], s1 += v * b1[m], s2 += v * b2[m], s3 += v * b3[m];
+        }
+        *into[0] += s0, *into[1] += s1, *into[2] += s2, *into[3] += s3;
+      };
+      // Each Jacobian row against the rows after it, T, I and ones (the plain sum), four a loop.
+      thread_local std::vector<double> ones;
+      if (ones.size() < stride) ones.assign(stride, 1.0);
+      double scratch = 0;  // where a group's unused slots go
+      for (int k = 0; k < K; ++k) {
+        const double* jk = jac + k * stride;
+        std::array<std::pair<const double*, double*>, K + 3> with;
+        std::size_t count = 0;
+        for (int l = k; l < K; ++l) with[count++] = {jac + l * stride, &sums.hessian(k, l)};
+        with[count++] = {tvs, &sums.gt[k]};
+        with[count++] = {ivs, &sums.gi[k]};
+        with[count++] = {ones.data(), &sums.g[k]};
+        for (std::size_t q = 0; q < count; q += 4) {
+          std::array<const double*, 4> b;
+          std::array<double*, 4> into;
+          for (std::size_t e = 0; e < 4; ++e) {
+            const bool used = q + e < count;
+            b[e] = used ? with[q + e].first : jk;
+            into[e] = used ? with[q + e].second : &scratch;
+          }
+          dots(jk, b, into);
         }
       }
-      sums.n += row.n, sums.t += row.t, sums.tt += row.tt, sums.i += row.i, sums.ii += row.ii, sums.ti += row.ti;
-      sums.g += row.g, sums.gt += row.gt, sums.gi += row.gi, sums.hessian += row.hessian;
+      std::array<double, 4> tSums{}, iSums{};
+      dots(tvs, {tvs, ivs, ones.data(), ones.data()}, {&tSums[0], &tSums[1], &tSums[2], &scratch});
+      dots(ivs, {ivs, ones.data(), ones.data(), ones.data()}, {&iSums[0], &iSums[1], &scratch, &scratch});
+      sums.n += n, sums.t += tSums[2], sums.tt += tSums[0], sums.ti += tSums[1], sums.i += iSums[1], sums.ii += iSums[0];
     }
   });
   EccSums<K> sums;
