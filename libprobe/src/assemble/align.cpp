@@ -366,6 +366,24 @@ constexpr int kParameters = M == MotionModel::Translation ? 2 : M == MotionModel
 // The rotation model's parameters: increments of the rotation (3, about the axes), ln zoom, ln f.
 constexpr int kRotationParameters = 5;
 
+// a . b0 .. a . b3 over n values, as four independent running sums (one would wait on its own
+// additions), vectorised: the order of the additions within each sum is the vector lanes'. Not
+// inlined: clang vectorises the loop on its own, not inside the pass's lambda.
+__attribute__((noinline)) void fourDots(int n, const double* __restrict a, const double* __restrict b0,
+                                        const double* __restrict b1, const double* __restrict b2,
+                                        const double* __restrict b3, std::array<double, 4>& total) {
+  double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+#pragma omp simd reduction(+ : s0, s1, s2, s3)
+  for (int m = 0; m < n; ++m) {
+    const double v = a[m];
+    s0 += v * b0[m];
+    s1 += v * b1[m];
+    s2 += v * b2[m];
+    s3 += v * b3[m];
+  }
+  total = {s0, s1, s2, s3};
+}
+
 // One pass: the sums over the template's pixels whose warped position lands inside frame b on a
 // usable pixel. h: the transform in scaled coordinates (h[8] = 1).
 template <MotionModel M>
@@ -437,14 +455,9 @@ EccSums<kParameters<M>> eccPass(const cv::Mat& templ, const std::vector<EccSampl
       // a . b for four b at once (four independent running sums: one would wait on its own
       // additions), a null b standing for all ones.
       auto dots = [n](const double* a, std::array<const double*, 4> b, std::array<double*, 4> into) {
-        double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
-        const double *b0 = b[0], *b1 = b[1], *b2 = b[2], *b3 = b[3];
-#pragma omp simd reduction(+ : s0, s1, s2, s3)
-        for (int m = 0; m < n; ++m) {
-          const double v = a[m];
-          s0 += v * b0[m], s1 += v * b1[m], s2 += v * b2[m], s3 += v * b3[m];
-        }
-        *into[0] += s0, *into[1] += s1, *into[2] += s2, *into[3] += s3;
+        std::array<double, 4> total{};
+        fourDots(n, a, b[0], b[1], b[2], b[3], total);
+        for (int e = 0; e < 4; ++e) *into[e] += total[e];
       };
       // Each Jacobian row against the rows after it, T, I and ones (the plain sum), four a loop.
       thread_local std::vector<double> ones;
