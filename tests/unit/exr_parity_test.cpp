@@ -34,28 +34,12 @@
 #include "probe/core/error.h"
 #include "probe/core/image_io.h"
 #include "support/paths.h"
+#include "support/spec_parity.h"
 #include "support/temp_dir.h"
 
 namespace probe {
 namespace {
 namespace fs = std::filesystem;
-
-std::string describe(const AttributeValue& v) {
-  return std::visit(
-      [](const auto& x) {
-        if constexpr (std::is_same_v<std::decay_t<decltype(x)>, std::string>)
-          return "\"" + x + "\"";
-        else
-          return std::to_string(x);
-      },
-      v);
-}
-
-std::string describe(const std::vector<Attribute>& attributes) {
-  std::string s;
-  for (const Attribute& a : attributes) s += "  " + a.name + " = " + describe(a.value) + "\n";
-  return s;
-}
 
 // Both readers on one file: the same description, and the same float pixels.
 void expectParity(const fs::path& file) {
@@ -67,24 +51,7 @@ void expectParity(const fs::path& file) {
   ASSERT_TRUE(oiio) << error;
   const detail::oiio::Spec& a = direct->spec();
   const detail::oiio::Spec& b = oiio->spec();
-  EXPECT_EQ(a.format, b.format);
-  EXPECT_EQ(a.x, b.x);
-  EXPECT_EQ(a.y, b.y);
-  EXPECT_EQ(a.width, b.width);
-  EXPECT_EQ(a.height, b.height);
-  EXPECT_EQ(a.channels, b.channels);
-  EXPECT_EQ(a.channelNames, b.channelNames);
-  EXPECT_EQ(a.alphaChannel, b.alphaChannel);
-  EXPECT_EQ(a.pixelType, b.pixelType) << pixelTypeName(a.pixelType) << " against " << pixelTypeName(b.pixelType);
-  EXPECT_EQ(a.bitsPerSample, b.bitsPerSample);
-  EXPECT_EQ(a.subimages, b.subimages);
-  EXPECT_EQ(a.tileWidth, b.tileWidth);
-  EXPECT_EQ(a.tileHeight, b.tileHeight);
-  EXPECT_EQ(a.deep, b.deep);
-  bool same = a.attributes.size() == b.attributes.size();
-  for (std::size_t i = 0; same && i < a.attributes.size(); ++i)
-    same = a.attributes[i].name == b.attributes[i].name && a.attributes[i].value == b.attributes[i].value;
-  EXPECT_TRUE(same) << "OpenEXR:\n" << describe(a.attributes) << "OpenImageIO:\n" << describe(b.attributes);
+  test::expectSameSpec(a, b, "OpenEXR");
 
   // Pixels: both decode the same values, or both fail (a truncated file). Not for hostile headers
   // that claim more than a real read's limits allow (refused before decoding there).

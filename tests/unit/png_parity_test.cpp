@@ -18,28 +18,12 @@
 #include "probe/core/error.h"
 #include "probe/core/image_io.h"
 #include "support/paths.h"
+#include "support/spec_parity.h"
 #include "support/temp_dir.h"
 
 namespace probe {
 namespace {
 namespace fs = std::filesystem;
-
-std::string describe(const std::vector<Attribute>& attributes) {
-  std::string s;
-  for (const Attribute& a : attributes) {
-    s += "  " + a.name + " = ";
-    std::visit(
-        [&](const auto& x) {
-          if constexpr (std::is_same_v<std::decay_t<decltype(x)>, std::string>)
-            s += "\"" + x + "\"";
-          else
-            s += std::to_string(x);
-        },
-        a.value);
-    s += "\n";
-  }
-  return s;
-}
 
 std::size_t bytesOf(PixelType t) { return t == PixelType::UInt16 ? 2 : t == PixelType::Float ? 4 : 1; }
 
@@ -54,23 +38,7 @@ void expectParity(const fs::path& file) {
     std::unique_ptr<detail::oiio::Input> mine = detail::openPng(file);
     ASSERT_TRUE(mine) << "read through libpng";
     const detail::oiio::Spec& a = mine->spec();
-    EXPECT_EQ(a.format, b.format);
-    EXPECT_EQ(a.x, b.x);
-    EXPECT_EQ(a.y, b.y);
-    EXPECT_EQ(a.width, b.width);
-    EXPECT_EQ(a.height, b.height);
-    EXPECT_EQ(a.channels, b.channels);
-    EXPECT_EQ(a.channelNames, b.channelNames);
-    EXPECT_EQ(a.alphaChannel, b.alphaChannel);
-    EXPECT_EQ(a.pixelType, b.pixelType) << pixelTypeName(a.pixelType) << " against " << pixelTypeName(b.pixelType);
-    EXPECT_EQ(a.bitsPerSample, b.bitsPerSample);
-    EXPECT_EQ(a.subimages, b.subimages);
-    EXPECT_EQ(a.tileWidth, b.tileWidth);
-    EXPECT_EQ(a.tileHeight, b.tileHeight);
-    bool same = a.attributes.size() == b.attributes.size();
-    for (std::size_t i = 0; same && i < a.attributes.size(); ++i)
-      same = a.attributes[i].name == b.attributes[i].name && a.attributes[i].value == b.attributes[i].value;
-    EXPECT_TRUE(same) << "libpng:\n" << describe(a.attributes) << "OpenImageIO:\n" << describe(b.attributes);
+    test::expectSameSpec(a, b, "libpng");
 
     // Pixels in two bands (the second starting mid-image), as image_io reads them; both decode
     // the same bytes, or both fail (a truncated file). Not for hostile headers that claim more
