@@ -425,53 +425,45 @@ NoiseModel estimateNoiseOn(const Bracket& bracket, const DetectionGrid& grid, co
         predictedBin[i] = binOf(static_cast<int>(predictedCode[i]));
       }
     ws.histograms.resize(static_cast<std::size_t>(channels) * kNoiseBins * kHist, 0);  // zero between models
-    {
-      // Everything the loop reads, in locals: its stores into the histograms (integers) could
-      // otherwise alias every vector's and member's data, reloaded after each (most of the
-      // time, before).
-      std::uint32_t* const out = ws.histograms.data();
-      const int y0 = 0, y1 = subHeight;
-      const int nc = channels, nCodes = codes, step = ms, gridWidth = grid.width;
-      const int* const columns = refColumns.data();
-      const std::size_t* const rowStarts = refRowStart.data();
-      std::array<int, detail::kMaxPixelChannels> black{}, saturation{};
-      for (int c = 0; c < nc; ++c) black[c] = levels.black[c], saturation[c] = levels.saturation[c];
-      const double* const predicted = predictedCode.data();
-      const int* const bins = predictedBin.data();
-      const std::uint8_t* const coverJ = cells.coverage(j);
-      const bool exclude = !excluded.empty();
-      auto run = [&](const auto* codesR, const auto* codesJ) {
-        auto well = [&](const auto* z) {
-          for (int c = 0; c < nc; ++c)
-            if (z[c] <= black[c] || z[c] >= saturation[c]) return false;
-          return true;
-        };
-        for (int sy = y0; sy < y1; ++sy) {
-          const std::size_t rowStart = static_cast<std::size_t>(sy) * step * gridWidth;
-          const std::uint8_t* excludedRow = exclude ? excluded.ptr<std::uint8_t>(sy) : nullptr;
-          for (std::size_t k = rowStarts[sy]; k < rowStarts[sy + 1]; ++k) {
-            const int sx = columns[k];  // the reference covered and well exposed there
-            if (excludedRow && excludedRow[sx]) continue;
-            const std::size_t cell = rowStart + static_cast<std::size_t>(sx) * step;
-            if (coverJ && !coverJ[cell]) continue;
-            const auto* zr = codesR + cell * nc;
-            const auto* zj = codesJ + cell * nc;
-            if (!well(zj)) continue;
-            for (int c = 0; c < nc; ++c) {
-              const std::size_t i = static_cast<std::size_t>(c) * nCodes + zr[c];
-              const double r = zj[c] - predicted[i];
-              const int at = static_cast<int>(std::min<double>(std::abs(r) * kResidualSteps, kHist - 1));
-              ++out[(static_cast<std::size_t>(c) * kNoiseBins + bins[i]) * kHist + at];
-            }
+    // Everything the loop reads, in locals: its stores into the histograms (integers) could
+    // otherwise alias every vector's and member's data, reloaded after each (most of the time,
+    // before).
+    std::uint32_t* const out = ws.histograms.data();
+    const int nc = channels, nCodes = codes, step = ms, gridWidth = grid.width;
+    const int* const columns = refColumns.data();
+    const std::size_t* const rowStarts = refRowStart.data();
+    std::array<int, detail::kMaxPixelChannels> black{}, saturation{};
+    for (int c = 0; c < nc; ++c) black[c] = levels.black[c], saturation[c] = levels.saturation[c];
+    const double* const predicted = predictedCode.data();
+    const int* const bins = predictedBin.data();
+    const std::uint8_t* const coverJ = cells.coverage(j);
+    const bool exclude = !excluded.empty();
+    auto run = [&](const auto* codesR, const auto* codesJ) {
+      for (int sy = 0; sy < subHeight; ++sy) {
+        const std::size_t rowStart = static_cast<std::size_t>(sy) * step * gridWidth;
+        const std::uint8_t* excludedRow = exclude ? excluded.ptr<std::uint8_t>(sy) : nullptr;
+        for (std::size_t k = rowStarts[sy]; k < rowStarts[sy + 1]; ++k) {
+          const int sx = columns[k];  // the reference covered and well exposed there
+          if (excludedRow && excludedRow[sx]) continue;
+          const std::size_t cell = rowStart + static_cast<std::size_t>(sx) * step;
+          if (coverJ && !coverJ[cell]) continue;
+          const auto* zr = codesR + cell * nc;
+          const auto* zj = codesJ + cell * nc;
+          if (!detail::wellExposed(zj, black.data(), saturation.data(), nc)) continue;
+          for (int c = 0; c < nc; ++c) {
+            const std::size_t i = static_cast<std::size_t>(c) * nCodes + zr[c];
+            const double r = zj[c] - predicted[i];
+            const int at = static_cast<int>(std::min<double>(std::abs(r) * kResidualSteps, kHist - 1));
+            ++out[(static_cast<std::size_t>(c) * kNoiseBins + bins[i]) * kHist + at];
           }
         }
-      };
-      // Each storage pairing of the reference's and frame j's codes.
-      if (cells.bytes(reference) && cells.bytes(j)) run(cells.bytes(reference), cells.bytes(j));
-      else if (cells.bytes(reference)) run(cells.bytes(reference), cells.wide(j));
-      else if (cells.bytes(j)) run(cells.wide(reference), cells.bytes(j));
-      else run(cells.wide(reference), cells.wide(j));
-    }
+      }
+    };
+    // Each storage pairing of the reference's and frame j's codes.
+    if (cells.bytes(reference) && cells.bytes(j)) run(cells.bytes(reference), cells.bytes(j));
+    else if (cells.bytes(reference)) run(cells.bytes(reference), cells.wide(j));
+    else if (cells.bytes(j)) run(cells.wide(reference), cells.bytes(j));
+    else run(cells.wide(reference), cells.wide(j));
     std::vector<std::vector<double>> sigma(channels, std::vector<double>(kNoiseBins, 0.0));
     std::vector<std::vector<std::uint64_t>> samples(channels, std::vector<std::uint64_t>(kNoiseBins, 0));
     std::vector<std::uint64_t> hist(kHist);

@@ -62,12 +62,17 @@ inline bool possibleColour(const Code* z, int channels, int top) {
 }
 
 // Every channel of the pixel strictly between its black and saturation levels: the one test of
-// "well exposed" that sampling, the merge and the bracket check share.
+// "well exposed" that sampling, the merge and the bracket check share. The levels as plain
+// arrays, for hot loops that keep them in locals (deghosting's noise model).
+template <typename Code>
+inline bool wellExposed(const Code* z, const int* black, const int* saturation, int channels) {
+  for (int c = 0; c < channels; ++c)
+    if (z[c] <= black[c] || z[c] >= saturation[c]) return false;
+  return true;
+}
 template <typename Code>
 inline bool wellExposed(const Code* z, const SensorLevels& levels, int channels) {
-  for (int c = 0; c < channels; ++c)
-    if (z[c] <= levels.black[c] || z[c] >= levels.saturation[c]) return false;
-  return true;
+  return wellExposed(z, levels.black.data(), levels.saturation.data(), channels);
 }
 
 // One pixel's codes as 16-bit, whichever storage its frame has (CodeImage::packed): in place

@@ -1,13 +1,13 @@
 #include "png_input.h"
 
 #include <png.h>
-#include <strings.h>
 
 #include <cmath>
 #include <csetjmp>
 #include <cstdio>
 #include <cstring>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace probe::detail {
@@ -72,9 +72,8 @@ bool needsOpenImageIO(const Decoder& d) {
   png_textp text = nullptr;
   const int texts = png_get_text(d.png, d.info, &text, nullptr);
   for (int i = 0; i < texts; ++i) {
-    const char* key = text[i].key ? text[i].key : "";
-    if (strcasecmp(key, "XML:com.adobe.xmp") == 0 || strcasecmp(key, "Raw profile type exif") == 0)
-      return true;
+    const std::string_view key = text[i].key ? text[i].key : "";
+    if (equalsIgnoreCase(key, "XML:com.adobe.xmp") || equalsIgnoreCase(key, "Raw profile type exif")) return true;
   }
   return false;
 }
