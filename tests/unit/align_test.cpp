@@ -129,6 +129,23 @@ TEST(Registration, TranslationOnlyShakeChoosesTheTranslation) {
   }
 }
 
+// The steps run side by side and each ECC pass sums in fixed chunks: the registration is the
+// same, to the bit, on one thread and on several.
+TEST(Registration, TheResultDoesNotDependOnTheThreadCount) {
+  const SimulatedBracket sim = shaken("lobby", {-2, -1, 0, 1, 2}, 0.015, 1.0, 0.003, 60, 2);
+  const std::vector<FrameRegistration> one = registerBracket(sim.bracket, {}, 1);
+  for (int threads : {2, 3}) {
+    const std::vector<FrameRegistration> many = registerBracket(sim.bracket, {}, threads);
+    ASSERT_EQ(many.size(), one.size());
+    for (std::size_t j = 0; j < one.size(); ++j) {
+      EXPECT_EQ(many[j].toFrame.m, one[j].toFrame.m) << "frame " << j << ", threads " << threads << ": "
+                                                      << describe(many[j]) << " against " << describe(one[j]);
+      EXPECT_EQ(many[j].model, one[j].model) << "frame " << j;
+      EXPECT_EQ(many[j].correlation, one[j].correlation) << "frame " << j;
+    }
+  }
+}
+
 TEST(Registration, MemorialTripodBracketStaysNearIdentity) {
   // The authors registered the frames to about a pixel (assemble_test's MTB twin allows 1 px per
   // axis): every frame's centre within 1 px, its rotation under 0.1 degree and its scale within

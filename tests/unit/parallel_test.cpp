@@ -82,5 +82,39 @@ TEST(Parallel, TheLowestFailureIsRethrown) {
   }
 }
 
+// parallelForEach: every index once, at most `threads` at once, and every index runs even where
+// some fail (the lowest failure is rethrown), whatever the thread count.
+TEST(Parallel, ForEachRunsEveryIndexOnceOnAtMostTheGivenThreads) {
+  for (int threads : {0, 1, 2, 3, 64}) {
+    for (int count : {0, 1, 5, 40}) {
+      std::vector<std::atomic<int>> hits(static_cast<std::size_t>(count));
+      std::atomic<int> running{0}, peak{0};
+      detail::parallelForEach(count, threads, [&](int i) {
+        const int now = ++running;
+        int seen = peak.load();
+        while (now > seen && !peak.compare_exchange_weak(seen, now)) {
+        }
+        ++hits[static_cast<std::size_t>(i)];
+        std::this_thread::sleep_for(std::chrono::microseconds(200));
+        --running;
+      });
+      for (int i = 0; i < count; ++i)
+        EXPECT_EQ(hits[static_cast<std::size_t>(i)].load(), 1) << "threads " << threads << ", index " << i;
+      EXPECT_LE(peak.load(), resolveThreads(threads)) << "threads " << threads;
+    }
+    std::atomic<int> ran{0};
+    try {
+      detail::parallelForEach(30, threads, [&](int i) {
+        ++ran;
+        if (i == 7 || i == 20) throw std::runtime_error("index " + std::to_string(i));
+      });
+      ADD_FAILURE() << "no exception, threads " << threads;
+    } catch (const std::runtime_error& e) {
+      EXPECT_STREQ(e.what(), "index 7") << "threads " << threads;
+    }
+    EXPECT_EQ(ran.load(), 30) << "threads " << threads;
+  }
+}
+
 }  // namespace
 }  // namespace probe

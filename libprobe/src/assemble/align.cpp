@@ -5,6 +5,7 @@
 #include <cassert>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <string>
 #include <opencv2/core.hpp>
@@ -101,75 +102,142 @@ constexpr double kMinResponse = 0.05;
 
 }  // namespace
 
-std::vector<Shift> findShifts(const Bracket& bracket, const AlignOptions& options) {
-  validateBracket(bracket);
-  const std::vector<std::size_t> order = bracket.byExposure();
-  std::vector<cv::Mat> grey;
-  std::vector<double> sigma;
-  for (const CodeImage& image : bracket.images) {
-    grey.push_back(greyOf(image));
-    sigma.push_back(noiseSigma(grey.back()));
-  }
-  std::vector<Shift> shifts(bracket.size());
-  const std::size_t middle = order.size() / 2;
-  // Chain outwards from the middle exposure: neighbours in exposure share most structure, and
-  // each step's band is three noise sigmas of the noisier frame (at least OpenCV's 4 codes).
-  auto step = [&](std::size_t from, std::size_t to) {
-    const std::size_t a = order[from], b = order[to];
-    const int exclude = std::max(4, static_cast<int>(std::ceil(3.0 * std::max(sigma[a], sigma[b]))));
-    cv::Ptr<cv::AlignMTB> mtb = cv::createAlignMTB(options.maxBits, exclude, true);
-    Shift s = shifts[a];
-    // The whole frame, or else the window where both frames' bitmaps are best balanced: a dark frame's median sits on the black floor over the whole frame, but
-    // not round its highlights. A pair that no window locates keeps the neighbour's shift (the
-    // best guess for a tripod or a steady hand) and is reported as not measured.
-    cv::Rect best(0, 0, grey[a].cols, grey[a].rows);
-    double bestBalance = std::min(balance(mtb, grey[a]), balance(mtb, grey[b]));
-    // Windows of a half and a quarter of the frame, overlapping by half, no smaller than twice
-    // times the largest shift the pyramid can find.
-    const int smallest = 2 << options.maxBits;
-    for (int scale = 2; scale <= 4 && bestBalance < kMinBalance; scale *= 2) {
-      const int w = grey[a].cols / scale, h = grey[a].rows / scale;
-      if (std::min(w, h) < smallest) break;
-      for (int y0 = 0; y0 + h <= grey[a].rows; y0 += h / 2)
-        for (int x0 = 0; x0 + w <= grey[a].cols; x0 += w / 2) {
-          const cv::Rect window(x0, y0, w, h);
-          const double v = std::min(balance(mtb, grey[a](window)), balance(mtb, grey[b](window)));
-          if (v > bestBalance) {
-            bestBalance = v;
-            best = window;
-          }
+namespace {
+
+// What both stages read of a frame, computed once: its 8-bit grey image and its noise.
+struct FrameAnalysis {
+  cv::Mat grey;
+  double sigma = 0;
+};
+std::vector<FrameAnalysis> analyseFrames(const Bracket& bracket, int threads) {
+  std::vector<FrameAnalysis> frames(bracket.size());
+  detail::parallelForEach(static_cast<int>(bracket.size()), threads, [&](int j) {
+    frames[j].grey = greyOf(bracket.images[j]);
+    frames[j].sigma = noiseSigma(frames[j].grey);
+  });
+  return frames;
+}
+
+// The steps of a chain outwards from the middle exposure (neighbours in exposure share most
+// structure): pairs (from, to) of positions in exposure order, the first step of each side from
+// the middle, each later one from the frame the step before reached.
+std::vector<std::pair<std::size_t, std::size_t>> chainSteps(std::size_t count) {
+  std::vector<std::pair<std::size_t, std::size_t>> steps;
+  const std::size_t middle = count / 2;
+  for (std::size_t k = middle; k + 1 < count; ++k) steps.emplace_back(k, k + 1);
+  for (std::size_t k = middle; k > 0; --k) steps.emplace_back(k, k - 1);
+  return steps;
+}
+
+// One step's shift, b against a: `located` false where neither a balanced window's bitmaps nor
+// phase correlation locates b.
+struct PairShift {
+  int dx = 0, dy = 0;
+  bool located = true;
+};
+PairShift pairShift(const FrameAnalysis& fa, const FrameAnalysis& fb, const AlignOptions& options) {
+  const cv::Mat &ga = fa.grey, &gb = fb.grey;
+  // The band is three noise sigmas of the noisier frame (at least OpenCV's 4 codes).
+  const int exclude = std::max(4, static_cast<int>(std::ceil(3.0 * std::max(fa.sigma, fb.sigma))));
+  cv::Ptr<cv::AlignMTB> mtb = cv::createAlignMTB(options.maxBits, exclude, true);
+  // The whole frame, or else the window where both frames' bitmaps are best balanced: a dark
+  // frame's median sits on the black floor over the whole frame, but not round its highlights.
+  cv::Rect best(0, 0, ga.cols, ga.rows);
+  double bestBalance = std::min(balance(mtb, ga), balance(mtb, gb));
+  // Windows of a half and a quarter of the frame, overlapping by half, no smaller than twice
+  // times the largest shift the pyramid can find.
+  const int smallest = 2 << options.maxBits;
+  for (int scale = 2; scale <= 4 && bestBalance < kMinBalance; scale *= 2) {
+    const int w = ga.cols / scale, h = ga.rows / scale;
+    if (std::min(w, h) < smallest) break;
+    for (int y0 = 0; y0 + h <= ga.rows; y0 += h / 2)
+      for (int x0 = 0; x0 + w <= ga.cols; x0 += w / 2) {
+        const cv::Rect window(x0, y0, w, h);
+        const double v = std::min(balance(mtb, ga(window)), balance(mtb, gb(window)));
+        if (v > bestBalance) {
+          bestBalance = v;
+          best = window;
         }
-    }
-    if (s.measured && bestBalance < kMinBalance) {
-      double response = 0;
-      const cv::Point d = correlate(grey[a], grey[b], response);
-      const int limit = (1 << options.maxBits) - 1;
-      if (response >= kMinResponse && std::abs(d.x) <= limit && std::abs(d.y) <= limit) {
-        s.dx += d.x;
-        s.dy += d.y;
-      } else {
-        s.measured = false;
       }
-    } else if (!s.measured) {
-      // beyond a frame that could not be located: keep its shift
+  }
+  PairShift d;
+  if (bestBalance < kMinBalance) {
+    double response = 0;
+    const cv::Point c = correlate(ga, gb, response);
+    const int limit = (1 << options.maxBits) - 1;
+    d.located = response >= kMinResponse && std::abs(c.x) <= limit && std::abs(c.y) <= limit;
+    if (d.located) d.dx = c.x, d.dy = c.y;
+    return d;
+  }
+  // As many pyramid levels as the window holds: each level halves it, and a coarsest level
+  // under 16 pixels on its short side has too few edges to score a shift, so the search there
+  // drifts (a 128 x 64 frame with OpenCV's 6 levels found -63,31 for a tripod bracket). The
+  // largest shift found is 2^levels - 1.
+  const int shortSide = std::min(best.width, best.height);
+  const int levels =
+      std::clamp(static_cast<int>(std::floor(std::log2(shortSide / 16.0))), 1, std::max(1, options.maxBits));
+  cv::Ptr<cv::AlignMTB> search = cv::createAlignMTB(levels, exclude, true);
+  const cv::Point c = search->calculateShift(ga(best).clone(), gb(best).clone());
+  d.dx = c.x, d.dy = c.y;
+  return d;
+}
+
+// The shifts from the analysed frames: every step's pair shift (independent of the others, on
+// `threads` threads), then chained. A pair that no window locates keeps the neighbour's shift
+// (the best guess for a tripod or a steady hand) and is reported as not measured, as is every
+// frame beyond it.
+std::vector<Shift> chainShifts(const Bracket& bracket, const std::vector<FrameAnalysis>& frames,
+                               const AlignOptions& options, int threads) {
+  const std::vector<std::size_t> order = bracket.byExposure();
+  const auto steps = chainSteps(order.size());
+  std::vector<PairShift> pairs(steps.size());
+  detail::parallelForEach(static_cast<int>(steps.size()), threads, [&](int k) {
+    pairs[k] = pairShift(frames[order[steps[k].first]], frames[order[steps[k].second]], options);
+  });
+  std::vector<Shift> shifts(bracket.size());
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    Shift s = shifts[order[steps[k].first]];
+    if (s.measured && pairs[k].located) {
+      s.dx += pairs[k].dx;
+      s.dy += pairs[k].dy;
     } else {
-      // As many pyramid levels as the window holds: each level halves it, and a coarsest level
-      // under 16 pixels on its short side has too few edges to score a shift, so the search
-      // there drifts (a 128 x 64 frame with OpenCV's 6 levels found -63,31 for a tripod
-      // bracket). The largest shift found is 2^levels - 1.
-      const int shortSide = std::min(best.width, best.height);
-      const int levels = std::clamp(static_cast<int>(std::floor(std::log2(shortSide / 16.0))), 1,
-                                    std::max(1, options.maxBits));
-      cv::Ptr<cv::AlignMTB> search = cv::createAlignMTB(levels, exclude, true);
-      const cv::Point d = search->calculateShift(grey[a](best).clone(), grey[b](best).clone());
-      s.dx += d.x;
-      s.dy += d.y;
+      s.measured = false;
     }
-    shifts[b] = s;
-  };
-  for (std::size_t k = middle; k + 1 < order.size(); ++k) step(k, k + 1);
-  for (std::size_t k = middle; k > 0; --k) step(k, k - 1);
+    shifts[order[steps[k].second]] = s;
+  }
   return shifts;
+}
+
+// The shifts that start the registration: those of findShifts, found on the frames reduced
+// 2^k times (cv::pyrDown) to a short side of at least 128 pixels, k at most 2, and scaled back.
+// ECC's coarsest level (an eighth of the frame, or coarser) starts within half a pixel of them
+// and refines them anyway; the bitmaps' search, whose cost is the frame's area, costs a
+// sixteenth. The largest shift found stays 2^maxBits - 1 pixels of the full frame (the
+// pyramid has k levels fewer), and each frame's band is its own reduced frame's noise.
+std::vector<Shift> coarseShifts(const Bracket& bracket, const std::vector<FrameAnalysis>& frames,
+                                const AlignOptions& options, int threads) {
+  const int shortSide = std::min(bracket.width(), bracket.height());
+  int k = 0;
+  while (k < 2 && k + 1 < options.maxBits && (shortSide >> (k + 1)) >= 128) ++k;
+  if (k == 0) return chainShifts(bracket, frames, options, threads);
+  std::vector<FrameAnalysis> reduced(frames.size());
+  detail::parallelForEach(static_cast<int>(frames.size()), threads, [&](int j) {
+    reduced[j].grey = frames[j].grey;
+    for (int i = 0; i < k; ++i) cv::pyrDown(reduced[j].grey, reduced[j].grey);
+    reduced[j].sigma = noiseSigma(reduced[j].grey);
+  });
+  AlignOptions scaled = options;
+  scaled.maxBits = options.maxBits - k;
+  std::vector<Shift> shifts = chainShifts(bracket, reduced, scaled, threads);
+  for (Shift& s : shifts) s.dx *= 1 << k, s.dy *= 1 << k;
+  return shifts;
+}
+
+}  // namespace
+
+std::vector<Shift> findShifts(const Bracket& bracket, const AlignOptions& options, int threads) {
+  validateBracket(bracket);
+  return chainShifts(bracket, analyseFrames(bracket, threads), options, threads);
 }
 
 void applyShifts(Bracket& bracket, const std::vector<Shift>& shifts) {
@@ -352,6 +420,7 @@ struct EccSample {
 };
 struct EccBuffers {
   std::vector<EccSample> image;  // reused from fit to fit: fresh pages are slow to touch here
+  int threads = 0;  // the fits' thread count (probe/core/parallel.h), the call's
 };
 
 template <int K>
@@ -388,14 +457,14 @@ __attribute__((noinline)) void fourDots(int n, const double* __restrict a, const
 // usable pixel. h: the transform in scaled coordinates (h[8] = 1).
 template <MotionModel M>
 EccSums<kParameters<M>> eccPass(const cv::Mat& templ, const std::vector<EccSample>& image, int cols, int rows,
-                                const double (&h)[9], double cx, double cy, double s) {
+                                const double (&h)[9], double cx, double cy, double s, int threads) {
   constexpr int K = kParameters<M>;
   const double inv = 1 / s;
   // Rows in a fixed number of contiguous chunks, summed in chunk order: the sums do not depend
   // on how many threads ran them.
   constexpr int kChunks = 8;
   std::array<EccSums<K>, kChunks> parts;
-  detail::parallelFor(kChunks, 0, [&](int chunk) {
+  detail::parallelFor(kChunks, threads, [&](int chunk) {
     EccSums<K>& sums = parts[chunk];
     const int yBegin = templ.rows * chunk / kChunks, yEnd = templ.rows * (chunk + 1) / kChunks;
     // Per row: the pixels that count gathered first (their Jacobian rows, T and I, one array
@@ -572,6 +641,22 @@ double cornerMove(const double* a, const double* b, double cx, double cy, double
 // last steps polish the correlation's sixth digit and move nothing a merge can see.
 constexpr double kConvergedPx = 0.01;
 
+// ECC's Gauss-Newton steps often overshoot: near the optimum each step reverses the one before
+// and is a fixed share r of it (r about -0.7 for Memorial's homographies at full resolution, on
+// align_bench's brackets alike), so a fit crawls to kConvergedPx by oscillating. Where a step
+// reverses the one before (r, its projection on that step, below -0.1), it is shortened to
+// 1 / (1 - r) of itself: for an iteration x' - x* = r (x - x*) that lands on x* (the step is
+// (r - 1)(x - x*)). The fixed point is unchanged: a zero step stays zero. r under -0.95 (steps
+// that grow) is taken as -0.95: the step is about halved. It halved the homography fits'
+// iterations on Memorial and left align_bench's errors as they were (within 0.001 px).
+template <int K>
+void damp(cv::Vec<double, K>& step, const cv::Vec<double, K>& before) {
+  const double norm2 = before.dot(before);
+  if (!(norm2 > 0)) return;
+  const double r = step.dot(before) / norm2;
+  if (r < -0.1) step *= 1 / (1 - std::max(r, -0.95));
+}
+
 // ECC of `templ` (frame a's level) against frame b's level (`image`, its gradients gx, gy and
 // `mask`, 255 where usable, all in b's pixels). Updates `local` (a's pixel -> b's); returns the
 // correlation of the last transform evaluated; throws cv::Exception, as findTransformECC does,
@@ -588,10 +673,13 @@ double eccFit(const cv::Mat& templ, const cv::Mat& image, const cv::Mat& gradX, 
   for (int k = 0; k < 9; ++k) h[k] = scaled.m[k];
   if constexpr (M != MotionModel::Homography) h[6] = h[7] = 0;  // an affine start stays affine
   double rho = -1, last = -2;
+  cv::Vec<double, K> previous;
   for (int iteration = 0; iteration < criteria.maxCount && std::abs(rho - last) >= criteria.epsilon; ++iteration) {
-    const EccSums<K> sums = eccPass<M>(templ, buffers.image, cols, rows, h, cx, cy, s);
+    const EccSums<K> sums = eccPass<M>(templ, buffers.image, cols, rows, h, cx, cy, s, buffers.threads);
     last = rho;
-    const cv::Vec<double, K> delta = eccStep(sums, rho);
+    cv::Vec<double, K> delta = eccStep(sums, rho);
+    if (iteration > 0) damp(delta, previous);
+    previous = delta;
     double before[9];
     std::copy(h, h + 9, before);
     if constexpr (M == MotionModel::Translation) {
@@ -601,11 +689,13 @@ double eccFit(const cv::Mat& templ, const cv::Mat& image, const cv::Mat& gradX, 
     } else {
       for (int k = 0; k < 8; ++k) h[k] += delta[k];
     }
+
     if (cornerMove(before, h, cx, cy, s) < kConvergedPx) break;
   }
   Homography fitted;
   for (int k = 0; k < 9; ++k) fitted.m[k] = h[k];
   local = sc.toScaled.inverse() * fitted * sc.toScaled;
+
   return rho;
 }
 
@@ -725,11 +815,13 @@ double eccFitRotation(const cv::Mat& templ, const cv::Mat& image, const cv::Mat&
   CameraTurn turn = std::abs(h0[6]) + std::abs(h0[7]) < 1e-6 ? CameraTurn::from(h0, std::log(startFocal))
                                                               : CameraTurn::fitted(h0, std::log(startFocal));
   double rho = -1, last = -2;
+  cv::Vec<double, K> previous;
   double h[9];
   for (int iteration = 0; iteration < criteria.maxCount && std::abs(rho - last) >= criteria.epsilon; ++iteration) {
     const std::array<double, 9> hc = turn.homography();
     for (int k = 0; k < 9; ++k) h[k] = hc[k];
-    const EccSums<8> sums = eccPass<MotionModel::Homography>(templ, buffers.image, cols, rows, h, cx, cy, s);
+    const EccSums<8> sums =
+        eccPass<MotionModel::Homography>(templ, buffers.image, cols, rows, h, cx, cy, s, buffers.threads);
     if (sums.n < K + 1) CV_Error(cv::Error::StsNoConv, "no overlap");
     // M: d(h_k) / d(p_i), k < 8.
     cv::Matx<double, 8, K> jac;
@@ -754,11 +846,14 @@ double eccFitRotation(const cv::Mat& templ, const cv::Mat& image, const cv::Mat&
     for (int k = 0; k < K; ++k) trace += turnSums.hessian(k, k);
     turnSums.hessian(4, 4) += 1e-6 * trace;
     last = rho;
-    const cv::Vec<double, K> delta = eccStep(turnSums, rho);
+    cv::Vec<double, K> delta = eccStep(turnSums, rho);
+    if (iteration > 0) damp(delta, previous);
+    previous = delta;
     turn = turn.moved(delta.val);
     const std::array<double, 9> after = turn.homography();
     if (cornerMove(h, after.data(), cx, cy, s) < kConvergedPx) break;
   }
+
   const std::array<double, 9> hc = turn.homography();
   Homography fitted;
   for (int k = 0; k < 9; ++k) fitted.m[k] = hc[k];
@@ -903,55 +998,52 @@ const char* motionModelName(MotionModel model) {
   return "?";
 }
 
-std::vector<FrameRegistration> registerBracket(const Bracket& bracket, const RegistrationOptions& options) {
-  const std::vector<Shift> shifts = findShifts(bracket, options.shifts);
-  const std::vector<std::size_t> order = bracket.byExposure();
-  const int width = bracket.width(), height = bracket.height();
-  // Levels: down to a coarsest level of at least 48 pixels on its short side (ECC needs edges to
-  // lock on to), at most 4. Models are fitted and judged at the finest level of at most 2^17
-  // pixels; finer levels only refine the chosen one (they add precision, not evidence). Judged
-  // coarser (fitted down to 2^15 pixels, 192 x 128 of align_bench's 384 x 256, and scored there
-  // or one level finer) the choice went wrong: similarities for shaken 60 degree frames (0.6 px
-  // left at the corners), a homography 18 px off for Memorial's darkest, grainy frame.
-  int levels = 1;
-  while (levels < 4 && (std::min(width, height) >> levels) >= 48) ++levels;
-  int judge = 0;
-  while (judge + 1 < levels && (static_cast<double>(width) * height) / std::ldexp(1.0, 2 * judge) > 131072.0) ++judge;
-  std::vector<GradientPyramid> pyramid(bracket.size());
-  // Whether each frame has structure of its own: its whole-frame bitmaps balanced (as in
-  // findShifts, with its band). findShifts leaves a frame unmeasured both when it has too little
-  // structure and when the pair shares none (phase correlation finds no peak): only the first
-  // keeps its neighbour's transform; the second is tried by ECC and, failing, is an error.
-  std::vector<bool> structured(bracket.size());
-  for (std::size_t j = 0; j < bracket.size(); ++j) {
-    const cv::Mat grey = greyOf(bracket.images[j]);
-    const double sigma = noiseSigma(grey);
-    pyramid[j] = gradientPyramid(bracket.images[j], sigma, levels);
-    cv::Ptr<cv::AlignMTB> mtb = cv::createAlignMTB(options.shifts.maxBits, std::max(4, static_cast<int>(std::ceil(3.0 * sigma))), true);
-    structured[j] = balance(mtb, grey) >= kMinBalance;
-  }
+namespace {
 
-  std::vector<FrameRegistration> result(bracket.size());
-  EccBuffers buffers;
-  auto name = [&](std::size_t j) { return bracket.files.size() > j ? bracket.files[j] : std::filesystem::path("image " + std::to_string(j)); };
-  auto step = [&](std::size_t from, std::size_t to) {
-    const std::size_t a = order[from], b = order[to];
-    FrameRegistration r = result[a];
-    if (!r.measured || (!shifts[b].measured && !(structured[a] && structured[b]))) {
-      // Too little structure here (or beyond a frame that had too little): keep the neighbour's.
-      r.measured = false;
-      result[b] = r;
-      return;
-    }
-    const auto fail = [&](const std::string& why) {
-      throw Error(name(b), "cannot be registered to " + name(a).filename().string() + ": " + why +
-                               " (shaken out of the frame, or a different scene?)");
-    };
+// One step's registration, frame b (`to`) onto frame a (`from`), on its own: the local
+// transform (a's pixel -> b's), its model and correlation; `fitted` false where b had too little
+// structure to be fitted (it keeps its neighbour's transform); `failure` the error b cannot be
+// registered with (thrown when the chain reaches b).
+struct PairRegistration {
+  Homography step;
+  MotionModel model = MotionModel::Translation;
+  double correlation = 0;
+  bool fitted = false;
+  std::exception_ptr failure;
+};
+
+struct StepContext {
+  const Bracket& bracket;
+  const RegistrationOptions& options;
+  const std::vector<Shift>& shifts;
+  const std::vector<GradientPyramid>& pyramid;
+  const std::vector<bool>& structured;
+  int levels, judge;
+  int threads;  // each fit's, within the steps' own
+};
+
+PairRegistration registerPair(const StepContext& c, std::size_t a, std::size_t b) {
+  const int width = c.bracket.width(), height = c.bracket.height();
+  const std::vector<GradientPyramid>& pyramid = c.pyramid;
+  const int levels = c.levels, judge = c.judge;
+  PairRegistration out;
+  // Too little structure in b: it keeps its neighbour's transform.
+  if (!c.shifts[b].measured && !(c.structured[a] && c.structured[b])) return out;
+  auto name = [&](std::size_t j) {
+    return c.bracket.files.size() > j ? c.bracket.files[j] : std::filesystem::path("image " + std::to_string(j));
+  };
+  const auto fail = [&](const std::string& why) {
+    throw Error(name(b), "cannot be registered to " + name(a).filename().string() + ": " + why +
+                             " (shaken out of the frame, or a different scene?)");
+  };
+  thread_local EccBuffers buffers;  // reused from step to step: fresh pages are slow to touch here
+  buffers.threads = c.threads;
+  try {
     // The MTB shifts move a frame by (dx, dy): its pixel x shows the reference's x + d. A frame
     // they left in place starts from its neighbour's position.
-    Homography current = shifts[b].measured
-                             ? Homography::translation(shifts[a].dx - shifts[b].dx, shifts[a].dy - shifts[b].dy)
-                             : Homography{};
+    Homography current = c.shifts[b].measured ? Homography::translation(c.shifts[a].dx - c.shifts[b].dx,
+                                                                          c.shifts[a].dy - c.shifts[b].dy)
+                                              : Homography{};
     // Models are fitted on one half of frame b's pixels (a checkerboard of 16-pixel blocks at the
     // judging level) and compared on the other half; the one chosen is then refitted on all.
     const std::vector<cv::Mat> train = trainingHalf(pyramid[b], 16 << judge);
@@ -961,7 +1053,7 @@ std::vector<FrameRegistration> registerBracket(const Bracket& bracket, const Reg
     MotionModel model = MotionModel::Translation;
     double residual = heldOutResidual(pyramid[a], pyramid[b], current, judge, train);
     for (MotionModel richer : {MotionModel::Similarity, MotionModel::Rotation, MotionModel::Homography}) {
-      if (static_cast<int>(richer) > static_cast<int>(options.richestModel)) break;
+      if (static_cast<int>(richer) > static_cast<int>(c.options.richestModel)) break;
       Homography candidate = current;
       double rhoRich = 0;
       // Perspective terms are ill-determined on a coarse level's few pixels (a homography
@@ -997,9 +1089,10 @@ std::vector<FrameRegistration> registerBracket(const Bracket& bracket, const Reg
     // polishes it (15 iterations), then on the finer ones.
     if (!fitEcc(pyramid[a], pyramid[b], model, judge, 0, current, rho, buffers, true))
       fail("the correlation of their gradients does not converge at full resolution");
-    if (rho < options.minCorrelation) {
+    if (rho < c.options.minCorrelation) {
       char text[96];
-      std::snprintf(text, sizeof text, "the correlation of their gradients is %.2f, under %.2f", rho, options.minCorrelation);
+      std::snprintf(text, sizeof text, "the correlation of their gradients is %.2f, under %.2f", rho,
+                    c.options.minCorrelation);
       fail(text);
     }
     FrameRegistration stepOnly;
@@ -1013,15 +1106,78 @@ std::vector<FrameRegistration> registerBracket(const Bracket& bracket, const Reg
     }
     const double shared = overlap(current, width, height);
     if (shared < 0.5) fail("they overlap by only " + std::to_string(static_cast<int>(100 * shared)) + " %");
-    r.toFrame = current * result[a].toFrame;
-    r.model = model;
-    r.correlation = rho;
+    out.step = current;
+    out.model = model;
+    out.correlation = rho;
+    out.fitted = true;
+  } catch (...) {
+    out.failure = std::current_exception();
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<FrameRegistration> registerBracket(const Bracket& bracket, const RegistrationOptions& options,
+                                               int threads) {
+  validateBracket(bracket);
+  const std::vector<FrameAnalysis> frames = analyseFrames(bracket, threads);
+  const std::vector<Shift> shifts = coarseShifts(bracket, frames, options.shifts, threads);
+  const std::vector<std::size_t> order = bracket.byExposure();
+  const int width = bracket.width(), height = bracket.height();
+  // Levels: down to a coarsest level of at least 48 pixels on its short side (ECC needs edges to
+  // lock on to), at most 4. Models are fitted and judged at the finest level of at most 2^17
+  // pixels; finer levels only refine the chosen one (they add precision, not evidence). Judged
+  // coarser (fitted down to 2^15 pixels, 192 x 128 of align_bench's 384 x 256, and scored there
+  // or one level finer) the choice went wrong: similarities for shaken 60 degree frames (0.6 px
+  // left at the corners), a homography 18 px off for Memorial's darkest, grainy frame.
+  int levels = 1;
+  while (levels < 4 && (std::min(width, height) >> levels) >= 48) ++levels;
+  int judge = 0;
+  while (judge + 1 < levels && (static_cast<double>(width) * height) / std::ldexp(1.0, 2 * judge) > 131072.0) ++judge;
+  // Per frame, its gradient pyramid and whether it has structure of its own: its whole-frame
+  // bitmaps balanced (as in findShifts, with its band). findShifts leaves a frame unmeasured both
+  // when it has too little structure and when the pair shares none (phase correlation finds no
+  // peak): only the first keeps its neighbour's transform; the second is tried by ECC and,
+  // failing, is an error.
+  std::vector<GradientPyramid> pyramid(bracket.size());
+  std::vector<bool> structured(bracket.size());
+  std::vector<char> balanced(bracket.size());
+  detail::parallelForEach(static_cast<int>(bracket.size()), threads, [&](int j) {
+    pyramid[j] = gradientPyramid(bracket.images[j], frames[j].sigma, levels);
+    cv::Ptr<cv::AlignMTB> mtb = cv::createAlignMTB(options.shifts.maxBits,
+                                                   std::max(4, static_cast<int>(std::ceil(3.0 * frames[j].sigma))), true);
+    balanced[j] = balance(mtb, frames[j].grey) >= kMinBalance;
+  });
+  for (std::size_t j = 0; j < bracket.size(); ++j) structured[j] = balanced[j] != 0;
+
+  // Every step on its own (each fit is from the MTB shifts, not from the chain), on `threads`
+  // threads; then chained in order, so that a step beyond a frame kept in place is not
+  // registered and the first failure along the chain is the one reported.
+  const auto steps = chainSteps(order.size());
+  const StepContext context{bracket, options, shifts, pyramid, structured, levels, judge, threads};
+  std::vector<PairRegistration> pairs(steps.size());
+  detail::parallelForEach(static_cast<int>(steps.size()), threads, [&](int k) {
+    pairs[k] = registerPair(context, order[steps[k].first], order[steps[k].second]);
+  });
+  std::vector<FrameRegistration> result(bracket.size());
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    const std::size_t a = order[steps[k].first], b = order[steps[k].second];
+    FrameRegistration r = result[a];
+    const PairRegistration& p = pairs[k];
+    if (!r.measured || (!p.fitted && !p.failure)) {
+      // Too little structure here (or beyond a frame that had too little): keep the neighbour's.
+      r.measured = false;
+      result[b] = r;
+      continue;
+    }
+    if (p.failure) std::rethrow_exception(p.failure);
+    r.toFrame = p.step * result[a].toFrame;
+    r.model = p.model;
+    r.correlation = p.correlation;
     r.measured = true;
     result[b] = r;
-  };
-  const std::size_t middle = order.size() / 2;
-  for (std::size_t k = middle; k + 1 < order.size(); ++k) step(k, k + 1);
-  for (std::size_t k = middle; k > 0; --k) step(k, k - 1);
+  }
   for (FrameRegistration& r : result) summarise(r, width, height);
   return result;
 }
@@ -1085,7 +1241,7 @@ void warpFrame(CodeImage& im, std::vector<std::uint8_t>& coverage, const Homogra
   coverage = std::move(mask);
 }
 
-void warpBracket(Bracket& bracket, const std::vector<FrameRegistration>& registration) {
+void warpBracket(Bracket& bracket, const std::vector<FrameRegistration>& registration, int threads) {
   validateBracket(bracket);
   const int width = bracket.width(), height = bracket.height();
   const Homography identity;
@@ -1094,10 +1250,10 @@ void warpBracket(Bracket& bracket, const std::vector<FrameRegistration>& registr
     anyCoverage |= transformDistanceMax(registration[j].toFrame, identity, width, height) > 1e-6;
   if (!anyCoverage) return;
   bracket.coverage.resize(bracket.size());
-  for (std::size_t j = 0; j < bracket.size(); ++j) {
-    if (transformDistanceMax(registration[j].toFrame, identity, width, height) <= 1e-6) continue;
+  detail::parallelForEach(static_cast<int>(bracket.size()), threads, [&](int j) {
+    if (transformDistanceMax(registration[j].toFrame, identity, width, height) <= 1e-6) return;
     warpFrame(bracket.images[j], bracket.coverage[j], registration[j].toFrame, width, height);
-  }
+  });
 }
 
 PixelRect cropToCommonCoverage(Bracket& bracket) {

@@ -16,8 +16,8 @@ AssembleResult run(Bracket& bracket, const AssembleOptions& options,
   AssembleResult result;
   result.crop = {0, 0, bracket.width(), bracket.height()};
   if (options.align) {
-    result.registration = registerBracket(bracket, options.alignment);
-    warpBracket(bracket, result.registration);
+    result.registration = registerBracket(bracket, options.alignment, options.threads);
+    warpBracket(bracket, result.registration, options.threads);
     if (options.alignCrop) result.crop = cropToCommonCoverage(bracket);
   }
   result.levels = estimateLevels(bracket, options.threads);

@@ -120,14 +120,14 @@ class Pool {
 
 }  // namespace
 
-void runChunks(int chunks, void (*chunk)(void*, int), void* context) {
+void runChunks(int chunks, int threads, void (*chunk)(void*, int), void* context) {
   Job job;
   job.chunk = chunk;
   job.context = context;
   job.chunks = chunks;
   job.failures.resize(static_cast<std::size_t>(chunks));
   Pool& pool = Pool::instance();
-  pool.run(job, std::min(chunks - 1, pool.workers()));
+  pool.run(job, std::min(std::min(chunks, threads) - 1, pool.workers()));
   for (const std::exception_ptr& failure : job.failures)
     if (failure) std::rethrow_exception(failure);
 }

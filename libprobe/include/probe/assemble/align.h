@@ -9,7 +9,9 @@
 //    locates keeps its neighbour's shift and is reported as not measured.
 //
 // 2. Registration, `registerBracket`: per frame a plane transform to the reference (the middle
-//    exposure), initialised with the MTB shift and refined by ECC (Evangelidis and Psarakis, the
+//    exposure), initialised with the MTB shift (found on the frames reduced to a quarter, or a
+//    half where that leaves a short side under 128 px, and scaled back: ECC's coarsest level
+//    refines it) and refined by ECC (Evangelidis and Psarakis, the
 //    enhanced correlation coefficient) coarse-to-fine on a pyramid of gradient-magnitude images
 //    of log intensity. The log makes an edge's gradient the same in every exposure (a code is
 //    close to a power of the irradiance, and exposure only adds a constant to its log); ECC's
@@ -17,7 +19,9 @@
 //    exposure are registered to each other and the steps composed outwards from the reference,
 //    as in findShifts: frames far apart in exposure share too little structure.
 //    align.cpp runs the ECC iteration itself (the one cv::findTransformECC runs, for the three
-//    models), in one pass over the pixels per iteration.
+//    models), in one pass over the pixels per iteration, with steps that reverse the one before
+//    shortened (Gauss-Newton overshoots here). Each step is fitted on its own, from the MTB
+//    shifts, the steps side by side on the call's threads; the chain then composes them.
 //
 //    The model is chosen by the data, per step, on held-out pixels: translation (2 parameters),
 //    similarity (rotation, uniform scale and shift, 4) or homography (8). Every model is fitted on
@@ -38,7 +42,7 @@
 //    kMinCorrelation, too little overlap with its neighbour, or an implausible transform: more
 //    than 15 degrees of rotation, a scale off by more than 15 %) throws probe::Error naming the
 //    file: a blurred merge is worse than none. A frame findShifts left unmeasured (too little
-//    structure) keeps its neighbour's transform and is reported as not measured, as before.
+//    structure) keeps its neighbour's transform and is reported as not measured.
 //
 // `warpBracket` then resamples each frame onto the reference's pixel grid (bicubic on the code
 // values, clamped to the code range) and sets each frame's coverage (Bracket::coverage) to where
@@ -66,7 +70,8 @@ struct AlignOptions {
 };
 
 // Shifts of every image relative to the middle exposure (which gets 0, 0).
-std::vector<Shift> findShifts(const Bracket& bracket, const AlignOptions& options = {});
+// threads: as everywhere (probe/core/parallel.h); the shifts do not depend on it.
+std::vector<Shift> findShifts(const Bracket& bracket, const AlignOptions& options = {}, int threads = 0);
 // Moves the images by the shifts (exposed borders are filled by clamping to the edge).
 void applyShifts(Bracket& bracket, const std::vector<Shift>& shifts);
 
@@ -113,7 +118,7 @@ struct RegistrationOptions {
 // Each frame's transform to the middle exposure; throws probe::Error naming a frame that cannot
 // be registered.
 std::vector<FrameRegistration> registerBracket(const Bracket& bracket,
-                                               const RegistrationOptions& options = {});
+                                               const RegistrationOptions& options = {}, int threads = 0);
 
 // Resamples every frame onto the reference's grid (bicubic on codes, clamped) and sets its
 // coverage. Codes, not irradiance: registration and resampling come before the response is
@@ -125,7 +130,7 @@ std::vector<FrameRegistration> registerBracket(const Bracket& bracket,
 // set to the top code, so the merge treats it as clipped rather than trust a blend of a clipped
 // and an unclipped code. Coverage: a pixel is covered where the whole interpolation footprint
 // lies inside the frame (and inside its own coverage, if it had one).
-void warpBracket(Bracket& bracket, const std::vector<FrameRegistration>& registration);
+void warpBracket(Bracket& bracket, const std::vector<FrameRegistration>& registration, int threads = 0);
 
 // The warp of one frame that warpBracket applies to each: resamples `image` onto an outWidth x
 // outHeight grid through `toFrame` (output pixel -> the frame's pixel), bicubic on codes with the
