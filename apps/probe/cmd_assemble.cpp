@@ -182,7 +182,7 @@ int runAssemble(const AssembleCliOptions& o) {
       band.resize(static_cast<std::size_t>(y1 - y0) * layout.width * layout.channels);
       merger.merge(y0, y1, band.data());
       return band.data();
-    }, write);
+    }, write, o.threads);
   });
   if (!o.saveResponse.empty()) saveResponseCsv(o.saveResponse, result.curve);
   if (!o.plotResponse.empty()) plotResponseSvg(o.plotResponse, result.curve);

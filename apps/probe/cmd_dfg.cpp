@@ -43,7 +43,7 @@ int runDfg(const DfgCliOptions& o) {
   } else {
     WriteOptions write;
     write.exrPixelType = PixelType::Float;
-    writeImage(o.output, table, write);
+    writeImage(o.output, table, write, o.threads);
   }
   if (o.quiet) return 0;
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();

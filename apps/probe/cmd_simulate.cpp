@@ -37,6 +37,7 @@ struct SimulateCliOptions {
   double focalMm = 50, sensorMm = 36;
   std::string ballAt, crop, background;
   bool noPhotographer = false;
+  int threads = 0;
 };
 
 // --size WxH, --ball-at X,Y, --crop X,Y,W,H into the ball's options.
@@ -108,6 +109,7 @@ int runSimulate(const SimulateCliOptions& o) {
   if (o.chromeBall) {
     if (o.motion || !o.shake.empty()) throw Error("--chrome-ball takes --jitter, not --motion or --shake");
     ChromeBallOptions ball = o.ball;
+    ball.threads = o.threads;
     parseBallGeometry(o, ball);
     const Image environment = readImage(o.input);
     Image background;
@@ -136,7 +138,7 @@ int runSimulate(const SimulateCliOptions& o) {
   }
   const Image radiance = readImage(o.input);
   const SimulatedBracket sim =
-      o.motion ? simulateMotionBracket(radiance, cam, options, o.moving) : simulateBracket(radiance, cam, options);
+      o.motion ? simulateMotionBracket(radiance, cam, options, o.moving) : simulateBracket(radiance, cam, options, o.threads);
   writeBracket(o.output, sim.bracket);
   if (o.timeError > 0) {
     // The true times beside the listed ones, for checking --refine-times.
@@ -206,6 +208,9 @@ Command addSimulateCommand(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--bits", o->bits, "8 (PNG) or 16 (TIFF)")->capture_default_str()->check(CLI::IsMember({8, 16}));
   sub->add_option("--seed", o->seed, "Random seed: same seed, same files")->capture_default_str();
+  sub->add_option("--threads", o->threads, "Threads (0: one per core; the files do not depend on it)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   sub->add_option("--shake", o->shake,
                   "Hand-held: per frame a random camera rotation, SHIFT,DEGREES[,SCALE]: image shift "
                   "up to SHIFT of the width (yaw, pitch), roll up to DEGREES, scale up to SCALE "

@@ -6,6 +6,7 @@
 #include "commands.h"
 #include "hints.h"
 #include "probe/core/error.h"
+#include "probe/core/parallel.h"
 #include "probe/version.h"
 
 int main(int argc, char** argv) {
@@ -46,8 +47,13 @@ int main(int argc, char** argv) {
   }
 
   try {
-    for (const CLI::App* sub : app.get_subcommands())
+    for (const CLI::App* sub : app.get_subcommands()) {
+      // One job per process: the command's --threads also sizes the process-wide pools of the
+      // libraries it calls (OpenCV's loops, OpenEXR's codec threads), so that N means N.
+      if (const CLI::Option* threads = sub->get_option_no_throw("--threads"))
+        probe::setProcessThreads(threads->as<int>());
       if (auto it = commands.find(sub); it != commands.end()) return it->second();
+    }
   } catch (const probe::Error& e) {
     std::fprintf(stderr, "probe: %s\n", probe::cli::withHint(e).c_str());
     return 1;

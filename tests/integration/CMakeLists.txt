@@ -29,6 +29,8 @@ probe_integration_test(prefilter_cli_test 120 prefilter_cli_test.cpp nlohmann_js
 probe_integration_test(hostile_files_test 120 hostile_files_test.cpp)
 # probe's envmap=cube against OpenEXR's exrenvmap (package openexr), both ways.
 probe_integration_test(exrenvmap_cli_test 120 exrenvmap_cli_test.cpp OpenEXR::OpenEXR)
+# --threads 1 runs on one thread, whatever the command (issue 27).
+probe_integration_test(threads_cli_test 180 threads_cli_test.cpp)
 # probe render / probe preview end to end, labelled gl-cli (not integration): under LeakSanitizer these run
 # with leak detection off (scripts/test.sh), because Mesa's DRI driver leaks two 56-byte blocks
 # and is unloaded (dlclose at eglTerminate / XCloseDisplay) before the report, so the leak can

@@ -322,17 +322,11 @@ TEST(Response, RobertsonIsFiniteAndMonotoneEvenWithTwoExposures) {
 TEST(Response, ResultDoesNotDependOnThreadCount) {
   const SimulatedBracket sim = test::simulateStops(scene(), gammaCurve(2.2), {-2, 0, 2}, 1.0);
   const SensorLevels levels = estimateLevels(sim.bracket);
-  DebevecOptions one, two;
-  one.threads = 1;
-  two.threads = 3;
-  const ResponseCurve a = recoverResponseDebevec(sim.bracket, levels, one);
-  const ResponseCurve b = recoverResponseDebevec(sim.bracket, levels, two);
+  const ResponseCurve a = recoverResponseDebevec(sim.bracket, levels, {}, nullptr, 1);
+  const ResponseCurve b = recoverResponseDebevec(sim.bracket, levels, {}, nullptr, 3);
   EXPECT_EQ(a.logExposure, b.logExposure);
-  MergeOptions m1, m2;
-  m1.threads = 1;
-  m2.threads = 2;
-  EXPECT_EQ(mergeExposures(sim.bracket, a, levels, m1).pixels,
-            mergeExposures(sim.bracket, a, levels, m2).pixels);
+  EXPECT_EQ(mergeExposures(sim.bracket, a, levels, {}, nullptr, 1).pixels,
+            mergeExposures(sim.bracket, a, levels, {}, nullptr, 2).pixels);
 }
 
 TEST(Response, LinearCurveForRawData) {

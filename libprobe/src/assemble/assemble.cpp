@@ -35,7 +35,7 @@ AssembleResult run(Bracket& bracket, const AssembleOptions& options,
                 "or saturation level)");
   // Before the solve: a contradicting list gives a flat or bent response and a wrong merge,
   // with no error of its own.
-  if (options.checkTimes) result.timeCheck = checkExposureOrder(bracket, result.levels);
+  if (options.checkTimes) result.timeCheck = checkExposureOrder(bracket, result.levels, options.threads);
   if (options.refineTimes) {
     if (options.method == ResponseMethod::Robertson)
       throw Error("refining the exposure times needs the Debevec solve, a linear camera or a saved "
@@ -49,9 +49,8 @@ AssembleResult run(Bracket& bracket, const AssembleOptions& options,
     switch (options.method) {
       case ResponseMethod::Debevec: {
         DebevecOptions debevec = options.debevec;
-        debevec.threads = options.threads;  // one threads value for the whole call
         debevec.refineExposures = options.refineTimes;
-        result.curve = recoverResponseDebevec(bracket, result.levels, debevec, &result.response);
+        result.curve = recoverResponseDebevec(bracket, result.levels, debevec, &result.response, options.threads);
         if (options.refineTimes) {
           bracket.exposures = result.response.refinedExposures;
           result.refinePower = result.response.refinePower;
@@ -59,9 +58,8 @@ AssembleResult run(Bracket& bracket, const AssembleOptions& options,
         break;
       }
       case ResponseMethod::Robertson: {
-        RobertsonOptions robertson = options.robertson;
-        robertson.threads = options.threads;
-        result.curve = recoverResponseRobertson(bracket, result.levels, robertson, &result.response);
+        result.curve =
+            recoverResponseRobertson(bracket, result.levels, options.robertson, &result.response, options.threads);
         break;
       }
       case ResponseMethod::Linear:
@@ -82,11 +80,9 @@ AssembleResult run(Bracket& bracket, const AssembleOptions& options,
   if (options.refineTimes && options.method != ResponseMethod::Debevec)
     bracket.exposures = refineExposuresWithCurve(bracket, result.curve, result.levels);
   MergeOptions merge;
-  merge.threads = options.threads;
   if (options.deghost) {
-    DeghostOptions deghosting = options.deghosting;
-    deghosting.threads = options.threads;
-    result.deghost = detectMotion(bracket, result.curve, result.levels, deghosting);
+    const DeghostOptions& deghosting = options.deghosting;
+    result.deghost = detectMotion(bracket, result.curve, result.levels, deghosting, options.threads);
     double most = 0;
     for (double f : result.deghost.motionFraction) most = std::max(most, f);
     const bool recovered = options.method == ResponseMethod::Debevec || options.method == ResponseMethod::Robertson;
@@ -110,12 +106,12 @@ AssembleResult run(Bracket& bracket, const AssembleOptions& options,
         if (options.refineTimes) bracket.exposures = result.nominalExposures;
         solve();
       }
-      result.deghost = detectMotion(bracket, result.curve, result.levels, deghosting);
+      result.deghost = detectMotion(bracket, result.curve, result.levels, deghosting, options.threads);
       result.resolvedWithoutMotion = true;
     }
     merge.motion = &result.deghost.masks;
   }
-  Merger merger(bracket, result.curve, result.levels, merge);
+  Merger merger(bracket, result.curve, result.levels, merge, options.threads);
   sink(result, merger);
   result.merge = merger.report();
   return result;

@@ -486,7 +486,7 @@ double ResponseReport::residualOverNoise() const {
 bool ResponseReport::implausibleFit() const { return residualOverNoise() > kImplausibleResidual; }
 
 ResponseCurve recoverResponseDebevec(const Bracket& bracket, const SensorLevels& levels,
-                                     const DebevecOptions& options, ResponseReport* report) {
+                                     const DebevecOptions& options, ResponseReport* report, int threads) {
   validateBracket(bracket);
   const auto start = std::chrono::steady_clock::now();
   const int codes = bracket.maxCode() + 1;
@@ -501,7 +501,7 @@ ResponseCurve recoverResponseDebevec(const Bracket& bracket, const SensorLevels&
     const int distinct = static_cast<int>(std::count(seen.begin(), seen.end(), 1));
     knots = std::clamp(distinct / 4, 64, std::max(64, options.maxKnots));
   }
-  const std::vector<std::vector<std::size_t>> samples = selectSamplesPerChannel(bracket, levels, knots, 6, options.threads);
+  const std::vector<std::vector<std::size_t>> samples = selectSamplesPerChannel(bracket, levels, knots, 6, threads);
   std::size_t sampleCount = 0;
   for (const auto& s : samples) sampleCount = std::max(sampleCount, s.size());
   if (sampleCount == 0) throw Error("no pixel is well exposed in two or more images of the bracket");
@@ -516,7 +516,7 @@ ResponseCurve recoverResponseDebevec(const Bracket& bracket, const SensorLevels&
     ResponseCurve joint;
     joint.bits = bracket.bits();
     joint.logExposure.resize(channels);
-    detail::parallelFor(channels, options.threads, [&](int c) {
+    detail::parallelFor(channels, threads, [&](int c) {
       joint.logExposure[c] = solveChannel(bracket, samples[c], c, levels.black[c], levels.saturation[c],
                                           knots, options.lambda, &offsets[c], reference).g;
     });
@@ -552,12 +552,12 @@ ResponseCurve recoverResponseDebevec(const Bracket& bracket, const SensorLevels&
       report->refinedExposures = refined.exposures;
       report->refinePower = power;
     }
-    detail::parallelFor(channels, options.threads, [&](int c) {
+    detail::parallelFor(channels, threads, [&](int c) {
       results[c] = solveChannel(refined, samples[c], c, levels.black[c], levels.saturation[c],
                                 knots, options.lambda);
     });
   } else
-  detail::parallelFor(channels, options.threads, [&](int c) {
+  detail::parallelFor(channels, threads, [&](int c) {
     results[c] = solveChannel(bracket, samples[c], c, levels.black[c], levels.saturation[c], knots,
                               options.lambda);
   });

@@ -619,7 +619,7 @@ int chooseReference(const Bracket& bracket, const SensorLevels& levels) {
 }
 
 DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
-                           const SensorLevels& levels, const DeghostOptions& options) {
+                           const SensorLevels& levels, const DeghostOptions& options, int threads) {
   validateBracket(bracket);
   checkCurve(bracket, curve);
   const int frames = static_cast<int>(bracket.size());
@@ -629,15 +629,15 @@ DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
   if (!(options.k > 0)) throw Error("deghosting: the threshold k must be positive");
   DeghostResult result;
   const DetectionGrid grid(bracket.width(), bracket.height());
-  const GridCodes cells(bracket, grid, options.threads);
+  const GridCodes cells(bracket, grid, threads);
   // Each frame's well-exposed cells: for choosing the reference, and for the share of a frame's
   // measurements that motion leaves out (counted when first needed).
   std::vector<std::uint64_t> wellExposedCells;
-  if (options.reference < 0) wellExposedCells = countWellExposed(cells, levels, frames, options.threads);
+  if (options.reference < 0) wellExposedCells = countWellExposed(cells, levels, frames, threads);
   result.reference = options.reference >= 0 ? options.reference : chooseReferenceFrom(bracket, wellExposedCells);
   // One table of predictions for the noise model and the detection.
   const Response response(curve, bracket);
-  result.noise = estimateNoiseOn(bracket, grid, cells, response, levels, result.reference, options.threads);
+  result.noise = estimateNoiseOn(bracket, grid, cells, response, levels, result.reference, threads);
   const int ref = result.reference;
   const int channels = bracket.channels(), width = bracket.width(), height = bracket.height();
   const std::size_t pixels = static_cast<std::size_t>(width) * height;
@@ -649,7 +649,7 @@ DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
 
   // Does frame b's pixel (codes zb) agree with frame a's (za), in every channel? (b is never
   // the reference.)
-  const Agreement agreement(response, noise, levels, k, frames, channels, bracket.maxCode(), options.threads);
+  const Agreement agreement(response, noise, levels, k, frames, channels, bracket.maxCode(), threads);
   auto agrees = [&](int a, const uint16_t* za, int b, const uint16_t* zb) {
     for (int c = 0; c < channels; ++c)
       if (!agreement.band(a, b, c, za[c]).holds(zb[c])) return false;
@@ -738,7 +738,7 @@ DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
         scratch.flagged.resize(frames);
         testCell(scratch, static_cast<std::size_t>(y) * grid.width + x, [&](int j) { flags[j] = 1; });
       },
-      options.threads);
+      threads);
 
   // Cleaning and feathering, sized to the image: r = 2 px per 256 px of the short side, on the
   // detection grid (r / step of its cells), the masks then scaled up to the frames' size.
@@ -757,7 +757,7 @@ DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
     // borders read what the whole grid would): no operation there sees another group's cells or
     // results, and each gives exactly what it would give on the whole grid, where the rest stays 0.
     const int margin = 3 * r + 2;
-    if (wellExposedCells.empty()) wellExposedCells = countWellExposed(cells, levels, frames, options.threads);
+    if (wellExposedCells.empty()) wellExposedCells = countWellExposed(cells, levels, frames, threads);
     struct Piece {
       cv::Rect roi;
       cv::Mat mask;  // the cleaned mask, 255 inside, and its feathering, as max(feathered, mask)
@@ -809,7 +809,7 @@ DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
   for (const auto& m : result.masks) anyMask |= !m.empty();
   if (!anyMask) return result;
   std::vector<std::uint64_t> rowCounts(height, 0);
-  detail::parallelFor(height, options.threads, [&](int y) {
+  detail::parallelFor(height, threads, [&](int y) {
     // Only a pixel that some frame leaves out entirely (255) can lack a consistent source: rows
     // with none (nearly all, and every row of a still frame) are skipped without reading a code.
     const std::size_t rowStart = static_cast<std::size_t>(y) * width;

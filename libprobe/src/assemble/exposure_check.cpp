@@ -43,7 +43,7 @@ double ExposureCheck::minRisingFraction() const {
   return m;
 }
 
-ExposureCheck measureExposureOrder(const Bracket& bracket, const SensorLevels& levels) {
+ExposureCheck measureExposureOrder(const Bracket& bracket, const SensorLevels& levels, int threads) {
   ExposureCheck check;
   const std::vector<std::size_t> order = bracket.byExposure();
   const int channels = bracket.channels();
@@ -54,7 +54,7 @@ ExposureCheck measureExposureOrder(const Bracket& bracket, const SensorLevels& l
                                  static_cast<int>((n + kMaxPixelsPerPair - 1) / kMaxPixelsPerPair));
   const int pairs = order.empty() ? 0 : static_cast<int>(order.size()) - 1;
   check.pairs.resize(std::max(0, pairs));
-  detail::parallelFor(pairs, 0, [&](int k) {
+  detail::parallelFor(pairs, threads, [&](int k) {
     ExposurePair& pair = check.pairs[k];
     pair.shorter = order[k];
     pair.longer = order[k + 1];
@@ -87,8 +87,8 @@ ExposureCheck measureExposureOrder(const Bracket& bracket, const SensorLevels& l
   return check;
 }
 
-ExposureCheck checkExposureOrder(const Bracket& bracket, const SensorLevels& levels) {
-  ExposureCheck check = measureExposureOrder(bracket, levels);
+ExposureCheck checkExposureOrder(const Bracket& bracket, const SensorLevels& levels, int threads) {
+  ExposureCheck check = measureExposureOrder(bracket, levels, threads);
   for (const ExposurePair& p : check.pairs) {
     if (!p.judged || p.risingFraction >= kConsistent) continue;
     const std::string relation = p.risingFraction <= kInverted ? " is brighter than " : " is as bright as ";

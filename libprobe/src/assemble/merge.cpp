@@ -35,8 +35,8 @@ struct Merger::State {
   // Per row: the pixels counted in each of the report's classes.
   std::vector<std::uint64_t> saturatedRows, darkRows, neutralRows, sharedRows, uncoveredRows;
 
-  State(const Bracket& b, const ResponseCurve& curve, const SensorLevels& l, const MergeOptions& options)
-      : bracket(b), levels(l), motion(options.motion), threads(options.threads) {
+  State(const Bracket& b, const ResponseCurve& curve, const SensorLevels& l, const MergeOptions& options, int n)
+      : bracket(b), levels(l), motion(options.motion), threads(n) {
     validateBracket(bracket);
     channels = bracket.channels();
     if (curve.channels() != channels)
@@ -289,8 +289,8 @@ void Merger::State::mergeRows(int y0, int y1, float* out) {
 }
 
 Merger::Merger(const Bracket& bracket, const ResponseCurve& curve, const SensorLevels& levels,
-               const MergeOptions& options)
-    : state_(std::make_unique<State>(bracket, curve, levels, options)) {}
+               const MergeOptions& options, int threads)
+    : state_(std::make_unique<State>(bracket, curve, levels, options, threads)) {}
 
 Merger::~Merger() = default;
 
@@ -325,8 +325,8 @@ MergeReport Merger::report() const {
 
 Image mergeExposures(const Bracket& bracket, const ResponseCurve& curve,
                      const SensorLevels& levels, const MergeOptions& options,
-                     MergeReport* report) {
-  Merger merger(bracket, curve, levels, options);
+                     MergeReport* report, int threads) {
+  Merger merger(bracket, curve, levels, options, threads);
   Image out(merger.width(), merger.height(), merger.channels());
   merger.merge(0, merger.height(), out.pixels.data());
   if (report) *report = merger.report();

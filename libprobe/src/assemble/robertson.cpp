@@ -125,12 +125,12 @@ std::vector<double> solveChannel(const Bracket& bracket, const std::vector<std::
 }  // namespace
 
 ResponseCurve recoverResponseRobertson(const Bracket& bracket, const SensorLevels& levels,
-                                       const RobertsonOptions& options, ResponseReport* report) {
+                                       const RobertsonOptions& options, ResponseReport* report, int threads) {
   validateBracket(bracket);
   const auto start = std::chrono::steady_clock::now();
   const int codes = bracket.maxCode() + 1;
   const int knots = std::min(codes, 1024);
-  const std::vector<std::size_t> samples = selectSamples(bracket, levels, knots, 6, options.threads);
+  const std::vector<std::size_t> samples = selectSamples(bracket, levels, knots, 6, threads);
   if (samples.empty()) throw Error("no pixel is well exposed in two or more images of the bracket");
   const int channels = bracket.channels();
   ResponseCurve curve;
@@ -138,7 +138,7 @@ ResponseCurve recoverResponseRobertson(const Bracket& bracket, const SensorLevel
   curve.method = "robertson";
   curve.logExposure.resize(channels);
   std::vector<int> iterations(channels, 0);
-  detail::parallelFor(channels, options.threads, [&](int c) {
+  detail::parallelFor(channels, threads, [&](int c) {
     curve.logExposure[c] = solveChannel(bracket, samples, c, levels.black[c],
                                         levels.saturation[c], options, iterations[c]);
   });

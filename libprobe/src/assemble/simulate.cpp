@@ -192,7 +192,7 @@ void addFrame(SimulatedBracket& sim, CodeImage image, const SimulateOptions& opt
 }  // namespace detail
 
 SimulatedBracket simulateBracket(const Image& radiance, const CameraCurve& camera,
-                                 const SimulateOptions& options) {
+                                 const SimulateOptions& options, int threads) {
   detail::checkSimulateOptions(radiance, options);
   if (options.shake.active()) return detail::simulateShakenBracket(radiance, camera, options);
   SimulatedBracket result;
@@ -200,7 +200,7 @@ SimulatedBracket simulateBracket(const Image& radiance, const CameraCurve& camer
   // Frames in parallel: each has its own noise stream, so the result does not depend on the
   // thread count.
   std::vector<CodeImage> frames(options.stops.size());
-  detail::parallelFor(static_cast<int>(frames.size()), 0, [&](int j) {
+  detail::parallelFor(static_cast<int>(frames.size()), threads, [&](int j) {
     frames[j] = detail::photograph(radiance, camera, options, static_cast<std::size_t>(j), result.scale);
   });
   for (std::size_t j = 0; j < frames.size(); ++j) detail::addFrame(result, std::move(frames[j]), options, j);

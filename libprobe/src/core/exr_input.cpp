@@ -194,7 +194,9 @@ Attributes headerAttributes(const Imf::Header& header, bool tiled, bool mipmappe
 
 void useOpenExrThreads() {
   static std::once_flag threads;
-  std::call_once(threads, [] { Imf::setGlobalThreadCount(hardwareThreads()); });
+  std::call_once(threads, [] {
+    if (processThreads() < 0) Imf::setGlobalThreadCount(hardwareThreads());  // else already sized
+  });
 }
 
 bool hasExrSignature(const fs::path& path) { return exrVersion(path).has_value(); }

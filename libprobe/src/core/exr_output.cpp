@@ -19,6 +19,7 @@
 #include <string_view>
 
 #include "exr_input.h"
+#include "probe/core/parallel.h"
 
 namespace probe::detail {
 namespace {
@@ -174,12 +175,15 @@ Imf::Header headerFor(const oiio::Spec& spec) {
 }  // namespace
 
 void writeExr(const std::filesystem::path& file, const oiio::Spec& spec,
-              const std::function<const void*(int y0, int y1)>& rows) {
+              const std::function<const void*(int y0, int y1)>& rows, int threads) {
   if (spec.pixelType != PixelType::Half && spec.pixelType != PixelType::Float)
     throw std::invalid_argument("OpenEXR output is half or float");
   useOpenExrThreads();
   const Imf::Header header = headerFor(spec);
-  Imf::OutputFile out(file.c_str(), header);
+  // OpenEXR's count is of line buffers compressed at once on its pool; 0 compresses on the
+  // caller.
+  const int n = resolveThreads(threads);
+  Imf::OutputFile out(file.c_str(), header, n == 1 ? 0 : n);
   const Imf::PixelType type = spec.pixelType == PixelType::Half ? Imf::HALF : Imf::FLOAT;
   const std::size_t sample = spec.pixelType == PixelType::Half ? 2 : 4;
   const std::size_t xStride = sample * static_cast<std::size_t>(spec.channels);

@@ -375,7 +375,7 @@ CodeImage readCodeImage(const fs::path& path, const ReadLimits& limits, CodeStor
   return image;
 }
 
-WriteReport writeImage(const fs::path& path, const Image& image, const WriteOptions& options) {
+WriteReport writeImage(const fs::path& path, const Image& image, const WriteOptions& options, int threads) {
   if (image.empty() || image.width <= 0 || image.height <= 0 || image.channels <= 0)
     throw Error(path, "cannot write an empty image");
   if (image.pixels.size() != image.pixelCount() * static_cast<std::size_t>(image.channels))
@@ -383,11 +383,11 @@ WriteReport writeImage(const fs::path& path, const Image& image, const WriteOpti
   const std::size_t row = static_cast<std::size_t>(image.width) * image.channels;
   return writeImageRows(
       path, image, [&](int y0, int) { return image.pixels.data() + static_cast<std::size_t>(y0) * row; },
-      options);
+      options, threads);
 }
 
 WriteReport writeImageRows(const fs::path& path, const Image& image, const RowSource& rows,
-                           const WriteOptions& options) {
+                           const WriteOptions& options, int threads) {
   const OutputKind kind = outputKind(path);
   if (image.width <= 0 || image.height <= 0 || image.channels <= 0)
     throw Error(path, "cannot write an empty image");
@@ -463,7 +463,7 @@ WriteReport writeImageRows(const fs::path& path, const Image& image, const RowSo
   auto fillBand = [&](int y0, int y1, auto* buffer) {
     const float* band = rows(y0, y1);
     clampedRows.assign(static_cast<std::size_t>(y1 - y0), 0);
-    detail::parallelFor(y1 - y0, 0, [&](int i) {
+    detail::parallelFor(y1 - y0, threads, [&](int i) {
       const float* src = band + static_cast<std::size_t>(i) * inRow;
       if constexpr (std::is_same_v<std::remove_pointer_t<decltype(buffer)>, float>) {
         clampedRows[i] = fixRow(src, buffer + static_cast<std::size_t>(i) * outRow);
@@ -530,7 +530,7 @@ WriteReport writeImageRows(const fs::path& path, const Image& image, const RowSo
   // Straight through OpenEXR (exr_output.h): an EXR job never opens the OpenImageIO module.
   AtomicFile file(path);
   try {
-    detail::writeExr(file.tempPath(), spec, band);
+    detail::writeExr(file.tempPath(), spec, band, threads);
   } catch (const Error&) {
     throw;
   } catch (const std::exception& e) {

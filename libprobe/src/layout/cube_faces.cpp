@@ -44,7 +44,8 @@ Cubemap readCubeFaces(const std::string& pattern, const ReadLimits& limits) {
   return cube;
 }
 
-WriteReport writeCubeFaces(const std::string& pattern, const Cubemap& cube, const WriteOptions& options) {
+WriteReport writeCubeFaces(const std::string& pattern, const Cubemap& cube, const WriteOptions& options,
+                           int threads) {
   if (!isFacePattern(pattern)) throw Error(pattern, "a faces pattern needs {face} (e.g. sky_{face}.exr)");
   const fs::path first = facePath(pattern, CubeFace::PosX);
   const fs::path dir = first.parent_path().empty() ? fs::path(".") : first.parent_path();
@@ -65,7 +66,7 @@ WriteReport writeCubeFaces(const std::string& pattern, const Cubemap& cube, cons
     const fs::path target = facePath(pattern, f);
     const fs::path staged = staging / (std::string(cubeFaceName(f)) + "-" + target.filename().string());
     try {
-      report.clampedSamples += writeImage(staged, cube.face(f), options).clampedSamples;
+      report.clampedSamples += writeImage(staged, cube.face(f), options, threads).clampedSamples;
     } catch (const Error& e) {
       throw Error(target, e.problem());
     }

@@ -88,7 +88,6 @@ int chooseReference(const Bracket& bracket, const SensorLevels& levels);
 struct DeghostOptions {
   int reference = -1;  // index into the bracket; -1: chooseReference
   double k = kMotionSigmas;
-  int threads = 0;  // 0: one per hardware thread; the result does not depend on it
 };
 
 struct DeghostResult {
@@ -109,7 +108,8 @@ struct DeghostResult {
 
 // Throws probe::Error for a reference index outside the bracket, or a curve that does not
 // match the bracket.
+// threads: probe/core/parallel.h; the result does not depend on it.
 DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
-                           const SensorLevels& levels, const DeghostOptions& options = {});
+                           const SensorLevels& levels, const DeghostOptions& options = {}, int threads = 0);
 
 }  // namespace probe

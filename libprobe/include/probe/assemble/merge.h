@@ -26,7 +26,6 @@
 namespace probe {
 
 struct MergeOptions {
-  int threads = 0;  // 0: one per hardware thread; the result does not depend on it
   // Motion masks (deghost.h: detectMotion), one per image, each empty or one byte per pixel:
   // the image's merge weight is scaled by 1 - mask / 255, and at 255 the image counts as not
   // covering the pixel (Bracket::coverage), for the fallbacks too. Null: no masks.
@@ -53,8 +52,9 @@ struct MergeReport {
 class Merger {
  public:
   // Throws probe::Error as mergeExposures does (curve or masks that do not match the bracket).
+  // threads: merge()'s, over the rows (probe/core/parallel.h); the result does not depend on it.
   Merger(const Bracket& bracket, const ResponseCurve& curve, const SensorLevels& levels,
-         const MergeOptions& options = {});
+         const MergeOptions& options = {}, int threads = 0);
   ~Merger();
   Merger(const Merger&) = delete;
   Merger& operator=(const Merger&) = delete;
@@ -63,7 +63,7 @@ class Merger {
   int height() const noexcept;
   int channels() const noexcept;
   // Rows [y0, y1) into out, (y1 - y0) rows of width * channels floats, in parallel over the rows
-  // (MergeOptions::threads). Rows may come in any order; merge each once for report() to count it
+  // (on the constructor's threads). Rows may come in any order; merge each once for report() to count it
   // once.
   void merge(int y0, int y1, float* out);
   // The counts over the rows merged so far.
@@ -76,7 +76,7 @@ class Merger {
 
 Image mergeExposures(const Bracket& bracket, const ResponseCurve& curve,
                      const SensorLevels& levels, const MergeOptions& options = {},
-                     MergeReport* report = nullptr);
+                     MergeReport* report = nullptr, int threads = 0);
 
 // The merge weight of code z (0 at and beyond the levels), exposed for tests.
 double mergeWeight(const ResponseCurve& curve, const SensorLevels& levels, int channel, int z);

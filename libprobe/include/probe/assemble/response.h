@@ -63,7 +63,6 @@ struct DebevecOptions {
   double lambda = 300.0;
   // Most knots (degrees of freedom) per channel; fewer when the data holds fewer codes.
   int maxKnots = 256;
-  int threads = 0;  // 0: one per hardware thread; the result does not depend on it
   // Estimate the exposure ratios with the response (ResponseReport::refinedExposures): one
   // log-exposure offset per frame, the middle one the reference. The data fix the ratios up to
   // one common power (the exponential ambiguity); the nominal list sets that power.
@@ -99,18 +98,18 @@ struct ResponseReport {
   double seconds = 0;                 // wall time of the solve
 };
 
+// threads (here and below): probe/core/parallel.h; the result does not depend on it.
 ResponseCurve recoverResponseDebevec(const Bracket& bracket, const SensorLevels& levels,
                                      const DebevecOptions& options = {},
-                                     ResponseReport* report = nullptr);
+                                     ResponseReport* report = nullptr, int threads = 0);
 
 struct RobertsonOptions {
   int maxIterations = 30;
   double tolerance = 1e-4;
-  int threads = 0;
 };
 ResponseCurve recoverResponseRobertson(const Bracket& bracket, const SensorLevels& levels,
                                        const RobertsonOptions& options = {},
-                                       ResponseReport* report = nullptr);
+                                       ResponseReport* report = nullptr, int threads = 0);
 
 // Pixel samples for response recovery (indices into width*height), chosen deliberately:
 // flat regions first (smallest local range over the patch in every exposure), stratified so that every code the

@@ -78,8 +78,9 @@ struct SimulatedBracket {
   std::vector<Homography> truth;
 };
 
+// The frames on `threads` threads (probe/core/parallel.h); the result does not depend on it.
 SimulatedBracket simulateBracket(const Image& radiance, const CameraCurve& camera,
-                                 const SimulateOptions& options);
+                                 const SimulateOptions& options, int threads = 0);
 
 // Things that move while the bracket is shot (simulate_motion.cpp). Sizes are relative to the
 // frame; each object crosses the frame horizontally (wrapping around: lat-long images do),

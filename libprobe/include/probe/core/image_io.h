@@ -115,8 +115,9 @@ struct WriteReport {
 // Output format from the extension: .exr (half or float), .hdr (Radiance RGBE; 1 channel is
 // written as grey, a 4th channel is dropped), .png / .jpg / .jpeg (8-bit: encoded through
 // WriteOptions::ldrTransfer, else values 0..1 scaled by 255), .tif / .tiff (32-bit float).
+// threads: the conversion of the rows and OpenEXR's compression (probe/core/parallel.h).
 WriteReport writeImage(const std::filesystem::path& path, const Image& image,
-                       const WriteOptions& options = {});
+                       const WriteOptions& options = {}, int threads = 0);
 
 // writeImage for an image made band by band as it is written (`probe assemble` merges each band
 // of its output then: the whole float image is never held). `layout` gives the size, channels,
@@ -125,7 +126,7 @@ WriteReport writeImage(const std::filesystem::path& path, const Image& image,
 // is called top to bottom, a band at a time. What it throws propagates, and no output is left.
 using RowSource = std::function<const float*(int y0, int y1)>;
 WriteReport writeImageRows(const std::filesystem::path& path, const Image& layout,
-                           const RowSource& rows, const WriteOptions& options = {});
+                           const RowSource& rows, const WriteOptions& options = {}, int threads = 0);
 
 // Code values to .png, .tif/.tiff (8 or 16 bit) or .jpg (8 bit), exactly.
 void writeCodeImage(const std::filesystem::path& path, const CodeImage& image,

@@ -10,8 +10,11 @@
 //    chunks too, so nesting never waits on a worker that is not there.
 //  - An exception thrown by a chunk stops that chunk; the one of the lowest failing chunk is
 //    rethrown in the caller once every chunk has ended.
-// OpenEXR decodes on its own global pool (ImfThreading.h); probe sizes it once, on the first
-// read, to hardwareThreads().
+// OpenEXR decodes and encodes on its own global pool (ImfThreading.h) and OpenCV runs its own
+// parallel loops; both are process-wide, so they cannot follow a call's count. By default
+// OpenEXR's pool gets hardwareThreads() threads on the first EXR read or write and OpenCV keeps
+// its own default; a program that runs one job at a time (the probe command) gives them its
+// count with setProcessThreads.
 #pragma once
 
 namespace probe {
@@ -22,5 +25,14 @@ int hardwareThreads();
 // The number of threads a call with `threads` runs on: 0 -> hardwareThreads(), else threads
 // (negative counts are taken as 1).
 int resolveThreads(int threads);
+
+// The process-wide pools of the libraries probe calls (OpenCV's parallel loops, OpenEXR's codec
+// pool) sized for `threads` threads in all (0: one per hardware thread; 1: none beside the
+// caller, so a job with --threads 1 runs on one thread). Before the first EXR read or write it
+// also stops probe from sizing OpenEXR's pool itself. Not for a program that runs calls with
+// different counts side by side: the last count set wins for all of them.
+void setProcessThreads(int threads);
+// The count setProcessThreads was given; -1 where it was not called.
+int processThreads();
 
 }  // namespace probe
