@@ -71,15 +71,9 @@ ImageBasedLighting makeLdrLighting(const std::vector<Cubemap>& mips, float stops
 }
 
 PreparedEnvironment prepareEnvironment(const std::string& path, const EnvironmentOptions& options) {
-  ProbeLoadOptions load;
-  load.format = options.from;
-  load.threads = options.threads;
-  load.transfer = options.transfer;
-  load.ball = options.ball;
-  load.ballDistance = options.ballDistance;
-  load.ballReflectance = options.ballReflectance;
-  LoadedProbe probe = loadProbe(path, load);
-  if (probe.ballModel.empty() && (options.ballDistance || options.ballReflectance))
+  const int threads = options.load.threads;
+  LoadedProbe probe = loadProbe(path, options.load);
+  if (probe.ballModel.empty() && (options.load.ballDistance || options.load.ballReflectance))
     throw Error(path, "is a " + probe.describe() + "; --ball-distance and --ball-reflectance are for mirror balls");
   PreparedEnvironment out;
   out.transfer = probe.transfer;
@@ -93,15 +87,15 @@ PreparedEnvironment prepareEnvironment(const std::string& path, const Environmen
     cube = std::move(*faces);
   } else {
     ConvertOptions convert;
-    convert.threads = options.threads;
+    convert.threads = threads;
     cube = convertToCubemap(probe.environment(), size, convert);
   }
-  out.mips = cubemapMipChain(cube, options.threads);
+  out.mips = cubemapMipChain(cube, threads);
   out.meteredStops = display::meterEnvironment(out.mips);
   out.histogram = display::luminanceHistogram(out.cube());
-  if (options.lighting) out.lighting = makeLighting(out.mips, options.threads);
+  if (options.lighting) out.lighting = makeLighting(out.mips, threads);
   if (options.lighting && options.ldrLighting)
-    out.ldrLighting = makeLdrLighting(out.mips, out.meteredStops, options.threads);
+    out.ldrLighting = makeLdrLighting(out.mips, out.meteredStops, threads);
   return out;
 }
 

@@ -46,14 +46,11 @@ Cubemap ldrTwin(const Cubemap& cube, float stops);
 ImageBasedLighting makeLdrLighting(const std::vector<Cubemap>& mips, float stops, int threads = 0);
 
 struct EnvironmentOptions {
-  std::optional<ProbeFormat> from;  // nothing: detected
+  // How the file is read (its layout, limits, transfer, a mirror ball's circle, camera and
+  // reflectance) and the thread count of the whole preparation: probe::loadProbe's options.
+  ProbeLoadOptions load;
   int faceSize = 0;                 // 0: the source's own resolution (probe::defaultFaceSize)
   int maxFaceSize = 2048;           // cap for the automatic size (GPU memory; 2048 = 200 MB RGBA16F)
-  int threads = 0;
-  std::optional<TransferSpec> transfer;  // integer files' codes; nothing: probe::defaultTransfer
-  // A mirror ball's circle, camera and reflectance (probe::ProbeLoadOptions' rules).
-  std::optional<Circle> ball;
-  std::optional<double> ballDistance, ballReflectance;
   bool lighting = false;     // make PreparedEnvironment::lighting (the pbr and chrome-grey materials)
   bool ldrLighting = false;  // and ldrLighting, from the 8-bit twin (their split screen)
 };

@@ -21,6 +21,7 @@
 #include <thread>
 
 #include "preview/controls.h"
+#include "preview/loader.h"
 #include "preview/script.h"
 #include "preview/gl/headless_context.h"
 #include "preview/mesh.h"
@@ -95,11 +96,7 @@ struct Viewer {
   double lastX = 0, lastY = 0;
   bool cursorSeen = false;  // the cursor callback has been called (the cursor is in the window)
   int exitCode = 0;
-  std::vector<std::thread> workers;
-
-  ~Viewer() {
-    for (std::thread& t : workers) t.join();
-  }
+  Loader loader;  // last: joined first, before the state its jobs' futures feed
   explicit Viewer(const ViewerOptions& options)
       : o(options),
         controls(static_cast<int>(options.probes.size()), static_cast<int>(options.meshes.size()),
@@ -138,19 +135,11 @@ struct Viewer {
     return s;
   }
 
-  // `work` on a worker thread of its own: its result, or what it threw, through the future.
+  // `work` on the loader's one worker, after the jobs queued before it: its result, or what it
+  // threw, through the future.
   template <class Work>
   auto onWorker(Work work) -> std::future<decltype(work())> {
-    auto promise = std::make_shared<std::promise<decltype(work())>>();
-    auto future = promise->get_future();
-    workers.emplace_back([promise, work = std::move(work)]() mutable {
-      try {
-        promise->set_value(work());
-      } catch (...) {
-        promise->set_exception(std::current_exception());
-      }
-    });
-    return future;
+    return loader.submit(std::move(work));
   }
 
   std::future<PreparedEnvironment> loadProbeFile(const std::string& file) {
@@ -193,8 +182,8 @@ struct Viewer {
   }
 
   // Files dropped on the window: each image (or KTX2) is a probe, anything else a mesh (Assimp's
-  // formats). Each loads on a worker of its own and is shown as soon as it is ready; one that
-  // fails is reported as a failed probe or mesh is.
+  // formats). Each loads on the loader, in the order dropped, and is shown as soon as it is
+  // ready; one that fails is reported as a failed probe or mesh is.
   void drop(const std::vector<std::string>& files) {
     static const std::vector<std::string> kImages = {".exr", ".hdr", ".pic", ".png", ".jpg", ".jpeg", ".tif",
                                                      ".tiff", ".ppm", ".pfm", ".ktx2"};
@@ -221,34 +210,17 @@ struct Viewer {
   }
 
   void startLoading() {
-    // One worker at a time per kind, in order: the first probe and mesh come first.
+    // On the loader in order, probes and meshes taking turns: the first probe and the first mesh
+    // come first.
     probes.resize(o.probes.size());
     lighting.resize(o.probes.size());
     reloads.resize(o.probes.size());
     for (const std::string& p : o.probes) stamps.push_back(stampOf(p));
     meshes.resize(o.meshes.size());
-    auto loadProbes = std::make_shared<std::vector<std::promise<PreparedEnvironment>>>(o.probes.size());
-    for (std::size_t i = 0; i < o.probes.size(); ++i) probes[i].future = (*loadProbes)[i].get_future();
-    workers.emplace_back([loadProbes, paths = o.probes, env = o.environment] {
-      for (std::size_t i = 0; i < paths.size(); ++i) {
-        try {
-          (*loadProbes)[i].set_value(prepareEnvironment(paths[i], env));
-        } catch (...) {
-          (*loadProbes)[i].set_exception(std::current_exception());
-        }
-      }
-    });
-    auto loadMeshes = std::make_shared<std::vector<std::promise<MeshData>>>(o.meshes.size());
-    for (std::size_t i = 0; i < o.meshes.size(); ++i) meshes[i].future = (*loadMeshes)[i].get_future();
-    workers.emplace_back([loadMeshes, names = o.meshes] {
-      for (std::size_t i = 0; i < names.size(); ++i) {
-        try {
-          (*loadMeshes)[i].set_value(meshByName(names[i]));
-        } catch (...) {
-          (*loadMeshes)[i].set_exception(std::current_exception());
-        }
-      }
-    });
+    for (std::size_t i = 0; i < std::max(o.probes.size(), o.meshes.size()); ++i) {
+      if (i < o.probes.size()) probes[i].future = loadProbeFile(o.probes[i]);
+      if (i < o.meshes.size()) meshes[i].future = onWorker([name = o.meshes[i]] { return meshByName(name); });
+    }
   }
 
   // A file that fails to load is one line on stderr and a non-zero exit code. The window closes
@@ -272,7 +244,7 @@ struct Viewer {
     Loading<LightingPair>& l = lighting[i];
     if (l.pending() || l.value || l.failed || !probes[i].value) return;
     const PreparedEnvironment* env = &*probes[i].value;
-    const int threads = o.environment.threads;
+    const int threads = o.environment.load.threads;
     l.future = onWorker([env, threads] {
       LightingPair pair;
       pair.hdr = makeLighting(env->mips, threads);

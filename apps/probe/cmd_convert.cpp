@@ -49,8 +49,7 @@ struct ConvertCliOptions {
 std::optional<ProbeFormat> formatOption(const std::string& option, const std::string& name) {
   if (name.empty() || name == "auto") return std::nullopt;
   if (auto format = parseProbeFormat(name)) return format;
-  throw Error(option + " " + name +
-              ": use latlong, angular, mirrorball, vcross, hcross, cube, hstrip, faces or ktx2");
+  throw Error(option + " " + name + ": use " + probeFormatChoices());
 }
 
 int runViews(const ConvertCliOptions& o, const ProbeLoadOptions& load, const ProbeSaveOptions& save,

@@ -1,6 +1,6 @@
-// The options of a command that reads one probe of any layout and computes from it (prefilter,
-// sh): --from, the read limits, --input-transfer and the mirror ball's --ball options, and the
-// load itself (one line for a bad file, ball options refused for other layouts).
+// The options of every command that reads one probe of any layout (prefilter, sh, render,
+// preview): --from, the read limits, --input-transfer and the mirror ball's --ball options, and
+// the load itself (one line for a bad file, ball options refused for other layouts).
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -33,8 +33,7 @@ struct ProbeInputOption {
     ProbeLoadOptions load;
     if (from != "auto") {
       load.format = parseProbeFormat(from);
-      if (!load.format)
-        throw Error("--from " + from + ": use latlong, angular, mirrorball, vcross, hcross, cube, hstrip, faces or ktx2");
+      if (!load.format) throw Error("--from " + from + ": use " + probeFormatChoices());
     }
     load.limits = read.limits();
     load.threads = threads;

@@ -15,8 +15,7 @@
 #include "preview/renderer.h"
 #include "probe/core/error.h"
 #include "probe/layout/probe_file.h"
-#include "ball_option.h"
-#include "transfer_option.h"
+#include "probe_input_option.h"
 
 namespace probe::cli {
 
@@ -71,10 +70,8 @@ struct ViewOptions {
   std::string ocioConfig;
   std::string ocioDisplay;
   std::string ocioView;
-  std::string from = "auto";
+  ProbeInputOption input;  // --from, the read limits, --input-transfer, the ball's options
   int faceSize = 0;
-  InputTransferOption transfer;
-  BallOption ball;
 
   void add(CLI::App& cmd) {
     cmd.add_option("--mesh", mesh, "sphere, torus, or a mesh file (OBJ, glTF/GLB, ... via Assimp)")
@@ -137,10 +134,8 @@ struct ViewOptions {
     cmd.add_option("--ocio-config", ocioConfig, "OpenColorIO config for --tonemap ocio (default: $OCIO)");
     cmd.add_option("--display", ocioDisplay, "OCIO display (default: the config's)");
     cmd.add_option("--view", ocioView, "OCIO view (default: the display's)");
-    cmd.add_option("--from", from, "the probe's layout (default: detected)")->capture_default_str();
+    input.add(cmd);
     cmd.add_option("--face-size", faceSize, "cube map face size (default: what the probe can fill, at most 2048)");
-    transfer.add(cmd);
-    ball.add(cmd, false);
   }
 
   // Splitting the option text is done here so that both commands word errors the same way.
@@ -246,19 +241,9 @@ struct ViewOptions {
 
   preview::EnvironmentOptions environment() const {
     preview::EnvironmentOptions e;
-    if (from != "auto") {
-      e.from = parseProbeFormat(from);
-      if (!e.from)
-        throw Error("--from " + from + ": use latlong, angular, mirrorball, vcross, hcross, cube, hstrip, faces or ktx2");
-    }
+    e.load = input.options(0);
     if (faceSize < 0) throw Error("--face-size must be above 0");
     e.faceSize = faceSize;
-    e.transfer = transfer.spec();
-    ProbeLoadOptions load;
-    ball.apply(load);
-    e.ball = load.ball;
-    e.ballDistance = load.ballDistance;
-    e.ballReflectance = load.ballReflectance;
     return e;
   }
 

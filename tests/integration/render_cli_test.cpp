@@ -390,7 +390,19 @@ TEST(RenderCli, BadInputGetsOneLineAndNoOutput) {
   expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--tonemap", "ocio", "--ocio-config",
                                (dir / "none.ocio").string()}),
                      "none.ocio");
+  // The read limits every reading command takes (issue 27): a probe over them is refused by name.
+  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--max-pixels", "1000"}), "sunset.exr");
+  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--max-memory", "1K"}), "sunset.exr");
+  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--from", "globe"}),
+                     "latlong, angular, mirrorball, vcross, hcross, cube, hstrip, faces or ktx2");
   EXPECT_FALSE(fs::exists(out));
+  // And preview: the only probe refused, the window closes with that one line.
+  std::vector<std::string> bounded = {"timeout", "60"};
+  for (const std::string& a : xvfb(dir)) bounded.push_back(a);
+  expectOneErrorLine(runProbe({"preview", kSunset, "--hidden", "--size", "160x100", "--frames", "2", "--max-pixels",
+                               "1000"},
+                              bounded),
+                     "sunset.exr");
 }
 
 TEST(PreviewCli, SyntheticKeyPressesChangeTheValues) {

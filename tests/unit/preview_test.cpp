@@ -1,13 +1,20 @@
 // The previewer's pieces that need no GL: shader preprocessing and log rewriting, the controls,
-// the orbit camera.
+// the orbit camera, the loader.
 #define GLFW_INCLUDE_NONE  // key codes only; GL comes from epoxy
 #include <GLFW/glfw3.h>
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
 
 #include "preview/camera.h"
 #include "preview/controls.h"
+#include "preview/loader.h"
 #include "preview/gl/program.h"
 #include "probe/core/error.h"
 
@@ -115,6 +122,45 @@ TEST(OrbitCamera, LooksAtTheOriginAlongMinusZByDefault) {
   EXPECT_NEAR(glm::dot(viaMatrix, corner), 1.0f, 1e-5f);
   cam.yawDegrees = 90;
   EXPECT_NEAR(cam.eye().x, 3.0f, 1e-5f);  // positive yaw moves the camera towards +X
+}
+
+// The previewer's loader holds one worker however many jobs come (a long --watch session, files
+// dropped one after another): the jobs run in order on one thread that is not the caller's, each
+// result or error through its future, and the jobs still queued when it is destroyed run first.
+TEST(Loader, OneWorkerRunsTheJobsInOrder) {
+  std::atomic<int> finished{0};
+  std::vector<std::future<int>> results;
+  std::mutex mutex;
+  std::set<std::thread::id> ids;
+  std::vector<int> order;
+  {
+    Loader loader;
+    EXPECT_EQ(loader.threadsStarted(), 0);
+    for (int i = 0; i < 200; ++i)
+      results.push_back(loader.submit([&, i] {
+        {
+          const std::lock_guard<std::mutex> lock(mutex);
+          ids.insert(std::this_thread::get_id());
+          order.push_back(i);
+        }
+        ++finished;
+        if (i % 50 == 7) throw Error("job " + std::to_string(i) + " failed");
+        return i * i;
+      }));
+    EXPECT_EQ(results[3].get(), 9);
+    EXPECT_EQ(loader.threadsStarted(), 1);
+  }
+  EXPECT_EQ(finished.load(), 200) << "the queued jobs run before the loader is gone";
+  ASSERT_EQ(ids.size(), 1u);
+  EXPECT_NE(*ids.begin(), std::this_thread::get_id());
+  for (int i = 0; i < 200; ++i) {
+    EXPECT_EQ(order[static_cast<std::size_t>(i)], i);
+    if (i % 50 == 7) {
+      EXPECT_THROW(results[static_cast<std::size_t>(i)].get(), Error) << i;
+    } else if (i != 3) {
+      EXPECT_EQ(results[static_cast<std::size_t>(i)].get(), i * i);
+    }
+  }
 }
 
 }  // namespace

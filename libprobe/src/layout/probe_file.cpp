@@ -132,6 +132,16 @@ std::string probeFormatName(ProbeFormat format) {
   return format == ProbeFormat::Faces ? "faces" : "ktx2";
 }
 
+std::string probeFormatChoices() {
+  constexpr ProbeFormat kAll[] = {ProbeFormat::LatLong, ProbeFormat::Angular, ProbeFormat::MirrorBall,
+                                  ProbeFormat::VCross,  ProbeFormat::HCross,  ProbeFormat::Cube,
+                                  ProbeFormat::HStrip,  ProbeFormat::Faces,   ProbeFormat::Ktx2};
+  std::string text;
+  const std::size_t n = std::size(kAll);
+  for (std::size_t i = 0; i < n; ++i) text += (i == 0 ? "" : i + 1 == n ? " or " : ", ") + probeFormatName(kAll[i]);
+  return text;
+}
+
 Environment LoadedProbe::environment() const {
   Environment env = std::visit(
       Overloaded{[](const LayoutImageProbe& probe) { return Environment(probe.image, probe.geometry); },
@@ -381,7 +391,7 @@ SavedProbe saveProbe(const LoadedProbe& probe, const std::string& output, const 
       saved.clampedSamples = writeKtx2(output, cube, ktx).clampedSamples;
       saved.levels = options.mipmaps ? static_cast<int>(std::floor(std::log2(face))) + 1 : 1;
     } else {
-      saved.clampedSamples = writeCubeFaces(output, cube, write).clampedSamples;
+      saved.clampedSamples = writeCubeFaces(output, cube, write, options.convert.threads).clampedSamples;
     }
     return saved;
   }
@@ -398,7 +408,7 @@ SavedProbe saveProbe(const LoadedProbe& probe, const std::string& output, const 
   }
   saved.width = image.width;
   saved.height = image.height;
-  saved.clampedSamples = writeImage(output, image, write).clampedSamples;
+  saved.clampedSamples = writeImage(output, image, write, options.convert.threads).clampedSamples;
   return saved;
 }
 

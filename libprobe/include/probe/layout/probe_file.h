@@ -29,6 +29,8 @@ ProbeFormat formatOf(Layout layout);
 // when unknown.
 std::optional<ProbeFormat> parseProbeFormat(std::string_view name);
 std::string probeFormatName(ProbeFormat format);
+// Every format's name, for messages: "latlong, angular, ..., faces or ktx2".
+std::string probeFormatChoices();
 
 // A path's extension, lowercased, with its dot (".exr"): what decides a file's kind.
 std::string lowerExtension(const std::filesystem::path& path);
