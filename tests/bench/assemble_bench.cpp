@@ -17,6 +17,7 @@
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/photo.hpp>
+#include <span>
 #include <string>
 #include <thread>
 #include <vector>
@@ -89,7 +90,7 @@ struct RadianceError {
 
 // |E - E_true| / E_true after one scale per channel (the median ratio), over pixels some
 // exposure measures (noise-free irradiance within 0.005 .. 0.95 in every channel).
-RadianceError radianceError(const std::vector<float>& e, int channels, const Image& truth,
+RadianceError radianceError(std::span<const float> e, int channels, const Image& truth,
                             const std::vector<std::uint8_t>& measured) {
   RadianceError out;
   std::vector<double> errors;
@@ -531,7 +532,8 @@ void jpegClipping(const fs::path& data) {
   cv::createCalibrateDebevec()->process(images, response, times);
   cv::createMergeDebevec()->process(images, hdr, times, response);
   Image cv(bracket.width(), bracket.height(), 3);
-  cv.pixels = fromOpenCv(hdr);
+  const std::vector<float> merged = fromOpenCv(hdr);
+  cv.pixels.assign(merged.begin(), merged.end());
   const test::ClippedLampStats peer = test::clippedLampStats(bracket, cv);
   std::printf("| | pixels with 2+ clipped channels | spread median | spread 90th | pixels clipped and measured | "
               "measured above a clipped one |\n|---|---:|---:|---:|---:|---:|\n");

@@ -11,7 +11,8 @@
 //     (max and RMS, degrees) at 3, 5 and 10 ball diameters, perspective (--ball-distance) against
 //     orthographic, and the unwrap's time beside the orthographic one.
 //  2. The end-to-end job: a 4096 x 2048 lat-long .hdr to a 1024 RGBA16F KTX2 cube map (decode,
-//     convert, encode), probe with all cores and with one, against the reference.
+//     convert, encode), probe with all cores and with one, against the reference: in this
+//     process, then as whole processes (`probe convert`, the reference as this program again).
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
 #include <opencv2/core.hpp>
@@ -27,6 +28,7 @@
 #include <vector>
 
 #include "bench_common.h"
+#include "process.h"
 #include "probe/core/image_io.h"
 #include "probe/layout/convert.h"
 #include "probe/layout/ktx2.h"
@@ -204,6 +206,37 @@ Row runConversion(const Case& c, Layout to, int runs) {
   return row;
 }
 
+// The reference job: cv::imread, maps built per face, cv::remap (bilinear, wrapping), the same
+// KTX2 writer. Run in the bench's process, and as a process of its own (--reference-job).
+void remapReference(const fs::path& hdr, const fs::path& ref) {
+  const cv::Mat source = cv::imread(hdr.string(), cv::IMREAD_UNCHANGED);  // BGR float
+  cv::Mat rgb;
+  cv::cvtColor(source, rgb, cv::COLOR_BGR2RGB);
+  const LayoutGeometry src = LayoutGeometry::of(Layout::LatLong, rgb.cols, rgb.rows);
+  Cubemap cube(1024, 4);
+  for (int f = 0; f < 6; ++f) {
+    cv::Mat mx(1024, 1024, CV_32F), my(1024, 1024, CV_32F), out;
+    for (int y = 0; y < 1024; ++y)
+      for (int x = 0; x < 1024; ++x) {
+        const Vec3 d = cubeDirection(static_cast<CubeFace>(f), (x + 0.5) / 1024, (y + 0.5) / 1024);
+        const auto p = directionToPixel(src, d);
+        mx.at<float>(y, x) = static_cast<float>(p[0] - 0.5);
+        my.at<float>(y, x) = static_cast<float>(p[1] - 0.5);
+      }
+    cv::remap(rgb, out, mx, my, cv::INTER_LINEAR, cv::BORDER_WRAP);
+    float* o = cube.faces[f].pixels.data();
+    for (int y = 0; y < 1024; ++y)
+      for (int x = 0; x < 1024; ++x, o += 4) {
+        const cv::Vec3f v = out.at<cv::Vec3f>(y, x);
+        o[0] = v[0];
+        o[1] = v[1];
+        o[2] = v[2];
+        o[3] = 1;
+      }
+  }
+  writeKtx2(ref, cube);
+}
+
 // The end-to-end job: .hdr lat-long to a 1024 RGBA16F KTX2.
 void endToEnd(const fs::path& hdr, int runs) {
   const fs::path dir = hdr.parent_path();
@@ -217,34 +250,7 @@ void endToEnd(const fs::path& hdr, int runs) {
     save.convert.threads = threads;
     saveProbe(probe, ours.string(), save);
   };
-  auto referenceJob = [&] {
-    const cv::Mat source = cv::imread(hdr.string(), cv::IMREAD_UNCHANGED);  // BGR float
-    cv::Mat rgb;
-    cv::cvtColor(source, rgb, cv::COLOR_BGR2RGB);
-    const LayoutGeometry src = LayoutGeometry::of(Layout::LatLong, rgb.cols, rgb.rows);
-    Cubemap cube(1024, 4);
-    for (int f = 0; f < 6; ++f) {
-      cv::Mat mx(1024, 1024, CV_32F), my(1024, 1024, CV_32F), out;
-      for (int y = 0; y < 1024; ++y)
-        for (int x = 0; x < 1024; ++x) {
-          const Vec3 d = cubeDirection(static_cast<CubeFace>(f), (x + 0.5) / 1024, (y + 0.5) / 1024);
-          const auto p = directionToPixel(src, d);
-          mx.at<float>(y, x) = static_cast<float>(p[0] - 0.5);
-          my.at<float>(y, x) = static_cast<float>(p[1] - 0.5);
-        }
-      cv::remap(rgb, out, mx, my, cv::INTER_LINEAR, cv::BORDER_WRAP);
-      float* o = cube.faces[f].pixels.data();
-      for (int y = 0; y < 1024; ++y)
-        for (int x = 0; x < 1024; ++x, o += 4) {
-          const cv::Vec3f v = out.at<cv::Vec3f>(y, x);
-          o[0] = v[0];
-          o[1] = v[1];
-          o[2] = v[2];
-          o[3] = 1;
-        }
-    }
-    writeKtx2(ref, cube);
-  };
+  auto referenceJob = [&] { remapReference(hdr, ref); };
   std::vector<double> a, b, one;
   probeJob(0);
   referenceJob();
@@ -267,6 +273,38 @@ void endToEnd(const fs::path& hdr, int runs) {
   std::printf("| probe, 1 thread | %.0f | %.2fx faster | %.2f of it |\n", m1, mb / m1, m1 / 1440);
   std::printf("| cv::remap reference (imread, maps, remap, same KTX2 writer) | %.0f | 1 | %.2f of it |\n", mb, mb / 1440);
   std::printf("(%d runs each, interleaved; medians)\n", runs);
+}
+
+// The same job as whole processes (a user pays start-up, decode and write; issue 27's 4K
+// regression hid in the start-up and the first touches of memory): `probe convert` with all cores
+// and with one thread, and the reference as a process of its own (this bench again,
+// --reference-job). Runs alternating after a warm-up round; medians.
+void endToEndProcesses(const fs::path& hdr, int runs, const std::string& self) {
+  const fs::path dir = hdr.parent_path();
+  const std::string ours = (dir / "ours_process.ktx2").string(), ref = (dir / "ref_process.ktx2").string();
+  std::vector<double> a, one, b;
+  for (int r = 0; r <= runs; ++r) {
+    const ProcessRun pa = probeProcess({"convert", hdr.string(), "--size", "1024", "-o", ours});
+    const ProcessRun pb = programProcess(self, {"--reference-job", hdr.string(), ref});
+    const ProcessRun p1 = probeProcess({"convert", hdr.string(), "--size", "1024", "--threads", "1", "-o", ours});
+    if (pa.status || pb.status || p1.status) {
+      std::printf("(a run failed: %d %d %d)\n", pa.status, pb.status, p1.status);
+      return;
+    }
+    if (r == 0) continue;
+    a.push_back(pa.seconds * 1e3);
+    b.push_back(pb.seconds * 1e3);
+    one.push_back(p1.seconds * 1e3);
+  }
+  const double ma = median(a), mb = median(b), m1 = median(one);
+  std::printf("\n| whole processes: 4096x2048 .hdr -> 1024 RGBA16F KTX2 | median ms | vs reference |\n");
+  std::printf("|---|---:|---:|\n");
+  std::printf("| probe convert, all cores | %.0f | %.2fx faster |\n", ma, mb / ma);
+  std::printf("| probe convert --threads 1 | %.0f | %.2fx faster |\n", m1, mb / m1);
+  std::printf("| cv::remap reference as a program (imread, maps, remap, same KTX2 writer) | %.0f | 1 |\n", mb);
+  std::printf("(%d runs each after a warm-up round, alternating; medians; issue 27's bar: at least 3x the "
+              "reference, all cores)\n",
+              runs);
 }
 
 }  // namespace
@@ -338,6 +376,10 @@ void ballCamera(int runs) {
 int main(int argc, char** argv) {
   using namespace probe;
   using namespace probe::bench;
+  if (argc == 4 && std::string(argv[1]) == "--reference-job") {  // the whole-process table's peer
+    remapReference(argv[2], argv[3]);
+    return 0;
+  }
   fs::path data = test::sharedData();
   int runs = 5;
   bool quick = false, e2eOnly = false, ballOnly = false;
@@ -411,6 +453,7 @@ int main(int argc, char** argv) {
     const fs::path hdr = dir.path() / "sunset_4096.hdr";
     writeImage(hdr, upsample(clampedCopy(latlongs[5]), 4096));
     endToEnd(hdr, runs);
+    endToEndProcesses(hdr, runs, fs::canonical("/proc/self/exe").string());
   }
   return 0;
 }

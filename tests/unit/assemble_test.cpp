@@ -584,7 +584,7 @@ TEST(Merger, BandsInAnyOrderAreTheWholeMerge) {
   ASSERT_EQ(merger.width(), w);
   ASSERT_EQ(merger.height(), h);
   ASSERT_EQ(merger.channels(), 3);
-  std::vector<float> pixels(full.pixels.size(), -1.0f);
+  PixelBuffer pixels(full.pixels.size(), -1.0f);
   const std::size_t row = static_cast<std::size_t>(w) * 3;
   // Three bands out of order, of heights that divide nothing.
   for (auto [y0, y1] : {std::pair{h - 37, h}, std::pair{0, 51}, std::pair{51, h - 37}})

@@ -1,6 +1,10 @@
 // Error, Attributes, ExposureInfo and the image containers.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <string>
+#include <vector>
+
 #include "probe/core/attributes.h"
 #include "probe/core/error.h"
 #include "probe/core/exposure.h"
@@ -85,6 +89,32 @@ TEST(ImageContainers, SizesLayoutAndDefaultNames) {
   EXPECT_EQ(CodeImage(1, 1, 1, 8).maxCode(), 255);
   EXPECT_EQ(defaultChannelNames(1), std::vector<std::string>{"Y"});
   EXPECT_EQ(defaultChannelNames(6).back(), "C5");
+}
+
+// An Image's buffer does not clear on resize (PixelBuffer: a decoder or a resampler is about to
+// write it), but an Image made with the constructor is zero-filled whatever memory it reuses, and
+// filling stays explicit: resize(n, v) and assign write v.
+TEST(ImageContainers, TheConstructorZeroFillsAndResizeDoesNot) {
+  for (int round = 0; round < 8; ++round) {
+    {
+      Image used(512, 512, 3);  // 3 MB: below the huge-page advice, reused by the allocator
+      std::fill(used.pixels.begin(), used.pixels.end(), 7.0f);
+    }
+    const Image fresh(512, 512, 3);
+    ASSERT_EQ(fresh.pixels.size(), 512u * 512u * 3u);
+    EXPECT_EQ(std::count(fresh.pixels.begin(), fresh.pixels.end(), 0.0f), static_cast<long>(fresh.pixels.size()))
+        << "round " << round;
+  }
+  const Image blank = Image::uninitialised(4, 3, 2);
+  EXPECT_EQ(blank.pixels.size(), 24u);
+  EXPECT_EQ(blank.width, 4);
+  EXPECT_EQ(blank.height, 3);
+  EXPECT_EQ(blank.channelNames, (std::vector<std::string>{"Y", "A"}));
+  PixelBuffer filled;
+  filled.resize(10, 2.5f);
+  EXPECT_EQ(std::count(filled.begin(), filled.end(), 2.5f), 10);
+  filled.assign(4, -1.0f);
+  EXPECT_EQ(std::count(filled.begin(), filled.end(), -1.0f), 4);
 }
 
 }  // namespace

@@ -57,7 +57,7 @@ void expectParity(const fs::path& file) {
   // that claim more than a real read's limits allow (refused before decoding there).
   const double samples = static_cast<double>(b.width) * b.height * b.channels;
   if (samples > 1 << 26) return;
-  std::vector<float> mine;
+  PixelBuffer mine;
   std::string myError;
   try {
     direct->readPixels(mine);

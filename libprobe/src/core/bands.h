@@ -17,9 +17,10 @@ inline int bandRows(std::size_t rowBytes, int unit, int height) {
 
 // Band [y0, y1) of an image of `rowSamples` samples a row: `v` grown to hold rows up to y1 within
 // capacity reserved once for the whole image (reserved pages cost no memory until written, so
-// memory follows the decoded rows), and where row y0 goes.
-template <typename T>
-T* growBand(std::vector<T>& v, std::size_t rowSamples, long y0, long y1) {
+// memory follows the decoded rows), and where row y0 goes. An Image's PixelBuffer grows
+// uninitialised: the decoder writes every sample of the band.
+template <typename T, typename A>
+T* growBand(std::vector<T, A>& v, std::size_t rowSamples, long y0, long y1) {
   v.resize(rowSamples * static_cast<std::size_t>(y1));
   return v.data() + rowSamples * static_cast<std::size_t>(y0);
 }

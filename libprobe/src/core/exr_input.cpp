@@ -264,7 +264,7 @@ std::optional<ExrInput> ExrInput::open(const fs::path& path) {
   }
 }
 
-void ExrInput::readPixels(std::vector<float>& pixels) {
+void ExrInput::readPixels(PixelBuffer& pixels) {
   try {
     const Imath::Box2i window = file_->header().dataWindow();
     const long width = spec_.width, height = spec_.height;

@@ -63,7 +63,7 @@ class ExrInput {
 
   // All pixels as float, channels in spec order, band by band into `pixels` (grown as rows
   // decode). Throws probe::Error on decoding errors.
-  void readPixels(std::vector<float>& pixels);
+  void readPixels(PixelBuffer& pixels);
 
  private:
   ExrInput() = default;

@@ -1,5 +1,7 @@
 #include "probe/core/image.h"
 
+#include <algorithm>
+
 #include <cassert>
 
 #include "bulk_memory.h"
@@ -19,13 +21,19 @@ std::vector<std::string> defaultChannelNames(int channels) {
   return names;
 }
 
-Image::Image(int w, int h, int c)
-    : width(w),
-      height(h),
-      channels(c),
-      channelNames(defaultChannelNames(c)) {
+Image::Image(int w, int h, int c) : Image(uninitialised(w, h, c)) {
+  std::fill(pixels.begin(), pixels.end(), 0.0f);
+}
+
+Image Image::uninitialised(int w, int h, int c) {
   assert(w >= 0 && h >= 0 && c >= 0);
-  detail::resizeBulk(pixels, static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * c);
+  Image image;
+  image.width = w;
+  image.height = h;
+  image.channels = c;
+  image.channelNames = defaultChannelNames(c);
+  detail::resizeBulk(image.pixels, static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * c);
+  return image;
 }
 
 CodeImage::CodeImage(int w, int h, int c, int bits)

@@ -159,11 +159,11 @@ std::optional<Image> sameLayoutCopy(const Environment& env, const LayoutGeometry
   checkSource(env);
   const Image& in = layoutImage->image.get();
   const int c = in.channels;
-  Image rgb(in.width, in.height, 3);
+  Image rgb = Image::uninitialised(in.width, in.height, 3);  // every sample written below
   for (std::size_t i = 0; i < in.pixelCount(); ++i)
     for (int k = 0; k < 3; ++k) rgb.pixels[i * 3 + k] = in.pixels[i * c + (c >= 3 ? k : 0)];
   if (!env.prepared) prepareSource(rgb, g, options.invalid, report, options.threads);
-  Image out(in.width, in.height, 4);
+  Image out = Image::uninitialised(in.width, in.height, 4);
   for (std::size_t i = 0; i < in.pixelCount(); ++i) {
     for (int k = 0; k < 3; ++k) out.pixels[i * 4 + k] = rgb.pixels[i * 3 + k];
     out.pixels[i * 4 + 3] = 1;
@@ -208,7 +208,8 @@ FaceConverter::FaceConverter(const Environment& source, int faceSize, const Conv
 FaceConverter::~FaceConverter() = default;
 
 void FaceConverter::convert(CubeFace face, Image& out) {
-  if (out.width != size_ || out.height != size_ || out.channels != 4) out = Image(size_, size_, 4);
+  // The kernel writes every texel (those outside a target's domain as 0): no clearing first.
+  if (out.width != size_ || out.height != size_ || out.channels != 4) out = Image::uninitialised(size_, size_, 4);
   if (state_->exact) {
     out.pixels = state_->exact->face(face).pixels;
     return;
@@ -242,7 +243,7 @@ Image convertLayout(const Environment& source, const LayoutGeometry& target, con
   }
   SourceState state;
   makeSource(source, options, report, state);
-  Image out(target.width, target.height, 4);
+  Image out = Image::uninitialised(target.width, target.height, 4);  // the kernel writes every texel
   const Matrix m = matrixOf(options);
   TileStats stats;
   switch (l) {

@@ -120,7 +120,7 @@ std::vector<std::uint8_t> ktx2Head(std::uint32_t format, int typeSize, int width
 }
 
 // File samples (little-endian halves, or floats) into floats.
-void decodeSamples(const std::vector<std::uint8_t>& raw, std::size_t channelBytes, std::vector<float>& out) {
+void decodeSamples(const std::vector<std::uint8_t>& raw, std::size_t channelBytes, PixelBuffer& out) {
   if (channelBytes == 4) {
     std::memcpy(out.data(), raw.data(), raw.size());
     return;

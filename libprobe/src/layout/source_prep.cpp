@@ -270,7 +270,7 @@ void makeSource(const Environment& env, const ConvertOptions& options, ConvertRe
   const LayoutGeometry& g = source.geometry;
   const Image* img = &source.image.get();
   if (!env.prepared || img->channels < 3) {
-    ps.own = Image(img->width, img->height, 3);
+    ps.own = Image::uninitialised(img->width, img->height, 3);  // every sample written below
     const int c = img->channels;
     for (std::size_t i = 0; i < img->pixelCount(); ++i)
       for (int k = 0; k < 3; ++k) ps.own.pixels[i * 3 + k] = img->pixels[i * c + (c >= 3 ? k : 0)];

@@ -11,24 +11,56 @@
 #include <cassert>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
+#include <new>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "probe/core/attributes.h"
 
 namespace probe {
 
+// std::allocator, except that a vector's resize() leaves new elements default-initialised (for
+// float: not written), so a buffer that a decoder, a resampler or a copy is about to fill is not
+// first cleared: clearing 100 MB of a 4096 x 2048 RGB float image was 10 % of a conversion. A
+// vector of it is filled only where asked (resize(n, value), assign). Image's own constructor
+// still zero-fills.
+template <class T>
+struct DefaultInitAllocator : std::allocator<T> {
+  template <class U>
+  struct rebind {
+    using other = DefaultInitAllocator<U>;
+  };
+  DefaultInitAllocator() = default;
+  template <class U>
+  DefaultInitAllocator(const DefaultInitAllocator<U>&) noexcept {}
+  template <class U>
+  void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <class U, class... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+};
+// An image's samples: a std::vector<float> whose resize() does not clear.
+using PixelBuffer = std::vector<float, DefaultInitAllocator<float>>;
+
 struct Image {
   int width = 0;
   int height = 0;
   int channels = 0;
-  std::vector<float> pixels;
+  PixelBuffer pixels;
   std::vector<std::string> channelNames;  // "R", "G", "B", "A", ... (defaults from the count)
   Attributes attributes;                  // metadata to carry into written files
 
   Image() = default;
   // Zero-filled image; channel names default to R,G,B,A / Y / Y,A.
   Image(int width, int height, int channels);
+  // The same, its samples not written: for a caller that writes every one of them.
+  static Image uninitialised(int width, int height, int channels);
 
   std::size_t pixelCount() const noexcept {
     return static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
