@@ -18,11 +18,13 @@ add_library(probe
   src/core/stats.cpp
   src/core/transfer.cpp
   src/assemble/align.cpp
+  src/assemble/align_shifts.cpp
   src/assemble/ball_bracket.cpp
   src/assemble/assemble.cpp
   src/assemble/bracket.cpp
   src/assemble/debevec.cpp
   src/assemble/deghost.cpp
+  src/assemble/ecc.cpp
   src/assemble/exposure_check.cpp
   src/assemble/merge.cpp
   src/assemble/response.cpp
@@ -32,6 +34,7 @@ add_library(probe
   src/assemble/simulate_ball.cpp
   src/assemble/simulate_motion.cpp
   src/assemble/simulate_shake.cpp
+  src/assemble/warp.cpp
   src/layout/layout.cpp
   src/layout/detect.cpp
   src/layout/ball_camera.cpp
@@ -109,4 +112,4 @@ target_compile_definitions(probe PRIVATE
 
 # The ECC pass's sums are loops of their own that the compiler may vectorise (`omp simd`
 # reductions: reassociation allowed in those loops only; no OpenMP runtime).
-set_source_files_properties(src/assemble/align.cpp PROPERTIES COMPILE_OPTIONS -fopenmp-simd)
+set_source_files_properties(src/assemble/ecc.cpp PROPERTIES COMPILE_OPTIONS -fopenmp-simd)
