@@ -19,9 +19,10 @@ struct ViewerState {
   bool ocioAvailable = false;
   bool screenshotRequested = false;
   bool quitRequested = false;
-  bool watch = false;  // reload the probe on screen when its file changes (--watch, W)
+  bool watch = false;          // reload the probe on screen when its file changes (--watch, W)
   bool showHistogram = false;  // the probe's log-luminance histogram in the overlay (L)
-  bool focusRequested = false;  // F or a middle click: focus where the cursor is (the viewer does it)
+  bool focusRequested =
+      false;  // F or a middle click: focus where the cursor is (the viewer does it)
   // The value under the cursor, read from the HDR scene buffer each frame: the radiance, its
   // luminance, and the view ray's direction (where the sky is seen, the probe direction it comes
   // from), at window pixel (x, y), row 0 at the top.
@@ -31,7 +32,7 @@ struct ViewerState {
     glm::vec3 rgb{0.0f}, direction{0.0f};
     float luminance = 0;
   } cursor;
-  int reloads = 0;     // probes reloaded because their file changed
+  int reloads = 0;  // probes reloaded because their file changed
 };
 
 struct KeyBinding {

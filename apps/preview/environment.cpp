@@ -32,8 +32,9 @@ ImageBasedLighting makeLighting(const std::vector<Cubemap>& mips, int threads) {
   if (!std::has_single_bit(static_cast<unsigned>(source->size))) {
     ConvertOptions convert;
     convert.threads = threads;
-    resampled = convertToCubemap(Environment(*source),
-                                 static_cast<int>(std::bit_floor(static_cast<unsigned>(source->size))), convert);
+    resampled = convertToCubemap(
+        Environment(*source), static_cast<int>(std::bit_floor(static_cast<unsigned>(source->size))),
+        convert);
     source = &resampled;
   }
   ImageBasedLighting out;
@@ -44,10 +45,11 @@ ImageBasedLighting makeLighting(const std::vector<Cubemap>& mips, int threads) {
   out.specular = prefilterGgx(*source, options);
   const SphericalHarmonics e = irradianceSh(projectSh(*source, 3, threads));
   for (int i = 0; i < 9; ++i)
-    out.irradianceSh[static_cast<std::size_t>(i)] =
-        glm::vec3(static_cast<float>(e.coefficients[i][0]), static_cast<float>(e.coefficients[i][1]),
-                  static_cast<float>(e.coefficients[i][2]));
-  out.milliseconds = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    out.irradianceSh[static_cast<std::size_t>(i)] = glm::vec3(
+        static_cast<float>(e.coefficients[i][0]), static_cast<float>(e.coefficients[i][1]),
+        static_cast<float>(e.coefficients[i][2]));
+  out.milliseconds =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return out;
 }
 
@@ -67,14 +69,17 @@ ImageBasedLighting makeLdrLighting(const std::vector<Cubemap>& mips, float stops
   // The 8-bit photograph's clip and steps, taken at up to 4x the lighting's face size (finer
   // texels change the prefiltered levels by far less than the clip does) and filtered from there.
   if (mips.empty()) throw Error("no cube map to light with");
-  return makeLighting(cubemapMipChain(ldrTwin(firstMipAtMost(mips, 4 * kLightingFaceSize), stops), threads), threads);
+  return makeLighting(
+      cubemapMipChain(ldrTwin(firstMipAtMost(mips, 4 * kLightingFaceSize), stops), threads),
+      threads);
 }
 
 PreparedEnvironment prepareEnvironment(const std::string& path, const EnvironmentOptions& options) {
   const int threads = options.load.threads;
   LoadedProbe probe = loadProbe(path, options.load);
   if (probe.ballModel.empty() && (options.load.ballDistance || options.load.ballReflectance))
-    throw Error(path, "is a " + probe.describe() + "; --ball-distance and --ball-reflectance are for mirror balls");
+    throw Error(path, "is a " + probe.describe() +
+                          "; --ball-distance and --ball-reflectance are for mirror balls");
   PreparedEnvironment out;
   out.transfer = probe.transfer;
   out.ballModel = probe.ballModel;

@@ -3,14 +3,13 @@
 // worker thread and uploads the result on the render thread.
 #pragma once
 
-#include "probe/display/metering.h"
-
 #include <array>
 #include <glm/vec3.hpp>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "probe/display/metering.h"
 #include "probe/layout/cubemap.h"
 #include "probe/layout/probe_file.h"
 
@@ -49,15 +48,15 @@ struct EnvironmentOptions {
   // How the file is read (its layout, limits, transfer, a mirror ball's circle, camera and
   // reflectance) and the thread count of the whole preparation: probe::loadProbe's options.
   ProbeLoadOptions load;
-  int faceSize = 0;                 // 0: the source's own resolution (probe::defaultFaceSize)
-  int maxFaceSize = 2048;           // cap for the automatic size (GPU memory; 2048 = 200 MB RGBA16F)
-  bool lighting = false;     // make PreparedEnvironment::lighting (the pbr and chrome-grey materials)
+  int faceSize = 0;        // 0: the source's own resolution (probe::defaultFaceSize)
+  int maxFaceSize = 2048;  // cap for the automatic size (GPU memory; 2048 = 200 MB RGBA16F)
+  bool lighting = false;   // make PreparedEnvironment::lighting (the pbr and chrome-grey materials)
   bool ldrLighting = false;  // and ldrLighting, from the 8-bit twin (their split screen)
 };
 
 struct PreparedEnvironment {
   std::string path;
-  std::string description;  // probe::LoadedProbe::describe(): layout and size
+  std::string description;    // probe::LoadedProbe::describe(): layout and size
   std::vector<Cubemap> mips;  // level 0 first
   // The exposure that maps the probe's log-average luminance over the sphere (each texel
   // weighted by its solid angle) to middle grey 0.18: what a light meter reading the whole
@@ -71,6 +70,7 @@ struct PreparedEnvironment {
 };
 
 // Throws probe::Error naming the file.
-PreparedEnvironment prepareEnvironment(const std::string& path, const EnvironmentOptions& options = {});
+PreparedEnvironment prepareEnvironment(const std::string& path,
+                                       const EnvironmentOptions& options = {});
 
 }  // namespace probe::preview

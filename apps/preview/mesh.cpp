@@ -1,16 +1,16 @@
 #include "preview/mesh.h"
 
-#include <assimp/Importer.hpp>
 #include <assimp/config.h>
 #include <assimp/mesh.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
-#include <glm/geometric.hpp>
 
 #include <algorithm>
+#include <assimp/Importer.hpp>
 #include <cmath>
 #include <cstring>
 #include <exception>
+#include <glm/geometric.hpp>
 #include <limits>
 #include <new>
 #include <numbers>
@@ -356,7 +356,8 @@ bool isClosedAndOriented(const MeshData& mesh) {
   };
   struct Hash {
     std::size_t operator()(const Key& k) const {
-      return (static_cast<std::size_t>(k.x) * 73856093u) ^ (static_cast<std::size_t>(k.y) * 19349663u) ^
+      return (static_cast<std::size_t>(k.x) * 73856093u) ^
+             (static_cast<std::size_t>(k.y) * 19349663u) ^
              (static_cast<std::size_t>(k.z) * 83492791u);
     }
   };
@@ -372,14 +373,18 @@ bool isClosedAndOriented(const MeshData& mesh) {
   // Each directed edge once; then each one's reverse must be there too.
   std::unordered_set<std::uint64_t> edges;
   edges.reserve(mesh.indices.size());
-  auto edge = [](std::uint32_t a, std::uint32_t b) { return static_cast<std::uint64_t>(a) << 32 | b; };
+  auto edge = [](std::uint32_t a, std::uint32_t b) {
+    return static_cast<std::uint64_t>(a) << 32 | b;
+  };
   for (std::size_t t = 0; t < mesh.indices.size(); t += 3)
     for (int e = 0; e < 3; ++e) {
       const std::uint32_t a = idOf[mesh.indices[t + e]], b = idOf[mesh.indices[t + (e + 1) % 3]];
-      if (a == b || !edges.insert(edge(a, b)).second) return false;  // degenerate, or wound twice the same way
+      if (a == b || !edges.insert(edge(a, b)).second)
+        return false;  // degenerate, or wound twice the same way
     }
   for (const std::uint64_t e : edges)
-    if (!edges.count(edge(static_cast<std::uint32_t>(e), static_cast<std::uint32_t>(e >> 32)))) return false;
+    if (!edges.count(edge(static_cast<std::uint32_t>(e), static_cast<std::uint32_t>(e >> 32))))
+      return false;
   // Wound counter-clockwise seen from outside: the enclosed signed volume is positive (a closed
   // mesh wound the other way round would have its outside culled).
   double volume = 0;

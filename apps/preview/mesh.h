@@ -4,11 +4,10 @@
 // arrays is the renderer's business.
 #pragma once
 
-#include <glm/vec3.hpp>
-
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <glm/vec3.hpp>
 #include <string>
 #include <vector>
 

@@ -46,7 +46,8 @@ OcioDisplay::OcioDisplay(const OcioView& view) : s_(std::make_unique<State>()) {
       views += std::string(i ? ", " : "") + config->getView(display.c_str(), i);
     }
     if (!knownView)
-      throw Error(file, "display '" + display + "' has no view '" + viewName + "' (it has: " + views + ")");
+      throw Error(
+          file, "display '" + display + "' has no view '" + viewName + "' (it has: " + views + ")");
 
     OCIO::DisplayViewTransformRcPtr transform = OCIO::DisplayViewTransform::Create();
     transform->setSrc(OCIO::ROLE_SCENE_LINEAR);
@@ -135,8 +136,12 @@ void OcioDisplay::bind(const gl::Program& program, int firstUnit) const {
     if (!program.has(name)) continue;
     const GLint loc = program.location(name);
     switch (data.m_type) {
-      case OCIO::UNIFORM_DOUBLE: glUniform1f(loc, static_cast<float>(data.m_getDouble())); break;
-      case OCIO::UNIFORM_BOOL: glUniform1i(loc, data.m_getBool() ? 1 : 0); break;
+      case OCIO::UNIFORM_DOUBLE:
+        glUniform1f(loc, static_cast<float>(data.m_getDouble()));
+        break;
+      case OCIO::UNIFORM_BOOL:
+        glUniform1i(loc, data.m_getBool() ? 1 : 0);
+        break;
       case OCIO::UNIFORM_FLOAT3: {
         const OCIO::Float3& v = data.m_getFloat3();
         glUniform3f(loc, v[0], v[1], v[2]);
@@ -148,7 +153,8 @@ void OcioDisplay::bind(const gl::Program& program, int firstUnit) const {
       case OCIO::UNIFORM_VECTOR_INT:
         glUniform1iv(loc, data.m_vectorInt.m_getSize(), data.m_vectorInt.m_getVector());
         break;
-      default: break;
+      default:
+        break;
     }
   }
 }

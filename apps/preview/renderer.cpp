@@ -70,8 +70,8 @@ Image readTarget(GLuint framebuffer, int width, int height) {
 
 // A cube map texture from a mip chain (level 0 first), each value times `scale` (GL clamps it
 // for a fixed-point format); with generateLowerLevels only level 0 is read and GL makes the rest.
-gl::Texture uploadCubeChain(const std::vector<Cubemap>& chain, GLenum internalFormat, bool generateLowerLevels,
-                            float scale) {
+gl::Texture uploadCubeChain(const std::vector<Cubemap>& chain, GLenum internalFormat,
+                            bool generateLowerLevels, float scale) {
   gl::Texture texture = gl::makeTexture();
   glBindTexture(GL_TEXTURE_CUBE_MAP, texture.get());
   const int count = generateLowerLevels ? 1 : static_cast<int>(chain.size());
@@ -83,7 +83,8 @@ gl::Texture uploadCubeChain(const std::vector<Cubemap>& chain, GLenum internalFo
       if (scale != 1.0f)
         for (float& v : rgba) v *= scale;
       glTexImage2D(static_cast<GLenum>(GL_TEXTURE_CUBE_MAP_POSITIVE_X + f), level,
-                   static_cast<GLint>(internalFormat), c.size, c.size, 0, GL_RGBA, GL_FLOAT, rgba.data());
+                   static_cast<GLint>(internalFormat), c.size, c.size, 0, GL_RGBA, GL_FLOAT,
+                   rgba.data());
     }
   }
   if (generateLowerLevels) glGenerateMipmap(GL_TEXTURE_CUBE_MAP);
@@ -96,7 +97,8 @@ gl::Texture uploadCubeChain(const std::vector<Cubemap>& chain, GLenum internalFo
 }
 
 // Interleaved positions and normals into a vertex array; returns the index count.
-GLsizei uploadMesh(const MeshData& mesh, gl::VertexArray& vao, gl::Buffer& vertices, gl::Buffer& indices) {
+GLsizei uploadMesh(const MeshData& mesh, gl::VertexArray& vao, gl::Buffer& vertices,
+                   gl::Buffer& indices) {
   std::vector<float> interleaved;
   interleaved.reserve(mesh.positions.size() * 6);
   for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
@@ -109,16 +111,18 @@ GLsizei uploadMesh(const MeshData& mesh, gl::VertexArray& vao, gl::Buffer& verti
   indices = gl::makeBuffer();
   glBindVertexArray(vao.get());
   glBindBuffer(GL_ARRAY_BUFFER, vertices.get());
-  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(interleaved.size() * sizeof(float)), interleaved.data(),
-               GL_STATIC_DRAW);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(interleaved.size() * sizeof(float)),
+               interleaved.data(), GL_STATIC_DRAW);
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, indices.get());
-  glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(mesh.indices.size() * sizeof(std::uint32_t)),
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER,
+               static_cast<GLsizeiptr>(mesh.indices.size() * sizeof(std::uint32_t)),
                mesh.indices.data(), GL_STATIC_DRAW);
   const GLsizei stride = 6 * sizeof(float);
   glEnableVertexAttribArray(0);
   glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, nullptr);
   glEnableVertexAttribArray(1);
-  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<const void*>(3 * sizeof(float)));
+  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride,
+                        reinterpret_cast<const void*>(3 * sizeof(float)));
   glBindVertexArray(0);
   return static_cast<GLsizei>(mesh.indices.size());
 }
@@ -153,7 +157,8 @@ class PassClock {
 }  // namespace
 
 struct Renderer::State {
-  gl::Program skybox, skyboxBright, down, up, lensDown, luminance, adapt, streak, flare, dofPrepare, dofBlur;
+  gl::Program skybox, skyboxBright, down, up, lensDown, luminance, adapt, streak, flare, dofPrepare,
+      dofBlur;
   // Variants by #define, compiled on first use: per material, and per tone map / bloom /
   // output kind (OCIO: per bloom and output).
   std::map<int, gl::Program> meshVariants;
@@ -241,23 +246,30 @@ struct Renderer::State {
     glBindTexture(GL_TEXTURE_2D, 0);
   }
   // ldrSide: the split screen's LDR side, which takes none of the HDR side's effects.
-  const gl::Program& compositeProgram(display::ToneMap op, bool bloomOn, bool linear, bool useOcio, bool lensOn = false,
-                                     bool dofOn = false, bool ldrSide = false) {
+  const gl::Program& compositeProgram(display::ToneMap op, bool bloomOn, bool linear, bool useOcio,
+                                      bool lensOn = false, bool dofOn = false,
+                                      bool ldrSide = false) {
     if (ldrSide) bloomOn = lensOn = dofOn = false;
-    const std::string key = std::to_string(static_cast<int>(op)) + (bloomOn ? "b" : "-") + (lensOn ? "s" : "-") +
-                            (dofOn ? "f" : "-") + (ldrSide ? "L" : "-") + (linear ? "l" : "d") + (useOcio ? "o" : "-");
+    const std::string key = std::to_string(static_cast<int>(op)) + (bloomOn ? "b" : "-") +
+                            (lensOn ? "s" : "-") + (dofOn ? "f" : "-") + (ldrSide ? "L" : "-") +
+                            (linear ? "l" : "d") + (useOcio ? "o" : "-");
     auto it = compositeVariants.find(key);
     if (it == compositeVariants.end()) {
-      std::vector<std::string> defines = {"PROBE_BLOOM " + std::string(bloomOn ? "1" : "0"),
-                                          "PROBE_LENS " + std::string(lensOn ? "1" : "0"),
-                                          "PROBE_DOF " + std::string(dofOn ? "1" : "0"),
-                                          "PROBE_SIDE " + std::string(ldrSide ? "1" : "0"),
-                                          "PROBE_LINEAR_OUTPUT " + std::string(linear ? "true" : "false")};
-      if (useOcio) defines.push_back("PROBE_OCIO");
-      else defines.push_back("PROBE_TONEMAP " + std::to_string(static_cast<int>(op)));
+      std::vector<std::string> defines = {
+          "PROBE_BLOOM " + std::string(bloomOn ? "1" : "0"),
+          "PROBE_LENS " + std::string(lensOn ? "1" : "0"),
+          "PROBE_DOF " + std::string(dofOn ? "1" : "0"),
+          "PROBE_SIDE " + std::string(ldrSide ? "1" : "0"),
+          "PROBE_LINEAR_OUTPUT " + std::string(linear ? "true" : "false")};
+      if (useOcio)
+        defines.push_back("PROBE_OCIO");
+      else
+        defines.push_back("PROBE_TONEMAP " + std::to_string(static_cast<int>(op)));
       it = compositeVariants
-               .emplace(key, makeProgram("fullscreen.vert", "composite.frag", defines,
-                                         {{"ocio.glsl", useOcio ? ocioShader : "// no OpenColorIO view\n"}}))
+               .emplace(
+                   key,
+                   makeProgram("fullscreen.vert", "composite.frag", defines,
+                               {{"ocio.glsl", useOcio ? ocioShader : "// no OpenColorIO view\n"}}))
                .first;
     }
     return it->second;
@@ -267,12 +279,15 @@ struct Renderer::State {
     glDrawArrays(GL_TRIANGLES, 0, 3);
   }
   // brightOutput: the HDR side, writing bloom's bright pass into brightTarget too.
-  void drawScene(const RenderSettings& s, int w, int h, bool ldrSide, const gl::RenderTarget& target,
-                 int x0, int x1, bool brightOutput, double& meshMs, double& skyMs);
-  void renderBloom(const RenderSettings& s, int w, int h, int hdrWidth, bool bloomOn, bool streaksOn, bool flareOn);
+  void drawScene(const RenderSettings& s, int w, int h, bool ldrSide,
+                 const gl::RenderTarget& target, int x0, int x1, bool brightOutput, double& meshMs,
+                 double& skyMs);
+  void renderBloom(const RenderSettings& s, int w, int h, int hdrWidth, bool bloomOn,
+                   bool streaksOn, bool flareOn);
   // One 13-tap step down (bloom_down.frag) from `from` into `to`; with split set, over to's
   // first `columns` columns only, the rest cleared to 0.
-  void drawDownsample(const gl::RenderTarget& from, const gl::RenderTarget& to, bool split, int columns);
+  void drawDownsample(const gl::RenderTarget& from, const gl::RenderTarget& to, bool split,
+                      int columns);
   void renderStreaks(const RenderSettings& s);
   void renderDof(const RenderSettings& s, int w, int h, float focus, float cocScale);
   void renderFlare(const RenderSettings& s, int w, int h);
@@ -282,32 +297,40 @@ struct Renderer::State {
 void Renderer::State::ensureTargets(int w, int h, bool split) {
   const bool sceneNew = sceneHdr.ensure(w, h, GL_RGBA16F, true, GL_LINEAR);
   if (split) sceneLdr.ensure(w, h, GL_RGBA8, true, GL_NEAREST);
-  if (brightTarget.ensure(w, h, GL_RGBA16F, false, GL_LINEAR) || sceneNew || !sceneBrightFramebuffer) {
+  if (brightTarget.ensure(w, h, GL_RGBA16F, false, GL_LINEAR) || sceneNew ||
+      !sceneBrightFramebuffer) {
     sceneBrightFramebuffer = gl::makeFramebuffer();
     glBindFramebuffer(GL_FRAMEBUFFER, sceneBrightFramebuffer.get());
-    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, sceneHdr.color.get(), 0);
-    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_TEXTURE_2D, brightTarget.color.get(), 0);
-    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, sceneHdr.depth.get(), 0);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D,
+                           sceneHdr.color.get(), 0);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_TEXTURE_2D,
+                           brightTarget.color.get(), 0);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, sceneHdr.depth.get(),
+                           0);
     const GLenum buffers[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
     glDrawBuffers(2, buffers);
     const GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
-    if (status != GL_FRAMEBUFFER_COMPLETE) throw Error("OpenGL: the scene's bright-pass framebuffer is incomplete");
+    if (status != GL_FRAMEBUFFER_COMPLETE)
+      throw Error("OpenGL: the scene's bright-pass framebuffer is incomplete");
   }
   const auto sizes = display::bloomLevelSizes(w, h);
   levels.resize(sizes.size());
   for (std::size_t i = 0; i < sizes.size(); ++i)
     levels[i].ensure(sizes[i][0], sizes[i][1], GL_RGBA16F, false, GL_LINEAR);
-  const auto& lens = sizes[static_cast<std::size_t>(display::streakSourceLevel(static_cast<int>(sizes.size())))];
+  const auto& lens =
+      sizes[static_cast<std::size_t>(display::streakSourceLevel(static_cast<int>(sizes.size())))];
   for (gl::RenderTarget* t : {&lensSource, &streakPing, &streakPong, &lensImage})
     t->ensure(lens[0], lens[1], GL_RGBA16F, false, GL_LINEAR);
-  const auto& flareSize = sizes[static_cast<std::size_t>(display::flareSourceLevel(static_cast<int>(sizes.size())))];
+  const auto& flareSize =
+      sizes[static_cast<std::size_t>(display::flareSourceLevel(static_cast<int>(sizes.size())))];
   flareSourceTarget.ensure(flareSize[0], flareSize[1], GL_RGBA16F, false, GL_LINEAR);
   if (!luminanceGrid) {
     luminanceGrid = gl::makeTexture();
     glBindTexture(GL_TEXTURE_2D, luminanceGrid.get());
     int levelsCount = 0;
-    for (int lw = kLuminanceWidth, lh = kLuminanceHeight;; lw = std::max(1, lw / 2), lh = std::max(1, lh / 2)) {
+    for (int lw = kLuminanceWidth, lh = kLuminanceHeight;;
+         lw = std::max(1, lw / 2), lh = std::max(1, lh / 2)) {
       glTexImage2D(GL_TEXTURE_2D, levelsCount, GL_R32F, lw, lh, 0, GL_RED, GL_FLOAT, nullptr);
       if (lw == 1 && lh == 1) break;
       ++levelsCount;
@@ -318,7 +341,8 @@ void Renderer::State::ensureTargets(int w, int h, bool split) {
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, levelsCount);
     luminanceFramebuffer = gl::makeFramebuffer();
     glBindFramebuffer(GL_FRAMEBUFFER, luminanceFramebuffer.get());
-    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, luminanceGrid.get(), 0);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, luminanceGrid.get(),
+                           0);
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
     for (gl::RenderTarget& a : adapted) a.ensure(1, 1, GL_R32F, false, GL_NEAREST);
   }
@@ -334,9 +358,11 @@ void Renderer::State::drawScene(const RenderSettings& s, int w, int h, bool ldrS
     throw Error("the " + std::string(display::materialName(s.material)) +
                 " material needs the probe's prefiltered lighting, and none was given");
   if (lit) ensureDfg();
-  if (balls && !ballVao) ballIndexCount = uploadMesh(makeSphere(128, 64), ballVao, ballVertices, ballIndices);
+  if (balls && !ballVao)
+    ballIndexCount = uploadMesh(makeSphere(128, 64), ballVao, ballVertices, ballIndices);
   PassClock clock(profiling);
-  glBindFramebuffer(GL_FRAMEBUFFER, brightOutput ? sceneBrightFramebuffer.get() : target.framebuffer.get());
+  glBindFramebuffer(GL_FRAMEBUFFER,
+                    brightOutput ? sceneBrightFramebuffer.get() : target.framebuffer.get());
   glViewport(0, 0, w, h);
   if (brightOutput && (x0 > 0 || x1 < w)) {
     // Outside the drawn columns the bright pass is 0 (the chain reads it there).
@@ -374,7 +400,8 @@ void Renderer::State::drawScene(const RenderSettings& s, int w, int h, bool ldrS
     if (lit) {
       // The LDR side is lit by the 8-bit photograph's own chain and SH, in the LDR cube's units.
       if (ldrSide && !lighting[1].specular)
-        throw Error("the split screen's LDR side needs the 8-bit probe's own lighting (setLighting's ldr)");
+        throw Error(
+            "the split screen's LDR side needs the 8-bit probe's own lighting (setLighting's ldr)");
       const LightingTextures& l = ldrSide ? lighting[1] : lighting[0];
       const std::array<glm::vec3, 9>& sh = l.sh;
       glActiveTexture(GL_TEXTURE1);
@@ -432,7 +459,8 @@ void Renderer::State::drawScene(const RenderSettings& s, int w, int h, bool ldrS
   skyMs += clock.lap();
 }
 
-void Renderer::State::renderDof(const RenderSettings& s, int w, int h, float focus, float cocScale) {
+void Renderer::State::renderDof(const RenderSettings& s, int w, int h, float focus,
+                                float cocScale) {
   const int hw = (w + 1) / 2, hh = (h + 1) / 2;
   dofPrepared.ensure(hw, hh, GL_RGBA16F, false, GL_LINEAR);
   dofBlurred.ensure(hw, hh, GL_RGBA16F, false, GL_LINEAR);
@@ -460,7 +488,8 @@ void Renderer::State::renderDof(const RenderSettings& s, int w, int h, float foc
   dofBlur.set("reach", std::min(maxRadius, display::kDofNearReachPixels));
   dofBlur.set("maxRadius", maxRadius);
   static const std::vector<glm::vec3> taps = display::dofTaps();
-  glUniform3fv(glGetUniformLocation(dofBlur.get(), "taps"), static_cast<GLsizei>(taps.size()), &taps[0].x);
+  glUniform3fv(glGetUniformLocation(dofBlur.get(), "taps"), static_cast<GLsizei>(taps.size()),
+               &taps[0].x);
   drawFullscreen();
 }
 
@@ -470,7 +499,8 @@ void Renderer::State::renderStreaks(const RenderSettings& s) {
   glViewport(0, 0, lensImage.width, lensImage.height);
   streak.use();
   streak.set("source", 0);
-  streak.set("sourceTexel", glm::vec2(1.0f / static_cast<float>(source.width), 1.0f / static_cast<float>(source.height)));
+  streak.set("sourceTexel", glm::vec2(1.0f / static_cast<float>(source.width),
+                                      1.0f / static_cast<float>(source.height)));
   glActiveTexture(GL_TEXTURE0);
   const int count = std::max(1, s.streaks.count);
   for (int k = 0; k < count; ++k) {
@@ -497,8 +527,8 @@ void Renderer::State::renderStreaks(const RenderSettings& s) {
   }
 }
 
-void Renderer::State::drawDownsample(const gl::RenderTarget& from, const gl::RenderTarget& to, bool split,
-                                     int columns) {
+void Renderer::State::drawDownsample(const gl::RenderTarget& from, const gl::RenderTarget& to,
+                                     bool split, int columns) {
   glBindFramebuffer(GL_FRAMEBUFFER, to.framebuffer.get());
   glViewport(0, 0, to.width, to.height);
   if (split) {
@@ -511,7 +541,8 @@ void Renderer::State::drawDownsample(const gl::RenderTarget& from, const gl::Ren
   down.set("source", 0);
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_2D, from.color.get());
-  down.set("sourceTexel", glm::vec2(1.0f / static_cast<float>(from.width), 1.0f / static_cast<float>(from.height)));
+  down.set("sourceTexel", glm::vec2(1.0f / static_cast<float>(from.width),
+                                    1.0f / static_cast<float>(from.height)));
   drawFullscreen();
   glDisable(GL_SCISSOR_TEST);
 }
@@ -528,7 +559,8 @@ void Renderer::State::renderFlare(const RenderSettings& s, int w, int h) {
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_2D, source.color.get());
   flare.set("source", 0);
-  flare.set("sourceTexel", glm::vec2(1.0f / static_cast<float>(source.width), 1.0f / static_cast<float>(source.height)));
+  flare.set("sourceTexel", glm::vec2(1.0f / static_cast<float>(source.width),
+                                     1.0f / static_cast<float>(source.height)));
   flare.set("ghosts", std::clamp(s.flare.ghosts, 0, 16));
   flare.set("dispersal", s.flare.dispersal);
   flare.set("haloWidth", s.flare.haloWidth);
@@ -540,8 +572,8 @@ void Renderer::State::renderFlare(const RenderSettings& s, int w, int h) {
   glDisable(GL_BLEND);
 }
 
-void Renderer::State::renderBloom(const RenderSettings& s, int w, int h, int hdrWidth, bool bloomOn, bool streaksOn,
-                                  bool flareOn) {
+void Renderer::State::renderBloom(const RenderSettings& s, int w, int h, int hdrWidth, bool bloomOn,
+                                  bool streaksOn, bool flareOn) {
   // The bright pass is in brightTarget already, written by the HDR side's scene passes (0 right
   // of a split divider).
   glClearColor(0, 0, 0, 0);
@@ -555,7 +587,8 @@ void Renderer::State::renderBloom(const RenderSettings& s, int w, int h, int hdr
     lensDown.use();
     lensDown.set("source", 0);
     glBindTexture(GL_TEXTURE_2D, brightTarget.color.get());
-    lensDown.set("sourceTexel", glm::vec2(1.0f / static_cast<float>(w), 1.0f / static_cast<float>(h)));
+    lensDown.set("sourceTexel",
+                 glm::vec2(1.0f / static_cast<float>(w), 1.0f / static_cast<float>(h)));
     lensDown.set("scale", glm::vec2(static_cast<float>(w) / static_cast<float>(lensSource.width),
                                     static_cast<float>(h) / static_cast<float>(lensSource.height)));
     drawFullscreen();
@@ -593,7 +626,8 @@ void Renderer::State::renderBloom(const RenderSettings& s, int w, int h, int hdr
     glViewport(0, 0, fine.width, fine.height);
     limitColumns(fine);
     glBindTexture(GL_TEXTURE_2D, levels[static_cast<std::size_t>(i) + 1].color.get());
-    up.set("radius", glm::vec2(1.0f / static_cast<float>(fine.width), 1.0f / static_cast<float>(fine.height)));
+    up.set("radius", glm::vec2(1.0f / static_cast<float>(fine.width),
+                               1.0f / static_cast<float>(fine.height)));
     drawFullscreen();
     glDisable(GL_SCISSOR_TEST);
   }
@@ -691,8 +725,10 @@ void Renderer::setLighting(const ImageBasedLighting& hdr, const ImageBasedLighti
     t.sh = l.irradianceSh;
   };
   set(s_->lighting[0], hdr);
-  if (ldr) set(s_->lighting[1], *ldr);
-  else s_->lighting[1] = {};
+  if (ldr)
+    set(s_->lighting[1], *ldr);
+  else
+    s_->lighting[1] = {};
   gl::checkError("uploading the prefiltered lighting");
 }
 
@@ -722,14 +758,19 @@ void Renderer::render(const RenderSettings& s, int w, int h, double dt, unsigned
   State& st = *s_;
   st.times = {};
   st.ensureTargets(w, h, s.split);
-  const int splitX = s.split ? std::clamp(static_cast<int>(std::lround(s.splitPosition * static_cast<float>(w))), 0, w) : w;
+  const int splitX =
+      s.split
+          ? std::clamp(static_cast<int>(std::lround(s.splitPosition * static_cast<float>(w))), 0, w)
+          : w;
 
   const bool bloom = s.bloom && s.bloomIntensity > 0 && splitX > 0;
   const bool streaks = s.streaks.intensity > 0 && s.streaks.count > 0 && splitX > 0;
   const bool flare = s.flare.intensity > 0 && splitX > 0;
   const bool brightPass = bloom || streaks || flare;
-  st.drawScene(s, w, h, false, st.sceneHdr, 0, std::max(splitX, 1), brightPass, st.times.mesh, st.times.skybox);
-  if (s.split && splitX < w) st.drawScene(s, w, h, true, st.sceneLdr, splitX, w, false, st.times.mesh, st.times.skybox);
+  st.drawScene(s, w, h, false, st.sceneHdr, 0, std::max(splitX, 1), brightPass, st.times.mesh,
+               st.times.skybox);
+  if (s.split && splitX < w)
+    st.drawScene(s, w, h, true, st.sceneLdr, splitX, w, false, st.times.mesh, st.times.skybox);
 
   PassClock clock(st.profiling);
   if (brightPass) st.renderBloom(s, w, h, splitX, bloom, streaks, flare);
@@ -740,8 +781,8 @@ void Renderer::render(const RenderSettings& s, int w, int h, double dt, unsigned
   const bool dof = s.dof.fNumber > 0 && splitX > 0;
   if (dof) {
     const float focus = display::focusDistance(s.dof, s.camera.distance, s.camera.fovYDegrees);
-    const float cocScale = display::circleOfConfusion(s.dof, focus, std::numeric_limits<float>::infinity(),
-                                                      s.camera.fovYDegrees, h);
+    const float cocScale = display::circleOfConfusion(
+        s.dof, focus, std::numeric_limits<float>::infinity(), s.camera.fovYDegrees, h);
     st.renderDof(s, w, h, focus, cocScale);
   }
   st.times.dof = clock.lap();
@@ -763,13 +804,14 @@ void Renderer::render(const RenderSettings& s, int w, int h, double dt, unsigned
     glActiveTexture(GL_TEXTURE5);
     glBindTexture(GL_TEXTURE_2D, st.dofBlurred.color.get());
   }
-  const float manual = s.toneMapParams.exposureStops + (s.autoExposure ? 0.0f : s.baseExposureStops);
+  const float manual =
+      s.toneMapParams.exposureStops + (s.autoExposure ? 0.0f : s.baseExposureStops);
   // Each side of a split is its own variant under a scissor: a software rasteriser runs both
   // sides of a branch, so one program would pay the HDR side's taps on the LDR side and back.
   auto composite = [&](bool ldrSide, int x0, int x1) {
     if (x1 <= x0) return;
-    const gl::Program& p =
-        st.compositeProgram(s.toneMap, bloom, output == OutputKind::Linear, ocio, streaks || flare, dof, ldrSide);
+    const gl::Program& p = st.compositeProgram(s.toneMap, bloom, output == OutputKind::Linear, ocio,
+                                               streaks || flare, dof, ldrSide);
     p.use();
     p.setIfPresent("lensImage", 4);
     p.setIfPresent("dofBlurred", 5);
@@ -777,7 +819,8 @@ void Renderer::render(const RenderSettings& s, int w, int h, double dt, unsigned
     p.setIfPresent("sceneLdr", 1);
     p.setIfPresent("bloomLevel1", 2);
     p.setIfPresent("adaptedExposure", 3);
-    p.setIfPresent("bloomWeight", bloom ? s.bloomIntensity / static_cast<float>(st.levels.size()) : 0.0f);
+    p.setIfPresent("bloomWeight",
+                   bloom ? s.bloomIntensity / static_cast<float>(st.levels.size()) : 0.0f);
     p.setIfPresent("autoExposure", s.autoExposure ? 1 : 0);
     p.setIfPresent("exposureStops", manual);
     p.setIfPresent("ldrScale", std::exp2(-st.ldrExposureStops));
@@ -854,8 +897,6 @@ float Renderer::lastExposureStops() const {
 }
 
 int Renderer::bloomLevels() const { return static_cast<int>(s_->levels.size()); }
-
-
 
 void Renderer::setProfiling(bool on) { s_->profiling = on; }
 const PassTimes& Renderer::lastPassTimes() const { return s_->times; }

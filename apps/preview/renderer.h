@@ -7,10 +7,9 @@
 // thread for its whole life.
 #pragma once
 
-#include <optional>
-
 #include <array>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "preview/camera.h"
@@ -45,7 +44,7 @@ struct RenderSettings {
   // luminance to middle grey), added to the manual exposure; ignored when auto-exposure is on.
   // 0 shows the file's values as they are.
   float baseExposureStops = 0;
-  bool useOcio = false;                  // use the OCIO view set with Renderer::setOcioView
+  bool useOcio = false;  // use the OCIO view set with Renderer::setOcioView
 
   bool bloom = true;
   float bloomIntensity = 0.04f;  // fraction of the bright-pass energy added back
@@ -61,8 +60,8 @@ struct RenderSettings {
   bool autoExposure = false;
   display::EyeAdaptationParams adaptation;
 
-  bool split = false;           // HDR on the left of the divider, LDR (8-bit probe, 8-bit buffer) right
-  float splitPosition = 0.5f;   // the divider, as a fraction of the width
+  bool split = false;  // HDR on the left of the divider, LDR (8-bit probe, 8-bit buffer) right
+  float splitPosition = 0.5f;  // the divider, as a fraction of the width
 };
 
 enum class OutputKind {
@@ -75,8 +74,11 @@ enum class OutputKind {
 struct PassTimes {
   // bloom: the bright pass, the downsample chain and the upsample; streaks and flare: their own
   // passes on that chain.
-  double skybox = 0, mesh = 0, bloom = 0, streaks = 0, flare = 0, dof = 0, exposure = 0, toneMap = 0;
-  double total() const { return skybox + mesh + bloom + streaks + flare + dof + exposure + toneMap; }
+  double skybox = 0, mesh = 0, bloom = 0, streaks = 0, flare = 0, dof = 0, exposure = 0,
+         toneMap = 0;
+  double total() const {
+    return skybox + mesh + bloom + streaks + flare + dof + exposure + toneMap;
+  }
 };
 
 class Renderer {
@@ -123,8 +125,8 @@ class Renderer {
   // One texel of it (row 0 at the top): the radiance the value under the cursor shows. Nothing
   // outside the last frame.
   std::optional<glm::vec3> readScenePixel(int x, int y) const;
-  // The distance along the view axis (scene units) of what the last frame shows at pixel (x, y), row
-  // 0 at the top: click-to-focus. Nothing for the sky (at infinity) or outside the frame.
+  // The distance along the view axis (scene units) of what the last frame shows at pixel (x, y),
+  // row 0 at the top: click-to-focus. Nothing for the sky (at infinity) or outside the frame.
   std::optional<float> readSceneDistance(int x, int y) const;
   // Exposure in stops that the last frame used (auto-exposure's adapted value plus the manual
   // exposure when auto is on). Reads back one texel.

@@ -44,7 +44,8 @@ std::vector<ScriptItem> parseScript(const std::string& text) {
       if (std::sscanf(token.c_str(), "drag:%15[a-z]:%lf:%lf", button, &item.dx, &item.dy) != 3 ||
           (std::string(button) != "left" && std::string(button) != "right"))
         throw Error("--script: '" + token + "': use drag:left:DX:DY or drag:right:DX:DY");
-      item.button = std::string(button) == "left" ? GLFW_MOUSE_BUTTON_LEFT : GLFW_MOUSE_BUTTON_RIGHT;
+      item.button =
+          std::string(button) == "left" ? GLFW_MOUSE_BUTTON_LEFT : GLFW_MOUSE_BUTTON_RIGHT;
     } else if (token.rfind("move:", 0) == 0) {
       item.isMove = true;
       if (std::sscanf(token.c_str(), "move:%lf:%lf", &item.dx, &item.dy) != 2)
@@ -58,7 +59,8 @@ std::vector<ScriptItem> parseScript(const std::string& text) {
       std::istringstream files(token.substr(5));
       for (std::string f; std::getline(files, f, ';');)
         if (!f.empty()) item.drop.push_back(f);
-      if (item.drop.empty()) throw Error("--script: '" + token + "': use drop:FILE or drop:FILE;FILE");
+      if (item.drop.empty())
+        throw Error("--script: '" + token + "': use drop:FILE or drop:FILE;FILE");
     } else if (token.rfind("scroll:", 0) == 0) {
       item.isScroll = true;
       item.scroll = std::atof(token.c_str() + 7);
@@ -69,14 +71,18 @@ std::vector<ScriptItem> parseScript(const std::string& text) {
         if (plus == std::string::npos || plus + 1 == name.size()) break;
         std::string mod = name.substr(0, plus);
         for (char& c : mod) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-        if (mod == "ctrl") item.mods |= GLFW_MOD_CONTROL;
-        else if (mod == "shift") item.mods |= GLFW_MOD_SHIFT;
-        else throw Error("--script: '" + token + "': modifiers are Ctrl+ and Shift+");
+        if (mod == "ctrl")
+          item.mods |= GLFW_MOD_CONTROL;
+        else if (mod == "shift")
+          item.mods |= GLFW_MOD_SHIFT;
+        else
+          throw Error("--script: '" + token + "': modifiers are Ctrl+ and Shift+");
         name = name.substr(plus + 1);
       }
       item.key = keyByName(name);
       if (item.key < 0)
-        throw Error("--script: '" + token + "' is not a key (A-Z, 0-9, F1-F12, Space, Left, Right, Esc), drag:, move:, "
+        throw Error("--script: '" + token +
+                    "' is not a key (A-Z, 0-9, F1-F12, Space, Left, Right, Esc), drag:, move:, "
                     "click:middle, scroll:, drop: or wait-reload");
     }
     items.push_back(item);

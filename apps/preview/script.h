@@ -18,9 +18,10 @@ struct ScriptItem {
   double dx = 0, dy = 0, scroll = 0;
   bool isScroll = false;
   std::vector<std::string> drop;  // files dropped on the window ("drop:A;B")
-  bool waitReload = false;        // "wait-reload": hold the script until a watched probe reloads (30 s at most)
-  bool isMove = false;            // "move:X:Y": the cursor to window position (X, Y), no button
-  bool isClick = false;           // "click:middle": a middle-button press and release where the cursor is
+  bool waitReload =
+      false;  // "wait-reload": hold the script until a watched probe reloads (30 s at most)
+  bool isMove = false;   // "move:X:Y": the cursor to window position (X, Y), no button
+  bool isClick = false;  // "click:middle": a middle-button press and release where the cursor is
 };
 
 // GLFW's code of a key name (E, F12, Space), -1 for none.

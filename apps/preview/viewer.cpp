@@ -3,28 +3,28 @@
 #include <epoxy/gl.h>
 // GLFW after epoxy: epoxy provides the GL declarations.
 #include <GLFW/glfw3.h>
-#include <imgui.h>
 #include <backends/imgui_impl_glfw.h>
 #include <backends/imgui_impl_opengl3.h>
+#include <imgui.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
+#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <future>
-#include <algorithm>
-#include <deque>
 #include <map>
 #include <sstream>
 #include <thread>
 
 #include "preview/controls.h"
-#include "preview/loader.h"
-#include "preview/script.h"
 #include "preview/gl/headless_context.h"
+#include "preview/loader.h"
 #include "preview/mesh.h"
+#include "preview/script.h"
 #include "probe/core/error.h"
 #include "probe/core/image_io.h"
 #include "probe/core/stats.h"
@@ -48,7 +48,8 @@ struct Loading {
   bool pending() const { return future.valid(); }
   // Takes the result when it is there; returns true once.
   bool poll() {
-    if (!future.valid() || future.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return false;
+    if (!future.valid() || future.wait_for(std::chrono::seconds(0)) != std::future_status::ready)
+      return false;
     try {
       value = future.get();
     } catch (const std::exception& e) {
@@ -123,7 +124,8 @@ struct Viewer {
     st.cursor.y = y;
     st.cursor.rgb = *rgb;
     st.cursor.luminance = luminance(rgb->r, rgb->g, rgb->b);
-    st.cursor.direction = st.settings.camera.rayDirection(static_cast<float>(x) + 0.5f, static_cast<float>(y) + 0.5f, fw, fh);
+    st.cursor.direction = st.settings.camera.rayDirection(static_cast<float>(x) + 0.5f,
+                                                          static_cast<float>(y) + 0.5f, fw, fh);
   }
 
   static Stamp stampOf(const std::string& file) {
@@ -158,7 +160,8 @@ struct Viewer {
     if (r.pending() && !lighting[i].pending() && r.poll()) {
       if (r.failed) {
         reloadError = r.error;
-        std::fprintf(stderr, "probe: %s (reloading; still showing the last good one)\n", r.error.c_str());
+        std::fprintf(stderr, "probe: %s (reloading; still showing the last good one)\n",
+                     r.error.c_str());
       } else {
         probes[i].value = std::move(r.value);
         probes[i].failed = false;
@@ -185,8 +188,8 @@ struct Viewer {
   // formats). Each loads on the loader, in the order dropped, and is shown as soon as it is
   // ready; one that fails is reported as a failed probe or mesh is.
   void drop(const std::vector<std::string>& files) {
-    static const std::vector<std::string> kImages = {".exr", ".hdr", ".pic", ".png", ".jpg", ".jpeg", ".tif",
-                                                     ".tiff", ".ppm", ".pfm", ".ktx2"};
+    static const std::vector<std::string> kImages = {
+        ".exr", ".hdr", ".pic", ".png", ".jpg", ".jpeg", ".tif", ".tiff", ".ppm", ".pfm", ".ktx2"};
     for (const std::string& file : files) {
       std::string ext = std::filesystem::path(file).extension().string();
       for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -219,7 +222,8 @@ struct Viewer {
     meshes.resize(o.meshes.size());
     for (std::size_t i = 0; i < std::max(o.probes.size(), o.meshes.size()); ++i) {
       if (i < o.probes.size()) probes[i].future = loadProbeFile(o.probes[i]);
-      if (i < o.meshes.size()) meshes[i].future = onWorker([name = o.meshes[i]] { return meshByName(name); });
+      if (i < o.meshes.size())
+        meshes[i].future = onWorker([name = o.meshes[i]] { return meshByName(name); });
     }
   }
 
@@ -259,11 +263,12 @@ struct Viewer {
 // The probe's log2 luminance over the sphere (L), with three marks: the scene luminance this
 // exposure shows as mid grey (green), the one it clips at (red, exposed value 1), and the bloom
 // threshold (yellow; the bright pass compares scene values with it).
-void drawHistogram(const display::LuminanceHistogram& h, float exposureStops, float bloomThreshold) {
+void drawHistogram(const display::LuminanceHistogram& h, float exposureStops,
+                   float bloomThreshold) {
   if (h.fraction.empty()) return;
   const float peak = *std::max_element(h.fraction.begin(), h.fraction.end());
-  ImGui::PlotHistogram("##luminance", h.fraction.data(), static_cast<int>(h.fraction.size()), 0, nullptr, 0.0f,
-                       peak > 0 ? peak : 1.0f, ImVec2(360, 70));
+  ImGui::PlotHistogram("##luminance", h.fraction.data(), static_cast<int>(h.fraction.size()), 0,
+                       nullptr, 0.0f, peak > 0 ? peak : 1.0f, ImVec2(360, 70));
   const ImVec2 a = ImGui::GetItemRectMin(), b = ImGui::GetItemRectMax();
   ImDrawList* draw = ImGui::GetWindowDrawList();
   auto mark = [&](float stops, ImU32 colour) {
@@ -275,8 +280,10 @@ void drawHistogram(const display::LuminanceHistogram& h, float exposureStops, fl
   mark(std::log2(0.18f) - exposureStops, IM_COL32(60, 220, 60, 255));
   mark(-exposureStops, IM_COL32(240, 60, 60, 255));
   if (bloomThreshold > 0) mark(std::log2(bloomThreshold), IM_COL32(240, 220, 40, 255));
-  ImGui::Text("log2 luminance (L) %.0f .. %.0f stops; unlit %.1f %%; marks: mid grey, clip, bloom threshold",
-              h.loStops, h.hiStops, 100.0 * h.unlit);
+  ImGui::Text(
+      "log2 luminance (L) %.0f .. %.0f stops; unlit %.1f %%; marks: mid grey, clip, bloom "
+      "threshold",
+      h.loStops, h.hiStops, 100.0 * h.unlit);
 }
 
 void drawOverlay(Viewer& v, const Renderer& renderer, double frameMs, const std::string& glName) {
@@ -286,46 +293,60 @@ void drawOverlay(Viewer& v, const Renderer& renderer, double frameMs, const std:
   if (st.showOverlay) {
     ImGui::SetNextWindowPos(ImVec2(10, 10), ImGuiCond_FirstUseEver);
     ImGui::SetNextWindowBgAlpha(0.6f);
-    ImGui::Begin("probe preview", nullptr, ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoFocusOnAppearing);
+    ImGui::Begin("probe preview", nullptr,
+                 ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoFocusOnAppearing);
     const auto& probe = v.probes[static_cast<std::size_t>(st.probeIndex)];
     ImGui::Text("probe %d/%zu: %s", st.probeIndex + 1, v.probes.size(),
-                std::filesystem::path(v.probeNames[static_cast<std::size_t>(st.probeIndex)]).filename().c_str());
+                std::filesystem::path(v.probeNames[static_cast<std::size_t>(st.probeIndex)])
+                    .filename()
+                    .c_str());
     if (probe.value) {
-      ImGui::Text("  %s, cube faces %d", probe.value->description.c_str(), probe.value->cube().size);
-      if (probe.value->transfer.decoded) ImGui::Text("  input: %s", probe.value->transfer.describe().c_str());
-      if (!probe.value->ballModel.empty()) ImGui::TextWrapped("  mirror ball: %s", probe.value->ballModel.c_str());
-    }
-    else if (probe.failed)
-      ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "  failed: %s (still showing the last probe)", probe.error.c_str());
+      ImGui::Text("  %s, cube faces %d", probe.value->description.c_str(),
+                  probe.value->cube().size);
+      if (probe.value->transfer.decoded)
+        ImGui::Text("  input: %s", probe.value->transfer.describe().c_str());
+      if (!probe.value->ballModel.empty())
+        ImGui::TextWrapped("  mirror ball: %s", probe.value->ballModel.c_str());
+    } else if (probe.failed)
+      ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "  failed: %s (still showing the last probe)",
+                         probe.error.c_str());
     else
       ImGui::TextColored(ImVec4(1, 0.8f, 0.3f, 1), "  loading...");
     if (st.watch)
       ImGui::Text("  watching its file (W): %d reload%s", st.reloads, st.reloads == 1 ? "" : "s");
     if (!v.reloadError.empty())
-      ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "  reload failed: %s (still showing the last good one)",
+      ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1),
+                         "  reload failed: %s (still showing the last good one)",
                          v.reloadError.c_str());
     const auto& mesh = v.meshes[static_cast<std::size_t>(st.meshIndex)];
     if (mesh.value)
-      ImGui::Text("mesh: %s (%zu triangles)", mesh.value->name.c_str(), mesh.value->triangleCount());
+      ImGui::Text("mesh: %s (%zu triangles)", mesh.value->name.c_str(),
+                  mesh.value->triangleCount());
     else if (mesh.failed)
       ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "mesh failed: %s", mesh.error.c_str());
     else
-      ImGui::TextColored(ImVec4(1, 0.8f, 0.3f, 1), "mesh: %s loading...", v.meshNames[static_cast<std::size_t>(st.meshIndex)].c_str());
+      ImGui::TextColored(ImVec4(1, 0.8f, 0.3f, 1), "mesh: %s loading...",
+                         v.meshNames[static_cast<std::size_t>(st.meshIndex)].c_str());
     ImGui::Separator();
     ImGui::Text("material (H): %s", display::materialName(s.material).data());
-    ImGui::Text("colour (1 2 3): %.2f %.2f %.2f   reflect (R): %.2f", m.color.r, m.color.g, m.color.b, m.reflectFactor);
-    ImGui::Text("eta (A): %.3f   eta rgb (5 6 7): %.3f %.3f %.3f", m.eta, m.etaRgb.r, m.etaRgb.g, m.etaRgb.b);
-    ImGui::Text("fresnel bias/scale/power (B S P): %.2f %.2f %.2f", m.fresnelBias, m.fresnelScale, m.fresnelPower);
+    ImGui::Text("colour (1 2 3): %.2f %.2f %.2f   reflect (R): %.2f", m.color.r, m.color.g,
+                m.color.b, m.reflectFactor);
+    ImGui::Text("eta (A): %.3f   eta rgb (5 6 7): %.3f %.3f %.3f", m.eta, m.etaRgb.r, m.etaRgb.g,
+                m.etaRgb.b);
+    ImGui::Text("fresnel bias/scale/power (B S P): %.2f %.2f %.2f", m.fresnelBias, m.fresnelScale,
+                m.fresnelPower);
     ImGui::Text("pbr: roughness (G) %.2f   metallic (J) %.2f", m.roughness, m.metallic);
     if (display::usesImageBasedLighting(s.material)) {
       const auto& l = v.lighting[static_cast<std::size_t>(st.probeIndex)];
       if (l.value)
         ImGui::Text("  lit by a %zu-level GGX chain (%d px), SH irradiance, DFG; made in %.0f ms",
-                    l.value->hdr.specular.size(), l.value->hdr.specular.front().size, l.value->hdr.milliseconds);
+                    l.value->hdr.specular.size(), l.value->hdr.specular.front().size,
+                    l.value->hdr.milliseconds);
       else if (l.failed)
         ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "  lighting failed: %s", l.error.c_str());
       else
-        ImGui::TextColored(ImVec4(1, 0.8f, 0.3f, 1), "  lighting: prefiltering... (shown as reflect)");
+        ImGui::TextColored(ImVec4(1, 0.8f, 0.3f, 1),
+                           "  lighting: prefiltering... (shown as reflect)");
     }
     ImGui::Separator();
     if (s.useOcio)
@@ -336,35 +357,43 @@ void drawOverlay(Viewer& v, const Renderer& renderer, double frameMs, const std:
                 s.autoExposure ? " + auto (X)" : "");
     if (!s.autoExposure)
       ImGui::Text("  over the probe's metered %+.2f stops (auto-exposure: X)", s.baseExposureStops);
-    ImGui::Text("bloom (K O T): %s, intensity %.3f, threshold %.3g, %d levels", s.bloom ? "on" : "off",
-                s.bloomIntensity, s.bloomThreshold, renderer.bloomLevels());
+    ImGui::Text("bloom (K O T): %s, intensity %.3f, threshold %.3g, %d levels",
+                s.bloom ? "on" : "off", s.bloomIntensity, s.bloomThreshold, renderer.bloomLevels());
     if (s.streaks.intensity > 0)
-      ImGui::Text("streaks (U Y N): intensity %.3f, %d directions from %.0f degrees", s.streaks.intensity,
-                  s.streaks.count, s.streaks.angleDegrees);
+      ImGui::Text("streaks (U Y N): intensity %.3f, %d directions from %.0f degrees",
+                  s.streaks.intensity, s.streaks.count, s.streaks.angleDegrees);
     else
       ImGui::Text("streaks (U Y N): off");
     if (s.flare.intensity > 0)
-      ImGui::Text("lens flare (I 8 9): intensity %.3f, %d ghosts, halo %.2f", s.flare.intensity, s.flare.ghosts,
-                  s.flare.haloWidth);
+      ImGui::Text("lens flare (I 8 9): intensity %.3f, %d ghosts, halo %.2f", s.flare.intensity,
+                  s.flare.ghosts, s.flare.haloWidth);
     else
       ImGui::Text("lens flare (I 8 9): off");
     if (s.dof.fNumber > 0)
-      ImGui::Text("depth of field (V Z F, middle click): f/%.2g, focus %.2f (x 10 cm), %.0f mm lens", s.dof.fNumber,
-                  display::focusDistance(s.dof, s.camera.distance, s.camera.fovYDegrees),
-                  display::focalLengthMm(s.camera.fovYDegrees));
+      ImGui::Text(
+          "depth of field (V Z F, middle click): f/%.2g, focus %.2f (x 10 cm), %.0f mm lens",
+          s.dof.fNumber, display::focusDistance(s.dof, s.camera.distance, s.camera.fovYDegrees),
+          display::focalLengthMm(s.camera.fovYDegrees));
     else
       ImGui::Text("depth of field (V Z F, middle click): off");
-    if (st.showHistogram && probe.value) drawHistogram(probe.value->histogram, renderer.lastExposureStops(), s.bloomThreshold);
-    ImGui::Text("split (D, Left/Right): %s at %.2f (HDR left, LDR right)", s.split ? "on" : "off", s.splitPosition);
-    ImGui::Text("camera: yaw %.1f pitch %.1f distance %.2f", s.camera.yawDegrees, s.camera.pitchDegrees, s.camera.distance);
+    if (st.showHistogram && probe.value)
+      drawHistogram(probe.value->histogram, renderer.lastExposureStops(), s.bloomThreshold);
+    ImGui::Text("split (D, Left/Right): %s at %.2f (HDR left, LDR right)", s.split ? "on" : "off",
+                s.splitPosition);
+    ImGui::Text("camera: yaw %.1f pitch %.1f distance %.2f", s.camera.yawDegrees,
+                s.camera.pitchDegrees, s.camera.distance);
     if (st.cursor.valid) {
       const glm::vec3 d = st.cursor.direction;
-      const double azimuth = std::atan2(d.x, -d.z) * 180 / 3.14159265358979, elevation = std::asin(std::clamp(d.y, -1.0f, 1.0f)) * 180 / 3.14159265358979;
-      ImGui::Text("cursor (%d, %d): radiance %.4g %.4g %.4g, luminance %.4g (%+.2f stops)", st.cursor.x, st.cursor.y,
-                  st.cursor.rgb.r, st.cursor.rgb.g, st.cursor.rgb.b, st.cursor.luminance,
+      const double azimuth = std::atan2(d.x, -d.z) * 180 / 3.14159265358979,
+                   elevation = std::asin(std::clamp(d.y, -1.0f, 1.0f)) * 180 / 3.14159265358979;
+      ImGui::Text("cursor (%d, %d): radiance %.4g %.4g %.4g, luminance %.4g (%+.2f stops)",
+                  st.cursor.x, st.cursor.y, st.cursor.rgb.r, st.cursor.rgb.g, st.cursor.rgb.b,
+                  st.cursor.luminance,
                   st.cursor.luminance > 0 ? std::log2(st.cursor.luminance) : -99.0);
-      ImGui::Text("  view ray (%.3f, %.3f, %.3f): azimuth %.1f, elevation %.1f degrees (the sky's direction there)", d.x,
-                  d.y, d.z, azimuth, elevation);
+      ImGui::Text(
+          "  view ray (%.3f, %.3f, %.3f): azimuth %.1f, elevation %.1f degrees (the sky's "
+          "direction there)",
+          d.x, d.y, d.z, azimuth, elevation);
     }
     ImGui::Separator();
     ImGui::Text("frame %.2f ms (%.0f fps)", frameMs, frameMs > 0 ? 1000.0 / frameMs : 0.0);
@@ -375,7 +404,8 @@ void drawOverlay(Viewer& v, const Renderer& renderer, double frameMs, const std:
   if (st.showHelp) {
     ImGui::SetNextWindowPos(ImVec2(420, 10), ImGuiCond_FirstUseEver);
     ImGui::Begin("keys (F1)", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
-    for (const KeyBinding& b : Controls::bindings()) ImGui::Text("%-20s %s", b.keys.c_str(), b.what.c_str());
+    for (const KeyBinding& b : Controls::bindings())
+      ImGui::Text("%-20s %s", b.keys.c_str(), b.what.c_str());
     ImGui::End();
   }
 }
@@ -438,8 +468,9 @@ void screenshot(Viewer& v, const Renderer& renderer, int w, int h) {
       for (int c = 0; c < 3; ++c)
         screen.at(x, y, c) = rgba[(static_cast<std::size_t>(h - 1 - y) * w + x) * 4 + c] / 255.0f;
   static int count = 0;
-  const std::filesystem::path base = std::filesystem::path(v.o.screenshotDir) /
-                                     ("probe-preview-" + timestamp() + "-" + std::to_string(++count));
+  const std::filesystem::path base =
+      std::filesystem::path(v.o.screenshotDir) /
+      ("probe-preview-" + timestamp() + "-" + std::to_string(++count));
   try {
     writeImage(base.string() + ".png", screen);
     writeImage(base.string() + ".exr", renderer.readSceneBuffer());
@@ -481,7 +512,8 @@ int runViewer(const ViewerOptions& o) {
   });
   glfwSetMouseButtonCallback(window, [](GLFWwindow* w, int button, int action, int) {
     Viewer& self = Viewer::of(w);
-    if (button == GLFW_MOUSE_BUTTON_MIDDLE && action == GLFW_PRESS && !ImGui::GetIO().WantCaptureMouse)
+    if (button == GLFW_MOUSE_BUTTON_MIDDLE && action == GLFW_PRESS &&
+        !ImGui::GetIO().WantCaptureMouse)
       self.controls.state().focusRequested = true;  // click to focus
     if (button > 1) return;
     // A drag starts where the cursor last was (the cursor callback keeps lastX, lastY).
@@ -543,8 +575,10 @@ int runViewer(const ViewerOptions& o) {
         v.uploadedProbe = st.probeIndex;
       }
       // Metered by the probe on screen (the last good one while the selected one failed).
-      const auto* onScreen = v.uploadedProbe >= 0 ? &v.probes[static_cast<std::size_t>(v.uploadedProbe)] : nullptr;
-      st.settings.baseExposureStops = (o.meter && onScreen && onScreen->value) ? onScreen->value->meteredStops : 0.0f;
+      const auto* onScreen =
+          v.uploadedProbe >= 0 ? &v.probes[static_cast<std::size_t>(v.uploadedProbe)] : nullptr;
+      st.settings.baseExposureStops =
+          (o.meter && onScreen && onScreen->value) ? onScreen->value->meteredStops : 0.0f;
       const auto& mesh = v.meshes[static_cast<std::size_t>(st.meshIndex)];
       if (mesh.value && v.uploadedMesh != st.meshIndex) {
         renderer.setMesh(*mesh.value);
@@ -554,16 +588,20 @@ int runViewer(const ViewerOptions& o) {
       const auto index = static_cast<std::size_t>(st.probeIndex);
       if (lit && probe.value) v.requestLighting(index);
       if (v.lighting[index].poll() && v.lighting[index].failed)
-        std::fprintf(stderr, "probe: %s: %s\n", v.probeNames[index].c_str(), v.lighting[index].error.c_str());
-      if (v.lighting[index].value && v.uploadedLighting != st.probeIndex && v.uploadedProbe == st.probeIndex) {
+        std::fprintf(stderr, "probe: %s: %s\n", v.probeNames[index].c_str(),
+                     v.lighting[index].error.c_str());
+      if (v.lighting[index].value && v.uploadedLighting != st.probeIndex &&
+          v.uploadedProbe == st.probeIndex) {
         renderer.setLighting(v.lighting[index].value->hdr, &v.lighting[index].value->ldr);
         v.uploadedLighting = st.probeIndex;
       }
       const bool lightingShown = !lit || v.uploadedLighting == st.probeIndex;
       // A failed probe or mesh counts as shown (the last good one stays on screen), so a script
       // goes on past it.
-      const bool probeSettled = v.uploadedProbe == st.probeIndex || (probe.failed && v.uploadedProbe >= 0);
-      const bool meshSettled = v.uploadedMesh == st.meshIndex || (mesh.failed && v.uploadedMesh >= 0);
+      const bool probeSettled =
+          v.uploadedProbe == st.probeIndex || (probe.failed && v.uploadedProbe >= 0);
+      const bool meshSettled =
+          v.uploadedMesh == st.meshIndex || (mesh.failed && v.uploadedMesh >= 0);
       const bool ready = probeSettled && meshSettled && (lightingShown || probe.failed);
       const auto now = Clock::now();
       const double dt = std::chrono::duration<double>(now - last).count();
@@ -574,7 +612,8 @@ int runViewer(const ViewerOptions& o) {
       glfwGetFramebufferSize(window, &fw, &fh);
       if (renderer.hasEnvironment() && fw > 0 && fh > 0) {
         RenderSettings shown = st.settings;
-        if (!lightingShown) shown.material = display::Material::Reflect;  // until its lighting is made
+        if (!lightingShown)
+          shown.material = display::Material::Reflect;  // until its lighting is made
         renderer.render(shown, fw, fh, firstShown ? dt : -1.0, 0);
         firstShown = true;
         v.readCursor(renderer, fw, fh);
@@ -582,7 +621,8 @@ int runViewer(const ViewerOptions& o) {
           // Focus on what the cursor shows (the sky, at infinity, or no cursor: unchanged).
           st.focusRequested = false;
           if (st.cursor.valid)
-            if (const std::optional<float> d = renderer.readSceneDistance(st.cursor.x, st.cursor.y)) st.settings.dof.focus = *d;
+            if (const std::optional<float> d = renderer.readSceneDistance(st.cursor.x, st.cursor.y))
+              st.settings.dof.focus = *d;
         }
       } else {
         glBindFramebuffer(GL_FRAMEBUFFER, 0);
@@ -605,7 +645,8 @@ int runViewer(const ViewerOptions& o) {
       if (ready) {
         if (scriptPos < script.size() && script[scriptPos].waitReload) {
           if (!waiting) waitStart = now, reloadsAtWait = st.reloads, waiting = true;
-          if (st.reloads > reloadsAtWait || now - waitStart > std::chrono::seconds(30)) ++scriptPos, waiting = false;
+          if (st.reloads > reloadsAtWait || now - waitStart > std::chrono::seconds(30))
+            ++scriptPos, waiting = false;
         } else if (scriptPos < script.size()) {
           playThroughCallbacks(window, script[scriptPos++]);
         } else if (o.frames > 0 && ++framesAfterScript >= o.frames) {

@@ -18,16 +18,17 @@ struct ViewerOptions {
   RenderSettings settings;
   std::optional<OcioView> ocio;
   EnvironmentOptions environment;
-  bool meter = true;  // expose each probe by its metered exposure (PreparedEnvironment::meteredStops)
+  bool meter =
+      true;  // expose each probe by its metered exposure (PreparedEnvironment::meteredStops)
   int width = 1280, height = 720;
   // Synthetic input for tests and demos, applied one item per frame once the first probe and
   // mesh are shown: "E, E, Ctrl+E, H, Right, drag:left:40:0, scroll:-1".
   std::string script;
-  int frames = 0;          // quit after this many frames past the script (0: until closed)
-  std::string stateFile;   // write the final state as JSON here on exit
+  int frames = 0;         // quit after this many frames past the script (0: until closed)
+  std::string stateFile;  // write the final state as JSON here on exit
   std::string screenshotDir = ".";
-  bool hidden = false;     // an invisible window (tests)
-  bool watch = false;      // reload the probe on screen when its file changes (W toggles)
+  bool hidden = false;  // an invisible window (tests)
+  bool watch = false;   // reload the probe on screen when its file changes (W toggles)
 };
 
 // Runs until the window closes; returns the exit code (1 when a probe or mesh could not be

@@ -8,13 +8,13 @@
 
 #include "commands.h"
 #include "hints.h"
-#include "quiet_stderr.h"
-#include "read_limits_option.h"
 #include "probe/core/error.h"
 #include "probe/core/image_io.h"
 #include "probe/core/stats.h"
 #include "probe/layout/detect.h"
 #include "probe/layout/inspect.h"
+#include "quiet_stderr.h"
+#include "read_limits_option.h"
 
 namespace probe::cli {
 namespace {
@@ -35,7 +35,8 @@ void printText(const std::string& file, const ProbeFileInfo& info) {
   const ImageHeader& h = info.header;
   std::printf("%s\n", file.c_str());
   if (info.ktx2 && !info.ktx2->table)
-    std::printf("  faces      six %d x %d faces (OpenGL order +X -X +Y -Y +Z -Z)\n", h.width, h.height);
+    std::printf("  faces      six %d x %d faces (OpenGL order +X -X +Y -Y +Z -Z)\n", h.width,
+                h.height);
   std::printf("  format     %s, %d x %d, %d channel%s (%s), %s\n", h.format.c_str(), h.width,
               h.height, h.channels, h.channels == 1 ? "" : "s", join(h.channelNames, ",").c_str(),
               std::string(pixelTypeName(h.pixelType)).c_str());
@@ -70,7 +71,8 @@ void printText(const std::string& file, const ProbeFileInfo& info) {
                   100.0 * info.codes.fractionUncovered);
   }
   std::printf("  layout     %s (%s)\n",
-              info.ktx2 ? (info.ktx2->table ? "ktx2 table" : "ktx2 cube map") : describe(info.layout).c_str(),
+              info.ktx2 ? (info.ktx2->table ? "ktx2 table" : "ktx2 cube map")
+                        : describe(info.layout).c_str(),
               info.layout.reason.c_str());
 }
 
@@ -94,9 +96,14 @@ void printJson(const std::string& file, const ProbeFileInfo& info) {
                    {"iso", optionalNumber(h.exposure.iso)}};
   if (info.hdr) {
     const LuminanceStats& s = info.luminance;
-    j["luminance"] = {{"over", info.luminanceOver}, {"pixels", s.pixels},
-                      {"min", s.min},   {"max", s.max},       {"mean", s.mean},
-                      {"median", s.median}, {"p0_1", s.low},  {"p99_9", s.high},
+    j["luminance"] = {{"over", info.luminanceOver},
+                      {"pixels", s.pixels},
+                      {"min", s.min},
+                      {"max", s.max},
+                      {"mean", s.mean},
+                      {"median", s.median},
+                      {"p0_1", s.low},
+                      {"p99_9", s.high},
                       {"dynamic_range_stops", s.dynamicRangeStops}};
     j["invalid_pixels"] = {
         {"nan", info.invalid.nan}, {"inf", info.invalid.inf}, {"negative", info.invalid.negative}};
@@ -109,7 +116,7 @@ void printJson(const std::string& file, const ProbeFileInfo& info) {
                   {"fraction_at_zero", info.codes.fractionAtZero},
                   {"fraction_uncovered", info.codes.fractionUncovered}};
   }
-  std::string layout = info.ktx2              ? std::string(info.ktx2->table ? "ktx2 table" : "ktx2")
+  std::string layout = info.ktx2            ? std::string(info.ktx2->table ? "ktx2 table" : "ktx2")
                        : info.layout.layout ? std::string(layoutName(*info.layout.layout))
                        : info.layout.ambiguous() ? "ambiguous"
                                                  : "unknown";

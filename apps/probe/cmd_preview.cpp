@@ -2,10 +2,10 @@
 #include <filesystem>
 
 #include "commands.h"
-#include "view_options.h"
 #include "preview/mesh.h"
 #include "preview/viewer.h"
 #include "probe/core/error.h"
+#include "view_options.h"
 
 namespace probe::cli {
 namespace {
@@ -67,12 +67,16 @@ Command addPreviewCommand(CLI::App& app) {
   cmd->add_option("--size", o->size, "window size WIDTHxHEIGHT")->capture_default_str();
   o->view.add(*cmd);
   cmd->add_option("--script", o->script,
-                  "synthetic input, one item per frame once loaded: \"E, Ctrl+E, H, Right, drag:left:40:0, scroll:1\"");
-  cmd->add_option("--frames", o->frames, "quit this many frames after the script (0: when the window closes)");
+                  "synthetic input, one item per frame once loaded: \"E, Ctrl+E, H, Right, "
+                  "drag:left:40:0, scroll:1\"");
+  cmd->add_option("--frames", o->frames,
+                  "quit this many frames after the script (0: when the window closes)");
   cmd->add_option("--state-file", o->stateFile, "write the final values as JSON to this file");
-  cmd->add_option("--screenshot-dir", o->screenshotDir, "where F12 writes its PNG and EXR")->capture_default_str();
+  cmd->add_option("--screenshot-dir", o->screenshotDir, "where F12 writes its PNG and EXR")
+      ->capture_default_str();
   cmd->add_flag("--hidden", o->hidden, "do not show the window (tests)");
-  cmd->add_flag("--watch", o->watch, "reload the probe on screen when its file changes (W toggles it)");
+  cmd->add_flag("--watch", o->watch,
+                "reload the probe on screen when its file changes (W toggles it)");
   return [o] { return runPreview(*o); };
 }
 

@@ -10,9 +10,10 @@
 #include "probe/version.h"
 
 int main(int argc, char** argv) {
-  CLI::App app{"probe " PROBE_VERSION_STRING
-               ": build HDR light probes from bracketed photos, convert their layouts, preview them",
-               "probe"};
+  CLI::App app{
+      "probe " PROBE_VERSION_STRING
+      ": build HDR light probes from bracketed photos, convert their layouts, preview them",
+      "probe"};
   app.set_version_flag("--version", "probe " PROBE_VERSION_STRING);
   app.require_subcommand(1);
   app.fallthrough(false);

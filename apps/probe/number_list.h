@@ -26,7 +26,8 @@ inline std::vector<double> parseNumberList(const std::string& option, const std:
   std::size_t start = 0;
   while (start <= text.size()) {
     const std::size_t comma = text.find(',', start);
-    const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    const std::string item =
+        text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
     char* end = nullptr;
     const double v = std::strtod(item.c_str(), &end);
     if (item.empty() || *end != '\0' || !std::isfinite(v))
@@ -36,7 +37,8 @@ inline std::vector<double> parseNumberList(const std::string& option, const std:
     start = comma + 1;
   }
   if (count && values.size() != count)
-    throw Error(option + " " + text + ": expected " + std::to_string(count) + " numbers (e.g. " + example + ")");
+    throw Error(option + " " + text + ": expected " + std::to_string(count) + " numbers (e.g. " +
+                example + ")");
   return values;
 }
 

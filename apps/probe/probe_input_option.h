@@ -7,11 +7,11 @@
 #include <string>
 
 #include "ball_option.h"
+#include "probe/core/error.h"
+#include "probe/layout/probe_file.h"
 #include "quiet_stderr.h"
 #include "read_limits_option.h"
 #include "transfer_option.h"
-#include "probe/core/error.h"
-#include "probe/layout/probe_file.h"
 
 namespace probe::cli {
 
@@ -48,7 +48,8 @@ struct ProbeInputOption {
       return loadProbe(input, options);
     }();
     if (probe.ballModel.empty() && (ball.distanceGiven || ball.reflectanceGiven))
-      throw Error(input, "is a " + probe.describe() + "; --ball-distance and --ball-reflectance are for mirror balls");
+      throw Error(input, "is a " + probe.describe() +
+                             "; --ball-distance and --ball-reflectance are for mirror balls");
     return probe;
   }
 };

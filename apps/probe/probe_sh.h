@@ -11,7 +11,8 @@
 
 namespace probe::cli {
 
-inline SphericalHarmonics probeSh(const LoadedProbe& probe, int bands, int threads, std::string* how = nullptr) {
+inline SphericalHarmonics probeSh(const LoadedProbe& probe, int bands, int threads,
+                                  std::string* how = nullptr) {
   const auto* image = std::get_if<LayoutImageProbe>(&probe.source);
   if (image && image->geometry.layout == Layout::LatLong && !image->geometry.openexrLatLong) {
     if (how) *how = "over the lat-long's own pixels";

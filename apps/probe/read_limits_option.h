@@ -22,11 +22,16 @@ inline std::uint64_t parseByteSize(const std::string& option, const std::string&
   for (char& c : unit) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
   if (unit.size() > 1 && (unit.substr(1) == "B" || unit.substr(1) == "IB")) unit.resize(1);
   double scale = 1;
-  if (unit == "K") scale = 1024.0;
-  else if (unit == "M") scale = 1024.0 * 1024;
-  else if (unit == "G") scale = 1024.0 * 1024 * 1024;
-  else if (unit == "T") scale = 1024.0 * 1024 * 1024 * 1024;
-  else if (!unit.empty() && unit != "B") end = nullptr;
+  if (unit == "K")
+    scale = 1024.0;
+  else if (unit == "M")
+    scale = 1024.0 * 1024;
+  else if (unit == "G")
+    scale = 1024.0 * 1024 * 1024;
+  else if (unit == "T")
+    scale = 1024.0 * 1024 * 1024 * 1024;
+  else if (!unit.empty() && unit != "B")
+    end = nullptr;
   const double bytes = value * scale;
   if (text.empty() || end == text.c_str() || end == nullptr || !std::isfinite(bytes) || bytes < 1 ||
       bytes > 1.8e19)
@@ -39,11 +44,13 @@ struct ReadLimitOptions {
   std::string maxMemory;  // empty: the library's default (half the machine's memory)
 
   void add(CLI::App& cmd) {
-    cmd.add_option("--max-pixels", maxPixels, "Refuse files whose header claims more pixels than this")
+    cmd.add_option("--max-pixels", maxPixels,
+                   "Refuse files whose header claims more pixels than this")
         ->capture_default_str();
-    cmd.add_option("--max-memory", maxMemory,
-                   "Refuse files whose decoded pixels need more memory than this (e.g. 4G; default: "
-                   "half the machine's memory)");
+    cmd.add_option(
+        "--max-memory", maxMemory,
+        "Refuse files whose decoded pixels need more memory than this (e.g. 4G; default: "
+        "half the machine's memory)");
   }
   ReadLimits limits() const {
     ReadLimits l;

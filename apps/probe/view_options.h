@@ -5,8 +5,8 @@
 #include <CLI/CLI.hpp>
 #include <array>
 #include <charconv>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <string>
 
@@ -55,7 +55,7 @@ struct ViewOptions {
   double flareHalo = display::FlareParams{}.haloWidth;
   double focus = display::DofParams{}.focus;
   double aperture = display::DofParams{}.fNumber;
-  std::string split;  // empty: no split; otherwise the divider's position 0..1
+  std::string split;   // empty: no split; otherwise the divider's position 0..1
   std::string camera;  // yaw,pitch,distance
   bool autoExposure = false;
   bool rawExposure = false;
@@ -76,66 +76,90 @@ struct ViewOptions {
   void add(CLI::App& cmd) {
     cmd.add_option("--mesh", mesh, "sphere, torus, or a mesh file (OBJ, glTF/GLB, ... via Assimp)")
         ->capture_default_str();
-    cmd.add_option("--material", material,
-                   "reflect, refract, fresnel, dispersion; pbr (GGX image-based lighting: --roughness, "
-                   "--metallic, --color), or chrome-grey (a chrome and an 18 % grey ball side by side)")
+    cmd.add_option(
+           "--material", material,
+           "reflect, refract, fresnel, dispersion; pbr (GGX image-based lighting: --roughness, "
+           "--metallic, --color), or chrome-grey (a chrome and an 18 % grey ball side by side)")
         ->capture_default_str();
-    cmd.add_option("--tonemap", toneMap, "seed, reinhard, aces, neutral, linear, false-colour, or ocio (with --ocio-config)")
+    cmd.add_option(
+           "--tonemap", toneMap,
+           "seed, reinhard, aces, neutral, linear, false-colour, or ocio (with --ocio-config)")
         ->capture_default_str();
     cmd.add_option("--exposure", exposure, "exposure in stops (with --auto-exposure: compensation)")
         ->capture_default_str();
     cmd.add_option("--max-brightness", maxBrightness, "the seed operator's maximum brightness")
         ->capture_default_str();
-    cmd.add_option("--white-point", whitePoint, "Reinhard's white point (exposed luminance that maps to 1)")
+    cmd.add_option("--white-point", whitePoint,
+                   "Reinhard's white point (exposed luminance that maps to 1)")
         ->capture_default_str();
-    cmd.add_option("--bloom", bloom, "bloom intensity: the fraction of the bright-pass energy added (0: off)")
+    cmd.add_option("--bloom", bloom,
+                   "bloom intensity: the fraction of the bright-pass energy added (0: off)")
         ->capture_default_str();
     cmd.add_option("--threshold", threshold, "bloom's bright-pass threshold (scene luminance)")
         ->capture_default_str();
     cmd.add_option("--streaks", streaks,
-                   "Kawase streaks from the bright pass (--threshold): the fraction of its energy added (0: off)")
+                   "Kawase streaks from the bright pass (--threshold): the fraction of its energy "
+                   "added (0: off)")
         ->capture_default_str();
-    cmd.add_option("--streak-count", streakCount, "streak directions, evenly spread (2 to 16)")->capture_default_str();
-    cmd.add_option("--streak-angle", streakAngle, "the first streak's direction, degrees counter-clockwise from right")
+    cmd.add_option("--streak-count", streakCount, "streak directions, evenly spread (2 to 16)")
+        ->capture_default_str();
+    cmd.add_option("--streak-angle", streakAngle,
+                   "the first streak's direction, degrees counter-clockwise from right")
         ->capture_default_str();
     cmd.add_option("--flare", flare,
-                   "pseudo lens flare (ghosts mirrored through the centre, a halo) from the bright pass: intensity (0: off)")
+                   "pseudo lens flare (ghosts mirrored through the centre, a halo) from the bright "
+                   "pass: intensity (0: off)")
         ->capture_default_str();
-    cmd.add_option("--flare-ghosts", flareGhosts, "lens flare: ghosts (1 to 8)")->capture_default_str();
-    cmd.add_option("--flare-halo", flareHalo, "lens flare: the halo's radius, as a fraction of the height (0: none; at most 1)")
+    cmd.add_option("--flare-ghosts", flareGhosts, "lens flare: ghosts (1 to 8)")
+        ->capture_default_str();
+    cmd.add_option(
+           "--flare-halo", flareHalo,
+           "lens flare: the halo's radius, as a fraction of the height (0: none; at most 1)")
         ->capture_default_str();
     cmd.add_option("--aperture", aperture,
-                   "depth of field: the lens's f-number (a thin lens on a full-frame sensor, its focal length from "
+                   "depth of field: the lens's f-number (a thin lens on a full-frame sensor, its "
+                   "focal length from "
                    "the field of view; 0: off, everything sharp)")
         ->capture_default_str();
     cmd.add_option("--focus", focus,
-                   "depth of field: the focus distance in scene units (the object's radius is 1, the lens takes a unit "
+                   "depth of field: the focus distance in scene units (the object's radius is 1, "
+                   "the lens takes a unit "
                    "as 10 cm; 0: the object's centre)")
         ->capture_default_str();
-    splitOption = cmd.add_option("--split", split, "HDR/LDR split screen with the divider at this fraction of the width")
-        ->expected(0, 1)
-        ->default_str("0.5");
-    cmd.add_option("--camera", camera, "yaw,pitch,distance of the orbit camera (degrees, degrees, units)");
-    cmd.add_flag("--auto-exposure", autoExposure, "eye adaptation from the scene's log-average luminance");
+    splitOption =
+        cmd.add_option("--split", split,
+                       "HDR/LDR split screen with the divider at this fraction of the width")
+            ->expected(0, 1)
+            ->default_str("0.5");
+    cmd.add_option("--camera", camera,
+                   "yaw,pitch,distance of the orbit camera (degrees, degrees, units)");
+    cmd.add_flag("--auto-exposure", autoExposure,
+                 "eye adaptation from the scene's log-average luminance");
     cmd.add_flag("--raw-exposure", rawExposure,
                  "--exposure is relative to the file's values (default: to the probe's metered "
                  "exposure, which maps its log-average luminance to middle grey)");
-    cmd.add_option("--reflect", reflect, "reflection factor: mix of material colour (0) and environment (1)")
+    cmd.add_option("--reflect", reflect,
+                   "reflection factor: mix of material colour (0) and environment (1)")
         ->capture_default_str();
-    cmd.add_option("--eta", eta, "ratio of refraction indices (outside / inside)")->capture_default_str();
-    cmd.add_option("--eta-rgb", etaRgb, "per-channel eta for dispersion: r,g,b (default 0.67,0.66,0.65)");
+    cmd.add_option("--eta", eta, "ratio of refraction indices (outside / inside)")
+        ->capture_default_str();
+    cmd.add_option("--eta-rgb", etaRgb,
+                   "per-channel eta for dispersion: r,g,b (default 0.67,0.66,0.65)");
     cmd.add_option("--fresnel", fresnel, "Fresnel bias,scale,power (default 0.1,1,2)");
     cmd.add_option("--color", color, "material colour r,g,b (default 1,1,1; pbr: the base colour)");
     cmd.add_option("--roughness", roughness, "pbr: perceptual roughness 0..1 (alpha = roughness^2)")
         ->capture_default_str();
     cmd.add_option("--metallic", metallic, "pbr: metalness 0..1")->capture_default_str();
-    cmd.add_option("--reflectance", reflectance, "pbr: a dielectric's reflectance 0..1, F0 = 0.16 reflectance^2")
+    cmd.add_option("--reflectance", reflectance,
+                   "pbr: a dielectric's reflectance 0..1, F0 = 0.16 reflectance^2")
         ->capture_default_str();
-    cmd.add_option("--ocio-config", ocioConfig, "OpenColorIO config for --tonemap ocio (default: $OCIO)");
+    cmd.add_option("--ocio-config", ocioConfig,
+                   "OpenColorIO config for --tonemap ocio (default: $OCIO)");
     cmd.add_option("--display", ocioDisplay, "OCIO display (default: the config's)");
     cmd.add_option("--view", ocioView, "OCIO view (default: the display's)");
     input.add(cmd);
-    cmd.add_option("--face-size", faceSize, "cube map face size (default: what the probe can fill, at most 2048)");
+    cmd.add_option("--face-size", faceSize,
+                   "cube map face size (default: what the probe can fill, at most 2048)");
   }
 
   // Splitting the option text is done here so that both commands word errors the same way.
@@ -150,7 +174,8 @@ struct ViewOptions {
     wantsOcio = startWithOcio || !ocioConfig.empty();
     if (!startWithOcio) {
       auto t = display::parseToneMap(toneMap);
-      if (!t) throw Error("--tonemap " + toneMap + ": use " + display::toneMapChoices() + " or ocio");
+      if (!t)
+        throw Error("--tonemap " + toneMap + ": use " + display::toneMapChoices() + " or ocio");
       s.toneMap = *t;
     }
     if (wantsOcio) {
@@ -181,12 +206,14 @@ struct ViewOptions {
     if (s.bloomThreshold < 0) throw Error("--threshold must be 0 or more");
     s.streaks.intensity = finite("--streaks", streaks);
     if (s.streaks.intensity < 0) throw Error("--streaks must be 0 (off) or more");
-    if (streakCount < 2 || streakCount > 16) throw Error("--streak-count " + std::to_string(streakCount) + ": from 2 to 16");
+    if (streakCount < 2 || streakCount > 16)
+      throw Error("--streak-count " + std::to_string(streakCount) + ": from 2 to 16");
     s.streaks.count = streakCount;
     s.streaks.angleDegrees = finite("--streak-angle", streakAngle);
     s.flare.intensity = finite("--flare", flare);
     if (s.flare.intensity < 0) throw Error("--flare must be 0 (off) or more");
-    if (flareGhosts < 1 || flareGhosts > 8) throw Error("--flare-ghosts " + std::to_string(flareGhosts) + ": from 1 to 8");
+    if (flareGhosts < 1 || flareGhosts > 8)
+      throw Error("--flare-ghosts " + std::to_string(flareGhosts) + ": from 1 to 8");
     s.flare.ghosts = flareGhosts;
     s.flare.haloWidth = finite("--flare-halo", flareHalo);
     if (s.flare.haloWidth < 0 || s.flare.haloWidth > 1) throw Error("--flare-halo: from 0 to 1");
@@ -194,12 +221,14 @@ struct ViewOptions {
     if (s.dof.fNumber != 0 && !(s.dof.fNumber >= 0.5f && s.dof.fNumber <= 128))
       throw Error("--aperture: an f-number from 0.5 to 128 (0: off)");
     s.dof.focus = finite("--focus", focus);
-    if (s.dof.focus < 0) throw Error("--focus: a distance in scene units, or 0 for the object's centre");
+    if (s.dof.focus < 0)
+      throw Error("--focus: a distance in scene units, or 0 for the object's centre");
     if (splitOption != nullptr && splitOption->count() > 0) {
       s.split = true;
-      s.splitPosition = split.empty() ? 0.5f
-                                      : static_cast<float>(parseNumberList("--split", split, "0.5", 1)[0]);
-      if (s.splitPosition < 0 || s.splitPosition > 1) throw Error("--split: a fraction from 0 to 1");
+      s.splitPosition =
+          split.empty() ? 0.5f : static_cast<float>(parseNumberList("--split", split, "0.5", 1)[0]);
+      if (s.splitPosition < 0 || s.splitPosition > 1)
+        throw Error("--split: a fraction from 0 to 1");
     }
     if (!camera.empty()) {
       const auto c = parseNumberList("--camera", camera, "30,10,3", 3);
@@ -207,7 +236,8 @@ struct ViewOptions {
       s.camera.pitchDegrees = static_cast<float>(c[1]);
       s.camera.distance = static_cast<float>(c[2]);
       if (c[1] < -89 || c[1] > 89) throw Error("--camera: pitch must be within -89..89 degrees");
-      if (c[2] <= 1.0) throw Error("--camera: distance must be above 1 (the object fits the unit sphere)");
+      if (c[2] <= 1.0)
+        throw Error("--camera: distance must be above 1 (the object fits the unit sphere)");
     }
     s.autoExposure = autoExposure;
     display::MaterialParams& p = s.materialParams;

@@ -21,10 +21,10 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <opencv2/core.hpp>
 #include <sstream>
-#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -51,7 +51,8 @@ Errors errorsOf(const std::vector<Homography>& estimated, const SimulatedBracket
   Errors e;
   int n = 0;
   for (std::size_t j = 0; j < estimated.size(); ++j) {
-    const double d = transformDistanceRms(estimated[j], sim.truth[j], sim.bracket.width(), sim.bracket.height());
+    const double d =
+        transformDistanceRms(estimated[j], sim.truth[j], sim.bracket.width(), sim.bracket.height());
     if (j == sim.bracket.byExposure()[estimated.size() / 2]) continue;  // the reference
     e.mean += d;
     e.worst = std::max(e.worst, d);
@@ -126,8 +127,8 @@ std::vector<Homography> aisTransforms(const fs::path& dir, const Bracket& bracke
     text.replace(at, from.size(), "n\"" + (dir / name).string() + "\"");
   }
   std::ofstream(dir / "coords.pto") << text;
-  const std::string command = "nona -m TIFF_m -o " + (dir / "remap").string() + " " + (dir / "coords.pto").string() +
-                              " >/dev/null 2>&1";
+  const std::string command = "nona -m TIFF_m -o " + (dir / "remap").string() + " " +
+                              (dir / "coords.pto").string() + " >/dev/null 2>&1";
   if (std::system(command.c_str()) != 0) return {};
   std::vector<Homography> toFrame;  // first frame's (nona's output grid) pixel -> frame j's
   for (std::size_t j = 0; j < bracket.size(); ++j) {
@@ -135,7 +136,11 @@ std::vector<Homography> aisTransforms(const fs::path& dir, const Bracket& bracke
     std::snprintf(name, sizeof name, "remap%04zu.tif", j);
     double rms = 0;
     toFrame.push_back(fitRemap(readCodeImage(dir / name), rms));
-    if (rms > 0.1) std::fprintf(stderr, "align_bench: the homography fit to nona's remap of frame %zu is off by %.3f px RMS\n", j, rms);
+    if (rms > 0.1)
+      std::fprintf(
+          stderr,
+          "align_bench: the homography fit to nona's remap of frame %zu is off by %.3f px RMS\n", j,
+          rms);
   }
   const std::vector<std::size_t> order = bracket.byExposure();
   const Homography reference = toFrame[order[order.size() / 2]];
@@ -151,8 +156,10 @@ int main(int argc, char** argv) {
   fs::path data = test::sharedData();
   bool perFrame = false;
   for (int i = 1; i < argc; ++i) {
-    if (std::string(argv[i]) == "--per-frame") perFrame = true;
-    else data = argv[i];
+    if (std::string(argv[i]) == "--per-frame")
+      perFrame = true;
+    else
+      data = argv[i];
   }
   struct Case {
     const char* probe;
@@ -160,18 +167,21 @@ int main(int argc, char** argv) {
     std::uint32_t seed;
   };
   const std::vector<Case> cases = {{"city", {-2, 0, 2}, 1},   {"lobby", {-2, -1, 0, 1, 2}, 2},
-                                   {"forest", {-1, 0, 1}, 3},  {"studio", {-2, 0, 2}, 4},
-                                   {"sunset", {-1, 0, 1}, 5},  {"lobby", {-2, 0, 2}, 6},
-                                   {"night", {-2, 0, 2}, 7},   {"city", {-1, 0, 1}, 8}};
+                                   {"forest", {-1, 0, 1}, 3}, {"studio", {-2, 0, 2}, 4},
+                                   {"sunset", {-1, 0, 1}, 5}, {"lobby", {-2, 0, 2}, 6},
+                                   {"night", {-2, 0, 2}, 7},  {"city", {-1, 0, 1}, 8}};
   const bool haveAis = std::system("command -v align_image_stack >/dev/null 2>&1") == 0;
-  std::printf("| scene | stops | seed | probe error mean / max (px) | probe ms | findShifts error mean / max (px) | "
-              "findShifts ms | align_image_stack error mean / max (px) | align_image_stack -p ms |\n"
-              "|---|---|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "| scene | stops | seed | probe error mean / max (px) | probe ms | findShifts error mean / "
+      "max (px) | "
+      "findShifts ms | align_image_stack error mean / max (px) | align_image_stack -p ms |\n"
+      "|---|---|---|---|---|---|---|---|---|\n");
   for (const Case& c : cases) {
     const Image full = readImage(data / "probes/latlong" / (std::string(c.probe) + ".exr"));
     Image radiance(384, 256, full.channels);
     for (int y = 0; y < 256; ++y)
-      std::copy_n(full.pixel(64, y), static_cast<std::size_t>(384) * full.channels, radiance.pixel(0, y));
+      std::copy_n(full.pixel(64, y), static_cast<std::size_t>(384) * full.channels,
+                  radiance.pixel(0, y));
     SimulateOptions options;
     options.stops = c.stops;
     options.seed = c.seed;
@@ -190,8 +200,11 @@ int main(int argc, char** argv) {
       const Errors probeErrors = errorsOf(estimated, sim);
       if (perFrame)
         for (std::size_t j = 0; j < reg.size(); ++j)
-          std::fprintf(stderr, "  frame %zu: %s, error %.3f px, rho %.3f\n", j, motionModelName(reg[j].model),
-                       transformDistanceRms(estimated[j], sim.truth[j], sim.bracket.width(), sim.bracket.height()), reg[j].correlation);
+          std::fprintf(stderr, "  frame %zu: %s, error %.3f px, rho %.3f\n", j,
+                       motionModelName(reg[j].model),
+                       transformDistanceRms(estimated[j], sim.truth[j], sim.bracket.width(),
+                                            sim.bracket.height()),
+                       reg[j].correlation);
       if (perFrame)
         for (std::size_t j = 0; j < reg.size(); ++j) {
           const int w = sim.bracket.width(), h = sim.bracket.height();
@@ -207,7 +220,8 @@ int main(int argc, char** argv) {
           std::fprintf(stderr, "\n");
         }
       char text[64];
-      std::snprintf(text, sizeof text, "%.3f / %.3f | %.0f", probeErrors.mean, probeErrors.worst, probeMs);
+      std::snprintf(text, sizeof text, "%.3f / %.3f | %.0f", probeErrors.mean, probeErrors.worst,
+                    probeMs);
       probeText = text;
     } catch (const Error& e) {
       probeText = std::string("refused: ") + e.what() + " | -";
@@ -230,7 +244,8 @@ int main(int argc, char** argv) {
       t0 = Clock::now();
       const int rc = std::system(command.c_str());
       const double aisMs = secondsSince(t0) * 1e3;
-      const std::vector<Homography> ais = rc == 0 ? aisTransforms(dir.path(), sim.bracket) : std::vector<Homography>{};
+      const std::vector<Homography> ais =
+          rc == 0 ? aisTransforms(dir.path(), sim.bracket) : std::vector<Homography>{};
       char text[96];
       if (ais.empty()) {
         std::snprintf(text, sizeof text, "failed | %.0f", aisMs);
@@ -241,10 +256,10 @@ int main(int argc, char** argv) {
       aisText = text;
     }
     std::string stops;
-    for (double s : c.stops) stops += (stops.empty() ? "" : ",") + std::to_string(static_cast<int>(s));
+    for (double s : c.stops)
+      stops += (stops.empty() ? "" : ",") + std::to_string(static_cast<int>(s));
     std::printf("| %s | %s | %u | %s | %.2f / %.2f | %.0f | %s |\n", c.probe, stops.c_str(), c.seed,
-                probeText.c_str(), shiftErrors.mean, shiftErrors.worst, shiftMs,
-                aisText.c_str());
+                probeText.c_str(), shiftErrors.mean, shiftErrors.worst, shiftMs, aisText.c_str());
   }
   return 0;
 }

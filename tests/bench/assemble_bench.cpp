@@ -23,22 +23,22 @@
 #include <vector>
 
 #include "bench_common.h"
-#include "process.h"
-#include "support/clipping.h"
 #include "opencv_peer.h"
 #include "probe/assemble/assemble.h"
 #include "probe/assemble/exposure_check.h"
 #include "probe/assemble/simulate.h"
 #include "probe/core/image_io.h"
+#include "process.h"
+#include "support/clipping.h"
 #include "support/paths.h"
 #include "support/temp_dir.h"
 
 namespace fs = std::filesystem;
 using namespace probe;
 using bench::Clock;
+using bench::secondsSince;
 using bench::timesOf;
 using bench::toOpenCv;
-using bench::secondsSince;
 
 namespace {
 
@@ -46,7 +46,8 @@ namespace {
 std::vector<std::vector<double>> logOf(const cv::Mat& response) {
   std::vector<std::vector<double>> g(3, std::vector<double>(256));
   for (int z = 0; z < 256; ++z)
-    for (int c = 0; c < 3; ++c) g[c][z] = std::log(static_cast<double>(response.at<cv::Vec3f>(z)[2 - c]));
+    for (int c = 0; c < 3; ++c)
+      g[c][z] = std::log(static_cast<double>(response.at<cv::Vec3f>(z)[2 - c]));
   return g;
 }
 
@@ -118,13 +119,14 @@ std::vector<float> fromOpenCv(const cv::Mat& hdr) {
   for (int y = 0; y < hdr.rows; ++y)
     for (int x = 0; x < hdr.cols; ++x) {
       const cv::Vec3f v = hdr.at<cv::Vec3f>(y, x);
-      for (int c = 0; c < 3; ++c) e[(static_cast<std::size_t>(y) * hdr.cols + x) * 3 + c] = v[2 - c];
+      for (int c = 0; c < 3; ++c)
+        e[(static_cast<std::size_t>(y) * hdr.cols + x) * 3 + c] = v[2 - c];
     }
   return e;
 }
 
 struct Row {
-  double response[3];  // ours, OpenCV Debevec, OpenCV Robertson
+  double response[3];         // ours, OpenCV Debevec, OpenCV Robertson
   RadianceError radiance[4];  // ours, true-response floor, OpenCV Debevec, OpenCV Robertson
   double solveMs[3], mergeMs[3];
   int robertsonNaN = 0;
@@ -138,14 +140,16 @@ void synthetic(const fs::path& data, int cases) {
   std::sort(probes.begin(), probes.end());
 
   std::printf("## 1. Synthetic brackets with ground truth\n\n");
-  std::printf("The %zu lat-long probes photographed by `probe simulate` (8-bit) under %d DoRF "
-              "curves. Response error: RMS of g - g_true (ln units) over the codes present, "
-              "gauge removed. Radiance error: |E - E_true| / E_true after one scale per channel, "
-              "over pixels some exposure measures. Floor: our merge with the true curve.\n\n",
-              probes.size(), cases);
-  std::printf("| case | probe | curve | P | stops | noise | resp. ours | resp. CV-Deb | resp. CV-Rob "
-              "| rad. ours | rad. floor | rad. CV-Deb | rad. CV-Rob | solve ms ours / CV-Deb / CV-Rob "
-              "| merge ms ours / CV-Deb / CV-Rob |\n");
+  std::printf(
+      "The %zu lat-long probes photographed by `probe simulate` (8-bit) under %d DoRF "
+      "curves. Response error: RMS of g - g_true (ln units) over the codes present, "
+      "gauge removed. Radiance error: |E - E_true| / E_true after one scale per channel, "
+      "over pixels some exposure measures. Floor: our merge with the true curve.\n\n",
+      probes.size(), cases);
+  std::printf(
+      "| case | probe | curve | P | stops | noise | resp. ours | resp. CV-Deb | resp. CV-Rob "
+      "| rad. ours | rad. floor | rad. CV-Deb | rad. CV-Rob | solve ms ours / CV-Deb / CV-Rob "
+      "| merge ms ours / CV-Deb / CV-Rob |\n");
   std::printf("|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---|\n");
   std::vector<Row> rows;
   const double spacings[] = {1.0, 1.5, 2.0};
@@ -161,7 +165,8 @@ void synthetic(const fs::path& data, int cases) {
     options.noise = noise;
     options.seed = static_cast<std::uint32_t>(i + 1);
     options.stops.clear();
-    for (int j = 0; j < exposures; ++j) options.stops.push_back((j - (exposures - 1) / 2.0) * spacing);
+    for (int j = 0; j < exposures; ++j)
+      options.stops.push_back((j - (exposures - 1) / 2.0) * spacing);
     const SimulatedBracket sim = simulateBracket(radiance, dorf[curveIndex], options);
     const Bracket& bracket = sim.bracket;
     const int channels = bracket.channels();
@@ -170,7 +175,8 @@ void synthetic(const fs::path& data, int cases) {
     for (std::size_t p = 0; p < truth.pixelCount(); ++p) {
       for (int c = 0; c < channels; ++c) {
         const float v = radiance.pixels[p * radiance.channels + c];
-        truth.pixels[p * channels + c] = std::isfinite(v) && v > 0 ? static_cast<float>(v * sim.scale) : 0.0f;
+        truth.pixels[p * channels + c] =
+            std::isfinite(v) && v > 0 ? static_cast<float>(v * sim.scale) : 0.0f;
       }
       for (double s : options.stops) {
         bool ok = true;
@@ -219,14 +225,15 @@ void synthetic(const fs::path& data, int cases) {
     row.response[2] = responseError(logOf(response), gTrue, bracket, &row.robertsonNaN);
     row.radiance[3] = radianceError(fromOpenCv(hdr), channels, truth, measured);
 
-    std::printf("| %d | %s | %s | %d | %.1f | %.1f | %.4f | %.4f | %.4f%s | %.4f | %.4f | %.4f | %.4f "
-                "| %.0f / %.0f / %.0f | %.0f / %.0f / %.0f |\n",
-                i + 1, probePath.stem().string().c_str(), dorf[curveIndex].name.c_str(), exposures,
-                spacing, noise, row.response[0], row.response[1], row.response[2],
-                row.robertsonNaN ? (" (" + std::to_string(row.robertsonNaN) + " NaN)").c_str() : "",
-                row.radiance[0].median, row.radiance[1].median, row.radiance[2].median,
-                row.radiance[3].median, row.solveMs[0], row.solveMs[1], row.solveMs[2],
-                row.mergeMs[0], row.mergeMs[1], row.mergeMs[2]);
+    std::printf(
+        "| %d | %s | %s | %d | %.1f | %.1f | %.4f | %.4f | %.4f%s | %.4f | %.4f | %.4f | %.4f "
+        "| %.0f / %.0f / %.0f | %.0f / %.0f / %.0f |\n",
+        i + 1, probePath.stem().string().c_str(), dorf[curveIndex].name.c_str(), exposures, spacing,
+        noise, row.response[0], row.response[1], row.response[2],
+        row.robertsonNaN ? (" (" + std::to_string(row.robertsonNaN) + " NaN)").c_str() : "",
+        row.radiance[0].median, row.radiance[1].median, row.radiance[2].median,
+        row.radiance[3].median, row.solveMs[0], row.solveMs[1], row.solveMs[2], row.mergeMs[0],
+        row.mergeMs[1], row.mergeMs[2]);
     std::fflush(stdout);
     rows.push_back(row);
   }
@@ -247,19 +254,27 @@ void synthetic(const fs::path& data, int cases) {
   const double p90Deb = column([](const Row& r) { return r.radiance[2].p90; });
   const double p90Rob = column([](const Row& r) { return r.radiance[3].p90; });
   std::printf("\nMedians over the %d cases:\n\n", cases);
-  std::printf("| | probe (Debevec on Ceres) | true-response floor | OpenCV Debevec | OpenCV Robertson |\n");
+  std::printf(
+      "| | probe (Debevec on Ceres) | true-response floor | OpenCV Debevec | OpenCV Robertson |\n");
   std::printf("|---|---:|---:|---:|---:|\n");
   std::printf("| response error (ln) | %.4f | 0 | %.4f | %.4f |\n", respOurs, respDeb, respRob);
-  std::printf("| radiance error, median | %.4f | %.4f | %.4f | %.4f |\n", radOurs, radFloor, radDeb, radRob);
-  std::printf("| radiance error, 90th percentile | %.4f | %.4f | %.4f | %.4f |\n", p90Ours, p90Floor, p90Deb, p90Rob);
-  std::printf("| solve ms | %.1f | | %.1f | %.1f |\n", column([](const Row& r) { return r.solveMs[0]; }),
-              column([](const Row& r) { return r.solveMs[1]; }), column([](const Row& r) { return r.solveMs[2]; }));
-  std::printf("| merge ms | %.1f | | %.1f | %.1f |\n\n", column([](const Row& r) { return r.mergeMs[0]; }),
-              column([](const Row& r) { return r.mergeMs[1]; }), column([](const Row& r) { return r.mergeMs[2]; }));
-  std::printf("Ratios: response error ours / OpenCV Debevec **%.2f** (target <= 0.5); radiance error "
-              "ours / OpenCV Debevec **%.2f** (target <= 0.75); ours / true-response floor **%.3f** "
-              "(target <= 1.15).\n\n",
-              respOurs / respDeb, radOurs / radDeb, radOurs / radFloor);
+  std::printf("| radiance error, median | %.4f | %.4f | %.4f | %.4f |\n", radOurs, radFloor, radDeb,
+              radRob);
+  std::printf("| radiance error, 90th percentile | %.4f | %.4f | %.4f | %.4f |\n", p90Ours,
+              p90Floor, p90Deb, p90Rob);
+  std::printf("| solve ms | %.1f | | %.1f | %.1f |\n",
+              column([](const Row& r) { return r.solveMs[0]; }),
+              column([](const Row& r) { return r.solveMs[1]; }),
+              column([](const Row& r) { return r.solveMs[2]; }));
+  std::printf("| merge ms | %.1f | | %.1f | %.1f |\n\n",
+              column([](const Row& r) { return r.mergeMs[0]; }),
+              column([](const Row& r) { return r.mergeMs[1]; }),
+              column([](const Row& r) { return r.mergeMs[2]; }));
+  std::printf(
+      "Ratios: response error ours / OpenCV Debevec **%.2f** (target <= 0.5); radiance error "
+      "ours / OpenCV Debevec **%.2f** (target <= 0.75); ours / true-response floor **%.3f** "
+      "(target <= 1.15).\n\n",
+      respOurs / respDeb, radOurs / radDeb, radOurs / radFloor);
 }
 
 // The (fractional) code a curve gives ln exposure v: first crossing, for curves that may not be
@@ -283,7 +298,8 @@ Bracket memorialBracket(const fs::path& data) {
 }
 
 // The worst error of any frame's exposure ratio to the bracket's middle frame.
-double worstRatioError(const std::vector<double>& t, const std::vector<double>& truth, std::size_t ref) {
+double worstRatioError(const std::vector<double>& t, const std::vector<double>& truth,
+                       std::size_t ref) {
   double worst = 0;
   for (std::size_t j = 0; j < t.size(); ++j)
     worst = std::max(worst, std::abs((t[j] / t[ref]) / (truth[j] / truth[ref]) - 1));
@@ -294,17 +310,19 @@ void refinedTimes(const fs::path& data, int cases) {
   const std::vector<CameraCurve> dorf = loadDorfCurves(data / "crf");
   const Image scene = readImage(data / "probes/latlong/lobby.exr");
   std::printf("## 5. Exposure times off by up to 10 %% (`--refine-times`)\n\n");
-  std::printf("The lobby probe photographed under DoRF curves, 5 and 9 frames a stop apart, each "
-              "listed time off its true one by a uniform +-10 %% (`probe simulate --time-error 0.1`). "
-              "Error: the worst ratio of any frame to the middle one against the truth. OpenCV (and "
-              "`probe assemble` without the flag) merge with the listed times. Joint: refined with "
-              "the Debevec solve, whose data fix the ln ratios up to one common power that the "
-              "listed times set; \"past the power\": the error once the best common power is taken "
-              "out, what the images themselves determine. Known curve: through the camera's own "
-              "curve (a saved response, `--response FILE.csv`), which fixes the power too.\n\n");
-  std::printf("| frames | cases | listed (median / worst) | joint (median / worst) | joint past the power "
-              "(worst) | known curve (median / worst) | solve ms without / with |\n"
-              "|---:|---:|---:|---:|---:|---:|---:|\n");
+  std::printf(
+      "The lobby probe photographed under DoRF curves, 5 and 9 frames a stop apart, each "
+      "listed time off its true one by a uniform +-10 %% (`probe simulate --time-error 0.1`). "
+      "Error: the worst ratio of any frame to the middle one against the truth. OpenCV (and "
+      "`probe assemble` without the flag) merge with the listed times. Joint: refined with "
+      "the Debevec solve, whose data fix the ln ratios up to one common power that the "
+      "listed times set; \"past the power\": the error once the best common power is taken "
+      "out, what the images themselves determine. Known curve: through the camera's own "
+      "curve (a saved response, `--response FILE.csv`), which fixes the power too.\n\n");
+  std::printf(
+      "| frames | cases | listed (median / worst) | joint (median / worst) | joint past the power "
+      "(worst) | known curve (median / worst) | solve ms without / with |\n"
+      "|---:|---:|---:|---:|---:|---:|---:|\n");
   for (int frames : {5, 9}) {
     std::vector<double> listed, joint, shape, known, msPlain, msRefined;
     for (int k = 0; k < cases; ++k) {
@@ -333,7 +351,8 @@ void refinedTimes(const fs::path& data, int cases) {
       }
       std::vector<double> unpowered(b.size());
       for (std::size_t j = 0; j < b.size(); ++j)
-        unpowered[j] = std::exp(std::log(report.refinedExposures[j] / report.refinedExposures[ref]) * den / num);
+        unpowered[j] = std::exp(
+            std::log(report.refinedExposures[j] / report.refinedExposures[ref]) * den / num);
       shape.push_back(worstRatioError(unpowered, sim.trueExposures, ref));
       known.push_back(worstRatioError(
           refineExposuresWithCurve(b, trueResponse(camera, b.bits(), b.channels()), levels),
@@ -342,10 +361,12 @@ void refinedTimes(const fs::path& data, int cases) {
       msRefined.push_back(1e3 * report.seconds);
     }
     auto worst = [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); };
-    std::printf("| %d | %d | %.1f %% / %.1f %% | %.2f %% / %.2f %% | %.2f %% | %.2f %% / %.2f %% | %.0f / %.0f |\n",
-                frames, cases, 100 * bench::median(listed), 100 * worst(listed), 100 * bench::median(joint),
-                100 * worst(joint), 100 * worst(shape), 100 * bench::median(known), 100 * worst(known),
-                bench::median(msPlain), bench::median(msRefined));
+    std::printf(
+        "| %d | %d | %.1f %% / %.1f %% | %.2f %% / %.2f %% | %.2f %% | %.2f %% / %.2f %% | %.0f / "
+        "%.0f |\n",
+        frames, cases, 100 * bench::median(listed), 100 * worst(listed), 100 * bench::median(joint),
+        100 * worst(joint), 100 * worst(shape), 100 * bench::median(known), 100 * worst(known),
+        bench::median(msPlain), bench::median(msRefined));
   }
   std::printf("\n");
 }
@@ -353,11 +374,14 @@ void refinedTimes(const fs::path& data, int cases) {
 void memorialHeldOut(const fs::path& data) {
   const Bracket all = memorialBracket(data);
   std::printf("## 2. Memorial, held-out exposure\n\n");
-  std::printf("Recover and merge from all frames but one, predict the held-out frame's codes "
-              "through the recovered curve; RMS in code levels over its pixels with 5 < Z < 250 "
-              "(pure-blue border pixels left out).\n\n");
-  std::printf("| held out | seconds | probe | probe --no-deghost | deghosting's change | OpenCV Debevec | ratio |\n"
-              "|---|---:|---:|---:|---:|---:|---:|\n");
+  std::printf(
+      "Recover and merge from all frames but one, predict the held-out frame's codes "
+      "through the recovered curve; RMS in code levels over its pixels with 5 < Z < 250 "
+      "(pure-blue border pixels left out).\n\n");
+  std::printf(
+      "| held out | seconds | probe | probe --no-deghost | deghosting's change | OpenCV Debevec | "
+      "ratio |\n"
+      "|---|---:|---:|---:|---:|---:|---:|\n");
   std::vector<double> ours, plain, theirs;
   int wins = 0;
   for (std::size_t h = 2; h <= 12; ++h) {
@@ -406,15 +430,19 @@ void memorialHeldOut(const fs::path& data) {
     plain.push_back(std::sqrt(s3 / n));
     theirs.push_back(std::sqrt(s2 / n));
     wins += ours.back() < theirs.back();
-    std::printf("| %s | %s | %.2f | %.2f | %+.1f %% | %.2f | %.2f |\n", all.files[h].filename().string().c_str(),
-                formatSeconds(all.exposures[h]).c_str(), ours.back(), plain.back(),
-                100 * (ours.back() / plain.back() - 1), theirs.back(), ours.back() / theirs.back());
+    std::printf("| %s | %s | %.2f | %.2f | %+.1f %% | %.2f | %.2f |\n",
+                all.files[h].filename().string().c_str(), formatSeconds(all.exposures[h]).c_str(),
+                ours.back(), plain.back(), 100 * (ours.back() / plain.back() - 1), theirs.back(),
+                ours.back() / theirs.back());
   }
-  std::printf("| **mean** | | **%.2f** | **%.2f** | **%+.1f %%** | **%.2f** | **%.2f** |\n\n", bench::mean(ours),
-              bench::mean(plain), 100 * (bench::mean(ours) / bench::mean(plain) - 1), bench::mean(theirs),
+  std::printf("| **mean** | | **%.2f** | **%.2f** | **%+.1f %%** | **%.2f** | **%.2f** |\n\n",
+              bench::mean(ours), bench::mean(plain),
+              100 * (bench::mean(ours) / bench::mean(plain) - 1), bench::mean(theirs),
               bench::mean(ours) / bench::mean(theirs));
-  std::printf("probe is lower on %d of %zu frames; mean %.0f %% lower (target: every frame, at least 25 %%).\n\n",
-              wins, ours.size(), 100 * (1 - bench::mean(ours) / bench::mean(theirs)));
+  std::printf(
+      "probe is lower on %d of %zu frames; mean %.0f %% lower (target: every frame, at least 25 "
+      "%%).\n\n",
+      wins, ours.size(), 100 * (1 - bench::mean(ours) / bench::mean(theirs)));
 }
 
 void memorialReference(const fs::path& data) {
@@ -440,11 +468,14 @@ void memorialReference(const fs::path& data) {
   const RadianceError deb = radianceError(fromOpenCv(hdr), 3, reference, use);
   const RadianceError rob = radianceError(fromOpenCv(rhdr), 3, reference, use);
   std::printf("## 3. Memorial against the authors' radiance map\n\n");
-  std::printf("Median relative difference to `memorial.hdr` after one scale per channel, on the "
-              "pixels that are never pure-blue border.\n\n");
+  std::printf(
+      "Median relative difference to `memorial.hdr` after one scale per channel, on the "
+      "pixels that are never pure-blue border.\n\n");
   std::printf("| | probe | OpenCV Debevec | OpenCV Robertson |\n|---|---:|---:|---:|\n");
-  std::printf("| median | %.1f %% | %.1f %% | %.1f %% |\n", 100 * ours.median, 100 * deb.median, 100 * rob.median);
-  std::printf("| 90th percentile | %.1f %% | %.1f %% | %.1f %% |\n\n", 100 * ours.p90, 100 * deb.p90, 100 * rob.p90);
+  std::printf("| median | %.1f %% | %.1f %% | %.1f %% |\n", 100 * ours.median, 100 * deb.median,
+              100 * rob.median);
+  std::printf("| 90th percentile | %.1f %% | %.1f %% | %.1f %% |\n\n", 100 * ours.p90,
+              100 * deb.p90, 100 * rob.p90);
 }
 
 void wallTime(const fs::path& data, int runs) {
@@ -458,15 +489,19 @@ void wallTime(const fs::path& data, int runs) {
     write.exrCompression = "piz";  // what `probe assemble` writes by default (lossless)
     writeImage(dir / "probe.exr", result.radiance, write);
   });
-  const double tCv = bench::medianMs(runs, [&] { bench::openCvPipeline(listed, dir / "opencv.exr"); });
+  const double tCv =
+      bench::medianMs(runs, [&] { bench::openCvPipeline(listed, dir / "opencv.exr"); });
   std::printf("## 4. Wall time on Memorial, decode to written EXR\n\n");
   std::printf("Median of %d runs after a warm-up, %u hardware threads.\n\n", runs,
               std::thread::hardware_concurrency());
-  std::printf("probe: read (OpenImageIO), levels, sampling, Debevec on Ceres, merge, half EXR "
-              "(PIZ, lossless). OpenCV: cv::imread, CalibrateDebevec, MergeDebevec, cv::imwrite "
-              "(float EXR).\n\n");
-  std::printf("| probe assemble | OpenCV imread + CalibrateDebevec + MergeDebevec + imwrite | ratio |\n");
-  std::printf("|---:|---:|---:|\n| %.0f ms | %.0f ms | %.2f (%.1fx faster) |\n\n", tOurs, tCv, tOurs / tCv, tCv / tOurs);
+  std::printf(
+      "probe: read (OpenImageIO), levels, sampling, Debevec on Ceres, merge, half EXR "
+      "(PIZ, lossless). OpenCV: cv::imread, CalibrateDebevec, MergeDebevec, cv::imwrite "
+      "(float EXR).\n\n");
+  std::printf(
+      "| probe assemble | OpenCV imread + CalibrateDebevec + MergeDebevec + imwrite | ratio |\n");
+  std::printf("|---:|---:|---:|\n| %.0f ms | %.0f ms | %.2f (%.1fx faster) |\n\n", tOurs, tCv,
+              tOurs / tCv, tCv / tOurs);
 }
 
 // Whole processes on Memorial (issue 26): `probe assemble` with its defaults (deghosting on),
@@ -488,8 +523,10 @@ void wholeProcess(const fs::path& data, int runs, const std::string& self) {
       b = bench::probeProcess({"assemble", "--list", list, "-o", out, "--no-deghost"});
       a = bench::probeProcess({"assemble", "--list", list, "-o", out});
     }
-    const bench::ProcessRun c = bench::probeProcess({"assemble", "--list", list, "-o", out, "--align"});
-    const bench::ProcessRun d = bench::programProcess(self, {"--opencv-pipeline", list, (dir / "cv.exr").string()});
+    const bench::ProcessRun c =
+        bench::probeProcess({"assemble", "--list", list, "-o", out, "--align"});
+    const bench::ProcessRun d =
+        bench::programProcess(self, {"--opencv-pipeline", list, (dir / "cv.exr").string()});
     if (a.status || b.status || c.status || d.status) {
       std::printf("(a run failed: %d %d %d %d)\n", a.status, b.status, c.status, d.status);
       return;
@@ -503,26 +540,38 @@ void wholeProcess(const fs::path& data, int runs, const std::string& self) {
   const double p = bench::median(plain), n = bench::median(noDeghost), al = bench::median(aligned),
                cv = bench::median(opencv);
   std::printf("## 7. Memorial as whole processes (issue 26)\n\n");
-  std::printf("Median of %d runs after a warm-up round, alternating, %u hardware threads: start-up, decode, the "
-              "job and the write.\n\n",
-              runs, std::thread::hardware_concurrency());
-  std::printf("| | seconds | over OpenCV's pipeline | over probe --no-deghost |\n|---|---:|---:|---:|\n");
-  std::printf("| probe assemble (defaults: deghosting on) | %.3f | %.2f (%.2fx faster) | %.3f |\n", p, p / cv, cv / p, p / n);
+  std::printf(
+      "Median of %d runs after a warm-up round, alternating, %u hardware threads: start-up, "
+      "decode, the "
+      "job and the write.\n\n",
+      runs, std::thread::hardware_concurrency());
+  std::printf(
+      "| | seconds | over OpenCV's pipeline | over probe --no-deghost |\n|---|---:|---:|---:|\n");
+  std::printf("| probe assemble (defaults: deghosting on) | %.3f | %.2f (%.2fx faster) | %.3f |\n",
+              p, p / cv, cv / p, p / n);
   std::printf("| probe assemble --no-deghost | %.3f | %.2f | 1 |\n", n, n / cv);
   std::printf("| probe assemble --align | %.3f | %.2f | %.2f |\n", al, al / cv, al / n);
   std::printf("| OpenCV imread + CalibrateDebevec + MergeDebevec + imwrite | %.3f | 1 | |\n\n", cv);
-  std::printf("Bars: defaults at least 2x faster than OpenCV's pipeline; deghosting a still bracket under 10 %%; "
-              "--align at most 1.5 s or 1.2x the time without it.\n\n");
+  std::printf(
+      "Bars: defaults at least 2x faster than OpenCV's pipeline; deghosting a still bracket under "
+      "10 %%; "
+      "--align at most 1.5 s or 1.2x the time without it.\n\n");
 }
 
 void jpegClipping(const fs::path& data) {
   std::printf("## 6. JPEG clipping at lamps (issue 26)\n\n");
-  std::printf("The gazing ball's phone bracket (6 JPEGs, 1/30 .. 1/442 s; the window and the ceiling fan's light "
-              "clipped in the shortest frame). Per pixel, the channels clipped in every frame (250 or more in the "
-              "shortest: JPEG rings 248..255 round a clip) and those measured under it. Spread: the clipped "
-              "channels' max / min - 1 over pixels with two or more; above: the share of pixels with both where "
-              "a measured channel comes out over a clipped one. Bar: spread at most 2 %% (median), 5 %% (90th), "
-              "above at most 1 %%.\n\n");
+  std::printf(
+      "The gazing ball's phone bracket (6 JPEGs, 1/30 .. 1/442 s; the window and the ceiling fan's "
+      "light "
+      "clipped in the shortest frame). Per pixel, the channels clipped in every frame (250 or more "
+      "in the "
+      "shortest: JPEG rings 248..255 round a clip) and those measured under it. Spread: the "
+      "clipped "
+      "channels' max / min - 1 over pixels with two or more; above: the share of pixels with both "
+      "where "
+      "a measured channel comes out over a clipped one. Bar: spread at most 2 %% (median), 5 %% "
+      "(90th), "
+      "above at most 1 %%.\n\n");
   Bracket bracket = loadBracketFromList(data / "real-balls/byeongkyupark-gazingball/exposures.txt");
   const AssembleResult result = assemble(bracket, AssembleOptions{});
   const test::ClippedLampStats ours = test::clippedLampStats(bracket, result.radiance);
@@ -535,21 +584,26 @@ void jpegClipping(const fs::path& data) {
   const std::vector<float> merged = fromOpenCv(hdr);
   cv.pixels.assign(merged.begin(), merged.end());
   const test::ClippedLampStats peer = test::clippedLampStats(bracket, cv);
-  std::printf("| | pixels with 2+ clipped channels | spread median | spread 90th | pixels clipped and measured | "
-              "measured above a clipped one |\n|---|---:|---:|---:|---:|---:|\n");
+  std::printf(
+      "| | pixels with 2+ clipped channels | spread median | spread 90th | pixels clipped and "
+      "measured | "
+      "measured above a clipped one |\n|---|---:|---:|---:|---:|---:|\n");
   auto row = [](const char* name, const test::ClippedLampStats& st) {
     std::printf("| %s | %llu | %.2f %% | %.2f %% | %llu | %.2f %% |\n", name,
-                static_cast<unsigned long long>(st.someClipped), 100 * st.spreadMedian, 100 * st.spreadP90,
-                static_cast<unsigned long long>(st.mixed), 100 * st.measuredAbove);
+                static_cast<unsigned long long>(st.someClipped), 100 * st.spreadMedian,
+                100 * st.spreadP90, static_cast<unsigned long long>(st.mixed),
+                100 * st.measuredAbove);
   };
   row("probe assemble", ours);
   row("OpenCV Debevec", peer);
-  std::printf("\nprobe's levels: saturation %d, %d, %d (clip %d less %d codes of JPEG ringing, measured on %d pixels "
-              "inside clipped areas); report: %llu neutral lamps, %llu shared lower bounds\n\n",
-              result.levels.saturation[0], result.levels.saturation[1], result.levels.saturation[2],
-              result.levels.clip[0], result.levels.ringing, result.levels.ringingSamples,
-              static_cast<unsigned long long>(result.merge.neutralLowerBounds),
-              static_cast<unsigned long long>(result.merge.sharedLowerBounds));
+  std::printf(
+      "\nprobe's levels: saturation %d, %d, %d (clip %d less %d codes of JPEG ringing, measured on "
+      "%d pixels "
+      "inside clipped areas); report: %llu neutral lamps, %llu shared lower bounds\n\n",
+      result.levels.saturation[0], result.levels.saturation[1], result.levels.saturation[2],
+      result.levels.clip[0], result.levels.ringing, result.levels.ringingSamples,
+      static_cast<unsigned long long>(result.merge.neutralLowerBounds),
+      static_cast<unsigned long long>(result.merge.sharedLowerBounds));
 }
 
 }  // namespace
@@ -562,10 +616,14 @@ int main(int argc, char** argv) {
   fs::path data = test::sharedData();
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
-    if (arg == "--cases" && i + 1 < argc) cases = std::max(1, std::atoi(argv[++i]));
-    else if (arg == "--section" && i + 1 < argc) section = std::atoi(argv[++i]);
-    else if (arg == "--runs" && i + 1 < argc) runs = std::max(1, std::atoi(argv[++i]));
-    else data = arg;
+    if (arg == "--cases" && i + 1 < argc)
+      cases = std::max(1, std::atoi(argv[++i]));
+    else if (arg == "--section" && i + 1 < argc)
+      section = std::atoi(argv[++i]);
+    else if (arg == "--runs" && i + 1 < argc)
+      runs = std::max(1, std::atoi(argv[++i]));
+    else
+      data = arg;
   }
   cv::setRNGSeed(1);
   std::printf("# probe assemble against OpenCV %s\n\n", CV_VERSION);

@@ -5,10 +5,12 @@
 // would hide what a user pays: on these machines the first touch of fresh memory is a large
 // part of the cost).
 //
-//   build/release/bin/big_bracket_bench [--width W] [--height H] [--frames N] [--runs N] [--keep DIR] [DATA_DIR]
+//   build/release/bin/big_bracket_bench [--width W] [--height H] [--frames N] [--runs N] [--keep
+//   DIR] [DATA_DIR]
 //
 // The bracket is simulated from a lat-long probe of DATA_DIR (upscaled; a DoRF camera, noise of
-// one code) and written as JPEG (quality 92) into a temporary folder, once per run of the bench. --keep DIR also copies it to DIR.
+// one code) and written as JPEG (quality 92) into a temporary folder, once per run of the bench.
+// --keep DIR also copies it to DIR.
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -28,12 +30,12 @@
 #include <vector>
 
 #include "bench_common.h"
-#include "process.h"
 #include "opencv_peer.h"
 #include "probe/assemble/assemble.h"
 #include "probe/assemble/deghost.h"
 #include "probe/assemble/simulate.h"
 #include "probe/core/image_io.h"
+#include "process.h"
 #include "support/paths.h"
 #include "support/temp_dir.h"
 
@@ -45,8 +47,8 @@ namespace fs = std::filesystem;
 using namespace probe;
 using bench::Clock;
 using bench::inChild;
-using bench::ProcessRun;
 using bench::probeProcess;
+using bench::ProcessRun;
 using bench::secondsSince;
 
 namespace {
@@ -59,7 +61,8 @@ struct Stages {
 // Runs `pipeline` in a fresh child `runs` times; the child writes its stage times (ms, one per
 // line) to `file`.
 Stages stagesInChildren(int runs, const std::vector<std::string>& names,
-                        const std::function<std::vector<double>()>& pipeline, const fs::path& file) {
+                        const std::function<std::vector<double>()>& pipeline,
+                        const fs::path& file) {
   Stages stages{names, std::vector<std::vector<double>>(names.size())};
   for (int r = 0; r < runs; ++r) {
     const ProcessRun run = inChild([&] {
@@ -97,12 +100,18 @@ int main(int argc, char** argv) {
   fs::path keep;  // --keep DIR: a copy of the bracket (JPEGs and list) for profiling by hand
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
-    if (arg == "--width" && i + 1 < argc) width = std::max(64, std::atoi(argv[++i]));
-    else if (arg == "--height" && i + 1 < argc) height = std::max(64, std::atoi(argv[++i]));
-    else if (arg == "--frames" && i + 1 < argc) frames = std::max(2, std::atoi(argv[++i]));
-    else if (arg == "--runs" && i + 1 < argc) runs = std::max(1, std::atoi(argv[++i]));
-    else if (arg == "--keep" && i + 1 < argc) keep = argv[++i];
-    else data = arg;
+    if (arg == "--width" && i + 1 < argc)
+      width = std::max(64, std::atoi(argv[++i]));
+    else if (arg == "--height" && i + 1 < argc)
+      height = std::max(64, std::atoi(argv[++i]));
+    else if (arg == "--frames" && i + 1 < argc)
+      frames = std::max(2, std::atoi(argv[++i]));
+    else if (arg == "--runs" && i + 1 < argc)
+      runs = std::max(1, std::atoi(argv[++i]));
+    else if (arg == "--keep" && i + 1 < argc)
+      keep = argv[++i];
+    else
+      data = arg;
   }
 
   // The bracket: a lat-long probe upscaled (bilinear) to the frame size, photographed. Made in
@@ -111,7 +120,8 @@ int main(int argc, char** argv) {
   test::TempDir dir;
   const ProcessRun made = inChild([&] {
     const Image probe = readImage(data / "probes/latlong/city.exr");
-    cv::Mat src(probe.height, probe.width, CV_32FC(probe.channels), const_cast<float*>(probe.pixels.data()));
+    cv::Mat src(probe.height, probe.width, CV_32FC(probe.channels),
+                const_cast<float*>(probe.pixels.data()));
     cv::Mat big;
     cv::resize(src, big, cv::Size(width, height), 0, 0, cv::INTER_LINEAR);
     Image scene(width, height, probe.channels);
@@ -119,8 +129,7 @@ int main(int argc, char** argv) {
     SimulateOptions options;
     options.stops.clear();
     for (int j = 0; j < frames; ++j) options.stops.push_back(j - (frames - 1) / 2.0);
-    const SimulatedBracket sim =
-        simulateBracket(scene, loadDorfCurves(data / "crf")[50], options);
+    const SimulatedBracket sim = simulateBracket(scene, loadDorfCurves(data / "crf")[50], options);
     std::ofstream list(dir / "exposures.txt");
     for (int j = 0; j < frames; ++j) {
       const std::string name = std::to_string(j) + ".jpg";
@@ -139,7 +148,8 @@ int main(int argc, char** argv) {
   if (!keep.empty()) {
     fs::create_directories(keep);
     for (const auto& entry : fs::directory_iterator(dir.path()))
-      fs::copy_file(entry.path(), keep / entry.path().filename(), fs::copy_options::overwrite_existing);
+      fs::copy_file(entry.path(), keep / entry.path().filename(),
+                    fs::copy_options::overwrite_existing);
     std::printf("# the bracket is kept in %s\n", keep.string().c_str());
   }
   const bench::ListedBracket listed = bench::readListed(list);
@@ -148,20 +158,23 @@ int main(int argc, char** argv) {
 
   std::printf("# Big brackets: %d frames of %d x %d (%.1f MP) JPEG\n\n", frames, width, height,
               width * static_cast<double>(height) / 1e6);
-  std::printf("Median of %d runs, each a fresh process; %u hardware threads. Peak memory is the "
-              "process's maximum resident set (ru_maxrss).\n\n",
-              runs, std::thread::hardware_concurrency());
+  std::printf(
+      "Median of %d runs, each a fresh process; %u hardware threads. Peak memory is the "
+      "process's maximum resident set (ru_maxrss).\n\n",
+      runs, std::thread::hardware_concurrency());
 
   // 1. Whole processes.
   std::vector<double> tOurs, mOurs, tPlain, mPlain, tCv, mCv;
   for (int r = 0; r < runs; ++r) {
-    const ProcessRun ours = probeProcess({"assemble", "--list", list.string(), "-q", "-o", (dir / "probe.exr").string()});
-    const ProcessRun plain = probeProcess(
-        {"assemble", "--list", list.string(), "--no-deghost", "-q", "-o", (dir / "plain.exr").string()});
-    const ProcessRun cv = inChild([&] { return bench::openCvPipeline(listed, dir / "opencv.exr") ? 0 : 1; });
+    const ProcessRun ours = probeProcess(
+        {"assemble", "--list", list.string(), "-q", "-o", (dir / "probe.exr").string()});
+    const ProcessRun plain = probeProcess({"assemble", "--list", list.string(), "--no-deghost",
+                                           "-q", "-o", (dir / "plain.exr").string()});
+    const ProcessRun cv =
+        inChild([&] { return bench::openCvPipeline(listed, dir / "opencv.exr") ? 0 : 1; });
     if (ours.status != 0 || plain.status != 0 || cv.status != 0) {
-      std::fprintf(stderr, "big_bracket_bench: probe exited %d and %d, OpenCV's pipeline %d\n", ours.status,
-                   plain.status, cv.status);
+      std::fprintf(stderr, "big_bracket_bench: probe exited %d and %d, OpenCV's pipeline %d\n",
+                   ours.status, plain.status, cv.status);
       return 1;
     }
     tOurs.push_back(ours.seconds);
@@ -177,10 +190,13 @@ int main(int argc, char** argv) {
               bench::median(tOurs), bench::median(mOurs));
   std::printf("| `probe assemble --no-deghost` (the work OpenCV does) | %.2f s | %.0f MiB |\n",
               bench::median(tPlain), bench::median(mPlain));
-  std::printf("| OpenCV imread + CalibrateDebevec + MergeDebevec + imwrite (float EXR) | %.2f s | %.0f MiB |\n",
-              bench::median(tCv), bench::median(mCv));
+  std::printf(
+      "| OpenCV imread + CalibrateDebevec + MergeDebevec + imwrite (float EXR) | %.2f s | %.0f MiB "
+      "|\n",
+      bench::median(tCv), bench::median(mCv));
   std::printf("| ratio probe --no-deghost / OpenCV | %.2f (%.1fx faster) | %.2f |\n",
-              bench::median(tPlain) / bench::median(tCv), bench::median(tCv) / bench::median(tPlain),
+              bench::median(tPlain) / bench::median(tCv),
+              bench::median(tCv) / bench::median(tPlain),
               bench::median(mPlain) / bench::median(mCv));
   std::printf("| ratio probe (deghosting) / OpenCV | %.2f (%.1fx faster) | %.2f |\n\n",
               bench::median(tOurs) / bench::median(tCv), bench::median(tCv) / bench::median(tOurs),
@@ -215,13 +231,16 @@ int main(int argc, char** argv) {
         write.exrCompression = "piz";
         std::vector<float> band;
         double mergeMs = 0;
-        writeImageRows(dir / "staged.exr", layout, [&](int y0, int y1) {
-          auto start = Clock::now();
-          band.resize(static_cast<std::size_t>(y1 - y0) * layout.width * layout.channels);
-          merger.merge(y0, y1, band.data());
-          mergeMs += msSince(start);
-          return band.data();
-        }, write);
+        writeImageRows(
+            dir / "staged.exr", layout,
+            [&](int y0, int y1) {
+              auto start = Clock::now();
+              band.resize(static_cast<std::size_t>(y1 - y0) * layout.width * layout.channels);
+              merger.merge(y0, y1, band.data());
+              mergeMs += msSince(start);
+              return band.data();
+            },
+            write);
         const double mergeAndWrite = msSince(clock);
         t.push_back(mergeMs);
         t.push_back(mergeAndWrite - mergeMs);
@@ -246,11 +265,14 @@ int main(int argc, char** argv) {
         return t;
       },
       dir / "stages.txt");
-  std::printf("## By stage (ms, median)\n\n| probe stage | ms | OpenCV stage | ms |\n|---|---:|---|---:|\n");
+  std::printf(
+      "## By stage (ms, median)\n\n| probe stage | ms | OpenCV stage | ms "
+      "|\n|---|---:|---|---:|\n");
   const std::size_t rows = std::max(ours.names.size(), cv.names.size());
   double sumOurs = 0, sumCv = 0;
   // One table row's two cells for stage s of a pipeline (empty past its stages).
-  auto cells = [](const Stages& stages, std::size_t s, double& sum) -> std::pair<std::string, std::string> {
+  auto cells = [](const Stages& stages, std::size_t s,
+                  double& sum) -> std::pair<std::string, std::string> {
     if (s >= stages.names.size()) return {"", ""};
     const double v = bench::median(stages.ms[s]);
     sum += v;

@@ -15,24 +15,24 @@
 //     process, then as whole processes (`probe convert`, the reference as this program again).
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <glm/geometric.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <string>
 #include <vector>
 
 #include "bench_common.h"
-#include "process.h"
 #include "probe/core/image_io.h"
 #include "probe/layout/convert.h"
 #include "probe/layout/ktx2.h"
 #include "probe/layout/probe_file.h"
+#include "process.h"
 #include "support/paths.h"
 #include "support/temp_dir.h"
 
@@ -86,7 +86,8 @@ void buildMaps(const LayoutGeometry& src, const LayoutGeometry& dst, cv::Mat& mx
     }
 }
 
-Image referenceConvert(const cv::Mat& source, const LayoutGeometry& src, const LayoutGeometry& dst) {
+Image referenceConvert(const cv::Mat& source, const LayoutGeometry& src,
+                       const LayoutGeometry& dst) {
   cv::Mat mx, my, out;
   buildMaps(src, dst, mx, my);
   const int border = src.layout == Layout::LatLong ? cv::BORDER_WRAP : cv::BORDER_REPLICATE;
@@ -148,9 +149,11 @@ Image upsample(const Image& image, int width) {
   OIIO::ImageSpec spec(image.width, image.height, image.channels, OIIO::TypeDesc::FLOAT);
   OIIO::ImageBuf src(spec, const_cast<float*>(image.pixels.data()));
   const int height = width / 2;
-  OIIO::ImageBuf dst = OIIO::ImageBufAlgo::resize(src, "", 0, OIIO::ROI(0, width, 0, height, 0, 1, 0, image.channels));
+  OIIO::ImageBuf dst = OIIO::ImageBufAlgo::resize(
+      src, "", 0, OIIO::ROI(0, width, 0, height, 0, 1, 0, image.channels));
   Image out(width, height, image.channels);
-  dst.get_pixels(OIIO::ROI(0, width, 0, height, 0, 1, 0, image.channels), OIIO::TypeDesc::FLOAT, out.pixels.data());
+  dst.get_pixels(OIIO::ROI(0, width, 0, height, 0, 1, 0, image.channels), OIIO::TypeDesc::FLOAT,
+                 out.pixels.data());
   return out;
 }
 
@@ -167,9 +170,11 @@ struct Row {
 };
 
 void printRow(const Row& r) {
-  std::printf("| %-20s | %-24s | %8.1f | %8.1f | %5.2fx | %7.1f | %6.2f %% | %6.2f %% | %7.3f %% | %7.3f %% |\n",
-              r.source.c_str(), r.conversion.c_str(), r.ms, r.refMs, r.refMs / r.ms, r.mtexels, 100 * r.ours.rms,
-              100 * r.ref.rms, 100 * r.ours.energy, 100 * r.ref.energy);
+  std::printf(
+      "| %-20s | %-24s | %8.1f | %8.1f | %5.2fx | %7.1f | %6.2f %% | %6.2f %% | %7.3f %% | %7.3f "
+      "%% |\n",
+      r.source.c_str(), r.conversion.c_str(), r.ms, r.refMs, r.refMs / r.ms, r.mtexels,
+      100 * r.ours.rms, 100 * r.ref.rms, 100 * r.ours.energy, 100 * r.ref.energy);
   std::fflush(stdout);
 }
 
@@ -184,8 +189,9 @@ Row runConversion(const Case& c, Layout to, int runs) {
   const LayoutGeometry target = LayoutGeometry::of(to, size[0], size[1]);
   Row row;
   row.source = c.name + " " + std::to_string(c.image.width) + "x" + std::to_string(c.image.height);
-  row.conversion = std::string(layoutName(c.geometry.layout)) + " -> " + std::string(layoutName(to)) + " " +
-                   std::to_string(size[0]) + "x" + std::to_string(size[1]);
+  row.conversion = std::string(layoutName(c.geometry.layout)) + " -> " +
+                   std::string(layoutName(to)) + " " + std::to_string(size[0]) + "x" +
+                   std::to_string(size[1]);
   Image out;
   ConvertOptions copts;
   copts.supersampleAbove = gFilterAbove;
@@ -267,11 +273,15 @@ void endToEnd(const fs::path& hdr, int runs) {
     one.push_back(secondsSince(t0) * 1e3);
   }
   const double ma = median(a), mb = median(b), m1 = median(one);
-  std::printf("\n| end to end: 4096x2048 .hdr -> 1024 RGBA16F KTX2 | median ms | vs reference | vs cmft 1.44 s |\n");
+  std::printf(
+      "\n| end to end: 4096x2048 .hdr -> 1024 RGBA16F KTX2 | median ms | vs reference | vs cmft "
+      "1.44 s |\n");
   std::printf("|---|---:|---:|---:|\n");
   std::printf("| probe, all cores | %.0f | %.2fx faster | %.2f of it |\n", ma, mb / ma, ma / 1440);
   std::printf("| probe, 1 thread | %.0f | %.2fx faster | %.2f of it |\n", m1, mb / m1, m1 / 1440);
-  std::printf("| cv::remap reference (imread, maps, remap, same KTX2 writer) | %.0f | 1 | %.2f of it |\n", mb, mb / 1440);
+  std::printf(
+      "| cv::remap reference (imread, maps, remap, same KTX2 writer) | %.0f | 1 | %.2f of it |\n",
+      mb, mb / 1440);
   std::printf("(%d runs each, interleaved; medians)\n", runs);
 }
 
@@ -281,12 +291,14 @@ void endToEnd(const fs::path& hdr, int runs) {
 // --reference-job). Runs alternating after a warm-up round; medians.
 void endToEndProcesses(const fs::path& hdr, int runs, const std::string& self) {
   const fs::path dir = hdr.parent_path();
-  const std::string ours = (dir / "ours_process.ktx2").string(), ref = (dir / "ref_process.ktx2").string();
+  const std::string ours = (dir / "ours_process.ktx2").string(),
+                    ref = (dir / "ref_process.ktx2").string();
   std::vector<double> a, one, b;
   for (int r = 0; r <= runs; ++r) {
     const ProcessRun pa = probeProcess({"convert", hdr.string(), "--size", "1024", "-o", ours});
     const ProcessRun pb = programProcess(self, {"--reference-job", hdr.string(), ref});
-    const ProcessRun p1 = probeProcess({"convert", hdr.string(), "--size", "1024", "--threads", "1", "-o", ours});
+    const ProcessRun p1 =
+        probeProcess({"convert", hdr.string(), "--size", "1024", "--threads", "1", "-o", ours});
     if (pa.status || pb.status || p1.status) {
       std::printf("(a run failed: %d %d %d)\n", pa.status, pb.status, p1.status);
       return;
@@ -297,14 +309,18 @@ void endToEndProcesses(const fs::path& hdr, int runs, const std::string& self) {
     one.push_back(p1.seconds * 1e3);
   }
   const double ma = median(a), mb = median(b), m1 = median(one);
-  std::printf("\n| whole processes: 4096x2048 .hdr -> 1024 RGBA16F KTX2 | median ms | vs reference |\n");
+  std::printf(
+      "\n| whole processes: 4096x2048 .hdr -> 1024 RGBA16F KTX2 | median ms | vs reference |\n");
   std::printf("|---|---:|---:|\n");
   std::printf("| probe convert, all cores | %.0f | %.2fx faster |\n", ma, mb / ma);
   std::printf("| probe convert --threads 1 | %.0f | %.2fx faster |\n", m1, mb / m1);
-  std::printf("| cv::remap reference as a program (imread, maps, remap, same KTX2 writer) | %.0f | 1 |\n", mb);
-  std::printf("(%d runs each after a warm-up round, alternating; medians; issue 27's bar: at least 3x the "
-              "reference, all cores)\n",
-              runs);
+  std::printf(
+      "| cv::remap reference as a program (imread, maps, remap, same KTX2 writer) | %.0f | 1 |\n",
+      mb);
+  std::printf(
+      "(%d runs each after a warm-up round, alternating; medians; issue 27's bar: at least 3x the "
+      "reference, all cores)\n",
+      runs);
 }
 
 }  // namespace
@@ -320,14 +336,17 @@ namespace {
 // added to the map's own error), out to 140 degrees from forward (beyond, the rim is clamped).
 void ballCamera(int runs) {
   constexpr int kSize = 1024;
-  std::printf("\n| mirror ball 1024 px -> lat-long 2048 | model | max error (deg) | RMS error (deg) | median ms |"
-              " time vs orthographic |\n|---|---|---:|---:|---:|---:|\n");
+  std::printf(
+      "\n| mirror ball 1024 px -> lat-long 2048 | model | max error (deg) | RMS error (deg) | "
+      "median ms |"
+      " time vs orthographic |\n|---|---|---:|---:|---:|---:|\n");
   for (double diameters : {3.0, 5.0, 10.0}) {
     const double L = 2 * diameters, apparent = 1 / std::sqrt(L * L - 1);
     Image ball(kSize, kSize, 3);
     for (int y = 0; y < kSize; ++y)
       for (int x = 0; x < kSize; ++x) {
-        const double a = (x + 0.5 - 0.5 * kSize) / (0.5 * kSize), b = (0.5 * kSize - y - 0.5) / (0.5 * kSize);
+        const double a = (x + 0.5 - 0.5 * kSize) / (0.5 * kSize),
+                     b = (0.5 * kSize - y - 0.5) / (0.5 * kSize);
         const double X = a * apparent, Y = b * apparent;
         const double nx = X, ny = Y, nz = 1, len = std::sqrt(nx * nx + ny * ny + nz * nz);
         const double dx = nx / len, dy = ny / len, dz = nz / len;
@@ -348,7 +367,8 @@ void ballCamera(int runs) {
       LayoutGeometry g = LayoutGeometry::of(Layout::MirrorBall, kSize, kSize);
       if (perspective) g.ballDistance = diameters;
       Image out;
-      const double ms = medianMs(runs, [&] { out = convertLayout(Environment(ball, g), target, options); });
+      const double ms =
+          medianMs(runs, [&] { out = convertLayout(Environment(ball, g), target, options); });
       if (!perspective) orthoMs = ms;
       double worst = 0, sum2 = 0, weight = 0;
       const double keep = std::cos(140 * kPi / 180);
@@ -357,15 +377,16 @@ void ballCamera(int runs) {
           const Vec3 d = *pixelToDirection(target, x + 0.5, y + 0.5);
           if (-d.z < keep) continue;
           const Vec3 got{out.at(x, y, 0) - 2.0, out.at(x, y, 1) - 2.0, out.at(x, y, 2) - 2.0};
-          const double e = 180 / kPi *
-                           std::atan2(glm::length(glm::cross(got, d)), glm::dot(got, d));
+          const double e =
+              180 / kPi * std::atan2(glm::length(glm::cross(got, d)), glm::dot(got, d));
           const double w = solidAnglePerPixel(target, x + 0.5, y + 0.5);
           worst = std::max(worst, e);
           sum2 += w * e * e;
           weight += w;
         }
       std::printf("| %.0f diameters | %s | %.4f | %.4f | %.1f | %.2fx |\n", diameters,
-                  perspective ? "perspective" : "orthographic", worst, std::sqrt(sum2 / weight), ms, ms / orthoMs);
+                  perspective ? "perspective" : "orthographic", worst, std::sqrt(sum2 / weight), ms,
+                  ms / orthoMs);
     }
   }
 }
@@ -385,12 +406,18 @@ int main(int argc, char** argv) {
   bool quick = false, e2eOnly = false, ballOnly = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--data" && i + 1 < argc) data = argv[++i];
-    else if (a == "--runs" && i + 1 < argc) runs = std::atoi(argv[++i]);
-    else if (a == "--quick") quick = true;
-    else if (a == "--end-to-end") e2eOnly = true;
-    else if (a == "--filter-above" && i + 1 < argc) gFilterAbove = std::atof(argv[++i]);
-    else if (a == "--ball-camera") ballOnly = true;
+    if (a == "--data" && i + 1 < argc)
+      data = argv[++i];
+    else if (a == "--runs" && i + 1 < argc)
+      runs = std::atoi(argv[++i]);
+    else if (a == "--quick")
+      quick = true;
+    else if (a == "--end-to-end")
+      e2eOnly = true;
+    else if (a == "--filter-above" && i + 1 < argc)
+      gFilterAbove = std::atof(argv[++i]);
+    else if (a == "--ball-camera")
+      ballOnly = true;
   }
   if (ballOnly) {
     ballCamera(runs);
@@ -409,7 +436,8 @@ int main(int argc, char** argv) {
     if (quick && width == 4096) continue;
     for (int i = 0; i < originals; ++i) {
       Image up = upsample(clampedCopy(latlongs[i]), width);
-      cases.push_back({cases[i].name, up, LayoutGeometry::of(Layout::LatLong, up.width, up.height)});
+      cases.push_back(
+          {cases[i].name, up, LayoutGeometry::of(Layout::LatLong, up.width, up.height)});
     }
   }
   for (const char* name : {"grace_cross", "rnl_cross", "stpeters_cross"}) {
@@ -418,11 +446,14 @@ int main(int argc, char** argv) {
   }
   {
     Image image = readImage(probes / "angular" / "rnl_probe.hdr");
-    cases.push_back({"rnl_probe", image, LayoutGeometry::of(Layout::Angular, image.width, image.height)});
+    cases.push_back(
+        {"rnl_probe", image, LayoutGeometry::of(Layout::Angular, image.width, image.height)});
   }
 
   if (e2eOnly) cases.clear();
-  std::printf("| source | conversion (default size) | probe ms | remap ms | speed | Mtexel/s | round trip probe | round trip remap | energy probe | energy remap |\n");
+  std::printf(
+      "| source | conversion (default size) | probe ms | remap ms | speed | Mtexel/s | round trip "
+      "probe | round trip remap | energy probe | energy remap |\n");
   std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   std::vector<double> rmsOurs, rmsRef, speed;
   std::vector<double> rms2048Ours, rms2048Ref;
@@ -443,11 +474,15 @@ int main(int argc, char** argv) {
       }
     }
   }
-  if (!e2eOnly) std::printf("\nmean round-trip relative RMS: probe %.2f %%, remap %.2f %%; median speed ratio %.2fx\n",
-              100 * mean(rmsOurs), 100 * mean(rmsRef), median(speed));
+  if (!e2eOnly)
+    std::printf(
+        "\nmean round-trip relative RMS: probe %.2f %%, remap %.2f %%; median speed ratio %.2fx\n",
+        100 * mean(rmsOurs), 100 * mean(rmsRef), median(speed));
   if (!rms2048Ours.empty())
-    std::printf("2048x1024 lat-long -> 512 cube -> lat-long: probe %.2f %%, remap %.2f %% mean relative RMS\n",
-                100 * mean(rms2048Ours), 100 * mean(rms2048Ref));
+    std::printf(
+        "2048x1024 lat-long -> 512 cube -> lat-long: probe %.2f %%, remap %.2f %% mean relative "
+        "RMS\n",
+        100 * mean(rms2048Ours), 100 * mean(rms2048Ref));
   if (!quick) {
     test::TempDir dir;
     const fs::path hdr = dir.path() / "sunset_4096.hdr";

@@ -39,8 +39,8 @@
 namespace fs = std::filesystem;
 using namespace probe;
 using bench::Clock;
-using bench::toOpenCv;
 using bench::secondsSince;
+using bench::toOpenCv;
 
 namespace {
 
@@ -116,8 +116,8 @@ Image runOpenCv(const Bracket& bracket, double* ms) {
 
 // Luminance HDR's CLI on the files, EV per file (stops over the first), anti-ghosting at
 // `threshold` (its -t, 0..1; negative: off). Empty when it is missing or fails.
-Image runLuminance(const std::vector<fs::path>& files, const std::vector<double>& ev, double threshold,
-                   const fs::path& out, double* ms, std::string* note) {
+Image runLuminance(const std::vector<fs::path>& files, const std::vector<double>& ev,
+                   double threshold, const fs::path& out, double* ms, std::string* note) {
   std::string evs;
   for (double e : ev) {
     char b[32];
@@ -136,7 +136,8 @@ Image runLuminance(const std::vector<fs::path>& files, const std::vector<double>
   int status = std::system(command.c_str());
   *ms = secondsSince(t0) * 1e3;
   if (status != 0 || !fs::exists(out)) {
-    const std::string srgb = "luminance-hdr-cli --hdrResponseCurve srgb" + command.substr(command.find(" -e "));
+    const std::string srgb =
+        "luminance-hdr-cli --hdrResponseCurve srgb" + command.substr(command.find(" -e "));
     const auto t1 = Clock::now();
     status = std::system(srgb.c_str());
     *ms = secondsSince(t1) * 1e3;
@@ -151,7 +152,8 @@ Image runLuminance(const std::vector<fs::path>& files, const std::vector<double>
 
 void row(const std::string& data, const std::string& method, const Result& r) {
   const std::string label = r.note.empty() ? method : method + " " + r.note;
-  std::printf("| %s | %s | %.0f | %.4f | %.4f |\n", data.c_str(), label.c_str(), r.ms, r.error.moving, r.error.still);
+  std::printf("| %s | %s | %.0f | %.4f | %.4f |\n", data.c_str(), label.c_str(), r.ms,
+              r.error.moving, r.error.still);
 }
 
 void header() {
@@ -178,7 +180,9 @@ void compare(const std::string& name, const Bracket& bracket, int reference, con
   for (double t : bracket.exposures) ev.push_back(std::log2(t / bracket.exposures.front()));
   for (const double threshold : {-1.0, antiGhostThreshold}) {
     Result lum;
-    const Image l = runLuminance(files, ev, threshold, work / (name + std::to_string(threshold) + ".exr"), &lum.ms, &lum.note);
+    const Image l =
+        runLuminance(files, ev, threshold, work / (name + std::to_string(threshold) + ".exr"),
+                     &lum.ms, &lum.note);
     if (!l.empty()) lum.error = errors(l, truth, region, measured);
     char label[64];
     std::snprintf(label, sizeof label, "luminance-hdr-cli -t %g (anti-ghosting)", threshold);
@@ -220,15 +224,16 @@ void simulated(const fs::path& data, int seeds) {
         files.push_back(work / (std::to_string(j) + ".tif"));
         writeCodeImage(files.back(), sim.bracket.images[j]);
       }
-      compare(std::string(scene) + " seed " + std::to_string(seed), sim.bracket, sim.reference, truth, region,
-              measured, files, work.path());
+      compare(std::string(scene) + " seed " + std::to_string(seed), sim.bracket, sim.reference,
+              truth, region, measured, files, work.path());
     }
   }
   std::printf("\n");
 }
 
 void sculptureGarden(const fs::path& data) {
-  std::printf("## sculpture_garden (truth: the reference frame alone, through probe's response)\n\n");
+  std::printf(
+      "## sculpture_garden (truth: the reference frame alone, through probe's response)\n\n");
   header();
   const fs::path list = data / "brackets/sculpture_garden/exposures.txt";
   Bracket bracket = loadBracketFromList(list);
@@ -243,25 +248,28 @@ void sculptureGarden(const fs::path& data) {
     for (int c = 0; c < 3; ++c) {
       const int code = z.code(p * 3 + c);
       in &= code >= 20 && code <= 235;
-      truth.pixels[p * 3 + c] = static_cast<float>(std::exp(ours.curve.g(c, code)) / bracket.exposures[ref]);
+      truth.pixels[p * 3 + c] =
+          static_cast<float>(std::exp(ours.curve.g(c, code)) / bracket.exposures[ref]);
     }
     measured[p] = in;
     for (const auto& m : ours.deghost.masks) region[p] |= !m.empty() && m[p] >= 128;
   }
   test::TempDir work;
   compare("sculpture_garden", bracket, ref, truth, region, measured, bracket.files, work.path());
-  std::printf("\nReference %s (probe's choice: most well-exposed pixels); moving regions: %.1f %% of the "
-              "pixels, %.1f %% of them measured in the reference.\n\n",
-              bracket.files[ref].filename().string().c_str(),
-              100.0 * static_cast<double>(std::count(region.begin(), region.end(), 1)) / static_cast<double>(region.size()),
-              [&] {
-                std::size_t n = 0, m = 0;
-                for (std::size_t p = 0; p < region.size(); ++p) {
-                  n += region[p];
-                  m += region[p] && measured[p];
-                }
-                return n ? 100.0 * static_cast<double>(m) / static_cast<double>(n) : 0.0;
-              }());
+  std::printf(
+      "\nReference %s (probe's choice: most well-exposed pixels); moving regions: %.1f %% of the "
+      "pixels, %.1f %% of them measured in the reference.\n\n",
+      bracket.files[ref].filename().string().c_str(),
+      100.0 * static_cast<double>(std::count(region.begin(), region.end(), 1)) /
+          static_cast<double>(region.size()),
+      [&] {
+        std::size_t n = 0, m = 0;
+        for (std::size_t p = 0; p < region.size(); ++p) {
+          n += region[p];
+          m += region[p] && measured[p];
+        }
+        return n ? 100.0 * static_cast<double>(m) / static_cast<double>(n) : 0.0;
+      }());
 }
 
 }  // namespace
@@ -271,9 +279,12 @@ int main(int argc, char** argv) {
   fs::path data = test::sharedData();
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
-    if (arg == "--seeds" && i + 1 < argc) seeds = std::max(1, std::atoi(argv[++i]));
-    else if (arg == "--ag" && i + 1 < argc) antiGhostThreshold = std::atof(argv[++i]);
-    else data = arg;
+    if (arg == "--seeds" && i + 1 < argc)
+      seeds = std::max(1, std::atoi(argv[++i]));
+    else if (arg == "--ag" && i + 1 < argc)
+      antiGhostThreshold = std::atof(argv[++i]);
+    else
+      data = arg;
   }
   cv::setRNGSeed(1);
   std::printf("# Deghosting: probe against OpenCV %s and luminance-hdr-cli\n\n", CV_VERSION);

@@ -10,13 +10,12 @@
 // Usage: find_ball_bench [runs] [--real] [--file PHOTO]   (runs per timing, median; default 3;
 // --real: the real photographs alone; --file PHOTO [RADIUS]: one photo's ball as `probe assemble
 // --ball` finds it, knowing the bracket's radius when given)
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <opencv2/imgproc.hpp>
 #include <optional>
 #include <string>
 
@@ -46,7 +45,8 @@ std::optional<Circle> houghAlone(const Image& image) {
   cv::GaussianBlur(lum8, lum8, cv::Size(5, 5), 1.5);
   const int shortSide = std::min(w, h);
   std::vector<cv::Vec3f> circles;
-  cv::HoughCircles(lum8, circles, cv::HOUGH_GRADIENT, 1.5, shortSide / 4.0, 120, 40, shortSide / 8, shortSide / 2);
+  cv::HoughCircles(lum8, circles, cv::HOUGH_GRADIENT, 1.5, shortSide / 4.0, 120, 40, shortSide / 8,
+                   shortSide / 2);
   if (circles.empty()) return std::nullopt;
   return Circle{circles.front()[0], circles.front()[1], circles.front()[2]};
 }
@@ -57,7 +57,8 @@ std::string cells(const std::optional<Circle>& found, const Circle& truth, doubl
   if (!found) {
     std::snprintf(text, sizeof text, "none | - | - | %.0f", ms);
   } else {
-    std::snprintf(text, sizeof text, "%.2f, %.2f, r %.2f | %.3f | %.2f | %.0f", found->cx, found->cy, found->radius,
+    std::snprintf(text, sizeof text, "%.2f, %.2f, r %.2f | %.3f | %.2f | %.0f", found->cx,
+                  found->cy, found->radius,
                   100 * std::abs(found->radius - truth.radius) / truth.radius,
                   std::hypot(found->cx - truth.cx, found->cy - truth.cy), ms);
   }
@@ -74,14 +75,17 @@ void handCroppedBracket(int runs) {
   const Image env = readImage(test::sharedData() / "probes/latlong/lobby.exr");
   auto simulate = [&](double jitter, std::uint32_t seed) {
     ChromeBallOptions ball;
-    ball.width = 900, ball.height = 600, ball.distance = 4, ball.focalPixels = test::focalFor(240, 4);
-    ball.centerX = 450.3, ball.centerY = 300.6, ball.clutter = 12, ball.supersample = 3, ball.jitter = jitter;
+    ball.width = 900, ball.height = 600, ball.distance = 4,
+    ball.focalPixels = test::focalFor(240, 4);
+    ball.centerX = 450.3, ball.centerY = 300.6, ball.clutter = 12, ball.supersample = 3,
+    ball.jitter = jitter;
     SimulateOptions camera;
     camera.stops = {-2, 0, 2};
     camera.seed = seed;
     return simulateChromeBall(env, gammaCurve(2.2), camera, ball);
   };
-  const int margins[3][4] = {{6, 2, 9, 4}, {3, 8, 2, 7}, {10, 5, 4, 1}};  // left, top, right, bottom
+  const int margins[3][4] = {
+      {6, 2, 9, 4}, {3, 8, 2, 7}, {10, 5, 4, 1}};  // left, top, right, bottom
   ChromeBallBracket moved = simulate(3, 5);
   std::string sizes;
   for (std::size_t j = 0; j < 3; ++j) {
@@ -95,7 +99,8 @@ void handCroppedBracket(int runs) {
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x)
         for (int k = 0; k < in.channels; ++k)
-          out.codes[(static_cast<std::size_t>(y) * w + x) * in.channels + k] = in.at(x0 + x, y0 + y, k);
+          out.codes[(static_cast<std::size_t>(y) * w + x) * in.channels + k] =
+              in.at(x0 + x, y0 + y, k);
     moved.simulated.bracket.images[j] = std::move(out);
     sizes += (sizes.empty() ? "" : ", ") + std::to_string(w) + "x" + std::to_string(h);
   }
@@ -109,25 +114,32 @@ void handCroppedBracket(int runs) {
     AssembleOptions options;
     options.deghost = true;  // as probe assemble runs it
     const AssembleResult assembled = assemble(bracket, options);
-    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+                     .count());
     centred = std::move(bracket);
   }
   std::sort(ms.begin(), ms.end());
   const ResponseCurve curve = trueResponse(gammaCurve(2.2), 8, 3);
   const ChromeBallBracket aligned = simulate(0, 5), other = simulate(0, 6);
-  const Image truth = mergeExposures(aligned.simulated.bracket, curve, estimateLevels(aligned.simulated.bracket));
-  const double error = test::medianBallError(mergeExposures(centred, curve, estimateLevels(centred)), result.circle, truth,
-                                       aligned.circles[0]);
+  const Image truth =
+      mergeExposures(aligned.simulated.bracket, curve, estimateLevels(aligned.simulated.bracket));
+  const double error =
+      test::medianBallError(mergeExposures(centred, curve, estimateLevels(centred)), result.circle,
+                            truth, aligned.circles[0]);
   const double floor = test::medianBallError(
-      mergeExposures(other.simulated.bracket, curve, estimateLevels(other.simulated.bracket)), aligned.circles[0],
-      truth, aligned.circles[0]);
-  std::printf("\nA hand-cropped 3-frame ball bracket (lobby.exr, ball radius 240 px, moved up to 3 px; frames %s):\n",
-              sizes.c_str());
-  std::printf("| step | square | time ms (median of %d) | median rel. error in the ball | noise floor (another aligned photo) |\n",
-              runs);
+      mergeExposures(other.simulated.bracket, curve, estimateLevels(other.simulated.bracket)),
+      aligned.circles[0], truth, aligned.circles[0]);
+  std::printf(
+      "\nA hand-cropped 3-frame ball bracket (lobby.exr, ball radius 240 px, moved up to 3 px; "
+      "frames %s):\n",
+      sizes.c_str());
+  std::printf(
+      "| step | square | time ms (median of %d) | median rel. error in the ball | noise floor "
+      "(another aligned photo) |\n",
+      runs);
   std::printf("|---|---|---|---|---|\n");
-  std::printf("| centreBallBracket + assemble (Debevec, deghost) | %dx%d | %.0f | %.4f | %.4f |\n", result.size,
-              result.size, ms[ms.size() / 2], error, floor);
+  std::printf("| centreBallBracket + assemble (Debevec, deghost) | %dx%d | %.0f | %.4f | %.4f |\n",
+              result.size, result.size, ms[ms.size() / 2], error, floor);
 }
 
 // Issue 26: every real photograph of ../shared/data/real-balls against its hand-measured circle
@@ -135,10 +147,14 @@ void handCroppedBracket(int runs) {
 // codes (as `probe assemble --ball` looks) and as `probe convert --from mirrorball` reads the
 // photo; and the empty scenes beside them, which must be refused.
 void realPhotos(int runs) {
-  std::printf("\nReal photographs (../shared/data/real-balls, circles measured by hand to 1-2 px), median of %d runs:\n\n",
-              runs);
-  std::printf("| photo | size | measured circle | probe found | r err %% | centre err px | rim support | ms | "
-              "Hough found | r err %% | centre err px |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "\nReal photographs (../shared/data/real-balls, circles measured by hand to 1-2 px), median "
+      "of %d runs:\n\n",
+      runs);
+  std::printf(
+      "| photo | size | measured circle | probe found | r err %% | centre err px | rim support | "
+      "ms | "
+      "Hough found | r err %% | centre err px |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
   int within = 0, houghWithin = 0, total = 0;
   for (const test::RealBall& b : test::realBalls()) {
     const CodeImage codes = readCodeImage(b.path());
@@ -165,23 +181,32 @@ void realPhotos(int runs) {
     houghWithin += ok(peer);
     ++total;
     char support[32] = "-";
-    if (fit) std::snprintf(support, sizeof support, "%.0f %% (%.2f)", 100 * fit->support, fit->energy);
+    if (fit)
+      std::snprintf(support, sizeof support, "%.0f %% (%.2f)", 100 * fit->support, fit->energy);
     const std::string mine = bench::cells(found, t, ms);
     const std::string theirs = bench::cells(peer, t, 0);
-    std::printf("| %s | %dx%d | %.1f, %.1f, r %.1f | %s | %s | %s |\n", b.file.c_str(), codes.width, codes.height,
-                t.cx, t.cy, t.radius, mine.substr(0, mine.rfind('|')).c_str(), support,
-                (mine.substr(mine.rfind('|') + 2) + " | " + theirs.substr(0, theirs.rfind('|') - 1)).c_str());
+    std::printf("| %s | %dx%d | %.1f, %.1f, r %.1f | %s | %s | %s |\n", b.file.c_str(), codes.width,
+                codes.height, t.cx, t.cy, t.radius, mine.substr(0, mine.rfind('|')).c_str(),
+                support,
+                (mine.substr(mine.rfind('|') + 2) + " | " + theirs.substr(0, theirs.rfind('|') - 1))
+                    .c_str());
     if (!fit) std::printf("|  | refused: %s |\n", refused.c_str());
     std::fflush(stdout);
   }
-  std::printf("\nwithin 1.5 %% of the radius and 4 px of the centre: probe %d of %d, HoughCircles alone %d of %d\n",
-              within, total, houghWithin, total);
+  std::printf(
+      "\nwithin 1.5 %% of the radius and 4 px of the centre: probe %d of %d, HoughCircles alone %d "
+      "of %d\n",
+      within, total, houghWithin, total);
   for (const auto& path : test::realBallFreePhotos()) {
     try {
-      const BallFit fit = locateMirrorBall(codeColour(readCodeImage(path)), path.filename().string(), nullptr, BallPixels::DisplayCodes);
-      std::printf("%s (no ball): found %s\n", path.filename().string().c_str(), describe(fit).c_str());
+      const BallFit fit =
+          locateMirrorBall(codeColour(readCodeImage(path)), path.filename().string(), nullptr,
+                           BallPixels::DisplayCodes);
+      std::printf("%s (no ball): found %s\n", path.filename().string().c_str(),
+                  describe(fit).c_str());
     } catch (const Error& e) {
-      std::printf("%s (no ball): refused (%s)\n", path.filename().string().c_str(), e.problem().c_str());
+      std::printf("%s (no ball): refused (%s)\n", path.filename().string().c_str(),
+                  e.problem().c_str());
     }
   }
 }
@@ -194,30 +219,37 @@ int main(int argc, char** argv) {
   int runs = 3;
   bool realOnly = false;
   for (int i = 1; i < argc; ++i) {
-    if (std::string(argv[i]) == "--real") realOnly = true;
-    else if (std::string(argv[i]) == "--file" && i + 1 < argc) {  // one photo's ball, as --ball finds it
+    if (std::string(argv[i]) == "--real")
+      realOnly = true;
+    else if (std::string(argv[i]) == "--file" &&
+             i + 1 < argc) {  // one photo's ball, as --ball finds it
       BallRadiusPrior prior;  // --file PHOTO RADIUS: knowing the bracket's radius
       if (i + 2 < argc) prior.radius = std::atof(argv[i + 2]);
       try {
-        std::printf("%s\n", describe(locateMirrorBall(codeColour(readCodeImage(argv[i + 1])), argv[i + 1],
-                                                      prior.radius > 0 ? &prior : nullptr, BallPixels::DisplayCodes))
-                                 .c_str());
+        std::printf("%s\n",
+                    describe(locateMirrorBall(codeColour(readCodeImage(argv[i + 1])), argv[i + 1],
+                                              prior.radius > 0 ? &prior : nullptr,
+                                              BallPixels::DisplayCodes))
+                        .c_str());
       } catch (const Error& e) {
         std::printf("%s\n", e.what());
       }
       return 0;
-    }
-    else runs = std::max(1, std::atoi(argv[i]));
+    } else
+      runs = std::max(1, std::atoi(argv[i]));
   }
   if (realOnly) {
     bench::realPhotos(runs);
     return 0;
   }
-  std::printf("Finding a chrome ball: 8-bit gamma-2.2 photos of the simulator's hard cases (4x4 rays per "
-              "pixel), median of %d runs; none: no circle (probe refused, or Hough found none)\n\n",
-              runs);
-  std::printf("| case | photo | true circle | probe found | r err %% | centre err px | probe ms | Hough found | "
-              "r err %% | centre err px | Hough ms |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "Finding a chrome ball: 8-bit gamma-2.2 photos of the simulator's hard cases (4x4 rays per "
+      "pixel), median of %d runs; none: no circle (probe refused, or Hough found none)\n\n",
+      runs);
+  std::printf(
+      "| case | photo | true circle | probe found | r err %% | centre err px | probe ms | Hough "
+      "found | "
+      "r err %% | centre err px | Hough ms |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
   int probeWithin = 0, houghWithin = 0, total = 0;
   for (const test::BallCase& c : test::ballCases(4)) {
     const test::BallPhoto photo = test::photographBall(c);
@@ -231,20 +263,23 @@ int main(int argc, char** argv) {
       }
     });
     const double msPeer = bench::medianMs(runs, [&] { peer = bench::houghAlone(photo.image); });
-    std::printf("| %s | %dx%d | %.2f, %.2f, r %.2f | %s | %s |\n", c.name.c_str(), photo.image.width,
-                photo.image.height, t.cx, t.cy, t.radius, bench::cells(mine, t, msMine).c_str(),
-                bench::cells(peer, t, msPeer).c_str());
+    std::printf("| %s | %dx%d | %.2f, %.2f, r %.2f | %s | %s |\n", c.name.c_str(),
+                photo.image.width, photo.image.height, t.cx, t.cy, t.radius,
+                bench::cells(mine, t, msMine).c_str(), bench::cells(peer, t, msPeer).c_str());
     std::fflush(stdout);
     auto within = [&](const std::optional<Circle>& f) {
-      return f && std::abs(f->radius - t.radius) < 0.005 * t.radius && std::hypot(f->cx - t.cx, f->cy - t.cy) < 1.0;
+      return f && std::abs(f->radius - t.radius) < 0.005 * t.radius &&
+             std::hypot(f->cx - t.cx, f->cy - t.cy) < 1.0;
     };
     probeWithin += within(mine);
     houghWithin += within(peer);
     ++total;
   }
   std::printf("\n");
-  std::printf("within 0.5 %% of the radius and 1 px of the centre: probe %d of %d, HoughCircles alone %d of %d\n",
-              probeWithin, total, houghWithin, total);
+  std::printf(
+      "within 0.5 %% of the radius and 1 px of the centre: probe %d of %d, HoughCircles alone %d "
+      "of %d\n",
+      probeWithin, total, houghWithin, total);
   bench::handCroppedBracket(runs);
   bench::realPhotos(runs);
   return 0;

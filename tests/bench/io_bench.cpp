@@ -32,7 +32,9 @@ double decodeDifference(const probe::Image& ours, const cv::Mat& theirs) {
       theirs.channels() != ours.channels)
     return std::nan("");
   cv::Mat f;
-  const double scale = theirs.depth() == CV_8U ? 1.0 / 255 : theirs.depth() == CV_16U ? 1.0 / 65535 : 1.0;
+  const double scale = theirs.depth() == CV_8U    ? 1.0 / 255
+                       : theirs.depth() == CV_16U ? 1.0 / 65535
+                                                  : 1.0;
   theirs.convertTo(f, CV_32F, scale);
   double worst = 0;
   const int c = ours.channels;
@@ -70,8 +72,10 @@ int main(int argc, char** argv) {
   fs::path data = probe::test::sharedData();
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
-    if (arg == "--runs" && i + 1 < argc) runs = std::max(1, std::atoi(argv[++i]));
-    else data = arg;
+    if (arg == "--runs" && i + 1 < argc)
+      runs = std::max(1, std::atoi(argv[++i]));
+    else
+      data = arg;
   }
   std::vector<fs::path> files;
   for (const char* folder : {"probes/latlong", "probes/cross", "probes/angular", "memorial"})
@@ -81,7 +85,10 @@ int main(int argc, char** argv) {
         files.push_back(e.path());
   std::sort(files.begin(), files.end());
 
-  std::printf("Decode: probe::readImage (OpenEXR for .exr, libpng for the usual PNGs, the OpenImageIO module for the rest) against cv::imread, median of %d runs\n\n", runs);
+  std::printf(
+      "Decode: probe::readImage (OpenEXR for .exr, libpng for the usual PNGs, the OpenImageIO "
+      "module for the rest) against cv::imread, median of %d runs\n\n",
+      runs);
   std::printf("| file | pixels | probe ms | OpenCV ms | ratio | max rel. diff |\n");
   std::printf("|---|---:|---:|---:|---:|---:|\n");
   std::vector<double> ratios;
@@ -99,7 +106,8 @@ int main(int argc, char** argv) {
   std::sort(ratios.begin(), ratios.end());
   std::printf("\nMedian time ratio probe / OpenCV: %.2f\n\n", ratios[ratios.size() / 2]);
 
-  std::printf("Statistics of `probe info` (selection) against a full sort, median of %d runs\n\n", runs);
+  std::printf("Statistics of `probe info` (selection) against a full sort, median of %d runs\n\n",
+              runs);
   std::printf("| file | probe stats ms | sort ms | ratio | range error (stops) | layout ms |\n");
   std::printf("|---|---:|---:|---:|---:|---:|\n");
   for (const fs::path& file : files) {
@@ -119,7 +127,8 @@ int main(int argc, char** argv) {
   // Whole processes, as a user pays them: start-up, decode, report. An EXR and a bracket's
   // usual PNG never open the OpenImageIO module; a JPEG does, and pays its 261 libraries' symbol
   // binding.
-  std::printf("\nWhole processes (`probe`, median of %d runs)\n\n| command | ms |\n|---|---:|\n", runs);
+  std::printf("\nWhole processes (`probe`, median of %d runs)\n\n| command | ms |\n|---|---:|\n",
+              runs);
   const std::string png = (data / "memorial/memorial0068.png").string();
   const std::string exr = (data / "probes/latlong/city.exr").string();
   const std::string jpeg = (data / "real-balls/olapietka-livingroom/rec1.jpg").string();

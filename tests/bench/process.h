@@ -62,13 +62,16 @@ inline ProcessRun programProcess(const std::string& program, const std::vector<s
     std::vector<std::string> copy = args;
     for (std::string& a : copy) argv.push_back(a.data());
     argv.push_back(nullptr);
-    if (!std::freopen("/dev/null", "w", stdout) || !std::freopen("/dev/null", "w", stderr)) return 1;
+    if (!std::freopen("/dev/null", "w", stdout) || !std::freopen("/dev/null", "w", stderr))
+      return 1;
     execv(program.c_str(), argv.data());
     return 127;
   });
 }
 
 // `probe ARGS` as its own process.
-inline ProcessRun probeProcess(const std::vector<std::string>& args) { return programProcess(PROBE_CLI, args); }
+inline ProcessRun probeProcess(const std::vector<std::string>& args) {
+  return programProcess(PROBE_CLI, args);
+}
 
 }  // namespace probe::bench

@@ -2,7 +2,8 @@
 // headless EGL context, pass by pass, beside a skybox-only frame run in the same process on the
 // same data, with the previewer's Dear ImGui overlay drawn on top.
 //
-//   render_bench [--data ../shared/data] [--samples SOURCE/samples/probes] [--frames 30] [--warmup 5]
+//   render_bench [--data ../shared/data] [--samples SOURCE/samples/probes] [--frames 30] [--warmup
+//   5]
 //                [--quick] [--size WxH]...
 //
 // For each resolution (1280x720 and 1920x1080 unless --size is given) and each case (a 1024-face
@@ -28,10 +29,9 @@
 // (dlopen libGL.so.1, glXGetProcAddressARB). With glvnd, those entry points are libGLdispatch
 // stubs that dispatch to whichever context is current on the thread, EGL's included, so the
 // overlay runs on the same headless context as the renderer: no window, no X server.
-#include <epoxy/gl.h>
-
-#include <imgui.h>
 #include <backends/imgui_impl_opengl3.h>
+#include <epoxy/gl.h>
+#include <imgui.h>
 
 #include <array>
 #include <cstdio>
@@ -61,7 +61,8 @@ using preview::RenderSettings;
 struct Config {
   const char* name;
   bool mesh, bloom, autoExposure, split, overlay;
-  bool streaks = false, flare = false, dof = false;  // off by default in the previewer: rows of their own
+  bool streaks = false, flare = false,
+       dof = false;  // off by default in the previewer: rows of their own
 };
 
 constexpr std::array<Config, 9> kConfigs{{
@@ -78,8 +79,9 @@ constexpr std::array<Config, 9> kConfigs{{
 constexpr std::size_t kFull = 4, kPreviewer = 5, kStreaks = 6, kFlare = 7, kDof = 8;
 
 // Pass columns, in PassTimes order, then the overlay.
-constexpr std::array<const char*, 9> kPassNames{
-    {"skybox", "mesh", "bloom", "streaks", "flare", "depth of field", "exposure", "tone map", "overlay"}};
+constexpr std::array<const char*, 9> kPassNames{{"skybox", "mesh", "bloom", "streaks", "flare",
+                                                 "depth of field", "exposure", "tone map",
+                                                 "overlay"}};
 
 struct Case {
   std::string name;
@@ -118,26 +120,35 @@ void drawOverlay(const RenderSettings& s, const Case& k, const preview::Renderer
   const auto& m = s.materialParams;
   ImGui::SetNextWindowPos(ImVec2(10, 10), ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowBgAlpha(0.6f);
-  ImGui::Begin("probe preview", nullptr, ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoFocusOnAppearing);
+  ImGui::Begin("probe preview", nullptr,
+               ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoFocusOnAppearing);
   ImGui::Text("probe %d/%d: %s", 1, 2, fs::path(k.environment->path).filename().c_str());
-  ImGui::Text("  %s, cube faces %d", k.environment->description.c_str(), k.environment->cube().size);
+  ImGui::Text("  %s, cube faces %d", k.environment->description.c_str(),
+              k.environment->cube().size);
   ImGui::Text("mesh: %s (%zu triangles)", k.mesh->name.c_str(), k.mesh->triangleCount());
   ImGui::Separator();
   ImGui::Text("material (H): %s", display::materialName(s.material).data());
-  ImGui::Text("colour (1 2 3): %.2f %.2f %.2f   reflect (R): %.2f", m.color.r, m.color.g, m.color.b, m.reflectFactor);
-  ImGui::Text("eta (A): %.3f   eta rgb (5 6 7): %.3f %.3f %.3f", m.eta, m.etaRgb.r, m.etaRgb.g, m.etaRgb.b);
-  ImGui::Text("fresnel bias/scale/power (B S P): %.2f %.2f %.2f", m.fresnelBias, m.fresnelScale, m.fresnelPower);
+  ImGui::Text("colour (1 2 3): %.2f %.2f %.2f   reflect (R): %.2f", m.color.r, m.color.g, m.color.b,
+              m.reflectFactor);
+  ImGui::Text("eta (A): %.3f   eta rgb (5 6 7): %.3f %.3f %.3f", m.eta, m.etaRgb.r, m.etaRgb.g,
+              m.etaRgb.b);
+  ImGui::Text("fresnel bias/scale/power (B S P): %.2f %.2f %.2f", m.fresnelBias, m.fresnelScale,
+              m.fresnelPower);
   ImGui::Separator();
   ImGui::Text("tone map (F2-F6): %s", display::toneMapName(s.toneMap).data());
   ImGui::Text("exposure (E): %+.2f stops%s", s.toneMapParams.exposureStops,
               s.autoExposure ? "  + auto (X)" : "  (auto off: X)");
-  ImGui::Text("bloom (K O T): %s, intensity %.3f, threshold %.3g, %d levels", s.bloom ? "on" : "off",
-              s.bloomIntensity, s.bloomThreshold, renderer.bloomLevels());
+  ImGui::Text("bloom (K O T): %s, intensity %.3f, threshold %.3g, %d levels",
+              s.bloom ? "on" : "off", s.bloomIntensity, s.bloomThreshold, renderer.bloomLevels());
   ImGui::Text("streaks (U Y N): %s   lens flare (I 8 9): %s   depth of field (V Z F): %s",
-              s.streaks.intensity > 0 ? "on" : "off", s.flare.intensity > 0 ? "on" : "off", s.dof.fNumber > 0 ? "on" : "off");
-  ImGui::Text("split (D, Left/Right): %s at %.2f (HDR left, LDR right)", s.split ? "on" : "off", s.splitPosition);
-  ImGui::Text("camera: yaw %.1f pitch %.1f distance %.2f", s.camera.yawDegrees, s.camera.pitchDegrees, s.camera.distance);
-  ImGui::Text("field of view %.1f, near %.2f, far %.0f", s.camera.fovYDegrees, s.camera.nearPlane, s.camera.farPlane);
+              s.streaks.intensity > 0 ? "on" : "off", s.flare.intensity > 0 ? "on" : "off",
+              s.dof.fNumber > 0 ? "on" : "off");
+  ImGui::Text("split (D, Left/Right): %s at %.2f (HDR left, LDR right)", s.split ? "on" : "off",
+              s.splitPosition);
+  ImGui::Text("camera: yaw %.1f pitch %.1f distance %.2f", s.camera.yawDegrees,
+              s.camera.pitchDegrees, s.camera.distance);
+  ImGui::Text("field of view %.1f, near %.2f, far %.0f", s.camera.fovYDegrees, s.camera.nearPlane,
+              s.camera.farPlane);
   ImGui::Separator();
   ImGui::Text("frame %.2f ms (%.0f fps)", frameMs, frameMs > 0 ? 1000.0 / frameMs : 0.0);
   ImGui::TextDisabled("%s", glName.c_str());
@@ -165,7 +176,8 @@ class Bench {
     const RenderSettings s = settingsFor(kConfigs[kFull]);
     const int n = std::min({400, w, h});
     auto corner = [&] {
-      std::vector<unsigned char> rgba(static_cast<std::size_t>(n) * static_cast<std::size_t>(n) * 4);
+      std::vector<unsigned char> rgba(static_cast<std::size_t>(n) * static_cast<std::size_t>(n) *
+                                      4);
       glBindFramebuffer(GL_READ_FRAMEBUFFER, target_.framebuffer.get());
       glPixelStorei(GL_PACK_ALIGNMENT, 1);
       glReadPixels(0, h - n, n, n, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
@@ -182,7 +194,8 @@ class Bench {
     const auto with = corner();
     int changed = 0;
     for (std::size_t i = 0; i < with.size(); i += 4)
-      if (with[i] != without[i] || with[i + 1] != without[i + 1] || with[i + 2] != without[i + 2]) ++changed;
+      if (with[i] != without[i] || with[i + 1] != without[i + 1] || with[i + 2] != without[i + 2])
+        ++changed;
     return changed;
   }
 
@@ -197,7 +210,8 @@ class Bench {
         RenderSettings s = settingsFor(kConfigs[1]);
         s.material = static_cast<display::Material>(m);
         renderer_.render(s, w, h, 1.0 / 60, target_.framebuffer.get(), OutputKind::Display);
-        if (round >= warmup_) times[static_cast<std::size_t>(m)].push_back(renderer_.lastPassTimes().mesh);
+        if (round >= warmup_)
+          times[static_cast<std::size_t>(m)].push_back(renderer_.lastPassTimes().mesh);
       }
     renderer_.setProfiling(false);
     std::vector<double> out;
@@ -236,8 +250,8 @@ class Bench {
         if (!keep) continue;
         Samples& d = samples[c];
         d.frame.push_back(frameMs);
-        const std::array<double, kPassNames.size()> passes{p.skybox, p.mesh,     p.bloom,   p.streaks, p.flare,
-                                                           p.dof,    p.exposure, p.toneMap, overlayMs};
+        const std::array<double, kPassNames.size()> passes{
+            p.skybox, p.mesh, p.bloom, p.streaks, p.flare, p.dof, p.exposure, p.toneMap, overlayMs};
         for (std::size_t i = 0; i < passes.size(); ++i) d.pass[i].push_back(passes[i]);
       }
     renderer_.setProfiling(false);
@@ -245,7 +259,8 @@ class Bench {
     std::array<Result, kConfigs.size()> out;
     for (std::size_t c = 0; c < kConfigs.size(); ++c) {
       out[c].frame = median(samples[c].frame);
-      for (std::size_t i = 0; i < kPassNames.size(); ++i) out[c].pass[i] = median(samples[c].pass[i]);
+      for (std::size_t i = 0; i < kPassNames.size(); ++i)
+        out[c].pass[i] = median(samples[c].pass[i]);
     }
     return out;
   }
@@ -274,8 +289,9 @@ class Bench {
 void printTable(const Case& k, int w, int h, const std::array<Result, kConfigs.size()>& r,
                 int frames) {
   const double base = r[0].frame;
-  std::printf("\n%s at %d x %d (median of %d frames; frame: profiling off; passes: profiling on)\n\n",
-              k.name.c_str(), w, h, frames);
+  std::printf(
+      "\n%s at %d x %d (median of %d frames; frame: profiling off; passes: profiling on)\n\n",
+      k.name.c_str(), w, h, frames);
   std::printf("| configuration | frame ms | x skybox only | fps |");
   for (const char* p : kPassNames) std::printf(" %s ms |", p);
   std::printf("\n|---|---:|---:|---:|");
@@ -288,7 +304,9 @@ void printTable(const Case& k, int w, int h, const std::array<Result, kConfigs.s
     std::printf("\n");
   }
   // The passes of the previewer's frame alone, against the skybox-only frame.
-  std::printf("\nPasses of the previewer frame (profiling on) against the skybox-only frame (%.2f ms):\n\n", base);
+  std::printf(
+      "\nPasses of the previewer frame (profiling on) against the skybox-only frame (%.2f ms):\n\n",
+      base);
   std::printf("| pass | median ms | x skybox-only frame |\n|---|---:|---:|\n");
   double sum = 0;
   for (std::size_t i = 0; i < kPassNames.size(); ++i) {
@@ -300,18 +318,22 @@ void printTable(const Case& k, int w, int h, const std::array<Result, kConfigs.s
   const double full = r[kFull].frame / base, previewer = r[kPreviewer].frame / base;
   // Issue 14's rule: at most 2.5x a skybox-only frame, 4x with the 100k-triangle dragon.
   const double rule = k.mesh->triangleCount() >= 100000 ? 4.0 : 2.5;
-  std::printf("\nWhole frame / skybox-only frame: %.2fx without the overlay, %.2fx with it "
-              "(%.1f fps); rule <= %.1fx: %s (mesh %s, back faces %s)\n",
-              full, previewer, 1000.0 / r[kPreviewer].frame, rule,
-              previewer <= rule ? "HOLDS" : (full <= rule ? "holds without the overlay only" : "FAILS"),
-              k.mesh->closed ? "closed" : "open", k.mesh->closed ? "culled" : "drawn");
+  std::printf(
+      "\nWhole frame / skybox-only frame: %.2fx without the overlay, %.2fx with it "
+      "(%.1f fps); rule <= %.1fx: %s (mesh %s, back faces %s)\n",
+      full, previewer, 1000.0 / r[kPreviewer].frame, rule,
+      previewer <= rule ? "HOLDS" : (full <= rule ? "holds without the overlay only" : "FAILS"),
+      k.mesh->closed ? "closed" : "open", k.mesh->closed ? "culled" : "drawn");
   // Issue 14: streaks, lens flare and depth of field each cost under 1x a skybox-only frame.
   for (std::size_t c : {kStreaks, kFlare, kDof}) {
     const double extra = r[c].frame - base;
     const double own = c == kDof ? r[c].pass[5] : r[c].pass[c == kStreaks ? 3 : 4] + r[c].pass[2];
-    std::printf("%s: +%.2f ms over the skybox-only frame = %.2fx it (its own passes %.2f ms%s); rule < 1x: %s\n",
-                kConfigs[c].name, extra, extra / base, own,
-                c == kDof ? "" : ", with their downsample of the bright pass, which the scene passes write", extra / base < 1.0 ? "HOLDS" : "FAILS");
+    std::printf(
+        "%s: +%.2f ms over the skybox-only frame = %.2fx it (its own passes %.2f ms%s); rule < 1x: "
+        "%s\n",
+        kConfigs[c].name, extra, extra / base, own,
+        c == kDof ? "" : ", with their downsample of the bright pass, which the scene passes write",
+        extra / base < 1.0 ? "HOLDS" : "FAILS");
   }
 }
 
@@ -336,17 +358,23 @@ int main(int argc, char** argv) {
     std::vector<std::array<int, 2>> sizes;
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
-      if (a == "--data" && i + 1 < argc) data = argv[++i];
-      else if (a == "--samples" && i + 1 < argc) samplesDir = argv[++i];
-      else if (a == "--frames" && i + 1 < argc) frames = std::max(1, std::atoi(argv[++i]));
-      else if (a == "--warmup" && i + 1 < argc) warmup = std::max(0, std::atoi(argv[++i]));
-      else if (a == "--size" && i + 1 < argc) sizes.push_back(parseSize(argv[++i]));
+      if (a == "--data" && i + 1 < argc)
+        data = argv[++i];
+      else if (a == "--samples" && i + 1 < argc)
+        samplesDir = argv[++i];
+      else if (a == "--frames" && i + 1 < argc)
+        frames = std::max(1, std::atoi(argv[++i]));
+      else if (a == "--warmup" && i + 1 < argc)
+        warmup = std::max(0, std::atoi(argv[++i]));
+      else if (a == "--size" && i + 1 < argc)
+        sizes.push_back(parseSize(argv[++i]));
       else if (a == "--quick") {
         frames = 7;
         warmup = 2;
       } else {
-        std::fprintf(stderr, "usage: render_bench [--data DIR] [--samples DIR] [--frames N] "
-                             "[--warmup N] [--quick] [--size WxH]...\n");
+        std::fprintf(stderr,
+                     "usage: render_bench [--data DIR] [--samples DIR] [--frames N] "
+                     "[--warmup N] [--quick] [--size WxH]...\n");
         return 2;
       }
     }
@@ -363,14 +391,16 @@ int main(int argc, char** argv) {
     const preview::PreparedEnvironment sunset =
         preview::prepareEnvironment((samplesDir / "sunset.exr").string(), small);
     const preview::MeshData sphere = preview::meshByName("sphere");
-    const preview::MeshData dragon = preview::loadMesh(data / "meshes" / "dragon.obj");  // closed: culled
+    const preview::MeshData dragon =
+        preview::loadMesh(data / "meshes" / "dragon.obj");  // closed: culled
 
     preview::gl::HeadlessContext context;
     const std::string glName = preview::gl::describeCurrentContext();
     std::time_t now = std::time(nullptr);
     char date[32];
     std::strftime(date, sizeof date, "%Y-%m-%d", std::localtime(&now));
-    std::printf("render_bench, %s\nGL: %s\nEGL platform: %s\n", date, glName.c_str(), context.platform().c_str());
+    std::printf("render_bench, %s\nGL: %s\nEGL platform: %s\n", date, glName.c_str(),
+                context.platform().c_str());
     if (const char* t = std::getenv("LP_NUM_THREADS")) std::printf("LP_NUM_THREADS=%s\n", t);
 
     preview::Renderer renderer;
@@ -380,20 +410,28 @@ int main(int argc, char** argv) {
     ImGui::GetIO().IniFilename = nullptr;
     ImGui::StyleColorsDark();
     if (!ImGui_ImplOpenGL3_Init("#version 330 core"))
-      throw Error("ImGui_ImplOpenGL3_Init failed on the EGL context (its imgl3w loader found no GL)");
+      throw Error(
+          "ImGui_ImplOpenGL3_Init failed on the EGL context (its imgl3w loader found no GL)");
     std::printf("overlay: Dear ImGui %s, OpenGL 3 backend on the same headless EGL context\n",
                 ImGui::GetVersion());
 
     const std::vector<Case> cases{
-        {"forest.exr (1024 faces) + sphere (" + std::to_string(sphere.triangleCount()) + " triangles)", &forest, &sphere},
-        {"forest.exr (1024 faces) + dragon (" + std::to_string(dragon.triangleCount()) + " triangles)", &forest, &dragon},
-        {"samples sunset.exr (" + std::to_string(sunset.cube().size) + " faces) + sphere", &sunset, &sphere},
+        {"forest.exr (1024 faces) + sphere (" + std::to_string(sphere.triangleCount()) +
+             " triangles)",
+         &forest, &sphere},
+        {"forest.exr (1024 faces) + dragon (" + std::to_string(dragon.triangleCount()) +
+             " triangles)",
+         &forest, &dragon},
+        {"samples sunset.exr (" + std::to_string(sunset.cube().size) + " faces) + sphere", &sunset,
+         &sphere},
     };
     std::printf("environments: %s -> %d faces, %zu mip levels; %s -> %d faces, %zu levels\n",
                 forest.description.c_str(), forest.cube().size, forest.mips.size(),
                 sunset.description.c_str(), sunset.cube().size, sunset.mips.size());
-    std::printf("warm-up %d rounds, %d timed rounds; each round renders every configuration with "
-                "profiling off, then on\n", warmup, frames);
+    std::printf(
+        "warm-up %d rounds, %d timed rounds; each round renders every configuration with "
+        "profiling off, then on\n",
+        warmup, frames);
 
     Bench bench(renderer, glName, warmup, frames);
     bool first = true;
@@ -404,19 +442,21 @@ int main(int argc, char** argv) {
                     bench.overlayPixels(cases[0], w, h));
       for (const Case& k : cases) printTable(k, w, h, bench.run(k, w, h), frames);
       const std::vector<double> byMaterial = bench.meshPassByMaterial(cases[0], w, h);
-      std::printf("\nMesh pass by material, %s at %d x %d (profiling on, skybox + mesh):\n\n"
-                  "| material | cube-map taps per pixel | mesh ms |\n|---|---:|---:|\n",
-                  cases[0].name.c_str(), w, h);
+      std::printf(
+          "\nMesh pass by material, %s at %d x %d (profiling on, skybox + mesh):\n\n"
+          "| material | cube-map taps per pixel | mesh ms |\n|---|---:|---:|\n",
+          cases[0].name.c_str(), w, h);
       for (std::size_t m = 0; m < byMaterial.size(); ++m) {
         const auto material = static_cast<display::Material>(m);
-        // pbr at its default roughness 0.3 reads the prefiltered chain (trilinear) and the DFG table
-        // and sums 9 SH terms; chrome-grey draws two balls (the chrome also reads the probe).
+        // pbr at its default roughness 0.3 reads the prefiltered chain (trilinear) and the DFG
+        // table and sums 9 SH terms; chrome-grey draws two balls (the chrome also reads the probe).
         const char* taps = material == display::Material::Fresnel      ? "2"
                            : material == display::Material::Dispersion ? "4"
                            : material == display::Material::Pbr        ? "2 + SH"
                            : material == display::Material::ChromeGrey ? "3 / 2 + SH, two balls"
                                                                        : "1";
-        std::printf("| %s | %s | %.2f |\n", display::materialName(material).data(), taps, byMaterial[m]);
+        std::printf("| %s | %s | %.2f |\n", display::materialName(material).data(), taps,
+                    byMaterial[m]);
       }
     }
 

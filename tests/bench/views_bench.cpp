@@ -35,7 +35,8 @@ void splitBright(const Image& truth, std::vector<char>& bright, std::vector<char
   std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
   const float median = sorted[sorted.size() / 2];
   bright.resize(lum.size()), rest.resize(lum.size());
-  for (std::size_t p = 0; p < lum.size(); ++p) bright[p] = lum[p] > 10 * median, rest[p] = !bright[p];
+  for (std::size_t p = 0; p < lum.size(); ++p)
+    bright[p] = lum[p] > 10 * median, rest[p] = !bright[p];
 }
 
 double shareOfSphere(const std::vector<char>& mask, int width) {
@@ -55,27 +56,43 @@ double shareOfSphere(const std::vector<char>& mask, int width) {
 int main(int argc, char** argv) {
   const int runs = argc > 1 ? std::max(1, std::atoi(argv[1])) : 3;
   constexpr int kWidth = 512;
-  std::printf("# Two chrome-ball views 90 degrees apart (ball of radius 200 px, reflectance 0.6, the photographer "
-              "in its centre, 4 x 4 rays per pixel) merged into a %d x %d lat-long\n\n",
-              kWidth, kWidth / 2);
-  std::printf("Error: solid-angle weighted relative RMS against the photographed environment (resampled to the "
-              "same lat-long), over the sphere, over its bright texels (above 10x the median luminance) and over "
-              "the rest. Photographers: the texels where either view differs by over 1 %% from the same view "
-              "photographed without a photographer; \"clean\" is the merge of those views without, the best a "
-              "mask could do there. Times: median of %d, one process, warm.\n\n",
-              runs);
-  std::printf("| probe | distance (diameters) | merged | view a | view b | bright: merged / a / b | rest: merged / a / b "
-              "| photographers: share of the sphere; merged / clean / a / b | yaw from 80 / from nothing (true 90) | "
-              "merge ms (yaw given / estimated) | one view ms |\n|---|---:|---:|---:|---:|---|---|---|---|---|---:|\n");
+  std::printf(
+      "# Two chrome-ball views 90 degrees apart (ball of radius 200 px, reflectance 0.6, the "
+      "photographer "
+      "in its centre, 4 x 4 rays per pixel) merged into a %d x %d lat-long\n\n",
+      kWidth, kWidth / 2);
+  std::printf(
+      "Error: solid-angle weighted relative RMS against the photographed environment (resampled to "
+      "the "
+      "same lat-long), over the sphere, over its bright texels (above 10x the median luminance) "
+      "and over "
+      "the rest. Photographers: the texels where either view differs by over 1 %% from the same "
+      "view "
+      "photographed without a photographer; \"clean\" is the merge of those views without, the "
+      "best a "
+      "mask could do there. Times: median of %d, one process, warm.\n\n",
+      runs);
+  std::printf(
+      "| probe | distance (diameters) | merged | view a | view b | bright: merged / a / b | rest: "
+      "merged / a / b "
+      "| photographers: share of the sphere; merged / clean / a / b | yaw from 80 / from nothing "
+      "(true 90) | "
+      "merge ms (yaw given / estimated) | one view ms "
+      "|\n|---|---:|---:|---:|---:|---|---|---|---|---|---:|\n");
   for (const char* name : {"city", "lobby", "forest", "studio"}) {
     for (double distance : {3.0, 6.0}) {
-      const Image probe = readImage(test::sharedData() / "probes/latlong" / (std::string(name) + ".exr"));
+      const Image probe =
+          readImage(test::sharedData() / "probes/latlong" / (std::string(name) + ".exr"));
       const LayoutGeometry source = LayoutGeometry::of(Layout::LatLong, probe.width, probe.height);
-      const Image env = convertLayout(Environment(probe, source), LayoutGeometry::of(Layout::LatLong, 1024, 512));
-      const Image truth = convertLayout(Environment(env, LayoutGeometry::of(Layout::LatLong, 1024, 512)),
-                                        LayoutGeometry::of(Layout::LatLong, kWidth, kWidth / 2));
-      const test::BallView a = test::photographBall(env, 0, distance, 4), b = test::photographBall(env, 90, distance, 4);
-      const std::vector<Environment> views = {Environment(a.image, a.geometry), Environment(b.image, b.geometry)};
+      const Image env =
+          convertLayout(Environment(probe, source), LayoutGeometry::of(Layout::LatLong, 1024, 512));
+      const Image truth =
+          convertLayout(Environment(env, LayoutGeometry::of(Layout::LatLong, 1024, 512)),
+                        LayoutGeometry::of(Layout::LatLong, kWidth, kWidth / 2));
+      const test::BallView a = test::photographBall(env, 0, distance, 4),
+                           b = test::photographBall(env, 90, distance, 4);
+      const std::vector<Environment> views = {Environment(a.image, a.geometry),
+                                              Environment(b.image, b.geometry)};
       BallViewOptions given;
       given.refineYaw = false;
       given.refineTilt = false;
@@ -106,40 +123,57 @@ int main(int argc, char** argv) {
       test::markPhotographer(a, cleanA, 0, kWidth, photographers);
       test::markPhotographer(b, cleanB, 90, kWidth, photographers);
       const Image clean = mergeBallViews(
-          {Environment(cleanA.image, cleanA.geometry), Environment(cleanB.image, cleanB.geometry)}, {0, 90}, kWidth, given);
+          {Environment(cleanA.image, cleanA.geometry), Environment(cleanB.image, cleanB.geometry)},
+          {0, 90}, kWidth, given);
       splitBright(truth, bright, rest);
 
       auto errors = [&](const std::vector<char>& where) {
         char text[96];
-        std::snprintf(text, sizeof text, "%.4f / %.4f / %.4f", test::relativeRms(merged, truth, where),
-                      test::relativeRms(onlyA, truth, where), test::relativeRms(onlyB, truth, where));
+        std::snprintf(
+            text, sizeof text, "%.4f / %.4f / %.4f", test::relativeRms(merged, truth, where),
+            test::relativeRms(onlyA, truth, where), test::relativeRms(onlyB, truth, where));
         return std::string(text);
       };
-      std::printf("| %s | %.0f | %.4f | %.4f | %.4f | %s | %s | %.1f%%; %.4f / %.4f / %.4f / %.4f | %.2f / %.2f | "
-                  "%.0f / %.0f | %.0f |\n",
-                  name, distance, test::relativeRms(merged, truth, all), test::relativeRms(onlyA, truth, all),
-                  test::relativeRms(onlyB, truth, all), shareOfSphere(bright, kWidth) > 0 ? errors(bright).c_str() : "none",
-                  errors(rest).c_str(), 100 * shareOfSphere(photographers, kWidth),
-                  test::relativeRms(merged, truth, photographers), test::relativeRms(clean, truth, photographers),
-                  test::relativeRms(onlyA, truth, photographers), test::relativeRms(onlyB, truth, photographers),
-                  near.yawDegrees[1], anywhere.yawDegrees[1], bench::median(tGiven), bench::median(tEstimated),
-                  bench::median(tOne));
+      std::printf(
+          "| %s | %.0f | %.4f | %.4f | %.4f | %s | %s | %.1f%%; %.4f / %.4f / %.4f / %.4f | %.2f / "
+          "%.2f | "
+          "%.0f / %.0f | %.0f |\n",
+          name, distance, test::relativeRms(merged, truth, all),
+          test::relativeRms(onlyA, truth, all), test::relativeRms(onlyB, truth, all),
+          shareOfSphere(bright, kWidth) > 0 ? errors(bright).c_str() : "none", errors(rest).c_str(),
+          100 * shareOfSphere(photographers, kWidth),
+          test::relativeRms(merged, truth, photographers),
+          test::relativeRms(clean, truth, photographers),
+          test::relativeRms(onlyA, truth, photographers),
+          test::relativeRms(onlyB, truth, photographers), near.yawDegrees[1],
+          anywhere.yawDegrees[1], bench::median(tGiven), bench::median(tEstimated),
+          bench::median(tOne));
       std::fflush(stdout);
     }
   }
-  std::printf("\n# The second photo from a camera held higher and tilted: view b turned by pitch 4 and roll -3 "
-              "degrees besides its yaw of 90 (4 diameters), merged with the turn refined from the images (the "
-              "default) and with the yaw alone\n\n");
-  std::printf("| probe | found yaw / pitch / roll (true 90 / 4 / -3) | merged error | yaw alone refined | merge ms | yaw "
-              "alone ms |\n|---|---|---:|---:|---:|---:|\n");
+  std::printf(
+      "\n# The second photo from a camera held higher and tilted: view b turned by pitch 4 and "
+      "roll -3 "
+      "degrees besides its yaw of 90 (4 diameters), merged with the turn refined from the images "
+      "(the "
+      "default) and with the yaw alone\n\n");
+  std::printf(
+      "| probe | found yaw / pitch / roll (true 90 / 4 / -3) | merged error | yaw alone refined | "
+      "merge ms | yaw "
+      "alone ms |\n|---|---|---:|---:|---:|---:|\n");
   for (const char* name : {"city", "lobby", "forest", "studio"}) {
-    const Image probe = readImage(test::sharedData() / "probes/latlong" / (std::string(name) + ".exr"));
+    const Image probe =
+        readImage(test::sharedData() / "probes/latlong" / (std::string(name) + ".exr"));
     const LayoutGeometry source = LayoutGeometry::of(Layout::LatLong, probe.width, probe.height);
-    const Image env = convertLayout(Environment(probe, source), LayoutGeometry::of(Layout::LatLong, 1024, 512));
-    const Image truth = convertLayout(Environment(env, LayoutGeometry::of(Layout::LatLong, 1024, 512)),
-                                      LayoutGeometry::of(Layout::LatLong, kWidth, kWidth / 2));
-    const test::BallView a = test::photographBall(env, 0, 4, 4), b = test::photographBall(env, 90, 4, 4, true, 4, -3);
-    const std::vector<Environment> views = {Environment(a.image, a.geometry), Environment(b.image, b.geometry)};
+    const Image env =
+        convertLayout(Environment(probe, source), LayoutGeometry::of(Layout::LatLong, 1024, 512));
+    const Image truth =
+        convertLayout(Environment(env, LayoutGeometry::of(Layout::LatLong, 1024, 512)),
+                      LayoutGeometry::of(Layout::LatLong, kWidth, kWidth / 2));
+    const test::BallView a = test::photographBall(env, 0, 4, 4),
+                         b = test::photographBall(env, 90, 4, 4, true, 4, -3);
+    const std::vector<Environment> views = {Environment(a.image, a.geometry),
+                                            Environment(b.image, b.geometry)};
     BallViewOptions yawOnly;
     yawOnly.refineTilt = false;
     std::vector<double> tTurn, tYaw;
@@ -156,9 +190,10 @@ int main(int argc, char** argv) {
       tTurn.push_back(t), tYaw.push_back(y);
     }
     auto all = [](const Vec3&) { return true; };
-    std::printf("| %s | %.2f / %.2f / %.2f | %.4f | %.4f | %.0f | %.0f |\n", name, found.yawDegrees[1],
-                found.pitchDegrees[1], found.rollDegrees[1], test::relativeRms(merged, truth, all),
-                test::relativeRms(level, truth, all), bench::median(tTurn), bench::median(tYaw));
+    std::printf("| %s | %.2f / %.2f / %.2f | %.4f | %.4f | %.0f | %.0f |\n", name,
+                found.yawDegrees[1], found.pitchDegrees[1], found.rollDegrees[1],
+                test::relativeRms(merged, truth, all), test::relativeRms(level, truth, all),
+                bench::median(tTurn), bench::median(tYaw));
     std::fflush(stdout);
   }
   return 0;

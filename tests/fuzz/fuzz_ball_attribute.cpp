@@ -10,11 +10,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   fuzz::expectOnlyProbeErrors("parseBallAttribute", [&] {
     const auto circle = parseBallAttribute(text);
     if (!circle) return;
-    if (!std::isfinite(circle->cx) || !std::isfinite(circle->cy) || !std::isfinite(circle->radius) ||
-        !(circle->radius > 0))
+    if (!std::isfinite(circle->cx) || !std::isfinite(circle->cy) ||
+        !std::isfinite(circle->radius) || !(circle->radius > 0))
       std::abort();
     const auto back = parseBallAttribute(formatBallAttribute(*circle));
-    if (!back || back->cx != circle->cx || back->cy != circle->cy || back->radius != circle->radius) std::abort();
+    if (!back || back->cx != circle->cx || back->cy != circle->cy || back->radius != circle->radius)
+      std::abort();
   });
   return 0;
 }

@@ -56,9 +56,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     CodeImage image(f.width, f.height, f.channels, f.bits);
     const int top = f.bits == 8 ? 255 : 65535;
     for (std::size_t k = 0; k < image.codes.size(); ++k)
-      image.codes[k] = codes.empty() ? 0
-                                     : static_cast<std::uint16_t>(
-                                           (static_cast<std::uint8_t>(codes[k % codes.size()]) * 257) % (top + 1));
+      image.codes[k] =
+          codes.empty()
+              ? 0
+              : static_cast<std::uint16_t>(
+                    (static_cast<std::uint8_t>(codes[k % codes.size()]) * 257) % (top + 1));
     if (f.time) image.attributes.set("ExposureTime", f.seconds);
     if (f.fNumber) image.attributes.set("FNumber", f.n);
     if (f.iso) image.attributes.set("Exif:PhotographicSensitivity", f.isoValue);
@@ -73,10 +75,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   const std::string_view list = in.rest();
   for (std::size_t i = 0; i < list.size(); ++i)
-    if (list[i] == '/' && (i + 1 == list.size() || list[i + 1] < '0' || list[i + 1] > '9')) return 0;
+    if (list[i] == '/' && (i + 1 == list.size() || list[i + 1] < '0' || list[i + 1] > '9'))
+      return 0;
   if (list.find("..") != std::string_view::npos) return 0;
-  const std::filesystem::path listFile =
-      fuzz::writeScratch("list.txt", reinterpret_cast<const std::uint8_t*>(list.data()), list.size());
+  const std::filesystem::path listFile = fuzz::writeScratch(
+      "list.txt", reinterpret_cast<const std::uint8_t*>(list.data()), list.size());
   auto checkBracket = [](const char* what, const Bracket& b) {
     if (b.images.size() < 2 || b.exposures.size() != b.images.size()) std::abort();
     for (double e : b.exposures)

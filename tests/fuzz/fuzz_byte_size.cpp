@@ -10,11 +10,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   fuzz::expectOnlyProbeErrors("parseByteSize", [&] {
     const std::uint64_t bytes = cli::parseByteSize("--max-memory", text);
     if (bytes < 1) std::abort();
-    if (!text.empty() && text.size() <= 15 && text.find_first_not_of("0123456789") == std::string::npos) {
+    if (!text.empty() && text.size() <= 15 &&
+        text.find_first_not_of("0123456789") == std::string::npos) {
       std::uint64_t v = 0;
       for (char c : text) v = v * 10 + static_cast<std::uint64_t>(c - '0');
       if (v != bytes) {
-        std::fprintf(stderr, "parseByteSize(\"%s\") gave %llu\n", text.c_str(), static_cast<unsigned long long>(bytes));
+        std::fprintf(stderr, "parseByteSize(\"%s\") gave %llu\n", text.c_str(),
+                     static_cast<unsigned long long>(bytes));
         std::abort();
       }
     }

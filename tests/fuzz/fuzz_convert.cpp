@@ -66,13 +66,33 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const Layout l = allLayouts()[static_cast<std::size_t>(sourceKind)];
     int w = 1, h = 1;
     switch (l) {
-      case Layout::LatLong: h = 1 + a % 32; w = 2 * h; break;
-      case Layout::Angular: w = h = 1 + a % 64; break;
-      case Layout::MirrorBall: w = 1 + a % 64; h = 1 + b % 64; break;
-      case Layout::VCross: w = 3 * (1 + a % 16); h = 4 * (w / 3); break;
-      case Layout::HCross: w = 4 * (1 + a % 16); h = 3 * (w / 4); break;
-      case Layout::Cube: w = 2 + a % 9; h = 6 * w; break;
-      case Layout::HStrip: h = 1 + a % 10; w = 6 * h; break;
+      case Layout::LatLong:
+        h = 1 + a % 32;
+        w = 2 * h;
+        break;
+      case Layout::Angular:
+        w = h = 1 + a % 64;
+        break;
+      case Layout::MirrorBall:
+        w = 1 + a % 64;
+        h = 1 + b % 64;
+        break;
+      case Layout::VCross:
+        w = 3 * (1 + a % 16);
+        h = 4 * (w / 3);
+        break;
+      case Layout::HCross:
+        w = 4 * (1 + a % 16);
+        h = 3 * (w / 4);
+        break;
+      case Layout::Cube:
+        w = 2 + a % 9;
+        h = 6 * w;
+        break;
+      case Layout::HStrip:
+        h = 1 + a % 10;
+        w = 6 * h;
+        break;
     }
     image = Image(w, h, channels);
     fill(image, k);
@@ -102,8 +122,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       ConvertReport report;
       const Image out = convertLayout(*env, target, options, &report);
       if (out.width != tw || out.height != th || out.channels != 4) {
-        std::fprintf(stderr, "convertLayout: %d x %d x %d for a %d x %d target\n", out.width, out.height,
-                     out.channels, tw, th);
+        std::fprintf(stderr, "convertLayout: %d x %d x %d for a %d x %d target\n", out.width,
+                     out.height, out.channels, tw, th);
         std::abort();
       }
       fuzz::checkValidPixels("convertLayout", out);

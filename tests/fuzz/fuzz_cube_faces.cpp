@@ -26,7 +26,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const Cubemap cube = readCubeFaces(pattern, fuzz::readLimits());
     for (const Image& f : cube.faces) {
       fuzz::checkImageShape("readCubeFaces", f);
-      if (f.width != cube.size || f.height != cube.size || f.channels != cube.channels) std::abort();
+      if (f.width != cube.size || f.height != cube.size || f.channels != cube.channels)
+        std::abort();
     }
   });
   return 0;

@@ -12,13 +12,31 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const int shape = in.u8() % 8;
   int h = 1 + in.u8() % 64;
   switch (shape) {
-    case 1: h = std::max(1, w / 2); w = 2 * h; break;          // 2:1
-    case 2: w = 3 * (1 + w % 16); h = 4 * (w / 3); break;     // 3:4
-    case 3: w = 4 * (1 + w % 16); h = 3 * (w / 4); break;     // 4:3
-    case 4: w = 1 + w % 10; h = 6 * w; break;                 // 1:6
-    case 5: h = 1 + h % 10; w = 6 * h; break;                 // 6:1
-    case 6: h = w; break;                                     // 1:1
-    default: break;
+    case 1:
+      h = std::max(1, w / 2);
+      w = 2 * h;
+      break;  // 2:1
+    case 2:
+      w = 3 * (1 + w % 16);
+      h = 4 * (w / 3);
+      break;  // 3:4
+    case 3:
+      w = 4 * (1 + w % 16);
+      h = 3 * (w / 4);
+      break;  // 4:3
+    case 4:
+      w = 1 + w % 10;
+      h = 6 * w;
+      break;  // 1:6
+    case 5:
+      h = 1 + h % 10;
+      w = 6 * h;
+      break;  // 6:1
+    case 6:
+      h = w;
+      break;  // 1:1
+    default:
+      break;
   }
   const int channels = 1 + in.u8() % 4;
   Image image(w, h, channels);
@@ -45,8 +63,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     fuzz::expectOnlyProbeErrors("coverageMask", [&] {
       const std::vector<std::uint8_t> mask = coverageMask(l, w, h);
       if (mask.size() != image.pixelCount()) {
-        std::fprintf(stderr, "coverageMask(%s, %d, %d): %zu bytes\n", std::string(layoutName(l)).c_str(), w, h,
-                     mask.size());
+        std::fprintf(stderr, "coverageMask(%s, %d, %d): %zu bytes\n",
+                     std::string(layoutName(l)).c_str(), w, h, mask.size());
         std::abort();
       }
       for (const std::uint8_t m : mask)

@@ -16,10 +16,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   using namespace probe;
   const std::filesystem::path list = fuzz::writeScratch("list.txt", data, size);
   fuzz::expectOnlyProbeErrors("readExposureList", [&] {
-    for (const ExposureListEntry& e : readExposureList(list)) checkSeconds("readExposureList", e.seconds);
+    for (const ExposureListEntry& e : readExposureList(list))
+      checkSeconds("readExposureList", e.seconds);
   });
   const std::string_view text(reinterpret_cast<const char*>(data), size);
-  fuzz::expectOnlyProbeErrors("parseSeconds", [&] { checkSeconds("parseSeconds", parseSeconds(text)); });
+  fuzz::expectOnlyProbeErrors("parseSeconds",
+                              [&] { checkSeconds("parseSeconds", parseSeconds(text)); });
   fuzz::expectOnlyProbeErrors("parseTimes", [&] {
     for (double s : parseTimes(text)) checkSeconds("parseTimes", s);
   });

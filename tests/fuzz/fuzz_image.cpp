@@ -10,7 +10,8 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace probe;
   const std::filesystem::path file = fuzz::writeScratch("input" PROBE_FUZZ_EXT, data, size);
-  fuzz::expectOnlyProbeErrors("readImageHeader", [&] { (void)readImageHeader(file, fuzz::readLimits()); });
+  fuzz::expectOnlyProbeErrors("readImageHeader",
+                              [&] { (void)readImageHeader(file, fuzz::readLimits()); });
   fuzz::expectOnlyProbeErrors("readImage", [&] {
     ImageHeader header;
     const Image image = readImage(file, header, fuzz::readLimits());
@@ -24,7 +25,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   });
   fuzz::expectOnlyProbeErrors("readCodeImage", [&] {
     const CodeImage image = readCodeImage(file, fuzz::readLimits());
-    if (image.codes.size() != image.pixelCount() * static_cast<std::size_t>(image.channels)) std::abort();
+    if (image.codes.size() != image.pixelCount() * static_cast<std::size_t>(image.channels))
+      std::abort();
     for (const std::uint16_t c : image.codes)
       if (c > image.maxCode()) {
         std::fprintf(stderr, "readCodeImage: code %u above %u\n", c, image.maxCode());

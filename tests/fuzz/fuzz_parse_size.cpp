@@ -10,7 +10,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   fuzz::expectOnlyProbeErrors("parseSize", [&] {
     const auto [w, h] = cli::parseSize(text);
     if (w < 1 || h < 1 || w > 16384 || h > 16384) std::abort();
-    if (text.find_first_not_of("0123456789x") == std::string::npos && text.find('x') == text.rfind('x')) {
+    if (text.find_first_not_of("0123456789x") == std::string::npos &&
+        text.find('x') == text.rfind('x')) {
       // Plain digits: the numbers must be the ones written (no wrap-around, no truncation).
       const std::size_t x = text.find('x');
       const std::string ws = text.substr(0, x), hs = text.substr(x + 1);
@@ -22,7 +23,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         }
         return v;
       };
-      if (value(ws) != static_cast<unsigned long long>(w) || value(hs) != static_cast<unsigned long long>(h)) {
+      if (value(ws) != static_cast<unsigned long long>(w) ||
+          value(hs) != static_cast<unsigned long long>(h)) {
         std::fprintf(stderr, "parseSize(\"%s\") gave %d x %d\n", text.c_str(), w, h);
         std::abort();
       }

@@ -17,13 +17,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const std::string_view text(reinterpret_cast<const char*>(data), size);
     const std::size_t body = text.find('\n');
     if (body != std::string_view::npos &&
-        text.find_first_not_of("0123456789+-.eE, \t\r\n\v\fxXpPabcdfABCDF", body) != std::string_view::npos) {
+        text.find_first_not_of("0123456789+-.eE, \t\r\n\v\fxXpPabcdfABCDF", body) !=
+            std::string_view::npos) {
       std::fprintf(stderr, "loadResponseCsv accepted a field that is not a number\n");
       std::abort();
     }
     for (const auto& channel : curve.logExposure) {
       if (channel.size() != static_cast<std::size_t>(curve.codes())) {
-        std::fprintf(stderr, "loadResponseCsv: %zu values for %d codes\n", channel.size(), curve.codes());
+        std::fprintf(stderr, "loadResponseCsv: %zu values for %d codes\n", channel.size(),
+                     curve.codes());
         std::abort();
       }
       for (double g : channel)

@@ -8,8 +8,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string text(reinterpret_cast<const char*>(data), size);
   fuzz::expectOnlyProbeErrors("parseScript", [&] {
     for (const preview::ScriptItem& item : preview::parseScript(text)) {
-      const int kinds = (item.key > 0) + (item.button >= 0 && !item.isClick) + item.isScroll + !item.drop.empty() +
-                        item.waitReload + item.isMove + item.isClick;
+      const int kinds = (item.key > 0) + (item.button >= 0 && !item.isClick) + item.isScroll +
+                        !item.drop.empty() + item.waitReload + item.isMove + item.isClick;
       if (kinds != 1) std::abort();
       if (item.key < 0 || (item.mods & ~3) != 0) std::abort();  // GLFW_MOD_SHIFT | GLFW_MOD_CONTROL
       for (const std::string& f : item.drop)

@@ -45,8 +45,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       const TransferSpec spec = parseTransferSpec(text);
       std::string lower = text;
       for (char& ch : lower) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-      if ((spec.kind == TransferSpec::Kind::Response) != (lower.size() > 4 && lower.ends_with(".csv") &&
-                                                          lower != "srgb" && !lower.starts_with("gamma:")))
+      if ((spec.kind == TransferSpec::Kind::Response) !=
+          (lower.size() > 4 && lower.ends_with(".csv") && lower != "srgb" &&
+           !lower.starts_with("gamma:")))
         std::abort();
       checkCurve(spec);
     }

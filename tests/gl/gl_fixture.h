@@ -86,13 +86,13 @@ inline ImageDifference compareImages(const Image& a, const Image& b, double thre
 }
 
 // The three-part rule: at most `fraction` of the values above `threshold`, none above `cap`.
-#define EXPECT_IMAGES_CLOSE(diff, threshold, fraction, cap)                                      \
-  do {                                                                                          \
-    const auto& d_ = (diff);                                                                    \
-    EXPECT_GT(d_.compared, 0u);                                                                 \
-    EXPECT_LE(static_cast<double>(d_.over), (fraction) * static_cast<double>(d_.compared))      \
-        << "threshold " << (threshold) << ": " << d_.describe();                                 \
-    EXPECT_LE(d_.worst, (cap)) << d_.describe();                                                \
+#define EXPECT_IMAGES_CLOSE(diff, threshold, fraction, cap)                                \
+  do {                                                                                     \
+    const auto& d_ = (diff);                                                               \
+    EXPECT_GT(d_.compared, 0u);                                                            \
+    EXPECT_LE(static_cast<double>(d_.over), (fraction) * static_cast<double>(d_.compared)) \
+        << "threshold " << (threshold) << ": " << d_.describe();                           \
+    EXPECT_LE(d_.worst, (cap)) << d_.describe();                                           \
   } while (0)
 
 }  // namespace probe::test

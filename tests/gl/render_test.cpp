@@ -1,25 +1,24 @@
 // The renderer against its CPU twins, pixel by pixel, on a headless context: skybox, materials,
 // bloom, tone maps, exposure, the split screen and auto-exposure.
+#include <OpenColorIO/OpenColorIO.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <limits>
 #include <functional>
 #include <glm/glm.hpp>
+#include <limits>
 
 #include "gl_fixture.h"
 #include "preview/mesh.h"
+#include "probe/core/error.h"
 #include "probe/display/bloom.h"
 #include "probe/display/depth_of_field.h"
-#include "probe/display/lens.h"
 #include "probe/display/eye_adaptation.h"
+#include "probe/display/lens.h"
 #include "probe/display/materials.h"
 #include "probe/display/tonemap.h"
 #include "probe/lighting/dfg.h"
-#include "probe/core/error.h"
 #include "support/analytic_env.h"
-
-#include <OpenColorIO/OpenColorIO.h>
 
 namespace probe::test {
 namespace {
@@ -128,7 +127,9 @@ Image traceSpheres(const RenderSettings& s, int w, int h, const Environment& env
 Image traceSphere(const RenderSettings& s, int w, int h, const Environment& env, Image& mask,
                   float band = 0.03f) {
   TracedSphere unit;
-  unit.shade = [&](glm::vec3 I, glm::vec3 N) { return display::shadeMaterial(s.material, s.materialParams, I, N, env); };
+  unit.shade = [&](glm::vec3 I, glm::vec3 N) {
+    return display::shadeMaterial(s.material, s.materialParams, I, N, env);
+  };
   return traceSpheres(s, w, h, env, {unit}, mask, band);
 }
 
@@ -147,7 +148,8 @@ TEST_F(GlTest, MaterialsOnASphereMatchCpuRayTracing) {
     const Image got = renderer().renderToImage(s, w, h, OutputKind::Linear);
     Image mask;
     const Image want = traceSphere(s, w, h, smoothSky, mask);
-    const auto d = compareImages(got, want, 0.01, [&](int x, int y) { return mask.at(x, y, 0) > 0; });
+    const auto d =
+        compareImages(got, want, 0.01, [&](int x, int y) { return mask.at(x, y, 0) > 0; });
     SCOPED_TRACE(std::string(display::materialName(s.material)));
     // Threshold 0.01: half rounding plus interpolated normals of a 256 x 128 polygon sphere
     // (angle error about 1e-4 rad, amplified near grazing incidence); fraction 0.5 %: pixels
@@ -174,13 +176,15 @@ TEST_F(GlTest, DispersionRefractsEachChannelWithItsOwnEta) {
     const Image refracted = renderer().renderToImage(s, w, h, OutputKind::Linear);
     double worst = 0;
     for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x) worst = std::max(worst, std::abs(double(dispersed.at(x, y, c)) - refracted.at(x, y, c)));
+      for (int x = 0; x < w; ++x)
+        worst = std::max(worst, std::abs(double(dispersed.at(x, y, c)) - refracted.at(x, y, c)));
     // Identical shader maths on the same pixels: equal to float rounding.
     EXPECT_LE(worst, 1e-4) << "channel " << c << " eta " << etas[c];
     if (c == 1) {
       for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x)
-          separation = std::max(separation, std::abs(double(dispersed.at(x, y, 0)) - refracted.at(x, y, 0)));
+          separation =
+              std::max(separation, std::abs(double(dispersed.at(x, y, 0)) - refracted.at(x, y, 0)));
     }
   }
   // The channels really are bent differently: red with eta_r differs from red with eta_g.
@@ -210,8 +214,8 @@ glm::vec3 sampleFace(const Cubemap& c, glm::vec3 d) {
 glm::vec3 sampleChain(const std::vector<Cubemap>& chain, glm::vec3 d, float lod) {
   lod = std::clamp(lod, 0.0f, static_cast<float>(chain.size() - 1));
   const int l0 = static_cast<int>(lod), l1 = std::min(l0 + 1, static_cast<int>(chain.size()) - 1);
-  return glm::mix(sampleFace(chain[static_cast<std::size_t>(l0)], d), sampleFace(chain[static_cast<std::size_t>(l1)], d),
-                  lod - static_cast<float>(l0));
+  return glm::mix(sampleFace(chain[static_cast<std::size_t>(l0)], d),
+                  sampleFace(chain[static_cast<std::size_t>(l1)], d), lod - static_cast<float>(l0));
 }
 
 // shadePbr with the lookups the shader makes: the probe, the prefiltered chain, the SH irradiance
@@ -256,13 +260,16 @@ TEST_F(GlTest, PbrOnASphereMatchesItsCpuTwinAtEveryRoughness) {
       ball.shade = [&](glm::vec3 I, glm::vec3 N) { return twin(surface, I, N); };
       Image mask;
       const Image want = traceSpheres(s, w, h, smoothSky, {ball}, mask);
-      const auto d = compareImages(got, want, 0.01, [&](int x, int y) { return mask.at(x, y, 0) > 0; });
-      SCOPED_TRACE("roughness " + std::to_string(roughness) + " metallic " + std::to_string(metallic));
-      // Threshold 0.01 (values 0.2 to 2): half floats, the polygon's normals, and the CPU's bilinear
-      // lookups clamped at face edges where GL's are seamless; fraction 1 %: the excluded band's
-      // neighbours and face edges; cap 0.1.
+      const auto d =
+          compareImages(got, want, 0.01, [&](int x, int y) { return mask.at(x, y, 0) > 0; });
+      SCOPED_TRACE("roughness " + std::to_string(roughness) + " metallic " +
+                   std::to_string(metallic));
+      // Threshold 0.01 (values 0.2 to 2): half floats, the polygon's normals, and the CPU's
+      // bilinear lookups clamped at face edges where GL's are seamless; fraction 1 %: the excluded
+      // band's neighbours and face edges; cap 0.1.
       EXPECT_IMAGES_CLOSE(d, 0.01, 0.01, 0.1);
-      if (metallic == 1.0f && !previous.empty()) spread = std::max(spread, compareImages(got, previous, 0.0).worst);
+      if (metallic == 1.0f && !previous.empty())
+        spread = std::max(spread, compareImages(got, previous, 0.0).worst);
       if (metallic == 1.0f) previous = got;
     }
   // Roughness changes what is drawn (a test of the lookups, not of a constant).
@@ -291,9 +298,11 @@ TEST_F(GlTest, WhiteFurnaceARoughWhiteMetalVanishesInAUniformSky) {
       Image one(w, h, 3);
       std::fill(one.pixels.begin(), one.pixels.end(), 1.0f);
       const auto d = compareImages(got, one, metallic == 1.0f ? 3 * kHalfTol : 0.005);
-      SCOPED_TRACE("roughness " + std::to_string(roughness) + " metallic " + std::to_string(metallic));
+      SCOPED_TRACE("roughness " + std::to_string(roughness) + " metallic " +
+                   std::to_string(metallic));
       // Every pixel, sphere and sky alike: the ball is invisible.
-      EXPECT_IMAGES_CLOSE(d, metallic == 1.0f ? 3 * kHalfTol : 0.005, 0.0, metallic == 1.0f ? 3 * kHalfTol : 0.005);
+      EXPECT_IMAGES_CLOSE(d, metallic == 1.0f ? 3 * kHalfTol : 0.005, 0.0,
+                          metallic == 1.0f ? 3 * kHalfTol : 0.005);
     }
 }
 
@@ -324,7 +333,8 @@ TEST_F(GlTest, TheSplitScreensLdrSideIsLitByTheEightBitProbe) {
     renderer().setLighting(hdr, &ldr);
     const Image got = renderer().renderToImage(s, 96, 64, OutputKind::Linear);
     // Sphere pixels either side of the divider (the sphere covers the centre).
-    EXPECT_NEAR(got.at(40, 32, 1), k.hdrSide, 4 * kHalfTol * k.hdrSide) << "HDR side, sky " << k.sky;
+    EXPECT_NEAR(got.at(40, 32, 1), k.hdrSide, 4 * kHalfTol * k.hdrSide)
+        << "HDR side, sky " << k.sky;
     EXPECT_NEAR(got.at(56, 32, 1), k.ldrSide, 0.004) << "LDR side, sky " << k.sky;
   }
 }
@@ -356,8 +366,10 @@ TEST_F(GlTest, ChromeGreyShowsAChromeBallLeftAndAnEighteenPercentGreyBallRight) 
       const glm::vec4 c = vp * glm::vec4(balls[static_cast<std::size_t>(i)].offset * right, 1.0f);
       px[static_cast<std::size_t>(i)] = static_cast<int>((c.x / c.w * 0.5f + 0.5f) * w);
       const float v = got.at(px[static_cast<std::size_t>(i)], h / 2, 1);
-      if (i == 0) EXPECT_NEAR(v, display::kChromeBallF0, 0.01) << "chrome ball centre at x " << px[0];
-      else EXPECT_NEAR(v, display::kGreyBallAlbedo, 2e-3) << "grey ball centre at x " << px[1];
+      if (i == 0)
+        EXPECT_NEAR(v, display::kChromeBallF0, 0.01) << "chrome ball centre at x " << px[0];
+      else
+        EXPECT_NEAR(v, display::kGreyBallAlbedo, 2e-3) << "grey ball centre at x " << px[1];
     }
     EXPECT_LT(px[0], w / 2);
     EXPECT_GT(px[1], w / 2);
@@ -420,7 +432,8 @@ Image addedBloom(const Image& out, const Image& scene, float intensity) {
   Image bloom(out.width, out.height, 3);
   for (int y = 0; y < out.height; ++y)
     for (int x = 0; x < out.width; ++x)
-      for (int c = 0; c < 3; ++c) bloom.at(x, y, c) = (out.at(x, y, c) - scene.at(x, y, c)) / intensity;
+      for (int c = 0; c < 3; ++c)
+        bloom.at(x, y, c) = (out.at(x, y, c) - scene.at(x, y, c)) / intensity;
   return bloom;
 }
 
@@ -460,8 +473,10 @@ TEST_F(GlTest, BloomMatchesItsCpuTwinSpreadsSymmetricallyAndAddsItsIntensity) {
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
       for (int c = 0; c < 3; ++c) {
-        asymmetry = std::max(asymmetry, std::abs(double(gpu.at(x, y, c)) - gpu.at(w - 1 - x, y, c)));
-        asymmetry = std::max(asymmetry, std::abs(double(gpu.at(x, y, c)) - gpu.at(x, h - 1 - y, c)));
+        asymmetry =
+            std::max(asymmetry, std::abs(double(gpu.at(x, y, c)) - gpu.at(w - 1 - x, y, c)));
+        asymmetry =
+            std::max(asymmetry, std::abs(double(gpu.at(x, y, c)) - gpu.at(x, h - 1 - y, c)));
       }
   EXPECT_LE(asymmetry, 2e-3 * peak) << "peak " << peak;
 
@@ -474,12 +489,15 @@ TEST_F(GlTest, BloomMatchesItsCpuTwinSpreadsSymmetricallyAndAddsItsIntensity) {
     for (int x = 0; x < w; ++x) added += double(out.at(x, y, 1)) - scene.at(x, y, 1);
   const double addedEnergy = added;  // imageEnergy's unit: the sum over full-resolution texels
   // 0.5 %: half-float levels; the sun is far from the borders, where clamping would lose energy.
-  EXPECT_NEAR(bloomEnergy / brightEnergy, 1.0, 5e-3) << "bloom " << bloomEnergy << " bright " << brightEnergy;
+  EXPECT_NEAR(bloomEnergy / brightEnergy, 1.0, 5e-3)
+      << "bloom " << bloomEnergy << " bright " << brightEnergy;
   EXPECT_NEAR(addedEnergy / brightEnergy, s.bloomIntensity, 5e-3 * s.bloomIntensity)
       << "added " << addedEnergy << " bright " << brightEnergy;
-  std::printf("bloom: %d levels, energy ratio %.5f, added / bright %.5f (intensity %.2f), asymmetry %.2g of peak\n",
-              renderer().bloomLevels(), bloomEnergy / brightEnergy, addedEnergy / brightEnergy,
-              s.bloomIntensity, asymmetry / peak);
+  std::printf(
+      "bloom: %d levels, energy ratio %.5f, added / bright %.5f (intensity %.2f), asymmetry %.2g "
+      "of peak\n",
+      renderer().bloomLevels(), bloomEnergy / brightEnergy, addedEnergy / brightEnergy,
+      s.bloomIntensity, asymmetry / peak);
 }
 
 // The scene passes write the bright pass themselves (lib/bright_output.glsl): the mesh's pixels
@@ -498,7 +516,8 @@ TEST_F(GlTest, TheMeshPassWritesTheBrightPassOfWhatItShows) {
   const BloomRun run = renderWithBloom(renderer(), s, w, h);
   ASSERT_GT(run.peak, 1.0) << "the sphere's reflection of the sun must bloom";
   const auto d = compareImages(run.gpu, run.cpu, 2e-3 * run.peak);
-  std::printf("mesh bloom: peak %.3g, worst %.3g of it against the twin\n", run.peak, d.worst / run.peak);
+  std::printf("mesh bloom: peak %.3g, worst %.3g of it against the twin\n", run.peak,
+              d.worst / run.peak);
   EXPECT_IMAGES_CLOSE(d, 2e-3 * run.peak, 0.0, 2e-3 * run.peak);
 }
 
@@ -521,8 +540,8 @@ TEST_F(GlTest, NothingBelowTheThresholdBlooms) {
 }
 
 TEST_F(GlTest, AMovingSunDoesNotFlicker) {
-  // A sun about two pixels wide (in a 1024 cube, a few texels), moved by fractions of a pixel: the bloom's energy follows the
-  // bright pass's exactly, so the glow neither pops nor pulses.
+  // A sun about two pixels wide (in a 1024 cube, a few texels), moved by fractions of a pixel: the
+  // bloom's energy follows the bright pass's exactly, so the glow neither pops nor pulses.
   const int w = 256, h = 256;
   RenderSettings s = plainSettings();
   s.bloom = true;
@@ -536,8 +555,9 @@ TEST_F(GlTest, AMovingSunDoesNotFlicker) {
     const Image out = renderer().renderToImage(s, w, h, OutputKind::Linear);
     const Image scene = renderer().readSceneBuffer();
     const Image bloom = addedBloom(out, scene, s.bloomIntensity);
-    const double ratio = display::imageEnergy(bloom, 1, w, h) /
-                         display::imageEnergy(display::brightPassImage(scene, s.bloomThreshold), 1, w, h);
+    const double ratio =
+        display::imageEnergy(bloom, 1, w, h) /
+        display::imageEnergy(display::brightPassImage(scene, s.bloomThreshold), 1, w, h);
     lo = std::min(lo, ratio);
     hi = std::max(hi, ratio);
     double peak = 0;
@@ -545,7 +565,8 @@ TEST_F(GlTest, AMovingSunDoesNotFlicker) {
     peakLo = std::min(peakLo, peak);
     peakHi = std::max(peakHi, peak);
   }
-  std::printf("moving sun: bloom / bright energy %.5f .. %.5f, bloom peak %.4g .. %.4g\n", lo, hi, peakLo, peakHi);
+  std::printf("moving sun: bloom / bright energy %.5f .. %.5f, bloom peak %.4g .. %.4g\n", lo, hi,
+              peakLo, peakHi);
   // 0.5 %: half-float levels.
   EXPECT_NEAR(lo, 1.0, 5e-3);
   EXPECT_NEAR(hi, 1.0, 5e-3);
@@ -556,12 +577,13 @@ TEST_F(GlTest, AMovingSunDoesNotFlicker) {
 Image flipped(const Image& image) {
   Image out(image.width, image.height, image.channels);
   for (int y = 0; y < image.height; ++y)
-    std::copy_n(image.pixel(0, image.height - 1 - y), static_cast<std::size_t>(image.width) * image.channels,
-                out.pixel(0, y));
+    std::copy_n(image.pixel(0, image.height - 1 - y),
+                static_cast<std::size_t>(image.width) * image.channels, out.pixel(0, y));
   return out;
 }
 
-// The image of the bright pass an effect reads (display/lens.h), from the scene buffer, in GL's rows.
+// The image of the bright pass an effect reads (display/lens.h), from the scene buffer, in GL's
+// rows.
 Image streakSourceOf(const Image& scene, float threshold) {
   return display::streakSource(display::brightPassImage(flipped(scene), threshold));
 }
@@ -581,51 +603,58 @@ TEST_F(GlTest, StreaksMatchTheirCpuTwinGrowInTheirDirectionsAndAddTheirIntensity
   // 3 directions (odd: a streak drawn the wrong way round is not another one's), and 6 (two
   // groups of the renderer's four-at-a-time passes).
   for (const auto& [count, angle] : {std::pair{3, 30.0f}, std::pair{6, 10.0f}}) {
-  SCOPED_TRACE(std::to_string(count) + " directions");
-  RenderSettings s = plainSettings();
-  s.bloomThreshold = 1.0f;
-  s.streaks.intensity = 0.5f;
-  s.streaks.count = count;
-  s.streaks.angleDegrees = angle;
-  const Image out = renderer().renderToImage(s, w, h, OutputKind::Linear);
-  const Image scene = renderer().readSceneBuffer();
-  const Image gpu = flipped(addedBloom(out, scene, s.streaks.intensity));  // GL's rows, y up
-  const Image cpu = display::magnify(
-      display::computeStreaks(streakSourceOf(scene, s.bloomThreshold), s.streaks), w,
-      h, 1.0f);
-  double peak = 0;
-  for (float v : cpu.pixels) peak = std::max(peak, double(v));
-  ASSERT_GT(peak, 0);
-  // 4e-3 of the peak: the level and each of the three passes are stored as half floats (2.3e-3
-  // measured, at the sun).
-  const auto d = compareImages(gpu, cpu, 4e-3 * peak);
-  EXPECT_IMAGES_CLOSE(d, 4e-3 * peak, 0.0, 4e-3 * peak);
+    SCOPED_TRACE(std::to_string(count) + " directions");
+    RenderSettings s = plainSettings();
+    s.bloomThreshold = 1.0f;
+    s.streaks.intensity = 0.5f;
+    s.streaks.count = count;
+    s.streaks.angleDegrees = angle;
+    const Image out = renderer().renderToImage(s, w, h, OutputKind::Linear);
+    const Image scene = renderer().readSceneBuffer();
+    const Image gpu = flipped(addedBloom(out, scene, s.streaks.intensity));  // GL's rows, y up
+    const Image cpu = display::magnify(
+        display::computeStreaks(streakSourceOf(scene, s.bloomThreshold), s.streaks), w, h, 1.0f);
+    double peak = 0;
+    for (float v : cpu.pixels) peak = std::max(peak, double(v));
+    ASSERT_GT(peak, 0);
+    // 4e-3 of the peak: the level and each of the three passes are stored as half floats (2.3e-3
+    // measured, at the sun).
+    const auto d = compareImages(gpu, cpu, 4e-3 * peak);
+    EXPECT_IMAGES_CLOSE(d, 4e-3 * peak, 0.0, 4e-3 * peak);
 
-  // Energy: the composite adds intensity x the bright pass's energy (no streak reaches a border).
-  const double bright = display::imageEnergy(display::brightPassImage(scene, s.bloomThreshold), 1, w, h);
-  double added = 0;
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) added += double(out.at(x, y, 1)) - scene.at(x, y, 1);
-  EXPECT_NEAR(added / bright, s.streaks.intensity, 1e-2 * s.streaks.intensity) << "added " << added << " bright " << bright;
+    // Energy: the composite adds intensity x the bright pass's energy (no streak reaches a border).
+    const double bright =
+        display::imageEnergy(display::brightPassImage(scene, s.bloomThreshold), 1, w, h);
+    double added = 0;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) added += double(out.at(x, y, 1)) - scene.at(x, y, 1);
+    EXPECT_NEAR(added / bright, s.streaks.intensity, 1e-2 * s.streaks.intensity)
+        << "added " << added << " bright " << bright;
 
-  // Along each direction the streak falls as a^t per quarter-resolution texel (4 pixels): from
-  // 40 to 200 pixels out by a^40; past 64 texels (256 pixels) there is none. Between the
-  // directions there is none either.
-  const float a = s.streaks.attenuation;
-  auto along = [&](glm::vec2 dir, float r) {
-    const int x = static_cast<int>(std::floor(w / 2.0f + dir.x * r)), y = static_cast<int>(std::floor(h / 2.0f + dir.y * r));
-    return addedLuminance(gpu, x, y);
-  };
-  for (int k = 0; k < s.streaks.count; ++k) {
-    const glm::vec2 dir = display::streakDirection(s.streaks, k);
-    const double at40 = along(dir, 40), at200 = along(dir, 200), at300 = along(dir, 300);
-    const double between = along(display::streakDirection({0, 2 * s.streaks.count, s.streaks.angleDegrees, a}, 2 * k + 1), 100);
-    std::printf("streak %d (%.0f degrees): 200 px / 40 px %.4f (a^40 = %.4f), 300 px / 40 px %.2g, between / on %.2g\n", k,
-                s.streaks.angleDegrees + 360.0f * k / s.streaks.count, at200 / at40, std::pow(a, 40.0f), at300 / at40, between / along(dir, 100));
-    EXPECT_NEAR(at200 / at40, std::pow(a, 40.0f), 0.05 * std::pow(a, 40.0f)) << "direction " << k;
-    EXPECT_LT(at300, 1e-3 * at40) << "direction " << k;
-    EXPECT_LT(between, 1e-3 * along(dir, 100)) << "direction " << k;
-  }
+    // Along each direction the streak falls as a^t per quarter-resolution texel (4 pixels): from
+    // 40 to 200 pixels out by a^40; past 64 texels (256 pixels) there is none. Between the
+    // directions there is none either.
+    const float a = s.streaks.attenuation;
+    auto along = [&](glm::vec2 dir, float r) {
+      const int x = static_cast<int>(std::floor(w / 2.0f + dir.x * r)),
+                y = static_cast<int>(std::floor(h / 2.0f + dir.y * r));
+      return addedLuminance(gpu, x, y);
+    };
+    for (int k = 0; k < s.streaks.count; ++k) {
+      const glm::vec2 dir = display::streakDirection(s.streaks, k);
+      const double at40 = along(dir, 40), at200 = along(dir, 200), at300 = along(dir, 300);
+      const double between = along(
+          display::streakDirection({0, 2 * s.streaks.count, s.streaks.angleDegrees, a}, 2 * k + 1),
+          100);
+      std::printf(
+          "streak %d (%.0f degrees): 200 px / 40 px %.4f (a^40 = %.4f), 300 px / 40 px %.2g, "
+          "between / on %.2g\n",
+          k, s.streaks.angleDegrees + 360.0f * k / s.streaks.count, at200 / at40,
+          std::pow(a, 40.0f), at300 / at40, between / along(dir, 100));
+      EXPECT_NEAR(at200 / at40, std::pow(a, 40.0f), 0.05 * std::pow(a, 40.0f)) << "direction " << k;
+      EXPECT_LT(at300, 1e-3 * at40) << "direction " << k;
+      EXPECT_LT(between, 1e-3 * along(dir, 100)) << "direction " << k;
+    }
   }
 }
 
@@ -648,8 +677,8 @@ TEST_F(GlTest, LensFlareMatchesItsCpuTwinAndPutsGhostsAtTheMirroredPositions) {
   const auto& target = sizes[static_cast<std::size_t>(display::streakSourceLevel(levelCount))];
   const float aspect = static_cast<float>(w) / static_cast<float>(h);
   auto cpuFlare = [&](const display::FlareParams& p) {
-    return display::magnify(display::computeFlare(flareSourceOf(scene, s.bloomThreshold),
-                                                  target[0], target[1], p, aspect),
+    return display::magnify(display::computeFlare(flareSourceOf(scene, s.bloomThreshold), target[0],
+                                                  target[1], p, aspect),
                             w, h, 1.0f);
   };
   const Image cpu = cpuFlare(s.flare);
@@ -680,7 +709,8 @@ TEST_F(GlTest, LensFlareMatchesItsCpuTwinAndPutsGhostsAtTheMirroredPositions) {
   display::FlareParams ghostsOnly = s.flare;
   ghostsOnly.haloWidth = 0;
   s.flare = ghostsOnly;
-  const Image ghosts = flipped(addedBloom(renderer().renderToImage(s, w, h, OutputKind::Linear), scene, s.flare.intensity));
+  const Image ghosts = flipped(
+      addedBloom(renderer().renderToImage(s, w, h, OutputKind::Linear), scene, s.flare.intensity));
   int checked = 0;
   for (int i = 0; i < s.flare.ghosts; ++i) {
     const glm::vec2 q = display::flareGhostPosition(sun, i, s.flare.dispersal) * glm::vec2(w, h);
@@ -694,7 +724,8 @@ TEST_F(GlTest, LensFlareMatchesItsCpuTwinAndPutsGhostsAtTheMirroredPositions) {
         const double l = ghosts.at(x, y, 1);
         cx += l * (x + 0.5), cy += l * (y + 0.5), cw += l;
       }
-    std::printf("ghost %d: predicted (%.1f, %.1f), centroid (%.1f, %.1f), light %.3g\n", i, q.x, q.y, cx / cw, cy / cw, cw);
+    std::printf("ghost %d: predicted (%.1f, %.1f), centroid (%.1f, %.1f), light %.3g\n", i, q.x,
+                q.y, cx / cw, cy / cw, cw);
     ASSERT_GT(cw, 0) << "no light at ghost " << i;
     EXPECT_NEAR(cx / cw, q.x, 1.5) << "ghost " << i;
     EXPECT_NEAR(cy / cw, q.y, 1.5) << "ghost " << i;
@@ -714,8 +745,8 @@ TEST_F(GlTest, DepthOfFieldSpreadsAPointAtInfinityToItsCircleAndKeepsThePlaneInF
   RenderSettings s = plainSettings();
   s.dof.fNumber = 4;
   s.dof.focus = 3;
-  const float diameter = display::circleOfConfusion(s.dof, 3, std::numeric_limits<float>::infinity(),
-                                                    s.camera.fovYDegrees, h);
+  const float diameter = display::circleOfConfusion(
+      s.dof, 3, std::numeric_limits<float>::infinity(), s.camera.fovYDegrees, h);
   const Image blurred = renderer().renderToImage(s, w, h, OutputKind::Linear);
   s.dof.fNumber = 0;
   const Image sharp = renderer().renderToImage(s, w, h, OutputKind::Linear);
@@ -735,9 +766,11 @@ TEST_F(GlTest, DepthOfFieldSpreadsAPointAtInfinityToItsCircleAndKeepsThePlaneInF
   double sharpEnergy = 0, blurredEnergy = 0;
   const double sharpR2 = moment(sharp, sharpEnergy), blurredR2 = moment(blurred, blurredEnergy);
   const double radius = std::sqrt(2 * (blurredR2 - sharpR2));
-  std::printf("depth of field: circle of confusion %.2f px across (radius %.2f); the blur's disc radius %.2f px (the "
-              "sun's rms radius %.2f px); energy blurred / sharp %.4f\n",
-              diameter, diameter / 2, radius, std::sqrt(sharpR2), blurredEnergy / sharpEnergy);
+  std::printf(
+      "depth of field: circle of confusion %.2f px across (radius %.2f); the blur's disc radius "
+      "%.2f px (the "
+      "sun's rms radius %.2f px); energy blurred / sharp %.4f\n",
+      diameter, diameter / 2, radius, std::sqrt(sharpR2), blurredEnergy / sharpEnergy);
   ASSERT_GT(diameter, 12.0f);
   // 10 %: the blur is gathered at half resolution, 48 taps.
   EXPECT_NEAR(radius, diameter / 2, 0.1 * diameter / 2);
@@ -746,9 +779,8 @@ TEST_F(GlTest, DepthOfFieldSpreadsAPointAtInfinityToItsCircleAndKeepsThePlaneInF
 
   // A sphere in front of a striped sky, focused on its front (2 units away): the middle of the
   // sphere is the sharp picture to half-float rounding; the sky behind it is not.
-  renderer().setEnvironment(makeCube(128, [](glm::vec3 d) {
-    return glm::vec3(std::sin(40.0f * d.x) > 0 ? 1.5f : 0.5f);
-  }));
+  renderer().setEnvironment(makeCube(
+      128, [](glm::vec3 d) { return glm::vec3(std::sin(40.0f * d.x) > 0 ? 1.5f : 0.5f); }));
   renderer().setMesh(preview::makeSphere(64, 32));
   RenderSettings m = plainSettings();
   m.showMesh = true;
@@ -762,11 +794,13 @@ TEST_F(GlTest, DepthOfFieldSpreadsAPointAtInfinityToItsCircleAndKeepsThePlaneInF
   for (int y = 0; y < 256; ++y)
     for (int x = 0; x < 256; ++x)
       for (int c = 0; c < 3; ++c) {
-        const double d = std::abs(focused.at(x, y, c) - reference.at(x, y, c)) / std::max(1e-3f, reference.at(x, y, c));
+        const double d = std::abs(focused.at(x, y, c) - reference.at(x, y, c)) /
+                         std::max(1e-3f, reference.at(x, y, c));
         if (std::hypot(x - 128.0, y - 128.0) < 12) inFocus = std::max(inFocus, d);
         if (x < 12 || y < 12) sky = std::max(sky, d);
       }
-  std::printf("depth of field: in focus, worst relative change %.2g; the sky at the border, %.2g\n", inFocus, sky);
+  std::printf("depth of field: in focus, worst relative change %.2g; the sky at the border, %.2g\n",
+              inFocus, sky);
   EXPECT_LE(inFocus, 2e-3);
   EXPECT_GT(sky, 0.02);
 }
@@ -792,7 +826,8 @@ TEST_F(GlTest, EachToneMapMatchesItsCpuTwinWithin1Over255) {
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x) {
         const glm::vec3 c(scene.at(x, y, 0), scene.at(x, y, 1), scene.at(x, y, 2));
-        const glm::vec3 v = display::displayEncode(display::applyToneMap(s.toneMap, s.toneMapParams, c));
+        const glm::vec3 v =
+            display::displayEncode(display::applyToneMap(s.toneMap, s.toneMapParams, c));
         for (int k = 0; k < 3; ++k) want.at(x, y, k) = v[k];
       }
     const auto d = compareImages(got, want, 1.0 / 255);
@@ -844,8 +879,9 @@ TEST_F(GlTest, TheSplitScreensBloomIsTheHdrSidesAloneOverTheColumnsItComputes) {
   ASSERT_GT(leak, 0.05 * peak) << "the right half's light would show if it leaked";
   // Half-float levels, as in the unsplit comparison.
   const auto d = compareImages(gpu, cpu, 2e-3 * peak, [&](int x, int) { return x < splitX; });
-  std::printf("split bloom: worst %.3g of the peak against the twin; unmasked would differ by %.3g\n",
-              d.worst / peak, leak / peak);
+  std::printf(
+      "split bloom: worst %.3g of the peak against the twin; unmasked would differ by %.3g\n",
+      d.worst / peak, leak / peak);
   EXPECT_IMAGES_CLOSE(d, 2e-3 * peak, 0.0, 2e-3 * peak);
 }
 
@@ -856,7 +892,9 @@ TEST_F(GlTest, TheHdrBufferKeepsValuesAboveOneAndTheLdrSideIsTheEightBitPhotogra
   // cube is coarse against the screen, so both sides read level 0 bilinearly; quantising texels
   // before the lookup and the 8-bit target after it make 1.5 codes of difference at most, away
   // from the clip.
-  auto sky = [](glm::vec3 d) { return std::exp2(3.0f * d.x + 1.0f * d.y) * glm::vec3(1.0f, 0.8f, 0.6f); };
+  auto sky = [](glm::vec3 d) {
+    return std::exp2(3.0f * d.x + 1.0f * d.y) * glm::vec3(1.0f, 0.8f, 0.6f);
+  };
   const float stops = -1.0f;
   renderer().setEnvironment(makeCube(32, sky), {}, stops);
   RenderSettings s = plainSettings();
@@ -881,12 +919,15 @@ TEST_F(GlTest, TheHdrBufferKeepsValuesAboveOneAndTheLdrSideIsTheEightBitPhotogra
         const double exposed = v * std::exp2(stops);
         // Within 10 % of the clip a texel on the far side of it is in the bilinear mix: left out.
         if (exposed > 0.9 && exposed < 1.1) continue;
-        const double want = std::round(std::clamp(exposed, 0.0, 1.0) * 255) / 255 * std::exp2(-stops);
+        const double want =
+            std::round(std::clamp(exposed, 0.0, 1.0) * 255) / 255 * std::exp2(-stops);
         exposed >= 1.0 ? ++clipped : ++below;
         worst = std::max(worst, std::abs(out.at(x, y, c) - want) / std::exp2(-stops) * 255);
       }
-  std::printf("LDR side against the 8-bit photograph: worst %.2f codes over %d clipped and %d unclipped values\n",
-              worst, clipped, below);
+  std::printf(
+      "LDR side against the 8-bit photograph: worst %.2f codes over %d clipped and %d unclipped "
+      "values\n",
+      worst, clipped, below);
   EXPECT_GT(leftMax, 1.5) << "the RGBA16F buffer clipped at 1";
   EXPECT_GT(clipped, 1000);  // both sides of 1 are in view
   EXPECT_GT(below, 1000);
@@ -913,9 +954,11 @@ TEST_F(GlTest, AutoExposureMetersTheSceneAndAdaptsOverTime) {
   const float logAverage = std::log(display::logAverageLuminance(scene));
   const float target = display::autoExposureStops(logAverage, s.adaptation);
   const float* c = scene.pixel(w / 2, h / 2);
-  const float centre = display::autoExposureStops(std::log(1e-4f + display::luminance(glm::vec3(c[0], c[1], c[2]))), s.adaptation);
-  std::printf("auto-exposure: %.4f stops from the log-average, %.4f from the centre pixel, GPU %.4f\n", target,
-              centre, renderer().lastExposureStops());
+  const float centre = display::autoExposureStops(
+      std::log(1e-4f + display::luminance(glm::vec3(c[0], c[1], c[2]))), s.adaptation);
+  std::printf(
+      "auto-exposure: %.4f stops from the log-average, %.4f from the centre pixel, GPU %.4f\n",
+      target, centre, renderer().lastExposureStops());
   EXPECT_GT(std::abs(centre - target), 1.0f) << "the scene must not be metered right by one pixel";
   EXPECT_NEAR(renderer().lastExposureStops(), target, 2e-3);
   // The sky drops by 4 stops: frame by frame the exposure follows the closed form
@@ -924,7 +967,8 @@ TEST_F(GlTest, AutoExposureMetersTheSceneAndAdaptsOverTime) {
   renderer().setEnvironment(darker);
   Image dimmed = scene;
   for (float& v : dimmed.pixels) v /= 16.0f;
-  const float newTarget = display::autoExposureStops(std::log(display::logAverageLuminance(dimmed)), s.adaptation);
+  const float newTarget =
+      display::autoExposureStops(std::log(display::logAverageLuminance(dimmed)), s.adaptation);
   std::printf("auto-exposure after the sky drops 4 stops: target %.4f\n", newTarget);
   // (Less than 4 stops: the dim pixels near the log's epsilon, 1e-4, move less.) Neither target
   // is at a limit, so the closed form is tested, not a clamp.
@@ -934,7 +978,8 @@ TEST_F(GlTest, AutoExposureMetersTheSceneAndAdaptsOverTime) {
   for (double dt : {0.1, 0.05, 0.2, 0.15}) {
     renderer().renderToImage(s, w, h, OutputKind::Linear, dt);
     t += dt;
-    const float want = newTarget + (target - newTarget) * static_cast<float>(std::exp(-t / s.adaptation.tauSeconds));
+    const float want = newTarget + (target - newTarget) *
+                                       static_cast<float>(std::exp(-t / s.adaptation.tauSeconds));
     EXPECT_NEAR(renderer().lastExposureStops(), want, 3e-3) << "after " << t << " s";
   }
 }
@@ -990,7 +1035,8 @@ TEST_F(GlTest, ABadOcioConfigIsOneClearError) {
     renderer().setOcioView({"/nonexistent/config.ocio", "", ""});
     ADD_FAILURE() << "no throw";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("/nonexistent/config.ocio"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/config.ocio"), std::string::npos)
+        << e.what();
   }
 }
 
@@ -1017,16 +1063,20 @@ TEST_F(GlTest, ClosedMeshesAreCulledToTheSameImageAndOpenOnesShowTheirInside) {
   // two-sided a back face's fragment wins against the front face's edge (0.04 % of the values
   // here; with culling the front face's sky reflection is there, as the CPU ray tracer has it).
   const auto same = compareImages(culled, twoSided, 0.0);
-  EXPECT_LE(static_cast<double>(same.over), 2e-3 * static_cast<double>(same.compared)) << same.describe();
+  EXPECT_LE(static_cast<double>(same.over), 2e-3 * static_cast<double>(same.compared))
+      << same.describe();
 
   // A bowl: the half facing the camera (+Z) removed, so the camera looks at the inside, back faces
   // all. Open, so drawn two-sided: the centre shows the mesh, not the sky.
   preview::MeshData bowl = sphere;
   bowl.indices.clear();
   for (std::size_t t = 0; t < sphere.indices.size(); t += 3) {
-    const float z = sphere.positions[sphere.indices[t]].z + sphere.positions[sphere.indices[t + 1]].z +
+    const float z = sphere.positions[sphere.indices[t]].z +
+                    sphere.positions[sphere.indices[t + 1]].z +
                     sphere.positions[sphere.indices[t + 2]].z;
-    if (z < 0) bowl.indices.insert(bowl.indices.end(), sphere.indices.begin() + t, sphere.indices.begin() + t + 3);
+    if (z < 0)
+      bowl.indices.insert(bowl.indices.end(), sphere.indices.begin() + t,
+                          sphere.indices.begin() + t + 3);
   }
   bowl.closed = preview::isClosedAndOriented(bowl);
   EXPECT_FALSE(bowl.closed);

@@ -33,7 +33,8 @@ bool contains(const std::string& text, const std::string& part) {
 
 // The "frame" lines of `probe assemble --align`: "  frame      a.png shift 1.02,-2.00 px, ...";
 // the shift (x, y) of each named file in the order given, or an empty list when one is missing.
-std::vector<std::array<double, 2>> reportedShifts(const std::string& out, const std::vector<std::string>& names) {
+std::vector<std::array<double, 2>> reportedShifts(const std::string& out,
+                                                  const std::vector<std::string>& names) {
   std::vector<std::array<double, 2>> shifts;
   for (const std::string& name : names) {
     const std::string key = "  frame      " + name + " shift ";
@@ -75,8 +76,9 @@ TEST_F(AssembleCli, SimulateIsDeterministic) {
   ASSERT_EQ(again.exitCode, 0) << again.err;
   for (const char* f : {"0.png", "1.png", "2.png", "exposures.txt"})
     EXPECT_EQ(test::readBytes(dir / "bracket" / f), test::readBytes(dir / "again" / f)) << f;
-  const auto bad = runProbe({"simulate", (dir / "scene.exr").string(), "--response", "dorf:999",
-                             "--crf", (test::sharedData() / "crf").string(), "-o", (dir / "x").string()});
+  const auto bad =
+      runProbe({"simulate", (dir / "scene.exr").string(), "--response", "dorf:999", "--crf",
+                (test::sharedData() / "crf").string(), "-o", (dir / "x").string()});
   EXPECT_EQ(bad.exitCode, 1);
   EXPECT_TRUE(contains(bad.err, "dorf:0 .. dorf:200")) << bad.err;
 }
@@ -98,9 +100,11 @@ TEST_F(AssembleCli, AssemblesFromAListWithReportCurveAndPlot) {
   EXPECT_TRUE(contains(test::readBytes(dir / "r.svg"), "<svg"));
 
   // The saved curve, Robertson and linear all assemble too; --quiet prints nothing.
-  for (const std::string& response : {(dir / "r.csv").string(), std::string("robertson"), std::string("linear")}) {
-    const auto again = runProbe({"assemble", "--list", (dir / "bracket/exposures.txt").string(), "-o",
-                                 (dir / "again.exr").string(), "--response", response, "--quiet"});
+  for (const std::string& response :
+       {(dir / "r.csv").string(), std::string("robertson"), std::string("linear")}) {
+    const auto again =
+        runProbe({"assemble", "--list", (dir / "bracket/exposures.txt").string(), "-o",
+                  (dir / "again.exr").string(), "--response", response, "--quiet"});
     EXPECT_EQ(again.exitCode, 0) << response << ": " << again.err;
     EXPECT_TRUE(again.out.empty()) << again.out;
   }
@@ -108,9 +112,9 @@ TEST_F(AssembleCli, AssemblesFromAListWithReportCurveAndPlot) {
 
 TEST_F(AssembleCli, TimesOnTheCommandLineAndAlignment) {
   const auto b = dir / "bracket";
-  const auto r = runProbe({"assemble", (b / "0.png").string(), (b / "1.png").string(),
-                           (b / "2.png").string(), "--times", "1/400,1/100,1/25", "--align", "-o",
-                           (dir / "t.exr").string()});
+  const auto r =
+      runProbe({"assemble", (b / "0.png").string(), (b / "1.png").string(), (b / "2.png").string(),
+                "--times", "1/400,1/100,1/25", "--align", "-o", (dir / "t.exr").string()});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   // The three frames are one rendered scene photographed three times (no motion): every shift is
   // 0,0, the middle exposure's by definition, the others because nothing moved, within a tenth of
@@ -126,7 +130,8 @@ TEST_F(AssembleCli, TimesOnTheCommandLineAndAlignment) {
     const std::size_t at = r.out.find("  frame      " + std::to_string(j) + ".png shift ");
     ASSERT_NE(at, std::string::npos) << r.out;
     double degrees = 1e9, scale = 1e9;
-    ASSERT_EQ(std::sscanf(r.out.c_str() + r.out.find("rotation ", at), "rotation %lf deg, scale %lf", &degrees, &scale),
+    ASSERT_EQ(std::sscanf(r.out.c_str() + r.out.find("rotation ", at),
+                          "rotation %lf deg, scale %lf", &degrees, &scale),
               2)
         << r.out;
     EXPECT_LE(std::abs(degrees), 0.5) << j << ".png: " << r.out;
@@ -146,8 +151,9 @@ TEST(AssembleAlign, FindsTheKnownShiftsOfCroppedMemorialFrames) {
   // crop offset by one pixel but no more.
   test::TempDir dir;
   const auto data = test::sharedData() / "memorial";
-  const std::vector<std::string> frames = {"memorial0065.png", "memorial0067.png", "memorial0069.png",
-                                           "memorial0071.png", "memorial0073.png"};
+  const std::vector<std::string> frames = {"memorial0065.png", "memorial0067.png",
+                                           "memorial0069.png", "memorial0071.png",
+                                           "memorial0073.png"};
   const std::vector<std::string> seconds = {"2", "1/2", "1/8", "1/32", "1/128"};
   const int offsets[5][2] = {{6, -4}, {-3, 5}, {0, 0}, {9, 2}, {-5, -8}};
   const int x0 = 16, y0 = 24, w = 480, h = 720;
@@ -201,8 +207,10 @@ TEST_F(AssembleCli, BadBracketsGiveOneLineAndNoOutput) {
       {{(b / "0.png").string(), (dir / "small.png").string(), "--times", "1/100,1/50"}, "16 x 8"},
       {{(b / "0.png").string(), (b / "1.png").string(), "--times", "1/100,1/100"}, "same exposure"},
       {{(b / "0.png").string(), (b / "1.png").string(), "--times", "1/100,0"}, "not positive"},
-      {{(b / "0.png").string(), (b / "1.png").string(), "--times", "1/100"}, "1 exposure times for 2 images"},
-      {{(b / "0.png").string(), (dir / "missing.png").string(), "--times", "1/100,1/50"}, "missing.png"},
+      {{(b / "0.png").string(), (b / "1.png").string(), "--times", "1/100"},
+       "1 exposure times for 2 images"},
+      {{(b / "0.png").string(), (dir / "missing.png").string(), "--times", "1/100,1/50"},
+       "missing.png"},
       {{(b / "0.png").string(), (b / "1.png").string()}, "no exposure time in its metadata"},
       {{(dir / "black0.png").string(), (dir / "black1.png").string(), "--times", "1/100,1/50"},
        "no pixel is well exposed"},
@@ -245,7 +253,8 @@ TEST_F(AssembleCli, BadSimulateInputGivesOneLineAndNoOutput) {
       {{(dir / "missing.exr").string()}, "missing.exr"},
       {{(dir / "corrupt.exr").string()}, "corrupt.exr"},
       {{scene, "--response", "gamma:-1"}, "gamma must be positive"},
-      {{scene, "--response", "cubic"}, "--response cubic: use dorf:N, gamma:G or a response FILE.csv"},
+      {{scene, "--response", "cubic"},
+       "--response cubic: use dorf:N, gamma:G or a response FILE.csv"},
       {{scene, "--response", "dorf:3", "--crf", (dir / "nocrf").string()}, "nocrf"},
       {{scene, "--response", "nofile.csv"}, "nofile.csv"},
       {{scene, "--stops", "-2,x,2"}, "--stops: 'x' is not a number"},
@@ -296,18 +305,21 @@ TEST_F(AssembleCli, FramesOfDifferentBitDepthsAreRefused) {
   const CodeImage eight = readCodeImage(b / "1.png");
   ASSERT_EQ(eight.bitsPerSample, 8);
   CodeImage sixteen(eight.width, eight.height, eight.channels, 16);
-  for (std::size_t i = 0; i < eight.codes.size(); ++i) sixteen.codes[i] = static_cast<uint16_t>(eight.codes[i] * 257);
+  for (std::size_t i = 0; i < eight.codes.size(); ++i)
+    sixteen.codes[i] = static_cast<uint16_t>(eight.codes[i] * 257);
   writeCodeImage(dir / "1.tif", sixteen);
   ASSERT_EQ(readCodeImage(dir / "1.tif").bitsPerSample, 16);
-  const auto r = runProbe({"assemble", (b / "0.png").string(), (dir / "1.tif").string(), (b / "2.png").string(),
-                           "--times", "1/400,1/100,1/25", "-o", (dir / "mixed.exr").string()});
+  const auto r = runProbe({"assemble", (b / "0.png").string(), (dir / "1.tif").string(),
+                           (b / "2.png").string(), "--times", "1/400,1/100,1/25", "-o",
+                           (dir / "mixed.exr").string()});
   EXPECT_EQ(r.exitCode, 1) << r.out << r.err;
   ASSERT_EQ(r.errLines().size(), 1u) << r.err;
   EXPECT_TRUE(contains(r.err, "1.tif")) << r.err;
   EXPECT_TRUE(contains(r.err, "16-bit")) << r.err;
   EXPECT_TRUE(contains(r.err, "8-bit")) << r.err;
   EXPECT_FALSE(std::filesystem::exists(dir / "mixed.exr"));
-  for (const std::string& name : dir.entries()) EXPECT_EQ(name.find(".probe-tmp"), std::string::npos) << name;
+  for (const std::string& name : dir.entries())
+    EXPECT_EQ(name.find(".probe-tmp"), std::string::npos) << name;
 }
 
 TEST_F(AssembleCli, ATruncatedFrameIsNamedAndNothingIsWritten) {
@@ -331,11 +343,13 @@ TEST_F(AssembleCli, ATruncatedFrameIsNamedAndNothingIsWritten) {
     const auto r = runProbe(args);
     EXPECT_EQ(r.exitCode, 1) << r.out << r.err;
     ASSERT_EQ(r.errLines().size(), 1u) << r.err;
-    EXPECT_TRUE(contains(r.err, (dir / "cut" / "1.png").string())) << "the line names the cut frame: " << r.err;
+    EXPECT_TRUE(contains(r.err, (dir / "cut" / "1.png").string()))
+        << "the line names the cut frame: " << r.err;
     EXPECT_FALSE(contains(r.err, "0.png") || contains(r.err, "2.png")) << "and only it: " << r.err;
     EXPECT_FALSE(std::filesystem::exists(dir / "cut.exr"));
   }
-  for (const std::string& name : dir.entries()) EXPECT_EQ(name.find(".probe-tmp"), std::string::npos) << name;
+  for (const std::string& name : dir.entries())
+    EXPECT_EQ(name.find(".probe-tmp"), std::string::npos) << name;
 }
 
 TEST(AssembleMemorial, TheReadmeCommandsWork) {
@@ -343,7 +357,8 @@ TEST(AssembleMemorial, TheReadmeCommandsWork) {
   const std::string list = (test::sharedData() / "memorial/exposures.txt").string();
   const auto plain = runProbe({"assemble", "--list", list, "-o", (dir / "m.exr").string()});
   ASSERT_EQ(plain.exitCode, 0) << plain.err;
-  const auto aligned = runProbe({"assemble", "--list", list, "-o", (dir / "ma.exr").string(), "--align"});
+  const auto aligned =
+      runProbe({"assemble", "--list", list, "-o", (dir / "ma.exr").string(), "--align"});
   ASSERT_EQ(aligned.exitCode, 0) << aligned.err;
   EXPECT_TRUE(contains(aligned.out, "  frame      memorial0061.png shift ")) << aligned.out;
   const Image m = readImage(dir / "m.exr");
@@ -392,14 +407,16 @@ TEST(AssembleMemorial, TheReadmeCommandsWork) {
     differences.push_back(std::abs(scale * luminance(m, p) - theirs) / theirs);
   }
   const double difference = median(differences);
-  std::printf("Memorial against memorial.hdr: %zu pixels, scale %.4g, median relative luminance difference "
-              "%.2f %%\n",
-              used.size(), scale, 100 * difference);
+  std::printf(
+      "Memorial against memorial.hdr: %zu pixels, scale %.4g, median relative luminance difference "
+      "%.2f %%\n",
+      used.size(), scale, 100 * difference);
   // Measured on this build (Release, g++ 12): 3.93 %. Allowed: 5 %, i.e. that plus a margin of
   // about one point (a quarter of it) for legitimate changes to sampling, smoothing or the
   // merge weights; a wrong response (e.g. a linear one on this film) is far beyond it.
-  EXPECT_LT(difference, 0.05) << "median relative luminance difference to memorial.hdr after one scale "
-                             << scale << ": " << difference;
+  EXPECT_LT(difference, 0.05)
+      << "median relative luminance difference to memorial.hdr after one scale " << scale << ": "
+      << difference;
 }
 
 TEST_F(AssembleCli, NoTimeCheckAssemblesAContradictingList) {
@@ -419,7 +436,8 @@ TEST_F(AssembleCli, ReportsTheFitResidualInCodeLevelsWithoutAWarningOnConsistent
   for (const std::filesystem::path& list :
        {dir / "bracket/exposures.txt", test::sharedData() / "memorial/exposures.txt",
         test::sharedData() / "brackets/sculpture_garden/exposures.txt"}) {
-    const auto r = runProbe({"assemble", "--list", list.string(), "-o", (dir / "fit.exr").string()});
+    const auto r =
+        runProbe({"assemble", "--list", list.string(), "-o", (dir / "fit.exr").string()});
     ASSERT_EQ(r.exitCode, 0) << list << r.err;
     EXPECT_TRUE(contains(r.out, "  fit        residual per sample ")) << r.out;
     EXPECT_TRUE(contains(r.out, " code levels RMS (noise of a sample ")) << r.out;
@@ -430,9 +448,9 @@ TEST_F(AssembleCli, ReportsTheFitResidualInCodeLevelsWithoutAWarningOnConsistent
 TEST_F(AssembleCli, RefineTimesReportsAndUsesTheRatiosFromTheImages) {
   // A linear camera with its listed times off by up to 10 %, as `probe simulate --time-error`
   // writes it, with the true times beside.
-  const auto sim = runProbe({"simulate", (dir / "scene.exr").string(), "--response", "gamma:1",
-                             "--stops", "-2,-1,0,1,2", "--time-error", "0.1", "--seed", "2", "-o",
-                             (dir / "off").string()});
+  const auto sim =
+      runProbe({"simulate", (dir / "scene.exr").string(), "--response", "gamma:1", "--stops",
+                "-2,-1,0,1,2", "--time-error", "0.1", "--seed", "2", "-o", (dir / "off").string()});
   ASSERT_EQ(sim.exitCode, 0) << sim.err;
   const Bracket listed = loadBracketFromList(dir / "off/exposures.txt");
   const Bracket truth = loadBracketFromList(dir / "off/true_exposures.txt");
@@ -456,9 +474,9 @@ TEST_F(AssembleCli, RefineTimesReportsAndUsesTheRatiosFromTheImages) {
   }
   EXPECT_NEAR(refined[2], listed.exposures[2], 1e-5 * listed.exposures[2]);  // printed to 6 digits
 
-  const auto robertson = runProbe({"assemble", "--list", (dir / "off/exposures.txt").string(),
-                                   "--response", "robertson", "--refine-times", "-o",
-                                   (dir / "r.exr").string()});
+  const auto robertson =
+      runProbe({"assemble", "--list", (dir / "off/exposures.txt").string(), "--response",
+                "robertson", "--refine-times", "-o", (dir / "r.exr").string()});
   EXPECT_EQ(robertson.exitCode, 1);
   EXPECT_TRUE(contains(robertson.err, "Robertson")) << robertson.err;
   EXPECT_EQ(std::count(robertson.err.begin(), robertson.err.end(), '\n'), 1) << robertson.err;
@@ -474,18 +492,23 @@ TEST_F(AssembleCli, DeghostingIsOnByDefaultAndReportsItsReferenceAndMotion) {
   ASSERT_EQ(on.exitCode, 0) << on.err;
   EXPECT_TRUE(contains(on.out, "  deghost    reference ")) << on.out;
   EXPECT_TRUE(contains(on.out, "(most well-exposed pixels)")) << on.out;
-  EXPECT_TRUE(contains(on.out, "  motion     share of each frame's measurements left out as moving: ")) << on.out;
+  EXPECT_TRUE(
+      contains(on.out, "  motion     share of each frame's measurements left out as moving: "))
+      << on.out;
   // A static scene: nothing moved, and the result is the plain merge's.
   EXPECT_TRUE(contains(on.out, "0.00 %")) << on.out;
-  const auto off = runProbe({"assemble", "--list", list, "-o", (dir / "off.exr").string(), "--no-deghost"});
+  const auto off =
+      runProbe({"assemble", "--list", list, "-o", (dir / "off.exr").string(), "--no-deghost"});
   ASSERT_EQ(off.exitCode, 0) << off.err;
   EXPECT_FALSE(contains(off.out, "deghost")) << off.out;
   const Image a = readImage(dir / "on.exr"), b = readImage(dir / "off.exr");
   std::size_t differ = 0;
-  for (std::size_t i = 0; i < a.pixels.size(); ++i) differ += std::abs(a.pixels[i] / b.pixels[i] - 1.0f) > 1e-3f;
-  EXPECT_LT(differ, a.pixels.size() / 1000) << differ << " of " << a.pixels.size() << " samples differ";
-  const auto given = runProbe({"assemble", "--list", list, "-o", (dir / "given.exr").string(), "--deghost",
-                               "--reference", (dir / "bracket/0.png").string()});
+  for (std::size_t i = 0; i < a.pixels.size(); ++i)
+    differ += std::abs(a.pixels[i] / b.pixels[i] - 1.0f) > 1e-3f;
+  EXPECT_LT(differ, a.pixels.size() / 1000)
+      << differ << " of " << a.pixels.size() << " samples differ";
+  const auto given = runProbe({"assemble", "--list", list, "-o", (dir / "given.exr").string(),
+                               "--deghost", "--reference", (dir / "bracket/0.png").string()});
   ASSERT_EQ(given.exitCode, 0) << given.err;
   EXPECT_TRUE(contains(given.out, "reference 0.png (given)")) << given.out;
 }
@@ -494,9 +517,12 @@ TEST_F(AssembleCli, BadDeghostingOptionsGiveOneLineAndNoOutput) {
   const std::string list = (dir / "bracket/exposures.txt").string();
   writeImage(dir / "other.png", test::renderLatLong(test::LobeEnvironment(3), 16));
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
-      {{"--reference", (dir / "other.png").string()}, "is not one of the bracket's images (0.png, 1.png, 2.png)"},
-      {{"--reference", "nowhere.png"}, "--reference nowhere.png is not one of the bracket's images"},
-      {{"--no-deghost", "--reference", "1.png"}, "--reference needs deghosting, which --no-deghost turned off"},
+      {{"--reference", (dir / "other.png").string()},
+       "is not one of the bracket's images (0.png, 1.png, 2.png)"},
+      {{"--reference", "nowhere.png"},
+       "--reference nowhere.png is not one of the bracket's images"},
+      {{"--no-deghost", "--reference", "1.png"},
+       "--reference needs deghosting, which --no-deghost turned off"},
       {{"--no-deghost", "--save-masks", (dir / "m").string()}, "--save-masks needs deghosting"},
   };
   for (const auto& [extra, expected] : cases) {
@@ -510,25 +536,29 @@ TEST_F(AssembleCli, BadDeghostingOptionsGiveOneLineAndNoOutput) {
     EXPECT_FALSE(std::filesystem::exists(dir / "m"));
   }
   // A name in the list that is not a file here still finds its frame.
-  const auto byName = runProbe({"assemble", "--list", list, "-o", (dir / "ok.exr").string(), "--reference", "1.png", "-q"});
+  const auto byName = runProbe(
+      {"assemble", "--list", list, "-o", (dir / "ok.exr").string(), "--reference", "1.png", "-q"});
   EXPECT_EQ(byName.exitCode, 0) << byName.err;
 }
 
 TEST_F(AssembleCli, SimulatedMotionWritesItsTruthAndTheMasksFindIt) {
-  const auto sim = runProbe({"simulate", (dir / "scene.exr").string(), "--response", "dorf:20", "--crf",
-                             (test::sharedData() / "crf").string(), "--stops", "-2,-1,0,1,2", "--motion",
-                             "--seed", "4", "-o", (dir / "moving").string()});
+  const auto sim =
+      runProbe({"simulate", (dir / "scene.exr").string(), "--response", "dorf:20", "--crf",
+                (test::sharedData() / "crf").string(), "--stops", "-2,-1,0,1,2", "--motion",
+                "--seed", "4", "-o", (dir / "moving").string()});
   ASSERT_EQ(sim.exitCode, 0) << sim.err;
   EXPECT_TRUE(contains(sim.out, "truth.exr is the scene of 2.png")) << sim.out;
   const Image truth = readImage(dir / "moving/truth.exr");
   EXPECT_EQ(truth.width, 128);
-  const auto again = runProbe({"simulate", (dir / "scene.exr").string(), "--response", "dorf:20", "--crf",
-                               (test::sharedData() / "crf").string(), "--stops", "-2,-1,0,1,2", "--motion",
-                               "--seed", "4", "-o", (dir / "again").string()});
+  const auto again =
+      runProbe({"simulate", (dir / "scene.exr").string(), "--response", "dorf:20", "--crf",
+                (test::sharedData() / "crf").string(), "--stops", "-2,-1,0,1,2", "--motion",
+                "--seed", "4", "-o", (dir / "again").string()});
   ASSERT_EQ(again.exitCode, 0) << again.err;
   for (const char* f : {"0.png", "4.png"})
     EXPECT_EQ(test::readBytes(dir / "moving" / f), test::readBytes(dir / "again" / f)) << f;
-  const auto stray = runProbe({"simulate", (dir / "scene.exr").string(), "--people", "3", "-o", (dir / "stray").string()});
+  const auto stray = runProbe(
+      {"simulate", (dir / "scene.exr").string(), "--people", "3", "-o", (dir / "stray").string()});
   EXPECT_NE(stray.exitCode, 0);
   EXPECT_TRUE(contains(stray.err, "--people requires --motion")) << stray.err;
   EXPECT_FALSE(std::filesystem::exists(dir / "stray"));
@@ -549,18 +579,21 @@ TEST_F(AssembleCli, SimulatedMotionWritesItsTruthAndTheMasksFindIt) {
     if (j == 2) {
       EXPECT_EQ(moving, 0u) << "the reference is never left out";
     } else {
-      EXPECT_GT(moving, mask.codes.size() / 100) << j << ".motion.png: people and a car crossed the frame";
+      EXPECT_GT(moving, mask.codes.size() / 100)
+          << j << ".motion.png: people and a car crossed the frame";
     }
   }
-  for (const std::string& name : dir.entries()) EXPECT_EQ(name.find(".probe-tmp"), std::string::npos) << name;
+  for (const std::string& name : dir.entries())
+    EXPECT_EQ(name.find(".probe-tmp"), std::string::npos) << name;
 }
 
 TEST(AssembleAlign, AShakenBracketIsRegisteredToItsTrueMotion) {
   // probe simulate --shake writes the true transforms (shake.txt); the reported shift at each
   // frame's centre matches them within the 0.3 px.
   test::TempDir dir;
-  const auto sim = runProbe({"simulate", (test::sharedData() / "probes/latlong/lobby.exr").string(), "--stops",
-                             "-2,0,2", "--shake", "0.015,1,0.003", "--seed", "3", "-o", (dir / "b").string()});
+  const auto sim =
+      runProbe({"simulate", (test::sharedData() / "probes/latlong/lobby.exr").string(), "--stops",
+                "-2,0,2", "--shake", "0.015,1,0.003", "--seed", "3", "-o", (dir / "b").string()});
   ASSERT_EQ(sim.exitCode, 0) << sim.err;
   std::ifstream truth(dir / "b/shake.txt");
   std::string line;
@@ -578,8 +611,8 @@ TEST(AssembleAlign, AShakenBracketIsRegisteredToItsTrueMotion) {
     transforms.push_back(h);
   }
   ASSERT_EQ(names.size(), 3u);
-  const auto r = runProbe({"assemble", "--list", (dir / "b/exposures.txt").string(), "--align", "-o",
-                           (dir / "a.exr").string()});
+  const auto r = runProbe({"assemble", "--list", (dir / "b/exposures.txt").string(), "--align",
+                           "-o", (dir / "a.exr").string()});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   const auto shifts = reportedShifts(r.out, names);
   ASSERT_EQ(shifts.size(), 3u) << r.out;
@@ -594,7 +627,8 @@ TEST(AssembleAlign, AShakenBracketIsRegisteredToItsTrueMotion) {
     const std::size_t at = r.out.find("  frame      " + names[j] + " shift ");
     double reported = 1e9;
     ASSERT_NE(at, std::string::npos) << r.out;
-    ASSERT_EQ(std::sscanf(r.out.c_str() + r.out.find("rotation ", at) + 9, "%lf", &reported), 1) << r.out;
+    ASSERT_EQ(std::sscanf(r.out.c_str() + r.out.find("rotation ", at) + 9, "%lf", &reported), 1)
+        << r.out;
     EXPECT_NEAR(reported, degrees, 0.05) << names[j] << "; " << r.out;
   }
   EXPECT_TRUE(contains(r.out, "each pixel merged from the frames that cover it")) << r.out;
@@ -602,21 +636,22 @@ TEST(AssembleAlign, AShakenBracketIsRegisteredToItsTrueMotion) {
   // same camera's tripod bracket (2.5x the noise; 2.7x here), where unaligned they are 15.8x off
   // (without deghosting, which would take the misregistration for motion and solve again
   // without it: 5.7x).
-  const auto tripod = runProbe({"simulate", (test::sharedData() / "probes/latlong/lobby.exr").string(), "--stops",
-                                "-2,0,2", "--seed", "3", "-o", (dir / "t").string()});
+  const auto tripod =
+      runProbe({"simulate", (test::sharedData() / "probes/latlong/lobby.exr").string(), "--stops",
+                "-2,0,2", "--seed", "3", "-o", (dir / "t").string()});
   ASSERT_EQ(tripod.exitCode, 0) << tripod.err;
-  const auto still = runProbe({"assemble", "--list", (dir / "t/exposures.txt").string(), "--align", "-o",
-                               (dir / "t.exr").string()});
-  const auto unaligned = runProbe({"assemble", "--list", (dir / "b/exposures.txt").string(), "--no-deghost",
-                                   "-o", (dir / "u.exr").string()});
+  const auto still = runProbe({"assemble", "--list", (dir / "t/exposures.txt").string(), "--align",
+                               "-o", (dir / "t.exr").string()});
+  const auto unaligned = runProbe({"assemble", "--list", (dir / "b/exposures.txt").string(),
+                                   "--no-deghost", "-o", (dir / "u.exr").string()});
   ASSERT_EQ(still.exitCode, 0) << still.err;
   const double aligned = fitResidualOverNoise(r.out), reference = fitResidualOverNoise(still.out),
                moved = fitResidualOverNoise(unaligned.out);
   EXPECT_GT(reference, 0) << still.out;
   EXPECT_LT(aligned, 1.5 * reference) << "aligned " << aligned << ", tripod " << reference;
   EXPECT_GT(moved, 3 * aligned) << "unaligned " << moved << ", aligned " << aligned;
-  const auto crop = runProbe({"assemble", "--list", (dir / "b/exposures.txt").string(), "--align-crop", "-o",
-                              (dir / "c.exr").string()});
+  const auto crop = runProbe({"assemble", "--list", (dir / "b/exposures.txt").string(),
+                              "--align-crop", "-o", (dir / "c.exr").string()});
   ASSERT_EQ(crop.exitCode, 0) << crop.err;
   EXPECT_TRUE(contains(crop.out, "the area every frame covers")) << crop.out;
   EXPECT_LT(readImage(dir / "c.exr").width, 512);
@@ -628,8 +663,8 @@ TEST(AssembleAlign, FramesShakenOutOfTheFrameAreOneErrorAndNoOutput) {
   // elsewhere). (Crops of different parts of Memorial are not used: their film grain leaves too
   // little structure outside the noise band, and they are kept as unmeasured instead.)
   test::TempDir dir;
-  const auto sim = runProbe({"simulate", (test::sharedData() / "probes/latlong/lobby.exr").string(), "--stops",
-                             "-2,0,2", "-o", (dir / "b").string()});
+  const auto sim = runProbe({"simulate", (test::sharedData() / "probes/latlong/lobby.exr").string(),
+                             "--stops", "-2,0,2", "-o", (dir / "b").string()});
   ASSERT_EQ(sim.exitCode, 0) << sim.err;
   std::string list;
   const std::vector<std::string> seconds = {"1/400", "1/100", "1/25"};
@@ -639,14 +674,14 @@ TEST(AssembleAlign, FramesShakenOutOfTheFrameAreOneErrorAndNoOutput) {
     if (j != 1)
       for (int y = 0; y < frame.height; ++y)
         for (int x = 0; x < frame.width; ++x)
-          std::copy_n(frame.pixel((x + frame.width / 2) % frame.width, frame.height - 1 - y), frame.channels,
-                      away.pixel(x, y));
+          std::copy_n(frame.pixel((x + frame.width / 2) % frame.width, frame.height - 1 - y),
+                      frame.channels, away.pixel(x, y));
     writeCodeImage(dir / ("s" + std::to_string(j) + ".png"), away);
     list += "s" + std::to_string(j) + ".png " + seconds[j] + "\n";
   }
   test::writeBytes(dir / "list.txt", list);
-  const auto r = runProbe({"assemble", "--list", (dir / "list.txt").string(), "--align", "--no-time-check", "-o",
-                           (dir / "a.exr").string()});
+  const auto r = runProbe({"assemble", "--list", (dir / "list.txt").string(), "--align",
+                           "--no-time-check", "-o", (dir / "a.exr").string()});
   EXPECT_EQ(r.exitCode, 1) << r.out;
   ASSERT_EQ(r.errLines().size(), 1u) << r.err;
   EXPECT_TRUE(contains(r.err, "cannot be registered to s1.png")) << r.err;

@@ -24,7 +24,9 @@ namespace {
 namespace fs = std::filesystem;
 using test::runProbe;
 
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
 
 struct Error2 {
   double relativeRms = 0;  // solid-angle weighted, over R, G, B
@@ -57,8 +59,8 @@ class BallCameraCli : public ::testing::Test {
   void SetUp() override {
     const fs::path env = test::sharedData() / "probes/latlong/studio.exr";
     // The truth at the output's size, through the same resampler.
-    const auto t = runProbe({"convert", env.string(), "--to", "latlong", "--size", "256", "--float", "-o",
-                             (dir.path() / "truth.exr").string()});
+    const auto t = runProbe({"convert", env.string(), "--to", "latlong", "--size", "256", "--float",
+                             "-o", (dir.path() / "truth.exr").string()});
     ASSERT_EQ(t.exitCode, 0) << t.err;
     truth = readImage(dir.path() / "truth.exr");
     ChromeBallOptions o;
@@ -73,7 +75,8 @@ class BallCameraCli : public ::testing::Test {
     full.exrPixelType = PixelType::Float;
     writeImage(ball, frame.radiance, full);
     char text[96];
-    std::snprintf(text, sizeof text, "%.6f,%.6f,%.6f", frame.circle.cx, frame.circle.cy, frame.circle.radius);
+    std::snprintf(text, sizeof text, "%.6f,%.6f,%.6f", frame.circle.cx, frame.circle.cy,
+                  frame.circle.radius);
     circle = text;
   }
   test::TempDir dir;
@@ -83,8 +86,9 @@ class BallCameraCli : public ::testing::Test {
 
   Error2 unwrap(const std::vector<std::string>& extra, std::string* report = nullptr) {
     const fs::path out = dir.path() / "out.exr";
-    std::vector<std::string> args = {"convert", ball.string(), "--from", "mirrorball", "--ball", circle, "--to",
-                                     "latlong", "--size", "256", "--float", "-o", out.string()};
+    std::vector<std::string> args = {"convert", ball.string(), "--from",    "mirrorball", "--ball",
+                                     circle,    "--to",        "latlong",   "--size",     "256",
+                                     "--float", "-o",          out.string()};
     args.insert(args.end(), extra.begin(), extra.end());
     const auto r = runProbe(args);
     EXPECT_EQ(r.exitCode, 0) << r.err;
@@ -100,10 +104,15 @@ TEST_F(BallCameraCli, BallDistanceUnwrapsCloserToTheProbe) {
   const Error2 zero = unwrap({"--ball-distance", "0"}, &zeroReport);
   EXPECT_EQ(zero.relativeRms, ortho.relativeRms);  // 0 says orthographic: the same map
   EXPECT_TRUE(contains(zeroReport, "mirror ball: orthographic (--ball-distance 0)")) << zeroReport;
-  std::printf("4 diameters: relative RMS %.4f with --ball-distance 4, %.4f orthographic; level %.4f / %.4f\n",
-              persp.relativeRms, ortho.relativeRms, persp.level, ortho.level);
-  EXPECT_TRUE(contains(perspReport, "mirror ball: perspective, camera at 4.0 ball diameters")) << perspReport;
-  EXPECT_TRUE(contains(orthoReport, "mirror ball: orthographic (no distance given: --ball-distance)")) << orthoReport;
+  std::printf(
+      "4 diameters: relative RMS %.4f with --ball-distance 4, %.4f orthographic; level %.4f / "
+      "%.4f\n",
+      persp.relativeRms, ortho.relativeRms, persp.level, ortho.level);
+  EXPECT_TRUE(contains(perspReport, "mirror ball: perspective, camera at 4.0 ball diameters"))
+      << perspReport;
+  EXPECT_TRUE(
+      contains(orthoReport, "mirror ball: orthographic (no distance given: --ball-distance)"))
+      << orthoReport;
   EXPECT_TRUE(contains(perspReport, "reflectance 0.60 divided out")) << perspReport;
   // The orthographic unwrap puts the rim's content degrees away: a studio's lamps' edges show it.
   EXPECT_LT(persp.relativeRms, 0.5 * ortho.relativeRms);
@@ -114,21 +123,22 @@ TEST_F(BallCameraCli, BallDistanceUnwrapsCloserToTheProbe) {
 TEST_F(BallCameraCli, ReflectanceIsDividedOut) {
   const Error2 divided = unwrap({"--ball-distance", "4"});
   const Error2 raw = unwrap({"--ball-distance", "4", "--ball-reflectance", "1"});
-  std::printf("level against the probe: %.4f with the default 0.6 divided out, %.4f with none\n", divided.level,
-              raw.level);
+  std::printf("level against the probe: %.4f with the default 0.6 divided out, %.4f with none\n",
+              divided.level, raw.level);
   // The simulated ball's reflectance is flat (0.6 at every angle); the correction is Schlick's,
   // which rises towards the rim (by 2 % at 60 degrees of incidence, 8 % at 70, i.e. 120 and 140
   // degrees from forward): weighted by solid angle that leaves the level about 1 % low.
   EXPECT_NEAR(divided.level, 1.0, 0.03);  // measured 0.992
-  EXPECT_NEAR(raw.level, 0.6, 0.02);  // measured 0.598
+  EXPECT_NEAR(raw.level, 0.6, 0.02);      // measured 0.598
 }
 
 TEST_F(BallCameraCli, DistanceFromExifFocalLength) {
   // The same photo saying its 35 mm equivalent focal length: 2400 px over the 720 x 720 frame's
   // diagonal is 102 mm over the 36 x 24 mm frame's.
   Image photo = readImage(ball);
-  photo.attributes.set("Exif:FocalLengthIn35mmFilm", static_cast<float>(2400 * std::hypot(36.0, 24.0) /
-                                                                         std::hypot(720.0, 720.0)));
+  photo.attributes.set(
+      "Exif:FocalLengthIn35mmFilm",
+      static_cast<float>(2400 * std::hypot(36.0, 24.0) / std::hypot(720.0, 720.0)));
   WriteOptions keep;
   keep.exrPixelType = PixelType::Float;
   keep.keepAttributes = true;
@@ -136,8 +146,10 @@ TEST_F(BallCameraCli, DistanceFromExifFocalLength) {
   std::string report;
   const Error2 exif = unwrap({}, &report);
   const Error2 given = unwrap({"--ball-distance", "4"});
-  EXPECT_TRUE(contains(report, "mirror ball: perspective, camera at 4.0 ball diameters (from EXIF focal length 102 "
-                               "mm, 35 mm equivalent)"))
+  EXPECT_TRUE(
+      contains(report,
+               "mirror ball: perspective, camera at 4.0 ball diameters (from EXIF focal length 102 "
+               "mm, 35 mm equivalent)"))
       << report;
   EXPECT_NEAR(exif.relativeRms, given.relativeRms, 1e-3);  // the same map to float rounding
 }
@@ -148,23 +160,27 @@ TEST(BallCameraCliRefusal, BadValuesAreOneLine) {
   fs::create_directory(out);
   const std::string env = (test::sharedData() / "probes/latlong/studio.exr").string();
   const std::string target = (out / "ball.exr").string();
-  for (const std::vector<std::string>& bad :
-       {std::vector<std::string>{"--ball-distance", "0.3"}, {"--ball-distance", "-2"}, {"--ball-reflectance", "0"},
-        {"--ball-reflectance", "1.5"}}) {
+  for (const std::vector<std::string>& bad : {std::vector<std::string>{"--ball-distance", "0.3"},
+                                              {"--ball-distance", "-2"},
+                                              {"--ball-reflectance", "0"},
+                                              {"--ball-reflectance", "1.5"}}) {
     std::vector<std::string> args = {"convert", env, "--to", "mirrorball", "-o", target};
     args.insert(args.end(), bad.begin(), bad.end());
     const auto r = runProbe(args);
     EXPECT_EQ(r.exitCode, 1) << bad[0] << " " << bad[1] << ": " << r.err;
     ASSERT_EQ(r.errLines().size(), 1u) << r.err;
     EXPECT_TRUE(contains(r.err, bad[0])) << r.err;
-    for (const auto& entry : fs::directory_iterator(out)) ADD_FAILURE() << "left behind: " << entry.path();
+    for (const auto& entry : fs::directory_iterator(out))
+      ADD_FAILURE() << "left behind: " << entry.path();
   }
   // Neither side a mirror ball.
-  const auto r = runProbe({"convert", env, "--to", "angular", "--ball-distance", "4", "-o", target});
+  const auto r =
+      runProbe({"convert", env, "--to", "angular", "--ball-distance", "4", "-o", target});
   EXPECT_EQ(r.exitCode, 1) << r.err;
   EXPECT_EQ(r.errLines().size(), 1u) << r.err;
   EXPECT_TRUE(contains(r.err, "for mirror balls")) << r.err;
-  for (const auto& entry : fs::directory_iterator(out)) ADD_FAILURE() << "left behind: " << entry.path();
+  for (const auto& entry : fs::directory_iterator(out))
+    ADD_FAILURE() << "left behind: " << entry.path();
 }
 
 // A mirror ball probe writes is an ideal mirror seen from the distance it was written for, and
@@ -175,31 +191,36 @@ TEST(BallCameraCliRefusal, BadValuesAreOneLine) {
 TEST(BallCameraFile, AWrittenBallReadsBackAsItWasWritten) {
   test::TempDir dir;
   const fs::path env = test::sharedData() / "probes/latlong/city.exr";
-  const auto t = runProbe({"convert", env.string(), "--to", "latlong", "--size", "256", "--float", "-o",
-                           (dir.path() / "truth.exr").string()});
+  const auto t = runProbe({"convert", env.string(), "--to", "latlong", "--size", "256", "--float",
+                           "-o", (dir.path() / "truth.exr").string()});
   ASSERT_EQ(t.exitCode, 0) << t.err;
   const Image truth = readImage(dir.path() / "truth.exr");
   for (const char* distance : {"0", "4"}) {
     const fs::path ball = dir.path() / (std::string("ball") + distance + ".exr");
     const fs::path back = dir.path() / (std::string("back") + distance + ".exr");
-    const auto w = runProbe({"convert", env.string(), "--to", "mirrorball", "--size", "1024", "--float",
-                             "--ball-distance", distance, "-o", ball.string()});
+    const auto w = runProbe({"convert", env.string(), "--to", "mirrorball", "--size", "1024",
+                             "--float", "--ball-distance", distance, "-o", ball.string()});
     ASSERT_EQ(w.exitCode, 0) << w.err;
-    const auto r = runProbe({"convert", ball.string(), "--to", "latlong", "--size", "256", "--float", "-o", back.string()});
+    const auto r = runProbe({"convert", ball.string(), "--to", "latlong", "--size", "256",
+                             "--float", "-o", back.string()});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_TRUE(contains(r.out, "the file's probe:ballReflectance")) << r.out;
-    EXPECT_TRUE(contains(r.out, std::string(distance) == "0" ? "orthographic (the file's probe:ballDistance)"
-                                                             : "camera at 4.0 ball diameters (the file's probe:ballDistance)"))
+    EXPECT_TRUE(
+        contains(r.out, std::string(distance) == "0"
+                            ? "orthographic (the file's probe:ballDistance)"
+                            : "camera at 4.0 ball diameters (the file's probe:ballDistance)"))
         << r.out;
     const Error2 e = compare(readImage(back), truth);
-    std::printf("written at distance %s: level %.4f, relative RMS %.4f\n", distance, e.level, e.relativeRms);
+    std::printf("written at distance %s: level %.4f, relative RMS %.4f\n", distance, e.level,
+                e.relativeRms);
     EXPECT_NEAR(e.level, 1.0, 0.02) << distance;
     EXPECT_LT(e.relativeRms, 0.15) << distance;
   }
   // A photograph of a ball (no attribute) still gets the steel's 0.6 divided out, and the options
   // override the file.
-  const auto o = runProbe({"convert", (dir.path() / "ball4.exr").string(), "--ball-reflectance", "0.5", "--to",
-                           "latlong", "--size", "256", "-o", (dir.path() / "o.exr").string()});
+  const auto o =
+      runProbe({"convert", (dir.path() / "ball4.exr").string(), "--ball-reflectance", "0.5", "--to",
+                "latlong", "--size", "256", "-o", (dir.path() / "o.exr").string()});
   ASSERT_EQ(o.exitCode, 0) << o.err;
   EXPECT_TRUE(contains(o.out, "reflectance 0.50 divided out")) << o.out;
 }

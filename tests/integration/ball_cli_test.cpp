@@ -27,7 +27,9 @@ using test::runProbe;
 constexpr double kRadiusTol = 0.005;
 constexpr double kCentreTolPx = 1.0;
 
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
 
 // The true circles `probe simulate --chrome-ball` writes to ball.txt: per frame, its file name and
 // circle.
@@ -54,9 +56,27 @@ TEST(BallCli, SimulatedBallIsFoundInEveryFrame) {
   const fs::path bracket = dir.path() / "ball";
   const std::string env = (test::sharedData() / "probes/latlong/studio.exr").string();
   const std::string bg = (test::sharedData() / "probes/latlong/city.exr").string();
-  const auto sim = runProbe({"simulate", env, "--chrome-ball", "--size", "640x480", "--distance", "4", "--focal",
-                             "70", "--ball-at", "250.4,262.7", "--clutter", "20", "--background", bg, "--jitter",
-                             "3", "--lamp", "15", "-o", bracket.string()});
+  const auto sim = runProbe({"simulate",
+                             env,
+                             "--chrome-ball",
+                             "--size",
+                             "640x480",
+                             "--distance",
+                             "4",
+                             "--focal",
+                             "70",
+                             "--ball-at",
+                             "250.4,262.7",
+                             "--clutter",
+                             "20",
+                             "--background",
+                             bg,
+                             "--jitter",
+                             "3",
+                             "--lamp",
+                             "15",
+                             "-o",
+                             bracket.string()});
   ASSERT_EQ(sim.exitCode, 0) << sim.err;
   EXPECT_TRUE(contains(sim.out, "ball.txt")) << sim.out;
   int frames = 0;
@@ -65,18 +85,19 @@ TEST(BallCli, SimulatedBallIsFoundInEveryFrame) {
     const double cx = t.cx, cy = t.cy, r = t.r;
     ++frames;
     const fs::path out = dir.path() / (file + ".exr");
-    const auto conv = runProbe({"convert", (bracket / file).string(), "--from", "mirrorball", "--to", "latlong",
-                                "-o", out.string()});
+    const auto conv = runProbe({"convert", (bracket / file).string(), "--from", "mirrorball",
+                                "--to", "latlong", "-o", out.string()});
     ASSERT_EQ(conv.exitCode, 0) << conv.err;
     double fx = 0, fy = 0, fr = 0, support = 0;
     const std::size_t at = conv.out.find("; ball at ");
     ASSERT_NE(at, std::string::npos) << conv.out;
-    ASSERT_EQ(std::sscanf(conv.out.c_str() + at, "; ball at %lf, %lf, radius %lf (edge support on %lf", &fx, &fy,
-                          &fr, &support),
-              4)
+    ASSERT_EQ(
+        std::sscanf(conv.out.c_str() + at, "; ball at %lf, %lf, radius %lf (edge support on %lf",
+                    &fx, &fy, &fr, &support),
+        4)
         << conv.out;
-    std::printf("%s: true %.2f, %.2f, r %.2f; found %.1f, %.1f, r %.1f, support %.0f %%\n", file.c_str(), cx, cy, r,
-                fx, fy, fr, support);
+    std::printf("%s: true %.2f, %.2f, r %.2f; found %.1f, %.1f, r %.1f, support %.0f %%\n",
+                file.c_str(), cx, cy, r, fx, fy, fr, support);
     // The report prints one decimal: 0.05 px of rounding on top of the tolerances.
     EXPECT_LT(std::abs(fr - r), kRadiusTol * r + 0.05) << file;
     EXPECT_LT(std::hypot(fx - cx, fy - cy), kCentreTolPx + 0.05) << file;
@@ -93,13 +114,14 @@ TEST(BallCli, SimulatedBallIsFoundInEveryFrame) {
 TEST(BallCli, ASquareCropIsSearchedNotTakenAsItsInscribedCircle) {
   test::TempDir dir;
   const auto photo = test::sharedData() / "real-balls/olapietka-livingroom/rec1.jpg";
-  const auto conv = runProbe({"convert", photo.string(), "--from", "mirrorball", "--to", "latlong", "-o",
-                              (dir.path() / "rec1.exr").string()});
+  const auto conv = runProbe({"convert", photo.string(), "--from", "mirrorball", "--to", "latlong",
+                              "-o", (dir.path() / "rec1.exr").string()});
   ASSERT_EQ(conv.exitCode, 0) << conv.err;
   double fx = 0, fy = 0, fr = 0;
   const std::size_t at = conv.out.find("; ball at ");
   ASSERT_NE(at, std::string::npos) << conv.out;
-  ASSERT_EQ(std::sscanf(conv.out.c_str() + at, "; ball at %lf, %lf, radius %lf", &fx, &fy, &fr), 3) << conv.out;
+  ASSERT_EQ(std::sscanf(conv.out.c_str() + at, "; ball at %lf, %lf, radius %lf", &fx, &fy, &fr), 3)
+      << conv.out;
   std::printf("rec1.jpg: found %.1f, %.1f, r %.1f\n", fx, fy, fr);
   EXPECT_LE(std::abs(fr - 72.3), 0.015 * 72.3 + 0.05) << conv.out;
   EXPECT_LE(std::hypot(fx - 73.6, fy - 73.7), 4.05) << conv.out;
@@ -110,13 +132,13 @@ TEST(BallCli, APhotoWithNoBallIsRefusedWithOneLine) {
   const fs::path bracket = dir.path() / "speck";
   const std::string env = (test::sharedData() / "probes/latlong/lobby.exr").string();
   // A ball a thousand diameters away is a speck: the photo holds only clutter.
-  const auto sim = runProbe({"simulate", env, "--chrome-ball", "--size", "480x360", "--distance", "1000",
-                             "--clutter", "30", "-o", bracket.string()});
+  const auto sim = runProbe({"simulate", env, "--chrome-ball", "--size", "480x360", "--distance",
+                             "1000", "--clutter", "30", "-o", bracket.string()});
   ASSERT_EQ(sim.exitCode, 0) << sim.err;
   const fs::path out = dir.path() / "out";
   fs::create_directory(out);
-  const auto r = runProbe({"convert", (bracket / "1.png").string(), "--from", "mirrorball", "--to", "latlong", "-o",
-                           (out / "env.exr").string()});
+  const auto r = runProbe({"convert", (bracket / "1.png").string(), "--from", "mirrorball", "--to",
+                           "latlong", "-o", (out / "env.exr").string()});
   EXPECT_EQ(r.exitCode, 1) << r.out;
   ASSERT_EQ(r.errLines().size(), 1u) << r.err;
   EXPECT_TRUE(contains(r.err, "--ball cx,cy,r")) << r.err;
@@ -127,10 +149,12 @@ TEST(BallCli, APhotoWithNoBallIsRefusedWithOneLine) {
 TEST(BallCli, BadChromeBallOptionsGetOneLine) {
   test::TempDir dir;
   const std::string env = (test::sharedData() / "probes/latlong/lobby.exr").string();
-  for (const std::vector<std::string>& extra :
-       {std::vector<std::string>{"--size", "12by9"}, {"--crop", "1,2,3"}, {"--distance", "0.2"},
-        {"--reflectance", "1.5"}}) {
-    std::vector<std::string> args = {"simulate", env, "--chrome-ball", "-o", (dir.path() / "x").string()};
+  for (const std::vector<std::string>& extra : {std::vector<std::string>{"--size", "12by9"},
+                                                {"--crop", "1,2,3"},
+                                                {"--distance", "0.2"},
+                                                {"--reflectance", "1.5"}}) {
+    std::vector<std::string> args = {"simulate", env, "--chrome-ball", "-o",
+                                     (dir.path() / "x").string()};
     args.insert(args.end(), extra.begin(), extra.end());
     const auto r = runProbe(args);
     EXPECT_EQ(r.exitCode, 1) << extra[0] << ": " << r.err;
@@ -147,9 +171,10 @@ struct HandCropped {
 };
 HandCropped handCroppedBracket(const fs::path& folder) {
   const std::string env = (test::sharedData() / "probes/latlong/studio.exr").string();
-  const auto sim = runProbe({"simulate", env, "--chrome-ball", "--size", "560x440", "--distance", "4", "--focal",
-                             "60", "--ball-at", "281.3,222.6", "--clutter", "10", "--jitter", "3", "--hand-crop",
-                             "10", "-o", (folder / "sim").string()});
+  const auto sim =
+      runProbe({"simulate", env, "--chrome-ball", "--size", "560x440", "--distance", "4", "--focal",
+                "60", "--ball-at", "281.3,222.6", "--clutter", "10", "--jitter", "3", "--hand-crop",
+                "10", "-o", (folder / "sim").string()});
   EXPECT_EQ(sim.exitCode, 0) << sim.err;
   HandCropped out;
   for (const TrueBall& t : readBallTruth(folder / "sim" / "ball.txt")) {
@@ -186,7 +211,8 @@ TEST(BallCli, HandCroppedBracketAssemblesToABallThatConvertReads) {
   ASSERT_TRUE(text) << "no " << kBallAttribute << " attribute";
   const auto circle = parseBallAttribute(*text);
   ASSERT_TRUE(circle) << *text;
-  // The square is the ball's diameter: its inscribed circle, at the true radius (all frames share it).
+  // The square is the ball's diameter: its inscribed circle, at the true radius (all frames share
+  // it).
   EXPECT_NEAR(circle->radius, bracket.radii[0], kRadiusTol * bracket.radii[0]) << *text;
   EXPECT_NEAR(circle->cx, 0.5 * ball.width, kCentreTolPx) << *text;
   EXPECT_NEAR(circle->cy, 0.5 * ball.height, kCentreTolPx) << *text;
@@ -196,7 +222,8 @@ TEST(BallCli, HandCroppedBracketAssemblesToABallThatConvertReads) {
   ASSERT_EQ(conv.exitCode, 0) << conv.err;
   EXPECT_TRUE(contains(conv.out, "ball circle from the file's probe:ball attribute")) << conv.out;
   // Layout detection takes the attribute too: a square is otherwise angular or mirror ball.
-  const auto detected = runProbe({"convert", out, "--to", "latlong", "-o", (dir.path() / "env2.exr").string()});
+  const auto detected =
+      runProbe({"convert", out, "--to", "latlong", "-o", (dir.path() / "env2.exr").string()});
   ASSERT_EQ(detected.exitCode, 0) << detected.err;
   EXPECT_TRUE(contains(detected.out, "mirrorball")) << detected.out;
 }
@@ -215,8 +242,8 @@ TEST(BallCli, AssembleRefusesAFrameWithNoBallNamingIt) {
   const std::string empty = (dir.path() / "corner.png").string();
   writeCodeImage(empty, corner);
   const std::string out = (dir.path() / "ball.exr").string();
-  const auto r = runProbe({"assemble", bracket.files[0], empty, bracket.files[2], "--times", "1/400,1/100,1/25",
-                           "--ball", "-o", out});
+  const auto r = runProbe({"assemble", bracket.files[0], empty, bracket.files[2], "--times",
+                           "1/400,1/100,1/25", "--ball", "-o", out});
   EXPECT_EQ(r.exitCode, 1) << r.out;
   ASSERT_EQ(r.errLines().size(), 1u) << r.err;
   EXPECT_TRUE(contains(r.err, "corner.png")) << r.err;

@@ -55,7 +55,8 @@ TEST(Cli, InfoOnTheRealProbesAndPhotos) {
   for (const char* name : {"grace_cross", "rnl_cross", "stpeters_cross"})
     cases.push_back({data / "probes/cross" / (std::string(name) + ".hdr"), "768 x 1024", "vcross"});
   for (const char* name : {"city", "forest", "lobby", "night", "studio", "sunset"})
-    cases.push_back({data / "probes/latlong" / (std::string(name) + ".exr"), "512 x 256", "latlong"});
+    cases.push_back(
+        {data / "probes/latlong" / (std::string(name) + ".exr"), "512 x 256", "latlong"});
   for (const auto& e : fs::directory_iterator(data / "memorial"))
     if (e.path().extension() == ".png") cases.push_back({e.path(), "512 x 768", "unknown"});
 
@@ -78,7 +79,8 @@ TEST(Cli, InfoOnTheRealProbesAndPhotos) {
     const Case& c = cases[i];
     EXPECT_EQ(blocks[i].rfind(c.file.string() + "\n", 0), 0u) << blocks[i];
     EXPECT_TRUE(contains(blocks[i], c.size)) << c.file << "\n" << blocks[i];
-    EXPECT_TRUE(contains(blocks[i], "  layout     " + c.layout + " (")) << c.file << "\n" << blocks[i];
+    EXPECT_TRUE(contains(blocks[i], "  layout     " + c.layout + " (")) << c.file << "\n"
+                                                                        << blocks[i];
   }
 
   const auto angular = runProbe({"info", (data / "probes/angular/rnl_probe.hdr").string()});
@@ -96,7 +98,8 @@ TEST(Cli, InfoOnTheRealProbesAndPhotos) {
 TEST(Cli, InfoJsonIsOneObjectPerFile) {
   const fs::path data = test::sharedData();
   std::vector<std::string> args = {"info", "--json"};
-  for (const auto& e : fs::directory_iterator(data / "probes/latlong")) args.push_back(e.path().string());
+  for (const auto& e : fs::directory_iterator(data / "probes/latlong"))
+    args.push_back(e.path().string());
   args.push_back((data / "probes/cross/grace_cross.hdr").string());
   args.push_back((data / "brackets/sculpture_garden/1.tif").string());
   const auto r = runProbe(args);
@@ -139,8 +142,9 @@ class BadFiles : public ::testing::Test {
     fs::create_directory(dir / "folder.exr");
     test::writeBytes(dir / "empty.exr", "");
     test::writeBytes(dir / "text.exr", std::string(2000, 'x'));
-    test::writeBytes(dir / "huge.hdr", "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 1000000 +X 1000000\n" +
-                                           std::string(64, '\x01'));
+    test::writeBytes(
+        dir / "huge.hdr",
+        "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 1000000 +X 1000000\n" + std::string(64, '\x01'));
     const Image noise = test::randomImage(200, 100, 3, 1, 0.0f, 8.0f);
     for (const char* name : {"cut.hdr", "cut.exr", "cut.png"}) {
       writeImage(dir / name, noise);

@@ -1,19 +1,18 @@
 // `probe convert` end to end: every output kind from the real probes, `probe info` on what it
 // wrote, exact round trips of the gallery crosses, and one clear line for every bad input.
-#include <gtest/gtest.h>
-
 #include <Imath/half.h>
+#include <gtest/gtest.h>
 
 #include <cmath>
 #include <string>
 #include <vector>
 
 #include "probe/core/image_io.h"
-#include "probe/layout/ktx2.h"
 #include "probe/layout/cubemap.h"
 #include "probe/layout/directions.h"
-#include "support/paths.h"
+#include "probe/layout/ktx2.h"
 #include "support/analytic_env.h"
+#include "support/paths.h"
 #include "support/run.h"
 #include "support/temp_dir.h"
 
@@ -23,12 +22,15 @@ namespace {
 namespace fs = std::filesystem;
 using test::runProbe;
 
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
 
 fs::path probes() { return test::sharedData() / "probes"; }
 
 // A failure: exit 1, one line on stderr naming `what`, no output file left behind.
-void expectRefused(const std::vector<std::string>& args, const std::string& what, const fs::path& dir) {
+void expectRefused(const std::vector<std::string>& args, const std::string& what,
+                   const fs::path& dir) {
   const auto r = runProbe(args);
   EXPECT_EQ(r.exitCode, 1) << r.err;
   ASSERT_EQ(r.errLines().size(), 1u) << r.err;
@@ -56,20 +58,24 @@ TEST(ConvertCli, EveryOutputKindAndInfoKnowsWhatItIs) {
   for (std::size_t p = 0; p < input.pixelCount(); ++p)
     for (int k = 0; k < std::min(input.channels, 3); ++k) {
       const float v = input.pixels[p * input.channels + k];
-      if (std::isnan(v)) ++nan;
-      else if (std::isinf(v)) ++inf;
-      else if (v < 0) ++negative;
+      if (std::isnan(v))
+        ++nan;
+      else if (std::isinf(v))
+        ++inf;
+      else if (v < 0)
+        ++negative;
     }
   ASSERT_GT(negative, 0u) << "sunset.exr is the probe with negative ringing";
-  const std::string expected = "input had " + std::to_string(negative) + " negative, " + std::to_string(nan) +
-                               " NaN, " + std::to_string(inf) + " Inf samples";
+  const std::string expected = "input had " + std::to_string(negative) + " negative, " +
+                               std::to_string(nan) + " NaN, " + std::to_string(inf) +
+                               " Inf samples";
   std::vector<std::string> outputs;
   for (const Case& c : cases) {
     const fs::path out = dir.path() / c.file;
     const auto r = runProbe({"convert", source, "--to", c.to, "-o", out.string()});
     ASSERT_EQ(r.exitCode, 0) << c.to << ": " << r.err;
-    EXPECT_TRUE(contains(r.out, expected)) << "expected '" << expected << "' (counted in " << source
-                                           << ") in: " << r.out;
+    EXPECT_TRUE(contains(r.out, expected))
+        << "expected '" << expected << "' (counted in " << source << ") in: " << r.out;
     outputs.push_back(out.string());
   }
   std::vector<std::string> args = {"info"};
@@ -101,9 +107,12 @@ TEST(ConvertCli, GalleryCrossesSurviveKtx2AndFacesExactly) {
     const fs::path back = dir.path() / (std::string(name) + "_back.exr");
     const fs::path back2 = dir.path() / (std::string(name) + "_back2.exr");
     ASSERT_EQ(runProbe({"convert", cross.string(), "-o", ktx.string(), "-q"}).exitCode, 0);
-    ASSERT_EQ(runProbe({"convert", ktx.string(), "--to", "vcross", "-o", back.string(), "-q"}).exitCode, 0);
+    ASSERT_EQ(
+        runProbe({"convert", ktx.string(), "--to", "vcross", "-o", back.string(), "-q"}).exitCode,
+        0);
     ASSERT_EQ(runProbe({"convert", cross.string(), "-o", faces, "-q"}).exitCode, 0);
-    ASSERT_EQ(runProbe({"convert", faces, "--to", "vcross", "-o", back2.string(), "-q"}).exitCode, 0);
+    ASSERT_EQ(runProbe({"convert", faces, "--to", "vcross", "-o", back2.string(), "-q"}).exitCode,
+              0);
     const Image original = readImage(cross), a = readImage(back), b = readImage(back2);
     ASSERT_EQ(a.width, original.width);
     ASSERT_EQ(a.height, original.height);
@@ -128,13 +137,21 @@ TEST(ConvertCli, TheCrossAndTheAngularMapOfOneSceneAgree) {
   // lat-long they must match far better than with either turned round (a convention check on
   // real data).
   test::TempDir dir;
-  const fs::path a = dir.path() / "cross.exr", b = dir.path() / "angular.exr", c = dir.path() / "turned.exr";
-  ASSERT_EQ(runProbe({"convert", (probes() / "cross" / "rnl_cross.hdr").string(), "--to", "latlong", "--size", "512",
-                      "-o", a.string(), "-q"}).exitCode, 0);
-  ASSERT_EQ(runProbe({"convert", (probes() / "angular" / "rnl_probe.hdr").string(), "--from", "angular", "--to",
-                      "latlong", "--size", "512", "-o", b.string(), "-q"}).exitCode, 0);
-  ASSERT_EQ(runProbe({"convert", (probes() / "angular" / "rnl_probe.hdr").string(), "--from", "angular", "--to",
-                      "latlong", "--size", "512", "--rotate", "180,0,0", "-o", c.string(), "-q"}).exitCode, 0);
+  const fs::path a = dir.path() / "cross.exr", b = dir.path() / "angular.exr",
+                 c = dir.path() / "turned.exr";
+  ASSERT_EQ(runProbe({"convert", (probes() / "cross" / "rnl_cross.hdr").string(), "--to", "latlong",
+                      "--size", "512", "-o", a.string(), "-q"})
+                .exitCode,
+            0);
+  ASSERT_EQ(runProbe({"convert", (probes() / "angular" / "rnl_probe.hdr").string(), "--from",
+                      "angular", "--to", "latlong", "--size", "512", "-o", b.string(), "-q"})
+                .exitCode,
+            0);
+  ASSERT_EQ(
+      runProbe({"convert", (probes() / "angular" / "rnl_probe.hdr").string(), "--from", "angular",
+                "--to", "latlong", "--size", "512", "--rotate", "180,0,0", "-o", c.string(), "-q"})
+          .exitCode,
+      0);
   const Image x = readImage(a), y = readImage(b), z = readImage(c);
   auto correlation = [](const Image& p, const Image& q) {
     double sp = 0, sq = 0, spp = 0, sqq = 0, spq = 0;
@@ -158,33 +175,44 @@ TEST(ConvertCli, BadInputGetsOneLineAndNoOutput) {
   test::TempDir work, out;
   const fs::path latlong = probes() / "latlong" / "studio.exr";
   // A layout that does not fit the aspect ratio.
-  expectRefused({"convert", latlong.string(), "--from", "vcross", "--to", "latlong", "-o", (out / "a.exr").string()},
+  expectRefused({"convert", latlong.string(), "--from", "vcross", "--to", "latlong", "-o",
+                 (out / "a.exr").string()},
                 "does not fit vcross", out.path());
   // Faces of different sizes, and a missing face.
-  ASSERT_EQ(runProbe({"convert", latlong.string(), "-o", (work / "f_{face}.exr").string(), "-q"}).exitCode, 0);
-  ASSERT_EQ(runProbe({"convert", latlong.string(), "--size", "32", "-o", (work / "g_{face}.exr").string(), "-q"}).exitCode, 0);
+  ASSERT_EQ(runProbe({"convert", latlong.string(), "-o", (work / "f_{face}.exr").string(), "-q"})
+                .exitCode,
+            0);
+  ASSERT_EQ(runProbe({"convert", latlong.string(), "--size", "32", "-o",
+                      (work / "g_{face}.exr").string(), "-q"})
+                .exitCode,
+            0);
   fs::copy_file(work / "g_ny.exr", work / "f_ny.exr", fs::copy_options::overwrite_existing);
-  expectRefused({"convert", (work / "f_{face}.exr").string(), "--to", "latlong", "-o", (out / "b.exr").string()},
+  expectRefused({"convert", (work / "f_{face}.exr").string(), "--to", "latlong", "-o",
+                 (out / "b.exr").string()},
                 "f_ny.exr", out.path());
   fs::remove(work / "g_pz.exr");
-  expectRefused({"convert", (work / "g_{face}.exr").string(), "--to", "latlong", "-o", (out / "c.exr").string()},
+  expectRefused({"convert", (work / "g_{face}.exr").string(), "--to", "latlong", "-o",
+                 (out / "c.exr").string()},
                 "g_pz.exr: no such file", out.path());
   // A ball circle outside the image.
-  expectRefused({"convert", (probes() / "angular" / "rnl_probe.hdr").string(), "--from", "mirrorball", "--ball",
-                 "800,450,300", "--to", "latlong", "-o", (out / "d.exr").string()},
-                "lies outside the 900 x 900 image", out.path());
+  expectRefused(
+      {"convert", (probes() / "angular" / "rnl_probe.hdr").string(), "--from", "mirrorball",
+       "--ball", "800,450,300", "--to", "latlong", "-o", (out / "d.exr").string()},
+      "lies outside the 900 x 900 image", out.path());
   // A square image whose content does not decide.
-  expectRefused({"convert", (probes() / "angular" / "rnl_probe.hdr").string(), "--to", "latlong", "-o",
-                 (out / "e.exr").string()},
+  expectRefused({"convert", (probes() / "angular" / "rnl_probe.hdr").string(), "--to", "latlong",
+                 "-o", (out / "e.exr").string()},
                 "--from angular or --from mirrorball", out.path());
   // An output that cannot be written: nothing is left beside it either.
-  expectRefused({"convert", latlong.string(), "-o", (out / "missing" / "f.ktx2").string()}, "f.ktx2", out.path());
+  expectRefused({"convert", latlong.string(), "-o", (out / "missing" / "f.ktx2").string()},
+                "f.ktx2", out.path());
   // No output layout.
   expectRefused({"convert", latlong.string(), "-o", (out / "g.exr").string()}, "--to", out.path());
   // A corrupt input.
   test::writeBytes(work / "bad.exr", "not an exr at all");
-  expectRefused({"convert", (work / "bad.exr").string(), "--to", "latlong", "-o", (out / "h.exr").string()},
-                "bad.exr", out.path());
+  expectRefused(
+      {"convert", (work / "bad.exr").string(), "--to", "latlong", "-o", (out / "h.exr").string()},
+      "bad.exr", out.path());
 }
 
 TEST(ConvertCli, FacesAreWrittenAllOrNothing) {
@@ -196,20 +224,22 @@ TEST(ConvertCli, FacesAreWrittenAllOrNothing) {
   fs::create_directories(dir / "sky_nz.exr");
   test::writeBytes(dir / "sky_nz.exr" / "keep", "x");
   const fs::path latlong = probes() / "latlong" / "studio.exr";
-  const auto r = runProbe({"convert", latlong.string(), "--size", "16", "-o", (dir / "sky_{face}.exr").string()});
+  const auto r = runProbe(
+      {"convert", latlong.string(), "--size", "16", "-o", (dir / "sky_{face}.exr").string()});
   EXPECT_EQ(r.exitCode, 1) << r.out << r.err;
   EXPECT_EQ(r.errLines().size(), 1u) << r.err;
   EXPECT_TRUE(contains(r.err, "sky_nz.exr")) << r.err;
   std::vector<std::string> left;
   for (const std::string& name : dir.entries())
     if (name != "sky_nz.exr") left.push_back(name);
-  EXPECT_TRUE(left.empty()) << left.size() << " entries left behind, the first " << (left.empty() ? "" : left[0])
-                            << "; stderr: " << r.err;
+  EXPECT_TRUE(left.empty()) << left.size() << " entries left behind, the first "
+                            << (left.empty() ? "" : left[0]) << "; stderr: " << r.err;
   EXPECT_TRUE(fs::is_directory(dir / "sky_nz.exr")) << "the directory in the way is untouched";
   EXPECT_TRUE(fs::exists(dir / "sky_nz.exr" / "keep"));
   // The same six faces with nothing in the way are written whole.
   fs::remove_all(dir / "sky_nz.exr");
-  ASSERT_EQ(runProbe({"convert", latlong.string(), "--size", "16", "-o", (dir / "sky_{face}.exr").string(), "-q"})
+  ASSERT_EQ(runProbe({"convert", latlong.string(), "--size", "16", "-o",
+                      (dir / "sky_{face}.exr").string(), "-q"})
                 .exitCode,
             0);
   EXPECT_EQ(dir.entries().size(), 6u);
@@ -231,8 +261,9 @@ TEST(ConvertCli, MirrorBallRimIsReportedAndRotationApplies) {
   full.exrPixelType = PixelType::Float;
   writeImage(ball, test::renderLayout(sky, LayoutGeometry::of(Layout::MirrorBall, 512, 512)), full);
   // An ideal mirror (renderLayout): no reflectance to divide out (the default is steel's 0.6).
-  const auto r = runProbe({"convert", ball.string(), "--from", "mirrorball", "--to", "latlong", "--size", "256",
-                           "--float", "--rotate", "30,20,10", "--ball-reflectance", "1", "-o", back.string()});
+  const auto r = runProbe({"convert", ball.string(), "--from", "mirrorball", "--to", "latlong",
+                           "--size", "256", "--float", "--rotate", "30,20,10", "--ball-reflectance",
+                           "1", "-o", back.string()});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_TRUE(contains(r.out, "mirror ball:")) << r.out;
   EXPECT_TRUE(contains(r.out, "151 degrees")) << r.out;
@@ -263,15 +294,17 @@ TEST(ConvertCli, MirrorBallRimIsReportedAndRotationApplies) {
       }
       ++compared;
     }
-  std::printf("rotation 30,20,10: %ld texels compared, largest difference to the sky at R^T d %.5f (at %d,%d); "
-              "to the sky at d (no rotation) %.3f\n",
-              compared, worst, wx, wy, worstUnrotated);
+  std::printf(
+      "rotation 30,20,10: %ld texels compared, largest difference to the sky at R^T d %.5f (at "
+      "%d,%d); "
+      "to the sky at d (no rotation) %.3f\n",
+      compared, worst, wx, wy, worstUnrotated);
   EXPECT_GT(compared, out.width * out.height / 2);
   // The sky's values lie in 0.4 .. 2 with gradients below 1 per radian; a mirror ball of
   // radius 256 px resolves 1/(256 cos(70 deg) / 2) = 0.023 rad at 140 degrees from forward, so
   // interpolating a low-order function there errs by well under 0.01. Measured: 0.0027.
-  EXPECT_LT(worst, 0.01) << "rotated output differs from the unrotated sky read at R^T d by " << worst << " at "
-                         << wx << "," << wy;
+  EXPECT_LT(worst, 0.01) << "rotated output differs from the unrotated sky read at R^T d by "
+                         << worst << " at " << wx << "," << wy;
   // And the rotation is big enough to matter: read without it, the sky differs by far more.
   EXPECT_GT(worstUnrotated, 0.2) << worstUnrotated;
 }

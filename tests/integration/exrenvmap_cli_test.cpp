@@ -4,9 +4,8 @@
 // direction (RGB = direction + 1.5), so every texel of the result says which direction it shows:
 // a face turned or flipped inside its slot shows up as tens of degrees of error on that face.
 // exrenvmap missing is a failure, not a skip (scripts/install-deps.sh installs it).
-#include <gtest/gtest.h>
-
 #include <ImfEnvmap.h>
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -43,7 +42,8 @@ std::optional<fs::path> findExrenvmap() {
   while (std::getline(dirs, dir, ':')) {
     const fs::path candidate = fs::path(dir.empty() ? "." : dir) / "exrenvmap";
     std::error_code ec;
-    if (fs::is_regular_file(candidate, ec) && ::access(candidate.c_str(), X_OK) == 0) return candidate;
+    if (fs::is_regular_file(candidate, ec) && ::access(candidate.c_str(), X_OK) == 0)
+      return candidate;
   }
   return std::nullopt;
 }
@@ -99,8 +99,8 @@ struct FaceErrors {
   // degree on average, and no texel two degrees off.
   void check(const std::string& what) const {
     for (int f = 0; f < 6; ++f) {
-      std::printf("%s: %s mean %.3f max %.3f degrees (%ld texels)\n", what.c_str(), kFaceNames[f], mean(f),
-                  max[f], count[f]);
+      std::printf("%s: %s mean %.3f max %.3f degrees (%ld texels)\n", what.c_str(), kFaceNames[f],
+                  mean(f), max[f], count[f]);
       EXPECT_GT(count[f], 100) << what << " " << kFaceNames[f];
       EXPECT_LT(mean(f), 1.0) << what << ": face " << kFaceNames[f] << " is turned or flipped";
       // Agreeing, the worst texel is a tenth of a degree off (64-texel faces); a face shifted by
@@ -129,28 +129,31 @@ Image directionImage(int width, int height, auto&& directionAt) {
 // OpenEXR's lat-long (LatLongMap): pixel (x, y) looks along direction(dataWindow, (x, y)).
 Vec3 openexrLatLongDirection(int width, int height, int x, int y) {
   const Imath::Box2i window(Imath::V2i(0, 0), Imath::V2i(width - 1, height - 1));
-  const Imath::V3f d = Imf::LatLongMap::direction(window, Imath::V2f(static_cast<float>(x), static_cast<float>(y)));
+  const Imath::V3f d =
+      Imf::LatLongMap::direction(window, Imath::V2f(static_cast<float>(x), static_cast<float>(y)));
   return {d.x, d.y, d.z};
 }
 
 TEST(Exrenvmap, ReadsProbesCubeAsTheEnvironmentItWasMadeFrom) {
   const auto tool = findExrenvmap();
-  ASSERT_TRUE(tool) << "exrenvmap not found on PATH: install the Debian package openexr (scripts/install-deps.sh)";
+  ASSERT_TRUE(tool) << "exrenvmap not found on PATH: install the Debian package openexr "
+                       "(scripts/install-deps.sh)";
   test::TempDir dir;
   // A probe-convention lat-long (centre forward, -Z) holding its own directions.
   const LayoutGeometry g = LayoutGeometry::of(Layout::LatLong, 512, 256);
-  const Image source =
-      directionImage(g.width, g.height, [&](int x, int y) { return *pixelToDirection(g, x + 0.5, y + 0.5); });
+  const Image source = directionImage(
+      g.width, g.height, [&](int x, int y) { return *pixelToDirection(g, x + 0.5, y + 0.5); });
   WriteOptions write;
   write.exrPixelType = PixelType::Float;
   writeImage(dir / "dirs.exr", source, write);
 
-  const auto r = runProbe({"convert", (dir / "dirs.exr").string(), "--to", "cube", "--size", "64", "--float", "-o",
-                           (dir / "cube.exr").string(), "-q"});
+  const auto r = runProbe({"convert", (dir / "dirs.exr").string(), "--to", "cube", "--size", "64",
+                           "--float", "-o", (dir / "cube.exr").string(), "-q"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   // exrenvmap goes by the file's envmap attribute (no -ci): probe must have written it.
-  ASSERT_EQ(runExrenvmap(*tool, {"-l", "-w", "256", (dir / "cube.exr").string(), (dir / "ll.exr").string()},
-                         dir / "log"),
+  ASSERT_EQ(runExrenvmap(
+                *tool, {"-l", "-w", "256", (dir / "cube.exr").string(), (dir / "ll.exr").string()},
+                dir / "log"),
             0)
       << test::readBytes(dir / "log");
   const Image ll = readImage(dir / "ll.exr");
@@ -166,16 +169,20 @@ TEST(Exrenvmap, ReadsProbesCubeAsTheEnvironmentItWasMadeFrom) {
 
 TEST(Exrenvmap, MakesCubesThatProbeReadsAsTheEnvironment) {
   const auto tool = findExrenvmap();
-  ASSERT_TRUE(tool) << "exrenvmap not found on PATH: install the Debian package openexr (scripts/install-deps.sh)";
+  ASSERT_TRUE(tool) << "exrenvmap not found on PATH: install the Debian package openexr "
+                       "(scripts/install-deps.sh)";
   test::TempDir dir;
   // An OpenEXR-convention lat-long (exrenvmap -li reads it through LatLongMap).
   const int w = 512, h = 256;
-  const Image source = directionImage(w, h, [&](int x, int y) { return openexrLatLongDirection(w, h, x, y); });
+  const Image source =
+      directionImage(w, h, [&](int x, int y) { return openexrLatLongDirection(w, h, x, y); });
   WriteOptions write;
   write.exrPixelType = PixelType::Float;
   writeImage(dir / "dirs.exr", source, write);
-  ASSERT_EQ(runExrenvmap(*tool, {"-c", "-li", "-w", "64", (dir / "dirs.exr").string(), (dir / "cube.exr").string()},
-                         dir / "log"),
+  ASSERT_EQ(runExrenvmap(
+                *tool,
+                {"-c", "-li", "-w", "64", (dir / "dirs.exr").string(), (dir / "cube.exr").string()},
+                dir / "log"),
             0)
       << test::readBytes(dir / "log");
 
@@ -189,21 +196,22 @@ TEST(Exrenvmap, MakesCubesThatProbeReadsAsTheEnvironment) {
                              Route{"via vcross", "vcross", "cross.exr"}}) {
     fs::path from = dir / "cube.exr";
     if (!route.to.empty()) {
-      const auto r = runProbe({"convert", from.string(), "--to", route.to, "--float", "-o", (dir / route.file).string(),
-                               "-q"});
+      const auto r = runProbe({"convert", from.string(), "--to", route.to, "--float", "-o",
+                               (dir / route.file).string(), "-q"});
       ASSERT_EQ(r.exitCode, 0) << route.name << ": " << r.err;
       from = dir / route.file;
     }
     const fs::path out = dir / ("ll_" + std::to_string(route.file.size()) + ".exr");
-    const auto r = runProbe({"convert", from.string(), "--to", "latlong", "--size", "256", "--float", "-o",
-                             out.string(), "-q"});
+    const auto r = runProbe({"convert", from.string(), "--to", "latlong", "--size", "256",
+                             "--float", "-o", out.string(), "-q"});
     ASSERT_EQ(r.exitCode, 0) << route.name << ": " << r.err;
     const Image ll = readImage(out);
     ASSERT_EQ(ll.width, g.width);
     ASSERT_EQ(ll.height, g.height);
     FaceErrors errors;
     for (int y = 0; y < ll.height; ++y)
-      for (int x = 0; x < ll.width; ++x) errors.add(*pixelToDirection(g, x + 0.5, y + 0.5), ll.pixel(x, y));
+      for (int x = 0; x < ll.width; ++x)
+        errors.add(*pixelToDirection(g, x + 0.5, y + 0.5), ll.pixel(x, y));
     errors.check("exrenvmap cube -> probe lat-long (" + route.name + ")");
   }
 }

@@ -3,8 +3,8 @@
 // and stay within a stated peak memory: the peak of reading a small valid file plus 128 MiB
 // (pixels decode in bands of about 16 MB into a buffer that grows only as data decodes; a
 // header's claim alone allocates nothing). Peak RSS per child process comes from wait4's rusage.
-#include <gtest/gtest.h>
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -64,10 +64,12 @@ Measured runMeasured(const std::vector<std::string>& args) {
 
 std::uint32_t readU32(const std::string& b, std::size_t at) {
   return static_cast<std::uint8_t>(b[at]) | static_cast<std::uint8_t>(b[at + 1]) << 8 |
-         static_cast<std::uint8_t>(b[at + 2]) << 16 | static_cast<std::uint32_t>(static_cast<std::uint8_t>(b[at + 3])) << 24;
+         static_cast<std::uint8_t>(b[at + 2]) << 16 |
+         static_cast<std::uint32_t>(static_cast<std::uint8_t>(b[at + 3])) << 24;
 }
 std::uint16_t readU16(const std::string& b, std::size_t at) {
-  return static_cast<std::uint16_t>(static_cast<std::uint8_t>(b[at]) | static_cast<std::uint8_t>(b[at + 1]) << 8);
+  return static_cast<std::uint16_t>(static_cast<std::uint8_t>(b[at]) |
+                                    static_cast<std::uint8_t>(b[at + 1]) << 8);
 }
 
 CodeImage smallImage() {
@@ -76,7 +78,8 @@ CodeImage smallImage() {
   image.channels = 3;
   image.bitsPerSample = 8;
   image.codes.assign(16 * 16 * 3, 0);
-  for (std::size_t i = 0; i < image.codes.size(); ++i) image.codes[i] = static_cast<std::uint16_t>(i * 37 % 251);
+  for (std::size_t i = 0; i < image.codes.size(); ++i)
+    image.codes[i] = static_cast<std::uint16_t>(i * 37 % 251);
   return image;
 }
 
@@ -97,7 +100,8 @@ std::string hostileJpeg(const fs::path& dir, bool progressive) {
   b[sof + 6] = '\x00';
   b[sof + 7] = '\x40';
   b[sof + 8] = '\x00';
-  const std::size_t sosLength = static_cast<std::uint8_t>(b[sos + 2]) << 8 | static_cast<std::uint8_t>(b[sos + 3]);
+  const std::size_t sosLength =
+      static_cast<std::uint8_t>(b[sos + 2]) << 8 | static_cast<std::uint8_t>(b[sos + 3]);
   return b.substr(0, sos + 2 + sosLength) + "\xFF\xD9";
 }
 
@@ -125,13 +129,14 @@ std::string hostileTiff(const fs::path& dir) {
 
 // `probe info FILE` refuses the file: exit 1, one error line naming it (and `problem`, where
 // given), and a peak RSS of at most `allowed` KiB (printed beside a valid file's `baseline`).
-void expectRefusedWithin(const fs::path& file, long baseline, long allowed, const char* problem = nullptr) {
+void expectRefusedWithin(const fs::path& file, long baseline, long allowed,
+                         const char* problem = nullptr) {
   const Measured m = runMeasured({"info", file.string()});
-  std::printf("%-40s exit %d, peak %6.1f MiB (a valid 16x16 file: %.1f MiB)\n", file.filename().c_str(),
-              m.exitCode, m.peakKiB / 1024.0, baseline / 1024.0);
+  std::printf("%-40s exit %d, peak %6.1f MiB (a valid 16x16 file: %.1f MiB)\n",
+              file.filename().c_str(), m.exitCode, m.peakKiB / 1024.0, baseline / 1024.0);
   EXPECT_EQ(m.exitCode, 1) << file << ": " << m.err;
-  EXPECT_LE(m.peakKiB, allowed) << file << " peaked at " << m.peakKiB / 1024 << " MiB; allowed " << allowed / 1024
-                                << " MiB";
+  EXPECT_LE(m.peakKiB, allowed) << file << " peaked at " << m.peakKiB / 1024 << " MiB; allowed "
+                                << allowed / 1024 << " MiB";
   const RunResult r{m.exitCode, "", m.err};
   ASSERT_EQ(r.errLines().size(), 1u) << file << ": " << m.err;
   EXPECT_NE(m.err.find(file.filename().string()), std::string::npos) << m.err;
@@ -153,8 +158,8 @@ TEST(HostileFiles, HugeHeadersAreRefusedWithinAStatedPeakMemory) {
   ASSERT_TRUE(fs::is_directory(kFuzzData)) << kFuzzData << " is missing";
   TempDir dir;
   std::vector<fs::path> files;
-  for (const char* name : {"hdr_16k.hdr", "png_16k_rgba8.png", "png_16k_rgba16.png", "exr_16k_4ch.exr",
-                           "exr_16k_64ch.exr"}) {
+  for (const char* name : {"hdr_16k.hdr", "png_16k_rgba8.png", "png_16k_rgba16.png",
+                           "exr_16k_4ch.exr", "exr_16k_64ch.exr"}) {
     ASSERT_TRUE(fs::is_regular_file(kFuzzData / name)) << kFuzzData / name << " is missing";
     files.push_back(kFuzzData / name);
   }
@@ -189,7 +194,8 @@ TEST(HostileFiles, UpstreamBlowUpsAreRefusedBeforeTheLibrariesOpenThem) {
   };
   const Case cases[] = {
       {"fuzz_image_exr/regress-exr-string-attribute-1.9GB.exr",
-       "OpenEXR header attribute 'Exif:ImageHistory' (string) claims 1949245551 bytes, but only 829 remain"},
+       "OpenEXR header attribute 'Exif:ImageHistory' (string) claims 1949245551 bytes, but only "
+       "829 remain"},
       {"fuzz_image_png/regress-png-text-chunk-1.6GB.png",
        "PNG chunk 'tEXt' claims 1677721735 bytes, but only 252 remain"},
       {"fuzz_image_jpg/regress-jpg-iptc-heap-overflow.jpg",
@@ -224,14 +230,17 @@ TEST(HostileFiles, TheMemoryBudgetRefusesBeforeAllocating) {
   ASSERT_TRUE(fs::is_regular_file(kFuzzData / "exr_16k_64ch.exr"));
   const Measured huge = runMeasured({"info", (kFuzzData / "exr_16k_64ch.exr").string()});
   EXPECT_EQ(huge.exitCode, 1);
-  EXPECT_NE(huge.err.find("decoding needs 64.00 GiB, more than the memory budget"), std::string::npos) << huge.err;
+  EXPECT_NE(huge.err.find("decoding needs 64.00 GiB, more than the memory budget"),
+            std::string::npos)
+      << huge.err;
 
   TempDir dir;
   writeCodeImage(dir / "valid.png", smallImage());
   const RunResult ok = runProbe({"info", (dir / "valid.png").string(), "--max-memory", "1M"});
   EXPECT_EQ(ok.exitCode, 0) << ok.err;
   // An 8-bit file is read as codes: 16 x 16 x 3 samples of 2 bytes = 1536 bytes.
-  const RunResult refused = runProbe({"info", (dir / "valid.png").string(), "--max-memory", "1000"});
+  const RunResult refused =
+      runProbe({"info", (dir / "valid.png").string(), "--max-memory", "1000"});
   EXPECT_EQ(refused.exitCode, 1);
   EXPECT_NE(refused.err.find("more than the memory budget"), std::string::npos) << refused.err;
   const RunResult bad = runProbe({"info", (dir / "valid.png").string(), "--max-memory", "lots"});

@@ -11,10 +11,10 @@
 #include <string>
 #include <vector>
 
+#include "probe/core/image_io.h"
 #include "probe/layout/convert.h"
 #include "probe/layout/ktx2.h"
 #include "probe/layout/probe_file.h"
-#include "probe/core/image_io.h"
 #include "probe/lighting/dfg.h"
 #include "probe/lighting/prefilter.h"
 #include "probe/lighting/sh.h"
@@ -62,14 +62,17 @@ TEST(PrefilterCli, WritesTheChainWithItsRoughness) {
     for (std::size_t p = 0; p < first.faces[f].pixelCount(); ++p)
       for (int c = 0; c < 3; ++c) {
         const double want = cube.faces[f].pixels[p * cube.channels + c];
-        worst = std::max(worst, std::abs(first.faces[f].pixels[p * 4 + c] - want) / std::max(want, 1e-6));
+        worst = std::max(worst,
+                         std::abs(first.faces[f].pixels[p * 4 + c] - want) / std::max(want, 1e-6));
       }
   EXPECT_LT(worst, 1e-6) << "level 0 is the probe itself";
   const auto info = runProbe({"info", out});
   ASSERT_EQ(info.exitCode, 0) << info.err;
-  EXPECT_NE(info.out.find("GGX prefiltered (probe prefilter): roughness per level 0,0.142857"), std::string::npos)
+  EXPECT_NE(info.out.find("GGX prefiltered (probe prefilter): roughness per level 0,0.142857"),
+            std::string::npos)
       << info.out;
-  EXPECT_NE(info.out.find("spherical harmonics of the radiance and irradiance in key probe.sh"), std::string::npos)
+  EXPECT_NE(info.out.find("spherical harmonics of the radiance and irradiance in key probe.sh"),
+            std::string::npos)
       << info.out;
 }
 
@@ -93,13 +96,14 @@ TEST(PrefilterCli, ShPrintsTheCoefficientsTheLibraryComputes) {
   ASSERT_EQ(j["irradiance"].size(), 9u);
   const LoadedProbe probe = loadProbe(kSunset);  // a lat-long: integrated over its own pixels
   const SphericalHarmonics want = projectShLatLong(std::get<LayoutImageProbe>(probe.source).image);
-  const double a[9] = {std::numbers::pi, 2 * std::numbers::pi / 3, 2 * std::numbers::pi / 3, 2 * std::numbers::pi / 3,
-                       std::numbers::pi / 4, std::numbers::pi / 4, std::numbers::pi / 4, std::numbers::pi / 4,
-                       std::numbers::pi / 4};
+  const double a[9] = {std::numbers::pi,         2 * std::numbers::pi / 3, 2 * std::numbers::pi / 3,
+                       2 * std::numbers::pi / 3, std::numbers::pi / 4,     std::numbers::pi / 4,
+                       std::numbers::pi / 4,     std::numbers::pi / 4,     std::numbers::pi / 4};
   for (int i = 0; i < 9; ++i)
     for (int k = 0; k < 3; ++k) {
       const double l = j["radiance"][i][k], e = j["irradiance"][i][k];
-      EXPECT_NEAR(l, want.coefficients[i][k], 1e-6 * std::abs(want.coefficients[0][k])) << i << "," << k;
+      EXPECT_NEAR(l, want.coefficients[i][k], 1e-6 * std::abs(want.coefficients[0][k]))
+          << i << "," << k;
       EXPECT_NEAR(e, a[i] * l, 1e-6 * std::abs(e) + 1e-9) << i << "," << k;
     }
   const auto text = runProbe({"sh", kSunset, "--bands", "2"});
@@ -121,10 +125,12 @@ TEST(PrefilterCli, IrradianceWritesTheDiffuseCube) {
   EXPECT_EQ(h.faceSize, 32);
   EXPECT_EQ(h.levels, 1);
   bool hasSh = false;
-  for (const auto& [key, value] : h.keyValues) hasSh |= key == "probe.sh" && value.find("\"irradiance\"") != std::string::npos;
+  for (const auto& [key, value] : h.keyValues)
+    hasSh |= key == "probe.sh" && value.find("\"irradiance\"") != std::string::npos;
   EXPECT_TRUE(hasSh);
   const auto info = runProbe({"info", out});
-  EXPECT_NE(info.out.find("diffuse irradiance E(n) / pi (probe prefilter --irradiance); spherical harmonics"),
+  EXPECT_NE(info.out.find(
+                "diffuse irradiance E(n) / pi (probe prefilter --irradiance); spherical harmonics"),
             std::string::npos)
       << info.out;
   const Cubemap got = readKtx2(out);
@@ -147,7 +153,8 @@ TEST(PrefilterCli, DfgWritesTheTableAsLaidOut) {
   EXPECT_NE(r.out.find("single scattering"), std::string::npos) << r.out;
   const Image t = readImage(out);
   ASSERT_EQ(t.width, 16);
-  const auto want = dfgAt((3 + 0.5) / 16, (12 + 0.5) / 16, 256);  // column 3: n.v; row 12: roughness
+  const auto want =
+      dfgAt((3 + 0.5) / 16, (12 + 0.5) / 16, 256);  // column 3: n.v; row 12: roughness
   EXPECT_FLOAT_EQ(t.pixel(3, 12)[0], static_cast<float>(want[0]));
   EXPECT_FLOAT_EQ(t.pixel(3, 12)[1], static_cast<float>(want[1]));
   expectOneErrorLine(runProbe({"dfg", "-o", (dir / "dfg.png").string()}), "dfg.png");
@@ -171,12 +178,17 @@ TEST(PrefilterCli, BadInputGetsOneLineAndNoOutput) {
   const std::string out = (dir / "out.ktx2").string();
   expectOneErrorLine(runProbe({"prefilter", kSunset, "-o", (dir / "out.exr").string()}), "out.exr");
   expectOneErrorLine(runProbe({"prefilter", kSunset, "-o", out, "--size", "24"}), "--size 24");
-  expectOneErrorLine(runProbe({"prefilter", kSunset, "-o", out, "--size", "8", "--levels", "5"}), "--levels 5");
-  expectOneErrorLine(runProbe({"prefilter", kSunset, "-o", out, "--tolerance", "0"}), "--tolerance");
-  expectOneErrorLine(runProbe({"prefilter", (dir / "missing.exr").string(), "-o", out}), "missing.exr");
+  expectOneErrorLine(runProbe({"prefilter", kSunset, "-o", out, "--size", "8", "--levels", "5"}),
+                     "--levels 5");
+  expectOneErrorLine(runProbe({"prefilter", kSunset, "-o", out, "--tolerance", "0"}),
+                     "--tolerance");
+  expectOneErrorLine(runProbe({"prefilter", (dir / "missing.exr").string(), "-o", out}),
+                     "missing.exr");
   std::ofstream(dir / "corrupt.exr") << "not an image";
-  expectOneErrorLine(runProbe({"prefilter", (dir / "corrupt.exr").string(), "-o", out}), "corrupt.exr");
-  expectOneErrorLine(runProbe({"prefilter", kSunset, "-o", out, "--ball-distance", "3"}), "are for mirror balls");
+  expectOneErrorLine(runProbe({"prefilter", (dir / "corrupt.exr").string(), "-o", out}),
+                     "corrupt.exr");
+  expectOneErrorLine(runProbe({"prefilter", kSunset, "-o", out, "--ball-distance", "3"}),
+                     "are for mirror balls");
   EXPECT_FALSE(fs::exists(out));
   for (const auto& entry : fs::directory_iterator(dir.path()))
     EXPECT_EQ(entry.path().extension(), ".exr") << "left behind: " << entry.path();

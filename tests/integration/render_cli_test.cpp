@@ -1,24 +1,24 @@
 // `probe render` (headless, EGL) and `probe preview` (a GLFW window under xvfb-run) end to end:
 // outputs, the values synthetic key presses change, and one clear line for bad input.
+#include <OpenColorIO/OpenColorIO.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <glm/vec3.hpp>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <thread>
-#include <nlohmann/json.hpp>
-#include <OpenColorIO/OpenColorIO.h>
 
 #include "probe/core/image_io.h"
-#include <glm/vec3.hpp>
+#include "probe/display/metering.h"
+#include "probe/display/tonemap.h"
+#include "probe/layout/convert.h"
 #include "probe/layout/cubemap.h"
 #include "probe/layout/probe_file.h"
-#include "probe/layout/convert.h"
-#include "probe/display/tonemap.h"
-#include "probe/display/metering.h"
 #include "support/paths.h"
 #include "support/run.h"
 #include "support/temp_dir.h"
@@ -69,10 +69,12 @@ struct PreviewRun {
   }
   // The sunset probe in a hidden 320 x 200 window for two frames after `script`, writing the
   // state file and screenshots here; `extra` adds options.
-  test::RunResult play(const std::string& script, const std::vector<std::string>& extra = {}) const {
-    std::vector<std::string> args = {"preview",      kSunset,        "--hidden", "--size",        "320x200",
-                                     "--frames",     "2",            "--state-file", state.string(), "--screenshot-dir",
-                                     shots.string(), "--script",     script};
+  test::RunResult play(const std::string& script,
+                       const std::vector<std::string>& extra = {}) const {
+    std::vector<std::string> args = {
+        "preview",      kSunset,    "--hidden",     "--size",       "320x200",
+        "--frames",     "2",        "--state-file", state.string(), "--screenshot-dir",
+        shots.string(), "--script", script};
     args.insert(args.end(), extra.begin(), extra.end());
     return runProbe(args, wrapper);
   }
@@ -80,7 +82,8 @@ struct PreviewRun {
 
 // `probe render` of the sunset probe to a 320 x 200 linear EXR named `name` in `dir`, with
 // `args` added; the image it wrote.
-Image renderSunsetExr(const test::TempDir& dir, const std::string& name, const std::vector<std::string>& args) {
+Image renderSunsetExr(const test::TempDir& dir, const std::string& name,
+                      const std::vector<std::string>& args) {
   const fs::path out = dir / (name + ".exr");
   std::vector<std::string> all = {"render", kSunset, "-o", out.string(), "--size", "320x200", "-q"};
   all.insert(all.end(), args.begin(), args.end());
@@ -93,7 +96,8 @@ Image renderSunsetExr(const test::TempDir& dir, const std::string& name, const s
 std::size_t differingSamples(const fs::path& x, const fs::path& y) {
   const CodeImage a = readCodeImage(x), b = readCodeImage(y);
   std::size_t n = 0;
-  for (std::size_t i = 0; i < std::min(a.sampleCount(), b.sampleCount()); ++i) n += a.code(i) != b.code(i);
+  for (std::size_t i = 0; i < std::min(a.sampleCount(), b.sampleCount()); ++i)
+    n += a.code(i) != b.code(i);
   return n;
 }
 
@@ -107,7 +111,8 @@ void expectOneErrorLine(const test::RunResult& r, const std::string& mustContain
 TEST(RenderCli, WritesATonemappedPngAndALinearExr) {
   test::TempDir dir;
   const fs::path png = dir / "view.png", exr = dir / "view.exr";
-  auto r = runProbe({"render", kSunset, "-o", png.string(), "--size", "320x180", "--material", "reflect"});
+  auto r = runProbe(
+      {"render", kSunset, "-o", png.string(), "--size", "320x180", "--material", "reflect"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_NE(r.out.find("320 x 180"), std::string::npos) << r.out;
   const Image shown = readImage(png);
@@ -133,15 +138,17 @@ TEST(RenderCli, TheSplitScreenAndEveryToneMapRender) {
   test::TempDir dir;
   for (const char* op : {"seed", "reinhard", "aces", "neutral", "linear", "false-colour"}) {
     const fs::path out = dir / (std::string(op) + ".png");
-    const auto r = runProbe({"render", kSunset, "-o", out.string(), "--size", "160x90", "--tonemap", op,
-                             "--split", "0.4", "--mesh", "torus", "--camera", "30,20,3.5", "--auto-exposure"});
+    const auto r =
+        runProbe({"render", kSunset, "-o", out.string(), "--size", "160x90", "--tonemap", op,
+                  "--split", "0.4", "--mesh", "torus", "--camera", "30,20,3.5", "--auto-exposure"});
     EXPECT_EQ(r.exitCode, 0) << op << ": " << r.err;
     EXPECT_TRUE(fs::exists(out)) << op;
   }
   const fs::path ocio = dir / "ocio.png";
-  const auto r = runProbe({"render", kSunset, "-o", ocio.string(), "--size", "160x90", "--tonemap", "ocio",
-                           "--ocio-config", std::string(PROBE_SOURCE_DIR) + "/samples/ocio/config.ocio",
-                           "--view", "Log"});
+  const auto r =
+      runProbe({"render", kSunset, "-o", ocio.string(), "--size", "160x90", "--tonemap", "ocio",
+                "--ocio-config", std::string(PROBE_SOURCE_DIR) + "/samples/ocio/config.ocio",
+                "--view", "Log"});
   EXPECT_EQ(r.exitCode, 0) << r.err;
   EXPECT_NE(r.out.find("sRGB / Log"), std::string::npos) << r.out;
 }
@@ -161,19 +168,21 @@ TEST(RenderCli, EveryToneMapAndTheSplitScreenWriteTheirCpuTwinsPixels) {
   writeImage(sky, latlong);
   // The metered exposure, made as the renderer's loader makes it.
   const LoadedProbe probe = loadProbe(sky);
-  const float m = display::meterEnvironment(cubemapMipChain(convertToCubemap(probe.environment(), probe.defaultFaceSize())));
+  const float m = display::meterEnvironment(
+      cubemapMipChain(convertToCubemap(probe.environment(), probe.defaultFaceSize())));
   auto photograph = [&](float v) {
     const float x = std::min(1.0f, v * std::exp2(m));
     return std::round(x * 255.0f) / 255.0f * std::exp2(-m);
   };
-  std::printf("metered %.4f stops; the photograph holds %.4f and %.5f\n", m, photograph(16), photograph(1.0f / 16));
-  EXPECT_LT(photograph(16), 8.0f);                 // clipped
-  EXPECT_NE(photograph(1.0f / 16), 1.0f / 16);     // quantised
+  std::printf("metered %.4f stops; the photograph holds %.4f and %.5f\n", m, photograph(16),
+              photograph(1.0f / 16));
+  EXPECT_LT(photograph(16), 8.0f);              // clipped
+  EXPECT_NE(photograph(1.0f / 16), 1.0f / 16);  // quantised
   for (const char* op : {"seed", "reinhard", "aces", "neutral", "linear", "false-colour"}) {
     const fs::path out = dir / (std::string(op) + ".png");
-    const auto r = runProbe({"render", sky, "-o", out.string(), "--size", "160x90", "--tonemap", op, "--split", "0.5",
-                             "--raw-exposure", "--exposure", "-2", "--bloom", "0", "--camera", "0,0,3", "--material",
-                             "reflect"});
+    const auto r = runProbe({"render", sky, "-o", out.string(), "--size", "160x90", "--tonemap", op,
+                             "--split", "0.5", "--raw-exposure", "--exposure", "-2", "--bloom", "0",
+                             "--camera", "0,0,3", "--material", "reflect"});
     ASSERT_EQ(r.exitCode, 0) << op << ": " << r.err;
     const CodeImage codes = readCodeImage(out);
     display::ToneMapParams params;
@@ -181,7 +190,8 @@ TEST(RenderCli, EveryToneMapAndTheSplitScreenWriteTheirCpuTwinsPixels) {
     const auto op_ = display::parseToneMap(op);
     ASSERT_TRUE(op_);
     auto expected = [&](float v) {
-      return std::lround(255.0f * display::displayEncode(display::applyToneMap(*op_, params, glm::vec3(v))).g);
+      return std::lround(
+          255.0f * display::displayEncode(display::applyToneMap(*op_, params, glm::vec3(v))).g);
     };
     struct Corner {
       int x, y;
@@ -189,11 +199,13 @@ TEST(RenderCli, EveryToneMapAndTheSplitScreenWriteTheirCpuTwinsPixels) {
       const char* what;
     };
     const int w = codes.width, h = codes.height;
-    for (const Corner& c : {Corner{2, 2, 16.0f, "HDR sky"}, Corner{2, h - 3, 1.0f / 16, "HDR ground"},
-                            Corner{w - 3, 2, photograph(16.0f), "LDR sky"},
-                            Corner{w - 3, h - 3, photograph(1.0f / 16), "LDR ground"}}) {
+    for (const Corner& c :
+         {Corner{2, 2, 16.0f, "HDR sky"}, Corner{2, h - 3, 1.0f / 16, "HDR ground"},
+          Corner{w - 3, 2, photograph(16.0f), "LDR sky"},
+          Corner{w - 3, h - 3, photograph(1.0f / 16), "LDR ground"}}) {
       const long got = codes.at(c.x, c.y, 1), want = expected(c.value);
-      EXPECT_LE(std::abs(got - want), 1) << op << " " << c.what << ": code " << got << ", want " << want;
+      EXPECT_LE(std::abs(got - want), 1)
+          << op << " " << c.what << ": code " << got << ", want " << want;
     }
     // The two sides differ where the photograph clipped (the sky), unless the curve clips both.
     if (expected(16.0f) != expected(photograph(16.0f))) {
@@ -217,9 +229,13 @@ TEST(RenderCli, OcioViewsWriteWhatOpenColorIOsCpuProcessorGives) {
   auto cfg = OCIO::Config::CreateFromFile(config.c_str());
   for (const char* view : {"Standard", "Log"}) {
     const fs::path out = dir / (std::string(view) + ".png");
-    const auto r = runProbe({"render", sky, "-o", out.string(), "--size", "96x64", "--tonemap", "ocio", "--ocio-config",
-                             config, "--view", view, "--raw-exposure", "--exposure", "-1", "--bloom", "0", "--camera",
-                             "0,0,3", "--material", "reflect"});
+    const auto r = runProbe({"render",         sky,          "-o",
+                             out.string(),     "--size",     "96x64",
+                             "--tonemap",      "ocio",       "--ocio-config",
+                             config,           "--view",     view,
+                             "--raw-exposure", "--exposure", "-1",
+                             "--bloom",        "0",          "--camera",
+                             "0,0,3",          "--material", "reflect"});
     ASSERT_EQ(r.exitCode, 0) << view << ": " << r.err;
     auto transform = OCIO::DisplayViewTransform::Create();
     transform->setSrc(OCIO::ROLE_SCENE_LINEAR);
@@ -234,7 +250,8 @@ TEST(RenderCli, OcioViewsWriteWhatOpenColorIOsCpuProcessorGives) {
     const CodeImage codes = readCodeImage(out);
     for (auto [y, v] : {std::pair{2, 3.0f}, std::pair{codes.height - 3, 0.05f}}) {
       const long got = codes.at(2, y, 1), want = expected(v);
-      EXPECT_LE(std::abs(got - want), 1) << view << " value " << v << ": code " << got << ", want " << want;
+      EXPECT_LE(std::abs(got - want), 1)
+          << view << " value " << v << ": code " << got << ", want " << want;
     }
   }
 }
@@ -255,11 +272,15 @@ TEST(RenderCli, EightBitProbeIsDecodedToLinear) {
   const double srgb128 = std::pow((128 / 255.0 + 0.055) / 1.055, 2.4);
   const std::vector<Case> cases = {
       {{}, srgb128, "  input      8-bit codes decoded as sRGB (the default for integer files"},
-      {{"--input-transfer", "linear"}, 128 / 255.0, "  input      8-bit codes decoded as linear (given)"},
+      {{"--input-transfer", "linear"},
+       128 / 255.0,
+       "  input      8-bit codes decoded as linear (given)"},
   };
   for (const Case& c : cases) {
-    std::vector<std::string> args = {"render", (dir / "grey.png").string(), "-o", (dir / "view.exr").string(),
-                                     "--size", "64x36", "--bloom", "0"};
+    std::vector<std::string> args = {"render",  (dir / "grey.png").string(),
+                                     "-o",      (dir / "view.exr").string(),
+                                     "--size",  "64x36",
+                                     "--bloom", "0"};
     args.insert(args.end(), c.extra.begin(), c.extra.end());
     const auto r = runProbe(args);
     ASSERT_EQ(r.exitCode, 0) << r.err;
@@ -267,8 +288,8 @@ TEST(RenderCli, EightBitProbeIsDecodedToLinear) {
     const Image hdr = readImage(dir / "view.exr");
     EXPECT_NEAR(hdr.at(0, 0, 1), c.want, 1e-3 * c.want) << r.out;
   }
-  const auto r = runProbe({"render", (dir / "grey.png").string(), "-o", (dir / "bad.exr").string(), "--input-transfer",
-                           "gamma:0"});
+  const auto r = runProbe({"render", (dir / "grey.png").string(), "-o", (dir / "bad.exr").string(),
+                           "--input-transfer", "gamma:0"});
   expectOneErrorLine(r, "--input-transfer 'gamma:0': the gamma must be from 0.1 to 10");
   EXPECT_FALSE(fs::exists(dir / "bad.exr"));
 }
@@ -279,12 +300,14 @@ TEST(RenderCli, AMirrorBallIsReadWithItsCameraModel) {
   // read orthographically (--ball-distance 0), directions near the rim are degrees off.
   test::TempDir dir;
   const std::string ball = (dir / "ball.exr").string();
-  ASSERT_EQ(runProbe({"convert", kSunset, "--to", "mirrorball", "--ball-distance", "3", "--size", "512", "-o", ball})
+  ASSERT_EQ(runProbe({"convert", kSunset, "--to", "mirrorball", "--ball-distance", "3", "--size",
+                      "512", "-o", ball})
                 .exitCode,
             0);
   auto render = [&](const std::string& probe, std::vector<std::string> extra, std::string* report) {
     const std::string out = (dir / "view.exr").string();
-    std::vector<std::string> args = {"render", probe, "-o", out, "--size", "160x90", "--bloom", "0",
+    std::vector<std::string> args = {"render",   probe,     "-o",          out,
+                                     "--size",   "160x90",  "--bloom",     "0",
                                      "--camera", "30,10,3", "--face-size", "128"};
     args.insert(args.end(), extra.begin(), extra.end());
     const auto r = runProbe(args);
@@ -305,16 +328,22 @@ TEST(RenderCli, AMirrorBallIsReadWithItsCameraModel) {
   const Image truth = render(kSunset, {}, nullptr);
   const Image perspective = render(ball, {}, &asRead);
   const Image orthographic = render(ball, {"--ball-distance", "0"}, &flat);
-  EXPECT_NE(asRead.find("mirror ball: perspective, camera at 3.0 ball diameters (the file's probe:ballDistance)"),
-            std::string::npos) << asRead;
+  EXPECT_NE(
+      asRead.find(
+          "mirror ball: perspective, camera at 3.0 ball diameters (the file's probe:ballDistance)"),
+      std::string::npos)
+      << asRead;
   EXPECT_NE(flat.find("mirror ball: orthographic (--ball-distance 0)"), std::string::npos) << flat;
   const double ep = rms(perspective, truth), eo = rms(orthographic, truth);
-  std::printf("relative RMS against the sunset's own render: %.4f read as a perspective ball, %.4f orthographic\n",
-              ep, eo);
+  std::printf(
+      "relative RMS against the sunset's own render: %.4f read as a perspective ball, %.4f "
+      "orthographic\n",
+      ep, eo);
   // The ball holds the sunset at its resolution (512 px), the rest is resampling: a few percent.
   EXPECT_LT(ep, 0.05);
   EXPECT_GT(eo, 2 * ep);
-  const auto r = runProbe({"render", kSunset, "-o", (dir / "x.exr").string(), "--ball-distance", "3"});
+  const auto r =
+      runProbe({"render", kSunset, "-o", (dir / "x.exr").string(), "--ball-distance", "3"});
   expectOneErrorLine(r, "are for mirror balls");
 }
 
@@ -329,7 +358,8 @@ TEST(RenderCli, PbrAndChromeGreyAreLitByThePrefilteredProbe) {
   writeImage(sky, uniform);
   auto render = [&](std::vector<std::string> extra, std::string* report) {
     const std::string out = (dir / "view.exr").string();
-    std::vector<std::string> args = {"render", sky, "-o", out, "--size", "192x96", "--bloom", "0", "--camera", "0,0,3"};
+    std::vector<std::string> args = {"render", sky,       "-o", out,        "--size",
+                                     "192x96", "--bloom", "0",  "--camera", "0,0,3"};
     args.insert(args.end(), extra.begin(), extra.end());
     const auto r = runProbe(args);
     EXPECT_EQ(r.exitCode, 0) << r.err;
@@ -337,11 +367,14 @@ TEST(RenderCli, PbrAndChromeGreyAreLitByThePrefilteredProbe) {
     return readImage(out);
   };
   std::string report;
-  const Image furnace = render({"--material", "pbr", "--roughness", "0.6", "--metallic", "1", "--color", "1,1,1"}, &report);
-  EXPECT_NE(report.find("lighting   GGX chain of 2 levels from 16-texel faces"), std::string::npos) << report;
+  const Image furnace = render(
+      {"--material", "pbr", "--roughness", "0.6", "--metallic", "1", "--color", "1,1,1"}, &report);
+  EXPECT_NE(report.find("lighting   GGX chain of 2 levels from 16-texel faces"), std::string::npos)
+      << report;
   double worst = 0;
   for (std::size_t i = 0; i < furnace.pixels.size(); ++i)
-    if (furnace.channels < 4 || i % 4 != 3) worst = std::max(worst, std::abs(double(furnace.pixels[i]) - 2.0));
+    if (furnace.channels < 4 || i % 4 != 3)
+      worst = std::max(worst, std::abs(double(furnace.pixels[i]) - 2.0));
   std::printf("white furnace: worst |value - 2| %.5f\n", worst);
   EXPECT_LT(worst, 2 * 3.0 / 1024);  // half-float rounding of values near 2
 
@@ -353,7 +386,8 @@ TEST(RenderCli, PbrAndChromeGreyAreLitByThePrefilteredProbe) {
     if (std::abs(v - 1.2f) < 0.02f && chromeAt < 0) chromeAt = x;
     if (std::abs(v - 0.36f) < 0.004f && greyAt < 0) greyAt = x;
   }
-  std::printf("chrome ball from x %d, grey ball from x %d (of %d)\n", chromeAt, greyAt, balls.width);
+  std::printf("chrome ball from x %d, grey ball from x %d (of %d)\n", chromeAt, greyAt,
+              balls.width);
   EXPECT_GE(chromeAt, 0);
   EXPECT_GT(greyAt, chromeAt);
   EXPECT_GT(greyAt, balls.width / 2);
@@ -369,38 +403,54 @@ TEST(RenderCli, BadInputGetsOneLineAndNoOutput) {
   const fs::path badGlb = dir / "bad.glb";
   std::ofstream(badGlb) << "glTF\x02garbage";
 
-  expectOneErrorLine(runProbe({"render", (dir / "missing.exr").string(), "-o", out.string()}), "missing.exr");
+  expectOneErrorLine(runProbe({"render", (dir / "missing.exr").string(), "-o", out.string()}),
+                     "missing.exr");
   expectOneErrorLine(runProbe({"render", corrupt.string(), "-o", out.string()}), "corrupt.exr");
-  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--mesh", (dir / "none.obj").string()}),
-                     "none.obj");
-  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--mesh", badMesh.string()}), "bad.obj");
-  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--mesh", badGlb.string()}), "bad.glb");
-  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--tonemap", "filmic"}), "aces");
-  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--material", "gold"}), "chrome-grey");
-  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--material", "pbr", "--roughness", "1.5"}),
-                     "--roughness");
-  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--streak-count", "1"}), "--streak-count");
-  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--streaks", "-1"}), "--streaks");
-  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--flare-ghosts", "9"}), "--flare-ghosts");
-  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--flare-halo", "2"}), "--flare-halo");
-  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--aperture", "0.2"}), "--aperture");
-  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--aperture", "2", "--focus", "-1"}), "--focus");
+  expectOneErrorLine(
+      runProbe({"render", kSunset, "-o", out.string(), "--mesh", (dir / "none.obj").string()}),
+      "none.obj");
+  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--mesh", badMesh.string()}),
+                     "bad.obj");
+  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--mesh", badGlb.string()}),
+                     "bad.glb");
+  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--tonemap", "filmic"}),
+                     "aces");
+  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--material", "gold"}),
+                     "chrome-grey");
+  expectOneErrorLine(
+      runProbe({"render", kSunset, "-o", out.string(), "--material", "pbr", "--roughness", "1.5"}),
+      "--roughness");
+  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--streak-count", "1"}),
+                     "--streak-count");
+  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--streaks", "-1"}),
+                     "--streaks");
+  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--flare-ghosts", "9"}),
+                     "--flare-ghosts");
+  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--flare-halo", "2"}),
+                     "--flare-halo");
+  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--aperture", "0.2"}),
+                     "--aperture");
+  expectOneErrorLine(
+      runProbe({"render", kSunset, "-o", out.string(), "--aperture", "2", "--focus", "-1"}),
+      "--focus");
   expectOneErrorLine(runProbe({"render", kSunset, "-o", (dir / "out.bmp").string()}), "out.bmp");
   expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--size", "0x5"}), "--size");
-  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--tonemap", "ocio", "--ocio-config",
-                               (dir / "none.ocio").string()}),
+  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--tonemap", "ocio",
+                               "--ocio-config", (dir / "none.ocio").string()}),
                      "none.ocio");
   // The read limits every reading command takes (issue 27): a probe over them is refused by name.
-  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--max-pixels", "1000"}), "sunset.exr");
-  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--max-memory", "1K"}), "sunset.exr");
+  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--max-pixels", "1000"}),
+                     "sunset.exr");
+  expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--max-memory", "1K"}),
+                     "sunset.exr");
   expectOneErrorLine(runProbe({"render", kSunset, "-o", out.string(), "--from", "globe"}),
                      "latlong, angular, mirrorball, vcross, hcross, cube, hstrip, faces or ktx2");
   EXPECT_FALSE(fs::exists(out));
   // And preview: the only probe refused, the window closes with that one line.
   std::vector<std::string> bounded = {"timeout", "60"};
   for (const std::string& a : xvfb(dir)) bounded.push_back(a);
-  expectOneErrorLine(runProbe({"preview", kSunset, "--hidden", "--size", "160x100", "--frames", "2", "--max-pixels",
-                               "1000"},
+  expectOneErrorLine(runProbe({"preview", kSunset, "--hidden", "--size", "160x100", "--frames", "2",
+                               "--max-pixels", "1000"},
                               bounded),
                      "sunset.exr");
 }
@@ -409,17 +459,17 @@ TEST(PreviewCli, SyntheticKeyPressesChangeTheValues) {
   test::TempDir dir;
   const fs::path state = dir / "state.json";
   const std::string studio = std::string(PROBE_SOURCE_DIR) + "/samples/probes/studio.exr";
-  const auto r = runProbe({"preview", kSunset, studio, "--hidden", "--size", "320x200", "--frames", "3",
-                           "--state-file", state.string(), "--screenshot-dir", dir.path().string(),
-                           "--script",
-                           "E, E, Ctrl+E, H, M, C, R, Ctrl+R, Ctrl+R, A, B, S, P, 1, Ctrl+2, 5, Ctrl+7, "
-                           "O, T, D, Right, F3, X, F1, drag:left:100:-20, scroll:2, F12"},
-                          xvfb(dir));
+  const auto r =
+      runProbe({"preview", kSunset, studio, "--hidden", "--size", "320x200", "--frames", "3",
+                "--state-file", state.string(), "--screenshot-dir", dir.path().string(), "--script",
+                "E, E, Ctrl+E, H, M, C, R, Ctrl+R, Ctrl+R, A, B, S, P, 1, Ctrl+2, 5, Ctrl+7, "
+                "O, T, D, Right, F3, X, F1, drag:left:100:-20, scroll:2, F12"},
+               xvfb(dir));
   ASSERT_EQ(r.exitCode, 0) << r.err;
   std::ifstream in(state);
   const nlohmann::json s = nlohmann::json::parse(in);
   EXPECT_DOUBLE_EQ(s["exposure"].get<double>(), 0.25) << s.dump();  // +0.25 +0.25 -0.25
-  EXPECT_EQ(s["material"], "dispersion");  // fresnel -> dispersion
+  EXPECT_EQ(s["material"], "dispersion");                           // fresnel -> dispersion
   EXPECT_EQ(s["mesh"], 1);
   EXPECT_EQ(s["probe"], 1);
   EXPECT_NEAR(s["reflect"].get<double>(), 0.90, 1e-6);  // 1 (clamped at 1), -0.05, -0.05
@@ -457,16 +507,16 @@ TEST(PreviewCli, PbrKeysStepRoughnessAndMetallicAndTheLightingIsMadeForIt) {
   // as reflect), so the keys act on the lit material and F12 saves it.
   test::TempDir dir;
   const fs::path state = dir / "state.json";
-  const auto r = runProbe({"preview", kSunset, "--hidden", "--size", "160x100", "--frames", "2", "--material", "pbr",
-                           "--state-file", state.string(), "--screenshot-dir", dir.path().string(), "--script",
-                           "G, Ctrl+G, Ctrl+G, Ctrl+J, F12"},
+  const auto r = runProbe({"preview", kSunset, "--hidden", "--size", "160x100", "--frames", "2",
+                           "--material", "pbr", "--state-file", state.string(), "--screenshot-dir",
+                           dir.path().string(), "--script", "G, Ctrl+G, Ctrl+G, Ctrl+J, F12"},
                           xvfb(dir));
   ASSERT_EQ(r.exitCode, 0) << r.err;
   std::ifstream in(state);
   const nlohmann::json s = nlohmann::json::parse(in);
   EXPECT_EQ(s["material"], "pbr");
   EXPECT_NEAR(s["roughness"].get<double>(), 0.25, 1e-6) << s.dump();  // 0.3 + 0.05 - 0.05 - 0.05
-  EXPECT_NEAR(s["metallic"].get<double>(), 0.9, 1e-6);                 // 1 - 0.1
+  EXPECT_NEAR(s["metallic"].get<double>(), 0.9, 1e-6);                // 1 - 0.1
   int exrs = 0;
   for (const auto& e : fs::directory_iterator(dir.path()))
     if (e.path().extension() == ".exr") ++exrs;
@@ -480,36 +530,39 @@ TEST(PreviewCli, TheRestOfTheKeyTableGoesThroughTheCallbacksAndChangesThePixels)
   test::TempDir dir;
   const fs::path state = dir / "state.json";
   const std::string config = std::string(PROBE_SOURCE_DIR) + "/samples/ocio/config.ocio";
-  auto r = runProbe({"preview", kSunset, "--hidden", "--size", "640x400", "--frames", "2", "--state-file",
-                     state.string(), "--ocio-config", config, "--script",
+  auto r = runProbe({"preview", kSunset, "--hidden", "--size", "640x400", "--frames", "2",
+                     "--state-file", state.string(), "--ocio-config", config, "--script",
                      "D, D, K, Left, Left, F10, Shift+E, drag:right:0:60, F7"},
                     xvfb(dir));
   ASSERT_EQ(r.exitCode, 0) << r.err;
   {
     std::ifstream in(state);
     const nlohmann::json s = nlohmann::json::parse(in);
-    EXPECT_EQ(s["bloom"], false) << s.dump();                             // K
-    EXPECT_EQ(s["split"], true);                                          // D, D, then Left turns it on
-    EXPECT_NEAR(s["split_position"].get<double>(), 0.46, 1e-6);           // Left, Left
-    EXPECT_EQ(s["overlay"], false);                                       // F10
-    EXPECT_NEAR(s["exposure"].get<double>(), -0.25, 1e-6);                // Shift+E steps back
-    EXPECT_NEAR(s["camera"][2].get<double>(), 3.0 * std::exp(60 * 0.005), 1e-3);  // right drag zooms out
-    EXPECT_EQ(s["ocio"], true);                                           // F7
+    EXPECT_EQ(s["bloom"], false) << s.dump();                    // K
+    EXPECT_EQ(s["split"], true);                                 // D, D, then Left turns it on
+    EXPECT_NEAR(s["split_position"].get<double>(), 0.46, 1e-6);  // Left, Left
+    EXPECT_EQ(s["overlay"], false);                              // F10
+    EXPECT_NEAR(s["exposure"].get<double>(), -0.25, 1e-6);       // Shift+E steps back
+    EXPECT_NEAR(s["camera"][2].get<double>(), 3.0 * std::exp(60 * 0.005),
+                1e-3);           // right drag zooms out
+    EXPECT_EQ(s["ocio"], true);  // F7
   }
   // Q and Esc quit at once, though --frames asks for a million frames (a window that does not quit
   // is stopped after 30 s, exit code 124).
   std::vector<std::string> bounded = {"timeout", "30"};
   for (const std::string& a : xvfb(dir)) bounded.push_back(a);
   for (const char* key : {"Q", "Esc"}) {
-    r = runProbe({"preview", kSunset, "--hidden", "--size", "160x100", "--frames", "1000000", "--script", key},
+    r = runProbe({"preview", kSunset, "--hidden", "--size", "160x100", "--frames", "1000000",
+                  "--script", key},
                  bounded);
     EXPECT_EQ(r.exitCode, 0) << key << ": " << r.err;
   }
   // Then the pixels: a screenshot after each tone map key (F2-F6), after D (split) and after E.
   const fs::path shots = dir / "shots";
   fs::create_directories(shots);
-  r = runProbe({"preview", kSunset, "--hidden", "--size", "320x200", "--frames", "2", "--screenshot-dir",
-                shots.string(), "--script", "F10, F2, F12, F3, F12, F4, F12, F5, F12, F6, F12, D, F12, E, F12"},
+  r = runProbe({"preview", kSunset, "--hidden", "--size", "320x200", "--frames", "2",
+                "--screenshot-dir", shots.string(), "--script",
+                "F10, F2, F12, F3, F12, F4, F12, F5, F12, F6, F12, D, F12, E, F12"},
                xvfb(dir));
   ASSERT_EQ(r.exitCode, 0) << r.err;
   const auto pngs = screenshots(shots);
@@ -521,8 +574,10 @@ TEST(PreviewCli, TheRestOfTheKeyTableGoesThroughTheCallbacksAndChangesThePixels)
     const CodeImage shot = readCodeImage(path);
     if (previous) {
       std::size_t differ = 0;
-      for (std::size_t i = 0; i < shot.sampleCount(); ++i) differ += shot.code(i) != previous->code(i);
-      EXPECT_GT(differ, shot.sampleCount() / 20) << what[step] << " changed too little of the picture";
+      for (std::size_t i = 0; i < shot.sampleCount(); ++i)
+        differ += shot.code(i) != previous->code(i);
+      EXPECT_GT(differ, shot.sampleCount() / 20)
+          << what[step] << " changed too little of the picture";
     }
     previous = shot;
     ++step;
@@ -552,7 +607,8 @@ TEST(RenderCli, StreaksAndLensFlareAreOffByDefaultAndAddLightWhereTheSunIs) {
       if (with.pixels[i] > plain.pixels[i] * 1.001f + 1e-6f) ++brighter;
       if (with.pixels[i] < plain.pixels[i] * 0.999f - 1e-6f) ++darker;
     }
-    std::printf("%s: %zu of %zu values brighter, %zu darker\n", name.c_str(), brighter, plain.pixels.size(), darker);
+    std::printf("%s: %zu of %zu values brighter, %zu darker\n", name.c_str(), brighter,
+                plain.pixels.size(), darker);
     EXPECT_GT(brighter, plain.pixels.size() / 50) << name;
     EXPECT_EQ(darker, 0u) << name;
   }
@@ -573,11 +629,15 @@ TEST(RenderCli, DepthOfFieldIsOffByDefaultAndBlursWhatIsOutOfFocus) {
   for (int y = 0; y < plain.height; ++y)
     for (int x = 0; x < plain.width; ++x)
       for (int c = 0; c < 3; ++c) {
-        const double d = std::abs(blurred.at(x, y, c) - plain.at(x, y, c)) / std::max(1e-3f, plain.at(x, y, c));
+        const double d =
+            std::abs(blurred.at(x, y, c) - plain.at(x, y, c)) / std::max(1e-3f, plain.at(x, y, c));
         if (std::hypot(x - 160.0, y - 100.0) < 8) middle = std::max(middle, d);
         if (x < 40 && y < 40) corner = std::max(corner, d);
       }
-  std::printf("depth of field: the sphere's middle changed by at most %.2g, the sky's corner by up to %.2g\n", middle, corner);
+  std::printf(
+      "depth of field: the sphere's middle changed by at most %.2g, the sky's corner by up to "
+      "%.2g\n",
+      middle, corner);
   EXPECT_LE(middle, 2e-3);
   EXPECT_GT(corner, 0.02);
 }
@@ -603,7 +663,8 @@ TEST(PreviewCli, DepthOfFieldKeysAndClickToFocusGoThroughTheCallbacks) {
   ASSERT_EQ(r.exitCode, 0) << r.err;
   const auto pngs = screenshots(run.shots);
   ASSERT_EQ(pngs.size(), 2u);
-  const std::size_t changed = differingSamples(pngs[0], pngs[1]), samples = readCodeImage(pngs[0]).sampleCount();
+  const std::size_t changed = differingSamples(pngs[0], pngs[1]),
+                    samples = readCodeImage(pngs[0]).sampleCount();
   std::printf("V changed %zu of %zu samples\n", changed, samples);
   EXPECT_GT(changed, samples / 10);
 }
@@ -613,19 +674,21 @@ TEST(PreviewCli, StreakAndFlareKeysGoThroughTheCallbacksAndChangeThePixels) {
   auto r = run.play("U, U, Ctrl+U, Y, N, Ctrl+N, Ctrl+N, I, I, 8, Ctrl+8, Ctrl+8, 9");
   ASSERT_EQ(r.exitCode, 0) << r.err;
   const nlohmann::json s = run.stateJson();
-  EXPECT_NEAR(s["streaks"]["intensity"].get<double>(), 0.05, 1e-6) << s.dump();  // off -> 0.05 -> 0.0625 -> 0.05
-  EXPECT_EQ(s["streaks"]["count"], 5);                                            // 4 + 1
-  EXPECT_NEAR(s["streaks"]["angle"].get<double>(), 30.0, 1e-4);                   // 45 + 15 - 15 - 15
-  EXPECT_NEAR(s["flare"]["intensity"].get<double>(), 0.0625, 1e-6);               // off -> 0.05 -> 0.0625
-  EXPECT_EQ(s["flare"]["ghosts"], 3);                                             // 4 + 1 - 1 - 1
-  EXPECT_NEAR(s["flare"]["halo"].get<double>(), 0.5, 1e-6);                       // 0.45 + 0.05
+  EXPECT_NEAR(s["streaks"]["intensity"].get<double>(), 0.05, 1e-6)
+      << s.dump();                                               // off -> 0.05 -> 0.0625 -> 0.05
+  EXPECT_EQ(s["streaks"]["count"], 5);                           // 4 + 1
+  EXPECT_NEAR(s["streaks"]["angle"].get<double>(), 30.0, 1e-4);  // 45 + 15 - 15 - 15
+  EXPECT_NEAR(s["flare"]["intensity"].get<double>(), 0.0625, 1e-6);  // off -> 0.05 -> 0.0625
+  EXPECT_EQ(s["flare"]["ghosts"], 3);                                // 4 + 1 - 1 - 1
+  EXPECT_NEAR(s["flare"]["halo"].get<double>(), 0.5, 1e-6);          // 0.45 + 0.05
   // Pixels: a screenshot before, with streaks (U six times: 0.19), then with the flare too.
   r = run.play("F10, F12, U, U, U, U, U, U, F12, I, I, I, I, I, I, F12");
   ASSERT_EQ(r.exitCode, 0) << r.err;
   const auto pngs = screenshots(run.shots);
   ASSERT_EQ(pngs.size(), 3u);
   const std::size_t samples = readCodeImage(pngs[0]).sampleCount();
-  const std::size_t streaks = differingSamples(pngs[0], pngs[1]), flare = differingSamples(pngs[1], pngs[2]);
+  const std::size_t streaks = differingSamples(pngs[0], pngs[1]),
+                    flare = differingSamples(pngs[1], pngs[2]);
   std::printf("streaks changed %zu of %zu samples, the flare %zu more\n", streaks, samples, flare);
   EXPECT_GT(streaks, samples / 50);
   EXPECT_GT(flare, samples / 50);
@@ -643,9 +706,9 @@ TEST(PreviewCli, ACorruptSecondProbeIsReportedWhileTheFirstKeepsRendering) {
   const fs::path state = dir / "state.json";
   std::vector<std::string> bounded = {"timeout", "60"};
   for (const std::string& a : xvfb(dir)) bounded.push_back(a);
-  const auto r = runProbe({"preview", kSunset, corrupt.string(), "--hidden", "--size", "160x100", "--frames", "2",
-                           "--screenshot-dir", shots.string(), "--state-file", state.string(), "--script",
-                           "F10, F12, C, F12"},
+  const auto r = runProbe({"preview", kSunset, corrupt.string(), "--hidden", "--size", "160x100",
+                           "--frames", "2", "--screenshot-dir", shots.string(), "--state-file",
+                           state.string(), "--script", "F10, F12, C, F12"},
                           bounded);
   EXPECT_EQ(r.exitCode, 1) << r.err;
   const auto lines = r.errLines();
@@ -667,10 +730,12 @@ TEST(PreviewCli, DroppedProbesAndMeshesLoadAndShowThroughTheDropCallback) {
   std::ofstream(corrupt) << "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 99999 +X 99999\nxx";
   const std::string city = (test::sharedData() / "probes/latlong/city.exr").string();
   const std::string bunny = (test::sharedData() / "meshes/bunny.obj").string();
-  const auto r = runProbe({"preview", kSunset, "--hidden", "--size", "160x100", "--frames", "2", "--screenshot-dir",
-                           run.shots.string(), "--state-file", run.state.string(), "--script",
-                           "F10, F12, drop:" + city + ", F12, drop:" + bunny + ", F12, drop:" + corrupt.string() + ", F12"},
-                          run.wrapper);
+  const auto r = runProbe(
+      {"preview", kSunset, "--hidden", "--size", "160x100", "--frames", "2", "--screenshot-dir",
+       run.shots.string(), "--state-file", run.state.string(), "--script",
+       "F10, F12, drop:" + city + ", F12, drop:" + bunny + ", F12, drop:" + corrupt.string() +
+           ", F12"},
+      run.wrapper);
   EXPECT_EQ(r.exitCode, 1) << r.err;  // the corrupt file
   const auto lines = r.errLines();
   ASSERT_EQ(lines.size(), 1u) << r.err;
@@ -684,7 +749,8 @@ TEST(PreviewCli, DroppedProbesAndMeshesLoadAndShowThroughTheDropCallback) {
   ASSERT_EQ(pngs.size(), 4u);
   EXPECT_GT(differingSamples(pngs[0], pngs[1]), 1000u) << "the dropped probe is shown";
   EXPECT_GT(differingSamples(pngs[1], pngs[2]), 300u) << "the dropped mesh is shown";
-  EXPECT_EQ(differingSamples(pngs[2], pngs[3]), 0u) << "after the corrupt drop, the last good probe stays";
+  EXPECT_EQ(differingSamples(pngs[2], pngs[3]), 0u)
+      << "after the corrupt drop, the last good probe stays";
 }
 
 TEST(PreviewCli, WatchReloadsTheProbeWhenItsFileChanges) {
@@ -696,12 +762,13 @@ TEST(PreviewCli, WatchReloadsTheProbeWhenItsFileChanges) {
   fs::copy_file(kSunset, sky);
   test::RunResult r;
   std::thread viewer([&] {
-    r = runProbe({"preview", sky.string(), "--watch", "--hidden", "--size", "160x100", "--frames", "2",
-                  "--screenshot-dir", run.shots.string(), "--state-file", run.state.string(), "--script",
-                  "F10, F12, wait-reload, F12"},
+    r = runProbe({"preview", sky.string(), "--watch", "--hidden", "--size", "160x100", "--frames",
+                  "2", "--screenshot-dir", run.shots.string(), "--state-file", run.state.string(),
+                  "--script", "F10, F12, wait-reload, F12"},
                  run.wrapper);
   });
-  for (int i = 0; i < 1200 && screenshots(run.shots).empty(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  for (int i = 0; i < 1200 && screenshots(run.shots).empty(); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
   const bool shown = !screenshots(run.shots).empty();
   fs::copy_file(test::sharedData() / "probes/latlong/city.exr", run.dir / "sky.tmp.exr");
   fs::rename(run.dir / "sky.tmp.exr", sky);
@@ -724,10 +791,11 @@ TEST(PreviewCli, TheValueUnderTheCursorIsTheHdrBuffersAndItsViewRay) {
   // field of view, looking down -Z): where the probe's sky seen there comes from.
   PreviewRun run;
   const int width = 160, height = 100, px = 150, py = 12;
-  const auto r = runProbe({"preview", kSunset, "--hidden", "--size", "160x100", "--frames", "2", "--screenshot-dir",
-                           run.shots.string(), "--state-file", run.state.string(), "--script",
-                           "F10, move:" + std::to_string(px) + ":" + std::to_string(py) + ", F12"},
-                          run.wrapper);
+  const auto r =
+      runProbe({"preview", kSunset, "--hidden", "--size", "160x100", "--frames", "2",
+                "--screenshot-dir", run.shots.string(), "--state-file", run.state.string(),
+                "--script", "F10, move:" + std::to_string(px) + ":" + std::to_string(py) + ", F12"},
+               run.wrapper);
   ASSERT_EQ(r.exitCode, 0) << r.err;
   const auto cursor = run.stateJson()["cursor"];
   ASSERT_TRUE(cursor["valid"].get<bool>()) << cursor.dump();
@@ -739,23 +807,28 @@ TEST(PreviewCli, TheValueUnderTheCursorIsTheHdrBuffersAndItsViewRay) {
   ASSERT_EQ(buffer.width, width);
   for (int c = 0; c < 3; ++c)
     EXPECT_FLOAT_EQ(cursor["rgb"][c].get<float>(), buffer.at(px, py, c)) << "channel " << c;
-  const float l = 0.2126f * buffer.at(px, py, 0) + 0.7152f * buffer.at(px, py, 1) + 0.0722f * buffer.at(px, py, 2);
+  const float l = 0.2126f * buffer.at(px, py, 0) + 0.7152f * buffer.at(px, py, 1) +
+                  0.0722f * buffer.at(px, py, 2);
   EXPECT_NEAR(cursor["luminance"].get<float>(), l, 1e-5f * std::max(1.0f, l));
-  const double t = std::tan(22.5 * 3.14159265358979 / 180), aspect = static_cast<double>(width) / height;
-  const double cx = ((px + 0.5) / width * 2 - 1) * t * aspect, cy = (1 - (py + 0.5) / height * 2) * t;
+  const double t = std::tan(22.5 * 3.14159265358979 / 180),
+               aspect = static_cast<double>(width) / height;
+  const double cx = ((px + 0.5) / width * 2 - 1) * t * aspect,
+               cy = (1 - (py + 0.5) / height * 2) * t;
   const double n = std::sqrt(cx * cx + cy * cy + 1);
   const double expected[3] = {cx / n, cy / n, -1 / n};
   for (int c = 0; c < 3; ++c)
-    EXPECT_NEAR(cursor["direction"][c].get<double>(), expected[c], 1e-4) << "direction component " << c;
+    EXPECT_NEAR(cursor["direction"][c].get<double>(), expected[c], 1e-4)
+        << "direction component " << c;
 }
 
 TEST(PreviewCli, LShowsTheHistogramInTheOverlay) {
   // L through the key callback: the state says so and the overlay's pixels change (the overlay is
   // on: the histogram is drawn into it).
   PreviewRun run;
-  const auto r = runProbe({"preview", kSunset, "--hidden", "--size", "640x480", "--frames", "2", "--screenshot-dir",
-                           run.shots.string(), "--state-file", run.state.string(), "--script", "F12, L, F12, L, F12"},
-                          run.wrapper);
+  const auto r = runProbe(
+      {"preview", kSunset, "--hidden", "--size", "640x480", "--frames", "2", "--screenshot-dir",
+       run.shots.string(), "--state-file", run.state.string(), "--script", "F12, L, F12, L, F12"},
+      run.wrapper);
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_EQ(run.stateJson()["histogram"], false) << "L twice: off again";
   const auto pngs = screenshots(run.shots);
@@ -767,18 +840,25 @@ TEST(PreviewCli, LShowsTheHistogramInTheOverlay) {
 
 TEST(PreviewCli, BadInputGetsOneLine) {
   test::TempDir dir;
-  expectOneErrorLine(runProbe({"preview", (dir / "missing.exr").string(), "--hidden", "--frames", "1"}), "missing.exr");
+  expectOneErrorLine(
+      runProbe({"preview", (dir / "missing.exr").string(), "--hidden", "--frames", "1"}),
+      "missing.exr");
   const fs::path corrupt = dir / "corrupt.hdr";
   std::ofstream(corrupt) << "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 99999 +X 99999\nxx";
-  expectOneErrorLine(runProbe({"preview", corrupt.string(), "--hidden", "--frames", "1"}, xvfb(dir)), "corrupt.hdr");
+  expectOneErrorLine(
+      runProbe({"preview", corrupt.string(), "--hidden", "--frames", "1"}, xvfb(dir)),
+      "corrupt.hdr");
   const fs::path badMesh = dir / "bad.obj";
   std::ofstream(badMesh) << "garbage\n";
-  expectOneErrorLine(runProbe({"preview", kSunset, "--mesh", badMesh.string(), "--hidden", "--frames", "1"}, xvfb(dir)),
-                     "bad.obj");
+  expectOneErrorLine(
+      runProbe({"preview", kSunset, "--mesh", badMesh.string(), "--hidden", "--frames", "1"},
+               xvfb(dir)),
+      "bad.obj");
   expectOneErrorLine(runProbe({"preview", kSunset, "--hidden", "--script", "Ctrl+Nope"}), "Nope");
   // --input-transfer: refused before a window opens, or by the loader (a response file).
-  expectOneErrorLine(runProbe({"preview", kSunset, "--hidden", "--frames", "1", "--input-transfer", "foo"}),
-                     "--input-transfer 'foo': use srgb, linear");
+  expectOneErrorLine(
+      runProbe({"preview", kSunset, "--hidden", "--frames", "1", "--input-transfer", "foo"}),
+      "--input-transfer 'foo': use srgb, linear");
   CodeImage grey(16, 8, 3, 8);
   writeCodeImage(dir / "grey.png", grey);
   expectOneErrorLine(runProbe({"preview", (dir / "grey.png").string(), "--hidden", "--frames", "1",

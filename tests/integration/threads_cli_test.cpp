@@ -21,7 +21,8 @@ namespace {
 double cpuSecondsOfChildren() {
   rusage usage{};
   getrusage(RUSAGE_CHILDREN, &usage);
-  return usage.ru_utime.tv_sec + usage.ru_stime.tv_sec + 1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+  return usage.ru_utime.tv_sec + usage.ru_stime.tv_sec +
+         1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
 }
 
 struct Measured {
@@ -45,30 +46,33 @@ Measured measure(const std::vector<std::string>& args) {
 void expectOneThread(const std::vector<std::string>& args, const std::string& what) {
   const Measured m = measure(args);
   ASSERT_EQ(m.run.exitCode, 0) << what << ": " << m.run.err;
-  EXPECT_LE(m.cpu, 1.03 * m.wall + 0.03) << what << ": " << m.cpu << " s of CPU in " << m.wall << " s";
+  EXPECT_LE(m.cpu, 1.03 * m.wall + 0.03)
+      << what << ": " << m.cpu << " s of CPU in " << m.wall << " s";
   std::printf("%s: %.3f s of CPU in %.3f s\n", what.c_str(), m.cpu, m.wall);
 }
 
 TEST(Threads, AssembleAlignWithOneThreadRunsOnOne) {
   TempDir dir;
-  expectOneThread({"assemble", "--list", (sharedData() / "memorial/exposures.txt").string(), "--align", "--threads",
-                   "1", "-q", "-o", (dir / "memorial.exr").string()},
+  expectOneThread({"assemble", "--list", (sharedData() / "memorial/exposures.txt").string(),
+                   "--align", "--threads", "1", "-q", "-o", (dir / "memorial.exr").string()},
                   "probe assemble --align --threads 1");
 }
 
 TEST(Threads, EveryOtherCommandWithOneThreadRunsOnOne) {
   TempDir dir;
   const std::string city = (sharedData() / "probes/latlong/city.exr").string();
-  expectOneThread({"convert", city, "--size", "256", "--threads", "1", "-o",
-                   (dir / "city.ktx2").string()},
-                  "probe convert --threads 1");
-  expectOneThread({"prefilter", city, "--size", "64", "--threads", "1", "-o", (dir / "city.pre.ktx2").string()},
-                  "probe prefilter --threads 1");
+  expectOneThread(
+      {"convert", city, "--size", "256", "--threads", "1", "-o", (dir / "city.ktx2").string()},
+      "probe convert --threads 1");
+  expectOneThread(
+      {"prefilter", city, "--size", "64", "--threads", "1", "-o", (dir / "city.pre.ktx2").string()},
+      "probe prefilter --threads 1");
   expectOneThread({"sh", city, "--threads", "1"}, "probe sh --threads 1");
-  expectOneThread({"simulate", city, "--stops", "-2,0,2", "--threads", "1", "-o", (dir / "bracket").string()},
-                  "probe simulate --threads 1");
-  expectOneThread({"assemble", "--list", (dir / "bracket/exposures.txt").string(), "--threads", "1", "-q", "-o",
-                   (dir / "merged.exr").string()},
+  expectOneThread(
+      {"simulate", city, "--stops", "-2,0,2", "--threads", "1", "-o", (dir / "bracket").string()},
+      "probe simulate --threads 1");
+  expectOneThread({"assemble", "--list", (dir / "bracket/exposures.txt").string(), "--threads", "1",
+                   "-q", "-o", (dir / "merged.exr").string()},
                   "probe assemble --threads 1");
 }
 

@@ -29,10 +29,14 @@ ResponseCurve powerResponse(int channels, double k) {
 namespace fs = std::filesystem;
 using test::runProbe;
 
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
 
 // IEC 61966-2-1's decode: the independent reference.
-double srgbToLinear(double v) { return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4); }
+double srgbToLinear(double v) {
+  return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);
+}
 
 // Half output (relative step 2^-11 = 4.9e-4, rounding half of it) plus OpenColorIO's continuous
 // sRGB against the standard's rounded constants (2.4e-4 relative at most): 1e-3 relative.
@@ -55,8 +59,8 @@ CodeImage allCodes(int bits = 8) {
 }
 
 // The output's colour samples against want(code of the input sample), relative.
-void expectDecoded(const fs::path& exr, const CodeImage& codes, double (*want)(double), const std::string& what,
-                   double relTol = kHalfRelTol) {
+void expectDecoded(const fs::path& exr, const CodeImage& codes, double (*want)(double),
+                   const std::string& what, double relTol = kHalfRelTol) {
   const Image out = readImage(exr);
   ASSERT_EQ(out.width, codes.width);
   ASSERT_EQ(out.height, codes.height);
@@ -64,12 +68,14 @@ void expectDecoded(const fs::path& exr, const CodeImage& codes, double (*want)(d
   std::size_t worstAt = 0;
   for (std::size_t p = 0; p < codes.pixelCount(); ++p)
     for (int c = 0; c < 3; ++c) {
-      const double w = want(codes.code(p * codes.channels + c) / static_cast<double>(codes.maxCode()));
+      const double w =
+          want(codes.code(p * codes.channels + c) / static_cast<double>(codes.maxCode()));
       const double got = out.pixels[p * out.channels + c];
       const double err = std::abs(got - w) / std::max(w, 1e-4);
       if (err > worst) worst = err, worstAt = p * codes.channels + c;
     }
-  EXPECT_LE(worst, relTol) << what << ": worst relative error " << worst << " at code " << codes.code(worstAt);
+  EXPECT_LE(worst, relTol) << what << ": worst relative error " << worst << " at code "
+                           << codes.code(worstAt);
 }
 
 struct Dirs {
@@ -82,10 +88,12 @@ TEST(TransferCli, JpegToExrWritesLinearValues) {
   Dirs d;
   writeCodeImage(d.in / "photo.jpg", allCodes());
   const CodeImage codes = readCodeImage(d.in / "photo.jpg");  // what the JPEG decodes to
-  const auto r = runProbe({"convert", d.input("photo.jpg"), "--to", "latlong", "-o", d.output("env.exr")});
+  const auto r =
+      runProbe({"convert", d.input("photo.jpg"), "--to", "latlong", "-o", d.output("env.exr")});
   ASSERT_EQ(r.exitCode, 0) << r.err;
-  EXPECT_TRUE(contains(r.out, "  input      8-bit codes decoded as sRGB (the default for integer files; "
-                              "--input-transfer overrides)"))
+  EXPECT_TRUE(contains(r.out,
+                       "  input      8-bit codes decoded as sRGB (the default for integer files; "
+                       "--input-transfer overrides)"))
       << r.out;
   expectDecoded(d.out / "env.exr", codes, srgbToLinear, "photo.jpg, sRGB");
 }
@@ -102,15 +110,16 @@ TEST(TransferCli, LinearGammaAndResponseChangeTheOutputAsTheySay) {
   };
   const std::vector<Case> cases = {
       {"linear", "8-bit codes decoded as linear (given)", [](double v) { return v; }},
-      {"gamma:2.2", "8-bit codes decoded as gamma 2.2 (given)", [](double v) { return std::pow(v, 2.2); }},
+      {"gamma:2.2", "8-bit codes decoded as gamma 2.2 (given)",
+       [](double v) { return std::pow(v, 2.2); }},
       {"srgb", "8-bit codes decoded as sRGB (given)", srgbToLinear},
       // exp(g(z) - g(255)) = ((z + 1) / 256)^3
       {d.input("r.csv"), "8-bit codes decoded as response " + d.input("r.csv"),
        [](double v) { return std::pow((std::round(v * 255) + 1) / 256.0, 3.0); }},
   };
   for (const Case& c : cases) {
-    const auto r = runProbe({"convert", d.input("photo.png"), "--to", "latlong", "--input-transfer", c.transfer, "-o",
-                             d.output("env.exr")});
+    const auto r = runProbe({"convert", d.input("photo.png"), "--to", "latlong", "--input-transfer",
+                             c.transfer, "-o", d.output("env.exr")});
     ASSERT_EQ(r.exitCode, 0) << c.transfer << ": " << r.err;
     EXPECT_TRUE(contains(r.out, c.says)) << r.out;
     expectDecoded(d.out / "env.exr", codes, c.want, c.transfer);
@@ -124,15 +133,18 @@ TEST(TransferCli, SixteenBitFileThatSaysLinearIsReadAsLinear) {
   codes.attributes.set("oiio:ColorSpace", std::string("Linear"));
   writeCodeImage(d.in / "linear.png", codes);  // a gAMA chunk of 1.0
 
-  auto r = runProbe({"convert", d.input("plain.png"), "--to", "latlong", "-o", d.output("plain.exr")});
+  auto r =
+      runProbe({"convert", d.input("plain.png"), "--to", "latlong", "-o", d.output("plain.exr")});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_TRUE(contains(r.out, "16-bit codes decoded as sRGB")) << r.out;
   expectDecoded(d.out / "plain.exr", codes, srgbToLinear, "16-bit plain.png");
   for (const char* name : {"linear.png"}) {
     r = runProbe({"convert", d.input(name), "--to", "latlong", "-o", d.output("linear.exr")});
     ASSERT_EQ(r.exitCode, 0) << r.err;
-    EXPECT_TRUE(contains(r.out, "16-bit codes decoded as linear (the file says")) << name << ": " << r.out;
-    expectDecoded(d.out / "linear.exr", codes, [](double v) { return v; }, name);
+    EXPECT_TRUE(contains(r.out, "16-bit codes decoded as linear (the file says"))
+        << name << ": " << r.out;
+    expectDecoded(
+        d.out / "linear.exr", codes, [](double v) { return v; }, name);
   }
 }
 
@@ -141,8 +153,10 @@ TEST(TransferCli, LdrOutputOfLdrInputKeepsItsCodes) {
   const CodeImage codes = allCodes();
   writeCodeImage(d.in / "photo.png", codes);
   saveResponseCsv(d.in / "r.csv", powerResponse(1, 2.0));
-  for (const std::string& transfer : std::vector<std::string>{"", "srgb", "linear", "gamma:2.2", d.input("r.csv")}) {
-    std::vector<std::string> args = {"convert", d.input("photo.png"), "--to", "latlong", "-o", d.output("out.png")};
+  for (const std::string& transfer :
+       std::vector<std::string>{"", "srgb", "linear", "gamma:2.2", d.input("r.csv")}) {
+    std::vector<std::string> args = {"convert", d.input("photo.png"), "--to", "latlong",
+                                     "-o",      d.output("out.png")};
     if (!transfer.empty()) args.insert(args.end(), {"--input-transfer", transfer});
     const auto r = runProbe(args);
     ASSERT_EQ(r.exitCode, 0) << transfer << ": " << r.err;
@@ -151,7 +165,8 @@ TEST(TransferCli, LdrOutputOfLdrInputKeepsItsCodes) {
     ASSERT_EQ(back.height, kH);
     int changed = 0;
     for (std::size_t p = 0; p < codes.pixelCount(); ++p)
-      for (int c = 0; c < 3; ++c) changed += back.code(p * back.channels + c) != codes.code(p * 3 + c);
+      for (int c = 0; c < 3; ++c)
+        changed += back.code(p * back.channels + c) != codes.code(p * 3 + c);
     EXPECT_EQ(changed, 0) << "'" << transfer << "': samples whose code changed; " << r.out;
   }
 }
@@ -163,7 +178,8 @@ TEST(TransferCli, SrgbCodesToLinearExrAndBackWithinOneLevel) {
   Dirs d;
   const CodeImage codes = allCodes();
   writeCodeImage(d.in / "photo.png", codes);
-  auto r = runProbe({"convert", d.input("photo.png"), "--to", "latlong", "-o", d.output("env.exr")});
+  auto r =
+      runProbe({"convert", d.input("photo.png"), "--to", "latlong", "-o", d.output("env.exr")});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   r = runProbe({"convert", d.output("env.exr"), "--to", "latlong", "-o", d.output("back.png")});
   ASSERT_EQ(r.exitCode, 0) << r.err;
@@ -188,15 +204,17 @@ TEST(TransferCli, BadTransferIsOneLineAndNoOutput) {
     std::string transfer, says;
   };
   const std::vector<Case> cases = {
-      {"foo", "--input-transfer 'foo': use srgb, linear, gamma:G (G from 0.1 to 10) or a response FILE.csv"},
+      {"foo",
+       "--input-transfer 'foo': use srgb, linear, gamma:G (G from 0.1 to 10) or a response "
+       "FILE.csv"},
       {"gamma:0", "--input-transfer 'gamma:0': the gamma must be from 0.1 to 10"},
       {"gamma:two", "--input-transfer 'gamma:two': gamma:G needs a number G"},
       {d.input("missing.csv"), "missing.csv"},
       {d.input("bad.csv"), "bad.csv"},
   };
   for (const Case& c : cases) {
-    const auto r = runProbe({"convert", d.input("photo.png"), "--input-transfer", c.transfer, "-o", d.output("env.exr"),
-                             "--to", "latlong"});
+    const auto r = runProbe({"convert", d.input("photo.png"), "--input-transfer", c.transfer, "-o",
+                             d.output("env.exr"), "--to", "latlong"});
     EXPECT_EQ(r.exitCode, 1) << c.transfer << ": " << r.err;
     ASSERT_EQ(r.errLines().size(), 1u) << r.err;
     EXPECT_TRUE(contains(r.err, c.says)) << r.err;
@@ -210,12 +228,15 @@ TEST(TransferCli, FloatInputIsNotDecoded) {
   Image image(kW, kH, 3);
   for (std::size_t i = 0; i < image.pixels.size(); ++i) image.pixels[i] = 0.5f;
   writeImage(d.in / "env.exr", image);
-  const auto r = runProbe({"convert", d.input("env.exr"), "--input-transfer", "gamma:2.2", "--to", "latlong", "-o",
-                           d.output("out.exr")});
+  const auto r = runProbe({"convert", d.input("env.exr"), "--input-transfer", "gamma:2.2", "--to",
+                           "latlong", "-o", d.output("out.exr")});
   ASSERT_EQ(r.exitCode, 0) << r.err;
-  EXPECT_TRUE(contains(r.out, "  input      float data, not decoded (--input-transfer is for integer files)")) << r.out;
+  EXPECT_TRUE(contains(
+      r.out, "  input      float data, not decoded (--input-transfer is for integer files)"))
+      << r.out;
   const Image out = readImage(d.out / "out.exr");
-  for (std::size_t p = 0; p < out.pixelCount(); ++p) ASSERT_EQ(out.pixels[p * out.channels], 0.5f) << p;
+  for (std::size_t p = 0; p < out.pixelCount(); ++p)
+    ASSERT_EQ(out.pixels[p * out.channels], 0.5f) << p;
 }
 
 }  // namespace

@@ -21,25 +21,32 @@ using test::TempDir;
 // yaws given (refined) or found; the report names each view's yaw.
 TEST(ViewsCli, ViewsMadeByRotatingMergeBackIntoTheEnvironment) {
   TempDir dir;
-  const std::string env = (dir / "env.exr").string(), a = (dir / "a.exr").string(), b = (dir / "b.exr").string();
+  const std::string env = (dir / "env.exr").string(), a = (dir / "a.exr").string(),
+                    b = (dir / "b.exr").string();
   const std::string city = (test::sharedData() / "probes/latlong/city.exr").string();
-  ASSERT_EQ(runProbe({"convert", city, "--to", "latlong", "--size", "512", "-o", env, "-q"}).exitCode, 0);
+  ASSERT_EQ(
+      runProbe({"convert", city, "--to", "latlong", "--size", "512", "-o", env, "-q"}).exitCode, 0);
   ASSERT_EQ(runProbe({"convert", env, "--to", "mirrorball", "-o", a, "-q"}).exitCode, 0);
-  ASSERT_EQ(runProbe({"convert", env, "--rotate", "90,0,0", "--to", "mirrorball", "-o", b, "-q"}).exitCode, 0);
+  ASSERT_EQ(runProbe({"convert", env, "--rotate", "90,0,0", "--to", "mirrorball", "-o", b, "-q"})
+                .exitCode,
+            0);
   for (const bool given : {true, false}) {
     const std::string out = (dir / (given ? "given.exr" : "found.exr")).string();
-    std::vector<std::string> args = {"convert", a, b, "--to", "latlong", "--size", "512", "-o", out};
+    std::vector<std::string> args = {"convert", a,     b,    "--to", "latlong",
+                                     "--size",  "512", "-o", out};
     if (given) args.insert(args.end(), {"--views", "0,90"});
     const auto r = runProbe(args);
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_NE(r.out.find("2 views of a mirror ball"), std::string::npos) << r.out;
-    EXPECT_NE(r.out.find(given ? "yaw given 90, refined" : "(estimated"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find(given ? "yaw given 90, refined" : "(estimated"), std::string::npos)
+        << r.out;
     const Image merged = readImage(out), truth = readImage(env);
     ASSERT_EQ(merged.width, truth.width);
     double num = 0, den = 0;
     for (std::size_t i = 0; i < truth.pixels.size(); i += truth.channels)
       for (int c = 0; c < 3; ++c) {
-        const double d = merged.pixels[i / truth.channels * merged.channels + c] - truth.pixels[i + c];
+        const double d =
+            merged.pixels[i / truth.channels * merged.channels + c] - truth.pixels[i + c];
         num += d * d;
         den += truth.pixels[i + c] * truth.pixels[i + c];
       }
@@ -55,7 +62,8 @@ TEST(ViewsCli, RefusesWhatIsNotTwoViewsOfABall) {
   TempDir dir;
   const std::string env = (dir / "env.exr").string(), a = (dir / "a.exr").string();
   const std::string city = (test::sharedData() / "probes/latlong/city.exr").string();
-  ASSERT_EQ(runProbe({"convert", city, "--to", "latlong", "--size", "128", "-o", env, "-q"}).exitCode, 0);
+  ASSERT_EQ(
+      runProbe({"convert", city, "--to", "latlong", "--size", "128", "-o", env, "-q"}).exitCode, 0);
   ASSERT_EQ(runProbe({"convert", env, "--to", "mirrorball", "-o", a, "-q"}).exitCode, 0);
   const std::string out = (dir / "out.exr").string();
   struct Case {

@@ -14,7 +14,7 @@
 namespace probe::test {
 
 struct AnalyticProbe {
-  Vec3 sun{0.5, 0.4, -0.7};   // normalised in the constructor
+  Vec3 sun{0.5, 0.4, -0.7};                         // normalised in the constructor
   double sunRadius = 4.0 * 3.14159265358979 / 180;  // 4 degrees
   double sunValue = 200;
   bool withSun = true;

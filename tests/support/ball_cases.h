@@ -78,10 +78,12 @@ inline std::vector<BallCase> ballCases(int supersample = 3) {
     add("phone crop with a lamp", "sunset.exr", "", o);
   }
   // Each probe of the shared data, off centre in a 4:3 frame with clutter, the next probe behind.
-  const char* probes[] = {"city.exr", "forest.exr", "lobby.exr", "night.exr", "studio.exr", "sunset.exr"};
+  const char* probes[] = {"city.exr",  "forest.exr", "lobby.exr",
+                          "night.exr", "studio.exr", "sunset.exr"};
   for (int i = 0; i < 6; ++i) {
     ChromeBallOptions o;
-    o.width = 800, o.height = 600, o.distance = 3 + i, o.focalPixels = focalFor(120 + 10 * i, 3 + i);
+    o.width = 800, o.height = 600, o.distance = 3 + i,
+    o.focalPixels = focalFor(120 + 10 * i, 3 + i);
     o.centerX = 330.3 + 25 * i, o.centerY = 270.7 + 9 * i;
     o.clutter = 20;
     add(std::string("probe ") + probes[i], probes[i], probes[(i + 1) % 6], o);
@@ -119,7 +121,8 @@ inline BallPhoto photographBall(const BallCase& c, std::uint32_t seed = 7) {
 // The median relative luminance error inside 0.9 of the ball of `image` (circle `ball`) against
 // `truth` (circle `tc`), bilinear in the truth at the same point of the ball; NaN when no pixel
 // compares. The hand-cropped bracket's test and find_ball_bench share it.
-inline double medianBallError(const Image& image, const Circle& ball, const Image& truth, const Circle& tc) {
+inline double medianBallError(const Image& image, const Circle& ball, const Image& truth,
+                              const Circle& tc) {
   auto lum = [](const float* p) { return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]; };
   const double s = tc.radius / ball.radius;
   std::vector<double> errors;
@@ -130,8 +133,9 @@ inline double medianBallError(const Image& image, const Circle& ball, const Imag
       const double x = tc.cx + dx * s - 0.5, y = tc.cy + dy * s - 0.5;
       const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
       const double fx = x - x0, fy = y - y0;
-      const double t = (1 - fy) * ((1 - fx) * lum(truth.pixel(x0, y0)) + fx * lum(truth.pixel(x0 + 1, y0))) +
-                       fy * ((1 - fx) * lum(truth.pixel(x0, y0 + 1)) + fx * lum(truth.pixel(x0 + 1, y0 + 1)));
+      const double t =
+          (1 - fy) * ((1 - fx) * lum(truth.pixel(x0, y0)) + fx * lum(truth.pixel(x0 + 1, y0))) +
+          fy * ((1 - fx) * lum(truth.pixel(x0, y0 + 1)) + fx * lum(truth.pixel(x0 + 1, y0 + 1)));
       if (t > 0) errors.push_back(std::abs(lum(image.pixel(u, v)) / t - 1));
     }
   if (errors.empty()) return std::nan("");

@@ -12,9 +12,9 @@ namespace probe::test {
 
 // `radiance` shot at `stops` (relative to the middle exposure) through `camera`, with `noise`
 // code levels of noise, quantised to `bits`; deterministic for `seed`.
-inline SimulatedBracket simulateStops(const Image& radiance, const CameraCurve& camera, std::vector<double> stops,
-                                      double noise, int bits = 8, double medianIrradiance = 0.18,
-                                      std::uint32_t seed = 3) {
+inline SimulatedBracket simulateStops(const Image& radiance, const CameraCurve& camera,
+                                      std::vector<double> stops, double noise, int bits = 8,
+                                      double medianIrradiance = 0.18, std::uint32_t seed = 3) {
   SimulateOptions options;
   options.stops = std::move(stops);
   options.noise = noise;

@@ -14,7 +14,7 @@
 namespace probe::test {
 
 struct ClippedLampStats {
-  std::uint64_t allClipped = 0;  // pixels clipped in every channel (in the shortest exposure)
+  std::uint64_t allClipped = 0;   // pixels clipped in every channel (in the shortest exposure)
   std::uint64_t someClipped = 0;  // pixels with two or more channels clipped
   std::uint64_t mixed = 0;        // pixels with some channels clipped and some measured
   double spreadMedian = 0;        // the clipped channels' max / min - 1 over `someClipped`
@@ -22,7 +22,8 @@ struct ClippedLampStats {
   double measuredAbove = 0;  // share of `mixed` where a measured channel exceeds a clipped one
 };
 
-inline ClippedLampStats clippedLampStats(const Bracket& bracket, const Image& radiance, int clipCode = 250) {
+inline ClippedLampStats clippedLampStats(const Bracket& bracket, const Image& radiance,
+                                         int clipCode = 250) {
   ClippedLampStats stats;
   const std::size_t shortest = bracket.byExposure().front();
   const CodeImage& codes = bracket.images[shortest];
@@ -59,7 +60,8 @@ inline ClippedLampStats clippedLampStats(const Bracket& bracket, const Image& ra
     stats.spreadMedian = spreads[spreads.size() / 2];
     stats.spreadP90 = spreads[spreads.size() * 9 / 10];
   }
-  stats.measuredAbove = stats.mixed ? static_cast<double>(above) / static_cast<double>(stats.mixed) : 0;
+  stats.measuredAbove =
+      stats.mixed ? static_cast<double>(above) / static_cast<double>(stats.mixed) : 0;
   return stats;
 }
 

@@ -17,8 +17,8 @@
 namespace probe::test {
 
 struct RealBall {
-  std::string file;  // relative to real-balls/, e.g. "olapietka-livingroom/raw1.jpg"
-  Circle truth;      // probe's convention (pixel centres at i + 0.5)
+  std::string file;    // relative to real-balls/, e.g. "olapietka-livingroom/raw1.jpg"
+  Circle truth;        // probe's convention (pixel centres at i + 0.5)
   double seconds = 0;  // 0: unknown
   std::filesystem::path path() const { return sharedData() / "real-balls" / file; }
   std::string set() const { return file.substr(0, file.find('/')); }

@@ -33,7 +33,8 @@ inline std::string describe(const std::vector<Attribute>& attributes) {
 
 // `ours` (named `reader`) and OpenImageIO's `theirs` describe the file alike: every field, and
 // the attributes by name, value and order.
-inline void expectSameSpec(const detail::oiio::Spec& ours, const detail::oiio::Spec& theirs, const char* reader) {
+inline void expectSameSpec(const detail::oiio::Spec& ours, const detail::oiio::Spec& theirs,
+                           const char* reader) {
   EXPECT_EQ(ours.format, theirs.format);
   EXPECT_EQ(ours.x, theirs.x);
   EXPECT_EQ(ours.y, theirs.y);
@@ -51,8 +52,11 @@ inline void expectSameSpec(const detail::oiio::Spec& ours, const detail::oiio::S
   EXPECT_EQ(ours.deep, theirs.deep);
   bool same = ours.attributes.size() == theirs.attributes.size();
   for (std::size_t i = 0; same && i < ours.attributes.size(); ++i)
-    same = ours.attributes[i].name == theirs.attributes[i].name && ours.attributes[i].value == theirs.attributes[i].value;
-  EXPECT_TRUE(same) << reader << ":\n" << describe(ours.attributes) << "OpenImageIO:\n" << describe(theirs.attributes);
+    same = ours.attributes[i].name == theirs.attributes[i].name &&
+           ours.attributes[i].value == theirs.attributes[i].value;
+  EXPECT_TRUE(same) << reader << ":\n"
+                    << describe(ours.attributes) << "OpenImageIO:\n"
+                    << describe(theirs.attributes);
 }
 
 }  // namespace probe::test

@@ -38,7 +38,8 @@ class LobeEnvironment {
   // Radiance towards unit direction d (+Y up).
   std::array<float, 3> operator()(const Vec3& d) const {
     double logL = 0.8 * d[1];
-    for (const Lobe& l : lobes_) logL += l.amplitude * std::exp(-2.0 * (1.0 - dot(d, l.centre)) * l.invSigma2);
+    for (const Lobe& l : lobes_)
+      logL += l.amplitude * std::exp(-2.0 * (1.0 - dot(d, l.centre)) * l.invSigma2);
     const double base = std::exp(logL);
     return {static_cast<float>(base * (1.0 + 0.1 * d[0])), static_cast<float>(base),
             static_cast<float>(base * (1.0 - 0.1 * d[0]))};
@@ -65,7 +66,8 @@ Image renderDisc(const Env& env, int size, bool mirrorBall) {
       if (r > 1) continue;
       const double theta = mirrorBall ? 2 * std::asin(r) : kPi * r;
       const double phi = std::atan2(v, u);
-      const Vec3 d{std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), -std::cos(theta)};
+      const Vec3 d{std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi),
+                   -std::cos(theta)};
       const auto c = env(d);
       for (int k = 0; k < 3; ++k) image.at(x, y, k) = c[k];
     }
@@ -82,7 +84,8 @@ Image renderLatLong(const Env& env, int width) {
     const double theta = kPi * (y + 0.5) / height;  // from +Y
     for (int x = 0; x < width; ++x) {
       const double phi = 2 * kPi * (x + 0.5) / width - kPi;
-      const Vec3 d{std::sin(theta) * std::sin(phi), std::cos(theta), -std::sin(theta) * std::cos(phi)};
+      const Vec3 d{std::sin(theta) * std::sin(phi), std::cos(theta),
+                   -std::sin(theta) * std::cos(phi)};
       const auto c = env(d);
       for (int k = 0; k < 3; ++k) image.at(x, y, k) = c[k];
     }

@@ -21,14 +21,17 @@ struct BallView {
 };
 
 // The environment (a lat-long) turned by `yaw` degrees (as `probe convert --rotate yaw,0,0` turns
-// it; and by pitch and roll, as --rotate yaw,pitch,roll does: a camera held higher or tilted), photographed as a chrome ball of radius 200 px from `distance` diameters, reflectance 0.6,
-// the photographer in its centre (unless `photographer` is false); the geometry holds the true
-// circle and camera.
-inline BallView photographBall(const Image& environment, double yaw, double distance, int supersample = 2,
-                               bool photographer = true, double pitch = 0, double roll = 0) {
+// it; and by pitch and roll, as --rotate yaw,pitch,roll does: a camera held higher or tilted),
+// photographed as a chrome ball of radius 200 px from `distance` diameters, reflectance 0.6, the
+// photographer in its centre (unless `photographer` is false); the geometry holds the true circle
+// and camera.
+inline BallView photographBall(const Image& environment, double yaw, double distance,
+                               int supersample = 2, bool photographer = true, double pitch = 0,
+                               double roll = 0) {
   ConvertOptions turn;
   turn.rotation = Rotation::fromYawPitchRoll(yaw, pitch, roll);
-  const LayoutGeometry latLong = LayoutGeometry::of(Layout::LatLong, environment.width, environment.height);
+  const LayoutGeometry latLong =
+      LayoutGeometry::of(Layout::LatLong, environment.width, environment.height);
   const Image turned = convertLayout(Environment(environment, latLong), latLong, turn);
   ChromeBallOptions o;
   o.width = o.height = 440;
@@ -47,10 +50,12 @@ inline BallView photographBall(const Image& environment, double yaw, double dist
 }
 
 // One view unwrapped alone into a lat-long of `width`, its turn undone.
-inline Image unwrapView(const BallView& v, double yaw, int width, double pitch = 0, double roll = 0) {
+inline Image unwrapView(const BallView& v, double yaw, int width, double pitch = 0,
+                        double roll = 0) {
   ConvertOptions o;
   o.rotation = Rotation::fromYawPitchRoll(yaw, pitch, roll).transposed();
-  return convertLayout(Environment(v.image, v.geometry), LayoutGeometry::of(Layout::LatLong, width, width / 2), o);
+  return convertLayout(Environment(v.image, v.geometry),
+                       LayoutGeometry::of(Layout::LatLong, width, width / 2), o);
 }
 
 // Solid-angle weighted relative RMS (RGB) of a lat-long against the truth over the texels whose
@@ -98,7 +103,8 @@ inline void markPhotographer(const BallView& with, const BallView& without, doub
 }
 
 inline double angleBetweenDegrees(const Vec3& a, const Vec3& b) {
-  return std::acos(std::clamp(glm::dot(glm::normalize(a), glm::normalize(b)), -1.0, 1.0)) * 180 / std::numbers::pi;
+  return std::acos(std::clamp(glm::dot(glm::normalize(a), glm::normalize(b)), -1.0, 1.0)) * 180 /
+         std::numbers::pi;
 }
 
 }  // namespace probe::test

@@ -51,12 +51,14 @@ void sideBySide(const std::vector<cv::Mat>& pictures, int width, const fs::path&
   std::vector<cv::Mat> scaled;
   for (const cv::Mat& p : pictures) {
     cv::Mat s;
-    cv::resize(p, s, cv::Size(width, static_cast<int>(std::lround(p.rows * double(width) / p.cols))), 0, 0,
-               cv::INTER_AREA);
+    cv::resize(p, s,
+               cv::Size(width, static_cast<int>(std::lround(p.rows * double(width) / p.cols))), 0,
+               0, cv::INTER_AREA);
     scaled.push_back(s);
   }
   const int gap = 8;
-  const int w = static_cast<int>(scaled.size()) * width + (static_cast<int>(scaled.size()) - 1) * gap;
+  const int w =
+      static_cast<int>(scaled.size()) * width + (static_cast<int>(scaled.size()) - 1) * gap;
   Image out(w, scaled.front().rows, 3);
   std::fill(out.pixels.begin(), out.pixels.end(), 1.0f);
   for (std::size_t k = 0; k < scaled.size(); ++k)
@@ -115,7 +117,8 @@ int main(int argc, char** argv) {
       cv::resize(crop, big, cv::Size(2 * detail.width, 2 * detail.height), 0, 0, cv::INTER_NEAREST);
       return big;
     };
-    sideBySide({zoom(byShift.radiance), zoom(byRegistration.radiance)}, 512, out / "bracket-align.jpg");
+    sideBySide({zoom(byShift.radiance), zoom(byRegistration.radiance)}, 512,
+               out / "bracket-align.jpg");
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bracket_pictures: %s\n", e.what());
     return 1;

@@ -1,5 +1,7 @@
 // Registration of hand-held brackets (probe/assemble/align.h) against the simulator's true
 // transforms (simulate --shake), on a tripod bracket (Memorial), and its refusals.
+#include "probe/assemble/align.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -7,7 +9,6 @@
 #include <string>
 #include <vector>
 
-#include "probe/assemble/align.h"
 #include "probe/assemble/assemble.h"
 #include "probe/assemble/simulate.h"
 #include "probe/core/error.h"
@@ -20,8 +21,8 @@ namespace {
 // The bar: at most 0.3 px RMS over the frame (a 17 x 17 grid, corners included).
 constexpr double kRegistrationTol = 0.3;
 
-SimulatedBracket shaken(const std::string& probe, std::vector<double> stops, double shift, double roll,
-                        double scale, double fov, std::uint32_t seed) {
+SimulatedBracket shaken(const std::string& probe, std::vector<double> stops, double shift,
+                        double roll, double scale, double fov, std::uint32_t seed) {
   const Image radiance = readImage(test::sharedData() / "probes/latlong" / (probe + ".exr"));
   SimulateOptions options;
   options.stops = std::move(stops);
@@ -36,7 +37,8 @@ SimulatedBracket shaken(const std::string& probe, std::vector<double> stops, dou
 
 std::string describe(const FrameRegistration& r) {
   char text[160];
-  std::snprintf(text, sizeof text, "shift %.2f,%.2f px, rotation %.3f deg, scale %.4f, %s, rho %.3f%s", r.shiftX,
+  std::snprintf(text, sizeof text,
+                "shift %.2f,%.2f px, rotation %.3f deg, scale %.4f, %s, rho %.3f%s", r.shiftX,
                 r.shiftY, r.rotationDegrees, r.scale, motionModelName(r.model), r.correlation,
                 r.measured ? "" : " (not measured)");
   return text;
@@ -51,7 +53,8 @@ FrameRegistration summarised(const Homography& toFrame, const Bracket& bracket) 
   const auto c = g.apply(cx, cy), px = g.apply(cx + 1, cy), py = g.apply(cx, cy + 1);
   r.shiftX = c[0] - cx;
   r.shiftY = c[1] - cy;
-  r.rotationDegrees = std::atan2(px[1] - c[1] - (py[0] - c[0]), px[0] - c[0] + py[1] - c[1]) * 57.29577951308232;
+  r.rotationDegrees =
+      std::atan2(px[1] - c[1] - (py[0] - c[0]), px[0] - c[0] + py[1] - c[1]) * 57.29577951308232;
   r.scale = std::sqrt(std::abs((px[0] - c[0]) * (py[1] - c[1]) - (py[0] - c[0]) * (px[1] - c[1])));
   r.model = MotionModel::Homography;
   return r;
@@ -63,17 +66,24 @@ TEST(Registration, HandHeldBracketsWithinAThirdOfAPixel) {
     std::vector<double> stops;
     std::uint32_t seed;
   };
-  const std::vector<Case> cases = {{"city", {-2, 0, 2}, 1}, {"lobby", {-2, -1, 0, 1, 2}, 2}, {"forest", {-1, 0, 1}, 3},
-                                   {"studio", {-2, 0, 2}, 4}, {"sunset", {-1, 0, 1}, 5}};
+  const std::vector<Case> cases = {{"city", {-2, 0, 2}, 1},
+                                   {"lobby", {-2, -1, 0, 1, 2}, 2},
+                                   {"forest", {-1, 0, 1}, 3},
+                                   {"studio", {-2, 0, 2}, 4},
+                                   {"sunset", {-1, 0, 1}, 5}};
   for (const Case& c : cases) {
     const SimulatedBracket sim = shaken(c.probe, c.stops, 0.015, 1.0, 0.003, 60, c.seed);
     const std::vector<FrameRegistration> reg = registerBracket(sim.bracket);
     for (std::size_t j = 0; j < reg.size(); ++j) {
-      const double error = transformDistanceRms(reg[j].toFrame, sim.truth[j], sim.bracket.width(), sim.bracket.height());
-      const double moved = transformDistanceRms(sim.truth[j], Homography{}, sim.bracket.width(), sim.bracket.height());
-      std::printf("%s seed %u frame %zu: error %.3f px RMS (motion %.1f px RMS); %s; true %s\n", c.probe, c.seed, j,
-                  error, moved, describe(reg[j]).c_str(), describe(summarised(sim.truth[j], sim.bracket)).c_str());
-      EXPECT_LE(error, kRegistrationTol) << c.probe << " seed " << c.seed << " frame " << j << ": " << describe(reg[j]);
+      const double error = transformDistanceRms(reg[j].toFrame, sim.truth[j], sim.bracket.width(),
+                                                sim.bracket.height());
+      const double moved = transformDistanceRms(sim.truth[j], Homography{}, sim.bracket.width(),
+                                                sim.bracket.height());
+      std::printf("%s seed %u frame %zu: error %.3f px RMS (motion %.1f px RMS); %s; true %s\n",
+                  c.probe, c.seed, j, error, moved, describe(reg[j]).c_str(),
+                  describe(summarised(sim.truth[j], sim.bracket)).c_str());
+      EXPECT_LE(error, kRegistrationTol)
+          << c.probe << " seed " << c.seed << " frame " << j << ": " << describe(reg[j]);
       EXPECT_TRUE(reg[j].measured) << c.probe << " frame " << j;
     }
   }
@@ -91,18 +101,22 @@ TEST(Registration, ACameraTurnIsFittedAsATurnWithItsFocalLength) {
     std::uint32_t seed;
   };
   // Lenses of 40 and 90 degrees (the fit starts from 65) and the lobby's clipped +2 stop frame.
-  const std::vector<Case> cases = {{"forest", {-1, 0, 1}, 40, 11}, {"city", {-1, 0, 1}, 90, 12},
+  const std::vector<Case> cases = {{"forest", {-1, 0, 1}, 40, 11},
+                                   {"city", {-1, 0, 1}, 90, 12},
                                    {"lobby", {-2, -1, 0, 1, 2}, 60, 2}};
   for (const Case& c : cases) {
     const SimulatedBracket sim = shaken(c.probe, c.stops, 0.015, 1.0, 0.003, c.fov, c.seed);
     const std::vector<FrameRegistration> reg = registerBracket(sim.bracket);
     int turns = 0, moved = 0;
     for (std::size_t j = 0; j < reg.size(); ++j) {
-      const double error = transformDistanceRms(reg[j].toFrame, sim.truth[j], sim.bracket.width(), sim.bracket.height());
-      std::printf("%s %g deg frame %zu: error %.3f px RMS; %s\n", c.probe, c.fov, j, error, describe(reg[j]).c_str());
+      const double error = transformDistanceRms(reg[j].toFrame, sim.truth[j], sim.bracket.width(),
+                                                sim.bracket.height());
+      std::printf("%s %g deg frame %zu: error %.3f px RMS; %s\n", c.probe, c.fov, j, error,
+                  describe(reg[j]).c_str());
       // Two thirds of the bar: the turn gives 0.02-0.15 px on these; the general
       // homography alone, up to 0.32 on align_bench's lobby.
-      EXPECT_LE(error, 0.2) << c.probe << " " << c.fov << " deg frame " << j << ": " << describe(reg[j]);
+      EXPECT_LE(error, 0.2) << c.probe << " " << c.fov << " deg frame " << j << ": "
+                            << describe(reg[j]);
       if (j == sim.bracket.byExposure()[reg.size() / 2]) continue;
       ++moved;
       turns += reg[j].model == MotionModel::Rotation;
@@ -123,7 +137,8 @@ TEST(Registration, TranslationOnlyShakeChoosesTheTranslation) {
   const SimulatedBracket sim = shaken("lobby", {-2, 0, 2}, 0.015, 0.0, 0.0, 1.0, 5);
   const std::vector<FrameRegistration> reg = registerBracket(sim.bracket);
   for (std::size_t j = 0; j < reg.size(); ++j) {
-    const double error = transformDistanceRms(reg[j].toFrame, sim.truth[j], sim.bracket.width(), sim.bracket.height());
+    const double error = transformDistanceRms(reg[j].toFrame, sim.truth[j], sim.bracket.width(),
+                                              sim.bracket.height());
     EXPECT_EQ(reg[j].model, MotionModel::Translation) << "frame " << j << ": " << describe(reg[j]);
     EXPECT_LE(error, kRegistrationTol) << "frame " << j << ": " << describe(reg[j]);
   }
@@ -138,8 +153,9 @@ TEST(Registration, TheResultDoesNotDependOnTheThreadCount) {
     const std::vector<FrameRegistration> many = registerBracket(sim.bracket, {}, threads);
     ASSERT_EQ(many.size(), one.size());
     for (std::size_t j = 0; j < one.size(); ++j) {
-      EXPECT_EQ(many[j].toFrame.m, one[j].toFrame.m) << "frame " << j << ", threads " << threads << ": "
-                                                      << describe(many[j]) << " against " << describe(one[j]);
+      EXPECT_EQ(many[j].toFrame.m, one[j].toFrame.m)
+          << "frame " << j << ", threads " << threads << ": " << describe(many[j]) << " against "
+          << describe(one[j]);
       EXPECT_EQ(many[j].model, one[j].model) << "frame " << j;
       EXPECT_EQ(many[j].correlation, one[j].correlation) << "frame " << j;
     }
@@ -175,7 +191,8 @@ TEST(Registration, AFrameShakenOutOfTheFrameIsAnError) {
     CodeImage moved = im;
     for (int y = 0; y < im.height; ++y)
       for (int x = 0; x < im.width; ++x)
-        std::copy_n(im.pixel((x + im.width / 2) % im.width, im.height - 1 - y), im.channels, moved.pixel(x, y));
+        std::copy_n(im.pixel((x + im.width / 2) % im.width, im.height - 1 - y), im.channels,
+                    moved.pixel(x, y));
     im = moved;
   }
   try {

@@ -2,12 +2,13 @@
 // against simulated brackets whose true response and radiance are known, including the hard
 // cases (few exposures, close exposures, heavy clipping, noise, few codes, 16 bit, a sun,
 // an almost black bracket).
+#include "probe/assemble/assemble.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <fstream>
 
-#include "probe/assemble/assemble.h"
 #include "probe/assemble/deghost.h"
 #include "probe/assemble/exposure_check.h"
 #include "probe/assemble/simulate.h"
@@ -222,7 +223,8 @@ TEST_P(HardCases, FiniteMonotoneCleanAndNearTheTrueResponseFloor) {
         radiance.pixels[p * 3 + c] = 1.0f + 0.06f * std::sin(0.37f * static_cast<float>(p % 97));
   }
   const CameraCurve camera = loadDorfCurves(test::sharedData() / "crf")[50];
-  const SimulatedBracket sim = test::simulateStops(radiance, camera, hc.stops, hc.noise, hc.bits, hc.medianIrradiance);
+  const SimulatedBracket sim =
+      test::simulateStops(radiance, camera, hc.stops, hc.noise, hc.bits, hc.medianIrradiance);
   const Bracket& bracket = sim.bracket;
   const SensorLevels levels = estimateLevels(bracket);
   ResponseReport report;
@@ -233,18 +235,21 @@ TEST_P(HardCases, FiniteMonotoneCleanAndNearTheTrueResponseFloor) {
   const Image floorMerge = mergeExposures(bracket, trueResponse(camera, hc.bits, 3), levels);
   const double error = radianceError(merged, radiance, sim, hc.stops);
   const double floorError = radianceError(floorMerge, radiance, sim, hc.stops);
-  std::printf("%-14s radiance error %.4f, true-response floor %.4f (ratio %.2f, bound %.1f), knots %d (%d codes "
-              "each), %d samples\n",
-              hc.name, error, floorError, error / floorError, hc.k, report.knots, report.codesPerKnot, report.samples);
+  std::printf(
+      "%-14s radiance error %.4f, true-response floor %.4f (ratio %.2f, bound %.1f), knots %d (%d "
+      "codes "
+      "each), %d samples\n",
+      hc.name, error, floorError, error / floorError, hc.k, report.knots, report.codesPerKnot,
+      report.samples);
   if (std::string(hc.name) == "almost black") {
     // Almost nothing is measured: only finiteness, monotonicity and cleanliness are promised.
     return;
   }
   ASSERT_TRUE(std::isfinite(error));
   ASSERT_GT(floorError, 0.0) << hc.name;
-  EXPECT_LE(error, hc.k * floorError) << hc.name << ": radiance error " << error << " against a floor of "
-                                      << floorError << " (ratio " << error / floorError << ", allowed " << hc.k
-                                      << ")";
+  EXPECT_LE(error, hc.k * floorError)
+      << hc.name << ": radiance error " << error << " against a floor of " << floorError
+      << " (ratio " << error / floorError << ", allowed " << hc.k << ")";
   if (hc.bits == 16) {
     EXPECT_LT(report.knots, 65536 / 16) << "16-bit data must not need 65536 unknowns";
     EXPECT_GT(report.codesPerKnot, 1);
@@ -262,11 +267,9 @@ INSTANTIATE_TEST_SUITE_P(
         // darkest pixels are mid-grey in the shortest exposure).
         HardCase{"clipped", {-2, 0, 2}, 1.0, 8, 1.6},
         // Heavy noise: sigma 4 code levels.
-        HardCase{"noise 4", {-2, 0, 2}, 4.0},
-        HardCase{"few codes", {-1, 0, 1}, 1.0, 8, 0.3},
+        HardCase{"noise 4", {-2, 0, 2}, 4.0}, HardCase{"few codes", {-1, 0, 1}, 1.0, 8, 0.3},
         // 16-bit codes, noise 16 codes (1/16 of an 8-bit code): 256 knots, not 65536 unknowns.
-        HardCase{"16 bit", {-2, 0, 2}, 16.0, 16, 0.18, 3.0},
-        HardCase{"sun", {-4, -2, 0, 2}, 1.0},
+        HardCase{"16 bit", {-2, 0, 2}, 16.0, 16, 0.18, 3.0}, HardCase{"sun", {-4, -2, 0, 2}, 1.0},
         HardCase{"almost black", {-2, 0, 2}, 1.0, 8, 0.001}),
     [](const ::testing::TestParamInfo<HardCase>& param) {
       std::string name = param.param.name;
@@ -277,8 +280,8 @@ INSTANTIATE_TEST_SUITE_P(
 
 TEST(Clipping, SixtyPercentClippedInTheMiddleExposure) {
   // The "clipped" hard case must really clip about 60 % of the middle exposure.
-  const SimulatedBracket sim = test::simulateStops(scene(), loadDorfCurves(test::sharedData() / "crf")[50],
-                                        {-2, 0, 2}, 1.0, 8, 1.6);
+  const SimulatedBracket sim = test::simulateStops(
+      scene(), loadDorfCurves(test::sharedData() / "crf")[50], {-2, 0, 2}, 1.0, 8, 1.6);
   const CodeImage& middle = sim.bracket.images[1];
   std::size_t clipped = 0;
   for (std::size_t p = 0; p < middle.pixelCount(); ++p) {
@@ -304,7 +307,8 @@ TEST(Response, RecoversAGammaCameraClosely) {
     for (int z = 32; z <= 224; ++z) offset += curve.g(c, z) - truth.g(c, z);
     offset /= 193;
     double worst = 0;
-    for (int z = 32; z <= 224; ++z) worst = std::max(worst, std::abs(curve.g(c, z) - truth.g(c, z) - offset));
+    for (int z = 32; z <= 224; ++z)
+      worst = std::max(worst, std::abs(curve.g(c, z) - truth.g(c, z) - offset));
     EXPECT_LT(worst, 0.05) << "channel " << c;
   }
 }
@@ -348,11 +352,13 @@ TEST(Response, CsvRoundTripAndBadFiles) {
   const ResponseCurve back = loadResponseCsv(dir / "r.csv");
   ASSERT_EQ(back.channels(), 3);
   for (int c = 0; c < 3; ++c)
-    for (int z = 0; z < 256; ++z) ASSERT_NEAR(back.g(c, z), curve.g(c, z), 1e-6 * (1 + std::abs(curve.g(c, z))));
+    for (int z = 0; z < 256; ++z)
+      ASSERT_NEAR(back.g(c, z), curve.g(c, z), 1e-6 * (1 + std::abs(curve.g(c, z))));
   test::writeBytes(dir / "short.csv", "z,r,g,b\n0,1,1,1\n1,2,2,2\n");
   EXPECT_THROW(loadResponseCsv(dir / "short.csv"), Error);
   std::string falling = "z,r\n";
-  for (int z = 0; z < 256; ++z) falling += std::to_string(z) + "," + std::to_string(z == 100 ? -5 : z) + "\n";
+  for (int z = 0; z < 256; ++z)
+    falling += std::to_string(z) + "," + std::to_string(z == 100 ? -5 : z) + "\n";
   test::writeBytes(dir / "falling.csv", falling);
   EXPECT_THROW(loadResponseCsv(dir / "falling.csv"), Error);
   plotResponseSvg(dir / "r.svg", curve);
@@ -416,7 +422,8 @@ TEST(Assemble, RefusesABracketWithNothingWellExposed) {
     assemble(bracket, AssembleOptions{});
     FAIL() << "assembled a black bracket";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("no pixel is well exposed"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("no pixel is well exposed"), std::string::npos)
+        << e.what();
   }
 }
 
@@ -453,9 +460,10 @@ TEST(Alignment, FindsAKnownShift) {
 TEST(CompactStorage, EveryStepMatchesWideCodes) {
   // Six Memorial frames, 1 s to 1/32 s (the whole bracket makes this test slow, not better).
   const std::filesystem::path m = test::sharedData() / "memorial";
-  Bracket packed = loadBracket({m / "memorial0066.png", m / "memorial0067.png", m / "memorial0068.png",
-                                m / "memorial0069.png", m / "memorial0070.png", m / "memorial0071.png"},
-                               {1.0, 0.5, 0.25, 0.125, 1.0 / 16, 1.0 / 32});
+  Bracket packed =
+      loadBracket({m / "memorial0066.png", m / "memorial0067.png", m / "memorial0068.png",
+                   m / "memorial0069.png", m / "memorial0070.png", m / "memorial0071.png"},
+                  {1.0, 0.5, 0.25, 0.125, 1.0 / 16, 1.0 / 32});
   ASSERT_TRUE(packed.images.front().packed()) << "loadBracket keeps 8-bit frames as bytes";
   // Two frames moved, so that alignment has something to find.
   std::vector<Shift> move(packed.size());
@@ -481,7 +489,8 @@ TEST(CompactStorage, EveryStepMatchesWideCodes) {
   }
   EXPECT_EQ(measureExposureOrder(packed, lp).minRisingFraction(),
             measureExposureOrder(wide, lw).minRisingFraction());
-  const ResponseCurve cp = recoverResponseDebevec(packed, lp), cw = recoverResponseDebevec(wide, lw);
+  const ResponseCurve cp = recoverResponseDebevec(packed, lp),
+                      cw = recoverResponseDebevec(wide, lw);
   EXPECT_EQ(cp.logExposure, cw.logExposure);
   const Image mp = mergeExposures(packed, cp, lp), mw = mergeExposures(wide, cw, lw);
   EXPECT_EQ(mp.pixels, mw.pixels);
@@ -504,7 +513,8 @@ TEST(CompactStorage, EveryStepMatchesWideCodes) {
   cropToCommonCoverage(rw);
   ASSERT_TRUE(rp.images[1].packed());
   ASSERT_EQ(rp.images[1].sampleCount(), rw.images[1].sampleCount());
-  for (std::size_t i = 0; i < rp.images[1].sampleCount(); i += 97) ASSERT_EQ(rp.images[1].code(i), rw.images[1].code(i)) << i;
+  for (std::size_t i = 0; i < rp.images[1].sampleCount(); i += 97)
+    ASSERT_EQ(rp.images[1].code(i), rw.images[1].code(i)) << i;
   const DeghostResult dp = detectMotion(packed, cp, lp), dw = detectMotion(wide, cw, lw);
   EXPECT_EQ(dp.reference, dw.reference);
   EXPECT_EQ(dp.masks, dw.masks);
@@ -554,8 +564,8 @@ namespace {
 // order of bands, any band height, the same bits and the same counts, with masks and coverage.
 TEST(Merger, BandsInAnyOrderAreTheWholeMerge) {
   const std::filesystem::path m = test::sharedData() / "memorial";
-  Bracket bracket = loadBracket({m / "memorial0061.png", m / "memorial0064.png", m / "memorial0067.png",
-                                 m / "memorial0070.png"},
+  Bracket bracket = loadBracket({m / "memorial0061.png", m / "memorial0064.png",
+                                 m / "memorial0067.png", m / "memorial0070.png"},
                                 {32.0, 4.0, 0.5, 1.0 / 16});
   const int w = bracket.width(), h = bracket.height();
   // Coverage: frame 2 misses a band on the left; motion: frame 1 has a feathered square, frame 3
@@ -569,7 +579,8 @@ TEST(Merger, BandsInAnyOrderAreTheWholeMerge) {
   motion[3].assign(bracket.images[3].pixelCount(), 0);
   for (int y = 100; y < 220; ++y)
     for (int x = 150; x < 300; ++x) {
-      motion[1][static_cast<std::size_t>(y) * w + x] = static_cast<std::uint8_t>((x - 150) * 255 / 150);
+      motion[1][static_cast<std::size_t>(y) * w + x] =
+          static_cast<std::uint8_t>((x - 150) * 255 / 150);
       motion[3][static_cast<std::size_t>(y + 200) * w + x] = 255;
     }
   const SensorLevels levels = estimateLevels(bracket);
@@ -578,7 +589,8 @@ TEST(Merger, BandsInAnyOrderAreTheWholeMerge) {
   options.motion = &motion;
   MergeReport whole;
   const Image full = mergeExposures(bracket, curve, levels, options, &whole);
-  ASSERT_GT(whole.saturatedEverywhere + whole.darkEverywhere, 0u) << "the bracket should exercise the fallbacks";
+  ASSERT_GT(whole.saturatedEverywhere + whole.darkEverywhere, 0u)
+      << "the bracket should exercise the fallbacks";
 
   Merger merger(bracket, curve, levels, options);
   ASSERT_EQ(merger.width(), w);
@@ -614,7 +626,8 @@ TEST(Merge, StronglyColouredLightIsMergedPerChannel) {
   for (double t : {1.0, 16.0, 256.0}) {
     CodeImage image(1, 1, 3, 8);
     for (int c = 0; c < 3; ++c)
-      image.codes[c] = static_cast<uint16_t>(std::clamp(std::lround(128 * radiance[c] * t), 0L, 255L));
+      image.codes[c] =
+          static_cast<uint16_t>(std::clamp(std::lround(128 * radiance[c] * t), 0L, 255L));
     bracket.images.push_back(image);
     bracket.files.push_back("frame" + std::to_string(bracket.size()) + ".png");
     bracket.exposures.push_back(t);
@@ -653,9 +666,12 @@ double offNeutral(const Image& image) {
 }
 
 // lampPixel(blue) merged through DoRF curve 50's true response, levels 0 and 255.
-ResponseCurve lampCurve() { return trueResponse(loadDorfCurves(test::sharedData() / "crf")[50], 8, 3); }
+ResponseCurve lampCurve() {
+  return trueResponse(loadDorfCurves(test::sharedData() / "crf")[50], 8, 3);
+}
 Image mergeLamp(int blueInShortest, const ResponseCurve& curve, MergeReport& report) {
-  return mergeExposures(lampPixel(blueInShortest), curve, SensorLevels{{0, 0, 0}, {255, 255, 255}, {}, 0, 0}, {}, &report);
+  return mergeExposures(lampPixel(blueInShortest), curve,
+                        SensorLevels{{0, 0, 0}, {255, 255, 255}, {}, 0, 0}, {}, &report);
 }
 
 TEST(Merge, ALampClippedInTwoChannelsAndNearTheTopInTheThirdStaysNeutral) {
@@ -688,11 +704,14 @@ TEST(Merge, ClippedChannelsShareOneBoundNeverUnderAMeasuredOne) {
   for (double& g : curve.logExposure[2]) g += 3;
   MergeReport report;
   const Image pixel = mergeLamp(150, curve, report);
-  std::printf("clipped R %.4g G %.4g, measured B %.4g\n", pixel.at(0, 0, 0), pixel.at(0, 0, 1), pixel.at(0, 0, 2));
+  std::printf("clipped R %.4g G %.4g, measured B %.4g\n", pixel.at(0, 0, 0), pixel.at(0, 0, 1),
+              pixel.at(0, 0, 2));
   EXPECT_EQ(report.sharedLowerBounds, 1u);
   EXPECT_EQ(pixel.at(0, 0, 0), pixel.at(0, 0, 1)) << "one bound for the clipped channels";
-  EXPECT_GE(pixel.at(0, 0, 0), pixel.at(0, 0, 2)) << "a clipped channel is at least the measured one";
-  EXPECT_NEAR(pixel.at(0, 0, 2), std::exp(curve.g(2, 150)), 1e-4 * std::exp(curve.g(2, 150))) << "blue kept";
+  EXPECT_GE(pixel.at(0, 0, 0), pixel.at(0, 0, 2))
+      << "a clipped channel is at least the measured one";
+  EXPECT_NEAR(pixel.at(0, 0, 2), std::exp(curve.g(2, 150)), 1e-4 * std::exp(curve.g(2, 150)))
+      << "blue kept";
 }
 
 // A pixel the shortest frame shows as pure blue (0, 0, 255: a scan's blank border, which moves
@@ -702,17 +721,20 @@ TEST(Merge, AnImpossibleColourInTheShortestFrameIsNoClip) {
   for (double t : {1.0, 4.0, 16.0}) {
     CodeImage image(1, 1, 3, 8);
     const std::uint16_t v = static_cast<std::uint16_t>(20 * t);
-    image.codes = t == 1.0 ? std::vector<std::uint16_t>{0, 0, 255} : std::vector<std::uint16_t>{v, v, v};
+    image.codes =
+        t == 1.0 ? std::vector<std::uint16_t>{0, 0, 255} : std::vector<std::uint16_t>{v, v, v};
     bracket.images.push_back(image);
     bracket.files.push_back("frame" + std::to_string(bracket.size()) + ".png");
     bracket.exposures.push_back(t);
   }
   const ResponseCurve curve = lampCurve();
   MergeReport report;
-  const Image merged = mergeExposures(bracket, curve, SensorLevels{{0, 0, 0}, {255, 255, 255}, {}, 0, 0}, {}, &report);
+  const Image merged = mergeExposures(
+      bracket, curve, SensorLevels{{0, 0, 0}, {255, 255, 255}, {}, 0, 0}, {}, &report);
   EXPECT_EQ(report.saturatedEverywhere, 0u);
   EXPECT_EQ(report.sharedLowerBounds, 0u);
-  EXPECT_NEAR(merged.at(0, 0, 0), merged.at(0, 0, 2), 1e-3 * merged.at(0, 0, 0)) << "grey, as the other frames say";
+  EXPECT_NEAR(merged.at(0, 0, 0), merged.at(0, 0, 2), 1e-3 * merged.at(0, 0, 0))
+      << "grey, as the other frames say";
 }
 
 // A bracket of two frames, a clipped square in each whose inside rings as a JPEG's does: a fifth
@@ -728,8 +750,8 @@ Bracket ringingBracket(bool lossy) {
           seed = seed * 1664525u + 1013904223u;
           const bool lamp = x >= 24 && x < 72 && y >= 24 && y < 72;
           const int ring = (seed >> 24) % 5 == 0 ? 1 + static_cast<int>((seed >> 16) % 5) : 0;
-          image.codes[(static_cast<std::size_t>(y) * 96 + x) * 3 + c] =
-              static_cast<std::uint16_t>(lamp ? 255 - ring : std::min(254.0, 20 + (x + y) * 0.6 * t));
+          image.codes[(static_cast<std::size_t>(y) * 96 + x) * 3 + c] = static_cast<std::uint16_t>(
+              lamp ? 255 - ring : std::min(254.0, 20 + (x + y) * 0.6 * t));
         }
     image.lossy = lossy;
     bracket.images.push_back(image);
@@ -743,8 +765,9 @@ Bracket ringingBracket(bool lossy) {
 TEST(Levels, JpegRingingLowersTheSaturationOfLossyFramesOnly) {
   const SensorLevels jpeg = estimateLevels(ringingBracket(true));
   const SensorLevels png = estimateLevels(ringingBracket(false));
-  std::printf("lossy: clip %d, ringing %d (on %d pixels), saturation %d; lossless: saturation %d\n", jpeg.clip[0],
-              jpeg.ringing, jpeg.ringingSamples, jpeg.saturation[0], png.saturation[0]);
+  std::printf("lossy: clip %d, ringing %d (on %d pixels), saturation %d; lossless: saturation %d\n",
+              jpeg.clip[0], jpeg.ringing, jpeg.ringingSamples, jpeg.saturation[0],
+              png.saturation[0]);
   // Deficits 1..5 inside the square: the 99th percentile is 5, one more is 6.
   EXPECT_EQ(jpeg.ringing, 6);
   EXPECT_GE(jpeg.ringingSamples, 100);
@@ -761,16 +784,21 @@ TEST(Levels, JpegRingingLowersTheSaturationOfLossyFramesOnly) {
 // frame of a pixel at most 2 % apart (median; 5 % at the 90th percentile), a measured channel over
 // a clipped one in at most 1 % of the pixels where both are.
 TEST(Merge, RealJpegLampsClippedInEveryFrameStayOneColour) {
-  Bracket bracket = loadBracketFromList(test::sharedData() / "real-balls/byeongkyupark-gazingball/exposures.txt");
+  Bracket bracket =
+      loadBracketFromList(test::sharedData() / "real-balls/byeongkyupark-gazingball/exposures.txt");
   const AssembleResult result = assemble(bracket, AssembleOptions{});
   const test::ClippedLampStats stats = test::clippedLampStats(bracket, result.radiance);
-  std::printf("saturation %d %d %d (ringing %d); %llu pixels clipped in every channel, %llu in two or more: spread "
-              "median %.2f %%, 90th percentile %.2f %%; %llu with clipped and measured channels: measured above a "
-              "clipped one in %.2f %%\n",
-              result.levels.saturation[0], result.levels.saturation[1], result.levels.saturation[2],
-              result.levels.ringing, static_cast<unsigned long long>(stats.allClipped),
-              static_cast<unsigned long long>(stats.someClipped), 100 * stats.spreadMedian, 100 * stats.spreadP90,
-              static_cast<unsigned long long>(stats.mixed), 100 * stats.measuredAbove);
+  std::printf(
+      "saturation %d %d %d (ringing %d); %llu pixels clipped in every channel, %llu in two or "
+      "more: spread "
+      "median %.2f %%, 90th percentile %.2f %%; %llu with clipped and measured channels: measured "
+      "above a "
+      "clipped one in %.2f %%\n",
+      result.levels.saturation[0], result.levels.saturation[1], result.levels.saturation[2],
+      result.levels.ringing, static_cast<unsigned long long>(stats.allClipped),
+      static_cast<unsigned long long>(stats.someClipped), 100 * stats.spreadMedian,
+      100 * stats.spreadP90, static_cast<unsigned long long>(stats.mixed),
+      100 * stats.measuredAbove);
   ASSERT_GT(stats.someClipped, 100u) << "the bracket must clip in its shortest frame";
   EXPECT_LE(stats.spreadMedian, 0.02);
   EXPECT_LE(stats.spreadP90, 0.05);
@@ -793,10 +821,12 @@ class AlphaCoverage : public ::testing::TestWithParam<int> {};
 TEST_P(AlphaCoverage, IsAMaskNotAClippedChannel) {
   const int bits = GetParam();
   TempDir dir;
-  const SimulatedBracket sim = test::simulateStops(scene(128), gammaCurve(2.2), {-2, 0, 2}, 0.5, bits);
+  const SimulatedBracket sim =
+      test::simulateStops(scene(128), gammaCurve(2.2), {-2, 0, 2}, 0.5, bits);
   const Bracket& plain = sim.bracket;
   const int w = plain.width(), h = plain.height();
-  const int x0[3] = {1, 5, 3}, y0[3] = {1, 2, 4}, x1[3] = {w - 4, w, w - 2}, y1[3] = {h - 2, h - 5, h};
+  const int x0[3] = {1, 5, 3}, y0[3] = {1, 2, 4}, x1[3] = {w - 4, w, w - 2},
+            y1[3] = {h - 2, h - 5, h};
   std::vector<std::filesystem::path> files;
   for (int j = 0; j < 3; ++j) {
     CodeImage rgba(w, h, 4, bits);
@@ -804,7 +834,8 @@ TEST_P(AlphaCoverage, IsAMaskNotAClippedChannel) {
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x) {
         const bool inside = x >= x0[j] && x < x1[j] && y >= y0[j] && y < y1[j];
-        for (int c = 0; c < 3; ++c) rgba.pixel(x, y)[c] = inside ? plain.images[j].pixel(x, y)[c] : 0;
+        for (int c = 0; c < 3; ++c)
+          rgba.pixel(x, y)[c] = inside ? plain.images[j].pixel(x, y)[c] : 0;
         // A partial value on the rectangle's last column: not covered.
         rgba.pixel(x, y)[3] = !inside ? 0 : x == x1[j] - 1 ? rgba.maxCode() / 2 : rgba.maxCode();
       }
@@ -816,7 +847,8 @@ TEST_P(AlphaCoverage, IsAMaskNotAClippedChannel) {
   EXPECT_EQ(read.alphaChannel, 3);
   const CodeStats stats = codeStats(read), plainStats = codeStats(plain.images[2]);
   EXPECT_NEAR(stats.fractionAtMax, plainStats.fractionAtMax, 0.05) << "alpha is not clipping";
-  EXPECT_NEAR(stats.fractionUncovered, 1.0 - double(x1[2] - x0[2]) * (y1[2] - y0[2]) / (w * h), 1e-9);
+  EXPECT_NEAR(stats.fractionUncovered, 1.0 - double(x1[2] - x0[2]) * (y1[2] - y0[2]) / (w * h),
+              1e-9);
 
   Bracket bracket = loadBracket(files, plain.exposures);
   EXPECT_EQ(bracket.channels(), 3);
@@ -847,11 +879,13 @@ TEST_P(AlphaCoverage, IsAMaskNotAClippedChannel) {
   for (int y = 1; y < h; ++y)
     for (int x = 1; x < w; ++x) {
       int coveredBy = 0;
-      for (int j = 0; j < 3; ++j) coveredBy += bracket.covered(j, static_cast<std::size_t>(y) * w + x);
+      for (int j = 0; j < 3; ++j)
+        coveredBy += bracket.covered(j, static_cast<std::size_t>(y) * w + x);
       if (coveredBy == 0) continue;
       double worst = 0;
       for (int c = 0; c < 3; ++c)
-        worst = std::max(worst, std::abs(masked.radiance.at(x, y, c) / reference.radiance.at(x, y, c) - 1.0));
+        worst = std::max(
+            worst, std::abs(masked.radiance.at(x, y, c) / reference.radiance.at(x, y, c) - 1.0));
       (coveredBy == 3 ? allFrames : someFrames).push_back(worst);
     }
   auto median = [](std::vector<double> v) {

@@ -1,12 +1,13 @@
 // Outputs appear whole or not at all: failed, abandoned and interrupted writes leave neither a
 // partial file nor a temporary behind, and never clobber an existing good file.
+#include "probe/core/atomic_file.h"
+
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <csignal>
 
-#include "probe/core/atomic_file.h"
 #include "probe/core/error.h"
 #include "probe/core/image_io.h"
 #include "support/synthetic.h"

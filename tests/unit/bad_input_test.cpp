@@ -119,9 +119,9 @@ class HugeHeader : public ::testing::Test {
 
 TEST_F(HugeHeader, RadianceHdr) {
   TempDir dir;
-  test::writeBytes(dir / "huge.hdr",
-                   "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 1000000 +X 1000000\n" +
-                       std::string(256, '\x80'));
+  test::writeBytes(
+      dir / "huge.hdr",
+      "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 1000000 +X 1000000\n" + std::string(256, '\x80'));
   expectAllReadersFail(dir / "huge.hdr", "more than the limit");
 }
 
@@ -181,19 +181,23 @@ std::string exrWithAttribute(const std::filesystem::path& dir, const std::string
 TEST(UpstreamLimits, OpenExrAttributesLargerThanTheFileAreRefused) {
   TempDir dir;
   // A string (OpenEXR allocates and zero-fills it at its size) and an opaque type.
-  test::writeBytes(dir / "string.exr", exrWithAttribute(dir.path(), std::string("comments\0string\0", 16) +
-                                                                        littleEndian32(0x70000000) + "hi"));
-  expectAllReadersFail(dir / "string.exr",
-                       "OpenEXR header attribute 'comments' (string) claims 1879048192 bytes, but only");
-  test::writeBytes(dir / "opaque.exr", exrWithAttribute(dir.path(), std::string("blob\0myType\0", 12) +
-                                                                        littleEndian32(1u << 30) + "xyz"));
+  test::writeBytes(dir / "string.exr",
+                   exrWithAttribute(dir.path(), std::string("comments\0string\0", 16) +
+                                                    littleEndian32(0x70000000) + "hi"));
+  expectAllReadersFail(
+      dir / "string.exr",
+      "OpenEXR header attribute 'comments' (string) claims 1879048192 bytes, but only");
+  test::writeBytes(dir / "opaque.exr",
+                   exrWithAttribute(dir.path(), std::string("blob\0myType\0", 12) +
+                                                    littleEndian32(1u << 30) + "xyz"));
   expectAllReadersFail(dir / "opaque.exr", "attribute 'blob' (myType) claims 1073741824 bytes");
-  test::writeBytes(dir / "negative.exr", exrWithAttribute(dir.path(), std::string("blob\0myType\0", 12) +
-                                                                          littleEndian32(0xFFFFFFF0u)));
+  test::writeBytes(dir / "negative.exr",
+                   exrWithAttribute(dir.path(), std::string("blob\0myType\0", 12) +
+                                                    littleEndian32(0xFFFFFFF0u)));
   expectAllReadersFail(dir / "negative.exr", "claims -16 bytes");
   // A header cut short is refused by the walk too; one that fits still reads.
-  const std::string fits = exrWithAttribute(dir.path(), std::string("probeNote\0string\0", 17) +
-                                                            littleEndian32(5) + "hello");
+  const std::string fits = exrWithAttribute(
+      dir.path(), std::string("probeNote\0string\0", 17) + littleEndian32(5) + "hello");
   test::writeBytes(dir / "cut.exr", fits.substr(0, 21));
   expectAllReadersFail(dir / "cut.exr", "OpenEXR header is cut short");
   test::writeBytes(dir / "fits.exr", fits);
@@ -218,12 +222,14 @@ TEST(UpstreamLimits, OpenExrWindowsTheFileOrBudgetCannotHoldAreRefused) {
     return b;
   };
   test::writeBytes(dir / "tall.exr", window(7, 1 << 28));
-  expectAllReadersFail(dir / "tall.exr", "needs a table of 268435457 chunk offsets (8 bytes each), but only");
+  expectAllReadersFail(dir / "tall.exr",
+                       "needs a table of 268435457 chunk offsets (8 bytes each), but only");
   test::writeBytes(dir / "wide.exr", window(0x7FFFFFF0, 0));
   ReadLimits limits;
   limits.maxBytes = std::uint64_t{1} << 30;
-  expectReadError(dir / "wide.exr", "OpenEXR's decoding buffer for a 2147483633-pixel-wide band of scan "
-                                    "lines would take 12.00 GiB, more than the memory budget of 1.00 GiB",
+  expectReadError(dir / "wide.exr",
+                  "OpenEXR's decoding buffer for a 2147483633-pixel-wide band of scan "
+                  "lines would take 12.00 GiB, more than the memory budget of 1.00 GiB",
                   [&](const auto& p) { readImageHeader(p, limits); });
 }
 
@@ -245,28 +251,36 @@ TEST(UpstreamLimits, OpenExrAttributeSizesMustMatchTheirValues) {
     return b;
   };
   test::writeBytes(dir / "chlist.exr", declared(std::string("channels\0chlist\0", 16), -1));
-  expectAllReadersFail(dir / "chlist.exr", "OpenEXR header attribute 'channels' (chlist) declares 54 bytes, but its "
-                                           "value takes 55");
+  expectAllReadersFail(dir / "chlist.exr",
+                       "OpenEXR header attribute 'channels' (chlist) declares 54 bytes, but its "
+                       "value takes 55");
   test::writeBytes(dir / "box.exr", declared(std::string("dataWindow\0box2i\0", 17), 4));
-  expectAllReadersFail(dir / "box.exr", "attribute 'dataWindow' (box2i) declares 20 bytes, but its value takes 16");
+  expectAllReadersFail(dir / "box.exr",
+                       "attribute 'dataWindow' (box2i) declares 20 bytes, but its value takes 16");
 }
 
 TEST(UpstreamLimits, PngChunksLargerThanTheFileAreRefused) {
   TempDir dir;
   const std::string signature("\x89PNG\r\n\x1a\n", 8);
-  const std::string ihdr = pngChunk("IHDR", bigEndian32(1) + bigEndian32(1) + std::string("\x08\x00\x00\x00\x00", 5));
-  const std::string idat = pngChunk("IDAT", std::string("\x78\x9c\x63\x60\x00\x00\x00\x02\x00\x01", 10));
+  const std::string ihdr =
+      pngChunk("IHDR", bigEndian32(1) + bigEndian32(1) + std::string("\x08\x00\x00\x00\x00", 5));
+  const std::string idat =
+      pngChunk("IDAT", std::string("\x78\x9c\x63\x60\x00\x00\x00\x02\x00\x01", 10));
   const std::string iend = pngChunk("IEND", "");
   test::writeBytes(dir / "ok.png", signature + ihdr + idat + iend);
   EXPECT_EQ(readImage(dir / "ok.png").width, 1);
   // libpng allocates a text chunk at its claimed length before reading it.
   const std::string text = bigEndian32(1600000000) + "tEXtComment" + std::string(1, '\0') + "x";
   test::writeBytes(dir / "text.png", signature + ihdr + text + idat + iend);
-  expectAllReadersFail(dir / "text.png", "PNG chunk 'tEXt' claims 1600000000 bytes, but only 43 remain in the file");
+  expectAllReadersFail(dir / "text.png",
+                       "PNG chunk 'tEXt' claims 1600000000 bytes, but only 43 remain in the file");
   test::writeBytes(dir / "after.png", signature + ihdr + idat + text + iend);
   expectAllReadersFail(dir / "after.png", "PNG chunk 'tEXt' claims 1600000000 bytes");
-  test::writeBytes(dir / "limit.png", signature + ihdr + bigEndian32(0x80000000u) + "zTXt" + idat + iend);
-  expectAllReadersFail(dir / "limit.png", "PNG chunk 'zTXt' claims 2147483648 bytes, more than PNG's limit of 2^31 - 1");
+  test::writeBytes(dir / "limit.png",
+                   signature + ihdr + bigEndian32(0x80000000u) + "zTXt" + idat + iend);
+  expectAllReadersFail(
+      dir / "limit.png",
+      "PNG chunk 'zTXt' claims 2147483648 bytes, more than PNG's limit of 2^31 - 1");
 }
 
 // A JPEG with an IPTC caption as OpenImageIO writes it: APP13 "Photoshop 3.0\0", "8BIM", type
@@ -280,14 +294,21 @@ TEST(UpstreamLimits, JpegIptcBlocksLongerThanTheirSegmentAreRefused) {
   image.codes.assign(8 * 8 * 3, 100);
   image.attributes.set("IPTC:Caption", std::string("a caption"));
   writeCodeImage(dir / "iptc.jpg", image);
-  EXPECT_EQ(readImageHeader(dir / "iptc.jpg").attributes.string("IPTC:Caption").value_or(""), "a caption");
+  EXPECT_EQ(readImageHeader(dir / "iptc.jpg").attributes.string("IPTC:Caption").value_or(""),
+            "a caption");
 
   const std::string bytes = test::readBytes(dir / "iptc.jpg");
   const std::size_t app13 = bytes.find("\xFF\xED");
   ASSERT_NE(app13, std::string::npos);
-  const std::size_t payload = app13 + 4, segment = (static_cast<std::uint8_t>(bytes[app13 + 2]) << 8 |
-                                                    static_cast<std::uint8_t>(bytes[app13 + 3])) - 2;
-  ASSERT_EQ(bytes.compare(payload, 18, std::string("Photoshop 3.0\0" "8BIM", 18)), 0);
+  const std::size_t payload = app13 + 4,
+                    segment = (static_cast<std::uint8_t>(bytes[app13 + 2]) << 8 |
+                               static_cast<std::uint8_t>(bytes[app13 + 3])) -
+                              2;
+  ASSERT_EQ(bytes.compare(payload, 18,
+                          std::string("Photoshop 3.0\0"
+                                      "8BIM",
+                                      18)),
+            0);
   auto patched = [&](std::size_t at, unsigned value) {
     std::string b = bytes;
     b[at] = static_cast<char>(value >> 8);
@@ -295,31 +316,44 @@ TEST(UpstreamLimits, JpegIptcBlocksLongerThanTheirSegmentAreRefused) {
     return b;
   };
   // The block's size past its segment (the fuzzer's input: OpenImageIO 2.4.7 reads past it).
-  test::writeBytes(dir / "block.jpg", patched(payload + 24, static_cast<unsigned>(segment - 26 + 80)));
-  expectAllReadersFail(dir / "block.jpg", "JPEG APP13 IPTC block claims " + std::to_string(segment - 26 + 80) +
-                                              " bytes, but its segment holds only " + std::to_string(segment - 26));
+  test::writeBytes(dir / "block.jpg",
+                   patched(payload + 24, static_cast<unsigned>(segment - 26 + 80)));
+  expectAllReadersFail(dir / "block.jpg",
+                       "JPEG APP13 IPTC block claims " + std::to_string(segment - 26 + 80) +
+                           " bytes, but its segment holds only " + std::to_string(segment - 26));
   // A record's size past its block.
   const std::size_t record = bytes.find("\x1c\x02", payload + 26);
   ASSERT_LT(record, payload + segment);
   test::writeBytes(dir / "record.jpg", patched(record + 3, 0xFFFF));
   expectAllReadersFail(dir / "record.jpg", "JPEG APP13 IPTC record");
   // A Photoshop segment shorter than the header OpenImageIO reads.
-  std::string shortSegment = bytes.substr(0, app13) + std::string("\xFF\xED\x00\x12Photoshop 3.0\0" "8B", 20) +
+  std::string shortSegment = bytes.substr(0, app13) +
+                             std::string(
+                                 "\xFF\xED\x00\x12Photoshop 3.0\0"
+                                 "8B",
+                                 20) +
                              bytes.substr(app13);
   test::writeBytes(dir / "short.jpg", shortSegment);
   expectAllReadersFail(dir / "short.jpg", "JPEG APP13 Photoshop segment of 16 bytes is shorter");
   // An Exif segment shorter than its own header (OpenImageIO reads it at length - 6).
-  test::writeBytes(dir / "exif.jpg", bytes.substr(0, app13) + std::string("\xFF\xE1\x00\x07" "Exif\0", 9) +
+  test::writeBytes(dir / "exif.jpg", bytes.substr(0, app13) +
+                                         std::string("\xFF\xE1\x00\x07"
+                                                     "Exif\0",
+                                                     9) +
                                          bytes.substr(app13));
   expectAllReadersFail(dir / "exif.jpg", "JPEG APP1 Exif segment of 5 bytes");
   // APP1 and APP13 segments with no NUL at all: OpenImageIO 2.4.7 tells them apart with strcmp,
   // reading past the segment (found by fuzz_image_jpg under ASan's strict string checks).
-  test::writeBytes(dir / "app13.jpg", bytes.substr(0, app13) + std::string("\xFF\xED\x00\x0APhotoshop", 13) +
-                                          bytes.substr(app13));
-  expectAllReadersFail(dir / "app13.jpg", "JPEG APP13 segment of 8 bytes has no NUL-terminated identifier");
-  test::writeBytes(dir / "app1.jpg", bytes.substr(0, app13) + std::string("\xFF\xE1\x00\x0Ahttp://n", 13) +
-                                         bytes.substr(app13));
-  expectAllReadersFail(dir / "app1.jpg", "JPEG APP1 segment of 8 bytes has no NUL-terminated identifier");
+  test::writeBytes(
+      dir / "app13.jpg",
+      bytes.substr(0, app13) + std::string("\xFF\xED\x00\x0APhotoshop", 13) + bytes.substr(app13));
+  expectAllReadersFail(dir / "app13.jpg",
+                       "JPEG APP13 segment of 8 bytes has no NUL-terminated identifier");
+  test::writeBytes(
+      dir / "app1.jpg",
+      bytes.substr(0, app13) + std::string("\xFF\xE1\x00\x0Ahttp://n", 13) + bytes.substr(app13));
+  expectAllReadersFail(dir / "app1.jpg",
+                       "JPEG APP1 segment of 8 bytes has no NUL-terminated identifier");
 }
 
 TEST(BadInput, LimitIsConfigurable) {

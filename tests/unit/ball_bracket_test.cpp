@@ -1,6 +1,8 @@
 // `probe assemble --ball` in the library (issue 12): hand-cropped frames of different sizes, the
 // ball moved a little in each, centred on one square and merged; against the simulator's true
 // circles and the merge of the same scene uncropped and exactly aligned.
+#include "probe/assemble/ball_bracket.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -9,14 +11,13 @@
 #include <map>
 #include <string>
 
-#include "support/ball_cases.h"
-#include "support/real_balls.h"
-#include "probe/assemble/ball_bracket.h"
 #include "probe/assemble/merge.h"
 #include "probe/assemble/response.h"
 #include "probe/core/error.h"
 #include "probe/layout/ball_attribute.h"
 #include "probe/layout/convert.h"
+#include "support/ball_cases.h"
+#include "support/real_balls.h"
 
 namespace probe {
 namespace {
@@ -37,7 +38,8 @@ CodeImage cropCodes(const CodeImage& in, int x0, int y0, int w, int h) {
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
       for (int c = 0; c < in.channels; ++c)
-        out.codes[(static_cast<std::size_t>(y) * w + x) * in.channels + c] = in.at(x0 + x, y0 + y, c);
+        out.codes[(static_cast<std::size_t>(y) * w + x) * in.channels + c] =
+            in.at(x0 + x, y0 + y, c);
   return out;
 }
 
@@ -62,7 +64,8 @@ Scene scene(double jitter) {
 
 // Crops each frame to its ball by hand: different margins on each side, so different sizes.
 void cropByHand(ChromeBallBracket& sim) {
-  const int margins[3][4] = {{6, 2, 9, 4}, {3, 8, 2, 7}, {10, 5, 4, 1}};  // left, top, right, bottom
+  const int margins[3][4] = {
+      {6, 2, 9, 4}, {3, 8, 2, 7}, {10, 5, 4, 1}};  // left, top, right, bottom
   for (std::size_t j = 0; j < sim.circles.size(); ++j) {
     Circle& c = sim.circles[j];
     const int x0 = static_cast<int>(std::floor(c.cx - c.radius)) - margins[j][0];
@@ -82,7 +85,8 @@ TEST(BallBracket, HandCroppedFramesOfDifferentSizesAssemble) {
   cropByHand(sim);
   Bracket& bracket = sim.simulated.bracket;
   ASSERT_NE(bracket.images[0].width, bracket.images[1].width);
-  EXPECT_THROW(validateBracket(bracket), Error) << "an ordinary bracket refuses frames of different sizes";
+  EXPECT_THROW(validateBracket(bracket), Error)
+      << "an ordinary bracket refuses frames of different sizes";
 
   const BallBracketResult result = centreBallBracket(bracket);
   double largest = 0;
@@ -91,14 +95,16 @@ TEST(BallBracket, HandCroppedFramesOfDifferentSizesAssemble) {
     const Circle& t = sim.circles[j];
     const double radiusError = std::abs(f.radius - t.radius) / t.radius;
     const double centreError = std::hypot(f.cx - t.cx, f.cy - t.cy);
-    std::printf("frame %zu %d x %d: found %.2f, %.2f, r %.2f (support %.2f); true %.2f, %.2f, r %.2f; "
-                "radius error %.3f %%, centre error %.3f px\n",
-                j, result.frames[j].width, result.frames[j].height, f.cx, f.cy, f.radius,
-                result.frames[j].support, t.cx, t.cy, t.radius, 100 * radiusError, centreError);
+    std::printf(
+        "frame %zu %d x %d: found %.2f, %.2f, r %.2f (support %.2f); true %.2f, %.2f, r %.2f; "
+        "radius error %.3f %%, centre error %.3f px\n",
+        j, result.frames[j].width, result.frames[j].height, f.cx, f.cy, f.radius,
+        result.frames[j].support, t.cx, t.cy, t.radius, 100 * radiusError, centreError);
     EXPECT_LT(radiusError, kRadiusTol) << "frame " << j;
     // A frame found knowing the others' radius (the darkest, whose rim shows on a third of its
     // length over the noise) is held to kPriorCentreTolPx: measured 1.16 px.
-    EXPECT_LT(centreError, result.frames[j].withPrior ? kPriorCentreTolPx : kCentreTolPx) << "frame " << j;
+    EXPECT_LT(centreError, result.frames[j].withPrior ? kPriorCentreTolPx : kCentreTolPx)
+        << "frame " << j;
     largest = std::max(largest, f.radius);
   }
   EXPECT_EQ(result.size, static_cast<int>(std::lround(2 * largest)));
@@ -108,9 +114,11 @@ TEST(BallBracket, HandCroppedFramesOfDifferentSizesAssemble) {
 
   // The same scene, uncropped and exactly aligned (no jitter), merged through the true response.
   const Scene still = scene(0);
-  const ChromeBallBracket aligned = simulateChromeBall(still.env, gammaCurve(2.2), still.camera, still.ball);
+  const ChromeBallBracket aligned =
+      simulateChromeBall(still.env, gammaCurve(2.2), still.camera, still.ball);
   const ResponseCurve curve = trueResponse(gammaCurve(2.2), 8, 3);
-  const Image truth = mergeExposures(aligned.simulated.bracket, curve, estimateLevels(aligned.simulated.bracket));
+  const Image truth =
+      mergeExposures(aligned.simulated.bracket, curve, estimateLevels(aligned.simulated.bracket));
   MergeReport report;
   const Image merged = mergeExposures(bracket, curve, estimateLevels(bracket), {}, &report);
 
@@ -126,11 +134,14 @@ TEST(BallBracket, HandCroppedFramesOfDifferentSizesAssemble) {
   // The floor: another photograph of the still scene (other noise), uncropped and aligned.
   Scene other = scene(0);
   other.camera.seed = 6;
-  const ChromeBallBracket again = simulateChromeBall(other.env, gammaCurve(2.2), other.camera, other.ball);
-  const double floor = medianError(mergeExposures(again.simulated.bracket, curve, estimateLevels(again.simulated.bracket)), tc);
-  std::printf("square %d x %d; median relative luminance error inside the ball %.4f (noise floor: another "
-              "aligned photograph %.4f); %llu square pixels covered by no frame\n",
-              result.size, result.size, median, floor, static_cast<unsigned long long>(report.uncovered));
+  const ChromeBallBracket again =
+      simulateChromeBall(other.env, gammaCurve(2.2), other.camera, other.ball);
+  const double floor = medianError(
+      mergeExposures(again.simulated.bracket, curve, estimateLevels(again.simulated.bracket)), tc);
+  std::printf(
+      "square %d x %d; median relative luminance error inside the ball %.4f (noise floor: another "
+      "aligned photograph %.4f); %llu square pixels covered by no frame\n",
+      result.size, result.size, median, floor, static_cast<unsigned long long>(report.uncovered));
   EXPECT_LT(median, kMedianRelTol * floor) << "noise floor " << floor;
 }
 
@@ -175,7 +186,8 @@ TEST(BallAttribute, RoundTripsAndRefusesMalformedText) {
   EXPECT_EQ(back->cy, c.cy);
   EXPECT_EQ(back->radius, c.radius);
   EXPECT_TRUE(parseBallAttribute(" 1, 2 ,3 "));
-  for (const char* bad : {"", "1,2", "1,2,3,4", "1,2,0", "1,2,-3", "a,b,c", "1,,3", "1,2,nan", "1,2,inf", "1 2 3"})
+  for (const char* bad :
+       {"", "1,2", "1,2,3,4", "1,2,0", "1,2,-3", "a,b,c", "1,,3", "1,2,nan", "1,2,inf", "1 2 3"})
     EXPECT_FALSE(parseBallAttribute(bad)) << "'" << bad << "'";
 }
 
@@ -190,8 +202,10 @@ namespace {
 // found: the same ball from the same place. The simulator crops each frame by hand itself
 // (ChromeBallOptions::handCrop: frames of different sizes).
 TEST(BallBracket, AFrameTheRimAloneDoesNotConvinceIsFoundAtTheOthersRadius) {
-  const Image studio = readImage(std::filesystem::path(PROBE_SOURCE_DIR) / "samples/probes/studio.exr");
-  const Image sunset = readImage(std::filesystem::path(PROBE_SOURCE_DIR) / "samples/probes/sunset.exr");
+  const Image studio =
+      readImage(std::filesystem::path(PROBE_SOURCE_DIR) / "samples/probes/studio.exr");
+  const Image sunset =
+      readImage(std::filesystem::path(PROBE_SOURCE_DIR) / "samples/probes/sunset.exr");
   ConvertOptions turn;
   turn.rotation = Rotation::fromYawPitchRoll(90, 0, 0);
   const LayoutGeometry g = LayoutGeometry::of(Layout::LatLong, studio.width, studio.height);
@@ -209,7 +223,8 @@ TEST(BallBracket, AFrameTheRimAloneDoesNotConvinceIsFoundAtTheOthersRadius) {
   Bracket& bracket = sim.simulated.bracket;
   ASSERT_NE(bracket.images[0].width, bracket.images[1].width) << "hand crops differ in size";
   for (std::size_t j = 0; j < bracket.size(); ++j) {
-    ASSERT_LE(bracket.images[j].width, static_cast<int>(2 * sim.circles[j].radius) + 2 + 2 * ball.handCrop);
+    ASSERT_LE(bracket.images[j].width,
+              static_cast<int>(2 * sim.circles[j].radius) + 2 + 2 * ball.handCrop);
     ASSERT_GE(sim.circles[j].cx, sim.circles[j].radius - 1) << "the crop keeps the whole ball";
   }
   const BallBracketResult result = centreBallBracket(bracket);
@@ -219,8 +234,9 @@ TEST(BallBracket, AFrameTheRimAloneDoesNotConvinceIsFoundAtTheOthersRadius) {
     const Circle& t = sim.circles[j];
     const double radiusError = std::abs(f.circle.radius - t.radius) / t.radius;
     const double centreError = std::hypot(f.circle.cx - t.cx, f.circle.cy - t.cy);
-    std::printf("frame %zu: support %.2f%s, radius error %.3f %%, centre error %.3f px\n", j, f.support,
-                f.withPrior ? " (at the others' radius)" : "", 100 * radiusError, centreError);
+    std::printf("frame %zu: support %.2f%s, radius error %.3f %%, centre error %.3f px\n", j,
+                f.support, f.withPrior ? " (at the others' radius)" : "", 100 * radiusError,
+                centreError);
     EXPECT_LT(radiusError, kRadiusTol) << "frame " << j;
     EXPECT_LT(centreError, kCentreTolPx) << "frame " << j;
     withPrior += f.withPrior;
@@ -253,10 +269,13 @@ int expectRealBracket(const std::string& set) {
     const BallBracketFrame& f = result.frames[j];
     const double radiusError = std::abs(f.circle.radius - t.radius) / t.radius;
     const double centreError = std::hypot(f.circle.cx - t.cx, f.circle.cy - t.cy);
-    std::printf("%s: %.2f, %.2f, r %.2f (%s%s); measured %.2f, %.2f, r %.2f; radius error %.2f %%, "
-                "centre error %.2f px\n",
-                file.c_str(), f.circle.cx, f.circle.cy, f.circle.radius, f.bracketCircle ? "the bracket's" : "its own",
-                f.withPrior ? ", found at the others' radius" : "", t.cx, t.cy, t.radius, 100 * radiusError, centreError);
+    std::printf(
+        "%s: %.2f, %.2f, r %.2f (%s%s); measured %.2f, %.2f, r %.2f; radius error %.2f %%, "
+        "centre error %.2f px\n",
+        file.c_str(), f.circle.cx, f.circle.cy, f.circle.radius,
+        f.bracketCircle ? "the bracket's" : "its own",
+        f.withPrior ? ", found at the others' radius" : "", t.cx, t.cy, t.radius, 100 * radiusError,
+        centreError);
     bracketCircles += f.bracketCircle;
     EXPECT_LE(radiusError, test::kRealRadiusTol) << file;
     EXPECT_LE(centreError, test::kRealCentreTolPx) << file;

@@ -54,17 +54,19 @@ TEST(BallPerspective, ReflectedDirectionsMatchTheSimulatorsRayTracing) {
       for (int j = 0; j < 16; ++j) {
         const double rho = 0.999 * i / 200, phi = 2 * kPi * (j + 0.3) / 16;
         const double a = rho * std::cos(phi), b = rho * std::sin(phi);
-        const double x = persp.disc.cx + persp.disc.radius * a, y = persp.disc.cy - persp.disc.radius * b;
+        const double x = persp.disc.cx + persp.disc.radius * a,
+                     y = persp.disc.cy - persp.disc.radius * b;
         const Vec3 truth = rayTracedReflection(a * apparent, b * apparent, L);
         const Vec3 got = *pixelToDirection(persp, x, y);
         const Vec3 orthographic = *pixelToDirection(ortho, x, y);
         worst = std::max(worst, angleDeg(got, truth));
         worstOrtho = std::max(worstOrtho, angleDeg(orthographic, truth));
       }
-    std::printf("%4.0f diameters: perspective max error %.2e deg, orthographic %.2f deg\n", diameters, worst,
-                worstOrtho);
+    std::printf("%4.0f diameters: perspective max error %.2e deg, orthographic %.2f deg\n",
+                diameters, worst, worstOrtho);
     EXPECT_LT(worst, kDirectionTolDeg) << diameters << " diameters";
-    // The exact map: nothing but rounding (the closed form and the ray tracing agree to ~1e-12 rad).
+    // The exact map: nothing but rounding (the closed form and the ray tracing agree to ~1e-12
+    // rad).
     EXPECT_LT(worst, 1e-6) << diameters << " diameters";
     // What the camera model is for: the orthographic map is off by degrees near the rim close up.
     if (diameters == 3.0) {
@@ -107,7 +109,8 @@ TEST(BallPerspective, SolidAngleCoversTheVisibleSphere) {
       const double perPixel = solidAnglePerPixel(g, g.disc.cx + g.disc.radius * rho, g.disc.cy);
       sum += 2 * kPi * rho * perPixel * g.disc.radius * g.disc.radius * 2 * u / kSteps;
     }
-    EXPECT_NEAR(sum / visible, 1.0, 1e-3) << diameters << " diameters: " << sum << " sr of " << visible;
+    EXPECT_NEAR(sum / visible, 1.0, 1e-3)
+        << diameters << " diameters: " << sum << " sr of " << visible;
   }
 }
 
@@ -117,7 +120,8 @@ TEST(BallPerspective, LatLongToPerspectiveBallAndBack) {
   const Image latLong = test::renderLayout(sky, LayoutGeometry::of(Layout::LatLong, 512, 256));
   LayoutGeometry ball = LayoutGeometry::of(Layout::MirrorBall, 512, 512);
   ball.ballDistance = 3;
-  const Image mirror = convertLayout(Environment(latLong, LayoutGeometry::of(Layout::LatLong, 512, 256)), ball);
+  const Image mirror =
+      convertLayout(Environment(latLong, LayoutGeometry::of(Layout::LatLong, 512, 256)), ball);
   const LayoutGeometry back = LayoutGeometry::of(Layout::LatLong, 256, 128);
   ConvertOptions options;
   const Image again = convertLayout(Environment(mirror, ball), back, options);

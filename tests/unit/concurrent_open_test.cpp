@@ -3,6 +3,7 @@
 // (OpenImageIO issue #3756: ImageInput::open of files with ICC profiles on two threads crashes),
 // so the probe_oiio module opens one file at a time; reading pixels stays parallel.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <cstdlib>
@@ -10,8 +11,6 @@
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <unistd.h>
 
 #include "probe/core/image_io.h"
 #include "support/paths.h"
@@ -35,8 +34,8 @@ namespace {
   for (std::thread& t : threads) t.join();
   const std::size_t n = files.size() / 2;
   for (std::size_t i = 0; i < n; ++i)
-    if (got[i].width != got[i + n].width || got[i].height != got[i + n].height || got[i].width == 0 ||
-        got[i].attributes.size() != got[i + n].attributes.size())
+    if (got[i].width != got[i + n].width || got[i].height != got[i + n].height ||
+        got[i].width == 0 || got[i].attributes.size() != got[i + n].attributes.size())
       ++wrong;
   std::exit(wrong.load() == 0 ? 0 : 3);
 }
@@ -55,8 +54,8 @@ TEST(ConcurrentOpen, FilesWithIccProfilesOpenedOnSeveralThreadsAtOnce) {
   for (int copy = 0; copy < 2; ++copy)
     for (int k = 0; k < 4; ++k)
       for (int i = 1; i <= 5; ++i) files.push_back(dir / (std::to_string(i) + ".tif"));
-  // A round is a fresh process, about 0.5 s in Release and 2 s under ASan: 40 rounds there and
-  // 10 under the sanitizers, where the Release build's 40 stay the guard.
+        // A round is a fresh process, about 0.5 s in Release and 2 s under ASan: 40 rounds there
+        // and 10 under the sanitizers, where the Release build's 40 stay the guard.
 #if defined(__SANITIZE_ADDRESS__)
   constexpr int kRounds = 10;
 #else

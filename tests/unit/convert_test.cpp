@@ -1,12 +1,14 @@
 // Layout conversion against analytic truth: every layout to every other, face orientation,
 // exact repacking, rotation, invalid pixels, thread independence.
+#include "probe/layout/convert.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <map>
-#include <cstdio>
 #include <string>
 #include <tuple>
 #include <utility>
@@ -14,12 +16,11 @@
 #include <vector>
 
 #include "probe/core/error.h"
-#include "probe/core/overloaded.h"
-#include "probe/layout/convert.h"
-#include "probe/layout/detect.h"
-#include "probe/layout/cubemap.h"
-#include "probe/layout/directions.h"
 #include "probe/core/image_io.h"
+#include "probe/core/overloaded.h"
+#include "probe/layout/cubemap.h"
+#include "probe/layout/detect.h"
+#include "probe/layout/directions.h"
 #include "support/analytic_env.h"
 #include "support/paths.h"
 
@@ -31,9 +32,12 @@ using test::AnalyticProbe;
 // Source sizes that hold the probe's detail (the sun is 4 degrees wide at ~1.4 degrees/texel).
 LayoutGeometry sourceGeometry(Layout l) {
   switch (l) {
-    case Layout::LatLong: return LayoutGeometry::of(l, 256, 128);
-    case Layout::Angular: return LayoutGeometry::of(l, 208, 208);
-    case Layout::MirrorBall: return LayoutGeometry::of(l, 192, 192);
+    case Layout::LatLong:
+      return LayoutGeometry::of(l, 256, 128);
+    case Layout::Angular:
+      return LayoutGeometry::of(l, 208, 208);
+    case Layout::MirrorBall:
+      return LayoutGeometry::of(l, 192, 192);
     default: {
       const auto s = layoutSizeForFace(l, 64);
       return LayoutGeometry::of(l, s[0], s[1]);
@@ -42,15 +46,16 @@ LayoutGeometry sourceGeometry(Layout l) {
 }
 
 double angleBetween(const Vec3& a, const Vec3& b) {
-  const double c = (a.x * b.x + a.y * b.y + a.z * b.z) /
-                   std::sqrt((a.x * a.x + a.y * a.y + a.z * a.z) * (b.x * b.x + b.y * b.y + b.z * b.z));
+  const double c =
+      (a.x * b.x + a.y * b.y + a.z * b.z) /
+      std::sqrt((a.x * a.x + a.y * a.y + a.z * a.z) * (b.x * b.x + b.y * b.y + b.z * b.z));
   return std::acos(std::clamp(c, -1.0, 1.0));
 }
 
 struct PairErrors {
   double smoothRms = 0, smoothMax = 0;  // relative, away from the sun
-  double energy = 0;                    // relative error of the solid-angle integral (worst channel)
-  double centroidTexels = 0;            // sun centroid offset in target texels
+  double energy = 0;          // relative error of the solid-angle integral (worst channel)
+  double centroidTexels = 0;  // sun centroid offset in target texels
 };
 
 std::array<double, 3> energyOf(const Image& image, const LayoutGeometry& g) {
@@ -68,8 +73,8 @@ std::array<double, 3> energyOf(const Image& image, const LayoutGeometry& g) {
 // of degrees, so its value is a quadrature of a strongly varying map, in the reference too.
 constexpr double kBallRim = 151.0 * 3.14159265358979 / 180 - 0.05;
 
-PairErrors measure(const AnalyticProbe& probe, const Image& out, const LayoutGeometry& g, bool ballInvolved,
-                   const std::array<double, 3>& sourceEnergy) {
+PairErrors measure(const AnalyticProbe& probe, const Image& out, const LayoutGeometry& g,
+                   bool ballInvolved, const std::array<double, 3>& sourceEnergy) {
   PairErrors e;
   double sum2 = 0;
   long count = 0;
@@ -87,7 +92,8 @@ PairErrors measure(const AnalyticProbe& probe, const Image& out, const LayoutGeo
       const double angle = probe.sunAngle(*d);
       if (angle < 3 * probe.sunRadius) {
         const double excess = (p[1] - s[1]) * omega;
-        centroid = {centroid.x + excess * d->x, centroid.y + excess * d->y, centroid.z + excess * d->z};
+        centroid = {centroid.x + excess * d->x, centroid.y + excess * d->y,
+                    centroid.z + excess * d->z};
         if (angle < probe.sunRadius) sunTexelSolidAngle = omega;
       }
       const double texel = std::sqrt(omega);
@@ -101,8 +107,10 @@ PairErrors measure(const AnalyticProbe& probe, const Image& out, const LayoutGeo
       }
     }
   e.smoothRms = std::sqrt(sum2 / std::max(1L, count));
-  for (int k = 0; k < 3; ++k) e.energy = std::max(e.energy, std::abs(energy[k] / sourceEnergy[k] - 1));
-  e.centroidTexels = angleBetween(centroid, probe.sun) / std::sqrt(std::max(sunTexelSolidAngle, 1e-12));
+  for (int k = 0; k < 3; ++k)
+    e.energy = std::max(e.energy, std::abs(energy[k] / sourceEnergy[k] - 1));
+  e.centroidTexels =
+      angleBetween(centroid, probe.sun) / std::sqrt(std::max(sunTexelSolidAngle, 1e-12));
   return e;
 }
 
@@ -115,7 +123,8 @@ TEST(Convert, EveryLayoutToEveryLayoutAgreesWithTheAnalyticProbe) {
     // The reference itself integrates to the analytic total (its quadrature is good to 0.3 %).
     const auto truth = probe.integral();
     for (int k = 0; k < 3; ++k)
-      ASSERT_NEAR(sourceEnergy[k] / truth[k], 1.0, 3e-3) << layoutName(from) << " reference, channel " << k;
+      ASSERT_NEAR(sourceEnergy[k] / truth[k], 1.0, 3e-3)
+          << layoutName(from) << " reference, channel " << k;
     Environment env{source, sg};
     for (Layout to : allLayouts()) {
       const auto size = layoutSizeForFace(to, defaultFaceSize(env));
@@ -123,16 +132,18 @@ TEST(Convert, EveryLayoutToEveryLayoutAgreesWithTheAnalyticProbe) {
       const Image out = convertLayout(env, tg);
       const bool ball = from == Layout::MirrorBall || to == Layout::MirrorBall;
       const PairErrors e = measure(probe, out, tg, ball, sourceEnergy);
-      std::printf("%-10s -> %-10s  %4d x %-4d  smooth rms %.4f max %.4f  energy %.5f  centroid %.2f texels\n",
-                  std::string(layoutName(from)).c_str(), std::string(layoutName(to)).c_str(), tg.width, tg.height,
-                  e.smoothRms, e.smoothMax, e.energy, e.centroidTexels);
+      std::printf(
+          "%-10s -> %-10s  %4d x %-4d  smooth rms %.4f max %.4f  energy %.5f  centroid %.2f "
+          "texels\n",
+          std::string(layoutName(from)).c_str(), std::string(layoutName(to)).c_str(), tg.width,
+          tg.height, e.smoothRms, e.smoothMax, e.energy, e.centroidTexels);
       const std::string pair = std::string(layoutName(from)) + " -> " + std::string(layoutName(to));
       // Bilinear error of this smooth sky at these sizes is ~1e-4 RMS; the worst texels (angular
       // rim, where one texel spans many degrees) reach 1.7 %.
       EXPECT_LT(e.smoothRms, 3e-3) << pair;
       EXPECT_LT(e.smoothMax, 3e-2) << pair;
-      EXPECT_LT(e.energy, 5e-3) << pair;          // the solid-angle integral, within 0.5 %
-      EXPECT_LT(e.centroidTexels, 0.5) << pair;   // the sun lands within half a texel
+      EXPECT_LT(e.energy, 5e-3) << pair;         // the solid-angle integral, within 0.5 %
+      EXPECT_LT(e.centroidTexels, 0.5) << pair;  // the sun lands within half a texel
     }
   }
 }
@@ -147,12 +158,16 @@ TEST(Convert, CubemapsAndOpenExrLatLongsAgreeWithTheAnalyticProbe) {
   exr.openexrLatLong = true;
   const Image exrImage = test::renderLayout(probe, exr);
   const Environment fromExr{exrImage, exr};
-  for (const auto& [name, env] : {std::pair<const char*, Environment>{"cubemap", fromCube}, {"openexr latlong", fromExr}}) {
+  for (const auto& [name, env] :
+       {std::pair<const char*, Environment>{"cubemap", fromCube}, {"openexr latlong", fromExr}}) {
     const std::array<double, 3> sourceEnergy = std::visit(
-        Overloaded{[](const LayoutImage& layoutImage) { return energyOf(layoutImage.image, layoutImage.geometry); },
+        Overloaded{[](const LayoutImage& layoutImage) {
+                     return energyOf(layoutImage.image, layoutImage.geometry);
+                   },
                    [](const Cubemap& faces) {
                      const Image strip = packCubeLayout(faces, Layout::HStrip);
-                     return energyOf(strip, LayoutGeometry::of(Layout::HStrip, strip.width, strip.height));
+                     return energyOf(strip,
+                                     LayoutGeometry::of(Layout::HStrip, strip.width, strip.height));
                    }},
         env.source);
     for (Layout to : allLayouts()) {
@@ -173,8 +188,9 @@ TEST(Convert, CubemapsAndOpenExrLatLongsAgreeWithTheAnalyticProbe) {
     const Image source = test::renderLayout(probe, sg);
     const Cubemap out = convertToCubemap({source, sg}, 64);
     const Image strip = packCubeLayout(out, Layout::HStrip);
-    const PairErrors e = measure(probe, strip, LayoutGeometry::of(Layout::HStrip, strip.width, strip.height),
-                                 from == Layout::MirrorBall, energyOf(source, sg));
+    const PairErrors e =
+        measure(probe, strip, LayoutGeometry::of(Layout::HStrip, strip.width, strip.height),
+                from == Layout::MirrorBall, energyOf(source, sg));
     EXPECT_LT(e.smoothRms, 3e-3) << layoutName(from) << " -> cubemap";
     EXPECT_LT(e.energy, 5e-3) << layoutName(from) << " -> cubemap";
     EXPECT_LT(e.centroidTexels, 0.5) << layoutName(from) << " -> cubemap";
@@ -184,7 +200,8 @@ TEST(Convert, CubemapsAndOpenExrLatLongsAgreeWithTheAnalyticProbe) {
 void expectDirection(const LayoutGeometry& g, double x, double y, Vec3 want, const char* what) {
   const auto d = pixelToDirection(g, x, y);
   ASSERT_TRUE(d) << what;
-  EXPECT_LT(angleBetween(*d, want), 1e-6) << what << ": got (" << d->x << ", " << d->y << ", " << d->z << ")";
+  EXPECT_LT(angleBetween(*d, want), 1e-6)
+      << what << ": got (" << d->x << ", " << d->y << ", " << d->z << ")";
   const auto p = directionToPixel(g, want);
   EXPECT_NEAR(p[0], x, 1e-4) << what;
   EXPECT_NEAR(p[1], y, 1e-4) << what;
@@ -195,7 +212,8 @@ TEST(Convention, LatLongCentreLooksForwardAndTurnsRight) {
   expectDirection(g, 200, 100, {0, 0, -1}, "centre");
   expectDirection(g, 300, 100, {1, 0, 0}, "three quarters across");
   expectDirection(g, 100, 100, {-1, 0, 0}, "one quarter across");
-  EXPECT_LT(angleBetween(*pixelToDirection(g, 0, 100), {0, 0, 1}), 1e-9);  // left edge: straight back
+  EXPECT_LT(angleBetween(*pixelToDirection(g, 0, 100), {0, 0, 1}),
+            1e-9);                                      // left edge: straight back
   EXPECT_GT(pixelToDirection(g, 200, 0.5)->y, 0.9999);  // top row: zenith
   // Pixel centres: pixel 0's centre is half a pixel from the edge (the cmft offset).
   const auto first = pixelToDirection(g, 0.5, 100);
@@ -225,12 +243,12 @@ TEST(Convention, CrossesUnfoldRoundTheForwardFace) {
   expectDirection(v, 150, 350, {0, 0, 1}, "vcross bottom: back");
   // The up face's lower edge meets the forward face; the back face hangs upside down.
   EXPECT_LT(pixelToDirection(v, 150, 99)->z, 0);
-  EXPECT_LT(pixelToDirection(v, 150, 301)->y, 0);   // back face's top edge meets the down face
-  EXPECT_LT(pixelToDirection(v, 101, 350)->x, 0);   // its left edge is on the -X side
+  EXPECT_LT(pixelToDirection(v, 150, 301)->y, 0);  // back face's top edge meets the down face
+  EXPECT_LT(pixelToDirection(v, 101, 350)->x, 0);  // its left edge is on the -X side
   EXPECT_FALSE(pixelToDirection(v, 50, 50));
   const auto h = LayoutGeometry::of(Layout::HCross, 400, 300);
   expectDirection(h, 350, 150, {0, 0, 1}, "hcross right end: back");
-  EXPECT_GT(pixelToDirection(h, 301, 150)->x, 0);   // back face's left edge meets +X
+  EXPECT_GT(pixelToDirection(h, 301, 150)->x, 0);  // back face's left edge meets +X
 }
 
 // OpenEXR's cube as ImfEnvmap.h draws it, which is how exrenvmap reads and writes it (through
@@ -247,29 +265,32 @@ TEST(Convention, OpenExrCubeFollowsImfEnvmapsPicture) {
     Vec3 normal, topLeft, topRight, bottomLeft;
   };
   const std::array<Face, 6> faces = {{
-      {"+X", {1, 0, 0}, {1, 1, -1}, {1, 1, 1}, {1, -1, -1}},        // 3 7 / 1 5: z to the right, y up
-      {"-X", {-1, 0, 0}, {-1, 1, 1}, {-1, 1, -1}, {-1, -1, 1}},     // 6 2 / 4 0: -z to the right, y up
-      {"+Y", {0, 1, 0}, {-1, 1, 1}, {1, 1, 1}, {-1, 1, -1}},        // 6 7 / 2 3: x to the right, -z down
-      {"-Y", {0, -1, 0}, {-1, -1, -1}, {1, -1, -1}, {-1, -1, 1}},   // 0 1 / 4 5: x to the right, z down
-      {"+Z", {0, 0, 1}, {1, 1, 1}, {-1, 1, 1}, {1, -1, 1}},         // 7 6 / 5 4: -x to the right, y up
-      {"-Z", {0, 0, -1}, {-1, 1, -1}, {1, 1, -1}, {-1, -1, -1}},    // 2 3 / 0 1: x to the right, y up
+      {"+X", {1, 0, 0}, {1, 1, -1}, {1, 1, 1}, {1, -1, -1}},     // 3 7 / 1 5: z to the right, y up
+      {"-X", {-1, 0, 0}, {-1, 1, 1}, {-1, 1, -1}, {-1, -1, 1}},  // 6 2 / 4 0: -z to the right, y up
+      {"+Y", {0, 1, 0}, {-1, 1, 1}, {1, 1, 1}, {-1, 1, -1}},  // 6 7 / 2 3: x to the right, -z down
+      {"-Y", {0, -1, 0}, {-1, -1, -1}, {1, -1, -1}, {-1, -1, 1}},  // 0 1 / 4 5: x to the right, z
+                                                                   // down
+      {"+Z", {0, 0, 1}, {1, 1, 1}, {-1, 1, 1}, {1, -1, 1}},  // 7 6 / 5 4: -x to the right, y up
+      {"-Z", {0, 0, -1}, {-1, 1, -1}, {1, 1, -1}, {-1, -1, -1}},  // 2 3 / 0 1: x to the right, y up
   }};
   for (int f = 0; f < 6; ++f) {
     const Face& face = faces[f];
     const double top = f * n + 0.5, bottom = (f + 1) * n - 0.5;
     expectDirection(g, 0.5 * n, f * n + 0.5 * n, face.normal, face.name);
-    for (const auto& [x, y, want, where] : {std::tuple{0.5, top, face.topLeft, "top left"},
-                                            std::tuple{n - 0.5, top, face.topRight, "top right"},
-                                            std::tuple{0.5, bottom, face.bottomLeft, "bottom left"}}) {
+    for (const auto& [x, y, want, where] :
+         {std::tuple{0.5, top, face.topLeft, "top left"},
+          std::tuple{n - 0.5, top, face.topRight, "top right"},
+          std::tuple{0.5, bottom, face.bottomLeft, "bottom left"}}) {
       const auto d = pixelToDirection(g, x, y);
       ASSERT_TRUE(d);
-      EXPECT_LT(angleBetween(*d, want), 1e-6) << face.name << " " << where << ": got (" << d->x << ", " << d->y
-                                              << ", " << d->z << ")";
+      EXPECT_LT(angleBetween(*d, want), 1e-6)
+          << face.name << " " << where << ": got (" << d->x << ", " << d->y << ", " << d->z << ")";
     }
     // pixelToDirection and directionToPixel (CubeMap::pixelPosition) are each other's inverse
     // everywhere on the face, not only at its centre.
-    for (const auto& [x, y] : {std::pair{0.2 * n, f * n + 0.35 * n}, std::pair{0.8 * n, f * n + 0.1 * n},
-                               std::pair{0.6 * n, f * n + 0.9 * n}}) {
+    for (const auto& [x, y] :
+         {std::pair{0.2 * n, f * n + 0.35 * n}, std::pair{0.8 * n, f * n + 0.1 * n},
+          std::pair{0.6 * n, f * n + 0.9 * n}}) {
       const auto p = directionToPixel(g, *pixelToDirection(g, x, y));
       EXPECT_NEAR(p[0], x, 1e-3) << face.name;
       EXPECT_NEAR(p[1], y, 1e-3) << face.name;
@@ -340,7 +361,8 @@ TEST(Convert, ConstantFacesLandWhereTheirDirectionsAre) {
         if (std::abs(out.pixel(x, y)[0] - (static_cast<int>(f) + 1)) > 1e-3) ++wrong;
       }
     EXPECT_GT(checked, 100) << layoutName(to);
-    EXPECT_EQ(wrong, 0) << layoutName(to) << ": " << wrong << " of " << checked << " texels hold another face";
+    EXPECT_EQ(wrong, 0) << layoutName(to) << ": " << wrong << " of " << checked
+                        << " texels hold another face";
   }
 }
 
@@ -462,13 +484,15 @@ TEST(Convert, SmallSunKeepsItsEnergyWhenDownsampled) {
     for (double yaw : {0.0, 0.3, 0.7, 1.1}) {
       worstFiltered = std::max(worstFiltered, std::abs(sunEnergyRatio(small, face, yaw, {}) - 1));
       worstWide = std::max(worstWide, std::abs(sunEnergyRatio(wide, face, yaw, {}) - 1));
-      worstUnfiltered = std::max(worstUnfiltered, std::abs(sunEnergyRatio(small, face, yaw, unfiltered) - 1));
+      worstUnfiltered =
+          std::max(worstUnfiltered, std::abs(sunEnergyRatio(small, face, yaw, unfiltered) - 1));
     }
-  std::printf("sun energy error: one texel %.4f, three texels %.4f, one texel unfiltered %.4f\n", worstFiltered,
-              worstWide, worstUnfiltered);
+  std::printf("sun energy error: one texel %.4f, three texels %.4f, one texel unfiltered %.4f\n",
+              worstFiltered, worstWide, worstUnfiltered);
   EXPECT_LT(worstFiltered, 0.06);
   EXPECT_LT(worstWide, 0.015);
-  EXPECT_GT(worstUnfiltered, 0.2) << "the unfiltered control should show the aliasing the filter prevents";
+  EXPECT_GT(worstUnfiltered, 0.2)
+      << "the unfiltered control should show the aliasing the filter prevents";
 }
 
 // The real probes through a cube map and back. To the cube at the default face size, the
@@ -494,15 +518,20 @@ TEST(Convert, RealProbesRoundTripThroughACubeMap) {
     const Cubemap cube = convertToCubemap(env, defaultFaceSize(env));
     const Cubemap fine = convertToCubemap(env, 2 * defaultFaceSize(env));
     const Environment cubeEnv(fine);
-    const LayoutGeometry back = layout == Layout::VCross ? LayoutGeometry::of(Layout::LatLong, 4 * cube.size, 2 * cube.size) : g;
+    const LayoutGeometry back =
+        layout == Layout::VCross ? LayoutGeometry::of(Layout::LatLong, 4 * cube.size, 2 * cube.size)
+                                 : g;
     const Image there = packCubeLayout(cube, Layout::HStrip);
     const auto hs = LayoutGeometry::of(Layout::HStrip, there.width, there.height);
     const auto e0 = energyOf(source, g), e1 = energyOf(there, hs);
-    for (int k = 0; k < 3; ++k) EXPECT_NEAR(e1[k] / e0[k], 1.0, 5e-3) << path.filename() << " to cube, channel " << k;
-    if (layout == Layout::VCross) continue;  // a cross's round trip is the exact copy tested elsewhere
+    for (int k = 0; k < 3; ++k)
+      EXPECT_NEAR(e1[k] / e0[k], 1.0, 5e-3) << path.filename() << " to cube, channel " << k;
+    if (layout == Layout::VCross)
+      continue;  // a cross's round trip is the exact copy tested elsewhere
     const Image round = convertLayout(cubeEnv, back);
     const auto e2 = energyOf(round, back);
-    for (int k = 0; k < 3; ++k) EXPECT_NEAR(e2[k] / e0[k], 1.0, 1e-2) << path.filename() << " round trip, channel " << k;
+    for (int k = 0; k < 3; ++k)
+      EXPECT_NEAR(e2[k] / e0[k], 1.0, 1e-2) << path.filename() << " round trip, channel " << k;
     std::vector<double> rel;
     for (std::size_t i = 0; i < source.pixelCount(); ++i) {
       const double a = source.pixels[i * source.channels + 1], b = round.pixels[i * 4 + 1];
@@ -510,14 +539,15 @@ TEST(Convert, RealProbesRoundTripThroughACubeMap) {
     }
     std::sort(rel.begin(), rel.end());
     const double median = rel[rel.size() / 2], p90 = rel[rel.size() * 9 / 10];
-    std::printf("%-12s round trip through %d faces: median %.4f, 90th %.4f, energy %+.4f\n", path.filename().c_str(),
-                fine.size, median, p90, e2[1] / e0[1] - 1);
+    std::printf("%-12s round trip through %d faces: median %.4f, 90th %.4f, energy %+.4f\n",
+                path.filename().c_str(), fine.size, median, p90, e2[1] / e0[1] - 1);
     // Measured (median, 90th): city 0.0072 0.075, forest 0.081 0.44 (foliage at the texel
     // scale, which bilinear up and filtering down blur), lobby 0.0047 0.046, night 0.024 0.13,
     // studio 0.0096 0.12, sunset 0.0081 0.086.
     const std::map<std::string, std::pair<double, double>> measured = {
-        {"city.exr", {0.0072, 0.075}}, {"forest.exr", {0.081, 0.44}}, {"lobby.exr", {0.0047, 0.046}},
-        {"night.exr", {0.024, 0.13}},  {"studio.exr", {0.0096, 0.12}}, {"sunset.exr", {0.0081, 0.086}}};
+        {"city.exr", {0.0072, 0.075}},  {"forest.exr", {0.081, 0.44}},
+        {"lobby.exr", {0.0047, 0.046}}, {"night.exr", {0.024, 0.13}},
+        {"studio.exr", {0.0096, 0.12}}, {"sunset.exr", {0.0081, 0.086}}};
     const auto [m, q] = measured.at(path.filename().string());
     EXPECT_LT(median, 1.5 * m) << path.filename();
     EXPECT_LT(p90, 1.5 * q) << path.filename();
@@ -551,7 +581,8 @@ TEST(Convert, DefaultSizesFollowTheSourceResolution) {
   Image latlong(2048, 1024, 3), cross(768, 1024, 3), angular(900, 900, 3);
   EXPECT_EQ(defaultFaceSize({latlong, LayoutGeometry::of(Layout::LatLong, 2048, 1024)}), 512);
   EXPECT_EQ(defaultFaceSize({cross, LayoutGeometry::of(Layout::VCross, 768, 1024)}), 256);
-  EXPECT_EQ(defaultFaceSize({angular, LayoutGeometry::of(Layout::Angular, 900, 900)}), 288);  // 900/pi
+  EXPECT_EQ(defaultFaceSize({angular, LayoutGeometry::of(Layout::Angular, 900, 900)}),
+            288);  // 900/pi
 }
 
 TEST(Convert, ShapesThatDoNotFitTheLayoutAreRefused) {

@@ -102,7 +102,8 @@ TEST(ImageContainers, TheConstructorZeroFillsAndResizeDoesNot) {
     }
     const Image fresh(512, 512, 3);
     ASSERT_EQ(fresh.pixels.size(), 512u * 512u * 3u);
-    EXPECT_EQ(std::count(fresh.pixels.begin(), fresh.pixels.end(), 0.0f), static_cast<long>(fresh.pixels.size()))
+    EXPECT_EQ(std::count(fresh.pixels.begin(), fresh.pixels.end(), 0.0f),
+              static_cast<long>(fresh.pixels.size()))
         << "round " << round;
   }
   const Image blank = Image::uninitialised(4, 3, 2);

@@ -1,6 +1,8 @@
 // Deghosting: the noise model, the reference, motion masks and the merge they weight, checked
 // against simulated brackets whose moving objects and truth (the reference frame's scene) are
 // known, and on real brackets: sculpture_garden (people walking) and Memorial (static).
+#include "probe/assemble/deghost.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -8,7 +10,6 @@
 #include <cstdio>
 
 #include "probe/assemble/assemble.h"
-#include "probe/assemble/deghost.h"
 #include "probe/assemble/simulate.h"
 #include "probe/core/error.h"
 #include "probe/core/image_io.h"
@@ -35,7 +36,8 @@ const std::vector<double> kStops = {-2, -1, 0, 1, 2};
 // take detectMotion's grid path (every s-th pixel above about 2 MP).
 Image latLong(const std::string& spec) {
   const std::size_t star = spec.find('*');
-  const Image image = readImage(test::sharedData() / "probes/latlong" / (spec.substr(0, star) + ".exr"));
+  const Image image =
+      readImage(test::sharedData() / "probes/latlong" / (spec.substr(0, star) + ".exr"));
   if (star == std::string::npos) return image;
   const int n = std::stoi(spec.substr(star + 1));
   Image big(image.width * n, image.height * n, image.channels);
@@ -50,7 +52,8 @@ const CameraCurve& camera() {
   return curve;
 }
 
-SimulatedBracket moving(const Image& background, MotionOptions motion = {}, std::uint32_t seed = 5) {
+SimulatedBracket moving(const Image& background, MotionOptions motion = {},
+                        std::uint32_t seed = 5) {
   SimulateOptions options;
   options.stops = kStops;
   options.noise = 1.0;
@@ -96,7 +99,8 @@ RegionErrors regionErrors(const Image& merged, const SimulatedBracket& sim) {
     for (std::size_t i = 0; i < used.size(); ++i)
       if (!region[used[i]]) stillRatios.push_back(ratios[i]);
     if (stillRatios.empty()) continue;
-    std::nth_element(stillRatios.begin(), stillRatios.begin() + stillRatios.size() / 2, stillRatios.end());
+    std::nth_element(stillRatios.begin(), stillRatios.begin() + stillRatios.size() / 2,
+                     stillRatios.end());
     const double gain = stillRatios[stillRatios.size() / 2];
     for (std::size_t i = 0; i < used.size(); ++i)
       (region[used[i]] ? moving : still).push_back(std::abs(gain / ratios[i] - 1));
@@ -161,16 +165,19 @@ TEST_P(SimulatedMotion, MovingObjectsAppearOnceAsTheReferenceSawThem) {
   const RegionErrors floor = regionErrors(floorMerge.radiance, floorSim);
   const RegionErrors withDeghost = regionErrors(deghosted.radiance, sim);
   const RegionErrors without = regionErrors(plain.radiance, sim);
-  std::printf("%s: moving-region error: deghosted %.4f, plain %.4f, static floor %.4f (ratios %.2f, %.2f); "
-              "still-region error: deghosted %.4f, plain %.4f; motion per frame %s\n",
-              GetParam(), withDeghost.moving, without.moving, floor.moving, withDeghost.moving / floor.moving,
-              without.moving / floor.moving, withDeghost.still, without.still, fractions(deghosted.deghost).c_str());
+  std::printf(
+      "%s: moving-region error: deghosted %.4f, plain %.4f, static floor %.4f (ratios %.2f, %.2f); "
+      "still-region error: deghosted %.4f, plain %.4f; motion per frame %s\n",
+      GetParam(), withDeghost.moving, without.moving, floor.moving,
+      withDeghost.moving / floor.moving, without.moving / floor.moving, withDeghost.still,
+      without.still, fractions(deghosted.deghost).c_str());
   EXPECT_LE(withDeghost.moving, kMovingOverFloor * floor.moving)
       << "deghosted " << withDeghost.moving << ", floor " << floor.moving;
   EXPECT_GE(without.moving, kGhostOverFloor * floor.moving)
       << "plain " << without.moving << ", floor " << floor.moving;
   EXPECT_LE(withDeghost.still, (1 + kStaticTolerance) * without.still + 1e-4)
-      << "the still region must not lose quality: " << withDeghost.still << " against " << without.still;
+      << "the still region must not lose quality: " << withDeghost.still << " against "
+      << without.still;
 
   // The masks find the objects: most of each frame's clearly moving pixels are left out of the
   // merge, and not much more than them.
@@ -192,10 +199,13 @@ TEST_P(SimulatedMotion, MovingObjectsAppearOnceAsTheReferenceSawThem) {
     std::size_t moved = 0;
     for (std::size_t p = 0; p < sim.motion[j].size(); ++p) {
       moved += sim.motion[j][p];
-      if (!sim.motion[j][p] || !measures(j, p) || !measures(static_cast<std::size_t>(sim.reference), p)) continue;
+      if (!sim.motion[j][p] || !measures(j, p) ||
+          !measures(static_cast<std::size_t>(sim.reference), p))
+        continue;
       bool large = false;
       for (int c = 0; c < 3; ++c) {
-        const double a = sim.scenes[j].pixels[p * 3 + c], b = sim.scenes[sim.reference].pixels[p * 3 + c];
+        const double a = sim.scenes[j].pixels[p * 3 + c],
+                     b = sim.scenes[sim.reference].pixels[p * 3 + c];
         large |= a > 1.3 * b || b > 1.3 * a;
       }
       if (!large) continue;
@@ -209,12 +219,16 @@ TEST_P(SimulatedMotion, MovingObjectsAppearOnceAsTheReferenceSawThem) {
     // levels of noise in this camera: a change must be larger there to be seen (measured 0.55
     // of the pixels in the city, 0.84 in the forest, 0.48 in the 4.7 MP city on the detection
     // grid; the frames one stop away 0.94 - 0.98).
-    EXPECT_GT(static_cast<double>(found), 0.4 * static_cast<double>(truth)) << "frame " << j << ": " << found << " of " << truth;
-    const double truthFraction = static_cast<double>(moved) / static_cast<double>(sim.motion[j].size());
+    EXPECT_GT(static_cast<double>(found), 0.4 * static_cast<double>(truth))
+        << "frame " << j << ": " << found << " of " << truth;
+    const double truthFraction =
+        static_cast<double>(moved) / static_cast<double>(sim.motion[j].size());
     EXPECT_LT(deghosted.deghost.motionFraction[j], 2.0 * truthFraction + 0.01)
-        << "frame " << j << ": motion " << deghosted.deghost.motionFraction[j] << ", truth " << truthFraction;
+        << "frame " << j << ": motion " << deghosted.deghost.motionFraction[j] << ", truth "
+        << truthFraction;
   }
-  EXPECT_GT(static_cast<double>(allFound), 0.7 * static_cast<double>(allTruth)) << allFound << " of " << allTruth;
+  EXPECT_GT(static_cast<double>(allFound), 0.7 * static_cast<double>(allTruth))
+      << allFound << " of " << allTruth;
 }
 
 // city*6: 3072 x 1536, 4.7 MP, where motion is looked for on every second pixel.
@@ -227,12 +241,16 @@ TEST(Deghost, AStaticSceneIsLeftAlone) {
   const SimulatedBracket sim = moving(background, frozen);
   const AssembleResult deghosted = assembleWith(sim.bracket, true);
   const AssembleResult plain = assembleWith(sim.bracket, false);
-  const RegionErrors a = regionErrors(deghosted.radiance, sim), b = regionErrors(plain.radiance, sim);
+  const RegionErrors a = regionErrors(deghosted.radiance, sim),
+                     b = regionErrors(plain.radiance, sim);
   const auto [median, p99] = relativeDifference(deghosted.radiance, plain.radiance);
-  std::printf("static: error deghosted %.4f, plain %.4f; difference median %.5f, 99th percentile %.4f; motion %s\n",
-              a.still, b.still, median, p99, fractions(deghosted.deghost).c_str());
+  std::printf(
+      "static: error deghosted %.4f, plain %.4f; difference median %.5f, 99th percentile %.4f; "
+      "motion %s\n",
+      a.still, b.still, median, p99, fractions(deghosted.deghost).c_str());
   EXPECT_LE(a.still, (1 + kStaticTolerance) * b.still) << a.still << " against " << b.still;
-  for (double f : deghosted.deghost.motionFraction) EXPECT_LT(f, 0.002) << fractions(deghosted.deghost);
+  for (double f : deghosted.deghost.motionFraction)
+    EXPECT_LT(f, 0.002) << fractions(deghosted.deghost);
   EXPECT_LT(p99, kStaticTolerance);
 }
 
@@ -241,7 +259,8 @@ TEST(Deghost, NoMasksOrEmptyMasksMergeExactlyAsThePlainMerge) {
   const SensorLevels levels = estimateLevels(sim.bracket);
   const ResponseCurve curve = trueResponse(camera(), 8, 3);
   const Image plain = mergeExposures(sim.bracket, curve, levels);
-  std::vector<std::vector<std::uint8_t>> masks(sim.bracket.size(), std::vector<std::uint8_t>(plain.pixelCount(), 0));
+  std::vector<std::vector<std::uint8_t>> masks(sim.bracket.size(),
+                                               std::vector<std::uint8_t>(plain.pixelCount(), 0));
   MergeOptions options;
   options.motion = &masks;
   EXPECT_EQ(mergeExposures(sim.bracket, curve, levels, options).pixels, plain.pixels);
@@ -272,7 +291,8 @@ TEST(Deghost, TheDetectionGridReadsBytesCodesAndCoverageAlike) {
     ASSERT_TRUE(im.packed());
   }
   const SensorLevels levels = estimateLevels(wide);
-  const DeghostResult w = detectMotion(wide, curve, levels), b = detectMotion(packed, curve, levels);
+  const DeghostResult w = detectMotion(wide, curve, levels),
+                      b = detectMotion(packed, curve, levels);
   EXPECT_EQ(w.reference, b.reference);
   EXPECT_EQ(w.motionFraction, b.motionFraction) << fractions(w) << " against " << fractions(b);
   EXPECT_EQ(w.noise.sigma, b.noise.sigma);
@@ -285,11 +305,13 @@ TEST(Deghost, TheDetectionGridReadsBytesCodesAndCoverageAlike) {
   for (Bracket* bracket : {&wide, &packed}) {
     bracket->coverage.assign(bracket->size(), {});
     bracket->coverage[j].resize(sim.motion[j].size());
-    for (std::size_t p = 0; p < sim.motion[j].size(); ++p) bracket->coverage[j][p] = sim.motion[j][p] ? 0 : 1;
+    for (std::size_t p = 0; p < sim.motion[j].size(); ++p)
+      bracket->coverage[j][p] = sim.motion[j][p] ? 0 : 1;
   }
-  const DeghostResult wc = detectMotion(wide, curve, levels), bc = detectMotion(packed, curve, levels);
-  std::printf("frame %d: motion %.4f, %.4f where the moving pixels are not covered\n", j, w.motionFraction[j],
-              wc.motionFraction[j]);
+  const DeghostResult wc = detectMotion(wide, curve, levels),
+                      bc = detectMotion(packed, curve, levels);
+  std::printf("frame %d: motion %.4f, %.4f where the moving pixels are not covered\n", j,
+              w.motionFraction[j], wc.motionFraction[j]);
   EXPECT_EQ(wc.masks, bc.masks);
   EXPECT_EQ(wc.motionFraction, bc.motionFraction);
   EXPECT_LT(wc.motionFraction[j], 0.7 * w.motionFraction[j]) << fractions(wc);
@@ -319,31 +341,37 @@ TEST(Deghost, TheResponseIsSolvedAgainWithoutTheMovingPixels) {
     std::uint32_t seed;
     ResponseMethod method;
   };
-  for (const Case& k : {Case{"city", 5, ResponseMethod::Debevec}, Case{"city", 6, ResponseMethod::Debevec},
-                        Case{"forest", 5, ResponseMethod::Debevec}, Case{"forest", 6, ResponseMethod::Debevec},
-                        Case{"city", 5, ResponseMethod::Robertson}, Case{"forest", 6, ResponseMethod::Robertson}}) {
-      const char* scene = k.scene;
-      const std::uint32_t seed = k.seed;
-      const SimulatedBracket sim = moving(latLong(scene), {}, seed);
-      AssembleOptions options;
-      options.method = k.method;
-      options.deghost = true;
-      Bracket a = sim.bracket, b = sim.bracket;
-      const AssembleResult again = assemble(a, options);
-      options.resolveWithoutMotion = false;
-      const AssembleResult once = assemble(b, options);
-      const RegionErrors e2 = regionErrors(again.radiance, sim), e1 = regionErrors(once.radiance, sim);
-      const double c2 = curveError(again.curve), c1 = curveError(once.curve);
-      std::printf("%s, %s seed %u: curve error %.4f solved again, %.4f once; still error %.4f, %.4f; moving %.4f, "
-                  "%.4f; motion %s\n",
-                  k.method == ResponseMethod::Debevec ? "Debevec" : "Robertson", scene, seed, c2, c1, e2.still, e1.still, e2.moving, e1.moving, fractions(again.deghost).c_str());
-      EXPECT_TRUE(again.resolvedWithoutMotion);
-      EXPECT_FALSE(once.resolvedWithoutMotion);
-      EXPECT_EQ(a.coverage, sim.bracket.coverage) << "the caller's coverage is restored";
-      EXPECT_LT(c2, (k.method == ResponseMethod::Debevec ? 0.9 : 1.0) * c1) << scene << " seed " << seed;
-      EXPECT_LT(e2.still, 1.1 * e1.still) << scene << " seed " << seed;
-      EXPECT_LT(e2.moving, 1.05 * e1.moving) << scene << " seed " << seed;
-    }
+  for (const Case& k :
+       {Case{"city", 5, ResponseMethod::Debevec}, Case{"city", 6, ResponseMethod::Debevec},
+        Case{"forest", 5, ResponseMethod::Debevec}, Case{"forest", 6, ResponseMethod::Debevec},
+        Case{"city", 5, ResponseMethod::Robertson}, Case{"forest", 6, ResponseMethod::Robertson}}) {
+    const char* scene = k.scene;
+    const std::uint32_t seed = k.seed;
+    const SimulatedBracket sim = moving(latLong(scene), {}, seed);
+    AssembleOptions options;
+    options.method = k.method;
+    options.deghost = true;
+    Bracket a = sim.bracket, b = sim.bracket;
+    const AssembleResult again = assemble(a, options);
+    options.resolveWithoutMotion = false;
+    const AssembleResult once = assemble(b, options);
+    const RegionErrors e2 = regionErrors(again.radiance, sim),
+                       e1 = regionErrors(once.radiance, sim);
+    const double c2 = curveError(again.curve), c1 = curveError(once.curve);
+    std::printf(
+        "%s, %s seed %u: curve error %.4f solved again, %.4f once; still error %.4f, %.4f; moving "
+        "%.4f, "
+        "%.4f; motion %s\n",
+        k.method == ResponseMethod::Debevec ? "Debevec" : "Robertson", scene, seed, c2, c1,
+        e2.still, e1.still, e2.moving, e1.moving, fractions(again.deghost).c_str());
+    EXPECT_TRUE(again.resolvedWithoutMotion);
+    EXPECT_FALSE(once.resolvedWithoutMotion);
+    EXPECT_EQ(a.coverage, sim.bracket.coverage) << "the caller's coverage is restored";
+    EXPECT_LT(c2, (k.method == ResponseMethod::Debevec ? 0.9 : 1.0) * c1)
+        << scene << " seed " << seed;
+    EXPECT_LT(e2.still, 1.1 * e1.still) << scene << " seed " << seed;
+    EXPECT_LT(e2.moving, 1.05 * e1.moving) << scene << " seed " << seed;
+  }
 }
 
 TEST(Deghost, TheNoiseModelIsNotInflatedByMotion) {
@@ -372,8 +400,8 @@ TEST(Deghost, TheNoiseModelIsNotInflatedByMotion) {
     ASSERT_GT(ratios.size(), 20u) << "frame " << j;
     std::sort(ratios.begin(), ratios.end());
     const double median = ratios[ratios.size() / 2], worst = ratios.back();
-    std::printf("frame %d: noise with motion / without: median %.3f, largest %.3f over %zu bins\n", j, median, worst,
-                ratios.size());
+    std::printf("frame %d: noise with motion / without: median %.3f, largest %.3f over %zu bins\n",
+                j, median, worst, ratios.size());
     EXPECT_NEAR(median, 1.0, 0.1) << "frame " << j;
     EXPECT_LT(worst, 1.5) << "frame " << j;
   }
@@ -386,7 +414,8 @@ Bracket counted(const std::vector<int>& wellExposed) {
   for (std::size_t j = 0; j < wellExposed.size(); ++j) {
     CodeImage image(100, 10, 3, 8);
     for (std::size_t p = 0; p < image.pixelCount(); ++p)
-      for (int c = 0; c < 3; ++c) image.codes[p * 3 + c] = static_cast<int>(p) < wellExposed[j] ? 60 + 40 * j : 255;
+      for (int c = 0; c < 3; ++c)
+        image.codes[p * 3 + c] = static_cast<int>(p) < wellExposed[j] ? 60 + 40 * j : 255;
     image.codes[0] = 0;  // a black level in view
     bracket.images.push_back(image);
     bracket.exposures.push_back(0.01 * static_cast<double>(j + 1));
@@ -401,8 +430,10 @@ TEST(Deghost, ReferenceIsChosenFromTheDataOrGiven) {
   levels.saturation = {255, 255, 255};
   EXPECT_EQ(chooseReference(counted({900, 500, 300}), levels), 0) << "most well-exposed pixels";
   EXPECT_EQ(chooseReference(counted({300, 500, 900}), levels), 2);
-  EXPECT_EQ(chooseReference(counted({900, 895, 900}), levels), 1) << "within 1 %: a tie, to the middle";
-  EXPECT_EQ(chooseReference(counted({900, 700, 900, 900}), levels), 2) << "the tie nearest the middle";
+  EXPECT_EQ(chooseReference(counted({900, 895, 900}), levels), 1)
+      << "within 1 %: a tie, to the middle";
+  EXPECT_EQ(chooseReference(counted({900, 700, 900, 900}), levels), 2)
+      << "the tie nearest the middle";
   const SimulatedBracket sim = moving(latLong("city"));
   levels = estimateLevels(sim.bracket);
   const ResponseCurve curve = trueResponse(camera(), 8, 3);
@@ -423,9 +454,11 @@ TEST(Deghost, ReferenceIsChosenFromTheDataOrGiven) {
 
 TEST(Deghost, SimulatedMotionIsDeterministicWithItsTruth) {
   const Image background = latLong("city");
-  const SimulatedBracket a = moving(background), b = moving(background), c = moving(background, {}, 6);
+  const SimulatedBracket a = moving(background), b = moving(background),
+                         c = moving(background, {}, 6);
   ASSERT_EQ(a.bracket.size(), 5u);
-  for (std::size_t j = 0; j < 5; ++j) EXPECT_EQ(a.bracket.images[j].codes, b.bracket.images[j].codes) << j;
+  for (std::size_t j = 0; j < 5; ++j)
+    EXPECT_EQ(a.bracket.images[j].codes, b.bracket.images[j].codes) << j;
   EXPECT_NE(a.bracket.images[0].codes, c.bracket.images[0].codes);
   EXPECT_EQ(a.reference, 2);
   ASSERT_EQ(a.scenes.size(), 5u);
@@ -452,7 +485,8 @@ TEST(Deghost, AnObjectClippedInTheReferenceKeepsTheReferencesBoundAndIsReported)
   MotionOptions glint;
   glint.people = 0;
   glint.cars = 1;
-  glint.brightness = 12;  // a car body brighter than full scale in the reference, measured in the shortest frame
+  glint.brightness =
+      12;  // a car body brighter than full scale in the reference, measured in the shortest frame
   const SimulatedBracket sim = moving(background, glint);
   const AssembleResult deghosted = assembleWith(sim.bracket, true, sim.reference);
   const AssembleResult plain = assembleWith(sim.bracket, false);
@@ -460,7 +494,8 @@ TEST(Deghost, AnObjectClippedInTheReferenceKeepsTheReferencesBoundAndIsReported)
   const SensorLevels& levels = deghosted.levels;
   // Pixels where the car is clipped in the reference (every channel) and the truth is the car.
   std::size_t clippedCar = 0, boundKept = 0, ghostPlain = 0;
-  const double refBound = std::exp(deghosted.curve.g(1, levels.saturation[1]) - std::log(sim.bracket.exposures[sim.reference]));
+  const double refBound = std::exp(deghosted.curve.g(1, levels.saturation[1]) -
+                                   std::log(sim.bracket.exposures[sim.reference]));
   for (std::size_t p = 0; p < ref.pixelCount(); ++p) {
     bool clipped = true;
     for (int c = 0; c < 3; ++c) clipped &= ref.codes[p * 3 + c] >= levels.saturation[c];
@@ -471,27 +506,35 @@ TEST(Deghost, AnObjectClippedInTheReferenceKeepsTheReferencesBoundAndIsReported)
     boundKept += deghosted.radiance.pixels[p * 3 + 1] >= 0.8 * refBound;
     ghostPlain += plain.radiance.pixels[p * 3 + 1] < 0.8 * refBound;
   }
-  std::printf("clipped car: %zu pixels clipped in the reference, %zu kept at its bound (plain merge: %zu below it); "
-              "%llu pixels with no consistent source; motion %s\n",
-              clippedCar, boundKept, ghostPlain, static_cast<unsigned long long>(deghosted.deghost.noConsistentSource),
-              fractions(deghosted.deghost).c_str());
+  std::printf(
+      "clipped car: %zu pixels clipped in the reference, %zu kept at its bound (plain merge: %zu "
+      "below it); "
+      "%llu pixels with no consistent source; motion %s\n",
+      clippedCar, boundKept, ghostPlain,
+      static_cast<unsigned long long>(deghosted.deghost.noConsistentSource),
+      fractions(deghosted.deghost).c_str());
   ASSERT_GT(clippedCar, 200u) << "the car must be clipped in the reference";
   // Measured 0.90: the rest are the car's edges and pixels where the background the other
   // frames saw is itself at least as bright as the bound (consistent with it: merged).
   EXPECT_GT(static_cast<double>(boundKept), 0.85 * static_cast<double>(clippedCar));
-  EXPECT_GT(static_cast<double>(ghostPlain), 0.5 * static_cast<double>(clippedCar)) << "the plain merge ghosts there";
-  EXPECT_GT(static_cast<double>(deghosted.deghost.noConsistentSource), 0.5 * static_cast<double>(clippedCar));
-  EXPECT_LT(static_cast<double>(deghosted.deghost.noConsistentSource), 3.0 * static_cast<double>(clippedCar));
+  EXPECT_GT(static_cast<double>(ghostPlain), 0.5 * static_cast<double>(clippedCar))
+      << "the plain merge ghosts there";
+  EXPECT_GT(static_cast<double>(deghosted.deghost.noConsistentSource),
+            0.5 * static_cast<double>(clippedCar));
+  EXPECT_LT(static_cast<double>(deghosted.deghost.noConsistentSource),
+            3.0 * static_cast<double>(clippedCar));
 }
 
 // ---------------------------------------------------------------------------------------------
 // Real brackets
 
 TEST(Deghost, SculptureGardenFindsThePeopleWalking) {
-  Bracket bracket = loadBracketFromList(test::sharedData() / "brackets/sculpture_garden/exposures.txt");
+  Bracket bracket =
+      loadBracketFromList(test::sharedData() / "brackets/sculpture_garden/exposures.txt");
   const AssembleResult r = assembleWith(bracket, true);
-  std::printf("sculpture_garden: reference %d, motion per frame %s, no consistent source %llu\n", r.deghost.reference,
-              fractions(r.deghost).c_str(), static_cast<unsigned long long>(r.deghost.noConsistentSource));
+  std::printf("sculpture_garden: reference %d, motion per frame %s, no consistent source %llu\n",
+              r.deghost.reference, fractions(r.deghost).c_str(),
+              static_cast<unsigned long long>(r.deghost.noConsistentSource));
   int withMotion = 0;
   for (std::size_t j = 0; j < bracket.size(); ++j) {
     if (static_cast<int>(j) == r.deghost.reference) continue;
@@ -551,7 +594,8 @@ TEST(Deghost, AStillDarkForegroundIsNotMotion) {
   std::printf("still night scene: reference %d, motion per frame %s\n", deghosted.deghost.reference,
               fractions(deghosted.deghost).c_str());
   for (std::size_t j = 0; j < bracket.size(); ++j)
-    EXPECT_LT(deghosted.deghost.motionFraction[j], 0.002) << "frame " << j << ": " << fractions(deghosted.deghost);
+    EXPECT_LT(deghosted.deghost.motionFraction[j], 0.002)
+        << "frame " << j << ": " << fractions(deghosted.deghost);
 }
 
 TEST(Deghost, MemorialIsStaticAndLeftAlone) {
@@ -564,16 +608,19 @@ TEST(Deghost, MemorialIsStaticAndLeftAlone) {
   const Image authors = readImage(test::sharedData() / "memorial/memorial.hdr");
   const double errorDeghosted = errorAfterGain(deghosted.radiance, authors);
   const double errorPlain = errorAfterGain(plain.radiance, authors);
-  std::printf("memorial: reference %d, motion per frame %s; difference from the plain merge: median %.5f, 99th "
-              "percentile %.4f; against memorial.hdr: deghosted %.4f, plain %.4f\n",
-              deghosted.deghost.reference, fractions(deghosted.deghost).c_str(), median, p99, errorDeghosted,
-              errorPlain);
+  std::printf(
+      "memorial: reference %d, motion per frame %s; difference from the plain merge: median %.5f, "
+      "99th "
+      "percentile %.4f; against memorial.hdr: deghosted %.4f, plain %.4f\n",
+      deghosted.deghost.reference, fractions(deghosted.deghost).c_str(), median, p99,
+      errorDeghosted, errorPlain);
   // Measured at most 0.14 % (the shortest frame), the rest under 0.01 %. Before issue 26 the
   // frames' dark scan fog, where the reference lies within a few codes of its black floor, was
   // called motion: 1.7 % of frame 12, 1.5 % of frame 15, 0.8 % of frame 6 (issue 26: near black
   // a reference is not the measure of motion, deghost.h).
   for (std::size_t j = 0; j < bracket.size(); ++j)
-    EXPECT_LT(deghosted.deghost.motionFraction[j], 0.005) << "frame " << j << ": " << fractions(deghosted.deghost);
+    EXPECT_LT(deghosted.deghost.motionFraction[j], 0.005)
+        << "frame " << j << ": " << fractions(deghosted.deghost);
   EXPECT_LT(median, 0.001);
   EXPECT_LE(errorDeghosted, (1 + kStaticTolerance) * errorPlain);
 }

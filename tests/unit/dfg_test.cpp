@@ -1,5 +1,7 @@
 // The split-sum DFG table (lighting/dfg.h) against a direct quadrature of the same integral over
 // the hemisphere of l, and its known limits.
+#include "probe/lighting/dfg.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -7,7 +9,6 @@
 #include <numbers>
 
 #include "probe/core/error.h"
-#include "probe/lighting/dfg.h"
 #include "support/ibl_reference.h"
 
 namespace probe {
@@ -20,7 +21,8 @@ TEST(Dfg, MatchesADirectQuadratureOfTheIntegral) {
       const auto s = dfgAt(nv, r), q = test::dfgQuadrature(nv, r, 600);
       const double e = std::max(std::abs(s[0] - q[0]), std::abs(s[1] - q[1])) / (q[0] + q[1]);
       worst = std::max(worst, e);
-      std::printf("n.v %.1f roughness %.1f: A %.5f B %.5f (quadrature %.5f %.5f)\n", nv, r, s[0], s[1], q[0], q[1]);
+      std::printf("n.v %.1f roughness %.1f: A %.5f B %.5f (quadrature %.5f %.5f)\n", nv, r, s[0],
+                  s[1], q[0], q[1]);
     }
   std::printf("worst difference %.3f %% of A + B\n", 100 * worst);
   // 1024 Hammersley samples against a 600 x 1200 grid: both converge to the integral; 0.5 %.

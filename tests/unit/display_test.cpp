@@ -5,11 +5,10 @@
 // environment against the sphere's analytic averages.
 #include <gtest/gtest.h>
 
-#include <glm/geometric.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <glm/geometric.hpp>
 #include <limits>
 #include <numbers>
 #include <vector>
@@ -52,8 +51,10 @@ TEST(FalseColour, MarksClippedAndBlackAndRampsTheStopsAroundMidGrey) {
   auto shown = [](glm::vec3 exposed) { return displayEncode(falseColour(exposed)); };
   auto near = [](glm::vec3 a, glm::vec3 b) { return glm::length(a - b) < 1e-4f; };
   EXPECT_TRUE(near(shown(glm::vec3(0.18f)), {0.1f, 0.8f, 0.1f})) << "mid grey is green";
-  EXPECT_TRUE(near(shown(glm::vec3(0.18f * std::exp2(-5.0f))), {0.1f, 0.3f, 1.0f})) << "-5 stops blue";
-  EXPECT_TRUE(near(shown(glm::vec3(0.18f * std::exp2(1.5f))), {1.0f, 0.9f, 0.0f})) << "+1.5 stops yellow";
+  EXPECT_TRUE(near(shown(glm::vec3(0.18f * std::exp2(-5.0f))), {0.1f, 0.3f, 1.0f}))
+      << "-5 stops blue";
+  EXPECT_TRUE(near(shown(glm::vec3(0.18f * std::exp2(1.5f))), {1.0f, 0.9f, 0.0f}))
+      << "+1.5 stops yellow";
   const glm::vec3 half = shown(glm::vec3(0.18f * std::exp2(-1.0f)));  // halfway from cyan to green
   EXPECT_TRUE(near(half, {0.05f, 0.8f, 0.45f})) << half.r << " " << half.g << " " << half.b;
   // Clipped: any channel at 1 or more, even when the luminance is modest.
@@ -61,13 +62,15 @@ TEST(FalseColour, MarksClippedAndBlackAndRampsTheStopsAroundMidGrey) {
   EXPECT_FALSE(near(shown({0.9f, 0.9f, 0.9f}), {1.0f, 0.0f, 1.0f})) << "0.9 is not clipped";
   EXPECT_TRUE(near(shown({1e6f, 1e6f, 1e6f}), {1.0f, 0.0f, 1.0f}));
   // Black: no light, under the first 8-bit code, negative or not a number.
-  for (const glm::vec3 dark : {glm::vec3(0.0f), glm::vec3(-1.0f), glm::vec3(kFalseColourBlack * 0.5f), glm::vec3(kNaN)})
+  for (const glm::vec3 dark :
+       {glm::vec3(0.0f), glm::vec3(-1.0f), glm::vec3(kFalseColourBlack * 0.5f), glm::vec3(kNaN)})
     EXPECT_TRUE(near(shown(dark), glm::vec3(0.0f))) << dark.r;
   // Just above the black mark: the darkest ramp colour, not black.
   EXPECT_TRUE(near(shown(glm::vec3(kFalseColourBlack * 1.01f)), {0.05f, 0.05f, 0.35f}));
   // Through applyToneMap, exposure first: 0.09 at +1 stop is mid grey.
-  EXPECT_TRUE(near(displayEncode(applyToneMap(ToneMap::FalseColour, {1.0f, 1.5f, 4.0f}, glm::vec3(0.09f))),
-                   {0.1f, 0.8f, 0.1f}));
+  EXPECT_TRUE(
+      near(displayEncode(applyToneMap(ToneMap::FalseColour, {1.0f, 1.5f, 4.0f}, glm::vec3(0.09f))),
+           {0.1f, 0.8f, 0.1f}));
 }
 
 TEST(Luminance, Rec709WeightsSumToOne) {
@@ -85,7 +88,8 @@ TEST(ToneMapSeed, IsTheDemosExposureScale) {
       const glm::vec3 out = applyToneMap(ToneMap::Seed, {stops, maxBright, 4.0f}, c);
       constexpr double kTol = 1e-6;  // relative: float rounding of ~6 operations
       for (int k = 0; k < 3; ++k)
-        EXPECT_NEAR(out[k], c[k] * yd, kTol * c[k] * yd) << "stops " << stops << " max " << maxBright;
+        EXPECT_NEAR(out[k], c[k] * yd, kTol * c[k] * yd)
+            << "stops " << stops << " max " << maxBright;
     }
 }
 
@@ -97,8 +101,7 @@ TEST(ToneMapReinhard, WhitePointMapsToOne) {
       const float out = luminance(toneMapReinhard(x, w));
       EXPECT_NEAR(out, 1.0f, kTol) << "w " << w << " out " << out;
       // Exposure comes first: two stops up from a quarter of the white point.
-      const float exposed =
-          luminance(applyToneMap(ToneMap::Reinhard, {2.0f, 1.5f, w}, x * 0.25f));
+      const float exposed = luminance(applyToneMap(ToneMap::Reinhard, {2.0f, 1.5f, w}, x * 0.25f));
       EXPECT_NEAR(exposed, 1.0f, kTol) << "w " << w;
     }
 }
@@ -119,16 +122,15 @@ TEST(ToneMapReinhard, PreservesHueAndIsMonotonic) {
 
 // BakingLab's ACESFitted written out by rows, in double, independent of the matrix layout.
 glm::dvec3 acesFittedByRows(glm::dvec3 v) {
-  const double in[3][3] = {{0.59719, 0.35458, 0.04823},
-                           {0.07600, 0.90834, 0.01566},
-                           {0.02840, 0.13383, 0.83777}};
-  const double out[3][3] = {{1.60475, -0.53108, -0.07367},
-                            {-0.10208, 1.10813, -0.00605},
-                            {-0.00327, -0.07276, 1.07602}};
+  const double in[3][3] = {
+      {0.59719, 0.35458, 0.04823}, {0.07600, 0.90834, 0.01566}, {0.02840, 0.13383, 0.83777}};
+  const double out[3][3] = {
+      {1.60475, -0.53108, -0.07367}, {-0.10208, 1.10813, -0.00605}, {-0.00327, -0.07276, 1.07602}};
   glm::dvec3 a, b;
   for (int r = 0; r < 3; ++r) a[r] = in[r][0] * v[0] + in[r][1] * v[1] + in[r][2] * v[2];
   for (int k = 0; k < 3; ++k)
-    a[k] = (a[k] * (a[k] + 0.0245786) - 0.000090537) / (a[k] * (0.983729 * a[k] + 0.4329510) + 0.238081);
+    a[k] = (a[k] * (a[k] + 0.0245786) - 0.000090537) /
+           (a[k] * (0.983729 * a[k] + 0.4329510) + 0.238081);
   for (int r = 0; r < 3; ++r) b[r] = out[r][0] * a[0] + out[r][1] * a[1] + out[r][2] * a[2];
   return b;
 }
@@ -160,7 +162,8 @@ TEST(ToneMapNeutral, IdentityAfterTheOffsetBelowCompression) {
 }
 
 TEST(ToneMapNeutral, CompressesContinuouslyTowardsOne) {
-  constexpr float kStart = 0.76f + 0.04f;  // input peak where compression starts (grey, offset 0.04)
+  constexpr float kStart =
+      0.76f + 0.04f;  // input peak where compression starts (grey, offset 0.04)
   const float below = toneMapNeutral(glm::vec3(std::nextafter(kStart, 0.0f))).r;
   const float above = toneMapNeutral(glm::vec3(std::nextafter(kStart, 1.0f))).r;
   constexpr float kTol = 1e-6f;  // two neighbouring floats and float rounding of the curve
@@ -379,7 +382,8 @@ struct UniformLookups {
   Image dfg = dfgTable(32, 256);
   glm::vec3 operator()(const PbrSurface& m, glm::vec3 I, glm::vec3 N) const {
     return shadePbr(
-        m, I, N, 6, [](glm::vec3) { return glm::vec3(1.0f); }, [](glm::vec3, float) { return glm::vec3(1.0f); },
+        m, I, N, 6, [](glm::vec3) { return glm::vec3(1.0f); },
+        [](glm::vec3, float) { return glm::vec3(1.0f); },
         [](glm::vec3) { return glm::vec3(std::numbers::pi_v<float>); },
         [&](float nv, float r) { return sampleDfg(dfg, nv, r); });
   }
@@ -413,7 +417,8 @@ TEST(ShadePbr, MetalIsItsF0AtNormalIncidenceAndTheGreyBallIsLambertian) {
   EXPECT_NEAR(chrome.g, kChromeBallF0, 0.01f * kChromeBallF0);
   // The grey ball is albedo x E / pi at every angle: nothing specular.
   for (double angle : {0.0, 45.0, 85.0})
-    EXPECT_NEAR(shade(balls[1].surface, incident(angle), kNormal).g, kGreyBallAlbedo, 1e-6f) << angle;
+    EXPECT_NEAR(shade(balls[1].surface, incident(angle), kNormal).g, kGreyBallAlbedo, 1e-6f)
+        << angle;
 }
 
 TEST(ShadePbr, RoughnessPicksTheLevelAndBlendsTheMirrorBelowLevelOne) {
@@ -429,7 +434,8 @@ TEST(ShadePbr, RoughnessPicksTheLevelAndBlendsTheMirrorBelowLevelOne) {
           lodSeen = lod;
           return glm::vec3(2.0f);
         },
-        [](glm::vec3) { return glm::vec3(0.0f); }, [&](float nv, float r) { return sampleDfg(dfg, nv, r); });
+        [](glm::vec3) { return glm::vec3(0.0f); },
+        [&](float nv, float r) { return sampleDfg(dfg, nv, r); });
   };
   // lod 0.25: three quarters of the mirror (4) and a quarter of level 1 (2), times the split-sum
   // factor of lod 1 (the DFG table barely changes between roughness 1/16 and 1/4 at 20 degrees).
@@ -447,9 +453,12 @@ TEST(ShadePbr, ShIrradianceAndDfgLookupsAgreeWithTheLibrary) {
   std::array<glm::vec3, 9> f{};
   for (int i = 0; i < 9; ++i) {
     sh.coefficients[static_cast<std::size_t>(i)] = {0.3 + 0.1 * i, -0.2 + 0.05 * i, 0.7 - 0.03 * i};
-    for (int c = 0; c < 3; ++c) f[static_cast<std::size_t>(i)][c] = static_cast<float>(sh.coefficients[static_cast<std::size_t>(i)][static_cast<std::size_t>(c)]);
+    for (int c = 0; c < 3; ++c)
+      f[static_cast<std::size_t>(i)][c] = static_cast<float>(
+          sh.coefficients[static_cast<std::size_t>(i)][static_cast<std::size_t>(c)]);
   }
-  for (glm::vec3 d : {glm::vec3(0, 1, 0), glm::normalize(glm::vec3(0.3f, -0.5f, 0.8f)), glm::normalize(glm::vec3(-1, 0.2f, -0.4f))}) {
+  for (glm::vec3 d : {glm::vec3(0, 1, 0), glm::normalize(glm::vec3(0.3f, -0.5f, 0.8f)),
+                      glm::normalize(glm::vec3(-1, 0.2f, -0.4f))}) {
     const auto want = evaluateSh(sh, Vec3{d.x, d.y, d.z});
     const glm::vec3 got = irradianceFromSh(f, d);
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(got[c], want[static_cast<std::size_t>(c)], 1e-5) << c;
@@ -475,12 +484,14 @@ float boxMean4(const Image& src, int x0, int y0, int c) {
   return static_cast<float>(sum / 16);
 }
 
-float bilinearClamped(const Image& img, double x, double y, int c) {  // x, y in texels; centres at k + 0.5
+float bilinearClamped(const Image& img, double x, double y,
+                      int c) {  // x, y in texels; centres at k + 0.5
   const double fx = x - 0.5, fy = y - 0.5;
   const int x0 = static_cast<int>(std::floor(fx)), y0 = static_cast<int>(std::floor(fy));
   const double tx = fx - x0, ty = fy - y0;
   auto at = [&](int xx, int yy) {
-    return static_cast<double>(img.at(std::clamp(xx, 0, img.width - 1), std::clamp(yy, 0, img.height - 1), c));
+    return static_cast<double>(
+        img.at(std::clamp(xx, 0, img.width - 1), std::clamp(yy, 0, img.height - 1), c));
   };
   return static_cast<float>((1 - ty) * ((1 - tx) * at(x0, y0) + tx * at(x0 + 1, y0)) +
                             ty * ((1 - tx) * at(x0, y0 + 1) + tx * at(x0 + 1, y0 + 1)));
@@ -498,9 +509,10 @@ TEST(Bloom, TheFiltersAreThePublishedKernels) {
   for (int j = 0; j < 6; ++j)
     for (int i = 0; i < 8; ++i)
       for (int c = 0; c < 3; ++c) {
-        const float want = 0.5f * boxMean4(src, 2 * i - 1, 2 * j - 1, c) +
-                           0.125f * (boxMean4(src, 2 * i - 2, 2 * j - 2, c) + boxMean4(src, 2 * i, 2 * j - 2, c) +
-                                     boxMean4(src, 2 * i - 2, 2 * j, c) + boxMean4(src, 2 * i, 2 * j, c));
+        const float want =
+            0.5f * boxMean4(src, 2 * i - 1, 2 * j - 1, c) +
+            0.125f * (boxMean4(src, 2 * i - 2, 2 * j - 2, c) + boxMean4(src, 2 * i, 2 * j - 2, c) +
+                      boxMean4(src, 2 * i - 2, 2 * j, c) + boxMean4(src, 2 * i, 2 * j, c));
         worstDown = std::max(worstDown, std::abs(double(down.at(i, j, c)) - want));
       }
   const Image up = bloomUpsampleTent(down, 16, 12);
@@ -512,10 +524,12 @@ TEST(Bloom, TheFiltersAreThePublishedKernels) {
         double want = 0;
         for (int b = -1; b <= 1; ++b)
           for (int a = -1; a <= 1; ++a)  // one destination texel = half a coarse texel
-            want += tent[a + 1] * tent[b + 1] * bilinearClamped(down, (i + 0.5 + a) / 2, (j + 0.5 + b) / 2, c);
+            want += tent[a + 1] * tent[b + 1] *
+                    bilinearClamped(down, (i + 0.5 + a) / 2, (j + 0.5 + b) / 2, c);
         worstUp = std::max(worstUp, std::abs(double(up.at(i, j, c)) - want));
       }
-  std::printf("published kernels: downsample within %.3g, tent within %.3g (values up to 10)\n", worstDown, worstUp);
+  std::printf("published kernels: downsample within %.3g, tent within %.3g (values up to 10)\n",
+              worstDown, worstUp);
   EXPECT_LT(worstDown, 1e-5);  // float rounding of sums of values up to 10
   EXPECT_LT(worstUp, 1e-5);
 }
@@ -553,12 +567,12 @@ TEST(BloomSampling, IsGlLinearWithClampToEdge) {
   Image img = blackImage(4, 3);
   for (int y = 0; y < 3; ++y)
     for (int x = 0; x < 4; ++x) setTexel(img, x, y, glm::vec3(static_cast<float>(x + 10 * y)));
-  EXPECT_EQ(sampleBilinear(img, 2.5f, 1.5f).r, 12.0f);                   // a centre
+  EXPECT_EQ(sampleBilinear(img, 2.5f, 1.5f).r, 12.0f);                     // a centre
   EXPECT_EQ(sampleBilinear(img, 2.0f, 1.0f).r, (1 + 2 + 11 + 12) / 4.0f);  // a corner
   EXPECT_EQ(sampleBilinear(img, 3.25f, 1.5f).r, 12.75f);
-  EXPECT_EQ(sampleBilinear(img, -5.0f, -5.0f).r, 0.0f);                  // clamped corner texel
+  EXPECT_EQ(sampleBilinear(img, -5.0f, -5.0f).r, 0.0f);  // clamped corner texel
   EXPECT_EQ(sampleBilinear(img, 10.0f, 2.5f).r, 23.0f);
-  EXPECT_EQ(sampleBilinear(img, 0.25f, 1.5f).r, 10.0f);                  // inside the edge texel
+  EXPECT_EQ(sampleBilinear(img, 0.25f, 1.5f).r, 10.0f);  // inside the edge texel
 }
 
 // A smooth blob, far enough from the borders that no level's filter reaches them.
@@ -595,8 +609,8 @@ TEST(Bloom, ConservesTheBrightPassEnergy) {
     for (int k = 0; k < 3; ++k) {
       const double want = imageEnergy(bright, k, 64, 64), got = imageEnergy(bloom, k, 64, 64);
       EXPECT_GT(want, 0.0);
-      EXPECT_NEAR(got / want, 1.0, kEnergyTol) << "centre " << cx << "," << cy << " ch " << k
-                                               << " bloom " << got << " bright " << want;
+      EXPECT_NEAR(got / want, 1.0, kEnergyTol)
+          << "centre " << cx << "," << cy << " ch " << k << " bloom " << got << " bright " << want;
     }
   }
 }
@@ -612,7 +626,8 @@ TEST(Bloom, TheSplitScreensChainComputesOnlyTheColumnsThatReachTheHdrSide) {
     Image scene = blackImage(w, h);
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x)  // texels lit far over the threshold, in every column
-        if ((x * 7 + y * 3) % 5 == 0) setTexel(scene, x, y, glm::vec3(40.0f + static_cast<float>(x % 11), 30.0f, 9.0f));
+        if ((x * 7 + y * 3) % 5 == 0)
+          setTexel(scene, x, y, glm::vec3(40.0f + static_cast<float>(x % 11), 30.0f, 9.0f));
     for (int hdrWidth : {w / 2, w / 2 + 1, w / 3, 17, w - 3, 1}) {
       Image hdrOnly = scene;
       for (int y = 0; y < h; ++y)
@@ -628,8 +643,10 @@ TEST(Bloom, TheSplitScreensChainComputesOnlyTheColumnsThatReachTheHdrSide) {
               beyond = std::max(beyond, static_cast<double>(std::abs(got.at(x, y, k))));
               continue;
             }
-            worst = std::max(worst, static_cast<double>(std::abs(got.at(x, y, k) - want.at(x, y, k))));
-            leak = std::max(leak, static_cast<double>(std::abs(leaky.at(x, y, k) - want.at(x, y, k))));
+            worst =
+                std::max(worst, static_cast<double>(std::abs(got.at(x, y, k) - want.at(x, y, k))));
+            leak =
+                std::max(leak, static_cast<double>(std::abs(leaky.at(x, y, k) - want.at(x, y, k))));
           }
       int computed = 0, all = 0;
       for (const auto& [lw, lh] : bloomLevelSizes(w, h)) {
@@ -640,7 +657,8 @@ TEST(Bloom, TheSplitScreensChainComputesOnlyTheColumnsThatReachTheHdrSide) {
       EXPECT_EQ(beyond, 0.0) << "no bloom on the LDR side";
       EXPECT_GT(leak, 0.1) << "the LDR side's light reaches the HDR side when not masked";
       if (hdrWidth == w / 2)
-        std::printf("%dx%d split at %d: %d of %d level texels computed\n", w, h, hdrWidth, computed, all);
+        std::printf("%dx%d split at %d: %d of %d level texels computed\n", w, h, hdrWidth, computed,
+                    all);
     }
   }
   EXPECT_EQ(bloomSplitColumns(1280, 1280, 640), 640);
@@ -697,7 +715,8 @@ TEST(Bloom, SymmetricWhereTheSetupIs) {
     for (int x = 1; x < kSize; ++x) {
       const auto [mx, my] = aboutTexel(x, y);
       if (mx < 0 || mx >= kSize) continue;
-      selfMismatch = std::max(selfMismatch, static_cast<double>(std::abs(s.at(x, y, 0) - s.at(mx, my, 0))));
+      selfMismatch =
+          std::max(selfMismatch, static_cast<double>(std::abs(s.at(x, y, 0) - s.at(mx, my, 0))));
     }
   std::printf("single texel: asymmetry about its own centre %.3g of the peak\n",
               selfMismatch / maxValue(s));
@@ -769,8 +788,8 @@ TEST(EyeAdaptation, ExposesAUniformImageToTheKey) {
     const double tol = kEps / (l * std::numbers::ln2) + 1e-5;  // + float rounding of log/exp
     const float stops = autoExposureStops(std::log(avg), p);
     EXPECT_NEAR(stops, std::log2(0.18 / l), tol) << "L " << l << " avg " << avg;
-    EXPECT_NEAR(autoExposureStops(std::log(logAverageLuminance(img, 0.0f)), p),
-                std::log2(0.18 / l), 1e-5)
+    EXPECT_NEAR(autoExposureStops(std::log(logAverageLuminance(img, 0.0f)), p), std::log2(0.18 / l),
+                1e-5)
         << "L " << l;
   }
 }
@@ -781,7 +800,8 @@ TEST(EyeAdaptation, LogAverageIsGeometricAndSkipsNonFinitePixels) {
     for (int x = 0; x < 4; ++x) setTexel(img, x, y, glm::vec3(x < 2 ? 0.01f : 1.0f));
   setTexel(img, 0, 0, glm::vec3(kNaN, 1, 1));  // dropping one pixel of each brightness keeps
   setTexel(img, 3, 3, glm::vec3(kInf, 1, 1));  // the geometric mean where it was
-  const double lo = 0.01 * luminance(glm::vec3(1.0f)) + 1e-4, hi = luminance(glm::vec3(1.0f)) + 1e-4;
+  const double lo = 0.01 * luminance(glm::vec3(1.0f)) + 1e-4,
+               hi = luminance(glm::vec3(1.0f)) + 1e-4;
   constexpr double kTol = 1e-6;  // relative: log/exp in double of float luminances
   EXPECT_NEAR(logAverageLuminance(img), std::sqrt(lo * hi), kTol);
   EXPECT_EQ(logAverageLuminance(uniformImage(2, 2, glm::vec3(kNaN))), 1e-4f);
@@ -830,7 +850,8 @@ Cubemap grayCube(int size, F&& f) {
   for (CubeFace face : kCubeFaces)
     for (int y = 0; y < size; ++y)
       for (int x = 0; x < size; ++x) {
-        const float v = static_cast<float>(f(cubeDirection(face, (x + 0.5) / size, (y + 0.5) / size)));
+        const float v =
+            static_cast<float>(f(cubeDirection(face, (x + 0.5) / size, (y + 0.5) / size)));
         float* p = cube.face(face).pixel(x, y);
         p[0] = p[1] = p[2] = v;
       }
@@ -879,11 +900,16 @@ namespace {
 
 TEST(LuminanceHistogram, SolidAngleFractionsPerStopAndTheUnlitPart) {
   // +Y at 4, -Y unlit (0, and one NaN texel), the four sides at 1/4: a sixth of the sphere in the
-  // brightest bin, two thirds in the darkest, a sixth unlit; bins cover the whole stops around them.
+  // brightest bin, two thirds in the darkest, a sixth unlit; bins cover the whole stops around
+  // them.
   Cubemap cube(16, 3);
   for (int f = 0; f < 6; ++f)
-    for (float& v : cube.faces[f].pixels) v = f == static_cast<int>(CubeFace::PosY) ? 4.0f : f == static_cast<int>(CubeFace::NegY) ? 0.0f : 0.25f;
-  cube.faces[static_cast<int>(CubeFace::NegY)].at(3, 3, 1) = std::numeric_limits<float>::quiet_NaN();
+    for (float& v : cube.faces[f].pixels)
+      v = f == static_cast<int>(CubeFace::PosY)   ? 4.0f
+          : f == static_cast<int>(CubeFace::NegY) ? 0.0f
+                                                  : 0.25f;
+  cube.faces[static_cast<int>(CubeFace::NegY)].at(3, 3, 1) =
+      std::numeric_limits<float>::quiet_NaN();
   const LuminanceHistogram h = luminanceHistogram(cube, 16);
   EXPECT_EQ(h.loStops, -2.0f);
   EXPECT_EQ(h.hiStops, 2.0f);
@@ -926,7 +952,8 @@ TEST(Streaks, ThePassesComposeToKawasesKernelAlongEachDirection) {
   double worst = 0, total = 0;
   for (int t = 1; t < 70; ++t) {
     const double want = 0.5 * streakKernel(p.attenuation, t);
-    worst = std::max({worst, std::abs(s.at(x0 + t, y0, 1) - want), std::abs(s.at(x0 - t, y0, 1) - want)});
+    worst = std::max(
+        {worst, std::abs(s.at(x0 + t, y0, 1) - want), std::abs(s.at(x0 - t, y0, 1) - want)});
   }
   EXPECT_NEAR(s.at(x0, y0, 1), streakKernel(p.attenuation, 0), 1e-6);
   EXPECT_LT(worst, 1e-6) << "worst difference from a^t / sum";
@@ -962,7 +989,8 @@ TEST(LensSource, AQuarterResolutionTentKeepsEnergyAndMovesWithTheTexel) {
         sum += d.at(i, j, 0);
         cx += d.at(i, j, 0) * (i + 0.5);
       }
-    EXPECT_NEAR(sum * 16, 1.0, 1e-5) << "texel at " << sx << ": energy (destination texels are 16 source texels)";
+    EXPECT_NEAR(sum * 16, 1.0, 1e-5)
+        << "texel at " << sx << ": energy (destination texels are 16 source texels)";
     // The centroid in destination texels is the texel's centre in source texels over 4.
     worstShift = std::max(worstShift, std::abs(cx / sum - (sx + 0.5) / 4.0));
   }
@@ -1020,19 +1048,25 @@ TEST(DepthOfField, TheThinLensCircleOfConfusion) {
   const double f = focalLengthMm(45) / kDofUnitMm, aperture = f / 2, focus = 2.5;
   // c = A f |z - S| / (z (S - f)) on the sensor, in pixels of a 720-pixel-high image; signed.
   for (double z : {0.8, 1.5, 2.5, 4.0, 40.0}) {
-    const double want = aperture * f * (z - focus) / (z * (focus - f)) / (kSensorHeightMm / kDofUnitMm) * 720;
-    EXPECT_NEAR(circleOfConfusion(p, 2.5f, static_cast<float>(z), 45, 720), want, 1e-4 * std::abs(want) + 1e-6)
+    const double want =
+        aperture * f * (z - focus) / (z * (focus - f)) / (kSensorHeightMm / kDofUnitMm) * 720;
+    EXPECT_NEAR(circleOfConfusion(p, 2.5f, static_cast<float>(z), 45, 720), want,
+                1e-4 * std::abs(want) + 1e-6)
         << "z " << z;
   }
   EXPECT_EQ(circleOfConfusion(p, 2.5f, 2.5f, 45, 720), 0.0f) << "the focus plane is sharp";
-  EXPECT_LT(circleOfConfusion(p, 2.5f, 1.0f, 45, 720), 0.0f) << "nearer than the focus: the near field";
-  const float atInfinity = circleOfConfusion(p, 2.5f, std::numeric_limits<float>::infinity(), 45, 720);
+  EXPECT_LT(circleOfConfusion(p, 2.5f, 1.0f, 45, 720), 0.0f)
+      << "nearer than the focus: the near field";
+  const float atInfinity =
+      circleOfConfusion(p, 2.5f, std::numeric_limits<float>::infinity(), 45, 720);
   EXPECT_NEAR(atInfinity, aperture * f / (focus - f) / (kSensorHeightMm / kDofUnitMm) * 720, 1e-3);
-  EXPECT_GT(atInfinity, circleOfConfusion(p, 2.5f, 1000.0f, 45, 720)) << "the limit is approached from below";
+  EXPECT_GT(atInfinity, circleOfConfusion(p, 2.5f, 1000.0f, 45, 720))
+      << "the limit is approached from below";
   // Twice the f-number, half the circle; off at 0; focus never nearer than 2 f.
   DofParams q = p;
   q.fNumber = 4;
-  EXPECT_NEAR(circleOfConfusion(q, 2.5f, 40.0f, 45, 720), 0.5 * circleOfConfusion(p, 2.5f, 40.0f, 45, 720), 1e-4);
+  EXPECT_NEAR(circleOfConfusion(q, 2.5f, 40.0f, 45, 720),
+              0.5 * circleOfConfusion(p, 2.5f, 40.0f, 45, 720), 1e-4);
   q.fNumber = 0;
   EXPECT_EQ(circleOfConfusion(q, 2.5f, 40.0f, 45, 720), 0.0f);
   EXPECT_EQ(focusDistance(DofParams{}, 3.0f, 45), 3.0f) << "0: the camera's distance to the object";
@@ -1041,7 +1075,8 @@ TEST(DepthOfField, TheThinLensCircleOfConfusion) {
   EXPECT_NEAR(viewDistance(0.0f, 0.05f, 100.0f), 0.05, 1e-6);
   EXPECT_TRUE(std::isinf(viewDistance(1.0f, 0.05f, 100.0f)));
   for (float z : {0.3f, 2.0f, 17.0f}) {
-    const float ndc = (100.05f / 99.95f) - 2 * 100 * 0.05f / (99.95f * z);  // glm::perspective's z / w
+    const float ndc =
+        (100.05f / 99.95f) - 2 * 100 * 0.05f / (99.95f * z);  // glm::perspective's z / w
     EXPECT_NEAR(viewDistance(0.5f * ndc + 0.5f, 0.05f, 100.0f), z, 1e-3 * z) << z;
   }
   DofParams tooNear;

@@ -2,6 +2,8 @@
 // steps down to a third of a stop, and the real Memorial bracket) are never refused; inverted
 // lists, out-of-order lists and frames of one brightness given different times are, with one
 // line naming the two frames.
+#include "probe/assemble/exposure_check.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -9,7 +11,6 @@
 #include <cstdio>
 
 #include "probe/assemble/assemble.h"
-#include "probe/assemble/exposure_check.h"
 #include "probe/assemble/simulate.h"
 #include "probe/core/error.h"
 #include "support/brackets.h"
@@ -26,8 +27,8 @@ constexpr double kMargin = 0.1;
 
 SimulatedBracket simulateStops(const CameraCurve& camera, std::vector<double> stops, double noise,
                                int bits = 8) {
-  return test::simulateStops(test::renderLatLong(test::LobeEnvironment(7), 192), camera, std::move(stops), noise,
-                             bits);
+  return test::simulateStops(test::renderLatLong(test::LobeEnvironment(7), 192), camera,
+                             std::move(stops), noise, bits);
 }
 
 std::string refusal(const Bracket& bracket) {
@@ -70,20 +71,22 @@ TEST(ExposureCheck, ConsistentSimulatedBracketsAreNeverRefused) {
 // Above 2^20 pixels the levels and the order check read every s-th row, whole (s = 2 here):
 // exactly what they find on a bracket of those rows alone, which is read in full.
 TEST(ExposureCheck, BigFramesAreReadOnWholeSampledRows) {
-  SimulatedBracket sim =
-      test::simulateStops(test::renderLatLong(test::LobeEnvironment(3), 2048), gammaCurve(2.2), {-2, 0, 2}, 1.0, 8);
+  SimulatedBracket sim = test::simulateStops(test::renderLatLong(test::LobeEnvironment(3), 2048),
+                                             gammaCurve(2.2), {-2, 0, 2}, 1.0, 8);
   Bracket& big = sim.bracket;
   ASSERT_GT(big.images.front().pixelCount(), std::size_t{1} << 20);
   Bracket rows = big;
   for (CodeImage& im : rows.images) {
     CodeImage half(im.width, (im.height + 1) / 2, im.channels, im.bitsPerSample);
-    for (int y = 0; y < half.height; ++y) std::copy_n(im.pixel(0, 2 * y), im.width * im.channels, half.pixel(0, y));
+    for (int y = 0; y < half.height; ++y)
+      std::copy_n(im.pixel(0, 2 * y), im.width * im.channels, half.pixel(0, y));
     im = half;
   }
   ASSERT_LE(rows.images.front().pixelCount(), std::size_t{1} << 20);
   const SensorLevels a = estimateLevels(big), b = estimateLevels(rows);
-  std::printf("[ measured ] black %d, saturation %d on the sampled rows; %d, %d on the rows alone\n", a.black[0],
-              a.saturation[0], b.black[0], b.saturation[0]);
+  std::printf(
+      "[ measured ] black %d, saturation %d on the sampled rows; %d, %d on the rows alone\n",
+      a.black[0], a.saturation[0], b.black[0], b.saturation[0]);
   EXPECT_EQ(a.black, b.black);
   EXPECT_EQ(a.saturation, b.saturation);
   const ExposureCheck ca = measureExposureOrder(big, a), cb = measureExposureOrder(rows, b);
@@ -104,8 +107,8 @@ TEST(ExposureCheck, MemorialIsConsistent) {
     std::printf("[ measured ] %s -> %s: rising fraction %.4f of %zu\n",
                 bracket.files[p.shorter].filename().string().c_str(),
                 bracket.files[p.longer].filename().string().c_str(), p.risingFraction, p.samples);
-  std::printf("[ measured ] Memorial: %zu of 15 pairs judged, lowest rising fraction %.4f\n", judged,
-              check.minRisingFraction());
+  std::printf("[ measured ] Memorial: %zu of 15 pairs judged, lowest rising fraction %.4f\n",
+              judged, check.minRisingFraction());
   EXPECT_GE(judged, 13u);
   EXPECT_GE(check.minRisingFraction(), kConsistent + kMargin);
 }
@@ -115,8 +118,9 @@ TEST(ExposureCheck, InvertedListIsRefusedNamingTheFrames) {
   Bracket& b = sim.bracket;
   std::reverse(b.exposures.begin(), b.exposures.end());  // longest time on the darkest frame
   // 2.png (the brightest, now 1/400 s) against 1.png (1/100 s): the first pair in time.
-  EXPECT_EQ(refusal(b), "exposure times contradict the images: 2.png (1/400 s) is brighter than "
-                        "1.png (1/100 s)");
+  EXPECT_EQ(refusal(b),
+            "exposure times contradict the images: 2.png (1/400 s) is brighter than "
+            "1.png (1/100 s)");
 }
 
 TEST(ExposureCheck, OneFrameOutOfOrderIsRefused) {
@@ -133,13 +137,15 @@ TEST(ExposureCheck, FramesOfOneBrightnessGivenDoublingTimesAreRefused) {
   // the same brightness (ratios 1.00 - 1.01).
   SimulatedBracket sim = simulateStops(gammaCurve(2.2), {-2, 0, 0.005, 0.01, 0.0144, 2}, 1.0);
   Bracket& b = sim.bracket;
-  for (std::size_t j = 0; j < b.size(); ++j) b.exposures[j] = std::ldexp(1.0 / 64, static_cast<int>(j));
+  for (std::size_t j = 0; j < b.size(); ++j)
+    b.exposures[j] = std::ldexp(1.0 / 64, static_cast<int>(j));
   const ExposureCheck measured = measureExposureOrder(b, estimateLevels(b));
   for (const ExposurePair& p : measured.pairs)
     std::printf("[ measured ] %zu -> %zu: rising fraction %.4f of %zu\n", p.shorter, p.longer,
                 p.risingFraction, p.samples);
-  EXPECT_EQ(refusal(b), "exposure times contradict the images: 1.png (1/32 s) is as bright as "
-                        "2.png (1/16 s)");
+  EXPECT_EQ(refusal(b),
+            "exposure times contradict the images: 1.png (1/32 s) is as bright as "
+            "2.png (1/16 s)");
 }
 
 TEST(ExposureCheck, AssembleRefusesUnlessTheCheckIsOff) {

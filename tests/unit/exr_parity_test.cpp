@@ -2,21 +2,21 @@
 // never open the OpenImageIO module. Nothing downstream may tell the difference: every EXR here,
 // shared data and files made to cover OpenEXR's header variety, is described by both readers
 // and the descriptions and pixels compared field by field.
+#include <Imath/half.h>
+#include <ImfBoxAttribute.h>
 #include <ImfChannelList.h>
-#include <ImfDoubleAttribute.h>
-#include <ImfFrameBuffer.h>
-#include <ImfHeader.h>
-#include <ImfIntAttribute.h>
-#include <ImfInputFile.h>
 #include <ImfChannelListAttribute.h>
 #include <ImfCompressionAttribute.h>
+#include <ImfDoubleAttribute.h>
 #include <ImfEnvmapAttribute.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfInputFile.h>
+#include <ImfIntAttribute.h>
 #include <ImfLineOrderAttribute.h>
-#include <ImfBoxAttribute.h>
-#include <Imath/half.h>
 #include <ImfMultiPartOutputFile.h>
-#include <ImfPartType.h>
 #include <ImfOutputFile.h>
+#include <ImfPartType.h>
 #include <ImfStandardAttributes.h>
 #include <ImfStringAttribute.h>
 #include <ImfTiledOutputFile.h>
@@ -82,7 +82,8 @@ void expectParity(const fs::path& file) {
 
 // An EXR of 1.0 in every channel (and the channel's index in the first pixel), written by
 // OpenEXR with whatever the header says.
-void writeExr(const fs::path& file, Imf::Header header, const std::vector<std::pair<std::string, Imf::PixelType>>& channels,
+void writeExr(const fs::path& file, Imf::Header header,
+              const std::vector<std::pair<std::string, Imf::PixelType>>& channels,
               Imf::LevelMode levels = Imf::ONE_LEVEL) {
   for (const auto& [name, type] : channels) header.channels().insert(name, Imf::Channel(type));
   const Imath::Box2i w = header.dataWindow();
@@ -100,15 +101,18 @@ void writeExr(const fs::path& file, Imf::Header header, const std::vector<std::p
     if (type == Imf::FLOAT) {
       floats.emplace_back(n);
       for (std::size_t i = 0; i < n; ++i) floats.back()[i] = value(i);
-      frame.insert(name, Imf::Slice::Make(type, floats.back().data(), w, sizeof(float), sizeof(float) * width));
+      frame.insert(name, Imf::Slice::Make(type, floats.back().data(), w, sizeof(float),
+                                          sizeof(float) * width));
     } else if (type == Imf::HALF) {
       halves.emplace_back(n);
       for (std::size_t i = 0; i < n; ++i) halves.back()[i] = value(i);
-      frame.insert(name, Imf::Slice::Make(type, halves.back().data(), w, sizeof(Imath::half), sizeof(Imath::half) * width));
+      frame.insert(name, Imf::Slice::Make(type, halves.back().data(), w, sizeof(Imath::half),
+                                          sizeof(Imath::half) * width));
     } else {
       uints.emplace_back(n);
       for (std::size_t i = 0; i < n; ++i) uints.back()[i] = static_cast<unsigned>((i + c) % 7);
-      frame.insert(name, Imf::Slice::Make(type, uints.back().data(), w, sizeof(unsigned), sizeof(unsigned) * width));
+      frame.insert(name, Imf::Slice::Make(type, uints.back().data(), w, sizeof(unsigned),
+                                          sizeof(unsigned) * width));
     }
   }
   if (levels == Imf::ONE_LEVEL && !header.hasTileDescription()) {
@@ -120,7 +124,8 @@ void writeExr(const fs::path& file, Imf::Header header, const std::vector<std::p
   header.setTileDescription(Imf::TileDescription(8, 8, levels));
   Imf::TiledOutputFile out(file.c_str(), header);
   out.setFrameBuffer(frame);
-  for (int l = 0; l < out.numLevels(); ++l) out.writeTiles(0, out.numXTiles(l) - 1, 0, out.numYTiles(l) - 1, l);
+  for (int l = 0; l < out.numLevels(); ++l)
+    out.writeTiles(0, out.numXTiles(l) - 1, 0, out.numYTiles(l) - 1, l);
 }
 
 TEST(ExrHeaderParity, EveryExrInTheSharedDataAndSamples) {
@@ -150,11 +155,26 @@ TEST(ExrHeaderParity, ChannelOrderAlphaAndTypes) {
   writeExr(dir / "mixed.exr", h, C{{"R", Imf::HALF}, {"G", Imf::FLOAT}, {"B", Imf::HALF}});
   writeExr(dir / "uint.exr", h, C{{"id", Imf::UINT}});
   writeExr(dir / "layers.exr", h,
-           C{{"B", Imf::HALF}, {"G", Imf::HALF}, {"R", Imf::HALF}, {"diffuse.G", Imf::HALF}, {"diffuse.R", Imf::HALF},
-             {"diffuse.B", Imf::HALF}, {"AR", Imf::HALF}, {"Z", Imf::FLOAT}, {"diffuse.A", Imf::HALF}});
+           C{{"B", Imf::HALF},
+             {"G", Imf::HALF},
+             {"R", Imf::HALF},
+             {"diffuse.G", Imf::HALF},
+             {"diffuse.R", Imf::HALF},
+             {"diffuse.B", Imf::HALF},
+             {"AR", Imf::HALF},
+             {"Z", Imf::FLOAT},
+             {"diffuse.A", Imf::HALF}});
   writeExr(dir / "xyz.exr", h,
-           C{{"P.X", Imf::FLOAT}, {"P.Y", Imf::FLOAT}, {"P.Z", Imf::FLOAT}, {"N.x", Imf::HALF}, {"N.y", Imf::HALF},
-             {"N.z", Imf::HALF}, {"red", Imf::HALF}, {"green", Imf::HALF}, {"blue", Imf::HALF}, {"alpha", Imf::HALF}});
+           C{{"P.X", Imf::FLOAT},
+             {"P.Y", Imf::FLOAT},
+             {"P.Z", Imf::FLOAT},
+             {"N.x", Imf::HALF},
+             {"N.y", Imf::HALF},
+             {"N.z", Imf::HALF},
+             {"red", Imf::HALF},
+             {"green", Imf::HALF},
+             {"blue", Imf::HALF},
+             {"alpha", Imf::HALF}});
   for (const char* name : {"y", "rg", "ya", "mixed", "uint", "layers", "xyz"})
     expectParity(dir / (std::string(name) + ".exr"));
 }
@@ -175,7 +195,8 @@ TEST(ExrHeaderParity, AttributesWindowsAndTiles) {
     writeExr(dir / "cube.exr", h, rgb);
   }
   {
-    Imf::Header h(Imath::Box2i({-3, 5}, {12, 14}), Imath::Box2i({-3, 5}, {12, 14}));  // origin off zero
+    Imf::Header h(Imath::Box2i({-3, 5}, {12, 14}),
+                  Imath::Box2i({-3, 5}, {12, 14}));  // origin off zero
     h.compression() = Imf::DWAA_COMPRESSION;
     h.dwaCompressionLevel() = 60.0f;
     Imf::addExpTime(h, 0.004f);
@@ -195,7 +216,8 @@ TEST(ExrHeaderParity, AttributesWindowsAndTiles) {
     h.insert("count", Imf::IntAttribute(7));
     h.insert("scale", Imf::DoubleAttribute(2.5));
     h.insert("offset", Imf::V2fAttribute(Imath::V2f(1, 2)));
-    writeExr(dir / "attributes.exr", h, C{{"R", Imf::FLOAT}, {"G", Imf::FLOAT}, {"B", Imf::FLOAT}, {"A", Imf::HALF}});
+    writeExr(dir / "attributes.exr", h,
+             C{{"R", Imf::FLOAT}, {"G", Imf::FLOAT}, {"B", Imf::FLOAT}, {"A", Imf::HALF}});
   }
   writeExr(dir / "tiled.exr", Imf::Header(20, 12), rgb, Imf::ONE_LEVEL);
   {
@@ -211,7 +233,8 @@ TEST(ExrHeaderParity, AttributesWindowsAndTiles) {
 TEST(ExrHeaderParity, ProbesOwnOutputs) {
   test::TempDir dir;
   Image image(9, 4, 4);
-  for (std::size_t i = 0; i < image.pixels.size(); ++i) image.pixels[i] = 0.1f * static_cast<float>(i);
+  for (std::size_t i = 0; i < image.pixels.size(); ++i)
+    image.pixels[i] = 0.1f * static_cast<float>(i);
   image.attributes.set("textureformat", std::string("LatLong Environment"));
   image.attributes.set("probe:layout", std::string("latlong"));
   image.attributes.set("ExposureTime", 0.01f);
@@ -312,11 +335,12 @@ std::vector<std::string> headerText(const fs::path& file) {
     } else if (const auto* l = dynamic_cast<const Imf::LineOrderAttribute*>(&a)) {
       line += " = " + std::to_string(static_cast<int>(l->value()));
     } else if (const auto* b = dynamic_cast<const Imf::Box2iAttribute*>(&a)) {
-      line += " = " + std::to_string(b->value().min.x) + "," + std::to_string(b->value().min.y) + " " +
-              std::to_string(b->value().max.x) + "," + std::to_string(b->value().max.y);
+      line += " = " + std::to_string(b->value().min.x) + "," + std::to_string(b->value().min.y) +
+              " " + std::to_string(b->value().max.x) + "," + std::to_string(b->value().max.y);
     } else if (const auto* ch = dynamic_cast<const Imf::ChannelListAttribute*>(&a)) {
       for (auto k = ch->value().begin(); k != ch->value().end(); ++k)
-        line += std::string(" ") + k.name() + "/" + std::to_string(static_cast<int>(k.channel().type));
+        line +=
+            std::string(" ") + k.name() + "/" + std::to_string(static_cast<int>(k.channel().type));
     }
     lines.push_back(line);
   }
@@ -331,7 +355,8 @@ std::string joined(const std::vector<std::string>& lines) {
 
 // The same spec and rows through OpenEXR (probe's writer) and through OpenImageIO's: the same
 // header, the same pixels.
-void expectWriterParity(const fs::path& dir, const detail::oiio::Spec& spec, const std::vector<float>& pixels) {
+void expectWriterParity(const fs::path& dir, const detail::oiio::Spec& spec,
+                        const std::vector<float>& pixels) {
   const std::string what = spec.channelNames.size() == 0 ? "?" : spec.channelNames[0];
   const fs::path mine = dir / "mine.exr", theirs = dir / "theirs.exr";
   std::vector<std::uint16_t> halves(pixels.size());
@@ -347,7 +372,8 @@ void expectWriterParity(const fs::path& dir, const detail::oiio::Spec& spec, con
   ASSERT_TRUE(out) << error;
   ASSERT_TRUE(out->open(theirs.string(), spec)) << out->error();
   for (int y0 = 0; y0 < spec.height; y0 += 64)  // the bands image_io writes in
-    ASSERT_TRUE(out->writeRows(y0, std::min(spec.height, y0 + 64), spec.pixelType, rows(y0, 0))) << out->error();
+    ASSERT_TRUE(out->writeRows(y0, std::min(spec.height, y0 + 64), spec.pixelType, rows(y0, 0)))
+        << out->error();
   ASSERT_TRUE(out->close()) << out->error();
   const auto a = headerText(mine), b = headerText(theirs);
   EXPECT_EQ(a, b) << "OpenEXR:\n" << joined(a) << "OpenImageIO:\n" << joined(b);
@@ -365,7 +391,8 @@ TEST(ExrWriterParity, TheSameHeaderAndPixelsAsOpenImageIOsWriter) {
   spec.channelNames = {"R", "G", "B", "A"};
   spec.alphaChannel = 3;
   std::vector<float> pixels(static_cast<std::size_t>(spec.width) * spec.height * spec.channels);
-  for (std::size_t i = 0; i < pixels.size(); ++i) pixels[i] = 0.37f * static_cast<float>(i % 101) - 3.0f;
+  for (std::size_t i = 0; i < pixels.size(); ++i)
+    pixels[i] = 0.37f * static_cast<float>(i % 101) - 3.0f;
   struct Case {
     const char* compression;
     PixelType type;
@@ -375,17 +402,32 @@ TEST(ExrWriterParity, TheSameHeaderAndPixelsAsOpenImageIOsWriter) {
       {"zip", PixelType::Half, {}},
       {"piz", PixelType::Float, {}},
       {"zip", PixelType::Float, {{"textureformat", std::string("LatLong Environment")}}},
-      {"piz", PixelType::Float, {{"textureformat", std::string("LatLong Environment")}, {"probe:layout", std::string("latlong")}}},
+      {"piz",
+       PixelType::Float,
+       {{"textureformat", std::string("LatLong Environment")},
+        {"probe:layout", std::string("latlong")}}},
       {"dwaa:45", PixelType::Half, {{"textureformat", std::string("CubeFace Environment")}}},
       {"dwab", PixelType::Half, {}},
-      {"none", PixelType::Float,
-       {{"ExposureTime", 0.01f}, {"FNumber", 8}, {"Exif:ISOSpeedRatings", 100}, {"ImageDescription", std::string("d")},
-        {"Copyright", std::string("c")}, {"DateTime", std::string("2026:12:17 10:00:00")}, {"XResolution", 300.0f},
-        {"YResolution", 150.0f}, {"oiio:ColorSpace", std::string("Linear")}, {"oiio:subimagename", std::string("n")},
-        {"png:gamma", 2.2f}, {"probe:ballReflectance", 0.6f},
-        {"envmap", std::string("not an envmap")}, {"Software", std::string("probe")}}},
+      {"none",
+       PixelType::Float,
+       {{"ExposureTime", 0.01f},
+        {"FNumber", 8},
+        {"Exif:ISOSpeedRatings", 100},
+        {"ImageDescription", std::string("d")},
+        {"Copyright", std::string("c")},
+        {"DateTime", std::string("2026:12:17 10:00:00")},
+        {"XResolution", 300.0f},
+        {"YResolution", 150.0f},
+        {"oiio:ColorSpace", std::string("Linear")},
+        {"oiio:subimagename", std::string("n")},
+        {"png:gamma", 2.2f},
+        {"probe:ballReflectance", 0.6f},
+        {"envmap", std::string("not an envmap")},
+        {"Software", std::string("probe")}}},
       {"rle", PixelType::Half, {{"PixelAspectRatio", 2}, {"ExposureTime", std::string("1/100")}}},
-      {"b44a", PixelType::Half, {{"XResolution", 72.0f}, {"YResolution", 72.0f}, {"ResolutionUnit", std::string("cm")}}},
+      {"b44a",
+       PixelType::Half,
+       {{"XResolution", 72.0f}, {"YResolution", 72.0f}, {"ResolutionUnit", std::string("cm")}}},
       {"zip:9", PixelType::Half, {{"openexr:dwaCompressionLevel", 80.0f}}},
   };
   for (const Case& c : cases) {

@@ -7,11 +7,11 @@
 #include <string>
 #include <vector>
 
-#include "support/ball_cases.h"
-#include "support/real_balls.h"
 #include "probe/assemble/ball_bracket.h"
 #include "probe/core/error.h"
 #include "probe/layout/detect.h"
+#include "support/ball_cases.h"
+#include "support/real_balls.h"
 
 namespace probe {
 namespace {
@@ -29,22 +29,27 @@ TEST_P(FindBallCase, CircleWithinHalfAPercentAndOnePixel) {
   const Circle& t = photo.truth;
   const double radiusError = std::abs(fit.circle.radius - t.radius) / t.radius;
   const double centreError = std::hypot(fit.circle.cx - t.cx, fit.circle.cy - t.cy);
-  std::printf("%-28s true %.2f, %.2f, r %.2f; %s; radius error %.3f %%, centre error %.3f px\n", c.name.c_str(),
-              t.cx, t.cy, t.radius, describe(fit).c_str(), 100 * radiusError, centreError);
+  std::printf("%-28s true %.2f, %.2f, r %.2f; %s; radius error %.3f %%, centre error %.3f px\n",
+              c.name.c_str(), t.cx, t.cy, t.radius, describe(fit).c_str(), 100 * radiusError,
+              centreError);
   // The 490 x 481 crop, its ball's top and bottom on the frame's edges, is held to issue 26's
   // bar for real photos (measured 1.28 % and 3.0 px): of the crossing readings of its rim the
   // finder takes the strongest (as the gazing ball's measured rim needs), here a circle that runs
   // on the rim at the sides and on an inner ring of the reflection near the edges where the rim
   // cannot show.
   const bool realBar = c.name.rfind("tight crop", 0) == 0;
-  EXPECT_LT(radiusError, realBar ? 0.015 : kRadiusTol) << c.name << ": found r " << fit.circle.radius << ", true " << t.radius;
-  EXPECT_LT(centreError, realBar ? 4.0 : kCentreTolPx) << c.name << ": found " << fit.circle.cx << ", " << fit.circle.cy
-                                                     << ", true " << t.cx << ", " << t.cy;
+  EXPECT_LT(radiusError, realBar ? 0.015 : kRadiusTol)
+      << c.name << ": found r " << fit.circle.radius << ", true " << t.radius;
+  EXPECT_LT(centreError, realBar ? 4.0 : kCentreTolPx)
+      << c.name << ": found " << fit.circle.cx << ", " << fit.circle.cy << ", true " << t.cx << ", "
+      << t.cy;
 }
 
-INSTANTIATE_TEST_SUITE_P(HardCases, FindBallCase, ::testing::Range(0, static_cast<int>(test::ballCases().size())),
+INSTANTIATE_TEST_SUITE_P(HardCases, FindBallCase,
+                         ::testing::Range(0, static_cast<int>(test::ballCases().size())),
                          [](const ::testing::TestParamInfo<int>& param) {
-                           std::string name = test::ballCases()[static_cast<std::size_t>(param.param)].name;
+                           std::string name =
+                               test::ballCases()[static_cast<std::size_t>(param.param)].name;
                            for (char& ch : name)
                              if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
                            return name;
@@ -72,7 +77,8 @@ TEST(FindBall, RealPhotosWithNoBallAreRefused) {
   // The sculpture garden bracket: trees, arches and people, no ball (its best circles get 32 to
   // 47 % of their rim supported, below the 70 % a ball needs).
   for (int i = 1; i <= 5; ++i) {
-    const auto path = test::sharedData() / "brackets/sculpture_garden" / (std::to_string(i) + ".tif");
+    const auto path =
+        test::sharedData() / "brackets/sculpture_garden" / (std::to_string(i) + ".tif");
     const Image photo = readImage(path);
     try {
       const BallFit fit = locateMirrorBall(photo, path.string());
@@ -90,7 +96,8 @@ TEST(SimulateChromeBall, OutlineIsTheTangentConesCircle) {
   Image env(64, 32, 3);
   for (float& v : env.pixels) v = 1.0f;
   ChromeBallOptions o;
-  o.width = 200, o.height = 150, o.distance = 1.5, o.focalPixels = 120, o.centerX = 90.3, o.centerY = 70.6;
+  o.width = 200, o.height = 150, o.distance = 1.5, o.focalPixels = 120, o.centerX = 90.3,
+  o.centerY = 70.6;
   o.supersample = 1, o.photographer = false, o.reflectance = 0.5;
   o.cropX = 10, o.cropY = 5, o.cropWidth = 170, o.cropHeight = 140;
   const ChromeBallFrame frame = renderChromeBall(env, o, 1.25, -0.5);
@@ -110,11 +117,13 @@ TEST(SimulateChromeBall, OutlineIsTheTangentConesCircle) {
 }
 
 // Issue 26: real photographs, the balls' circles measured by hand (1.5 to 2 px). The bar
-// (test::kRealRadiusTol, kRealCentreTolPx): 1.5 % of the measured radius and 4 px of its centre. Two frames of the gazing ball's bracket are the
-// bracket's to find (ball_bracket_test): 0030.jpg (1/30 s) is 62 % clipped and shows no rim,
-// and 0040.jpg's rim bled into its clipped window (its own best circle holds under half its rim).
+// (test::kRealRadiusTol, kRealCentreTolPx): 1.5 % of the measured radius and 4 px of its centre.
+// Two frames of the gazing ball's bracket are the bracket's to find (ball_bracket_test): 0030.jpg
+// (1/30 s) is 62 % clipped and shows no rim, and 0040.jpg's rim bled into its clipped window (its
+// own best circle holds under half its rim).
 bool bracketsToFind(const test::RealBall& b) {
-  return b.file.find("0030.jpg") != std::string::npos || b.file.find("0040.jpg") != std::string::npos;
+  return b.file.find("0030.jpg") != std::string::npos ||
+         b.file.find("0040.jpg") != std::string::npos;
 }
 
 std::vector<test::RealBall> singleFrames() {
@@ -128,11 +137,14 @@ void expectRealBall(const test::RealBall& b, const BallFit& fit, const char* how
   const Circle& t = b.truth;
   const double radiusError = std::abs(fit.circle.radius - t.radius) / t.radius;
   const double centreError = std::hypot(fit.circle.cx - t.cx, fit.circle.cy - t.cy);
-  std::printf("%-36s %s: %s; measured %.2f, %.2f, r %.2f; radius error %.2f %%, centre error %.2f px\n",
-              b.file.c_str(), how, describe(fit).c_str(), t.cx, t.cy, t.radius, 100 * radiusError, centreError);
-  EXPECT_LE(radiusError, test::kRealRadiusTol) << b.file << " (" << how << "): found r " << fit.circle.radius;
-  EXPECT_LE(centreError, test::kRealCentreTolPx) << b.file << " (" << how << "): found " << fit.circle.cx << ", "
-                                           << fit.circle.cy;
+  std::printf(
+      "%-36s %s: %s; measured %.2f, %.2f, r %.2f; radius error %.2f %%, centre error %.2f px\n",
+      b.file.c_str(), how, describe(fit).c_str(), t.cx, t.cy, t.radius, 100 * radiusError,
+      centreError);
+  EXPECT_LE(radiusError, test::kRealRadiusTol)
+      << b.file << " (" << how << "): found r " << fit.circle.radius;
+  EXPECT_LE(centreError, test::kRealCentreTolPx)
+      << b.file << " (" << how << "): found " << fit.circle.cx << ", " << fit.circle.cy;
 }
 
 class RealBall : public ::testing::TestWithParam<int> {};
@@ -140,13 +152,17 @@ class RealBall : public ::testing::TestWithParam<int> {};
 // As `probe assemble --ball` looks: the frame's colour codes.
 TEST_P(RealBall, FoundInItsCodesWithinTheBar) {
   const test::RealBall b = singleFrames().at(static_cast<std::size_t>(GetParam()));
-  expectRealBall(b, locateMirrorBall(codeColour(readCodeImage(b.path())), b.file, nullptr, BallPixels::DisplayCodes),
+  expectRealBall(b,
+                 locateMirrorBall(codeColour(readCodeImage(b.path())), b.file, nullptr,
+                                  BallPixels::DisplayCodes),
                  "codes");
 }
 
-INSTANTIATE_TEST_SUITE_P(RealBalls, RealBall, ::testing::Range(0, static_cast<int>(singleFrames().size())),
+INSTANTIATE_TEST_SUITE_P(RealBalls, RealBall,
+                         ::testing::Range(0, static_cast<int>(singleFrames().size())),
                          [](const ::testing::TestParamInfo<int>& param) {
-                           std::string name = singleFrames()[static_cast<std::size_t>(param.param)].file;
+                           std::string name =
+                               singleFrames()[static_cast<std::size_t>(param.param)].file;
                            for (char& ch : name)
                              if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
                            return name;
@@ -170,7 +186,8 @@ TEST(RealBalls, FoundInLinearValuesWithinTheBar) {
 TEST(RealBalls, TheEmptyScenesBesideThemAreRefused) {
   for (const auto& path : test::realBallFreePhotos()) {
     try {
-      const BallFit fit = locateMirrorBall(codeColour(readCodeImage(path)), path.string(), nullptr, BallPixels::DisplayCodes);
+      const BallFit fit = locateMirrorBall(codeColour(readCodeImage(path)), path.string(), nullptr,
+                                           BallPixels::DisplayCodes);
       ADD_FAILURE() << path.filename() << ": found " << describe(fit);
     } catch (const Error& e) {
       std::printf("refused: %s\n", e.what());

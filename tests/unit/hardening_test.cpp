@@ -13,8 +13,8 @@
 #include "probe/layout/convert.h"
 #include "probe/layout/cubemap.h"
 #include "probe/layout/directions.h"
-#include "support/temp_dir.h"
 #include "read_limits_option.h"
+#include "support/temp_dir.h"
 #include "view_options.h"
 
 namespace probe {
@@ -69,7 +69,8 @@ TEST(Hardening, ResamplingNearFloatsLargestStaysFinite) {
   const Environment env(image, LayoutGeometry::of(Layout::LatLong, 64, 32));
   for (int size : {2, 4}) {
     ConvertReport report;
-    const Image out = convertLayout(env, LayoutGeometry::of(Layout::LatLong, size, size / 2), {}, &report);
+    const Image out =
+        convertLayout(env, LayoutGeometry::of(Layout::LatLong, size, size / 2), {}, &report);
     const Range r = rangeOf(out);
     EXPECT_TRUE(r.clean) << "size " << size << ": " << r.lo << " .. " << r.hi;
     EXPECT_NEAR(r.lo / 3e38f, 1.0f, 1e-5f) << "size " << size;
@@ -96,7 +97,8 @@ TEST(Hardening, ARawCubeIsCleanedOnEveryPath) {
     EXPECT_EQ(report.infSamples, 2u) << "face size " << size;
     EXPECT_EQ(report.negativeSamples, 1u) << "face size " << size;
     ConvertReport toLatLong;
-    const Image ll = convertLayout(env, LayoutGeometry::of(Layout::LatLong, 4 * size, 2 * size), {}, &toLatLong);
+    const Image ll =
+        convertLayout(env, LayoutGeometry::of(Layout::LatLong, 4 * size, 2 * size), {}, &toLatLong);
     EXPECT_TRUE(rangeOf(ll).clean) << "lat-long " << 4 * size;
     EXPECT_EQ(toLatLong.nanSamples, 1u);
   }
@@ -107,17 +109,19 @@ TEST(Hardening, ARawCubeIsCleanedOnEveryPath) {
 TEST(Hardening, DiscsThatOverflowFloatAreRefused) {
   Image image = filled(16, 16, 0.5f);
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  for (const Circle disc : {Circle{8, 8, 1e39}, Circle{8, 8, nan}, Circle{nan, 8, 8}, Circle{1e300, 8, 8},
-                            Circle{8, 8, 0.5}}) {
+  for (const Circle disc : {Circle{8, 8, 1e39}, Circle{8, 8, nan}, Circle{nan, 8, 8},
+                            Circle{1e300, 8, 8}, Circle{8, 8, 0.5}}) {
     LayoutGeometry ball = LayoutGeometry::of(Layout::MirrorBall, 16, 16);
     ball.disc = disc;
     const Environment env(image, ball);
-    EXPECT_THROW(convertToCubemap(env, 8), Error) << disc.cx << ", " << disc.cy << ", " << disc.radius;
+    EXPECT_THROW(convertToCubemap(env, 8), Error)
+        << disc.cx << ", " << disc.cy << ", " << disc.radius;
     const Image latlong = filled(32, 16, 0.5f);
     const Environment good(latlong, LayoutGeometry::of(Layout::LatLong, 32, 16));
     LayoutGeometry target = LayoutGeometry::of(Layout::Angular, 16, 16);
     target.disc = disc;
-    EXPECT_THROW(convertLayout(good, target), Error) << disc.cx << ", " << disc.cy << ", " << disc.radius;
+    EXPECT_THROW(convertLayout(good, target), Error)
+        << disc.cx << ", " << disc.cy << ", " << disc.radius;
   }
 }
 
@@ -149,8 +153,9 @@ TEST(Hardening, InconsistentBuffersAreRefused) {
 TEST(Hardening, SizesAreTwoWholeNumbersInRange) {
   EXPECT_EQ(cli::parseSize("1280x720"), (std::array<int, 2>{1280, 720}));
   EXPECT_EQ(cli::parseSize("16384x1"), (std::array<int, 2>{16384, 1}));
-  for (const char* bad : {"4294967297x720", "1280x4294967297", "1280x720x", "1280x720 ", " 1280x720", "+5x5",
-                          "-5x5", "5x-5", "0x5", "16385x5", "x720", "1280x", "12a0x720", "1280", ""}) {
+  for (const char* bad :
+       {"4294967297x720", "1280x4294967297", "1280x720x", "1280x720 ", " 1280x720", "+5x5", "-5x5",
+        "5x-5", "0x5", "16385x5", "x720", "1280x", "12a0x720", "1280", ""}) {
     EXPECT_THROW(cli::parseSize(bad), Error) << "'" << bad << "'";
   }
 }
@@ -162,7 +167,8 @@ TEST(Hardening, ByteSizesAreNumbersWithABinaryUnit) {
   EXPECT_EQ(cli::parseByteSize("--max-memory", "512mb"), 512ull << 20);
   EXPECT_EQ(cli::parseByteSize("--max-memory", "1.5GiB"), 3ull << 29);
   EXPECT_EQ(cli::parseByteSize("--max-memory", "2T"), 2ull << 40);
-  for (const char* bad : {"", "lots", "4X", "4GB!", "0", "0.5", "-1M", "inf", "nan", "1e30T", "G"}) {
+  for (const char* bad :
+       {"", "lots", "4X", "4GB!", "0", "0.5", "-1M", "inf", "nan", "1e30T", "G"}) {
     EXPECT_THROW(cli::parseByteSize("--max-memory", bad), Error) << "'" << bad << "'";
   }
 }
@@ -188,9 +194,8 @@ TEST(Hardening, ResponseCsvFieldsMustBeWholeNumbers) {
   const std::pair<const char*, const char*> cases[] = {
       {"abc.csv", "abc,0,0,0"},           // code not a number (read as 0 before)
       {"trailing.csv", "7,0.01xyz,0,0"},  // value with trailing garbage (read as 0.01 before)
-      {"emptyfield.csv", "7,,0,0"},
-      {"extra.csv", "7,0,0,0,0"},
-      {"huge.csv", "7,1e11,1e11,1e11"},   // beyond +-700 the 1e-6 steps vanish: it loaded flat
+      {"emptyfield.csv", "7,,0,0"},      {"extra.csv", "7,0,0,0,0"},
+      {"huge.csv", "7,1e11,1e11,1e11"},  // beyond +-700 the 1e-6 steps vanish: it loaded flat
       {"codeplus.csv", "7x,0,0,0"},
   };
   for (const auto& [name, line] : cases) {
@@ -198,7 +203,8 @@ TEST(Hardening, ResponseCsvFieldsMustBeWholeNumbers) {
       loadResponseCsv(write(name, 7, line));
       ADD_FAILURE() << name << " (" << line << ") was accepted";
     } catch (const Error& e) {
-      EXPECT_NE(std::string(e.what()).find("line 9"), std::string::npos) << name << ": " << e.what();
+      EXPECT_NE(std::string(e.what()).find("line 9"), std::string::npos)
+          << name << ": " << e.what();
     }
   }
 }

@@ -1,5 +1,7 @@
 // Round trips through every written format, with the tolerance each encoding allows, and the
 // metadata that must survive.
+#include "probe/core/image_io.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -7,7 +9,6 @@
 #include <limits>
 
 #include "probe/core/error.h"
-#include "probe/core/image_io.h"
 #include "support/synthetic.h"
 #include "support/temp_dir.h"
 
@@ -47,7 +48,7 @@ TEST(RoundTrip, ExrFloatIsBitExact) {
 TEST(RoundTrip, ExrHalfWithinHalfPrecision) {
   TempDir dir;
   Image image = hdrTestImage(3);
-  image.pixels[3] = 1e5f;    // above half's range: clamped to 65504, and reported
+  image.pixels[3] = 1e5f;  // above half's range: clamped to 65504, and reported
   image.pixels[4] = -2e5f;
   const WriteReport report = writeImage(dir / "h.exr", image);  // half by default
   EXPECT_EQ(report.clampedSamples, 2u);
@@ -203,14 +204,17 @@ TEST(RowSource, BandsWrittenAsTheyAreMadeAreTheWholeImage) {
   std::vector<float> band;
   int next = 0;
   const std::size_t row = static_cast<std::size_t>(image.width) * image.channels;
-  const WriteReport rows = writeImageRows(dir / "rows.exr", layout, [&](int y0, int y1) {
-    EXPECT_EQ(y0, next) << "bands come top to bottom";
-    EXPECT_GT(y1, y0);
-    next = y1;
-    band.assign(image.pixels.begin() + static_cast<std::ptrdiff_t>(y0 * row),
-                image.pixels.begin() + static_cast<std::ptrdiff_t>(y1 * row));
-    return band.data();
-  }, options);
+  const WriteReport rows = writeImageRows(
+      dir / "rows.exr", layout,
+      [&](int y0, int y1) {
+        EXPECT_EQ(y0, next) << "bands come top to bottom";
+        EXPECT_GT(y1, y0);
+        next = y1;
+        band.assign(image.pixels.begin() + static_cast<std::ptrdiff_t>(y0 * row),
+                    image.pixels.begin() + static_cast<std::ptrdiff_t>(y1 * row));
+        return band.data();
+      },
+      options);
   EXPECT_EQ(next, image.height);
   EXPECT_EQ(rows.clampedSamples, whole.clampedSamples);
   EXPECT_EQ(rows.clampedSamples, 1u);
@@ -218,14 +222,19 @@ TEST(RowSource, BandsWrittenAsTheyAreMadeAreTheWholeImage) {
   EXPECT_EQ(a.pixels, b.pixels);
   EXPECT_EQ(b.attributes.string("probe:test").value_or(""), "bands");
 
-  EXPECT_THROW(writeImageRows(dir / "failed.exr", layout, [&](int y0, int) -> const float* {
-    if (y0 > 0) throw Error("the source gave up");
-    band.assign(row * static_cast<std::size_t>(image.height), 1.0f);
-    return band.data();
-  }, options), Error);
+  EXPECT_THROW(writeImageRows(
+                   dir / "failed.exr", layout,
+                   [&](int y0, int) -> const float* {
+                     if (y0 > 0) throw Error("the source gave up");
+                     band.assign(row * static_cast<std::size_t>(image.height), 1.0f);
+                     return band.data();
+                   },
+                   options),
+               Error);
   std::vector<std::string> entries = dir.entries();
   std::sort(entries.begin(), entries.end());
-  EXPECT_EQ(entries, (std::vector<std::string>{"rows.exr", "whole.exr"})) << "no failed.exr, no temporary";
+  EXPECT_EQ(entries, (std::vector<std::string>{"rows.exr", "whole.exr"}))
+      << "no failed.exr, no temporary";
 }
 
 TEST(Metadata, ExrKeepsAttributesAndUsesTheChosenCompression) {
@@ -285,7 +294,8 @@ TEST(WriteValidation, RefusesWhatAFormatCannotHold) {
     writeImage(dir / "x.exr", image, bad);
     FAIL() << "unknown compression accepted";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("piz"), std::string::npos) << "lists valid ones: " << e.what();
+    EXPECT_NE(std::string(e.what()).find("piz"), std::string::npos)
+        << "lists valid ones: " << e.what();
   }
   EXPECT_THROW(writeCodeImage(dir / "x.jpg", codeTestImage(3, 16, 1)), Error);
   EXPECT_THROW(writeCodeImage(dir / "x.exr", codeTestImage(3, 8, 1)), Error);

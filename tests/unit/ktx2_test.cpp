@@ -1,9 +1,10 @@
 // KTX2 files read back with a parser written here from the KTX 2.0 specification (not the
 // library's reader): header, index, data format descriptor, key/value data, level layout, face
 // order and the half-float texels themselves.
-#include <gtest/gtest.h>
+#include "probe/layout/ktx2.h"
 
 #include <Imath/half.h>
+#include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdint>
@@ -15,7 +16,6 @@
 
 #include "probe/core/error.h"
 #include "probe/layout/convert.h"
-#include "probe/layout/ktx2.h"
 #include "support/temp_dir.h"
 
 namespace probe {
@@ -123,13 +123,13 @@ TEST(Ktx2, FileFollowsTheSpecification) {
   Reader r{bytes};
   const std::size_t d = f.dfdOffset;
   EXPECT_EQ(r.u32(d), f.dfdLength);
-  EXPECT_EQ(r.u32(d + 4), 0u);                          // vendor 0, type 0
-  EXPECT_EQ(r.u32(d + 8) & 0xFFFF, 2u);                 // version 2
-  EXPECT_EQ(r.u32(d + 8) >> 16, 24u + 16 * 4);          // block size
-  EXPECT_EQ(r.u32(d + 12) & 0xFF, 1u);                  // KHR_DF_MODEL_RGBSDA
-  EXPECT_EQ((r.u32(d + 12) >> 8) & 0xFF, 1u);           // BT709
-  EXPECT_EQ((r.u32(d + 12) >> 16) & 0xFF, 1u);          // linear
-  EXPECT_EQ(r.u32(d + 20) & 0xFF, 8u);                  // bytesPlane0
+  EXPECT_EQ(r.u32(d + 4), 0u);                  // vendor 0, type 0
+  EXPECT_EQ(r.u32(d + 8) & 0xFFFF, 2u);         // version 2
+  EXPECT_EQ(r.u32(d + 8) >> 16, 24u + 16 * 4);  // block size
+  EXPECT_EQ(r.u32(d + 12) & 0xFF, 1u);          // KHR_DF_MODEL_RGBSDA
+  EXPECT_EQ((r.u32(d + 12) >> 8) & 0xFF, 1u);   // BT709
+  EXPECT_EQ((r.u32(d + 12) >> 16) & 0xFF, 1u);  // linear
+  EXPECT_EQ(r.u32(d + 20) & 0xFF, 8u);          // bytesPlane0
   const std::uint32_t channels[4] = {0, 1, 2, 15};
   for (int s = 0; s < 4; ++s) {
     const std::uint32_t w = r.u32(d + 28 + 16 * s);
@@ -197,7 +197,8 @@ TEST(Ktx2, AGivenChainAndItsKeyValuesAreStoredAndReadBack) {
   std::vector<Cubemap> levels;
   for (int size : {4, 2, 1}) {
     Cubemap c(size, 4);
-    for (Image& face : c.faces) std::fill(face.pixels.begin(), face.pixels.end(), static_cast<float>(size));
+    for (Image& face : c.faces)
+      std::fill(face.pixels.begin(), face.pixels.end(), static_cast<float>(size));
     levels.push_back(std::move(c));
   }
   Ktx2Options o;
@@ -206,8 +207,10 @@ TEST(Ktx2, AGivenChainAndItsKeyValuesAreStoredAndReadBack) {
   const Ktx2Header h = readKtx2Header(dir / "chain.ktx2");
   EXPECT_EQ(h.levels, 3);
   // Sorted by key, byte-wise, as the specification requires: KTX... before probe....
-  const std::vector<std::pair<std::string, std::string>> want = {
-      {"KTXorientation", "rd"}, {"KTXwriter", "probe"}, {"probe.a", "first"}, {"probe.roughness", "0,0.5,1"}};
+  const std::vector<std::pair<std::string, std::string>> want = {{"KTXorientation", "rd"},
+                                                                 {"KTXwriter", "probe"},
+                                                                 {"probe.a", "first"},
+                                                                 {"probe.roughness", "0,0.5,1"}};
   EXPECT_EQ(h.keyValues, want);
   const Cubemap first = readKtx2(dir / "chain.ktx2");
   EXPECT_EQ(first.size, 4);
@@ -231,8 +234,11 @@ TEST(Ktx2, AnRgTableIsStoredAsOneFaceOfTwoChannelsAndReadBack) {
     writeKtx2Table(path, t, o);
     // The raw header, as the specification lays it out.
     std::ifstream in(path, std::ios::binary);
-    std::vector<unsigned char> b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    auto u32 = [&](std::size_t at) { return b[at] | (b[at + 1] << 8) | (b[at + 2] << 16) | (std::uint32_t(b[at + 3]) << 24); };
+    std::vector<unsigned char> b((std::istreambuf_iterator<char>(in)),
+                                 std::istreambuf_iterator<char>());
+    auto u32 = [&](std::size_t at) {
+      return b[at] | (b[at + 1] << 8) | (b[at + 2] << 16) | (std::uint32_t(b[at + 3]) << 24);
+    };
     EXPECT_EQ(u32(12), float32 ? 103u : 83u);  // VK_FORMAT_R32G32_SFLOAT / R16G16_SFLOAT
     EXPECT_EQ(u32(20), 5u);
     EXPECT_EQ(u32(24), 3u);
@@ -249,8 +255,11 @@ TEST(Ktx2, AnRgTableIsStoredAsOneFaceOfTwoChannelsAndReadBack) {
     for (int y = 0; y < 3; ++y)
       for (int x = 0; x < 5; ++x)
         for (int c = 0; c < 2; ++c)
-          EXPECT_NEAR(back.at(x, y, c), t.at(x, y, c), float32 ? 0.0f : 1e-3f * t.at(x, y, c) + 1e-6f) << x << "," << y;
-    EXPECT_EQ(h.keyValues.back(), (std::pair<std::string, std::string>{"probe.dfg", "R = A, G = B"}));
+          EXPECT_NEAR(back.at(x, y, c), t.at(x, y, c),
+                      float32 ? 0.0f : 1e-3f * t.at(x, y, c) + 1e-6f)
+              << x << "," << y;
+    EXPECT_EQ(h.keyValues.back(),
+              (std::pair<std::string, std::string>{"probe.dfg", "R = A, G = B"}));
     // A table is not a cube map, and a cube map not a table: each refused with one line.
     try {
       readKtx2(path);
@@ -270,11 +279,13 @@ TEST(Ktx2, BadFilesAreRefusedWithOneLine) {
   const auto bytes = slurp(good);
   auto writeBytes = [&](const std::string& name, const std::vector<std::uint8_t>& b) {
     const auto p = dir.path() / name;
-    std::ofstream(p, std::ios::binary).write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
+    std::ofstream(p, std::ios::binary)
+        .write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
     return p;
   };
   std::vector<std::pair<std::filesystem::path, std::string>> cases;
-  cases.push_back({writeBytes("short.ktx2", {bytes.begin(), bytes.begin() + 40}), "truncated KTX2 header"});
+  cases.push_back(
+      {writeBytes("short.ktx2", {bytes.begin(), bytes.begin() + 40}), "truncated KTX2 header"});
   cases.push_back({writeBytes("cut.ktx2", {bytes.begin(), bytes.end() - 100}), "truncated"});
   auto wrongFormat = bytes;
   wrongFormat[12] = 37;  // R8G8B8A8_UNORM

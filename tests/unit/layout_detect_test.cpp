@@ -137,8 +137,11 @@ TEST(LayoutFromContent, AngularAndMirrorBallAreNeverConfused) {
 }
 
 TEST(LayoutFromContent, UniformDiscIsAmbiguousNotGuessed) {
-  const Image flat = test::renderDisc([](const test::Vec3&) { return std::array<float, 3>{1, 1, 1}; },
-                                      128, false);
+  const Image flat = test::renderDisc(
+      [](const test::Vec3&) {
+        return std::array<float, 3>{1, 1, 1};
+      },
+      128, false);
   const LayoutGuess guess = detectLayout(flat);
   EXPECT_TRUE(guess.ambiguous()) << guess.reason;
 }

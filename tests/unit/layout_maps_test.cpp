@@ -36,14 +36,16 @@ TEST(LayoutMaps, FloatAndDoubleInstancesAgree) {
     double xd, yd;
     latLongPosition(dd, w, h, xd, yd);
     worstPosition = std::max({worstPosition, std::abs(xd - x), std::abs(yd - y)});
-    if (y > 1 && y < h - 1) worstPosition = std::max({worstPosition, std::abs(xf - x) / 4, std::abs(yf - y) / 4});
+    if (y > 1 && y < h - 1)
+      worstPosition = std::max({worstPosition, std::abs(xf - x) / 4, std::abs(yf - y) / 4});
 
     for (bool ball : {false, true}) {
       const double a = 2 * unit(rng) - 1, b = 2 * unit(rng) - 1;
       Dir<double> pd{};
       Dir<float> pf{};
       const bool inside = discDirection(a, b, ball, pd);
-      ASSERT_EQ(inside, discDirection(static_cast<float>(a), static_cast<float>(b), ball, pf)) << a << ", " << b;
+      ASSERT_EQ(inside, discDirection(static_cast<float>(a), static_cast<float>(b), ball, pf))
+          << a << ", " << b;
       if (!inside || std::hypot(a, b) > 0.99) continue;  // the rim: one direction, any position
       worstDisc = std::max(worstDisc, angleBetween(pd, Dir<double>(pf)));
       double ra, rb;
@@ -53,7 +55,8 @@ TEST(LayoutMaps, FloatAndDoubleInstancesAgree) {
     const int face = static_cast<int>(unit(rng) * 6) % 6;
     const double a = 2 * unit(rng) - 1, b = 2 * unit(rng) - 1;
     const Dir<double> fd = faceDirection(glFrames()[face], a, b);
-    const Dir<float> ff = faceDirection(glFramesOf<float>()[face], static_cast<float>(a), static_cast<float>(b));
+    const Dir<float> ff =
+        faceDirection(glFramesOf<float>()[face], static_cast<float>(a), static_cast<float>(b));
     worstFace = std::max(worstFace, angleBetween(fd, Dir<double>(ff)));
     double ga, gb;
     ASSERT_EQ(glFace(fd, ga, gb), face) << a << ", " << b;
@@ -62,7 +65,8 @@ TEST(LayoutMaps, FloatAndDoubleInstancesAgree) {
   EXPECT_LT(worstLatLong, 3e-6) << "rad";
   EXPECT_LT(worstDisc, 3e-6) << "rad";
   EXPECT_LT(worstFace, 3e-6) << "rad";
-  EXPECT_LT(worstPosition, 1e-3) << "texels (lat-long; disc and face positions in 1/1000 of their span)";
+  EXPECT_LT(worstPosition, 1e-3)
+      << "texels (lat-long; disc and face positions in 1/1000 of their span)";
 }
 
 // Each layout's solid angle integrates to the sphere's 4 pi (midpoint rule, double).
@@ -93,7 +97,8 @@ TEST(LayoutMaps, SolidAnglesIntegrateToTheSphere) {
 // several units).
 TEST(LayoutMaps, Avx2TapMatchesTheScalarSource) {
 #if defined(__x86_64__)
-  if (!cpuHasAvx2Fma()) GTEST_FAIL() << "this test needs a CPU with AVX2 and FMA (the path it checks)";
+  if (!cpuHasAvx2Fma())
+    GTEST_FAIL() << "this test needs a CPU with AVX2 and FMA (the path it checks)";
   const int w = 256, h = 128, c = 3;
   std::vector<float> pixels(static_cast<std::size_t>(w) * h * c);
   std::mt19937 rng(3);
@@ -144,7 +149,8 @@ TEST(Bilinear, EdgesAndGreyTexels) {
   for (int y = 0; y < 2; ++y)
     for (int x = 0; x < 4; ++x) g[y * 4 + x] = static_cast<float>(10 * x + y);
   float out[3];
-  bilinear<Edge::Clamp>(g.data(), 4, 2, 1, 1.0f, 1.0f, out);  // midway between (0,0),(1,0),(0,1),(1,1)
+  bilinear<Edge::Clamp>(g.data(), 4, 2, 1, 1.0f, 1.0f,
+                        out);  // midway between (0,0),(1,0),(0,1),(1,1)
   EXPECT_FLOAT_EQ(out[0], 5.5f);
   EXPECT_FLOAT_EQ(out[1], 5.5f);
   EXPECT_FLOAT_EQ(out[2], 5.5f);

@@ -1,16 +1,16 @@
 // The previewer's meshes: the analytic sphere and torus (geometry, normals, counts, winding), files
 // through Assimp (OBJ, Draco-compressed GLB, generated normals) and every way a file can be bad.
-#include <gtest/gtest.h>
+#include "preview/mesh.h"
 
-#include <glm/geometric.hpp>
+#include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <glm/geometric.hpp>
 #include <string>
 #include <vector>
 
-#include "preview/mesh.h"
 #include "probe/core/error.h"
 #include "support/paths.h"
 #include "support/temp_dir.h"
@@ -460,7 +460,8 @@ TEST(ClosedMeshes, TheBuiltInsAreClosedAndAnOpenOrFlippedOneIsNot) {
   std::swap(flipped.indices[4], flipped.indices[5]);  // one triangle wound the other way
   EXPECT_FALSE(isClosedAndOriented(flipped));
   MeshData insideOut = sphere;
-  for (std::size_t t = 0; t < insideOut.indices.size(); t += 3) std::swap(insideOut.indices[t + 1], insideOut.indices[t + 2]);
+  for (std::size_t t = 0; t < insideOut.indices.size(); t += 3)
+    std::swap(insideOut.indices[t + 1], insideOut.indices[t + 2]);
   EXPECT_FALSE(isClosedAndOriented(insideOut)) << "closed, but its outside would be culled";
   // Split vertices (one position, two indices, as at a crease) still close the surface.
   MeshData split = sphere;
@@ -472,7 +473,8 @@ TEST(ClosedMeshes, TheBuiltInsAreClosedAndAnOpenOrFlippedOneIsNot) {
   for (const char* name : {"dragon.obj", "bunny.obj", "teapot.obj", "suzi.glb"}) {
     const MeshData m = loadMesh(test::sharedData() / "meshes" / name);
     EXPECT_EQ(m.closed, isClosedAndOriented(m)) << name;
-    std::printf("%s: %zu triangles, %s\n", name, m.triangleCount(), m.closed ? "closed" : "open (drawn two-sided)");
+    std::printf("%s: %zu triangles, %s\n", name, m.triangleCount(),
+                m.closed ? "closed" : "open (drawn two-sided)");
   }
 }
 

@@ -1,14 +1,14 @@
 // detail::openedCells (libprobe/src/assemble/opening.h): the 3 x 3 opening that deghosting
 // computes only round a lattice of a ninth of the cells must be exactly cv::morphologyEx's
 // opening of the whole mask, edges and corners included, for every layer at once.
+#include "assemble/opening.h"
+
 #include <gtest/gtest.h>
-#include <opencv2/imgproc.hpp>
 
 #include <atomic>
+#include <opencv2/imgproc.hpp>
 #include <random>
 #include <vector>
-
-#include "assemble/opening.h"
 
 namespace probe {
 namespace {
@@ -55,8 +55,11 @@ TEST(OpenedCells, AreOpenCVsOpeningOfTheWholeMask) {
           cv::Mat reference;
           cv::morphologyEx(masks[k], reference, cv::MORPH_OPEN, rect);
           ASSERT_EQ(cv::countNonZero(mine[k] != reference), 0)
-              << width << " x " << height << ", density " << density << ", layer " << k << "\nmask\n"
-              << masks[k] << "\nOpenCV\n" << reference << "\nlattice\n" << mine[k];
+              << width << " x " << height << ", density " << density << ", layer " << k
+              << "\nmask\n"
+              << masks[k] << "\nOpenCV\n"
+              << reference << "\nlattice\n"
+              << mine[k];
         }
         ++cases;
       }
@@ -88,7 +91,8 @@ TEST(OpenedCells, AStillMaskIsTestedOnlyOnTheLattice) {
   block.at<std::uint8_t>(55, 60) = 255;  // a single cell beside it: opened away
   const std::vector<cv::Mat> found = openedByLattice({block}, tests);
   cv::Mat reference;
-  cv::morphologyEx(block, reference, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
+  cv::morphologyEx(block, reference, cv::MORPH_OPEN,
+                   cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
   EXPECT_EQ(cv::countNonZero(found[0] != reference), 0);
   EXPECT_EQ(cv::countNonZero(found[0]), 17 * 9);
 }

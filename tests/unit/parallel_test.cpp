@@ -1,4 +1,6 @@
 // The execution layer (probe/core/parallel.h): one persistent pool, one threads value per call.
+#include "core/parallel.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -9,8 +11,6 @@
 #include <thread>
 #include <vector>
 
-#include "core/parallel.h"
-
 namespace probe {
 namespace {
 
@@ -19,7 +19,8 @@ TEST(Parallel, EveryIndexRunsOnceWhateverTheThreadCount) {
     for (int count : {0, 1, 5, 1000}) {
       std::vector<int> hits(static_cast<std::size_t>(count), 0);
       detail::parallelFor(count, threads, [&](int i) { ++hits[static_cast<std::size_t>(i)]; });
-      EXPECT_EQ(std::count(hits.begin(), hits.end(), 1), count) << "threads " << threads << ", count " << count;
+      EXPECT_EQ(std::count(hits.begin(), hits.end(), 1), count)
+          << "threads " << threads << ", count " << count;
     }
   }
 }
@@ -99,7 +100,8 @@ TEST(Parallel, ForEachRunsEveryIndexOnceOnAtMostTheGivenThreads) {
         --running;
       });
       for (int i = 0; i < count; ++i)
-        EXPECT_EQ(hits[static_cast<std::size_t>(i)].load(), 1) << "threads " << threads << ", index " << i;
+        EXPECT_EQ(hits[static_cast<std::size_t>(i)].load(), 1)
+            << "threads " << threads << ", index " << i;
       EXPECT_LE(peak.load(), resolveThreads(threads)) << "threads " << threads;
     }
     std::atomic<int> ran{0};

@@ -25,7 +25,9 @@ namespace probe {
 namespace {
 namespace fs = std::filesystem;
 
-std::size_t bytesOf(PixelType t) { return t == PixelType::UInt16 ? 2 : t == PixelType::Float ? 4 : 1; }
+std::size_t bytesOf(PixelType t) {
+  return t == PixelType::UInt16 ? 2 : t == PixelType::Float ? 4 : 1;
+}
 
 // Both readers on one file: the same description, and the same pixels as stored and as float.
 void expectParity(const fs::path& file) {
@@ -63,7 +65,8 @@ void expectParity(const fs::path& file) {
 
 // --- PNG files made byte by byte: a signature, chunks, and pixel rows of a fixed pattern.
 std::string be32(std::uint32_t v) {
-  return {static_cast<char>(v >> 24), static_cast<char>(v >> 16), static_cast<char>(v >> 8), static_cast<char>(v)};
+  return {static_cast<char>(v >> 24), static_cast<char>(v >> 16), static_cast<char>(v >> 8),
+          static_cast<char>(v)};
 }
 std::string be16(unsigned v) { return {static_cast<char>(v >> 8), static_cast<char>(v)}; }
 
@@ -81,14 +84,18 @@ struct PngSpec {
 };
 
 std::string pngBytes(const PngSpec& s) {
-  const int channels = s.colour == 0 || s.colour == 3 ? 1 : s.colour == 4 ? 2 : s.colour == 2 ? 3 : 4;
+  const int channels = s.colour == 0 || s.colour == 3 ? 1
+                       : s.colour == 4                ? 2
+                       : s.colour == 2                ? 3
+                                                      : 4;
   const std::size_t rowBytes = (static_cast<std::size_t>(s.width) * channels * s.depth + 7) / 8;
   std::string raw;
   // Interlaced files get the same number of filter bytes as rows in all their passes only by
   // chance; 1 x 1 passes are not needed here: those files are only checked to be left alone.
   for (int y = 0; y < s.height; ++y) {
     raw += static_cast<char>(y % 5);  // every filter type
-    for (std::size_t i = 0; i < rowBytes; ++i) raw += static_cast<char>((i * 37 + static_cast<std::size_t>(y) * 101 + 3) % 256);
+    for (std::size_t i = 0; i < rowBytes; ++i)
+      raw += static_cast<char>((i * 37 + static_cast<std::size_t>(y) * 101 + 3) % 256);
   }
   uLongf size = compressBound(static_cast<uLong>(raw.size()));
   std::string z(size, '\0');
@@ -96,8 +103,9 @@ std::string pngBytes(const PngSpec& s) {
            static_cast<uLong>(raw.size()));
   z.resize(size);
   std::string out = "\x89PNG\r\n\x1a\n";
-  out += chunk("IHDR", be32(s.width) + be32(s.height) + std::string{static_cast<char>(s.depth), static_cast<char>(s.colour), 0, 0,
-                                                                      static_cast<char>(s.interlace)});
+  out += chunk("IHDR", be32(s.width) + be32(s.height) +
+                           std::string{static_cast<char>(s.depth), static_cast<char>(s.colour), 0,
+                                       0, static_cast<char>(s.interlace)});
   for (const auto& [type, data] : s.before) out += chunk(type, data);
   out += chunk("IDAT", z);
   for (const auto& [type, data] : s.after) out += chunk(type, data);
@@ -110,7 +118,9 @@ fs::path writePng(const fs::path& dir, const std::string& name, const PngSpec& s
   return file;
 }
 
-std::string text(const std::string& key, const std::string& value) { return key + std::string(1, '\0') + value; }
+std::string text(const std::string& key, const std::string& value) {
+  return key + std::string(1, '\0') + value;
+}
 std::string ztext(const std::string& key, const std::string& value) {
   uLongf size = compressBound(static_cast<uLong>(value.size()));
   std::string z(size, '\0');
@@ -120,7 +130,8 @@ std::string ztext(const std::string& key, const std::string& value) {
   return key + std::string(2, '\0') + z;
 }
 std::string itext(const std::string& key, const std::string& value) {
-  return key + std::string(1, '\0') + std::string(2, '\0') + "en" + std::string(1, '\0') + key + std::string(1, '\0') + value;
+  return key + std::string(1, '\0') + std::string(2, '\0') + "en" + std::string(1, '\0') + key +
+         std::string(1, '\0') + value;
 }
 
 TEST(PngHeaderParity, EveryPngTheDirectReaderTakesInTheSharedDataAndSamples) {
@@ -149,9 +160,11 @@ TEST(PngHeaderParity, DepthsChannelsAndChunks) {
     for (const int colour : {0, 2, 4, 6}) {
       PngSpec s;
       s.depth = depth, s.colour = colour;
-      files.push_back(writePng(dir.path(), "d" + std::to_string(depth) + "c" + std::to_string(colour), s));
+      files.push_back(
+          writePng(dir.path(), "d" + std::to_string(depth) + "c" + std::to_string(colour), s));
     }
-  auto with = [&](const std::string& name, std::vector<std::pair<std::string, std::string>> before, int depth = 8) {
+  auto with = [&](const std::string& name, std::vector<std::pair<std::string, std::string>> before,
+                  int depth = 8) {
     PngSpec s;
     s.depth = depth;
     s.before = std::move(before);
@@ -165,24 +178,27 @@ TEST(PngHeaderParity, DepthsChannelsAndChunks) {
   with("gamma0", {{"gAMA", be32(0)}});        // libpng drops it: sRGB assumed
   with("srgb", {{"sRGB", std::string(1, '\0')}});
   with("srgb_gamma", {{"gAMA", be32(45455)}, {"sRGB", std::string(1, '\1')}});
-  with("chrm", {{"cHRM", be32(31270) + be32(32900) + be32(64000) + be32(33000) + be32(30000) + be32(60000) +
-                             be32(15000) + be32(6000)}});
+  with("chrm", {{"cHRM", be32(31270) + be32(32900) + be32(64000) + be32(33000) + be32(30000) +
+                             be32(60000) + be32(15000) + be32(6000)}});
   with("phys_metre", {{"pHYs", be32(2835) + be32(2835) + std::string(1, '\1')}});
   with("phys_aspect", {{"pHYs", be32(2) + be32(1) + std::string(1, '\0')}});
-  with("offsets", {{"oFFs", be32(5) + be32(static_cast<std::uint32_t>(-7)) + std::string(1, '\0')}});
+  with("offsets",
+       {{"oFFs", be32(5) + be32(static_cast<std::uint32_t>(-7)) + std::string(1, '\0')}});
   with("offsets_um", {{"oFFs", be32(5) + be32(7) + std::string(1, '\1')}});
   with("background", {{"bKGD", be16(1) + be16(2) + be16(3)}});
   with("sbit", {{"sBIT", std::string{5, 6, 5}}});
-  with("texts", {{"tEXt", text("Description", "a probe")},
-                 {"tEXt", text("Author", "me")},
-                 {"zTXt", ztext("Title", "zipped")},
-                 {"iTXt", itext("Software", "intl")},
-                 {"tEXt", text("Comment", "")},
-                 {"tEXt", text("software", "again, in another case")},
-                 {"tEXt", text("oiio:ColorSpace", "linear")}},
+  with("texts",
+       {{"tEXt", text("Description", "a probe")},
+        {"tEXt", text("Author", "me")},
+        {"zTXt", ztext("Title", "zipped")},
+        {"iTXt", itext("Software", "intl")},
+        {"tEXt", text("Comment", "")},
+        {"tEXt", text("software", "again, in another case")},
+        {"tEXt", text("oiio:ColorSpace", "linear")}},
        16);
   with("unknown_chunk", {{"prVt", "private"}});
-  files.push_back(writePng(dir.path(), "text_after_pixels", PngSpec{7, 5, 8, 2, 0, {}, {{"tEXt", text("Late", "x")}}}));
+  files.push_back(writePng(dir.path(), "text_after_pixels",
+                           PngSpec{7, 5, 8, 2, 0, {}, {{"tEXt", text("Late", "x")}}}));
   for (const fs::path& f : files) expectParity(f);
 }
 
@@ -190,7 +206,8 @@ TEST(PngHeaderParity, ProbesOwnPngs) {
   test::TempDir dir;
   for (const int channels : {1, 3, 4}) {
     Image image(9, 6, channels);
-    for (std::size_t i = 0; i < image.pixels.size(); ++i) image.pixels[i] = 0.01f * static_cast<float>(i % 100);
+    for (std::size_t i = 0; i < image.pixels.size(); ++i)
+      image.pixels[i] = 0.01f * static_cast<float>(i % 100);
     WriteOptions options;
     const fs::path file = dir / ("own" + std::to_string(channels) + ".png");
     writeImage(file, image, options);
@@ -215,9 +232,12 @@ TEST(PngHeaderParity, FilesLeftToOpenImageIO) {
   leftAlone("grey4", PngSpec{7, 5, 4, 0, 0, {}, {}});
   leftAlone("transparent", PngSpec{7, 5, 8, 2, 0, {{"tRNS", be16(1) + be16(2) + be16(3)}}, {}});
   leftAlone("suggested_palette", PngSpec{7, 5, 8, 2, 0, {{"PLTE", palette.substr(0, 30)}}, {}});
-  leftAlone("exif", PngSpec{7, 5, 8, 2, 0, {{"eXIf", std::string("MM\0\x2a\0\0\0\x08\0\0", 10)}}, {}});
-  leftAlone("xmp", PngSpec{7, 5, 8, 2, 0, {{"iTXt", itext("XML:com.adobe.xmp", "<x:xmpmeta/>")}}, {}});
-  leftAlone("raw_exif", PngSpec{7, 5, 8, 2, 0, {{"zTXt", ztext("Raw profile type exif", "\nexif\n 0\n")}}, {}});
+  leftAlone("exif",
+            PngSpec{7, 5, 8, 2, 0, {{"eXIf", std::string("MM\0\x2a\0\0\0\x08\0\0", 10)}}, {}});
+  leftAlone("xmp",
+            PngSpec{7, 5, 8, 2, 0, {{"iTXt", itext("XML:com.adobe.xmp", "<x:xmpmeta/>")}}, {}});
+  leftAlone("raw_exif",
+            PngSpec{7, 5, 8, 2, 0, {{"zTXt", ztext("Raw profile type exif", "\nexif\n 0\n")}}, {}});
   // An interlaced file of one pixel: its single pass is one filter byte and one pixel.
   PngSpec interlaced{1, 1, 8, 2, 1, {}, {}};
   leftAlone("interlaced", interlaced);
@@ -267,7 +287,8 @@ TEST(PngHeaderParity, AUsualPngReadNeverOpensTheOpenImageIOModuleAndAPalettePngD
   test::TempDir dir;
   std::string palette;
   for (int i = 0; i < 256; ++i) palette += std::string(3, static_cast<char>(i));
-  const fs::path file = writePng(dir.path(), "palette", PngSpec{7, 5, 8, 3, 0, {{"PLTE", palette}}, {}});
+  const fs::path file =
+      writePng(dir.path(), "palette", PngSpec{7, 5, 8, 3, 0, {{"PLTE", palette}}, {}});
   EXPECT_EXIT(
       {
         const Image image = readImage(file);

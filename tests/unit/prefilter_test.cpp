@@ -2,6 +2,8 @@
 // analytic probes (a uniform sky, a sky with a 4 degree sun 10^5 over it, a single hot texel) and
 // a shared lat-long, at every level; a uniform sky stays uniform; the result does not depend on
 // the thread count.
+#include "probe/lighting/prefilter.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -14,7 +16,6 @@
 #include "probe/core/error.h"
 #include "probe/core/image_io.h"
 #include "probe/layout/convert.h"
-#include "probe/lighting/prefilter.h"
 #include "support/ibl_reference.h"
 #include "support/paths.h"
 
@@ -26,13 +27,15 @@ Cubemap sky(int size, const std::function<void(const Vec3&, float*)>& radiance) 
   for (int f = 0; f < 6; ++f)
     for (int y = 0; y < size; ++y)
       for (int x = 0; x < size; ++x)
-        radiance(glm::normalize(cubeDirection(static_cast<CubeFace>(f), (x + 0.5) / size, (y + 0.5) / size)),
+        radiance(glm::normalize(
+                     cubeDirection(static_cast<CubeFace>(f), (x + 0.5) / size, (y + 0.5) / size)),
                  cube.faces[f].pixel(x, y));
   return cube;
 }
 
 // Every level against the brute-force sum.
-std::vector<test::LevelError> againstReference(const Cubemap& source, const std::vector<Cubemap>& chain) {
+std::vector<test::LevelError> againstReference(const Cubemap& source,
+                                               const std::vector<Cubemap>& chain) {
   std::vector<test::LevelError> out;
   for (std::size_t l = 1; l < chain.size(); ++l)
     out.push_back(test::levelAgainstReference(
@@ -45,9 +48,10 @@ void expectNearReference(const std::string& name, const Cubemap& source) {
   ASSERT_EQ(chain.size(), static_cast<std::size_t>(std::log2(source.size)) + 1);
   const std::vector<test::LevelError> errors = againstReference(source, chain);
   for (std::size_t l = 0; l < errors.size(); ++l) {
-    std::printf("%s level %zu (roughness %.3f, %d texels): relative RMS %.5f, worst texel %.5f\n", name.c_str(), l + 1,
-                prefilterRoughness(static_cast<int>(l + 1), static_cast<int>(chain.size())), chain[l + 1].size,
-                errors[l].rms, errors[l].worst);
+    std::printf("%s level %zu (roughness %.3f, %d texels): relative RMS %.5f, worst texel %.5f\n",
+                name.c_str(), l + 1,
+                prefilterRoughness(static_cast<int>(l + 1), static_cast<int>(chain.size())),
+                chain[l + 1].size, errors[l].rms, errors[l].worst);
     // Issue 13's bar is 1 % relative RMS and no texel off by more than 5 %. Measured here at the
     // default tolerance: at most 0.28 % and 1.9 %. Without the groups' second-order spread term:
     // up to 0.93 % and 3.6 %; without opening hot groups on the horizon: worst texels 3.8 %;
@@ -59,7 +63,8 @@ void expectNearReference(const std::string& name, const Cubemap& source) {
 }
 
 TEST(Prefilter, AUniformSkyStaysUniformAtEveryRoughness) {
-  const Cubemap uniform = sky(32, [](const Vec3&, float* c) { c[0] = 1.0f, c[1] = 0.5f, c[2] = 0.25f; });
+  const Cubemap uniform =
+      sky(32, [](const Vec3&, float* c) { c[0] = 1.0f, c[1] = 0.5f, c[2] = 0.25f; });
   const std::vector<Cubemap> chain = prefilterGgx(uniform);
   double worst = 0;
   for (const Cubemap& level : chain)
@@ -110,15 +115,18 @@ TEST(Prefilter, AHotGroupOnTheHorizonIsOpenedOnlyAsFarAsItCanMatter) {
   // its peak. Now the group is opened only while what it can add is over 1e-3 of what the texel
   // sums in its lobe (Walk::sum). The groups summed per texel, without the lamp and with it.
   const int size = 128;
-  const Cubemap plain = sky(size, [](const Vec3& d, float* c) { c[0] = c[1] = c[2] = static_cast<float>(0.5 + 0.5 * d.y); });
+  const Cubemap plain = sky(size, [](const Vec3& d, float* c) {
+    c[0] = c[1] = c[2] = static_cast<float>(0.5 + 0.5 * d.y);
+  });
   PrefilterReport withoutLamp, withLamp;
   PrefilterOptions options;
   prefilterGgx(plain, options, &withoutLamp);
   prefilterGgx(lampOverSky(size), options, &withLamp);
   const double ratio = withLamp.levels[1].groupsPerTexel / withoutLamp.levels[1].groupsPerTexel;
-  std::printf("level 1 (roughness %.2f): %.1f groups per texel without the lamp, %.1f with it (x %.3f)\n",
-              withLamp.levels[1].roughness, withoutLamp.levels[1].groupsPerTexel, withLamp.levels[1].groupsPerTexel,
-              ratio);
+  std::printf(
+      "level 1 (roughness %.2f): %.1f groups per texel without the lamp, %.1f with it (x %.3f)\n",
+      withLamp.levels[1].roughness, withoutLamp.levels[1].groupsPerTexel,
+      withLamp.levels[1].groupsPerTexel, ratio);
   // Measured: x 1.001. Opening every hot horizon group down to its texels (kHorizonShare 0, the
   // old rule): x 1.060. The counts are exact (no timing), so the bound can sit between.
   EXPECT_LT(ratio, 1.03);
@@ -126,21 +134,22 @@ TEST(Prefilter, AHotGroupOnTheHorizonIsOpenedOnlyAsFarAsItCanMatter) {
 
 TEST(Prefilter, ASharedLatLongAtEveryLevel) {
   const Image probe = readImage(test::sharedData() / "probes/latlong/studio.exr");
-  const Cubemap cube =
-      convertToCubemap(Environment(probe, LayoutGeometry::of(Layout::LatLong, probe.width, probe.height)), 32);
+  const Cubemap cube = convertToCubemap(
+      Environment(probe, LayoutGeometry::of(Layout::LatLong, probe.width, probe.height)), 32);
   expectNearReference("studio", cube);
 }
 
 TEST(Prefilter, TheResultDoesNotDependOnTheThreadCount) {
   const Image probe = readImage(test::sharedData() / "probes/latlong/city.exr");
-  const Cubemap cube =
-      convertToCubemap(Environment(probe, LayoutGeometry::of(Layout::LatLong, probe.width, probe.height)), 32);
+  const Cubemap cube = convertToCubemap(
+      Environment(probe, LayoutGeometry::of(Layout::LatLong, probe.width, probe.height)), 32);
   PrefilterOptions one, two;
   one.threads = 1, two.threads = 2;
   const auto a = prefilterGgx(cube, one), b = prefilterGgx(cube, two);
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t l = 0; l < a.size(); ++l)
-    for (int f = 0; f < 6; ++f) EXPECT_EQ(a[l].faces[f].pixels, b[l].faces[f].pixels) << "level " << l;
+    for (int f = 0; f < 6; ++f)
+      EXPECT_EQ(a[l].faces[f].pixels, b[l].faces[f].pixels) << "level " << l;
 }
 
 TEST(Prefilter, RefusesWhatItCannotFilter) {

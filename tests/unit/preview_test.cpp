@@ -14,8 +14,8 @@
 
 #include "preview/camera.h"
 #include "preview/controls.h"
-#include "preview/loader.h"
 #include "preview/gl/program.h"
+#include "preview/loader.h"
 #include "probe/core/error.h"
 
 namespace probe::preview {
@@ -36,16 +36,18 @@ TEST(ShaderLog, MesaAndNvidiaLinesNameTheFile) {
 TEST(ShaderPreprocess, IncludesOnceWithLineDirectives) {
   gl::ProgramSources s;
   s.resolver = [](const std::string& path) -> std::optional<std::string> {
-    if (path == "main.frag") return "#version 330 core\n#include \"a.glsl\"\n#include \"a.glsl\"\nvoid main() {}\n";
+    if (path == "main.frag")
+      return "#version 330 core\n#include \"a.glsl\"\n#include \"a.glsl\"\nvoid main() {}\n";
     if (path == "a.glsl") return "float a() { return 1.0; }\n";
     return std::nullopt;
   };
   s.defines = {"PROBE_TEST 1"};
   std::vector<std::string> files;
   const std::string out = gl::preprocessShader("main.frag", s, files);
-  EXPECT_EQ(out,
-            "#version 330 core\n#define PROBE_TEST 1\n#line 2 0\n#line 1 1\nfloat a() { return 1.0; }\n"
-            "#line 3 0\n#line 4 0\nvoid main() {}\n");
+  EXPECT_EQ(
+      out,
+      "#version 330 core\n#define PROBE_TEST 1\n#line 2 0\n#line 1 1\nfloat a() { return 1.0; }\n"
+      "#line 3 0\n#line 4 0\nvoid main() {}\n");
   ASSERT_EQ(files.size(), 2u);
   EXPECT_EQ(files[1], "a.glsl");
 }

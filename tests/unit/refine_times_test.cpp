@@ -22,7 +22,8 @@ namespace probe {
 namespace {
 
 // The largest relative error of any frame's ratio to the reference.
-double worstRatioError(const std::vector<double>& t, const std::vector<double>& truth, std::size_t ref) {
+double worstRatioError(const std::vector<double>& t, const std::vector<double>& truth,
+                       std::size_t ref) {
   double worst = 0;
   for (std::size_t j = 0; j < t.size(); ++j)
     worst = std::max(worst, std::abs((t[j] / t[ref]) / (truth[j] / truth[ref]) - 1));
@@ -39,7 +40,8 @@ double shapeError(const std::vector<double>& t, const std::vector<double>& truth
     den += lt * lt;
   }
   std::vector<double> unpowered(t.size());
-  for (std::size_t j = 0; j < t.size(); ++j) unpowered[j] = std::exp(std::log(t[j] / t[ref]) * den / num);
+  for (std::size_t j = 0; j < t.size(); ++j)
+    unpowered[j] = std::exp(std::log(t[j] / t[ref]) * den / num);
   return worstRatioError(unpowered, truth, ref);
 }
 
@@ -57,7 +59,8 @@ TEST(RefineTimes, JointSolveRecoversTheRatiosUpToOnePower) {
   const std::vector<CameraCurve> dorf = loadDorfCurves(test::sharedData() / "crf");
   for (int frames : {5, 9}) {
     for (std::uint32_t seed = 1; seed <= 4; ++seed) {
-      const SimulatedBracket sim = perturbedBracket(frames, seed, seed % 2 ? gammaCurve(2.2) : dorf[20 * seed]);
+      const SimulatedBracket sim =
+          perturbedBracket(frames, seed, seed % 2 ? gammaCurve(2.2) : dorf[20 * seed]);
       const Bracket& b = sim.bracket;
       const std::size_t ref = b.byExposure()[b.size() / 2];
       DebevecOptions d;
@@ -68,9 +71,10 @@ TEST(RefineTimes, JointSolveRecoversTheRatiosUpToOnePower) {
       const double before = worstRatioError(b.exposures, sim.trueExposures, ref);
       const double after = worstRatioError(report.refinedExposures, sim.trueExposures, ref);
       const double shape = shapeError(report.refinedExposures, sim.trueExposures, ref);
-      std::printf("[ measured ] %d frames, seed %u: worst ratio error %.4f -> %.4f; past the common "
-                  "power %.4f (power set by the list %.4f)\n",
-                  frames, seed, before, after, shape, report.refinePower);
+      std::printf(
+          "[ measured ] %d frames, seed %u: worst ratio error %.4f -> %.4f; past the common "
+          "power %.4f (power set by the list %.4f)\n",
+          frames, seed, before, after, shape, report.refinePower);
       // Measured 0.0001-0.0013 on these cases; 0.004 leaves room for other noise draws. Without
       // the refinement it is the listed error itself, 0.07-0.16.
       EXPECT_LT(shape, 0.004) << frames << " frames, seed " << seed;
@@ -126,7 +130,8 @@ TEST(RefineTimes, TheMergeUsesTheRefinedTimes) {
     std::size_t n = 0;
     for (std::size_t i = 0; i < im.pixels.size(); ++i) {
       if (i % im.channels == 3) continue;
-      const double a = im.pixels[i], b = scene.pixels[i / im.channels * scene.channels + i % im.channels];
+      const double a = im.pixels[i],
+                   b = scene.pixels[i / im.channels * scene.channels + i % im.channels];
       if (!(a > 0) || !(b > 0)) continue;
       const double d = std::log(a / b);
       sum += d;
@@ -137,8 +142,10 @@ TEST(RefineTimes, TheMergeUsesTheRefinedTimes) {
     return std::sqrt(std::max(0.0, squares / static_cast<double>(n) - mean * mean));
   };
   const double before = logError(plain.radiance), after = logError(fixed.radiance);
-  std::printf("[ measured ] radiance error (RMS of ln, gain removed): %.4f with the listed times, "
-              "%.4f refined\n", before, after);
+  std::printf(
+      "[ measured ] radiance error (RMS of ln, gain removed): %.4f with the listed times, "
+      "%.4f refined\n",
+      before, after);
   EXPECT_LT(after, 0.75 * before);
 }
 
@@ -152,7 +159,8 @@ TEST(RefineTimes, AnAlignedRealBracketKeepsPlausibleTimes) {
   const std::vector<double> listed = b.exposures;
   warpBracket(b, registerBracket(b));
   const SensorLevels levels = estimateLevels(b);
-  const std::vector<double> linear = refineExposuresWithCurve(b, recoverResponseDebevec(b, levels), levels);
+  const std::vector<double> linear =
+      refineExposuresWithCurve(b, recoverResponseDebevec(b, levels), levels);
   DebevecOptions d;
   d.refineExposures = true;
   ResponseReport report;
@@ -160,8 +168,10 @@ TEST(RefineTimes, AnAlignedRealBracketKeepsPlausibleTimes) {
   const std::size_t ref = b.byExposure()[b.size() / 2];
   for (std::size_t j = 0; j < b.size(); ++j) {
     const double a = (linear[j] / linear[ref]) / (listed[j] / listed[ref]) - 1;
-    const double c = (report.refinedExposures[j] / report.refinedExposures[ref]) / (listed[j] / listed[ref]) - 1;
-    std::printf("[ measured ] %s: %+.4f through the curve, %+.4f joint\n", b.files[j].filename().string().c_str(), a, c);
+    const double c =
+        (report.refinedExposures[j] / report.refinedExposures[ref]) / (listed[j] / listed[ref]) - 1;
+    std::printf("[ measured ] %s: %+.4f through the curve, %+.4f joint\n",
+                b.files[j].filename().string().c_str(), a, c);
     EXPECT_LT(std::abs(a), 0.1) << b.files[j];
     EXPECT_LT(std::abs(c), 0.1) << b.files[j];
   }
@@ -170,8 +180,10 @@ TEST(RefineTimes, AnAlignedRealBracketKeepsPlausibleTimes) {
 TEST(RefineTimes, ACurveOfTheWrongShapeIsRefused) {
   const SimulatedBracket sim = perturbedBracket(3, 1, gammaCurve(2.2));
   const SensorLevels levels = estimateLevels(sim.bracket);
-  EXPECT_THROW(refineExposuresWithCurve(sim.bracket, trueResponse(gammaCurve(2.2), 16, 3), levels), Error);
-  EXPECT_THROW(refineExposuresWithCurve(sim.bracket, trueResponse(gammaCurve(2.2), 8, 1), levels), Error);
+  EXPECT_THROW(refineExposuresWithCurve(sim.bracket, trueResponse(gammaCurve(2.2), 16, 3), levels),
+               Error);
+  EXPECT_THROW(refineExposuresWithCurve(sim.bracket, trueResponse(gammaCurve(2.2), 8, 1), levels),
+               Error);
 }
 
 TEST(RefineTimes, RobertsonIsRefused) {

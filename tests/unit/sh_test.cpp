@@ -2,6 +2,8 @@
 // convention, the radiance coefficients match a numerical integration over the lat-long itself,
 // and the irradiance from 9 coefficients is within Ramamoorthi & Hanrahan's few percent of the
 // irradiance summed directly, on the shared probes.
+#include "probe/lighting/sh.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -14,15 +16,15 @@
 #include "probe/core/image_io.h"
 #include "probe/layout/convert.h"
 #include "probe/layout/directions.h"
-#include "probe/lighting/sh.h"
 #include "support/paths.h"
 
 namespace probe {
 namespace {
 
 Cubemap cubeOf(const Image& latlong, int size) {
-  return convertToCubemap(Environment(latlong, LayoutGeometry::of(Layout::LatLong, latlong.width, latlong.height)),
-                          size);
+  return convertToCubemap(
+      Environment(latlong, LayoutGeometry::of(Layout::LatLong, latlong.width, latlong.height)),
+      size);
 }
 
 TEST(SphericalHarmonics, TheBasisIsOrthonormalInTheStatedOrder) {
@@ -33,13 +35,15 @@ TEST(SphericalHarmonics, TheBasisIsOrthonormalInTheStatedOrder) {
     for (int f = 0; f < 6; ++f)
       for (int y = 0; y < kSize; ++y)
         for (int x = 0; x < kSize; ++x) {
-          const Vec3 d = glm::normalize(cubeDirection(static_cast<CubeFace>(f), (x + 0.5) / kSize, (y + 0.5) / kSize));
+          const Vec3 d = glm::normalize(
+              cubeDirection(static_cast<CubeFace>(f), (x + 0.5) / kSize, (y + 0.5) / kSize));
           float* c = cube.faces[f].pixel(x, y);
           c[0] = c[1] = c[2] = static_cast<float>(shBasis(3, d)[i]);
         }
     const SphericalHarmonics sh = projectSh(cube);
     for (int j = 0; j < 9; ++j)
-      EXPECT_NEAR(sh.coefficients[j][0], i == j ? 1.0 : 0.0, 2e-3) << "basis " << i << " projected on " << j;
+      EXPECT_NEAR(sh.coefficients[j][0], i == j ? 1.0 : 0.0, 2e-3)
+          << "basis " << i << " projected on " << j;
   }
   // The order and signs: (1,-1) is y, (1,0) z, (1,1) x.
   const auto b = shBasis(3, Vec3(0.6, 0.0, 0.8));
@@ -52,13 +56,15 @@ TEST(SphericalHarmonics, TheBasisIsOrthonormalInTheStatedOrder) {
 
 TEST(SphericalHarmonics, RadianceCoefficientsMatchNumericalIntegration) {
   for (const char* name : {"city", "studio", "sunset"}) {
-    const Image probe = readImage(test::sharedData() / "probes/latlong" / (std::string(name) + ".exr"));
+    const Image probe =
+        readImage(test::sharedData() / "probes/latlong" / (std::string(name) + ".exr"));
     // The numerical integration, written out here: every lat-long pixel at its centre direction
     // with its exact solid angle (the band of latitudes it spans, over its share of longitude).
     double direct[9][3] = {};
     const double pi = std::numbers::pi;
     for (int y = 0; y < probe.height; ++y) {
-      const double top = pi / 2 - pi * y / probe.height, bottom = pi / 2 - pi * (y + 1) / probe.height;
+      const double top = pi / 2 - pi * y / probe.height,
+                   bottom = pi / 2 - pi * (y + 1) / probe.height;
       const double w = (std::sin(top) - std::sin(bottom)) * 2 * pi / probe.width;
       const double lat = 0.5 * (top + bottom);
       for (int x = 0; x < probe.width; ++x) {
@@ -75,12 +81,16 @@ TEST(SphericalHarmonics, RadianceCoefficientsMatchNumericalIntegration) {
     double worstOwn = 0, worstCube = 0;
     for (int i = 0; i < 9; ++i)
       for (int k = 0; k < 3; ++k) {
-        worstOwn = std::max(worstOwn, std::abs(own.coefficients[i][k] - direct[i][k]) / std::abs(direct[0][k]));
-        worstCube = std::max(worstCube, std::abs(cube.coefficients[i][k] - direct[i][k]) / std::abs(direct[0][k]));
+        worstOwn = std::max(
+            worstOwn, std::abs(own.coefficients[i][k] - direct[i][k]) / std::abs(direct[0][k]));
+        worstCube = std::max(
+            worstCube, std::abs(cube.coefficients[i][k] - direct[i][k]) / std::abs(direct[0][k]));
       }
-    std::printf("%s: against the numerical integration, worst coefficient off by %.5f %% of L00 from the lat-long's "
-                "own pixels, %.3f %% from its %d-texel cube map\n",
-                name, 100 * worstOwn, 100 * worstCube, probe.width / 4);
+    std::printf(
+        "%s: against the numerical integration, worst coefficient off by %.5f %% of L00 from the "
+        "lat-long's "
+        "own pixels, %.3f %% from its %d-texel cube map\n",
+        name, 100 * worstOwn, 100 * worstCube, probe.width / 4);
     // Issue 13: within 0.5 %. From the file's own pixels the sums are the same up to rounding;
     // through a cube map, resampling moves bright lamps' energy by up to about 1 %.
     EXPECT_LT(worstOwn, 1e-5) << name;
@@ -90,7 +100,8 @@ TEST(SphericalHarmonics, RadianceCoefficientsMatchNumericalIntegration) {
 
 TEST(SphericalHarmonics, IrradianceFromNineCoefficientsIsWithinAFewPercent) {
   for (const char* name : {"city", "forest", "lobby", "night", "studio", "sunset"}) {
-    const Image probe = readImage(test::sharedData() / "probes/latlong" / (std::string(name) + ".exr"));
+    const Image probe =
+        readImage(test::sharedData() / "probes/latlong" / (std::string(name) + ".exr"));
     const Cubemap cube = cubeOf(probe, 32);
     const SphericalHarmonics e = irradianceSh(projectSh(cube));
     // Ramamoorthi & Hanrahan bound the error of 9 coefficients against the irradiance's scale,
@@ -104,7 +115,8 @@ TEST(SphericalHarmonics, IrradianceFromNineCoefficientsIsWithinAFewPercent) {
     for (int f = 0; f < 6; ++f)
       for (int y = 0; y < kN; ++y)
         for (int x = 0; x < kN; ++x) {
-          const Vec3 n = glm::normalize(cubeDirection(static_cast<CubeFace>(f), (x + 0.5) / kN, (y + 0.5) / kN));
+          const Vec3 n = glm::normalize(
+              cubeDirection(static_cast<CubeFace>(f), (x + 0.5) / kN, (y + 0.5) / kN));
           const auto want = directIrradiance(cube, n), got = evaluateSh(e, n);
           const double lw = 0.2126 * want[0] + 0.7152 * want[1] + 0.0722 * want[2];
           const double lg = 0.2126 * got[0] + 0.7152 * got[1] + 0.0722 * got[2];
@@ -114,9 +126,11 @@ TEST(SphericalHarmonics, IrradianceFromNineCoefficientsIsWithinAFewPercent) {
     mean /= count;
     for (double d : diffs) worst = std::max(worst, d / mean);
     const double rms = std::sqrt(num / den);
-    std::printf("%s: irradiance from 9 coefficients against the direct sum: relative RMS %.2f %%, worst direction "
-                "%.2f %% of the mean\n",
-                name, 100 * rms, 100 * worst);
+    std::printf(
+        "%s: irradiance from 9 coefficients against the direct sum: relative RMS %.2f %%, worst "
+        "direction "
+        "%.2f %% of the mean\n",
+        name, 100 * rms, 100 * worst);
     // Measured: 0.9-1.7 % on the five natural probes, 7.7 % on the studio, whose light is a few
     // lamps (the nearer the lighting is to one point, the more 9 coefficients ring). Bound: 10 %.
     EXPECT_LT(rms, 0.10) << name;
@@ -147,7 +161,8 @@ TEST(ShWindow, FactorsAndTheirEffectOnAPointLight) {
   EXPECT_DOUBLE_EQ(shWindowFactor(ShWindow::None, 2, 3), 1.0);
   EXPECT_NEAR(shWindowFactor(ShWindow::Hann, 1, 3), 0.75, 1e-12);
   EXPECT_NEAR(shWindowFactor(ShWindow::Hann, 2, 3), 0.25, 1e-12);
-  EXPECT_NEAR(shWindowFactor(ShWindow::Lanczos, 1, 3), std::sin(std::numbers::pi / 3) / (std::numbers::pi / 3), 1e-12);
+  EXPECT_NEAR(shWindowFactor(ShWindow::Lanczos, 1, 3),
+              std::sin(std::numbers::pi / 3) / (std::numbers::pi / 3), 1e-12);
   EXPECT_DOUBLE_EQ(shWindowFactor(ShWindow::Lanczos, 0, 3), 1.0);
   EXPECT_EQ(parseShWindow("hann"), ShWindow::Hann);
   EXPECT_EQ(parseShWindow("gauss"), std::nullopt);
@@ -156,7 +171,8 @@ TEST(ShWindow, FactorsAndTheirEffectOnAPointLight) {
   // irradiance, whose convolution already cuts band 2 to a quarter, the same windows ring more
   // (band 1 is cut against band 0): prefilter_bench measures that on the shared probes.
   Cubemap cube(16, 3);
-  cube.faces[2].pixel(8, 8)[0] = cube.faces[2].pixel(8, 8)[1] = cube.faces[2].pixel(8, 8)[2] = 1000.0f;
+  cube.faces[2].pixel(8, 8)[0] = cube.faces[2].pixel(8, 8)[1] = cube.faces[2].pixel(8, 8)[2] =
+      1000.0f;
   const SphericalHarmonics radiance = projectSh(cube);
   const Vec3 light = glm::normalize(cubeDirection(CubeFace::PosY, 8.5 / 16, 8.5 / 16));
   auto lowest = [&](const SphericalHarmonics& sh) {
@@ -164,14 +180,18 @@ TEST(ShWindow, FactorsAndTheirEffectOnAPointLight) {
     for (int f = 0; f < 6; ++f)
       for (int y = 0; y < 16; ++y)
         for (int x = 0; x < 16; ++x)
-          low = std::min(low, evaluateSh(sh, glm::normalize(cubeDirection(static_cast<CubeFace>(f), (x + 0.5) / 16,
-                                                                           (y + 0.5) / 16)))[1]);
+          low = std::min(low, evaluateSh(sh, glm::normalize(cubeDirection(static_cast<CubeFace>(f),
+                                                                          (x + 0.5) / 16,
+                                                                          (y + 0.5) / 16)))[1]);
     return low / evaluateSh(sh, light)[1];  // against the value towards the light
   };
   const double none = lowest(radiance), hann = lowest(windowSh(radiance, ShWindow::Hann)),
                lanczos = lowest(windowSh(radiance, ShWindow::Lanczos));
-  std::printf("radiance's lowest over its peak: none %.4f, hann %.4f, lanczos %.4f; irradiance's: none %.4f, hann %.4f\n",
-              none, hann, lanczos, lowest(irradianceSh(radiance)), lowest(irradianceSh(windowSh(radiance, ShWindow::Hann))));
+  std::printf(
+      "radiance's lowest over its peak: none %.4f, hann %.4f, lanczos %.4f; irradiance's: none "
+      "%.4f, hann %.4f\n",
+      none, hann, lanczos, lowest(irradianceSh(radiance)),
+      lowest(irradianceSh(windowSh(radiance, ShWindow::Hann))));
   // Closed forms for a point: 1 + 3 w1 c + 5 w2 P2(c) at its minimum over the peak 1 + 3 w1 + 5 w2:
   // -0.20 unwindowed, -0.067 Hann, -0.096 Lanczos; the texel's size moves them a little.
   EXPECT_NEAR(none, -0.20, 0.01);

@@ -92,7 +92,8 @@ TEST(SharedData, AngularProbeIsAngularOrAmbiguousNeverMirrorBall) {
   EXPECT_EQ(image.width, 900);
   EXPECT_EQ(image.height, 900);
   const LayoutGuess guess = detectLayout(image);
-  EXPECT_TRUE(guess.layout == Layout::Angular || guess.ambiguous()) << describe(guess) << ": " << guess.reason;
+  EXPECT_TRUE(guess.layout == Layout::Angular || guess.ambiguous())
+      << describe(guess) << ": " << guess.reason;
 }
 
 TEST(SharedData, MemorialBracketIsEightBitPhotosNotAProbe) {

@@ -1,11 +1,12 @@
 // Invalid-pixel counts, luminance statistics and code statistics on images whose answers are
 // known by construction.
+#include "probe/core/stats.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 
-#include "probe/core/stats.h"
 #include "support/synthetic.h"
 
 namespace probe {
@@ -16,7 +17,7 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 
 TEST(InvalidPixels, CountsPixelsNotSamples) {
   Image image(4, 1, 3);
-  image.pixels = {kNaN, kNaN, 0.5f,  // one NaN pixel, two NaN samples
+  image.pixels = {kNaN,  kNaN, 0.5f,   // one NaN pixel, two NaN samples
                   -kInf, 1.0f, 1.0f,   // Inf
                   -0.5f, kNaN, 1.0f,   // negative and NaN
                   -0.0f, 0.0f, 1.0f};  // negative zero is not negative
@@ -75,9 +76,9 @@ TEST(LuminanceStats, MaskSelectsPixels) {
 
 TEST(CodeStats, RangesClippingAndDistinctCodes) {
   CodeImage codes(3, 1, 3, 8);
-  codes.codes = {0, 10, 20,      // has a 0
-                 255, 30, 40,    // has a 255
-                 50, 60, 70};
+  codes.codes = {0,   10, 20,  // has a 0
+                 255, 30, 40,  // has a 255
+                 50,  60, 70};
   const CodeStats s = codeStats(codes);
   EXPECT_EQ(s.min, (std::vector<int>{0, 10, 20}));
   EXPECT_EQ(s.max, (std::vector<int>{255, 60, 70}));

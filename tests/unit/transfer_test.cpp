@@ -1,6 +1,8 @@
 // Transfer decode and encode of integer codes (probe/core/transfer.h): the spec parser, the
 // curves against independent formulas, exact code round trips, the default from metadata, and
 // the 8-bit writer's encoding.
+#include "probe/core/transfer.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,7 +12,6 @@
 #include "probe/assemble/response.h"
 #include "probe/core/error.h"
 #include "probe/core/image_io.h"
-#include "probe/core/transfer.h"
 #include "support/temp_dir.h"
 
 namespace probe {
@@ -19,7 +20,9 @@ namespace {
 namespace fs = std::filesystem;
 
 // IEC 61966-2-1's decode, written here as the independent reference.
-double srgbToLinear(double v) { return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4); }
+double srgbToLinear(double v) {
+  return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);
+}
 
 // OpenColorIO's sRGB is the continuous form of the curve (break and slope solved from gamma 2.4
 // and offset 0.055: slope 12.923 instead of 12.92), which differs from the standard's rounded
@@ -36,8 +39,8 @@ TEST(TransferSpec, ParsesEveryFormAndRefusesTheRest) {
   const TransferSpec r = parseTransferSpec("dir/r.csv");
   EXPECT_EQ(r.kind, TransferSpec::Kind::Response);
   EXPECT_EQ(r.response, fs::path("dir/r.csv"));
-  for (const char* bad : {"foo", "", "gamma:", "gamma:0", "gamma:-1", "gamma:x", "gamma:2.2x", "gamma:nan",
-                          "gamma:inf", "gamma:11", ".csv", "srgb2"}) {
+  for (const char* bad : {"foo", "", "gamma:", "gamma:0", "gamma:-1", "gamma:x", "gamma:2.2x",
+                          "gamma:nan", "gamma:inf", "gamma:11", ".csv", "srgb2"}) {
     try {
       parseTransferSpec(bad);
       ADD_FAILURE() << "accepted '" << bad << "'";
@@ -59,7 +62,8 @@ TEST(TransferCurve, SrgbDecodeMatchesTheStandardAndEveryCodeRoundTrips) {
       const double got = curve.decode(0, c);
       const double rel = std::abs(got - want) / std::max(want, 1e-12);
       if (rel > worst) worst = rel, worstCode = c;
-      ASSERT_EQ(curve.encode(1, static_cast<float>(got)), c) << "code " << c << " of " << maxCode << " decoded to " << got;
+      ASSERT_EQ(curve.encode(1, static_cast<float>(got)), c)
+          << "code " << c << " of " << maxCode << " decoded to " << got;
     }
     EXPECT_LE(worst, kSrgbRelTol) << "max code " << maxCode << ": worst at code " << worstCode;
     EXPECT_EQ(curve.decode(0, 0), 0.0f);
@@ -71,7 +75,9 @@ TEST(TransferCurve, EncodeRoundsInTheEncodedDomain) {
   // Any linear value goes to the code nearest its standard sRGB encoding: within half a code
   // (plus the tolerance of OCIO's continuous curve near a rounding boundary: 1e-3 of a code).
   const TransferCurve curve(TransferSpec{}, 255, 1);
-  auto encode = [](double l) { return l <= 0.0031308 ? 12.92 * l : 1.055 * std::pow(l, 1 / 2.4) - 0.055; };
+  auto encode = [](double l) {
+    return l <= 0.0031308 ? 12.92 * l : 1.055 * std::pow(l, 1 / 2.4) - 0.055;
+  };
   for (int i = 0; i <= 10000; ++i) {
     const double l = i / 10000.0;
     const double exact = 255 * encode(l);
@@ -104,7 +110,8 @@ TEST(TransferCurve, ResponseFileIsExpOfGTopCodeOne) {
   r.bits = 8;
   r.logExposure.assign(3, std::vector<double>(256));
   for (int c = 0; c < 3; ++c)
-    for (int z = 0; z < 256; ++z) r.logExposure[c][z] = 3.0 * std::log((z + 1.0) / 128.0) + c;  // channel offsets
+    for (int z = 0; z < 256; ++z)
+      r.logExposure[c][z] = 3.0 * std::log((z + 1.0) / 128.0) + c;  // channel offsets
   saveResponseCsv(dir / "r.csv", r);
   TransferSpec spec = parseTransferSpec((dir / "r.csv").string());
   const TransferCurve curve(spec, 255, 3);
@@ -148,7 +155,8 @@ TEST(TransferIo, EightBitFileDecodesAndWritesBackTheSameCodes) {
   for (int y = 0; y < 3; ++y)
     for (int x = 0; x < 256; ++x) {
       uint16_t* p = codes.pixel(x, y);
-      p[0] = static_cast<uint16_t>(x), p[1] = static_cast<uint16_t>(255 - x), p[2] = static_cast<uint16_t>((x * 7) % 256);
+      p[0] = static_cast<uint16_t>(x), p[1] = static_cast<uint16_t>(255 - x),
+      p[2] = static_cast<uint16_t>((x * 7) % 256);
       p[3] = static_cast<uint16_t>(x);
     }
   writeCodeImage(dir / "in.png", codes);
@@ -187,7 +195,8 @@ TEST(TransferIo, EightBitFileDecodesAndWritesBackTheSameCodes) {
 TEST(TransferIo, FloatFilesAreNeverDecoded) {
   test::TempDir dir;
   Image image(4, 2, 3);
-  for (std::size_t i = 0; i < image.pixels.size(); ++i) image.pixels[i] = 0.25f * static_cast<float>(i);
+  for (std::size_t i = 0; i < image.pixels.size(); ++i)
+    image.pixels[i] = 0.25f * static_cast<float>(i);
   writeImage(dir / "f.exr", image);
   ImageHeader header;
   Image read = readImage(dir / "f.exr", header);

@@ -1,6 +1,8 @@
 // Two photos of a chrome ball 90 degrees apart merged into one lat-long (layout/views.h), against
 // the environment the simulator photographed: more accurate than either view alone, the
 // photographer gone, and the yaw between the views found from the images.
+#include "probe/layout/views.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,14 +14,13 @@
 #include "probe/core/error.h"
 #include "probe/core/image_io.h"
 #include "probe/layout/convert.h"
-#include "probe/layout/views.h"
 #include "support/paths.h"
 #include "support/two_views.h"
 
 namespace probe {
 namespace {
 
-constexpr int kWidth = 256;  // the merged lat-long's width
+constexpr int kWidth = 256;      // the merged lat-long's width
 constexpr double kDistance = 4;  // ball diameters
 
 using test::BallView;
@@ -30,9 +31,11 @@ class TwoViews : public ::testing::Test {
   static void SetUpTestSuite() {
     const Image probe = readImage(test::sharedData() / "probes/latlong/city.exr");
     const LayoutGeometry source = LayoutGeometry::of(Layout::LatLong, probe.width, probe.height);
-    environment_ = new Image(convertLayout(Environment(probe, source), LayoutGeometry::of(Layout::LatLong, 1024, 512)));
-    truth_ = new Image(convertLayout(Environment(*environment_, LayoutGeometry::of(Layout::LatLong, 1024, 512)),
-                                     LayoutGeometry::of(Layout::LatLong, kWidth, kWidth / 2)));
+    environment_ = new Image(
+        convertLayout(Environment(probe, source), LayoutGeometry::of(Layout::LatLong, 1024, 512)));
+    truth_ = new Image(
+        convertLayout(Environment(*environment_, LayoutGeometry::of(Layout::LatLong, 1024, 512)),
+                      LayoutGeometry::of(Layout::LatLong, kWidth, kWidth / 2)));
     a_ = new BallView(test::photographBall(*environment_, 0, kDistance));
     b_ = new BallView(test::photographBall(*environment_, 90, kDistance));
     cleanA_ = new BallView(test::photographBall(*environment_, 0, kDistance, 2, false));
@@ -81,12 +84,18 @@ TEST_F(TwoViews, TheMergeBeatsEitherViewAndLosesThePhotographer) {
   test::markPhotographer(*a_, *cleanA_, 0, kWidth, photographers);
   test::markPhotographer(*b_, *cleanB_, 90, kWidth, photographers);
   const Image clean = mergeBallViews({Environment(cleanA_->image, cleanA_->geometry),
-                                      Environment(cleanB_->image, cleanB_->geometry)}, {0, 90}, kWidth, options);
-  const double pm = relativeRms(merged, *truth_, photographers), pc = relativeRms(clean, *truth_, photographers),
-               pa = relativeRms(onlyA, *truth_, photographers), pb = relativeRms(onlyB, *truth_, photographers);
-  std::printf("relative RMS over the sphere: merged %.4f, view a %.4f, view b %.4f; where the photographers are: "
-              "merged %.4f, merged without photographers %.4f, view a %.4f, view b %.4f; weight shares %.2f / %.2f\n",
-              em, ea, eb, pm, pc, pa, pb, report.weightShare[0], report.weightShare[1]);
+                                      Environment(cleanB_->image, cleanB_->geometry)},
+                                     {0, 90}, kWidth, options);
+  const double pm = relativeRms(merged, *truth_, photographers),
+               pc = relativeRms(clean, *truth_, photographers),
+               pa = relativeRms(onlyA, *truth_, photographers),
+               pb = relativeRms(onlyB, *truth_, photographers);
+  std::printf(
+      "relative RMS over the sphere: merged %.4f, view a %.4f, view b %.4f; where the "
+      "photographers are: "
+      "merged %.4f, merged without photographers %.4f, view a %.4f, view b %.4f; weight shares "
+      "%.2f / %.2f\n",
+      em, ea, eb, pm, pc, pa, pb, report.weightShare[0], report.weightShare[1]);
   EXPECT_LT(em, 0.8 * std::min(ea, eb)) << "two views must beat the better single view clearly";
   // Where the photographers are, the merge is what it would be without them: none is left (the
   // masks cover them, the body below the camera too; a cone round the centre alone gave 0.17:
@@ -101,8 +110,9 @@ TEST_F(TwoViews, TheYawIsFoundFromTheImages) {
   BallViewReport near, anywhere;
   mergeBallViews(views(), {0, 80}, kWidth, {}, &near);  // given 10 degrees off
   mergeBallViews(views(), {}, kWidth, {}, &anywhere);   // not given
-  std::printf("yaw from 80: %.3f (correlation %.3f); from nothing: %.3f (correlation %.3f)\n", near.yawDegrees[1],
-              near.correlation[1], anywhere.yawDegrees[1], anywhere.correlation[1]);
+  std::printf("yaw from 80: %.3f (correlation %.3f); from nothing: %.3f (correlation %.3f)\n",
+              near.yawDegrees[1], near.correlation[1], anywhere.yawDegrees[1],
+              anywhere.correlation[1]);
   // A tenth of the 1.4-degree column of this 256-wide search... with margin: half a degree.
   EXPECT_NEAR(near.yawDegrees[1], 90.0, 0.5);
   EXPECT_NEAR(anywhere.yawDegrees[1], 90.0, 0.5);
@@ -122,9 +132,12 @@ TEST_F(TwoViews, APitchAndRollBetweenTheViewsAreFoundFromTheImages) {
   const Image level = mergeBallViews(pair, {0, 90}, kWidth, yawOnly);
   auto all = [](const Vec3&) { return true; };
   const double em = relativeRms(merged, *truth_, all), el = relativeRms(level, *truth_, all);
-  std::printf("found yaw %.3f pitch %.3f roll %.3f (true 90, 4, -3; correlation %.4f); relative RMS %.4f, %.4f with "
-              "the yaw alone refined\n",
-              found.yawDegrees[1], found.pitchDegrees[1], found.rollDegrees[1], found.correlation[1], em, el);
+  std::printf(
+      "found yaw %.3f pitch %.3f roll %.3f (true 90, 4, -3; correlation %.4f); relative RMS %.4f, "
+      "%.4f with "
+      "the yaw alone refined\n",
+      found.yawDegrees[1], found.pitchDegrees[1], found.rollDegrees[1], found.correlation[1], em,
+      el);
   // A fifth of a 1.4-degree column of this 256-wide lat-long.
   EXPECT_NEAR(found.yawDegrees[1], 90.0, 0.3);
   EXPECT_NEAR(found.pitchDegrees[1], 4.0, 0.3);
@@ -143,8 +156,8 @@ TEST(Views, RefusesWhatCannotBeMerged) {
   const std::vector<Environment> two = {Environment(ball, g), Environment(ball, g)};
   EXPECT_THROW(mergeBallViews(two, {0, 90, 180}, 64), Error);
   EXPECT_THROW(mergeBallViews(two, {0, 90}, 8), Error);
-  const std::vector<Environment> mixed = {Environment(ball, g),
-                                          Environment(latlong, LayoutGeometry::of(Layout::LatLong, 64, 32))};
+  const std::vector<Environment> mixed = {
+      Environment(ball, g), Environment(latlong, LayoutGeometry::of(Layout::LatLong, 64, 32))};
   EXPECT_THROW(mergeBallViews(mixed, {0, 90}, 64), Error);
 }
 

@@ -32,7 +32,8 @@ std::string eglErrorName() {
 std::string tryDisplay(EGLDisplay display, EGLContext& context) {
   if (display == EGL_NO_DISPLAY) return "no display (" + eglErrorName() + ")";
   EGLint major = 0, minor = 0;
-  if (!eglInitialize(display, &major, &minor)) return "eglInitialize failed (" + eglErrorName() + ")";
+  if (!eglInitialize(display, &major, &minor))
+    return "eglInitialize failed (" + eglErrorName() + ")";
   const char* extensions = eglQueryString(display, EGL_EXTENSIONS);
   if (!hasExtension(extensions, "EGL_KHR_surfaceless_context")) {
     eglTerminate(display);
@@ -42,10 +43,18 @@ std::string tryDisplay(EGLDisplay display, EGLContext& context) {
     eglTerminate(display);
     return "no desktop OpenGL (" + eglErrorName() + ")";
   }
-  const EGLint configAttributes[] = {EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RENDERABLE_TYPE,
-                                     EGL_OPENGL_BIT,   EGL_RED_SIZE,     8,
-                                     EGL_GREEN_SIZE,   8,                EGL_BLUE_SIZE,
-                                     8,                EGL_ALPHA_SIZE,   8,
+  const EGLint configAttributes[] = {EGL_SURFACE_TYPE,
+                                     EGL_PBUFFER_BIT,
+                                     EGL_RENDERABLE_TYPE,
+                                     EGL_OPENGL_BIT,
+                                     EGL_RED_SIZE,
+                                     8,
+                                     EGL_GREEN_SIZE,
+                                     8,
+                                     EGL_BLUE_SIZE,
+                                     8,
+                                     EGL_ALPHA_SIZE,
+                                     8,
                                      EGL_NONE};
   EGLConfig config = nullptr;
   EGLint count = 0;
@@ -53,9 +62,13 @@ std::string tryDisplay(EGLDisplay display, EGLContext& context) {
     eglTerminate(display);
     return "no config with EGL_PBUFFER_BIT and EGL_OPENGL_BIT";
   }
-  const EGLint contextAttributes[] = {EGL_CONTEXT_MAJOR_VERSION, 3, EGL_CONTEXT_MINOR_VERSION, 3,
+  const EGLint contextAttributes[] = {EGL_CONTEXT_MAJOR_VERSION,
+                                      3,
+                                      EGL_CONTEXT_MINOR_VERSION,
+                                      3,
                                       EGL_CONTEXT_OPENGL_PROFILE_MASK,
-                                      EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE};
+                                      EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
+                                      EGL_NONE};
   context = eglCreateContext(display, config, EGL_NO_CONTEXT, contextAttributes);
   if (context == EGL_NO_CONTEXT) {
     eglTerminate(display);
@@ -96,7 +109,8 @@ HeadlessContext::HeadlessContext() {
 
   // Devices: hardware first; Mesa's software device is kept as a last resort after surfaceless.
   std::vector<EGLDeviceEXT> hardware, software;
-  if ((only.empty() || only == "device") && hasExtension(clientExtensions, "EGL_EXT_device_enumeration") &&
+  if ((only.empty() || only == "device") &&
+      hasExtension(clientExtensions, "EGL_EXT_device_enumeration") &&
       hasExtension(clientExtensions, "EGL_EXT_platform_device")) {
     EGLint count = 0;
     eglQueryDevicesEXT(0, nullptr, &count);
@@ -113,8 +127,9 @@ HeadlessContext::HeadlessContext() {
     if (attempt(eglGetPlatformDisplayEXT(EGL_PLATFORM_DEVICE_EXT, d, nullptr), "device")) return;
   if ((only.empty() || only == "surfaceless") &&
       hasExtension(clientExtensions, "EGL_MESA_platform_surfaceless")) {
-    if (attempt(eglGetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr),
-                "surfaceless"))
+    if (attempt(
+            eglGetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr),
+            "surfaceless"))
       return;
   } else if (only.empty() || only == "surfaceless") {
     note("surfaceless", "EGL_MESA_platform_surfaceless is not offered");

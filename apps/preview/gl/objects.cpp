@@ -19,7 +19,8 @@ bool RenderTarget::ensure(int w, int h, GLenum format, bool withDepth, GLenum fi
   glTexImage2D(GL_TEXTURE_2D, 0, static_cast<GLint>(format), w, h, 0, base,
                floating ? GL_FLOAT : GL_UNSIGNED_BYTE, nullptr);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, static_cast<GLint>(filter));
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, filter == GL_NEAREST ? GL_NEAREST : GL_LINEAR);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER,
+                  filter == GL_NEAREST ? GL_NEAREST : GL_LINEAR);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
   framebuffer = makeFramebuffer();
@@ -29,7 +30,8 @@ bool RenderTarget::ensure(int w, int h, GLenum format, bool withDepth, GLenum fi
   if (withDepth) {
     depth = makeTexture();
     glBindTexture(GL_TEXTURE_2D, depth.get());
-    glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT24, w, h, 0, GL_DEPTH_COMPONENT, GL_UNSIGNED_INT, nullptr);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT24, w, h, 0, GL_DEPTH_COMPONENT,
+                 GL_UNSIGNED_INT, nullptr);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
@@ -40,11 +42,13 @@ bool RenderTarget::ensure(int w, int h, GLenum format, bool withDepth, GLenum fi
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
   if (status != GL_FRAMEBUFFER_COMPLETE)
     throw Error("OpenGL: a " + std::to_string(w) + " x " + std::to_string(h) +
-                " render target is incomplete (status 0x" + [&] {
+                " render target is incomplete (status 0x" +
+                [&] {
                   char buf[16];
                   std::snprintf(buf, sizeof buf, "%x", status);
                   return std::string(buf);
-                }() + ")");
+                }() +
+                ")");
   width = w;
   height = h;
   internalFormat = format;

@@ -94,7 +94,8 @@ struct RenderTarget {
   GLenum internalFormat = 0;
 
   // (Re)allocates when the size or format changed; returns whether it did.
-  bool ensure(int width, int height, GLenum internalFormat, bool withDepth, GLenum filter = GL_LINEAR);
+  bool ensure(int width, int height, GLenum internalFormat, bool withDepth,
+              GLenum filter = GL_LINEAR);
 };
 
 // Throws probe::Error naming `what` when the GL error flag is set (after draining it).

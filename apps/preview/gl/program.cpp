@@ -1,7 +1,7 @@
 #include "preview/gl/program.h"
 
-#include <glm/gtc/type_ptr.hpp>
 #include <cstring>
+#include <glm/gtc/type_ptr.hpp>
 #include <set>
 #include <sstream>
 
@@ -33,7 +33,8 @@ std::optional<std::string> includeTarget(const std::string& line) {
   i = line.find_first_not_of(" \t", i + 1);
   if (i == std::string::npos || line.compare(i, 7, "include") != 0) return std::nullopt;
   const std::size_t open = line.find('"', i + 7);
-  if (open == std::string::npos || line.find_first_not_of(" \t", i + 7) != open) return std::nullopt;
+  if (open == std::string::npos || line.find_first_not_of(" \t", i + 7) != open)
+    return std::nullopt;
   const std::size_t close = line.find('"', open + 1);
   if (close == std::string::npos || close == open + 1) return std::nullopt;
   return line.substr(open + 1, close - open - 1);
@@ -215,8 +216,7 @@ Program::Program(const ProgramSources& sources) : name_(sources.vertex + "+" + s
 
 GLint Program::location(const std::string& uniform) const {
   auto it = uniforms_.find(uniform);
-  if (it == uniforms_.end())
-    throw Error(name_ + ": no active uniform '" + uniform + "'");
+  if (it == uniforms_.end()) throw Error(name_ + ": no active uniform '" + uniform + "'");
   return it->second;
 }
 

@@ -25,8 +25,8 @@ using ShaderResolver = std::function<std::optional<std::string>(const std::strin
 std::optional<std::string> embeddedShader(const std::string& path);
 
 struct ProgramSources {
-  std::string vertex;    // path of the vertex shader, e.g. "fullscreen.vert"
-  std::string fragment;  // path of the fragment shader
+  std::string vertex;                // path of the vertex shader, e.g. "fullscreen.vert"
+  std::string fragment;              // path of the fragment shader
   std::vector<std::string> defines;  // "NAME" or "NAME VALUE", inserted after #version
   // Files provided at run time (generated code such as OpenColorIO's), looked up before the
   // embedded tree.
@@ -60,7 +60,9 @@ class Program {
   void set(const std::string& u, float v) const { glUniform1f(location(u), v); }
   void set(const std::string& u, glm::vec2 v) const { glUniform2f(location(u), v.x, v.y); }
   void set(const std::string& u, glm::vec3 v) const { glUniform3f(location(u), v.x, v.y, v.z); }
-  void set(const std::string& u, glm::vec4 v) const { glUniform4f(location(u), v.x, v.y, v.z, v.w); }
+  void set(const std::string& u, glm::vec4 v) const {
+    glUniform4f(location(u), v.x, v.y, v.z, v.w);
+  }
   // A vec3 array from its first element on.
   void set(const std::string& u, const glm::vec3* v, int count) const {
     glUniform3fv(location(u), count, &v[0].x);

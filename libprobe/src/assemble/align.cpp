@@ -19,11 +19,11 @@
 
 namespace probe {
 
+using detail::atLevel;
 using detail::EccBuffers;
+using detail::fitEcc;
 using detail::FrameAnalysis;
 using detail::GradientPyramid;
-using detail::atLevel;
-using detail::fitEcc;
 using detail::gradientPyramid;
 using detail::transformDistanceMax;
 
@@ -54,13 +54,15 @@ template <typename F>
 void forGrid(int width, int height, F&& f) {
   for (int i = 0; i < kGrid; ++i)
     for (int k = 0; k < kGrid; ++k)
-      f((width - 1) * static_cast<double>(k) / (kGrid - 1), (height - 1) * static_cast<double>(i) / (kGrid - 1));
+      f((width - 1) * static_cast<double>(k) / (kGrid - 1),
+        (height - 1) * static_cast<double>(i) / (kGrid - 1));
 }
 
 }  // namespace
 
 // The largest distance over the grid between where two transforms put a point.
-double detail::transformDistanceMax(const Homography& a, const Homography& b, int width, int height) {
+double detail::transformDistanceMax(const Homography& a, const Homography& b, int width,
+                                    int height) {
   double worst = 0;
   forGrid(width, height, [&](double x, double y) {
     const auto p = a.apply(x, y), q = b.apply(x, y);
@@ -70,7 +72,6 @@ double detail::transformDistanceMax(const Homography& a, const Homography& b, in
 }
 
 namespace {
-
 
 // A richer model must move some point of the frame this far from the simpler one's placement.
 // A held-out residual this much lower (relative) is clearly better, beyond what the half of the
@@ -86,7 +87,8 @@ std::vector<cv::Mat> trainingHalf(const GradientPyramid& p, int block) {
     const int side = std::max(1, block >> l);
     cv::Mat m(p.magnitude[l].size(), CV_8U);
     for (int y = 0; y < m.rows; ++y)
-      for (int x = 0; x < m.cols; ++x) m.at<std::uint8_t>(y, x) = ((x / side + y / side) % 2) ? 0 : 255;
+      for (int x = 0; x < m.cols; ++x)
+        m.at<std::uint8_t>(y, x) = ((x / side + y / side) % 2) ? 0 : 255;
     masks.push_back(m);
   }
   return masks;
@@ -94,15 +96,16 @@ std::vector<cv::Mat> trainingHalf(const GradientPyramid& p, int block) {
 
 // 1 - the correlation of a's gradients with b's warped by `h`, over the held-out half (b's
 // pixels outside `train`, away from clipping in either frame) at `level`.
-double heldOutResidual(const GradientPyramid& a, const GradientPyramid& b, const Homography& h, int level,
-                       const std::vector<cv::Mat>& train) {
+double heldOutResidual(const GradientPyramid& a, const GradientPyramid& b, const Homography& h,
+                       int level, const std::vector<cv::Mat>& train) {
   const cv::Matx33d map(atLevel(h, level).m.data());
   const int flags = cv::WARP_INVERSE_MAP;
   cv::Mat warped, test, testA, mask;
-  cv::warpPerspective(b.magnitude[level], warped, map, a.magnitude[level].size(), cv::INTER_LINEAR | flags);
+  cv::warpPerspective(b.magnitude[level], warped, map, a.magnitude[level].size(),
+                      cv::INTER_LINEAR | flags);
   cv::bitwise_and(b.unclipped[level], ~train[level], test);
-  cv::warpPerspective(test, testA, map, a.magnitude[level].size(), cv::INTER_NEAREST | flags, cv::BORDER_CONSTANT,
-                      cv::Scalar(0));
+  cv::warpPerspective(test, testA, map, a.magnitude[level].size(), cv::INTER_NEAREST | flags,
+                      cv::BORDER_CONSTANT, cv::Scalar(0));
   cv::bitwise_and(testA, a.unclipped[level], mask);
   cv::Scalar tMean, tStd, iMean, iStd;
   cv::meanStdDev(a.magnitude[level], tMean, tStd, mask);
@@ -153,10 +156,14 @@ double transformDistanceRms(const Homography& a, const Homography& b, int width,
 
 const char* motionModelName(MotionModel model) {
   switch (model) {
-    case MotionModel::Translation: return "translation";
-    case MotionModel::Similarity: return "similarity";
-    case MotionModel::Rotation: return "rotation";
-    case MotionModel::Homography: return "homography";
+    case MotionModel::Translation:
+      return "translation";
+    case MotionModel::Similarity:
+      return "similarity";
+    case MotionModel::Rotation:
+      return "rotation";
+    case MotionModel::Homography:
+      return "homography";
   }
   return "?";
 }
@@ -193,7 +200,8 @@ PairRegistration registerPair(const StepContext& c, std::size_t a, std::size_t b
   // Too little structure in b: it keeps its neighbour's transform.
   if (!c.shifts[b].measured && !(c.structured[a] && c.structured[b])) return out;
   auto name = [&](std::size_t j) {
-    return c.bracket.files.size() > j ? c.bracket.files[j] : std::filesystem::path("image " + std::to_string(j));
+    return c.bracket.files.size() > j ? c.bracket.files[j]
+                                      : std::filesystem::path("image " + std::to_string(j));
   };
   const auto fail = [&](const std::string& why) {
     throw Error(name(b), "cannot be registered to " + name(a).filename().string() + ": " + why +
@@ -204,18 +212,21 @@ PairRegistration registerPair(const StepContext& c, std::size_t a, std::size_t b
   try {
     // The MTB shifts move a frame by (dx, dy): its pixel x shows the reference's x + d. A frame
     // they left in place starts from its neighbour's position.
-    Homography current = c.shifts[b].measured ? Homography::translation(c.shifts[a].dx - c.shifts[b].dx,
-                                                                          c.shifts[a].dy - c.shifts[b].dy)
-                                              : Homography{};
+    Homography current = c.shifts[b].measured
+                             ? Homography::translation(c.shifts[a].dx - c.shifts[b].dx,
+                                                       c.shifts[a].dy - c.shifts[b].dy)
+                             : Homography{};
     // Models are fitted on one half of frame b's pixels (a checkerboard of 16-pixel blocks at the
     // judging level) and compared on the other half; the one chosen is then refitted on all.
     const std::vector<cv::Mat> train = trainingHalf(pyramid[b], 16 << judge);
     double rho = 0;
-    if (!fitEcc(pyramid[a], pyramid[b], MotionModel::Translation, levels - 1, judge, current, rho, buffers, false, &train))
+    if (!fitEcc(pyramid[a], pyramid[b], MotionModel::Translation, levels - 1, judge, current, rho,
+                buffers, false, &train))
       fail("the correlation of their gradients does not converge");
     MotionModel model = MotionModel::Translation;
     double residual = heldOutResidual(pyramid[a], pyramid[b], current, judge, train);
-    for (MotionModel richer : {MotionModel::Similarity, MotionModel::Rotation, MotionModel::Homography}) {
+    for (MotionModel richer :
+         {MotionModel::Similarity, MotionModel::Rotation, MotionModel::Homography}) {
       if (static_cast<int>(richer) > static_cast<int>(c.options.richestModel)) break;
       Homography candidate = current;
       double rhoRich = 0;
@@ -224,7 +235,9 @@ PairRegistration registerPair(const StepContext& c, std::size_t a, std::size_t b
       // level, from the simpler models' estimate (the rotation started coarsest gave the same
       // fits on align_bench, for a quarter more time).
       const int start = richer == MotionModel::Similarity ? levels - 1 : judge;
-      if (!fitEcc(pyramid[a], pyramid[b], richer, start, judge, candidate, rhoRich, buffers, false, &train)) continue;
+      if (!fitEcc(pyramid[a], pyramid[b], richer, start, judge, candidate, rhoRich, buffers, false,
+                  &train))
+        continue;
       const double residualRich = heldOutResidual(pyramid[a], pyramid[b], candidate, judge, train);
       if (transformDistanceMax(candidate, current, width, height) <= kModelMatters) continue;
       // The rotation model over a similarity unless the similarity is clearly better (a
@@ -235,8 +248,9 @@ PairRegistration registerPair(const StepContext& c, std::size_t a, std::size_t b
       // fit: 0.32 px at a clipped corner of align_bench's lobby, against 0.10 for the turn).
       const bool better = richer == MotionModel::Rotation && model == MotionModel::Similarity
                               ? residualRich < residual * (1 + kClearlyBetter)
-                          : richer == MotionModel::Homography ? residualRich < residual * (1 - kClearlyBetter)
-                                                              : residualRich < residual;
+                          : richer == MotionModel::Homography
+                              ? residualRich < residual * (1 - kClearlyBetter)
+                              : residualRich < residual;
       if (better) {
         current = candidate;
         residual = residualRich;
@@ -254,8 +268,8 @@ PairRegistration registerPair(const StepContext& c, std::size_t a, std::size_t b
       fail("the correlation of their gradients does not converge at full resolution");
     if (rho < c.options.minCorrelation) {
       char text[96];
-      std::snprintf(text, sizeof text, "the correlation of their gradients is %.2f, under %.2f", rho,
-                    c.options.minCorrelation);
+      std::snprintf(text, sizeof text, "the correlation of their gradients is %.2f, under %.2f",
+                    rho, c.options.minCorrelation);
       fail(text);
     }
     FrameRegistration stepOnly;
@@ -268,7 +282,8 @@ PairRegistration registerPair(const StepContext& c, std::size_t a, std::size_t b
       fail(text);
     }
     const double shared = overlap(current, width, height);
-    if (shared < 0.5) fail("they overlap by only " + std::to_string(static_cast<int>(100 * shared)) + " %");
+    if (shared < 0.5)
+      fail("they overlap by only " + std::to_string(static_cast<int>(100 * shared)) + " %");
     out.step = current;
     out.model = model;
     out.correlation = rho;
@@ -281,8 +296,8 @@ PairRegistration registerPair(const StepContext& c, std::size_t a, std::size_t b
 
 }  // namespace
 
-std::vector<FrameRegistration> registerBracket(const Bracket& bracket, const RegistrationOptions& options,
-                                               int threads) {
+std::vector<FrameRegistration> registerBracket(const Bracket& bracket,
+                                               const RegistrationOptions& options, int threads) {
   validateBracket(bracket);
   const std::vector<FrameAnalysis> frames = detail::analyseFrames(bracket, threads);
   const std::vector<Shift> shifts = detail::coarseShifts(bracket, frames, options.shifts, threads);
@@ -297,7 +312,9 @@ std::vector<FrameRegistration> registerBracket(const Bracket& bracket, const Reg
   int levels = 1;
   while (levels < 4 && (std::min(width, height) >> levels) >= 48) ++levels;
   int judge = 0;
-  while (judge + 1 < levels && (static_cast<double>(width) * height) / std::ldexp(1.0, 2 * judge) > 131072.0) ++judge;
+  while (judge + 1 < levels &&
+         (static_cast<double>(width) * height) / std::ldexp(1.0, 2 * judge) > 131072.0)
+    ++judge;
   // Per frame, its gradient pyramid and whether it has structure of its own: its whole-frame
   // bitmaps balanced (as in findShifts, with its band). findShifts leaves a frame unmeasured both
   // when it has too little structure and when the pair shares none (phase correlation finds no

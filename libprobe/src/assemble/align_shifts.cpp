@@ -148,8 +148,8 @@ PairShift pairShift(const FrameAnalysis& fa, const FrameAnalysis& fb, const Alig
   // drifts (a 128 x 64 frame with OpenCV's 6 levels found -63,31 for a tripod bracket). The
   // largest shift found is 2^levels - 1.
   const int shortSide = std::min(best.width, best.height);
-  const int levels =
-      std::clamp(static_cast<int>(std::floor(std::log2(shortSide / 16.0))), 1, std::max(1, options.maxBits));
+  const int levels = std::clamp(static_cast<int>(std::floor(std::log2(shortSide / 16.0))), 1,
+                                std::max(1, options.maxBits));
   cv::Ptr<cv::AlignMTB> search = cv::createAlignMTB(levels, exclude, true);
   const cv::Point c = search->calculateShift(ga(best).clone(), gb(best).clone());
   d.dx = c.x, d.dy = c.y;
@@ -232,8 +232,8 @@ std::vector<Shift> coarseShifts(const Bracket& bracket, const std::vector<FrameA
 }
 
 bool hasStructure(const FrameAnalysis& frame, const AlignOptions& options) {
-  cv::Ptr<cv::AlignMTB> mtb =
-      cv::createAlignMTB(options.maxBits, std::max(4, static_cast<int>(std::ceil(3.0 * frame.sigma))), true);
+  cv::Ptr<cv::AlignMTB> mtb = cv::createAlignMTB(
+      options.maxBits, std::max(4, static_cast<int>(std::ceil(3.0 * frame.sigma))), true);
   return balance(mtb, frame.grey) >= kMinBalance;
 }
 
@@ -252,7 +252,9 @@ void applyShifts(Bracket& bracket, const std::vector<Shift>& shifts) {
     const int channels = im.channels;
     auto move = [&](auto& codes) {
       std::remove_reference_t<decltype(codes)> moved(codes.size());
-      auto at = [&](int x, int y) { return (static_cast<std::size_t>(y) * im.width + x) * channels; };
+      auto at = [&](int x, int y) {
+        return (static_cast<std::size_t>(y) * im.width + x) * channels;
+      };
       for (int y = 0; y < im.height; ++y) {
         const int sy = std::clamp(y - s.dy, 0, im.height - 1);
         for (int x = 0; x < im.width; ++x) {
@@ -276,7 +278,8 @@ void applyShifts(Bracket& bracket, const std::vector<Shift>& shifts) {
           const int sx = x - s.dx, sy = y - s.dy;  // what the shift brings in is not covered
           shifted[static_cast<std::size_t>(y) * im.width + x] =
               sx >= 0 && sx < im.width && sy >= 0 && sy < im.height
-                  ? mask[static_cast<std::size_t>(sy) * im.width + sx] : 0;
+                  ? mask[static_cast<std::size_t>(sy) * im.width + sx]
+                  : 0;
         }
       mask.swap(shifted);
     }

@@ -31,18 +31,22 @@ AssembleResult run(Bracket& bracket, const AssembleOptions& options,
     if (anyWellExposed) break;
   }
   if (!anyWellExposed)
-    throw Error("no pixel is well exposed in any image of the bracket (all at or beyond the black "
-                "or saturation level)");
+    throw Error(
+        "no pixel is well exposed in any image of the bracket (all at or beyond the black "
+        "or saturation level)");
   // Before the solve: a contradicting list gives a flat or bent response and a wrong merge,
   // with no error of its own.
-  if (options.checkTimes) result.timeCheck = checkExposureOrder(bracket, result.levels, options.threads);
+  if (options.checkTimes)
+    result.timeCheck = checkExposureOrder(bracket, result.levels, options.threads);
   if (options.refineTimes) {
     if (options.method == ResponseMethod::Robertson)
-      throw Error("refining the exposure times needs the Debevec solve, a linear camera or a saved "
-                  "curve (Robertson's iteration assumes the times)");
+      throw Error(
+          "refining the exposure times needs the Debevec solve, a linear camera or a saved "
+          "curve (Robertson's iteration assumes the times)");
     if (bracket.size() < 3 && options.method == ResponseMethod::Debevec)
-      throw Error("refining the exposure times with the Debevec solve needs 3 or more images: with "
-                  "two, their one ratio is exactly what the solve cannot tell from the curve");
+      throw Error(
+          "refining the exposure times with the Debevec solve needs 3 or more images: with "
+          "two, their one ratio is exactly what the solve cannot tell from the curve");
     result.nominalExposures = bracket.exposures;
   }
   auto solve = [&] {
@@ -50,7 +54,8 @@ AssembleResult run(Bracket& bracket, const AssembleOptions& options,
       case ResponseMethod::Debevec: {
         DebevecOptions debevec = options.debevec;
         debevec.refineExposures = options.refineTimes;
-        result.curve = recoverResponseDebevec(bracket, result.levels, debevec, &result.response, options.threads);
+        result.curve = recoverResponseDebevec(bracket, result.levels, debevec, &result.response,
+                                              options.threads);
         if (options.refineTimes) {
           bracket.exposures = result.response.refinedExposures;
           result.refinePower = result.response.refinePower;
@@ -58,8 +63,8 @@ AssembleResult run(Bracket& bracket, const AssembleOptions& options,
         break;
       }
       case ResponseMethod::Robertson: {
-        result.curve =
-            recoverResponseRobertson(bracket, result.levels, options.robertson, &result.response, options.threads);
+        result.curve = recoverResponseRobertson(bracket, result.levels, options.robertson,
+                                                &result.response, options.threads);
         break;
       }
       case ResponseMethod::Linear:
@@ -68,11 +73,11 @@ AssembleResult run(Bracket& bracket, const AssembleOptions& options,
       case ResponseMethod::File:
         result.curve = loadResponseCsv(options.responseFile);
         if (result.curve.bits != bracket.bits() || result.curve.channels() != bracket.channels())
-          throw Error(options.responseFile,
-                      "is a " + std::to_string(result.curve.bits) + "-bit, " +
-                          std::to_string(result.curve.channels()) + "-channel curve; the images are " +
-                          std::to_string(bracket.bits()) + "-bit with " +
-                          std::to_string(bracket.channels()) + " channels");
+          throw Error(options.responseFile, "is a " + std::to_string(result.curve.bits) + "-bit, " +
+                                                std::to_string(result.curve.channels()) +
+                                                "-channel curve; the images are " +
+                                                std::to_string(bracket.bits()) + "-bit with " +
+                                                std::to_string(bracket.channels()) + " channels");
         break;
     }
   };
@@ -82,10 +87,12 @@ AssembleResult run(Bracket& bracket, const AssembleOptions& options,
   MergeOptions merge;
   if (options.deghost) {
     const DeghostOptions& deghosting = options.deghosting;
-    result.deghost = detectMotion(bracket, result.curve, result.levels, deghosting, options.threads);
+    result.deghost =
+        detectMotion(bracket, result.curve, result.levels, deghosting, options.threads);
     double most = 0;
     for (double f : result.deghost.motionFraction) most = std::max(most, f);
-    const bool recovered = options.method == ResponseMethod::Debevec || options.method == ResponseMethod::Robertson;
+    const bool recovered =
+        options.method == ResponseMethod::Debevec || options.method == ResponseMethod::Robertson;
     if (options.resolveWithoutMotion && recovered && most > kResolveMotionShare) {
       // The moving pixels out of the sampling, as uncovered (a mask of at least half: the
       // feathered edge is mostly still), then the solve and the detection again.
@@ -106,7 +113,8 @@ AssembleResult run(Bracket& bracket, const AssembleOptions& options,
         if (options.refineTimes) bracket.exposures = result.nominalExposures;
         solve();
       }
-      result.deghost = detectMotion(bracket, result.curve, result.levels, deghosting, options.threads);
+      result.deghost =
+          detectMotion(bracket, result.curve, result.levels, deghosting, options.threads);
       result.resolvedWithoutMotion = true;
     }
     merge.motion = &result.deghost.masks;
@@ -127,7 +135,8 @@ AssembleResult assemble(Bracket& bracket, const AssembleOptions& options) {
 }
 
 AssembleResult assemble(Bracket& bracket, const AssembleOptions& options, const MergeSink& merge) {
-  return run(bracket, options, [&](AssembleResult& result, Merger& merger) { merge(result, merger); });
+  return run(bracket, options,
+             [&](AssembleResult& result, Merger& merger) { merge(result, merger); });
 }
 
 }  // namespace probe

@@ -1,9 +1,9 @@
 #include "probe/assemble/ball_bracket.h"
 
 #include <algorithm>
-#include <optional>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 #include "probe/assemble/align.h"
 #include "probe/core/error.h"
@@ -57,7 +57,8 @@ void findBalls(const Bracket& bracket, BallBracketResult& result, const Name& na
   };
   for (std::size_t j = 0; j < n; ++j) {
     try {
-      take(j, locateMirrorBall(codeColour(bracket.images[j]), name(j), nullptr, BallPixels::DisplayCodes));
+      take(j, locateMirrorBall(codeColour(bracket.images[j]), name(j), nullptr,
+                               BallPixels::DisplayCodes));
     } catch (const Error& e) {
       if (e.topic() != ErrorTopic::MirrorBallCircle) throw;
       failed[j] = e;
@@ -76,18 +77,21 @@ void findBalls(const Bracket& bracket, BallBracketResult& result, const Name& na
       if (found[k] && std::abs(result.frames[k].circle.radius - rj) <= kRadiusMismatch * rj)
         near.push_back(result.frames[k].circle.radius);
     const double m = median(near);
-    if (near.size() > agreeing || (near.size() == agreeing && m > radius)) agreeing = near.size(), radius = m;
+    if (near.size() > agreeing || (near.size() == agreeing && m > radius))
+      agreeing = near.size(), radius = m;
   }
   // No frame found a ball: there is no radius to search at again, nor a circle to share.
   if (agreeing == 0) throw *failed.front();
   for (std::size_t j = 0; j < n; ++j) {
-    const bool mismatched = found[j] && std::abs(result.frames[j].circle.radius - radius) > kRadiusMismatch * radius;
+    const bool mismatched =
+        found[j] && std::abs(result.frames[j].circle.radius - radius) > kRadiusMismatch * radius;
     if (found[j] && !mismatched) continue;
     BallRadiusPrior prior;
     prior.radius = radius;
     found[j] = 0;
     try {
-      const BallFit fit = locateMirrorBall(codeColour(bracket.images[j]), name(j), &prior, BallPixels::DisplayCodes);
+      const BallFit fit = locateMirrorBall(codeColour(bracket.images[j]), name(j), &prior,
+                                           BallPixels::DisplayCodes);
       if (std::abs(fit.circle.radius - radius) <= kRadiusMismatch * radius) {
         take(j, fit);
         result.frames[j].withPrior = true;
@@ -99,7 +103,8 @@ void findBalls(const Bracket& bracket, BallBracketResult& result, const Name& na
       if (!failed[j]) {
         char text[200];
         std::snprintf(text, sizeof text,
-                      "no convincing mirror ball: the circle found (radius %.1f px) is not the ball the other "
+                      "no convincing mirror ball: the circle found (radius %.1f px) is not the "
+                      "ball the other "
                       "frames show (radius %.1f px)",
                       result.frames[j].circle.radius, radius);
         failed[j] = Error(name(j), text, ErrorTopic::MirrorBallCircle);
@@ -109,7 +114,8 @@ void findBalls(const Bracket& bracket, BallBracketResult& result, const Name& na
   // A tripod bracket: the largest group of found frames that agree with one of them.
   bool sameSize = true;
   for (std::size_t j = 1; j < n; ++j)
-    sameSize &= bracket.images[j].width == bracket.images[0].width && bracket.images[j].height == bracket.images[0].height;
+    sameSize &= bracket.images[j].width == bracket.images[0].width &&
+                bracket.images[j].height == bracket.images[0].height;
   auto agree = [&](const Circle& a, const Circle& b) {
     const double r = 0.5 * (a.radius + b.radius);
     return std::hypot(a.cx - b.cx, a.cy - b.cy) <= std::max(kTripodCentrePx, kTripodCentre * r) &&
@@ -121,7 +127,8 @@ void findBalls(const Bracket& bracket, BallBracketResult& result, const Name& na
       if (!found[j]) continue;
       std::vector<std::size_t> members;
       for (std::size_t k = 0; k < n; ++k)
-        if (found[k] && agree(result.frames[j].circle, result.frames[k].circle)) members.push_back(k);
+        if (found[k] && agree(result.frames[j].circle, result.frames[k].circle))
+          members.push_back(k);
       if (members.size() > group.size()) group = members;
     }
   if (group.size() >= 2 && 2 * group.size() >= n) {
@@ -162,7 +169,9 @@ BallBracketResult centreBallBracket(Bracket& bracket, const BallBracketOptions& 
       const Circle& c = *options.circle;
       if (!(c.radius >= 4) || !(c.cx >= 0 && c.cx <= im.width && c.cy >= 0 && c.cy <= im.height)) {
         char text[160];
-        std::snprintf(text, sizeof text, "--ball %g,%g,%g: the centre lies outside the %d x %d frame or the radius is under 4 px",
+        std::snprintf(text, sizeof text,
+                      "--ball %g,%g,%g: the centre lies outside the %d x %d frame or the radius is "
+                      "under 4 px",
                       c.cx, c.cy, c.radius, im.width, im.height);
         throw Error(name(j), text);
       }
@@ -174,8 +183,9 @@ BallBracketResult centreBallBracket(Bracket& bracket, const BallBracketOptions& 
   if (!options.circle) findBalls(bracket, result, name);
   std::vector<double> radii;
   for (const BallBracketFrame& f : result.frames) radii.push_back(f.circle.radius);
-  const double radius =
-      options.size == BallSquareSize::Largest ? *std::max_element(radii.begin(), radii.end()) : median(radii);
+  const double radius = options.size == BallSquareSize::Largest
+                            ? *std::max_element(radii.begin(), radii.end())
+                            : median(radii);
   const int size = std::max(8, static_cast<int>(std::lround(2 * radius)));
   result.size = size;
   result.circle = {0.5 * size, 0.5 * size, 0.5 * size};

@@ -135,7 +135,8 @@ void validateBracket(const Bracket& bracket, FrameSizes sizes) {
   if (bracket.exposures.size() != bracket.images.size())
     throw Error("a bracket needs one exposure per image");
   auto name = [&](std::size_t i) {
-    return i < bracket.files.size() ? bracket.files[i] : std::filesystem::path("image " + std::to_string(i));
+    return i < bracket.files.size() ? bracket.files[i]
+                                    : std::filesystem::path("image " + std::to_string(i));
   };
   const CodeImage& first = bracket.images.front();
   for (std::size_t i = 1; i < bracket.images.size(); ++i) {
@@ -167,7 +168,8 @@ void validateBracket(const Bracket& bracket, FrameSizes sizes) {
     if (bracket.coverage.size() != bracket.images.size())
       throw Error("a bracket's coverage needs one mask per image");
     for (std::size_t i = 0; i < bracket.coverage.size(); ++i)
-      if (!bracket.coverage[i].empty() && bracket.coverage[i].size() != bracket.images[i].pixelCount())
+      if (!bracket.coverage[i].empty() &&
+          bracket.coverage[i].size() != bracket.images[i].pixelCount())
         throw Error(name(i), "coverage mask does not match the image's size");
   }
 }
@@ -194,7 +196,8 @@ Bracket loadBracket(const std::vector<std::filesystem::path>& files,
                   [](const auto& c) { return c.empty(); }))
     bracket.coverage.clear();
   std::vector<ExposureInfo> exif;
-  for (const CodeImage& image : bracket.images) exif.push_back(exposureFromAttributes(image.attributes));
+  for (const CodeImage& image : bracket.images)
+    exif.push_back(exposureFromAttributes(image.attributes));
   if (!seconds.empty()) {
     bracket.exposures = seconds;
     bracket.exposureSource = "times";
@@ -219,8 +222,8 @@ Bracket loadBracket(const std::vector<std::filesystem::path>& files,
   return bracket;
 }
 
-Bracket loadBracketFromList(const std::filesystem::path& list, const ReadLimits& limits, int threads,
-                            FrameSizes sizes) {
+Bracket loadBracketFromList(const std::filesystem::path& list, const ReadLimits& limits,
+                            int threads, FrameSizes sizes) {
   std::vector<std::filesystem::path> files;
   std::vector<double> seconds;
   for (const ExposureListEntry& e : readExposureList(list)) {

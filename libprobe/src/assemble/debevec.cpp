@@ -56,9 +56,15 @@ class DataOneKnot final : public ceres::SizedCostFunction<1, 1, 1> {
 // r = a g[m] + b g[m+1] - w (lnE + d_j) + c; for one knot, b = 0 and g[m+1] absent.
 class DataWithOffset final : public ceres::CostFunction {
  public:
-  DataWithOffset(double weight, double fraction, double logTime, int frame, int frames, bool twoKnots)
-      : a_(weight * (1 - fraction)), b_(weight * fraction), w_(weight), c_(-weight * logTime),
-        frame_(frame), frames_(frames), twoKnots_(twoKnots) {
+  DataWithOffset(double weight, double fraction, double logTime, int frame, int frames,
+                 bool twoKnots)
+      : a_(weight * (1 - fraction)),
+        b_(weight * fraction),
+        w_(weight),
+        c_(-weight * logTime),
+        frame_(frame),
+        frames_(frames),
+        twoKnots_(twoKnots) {
     set_num_residuals(1);
     auto* sizes = mutable_parameter_block_sizes();
     sizes->assign(twoKnots ? 3 : 2, 1);
@@ -97,7 +103,8 @@ class OffsetSubspace final : public ceres::Manifold {
       : frames_(static_cast<int>(nominal.size())) {
     double nn = 0;
     for (double v : nominal) nn += v * v;
-    std::vector<std::vector<double>> fixed;  // directions removed: e_ref and n (orthogonal: n_ref = 0)
+    std::vector<std::vector<double>>
+        fixed;  // directions removed: e_ref and n (orthogonal: n_ref = 0)
     std::vector<double> eRef(frames_, 0.0);
     eRef[reference] = 1;
     fixed.push_back(eRef);
@@ -107,7 +114,9 @@ class OffsetSubspace final : public ceres::Manifold {
       fixed.push_back(unit);
     }
     // Gram-Schmidt on the unit vectors, against the fixed directions and the basis so far.
-    for (int j = 0; j < frames_ && static_cast<int>(basis_.size()) + static_cast<int>(fixed.size()) < frames_; ++j) {
+    for (int j = 0;
+         j < frames_ && static_cast<int>(basis_.size()) + static_cast<int>(fixed.size()) < frames_;
+         ++j) {
       std::vector<double> v(frames_, 0.0);
       v[j] = 1;
       auto removeAlong = [&](const std::vector<double>& u) {
@@ -242,7 +251,8 @@ std::vector<double> sampleCodes(const Bracket& bracket, const std::vector<std::s
         double sum = 0, squares = 0;
         for (int dy = -kSampleRadius; dy <= kSampleRadius; ++dy)
           for (int dx = -kSampleRadius; dx <= kSampleRadius; ++dx) {
-            const double z = data((p + static_cast<std::ptrdiff_t>(dy) * width + dx) * channels + channel);
+            const double z =
+                data((p + static_cast<std::ptrdiff_t>(dy) * width + dx) * channels + channel);
             sum += z;
             squares += z * z;
           }
@@ -467,8 +477,8 @@ ChannelResult solveChannel(const Bracket& bracket, const std::vector<std::size_t
     std::nth_element(spreads.begin(), spreads.begin() + spreads.size() / 2, spreads.end());
     // Never below quantisation (1/sqrt 12 of a code per pixel): flat 8-bit patches of a
     // quiet camera show no spread at all.
-    result.noiseCodes = std::max(spreads[spreads.size() / 2], 1 / std::sqrt(12.0)) /
-                        (2 * kSampleRadius + 1);
+    result.noiseCodes =
+        std::max(spreads[spreads.size() / 2], 1 / std::sqrt(12.0)) / (2 * kSampleRadius + 1);
   }
   detail::setGauge(result.g, black, saturation);
   return result;
@@ -486,7 +496,8 @@ double ResponseReport::residualOverNoise() const {
 bool ResponseReport::implausibleFit() const { return residualOverNoise() > kImplausibleResidual; }
 
 ResponseCurve recoverResponseDebevec(const Bracket& bracket, const SensorLevels& levels,
-                                     const DebevecOptions& options, ResponseReport* report, int threads) {
+                                     const DebevecOptions& options, ResponseReport* report,
+                                     int threads) {
   validateBracket(bracket);
   const auto start = std::chrono::steady_clock::now();
   const int codes = bracket.maxCode() + 1;
@@ -501,10 +512,12 @@ ResponseCurve recoverResponseDebevec(const Bracket& bracket, const SensorLevels&
     const int distinct = static_cast<int>(std::count(seen.begin(), seen.end(), 1));
     knots = std::clamp(distinct / 4, 64, std::max(64, options.maxKnots));
   }
-  const std::vector<std::vector<std::size_t>> samples = selectSamplesPerChannel(bracket, levels, knots, 6, threads);
+  const std::vector<std::vector<std::size_t>> samples =
+      selectSamplesPerChannel(bracket, levels, knots, 6, threads);
   std::size_t sampleCount = 0;
   for (const auto& s : samples) sampleCount = std::max(sampleCount, s.size());
-  if (sampleCount == 0) throw Error("no pixel is well exposed in two or more images of the bracket");
+  if (sampleCount == 0)
+    throw Error("no pixel is well exposed in two or more images of the bracket");
 
   const int channels = bracket.channels();
   std::vector<ChannelResult> results(channels);
@@ -517,8 +530,10 @@ ResponseCurve recoverResponseDebevec(const Bracket& bracket, const SensorLevels&
     joint.bits = bracket.bits();
     joint.logExposure.resize(channels);
     detail::parallelFor(channels, threads, [&](int c) {
-      joint.logExposure[c] = solveChannel(bracket, samples[c], c, levels.black[c], levels.saturation[c],
-                                          knots, options.lambda, &offsets[c], reference).g;
+      joint.logExposure[c] =
+          solveChannel(bracket, samples[c], c, levels.black[c], levels.saturation[c], knots,
+                       options.lambda, &offsets[c], reference)
+              .g;
     });
     // 2. The ratios again through that curve, in the linear signal (refineExposuresWithCurve):
     // the ln-domain fit above leans on dark, noisy samples, whose ln is biased.
@@ -557,10 +572,10 @@ ResponseCurve recoverResponseDebevec(const Bracket& bracket, const SensorLevels&
                                 knots, options.lambda);
     });
   } else
-  detail::parallelFor(channels, threads, [&](int c) {
-    results[c] = solveChannel(bracket, samples[c], c, levels.black[c], levels.saturation[c], knots,
-                              options.lambda);
-  });
+    detail::parallelFor(channels, threads, [&](int c) {
+      results[c] = solveChannel(bracket, samples[c], c, levels.black[c], levels.saturation[c],
+                                knots, options.lambda);
+    });
 
   ResponseCurve curve;
   curve.bits = bracket.bits();
@@ -586,7 +601,8 @@ ResponseCurve recoverResponseDebevec(const Bracket& bracket, const SensorLevels&
       report->iterations.push_back(r.iterations);
       report->monotonePasses.push_back(r.passes);
     }
-    report->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    report->seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
   return curve;
 }

@@ -29,7 +29,10 @@ constexpr std::size_t kNoiseSamplesPerFrame = 65536;
 class Response {
  public:
   Response(const ResponseCurve& curve, const Bracket& bracket)
-      : curve_(curve), codes_(curve.codes()), channels_(curve.channels()), frames_(static_cast<int>(bracket.size())) {
+      : curve_(curve),
+        codes_(curve.codes()),
+        channels_(curve.channels()),
+        frames_(static_cast<int>(bracket.size())) {
     for (double t : bracket.exposures) logT_.push_back(std::log(t));
     if (codes_ > kMaxTabulated) return;
     table_.resize(static_cast<std::size_t>(frames_) * frames_ * channels_ * codes_);
@@ -39,7 +42,8 @@ class Response {
       for (int a = 0; a < frames_; ++a)
         for (int b = 0; b < frames_; ++b) {
           if (!sorted) {
-            for (int z = 0; z < codes_; ++z) table_[index(a, b, c, z)] = static_cast<float>(search(a, b, c, z));
+            for (int z = 0; z < codes_; ++z)
+              table_[index(a, b, c, z)] = static_cast<float>(search(a, b, c, z));
             continue;
           }
           // ResponseCurve::code's search, as one sweep: the values g(z) + shift rise with z, so
@@ -73,7 +77,9 @@ class Response {
   std::size_t index(int a, int b, int c, int z) const {
     return ((static_cast<std::size_t>(a) * frames_ + b) * channels_ + c) * codes_ + z;
   }
-  double search(int a, int b, int c, int z) const { return curve_.code(c, curve_.g(c, z) + logT_[b] - logT_[a]); }
+  double search(int a, int b, int c, int z) const {
+    return curve_.code(c, curve_.g(c, z) + logT_[b] - logT_[a]);
+  }
   const ResponseCurve& curve_;
   int codes_, channels_, frames_;
   std::vector<double> logT_;
@@ -99,8 +105,14 @@ class Agreement {
  public:
   Agreement(const Response& response, const NoiseModel& noise, const SensorLevels& levels, double k,
             int frames, int channels, int top, int threads)
-      : response_(response), noise_(noise), levels_(levels), k_(k), frames_(frames), channels_(channels),
-        codes_(response.codes()), top_(top) {
+      : response_(response),
+        noise_(noise),
+        levels_(levels),
+        k_(k),
+        frames_(frames),
+        channels_(channels),
+        codes_(response.codes()),
+        top_(top) {
     if (codes_ > kMaxTabulated) return;
     table_.resize(static_cast<std::size_t>(frames_) * frames_ * channels_ * codes_);
     detail::parallelFor(frames_, threads, [&](int a) {
@@ -111,7 +123,9 @@ class Agreement {
       }
     });
   }
-  Band band(int a, int b, int c, int z) const { return table_.empty() ? compute(a, b, c, z) : table_[index(a, b, c, z)]; }
+  Band band(int a, int b, int c, int z) const {
+    return table_.empty() ? compute(a, b, c, z) : table_[index(a, b, c, z)];
+  }
 
  private:
   static constexpr int kMaxTabulated = 4096;
@@ -130,8 +144,10 @@ class Agreement {
       // to the frame's spread where the reference still measures well.
       const double limit = k_ * noise_.boundSigma(b, c, expected);
       Band band = bandAround(expected, limit, top_);
-      if (z >= saturation) band.hi = top_;  // at least this bright
-      else band.lo = 0;                     // at most this dark
+      if (z >= saturation)
+        band.hi = top_;  // at least this bright
+      else
+        band.lo = 0;  // at most this dark
       return band;
     }
     return bandAround(expected, k_ * noise_.at(b, c, expected), top_);
@@ -179,12 +195,16 @@ class GridCodes {
     byteView_.assign(frames, nullptr);
     wideView_.assign(frames, nullptr);
     coverageView_.assign(frames, nullptr);
-    auto covers = [&](int j) { return j < static_cast<int>(bracket.coverage.size()) && !bracket.coverage[j].empty(); };
+    auto covers = [&](int j) {
+      return j < static_cast<int>(bracket.coverage.size()) && !bracket.coverage[j].empty();
+    };
     if (grid.step == 1) {
       for (int j = 0; j < frames; ++j) {
         const CodeImage& image = bracket.images[j];
-        if (image.packed()) byteView_[j] = image.bytes.data();
-        else wideView_[j] = image.codes.data();
+        if (image.packed())
+          byteView_[j] = image.bytes.data();
+        else
+          wideView_[j] = image.codes.data();
         if (covers(j)) coverageView_[j] = bracket.coverage[j].data();
       }
       return;
@@ -205,8 +225,10 @@ class GridCodes {
     std::vector<uint16_t*> wideOut(frames, nullptr);
     packed = wide = covered = 0;
     for (int j = 0; j < frames; ++j) {
-      if (bracket.images[j].packed()) bytesOut[j] = bytes_.data() + values * packed++;
-      else wideOut[j] = wide_.data() + values * wide++;
+      if (bracket.images[j].packed())
+        bytesOut[j] = bytes_.data() + values * packed++;
+      else
+        wideOut[j] = wide_.data() + values * wide++;
       if (covers(j)) coverageOut[j] = coverage_.data() + cells_ * covered++;
       byteView_[j] = bytesOut[j];
       wideView_[j] = wideOut[j];
@@ -218,15 +240,21 @@ class GridCodes {
         for (int gx = 0; gx < grid.width; ++gx) {
           const std::size_t cell = static_cast<std::size_t>(gy) * grid.width + gx;
           const std::size_t p = grid.pixel(gx, gy);
-          if (bytesOut[j]) std::copy_n(image.bytes.data() + p * channels_, channels_, bytesOut[j] + cell * channels_);
-          else std::copy_n(image.codes.data() + p * channels_, channels_, wideOut[j] + cell * channels_);
+          if (bytesOut[j])
+            std::copy_n(image.bytes.data() + p * channels_, channels_,
+                        bytesOut[j] + cell * channels_);
+          else
+            std::copy_n(image.codes.data() + p * channels_, channels_,
+                        wideOut[j] + cell * channels_);
           if (coverageOut[j]) coverageOut[j][cell] = bracket.coverage[j][p];
         }
       }
     });
   }
   std::size_t cells() const { return cells_; }
-  bool covered(int j, std::size_t cell) const { return !coverageView_[j] || coverageView_[j][cell] != 0; }
+  bool covered(int j, std::size_t cell) const {
+    return !coverageView_[j] || coverageView_[j][cell] != 0;
+  }
   // Frame j's storage: its 8-bit codes (null when 16-bit), 16-bit codes (null when 8-bit), and
   // coverage (null: every cell covered); channels() codes a cell, in cell order.
   const std::uint8_t* bytes(int j) const { return byteView_[j]; }
@@ -240,10 +268,12 @@ class GridCodes {
     if (const std::uint8_t* bytes = byteView_[j]) {
       std::vector<std::array<std::uint8_t, 256>> inside(static_cast<std::size_t>(channels));
       for (int c = 0; c < channels; ++c)
-        for (int z = 0; z < 256; ++z) inside[c][z] = z > levels.black[c] && z < levels.saturation[c];
+        for (int z = 0; z < 256; ++z)
+          inside[c][z] = z > levels.black[c] && z < levels.saturation[c];
       if (channels == 3 && !coverage) {  // the usual frame, unrolled
         const std::uint8_t *r = inside[0].data(), *g = inside[1].data(), *b = inside[2].data();
-        for (std::size_t cell = 0; cell < cells_; ++cell, bytes += 3) count += r[bytes[0]] & g[bytes[1]] & b[bytes[2]];
+        for (std::size_t cell = 0; cell < cells_; ++cell, bytes += 3)
+          count += r[bytes[0]] & g[bytes[1]] & b[bytes[2]];
         return count;
       }
       for (std::size_t cell = 0; cell < cells_; ++cell) {
@@ -264,8 +294,10 @@ class GridCodes {
   }
   // Frame j's codes at the cell, as 16-bit, into out (channels values).
   void load(int j, std::size_t cell, uint16_t* out) const {
-    if (byteView_[j]) std::copy_n(byteView_[j] + cell * channels_, channels_, out);
-    else std::copy_n(wideView_[j] + cell * channels_, channels_, out);
+    if (byteView_[j])
+      std::copy_n(byteView_[j] + cell * channels_, channels_, out);
+    else
+      std::copy_n(wideView_[j] + cell * channels_, channels_, out);
   }
 
  private:
@@ -290,7 +322,8 @@ void checkChannels(const Bracket& bracket) {
 // almost no information, so it is not the measure of motion.
 std::vector<int> toeLevels(const SensorLevels& levels) {
   std::vector<int> toe(levels.black.size());
-  for (std::size_t c = 0; c < toe.size(); ++c) toe[c] = levels.black[c] + detail::edgeBandCodes(levels, static_cast<int>(c));
+  for (std::size_t c = 0; c < toe.size(); ++c)
+    toe[c] = levels.black[c] + detail::edgeBandCodes(levels, static_cast<int>(c));
   return toe;
 }
 template <typename Code>
@@ -335,7 +368,8 @@ namespace {
 // The points in groups such that points of different groups are more than `distance` apart
 // (in both x and y: Chebyshev distance). Points are bucketed into squares of that side, and
 // buckets that touch (8-neighbours) joined; groups may hold points farther apart than that.
-std::vector<std::vector<cv::Point>> separateGroups(const std::vector<cv::Point>& points, int distance) {
+std::vector<std::vector<cv::Point>> separateGroups(const std::vector<cv::Point>& points,
+                                                   int distance) {
   const int side = std::max(1, distance);
   std::map<std::pair<int, int>, int> buckets;  // bucket -> its index
   std::vector<int> bucketOf(points.size());
@@ -364,15 +398,17 @@ std::vector<std::vector<cv::Point>> separateGroups(const std::vector<cv::Point>&
 }
 
 // estimateNoise on the detection grid (the bracket and reference checked).
-NoiseModel estimateNoiseOn(const Bracket& bracket, const DetectionGrid& grid, const GridCodes& cells,
-                           const Response& response, const SensorLevels& levels, int reference, int threads) {
+NoiseModel estimateNoiseOn(const Bracket& bracket, const DetectionGrid& grid,
+                           const GridCodes& cells, const Response& response,
+                           const SensorLevels& levels, int reference, int threads) {
   const int frames = static_cast<int>(bracket.size());
   const int channels = bracket.channels(), width = bracket.width(), height = bracket.height();
   const int codes = response.codes(), top = bracket.maxCode();
   const int binWidth = std::max(1, codes / kNoiseBins);
   // Residuals on a sub-grid of the grid's cells, every ms-th cell of every ms-th row (at most
   // about kNoiseSamplesPerFrame of them); the exclusion of the second pass is mapped on it too.
-  const int ms = std::max(1, static_cast<int>(std::floor(std::sqrt(static_cast<double>(cells.cells()) / kNoiseSamplesPerFrame))));
+  const int ms = std::max(1, static_cast<int>(std::floor(std::sqrt(
+                                 static_cast<double>(cells.cells()) / kNoiseSamplesPerFrame))));
   const int subWidth = (grid.width + ms - 1) / ms, subHeight = (grid.height + ms - 1) / ms;
   auto binOf = [&](int z) { return std::min(z / binWidth, kNoiseBins - 1); };
   // Frame j's codes at a cell minus those the reference predicts, binned by the prediction, not
@@ -404,7 +440,8 @@ NoiseModel estimateNoiseOn(const Bracket& bracket, const DetectionGrid& grid, co
     for (int sy = 0; sy < subHeight; ++sy) {
       refRowStart[sy] = refColumns.size();
       for (int sx = 0; sx < subWidth; ++sx) {
-        const std::size_t cell = static_cast<std::size_t>(sy) * ms * grid.width + static_cast<std::size_t>(sx) * ms;
+        const std::size_t cell =
+            static_cast<std::size_t>(sy) * ms * grid.width + static_cast<std::size_t>(sx) * ms;
         if (!cells.covered(reference, cell)) continue;
         cells.load(reference, cell, zr.data());
         if (detail::wellExposed(zr.data(), levels, channels)) refColumns.push_back(sx);
@@ -424,7 +461,8 @@ NoiseModel estimateNoiseOn(const Bracket& bracket, const DetectionGrid& grid, co
         predictedCode[i] = response.predict(reference, j, c, z);
         predictedBin[i] = binOf(static_cast<int>(predictedCode[i]));
       }
-    ws.histograms.resize(static_cast<std::size_t>(channels) * kNoiseBins * kHist, 0);  // zero between models
+    ws.histograms.resize(static_cast<std::size_t>(channels) * kNoiseBins * kHist,
+                         0);  // zero between models
     // Everything the loop reads, in locals: its stores into the histograms (integers) could
     // otherwise alias every vector's and member's data, reloaded after each (most of the time,
     // before).
@@ -453,19 +491,25 @@ NoiseModel estimateNoiseOn(const Bracket& bracket, const DetectionGrid& grid, co
           for (int c = 0; c < nc; ++c) {
             const std::size_t i = static_cast<std::size_t>(c) * nCodes + zr[c];
             const double r = zj[c] - predicted[i];
-            const int at = static_cast<int>(std::min<double>(std::abs(r) * kResidualSteps, kHist - 1));
+            const int at =
+                static_cast<int>(std::min<double>(std::abs(r) * kResidualSteps, kHist - 1));
             ++out[(static_cast<std::size_t>(c) * kNoiseBins + bins[i]) * kHist + at];
           }
         }
       }
     };
     // Each storage pairing of the reference's and frame j's codes.
-    if (cells.bytes(reference) && cells.bytes(j)) run(cells.bytes(reference), cells.bytes(j));
-    else if (cells.bytes(reference)) run(cells.bytes(reference), cells.wide(j));
-    else if (cells.bytes(j)) run(cells.wide(reference), cells.bytes(j));
-    else run(cells.wide(reference), cells.wide(j));
+    if (cells.bytes(reference) && cells.bytes(j))
+      run(cells.bytes(reference), cells.bytes(j));
+    else if (cells.bytes(reference))
+      run(cells.bytes(reference), cells.wide(j));
+    else if (cells.bytes(j))
+      run(cells.wide(reference), cells.bytes(j));
+    else
+      run(cells.wide(reference), cells.wide(j));
     std::vector<std::vector<double>> sigma(channels, std::vector<double>(kNoiseBins, 0.0));
-    std::vector<std::vector<std::uint64_t>> samples(channels, std::vector<std::uint64_t>(kNoiseBins, 0));
+    std::vector<std::vector<std::uint64_t>> samples(channels,
+                                                    std::vector<std::uint64_t>(kNoiseBins, 0));
     std::vector<std::uint64_t> hist(kHist);
     for (int c = 0; c < channels; ++c) {
       std::vector<int> filled;
@@ -514,7 +558,9 @@ NoiseModel estimateNoiseOn(const Bracket& bracket, const DetectionGrid& grid, co
   // first calls motion, the pixels beyond kExclusionSigmas of the first model, opened (isolated
   // noise stays in) and dilated (an object's low-contrast parts go with its core).
   constexpr double kExclusionSigmas = 3.0;
-  const int r = std::max(1, 2 * std::max(1, static_cast<int>(std::lround(std::min(width, height) / 256.0))) / (grid.step * ms));
+  const int r =
+      std::max(1, 2 * std::max(1, static_cast<int>(std::lround(std::min(width, height) / 256.0))) /
+                      (grid.step * ms));
   const cv::Mat disc = cv::getStructuringElement(cv::MORPH_ELLIPSE, {4 * r + 1, 4 * r + 1});
   NoiseModel result;
   result.binWidth = binWidth;
@@ -531,17 +577,19 @@ NoiseModel estimateNoiseOn(const Bracket& bracket, const DetectionGrid& grid, co
     for (int c = 0; c < channels; ++c)
       for (int z = 0; z < codes; ++z) {
         const double predicted = response.predict(reference, j, c, z);
-        kept[static_cast<std::size_t>(c) * codes + z] =
-            bandAround(predicted, kExclusionSigmas * first.first[c][binOf(static_cast<int>(predicted))], top);
+        kept[static_cast<std::size_t>(c) * codes + z] = bandAround(
+            predicted, kExclusionSigmas * first.first[c][binOf(static_cast<int>(predicted))], top);
       }
     // Whether sub-grid cell (x, y) lies beyond kExclusionSigmas.
     auto beyond = [&](int x, int y) {
       std::array<uint16_t, detail::kMaxPixelChannels> zr, zj;
-      const std::size_t cell = static_cast<std::size_t>(y) * ms * grid.width + static_cast<std::size_t>(x) * ms;
+      const std::size_t cell =
+          static_cast<std::size_t>(y) * ms * grid.width + static_cast<std::size_t>(x) * ms;
       if (!cells.covered(reference, cell) || !cells.covered(j, cell)) return false;
       cells.load(reference, cell, zr.data());
       cells.load(j, cell, zj.data());
-      if (!detail::wellExposed(zr.data(), levels, channels) || !detail::wellExposed(zj.data(), levels, channels))
+      if (!detail::wellExposed(zr.data(), levels, channels) ||
+          !detail::wellExposed(zj.data(), levels, channels))
         return false;
       const Band* bands = kept.data();
       for (int c = 0; c < channels; ++c)
@@ -552,7 +600,8 @@ NoiseModel estimateNoiseOn(const Bracket& bracket, const DetectionGrid& grid, co
     // keep something (detail::openedCells): a still frame's cells are tested on a ninth of the
     // sub-grid.
     const std::vector<cv::Point> opened = detail::openedCells(
-        subWidth, subHeight, 1, [&](int x, int y, std::uint8_t* flag) { flag[0] = beyond(x, y); }, 1)[0];
+        subWidth, subHeight, 1, [&](int x, int y, std::uint8_t* flag) { flag[0] = beyond(x, y); },
+        1)[0];
     if (opened.empty()) {
       // Nothing left out (a still frame): the second pass would repeat the first.
       std::tie(result.sigma[j], result.samples[j]) = first;
@@ -568,9 +617,11 @@ NoiseModel estimateNoiseOn(const Bracket& bracket, const DetectionGrid& grid, co
 
 // Each frame's well-exposed cells (covered, every channel strictly between black and
 // saturation), frames in parallel: 8-bit frames through a table per channel.
-std::vector<std::uint64_t> countWellExposed(const GridCodes& cells, const SensorLevels& levels, int frames, int threads) {
+std::vector<std::uint64_t> countWellExposed(const GridCodes& cells, const SensorLevels& levels,
+                                            int frames, int threads) {
   std::vector<std::uint64_t> counts(frames, 0);
-  detail::parallelFor(frames, threads, [&](int j) { counts[j] = cells.wellExposedCount(j, levels); });
+  detail::parallelFor(frames, threads,
+                      [&](int j) { counts[j] = cells.wellExposedCount(j, levels); });
   return counts;
 }
 
@@ -607,15 +658,16 @@ NoiseModel estimateNoise(const Bracket& bracket, const ResponseCurve& curve,
     throw Error("deghosting: reference exposure " + std::to_string(reference) +
                 " is not in the bracket (0 .. " + std::to_string(frames - 1) + ")");
   const DetectionGrid grid(bracket.width(), bracket.height());
-  return estimateNoiseOn(bracket, grid, GridCodes(bracket, grid, threads), Response(curve, bracket), levels, reference,
-                         threads);
+  return estimateNoiseOn(bracket, grid, GridCodes(bracket, grid, threads), Response(curve, bracket),
+                         levels, reference, threads);
 }
 
 int chooseReference(const Bracket& bracket, const SensorLevels& levels) {
   validateBracket(bracket);
   checkChannels(bracket);
   const DetectionGrid grid(bracket.width(), bracket.height());
-  return chooseReferenceFrom(bracket, countWellExposed(GridCodes(bracket, grid, 0), levels, static_cast<int>(bracket.size()), 0));
+  return chooseReferenceFrom(bracket, countWellExposed(GridCodes(bracket, grid, 0), levels,
+                                                       static_cast<int>(bracket.size()), 0));
 }
 
 DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
@@ -634,7 +686,8 @@ DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
   // measurements that motion leaves out (counted when first needed).
   std::vector<std::uint64_t> wellExposedCells;
   if (options.reference < 0) wellExposedCells = countWellExposed(cells, levels, frames, threads);
-  result.reference = options.reference >= 0 ? options.reference : chooseReferenceFrom(bracket, wellExposedCells);
+  result.reference =
+      options.reference >= 0 ? options.reference : chooseReferenceFrom(bracket, wellExposedCells);
   // One table of predictions for the noise model and the detection.
   const Response response(curve, bracket);
   result.noise = estimateNoiseOn(bracket, grid, cells, response, levels, result.reference, threads);
@@ -649,7 +702,8 @@ DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
 
   // Does frame b's pixel (codes zb) agree with frame a's (za), in every channel? (b is never
   // the reference.)
-  const Agreement agreement(response, noise, levels, k, frames, channels, bracket.maxCode(), threads);
+  const Agreement agreement(response, noise, levels, k, frames, channels, bracket.maxCode(),
+                            threads);
   auto agrees = [&](int a, const uint16_t* za, int b, const uint16_t* zb) {
     for (int c = 0; c < channels; ++c)
       if (!agreement.band(a, b, c, za[c]).holds(zb[c])) return false;
@@ -719,8 +773,10 @@ DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
     for (int j = 0; j < frames; ++j) {
       // A frame near black there is no measure of motion either (and the merge gives it
       // almost no weight).
-      if (j == ref || j == anchor || !measured[j] || flagged[j] || inToe(at(j), toe, channels)) continue;
-      const bool ok = agrees(ref, zr, j, at(j)) && (anchor < 0 || anchor == ref || agrees(anchor, at(anchor), j, at(j)));
+      if (j == ref || j == anchor || !measured[j] || flagged[j] || inToe(at(j), toe, channels))
+        continue;
+      const bool ok = agrees(ref, zr, j, at(j)) &&
+                      (anchor < 0 || anchor == ref || agrees(anchor, at(anchor), j, at(j)));
       if (!ok) flag(j);
     }
   };
@@ -736,7 +792,8 @@ DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
         scratch.codes.resize(static_cast<std::size_t>(frames) * channels);
         scratch.measured.resize(frames);
         scratch.flagged.resize(frames);
-        testCell(scratch, static_cast<std::size_t>(y) * grid.width + x, [&](int j) { flags[j] = 1; });
+        testCell(scratch, static_cast<std::size_t>(y) * grid.width + x,
+                 [&](int j) { flags[j] = 1; });
       },
       threads);
 
@@ -750,14 +807,16 @@ DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
   result.masks.assign(frames, {});
   result.motionFraction.assign(frames, 0.0);
   for (int j = 0; j < frames; ++j) {
-    if (j == ref || opened[j].empty()) continue;  // no motion: an empty mask, none of the frame left out
+    if (j == ref || opened[j].empty())
+      continue;  // no motion: an empty mask, none of the frame left out
     // The closing, the dilation and the blur below reach at most r cells each beyond what they
     // are given. So each group of opened cells farther than 2 (3r + 2) from every other is worked
     // on alone, in its box grown by 3r + 2 (zero beyond it and at its edges, so that replicated
     // borders read what the whole grid would): no operation there sees another group's cells or
     // results, and each gives exactly what it would give on the whole grid, where the rest stays 0.
     const int margin = 3 * r + 2;
-    if (wellExposedCells.empty()) wellExposedCells = countWellExposed(cells, levels, frames, threads);
+    if (wellExposedCells.empty())
+      wellExposedCells = countWellExposed(cells, levels, frames, threads);
     struct Piece {
       cv::Rect roi;
       cv::Mat mask;  // the cleaned mask, 255 inside, and its feathering, as max(feathered, mask)
@@ -766,9 +825,11 @@ DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
     std::size_t moved = 0;
     for (const std::vector<cv::Point>& group : separateGroups(opened[j], 2 * margin + 1)) {
       const cv::Rect box = cv::boundingRect(group);
-      const cv::Rect roi = cv::Rect(box.x - margin, box.y - margin, box.width + 2 * margin, box.height + 2 * margin) &
+      const cv::Rect roi = cv::Rect(box.x - margin, box.y - margin, box.width + 2 * margin,
+                                    box.height + 2 * margin) &
                            cv::Rect(0, 0, grid.width, grid.height);
-      cv::Mat m = cv::Mat::zeros(roi.size(), CV_8U);  // its own buffer: filters would read a parent past an ROI
+      cv::Mat m = cv::Mat::zeros(roi.size(),
+                                 CV_8U);  // its own buffer: filters would read a parent past an ROI
       for (const cv::Point& p : group) m.at<std::uint8_t>(p.y - roi.y, p.x - roi.x) = 255;
       cv::morphologyEx(m, m, cv::MORPH_CLOSE, disc, {-1, -1}, 1, cv::BORDER_REPLICATE);
       // The share of the frame's measurements (well-exposed pixels) left out: motion over pixels
@@ -786,12 +847,14 @@ DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
       // entirely where it saw the object) and the weight returns over 2r pixels outside it.
       cv::Mat feathered;
       cv::dilate(m, feathered, disc, {-1, -1}, 1, cv::BORDER_REPLICATE);
-      cv::GaussianBlur(feathered, feathered, {2 * r + 1, 2 * r + 1}, 0.5 * r, 0.5 * r, cv::BORDER_REPLICATE);
+      cv::GaussianBlur(feathered, feathered, {2 * r + 1, 2 * r + 1}, 0.5 * r, 0.5 * r,
+                       cv::BORDER_REPLICATE);
       cv::max(feathered, m, m);  // exactly 255 on the cleaned mask, whatever the blur rounds to
       pieces.push_back({roi, m});
     }
     const std::uint64_t measured = wellExposedCells[j];
-    result.motionFraction[j] = measured ? static_cast<double>(moved) / static_cast<double>(measured) : 0.0;
+    result.motionFraction[j] =
+        measured ? static_cast<double>(moved) / static_cast<double>(measured) : 0.0;
     result.masks[j].assign(pixels, 0);
     cv::Mat out(height, width, CV_8U, result.masks[j].data());
     cv::Mat onGrid = grid.step == 1 ? out : cv::Mat::zeros(grid.height, grid.width, CV_8U);
@@ -816,18 +879,21 @@ DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
     bool anyFull = false;
     for (int j = 0; j < frames && !anyFull; ++j) {
       const std::vector<std::uint8_t>& m = result.masks[j];
-      anyFull = !m.empty() && std::find(m.begin() + rowStart, m.begin() + rowStart + width, 255) != m.begin() + rowStart + width;
+      anyFull = !m.empty() && std::find(m.begin() + rowStart, m.begin() + rowStart + width, 255) !=
+                                  m.begin() + rowStart + width;
     }
     if (!anyFull) return;
     std::uint64_t count = 0;
     for (std::size_t p = rowStart; p < rowStart + width; ++p) {
       if (!bracket.covered(ref, p) ||
-          detail::wellExposed(detail::PixelCodes(bracket.images[ref], p, channels).data(), levels, channels))
+          detail::wellExposed(detail::PixelCodes(bracket.images[ref], p, channels).data(), levels,
+                              channels))
         continue;
       bool measured = false, consistent = false;
       for (int j = 0; j < frames && !consistent; ++j) {
         if (j == ref || !bracket.covered(j, p) ||
-            !detail::wellExposed(detail::PixelCodes(bracket.images[j], p, channels).data(), levels, channels))
+            !detail::wellExposed(detail::PixelCodes(bracket.images[j], p, channels).data(), levels,
+                                 channels))
           continue;
         measured = true;
         consistent = result.masks[j].empty() || result.masks[j][p] < 255;

@@ -86,7 +86,6 @@ namespace {
 // A simpler model's parameters are added to the transform it starts from, so a similarity
 // started from a translation stays a similarity.
 
-
 template <int K>
 struct EccSums {
   double n = 0, t = 0, tt = 0, i = 0, ii = 0, ti = 0;
@@ -95,16 +94,19 @@ struct EccSums {
 };
 
 template <MotionModel M>
-constexpr int kParameters = M == MotionModel::Translation ? 2 : M == MotionModel::Similarity ? 4 : 8;
+constexpr int kParameters = M == MotionModel::Translation  ? 2
+                            : M == MotionModel::Similarity ? 4
+                                                           : 8;
 // The rotation model's parameters: increments of the rotation (3, about the axes), ln zoom, ln f.
 constexpr int kRotationParameters = 5;
 
 // a . b0 .. a . b3 over n values, as four independent running sums (one would wait on its own
 // additions), vectorised: the order of the additions within each sum is the vector lanes'. Not
 // inlined: clang vectorises the loop on its own, not inside the pass's lambda.
-__attribute__((noinline)) void fourDots(int n, const double* __restrict a, const double* __restrict b0,
-                                        const double* __restrict b1, const double* __restrict b2,
-                                        const double* __restrict b3, std::array<double, 4>& total) {
+__attribute__((noinline)) void fourDots(int n, const double* __restrict a,
+                                        const double* __restrict b0, const double* __restrict b1,
+                                        const double* __restrict b2, const double* __restrict b3,
+                                        std::array<double, 4>& total) {
   double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
 #pragma omp simd reduction(+ : s0, s1, s2, s3)
   for (int m = 0; m < n; ++m) {
@@ -120,8 +122,9 @@ __attribute__((noinline)) void fourDots(int n, const double* __restrict a, const
 // One pass: the sums over the template's pixels whose warped position lands inside frame b on a
 // usable pixel. h: the transform in scaled coordinates (h[8] = 1).
 template <MotionModel M>
-EccSums<kParameters<M>> eccPass(const cv::Mat& templ, const std::vector<EccSample>& image, int cols, int rows,
-                                const double (&h)[9], double cx, double cy, double s, int threads) {
+EccSums<kParameters<M>> eccPass(const cv::Mat& templ, const std::vector<EccSample>& image, int cols,
+                                int rows, const double (&h)[9], double cx, double cy, double s,
+                                int threads) {
   constexpr int K = kParameters<M>;
   const double inv = 1 / s;
   // Rows in a fixed number of contiguous chunks, summed in chunk order: the sums do not depend
@@ -138,7 +141,7 @@ EccSums<kParameters<M>> eccPass(const cv::Mat& templ, const std::vector<EccSampl
     // the 66 running sums lived in memory: a load and a store each per pixel.
     thread_local std::vector<double> buffer;
     buffer.resize(static_cast<std::size_t>(K + 2) * templ.cols);
-    double* const jac = buffer.data();                       // jac[k * cols + n]
+    double* const jac = buffer.data();  // jac[k * cols + n]
     double* const tvs = jac + static_cast<std::size_t>(K) * templ.cols;
     double* const ivs = tvs + templ.cols;
     const std::size_t stride = static_cast<std::size_t>(templ.cols);
@@ -162,11 +165,13 @@ EccSums<kParameters<M>> eccPass(const cv::Mat& templ, const std::vector<EccSampl
         // The mask by its nearest pixel (as ECC warps it), the rest bilinearly.
         const int nu = static_cast<int>(u + 0.5), nv = static_cast<int>(v + 0.5);
         if (image[static_cast<std::size_t>(nv) * cols + nu].usable == 0) continue;
-        const int x0 = std::min(static_cast<int>(u), cols - 2), y0 = std::min(static_cast<int>(v), rows - 2);
+        const int x0 = std::min(static_cast<int>(u), cols - 2),
+                  y0 = std::min(static_cast<int>(v), rows - 2);
         const float fx = static_cast<float>(u - x0), fy = static_cast<float>(v - y0);
         const EccSample* p = &image[static_cast<std::size_t>(y0) * cols + x0];
         const EccSample &p00 = p[0], &p01 = p[1], &p10 = p[cols], &p11 = p[cols + 1];
-        const float w00 = (1 - fx) * (1 - fy), w01 = fx * (1 - fy), w10 = (1 - fx) * fy, w11 = fx * fy;
+        const float w00 = (1 - fx) * (1 - fy), w01 = fx * (1 - fy), w10 = (1 - fx) * fy,
+                    w11 = fx * fy;
         const double iv = w00 * p00.value + w01 * p01.value + w10 * p10.value + w11 * p11.value;
         const double gx = (w00 * p00.gx + w01 * p01.gx + w10 * p10.gx + w11 * p11.gx) * s * d;
         const double gy = (w00 * p00.gy + w01 * p01.gy + w10 * p10.gy + w11 * p11.gy) * s * d;
@@ -174,11 +179,13 @@ EccSums<kParameters<M>> eccPass(const cv::Mat& templ, const std::vector<EccSampl
         if constexpr (M == MotionModel::Translation) {
           j[0] = gx, j[stride] = gy;
         } else if constexpr (M == MotionModel::Similarity) {
-          j[0] = gx * xn + gy * yn, j[stride] = gy * xn - gx * yn, j[2 * stride] = gx, j[3 * stride] = gy;
+          j[0] = gx * xn + gy * yn, j[stride] = gy * xn - gx * yn, j[2 * stride] = gx,
+          j[3 * stride] = gy;
         } else {
           const double q = -(gx * un + gy * vn);
-          j[0] = gx * xn, j[stride] = gx * yn, j[2 * stride] = gx, j[3 * stride] = gy * xn, j[4 * stride] = gy * yn,
-          j[5 * stride] = gy, j[6 * stride] = q * xn, j[7 * stride] = q * yn;
+          j[0] = gx * xn, j[stride] = gx * yn, j[2 * stride] = gx, j[3 * stride] = gy * xn,
+          j[4 * stride] = gy * yn, j[5 * stride] = gy, j[6 * stride] = q * xn,
+          j[7 * stride] = q * yn;
         }
         tvs[n] = trow[x];
         ivs[n] = iv;
@@ -187,7 +194,8 @@ EccSums<kParameters<M>> eccPass(const cv::Mat& templ, const std::vector<EccSampl
       if (n == 0) continue;
       // a . b for four b at once (four independent running sums: one would wait on its own
       // additions), a null b standing for all ones.
-      auto dots = [n](const double* a, std::array<const double*, 4> b, std::array<double*, 4> into) {
+      auto dots = [n](const double* a, std::array<const double*, 4> b,
+                      std::array<double*, 4> into) {
         std::array<double, 4> total{};
         fourDots(n, a, b[0], b[1], b[2], b[3], total);
         for (int e = 0; e < 4; ++e) *into[e] += total[e];
@@ -217,13 +225,16 @@ EccSums<kParameters<M>> eccPass(const cv::Mat& templ, const std::vector<EccSampl
       }
       std::array<double, 4> tSums{}, iSums{};
       dots(tvs, {tvs, ivs, ones.data(), ones.data()}, {&tSums[0], &tSums[1], &tSums[2], &scratch});
-      dots(ivs, {ivs, ones.data(), ones.data(), ones.data()}, {&iSums[0], &iSums[1], &scratch, &scratch});
-      sums.n += n, sums.t += tSums[2], sums.tt += tSums[0], sums.ti += tSums[1], sums.i += iSums[1], sums.ii += iSums[0];
+      dots(ivs, {ivs, ones.data(), ones.data(), ones.data()},
+           {&iSums[0], &iSums[1], &scratch, &scratch});
+      sums.n += n, sums.t += tSums[2], sums.tt += tSums[0], sums.ti += tSums[1], sums.i += iSums[1],
+          sums.ii += iSums[0];
     }
   });
   EccSums<K> sums;
   for (const EccSums<K>& part : parts) {
-    sums.n += part.n, sums.t += part.t, sums.tt += part.tt, sums.i += part.i, sums.ii += part.ii, sums.ti += part.ti;
+    sums.n += part.n, sums.t += part.t, sums.tt += part.tt, sums.i += part.i, sums.ii += part.ii,
+        sums.ti += part.ti;
     sums.g += part.g, sums.gt += part.gt, sums.gi += part.gi, sums.hessian += part.hessian;
   }
   return sums;
@@ -235,13 +246,15 @@ struct ScaledCoordinates {
   double cx, cy, s;
   Homography toScaled;
   ScaledCoordinates(int cols, int rows)
-      : cx((cols - 1) / 2.0), cy((rows - 1) / 2.0), s(std::max(cols, rows) / 2.0),
+      : cx((cols - 1) / 2.0),
+        cy((rows - 1) / 2.0),
+        s(std::max(cols, rows) / 2.0),
         toScaled{{1 / s, 0, -cx / s, 0, 1 / s, -cy / s, 0, 0, 1}} {}
 };
 
 // Frame b's level packed for eccPass (EccSample), into the reused buffer.
-void packEccImage(const cv::Mat& image, const cv::Mat& gradX, const cv::Mat& gradY, const cv::Mat& mask,
-                  EccBuffers& buffers) {
+void packEccImage(const cv::Mat& image, const cv::Mat& gradX, const cv::Mat& gradY,
+                  const cv::Mat& mask, EccBuffers& buffers) {
   const int cols = image.cols, rows = image.rows;
   buffers.image.resize(static_cast<std::size_t>(cols) * rows);
   for (int y = 0; y < rows; ++y) {
@@ -256,8 +269,8 @@ void packEccImage(const cv::Mat& image, const cv::Mat& gradX, const cv::Mat& gra
 }
 
 // What both fits start with: frame b's level packed, and its scaled coordinates.
-ScaledCoordinates prepareEcc(const cv::Mat& image, const cv::Mat& gradX, const cv::Mat& gradY, const cv::Mat& mask,
-                             EccBuffers& buffers) {
+ScaledCoordinates prepareEcc(const cv::Mat& image, const cv::Mat& gradX, const cv::Mat& gradY,
+                             const cv::Mat& mask, EccBuffers& buffers) {
   packEccImage(image, gradX, gradY, mask, buffers);
   return ScaledCoordinates(image.cols, image.rows);
 }
@@ -326,8 +339,9 @@ void damp(cv::Vec<double, K>& step, const cv::Vec<double, K>& before) {
 // correlation of the last transform evaluated; throws cv::Exception, as findTransformECC does,
 // when there is no overlap or the update would minimise the correlation instead.
 template <MotionModel M>
-double eccFit(const cv::Mat& templ, const cv::Mat& image, const cv::Mat& gradX, const cv::Mat& gradY,
-              const cv::Mat& mask, Homography& local, const cv::TermCriteria& criteria, EccBuffers& buffers) {
+double eccFit(const cv::Mat& templ, const cv::Mat& image, const cv::Mat& gradX,
+              const cv::Mat& gradY, const cv::Mat& mask, Homography& local,
+              const cv::TermCriteria& criteria, EccBuffers& buffers) {
   constexpr int K = kParameters<M>;
   const int cols = image.cols, rows = image.rows;
   const ScaledCoordinates sc = prepareEcc(image, gradX, gradY, mask, buffers);
@@ -338,8 +352,10 @@ double eccFit(const cv::Mat& templ, const cv::Mat& image, const cv::Mat& gradX, 
   if constexpr (M != MotionModel::Homography) h[6] = h[7] = 0;  // an affine start stays affine
   double rho = -1, last = -2;
   cv::Vec<double, K> previous;
-  for (int iteration = 0; iteration < criteria.maxCount && std::abs(rho - last) >= criteria.epsilon; ++iteration) {
-    const EccSums<K> sums = eccPass<M>(templ, buffers.image, cols, rows, h, cx, cy, s, buffers.threads);
+  for (int iteration = 0; iteration < criteria.maxCount && std::abs(rho - last) >= criteria.epsilon;
+       ++iteration) {
+    const EccSums<K> sums =
+        eccPass<M>(templ, buffers.image, cols, rows, h, cx, cy, s, buffers.threads);
     last = rho;
     cv::Vec<double, K> delta = eccStep(sums, rho);
     if (iteration > 0) damp(delta, previous);
@@ -349,7 +365,8 @@ double eccFit(const cv::Mat& templ, const cv::Mat& image, const cv::Mat& gradX, 
     if constexpr (M == MotionModel::Translation) {
       h[2] += delta[0], h[5] += delta[1];
     } else if constexpr (M == MotionModel::Similarity) {
-      h[0] += delta[0], h[4] += delta[0], h[1] -= delta[1], h[3] += delta[1], h[2] += delta[2], h[5] += delta[3];
+      h[0] += delta[0], h[4] += delta[0], h[1] -= delta[1], h[3] += delta[1], h[2] += delta[2],
+          h[5] += delta[3];
     } else {
       for (int k = 0; k < 8; ++k) h[k] += delta[k];
     }
@@ -372,7 +389,8 @@ struct CameraTurn {
 
   std::array<double, 9> homography() const {
     const double f = std::exp(logFocal), zf = std::exp(logZoom) * f;
-    const cv::Matx33d h = cv::Matx33d(zf, 0, 0, 0, zf, 0, 0, 0, 1) * rotation * cv::Matx33d(1 / f, 0, 0, 0, 1 / f, 0, 0, 0, 1);
+    const cv::Matx33d h = cv::Matx33d(zf, 0, 0, 0, zf, 0, 0, 0, 1) * rotation *
+                          cv::Matx33d(1 / f, 0, 0, 0, 1 / f, 0, 0, 0, 1);
     std::array<double, 9> out;
     for (int k = 0; k < 9; ++k) out[k] = h.val[k] / h.val[8];
     return out;
@@ -399,8 +417,11 @@ struct CameraTurn {
     CameraTurn t;
     t.logFocal = logFocal;
     const double f = std::exp(logFocal);
-    cv::Matx33d m = cv::Matx33d(1 / f, 0, 0, 0, 1 / f, 0, 0, 0, 1) * cv::Matx33d(h) * cv::Matx33d(f, 0, 0, 0, f, 0, 0, 0, 1);
-    auto rowNorm = [&](int r) { return std::sqrt(m(r, 0) * m(r, 0) + m(r, 1) * m(r, 1) + m(r, 2) * m(r, 2)); };
+    cv::Matx33d m = cv::Matx33d(1 / f, 0, 0, 0, 1 / f, 0, 0, 0, 1) * cv::Matx33d(h) *
+                    cv::Matx33d(f, 0, 0, 0, f, 0, 0, 0, 1);
+    auto rowNorm = [&](int r) {
+      return std::sqrt(m(r, 0) * m(r, 0) + m(r, 1) * m(r, 1) + m(r, 2) * m(r, 2));
+    };
     const double lambda = rowNorm(2), z = 0.5 * (rowNorm(0) + rowNorm(1)) / lambda;
     t.logZoom = std::log(z);
     for (int c = 0; c < 3; ++c) {
@@ -429,7 +450,8 @@ struct CameraTurn {
       from(h, logF, &r);
       return r + 1e-9 * (logF - preferred) * (logF - preferred);
     };
-    const double lo = std::log(1 / std::tan(75.0 * CV_PI / 180.0)), hi = std::log(1 / std::tan(5.0 * CV_PI / 180.0));
+    const double lo = std::log(1 / std::tan(75.0 * CV_PI / 180.0)),
+                 hi = std::log(1 / std::tan(5.0 * CV_PI / 180.0));
     constexpr int kGrid = 48;
     double best = preferred, bestCost = cost(preferred);
     for (int i = 0; i <= kGrid; ++i) {
@@ -461,8 +483,9 @@ constexpr double kStartFieldOfViewDegrees = 65.0;
 // differences): the sums are linear in each pixel's Jacobian row, so J_turn = J_h M gives
 // Hessian M^T H M and projections M^T g. A small ridge on ln f keeps the step defined when the
 // perspective is too weak to show the focal length (a pure roll).
-double eccFitRotation(const cv::Mat& templ, const cv::Mat& image, const cv::Mat& gradX, const cv::Mat& gradY,
-                      const cv::Mat& mask, Homography& local, const cv::TermCriteria& criteria, EccBuffers& buffers) {
+double eccFitRotation(const cv::Mat& templ, const cv::Mat& image, const cv::Mat& gradX,
+                      const cv::Mat& gradY, const cv::Mat& mask, Homography& local,
+                      const cv::TermCriteria& criteria, EccBuffers& buffers) {
   constexpr int K = kRotationParameters;
   const int cols = image.cols, rows = image.rows;
   const ScaledCoordinates sc = prepareEcc(image, gradX, gradY, mask, buffers);
@@ -476,16 +499,18 @@ double eccFitRotation(const cv::Mat& templ, const cv::Mat& image, const cv::Mat&
   // coarser level's, or from its half-pixels fit, keeps the focal length it found.
   // An affine start (a translation's or a similarity's) shows no focal length (it fits a
   // telephoto best): it starts from the usual lens.
-  CameraTurn turn = std::abs(h0[6]) + std::abs(h0[7]) < 1e-6 ? CameraTurn::from(h0, std::log(startFocal))
-                                                              : CameraTurn::fitted(h0, std::log(startFocal));
+  CameraTurn turn = std::abs(h0[6]) + std::abs(h0[7]) < 1e-6
+                        ? CameraTurn::from(h0, std::log(startFocal))
+                        : CameraTurn::fitted(h0, std::log(startFocal));
   double rho = -1, last = -2;
   cv::Vec<double, K> previous;
   double h[9];
-  for (int iteration = 0; iteration < criteria.maxCount && std::abs(rho - last) >= criteria.epsilon; ++iteration) {
+  for (int iteration = 0; iteration < criteria.maxCount && std::abs(rho - last) >= criteria.epsilon;
+       ++iteration) {
     const std::array<double, 9> hc = turn.homography();
     for (int k = 0; k < 9; ++k) h[k] = hc[k];
-    const EccSums<8> sums =
-        eccPass<MotionModel::Homography>(templ, buffers.image, cols, rows, h, cx, cy, s, buffers.threads);
+    const EccSums<8> sums = eccPass<MotionModel::Homography>(templ, buffers.image, cols, rows, h,
+                                                             cx, cy, s, buffers.threads);
     if (sums.n < K + 1) CV_Error(cv::Error::StsNoConv, "no overlap");
     // M: d(h_k) / d(p_i), k < 8.
     cv::Matx<double, 8, K> jac;
@@ -502,8 +527,8 @@ double eccFitRotation(const cv::Mat& templ, const cv::Mat& image, const cv::Mat&
     for (int k = 0; k < 8; ++k)
       for (int l = 0; l < k; ++l) hh(k, l) = hh(l, k);
     EccSums<K> turnSums;
-    turnSums.n = sums.n, turnSums.t = sums.t, turnSums.tt = sums.tt, turnSums.i = sums.i, turnSums.ii = sums.ii,
-    turnSums.ti = sums.ti;
+    turnSums.n = sums.n, turnSums.t = sums.t, turnSums.tt = sums.tt, turnSums.i = sums.i,
+    turnSums.ii = sums.ii, turnSums.ti = sums.ti;
     turnSums.hessian = jac.t() * hh * jac;
     turnSums.g = jac.t() * sums.g, turnSums.gt = jac.t() * sums.gt, turnSums.gi = jac.t() * sums.gi;
     double trace = 0;
@@ -531,8 +556,9 @@ double eccFitRotation(const cv::Mat& templ, const cv::Mat& image, const cv::Mat&
 // top .. bottom; returns false when ECC does not converge. rho: the last level's correlation.
 // `refining`: h is already this model's fit at the level above (else a simpler model's, or the
 // MTB shift). train: the half of b's pixels to fit on (all when null).
-bool fitEcc(const GradientPyramid& a, const GradientPyramid& b, MotionModel model, int top, int bottom,
-            Homography& h, double& rho, EccBuffers& buffers, bool refining, const std::vector<cv::Mat>* train) {
+bool fitEcc(const GradientPyramid& a, const GradientPyramid& b, MotionModel model, int top,
+            int bottom, Homography& h, double& rho, EccBuffers& buffers, bool refining,
+            const std::vector<cv::Mat>* train) {
   for (int l = top; l >= bottom; --l) {
     Homography local = atLevel(h, l);
     // The coarsest level converges from afar (60 iterations); a fit's first level, started from
@@ -540,31 +566,37 @@ bool fitEcc(const GradientPyramid& a, const GradientPyramid& b, MotionModel mode
     // mean error); the finer levels, and the refinement of a model fitted on the level above,
     // only polish (15: 30 at full resolution, from the chosen model's half-pixels fit one level
     // up, changed align_bench's mean error by under 0.002 px and cost a third of the time).
-    const int iterations =
-        l + 1 == static_cast<int>(a.magnitude.size()) ? 60 : l == top && !refining ? 30 : 15;
-    const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, iterations, 1e-6);
+    const int iterations = l + 1 == static_cast<int>(a.magnitude.size()) ? 60
+                           : l == top && !refining                       ? 30
+                                                                         : 15;
+    const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, iterations,
+                                    1e-6);
     try {
       // ECC masks the warped frame only: frame a's clipping is carried into b's pixels through
       // the current estimate (a's pixel x is b's local(x)) and joined to b's own.
       cv::Mat fromA, mask;
       cv::Matx33d toB(local.m.data());
-      cv::warpPerspective(a.unclipped[l], fromA, toB, b.unclipped[l].size(), cv::INTER_NEAREST, cv::BORDER_CONSTANT,
-                          cv::Scalar(255));
+      cv::warpPerspective(a.unclipped[l], fromA, toB, b.unclipped[l].size(), cv::INTER_NEAREST,
+                          cv::BORDER_CONSTANT, cv::Scalar(255));
       cv::bitwise_and(fromA, b.unclipped[l], mask);
       if (train) cv::bitwise_and(mask, (*train)[l], mask);
-      const cv::Mat &templ = a.magnitude[l], &image = b.magnitude[l], &gx = b.gradX[l], &gy = b.gradY[l];
+      const cv::Mat &templ = a.magnitude[l], &image = b.magnitude[l], &gx = b.gradX[l],
+                    &gy = b.gradY[l];
       switch (model) {
         case MotionModel::Translation:
-          rho = eccFit<MotionModel::Translation>(templ, image, gx, gy, mask, local, criteria, buffers);
+          rho = eccFit<MotionModel::Translation>(templ, image, gx, gy, mask, local, criteria,
+                                                 buffers);
           break;
         case MotionModel::Similarity:
-          rho = eccFit<MotionModel::Similarity>(templ, image, gx, gy, mask, local, criteria, buffers);
+          rho =
+              eccFit<MotionModel::Similarity>(templ, image, gx, gy, mask, local, criteria, buffers);
           break;
         case MotionModel::Rotation:
           rho = eccFitRotation(templ, image, gx, gy, mask, local, criteria, buffers);
           break;
         case MotionModel::Homography:
-          rho = eccFit<MotionModel::Homography>(templ, image, gx, gy, mask, local, criteria, buffers);
+          rho =
+              eccFit<MotionModel::Homography>(templ, image, gx, gy, mask, local, criteria, buffers);
           break;
       }
     } catch (const cv::Exception&) {

@@ -26,7 +26,7 @@ Homography atFull(const Homography& h, int level);
 // of its own, which pulled fits by pixels).
 struct GradientPyramid {
   std::vector<cv::Mat> magnitude;
-  std::vector<cv::Mat> unclipped;  // 255 where usable
+  std::vector<cv::Mat> unclipped;     // 255 where usable
   std::vector<cv::Mat> gradX, gradY;  // of the magnitude (central differences), for ECC
 };
 GradientPyramid gradientPyramid(const CodeImage& image, double sigma, int levels);
@@ -38,15 +38,15 @@ struct EccSample {
 };
 struct EccBuffers {
   std::vector<EccSample> image;  // reused from fit to fit: fresh pages are slow to touch here
-  int threads = 0;  // the fits' thread count (probe/core/parallel.h), the call's
+  int threads = 0;               // the fits' thread count (probe/core/parallel.h), the call's
 };
 
 // One ECC fit of `model`, from `h` (full-resolution coordinates), coarse to fine over levels
 // top .. bottom; returns false when ECC does not converge. rho: the last level's correlation.
 // `refining`: h is already this model's fit at the level above (else a simpler model's, or the
 // MTB shift). train: the half of b's pixels to fit on (all when null).
-bool fitEcc(const GradientPyramid& a, const GradientPyramid& b, MotionModel model, int top, int bottom,
-            Homography& h, double& rho, EccBuffers& buffers, bool refining = false,
+bool fitEcc(const GradientPyramid& a, const GradientPyramid& b, MotionModel model, int top,
+            int bottom, Homography& h, double& rho, EccBuffers& buffers, bool refining = false,
             const std::vector<cv::Mat>* train = nullptr);
 
 }  // namespace probe::detail

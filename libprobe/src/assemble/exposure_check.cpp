@@ -43,7 +43,8 @@ double ExposureCheck::minRisingFraction() const {
   return m;
 }
 
-ExposureCheck measureExposureOrder(const Bracket& bracket, const SensorLevels& levels, int threads) {
+ExposureCheck measureExposureOrder(const Bracket& bracket, const SensorLevels& levels,
+                                   int threads) {
   ExposureCheck check;
   const std::vector<std::size_t> order = bracket.byExposure();
   const int channels = bracket.channels();
@@ -60,25 +61,28 @@ ExposureCheck measureExposureOrder(const Bracket& bracket, const SensorLevels& l
     pair.longer = order[k + 1];
     std::size_t rising = 0, falling = 0;
     visitCodes(bracket.images[pair.shorter], [&](const auto* a) {
-    visitCodes(bracket.images[pair.longer], [&](const auto* b) {
-    for (int i = 0; i < rows.count; ++i)
-      for (std::size_t p = static_cast<std::size_t>(rows.row(i)) * width;
-           p < static_cast<std::size_t>(rows.row(i) + 1) * width; ++p) {
-        const auto* za = a + p * channels;
-        const auto* zb = b + p * channels;
-        if (!detail::wellExposed(za, levels, channels) || !detail::wellExposed(zb, levels, channels))
-          continue;
-        for (int c = 0; c < channels; ++c) {
-          // Only where the pair's mean code is away from the levels: in a response's toe and
-          // shoulder (film's above all) codes hardly move with exposure, and the votes there are
-          // noise. The mean is symmetric in the two frames, so the selection favours neither.
-          if (detail::hat(0.5 * (za[c] + zb[c]), levels.black[c], levels.saturation[c]) < kCentral)
-            continue;
-          rising += zb[c] > za[c];
-          falling += zb[c] < za[c];
-        }
-      }
-    });
+      visitCodes(bracket.images[pair.longer], [&](const auto* b) {
+        for (int i = 0; i < rows.count; ++i)
+          for (std::size_t p = static_cast<std::size_t>(rows.row(i)) * width;
+               p < static_cast<std::size_t>(rows.row(i) + 1) * width; ++p) {
+            const auto* za = a + p * channels;
+            const auto* zb = b + p * channels;
+            if (!detail::wellExposed(za, levels, channels) ||
+                !detail::wellExposed(zb, levels, channels))
+              continue;
+            for (int c = 0; c < channels; ++c) {
+              // Only where the pair's mean code is away from the levels: in a response's toe and
+              // shoulder (film's above all) codes hardly move with exposure, and the votes there
+              // are noise. The mean is symmetric in the two frames, so the selection favours
+              // neither.
+              if (detail::hat(0.5 * (za[c] + zb[c]), levels.black[c], levels.saturation[c]) <
+                  kCentral)
+                continue;
+              rising += zb[c] > za[c];
+              falling += zb[c] < za[c];
+            }
+          }
+      });
     });
     pair.samples = rising + falling;
     pair.judged = pair.samples >= kMinSamples;
@@ -91,7 +95,8 @@ ExposureCheck checkExposureOrder(const Bracket& bracket, const SensorLevels& lev
   ExposureCheck check = measureExposureOrder(bracket, levels, threads);
   for (const ExposurePair& p : check.pairs) {
     if (!p.judged || p.risingFraction >= kConsistent) continue;
-    const std::string relation = p.risingFraction <= kInverted ? " is brighter than " : " is as bright as ";
+    const std::string relation =
+        p.risingFraction <= kInverted ? " is brighter than " : " is as bright as ";
     throw Error("exposure times contradict the images: " + nameOf(bracket, p.shorter) + relation +
                     nameOf(bracket, p.longer),
                 ErrorTopic::ExposureOrder);
@@ -154,8 +159,9 @@ std::vector<double> refineExposuresWithCurve(const Bracket& bracket, const Respo
         const double x = std::exp(g[z] - g[levels.saturation[c]]);
         const int lo = std::max(z - 1, 0), hi = std::min(z + 1, static_cast<int>(g.size()) - 1);
         const double width = x * (g[hi] - g[lo]) / std::max(1, hi - lo);
-        samples.push_back({groups, static_cast<std::uint16_t>(j), static_cast<std::uint8_t>(c), static_cast<float>(w),
-                           static_cast<float>(x), static_cast<float>(width * width / 12)});
+        samples.push_back({groups, static_cast<std::uint16_t>(j), static_cast<std::uint8_t>(c),
+                           static_cast<float>(w), static_cast<float>(x),
+                           static_cast<float>(width * width / 12)});
       }
       if (samples.size() - first < 2) {
         samples.resize(first);  // one frame alone says nothing about ratios
@@ -188,7 +194,9 @@ std::vector<double> refineExposuresWithCurve(const Bracket& bracket, const Respo
         hat = detail::hat(z, levels.black[c], levels.saturation[c]);
       }
       const double variance = kReadNoise * kReadNoise + kShotNoise * x + s.quantisation;
-      weight[k] = x < kMinSignal || x > kMaxSignal || !(hat > 0) ? 0.0f : static_cast<float>(hat / variance);
+      weight[k] = x < kMinSignal || x > kMaxSignal || !(hat > 0)
+                      ? 0.0f
+                      : static_cast<float>(hat / variance);
     }
   };
   weigh(false);

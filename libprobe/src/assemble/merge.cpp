@@ -13,8 +13,7 @@
 
 namespace probe {
 
-double mergeWeight(const ResponseCurve& /*curve*/, const SensorLevels& levels, int channel,
-                   int z) {
+double mergeWeight(const ResponseCurve& /*curve*/, const SensorLevels& levels, int channel, int z) {
   // Debevec's hat between the levels found in the data. A precision weight (1 / g'(z)^2, which
   // is optimal for noise constant in code values) predicted held-out Memorial frames worse on
   // the darkest frames, where film grain is not constant in codes; the hat is robust to both.
@@ -35,16 +34,17 @@ struct Merger::State {
   // Per row: the pixels counted in each of the report's classes.
   std::vector<std::uint64_t> saturatedRows, darkRows, neutralRows, sharedRows, uncoveredRows;
 
-  State(const Bracket& b, const ResponseCurve& curve, const SensorLevels& l, const MergeOptions& options, int n)
+  State(const Bracket& b, const ResponseCurve& curve, const SensorLevels& l,
+        const MergeOptions& options, int n)
       : bracket(b), levels(l), motion(options.motion), threads(n) {
     validateBracket(bracket);
     channels = bracket.channels();
     if (curve.channels() != channels)
-      throw Error("the response has " + std::to_string(curve.channels()) + " channels, the images " +
-                  std::to_string(channels));
+      throw Error("the response has " + std::to_string(curve.channels()) +
+                  " channels, the images " + std::to_string(channels));
     if (curve.bits != bracket.bits())
-      throw Error("the response is for " + std::to_string(curve.bits) + "-bit codes, the images are " +
-                  std::to_string(bracket.bits()) + "-bit");
+      throw Error("the response is for " + std::to_string(curve.bits) +
+                  "-bit codes, the images are " + std::to_string(bracket.bits()) + "-bit");
     codes = bracket.maxCode() + 1;
     exposures = static_cast<int>(bracket.size());
     width = bracket.width();
@@ -57,7 +57,8 @@ struct Merger::State {
         w[c * codes + z] = static_cast<float>(mergeWeight(curve, levels, c, z));
       }
     logT.resize(exposures);
-    for (int j = 0; j < exposures; ++j) logT[j] = static_cast<float>(std::log(bracket.exposures[j]));
+    for (int j = 0; j < exposures; ++j)
+      logT[j] = static_cast<float>(std::log(bracket.exposures[j]));
     order = bracket.byExposure();
     if (motion) {
       if (motion->size() != bracket.size())
@@ -69,7 +70,8 @@ struct Merger::State {
     }
     // The top band (detail::edgeBandCodes): where a code is, in truth, clipped as well.
     topBand.resize(channels);
-    for (int c = 0; c < channels; ++c) topBand[c] = levels.saturation[c] - detail::edgeBandCodes(levels, c);
+    for (int c = 0; c < channels; ++c)
+      topBand[c] = levels.saturation[c] - detail::edgeBandCodes(levels, c);
     for (const CodeImage& image : bracket.images) {
       allPacked &= image.packed();
       allWide &= !image.packed();
@@ -109,7 +111,9 @@ void Merger::State::mergeRow(int y, const std::vector<const Code*>& rowCodes, fl
   const int nc = kFixed > 0 ? kFixed : channels;
   // The largest ln E a float holds with room to spare.
   const float maxLog = std::log(std::numeric_limits<float>::max()) - 1.0f;
-  auto codesAt = [&](std::size_t j, int x) { return rowCodes[j] + static_cast<std::size_t>(x) * nc; };
+  auto codesAt = [&](std::size_t j, int x) {
+    return rowCodes[j] + static_cast<std::size_t>(x) * nc;
+  };
   std::vector<const std::uint8_t*> coverRow(exposures), motionAt(exposures);
   bool weighted = false;
   for (int j = 0; j < exposures; ++j) {
@@ -122,8 +126,10 @@ void Merger::State::mergeRow(int y, const std::vector<const Code*>& rowCodes, fl
     return motionAt[j] ? 1.0f - static_cast<float>(motionAt[j][x]) / 255.0f : 1.0f;
   };
   // Per-pixel accumulators: registers for three channels, a vector for any count.
-  using Floats = std::conditional_t<(kFixed > 0), std::array<float, (kFixed > 0 ? kFixed : 1)>, std::vector<float>>;
-  using Ints = std::conditional_t<(kFixed > 0), std::array<int, (kFixed > 0 ? kFixed : 1)>, std::vector<int>>;
+  using Floats = std::conditional_t<(kFixed > 0), std::array<float, (kFixed > 0 ? kFixed : 1)>,
+                                    std::vector<float>>;
+  using Ints = std::conditional_t<(kFixed > 0), std::array<int, (kFixed > 0 ? kFixed : 1)>,
+                                  std::vector<int>>;
   Floats num{}, den{};
   Ints lowest{};  // the lowest code each channel was measured at
   if constexpr (kFixed == 0) {
@@ -323,9 +329,8 @@ MergeReport Merger::report() const {
   return report;
 }
 
-Image mergeExposures(const Bracket& bracket, const ResponseCurve& curve,
-                     const SensorLevels& levels, const MergeOptions& options,
-                     MergeReport* report, int threads) {
+Image mergeExposures(const Bracket& bracket, const ResponseCurve& curve, const SensorLevels& levels,
+                     const MergeOptions& options, MergeReport* report, int threads) {
   Merger merger(bracket, curve, levels, options, threads);
   Image out(merger.width(), merger.height(), merger.channels());
   merger.merge(0, merger.height(), out.pixels.data());

@@ -2,11 +2,10 @@
 // keep anything (deghosting's motion test and its noise model's exclusions; deghost.cpp).
 #pragma once
 
-#include <opencv2/core.hpp>
-
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <opencv2/core.hpp>
 #include <vector>
 
 #include "../core/parallel.h"
@@ -30,7 +29,8 @@ inline bool onOpeningLattice(int v, int size) { return v % 3 == 0 || v == size -
 // 5 x 5 patch round each lattice cell where any layer holds, and the opening is computed there.
 // `test` is called from several threads at once.
 template <typename Test>
-std::vector<std::vector<cv::Point>> openedCells(int width, int height, int layers, Test&& test, int threads) {
+std::vector<std::vector<cv::Point>> openedCells(int width, int height, int layers, Test&& test,
+                                                int threads) {
   std::vector<std::vector<cv::Point>> kept(static_cast<std::size_t>(layers));
   if (width <= 0 || height <= 0 || layers <= 0) return kept;
   const std::size_t L = static_cast<std::size_t>(layers);
@@ -43,7 +43,8 @@ std::vector<std::vector<cv::Point>> openedCells(int width, int height, int layer
       if (!onOpeningLattice(x, width)) continue;
       std::fill(flags.begin(), flags.end(), 0);
       test(x, y, flags.data());
-      if (std::find(flags.begin(), flags.end(), 1) != flags.end()) seedRows[static_cast<std::size_t>(y)].emplace_back(x, y);
+      if (std::find(flags.begin(), flags.end(), 1) != flags.end())
+        seedRows[static_cast<std::size_t>(y)].emplace_back(x, y);
     }
   });
   std::vector<cv::Point> seeds;
@@ -58,8 +59,12 @@ std::vector<std::vector<cv::Point>> openedCells(int width, int height, int layer
     std::vector<std::uint8_t> patch(25 * L, 0);
     for (int dy = -2; dy <= 2; ++dy)
       for (int dx = -2; dx <= 2; ++dx)
-        if (inGrid(c.x + dx, c.y + dy)) test(c.x + dx, c.y + dy, patch.data() + static_cast<std::size_t>((dy + 2) * 5 + dx + 2) * L);
-    auto at = [&](int dx, int dy, std::size_t k) { return patch[static_cast<std::size_t>((dy + 2) * 5 + dx + 2) * L + k] != 0; };
+        if (inGrid(c.x + dx, c.y + dy))
+          test(c.x + dx, c.y + dy,
+               patch.data() + static_cast<std::size_t>((dy + 2) * 5 + dx + 2) * L);
+    auto at = [&](int dx, int dy, std::size_t k) {
+      return patch[static_cast<std::size_t>((dy + 2) * 5 + dx + 2) * L + k] != 0;
+    };
     std::vector<std::vector<cv::Point>>& out = found[static_cast<std::size_t>(i)];
     out.resize(L);
     for (std::size_t k = 0; k < L; ++k) {
@@ -69,7 +74,8 @@ std::vector<std::vector<cv::Point>> openedCells(int width, int height, int layer
           if (!inGrid(c.x + qx, c.y + qy)) continue;
           bool eroded = true;  // every cell of q's window within the grid holds
           for (int sy = qy - 1; sy <= qy + 1 && eroded; ++sy)
-            for (int sx = qx - 1; sx <= qx + 1 && eroded; ++sx) eroded = !inGrid(c.x + sx, c.y + sy) || at(sx, sy, k);
+            for (int sx = qx - 1; sx <= qx + 1 && eroded; ++sx)
+              eroded = !inGrid(c.x + sx, c.y + sy) || at(sx, sy, k);
           if (!eroded) continue;
           for (int py = qy - 1; py <= qy + 1; ++py)
             for (int px = qx - 1; px <= qx + 1; ++px)
@@ -78,7 +84,8 @@ std::vector<std::vector<cv::Point>> openedCells(int width, int height, int layer
     }
   });
   for (const auto& perSeed : found)
-    for (std::size_t k = 0; k < L; ++k) kept[k].insert(kept[k].end(), perSeed[k].begin(), perSeed[k].end());
+    for (std::size_t k = 0; k < L; ++k)
+      kept[k].insert(kept[k].end(), perSeed[k].begin(), perSeed[k].end());
   return kept;
 }
 

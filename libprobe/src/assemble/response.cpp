@@ -26,7 +26,8 @@ double ResponseCurve::code(int channel, double value) const {
 
 namespace detail {
 
-std::vector<std::uint8_t> constantPixels(const Bracket& bracket, const SampledRows& rows, int threads) {
+std::vector<std::uint8_t> constantPixels(const Bracket& bracket, const SampledRows& rows,
+                                         int threads) {
   const int width = bracket.width(), channels = bracket.channels();
   const std::size_t rowSamples = static_cast<std::size_t>(width) * channels;
   std::vector<std::uint8_t> constant(static_cast<std::size_t>(rows.count) * width, 1);
@@ -79,12 +80,15 @@ namespace {
 // lowered by the ringing, measured as one more than the 99th percentile of how far under the clip
 // the pixels inside clipped areas lie (a pixel under the clip with 6 or more of its 8 neighbours
 // at it), 2 to 8 codes (scaled to 16-bit codes), kDefaultJpegRinging when fewer than
-// kMinRingingSamples such pixels show it. Lossless frames keep their levels: near a film scan's or a raw's clip the codes
-// are measurements (Memorial's 9 to 23 codes "under" the clip in clipped areas are grain).
+// kMinRingingSamples such pixels show it. Lossless frames keep their levels: near a film scan's or
+// a raw's clip the codes are measurements (Memorial's 9 to 23 codes "under" the clip in clipped
+// areas are grain).
 void applyJpegRinging(const Bracket& bracket, const detail::SampledRows& rows,
                       const std::vector<std::vector<std::uint64_t>>& high, SensorLevels& levels) {
   const int channels = bracket.channels(), width = bracket.width(), height = bracket.height();
-  if (std::none_of(bracket.images.begin(), bracket.images.end(), [](const CodeImage& im) { return im.lossy; })) return;
+  if (std::none_of(bracket.images.begin(), bracket.images.end(),
+                   [](const CodeImage& im) { return im.lossy; }))
+    return;
   const int top = bracket.maxCode();
   const double scale = top / 255.0;
   std::vector<char> clips(static_cast<std::size_t>(channels), 0);
@@ -101,7 +105,9 @@ void applyJpegRinging(const Bracket& bracket, const detail::SampledRows& rows,
     const CodeImage& im = bracket.images[j];
     if (!im.lossy) continue;
     visitCodes(im, [&](const auto* data) {
-      auto at = [&](int x, int y, int c) { return static_cast<int>(data[(static_cast<std::size_t>(y) * width + x) * channels + c]); };
+      auto at = [&](int x, int y, int c) {
+        return static_cast<int>(data[(static_cast<std::size_t>(y) * width + x) * channels + c]);
+      };
       for (int i = 0; i < rows.count; ++i) {
         const int y = rows.row(i);
         if (y < 1 || y + 1 >= height) continue;
@@ -136,7 +142,8 @@ void applyJpegRinging(const Bracket& bracket, const detail::SampledRows& rows,
   levels.ringing = static_cast<int>(std::lround(ringing * scale));
   levels.ringingSamples = static_cast<int>(std::min<std::uint64_t>(count, 1u << 30));
   for (int c = 0; c < channels; ++c)
-    if (clips[c]) levels.saturation[c] = std::max(levels.black[c] + 4, levels.saturation[c] - levels.ringing);
+    if (clips[c])
+      levels.saturation[c] = std::max(levels.black[c] + 4, levels.saturation[c] - levels.ringing);
 }
 
 }  // namespace
@@ -150,8 +157,9 @@ SensorLevels estimateLevels(const Bracket& bracket, int threads) {
   // thousand samples per frame at that size, and a full pass over a bracket of phone frames
   // costs more than the response solve.
   const int width = bracket.width();
-  const detail::SampledRows rows(bracket.height(),
-                                 static_cast<int>((static_cast<std::size_t>(width) * bracket.height()) >> 20));
+  const detail::SampledRows rows(
+      bracket.height(),
+      static_cast<int>((static_cast<std::size_t>(width) * bracket.height()) >> 20));
   // Pixels with the very same codes in every exposure are not measurements (borders, dead
   // pixels, the Memorial scans' pure-blue shifted areas): they do not vote.
   const std::vector<std::uint8_t> constant = detail::constantPixels(bracket, rows, threads);
@@ -175,7 +183,8 @@ SensorLevels estimateLevels(const Bracket& bracket, int threads) {
     highJ.assign(kCopies * copy, 0);
     const std::uint8_t* cover =
         static_cast<std::size_t>(j) < bracket.coverage.size() && !bracket.coverage[j].empty()
-            ? bracket.coverage[j].data() : nullptr;
+            ? bracket.coverage[j].data()
+            : nullptr;
     std::uint64_t count = 0;
     visitCodes(bracket.images[j], [&](const auto* data) {
       for (int i = 0; i < rows.count; ++i) {
@@ -249,7 +258,8 @@ SensorLevels estimateLevels(const Bracket& bracket, int threads) {
     const int band = std::max(1, codes / 25);
     auto mass = [&](const std::vector<std::uint64_t>& h, int from, int to) {
       double m = 0;
-      for (int z = std::max(0, from); z <= std::min(codes - 1, to); ++z) m += static_cast<double>(h[z]);
+      for (int z = std::max(0, from); z <= std::min(codes - 1, to); ++z)
+        m += static_cast<double>(h[z]);
       return m;
     };
     const double pile = 0.01 * static_cast<double>(total);
@@ -329,7 +339,8 @@ ResponseCurve loadResponseCsv(const std::filesystem::path& path) {
   while (std::getline(in, line)) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty()) continue;
-    if (row >= 65536) throw Error(path, "more than 65536 codes; a response has 256 (8-bit) or 65536 (16-bit)");
+    if (row >= 65536)
+      throw Error(path, "more than 65536 codes; a response has 256 (8-bit) or 65536 (16-bit)");
     const std::string where = "line " + std::to_string(row + 2) + ": ";
     std::istringstream fields(line);
     std::string field;
@@ -341,8 +352,7 @@ ResponseCurve loadResponseCsv(const std::filesystem::path& path) {
       throw Error(path, where + "code '" + field + "' is not an integer");
     if (z != row) throw Error(path, where + "codes must run 0, 1, 2, ...");
     for (int c = 0; c < channels; ++c) {
-      if (!std::getline(fields, field, ','))
-        throw Error(path, where + "missing value");
+      if (!std::getline(fields, field, ',')) throw Error(path, where + "missing value");
       const double v = std::strtod(field.c_str(), &end);
       if (field.empty() || end != field.c_str() + field.size())
         throw Error(path, where + "'" + field + "' is not a number");
@@ -352,7 +362,8 @@ ResponseCurve loadResponseCsv(const std::filesystem::path& path) {
       curve.logExposure[c].push_back(v);
     }
     if (std::getline(fields, field, ','))
-      throw Error(path, where + "more values than the header's " + std::to_string(channels) + " channels");
+      throw Error(
+          path, where + "more values than the header's " + std::to_string(channels) + " channels");
     ++row;
   }
   if (row == 256) {
@@ -360,14 +371,15 @@ ResponseCurve loadResponseCsv(const std::filesystem::path& path) {
   } else if (row == 65536) {
     curve.bits = 16;
   } else {
-    throw Error(path, "has " + std::to_string(row) + " codes; a response has 256 (8-bit) or 65536 (16-bit)");
+    throw Error(path, "has " + std::to_string(row) +
+                          " codes; a response has 256 (8-bit) or 65536 (16-bit)");
   }
   for (int c = 0; c < channels; ++c) {
     const auto& g = curve.logExposure[c];
     for (std::size_t z = 1; z < g.size(); ++z)
       if (g[z] < g[z - 1])
-        throw Error(path, "channel " + std::to_string(c) + " decreases at code " + std::to_string(z) +
-                              ": a response must be monotone");
+        throw Error(path, "channel " + std::to_string(c) + " decreases at code " +
+                              std::to_string(z) + ": a response must be monotone");
     detail::makeStrictlyIncreasing(curve.logExposure[c]);
   }
   return curve;
@@ -392,23 +404,25 @@ void plotResponseSvg(const std::filesystem::path& path, const ResponseCurve& cur
   svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << kW << "\" height=\"" << kH
       << "\" font-family=\"sans-serif\" font-size=\"12\">\n"
       << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
-      << "<text x=\"" << kW / 2 << "\" y=\"18\" text-anchor=\"middle\" font-size=\"14\">Camera response ("
-      << curve.method << ")</text>\n";
+      << "<text x=\"" << kW / 2
+      << "\" y=\"18\" text-anchor=\"middle\" font-size=\"14\">Camera response (" << curve.method
+      << ")</text>\n";
   // Axes, ticks and labels.
-  svg << "<line x1=\"" << kLeft << "\" y1=\"" << kH - kBottom << "\" x2=\"" << kW - kRight << "\" y2=\""
-      << kH - kBottom << "\" stroke=\"black\"/>\n"
-      << "<line x1=\"" << kLeft << "\" y1=\"" << kTop << "\" x2=\"" << kLeft << "\" y2=\"" << kH - kBottom
-      << "\" stroke=\"black\"/>\n";
+  svg << "<line x1=\"" << kLeft << "\" y1=\"" << kH - kBottom << "\" x2=\"" << kW - kRight
+      << "\" y2=\"" << kH - kBottom << "\" stroke=\"black\"/>\n"
+      << "<line x1=\"" << kLeft << "\" y1=\"" << kTop << "\" x2=\"" << kLeft << "\" y2=\""
+      << kH - kBottom << "\" stroke=\"black\"/>\n";
   for (int i = 0; i <= 8; ++i) {
     const double z = maxCode * i / 8;
     svg << "<line x1=\"" << px(z) << "\" y1=\"" << kH - kBottom << "\" x2=\"" << px(z) << "\" y2=\""
-        << kH - kBottom + 5 << "\" stroke=\"black\"/><text x=\"" << px(z) << "\" y=\"" << kH - kBottom + 18
-        << "\" text-anchor=\"middle\">" << static_cast<long>(std::lround(z)) << "</text>\n";
+        << kH - kBottom + 5 << "\" stroke=\"black\"/><text x=\"" << px(z) << "\" y=\""
+        << kH - kBottom + 18 << "\" text-anchor=\"middle\">" << static_cast<long>(std::lround(z))
+        << "</text>\n";
   }
   const int step = std::max(1, static_cast<int>(std::ceil((hi - lo) / 10)));
   for (double v = lo; v <= hi + 1e-9; v += step) {
-    svg << "<line x1=\"" << kLeft - 5 << "\" y1=\"" << py(v) << "\" x2=\"" << kLeft << "\" y2=\"" << py(v)
-        << "\" stroke=\"black\"/><text x=\"" << kLeft - 8 << "\" y=\"" << py(v) + 4
+    svg << "<line x1=\"" << kLeft - 5 << "\" y1=\"" << py(v) << "\" x2=\"" << kLeft << "\" y2=\""
+        << py(v) << "\" stroke=\"black\"/><text x=\"" << kLeft - 8 << "\" y=\"" << py(v) + 4
         << "\" text-anchor=\"end\">" << v << "</text>\n";
   }
   svg << "<text x=\"" << (kLeft + kW - kRight) / 2 << "\" y=\"" << kH - 12
@@ -418,7 +432,8 @@ void plotResponseSvg(const std::filesystem::path& path, const ResponseCurve& cur
   static const char* kColours[] = {"#d62728", "#2ca02c", "#1f77b4", "#7f7f7f"};
   static const char* kNames[] = {"red", "green", "blue", "alpha"};
   for (int c = 0; c < curve.channels(); ++c) {
-    svg << "<polyline fill=\"none\" stroke-width=\"1.5\" stroke=\"" << kColours[std::min(c, 3)] << "\" points=\"";
+    svg << "<polyline fill=\"none\" stroke-width=\"1.5\" stroke=\"" << kColours[std::min(c, 3)]
+        << "\" points=\"";
     const int stride = std::max(1, curve.codes() / 1024);
     for (int z = 0; z < curve.codes(); z += stride) svg << px(z) << "," << py(curve.g(c, z)) << " ";
     svg << "\"/>\n<text x=\"" << kLeft + 10 << "\" y=\"" << kTop + 16 * (c + 1) << "\" fill=\""

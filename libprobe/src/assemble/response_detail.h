@@ -8,9 +8,9 @@
 #include <cstdint>
 #include <vector>
 
+#include "../core/parallel.h"
 #include "probe/assemble/bracket.h"
 #include "probe/assemble/response.h"
-#include "../core/parallel.h"
 
 namespace probe::detail {
 
@@ -20,13 +20,15 @@ namespace probe::detail {
 // so it costs a full pass; whole rows cost their share.
 struct SampledRows {
   int rowStride = 1, count = 0;  // count rows: 0, rowStride, 2 rowStride, ...
-  SampledRows(int height, int stride) : rowStride(std::max(1, stride)), count((height + rowStride - 1) / rowStride) {}
+  SampledRows(int height, int stride)
+      : rowStride(std::max(1, stride)), count((height + rowStride - 1) / rowStride) {}
   int row(int i) const { return i * rowStride; }
 };
 
 // Per sampled row (in order) and pixel, 1 where the codes are identical in every exposure (not
 // measurements), computed in parallel over the rows.
-std::vector<std::uint8_t> constantPixels(const Bracket& bracket, const SampledRows& rows, int threads);
+std::vector<std::uint8_t> constantPixels(const Bracket& bracket, const SampledRows& rows,
+                                         int threads);
 
 // Nudges g so that it strictly increases (by at least 1e-6 per code).
 void makeStrictlyIncreasing(std::vector<double>& g);
@@ -46,7 +48,8 @@ double hat(double z, int black, int saturation);
 // level's clipping, not a normal's). The band's width in codes, from either level.
 inline int edgeBandCodes(const SensorLevels& levels, int channel) {
   constexpr double kEdgeBandWeight = 0.1;
-  return static_cast<int>(std::floor(kEdgeBandWeight * 0.5 * (levels.saturation[channel] - levels.black[channel])));
+  return static_cast<int>(
+      std::floor(kEdgeBandWeight * 0.5 * (levels.saturation[channel] - levels.black[channel])));
 }
 
 // One channel at code 0 beside another at the top code: an impossible colour, not a

@@ -86,7 +86,8 @@ std::vector<double> solveChannel(const Bracket& bracket, const std::vector<std::
         logR[z] = std::log(sum[z] / count[z]);
         observed.push_back(z);
       }
-    if (observed.size() < 2) throw Error("no pixel is well exposed in two or more images of the bracket");
+    if (observed.size() < 2)
+      throw Error("no pixel is well exposed in two or more images of the bracket");
     std::vector<double> obsValues, obsWeights;
     for (int z : observed) {
       obsValues.push_back(logR[z]);
@@ -125,7 +126,8 @@ std::vector<double> solveChannel(const Bracket& bracket, const std::vector<std::
 }  // namespace
 
 ResponseCurve recoverResponseRobertson(const Bracket& bracket, const SensorLevels& levels,
-                                       const RobertsonOptions& options, ResponseReport* report, int threads) {
+                                       const RobertsonOptions& options, ResponseReport* report,
+                                       int threads) {
   validateBracket(bracket);
   const auto start = std::chrono::steady_clock::now();
   const int codes = bracket.maxCode() + 1;
@@ -139,8 +141,8 @@ ResponseCurve recoverResponseRobertson(const Bracket& bracket, const SensorLevel
   curve.logExposure.resize(channels);
   std::vector<int> iterations(channels, 0);
   detail::parallelFor(channels, threads, [&](int c) {
-    curve.logExposure[c] = solveChannel(bracket, samples, c, levels.black[c],
-                                        levels.saturation[c], options, iterations[c]);
+    curve.logExposure[c] = solveChannel(bracket, samples, c, levels.black[c], levels.saturation[c],
+                                        options, iterations[c]);
   });
   if (report) {
     report->samples = static_cast<int>(samples.size());
@@ -149,7 +151,8 @@ ResponseCurve recoverResponseRobertson(const Bracket& bracket, const SensorLevel
     report->iterations = iterations;
     report->finalCost.assign(channels, 0.0);
     report->monotonePasses.assign(channels, 1);
-    report->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    report->seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
   return curve;
 }

@@ -15,8 +15,8 @@ constexpr int kBandRows = 128;
 }  // namespace
 
 std::vector<std::vector<std::size_t>> selectSamplesPerChannel(const Bracket& bracket,
-                                                              const SensorLevels& levels,
-                                                              int knots, int perCode, int threads) {
+                                                              const SensorLevels& levels, int knots,
+                                                              int perCode, int threads) {
   const int width = bracket.width(), height = bracket.height(), channels = bracket.channels();
   const int exposures = static_cast<int>(bracket.size());
   const int codes = bracket.maxCode() + 1;
@@ -41,13 +41,14 @@ std::vector<std::vector<std::size_t>> selectSamplesPerChannel(const Bracket& bra
   // morphology.)
   // Exposures are scanned in parallel, each thread into its own maps, combined afterwards (max
   // and sum do not depend on the order).
-  // (The per-thread maps are indexed by chunk: as many chunks as threads, at most one per exposure.)
+  // (The per-thread maps are indexed by chunk: as many chunks as threads, at most one per
+  // exposure.)
   const int chunks = std::max(1, std::min(exposures, resolveThreads(threads)));
   const std::size_t gridSize = grid.size();
   std::vector<std::vector<uint16_t>> roughnessOf(chunks, std::vector<uint16_t>(gridSize, 0));
   std::vector<std::vector<uint8_t>> usableOf(chunks, std::vector<uint8_t>(gridSize, 0));
-  const cv::Mat kernel =
-      cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * kSampleRadius + 1, 2 * kSampleRadius + 1));
+  const cv::Mat kernel = cv::getStructuringElement(
+      cv::MORPH_RECT, cv::Size(2 * kSampleRadius + 1, 2 * kSampleRadius + 1));
   // A candidate counts in a frame only where the frame covers its whole patch (alpha masks:
   // the mask eroded by the patch).
   std::vector<std::vector<std::uint8_t>> patchCoverage(bracket.coverage.size());
@@ -130,28 +131,28 @@ std::vector<std::vector<std::size_t>> selectSamplesPerChannel(const Bracket& bra
   std::vector<int> worstOf(cells, 0);  // index of the worst slot of a full cell
   for (int j = 0; j < exposures; ++j) {
     visitCodes(bracket.images[j], [&](const auto* codesJ) {
-    for (std::uint32_t p : candidates) {
-      const auto* z = codesJ + static_cast<std::size_t>(p) * channels;
-      if (!valid(z) || !patchCovered(j, p)) continue;
-      const Slot slot{roughness[p], static_cast<std::uint32_t>(p)};
-      for (int c = 0; c < channels; ++c) {
-        const std::size_t cell = static_cast<std::size_t>(c) * bins + z[c] / codesPerBin;
-        Slot* slots = best.data() + cell * perCode;
-        int& count = filled[cell];
-        // Most pixels of a full cell are no better than its worst: decided in one compare.
-        if (count == perCode && !(slot < slots[worstOf[cell]])) continue;
-        bool present = false;
-        for (int k = 0; k < count; ++k) present |= slots[k].pixel == slot.pixel;
-        if (present) continue;
-        if (count < perCode) {
-          slots[count++] = slot;
-        } else {
-          slots[worstOf[cell]] = slot;
+      for (std::uint32_t p : candidates) {
+        const auto* z = codesJ + static_cast<std::size_t>(p) * channels;
+        if (!valid(z) || !patchCovered(j, p)) continue;
+        const Slot slot{roughness[p], static_cast<std::uint32_t>(p)};
+        for (int c = 0; c < channels; ++c) {
+          const std::size_t cell = static_cast<std::size_t>(c) * bins + z[c] / codesPerBin;
+          Slot* slots = best.data() + cell * perCode;
+          int& count = filled[cell];
+          // Most pixels of a full cell are no better than its worst: decided in one compare.
+          if (count == perCode && !(slot < slots[worstOf[cell]])) continue;
+          bool present = false;
+          for (int k = 0; k < count; ++k) present |= slots[k].pixel == slot.pixel;
+          if (present) continue;
+          if (count < perCode) {
+            slots[count++] = slot;
+          } else {
+            slots[worstOf[cell]] = slot;
+          }
+          if (count == perCode)
+            worstOf[cell] = static_cast<int>(std::max_element(slots, slots + perCode) - slots);
         }
-        if (count == perCode)
-          worstOf[cell] = static_cast<int>(std::max_element(slots, slots + perCode) - slots);
       }
-    }
     });
   }
   // Per channel: the pixels its cells chose, then a top-up to enough equations (N (P - 1) at
@@ -163,7 +164,8 @@ std::vector<std::vector<std::size_t>> selectSamplesPerChannel(const Bracket& bra
   std::vector<std::uint8_t> taken(n, 0);
   for (int c = 0; c < channels; ++c) {
     std::vector<std::size_t>& samples = result[c];
-    for (std::size_t cell = static_cast<std::size_t>(c) * bins; cell < static_cast<std::size_t>(c + 1) * bins; ++cell)
+    for (std::size_t cell = static_cast<std::size_t>(c) * bins;
+         cell < static_cast<std::size_t>(c + 1) * bins; ++cell)
       for (int k = 0; k < filled[cell]; ++k) {
         const std::size_t p = best[cell * perCode + k].pixel;
         if (!taken[p]) {

@@ -141,7 +141,8 @@ namespace detail {
 
 void checkSimulateOptions(const Image& radiance, const SimulateOptions& options) {
   if (radiance.empty()) throw Error("cannot simulate a bracket of an empty image");
-  if (options.bits != 8 && options.bits != 16) throw Error("codes are 8 or 16 bit, not " + std::to_string(options.bits), ErrorTopic::BitDepth);
+  if (options.bits != 8 && options.bits != 16)
+    throw Error("codes are 8 or 16 bit, not " + std::to_string(options.bits), ErrorTopic::BitDepth);
   if (options.stops.size() < 2) throw Error("a bracket needs at least 2 stops");
 }
 
@@ -152,8 +153,8 @@ double simulationScale(const Image& radiance, const SimulateOptions& options) {
   return options.medianIrradiance / median;
 }
 
-CodeImage photograph(const Image& radiance, const CameraCurve& camera, const SimulateOptions& options,
-                     std::size_t j, double scale) {
+CodeImage photograph(const Image& radiance, const CameraCurve& camera,
+                     const SimulateOptions& options, std::size_t j, double scale) {
   const int channels = std::min(radiance.channels, 3);
   const int maxCode = (1 << options.bits) - 1;
   // Noise in irradiance units: read noise of `noise` codes of a linear camera, and shot noise
@@ -169,14 +170,15 @@ CodeImage photograph(const Image& radiance, const CameraCurve& camera, const Sim
       const double x = e * factor;
       const double noisy = x + sigma * std::sqrt(1.0 + std::min(x, 1.0)) * normal();
       const double b = camera(std::clamp(noisy, 0.0, 1.0));
-      image.codes[p * channels + c] =
-          static_cast<uint16_t>(std::clamp(std::lround(b * maxCode), 0L, static_cast<long>(maxCode)));
+      image.codes[p * channels + c] = static_cast<uint16_t>(
+          std::clamp(std::lround(b * maxCode), 0L, static_cast<long>(maxCode)));
     }
   }
   return image;
 }
 
-void addFrame(SimulatedBracket& sim, CodeImage image, const SimulateOptions& options, std::size_t j) {
+void addFrame(SimulatedBracket& sim, CodeImage image, const SimulateOptions& options,
+              std::size_t j) {
   Bracket& bracket = sim.bracket;
   bracket.images.push_back(std::move(image));
   const double seconds = options.baseSeconds * std::exp2(options.stops[j]);
@@ -201,9 +203,11 @@ SimulatedBracket simulateBracket(const Image& radiance, const CameraCurve& camer
   // thread count.
   std::vector<CodeImage> frames(options.stops.size());
   detail::parallelFor(static_cast<int>(frames.size()), threads, [&](int j) {
-    frames[j] = detail::photograph(radiance, camera, options, static_cast<std::size_t>(j), result.scale);
+    frames[j] =
+        detail::photograph(radiance, camera, options, static_cast<std::size_t>(j), result.scale);
   });
-  for (std::size_t j = 0; j < frames.size(); ++j) detail::addFrame(result, std::move(frames[j]), options, j);
+  for (std::size_t j = 0; j < frames.size(); ++j)
+    detail::addFrame(result, std::move(frames[j]), options, j);
   result.bracket.exposureSource = "times";
   result.truth.assign(result.bracket.size(), Homography{});
   validateBracket(result.bracket);

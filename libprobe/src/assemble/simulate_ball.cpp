@@ -6,10 +6,9 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <glm/geometric.hpp>
 #include <random>
 #include <sstream>
-
-#include <glm/geometric.hpp>
 
 #include "../core/bilinear.h"
 #include "../core/parallel.h"
@@ -49,15 +48,18 @@ double hitSphere(const Vec3& o, const Vec3& d, const Vec3& c, double r) {
 }
 
 struct Shape {
-  int kind;              // 0 rectangle, 1 disc, 2 bar (thin rotated rectangle)
-  double x, y, a, b, cosAngle, sinAngle;  // centre, half sizes (ball radii on the image plane), rotation
+  int kind;  // 0 rectangle, 1 disc, 2 bar (thin rotated rectangle)
+  double x, y, a, b, cosAngle,
+      sinAngle;  // centre, half sizes (ball radii on the image plane), rotation
   float rgb[3];
 };
 
 // A standard normal per pixel of the photo at (px, py), from a hash of the cell (Box-Muller
 // on two uniform draws).
 double speckle(double px, double py) {
-  const auto cell = [](double v) { return static_cast<std::uint32_t>(static_cast<std::int64_t>(std::floor(v)) & 0xffffffff); };
+  const auto cell = [](double v) {
+    return static_cast<std::uint32_t>(static_cast<std::int64_t>(std::floor(v)) & 0xffffffff);
+  };
   std::uint32_t hsh = cell(px) * 0x9E3779B1u ^ (cell(py) + 0x7F4A7C15u) * 0x85EBCA77u;
   auto next = [&] {
     hsh ^= hsh >> 16;
@@ -75,18 +77,19 @@ struct Scene {
   const Image& env;
   const Image& background;
   const ChromeBallOptions& o;
-  double L;           // ball distance, radii
-  double median;      // the environment's median luminance
-  Vec3 lamp;          // unit
+  double L;       // ball distance, radii
+  double median;  // the environment's median luminance
+  Vec3 lamp;      // unit
   double lampCos;
   std::vector<Shape> shapes;
-  double apparent;    // the ball's radius on the image plane (tan of the tangent cone's angle)
+  double apparent;  // the ball's radius on the image plane (tan of the tangent cone's angle)
 
   // What a reflected ray from point p in direction r sees.
   void reflected(const Vec3& p, const Vec3& r, float* rgb) const {
     if (o.photographer) {
       // The camera (about the ball's size) and the photographer's body behind and below it.
-      const float dark = static_cast<float>(0.02 * median), skin = static_cast<float>(0.08 * median);
+      const float dark = static_cast<float>(0.02 * median),
+                  skin = static_cast<float>(0.08 * median);
       if (hitSphere(p, r, Vec3(0, 0, 0), 0.8) > 0) {
         rgb[0] = rgb[1] = rgb[2] = dark;
         return;
@@ -123,7 +126,8 @@ struct Scene {
       if (s.kind == 1) {
         inside = dx * dx + dy * dy <= s.a * s.a;
       } else {
-        inside = std::abs(s.cosAngle * dx + s.sinAngle * dy) <= s.a && std::abs(-s.sinAngle * dx + s.cosAngle * dy) <= s.b;
+        inside = std::abs(s.cosAngle * dx + s.sinAngle * dy) <= s.a &&
+                 std::abs(-s.sinAngle * dx + s.cosAngle * dy) <= s.b;
       }
       if (inside) {
         std::copy_n(s.rgb, 3, rgb);
@@ -140,28 +144,35 @@ void checkBall(const Image& environment, const ChromeBallOptions& o) {
   if (o.background && (o.background->empty() || o.background->width != 2 * o.background->height))
     throw Error("the chrome ball's background must be a lat-long image (2:1)");
   if (!(o.distance > 0.5 && o.distance <= 1000))
-    throw Error("the camera is 0.5 to 1000 ball diameters from the ball's centre, not " + std::to_string(o.distance));
-  if (!(o.focalPixels > 0 && o.focalPixels < 1e6)) throw Error("the focal length must be positive (pixels)");
-  if (!(o.reflectance > 0 && o.reflectance <= 1)) throw Error("the ball's reflectance is above 0 and at most 1");
+    throw Error("the camera is 0.5 to 1000 ball diameters from the ball's centre, not " +
+                std::to_string(o.distance));
+  if (!(o.focalPixels > 0 && o.focalPixels < 1e6))
+    throw Error("the focal length must be positive (pixels)");
+  if (!(o.reflectance > 0 && o.reflectance <= 1))
+    throw Error("the ball's reflectance is above 0 and at most 1");
   if (o.width < 8 || o.height < 8 || o.width > 16384 || o.height > 16384)
     throw Error("the photo is 8 to 16384 pixels on each side");
-  if (o.supersample < 1 || o.supersample > 16) throw Error("supersampling is 1 to 16 rays per axis");
+  if (o.supersample < 1 || o.supersample > 16)
+    throw Error("supersampling is 1 to 16 rays per axis");
   if (!(o.jitter >= 0 && o.jitter <= 100)) throw Error("the jitter is 0 to 100 pixels");
-  if (!(o.lampDegrees >= 0 && o.lampDegrees < 90)) throw Error("the lamp's angular radius is 0 to 90 degrees");
-  if (!(o.texture >= 0 && o.texture <= 4)) throw Error("the background's texture is 0 to 4 (log units)");
+  if (!(o.lampDegrees >= 0 && o.lampDegrees < 90))
+    throw Error("the lamp's angular radius is 0 to 90 degrees");
+  if (!(o.texture >= 0 && o.texture <= 4))
+    throw Error("the background's texture is 0 to 4 (log units)");
   if (o.cropWidth || o.cropHeight) {
-    if (o.cropWidth < 8 || o.cropHeight < 8 || o.cropX < 0 || o.cropY < 0 || o.cropX + o.cropWidth > o.width ||
-        o.cropY + o.cropHeight > o.height)
+    if (o.cropWidth < 8 || o.cropHeight < 8 || o.cropX < 0 || o.cropY < 0 ||
+        o.cropX + o.cropWidth > o.width || o.cropY + o.cropHeight > o.height)
       throw Error("the crop must lie inside the photo and be at least 8x8");
   }
 }
 
 }  // namespace
 
-ChromeBallFrame renderChromeBall(const Image& environment, const ChromeBallOptions& o, double shiftX,
-                                 double shiftY) {
+ChromeBallFrame renderChromeBall(const Image& environment, const ChromeBallOptions& o,
+                                 double shiftX, double shiftY) {
   checkBall(environment, o);
-  Scene scene{environment, o.background ? *o.background : environment, o, 2 * o.distance, 0, {}, 0, {}, 0};
+  Scene scene{
+      environment, o.background ? *o.background : environment, o, 2 * o.distance, 0, {}, 0, {}, 0};
   const LuminanceStats stats = luminanceStats(environment);
   scene.median = stats.median > 0 ? stats.median : std::max(stats.mean, 1e-6);
   scene.lamp = glm::normalize(o.lampDirection);
@@ -229,34 +240,42 @@ ChromeBallFrame renderChromeBall(const Image& environment, const ChromeBallOptio
 }
 
 ChromeBallBracket simulateChromeBall(const Image& environment, const CameraCurve& camera,
-                                     const SimulateOptions& options, const ChromeBallOptions& ball) {
+                                     const SimulateOptions& options,
+                                     const ChromeBallOptions& ball) {
   checkBall(environment, ball);
   detail::checkSimulateOptions(environment, options);
   ChromeBallBracket result;
   SimulatedBracket& sim = result.simulated;
   std::mt19937 rng(options.seed * 2246822519u + 3266489917u);
   for (std::size_t j = 0; j < options.stops.size(); ++j) {
-    const double sx = ball.jitter * (2 * uniform01(rng) - 1), sy = ball.jitter * (2 * uniform01(rng) - 1);
+    const double sx = ball.jitter * (2 * uniform01(rng) - 1),
+                 sy = ball.jitter * (2 * uniform01(rng) - 1);
     ChromeBallFrame frame = renderChromeBall(environment, ball, sx, sy);
     if (ball.handCrop > 0) {
       // Cropped round the ball by hand: a margin of 0 .. handCrop pixels on each side, within
       // the photo.
       const Circle& c = frame.circle;
-      auto margin = [&] { return static_cast<int>(std::floor(uniform01(rng) * (ball.handCrop + 1))); };
+      auto margin = [&] {
+        return static_cast<int>(std::floor(uniform01(rng) * (ball.handCrop + 1)));
+      };
       const int x0 = std::max(0, static_cast<int>(std::floor(c.cx - c.radius)) - margin());
       const int y0 = std::max(0, static_cast<int>(std::floor(c.cy - c.radius)) - margin());
-      const int x1 = std::min(frame.radiance.width, static_cast<int>(std::ceil(c.cx + c.radius)) + margin());
-      const int y1 = std::min(frame.radiance.height, static_cast<int>(std::ceil(c.cy + c.radius)) + margin());
+      const int x1 =
+          std::min(frame.radiance.width, static_cast<int>(std::ceil(c.cx + c.radius)) + margin());
+      const int y1 =
+          std::min(frame.radiance.height, static_cast<int>(std::ceil(c.cy + c.radius)) + margin());
       Image crop(x1 - x0, y1 - y0, frame.radiance.channels);
       for (int y = y0; y < y1; ++y)
-        std::copy_n(frame.radiance.pixel(x0, y), static_cast<std::size_t>(x1 - x0) * crop.channels, crop.pixel(0, y - y0));
+        std::copy_n(frame.radiance.pixel(x0, y), static_cast<std::size_t>(x1 - x0) * crop.channels,
+                    crop.pixel(0, y - y0));
       frame.radiance = std::move(crop);
       frame.circle.cx -= x0;
       frame.circle.cy -= y0;
     }
     // One exposure scale for the whole bracket, from the first frame.
     if (j == 0) sim.scale = detail::simulationScale(frame.radiance, options);
-    detail::addFrame(sim, detail::photograph(frame.radiance, camera, options, j, sim.scale), options, j);
+    detail::addFrame(sim, detail::photograph(frame.radiance, camera, options, j, sim.scale),
+                     options, j);
     result.circles.push_back(frame.circle);
   }
   sim.bracket.exposureSource = "times";
@@ -268,13 +287,14 @@ ChromeBallBracket simulateChromeBall(const Image& environment, const CameraCurve
 void writeBallTruth(const std::filesystem::path& folder, const ChromeBallBracket& simulated) {
   const Bracket& bracket = simulated.simulated.bracket;
   std::ostringstream text;
-  text << "# true circles of a simulated chrome ball (probe simulate --chrome-ball): per image, file, "
+  text << "# true circles of a simulated chrome ball (probe simulate --chrome-ball): per image, "
+          "file, "
           "then the ball's outline cx cy r in pixels (pixel (x, y) covers [x, x+1) x [y, y+1))\n";
   for (std::size_t j = 0; j < bracket.size(); ++j) {
     const Circle& c = simulated.circles[j];
     char line[160];
-    std::snprintf(line, sizeof line, "%s %.6f %.6f %.6f\n", bracket.files[j].filename().string().c_str(), c.cx,
-                  c.cy, c.radius);
+    std::snprintf(line, sizeof line, "%s %.6f %.6f %.6f\n",
+                  bracket.files[j].filename().string().c_str(), c.cx, c.cy, c.radius);
     text << line;
   }
   writeTextFile(folder / "ball.txt", text.str());

@@ -31,10 +31,10 @@ enum class Kind { Person, Car };
 
 struct Mover {
   Kind kind;
-  double x0 = 0, y = 0;        // centre in the reference frame, pixels
+  double x0 = 0, y = 0;          // centre in the reference frame, pixels
   double width = 0, height = 0;  // pixels
-  double speed = 0;            // pixels per frame, signed
-  float colour[3] = {};        // radiance
+  double speed = 0;              // pixels per frame, signed
+  float colour[3] = {};          // radiance
 };
 
 // Albedo x lighting: the object reflects the scene's typical light.
@@ -58,7 +58,8 @@ double coverage(const Mover& m, double dx, double dy) {
   // A car: body in the lower 55 %, cabin (dark windows) over the middle 60 % above it, wheels.
   if (v > -0.05) {
     for (const double wheel : {-0.3, 0.3}) {
-      const double wx = (u - wheel) * m.width, wy = (v - 0.4) * m.height, r = 0.12 * m.height + 0.04 * m.width;
+      const double wx = (u - wheel) * m.width, wy = (v - 0.4) * m.height,
+                   r = 0.12 * m.height + 0.04 * m.width;
       if (wx * wx + wy * wy <= r * r) return 0.15;
     }
     return texture;
@@ -70,7 +71,8 @@ double coverage(const Mover& m, double dx, double dy) {
 }  // namespace
 
 SimulatedBracket simulateMotionBracket(const Image& radiance, const CameraCurve& camera,
-                                       const SimulateOptions& options, const MotionOptions& motion) {
+                                       const SimulateOptions& options,
+                                       const MotionOptions& motion) {
   detail::checkSimulateOptions(radiance, options);
   const int frames = static_cast<int>(options.stops.size());
   if (motion.reference >= frames)
@@ -109,7 +111,8 @@ SimulatedBracket simulateMotionBracket(const Image& radiance, const CameraCurve&
     double x, y, radius;
   };
   std::vector<Patch> patches;
-  for (int i = 0; i < motion.leaves; ++i) patches.push_back({u(0, width), u(0.15, 0.5) * height, height / 24.0});
+  for (int i = 0; i < motion.leaves; ++i)
+    patches.push_back({u(0, width), u(0.15, 0.5) * height, height / 24.0});
 
   auto sceneOf = [&](int j) {
     Image scene = radiance;
@@ -117,7 +120,8 @@ SimulatedBracket simulateMotionBracket(const Image& radiance, const CameraCurve&
     // Leaves: each 3x3-pixel cell of a patch catches the light differently in each frame.
     for (std::size_t i = 0; i < patches.size(); ++i) {
       const Patch& leaf = patches[i];
-      Uniform flicker(options.seed * 7919u + static_cast<std::uint32_t>(j) * 31u + static_cast<std::uint32_t>(i) * 1009u + 7u);
+      Uniform flicker(options.seed * 7919u + static_cast<std::uint32_t>(j) * 31u +
+                      static_cast<std::uint32_t>(i) * 1009u + 7u);
       const int r = static_cast<int>(std::ceil(leaf.radius));
       const int cells = (2 * r) / 3 + 1;
       std::vector<double> factor(static_cast<std::size_t>(cells) * cells);
@@ -129,12 +133,14 @@ SimulatedBracket simulateMotionBracket(const Image& radiance, const CameraCurve&
           const int y = static_cast<int>(leaf.y) + dy;
           if (y < 0 || y >= height) continue;
           const double f = factor[static_cast<std::size_t>((dy + r) / 3) * cells + (dx + r) / 3];
-          for (int c = 0; c < std::min(channels, 3); ++c) scene.at(x, y, c) = static_cast<float>(scene.at(x, y, c) * f);
+          for (int c = 0; c < std::min(channels, 3); ++c)
+            scene.at(x, y, c) = static_cast<float>(scene.at(x, y, c) * f);
         }
     }
     for (const Mover& m : movers) {
       const double cx = m.x0 + m.speed * (j - ref);
-      const int x0 = static_cast<int>(std::floor(cx - 0.5 * m.width)), x1 = static_cast<int>(std::ceil(cx + 0.5 * m.width));
+      const int x0 = static_cast<int>(std::floor(cx - 0.5 * m.width)),
+                x1 = static_cast<int>(std::ceil(cx + 0.5 * m.width));
       const int y0 = std::max(0, static_cast<int>(std::floor(m.y - 0.5 * m.height)));
       const int y1 = std::min(height - 1, static_cast<int>(std::ceil(m.y + 0.5 * m.height)));
       for (int y = y0; y <= y1; ++y)
@@ -142,7 +148,8 @@ SimulatedBracket simulateMotionBracket(const Image& radiance, const CameraCurve&
           const double shade = coverage(m, xs + 0.5 - cx, y + 0.5 - m.y);
           if (shade <= 0) continue;
           const int x = (xs % width + width) % width;  // crossing the frame's edge wraps around
-          for (int c = 0; c < std::min(channels, 3); ++c) scene.at(x, y, c) = static_cast<float>(m.colour[c] * shade);
+          for (int c = 0; c < std::min(channels, 3); ++c)
+            scene.at(x, y, c) = static_cast<float>(m.colour[c] * shade);
         }
     }
     return scene;
@@ -162,8 +169,10 @@ SimulatedBracket simulateMotionBracket(const Image& radiance, const CameraCurve&
         if (std::abs(a - b) > 0.02f * std::max(std::abs(a), std::abs(b))) mask[p] = 1;
       }
     result.motion.push_back(std::move(mask));
-    detail::addFrame(result, detail::photograph(scene, camera, options, static_cast<std::size_t>(j), result.scale),
-                     options, static_cast<std::size_t>(j));
+    detail::addFrame(
+        result,
+        detail::photograph(scene, camera, options, static_cast<std::size_t>(j), result.scale),
+        options, static_cast<std::size_t>(j));
   }
   result.bracket.exposureSource = "times";
   result.truth.assign(result.bracket.size(), Homography{});  // a tripod: no shake

@@ -1,7 +1,5 @@
 // After the registration (align.h): each frame resampled onto the reference's grid with its
 // coverage, and the crop to what every frame covers.
-#include "probe/assemble/align.h"
-
 #include <algorithm>
 #include <cassert>
 #include <cmath>
@@ -12,14 +10,15 @@
 
 #include "../core/parallel.h"
 #include "align_detail.h"
+#include "probe/assemble/align.h"
 #include "probe/core/error.h"
 
 namespace probe {
 
 using detail::transformDistanceMax;
 
-void warpFrame(CodeImage& im, std::vector<std::uint8_t>& coverage, const Homography& toFrame, int outWidth,
-               int outHeight) {
+void warpFrame(CodeImage& im, std::vector<std::uint8_t>& coverage, const Homography& toFrame,
+               int outWidth, int outHeight) {
   assert(outWidth > 0 && outHeight > 0);
   assert(coverage.empty() || coverage.size() == im.pixelCount());
   const int width = im.width, height = im.height, channels = im.channels;
@@ -36,7 +35,8 @@ void warpFrame(CodeImage& im, std::vector<std::uint8_t>& coverage, const Homogra
     for (std::size_t p = 0; p < im.pixelCount(); ++p) source.data[p] = coverage[p] ? 255 : 0;
   cv::erode(source, source, cv::Mat(), cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
   cv::Mat covered;
-  cv::warpPerspective(source, covered, map, outSize, cv::INTER_LINEAR | flags, cv::BORDER_CONSTANT, cv::Scalar(0));
+  cv::warpPerspective(source, covered, map, outSize, cv::INTER_LINEAR | flags, cv::BORDER_CONSTANT,
+                      cv::Scalar(0));
   std::vector<std::uint8_t> mask(outPixels);
   for (std::size_t p = 0; p < mask.size(); ++p) mask[p] = covered.data[p] == 255;
   CodeImage warped(outWidth, outHeight, channels, im.bitsPerSample);
@@ -56,7 +56,8 @@ void warpFrame(CodeImage& im, std::vector<std::uint8_t>& coverage, const Homogra
     // A clipped code's irradiance is unknown: any sample whose 4 x 4 footprint reaches one is
     // marked clipped too (the footprint: the clipped mask grown by 2 px, sampled bilinearly).
     cv::dilate(clipped, clipped, cv::getStructuringElement(cv::MORPH_RECT, {5, 5}));
-    cv::warpPerspective(clipped, clippedOut, map, outSize, cv::INTER_NEAREST | flags, cv::BORDER_REPLICATE);
+    cv::warpPerspective(clipped, clippedOut, map, outSize, cv::INTER_NEAREST | flags,
+                        cv::BORDER_REPLICATE);
     for (std::size_t p = 0; p < outPixels; ++p) {
       const float v = out.at<float>(static_cast<int>(p));
       uint16_t z = static_cast<uint16_t>(std::clamp(std::lround(v), 0L, static_cast<long>(top)));
@@ -77,7 +78,8 @@ void warpFrame(CodeImage& im, std::vector<std::uint8_t>& coverage, const Homogra
   coverage = std::move(mask);
 }
 
-void warpBracket(Bracket& bracket, const std::vector<FrameRegistration>& registration, int threads) {
+void warpBracket(Bracket& bracket, const std::vector<FrameRegistration>& registration,
+                 int threads) {
   validateBracket(bracket);
   const int width = bracket.width(), height = bracket.height();
   const Homography identity;
@@ -124,7 +126,8 @@ PixelRect cropToCommonCoverage(Bracket& bracket) {
       if (x < width) stack.push_back(x);
     }
   }
-  if (bestArea <= 0) throw Error("no pixel is covered by every frame of the bracket: nothing to crop to");
+  if (bestArea <= 0)
+    throw Error("no pixel is covered by every frame of the bracket: nothing to crop to");
   const int channels = bracket.channels();
   for (CodeImage& im : bracket.images) {
     CodeImage crop(best.width, best.height, channels, im.bitsPerSample);
@@ -134,7 +137,9 @@ PixelRect cropToCommonCoverage(Bracket& bracket) {
     auto cropRows = [&](const auto& from, auto& to) {
       to.resize(row * best.height);
       for (int y = 0; y < best.height; ++y)
-        std::copy_n(from.begin() + static_cast<std::ptrdiff_t>((static_cast<std::size_t>(best.y + y) * im.width + best.x) * channels),
+        std::copy_n(from.begin() +
+                        static_cast<std::ptrdiff_t>(
+                            (static_cast<std::size_t>(best.y + y) * im.width + best.x) * channels),
                     row, to.begin() + static_cast<std::ptrdiff_t>(row * y));
     };
     if (im.packed()) {

@@ -11,7 +11,8 @@ namespace probe::detail {
 // OpenEXR chunk's height), at most the image's height.
 inline int bandRows(std::size_t rowBytes, int unit, int height) {
   const std::size_t target = std::size_t{16} << 20;
-  const int rows = static_cast<int>(std::clamp<std::size_t>(target / std::max<std::size_t>(rowBytes, 1), 1, 1 << 20));
+  const int rows = static_cast<int>(
+      std::clamp<std::size_t>(target / std::max<std::size_t>(rowBytes, 1), 1, 1 << 20));
   return std::min(std::max(1, rows / unit) * unit, height);
 }
 

@@ -34,18 +34,22 @@ PROBE_BILINEAR_HOT T clampIndex(T v, T hi) {
 }
 
 // Channel k of a c-channel texel, grey texels on all three.
-PROBE_BILINEAR_HOT float channelOf(const float* texel, int c, int k) { return texel[c >= 3 ? k : 0]; }
+PROBE_BILINEAR_HOT float channelOf(const float* texel, int c, int k) {
+  return texel[c >= 3 ? k : 0];
+}
 
 // Bilinear blend of RGB at (x0 + tx, y0 + ty) between two rows of c-channel texels.
 template <class T>
-PROBE_BILINEAR_HOT void lerpRows(const float* r0, const float* r1, int c, int x0, int x1, T tx, T ty, float* out) {
+PROBE_BILINEAR_HOT void lerpRows(const float* r0, const float* r1, int c, int x0, int x1, T tx,
+                                 T ty, float* out) {
   const float* a = r0 + x0 * c;
   const float* b = r0 + x1 * c;
   const float* d = r1 + x0 * c;
   const float* e = r1 + x1 * c;
   const T w00 = (1 - tx) * (1 - ty), w10 = tx * (1 - ty), w01 = (1 - tx) * ty, w11 = tx * ty;
   if (c >= 3) {
-    for (int k = 0; k < 3; ++k) out[k] = finiteMax(w00 * a[k] + w10 * b[k] + w01 * d[k] + w11 * e[k]);
+    for (int k = 0; k < 3; ++k)
+      out[k] = finiteMax(w00 * a[k] + w10 * b[k] + w01 * d[k] + w11 * e[k]);
   } else {
     out[0] = out[1] = out[2] = finiteMax(w00 * a[0] + w10 * b[0] + w01 * d[0] + w11 * e[0]);
   }
@@ -94,7 +98,8 @@ PROBE_BILINEAR_HOT void bilinearRows(RowOf&& row, int w, int h, int c, T X, T Y,
 template <Edge E, class T>
 PROBE_BILINEAR_HOT void bilinear(const float* p, int w, int h, int c, T X, T Y, float* out) {
   const std::size_t stride = static_cast<std::size_t>(w) * c;
-  bilinearRows<E>([&](int y) { return p + static_cast<std::size_t>(y) * stride; }, w, h, c, X, Y, out);
+  bilinearRows<E>([&](int y) { return p + static_cast<std::size_t>(y) * stride; }, w, h, c, X, Y,
+                  out);
 }
 
 }  // namespace probe::detail

@@ -38,13 +38,14 @@ inline void adviseHugePages(void* data, std::size_t bytes) {
   if (bytes < (std::size_t{4} << 20) || data == nullptr || !hugePagesAsked()) return;
   const std::uintptr_t page = 4096;
   const std::uintptr_t begin = reinterpret_cast<std::uintptr_t>(data) & ~(page - 1);
-  const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(data) + bytes + page - 1) & ~(page - 1);
+  const std::uintptr_t end =
+      (reinterpret_cast<std::uintptr_t>(data) + bytes + page - 1) & ~(page - 1);
   ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
 }
 
 // Room for n elements: when v must grow, a fresh allocation (its old contents are dropped) whose
-// pages are advised first (unless PROBE_HUGE_PAGES=0). Nothing is written, so the pages cost no memory until the caller
-// fills them (decoders grow into it band by band).
+// pages are advised first (unless PROBE_HUGE_PAGES=0). Nothing is written, so the pages cost no
+// memory until the caller fills them (decoders grow into it band by band).
 template <typename T, typename A>
 void reserveBulk(std::vector<T, A>& v, std::size_t n) {
   if (n <= v.capacity()) return;

@@ -26,7 +26,7 @@ namespace probe::detail {
 namespace fs = std::filesystem;
 namespace {
 
-constexpr std::uint32_t kMagic = 20000630;  // 0x762f3101, little-endian in the file
+constexpr std::uint32_t kMagic = 20000630;      // 0x762f3101, little-endian in the file
 constexpr std::uint32_t kNonImageFlag = 0x800;  // deep data
 constexpr std::uint32_t kMultiPartFlag = 0x1000;
 
@@ -55,12 +55,12 @@ struct Channel {
 
 void setSpecial(Channel& c, bool xyzLayer) {
   static constexpr std::array<std::string_view, 20> kUsual = {
-      "R", "Red", "G", "Green", "B", "Blue", "Y", "real", "imag", "A",
-      "Alpha", "AR", "RA", "AG", "GA", "AB", "BA", "Z", "Depth", "Zback"};
+      "R",     "Red", "G",  "Green", "B",  "Blue", "Y",  "real", "imag",  "A",
+      "Alpha", "AR",  "RA", "AG",    "GA", "AB",   "BA", "Z",    "Depth", "Zback"};
   // Layers that hold a position or normal (X with Y or Z).
   static constexpr std::array<std::string_view, 21> kXyz = {
-      "R", "Red", "G", "Green", "B", "Blue", "X", "Y", "Z", "real", "imag",
-      "A", "Alpha", "AR", "RA", "AG", "GA", "AB", "BA", "Depth", "Zback"};
+      "R", "Red",   "G",  "Green", "B",  "Blue", "X",  "Y",  "Z",     "real", "imag",
+      "A", "Alpha", "AR", "RA",    "AG", "GA",   "AB", "BA", "Depth", "Zback"};
   auto find = [&](const auto& list) {
     for (std::size_t i = 0; i < list.size(); ++i)
       if (equalsIgnoreCase(c.suffix, list[i])) return static_cast<int>(i);
@@ -72,18 +72,26 @@ void setSpecial(Channel& c, bool xyzLayer) {
 std::vector<Channel> sortedChannels(const Imf::ChannelList& list) {
   std::vector<Channel> channels;
   for (auto it = list.begin(); it != list.end(); ++it) {
-    Channel c{it.name(), "", it.name(), it.channel().type, it.channel().xSampling, it.channel().ySampling};
+    Channel c{it.name(),
+              "",
+              it.name(),
+              it.channel().type,
+              it.channel().xSampling,
+              it.channel().ySampling};
     if (const auto dot = c.full.rfind('.'); dot != std::string::npos) {
       c.layer = c.full.substr(0, dot);
       c.suffix = c.full.substr(dot + 1);
     }
     channels.push_back(std::move(c));
   }
-  std::sort(channels.begin(), channels.end(), [](const Channel& a, const Channel& b) { return a.layer < b.layer; });
+  std::sort(channels.begin(), channels.end(),
+            [](const Channel& a, const Channel& b) { return a.layer < b.layer; });
   for (auto begin = channels.begin(); begin != channels.end();) {
-    auto end = std::find_if(begin, channels.end(), [&](const Channel& c) { return c.layer != begin->layer; });
+    auto end = std::find_if(begin, channels.end(),
+                            [&](const Channel& c) { return c.layer != begin->layer; });
     auto has = [&](std::string_view s) {
-      return std::any_of(begin, end, [&](const Channel& c) { return equalsIgnoreCase(c.suffix, s); });
+      return std::any_of(begin, end,
+                         [&](const Channel& c) { return equalsIgnoreCase(c.suffix, s); });
     };
     const bool xyz = has("X") && (has("Y") || has("Z"));
     for (auto c = begin; c != end; ++c) setSpecial(*c, xyz);
@@ -99,7 +107,8 @@ std::vector<Channel> sortedChannels(const Imf::ChannelList& list) {
 bool isLuminanceChroma(const std::vector<Channel>& channels) {
   if (channels.size() < 3 || channels.size() > 4) return false;
   auto has = [&](std::string_view s) {
-    return std::any_of(channels.begin(), channels.end(), [&](const Channel& c) { return equalsIgnoreCase(c.suffix, s); });
+    return std::any_of(channels.begin(), channels.end(),
+                       [&](const Channel& c) { return equalsIgnoreCase(c.suffix, s); });
   };
   if (!has("Y") || !has("BY") || !has("RY")) return false;
   return channels.size() == 3 || has("A") || has("Alpha");
@@ -107,10 +116,14 @@ bool isLuminanceChroma(const std::vector<Channel>& channels) {
 
 PixelType pixelTypeOf(Imf::PixelType type) {
   switch (type) {
-    case Imf::UINT: return PixelType::UInt32;
-    case Imf::HALF: return PixelType::Half;
-    case Imf::FLOAT: return PixelType::Float;
-    default: return PixelType::Other;
+    case Imf::UINT:
+      return PixelType::UInt32;
+    case Imf::HALF:
+      return PixelType::Half;
+    case Imf::FLOAT:
+      return PixelType::Float;
+    default:
+      return PixelType::Other;
   }
 }
 
@@ -151,7 +164,8 @@ std::string_view oiioName(std::string_view exr) {
   return exr;
 }
 
-Attributes headerAttributes(const Imf::Header& header, bool tiled, bool mipmapped, int roundingMode) {
+Attributes headerAttributes(const Imf::Header& header, bool tiled, bool mipmapped,
+                            int roundingMode) {
   Attributes a;
   a.set("oiio:ColorSpace", std::string("Linear"));  // OpenImageIO 2.4 says so of every EXR
   if (mipmapped) a.set("openexr:roundingmode", roundingMode);
@@ -241,7 +255,8 @@ std::optional<ExrInput> ExrInput::open(const fs::path& path) {
     for (const Channel& c : channels) {
       spec.channelNames.push_back(c.full);
       oneType &= c.type == channels.front().type;
-      if (spec.alphaChannel < 0 && (equalsIgnoreCase(c.suffix, "A") || equalsIgnoreCase(c.suffix, "Alpha")))
+      if (spec.alphaChannel < 0 &&
+          (equalsIgnoreCase(c.suffix, "A") || equalsIgnoreCase(c.suffix, "Alpha")))
         spec.alphaChannel = static_cast<int>(&c - channels.data());
     }
     // One type throughout: that type; mixed: float (OpenImageIO's basetype_merge).
@@ -253,9 +268,10 @@ std::optional<ExrInput> ExrInput::open(const fs::path& path) {
       spec.tileHeight = static_cast<int>(header.tileDescription().ySize);
     }
     const bool mipmapped = tiled && header.tileDescription().mode != Imf::ONE_LEVEL;
-    spec.attributes = headerAttributes(header, tiled, mipmapped,
-                                       tiled ? static_cast<int>(header.tileDescription().roundingMode) : 0)
-                          .items();
+    spec.attributes =
+        headerAttributes(header, tiled, mipmapped,
+                         tiled ? static_cast<int>(header.tileDescription().roundingMode) : 0)
+            .items();
     return input;
   } catch (const Error&) {
     throw;
@@ -284,14 +300,14 @@ void ExrInput::readPixels(PixelBuffer& pixels) {
       const Imath::V2i origin(window.min.x, static_cast<int>(window.min.y + y0));
       Imf::FrameBuffer frame;
       for (int c = 0; c < channels; ++c)
-        frame.insert(spec_.channelNames[c],
-                     Imf::Slice::Make(Imf::FLOAT, band + c, origin, width, y1 - y0, xStride, yStride));
+        frame.insert(spec_.channelNames[c], Imf::Slice::Make(Imf::FLOAT, band + c, origin, width,
+                                                             y1 - y0, xStride, yStride));
       file_->setFrameBuffer(frame);
       file_->readPixels(origin.y, static_cast<int>(window.min.y + y1 - 1));
     }
   } catch (const std::exception& e) {
     throw Error(path_, "cannot decode pixels (truncated or corrupt file?): " +
-                          withoutPath(singleLine(e.what()), path_));
+                           withoutPath(singleLine(e.what()), path_));
   }
 }
 

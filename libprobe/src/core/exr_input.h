@@ -12,12 +12,11 @@
 #include <ImfInputFile.h>
 
 #include <array>
-#include <string_view>
-
 #include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "oiio_module.h"
@@ -30,16 +29,17 @@ struct ExrCompression {
   std::string_view name;
   Imf::Compression value;
 };
-inline constexpr std::array<ExrCompression, 10> kExrCompressions = {{{"none", Imf::NO_COMPRESSION},
-                                                                    {"rle", Imf::RLE_COMPRESSION},
-                                                                    {"zips", Imf::ZIPS_COMPRESSION},
-                                                                    {"zip", Imf::ZIP_COMPRESSION},
-                                                                    {"piz", Imf::PIZ_COMPRESSION},
-                                                                    {"pxr24", Imf::PXR24_COMPRESSION},
-                                                                    {"b44", Imf::B44_COMPRESSION},
-                                                                    {"b44a", Imf::B44A_COMPRESSION},
-                                                                    {"dwaa", Imf::DWAA_COMPRESSION},
-                                                                    {"dwab", Imf::DWAB_COMPRESSION}}};
+inline constexpr std::array<ExrCompression, 10> kExrCompressions = {
+    {{"none", Imf::NO_COMPRESSION},
+     {"rle", Imf::RLE_COMPRESSION},
+     {"zips", Imf::ZIPS_COMPRESSION},
+     {"zip", Imf::ZIP_COMPRESSION},
+     {"piz", Imf::PIZ_COMPRESSION},
+     {"pxr24", Imf::PXR24_COMPRESSION},
+     {"b44", Imf::B44_COMPRESSION},
+     {"b44a", Imf::B44A_COMPRESSION},
+     {"dwaa", Imf::DWAA_COMPRESSION},
+     {"dwab", Imf::DWAB_COMPRESSION}}};
 
 // OpenEXR's own thread pool sized to the toolkit's (probe/core/parallel.h), once per process.
 void useOpenExrThreads();

@@ -62,11 +62,13 @@ constexpr std::array<Translation, 20> kTranslations = {{
 // Format names OpenImageIO knows: their "format:" attributes are not written into an EXR.
 bool isOtherFormatPrefix(std::string_view name) {
   static constexpr std::array<std::string_view, 14> kFormats = {
-      "png", "jpeg", "tiff", "hdr", "pnm", "bmp", "gif", "webp", "heif", "jpeg2000", "dpx", "targa", "raw", "psd"};
+      "png",  "jpeg", "tiff",     "hdr", "pnm",   "bmp", "gif",
+      "webp", "heif", "jpeg2000", "dpx", "targa", "raw", "psd"};
   const auto colon = name.find(':');
   if (colon == std::string_view::npos) return false;
   const std::string_view prefix = name.substr(0, colon);
-  return std::any_of(kFormats.begin(), kFormats.end(), [&](std::string_view f) { return equalsIgnoreCase(prefix, f); });
+  return std::any_of(kFormats.begin(), kFormats.end(),
+                     [&](std::string_view f) { return equalsIgnoreCase(prefix, f); });
 }
 
 // OpenImageIO's rule: "deflate" is zip, and so is a name it does not know.
@@ -86,15 +88,18 @@ bool put(Imf::Header& header, const Attribute& a) {
       expect = t.type;
       break;
     }
-  if (istartsWith(name, "oiio:") && !equalsIgnoreCase(name, "oiio:ConstantColor") && !equalsIgnoreCase(name, "oiio:AverageColor") &&
-      !equalsIgnoreCase(name, "oiio:SHA-1"))
+  if (istartsWith(name, "oiio:") && !equalsIgnoreCase(name, "oiio:ConstantColor") &&
+      !equalsIgnoreCase(name, "oiio:AverageColor") && !equalsIgnoreCase(name, "oiio:SHA-1"))
     return false;
   if (isOtherFormatPrefix(name) || istartsWith(name, "ICCProfile:") || name.empty()) return false;
   try {
     if (const int* i = std::get_if<int>(&a.value)) {
-      if (expect == Expect::Float) header.insert(name, Imf::FloatAttribute(static_cast<float>(*i)));
-      else if (expect == Expect::Any) header.insert(name, Imf::IntAttribute(*i));
-      else return false;
+      if (expect == Expect::Float)
+        header.insert(name, Imf::FloatAttribute(static_cast<float>(*i)));
+      else if (expect == Expect::Any)
+        header.insert(name, Imf::IntAttribute(*i));
+      else
+        return false;
     } else if (const float* f = std::get_if<float>(&a.value)) {
       if (expect == Expect::String) return false;
       header.insert(name, Imf::FloatAttribute(*f));
@@ -111,7 +116,8 @@ bool put(Imf::Header& header, const Attribute& a) {
 Imf::Header headerFor(const oiio::Spec& spec) {
   Imf::Header header(spec.width, spec.height);
   const Imf::PixelType type = spec.pixelType == PixelType::Half ? Imf::HALF : Imf::FLOAT;
-  for (const std::string& name : spec.channelNames) header.channels().insert(name, Imf::Channel(type));
+  for (const std::string& name : spec.channelNames)
+    header.channels().insert(name, Imf::Channel(type));
 
   Attributes attributes;
   for (const Attribute& a : spec.attributes) attributes.set(a.name, a.value);
@@ -128,7 +134,8 @@ Imf::Header headerFor(const oiio::Spec& spec) {
     }
   }
   header.compression() = compressionOf(method);
-  if (istartsWith(method, "zip")) header.zipCompressionLevel() = quality >= 1 && quality <= 9 ? quality : 4;
+  if (istartsWith(method, "zip"))
+    header.zipCompressionLevel() = quality >= 1 && quality <= 9 ? quality : 4;
   // DWA's level (45, OpenEXR's default, when none is given) is also kept as an attribute, so
   // that a reader knows it; any other compression keeps what the attributes say.
   if (istartsWith(method, "dwa")) {
@@ -144,20 +151,26 @@ Imf::Header headerFor(const oiio::Spec& spec) {
     std::tm local{};
     localtime_r(&now, &local);
     char date[96];  // room for any int the fields could hold
-    std::snprintf(date, sizeof date, "%04d:%02d:%02d %02d:%02d:%02d", local.tm_year + 1900, local.tm_mon + 1,
-                  local.tm_mday, local.tm_hour, local.tm_min, local.tm_sec);
+    std::snprintf(date, sizeof date, "%04d:%02d:%02d %02d:%02d:%02d", local.tm_year + 1900,
+                  local.tm_mon + 1, local.tm_mday, local.tm_hour, local.tm_min, local.tm_sec);
     attributes.set("DateTime", std::string(date));
   }
 
   if (const std::optional<std::string> format = attributes.string("textureformat")) {
-    if (equalsIgnoreCase(*format, "CubeFace Environment")) header.insert("envmap", Imf::EnvmapAttribute(Imf::ENVMAP_CUBE));
-    else if (equalsIgnoreCase(*format, "LatLong Environment")) header.insert("envmap", Imf::EnvmapAttribute(Imf::ENVMAP_LATLONG));
+    if (equalsIgnoreCase(*format, "CubeFace Environment"))
+      header.insert("envmap", Imf::EnvmapAttribute(Imf::ENVMAP_CUBE));
+    else if (equalsIgnoreCase(*format, "LatLong Environment"))
+      header.insert("envmap", Imf::EnvmapAttribute(Imf::ENVMAP_LATLONG));
   }
 
   // Density and aspect made consistent (OpenEXR keeps pixels per inch).
-  const auto number = [&](std::string_view name) { return static_cast<float>(attributes.number(name).value_or(0.0)); };
-  const float aspect = number("PixelAspectRatio"), xDensity = number("XResolution"), yDensity = number("YResolution");
-  if (aspect == 0.0f && xDensity != 0.0f && yDensity != 0.0f) attributes.set("PixelAspectRatio", xDensity / yDensity);
+  const auto number = [&](std::string_view name) {
+    return static_cast<float>(attributes.number(name).value_or(0.0));
+  };
+  const float aspect = number("PixelAspectRatio"), xDensity = number("XResolution"),
+              yDensity = number("YResolution");
+  if (aspect == 0.0f && xDensity != 0.0f && yDensity != 0.0f)
+    attributes.set("PixelAspectRatio", xDensity / yDensity);
   if (xDensity != 0.0f && yDensity != 0.0f && attributes.string("ResolutionUnit") == "cm") {
     attributes.set("XResolution", xDensity / 2.54f);
     attributes.set("YResolution", yDensity / 2.54f);
@@ -194,8 +207,9 @@ void writeExr(const std::filesystem::path& file, const oiio::Spec& spec,
     const char* band = static_cast<const char*>(rows(y0, y1));
     Imf::FrameBuffer frame;
     for (int c = 0; c < spec.channels; ++c)
-      frame.insert(spec.channelNames[c], Imf::Slice::Make(type, band + c * sample, Imath::V2i(0, y0), spec.width,
-                                                          y1 - y0, xStride, yStride));
+      frame.insert(spec.channelNames[c],
+                   Imf::Slice::Make(type, band + c * sample, Imath::V2i(0, y0), spec.width, y1 - y0,
+                                    xStride, yStride));
     out.setFrameBuffer(frame);
     out.writePixels(y1 - y0);
   }

@@ -5,8 +5,8 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <cmath>
 #include <cerrno>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -54,7 +54,8 @@ class FileWindow {
         start_ = at;
         length_ = static_cast<std::size_t>(got);
       }
-      const std::size_t k = static_cast<std::size_t>(std::min<std::uint64_t>(n, start_ + length_ - at));
+      const std::size_t k =
+          static_cast<std::size_t>(std::min<std::uint64_t>(n, start_ + length_ - at));
       std::memcpy(dst, buffer_.data() + (at - start_), k);
       dst += k;
       at += k;
@@ -119,11 +120,13 @@ int exrLinesPerChunk(int compression) {
 }
 
 // A NUL-terminated name of at most `maxLength` characters at `at`.
-std::string exrName(const fs::path& path, FileWindow& file, std::uint64_t& at, std::size_t maxLength) {
+std::string exrName(const fs::path& path, FileWindow& file, std::uint64_t& at,
+                    std::size_t maxLength) {
   std::string name;
   for (;;) {
     unsigned char c;
-    if (!file.read(at, &c, 1)) hostile(path, "OpenEXR header is cut short at byte " + std::to_string(at));
+    if (!file.read(at, &c, 1))
+      hostile(path, "OpenEXR header is cut short at byte " + std::to_string(at));
     ++at;
     if (c == 0) return name;
     if (name.size() == maxLength)
@@ -138,14 +141,15 @@ std::string exrName(const fs::path& path, FileWindow& file, std::uint64_t& at, s
 // fixed-size types as their size. Where the declared size differs, OpenEXR's reading and this
 // walk would part ways (a chlist declared one byte short hid the rest of a header from the walk,
 // and OpenEXR then allocated a 2 GB line buffer from it): such a header is refused.
-void checkExrExtent(const fs::path& path, FileWindow& file, std::uint64_t at, const std::string& name,
-                    const std::string& type, std::uint32_t size) {
+void checkExrExtent(const fs::path& path, FileWindow& file, std::uint64_t at,
+                    const std::string& name, const std::string& type, std::uint32_t size) {
   static const std::pair<const char*, std::uint32_t> kFixed[] = {
-      {"box2i", 16},  {"box2f", 16},      {"v2i", 8},        {"v2f", 8},           {"v2d", 16},
-      {"v3i", 12},    {"v3f", 12},        {"v3d", 24},       {"m33f", 36},         {"m33d", 72},
-      {"m44f", 64},   {"m44d", 128},      {"int", 4},        {"float", 4},         {"double", 8},
-      {"rational", 8}, {"compression", 1}, {"lineOrder", 1},  {"envmap", 1},       {"deepImageState", 1},
-      {"tiledesc", 9}, {"keycode", 28},   {"timecode", 8},   {"chromaticities", 32}};
+      {"box2i", 16},      {"box2f", 16},    {"v2i", 8},      {"v2f", 8},
+      {"v2d", 16},        {"v3i", 12},      {"v3f", 12},     {"v3d", 24},
+      {"m33f", 36},       {"m33d", 72},     {"m44f", 64},    {"m44d", 128},
+      {"int", 4},         {"float", 4},     {"double", 8},   {"rational", 8},
+      {"compression", 1}, {"lineOrder", 1}, {"envmap", 1},   {"deepImageState", 1},
+      {"tiledesc", 9},    {"keycode", 28},  {"timecode", 8}, {"chromaticities", 32}};
   std::uint64_t extent = size;
   if (type == "chlist") {
     // Entries of name\0 and 16 bytes, then an empty name.
@@ -154,7 +158,8 @@ void checkExrExtent(const fs::path& path, FileWindow& file, std::uint64_t at, co
       unsigned char c;
       std::uint64_t nameLength = 0;
       do {
-        if (!file.read(at + extent + nameLength, &c, 1)) hostile(path, "OpenEXR channel list runs past the end of the file");
+        if (!file.read(at + extent + nameLength, &c, 1))
+          hostile(path, "OpenEXR channel list runs past the end of the file");
         ++nameLength;
       } while (c != 0 && nameLength <= 256);
       if (c != 0) hostile(path, "OpenEXR channel list has a name longer than 255 characters");
@@ -166,16 +171,17 @@ void checkExrExtent(const fs::path& path, FileWindow& file, std::uint64_t at, co
   } else if (type == "preview") {
     unsigned char b[8];
     if (size < 8 || !file.read(at, b, 8))
-      hostile(path, "OpenEXR preview attribute '" + printable(name) + "' of " + std::to_string(size) +
-                        " bytes is shorter than its 8-byte size");
+      hostile(path, "OpenEXR preview attribute '" + printable(name) + "' of " +
+                        std::to_string(size) + " bytes is shorter than its 8-byte size");
     extent = 8 + 4 * static_cast<std::uint64_t>(le32(b)) * le32(b + 4);
   } else {
     for (const auto& [fixedType, bytes] : kFixed)
       if (type == fixedType) extent = bytes;
   }
   if (extent != size)
-    hostile(path, "OpenEXR header attribute '" + printable(name) + "' (" + printable(type) + ") declares " +
-                      std::to_string(size) + " bytes, but its value takes " + std::to_string(extent));
+    hostile(path, "OpenEXR header attribute '" + printable(name) + "' (" + printable(type) +
+                      ") declares " + std::to_string(size) + " bytes, but its value takes " +
+                      std::to_string(extent));
 }
 
 // The value of an attribute probe needs for its estimates, read when its type and size are as
@@ -184,7 +190,9 @@ void readExrValue(FileWindow& file, std::uint64_t at, const std::string& name,
                   const std::string& type, std::uint32_t size, ExrPart& part) {
   unsigned char b[16];
   if (name == "dataWindow" && type == "box2i" && size == 16 && file.read(at, b, 16)) {
-    const auto v = [&](int i) { return static_cast<std::int64_t>(static_cast<std::int32_t>(le32(b + 4 * i))); };
+    const auto v = [&](int i) {
+      return static_cast<std::int64_t>(static_cast<std::int32_t>(le32(b + 4 * i)));
+    };
     part.width = v(2) - v(0) + 1;
     part.height = v(3) - v(1) + 1;
     part.hasWindow = true;
@@ -241,7 +249,8 @@ void precheckExr(const fs::path& path, FileWindow& file, const ReadLimits& limit
       if (name.empty()) break;
       const std::string type = exrName(path, file, at, maxName);
       unsigned char b[4];
-      if (!file.read(at, b, 4)) hostile(path, "OpenEXR header is cut short at byte " + std::to_string(at));
+      if (!file.read(at, b, 4))
+        hostile(path, "OpenEXR header is cut short at byte " + std::to_string(at));
       at += 4;
       const std::uint32_t size = le32(b);
       if (size > 0x7fffffffu || size > file.left(at)) {
@@ -284,19 +293,22 @@ void precheckExr(const fs::path& path, FileWindow& file, const ReadLimits& limit
     tableBytes += 8 * chunks;
     char text[240];
     if (tableBytes > left) {
-      std::snprintf(text, sizeof text,
-                    "OpenEXR header's data window (%lld x %lld) needs a table of %.0f chunk offsets "
-                    "(8 bytes each), but only %.0f bytes remain in the file",
-                    static_cast<long long>(part.width), static_cast<long long>(part.height), chunks, left);
+      std::snprintf(
+          text, sizeof text,
+          "OpenEXR header's data window (%lld x %lld) needs a table of %.0f chunk offsets "
+          "(8 bytes each), but only %.0f bytes remain in the file",
+          static_cast<long long>(part.width), static_cast<long long>(part.height), chunks, left);
       hostile(path, text);
     }
     if (!part.deep && buffer > static_cast<double>(limits.maxBytes)) {
-      const std::string what = part.tiled ? std::to_string(part.tileX) + " x " + std::to_string(part.tileY) + " tile"
-                                          : std::to_string(part.width) + "-pixel-wide band of scan lines";
+      const std::string what =
+          part.tiled ? std::to_string(part.tileX) + " x " + std::to_string(part.tileY) + " tile"
+                     : std::to_string(part.width) + "-pixel-wide band of scan lines";
       std::snprintf(text, sizeof text,
                     "OpenEXR's decoding buffer for a %s would take %.2f GiB, more than the memory "
                     "budget of %.2f GiB",
-                    what.c_str(), buffer / (1u << 30), static_cast<double>(limits.maxBytes) / (1u << 30));
+                    what.c_str(), buffer / (1u << 30),
+                    static_cast<double>(limits.maxBytes) / (1u << 30));
       hostile(path, text);
     }
   }
@@ -319,7 +331,8 @@ void precheckPng(const fs::path& path, FileWindow& file) {
       // Cut-short pixel data is streamed, never allocated whole: the decoder reports it.
       if (type == "IDAT") return;
       hostile(path, "PNG chunk '" + printable(type) + "' claims " + std::to_string(length) +
-                        " bytes, but only " + std::to_string(file.left(at)) + " remain in the file");
+                        " bytes, but only " + std::to_string(file.left(at)) +
+                        " remain in the file");
     }
     if (type == "IEND") return;
     at += std::uint64_t{length} + 4;
@@ -347,8 +360,8 @@ void precheckJpegSegment(const fs::path& path, FileWindow& file, unsigned marker
       done += k;
     }
     if (!terminated)
-      hostile(path, "JPEG APP" + std::to_string(marker - 0xE0) + " segment of " + std::to_string(length) +
-                        " bytes has no NUL-terminated identifier");
+      hostile(path, "JPEG APP" + std::to_string(marker - 0xE0) + " segment of " +
+                        std::to_string(length) + " bytes has no NUL-terminated identifier");
   }
   unsigned char b[26];
   const std::size_t n = std::min(length, sizeof b);
@@ -363,7 +376,8 @@ void precheckJpegSegment(const fs::path& path, FileWindow& file, unsigned marker
     hostile(path, "JPEG APP2 ICC profile segment of " + std::to_string(length) +
                       " bytes is shorter than its 14-byte header");
   }
-  if (marker != 0xED || n < sizeof kPhotoshop || std::memcmp(b, kPhotoshop, sizeof kPhotoshop) != 0) return;
+  if (marker != 0xED || n < sizeof kPhotoshop || std::memcmp(b, kPhotoshop, sizeof kPhotoshop) != 0)
+    return;
   if (length < sizeof b) {
     hostile(path, "JPEG APP13 Photoshop segment of " + std::to_string(length) +
                       " bytes is shorter than the 26-byte IPTC header OpenImageIO reads");
@@ -371,8 +385,8 @@ void precheckJpegSegment(const fs::path& path, FileWindow& file, unsigned marker
   if (std::memcmp(b + 14, "8BIM", 4) != 0 || be16(b + 18) != 1028) return;
   const std::size_t iptc = be16(b + 24);
   if (iptc > length - sizeof b) {
-    hostile(path, "JPEG APP13 IPTC block claims " + std::to_string(iptc) + " bytes, but its segment holds only " +
-                      std::to_string(length - sizeof b));
+    hostile(path, "JPEG APP13 IPTC block claims " + std::to_string(iptc) +
+                      " bytes, but its segment holds only " + std::to_string(length - sizeof b));
   }
   // The records, as OpenImageIO walks them: each must end within the block.
   std::uint64_t record = at + sizeof b;
@@ -381,8 +395,9 @@ void precheckJpegSegment(const fs::path& path, FileWindow& file, unsigned marker
   while (left >= 5 && file.read(record, r, 5) && r[0] == 0x1c && (r[1] == 0x02 || r[1] == 0x01)) {
     const std::size_t size = be16(r + 3);
     if (size > left - 5) {
-      hostile(path, "JPEG APP13 IPTC record " + std::to_string(r[2]) + " claims " + std::to_string(size) +
-                        " bytes, but its block holds only " + std::to_string(left - 5));
+      hostile(path, "JPEG APP13 IPTC record " + std::to_string(r[2]) + " claims " +
+                        std::to_string(size) + " bytes, but its block holds only " +
+                        std::to_string(left - 5));
     }
     record += 5 + size;
     left -= 5 + size;

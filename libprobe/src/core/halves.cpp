@@ -11,7 +11,8 @@ namespace probe::detail {
 namespace {
 
 #if defined(__x86_64__) || defined(__i386__)
-__attribute__((target("f16c,avx"))) void halvesF16c(const float* in, std::uint16_t* out, std::size_t n) {
+__attribute__((target("f16c,avx"))) void halvesF16c(const float* in, std::uint16_t* out,
+                                                    std::size_t n) {
   std::size_t i = 0;
   for (; i + 8 <= n; i += 8)
     _mm_storeu_si128(reinterpret_cast<__m128i*>(out + i),

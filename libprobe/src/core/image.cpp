@@ -1,7 +1,6 @@
 #include "probe/core/image.h"
 
 #include <algorithm>
-
 #include <cassert>
 
 #include "bulk_memory.h"
@@ -10,11 +9,16 @@ namespace probe {
 
 std::vector<std::string> defaultChannelNames(int channels) {
   switch (channels) {
-    case 1: return {"Y"};
-    case 2: return {"Y", "A"};
-    case 3: return {"R", "G", "B"};
-    case 4: return {"R", "G", "B", "A"};
-    default: break;
+    case 1:
+      return {"Y"};
+    case 2:
+      return {"Y", "A"};
+    case 3:
+      return {"R", "G", "B"};
+    case 4:
+      return {"R", "G", "B", "A"};
+    default:
+      break;
   }
   std::vector<std::string> names = {"R", "G", "B", "A"};
   for (int c = 4; c < channels; ++c) names.push_back("C" + std::to_string(c));

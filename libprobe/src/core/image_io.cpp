@@ -74,7 +74,8 @@ void setLibraryLimits(const detail::oiio::Module& module, const ReadLimits& limi
   static int lastChannels = 0;
   const std::lock_guard<std::mutex> lock(mutex);
   if (limits.maxBytes == lastBytes && limits.maxChannels == lastChannels) return;
-  const std::uint64_t mb = std::clamp<std::uint64_t>((limits.maxBytes + (1u << 20) - 1) >> 20, 1, 1u << 30);
+  const std::uint64_t mb =
+      std::clamp<std::uint64_t>((limits.maxBytes + (1u << 20) - 1) >> 20, 1, 1u << 30);
   module.setLimits(static_cast<int>(mb), std::max(1, limits.maxChannels));
   lastBytes = limits.maxBytes;
   lastChannels = limits.maxChannels;
@@ -143,18 +144,22 @@ OpenedInput openChecked(const fs::path& path, const ReadLimits& limits) {
 // Refuses a read whose decoded buffer would pass the memory budget, before any allocation.
 void checkBudget(const fs::path& path, const ImageHeader& header, std::size_t bytesPerSample,
                  const ReadLimits& limits) {
-  const std::uint64_t bytes = static_cast<std::uint64_t>(header.width) * static_cast<std::uint64_t>(header.height) *
+  const std::uint64_t bytes = static_cast<std::uint64_t>(header.width) *
+                              static_cast<std::uint64_t>(header.height) *
                               static_cast<std::uint64_t>(header.channels) * bytesPerSample;
   if (bytes > limits.maxBytes) {
     char text[160];
-    std::snprintf(text, sizeof text, "decoding needs %.2f GiB, more than the memory budget of %.2f GiB",
-                  static_cast<double>(bytes) / (1u << 30), static_cast<double>(limits.maxBytes) / (1u << 30));
+    std::snprintf(
+        text, sizeof text, "decoding needs %.2f GiB, more than the memory budget of %.2f GiB",
+        static_cast<double>(bytes) / (1u << 30), static_cast<double>(limits.maxBytes) / (1u << 30));
     throw Error(path, text);
   }
 }
 
 std::size_t bytesOf(PixelType type) {
-  return type == PixelType::UInt8 ? 1 : type == PixelType::UInt16 || type == PixelType::Half ? 2 : 4;
+  return type == PixelType::UInt8                               ? 1
+         : type == PixelType::UInt16 || type == PixelType::Half ? 2
+                                                                : 4;
 }
 
 // Decodes the image band by band through the OpenImageIO module. For each band of rows [y0, y1),
@@ -185,13 +190,14 @@ bool isEncodingAttribute(const std::string& name, const std::string& targetForma
   for (const char* e : kEncoding)
     if (lower == e) return true;
   // Format-specific namespaces ("png:", "jpeg:", "openexr:", ...) belong to their own format.
-  static const std::array<const char*, 7> kFormats = {"png", "jpeg", "tiff", "hdr",
-                                                      "openexr", "exr", "pnm"};
+  static const std::array<const char*, 7> kFormats = {"png",     "jpeg", "tiff", "hdr",
+                                                      "openexr", "exr",  "pnm"};
   const auto colon = lower.find(':');
   if (colon == std::string::npos) return false;
   const std::string prefix = lower.substr(0, colon);
   for (const char* f : kFormats)
-    if (prefix == f) return prefix != targetFormat && !(prefix == "exr" && targetFormat == "openexr");
+    if (prefix == f)
+      return prefix != targetFormat && !(prefix == "exr" && targetFormat == "openexr");
   return false;
 }
 
@@ -216,11 +222,16 @@ OutputKind outputKind(const fs::path& path) {
 
 const char* formatName(OutputKind kind) {
   switch (kind) {
-    case OutputKind::Exr: return "openexr";
-    case OutputKind::Hdr: return "hdr";
-    case OutputKind::Png: return "png";
-    case OutputKind::Jpeg: return "jpeg";
-    case OutputKind::Tiff: return "tiff";
+    case OutputKind::Exr:
+      return "openexr";
+    case OutputKind::Hdr:
+      return "hdr";
+    case OutputKind::Png:
+      return "png";
+    case OutputKind::Jpeg:
+      return "jpeg";
+    case OutputKind::Tiff:
+      return "tiff";
   }
   return "";
 }
@@ -240,12 +251,15 @@ void checkCompression(const fs::path& path, const std::string& compression) {
 // closes and renames into place: one error line naming the file on any failure, no partial
 // output.
 template <typename Fill>
-void writeThroughOiio(const fs::path& path, const detail::oiio::Spec& spec, PixelType type, Fill&& fill) {
+void writeThroughOiio(const fs::path& path, const detail::oiio::Spec& spec, PixelType type,
+                      Fill&& fill) {
   std::string error;
   auto output = detail::oiio::module().create(path.string(), error);
   if (!output) throw Error(path, "cannot write: " + withoutPath(oneLine(error), path));
   AtomicFile file(path);
-  auto fail = [&] { throw Error(path, "cannot write: " + withoutPath(oneLine(output->error()), path)); };
+  auto fail = [&] {
+    throw Error(path, "cannot write: " + withoutPath(oneLine(output->error()), path));
+  };
   if (!output->open(file.tempPath().string(), spec)) fail();
   bool wrote = true;
   for (int y0 = 0; y0 < spec.height && wrote; y0 += 64) {
@@ -263,7 +277,9 @@ std::uint64_t defaultMemoryBudget() {
   static const std::uint64_t budget = [] {
     const long pages = ::sysconf(_SC_PHYS_PAGES), pageSize = ::sysconf(_SC_PAGESIZE);
     const std::uint64_t physical =
-        pages > 0 && pageSize > 0 ? static_cast<std::uint64_t>(pages) * static_cast<std::uint64_t>(pageSize) : 0;
+        pages > 0 && pageSize > 0
+            ? static_cast<std::uint64_t>(pages) * static_cast<std::uint64_t>(pageSize)
+            : 0;
     return std::max(physical / 2, std::uint64_t{1} << 30);
   }();
   return budget;
@@ -271,13 +287,20 @@ std::uint64_t defaultMemoryBudget() {
 
 std::string_view pixelTypeName(PixelType type) {
   switch (type) {
-    case PixelType::UInt8: return "uint8";
-    case PixelType::UInt16: return "uint16";
-    case PixelType::UInt32: return "uint32";
-    case PixelType::Half: return "half";
-    case PixelType::Float: return "float";
-    case PixelType::Double: return "double";
-    case PixelType::Other: return "other";
+    case PixelType::UInt8:
+      return "uint8";
+    case PixelType::UInt16:
+      return "uint16";
+    case PixelType::UInt32:
+      return "uint32";
+    case PixelType::Half:
+      return "half";
+    case PixelType::Float:
+      return "float";
+    case PixelType::Double:
+      return "double";
+    case PixelType::Other:
+      return "other";
   }
   return "other";
 }
@@ -287,7 +310,7 @@ bool isFloatingPoint(PixelType type) {
 }
 
 const std::vector<std::string>& imageOutputExtensions() {
-  static const std::vector<std::string> kExtensions = {".exr", ".hdr", ".png", ".jpg",
+  static const std::vector<std::string> kExtensions = {".exr",  ".hdr", ".png", ".jpg",
                                                        ".jpeg", ".tif", ".tiff"};
   return kExtensions;
 }
@@ -306,7 +329,8 @@ void readImageInto(const fs::path& path, Image& image, ImageHeader& header,
   image.channels = header.channels;
   image.channelNames = header.channelNames;
   image.attributes = header.attributes;
-  const std::size_t rowSamples = static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.channels);
+  const std::size_t rowSamples =
+      static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.channels);
   image.pixels.clear();
   detail::reserveBulk(image.pixels, rowSamples * static_cast<std::size_t>(image.height));
   // Single-part OpenEXR straight through OpenEXR into float slices: three times faster than
@@ -349,7 +373,8 @@ CodeImage readCodeImage(const fs::path& path, const ReadLimits& limits, CodeStor
   image.lossy = header.format == "jpeg";
   const bool compact = bits == 8 && storage == CodeStorage::Compact;
   checkBudget(path, header, compact ? 1 : sizeof(std::uint16_t), limits);
-  const std::size_t rowSamples = static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.channels);
+  const std::size_t rowSamples =
+      static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.channels);
   if (compact) {
     detail::reserveBulk(image.bytes, rowSamples * static_cast<std::size_t>(image.height));
     readPixels(path, *opened.input, PixelType::UInt8,
@@ -375,14 +400,16 @@ CodeImage readCodeImage(const fs::path& path, const ReadLimits& limits, CodeStor
   return image;
 }
 
-WriteReport writeImage(const fs::path& path, const Image& image, const WriteOptions& options, int threads) {
+WriteReport writeImage(const fs::path& path, const Image& image, const WriteOptions& options,
+                       int threads) {
   if (image.empty() || image.width <= 0 || image.height <= 0 || image.channels <= 0)
     throw Error(path, "cannot write an empty image");
   if (image.pixels.size() != image.pixelCount() * static_cast<std::size_t>(image.channels))
     throw Error(path, "image buffer does not match its size");
   const std::size_t row = static_cast<std::size_t>(image.width) * image.channels;
   return writeImageRows(
-      path, image, [&](int y0, int) { return image.pixels.data() + static_cast<std::size_t>(y0) * row; },
+      path, image,
+      [&](int y0, int) { return image.pixels.data() + static_cast<std::size_t>(y0) * row; },
       options, threads);
 }
 
@@ -430,7 +457,9 @@ WriteReport writeImageRows(const fs::path& path, const Image& image, const RowSo
   // OpenImageIO's conversion to 8 bits gives back exactly); alpha as it is.
   std::optional<TransferCurve> encode;
   if (options.ldrTransfer && (kind == OutputKind::Png || kind == OutputKind::Jpeg))
-    encode.emplace(*options.ldrTransfer, 255, std::max(1, outChannels == 4 || outChannels == 2 ? outChannels - 1 : outChannels));
+    encode.emplace(
+        *options.ldrTransfer, 255,
+        std::max(1, outChannels == 4 || outChannels == 2 ? outChannels - 1 : outChannels));
   const int encodeAlpha = outChannels == 4 || outChannels == 2 ? outChannels - 1 : -1;
   // One row of samples fixed for the file, into dst (outChannels per pixel); returns how many
   // were clamped.
@@ -492,15 +521,18 @@ WriteReport writeImageRows(const fs::path& path, const Image& image, const RowSo
   if (options.keepAttributes) addAttributes(attributes, image.attributes, formatName(kind));
   if (kind == OutputKind::Exr) attributes.set("compression", options.exrCompression);
   if (kind == OutputKind::Jpeg)
-    attributes.set("compression", "jpeg:" + std::to_string(std::clamp(options.jpegQuality, 1, 100)));
-  if (kind == OutputKind::Png || kind == OutputKind::Tiff) attributes.set("oiio:UnassociatedAlpha", 1);
+    attributes.set("compression",
+                   "jpeg:" + std::to_string(std::clamp(options.jpegQuality, 1, 100)));
+  if (kind == OutputKind::Png || kind == OutputKind::Tiff)
+    attributes.set("oiio:UnassociatedAlpha", 1);
   if (encode) {
     // Say what the codes hold (PNG: an sRGB or gAMA chunk), so that reading the file back
     // decodes it through the same curve.
     const TransferSpec& t = *options.ldrTransfer;
     attributes.erase("oiio:ColorSpace");
     if (t.kind == TransferSpec::Kind::Srgb) attributes.set("oiio:ColorSpace", std::string("sRGB"));
-    if (t.kind == TransferSpec::Kind::Linear) attributes.set("oiio:ColorSpace", std::string("Linear"));
+    if (t.kind == TransferSpec::Kind::Linear)
+      attributes.set("oiio:ColorSpace", std::string("Linear"));
     if (t.kind == TransferSpec::Kind::Gamma) {
       char name[32];
       std::snprintf(name, sizeof name, "Gamma%g", t.gamma);
@@ -548,7 +580,8 @@ void writeCodeImage(const fs::path& path, const CodeImage& image, const WriteOpt
     throw Error(path, "code images are 8 or 16 bit, not " + std::to_string(image.bitsPerSample));
   if (kind == OutputKind::Jpeg && image.bitsPerSample != 8)
     throw Error(path, "JPEG holds 8-bit codes only; write 16-bit codes as .png or .tif");
-  if (image.empty() || image.sampleCount() != image.pixelCount() * static_cast<std::size_t>(image.channels))
+  if (image.empty() ||
+      image.sampleCount() != image.pixelCount() * static_cast<std::size_t>(image.channels))
     throw Error(path, "cannot write an empty or inconsistent code image");
 
   detail::oiio::Spec spec;
@@ -564,12 +597,14 @@ void writeCodeImage(const fs::path& path, const CodeImage& image, const WriteOpt
   if (options.keepAttributes) addAttributes(attributes, image.attributes, formatName(kind));
   attributes.set("oiio:UnassociatedAlpha", 1);
   if (kind == OutputKind::Jpeg)
-    attributes.set("compression", "jpeg:" + std::to_string(std::clamp(options.jpegQuality, 1, 100)));
+    attributes.set("compression",
+                   "jpeg:" + std::to_string(std::clamp(options.jpegQuality, 1, 100)));
   spec.attributes = attributes.items();
 
   const std::size_t row = static_cast<std::size_t>(image.width) * image.channels;
   if (image.packed()) {
-    writeThroughOiio(path, spec, spec.pixelType, [&](int y0, int) { return image.bytes.data() + y0 * row; });
+    writeThroughOiio(path, spec, spec.pixelType,
+                     [&](int y0, int) { return image.bytes.data() + y0 * row; });
   } else if (image.bitsPerSample == 8) {
     std::vector<std::uint8_t> bytes;
     writeThroughOiio(path, spec, spec.pixelType, [&](int y0, int y1) {
@@ -580,7 +615,8 @@ void writeCodeImage(const fs::path& path, const CodeImage& image, const WriteOpt
       return bytes.data();
     });
   } else {
-    writeThroughOiio(path, spec, spec.pixelType, [&](int y0, int) { return image.codes.data() + y0 * row; });
+    writeThroughOiio(path, spec, spec.pixelType,
+                     [&](int y0, int) { return image.codes.data() + y0 * row; });
   }
 }
 

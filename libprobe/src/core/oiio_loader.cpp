@@ -35,7 +35,8 @@ fs::path modulePath() {
   std::vector<fs::path> candidates;
   if (!ec) {
     candidates.push_back(self.parent_path() / PROBE_OIIO_MODULE_NAME);
-    candidates.push_back(self.parent_path() / PROBE_OIIO_MODULE_FROM_BINDIR / PROBE_OIIO_MODULE_NAME);
+    candidates.push_back(self.parent_path() / PROBE_OIIO_MODULE_FROM_BINDIR /
+                         PROBE_OIIO_MODULE_NAME);
   }
   candidates.push_back(fs::path(PROBE_OIIO_MODULE_INSTALL_DIR) / PROBE_OIIO_MODULE_NAME);
   for (const fs::path& candidate : candidates)
@@ -50,7 +51,8 @@ const Module& open() {
   if (!handle) {
     const char* why = ::dlerror();
     throw Error(path, std::string("cannot open probe's OpenImageIO module (needed for this file's "
-                                  "format): ") + (why ? why : "unknown error"));
+                                  "format): ") +
+                          (why ? why : "unknown error"));
   }
   using Entry = const Module* (*)();
   auto entry = reinterpret_cast<Entry>(::dlsym(handle, "probe_oiio_module"));

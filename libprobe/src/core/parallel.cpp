@@ -64,8 +64,10 @@ class Pool {
       const std::lock_guard<std::mutex> lock(mutex_);
       for (int i = 0; i < helpers; ++i) queue_.push_back(&job);
     }
-    if (helpers == 1) wake_.notify_one();
-    else if (helpers > 1) wake_.notify_all();
+    if (helpers == 1)
+      wake_.notify_one();
+    else if (helpers > 1)
+      wake_.notify_all();
     job.work();  // the caller works too: nesting never waits on an absent worker
     {
       // Entries for this job still queued are dropped: every chunk is claimed. After this no
@@ -74,7 +76,8 @@ class Pool {
       queue_.erase(std::remove(queue_.begin(), queue_.end(), &job), queue_.end());
     }
     std::unique_lock<std::mutex> lock(job.mutex);
-    job.allDone.wait(lock, [&] { return job.finished.load() == job.chunks && job.active.load() == 0; });
+    job.allDone.wait(lock,
+                     [&] { return job.finished.load() == job.chunks && job.active.load() == 0; });
   }
 
   int workers() const { return static_cast<int>(threads_.size()); }

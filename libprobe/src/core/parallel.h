@@ -58,7 +58,8 @@ void parallelForEach(int count, int threads, Body&& body) {
     if (first) std::rethrow_exception(first);
     return;
   }
-  runChunks(count, most, [](void* p, int i) { (*static_cast<Body*>(p))(i); }, &body);
+  runChunks(
+      count, most, [](void* p, int i) { (*static_cast<Body*>(p))(i); }, &body);
 }
 
 }  // namespace probe::detail

@@ -73,14 +73,17 @@ bool needsOpenImageIO(const Decoder& d) {
   const int texts = png_get_text(d.png, d.info, &text, nullptr);
   for (int i = 0; i < texts; ++i) {
     const std::string_view key = text[i].key ? text[i].key : "";
-    if (equalsIgnoreCase(key, "XML:com.adobe.xmp") || equalsIgnoreCase(key, "Raw profile type exif")) return true;
+    if (equalsIgnoreCase(key, "XML:com.adobe.xmp") ||
+        equalsIgnoreCase(key, "Raw profile type exif"))
+      return true;
   }
   return false;
 }
 
 // Sets like OpenImageIO's ImageSpec::attribute: an attribute of the same name (in any case) is
 // replaced where it stands, under the new spelling.
-void setAttribute(std::vector<Attribute>& attributes, const std::string& name, AttributeValue value) {
+void setAttribute(std::vector<Attribute>& attributes, const std::string& name,
+                  AttributeValue value) {
   for (Attribute& a : attributes)
     if (equalsIgnoreCase(a.name, name)) {
       a.name = name;
@@ -102,10 +105,18 @@ oiio::Spec describe(const Decoder& d) {
   spec.pixelType = sixteen ? PixelType::UInt16 : PixelType::UInt8;
   spec.bitsPerSample = sixteen ? 16 : 8;
   switch (spec.channels) {
-    case 1: spec.channelNames = {"Y"}; break;
-    case 2: spec.channelNames = {"Y", "A"}, spec.alphaChannel = 1; break;
-    case 3: spec.channelNames = {"R", "G", "B"}; break;
-    default: spec.channelNames = {"R", "G", "B", "A"}, spec.alphaChannel = 3; break;
+    case 1:
+      spec.channelNames = {"Y"};
+      break;
+    case 2:
+      spec.channelNames = {"Y", "A"}, spec.alphaChannel = 1;
+      break;
+    case 3:
+      spec.channelNames = {"R", "G", "B"};
+      break;
+    default:
+      spec.channelNames = {"R", "G", "B", "A"}, spec.alphaChannel = 3;
+      break;
   }
   std::vector<Attribute>& attributes = spec.attributes;
   int intent = 0;
@@ -119,15 +130,16 @@ oiio::Spec describe(const Decoder& d) {
     setAttribute(attributes, "oiio:Gamma", g);
     char name[32];
     std::snprintf(name, sizeof name, "Gamma%.2g", static_cast<double>(g));
-    setAttribute(attributes, "oiio:ColorSpace", g == 1.0f ? std::string("linear") : std::string(name));
+    setAttribute(attributes, "oiio:ColorSpace",
+                 g == 1.0f ? std::string("linear") : std::string(name));
   } else {
     setAttribute(attributes, "oiio:ColorSpace", std::string("sRGB"));
   }
   png_timep time = nullptr;
   if (png_get_tIME(d.png, d.info, &time) && time) {
     char date[64];
-    std::snprintf(date, sizeof date, "%4d:%02d:%02d %02d:%02d:%02d", time->year, time->month, time->day,
-                  time->hour, time->minute, time->second);
+    std::snprintf(date, sizeof date, "%4d:%02d:%02d %02d:%02d:%02d", time->year, time->month,
+                  time->day, time->hour, time->minute, time->second);
     setAttribute(attributes, "DateTime", std::string(date));
   }
   png_textp text = nullptr;
@@ -192,7 +204,8 @@ class PngInput final : public oiio::Input {
     const std::size_t samples = static_cast<std::size_t>(spec_.width) * spec_.channels;
     auto* bytes = static_cast<unsigned char*>(out);
     for (int y = y0; y < y1; ++y) {
-      unsigned char* target = native ? bytes + rowBytes_ * static_cast<std::size_t>(y - y0) : row_.data();
+      unsigned char* target =
+          native ? bytes + rowBytes_ * static_cast<std::size_t>(y - y0) : row_.data();
       if (!readRow(*decoder_, target)) {
         error_ = decoder_->message;
         next_ = -1;  // libpng's state after an error is not to be read on
@@ -218,7 +231,9 @@ class PngInput final : public oiio::Input {
     return true;
   }
 
-  std::string error() override { return error_.empty() ? std::string("unknown libpng error") : error_; }
+  std::string error() override {
+    return error_.empty() ? std::string("unknown libpng error") : error_;
+  }
 
  private:
   std::unique_ptr<Decoder> decoder_;
@@ -239,7 +254,8 @@ std::unique_ptr<oiio::Input> openPng(const fs::path& path) {
   if (std::fread(signature, 1, sizeof signature, decoder->file) != sizeof signature ||
       png_sig_cmp(signature, 0, sizeof signature) != 0)
     return nullptr;
-  decoder->png = png_create_read_struct(PNG_LIBPNG_VER_STRING, decoder.get(), keepError, ignoreWarning);
+  decoder->png =
+      png_create_read_struct(PNG_LIBPNG_VER_STRING, decoder.get(), keepError, ignoreWarning);
   if (!decoder->png) return nullptr;
   decoder->info = png_create_info_struct(decoder->png);
   if (!decoder->info) return nullptr;

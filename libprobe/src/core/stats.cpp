@@ -37,9 +37,9 @@ RgbIndices rgbIndices(const Image& image) {
 // The value at fraction q (0..1) of the sorted order, by selection (the vector is reordered).
 double quantile(std::vector<float>& values, double q) {
   if (values.empty()) return 0.0;
-  const auto k = static_cast<std::size_t>(
-      std::clamp(q * static_cast<double>(values.size() - 1) + 0.5, 0.0,
-                 static_cast<double>(values.size() - 1)));
+  const auto k =
+      static_cast<std::size_t>(std::clamp(q * static_cast<double>(values.size() - 1) + 0.5, 0.0,
+                                          static_cast<double>(values.size() - 1)));
   std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(k), values.end());
   return values[k];
 }
@@ -129,32 +129,33 @@ CodeStats codeStats(const CodeImage& image) {
   std::vector<bool> seen(static_cast<std::size_t>(image.maxCode()) + 1, false);
   std::uint64_t atZero = 0, atMax = 0, uncovered = 0;
   const std::size_t n = image.pixelCount();
-  const int alpha = image.alphaChannel >= 0 && image.alphaChannel < image.channels ? image.alphaChannel : -1;
+  const int alpha =
+      image.alphaChannel >= 0 && image.alphaChannel < image.channels ? image.alphaChannel : -1;
   visitCodes(image, [&](const auto* codes) {
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto* p = codes + i * image.channels;
-    bool zero = false, full = false;
-    if (alpha >= 0) {
-      const int a = std::min<int>(p[alpha], image.maxCode());
-      stats.min[alpha] = std::min(stats.min[alpha], a);
-      stats.max[alpha] = std::max(stats.max[alpha], a);
-      if (a == 0) {
-        ++uncovered;
-        continue;
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto* p = codes + i * image.channels;
+      bool zero = false, full = false;
+      if (alpha >= 0) {
+        const int a = std::min<int>(p[alpha], image.maxCode());
+        stats.min[alpha] = std::min(stats.min[alpha], a);
+        stats.max[alpha] = std::max(stats.max[alpha], a);
+        if (a == 0) {
+          ++uncovered;
+          continue;
+        }
       }
+      for (int c = 0; c < image.channels; ++c) {
+        if (c == alpha) continue;
+        const int v = std::min<int>(p[c], image.maxCode());
+        stats.min[c] = std::min(stats.min[c], v);
+        stats.max[c] = std::max(stats.max[c], v);
+        zero |= v == 0;
+        full |= v == image.maxCode();
+        seen[v] = true;
+      }
+      atZero += zero;
+      atMax += full;
     }
-    for (int c = 0; c < image.channels; ++c) {
-      if (c == alpha) continue;
-      const int v = std::min<int>(p[c], image.maxCode());
-      stats.min[c] = std::min(stats.min[c], v);
-      stats.max[c] = std::max(stats.max[c], v);
-      zero |= v == 0;
-      full |= v == image.maxCode();
-      seen[v] = true;
-    }
-    atZero += zero;
-    atMax += full;
-  }
   });
   if (n > uncovered) {
     stats.fractionAtZero = static_cast<double>(atZero) / static_cast<double>(n - uncovered);

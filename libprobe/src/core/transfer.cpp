@@ -4,10 +4,10 @@
 
 #include <algorithm>
 #include <cassert>
-#include <cstdio>
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 
 #include "probe/assemble/response.h"
 #include "probe/core/error.h"
@@ -20,7 +20,8 @@ namespace {
 
 std::string lower(std::string_view text) {
   std::string out(text);
-  std::transform(out.begin(), out.end(), out.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  std::transform(out.begin(), out.end(), out.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return out;
 }
 
@@ -30,7 +31,8 @@ std::string shortNumber(double v) {
   return buffer;
 }
 
-constexpr const char* kValidForms = "use srgb, linear, gamma:G (G from 0.1 to 10) or a response FILE.csv";
+constexpr const char* kValidForms =
+    "use srgb, linear, gamma:G (G from 0.1 to 10) or a response FILE.csv";
 
 // The analytic curve through OpenColorIO, at values `in` (0..1), in place. sRGB is IEC 61966-2-1's
 // piecewise curve (OCIO's ExponentWithLinearTransform, gamma 2.4 and offset 0.055, whose forward
@@ -56,11 +58,12 @@ void evaluateDecode(const TransferSpec& spec, std::vector<float>& values) {
     const OCIO::ConstConfigRcPtr config = OCIO::Config::CreateRaw();
     const OCIO::ConstProcessorRcPtr processor = config->getProcessor(transform);
     // No approximations (OCIO's fast pow would cost the exact round trip of codes).
-    const OCIO::ConstCPUProcessorRcPtr cpu =
-        processor->getOptimizedCPUProcessor(OCIO::BIT_DEPTH_F32, OCIO::BIT_DEPTH_F32, OCIO::OPTIMIZATION_NONE);
+    const OCIO::ConstCPUProcessorRcPtr cpu = processor->getOptimizedCPUProcessor(
+        OCIO::BIT_DEPTH_F32, OCIO::BIT_DEPTH_F32, OCIO::OPTIMIZATION_NONE);
     // One channel of values as a 1-pixel-high grey image, applied as R of RGB triples.
     std::vector<float> rgb(values.size() * 3);
-    for (std::size_t i = 0; i < values.size(); ++i) rgb[3 * i] = rgb[3 * i + 1] = rgb[3 * i + 2] = values[i];
+    for (std::size_t i = 0; i < values.size(); ++i)
+      rgb[3 * i] = rgb[3 * i + 1] = rgb[3 * i + 2] = values[i];
     OCIO::PackedImageDesc desc(rgb.data(), static_cast<long>(values.size()), 1, 3);
     cpu->apply(desc);
     for (std::size_t i = 0; i < values.size(); ++i) values[i] = rgb[3 * i];
@@ -73,10 +76,14 @@ void evaluateDecode(const TransferSpec& spec, std::vector<float>& values) {
 
 std::string TransferSpec::describe() const {
   switch (kind) {
-    case Kind::Srgb: return "sRGB";
-    case Kind::Linear: return "linear";
-    case Kind::Gamma: return "gamma " + shortNumber(gamma);
-    case Kind::Response: return "response " + response.string();
+    case Kind::Srgb:
+      return "sRGB";
+    case Kind::Linear:
+      return "linear";
+    case Kind::Gamma:
+      return "gamma " + shortNumber(gamma);
+    case Kind::Response:
+      return "response " + response.string();
   }
   return {};
 }
@@ -94,7 +101,8 @@ TransferSpec parseTransferSpec(std::string_view text) {
     const std::string_view number = text.substr(6);
     double g = 0;
     const auto [end, ec] = std::from_chars(number.data(), number.data() + number.size(), g);
-    if (number.empty() || ec != std::errc() || end != number.data() + number.size() || !std::isfinite(g))
+    if (number.empty() || ec != std::errc() || end != number.data() + number.size() ||
+        !std::isfinite(g))
       throw Error(quoted + ": gamma:G needs a number G (e.g. gamma:2.2)");
     if (!(g >= kMinTransferGamma && g <= kMaxTransferGamma))
       throw Error(quoted + ": the gamma must be from 0.1 to 10");
@@ -128,7 +136,8 @@ TransferSpec defaultTransfer(const ImageHeader& header, std::string* reason) {
     double g = 0;
     const char* first = name.data() + 5;
     const auto [end, ec] = std::from_chars(first, name.data() + name.size(), g);
-    if (ec == std::errc() && end == name.data() + name.size() && g >= kMinTransferGamma && g <= kMaxTransferGamma) {
+    if (ec == std::errc() && end == name.data() + name.size() && g >= kMinTransferGamma &&
+        g <= kMaxTransferGamma) {
       if (std::abs(g - 1.0) < 1e-3) {
         spec.kind = TransferSpec::Kind::Linear;
         says("linear");
@@ -144,33 +153,40 @@ TransferSpec defaultTransfer(const ImageHeader& header, std::string* reason) {
   return spec;
 }
 
-TransferCurve::TransferCurve(const TransferSpec& spec, int maxCode, int channels) : spec_(spec), maxCode_(maxCode) {
+TransferCurve::TransferCurve(const TransferSpec& spec, int maxCode, int channels)
+    : spec_(spec), maxCode_(maxCode) {
   assert(maxCode == 255 || maxCode == 65535);
   assert(channels >= 1);
   const std::size_t codes = static_cast<std::size_t>(maxCode) + 1;
   if (spec.kind == TransferSpec::Kind::Response) {
     const ResponseCurve response = loadResponseCsv(spec.response);
     if (response.codes() != static_cast<int>(codes))
-      throw Error(spec.response, "is a response for " + std::to_string(response.bits) + "-bit codes, and the image has " +
+      throw Error(spec.response, "is a response for " + std::to_string(response.bits) +
+                                     "-bit codes, and the image has " +
                                      std::to_string(maxCode == 255 ? 8 : 16) + "-bit codes");
     if (response.channels() != 1 && response.channels() < channels)
-      throw Error(spec.response, "has " + std::to_string(response.channels()) + " channels, and the image has " +
-                                     std::to_string(channels) + " colour channels");
+      throw Error(spec.response, "has " + std::to_string(response.channels()) +
+                                     " channels, and the image has " + std::to_string(channels) +
+                                     " colour channels");
     // Relative exposure exp(g), each channel normalised so that its top code is 1 (the gauge of g
     // is one constant per channel anyway: a saturated white decodes to white).
     for (int c = 0; c < response.channels(); ++c) {
       const double top = response.g(c, maxCode);
       std::vector<float>& d = decode_.emplace_back(codes);
       std::vector<float>& b = boundaries_.emplace_back(codes - 1);
-      for (std::size_t z = 0; z < codes; ++z) d[z] = static_cast<float>(std::exp(response.g(c, static_cast<int>(z)) - top));
+      for (std::size_t z = 0; z < codes; ++z)
+        d[z] = static_cast<float>(std::exp(response.g(c, static_cast<int>(z)) - top));
       for (std::size_t z = 0; z + 1 < codes; ++z)
-        b[z] = static_cast<float>(std::exp(0.5 * (response.g(c, static_cast<int>(z)) + response.g(c, static_cast<int>(z) + 1)) - top));
+        b[z] = static_cast<float>(std::exp(
+            0.5 * (response.g(c, static_cast<int>(z)) + response.g(c, static_cast<int>(z) + 1)) -
+            top));
     }
     return;
   }
   // Codes and the midpoints between them in one pass: values k / (2 maxCode), even k codes.
   std::vector<float> values(2 * codes - 1);
-  for (std::size_t k = 0; k < values.size(); ++k) values[k] = static_cast<float>(static_cast<double>(k) / (2.0 * maxCode));
+  for (std::size_t k = 0; k < values.size(); ++k)
+    values[k] = static_cast<float>(static_cast<double>(k) / (2.0 * maxCode));
   evaluateDecode(spec, values);
   std::vector<float>& d = decode_.emplace_back(codes);
   std::vector<float>& b = boundaries_.emplace_back(codes - 1);
@@ -206,8 +222,9 @@ void TransferCurve::decodeImage(Image& image, int alphaChannel) const {
 }
 
 std::string InputTransfer::describe(std::string_view option) const {
-  if (!decoded) return requested ? "float data, not decoded (" + std::string(option) + " is for integer files)"
-                                 : "float data, not decoded";
+  if (!decoded)
+    return requested ? "float data, not decoded (" + std::string(option) + " is for integer files)"
+                     : "float data, not decoded";
   std::string out = std::to_string(bits) + "-bit codes decoded as " + spec.describe() + " (";
   out += requested ? "given" : reason + "; " + std::string(option) + " overrides";
   return out + ")";

@@ -7,9 +7,9 @@
 #include <string>
 
 #include "../core/bilinear.h"
-#include "rgb_image.h"
 #include "probe/core/error.h"
 #include "probe/display/tonemap.h"
+#include "rgb_image.h"
 
 namespace probe::display {
 namespace {
@@ -66,14 +66,16 @@ Image brightPassImage(const Image& scene, float threshold) {
   requireRgb(scene, "bright pass");
   Image out(scene.width, scene.height, 3);
   for (int y = 0; y < scene.height; ++y)
-    for (int x = 0; x < scene.width; ++x) store(out, x, y, brightPass(texel(scene, x, y), threshold));
+    for (int x = 0; x < scene.width; ++x)
+      store(out, x, y, brightPass(texel(scene, x, y), threshold));
   return out;
 }
 
 glm::vec3 sampleBilinear(const Image& image, float x, float y) {
   // Clamp to edge, as the GPU passes sample (GL_CLAMP_TO_EDGE, GL_LINEAR).
   glm::vec3 out;
-  detail::bilinear<detail::Edge::Clamp>(image.pixels.data(), image.width, image.height, image.channels, x, y, glm::value_ptr(out));
+  detail::bilinear<detail::Edge::Clamp>(image.pixels.data(), image.width, image.height,
+                                        image.channels, x, y, glm::value_ptr(out));
   return out;
 }
 
@@ -88,7 +90,8 @@ Image bloomDownsample(const Image& src, int dstWidth, int dstHeight, int columns
       const float px = (static_cast<float>(i) + 0.5f) * sx;
       const float py = (static_cast<float>(j) + 0.5f) * sy;
       glm::vec3 sum(0.0f);
-      for (const Tap& t : kDownsampleTaps) sum += sampleBilinear(src, px + t.dx, py + t.dy) * t.weight;
+      for (const Tap& t : kDownsampleTaps)
+        sum += sampleBilinear(src, px + t.dx, py + t.dy) * t.weight;
       store(dst, i, j, sum);
     }
   return dst;

@@ -1,9 +1,8 @@
 #include "probe/display/eye_adaptation.h"
 
-#include <glm/vec3.hpp>
-
 #include <algorithm>
 #include <cmath>
+#include <glm/vec3.hpp>
 #include <numbers>
 
 #include "probe/display/tonemap.h"

@@ -2,10 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <glm/geometric.hpp>
 #include <numbers>
 #include <string>
-
-#include <glm/geometric.hpp>
 
 #include "probe/core/error.h"
 #include "probe/display/bloom.h"
@@ -48,11 +47,13 @@ Image lensDownsample(const Image& bright, int dstWidth, int dstHeight) {
   const float sy = static_cast<float>(bright.height) / static_cast<float>(dstHeight);
   for (int j = 0; j < dstHeight; ++j)
     for (int i = 0; i < dstWidth; ++i) {
-      const float px = (static_cast<float>(i) + 0.5f) * sx, py = (static_cast<float>(j) + 0.5f) * sy;
+      const float px = (static_cast<float>(i) + 0.5f) * sx,
+                  py = (static_cast<float>(j) + 0.5f) * sy;
       glm::vec3 sum(0.0f);
       for (int b = 0; b < 4; ++b)
         for (int a = 0; a < 4; ++a)
-          sum += sampleBilinear(bright, px + kLensTapOffsets[a] * sx * 0.25f, py + kLensTapOffsets[b] * sy * 0.25f) *
+          sum += sampleBilinear(bright, px + kLensTapOffsets[a] * sx * 0.25f,
+                                py + kLensTapOffsets[b] * sy * 0.25f) *
                  (kLensTapWeights[a] * kLensTapWeights[b]);
       store(dst, i, j, sum);
     }
@@ -62,7 +63,8 @@ Image lensDownsample(const Image& bright, int dstWidth, int dstHeight) {
 Image streakSource(const Image& bright) {
   requireRgb(bright, "streak source");
   const auto sizes = bloomLevelSizes(bright.width, bright.height);
-  const auto& size = sizes[static_cast<std::size_t>(streakSourceLevel(static_cast<int>(sizes.size())))];
+  const auto& size =
+      sizes[static_cast<std::size_t>(streakSourceLevel(static_cast<int>(sizes.size())))];
   return lensDownsample(bright, size[0], size[1]);
 }
 
@@ -71,7 +73,8 @@ Image flareSource(const Image& bright) {
   const int count = static_cast<int>(sizes.size());
   Image level = streakSource(bright);
   for (int i = streakSourceLevel(count) + 1; i <= flareSourceLevel(count); ++i)
-    level = bloomDownsample(level, sizes[static_cast<std::size_t>(i)][0], sizes[static_cast<std::size_t>(i)][1]);
+    level = bloomDownsample(level, sizes[static_cast<std::size_t>(i)][0],
+                            sizes[static_cast<std::size_t>(i)][1]);
   return level;
 }
 
@@ -84,7 +87,8 @@ std::array<float, kStreakTaps> streakWeights(float attenuation, int pass) {
   const float step = std::pow(static_cast<float>(kStreakTaps), static_cast<float>(pass));
   std::array<float, kStreakTaps> w{};
   float total = 0;
-  for (int s = 0; s < kStreakTaps; ++s) total += w[static_cast<std::size_t>(s)] = std::pow(attenuation, step * static_cast<float>(s));
+  for (int s = 0; s < kStreakTaps; ++s)
+    total += w[static_cast<std::size_t>(s)] = std::pow(attenuation, step * static_cast<float>(s));
   for (float& v : w) v /= total;
   return w;
 }
@@ -115,7 +119,8 @@ Image computeStreaks(const Image& source, const StreakParams& p) {
     const glm::vec2 d = streakDirection(p, k);
     Image pass = source;
     for (int n = 0; n < kStreakPasses; ++n) pass = streakPass(pass, d, n, p.attenuation);
-    for (std::size_t i = 0; i < out.pixels.size(); ++i) out.pixels[i] += pass.pixels[i] / static_cast<float>(count);
+    for (std::size_t i = 0; i < out.pixels.size(); ++i)
+      out.pixels[i] += pass.pixels[i] / static_cast<float>(count);
   }
   return out;
 }
@@ -130,7 +135,8 @@ double streakKernel(float attenuation, int t) {
 Image computeFlare(const Image& source, int width, int height, const FlareParams& p, float aspect) {
   requireRgb(source, "lens flare");
   Image out(width, height, 3);
-  const glm::vec2 texel(1.0f / static_cast<float>(source.width), 1.0f / static_cast<float>(source.height));
+  const glm::vec2 texel(1.0f / static_cast<float>(source.width),
+                        1.0f / static_cast<float>(source.height));
   for (int y = 0; y < height; ++y)
     for (int x = 0; x < width; ++x) {
       const glm::vec2 uv((static_cast<float>(x) + 0.5f) / static_cast<float>(width),
@@ -141,16 +147,20 @@ Image computeFlare(const Image& source, int width, int height, const FlareParams
       // The direction to the centre, on screen (aspect-corrected), back in texture units.
       const glm::vec2 onScreen(ghostVec.x * aspect, ghostVec.y);
       const float len = glm::length(onScreen);
-      const glm::vec2 dir = len > 0 ? glm::vec2(onScreen.x / aspect, onScreen.y) / len : glm::vec2(0.0f);
+      const glm::vec2 dir =
+          len > 0 ? glm::vec2(onScreen.x / aspect, onScreen.y) / len : glm::vec2(0.0f);
       const glm::vec2 shift = dir * (p.chromatic * texel.y);
       for (int i = 0; i < p.ghosts; ++i) {
         const glm::vec2 offset = t + ghostVec * static_cast<float>(i);
         if (!inside(offset)) continue;
-        sum += chromaticSample(source, offset, shift) * std::pow(falloff(offset), kGhostFalloffPower);
+        sum +=
+            chromaticSample(source, offset, shift) * std::pow(falloff(offset), kGhostFalloffPower);
       }
       if (p.haloWidth > 0 && len > 0) {
         const glm::vec2 offset = t + dir * p.haloWidth;
-        if (inside(offset)) sum += chromaticSample(source, offset, shift) * std::pow(falloff(offset), kHaloFalloffPower);
+        if (inside(offset))
+          sum +=
+              chromaticSample(source, offset, shift) * std::pow(falloff(offset), kHaloFalloffPower);
       }
       store(out, x, y, sum);
     }
@@ -170,7 +180,9 @@ Image magnify(const Image& effect, int width, int height, float weight) {
   for (int y = 0; y < height; ++y)
     for (int x = 0; x < width; ++x)
       store(out, x, y,
-            sampleBilinear(effect, (static_cast<float>(x) + 0.5f) * sx, (static_cast<float>(y) + 0.5f) * sy) * weight);
+            sampleBilinear(effect, (static_cast<float>(x) + 0.5f) * sx,
+                           (static_cast<float>(y) + 0.5f) * sy) *
+                weight);
   return out;
 }
 

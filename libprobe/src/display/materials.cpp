@@ -1,15 +1,14 @@
 #include "probe/display/materials.h"
 
-#include "probe/core/error.h"
-#include "probe/display/bloom.h"
-
-#include <glm/exponential.hpp>
-#include <glm/geometric.hpp>
-
 #include <algorithm>
 #include <array>
 #include <cctype>
 #include <cmath>
+#include <glm/exponential.hpp>
+#include <glm/geometric.hpp>
+
+#include "probe/core/error.h"
+#include "probe/display/bloom.h"
 
 namespace probe::display {
 namespace {
@@ -84,7 +83,8 @@ glm::vec3 irradianceFromSh(const std::array<glm::vec3, 9>& sh, glm::vec3 n) {
 }
 
 glm::vec2 sampleDfg(const Image& table, float nDotV, float roughness) {
-  if (table.channels < 3) throw Error("sampleDfg: the DFG table needs probe::dfgTable's three channels");
+  if (table.channels < 3)
+    throw Error("sampleDfg: the DFG table needs probe::dfgTable's three channels");
   const glm::vec3 v = sampleBilinear(table, nDotV * static_cast<float>(table.width),
                                      roughness * static_cast<float>(table.height));
   return {v.x, v.y};

@@ -108,10 +108,13 @@ LuminanceHistogram luminanceHistogram(const Cubemap& cube, int bins) {
           unlit += w;
           continue;
         }
-        const int b = std::clamp(static_cast<int>(std::floor(h.position(std::log2(l)))), 0, bins - 1);
+        const int b =
+            std::clamp(static_cast<int>(std::floor(h.position(std::log2(l)))), 0, bins - 1);
         sums[static_cast<std::size_t>(b)] += w;
       }
-  for (int b = 0; b < bins; ++b) h.fraction[static_cast<std::size_t>(b)] = static_cast<float>(sums[static_cast<std::size_t>(b)] / total);
+  for (int b = 0; b < bins; ++b)
+    h.fraction[static_cast<std::size_t>(b)] =
+        static_cast<float>(sums[static_cast<std::size_t>(b)] / total);
   h.unlit = static_cast<float>(unlit / total);
   return h;
 }

@@ -3,7 +3,6 @@
 #pragma once
 
 #include <glm/vec3.hpp>
-
 #include <string>
 
 #include "probe/core/error.h"
@@ -14,8 +13,9 @@ namespace probe::display::internal {
 // Throws "<what>: needs a non-empty RGB image, got W x H with C channels".
 inline void requireRgb(const Image& image, const char* what) {
   if (image.channels < 3 || image.width < 1 || image.height < 1)
-    throw Error(std::string(what) + ": needs a non-empty RGB image, got " + std::to_string(image.width) + "x" +
-                std::to_string(image.height) + " with " + std::to_string(image.channels) + " channels");
+    throw Error(std::string(what) + ": needs a non-empty RGB image, got " +
+                std::to_string(image.width) + "x" + std::to_string(image.height) + " with " +
+                std::to_string(image.channels) + " channels");
 }
 
 inline void store(Image& image, int x, int y, glm::vec3 v) {

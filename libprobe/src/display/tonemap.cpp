@@ -1,13 +1,12 @@
 #include "probe/display/tonemap.h"
 
-#include <glm/common.hpp>
-#include <glm/geometric.hpp>
-#include <glm/mat3x3.hpp>
-
 #include <algorithm>
 #include <array>
 #include <cctype>
 #include <cmath>
+#include <glm/common.hpp>
+#include <glm/geometric.hpp>
+#include <glm/mat3x3.hpp>
 
 namespace probe::display {
 namespace {
@@ -33,9 +32,10 @@ std::string lowercase(std::string_view s) {
 
 // BakingLab's ACES.hlsl matrices, whose rows are written there; GLM (like GLSL) takes columns,
 // so each constructor line below is one column: element k of it is row k's coefficient.
-const glm::mat3 kAcesInput(0.59719f, 0.07600f, 0.02840f,   //
-                           0.35458f, 0.90834f, 0.13383f,   //
-                           0.04823f, 0.01566f, 0.83777f);  // sRGB -> ACES AP1 with the RRT's saturation
+const glm::mat3 kAcesInput(0.59719f, 0.07600f, 0.02840f,  //
+                           0.35458f, 0.90834f, 0.13383f,  //
+                           0.04823f, 0.01566f,
+                           0.83777f);  // sRGB -> ACES AP1 with the RRT's saturation
 const glm::mat3 kAcesOutput(1.60475f, -0.10208f, -0.00327f,   //
                             -0.53108f, 1.10813f, -0.07276f,   //
                             -0.07367f, -0.00605f, 1.07602f);  // ODT saturation, AP1 -> sRGB
@@ -106,11 +106,16 @@ glm::vec3 applyToneMap(ToneMap op, const ToneMapParams& p, glm::vec3 linear) {
   if (op == ToneMap::Seed) return toneMapSeed(linear, p.exposureStops, p.maxBrightness);
   const glm::vec3 x = linear * std::exp2(p.exposureStops);
   switch (op) {
-    case ToneMap::Reinhard: return toneMapReinhard(x, p.whitePoint);
-    case ToneMap::Aces: return toneMapAces(x);
-    case ToneMap::PbrNeutral: return toneMapNeutral(x);
-    case ToneMap::FalseColour: return falseColour(x);
-    default: return x;
+    case ToneMap::Reinhard:
+      return toneMapReinhard(x, p.whitePoint);
+    case ToneMap::Aces:
+      return toneMapAces(x);
+    case ToneMap::PbrNeutral:
+      return toneMapNeutral(x);
+    case ToneMap::FalseColour:
+      return falseColour(x);
+    default:
+      return x;
   }
 }
 
@@ -122,7 +127,8 @@ glm::vec3 falseColour(glm::vec3 x) {
   glm::vec3 c(kFalseColours[0][0], kFalseColours[0][1], kFalseColours[0][2]);
   for (std::size_t i = 0; i + 1 < kFalseStops.size(); ++i)
     if (s >= kFalseStops[i]) {
-      const float t = std::clamp((s - kFalseStops[i]) / (kFalseStops[i + 1] - kFalseStops[i]), 0.0f, 1.0f);
+      const float t =
+          std::clamp((s - kFalseStops[i]) / (kFalseStops[i + 1] - kFalseStops[i]), 0.0f, 1.0f);
       const glm::vec3 a(kFalseColours[i][0], kFalseColours[i][1], kFalseColours[i][2]);
       const glm::vec3 b(kFalseColours[i + 1][0], kFalseColours[i + 1][1], kFalseColours[i + 1][2]);
       c = glm::mix(a, b, t);

@@ -25,8 +25,8 @@ double ballDistanceFromFocal(double focalPixels, double ballRadiusPixels) {
   return 0.5 * std::sqrt(1 + q * q);
 }
 
-std::optional<BallDistance> ballDistanceFromExif(const Attributes& attributes, int width, int height,
-                                                 const Circle& circle) {
+std::optional<BallDistance> ballDistanceFromExif(const Attributes& attributes, int width,
+                                                 int height, const Circle& circle) {
   if (!(circle.radius > 0) || width <= 0 || height <= 0) return std::nullopt;
   const std::optional<double> focal = positive(attributes, "Exif:FocalLength");
   const std::optional<double> resolution = positive(attributes, "Exif:FocalPlaneXResolution");
@@ -37,8 +37,9 @@ std::optional<BallDistance> ballDistanceFromExif(const Attributes& attributes, i
     const double mmPerUnit = u == 3 ? 10.0 : u == 4 ? 1.0 : u == 5 ? 0.001 : 25.4;
     if (u != 1) {
       const double focalPixels = *focal * *resolution / mmPerUnit;
-      return BallDistance{ballDistanceFromFocal(focalPixels, circle.radius),
-                          "from EXIF focal length " + millimetres(*focal) + " and the sensor's resolution"};
+      return BallDistance{
+          ballDistanceFromFocal(focalPixels, circle.radius),
+          "from EXIF focal length " + millimetres(*focal) + " and the sensor's resolution"};
     }
   }
   if (const std::optional<double> f35 = positive(attributes, "Exif:FocalLengthIn35mmFilm")) {

@@ -26,10 +26,14 @@ int defaultFaceSize(const Environment& source) {
                                [](const LayoutImage& layoutImage) {
                                  const LayoutGeometry& g = layoutImage.geometry;
                                  switch (g.layout) {
-                                   case Layout::LatLong: return roundTo8(g.width / 4.0);
-                                   case Layout::Angular: return roundTo8(2 * g.disc.radius / std::numbers::pi);
-                                   case Layout::MirrorBall: return roundTo8(g.disc.radius / std::numbers::sqrt2);
-                                   default: return g.faceSize();
+                                   case Layout::LatLong:
+                                     return roundTo8(g.width / 4.0);
+                                   case Layout::Angular:
+                                     return roundTo8(2 * g.disc.radius / std::numbers::pi);
+                                   case Layout::MirrorBall:
+                                     return roundTo8(g.disc.radius / std::numbers::sqrt2);
+                                   default:
+                                     return g.faceSize();
                                  }
                                }},
                     source.source);
@@ -37,7 +41,8 @@ int defaultFaceSize(const Environment& source) {
 
 std::array<int, 2> layoutSizeForFace(Layout layout, int n) {
   switch (layout) {
-    case Layout::LatLong: return {4 * n, 2 * n};
+    case Layout::LatLong:
+      return {4 * n, 2 * n};
     case Layout::Angular: {
       const int d = roundTo8(std::numbers::pi * n);
       return {d, d};
@@ -46,30 +51,36 @@ std::array<int, 2> layoutSizeForFace(Layout layout, int n) {
       const int d = 2 * roundTo8(std::numbers::sqrt2 * n);
       return {d, d};
     }
-    case Layout::VCross: return {3 * n, 4 * n};
-    case Layout::HCross: return {4 * n, 3 * n};
-    case Layout::Cube: return {n, 6 * n};
-    case Layout::HStrip: return {6 * n, n};
+    case Layout::VCross:
+      return {3 * n, 4 * n};
+    case Layout::HCross:
+      return {4 * n, 3 * n};
+    case Layout::Cube:
+      return {n, 6 * n};
+    case Layout::HStrip:
+      return {6 * n, n};
   }
   return {n, n};
 }
 
 namespace {
 
-using detail::Matrix;
-using detail::SourceState;
-using detail::TileStats;
 using detail::checkGeometry;
 using detail::checkSource;
 using detail::makeSource;
+using detail::Matrix;
+using detail::SourceState;
+using detail::TileStats;
 
 Matrix matrixOf(const ConvertOptions& options) {
   // A rotation: finite and orthonormal (R R^T = I to 1e-6), so no direction becomes NaN or zero.
   const auto& r = options.rotation.m;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) {
-      const double dot = r[3 * i] * r[3 * j] + r[3 * i + 1] * r[3 * j + 1] + r[3 * i + 2] * r[3 * j + 2];
-      if (!(std::fabs(dot - (i == j ? 1.0 : 0.0)) <= 1e-6)) throw Error("the rotation is not a rotation matrix");
+      const double dot =
+          r[3 * i] * r[3 * j] + r[3 * i + 1] * r[3 * j + 1] + r[3 * i + 2] * r[3 * j + 2];
+      if (!(std::fabs(dot - (i == j ? 1.0 : 0.0)) <= 1e-6))
+        throw Error("the rotation is not a rotation matrix");
     }
   // Output direction d shows what the source shows in R^T d.
   const Rotation t = options.rotation.transposed();
@@ -89,14 +100,17 @@ void addStats(ConvertReport* report, const TileStats& s) {
 }
 
 template <class Dst>
-TileStats run(const SourceState& state, const Dst& dst, const Matrix& m, float* out, const ConvertOptions& o) {
+TileStats run(const SourceState& state, const Dst& dst, const Matrix& m, float* out,
+              const ConvertOptions& o) {
   const int cap = std::clamp(o.maxSamplesPerAxis, 1, 64);
   const float above = o.filter ? static_cast<float>(std::max(1.0, o.supersampleAbove)) : -1.0f;
-  return std::visit([&](const auto& src) { return resampleInto(src, dst, m, out, cap, above, o.threads); },
-                    state.sampler);
+  return std::visit(
+      [&](const auto& src) { return resampleInto(src, dst, m, out, cap, above, o.threads); },
+      state.sampler);
 }
 
-Cubemap toCubemap(const SourceState& state, int n, const ConvertOptions& options, ConvertReport* report) {
+Cubemap toCubemap(const SourceState& state, int n, const ConvertOptions& options,
+                  ConvertReport* report) {
   Cubemap cube(n, 4);
   cube.faces[0].channelNames = {"R", "G", "B", "A"};
   const Matrix m = matrixOf(options);
@@ -110,13 +124,14 @@ Cubemap toCubemap(const SourceState& state, int n, const ConvertOptions& options
 
 bool sameCubeCopy(const Environment& env, int faceSize, const ConvertOptions& options) {
   if (!options.rotation.isIdentity()) return false;
-  return std::visit(Overloaded{[&](const Cubemap& cube) { return cube.size == faceSize; },
-                               [&](const LayoutImage& layoutImage) {
-                                 const Layout l = layoutImage.geometry.layout;
-                                 return (l == Layout::VCross || l == Layout::HCross || l == Layout::HStrip) &&
-                                        layoutImage.geometry.faceSize() == faceSize;
-                               }},
-                    env.source);
+  return std::visit(
+      Overloaded{[&](const Cubemap& cube) { return cube.size == faceSize; },
+                 [&](const LayoutImage& layoutImage) {
+                   const Layout l = layoutImage.geometry.layout;
+                   return (l == Layout::VCross || l == Layout::HCross || l == Layout::HStrip) &&
+                          layoutImage.geometry.faceSize() == faceSize;
+                 }},
+      env.source);
 }
 
 // Exact copy of a cube-type source into an RGBA cube map (no resampling), after the same
@@ -125,7 +140,8 @@ Cubemap copyCube(const Environment& env, const ConvertOptions& options, ConvertR
   checkSource(env);
   Cubemap faces = std::visit(Overloaded{[](const Cubemap& cube) { return cube; },
                                         [](const LayoutImage& layoutImage) {
-                                          return unpackCubeLayout(layoutImage.image, layoutImage.geometry.layout);
+                                          return unpackCubeLayout(layoutImage.image,
+                                                                  layoutImage.geometry.layout);
                                         }},
                              env.source);
   Cubemap out(faces.size, 4);
@@ -147,14 +163,15 @@ Cubemap copyCube(const Environment& env, const ConvertOptions& options, ConvertR
 // A lat-long or OpenEXR cube source converted to its own layout and size without rotation: copied
 // texel for texel into RGBA (resampling would still filter near a lat-long's poles), so that an
 // LDR input written back keeps its codes. Nothing for other cases (discs are resampled).
-std::optional<Image> sameLayoutCopy(const Environment& env, const LayoutGeometry& target, const ConvertOptions& options,
-                                    ConvertReport* report) {
+std::optional<Image> sameLayoutCopy(const Environment& env, const LayoutGeometry& target,
+                                    const ConvertOptions& options, ConvertReport* report) {
   if (!options.rotation.isIdentity()) return std::nullopt;
   const auto* layoutImage = std::get_if<LayoutImage>(&env.source);
   if (!layoutImage) return std::nullopt;
   const LayoutGeometry& g = layoutImage->geometry;
   if (g.layout != target.layout || (g.layout != Layout::LatLong && g.layout != Layout::Cube) ||
-      g.width != target.width || g.height != target.height || g.openexrLatLong != target.openexrLatLong)
+      g.width != target.width || g.height != target.height ||
+      g.openexrLatLong != target.openexrLatLong)
     return std::nullopt;
   checkSource(env);
   const Image& in = layoutImage->image.get();
@@ -176,8 +193,8 @@ void checkTarget(const LayoutGeometry& target) {
   if (target.width <= 0 || target.height <= 0) throw Error("empty target size");
   checkGeometry(target, "target");
   if (static_cast<std::uint64_t>(target.width) * target.height > (std::uint64_t{1} << 30))
-    throw Error("target of " + std::to_string(target.width) + " x " + std::to_string(target.height) +
-                " is too large");
+    throw Error("target of " + std::to_string(target.width) + " x " +
+                std::to_string(target.height) + " is too large");
 }
 
 }  // namespace
@@ -209,13 +226,15 @@ FaceConverter::~FaceConverter() = default;
 
 void FaceConverter::convert(CubeFace face, Image& out) {
   // The kernel writes every texel (those outside a target's domain as 0): no clearing first.
-  if (out.width != size_ || out.height != size_ || out.channels != 4) out = Image::uninitialised(size_, size_, 4);
+  if (out.width != size_ || out.height != size_ || out.channels != 4)
+    out = Image::uninitialised(size_, size_, 4);
   if (state_->exact) {
     out.pixels = state_->exact->face(face).pixels;
     return;
   }
   const detail::CubeFaceTarget dst{size_, size_, static_cast<int>(face)};
-  addStats(state_->report, run(state_->source, dst, state_->matrix, out.pixels.data(), state_->options));
+  addStats(state_->report,
+           run(state_->source, dst, state_->matrix, out.pixels.data(), state_->options));
 }
 
 Cubemap convertToCubemap(const Environment& source, int faceSize, const ConvertOptions& options,
@@ -227,8 +246,8 @@ Cubemap convertToCubemap(const Environment& source, int faceSize, const ConvertO
   return toCubemap(state, faceSize, options, report);
 }
 
-Image convertLayout(const Environment& source, const LayoutGeometry& target, const ConvertOptions& options,
-                    ConvertReport* report) {
+Image convertLayout(const Environment& source, const LayoutGeometry& target,
+                    const ConvertOptions& options, ConvertReport* report) {
   checkTarget(target);
   const Layout l = target.layout;
   if (l == Layout::VCross || l == Layout::HCross || l == Layout::HStrip) {
@@ -238,30 +257,36 @@ Image convertLayout(const Environment& source, const LayoutGeometry& target, con
     return out;
   }
   if (std::optional<Image> copy = sameLayoutCopy(source, target, options, report)) {
-    if (l == Layout::Cube) copy->attributes.set("textureformat", std::string("CubeFace Environment"));
+    if (l == Layout::Cube)
+      copy->attributes.set("textureformat", std::string("CubeFace Environment"));
     return std::move(*copy);
   }
   SourceState state;
   makeSource(source, options, report, state);
-  Image out = Image::uninitialised(target.width, target.height, 4);  // the kernel writes every texel
+  Image out =
+      Image::uninitialised(target.width, target.height, 4);  // the kernel writes every texel
   const Matrix m = matrixOf(options);
   TileStats stats;
   switch (l) {
     case Layout::LatLong:
-      if (target.openexrLatLong) throw Error("writing OpenEXR-convention lat-longs is not supported");
-      stats = run(state, detail::LatLongTarget{target.width, target.height}, m, out.pixels.data(), options);
+      if (target.openexrLatLong)
+        throw Error("writing OpenEXR-convention lat-longs is not supported");
+      stats = run(state, detail::LatLongTarget{target.width, target.height}, m, out.pixels.data(),
+                  options);
       break;
     case Layout::Angular:
     case Layout::MirrorBall:
       stats = run(state,
-                  detail::DiscTarget{target.width, target.height, static_cast<float>(target.disc.cx),
-                                     static_cast<float>(target.disc.cy), static_cast<float>(target.disc.radius),
-                                     l == Layout::MirrorBall,
-                                     l == Layout::MirrorBall ? static_cast<float>(2 * target.ballDistance) : 0.0f},
+                  detail::DiscTarget{
+                      target.width, target.height, static_cast<float>(target.disc.cx),
+                      static_cast<float>(target.disc.cy), static_cast<float>(target.disc.radius),
+                      l == Layout::MirrorBall,
+                      l == Layout::MirrorBall ? static_cast<float>(2 * target.ballDistance) : 0.0f},
                   m, out.pixels.data(), options);
       break;
     case Layout::Cube:
-      stats = run(state, detail::OpenExrCubeTarget{target.width, target.height}, m, out.pixels.data(), options);
+      stats = run(state, detail::OpenExrCubeTarget{target.width, target.height}, m,
+                  out.pixels.data(), options);
       out.attributes.set("textureformat", std::string("CubeFace Environment"));
       break;
     default:

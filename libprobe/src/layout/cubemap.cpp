@@ -21,7 +21,8 @@ Cubemap::Cubemap(int size_, int channels_) : size(size_), channels(channels_) {
 }
 
 Vec3 cubeDirection(CubeFace face, double s, double t) {
-  return glm::normalize(detail::faceDirection(detail::glFrames()[static_cast<int>(face)], 2 * s - 1, 2 * t - 1));
+  return glm::normalize(
+      detail::faceDirection(detail::glFrames()[static_cast<int>(face)], 2 * s - 1, 2 * t - 1));
 }
 
 void cubeFaceCoordinates(Vec3 d, CubeFace& face, double& s, double& t) {
@@ -92,9 +93,10 @@ Image packCubeLayout(const Cubemap& cube, Layout layout) {
   const auto [cols, rows] = detail::cellGrid(layout);
   Image image(cols * cube.size, rows * cube.size, cube.channels);
   const std::size_t bytes = sizeof(float) * cube.channels;
-  forEachCellTexel(layout, cube.size, [&](const detail::FaceCell& cell, int x, int y, int i, int j) {
-    std::memcpy(image.pixel(x, y), cube.face(cell.face).pixel(i, j), bytes);
-  });
+  forEachCellTexel(layout, cube.size,
+                   [&](const detail::FaceCell& cell, int x, int y, int i, int j) {
+                     std::memcpy(image.pixel(x, y), cube.face(cell.face).pixel(i, j), bytes);
+                   });
   return image;
 }
 

@@ -1,7 +1,5 @@
 #include "probe/layout/detect.h"
 
-#include "probe/layout/ball_attribute.h"
-
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -13,6 +11,7 @@
 #include "../core/bilinear.h"
 #include "probe/core/error.h"
 #include "probe/core/stats.h"
+#include "probe/layout/ball_attribute.h"
 
 namespace probe {
 namespace {
@@ -101,11 +100,11 @@ LayoutGuess checkCross(const Image& image, const std::vector<float>& lum, Layout
     for (int cx = 0; cx < cols; ++cx) {
       if (isFaceCell(layout, cx, cy)) continue;
       const double fraction =
-          blackFraction(lum, image.width, image.height, threshold, [&](int x, int y) {
-            return x / face == cx && y / face == cy;
-          });
+          blackFraction(lum, image.width, image.height, threshold,
+                        [&](int x, int y) { return x / face == cx && y / face == cy; });
       if (fraction < kEmptyFraction) {
-        return {std::nullopt, {},
+        return {std::nullopt,
+                {},
                 shape + " as a " + std::string(layoutName(layout)) +
                     ", but the cross's empty cells hold image content"};
       }
@@ -121,10 +120,9 @@ LayoutGuess checkSquare(const Image& image, const std::vector<float>& lum) {
   if (median <= 0) return {std::nullopt, both.candidates, "square, and the image is black"};
   const double cx = 0.5 * image.width, cy = 0.5 * image.height;
   const double radius = 0.5 * std::min(image.width, image.height);
-  const double outsideFraction =
-      blackFraction(lum, image.width, image.height, kBlackRelative * median, [&](int x, int y) {
-        return std::hypot(x + 0.5 - cx, y + 0.5 - cy) > radius + 1.0;
-      });
+  const double outsideFraction = blackFraction(
+      lum, image.width, image.height, kBlackRelative * median,
+      [&](int x, int y) { return std::hypot(x + 0.5 - cx, y + 0.5 - cy) > radius + 1.0; });
   if (outsideFraction < kEmptyFraction) {
     return decided(Layout::MirrorBall,
                    "square with content outside the inscribed disc: a photographed ball, "
@@ -176,22 +174,26 @@ LayoutGuess guessLayoutFromShape(int width, int height) {
   if (near(ratio, 1.0 / 6.0)) return decided(Layout::Cube, shape);
   if (near(ratio, 6.0)) return decided(Layout::HStrip, shape);
   if (near(ratio, 1.0))
-    return {std::nullopt, {Layout::Angular, Layout::MirrorBall}, "square: angular map or mirror ball"};
+    return {
+        std::nullopt, {Layout::Angular, Layout::MirrorBall}, "square: angular map or mirror ball"};
   return {std::nullopt, {}, shape + " matches no probe layout"};
 }
 
 LayoutGuess detectLayout(const Image& image) {
   // An OpenEXR environment map says what it is (OpenImageIO reports it as "textureformat").
   if (auto format = image.attributes.string("textureformat")) {
-    if (*format == "LatLong Environment") return decided(Layout::LatLong, "OpenEXR envmap attribute: latlong");
-    if (*format == "CubeFace Environment") return decided(Layout::Cube, "OpenEXR envmap attribute: cube");
+    if (*format == "LatLong Environment")
+      return decided(Layout::LatLong, "OpenEXR envmap attribute: latlong");
+    if (*format == "CubeFace Environment")
+      return decided(Layout::Cube, "OpenEXR envmap attribute: cube");
   }
   // A file probe wrote says which layout it holds; trusted only when the shape fits it.
   if (auto written = image.attributes.string("probe:layout")) {
     if (auto layout = parseLayout(*written)) {
       const LayoutGuess shape = guessLayoutFromShape(image.width, image.height);
       const bool fits = shape.layout == *layout ||
-                        std::find(shape.candidates.begin(), shape.candidates.end(), *layout) != shape.candidates.end();
+                        std::find(shape.candidates.begin(), shape.candidates.end(), *layout) !=
+                            shape.candidates.end();
       if (fits) return decided(*layout, "probe:layout attribute, written by probe convert");
     }
   }

@@ -3,8 +3,8 @@
 #include <ImfEnvmap.h>
 
 #include <algorithm>
-#include <glm/geometric.hpp>
 #include <cmath>
+#include <glm/geometric.hpp>
 #include <numbers>
 
 #include "face_frames.h"
@@ -74,7 +74,8 @@ std::optional<Vec3> pixelToDirection(const LayoutGeometry& g, double x, double y
   switch (g.layout) {
     case Layout::LatLong:
       if (g.openexrLatLong)
-        return fromExr(detail::exrLatLongDirection(g.width, g.height, static_cast<float>(x), static_cast<float>(y)));
+        return fromExr(detail::exrLatLongDirection(g.width, g.height, static_cast<float>(x),
+                                                   static_cast<float>(y)));
       return detail::latLongDirection(x, y, g.width, g.height);
     case Layout::Angular:
     case Layout::MirrorBall: {
@@ -91,14 +92,15 @@ std::optional<Vec3> pixelToDirection(const LayoutGeometry& g, double x, double y
     case Layout::Cube: {
       const int n = g.faceSize();
       const int f = std::clamp(static_cast<int>(std::floor(y / n)), 0, 5);
-      return fromExr(detail::exrCubeDirection(n, f, detail::exrFaceInverse(f, n), static_cast<float>(x),
-                                              static_cast<float>(y)));
+      return fromExr(detail::exrCubeDirection(n, f, detail::exrFaceInverse(f, n),
+                                              static_cast<float>(x), static_cast<float>(y)));
     }
     case Layout::VCross:
     case Layout::HCross:
     case Layout::HStrip: {
       const int n = g.faceSize();
-      const int col = static_cast<int>(std::floor(x / n)), row = static_cast<int>(std::floor(y / n));
+      const int col = static_cast<int>(std::floor(x / n)),
+                row = static_cast<int>(std::floor(y / n));
       for (const detail::FaceCell& cell : detail::faceCells(g.layout)) {
         if (cell.col != col || cell.row != row) continue;
         const double a = 2 * (x - col * n) / n - 1, b = 2 * (y - row * n) / n - 1;
@@ -173,8 +175,10 @@ double solidAnglePerPixel(const LayoutGeometry& g, double x, double y) {
       double a, b;
       discCoordinates(g, x, y, a, b);
       if (g.layout == Layout::MirrorBall && g.ballDistance > 0)
-        return detail::perspectiveBallSolidAngle(a, b, 2 * g.ballDistance) / (g.disc.radius * g.disc.radius);
-      return detail::discSolidAngle(a, b, g.layout == Layout::MirrorBall) / (g.disc.radius * g.disc.radius);
+        return detail::perspectiveBallSolidAngle(a, b, 2 * g.ballDistance) /
+               (g.disc.radius * g.disc.radius);
+      return detail::discSolidAngle(a, b, g.layout == Layout::MirrorBall) /
+             (g.disc.radius * g.disc.radius);
     }
     case Layout::Cube: {
       // Texel centres on the face edges, each edge stored by both faces: trapezoid weights.
@@ -182,7 +186,8 @@ double solidAnglePerPixel(const LayoutGeometry& g, double x, double y) {
       const double span = n - 1.0;
       const double fy = y - std::floor(y / n) * n;
       const int xi = static_cast<int>(std::floor(x)), yi = static_cast<int>(std::floor(fy));
-      const double edge = (xi == 0 || xi == n - 1 ? 0.5 : 1.0) * (yi == 0 || yi == n - 1 ? 0.5 : 1.0);
+      const double edge =
+          (xi == 0 || xi == n - 1 ? 0.5 : 1.0) * (yi == 0 || yi == n - 1 ? 0.5 : 1.0);
       return edge * detail::faceSolidAngle(2 * xi / span - 1, 2 * yi / span - 1, span);
     }
     case Layout::VCross:
@@ -190,7 +195,8 @@ double solidAnglePerPixel(const LayoutGeometry& g, double x, double y) {
     case Layout::HStrip: {
       if (!pixelToDirection(g, x, y)) return 0;
       const double n = g.faceSize();
-      const double a = 2 * (x - std::floor(x / n) * n) / n - 1, b = 2 * (y - std::floor(y / n) * n) / n - 1;
+      const double a = 2 * (x - std::floor(x / n) * n) / n - 1,
+                   b = 2 * (y - std::floor(y / n) * n) / n - 1;
       return detail::faceSolidAngle(a, b, n);
     }
   }

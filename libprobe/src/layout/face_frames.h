@@ -41,7 +41,8 @@ template <class T>
 const std::array<FaceFrameOf<T>, 6>& glFramesOf() {
   static const std::array<FaceFrameOf<T>, 6> frames = [] {
     std::array<FaceFrameOf<T>, 6> out;
-    for (int i = 0; i < 6; ++i) out[i] = {Dir<T>(glFrames()[i].n), Dir<T>(glFrames()[i].r), Dir<T>(glFrames()[i].d)};
+    for (int i = 0; i < 6; ++i)
+      out[i] = {Dir<T>(glFrames()[i].n), Dir<T>(glFrames()[i].r), Dir<T>(glFrames()[i].d)};
     return out;
   }();
   return frames;
@@ -71,9 +72,12 @@ inline const std::array<FaceCell, 6>& faceCells(Layout layout) {
     return cells;
   }();
   switch (layout) {
-    case Layout::VCross: return vcross;
-    case Layout::HCross: return hcross;
-    default: return hstrip;
+    case Layout::VCross:
+      return vcross;
+    case Layout::HCross:
+      return hcross;
+    default:
+      return hstrip;
   }
 }
 
@@ -85,8 +89,8 @@ inline const std::array<FaceCell, 6>& faceCells(Layout layout) {
 // through that map, so probe must too. This is its inverse, read off pixelPosition itself:
 // positionInFace = m * (position in the slot - origin), m a signed permutation.
 struct ExrFaceInverse {
-  float ox = 0, oy = 0;                    // the slot position of positionInFace (0, 0)
-  float xx = 1, xy = 0, yx = 0, yy = 1;    // pif.x = xx dx + xy dy, pif.y = yx dx + yy dy
+  float ox = 0, oy = 0;                  // the slot position of positionInFace (0, 0)
+  float xx = 1, xy = 0, yx = 0, yy = 1;  // pif.x = xx dx + xy dy, pif.y = yx dx + yy dy
   Imath::V2f positionInFace(float x, float y) const {
     const float dx = x - ox, dy = y - oy;
     return Imath::V2f(xx * dx + xy * dy, yx * dx + yy * dy);
@@ -127,8 +131,9 @@ inline Imath::Box2i exrWindow(int width, int height) {
 // envmap=cube, n x 6n: the direction through position (x, y) of face f's slot (inv: face f's
 // exrFaceInverse), as exrenvmap fills a cube.
 inline Imath::V3f exrCubeDirection(int n, int f, const ExrFaceInverse& inv, float x, float y) {
-  return Imf::CubeMap::direction(static_cast<Imf::CubeMapFace>(f), exrWindow(n, 6 * n),
-                                 inv.positionInFace(x - 0.5f, y - static_cast<float>(f * n) - 0.5f));
+  return Imf::CubeMap::direction(
+      static_cast<Imf::CubeMapFace>(f), exrWindow(n, 6 * n),
+      inv.positionInFace(x - 0.5f, y - static_cast<float>(f * n) - 0.5f));
 }
 
 // envmap=cube: the image position where a direction is stored, and its face, as exrenvmap looks
@@ -153,11 +158,16 @@ inline Imath::V2f exrLatLongPosition(int width, int height, Imath::V3f d) {
 // Faces across and down in a cube-type layout's image.
 inline std::array<int, 2> cellGrid(Layout layout) {
   switch (layout) {
-    case Layout::VCross: return {3, 4};
-    case Layout::HCross: return {4, 3};
-    case Layout::HStrip: return {6, 1};
-    case Layout::Cube: return {1, 6};
-    default: return {0, 0};
+    case Layout::VCross:
+      return {3, 4};
+    case Layout::HCross:
+      return {4, 3};
+    case Layout::HStrip:
+      return {6, 1};
+    case Layout::Cube:
+      return {1, 6};
+    default:
+      return {0, 0};
   }
 }
 

@@ -4,14 +4,13 @@
 // where their radius is at most kWorkRadius pixels, where the rim is the set of local maxima of
 // the radial derivative of log colour along the rim's normals, located to a fraction of a pixel
 // by a parabola through each.
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <memory>
 #include <cstdio>
+#include <memory>
+#include <opencv2/imgproc.hpp>
 #include <vector>
 
 #include "../core/bilinear.h"
@@ -99,7 +98,7 @@ float logFloor(const cv::Mat& lum, double gamma) {
   std::vector<float> values;
   values.reserve(lum.total());
   for (int y = 0; y < lum.rows; ++y)
-    for (const float* p = lum.ptr<float>(y), *end = p + lum.cols; p != end; ++p)
+    for (const float *p = lum.ptr<float>(y), *end = p + lum.cols; p != end; ++p)
       if (*p > 0) values.push_back(*p);
   if (values.empty()) return 1e-6f;
   auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
@@ -122,7 +121,8 @@ Coarse coarseEdges(const cv::Mat& lum, double scale, float floor) {
   std::vector<float> v(small.begin<float>(), small.end<float>());
   std::sort(v.begin(), v.end());
   const float lo = v[v.size() / 200], hi = v[v.size() - 1 - v.size() / 200];
-  small.convertTo(coarse.log8, CV_8U, 255.0 / std::max(hi - lo, 1e-3f), -lo * 255.0 / std::max(hi - lo, 1e-3f));
+  small.convertTo(coarse.log8, CV_8U, 255.0 / std::max(hi - lo, 1e-3f),
+                  -lo * 255.0 / std::max(hi - lo, 1e-3f));
   cv::GaussianBlur(coarse.log8, coarse.log8, cv::Size(5, 5), 1.2);
   cv::Mat dx, dy, edges;
   cv::Sobel(coarse.log8, dx, CV_16S, 1, 0, 3);
@@ -142,10 +142,11 @@ Coarse coarseEdges(const cv::Mat& lum, double scale, float floor) {
 // The radii about centre (cx, cy) that the coarse edges support: local maxima of the fraction of
 // visible 1-degree sectors holding a radial edge point within a pixel of the radius, at least
 // `minSupport`, largest first.
-std::vector<double> supportedRadii(const Coarse& coarse, double cx, double cy, double rMin, double rMax,
-                                   double minSupport) {
+std::vector<double> supportedRadii(const Coarse& coarse, double cx, double cy, double rMin,
+                                   double rMax, double minSupport) {
   const int bins = static_cast<int>(std::ceil(rMax)) + 2;
-  std::vector<std::vector<std::uint8_t>> hit(static_cast<std::size_t>(bins), std::vector<std::uint8_t>(360, 0));
+  std::vector<std::vector<std::uint8_t>> hit(static_cast<std::size_t>(bins),
+                                             std::vector<std::uint8_t>(360, 0));
   for (const EdgePoint& e : coarse.edges) {
     const double rx = e.x - cx, ry = e.y - cy, d = std::hypot(rx, ry);
     if (d < rMin - 1 || d > rMax + 1 || d <= 0) continue;
@@ -159,26 +160,31 @@ std::vector<double> supportedRadii(const Coarse& coarse, double cx, double cy, d
   std::vector<double> support(static_cast<std::size_t>(bins), 0.0);
   static const std::array<std::array<double, 2>, 360> sector = [] {
     std::array<std::array<double, 2>, 360> t{};
-    for (int a = 0; a < 360; ++a) t[a] = {std::cos(2 * kPi * (a + 0.5) / 360 - kPi), std::sin(2 * kPi * (a + 0.5) / 360 - kPi)};
+    for (int a = 0; a < 360; ++a)
+      t[a] = {std::cos(2 * kPi * (a + 0.5) / 360 - kPi), std::sin(2 * kPi * (a + 0.5) / 360 - kPi)};
     return t;
   }();
-  for (int r = static_cast<int>(std::floor(rMin)); r <= static_cast<int>(std::ceil(rMax)) && r + 1 < bins; ++r) {
+  for (int r = static_cast<int>(std::floor(rMin));
+       r <= static_cast<int>(std::ceil(rMax)) && r + 1 < bins; ++r) {
     if (r < 1) continue;
     int visible = 0, supported = 0;
     for (int a = 0; a < 360; ++a) {
-      const double x = cx + r * sector[static_cast<std::size_t>(a)][0], y = cy + r * sector[static_cast<std::size_t>(a)][1];
+      const double x = cx + r * sector[static_cast<std::size_t>(a)][0],
+                   y = cy + r * sector[static_cast<std::size_t>(a)][1];
       if (x < 2 || y < 2 || x > w - 2 || y > h - 2) continue;
       ++visible;
       supported += hit[static_cast<std::size_t>(r - 1)][static_cast<std::size_t>(a)] |
                    hit[static_cast<std::size_t>(r)][static_cast<std::size_t>(a)] |
                    hit[static_cast<std::size_t>(r + 1)][static_cast<std::size_t>(a)];
     }
-    if (visible >= 360 * kMinVisible) support[static_cast<std::size_t>(r)] = static_cast<double>(supported) / visible;
+    if (visible >= 360 * kMinVisible)
+      support[static_cast<std::size_t>(r)] = static_cast<double>(supported) / visible;
   }
   std::vector<double> radii;
   for (int r = bins - 2; r >= 1; --r) {
     const double s = support[static_cast<std::size_t>(r)];
-    if (s >= minSupport && s >= support[static_cast<std::size_t>(r - 1)] && s >= support[static_cast<std::size_t>(r + 1)])
+    if (s >= minSupport && s >= support[static_cast<std::size_t>(r - 1)] &&
+        s >= support[static_cast<std::size_t>(r + 1)])
       radii.push_back(r);
   }
   return radii;
@@ -186,8 +192,8 @@ std::vector<double> supportedRadii(const Coarse& coarse, double cx, double cy, d
 
 // Weighted least-squares circle through points, Gauss-Newton from `start`; `huber` > 0 scales
 // the weights down beyond that residual (pixels), so that a few stray points pull it little.
-Circle fitCircle(const std::vector<cv::Point2d>& points, const std::vector<double>* weights, Circle c,
-                 double huber = 0) {
+Circle fitCircle(const std::vector<cv::Point2d>& points, const std::vector<double>* weights,
+                 Circle c, double huber = 0) {
   for (int iteration = 0; iteration < 20; ++iteration) {
     double A[3][3] = {}, b[3] = {};
     for (std::size_t i = 0; i < points.size(); ++i) {
@@ -244,7 +250,8 @@ Image reduceImage(const Image& image, int level) {
       for (int yy = y * f; yy < (y + 1) * f; ++yy)
         for (int xx = x * f; xx < (x + 1) * f; ++xx) {
           const float* p = image.pixel(xx, yy);
-          for (int c = 0; c < k; ++c) sum[c] += std::isfinite(p[c]) && p[c] > 0 ? std::min(p[c], 1e30f) : 0.0f;
+          for (int c = 0; c < k; ++c)
+            sum[c] += std::isfinite(p[c]) && p[c] > 0 ? std::min(p[c], 1e30f) : 0.0f;
         }
       float* out = reduced.pixel(x, y);
       for (int c = 0; c < k; ++c) out[c] = static_cast<float>(sum[c] / (f * f));
@@ -257,15 +264,21 @@ Image reduceImage(const Image& image, int level) {
 class LogSampler {
  public:
   LogSampler(const Image& image, float floor, double gamma)
-      : image_(image), channels_(image.channels >= 3 ? 3 : 1), logFloor_(std::log(floor)), floor_(floor), gamma_(gamma) {}
+      : image_(image),
+        channels_(image.channels >= 3 ? 3 : 1),
+        logFloor_(std::log(floor)),
+        floor_(floor),
+        gamma_(gamma) {}
   double gamma() const noexcept { return gamma_; }  // the display gamma of the values
   int channels() const noexcept { return channels_; }
   int width() const noexcept { return image_.width; }
   int height() const noexcept { return image_.height; }
   void at(double x, double y, float* out) const {
     float v[3];
-    detail::bilinear<detail::Edge::Clamp>(image_.pixels.data(), image_.width, image_.height, image_.channels, x, y, v);
-    for (int k = 0; k < channels_; ++k) out[k] = std::isfinite(v[k]) && v[k] > floor_ ? std::log(v[k]) : logFloor_;
+    detail::bilinear<detail::Edge::Clamp>(image_.pixels.data(), image_.width, image_.height,
+                                          image_.channels, x, y, v);
+    for (int k = 0; k < channels_; ++k)
+      out[k] = std::isfinite(v[k]) && v[k] > floor_ ? std::log(v[k]) : logFloor_;
   }
   // The distance in log colour between two samples.
   double distance(const float* a, const float* b) const {
@@ -285,7 +298,8 @@ class LogSampler {
 // grid of at most 2^18 pixels): the image's texture and noise, over which a rim's edge must rise.
 double gradientFloor(const LogSampler& sampler, double minimum) {
   const int w = sampler.width(), h = sampler.height();
-  const int stride = std::max(1, static_cast<int>(std::sqrt(static_cast<double>(w) * h / 262144.0)));
+  const int stride =
+      std::max(1, static_cast<int>(std::sqrt(static_cast<double>(w) * h / 262144.0)));
   std::vector<float> g;
   float p0[3], px[3], py[3];
   for (int y = 0; y + 1 < h; y += stride)
@@ -293,7 +307,8 @@ double gradientFloor(const LogSampler& sampler, double minimum) {
       sampler.at(x + 0.5, y + 0.5, p0);
       sampler.at(x + 1.5, y + 0.5, px);
       sampler.at(x + 0.5, y + 1.5, py);
-      g.push_back(static_cast<float>(std::hypot(sampler.distance(px, p0), sampler.distance(py, p0))));
+      g.push_back(
+          static_cast<float>(std::hypot(sampler.distance(px, p0), sampler.distance(py, p0))));
     }
   if (g.empty()) return minimum;
   std::nth_element(g.begin(), g.begin() + static_cast<std::ptrdiff_t>(g.size() / 2), g.end());
@@ -317,8 +332,8 @@ struct RimScan {
   std::vector<std::vector<RimEdge>> rays;  // per normal (empty: none, or not visible)
 };
 
-RimScan scanRim(const LogSampler& sampler, const Circle& c, double reach, double floor, int maxNormals = 2048,
-                bool locateInCodes = false) {
+RimScan scanRim(const LogSampler& sampler, const Circle& c, double reach, double floor,
+                int maxNormals = 2048, bool locateInCodes = false) {
   RimScan scan;
   scan.circle = c;
   scan.floor = floor;
@@ -354,16 +369,19 @@ RimScan scanRim(const LogSampler& sampler, const Circle& c, double reach, double
           sampler.distance(profile.data() + static_cast<std::size_t>(j + kSpan) * k,
                            profile.data() + static_cast<std::size_t>(j - kSpan) * k);
     if (locateInCodes) {
-      for (std::size_t q = 0; q < codes.size(); ++q) codes[q] = static_cast<float>(std::exp(toCode * profile[q]));
+      for (std::size_t q = 0; q < codes.size(); ++q)
+        codes[q] = static_cast<float>(std::exp(toCode * profile[q]));
       for (int j = kSpan; j + kSpan < n; ++j)
-        located[static_cast<std::size_t>(j)] = sampler.distance(codes.data() + static_cast<std::size_t>(j + kSpan) * k,
-                                                                codes.data() + static_cast<std::size_t>(j - kSpan) * k);
+        located[static_cast<std::size_t>(j)] =
+            sampler.distance(codes.data() + static_cast<std::size_t>(j + kSpan) * k,
+                             codes.data() + static_cast<std::size_t>(j - kSpan) * k);
     }
     std::vector<RimEdge>& edges = scan.rays[static_cast<std::size_t>(i)];
     for (int j = kSpan + 1; j + kSpan + 1 < n; ++j) {
       if (std::abs((j - half) * kStep) > reach) continue;
       const double g1 = derivative[static_cast<std::size_t>(j)];
-      const double g0 = derivative[static_cast<std::size_t>(j - 1)], g2 = derivative[static_cast<std::size_t>(j + 1)];
+      const double g0 = derivative[static_cast<std::size_t>(j - 1)],
+                   g2 = derivative[static_cast<std::size_t>(j + 1)];
       if (!(g1 >= floor && g1 > g0 && g1 >= g2)) continue;
       // Located at the log derivative's peak (parabola through it), or at the peak of the
       // derivative in display codes within a pixel of it (locateInCodes).
@@ -372,7 +390,8 @@ RimScan scanRim(const LogSampler& sampler, const Circle& c, double reach, double
       if (locateInCodes)
         for (int q = std::max(kSpan + 1, j - 4); q <= std::min(n - kSpan - 2, j + 4); ++q)
           if (d[static_cast<std::size_t>(q)] > d[static_cast<std::size_t>(at)]) at = q;
-      const double l0 = d[static_cast<std::size_t>(at - 1)], l1 = d[static_cast<std::size_t>(at)], l2 = d[static_cast<std::size_t>(at + 1)];
+      const double l0 = d[static_cast<std::size_t>(at - 1)], l1 = d[static_cast<std::size_t>(at)],
+                   l2 = d[static_cast<std::size_t>(at + 1)];
       const double denom = l0 - 2 * l1 + l2;
       const double offset = denom < 0 ? std::clamp(0.5 * (l0 - l2) / denom, -0.5, 0.5) : 0.0;
       const double r = c.radius + (at - half + offset) * kStep;
@@ -390,7 +409,9 @@ RimScan scanRim(const LogSampler& sampler, const Circle& c, double reach, double
 
 // The weight of an edge's vote: its strength over the noise floor, at most kMaxEdgeWeight (a
 // lamp's edge crossing the rim is one edge, not many).
-double edgeWeight(const RimEdge& e, double floor) { return std::min(e.strength / floor, kMaxEdgeWeight); }
+double edgeWeight(const RimEdge& e, double floor) {
+  return std::min(e.strength / floor, kMaxEdgeWeight);
+}
 
 // A normal's vote for circle c: its edge with the largest weight times a kernel of its distance
 // from the circle (1 - (d / tol)^2 within tol).
@@ -413,7 +434,8 @@ Vote voteOf(const std::vector<RimEdge>& edges, const Circle& c, double tol, doub
 // circle, so that a refinement climbs it to the middle of the rim's edges.
 double scoreOf(const RimScan& scan, const Circle& c, double tol) {
   double score = 0;
-  for (const std::vector<RimEdge>& edges : scan.rays) score += voteOf(edges, c, tol, scan.floor).weight;
+  for (const std::vector<RimEdge>& edges : scan.rays)
+    score += voteOf(edges, c, tol, scan.floor).weight;
   return score;
 }
 
@@ -435,8 +457,11 @@ class Consensus {
  public:
   // Radii within [rLow, rHigh] only (default: within `move` of the scan's).
   Consensus(const RimScan& scan, double move, double tol, double rLow = -1, double rHigh = -1)
-      : scan_(scan), move_(move), tol_(tol),
-        rLow_(rLow >= 0 ? rLow : scan.circle.radius - move), rHigh_(rHigh >= 0 ? rHigh : scan.circle.radius + move) {
+      : scan_(scan),
+        move_(move),
+        tol_(tol),
+        rLow_(rLow >= 0 ? rLow : scan.circle.radius - move),
+        rHigh_(rHigh >= 0 ? rHigh : scan.circle.radius + move) {
     // Each normal's strongest edges (a textured background adds many weak ones).
     constexpr std::size_t kEdgesPerNormal = 4;
     std::vector<const RimEdge*> ray;
@@ -444,8 +469,9 @@ class Consensus {
       ray.clear();
       for (const RimEdge& e : normal) ray.push_back(&e);
       if (ray.size() > kEdgesPerNormal) {
-        std::partial_sort(ray.begin(), ray.begin() + kEdgesPerNormal, ray.end(),
-                          [](const RimEdge* a, const RimEdge* b) { return a->strength > b->strength; });
+        std::partial_sort(
+            ray.begin(), ray.begin() + kEdgesPerNormal, ray.end(),
+            [](const RimEdge* a, const RimEdge* b) { return a->strength > b->strength; });
         ray.resize(kEdgesPerNormal);
       }
       edges_.insert(edges_.end(), ray.begin(), ray.end());
@@ -473,7 +499,9 @@ class Consensus {
         }
       if (peak) order.push_back(i);
     }
-    std::sort(order.begin(), order.end(), [&](int a, int b) { return grid.score[static_cast<std::size_t>(a)] > grid.score[static_cast<std::size_t>(b)]; });
+    std::sort(order.begin(), order.end(), [&](int a, int b) {
+      return grid.score[static_cast<std::size_t>(a)] > grid.score[static_cast<std::size_t>(b)];
+    });
     if (static_cast<int>(order.size()) > peaks) order.resize(static_cast<std::size_t>(peaks));
     std::vector<Circle> found;
     for (int i : order) {
@@ -485,7 +513,8 @@ class Consensus {
         step = finer.step;
       }
       c = polish(c);
-      if (std::none_of(found.begin(), found.end(), [&](const Circle& o) { return sameCircle(o, c, 0.5); }))
+      if (std::none_of(found.begin(), found.end(),
+                       [&](const Circle& o) { return sameCircle(o, c, 0.5); }))
         found.push_back(c);
     }
     if (found.empty()) found.push_back(c0);
@@ -549,7 +578,8 @@ class Consensus {
     const Circle& c0 = scan_.circle;
     double bestScore = scoreOf(scan_, best, tol_);
     auto near = [&](const Circle& c) {
-      return c.radius > 0 && std::hypot(c.cx - c0.cx, c.cy - c0.cy) <= move_ && c.radius >= rLow_ && c.radius <= rHigh_;
+      return c.radius > 0 && std::hypot(c.cx - c0.cx, c.cy - c0.cy) <= move_ && c.radius >= rLow_ &&
+             c.radius <= rHigh_;
     };
     for (int round = 0; round < 8; ++round) {
       std::vector<cv::Point2d> points;
@@ -615,7 +645,8 @@ BallFit measureRim(const RimScan& scan, const Circle& c, double tol) {
 // A candidate refined on the work copy: the consensus circles within `reach` of it (its rival
 // readings, within 70 % of the best's score), each again within two pixels, measured on a scan
 // round the result.
-std::vector<BallFit> refineRim(const LogSampler& sampler, const Circle& start, double reach, double floor) {
+std::vector<BallFit> refineRim(const LogSampler& sampler, const Circle& start, double reach,
+                               double floor) {
   const RimScan wide = scanRim(sampler, start, reach, floor);
   if (wide.visible < 12) return {};
   std::vector<Circle> rivals = Consensus(wide, reach, 1.0).circles(3, 0.7);
@@ -632,7 +663,10 @@ std::vector<BallFit> refineRim(const LogSampler& sampler, const Circle& start, d
     std::size_t left = 0;
     for (std::vector<RimEdge>& edges : outside.rays) {
       edges.erase(std::remove_if(edges.begin(), edges.end(),
-                                 [&](const RimEdge& e) { return std::hypot(e.x - inner.cx, e.y - inner.cy) <= inner.radius + 1.0; }),
+                                 [&](const RimEdge& e) {
+                                   return std::hypot(e.x - inner.cx, e.y - inner.cy) <=
+                                          inner.radius + 1.0;
+                                 }),
                   edges.end());
       left += !edges.empty();
     }
@@ -655,7 +689,8 @@ std::vector<BallFit> refineRim(const LogSampler& sampler, const Circle& start, d
 // Knowing the ball's radius (a bracket's other frames): the circle of that radius (within
 // `tolerance`, relative) round `centre` that the edges support best, its centre searched within
 // `reach`.
-BallFit refineAtRadius(const LogSampler& sampler, const Circle& start, double reach, double tolerance, double floor) {
+BallFit refineAtRadius(const LogSampler& sampler, const Circle& start, double reach,
+                       double tolerance, double floor) {
   const RimScan wide = scanRim(sampler, start, reach + tolerance * start.radius, floor);
   if (wide.visible < 12) return {};
   const double lo = start.radius * (1 - tolerance), hi = start.radius * (1 + tolerance);
@@ -692,27 +727,33 @@ BallFit locateMirrorBall(const Image& image, const std::string& what, const Ball
   constexpr std::size_t kFrameSeeds = 5;
   {
     const double across = 0.5 * cw, down = 0.5 * ch;  // circles touching both sides of one axis
-    seeds.insert(seeds.end(), {{across, across, across}, {across, ch - across, across}, {down, down, down}, {cw - down, down, down}});
+    seeds.insert(seeds.end(), {{across, across, across},
+                               {across, ch - across, across},
+                               {down, down, down},
+                               {cw - down, down, down}});
   }
   const double houghMax = std::min(rMax, 0.5 * std::max(cw, ch));
   for (double lo = rMin; lo < houghMax; lo *= 2) {
     std::vector<cv::Vec3f> band;
     const double hi = std::min(houghMax, 2 * lo + 2);
-    cv::HoughCircles(coarse.log8, band, cv::HOUGH_GRADIENT, 2, 4, 100, 30, static_cast<int>(lo), static_cast<int>(hi));
+    cv::HoughCircles(coarse.log8, band, cv::HOUGH_GRADIENT, 2, 4, 100, 30, static_cast<int>(lo),
+                     static_cast<int>(hi));
     if (band.size() > 20) band.resize(20);
     for (const cv::Vec3f& v : band) seeds.push_back({v[0], v[1], v[2]});
   }
   std::vector<Circle> candidates;
   auto add = [&](const Circle& c) {
     if (!(c.radius >= rMin * 0.9 && c.radius <= rMax)) return;
-    if (std::none_of(candidates.begin(), candidates.end(), [&](const Circle& o) { return sameCircle(o, c, 1.0); }))
+    if (std::none_of(candidates.begin(), candidates.end(),
+                     [&](const Circle& o) { return sameCircle(o, c, 1.0); }))
       candidates.push_back(c);
   };
   for (const Circle& s : seeds) {
     std::vector<double> radii = supportedRadii(coarse, s.cx, s.cy, rMin, rMax, 0.3);
     if (radii.size() > 3) radii.resize(3);
     radii.push_back(s.radius);
-    if (prior) radii.push_back(prior->radius * coarse.scale);  // the bracket's radius round every seed
+    if (prior)
+      radii.push_back(prior->radius * coarse.scale);  // the bracket's radius round every seed
     // The seed itself and its coarse refinement (which edges inside the rim can pull off).
     for (double r : radii) {
       add({s.cx, s.cy, r});
@@ -739,7 +780,8 @@ BallFit locateMirrorBall(const Image& image, const std::string& what, const Ball
   // Knowing the ball's radius (the bracket's other frames), only circles of about that radius are
   // the ball: the photographer's head in a dark frame's reflection convinces on its own.
   const auto nearPrior = [&](const Circle& c) {
-    return !prior || std::abs(c.radius / coarse.scale - prior->radius) <= kPriorSearch * prior->radius;
+    return !prior ||
+           std::abs(c.radius / coarse.scale - prior->radius) <= kPriorSearch * prior->radius;
   };
   for (const Circle& c : candidates)
     if (nearPrior(c)) scored.push_back({c, coarseScore(c, 2.0, nullptr)});
@@ -755,7 +797,8 @@ BallFit locateMirrorBall(const Image& image, const std::string& what, const Ball
     if (s.score < 0) continue;
     Circle refined;
     const double score = coarseScore(s.circle, std::max(3.0, 0.08 * s.circle.radius), &refined);
-    if (std::none_of(searched.begin(), searched.end(), [&](const Scored& o) { return sameCircle(o.circle, refined, 1.0); }))
+    if (std::none_of(searched.begin(), searched.end(),
+                     [&](const Scored& o) { return sameCircle(o.circle, refined, 1.0); }))
       searched.push_back({refined, score});
   }
   std::sort(searched.begin(), searched.end(), byScore);
@@ -773,7 +816,8 @@ BallFit locateMirrorBall(const Image& image, const std::string& what, const Ball
   auto levelFor = [&](double radius) {
     int level = 0;
     while (radius / (1 << level) > kWorkRadius && (std::min(w, h) >> (level + 1)) >= 16) ++level;
-    if (levels.size() <= static_cast<std::size_t>(level)) levels.resize(static_cast<std::size_t>(level) + 1);
+    if (levels.size() <= static_cast<std::size_t>(level))
+      levels.resize(static_cast<std::size_t>(level) + 1);
     Level& l = levels[static_cast<std::size_t>(level)];
     if (!l.sampler) {
       if (level > 0) l.reduced = reduceImage(image, level);
@@ -790,11 +834,12 @@ BallFit locateMirrorBall(const Image& image, const std::string& what, const Ball
     const int level = levelFor(s.circle.radius / coarse.scale);
     const Level& l = levels[static_cast<std::size_t>(level)];
     const double workScale = 1.0 / (1 << level);  // work pixels per full pixel
-    const double k = workScale / coarse.scale;  // work pixels per coarse pixel
+    const double k = workScale / coarse.scale;    // work pixels per coarse pixel
     // Within two coarse pixels, or 1.5 % of the radius: rival rims (a bright band at the rim,
     // its inner and outer edge) lie within that of each other.
     const double reach = std::max({2.0, 2.0 * k, 0.015 * s.circle.radius * k});
-    std::vector<BallFit> fits = refineRim(*l.sampler, {s.circle.cx * k, s.circle.cy * k, s.circle.radius * k}, reach, l.floor);
+    std::vector<BallFit> fits = refineRim(
+        *l.sampler, {s.circle.cx * k, s.circle.cy * k, s.circle.radius * k}, reach, l.floor);
     if (prior) {
       // And the circle of the bracket's radius round the candidate's centre.
       const double r = prior->radius * workScale;
@@ -802,17 +847,21 @@ BallFit locateMirrorBall(const Image& image, const std::string& what, const Ball
                                     std::max(reach, 0.05 * r), prior->tolerance, l.floor));
     }
     for (BallFit fit : fits) {
-    ++considered;
-    if (fit.circle.radius <= 0) continue;
-    fit.circle = {fit.circle.cx / workScale, fit.circle.cy / workScale, fit.circle.radius / workScale};
-    fit.rms /= workScale;
-    if (fit.support * std::min(1.0, fit.visible / 0.8) > closest.support * std::min(1.0, closest.visible / 0.8))
-      closest = fit;
-    const bool priorRadius = prior && std::abs(fit.circle.radius - prior->radius) <= prior->tolerance * prior->radius;
-    // Knowing the radius, only a circle of that radius is the ball; it convinces at
-    // prior->minSupport.
-    if ((prior ? priorRadius && fit.support >= prior->minSupport : fit.support >= kMinSupport) && fit.visible >= kMinVisible)
-      accepted.push_back(fit);
+      ++considered;
+      if (fit.circle.radius <= 0) continue;
+      fit.circle = {fit.circle.cx / workScale, fit.circle.cy / workScale,
+                    fit.circle.radius / workScale};
+      fit.rms /= workScale;
+      if (fit.support * std::min(1.0, fit.visible / 0.8) >
+          closest.support * std::min(1.0, closest.visible / 0.8))
+        closest = fit;
+      const bool priorRadius =
+          prior && std::abs(fit.circle.radius - prior->radius) <= prior->tolerance * prior->radius;
+      // Knowing the radius, only a circle of that radius is the ball; it convinces at
+      // prior->minSupport.
+      if ((prior ? priorRadius && fit.support >= prior->minSupport : fit.support >= kMinSupport) &&
+          fit.visible >= kMinVisible)
+        accepted.push_back(fit);
     }
   }
   // The ball is the outermost convincing circle. One that lies wholly inside another may be a
@@ -822,15 +871,19 @@ BallFit locateMirrorBall(const Image& image, const std::string& what, const Ball
   // grazing reflection): of those the one whose rim edges are the strongest stands. Of what stands,
   // the largest is the ball.
   auto inside = [](const BallFit& a, const BallFit& b) {
-    return std::hypot(a.circle.cx - b.circle.cx, a.circle.cy - b.circle.cy) + a.circle.radius <= b.circle.radius;
+    return std::hypot(a.circle.cx - b.circle.cx, a.circle.cy - b.circle.cy) + a.circle.radius <=
+           b.circle.radius;
   };
   auto rivals = [](const BallFit& a, const BallFit& b) {
-    const double big = std::max(a.circle.radius, b.circle.radius), small = std::min(a.circle.radius, b.circle.radius);
-    return std::hypot(a.circle.cx - b.circle.cx, a.circle.cy - b.circle.cy) < 0.5 * big && small >= 0.7 * big;
+    const double big = std::max(a.circle.radius, b.circle.radius),
+                 small = std::min(a.circle.radius, b.circle.radius);
+    return std::hypot(a.circle.cx - b.circle.cx, a.circle.cy - b.circle.cy) < 0.5 * big &&
+           small >= 0.7 * big;
   };
   std::vector<const BallFit*> standing;
   for (const BallFit& fit : accepted)
-    if (std::none_of(accepted.begin(), accepted.end(), [&](const BallFit& o) { return &o != &fit && inside(fit, o); }))
+    if (std::none_of(accepted.begin(), accepted.end(),
+                     [&](const BallFit& o) { return &o != &fit && inside(fit, o); }))
       standing.push_back(&fit);
   for (const BallFit* fit : standing) {
     auto better = [&](const BallFit* o) {
@@ -851,8 +904,10 @@ BallFit locateMirrorBall(const Image& image, const std::string& what, const Ball
     const int level = 0;
     const Level& l = levels[static_cast<std::size_t>(level)];
     const double workScale = 1.0 / (1 << level);
-    const Circle c{best.circle.cx * workScale, best.circle.cy * workScale, best.circle.radius * workScale};
-    const Circle settled = consensusCircle(scanRim(*l.sampler, c, 1.5, l.floor, 2048, true), 1.0, 0.75);
+    const Circle c{best.circle.cx * workScale, best.circle.cy * workScale,
+                   best.circle.radius * workScale};
+    const Circle settled =
+        consensusCircle(scanRim(*l.sampler, c, 1.5, l.floor, 2048, true), 1.0, 0.75);
     BallFit fit = measureRim(scanRim(*l.sampler, settled, 1.5, l.floor, 2048, true), settled, 1.0);
     fit.circle = {settled.cx / workScale, settled.cy / workScale, settled.radius / workScale};
     fit.rms /= workScale;
@@ -861,17 +916,23 @@ BallFit locateMirrorBall(const Image& image, const std::string& what, const Ball
   if (best.circle.radius <= 0) {
     char text[320];
     const double largest = searched.empty() ? 0.0
-                                            : std::max_element(searched.begin(), searched.end(), [](const Scored& a, const Scored& b) {
-                                                return a.circle.radius < b.circle.radius;
-                                              })->circle.radius / coarse.scale;
+                                            : std::max_element(
+                                                  searched.begin(), searched.end(),
+                                                  [](const Scored& a, const Scored& b) {
+                                                    return a.circle.radius < b.circle.radius;
+                                                  })->circle.radius /
+                                                  coarse.scale;
     if (closest.circle.radius > 0)
       std::snprintf(text, sizeof text,
-                    "no convincing mirror ball: of %zu circles tried (%d refined, the largest of radius %.0f px), the "
-                    "best (%.1f, %.1f, radius %.1f) has edge support on %.0f %% of its visible rim, below %.0f %%",
+                    "no convincing mirror ball: of %zu circles tried (%d refined, the largest of "
+                    "radius %.0f px), the "
+                    "best (%.1f, %.1f, radius %.1f) has edge support on %.0f %% of its visible "
+                    "rim, below %.0f %%",
                     candidates.size(), considered, largest, closest.circle.cx, closest.circle.cy,
                     closest.circle.radius, 100 * closest.support, 100 * kMinSupport);
     else
-      std::snprintf(text, sizeof text, "no mirror ball found (of %zu circles tried, none has an edge along its rim)",
+      std::snprintf(text, sizeof text,
+                    "no mirror ball found (of %zu circles tried, none has an edge along its rim)",
                     candidates.size());
     throw Error(what, text, ErrorTopic::MirrorBallCircle);
   }
@@ -885,10 +946,12 @@ Circle findMirrorBall(const Image& image, const std::string& what, BallPixels pi
 
 std::string describe(const BallFit& fit) {
   char text[200];
-  std::snprintf(text, sizeof text,
-                "ball at %.1f, %.1f, radius %.1f (edge support on %.0f %% of the visible rim, %.0f %% of "
-                "the rim in the frame, fit RMS %.2f px)",
-                fit.circle.cx, fit.circle.cy, fit.circle.radius, 100 * fit.support, 100 * fit.visible, fit.rms);
+  std::snprintf(
+      text, sizeof text,
+      "ball at %.1f, %.1f, radius %.1f (edge support on %.0f %% of the visible rim, %.0f %% of "
+      "the rim in the frame, fit RMS %.2f px)",
+      fit.circle.cx, fit.circle.cy, fit.circle.radius, 100 * fit.support, 100 * fit.visible,
+      fit.rms);
   return text;
 }
 

@@ -62,11 +62,15 @@ ProbeFileInfo inspectFile(const std::string& file, const ReadLimits& limits) {
     const int levels = info.ktx2->levels;
     info.layout.reason = std::to_string(levels) + " mip level" + (levels == 1 ? "" : "s");
     for (const auto& [key, value] : info.ktx2->keyValues) {
-      if (key == "probe.roughness") info.layout.reason += ", GGX prefiltered (probe prefilter): roughness per level " + value;
-      if (key == "probe.irradiance") info.layout.reason += ", diffuse irradiance E(n) / pi (probe prefilter --irradiance)";
+      if (key == "probe.roughness")
+        info.layout.reason += ", GGX prefiltered (probe prefilter): roughness per level " + value;
+      if (key == "probe.irradiance")
+        info.layout.reason += ", diffuse irradiance E(n) / pi (probe prefilter --irradiance)";
     }
     for (const auto& [key, value] : info.ktx2->keyValues)
-      if (key == "probe.sh") info.layout.reason += "; spherical harmonics of the radiance and irradiance in key probe.sh";
+      if (key == "probe.sh")
+        info.layout.reason +=
+            "; spherical harmonics of the radiance and irradiance in key probe.sh";
     return info;
   }
   info.header = readImageHeader(file, limits);
@@ -86,8 +90,8 @@ ProbeFileInfo inspectFile(const std::string& file, const ReadLimits& limits) {
       *info.layout.layout != Layout::Cube && *info.layout.layout != Layout::HStrip) {
     const auto mask = coverageMask(*info.layout.layout, image.width, image.height);
     info.luminance = luminanceStats(image, &mask);
-    info.luminanceOver = std::string("the ") + std::string(layoutName(*info.layout.layout)) +
-                         "'s covered area";
+    info.luminanceOver =
+        std::string("the ") + std::string(layoutName(*info.layout.layout)) + "'s covered area";
   } else {
     info.luminance = luminanceStats(image);
     info.luminanceOver = "all pixels";

@@ -12,9 +12,9 @@
 #include <limits>
 #include <system_error>
 
+#include "../core/halves.h"
 #include "probe/core/atomic_file.h"
 #include "probe/core/error.h"
-#include "../core/halves.h"
 
 namespace probe {
 namespace fs = std::filesystem;
@@ -40,7 +40,9 @@ void set64(std::vector<std::uint8_t>& b, std::size_t at, std::uint64_t v) {
 std::uint32_t get32(const std::uint8_t* p) {
   return p[0] | (p[1] << 8) | (p[2] << 16) | (static_cast<std::uint32_t>(p[3]) << 24);
 }
-std::uint64_t get64(const std::uint8_t* p) { return get32(p) | (static_cast<std::uint64_t>(get32(p + 4)) << 32); }
+std::uint64_t get64(const std::uint8_t* p) {
+  return get32(p) | (static_cast<std::uint64_t>(get32(p + 4)) << 32);
+}
 
 // The basic data format descriptor of a 4-channel (RGBA) or 2-channel (RG) float format (the
 // Khronos Data Format Specification's block for VK_FORMAT_R16G16B16A16_SFLOAT /
@@ -48,21 +50,22 @@ std::uint64_t get64(const std::uint8_t* p) { return get32(p) | (static_cast<std:
 std::vector<std::uint8_t> dataFormatDescriptor(int bytesPerChannel, int channels = 4) {
   std::vector<std::uint8_t> d;
   const std::uint32_t blockSize = 24 + 16 * static_cast<std::uint32_t>(channels);
-  put32(d, 4 + blockSize);                 // dfdTotalSize
-  put32(d, 0);                             // vendorId 0 (Khronos), descriptorType 0 (basic)
-  put32(d, 2u | (blockSize << 16));        // versionNumber 2, descriptorBlockSize
-  put32(d, 1u | (1u << 8) | (1u << 16));   // colorModel RGBSDA, primaries BT709, transfer linear, flags 0
-  put32(d, 0);                             // texelBlockDimension 1x1x1x1 (stored minus one)
+  put32(d, 4 + blockSize);           // dfdTotalSize
+  put32(d, 0);                       // vendorId 0 (Khronos), descriptorType 0 (basic)
+  put32(d, 2u | (blockSize << 16));  // versionNumber 2, descriptorBlockSize
+  put32(d, 1u | (1u << 8) |
+               (1u << 16));  // colorModel RGBSDA, primaries BT709, transfer linear, flags 0
+  put32(d, 0);               // texelBlockDimension 1x1x1x1 (stored minus one)
   put32(d, static_cast<std::uint32_t>(channels * bytesPerChannel));  // bytesPlane0
-  put32(d, 0);                             // bytesPlane4..7
-  const std::array<std::uint32_t, 4> channelIds = {0, 1, 2, 15};  // R, G, B, A
+  put32(d, 0);                                                       // bytesPlane4..7
+  const std::array<std::uint32_t, 4> channelIds = {0, 1, 2, 15};     // R, G, B, A
   for (int s = 0; s < channels; ++s) {
     const std::uint32_t bits = 8u * bytesPerChannel;
     const std::uint32_t qualifiers = 0x80u | 0x40u;  // FLOAT | SIGNED
     put32(d, (s * bits) | ((bits - 1) << 16) | ((channelIds[s] | qualifiers) << 24));
-    put32(d, 0);             // samplePosition 0,0,0,0
-    put32(d, 0xBF800000u);   // sampleLower: -1.0f
-    put32(d, 0x3F800000u);   // sampleUpper: 1.0f
+    put32(d, 0);            // samplePosition 0,0,0,0
+    put32(d, 0xBF800000u);  // sampleLower: -1.0f
+    put32(d, 0x3F800000u);  // sampleUpper: 1.0f
   }
   return d;
 }
@@ -79,8 +82,10 @@ void keyValue(std::vector<std::uint8_t>& b, const std::string& key, const std::s
 
 // The key/value data: KTXorientation "rd", KTXwriter "probe" and the caller's pairs, sorted
 // byte-wise by key as the specification requires; reserved, empty or repeated keys refused.
-std::vector<std::uint8_t> keyValueData(const fs::path& path, const std::vector<std::pair<std::string, std::string>>& extra) {
-  std::vector<std::pair<std::string, std::string>> pairs = {{"KTXorientation", "rd"}, {"KTXwriter", "probe"}};
+std::vector<std::uint8_t> keyValueData(
+    const fs::path& path, const std::vector<std::pair<std::string, std::string>>& extra) {
+  std::vector<std::pair<std::string, std::string>> pairs = {{"KTXorientation", "rd"},
+                                                            {"KTXwriter", "probe"}};
   for (const auto& kv : extra) {
     if (kv.first.empty() || kv.first == "KTXorientation" || kv.first == "KTXwriter" ||
         kv.first.find('\0') != std::string::npos || kv.second.find('\0') != std::string::npos)
@@ -89,7 +94,8 @@ std::vector<std::uint8_t> keyValueData(const fs::path& path, const std::vector<s
   }
   std::sort(pairs.begin(), pairs.end());
   for (std::size_t i = 1; i < pairs.size(); ++i)
-    if (pairs[i].first == pairs[i - 1].first) throw Error(path, "KTX2 key '" + pairs[i].first + "' given twice");
+    if (pairs[i].first == pairs[i - 1].first)
+      throw Error(path, "KTX2 key '" + pairs[i].first + "' given twice");
   std::vector<std::uint8_t> kvd;
   for (const auto& [key, value] : pairs) keyValue(kvd, key, value);
   return kvd;
@@ -97,8 +103,9 @@ std::vector<std::uint8_t> keyValueData(const fs::path& path, const std::vector<s
 
 // The 80-byte header, up to the level index: the data format descriptor and the key/value data
 // are to follow that index (`levels` entries of 24 bytes) in this order, no supercompression.
-std::vector<std::uint8_t> ktx2Head(std::uint32_t format, int typeSize, int width, int height, int faces, int levels,
-                                   const std::vector<std::uint8_t>& dfd, const std::vector<std::uint8_t>& kvd) {
+std::vector<std::uint8_t> ktx2Head(std::uint32_t format, int typeSize, int width, int height,
+                                   int faces, int levels, const std::vector<std::uint8_t>& dfd,
+                                   const std::vector<std::uint8_t>& kvd) {
   std::vector<std::uint8_t> head(kKtx2Identifier.begin(), kKtx2Identifier.end());
   put32(head, format);
   put32(head, static_cast<std::uint32_t>(typeSize));
@@ -109,7 +116,8 @@ std::vector<std::uint8_t> ktx2Head(std::uint32_t format, int typeSize, int width
   put32(head, static_cast<std::uint32_t>(faces));
   put32(head, static_cast<std::uint32_t>(levels));
   put32(head, 0);  // supercompressionScheme
-  const std::size_t dfdOffset = 80 + 24u * static_cast<std::size_t>(levels), kvdOffset = dfdOffset + dfd.size();
+  const std::size_t dfdOffset = 80 + 24u * static_cast<std::size_t>(levels),
+                    kvdOffset = dfdOffset + dfd.size();
   put32(head, static_cast<std::uint32_t>(dfdOffset));
   put32(head, static_cast<std::uint32_t>(dfd.size()));
   put32(head, static_cast<std::uint32_t>(kvdOffset));
@@ -120,7 +128,8 @@ std::vector<std::uint8_t> ktx2Head(std::uint32_t format, int typeSize, int width
 }
 
 // File samples (little-endian halves, or floats) into floats.
-void decodeSamples(const std::vector<std::uint8_t>& raw, std::size_t channelBytes, PixelBuffer& out) {
+void decodeSamples(const std::vector<std::uint8_t>& raw, std::size_t channelBytes,
+                   PixelBuffer& out) {
   if (channelBytes == 4) {
     std::memcpy(out.data(), raw.data(), raw.size());
     return;
@@ -134,7 +143,8 @@ void decodeSamples(const std::vector<std::uint8_t>& raw, std::size_t channelByte
 
 // RGBA samples of one face, rows [y0, y1), as file samples: finite, within half's range when
 // writing halves (counted when changed), alpha taken from the face or 1.
-std::uint64_t rgbaChunk(const Image& face, std::size_t first, std::size_t count, float* out, bool toHalfRange) {
+std::uint64_t rgbaChunk(const Image& face, std::size_t first, std::size_t count, float* out,
+                        bool toHalfRange) {
   std::uint64_t clamped = 0;
   const int c = face.channels;
   const float limit = toHalfRange ? kHalfMax : std::numeric_limits<float>::max();
@@ -168,11 +178,11 @@ struct Ktx2Writer::State {
   std::unique_ptr<AtomicFile> out;
   std::FILE* file = nullptr;
   bool float32 = false;
-  std::vector<int> sizes;                // per level, level 0 first
+  std::vector<int> sizes;  // per level, level 0 first
   std::vector<std::size_t> levelOffsets;
   std::size_t alignment = 8;
   std::size_t written = 0;
-  int nextLevel = 0;                     // file order: smallest level first
+  int nextLevel = 0;  // file order: smallest level first
   int nextFace = 0;
   std::vector<float> chunk;
   std::vector<std::uint16_t> halves;
@@ -197,8 +207,8 @@ void openKtx2(Ktx2Writer::State& st, const fs::path& path, int size, bool float3
 
   const std::vector<std::uint8_t> dfd = dataFormatDescriptor(bytesPerChannel);
   const std::vector<std::uint8_t> kvd = keyValueData(path, extra);
-  std::vector<std::uint8_t> head = ktx2Head(float32 ? kVkR32G32B32A32Sfloat : kVkR16G16B16A16Sfloat, bytesPerChannel,
-                                            size, size, 6, levels, dfd, kvd);
+  std::vector<std::uint8_t> head = ktx2Head(float32 ? kVkR32G32B32A32Sfloat : kVkR16G16B16A16Sfloat,
+                                            bytesPerChannel, size, size, 6, levels, dfd, kvd);
   const std::size_t levelIndexAt = head.size();
   for (int l = 0; l < levels; ++l) {
     put64(head, 0);
@@ -236,8 +246,9 @@ void writeKtx2Face(Ktx2Writer::State& st, const Image& face) {
   if (!st.file || st.nextLevel < 0) throw Error(st.path, "all faces are already written");
   const int n = st.sizes[st.nextLevel];
   if (face.width != n || face.height != n || face.channels < 1 || face.channels > 4)
-    throw Error(st.path, "face is " + std::to_string(face.width) + " x " + std::to_string(face.height) +
-                             ", expected " + std::to_string(n) + " x " + std::to_string(n));
+    throw Error(st.path, "face is " + std::to_string(face.width) + " x " +
+                             std::to_string(face.height) + ", expected " + std::to_string(n) +
+                             " x " + std::to_string(n));
   if (st.nextFace == 0) {
     static const std::array<std::uint8_t, 16> zeros{};
     writeAll(st.path, st.file, zeros.data(), st.levelOffsets[st.nextLevel] - st.written);
@@ -266,30 +277,37 @@ WriteReport commitKtx2(Ktx2Writer::State& st) {
   if (st.nextLevel >= 0) throw Error(st.path, "cube map incomplete: not every face was written");
   std::FILE* f = st.file;
   st.file = nullptr;
-  if (std::fclose(f) != 0) throw Error(st.path, std::string("write failed: ") + std::strerror(errno));
+  if (std::fclose(f) != 0)
+    throw Error(st.path, std::string("write failed: ") + std::strerror(errno));
   st.out->commit();
   return st.report;
 }
 
 }  // namespace
 
-Ktx2Writer::Ktx2Writer(const fs::path& path, int faceSize, bool float32) : state_(std::make_unique<State>()) {
+Ktx2Writer::Ktx2Writer(const fs::path& path, int faceSize, bool float32)
+    : state_(std::make_unique<State>()) {
   openKtx2(*state_, path, faceSize, float32, 1);
 }
 Ktx2Writer::~Ktx2Writer() = default;
 void Ktx2Writer::writeFace(const Image& face) { writeKtx2Face(*state_, face); }
 WriteReport Ktx2Writer::commit() { return commitKtx2(*state_); }
 
-WriteReport writeKtx2Levels(const fs::path& path, const std::vector<Cubemap>& levels, const Ktx2Options& options) {
+WriteReport writeKtx2Levels(const fs::path& path, const std::vector<Cubemap>& levels,
+                            const Ktx2Options& options) {
   if (levels.empty() || levels[0].size <= 0) throw Error(path, "cannot write an empty cube map");
   for (std::size_t l = 0; l < levels.size(); ++l) {
     const int want = std::max(1, levels[0].size >> l);
-    if (levels[l].size != want) throw Error(path, "mip level " + std::to_string(l) + " is not " + std::to_string(want) + " texels");
+    if (levels[l].size != want)
+      throw Error(path,
+                  "mip level " + std::to_string(l) + " is not " + std::to_string(want) + " texels");
     for (const Image& face : levels[l].faces)
-      if (face.width != want || face.height != want) throw Error(path, "cube map faces do not match their level's size");
+      if (face.width != want || face.height != want)
+        throw Error(path, "cube map faces do not match their level's size");
   }
   Ktx2Writer::State st;
-  openKtx2(st, path, levels[0].size, options.float32, static_cast<int>(levels.size()), options.keyValues);
+  openKtx2(st, path, levels[0].size, options.float32, static_cast<int>(levels.size()),
+           options.keyValues);
   for (int l = static_cast<int>(levels.size()) - 1; l >= 0; --l)
     for (const Image& face : levels[l].faces) writeKtx2Face(st, face);
   return commitKtx2(st);
@@ -316,12 +334,14 @@ WriteReport writeKtx2(const fs::path& path, const Cubemap& cube, const Ktx2Optio
 }
 
 WriteReport writeKtx2Table(const fs::path& path, const Image& table, const Ktx2Options& options) {
-  if (table.width <= 0 || table.height <= 0 || table.channels < 2) throw Error(path, "cannot write an empty or one-channel table");
+  if (table.width <= 0 || table.height <= 0 || table.channels < 2)
+    throw Error(path, "cannot write an empty or one-channel table");
   const int bytesPerChannel = options.float32 ? 4 : 2;
   const std::vector<std::uint8_t> dfd = dataFormatDescriptor(bytesPerChannel, 2);
   const std::vector<std::uint8_t> kvd = keyValueData(path, options.keyValues);
-  std::vector<std::uint8_t> head = ktx2Head(options.float32 ? kVkR32G32Sfloat : kVkR16G16Sfloat, bytesPerChannel,
-                                            table.width, table.height, 1, 1, dfd, kvd);
+  std::vector<std::uint8_t> head =
+      ktx2Head(options.float32 ? kVkR32G32Sfloat : kVkR16G16Sfloat, bytesPerChannel, table.width,
+               table.height, 1, 1, dfd, kvd);
   const std::size_t kvdOffset = 80 + 24 + dfd.size();
   const std::size_t alignment = options.float32 ? 8 : 4;  // lcm(texel block size, 4)
   const std::size_t dataOffset = (kvdOffset + kvd.size() + alignment - 1) / alignment * alignment;
@@ -393,9 +413,11 @@ Ktx2Layout checkKtx2(const fs::path& path, std::ifstream& in, const ReadLimits& 
   const std::uint32_t levels = std::max<std::uint32_t>(1, get32(&h[40])), scheme = get32(&h[44]);
   const bool table = format == kVkR16G16Sfloat || format == kVkR32G32Sfloat;
   if (format != kVkR16G16B16A16Sfloat && format != kVkR32G32B32A32Sfloat && !table)
-    throw Error(path, "KTX2 format " + std::to_string(format) +
-                          " is not supported (RGBA16F = 97 or RGBA32F = 109 cube maps, RG16F = 83 or RG32F = "
-                          "103 tables only)");
+    throw Error(
+        path,
+        "KTX2 format " + std::to_string(format) +
+            " is not supported (RGBA16F = 97 or RGBA32F = 109 cube maps, RG16F = 83 or RG32F = "
+            "103 tables only)");
   if (scheme != 0) throw Error(path, "supercompressed KTX2 is not supported");
   if (table) {
     if (faces != 1 || depth != 0 || layers > 1 || levels != 1)
@@ -405,7 +427,8 @@ Ktx2Layout checkKtx2(const fs::path& path, std::ifstream& in, const ReadLimits& 
       throw Error(path, "KTX2 table of " + std::to_string(width) + " x " + std::to_string(height) +
                             " exceeds the pixel limit");
   } else {
-    if (faces != 6 || depth != 0 || layers > 1) throw Error(path, "not a KTX2 cube map (one layer of six faces)");
+    if (faces != 6 || depth != 0 || layers > 1)
+      throw Error(path, "not a KTX2 cube map (one layer of six faces)");
     if (width == 0 || width != height) throw Error(path, "KTX2 cube faces must be square");
     if (static_cast<std::uint64_t>(width) * width * 6 > limits.maxPixels)
       throw Error(path, "KTX2 faces of " + std::to_string(width) + " x " + std::to_string(width) +
@@ -413,19 +436,26 @@ Ktx2Layout checkKtx2(const fs::path& path, std::ifstream& in, const ReadLimits& 
   }
   if (levels > 32) throw Error(path, "KTX2 claims " + std::to_string(levels) + " levels");
   std::array<std::uint8_t, 24> level0{};
-  if (!in.read(reinterpret_cast<char*>(level0.data()), level0.size())) throw Error(path, "truncated KTX2 level index");
+  if (!in.read(reinterpret_cast<char*>(level0.data()), level0.size()))
+    throw Error(path, "truncated KTX2 level index");
   const std::uint64_t offset = get64(&level0[0]), length = get64(&level0[8]);
-  const std::size_t channelBytes = (format == kVkR16G16B16A16Sfloat || format == kVkR16G16Sfloat) ? 2 : 4;
-  const std::uint64_t expected = table ? 1ull * width * height * 2 * channelBytes : 6ull * width * width * 4 * channelBytes;
-  if (length != expected) throw Error(path, "KTX2 level 0 holds " + std::to_string(length) + " bytes, expected " +
-                                                std::to_string(expected));
-  if (offset > fileSize || fileSize - offset < length) throw Error(path, "truncated KTX2 file (level 0 is cut off)");
+  const std::size_t channelBytes =
+      (format == kVkR16G16B16A16Sfloat || format == kVkR16G16Sfloat) ? 2 : 4;
+  const std::uint64_t expected =
+      table ? 1ull * width * height * 2 * channelBytes : 6ull * width * width * 4 * channelBytes;
+  if (length != expected)
+    throw Error(path, "KTX2 level 0 holds " + std::to_string(length) + " bytes, expected " +
+                          std::to_string(expected));
+  if (offset > fileSize || fileSize - offset < length)
+    throw Error(path, "truncated KTX2 file (level 0 is cut off)");
   Ktx2Layout layout;
   // Key/value data: within the file and a megabyte, each entry inside it, keys NUL-terminated.
   const std::uint32_t kvdOffset = get32(&h[56]), kvdLength = get32(&h[60]);
   if (kvdLength > 0) {
-    if (kvdLength > (1u << 20)) throw Error(path, "KTX2 key/value data of " + std::to_string(kvdLength) + " bytes");
-    if (kvdOffset > fileSize || fileSize - kvdOffset < kvdLength) throw Error(path, "truncated KTX2 key/value data");
+    if (kvdLength > (1u << 20))
+      throw Error(path, "KTX2 key/value data of " + std::to_string(kvdLength) + " bytes");
+    if (kvdOffset > fileSize || fileSize - kvdOffset < kvdLength)
+      throw Error(path, "truncated KTX2 key/value data");
     std::vector<char> kvd(kvdLength);
     const auto back = in.tellg();
     in.seekg(kvdOffset);
@@ -433,16 +463,20 @@ Ktx2Layout checkKtx2(const fs::path& path, std::ifstream& in, const ReadLimits& 
     in.seekg(back);
     std::size_t at = 0;
     while (at + 4 <= kvd.size()) {
-      const std::uint32_t entryLength = get32(reinterpret_cast<const std::uint8_t*>(kvd.data() + at));
+      const std::uint32_t entryLength =
+          get32(reinterpret_cast<const std::uint8_t*>(kvd.data() + at));
       at += 4;
-      if (entryLength > kvd.size() - at) throw Error(path, "KTX2 key/value entry runs past its data");
+      if (entryLength > kvd.size() - at)
+        throw Error(path, "KTX2 key/value entry runs past its data");
       const std::string entry(kvd.data() + at, entryLength);
       const std::size_t nul = entry.find('\0');
-      if (nul == std::string::npos || nul == 0) throw Error(path, "KTX2 key/value entry without a key");
+      if (nul == std::string::npos || nul == 0)
+        throw Error(path, "KTX2 key/value entry without a key");
       std::string value = entry.substr(nul + 1);
       if (!value.empty() && value.back() == '\0') value.pop_back();
       layout.header.keyValues.emplace_back(entry.substr(0, nul), value);
-      at += std::min<std::size_t>(kvd.size() - at, (static_cast<std::size_t>(entryLength) + 3) / 4 * 4);
+      at += std::min<std::size_t>(kvd.size() - at,
+                                  (static_cast<std::size_t>(entryLength) + 3) / 4 * 4);
     }
   }
   layout.header.faceSize = static_cast<int>(width);
@@ -465,7 +499,8 @@ Cubemap readKtx2(const fs::path& path, const ReadLimits& limits, Ktx2Header* hea
   std::ifstream in;
   const Ktx2Layout layout = checkKtx2(path, in, limits);
   if (header) *header = layout.header;
-  if (layout.header.table) throw Error(path, "is a KTX2 2-D table (an RG table such as probe dfg's), not a cube map");
+  if (layout.header.table)
+    throw Error(path, "is a KTX2 2-D table (an RG table such as probe dfg's), not a cube map");
   const std::uint64_t offset = layout.offset;
   const int width = layout.header.faceSize;
   const std::size_t channelBytes = layout.header.float32 ? 4 : 2;

@@ -9,12 +9,11 @@
 // right, b up. Cube faces work in a face frame's (a, b) in [-1, 1]^2 (face_frames.h).
 #pragma once
 
-#include <glm/geometric.hpp>
-#include <glm/vec3.hpp>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
 #include <numbers>
 
 namespace probe::detail {
@@ -36,7 +35,10 @@ PROBE_HOT float fastAtan2(float y, float x) {
   const float a = mx > 0 ? mn / mx : 0.0f;
   const float s = a * a;
   float r = (((((-0.01172120f * s + 0.05265332f) * s - 0.11643287f) * s + 0.19354346f) * s -
-              0.33262347f) * s + 0.99997726f) * a;
+              0.33262347f) *
+                 s +
+             0.99997726f) *
+            a;
   if (ay > ax) r = 0.5f * kPi - r;
   if (x < 0) r = kPi - r;
   return std::copysign(r, y);
@@ -61,7 +63,7 @@ template <class T>
 PROBE_HOT void latLongPosition(Dir<T> d, int width, int height, T& x, T& y) {
   const T lon = layoutAtan2(d.x, -d.z);
   const T lat = layoutAtan2(d.y, std::sqrt(d.x * d.x + d.z * d.z));
-  x = (lon * (T(0.5) / kPiOf<T>) + T(0.5)) * static_cast<T>(width);
+  x = (lon * (T(0.5) / kPiOf<T>)+T(0.5)) * static_cast<T>(width);
   y = (T(0.5) - lat * (1 / kPiOf<T>)) * static_cast<T>(height);
 }
 
@@ -92,7 +94,8 @@ PROBE_HOT bool radialDirection(T a, T b, Theta&& theta, Dir<T>& d) {
 // The direction seen at disc position (a, b), or false outside the disc.
 template <class T>
 PROBE_HOT bool discDirection(T a, T b, bool ball, Dir<T>& d) {
-  return radialDirection(a, b, [ball](T r) { return ball ? 2 * std::asin(std::min(r, T(1))) : kPiOf<T> * r; }, d);
+  return radialDirection(
+      a, b, [ball](T r) { return ball ? 2 * std::asin(std::min(r, T(1))) : kPiOf<T> * r; }, d);
 }
 
 // The disc position of a direction (any length, not zero): its distance from the centre in radii
@@ -144,7 +147,7 @@ struct BallAngles {
 template <class T>
 PROBE_HOT BallAngles<T> perspectiveBallAngles(T rho, T L) {
   const T apparent = 1 / std::sqrt(L * L - 1);
-  const T t = rho * apparent;                  // tan alpha
+  const T t = rho * apparent;  // tan alpha
   const T sinAlpha = t / std::sqrt(1 + t * t);
   const T alpha = std::atan(t);
   const T hit = std::asin(std::min(T(1), L * sinAlpha));  // pi - the angle at the hit point
@@ -161,7 +164,10 @@ PROBE_HOT T perspectiveBallRadius(T theta, T L, T* incidence = nullptr) {
   for (int i = 0; i < 60; ++i) {
     const T den = L - std::cos(beta);
     const T f = 2 * beta + std::atan2(std::sin(beta), den) - theta;
-    if (f > 0) hi = beta; else lo = beta;
+    if (f > 0)
+      hi = beta;
+    else
+      lo = beta;
     const T dAlpha = (L * std::cos(beta) - 1) / (den * den + std::sin(beta) * std::sin(beta));
     T next = beta - f / (2 + dAlpha);
     if (!(next > lo && next < hi)) next = T(0.5) * (lo + hi);
@@ -195,7 +201,8 @@ PROBE_HOT T perspectiveBallSolidAngle(T a, T b, T L) {
 // The direction seen at disc position (a, b) of the perspective ball, or false outside the disc.
 template <class T>
 PROBE_HOT bool perspectiveBallDirection(T a, T b, T L, Dir<T>& d) {
-  return radialDirection(a, b, [L](T r) { return perspectiveBallAngles(r, L).theta; }, d);
+  return radialDirection(
+      a, b, [L](T r) { return perspectiveBallAngles(r, L).theta; }, d);
 }
 
 // The ball's reflectance at an incidence angle: Schlick's approximation with F0 the reflectance

@@ -1,8 +1,5 @@
 #include "probe/layout/probe_file.h"
 
-#include "probe/layout/ball_attribute.h"
-#include "probe/layout/ball_camera.h"
-
 #include <algorithm>
 #include <cassert>
 #include <cmath>
@@ -11,6 +8,8 @@
 
 #include "probe/core/error.h"
 #include "probe/core/overloaded.h"
+#include "probe/layout/ball_attribute.h"
+#include "probe/layout/ball_camera.h"
 
 namespace probe {
 namespace fs = std::filesystem;
@@ -21,10 +20,11 @@ std::string sizeText(int w, int h) { return std::to_string(w) + " x " + std::to_
 void checkBall(const std::string& file, const Circle& ball, int w, int h) {
   char text[160];
   std::snprintf(text, sizeof text, "ball circle (%g, %g) radius %g", ball.cx, ball.cy, ball.radius);
-  if (!(ball.radius >= 4)) throw Error(file, std::string(text) + " is too small (radius under 4 pixels)");
+  if (!(ball.radius >= 4))
+    throw Error(file, std::string(text) + " is too small (radius under 4 pixels)");
   const double slack = 1.0;
-  if (ball.cx - ball.radius < -slack || ball.cy - ball.radius < -slack || ball.cx + ball.radius > w + slack ||
-      ball.cy + ball.radius > h + slack)
+  if (ball.cx - ball.radius < -slack || ball.cy - ball.radius < -slack ||
+      ball.cx + ball.radius > w + slack || ball.cy + ball.radius > h + slack)
     throw Error(file, std::string(text) + " lies outside the " + sizeText(w, h) + " image");
 }
 
@@ -44,10 +44,13 @@ std::string resolveBallModel(const Image& image, LayoutGeometry& g, const ProbeL
   auto validDistance = [](double d) { return d == 0 || (d > 0.5 && d <= 1e6); };
   auto validReflectance = [](double r) { return r > 0 && r <= 1; };
   if (o.ballDistance && !validDistance(*o.ballDistance))
-    throw Error(input, "a ball distance of " + std::to_string(*o.ballDistance) +
-                           " diameters: the camera is more than 0.5 (outside the ball) and at most 1e6 away");
+    throw Error(
+        input,
+        "a ball distance of " + std::to_string(*o.ballDistance) +
+            " diameters: the camera is more than 0.5 (outside the ball) and at most 1e6 away");
   if (o.ballReflectance && !validReflectance(*o.ballReflectance))
-    throw Error(input, "a ball reflectance of " + std::to_string(*o.ballReflectance) + ": it is above 0 and at most 1");
+    throw Error(input, "a ball reflectance of " + std::to_string(*o.ballReflectance) +
+                           ": it is above 0 and at most 1");
   const std::optional<double> fileReflectance = fileNumber("probe:ballReflectance");
   const std::optional<double> fileDistance = fileNumber("probe:ballDistance");
   if (fileReflectance && !validReflectance(*fileReflectance))
@@ -70,14 +73,19 @@ std::string resolveBallModel(const Image& image, LayoutGeometry& g, const ProbeL
     source = "no distance given: --ball-distance";
   }
   if (g.ballDistance > 0)
-    std::snprintf(text, sizeof text, "perspective, camera at %.1f ball diameters (%s)", g.ballDistance, source.c_str());
+    std::snprintf(text, sizeof text, "perspective, camera at %.1f ball diameters (%s)",
+                  g.ballDistance, source.c_str());
   else
     std::snprintf(text, sizeof text, "orthographic (%s)", source.c_str());
   std::string model = text;
   const bool fromFile = !o.ballReflectance && fileReflectance;
-  g.ballReflectance = o.ballReflectance ? *o.ballReflectance : fromFile ? *fileReflectance : kPolishedSteelReflectance;
+  g.ballReflectance = o.ballReflectance ? *o.ballReflectance
+                      : fromFile        ? *fileReflectance
+                                        : kPolishedSteelReflectance;
   std::snprintf(text, sizeof text, "; reflectance %.2f divided out%s%s", g.ballReflectance,
-                g.ballReflectance < 1 ? " (Schlick's Fresnel rise to 1 at the rim; --ball-reflectance 1: none)" : "",
+                g.ballReflectance < 1
+                    ? " (Schlick's Fresnel rise to 1 at the rim; --ball-reflectance 1: none)"
+                    : "",
                 fromFile ? " (the file's probe:ballReflectance)" : "");
   return model + text;
 }
@@ -86,34 +94,50 @@ std::string resolveBallModel(const Image& image, LayoutGeometry& g, const ProbeL
 
 std::string lowerExtension(const fs::path& path) {
   std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return ext;
 }
 
 std::optional<Layout> layoutOf(ProbeFormat format) {
   switch (format) {
-    case ProbeFormat::LatLong: return Layout::LatLong;
-    case ProbeFormat::Angular: return Layout::Angular;
-    case ProbeFormat::MirrorBall: return Layout::MirrorBall;
-    case ProbeFormat::VCross: return Layout::VCross;
-    case ProbeFormat::HCross: return Layout::HCross;
-    case ProbeFormat::Cube: return Layout::Cube;
-    case ProbeFormat::HStrip: return Layout::HStrip;
+    case ProbeFormat::LatLong:
+      return Layout::LatLong;
+    case ProbeFormat::Angular:
+      return Layout::Angular;
+    case ProbeFormat::MirrorBall:
+      return Layout::MirrorBall;
+    case ProbeFormat::VCross:
+      return Layout::VCross;
+    case ProbeFormat::HCross:
+      return Layout::HCross;
+    case ProbeFormat::Cube:
+      return Layout::Cube;
+    case ProbeFormat::HStrip:
+      return Layout::HStrip;
     case ProbeFormat::Faces:
-    case ProbeFormat::Ktx2: break;
+    case ProbeFormat::Ktx2:
+      break;
   }
   return std::nullopt;
 }
 
 ProbeFormat formatOf(Layout layout) {
   switch (layout) {
-    case Layout::LatLong: return ProbeFormat::LatLong;
-    case Layout::Angular: return ProbeFormat::Angular;
-    case Layout::MirrorBall: return ProbeFormat::MirrorBall;
-    case Layout::VCross: return ProbeFormat::VCross;
-    case Layout::HCross: return ProbeFormat::HCross;
-    case Layout::Cube: return ProbeFormat::Cube;
-    case Layout::HStrip: return ProbeFormat::HStrip;
+    case Layout::LatLong:
+      return ProbeFormat::LatLong;
+    case Layout::Angular:
+      return ProbeFormat::Angular;
+    case Layout::MirrorBall:
+      return ProbeFormat::MirrorBall;
+    case Layout::VCross:
+      return ProbeFormat::VCross;
+    case Layout::HCross:
+      return ProbeFormat::HCross;
+    case Layout::Cube:
+      return ProbeFormat::Cube;
+    case Layout::HStrip:
+      return ProbeFormat::HStrip;
   }
   assert(false && "a Layout with no ProbeFormat");
   return ProbeFormat::LatLong;
@@ -133,20 +157,23 @@ std::string probeFormatName(ProbeFormat format) {
 }
 
 std::string probeFormatChoices() {
-  constexpr ProbeFormat kAll[] = {ProbeFormat::LatLong, ProbeFormat::Angular, ProbeFormat::MirrorBall,
-                                  ProbeFormat::VCross,  ProbeFormat::HCross,  ProbeFormat::Cube,
-                                  ProbeFormat::HStrip,  ProbeFormat::Faces,   ProbeFormat::Ktx2};
+  constexpr ProbeFormat kAll[] = {
+      ProbeFormat::LatLong, ProbeFormat::Angular, ProbeFormat::MirrorBall,
+      ProbeFormat::VCross,  ProbeFormat::HCross,  ProbeFormat::Cube,
+      ProbeFormat::HStrip,  ProbeFormat::Faces,   ProbeFormat::Ktx2};
   std::string text;
   const std::size_t n = std::size(kAll);
-  for (std::size_t i = 0; i < n; ++i) text += (i == 0 ? "" : i + 1 == n ? " or " : ", ") + probeFormatName(kAll[i]);
+  for (std::size_t i = 0; i < n; ++i)
+    text += (i == 0 ? "" : i + 1 == n ? " or " : ", ") + probeFormatName(kAll[i]);
   return text;
 }
 
 Environment LoadedProbe::environment() const {
-  Environment env = std::visit(
-      Overloaded{[](const LayoutImageProbe& probe) { return Environment(probe.image, probe.geometry); },
-                 [](const Cubemap& cube) { return Environment(cube); }},
-      source);
+  Environment env = std::visit(Overloaded{[](const LayoutImageProbe& probe) {
+                                            return Environment(probe.image, probe.geometry);
+                                          },
+                                          [](const Cubemap& cube) { return Environment(cube); }},
+                               source);
   env.prepared = true;
   return env;
 }
@@ -163,8 +190,8 @@ std::string LoadedProbe::describe() const {
       (geometry.disc.cx != 0.5 * image.width || geometry.disc.cy != 0.5 * image.height ||
        geometry.disc.radius != 0.5 * std::min(image.width, image.height))) {
     char text[96];
-    std::snprintf(text, sizeof text, " (ball at %.1f, %.1f, radius %.1f)", geometry.disc.cx, geometry.disc.cy,
-                  geometry.disc.radius);
+    std::snprintf(text, sizeof text, " (ball at %.1f, %.1f, radius %.1f)", geometry.disc.cx,
+                  geometry.disc.cy, geometry.disc.radius);
     out += text;
   }
   if (geometry.openexrLatLong) out += " (OpenEXR envmap convention)";
@@ -222,11 +249,16 @@ LoadedProbe loadProbe(const std::string& input, const ProbeLoadOptions& options)
       layout = Layout::MirrorBall;
       probe.reason = "ball circle given";
     } else if (guess.ambiguous()) {
-      throw Error(input, "square image, and its content does not decide between an angular map and a "
-                         "mirror ball (" + guess.reason + ")", ErrorTopic::DiscLayout);
+      throw Error(input,
+                  "square image, and its content does not decide between an angular map and a "
+                  "mirror ball (" +
+                      guess.reason + ")",
+                  ErrorTopic::DiscLayout);
     } else {
-      throw Error(input, sizeText(image.width, image.height) + " matches no probe layout (" + guess.reason + ")",
-                  ErrorTopic::SourceLayout);
+      throw Error(
+          input,
+          sizeText(image.width, image.height) + " matches no probe layout (" + guess.reason + ")",
+          ErrorTopic::SourceLayout);
     }
   }
   probe.format = formatOf(layout);
@@ -242,7 +274,9 @@ LoadedProbe loadProbe(const std::string& input, const ProbeLoadOptions& options)
         geometry.disc = *options.ball;
       } else if (written) {
         const auto circle = parseBallAttribute(*written);
-        if (!circle) throw Error(input, std::string(kBallAttribute) + " attribute '" + *written + "' is not cx,cy,r");
+        if (!circle)
+          throw Error(input,
+                      std::string(kBallAttribute) + " attribute '" + *written + "' is not cx,cy,r");
         checkBall(input, *circle, image.width, image.height);
         geometry.disc = *circle;
         probe.reason += "; ball circle from the file's probe:ball attribute";
@@ -275,7 +309,8 @@ LoadedProbe loadProbe(const std::string& input, const ProbeLoadOptions& options)
       }
       probe.ballModel = resolveBallModel(image, geometry, options, input);
     } else {
-      if (options.ball) throw Error("a ball circle is for mirror balls only", ErrorTopic::BallCircle);
+      if (options.ball)
+        throw Error("a ball circle is for mirror balls only", ErrorTopic::BallCircle);
       geometry = LayoutGeometry::of(layout, image.width, image.height);
     }
   } catch (const Error& e) {
@@ -304,20 +339,25 @@ ProbeFormat outputFormatFor(const std::string& output, const std::optional<Probe
   } else if (unsaid) {
     format = *unsaid;
   } else {
-    throw Error(output, "the extension does not say which layout to write (latlong, angular, mirrorball, "
-                        "vcross, hcross, cube, hstrip, faces, ktx2)", ErrorTopic::TargetLayout);
+    throw Error(output,
+                "the extension does not say which layout to write (latlong, angular, mirrorball, "
+                "vcross, hcross, cube, hstrip, faces, ktx2)",
+                ErrorTopic::TargetLayout);
   }
   if (format == ProbeFormat::Faces && !pattern)
     throw Error(output, "faces are written to a pattern holding {face}, e.g. sky_{face}.exr");
-  if (format != ProbeFormat::Faces && pattern) throw Error(output, "{face} patterns are for face files", ErrorTopic::TargetLayout);
-  if (format == ProbeFormat::Ktx2 && ext != ".ktx2") throw Error(output, "a KTX2 cube map is written as .ktx2");
+  if (format != ProbeFormat::Faces && pattern)
+    throw Error(output, "{face} patterns are for face files", ErrorTopic::TargetLayout);
+  if (format == ProbeFormat::Ktx2 && ext != ".ktx2")
+    throw Error(output, "a KTX2 cube map is written as .ktx2");
   if (format != ProbeFormat::Ktx2 && ext == ".ktx2")
     throw Error(output, ".ktx2 holds cube maps only", ErrorTopic::TargetLayout);
   if (format == ProbeFormat::Cube && ext != ".exr")
     throw Error(output, "cube (an OpenEXR envmap) is written as .exr");
   if (format != ProbeFormat::Ktx2) {
     const auto& known = imageOutputExtensions();
-    const std::string faceExt = lowerExtension(pattern ? facePath(output, CubeFace::PosX) : fs::path(output));
+    const std::string faceExt =
+        lowerExtension(pattern ? facePath(output, CubeFace::PosX) : fs::path(output));
     if (std::find(known.begin(), known.end(), faceExt) == known.end())
       throw Error(output, "unknown output format '" + faceExt + "'");
   }
@@ -326,11 +366,13 @@ ProbeFormat outputFormatFor(const std::string& output, const std::optional<Probe
 
 TransferSpec ldrOutputTransfer(const LoadedProbe& probe) {
   const InputTransfer& in = probe.transfer;
-  if (!in.decoded || (in.spec.kind == TransferSpec::Kind::Response && in.bits != 8)) return TransferSpec{};
+  if (!in.decoded || (in.spec.kind == TransferSpec::Kind::Response && in.bits != 8))
+    return TransferSpec{};
   return in.spec;
 }
 
-SavedProbe saveProbe(const LoadedProbe& probe, const std::string& output, const ProbeSaveOptions& options) {
+SavedProbe saveProbe(const LoadedProbe& probe, const std::string& output,
+                     const ProbeSaveOptions& options) {
   SavedProbe saved;
   saved.format = outputFormatFor(output, options.format);
   const std::optional<Layout> layout = layoutOf(saved.format);  // nothing: faces, KTX2
@@ -340,7 +382,8 @@ SavedProbe saveProbe(const LoadedProbe& probe, const std::string& output, const 
   std::array<int, 2> size{};
   if (options.size) {
     const int n = *options.size;
-    if (n < 2 || n > 16384) throw Error(output, "the output size must be 2 .. 16384", ErrorTopic::OutputSize);
+    if (n < 2 || n > 16384)
+      throw Error(output, "the output size must be 2 .. 16384", ErrorTopic::OutputSize);
     if (cubeOut) {
       face = n;
     } else if (layout == Layout::LatLong) {
@@ -363,7 +406,8 @@ SavedProbe saveProbe(const LoadedProbe& probe, const std::string& output, const 
   write.keepAttributes = true;
   write.ldrTransfer = ldrOutputTransfer(probe);
   {
-    const std::string ext = lowerExtension(isFacePattern(output) ? facePath(output, CubeFace::PosX) : fs::path(output));
+    const std::string ext =
+        lowerExtension(isFacePattern(output) ? facePath(output, CubeFace::PosX) : fs::path(output));
     if (ext == ".png" || ext == ".jpg" || ext == ".jpeg") saved.ldrTransfer = write.ldrTransfer;
   }
 
@@ -391,11 +435,13 @@ SavedProbe saveProbe(const LoadedProbe& probe, const std::string& output, const 
       saved.clampedSamples = writeKtx2(output, cube, ktx).clampedSamples;
       saved.levels = options.mipmaps ? static_cast<int>(std::floor(std::log2(face))) + 1 : 1;
     } else {
-      saved.clampedSamples = writeCubeFaces(output, cube, write, options.convert.threads).clampedSamples;
+      saved.clampedSamples =
+          writeCubeFaces(output, cube, write, options.convert.threads).clampedSamples;
     }
     return saved;
   }
-  if (options.mipmaps) throw Error(output, "mip levels are written to KTX2 only", ErrorTopic::Mipmaps);
+  if (options.mipmaps)
+    throw Error(output, "mip levels are written to KTX2 only", ErrorTopic::Mipmaps);
   LayoutGeometry target = LayoutGeometry::of(*layout, size[0], size[1]);
   if (*layout == Layout::MirrorBall) target.ballDistance = options.ballDistance;
   Image image = convertLayout(env, target, options.convert, &saved.report);

@@ -47,7 +47,8 @@ void tileSampleCounts(const Src& src, const Dst& dst, const Matrix& m, int x0, i
   level = 64;
   for (int j = 0; j < 3; ++j)
     for (int i = 0; i < 3; ++i) {
-      const float x = x0 + 0.5f + (x1 - x0 - 1) * 0.5f * i, y = y0 + 0.5f + (y1 - y0 - 1) * 0.5f * j;
+      const float x = x0 + 0.5f + (x1 - x0 - 1) * 0.5f * i,
+                  y = y0 + 0.5f + (y1 - y0 - 1) * 0.5f * j;
       glm::vec3 d, du, dv;
       if (!dst.dir(x, y, d)) continue;
       const float sx = x + 1 <= dst.width ? 1.0f : -1.0f, sy = y + 1 <= dst.height ? 1.0f : -1.0f;
@@ -77,8 +78,8 @@ void tileSampleCounts(const Src& src, const Dst& dst, const Matrix& m, int x0, i
 }
 
 template <class Src, class Dst>
-TileStats resampleInto(const Src& src, const Dst& dst, const Matrix& m, float* out, int cap, float above,
-                       int threads) {
+TileStats resampleInto(const Src& src, const Dst& dst, const Matrix& m, float* out, int cap,
+                       float above, int threads) {
   const int tilesX = (dst.width + kTile - 1) / kTile, tilesY = (dst.height + kTile - 1) / kTile;
   std::vector<TileStats> rowStats(tilesY);
   parallelFor(tilesY, threads, [&](int ty) {

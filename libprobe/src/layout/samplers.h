@@ -41,7 +41,7 @@ PROBE_HOT void clampedFetch(const float* p, int w, int h, int c, float X, float 
 // Near the poles a target texel spans many source columns but few rows; sampling a level
 // where columns are as wide as rows keeps the sample count small without losing energy.
 struct LatLongLevels {
-  int band = 0;  // rows stored per pole: rows [0, band) and [h - band, h)
+  int band = 0;                            // rows stored per pole: rows [0, band) and [h - band, h)
   std::vector<std::vector<float>> levels;  // levels[l - 1]: (w >> l) x 2 band x 3
 };
 
@@ -57,7 +57,8 @@ struct LatLongSource {
   }
   // Bilinear in a w x h grid (rows through `row`), wrapping in x, continuing across the poles.
   template <class RowOf>
-  __attribute__((always_inline)) static void fetchGrid(RowOf&& row, int w, int h, int c, float X, float Y, float* out) {
+  __attribute__((always_inline)) static void fetchGrid(RowOf&& row, int w, int h, int c, float X,
+                                                       float Y, float* out) {
     bilinearRows<Edge::LatLong>(row, w, h, c, X, Y, out);
   }
   __attribute__((always_inline)) void fetch(float X, float Y, float* out) const {
@@ -168,7 +169,8 @@ struct DiscSource {
   const BallTable* table = nullptr;  // ball: the perspective map and reflectance; null: neither
 
   // Returns true when the position was clamped (mirror-ball rim).
-  __attribute__((always_inline)) bool coords(glm::vec3 d, float& X, float& Y, float* gain = nullptr) const {
+  __attribute__((always_inline)) bool coords(glm::vec3 d, float& X, float& Y,
+                                             float* gain = nullptr) const {
     float r = discRadius(d, ball);
     const bool clamped = ball && r > maxBallRadius;
     if (clamped) r = maxBallRadius;
@@ -210,7 +212,8 @@ struct CubeSource {
     const int f = glFace(d, a, b);
     const int n = cube->n;
     // Padded coordinates: the border texels are the neighbours', so clamping is seamless.
-    clampedFetch(cube->faces[f].data(), n + 2, n + 2, 3, 0.5f * (a + 1) * n + 1, 0.5f * (b + 1) * n + 1, out);
+    clampedFetch(cube->faces[f].data(), n + 2, n + 2, 3, 0.5f * (a + 1) * n + 1,
+                 0.5f * (b + 1) * n + 1, out);
     return false;
   }
   float distance(glm::vec3 p, glm::vec3 q) const {
@@ -248,7 +251,8 @@ struct OpenExrCubeSource {
 // texels) and the reduced level that suits it; sources without levels report the whole
 // distance as a column span at level 0.
 template <class Src>
-PROBE_HOT void footprintOf(const Src& src, glm::vec3 d, glm::vec3 du, glm::vec3 dv, float* spans, int& level) {
+PROBE_HOT void footprintOf(const Src& src, glm::vec3 d, glm::vec3 du, glm::vec3 dv, float* spans,
+                           int& level) {
   if constexpr (requires { src.footprint(d, du, dv, spans, level); }) {
     src.footprint(d, du, dv, spans, level);
   } else {
@@ -279,7 +283,9 @@ struct LatLongTarget {
     d = latLongDirection(x, y, width, height);
     return true;
   }
-  __attribute__((always_inline)) float solidAngle(float, float y) const { return latLongSolidAngle(y, width, height); }
+  __attribute__((always_inline)) float solidAngle(float, float y) const {
+    return latLongSolidAngle(y, width, height);
+  }
 };
 
 struct DiscTarget {
@@ -288,12 +294,14 @@ struct DiscTarget {
   bool ball;
   float ballRadii = 0;  // ball: the camera's distance in ball radii; 0: orthographic
   __attribute__((always_inline)) bool dir(float x, float y, glm::vec3& d) const {
-    if (ballRadii > 0) return perspectiveBallDirection((x - cx) / radius, (cy - y) / radius, ballRadii, d);
+    if (ballRadii > 0)
+      return perspectiveBallDirection((x - cx) / radius, (cy - y) / radius, ballRadii, d);
     return discDirection((x - cx) / radius, (cy - y) / radius, ball, d);
   }
   __attribute__((always_inline)) float solidAngle(float x, float y) const {
     if (ballRadii > 0)
-      return perspectiveBallSolidAngle((x - cx) / radius, (cy - y) / radius, ballRadii) / (radius * radius);
+      return perspectiveBallSolidAngle((x - cx) / radius, (cy - y) / radius, ballRadii) /
+             (radius * radius);
     return discSolidAngle((x - cx) / radius, (cy - y) / radius, ball) / (radius * radius);
   }
 };

@@ -31,15 +31,18 @@ __attribute__((target("avx2,fma"))) inline __m256 atan2x8(__m256 y, __m256 x) {
   r = _mm256_fmadd_ps(r, s, _mm256_set1_ps(-0.33262347f));
   r = _mm256_fmadd_ps(r, s, _mm256_set1_ps(0.99997726f));
   r = _mm256_mul_ps(r, a);
-  r = _mm256_blendv_ps(r, _mm256_sub_ps(_mm256_set1_ps(0.5f * kPiF), r), _mm256_cmp_ps(ay, ax, _CMP_GT_OQ));
-  r = _mm256_blendv_ps(r, _mm256_sub_ps(_mm256_set1_ps(kPiF), r), _mm256_cmp_ps(x, _mm256_setzero_ps(), _CMP_LT_OQ));
+  r = _mm256_blendv_ps(r, _mm256_sub_ps(_mm256_set1_ps(0.5f * kPiF), r),
+                       _mm256_cmp_ps(ay, ax, _CMP_GT_OQ));
+  r = _mm256_blendv_ps(r, _mm256_sub_ps(_mm256_set1_ps(kPiF), r),
+                       _mm256_cmp_ps(x, _mm256_setzero_ps(), _CMP_LT_OQ));
   return _mm256_or_ps(r, _mm256_and_ps(y, sign));  // copysign(r, y)
 }
 
 // Eight texels (x0 .. x0+7, row y) of a face target; `out` points at texel x0 (RGBA).
 template <class Dst>
-__attribute__((target("avx2,fma"))) bool latLongTap8(const LatLongSource& src, const Dst& dst, const float* m,
-                                                      bool identity, int x0, int y, float* out) {
+__attribute__((target("avx2,fma"))) bool latLongTap8(const LatLongSource& src, const Dst& dst,
+                                                     const float* m, bool identity, int x0, int y,
+                                                     float* out) {
   alignas(32) float dx[8], dy[8], dz[8];
   for (int i = 0; i < 8; ++i) {
     glm::vec3 d;
@@ -50,9 +53,15 @@ __attribute__((target("avx2,fma"))) bool latLongTap8(const LatLongSource& src, c
   }
   __m256 vx = _mm256_load_ps(dx), vy = _mm256_load_ps(dy), vz = _mm256_load_ps(dz);
   if (!identity) {
-    const __m256 rx = _mm256_fmadd_ps(_mm256_set1_ps(m[0]), vx, _mm256_fmadd_ps(_mm256_set1_ps(m[1]), vy, _mm256_mul_ps(_mm256_set1_ps(m[2]), vz)));
-    const __m256 ry = _mm256_fmadd_ps(_mm256_set1_ps(m[3]), vx, _mm256_fmadd_ps(_mm256_set1_ps(m[4]), vy, _mm256_mul_ps(_mm256_set1_ps(m[5]), vz)));
-    const __m256 rz = _mm256_fmadd_ps(_mm256_set1_ps(m[6]), vx, _mm256_fmadd_ps(_mm256_set1_ps(m[7]), vy, _mm256_mul_ps(_mm256_set1_ps(m[8]), vz)));
+    const __m256 rx = _mm256_fmadd_ps(
+        _mm256_set1_ps(m[0]), vx,
+        _mm256_fmadd_ps(_mm256_set1_ps(m[1]), vy, _mm256_mul_ps(_mm256_set1_ps(m[2]), vz)));
+    const __m256 ry = _mm256_fmadd_ps(
+        _mm256_set1_ps(m[3]), vx,
+        _mm256_fmadd_ps(_mm256_set1_ps(m[4]), vy, _mm256_mul_ps(_mm256_set1_ps(m[5]), vz)));
+    const __m256 rz = _mm256_fmadd_ps(
+        _mm256_set1_ps(m[6]), vx,
+        _mm256_fmadd_ps(_mm256_set1_ps(m[7]), vy, _mm256_mul_ps(_mm256_set1_ps(m[8]), vz)));
     vx = rx;
     vy = ry;
     vz = rz;
@@ -61,7 +70,8 @@ __attribute__((target("avx2,fma"))) bool latLongTap8(const LatLongSource& src, c
   const __m256 lon = atan2x8(vx, _mm256_xor_ps(vz, sign));
   const __m256 rho = _mm256_sqrt_ps(_mm256_fmadd_ps(vx, vx, _mm256_mul_ps(vz, vz)));
   const __m256 lat = atan2x8(vy, rho);
-  const __m256 w = _mm256_set1_ps(static_cast<float>(src.w)), h = _mm256_set1_ps(static_cast<float>(src.h));
+  const __m256 w = _mm256_set1_ps(static_cast<float>(src.w)),
+               h = _mm256_set1_ps(static_cast<float>(src.h));
   const __m256 half = _mm256_set1_ps(0.5f);
   __m256 X = _mm256_mul_ps(_mm256_fmadd_ps(lon, _mm256_set1_ps(0.5f / kPiF), half), w);
   __m256 Y = _mm256_mul_ps(_mm256_fnmadd_ps(lat, _mm256_set1_ps(1 / kPiF), half), h);
@@ -78,11 +88,14 @@ __attribute__((target("avx2,fma"))) bool latLongTap8(const LatLongSource& src, c
   // Past a pole: leave the group to the scalar code.
   const __m256i below = _mm256_cmpgt_epi32(_mm256_setzero_si256(), iy0);
   const __m256i above = _mm256_cmpgt_epi32(iy1, _mm256_set1_epi32(src.h - 1));
-  if (!_mm256_testz_si256(_mm256_or_si256(below, above), _mm256_or_si256(below, above))) return false;
+  if (!_mm256_testz_si256(_mm256_or_si256(below, above), _mm256_or_si256(below, above)))
+    return false;
   const __m256i iw = _mm256_set1_epi32(src.w);
   __m256i ix1 = _mm256_add_epi32(ix0, ione);
-  ix0 = _mm256_add_epi32(ix0, _mm256_and_si256(_mm256_cmpgt_epi32(_mm256_setzero_si256(), ix0), iw));
-  ix1 = _mm256_sub_epi32(ix1, _mm256_and_si256(_mm256_cmpgt_epi32(ix1, _mm256_set1_epi32(src.w - 1)), iw));
+  ix0 =
+      _mm256_add_epi32(ix0, _mm256_and_si256(_mm256_cmpgt_epi32(_mm256_setzero_si256(), ix0), iw));
+  ix1 = _mm256_sub_epi32(
+      ix1, _mm256_and_si256(_mm256_cmpgt_epi32(ix1, _mm256_set1_epi32(src.w - 1)), iw));
   const __m256i ic = _mm256_set1_epi32(src.c);
   const __m256i row0 = _mm256_mullo_epi32(iy0, _mm256_mullo_epi32(iw, ic));
   const __m256i row1 = _mm256_add_epi32(row0, _mm256_mullo_epi32(iw, ic));

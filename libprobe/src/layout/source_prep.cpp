@@ -42,7 +42,8 @@ void checkImage(const Image& image) {
 
 void checkCube(const Cubemap& cube) {
   if (cube.size <= 0) throw Error("empty cube map");
-  if (cube.size > 16384) throw Error("cube map faces of " + std::to_string(cube.size) + " exceed 16384");
+  if (cube.size > 16384)
+    throw Error("cube map faces of " + std::to_string(cube.size) + " exceed 16384");
   for (const Image& face : cube.faces) {
     checkImage(face);
     if (face.width != cube.size || face.height != cube.size || face.channels != cube.channels)
@@ -78,10 +79,12 @@ detail::PaddedCube padCube(const Cubemap& cube, int threads) {
         float v[3];
         const Image& face = cube.faces[static_cast<int>(nf)];
         if (c >= 3) {
-          detail::clampedFetch(face.pixels.data(), n, n, c, static_cast<float>(s * n), static_cast<float>(t * n), v);
+          detail::clampedFetch(face.pixels.data(), n, n, c, static_cast<float>(s * n),
+                               static_cast<float>(t * n), v);
         } else {
           float g[3];
-          detail::clampedFetch(face.pixels.data(), n, n, c, static_cast<float>(s * n), static_cast<float>(t * n), g);
+          detail::clampedFetch(face.pixels.data(), n, n, c, static_cast<float>(s * n),
+                               static_cast<float>(t * n), g);
           v[0] = v[1] = v[2] = g[0];
         }
         float* o = out.data() + (static_cast<std::size_t>(j + 1) * stride + i + 1) * 3;
@@ -91,10 +94,13 @@ detail::PaddedCube padCube(const Cubemap& cube, int threads) {
     for (int cj : {-1, n})
       for (int ci : {-1, n}) {
         const int ii = ci < 0 ? 0 : n - 1, jj = cj < 0 ? 0 : n - 1;
-        auto at = [&](int x, int y) { return out.data() + (static_cast<std::size_t>(y + 1) * stride + x + 1) * 3; };
+        auto at = [&](int x, int y) {
+          return out.data() + (static_cast<std::size_t>(y + 1) * stride + x + 1) * 3;
+        };
         float* o = at(ci, cj);
         for (int k = 0; k < 3; ++k)  // in double: three values near float's largest overflow
-          o[k] = static_cast<float>((static_cast<double>(at(ii, jj)[k]) + at(ci, jj)[k] + at(ii, cj)[k]) / 3.0);
+          o[k] = static_cast<float>(
+              (static_cast<double>(at(ii, jj)[k]) + at(ci, jj)[k] + at(ii, cj)[k]) / 3.0);
       }
   });
   return padded;
@@ -102,7 +108,8 @@ detail::PaddedCube padCube(const Cubemap& cube, int threads) {
 
 // Polar rows (|latitude| >= 45 degrees) of a lat-long, halved in width per level while the width
 // stays even and at least 16.
-const detail::LatLongLevels* buildPolarLevels(const Image& image, detail::LatLongLevels& polar, int threads) {
+const detail::LatLongLevels* buildPolarLevels(const Image& image, detail::LatLongLevels& polar,
+                                              int threads) {
   const int w = image.width, h = image.height, c = image.channels;
   polar.band = h / 4;
   polar.levels.clear();
@@ -123,7 +130,9 @@ const detail::LatLongLevels* buildPolarLevels(const Image& image, detail::LatLon
       const int lw = w >> l;
       float* o = polar.levels[l - 1].data() + static_cast<std::size_t>(r) * lw * 3;
       for (int x = 0; x < lw; ++x)
-        for (int k = 0; k < 3; ++k) o[x * 3 + k] = 0.5f * in[(2 * x) * ic + k] + 0.5f * in[(2 * x + 1) * ic + k];  // halves first: no overflow
+        for (int k = 0; k < 3; ++k)
+          o[x * 3 + k] = 0.5f * in[(2 * x) * ic + k] +
+                         0.5f * in[(2 * x + 1) * ic + k];  // halves first: no overflow
       in = o;
       ic = 3;
     }
@@ -199,8 +208,10 @@ void checkGeometry(const LayoutGeometry& g, const char* what) {
     throw Error(std::string(what) + " disc's centre must be finite and within 16777216 pixels");
   if (g.layout != Layout::MirrorBall) return;
   if (!(g.ballDistance == 0 || (g.ballDistance > 0.5 && g.ballDistance <= 1e6)))
-    throw Error(std::string(what) + " mirror ball: the camera is more than 0.5 (and at most 1e6) ball diameters "
-                "from the ball's centre, not " + std::to_string(g.ballDistance));
+    throw Error(std::string(what) +
+                " mirror ball: the camera is more than 0.5 (and at most 1e6) ball diameters "
+                "from the ball's centre, not " +
+                std::to_string(g.ballDistance));
   if (!(g.ballReflectance > 0 && g.ballReflectance <= 1))
     throw Error(std::string(what) + " mirror ball: the reflectance is above 0 and at most 1, not " +
                 std::to_string(g.ballReflectance));
@@ -211,7 +222,8 @@ static void buildBallTable(const LayoutGeometry& g, BallTable& table, float& sCl
   constexpr int kEntries = 4096;
   const double L = 2 * g.ballDistance;
   table.perspective = g.ballDistance > 0;
-  const double rimAngle = table.perspective ? std::numbers::pi - std::asin(1 / L) : std::numbers::pi;
+  const double rimAngle =
+      table.perspective ? std::numbers::pi - std::asin(1 / L) : std::numbers::pi;
   table.sMax = static_cast<float>(std::sin(0.5 * rimAngle));
   table.scale = kEntries / table.sMax;
   table.rho.resize(kEntries + 1);
@@ -235,7 +247,8 @@ void checkSource(const Environment& env) {
                           const Image& image = source.image;
                           if (image.empty()) throw Error("empty source image");
                           checkImage(image);
-                          if (source.geometry.width != image.width || source.geometry.height != image.height)
+                          if (source.geometry.width != image.width ||
+                              source.geometry.height != image.height)
                             throw Error("source geometry does not match the image");
                           checkGeometry(source.geometry, "source");
                         }},
@@ -290,7 +303,8 @@ void makeSource(const Environment& env, const ConvertOptions& options, ConvertRe
       return;
     case Layout::Angular:
     case Layout::MirrorBall: {
-      const double maxAngle = std::clamp(options.mirrorBallMaxAngleDegrees, 1.0, 180.0) * std::numbers::pi / 180;
+      const double maxAngle =
+          std::clamp(options.mirrorBallMaxAngleDegrees, 1.0, 180.0) * std::numbers::pi / 180;
       const bool ball = g.layout == Layout::MirrorBall;
       float sClamp = static_cast<float>(std::sin(0.5 * maxAngle));
       const BallTable* table = nullptr;
@@ -318,7 +332,7 @@ void makeSource(const Environment& env, const ConvertOptions& options, ConvertRe
     case Layout::HStrip: {
       const Cubemap faces = unpackCubeLayout(*img, g.layout);
       ps.cube = padCube(faces, options.threads);
-        state.sampler = detail::CubeSource{&ps.cube};
+      state.sampler = detail::CubeSource{&ps.cube};
       return;
     }
   }

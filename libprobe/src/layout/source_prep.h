@@ -11,11 +11,12 @@
 
 namespace probe::detail {
 
-using AnySource = std::variant<LatLongSource, OpenExrLatLongSource, DiscSource, CubeSource, OpenExrCubeSource>;
+using AnySource =
+    std::variant<LatLongSource, OpenExrLatLongSource, DiscSource, CubeSource, OpenExrCubeSource>;
 
 // A source the kernel can read: a 3+-channel image prepared in place, or our own copy.
 struct PreparedSource {
-  Image own;          // used when the caller's image could not be read as it is
+  Image own;  // used when the caller's image could not be read as it is
   const Image* image = nullptr;
   LatLongLevels polar;
   PaddedCube cube;
@@ -33,6 +34,7 @@ struct SourceState {
 void checkSource(const Environment& env);
 void checkGeometry(const LayoutGeometry& g, const char* what);
 
-void makeSource(const Environment& env, const ConvertOptions& options, ConvertReport* report, SourceState& state);
+void makeSource(const Environment& env, const ConvertOptions& options, ConvertReport* report,
+                SourceState& state);
 
 }  // namespace probe::detail

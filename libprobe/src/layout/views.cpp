@@ -7,16 +7,18 @@
 #include <string>
 #include <tuple>
 
+#include "../core/parallel.h"
 #include "probe/core/error.h"
 #include "probe/core/stats.h"
-#include "../core/parallel.h"
 
 namespace probe {
 namespace {
 
 constexpr double kDegrees = std::numbers::pi / 180;
 
-LayoutGeometry latLongOf(int width) { return LayoutGeometry::of(Layout::LatLong, width, width / 2); }
+LayoutGeometry latLongOf(int width) {
+  return LayoutGeometry::of(Layout::LatLong, width, width / 2);
+}
 
 // A view's orientation: it was made as `--rotate yaw,pitch,roll` makes it (directions.h).
 struct Pose {
@@ -25,7 +27,8 @@ struct Pose {
   Rotation toView() const { return Rotation::fromYawPitchRoll(yaw, pitch, roll); }
 };
 
-Image unwrap(const Environment& view, const Pose& pose, int width, const ConvertOptions& base, ConvertReport* report) {
+Image unwrap(const Environment& view, const Pose& pose, int width, const ConvertOptions& base,
+             ConvertReport* report) {
   ConvertOptions options = base;
   options.rotation = pose.toView().transposed();
   return convertLayout(view, latLongOf(width), options, report);
@@ -43,8 +46,10 @@ const LayoutGeometry& geometryOf(const Environment& view) {
 // the arc from forward `down` radians straight down.
 double photographerDistance(const Vec3& d, double phi, double down) {
   const double along = std::atan2(-d.y, -d.z);  // d's angle down the arc's great circle
-  if (down > 0 && along >= 0 && along <= down) return std::asin(std::min(1.0, std::abs(d.x)));  // beside the arc
-  const double toEnd = std::acos(std::clamp(-d.y * std::sin(down) - d.z * std::cos(down), -1.0, 1.0));
+  if (down > 0 && along >= 0 && along <= down)
+    return std::asin(std::min(1.0, std::abs(d.x)));  // beside the arc
+  const double toEnd =
+      std::acos(std::clamp(-d.y * std::sin(down) - d.z * std::cos(down), -1.0, 1.0));
   return std::min(phi, toEnd);
 }
 
@@ -58,7 +63,8 @@ struct WeightRule {
         feather(std::max(1e-6, o.featherDegrees * kDegrees)),
         down(o.maskDownDegrees * kDegrees),
         sharpness(o.sharpness) {
-    if (ball.ballDistance > 0) rim = std::min(rim, std::numbers::pi - std::asin(1 / (2 * ball.ballDistance)));
+    if (ball.ballDistance > 0)
+      rim = std::min(rim, std::numbers::pi - std::asin(1 / (2 * ball.ballDistance)));
   }
   std::pair<double, double> operator()(const Vec3& d) const {
     const double phi = std::acos(std::clamp(-d.z, -1.0, 1.0));  // from forward (-Z)
@@ -75,7 +81,8 @@ struct WeightRule {
 struct ViewWeights {
   std::vector<float> unmasked, masked;
 };
-ViewWeights weights(const LayoutGeometry& ball, const Pose& pose, int width, const BallViewOptions& o) {
+ViewWeights weights(const LayoutGeometry& ball, const Pose& pose, int width,
+                    const BallViewOptions& o) {
   const LayoutGeometry g = latLongOf(width);
   const WeightRule rule(ball, o);
   const Rotation toView = pose.toView();
@@ -104,8 +111,9 @@ std::vector<float> logLuminance(const Image& latlong) {
 
 // The weighted correlation of a with b shifted by s columns (b's column c - s against a's c),
 // weights min(wa, wb) times the row's solid angle.
-double shiftedCorrelation(const std::vector<float>& a, const std::vector<float>& wa, const std::vector<float>& b,
-                          const std::vector<float>& wb, int width, int s) {
+double shiftedCorrelation(const std::vector<float>& a, const std::vector<float>& wa,
+                          const std::vector<float>& b, const std::vector<float>& wb, int width,
+                          int s) {
   const int height = width / 2;
   double sw = 0, sa = 0, sb = 0, saa = 0, sbb = 0, sab = 0;
   for (int y = 0; y < height; ++y) {
@@ -116,7 +124,8 @@ double shiftedCorrelation(const std::vector<float>& a, const std::vector<float>&
       const double w = solid * std::min(wa[row + x], wb[row + xb]);
       if (w <= 0) continue;
       const double va = a[row + x], vb = b[row + xb];
-      sw += w, sa += w * va, sb += w * vb, saa += w * va * va, sbb += w * vb * vb, sab += w * va * vb;
+      sw += w, sa += w * va, sb += w * vb, saa += w * va * va, sbb += w * vb * vb,
+          sab += w * va * vb;
     }
   }
   if (sw <= 0) return -1;
@@ -128,12 +137,14 @@ double shiftedCorrelation(const std::vector<float>& a, const std::vector<float>&
 
 // The best shift in [lo, hi] columns (inclusive, integers), refined by a parabola; score: its
 // correlation.
-double bestShift(const std::vector<float>& a, const std::vector<float>& wa, const std::vector<float>& b,
-                 const std::vector<float>& wb, int width, int lo, int hi, double& score, int threads) {
+double bestShift(const std::vector<float>& a, const std::vector<float>& wa,
+                 const std::vector<float>& b, const std::vector<float>& wb, int width, int lo,
+                 int hi, double& score, int threads) {
   std::vector<double> scores(static_cast<std::size_t>(hi - lo + 1));
   detail::parallelFor(static_cast<int>(scores.size()), threads,
                       [&](int i) { scores[i] = shiftedCorrelation(a, wa, b, wb, width, lo + i); });
-  const int best = static_cast<int>(std::max_element(scores.begin(), scores.end()) - scores.begin());
+  const int best =
+      static_cast<int>(std::max_element(scores.begin(), scores.end()) - scores.begin());
   score = scores[best];
   double offset = 0;
   if (best > 0 && best + 1 < static_cast<int>(scores.size())) {
@@ -148,7 +159,8 @@ double bestShift(const std::vector<float>& a, const std::vector<float>& wa, cons
 struct Moments {
   double w = 0, a = 0, b = 0, aa = 0, bb = 0, ab = 0;
   void add(double weight, double va, double vb) {
-    w += weight, a += weight * va, b += weight * vb, aa += weight * va * va, bb += weight * vb * vb, ab += weight * va * vb;
+    w += weight, a += weight * va, b += weight * vb, aa += weight * va * va, bb += weight * vb * vb,
+        ab += weight * va * vb;
   }
   void add(const Moments& m) { w += m.w, a += m.a, b += m.b, aa += m.aa, bb += m.bb, ab += m.ab; }
   double correlation() const {
@@ -165,9 +177,10 @@ struct Moments {
 // roll within tiltSearchDegrees. A candidate pose is scored without unwrapping the view again: the
 // view unwrapped at `start` is resampled (bilinearly, in log luminance) at the directions the
 // candidate sees, and its weights are computed at them.
-Pose refinePose(const std::vector<float>& refLog, const std::vector<float>& refWeight, const Image& startUnwrapped,
-                const Pose& start, const LayoutGeometry& ball, int width, const BallViewOptions& o, bool turnYaw,
-                double firstStep, double lastStep, double& score) {
+Pose refinePose(const std::vector<float>& refLog, const std::vector<float>& refWeight,
+                const Image& startUnwrapped, const Pose& start, const LayoutGeometry& ball,
+                int width, const BallViewOptions& o, bool turnYaw, double firstStep,
+                double lastStep, double& score) {
   const LayoutGeometry g = latLongOf(width);
   const int height = g.height;
   const std::vector<float> startLog = logLuminance(startUnwrapped);
@@ -177,12 +190,14 @@ Pose refinePose(const std::vector<float>& refLog, const std::vector<float>& refW
   std::vector<double> solid(height);
   for (int y = 0; y < height; ++y) {
     solid[y] = std::cos((0.5 - (y + 0.5) / height) * std::numbers::pi);
-    for (int x = 0; x < width; ++x) directions[static_cast<std::size_t>(y) * width + x] = *pixelToDirection(g, x + 0.5, y + 0.5);
+    for (int x = 0; x < width; ++x)
+      directions[static_cast<std::size_t>(y) * width + x] = *pixelToDirection(g, x + 0.5, y + 0.5);
   }
   auto sample = [&](const Vec3& d) {  // the start's unwrapped log luminance at world direction d
     const auto p = directionToPixel(g, d);
     const double fx = p[0] - 0.5, fy = std::clamp(p[1] - 0.5, 0.0, height - 1.0);
-    const int x0 = static_cast<int>(std::floor(fx)), y0 = std::min(static_cast<int>(fy), height - 2);
+    const int x0 = static_cast<int>(std::floor(fx)),
+              y0 = std::min(static_cast<int>(fy), height - 2);
     const double tx = fx - x0, ty = fy - y0;
     const int xa = (x0 % width + width) % width, xb = (xa + 1) % width;
     const float* r0 = startLog.data() + static_cast<std::size_t>(y0) * width;
@@ -233,13 +248,15 @@ Pose refinePose(const std::vector<float>& refLog, const std::vector<float>& refW
 
 }  // namespace
 
-Image mergeBallViews(const std::vector<Environment>& views, const std::vector<double>& yawDegrees, int width,
-                     const BallViewOptions& options, BallViewReport* report) {
+Image mergeBallViews(const std::vector<Environment>& views, const std::vector<double>& yawDegrees,
+                     int width, const BallViewOptions& options, BallViewReport* report) {
   const std::size_t n = views.size();
   if (n < 2) throw Error("merging views needs 2 or more views, not " + std::to_string(n));
   if (!yawDegrees.empty() && yawDegrees.size() != n)
-    throw Error("merging views: " + std::to_string(yawDegrees.size()) + " yaws for " + std::to_string(n) + " views");
-  if (width < 16) throw Error("merging views: a lat-long of width " + std::to_string(width) + " is too small");
+    throw Error("merging views: " + std::to_string(yawDegrees.size()) + " yaws for " +
+                std::to_string(n) + " views");
+  if (width < 16)
+    throw Error("merging views: a lat-long of width " + std::to_string(width) + " is too small");
   for (const Environment& v : views) geometryOf(v);
   width += width % 2;
   std::vector<double> yaw = yawDegrees.empty() ? std::vector<double>(n, 0.0) : yawDegrees;
@@ -261,8 +278,10 @@ Image mergeBallViews(const std::vector<Environment>& views, const std::vector<do
       auto it = references.find(w);
       if (it == references.end())
         it = references
-                 .emplace(w, std::pair{logLuminance(unwrap(views[0], pose[0], w, options.convert, nullptr)),
-                                       weights(geometryOf(views[0]), pose[0], w, options).masked})
+                 .emplace(
+                     w,
+                     std::pair{logLuminance(unwrap(views[0], pose[0], w, options.convert, nullptr)),
+                               weights(geometryOf(views[0]), pose[0], w, options).masked})
                  .first;
       return it->second;
     };
@@ -276,7 +295,8 @@ Image mergeBallViews(const std::vector<Environment>& views, const std::vector<do
       const std::vector<float> wb = weights(geometryOf(views[v]), at, w, options).masked;
       const int reach = std::min(w / 2, static_cast<int>(std::ceil(range / 360.0 * w)));
       double score = -1;
-      const double s = bestShift(la, wa, logLuminance(b), wb, w, -reach, reach, score, options.convert.threads);
+      const double s =
+          bestShift(la, wa, logLuminance(b), wb, w, -reach, reach, score, options.convert.threads);
       r.correlation[v] = score;
       return centre + s * 360.0 / w;
     };
@@ -284,7 +304,8 @@ Image mergeBallViews(const std::vector<Environment>& views, const std::vector<do
       if (searchYaw) {
         double centre = yaw[v];
         if (yawDegrees.empty()) centre = search(std::min(width, 256), v, 0.0, 180.0);
-        const double range = yawDegrees.empty() ? 2 * 360.0 / std::min(width, 256) : options.searchDegrees;
+        const double range =
+            yawDegrees.empty() ? 2 * 360.0 / std::min(width, 256) : options.searchDegrees;
         pose[v].yaw = search(fine, v, centre, range);
       }
       if (options.refineTilt) {
@@ -294,8 +315,8 @@ Image mergeBallViews(const std::vector<Environment>& views, const std::vector<do
                                              std::tuple{std::min(width, 512), 0.125, 1.0 / 64}}) {
           const auto& [la, wa] = reference(w);
           const Image b = unwrap(views[v], pose[v], w, options.convert, nullptr);
-          pose[v] = refinePose(la, wa, b, pose[v], geometryOf(views[v]), w, options, searchYaw, first, last,
-                               r.correlation[v]);
+          pose[v] = refinePose(la, wa, b, pose[v], geometryOf(views[v]), w, options, searchYaw,
+                               first, last, r.correlation[v]);
         }
       }
       pose[v].yaw = std::remainder(pose[v].yaw, 360.0);
@@ -310,7 +331,8 @@ Image mergeBallViews(const std::vector<Environment>& views, const std::vector<do
   // The merge at full width.
   const LayoutGeometry g = latLongOf(width);
   Image out(g.width, g.height, 4);
-  std::vector<double> masked(static_cast<std::size_t>(g.width) * g.height, 0.0), unmasked(masked.size(), 0.0);
+  std::vector<double> masked(static_cast<std::size_t>(g.width) * g.height, 0.0),
+      unmasked(masked.size(), 0.0);
   std::vector<ViewWeights> viewWeights(n);
   std::vector<Image> unwrapped(n);
   for (std::size_t v = 0; v < n; ++v) {

@@ -5,14 +5,15 @@
 #include <numbers>
 #include <string>
 
-#include "probe/core/error.h"
 #include "../core/parallel.h"
+#include "probe/core/error.h"
 
 namespace probe {
 namespace {
 
 double visibility(double nv, double nl, double a2) {
-  const double gv = nl * std::sqrt(nv * nv * (1 - a2) + a2), gl = nv * std::sqrt(nl * nl * (1 - a2) + a2);
+  const double gv = nl * std::sqrt(nv * nv * (1 - a2) + a2),
+               gl = nv * std::sqrt(nl * nl * (1 - a2) + a2);
   return 0.5 / (gv + gl);
 }
 
@@ -21,10 +22,10 @@ double visibility(double nv, double nl, double a2) {
 std::array<double, 2> dfgAt(double nDotV, double roughness, int samples) {
   const double nv = std::clamp(nDotV, 1e-4, 1.0);
   const double alpha = roughness * roughness, a2 = alpha * alpha;
-  // v in the x-z plane, n = +z; h from D(h) (n.h) through u: cos^2 theta_h = (1 - u) / (1 + (a2 - 1) u),
-  // and phi. A midpoint rule in u, and in phi over exactly the arc where l = 2 (v.h) h - v lies
-  // above the horizon (cos phi > c0, below), so that the rule never straddles the horizon's cut:
-  // a smooth integrand, which the rule integrates to second order.
+  // v in the x-z plane, n = +z; h from D(h) (n.h) through u: cos^2 theta_h = (1 - u) / (1 + (a2 -
+  // 1) u), and phi. A midpoint rule in u, and in phi over exactly the arc where l = 2 (v.h) h - v
+  // lies above the horizon (cos phi > c0, below), so that the rule never straddles the horizon's
+  // cut: a smooth integrand, which the rule integrates to second order.
   const double vx = std::sqrt(1 - nv * nv), vz = nv;
   const int m = std::max(4, static_cast<int>(std::lround(std::sqrt(2.0 * samples))));
   const int k = std::max(2, samples / m);
@@ -47,7 +48,8 @@ std::array<double, 2> dfgAt(double nDotV, double roughness, int samples) {
     }
     double sa = 0, sb = 0;
     for (int j = 0; j < k; ++j) {
-      const double phi = phiMax * (j + 0.5) / k;  // symmetric in phi: [0, phiMax] stands for both halves
+      const double phi =
+          phiMax * (j + 0.5) / k;  // symmetric in phi: [0, phiMax] stands for both halves
       const double vh = vx * sh * std::cos(phi) + vz * ch;
       const double lz = 2 * vh * ch - vz;
       if (lz <= 0 || vh <= 0) continue;
@@ -62,7 +64,8 @@ std::array<double, 2> dfgAt(double nDotV, double roughness, int samples) {
 }
 
 Image dfgTable(int size, int samples, int threads) {
-  if (size < 2 || size > 4096) throw Error("the DFG table's size is 2 to 4096, not " + std::to_string(size));
+  if (size < 2 || size > 4096)
+    throw Error("the DFG table's size is 2 to 4096, not " + std::to_string(size));
   if (samples < 16) throw Error("the DFG table needs at least 16 samples per texel");
   Image table(size, size, 3);
   detail::parallelFor(size, threads, [&](int j) {

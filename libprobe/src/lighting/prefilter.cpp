@@ -3,20 +3,19 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <glm/geometric.hpp>
 #include <numbers>
 #include <string>
 
-#include <glm/geometric.hpp>
-
+#include "../core/parallel.h"
 #include "probe/core/error.h"
 #include "probe/core/stats.h"
-#include "../core/parallel.h"
 
 namespace probe {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-constexpr int kTile = 8;  // output texels per tile edge
+constexpr int kTile = 8;                // output texels per tile edge
 constexpr float kHorizonShare = 1e-3f;  // Walk::sum
 
 // GGX's D times n.l as a function of s = sin(theta / 2), theta the angle between R and l (with
@@ -38,7 +37,9 @@ class KernelTable {
   static constexpr double kEnd = 0.70710678118654752;
 
   explicit KernelTable(double alpha) : alpha_(alpha), value_(kEntries + 2), quarter_(kEntries + 2) {
-    auto k = [&](double theta) { return kernel(alpha, std::sin(0.5 * std::clamp(theta, 0.0, kPi / 2))); };
+    auto k = [&](double theta) {
+      return kernel(alpha, std::sin(0.5 * std::clamp(theta, 0.0, kPi / 2)));
+    };
     for (int i = 0; i <= kEntries + 1; ++i) {
       const double s = std::min(kEnd, i * kEnd / kEntries);
       const double theta = 2 * std::asin(s);
@@ -91,7 +92,8 @@ class KernelTable {
     const float q = nh2 * (a2 - 1) + 1;
     const float D = a2 / (static_cast<float>(kPi) * q * q);
     const float z = cosTheta / d;
-    const float clipped = cosTheta * 0.5f * (1 + std::erf(z * 0.70710678f)) + d * 0.39894228f * std::exp(-0.5f * z * z);
+    const float clipped = cosTheta * 0.5f * (1 + std::erf(z * 0.70710678f)) +
+                          d * 0.39894228f * std::exp(-0.5f * z * z);
     return D * clipped;
   }
 
@@ -102,12 +104,12 @@ class KernelTable {
 
 // One level of the group pyramid, structure of arrays, index face * n * n + y * n + x.
 struct Group {
-  float solid;                 // solid angle
-  float gx, gy, gz, gSpread2;  // geometric mean direction (unit) and spread^2
-  float extent;                // the group's size in radians (sqrt(6 gSpread2))
-  float r, g, b;               // radiance times solid angle
-  float cx, cy, cz, cSpread2;  // luminance-weighted mean direction and spread^2
-  float lum;                   // luminance times solid angle
+  float solid;                   // solid angle
+  float gx, gy, gz, gSpread2;    // geometric mean direction (unit) and spread^2
+  float extent;                  // the group's size in radians (sqrt(6 gSpread2))
+  float r, g, b;                 // radiance times solid angle
+  float cx, cy, cz, cSpread2;    // luminance-weighted mean direction and spread^2
+  float lum;                     // luminance times solid angle
   float gDeviation, cDeviation;  // sqrt(spread^2 / 2) of each: one 64-byte line per group
 };
 static_assert(sizeof(Group) == 64);
@@ -131,7 +133,8 @@ std::vector<GroupLevel> buildPyramid(const Cubemap& source, int threads) {
     const Image& face = source.faces[f];
     for (int x = 0; x < n0; ++x) {
       const std::size_t i = (static_cast<std::size_t>(f) * n0 + y) * n0 + x;
-      const Vec3 d = glm::normalize(cubeDirection(static_cast<CubeFace>(f), (x + 0.5) / n0, (y + 0.5) / n0));
+      const Vec3 d =
+          glm::normalize(cubeDirection(static_cast<CubeFace>(f), (x + 0.5) / n0, (y + 0.5) / n0));
       const float w = static_cast<float>(cubeTexelSolidAngle(n0, x, y));
       const float* c = face.pixel(x, y);
       base.groups[i].solid = w;
@@ -157,32 +160,40 @@ std::vector<GroupLevel> buildPyramid(const Cubemap& source, int threads) {
         double w = 0, G[3] = {0, 0, 0}, rgb[3] = {0, 0, 0}, lum = 0, M[3] = {0, 0, 0};
         for (int j = 0; j < 2; ++j)
           for (int k = 0; k < 2; ++k) {
-            const std::size_t c = (static_cast<std::size_t>(f) * up.size + 2 * y + j) * up.size + 2 * x + k;
+            const std::size_t c =
+                (static_cast<std::size_t>(f) * up.size + 2 * y + j) * up.size + 2 * x + k;
             const double wc = up.groups[c].solid, gl = wc * std::sqrt(1.0 - up.groups[c].gSpread2);
             w += wc;
-            G[0] += gl * up.groups[c].gx, G[1] += gl * up.groups[c].gy, G[2] += gl * up.groups[c].gz;
+            G[0] += gl * up.groups[c].gx, G[1] += gl * up.groups[c].gy,
+                G[2] += gl * up.groups[c].gz;
             rgb[0] += up.groups[c].r, rgb[1] += up.groups[c].g, rgb[2] += up.groups[c].b;
             const double l = up.groups[c].lum;
             const double ll = l * std::sqrt(1.0 - up.groups[c].cSpread2);
             lum += l;
-            M[0] += ll * up.groups[c].cx, M[1] += ll * up.groups[c].cy, M[2] += ll * up.groups[c].cz;
+            M[0] += ll * up.groups[c].cx, M[1] += ll * up.groups[c].cy,
+                M[2] += ll * up.groups[c].cz;
           }
         const double gLen = std::sqrt(G[0] * G[0] + G[1] * G[1] + G[2] * G[2]);
         const double gSpread = std::clamp(1 - (gLen / w) * (gLen / w), 0.0, 1.0);
         lv.groups[i].solid = static_cast<float>(w);
-        lv.groups[i].gx = static_cast<float>(G[0] / gLen), lv.groups[i].gy = static_cast<float>(G[1] / gLen),
+        lv.groups[i].gx = static_cast<float>(G[0] / gLen),
+        lv.groups[i].gy = static_cast<float>(G[1] / gLen),
         lv.groups[i].gz = static_cast<float>(G[2] / gLen);
         lv.groups[i].gSpread2 = static_cast<float>(gSpread);
         lv.groups[i].extent = static_cast<float>(std::sqrt(6 * gSpread));
-        lv.groups[i].r = static_cast<float>(rgb[0]), lv.groups[i].g = static_cast<float>(rgb[1]), lv.groups[i].b = static_cast<float>(rgb[2]);
+        lv.groups[i].r = static_cast<float>(rgb[0]), lv.groups[i].g = static_cast<float>(rgb[1]),
+        lv.groups[i].b = static_cast<float>(rgb[2]);
         lv.groups[i].lum = static_cast<float>(lum);
         const double mLen = std::sqrt(M[0] * M[0] + M[1] * M[1] + M[2] * M[2]);
         if (lum > 0 && mLen > 0) {
-          lv.groups[i].cx = static_cast<float>(M[0] / mLen), lv.groups[i].cy = static_cast<float>(M[1] / mLen),
+          lv.groups[i].cx = static_cast<float>(M[0] / mLen),
+          lv.groups[i].cy = static_cast<float>(M[1] / mLen),
           lv.groups[i].cz = static_cast<float>(M[2] / mLen);
-          lv.groups[i].cSpread2 = static_cast<float>(std::clamp(1 - (mLen / lum) * (mLen / lum), 0.0, 1.0));
+          lv.groups[i].cSpread2 =
+              static_cast<float>(std::clamp(1 - (mLen / lum) * (mLen / lum), 0.0, 1.0));
         } else {
-          lv.groups[i].cx = lv.groups[i].gx, lv.groups[i].cy = lv.groups[i].gy, lv.groups[i].cz = lv.groups[i].gz;
+          lv.groups[i].cx = lv.groups[i].gx, lv.groups[i].cy = lv.groups[i].gy,
+          lv.groups[i].cz = lv.groups[i].gz;
           lv.groups[i].cSpread2 = lv.groups[i].gSpread2;
         }
         lv.groups[i].gDeviation = std::sqrt(0.5f * lv.groups[i].gSpread2);
@@ -213,10 +224,13 @@ struct Walk {
 
   // The sums over the groups under `roots` (added to num and den); returns the groups visited.
   // num holds what the texel has summed already (the tile's list), a lower bound of its value.
-  int sum(float rx, float ry, float rz, const Item* roots, int rootCount, double* num, double& den) const {
+  int sum(float rx, float ry, float rz, const Item* roots, int rootCount, double* num,
+          double& den) const {
     // A hot group on the horizon need not be opened when all it can add is under this share of
     // what the texel already has: its closed form is then off by less than a fraction of that.
-    const float floor = kHorizonShare * std::max(0.0f, static_cast<float>(0.2126 * num[0] + 0.7152 * num[1] + 0.0722 * num[2]));
+    const float floor =
+        kHorizonShare *
+        std::max(0.0f, static_cast<float>(0.2126 * num[0] + 0.7152 * num[1] + 0.0722 * num[2]));
     Item stack[256];
     int top = 0;
     int visited = 0;
@@ -232,12 +246,13 @@ struct Walk {
         if (it.level > 0) {
           const float extent = lv.groups[i].extent;
           if (cosTheta < -extent) continue;  // wholly below R's horizon: adds nothing
-          // 2 s = 2 sin(theta / 2) <= theta: the group is opened at least as often as the rule asks.
+          // 2 s = 2 sin(theta / 2) <= theta: the group is opened at least as often as the rule
+          // asks.
           const bool large = extent > tolerance * std::max(2 * sg, lobe);
-          // A group straddling the horizon much brighter than the sky's mean (a sun on it) is opened
-          // down to its texels: the clip there is then the texels' own, as the brute-force sum has it.
-          // For wide lobes, whose kernel is large at the horizon, every straddling group is opened
-          // down to horizonExtent.
+          // A group straddling the horizon much brighter than the sky's mean (a sun on it) is
+          // opened down to its texels: the clip there is then the texels' own, as the brute-force
+          // sum has it. For wide lobes, whose kernel is large at the horizon, every straddling
+          // group is opened down to horizonExtent.
           const bool onHorizon = std::abs(cosTheta) < extent;
           const bool hotHorizon =
               onHorizon && ((lv.groups[i].lum > hot * lv.groups[i].solid &&
@@ -249,11 +264,13 @@ struct Walk {
             const int m = 2 * n;
             for (int j = 0; j < 2; ++j)
               for (int k = 0; k < 2; ++k)
-                stack[top++] = {it.level - 1, (static_cast<std::size_t>(f) * m + 2 * y + j) * m + 2 * x + k};
+                stack[top++] = {it.level - 1,
+                                (static_cast<std::size_t>(f) * m + 2 * y + j) * m + 2 * x + k};
             continue;
           }
         }
-        den += lv.groups[i].solid * table.weight(sg, lv.groups[i].gSpread2, lv.groups[i].gDeviation);
+        den +=
+            lv.groups[i].solid * table.weight(sg, lv.groups[i].gSpread2, lv.groups[i].gDeviation);
         const float sc = halfChord(rx, ry, rz, lv.groups[i].cx, lv.groups[i].cy, lv.groups[i].cz);
         const float k = table.weight(sc, lv.groups[i].cSpread2, lv.groups[i].cDeviation);
         num[0] += lv.groups[i].r * k, num[1] += lv.groups[i].g * k, num[2] += lv.groups[i].b * k;
@@ -271,10 +288,12 @@ struct InteractionList {
   void push(const Group& q) {
     if (size == gx.size()) {
       const std::size_t n = std::max<std::size_t>(1024, 2 * size);
-      for (std::vector<float>* v : {&gx, &gy, &gz, &gSpread2, &solid, &cx, &cy, &cz, &cSpread2, &r, &g, &b})
+      for (std::vector<float>* v :
+           {&gx, &gy, &gz, &gSpread2, &solid, &cx, &cy, &cz, &cSpread2, &r, &g, &b})
         v->resize(n + 8);  // padded to a whole vector past the end
     }
-    gx[size] = q.gx, gy[size] = q.gy, gz[size] = q.gz, gSpread2[size] = q.gSpread2, solid[size] = q.solid;
+    gx[size] = q.gx, gy[size] = q.gy, gz[size] = q.gz, gSpread2[size] = q.gSpread2,
+    solid[size] = q.solid;
     cx[size] = q.cx, cy[size] = q.cy, cz[size] = q.cz, cSpread2[size] = q.cSpread2;
     r[size] = q.r, g[size] = q.g, b[size] = q.b;
     ++size;
@@ -282,7 +301,8 @@ struct InteractionList {
   // Zero weights past the end up to a multiple of 8, so the vector loop needs no tail.
   void pad() {
     for (std::size_t i = size; i % 8 != 0; ++i)
-      for (std::vector<float>* v : {&gx, &gy, &gz, &gSpread2, &solid, &cx, &cy, &cz, &cSpread2, &r, &g, &b})
+      for (std::vector<float>* v :
+           {&gx, &gy, &gz, &gSpread2, &solid, &cx, &cy, &cz, &cSpread2, &r, &g, &b})
         (*v)[i] = 0.0f;
   }
 };
@@ -294,29 +314,34 @@ struct InteractionList {
 // f + spread^2 x Laplacian / 4, never below 0 (the table's rule, without the table).
 using Float8 = float __attribute__((vector_size(32)));
 
-#define PROBE_KERNEL_WITH_SPREAD(c, spread2, out)                                \
-  do {                                                                           \
-    const Float8 q_ = 1.0f + bq * (1.0f + (c));                                  \
-    const Float8 inv_ = 1.0f / q_;                                               \
-    const Float8 inv2_ = inv_ * inv_;                                            \
-    const Float8 f_ = A * (c) * inv2_;                                           \
-    const Float8 f1_ = A * (q_ - 2.0f * bq * (c)) * inv2_ * inv_;                \
-    const Float8 f2_ = A * (6.0f * bq * bq * (c) - 4.0f * bq * q_) * inv2_ * inv2_; \
-    const Float8 w_ = f_ + (spread2) * (0.25f * ((1.0f - (c) * (c)) * f2_ - 2.0f * (c) * f1_)); \
-    (out) = w_ > 0.0f ? w_ : Float8{};                                            \
+#define PROBE_KERNEL_WITH_SPREAD(c, spread2, out)                                             \
+  do {                                                                                        \
+    const Float8 q_ = 1.0f + bq * (1.0f + (c));                                               \
+    const Float8 inv_ = 1.0f / q_;                                                            \
+    const Float8 inv2_ = inv_ * inv_;                                                         \
+    const Float8 f_ = A * (c)*inv2_;                                                          \
+    const Float8 f1_ = A * (q_ - 2.0f * bq * (c)) * inv2_ * inv_;                             \
+    const Float8 f2_ = A * (6.0f * bq * bq * (c)-4.0f * bq * q_) * inv2_ * inv2_;             \
+    const Float8 w_ = f_ + (spread2) * (0.25f * ((1.0f - (c) * (c)) * f2_ - 2.0f * (c)*f1_)); \
+    (out) = w_ > 0.0f ? w_ : Float8{};                                                        \
   } while (false)
 
 // num (3) and den of one direction over the whole list, eight groups at a time. The order of the
 // additions is fixed by the list, so the result does not depend on the thread count.
-__attribute__((always_inline)) inline void sumList(const InteractionList& L, float rx, float ry, float rz, float A, float bq, double* num, double& den) {
+__attribute__((always_inline)) inline void sumList(const InteractionList& L, float rx, float ry,
+                                                   float rz, float A, float bq, double* num,
+                                                   double& den) {
   Float8 n0{}, n1{}, n2{}, d{};
   for (std::size_t i = 0; i < L.size; i += 8) {
     Float8 gx, gy, gz, gs, w, cx, cy, cz, cs, r, g, b;
-    __builtin_memcpy(&gx, &L.gx[i], 32), __builtin_memcpy(&gy, &L.gy[i], 32), __builtin_memcpy(&gz, &L.gz[i], 32);
+    __builtin_memcpy(&gx, &L.gx[i], 32), __builtin_memcpy(&gy, &L.gy[i], 32),
+        __builtin_memcpy(&gz, &L.gz[i], 32);
     __builtin_memcpy(&gs, &L.gSpread2[i], 32), __builtin_memcpy(&w, &L.solid[i], 32);
-    __builtin_memcpy(&cx, &L.cx[i], 32), __builtin_memcpy(&cy, &L.cy[i], 32), __builtin_memcpy(&cz, &L.cz[i], 32);
+    __builtin_memcpy(&cx, &L.cx[i], 32), __builtin_memcpy(&cy, &L.cy[i], 32),
+        __builtin_memcpy(&cz, &L.cz[i], 32);
     __builtin_memcpy(&cs, &L.cSpread2[i], 32);
-    __builtin_memcpy(&r, &L.r[i], 32), __builtin_memcpy(&g, &L.g[i], 32), __builtin_memcpy(&b, &L.b[i], 32);
+    __builtin_memcpy(&r, &L.r[i], 32), __builtin_memcpy(&g, &L.g[i], 32),
+        __builtin_memcpy(&b, &L.b[i], 32);
     const Float8 cg = rx * gx + ry * gy + rz * gz;
     const Float8 cc = rx * cx + ry * cy + rz * cz;
     Float8 kg, k;
@@ -328,12 +353,13 @@ __attribute__((always_inline)) inline void sumList(const InteractionList& L, flo
   for (int j = 0; j < 8; ++j) num[0] += n0[j], num[1] += n1[j], num[2] += n2[j], den += d[j];
 }
 
-__attribute__((target("avx2,fma"))) void sumListAvx2(const InteractionList& L, float rx, float ry, float rz, float A,
-                                                     float bq, double* num, double& den) {
+__attribute__((target("avx2,fma"))) void sumListAvx2(const InteractionList& L, float rx, float ry,
+                                                     float rz, float A, float bq, double* num,
+                                                     double& den) {
   sumList(L, rx, ry, rz, A, bq, num, den);
 }
-void sumListDefault(const InteractionList& L, float rx, float ry, float rz, float A, float bq, double* num,
-                    double& den) {
+void sumListDefault(const InteractionList& L, float rx, float ry, float rz, float A, float bq,
+                    double* num, double& den) {
   sumList(L, rx, ry, rz, A, bq, num, den);
 }
 
@@ -343,16 +369,18 @@ void sumListDefault(const InteractionList& L, float rx, float ry, float rz, floa
 // go to the shared list (the vector loop); groups straddling some texel's horizon are walked
 // again for each texel by the scalar walk (which opens them as it would on its own); groups
 // below every texel's horizon are skipped. Returns the groups summed per texel, summed.
-long long walkTile(const Walk& walk, const Vec3* dirs, int count, float* const* outs, InteractionList& list,
-                   std::vector<Walk::Item>& horizon) {
+long long walkTile(const Walk& walk, const Vec3* dirs, int count, float* const* outs,
+                   InteractionList& list, std::vector<Walk::Item>& horizon) {
   Vec3 centre(0.0);
   for (int i = 0; i < count; ++i) centre += dirs[i];
   centre = glm::normalize(centre);
-  const float Cx = static_cast<float>(centre.x), Cy = static_cast<float>(centre.y), Cz = static_cast<float>(centre.z);
+  const float Cx = static_cast<float>(centre.x), Cy = static_cast<float>(centre.y),
+              Cz = static_cast<float>(centre.z);
   float sTile = 0;
   for (int i = 0; i < count; ++i)
-    sTile = std::max(sTile, halfChord(Cx, Cy, Cz, static_cast<float>(dirs[i].x), static_cast<float>(dirs[i].y),
-                                      static_cast<float>(dirs[i].z)));
+    sTile =
+        std::max(sTile, halfChord(Cx, Cy, Cz, static_cast<float>(dirs[i].x),
+                                  static_cast<float>(dirs[i].y), static_cast<float>(dirs[i].z)));
   const float thetaTile = 2 * std::asin(std::min(sTile, 1.0f)) + 1e-6f;
   const bool wideLobe = walk.table.alpha() >= 0.1;
   list.clear();
@@ -378,7 +406,8 @@ long long walkTile(const Walk& walk, const Vec3* dirs, int count, float* const* 
       const int m = 2 * n;
       for (int j = 0; j < 2; ++j)
         for (int k = 0; k < 2; ++k)
-          stack[top++] = {it.level - 1, (static_cast<std::size_t>(f) * m + 2 * y + j) * m + 2 * x + k};
+          stack[top++] = {it.level - 1,
+                          (static_cast<std::size_t>(f) * m + 2 * y + j) * m + 2 * x + k};
       continue;
     }
     // Across some texel's horizon the closed form (clipped at 0, spread to second order) is not
@@ -389,8 +418,10 @@ long long walkTile(const Walk& walk, const Vec3* dirs, int count, float* const* 
     // The luminance centroid may sit anywhere in the group: both directions are tested.
     const float sc = halfChord(Cx, Cy, Cz, q.cx, q.cy, q.cz);
     const bool straddles = std::abs(cosTheta) <= margin || 1 - 2 * sc * sc <= margin;
-    if (straddles && (wideLobe || q.lum > walk.hot * q.solid)) horizon.push_back(it);
-    else list.push(q);
+    if (straddles && (wideLobe || q.lum > walk.hot * q.solid))
+      horizon.push_back(it);
+    else
+      list.push(q);
   }
   list.pad();
   const double a2 = walk.table.alpha() * walk.table.alpha();
@@ -398,12 +429,16 @@ long long walkTile(const Walk& walk, const Vec3* dirs, int count, float* const* 
   static const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
   long long visited = 0;
   for (int i = 0; i < count; ++i) {
-    const float rx = static_cast<float>(dirs[i].x), ry = static_cast<float>(dirs[i].y), rz = static_cast<float>(dirs[i].z);
+    const float rx = static_cast<float>(dirs[i].x), ry = static_cast<float>(dirs[i].y),
+                rz = static_cast<float>(dirs[i].z);
     double num[3] = {0, 0, 0}, den = 0;
-    if (avx2) sumListAvx2(list, rx, ry, rz, A, bq, num, den);
-    else sumListDefault(list, rx, ry, rz, A, bq, num, den);
+    if (avx2)
+      sumListAvx2(list, rx, ry, rz, A, bq, num, den);
+    else
+      sumListDefault(list, rx, ry, rz, A, bq, num, den);
     visited += static_cast<long long>(list.size);
-    if (!horizon.empty()) visited += walk.sum(rx, ry, rz, horizon.data(), static_cast<int>(horizon.size()), num, den);
+    if (!horizon.empty())
+      visited += walk.sum(rx, ry, rz, horizon.data(), static_cast<int>(horizon.size()), num, den);
     float* o = outs[i];
     for (int c = 0; c < 3; ++c) o[c] = den > 0 ? static_cast<float>(num[c] / den) : 0.0f;
   }
@@ -412,9 +447,12 @@ long long walkTile(const Walk& walk, const Vec3* dirs, int count, float* const* 
 
 }  // namespace
 
-double prefilterRoughness(int level, int levels) { return levels <= 1 ? 0.0 : static_cast<double>(level) / (levels - 1); }
+double prefilterRoughness(int level, int levels) {
+  return levels <= 1 ? 0.0 : static_cast<double>(level) / (levels - 1);
+}
 
-std::vector<Cubemap> prefilterGgx(const Cubemap& source, const PrefilterOptions& options, PrefilterReport* report) {
+std::vector<Cubemap> prefilterGgx(const Cubemap& source, const PrefilterOptions& options,
+                                  PrefilterReport* report) {
   const int size = source.size;
   if (size < 1 || (size & (size - 1)) != 0)
     throw Error("prefiltering: the face size " + std::to_string(size) + " is not a power of two");
@@ -440,12 +478,14 @@ std::vector<Cubemap> prefilterGgx(const Cubemap& source, const PrefilterOptions&
   out.push_back(std::move(base));
   if (levels == 1) {  // the probe alone: no group pyramid to build
     if (report)
-      report->levels.push_back({size, 0.0, std::chrono::duration<double, std::milli>(Clock::now() - t0).count(), 0.0});
+      report->levels.push_back(
+          {size, 0.0, std::chrono::duration<double, std::milli>(Clock::now() - t0).count(), 0.0});
     return out;
   }
   const std::vector<GroupLevel> pyramid = buildPyramid(source, options.threads);
   if (report)
-    report->levels.push_back({size, 0.0, std::chrono::duration<double, std::milli>(Clock::now() - t0).count(), 0.0});
+    report->levels.push_back(
+        {size, 0.0, std::chrono::duration<double, std::milli>(Clock::now() - t0).count(), 0.0});
 
   double sphereLuminance = 0;
   for (const Group& top : pyramid.back().groups) sphereLuminance += top.lum;
@@ -457,7 +497,11 @@ std::vector<Cubemap> prefilterGgx(const Cubemap& source, const PrefilterOptions&
     // The kernel at the horizon against its peak is D(45 degrees) / D(0), about 4 alpha^4: from
     // alpha 0.2 on (roughness 0.45) the horizon's groups are opened to 0.1 radians.
     const float horizonExtent = alpha >= 0.2 ? 0.1f : 1e9f;
-    const Walk walk{pyramid, table, static_cast<float>(options.tolerance), static_cast<float>(std::min(1.29 * alpha, 0.35)), hot,
+    const Walk walk{pyramid,
+                    table,
+                    static_cast<float>(options.tolerance),
+                    static_cast<float>(std::min(1.29 * alpha, 0.35)),
+                    hot,
                     horizonExtent};
     const int n = std::max(1, size >> level);
     Cubemap cube(n, 4);
@@ -476,7 +520,8 @@ std::vector<Cubemap> prefilterGgx(const Cubemap& source, const PrefilterOptions&
         int k = 0;
         for (int y = ty * tile; y < std::min(n, (ty + 1) * tile); ++y)
           for (int x = tx * tile; x < std::min(n, (tx + 1) * tile); ++x) {
-            dirs[k] = glm::normalize(cubeDirection(static_cast<CubeFace>(f), (x + 0.5) / n, (y + 0.5) / n));
+            dirs[k] = glm::normalize(
+                cubeDirection(static_cast<CubeFace>(f), (x + 0.5) / n, (y + 0.5) / n));
             outs[k] = face.pixel(x, y);
             outs[k][3] = 1.0f;
             ++k;
@@ -489,20 +534,23 @@ std::vector<Cubemap> prefilterGgx(const Cubemap& source, const PrefilterOptions&
     for (long long v : visits) all += v;
     out.push_back(std::move(cube));
     if (report)
-      report->levels.push_back({n, roughness, std::chrono::duration<double, std::milli>(Clock::now() - t0).count(),
-                                static_cast<double>(all) / (6.0 * n * n)});
+      report->levels.push_back(
+          {n, roughness, std::chrono::duration<double, std::milli>(Clock::now() - t0).count(),
+           static_cast<double>(all) / (6.0 * n * n)});
   }
   return out;
 }
 
-std::array<double, 3> prefilterReference(const Cubemap& source, double roughness, const Vec3& direction) {
+std::array<double, 3> prefilterReference(const Cubemap& source, double roughness,
+                                         const Vec3& direction) {
   const double alpha = roughness * roughness;
   const int n = source.size;
   double num[3] = {0, 0, 0}, den = 0;
   for (int f = 0; f < 6; ++f)
     for (int y = 0; y < n; ++y)
       for (int x = 0; x < n; ++x) {
-        const Vec3 d = glm::normalize(cubeDirection(static_cast<CubeFace>(f), (x + 0.5) / n, (y + 0.5) / n));
+        const Vec3 d =
+            glm::normalize(cubeDirection(static_cast<CubeFace>(f), (x + 0.5) / n, (y + 0.5) / n));
         const double s = 0.5 * glm::length(direction - d);
         const double k = kernel(alpha, s) * cubeTexelSolidAngle(n, x, y);
         if (k <= 0) continue;

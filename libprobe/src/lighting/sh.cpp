@@ -5,9 +5,9 @@
 #include <glm/geometric.hpp>
 #include <numbers>
 
+#include "../core/parallel.h"
 #include "probe/core/error.h"
 #include "probe/layout/directions.h"
-#include "../core/parallel.h"
 
 namespace probe {
 namespace {
@@ -15,7 +15,8 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 
 void checkBands(int bands) {
-  if (bands < 1 || bands > 3) throw Error("spherical harmonics: " + std::to_string(bands) + " bands (1, 2 or 3)");
+  if (bands < 1 || bands > 3)
+    throw Error("spherical harmonics: " + std::to_string(bands) + " bands (1, 2 or 3)");
 }
 
 }  // namespace
@@ -49,7 +50,8 @@ namespace {
 template <typename Each>
 SphericalHarmonics accumulate(int bands, int rows, int threads, Each&& each) {
   const int count = bands * bands;
-  std::vector<std::vector<std::array<double, 3>>> sums(rows, std::vector<std::array<double, 3>>(count, {0, 0, 0}));
+  std::vector<std::vector<std::array<double, 3>>> sums(
+      rows, std::vector<std::array<double, 3>>(count, {0, 0, 0}));
   detail::parallelFor(rows, threads, [&](int row) {
     auto& s = sums[row];
     each(row, [&](const Vec3& d, double w, const float* c) {
@@ -84,7 +86,8 @@ SphericalHarmonics projectSh(const Cubemap& cube, int bands, int threads) {
 
 SphericalHarmonics projectShLatLong(const Image& latlong, int bands, int threads) {
   checkBands(bands);
-  if (latlong.width < 2 || latlong.height < 1 || latlong.channels < 3) throw Error("spherical harmonics need an RGB lat-long");
+  if (latlong.width < 2 || latlong.height < 1 || latlong.channels < 3)
+    throw Error("spherical harmonics need an RGB lat-long");
   const LayoutGeometry g = LayoutGeometry::of(Layout::LatLong, latlong.width, latlong.height);
   // A lat-long's direction is a column's horizontal heading times the row's cos(latitude), with
   // the row's height as y (+Y up), and its solid angle the row's: both tabulated once, from
@@ -104,8 +107,9 @@ SphericalHarmonics projectShLatLong(const Image& latlong, int bands, int threads
     const double up = first->y, across = std::sqrt(std::max(0.0, 1 - up * up));
     const double solid = solidAnglePerPixel(g, 0.5, y + 0.5);
     for (int x = 0; x < w; ++x)
-      add(Vec3(hx[static_cast<std::size_t>(x)] * across, up, hz[static_cast<std::size_t>(x)] * across), solid,
-          latlong.pixel(x, y));
+      add(Vec3(hx[static_cast<std::size_t>(x)] * across, up,
+               hz[static_cast<std::size_t>(x)] * across),
+          solid, latlong.pixel(x, y));
   });
 }
 
@@ -133,7 +137,8 @@ std::array<double, 3> directIrradiance(const Cubemap& cube, const Vec3& normal) 
   for (int f = 0; f < 6; ++f)
     for (int y = 0; y < n; ++y)
       for (int x = 0; x < n; ++x) {
-        const Vec3 d = glm::normalize(cubeDirection(static_cast<CubeFace>(f), (x + 0.5) / n, (y + 0.5) / n));
+        const Vec3 d =
+            glm::normalize(cubeDirection(static_cast<CubeFace>(f), (x + 0.5) / n, (y + 0.5) / n));
         const double c = glm::dot(normal, d);
         if (c <= 0) continue;
         const double w = c * cubeTexelSolidAngle(n, x, y);
@@ -155,18 +160,22 @@ Cubemap irradianceCube(const Cubemap& source, int size, int threads) {
   for (int f = 0; f < 6; ++f)
     for (int y = 0; y < n; ++y)
       for (int x = 0; x < n; ++x) {
-        const Vec3 d = glm::normalize(cubeDirection(static_cast<CubeFace>(f), (x + 0.5) / n, (y + 0.5) / n));
+        const Vec3 d =
+            glm::normalize(cubeDirection(static_cast<CubeFace>(f), (x + 0.5) / n, (y + 0.5) / n));
         const double w = cubeTexelSolidAngle(n, x, y);
         const float* p = source.faces[f].pixel(x, y);
         texels.push_back({static_cast<float>(d.x), static_cast<float>(d.y), static_cast<float>(d.z),
-                          static_cast<float>(w * p[0]), static_cast<float>(w * p[1]), static_cast<float>(w * p[2])});
+                          static_cast<float>(w * p[0]), static_cast<float>(w * p[1]),
+                          static_cast<float>(w * p[2])});
       }
   Cubemap out(size, 4);
   detail::parallelFor(6 * size, threads, [&](int row) {
     const int f = row / size, y = row % size;
     for (int x = 0; x < size; ++x) {
-      const Vec3 d = glm::normalize(cubeDirection(static_cast<CubeFace>(f), (x + 0.5) / size, (y + 0.5) / size));
-      const float nx = static_cast<float>(d.x), ny = static_cast<float>(d.y), nz = static_cast<float>(d.z);
+      const Vec3 d = glm::normalize(
+          cubeDirection(static_cast<CubeFace>(f), (x + 0.5) / size, (y + 0.5) / size));
+      const float nx = static_cast<float>(d.x), ny = static_cast<float>(d.y),
+                  nz = static_cast<float>(d.z);
       double e[3] = {0, 0, 0};
       for (const Texel& t : texels) {
         const float c = nx * t.x + ny * t.y + nz * t.z;
@@ -198,9 +207,12 @@ std::string shJson(const SphericalHarmonics& radiance, const SphericalHarmonics&
 
 std::string_view shWindowName(ShWindow w) {
   switch (w) {
-    case ShWindow::Hann: return "hann";
-    case ShWindow::Lanczos: return "lanczos";
-    case ShWindow::None: break;
+    case ShWindow::Hann:
+      return "hann";
+    case ShWindow::Lanczos:
+      return "lanczos";
+    case ShWindow::None:
+      break;
   }
   return "none";
 }

@@ -14,25 +14,39 @@ namespace {
 
 PixelType fromTypeDesc(OIIO::TypeDesc type) {
   switch (type.basetype) {
-    case OIIO::TypeDesc::UINT8: return PixelType::UInt8;
-    case OIIO::TypeDesc::UINT16: return PixelType::UInt16;
-    case OIIO::TypeDesc::UINT32: return PixelType::UInt32;
-    case OIIO::TypeDesc::HALF: return PixelType::Half;
-    case OIIO::TypeDesc::FLOAT: return PixelType::Float;
-    case OIIO::TypeDesc::DOUBLE: return PixelType::Double;
-    default: return PixelType::Other;
+    case OIIO::TypeDesc::UINT8:
+      return PixelType::UInt8;
+    case OIIO::TypeDesc::UINT16:
+      return PixelType::UInt16;
+    case OIIO::TypeDesc::UINT32:
+      return PixelType::UInt32;
+    case OIIO::TypeDesc::HALF:
+      return PixelType::Half;
+    case OIIO::TypeDesc::FLOAT:
+      return PixelType::Float;
+    case OIIO::TypeDesc::DOUBLE:
+      return PixelType::Double;
+    default:
+      return PixelType::Other;
   }
 }
 
 OIIO::TypeDesc toTypeDesc(PixelType type) {
   switch (type) {
-    case PixelType::UInt8: return OIIO::TypeDesc::UINT8;
-    case PixelType::UInt16: return OIIO::TypeDesc::UINT16;
-    case PixelType::UInt32: return OIIO::TypeDesc::UINT32;
-    case PixelType::Half: return OIIO::TypeDesc::HALF;
-    case PixelType::Float: return OIIO::TypeDesc::FLOAT;
-    case PixelType::Double: return OIIO::TypeDesc::DOUBLE;
-    case PixelType::Other: break;
+    case PixelType::UInt8:
+      return OIIO::TypeDesc::UINT8;
+    case PixelType::UInt16:
+      return OIIO::TypeDesc::UINT16;
+    case PixelType::UInt32:
+      return OIIO::TypeDesc::UINT32;
+    case PixelType::Half:
+      return OIIO::TypeDesc::HALF;
+    case PixelType::Float:
+      return OIIO::TypeDesc::FLOAT;
+    case PixelType::Double:
+      return OIIO::TypeDesc::DOUBLE;
+    case PixelType::Other:
+      break;
   }
   return OIIO::TypeDesc::UNKNOWN;
 }
@@ -98,7 +112,8 @@ class OiioInput final : public Input {
     for (const auto& f : s.channelformats)
       if (f.size() > type.size()) type = f;
     spec_.pixelType = fromTypeDesc(type);
-    spec_.bitsPerSample = s.get_int_attribute("oiio:BitsPerSample", static_cast<int>(type.size() * 8));
+    spec_.bitsPerSample =
+        s.get_int_attribute("oiio:BitsPerSample", static_cast<int>(type.size() * 8));
     spec_.subimages = s.get_int_attribute("oiio:subimages", 1);
     spec_.tileWidth = s.tile_width;
     spec_.tileHeight = s.tile_height;
@@ -119,7 +134,8 @@ class OiioInput final : public Input {
         const std::size_t line = static_cast<std::size_t>(s.width) * s.nchannels * t.size();
         auto* bytes = static_cast<char*>(out);
         for (int y = y0; y < y1 && ok; ++y)
-          ok = input_->read_scanline(s.y + y, s.z, t, bytes + static_cast<std::size_t>(y - y0) * line);
+          ok = input_->read_scanline(s.y + y, s.z, t,
+                                     bytes + static_cast<std::size_t>(y - y0) * line);
       } else {
         ok = input_->read_tiles(0, 0, s.x, s.x + s.width, s.y + y0, s.y + y1, s.z,
                                 s.z + std::max(1, s.depth), 0, s.nchannels, t, out);
@@ -151,7 +167,8 @@ class OiioOutput final : public Output {
   bool open(const std::string& file, const Spec& spec) override {
     try {
       OIIO::ImageSpec s(spec.width, spec.height, spec.channels, toTypeDesc(spec.pixelType));
-      if (static_cast<int>(spec.channelNames.size()) == spec.channels) s.channelnames = spec.channelNames;
+      if (static_cast<int>(spec.channelNames.size()) == spec.channels)
+        s.channelnames = spec.channelNames;
       s.alpha_channel = spec.alphaChannel;
       for (const Attribute& a : spec.attributes)
         std::visit([&](const auto& v) { s.attribute(a.name, v); }, a.value);
@@ -202,8 +219,8 @@ class OiioOutput final : public Output {
 
 // OpenImageIO 2.4.7 is not safe to open files on two threads at once: decode_icc_profile looks
 // profile tag names up with std::unordered_map::operator[], which inserts the names it lacks into
-// a shared static map (OpenImageIO issue #3756, fixed upstream after 2.4.7). Two TIFFs or JPEGs with ICC
-// profiles opened at once then crashed or hung in the map (loadBracket reads its frames in
+// a shared static map (OpenImageIO issue #3756, fixed upstream after 2.4.7). Two TIFFs or JPEGs
+// with ICC profiles opened at once then crashed or hung in the map (loadBracket reads its frames in
 // parallel). Opens take this lock; reading pixels, the expensive part, stays parallel.
 std::mutex gOpenMutex;
 
@@ -248,6 +265,7 @@ constexpr Module kModule{kInterfaceVersion, &openInput, &createOutput, &setLimit
 }  // namespace
 }  // namespace probe::detail::oiio
 
-extern "C" __attribute__((visibility("default"))) const probe::detail::oiio::Module* probe_oiio_module() {
+extern "C" __attribute__((visibility("default"))) const probe::detail::oiio::Module*
+probe_oiio_module() {
   return &probe::detail::oiio::kModule;
 }

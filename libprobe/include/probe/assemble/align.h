@@ -71,7 +71,8 @@ struct AlignOptions {
 
 // Shifts of every image relative to the middle exposure (which gets 0, 0).
 // threads: as everywhere (probe/core/parallel.h); the shifts do not depend on it.
-std::vector<Shift> findShifts(const Bracket& bracket, const AlignOptions& options = {}, int threads = 0);
+std::vector<Shift> findShifts(const Bracket& bracket, const AlignOptions& options = {},
+                              int threads = 0);
 // Moves the images by the shifts (exposed borders are filled by clamping to the edge).
 void applyShifts(Bracket& bracket, const std::vector<Shift>& shifts);
 
@@ -93,14 +94,15 @@ double transformDistanceRms(const Homography& a, const Homography& b, int width,
 // fitted too: the homography K' R K^-1 of a hand-held camera, with 5 parameters to the general
 // homography's 8 (which it bends where the frame has nothing to fit, e.g. clipped corners).
 enum class MotionModel { Translation, Similarity, Rotation, Homography };
-const char* motionModelName(MotionModel model);  // "translation", "similarity", "rotation", "homography"
+const char* motionModelName(
+    MotionModel model);  // "translation", "similarity", "rotation", "homography"
 
 struct FrameRegistration {
   // Reference pixel -> this frame's pixel: the frame's pixel that shows what the reference shows
   // at a point (identity for the reference itself).
   Homography toFrame;
   MotionModel model = MotionModel::Translation;  // of the step from its neighbour
-  bool measured = true;  // false: too little structure; its neighbour's transform is kept
+  bool measured = true;    // false: too little structure; its neighbour's transform is kept
   double correlation = 1;  // ECC correlation coefficient of the step, 1 for the reference
   // The motion that brings the frame onto the reference, summarised at the frame's centre: where
   // the centre goes (shift, px), the rotation (degrees; positive turns x towards y, clockwise on
@@ -118,7 +120,8 @@ struct RegistrationOptions {
 // Each frame's transform to the middle exposure; throws probe::Error naming a frame that cannot
 // be registered.
 std::vector<FrameRegistration> registerBracket(const Bracket& bracket,
-                                               const RegistrationOptions& options = {}, int threads = 0);
+                                               const RegistrationOptions& options = {},
+                                               int threads = 0);
 
 // Resamples every frame onto the reference's grid (bicubic on codes, clamped) and sets its
 // coverage. Codes, not irradiance: registration and resampling come before the response is
@@ -130,15 +133,16 @@ std::vector<FrameRegistration> registerBracket(const Bracket& bracket,
 // set to the top code, so the merge treats it as clipped rather than trust a blend of a clipped
 // and an unclipped code. Coverage: a pixel is covered where the whole interpolation footprint
 // lies inside the frame (and inside its own coverage, if it had one).
-void warpBracket(Bracket& bracket, const std::vector<FrameRegistration>& registration, int threads = 0);
+void warpBracket(Bracket& bracket, const std::vector<FrameRegistration>& registration,
+                 int threads = 0);
 
 // The warp of one frame that warpBracket applies to each: resamples `image` onto an outWidth x
 // outHeight grid through `toFrame` (output pixel -> the frame's pixel), bicubic on codes with the
 // same clipping rule, and replaces `coverage` (empty: the frame covered everything) by the
 // output's. Also the resampling of `probe assemble --ball` (ball_bracket.h), whose similarity per
 // frame is a Homography.
-void warpFrame(CodeImage& image, std::vector<std::uint8_t>& coverage, const Homography& toFrame, int outWidth,
-               int outHeight);
+void warpFrame(CodeImage& image, std::vector<std::uint8_t>& coverage, const Homography& toFrame,
+               int outWidth, int outHeight);
 
 struct PixelRect {
   int x = 0, y = 0, width = 0, height = 0;

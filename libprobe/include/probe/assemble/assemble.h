@@ -61,9 +61,9 @@ struct AssembleResult {
   ResponseReport response;
   MergeReport merge;
   std::vector<FrameRegistration> registration;  // per image, when aligned
-  PixelRect crop;  // the area kept by alignCrop (the whole frame otherwise)
-  ExposureCheck timeCheck;     // when checked
-  DeghostResult deghost;       // when deghosted (reference -1 otherwise)
+  PixelRect crop;                      // the area kept by alignCrop (the whole frame otherwise)
+  ExposureCheck timeCheck;             // when checked
+  DeghostResult deghost;               // when deghosted (reference -1 otherwise)
   bool resolvedWithoutMotion = false;  // the response was solved again without the moving pixels
   // When refined: the exposures as given, and the common power of the nominal ln ratios that the
   // joint solve took from them (1 when a known curve fixed the ratios).

@@ -69,8 +69,8 @@ enum class FrameSizes { Same, Any };
 // different sizes, channel counts or bit depths; missing, non-positive or repeated exposures.
 // Files decode on `threads` threads (probe/core/parallel.h: 0 = one per hardware thread).
 Bracket loadBracket(const std::vector<std::filesystem::path>& files,
-                    const std::vector<double>& seconds, const ReadLimits& limits = {}, int threads = 0,
-                    FrameSizes sizes = FrameSizes::Same);
+                    const std::vector<double>& seconds, const ReadLimits& limits = {},
+                    int threads = 0, FrameSizes sizes = FrameSizes::Same);
 
 // The images and times an exposure list names (see readExposureList).
 Bracket loadBracketFromList(const std::filesystem::path& list, const ReadLimits& limits = {},

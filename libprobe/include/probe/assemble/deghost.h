@@ -10,12 +10,12 @@
 // predicts j's, z_j = g^-1(g(z_ref) - ln t_ref + ln t_j), through the recovered response and
 // the exposure ratio; the residual (observed minus predicted) is binned by the predicted code
 // (kNoiseBins bins per channel: by the observed one, a bright object moving into a dark
-// background would fill bins no still pixel reaches) and each bin's s_j(z) is 1.4826 times the median |residual| (the MAD about
-// zero: a normal's sigma). That spread holds both frames' noise in j's codes and the response's
-// misfit between the two exposures, which grows with their distance in stops (Memorial's film
-// frames 7 stops from the reference disagree by far more than their grain); adjacent pairs
-// alone would see only the grain, and call the misfit motion. Robust statistics: the median
-// ignores a few moving pixels, and where motion fills a bin (a dark person holds most of a
+// background would fill bins no still pixel reaches) and each bin's s_j(z) is 1.4826 times the
+// median |residual| (the MAD about zero: a normal's sigma). That spread holds both frames' noise in
+// j's codes and the response's misfit between the two exposures, which grows with their distance in
+// stops (Memorial's film frames 7 stops from the reference disagree by far more than their grain);
+// adjacent pairs alone would see only the grain, and call the misfit motion. Robust statistics: the
+// median ignores a few moving pixels, and where motion fills a bin (a dark person holds most of a
 // bright scene's darkest codes) a second pass leaves out the first pass's motion (beyond 3
 // sigma, opened, dilated). Bins with fewer than 50 residuals take the nearest filled bin's
 // value; no s is below kNoiseFloor (quantisation). The residuals are taken on a sub-grid of at
@@ -32,8 +32,8 @@
 // motion. Clipping is handled as bounds: a prediction beyond saturation is met by a saturated
 // code; a reference saturated in a channel says only "at least this bright", black "at most
 // this dark", held to the frame's spread where the reference measures well
-// (NoiseModel::boundSigma). Where the reference is clipped (saturated or black), each frame is also compared
-// with the nearest exposure on the side that can measure the pixel (shorter for saturated,
+// (NoiseModel::boundSigma). Where the reference is clipped (saturated or black), each frame is also
+// compared with the nearest exposure on the side that can measure the pixel (shorter for saturated,
 // longer for black) that is well exposed there and agrees with the reference's bound: that
 // exposure stands in for the reference there.
 //
@@ -110,6 +110,7 @@ struct DeghostResult {
 // match the bracket.
 // threads: probe/core/parallel.h; the result does not depend on it.
 DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
-                           const SensorLevels& levels, const DeghostOptions& options = {}, int threads = 0);
+                           const SensorLevels& levels, const DeghostOptions& options = {},
+                           int threads = 0);
 
 }  // namespace probe

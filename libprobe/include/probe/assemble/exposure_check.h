@@ -29,12 +29,14 @@ struct ExposureCheck {
 
 // Measures every adjacent pair (pixels sampled evenly, at most about 2^20 per pair), the pairs
 // on `threads` threads (probe/core/parallel.h).
-ExposureCheck measureExposureOrder(const Bracket& bracket, const SensorLevels& levels, int threads = 0);
+ExposureCheck measureExposureOrder(const Bracket& bracket, const SensorLevels& levels,
+                                   int threads = 0);
 
 // Throws probe::Error (ErrorTopic::ExposureOrder) naming the first pair whose times contradict
 // the images: "exposure times contradict the images: A (1/1024 s) is brighter than B (1 s)"
 // (or "is as bright as" for frames of one brightness given different times).
-ExposureCheck checkExposureOrder(const Bracket& bracket, const SensorLevels& levels, int threads = 0);
+ExposureCheck checkExposureOrder(const Bracket& bracket, const SensorLevels& levels,
+                                 int threads = 0);
 
 // Exposure ratios refined from the images through a known response (a linear camera, a saved
 // curve): with g fixed, ln t_j follows from the frames' agreement, ln E_i + ln t_j = g(z_ij) on

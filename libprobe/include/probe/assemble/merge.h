@@ -3,16 +3,17 @@
 // Per pixel, an exposure counts only when every channel is strictly between the black and
 // saturation levels (so a pixel clipped in one channel never turns magenta). The merge is a
 // weighted mean of ln E = g(z) - ln t over the counting exposures, with Debevec's hat weight
-// between the levels found in the data (zero at both). A pixel no exposure measures takes the shortest exposure's value when it is
-// saturated there (a lower bound), else the longest one's. A pixel clipped in every exposure
-// whose channels are all clipped or measured only in the top band (the top 5 % of the levels'
-// range, hat weight <= 0.1) is a neutral lower bound: each channel the largest of the bounds; one
-// with other channels measured under the top band keeps those, and its bounding channels share
-// one bound, the largest of the bounds and the measured values (never under a measured channel).
-// Frames with coverage masks (Bracket::coverage) count only where they cover the pixel, and
-// motion masks (MergeOptions::motion) scale a frame's weight down to leaving it out; a pixel
-// that no frame covers is 0 in every channel (the output has no alpha) and counted. Elsewhere output is finite and positive, in
-// units of the curve's gauge divided by the exposures' units (seconds unless EXIF gave more).
+// between the levels found in the data (zero at both). A pixel no exposure measures takes the
+// shortest exposure's value when it is saturated there (a lower bound), else the longest one's. A
+// pixel clipped in every exposure whose channels are all clipped or measured only in the top band
+// (the top 5 % of the levels' range, hat weight <= 0.1) is a neutral lower bound: each channel the
+// largest of the bounds; one with other channels measured under the top band keeps those, and its
+// bounding channels share one bound, the largest of the bounds and the measured values (never under
+// a measured channel). Frames with coverage masks (Bracket::coverage) count only where they cover
+// the pixel, and motion masks (MergeOptions::motion) scale a frame's weight down to leaving it out;
+// a pixel that no frame covers is 0 in every channel (the output has no alpha) and counted.
+// Elsewhere output is finite and positive, in units of the curve's gauge divided by the exposures'
+// units (seconds unless EXIF gave more).
 #pragma once
 
 #include <cstdint>
@@ -63,8 +64,8 @@ class Merger {
   int height() const noexcept;
   int channels() const noexcept;
   // Rows [y0, y1) into out, (y1 - y0) rows of width * channels floats, in parallel over the rows
-  // (on the constructor's threads). Rows may come in any order; merge each once for report() to count it
-  // once.
+  // (on the constructor's threads). Rows may come in any order; merge each once for report() to
+  // count it once.
   void merge(int y0, int y1, float* out);
   // The counts over the rows merged so far.
   MergeReport report() const;
@@ -74,9 +75,9 @@ class Merger {
   std::unique_ptr<State> state_;
 };
 
-Image mergeExposures(const Bracket& bracket, const ResponseCurve& curve,
-                     const SensorLevels& levels, const MergeOptions& options = {},
-                     MergeReport* report = nullptr, int threads = 0);
+Image mergeExposures(const Bracket& bracket, const ResponseCurve& curve, const SensorLevels& levels,
+                     const MergeOptions& options = {}, MergeReport* report = nullptr,
+                     int threads = 0);
 
 // The merge weight of code z (0 at and beyond the levels), exposed for tests.
 double mergeWeight(const ResponseCurve& curve, const SensorLevels& levels, int channel, int z);

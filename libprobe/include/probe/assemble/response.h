@@ -77,12 +77,12 @@ struct DebevecOptions {
 constexpr double kImplausibleResidual = 40.0;
 
 struct ResponseReport {
-  int samples = 0;          // pixels used
-  int knots = 0;            // degrees of freedom per channel
-  int codesPerKnot = 1;     // the widest knot spacing, in codes
-  std::vector<double> finalCost;      // per channel (Ceres)
-  std::vector<int> iterations;        // per channel, summed over monotonicity passes
-  std::vector<int> monotonePasses;    // per channel: solves until monotone
+  int samples = 0;                  // pixels used
+  int knots = 0;                    // degrees of freedom per channel
+  int codesPerKnot = 1;             // the widest knot spacing, in codes
+  std::vector<double> finalCost;    // per channel (Ceres)
+  std::vector<int> iterations;      // per channel, summed over monotonicity passes
+  std::vector<int> monotonePasses;  // per channel: solves until monotone
   // Per channel (Debevec): the fit's residual per sample in code levels (hat-weighted RMS of
   // observed minus predicted patch-mean codes), and the noise of a patch mean estimated from
   // the samples' own patches.
@@ -95,7 +95,7 @@ struct ResponseReport {
   // A residual no camera could produce: more than kImplausibleResidual times the noise.
   bool implausibleFit() const;
   double lambda = 0;
-  double seconds = 0;                 // wall time of the solve
+  double seconds = 0;  // wall time of the solve
 };
 
 // threads (here and below): probe/core/parallel.h; the result does not depend on it.
@@ -112,18 +112,17 @@ ResponseCurve recoverResponseRobertson(const Bracket& bracket, const SensorLevel
                                        ResponseReport* report = nullptr, int threads = 0);
 
 // Pixel samples for response recovery (indices into width*height), chosen deliberately:
-// flat regions first (smallest local range over the patch in every exposure), stratified so that every code the
-// bracket contains between the levels is covered by `perCode` samples where the data allows,
-// and at least enough that N (P - 1) comfortably exceeds the unknowns.
-// Samples are the centres of flat (2 kSampleRadius + 1)^2 patches; solvers may average over them.
+// flat regions first (smallest local range over the patch in every exposure), stratified so that
+// every code the bracket contains between the levels is covered by `perCode` samples where the data
+// allows, and at least enough that N (P - 1) comfortably exceeds the unknowns. Samples are the
+// centres of flat (2 kSampleRadius + 1)^2 patches; solvers may average over them.
 constexpr int kSampleRadius = 2;
 std::vector<std::size_t> selectSamples(const Bracket& bracket, const SensorLevels& levels,
                                        int knots, int perCode = 6, int threads = 0);
 // The same selection kept apart per channel: the samples that fill channel c's cells (plus
 // the top-up), for solvers that treat channels separately.
 std::vector<std::vector<std::size_t>> selectSamplesPerChannel(const Bracket& bracket,
-                                                              const SensorLevels& levels,
-                                                              int knots, int perCode = 6,
-                                                              int threads = 0);
+                                                              const SensorLevels& levels, int knots,
+                                                              int perCode = 6, int threads = 0);
 
 }  // namespace probe

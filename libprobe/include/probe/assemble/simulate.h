@@ -22,10 +22,10 @@ namespace probe {
 // Normalised irradiance (0..1, 1 = saturation) to normalised brightness (0..1), monotone.
 struct CameraCurve {
   std::string name;
-  std::vector<double> irradiance;  // increasing, from 0 to 1
-  std::vector<double> brightness;  // non-decreasing, from 0 to 1
-  double operator()(double x) const;   // brightness of irradiance x (clamped to 0..1)
-  double inverse(double b) const;      // irradiance that gives brightness b
+  std::vector<double> irradiance;     // increasing, from 0 to 1
+  std::vector<double> brightness;     // non-decreasing, from 0 to 1
+  double operator()(double x) const;  // brightness of irradiance x (clamped to 0..1)
+  double inverse(double b) const;     // irradiance that gives brightness b
 };
 
 // The 201 curves of the Columbia DoRF database (dorf_irradiance.txt, dorf_brightness.txt in
@@ -63,8 +63,8 @@ struct SimulateOptions {
 };
 
 struct SimulatedBracket {
-  Bracket bracket;       // images and exposure times (seconds)
-  double scale = 0;      // irradiance at stop 0 = scale * radiance
+  Bracket bracket;                    // images and exposure times (seconds)
+  double scale = 0;                   // irradiance at stop 0 = scale * radiance
   std::vector<double> trueExposures;  // the times the frames were taken with (bracket.exposures
                                       // holds the listed ones, off by timeError)
   // With motion (simulateMotionBracket): the frame whose scene is the truth, the scene each
@@ -92,7 +92,7 @@ struct MotionOptions {
   // Objects are lit like the scene: radiance = albedo (0.08 .. 0.7, tinted) x 2 x the scene's
   // median luminance, times this (above 1: a glint, bright enough to clip).
   double brightness = 1.0;
-  int reference = -1;   // the frame whose scene is the truth; -1: the middle one
+  int reference = -1;  // the frame whose scene is the truth; -1: the middle one
   // Every frame photographed from the reference frame's scene, with the same noise as the
   // moving bracket: the same bracket without motion (the static floor of an error).
   bool frozen = false;
@@ -116,18 +116,18 @@ SimulatedBracket simulateMotionBracket(const Image& radiance, const CameraCurve&
 // image plane: centre at the axis's pixel, radius f / sqrt(L^2 - 1) for L the distance in ball
 // radii. Every pixel is the mean of supersample^2 rays, so the rim is antialiased.
 struct ChromeBallOptions {
-  int width = 900, height = 600;  // the photo before the crop, pixels
-  double distance = 5;            // camera to ball centre, in ball diameters (> 0.5)
-  double focalPixels = 1500;      // focal length in pixels (focal mm / sensor width mm x width)
+  int width = 900, height = 600;      // the photo before the crop, pixels
+  double distance = 5;                // camera to ball centre, in ball diameters (> 0.5)
+  double focalPixels = 1500;          // focal length in pixels (focal mm / sensor width mm x width)
   double centerX = -1, centerY = -1;  // the ball's centre in the photo (pixels); -1: the middle
   double reflectance = 0.6;           // polished steel
   const Image* background = nullptr;  // lat-long seen past the ball; null: the environment itself
-  int clutter = 0;            // random rectangles, discs and bars over the background
+  int clutter = 0;                    // random rectangles, discs and bars over the background
   // Speckle over the background (a granite floor, foliage): its radiance times exp(texture n),
   // n a standard normal drawn per pixel of the photo (fixed: the room does not move with the
   // ball's jitter). 0: none; 0.3 is a speckled stone.
   double texture = 0;
-  bool photographer = true;   // dark photographer and camera reflected in the ball's centre
+  bool photographer = true;  // dark photographer and camera reflected in the ball's centre
   // A round lamp in the environment (angular radius in degrees, 0: none) in world direction
   // lampDirection, lampRadiance times the environment's median luminance: a bright circular
   // reflection inside the ball.
@@ -140,7 +140,7 @@ struct ChromeBallOptions {
   // handCrop pixels on each side drawn per frame from the seed, so the frames differ in size (as
   // crops made one by one do; `probe assemble --ball` takes them). 0: none.
   int handCrop = 0;
-  int supersample = 4;                                      // rays per pixel along each axis
+  int supersample = 4;  // rays per pixel along each axis
   int threads = 0;
 };
 
@@ -155,8 +155,8 @@ struct ChromeBallFrame {
   Image radiance;
   Circle circle;
 };
-ChromeBallFrame renderChromeBall(const Image& environment, const ChromeBallOptions& ball, double shiftX = 0,
-                                 double shiftY = 0);
+ChromeBallFrame renderChromeBall(const Image& environment, const ChromeBallOptions& ball,
+                                 double shiftX = 0, double shiftY = 0);
 
 // A bracket of the ball through the camera model of simulateBracket (exposures, noise, bits,
 // seed from `options`; its shake is not used): each frame's jitter is drawn from the seed.

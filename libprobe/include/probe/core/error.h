@@ -28,7 +28,8 @@ enum class ErrorTopic {
 class Error : public std::runtime_error {
  public:
   explicit Error(const std::string& problem, ErrorTopic topic = ErrorTopic::None);
-  Error(const std::filesystem::path& file, const std::string& problem, ErrorTopic topic = ErrorTopic::None);
+  Error(const std::filesystem::path& file, const std::string& problem,
+        ErrorTopic topic = ErrorTopic::None);
 
   ErrorTopic topic() const noexcept { return topic_; }
 

@@ -98,8 +98,8 @@ struct WriteOptions {
   // OpenEXR compression: none, rle, zips, zip, piz, pxr24, b44, b44a, dwaa, dwab
   // (dwaa/dwab take a level: "dwab:45").
   std::string exrCompression = "zip";
-  int jpegQuality = 95;         // 1..100
-  bool keepAttributes = true;   // write the image's Attributes into the file's header
+  int jpegQuality = 95;        // 1..100
+  bool keepAttributes = true;  // write the image's Attributes into the file's header
   // 8-bit outputs (PNG, JPEG): colour channels (not alpha) encoded through this transfer to the
   // nearest code, so that a decoded code written back is the same code. Nothing: values 0..1
   // scaled by 255 as they are (display-referred data).
@@ -126,7 +126,8 @@ WriteReport writeImage(const std::filesystem::path& path, const Image& image,
 // is called top to bottom, a band at a time. What it throws propagates, and no output is left.
 using RowSource = std::function<const float*(int y0, int y1)>;
 WriteReport writeImageRows(const std::filesystem::path& path, const Image& layout,
-                           const RowSource& rows, const WriteOptions& options = {}, int threads = 0);
+                           const RowSource& rows, const WriteOptions& options = {},
+                           int threads = 0);
 
 // Code values to .png, .tif/.tiff (8 or 16 bit) or .jpg (8 bit), exactly.
 void writeCodeImage(const std::filesystem::path& path, const CodeImage& image,

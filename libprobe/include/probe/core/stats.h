@@ -32,8 +32,8 @@ struct LuminanceStats {
   std::uint64_t pixels = 0;          // finite pixels considered
   std::uint64_t positivePixels = 0;  // of which luminance > 0
   double min = 0, max = 0, mean = 0, median = 0;
-  double low = 0, high = 0;          // 0.1th and 99.9th percentiles of positive luminance
-  double dynamicRangeStops = 0;      // log2(high / low); 0 when fewer than 2 positive pixels
+  double low = 0, high = 0;      // 0.1th and 99.9th percentiles of positive luminance
+  double dynamicRangeStops = 0;  // log2(high / low); 0 when fewer than 2 positive pixels
 };
 LuminanceStats luminanceStats(const Image& image, const std::vector<std::uint8_t>* mask = nullptr);
 
@@ -44,11 +44,11 @@ std::vector<float> luminanceImage(const Image& image);
 // An alpha channel (image.alphaChannel) is coverage, not colour: the colour figures are over the
 // pixels with alpha above 0 and the colour channels only; alpha's own range is over all pixels.
 struct CodeStats {
-  std::vector<int> min, max;         // per channel
-  double fractionAtZero = 0;         // covered pixels with any colour channel at code 0
-  double fractionAtMax = 0;          // covered pixels with any colour channel at the largest code
-  int distinctCodes = 0;             // distinct code values over the colour channels
-  double fractionUncovered = 0;      // pixels with alpha 0 (0 without alpha)
+  std::vector<int> min, max;     // per channel
+  double fractionAtZero = 0;     // covered pixels with any colour channel at code 0
+  double fractionAtMax = 0;      // covered pixels with any colour channel at the largest code
+  int distinctCodes = 0;         // distinct code values over the colour channels
+  double fractionUncovered = 0;  // pixels with alpha 0 (0 without alpha)
 };
 CodeStats codeStats(const CodeImage& image);
 

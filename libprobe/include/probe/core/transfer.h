@@ -66,7 +66,8 @@ class TransferCurve {
   void decodeImage(Image& image, int alphaChannel) const;
 
  private:
-  const std::vector<float>& curve(const std::vector<std::vector<float>>& c, int channel) const noexcept {
+  const std::vector<float>& curve(const std::vector<std::vector<float>>& c,
+                                  int channel) const noexcept {
     return c[c.size() == 1 ? 0 : static_cast<std::size_t>(channel) % c.size()];
   }
 
@@ -79,11 +80,11 @@ class TransferCurve {
 
 // What was done to an image read from a file (decodeInputTransfer).
 struct InputTransfer {
-  bool decoded = false;       // false: a float file, left as stored
-  int bits = 0;               // 8 or 16 (the codes' depth; deeper integers are decoded at 16)
-  TransferSpec spec;          // the curve used, when decoded
-  bool requested = false;     // spec came from the caller, not from defaultTransfer
-  std::string reason;         // why that curve: "the default for integer files", "the file says ..."
+  bool decoded = false;    // false: a float file, left as stored
+  int bits = 0;            // 8 or 16 (the codes' depth; deeper integers are decoded at 16)
+  TransferSpec spec;       // the curve used, when decoded
+  bool requested = false;  // spec came from the caller, not from defaultTransfer
+  std::string reason;      // why that curve: "the default for integer files", "the file says ..."
 
   // One line for a command's report, e.g. "8-bit codes decoded as sRGB (the default for integer
   // files; --input-transfer overrides)", "float data, not decoded".

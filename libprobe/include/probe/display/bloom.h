@@ -8,9 +8,8 @@
 // GL_CLAMP_TO_EDGE.
 #pragma once
 
-#include <glm/vec3.hpp>
-
 #include <array>
+#include <glm/vec3.hpp>
 #include <vector>
 
 #include "probe/core/image.h"

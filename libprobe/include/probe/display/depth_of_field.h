@@ -4,8 +4,8 @@
 // (kSensorHeightMm high): f = (sensor height / 2) / tan(vertical field of view / 2), so the
 // field of view fixes it (45 degrees: 29 mm). One scene unit is kDofUnitMm (10 cm: the object
 // fits a ball 20 cm across, the size of the reference balls shot beside a probe, seen from 30 cm
-// at the default distance of 3). With the aperture A = f / N (N the f-number) and the focus distance S, a point
-// at distance z along the view axis images as a disc of diameter
+// at the default distance of 3). With the aperture A = f / N (N the f-number) and the focus
+// distance S, a point at distance z along the view axis images as a disc of diameter
 //     c = A f |z - S| / (z (S - f))          on the sensor,
 // c / sensor height x image height pixels, signed: negative in front of the focus plane (the
 // near field), positive behind it (the far field). The skybox is at infinity: c = A f / (S - f).
@@ -22,7 +22,6 @@
 #pragma once
 
 #include <glm/vec3.hpp>
-
 #include <vector>
 
 namespace probe::display {
@@ -31,10 +30,12 @@ constexpr float kSensorHeightMm = 24;  // full frame
 constexpr float kDofUnitMm = 100;      // one scene unit
 constexpr int kDofTaps = 16;
 constexpr float kDofMaxRadiusPixels = 24;  // the gather's largest radius, full-resolution pixels
-constexpr float kDofNearReachPixels = 4;   // how far a near field spreads over texels in focus (half resolution)
+constexpr float kDofNearReachPixels =
+    4;  // how far a near field spreads over texels in focus (half resolution)
 
 struct DofParams {
-  float focus = 0;    // scene units along the view axis; 0: the orbit camera's distance to the object's centre
+  float focus =
+      0;  // scene units along the view axis; 0: the orbit camera's distance to the object's centre
   float fNumber = 0;  // 0: off (everything sharp)
 };
 
@@ -50,6 +51,7 @@ float viewDistance(float depth, float nearPlane, float farPlane);
 float focusDistance(const DofParams& p, float cameraDistance, float fovYDegrees);
 // The signed circle of confusion's diameter in pixels of an image `imageHeight` tall, for a point
 // `distance` scene units along the view axis (infinity: the limit). 0 when depth of field is off.
-float circleOfConfusion(const DofParams& p, float focus, float distance, float fovYDegrees, int imageHeight);
+float circleOfConfusion(const DofParams& p, float focus, float distance, float fovYDegrees,
+                        int imageHeight);
 
 }  // namespace probe::display

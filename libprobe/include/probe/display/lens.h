@@ -17,17 +17,16 @@
 // t + (0.5 - t) x dispersal x i, weighted by (1 - |0.5 - offset| / |0.5|)^2 (fading towards the
 // rim; Chapman's 10th power left a sun 0.4 of the screen off centre throwing ghosts 10^-4 of its
 // light, invisible); a halo samples it at t + halo width along the direction to the centre (a
-// ring round the centre, circular on screen), weighted by the same falloff to the 5th power. Red and blue are
-// read a little apart along that direction (the chromatic offset). A hot texel at p thus shows
-// ghost i where t + (0.5 - t) d i = p: at uv = 1 - (p - 0.5 d i) / (1 - d i).
+// ring round the centre, circular on screen), weighted by the same falloff to the 5th power. Red
+// and blue are read a little apart along that direction (the chromatic offset). A hot texel at p
+// thus shows ghost i where t + (0.5 - t) d i = p: at uv = 1 - (p - 0.5 d i) / (1 - d i).
 //
 // Images are 3-channel RGB float in GL texture space (display/bloom.h's conventions: texel (i, j)
 // covers [i, i+1) x [j, j+1), row j is image row j, GL_LINEAR + GL_CLAMP_TO_EDGE).
 #pragma once
 
-#include <glm/vec2.hpp>
-
 #include <array>
+#include <glm/vec2.hpp>
 #include <vector>
 
 #include "probe/core/image.h"
@@ -42,11 +41,11 @@ struct StreakParams {
 };
 
 struct FlareParams {
-  float intensity = 0;     // scale of the ghosts and halo added (0: off)
-  int ghosts = 4;          // 1 .. 8
-  float haloWidth = 0.45f; // the halo's radius, as a fraction of the screen height (0: no halo)
-  float dispersal = 0.37f; // spacing of the ghosts along the line through the centre
-  float chromatic = 1.5f;  // red and blue read this many source texels apart from green
+  float intensity = 0;      // scale of the ghosts and halo added (0: off)
+  int ghosts = 4;           // 1 .. 8
+  float haloWidth = 0.45f;  // the halo's radius, as a fraction of the screen height (0: no halo)
+  float dispersal = 0.37f;  // spacing of the ghosts along the line through the centre
+  float chromatic = 1.5f;   // red and blue read this many source texels apart from green
 };
 
 constexpr float kGhostFalloffPower = 2.0f;  // shaders/lib/lens.glsl has the same numbers

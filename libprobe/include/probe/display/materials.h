@@ -8,27 +8,36 @@
 // (docs/ibl.md).
 #pragma once
 
+#include <array>
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
-
-#include "probe/core/image.h"
-
-#include <array>
 #include <optional>
 #include <string>
 #include <string_view>
+
+#include "probe/core/image.h"
 
 namespace probe::display {
 
 // The numbering is shared with the MATERIAL_* constants of materials.glsl. ChromeGrey is a scene
 // rather than a shader: two Pbr spheres side by side (referenceBalls).
-enum class Material { Reflect, Refract, Fresnel, Dispersion, Pbr, ChromeGrey, Count /* sentinel */ };
+enum class Material {
+  Reflect,
+  Refract,
+  Fresnel,
+  Dispersion,
+  Pbr,
+  ChromeGrey,
+  Count /* sentinel */
+};
 
 // Whether the material is lit by the prefiltered lighting (Pbr, ChromeGrey) rather than by
 // lookups of the probe alone.
-constexpr bool usesImageBasedLighting(Material m) { return m == Material::Pbr || m == Material::ChromeGrey; }
+constexpr bool usesImageBasedLighting(Material m) {
+  return m == Material::Pbr || m == Material::ChromeGrey;
+}
 
 // "reflect", "refract", "fresnel", "dispersion", "pbr", "chrome-grey".
 std::string_view materialName(Material material);
@@ -45,8 +54,8 @@ struct MaterialParams {
   float fresnelPower = 2.0f;
   // Pbr (Filament's parameters): base colour is `color`; perceptual roughness (alpha = r^2),
   // metalness, and a dielectric's reflectance, F0 = 0.16 reflectance^2 (0.5: F0 = 0.04).
-  float roughness = 0.3f;   // keys G / Ctrl+G
-  float metallic = 1.0f;    // keys J / Ctrl+J
+  float roughness = 0.3f;  // keys G / Ctrl+G
+  float metallic = 1.0f;   // keys J / Ctrl+J
   float reflectance = 0.5f;
 };
 
@@ -69,7 +78,9 @@ struct PbrSurface {
   float roughness = 0.3f, metallic = 1.0f, reflectance = 0.5f;
   float specular = 1.0f;
 };
-inline PbrSurface pbrSurface(const MaterialParams& p) { return {p.color, p.roughness, p.metallic, p.reflectance, 1.0f}; }
+inline PbrSurface pbrSurface(const MaterialParams& p) {
+  return {p.color, p.roughness, p.metallic, p.reflectance, 1.0f};
+}
 
 // The two balls of chrome-grey, as lighting artists shoot them beside their probes: a mirror
 // chrome ball (metal, roughness 0, F0 0.6, the reflectance probe::kPolishedSteelReflectance that
@@ -117,17 +128,19 @@ glm::vec3 shadePbr(const PbrSurface& m, glm::vec3 I, glm::vec3 N, int levels, En
   const glm::vec3 R = reflectDirection(I, N);
   const float lod = specularLod(m.roughness, levels);
   const glm::vec3 ld = lod >= 1.0f ? specular(R, lod) : glm::mix(env(R), specular(R, 1.0f), lod);
-  const glm::vec3 f0 = glm::mix(glm::vec3(0.16f * m.reflectance * m.reflectance), m.baseColor, m.metallic);
+  const glm::vec3 f0 =
+      glm::mix(glm::vec3(0.16f * m.reflectance * m.reflectance), m.baseColor, m.metallic);
   const glm::vec2 ab = dfg(nv, m.roughness);
   const glm::vec3 e = (f0 * ab.x + ab.y) * m.specular;
   const glm::vec3 compensation = 1.0f + f0 * (1.0f / (ab.x + ab.y) - 1.0f);
   const glm::vec3 diffuseColor = m.baseColor * (1.0f - m.metallic);
-  const glm::vec3 diffuse = diffuseColor * glm::max(irradiance(N), glm::vec3(0.0f)) * 0.31830988618f * (1.0f - e);
+  const glm::vec3 diffuse =
+      diffuseColor * glm::max(irradiance(N), glm::vec3(0.0f)) * 0.31830988618f * (1.0f - e);
   return diffuse + ld * e * compensation;
 }
 
-// The shaded colour of an environment material (not Pbr or ChromeGrey), with env(direction) -> glm::vec3 the environment's radiance; looks up only
-// the directions the material needs.
+// The shaded colour of an environment material (not Pbr or ChromeGrey), with env(direction) ->
+// glm::vec3 the environment's radiance; looks up only the directions the material needs.
 template <class EnvLookup>
 glm::vec3 shadeMaterial(Material material, const MaterialParams& p, glm::vec3 I, glm::vec3 N,
                         EnvLookup&& env) {

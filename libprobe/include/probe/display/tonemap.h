@@ -4,7 +4,6 @@
 #pragma once
 
 #include <glm/vec3.hpp>
-
 #include <optional>
 #include <string>
 #include <string_view>
@@ -13,13 +12,13 @@ namespace probe::display {
 
 // The numbering is shared with the TONEMAP_* constants of tonemap.glsl.
 enum class ToneMap {
-  Seed,        // the seed demo's exposure and maximum brightness scale (no curve)
-  Reinhard,    // extended Reinhard on luminance, hue preserved
-  Aces,        // Stephen Hill's fitted ACES (BakingLab)
-  PbrNeutral,  // Khronos PBR Neutral
-  Linear,      // exposure only: the HDR output and tests
-  FalseColour, // exposed luminance in stops around mid grey as colours; clipped and black marked
-  Count,       // sentinel, not an operator
+  Seed,         // the seed demo's exposure and maximum brightness scale (no curve)
+  Reinhard,     // extended Reinhard on luminance, hue preserved
+  Aces,         // Stephen Hill's fitted ACES (BakingLab)
+  PbrNeutral,   // Khronos PBR Neutral
+  Linear,       // exposure only: the HDR output and tests
+  FalseColour,  // exposed luminance in stops around mid grey as colours; clipped and black marked
+  Count,        // sentinel, not an operator
 };
 
 // "seed", "reinhard", "aces", "neutral", "linear", "false-colour".

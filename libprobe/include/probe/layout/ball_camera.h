@@ -26,7 +26,7 @@ double ballDistanceFromFocal(double focalPixels, double ballRadiusPixels);
 // (Exif:FocalLengthIn35mmFilm, over the 43.27 mm diagonal of a 36 x 24 mm frame, against the
 // original frame's diagonal in pixels: Exif:PixelXDimension / PixelYDimension where given, so a
 // crop keeps its scale; a resized photo does not). Nothing when the file says neither.
-std::optional<BallDistance> ballDistanceFromExif(const Attributes& attributes, int width, int height,
-                                                 const Circle& circle);
+std::optional<BallDistance> ballDistanceFromExif(const Attributes& attributes, int width,
+                                                 int height, const Circle& circle);
 
 }  // namespace probe

@@ -41,7 +41,8 @@ struct LayoutImage {
 struct Environment {
   using Source = std::variant<LayoutImage, std::reference_wrapper<const Cubemap>>;
 
-  Environment(const Image& image, const LayoutGeometry& geometry) : source(LayoutImage{image, geometry}) {}
+  Environment(const Image& image, const LayoutGeometry& geometry)
+      : source(LayoutImage{image, geometry}) {}
   explicit Environment(const Cubemap& cube) : source(std::cref(cube)) {}
   // It would outlive a temporary source.
   Environment(Image&&, const LayoutGeometry&) = delete;
@@ -55,8 +56,8 @@ struct Environment {
 
 struct ConvertOptions {
   InvalidPixels invalid = InvalidPixels::Clamp;
-  Rotation rotation;      // applied to the environment
-  int threads = 0;        // 0: one per hardware thread (probe/core/parallel.h)
+  Rotation rotation;  // applied to the environment
+  int threads = 0;    // 0: one per hardware thread (probe/core/parallel.h)
   int maxSamplesPerAxis = 16;
   // A tile is filtered where a target texel spans more than this many source texels along
   // either axis; below it one bilinear tap (itself a 2-texel tent) is used. The default is that
@@ -85,7 +86,7 @@ struct ConvertReport {
   std::uint64_t infSamples = 0;
   std::uint64_t supersampledTexels = 0;  // target texels filtered over their source area
   std::uint64_t targetTexels = 0;
-  std::uint64_t samples = 0;  // bilinear source samples taken
+  std::uint64_t samples = 0;     // bilinear source samples taken
   double clampedSolidAngle = 0;  // steradians of the target taken from a mirror ball's safe ring
   int maxSamplesPerAxisUsed = 1;
 };
@@ -109,8 +110,8 @@ Image convertLayout(const Environment& source, const LayoutGeometry& target,
                     const ConvertOptions& options = {}, ConvertReport* report = nullptr);
 
 // Source -> RGBA Cubemap of the given face size.
-Cubemap convertToCubemap(const Environment& source, int faceSize, const ConvertOptions& options = {},
-                         ConvertReport* report = nullptr);
+Cubemap convertToCubemap(const Environment& source, int faceSize,
+                         const ConvertOptions& options = {}, ConvertReport* report = nullptr);
 
 // A source made ready once (reduced levels, padded faces), converted face by face into a
 // buffer the caller reuses: for writers that stream faces out without holding a whole cube map.

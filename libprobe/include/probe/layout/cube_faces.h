@@ -19,7 +19,7 @@ std::filesystem::path facePath(const std::string& pattern, CubeFace face);
 Cubemap readCubeFaces(const std::string& pattern, const ReadLimits& limits = {});
 
 // Writes the six faces all or nothing: into a hidden folder beside them, then renamed into place.
-WriteReport writeCubeFaces(const std::string& pattern, const Cubemap& cube, const WriteOptions& options = {},
-                           int threads = 0);
+WriteReport writeCubeFaces(const std::string& pattern, const Cubemap& cube,
+                           const WriteOptions& options = {}, int threads = 0);
 
 }  // namespace probe

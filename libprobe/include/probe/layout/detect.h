@@ -20,9 +20,9 @@
 namespace probe {
 
 struct LayoutGuess {
-  std::optional<Layout> layout;   // set when the evidence points to one layout
-  std::vector<Layout> candidates; // one when decided, several when ambiguous, none when unknown
-  std::string reason;             // the evidence, in one line
+  std::optional<Layout> layout;    // set when the evidence points to one layout
+  std::vector<Layout> candidates;  // one when decided, several when ambiguous, none when unknown
+  std::string reason;              // the evidence, in one line
 
   bool ambiguous() const noexcept { return !layout && candidates.size() > 1; }
   bool unknown() const noexcept { return !layout && candidates.empty(); }
@@ -98,9 +98,11 @@ struct BallRadiusPrior {
 enum class BallPixels { Linear, DisplayCodes };
 // Throws probe::Error (naming `what`, ErrorTopic::MirrorBallCircle) when no circle is convincing;
 // the message says how many circles were tried and the largest.
-BallFit locateMirrorBall(const Image& image, const std::string& what, const BallRadiusPrior* prior = nullptr,
+BallFit locateMirrorBall(const Image& image, const std::string& what,
+                         const BallRadiusPrior* prior = nullptr,
                          BallPixels pixels = BallPixels::Linear);
-Circle findMirrorBall(const Image& image, const std::string& what, BallPixels pixels = BallPixels::Linear);
+Circle findMirrorBall(const Image& image, const std::string& what,
+                      BallPixels pixels = BallPixels::Linear);
 
 // "ball at 240.3, 160.1, radius 90.2 (edge support on 97 % of the visible rim, fit RMS 0.11 px)".
 std::string describe(const BallFit& fit);

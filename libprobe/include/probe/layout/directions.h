@@ -31,7 +31,8 @@
 //     Its first and last texel centres lie on the face edges (each edge is stored twice), so it
 //     is never an exact copy of the other cube layouts.
 //   - A latlong read from an OpenEXR file whose envmap attribute says latlong follows ImfEnvmap's
-//     LatLongMap instead (first pixel centre on the pole, centre looking at +Z), through its helpers.
+//     LatLongMap instead (first pixel centre on the pole, centre looking at +Z), through its
+//     helpers.
 //
 // Continuous pixel coordinates are used throughout: pixel (x, y) covers [x, x+1) x [y, y+1).
 #pragma once
@@ -58,7 +59,7 @@ struct LayoutGeometry {
   Layout layout = Layout::LatLong;
   int width = 0;
   int height = 0;
-  Circle disc;            // angular / mirrorball: the disc (default: inscribed in the image)
+  Circle disc;                  // angular / mirrorball: the disc (default: inscribed in the image)
   bool openexrLatLong = false;  // latlong only: ImfEnvmap's LatLongMap convention
   // mirrorball only: the camera's distance from the ball's centre in ball diameters (more than
   // 0.5); 0: orthographic (infinitely far, the classic unwrap).

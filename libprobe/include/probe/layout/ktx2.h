@@ -32,7 +32,8 @@ struct Ktx2Options {
 
 // Writes atomically (temporary then rename). The report counts samples beyond half's range
 // (clamped to +-65504) and non-finite ones (written as 0).
-WriteReport writeKtx2(const std::filesystem::path& path, const Cubemap& cube, const Ktx2Options& options = {});
+WriteReport writeKtx2(const std::filesystem::path& path, const Cubemap& cube,
+                      const Ktx2Options& options = {});
 
 // Writes a given mip chain (level 0 first, each level half the size of the one before, rounded
 // down, at least 1), atomically; options.mipmaps is ignored.
@@ -58,30 +59,34 @@ class Ktx2Writer {
 };
 
 struct Ktx2Header {
-  int faceSize = 0;      // a table's width
-  int height = 0;        // a table's height (a cube map's: faceSize)
-  bool table = false;    // an RG16F / RG32F 2-D table (writeKtx2Table), not a cube map
+  int faceSize = 0;    // a table's width
+  int height = 0;      // a table's height (a cube map's: faceSize)
+  bool table = false;  // an RG16F / RG32F 2-D table (writeKtx2Table), not a cube map
   int levels = 1;
   bool float32 = false;  // RGBA32F (RG32F), else RGBA16F (RG16F)
-  std::vector<std::pair<std::string, std::string>> keyValues;  // as stored (string values, NUL dropped)
+  std::vector<std::pair<std::string, std::string>>
+      keyValues;  // as stored (string values, NUL dropped)
 };
 
 // A 2-D table of two channels (the first two of `table`), as VK_FORMAT_R16G16_SFLOAT (83) or, with
 // options.float32, R32G32_SFLOAT (103): one face, one level, rows top first, the same key/value
 // rules; for the DFG table (probe dfg). Atomic; options.mipmaps is ignored.
-WriteReport writeKtx2Table(const std::filesystem::path& path, const Image& table, const Ktx2Options& options = {});
+WriteReport writeKtx2Table(const std::filesystem::path& path, const Image& table,
+                           const Ktx2Options& options = {});
 // Reads such a table back (2 channels, R and G); a cube map is refused with one line.
 
 // The first level of an uncompressed RGBA16F / RGBA32F KTX2 cube map, as a 4-channel Cubemap.
 // Anything else (other formats, arrays, supercompression, truncated or inconsistent files, and
 // RG tables: readKtx2Table) is refused with one line naming the file.
 // `header`, when given, receives what readKtx2Header would return (the file is read once).
-Cubemap readKtx2(const std::filesystem::path& path, const ReadLimits& limits = {}, Ktx2Header* header = nullptr);
+Cubemap readKtx2(const std::filesystem::path& path, const ReadLimits& limits = {},
+                 Ktx2Header* header = nullptr);
 
 // The header of a file readKtx2 or readKtx2Table accepts (the same checks, no pixel data read).
 Ktx2Header readKtx2Header(const std::filesystem::path& path, const ReadLimits& limits = {});
 
-Image readKtx2Table(const std::filesystem::path& path, const ReadLimits& limits = {}, Ktx2Header* header = nullptr);
+Image readKtx2Table(const std::filesystem::path& path, const ReadLimits& limits = {},
+                    Ktx2Header* header = nullptr);
 
 // True when the file starts with the KTX2 identifier.
 bool isKtx2File(const std::filesystem::path& path);

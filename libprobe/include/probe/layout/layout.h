@@ -14,8 +14,8 @@ enum class Layout {
   MirrorBall,  // a photographed chrome ball, orthographic approximation
   VCross,      // 3 x 4 faces, the orientation of Debevec's gallery crosses
   HCross,      // 4 x 3 faces
-  Cube,        // OpenEXR envmap=cube: six faces stacked vertically (1:6), as ImfEnvmap.h defines them
-  HStrip,      // six faces side by side (6:1), OpenGL/KTX order and orientation (+X -X +Y -Y +Z -Z)
+  Cube,    // OpenEXR envmap=cube: six faces stacked vertically (1:6), as ImfEnvmap.h defines them
+  HStrip,  // six faces side by side (6:1), OpenGL/KTX order and orientation (+X -X +Y -Y +Z -Z)
 };
 
 // "latlong", "angular", "mirrorball", "vcross", "hcross", "cube", "hstrip".

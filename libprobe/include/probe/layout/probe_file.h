@@ -12,8 +12,8 @@
 #include "probe/core/image_io.h"
 #include "probe/layout/convert.h"
 #include "probe/layout/cube_faces.h"
-#include "probe/layout/ktx2.h"
 #include "probe/layout/detect.h"
+#include "probe/layout/ktx2.h"
 
 namespace probe {
 
@@ -64,8 +64,8 @@ struct LayoutImageProbe {
 struct LoadedProbe {
   ProbeFormat format = ProbeFormat::LatLong;
   std::variant<LayoutImageProbe, Cubemap> source;  // a Cubemap for faces and KTX2
-  std::string reason;    // how the layout was decided
-  ConvertReport report;  // invalid pixels found and fixed while loading
+  std::string reason;                              // how the layout was decided
+  ConvertReport report;                            // invalid pixels found and fixed while loading
   InputTransfer transfer;  // how the file's values were decoded (of the first face for faces)
   // A mirror ball's camera model and reflectance and where they came from: "perspective, camera
   // at 4.0 ball diameters (given: --ball-distance); reflectance 0.60 divided out (...)". Empty
@@ -74,7 +74,8 @@ struct LoadedProbe {
 
   Environment environment() const;
   int defaultFaceSize() const;
-  std::string describe() const;  // "latlong 4096 x 2048", "faces 256", "mirrorball 900 x 900 (ball ...)"
+  std::string describe()
+      const;  // "latlong 4096 x 2048", "faces 256", "mirrorball 900 x 900 (ball ...)"
 };
 
 // Reads, detects (or checks) the layout, and prepares the pixels for conversion. Throws
@@ -85,11 +86,13 @@ LoadedProbe loadProbe(const std::string& input, const ProbeLoadOptions& options 
 
 struct ProbeSaveOptions {
   std::optional<ProbeFormat> format;  // nothing: from the path (.ktx2, {face}); otherwise required
-  std::optional<int> size;            // face edge (cube layouts, faces, KTX2), width (latlong), diameter (discs)
-  bool float32 = false;               // 32-bit float output instead of half
-  bool mipmaps = false;               // KTX2 only
+  std::optional<int>
+      size;              // face edge (cube layouts, faces, KTX2), width (latlong), diameter (discs)
+  bool float32 = false;  // 32-bit float output instead of half
+  bool mipmaps = false;  // KTX2 only
   std::string exrCompression = "zip";
-  double ballDistance = 0;  // mirrorball output: the camera's distance in ball diameters; 0: orthographic
+  double ballDistance =
+      0;  // mirrorball output: the camera's distance in ball diameters; 0: orthographic
   ConvertOptions convert;
 };
 
@@ -104,7 +107,7 @@ struct SavedProbe {
   int faceSize = 0;           // for cube outputs
   int levels = 1;
   ConvertReport report;
-  std::uint64_t clampedSamples = 0;  // beyond half's range, written as +-65504
+  std::uint64_t clampedSamples = 0;         // beyond half's range, written as +-65504
   std::optional<TransferSpec> ldrTransfer;  // what 8-bit outputs were encoded with
 };
 
@@ -115,6 +118,7 @@ ProbeFormat outputFormatFor(const std::string& output, const std::optional<Probe
                             const std::optional<ProbeFormat>& unsaid = std::nullopt);
 
 // Converts and writes (atomically; faces all or nothing).
-SavedProbe saveProbe(const LoadedProbe& probe, const std::string& output, const ProbeSaveOptions& options);
+SavedProbe saveProbe(const LoadedProbe& probe, const std::string& output,
+                     const ProbeSaveOptions& options);
 
 }  // namespace probe

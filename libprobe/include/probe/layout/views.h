@@ -14,11 +14,11 @@
 //                    photographer's feathered edge through)
 // times a ramp from 0 to 1 between maskDegrees and maskDegrees + featherDegrees of the angle to
 // the photographer (the camera round the centre and the photographer's body and tripod below it,
-// on the arc from the centre maskDownDegrees straight down, are left to the other views, the seam feathered: a cone round the centre alone left the simulated photographer's
-// body, reaching 46 degrees below the centre at 3 diameters, in the merge: on views_bench the
-// photographers' texels were then 1.4-5x the error of merging views without photographers, and
-// are now equal to it),
-// and 0 beyond the ball's trusted ring (ConvertOptions::mirrorBallMaxAngleDegrees, and for a
+// on the arc from the centre maskDownDegrees straight down, are left to the other views, the seam
+// feathered: a cone round the centre alone left the simulated photographer's body, reaching 46
+// degrees below the centre at 3 diameters, in the merge: on views_bench the photographers' texels
+// were then 1.4-5x the error of merging views without photographers, and are now equal to it), and
+// 0 beyond the ball's trusted ring (ConvertOptions::mirrorBallMaxAngleDegrees, and for a
 // perspective ball its visible rim). Where every view is masked, the unmasked weights stand.
 //
 // Turn: view v's yaw in degrees about +Y in the sense of Rotation (a view made with
@@ -43,15 +43,15 @@
 namespace probe {
 
 struct BallViewOptions {
-  double maskDegrees = 35;     // how far round the photographer each view leaves to the others
-  double maskDownDegrees = 30;  // and round the arc this far below it: their body and tripod
-  double featherDegrees = 10;  // the ramp's width after it
-  double sharpness = 8;        // the resolution weight's power (see above)
-  bool refineYaw = true;       // false: the yaws as given
-  bool refineTilt = true;      // pitch and roll between the views refined from the images too
+  double maskDegrees = 35;        // how far round the photographer each view leaves to the others
+  double maskDownDegrees = 30;    // and round the arc this far below it: their body and tripod
+  double featherDegrees = 10;     // the ramp's width after it
+  double sharpness = 8;           // the resolution weight's power (see above)
+  bool refineYaw = true;          // false: the yaws as given
+  bool refineTilt = true;         // pitch and roll between the views refined from the images too
   double tiltSearchDegrees = 10;  // the most pitch or roll the refinement finds
-  double searchDegrees = 15;   // how far from a given yaw the refinement looks
-  ConvertOptions convert;      // how each view is unwrapped (its rotation is set per view)
+  double searchDegrees = 15;      // how far from a given yaw the refinement looks
+  ConvertOptions convert;         // how each view is unwrapped (its rotation is set per view)
 };
 
 struct BallViewReport {
@@ -59,8 +59,9 @@ struct BallViewReport {
   std::vector<double> pitchDegrees;  // per view, as merged (the first view's 0): its turn in the
   std::vector<double> rollDegrees;   // sense of `--rotate yaw,pitch,roll`
   std::vector<double> correlation;   // per view against the first (1 for it), at the turn found
-  std::vector<double> weightShare;   // per view, its share of the merged image's weight (solid angle)
-  double unmaskedOnly = 0;           // share of the sphere where every view was masked
+  std::vector<double>
+      weightShare;          // per view, its share of the merged image's weight (solid angle)
+  double unmaskedOnly = 0;  // share of the sphere where every view was masked
   std::vector<ConvertReport> convert;  // per view
 };
 
@@ -68,7 +69,8 @@ struct BallViewReport {
 // lat-long of width x width / 2 (alpha 1). yawDegrees: one per view, or empty to estimate all
 // (the first view then has yaw 0). Throws probe::Error for fewer than 2 views, a view that is not
 // a mirror ball, a yaw count that does not match, or a width under 16.
-Image mergeBallViews(const std::vector<Environment>& views, const std::vector<double>& yawDegrees, int width,
-                     const BallViewOptions& options = {}, BallViewReport* report = nullptr);
+Image mergeBallViews(const std::vector<Environment>& views, const std::vector<double>& yawDegrees,
+                     int width, const BallViewOptions& options = {},
+                     BallViewReport* report = nullptr);
 
 }  // namespace probe

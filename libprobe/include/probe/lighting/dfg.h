@@ -12,8 +12,8 @@
 // u = 1 - (1 - w)^2, which takes out the 1 / (n.h) growth near the horizon) and in phi over exactly
 // the arc where l lies above the horizon. At 1024 points per texel it is within 0.31 % of a direct
 // 600 x 1200 quadrature over l at roughness 0.3 to 1 (prefilter_bench), where 1024 Hammersley
-// points are 2.4 % off at grazing n.v. Single scattering: energy lost to multiple bounces at high roughness is not added back
-// (multiply by 1 + F0 (1 / (A + B) - 1) for that, as Filament does).
+// points are 2.4 % off at grazing n.v. Single scattering: energy lost to multiple bounces at high
+// roughness is not added back (multiply by 1 + F0 (1 / (A + B) - 1) for that, as Filament does).
 //
 // Table layout: column i holds n.v = (i + 0.5) / size, row j (the first row at the top) perceptual
 // roughness (j + 0.5) / size; channel R is A, G is B (B channel 0).

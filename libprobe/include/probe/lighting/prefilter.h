@@ -17,16 +17,16 @@
 // horizon holding more than 10x the sphere's mean luminance (a sun on the horizon, summed texel by
 // texel as the brute force has it) and all it can add there (its luminance times D at its nearest
 // point times its largest n.l) is over 1e-3 of what the texel has already summed from the groups
-// above its horizon: a dim lamp on the horizon of a bright lobe is summed whole. An unopened group adds its radiance times the kernel at its
-// luminance-weighted mean direction, corrected to second order by its spread (kernel +
-// spread^2 x Laplacian / 4; across the horizon, where n.l is clipped, n.l is taken as normally
-// spread about its mean and clipped). A group holding one bright texel (a sun) thus adds exactly
-// what the texel adds, however far from R, so nothing bright in the kernel's long tail is lost and
-// nothing is clamped; smooth groups add what their texels add to second order. Where the lobe is
-// narrower than the source's texels the walk reaches single texels and the sum is the brute-force
-// sum. The weights' sum is made the same way from the groups' solid angles and geometric means,
-// so a uniform source stays exactly uniform. Every direction is a true 3-D direction, so there are
-// no seams.
+// above its horizon: a dim lamp on the horizon of a bright lobe is summed whole. An unopened group
+// adds its radiance times the kernel at its luminance-weighted mean direction, corrected to second
+// order by its spread (kernel + spread^2 x Laplacian / 4; across the horizon, where n.l is clipped,
+// n.l is taken as normally spread about its mean and clipped). A group holding one bright texel (a
+// sun) thus adds exactly what the texel adds, however far from R, so nothing bright in the kernel's
+// long tail is lost and nothing is clamped; smooth groups add what their texels add to second
+// order. Where the lobe is narrower than the source's texels the walk reaches single texels and the
+// sum is the brute-force sum. The weights' sum is made the same way from the groups' solid angles
+// and geometric means, so a uniform source stays exactly uniform. Every direction is a true 3-D
+// direction, so there are no seams.
 //
 // The walk is shared: output texels go in tiles of 8 x 8 (fewer on smaller faces), and the
 // pyramid is walked once per tile with every distance taken at the tile's nearest texel, so a
@@ -51,15 +51,15 @@
 namespace probe {
 
 struct PrefilterOptions {
-  int levels = 0;           // 0: down to 1 x 1 (log2(size) + 1 levels)
-  double tolerance = 0.4;   // a group is opened while its size is over this share of its distance
-                            // (smaller: more exact and slower; prefilter_bench measures both)
+  int levels = 0;          // 0: down to 1 x 1 (log2(size) + 1 levels)
+  double tolerance = 0.4;  // a group is opened while its size is over this share of its distance
+                           // (smaller: more exact and slower; prefilter_bench measures both)
   int threads = 0;
 };
 
 struct PrefilterLevelReport {
-  int size = 0;             // face edge
-  double roughness = 0;     // perceptual (alpha = roughness^2)
+  int size = 0;          // face edge
+  double roughness = 0;  // perceptual (alpha = roughness^2)
   double milliseconds = 0;
   double groupsPerTexel = 0;  // pyramid groups visited per output texel
 };
@@ -78,6 +78,7 @@ std::vector<Cubemap> prefilterGgx(const Cubemap& source, const PrefilterOptions&
 
 // The brute-force LD at one direction (unit), every texel of `source` summed directly: the
 // reference the tests and the benchmark compare with.
-std::array<double, 3> prefilterReference(const Cubemap& source, double roughness, const Vec3& direction);
+std::array<double, 3> prefilterReference(const Cubemap& source, double roughness,
+                                         const Vec3& direction);
 
 }  // namespace probe
