@@ -11,6 +11,7 @@ packages=(
   libassimp-dev libimgui-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   xvfb xauth
+  clang-format
 )
 # The clang stages of scripts/test.sh (only where clang++ is installed) link libFuzzer and the
 # sanitizer runtimes, which Debian ships apart from the compiler.

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The README's second command (and what .ci/run calls): install what is needed, build in
-# Release, run the whole test suite; then build again under AddressSanitizer and
+# The README's second command (and what .ci/run calls): install what is needed, check the
+# formatting, build in Release, run the whole test suite; then build again under AddressSanitizer and
 # UndefinedBehaviorSanitizer and run the unit tests and the bad-input integration tests there.
 # Where clang++ is installed: a clang build (warnings as errors) and its unit tests, then the
 # libFuzzer targets over their corpora for a short time each (scripts/fuzz.sh).
@@ -8,6 +8,10 @@
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 jobs="$(nproc)"
+
+"$root/scripts/install-deps.sh"
+echo "== Formatting (.clang-format, clang-format 14)"
+"$root/scripts/check-format.sh"
 
 echo "== Release build and tests"
 "$root/scripts/build.sh" "$root/build/release"
