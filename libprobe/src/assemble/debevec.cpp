@@ -368,7 +368,7 @@ ChannelResult solveChannel(const Bracket& bracket, const std::vector<std::size_t
   const double smoothScale = std::sqrt(lambda * dataResiduals / static_cast<double>(knots));
   // The second difference is taken in u = ln(1 + z - black), not in z: responses behave like
   // powers of the signal near black (g ~ gamma ln(z - black)), which are straight lines in u,
-  // so the prior no longer flattens the toe, where code-space smoothness biased g by up to
+  // so the prior does not flatten the toe, where code-space smoothness biased g by up to
   // 0.8 ln units on simulated DoRF cameras (docs/benchmarks.md); below black, u continues
   // linearly.
   constexpr double offset = 1.0;

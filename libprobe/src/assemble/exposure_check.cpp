@@ -21,7 +21,7 @@ namespace {
 constexpr double kConsistent = 0.8;
 constexpr double kInverted = 1.0 - kConsistent;
 // Fewer differing samples than this and the fraction's own scatter (0.5 / sqrt(n) = 0.035 at
-// n = 200 for equal frames) is no longer small beside the margin to kConsistent: not judged.
+// n = 200 for equal frames) is not small beside the margin to kConsistent: not judged.
 constexpr std::size_t kMinSamples = 200;
 // Debevec's hat of the pair's mean code at least this: the mean code in the middle three
 // quarters of the black..saturation range.

@@ -13,12 +13,17 @@
 
 namespace probe {
 
-double mergeWeight(const ResponseCurve& /*curve*/, const SensorLevels& levels, int channel, int z) {
-  // Debevec's hat between the levels found in the data. A precision weight (1 / g'(z)^2, which
-  // is optimal for noise constant in code values) predicted held-out Memorial frames worse on
-  // the darkest frames, where film grain is not constant in codes; the hat is robust to both.
+namespace {
+
+// The merge weight of code z: Debevec's hat between the levels found in the data (0 at and
+// beyond them). A precision weight (1 / g'(z)^2, which is optimal for noise constant in code
+// values) predicted held-out Memorial frames worse on the darkest frames, where film grain is
+// not constant in codes; the hat is robust to both.
+double mergeWeight(const SensorLevels& levels, int channel, int z) {
   return detail::hat(z, levels.black[channel], levels.saturation[channel]);
 }
+
+}  // namespace
 
 struct Merger::State {
   const Bracket& bracket;
@@ -54,7 +59,7 @@ struct Merger::State {
     for (int c = 0; c < channels; ++c)
       for (int z = 0; z < codes; ++z) {
         g[c * codes + z] = static_cast<float>(curve.g(c, z));
-        w[c * codes + z] = static_cast<float>(mergeWeight(curve, levels, c, z));
+        w[c * codes + z] = static_cast<float>(mergeWeight(levels, c, z));
       }
     logT.resize(exposures);
     for (int j = 0; j < exposures; ++j)

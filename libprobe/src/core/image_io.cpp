@@ -305,10 +305,6 @@ std::string_view pixelTypeName(PixelType type) {
   return "other";
 }
 
-bool isFloatingPoint(PixelType type) {
-  return type == PixelType::Half || type == PixelType::Float || type == PixelType::Double;
-}
-
 const std::vector<std::string>& imageOutputExtensions() {
   static const std::vector<std::string> kExtensions = {".exr",  ".hdr", ".png", ".jpg",
                                                        ".jpeg", ".tif", ".tiff"};
@@ -319,6 +315,9 @@ ImageHeader readImageHeader(const fs::path& path, const ReadLimits& limits) {
   return openChecked(path, limits).header;
 }
 
+namespace {
+
+// The file into `image`, its buffer reused when large enough.
 void readImageInto(const fs::path& path, Image& image, ImageHeader& header,
                    const ReadLimits& limits) {
   OpenedInput opened = openChecked(path, limits);
@@ -342,6 +341,8 @@ void readImageInto(const fs::path& path, Image& image, ImageHeader& header,
                [&](int y0, int y1) { return detail::growBand(image.pixels, rowSamples, y0, y1); });
   }
 }
+
+}  // namespace
 
 Image readImage(const fs::path& path, ImageHeader& header, const ReadLimits& limits) {
   Image image;

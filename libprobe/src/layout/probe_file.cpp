@@ -364,12 +364,19 @@ ProbeFormat outputFormatFor(const std::string& output, const std::optional<Probe
   return format;
 }
 
+namespace {
+
+// The transfer 8-bit outputs (PNG, JPEG) of `probe` are encoded with: the one its codes were
+// decoded with, so that codes come back unchanged where nothing is resampled (sRGB for a 16-bit
+// response, which has no 8-bit inverse); sRGB for float sources.
 TransferSpec ldrOutputTransfer(const LoadedProbe& probe) {
   const InputTransfer& in = probe.transfer;
   if (!in.decoded || (in.spec.kind == TransferSpec::Kind::Response && in.bits != 8))
     return TransferSpec{};
   return in.spec;
 }
+
+}  // namespace
 
 SavedProbe saveProbe(const LoadedProbe& probe, const std::string& output,
                      const ProbeSaveOptions& options) {

@@ -79,7 +79,4 @@ Image mergeExposures(const Bracket& bracket, const ResponseCurve& curve, const S
                      const MergeOptions& options = {}, MergeReport* report = nullptr,
                      int threads = 0);
 
-// The merge weight of code z (0 at and beyond the levels), exposed for tests.
-double mergeWeight(const ResponseCurve& curve, const SensorLevels& levels, int channel, int z);
-
 }  // namespace probe

@@ -36,7 +36,6 @@ enum class PixelType { UInt8, UInt16, UInt32, Half, Float, Double, Other };
 
 // "uint8", "uint16", "uint32", "half", "float", "double", "other".
 std::string_view pixelTypeName(PixelType type);
-bool isFloatingPoint(PixelType type);
 
 // Half the machine's physical memory, at least 1 GiB (what ReadLimits::maxBytes defaults to).
 std::uint64_t defaultMemoryBudget();
@@ -66,7 +65,10 @@ struct ImageHeader {
   Attributes attributes;
   ExposureInfo exposure;
 
-  bool isHdr() const noexcept { return isFloatingPoint(pixelType); }
+  bool isHdr() const noexcept {
+    return pixelType == PixelType::Half || pixelType == PixelType::Float ||
+           pixelType == PixelType::Double;
+  }
 };
 
 // Opens the file, reads and checks its header only.
@@ -79,11 +81,6 @@ Image readImage(const std::filesystem::path& path, const ReadLimits& limits = {}
 // Same, also returning the header it checked.
 Image readImage(const std::filesystem::path& path, ImageHeader& header,
                 const ReadLimits& limits = {});
-
-// Same, into an existing Image whose buffer is reused when large enough: for loops that read
-// many files of one size (a bracket), where fresh memory costs page faults on every file.
-void readImageInto(const std::filesystem::path& path, Image& image, ImageHeader& header,
-                   const ReadLimits& limits = {});
 
 // An 8- or 16-bit integer file (PNG, JPEG, TIFF, PPM, ...) with its code values untouched.
 // Floating-point files and deeper integer formats are refused with a clear Error.

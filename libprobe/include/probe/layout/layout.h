@@ -1,5 +1,5 @@
-// The probe layouts probe knows, by name: what `probe info` detects and, later, what the
-// converters read and write.
+// The probe layouts probe knows, by name: what `probe info` detects and what the converters
+// read and write.
 #pragma once
 
 #include <optional>

@@ -96,11 +96,6 @@ struct ProbeSaveOptions {
   ConvertOptions convert;
 };
 
-// The transfer 8-bit outputs (PNG, JPEG) of `probe` are encoded with: the one its codes were
-// decoded with, so that codes come back unchanged where nothing is resampled (sRGB for a 16-bit
-// response, which has no 8-bit inverse); sRGB for float sources.
-TransferSpec ldrOutputTransfer(const LoadedProbe& probe);
-
 struct SavedProbe {
   ProbeFormat format = ProbeFormat::LatLong;
   int width = 0, height = 0;  // of the image, or the face size twice
