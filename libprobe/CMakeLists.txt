@@ -13,6 +13,7 @@ add_library(probe
   src/core/image_io.cpp
   src/core/oiio_loader.cpp
   src/core/parallel.cpp
+  src/core/response_curve.cpp
   src/core/process_threads.cpp
   src/core/png_input.cpp
   src/core/stats.cpp

@@ -30,9 +30,6 @@ struct SampledRows {
 std::vector<std::uint8_t> constantPixels(const Bracket& bracket, const SampledRows& rows,
                                          int threads);
 
-// Nudges g so that it strictly increases (by at least 1e-6 per code).
-void makeStrictlyIncreasing(std::vector<double>& g);
-
 // Shifts g so that it is 0 at the middle of the black..saturation range.
 void setGauge(std::vector<double>& g, int black, int saturation);
 

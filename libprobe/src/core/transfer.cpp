@@ -9,9 +9,9 @@
 #include <cmath>
 #include <cstdio>
 
-#include "probe/assemble/response.h"
 #include "probe/core/error.h"
 #include "probe/core/image_io.h"
+#include "probe/core/response_curve.h"
 
 namespace OCIO = OCIO_NAMESPACE;
 

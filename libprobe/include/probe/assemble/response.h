@@ -1,7 +1,7 @@
-// Camera response curves: g(z) = ln(exposure) that produced code z, per channel, for every code
-// 0 .. 2^bits - 1. Recovered from a bracket (Debevec-Malik on Ceres, or Robertson), linear for
-// raw data, or read from a CSV file. Every curve probe returns is finite at every code and
-// strictly increasing over the codes between the black and saturation levels.
+// Camera response curves (probe/core/response_curve.h) recovered from a bracket (Debevec-Malik
+// on Ceres, or Robertson), or linear for raw data; the sensor levels found in the data. Every
+// curve probe returns is finite at every code and strictly increasing over the codes between
+// the black and saturation levels.
 #pragma once
 
 #include <filesystem>
@@ -9,22 +9,9 @@
 #include <vector>
 
 #include "probe/assemble/bracket.h"
+#include "probe/core/response_curve.h"
 
 namespace probe {
-
-struct ResponseCurve {
-  int bits = 8;
-  // logExposure[channel][code]: natural log of exposure, up to one additive constant per
-  // channel (the gauge: g = 0 at the middle of the black..saturation range).
-  std::vector<std::vector<double>> logExposure;
-  std::string method;  // "debevec", "robertson", "linear", "file"
-
-  int channels() const { return static_cast<int>(logExposure.size()); }
-  int codes() const { return 1 << bits; }
-  double g(int channel, int code) const { return logExposure[channel][code]; }
-  // The inverse: the (fractional) code that ln exposure `value` produces, clamped to the range.
-  double code(int channel, double value) const;
-};
 
 // Black and saturation levels per channel, found in the data: codes at or below `black` or at
 // or above `saturation` carry no measurement. In a bracket of lossy frames (JPEG) the saturation
@@ -45,12 +32,6 @@ struct SensorLevels {
 constexpr int kDefaultJpegRinging = 5;
 constexpr int kMinRingingSamples = 100;
 SensorLevels estimateLevels(const Bracket& bracket, int threads = 0);
-
-// `z,r,g,b` (or z,g0,g1,...) with one row per code, natural log of exposure.
-void saveResponseCsv(const std::filesystem::path& path, const ResponseCurve& curve);
-ResponseCurve loadResponseCsv(const std::filesystem::path& path);
-// The curves as an SVG plot: code on x, ln exposure on y, labelled axes, one colour per channel.
-void plotResponseSvg(const std::filesystem::path& path, const ResponseCurve& curve);
 
 // For linear (raw) data: g(z) = ln((z - black) / (saturation - black)), continued below black.
 ResponseCurve linearResponse(const SensorLevels& levels, int bits);
