@@ -97,6 +97,186 @@ void saveMasks(const std::filesystem::path& folder, const Bracket& bracket,
   }
 }
 
+// The report `probe assemble` prints (without -q): what was found and done, a line a step.
+void printAssembleReport(const AssembleCliOptions& o, const AssembleOptions& options,
+                         const Bracket& bracket, const AssembleResult& result,
+                         const BallBracketResult& ball, const WriteReport& report,
+                         const std::filesystem::path& out, double milliseconds) {
+  std::printf("assembled %zu images (%d x %d, %d-bit, exposures from %s) -> %s\n", bracket.size(),
+              bracket.width(), bracket.height(), bracket.bits(), bracket.exposureSource.c_str(),
+              out.string().c_str());
+  std::printf("  levels     black %s; saturation %s", join(result.levels.black).c_str(),
+              join(result.levels.saturation).c_str());
+  if (result.levels.ringing > 0)
+    std::printf(" (clip levels %s less %d codes of JPEG ringing round clipped areas, %s)",
+                join(result.levels.clip).c_str(), result.levels.ringing,
+                result.levels.ringingSamples >= kMinRingingSamples
+                    ? ("measured on " + std::to_string(result.levels.ringingSamples) +
+                       " pixels inside them")
+                          .c_str()
+                    : "the default: too few pixels inside them to measure");
+  std::printf("\n");
+  const ResponseReport& r = result.response;
+  if (options.method == ResponseMethod::Debevec) {
+    std::string costs;
+    for (double c : r.finalCost) {
+      char buffer[32];
+      std::snprintf(buffer, sizeof buffer, "%s%.4g", costs.empty() ? "" : ", ", c);
+      costs += buffer;
+    }
+    std::printf(
+        "  response   Debevec-Malik on Ceres: %d knots per channel (%d code%s each), "
+        "%d samples, lambda %g; final cost %s; iterations %s; monotone after %s "
+        "solve(s); %.0f ms\n",
+        r.knots, r.codesPerKnot, r.codesPerKnot == 1 ? "" : "s", r.samples, r.lambda, costs.c_str(),
+        join(r.iterations).c_str(), join(r.monotonePasses).c_str(), 1e3 * r.seconds);
+    std::string residuals, noise;
+    for (std::size_t c = 0; c < r.residualCodes.size(); ++c) {
+      char buffer[64];
+      std::snprintf(buffer, sizeof buffer, "%s%.2f", c ? ", " : "", r.residualCodes[c]);
+      residuals += buffer;
+      std::snprintf(buffer, sizeof buffer, "%s%.2f", c ? ", " : "", r.noiseCodes[c]);
+      noise += buffer;
+    }
+    std::printf(
+        "  fit        residual per sample %s code levels RMS (noise of a sample %s; "
+        "%.1fx)\n",
+        residuals.c_str(), noise.c_str(), r.residualOverNoise());
+  } else if (options.method == ResponseMethod::Robertson) {
+    std::printf("  response   Robertson: %d samples; iterations %s; %.0f ms\n", r.samples,
+                join(r.iterations).c_str(), 1e3 * r.seconds);
+  } else {
+    std::printf("  response   %s\n", result.curve.method.c_str());
+  }
+  if (result.resolvedWithoutMotion) {
+    std::printf(
+        "  response   solved again without the moving pixels (more than %.0f %% of a frame "
+        "moved): "
+        "the fit above is that solve's\n",
+        100 * kResolveMotionShare);
+  }
+  if (o.ballGiven) {
+    std::printf(
+        "  ball       every frame resampled (bicubic on codes) to a %d x %d square centred on "
+        "its "
+        "ball, side twice the largest radius; the ball is the square's inscribed circle "
+        "(written as %s = %s); square pixels outside a frame are left uncovered\n",
+        ball.size, ball.size, kBallAttribute, formatBallAttribute(ball.circle).c_str());
+    for (std::size_t j = 0; j < ball.frames.size(); ++j) {
+      const BallBracketFrame& f = ball.frames[j];
+      std::printf("  frame      %s %d x %d: ball at %.2f, %.2f, radius %.2f",
+                  bracket.files[j].filename().string().c_str(), f.width, f.height, f.circle.cx,
+                  f.circle.cy, f.circle.radius);
+      if (f.found && f.bracketCircle) {
+        std::printf(
+            " (the bracket's circle: no rim of the bracket's radius convinced in this frame; the "
+            "frames are "
+            "of one size and at least half agree on one circle), scale %.4f\n",
+            0.5 * ball.size / f.circle.radius);
+      } else if (f.found) {
+        std::printf(
+            " (rim support %.0f %% of the visible %.0f %%%s, fit RMS %.2f px), scale %.4f\n",
+            100 * f.support, 100 * f.visible,
+            f.withPrior ? ", accepted at the other frames' radius" : "", f.rms,
+            0.5 * ball.size / f.circle.radius);
+      } else {
+        std::printf(" (given), scale %.4f\n", 0.5 * ball.size / f.circle.radius);
+      }
+    }
+  }
+  if (options.align) {
+    // One line per frame: the motion that brings it onto the reference, at the frame's centre.
+    const std::vector<std::size_t> order = bracket.byExposure();
+    std::printf(
+        "  align      reference %s (the middle exposure); frames resampled bicubically on "
+        "their codes; each pixel merged from the frames that cover it\n",
+        bracket.files[order[order.size() / 2]].filename().string().c_str());
+    for (std::size_t j = 0; j < result.registration.size(); ++j) {
+      const FrameRegistration& frame = result.registration[j];
+      std::printf("  frame      %s shift %.2f,%.2f px, rotation %.3f deg, scale %.4f, %s%s\n",
+                  bracket.files[j].filename().string().c_str(), frame.shiftX, frame.shiftY,
+                  frame.rotationDegrees, frame.scale, motionModelName(frame.model),
+                  frame.measured ? "" : " (kept its neighbour's: too little structure to measure)");
+    }
+    if (options.alignCrop)
+      std::printf("  crop       %d x %d at %d,%d: the area every frame covers\n", result.crop.width,
+                  result.crop.height, result.crop.x, result.crop.y);
+  }
+  if (options.refineTimes) {
+    std::string ratios;
+    const std::size_t n = bracket.size();
+    for (std::size_t j = 0; j < n; ++j) {
+      char buffer[160];
+      std::snprintf(buffer, sizeof buffer, "%s%s %s s -> %.6g s (%+.1f %%)", j ? ", " : "",
+                    bracket.files[j].filename().string().c_str(),
+                    formatSeconds(result.nominalExposures[j]).c_str(), bracket.exposures[j],
+                    100.0 * (bracket.exposures[j] / result.nominalExposures[j] - 1));
+      ratios += buffer;
+    }
+    std::printf("  refined    %s\n", ratios.c_str());
+    if (options.method == ResponseMethod::Debevec)
+      std::printf(
+          "             (ratios from the images up to one common power, which the "
+          "nominal list sets: %.4f; with a linear or saved curve the images fix it too)\n",
+          result.refinePower);
+  }
+  if (options.checkTimes) {
+    std::size_t judged = 0;
+    for (const ExposurePair& p : result.timeCheck.pairs) judged += p.judged;
+    std::printf(
+        "  times      consistent with the images: %zu of %zu adjacent pairs judged, "
+        "lowest share of rising codes %.3f\n",
+        judged, result.timeCheck.pairs.size(), result.timeCheck.minRisingFraction());
+  }
+  std::printf(
+      "  merge      %llu pixels saturated in every exposure (shortest exposure's lower "
+      "bound), %llu dark in every exposure\n",
+      static_cast<unsigned long long>(result.merge.saturatedEverywhere),
+      static_cast<unsigned long long>(result.merge.darkEverywhere));
+  if (o.deghost) {
+    const DeghostResult& d = result.deghost;
+    std::printf("  deghost    reference %s (%s)",
+                bracket.files[d.reference].filename().string().c_str(),
+                o.reference.empty() ? "most well-exposed pixels" : "given");
+    std::printf(
+        "; %llu pixels clipped in the reference with no consistent source (kept at its bound)\n",
+        static_cast<unsigned long long>(d.noConsistentSource));
+    std::string fractions;
+    for (std::size_t j = 0; j < bracket.size(); ++j) {
+      if (static_cast<int>(j) == d.reference) continue;
+      char buffer[64];
+      std::snprintf(buffer, sizeof buffer, "%.2f %%", 100.0 * d.motionFraction[j]);
+      fractions +=
+          (fractions.empty() ? "" : ", ") + bracket.files[j].filename().string() + " " + buffer;
+    }
+    std::printf("  motion     share of each frame's measurements left out as moving: %s\n",
+                fractions.c_str());
+  }
+  if (result.merge.uncovered)
+    std::printf(
+        "  coverage   %llu pixels covered by no frame (alpha 0 or outside every aligned frame): "
+        "written as 0\n",
+        static_cast<unsigned long long>(result.merge.uncovered));
+  if (result.merge.neutralLowerBounds)
+    std::printf(
+        "  lamps      %llu pixels clipped or in the top band in every channel: neutral "
+        "lower bound (the largest channel's)\n",
+        static_cast<unsigned long long>(result.merge.neutralLowerBounds));
+  if (result.merge.sharedLowerBounds)
+    std::printf(
+        "  clipped    %llu pixels clipped in every exposure in some channels, measured in "
+        "others: the "
+        "clipped channels share one lower bound, at least the measured ones\n",
+        static_cast<unsigned long long>(result.merge.sharedLowerBounds));
+  if (report.clampedSamples)
+    std::printf("  output     %llu samples clamped to the file type's range\n",
+                static_cast<unsigned long long>(report.clampedSamples));
+  std::printf(
+      "  scale      radiance relative to the response's gauge (g = 0 mid-range), per "
+      "second of exposure\n");
+  std::printf("  time       %.0f ms\n", milliseconds);
+}
+
 int runAssemble(const AssembleCliOptions& o) {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
@@ -206,184 +386,9 @@ int runAssemble(const AssembleCliOptions& o) {
                  result.response.residualOverNoise(),
                  options.align ? " or frames the alignment could not register"
                                : " or misaligned frames (try --align)");
-  if (!o.quiet) {
-    std::printf("assembled %zu images (%d x %d, %d-bit, exposures from %s) -> %s\n", bracket.size(),
-                bracket.width(), bracket.height(), bracket.bits(), bracket.exposureSource.c_str(),
-                out.string().c_str());
-    std::printf("  levels     black %s; saturation %s", join(result.levels.black).c_str(),
-                join(result.levels.saturation).c_str());
-    if (result.levels.ringing > 0)
-      std::printf(" (clip levels %s less %d codes of JPEG ringing round clipped areas, %s)",
-                  join(result.levels.clip).c_str(), result.levels.ringing,
-                  result.levels.ringingSamples >= kMinRingingSamples
-                      ? ("measured on " + std::to_string(result.levels.ringingSamples) +
-                         " pixels inside them")
-                            .c_str()
-                      : "the default: too few pixels inside them to measure");
-    std::printf("\n");
-    const ResponseReport& r = result.response;
-    if (options.method == ResponseMethod::Debevec) {
-      std::string costs;
-      for (double c : r.finalCost) {
-        char buffer[32];
-        std::snprintf(buffer, sizeof buffer, "%s%.4g", costs.empty() ? "" : ", ", c);
-        costs += buffer;
-      }
-      std::printf(
-          "  response   Debevec-Malik on Ceres: %d knots per channel (%d code%s each), "
-          "%d samples, lambda %g; final cost %s; iterations %s; monotone after %s "
-          "solve(s); %.0f ms\n",
-          r.knots, r.codesPerKnot, r.codesPerKnot == 1 ? "" : "s", r.samples, r.lambda,
-          costs.c_str(), join(r.iterations).c_str(), join(r.monotonePasses).c_str(),
-          1e3 * r.seconds);
-      std::string residuals, noise;
-      for (std::size_t c = 0; c < r.residualCodes.size(); ++c) {
-        char buffer[64];
-        std::snprintf(buffer, sizeof buffer, "%s%.2f", c ? ", " : "", r.residualCodes[c]);
-        residuals += buffer;
-        std::snprintf(buffer, sizeof buffer, "%s%.2f", c ? ", " : "", r.noiseCodes[c]);
-        noise += buffer;
-      }
-      std::printf(
-          "  fit        residual per sample %s code levels RMS (noise of a sample %s; "
-          "%.1fx)\n",
-          residuals.c_str(), noise.c_str(), r.residualOverNoise());
-    } else if (options.method == ResponseMethod::Robertson) {
-      std::printf("  response   Robertson: %d samples; iterations %s; %.0f ms\n", r.samples,
-                  join(r.iterations).c_str(), 1e3 * r.seconds);
-    } else {
-      std::printf("  response   %s\n", result.curve.method.c_str());
-    }
-    if (result.resolvedWithoutMotion) {
-      std::printf(
-          "  response   solved again without the moving pixels (more than %.0f %% of a frame "
-          "moved): "
-          "the fit above is that solve's\n",
-          100 * kResolveMotionShare);
-    }
-    if (o.ballGiven) {
-      std::printf(
-          "  ball       every frame resampled (bicubic on codes) to a %d x %d square centred on "
-          "its "
-          "ball, side twice the largest radius; the ball is the square's inscribed circle "
-          "(written as %s = %s); square pixels outside a frame are left uncovered\n",
-          ball.size, ball.size, kBallAttribute, formatBallAttribute(ball.circle).c_str());
-      for (std::size_t j = 0; j < ball.frames.size(); ++j) {
-        const BallBracketFrame& f = ball.frames[j];
-        std::printf("  frame      %s %d x %d: ball at %.2f, %.2f, radius %.2f",
-                    bracket.files[j].filename().string().c_str(), f.width, f.height, f.circle.cx,
-                    f.circle.cy, f.circle.radius);
-        if (f.found && f.bracketCircle) {
-          std::printf(
-              " (the bracket's circle: no rim of the bracket's radius convinced in this frame; the "
-              "frames are "
-              "of one size and at least half agree on one circle), scale %.4f\n",
-              0.5 * ball.size / f.circle.radius);
-        } else if (f.found) {
-          std::printf(
-              " (rim support %.0f %% of the visible %.0f %%%s, fit RMS %.2f px), scale %.4f\n",
-              100 * f.support, 100 * f.visible,
-              f.withPrior ? ", accepted at the other frames' radius" : "", f.rms,
-              0.5 * ball.size / f.circle.radius);
-        } else {
-          std::printf(" (given), scale %.4f\n", 0.5 * ball.size / f.circle.radius);
-        }
-      }
-    }
-    if (options.align) {
-      // One line per frame: the motion that brings it onto the reference, at the frame's centre.
-      const std::vector<std::size_t> order = bracket.byExposure();
-      std::printf(
-          "  align      reference %s (the middle exposure); frames resampled bicubically on "
-          "their codes; each pixel merged from the frames that cover it\n",
-          bracket.files[order[order.size() / 2]].filename().string().c_str());
-      for (std::size_t j = 0; j < result.registration.size(); ++j) {
-        const FrameRegistration& frame = result.registration[j];
-        std::printf(
-            "  frame      %s shift %.2f,%.2f px, rotation %.3f deg, scale %.4f, %s%s\n",
-            bracket.files[j].filename().string().c_str(), frame.shiftX, frame.shiftY,
-            frame.rotationDegrees, frame.scale, motionModelName(frame.model),
-            frame.measured ? "" : " (kept its neighbour's: too little structure to measure)");
-      }
-      if (options.alignCrop)
-        std::printf("  crop       %d x %d at %d,%d: the area every frame covers\n",
-                    result.crop.width, result.crop.height, result.crop.x, result.crop.y);
-    }
-    if (options.refineTimes) {
-      std::string ratios;
-      const std::size_t n = bracket.size();
-      for (std::size_t j = 0; j < n; ++j) {
-        char buffer[160];
-        std::snprintf(buffer, sizeof buffer, "%s%s %s s -> %.6g s (%+.1f %%)", j ? ", " : "",
-                      bracket.files[j].filename().string().c_str(),
-                      formatSeconds(result.nominalExposures[j]).c_str(), bracket.exposures[j],
-                      100.0 * (bracket.exposures[j] / result.nominalExposures[j] - 1));
-        ratios += buffer;
-      }
-      std::printf("  refined    %s\n", ratios.c_str());
-      if (options.method == ResponseMethod::Debevec)
-        std::printf(
-            "             (ratios from the images up to one common power, which the "
-            "nominal list sets: %.4f; with a linear or saved curve the images fix it too)\n",
-            result.refinePower);
-    }
-    if (options.checkTimes) {
-      std::size_t judged = 0;
-      for (const ExposurePair& p : result.timeCheck.pairs) judged += p.judged;
-      std::printf(
-          "  times      consistent with the images: %zu of %zu adjacent pairs judged, "
-          "lowest share of rising codes %.3f\n",
-          judged, result.timeCheck.pairs.size(), result.timeCheck.minRisingFraction());
-    }
-    std::printf(
-        "  merge      %llu pixels saturated in every exposure (shortest exposure's lower "
-        "bound), %llu dark in every exposure\n",
-        static_cast<unsigned long long>(result.merge.saturatedEverywhere),
-        static_cast<unsigned long long>(result.merge.darkEverywhere));
-    if (o.deghost) {
-      const DeghostResult& d = result.deghost;
-      std::printf("  deghost    reference %s (%s)",
-                  bracket.files[d.reference].filename().string().c_str(),
-                  o.reference.empty() ? "most well-exposed pixels" : "given");
-      std::printf(
-          "; %llu pixels clipped in the reference with no consistent source (kept at its bound)\n",
-          static_cast<unsigned long long>(d.noConsistentSource));
-      std::string fractions;
-      for (std::size_t j = 0; j < bracket.size(); ++j) {
-        if (static_cast<int>(j) == d.reference) continue;
-        char buffer[64];
-        std::snprintf(buffer, sizeof buffer, "%.2f %%", 100.0 * d.motionFraction[j]);
-        fractions +=
-            (fractions.empty() ? "" : ", ") + bracket.files[j].filename().string() + " " + buffer;
-      }
-      std::printf("  motion     share of each frame's measurements left out as moving: %s\n",
-                  fractions.c_str());
-    }
-    if (result.merge.uncovered)
-      std::printf(
-          "  coverage   %llu pixels covered by no frame (alpha 0 or outside every aligned frame): "
-          "written as 0\n",
-          static_cast<unsigned long long>(result.merge.uncovered));
-    if (result.merge.neutralLowerBounds)
-      std::printf(
-          "  lamps      %llu pixels clipped or in the top band in every channel: neutral "
-          "lower bound (the largest channel's)\n",
-          static_cast<unsigned long long>(result.merge.neutralLowerBounds));
-    if (result.merge.sharedLowerBounds)
-      std::printf(
-          "  clipped    %llu pixels clipped in every exposure in some channels, measured in "
-          "others: the "
-          "clipped channels share one lower bound, at least the measured ones\n",
-          static_cast<unsigned long long>(result.merge.sharedLowerBounds));
-    if (report.clampedSamples)
-      std::printf("  output     %llu samples clamped to the file type's range\n",
-                  static_cast<unsigned long long>(report.clampedSamples));
-    std::printf(
-        "  scale      radiance relative to the response's gauge (g = 0 mid-range), per "
-        "second of exposure\n");
-    std::printf("  time       %.0f ms\n",
-                std::chrono::duration<double, std::milli>(Clock::now() - start).count());
-  }
+  if (!o.quiet)
+    printAssembleReport(o, options, bracket, result, ball, report, out,
+                        std::chrono::duration<double, std::milli>(Clock::now() - start).count());
   return 0;
 }
 
