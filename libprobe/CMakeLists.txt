@@ -28,6 +28,7 @@ add_library(probe
   src/assemble/ecc.cpp
   src/assemble/exposure_check.cpp
   src/assemble/merge.cpp
+  src/assemble/noise_model.cpp
   src/assemble/response.cpp
   src/assemble/robertson.cpp
   src/assemble/sampling.cpp
