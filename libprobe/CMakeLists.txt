@@ -40,6 +40,7 @@ add_library(probe
   src/layout/layout.cpp
   src/layout/detect.cpp
   src/layout/ball_camera.cpp
+  src/layout/ball_seeds.cpp
   src/layout/find_ball.cpp
   src/layout/ball_attribute.cpp
   src/layout/directions.cpp
