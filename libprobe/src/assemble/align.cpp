@@ -187,7 +187,7 @@ struct StepContext {
   const RegistrationOptions& options;
   const std::vector<Shift>& shifts;
   const std::vector<GradientPyramid>& pyramid;
-  const std::vector<bool>& structured;
+  const std::vector<char>& structured;  // detail::hasStructure, per frame
   int levels, judge;
   int threads;  // each fit's, within the steps' own
 };
@@ -321,13 +321,11 @@ std::vector<FrameRegistration> registerBracket(const Bracket& bracket,
   // peak): only the first keeps its neighbour's transform; the second is tried by ECC and,
   // failing, is an error.
   std::vector<GradientPyramid> pyramid(bracket.size());
-  std::vector<bool> structured(bracket.size());
-  std::vector<char> balanced(bracket.size());
+  std::vector<char> structured(bracket.size());
   detail::parallelForEach(static_cast<int>(bracket.size()), threads, [&](int j) {
     pyramid[j] = gradientPyramid(bracket.images[j], frames[j].sigma, levels);
-    balanced[j] = detail::hasStructure(frames[j], options.shifts);
+    structured[j] = detail::hasStructure(frames[j], options.shifts);
   });
-  for (std::size_t j = 0; j < bracket.size(); ++j) structured[j] = balanced[j] != 0;
 
   // Every step on its own (each fit is from the MTB shifts, not from the chain), on `threads`
   // threads; then chained in order, so that a step beyond a frame kept in place is not

@@ -77,6 +77,10 @@ double balance(cv::Ptr<cv::AlignMTB>& mtb, const cv::Mat& grey) {
 }
 constexpr double kMinBalance = 0.05;
 
+// The bitmaps' exclusion band round the median for a frame of noise `sigma` (codes): three
+// sigmas, at least OpenCV's 4 codes.
+int exclusionBand(double sigma) { return std::max(4, static_cast<int>(std::ceil(3.0 * sigma))); }
+
 // Fallback for pairs whose bitmaps no window balances: phase correlation (cv::phaseCorrelate)
 // of the gradient magnitude of log intensity, which both frames share wherever either has
 // structure. Returns the shift to apply to b, and the correlation peak's strength.
@@ -99,10 +103,6 @@ cv::Point correlate(const cv::Mat& a, const cv::Mat& b, double& response) {
 // A peak this strong stands clear of the noise floor of a frame of uncorrelated grain.
 constexpr double kMinResponse = 0.05;
 
-}  // namespace
-
-namespace {
-
 // One step's shift, b against a: `located` false where neither a balanced window's bitmaps nor
 // phase correlation locates b.
 struct PairShift {
@@ -111,8 +111,8 @@ struct PairShift {
 };
 PairShift pairShift(const FrameAnalysis& fa, const FrameAnalysis& fb, const AlignOptions& options) {
   const cv::Mat &ga = fa.grey, &gb = fb.grey;
-  // The band is three noise sigmas of the noisier frame (at least OpenCV's 4 codes).
-  const int exclude = std::max(4, static_cast<int>(std::ceil(3.0 * std::max(fa.sigma, fb.sigma))));
+  // The band of the noisier frame.
+  const int exclude = exclusionBand(std::max(fa.sigma, fb.sigma));
   cv::Ptr<cv::AlignMTB> mtb = cv::createAlignMTB(options.maxBits, exclude, true);
   // The whole frame, or else the window where both frames' bitmaps are best balanced: a dark
   // frame's median sits on the black floor over the whole frame, but not round its highlights.
@@ -232,8 +232,7 @@ std::vector<Shift> coarseShifts(const Bracket& bracket, const std::vector<FrameA
 }
 
 bool hasStructure(const FrameAnalysis& frame, const AlignOptions& options) {
-  cv::Ptr<cv::AlignMTB> mtb = cv::createAlignMTB(
-      options.maxBits, std::max(4, static_cast<int>(std::ceil(3.0 * frame.sigma))), true);
+  cv::Ptr<cv::AlignMTB> mtb = cv::createAlignMTB(options.maxBits, exclusionBand(frame.sigma), true);
   return balance(mtb, frame.grey) >= kMinBalance;
 }
 
