@@ -137,15 +137,8 @@ struct Viewer {
     return s;
   }
 
-  // `work` on the loader's one worker, after the jobs queued before it: its result, or what it
-  // threw, through the future.
-  template <class Work>
-  auto onWorker(Work work) -> std::future<decltype(work())> {
-    return loader.submit(std::move(work));
-  }
-
   std::future<PreparedEnvironment> loadProbeFile(const std::string& file) {
-    return onWorker([file, env = o.environment] { return prepareEnvironment(file, env); });
+    return loader.submit([file, env = o.environment] { return prepareEnvironment(file, env); });
   }
 
   // --watch / W: four times a second, the probe on screen is reloaded when its file's time or
@@ -204,7 +197,7 @@ struct Viewer {
         controls.addProbe();
       } else {
         meshes.emplace_back();
-        meshes.back().future = onWorker([file] { return meshByName(file); });
+        meshes.back().future = loader.submit([file] { return meshByName(file); });
         meshNames.push_back(file);
         controls.addMesh();
       }
@@ -223,7 +216,7 @@ struct Viewer {
     for (std::size_t i = 0; i < std::max(o.probes.size(), o.meshes.size()); ++i) {
       if (i < o.probes.size()) probes[i].future = loadProbeFile(o.probes[i]);
       if (i < o.meshes.size())
-        meshes[i].future = onWorker([name = o.meshes[i]] { return meshByName(name); });
+        meshes[i].future = loader.submit([name = o.meshes[i]] { return meshByName(name); });
     }
   }
 
@@ -249,7 +242,7 @@ struct Viewer {
     if (l.pending() || l.value || l.failed || !probes[i].value) return;
     const PreparedEnvironment* env = &*probes[i].value;
     const int threads = o.environment.load.threads;
-    l.future = onWorker([env, threads] {
+    l.future = loader.submit([env, threads] {
       LightingPair pair;
       pair.hdr = makeLighting(env->mips, threads);
       pair.ldr = makeLdrLighting(env->mips, env->meteredStops, threads);
