@@ -8,14 +8,12 @@
 #include <ImfIntAttribute.h>
 #include <ImfStandardAttributes.h>
 #include <ImfStringAttribute.h>
-#include <ImfThreading.h>
 #include <ImfTileDescription.h>
 
 #include <algorithm>
 #include <array>
 #include <cstdint>
 #include <fstream>
-#include <mutex>
 #include <string_view>
 
 #include "bands.h"
@@ -205,13 +203,6 @@ Attributes headerAttributes(const Imf::Header& header, bool tiled, bool mipmappe
 }
 
 }  // namespace
-
-void useOpenExrThreads() {
-  static std::once_flag threads;
-  std::call_once(threads, [] {
-    if (processThreads() < 0) Imf::setGlobalThreadCount(hardwareThreads());  // else already sized
-  });
-}
 
 bool hasExrSignature(const fs::path& path) { return exrVersion(path).has_value(); }
 

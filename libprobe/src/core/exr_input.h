@@ -41,7 +41,8 @@ inline constexpr std::array<ExrCompression, 10> kExrCompressions = {
      {"dwaa", Imf::DWAA_COMPRESSION},
      {"dwab", Imf::DWAB_COMPRESSION}}};
 
-// OpenEXR's own thread pool sized to the toolkit's (probe/core/parallel.h), once per process.
+// OpenEXR's own thread pool sized on the first EXR read or write, to setProcessThreads' count
+// (process_threads.cpp; one per hardware thread unless given).
 void useOpenExrThreads();
 
 // The file starts with OpenEXR's magic number.

@@ -28,11 +28,9 @@ int resolveThreads(int threads);
 
 // The process-wide pools of the libraries probe calls (OpenCV's parallel loops, OpenEXR's codec
 // pool) sized for `threads` threads in all (0: one per hardware thread; 1: none beside the
-// caller, so a job with --threads 1 runs on one thread). Before the first EXR read or write it
-// also stops probe from sizing OpenEXR's pool itself. Not for a program that runs calls with
-// different counts side by side: the last count set wins for all of them.
+// caller, so a job with --threads 1 runs on one thread). OpenEXR's pool is started on the first
+// EXR read or write, with this count (resized if it has started). Not for a program that runs
+// calls with different counts side by side: the last count set wins for all of them.
 void setProcessThreads(int threads);
-// The count setProcessThreads was given; -1 where it was not called.
-int processThreads();
 
 }  // namespace probe
