@@ -27,6 +27,15 @@ add_library(probe_preview STATIC
   mesh.cpp
   ocio_display.cpp
   renderer.cpp
+  passes/bloom_pass.cpp
+  passes/composite_pass.cpp
+  passes/dof_pass.cpp
+  passes/downsample.cpp
+  passes/exposure_pass.cpp
+  passes/gpu_scene.cpp
+  passes/lens_pass.cpp
+  passes/scene_pass.cpp
+  gl/draw.cpp
   gl/headless_context.cpp
   gl/objects.cpp
   gl/program.cpp

@@ -126,7 +126,7 @@ void OcioDisplay::bind(const gl::Program& program, int firstUnit) const {
   for (const State::Lut& lut : s_->luts) {
     glActiveTexture(static_cast<GLenum>(GL_TEXTURE0 + unit));
     glBindTexture(lut.target, lut.texture.get());
-    program.setIfPresent(lut.sampler, unit);
+    program.set(lut.sampler, unit);
     ++unit;
   }
   glActiveTexture(GL_TEXTURE0);

@@ -2,6 +2,7 @@
 // seamless filtering), a skybox and one mesh with a per-fragment environment material, all into
 // an RGBA16F framebuffer; then bloom, auto-exposure, and the tone-map / display pass, with an
 // optional HDR-versus-LDR split screen. Every shader formula has a CPU twin in probe/display/.
+// Each pass is a class of its own in apps/preview/passes/; render() runs them in order.
 //
 // Needs a current OpenGL 3.3 core context (a HeadlessContext or a GLFW window's) on the calling
 // thread for its whole life.
@@ -12,74 +13,13 @@
 #include <optional>
 #include <string>
 
-#include "preview/camera.h"
 #include "preview/environment.h"
 #include "preview/mesh.h"
+#include "preview/render_settings.h"
 #include "probe/core/image.h"
-#include "probe/display/depth_of_field.h"
-#include "probe/display/eye_adaptation.h"
-#include "probe/display/lens.h"
-#include "probe/display/materials.h"
-#include "probe/display/tonemap.h"
 #include "probe/layout/cubemap.h"
 
 namespace probe::preview {
-
-// OpenColorIO's display/view transform in place of the built-in tone maps.
-struct OcioView {
-  std::string config;   // path of a config.ocio
-  std::string display;  // empty: the config's default display
-  std::string view;     // empty: the display's default view
-};
-
-struct RenderSettings {
-  OrbitCamera camera;
-  bool showMesh = true;
-  display::Material material = display::Material::Fresnel;
-  display::MaterialParams materialParams;
-
-  display::ToneMap toneMap = display::ToneMap::Aces;
-  display::ToneMapParams toneMapParams;  // exposureStops: manual exposure (compensation when auto)
-  // The probe's metered exposure (PreparedEnvironment::meteredStops: its solid-angle log-average
-  // luminance to middle grey), added to the manual exposure; ignored when auto-exposure is on.
-  // 0 shows the file's values as they are.
-  float baseExposureStops = 0;
-  bool useOcio = false;  // use the OCIO view set with Renderer::setOcioView
-
-  bool bloom = true;
-  float bloomIntensity = 0.04f;  // fraction of the bright-pass energy added back
-  float bloomThreshold = 2.0f;   // scene luminance (before exposure) where blooming starts
-
-  // Streaks and lens flare from bloom's bright pass (same threshold), off at intensity 0
-  // (probe/display/lens.h).
-  display::StreakParams streaks;
-  display::FlareParams flare;
-  // Depth of field (probe/display/depth_of_field.h): off while fNumber is 0.
-  display::DofParams dof;
-
-  bool autoExposure = false;
-  display::EyeAdaptationParams adaptation;
-
-  bool split = false;  // HDR on the left of the divider, LDR (8-bit probe, 8-bit buffer) right
-  float splitPosition = 0.5f;  // the divider, as a fraction of the width
-};
-
-enum class OutputKind {
-  Display,  // tone-mapped and display-encoded, 8 bits per channel
-  Linear,   // scene-linear: exposure x (scene + bloom), RGBA16F, no curve (the HDR buffer)
-};
-
-// Milliseconds per pass of the last frame, measured with glFinish() between passes when
-// profiling is on (see Renderer::setProfiling); zeros otherwise.
-struct PassTimes {
-  // bloom: the bright pass, the downsample chain and the upsample; streaks and flare: their own
-  // passes on that chain.
-  double skybox = 0, mesh = 0, bloom = 0, streaks = 0, flare = 0, dof = 0, exposure = 0,
-         toneMap = 0;
-  double total() const {
-    return skybox + mesh + bloom + streaks + flare + dof + exposure + toneMap;
-  }
-};
 
 class Renderer {
  public:

@@ -5,6 +5,7 @@
 #include <map>
 
 #include "gl_fixture.h"
+#include "preview/gl/draw.h"
 #include "preview/gl/program.h"
 #include "probe/core/error.h"
 
@@ -88,6 +89,52 @@ TEST_F(GlTest, AnUnknownUniformNameThrows) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("gian"), std::string::npos) << e.what();
   }
+}
+
+TEST_F(GlTest, ADeclaredButInactiveUniformIsSkippedAndAMisspeltOneThrows) {
+  // `unused` is declared but the optimiser drops it (as a variant's #if or a driver may): setting
+  // it is GL's location -1, a no-op. A name no source declares is a typo and throws, through
+  // Program::set and through Draw's sampler binding alike.
+  Program p(fakeTree({{"a.vert", kVertex},
+                      {"a.frag",
+                       "#version 330 core\nuniform float gain;\nuniform float unused;\n"
+                       "uniform sampler2D image;\nout vec4 c;\n"
+                       "void main() { c = vec4(gain) * texture(image, vec2(0.5)); }\n"}}));
+  EXPECT_FALSE(p.has("unused"));
+  EXPECT_TRUE(p.declares("unused"));
+  EXPECT_EQ(p.location("unused"), -1);
+  preview::gl::Draw draw(p);
+  EXPECT_NO_THROW(draw.set("unused", 1.0f).set("gain", 2.0f));
+  EXPECT_NO_THROW(draw.texture("image", 0));
+  EXPECT_EQ(draw.nextUnit(), 1);
+  for (const char* typo : {"gian", "imgae"}) {
+    try {
+      if (std::string(typo) == "imgae")
+        draw.texture(typo, 0);
+      else
+        draw.set(typo, 1.0f);
+      ADD_FAILURE() << typo << ": no throw";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(typo), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_EQ(draw.nextUnit(), 1) << "a failed binding takes no unit";
+}
+
+TEST(ShaderSource, DeclaredUniformsAreFoundInEveryForm) {
+  const auto names = preview::gl::declaredUniforms(
+      "#version 330 core\n"
+      "// uniform float commentedOut;\n"
+      "/* uniform float alsoCommentedOut; */\n"
+      "uniform vec3 taps[kTaps];\n"
+      "uniform highp float a, b[2], c;\n"
+      "uniform float withDefault = 1.0, next;\n"
+      "layout(std140) uniform Block { float member; } block;\n"
+      "#ifdef NEVER\nuniform samplerCube inAnIf;\n#endif\n"
+      "float notAUniform;\nuniformish float nor;\n");
+  const std::set<std::string> expected = {"taps",        "a",    "b",     "c",
+                                          "withDefault", "next", "block", "inAnIf"};
+  EXPECT_EQ(names, expected) << ::testing::PrintToString(names);
 }
 
 TEST_F(GlTest, EveryEmbeddedShaderOfTheRendererCompiles) {

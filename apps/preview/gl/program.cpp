@@ -151,6 +151,83 @@ std::string describeShaderLog(const std::string& log, const std::vector<std::str
 
 namespace {
 
+bool identifierStart(char c) {
+  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_';
+}
+bool identifierChar(char c) { return identifierStart(c) || (c >= '0' && c <= '9'); }
+
+}  // namespace
+
+std::set<std::string> declaredUniforms(const std::string& source) {
+  // Tokens after each `uniform` keyword up to its `;`: every identifier followed (at bracket depth
+  // 0) by `[`, `=`, `,` or `;` is a declared name; `{` starts a block, skipped.
+  std::set<std::string> names;
+  const std::size_t n = source.size();
+  std::size_t i = 0;
+  auto skipComment = [&]() {
+    if (source.compare(i, 2, "//") == 0) {
+      i = source.find('\n', i);
+      if (i == std::string::npos) i = n;
+      return true;
+    }
+    if (source.compare(i, 2, "/*") == 0) {
+      i = source.find("*/", i + 2);
+      i = i == std::string::npos ? n : i + 2;
+      return true;
+    }
+    return false;
+  };
+  while (i < n) {
+    if (skipComment()) continue;
+    if (!identifierStart(source[i])) {
+      ++i;
+      continue;
+    }
+    std::size_t end = i;
+    while (end < n && identifierChar(source[end])) ++end;
+    const bool isUniform = source.compare(i, end - i, "uniform") == 0 && end - i == 7;
+    i = end;
+    if (!isUniform) continue;
+    std::string last;
+    int depth = 0;
+    bool inInitialiser = false;
+    while (i < n) {
+      if (skipComment()) continue;
+      const char c = source[i];
+      if (identifierStart(c)) {
+        std::size_t e = i;
+        while (e < n && identifierChar(source[e])) ++e;
+        if (depth == 0 && !inInitialiser) last = source.substr(i, e - i);
+        i = e;
+        continue;
+      }
+      ++i;
+      if (c == '{') {  // a uniform block: its members are not uniforms of their own
+        for (int braces = 1; i < n && braces > 0; ++i) {
+          if (source[i] == '{') ++braces;
+          if (source[i] == '}') --braces;
+        }
+        last.clear();
+        continue;
+      }
+      const bool ends = c == '[' || c == '=' || c == ',' || c == ';';
+      if (depth == 0 && ends && !inInitialiser && !last.empty()) {
+        names.insert(last);
+        last.clear();
+      }
+      if (c == '[' || c == '(') ++depth;
+      if (c == ']' || c == ')') --depth;
+      if (depth != 0 || c == '[' || c == ']') continue;
+      if (c == '=') inInitialiser = true;
+      if (c == ',') inInitialiser = false;
+      if (c == ';') break;
+    }
+  }
+  return names;
+}
+
+namespace {
+
 // A shader's or program's info log (glGetShaderiv/InfoLog or glGetProgramiv/InfoLog).
 std::string infoLog(GLuint object, void (*getiv)(GLuint, GLenum, GLint*),
                     void (*getLog)(GLuint, GLsizei, GLsizei*, GLchar*)) {
@@ -162,9 +239,11 @@ std::string infoLog(GLuint object, void (*getiv)(GLuint, GLenum, GLint*),
   return log;
 }
 
-ShaderObject compile(GLenum stage, const std::string& path, const ProgramSources& sources) {
+ShaderObject compile(GLenum stage, const std::string& path, const ProgramSources& sources,
+                     std::set<std::string>& declared) {
   std::vector<std::string> files;
   const std::string source = preprocessShader(path, sources, files);
+  declared.merge(declaredUniforms(source));
   ShaderObject shader(glCreateShader(stage));
   const char* text = source.c_str();
   glShaderSource(shader.get(), 1, &text, nullptr);
@@ -180,8 +259,8 @@ ShaderObject compile(GLenum stage, const std::string& path, const ProgramSources
 }  // namespace
 
 Program::Program(const ProgramSources& sources) : name_(sources.vertex + "+" + sources.fragment) {
-  ShaderObject vs = compile(GL_VERTEX_SHADER, sources.vertex, sources);
-  ShaderObject fs = compile(GL_FRAGMENT_SHADER, sources.fragment, sources);
+  ShaderObject vs = compile(GL_VERTEX_SHADER, sources.vertex, sources, declared_);
+  ShaderObject fs = compile(GL_FRAGMENT_SHADER, sources.fragment, sources, declared_);
   program_ = ProgramObject(glCreateProgram());
   glAttachShader(program_.get(), vs.get());
   glAttachShader(program_.get(), fs.get());
@@ -216,8 +295,20 @@ Program::Program(const ProgramSources& sources) : name_(sources.vertex + "+" + s
 
 GLint Program::location(const std::string& uniform) const {
   auto it = uniforms_.find(uniform);
-  if (it == uniforms_.end()) throw Error(name_ + ": no active uniform '" + uniform + "'");
-  return it->second;
+  if (it != uniforms_.end()) return it->second;
+  if (declared_.count(uniform) != 0) return -1;
+  throw Error(name_ + ": no uniform '" + uniform + "' is declared in its sources");
+}
+
+Program makeProgram(const std::string& vertex, const std::string& fragment,
+                    std::vector<std::string> defines,
+                    std::map<std::string, std::string> extraFiles) {
+  ProgramSources sources;
+  sources.vertex = vertex;
+  sources.fragment = fragment;
+  sources.defines = std::move(defines);
+  sources.extraFiles = std::move(extraFiles);
+  return Program(sources);
 }
 
 void Program::set(const std::string& u, const glm::mat3& m) const {

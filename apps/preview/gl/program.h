@@ -1,8 +1,10 @@
 // GLSL programs built from the files of shaders/ (embedded at build time), owned and validated.
 // Shader files may `#include "lib/x.glsl"`; each file is included once, and `#line` directives
 // keep line numbers, so a compile error is reported as "composite.frag:12: error ..." with the
-// file the line is in. Uniforms are looked up once at link time; setting a name the program does
-// not have throws, so a typo fails loudly instead of silently drawing with a default.
+// file the line is in. Uniforms are looked up once at link time. Setting a name that no source of
+// the program declares throws, so a typo fails loudly instead of silently drawing with a default;
+// a declared uniform that this variant (or this driver's optimiser) left inactive is set as GL
+// sets location -1: not at all.
 #pragma once
 
 #include <epoxy/gl.h>
@@ -11,6 +13,7 @@
 #include <glm/glm.hpp>
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -52,8 +55,12 @@ class Program {
   void use() const { glUseProgram(program_.get()); }
   const std::string& name() const noexcept { return name_; }
 
+  // Whether the linked program uses the uniform (GL's active uniforms).
   bool has(const std::string& uniform) const { return uniforms_.count(uniform) != 0; }
-  GLint location(const std::string& uniform) const;  // throws when the program has no such uniform
+  // Its location; -1 for one declared in the sources but inactive; throws for a name that no
+  // source declares.
+  GLint location(const std::string& uniform) const;
+  bool declares(const std::string& uniform) const { return declared_.count(uniform) != 0; }
 
   // Set on the program in use.
   void set(const std::string& u, int v) const { glUniform1i(location(u), v); }
@@ -69,16 +76,22 @@ class Program {
   }
   void set(const std::string& u, const glm::mat3& m) const;
   void set(const std::string& u, const glm::mat4& m) const;
-  // For uniforms that only some variants of a program use.
-  template <class T>
-  void setIfPresent(const std::string& u, const T& v) const {
-    if (has(u)) set(u, v);
-  }
 
  private:
   ProgramObject program_;
   std::string name_;
   std::map<std::string, GLint> uniforms_;
+  std::set<std::string> declared_;  // every `uniform` declaration of the sources, in any #if branch
 };
+
+// A program of embedded shaders/ files with #defines ("NAME" or "NAME VALUE") and files given at
+// run time.
+Program makeProgram(const std::string& vertex, const std::string& fragment,
+                    std::vector<std::string> defines = {},
+                    std::map<std::string, std::string> extraFiles = {});
+
+// The names that `uniform` declarations of a GLSL source declare (arrays by their bare name;
+// uniform blocks' members are not set one by one and are left out).
+std::set<std::string> declaredUniforms(const std::string& source);
 
 }  // namespace probe::preview::gl
