@@ -16,12 +16,12 @@ const gl::Program& CompositePass::program(Variant v) {
                           (v.linear ? "l" : "d") + (v.ocio ? "o" : "-");
   auto it = variants_.find(key);
   if (it == variants_.end()) {
-    std::vector<std::string> defines = {"PROBE_BLOOM " + std::string(v.bloom ? "1" : "0"),
-                                        "PROBE_LENS " + std::string(v.lens ? "1" : "0"),
-                                        "PROBE_DOF " + std::string(v.dof ? "1" : "0"),
-                                        "PROBE_SIDE " + std::string(v.ldrSide ? "1" : "0"),
-                                        "PROBE_LINEAR_OUTPUT " +
-                                            std::string(v.linear ? "true" : "false")};
+    std::vector<std::string> defines = {
+        "PROBE_BLOOM " + std::string(v.bloom ? "1" : "0"),
+        "PROBE_LENS " + std::string(v.lens ? "1" : "0"),
+        "PROBE_DOF " + std::string(v.dof ? "1" : "0"),
+        "PROBE_SIDE " + std::string(v.ldrSide ? "1" : "0"),
+        "PROBE_LINEAR_OUTPUT " + std::string(v.linear ? "true" : "false")};
     if (v.ocio)
       defines.push_back("PROBE_OCIO");
     else
@@ -49,8 +49,7 @@ std::string CompositePass::ocioDescription() const {
   return ocio_ ? ocio_->description() : std::string();
 }
 
-float CompositePass::run(const Frame& f, const Inputs& in, GLuint framebuffer,
-                         OutputKind output) {
+float CompositePass::run(const Frame& f, const Inputs& in, GLuint framebuffer, OutputKind output) {
   const RenderSettings& s = f.settings;
   const bool ocio = s.useOcio && ocio_ && output == OutputKind::Display;
   const bool linear = output == OutputKind::Linear;
@@ -67,8 +66,7 @@ float CompositePass::run(const Frame& f, const Inputs& in, GLuint framebuffer,
         .texture("adaptedExposure", in.adaptedExposure)
         .texture("lensImage", in.lensImage)
         .texture("dofBlurred", f.dof ? in.dofBlurred : 0)
-        .set("bloomWeight",
-             f.bloom ? s.bloomIntensity / static_cast<float>(in.bloomLevels) : 0.0f)
+        .set("bloomWeight", f.bloom ? s.bloomIntensity / static_cast<float>(in.bloomLevels) : 0.0f)
         .set("autoExposure", s.autoExposure ? 1 : 0)
         .set("exposureStops", manual)
         .set("ldrScale", std::exp2(-in.ldrExposureStops))

@@ -14,8 +14,8 @@ void Downsample::run(const gl::RenderTarget& from, const gl::RenderTarget& to, b
   }
   gl::Draw(program_)
       .texture("source", from.color.get())
-      .set("sourceTexel", glm::vec2(1.0f / static_cast<float>(from.width),
-                                    1.0f / static_cast<float>(from.height)))
+      .set("sourceTexel",
+           glm::vec2(1.0f / static_cast<float>(from.width), 1.0f / static_cast<float>(from.height)))
       .fullscreen(triangle_);
   glDisable(GL_SCISSOR_TEST);
 }

@@ -13,8 +13,7 @@ class Downsample {
   Downsample() : program_(gl::makeProgram("fullscreen.vert", "bloom_down.frag")) {}
   // From `from` into `to`; with split set, over to's first `columns` columns only, the rest
   // cleared to 0.
-  void run(const gl::RenderTarget& from, const gl::RenderTarget& to, bool split,
-           int columns) const;
+  void run(const gl::RenderTarget& from, const gl::RenderTarget& to, bool split, int columns) const;
 
  private:
   gl::Program program_;

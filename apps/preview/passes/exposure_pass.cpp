@@ -17,8 +17,7 @@ ExposurePass::ExposurePass()
   grid_ = gl::makeTexture();
   glBindTexture(GL_TEXTURE_2D, grid_.get());
   int levels = 0;
-  for (int lw = kGridWidth, lh = kGridHeight;;
-       lw = std::max(1, lw / 2), lh = std::max(1, lh / 2)) {
+  for (int lw = kGridWidth, lh = kGridHeight;; lw = std::max(1, lw / 2), lh = std::max(1, lh / 2)) {
     glTexImage2D(GL_TEXTURE_2D, levels, GL_R32F, lw, lh, 0, GL_RED, GL_FLOAT, nullptr);
     if (lw == 1 && lh == 1) break;
     ++levels;

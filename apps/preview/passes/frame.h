@@ -2,10 +2,10 @@
 // effects are on, and whether passes are timed. Renderer::render makes it once per frame.
 #pragma once
 
+#include <epoxy/gl.h>
+
 #include <algorithm>
 #include <chrono>
-
-#include <epoxy/gl.h>
 
 #include "preview/render_settings.h"
 

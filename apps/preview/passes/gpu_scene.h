@@ -29,7 +29,7 @@ struct LightingTextures {
 struct GpuScene {
   gl::Texture hdrCube, ldrCube;
   int faceSize = 0;
-  float ldrExposureStops = 0;  // what the 8-bit twin was exposed by
+  float ldrExposureStops = 0;    // what the 8-bit twin was exposed by
   LightingTextures lighting[2];  // the HDR side's, the LDR side's
   MeshBuffers mesh;
 };

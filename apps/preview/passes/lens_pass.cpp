@@ -30,11 +30,11 @@ void LensPass::run(const Frame& f, const gl::RenderTarget& bright, Times& times)
   glViewport(0, 0, sourceImage_.width, sourceImage_.height);
   gl::Draw(source_)
       .texture("source", bright.color.get())
-      .set("sourceTexel", glm::vec2(1.0f / static_cast<float>(f.width),
-                                    1.0f / static_cast<float>(f.height)))
-      .set("scale", glm::vec2(static_cast<float>(f.width) / static_cast<float>(sourceImage_.width),
-                              static_cast<float>(f.height) /
-                                  static_cast<float>(sourceImage_.height)))
+      .set("sourceTexel",
+           glm::vec2(1.0f / static_cast<float>(f.width), 1.0f / static_cast<float>(f.height)))
+      .set("scale",
+           glm::vec2(static_cast<float>(f.width) / static_cast<float>(sourceImage_.width),
+                     static_cast<float>(f.height) / static_cast<float>(sourceImage_.height)))
       .fullscreen(triangle_);
   glBindFramebuffer(GL_FRAMEBUFFER, image_.framebuffer.get());
   glClearColor(0, 0, 0, 0);

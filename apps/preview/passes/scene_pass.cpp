@@ -66,10 +66,9 @@ void ScenePass::resize(int w, int h, bool split) {
     glBindFramebuffer(GL_FRAMEBUFFER, hdrAndBright_.get());
     glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, hdr_.color.get(),
                            0);
-    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_TEXTURE_2D,
-                           bright_.color.get(), 0);
-    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, hdr_.depth.get(),
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_TEXTURE_2D, bright_.color.get(),
                            0);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, hdr_.depth.get(), 0);
     const GLenum buffers[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
     glDrawBuffers(2, buffers);
     const GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
@@ -92,8 +91,7 @@ void ScenePass::run(const Frame& f, const GpuScene& scene, bool ldrSide, int x0,
   if (balls && !ball_.vao) ball_ = uploadMesh(makeSphere(128, 64));
   PassClock clock(f.profiling);
   glBindFramebuffer(GL_FRAMEBUFFER,
-                    brightOutput ? hdrAndBright_.get()
-                                 : (ldrSide ? ldr_ : hdr_).framebuffer.get());
+                    brightOutput ? hdrAndBright_.get() : (ldrSide ? ldr_ : hdr_).framebuffer.get());
   glViewport(0, 0, f.width, f.height);
   if (brightOutput && (x0 > 0 || x1 < f.width)) {
     // Outside the drawn columns the bright pass is 0 (the chain reads it there).

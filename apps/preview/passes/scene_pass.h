@@ -42,8 +42,8 @@ class ScenePass {
   gl::Program skybox_, skyboxBright_;  // skyboxBright_ compiled on first use
   // Per material and bright output, compiled on first use.
   std::map<int, gl::Program> meshVariants_;
-  gl::Texture dfg_;         // the DFG table the pbr materials read, made on first use
-  MeshBuffers ball_;        // the reference balls' sphere, made on first use
+  gl::Texture dfg_;   // the DFG table the pbr materials read, made on first use
+  MeshBuffers ball_;  // the reference balls' sphere, made on first use
   gl::RenderTarget hdr_, ldr_, bright_;
   // hdr_'s colour and depth with bright_ as a second attachment.
   gl::Framebuffer hdrAndBright_;
