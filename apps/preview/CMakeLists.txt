@@ -40,7 +40,8 @@ target_link_libraries(probe_preview
 
 # The window: GLFW, Dear ImGui (Debian's static libimgui with its GLFW and OpenGL 3 backends),
 # the controls. Separate so that the renderer above links no windowing library.
-add_library(probe_viewer STATIC controls.cpp loader.cpp script.cpp viewer.cpp)
+add_library(probe_viewer STATIC controls.cpp loader.cpp screenshot.cpp script.cpp script_player.cpp
+  viewer.cpp)
 add_library(probe::viewer ALIAS probe_viewer)
 target_link_libraries(probe_viewer
   PUBLIC probe::preview

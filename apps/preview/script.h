@@ -1,5 +1,5 @@
 // The previewer's --script: synthetic input, one item per frame, played through the window's
-// GLFW callbacks (viewer.cpp). Parsed here, apart from any window, so that a fuzz target can
+// GLFW callbacks (script_player.h). Parsed here, apart from any window, so that a fuzz target can
 // feed it (tests/fuzz/fuzz_script.cpp). Items, comma-separated: a key with Ctrl+ / Shift+
 // modifiers (A-Z, 0-9, F1-F12, Space, Left, Right, Up, Down, Esc), drag:left|right:DX:DY,
 // move:X:Y, click:middle, scroll:DY, drop:FILE[;FILE], wait-reload. Anything else throws

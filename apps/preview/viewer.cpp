@@ -11,7 +11,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <ctime>
 #include <deque>
 #include <filesystem>
 #include <fstream>
@@ -24,9 +23,9 @@
 #include "preview/gl/headless_context.h"
 #include "preview/loader.h"
 #include "preview/mesh.h"
-#include "preview/script.h"
+#include "preview/screenshot.h"
+#include "preview/script_player.h"
 #include "probe/core/error.h"
-#include "probe/core/image_io.h"
 #include "probe/core/stats.h"
 
 namespace probe::preview {
@@ -59,13 +58,6 @@ struct Loading {
     return true;
   }
 };
-
-std::string timestamp() {
-  const std::time_t now = std::time(nullptr);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y%m%d-%H%M%S", std::localtime(&now));
-  return buf;
-}
 
 struct Viewer {
   const ViewerOptions& o;
@@ -403,82 +395,12 @@ void drawOverlay(Viewer& v, const Renderer& renderer, double frameMs, const std:
   }
 }
 
-// One script item played through the callbacks installed on the window, as GLFW calls them for
-// real input (ImGui's, which chain to the viewer's): a key is pressed and released, a drag is a
-// cursor move to the window's lower right quarter, a press, a move by (dx, dy) and a release, a
-// scroll is a scroll event. So the script tests the same path a user's keys and mouse take.
-void playThroughCallbacks(GLFWwindow* window, const ScriptItem& item) {
-  if (item.isMove) {
-    const GLFWcursorposfun cursor = glfwSetCursorPosCallback(window, nullptr);
-    glfwSetCursorPosCallback(window, cursor);
-    if (cursor) cursor(window, item.dx, item.dy);
-  } else if (item.isClick) {
-    const GLFWmousebuttonfun button = glfwSetMouseButtonCallback(window, nullptr);
-    glfwSetMouseButtonCallback(window, button);
-    if (!button) return;
-    button(window, item.button, GLFW_PRESS, 0);
-    button(window, item.button, GLFW_RELEASE, 0);
-  } else if (!item.drop.empty()) {
-    const GLFWdropfun drop = glfwSetDropCallback(window, nullptr);
-    glfwSetDropCallback(window, drop);
-    std::vector<const char*> paths;
-    for (const std::string& f : item.drop) paths.push_back(f.c_str());
-    if (drop) drop(window, static_cast<int>(paths.size()), paths.data());
-  } else if (item.isScroll) {
-    const GLFWscrollfun scroll = glfwSetScrollCallback(window, nullptr);
-    glfwSetScrollCallback(window, scroll);
-    if (scroll) scroll(window, 0.0, item.scroll);
-  } else if (item.button >= 0) {
-    const GLFWcursorposfun cursor = glfwSetCursorPosCallback(window, nullptr);
-    glfwSetCursorPosCallback(window, cursor);
-    const GLFWmousebuttonfun button = glfwSetMouseButtonCallback(window, nullptr);
-    glfwSetMouseButtonCallback(window, button);
-    if (!cursor || !button) return;
-    int w = 0, h = 0;
-    glfwGetWindowSize(window, &w, &h);
-    const double x = 0.75 * w, y = 0.75 * h;  // away from the overlay at the top left
-    cursor(window, x, y);
-    button(window, item.button, GLFW_PRESS, 0);
-    cursor(window, x + item.dx, y + item.dy);
-    button(window, item.button, GLFW_RELEASE, 0);
-  } else {
-    const GLFWkeyfun key = glfwSetKeyCallback(window, nullptr);
-    glfwSetKeyCallback(window, key);
-    if (!key) return;
-    key(window, item.key, 0, GLFW_PRESS, item.mods);
-    key(window, item.key, 0, GLFW_RELEASE, item.mods);
-  }
-}
-
-void screenshot(Viewer& v, const Renderer& renderer, int w, int h) {
-  std::vector<unsigned char> rgba(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 4);
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
-  glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
-  Image screen(w, h, 3);
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x)
-      for (int c = 0; c < 3; ++c)
-        screen.at(x, y, c) = rgba[(static_cast<std::size_t>(h - 1 - y) * w + x) * 4 + c] / 255.0f;
-  static int count = 0;
-  const std::filesystem::path base =
-      std::filesystem::path(v.o.screenshotDir) /
-      ("probe-preview-" + timestamp() + "-" + std::to_string(++count));
-  try {
-    writeImage(base.string() + ".png", screen);
-    writeImage(base.string() + ".exr", renderer.readSceneBuffer());
-    std::printf("screenshot: %s.png (screen), %s.exr (HDR buffer)\n", base.c_str(), base.c_str());
-  } catch (const Error& e) {
-    std::fprintf(stderr, "probe: %s\n", e.what());
-  }
-}
-
 }  // namespace
 
 int runViewer(const ViewerOptions& o) {
   if (o.probes.empty()) throw Error("no probe to preview");
   if (o.meshes.empty()) throw Error("no mesh to preview");
-  const std::vector<ScriptItem> script = parseScript(o.script);
+  ScriptPlayer script(parseScript(o.script), o.frames);
   glfwSetErrorCallback(nullptr);
   if (!glfwInit()) throw Error("cannot open a window: " + glfwLastError());
   struct Terminate {
@@ -550,11 +472,6 @@ int runViewer(const ViewerOptions& o) {
     using Clock = std::chrono::steady_clock;
     auto last = Clock::now();
     double frameMs = 0;
-    std::size_t scriptPos = 0;
-    int framesAfterScript = 0;
-    bool waiting = false;  // at a wait-reload item
-    Clock::time_point waitStart{};
-    int reloadsAtWait = 0;
     bool firstShown = false;
     while (!glfwWindowShouldClose(window)) {
       glfwPollEvents();
@@ -630,22 +547,12 @@ int runViewer(const ViewerOptions& o) {
       ImGui::Render();
       ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
       if (st.screenshotRequested && renderer.hasEnvironment()) {
-        screenshot(v, renderer, fw, fh);
+        saveScreenshot(renderer, fw, fh, o.screenshotDir);
         st.screenshotRequested = false;
       }
       glfwSwapBuffers(window);
 
-      if (ready) {
-        if (scriptPos < script.size() && script[scriptPos].waitReload) {
-          if (!waiting) waitStart = now, reloadsAtWait = st.reloads, waiting = true;
-          if (st.reloads > reloadsAtWait || now - waitStart > std::chrono::seconds(30))
-            ++scriptPos, waiting = false;
-        } else if (scriptPos < script.size()) {
-          playThroughCallbacks(window, script[scriptPos++]);
-        } else if (o.frames > 0 && ++framesAfterScript >= o.frames) {
-          break;
-        }
-      }
+      if (ready && !script.step(window, st.reloads)) break;
     }
     code = v.exitCode;
   }
