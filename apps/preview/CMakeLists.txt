@@ -38,10 +38,11 @@ target_link_libraries(probe_preview
   PUBLIC probe::probe glm::glm PkgConfig::EPOXY Threads::Threads
   PRIVATE assimp::assimp PkgConfig::OCIO probe::build_flags)
 
-# The window: GLFW, Dear ImGui (Debian's static libimgui with its GLFW and OpenGL 3 backends),
-# the controls. Separate so that the renderer above links no windowing library.
-add_library(probe_viewer STATIC controls.cpp loader.cpp screenshot.cpp script.cpp script_player.cpp
-  viewer.cpp)
+# The viewer: the window (GLFW, Dear ImGui: Debian's static libimgui with its GLFW and OpenGL 3
+# backends), the overlay, the controls, the assets and their loader, the script player, the
+# screenshots. Separate so that the renderer above links no windowing library.
+add_library(probe_viewer STATIC assets.cpp controls.cpp loader.cpp overlay.cpp screenshot.cpp
+  script.cpp script_player.cpp viewer.cpp window.cpp)
 add_library(probe::viewer ALIAS probe_viewer)
 target_link_libraries(probe_viewer
   PUBLIC probe::preview
