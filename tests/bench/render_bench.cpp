@@ -114,7 +114,7 @@ RenderSettings settingsFor(const Config& c) {
   return s;
 }
 
-// The previewer's overlay window (apps/preview/viewer.cpp, drawOverlay): 20 lines of text.
+// The previewer's overlay window (apps/preview/overlay.cpp, drawOverlay): 20 lines of text.
 void drawOverlay(const RenderSettings& s, const Case& k, const preview::Renderer& renderer,
                  double frameMs, const std::string& glName) {
   const auto& m = s.materialParams;
