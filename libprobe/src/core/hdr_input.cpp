@@ -132,13 +132,12 @@ class HdrInput final : public oiio::Input {
     std::vector<unsigned char> bytes;
     std::size_t dataStart = 0;
     if (!readFile(bytes, dataStart)) return fail("cannot read the file again to decode it");
-    const std::string wrong =
-        checkPixelData(bytes.data() + dataStart, bytes.size() - dataStart, spec_.width,
-                       spec_.height);
+    const std::string wrong = checkPixelData(bytes.data() + dataStart, bytes.size() - dataStart,
+                                             spec_.width, spec_.height);
     if (!wrong.empty()) return fail(wrong + " (corrupt or truncated file?)");
     int w = 0, h = 0, channels = 0;
-    pixels_ = stbi_loadf_from_memory(bytes.data(), static_cast<int>(bytes.size()), &w, &h,
-                                     &channels, 3);
+    pixels_ =
+        stbi_loadf_from_memory(bytes.data(), static_cast<int>(bytes.size()), &w, &h, &channels, 3);
     if (!pixels_ || w != spec_.width || h != spec_.height) {
       const char* why = stbi_failure_reason();
       return fail(pixels_ ? std::string("the pixel data does not match the header")
@@ -196,8 +195,8 @@ std::unique_ptr<oiio::Input> openHdr(const fs::path& path) {
   const bool plain = readHeader(file, h);
   std::fclose(file);
   // What stb_image refuses to allocate (over 2^31 bytes) is left to OpenImageIO's checks.
-  if (!plain || static_cast<std::uint64_t>(h.width) * static_cast<std::uint64_t>(h.height) * 12 >
-                    0x7fffffffu)
+  if (!plain ||
+      static_cast<std::uint64_t>(h.width) * static_cast<std::uint64_t>(h.height) * 12 > 0x7fffffffu)
     return nullptr;
   oiio::Spec spec;
   spec.format = "hdr";
