@@ -41,6 +41,7 @@
 #include <glm/vec3.hpp>
 #include <optional>
 
+#include "probe/core/circle.h"
 #include "probe/layout/layout.h"
 
 namespace probe {
@@ -48,11 +49,6 @@ namespace probe {
 // A direction or position in world space. GLM's, as the display code and the shaders' CPU twins
 // use (in float there); `Vec3 v;` is uninitialised, `Vec3 v{}` zero.
 using Vec3 = glm::dvec3;
-
-// A circle in pixel coordinates: a mirror ball's outline, or the disc of an angular map.
-struct Circle {
-  double cx = 0, cy = 0, radius = 0;
-};
 
 // Where the environment lies in an image of a given layout.
 struct LayoutGeometry {
