@@ -18,6 +18,10 @@ add_library(probe
   src/core/png_input.cpp
   src/core/stats.cpp
   src/core/transfer.cpp
+  src/ball/ball_attribute.cpp
+  src/ball/ball_camera.cpp
+  src/ball/ball_seeds.cpp
+  src/ball/find_ball.cpp
   src/assemble/align.cpp
   src/assemble/align_shifts.cpp
   src/assemble/ball_bracket.cpp
@@ -39,10 +43,6 @@ add_library(probe
   src/assemble/warp.cpp
   src/layout/layout.cpp
   src/layout/detect.cpp
-  src/layout/ball_camera.cpp
-  src/layout/ball_seeds.cpp
-  src/layout/find_ball.cpp
-  src/layout/ball_attribute.cpp
   src/layout/directions.cpp
   src/layout/cubemap.cpp
   src/layout/convert.cpp

@@ -22,8 +22,8 @@
 #include "bench_common.h"
 #include "probe/assemble/assemble.h"
 #include "probe/assemble/ball_bracket.h"
+#include "probe/ball/find_ball.h"
 #include "probe/core/error.h"
-#include "probe/layout/detect.h"
 #include "support/ball_cases.h"
 #include "support/real_balls.h"
 

@@ -1,8 +1,8 @@
-// The `probe:ball` attribute's parser (probe/layout/ball_attribute.h), fed the whole input as the
+// The `probe:ball` attribute's parser (probe/ball/ball_attribute.h), fed the whole input as the
 // attribute's text. An accepted circle is finite with a positive radius, and formatting it parses
 // back to the same three doubles.
 #include "fuzz_common.h"
-#include "probe/layout/ball_attribute.h"
+#include "probe/ball/ball_attribute.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace probe;

@@ -11,8 +11,8 @@
 #include <sstream>
 #include <string>
 
+#include "probe/ball/ball_attribute.h"
 #include "probe/core/image_io.h"
-#include "probe/layout/ball_attribute.h"
 #include "support/paths.h"
 #include "support/run.h"
 #include "support/temp_dir.h"

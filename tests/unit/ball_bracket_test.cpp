@@ -13,8 +13,8 @@
 
 #include "probe/assemble/merge.h"
 #include "probe/assemble/response.h"
+#include "probe/ball/ball_attribute.h"
 #include "probe/core/error.h"
-#include "probe/layout/ball_attribute.h"
 #include "probe/layout/convert.h"
 #include "support/ball_cases.h"
 #include "support/real_balls.h"

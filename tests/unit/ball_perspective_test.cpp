@@ -10,7 +10,7 @@
 #include <glm/geometric.hpp>
 #include <numbers>
 
-#include "probe/layout/ball_camera.h"
+#include "probe/ball/ball_camera.h"
 #include "probe/layout/convert.h"
 #include "probe/layout/directions.h"
 #include "support/analytic_env.h"

@@ -15,11 +15,11 @@
 #include <variant>
 #include <vector>
 
+#include "probe/ball/find_ball.h"
 #include "probe/core/error.h"
 #include "probe/core/image_io.h"
 #include "probe/core/overloaded.h"
 #include "probe/layout/cubemap.h"
-#include "probe/layout/detect.h"
 #include "probe/layout/directions.h"
 #include "support/analytic_env.h"
 #include "support/paths.h"

@@ -1,5 +1,7 @@
 // Finding a chrome ball in photographs (issue 12) against the simulator's true circles, and the
 // simulator's own geometry.
+#include "probe/ball/find_ball.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,7 +11,6 @@
 
 #include "probe/assemble/ball_bracket.h"
 #include "probe/core/error.h"
-#include "probe/layout/detect.h"
 #include "support/ball_cases.h"
 #include "support/real_balls.h"
 

@@ -6,9 +6,9 @@
 #include <optional>
 
 #include "probe/assemble/align.h"
+#include "probe/ball/find_ball.h"
 #include "probe/core/error.h"
 #include "probe/core/stats.h"
-#include "probe/layout/detect.h"
 
 namespace probe {
 

@@ -9,9 +9,9 @@
 #include <utility>
 
 #include "../core/bilinear.h"
+#include "probe/ball/ball_attribute.h"
 #include "probe/core/error.h"
 #include "probe/core/stats.h"
-#include "probe/layout/ball_attribute.h"
 
 namespace probe {
 namespace {

@@ -6,10 +6,11 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "probe/ball/ball_attribute.h"
+#include "probe/ball/ball_camera.h"
+#include "probe/ball/find_ball.h"
 #include "probe/core/error.h"
 #include "probe/core/overloaded.h"
-#include "probe/layout/ball_attribute.h"
-#include "probe/layout/ball_camera.h"
 
 namespace probe {
 namespace fs = std::filesystem;

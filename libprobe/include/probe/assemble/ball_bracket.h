@@ -1,5 +1,5 @@
 // A bracket of mirror-ball photos cropped by hand (`probe assemble --ball`): frames of different
-// sizes, the ball a little off in each. Every frame's ball is found (layout/detect.h's
+// sizes, the ball a little off in each. Every frame's ball is found (ball/find_ball.h's
 // locateMirrorBall, on its colour codes) or given, and the frame is resampled to one
 // S x S square centred on its ball and scaled so that the ball fills it: the ball's outline
 // becomes the square's inscribed circle in every frame, and the bracket goes on as an ordinary one
@@ -13,8 +13,8 @@
 #include <vector>
 
 #include "probe/assemble/bracket.h"
+#include "probe/core/circle.h"
 #include "probe/core/image.h"
-#include "probe/layout/directions.h"
 
 namespace probe {
 

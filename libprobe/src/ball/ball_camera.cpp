@@ -1,4 +1,4 @@
-#include "probe/layout/ball_camera.h"
+#include "probe/ball/ball_camera.h"
 
 #include <cmath>
 #include <cstdio>

@@ -7,7 +7,7 @@
 #include <string>
 #include <string_view>
 
-#include "probe/layout/directions.h"
+#include "probe/core/circle.h"
 
 namespace probe {
 

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "probe/core/attributes.h"
-#include "probe/layout/directions.h"
+#include "probe/core/circle.h"
 
 namespace probe {
 

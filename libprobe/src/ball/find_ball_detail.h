@@ -1,6 +1,6 @@
 // What find_ball.cpp (the rim scan, the consensus and the public search) and ball_seeds.cpp (the
 // coarse copy, its edges and the seeds' refinement) share: the search's constants and the coarse
-// copy. Internal to layout/.
+// copy. Internal to ball/.
 #pragma once
 
 #include <algorithm>
@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "../core/bilinear.h"
+#include "probe/ball/find_ball.h"
 #include "probe/core/image.h"
-#include "probe/layout/detect.h"
 
 namespace probe::detail::ball {
 

@@ -1,4 +1,4 @@
-#include "probe/layout/ball_attribute.h"
+#include "probe/ball/ball_attribute.h"
 
 #include <charconv>
 #include <cmath>

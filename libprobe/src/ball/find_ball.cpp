@@ -1,9 +1,11 @@
-// Finding a mirror ball in a photograph (detect.h states the method). Three scales: seeds and
+// Finding a mirror ball in a photograph (find_ball.h states the method). Three scales: seeds and
 // their radii on a copy at most kCoarseSide pixels long (Canny edges, Hough); each seed scored
 // there against the rim's edges and the best few searched round; then those refined on a copy
 // where their radius is at most kWorkRadius pixels, where the rim is the set of local maxima of
 // the radial derivative of log colour along the rim's normals, located to a fraction of a pixel
 // by a parabola through each.
+#include "probe/ball/find_ball.h"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -17,7 +19,6 @@
 #include "find_ball_detail.h"
 #include "probe/core/error.h"
 #include "probe/core/stats.h"
-#include "probe/layout/detect.h"
 
 namespace probe {
 
