@@ -36,10 +36,6 @@ add_library(probe
   src/assemble/response.cpp
   src/assemble/robertson.cpp
   src/assemble/sampling.cpp
-  src/assemble/simulate.cpp
-  src/assemble/simulate_ball.cpp
-  src/assemble/simulate_motion.cpp
-  src/assemble/simulate_shake.cpp
   src/assemble/warp.cpp
   src/layout/layout.cpp
   src/layout/detect.cpp
@@ -52,6 +48,10 @@ add_library(probe
   src/layout/probe_file.cpp
   src/layout/inspect.cpp
   src/layout/views.cpp
+  src/simulate/simulate.cpp
+  src/simulate/simulate_ball.cpp
+  src/simulate/simulate_motion.cpp
+  src/simulate/simulate_shake.cpp
   src/lighting/prefilter.cpp
   src/lighting/sh.cpp
   src/lighting/dfg.cpp

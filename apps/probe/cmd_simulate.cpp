@@ -8,10 +8,10 @@
 
 #include "commands.h"
 #include "number_list.h"
-#include "probe/assemble/simulate.h"
 #include "probe/core/atomic_file.h"
 #include "probe/core/error.h"
 #include "probe/core/image_io.h"
+#include "probe/simulate/simulate.h"
 #include "view_options.h"
 
 namespace probe::cli {

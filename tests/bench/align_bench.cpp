@@ -30,9 +30,9 @@
 
 #include "bench_common.h"
 #include "probe/assemble/align.h"
-#include "probe/assemble/simulate.h"
 #include "probe/core/error.h"
 #include "probe/core/image_io.h"
+#include "probe/simulate/simulate.h"
 #include "support/paths.h"
 #include "support/temp_dir.h"
 

@@ -31,8 +31,8 @@
 #include "bench_common.h"
 #include "opencv_peer.h"
 #include "probe/assemble/assemble.h"
-#include "probe/assemble/simulate.h"
 #include "probe/core/image_io.h"
+#include "probe/simulate/simulate.h"
 #include "support/paths.h"
 #include "support/temp_dir.h"
 

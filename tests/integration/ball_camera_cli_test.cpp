@@ -11,9 +11,9 @@
 #include <string>
 #include <vector>
 
-#include "probe/assemble/simulate.h"
 #include "probe/core/image_io.h"
 #include "probe/layout/directions.h"
+#include "probe/simulate/simulate.h"
 #include "support/paths.h"
 #include "support/run.h"
 #include "support/temp_dir.h"

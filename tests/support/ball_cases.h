@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "paths.h"
-#include "probe/assemble/simulate.h"
 #include "probe/core/image_io.h"
+#include "probe/simulate/simulate.h"
 
 namespace probe::test {
 

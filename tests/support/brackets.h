@@ -5,8 +5,8 @@
 #include <utility>
 #include <vector>
 
-#include "probe/assemble/simulate.h"
 #include "probe/core/image.h"
+#include "probe/simulate/simulate.h"
 
 namespace probe::test {
 

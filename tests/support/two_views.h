@@ -9,9 +9,9 @@
 #include <numbers>
 #include <vector>
 
-#include "probe/assemble/simulate.h"
 #include "probe/layout/convert.h"
 #include "probe/layout/directions.h"
+#include "probe/simulate/simulate.h"
 
 namespace probe::test {
 

@@ -16,10 +16,10 @@
 #include <vector>
 
 #include "probe/assemble/assemble.h"
-#include "probe/assemble/simulate.h"
 #include "probe/core/image_io.h"
 #include "probe/core/stats.h"
 #include "probe/display/tonemap.h"
+#include "probe/simulate/simulate.h"
 
 namespace fs = std::filesystem;
 using namespace probe;

@@ -11,10 +11,10 @@
 
 #include "probe/assemble/deghost.h"
 #include "probe/assemble/exposure_check.h"
-#include "probe/assemble/simulate.h"
 #include "probe/core/error.h"
 #include "probe/core/image_io.h"
 #include "probe/core/stats.h"
+#include "probe/simulate/simulate.h"
 #include "support/brackets.h"
 #include "support/clipping.h"
 #include "support/paths.h"

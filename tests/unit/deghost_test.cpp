@@ -10,9 +10,9 @@
 #include <cstdio>
 
 #include "probe/assemble/assemble.h"
-#include "probe/assemble/simulate.h"
 #include "probe/core/error.h"
 #include "probe/core/image_io.h"
+#include "probe/simulate/simulate.h"
 #include "support/paths.h"
 #include "support/temp_dir.h"
 

@@ -11,8 +11,8 @@
 #include <cstdio>
 
 #include "probe/assemble/assemble.h"
-#include "probe/assemble/simulate.h"
 #include "probe/core/error.h"
+#include "probe/simulate/simulate.h"
 #include "support/brackets.h"
 #include "support/paths.h"
 #include "support/synthetic.h"

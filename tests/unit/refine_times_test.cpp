@@ -13,8 +13,8 @@
 #include "probe/assemble/align.h"
 #include "probe/assemble/assemble.h"
 #include "probe/assemble/exposure_check.h"
-#include "probe/assemble/simulate.h"
 #include "probe/core/error.h"
+#include "probe/simulate/simulate.h"
 #include "support/paths.h"
 #include "support/synthetic.h"
 

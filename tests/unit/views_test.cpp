@@ -10,10 +10,10 @@
 #include <glm/geometric.hpp>
 #include <numbers>
 
-#include "probe/assemble/simulate.h"
 #include "probe/core/error.h"
 #include "probe/core/image_io.h"
 #include "probe/layout/convert.h"
+#include "probe/simulate/simulate.h"
 #include "support/paths.h"
 #include "support/two_views.h"
 

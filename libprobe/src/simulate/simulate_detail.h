@@ -4,7 +4,7 @@
 
 #include <cstddef>
 
-#include "probe/assemble/simulate.h"
+#include "probe/simulate/simulate.h"
 
 namespace probe::detail {
 

@@ -6,9 +6,9 @@
 #include <random>
 #include <string>
 
-#include "probe/assemble/simulate.h"
 #include "probe/core/error.h"
 #include "probe/core/stats.h"
+#include "probe/simulate/simulate.h"
 #include "simulate_detail.h"
 
 namespace probe {

@@ -1,4 +1,4 @@
-#include "probe/assemble/simulate.h"
+#include "probe/simulate/simulate.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,11 +7,11 @@
 #include <random>
 #include <sstream>
 
+#include "../core/parallel.h"
 #include "probe/core/atomic_file.h"
 #include "probe/core/error.h"
 #include "probe/core/image_io.h"
 #include "probe/core/stats.h"
-#include "response_detail.h"
 #include "simulate_detail.h"
 
 namespace probe {
