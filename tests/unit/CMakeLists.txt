@@ -59,3 +59,7 @@ target_include_directories(parallel_test PRIVATE "${PROJECT_SOURCE_DIR}/libprobe
 probe_unit_test(layout_maps_test layout_maps_test.cpp)
 target_include_directories(layout_maps_test PRIVATE "${PROJECT_SOURCE_DIR}/libprobe/src")
 target_link_libraries(layout_maps_test PRIVATE OpenEXR::OpenEXR Imath::Imath)
+# The modules' one-way order (docs/ARCHITECTURE.md): no include from a module of libprobe to one
+# above it (scripts/check-includes.sh names each).
+add_test(NAME module_order COMMAND bash "${PROJECT_SOURCE_DIR}/scripts/check-includes.sh")
+set_tests_properties(module_order PROPERTIES LABELS unit TIMEOUT 60)
