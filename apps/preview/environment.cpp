@@ -77,9 +77,7 @@ ImageBasedLighting makeLdrLighting(const std::vector<Cubemap>& mips, float stops
 PreparedEnvironment prepareEnvironment(const std::string& path, const EnvironmentOptions& options) {
   const int threads = options.load.threads;
   LoadedProbe probe = loadProbe(path, options.load);
-  if (probe.ballModel.empty() && (options.load.ballDistance || options.load.ballReflectance))
-    throw Error(path, "is a " + probe.describe() +
-                          "; --ball-distance and --ball-reflectance are for mirror balls");
+  checkBallOptions(path, probe, options.load);
   PreparedEnvironment out;
   out.transfer = probe.transfer;
   out.ballModel = probe.ballModel;

@@ -47,9 +47,7 @@ struct ProbeInputOption {
       QuietStderr silence;
       return loadProbe(input, options);
     }();
-    if (probe.ballModel.empty() && (ball.distanceGiven || ball.reflectanceGiven))
-      throw Error(input, "is a " + probe.describe() +
-                             "; --ball-distance and --ball-reflectance are for mirror balls");
+    checkBallOptions(input, probe, options);
     return probe;
   }
 };

@@ -326,6 +326,13 @@ LoadedProbe loadProbe(const std::string& input, const ProbeLoadOptions& options)
   return probe;
 }
 
+void checkBallOptions(const std::string& input, const LoadedProbe& probe,
+                      const ProbeLoadOptions& options) {
+  if (probe.ballModel.empty() && (options.ballDistance || options.ballReflectance))
+    throw Error(input, "is a " + probe.describe() +
+                           "; --ball-distance and --ball-reflectance are for mirror balls");
+}
+
 ProbeFormat outputFormatFor(const std::string& output, const std::optional<ProbeFormat>& requested,
                             const std::optional<ProbeFormat>& unsaid) {
   const bool pattern = isFacePattern(output);

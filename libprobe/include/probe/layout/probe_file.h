@@ -84,6 +84,14 @@ struct LoadedProbe {
 // outside the image.
 LoadedProbe loadProbe(const std::string& input, const ProbeLoadOptions& options = {});
 
+// The ball options of a command that reads a probe and writes no mirror ball: throws probe::Error
+// naming `input` when `options` give a camera distance or a reflectance and `probe` is no mirror
+// ball ("is a latlong 64 x 32; --ball-distance and --ball-reflectance are for mirror balls").
+// Not part of loadProbe: `probe convert --to mirrorball` gives the output ball's distance in the
+// same options.
+void checkBallOptions(const std::string& input, const LoadedProbe& probe,
+                      const ProbeLoadOptions& options);
+
 struct ProbeSaveOptions {
   std::optional<ProbeFormat> format;  // nothing: from the path (.ktx2, {face}); otherwise required
   std::optional<int>
