@@ -19,6 +19,10 @@ add_library(probe
   src/core/png_input.cpp
   src/core/stats.cpp
   src/core/transfer.cpp
+  src/ball/ball_attribute.cpp
+  src/ball/ball_camera.cpp
+  src/ball/ball_seeds.cpp
+  src/ball/find_ball.cpp
   src/assemble/align.cpp
   src/assemble/align_shifts.cpp
   src/assemble/ball_bracket.cpp
@@ -33,17 +37,9 @@ add_library(probe
   src/assemble/response.cpp
   src/assemble/robertson.cpp
   src/assemble/sampling.cpp
-  src/assemble/simulate.cpp
-  src/assemble/simulate_ball.cpp
-  src/assemble/simulate_motion.cpp
-  src/assemble/simulate_shake.cpp
   src/assemble/warp.cpp
   src/layout/layout.cpp
   src/layout/detect.cpp
-  src/layout/ball_camera.cpp
-  src/layout/ball_seeds.cpp
-  src/layout/find_ball.cpp
-  src/layout/ball_attribute.cpp
   src/layout/directions.cpp
   src/layout/cubemap.cpp
   src/layout/convert.cpp
@@ -53,6 +49,10 @@ add_library(probe
   src/layout/probe_file.cpp
   src/layout/inspect.cpp
   src/layout/views.cpp
+  src/simulate/simulate.cpp
+  src/simulate/simulate_ball.cpp
+  src/simulate/simulate_motion.cpp
+  src/simulate/simulate_shake.cpp
   src/lighting/prefilter.cpp
   src/lighting/sh.cpp
   src/lighting/dfg.cpp

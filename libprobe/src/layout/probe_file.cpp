@@ -6,10 +6,11 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "probe/ball/ball_attribute.h"
+#include "probe/ball/ball_camera.h"
+#include "probe/ball/find_ball.h"
 #include "probe/core/error.h"
 #include "probe/core/overloaded.h"
-#include "probe/layout/ball_attribute.h"
-#include "probe/layout/ball_camera.h"
 
 namespace probe {
 namespace fs = std::filesystem;
@@ -323,6 +324,13 @@ LoadedProbe loadProbe(const std::string& input, const ProbeLoadOptions& options)
   }
   prepareSource(loaded.image, geometry, options.invalid, &probe.report, options.threads);
   return probe;
+}
+
+void checkBallOptions(const std::string& input, const LoadedProbe& probe,
+                      const ProbeLoadOptions& options) {
+  if (probe.ballModel.empty() && (options.ballDistance || options.ballReflectance))
+    throw Error(input, "is a " + probe.describe() +
+                           "; --ball-distance and --ball-reflectance are for mirror balls");
 }
 
 ProbeFormat outputFormatFor(const std::string& output, const std::optional<ProbeFormat>& requested,
