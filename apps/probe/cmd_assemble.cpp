@@ -84,13 +84,14 @@ int referenceIndex(const Bracket& bracket, const std::string& given) {
 }
 
 // One 8-bit PNG per frame, 255 where the frame was left out as motion, each written atomically.
-void saveMasks(const std::filesystem::path& folder, const Bracket& bracket,
+// The masks are on the assembled grid (the crop's size).
+void saveMasks(const std::filesystem::path& folder, const Bracket& bracket, const PixelRect& grid,
                const DeghostResult& deghost) {
   std::error_code ec;
   std::filesystem::create_directories(folder, ec);
   if (ec) throw Error(folder, "cannot create the masks' folder: " + ec.message());
   for (std::size_t j = 0; j < bracket.size(); ++j) {
-    CodeImage mask(bracket.width(), bracket.height(), 1, 8);
+    CodeImage mask(grid.width, grid.height, 1, 8);
     std::copy(deghost.masks[j].begin(), deghost.masks[j].end(),
               mask.codes.begin());  // empty: all 0
     writeCodeImage(folder / (bracket.files[j].stem().string() + ".motion.png"), mask);
@@ -103,7 +104,7 @@ void printAssembleReport(const AssembleCliOptions& o, const AssembleOptions& opt
                          const BallBracketResult& ball, const WriteReport& report,
                          const std::filesystem::path& out, double milliseconds) {
   std::printf("assembled %zu images (%d x %d, %d-bit, exposures from %s) -> %s\n", bracket.size(),
-              bracket.width(), bracket.height(), bracket.bits(), bracket.exposureSource.c_str(),
+              result.crop.width, result.crop.height, bracket.bits(), bracket.exposureSource.c_str(),
               out.string().c_str());
   std::printf("  levels     black %s; saturation %s", join(result.levels.black).c_str(),
               join(result.levels.saturation).c_str());
@@ -209,8 +210,8 @@ void printAssembleReport(const AssembleCliOptions& o, const AssembleOptions& opt
       char buffer[160];
       std::snprintf(buffer, sizeof buffer, "%s%s %s s -> %.6g s (%+.1f %%)", j ? ", " : "",
                     bracket.files[j].filename().string().c_str(),
-                    formatSeconds(result.nominalExposures[j]).c_str(), bracket.exposures[j],
-                    100.0 * (bracket.exposures[j] / result.nominalExposures[j] - 1));
+                    formatSeconds(bracket.exposures[j]).c_str(), result.exposures[j],
+                    100.0 * (result.exposures[j] / bracket.exposures[j] - 1));
       ratios += buffer;
     }
     std::printf("  refined    %s\n", ratios.c_str());
@@ -375,7 +376,7 @@ int runAssemble(const AssembleCliOptions& o) {
       });
   if (!o.saveResponse.empty()) saveResponseCsv(o.saveResponse, result.curve);
   if (!o.plotResponse.empty()) plotResponseSvg(o.plotResponse, result.curve);
-  if (!o.saveMasks.empty()) saveMasks(o.saveMasks, bracket, result.deghost);
+  if (!o.saveMasks.empty()) saveMasks(o.saveMasks, bracket, result.crop, result.deghost);
   progress.done();
 
   if (result.response.implausibleFit())

@@ -393,10 +393,9 @@ void memorialHeldOut(const fs::path& data) {
         b.files.push_back(all.files[j]);
       }
     AssembleOptions options;
-    Bracket copy = b;
     const AssembleResult result = assemble(b, options);
     options.deghost = false;
-    const AssembleResult still = assemble(copy, options);
+    const AssembleResult still = assemble(b, options);
     const std::vector<cv::Mat> images = toOpenCv(b);
     const std::vector<float> times = timesOf(b);
     cv::Mat response, hdr;
@@ -447,8 +446,7 @@ void memorialHeldOut(const fs::path& data) {
 
 void memorialReference(const fs::path& data) {
   const Bracket all = memorialBracket(data);
-  Bracket b = all;
-  const AssembleResult result = assemble(b, AssembleOptions{});
+  const AssembleResult result = assemble(all, AssembleOptions{});
   const std::vector<cv::Mat> images = toOpenCv(all);
   const std::vector<float> times = timesOf(all);
   cv::Mat response, hdr, rresponse, rhdr;

@@ -219,9 +219,7 @@ int main(int argc, char** argv) {
         t.push_back(msSince(clock));
         // As `probe assemble` does: each band merged as it is written (the time in the merge
         // is the merge stage, the rest the write).
-        MergeOptions merge;
-        merge.motion = &motion.masks;
-        Merger merger(bracket, curve, levels, merge);
+        Merger merger(bracket, curve, levels, motion.masks);
         Image layout;
         layout.width = merger.width();
         layout.height = merger.height();

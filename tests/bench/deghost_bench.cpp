@@ -90,7 +90,8 @@ struct Result {
   std::string note;
 };
 
-Result runProbe(Bracket bracket, bool deghost, int reference, AssembleResult* keep = nullptr) {
+Result runProbe(const Bracket& bracket, bool deghost, int reference,
+                AssembleResult* keep = nullptr) {
   AssembleOptions options;
   options.deghost = deghost;
   options.deghosting.reference = reference;

@@ -87,9 +87,9 @@ int main(int argc, char** argv) {
     const fs::path list = data / "brackets/sculpture_garden/exposures.txt";
     AssembleOptions plainOptions, deghostOptions;
     deghostOptions.deghost = true;
-    Bracket a = loadBracketFromList(list), b = loadBracketFromList(list);
-    const AssembleResult plain = assemble(a, plainOptions);
-    const AssembleResult deghosted = assemble(b, deghostOptions);
+    const Bracket garden = loadBracketFromList(list);
+    const AssembleResult plain = assemble(garden, plainOptions);
+    const AssembleResult deghosted = assemble(garden, deghostOptions);
     const double exposure = meteredExposure(deghosted.radiance);
     sideBySide({displayed(plain.radiance, exposure), displayed(deghosted.radiance, exposure)}, 512,
                out / "bracket-deghost.jpg");
@@ -103,12 +103,12 @@ int main(int argc, char** argv) {
     shake.shake.maxScale = 0.003;
     const SimulatedBracket shaken =
         simulateBracket(deghosted.radiance, loadDorfCurves(data / "crf")[50], shake);
-    Bracket shifted = shaken.bracket, registered = shaken.bracket;
+    Bracket shifted = shaken.bracket;
     applyShifts(shifted, findShifts(shifted));
     const AssembleResult byShift = assemble(shifted, AssembleOptions{});
     AssembleOptions align;
     align.align = true;
-    const AssembleResult byRegistration = assemble(registered, align);
+    const AssembleResult byRegistration = assemble(shaken.bracket, align);
     // A detail: the statue, the bench and the people on it, 2x.
     const cv::Rect detail(300, 400, 320, 225);
     const double handHeld = meteredExposure(byRegistration.radiance);  // the simulator's own scale

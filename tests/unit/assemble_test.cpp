@@ -585,14 +585,12 @@ TEST(Merger, BandsInAnyOrderAreTheWholeMerge) {
     }
   const SensorLevels levels = estimateLevels(bracket);
   const ResponseCurve curve = recoverResponseDebevec(bracket, levels);
-  MergeOptions options;
-  options.motion = &motion;
   MergeReport whole;
-  const Image full = mergeExposures(bracket, curve, levels, options, &whole);
+  const Image full = mergeExposures(bracket, curve, levels, motion, &whole);
   ASSERT_GT(whole.saturatedEverywhere + whole.darkEverywhere, 0u)
       << "the bracket should exercise the fallbacks";
 
-  Merger merger(bracket, curve, levels, options);
+  Merger merger(bracket, curve, levels, motion);
   ASSERT_EQ(merger.width(), w);
   ASSERT_EQ(merger.height(), h);
   ASSERT_EQ(merger.channels(), 3);

@@ -113,7 +113,7 @@ RegionErrors regionErrors(const Image& merged, const SimulatedBracket& sim) {
   return {median(moving), median(still)};
 }
 
-AssembleResult assembleWith(Bracket bracket, bool deghost, int reference = -1) {
+AssembleResult assembleWith(const Bracket& bracket, bool deghost, int reference = -1) {
   AssembleOptions options;
   options.deghost = deghost;
   options.deghosting.reference = reference;
@@ -261,13 +261,12 @@ TEST(Deghost, NoMasksOrEmptyMasksMergeExactlyAsThePlainMerge) {
   const Image plain = mergeExposures(sim.bracket, curve, levels);
   std::vector<std::vector<std::uint8_t>> masks(sim.bracket.size(),
                                                std::vector<std::uint8_t>(plain.pixelCount(), 0));
-  MergeOptions options;
-  options.motion = &masks;
-  EXPECT_EQ(mergeExposures(sim.bracket, curve, levels, options).pixels, plain.pixels);
+  EXPECT_EQ(mergeExposures(sim.bracket, curve, levels, masks).pixels, plain.pixels);
   masks.assign(sim.bracket.size(), {});
-  EXPECT_EQ(mergeExposures(sim.bracket, curve, levels, options).pixels, plain.pixels);
+  EXPECT_EQ(mergeExposures(sim.bracket, curve, levels, masks).pixels, plain.pixels);
+  EXPECT_EQ(mergeExposures(sim.bracket, curve, levels, FrameMasks{}).pixels, plain.pixels);
   masks.resize(2);
-  EXPECT_THROW(mergeExposures(sim.bracket, curve, levels, options), Error);
+  EXPECT_THROW(mergeExposures(sim.bracket, curve, levels, masks), Error);
 }
 
 // Above about 2 MP every step reads compact copies of the frames' grid pixels (and their
@@ -351,10 +350,9 @@ TEST(Deghost, TheResponseIsSolvedAgainWithoutTheMovingPixels) {
     AssembleOptions options;
     options.method = k.method;
     options.deghost = true;
-    Bracket a = sim.bracket, b = sim.bracket;
-    const AssembleResult again = assemble(a, options);
+    const AssembleResult again = assemble(sim.bracket, options);
     options.resolveWithoutMotion = false;
-    const AssembleResult once = assemble(b, options);
+    const AssembleResult once = assemble(sim.bracket, options);
     const RegionErrors e2 = regionErrors(again.radiance, sim),
                        e1 = regionErrors(once.radiance, sim);
     const double c2 = curveError(again.curve), c1 = curveError(once.curve);
@@ -366,7 +364,6 @@ TEST(Deghost, TheResponseIsSolvedAgainWithoutTheMovingPixels) {
         e2.still, e1.still, e2.moving, e1.moving, fractions(again.deghost).c_str());
     EXPECT_TRUE(again.resolvedWithoutMotion);
     EXPECT_FALSE(once.resolvedWithoutMotion);
-    EXPECT_EQ(a.coverage, sim.bracket.coverage) << "the caller's coverage is restored";
     EXPECT_LT(c2, (k.method == ResponseMethod::Debevec ? 0.9 : 1.0) * c1)
         << scene << " seed " << seed;
     EXPECT_LT(e2.still, 1.1 * e1.still) << scene << " seed " << seed;

@@ -151,10 +151,9 @@ TEST(ExposureCheck, FramesOfOneBrightnessGivenDoublingTimesAreRefused) {
 TEST(ExposureCheck, AssembleRefusesUnlessTheCheckIsOff) {
   SimulatedBracket sim = simulateStops(gammaCurve(2.2), {-2, 0, 2}, 1.0);
   std::reverse(sim.bracket.exposures.begin(), sim.bracket.exposures.end());
-  Bracket copy = sim.bracket;
   AssembleOptions options;
   options.method = ResponseMethod::Linear;  // fast: the check runs for every method
-  EXPECT_THROW(assemble(copy, options), Error);
+  EXPECT_THROW(assemble(sim.bracket, options), Error);
   options.checkTimes = false;
   EXPECT_NO_THROW(assemble(sim.bracket, options));
 }

@@ -116,13 +116,14 @@ TEST(RefineTimes, TheMergeUsesTheRefinedTimes) {
   sim.seed = 3;
   sim.timeError = 0.1;
   const SimulatedBracket shot = simulateBracket(scene, gammaCurve(1.0), sim);
-  Bracket listed = shot.bracket, refined = shot.bracket;
   AssembleOptions options;
   options.method = ResponseMethod::Linear;
-  const AssembleResult plain = assemble(listed, options);
+  const AssembleResult plain = assemble(shot.bracket, options);
+  EXPECT_EQ(plain.exposures, shot.bracket.exposures);
   options.refineTimes = true;
-  const AssembleResult fixed = assemble(refined, options);
-  EXPECT_EQ(fixed.nominalExposures, shot.bracket.exposures);
+  const AssembleResult fixed = assemble(shot.bracket, options);
+  ASSERT_EQ(fixed.exposures.size(), shot.bracket.size());
+  EXPECT_NE(fixed.exposures, shot.bracket.exposures);
   // The radiance against the scene, up to one gain: the RMS of ln(L / scene) about its mean.
   // With the listed times each frame's pixels are off by its own time's error, a few percent.
   auto logError = [&](const Image& im) {
@@ -153,8 +154,8 @@ TEST(RefineTimes, AnAlignedRealBracketKeepsPlausibleTimes) {
   // sculpture_garden's list doubles the time from frame to frame, as its camera did to within a
   // few percent. Registered and warped (warpBracket marks the footprint around clipped codes
   // clipped), the long frames hold clipped codes whose truth is under saturation: read as values
-  // they once inflated the longest frame's time 4x (the joint solve's 74 %, with a fit 54x the
-  // noise). Measured now: within 4 % of the list, both ways.
+  // they would inflate the longest frame's time 4x (the joint solve's 74 %, with a fit 54x the
+  // noise). Measured: within 4 % of the list, both ways.
   Bracket b = loadBracketFromList(test::sharedData() / "brackets/sculpture_garden/exposures.txt");
   const std::vector<double> listed = b.exposures;
   warpBracket(b, registerBracket(b));
@@ -188,11 +189,10 @@ TEST(RefineTimes, ACurveOfTheWrongShapeIsRefused) {
 
 TEST(RefineTimes, RobertsonIsRefused) {
   const SimulatedBracket sim = perturbedBracket(3, 1, gammaCurve(2.2));
-  Bracket b = sim.bracket;
   AssembleOptions options;
   options.method = ResponseMethod::Robertson;
   options.refineTimes = true;
-  EXPECT_THROW(assemble(b, options), Error);
+  EXPECT_THROW(assemble(sim.bracket, options), Error);
 }
 
 }  // namespace

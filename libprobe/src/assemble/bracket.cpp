@@ -121,7 +121,9 @@ std::vector<std::uint8_t> takeCoverage(CodeImage& image) {
   return coverage;
 }
 
-std::vector<std::size_t> Bracket::byExposure() const {
+std::vector<std::size_t> Bracket::byExposure() const { return probe::byExposure(exposures); }
+
+std::vector<std::size_t> byExposure(const std::vector<double>& exposures) {
   std::vector<std::size_t> order(exposures.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(),

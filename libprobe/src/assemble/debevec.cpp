@@ -227,9 +227,9 @@ double inverseCode(const std::vector<double>& gc, double v) {
 // curve is evaluated at the noisy code). NaN where the centre is clipped.
 // `spread` (when given) receives each patch's standard deviation, the same layout: the noise of
 // one pixel where the patch is flat (an upper bound where it holds texture).
-std::vector<double> sampleCodes(const Bracket& bracket, const std::vector<std::size_t>& samples,
-                                int channel, int black, int saturation,
-                                std::vector<double>* spread = nullptr) {
+std::vector<double> sampleCodes(const Bracket& bracket, const detail::SolveCoverage& coverage,
+                                const std::vector<std::size_t>& samples, int channel, int black,
+                                int saturation, std::vector<double>* spread = nullptr) {
   const int channels = bracket.channels(), width = bracket.width();
   const std::size_t exposures = bracket.size();
   std::vector<double> codes(samples.size() * exposures);
@@ -243,10 +243,10 @@ std::vector<double> sampleCodes(const Bracket& bracket, const std::vector<std::s
       const int centre = data(p * channels + channel);
       double value = std::numeric_limits<double>::quiet_NaN();
       bool covered = true;
-      if (!bracket.coverage.empty() && !bracket.coverage[j].empty())
+      if (coverage.masked(j))
         for (int dy = -kSampleRadius; dy <= kSampleRadius && covered; ++dy)
           for (int dx = -kSampleRadius; dx <= kSampleRadius; ++dx)
-            covered &= bracket.covered(j, p + static_cast<std::ptrdiff_t>(dy) * width + dx);
+            covered &= coverage.covered(j, p + static_cast<std::ptrdiff_t>(dy) * width + dx);
       if (covered && centre > black && centre < saturation) {
         double sum = 0, squares = 0;
         for (int dy = -kSampleRadius; dy <= kSampleRadius; ++dy)
@@ -297,74 +297,87 @@ std::pair<int, double> locate(const std::vector<double>& pos, double z) {
   return {m, std::clamp((z - pos[m]) / (pos[m + 1] - pos[m]), 0.0, 1.0)};
 }
 
-ChannelResult solveChannel(const Bracket& bracket, const std::vector<std::size_t>& samples,
-                           int channel, int black, int saturation, int requestedKnots,
-                           double lambda, std::vector<double>* offsets = nullptr,
-                           std::size_t reference = 0) {
-  const std::vector<double> pos = knotPositions(bracket.maxCode() + 1, requestedKnots, black);
-  const int knots = static_cast<int>(pos.size());
-  std::vector<double> spread;
-  const std::vector<double> observed =
-      sampleCodes(bracket, samples, channel, black, saturation, &spread);
-  const int exposures = static_cast<int>(bracket.size());
-  const int codes = bracket.maxCode() + 1;
-  std::vector<double> logTime(exposures);
-  for (int j = 0; j < exposures; ++j) logTime[j] = std::log(bracket.exposures[j]);
+// One channel's least-squares problem: the knots, the samples' patch-mean codes and the frames'
+// ln exposures, and the unknowns Ceres fits in place (g at the knots, ln E per sample). Ceres keeps
+// pointers into g and logE: neither is resized once the problem refers to them.
+struct ChannelProblem {
+  std::vector<double> pos;       // knot m sits at code pos[m]
+  std::vector<double> observed;  // [sample * exposures + frame]: sampleCodes
+  std::vector<double> spread;    // the patches' standard deviations, the same layout
+  std::vector<double> logTime;   // per frame
+  std::vector<double> g;         // per knot
+  std::vector<double> logE;      // per sample
+  int exposures = 0, black = 0, saturation = 0;
+  int knots() const { return static_cast<int>(pos.size()); }
+};
 
-  // Knot m sits at code pos[m]. Initial g: a linear camera.
-  std::vector<double> g(knots);
-  for (int m = 0; m < knots; ++m) {
-    const double z = std::clamp(pos[m], black + 1.0, static_cast<double>(saturation));
-    g[m] = std::log((z - black) / static_cast<double>(saturation - black));
+ChannelProblem setUpChannel(const Bracket& bracket, const detail::SolveCoverage& coverage,
+                            const std::vector<double>& exposureTimes,
+                            const std::vector<std::size_t>& samples, int channel, int black,
+                            int saturation, int requestedKnots) {
+  ChannelProblem cp;
+  cp.black = black;
+  cp.saturation = saturation;
+  cp.pos = knotPositions(bracket.maxCode() + 1, requestedKnots, black);
+  cp.observed = sampleCodes(bracket, coverage, samples, channel, black, saturation, &cp.spread);
+  cp.exposures = static_cast<int>(bracket.size());
+  cp.logTime.resize(cp.exposures);
+  for (int j = 0; j < cp.exposures; ++j) cp.logTime[j] = std::log(exposureTimes[j]);
+  // Initial g: a linear camera.
+  cp.g.resize(cp.knots());
+  for (int m = 0; m < cp.knots(); ++m) {
+    const double z = std::clamp(cp.pos[m], black + 1.0, static_cast<double>(saturation));
+    cp.g[m] = std::log((z - black) / static_cast<double>(saturation - black));
   }
-  std::vector<double> logE(samples.size(), 0.0);
+  cp.logE.assign(samples.size(), 0.0);
+  return cp;
+}
 
-  ceres::Problem::Options problemOptions;
-  ceres::Problem problem(problemOptions);
-  for (int m = 0; m < knots; ++m) problem.AddParameterBlock(&g[m], 1);
-  if (offsets) {
-    // Refining the exposures (recoverResponseDebevec): every frame's log-exposure offset, on the
-    // subspace the data determine (OffsetSubspace), from 0 (the nominal times).
-    std::vector<double> nominal(exposures);
-    for (int j = 0; j < exposures; ++j) nominal[j] = logTime[j] - logTime[reference];
-    offsets->assign(exposures, 0.0);
-    problem.AddParameterBlock(offsets->data(), exposures, new OffsetSubspace(nominal, reference));
-  }
-
+// The data terms, one per sample and frame that measures it (hat weight above 0), each sample's
+// ln E started at the weighted mean of its frames' g - ln t. With `offsets`, every term also
+// takes its frame's log-exposure offset. Returns the number of terms.
+int addDataTerms(ceres::Problem& problem, ChannelProblem& cp, std::vector<double>* offsets) {
+  const int exposures = cp.exposures;
+  std::vector<double>& g = cp.g;
   int dataResiduals = 0;
-  for (std::size_t i = 0; i < samples.size(); ++i) {
+  for (std::size_t i = 0; i < cp.logE.size(); ++i) {
     double sum = 0, weights = 0;
     for (int j = 0; j < exposures; ++j) {
-      const double z = observed[i * exposures + j];
-      const double w = detail::hat(z, black, saturation);
+      const double z = cp.observed[i * exposures + j];
+      const double w = detail::hat(z, cp.black, cp.saturation);
       if (!(w > 0)) continue;
-      const auto [m, f] = locate(pos, z);
+      const auto [m, f] = locate(cp.pos, z);
+      const double logTime = cp.logTime[j];
       if (offsets && f == 0.0) {
-        problem.AddResidualBlock(new DataWithOffset(w, f, logTime[j], j, exposures, false), nullptr,
-                                 &g[m], &logE[i], offsets->data());
-        sum += w * (g[m] - logTime[j]);
+        problem.AddResidualBlock(new DataWithOffset(w, f, logTime, j, exposures, false), nullptr,
+                                 &g[m], &cp.logE[i], offsets->data());
+        sum += w * (g[m] - logTime);
       } else if (offsets) {
-        problem.AddResidualBlock(new DataWithOffset(w, f, logTime[j], j, exposures, true), nullptr,
-                                 &g[m], &g[m + 1], &logE[i], offsets->data());
-        sum += w * ((1 - f) * g[m] + f * g[m + 1] - logTime[j]);
+        problem.AddResidualBlock(new DataWithOffset(w, f, logTime, j, exposures, true), nullptr,
+                                 &g[m], &g[m + 1], &cp.logE[i], offsets->data());
+        sum += w * ((1 - f) * g[m] + f * g[m + 1] - logTime);
       } else if (f == 0.0) {
-        problem.AddResidualBlock(new DataOneKnot(w, logTime[j]), nullptr, &g[m], &logE[i]);
-        sum += w * (g[m] - logTime[j]);
+        problem.AddResidualBlock(new DataOneKnot(w, logTime), nullptr, &g[m], &cp.logE[i]);
+        sum += w * (g[m] - logTime);
       } else {
-        problem.AddResidualBlock(new DataTwoKnots(w, f, logTime[j]), nullptr, &g[m], &g[m + 1],
-                                 &logE[i]);
-        sum += w * ((1 - f) * g[m] + f * g[m + 1] - logTime[j]);
+        problem.AddResidualBlock(new DataTwoKnots(w, f, logTime), nullptr, &g[m], &g[m + 1],
+                                 &cp.logE[i]);
+        sum += w * ((1 - f) * g[m] + f * g[m + 1] - logTime);
       }
       weights += w;
       ++dataResiduals;
     }
-    if (weights > 0) logE[i] = sum / weights;
+    if (weights > 0) cp.logE[i] = sum / weights;
   }
-  if (dataResiduals == 0) throw Error("no pixel is well exposed in any image of the bracket");
-  // Smoothness, scale-free: weighted by dataResiduals / knots so that lambda balances the two
-  // terms the same way whatever the number of samples, exposures and knots. Its weight follows
-  // the hat but never reaches zero, so knots no data reaches are still determined (their second
-  // difference vanishes: g continues linearly beyond the levels).
+  return dataResiduals;
+}
+
+// Smoothness, scale-free: weighted by dataResiduals / knots so that lambda balances the two
+// terms the same way whatever the number of samples, exposures and knots. Its weight follows
+// the hat but never reaches zero, so knots no data reaches are still determined (their second
+// difference vanishes: g continues linearly beyond the levels).
+void addSmoothness(ceres::Problem& problem, ChannelProblem& cp, double lambda, int dataResiduals) {
+  const int knots = cp.knots();
   const double smoothScale = std::sqrt(lambda * dataResiduals / static_cast<double>(knots));
   // The second difference is taken in u = ln(1 + z - black), not in z: responses behave like
   // powers of the signal near black (g ~ gamma ln(z - black)), which are straight lines in u,
@@ -374,32 +387,30 @@ ChannelResult solveChannel(const Bracket& bracket, const std::vector<std::size_t
   constexpr double offset = 1.0;
   std::vector<double> u(knots);
   for (int m = 0; m < knots; ++m) {
-    const double above = pos[m] - black;
+    const double above = cp.pos[m] - cp.black;
     u[m] = above >= 0 ? std::log(above + offset) : std::log(offset) + above / offset;
   }
   const double meanStep = (u[knots - 1] - u[0]) / (knots - 1);
   for (int m = 1; m + 1 < knots; ++m) {
-    const int z = static_cast<int>(std::lround(pos[m]));
-    const double w = smoothScale * std::max(detail::hat(z, black, saturation), kSmoothFloor);
+    const int z = static_cast<int>(std::lround(cp.pos[m]));
+    const double w = smoothScale * std::max(detail::hat(z, cp.black, cp.saturation), kSmoothFloor);
     const double h1 = u[m] - u[m - 1], h2 = u[m + 1] - u[m];
     const double a = meanStep / h1, c = meanStep / h2;
-    problem.AddResidualBlock(new Smoothness(w * a, -w * (a + c), w * c), nullptr, &g[m - 1], &g[m],
-                             &g[m + 1]);
+    problem.AddResidualBlock(new Smoothness(w * a, -w * (a + c), w * c), nullptr, &cp.g[m - 1],
+                             &cp.g[m], &cp.g[m + 1]);
   }
+}
 
-  // Gauge: g = 0 at the knot nearest the middle of the levels.
-  const int gaugeKnot = locate(pos, 0.5 * (black + saturation)).first;
-  g[gaugeKnot] = 0.0;
-  problem.SetParameterBlockConstant(&g[gaugeKnot]);
-
-  // Eliminate the per-pixel unknowns first (Schur complement): the reduced system is the
-  // small dense knots x knots one.
+// The solver: the per-pixel unknowns eliminated first (Schur complement), so the reduced system
+// is the small dense knots x knots one.
+ceres::Solver::Options solverOptions(const ceres::Problem& problem, ChannelProblem& cp,
+                                     std::vector<double>* offsets) {
   ceres::Solver::Options options;
   options.linear_solver_type = ceres::DENSE_SCHUR;
   auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
-  for (double& e : logE)
+  for (double& e : cp.logE)
     if (problem.HasParameterBlock(&e)) ordering->AddElementToGroup(&e, 0);
-  for (double& v : g) ordering->AddElementToGroup(&v, 1);
+  for (double& v : cp.g) ordering->AddElementToGroup(&v, 1);
   if (offsets) ordering->AddElementToGroup(offsets->data(), 1);
   options.linear_solver_ordering = ordering;
   options.minimizer_type = ceres::TRUST_REGION;
@@ -415,13 +426,18 @@ ChannelResult solveChannel(const Bracket& bracket, const std::vector<std::size_t
   options.num_threads = 1;  // channels run in parallel instead; results do not depend on it
   options.logging_type = ceres::SILENT;
   options.minimizer_progress_to_stdout = false;
+  return options;
+}
 
-  ChannelResult result;
-  // Monotonicity: solve, then turn every knot pair that decreases into an active constraint
-  // (a steep penalty pinning a small positive step) and solve again, until none decreases.
+// Monotonicity: solve, then turn every knot pair that decreases into an active constraint
+// (a steep penalty pinning a small positive step) and solve again, until none decreases.
+// Records the cost, iterations and passes in `result`.
+void solveMonotone(const ceres::Solver::Options& options, ceres::Problem& problem,
+                   ChannelProblem& cp, int channel, int dataResiduals, ChannelResult& result) {
   const double minStep = 1e-4;
   const double constraintScale = 1e3 * std::sqrt(static_cast<double>(dataResiduals));
-  std::vector<std::uint8_t> active(knots, 0);
+  std::vector<double>& g = cp.g;
+  std::vector<std::uint8_t> active(cp.knots(), 0);
   for (int pass = 0; pass < 32; ++pass) {
     ceres::Solver::Summary summary;
     ceres::Solve(options, &problem, &summary);
@@ -437,7 +453,7 @@ ChannelResult solveChannel(const Bracket& bracket, const std::vector<std::size_t
     result.iterations += static_cast<int>(summary.iterations.size());
     result.passes = pass + 1;
     bool added = false;
-    for (int m = 0; m + 1 < knots; ++m) {
+    for (int m = 0; m + 1 < cp.knots(); ++m) {
       if (!active[m] && g[m + 1] - g[m] < minStep) {
         active[m] = 1;
         added = true;
@@ -446,31 +462,28 @@ ChannelResult solveChannel(const Bracket& bracket, const std::vector<std::size_t
     }
     if (!added) break;
   }
+}
 
-  // g per code from the knots.
-  result.g.resize(codes);
-  for (int z = 0; z < codes; ++z) {
-    const auto [m, f] = locate(pos, z);
-    result.g[z] = (1 - f) * g[m] + f * g[m + 1];
-  }
-  detail::makeStrictlyIncreasing(result.g);
-
-  // The fit in the units a photographer can judge: how far, in code levels, each observed
-  // patch mean lies from the code the curve predicts for its exposure (lnE + ln t), weighted by
-  // the hat as in the solve. Beside it the noise of a patch mean: the median patch spread over
-  // the patch's sqrt(25) pixels (texture only raises it, so a warning against it is cautious).
+// The fit in the units a photographer can judge: how far, in code levels, each observed
+// patch mean lies from the code the curve g (per code) predicts for its exposure (lnE + ln t),
+// weighted by the hat as in the solve. Beside it the noise of a patch mean: the median patch
+// spread over the patch's sqrt(25) pixels (texture only raises it, so a warning against it is
+// cautious).
+void measureFit(const ChannelProblem& cp, const std::vector<double>& g,
+                const std::vector<double>* offsets, ChannelResult& result) {
+  const int exposures = cp.exposures;
   double squares = 0, weights = 0;
   std::vector<double> spreads;
-  for (std::size_t i = 0; i < samples.size(); ++i)
+  for (std::size_t i = 0; i < cp.logE.size(); ++i)
     for (int j = 0; j < exposures; ++j) {
-      const double z = observed[i * exposures + j];
-      const double w = detail::hat(z, black, saturation);
+      const double z = cp.observed[i * exposures + j];
+      const double w = detail::hat(z, cp.black, cp.saturation);
       if (!(w > 0)) continue;
       const double r =
-          z - inverseCode(result.g, logE[i] + logTime[j] + (offsets ? (*offsets)[j] : 0.0));
+          z - inverseCode(g, cp.logE[i] + cp.logTime[j] + (offsets ? (*offsets)[j] : 0.0));
       squares += w * r * r;
       weights += w;
-      spreads.push_back(spread[i * exposures + j]);
+      spreads.push_back(cp.spread[i * exposures + j]);
     }
   result.residualCodes = weights > 0 ? std::sqrt(squares / weights) : 0;
   if (!spreads.empty()) {
@@ -480,6 +493,47 @@ ChannelResult solveChannel(const Bracket& bracket, const std::vector<std::size_t
     result.noiseCodes =
         std::max(spreads[spreads.size() / 2], 1 / std::sqrt(12.0)) / (2 * kSampleRadius + 1);
   }
+}
+
+// One channel's curve from the samples, at the frames' relative exposures `exposureTimes`. With
+// `offsets`, each frame's log-exposure offset is fitted with it (on the subspace the data
+// determine, OffsetSubspace, from 0: the nominal times; `reference` keeps its time).
+ChannelResult solveChannel(const Bracket& bracket, const detail::SolveCoverage& coverage,
+                           const std::vector<double>& exposureTimes,
+                           const std::vector<std::size_t>& samples, int channel, int black,
+                           int saturation, int requestedKnots, double lambda,
+                           std::vector<double>* offsets = nullptr, std::size_t reference = 0) {
+  ChannelProblem cp = setUpChannel(bracket, coverage, exposureTimes, samples, channel, black,
+                                   saturation, requestedKnots);
+  const int knots = cp.knots(), exposures = cp.exposures;
+  ceres::Problem::Options problemOptions;
+  ceres::Problem problem(problemOptions);
+  for (int m = 0; m < knots; ++m) problem.AddParameterBlock(&cp.g[m], 1);
+  if (offsets) {
+    std::vector<double> nominal(exposures);
+    for (int j = 0; j < exposures; ++j) nominal[j] = cp.logTime[j] - cp.logTime[reference];
+    offsets->assign(exposures, 0.0);
+    problem.AddParameterBlock(offsets->data(), exposures, new OffsetSubspace(nominal, reference));
+  }
+  const int dataResiduals = addDataTerms(problem, cp, offsets);
+  if (dataResiduals == 0) throw Error("no pixel is well exposed in any image of the bracket");
+  addSmoothness(problem, cp, lambda, dataResiduals);
+  // Gauge: g = 0 at the knot nearest the middle of the levels.
+  const int gaugeKnot = locate(cp.pos, 0.5 * (black + saturation)).first;
+  cp.g[gaugeKnot] = 0.0;
+  problem.SetParameterBlockConstant(&cp.g[gaugeKnot]);
+
+  ChannelResult result;
+  solveMonotone(solverOptions(problem, cp, offsets), problem, cp, channel, dataResiduals, result);
+  // g per code from the knots.
+  const int codes = bracket.maxCode() + 1;
+  result.g.resize(codes);
+  for (int z = 0; z < codes; ++z) {
+    const auto [m, f] = locate(cp.pos, z);
+    result.g[z] = (1 - f) * cp.g[m] + f * cp.g[m + 1];
+  }
+  detail::makeStrictlyIncreasing(result.g);
+  measureFit(cp, result.g, offsets, result);
   detail::setGauge(result.g, black, saturation);
   return result;
 }
@@ -497,7 +551,7 @@ bool ResponseReport::implausibleFit() const { return residualOverNoise() > kImpl
 
 ResponseCurve recoverResponseDebevec(const Bracket& bracket, const SensorLevels& levels,
                                      const DebevecOptions& options, ResponseReport* report,
-                                     int threads) {
+                                     int threads, const FrameMasks& excluded) {
   validateBracket(bracket);
   const auto start = std::chrono::steady_clock::now();
   const int codes = bracket.maxCode() + 1;
@@ -512,8 +566,9 @@ ResponseCurve recoverResponseDebevec(const Bracket& bracket, const SensorLevels&
     const int distinct = static_cast<int>(std::count(seen.begin(), seen.end(), 1));
     knots = std::clamp(distinct / 4, 64, std::max(64, options.maxKnots));
   }
+  const detail::SolveCoverage coverage(bracket, excluded);
   const std::vector<std::vector<std::size_t>> samples =
-      selectSamplesPerChannel(bracket, levels, knots, 6, threads);
+      detail::selectSamplesPerChannel(bracket, coverage.masks(), levels, knots, 6, threads);
   std::size_t sampleCount = 0;
   for (const auto& s : samples) sampleCount = std::max(sampleCount, s.size());
   if (sampleCount == 0)
@@ -531,19 +586,20 @@ ResponseCurve recoverResponseDebevec(const Bracket& bracket, const SensorLevels&
     joint.logExposure.resize(channels);
     detail::parallelFor(channels, threads, [&](int c) {
       joint.logExposure[c] =
-          solveChannel(bracket, samples[c], c, levels.black[c], levels.saturation[c], knots,
-                       options.lambda, &offsets[c], reference)
+          solveChannel(bracket, coverage, bracket.exposures, samples[c], c, levels.black[c],
+                       levels.saturation[c], knots, options.lambda, &offsets[c], reference)
               .g;
     });
     // 2. The ratios again through that curve, in the linear signal (refineExposuresWithCurve):
     // the ln-domain fit above leans on dark, noisy samples, whose ln is biased.
-    Bracket jointTimes = bracket;
+    std::vector<double> jointTimes = bracket.exposures;
     for (std::size_t j = 0; j < bracket.size(); ++j) {
       double mean = 0;
       for (int c = 0; c < channels; ++c) mean += (offsets[c][j] - offsets[c][reference]) / channels;
-      jointTimes.exposures[j] = bracket.exposures[j] * std::exp(mean);
+      jointTimes[j] = bracket.exposures[j] * std::exp(mean);
     }
-    const std::vector<double> linear = refineExposuresWithCurve(jointTimes, joint, levels);
+    const std::vector<double> linear =
+        detail::refineExposuresWithCurve(bracket, coverage, jointTimes, joint, levels);
     // 3. The data fix the log exposure ratios only up to one common power (the exponential
     // ambiguity: g, ln E and ln t scaled together fit as well), and the solve's smoothness term
     // shrinks that power below 1. The shape comes from the data, the power from the nominal
@@ -560,21 +616,21 @@ ResponseCurve recoverResponseDebevec(const Bracket& bracket, const SensorLevels&
       ff += fitted[j] * fitted[j];
     }
     const double power = ff > 0 ? fn / ff : 1.0;
-    Bracket refined = bracket;
+    std::vector<double> refined(n);
     for (std::size_t j = 0; j < n; ++j)
-      refined.exposures[j] = bracket.exposures[reference] * std::exp(power * fitted[j]);
+      refined[j] = bracket.exposures[reference] * std::exp(power * fitted[j]);
     if (report) {
-      report->refinedExposures = refined.exposures;
+      report->refinedExposures = refined;
       report->refinePower = power;
     }
     detail::parallelFor(channels, threads, [&](int c) {
-      results[c] = solveChannel(refined, samples[c], c, levels.black[c], levels.saturation[c],
-                                knots, options.lambda);
+      results[c] = solveChannel(bracket, coverage, refined, samples[c], c, levels.black[c],
+                                levels.saturation[c], knots, options.lambda);
     });
   } else
     detail::parallelFor(channels, threads, [&](int c) {
-      results[c] = solveChannel(bracket, samples[c], c, levels.black[c], levels.saturation[c],
-                                knots, options.lambda);
+      results[c] = solveChannel(bracket, coverage, bracket.exposures, samples[c], c,
+                                levels.black[c], levels.saturation[c], knots, options.lambda);
     });
 
   ResponseCurve curve;

@@ -56,10 +56,15 @@ std::vector<std::vector<cv::Point>> separateGroups(const std::vector<cv::Point>&
 }  // namespace
 
 DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
-                           const SensorLevels& levels, const DeghostOptions& options, int threads) {
+                           const SensorLevels& levels, const DeghostOptions& options,
+                           const std::vector<double>& exposures, int threads) {
   validateBracket(bracket);
   checkCurve(bracket, curve);
   const int frames = static_cast<int>(bracket.size());
+  if (!exposures.empty() && exposures.size() != bracket.size())
+    throw Error("deghosting: " + std::to_string(exposures.size()) + " exposures for " +
+                std::to_string(frames) + " images");
+  const std::vector<double>& times = exposures.empty() ? bracket.exposures : exposures;
   if (options.reference >= frames)
     throw Error("deghosting: reference exposure " + std::to_string(options.reference) +
                 " is not in the bracket (0 .. " + std::to_string(frames - 1) + ")");
@@ -72,16 +77,16 @@ DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
   std::vector<std::uint64_t> wellExposedCells;
   if (options.reference < 0) wellExposedCells = countWellExposed(cells, levels, frames, threads);
   result.reference =
-      options.reference >= 0 ? options.reference : chooseReferenceFrom(bracket, wellExposedCells);
+      options.reference >= 0 ? options.reference : chooseReferenceFrom(times, wellExposedCells);
   // One table of predictions for the noise model and the detection.
-  const Response response(curve, bracket);
+  const Response response(curve, times);
   result.noise = estimateNoiseOn(bracket, grid, cells, response, levels, result.reference, threads);
   const int ref = result.reference;
   const int channels = bracket.channels(), width = bracket.width(), height = bracket.height();
   const std::size_t pixels = static_cast<std::size_t>(width) * height;
   const NoiseModel& noise = result.noise;
   const double k = options.k;
-  const std::vector<std::size_t> order = bracket.byExposure();
+  const std::vector<std::size_t> order = byExposure(times);
   std::vector<int> rank(frames);
   for (int r = 0; r < frames; ++r) rank[order[r]] = r;
 

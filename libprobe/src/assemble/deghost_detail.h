@@ -29,12 +29,13 @@ constexpr std::size_t kNoiseSamplesPerFrame = 65536;
 // was most of the time), searched for deeper ones.
 class Response {
  public:
-  Response(const ResponseCurve& curve, const Bracket& bracket)
+  // exposures: the frames' relative exposures, one per frame.
+  Response(const ResponseCurve& curve, const std::vector<double>& exposures)
       : curve_(curve),
         codes_(curve.codes()),
         channels_(curve.channels()),
-        frames_(static_cast<int>(bracket.size())) {
-    for (double t : bracket.exposures) logT_.push_back(std::log(t));
+        frames_(static_cast<int>(exposures.size())) {
+    for (double t : exposures) logT_.push_back(std::log(t));
     if (codes_ > kMaxTabulated) return;
     table_.resize(static_cast<std::size_t>(frames_) * frames_ * channels_ * codes_);
     for (int c = 0; c < channels_; ++c) {
@@ -351,6 +352,7 @@ NoiseModel estimateNoiseOn(const Bracket& bracket, const DetectionGrid& grid,
 std::vector<std::uint64_t> countWellExposed(const GridCodes& cells, const SensorLevels& levels,
                                             int frames, int threads);
 // The frame with the most well-exposed cells, ties to the middle exposure.
-int chooseReferenceFrom(const Bracket& bracket, const std::vector<std::uint64_t>& counts);
+int chooseReferenceFrom(const std::vector<double>& exposures,
+                        const std::vector<std::uint64_t>& counts);
 
 }  // namespace probe::detail::deghost

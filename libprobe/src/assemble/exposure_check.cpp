@@ -120,6 +120,16 @@ constexpr int kReweighPasses = 8;
 std::vector<double> refineExposuresWithCurve(const Bracket& bracket, const ResponseCurve& curve,
                                              const SensorLevels& levels) {
   validateBracket(bracket);
+  return detail::refineExposuresWithCurve(bracket, detail::SolveCoverage(bracket, {}),
+                                          bracket.exposures, curve, levels);
+}
+
+namespace detail {
+
+std::vector<double> refineExposuresWithCurve(const Bracket& bracket, const SolveCoverage& coverage,
+                                             const std::vector<double>& exposures,
+                                             const ResponseCurve& curve,
+                                             const SensorLevels& levels) {
   const std::size_t n = bracket.size();
   const int channels = bracket.channels();
   if (curve.channels() != channels || curve.codes() != bracket.maxCode() + 1)
@@ -127,7 +137,7 @@ std::vector<double> refineExposuresWithCurve(const Bracket& bracket, const Respo
                 " channels of " + std::to_string(curve.codes()) + " codes; the images have " +
                 std::to_string(channels) + " of " + std::to_string(bracket.maxCode() + 1));
   const std::size_t pixels = static_cast<std::size_t>(bracket.width()) * bracket.height();
-  const std::size_t reference = bracket.byExposure()[n / 2];
+  const std::size_t reference = byExposure(exposures)[n / 2];
   // Pixels on an even grid, at most about 2^16 of them: the ratios are a handful of numbers.
   const std::size_t step = std::max<std::size_t>(1, pixels >> 16);
   struct Sample {
@@ -144,7 +154,7 @@ std::vector<double> refineExposuresWithCurve(const Bracket& bracket, const Respo
       const std::size_t first = samples.size();
       const std::vector<double>& g = curve.logExposure[c];
       for (std::size_t j = 0; j < n; ++j) {
-        if (!bracket.covered(j, p)) continue;
+        if (!coverage.covered(j, p)) continue;
         const int z = bracket.images[j].code(p * channels + c);
         // A clipped code says only "at least saturation": not a value. Left out, where the
         // prediction lies well under saturation (below) noise alone seldom clips, but alignment
@@ -173,7 +183,7 @@ std::vector<double> refineExposuresWithCurve(const Bracket& bracket, const Respo
   // x_ij = t_j E_i: alternating least squares (each pass the exact minimiser in one set given
   // the other, so the cost falls monotonically), times relative to the nominal ones.
   std::vector<double> t(n);
-  for (std::size_t j = 0; j < n; ++j) t[j] = bracket.exposures[j] / bracket.exposures[reference];
+  for (std::size_t j = 0; j < n; ++j) t[j] = exposures[j] / exposures[reference];
   std::vector<double> e(groups, 0.0);
   // Each sample's weight: the inverse variance of x under read and shot noise plus the code's
   // width, taken at the signal the model predicts (t_j E_i), not at the observed one, and zero
@@ -230,8 +240,10 @@ std::vector<double> refineExposuresWithCurve(const Bracket& bracket, const Respo
     if (change < 1e-7) break;
   }
   std::vector<double> refined(n);
-  for (std::size_t j = 0; j < n; ++j) refined[j] = bracket.exposures[reference] * t[j];
+  for (std::size_t j = 0; j < n; ++j) refined[j] = exposures[reference] * t[j];
   return refined;
 }
+
+}  // namespace detail
 
 }  // namespace probe

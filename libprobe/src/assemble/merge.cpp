@@ -28,7 +28,7 @@ double mergeWeight(const SensorLevels& levels, int channel, int z) {
 struct Merger::State {
   const Bracket& bracket;
   const SensorLevels& levels;
-  const std::vector<std::vector<std::uint8_t>>* motion;
+  const FrameMasks* motion;  // null: no masks
   int threads;
   int channels, codes, exposures, width, height;
   // Look-up tables: g and weight per channel and code, ln t per exposure.
@@ -40,8 +40,8 @@ struct Merger::State {
   std::vector<std::uint64_t> saturatedRows, darkRows, neutralRows, sharedRows, uncoveredRows;
 
   State(const Bracket& b, const ResponseCurve& curve, const SensorLevels& l,
-        const MergeOptions& options, int n)
-      : bracket(b), levels(l), motion(options.motion), threads(n) {
+        const FrameMasks& masks, const std::vector<double>& times, int n)
+      : bracket(b), levels(l), motion(masks.empty() ? nullptr : &masks), threads(n) {
     validateBracket(bracket);
     channels = bracket.channels();
     if (curve.channels() != channels)
@@ -61,10 +61,13 @@ struct Merger::State {
         g[c * codes + z] = static_cast<float>(curve.g(c, z));
         w[c * codes + z] = static_cast<float>(mergeWeight(levels, c, z));
       }
+    if (!times.empty() && times.size() != bracket.size())
+      throw Error("merge: " + std::to_string(times.size()) + " exposures for " +
+                  std::to_string(bracket.size()) + " images");
+    const std::vector<double>& t = times.empty() ? bracket.exposures : times;
     logT.resize(exposures);
-    for (int j = 0; j < exposures; ++j)
-      logT[j] = static_cast<float>(std::log(bracket.exposures[j]));
-    order = bracket.byExposure();
+    for (int j = 0; j < exposures; ++j) logT[j] = static_cast<float>(std::log(t[j]));
+    order = byExposure(t);
     if (motion) {
       if (motion->size() != bracket.size())
         throw Error("merge: " + std::to_string(motion->size()) + " motion masks for " +
@@ -300,8 +303,8 @@ void Merger::State::mergeRows(int y0, int y1, float* out) {
 }
 
 Merger::Merger(const Bracket& bracket, const ResponseCurve& curve, const SensorLevels& levels,
-               const MergeOptions& options, int threads)
-    : state_(std::make_unique<State>(bracket, curve, levels, options, threads)) {}
+               const FrameMasks& motion, const std::vector<double>& exposures, int threads)
+    : state_(std::make_unique<State>(bracket, curve, levels, motion, exposures, threads)) {}
 
 Merger::~Merger() = default;
 
@@ -335,8 +338,8 @@ MergeReport Merger::report() const {
 }
 
 Image mergeExposures(const Bracket& bracket, const ResponseCurve& curve, const SensorLevels& levels,
-                     const MergeOptions& options, MergeReport* report, int threads) {
-  Merger merger(bracket, curve, levels, options, threads);
+                     const FrameMasks& motion, MergeReport* report, int threads) {
+  Merger merger(bracket, curve, levels, motion, {}, threads);
   Image out(merger.width(), merger.height(), merger.channels());
   merger.merge(0, merger.height(), out.pixels.data());
   if (report) *report = merger.report();

@@ -265,8 +265,9 @@ std::vector<std::uint64_t> countWellExposed(const GridCodes& cells, const Sensor
 
 // chooseReference from the frames' well-exposed counts on the detection grid (every pixel up to
 // about 2 MP).
-int chooseReferenceFrom(const Bracket& bracket, const std::vector<std::uint64_t>& counts) {
-  const std::vector<std::size_t> order = bracket.byExposure();
+int chooseReferenceFrom(const std::vector<double>& exposures,
+                        const std::vector<std::uint64_t>& counts) {
+  const std::vector<std::size_t> order = byExposure(exposures);
   const std::uint64_t best = *std::max_element(counts.begin(), counts.end());
   // Within 1 % of the best count is a tie: the middle exposure then sees both ends of the
   // bracket's range with the fewest stops to bridge.
@@ -296,16 +297,17 @@ NoiseModel estimateNoise(const Bracket& bracket, const ResponseCurve& curve,
     throw Error("deghosting: reference exposure " + std::to_string(reference) +
                 " is not in the bracket (0 .. " + std::to_string(frames - 1) + ")");
   const DetectionGrid grid(bracket.width(), bracket.height());
-  return estimateNoiseOn(bracket, grid, GridCodes(bracket, grid, threads), Response(curve, bracket),
-                         levels, reference, threads);
+  return estimateNoiseOn(bracket, grid, GridCodes(bracket, grid, threads),
+                         Response(curve, bracket.exposures), levels, reference, threads);
 }
 
 int chooseReference(const Bracket& bracket, const SensorLevels& levels) {
   validateBracket(bracket);
   checkChannels(bracket);
   const DetectionGrid grid(bracket.width(), bracket.height());
-  return chooseReferenceFrom(bracket, countWellExposed(GridCodes(bracket, grid, 0), levels,
-                                                       static_cast<int>(bracket.size()), 0));
+  return chooseReferenceFrom(
+      bracket.exposures,
+      countWellExposed(GridCodes(bracket, grid, 0), levels, static_cast<int>(bracket.size()), 0));
 }
 
 }  // namespace probe

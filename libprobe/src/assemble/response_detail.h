@@ -30,6 +30,52 @@ struct SampledRows {
 std::vector<std::uint8_t> constantPixels(const Bracket& bracket, const SampledRows& rows,
                                          int threads);
 
+// The coverage a response solve reads: the bracket's (Bracket::coverage) less the pixels the
+// caller excluded (recoverResponseDebevec's `excluded`). Without exclusions it refers to the
+// bracket's masks; with them it holds the combined ones: for a frame with an exclusion mask, its
+// coverage (all 1 where it has none) set to 0 wherever the mask is nonzero.
+class SolveCoverage {
+ public:
+  SolveCoverage(const Bracket& bracket, const FrameMasks& excluded) : masks_(&bracket.coverage) {
+    if (excluded.empty()) return;
+    combined_ = bracket.coverage;
+    combined_.resize(bracket.size());
+    for (std::size_t j = 0; j < bracket.size() && j < excluded.size(); ++j) {
+      const std::vector<std::uint8_t>& mask = excluded[j];
+      if (mask.empty()) continue;
+      if (combined_[j].empty()) combined_[j].assign(mask.size(), 1);
+      for (std::size_t p = 0; p < mask.size(); ++p)
+        if (mask[p]) combined_[j][p] = 0;
+    }
+    masks_ = &combined_;
+  }
+  SolveCoverage(const SolveCoverage&) = delete;
+  SolveCoverage& operator=(const SolveCoverage&) = delete;
+  const FrameMasks& masks() const { return *masks_; }
+  // Whether frame j has a mask at all (else it covers every pixel).
+  bool masked(std::size_t j) const { return j < masks_->size() && !(*masks_)[j].empty(); }
+  bool covered(std::size_t j, std::size_t pixel) const {
+    return !masked(j) || (*masks_)[j][pixel] != 0;
+  }
+
+ private:
+  FrameMasks combined_;
+  const FrameMasks* masks_;
+};
+
+// refineExposuresWithCurve on the coverage a solve reads, from `exposures` (one per image) in
+// place of the bracket's.
+std::vector<double> refineExposuresWithCurve(const Bracket& bracket, const SolveCoverage& coverage,
+                                             const std::vector<double>& exposures,
+                                             const ResponseCurve& curve,
+                                             const SensorLevels& levels);
+
+// selectSamplesPerChannel on the coverage a solve reads.
+std::vector<std::vector<std::size_t>> selectSamplesPerChannel(const Bracket& bracket,
+                                                              const FrameMasks& coverage,
+                                                              const SensorLevels& levels, int knots,
+                                                              int perCode, int threads);
+
 // Shifts g so that it is 0 at the middle of the black..saturation range.
 void setGauge(std::vector<double>& g, int black, int saturation);
 

@@ -37,9 +37,9 @@ void isotonic(std::vector<double>& values, const std::vector<double>& weights) {
     for (std::size_t k = 0; k < b.count; ++k) values[i++] = b.sum / b.weight;
 }
 
-std::vector<double> solveChannel(const Bracket& bracket, const std::vector<std::size_t>& samples,
-                                 int channel, int black, int saturation,
-                                 const RobertsonOptions& options, int& iterations) {
+std::vector<double> solveChannel(const Bracket& bracket, const detail::SolveCoverage& coverage,
+                                 const std::vector<std::size_t>& samples, int channel, int black,
+                                 int saturation, const RobertsonOptions& options, int& iterations) {
   const int channels = bracket.channels();
   const int exposures = static_cast<int>(bracket.size());
   const int codes = bracket.maxCode() + 1;
@@ -58,7 +58,7 @@ std::vector<double> solveChannel(const Bracket& bracket, const std::vector<std::
     for (std::size_t i = 0; i < samples.size(); ++i) {
       double num = 0, den = 0;
       for (int j = 0; j < exposures; ++j) {
-        if (!bracket.covered(j, samples[i])) continue;  // alpha or motion: not this frame's light
+        if (!coverage.covered(j, samples[i])) continue;  // alpha or motion: not this frame's light
         const int z = bracket.images[j].code(samples[i] * channels + channel);
         const double t = bracket.exposures[j];
         num += weight[z] * t * response[z];
@@ -71,7 +71,7 @@ std::vector<double> solveChannel(const Bracket& bracket, const std::vector<std::
     for (std::size_t i = 0; i < samples.size(); ++i) {
       if (x[i] <= 0) continue;
       for (int j = 0; j < exposures; ++j) {
-        if (!bracket.covered(j, samples[i])) continue;
+        if (!coverage.covered(j, samples[i])) continue;
         const int z = bracket.images[j].code(samples[i] * channels + channel);
         if (z <= black || z >= saturation) continue;
         sum[z] += bracket.exposures[j] * x[i];
@@ -127,12 +127,13 @@ std::vector<double> solveChannel(const Bracket& bracket, const std::vector<std::
 
 ResponseCurve recoverResponseRobertson(const Bracket& bracket, const SensorLevels& levels,
                                        const RobertsonOptions& options, ResponseReport* report,
-                                       int threads) {
+                                       int threads, const FrameMasks& excluded) {
   validateBracket(bracket);
   const auto start = std::chrono::steady_clock::now();
   const int codes = bracket.maxCode() + 1;
   const int knots = std::min(codes, 1024);
-  const std::vector<std::size_t> samples = selectSamples(bracket, levels, knots, 6, threads);
+  const std::vector<std::size_t> samples =
+      selectSamples(bracket, levels, knots, 6, threads, excluded);
   if (samples.empty()) throw Error("no pixel is well exposed in two or more images of the bracket");
   const int channels = bracket.channels();
   ResponseCurve curve;
@@ -140,9 +141,10 @@ ResponseCurve recoverResponseRobertson(const Bracket& bracket, const SensorLevel
   curve.method = "robertson";
   curve.logExposure.resize(channels);
   std::vector<int> iterations(channels, 0);
+  const detail::SolveCoverage coverage(bracket, excluded);
   detail::parallelFor(channels, threads, [&](int c) {
-    curve.logExposure[c] = solveChannel(bracket, samples, c, levels.black[c], levels.saturation[c],
-                                        options, iterations[c]);
+    curve.logExposure[c] = solveChannel(bracket, coverage, samples, c, levels.black[c],
+                                        levels.saturation[c], options, iterations[c]);
   });
   if (report) {
     report->samples = static_cast<int>(samples.size());

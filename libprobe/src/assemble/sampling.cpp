@@ -14,7 +14,10 @@ namespace {
 constexpr int kBandRows = 128;
 }  // namespace
 
+namespace detail {
+
 std::vector<std::vector<std::size_t>> selectSamplesPerChannel(const Bracket& bracket,
+                                                              const FrameMasks& coverage,
                                                               const SensorLevels& levels, int knots,
                                                               int perCode, int threads) {
   const int width = bracket.width(), height = bracket.height(), channels = bracket.channels();
@@ -51,10 +54,10 @@ std::vector<std::vector<std::size_t>> selectSamplesPerChannel(const Bracket& bra
       cv::MORPH_RECT, cv::Size(2 * kSampleRadius + 1, 2 * kSampleRadius + 1));
   // A candidate counts in a frame only where the frame covers its whole patch (alpha masks:
   // the mask eroded by the patch).
-  std::vector<std::vector<std::uint8_t>> patchCoverage(bracket.coverage.size());
-  for (std::size_t j = 0; j < bracket.coverage.size(); ++j) {
-    if (bracket.coverage[j].empty()) continue;
-    const cv::Mat mask(height, width, CV_8U, const_cast<std::uint8_t*>(bracket.coverage[j].data()));
+  std::vector<std::vector<std::uint8_t>> patchCoverage(coverage.size());
+  for (std::size_t j = 0; j < coverage.size(); ++j) {
+    if (coverage[j].empty()) continue;
+    const cv::Mat mask(height, width, CV_8U, const_cast<std::uint8_t*>(coverage[j].data()));
     cv::Mat eroded;
     cv::erode(mask, eroded, kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
     patchCoverage[j].assign(eroded.datastart, eroded.dataend);
@@ -191,10 +194,23 @@ std::vector<std::vector<std::size_t>> selectSamplesPerChannel(const Bracket& bra
   return result;
 }
 
+}  // namespace detail
+
+std::vector<std::vector<std::size_t>> selectSamplesPerChannel(const Bracket& bracket,
+                                                              const SensorLevels& levels, int knots,
+                                                              int perCode, int threads,
+                                                              const FrameMasks& excluded) {
+  const detail::SolveCoverage coverage(bracket, excluded);
+  return detail::selectSamplesPerChannel(bracket, coverage.masks(), levels, knots, perCode,
+                                         threads);
+}
+
 std::vector<std::size_t> selectSamples(const Bracket& bracket, const SensorLevels& levels,
-                                       int knots, int perCode, int threads) {
+                                       int knots, int perCode, int threads,
+                                       const FrameMasks& excluded) {
   std::vector<std::size_t> samples;
-  for (const auto& channel : selectSamplesPerChannel(bracket, levels, knots, perCode, threads))
+  for (const auto& channel :
+       selectSamplesPerChannel(bracket, levels, knots, perCode, threads, excluded))
     samples.insert(samples.end(), channel.begin(), channel.end());
   std::sort(samples.begin(), samples.end());
   samples.erase(std::unique(samples.begin(), samples.end()), samples.end());

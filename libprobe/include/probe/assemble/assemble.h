@@ -33,9 +33,9 @@ struct AssembleOptions {
   // With deghosting and a response recovered from the images (Debevec, Robertson): when some
   // frame has more than kResolveMotionShare of its measurements moving, solve the response
   // again without them (each frame's moving pixels, mask at least half, left out of the
-  // sampling as if not covered) and look for motion again through the new curve. Moving pixels
-  // are outliers of the solve: on simulated motion brackets they cost the still regions 1.5x
-  // their error (docs/benchmarks.md, deghost_bench).
+  // sampling as if not covered: recoverResponseDebevec's `excluded`) and look for motion again
+  // through the new curve. Moving pixels are outliers of the solve: on simulated motion brackets
+  // they cost the still regions 1.5x their error (docs/benchmarks.md, deghost_bench).
   bool resolveWithoutMotion = true;
   // Refuse times that contradict the images (checkExposureOrder) before the response solve.
   bool checkTimes = true;
@@ -65,22 +65,27 @@ struct AssembleResult {
   ExposureCheck timeCheck;             // when checked
   DeghostResult deghost;               // when deghosted (reference -1 otherwise)
   bool resolvedWithoutMotion = false;  // the response was solved again without the moving pixels
-  // When refined: the exposures as given, and the common power of the nominal ln ratios that the
-  // joint solve took from them (1 when a known curve fixed the ratios).
-  std::vector<double> nominalExposures;
+  // The exposures the deghosting and the merge took, one per image: refined from the images when
+  // refineTimes (the bracket's exposures are the nominal ones), the bracket's otherwise.
+  std::vector<double> exposures;
+  // When refined: the common power of the nominal ln ratios that the joint solve took from them
+  // (1 when a known curve fixed the ratios).
   double refinePower = 1;
 };
 
-// Runs every step on the bracket (aligned in place when asked). Throws probe::Error when no
+// Runs every step on the bracket, which it leaves as it is: aligned, the steps read a resampled
+// copy of the frames (held for the call, the bracket's size once more), and the result's
+// radiance, masks and crop are on the reference frame's grid. Throws probe::Error when no
 // pixel is well exposed anywhere, the exposure times contradict the images (unless
 // checkTimes is off), or a loaded curve does not fit the images.
-AssembleResult assemble(Bracket& bracket, const AssembleOptions& options);
+AssembleResult assemble(const Bracket& bracket, const AssembleOptions& options);
 
 // The same with the merge handed to `merge`: every step before it runs, then merge(result, merger)
 // is called with the result so far (radiance empty) and a Merger over the bracket, which it
 // drives band by band (`probe assemble` writes each band as it is merged, never holding the
 // float image). result.merge then counts the rows it merged; result.radiance stays empty.
 using MergeSink = std::function<void(const AssembleResult& result, Merger& merger)>;
-AssembleResult assemble(Bracket& bracket, const AssembleOptions& options, const MergeSink& merge);
+AssembleResult assemble(const Bracket& bracket, const AssembleOptions& options,
+                        const MergeSink& merge);
 
 }  // namespace probe

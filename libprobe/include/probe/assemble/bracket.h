@@ -28,6 +28,11 @@ std::vector<double> parseTimes(std::string_view commaSeparated);
 // relative to the list's folder. Errors name the list and the line.
 std::vector<ExposureListEntry> readExposureList(const std::filesystem::path& list);
 
+// Per frame of a bracket, empty (says nothing of that frame) or one byte per pixel: coverage
+// (Bracket::coverage), the pixels a response solve leaves out (recoverResponseDebevec's
+// `excluded`), motion masks (deghost.h).
+using FrameMasks = std::vector<std::vector<std::uint8_t>>;
+
 struct Bracket {
   std::vector<CodeImage> images;
   std::vector<std::filesystem::path> files;
@@ -38,7 +43,7 @@ struct Bracket {
   // Coverage, per image, for frames that had an alpha channel (align_image_stack's RGBA TIFFs):
   // 1 where the frame covers the pixel. Empty (all images) or one per image, each empty (covers
   // everything) or one byte per pixel. See takeCoverage.
-  std::vector<std::vector<std::uint8_t>> coverage;
+  FrameMasks coverage;
   bool covered(std::size_t image, std::size_t pixel) const {
     return image >= coverage.size() || coverage[image].empty() || coverage[image][pixel] != 0;
   }
@@ -52,6 +57,9 @@ struct Bracket {
   // Indices of the images from the shortest exposure to the longest.
   std::vector<std::size_t> byExposure() const;
 };
+
+// Indices into `exposures` from the shortest to the longest (ties in index order).
+std::vector<std::size_t> byExposure(const std::vector<double>& exposures);
 
 // Alpha is coverage, not colour: removes the alpha channel (image.alphaChannel) from the image and
 // returns its coverage, 1 where alpha is at its top code and 0 elsewhere: partial alpha (the

@@ -41,7 +41,7 @@
 // edges of a sub-pixel misregistration), closed (fills the objects), then dilated by r and
 // blurred over r so that the closed mask stays at 255 and the mask falls to 0 over 2r pixels
 // outside it (r grows with the image). The merge scales each frame's weight by 1 - mask / 255
-// (MergeOptions::motion); the reference's mask is 0, so a pixel is never left without a frame.
+// (Merger's `motion`); the reference's mask is 0, so a pixel is never left without a frame.
 #pragma once
 
 #include <cstdint>
@@ -106,11 +106,13 @@ struct DeghostResult {
   std::uint64_t noConsistentSource = 0;
 };
 
-// Throws probe::Error for a reference index outside the bracket, or a curve that does not
-// match the bracket.
+// exposures: the frames' relative exposures in place of bracket.exposures (one per image:
+// AssembleResult::exposures, refined from the images); empty: the bracket's.
+// Throws probe::Error for a reference index outside the bracket, or a curve or exposures that do
+// not match the bracket.
 // threads: probe/core/parallel.h; the result does not depend on it.
 DeghostResult detectMotion(const Bracket& bracket, const ResponseCurve& curve,
                            const SensorLevels& levels, const DeghostOptions& options = {},
-                           int threads = 0);
+                           const std::vector<double>& exposures = {}, int threads = 0);
 
 }  // namespace probe

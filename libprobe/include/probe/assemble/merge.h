@@ -10,7 +10,7 @@
 // largest of the bounds; one with other channels measured under the top band keeps those, and its
 // bounding channels share one bound, the largest of the bounds and the measured values (never under
 // a measured channel). Frames with coverage masks (Bracket::coverage) count only where they cover
-// the pixel, and motion masks (MergeOptions::motion) scale a frame's weight down to leaving it out;
+// the pixel, and motion masks (Merger's `motion`) scale a frame's weight down to leaving it out;
 // a pixel that no frame covers is 0 in every channel (the output has no alpha) and counted.
 // Elsewhere output is finite and positive, in units of the curve's gauge divided by the exposures'
 // units (seconds unless EXIF gave more).
@@ -25,13 +25,6 @@
 #include "probe/core/image.h"
 
 namespace probe {
-
-struct MergeOptions {
-  // Motion masks (deghost.h: detectMotion), one per image, each empty or one byte per pixel:
-  // the image's merge weight is scaled by 1 - mask / 255, and at 255 the image counts as not
-  // covering the pixel (Bracket::coverage), for the fallbacks too. Null: no masks.
-  const std::vector<std::vector<std::uint8_t>>* motion = nullptr;
-};
 
 struct MergeReport {
   std::uint64_t saturatedEverywhere = 0;  // pixels given the shortest exposure's lower bound
@@ -52,10 +45,16 @@ struct MergeReport {
 // outlive it.
 class Merger {
  public:
-  // Throws probe::Error as mergeExposures does (curve or masks that do not match the bracket).
+  // motion: motion masks (deghost.h: detectMotion), none (empty) or one per image, each empty or
+  // one byte per pixel: the image's merge weight is scaled by 1 - mask / 255, and at 255 the image
+  // counts as not covering the pixel (Bracket::coverage), for the fallbacks too.
+  // exposures: the images' relative exposures to merge with in place of bracket.exposures (one per
+  // image: AssembleResult::exposures, refined from the images); empty: the bracket's.
   // threads: merge()'s, over the rows (probe/core/parallel.h); the result does not depend on it.
+  // Throws probe::Error as mergeExposures does (curve, masks or exposures that do not match the
+  // bracket).
   Merger(const Bracket& bracket, const ResponseCurve& curve, const SensorLevels& levels,
-         const MergeOptions& options = {}, int threads = 0);
+         const FrameMasks& motion = {}, const std::vector<double>& exposures = {}, int threads = 0);
   ~Merger();
   Merger(const Merger&) = delete;
   Merger& operator=(const Merger&) = delete;
@@ -75,8 +74,8 @@ class Merger {
   std::unique_ptr<State> state_;
 };
 
+// A Merger over every row, at the bracket's exposures.
 Image mergeExposures(const Bracket& bracket, const ResponseCurve& curve, const SensorLevels& levels,
-                     const MergeOptions& options = {}, MergeReport* report = nullptr,
-                     int threads = 0);
+                     const FrameMasks& motion = {}, MergeReport* report = nullptr, int threads = 0);
 
 }  // namespace probe

@@ -80,9 +80,13 @@ struct ResponseReport {
 };
 
 // threads (here and below): probe/core/parallel.h; the result does not depend on it.
+// excluded (here and below): per frame, empty or one byte per pixel, nonzero where the frame's
+// pixel is left out of the solve as if the frame did not cover it (Bracket::coverage): `assemble`
+// leaves the moving pixels out so (AssembleOptions::resolveWithoutMotion). Empty: none.
 ResponseCurve recoverResponseDebevec(const Bracket& bracket, const SensorLevels& levels,
                                      const DebevecOptions& options = {},
-                                     ResponseReport* report = nullptr, int threads = 0);
+                                     ResponseReport* report = nullptr, int threads = 0,
+                                     const FrameMasks& excluded = {});
 
 struct RobertsonOptions {
   int maxIterations = 30;
@@ -90,7 +94,8 @@ struct RobertsonOptions {
 };
 ResponseCurve recoverResponseRobertson(const Bracket& bracket, const SensorLevels& levels,
                                        const RobertsonOptions& options = {},
-                                       ResponseReport* report = nullptr, int threads = 0);
+                                       ResponseReport* report = nullptr, int threads = 0,
+                                       const FrameMasks& excluded = {});
 
 // Pixel samples for response recovery (indices into width*height), chosen deliberately:
 // flat regions first (smallest local range over the patch in every exposure), stratified so that
@@ -99,11 +104,13 @@ ResponseCurve recoverResponseRobertson(const Bracket& bracket, const SensorLevel
 // centres of flat (2 kSampleRadius + 1)^2 patches; solvers may average over them.
 constexpr int kSampleRadius = 2;
 std::vector<std::size_t> selectSamples(const Bracket& bracket, const SensorLevels& levels,
-                                       int knots, int perCode = 6, int threads = 0);
+                                       int knots, int perCode = 6, int threads = 0,
+                                       const FrameMasks& excluded = {});
 // The same selection kept apart per channel: the samples that fill channel c's cells (plus
 // the top-up), for solvers that treat channels separately.
 std::vector<std::vector<std::size_t>> selectSamplesPerChannel(const Bracket& bracket,
                                                               const SensorLevels& levels, int knots,
-                                                              int perCode = 6, int threads = 0);
+                                                              int perCode = 6, int threads = 0,
+                                                              const FrameMasks& excluded = {});
 
 }  // namespace probe
