@@ -401,6 +401,164 @@ CodeImage readCodeImage(const fs::path& path, const ReadLimits& limits, CodeStor
   return image;
 }
 
+namespace {
+
+// What an output file holds: its channels, its sample type and the range it can store.
+struct OutputSamples {
+  int channels = 0;
+  PixelType type = PixelType::Float;
+  float lowest = -std::numeric_limits<float>::max();
+  float highest = std::numeric_limits<float>::max();
+};
+
+OutputSamples outputSamples(const fs::path& path, OutputKind kind, int imageChannels,
+                            const WriteOptions& options) {
+  OutputSamples out;
+  out.channels = imageChannels;
+  switch (kind) {
+    case OutputKind::Exr:
+      checkCompression(path, options.exrCompression);
+      if (options.exrPixelType == PixelType::Half) {
+        out.type = PixelType::Half;
+        out.lowest = -kHalfMax;
+        out.highest = kHalfMax;
+      } else if (options.exrPixelType != PixelType::Float) {
+        throw Error(path, "OpenEXR output is half or float");
+      }
+      break;
+    case OutputKind::Hdr:
+      out.channels = 3;  // RGBE holds RGB only
+      out.lowest = 0.0f;
+      break;
+    case OutputKind::Png:
+    case OutputKind::Jpeg:
+      out.type = PixelType::UInt8;
+      out.lowest = 0.0f;
+      out.highest = 1.0f;
+      if (kind == OutputKind::Jpeg && out.channels > 3) out.channels = 3;
+      break;
+    case OutputKind::Tiff:
+      break;
+  }
+  return out;
+}
+
+// One pass that fixes what the file type cannot hold, a row at a time: non-finite samples to 0,
+// the rest clamped to the file's range, channels mapped to the output's, and 8-bit outputs
+// through a transfer (each colour sample to its code, as code / 255, which OpenImageIO's
+// conversion to 8 bits gives back exactly; alpha as it is).
+class RowFixer {
+ public:
+  RowFixer(int width, int inChannels, const OutputSamples& out, OutputKind kind,
+           const WriteOptions& options)
+      : width_(width), in_(inChannels), out_(out) {
+    const int alpha = out.channels == 4 || out.channels == 2 ? out.channels - 1 : -1;
+    if (options.ldrTransfer && (kind == OutputKind::Png || kind == OutputKind::Jpeg)) {
+      encode_.emplace(*options.ldrTransfer, 255, std::max(1, alpha >= 0 ? alpha : out.channels));
+      encodeAlpha_ = alpha;
+    }
+  }
+  bool encodes() const { return encode_.has_value(); }
+  // One row of samples fixed for the file, into dst (the output's channels per pixel); returns
+  // how many were clamped.
+  std::uint64_t operator()(const float* src, float* dst) const {
+    std::uint64_t clamped = 0;
+    const int outChannels = out_.channels;
+    for (int x = 0; x < width_; ++x, src += in_, dst += outChannels) {
+      for (int c = 0; c < outChannels; ++c) {
+        // Same layout: channel for channel. Fewer output channels: RGB from RGB(A), grey to RGB.
+        const int from = (outChannels == in_ || in_ >= 3) ? c : 0;
+        float v = src[from];
+        if (!std::isfinite(v)) {
+          v = 0.0f;
+          ++clamped;
+        } else if (v < out_.lowest || v > out_.highest) {
+          v = std::clamp(v, out_.lowest, out_.highest);
+          ++clamped;
+        }
+        if (encode_ && c != encodeAlpha_) v = static_cast<float>(encode_->encode(c, v)) / 255.0f;
+        dst[c] = v;
+      }
+    }
+    return clamped;
+  }
+
+ private:
+  int width_, in_;
+  OutputSamples out_;
+  std::optional<TransferCurve> encode_;
+  int encodeAlpha_ = -1;
+};
+
+// A band's rows (y1 - y0 rows of inRow samples from `rows`) fixed in parallel (nearly all of the
+// writer's own work, beside the codec's), into the codec's buffer of outRow samples a row:
+// floats, or half EXR's halves (converted here, F16C where the CPU has it, rather than one more
+// serial pass in OpenImageIO). Returns the samples clamped.
+template <typename Sample>
+std::uint64_t fillBand(const RowSource& rows, const RowFixer& fix, int y0, int y1,
+                       std::size_t inRow, std::size_t outRow, Sample* buffer, int threads) {
+  const float* band = rows(y0, y1);
+  std::vector<std::uint64_t> clampedRows(static_cast<std::size_t>(y1 - y0), 0);
+  detail::parallelFor(y1 - y0, threads, [&](int i) {
+    const float* src = band + static_cast<std::size_t>(i) * inRow;
+    if constexpr (std::is_same_v<Sample, float>) {
+      clampedRows[i] = fix(src, buffer + static_cast<std::size_t>(i) * outRow);
+    } else {
+      thread_local std::vector<float> fixed;
+      fixed.resize(outRow);
+      clampedRows[i] = fix(src, fixed.data());
+      detail::toHalves(fixed.data(), buffer + static_cast<std::size_t>(i) * outRow, outRow);
+    }
+  });
+  std::uint64_t clamped = 0;
+  for (std::uint64_t n : clampedRows) clamped += n;
+  return clamped;
+}
+
+// The file's description: size, channels and their names, and the attributes to write (the
+// image's when kept, the codec's settings, and for an encoded 8-bit file the curve its codes
+// went through).
+detail::oiio::Spec outputSpec(const Image& image, OutputKind kind, const OutputSamples& out,
+                              const WriteOptions& options, bool encoded) {
+  detail::oiio::Spec spec;
+  spec.width = image.width;
+  spec.height = image.height;
+  spec.channels = out.channels;
+  spec.pixelType = out.type;
+  if (out.channels == image.channels && static_cast<int>(image.channelNames.size()) == out.channels)
+    spec.channelNames = image.channelNames;
+  else
+    spec.channelNames = defaultChannelNames(out.channels);
+  if (spec.channelNames.size() == 4 || spec.channelNames.size() == 2)
+    spec.alphaChannel = static_cast<int>(spec.channelNames.size()) - 1;
+  Attributes attributes;
+  if (options.keepAttributes) addAttributes(attributes, image.attributes, formatName(kind));
+  if (kind == OutputKind::Exr) attributes.set("compression", options.exrCompression);
+  if (kind == OutputKind::Jpeg)
+    attributes.set("compression",
+                   "jpeg:" + std::to_string(std::clamp(options.jpegQuality, 1, 100)));
+  if (kind == OutputKind::Png || kind == OutputKind::Tiff)
+    attributes.set("oiio:UnassociatedAlpha", 1);
+  if (encoded) {
+    // Say what the codes hold (PNG: an sRGB or gAMA chunk), so that reading the file back
+    // decodes it through the same curve.
+    const TransferSpec& t = *options.ldrTransfer;
+    attributes.erase("oiio:ColorSpace");
+    if (t.kind == TransferSpec::Kind::Srgb) attributes.set("oiio:ColorSpace", std::string("sRGB"));
+    if (t.kind == TransferSpec::Kind::Linear)
+      attributes.set("oiio:ColorSpace", std::string("Linear"));
+    if (t.kind == TransferSpec::Kind::Gamma) {
+      char name[32];
+      std::snprintf(name, sizeof name, "Gamma%g", t.gamma);
+      attributes.set("oiio:ColorSpace", std::string(name));
+    }
+  }
+  spec.attributes = attributes.items();
+  return spec;
+}
+
+}  // namespace
+
 WriteReport writeImage(const fs::path& path, const Image& image, const WriteOptions& options,
                        int threads) {
   if (image.empty() || image.width <= 0 || image.height <= 0 || image.channels <= 0)
@@ -419,141 +577,27 @@ WriteReport writeImageRows(const fs::path& path, const Image& image, const RowSo
   const OutputKind kind = outputKind(path);
   if (image.width <= 0 || image.height <= 0 || image.channels <= 0)
     throw Error(path, "cannot write an empty image");
-
-  int outChannels = image.channels;
-  PixelType fileType = PixelType::Float;
-  float lowest = -std::numeric_limits<float>::max();
-  float highest = std::numeric_limits<float>::max();
-  switch (kind) {
-    case OutputKind::Exr:
-      checkCompression(path, options.exrCompression);
-      if (options.exrPixelType == PixelType::Half) {
-        fileType = PixelType::Half;
-        lowest = -kHalfMax;
-        highest = kHalfMax;
-      } else if (options.exrPixelType != PixelType::Float) {
-        throw Error(path, "OpenEXR output is half or float");
-      }
-      break;
-    case OutputKind::Hdr:
-      outChannels = 3;  // RGBE holds RGB only
-      lowest = 0.0f;
-      break;
-    case OutputKind::Png:
-    case OutputKind::Jpeg:
-      fileType = PixelType::UInt8;
-      lowest = 0.0f;
-      highest = 1.0f;
-      if (kind == OutputKind::Jpeg && outChannels > 3) outChannels = 3;
-      break;
-    case OutputKind::Tiff:
-      break;
-  }
-
-  // One pass that fixes what the file type cannot hold, into a buffer of the output's layout,
-  // band by band as the rows are written (a whole-image copy would be one more image of fresh
-  // memory, the slowest part of writing a phone-sized radiance map here).
-  WriteReport report;
-  // 8-bit outputs through a transfer: each colour sample to its code (as code / 255, which
-  // OpenImageIO's conversion to 8 bits gives back exactly); alpha as it is.
-  std::optional<TransferCurve> encode;
-  if (options.ldrTransfer && (kind == OutputKind::Png || kind == OutputKind::Jpeg))
-    encode.emplace(
-        *options.ldrTransfer, 255,
-        std::max(1, outChannels == 4 || outChannels == 2 ? outChannels - 1 : outChannels));
-  const int encodeAlpha = outChannels == 4 || outChannels == 2 ? outChannels - 1 : -1;
-  // One row of samples fixed for the file, into dst (outChannels per pixel); returns how many
-  // were clamped.
-  auto fixRow = [&](const float* src, float* dst) {
-    std::uint64_t clamped = 0;
-    for (int x = 0; x < image.width; ++x, src += image.channels, dst += outChannels) {
-      for (int c = 0; c < outChannels; ++c) {
-        // Same layout: channel for channel. Fewer output channels: RGB from RGB(A), grey to RGB.
-        const int from = (outChannels == image.channels || image.channels >= 3) ? c : 0;
-        float v = src[from];
-        if (!std::isfinite(v)) {
-          v = 0.0f;
-          ++clamped;
-        } else if (v < lowest || v > highest) {
-          v = std::clamp(v, lowest, highest);
-          ++clamped;
-        }
-        if (encode && c != encodeAlpha) v = static_cast<float>(encode->encode(c, v)) / 255.0f;
-        dst[c] = v;
-      }
-    }
-    return clamped;
-  };
-  // A band's rows in parallel (nearly all of the writer's own work, beside the codec's), into
-  // the codec's buffer: floats, or half EXR's halves (converted here, F16C where the CPU has it,
-  // rather than one more serial pass in OpenImageIO).
+  const OutputSamples out = outputSamples(path, kind, image.channels, options);
+  // The fix runs band by band as the rows are written (a whole-image copy would be one more
+  // image of fresh memory, the slowest part of writing a phone-sized radiance map here).
+  const RowFixer fix(image.width, image.channels, out, kind, options);
+  const detail::oiio::Spec spec = outputSpec(image, kind, out, options, fix.encodes());
   const std::size_t inRow = static_cast<std::size_t>(image.width) * image.channels;
-  const std::size_t outRow = static_cast<std::size_t>(image.width) * outChannels;
-  std::vector<std::uint64_t> clampedRows;
-  auto fillBand = [&](int y0, int y1, auto* buffer) {
-    const float* band = rows(y0, y1);
-    clampedRows.assign(static_cast<std::size_t>(y1 - y0), 0);
-    detail::parallelFor(y1 - y0, threads, [&](int i) {
-      const float* src = band + static_cast<std::size_t>(i) * inRow;
-      if constexpr (std::is_same_v<std::remove_pointer_t<decltype(buffer)>, float>) {
-        clampedRows[i] = fixRow(src, buffer + static_cast<std::size_t>(i) * outRow);
-      } else {
-        thread_local std::vector<float> fixed;
-        fixed.resize(outRow);
-        clampedRows[i] = fixRow(src, fixed.data());
-        detail::toHalves(fixed.data(), buffer + static_cast<std::size_t>(i) * outRow, outRow);
-      }
-    });
-    for (std::uint64_t n : clampedRows) report.clampedSamples += n;
-  };
-
-  detail::oiio::Spec spec;
-  spec.width = image.width;
-  spec.height = image.height;
-  spec.channels = outChannels;
-  spec.pixelType = fileType;
-  if (outChannels == image.channels && static_cast<int>(image.channelNames.size()) == outChannels)
-    spec.channelNames = image.channelNames;
-  else
-    spec.channelNames = defaultChannelNames(outChannels);
-  if (spec.channelNames.size() == 4 || spec.channelNames.size() == 2)
-    spec.alphaChannel = static_cast<int>(spec.channelNames.size()) - 1;
-  Attributes attributes;
-  if (options.keepAttributes) addAttributes(attributes, image.attributes, formatName(kind));
-  if (kind == OutputKind::Exr) attributes.set("compression", options.exrCompression);
-  if (kind == OutputKind::Jpeg)
-    attributes.set("compression",
-                   "jpeg:" + std::to_string(std::clamp(options.jpegQuality, 1, 100)));
-  if (kind == OutputKind::Png || kind == OutputKind::Tiff)
-    attributes.set("oiio:UnassociatedAlpha", 1);
-  if (encode) {
-    // Say what the codes hold (PNG: an sRGB or gAMA chunk), so that reading the file back
-    // decodes it through the same curve.
-    const TransferSpec& t = *options.ldrTransfer;
-    attributes.erase("oiio:ColorSpace");
-    if (t.kind == TransferSpec::Kind::Srgb) attributes.set("oiio:ColorSpace", std::string("sRGB"));
-    if (t.kind == TransferSpec::Kind::Linear)
-      attributes.set("oiio:ColorSpace", std::string("Linear"));
-    if (t.kind == TransferSpec::Kind::Gamma) {
-      char name[32];
-      std::snprintf(name, sizeof name, "Gamma%g", t.gamma);
-      attributes.set("oiio:ColorSpace", std::string(name));
-    }
-  }
-  spec.attributes = attributes.items();
+  const std::size_t outRow = static_cast<std::size_t>(image.width) * out.channels;
+  WriteReport report;
   // Each band fixed for the file into one reused buffer: half bits for a half EXR, floats
   // otherwise (OpenImageIO converts those to the file's type).
   std::vector<std::uint16_t> halves;
   std::vector<float> floats;
   auto band = [&](int y0, int y1) -> const void* {
     const std::size_t n = outRow * static_cast<std::size_t>(y1 - y0);
-    if (fileType == PixelType::Half) {
+    if (out.type == PixelType::Half) {
       halves.resize(n);
-      fillBand(y0, y1, halves.data());
+      report.clampedSamples += fillBand(rows, fix, y0, y1, inRow, outRow, halves.data(), threads);
       return halves.data();
     }
     floats.resize(n);
-    fillBand(y0, y1, floats.data());
+    report.clampedSamples += fillBand(rows, fix, y0, y1, inRow, outRow, floats.data(), threads);
     return floats.data();
   };
   if (kind != OutputKind::Exr) {
