@@ -133,7 +133,6 @@ int runPrefilter(const PrefilterCliOptions& o) {
   for (const auto& l : report.levels) roughness.push_back(l.roughness);
   Ktx2Options write;
   write.float32 = o.float32;
-  write.threads = o.threads;
   write.keyValues = {
       {"probe.roughness", roughnessList(roughness)},
       {"probe.prefilter", "GGX split-sum LD, n = v = r, alpha = roughness^2 (probe docs/ibl.md)"},

@@ -313,7 +313,8 @@ WriteReport writeKtx2Levels(const fs::path& path, const std::vector<Cubemap>& le
   return commitKtx2(st);
 }
 
-WriteReport writeKtx2(const fs::path& path, const Cubemap& cube, const Ktx2Options& options) {
+WriteReport writeKtx2(const fs::path& path, const Cubemap& cube, const Ktx2Options& options,
+                      int threads) {
   if (cube.size <= 0) throw Error(path, "cannot write an empty cube map");
   for (const Image& face : cube.faces)
     if (face.width != cube.size || face.height != cube.size)
@@ -321,7 +322,7 @@ WriteReport writeKtx2(const fs::path& path, const Cubemap& cube, const Ktx2Optio
   // Level 0 is the caller's cube (not copied); the smaller levels are made here.
   std::vector<Cubemap> mips;
   if (options.mipmaps) {
-    mips = cubemapMipChain(cube, options.threads);
+    mips = cubemapMipChain(cube, threads);
     mips.erase(mips.begin());
   }
   std::vector<const Cubemap*> chain{&cube};

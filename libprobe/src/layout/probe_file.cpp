@@ -438,8 +438,7 @@ SavedProbe saveProbe(const LoadedProbe& probe, const std::string& output,
       Ktx2Options ktx;
       ktx.float32 = options.float32;
       ktx.mipmaps = options.mipmaps;
-      ktx.threads = options.convert.threads;
-      saved.clampedSamples = writeKtx2(output, cube, ktx).clampedSamples;
+      saved.clampedSamples = writeKtx2(output, cube, ktx, options.convert.threads).clampedSamples;
       saved.levels = options.mipmaps ? static_cast<int>(std::floor(std::log2(face))) + 1 : 1;
     } else {
       saved.clampedSamples =

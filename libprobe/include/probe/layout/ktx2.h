@@ -24,16 +24,16 @@ namespace probe {
 struct Ktx2Options {
   bool float32 = false;  // RGBA32F instead of RGBA16F
   bool mipmaps = false;
-  int threads = 0;
   // Further key/value data (besides KTXorientation and KTXwriter), written sorted by key as the
   // specification requires; values are written as UTF-8 strings with their terminating NUL.
   std::vector<std::pair<std::string, std::string>> keyValues;
 };
 
 // Writes atomically (temporary then rename). The report counts samples beyond half's range
-// (clamped to +-65504) and non-finite ones (written as 0).
+// (clamped to +-65504) and non-finite ones (written as 0). threads: the mip chain's, with
+// options.mipmaps (probe/core/parallel.h); the file does not depend on it.
 WriteReport writeKtx2(const std::filesystem::path& path, const Cubemap& cube,
-                      const Ktx2Options& options = {});
+                      const Ktx2Options& options = {}, int threads = 0);
 
 // Writes a given mip chain (level 0 first, each level half the size of the one before, rounded
 // down, at least 1), atomically; options.mipmaps is ignored.
