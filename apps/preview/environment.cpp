@@ -39,10 +39,9 @@ ImageBasedLighting makeLighting(const std::vector<Cubemap>& mips, int threads) {
   }
   ImageBasedLighting out;
   PrefilterOptions options;
-  options.threads = threads;
   options.levels = 1;
   for (int size = source->size; size > kLightingMinFaceSize; size /= 2) ++options.levels;
-  out.specular = prefilterGgx(*source, options);
+  out.specular = prefilterGgx(*source, options, nullptr, threads);
   const SphericalHarmonics e = irradianceSh(projectSh(*source, 3, threads));
   for (int i = 0; i < 9; ++i)
     out.irradianceSh[static_cast<std::size_t>(i)] = glm::vec3(

@@ -124,9 +124,8 @@ int runPrefilter(const PrefilterCliOptions& o) {
   PrefilterOptions options;
   options.levels = o.levels;
   options.tolerance = o.tolerance;
-  options.threads = o.threads;
   PrefilterReport report;
-  const std::vector<Cubemap> chain = prefilterGgx(cube, options, &report);
+  const std::vector<Cubemap> chain = prefilterGgx(cube, options, &report, o.threads);
   const auto filtered = Clock::now();
 
   std::vector<double> roughness;

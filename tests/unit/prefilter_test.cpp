@@ -143,9 +143,7 @@ TEST(Prefilter, TheResultDoesNotDependOnTheThreadCount) {
   const Image probe = readImage(test::sharedData() / "probes/latlong/city.exr");
   const Cubemap cube = convertToCubemap(
       Environment(probe, LayoutGeometry::of(Layout::LatLong, probe.width, probe.height)), 32);
-  PrefilterOptions one, two;
-  one.threads = 1, two.threads = 2;
-  const auto a = prefilterGgx(cube, one), b = prefilterGgx(cube, two);
+  const auto a = prefilterGgx(cube, {}, nullptr, 1), b = prefilterGgx(cube, {}, nullptr, 2);
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t l = 0; l < a.size(); ++l)
     for (int f = 0; f < 6; ++f)

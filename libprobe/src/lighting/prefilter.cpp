@@ -452,7 +452,7 @@ double prefilterRoughness(int level, int levels) {
 }
 
 std::vector<Cubemap> prefilterGgx(const Cubemap& source, const PrefilterOptions& options,
-                                  PrefilterReport* report) {
+                                  PrefilterReport* report, int threads) {
   const int size = source.size;
   if (size < 1 || (size & (size - 1)) != 0)
     throw Error("prefiltering: the face size " + std::to_string(size) + " is not a power of two");
@@ -482,7 +482,7 @@ std::vector<Cubemap> prefilterGgx(const Cubemap& source, const PrefilterOptions&
           {size, 0.0, std::chrono::duration<double, std::milli>(Clock::now() - t0).count(), 0.0});
     return out;
   }
-  const std::vector<GroupLevel> pyramid = buildPyramid(source, options.threads);
+  const std::vector<GroupLevel> pyramid = buildPyramid(source, threads);
   if (report)
     report->levels.push_back(
         {size, 0.0, std::chrono::duration<double, std::milli>(Clock::now() - t0).count(), 0.0});
@@ -508,7 +508,7 @@ std::vector<Cubemap> prefilterGgx(const Cubemap& source, const PrefilterOptions&
     // Tiles of kTile x kTile texels share one walk of the pyramid (walkTile).
     const int tile = std::min(n, kTile), tilesPerRow = (n + tile - 1) / tile;
     std::vector<long long> visits(static_cast<std::size_t>(6) * tilesPerRow, 0);
-    detail::parallelFor(6 * tilesPerRow, options.threads, [&](int row) {
+    detail::parallelFor(6 * tilesPerRow, threads, [&](int row) {
       const int f = row / tilesPerRow, ty = row % tilesPerRow;
       Image& face = cube.faces[f];
       thread_local InteractionList list;

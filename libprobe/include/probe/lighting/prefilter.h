@@ -54,7 +54,6 @@ struct PrefilterOptions {
   int levels = 0;          // 0: down to 1 x 1 (log2(size) + 1 levels)
   double tolerance = 0.4;  // a group is opened while its size is over this share of its distance
                            // (smaller: more exact and slower; prefilter_bench measures both)
-  int threads = 0;
 };
 
 struct PrefilterLevelReport {
@@ -73,8 +72,9 @@ double prefilterRoughness(int level, int levels);
 
 // The prefiltered chain, level 0 first (RGBA, alpha 1). Throws probe::Error for a face size that
 // is not a power of two, under 3 channels, or more levels than the size allows.
+// threads: probe/core/parallel.h; the result does not depend on it.
 std::vector<Cubemap> prefilterGgx(const Cubemap& source, const PrefilterOptions& options = {},
-                                  PrefilterReport* report = nullptr);
+                                  PrefilterReport* report = nullptr, int threads = 0);
 
 // The brute-force LD at one direction (unit), every texel of `source` summed directly: the
 // reference the tests and the benchmark compare with.
