@@ -117,7 +117,7 @@ TEST(ExposureCheck, InvertedListIsRefusedNamingTheFrames) {
   SimulatedBracket sim = simulateStops(gammaCurve(2.2), {-2, 0, 2}, 1.0);
   Bracket& b = sim.bracket;
   std::reverse(b.exposures.begin(), b.exposures.end());  // longest time on the darkest frame
-  // 2.png (the brightest, now 1/400 s) against 1.png (1/100 s): the first pair in time.
+  // 2.png (the brightest, listed at 1/400 s) against 1.png (1/100 s): the first pair in time.
   EXPECT_EQ(refusal(b),
             "exposure times contradict the images: 2.png (1/400 s) is brighter than "
             "1.png (1/100 s)");

@@ -110,10 +110,10 @@ Cubemap lampOverSky(int size) {
 TEST(Prefilter, ALampOnTheHorizonOfDimTexels) { expectNearReference("lamp", lampOverSky(32)); }
 
 TEST(Prefilter, AHotGroupOnTheHorizonIsOpenedOnlyAsFarAsItCanMatter) {
-  // A texel's horizon crossing a hot group used to walk the group down to its texels, however
+  // A texel's horizon crossing a hot group need not walk the group down to its texels, however
   // little it could add there: at roughness 0.14 (alpha 0.02) the kernel at 45 degrees is 1e-3 of
-  // its peak. Now the group is opened only while what it can add is over 1e-3 of what the texel
-  // sums in its lobe (Walk::sum). The groups summed per texel, without the lamp and with it.
+  // its peak. The group is opened only while what it can add is over 1e-3 of what the texel sums
+  // in its lobe (Walk::sum). The groups summed per texel, without the lamp and with it.
   const int size = 128;
   const Cubemap plain = sky(size, [](const Vec3& d, float* c) {
     c[0] = c[1] = c[2] = static_cast<float>(0.5 + 0.5 * d.y);
