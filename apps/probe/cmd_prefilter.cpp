@@ -124,16 +124,14 @@ int runPrefilter(const PrefilterCliOptions& o) {
   PrefilterOptions options;
   options.levels = o.levels;
   options.tolerance = o.tolerance;
-  options.threads = o.threads;
   PrefilterReport report;
-  const std::vector<Cubemap> chain = prefilterGgx(cube, options, &report);
+  const std::vector<Cubemap> chain = prefilterGgx(cube, options, &report, o.threads);
   const auto filtered = Clock::now();
 
   std::vector<double> roughness;
   for (const auto& l : report.levels) roughness.push_back(l.roughness);
   Ktx2Options write;
   write.float32 = o.float32;
-  write.threads = o.threads;
   write.keyValues = {
       {"probe.roughness", roughnessList(roughness)},
       {"probe.prefilter", "GGX split-sum LD, n = v = r, alpha = roughness^2 (probe docs/ibl.md)"},

@@ -117,7 +117,7 @@ TEST(ExposureCheck, InvertedListIsRefusedNamingTheFrames) {
   SimulatedBracket sim = simulateStops(gammaCurve(2.2), {-2, 0, 2}, 1.0);
   Bracket& b = sim.bracket;
   std::reverse(b.exposures.begin(), b.exposures.end());  // longest time on the darkest frame
-  // 2.png (the brightest, now 1/400 s) against 1.png (1/100 s): the first pair in time.
+  // 2.png (the brightest, listed at 1/400 s) against 1.png (1/100 s): the first pair in time.
   EXPECT_EQ(refusal(b),
             "exposure times contradict the images: 2.png (1/400 s) is brighter than "
             "1.png (1/100 s)");
@@ -151,10 +151,9 @@ TEST(ExposureCheck, FramesOfOneBrightnessGivenDoublingTimesAreRefused) {
 TEST(ExposureCheck, AssembleRefusesUnlessTheCheckIsOff) {
   SimulatedBracket sim = simulateStops(gammaCurve(2.2), {-2, 0, 2}, 1.0);
   std::reverse(sim.bracket.exposures.begin(), sim.bracket.exposures.end());
-  Bracket copy = sim.bracket;
   AssembleOptions options;
   options.method = ResponseMethod::Linear;  // fast: the check runs for every method
-  EXPECT_THROW(assemble(copy, options), Error);
+  EXPECT_THROW(assemble(sim.bracket, options), Error);
   options.checkTimes = false;
   EXPECT_NO_THROW(assemble(sim.bracket, options));
 }
