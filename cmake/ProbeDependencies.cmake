@@ -13,7 +13,6 @@ find_package(PNG 1.6 REQUIRED)                     # PNG::PNG (libpng, for the u
 # any target that links it: take OpenColorIO from its pkg-config file instead.
 pkg_check_modules(OCIO REQUIRED IMPORTED_TARGET OpenColorIO>=2.1)  # PkgConfig::OCIO
 set(OpenColorIO_VERSION "${OCIO_VERSION}")
-pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)      # PkgConfig::STB (stb_image, for the usual .hdr)
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs photo video)
 find_package(Ceres 2.1 REQUIRED)                   # Ceres::ceres
 find_package(glfw3 3.3 REQUIRED)                   # glfw

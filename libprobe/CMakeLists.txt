@@ -9,7 +9,6 @@ add_library(probe
   src/core/exr_output.cpp
   src/core/file_prechecks.cpp
   src/core/halves.cpp
-  src/core/hdr_input.cpp
   src/core/image.cpp
   src/core/image_io.cpp
   src/core/oiio_loader.cpp
@@ -78,7 +77,7 @@ target_compile_features(probe PUBLIC cxx_std_20)
 # image libraries stay behind the API.
 target_link_libraries(probe
   PRIVATE
-    OpenEXR::OpenEXR Imath::Imath PNG::PNG PkgConfig::STB Ceres::ceres PkgConfig::OCIO
+    OpenEXR::OpenEXR Imath::Imath PNG::PNG Ceres::ceres PkgConfig::OCIO
     opencv_core opencv_imgproc opencv_photo opencv_video ${CMAKE_DL_LIBS}
     $<BUILD_INTERFACE:probe::build_flags>
   PUBLIC Threads::Threads glm::glm)

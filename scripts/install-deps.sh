@@ -5,7 +5,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake ninja-build pkg-config
-  libopenimageio-dev openimageio-tools libopenexr-dev openexr libimath-dev libpng-dev libstb-dev libopencolorio-dev
+  libopenimageio-dev openimageio-tools libopenexr-dev openexr libimath-dev libpng-dev libopencolorio-dev
   libopencv-dev libceres-dev
   libglfw3-dev libglm-dev libepoxy-dev libegl-dev libgl-dev libgl1-mesa-dri libegl-mesa0
   libassimp-dev libimgui-dev libcli11-dev nlohmann-json3-dev

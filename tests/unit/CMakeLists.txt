@@ -14,7 +14,7 @@ endfunction()
 probe_unit_test(core_test core_test.cpp)
 # Transfer decode and encode of integer codes (issue 12).
 probe_unit_test(transfer_test transfer_test.cpp)
-probe_unit_test(image_io_test image_io_test.cpp bad_input_test.cpp atomic_file_test.cpp exr_parity_test.cpp png_parity_test.cpp hdr_parity_test.cpp
+probe_unit_test(image_io_test image_io_test.cpp bad_input_test.cpp atomic_file_test.cpp exr_parity_test.cpp png_parity_test.cpp
                 concurrent_open_test.cpp)
 target_link_libraries(image_io_test PRIVATE ZLIB::ZLIB OpenEXR::OpenEXR)
 target_include_directories(image_io_test PRIVATE "${PROJECT_SOURCE_DIR}/libprobe/src")

@@ -18,7 +18,6 @@
 #include "exr_output.h"
 #include "file_prechecks.h"
 #include "halves.h"
-#include "hdr_input.h"
 #include "oiio_module.h"
 #include "parallel.h"
 #include "png_input.h"
@@ -60,8 +59,7 @@ std::string oneLine(const std::string& message) {
 }
 
 // An open image file, header checked against the limits: single-part OpenEXR through OpenEXR,
-// the usual PNGs through libpng (png_input.h), the usual .hdr through stb_image (hdr_input.h),
-// everything else through the OpenImageIO module.
+// the usual PNGs through libpng (png_input.h), everything else through the OpenImageIO module.
 struct OpenedInput {
   std::optional<detail::ExrInput> exr;
   std::unique_ptr<detail::oiio::Input> input;
@@ -89,7 +87,6 @@ OpenedInput openChecked(const fs::path& path, const ReadLimits& limits) {
   OpenedInput opened;
   opened.exr = detail::ExrInput::open(path);
   if (!opened.exr) opened.input = detail::openPng(path);
-  if (!opened.exr && !opened.input) opened.input = detail::openHdr(path);
   if (!opened.exr && !opened.input) {
     const detail::oiio::Module& module = detail::oiio::module();
     setLibraryLimits(module, limits);
