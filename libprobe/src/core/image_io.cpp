@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <memory>
 #include <mutex>
 #include <system_error>
 #include <type_traits>
@@ -454,11 +455,12 @@ class RowFixer {
       : width_(width), in_(inChannels), out_(out) {
     const int alpha = out.channels == 4 || out.channels == 2 ? out.channels - 1 : -1;
     if (options.ldrTransfer && (kind == OutputKind::Png || kind == OutputKind::Jpeg)) {
-      encode_.emplace(*options.ldrTransfer, 255, std::max(1, alpha >= 0 ? alpha : out.channels));
+      encode_ = std::make_unique<const TransferCurve>(
+          *options.ldrTransfer, 255, std::max(1, alpha >= 0 ? alpha : out.channels));
       encodeAlpha_ = alpha;
     }
   }
-  bool encodes() const { return encode_.has_value(); }
+  bool encodes() const { return encode_ != nullptr; }
   // One row of samples fixed for the file, into dst (the output's channels per pixel); returns
   // how many were clamped.
   std::uint64_t operator()(const float* src, float* dst) const {
@@ -486,7 +488,8 @@ class RowFixer {
  private:
   int width_, in_;
   OutputSamples out_;
-  std::optional<TransferCurve> encode_;
+  // Held by pointer: GCC 12 at -O1 warns that an optional's vectors "may be used uninitialized".
+  std::unique_ptr<const TransferCurve> encode_;
   int encodeAlpha_ = -1;
 };
 
