@@ -19,7 +19,9 @@ Assets::Stamp Assets::stampOf(const std::string& file) {
 }
 
 std::future<PreparedEnvironment> Assets::loadProbeFile(const std::string& file) {
-  return loader_.submit([file, env = o_.environment] { return prepareEnvironment(file, env); });
+  return loader_.submit([file, env = o_.environment, threads = o_.threads] {
+    return prepareEnvironment(file, env, threads);
+  });
 }
 
 void Assets::startLoading() {
@@ -126,7 +128,7 @@ void Assets::requestLighting(std::size_t i) {
   Loading<LightingPair>& l = lighting_[i];
   if (l.pending() || l.value || l.failed || !probes_[i].value) return;
   const PreparedEnvironment* env = &*probes_[i].value;
-  const int threads = o_.environment.load.threads;
+  const int threads = o_.threads;
   l.future = loader_.submit([env, threads] {
     LightingPair pair;
     pair.hdr = makeLighting(env->mips, threads);

@@ -30,11 +30,9 @@ ImageBasedLighting makeLighting(const std::vector<Cubemap>& mips, int threads) {
   const Cubemap* source = &firstMipAtMost(mips, kLightingFaceSize);
   Cubemap resampled;
   if (!std::has_single_bit(static_cast<unsigned>(source->size))) {
-    ConvertOptions convert;
-    convert.threads = threads;
     resampled = convertToCubemap(
         Environment(*source), static_cast<int>(std::bit_floor(static_cast<unsigned>(source->size))),
-        convert);
+        {}, nullptr, threads);
     source = &resampled;
   }
   ImageBasedLighting out;
@@ -73,9 +71,9 @@ ImageBasedLighting makeLdrLighting(const std::vector<Cubemap>& mips, float stops
       threads);
 }
 
-PreparedEnvironment prepareEnvironment(const std::string& path, const EnvironmentOptions& options) {
-  const int threads = options.load.threads;
-  LoadedProbe probe = loadProbe(path, options.load);
+PreparedEnvironment prepareEnvironment(const std::string& path, const EnvironmentOptions& options,
+                                       int threads) {
+  LoadedProbe probe = loadProbe(path, options.load, threads);
   checkBallOptions(path, probe, options.load);
   PreparedEnvironment out;
   out.transfer = probe.transfer;
@@ -88,9 +86,7 @@ PreparedEnvironment prepareEnvironment(const std::string& path, const Environmen
   if (auto* faces = std::get_if<Cubemap>(&probe.source); faces && faces->size == size) {
     cube = std::move(*faces);
   } else {
-    ConvertOptions convert;
-    convert.threads = threads;
-    cube = convertToCubemap(probe.environment(), size, convert);
+    cube = convertToCubemap(probe.environment(), size, {}, nullptr, threads);
   }
   out.mips = cubemapMipChain(cube, threads);
   out.meteredStops = display::meterEnvironment(out.mips);

@@ -46,7 +46,7 @@ ImageBasedLighting makeLdrLighting(const std::vector<Cubemap>& mips, float stops
 
 struct EnvironmentOptions {
   // How the file is read (its layout, limits, transfer, a mirror ball's circle, camera and
-  // reflectance) and the thread count of the whole preparation: probe::loadProbe's options.
+  // reflectance): probe::loadProbe's options.
   ProbeLoadOptions load;
   int faceSize = 0;        // 0: the source's own resolution (probe::defaultFaceSize)
   int maxFaceSize = 2048;  // cap for the automatic size (GPU memory; 2048 = 200 MB RGBA16F)
@@ -69,8 +69,9 @@ struct PreparedEnvironment {
   const Cubemap& cube() const { return mips.front(); }
 };
 
-// Throws probe::Error naming the file.
+// Throws probe::Error naming the file. threads: of the whole preparation; 0 = one per hardware
+// thread (probe/core/parallel.h).
 PreparedEnvironment prepareEnvironment(const std::string& path,
-                                       const EnvironmentOptions& options = {});
+                                       const EnvironmentOptions& options = {}, int threads = 0);
 
 }  // namespace probe::preview

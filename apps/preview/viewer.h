@@ -18,6 +18,7 @@ struct ViewerOptions {
   RenderSettings settings;
   std::optional<OcioView> ocio;
   EnvironmentOptions environment;
+  int threads = 0;  // of each probe's preparation and lighting: 0 = one per hardware thread
   bool meter =
       true;  // expose each probe by its metered exposure (PreparedEnvironment::meteredStops)
   int width = 1280, height = 720;

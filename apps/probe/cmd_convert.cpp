@@ -73,7 +73,6 @@ int runConvert(const ConvertCliOptions& o) {
   ProbeLoadOptions load;
   load.format = formatOption("--from", o.from);
   load.limits = o.read.limits();
-  load.threads = o.threads;
   load.transfer = o.transfer.spec();
   if (o.invalid == "keep") load.invalid = InvalidPixels::Keep;
   o.ball.apply(load);  // checked before anything is read or written
@@ -90,7 +89,6 @@ int runConvert(const ConvertCliOptions& o) {
   if (o.mips && save.format != ProbeFormat::Ktx2) throw Error("--mips is for KTX2 output");
   save.exrCompression = o.compression;
   save.convert.invalid = load.invalid;
-  save.convert.threads = o.threads;
   save.convert.supersampleAbove = o.filterAbove;
   if (!o.rotate.empty()) {
     const std::vector<double> r = parseNumberList("--rotate", o.rotate, "90,0,0", 3);
@@ -103,7 +101,7 @@ int runConvert(const ConvertCliOptions& o) {
   const std::string& input = o.inputs.front();
   LoadedProbe probe = [&] {
     QuietStderr silence;
-    return loadProbe(input, load);
+    return loadProbe(input, load, o.threads);
   }();
   auto* ballSource = std::get_if<LayoutImageProbe>(&probe.source);
   if (ballSource && ballSource->geometry.layout != Layout::MirrorBall) ballSource = nullptr;
@@ -111,7 +109,7 @@ int runConvert(const ConvertCliOptions& o) {
     throw Error(
         input,
         "--ball-distance and --ball-reflectance are for mirror balls (--from or --to mirrorball)");
-  const SavedProbe saved = saveProbe(probe, o.output, save);
+  const SavedProbe saved = saveProbe(probe, o.output, save, o.threads);
   const double ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
   if (o.quiet) return 0;
 
@@ -178,7 +176,7 @@ int runViews(const ConvertCliOptions& o, const ProbeLoadOptions& load, const Pro
   for (const std::string& input : o.inputs) {
     LoadedProbe probe = [&] {
       QuietStderr silence;
-      return loadProbe(input, load);
+      return loadProbe(input, load, o.threads);
     }();
     auto* ball = std::get_if<LayoutImageProbe>(&probe.source);
     if (!ball || ball->geometry.layout != Layout::MirrorBall)
@@ -206,12 +204,12 @@ int runViews(const ConvertCliOptions& o, const ProbeLoadOptions& load, const Pro
   merged.format = ProbeFormat::LatLong;
   merged.reason = "merged from " + std::to_string(n) + " views";
   merged.source = LayoutImageProbe{
-      mergeBallViews(views, yaws, width, options, &report),
+      mergeBallViews(views, yaws, width, options, &report, o.threads),
       LayoutGeometry::of(Layout::LatLong, width + width % 2, (width + width % 2) / 2)};
   merged.transfer = probes.front().transfer;
   ProbeSaveOptions mergedSave = save;
   if (toLatLong) mergedSave.size = width + width % 2;
-  const SavedProbe saved = saveProbe(merged, o.output, mergedSave);
+  const SavedProbe saved = saveProbe(merged, o.output, mergedSave, o.threads);
   const double ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   if (o.quiet) return 0;

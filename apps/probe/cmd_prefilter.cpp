@@ -59,9 +59,7 @@ int runIrradiance(const PrefilterCliOptions& o, const LoadedProbe& probe, int na
   using Clock = std::chrono::steady_clock;
   const int size = o.size ? o.size : 32;
   const int sourceSize = std::min(64, powerOfTwoBelow(natural));
-  ConvertOptions convert;
-  convert.threads = o.threads;
-  const Cubemap source = convertToCubemap(probe.environment(), sourceSize, convert);
+  const Cubemap source = convertToCubemap(probe.environment(), sourceSize, {}, nullptr, o.threads);
   const Cubemap diffuse = irradianceCube(source, size, o.threads);
   Ktx2Options write;
   write.float32 = o.float32;
@@ -101,9 +99,9 @@ int runPrefilter(const PrefilterCliOptions& o) {
     throw Error("--levels is for the specular chain; an irradiance cube map has one level");
   if (!(o.tolerance > 0.01 && o.tolerance <= 1))
     throw Error("--tolerance " + numberText(o.tolerance) + ": from 0.01 to 1");
-  const ProbeLoadOptions load = o.in.options(o.threads);
+  const ProbeLoadOptions load = o.in.options();
 
-  const LoadedProbe probe = o.in.load(o.input, load);
+  const LoadedProbe probe = o.in.load(o.input, load, o.threads);
   const auto loaded = Clock::now();
   const int natural = probe.defaultFaceSize();
   const SphericalHarmonics radianceSh = probeSh(probe, 3, o.threads);
@@ -116,9 +114,8 @@ int runPrefilter(const PrefilterCliOptions& o) {
                 "-texel faces have at most " + std::to_string(most) + " levels");
   const auto harmonics = Clock::now();
   ConvertOptions convert;
-  convert.threads = o.threads;
   convert.invalid = load.invalid;
-  const Cubemap cube = convertToCubemap(probe.environment(), size, convert);
+  const Cubemap cube = convertToCubemap(probe.environment(), size, convert, nullptr, o.threads);
   const auto converted = Clock::now();
 
   PrefilterOptions options;

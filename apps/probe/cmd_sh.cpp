@@ -37,8 +37,8 @@ int runSh(const ShCliOptions& o) {
   if (o.bands < 1 || o.bands > 3) throw Error("--bands " + std::to_string(o.bands) + ": 1, 2 or 3");
   const auto window = parseShWindow(o.window);
   if (!window) throw Error("--window " + o.window + ": none, hann or lanczos");
-  const ProbeLoadOptions load = o.in.options(o.threads);
-  const LoadedProbe probe = o.in.load(o.input, load);
+  const ProbeLoadOptions load = o.in.options();
+  const LoadedProbe probe = o.in.load(o.input, load, o.threads);
   std::string how;
   const SphericalHarmonics radiance = windowSh(probeSh(probe, o.bands, o.threads, &how), *window);
   const SphericalHarmonics irradiance = irradianceSh(radiance);

@@ -118,7 +118,6 @@ int runSimulate(const SimulateCliOptions& o) {
     if (o.motion || !o.shake.empty())
       throw Error("--chrome-ball takes --jitter, not --motion or --shake");
     ChromeBallOptions ball = o.ball;
-    ball.threads = o.threads;
     parseBallGeometry(o, ball);
     const Image environment = readImage(o.input);
     Image background;
@@ -126,7 +125,7 @@ int runSimulate(const SimulateCliOptions& o) {
       background = readImage(o.background);
       ball.background = &background;
     }
-    const ChromeBallBracket sim = simulateChromeBall(environment, cam, options, ball);
+    const ChromeBallBracket sim = simulateChromeBall(environment, cam, options, ball, o.threads);
     writeBracket(o.output, sim.simulated.bracket);
     try {
       writeBallTruth(o.output, sim);

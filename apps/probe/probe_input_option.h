@@ -29,23 +29,23 @@ struct ProbeInputOption {
   }
 
   // The load options, checked before anything is read.
-  ProbeLoadOptions options(int threads) const {
+  ProbeLoadOptions options() const {
     ProbeLoadOptions load;
     if (from != "auto") {
       load.format = parseProbeFormat(from);
       if (!load.format) throw Error("--from " + from + ": use " + probeFormatChoices());
     }
     load.limits = read.limits();
-    load.threads = threads;
     load.transfer = transfer.spec();
     ball.apply(load);
     return load;
   }
 
-  LoadedProbe load(const std::string& input, const ProbeLoadOptions& options) const {
+  // threads: the command's --threads (probe/core/parallel.h).
+  LoadedProbe load(const std::string& input, const ProbeLoadOptions& options, int threads) const {
     LoadedProbe probe = [&] {
       QuietStderr silence;
-      return loadProbe(input, options);
+      return loadProbe(input, options, threads);
     }();
     checkBallOptions(input, probe, options);
     return probe;

@@ -22,11 +22,10 @@ inline SphericalHarmonics probeSh(const LoadedProbe& probe, int bands, int threa
     if (how) *how = "over the cube map's texels";
     return projectSh(*cube, bands, threads);
   }
-  ConvertOptions convert;
-  convert.threads = threads;
   const int size = probe.defaultFaceSize();
   if (how) *how = "over its " + std::to_string(size) + "-texel cube map";
-  return projectSh(convertToCubemap(probe.environment(), size, convert), bands, threads);
+  return projectSh(convertToCubemap(probe.environment(), size, {}, nullptr, threads), bands,
+                   threads);
 }
 
 }  // namespace probe::cli

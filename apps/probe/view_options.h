@@ -271,7 +271,7 @@ struct ViewOptions {
 
   preview::EnvironmentOptions environment() const {
     preview::EnvironmentOptions e;
-    e.load = input.options(0);
+    e.load = input.options();
     if (faceSize < 0) throw Error("--face-size must be above 0");
     e.faceSize = faceSize;
     return e;

@@ -248,13 +248,10 @@ void endToEnd(const fs::path& hdr, int runs) {
   const fs::path dir = hdr.parent_path();
   const fs::path ours = dir / "ours.ktx2", ref = dir / "ref.ktx2";
   auto probeJob = [&](int threads) {
-    ProbeLoadOptions load;
-    load.threads = threads;
-    const LoadedProbe probe = loadProbe(hdr.string(), load);
+    const LoadedProbe probe = loadProbe(hdr.string(), {}, threads);
     ProbeSaveOptions save;
     save.size = 1024;
-    save.convert.threads = threads;
-    saveProbe(probe, ours.string(), save);
+    saveProbe(probe, ours.string(), save, threads);
   };
   auto referenceJob = [&] { remapReference(hdr, ref); };
   std::vector<double> a, b, one;

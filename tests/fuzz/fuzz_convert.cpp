@@ -29,7 +29,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const int targetFace = 1 + in.u8() % 32;
   const int flags = in.u8();
   ConvertOptions options;
-  options.threads = 1;
   options.filter = !(flags & 2);
   if (flags & 32) options.supersampleAbove = 1.0;
   if (flags & 8) {
@@ -110,7 +109,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   fuzz::expectOnlyProbeErrors("convert", [&] {
     if (flags & 1) {
       ConvertReport report;
-      const Cubemap out = convertToCubemap(*env, targetFace, options, &report);
+      const Cubemap out = convertToCubemap(*env, targetFace, options, &report, 1);
       if (out.size != targetFace) std::abort();
       for (const Image& f : out.faces) {
         if (f.width != targetFace || f.height != targetFace) std::abort();
@@ -120,7 +119,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       const auto [tw, th] = layoutSizeForFace(targetLayout, targetFace);
       const LayoutGeometry target = LayoutGeometry::of(targetLayout, tw, th);
       ConvertReport report;
-      const Image out = convertLayout(*env, target, options, &report);
+      const Image out = convertLayout(*env, target, options, &report, 1);
       if (out.width != tw || out.height != th || out.channels != 4) {
         std::fprintf(stderr, "convertLayout: %d x %d x %d for a %d x %d target\n", out.width,
                      out.height, out.channels, tw, th);

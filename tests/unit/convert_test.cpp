@@ -433,10 +433,8 @@ TEST(Convert, ResultDoesNotDependOnTheThreadCount) {
   const auto g = LayoutGeometry::of(Layout::LatLong, 256, 128);
   const Image source = test::renderLayout(probe, g, 1);
   Environment env{source, g};
-  ConvertOptions one, many;
-  one.threads = 1;
-  many.threads = 5;
-  const Cubemap a = convertToCubemap(env, 40, one), b = convertToCubemap(env, 40, many);
+  const Cubemap a = convertToCubemap(env, 40, {}, nullptr, 1),
+                b = convertToCubemap(env, 40, {}, nullptr, 5);
   for (int f = 0; f < 6; ++f) EXPECT_EQ(a.faces[f].pixels, b.faces[f].pixels);
 }
 

@@ -101,23 +101,23 @@ void addStats(ConvertReport* report, const TileStats& s) {
 
 template <class Dst>
 TileStats run(const SourceState& state, const Dst& dst, const Matrix& m, float* out,
-              const ConvertOptions& o) {
+              const ConvertOptions& o, int threads) {
   const int cap = std::clamp(o.maxSamplesPerAxis, 1, 64);
   const float above = o.filter ? static_cast<float>(std::max(1.0, o.supersampleAbove)) : -1.0f;
   return std::visit(
-      [&](const auto& src) { return resampleInto(src, dst, m, out, cap, above, o.threads); },
+      [&](const auto& src) { return resampleInto(src, dst, m, out, cap, above, threads); },
       state.sampler);
 }
 
 Cubemap toCubemap(const SourceState& state, int n, const ConvertOptions& options,
-                  ConvertReport* report) {
+                  ConvertReport* report, int threads) {
   Cubemap cube(n, 4);
   cube.faces[0].channelNames = {"R", "G", "B", "A"};
   const Matrix m = matrixOf(options);
   // Threads split each face's tile rows; the six faces run one after another.
   for (int f = 0; f < 6; ++f) {
     const detail::CubeFaceTarget dst{n, n, f};
-    addStats(report, run(state, dst, m, cube.faces[f].pixels.data(), options));
+    addStats(report, run(state, dst, m, cube.faces[f].pixels.data(), options, threads));
   }
   return cube;
 }
@@ -136,7 +136,8 @@ bool sameCubeCopy(const Environment& env, int faceSize, const ConvertOptions& op
 
 // Exact copy of a cube-type source into an RGBA cube map (no resampling), after the same
 // invalid-pixel treatment a resampled source gets.
-Cubemap copyCube(const Environment& env, const ConvertOptions& options, ConvertReport* report) {
+Cubemap copyCube(const Environment& env, const ConvertOptions& options, ConvertReport* report,
+                 int threads) {
   checkSource(env);
   Cubemap faces = std::visit(Overloaded{[](const Cubemap& cube) { return cube; },
                                         [](const LayoutImage& layoutImage) {
@@ -147,7 +148,7 @@ Cubemap copyCube(const Environment& env, const ConvertOptions& options, ConvertR
   Cubemap out(faces.size, 4);
   for (int f = 0; f < 6; ++f) {
     Image& face = faces.faces[f];
-    prepareSource(face, LayoutGeometry{}, options.invalid, report, options.threads);
+    prepareSource(face, LayoutGeometry{}, options.invalid, report, threads);
     const int c = face.channels;
     for (std::size_t i = 0; i < face.pixelCount(); ++i) {
       float* o = out.faces[f].pixels.data() + i * 4;
@@ -164,7 +165,8 @@ Cubemap copyCube(const Environment& env, const ConvertOptions& options, ConvertR
 // texel for texel into RGBA (resampling would still filter near a lat-long's poles), so that an
 // LDR input written back keeps its codes. Nothing for other cases (discs are resampled).
 std::optional<Image> sameLayoutCopy(const Environment& env, const LayoutGeometry& target,
-                                    const ConvertOptions& options, ConvertReport* report) {
+                                    const ConvertOptions& options, ConvertReport* report,
+                                    int threads) {
   if (!options.rotation.isIdentity()) return std::nullopt;
   const auto* layoutImage = std::get_if<LayoutImage>(&env.source);
   if (!layoutImage) return std::nullopt;
@@ -179,7 +181,7 @@ std::optional<Image> sameLayoutCopy(const Environment& env, const LayoutGeometry
   Image rgb = Image::uninitialised(in.width, in.height, 3);  // every sample written below
   for (std::size_t i = 0; i < in.pixelCount(); ++i)
     for (int k = 0; k < 3; ++k) rgb.pixels[i * 3 + k] = in.pixels[i * c + (c >= 3 ? k : 0)];
-  if (!env.prepared) prepareSource(rgb, g, options.invalid, report, options.threads);
+  if (!env.prepared) prepareSource(rgb, g, options.invalid, report, threads);
   Image out = Image::uninitialised(in.width, in.height, 4);
   for (std::size_t i = 0; i < in.pixelCount(); ++i) {
     for (int k = 0; k < 3; ++k) out.pixels[i * 4 + k] = rgb.pixels[i * 3 + k];
@@ -203,23 +205,25 @@ struct FaceConverter::State {
   SourceState source;
   ConvertOptions options;
   ConvertReport* report = nullptr;
+  int threads = 0;
   Matrix matrix{};
   std::optional<Cubemap> exact;  // same-size cube source without rotation: copied, not resampled
   int exactSize = 0;
 };
 
 FaceConverter::FaceConverter(const Environment& source, int faceSize, const ConvertOptions& options,
-                             ConvertReport* report)
+                             ConvertReport* report, int threads)
     : state_(std::make_unique<State>()), size_(faceSize) {
   if (faceSize <= 0 || faceSize > 16384) throw Error("face size must be 1 .. 16384");
   state_->options = options;
   state_->report = report;
+  state_->threads = threads;
   state_->matrix = matrixOf(options);
   if (sameCubeCopy(source, faceSize, options)) {
-    state_->exact = copyCube(source, options, report);
+    state_->exact = copyCube(source, options, report, threads);
     return;
   }
-  makeSource(source, options, report, state_->source);
+  makeSource(source, options, report, threads, state_->source);
 }
 
 FaceConverter::~FaceConverter() = default;
@@ -233,36 +237,36 @@ void FaceConverter::convert(CubeFace face, Image& out) {
     return;
   }
   const detail::CubeFaceTarget dst{size_, size_, static_cast<int>(face)};
-  addStats(state_->report,
-           run(state_->source, dst, state_->matrix, out.pixels.data(), state_->options));
+  addStats(state_->report, run(state_->source, dst, state_->matrix, out.pixels.data(),
+                               state_->options, state_->threads));
 }
 
 Cubemap convertToCubemap(const Environment& source, int faceSize, const ConvertOptions& options,
-                         ConvertReport* report) {
+                         ConvertReport* report, int threads) {
   if (faceSize <= 0 || faceSize > 16384) throw Error("face size must be 1 .. 16384");
-  if (sameCubeCopy(source, faceSize, options)) return copyCube(source, options, report);
+  if (sameCubeCopy(source, faceSize, options)) return copyCube(source, options, report, threads);
   SourceState state;
-  makeSource(source, options, report, state);
-  return toCubemap(state, faceSize, options, report);
+  makeSource(source, options, report, threads, state);
+  return toCubemap(state, faceSize, options, report, threads);
 }
 
 Image convertLayout(const Environment& source, const LayoutGeometry& target,
-                    const ConvertOptions& options, ConvertReport* report) {
+                    const ConvertOptions& options, ConvertReport* report, int threads) {
   checkTarget(target);
   const Layout l = target.layout;
   if (l == Layout::VCross || l == Layout::HCross || l == Layout::HStrip) {
-    const Cubemap cube = convertToCubemap(source, target.faceSize(), options, report);
+    const Cubemap cube = convertToCubemap(source, target.faceSize(), options, report, threads);
     Image out = packCubeLayout(cube, l);
     out.channelNames = {"R", "G", "B", "A"};
     return out;
   }
-  if (std::optional<Image> copy = sameLayoutCopy(source, target, options, report)) {
+  if (std::optional<Image> copy = sameLayoutCopy(source, target, options, report, threads)) {
     if (l == Layout::Cube)
       copy->attributes.set("textureformat", std::string("CubeFace Environment"));
     return std::move(*copy);
   }
   SourceState state;
-  makeSource(source, options, report, state);
+  makeSource(source, options, report, threads, state);
   Image out =
       Image::uninitialised(target.width, target.height, 4);  // the kernel writes every texel
   const Matrix m = matrixOf(options);
@@ -272,7 +276,7 @@ Image convertLayout(const Environment& source, const LayoutGeometry& target,
       if (target.openexrLatLong)
         throw Error("writing OpenEXR-convention lat-longs is not supported");
       stats = run(state, detail::LatLongTarget{target.width, target.height}, m, out.pixels.data(),
-                  options);
+                  options, threads);
       break;
     case Layout::Angular:
     case Layout::MirrorBall:
@@ -282,11 +286,11 @@ Image convertLayout(const Environment& source, const LayoutGeometry& target,
                       static_cast<float>(target.disc.cy), static_cast<float>(target.disc.radius),
                       l == Layout::MirrorBall,
                       l == Layout::MirrorBall ? static_cast<float>(2 * target.ballDistance) : 0.0f},
-                  m, out.pixels.data(), options);
+                  m, out.pixels.data(), options, threads);
       break;
     case Layout::Cube:
       stats = run(state, detail::OpenExrCubeTarget{target.width, target.height}, m,
-                  out.pixels.data(), options);
+                  out.pixels.data(), options, threads);
       out.attributes.set("textureformat", std::string("CubeFace Environment"));
       break;
     default:

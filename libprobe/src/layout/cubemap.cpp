@@ -102,9 +102,9 @@ Image packCubeLayout(const Cubemap& cube, Layout layout) {
 
 Cubemap cubemapNextMip(const Cubemap& above, int threads) {
   ConvertOptions options;
-  options.threads = threads;
   options.invalid = InvalidPixels::Keep;
-  return convertToCubemap(Environment(above), std::max(1, above.size / 2), options);
+  return convertToCubemap(Environment(above), std::max(1, above.size / 2), options, nullptr,
+                          threads);
 }
 
 std::vector<Cubemap> cubemapMipChain(const Cubemap& cube, int threads) {

@@ -199,7 +199,7 @@ std::string LoadedProbe::describe() const {
   return out;
 }
 
-LoadedProbe loadProbe(const std::string& input, const ProbeLoadOptions& options) {
+LoadedProbe loadProbe(const std::string& input, const ProbeLoadOptions& options, int threads) {
   LoadedProbe probe;
   std::optional<ProbeFormat> format = options.format;
   if (!format) {
@@ -228,7 +228,7 @@ LoadedProbe loadProbe(const std::string& input, const ProbeLoadOptions& options)
       probe.transfer.requested = options.transfer.has_value();  // KTX2: half or float
     }
     for (Image& face : cube.faces)
-      prepareSource(face, LayoutGeometry{}, options.invalid, &probe.report, options.threads);
+      prepareSource(face, LayoutGeometry{}, options.invalid, &probe.report, threads);
     return probe;
   }
 
@@ -322,7 +322,7 @@ LoadedProbe loadProbe(const std::string& input, const ProbeLoadOptions& options)
     const auto textureFormat = image.attributes.string("textureformat");
     geometry.openexrLatLong = textureFormat && *textureFormat == "LatLong Environment";
   }
-  prepareSource(loaded.image, geometry, options.invalid, &probe.report, options.threads);
+  prepareSource(loaded.image, geometry, options.invalid, &probe.report, threads);
   return probe;
 }
 
@@ -387,7 +387,7 @@ TransferSpec ldrOutputTransfer(const LoadedProbe& probe) {
 }  // namespace
 
 SavedProbe saveProbe(const LoadedProbe& probe, const std::string& output,
-                     const ProbeSaveOptions& options) {
+                     const ProbeSaveOptions& options, int threads) {
   SavedProbe saved;
   saved.format = outputFormatFor(output, options.format);
   const std::optional<Layout> layout = layoutOf(saved.format);  // nothing: faces, KTX2
@@ -428,7 +428,7 @@ SavedProbe saveProbe(const LoadedProbe& probe, const std::string& output,
 
   if (saved.format == ProbeFormat::Ktx2 && !options.mipmaps) {
     // Face by face through one reused buffer: no whole cube map in memory.
-    FaceConverter converter(env, face, options.convert, &saved.report);
+    FaceConverter converter(env, face, options.convert, &saved.report, threads);
     Ktx2Writer writer(output, face, options.float32);
     Image buffer;
     for (CubeFace f : kCubeFaces) {
@@ -440,17 +440,16 @@ SavedProbe saveProbe(const LoadedProbe& probe, const std::string& output,
     return saved;
   }
   if (!layout) {  // faces, or KTX2 with mip levels
-    const Cubemap cube = convertToCubemap(env, face, options.convert, &saved.report);
+    const Cubemap cube = convertToCubemap(env, face, options.convert, &saved.report, threads);
     saved.width = saved.height = face;
     if (saved.format == ProbeFormat::Ktx2) {
       Ktx2Options ktx;
       ktx.float32 = options.float32;
       ktx.mipmaps = options.mipmaps;
-      saved.clampedSamples = writeKtx2(output, cube, ktx, options.convert.threads).clampedSamples;
+      saved.clampedSamples = writeKtx2(output, cube, ktx, threads).clampedSamples;
       saved.levels = options.mipmaps ? static_cast<int>(std::floor(std::log2(face))) + 1 : 1;
     } else {
-      saved.clampedSamples =
-          writeCubeFaces(output, cube, write, options.convert.threads).clampedSamples;
+      saved.clampedSamples = writeCubeFaces(output, cube, write, threads).clampedSamples;
     }
     return saved;
   }
@@ -458,7 +457,7 @@ SavedProbe saveProbe(const LoadedProbe& probe, const std::string& output,
     throw Error(output, "mip levels are written to KTX2 only", ErrorTopic::Mipmaps);
   LayoutGeometry target = LayoutGeometry::of(*layout, size[0], size[1]);
   if (*layout == Layout::MirrorBall) target.ballDistance = options.ballDistance;
-  Image image = convertLayout(env, target, options.convert, &saved.report);
+  Image image = convertLayout(env, target, options.convert, &saved.report, threads);
   image.attributes.set("probe:layout", std::string(layoutName(*layout)));
   if (*layout == Layout::MirrorBall) {
     // What the written ball holds, for a later read: an ideal mirror (no reflectance to divide
@@ -468,7 +467,7 @@ SavedProbe saveProbe(const LoadedProbe& probe, const std::string& output,
   }
   saved.width = image.width;
   saved.height = image.height;
-  saved.clampedSamples = writeImage(output, image, write, options.convert.threads).clampedSamples;
+  saved.clampedSamples = writeImage(output, image, write, threads).clampedSamples;
   return saved;
 }
 

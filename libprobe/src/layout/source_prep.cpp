@@ -256,13 +256,13 @@ void checkSource(const Environment& env) {
 }
 
 void makeSource(const Environment& env, const ConvertOptions& options, ConvertReport* report,
-                SourceState& state) {
+                int threads, SourceState& state) {
   PreparedSource& ps = state.prepared;
   checkSource(env);
   if (const auto* given = std::get_if<std::reference_wrapper<const Cubemap>>(&env.source)) {
     const Cubemap& cube = *given;
     if (env.prepared) {
-      ps.cube = padCube(cube, options.threads);
+      ps.cube = padCube(cube, threads);
     } else {
       // The caller's faces may hold anything: clean a copy, as for images.
       Cubemap clean(cube.size, std::min(cube.channels, 3));
@@ -272,9 +272,9 @@ void makeSource(const Environment& env, const ConvertOptions& options, ConvertRe
         const int c = in.channels, oc = face.channels;
         for (std::size_t i = 0; i < in.pixelCount(); ++i)
           for (int k = 0; k < oc; ++k) face.pixels[i * oc + k] = in.pixels[i * c + k];
-        prepareSource(face, LayoutGeometry{}, options.invalid, report, options.threads);
+        prepareSource(face, LayoutGeometry{}, options.invalid, report, threads);
       }
-      ps.cube = padCube(clean, options.threads);
+      ps.cube = padCube(clean, threads);
     }
     state.sampler = detail::CubeSource{&ps.cube};
     return;
@@ -287,7 +287,7 @@ void makeSource(const Environment& env, const ConvertOptions& options, ConvertRe
     const int c = img->channels;
     for (std::size_t i = 0; i < img->pixelCount(); ++i)
       for (int k = 0; k < 3; ++k) ps.own.pixels[i * 3 + k] = img->pixels[i * c + (c >= 3 ? k : 0)];
-    prepareSource(ps.own, g, options.invalid, report, options.threads);
+    prepareSource(ps.own, g, options.invalid, report, threads);
     img = &ps.own;
   }
   ps.image = img;
@@ -299,7 +299,7 @@ void makeSource(const Environment& env, const ConvertOptions& options, ConvertRe
         state.sampler = detail::OpenExrLatLongSource{p, img->width, img->height, c};
       else
         state.sampler = detail::LatLongSource{p, img->width, img->height, c,
-                                              buildPolarLevels(*img, ps.polar, options.threads)};
+                                              buildPolarLevels(*img, ps.polar, threads)};
       return;
     case Layout::Angular:
     case Layout::MirrorBall: {
@@ -331,7 +331,7 @@ void makeSource(const Environment& env, const ConvertOptions& options, ConvertRe
     case Layout::HCross:
     case Layout::HStrip: {
       const Cubemap faces = unpackCubeLayout(*img, g.layout);
-      ps.cube = padCube(faces, options.threads);
+      ps.cube = padCube(faces, threads);
       state.sampler = detail::CubeSource{&ps.cube};
       return;
     }

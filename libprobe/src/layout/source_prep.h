@@ -34,7 +34,8 @@ struct SourceState {
 void checkSource(const Environment& env);
 void checkGeometry(const LayoutGeometry& g, const char* what);
 
+// threads: 0 = one per hardware thread (probe/core/parallel.h).
 void makeSource(const Environment& env, const ConvertOptions& options, ConvertReport* report,
-                SourceState& state);
+                int threads, SourceState& state);
 
 }  // namespace probe::detail

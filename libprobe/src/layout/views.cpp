@@ -28,10 +28,10 @@ struct Pose {
 };
 
 Image unwrap(const Environment& view, const Pose& pose, int width, const ConvertOptions& base,
-             ConvertReport* report) {
+             ConvertReport* report, int threads) {
   ConvertOptions options = base;
   options.rotation = pose.toView().transposed();
-  return convertLayout(view, latLongOf(width), options, report);
+  return convertLayout(view, latLongOf(width), options, report, threads);
 }
 
 const LayoutGeometry& geometryOf(const Environment& view) {
@@ -82,14 +82,14 @@ struct ViewWeights {
   std::vector<float> unmasked, masked;
 };
 ViewWeights weights(const LayoutGeometry& ball, const Pose& pose, int width,
-                    const BallViewOptions& o) {
+                    const BallViewOptions& o, int threads) {
   const LayoutGeometry g = latLongOf(width);
   const WeightRule rule(ball, o);
   const Rotation toView = pose.toView();
   ViewWeights w;
   w.unmasked.resize(static_cast<std::size_t>(g.width) * g.height);
   w.masked.resize(w.unmasked.size());
-  detail::parallelFor(g.height, o.convert.threads, [&](int y) {
+  detail::parallelFor(g.height, threads, [&](int y) {
     for (int x = 0; x < g.width; ++x) {
       const auto [v, m] = rule(toView.apply(*pixelToDirection(g, x + 0.5, y + 0.5)));
       const std::size_t p = static_cast<std::size_t>(y) * g.width + x;
@@ -180,7 +180,7 @@ struct Moments {
 Pose refinePose(const std::vector<float>& refLog, const std::vector<float>& refWeight,
                 const Image& startUnwrapped, const Pose& start, const LayoutGeometry& ball,
                 int width, const BallViewOptions& o, bool turnYaw, double firstStep,
-                double lastStep, double& score) {
+                double lastStep, double& score, int threads) {
   const LayoutGeometry g = latLongOf(width);
   const int height = g.height;
   const std::vector<float> startLog = logLuminance(startUnwrapped);
@@ -210,7 +210,7 @@ Pose refinePose(const std::vector<float>& refLog, const std::vector<float>& refW
   std::vector<Moments> rows(height);
   auto evaluate = [&](const Pose& pose) {
     const Rotation toView = pose.toView();
-    detail::parallelFor(height, o.convert.threads, [&](int y) {
+    detail::parallelFor(height, threads, [&](int y) {
       Moments m;
       for (int x = 0; x < width; ++x) {
         const std::size_t p = static_cast<std::size_t>(y) * width + x;
@@ -249,7 +249,8 @@ Pose refinePose(const std::vector<float>& refLog, const std::vector<float>& refW
 }  // namespace
 
 Image mergeBallViews(const std::vector<Environment>& views, const std::vector<double>& yawDegrees,
-                     int width, const BallViewOptions& options, BallViewReport* report) {
+                     int width, const BallViewOptions& options, BallViewReport* report,
+                     int threads) {
   const std::size_t n = views.size();
   if (n < 2) throw Error("merging views needs 2 or more views, not " + std::to_string(n));
   if (!yawDegrees.empty() && yawDegrees.size() != n)
@@ -280,8 +281,9 @@ Image mergeBallViews(const std::vector<Environment>& views, const std::vector<do
         it = references
                  .emplace(
                      w,
-                     std::pair{logLuminance(unwrap(views[0], pose[0], w, options.convert, nullptr)),
-                               weights(geometryOf(views[0]), pose[0], w, options).masked})
+                     std::pair{logLuminance(
+                                   unwrap(views[0], pose[0], w, options.convert, nullptr, threads)),
+                               weights(geometryOf(views[0]), pose[0], w, options, threads).masked})
                  .first;
       return it->second;
     };
@@ -291,12 +293,11 @@ Image mergeBallViews(const std::vector<Environment>& views, const std::vector<do
     auto search = [&](int w, std::size_t v, double centre, double range) {
       const auto& [la, wa] = reference(w);
       const Pose at{centre, 0, 0};
-      const Image b = unwrap(views[v], at, w, options.convert, nullptr);
-      const std::vector<float> wb = weights(geometryOf(views[v]), at, w, options).masked;
+      const Image b = unwrap(views[v], at, w, options.convert, nullptr, threads);
+      const std::vector<float> wb = weights(geometryOf(views[v]), at, w, options, threads).masked;
       const int reach = std::min(w / 2, static_cast<int>(std::ceil(range / 360.0 * w)));
       double score = -1;
-      const double s =
-          bestShift(la, wa, logLuminance(b), wb, w, -reach, reach, score, options.convert.threads);
+      const double s = bestShift(la, wa, logLuminance(b), wb, w, -reach, reach, score, threads);
       r.correlation[v] = score;
       return centre + s * 360.0 / w;
     };
@@ -314,9 +315,9 @@ Image mergeBallViews(const std::vector<Environment>& views, const std::vector<do
         for (const auto& [w, first, last] : {std::tuple{std::min(width, 256), 2.0, 0.25},
                                              std::tuple{std::min(width, 512), 0.125, 1.0 / 64}}) {
           const auto& [la, wa] = reference(w);
-          const Image b = unwrap(views[v], pose[v], w, options.convert, nullptr);
+          const Image b = unwrap(views[v], pose[v], w, options.convert, nullptr, threads);
           pose[v] = refinePose(la, wa, b, pose[v], geometryOf(views[v]), w, options, searchYaw,
-                               first, last, r.correlation[v]);
+                               first, last, r.correlation[v], threads);
         }
       }
       pose[v].yaw = std::remainder(pose[v].yaw, 360.0);
@@ -336,8 +337,8 @@ Image mergeBallViews(const std::vector<Environment>& views, const std::vector<do
   std::vector<ViewWeights> viewWeights(n);
   std::vector<Image> unwrapped(n);
   for (std::size_t v = 0; v < n; ++v) {
-    unwrapped[v] = unwrap(views[v], pose[v], width, options.convert, &r.convert[v]);
-    viewWeights[v] = weights(geometryOf(views[v]), pose[v], width, options);
+    unwrapped[v] = unwrap(views[v], pose[v], width, options.convert, &r.convert[v], threads);
+    viewWeights[v] = weights(geometryOf(views[v]), pose[v], width, options, threads);
   }
   for (std::size_t v = 0; v < n; ++v) {
     for (std::size_t p = 0; p < masked.size(); ++p) {

@@ -169,7 +169,7 @@ void checkBall(const Image& environment, const ChromeBallOptions& o) {
 }  // namespace
 
 ChromeBallFrame renderChromeBall(const Image& environment, const ChromeBallOptions& o,
-                                 double shiftX, double shiftY) {
+                                 double shiftX, double shiftY, int threads) {
   checkBall(environment, o);
   Scene scene{
       environment, o.background ? *o.background : environment, o, 2 * o.distance, 0, {}, 0, {}, 0};
@@ -210,7 +210,7 @@ ChromeBallFrame renderChromeBall(const Image& environment, const ChromeBallOptio
   frame.circle = {cx0 - x0, cy0 - y0, radius};
   const int k = o.supersample;
   const double f = o.focalPixels;
-  detail::parallelFor(h, o.threads, [&](int y) {
+  detail::parallelFor(h, threads, [&](int y) {
     for (int x = 0; x < w; ++x) {
       double sum[3] = {0, 0, 0};
       for (int j = 0; j < k; ++j)
@@ -240,8 +240,8 @@ ChromeBallFrame renderChromeBall(const Image& environment, const ChromeBallOptio
 }
 
 ChromeBallBracket simulateChromeBall(const Image& environment, const CameraCurve& camera,
-                                     const SimulateOptions& options,
-                                     const ChromeBallOptions& ball) {
+                                     const SimulateOptions& options, const ChromeBallOptions& ball,
+                                     int threads) {
   checkBall(environment, ball);
   detail::checkSimulateOptions(environment, options);
   ChromeBallBracket result;
@@ -250,7 +250,7 @@ ChromeBallBracket simulateChromeBall(const Image& environment, const CameraCurve
   for (std::size_t j = 0; j < options.stops.size(); ++j) {
     const double sx = ball.jitter * (2 * uniform01(rng) - 1),
                  sy = ball.jitter * (2 * uniform01(rng) - 1);
-    ChromeBallFrame frame = renderChromeBall(environment, ball, sx, sy);
+    ChromeBallFrame frame = renderChromeBall(environment, ball, sx, sy, threads);
     if (ball.handCrop > 0) {
       // Cropped round the ball by hand: a margin of 0 .. handCrop pixels on each side, within
       // the photo.

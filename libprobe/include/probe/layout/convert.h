@@ -57,7 +57,6 @@ struct Environment {
 struct ConvertOptions {
   InvalidPixels invalid = InvalidPixels::Clamp;
   Rotation rotation;  // applied to the environment
-  int threads = 0;    // 0: one per hardware thread (probe/core/parallel.h)
   int maxSamplesPerAxis = 16;
   // A tile is filtered where a target texel spans more than this many source texels along
   // either axis; below it one bilinear tap (itself a 2-texel tent) is used. The default is that
@@ -106,20 +105,24 @@ std::array<int, 2> layoutSizeForFace(Layout layout, int faceSize);
 // Source -> image in `target` layout of the given size (width, height; the geometry's disc is
 // inscribed). RGBA output, alpha 1 where the layout holds environment, 0 elsewhere. The source is
 // modified only through its own copy (invalid pixels); the input is const.
+// threads (here and below): 0 = one per hardware thread (probe/core/parallel.h); the result does
+// not depend on it.
 Image convertLayout(const Environment& source, const LayoutGeometry& target,
-                    const ConvertOptions& options = {}, ConvertReport* report = nullptr);
+                    const ConvertOptions& options = {}, ConvertReport* report = nullptr,
+                    int threads = 0);
 
 // Source -> RGBA Cubemap of the given face size.
 Cubemap convertToCubemap(const Environment& source, int faceSize,
-                         const ConvertOptions& options = {}, ConvertReport* report = nullptr);
+                         const ConvertOptions& options = {}, ConvertReport* report = nullptr,
+                         int threads = 0);
 
 // A source made ready once (reduced levels, padded faces), converted face by face into a
 // buffer the caller reuses: for writers that stream faces out without holding a whole cube map.
-// Same results as convertToCubemap.
+// Same results as convertToCubemap. `threads` serves the preparation and every convert().
 class FaceConverter {
  public:
   FaceConverter(const Environment& source, int faceSize, const ConvertOptions& options = {},
-                ConvertReport* report = nullptr);
+                ConvertReport* report = nullptr, int threads = 0);
   ~FaceConverter();
   FaceConverter(const FaceConverter&) = delete;
   FaceConverter& operator=(const FaceConverter&) = delete;

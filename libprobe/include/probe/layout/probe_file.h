@@ -40,7 +40,6 @@ struct ProbeLoadOptions {
   std::optional<Circle> ball;         // mirror ball's circle in pixels; default inscribed or found
   ReadLimits limits;
   InvalidPixels invalid = InvalidPixels::Clamp;
-  int threads = 0;
   // How integer (8/16-bit) files' codes are decoded to linear light; nothing: defaultTransfer
   // (sRGB unless the file says otherwise). Float files are never decoded.
   std::optional<TransferSpec> transfer;
@@ -81,8 +80,9 @@ struct LoadedProbe {
 // Reads, detects (or checks) the layout, and prepares the pixels for conversion. Throws
 // probe::Error naming the file: unreadable files, a layout the image's shape cannot hold, a
 // square image whose content does not decide between angular and mirrorball, a ball circle
-// outside the image.
-LoadedProbe loadProbe(const std::string& input, const ProbeLoadOptions& options = {});
+// outside the image. threads: 0 = one per hardware thread (probe/core/parallel.h).
+LoadedProbe loadProbe(const std::string& input, const ProbeLoadOptions& options = {},
+                      int threads = 0);
 
 // The ball options of a command that reads a probe and writes no mirror ball: throws probe::Error
 // naming `input` when `options` give a camera distance or a reflectance and `probe` is no mirror
@@ -120,8 +120,9 @@ struct SavedProbe {
 ProbeFormat outputFormatFor(const std::string& output, const std::optional<ProbeFormat>& requested,
                             const std::optional<ProbeFormat>& unsaid = std::nullopt);
 
-// Converts and writes (atomically; faces all or nothing).
+// Converts and writes (atomically; faces all or nothing). threads: the conversion's and the
+// writer's; 0 = one per hardware thread (probe/core/parallel.h). The output does not depend on it.
 SavedProbe saveProbe(const LoadedProbe& probe, const std::string& output,
-                     const ProbeSaveOptions& options);
+                     const ProbeSaveOptions& options, int threads = 0);
 
 }  // namespace probe

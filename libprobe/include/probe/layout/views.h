@@ -68,9 +68,10 @@ struct BallViewReport {
 // The views (mirror-ball environments: Layout::MirrorBall, any camera model) merged into an RGBA
 // lat-long of width x width / 2 (alpha 1). yawDegrees: one per view, or empty to estimate all
 // (the first view then has yaw 0). Throws probe::Error for fewer than 2 views, a view that is not
-// a mirror ball, a yaw count that does not match, or a width under 16.
+// a mirror ball, a yaw count that does not match, or a width under 16. threads: 0 = one per
+// hardware thread (probe/core/parallel.h); the result does not depend on it.
 Image mergeBallViews(const std::vector<Environment>& views, const std::vector<double>& yawDegrees,
                      int width, const BallViewOptions& options = {},
-                     BallViewReport* report = nullptr);
+                     BallViewReport* report = nullptr, int threads = 0);
 
 }  // namespace probe

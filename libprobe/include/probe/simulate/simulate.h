@@ -141,7 +141,6 @@ struct ChromeBallOptions {
   // crops made one by one do; `probe assemble --ball` takes them). 0: none.
   int handCrop = 0;
   int supersample = 4;  // rays per pixel along each axis
-  int threads = 0;
 };
 
 struct ChromeBallBracket {
@@ -150,18 +149,20 @@ struct ChromeBallBracket {
 };
 
 // One frame's radiance (the environment's units) and its true circle, the ball's centre moved by
-// (shiftX, shiftY) pixels from options' position before the crop.
+// (shiftX, shiftY) pixels from options' position before the crop. threads (here and below): 0 =
+// one per hardware thread (probe/core/parallel.h); the result does not depend on it.
 struct ChromeBallFrame {
   Image radiance;
   Circle circle;
 };
 ChromeBallFrame renderChromeBall(const Image& environment, const ChromeBallOptions& ball,
-                                 double shiftX = 0, double shiftY = 0);
+                                 double shiftX = 0, double shiftY = 0, int threads = 0);
 
 // A bracket of the ball through the camera model of simulateBracket (exposures, noise, bits,
 // seed from `options`; its shake is not used): each frame's jitter is drawn from the seed.
 ChromeBallBracket simulateChromeBall(const Image& environment, const CameraCurve& camera,
-                                     const SimulateOptions& options, const ChromeBallOptions& ball);
+                                     const SimulateOptions& options, const ChromeBallOptions& ball,
+                                     int threads = 0);
 
 // Writes the true circles as `ball.txt` in `folder`: a comment, then per image `file cx cy r`
 // (continuous pixel coordinates: pixel (x, y) covers [x, x+1) x [y, y+1)).
