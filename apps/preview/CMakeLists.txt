@@ -39,6 +39,7 @@ add_library(probe_preview STATIC
   gl/headless_context.cpp
   gl/objects.cpp
   gl/program.cpp
+  gl/uniform_declarations.cpp
   "${probe_embedded}"
 )
 add_library(probe::preview ALIAS probe_preview)

@@ -40,3 +40,7 @@ probe_fuzz_target(fuzz_ball_attribute SOURCES fuzz_ball_attribute.cpp)
 # a window system, the parser only GLFW's key codes).
 probe_fuzz_target(fuzz_script SOURCES fuzz_script.cpp "${PROJECT_SOURCE_DIR}/apps/preview/script.cpp")
 target_include_directories(fuzz_script PRIVATE "${PROJECT_SOURCE_DIR}/apps")
+# The shaders' uniform declarations (apps/preview/gl/uniform_declarations.cpp, no GL).
+probe_fuzz_target(fuzz_glsl_uniforms SOURCES fuzz_glsl_uniforms.cpp
+  "${PROJECT_SOURCE_DIR}/apps/preview/gl/uniform_declarations.cpp")
+target_include_directories(fuzz_glsl_uniforms PRIVATE "${PROJECT_SOURCE_DIR}/apps")

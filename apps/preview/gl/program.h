@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "preview/gl/objects.h"
+#include "preview/gl/uniform_declarations.h"
 
 namespace probe::preview::gl {
 
@@ -89,9 +90,5 @@ class Program {
 Program makeProgram(const std::string& vertex, const std::string& fragment,
                     std::vector<std::string> defines = {},
                     std::map<std::string, std::string> extraFiles = {});
-
-// The names that `uniform` declarations of a GLSL source declare (arrays by their bare name;
-// uniform blocks' members are not set one by one and are left out).
-std::set<std::string> declaredUniforms(const std::string& source);
 
 }  // namespace probe::preview::gl
